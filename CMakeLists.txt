@@ -1,0 +1,59 @@
+cmake_minimum_required(VERSION 3.25)
+project(flexkane VERSION 0.1.0 DESCRIPTION "Flexible beams in large overall motion: Kane's method, generated kernels"
+        LANGUAGES C CXX)
+
+option(FLEXKANE_WITH_GENERATOR "Build the GiNaC generator (flexkane generate, on-demand kernels, golden tests)" ON)
+option(FLEXKANE_REGENERATE "Regenerate the shipped kernels at build time instead of using generated/" OFF)
+option(FLEXKANE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FLEXKANE_BUILD_TESTS "Build the tests" ON)
+option(FLEXKANE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+# Warnings and sanitizers travel as an interface target, not as global state.
+add_library(flexkane_warnings INTERFACE)
+target_compile_options(flexkane_warnings INTERFACE -Wall -Wextra)
+add_library(flexkane_sanitize INTERFACE)
+if(FLEXKANE_SANITIZE)
+  target_compile_options(flexkane_sanitize INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                                     -fno-sanitize-recover=undefined)
+  target_link_options(flexkane_sanitize INTERFACE -fsanitize=address,undefined)
+endif()
+
+find_package(PkgConfig REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(GSL 2.5 REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json 3.10 CONFIG REQUIRED)
+find_package(tomlplusplus CONFIG REQUIRED)
+if(FLEXKANE_WITH_GENERATOR)
+  pkg_check_modules(GINAC REQUIRED IMPORTED_TARGET ginac>=1.7)
+  pkg_check_modules(CLN REQUIRED IMPORTED_TARGET cln>=1.3)
+endif()
+if(FLEXKANE_REGENERATE AND NOT FLEXKANE_WITH_GENERATOR)
+  message(FATAL_ERROR "FLEXKANE_REGENERATE needs FLEXKANE_WITH_GENERATOR")
+endif()
+
+# The mode sets shipped in generated/ (variant:stretch:bending), linked into the runtime.
+set(FLEXKANE_SHIPPED_MODELS
+    present:2:3 present-sym:2:3 classical:2:3
+    present:3:5 present-sym:3:5 classical:3:5
+    present:0:1 present:1:2 present:2:5)
+
+if(FLEXKANE_WITH_GENERATOR)
+  add_subdirectory(generator)
+endif()
+include(cmake/FlexkaneKernels.cmake)
+add_subdirectory(runtime)
+
+if(FLEXKANE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(FLEXKANE_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

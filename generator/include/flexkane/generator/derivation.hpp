@@ -1,0 +1,189 @@
+// Kane's method for the Seo-Yoo beam, symbolically, from the kinematics.
+//
+// Every quantity is carried as a Series: its parts of degree 0, 1, 2 in the elastic
+// quantities {q, qdot, qddot}. The rigid speeds v1, v2, w3 and their derivatives are not
+// small. Mode functions stay abstract: the spatial symbols below stand for phi1_i(x),
+// phi2_i(x) and their x-derivatives, and every spatial integral is replaced by a named
+// modal integral (a parameter whose integrand is recorded, see ParamRegistry).
+#pragma once
+
+#include <ginac/ginac.h>
+
+#include <functional>
+#include <map>
+#include <tuple>
+#include <string>
+#include <vector>
+
+#include "flexkane/generator/model.hpp"
+
+namespace flexkane::gen {
+
+using GiNaC::ex;
+using GiNaC::symbol;
+
+// Degree-graded expression: c[k] is the part of degree k in the elastic quantities.
+class Series {
+ public:
+  static constexpr int kMaxOrder = 2;
+  Series() : c(kMaxOrder + 1, ex(0)) {}
+  static Series of(const ex& degree0, const ex& degree1 = 0, const ex& degree2 = 0);
+
+  // The sum of the parts of degree <= order.
+  ex upto(int order) const;
+  Series truncated(int order) const;
+  Series map(const std::function<ex(const ex&)>& f) const;
+
+  Series operator+(const Series& o) const;
+  Series operator-(const Series& o) const;
+  Series operator-() const;
+  Series operator*(const ex& rigid_factor) const;  // a factor of degree 0
+  // Product, parts of degree > order dropped before they are formed.
+  friend Series product(const Series& a, const Series& b, int order);
+
+  std::vector<ex> c;
+};
+
+// Measure numbers in frame A (a1, a2) of a planar vector.
+struct Vec2 {
+  Series a1, a2;
+};
+Series dot(const Vec2& a, const Vec2& b, int order);
+
+// Where a field is evaluated: the right end, the torque's cross section, the force's point.
+enum class Location { L, torque, force };
+
+// One mode-function factor (as in the ABI): field 1 = stretch, 2 = bending; mode 1-based.
+struct SpatialFactor {
+  int field = 0, mode = 0, derivative = 0;
+  auto operator<=>(const SpatialFactor&) const = default;
+};
+
+// Weight of a modal integral: x^power (plain), or the result of swapping the order of a
+// double integral, int_x^L xi^power prod tail_factors(xi) dxi; without tail factors that is
+// the polynomial (L^(power+1) - x^(power+1))/(power+1).
+struct Weight {
+  enum class Kind { power_of_x, tail } kind = Kind::power_of_x;
+  int power = 0;
+  std::vector<SpatialFactor> tail_factors;  // sorted; only for Kind::tail
+  auto operator<=>(const Weight&) const = default;
+};
+
+// A model parameter: a property of the scene, a modal integral, or a point value.
+struct ParamDesc {
+  enum class Kind { property, integral, point_value } kind = Kind::property;
+  std::string name;
+  Location location = Location::L;  // upper limit (integral) or point (point_value)
+  std::vector<SpatialFactor> factors;
+  Weight weight;
+  symbol sym;
+  // Canonical order: properties, then integrals, then point values, each by structure.
+  std::tuple<int, int, std::vector<SpatialFactor>, Weight, std::string> key() const;
+};
+
+// Every symbol of the derivation, created in one fixed order.
+struct Symbols {
+  explicit Symbols(const ModelSpec& spec);
+
+  symbol t, theta, xs, ys;                 // time; attitude of A; position of O in N
+  symbol v1, v2, w3, v1d, v2d, w3d;        // rigid speeds (frame A) and their derivatives
+  std::vector<symbol> q1, q2, q1d, q2d, q1dd, q2dd;  // elastic coordinates, speeds, accelerations
+  symbol T, Ra1, Ra2, Rn1, Rn2;            // load measure numbers
+  symbol rho, EA, EI, L, dT, dR;           // properties
+  symbol x;                                // position along the undeformed axis
+  std::vector<std::vector<symbol>> s, b;   // s[d][i] = d^d phi1_{i+1}/dx^d, b[d][i] likewise phi2
+  std::vector<std::vector<symbol>> inner;  // inner[j][k], j <= k: int_0^x phi2_j' phi2_k' dxi
+
+  int n_stretch = 0, n_bending = 0, n = 0;
+  std::vector<ex> coordinates, speeds, accelerations;  // in the ABI's order
+  std::vector<ex> loads;                               // the loads the model carries
+};
+
+class ParamRegistry {
+ public:
+  explicit ParamRegistry(const Symbols& s);
+  // The named modal integral int_0^upper weight(x) prod factors(x) dx.
+  ex integral(std::vector<SpatialFactor> factors, Weight w, Location upper);
+  // A mode factor evaluated at a location.
+  ex point_value(const SpatialFactor& f, Location at);
+  ex property(Location at) const;  // x at the location: L, dT or dR
+
+  // All parameters in canonical order (properties first).
+  std::vector<ParamDesc> ordered() const;
+
+ private:
+  const Symbols& s_;
+  std::vector<ParamDesc> properties_;
+  std::map<std::tuple<int, int, std::vector<SpatialFactor>, Weight>, ParamDesc> by_key_;
+};
+
+class Derivation {
+ public:
+  explicit Derivation(const ModelSpec& spec);
+
+  const ModelSpec& spec() const { return spec_; }
+  const Symbols& symbols() const { return s_; }
+  const ParamRegistry& params() const { return params_; }
+
+  // d/dt by the chain rule (q -> qdot -> qddot, v -> vdot, theta -> w3).
+  ex time_derivative(const ex& e) const;
+  Series time_derivative(const Series& e) const;
+  // d/dx of spatial symbols (x, mode functions, inner integrals).
+  ex space_derivative(const ex& e) const;
+  Series space_derivative(const Series& e) const;
+  // int_0^L e dx, with every spatial monomial replaced by its named modal integral.
+  ex integrate(const ex& e);
+  // The field evaluated at a location: spatial symbols replaced by point values.
+  ex at(const ex& e, Location where);
+  Vec2 at(const Vec2& v, Location where);
+  Series at(const Series& v, Location where);
+
+  // Kinematics of the generic point P, measure numbers in A, exact to second order.
+  Series u1, u2;          // deformation (Eq. 10 for present, u1 = s for classical)
+  Vec2 position;          // r_OP = (x + u1) a1 + u2 a2, m
+  Vec2 velocity;          // v_P in N (Eq. 4), m/s
+  Vec2 acceleration;      // a_P in N (Eq. 5), m/s^2
+  Series angular_velocity_B;  // w_B . a3 at x = dT (Eq. 6), rad/s
+  Vec2 velocity_Q;            // v at x = dR
+
+  std::vector<Vec2> partial_velocity;            // v_P,r for each generalized speed
+  std::vector<Series> partial_angular_velocity;  // w_B,r
+  std::vector<Vec2> partial_velocity_Q;          // v_Q,r
+
+  // Kane's quantities, truncated to first order, integrals named (rho included).
+  std::vector<ex> generalized_inertia_force;  // F*_r = -int rho a_P . v_P,r dx
+  std::vector<ex> generalized_active_force;   // F_r = -dU/dq_r + T . w_B,r + R . v_Q,r
+  ex strain_energy;                           // U (exact: quadratic)
+
+  // Equations of motion M(q) udot = f.
+  std::vector<std::vector<ex>> mass;  // mass[r][s]
+  std::vector<ex> forcing;
+  std::vector<ex> kinematics;  // qdot in terms of q and u
+
+  // tip_lateral, tip_axial, momentum (N), angular momentum about O*, kinetic and strain
+  // energy, to second order (the ABI's FK_OUTPUT_* order).
+  std::vector<ex> outputs;
+
+  // int rho v_r . v_s dx truncated to `order` (tests compare M against it).
+  ex gram_entry(int r, int s, int order);
+
+ private:
+  void derive_kinematics();
+  void derive_generalized_forces();
+  void derive_equations();
+  void derive_outputs();
+
+  ModelSpec spec_;
+  Symbols s_;
+  ParamRegistry params_;
+  std::map<ex, int, GiNaC::ex_is_less> spatial_index_;  // spatial symbol -> index into info_
+  struct SpatialInfo {
+    enum class Kind { x, mode, inner } kind;
+    SpatialFactor factor;  // mode
+    int j = 0, k = 0;      // inner (1-based)
+  };
+  std::vector<SpatialInfo> spatial_info_;
+  GiNaC::exmap time_map_;  // symbol -> its time derivative
+};
+
+}  // namespace flexkane::gen

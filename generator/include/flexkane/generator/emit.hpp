@@ -1,0 +1,36 @@
+// Emitting a model's kernel set: derive, generate code, fill the template, write.
+#pragma once
+
+#include <map>
+#include <string>
+
+#include "flexkane/generator/model.hpp"
+
+namespace flexkane::gen {
+
+struct EmittedKernelSet {
+  std::string directory;  // e.g. "present_2x3", relative to the output root
+  std::string file_name;  // e.g. "fk_present_2x3.cpp"
+  std::string text;       // the whole source file
+  std::map<std::string, int> flops;  // adds and multiplies per kernel
+  int n_params = 0, n_constants = 0;
+  double derive_seconds = 0, emit_seconds = 0;
+};
+
+// Derives the model and returns the emitted source (nothing written).
+EmittedKernelSet emit_kernel_set(const ModelSpec& spec);
+
+// Writes the kernel set into out_dir (created if missing), atomically per file.
+// Returns the path of the written source. Throws EmitError naming the path.
+std::string write_kernel_set(const EmittedKernelSet& set, const std::string& out_dir);
+
+// 64-bit FNV-1a, as 16 hex digits: names the model spec in headers and cache keys.
+std::string fnv1a_hex(const std::string& text);
+
+// Replaces {{name}} placeholders; throws EmitError on a placeholder without a value.
+std::string fill_template(const std::string& tmpl, const std::map<std::string, std::string>& values);
+
+// The kernel template, embedded at build time from templates/kernel.cpp.in.
+const std::string& kernel_template();
+
+}  // namespace flexkane::gen

@@ -1,0 +1,519 @@
+#include "flexkane/generator/derivation.hpp"
+
+#include <algorithm>
+#include <sstream>
+
+#include "flexkane/generator/errors.hpp"
+
+namespace flexkane::gen {
+
+using namespace GiNaC;
+
+// ---------------------------------------------------------------- Series
+
+Series Series::of(const ex& d0, const ex& d1, const ex& d2) {
+  Series s;
+  s.c = {d0, d1, d2};
+  return s;
+}
+
+ex Series::upto(int order) const {
+  ex r = 0;
+  for (int k = 0; k <= std::min(order, kMaxOrder); ++k) r += c[k];
+  return r;
+}
+
+Series Series::truncated(int order) const {
+  Series s = *this;
+  for (int k = order + 1; k <= kMaxOrder; ++k) s.c[k] = 0;
+  return s;
+}
+
+Series Series::map(const std::function<ex(const ex&)>& f) const {
+  Series s;
+  for (int k = 0; k <= kMaxOrder; ++k) s.c[k] = f(c[k]);
+  return s;
+}
+
+Series Series::operator+(const Series& o) const {
+  Series s;
+  for (int k = 0; k <= kMaxOrder; ++k) s.c[k] = c[k] + o.c[k];
+  return s;
+}
+Series Series::operator-(const Series& o) const {
+  Series s;
+  for (int k = 0; k <= kMaxOrder; ++k) s.c[k] = c[k] - o.c[k];
+  return s;
+}
+Series Series::operator-() const {
+  return map([](const ex& e) { return -e; });
+}
+Series Series::operator*(const ex& f) const {
+  return map([&](const ex& e) { return (f * e).expand(); });
+}
+
+Series product(const Series& a, const Series& b, int order) {
+  Series s;
+  for (int k = 0; k <= std::min(order, Series::kMaxOrder); ++k) {
+    ex sum = 0;
+    for (int i = 0; i <= k; ++i) sum += a.c[i] * b.c[k - i];
+    s.c[k] = sum.expand();
+  }
+  return s;
+}
+
+Series dot(const Vec2& a, const Vec2& b, int order) {
+  return product(a.a1, b.a1, order) + product(a.a2, b.a2, order);
+}
+
+// ---------------------------------------------------------------- Symbols
+
+namespace {
+std::vector<symbol> make(const std::string& base, int n) {
+  std::vector<symbol> v;
+  for (int i = 1; i <= n; ++i) v.emplace_back(base + std::to_string(i));
+  return v;
+}
+constexpr int kStretchDerivatives = 3;  // phi1, phi1', phi1''
+constexpr int kBendingDerivatives = 4;  // phi2 .. phi2'''
+}  // namespace
+
+Symbols::Symbols(const ModelSpec& spec)
+    : t("t"), theta("theta"), xs("xs"), ys("ys"),
+      v1("v1"), v2("v2"), w3("w3"), v1d("v1d"), v2d("v2d"), w3d("w3d"),
+      q1(make("q1_", spec.n_stretch)), q2(make("q2_", spec.n_bending)),
+      q1d(make("q1d_", spec.n_stretch)), q2d(make("q2d_", spec.n_bending)),
+      q1dd(make("q1dd_", spec.n_stretch)), q2dd(make("q2dd_", spec.n_bending)),
+      T("T"), Ra1("Ra1"), Ra2("Ra2"), Rn1("Rn1"), Rn2("Rn2"),
+      rho("rho"), EA("EA"), EI("EI"), L("L"), dT("dT"), dR("dR"), x("x") {
+  n_stretch = spec.n_stretch;
+  n_bending = spec.n_bending;
+  n = n_stretch + n_bending + 3;
+  for (int d = 0; d < kStretchDerivatives; ++d) s.push_back(make("phi1" + std::string(d, 'p') + "_", n_stretch));
+  for (int d = 0; d < kBendingDerivatives; ++d) b.push_back(make("phi2" + std::string(d, 'p') + "_", n_bending));
+  inner.resize(n_bending);
+  for (int j = 0; j < n_bending; ++j)
+    for (int k = 0; k < n_bending; ++k)
+      inner[j].emplace_back("I_" + std::to_string(j + 1) + "_" + std::to_string(k + 1));
+
+  for (auto& v : q1) coordinates.push_back(v);
+  for (auto& v : q2) coordinates.push_back(v);
+  coordinates.insert(coordinates.end(), {xs, ys, theta});
+  for (auto& v : q1d) speeds.push_back(v);
+  for (auto& v : q2d) speeds.push_back(v);
+  speeds.insert(speeds.end(), {v1, v2, w3});
+  for (auto& v : q1dd) accelerations.push_back(v);
+  for (auto& v : q2dd) accelerations.push_back(v);
+  accelerations.insert(accelerations.end(), {v1d, v2d, w3d});
+  if (spec.loads.torque) loads.push_back(T);
+  if (spec.loads.force_a) loads.insert(loads.end(), {Ra1, Ra2});
+  if (spec.loads.force_n) loads.insert(loads.end(), {Rn1, Rn2});
+}
+
+// ---------------------------------------------------------------- ParamRegistry
+
+namespace {
+std::string factor_name(const SpatialFactor& f) {
+  return (f.field == 1 ? "s" : "b") + std::to_string(f.mode) + std::string(f.derivative, '\'');
+}
+const char* location_name(Location l) {
+  switch (l) {
+    case Location::L: return "L";
+    case Location::torque: return "dT";
+    case Location::force: return "dR";
+  }
+  return "?";
+}
+std::string weight_name(const Weight& w) {
+  if (w.kind == Weight::Kind::power_of_x) {
+    if (w.power == 0) return "";
+    return w.power == 1 ? "x" : "x^" + std::to_string(w.power);
+  }
+  if (!w.tail_factors.empty()) {
+    std::string body = w.power == 0 ? "" : (w.power == 1 ? "xi" : "xi^" + std::to_string(w.power));
+    for (const auto& f : w.tail_factors) body += (body.empty() ? "" : "*") + factor_name(f);
+    return "int_x^L(" + body + ")";
+  }
+  if (w.power == 0) return "(L-x)";
+  const std::string p = std::to_string(w.power + 1);
+  return "(L^" + p + "-x^" + p + ")/" + p;
+}
+}  // namespace
+
+std::tuple<int, int, std::vector<SpatialFactor>, Weight, std::string> ParamDesc::key() const {
+  // Properties keep their fixed order through the name position they were given.
+  return {static_cast<int>(kind), static_cast<int>(location), factors, weight,
+          kind == Kind::property ? std::string() : name};
+}
+
+ParamRegistry::ParamRegistry(const Symbols& s) : s_(s) {
+  for (const symbol& p : {s.rho, s.EA, s.EI, s.L, s.dT, s.dR}) {
+    ParamDesc d;
+    d.kind = ParamDesc::Kind::property;
+    d.name = p.get_name();
+    d.sym = p;
+    properties_.push_back(d);
+  }
+}
+
+ex ParamRegistry::integral(std::vector<SpatialFactor> factors, Weight w, Location upper) {
+  std::sort(factors.begin(), factors.end());
+  if (factors.empty()) {
+    if (w.kind != Weight::Kind::power_of_x || upper != Location::L)
+      throw UnsupportedIntegral(weight_name(w), "an integral without mode functions");
+    // int_0^L x^n dx in closed form.
+    return pow(s_.L, w.power + 1) / (w.power + 1);
+  }
+  auto key = std::make_tuple(static_cast<int>(ParamDesc::Kind::integral), static_cast<int>(upper), factors, w);
+  if (w.tail_factors.size() > 4) throw UnsupportedIntegral(weight_name(w), "more than 4 factors in a tail integral");
+  auto it = by_key_.find(key);
+  if (it != by_key_.end()) return it->second.sym;
+  std::string body = weight_name(w);
+  for (const auto& f : factors) body += (body.empty() ? "" : "*") + factor_name(f);
+  ParamDesc d;
+  d.kind = ParamDesc::Kind::integral;
+  d.location = upper;
+  d.factors = factors;
+  d.weight = w;
+  d.name = (upper == Location::L ? std::string("int(") : "int_0^" + std::string(location_name(upper)) + "(") + body + ")";
+  d.sym = symbol(d.name);
+  by_key_.emplace(key, d);
+  return d.sym;
+}
+
+ex ParamRegistry::point_value(const SpatialFactor& f, Location at) {
+  auto key = std::make_tuple(static_cast<int>(ParamDesc::Kind::point_value), static_cast<int>(at),
+                             std::vector<SpatialFactor>{f}, Weight{});
+  auto it = by_key_.find(key);
+  if (it != by_key_.end()) return it->second.sym;
+  ParamDesc d;
+  d.kind = ParamDesc::Kind::point_value;
+  d.location = at;
+  d.factors = {f};
+  d.name = factor_name(f) + "(" + location_name(at) + ")";
+  d.sym = symbol(d.name);
+  by_key_.emplace(key, d);
+  return d.sym;
+}
+
+ex ParamRegistry::property(Location at) const {
+  switch (at) {
+    case Location::L: return s_.L;
+    case Location::torque: return s_.dT;
+    case Location::force: return s_.dR;
+  }
+  return s_.L;
+}
+
+std::vector<ParamDesc> ParamRegistry::ordered() const {
+  std::vector<ParamDesc> out = properties_;
+  for (const auto& [k, d] : by_key_) out.push_back(d);  // by_key_ is ordered by structure
+  return out;
+}
+
+// ---------------------------------------------------------------- Derivation
+
+Derivation::Derivation(const ModelSpec& spec) : spec_(spec), s_(spec), params_(s_) {
+  validate(spec);
+  // Spatial symbols and what they stand for.
+  auto add_spatial = [&](const ex& e, SpatialInfo info) {
+    spatial_index_.emplace(e, static_cast<int>(spatial_info_.size()));
+    spatial_info_.push_back(info);
+  };
+  add_spatial(s_.x, {SpatialInfo::Kind::x, {}, 0, 0});
+  for (int d = 0; d < kStretchDerivatives; ++d)
+    for (int i = 0; i < s_.n_stretch; ++i) add_spatial(s_.s[d][i], {SpatialInfo::Kind::mode, {1, i + 1, d}, 0, 0});
+  for (int d = 0; d < kBendingDerivatives; ++d)
+    for (int i = 0; i < s_.n_bending; ++i) add_spatial(s_.b[d][i], {SpatialInfo::Kind::mode, {2, i + 1, d}, 0, 0});
+  for (int j = 0; j < s_.n_bending; ++j)
+    for (int k = j; k < s_.n_bending; ++k) add_spatial(s_.inner[j][k], {SpatialInfo::Kind::inner, {}, j + 1, k + 1});
+
+  // Time derivatives: q -> qdot -> qddot; rigid speeds -> their derivatives; theta' = w3.
+  for (int i = 0; i < s_.n_stretch; ++i) {
+    time_map_[s_.q1[i]] = s_.q1d[i];
+    time_map_[s_.q1d[i]] = s_.q1dd[i];
+  }
+  for (int i = 0; i < s_.n_bending; ++i) {
+    time_map_[s_.q2[i]] = s_.q2d[i];
+    time_map_[s_.q2d[i]] = s_.q2dd[i];
+  }
+  time_map_[s_.v1] = s_.v1d;
+  time_map_[s_.v2] = s_.v2d;
+  time_map_[s_.w3] = s_.w3d;
+  time_map_[s_.theta] = s_.w3;
+  time_map_[s_.xs] = s_.v1 * cos(s_.theta) - s_.v2 * sin(s_.theta);
+  time_map_[s_.ys] = s_.v1 * sin(s_.theta) + s_.v2 * cos(s_.theta);
+
+  derive_kinematics();
+  derive_generalized_forces();
+  derive_equations();
+  derive_outputs();
+}
+
+ex Derivation::time_derivative(const ex& e) const {
+  ex r = 0;
+  for (const auto& [sym, rate] : time_map_)
+    if (e.has(sym)) r += e.diff(ex_to<symbol>(sym)) * rate;
+  return r.expand();
+}
+Series Derivation::time_derivative(const Series& e) const {
+  return e.map([&](const ex& c) { return time_derivative(c); });
+}
+
+ex Derivation::space_derivative(const ex& e) const {
+  ex r = 0;
+  for (const auto& [sym, idx] : spatial_index_) {
+    if (!e.has(sym)) continue;
+    const SpatialInfo& info = spatial_info_[idx];
+    ex d;
+    switch (info.kind) {
+      case SpatialInfo::Kind::x: d = 1; break;
+      case SpatialInfo::Kind::mode: {
+        const auto& f = info.factor;
+        const auto& table = f.field == 1 ? s_.s : s_.b;
+        if (f.derivative + 1 >= static_cast<int>(table.size()))
+          throw StructureError("space derivative", "derivative " + std::to_string(f.derivative + 1) +
+                                                       " of mode function " + factor_name(f) + " is not carried");
+        d = table[f.derivative + 1][f.mode - 1];
+        break;
+      }
+      case SpatialInfo::Kind::inner: d = s_.b[1][info.j - 1] * s_.b[1][info.k - 1]; break;
+    }
+    r += e.diff(ex_to<symbol>(sym)) * d;
+  }
+  return r.expand();
+}
+Series Derivation::space_derivative(const Series& e) const {
+  return e.map([&](const ex& c) { return space_derivative(c); });
+}
+
+namespace {
+// Splits a product term into its factors with multiplicities.
+void factors_of(const ex& term, std::vector<std::pair<ex, int>>& out) {
+  if (is_a<mul>(term)) {
+    for (std::size_t i = 0; i < term.nops(); ++i) factors_of(term.op(i), out);
+  } else if (is_a<power>(term) && is_a<numeric>(term.op(1)) && ex_to<numeric>(term.op(1)).is_pos_integer()) {
+    out.emplace_back(term.op(0), ex_to<numeric>(term.op(1)).to_int());
+  } else {
+    out.emplace_back(term, 1);
+  }
+}
+std::string term_text(const ex& e) {
+  std::ostringstream o;
+  o << e;
+  return o.str();
+}
+}  // namespace
+
+ex Derivation::integrate(const ex& e) {
+  const ex ee = e.expand();
+  exvector out;
+  auto handle = [&](const ex& term) {
+    std::vector<std::pair<ex, int>> fs;
+    factors_of(term, fs);
+    ex rest = 1;
+    int xpow = 0;
+    std::vector<SpatialFactor> modes;
+    std::vector<std::pair<int, int>> inners;
+    for (const auto& [f, m] : fs) {
+      auto it = spatial_index_.find(f);
+      if (it == spatial_index_.end()) {
+        rest *= pow(f, m);
+        continue;
+      }
+      const SpatialInfo& info = spatial_info_[it->second];
+      for (int r = 0; r < m; ++r) {
+        if (info.kind == SpatialInfo::Kind::x) ++xpow;
+        else if (info.kind == SpatialInfo::Kind::mode) modes.push_back(info.factor);
+        else inners.emplace_back(info.j, info.k);
+      }
+    }
+    ex value;
+    if (inners.empty()) {
+      value = params_.integral(modes, {Weight::Kind::power_of_x, xpow}, Location::L);
+    } else if (inners.size() == 1) {
+      // int_0^L g(x) int_0^x f(xi) dxi dx = int_0^L f(xi) int_xi^L g(x) dx dxi, g = x^n prod modes;
+      // for g = x^n the tail is (L^(n+1) - xi^(n+1))/(n+1).
+      const auto [j, k] = inners.front();
+      std::sort(modes.begin(), modes.end());
+      value = params_.integral({{2, j, 1}, {2, k, 1}}, {Weight::Kind::tail, xpow, modes}, Location::L);
+    } else {
+      throw UnsupportedIntegral(term_text(term), "a product of two or more inner integrals");
+    }
+    out.push_back(rest * value);
+  };
+  if (is_a<add>(ee))
+    for (std::size_t i = 0; i < ee.nops(); ++i) handle(ee.op(i));
+  else if (!ee.is_zero())
+    handle(ee);
+  return ex(GiNaC::add(out)).expand();
+}
+
+ex Derivation::at(const ex& e, Location where) {
+  exmap m;
+  for (const auto& [sym, idx] : spatial_index_) {
+    if (!e.has(sym)) continue;
+    const SpatialInfo& info = spatial_info_[idx];
+    switch (info.kind) {
+      case SpatialInfo::Kind::x: m[sym] = params_.property(where); break;
+      case SpatialInfo::Kind::mode: m[sym] = params_.point_value(info.factor, where); break;
+      case SpatialInfo::Kind::inner:
+        m[sym] = params_.integral({{2, info.j, 1}, {2, info.k, 1}}, {Weight::Kind::power_of_x, 0}, where);
+        break;
+    }
+  }
+  return e.subs(m).expand();
+}
+Series Derivation::at(const Series& v, Location where) {
+  return v.map([&](const ex& c) { return at(c, where); });
+}
+Vec2 Derivation::at(const Vec2& v, Location where) { return {at(v.a1, where), at(v.a2, where)}; }
+
+namespace {
+// Partial derivative of a graded quantity with respect to a generalized speed. An elastic
+// speed carries degree 1, so the part of degree k+1 gives the part of degree k.
+Series partial(const Series& e, const ex& speed, bool elastic) {
+  Series r;
+  const symbol& s = ex_to<symbol>(speed);
+  for (int k = 0; k <= Series::kMaxOrder; ++k) {
+    const int from = elastic ? k + 1 : k;
+    r.c[k] = from <= Series::kMaxOrder ? e.c[from].diff(s).expand() : ex(0);
+  }
+  return r;
+}
+}  // namespace
+
+void Derivation::derive_kinematics() {
+  const Symbols& S = s_;
+  ex stretch = 0, lateral = 0;
+  for (int i = 0; i < S.n_stretch; ++i) stretch += S.s[0][i] * S.q1[i];
+  for (int i = 0; i < S.n_bending; ++i) lateral += S.b[0][i] * S.q2[i];
+  u2 = Series::of(0, lateral);
+  if (spec_.variant == Variant::classical) {
+    u1 = Series::of(0, stretch);  // Cartesian deformation variable, no coupling
+  } else {
+    // Eq. 10: u1 = s - 1/2 int_0^x (u2')^2 dxi, with int_0^x phi2_j' phi2_k' = I_jk (symmetric).
+    ex shortening = 0;
+    for (int j = 0; j < S.n_bending; ++j)
+      for (int k = 0; k < S.n_bending; ++k)
+        shortening += S.q2[j] * S.q2[k] * S.inner[std::min(j, k)][std::max(j, k)];
+    u1 = Series::of(0, stretch, (-shortening / 2).expand());
+  }
+  position = {Series::of(S.x) + u1, u2};
+  const Vec2 rdot{time_derivative(position.a1), time_derivative(position.a2)};
+  // v_P = v_O + d_A r/dt + w_A x r  (Eq. 4)
+  velocity.a1 = Series::of(S.v1) + rdot.a1 - position.a2 * S.w3;
+  velocity.a2 = Series::of(S.v2) + rdot.a2 + position.a1 * S.w3;
+  // a_P = d_A v/dt + w_A x v  (Eq. 5)
+  acceleration.a1 = time_derivative(velocity.a1) - velocity.a2 * S.w3;
+  acceleration.a2 = time_derivative(velocity.a2) + velocity.a1 * S.w3;
+  // w_B = (w3 + d(u2dot)/dx at x = dT) a3 (Eq. 6): no shear, the cross section follows u2'.
+  angular_velocity_B = Series::of(S.w3) + at(space_derivative(time_derivative(u2)), Location::torque);
+  velocity_Q = at(velocity, Location::force);
+
+  for (int r = 0; r < S.n; ++r) {
+    const bool elastic = r < S.n - 3;
+    const ex& u = S.speeds[r];
+    partial_velocity.push_back({partial(velocity.a1, u, elastic), partial(velocity.a2, u, elastic)});
+    partial_angular_velocity.push_back(partial(angular_velocity_B, u, elastic));
+    partial_velocity_Q.push_back({partial(velocity_Q.a1, u, elastic), partial(velocity_Q.a2, u, elastic)});
+  }
+  kinematics.clear();
+  for (const auto& v : S.q1d) kinematics.push_back(v);
+  for (const auto& v : S.q2d) kinematics.push_back(v);
+  kinematics.push_back(S.v1 * cos(S.theta) - S.v2 * sin(S.theta));
+  kinematics.push_back(S.v1 * sin(S.theta) + S.v2 * cos(S.theta));
+  kinematics.push_back(S.w3);
+}
+
+void Derivation::derive_generalized_forces() {
+  const Symbols& S = s_;
+  constexpr int first = 1;  // truncation order of the equations of motion
+  // U = 1/2 int EA (s')^2 dx + 1/2 int EI (u2'')^2 dx  (Eq. 25)
+  Series stretch;
+  for (int i = 0; i < S.n_stretch; ++i) stretch.c[1] += S.s[0][i] * S.q1[i];
+  const Series ds = space_derivative(stretch);
+  const Series ddu2 = space_derivative(space_derivative(u2));
+  strain_energy = (S.EA / 2 * integrate(product(ds, ds, 2).upto(2)) +
+                   S.EI / 2 * integrate(product(ddu2, ddu2, 2).upto(2))).expand();
+
+  // Force measure numbers in A: R = R1 a1 + R2 a2, with a force fixed in N resolved by theta.
+  ex R1 = 0, R2 = 0;
+  if (spec_.loads.force_a) {
+    R1 += S.Ra1;
+    R2 += S.Ra2;
+  }
+  if (spec_.loads.force_n) {
+    R1 += S.Rn1 * cos(S.theta) + S.Rn2 * sin(S.theta);
+    R2 += -S.Rn1 * sin(S.theta) + S.Rn2 * cos(S.theta);
+  }
+
+  generalized_inertia_force.clear();
+  generalized_active_force.clear();
+  for (int r = 0; r < S.n; ++r) {
+    // F*_r = -int rho a_P . v_P,r dx  (Eq. 19), first order
+    const ex integrand = dot(acceleration, partial_velocity[r], first).upto(first);
+    generalized_inertia_force.push_back((-S.rho * integrate(integrand)).expand());
+    // F_r = -dU/dq_r (Eqs. 21-23) + T . w_B,r + R . v_Q,r (Eq. 24)
+    ex F = 0;
+    if (r < S.n - 3) F -= strain_energy.diff(ex_to<symbol>(S.coordinates[r]));
+    if (spec_.loads.torque) F += S.T * partial_angular_velocity[r].upto(first);
+    F += R1 * partial_velocity_Q[r].a1.upto(first) + R2 * partial_velocity_Q[r].a2.upto(first);
+    generalized_active_force.push_back(F.expand());
+  }
+}
+
+ex Derivation::gram_entry(int r, int s, int order) {
+  return (s_.rho * integrate(dot(partial_velocity[r], partial_velocity[s], order).upto(order))).expand();
+}
+
+void Derivation::derive_equations() {
+  const Symbols& S = s_;
+  mass.assign(S.n, std::vector<ex>(S.n, 0));
+  forcing.assign(S.n, 0);
+  exmap rest;
+  for (const auto& a : S.accelerations) rest[a] = 0;
+  for (int r = 0; r < S.n; ++r) {
+    // Kane's equations F*_r + F_r = 0 (Eq. 26) = -sum_s M_rs udot_s + f_r.
+    const ex eq = (generalized_inertia_force[r] + generalized_active_force[r]).expand();
+    for (int s = 0; s < S.n; ++s) {
+      const symbol& a = ex_to<symbol>(S.accelerations[s]);
+      if (eq.degree(a) > 1)
+        throw StructureError("equation for " + ex_to<symbol>(S.speeds[r]).get_name(),
+                             "not linear in " + a.get_name());
+      mass[r][s] = (-eq.coeff(a, 1)).expand();
+    }
+    forcing[r] = eq.subs(rest).expand();
+  }
+  if (spec_.variant == Variant::present_sym) {
+    // Keep the whole first-order Gram matrix: M_rs = int rho v_r . v_s, symmetric.
+    for (int r = 0; r < S.n; ++r)
+      for (int s = r; s < S.n; ++s) {
+        mass[r][s] = gram_entry(r, s, 1);
+        mass[s][r] = mass[r][s];
+      }
+  }
+}
+
+void Derivation::derive_outputs() {
+  const Symbols& S = s_;
+  constexpr int second = 2;
+  outputs.assign(7, 0);
+  outputs[0] = at(u2, Location::L).upto(second);
+  outputs[1] = at(u1, Location::L).upto(second);
+  // Linear momentum int rho v dx, measure numbers in A, then resolved in N.
+  const ex P1 = S.rho * integrate(velocity.a1.upto(second));
+  const ex P2 = S.rho * integrate(velocity.a2.upto(second));
+  const ex c = cos(S.theta), sn = sin(S.theta);
+  outputs[2] = (P1 * c - P2 * sn).expand();
+  outputs[3] = (P1 * sn + P2 * c).expand();
+  // Angular momentum about O*: r_O x P + int rho r_OP x v dx (n3 component).
+  const ex rO1 = S.xs * c + S.ys * sn, rO2 = -S.xs * sn + S.ys * c;
+  const ex own = S.rho * integrate((product(position.a1, velocity.a2, second) -
+                                    product(position.a2, velocity.a1, second)).upto(second));
+  outputs[4] = (rO1 * P2 - rO2 * P1 + own).expand();
+  outputs[5] = (S.rho / 2 * integrate(dot(velocity, velocity, second).upto(second))).expand();
+  outputs[6] = strain_energy;
+}
+
+}  // namespace flexkane::gen

@@ -1,0 +1,44 @@
+# Runtime layer: Eigen, GSL, toml++, nlohmann-json; never GiNaC.
+
+# Scene data, load histories, result writing: shared by the modal runtime and the FE reference.
+add_library(flexkane_core STATIC
+  src/loads.cpp
+  src/result.cpp
+  src/scene_io.cpp)
+add_library(flexkane::core ALIAS flexkane_core)
+target_include_directories(flexkane_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(flexkane_core PUBLIC nlohmann_json::nlohmann_json
+                      PRIVATE tomlplusplus::tomlplusplus flexkane_warnings flexkane_sanitize)
+target_compile_features(flexkane_core PUBLIC cxx_std_20)
+
+# The nonlinear finite-element reference (its own directory and target).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fe/CMakeLists.txt)
+  add_subdirectory(fe)
+endif()
+
+# Modal runtime: mode families, modal integrals, kernel registry and on-demand kernels, GSL
+# integration.
+# The ABI header travels inside the runtime: on-demand kernels are compiled against it.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/include/flexkane/kernel_abi.h FLEXKANE_ABI_HEADER_TEXT)
+configure_file(abi_header_embedded.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/abi_header_embedded.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/include/flexkane/kernel_abi.h)
+
+add_library(flexkane_runtime STATIC
+  ${CMAKE_CURRENT_BINARY_DIR}/abi_header_embedded.cpp
+  src/modes.cpp
+  src/modal_integrals.cpp
+  src/kernel_registry.cpp
+  src/kernel_cache.cpp
+  src/modal_system.cpp
+  src/simulate.cpp)
+add_library(flexkane::runtime ALIAS flexkane_runtime)
+target_include_directories(flexkane_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(flexkane_runtime
+  PUBLIC flexkane_core flexkane_kernels Eigen3::Eigen GSL::gsl
+  PRIVATE flexkane_warnings flexkane_sanitize ${CMAKE_DL_LIBS})
+# What the on-demand kernel builder needs to know about this build.
+target_compile_definitions(flexkane_runtime PRIVATE
+  FLEXKANE_CXX_COMPILER="${CMAKE_CXX_COMPILER}"
+  FLEXKANE_VERSION="${PROJECT_VERSION}")
+
+add_subdirectory(cli)

@@ -1,0 +1,11 @@
+# Command line: the top layer; it may link the generator (flexkane generate) and the FE.
+add_executable(flexkane main.cpp)
+target_link_libraries(flexkane PRIVATE flexkane_runtime CLI11::CLI11 flexkane_warnings flexkane_sanitize)
+if(FLEXKANE_WITH_GENERATOR)
+  target_link_libraries(flexkane PRIVATE flexkane_generator)
+  target_compile_definitions(flexkane PRIVATE FLEXKANE_HAVE_GENERATOR=1)
+endif()
+if(TARGET flexkane_fe)
+  target_link_libraries(flexkane PRIVATE flexkane_fe)
+  target_compile_definitions(flexkane PRIVATE FLEXKANE_HAVE_FE=1)
+endif()

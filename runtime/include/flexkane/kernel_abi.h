@@ -1,0 +1,148 @@
+/* flexkane kernel ABI: the flat C interface between emitted kernels and the runtime.
+ *
+ * A kernel set is the code emitted for one model (variant, stretch modes mu1, bending
+ * modes mu2, load terms). Every symbol carries the model prefix fk_<model>_.
+ *
+ * Layout, with n = mu1 + mu2 + 3:
+ *   q (n)  generalized coordinates  q1_1..q1_mu1 (m), q2_1..q2_mu2 (m), x*, y* (m, in N), theta (rad)
+ *   u (n)  generalized speeds       q1dot_1.., q2dot_1.. (m/s), v1, v2 (m/s, in frame A), w3 (rad/s)
+ *   loads  T (N m, about a3 at x = dT), Ra1, Ra2 (N, force at x = dR along a1, a2),
+ *          Rn1, Rn2 (N, force at x = dR along n1, n2) -- only the ones the model carries
+ *   p      model parameters: properties (rho kg/m, EA N, EI N m^2, L m, dT m, dR m) and the
+ *          modal integrals and point values described by fk_param_info
+ *   c      constants: fk_<model>_constants(p, c) computes them once per parameter set;
+ *          every other kernel reads c, never p.
+ *
+ * The equations of motion are  qdot = kinematics(q, u),  M(q) udot = f(t, q, u, loads).
+ * Matrices are column-major. Kernels write only the structurally nonzero entries of their
+ * output (listed in the pattern of fk_model_info): zero-fill an output buffer once.
+ * Every kernel returns 0 on success.
+ */
+#ifndef FLEXKANE_KERNEL_ABI_H
+#define FLEXKANE_KERNEL_ABI_H
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define FK_ABI_VERSION 1
+
+/* A mode function factor: field 1 = stretch s (axial mode functions), 2 = bending u2;
+ * mode is 1-based; derivative is the order of d/dx (x in m). */
+typedef struct fk_spatial_factor {
+  int field;
+  int mode;
+  int derivative;
+} fk_spatial_factor;
+
+/* One term coefficient * L^power_of_L * x^power_of_x of a weight polynomial. */
+typedef struct fk_weight_term {
+  double coefficient;
+  int power_of_L;
+  int power_of_x;
+} fk_weight_term;
+
+typedef enum fk_param_kind {
+  FK_PARAM_PROPERTY = 0,    /* rho, EA, EI, L, dT, dR: given by the scene */
+  FK_PARAM_INTEGRAL = 1,    /* int_0^upper weight(x) * prod factors(x) dx */
+  FK_PARAM_POINT_VALUE = 2  /* the single factor evaluated at the location */
+} fk_param_kind;
+
+typedef enum fk_location {
+  FK_LOCATION_NONE = 0,
+  FK_LOCATION_L = 1,      /* x = L, the right end */
+  FK_LOCATION_TORQUE = 2, /* x = dT */
+  FK_LOCATION_FORCE = 3   /* x = dR */
+} fk_location;
+
+#define FK_MAX_FACTORS 4
+#define FK_MAX_WEIGHT_TERMS 2
+
+/* An integral is  int_0^upper w(x) prod factors(x) dx  with the weight
+ *   w(x) = sum of weight terms                                (n_tail_factors == 0; none: 1)
+ *   w(x) = int_x^L xi^tail_power_of_x prod tail_factors(xi) dxi (n_tail_factors > 0)
+ * The second form comes from swapping the order of a double integral whose outer
+ * integrand holds mode functions. A point value is its single factor at the location. */
+typedef struct fk_param_info {
+  const char* name;
+  int kind;     /* fk_param_kind */
+  int location; /* upper limit of an integral, or where a point value is taken */
+  int n_factors;
+  fk_spatial_factor factors[FK_MAX_FACTORS];
+  int n_weight_terms; /* 0 means weight 1 */
+  fk_weight_term weight[FK_MAX_WEIGHT_TERMS];
+  int n_tail_factors;
+  fk_spatial_factor tail_factors[FK_MAX_FACTORS];
+  int tail_power_of_x;
+} fk_param_info;
+
+/* Structurally nonzero entries of a column-major rows x cols output. */
+typedef struct fk_pattern {
+  int rows;
+  int cols;
+  int nnz;
+  const int* index; /* column-major linear indices, ascending */
+} fk_pattern;
+
+typedef int (*fk_constants_fn)(const double* p, double* c);
+typedef int (*fk_mass_fn)(const double* q, const double* c, double* M);
+typedef int (*fk_forcing_fn)(double t, const double* q, const double* u, const double* loads,
+                             const double* c, double* f);
+typedef int (*fk_mass_jacobian_fn)(const double* q, const double* c, const double* a,
+                                   double* D);
+typedef int (*fk_kinematics_fn)(const double* q, const double* u, double* qdot);
+typedef int (*fk_kinematics_jacobian_fn)(const double* q, const double* u, double* J);
+typedef int (*fk_outputs_fn)(const double* q, const double* u, const double* c, double* out);
+
+/* Names of the outputs kernel's entries, in order. */
+#define FK_OUTPUT_TIP_LATERAL 0 /* u2(L), m, frame A */
+#define FK_OUTPUT_TIP_AXIAL 1   /* u1(L), m, frame A */
+#define FK_OUTPUT_MOMENTUM_N1 2 /* linear momentum, kg m/s, frame N */
+#define FK_OUTPUT_MOMENTUM_N2 3
+#define FK_OUTPUT_ANGULAR_MOMENTUM 4 /* about O*, along n3, kg m^2/s */
+#define FK_OUTPUT_KINETIC_ENERGY 5   /* J */
+#define FK_OUTPUT_STRAIN_ENERGY 6    /* J */
+#define FK_N_OUTPUTS 7
+
+typedef struct fk_model_info {
+  int abi_version;
+  const char* generator_version;
+  const char* model;   /* e.g. "present_2x3", the symbol prefix without fk_ */
+  const char* variant; /* "present", "present-sym", "classical" */
+  const char* model_hash;
+  int n_stretch;
+  int n_bending;
+  int n; /* generalized coordinates = generalized speeds */
+  const char* const* coordinate_names;
+  const char* const* speed_names;
+  int n_loads;
+  const char* const* load_names;
+  int n_params;
+  const fk_param_info* params;
+  int n_constants;
+  /* 1 when M's elastic columns do not depend on q (present, classical): M = M0 + [0 | C(q)]. */
+  int mass_elastic_columns_constant;
+  int mass_symmetric; /* 1 for present-sym */
+  fk_pattern mass_pattern;              /* n x n */
+  fk_pattern mass_rigid_columns_pattern; /* n x 3 */
+  fk_pattern forcing_jacobian_pattern;  /* n x 2n: [df/dq | df/du] */
+  fk_pattern mass_jacobian_pattern;     /* n x n: D_rk = sum_s dM_rs/dq_k a_s */
+  fk_pattern kinematics_jacobian_pattern; /* n x 2n */
+  fk_constants_fn constants;
+  fk_mass_fn mass;
+  fk_mass_fn mass_rigid_columns; /* the last 3 columns of M, an n x 3 output */
+  fk_forcing_fn forcing;
+  fk_forcing_fn forcing_jacobian;
+  fk_mass_jacobian_fn mass_jacobian;
+  fk_kinematics_fn kinematics;
+  fk_kinematics_jacobian_fn kinematics_jacobian;
+  fk_outputs_fn outputs;
+} fk_model_info;
+
+typedef const fk_model_info* (*fk_info_fn)(void);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* FLEXKANE_KERNEL_ABI_H */

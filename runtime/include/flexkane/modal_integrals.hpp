@@ -1,0 +1,28 @@
+// Values of a kernel's parameters: properties, modal integrals and point values.
+#pragma once
+
+#include <vector>
+
+#include "flexkane/kernel_abi.h"
+#include "flexkane/modes.hpp"
+
+namespace flexkane {
+
+struct ParameterInputs {
+  double rho = 0, EA = 0, EI = 0, L = 0;  // kg/m, N, N m^2, m
+  double dT = 0, dR = 0;                  // torque and force locations, m from the left end
+};
+
+// One parameter's value. Integrals use Gauss-Legendre quadrature of `order` points on
+// [0, upper] (order 0 picks one that resolves the modes involved, see default_order()).
+double parameter_value(const fk_param_info& param, const ModeFamily& modes, const ParameterInputs& in,
+                       int order = 0);
+
+// Every parameter of a kernel, in its metadata order.
+std::vector<double> parameter_values(const fk_model_info& info, const ModeFamily& modes,
+                                     const ParameterInputs& in, int order = 0);
+
+// Enough points for products of the modes in `param` (the highest mode sets the wavenumber).
+int default_order(const fk_param_info& param);
+
+}  // namespace flexkane

@@ -1,0 +1,113 @@
+// A kernel set bound to a scene: the first-order system y' = F(t, y) that GSL integrates.
+//
+// State y = [q (n), u (n)] in the ABI's order (see kernel_abi.h). Each evaluation computes
+// M(q) and f, solves M udot = f, and checks the mass matrix; nothing is allocated here.
+#pragma once
+
+#include <Eigen/Dense>
+#include <string>
+#include <vector>
+
+#include "flexkane/kernel_abi.h"
+#include "flexkane/modes.hpp"
+#include "flexkane/scene.hpp"
+
+namespace flexkane {
+
+enum class MassSolve {
+  automatic,   // structured for present/classical, cholesky for present-sym
+  structured,  // M = M0 + [0 | C(q) - C0]: M0^-1 once, a 3x3 capacitance solve per call
+  lu,          // partial-pivot LU of M(q) every call
+  cholesky     // LLT of M(q) every call (symmetric M only)
+};
+MassSolve parse_mass_solve(const std::string& name);  // throws std::invalid_argument
+std::string to_string(MassSolve s);
+
+// Why an evaluation failed (SPEC: failure criteria); kind is empty while all is well.
+struct Failure {
+  std::string kind;  // singular_mass | not_finite | step_floor | step_budget | gsl
+  std::string reason;
+  double t = 0;
+};
+
+// Load magnitudes resolved once into the kernel's load slots (T, Ra1, Ra2, Rn1, Rn2).
+class KernelLoads {
+ public:
+  KernelLoads() = default;
+  // Throws std::invalid_argument if the scene has loads the kernel does not carry, or two
+  // torques (or forces) at different points.
+  KernelLoads(const fk_model_info& info, const Scene& scene);
+  void evaluate(double t, double* loads) const;
+  double torque_location() const { return dT_; }
+  double force_location() const { return dR_; }
+
+ private:
+  struct Term {
+    int slot;
+    const TimeHistory* history;
+    double factor;
+  };
+  std::vector<Term> terms_;
+  int n_slots_ = 0;
+  double dT_ = 0, dR_ = 0;
+};
+
+class ModalSystem {
+ public:
+  ModalSystem(const fk_model_info& info, const Scene& scene, MassSolve solve = MassSolve::automatic,
+              const ModeFamily& modes = CantileverModes());
+
+  const fk_model_info& info() const { return info_; }
+  int n() const { return n_; }
+  int dimension() const { return 2 * n_; }
+  MassSolve mass_solve() const { return solve_; }
+
+  // y' = F(t, y). Returns 0, or -1 after recording a Failure (never throws).
+  int rhs(double t, const double* y, double* dydt);
+  // dF/dy (row-major, 2n x 2n, as GSL wants) and dF/dt. Returns 0 or -1 like rhs.
+  int jacobian(double t, const double* y, double* dfdy, double* dfdt);
+
+  // FK_OUTPUT_* quantities at a state.
+  void outputs(const double* y, double* out) const;
+  // det M(q) / det M(0) and the reciprocal condition number of M(q) (L1 estimate).
+  void mass_health(const double* y, double* det_ratio, double* rcond) const;
+  // Smallest singular value of M(q) (an SVD: for charts, not for the hot path).
+  double mass_smallest_singular_value(const double* y) const;
+
+  // Initial state from the scene (undeformed; rigid velocities resolved into frame A).
+  std::vector<double> initial_state(const Scene& scene) const;
+
+  const Failure& failure() const { return failure_; }
+  void clear_failure() { failure_ = {}; }
+  long rhs_evaluations() const { return rhs_evals_; }
+  long jacobian_evaluations() const { return jac_evals_; }
+  double rcond_floor() const { return rcond_floor_; }
+  void set_rcond_floor(double f) { rcond_floor_ = f; }
+
+  const std::vector<double>& parameters() const { return p_; }
+  const std::vector<double>& constants() const { return c_; }
+  const Eigen::MatrixXd& mass_at_rest() const { return M0_; }
+
+ private:
+  int fail(const char* kind, std::string reason, double t);
+
+  const fk_model_info& info_;
+  int n_;
+  MassSolve solve_;
+  KernelLoads loads_;
+  std::vector<double> p_, c_;
+  double rcond_floor_ = 1e-13;
+  Failure failure_;
+  long rhs_evals_ = 0, jac_evals_ = 0;
+
+  // Preallocated work (mutable: const queries reuse it).
+  mutable Eigen::MatrixXd M_, M0_, M0inv_, C_, C0_, Z_;
+  mutable Eigen::VectorXd f_, udot_, y0_, loads_buf_;
+  mutable Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
+  mutable Eigen::LLT<Eigen::MatrixXd> llt_;
+  double det0_sign_ = 1;
+  mutable Eigen::MatrixXd J_, D_, Jk_, dfdu_;
+  std::vector<double> work_dy_, work_fp_, work_fm_;
+};
+
+}  // namespace flexkane

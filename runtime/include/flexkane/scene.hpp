@@ -1,0 +1,119 @@
+// A scene: the beam, its loads, its initial state, and how to integrate and sample it.
+// Plain data; parsing and validation live in scene_io.hpp. Units SI throughout.
+#pragma once
+
+#include <cmath>
+#include <limits>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace flexkane {
+
+// Homogeneous Euler-Bernoulli beam (SPEC, Table 1).
+struct Beam {
+  double rho = 0;  // mass per unit length, kg/m
+  double EA = 0;   // axial stiffness, N
+  double EI = 0;   // bending stiffness, N m^2
+  double L = 0;    // length, m
+  // Radius of gyration squared I/S (m^2), for models that carry rotary inertia (FE).
+  // NaN when the scene gave EA and EI directly without S and I.
+  double I_over_S = std::numeric_limits<double>::quiet_NaN();
+
+  // Reference time t* = sqrt(rho L^4 / EI), s (paper Eq. 46).
+  double reference_time() const { return std::sqrt(rho * L * L * L * L / EI); }
+  // Slenderness alpha = sqrt(S L^2 / I) = sqrt(EA L^2 / EI) (paper Eq. 54).
+  double slenderness() const { return std::sqrt(EA * L * L / EI); }
+};
+
+// Time history of a load's magnitude.
+struct TimeHistory {
+  enum class Kind {
+    cosine_pulse,      // Eq. 68: amplitude (1 - cos(2 pi t / t_f)) on 0 < t < t_f
+    smooth_trapezoid,  // Eq. 69: rise over t_r, hold, fall over t_r, zero after t_f
+    constant,          // amplitude on [t_start, t_end)
+    tabulated,         // piecewise linear through (times, values); 0 outside
+    scaled             // factor * (the history of the load named `source`)
+  };
+  Kind kind = Kind::constant;
+  double amplitude = 0;  // Tmax (N m) or Rmax (N)
+  double t_rise = 0;     // t_r, s (smooth_trapezoid)
+  double t_final = 0;    // t_f, s (cosine_pulse, smooth_trapezoid)
+  double t_start = 0;    // s (constant)
+  double t_end = std::numeric_limits<double>::infinity();  // s (constant)
+  std::vector<double> times, values;                        // tabulated
+  std::string source;                                       // scaled
+  double factor = 1;                                        // scaled
+};
+
+enum class Direction { n1, n2, a1, a2 };  // n: Newtonian frame; a: left-end cross section A
+
+struct Load {
+  enum class Kind { torque, force };
+  std::string name;       // the scene's table name, e.g. "torque" or "force"
+  Kind kind = Kind::torque;
+  double location = 0;    // distance from the left end O along the undeformed axis, m
+  Direction direction = Direction::n1;  // forces only; a torque acts along n3 = a3
+  TimeHistory history;
+};
+
+struct Initial {
+  double x = 0, y = 0;   // position of the left end O in N, m
+  double theta = 0;      // angle from n1 to a1, rad
+  double vx = 0, vy = 0; // velocity of O in N, m/s
+  double omega = 0;      // angular velocity, rad/s
+};
+
+struct Integrator {
+  std::string stepper = "rkf45";  // rkf45 | rkck | rk8pd | msbdf | rk4imp (modal); the FE has its own
+  double rtol = 1e-8;
+  double atol = 1e-10;
+  double first_step = 1e-4;  // s
+  double step_floor = 1e-12; // s: a step below this is a failure
+  long step_budget = 5'000'000;
+  // Modal methods: how M udot = f is solved (auto | structured | lu | cholesky) and the
+  // reciprocal condition number below which the mass matrix counts as singular.
+  std::string mass_solve = "auto";
+  double rcond_floor = 1e-13;
+};
+
+struct Output {
+  double t_end = 15;        // s
+  double interval = 0.01;   // sampling interval of history.csv, s
+};
+
+// Settings of the nonlinear FE reference (SPEC "Nonlinear FE reference").
+struct FeSettings {
+  int elements = 40;
+  double rho_infinity = 1.0;   // generalized-alpha spectral radius at infinity (1 = no dissipation)
+  double time_step = 1e-3;     // s; fixed step unless adaptive
+  bool adaptive = false;
+  double newton_tol = 1e-10;   // relative residual tolerance
+  int newton_max_iterations = 25;
+  double shear_factor = 5.0 / 6.0;  // for beam theories that carry shear
+  double poisson = 0.3;
+};
+
+struct Scene {
+  std::string file;     // where it came from, for messages
+  std::map<std::string, int> key_lines;  // "beam.rho" -> its line in the file, for messages
+  std::string title;
+  Beam beam;
+  std::string method = "present";  // present | present-sym | classical | fe
+  int stretch = 2;
+  int bending = 3;
+  std::vector<Load> loads;
+  Initial initial;
+  Integrator integrator;
+  Output output;
+  FeSettings fe;
+};
+
+// Value of a history at time t; a `scaled` history needs the scene (load_value).
+double history_value(const TimeHistory& history, double t);
+// Value of a load's history at time t (resolves `scaled` through the scene's other loads).
+double load_value(const Scene& scene, const Load& load, double t);
+// Times where a load's history is not smooth (starts, ends, kinks), sorted, within [0, t_end].
+std::vector<double> load_breakpoints(const Scene& scene, double t_end);
+
+}  // namespace flexkane

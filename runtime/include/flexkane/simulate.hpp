@@ -1,0 +1,38 @@
+// Running a scene with a modal method: kernel lookup, GSL odeiv2 integration with the error
+// handler off, output sampling, failure policy.
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include "flexkane/kernels.hpp"
+#include "flexkane/result.hpp"
+#include "flexkane/scene.hpp"
+
+namespace flexkane {
+
+struct SimulateOptions {
+  KernelOptions kernels;
+  // Called now and then with the time reached (s); may be empty.
+  std::function<void(double t)> progress;
+  // Extra history columns: mass health (det ratio, rcond) at every sample.
+  bool mass_health = true;
+  // Also the smallest singular value of M at every sample (an SVD each: for charts).
+  bool mass_singular_value = false;
+};
+
+// Turns GSL's abort-on-error handler off, once per process (every status is mapped instead).
+void gsl_errors_off();
+
+// The kernel request a scene implies (method, modes, load terms).
+KernelRequest kernel_request(const Scene& scene, bool minimal_loads = false);
+
+// Integrates scene with scene.method in {present, present-sym, classical}. Never throws for a
+// numerical failure: the result says what failed, when, and keeps the history up to there.
+// Throws std::invalid_argument / KernelError for a scene or model that cannot be set up.
+RunResult simulate_modal(const Scene& scene, const SimulateOptions& options = {});
+
+// Names of the steppers simulate_modal accepts.
+bool is_modal_stepper(const std::string& name);
+
+}  // namespace flexkane

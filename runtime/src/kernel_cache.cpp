@@ -1,0 +1,265 @@
+// On-demand kernels: generate (a separate process: the runtime never links GiNaC), compile
+// with the system compiler, install atomically into a cache keyed by a hash, dlopen.
+#include <dlfcn.h>
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+
+#include "flexkane/kernels.hpp"
+
+extern char** environ;
+extern const char* const flexkane_abi_header_text;  // abi_header_embedded.cpp
+
+namespace flexkane {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string env(const char* name) {
+  const char* v = std::getenv(name);
+  return v ? std::string(v) : std::string();
+}
+
+std::string fnv1a_hex(const std::string& text) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char ch : text) {
+    h ^= ch;
+    h *= 1099511628211ull;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& a : v) s += (s.empty() ? "" : " ") + a;
+  return s;
+}
+
+// Runs argv (no shell) with stdout and stderr appended to log_path; returns the exit status,
+// or -1 if it could not be started (errno kept in *spawn_error).
+int run(const std::vector<std::string>& argv, const std::string& log_path, int* spawn_error) {
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  pid_t pid;
+  const int rc = posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) {
+    *spawn_error = rc;
+    return -1;
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) return -1;
+  }
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  return 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+}
+
+std::string read_file(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::ostringstream o;
+  o << f.rdbuf();
+  return o.str();
+}
+
+void write_file(const fs::path& p, const std::string& text) {
+  std::ofstream f(p, std::ios::binary);
+  f << text;
+  if (!f) throw KernelError("cannot write " + p.string());
+}
+
+std::string default_cache_dir() {
+  if (auto d = env("FLEXKANE_CACHE_DIR"); !d.empty()) return d;
+  if (auto d = env("XDG_CACHE_HOME"); !d.empty()) return d + "/flexkane";
+  if (auto d = env("HOME"); !d.empty()) return d + "/.cache/flexkane";
+  return (fs::temp_directory_path() / "flexkane-cache").string();
+}
+
+std::string default_compiler() {
+  if (auto c = env("CXX"); !c.empty()) return c;
+#ifdef FLEXKANE_CXX_COMPILER
+  return FLEXKANE_CXX_COMPILER;
+#else
+  return "c++";
+#endif
+}
+
+// First line that `argv --version` prints, cached per argv.
+std::string version_of(const std::vector<std::string>& argv, const fs::path& scratch) {
+  static std::mutex m;
+  static std::map<std::vector<std::string>, std::string> cache;
+  std::lock_guard<std::mutex> lock(m);
+  if (auto it = cache.find(argv); it != cache.end()) return it->second;
+  const fs::path log = scratch / (".version." + std::to_string(::getpid()) + "." + fnv1a_hex(join(argv)));
+  std::vector<std::string> a = argv;
+  a.push_back("--version");
+  int err = 0;
+  const int rc = run(a, log.string(), &err);
+  std::string text = read_file(log);
+  std::error_code ec;
+  fs::remove(log, ec);
+  if (rc != 0) {
+    std::string why = rc < 0 ? std::string(std::strerror(err)) : "exit status " + std::to_string(rc);
+    throw KernelError("cannot run '" + join(a) + "': " + why);
+  }
+  text = text.substr(0, text.find('\n'));
+  cache.emplace(argv, text);
+  return text;
+}
+
+struct Loaded {
+  void* handle = nullptr;
+  const fk_model_info* info = nullptr;
+};
+
+// dlopen a cached kernel and check that it is the model asked for.
+Loaded load(const fs::path& so, const std::string& model) {
+  Loaded l;
+  l.handle = dlopen(so.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (!l.handle) throw KernelError("cannot load " + so.string() + ": " + dlerror());
+  const std::string sym = "fk_" + model + "_info";
+  auto fn = reinterpret_cast<fk_info_fn>(dlsym(l.handle, sym.c_str()));
+  if (!fn) throw KernelError(so.string() + " has no symbol " + sym);
+  l.info = fn();
+  if (!l.info || l.info->abi_version != FK_ABI_VERSION || model != l.info->model)
+    throw KernelError(so.string() + " does not hold the kernels of " + model + " for ABI version " +
+                      std::to_string(FK_ABI_VERSION));
+  return l;
+}
+
+std::mutex g_mutex;
+std::map<std::string, const fk_model_info*> g_loaded;  // by cache key hash
+
+}  // namespace
+
+std::vector<std::string> kernel_compile_flags() {
+  // -O2, not -Ofast: NaN and IEEE semantics stay intact (a failed run must see its NaN).
+  return {"-std=c++17", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra"};
+}
+
+std::string kernel_cache_key(const KernelRequest& r, const KernelOptions& o) {
+  const std::string compiler = o.compiler.empty() ? default_compiler() : o.compiler;
+  std::vector<std::string> gen = o.generator;
+  if (gen.empty())
+    if (auto g = env("FLEXKANE_GENERATOR"); !g.empty()) gen = {g};
+  if (gen.empty())
+    throw KernelError("no kernel is shipped for " + r.describe() +
+                      " and no generator is available to make one: build flexkane with the generator "
+                      "(libginac-dev installed) or set FLEXKANE_GENERATOR to a flexkane-gen executable");
+  const std::string cache = o.cache_dir.empty() ? default_cache_dir() : o.cache_dir;
+  std::error_code ec;
+  fs::create_directories(cache, ec);
+  if (ec) throw KernelError("cannot create the kernel cache " + cache + ": " + ec.message());
+  std::ostringstream k;
+  k << "flexkane kernel cache key\n"
+    << "abi " << FK_ABI_VERSION << "\n"
+    << "generator " << version_of(gen, cache) << "\n"
+    << "variant " << r.variant << "\nstretch " << r.stretch << "\nbending " << r.bending << "\n"
+    << "loads " << r.loads_argument() << "\n"
+    << "compiler " << compiler << " | " << version_of({compiler}, cache) << "\n"
+    << "flags " << join(kernel_compile_flags()) << "\n";
+  return k.str();
+}
+
+const fk_model_info& find_kernel(const KernelRequest& r, const KernelOptions& o) {
+  const std::string model = r.model_name();
+  if (const fk_model_info* s = find_shipped_kernel(model)) return *s;
+  if (!o.allow_on_demand) throw KernelError("no kernel is shipped for " + r.describe() + " (on-demand kernels are off)");
+  if (r.stretch < 0 || r.stretch > 40 || r.bending < 1 || r.bending > 40)
+    throw KernelError("mode counts out of range for " + r.describe() + ": stretch 0..40, bending 1..40");
+
+  std::lock_guard<std::mutex> lock(g_mutex);
+  const std::string key = kernel_cache_key(r, o);
+  const std::string hash = fnv1a_hex(key);
+  if (auto it = g_loaded.find(hash); it != g_loaded.end()) return *it->second;
+
+  const fs::path cache = o.cache_dir.empty() ? default_cache_dir() : o.cache_dir;
+  const fs::path entry = cache / (model + "-" + hash);
+  auto log = [&](const std::string& m) {
+    if (o.log) o.log(m);
+  };
+  // A complete entry has its key file written last, before the directory was renamed in.
+  if (fs::exists(entry / "key.txt") && read_file(entry / "key.txt") == key) {
+    Loaded l = load(entry / "kernel.so", model);
+    g_loaded.emplace(hash, l.info);
+    return *l.info;
+  }
+
+  log("generating and compiling kernels for " + r.describe() + " (first use; cached in " + entry.string() + ")");
+  std::string tmpl = (cache / (".build-" + model + "-" + hash + "-XXXXXX")).string();
+  std::vector<char> buf(tmpl.begin(), tmpl.end());
+  buf.push_back('\0');
+  if (!::mkdtemp(buf.data())) throw KernelError("cannot create a build directory in " + cache.string() + ": " + std::strerror(errno));
+  const fs::path build(buf.data());
+
+  std::vector<std::string> gen = o.generator;
+  if (gen.empty()) gen = {env("FLEXKANE_GENERATOR")};
+  gen.insert(gen.end(), {"--variant", r.variant, "--stretch", std::to_string(r.stretch), "--bending",
+                         std::to_string(r.bending), "--loads", r.loads_argument(), "--out", build.string(), "--quiet"});
+  const fs::path gen_log = build / "generate.log";
+  int err = 0;
+  int rc = run(gen, gen_log.string(), &err);
+  if (rc != 0)
+    throw KernelError("the generator failed for " + r.describe() + " (" +
+                      (rc < 0 ? std::string(std::strerror(err)) : "exit status " + std::to_string(rc)) +
+                      "); see " + gen_log.string());
+  const fs::path source = build / ("fk_" + model + ".cpp");
+  if (!fs::exists(source)) throw KernelError("the generator wrote no " + source.string() + "; see " + gen_log.string());
+
+  fs::create_directories(build / "include" / "flexkane");
+  write_file(build / "include" / "flexkane" / "kernel_abi.h", flexkane_abi_header_text);
+  const std::string compiler = o.compiler.empty() ? default_compiler() : o.compiler;
+  std::vector<std::string> cc{compiler};
+  for (const auto& f : kernel_compile_flags()) cc.push_back(f);
+  cc.insert(cc.end(), {"-I", (build / "include").string(), "-o", (build / "kernel.so").string(), source.string()});
+  const fs::path cc_log = build / "compile.log";
+  rc = run(cc, cc_log.string(), &err);
+  if (rc != 0)
+    throw KernelError("the compiler '" + compiler + "' failed on the kernels of " + r.describe() + " (" +
+                      (rc < 0 ? std::string(std::strerror(err)) : "exit status " + std::to_string(rc)) +
+                      "); see " + cc_log.string());
+  write_file(build / "key.txt", key);
+
+  // Atomic install: the directory appears whole under its final name, or not at all. If
+  // another process installed the same key first, its entry is as good as ours.
+  std::error_code ec;
+  fs::rename(build, entry, ec);
+  if (ec) {
+    if (fs::exists(entry / "key.txt") && read_file(entry / "key.txt") == key) {
+      fs::remove_all(build, ec);
+    } else {
+      // A stale or broken entry under our name: replace it through a side name.
+      const fs::path stale = cache / (".stale-" + model + "-" + hash + "-" + std::to_string(::getpid()));
+      std::error_code e2;
+      fs::rename(entry, stale, e2);
+      fs::rename(build, entry, e2);
+      if (e2) throw KernelError("cannot install the kernels into " + entry.string() + ": " + e2.message());
+      fs::remove_all(stale, e2);
+    }
+  }
+  Loaded l = load(entry / "kernel.so", model);
+  g_loaded.emplace(hash, l.info);
+  return *l.info;
+}
+
+}  // namespace flexkane

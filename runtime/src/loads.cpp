@@ -1,0 +1,91 @@
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+#include "flexkane/scene.hpp"
+
+namespace flexkane {
+namespace {
+
+const Load* find_load(const Scene& scene, const std::string& name) {
+  for (const auto& l : scene.loads)
+    if (l.name == name) return &l;
+  return nullptr;
+}
+
+double history_value(const Scene& scene, const TimeHistory& h, double t, int depth) {
+  using std::numbers::pi;
+  switch (h.kind) {
+    case TimeHistory::Kind::cosine_pulse:  // paper Eq. 68, as printed
+      return (t > 0 && t < h.t_final) ? h.amplitude * (1 - std::cos(2 * pi * t / h.t_final)) : 0.0;
+    case TimeHistory::Kind::smooth_trapezoid: {  // paper Eq. 69
+      const double tr = h.t_rise, tf = h.t_final;
+      if (t <= 0 || t >= tf) return 0.0;
+      if (t < tr) return h.amplitude * (t / tr - std::sin(2 * pi * t / tr) / (2 * pi));
+      if (t < tf - tr) return h.amplitude;
+      const double s = tf - t;
+      return h.amplitude * (s / tr - std::sin(2 * pi * s / tr) / (2 * pi));
+    }
+    case TimeHistory::Kind::constant:
+      return (t >= h.t_start && t < h.t_end) ? h.amplitude : 0.0;
+    case TimeHistory::Kind::tabulated: {
+      if (h.times.empty() || t < h.times.front() || t > h.times.back()) return 0.0;
+      auto it = std::upper_bound(h.times.begin(), h.times.end(), t);
+      if (it == h.times.end()) return h.values.back();
+      const std::size_t k = static_cast<std::size_t>(it - h.times.begin());
+      const double t0 = h.times[k - 1], t1 = h.times[k];
+      const double w = (t - t0) / (t1 - t0);
+      return (1 - w) * h.values[k - 1] + w * h.values[k];
+    }
+    case TimeHistory::Kind::scaled: {
+      if (depth > 16) throw std::runtime_error("load history '" + h.source + "': scaling loop");
+      const Load* src = find_load(scene, h.source);
+      if (!src) throw std::runtime_error("load history refers to unknown load '" + h.source + "'");
+      return h.factor * history_value(scene, src->history, t, depth + 1);
+    }
+  }
+  return 0.0;
+}
+
+void add_breakpoints(const Scene& scene, const TimeHistory& h, std::vector<double>& out, int depth) {
+  switch (h.kind) {
+    case TimeHistory::Kind::cosine_pulse: out.push_back(h.t_final); break;
+    case TimeHistory::Kind::smooth_trapezoid:
+      out.insert(out.end(), {h.t_rise, h.t_final - h.t_rise, h.t_final});
+      break;
+    case TimeHistory::Kind::constant: out.insert(out.end(), {h.t_start, h.t_end}); break;
+    case TimeHistory::Kind::tabulated: out.insert(out.end(), h.times.begin(), h.times.end()); break;
+    case TimeHistory::Kind::scaled:
+      if (depth > 16) return;
+      if (const Load* src = find_load(scene, h.source)) add_breakpoints(scene, src->history, out, depth + 1);
+      break;
+  }
+}
+
+}  // namespace
+
+double history_value(const TimeHistory& history, double t) {
+  if (history.kind == TimeHistory::Kind::scaled)
+    throw std::invalid_argument("a scaled history needs its scene to be evaluated");
+  static const Scene no_scene;
+  return history_value(no_scene, history, t, 0);
+}
+
+double load_value(const Scene& scene, const Load& load, double t) {
+  return history_value(scene, load.history, t, 0);
+}
+
+std::vector<double> load_breakpoints(const Scene& scene, double t_end) {
+  std::vector<double> all;
+  for (const auto& l : scene.loads) add_breakpoints(scene, l.history, all, 0);
+  std::vector<double> out;
+  for (double b : all)
+    if (std::isfinite(b) && b > 0 && b < t_end) out.push_back(b);
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+}  // namespace flexkane

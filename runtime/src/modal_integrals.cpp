@@ -1,0 +1,131 @@
+#include "flexkane/modal_integrals.hpp"
+
+#include <gsl/gsl_integration.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+
+namespace flexkane {
+namespace {
+
+double location_value(int location, const ParameterInputs& in) {
+  switch (location) {
+    case FK_LOCATION_L: return in.L;
+    case FK_LOCATION_TORQUE: return in.dT;
+    case FK_LOCATION_FORCE: return in.dR;
+    default: throw std::invalid_argument("parameter without a location");
+  }
+}
+
+// GSL's Gauss-Legendre nodes are exact to rounding only for its precomputed orders; others
+// it computes on the fly, good to ~1e-11 only (measured: orders 56 and 192 integrate 1 to
+// 7e-12 and 8e-11). GSL 2.7 tabulates 2..20, 32, 64, 96, 100, 128, 256, 512, 1024.
+// So every requested order is rounded up to a precomputed one.
+int precomputed_order(int order) {
+  for (int n : {20, 32, 64, 96, 100, 128, 256, 512, 1024})
+    if (n >= order) return n;
+  return 1024;
+}
+
+// GSL's fixed Gauss-Legendre tables, built once per order and shared.
+const gsl_integration_glfixed_table* table(int requested) {
+  const int order = precomputed_order(requested);
+  static std::mutex m;
+  static std::map<int, std::unique_ptr<gsl_integration_glfixed_table, void (*)(gsl_integration_glfixed_table*)>> tables;
+  std::lock_guard<std::mutex> lock(m);
+  auto it = tables.find(order);
+  if (it == tables.end()) {
+    gsl_integration_glfixed_table* t = gsl_integration_glfixed_table_alloc(static_cast<std::size_t>(order));
+    if (!t) throw std::runtime_error("cannot allocate a Gauss-Legendre table of order " + std::to_string(order));
+    it = tables.emplace(order, decltype(tables)::mapped_type(t, gsl_integration_glfixed_table_free)).first;
+  }
+  return it->second.get();
+}
+
+// int_x^L xi^p prod tail_factors(xi) dxi, by Gauss-Legendre on [x, L].
+double tail_integral(const fk_param_info& param, const ModeFamily& modes, double L, double x, int n) {
+  if (x >= L) return 0.0;
+  const gsl_integration_glfixed_table* t = table(n);
+  double sum = 0;
+  for (std::size_t i = 0; i < t->n; ++i) {
+    double xi, wi;
+    gsl_integration_glfixed_point(x, L, i, &xi, &wi, t);
+    double prod = std::pow(xi, param.tail_power_of_x);
+    for (int k = 0; k < param.n_tail_factors; ++k) {
+      const auto& f = param.tail_factors[k];
+      prod *= modes.value(f.field, f.mode, f.derivative, xi, L);
+    }
+    sum += wi * prod;
+  }
+  return sum;
+}
+
+}  // namespace
+
+int default_order(const fk_param_info& param) {
+  int top = 1;
+  for (int i = 0; i < param.n_factors; ++i) top = std::max(top, param.factors[i].mode);
+  for (int i = 0; i < param.n_tail_factors; ++i) top = std::max(top, param.tail_factors[i].mode);
+  // Each factor oscillates with about (2 top - 1) pi / 2 per unit xi; products of up to
+  // four add their wavenumbers. 24 points per factor-mode keeps the rule well past that.
+  return 32 + 12 * top * std::max(1, param.n_factors);
+}
+
+double parameter_value(const fk_param_info& param, const ModeFamily& modes, const ParameterInputs& in,
+                       int order) {
+  const std::string name = param.name;
+  switch (param.kind) {
+    case FK_PARAM_PROPERTY:
+      if (name == "rho") return in.rho;
+      if (name == "EA") return in.EA;
+      if (name == "EI") return in.EI;
+      if (name == "L") return in.L;
+      if (name == "dT") return in.dT;
+      if (name == "dR") return in.dR;
+      throw std::invalid_argument("kernel parameter '" + name + "' is not a known property");
+    case FK_PARAM_POINT_VALUE: {
+      if (param.n_factors != 1) throw std::invalid_argument("point value '" + name + "' must have one factor");
+      const auto& f = param.factors[0];
+      return modes.value(f.field, f.mode, f.derivative, location_value(param.location, in), in.L);
+    }
+    case FK_PARAM_INTEGRAL: {
+      const double upper = location_value(param.location, in);
+      if (upper == 0) return 0.0;
+      const int n = precomputed_order(order > 0 ? order : default_order(param));
+      const gsl_integration_glfixed_table* t = table(n);
+      double sum = 0;
+      for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i) {
+        double xi, wi;
+        gsl_integration_glfixed_point(0.0, upper, i, &xi, &wi, t);
+        double w = param.n_weight_terms == 0 ? 1.0 : 0.0;
+        for (int k = 0; k < param.n_weight_terms; ++k) {
+          const auto& term = param.weight[k];
+          w += term.coefficient * std::pow(in.L, term.power_of_L) * std::pow(xi, term.power_of_x);
+        }
+        if (param.n_tail_factors > 0) w = tail_integral(param, modes, in.L, xi, n);
+        double prod = w;
+        for (int k = 0; k < param.n_factors; ++k) {
+          const auto& f = param.factors[k];
+          prod *= modes.value(f.field, f.mode, f.derivative, xi, in.L);
+        }
+        sum += wi * prod;
+      }
+      return sum;
+    }
+  }
+  throw std::invalid_argument("kernel parameter '" + name + "' has an unknown kind");
+}
+
+std::vector<double> parameter_values(const fk_model_info& info, const ModeFamily& modes,
+                                     const ParameterInputs& in, int order) {
+  std::vector<double> p(static_cast<std::size_t>(info.n_params));
+  for (int i = 0; i < info.n_params; ++i) p[i] = parameter_value(info.params[i], modes, in, order);
+  return p;
+}
+
+}  // namespace flexkane

@@ -1,0 +1,263 @@
+#include "flexkane/modal_system.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+#include "flexkane/modal_integrals.hpp"
+
+namespace flexkane {
+
+MassSolve parse_mass_solve(const std::string& name) {
+  if (name == "auto" || name == "automatic") return MassSolve::automatic;
+  if (name == "structured") return MassSolve::structured;
+  if (name == "lu") return MassSolve::lu;
+  if (name == "cholesky") return MassSolve::cholesky;
+  throw std::invalid_argument("mass solve '" + name + "': expected auto, structured, lu or cholesky");
+}
+
+std::string to_string(MassSolve s) {
+  switch (s) {
+    case MassSolve::automatic: return "auto";
+    case MassSolve::structured: return "structured";
+    case MassSolve::lu: return "lu";
+    case MassSolve::cholesky: return "cholesky";
+  }
+  return "?";
+}
+
+// ---------------------------------------------------------------- loads
+
+KernelLoads::KernelLoads(const fk_model_info& info, const Scene& scene) : n_slots_(info.n_loads) {
+  auto slot_of = [&](const char* name) {
+    for (int i = 0; i < info.n_loads; ++i)
+      if (std::strcmp(info.load_names[i], name) == 0) return i;
+    return -1;
+  };
+  bool have_torque = false, have_force = false;
+  for (const Load& l : scene.loads) {
+    // Resolve a chain of scaled histories to its source once.
+    const TimeHistory* h = &l.history;
+    double factor = 1;
+    for (int depth = 0; h->kind == TimeHistory::Kind::scaled; ++depth) {
+      if (depth > 16) throw std::invalid_argument("load '" + l.name + "': its scaled history refers back to itself");
+      const Load* src = nullptr;
+      for (const Load& o : scene.loads)
+        if (o.name == h->source) src = &o;
+      if (!src) throw std::invalid_argument("load '" + l.name + "' scales unknown load '" + h->source + "'");
+      factor *= h->factor;
+      h = &src->history;
+    }
+    const char* slot_name = "T";
+    if (l.kind == Load::Kind::torque) {
+      if (have_torque && l.location != dT_)
+        throw std::invalid_argument("torques at two points (" + std::to_string(dT_) + " m and " +
+                                    std::to_string(l.location) + " m): a kernel carries one torque point");
+      have_torque = true;
+      dT_ = l.location;
+    } else {
+      if (have_force && l.location != dR_)
+        throw std::invalid_argument("forces at two points (" + std::to_string(dR_) + " m and " +
+                                    std::to_string(l.location) + " m): a kernel carries one force point");
+      have_force = true;
+      dR_ = l.location;
+      switch (l.direction) {
+        case Direction::a1: slot_name = "Ra1"; break;
+        case Direction::a2: slot_name = "Ra2"; break;
+        case Direction::n1: slot_name = "Rn1"; break;
+        case Direction::n2: slot_name = "Rn2"; break;
+      }
+    }
+    const int slot = slot_of(slot_name);
+    if (slot < 0)
+      throw std::invalid_argument("load '" + l.name + "' needs the kernel term " + slot_name + ", which model " +
+                                  info.model + " does not carry");
+    terms_.push_back({slot, h, factor});
+  }
+}
+
+void KernelLoads::evaluate(double t, double* loads) const {
+  for (int i = 0; i < n_slots_; ++i) loads[i] = 0;
+  for (const Term& term : terms_) loads[term.slot] += term.factor * history_value(*term.history, t);
+}
+
+// ---------------------------------------------------------------- system
+
+ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolve solve, const ModeFamily& modes)
+    : info_(info), n_(info.n), solve_(solve), loads_(info, scene) {
+  if (solve_ == MassSolve::automatic)
+    solve_ = info.mass_symmetric ? MassSolve::cholesky : (info.mass_elastic_columns_constant ? MassSolve::structured : MassSolve::lu);
+  if (solve_ == MassSolve::structured && !info.mass_elastic_columns_constant)
+    throw std::invalid_argument(std::string("the structured mass solve needs constant elastic columns; model ") +
+                                info.model + " has not");
+  if (solve_ == MassSolve::cholesky && !info.mass_symmetric)
+    throw std::invalid_argument(std::string("a Cholesky mass solve needs a symmetric mass matrix; model ") + info.model +
+                                " has not");
+  rcond_floor_ = scene.integrator.rcond_floor;
+  ParameterInputs in{scene.beam.rho, scene.beam.EA, scene.beam.EI, scene.beam.L, loads_.torque_location(),
+                     loads_.force_location()};
+  p_ = parameter_values(info, modes, in);
+  c_.assign(static_cast<std::size_t>(std::max(1, info.n_constants)), 0.0);
+  info.constants(p_.data(), c_.data());
+
+  const int n = n_;
+  M_ = Eigen::MatrixXd::Zero(n, n);
+  M0_ = Eigen::MatrixXd::Zero(n, n);
+  C_ = Eigen::MatrixXd::Zero(n, 3);
+  C0_ = Eigen::MatrixXd::Zero(n, 3);
+  Z_ = Eigen::MatrixXd::Zero(n, 3);
+  f_ = Eigen::VectorXd::Zero(n);
+  udot_ = Eigen::VectorXd::Zero(n);
+  y0_ = Eigen::VectorXd::Zero(n);
+  loads_buf_ = Eigen::VectorXd::Zero(std::max(1, info.n_loads));
+  J_ = Eigen::MatrixXd::Zero(n, 2 * n);
+  Jk_ = Eigen::MatrixXd::Zero(n, 2 * n);
+  D_ = Eigen::MatrixXd::Zero(n, n);
+  dfdu_ = Eigen::MatrixXd::Zero(n, 2 * n);
+  lu_ = Eigen::PartialPivLU<Eigen::MatrixXd>(n);
+  work_dy_.assign(static_cast<std::size_t>(2 * n), 0.0);
+  work_fp_ = work_dy_;
+  work_fm_ = work_dy_;
+  llt_ = Eigen::LLT<Eigen::MatrixXd>(n);
+
+  const std::vector<double> q0(static_cast<std::size_t>(n), 0.0);
+  info.mass(q0.data(), c_.data(), M0_.data());
+  info.mass_rigid_columns(q0.data(), c_.data(), C0_.data());
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu0(M0_);
+  const double det0 = lu0.determinant();
+  if (!(std::isfinite(det0)) || det0 == 0 || lu0.rcond() < rcond_floor_)
+    throw std::invalid_argument(std::string("the mass matrix of ") + info.model +
+                                " is singular at rest for this beam (rcond " + std::to_string(lu0.rcond()) + ")");
+  det0_sign_ = det0 > 0 ? 1 : -1;
+  M0inv_ = lu0.inverse();
+}
+
+int ModalSystem::fail(const char* kind, std::string reason, double t) {
+  if (failure_.kind.empty()) failure_ = {kind, std::move(reason), t};
+  return -1;
+}
+
+int ModalSystem::rhs(double t, const double* y, double* dydt) {
+  ++rhs_evals_;
+  const int n = n_;
+  const double* q = y;
+  const double* u = y + n;
+  info_.kinematics(q, u, dydt);
+  loads_.evaluate(t, loads_buf_.data());
+  info_.forcing(t, q, u, loads_buf_.data(), c_.data(), f_.data());
+  double* udot = dydt + n;
+  Eigen::Map<Eigen::VectorXd> ud(udot, n);
+
+  switch (solve_) {
+    case MassSolve::structured: {
+      // M = M0 + dC E^T with dC = C(q) - C0 and E^T picking the rigid accelerations:
+      // M^-1 f = y - Z K^-1 y_r,  y = M0^-1 f,  Z = M0^-1 dC,  K = I + E^T Z  (Woodbury), and
+      // det M / det M0 = det K (matrix determinant lemma): its sign must stay positive.
+      info_.mass_rigid_columns(q, c_.data(), C_.data());
+      C_ -= C0_;
+      Z_.noalias() = M0inv_ * C_;
+      y0_.noalias() = M0inv_ * f_;
+      Eigen::Matrix3d K = Z_.bottomRows<3>();
+      K += Eigen::Matrix3d::Identity();
+      const double det = K.determinant();
+      if (!(det > 0)) return fail("singular_mass", "det M(q) changed sign from its value at q = 0 (det M/det M0 = " + std::to_string(det) + ")", t);
+      const Eigen::Matrix3d Kinv = K.inverse();
+      const double rc = 1.0 / (K.cwiseAbs().colwise().sum().maxCoeff() * Kinv.cwiseAbs().colwise().sum().maxCoeff());
+      if (rc < rcond_floor_) return fail("singular_mass", "the mass matrix is near singular (rcond of M0^-1 M " + std::to_string(rc) + ")", t);
+      const Eigen::Vector3d w = Kinv * y0_.tail<3>();
+      ud.noalias() = y0_ - Z_ * w;
+      break;
+    }
+    case MassSolve::lu: {
+      info_.mass(q, c_.data(), M_.data());
+      lu_.compute(M_);
+      const double det = lu_.determinant();
+      if (!(det * det0_sign_ > 0)) return fail("singular_mass", "det M(q) changed sign from its value at q = 0", t);
+      const double rc = lu_.rcond();
+      if (rc < rcond_floor_) return fail("singular_mass", "the mass matrix is near singular (rcond " + std::to_string(rc) + ")", t);
+      ud.noalias() = lu_.solve(f_);
+      break;
+    }
+    case MassSolve::cholesky: {
+      info_.mass(q, c_.data(), M_.data());
+      llt_.compute(M_);
+      if (llt_.info() != Eigen::Success) return fail("singular_mass", "the Cholesky factorization of the symmetric mass matrix failed (M(q) not positive definite)", t);
+      const double rc = llt_.rcond();
+      if (rc < rcond_floor_) return fail("singular_mass", "the mass matrix is near singular (rcond " + std::to_string(rc) + ")", t);
+      ud.noalias() = llt_.solve(f_);
+      break;
+    }
+    case MassSolve::automatic: break;
+  }
+  for (int i = 0; i < 2 * n; ++i)
+    if (!std::isfinite(dydt[i])) return fail("not_finite", "a derivative is not finite", t);
+  return 0;
+}
+
+int ModalSystem::jacobian(double t, const double* y, double* dfdy, double* dfdt) {
+  ++jac_evals_;
+  const int n = n_, N = 2 * n;
+  double* dy = work_dy_.data();
+  if (rhs(t, y, dy) != 0) return -1;
+  const double* q = y;
+  const double* u = y + n;
+  // Rows of q': the kinematics Jacobian.
+  Jk_.setZero();
+  info_.kinematics_jacobian(q, u, Jk_.data());
+  // Rows of u': M^-1 ([df/dq | df/du] - [D(udot) | 0]).
+  loads_.evaluate(t, loads_buf_.data());
+  J_.setZero();
+  info_.forcing_jacobian(t, q, u, loads_buf_.data(), c_.data(), J_.data());
+  D_.setZero();
+  info_.mass_jacobian(q, c_.data(), dy + n, D_.data());
+  J_.leftCols(n) -= D_;
+  M_.setZero();
+  info_.mass(q, c_.data(), M_.data());
+  lu_.compute(M_);
+  dfdu_ = lu_.solve(J_);
+  for (int r = 0; r < N; ++r)
+    for (int k = 0; k < N; ++k) dfdy[r * N + k] = r < n ? Jk_(r, k) : dfdu_(r - n, k);
+  // dF/dt: only the loads depend on t explicitly; a central difference of F in t.
+  const double h = 1e-6 * std::max(1.0, std::abs(t));
+  double* fp = work_fp_.data();
+  double* fm = work_fm_.data();
+  if (rhs(t + h, y, fp) != 0 || rhs(t - h, y, fm) != 0) return -1;
+  for (int i = 0; i < N; ++i) dfdt[i] = (fp[i] - fm[i]) / (2 * h);
+  return 0;
+}
+
+void ModalSystem::outputs(const double* y, double* out) const {
+  for (int i = 0; i < FK_N_OUTPUTS; ++i) out[i] = 0;
+  info_.outputs(y, y + n_, c_.data(), out);
+}
+
+void ModalSystem::mass_health(const double* y, double* det_ratio, double* rcond) const {
+  M_.setZero();
+  info_.mass(y, c_.data(), M_.data());
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu(M_);
+  *det_ratio = lu.determinant() * M0inv_.determinant();
+  *rcond = lu.rcond();
+}
+
+double ModalSystem::mass_smallest_singular_value(const double* y) const {
+  M_.setZero();
+  info_.mass(y, c_.data(), M_.data());
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(M_);
+  return svd.singularValues().minCoeff();
+}
+
+std::vector<double> ModalSystem::initial_state(const Scene& scene) const {
+  const int n = n_;
+  std::vector<double> y(static_cast<std::size_t>(2 * n), 0.0);
+  const Initial& in = scene.initial;
+  y[n - 3] = in.x;
+  y[n - 2] = in.y;
+  y[n - 1] = in.theta;
+  const double c = std::cos(in.theta), s = std::sin(in.theta);
+  y[2 * n - 3] = c * in.vx + s * in.vy;   // v1 = v_O . a1
+  y[2 * n - 2] = -s * in.vx + c * in.vy;  // v2 = v_O . a2
+  y[2 * n - 1] = in.omega;
+  return y;
+}
+
+}  // namespace flexkane

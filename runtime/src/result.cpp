@@ -1,0 +1,98 @@
+#include "flexkane/result.hpp"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace flexkane {
+
+std::size_t History::column(const std::string& name) const {
+  for (std::size_t i = 0; i < columns.size(); ++i)
+    if (columns[i] == name) return i;
+  throw std::out_of_range("history has no column '" + name + "'");
+}
+
+nlohmann::json RunResult::summary() const {
+  nlohmann::json j = extra;
+  j["status"] = ok ? "ok" : "failed";
+  if (!ok) {
+    j["reason"] = reason;
+    j["failure"] = failure;
+  }
+  j["t_reached"] = t_reached;
+  j["steps"] = steps;
+  j["rhs_evals"] = rhs_evals;
+  j["wall_s"] = wall_s;
+  j["cpu_s"] = cpu_s;
+  j["method"] = method;
+  j["samples"] = history.rows.size();
+  return j;
+}
+
+void write_file_atomic(const std::string& path, const std::string& text) {
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  std::string tmpl = (dir / ("." + target.filename().string() + ".XXXXXX")).string();
+  std::vector<char> buf(tmpl.begin(), tmpl.end());
+  buf.push_back('\0');
+  const int fd = ::mkstemp(buf.data());
+  if (fd < 0) throw std::runtime_error("cannot create a temporary file beside " + path + ": " + std::strerror(errno));
+  const std::string tmp(buf.data());
+  std::size_t off = 0;
+  while (off < text.size()) {
+    const ssize_t w = ::write(fd, text.data() + off, text.size() - off);
+    if (w < 0) {
+      const int e = errno;
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      throw std::runtime_error("cannot write " + path + ": " + std::strerror(e));
+    }
+    off += static_cast<std::size_t>(w);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+    ::unlink(tmp.c_str());
+    throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
+  }
+  ::chmod(tmp.c_str(), 0644);
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int e = errno;
+    ::unlink(tmp.c_str());
+    throw std::runtime_error("cannot move the finished file into " + path + ": " + std::strerror(e));
+  }
+}
+
+namespace {
+std::string csv_text(const History& h) {
+  std::string out;
+  for (std::size_t i = 0; i < h.columns.size(); ++i) out += (i ? "," : "") + h.columns[i];
+  out += '\n';
+  char buf[40];
+  for (const auto& row : h.rows) {
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      std::snprintf(buf, sizeof buf, "%s%.10g", i ? "," : "", row[i]);
+      out += buf;
+    }
+    out += '\n';
+  }
+  return out;
+}
+}  // namespace
+
+void write_run(const std::string& dir, const RunResult& result) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("cannot create output directory " + dir + ": " + ec.message());
+  // History first, summary last: a summary present means the history beside it is whole.
+  write_file_atomic((std::filesystem::path(dir) / "history.csv").string(), csv_text(result.history));
+  write_file_atomic((std::filesystem::path(dir) / "summary.json").string(), result.summary().dump(2) + "\n");
+}
+
+}  // namespace flexkane

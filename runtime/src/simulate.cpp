@@ -1,0 +1,235 @@
+#include "flexkane/simulate.hpp"
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_odeiv2.h>
+#include <time.h>
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+
+#include "flexkane/modal_system.hpp"
+
+namespace flexkane {
+
+void gsl_errors_off() {
+  static std::once_flag once;
+  std::call_once(once, [] { gsl_set_error_handler_off(); });
+}
+
+namespace {
+
+const gsl_odeiv2_step_type* stepper_type(const std::string& name) {
+  if (name == "rkf45") return gsl_odeiv2_step_rkf45;
+  if (name == "rkck") return gsl_odeiv2_step_rkck;
+  if (name == "rk8pd") return gsl_odeiv2_step_rk8pd;
+  if (name == "rk4imp") return gsl_odeiv2_step_rk4imp;
+  if (name == "msbdf") return gsl_odeiv2_step_msbdf;
+  if (name == "bsimp") return gsl_odeiv2_step_bsimp;
+  return nullptr;
+}
+
+// C callbacks: no exception crosses them (ModalSystem::rhs never throws).
+int rhs_callback(double t, const double y[], double dydt[], void* params) {
+  auto* sys = static_cast<ModalSystem*>(params);
+  return sys->rhs(t, y, dydt) == 0 ? GSL_SUCCESS : GSL_EBADFUNC;
+}
+
+int jacobian_callback(double t, const double y[], double* dfdy, double dfdt[], void* params) {
+  auto* sys = static_cast<ModalSystem*>(params);
+  return sys->jacobian(t, y, dfdy, dfdt) == 0 ? GSL_SUCCESS : GSL_EBADFUNC;
+}
+
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+template <class T, void (*Free)(T*)>
+struct Deleter {
+  void operator()(T* p) const { Free(p); }
+};
+
+}  // namespace
+
+bool is_modal_stepper(const std::string& name) { return stepper_type(name) != nullptr; }
+
+KernelRequest kernel_request(const Scene& scene, bool minimal_loads) {
+  KernelRequest r;
+  r.variant = scene.method;
+  r.stretch = scene.stretch;
+  r.bending = scene.bending;
+  if (minimal_loads) {
+    r.torque = r.force_a = r.force_n = false;
+    for (const Load& l : scene.loads) {
+      if (l.kind == Load::Kind::torque) r.torque = true;
+      else if (l.direction == Direction::a1 || l.direction == Direction::a2) r.force_a = true;
+      else r.force_n = true;
+    }
+  }
+  return r;
+}
+
+RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
+  gsl_errors_off();
+  if (scene.method != "present" && scene.method != "present-sym" && scene.method != "classical")
+    throw std::invalid_argument("method '" + scene.method + "' is not a modal method");
+  const gsl_odeiv2_step_type* type = stepper_type(scene.integrator.stepper);
+  if (!type)
+    throw std::invalid_argument("stepper '" + scene.integrator.stepper +
+                                "': expected rkf45, rkck, rk8pd, rk4imp, msbdf or bsimp");
+  const KernelRequest request = kernel_request(scene);
+  const fk_model_info& info = find_kernel(request, options.kernels);
+  ModalSystem sys(info, scene, parse_mass_solve(scene.integrator.mass_solve));
+
+  const int N = sys.dimension();
+  const int n = sys.n();
+  gsl_odeiv2_system gsys{rhs_callback, jacobian_callback, static_cast<std::size_t>(N), &sys};
+  std::unique_ptr<gsl_odeiv2_step, Deleter<gsl_odeiv2_step, gsl_odeiv2_step_free>> step(
+      gsl_odeiv2_step_alloc(type, static_cast<std::size_t>(N)));
+  std::unique_ptr<gsl_odeiv2_control, Deleter<gsl_odeiv2_control, gsl_odeiv2_control_free>> control(
+      gsl_odeiv2_control_y_new(scene.integrator.atol, scene.integrator.rtol));
+  std::unique_ptr<gsl_odeiv2_evolve, Deleter<gsl_odeiv2_evolve, gsl_odeiv2_evolve_free>> evolve(
+      gsl_odeiv2_evolve_alloc(static_cast<std::size_t>(N)));
+  if (!step || !control || !evolve) throw std::runtime_error("GSL could not allocate the integrator");
+  gsl_odeiv2_step_set_driver(step.get(), nullptr);
+
+  RunResult result;
+  result.method = scene.method;
+  History& h = result.history;
+  h.columns.insert(h.columns.end(), {"momentum_n1", "momentum_n2", "angular_momentum", "kinetic_energy",
+                                     "strain_energy"});
+  if (options.mass_health) h.columns.insert(h.columns.end(), {"mass_det_ratio", "mass_rcond"});
+  if (options.mass_singular_value) h.columns.push_back("mass_min_singular_value");
+
+  std::vector<double> y = sys.initial_state(scene);
+  std::vector<double> last_good = y;
+  double out[FK_N_OUTPUTS];
+  auto record = [&](double t, const std::vector<double>& state) {
+    sys.outputs(state.data(), out);
+    std::vector<double> row{t, state[n - 3], state[n - 2], state[n - 1], out[FK_OUTPUT_TIP_LATERAL],
+                            out[FK_OUTPUT_TIP_AXIAL], out[FK_OUTPUT_MOMENTUM_N1], out[FK_OUTPUT_MOMENTUM_N2],
+                            out[FK_OUTPUT_ANGULAR_MOMENTUM], out[FK_OUTPUT_KINETIC_ENERGY], out[FK_OUTPUT_STRAIN_ENERGY]};
+    if (options.mass_health) {
+      double det = 0, rc = 0;
+      sys.mass_health(state.data(), &det, &rc);
+      row.push_back(det);
+      row.push_back(rc);
+    }
+    if (options.mass_singular_value) row.push_back(sys.mass_smallest_singular_value(state.data()));
+    h.add(std::move(row));
+  };
+
+  const auto wall0 = std::chrono::steady_clock::now();
+  const double cpu0 = thread_cpu_seconds();
+  const double t_end = scene.output.t_end;
+  const double dt_out = scene.output.interval;
+  const std::vector<double> breaks = load_breakpoints(scene, t_end);
+  std::size_t next_break = 0;
+  double t = 0, hstep = scene.integrator.first_step;
+  long steps = 0;
+  record(0, y);
+  long sample = 1;
+  std::string failure, reason;
+  double t_fail = 0;
+  while (failure.empty()) {
+    const double t_sample = std::min(t_end, static_cast<double>(sample) * dt_out);
+    while (next_break < breaks.size() && breaks[next_break] <= t) ++next_break;
+    // Stop exactly at the next sample or load breakpoint, whichever comes first.
+    const double target = next_break < breaks.size() ? std::min(t_sample, breaks[next_break]) : t_sample;
+    while (t < target) {
+      const int status = gsl_odeiv2_evolve_apply(evolve.get(), control.get(), step.get(), &gsys, &t, target, &hstep, y.data());
+      if (status == GSL_EBADFUNC) {
+        failure = sys.failure().kind.empty() ? "gsl" : sys.failure().kind;
+        reason = sys.failure().reason;
+        t_fail = sys.failure().t;
+        break;
+      }
+      if (status != GSL_SUCCESS) {
+        failure = hstep < scene.integrator.step_floor ? "step_floor" : "gsl";
+        reason = std::string("GSL: ") + gsl_strerror(status);
+        t_fail = t;
+        break;
+      }
+      ++steps;
+      bool finite = true;
+      for (double v : y) finite = finite && std::isfinite(v);
+      if (!finite) {
+        failure = "not_finite";
+        reason = "the state is not finite";
+        t_fail = t;
+        break;
+      }
+      last_good = y;
+      if (t < target && hstep < scene.integrator.step_floor) {
+        failure = "step_floor";
+        std::ostringstream o;
+        o << "the step size fell to " << hstep << " s, below the floor " << scene.integrator.step_floor << " s";
+        reason = o.str();
+        t_fail = t;
+        break;
+      }
+      if (steps >= scene.integrator.step_budget) {
+        failure = "step_budget";
+        reason = "the step budget of " + std::to_string(scene.integrator.step_budget) + " steps is spent";
+        t_fail = t;
+        break;
+      }
+    }
+    if (!failure.empty()) break;
+    if (t >= t_sample) {
+      record(t_sample, y);
+      if (options.progress) options.progress(t);
+      if (t_sample >= t_end) break;
+      ++sample;
+    }
+  }
+  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  result.cpu_s = thread_cpu_seconds() - cpu0;
+  result.steps = steps;
+  result.rhs_evals = sys.rhs_evaluations();
+  if (failure.empty()) {
+    result.ok = true;
+    result.t_reached = t_end;
+  } else {
+    result.ok = false;
+    result.failure = failure;
+    std::ostringstream o;
+    o << reason << " at t = " << t_fail << " s";
+    result.reason = o.str();
+    result.t_reached = t;
+    // Keep what was computed: the last accepted state, if it is past the last sample.
+    if (t > h.rows.back()[0]) record(t, last_good);
+  }
+  nlohmann::json& x = result.extra;
+  x["stretch_modes"] = scene.stretch;
+  x["bending_modes"] = scene.bending;
+  x["model"] = info.model;
+  x["kernel"] = find_shipped_kernel(info.model) ? "shipped" : "on-demand";
+  x["stepper"] = scene.integrator.stepper;
+  x["rtol"] = scene.integrator.rtol;
+  x["atol"] = scene.integrator.atol;
+  x["mass_solve"] = to_string(sys.mass_solve());
+  x["jacobian_evals"] = sys.jacobian_evaluations();
+  if (!result.ok) {
+    x["t_failed"] = t_fail;
+    std::vector<double> s = last_good;
+    double o7[FK_N_OUTPUTS];
+    sys.outputs(s.data(), o7);
+    x["state_at_failure"] = {{"theta", s[n - 1]},
+                             {"w3", s[2 * n - 1]},
+                             {"tip_lateral", o7[FK_OUTPUT_TIP_LATERAL]},
+                             {"tip_axial", o7[FK_OUTPUT_TIP_AXIAL]}};
+    double det = 0, rc = 0;
+    sys.mass_health(s.data(), &det, &rc);
+    x["state_at_failure"]["mass_det_ratio"] = det;
+    x["state_at_failure"]["mass_rcond"] = rc;
+  }
+  return result;
+}
+
+}  // namespace flexkane

@@ -1,0 +1,45 @@
+# Tests by kind, as ctest labels: unit, golden, integration, slow.
+find_package(GTest CONFIG REQUIRED)
+include(GoogleTest)
+
+# flexkane_test(NAME LABEL SOURCES... [LIBS ...]): one executable and ctest entry per file.
+function(flexkane_test name label)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main ${T_LIBS} flexkane_warnings flexkane_sanitize)
+  target_compile_definitions(${name} PRIVATE FLEXKANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             FLEXKANE_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES LABELS ${label})
+endfunction()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fe/CMakeLists.txt)
+  add_subdirectory(fe)
+endif()
+
+# The hand-written implementation of the paper's Eqs. 27-31 (an independent check and a
+# benchmark baseline).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/reference/CMakeLists.txt)
+  add_subdirectory(reference)
+endif()
+
+# ---- unit
+flexkane_test(test_modes unit SOURCES unit/test_modes.cpp LIBS flexkane_runtime)
+flexkane_test(test_kernel_structure unit SOURCES unit/test_kernel_structure.cpp LIBS flexkane_runtime)
+flexkane_test(test_scene_io unit SOURCES unit/test_scene_io.cpp LIBS flexkane_core)
+flexkane_test(test_linear_limits unit SOURCES unit/test_linear_limits.cpp LIBS flexkane_runtime)
+flexkane_test(test_modal_system unit SOURCES unit/test_modal_system.cpp LIBS flexkane_runtime)
+if(FLEXKANE_WITH_GENERATOR)
+  flexkane_test(test_derivation unit SOURCES unit/test_derivation.cpp LIBS flexkane_generator)
+  flexkane_test(test_kernels_vs_ginac unit SOURCES unit/test_kernels_vs_ginac.cpp LIBS flexkane_generator flexkane_runtime)
+  # ---- golden
+  string(REPLACE ";" "," _fk_models_csv "${FLEXKANE_SHIPPED_MODELS}")
+  flexkane_test(test_golden golden SOURCES golden/test_golden.cpp LIBS flexkane_generator)
+  target_compile_definitions(test_golden PRIVATE "FLEXKANE_SHIPPED_MODELS=\"${_fk_models_csv}\"")
+endif()
+
+# ---- integration (the command line and whole runs)
+flexkane_test(test_cli integration SOURCES integration/test_cli.cpp LIBS flexkane_core)
+target_compile_definitions(test_cli PRIVATE FLEXKANE_EXE="$<TARGET_FILE:flexkane>")
+add_dependencies(test_cli flexkane)
+flexkane_test(test_physics integration SOURCES integration/test_physics.cpp LIBS flexkane_runtime)

@@ -1,0 +1,180 @@
+// The command-line contract (SPEC "Command line and files"): outputs, exit statuses,
+// messages for bad input, on-demand kernels (also two first uses at once).
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+extern char** environ;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kExe = FLEXKANE_EXE;
+const std::string kScenes = std::string(FLEXKANE_SOURCE_DIR) + "/scenes/";
+
+fs::path scratch(const std::string& name) {
+  fs::path p = fs::temp_directory_path() / ("flexkane-test-cli-" + std::to_string(::getpid())) / name;
+  fs::remove_all(p);
+  fs::create_directories(p.parent_path());
+  return p;
+}
+
+// Starts flexkane with argv (no shell), stderr to a file; returns the pid.
+pid_t start(const std::vector<std::string>& args, const fs::path& err, const std::vector<std::string>& extra_env = {}) {
+  std::vector<std::string> all{kExe};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::vector<std::string> envs;
+  for (char** e = environ; *e; ++e) envs.emplace_back(*e);
+  envs.insert(envs.end(), extra_env.begin(), extra_env.end());
+  std::vector<char*> envp;
+  for (auto& e : envs) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+  pid_t pid = -1;
+  posix_spawn(&pid, kExe.c_str(), &fa, nullptr, argv.data(), envp.data());
+  posix_spawn_file_actions_destroy(&fa);
+  return pid;
+}
+
+int wait_for(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+int run(const std::vector<std::string>& args, std::string* err_text = nullptr, const std::vector<std::string>& env = {}) {
+  const fs::path err = scratch("stderr-" + std::to_string(std::hash<std::string>{}(args.empty() ? "" : args.back())));
+  const int rc = wait_for(start(args, err, env));
+  if (err_text) {
+    std::ifstream f(err);
+    std::ostringstream o;
+    o << f.rdbuf();
+    *err_text = o.str();
+  }
+  return rc;
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream f(p);
+  std::ostringstream o;
+  o << f.rdbuf();
+  return o.str();
+}
+
+TEST(Cli, SimulateWritesHistoryAndSummary) {
+  const fs::path out = scratch("p2");
+  ASSERT_EQ(run({"simulate", kScenes + "problem2.toml", "--t-end", "1", "--out", out.string(), "--quiet"}), 0);
+  const std::string csv = read(out / "history.csv");
+  EXPECT_EQ(csv.rfind("t,x_left,y_left,theta,tip_lateral,tip_axial", 0), 0u);
+  const auto j = nlohmann::json::parse(read(out / "summary.json"));
+  EXPECT_EQ(j["status"], "ok");
+  EXPECT_DOUBLE_EQ(j["t_reached"].get<double>(), 1.0);
+  for (const char* k : {"steps", "rhs_evals", "wall_s", "method", "stretch_modes", "bending_modes"}) EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_EQ(j["method"], "present");
+  EXPECT_EQ(j["kernel"], "shipped");
+  // 1 s sampled every 0.01 s: 101 rows and the header.
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 102);
+}
+
+TEST(Cli, BadSceneExitsWithTwoAndWritesNothing) {
+  const fs::path dir = scratch("bad");
+  fs::create_directories(dir);
+  const fs::path scene = dir / "bad.toml";
+  std::string text = read(kScenes + "problem2.toml");
+  text.replace(text.find("interval = 0.01"), 15, "intervall = 0.01");
+  std::ofstream(scene) << text;
+  const fs::path out = dir / "out";
+  std::string err;
+  EXPECT_EQ(run({"simulate", scene.string(), "--out", out.string()}, &err), 2);
+  EXPECT_NE(err.find(scene.string()), std::string::npos) << err;
+  EXPECT_NE(err.find("output.intervall: unknown key"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(out));
+  // A non-physical override is bad input too.
+  EXPECT_EQ(run({"simulate", kScenes + "problem2.toml", "--bending", "0", "--out", out.string()}, &err), 2);
+  EXPECT_NE(err.find("model.bending"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(run({"simulate", (dir / "missing.toml").string(), "--out", out.string()}, &err), 2);
+  EXPECT_NE(err.find("missing.toml"), std::string::npos) << err;
+  EXPECT_EQ(run({"simulate"}, &err), 2);
+}
+
+// Paper Fig. 3: the classical method diverges in Problem 1 case 1. The run fails (exit 1),
+// keeps the history up to the failure and says why and when.
+TEST(Cli, FailedIntegrationExitsWithOneAndKeepsTheHistory) {
+  const fs::path out = scratch("classical");
+  std::string err;
+  EXPECT_EQ(run({"simulate", kScenes + "problem1_case1.toml", "--method", "classical", "--out", out.string()}, &err), 1) << err;
+  const auto j = nlohmann::json::parse(read(out / "summary.json"));
+  EXPECT_EQ(j["status"], "failed");
+  EXPECT_TRUE(j.contains("reason"));
+  EXPECT_NE(j["reason"].get<std::string>().find(" at t = "), std::string::npos);
+  const double t = j["t_reached"];
+  EXPECT_GT(t, 1.0);
+  EXPECT_LT(t, 15.0);
+  const std::string csv = read(out / "history.csv");
+  EXPECT_GT(std::count(csv.begin(), csv.end(), '\n'), 100);
+}
+
+// A mode set that is not shipped is generated, compiled and cached on first use; two
+// processes needing it at once both succeed with the same results.
+TEST(Cli, OnDemandKernelTwoConcurrentFirstUses) {
+  const fs::path cache = scratch("cache");
+  const fs::path a = scratch("ondemand-a"), b = scratch("ondemand-b");
+  const std::vector<std::string> env{"FLEXKANE_CACHE_DIR=" + cache.string()};
+  const std::vector<std::string> common{"simulate", kScenes + "problem2.toml", "--stretch", "1", "--bending", "3",
+                                        "--t-end", "2", "--quiet", "--out"};
+  auto args = [&](const fs::path& out) {
+    auto v = common;
+    v.push_back(out.string());
+    return v;
+  };
+  const pid_t pa = start(args(a), scratch("err-a"), env), pb = start(args(b), scratch("err-b"), env);
+  EXPECT_EQ(wait_for(pa), 0) << read(scratch("err-a"));
+  EXPECT_EQ(wait_for(pb), 0);
+  EXPECT_EQ(read(a / "history.csv"), read(b / "history.csv"));
+  const auto ja = nlohmann::json::parse(read(a / "summary.json"));
+  EXPECT_EQ(ja["kernel"], "on-demand");
+  EXPECT_EQ(ja["model"], "present_1x3");
+  // One complete cache entry, no build directories left behind.
+  int entries = 0;
+  for (const auto& e : fs::directory_iterator(cache)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("present_1x3-", 0) == 0) {
+      ++entries;
+      EXPECT_TRUE(fs::exists(e.path() / "kernel.so"));
+      EXPECT_TRUE(fs::exists(e.path() / "key.txt"));
+    }
+    EXPECT_NE(name.rfind(".build-", 0), 0u) << name;
+  }
+  EXPECT_EQ(entries, 1);
+  // A third run loads from the cache.
+  const fs::path c = scratch("ondemand-c");
+  EXPECT_EQ(run(args(c), nullptr, env), 0);
+  EXPECT_EQ(read(a / "history.csv"), read(c / "history.csv"));
+}
+
+// A missing compiler gives a clear error that names it (and no output).
+TEST(Cli, MissingCompilerIsAClearError) {
+  const fs::path cache = scratch("cache-nocc"), out = scratch("nocc");
+  std::string err;
+  const int rc = run({"simulate", kScenes + "problem2.toml", "--stretch", "1", "--bending", "6", "--out", out.string()}, &err,
+                     {"FLEXKANE_CACHE_DIR=" + cache.string(), "CXX=/nonexistent/c++"});
+  EXPECT_EQ(rc, 2);
+  EXPECT_NE(err.find("/nonexistent/c++"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+}  // namespace

@@ -1,0 +1,188 @@
+// Symbolic checks of the Kane derivation (generator level), each against another side:
+// finite differences, the Gram matrix int rho v_r . v_s, and the structure SPEC states.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "flexkane/generator/derivation.hpp"
+
+namespace fg = flexkane::gen;
+using GiNaC::ex;
+using GiNaC::ex_to;
+using GiNaC::numeric;
+using GiNaC::symbol;
+
+namespace {
+
+fg::ModelSpec spec(fg::Variant v, int s, int b) {
+  fg::ModelSpec m;
+  m.variant = v;
+  m.n_stretch = s;
+  m.n_bending = b;
+  return m;
+}
+
+// Random numeric values for every symbol of the derivation (seed printed on failure).
+struct Point {
+  GiNaC::exmap values;
+  unsigned seed;
+  Point(fg::Derivation& d, unsigned seed_) : seed(seed_) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> U(-1.0, 1.0);
+    const fg::Symbols& S = d.symbols();
+    auto set = [&](const ex& e) { values[e] = numeric(U(rng)); };
+    for (const auto& e : S.coordinates) set(e);
+    for (const auto& e : S.speeds) set(e);
+    for (const auto& e : S.accelerations) set(e);
+    for (const ex& e : {ex(S.T), ex(S.Ra1), ex(S.Ra2), ex(S.Rn1), ex(S.Rn2), ex(S.x)}) set(e);
+    for (const auto& row : S.s)
+      for (const auto& e : row) set(e);
+    for (const auto& row : S.b)
+      for (const auto& e : row) set(e);
+    for (int j = 0; j < S.n_bending; ++j)
+      for (int k = j; k < S.n_bending; ++k) set(S.inner[j][k]);
+    for (const auto& p : d.params().ordered()) values[p.sym] = numeric(0.5 + std::abs(U(rng)));
+  }
+  double eval(const ex& e) const {
+    const ex v = GiNaC::evalf(e.subs(values));
+    if (!GiNaC::is_a<numeric>(v)) {
+      ADD_FAILURE() << "not numeric after substitution: " << v;
+      return 0;
+    }
+    return ex_to<numeric>(v).to_double();
+  }
+  double eval_with(const ex& e, const ex& sym, double value) const {
+    GiNaC::exmap m = values;
+    m[sym] = value;
+    return ex_to<numeric>(GiNaC::evalf(e.subs(m))).to_double();
+  }
+};
+
+class DerivationTest : public ::testing::TestWithParam<fg::Variant> {};
+
+// Eq. 12: v_P,r = dv_P/dp_r, checked by central differences of v_P in each generalized speed.
+TEST_P(DerivationTest, PartialVelocitiesMatchFiniteDifferencesOfTheVelocity) {
+  fg::Derivation d(spec(GetParam(), 2, 3));
+  const Point pt(d, 1234u);
+  const auto& S = d.symbols();
+  const double h = 1e-4;
+  for (int r = 0; r < S.n; ++r) {
+    const ex& u = S.speeds[r];
+    const double u0 = pt.eval(u);
+    for (int c = 0; c < 2; ++c) {
+      const ex v = (c == 0 ? d.velocity.a1 : d.velocity.a2).upto(2);
+      const ex vr = (c == 0 ? d.partial_velocity[r].a1 : d.partial_velocity[r].a2).upto(2);
+      const double fd = (pt.eval_with(v, u, u0 + h) - pt.eval_with(v, u, u0 - h)) / (2 * h);
+      EXPECT_NEAR(pt.eval(vr), fd, 1e-9) << "speed " << r << " component a" << c + 1 << " seed " << pt.seed;
+    }
+    // The partial angular velocity of B (Eq. 13) likewise.
+    const ex w = d.angular_velocity_B.upto(2);
+    const double fd = (pt.eval_with(w, u, u0 + h) - pt.eval_with(w, u, u0 - h)) / (2 * h);
+    EXPECT_NEAR(pt.eval(d.partial_angular_velocity[r].upto(2)), fd, 1e-9) << "speed " << r;
+  }
+}
+
+// M_rs = -dF*_r/d(udot_s): the generalized inertia forces (Eq. 19) are linear in the
+// accelerations, so central differences recover M exactly up to rounding.
+TEST_P(DerivationTest, MassMatrixMatchesFiniteDifferencesOfInertiaForces) {
+  if (GetParam() == fg::Variant::present_sym) GTEST_SKIP() << "present-sym replaces M by the Gram matrix on purpose";
+  fg::Derivation d(spec(GetParam(), 2, 3));
+  const Point pt(d, 99u);
+  const auto& S = d.symbols();
+  const double h = 1e-3;
+  for (int r = 0; r < S.n; ++r)
+    for (int s = 0; s < S.n; ++s) {
+      const ex& a = S.accelerations[s];
+      const double a0 = pt.eval(a);
+      const ex& F = d.generalized_inertia_force[r];
+      const double fd = -(pt.eval_with(F, a, a0 + h) - pt.eval_with(F, a, a0 - h)) / (2 * h);
+      EXPECT_NEAR(pt.eval(d.mass[r][s]), fd, 1e-9 * (1 + std::abs(fd))) << "M(" << r << "," << s << ")";
+    }
+}
+
+// SPEC "Structure worth knowing": M_rs = int rho v_r . v_s truncated to degree 1 - deg(udot_s)
+// for the paper's truncation (and for classical); the whole first-order Gram matrix for
+// present-sym. At q = 0 every variant has M0 = int rho v_r . v_s.
+TEST_P(DerivationTest, MassMatrixIsTheTruncatedGramMatrix) {
+  fg::Derivation d(spec(GetParam(), 2, 3));
+  const auto& S = d.symbols();
+  GiNaC::exmap rest;
+  for (const auto& q : S.coordinates) rest[q] = 0;
+  for (int r = 0; r < S.n; ++r)
+    for (int s = 0; s < S.n; ++s) {
+      const bool elastic_column = s < S.n - 3;
+      const int order = GetParam() == fg::Variant::present_sym ? 1 : (elastic_column ? 0 : 1);
+      const ex diff = (d.mass[r][s] - d.gram_entry(r, s, order)).expand();
+      EXPECT_TRUE(diff.is_zero()) << "M(" << r << "," << s << ") - Gram = " << diff;
+      const ex diff0 = (d.mass[r][s].subs(rest) - d.gram_entry(r, s, 0).subs(rest)).expand();
+      EXPECT_TRUE(diff0.is_zero()) << "M0(" << r << "," << s << ") - Gram at q = 0 = " << diff0;
+    }
+}
+
+TEST_P(DerivationTest, ElasticColumnsOfMDependOnQOnlyForPresentSym) {
+  fg::Derivation d(spec(GetParam(), 2, 3));
+  const auto& S = d.symbols();
+  bool elastic_columns_vary = false, rigid_columns_vary = false, symmetric = true;
+  for (int r = 0; r < S.n; ++r)
+    for (int s = 0; s < S.n; ++s) {
+      for (const auto& q : S.coordinates)
+        if (d.mass[r][s].has(q)) (s < S.n - 3 ? elastic_columns_vary : rigid_columns_vary) = true;
+      if (!(d.mass[r][s] - d.mass[s][r]).expand().is_zero()) symmetric = false;
+    }
+  EXPECT_TRUE(rigid_columns_vary);  // M1(q) lives in the columns of v1dot, v2dot, w3dot
+  EXPECT_EQ(elastic_columns_vary, GetParam() == fg::Variant::present_sym);
+  EXPECT_EQ(symmetric, GetParam() == fg::Variant::present_sym);  // present, classical: not symmetric
+}
+
+INSTANTIATE_TEST_SUITE_P(Variants, DerivationTest,
+                         ::testing::Values(fg::Variant::present, fg::Variant::present_sym, fg::Variant::classical),
+                         [](const auto& info) {
+                           return info.param == fg::Variant::present       ? std::string("present")
+                                  : info.param == fg::Variant::present_sym ? std::string("present_sym")
+                                                                           : std::string("classical");
+                         });
+
+// Eq. 28's motion-induced stiffness: the q2 equations of the present method carry
+// w3^2 kgB (Eq. 38, int rho (L^2 - x^2)/2 phi' phi') and (v1dot - w3 v2) kgA (Eq. 37); the
+// classical method (u1 = s) has neither.
+TEST(Derivation, StiffnessVariationTermsOnlyInThePresentMethod) {
+  for (auto v : {fg::Variant::present, fg::Variant::classical}) {
+    fg::Derivation d(spec(v, 1, 2));
+    bool has_kgA = false, has_kgB = false;
+    for (const auto& p : d.params().ordered()) {
+      if (p.name == "int((L-x)*b1'*b1')")
+        for (int r = 0; r < d.symbols().n; ++r) has_kgA = has_kgA || d.forcing[r].has(p.sym) || d.mass[r][d.symbols().n - 3].has(p.sym);
+      if (p.name == "int((L^2-x^2)/2*b1'*b1')")
+        for (int r = 0; r < d.symbols().n; ++r) has_kgB = has_kgB || d.forcing[r].has(p.sym);
+    }
+    EXPECT_EQ(has_kgA, v == fg::Variant::present);
+    EXPECT_EQ(has_kgB, v == fg::Variant::present);
+  }
+}
+
+// Eq. 10: tip_axial = s(L) - 1/2 int_0^L (u2')^2 for present, s(L) for classical.
+TEST(Derivation, TipAxialCarriesTheGeometricShortening) {
+  fg::Derivation p(spec(fg::Variant::present, 1, 1)), c(spec(fg::Variant::classical, 1, 1));
+  const ex q2 = p.symbols().q2[0];
+  EXPECT_EQ(p.outputs[1].degree(q2), 2);
+  EXPECT_EQ(c.outputs[1].degree(c.symbols().q2[0]), 0);
+}
+
+// Free flight without loads: every generalized active force but the elastic ones vanishes,
+// and the elastic ones are -K q (Eqs. 21-25: U is quadratic).
+TEST(Derivation, ActiveForcesWithoutLoadsAreTheStrainEnergyGradient) {
+  fg::Derivation d(spec(fg::Variant::present, 2, 3));
+  const auto& S = d.symbols();
+  GiNaC::exmap noload{{S.T, 0}, {S.Ra1, 0}, {S.Ra2, 0}, {S.Rn1, 0}, {S.Rn2, 0}};
+  for (int r = 0; r < S.n; ++r) {
+    const ex F = d.generalized_active_force[r].subs(noload).expand();
+    if (r >= S.n - 3) {
+      EXPECT_TRUE(F.is_zero()) << r;
+      continue;
+    }
+    EXPECT_TRUE((F + d.strain_energy.diff(ex_to<symbol>(S.coordinates[r]))).expand().is_zero()) << r;
+    for (const auto& q : S.coordinates) EXPECT_LE(F.degree(q), 1);
+  }
+}
+
+}  // namespace

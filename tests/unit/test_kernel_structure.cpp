@@ -1,0 +1,166 @@
+// Kernel-level checks of every shipped set: Jacobians against finite differences of the
+// emitted forcing and mass, patterns (no write outside them), M0 symmetric positive definite
+// with the real modal integrals of the paper's beams.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "flexkane/kernels.hpp"
+#include "flexkane/modal_integrals.hpp"
+
+namespace {
+
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Problem 2's beam (Table 1), torque at L/2 and force at L so no point value is trivial.
+std::vector<double> physical_params(const fk_model_info& info) {
+  flexkane::ParameterInputs in{1.0, 1e9 * 1e-5, 1e9 * 5e-7, 10.0, 5.0, 10.0};
+  return flexkane::parameter_values(info, flexkane::CantileverModes(), in);
+}
+
+std::vector<double> constants(const fk_model_info& info, const std::vector<double>& p) {
+  std::vector<double> c(static_cast<std::size_t>(std::max(1, info.n_constants)));
+  info.constants(p.data(), c.data());
+  return c;
+}
+
+class KernelStructure : public ::testing::TestWithParam<const fk_model_info*> {};
+
+TEST_P(KernelStructure, ForcingJacobianMatchesFiniteDifferences) {
+  const fk_model_info& info = *GetParam();
+  const int n = info.n;
+  const auto p = physical_params(info);
+  const auto c = constants(info, p);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> U(-1, 1);
+  std::vector<double> q(n), u(n), loads(static_cast<std::size_t>(std::max(1, info.n_loads)));
+  for (int i = 0; i < n; ++i) {
+    q[i] = (i < n - 3 ? 0.05 : 1.0) * U(rng);
+    u[i] = U(rng);
+  }
+  for (auto& l : loads) l = 10 * U(rng);
+  std::vector<double> J(n * 2 * n, 0.0);
+  info.forcing_jacobian(0, q.data(), u.data(), loads.data(), c.data(), J.data());
+  const double h = 1e-6;
+  for (int k = 0; k < 2 * n; ++k) {
+    std::vector<double> qp = q, qm = q, up = u, um = u, fp(n, 0.0), fm(n, 0.0);
+    if (k < n) {
+      qp[k] += h;
+      qm[k] -= h;
+    } else {
+      up[k - n] += h;
+      um[k - n] -= h;
+    }
+    info.forcing(0, qp.data(), up.data(), loads.data(), c.data(), fp.data());
+    info.forcing(0, qm.data(), um.data(), loads.data(), c.data(), fm.data());
+    for (int r = 0; r < n; ++r) {
+      const double fd = (fp[r] - fm[r]) / (2 * h);
+      EXPECT_NEAR(J[r + n * k], fd, 1e-6 * (1 + std::abs(fd))) << info.model << " df" << r << "/dy" << k;
+    }
+  }
+}
+
+TEST_P(KernelStructure, MassJacobianMatchesFiniteDifferencesOfTheMassMatrix) {
+  const fk_model_info& info = *GetParam();
+  const int n = info.n;
+  const auto c = constants(info, physical_params(info));
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> U(-1, 1);
+  std::vector<double> q(n), a(n);
+  for (int i = 0; i < n; ++i) {
+    q[i] = (i < n - 3 ? 0.05 : 1.0) * U(rng);
+    a[i] = U(rng);
+  }
+  std::vector<double> D(n * n, 0.0);
+  info.mass_jacobian(q.data(), c.data(), a.data(), D.data());
+  const double h = 1e-6;
+  for (int k = 0; k < n; ++k) {
+    std::vector<double> qp = q, qm = q, Mp(n * n, 0.0), Mm(n * n, 0.0);
+    qp[k] += h;
+    qm[k] -= h;
+    info.mass(qp.data(), c.data(), Mp.data());
+    info.mass(qm.data(), c.data(), Mm.data());
+    for (int r = 0; r < n; ++r) {
+      double fd = 0;
+      for (int s = 0; s < n; ++s) fd += (Mp[r + n * s] - Mm[r + n * s]) / (2 * h) * a[s];
+      EXPECT_NEAR(D[r + n * k], fd, 1e-6 * (1 + std::abs(fd))) << info.model << " D(" << r << "," << k << ")";
+    }
+  }
+}
+
+TEST_P(KernelStructure, KinematicsJacobianMatchesFiniteDifferences) {
+  const fk_model_info& info = *GetParam();
+  const int n = info.n;
+  std::vector<double> q(n, 0.1), u(n, 0.2);
+  q[n - 1] = 0.7;
+  std::vector<double> J(n * 2 * n, 0.0);
+  info.kinematics_jacobian(q.data(), u.data(), J.data());
+  const double h = 1e-6;
+  for (int k = 0; k < 2 * n; ++k) {
+    std::vector<double> qp = q, qm = q, up = u, um = u, fp(n, 0.0), fm(n, 0.0);
+    (k < n ? qp[k] : up[k - n]) += h;
+    (k < n ? qm[k] : um[k - n]) -= h;
+    info.kinematics(qp.data(), up.data(), fp.data());
+    info.kinematics(qm.data(), um.data(), fm.data());
+    for (int r = 0; r < n; ++r) EXPECT_NEAR(J[r + n * k], (fp[r] - fm[r]) / (2 * h), 1e-8);
+  }
+}
+
+// Kernels write exactly their pattern: entries outside stay untouched, entries inside are
+// written (and finite).
+TEST_P(KernelStructure, KernelsWriteOnlyTheirPattern) {
+  const fk_model_info& info = *GetParam();
+  const int n = info.n;
+  const auto c = constants(info, physical_params(info));
+  std::vector<double> q(n, 0.01), u(n, 0.3), a(n, 0.5), loads(5, 1.0);
+  auto check = [&](const fk_pattern& pat, const std::vector<double>& buf, const char* what) {
+    std::vector<char> in(buf.size(), 0);
+    for (int k = 0; k < pat.nnz; ++k) in[pat.index[k]] = 1;
+    for (std::size_t i = 0; i < buf.size(); ++i) {
+      if (in[i]) EXPECT_TRUE(std::isfinite(buf[i])) << info.model << " " << what << "[" << i << "] not written";
+      else EXPECT_TRUE(std::isnan(buf[i])) << info.model << " " << what << "[" << i << "] written outside the pattern";
+    }
+  };
+  std::vector<double> M(n * n, kNaN), C(n * 3, kNaN), J(n * 2 * n, kNaN), D(n * n, kNaN), Jk(n * 2 * n, kNaN);
+  info.mass(q.data(), c.data(), M.data());
+  info.mass_rigid_columns(q.data(), c.data(), C.data());
+  info.forcing_jacobian(0, q.data(), u.data(), loads.data(), c.data(), J.data());
+  info.mass_jacobian(q.data(), c.data(), a.data(), D.data());
+  info.kinematics_jacobian(q.data(), u.data(), Jk.data());
+  check(info.mass_pattern, M, "M");
+  check(info.mass_rigid_columns_pattern, C, "C");
+  check(info.forcing_jacobian_pattern, J, "J");
+  check(info.mass_jacobian_pattern, D, "D");
+  check(info.kinematics_jacobian_pattern, Jk, "Jk");
+}
+
+// SPEC: M0 = M(0) is symmetric positive definite (for every variant, with real modal
+// integrals), and the rigid columns kernel returns M's last three columns.
+TEST_P(KernelStructure, MassAtRestIsSymmetricPositiveDefinite) {
+  const fk_model_info& info = *GetParam();
+  const int n = info.n;
+  const auto c = constants(info, physical_params(info));
+  std::vector<double> q(n, 0.0);
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n, n);
+  info.mass(q.data(), c.data(), M.data());
+  EXPECT_LT((M - M.transpose()).norm(), 1e-12 * M.norm()) << info.model;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(M);
+  EXPECT_GT(es.eigenvalues().minCoeff(), 0) << info.model;
+  EXPECT_EQ(info.mass_symmetric, std::string(info.variant) == "present-sym" ? 1 : 0);
+  EXPECT_EQ(info.mass_elastic_columns_constant, std::string(info.variant) == "present-sym" ? 0 : 1);
+
+  std::vector<double> qq(n, 0.02);
+  Eigen::MatrixXd Mq = Eigen::MatrixXd::Zero(n, n), Cq = Eigen::MatrixXd::Zero(n, 3);
+  info.mass(qq.data(), c.data(), Mq.data());
+  info.mass_rigid_columns(qq.data(), c.data(), Cq.data());
+  EXPECT_EQ((Mq.rightCols(3) - Cq).norm(), 0.0);
+  if (info.mass_elastic_columns_constant) EXPECT_EQ((Mq.leftCols(n - 3) - M.leftCols(n - 3)).norm(), 0.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Shipped, KernelStructure, ::testing::ValuesIn(flexkane::shipped_kernels()),
+                         [](const auto& info) { return std::string(info.param->model); });
+
+}  // namespace

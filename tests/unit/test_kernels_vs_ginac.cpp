@@ -1,0 +1,119 @@
+// The emitted (shipped) kernels against GiNaC's own numeric evaluation of the same derived
+// expressions, at seeded random states and parameter values.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <random>
+
+#include "flexkane/generator/derivation.hpp"
+#include "flexkane/kernels.hpp"
+
+namespace fg = flexkane::gen;
+using GiNaC::ex;
+using GiNaC::ex_to;
+using GiNaC::numeric;
+using GiNaC::symbol;
+
+namespace {
+
+struct Case {
+  fg::Variant variant;
+  int stretch, bending;
+  const char* model;
+};
+
+class KernelsVsGinac : public ::testing::TestWithParam<Case> {};
+
+double rel_err(double a, double b) { return std::abs(a - b) / (1.0 + std::abs(b)); }
+
+TEST_P(KernelsVsGinac, EveryKernelAgreesWithTheDerivation) {
+  const Case c = GetParam();
+  fg::ModelSpec spec;
+  spec.variant = c.variant;
+  spec.n_stretch = c.stretch;
+  spec.n_bending = c.bending;
+  fg::Derivation d(spec);
+  const fg::Symbols& S = d.symbols();
+  const fk_model_info* info = flexkane::find_shipped_kernel(c.model);
+  ASSERT_NE(info, nullptr) << c.model;
+  const int n = info->n;
+  ASSERT_EQ(n, S.n);
+
+  for (unsigned seed : {1u, 2u, 3u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> U(-1, 1);
+    // Parameters by name: the kernel's metadata names each one; the derivation knows them too.
+    std::vector<double> p(static_cast<std::size_t>(info->n_params));
+    GiNaC::exmap values;
+    const auto params = d.params().ordered();
+    for (int i = 0; i < info->n_params; ++i) {
+      p[i] = 0.5 + std::abs(U(rng));
+      bool found = false;
+      for (const auto& pd : params)
+        if (pd.name == info->params[i].name) {
+          values[pd.sym] = numeric(p[i]);
+          found = true;
+        }
+      ASSERT_TRUE(found) << "kernel parameter " << info->params[i].name << " unknown to the derivation";
+    }
+    std::vector<double> q(n), u(n), loads(5), a(n);
+    for (int i = 0; i < n; ++i) {
+      q[i] = 0.3 * U(rng);
+      u[i] = U(rng);
+      a[i] = U(rng);
+      values[S.coordinates[i]] = numeric(q[i]);
+      values[S.speeds[i]] = numeric(u[i]);
+    }
+    for (int i = 0; i < 5; ++i) {
+      loads[i] = U(rng);
+      values[S.loads[i]] = numeric(loads[i]);
+    }
+    auto eval = [&](const ex& e) { return ex_to<numeric>(GiNaC::evalf(e.subs(values))).to_double(); };
+
+    std::vector<double> cc(static_cast<std::size_t>(std::max(1, info->n_constants)));
+    ASSERT_EQ(info->constants(p.data(), cc.data()), 0);
+    std::vector<double> M(n * n, 0.0), C(n * 3, 0.0), f(n, 0.0), J(n * 2 * n, 0.0), D(n * n, 0.0), qd(n, 0.0),
+        Jk(n * 2 * n, 0.0), out(FK_N_OUTPUTS, 0.0);
+    ASSERT_EQ(info->mass(q.data(), cc.data(), M.data()), 0);
+    ASSERT_EQ(info->mass_rigid_columns(q.data(), cc.data(), C.data()), 0);
+    ASSERT_EQ(info->forcing(0.0, q.data(), u.data(), loads.data(), cc.data(), f.data()), 0);
+    ASSERT_EQ(info->forcing_jacobian(0.0, q.data(), u.data(), loads.data(), cc.data(), J.data()), 0);
+    ASSERT_EQ(info->mass_jacobian(q.data(), cc.data(), a.data(), D.data()), 0);
+    ASSERT_EQ(info->kinematics(q.data(), u.data(), qd.data()), 0);
+    ASSERT_EQ(info->kinematics_jacobian(q.data(), u.data(), Jk.data()), 0);
+    ASSERT_EQ(info->outputs(q.data(), u.data(), cc.data(), out.data()), 0);
+
+    double worst = 0;
+    for (int r = 0; r < n; ++r) {
+      for (int s = 0; s < n; ++s) {
+        worst = std::max(worst, rel_err(M[r + n * s], eval(d.mass[r][s])));
+        if (s >= n - 3) worst = std::max(worst, rel_err(C[r + n * (s - n + 3)], eval(d.mass[r][s])));
+      }
+      worst = std::max(worst, rel_err(f[r], eval(d.forcing[r])));
+      worst = std::max(worst, rel_err(qd[r], eval(d.kinematics[r])));
+      for (int k = 0; k < 2 * n; ++k) {
+        const symbol& v = ex_to<symbol>(k < n ? S.coordinates[k] : S.speeds[k - n]);
+        worst = std::max(worst, rel_err(J[r + n * k], eval(d.forcing[r].diff(v))));
+        worst = std::max(worst, rel_err(Jk[r + n * k], eval(d.kinematics[r].diff(v))));
+      }
+      for (int k = 0; k < n; ++k) {
+        ex sum = 0;
+        for (int s = 0; s < n; ++s) sum += d.mass[r][s].diff(ex_to<symbol>(S.coordinates[k])) * a[s];
+        worst = std::max(worst, rel_err(D[r + n * k], eval(sum)));
+      }
+    }
+    for (int i = 0; i < FK_N_OUTPUTS; ++i) worst = std::max(worst, rel_err(out[i], eval(d.outputs[i])));
+    EXPECT_LT(worst, 1e-13) << c.model;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Shipped, KernelsVsGinac,
+                         ::testing::Values(Case{fg::Variant::present, 2, 3, "present_2x3"},
+                                           Case{fg::Variant::present_sym, 2, 3, "present_sym_2x3"},
+                                           Case{fg::Variant::classical, 2, 3, "classical_2x3"},
+                                           Case{fg::Variant::present, 0, 1, "present_0x1"},
+                                           Case{fg::Variant::present, 1, 2, "present_1x2"}),
+                         [](const auto& info) { return std::string(info.param.model); });
+
+}  // namespace

@@ -1,0 +1,131 @@
+// The runtime's system: mass-solve strategies agree, the Jacobian matches finite differences
+// of the right-hand side, a singular mass matrix is detected, loads resolve as scenes say.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "flexkane/kernels.hpp"
+#include "flexkane/modal_system.hpp"
+#include "flexkane/scene_io.hpp"
+
+namespace {
+
+using flexkane::MassSolve;
+using flexkane::ModalSystem;
+
+flexkane::Scene problem2() { return flexkane::load_scene(std::string(FLEXKANE_SOURCE_DIR) + "/scenes/problem2.toml"); }
+
+// A random state of plausible size: M0 is ill-conditioned (cond 9e4 at 2x3 for Problem 2's
+// beam, SPEC), so det M / det M0 moves by ~450 per metre of the first stretch coordinate;
+// stretch 1e-5 m and bending 1e-3 m keep M(q) far from singular.
+std::vector<double> random_state(const fk_model_info& info, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> U(-1, 1);
+  const int n = info.n;
+  std::vector<double> y(2 * n);
+  for (int i = 0; i < n; ++i) {
+    const double a = i < info.n_stretch ? 1e-5 : i < n - 3 ? 1e-3 : 3.0;
+    y[i] = a * U(rng);
+    y[n + i] = (i < n - 3 ? 10 * a : 1.0) * U(rng);
+  }
+  return y;
+}
+
+// The structured (Woodbury) solve and partial-pivot LU give the same accelerations.
+TEST(ModalSystem, StructuredSolveAgreesWithLu) {
+  const auto scene = problem2();
+  for (const char* model : {"present_2x3", "classical_2x3", "present_3x5"}) {
+    const fk_model_info* info = flexkane::find_shipped_kernel(model);
+    ASSERT_NE(info, nullptr);
+    ModalSystem a(*info, scene, MassSolve::structured), b(*info, scene, MassSolve::lu);
+    const int N = a.dimension();
+    for (unsigned seed = 1; seed <= 5; ++seed) {
+      const auto y = random_state(*info, seed);
+      std::vector<double> da(N), db(N);
+      ASSERT_EQ(a.rhs(1.0, y.data(), da.data()), 0) << a.failure().reason;
+      ASSERT_EQ(b.rhs(1.0, y.data(), db.data()), 0) << b.failure().reason;
+      double scale = 0;
+      for (double v : db) scale = std::max(scale, std::abs(v));
+      for (int i = 0; i < N; ++i) EXPECT_NEAR(da[i], db[i], 1e-10 * scale) << model << " seed " << seed << " i " << i;
+    }
+  }
+  // present-sym: Cholesky against LU.
+  const fk_model_info* sym = flexkane::find_shipped_kernel("present_sym_2x3");
+  ModalSystem a(*sym, scene, MassSolve::cholesky), b(*sym, scene, MassSolve::lu);
+  const auto y = random_state(*sym, 9);
+  std::vector<double> da(a.dimension()), db(a.dimension());
+  ASSERT_EQ(a.rhs(0.5, y.data(), da.data()), 0);
+  ASSERT_EQ(b.rhs(0.5, y.data(), db.data()), 0);
+  for (int i = 0; i < a.dimension(); ++i) EXPECT_NEAR(da[i], db[i], 1e-10 * (1 + std::abs(db[i])));
+}
+
+// dF/dy assembled from the emitted Jacobians (M^-1 (df/dq - dM/dq udot), M^-1 df/du) against
+// central differences of F itself.
+TEST(ModalSystem, JacobianMatchesFiniteDifferencesOfTheRhs) {
+  const auto scene = problem2();
+  for (const char* model : {"present_2x3", "present_sym_2x3", "classical_2x3"}) {
+    const fk_model_info* info = flexkane::find_shipped_kernel(model);
+    ModalSystem sys(*info, scene);
+    const int N = sys.dimension();
+    const auto y = random_state(*info, 3);
+    std::vector<double> J(N * N), dfdt(N);
+    ASSERT_EQ(sys.jacobian(1.0, y.data(), J.data(), dfdt.data()), 0);
+    const double h = 1e-6;
+    for (int k = 0; k < N; ++k) {
+      auto yp = y, ym = y;
+      yp[k] += h;
+      ym[k] -= h;
+      std::vector<double> fp(N), fm(N);
+      ASSERT_EQ(sys.rhs(1.0, yp.data(), fp.data()), 0);
+      ASSERT_EQ(sys.rhs(1.0, ym.data(), fm.data()), 0);
+      for (int r = 0; r < N; ++r) {
+        const double fd = (fp[r] - fm[r]) / (2 * h);
+        EXPECT_NEAR(J[r * N + k], fd, 1e-5 * (1 + std::abs(fd))) << model << " dF" << r << "/dy" << k;
+      }
+    }
+  }
+}
+
+// SPEC failure criterion: det M(q) leaving its sign at q = 0 (present) or Cholesky failing
+// (present-sym) stops the evaluation with kind singular_mass. A large deflection in the first
+// bending mode makes M1(q) = -kgA q2 in the v1dot column large enough.
+TEST(ModalSystem, SingularMassMatrixIsDetected) {
+  const auto scene = problem2();
+  for (const char* model : {"present_2x3", "present_sym_2x3"}) {
+    const fk_model_info* info = flexkane::find_shipped_kernel(model);
+    ModalSystem sys(*info, scene);
+    const int n = info->n, N = sys.dimension();
+    std::vector<double> y(N, 0.0), d(N);
+    bool failed = false;
+    for (double a = 0.1; a < 1000 && !failed; a *= 1.2) {
+      y[info->n_stretch] = a;  // q2_1
+      double det = 0, rc = 0;
+      sys.mass_health(y.data(), &det, &rc);
+      if (sys.rhs(0.0, y.data(), d.data()) != 0) {
+        failed = true;
+        EXPECT_EQ(sys.failure().kind, "singular_mass") << model;
+        EXPECT_TRUE(det <= 0 || rc < sys.rcond_floor() || std::string(model) == "present_sym_2x3") << det << " " << rc;
+      } else {
+        EXPECT_GT(det, 0) << model << " a = " << a;
+      }
+    }
+    EXPECT_TRUE(failed) << model << ": the mass matrix never went singular";
+    (void)n;
+  }
+}
+
+// Loads: a force along n1 and a scaled copy resolve into the kernel's slots (Eq. 70-71).
+TEST(ModalSystem, LoadsResolveIntoKernelSlots) {
+  const auto scene = problem2();
+  const fk_model_info* info = flexkane::find_shipped_kernel("present_2x3");
+  flexkane::KernelLoads loads(*info, scene);
+  double l[5];
+  loads.evaluate(3.0, l);
+  EXPECT_DOUBLE_EQ(l[0], 40.0);  // T
+  EXPECT_DOUBLE_EQ(l[1], 0.0);   // Ra1
+  EXPECT_DOUBLE_EQ(l[3], 4.0);   // Rn1 = T / 10
+  EXPECT_DOUBLE_EQ(l[4], 0.0);
+}
+
+}  // namespace
