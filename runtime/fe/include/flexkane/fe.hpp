@@ -1,0 +1,141 @@
+// The nonlinear finite-element reference model (SPEC "Nonlinear FE reference", issue 4).
+//
+// Formulation: planar ANCF cable elements (absolute nodal coordinates, cubic Hermite interpolation of
+// the position r(X) with nodal coordinates r and dr/dX; Gerstmayr & Irschik, J. Sound Vib. 318 (2008)).
+// Euler-Bernoulli kinematics, exact in large rotation and large deflection: the axial strain is
+// eps = |r'| - 1 and the curvature kappa = (r' x r'') / |r'|^2, the derivative of the cross-section
+// angle phi = atan2(r'_y, r'_x) with respect to the undeformed arc length X (Reissner's planar beam
+// with the shear strain held at zero). Strain energy U = 1/2 int EA eps^2 + EI kappa^2 dX. The mass
+// matrix int rho S^T S dX is constant; there is no rotary inertia (as in the modal model); frame A
+// is the left-end cross section, a1 = r'(0) / |r'(0)|.
+//
+// Time integration: generalized-alpha in the form of Arnold & Brüls (Multibody Syst. Dyn. 18, 2007;
+// parameters of Chung & Hulbert, J. Appl. Mech. 60, 1993), equations of motion at t_{n+1}, Newton
+// iterations on the consistent tangent. rho_infinity = 1 is the average-acceleration rule: no
+// numerical dissipation.
+//
+// Units SI. Generalized coordinates q, per node i (4 each): x_i, y_i (m, position in N),
+// dx/dX_i, dy/dX_i (dimensionless, the slope in N). Element e owns q[4e .. 4e+7].
+#pragma once
+
+#include <Eigen/Dense>
+#include <Eigen/Sparse>
+#include <string>
+#include <vector>
+
+#include "flexkane/result.hpp"
+#include "flexkane/scene.hpp"
+
+namespace flexkane::fe {
+
+// Runs a scene with scene.fe settings (elements, rho_infinity, time_step, adaptive, newton_tol,
+// newton_max_iterations). The history has the contract columns, then: omega (rad/s, rate of the
+// left-end cross section), x_cm, y_cm (m, centre of mass in N), kinetic, strain, energy (J),
+// px, py (N s, linear momentum in N), angular_momentum (kg m^2/s, about O* of N, along n3).
+// Throws std::invalid_argument for bad settings; a numerical failure (Newton not converging) is
+// reported in the RunResult (ok = false, failure = "newton") with the history up to the failure.
+RunResult simulate(const Scene& scene);
+
+// Node positions 0 = X_0 < ... < X_elements = L along the undeformed axis: uniform, except that a
+// node is put at every point of `required` strictly inside (0, L) (load points), the elements
+// shared among the pieces in proportion to their length. Throws std::invalid_argument when
+// elements < 1 or when there are fewer elements than pieces.
+std::vector<double> make_mesh(double L, int elements, const std::vector<double>& required = {});
+
+// Interpolation data at a point X of the undeformed axis: the element's first coordinate index
+// (it owns q[first .. first+7]) and the Hermite functions H_a, dH_a/dX, d2H_a/dX2 (a = 0..3 for
+// r_i, r'_i, r_j, r'_j).
+struct Interpolation {
+  int first = 0;
+  Eigen::Vector4d H, dH, ddH;
+};
+
+// The discretized beam: mesh, constant mass matrix, internal forces and their tangent.
+class Model {
+ public:
+  Model(const Beam& beam, std::vector<double> nodes);
+
+  const Beam& beam() const { return beam_; }
+  const std::vector<double>& nodes() const { return nodes_; }
+  int elements() const { return static_cast<int>(nodes_.size()) - 1; }
+  int dofs() const { return 4 * static_cast<int>(nodes_.size()); }
+
+  // Straight, unstressed beam with its left end at (x0, y0) (m, in N) and axis at angle theta (rad).
+  Eigen::VectorXd straight(double x0, double y0, double theta) const;
+  // Velocities of the rigid motion of configuration q with left-end velocity (vx, vy) (m/s, in N)
+  // and angular velocity omega (rad/s).
+  Eigen::VectorXd rigid_velocity(const Eigen::VectorXd& q, double vx, double vy, double omega) const;
+
+  const Eigen::SparseMatrix<double>& mass() const { return mass_; }  // kg (and kg m, kg m^2)
+  double total_mass() const { return beam_.rho * beam_.L; }          // kg
+
+  double strain_energy(const Eigen::VectorXd& q) const;  // J
+  // Sets f = dU/dq (N); if K is given, adds d2U/dq2 into K (whose pattern must contain pattern()).
+  void internal_force(const Eigen::VectorXd& q, Eigen::VectorXd& f, Eigen::SparseMatrix<double>* K) const;
+  // Round-off level of the internal forces at q (N, 2-norm): the slope r' is a difference of nodal
+  // positions of size max|x|, divided by the element length, so eps is amplified by max|x| / h; the
+  // forces are of size EA eps and EI kappa / h. Newton cannot reduce a residual below this level.
+  double force_roundoff(const Eigen::VectorXd& q) const;
+  // The block-tridiagonal sparsity pattern of the element matrices (all stored values zero).
+  Eigen::SparseMatrix<double> pattern() const;
+
+  Interpolation at(double X) const;
+  Eigen::Vector2d position(const Eigen::VectorXd& q, double X) const;  // r(X), m, in N
+  Eigen::Vector2d slope(const Eigen::VectorXd& q, double X) const;     // dr/dX, in N
+  double angle(const Eigen::VectorXd& q, double X) const;  // cross-section angle in (-pi, pi], rad
+
+  double kinetic_energy(const Eigen::VectorXd& v) const;                              // J
+  Eigen::Vector2d linear_momentum(const Eigen::VectorXd& v) const;                    // N s, in N
+  double angular_momentum(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const;  // about O*, n3
+  Eigen::Vector2d centre_of_mass(const Eigen::VectorXd& q) const;                     // m, in N
+
+ private:
+  Beam beam_;
+  std::vector<double> nodes_;
+  Eigen::SparseMatrix<double> mass_;
+  Eigen::VectorXd mass_moment_;  // rho int H_a dX for each coordinate: p = mass_moment_ . v per axis
+};
+
+// Generalized forces of the scene's loads at time t on configuration q (N), added to f; if K is
+// given, adds -d f / dq (the loads' part of the tangent stiffness) into K, which must contain
+// load_pattern(). Torques do virtual work T delta(phi(X_P)); a force R at X_P does R d . delta r(X_P)
+// with d = n1, n2 (fixed) or a1, a2 of the left-end cross section (follower: d depends on r'(0)).
+void add_load_forces(const Scene& scene, const Model& model, const Eigen::VectorXd& q, double t,
+                     Eigen::VectorXd& f, Eigen::SparseMatrix<double>* K);
+// Model pattern plus the entries the scene's loads touch in the tangent.
+Eigen::SparseMatrix<double> load_pattern(const Scene& scene, const Model& model);
+
+// Outputs of a configuration as in history.csv: theta (rad, in (-pi, pi]: unwrap it yourself),
+// tip_lateral = (r(L) - r(0)) . a2(0), tip_axial = (r(L) - r(0)) . a1(0) - L (m).
+struct TipOutputs {
+  double x_left = 0, y_left = 0, theta = 0, tip_lateral = 0, tip_axial = 0;
+};
+TipOutputs tip_outputs(const Model& model, const Eigen::VectorXd& q);
+
+// Static large deflection of a cantilever (clamped at X = 0 along n1: x, y and the lateral slope
+// fixed, the axial slope free) under a dead tip force P along n2 (N), by load-stepped Newton
+// (at least min_load_steps equal increments, halved on a failed increment).
+struct StaticSolution {
+  bool ok = false;
+  std::string reason;
+  Eigen::VectorXd q;
+  int load_steps = 0;
+  int newton_iterations = 0;
+  double u = 0;    // shortening of the horizontal projection of the tip, m
+  double w = 0;    // tip deflection along n2, m
+  double phi = 0;  // tip rotation, rad
+};
+StaticSolution cantilever_tip_force(const Beam& beam, int elements, double P, int min_load_steps = 10,
+                                    double newton_tol = 1e-12);
+
+// Linear natural frequencies (rad/s, ascending) of the straight beam from the tangent stiffness and
+// the mass matrix at the undeformed state; bending and axial modes separate there. Free-free: the
+// rigid-body modes (one axial, two lateral) are dropped. Cantilever: clamped at X = 0.
+enum class Support { free_free, cantilever };
+struct LinearFrequencies {
+  std::vector<double> bending, axial;
+  std::vector<double> rigid;  // free-free: the dropped rigid-body frequencies (should be ~0), rad/s
+};
+LinearFrequencies linear_frequencies(const Beam& beam, int elements, Support support);
+
+}  // namespace flexkane::fe
