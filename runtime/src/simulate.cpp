@@ -89,14 +89,15 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
   const int N = sys.dimension();
   const int n = sys.n();
   gsl_odeiv2_system gsys{rhs_callback, jacobian_callback, static_cast<std::size_t>(N), &sys};
-  std::unique_ptr<gsl_odeiv2_step, Deleter<gsl_odeiv2_step, gsl_odeiv2_step_free>> step(
-      gsl_odeiv2_step_alloc(type, static_cast<std::size_t>(N)));
-  std::unique_ptr<gsl_odeiv2_control, Deleter<gsl_odeiv2_control, gsl_odeiv2_control_free>> control(
-      gsl_odeiv2_control_y_new(scene.integrator.atol, scene.integrator.rtol));
-  std::unique_ptr<gsl_odeiv2_evolve, Deleter<gsl_odeiv2_evolve, gsl_odeiv2_evolve_free>> evolve(
-      gsl_odeiv2_evolve_alloc(static_cast<std::size_t>(N)));
-  if (!step || !control || !evolve) throw std::runtime_error("GSL could not allocate the integrator");
-  gsl_odeiv2_step_set_driver(step.get(), nullptr);
+  // The driver ties step, control and evolve together (msbdf and rk4imp need that); we
+  // still step with evolve_apply ourselves, to sample, stop at breakpoints and check floors.
+  std::unique_ptr<gsl_odeiv2_driver, Deleter<gsl_odeiv2_driver, gsl_odeiv2_driver_free>> driver(
+      gsl_odeiv2_driver_alloc_y_new(&gsys, type, scene.integrator.first_step, scene.integrator.atol,
+                                    scene.integrator.rtol));
+  if (!driver) throw std::runtime_error("GSL could not allocate the integrator");
+  gsl_odeiv2_step* step = driver->s;
+  gsl_odeiv2_control* control = driver->c;
+  gsl_odeiv2_evolve* evolve = driver->e;
 
   RunResult result;
   result.method = scene.method;
@@ -142,7 +143,7 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
     // Stop exactly at the next sample or load breakpoint, whichever comes first.
     const double target = next_break < breaks.size() ? std::min(t_sample, breaks[next_break]) : t_sample;
     while (t < target) {
-      const int status = gsl_odeiv2_evolve_apply(evolve.get(), control.get(), step.get(), &gsys, &t, target, &hstep, y.data());
+      const int status = gsl_odeiv2_evolve_apply(evolve, control, step, &gsys, &t, target, &hstep, y.data());
       if (status == GSL_EBADFUNC) {
         failure = sys.failure().kind.empty() ? "gsl" : sys.failure().kind;
         reason = sys.failure().reason;

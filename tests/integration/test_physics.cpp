@@ -28,3 +28,209 @@ double max_abs(const std::vector<double>& v) {
 }
 
 }  // namespace
+
+namespace {
+
+// A free beam on the n1 axis from (0, 0), at rest, made nearly rigid, with one load.
+Scene stiff_beam(flexkane::Load load, const std::string& method = "present") {
+  Scene s;
+  s.file = "stiff_beam";
+  s.beam = {1.0, 1e10, 1e8, 10.0};  // rho kg/m, EA N, EI N m^2, L m: omega_1 = 352 rad/s
+  s.method = method;
+  s.stretch = 0;
+  s.bending = 1;
+  s.loads = {load};
+  s.output = {2.0, 0.01};
+  s.integrator.rtol = 1e-10;
+  s.integrator.atol = 1e-12;
+  return s;
+}
+
+flexkane::Load constant(flexkane::Load::Kind kind, double value, flexkane::Direction dir = flexkane::Direction::n1) {
+  flexkane::Load l;
+  l.name = kind == flexkane::Load::Kind::torque ? "torque" : "force";
+  l.kind = kind;
+  l.location = 0.0;
+  l.direction = dir;
+  l.history.kind = flexkane::TimeHistory::Kind::constant;
+  l.history.amplitude = value;
+  return l;
+}
+
+// reference-values.md "Rigid limit": under a pure torque a free beam turns about its centre
+// of mass, theta'' = T / (m L^2 / 12), and the centre does not move. The elastic deviation
+// scales like the static deflection T L^2 / EI: it must stay below that scale and fall about
+// tenfold when EI grows tenfold.
+TEST(Physics, RigidLimitUnderTorque) {
+  const double T = 10.0, m = 10.0, I = m * 100.0 / 12.0, L = 10.0;
+  auto deviation = [&](double EI) {
+    Scene s = stiff_beam(constant(flexkane::Load::Kind::torque, T));
+    s.beam.EI = EI;
+    const RunResult r = flexkane::simulate_modal(s);
+    EXPECT_TRUE(r.ok) << r.reason;
+    double dev_theta = 0, dev_pos = 0;
+    for (const auto& row : r.history.rows) {
+      const double t = row[0], theta = 0.5 * T / I * t * t;
+      dev_theta = std::max(dev_theta, std::abs(row[3] - theta));
+      // Left end O = centre (5, 0) - (L/2)(cos theta, sin theta).
+      dev_pos = std::max(dev_pos, std::hypot(row[1] - (5.0 - 5.0 * std::cos(row[3])), row[2] + 5.0 * std::sin(row[3])));
+    }
+    return std::make_pair(dev_theta, dev_pos);
+  };
+  const auto [th8, pos8] = deviation(1e8);
+  const auto [th9, pos9] = deviation(1e9);
+  EXPECT_LT(pos8, T * L * L / 1e8);
+  EXPECT_LT(th8, T * L / 1e8);
+  EXPECT_LT(pos9, pos8 / 5);
+  EXPECT_LT(th9, th8 / 5);
+}
+
+// A force R through the left end, fixed along n2: m a_cm = R, and the moment (L/2) x R about
+// the centre turns the beam: I theta'' = -(L/2) R cos(theta) (reference-values.md). The rigid
+// equations are integrated here by a fine classical RK4.
+TEST(Physics, RigidLimitUnderForceThroughAnEnd) {
+  const double R = 1.0, m = 10.0, I = m * 100.0 / 12.0;
+  const Scene s = stiff_beam(constant(flexkane::Load::Kind::force, R, flexkane::Direction::n2));
+  const RunResult r = flexkane::simulate_modal(s);
+  ASSERT_TRUE(r.ok) << r.reason;
+  double th = 0, w = 0, t = 0;
+  const double h = 1e-4;
+  std::size_t row = 1;
+  auto acc = [&](double theta) { return -5.0 * R * std::cos(theta) / I; };
+  while (row < r.history.rows.size()) {
+    // RK4 on (theta, w)
+    const double k1t = w, k1w = acc(th);
+    const double k2t = w + 0.5 * h * k1w, k2w = acc(th + 0.5 * h * k1t);
+    const double k3t = w + 0.5 * h * k2w, k3w = acc(th + 0.5 * h * k2t);
+    const double k4t = w + h * k3w, k4w = acc(th + h * k3t);
+    th += h / 6 * (k1t + 2 * k2t + 2 * k3t + k4t);
+    w += h / 6 * (k1w + 2 * k2w + 2 * k3w + k4w);
+    t += h;
+    if (std::abs(t - r.history.rows[row][0]) < 0.5 * h) {
+      const auto& q = r.history.rows[row];
+      const double ycm = 0.5 * R / m * t * t;
+      // Elastic scale: R L^3 / EI = 1e-5 m, R L^2 / EI = 1e-6 rad.
+      EXPECT_NEAR(q[3], th, 1e-6) << "t " << t;
+      EXPECT_NEAR(q[1], 5.0 - 5.0 * std::cos(th), 1e-5) << "t " << t;
+      EXPECT_NEAR(q[2], ycm - 5.0 * std::sin(th), 1e-5) << "t " << t;
+      ++row;
+    }
+  }
+}
+
+// Torque-free flight after the loads end (Problem 2, t > t_f = 5 s): linear momentum (frame
+// N), angular momentum about O* and energy are constant up to the truncation. The kernels
+// evaluate them to second order in the elastic coordinates while the equations keep first
+// order, so their drift must scale at least like the square of the deformation: in the
+// small-deflection regime (0.1 and 0.025 of the paper's load; tip 0.34 m and 0.08 m) a load 4
+// times smaller must give a drift more than 8 times smaller (measured: 16 to 180 times). At
+// the paper's load the response is strongly nonlinear (spin-stiffened, tip 3.3 m = L/3).
+TEST(Physics, ConservationAfterTheLoadsEndScalesWithTheTruncation) {
+  auto drift = [](double scale) {
+    Scene s = scene("problem2.toml");
+    for (auto& l : s.loads)
+      if (l.history.kind != flexkane::TimeHistory::Kind::scaled) l.history.amplitude *= scale;
+    const RunResult r = flexkane::simulate_modal(s);
+    EXPECT_TRUE(r.ok) << r.reason;
+    std::vector<double> d(4, 0.0), ref(4, 0.0);
+    bool first = true;
+    const std::size_t c0 = r.history.column("momentum_n1");
+    for (const auto& row : r.history.rows) {
+      if (row[0] < 5.0) continue;
+      const double v[4] = {row[c0], row[c0 + 1], row[c0 + 2], row[c0 + 3] + row[c0 + 4]};
+      for (int i = 0; i < 4; ++i) {
+        if (first) ref[i] = v[i];
+        d[i] = std::max(d[i], std::abs(v[i] - ref[i]));
+      }
+      first = false;
+    }
+    return d;
+  };
+  const auto full = drift(1.0), big = drift(0.1), small = drift(0.025);
+  const char* names[] = {"linear momentum n1", "linear momentum n2", "angular momentum", "energy"};
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_GT(big[i], 0.0) << names[i];
+    EXPECT_GT(big[i] / small[i], 8.0) << names[i] << ": drift " << big[i] << " at full load, " << small[i] << " at 1/4";
+  }
+  // At the paper's load the drift is still a small fraction of the quantity (measured: P 0.5 %
+  // of 12 N s, H 0.9 % of 100 kg m^2/s, E 0.2 % of 139 J); held at twice that.
+  EXPECT_LT(full[0], 0.01 * 12.0);
+  EXPECT_LT(full[2], 0.02 * 100.0);
+  EXPECT_LT(full[3], 0.004 * 139.0);
+}
+
+// Paper Fig. 3 (Problem 1 case 1, torque at the right end): the classical method diverges
+// (it lacks the motion-induced stiffness; the beam spins at 15 rad/s, past its first bending
+// frequency 3.8 rad/s), while the present method stays bounded.
+TEST(Physics, ClassicalDivergesInProblem1Case1WhilePresentStaysBounded) {
+  Scene s = scene("problem1_case1.toml");
+  const RunResult present = flexkane::simulate_modal(s);
+  ASSERT_TRUE(present.ok) << present.reason;
+  const double bound = max_abs(column(present, "tip_lateral"));
+  EXPECT_LT(bound, 0.5);
+  s.method = "classical";
+  const RunResult classical = flexkane::simulate_modal(s);
+  const double grown = max_abs(column(classical, "tip_lateral"));
+  EXPECT_TRUE(!classical.ok || grown > 10 * bound) << "classical reached " << grown << " m";
+  EXPECT_GT(grown, bound);
+}
+
+// Mode convergence (Problem 1, cases 1-3): 2 stretch + 3 bending modes (the paper's set)
+// against 3 + 5. Measured differences of the tip deflection, max over time: case 1 0.010 m of
+// 0.27 m, case 2 0.0004 m of 0.69 m, case 3 0.0017 m of 0.05 m; going from 2x5 to 3x5 changes
+// less than 1e-5 m (the third stretch mode adds nothing). The asserts hold each at twice that.
+TEST(Physics, ModeConvergenceProblem1) {
+  const double tol[] = {0.02, 0.001, 0.0035};
+  for (int c = 1; c <= 3; ++c)
+    for (const char* v : {"present", "present-sym"}) {
+      Scene s = scene("problem1_case" + std::to_string(c) + ".toml");
+      s.method = v;
+      const RunResult a = flexkane::simulate_modal(s);
+      s.stretch = 3;
+      s.bending = 5;
+      const RunResult b = flexkane::simulate_modal(s);
+      ASSERT_TRUE(a.ok && b.ok) << v << " case " << c;
+      const auto ta = column(a, "tip_lateral"), tb = column(b, "tip_lateral");
+      double d = 0;
+      for (std::size_t i = 0; i < ta.size(); ++i) d = std::max(d, std::abs(ta[i] - tb[i]));
+      EXPECT_LT(d, tol[c - 1]) << v << " case " << c;
+    }
+}
+
+// Problem 2 (a very flexible beam, tip deflection a third of L): the present method with
+// more than three bending modes fails early, because M(q) goes singular (det M / det M0 -> 0):
+// the left-end frame's cantilever modes imitate the rigid lateral motions in the mass sense,
+// cond(M0) grows from 4e3 (one mode) to 9e4 (three) and 4e5 (five), and the first-order M1(q)
+// in the rigid columns tips it over (SPEC). present-sym, with the symmetric first-order Gram
+// matrix, integrates every set tried.
+TEST(Physics, Problem2LargerModeSetsFailForPresentNotForPresentSym) {
+  Scene s = scene("problem2.toml");
+  const RunResult paper_set = flexkane::simulate_modal(s);
+  EXPECT_TRUE(paper_set.ok) << paper_set.reason;
+  s.stretch = 3;
+  s.bending = 5;
+  const RunResult larger = flexkane::simulate_modal(s);
+  EXPECT_FALSE(larger.ok);
+  EXPECT_LT(larger.t_reached, 2.0);
+  EXPECT_LT(larger.extra["state_at_failure"]["mass_det_ratio"].get<double>(), 1e-3) << larger.reason;
+  s.method = "present-sym";
+  const RunResult sym = flexkane::simulate_modal(s);
+  EXPECT_TRUE(sym.ok) << sym.reason;
+}
+
+// The implicit steppers, fed by the generated Jacobians, give the explicit answer.
+TEST(Physics, ImplicitSteppersAgreeWithRkf45) {
+  Scene s = scene("problem1_case3.toml");
+  s.output.t_end = 3.0;
+  const RunResult ref = flexkane::simulate_modal(s);
+  for (const char* st : {"msbdf", "rk4imp", "bsimp", "rk8pd", "rkck"}) {
+    s.integrator.stepper = st;
+    const RunResult r = flexkane::simulate_modal(s);
+    ASSERT_TRUE(r.ok) << st << ": " << r.reason;
+    const auto a = column(ref, "tip_lateral"), b = column(r, "tip_lateral");
+    for (std::size_t i = 0; i < a.size(); ++i) EXPECT_NEAR(a[i], b[i], 1e-6) << st << " sample " << i;
+    if (std::string(st) == "msbdf" || std::string(st) == "rk4imp") EXPECT_GT(r.extra["jacobian_evals"].get<long>(), 0) << st;
+  }
+}
+
+}  // namespace
