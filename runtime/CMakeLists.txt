@@ -4,7 +4,8 @@
 add_library(flexkane_core STATIC
   src/loads.cpp
   src/result.cpp
-  src/scene_io.cpp)
+  src/scene_io.cpp
+  src/charts.cpp)
 add_library(flexkane::core ALIAS flexkane_core)
 target_include_directories(flexkane_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(flexkane_core PUBLIC nlohmann_json::nlohmann_json
@@ -40,5 +41,10 @@ target_link_libraries(flexkane_runtime
 target_compile_definitions(flexkane_runtime PRIVATE
   FLEXKANE_CXX_COMPILER="${CMAKE_CXX_COMPILER}"
   FLEXKANE_VERSION="${PROJECT_VERSION}")
+
+# Stability sweeps (paper Figs. 11-13): their own directory and target.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/stability/CMakeLists.txt)
+  add_subdirectory(stability)
+endif()
 
 add_subdirectory(cli)

@@ -43,3 +43,8 @@ flexkane_test(test_cli integration SOURCES integration/test_cli.cpp LIBS flexkan
 target_compile_definitions(test_cli PRIVATE FLEXKANE_EXE="$<TARGET_FILE:flexkane>")
 add_dependencies(test_cli flexkane)
 flexkane_test(test_physics integration SOURCES integration/test_physics.cpp LIBS flexkane_runtime)
+
+# Stability sweeps (issue 6).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/stability/CMakeLists.txt)
+  add_subdirectory(stability)
+endif()

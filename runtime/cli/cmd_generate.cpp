@@ -1,0 +1,59 @@
+// flexkane generate --variant V --stretch N --bending N [--loads L] --out DIR
+#include <iostream>
+#include <memory>
+
+#include "commands.hpp"
+#ifdef FLEXKANE_HAVE_GENERATOR
+#include "flexkane/generator/emit.hpp"
+#include "flexkane/generator/errors.hpp"
+#endif
+
+namespace flexkane::cli {
+
+Runner add_generate_command(CLI::App& app) {
+  struct Args {
+    std::string variant = "present", loads = "all", out;
+    int stretch = 2, bending = 3;
+    bool quiet = false, version = false;
+  };
+  auto a = std::make_shared<Args>();
+  auto* gen = app.add_subcommand("generate", "derive a model by Kane's method and emit its kernels into DIR");
+  gen->add_option("--variant", a->variant, "present | present-sym | classical");
+  gen->add_option("--stretch", a->stretch, "stretch modes mu1 >= 0");
+  gen->add_option("--bending", a->bending, "bending modes mu2 >= 1");
+  gen->add_option("--loads", a->loads, "load terms: comma-separated T, Ra, Rn, or all, none");
+  gen->add_option("--out", a->out, "output directory");
+  gen->add_flag("--quiet", a->quiet, "print nothing on success");
+  gen->add_flag("--version", a->version, "print the generator version");
+  return [a]() -> int {
+#ifdef FLEXKANE_HAVE_GENERATOR
+    if (a->version) {
+      std::cout << "flexkane generator " << gen::kGeneratorVersion << "\n";
+      return kOk;
+    }
+    if (a->out.empty()) {
+      std::cerr << "flexkane generate: --out DIR is required\n";
+      return kBadInput;
+    }
+    try {
+      gen::ModelSpec spec;
+      spec.variant = gen::parse_variant(a->variant);
+      spec.n_stretch = a->stretch;
+      spec.n_bending = a->bending;
+      spec.loads = gen::parse_loads(a->loads);
+      const auto set = gen::emit_kernel_set(spec);
+      const auto path = gen::write_kernel_set(set, a->out);
+      if (!a->quiet) std::cout << path << ": derived in " << set.derive_seconds << " s, emitted in " << set.emit_seconds << " s\n";
+    } catch (const gen::SpecError& e) {
+      std::cerr << "flexkane generate: " << e.what() << "\n";
+      return kBadInput;
+    }
+    return kOk;
+#else
+    std::cerr << "flexkane generate: this build has no generator (configure with GiNaC: libginac-dev)\n";
+    return kBadInput;
+#endif
+  };
+}
+
+}  // namespace flexkane::cli

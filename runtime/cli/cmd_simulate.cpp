@@ -1,0 +1,119 @@
+// flexkane simulate SCENE [--method M] [--stretch N] [--bending N] [--rtol X] [--out DIR] ...
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "commands.hpp"
+#include "flexkane/result.hpp"
+#include "flexkane/scene_io.hpp"
+#include "flexkane/simulate.hpp"
+#ifdef FLEXKANE_HAVE_FE
+#include "flexkane/fe.hpp"
+#endif
+
+namespace flexkane::cli {
+namespace {
+
+struct SimulateArgs {
+  std::string scene, method, out, stepper, mass_solve;
+  int stretch = -1, bending = -1, elements = -1;
+  double rtol = -1, t_end = -1, fe_step = -1;
+  bool quiet = false;
+};
+
+int run_simulate(const SimulateArgs& a) {
+  namespace fs = std::filesystem;
+  Scene scene;
+  try {
+    scene = load_scene(a.scene);
+    if (!a.method.empty()) scene.method = a.method;
+    if (a.stretch >= 0) scene.stretch = a.stretch;
+    if (a.bending >= 0) scene.bending = a.bending;
+    if (a.rtol > 0) scene.integrator.rtol = a.rtol;
+    if (!a.stepper.empty()) scene.integrator.stepper = a.stepper;
+    if (!a.mass_solve.empty()) scene.integrator.mass_solve = a.mass_solve;
+    if (a.elements > 0) scene.fe.elements = a.elements;
+    if (a.fe_step > 0) scene.fe.time_step = a.fe_step;
+    if (a.t_end > 0) scene.output.t_end = a.t_end;
+    validate_scene(scene);
+  } catch (const SceneError& e) {
+    std::cerr << "flexkane: " << e.what() << "\n";
+    return kBadInput;
+  }
+  const std::string out = a.out.empty() ? "out/" + fs::path(a.scene).stem().string() + "_" + scene.method : a.out;
+  RunResult result;
+  try {
+    if (scene.method == "fe") {
+#ifdef FLEXKANE_HAVE_FE
+      result = fe::simulate(scene);
+#else
+      std::cerr << "flexkane: method fe: this build has no FE reference\n";
+      return kBadInput;
+#endif
+    } else {
+      SimulateOptions opt;
+      opt.kernels = kernel_options(a.quiet);
+      double next = 0;
+      if (!a.quiet && isatty(2))
+        opt.progress = [&](double t) {
+          if (t >= next) {
+            std::fprintf(stderr, "\rflexkane: t = %.2f / %.2f s", t, scene.output.t_end);
+            next = t + scene.output.t_end / 50;
+          }
+        };
+      result = simulate_modal(scene, opt);
+      if (opt.progress) std::fprintf(stderr, "\n");
+    }
+  } catch (const KernelError& e) {
+    std::cerr << "flexkane: " << e.what() << "\n";
+    return kBadInput;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "flexkane: " << a.scene << ": " << e.what() << "\n";
+    return kBadInput;
+  }
+  try {
+    write_run(out, result);
+  } catch (const std::exception& e) {
+    std::cerr << "flexkane: " << e.what() << "\n";
+    return kFailed;
+  }
+  if (!a.quiet)
+    std::cerr << "flexkane: " << (result.ok ? "ok" : "FAILED: " + result.reason) << "; " << result.steps << " steps, "
+              << result.rhs_evals << " evaluations, " << result.wall_s << " s; wrote " << out << "\n";
+  return result.ok ? kOk : kFailed;
+}
+
+}  // namespace
+
+Runner add_simulate_command(CLI::App& app) {
+  auto a = std::make_shared<SimulateArgs>();
+  auto* sim = app.add_subcommand("simulate", "integrate a scene; writes DIR/history.csv and DIR/summary.json");
+  sim->add_option("scene", a->scene, "scene file (TOML)")->required();
+  sim->add_option("--method", a->method, "present | present-sym | classical | fe");
+  sim->add_option("--stretch", a->stretch, "stretch modes (overrides the scene)");
+  sim->add_option("--bending", a->bending, "bending modes (overrides the scene)");
+  sim->add_option("--rtol", a->rtol, "relative tolerance (overrides the scene)");
+  sim->add_option("--stepper", a->stepper, "rkf45 | rkck | rk8pd | rk4imp | msbdf | bsimp");
+  sim->add_option("--mass-solve", a->mass_solve, "auto | structured | lu | cholesky");
+  sim->add_option("--elements", a->elements, "FE elements (overrides the scene)");
+  sim->add_option("--fe-step", a->fe_step, "FE time step in s (overrides the scene)");
+  sim->add_option("--t-end", a->t_end, "end time in s (overrides the scene)");
+  sim->add_option("--out", a->out, "output directory");
+  sim->add_flag("--quiet", a->quiet, "no progress or summary line");
+  return [a] { return run_simulate(*a); };
+}
+
+Runner add_kernels_command(CLI::App& app) {
+  app.add_subcommand("kernels", "list the shipped kernel sets");
+  return [] {
+    for (const fk_model_info* k : shipped_kernels())
+      std::cout << k->model << "  variant " << k->variant << ", " << k->n_stretch << " stretch + " << k->n_bending
+                << " bending modes, " << k->n_params << " parameters, " << k->n_constants << " constants\n";
+    return kOk;
+  };
+}
+
+}  // namespace flexkane::cli
