@@ -200,20 +200,50 @@ TEST(FeDynamics, EnergyAndMomentaAreConservedAfterTheLoadsVanish) {
   }
 }
 
+TEST(FeDynamics, EnergyMomentumSchemeConservesExactlyAfterTheLoadsVanish) {
+  // The discrete-gradient midpoint rule conserves energy, linear and angular momentum exactly in
+  // free flight (Simo & Tarnow 1992), whatever the step: only the Newton tolerance (1e-10 relative
+  // residual, accumulated over the steps) and round-off remain. Tolerance 1e-9 relative at h = 8 ms,
+  // where generalized-alpha's energy error is 4e-7.
+  Scene s = problem2();
+  s.fe.elements = 20;
+  s.fe.time_step = 8e-3;
+  s.output.t_end = 10;
+  s.output.interval = 0.04;
+  fe::Options em;
+  em.scheme = fe::Scheme::energy_momentum;
+  const RunResult r = fe::simulate(s, em);
+  ASSERT_TRUE(r.ok) << r.reason;
+  EXPECT_EQ(r.summary()["scheme"], "energy-momentum");
+  const std::size_t k0 = 125;  // t = 5 s
+  ASSERT_NEAR(col(r, k0, "t"), 5.0, 1e-12);
+  const double E = col(r, k0, "energy"), H = col(r, k0, "angular_momentum"), px = col(r, k0, "px");
+  std::printf("energy-momentum, h = 8 ms: energy deviation %.2e, angular momentum %.2e, px %.2e (relative)\n",
+              deviation(r, "energy", k0) / E, deviation(r, "angular_momentum", k0) / H,
+              deviation(r, "px", k0) / px);
+  EXPECT_LT(deviation(r, "energy", k0), 1e-9 * E);
+  EXPECT_LT(deviation(r, "angular_momentum", k0), 1e-9 * std::abs(H));
+  EXPECT_LT(deviation(r, "px", k0), 1e-9 * std::abs(px));
+  EXPECT_LT(deviation(r, "py", k0), 1e-9 * std::abs(px));
+}
+
 TEST(FeDynamics, TimeStepConvergenceOrderIsTwo) {
   // Generalized-alpha is second-order accurate for any rho_inf (Chung & Hulbert 1993; Arnold & Brüls
   // 2007). Richardson estimate from h, h/2, h/4 on Problem 2 (20 elements) at t = 3 s, the state
   // (x_left, y_left, theta, tip_lateral, tip_axial) in the max norm.
-  for (double rho : {1.0, 0.6}) {
+  // The energy-momentum midpoint rule is second order too (rho = -1 below stands for it).
+  for (double rho : {1.0, 0.6, -1.0}) {
     std::vector<std::vector<double>> ends;
+    fe::Options options;
+    if (rho < 0) options.scheme = fe::Scheme::energy_momentum;
     for (double h : {8e-3, 4e-3, 2e-3, 1e-3}) {
       Scene s = problem2();
       s.fe.elements = 20;
       s.fe.time_step = h;
-      s.fe.rho_infinity = rho;
+      s.fe.rho_infinity = std::max(rho, 0.0);
       s.output.t_end = 3;
       s.output.interval = 0.1;
-      const RunResult r = fe::simulate(s);
+      const RunResult r = fe::simulate(s, options);
       ASSERT_TRUE(r.ok) << r.reason;
       ends.push_back(r.history.rows.back());
     }
@@ -224,7 +254,8 @@ TEST(FeDynamics, TimeStepConvergenceOrderIsTwo) {
     };
     for (int j = 0; j + 2 < 4; ++j) {
       const double order = std::log2(diff(j, j + 1) / diff(j + 1, j + 2));
-      std::printf("rho_inf %.1f: order %.3f\n", rho, order);
+      std::printf("%s: order %.3f\n",
+                  rho < 0 ? "energy-momentum" : ("rho_inf " + std::to_string(rho)).c_str(), order);
       EXPECT_NEAR(order, 2.0, 0.15) << "rho_inf " << rho;
     }
   }

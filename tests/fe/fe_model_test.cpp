@@ -85,6 +85,35 @@ TEST(FeModel, TangentIsTheJacobianOfTheInternalForce) {
   EXPECT_LT((Kd - Kd.transpose()).norm(), 1e-12 * Kd.norm());  // a Hessian: symmetric
 }
 
+TEST(FeModel, DiscreteGradientIsExactAndConsistent) {
+  // Energy-momentum scheme (Gonzalez 1996): f_bar(q0, q1) . (q1 - q0) = U(q1) - U(q0) exactly,
+  // f_bar(q, q) = dU/dq, and its jacobian in q1 matches finite differences.
+  const unsigned seed = 99;
+  std::printf("seed %u\n", seed);
+  const Model m(test_beam(), make_mesh(2.5, 4));
+  const VectorXd q0 = deformed(m, seed), q1 = deformed(m, seed + 1);
+  Eigen::SparseMatrix<double> K = m.pattern();
+  VectorXd fbar, f;
+  m.discrete_internal_force(q0, q1, fbar, &K);
+  const double dU = m.strain_energy(q1) - m.strain_energy(q0);
+  EXPECT_NEAR(fbar.dot(q1 - q0), dU, 1e-12 * m.strain_energy(q1));
+  m.discrete_internal_force(q0, q0, fbar, nullptr);
+  m.internal_force(q0, f, nullptr);
+  EXPECT_LT((fbar - f).norm(), 1e-12 * f.norm());
+  const Eigen::MatrixXd Kd(K);
+  Eigen::MatrixXd Kfd(q1.size(), q1.size());
+  const double d = 1e-6;
+  for (int k = 0; k < q1.size(); ++k) {
+    VectorXd qp = q1, qm = q1, fp, fm;
+    qp[k] += d;
+    qm[k] -= d;
+    m.discrete_internal_force(q0, qp, fp, nullptr);
+    m.discrete_internal_force(q0, qm, fm, nullptr);
+    Kfd.col(k) = (fp - fm) / (2 * d);
+  }
+  EXPECT_LT((Kd - Kfd).norm(), 1e-6 * Kd.norm()) << "seed " << seed;
+}
+
 TEST(FeModel, StrainEnergyIsInvariantUnderRigidMotion) {
   const Model m(test_beam(), make_mesh(2.5, 6));
   // Straight and unstressed at any attitude: no energy, no force.

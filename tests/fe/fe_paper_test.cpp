@@ -56,6 +56,38 @@ TEST(FePaper, Problem1TorqueAtTheLeftEndAndAtTheMiddle) {
   }
 }
 
+TEST(FePaper, Problem1AtLargeStepsWithTheEnergyMomentumScheme) {
+  // Without numerical dissipation, generalized-alpha needs h <= 1 ms on Problem 1 to stay stable
+  // (docs/fe.md). The energy-momentum scheme, also without dissipation, runs at 10 ms and 5 ms; its
+  // error against the 1 ms generalized-alpha run (whose own time error is ~1e-5 m) must fall as h^2
+  // (ratio >= 3 when h halves) and stay below 5 mm at 10 ms.
+  fe::Options em;
+  em.scheme = fe::Scheme::energy_momentum;
+  for (double dT : {0.0, 5.0}) {
+    Scene s = fe_test::problem1(dT);
+    s.fe.elements = 20;
+    s.fe.time_step = 1e-3;
+    const RunResult fine = fe::simulate(s);
+    ASSERT_TRUE(fine.ok) << fine.reason;
+    double previous = 0;
+    for (double h : {1e-2, 5e-3}) {
+      s.fe.time_step = h;
+      const RunResult r = fe::simulate(s, em);
+      ASSERT_TRUE(r.ok) << r.reason;
+      double d = 0;
+      for (std::size_t k = 0; k < r.history.rows.size(); ++k)
+        d = std::max(d, std::abs(col(r, k, "tip_lateral") - col(fine, k, "tip_lateral")));
+      std::printf("Problem 1, dT = %g: energy-momentum at h = %g s vs generalized-alpha at 1 ms: %.3e m\n",
+                  dT, h, d);
+      EXPECT_LT(d, 5e-3);
+      if (previous > 0) {
+        EXPECT_GT(previous / d, 3.0);
+      }
+      previous = d;
+    }
+  }
+}
+
 TEST(FePaper, Problem2TorqueAndForceAtTheLeftEnd) {
   Scene s = fe_test::problem2();
   s.fe.elements = 40;

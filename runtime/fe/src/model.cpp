@@ -110,6 +110,52 @@ Density density(const Vec4& w, double EA, double EI, bool want_hessian) {
   return d;
 }
 
+// Discrete gradient of psi between w0 and w1 (energy-momentum scheme, Simo & Tarnow 1992;
+// Gonzalez 1996): psi = Psi(s, c) with the quadratic invariants s = g.g and c = g x h, so
+//   dpsi = Psi_s_bar grad s(w_m) + Psi_c_bar grad c(w_m),  w_m = (w0 + w1) / 2,
+// exact for quadratic invariants (s1 - s0 = grad s(w_m) . (w1 - w0), likewise c), with the divided
+// differences of Psi = EA/2 (sqrt(s) - 1)^2 + EI/2 c^2 / s^2 in closed form (no 0/0):
+//   Psi_s_bar = EA/2 (n0 + n1 - 2) / (n0 + n1) - EI/4 (c0^2 + c1^2) (s0 + s1) / (s0^2 s1^2),
+//   Psi_c_bar = EI/4 (c0 + c1) (1 / s0^2 + 1 / s1^2),
+// so that Psi_s_bar (s1 - s0) + Psi_c_bar (c1 - c0) = Psi(s1, c1) - Psi(s0, c0) exactly. The jacobian
+// is taken with respect to w1.
+struct DiscreteDensity {
+  Vec4 grad = Vec4::Zero();
+  Mat4 jac = Mat4::Zero();
+};
+
+DiscreteDensity discrete_density(const Vec4& w0, const Vec4& w1, double EA, double EI, bool want_jacobian) {
+  const auto s_of = [](const Vec4& w) { return w[0] * w[0] + w[1] * w[1]; };
+  const auto c_of = [](const Vec4& w) { return w[0] * w[3] - w[1] * w[2]; };
+  const auto ds_of = [](const Vec4& w) { return Vec4(2 * w[0], 2 * w[1], 0, 0); };
+  const auto dc_of = [](const Vec4& w) { return Vec4(w[3], -w[2], -w[1], w[0]); };
+  const double s0 = s_of(w0), s1 = s_of(w1), c0 = c_of(w0), c1 = c_of(w1);
+  const double n0 = std::sqrt(s0), n1 = std::sqrt(s1);
+  const double q0 = 1 / (s0 * s0), q1 = 1 / (s1 * s1);
+  const double Ps =
+      0.5 * EA * (n0 + n1 - 2) / (n0 + n1) - 0.25 * EI * (c0 * c0 + c1 * c1) * (s0 + s1) * q0 * q1;
+  const double Pc = 0.25 * EI * (c0 + c1) * (q0 + q1);
+  const Vec4 wm = 0.5 * (w0 + w1);
+  const Vec4 dsm = ds_of(wm), dcm = dc_of(wm);
+  DiscreteDensity d;
+  d.grad = Ps * dsm + Pc * dcm;
+  if (!want_jacobian) return d;
+  const double Ps_s1 = 0.5 * EA / (n1 * (n0 + n1) * (n0 + n1)) +
+                       0.25 * EI * (c0 * c0 + c1 * c1) * (2 * s0 + s1) * q0 * q1 / s1;
+  const double Ps_c1 = -0.5 * EI * c1 * (s0 + s1) * q0 * q1;
+  const double Pc_s1 = -0.5 * EI * (c0 + c1) * q1 / s1;
+  const double Pc_c1 = 0.25 * EI * (q0 + q1);
+  const Vec4 ds1 = ds_of(w1), dc1 = dc_of(w1);
+  Mat4 dds = Mat4::Zero();
+  dds(0, 0) = dds(1, 1) = 2;
+  Mat4 ddc = Mat4::Zero();
+  ddc(0, 3) = ddc(3, 0) = 1;
+  ddc(1, 2) = ddc(2, 1) = -1;
+  d.jac = dsm * (Ps_s1 * ds1 + Ps_c1 * dc1).transpose() + dcm * (Pc_s1 * ds1 + Pc_c1 * dc1).transpose() +
+          (0.5 * Ps) * dds + (0.5 * Pc) * ddc;
+  return d;
+}
+
 Mat48 strain_operator(const Eigen::Vector4d& dH, const Eigen::Vector4d& ddH) {
   Mat48 B = Mat48::Zero();
   for (int a = 0; a < 4; ++a) {
@@ -119,6 +165,23 @@ Mat48 strain_operator(const Eigen::Vector4d& dH, const Eigen::Vector4d& ddH) {
     B(3, 2 * a + 1) = ddH[a];
   }
   return B;
+}
+
+// Adds the 8x8 block B at rows and columns first..first+7 of the compressed column-major K. Those
+// rows are consecutive in each column of any pattern that contains pattern(): one search per column.
+void add_block(Eigen::SparseMatrix<double>& K, int first, const Mat8& B) {
+  if (!K.isCompressed()) K.makeCompressed();
+  const int* outer = K.outerIndexPtr();
+  const int* inner = K.innerIndexPtr();
+  double* values = K.valuePtr();
+  for (int b = 0; b < 8; ++b) {
+    const int c = first + b;
+    const int* p = std::lower_bound(inner + outer[c], inner + outer[c + 1], first);
+    const int k = static_cast<int>(p - inner);
+    if (k + 7 >= outer[c + 1] || inner[k] != first || inner[k + 7] != first + 7)
+      throw std::logic_error("fe: the tangent matrix lacks the element pattern");
+    for (int a = 0; a < 8; ++a) values[k + a] += B(a, b);
+  }
 }
 
 }  // namespace
@@ -200,6 +263,16 @@ Model::Model(const Beam& beam, std::vector<double> nodes) : beam_(beam), nodes_(
         for (int c = 0; c < 2; ++c) trip.emplace_back(4 * e + 2 * a + c, 4 * e + 2 * b + c, m(a, b));
     }
   }
+  const Gauss gs = gauss(kStiffnessPoints);
+  for (int e = 0; e < elements(); ++e) {
+    const double le = nodes_[e + 1] - nodes_[e];
+    for (std::size_t k = 0; k < gs.x.size(); ++k) {
+      Eigen::Vector4d H, dH, ddH;
+      hermite(gs.x[k], le, H, dH, ddH);
+      strain_op_.push_back(strain_operator(dH, ddH));
+      strain_weight_.push_back(le * gs.w[k]);
+    }
+  }
   mass_.resize(n, n);
   mass_.setFromTriplets(trip.begin(), trip.end());
   mass_.makeCompressed();
@@ -247,16 +320,12 @@ Eigen::VectorXd Model::rigid_velocity(const Eigen::VectorXd& q, double vx, doubl
 }
 
 double Model::strain_energy(const Eigen::VectorXd& q) const {
-  const Gauss g = gauss(kStiffnessPoints);
   double U = 0;
   for (int e = 0; e < elements(); ++e) {
-    const double le = nodes_[e + 1] - nodes_[e];
     const Vec8 qe = q.segment<8>(4 * e);
-    for (std::size_t k = 0; k < g.x.size(); ++k) {
-      Eigen::Vector4d H, dH, ddH;
-      hermite(g.x[k], le, H, dH, ddH);
-      const Vec4 w = strain_operator(dH, ddH) * qe;
-      U += le * g.w[k] * density(w, beam_.EA, beam_.EI, false).psi;
+    for (int k = 0; k < kStiffnessPoints; ++k) {
+      const int i = e * kStiffnessPoints + k;
+      U += strain_weight_[i] * density(strain_op_[i] * qe, beam_.EA, beam_.EI, false).psi;
     }
   }
   return U;
@@ -264,26 +333,47 @@ double Model::strain_energy(const Eigen::VectorXd& q) const {
 
 void Model::internal_force(const Eigen::VectorXd& q, Eigen::VectorXd& f,
                            Eigen::SparseMatrix<double>* K) const {
-  const Gauss g = gauss(kStiffnessPoints);
   f.setZero(dofs());
   for (int e = 0; e < elements(); ++e) {
-    const double le = nodes_[e + 1] - nodes_[e];
     const Vec8 qe = q.segment<8>(4 * e);
     Vec8 fe = Vec8::Zero();
     Mat8 Ke = Mat8::Zero();
-    for (std::size_t k = 0; k < g.x.size(); ++k) {
-      Eigen::Vector4d H, dH, ddH;
-      hermite(g.x[k], le, H, dH, ddH);
-      const Mat48 B = strain_operator(dH, ddH);
+    for (int k = 0; k < kStiffnessPoints; ++k) {
+      const int i = e * kStiffnessPoints + k;
+      const Mat48& B = strain_op_[i];
       const Density d = density(B * qe, beam_.EA, beam_.EI, K != nullptr);
-      const double wk = le * g.w[k];
+      const double wk = strain_weight_[i];
       fe.noalias() += wk * B.transpose() * d.grad;
-      if (K) Ke.noalias() += wk * B.transpose() * d.hess * B;
+      if (K) {
+        const Mat48 HB = d.hess * B;
+        Ke.noalias() += wk * B.transpose().lazyProduct(HB);  // small: no GEMM kernel
+      }
     }
     f.segment<8>(4 * e) += fe;
-    if (K)
-      for (int b = 0; b < 8; ++b)
-        for (int a = 0; a < 8; ++a) K->coeffRef(4 * e + a, 4 * e + b) += Ke(a, b);
+    if (K) add_block(*K, 4 * e, Ke);
+  }
+}
+
+void Model::discrete_internal_force(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, Eigen::VectorXd& f,
+                                    Eigen::SparseMatrix<double>* K) const {
+  f.setZero(dofs());
+  for (int e = 0; e < elements(); ++e) {
+    const Vec8 qe0 = q0.segment<8>(4 * e), qe1 = q1.segment<8>(4 * e);
+    Vec8 fe = Vec8::Zero();
+    Mat8 Ke = Mat8::Zero();
+    for (int k = 0; k < kStiffnessPoints; ++k) {
+      const int i = e * kStiffnessPoints + k;
+      const Mat48& B = strain_op_[i];
+      const DiscreteDensity d = discrete_density(B * qe0, B * qe1, beam_.EA, beam_.EI, K != nullptr);
+      const double wk = strain_weight_[i];
+      fe.noalias() += wk * B.transpose() * d.grad;
+      if (K) {
+        const Mat48 JB = d.jac * B;
+        Ke.noalias() += wk * B.transpose().lazyProduct(JB);
+      }
+    }
+    f.segment<8>(4 * e) += fe;
+    if (K) add_block(*K, 4 * e, Ke);
   }
 }
 

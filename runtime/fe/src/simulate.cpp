@@ -9,6 +9,7 @@
 #include <ctime>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -60,6 +61,93 @@ void validate(const Scene& s) {
             "a distance from the left end in [0, L] = [0, " + fmt(s.beam.L) + "] m, got " + fmt(l.location));
 }
 
+// LU factorization with partial pivoting of a band matrix (kl sub- and ku super-diagonals), in the
+// manner of LAPACK's dgbtf2: the Newton matrices of the beam are banded (half-bandwidth 7) unless a
+// follower force couples a distant element to the left end's slope.
+class BandedLU {
+ public:
+  // Bandwidths of A's pattern.
+  static int bandwidth(const SpMat& A) {
+    int w = 0;
+    for (int k = 0; k < A.outerSize(); ++k)
+      for (SpMat::InnerIterator it(A, k); it; ++it)
+        w = std::max(w, std::abs(static_cast<int>(it.row() - it.col())));
+    return w;
+  }
+  explicit BandedLU(int n, int kl)
+      : n_(n), kl_(kl), w_(3 * kl + 1), a_(static_cast<std::size_t>(n) * w_), piv_(n) {}
+
+  // Row i keeps the columns i - kl .. i + 2 kl (fill-in from row interchanges included).
+  double& at(int i, int j) { return a_[static_cast<std::size_t>(i) * w_ + (j - i + kl_)]; }
+
+  bool factorize(const SpMat& A) {
+    std::fill(a_.begin(), a_.end(), 0.0);
+    for (int k = 0; k < A.outerSize(); ++k)
+      for (SpMat::InnerIterator it(A, k); it; ++it)
+        at(static_cast<int>(it.row()), static_cast<int>(it.col())) = it.value();
+    for (int k = 0; k < n_; ++k) {
+      const int last = std::min(n_ - 1, k + kl_);
+      int p = k;
+      for (int i = k + 1; i <= last; ++i)
+        if (std::abs(at(i, k)) > std::abs(at(p, k))) p = i;
+      piv_[k] = p;
+      if (!(std::abs(at(p, k)) > 0) || !std::isfinite(at(p, k))) return false;
+      const int jend = std::min(n_ - 1, k + 2 * kl_);
+      if (p != k)
+        for (int j = k; j <= jend; ++j) std::swap(at(k, j), at(p, j));
+      const double inv = 1.0 / at(k, k);
+      for (int i = k + 1; i <= last; ++i) {
+        const double l = (at(i, k) *= inv);
+        if (l == 0.0) continue;
+        for (int j = k + 1; j <= jend; ++j) at(i, j) -= l * at(k, j);
+      }
+    }
+    return true;
+  }
+
+  VectorXd solve(VectorXd b) {
+    for (int k = 0; k < n_; ++k) {
+      if (piv_[k] != k) std::swap(b[k], b[piv_[k]]);
+      for (int i = k + 1; i <= std::min(n_ - 1, k + kl_); ++i) b[i] -= at(i, k) * b[k];
+    }
+    for (int k = n_ - 1; k >= 0; --k) {
+      double x = b[k];
+      for (int j = k + 1; j <= std::min(n_ - 1, k + 2 * kl_); ++j) x -= at(k, j) * b[j];
+      b[k] = x / at(k, k);
+    }
+    return b;
+  }
+
+ private:
+  int n_, kl_, w_;
+  std::vector<double> a_;
+  std::vector<int> piv_;
+};
+
+// The Newton matrix's solver: banded LU when the pattern is narrow, sparse LU otherwise.
+class NewtonSolver {
+ public:
+  explicit NewtonSolver(const SpMat& pattern) {
+    const int w = BandedLU::bandwidth(pattern);
+    if (w <= 16) {
+      band_.emplace(static_cast<int>(pattern.rows()), w);
+    } else {
+      lu_.analyzePattern(pattern);
+    }
+  }
+  bool factorize(const SpMat& A) {
+    if (band_) return band_->factorize(A);
+    lu_.factorize(A);
+    return lu_.info() == Eigen::Success;
+  }
+  VectorXd solve(const VectorXd& b) { return band_ ? band_->solve(b) : VectorXd(lu_.solve(b)); }
+  const char* kind() const { return band_ ? "banded LU" : "sparse LU"; }
+
+ private:
+  std::optional<BandedLU> band_;
+  Eigen::SparseLU<SpMat, Eigen::COLAMDOrdering<int>> lu_;
+};
+
 // Generalized-alpha coefficients (Chung & Hulbert 1993 in terms of rho_infinity).
 struct Alpha {
   double am, af, gamma, beta;
@@ -78,15 +166,18 @@ struct State {
 
 class Integrator {
  public:
-  Integrator(const Scene& scene, const Model& model)
-      : scene_(scene), model_(model), alpha_(scene.fe.rho_infinity), P_(load_pattern(scene, model)) {
+  Integrator(const Scene& scene, const Model& model, fe::Scheme scheme)
+      : scene_(scene),
+        model_(model),
+        scheme_(scheme),
+        alpha_(scene.fe.rho_infinity),
+        P_(load_pattern(scene, model)) {
     M_in_P_ = P_;
     M_in_P_.coeffs().setZero();
     const SpMat& M = model.mass();
     for (int k = 0; k < M.outerSize(); ++k)
       for (SpMat::InnerIterator it(M, k); it; ++it) M_in_P_.coeffRef(it.row(), it.col()) = it.value();
     K_ = P_;
-    lu_.analyzePattern(P_);
   }
 
   // Consistent initial acceleration: M acc0 = f_ext(q0, t0) - f_int(q0).
@@ -107,6 +198,16 @@ class Integrator {
 
   // One step of size h from s to out. Returns false (with why) when Newton does not converge.
   bool step(const State& s, double h, State& out, std::string& why) {
+    return scheme_ == fe::Scheme::energy_momentum ? step_energy_momentum(s, h, out, why)
+                                                  : step_generalized_alpha(s, h, out, why);
+  }
+
+  // Generalized-alpha (Arnold & Brüls 2007): M acc_{n+1} + f_int(q_{n+1}) = f_ext(q_{n+1}, t_{n+1}),
+  //   (1 - am) a_{n+1} + am a_n = (1 - af) acc_{n+1} + af acc_n,
+  //   q_{n+1} = q_n + h v_n + h^2 (1/2 - beta) a_n + h^2 beta a_{n+1},
+  //   v_{n+1} = v_n + h (1 - gamma) a_n + h gamma a_{n+1};
+  // Newton on q_{n+1} with acc += bp dq, v += gp dq; S = bp M + K_int - d f_ext / dq.
+  bool step_generalized_alpha(const State& s, double h, State& out, std::string& why) {
     const Alpha& A = alpha_;
     const double bp = (1 - A.am) / (A.beta * h * h * (1 - A.af));
     const double gp = A.gamma / (A.beta * h);
@@ -115,63 +216,124 @@ class Integrator {
     out.a = ((1 - A.af) * out.acc + A.af * s.acc - A.am * s.a) / (1 - A.am);
     out.q = s.q + h * s.v + (h * h * (0.5 - A.beta)) * s.a + (h * h * A.beta) * out.a;
     out.v = s.v + (h * (1 - A.gamma)) * s.a + (h * A.gamma) * out.a;
-
     const SpMat& M = model_.mass();
-    VectorXd f_int, f_ext(model_.dofs()), r;
-    double res = 0, scale = 0;
+    const bool ok = newton(
+        out.q,
+        [&](VectorXd& r, double& scale) {
+          VectorXd f_int, f_ext = VectorXd::Zero(model_.dofs());
+          model_.internal_force(out.q, f_int, nullptr);
+          add_load_forces(scene_, model_, out.q, out.t, f_ext, nullptr);
+          const VectorXd inertia = M * out.acc;
+          r = inertia + f_int - f_ext;
+          scale = std::max({inertia.norm(), f_int.norm(), f_ext.norm()});
+        },
+        [&](SpMat& K) {
+          VectorXd f_int, scratch = VectorXd::Zero(model_.dofs());
+          model_.internal_force(out.q, f_int, &K);
+          add_load_forces(scene_, model_, out.q, out.t, scratch, &K);
+          K.coeffs() += bp * M_in_P_.coeffs();
+        },
+        [&](const VectorXd& dq) {
+          out.q += dq;
+          out.v += gp * dq;
+          out.acc += bp * dq;
+        },
+        why);
+    out.a = ((1 - A.af) * out.acc + A.af * s.acc - A.am * s.a) / (1 - A.am);
+    return ok;
+  }
+
+  // Energy-momentum midpoint rule (Simo & Tarnow 1992, discrete gradient of Gonzalez 1996):
+  //   q_{n+1} - q_n = h (v_n + v_{n+1}) / 2,
+  //   M (v_{n+1} - v_n) / h + f_bar(q_n, q_{n+1}) = f_ext(q_{n+1/2}, t_{n+1/2}),
+  // with f_bar . (q_{n+1} - q_n) = U(q_{n+1}) - U(q_n): energy, linear and angular momentum are
+  // conserved exactly (to the Newton tolerance) once the loads vanish, with no numerical dissipation.
+  // Newton on q_{n+1}: S = 2 M / h^2 + d f_bar / d q_{n+1} - 1/2 d f_ext / dq.
+  bool step_energy_momentum(const State& s, double h, State& out, std::string& why) {
+    out.t = s.t + h;
+    const double tm = s.t + 0.5 * h;
+    out.q = s.q + h * s.v + (0.5 * h * h) * s.acc;  // predictor
+    const SpMat& M = model_.mass();
+    const auto velocity = [&] { out.v = (2 / h) * (out.q - s.q) - s.v; };
+    velocity();
+    const bool ok = newton(
+        out.q,
+        [&](VectorXd& r, double& scale) {
+          VectorXd f_int, f_ext = VectorXd::Zero(model_.dofs());
+          const VectorXd qm = 0.5 * (s.q + out.q);
+          model_.discrete_internal_force(s.q, out.q, f_int, nullptr);
+          add_load_forces(scene_, model_, qm, tm, f_ext, nullptr);
+          const VectorXd inertia = M * ((out.v - s.v) / h);
+          r = inertia + f_int - f_ext;
+          scale = std::max({inertia.norm(), f_int.norm(), f_ext.norm()});
+        },
+        [&](SpMat& K) {
+          VectorXd f_int, scratch = VectorXd::Zero(model_.dofs());
+          const VectorXd qm = 0.5 * (s.q + out.q);
+          add_load_forces(scene_, model_, qm, tm, scratch, &K);
+          K.coeffs() *= 0.5;  // d q_{n+1/2} / d q_{n+1} = 1/2
+          model_.discrete_internal_force(s.q, out.q, f_int, &K);
+          K.coeffs() += (2 / (h * h)) * M_in_P_.coeffs();
+        },
+        [&](const VectorXd& dq) {
+          out.q += dq;
+          velocity();
+        },
+        why);
+    out.acc = (out.v - s.v) / h;
+    out.a = out.acc;
+    return ok;
+  }
+
+  // Newton iterations: residual(r, scale) evaluates the residual and its force scale, tangent(K)
+  // adds the iteration matrix into the zeroed pattern K, update(dq) applies an increment to q.
+  // Converged when |r| <= newton_tol * scale + the round-off level of the internal forces, or when
+  // the increment is at the round-off level of q.
+  template <class Residual, class Tangent, class Update>
+  bool newton(const VectorXd& q, Residual residual, Tangent tangent, Update update, std::string& why) {
+    VectorXd r;
     for (int it = 0; it <= scene_.fe.newton_max_iterations; ++it) {
-      model_.internal_force(out.q, f_int, nullptr);
-      f_ext.setZero();
-      add_load_forces(scene_, model_, out.q, out.t, f_ext, nullptr);
+      double scale = 0;
+      residual(r, scale);
       ++residuals_;
-      const VectorXd inertia = M * out.acc;
-      r = inertia + f_int - f_ext;
-      res = r.norm();
-      scale = std::max({inertia.norm(), f_int.norm(), f_ext.norm()});
-      const double floor = model_.force_roundoff(out.q);
+      const double res = r.norm();
+      const double tol = scene_.fe.newton_tol * scale + model_.force_roundoff(q);
       if (!std::isfinite(res)) {
         why = "the residual is not finite after " + std::to_string(it) + " Newton iterations";
         return false;
       }
-      if (res <= scene_.fe.newton_tol * scale + floor) break;
+      if (res <= tol) return true;
       if (it == scene_.fe.newton_max_iterations) {
         why = "no convergence in " + std::to_string(it) + " Newton iterations (residual " + fmt(res) +
-              " N, tolerance " + fmt(scene_.fe.newton_tol * scale + floor) + " N)";
+              " N, tolerance " + fmt(tol) + " N)";
         return false;
       }
-      // Iteration matrix S = bp M + K_int - d f_ext / dq, on the fixed pattern.
       K_.coeffs().setZero();
-      model_.internal_force(out.q, f_int, &K_);
-      add_load_forces(scene_, model_, out.q, out.t, f_ext, &K_);  // f_ext is scratch here
-      K_.coeffs() += bp * M_in_P_.coeffs();
-      lu_.factorize(K_);
+      tangent(K_);
       ++factorizations_;
-      if (lu_.info() != Eigen::Success) {
+      if (!solver_.factorize(K_)) {
         why = "the Newton iteration matrix is singular";
         return false;
       }
-      const VectorXd dq = -lu_.solve(r);
+      const VectorXd dq = -solver_.solve(r);
       if (!dq.allFinite()) {
         why = "the Newton increment is not finite";
         return false;
       }
       ++newton_iterations_;
-      out.q += dq;
-      out.v += gp * dq;
-      out.acc += bp * dq;
-      // Stagnation at round-off: the increment is at the level of the coordinates' last digits.
+      update(dq);
       if (dq.lpNorm<Eigen::Infinity>() <=
-          64 * std::numeric_limits<double>::epsilon() * std::max(1.0, out.q.lpNorm<Eigen::Infinity>()))
-        break;
+          64 * std::numeric_limits<double>::epsilon() * std::max(1.0, q.lpNorm<Eigen::Infinity>()))
+        return true;
     }
-    out.a = ((1 - A.af) * out.acc + A.af * s.acc - A.am * s.a) / (1 - A.am);
-    return true;
+    return false;
   }
 
   // Local error estimate of the step s -> out (h^2 (beta - 1/6) (a_{n+1} - a_n)), normalized by the
   // tolerance: atol + rtol L for positions, atol + rtol for slopes. <= 1 accepts the step.
   double error_norm(const State& s, const State& out, double h) const {
-    const double c = h * h * (alpha_.beta - 1.0 / 6.0);
+    // The midpoint rule's error constant is that of the trapezoidal rule (beta = 1/4).
+    const double c = h * h * ((scheme_ == fe::Scheme::energy_momentum ? 0.25 : alpha_.beta) - 1.0 / 6.0);
     const double L = scene_.beam.L;
     double e = 0;
     for (int i = 0; i < model_.dofs(); ++i) {
@@ -184,13 +346,15 @@ class Integrator {
   long residuals() const { return residuals_; }
   long newton_iterations() const { return newton_iterations_; }
   long factorizations() const { return factorizations_; }
+  const char* linear_solver() const { return solver_.kind(); }
 
  private:
   const Scene& scene_;
   const Model& model_;
+  fe::Scheme scheme_;
   Alpha alpha_;
   SpMat P_, M_in_P_, K_;
-  Eigen::SparseLU<SpMat, Eigen::COLAMDOrdering<int>> lu_;
+  NewtonSolver solver_{P_};
   long residuals_ = 0, newton_iterations_ = 0, factorizations_ = 0;
 };
 
@@ -226,7 +390,19 @@ class Recorder {
 
 }  // namespace
 
-RunResult simulate(const Scene& scene) {
+Scheme parse_scheme(const std::string& name) {
+  if (name == "generalized-alpha") return Scheme::generalized_alpha;
+  if (name == "energy-momentum") return Scheme::energy_momentum;
+  throw std::invalid_argument("fe.scheme: expected generalized-alpha or energy-momentum, got '" + name + "'");
+}
+
+std::string scheme_name(Scheme s) {
+  return s == Scheme::energy_momentum ? "energy-momentum" : "generalized-alpha";
+}
+
+RunResult simulate(const Scene& scene) { return simulate(scene, Options{}); }
+
+RunResult simulate(const Scene& scene, const Options& options) {
   validate(scene);
   const auto wall0 = std::chrono::steady_clock::now();
   const std::clock_t cpu0 = std::clock();
@@ -238,7 +414,7 @@ RunResult simulate(const Scene& scene) {
   RunResult result;
   result.method = "fe";
   Recorder recorder(model, result.history);
-  Integrator integ(scene, model);
+  Integrator integ(scene, model, options.scheme);
 
   State s;
   s.t = 0;
@@ -352,21 +528,26 @@ RunResult simulate(const Scene& scene) {
   result.rhs_evals = integ.residuals();
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   result.cpu_s = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
-  result.extra = {{"elements", model.elements()},
-                  {"nodes", model.nodes().size()},
-                  {"dofs", model.dofs()},
-                  {"formulation", "planar ANCF cable (cubic Hermite, Euler-Bernoulli, no rotary inertia)"},
-                  {"integrator", "generalized-alpha (Arnold-Bruls form), Newton on the consistent tangent"},
-                  {"rho_infinity", scene.fe.rho_infinity},
-                  {"time_step", scene.fe.time_step},
-                  {"adaptive", adaptive},
-                  {"newton_tol", scene.fe.newton_tol},
-                  {"newton_iterations", integ.newton_iterations()},
-                  {"max_newton_iterations_in_a_step", max_iter_in_step},
-                  {"factorizations", integ.factorizations()},
-                  {"rejected_steps", rejected},
-                  {"min_step", steps ? h_min_used : 0.0},
-                  {"max_step", h_max_used}};
+  result.extra = {
+      {"elements", model.elements()},
+      {"nodes", model.nodes().size()},
+      {"dofs", model.dofs()},
+      {"formulation", "planar ANCF cable (cubic Hermite, Euler-Bernoulli, no rotary inertia)"},
+      {"scheme", scheme_name(options.scheme)},
+      {"integrator", options.scheme == Scheme::energy_momentum
+                         ? "energy-momentum midpoint rule (Simo-Tarnow), Newton on the consistent tangent"
+                         : "generalized-alpha (Arnold-Bruls form), Newton on the consistent tangent"},
+      {"rho_infinity", scene.fe.rho_infinity},
+      {"time_step", scene.fe.time_step},
+      {"adaptive", adaptive},
+      {"newton_tol", scene.fe.newton_tol},
+      {"newton_iterations", integ.newton_iterations()},
+      {"max_newton_iterations_in_a_step", max_iter_in_step},
+      {"factorizations", integ.factorizations()},
+      {"linear_solver", integ.linear_solver()},
+      {"rejected_steps", rejected},
+      {"min_step", steps ? h_min_used : 0.0},
+      {"max_step", h_max_used}};
   return result;
 }
 

@@ -36,6 +36,19 @@ namespace flexkane::fe {
 // reported in the RunResult (ok = false, failure = "newton") with the history up to the failure.
 RunResult simulate(const Scene& scene);
 
+// Time integration schemes. generalized_alpha is the default (and the only one the scene selects
+// today). energy_momentum is the midpoint rule with a discrete gradient of the strain energy
+// (Simo & Tarnow 1992; Gonzalez 1996): it conserves energy and linear and angular momentum exactly
+// once the loads vanish and stays stable at steps where rho_infinity = 1 generalized-alpha blows up,
+// without numerical dissipation; rho_infinity is ignored by it.
+enum class Scheme { generalized_alpha, energy_momentum };
+Scheme parse_scheme(const std::string& name);  // "generalized-alpha" | "energy-momentum"
+std::string scheme_name(Scheme scheme);
+struct Options {
+  Scheme scheme = Scheme::generalized_alpha;
+};
+RunResult simulate(const Scene& scene, const Options& options);
+
 // Node positions 0 = X_0 < ... < X_elements = L along the undeformed axis: uniform, except that a
 // node is put at every point of `required` strictly inside (0, L) (load points), the elements
 // shared among the pieces in proportion to their length. Throws std::invalid_argument when
@@ -72,6 +85,10 @@ class Model {
   double strain_energy(const Eigen::VectorXd& q) const;  // J
   // Sets f = dU/dq (N); if K is given, adds d2U/dq2 into K (whose pattern must contain pattern()).
   void internal_force(const Eigen::VectorXd& q, Eigen::VectorXd& f, Eigen::SparseMatrix<double>* K) const;
+  // Discrete gradient of U between q0 and q1 (N): f . (q1 - q0) = U(q1) - U(q0) exactly, f rotation
+  // equivariant at (q0 + q1) / 2 (energy-momentum scheme); if K is given, adds d f / d q1 into K.
+  void discrete_internal_force(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, Eigen::VectorXd& f,
+                               Eigen::SparseMatrix<double>* K) const;
   // Round-off level of the internal forces at q (N, 2-norm): the slope r' is a difference of nodal
   // positions of size max|x|, divided by the element length, so eps is amplified by max|x| / h; the
   // forces are of size EA eps and EI kappa / h. Newton cannot reduce a residual below this level.
@@ -94,6 +111,9 @@ class Model {
   std::vector<double> nodes_;
   Eigen::SparseMatrix<double> mass_;
   Eigen::VectorXd mass_moment_;  // rho int H_a dX for each coordinate: p = mass_moment_ . v per axis
+  // Per element and quadrature point: the strain operator (r', r'') = B q_e and the weight le w_k.
+  std::vector<Eigen::Matrix<double, 4, 8>> strain_op_;
+  std::vector<double> strain_weight_;
 };
 
 // Generalized forces of the scene's loads at time t on configuration q (N), added to f; if K is
