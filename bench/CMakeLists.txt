@@ -1,1 +1,21 @@
-# benchmarks: filled in below
+# Benchmarks (figures go in the README and closing notes; never timing assertions in tests).
+find_package(benchmark CONFIG REQUIRED)
+
+add_executable(bench_kernels bench_kernels.cpp)
+target_link_libraries(bench_kernels PRIVATE flexkane_runtime benchmark::benchmark flexkane_warnings)
+target_compile_definitions(bench_kernels PRIVATE FLEXKANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(TARGET flexkane_handwritten)
+  target_link_libraries(bench_kernels PRIVATE flexkane_handwritten)
+  target_compile_definitions(bench_kernels PRIVATE FLEXKANE_HAVE_HANDWRITTEN=1)
+endif()
+
+if(FLEXKANE_WITH_GENERATOR)
+  add_executable(bench_generate bench_generate.cpp)
+  target_link_libraries(bench_generate PRIVATE flexkane_generator flexkane_warnings)
+  target_compile_definitions(bench_generate PRIVATE FLEXKANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                    FLEXKANE_CXX_COMPILER="${CMAKE_CXX_COMPILER}")
+endif()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fe/CMakeLists.txt)
+  add_subdirectory(fe)
+endif()

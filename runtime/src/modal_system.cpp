@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <sstream>
 #include <stdexcept>
 
 #include "flexkane/modal_integrals.hpp"
@@ -161,10 +162,7 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
       K += Eigen::Matrix3d::Identity();
       const double det = K.determinant();
       if (!(det > 0)) return fail("singular_mass", "det M(q) changed sign from its value at q = 0 (det M/det M0 = " + std::to_string(det) + ")", t);
-      const Eigen::Matrix3d Kinv = K.inverse();
-      const double rc = 1.0 / (K.cwiseAbs().colwise().sum().maxCoeff() * Kinv.cwiseAbs().colwise().sum().maxCoeff());
-      if (rc < rcond_floor_) return fail("singular_mass", "the mass matrix is near singular (rcond of M0^-1 M " + std::to_string(rc) + ")", t);
-      const Eigen::Vector3d w = Kinv * y0_.tail<3>();
+      const Eigen::Vector3d w = K.inverse() * y0_.tail<3>();
       ud.noalias() = y0_ - Z_ * w;
       break;
     }
@@ -173,8 +171,6 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
       lu_.compute(M_);
       const double det = lu_.determinant();
       if (!(det * det0_sign_ > 0)) return fail("singular_mass", "det M(q) changed sign from its value at q = 0", t);
-      const double rc = lu_.rcond();
-      if (rc < rcond_floor_) return fail("singular_mass", "the mass matrix is near singular (rcond " + std::to_string(rc) + ")", t);
       ud.noalias() = lu_.solve(f_);
       break;
     }
@@ -182,8 +178,6 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
       info_.mass(q, c_.data(), M_.data());
       llt_.compute(M_);
       if (llt_.info() != Eigen::Success) return fail("singular_mass", "the Cholesky factorization of the symmetric mass matrix failed (M(q) not positive definite)", t);
-      const double rc = llt_.rcond();
-      if (rc < rcond_floor_) return fail("singular_mass", "the mass matrix is near singular (rcond " + std::to_string(rc) + ")", t);
       ud.noalias() = llt_.solve(f_);
       break;
     }
@@ -237,6 +231,16 @@ void ModalSystem::mass_health(const double* y, double* det_ratio, double* rcond)
   Eigen::PartialPivLU<Eigen::MatrixXd> lu(M_);
   *det_ratio = lu.determinant() * M0inv_.determinant();
   *rcond = lu.rcond();
+}
+
+int ModalSystem::check_conditioning(double t, const double* y, double* det_ratio, double* rcond) {
+  mass_health(y, det_ratio, rcond);
+  if (*rcond < rcond_floor_) {
+    std::ostringstream o;
+    o << "the mass matrix is near singular (rcond " << *rcond << " below the floor " << rcond_floor_ << ")";
+    return fail("singular_mass", o.str(), t);
+  }
+  return 0;
 }
 
 double ModalSystem::mass_smallest_singular_value(const double* y) const {

@@ -110,19 +110,21 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
   std::vector<double> y = sys.initial_state(scene);
   std::vector<double> last_good = y;
   double out[FK_N_OUTPUTS];
+  // Records a sample; returns false when the mass matrix fell below the rcond floor there.
   auto record = [&](double t, const std::vector<double>& state) {
+    double det = 0, rc = 0;
+    const bool healthy = sys.check_conditioning(t, state.data(), &det, &rc) == 0;
     sys.outputs(state.data(), out);
     std::vector<double> row{t, state[n - 3], state[n - 2], state[n - 1], out[FK_OUTPUT_TIP_LATERAL],
                             out[FK_OUTPUT_TIP_AXIAL], out[FK_OUTPUT_MOMENTUM_N1], out[FK_OUTPUT_MOMENTUM_N2],
                             out[FK_OUTPUT_ANGULAR_MOMENTUM], out[FK_OUTPUT_KINETIC_ENERGY], out[FK_OUTPUT_STRAIN_ENERGY]};
     if (options.mass_health) {
-      double det = 0, rc = 0;
-      sys.mass_health(state.data(), &det, &rc);
       row.push_back(det);
       row.push_back(rc);
     }
     if (options.mass_singular_value) row.push_back(sys.mass_smallest_singular_value(state.data()));
     h.add(std::move(row));
+    return healthy;
   };
 
   const auto wall0 = std::chrono::steady_clock::now();
@@ -183,7 +185,12 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
     }
     if (!failure.empty()) break;
     if (t >= t_sample) {
-      record(t_sample, y);
+      if (!record(t_sample, y)) {
+        failure = sys.failure().kind;
+        reason = sys.failure().reason;
+        t_fail = t_sample;
+        break;
+      }
       if (options.progress) options.progress(t);
       if (t_sample >= t_end) break;
       ++sample;

@@ -62,8 +62,14 @@ class ModalSystem {
   int dimension() const { return 2 * n_; }
   MassSolve mass_solve() const { return solve_; }
 
-  // y' = F(t, y). Returns 0, or -1 after recording a Failure (never throws).
+  // y' = F(t, y). Returns 0, or -1 after recording a Failure (never throws). Checks the
+  // sign of det M(q) against q = 0 (present, classical) or the Cholesky factorization
+  // (present-sym) at every evaluation; the reciprocal-condition floor costs several solves, so
+  // the driver checks it at every output sample instead (check_conditioning).
   int rhs(double t, const double* y, double* dydt);
+  // rcond(M(q)) (LU estimate, the same for every solve strategy) against the floor; returns 0
+  // or -1 after recording a singular_mass Failure. Writes the det ratio and rcond it found.
+  int check_conditioning(double t, const double* y, double* det_ratio, double* rcond);
   // dF/dy (row-major, 2n x 2n, as GSL wants) and dF/dt. Returns 0 or -1 like rhs.
   int jacobian(double t, const double* y, double* dfdy, double* dfdt);
 
