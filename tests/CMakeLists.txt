@@ -48,3 +48,7 @@ flexkane_test(test_physics integration SOURCES integration/test_physics.cpp LIBS
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/stability/CMakeLists.txt)
   add_subdirectory(stability)
 endif()
+
+flexkane_test(test_paper integration SOURCES integration/test_paper.cpp)
+target_compile_definitions(test_paper PRIVATE FLEXKANE_EXE="$<TARGET_FILE:flexkane>")
+add_dependencies(test_paper flexkane)

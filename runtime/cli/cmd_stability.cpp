@@ -1,16 +1,280 @@
-// flexkane stability: placeholder until the stability sweeps land (issue 6).
+// flexkane stability --load torque|axial|lateral [--method M] [--stretch N --bending N] [--grid N]
+//                    [--threads N] [--shard K/N] [--out DIR] ...
+// flexkane stability merge PART_DIR... --out DIR
+// Stability diagrams of the time integration (paper Figs. 11-13); see docs/stability.md.
+#include <unistd.h>
+
+#include <cstdio>
 #include <iostream>
+#include <memory>
+#include <optional>
+#include <sstream>
 
 #include "commands.hpp"
+#ifdef FLEXKANE_HAVE_STABILITY
+#include "flexkane/stability.hpp"
+#endif
 
 namespace flexkane::cli {
+
+#ifdef FLEXKANE_HAVE_STABILITY
+namespace {
+
+using namespace flexkane::stability;
+
+struct StabilityArgs {
+  std::string load, method, out, shard, direction;
+  int stretch = 0, bending = 0, grid = 0, grid_load = 0, grid_eta = 0, threads = 0, elements = 0;
+  double load_max = 0, eta_min = 0, eta_max = 0, tol = 0, settle = 0, at = 0, theta0 = 0, rtol = 0, fe_step = 0;
+  bool quiet = false, no_charts = false, no_bisect = false;
+  // Which options were given (CLI11 option pointers).
+  std::map<std::string, CLI::Option*> given;
+  bool has(const std::string& name) const {
+    auto it = given.find(name);
+    return it != given.end() && it->second->count() > 0;
+  }
+  // merge
+  std::vector<std::string> parts;
+  std::string merge_out;
+  bool merge_quiet = false, merge_no_charts = false;
+};
+
+struct BadInput : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Progress on stderr: a line rewritten in place on a terminal, a line per tenth otherwise.
+std::function<void(const Progress&)> progress_printer(bool quiet, const std::string& what) {
+  if (quiet) return {};
+  const bool tty = isatty(2);
+  auto last_tenth = std::make_shared<long>(-1);
+  return [tty, last_tenth, what](const Progress& p) {
+    const double pct = p.total > 0 ? 100.0 * static_cast<double>(p.done) / static_cast<double>(p.total) : 100.0;
+    if (tty) {
+      std::fprintf(stderr, "\rflexkane stability: %s: %ld/%ld cells (%3.0f%%), %.1f s   ", what.c_str(), p.done, p.total, pct,
+                   p.elapsed_s);
+      if (p.done >= p.total) std::fprintf(stderr, "\n");
+    } else {
+      const long tenth = static_cast<long>(pct / 10);
+      if (tenth > *last_tenth) {
+        *last_tenth = tenth;
+        std::fprintf(stderr, "flexkane stability: %s: %ld/%ld cells (%.0f%%), %.1f s\n", what.c_str(), p.done, p.total, pct,
+                     p.elapsed_s);
+      }
+    }
+    std::fflush(stderr);
+  };
+}
+
+std::pair<int, int> parse_shard(const std::string& text) {
+  const auto slash = text.find('/');
+  auto bad = [&] { throw BadInput("--shard: expected K/N with integers 1 <= K <= N (e.g. 2/8); got '" + text + "'"); };
+  if (slash == std::string::npos) bad();
+  int k = 0, n = 0;
+  try {
+    std::size_t used = 0;
+    k = std::stoi(text.substr(0, slash), &used);
+    if (used != slash) bad();
+    const std::string rest = text.substr(slash + 1);
+    n = std::stoi(rest, &used);
+    if (used != rest.size()) bad();
+  } catch (const std::logic_error&) {
+    bad();
+  }
+  if (n < 1 || k < 1 || k > n) bad();
+  return {k, n};
+}
+
+Direction parse_direction_option(const std::string& s) {
+  if (s == "a1") return Direction::a1;
+  if (s == "a2") return Direction::a2;
+  if (s == "n1") return Direction::n1;
+  if (s == "n2") return Direction::n2;
+  throw BadInput("--direction: expected a1, a2, n1 or n2; got '" + s + "'");
+}
+
+std::string summary_line(const StabilityResult& r) {
+  std::map<std::string, long> counts;
+  for (const Cell& c : r.cells) ++counts[c.ok ? "pass" : c.failure];
+  long found = 0;
+  for (const BoundaryPoint& b : r.boundary) found += b.found;
+  std::ostringstream o;
+  o << r.cells.size() << " cells (";
+  bool first = true;
+  for (const auto& [k, v] : counts) {
+    o << (first ? "" : ", ") << k << " " << v;
+    first = false;
+  }
+  o << "); boundary below the load axis maximum on " << found << " of " << r.boundary.size() << " eta rows; " << r.wall_s
+    << " s on " << r.threads << " thread" << (r.threads == 1 ? "" : "s");
+  return o.str();
+}
+
+int errors_in(const StabilityResult& r) {
+  int n = 0;
+  for (const Cell& c : r.cells)
+    if (c.failure == "error") {
+      if (n == 0) std::cerr << "flexkane stability: a cell could not run (eta " << c.eta << ", load " << c.load << "): " << c.error << "\n";
+      ++n;
+    }
+  return n;
+}
+
+int run_sweep(const StabilityArgs& a) {
+  StabilitySpec spec;
+  StabilityOptions opt;
+  try {
+    if (a.load.empty()) throw BadInput("--load: required; expected torque, axial or lateral");
+    try {
+      spec = default_spec(parse_load_kind(a.load));
+    } catch (const std::invalid_argument& e) {
+      throw BadInput(e.what());
+    }
+    if (a.has("--method")) spec.method = a.method;
+    if (a.has("--stretch")) spec.stretch = a.stretch;
+    if (a.has("--bending")) spec.bending = a.bending;
+    if (a.has("--grid")) spec.grid_load = spec.grid_eta = a.grid;
+    if (a.has("--grid-load")) spec.grid_load = a.grid_load;
+    if (a.has("--grid-eta")) spec.grid_eta = a.grid_eta;
+    if (a.has("--load-max")) {
+      spec.load_max = a.load_max;
+      if (!a.has("--tol")) spec.tolerance = spec.load_max / 800;
+    }
+    if (a.has("--eta-min")) spec.eta_min = a.eta_min;
+    if (a.has("--eta-max")) spec.eta_max = a.eta_max;
+    if (a.has("--tol")) spec.tolerance = a.tol;
+    if (a.has("--settle")) spec.settle = a.settle;
+    if (a.has("--at")) spec.location = a.at;
+    if (a.has("--direction")) {
+      if (spec.load == LoadKind::torque) throw BadInput("--direction: a torque acts about a3 = n3; --direction is for forces");
+      spec.direction = parse_direction_option(a.direction);
+    }
+    if (a.has("--theta0")) spec.theta0 = a.theta0;
+    if (a.has("--rtol")) spec.integrator.rtol = a.rtol;
+    if (a.has("--elements")) spec.fe.elements = a.elements;
+    if (a.has("--fe-step")) spec.fe.time_step = a.fe_step;
+    spec.bisect = !a.no_bisect;
+    if (a.has("--threads") && a.threads < 1) throw BadInput("--threads: expected N >= 1; got " + std::to_string(a.threads));
+    opt.threads = a.has("--threads") ? a.threads : 0;
+    if (a.has("--shard")) std::tie(opt.shard, opt.shards) = parse_shard(a.shard);
+#ifndef FLEXKANE_HAVE_FE
+    if (spec.method == "fe") throw BadInput("--method fe: this build has no FE reference");
+#endif
+    try {
+      validate(spec);
+    } catch (const std::invalid_argument& e) {
+      throw BadInput(e.what());
+    }
+  } catch (const BadInput& e) {
+    std::cerr << "flexkane stability: " << e.what() << "\n";
+    return kBadInput;
+  }
+  std::string out = a.out;
+  if (out.empty()) {
+    out = "out/stability_" + a.load + "_" + spec.method;
+    if (spec.method != "fe") out += "_" + std::to_string(spec.stretch) + "x" + std::to_string(spec.bending);
+    if (opt.shards > 1) out += "_part" + std::to_string(opt.shard) + "of" + std::to_string(opt.shards);
+  }
+  opt.kernels = kernel_options(a.quiet);
+  opt.progress = progress_printer(a.quiet, a.load + ", " + spec.method);
+  StabilityResult r;
+  try {
+    r = run_stability(spec, opt);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "flexkane stability: " << e.what() << "\n";
+    return kBadInput;
+  } catch (const KernelError& e) {
+    std::cerr << "flexkane stability: " << e.what() << "\n";
+    return kBadInput;
+  }
+  const int errors = errors_in(r);
+  try {
+    write_stability(out, r, !a.no_charts);
+  } catch (const std::exception& e) {
+    std::cerr << "flexkane stability: " << e.what() << "\n";
+    return kFailed;
+  }
+  if (!a.quiet) std::cerr << "flexkane stability: " << summary_line(r) << "; wrote " << out << "\n";
+  return errors ? kFailed : kOk;
+}
+
+int run_merge(const StabilityArgs& a) {
+  if (a.merge_out.empty()) {
+    std::cerr << "flexkane stability merge: --out: required; expected the directory to write the whole sweep into\n";
+    return kBadInput;
+  }
+  StabilityResult whole;
+  try {
+    std::vector<StabilityResult> parts;
+    for (const std::string& d : a.parts) parts.push_back(read_stability(d));
+    whole = merge(std::move(parts));
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "flexkane stability merge: " << e.what() << "\n";
+    return kBadInput;
+  }
+  try {
+    add_mechanism(whole, kernel_options(a.merge_quiet));
+    write_stability(a.merge_out, whole, !a.merge_no_charts);
+  } catch (const std::exception& e) {
+    std::cerr << "flexkane stability merge: " << e.what() << "\n";
+    return kFailed;
+  }
+  if (!a.merge_quiet)
+    std::cerr << "flexkane stability merge: " << a.parts.size() << " parts -> " << summary_line(whole) << " (summed); wrote "
+              << a.merge_out << "\n";
+  return errors_in(whole) ? kFailed : kOk;
+}
+
+}  // namespace
+
+Runner add_stability_command(CLI::App& app) {
+  auto a = std::make_shared<StabilityArgs>();
+  auto* st = app.add_subcommand("stability",
+                                "stability diagrams (paper Figs. 11-13): sweep (load maximum, eta), write DIR/cells.csv, "
+                                "DIR/boundary.csv and charts");
+  auto opt = [&](const std::string& name, auto& var, const std::string& help) { a->given[name] = st->add_option(name, var, help); };
+  opt("--load", a->load, "torque | axial | lateral (Figs. 11, 12, 13)");
+  opt("--method", a->method, "present | present-sym | classical | fe (default present)");
+  opt("--stretch", a->stretch, "stretch modes (default 2)");
+  opt("--bending", a->bending, "bending modes (default 3)");
+  opt("--grid", a->grid, "grid points on each axis (default 16)");
+  opt("--grid-load", a->grid_load, "grid points on the load axis");
+  opt("--grid-eta", a->grid_eta, "grid points on the eta axis");
+  opt("--load-max", a->load_max, "load axis maximum (defaults: torque 0.8, axial 0.2, lateral 1.6)");
+  opt("--eta-min", a->eta_min, "smallest eta (default 0.05)");
+  opt("--eta-max", a->eta_max, "largest eta (default 1.0)");
+  opt("--tol", a->tol, "bisection tolerance in load (default load axis maximum / 800)");
+  opt("--settle", a->settle, "time after t_f to keep integrating, in t* (default 2)");
+  opt("--at", a->at, "load location d/L (default 0: the left end)");
+  opt("--direction", a->direction, "force direction a1 | a2 (follower, frame A) | n1 | n2 (fixed)");
+  opt("--theta0", a->theta0, "initial attitude in rad (default 0)");
+  opt("--rtol", a->rtol, "relative tolerance of the modal integration (default 1e-8)");
+  opt("--elements", a->elements, "FE elements (default 40)");
+  opt("--fe-step", a->fe_step, "FE time step in s (default 1e-3)");
+  opt("--threads", a->threads, "worker threads (default: all cores)");
+  opt("--shard", a->shard, "K/N: run eta rows j with j % N == K - 1 (1 <= K <= N); join with `stability merge`");
+  opt("--out", a->out, "output directory");
+  st->add_flag("--no-bisect", a->no_bisect, "grid only (boundary.csv then holds the grid brackets' midpoints)");
+  st->add_flag("--no-charts", a->no_charts, "no PNG/SVG charts");
+  st->add_flag("--quiet", a->quiet, "no progress or summary");
+  auto* mg = st->add_subcommand("merge", "join the parts of a sharded sweep into the files a single run writes");
+  mg->add_option("parts", a->parts, "part directories (written by --shard K/N)")->required();
+  mg->add_option("--out", a->merge_out, "output directory")->required();
+  mg->add_flag("--no-charts", a->merge_no_charts, "no PNG/SVG charts");
+  mg->add_flag("--quiet", a->merge_quiet, "no summary");
+  return [a, mg] { return mg->parsed() ? run_merge(*a) : run_sweep(*a); };
+}
+
+#else  // built without the stability library
 
 Runner add_stability_command(CLI::App& app) {
   app.add_subcommand("stability", "stability diagrams (paper Figs. 11-13)")->allow_extras();
   return [] {
-    std::cerr << "flexkane stability: not built yet\n";
+    std::cerr << "flexkane stability: this build has no stability library\n";
     return kBadInput;
   };
 }
+
+#endif
 
 }  // namespace flexkane::cli

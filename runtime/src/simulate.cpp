@@ -124,6 +124,7 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
     }
     if (options.mass_singular_value) row.push_back(sys.mass_smallest_singular_value(state.data()));
     h.add(std::move(row));
+    if (options.keep_states) result.states.push_back(state);
     return healthy;
   };
 
@@ -238,6 +239,33 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
     x["state_at_failure"]["mass_rcond"] = rc;
   }
   return result;
+}
+
+std::vector<std::pair<double, double>> deformed_shape(const fk_model_info& info, const std::vector<double>& y,
+                                                      double L, int points) {
+  const CantileverModes modes;
+  const int n = info.n, ns = info.n_stretch, nb = info.n_bending;
+  const bool coupled = std::string(info.variant) != "classical";
+  const double th = y[n - 1], c = std::cos(th), s = std::sin(th);
+  std::vector<std::pair<double, double>> out;
+  double shortening = 0, prev_slope2 = 0, prev_x = 0;
+  for (int k = 0; k < points; ++k) {
+    const double x = L * k / (points - 1);
+    double u2 = 0, du2 = 0, stretch = 0;
+    for (int i = 0; i < nb; ++i) {
+      u2 += modes.value(2, i + 1, 0, x, L) * y[ns + i];
+      du2 += modes.value(2, i + 1, 1, x, L) * y[ns + i];
+    }
+    for (int i = 0; i < ns; ++i) stretch += modes.value(1, i + 1, 0, x, L) * y[i];
+    // int_0^x (u2')^2 by the trapezoid rule along the stations.
+    if (k > 0) shortening += 0.5 * (prev_slope2 + du2 * du2) * (x - prev_x);
+    prev_slope2 = du2 * du2;
+    prev_x = x;
+    const double u1 = stretch - (coupled ? 0.5 * shortening : 0.0);
+    const double a = x + u1;
+    out.emplace_back(y[n - 3] + a * c - u2 * s, y[n - 2] + a * s + u2 * c);
+  }
+  return out;
 }
 
 }  // namespace flexkane

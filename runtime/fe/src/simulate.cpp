@@ -442,6 +442,7 @@ RunResult simulate(const Scene& scene, const Options& options) {
   const double h_fixed = scene.fe.time_step;
   const double h_cap = adaptive ? std::max(interval, 0.0) : h_fixed;
   double h = h_fixed;
+  bool just_rejected = false;
   State next;
   const double t_tol = 1e-12 * std::max(1.0, t_end);
 
@@ -481,7 +482,8 @@ RunResult simulate(const Scene& scene, const Options& options) {
         break;
       }
       ++rejected;
-      h = conv ? h_try * std::clamp(0.9 * std::cbrt(1 / err), 0.2, 0.9) : 0.25 * h_try;
+      just_rejected = true;
+      h = conv ? h_try * std::clamp(0.8 * std::cbrt(1 / err), 0.2, 0.9) : 0.25 * h_try;
       if (h < scene.integrator.step_floor || h < 1e-14 * std::max(1.0, s.t)) {
         ok = false;
         failure = conv ? "step_floor" : "newton";
@@ -495,7 +497,9 @@ RunResult simulate(const Scene& scene, const Options& options) {
     max_iter_in_step = std::max(max_iter_in_step, static_cast<int>(integ.newton_iterations() - it0));
     h_min_used = std::min(h_min_used, h_try);
     h_max_used = std::max(h_max_used, h_try);
-    if (adaptive) h = h_try * std::clamp(0.9 * std::cbrt(1 / std::max(err, 1e-12)), 0.2, 2.0);
+    // Step control for a third-order local error: grow by at most 1.5, and not right after a rejection.
+    if (adaptive) h = h_try * std::clamp(0.8 * std::cbrt(1 / std::max(err, 1e-12)), 0.2, just_rejected ? 1.0 : 1.5);
+    just_rejected = false;
     if (next.t > t_end - t_tol) next.t = t_end;
 
     // Samples in (s.t, next.t]: the step's end state, or cubic Hermite interpolation in time.

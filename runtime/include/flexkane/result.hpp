@@ -36,6 +36,8 @@ struct RunResult {
   double cpu_s = 0;
   std::string method;
   nlohmann::json extra = nlohmann::json::object();  // method specifics (modes, elements, ...)
+  // Full states per history row, when asked for (modal: y = [q, u] in the ABI's order).
+  std::vector<std::vector<double>> states;
 
   nlohmann::json summary() const;
 };

@@ -19,6 +19,8 @@ struct SimulateOptions {
   bool mass_health = true;
   // Also the smallest singular value of M at every sample (an SVD each: for charts).
   bool mass_singular_value = false;
+  // Keep the full state y = [q, u] of every sample in RunResult::states (for shapes).
+  bool keep_states = false;
 };
 
 // Turns GSL's abort-on-error handler off, once per process (every status is mapped instead).
@@ -34,5 +36,11 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options = {}
 
 // Names of the steppers simulate_modal accepts.
 bool is_modal_stepper(const std::string& name);
+
+// The deformed beam in N at state y: points (x, y) in m of the neutral axis at `points`
+// equally spaced stations, r = r_O + (xi + u1) a1 + u2 a2, with u1 = s - 1/2 int (u2')^2 for
+// the present variants and u1 = s for classical (the model's own kinematics, Eq. 10).
+std::vector<std::pair<double, double>> deformed_shape(const fk_model_info& info, const std::vector<double>& y,
+                                                      double L, int points);
 
 }  // namespace flexkane

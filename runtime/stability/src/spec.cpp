@@ -1,0 +1,259 @@
+// The sweep's specification: defaults (docs/stability.md "Choices"), validation, JSON, and the
+// scene of one cell (paper Eqs. 46, 55-57, 69, 72).
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "flexkane/scene_io.hpp"
+#include "flexkane/stability.hpp"
+
+namespace flexkane::stability {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::string num(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+
+[[noreturn]] void bad(const std::string& field, const std::string& what) {
+  throw std::invalid_argument(field + ": " + what);
+}
+
+std::string direction_name(Direction d) {
+  switch (d) {
+    case Direction::n1: return "n1";
+    case Direction::n2: return "n2";
+    case Direction::a1: return "a1";
+    case Direction::a2: return "a2";
+  }
+  return "?";
+}
+
+Direction parse_direction(const std::string& s) {
+  if (s == "n1") return Direction::n1;
+  if (s == "n2") return Direction::n2;
+  if (s == "a1") return Direction::a1;
+  if (s == "a2") return Direction::a2;
+  bad("direction", "'" + s + "'; expected a1, a2, n1 or n2");
+}
+
+double json_number(const nlohmann::json& j, const char* key) {
+  if (!j.contains(key)) bad(key, "missing");
+  const auto& v = j.at(key);
+  if (v.is_null()) return kNaN;  // NaN is written as null
+  if (!v.is_number()) bad(key, "expected a number");
+  return v.get<double>();
+}
+
+}  // namespace
+
+std::string to_string(LoadKind kind) {
+  switch (kind) {
+    case LoadKind::torque: return "torque";
+    case LoadKind::axial: return "axial";
+    case LoadKind::lateral: return "lateral";
+  }
+  return "?";
+}
+
+LoadKind parse_load_kind(const std::string& name) {
+  if (name == "torque") return LoadKind::torque;
+  if (name == "axial") return LoadKind::axial;
+  if (name == "lateral") return LoadKind::lateral;
+  bad("--load", "'" + name + "'; expected torque, axial or lateral");
+}
+
+double StabilitySpec::dimensional(double load_bar) const {
+  // Eq. 57: Tbar = T L / EI; Eqs. 55-56: Rbar = R L^2 / EI.
+  return load == LoadKind::torque ? load_bar * beam.EI / beam.L : load_bar * beam.EI / (beam.L * beam.L);
+}
+
+std::optional<double> paper_load_axis(LoadKind kind) {
+  switch (kind) {
+    case LoadKind::torque: return 0.8;  // Fig. 11
+    case LoadKind::axial: return 0.2;   // Fig. 12
+    case LoadKind::lateral: return std::nullopt;  // Fig. 13: the OCR copy keeps no axis labels
+  }
+  return std::nullopt;
+}
+
+StabilitySpec default_spec(LoadKind kind) {
+  StabilitySpec s;
+  s.load = kind;
+  // Problem 2 (Table 1): rho 1 kg/m, E 1 GPa, S 1e-5 m^2, I 5e-7 m^4, L 10 m:
+  // EA = 1e4 N, EI = 500 N m^2, alpha^2 = EA L^2 / EI = 2000 (SPEC "Stability diagrams").
+  s.beam.rho = 1.0;
+  s.beam.EA = 1e4;
+  s.beam.EI = 500;
+  s.beam.L = 10;
+  s.beam.I_over_S = 5e-7 / 1e-5;
+  s.location = 0;
+  s.direction = kind == LoadKind::lateral ? Direction::a2 : Direction::a1;
+  switch (kind) {
+    case LoadKind::torque: s.load_max = 0.8; break;
+    case LoadKind::axial: s.load_max = 0.2; break;
+    case LoadKind::lateral: s.load_max = 1.6; break;
+  }
+  s.eta_min = 0.05;
+  s.eta_max = 1.0;
+  s.grid_load = 16;
+  s.grid_eta = 16;
+  s.tolerance = s.load_max / 800;  // 1e-3 for the torque axis
+  s.settle = 2.0;
+  s.samples_per_tstar = 200;
+  s.integrator = Integrator{};  // rkf45, rtol 1e-8, atol 1e-10, first step 1e-4 s, floor 1e-12 s
+  s.integrator.step_budget = 1'000'000;
+  s.fe = FeSettings{};          // 40 elements, 1e-3 s, rho_inf 1
+  return s;
+}
+
+void validate(const StabilitySpec& s) {
+  if (s.method != "present" && s.method != "present-sym" && s.method != "classical" && s.method != "fe")
+    bad("--method", "'" + s.method + "'; expected present, present-sym, classical or fe");
+  if (s.method != "fe") {
+    if (s.stretch < 0 || s.stretch > 40) bad("--stretch", "expected 0..40 stretch modes; got " + std::to_string(s.stretch));
+    if (s.bending < 1 || s.bending > 40) bad("--bending", "expected 1..40 bending modes; got " + std::to_string(s.bending));
+  }
+  if (!(s.beam.rho > 0 && s.beam.EA > 0 && s.beam.EI > 0 && s.beam.L > 0))
+    bad("beam", "expected positive rho, EA, EI and L");
+  if (!(s.location >= 0 && s.location <= 1)) bad("--at", "expected a load location ratio d/L in [0, 1]; got " + num(s.location));
+  if (!std::isfinite(s.theta0)) bad("--theta0", "expected a finite angle (rad)");
+  if (!(s.load_max > 0 && std::isfinite(s.load_max))) bad("--load-max", "expected a positive load axis maximum; got " + num(s.load_max));
+  if (!(s.eta_min > 0 && std::isfinite(s.eta_min))) bad("--eta-min", "expected eta > 0 (t_r = eta t*); got " + num(s.eta_min));
+  if (!(s.eta_max > s.eta_min && std::isfinite(s.eta_max)))
+    bad("--eta-max", "expected eta_max > eta_min = " + num(s.eta_min) + "; got " + num(s.eta_max));
+  if (s.grid_load < 2 || s.grid_load > 10000) bad("--grid", "expected 2..10000 load values; got " + std::to_string(s.grid_load));
+  if (s.grid_eta < 2 || s.grid_eta > 10000) bad("--grid", "expected 2..10000 eta values; got " + std::to_string(s.grid_eta));
+  if (!(s.tolerance > 0 && s.tolerance < s.load_max))
+    bad("--tol", "expected a bisection tolerance in (0, load_max = " + num(s.load_max) + "); got " + num(s.tolerance));
+  if (!(s.settle >= 0 && std::isfinite(s.settle))) bad("--settle", "expected a settling time >= 0 (in t*); got " + num(s.settle));
+  if (!(s.samples_per_tstar >= 1 && std::isfinite(s.samples_per_tstar)))
+    bad("samples_per_tstar", "expected >= 1; got " + num(s.samples_per_tstar));
+  // The integrator and FE settings through the scene checks (same rules as a scene file).
+  try {
+    validate_scene(cell_scene(s, s.eta_min, s.load_max));
+  } catch (const SceneError& e) {
+    throw std::invalid_argument(e.what());
+  }
+}
+
+Scene cell_scene(const StabilitySpec& spec, double eta, double load_bar) {
+  Scene s;
+  s.title = "stability cell: " + to_string(spec.load) + " " + num(load_bar) + ", eta " + num(eta);
+  s.beam = spec.beam;
+  s.method = spec.method;
+  s.stretch = spec.stretch;
+  s.bending = spec.bending;
+  const double ts = spec.t_star();
+  Load l;
+  l.name = "load";
+  l.kind = spec.load == LoadKind::torque ? Load::Kind::torque : Load::Kind::force;
+  l.location = spec.location * spec.beam.L;
+  l.direction = spec.direction;
+  l.history.kind = TimeHistory::Kind::smooth_trapezoid;  // Eq. 69, the Problem-2 shape
+  l.history.amplitude = spec.dimensional(load_bar);
+  l.history.t_rise = eta * ts;                 // Eq. 72: eta = t_r / t*
+  l.history.t_final = 2.5 * l.history.t_rise;  // Problem 2: t_f / t_r = 5 s / 2 s
+  s.loads = {l};
+  s.initial.theta = spec.theta0;
+  s.integrator = spec.integrator;
+  s.fe = spec.fe;
+  s.output.t_end = l.history.t_final + spec.settle * ts;
+  s.output.interval = ts / spec.samples_per_tstar;
+  return s;
+}
+
+nlohmann::json to_json(const StabilitySpec& s) {
+  nlohmann::json j;
+  j["load"] = to_string(s.load);
+  j["method"] = s.method;
+  j["stretch"] = s.stretch;
+  j["bending"] = s.bending;
+  j["beam"] = {{"rho", s.beam.rho}, {"EA", s.beam.EA}, {"EI", s.beam.EI}, {"L", s.beam.L}};
+  j["beam"]["I_over_S"] = std::isfinite(s.beam.I_over_S) ? nlohmann::json(s.beam.I_over_S) : nlohmann::json(nullptr);
+  j["location"] = s.location;
+  j["direction"] = direction_name(s.direction);
+  j["theta0"] = s.theta0;
+  j["load_max"] = s.load_max;
+  j["eta_min"] = s.eta_min;
+  j["eta_max"] = s.eta_max;
+  j["grid_load"] = s.grid_load;
+  j["grid_eta"] = s.grid_eta;
+  j["tolerance"] = s.tolerance;
+  j["bisect"] = s.bisect;
+  j["settle"] = s.settle;
+  j["samples_per_tstar"] = s.samples_per_tstar;
+  const Integrator& i = s.integrator;
+  j["integrator"] = {{"stepper", i.stepper},         {"rtol", i.rtol},
+                     {"atol", i.atol},               {"first_step", i.first_step},
+                     {"step_floor", i.step_floor},   {"step_budget", i.step_budget},
+                     {"mass_solve", i.mass_solve},   {"rcond_floor", i.rcond_floor}};
+  const FeSettings& f = s.fe;
+  j["fe"] = {{"elements", f.elements},
+             {"rho_infinity", f.rho_infinity},
+             {"time_step", f.time_step},
+             {"adaptive", f.adaptive},
+             {"newton_tol", f.newton_tol},
+             {"newton_max_iterations", f.newton_max_iterations},
+             {"shear_factor", f.shear_factor},
+             {"poisson", f.poisson}};
+  // Derived, for readers (not read back).
+  j["t_star_s"] = s.t_star();
+  j["alpha"] = s.beam.slenderness();
+  return j;
+}
+
+StabilitySpec spec_from_json(const nlohmann::json& j) {
+  try {
+    StabilitySpec s;
+    s.load = parse_load_kind(j.at("load").get<std::string>());
+    s.method = j.at("method").get<std::string>();
+    s.stretch = j.at("stretch").get<int>();
+    s.bending = j.at("bending").get<int>();
+    const auto& b = j.at("beam");
+    s.beam.rho = json_number(b, "rho");
+    s.beam.EA = json_number(b, "EA");
+    s.beam.EI = json_number(b, "EI");
+    s.beam.L = json_number(b, "L");
+    s.beam.I_over_S = json_number(b, "I_over_S");
+    s.location = json_number(j, "location");
+    s.direction = parse_direction(j.at("direction").get<std::string>());
+    s.theta0 = json_number(j, "theta0");
+    s.load_max = json_number(j, "load_max");
+    s.eta_min = json_number(j, "eta_min");
+    s.eta_max = json_number(j, "eta_max");
+    s.grid_load = j.at("grid_load").get<int>();
+    s.grid_eta = j.at("grid_eta").get<int>();
+    s.tolerance = json_number(j, "tolerance");
+    s.bisect = j.at("bisect").get<bool>();
+    s.settle = json_number(j, "settle");
+    s.samples_per_tstar = json_number(j, "samples_per_tstar");
+    const auto& i = j.at("integrator");
+    s.integrator.stepper = i.at("stepper").get<std::string>();
+    s.integrator.rtol = json_number(i, "rtol");
+    s.integrator.atol = json_number(i, "atol");
+    s.integrator.first_step = json_number(i, "first_step");
+    s.integrator.step_floor = json_number(i, "step_floor");
+    s.integrator.step_budget = i.at("step_budget").get<long>();
+    s.integrator.mass_solve = i.at("mass_solve").get<std::string>();
+    s.integrator.rcond_floor = json_number(i, "rcond_floor");
+    const auto& f = j.at("fe");
+    s.fe.elements = f.at("elements").get<int>();
+    s.fe.rho_infinity = json_number(f, "rho_infinity");
+    s.fe.time_step = json_number(f, "time_step");
+    s.fe.adaptive = f.at("adaptive").get<bool>();
+    s.fe.newton_tol = json_number(f, "newton_tol");
+    s.fe.newton_max_iterations = f.at("newton_max_iterations").get<int>();
+    s.fe.shear_factor = json_number(f, "shear_factor");
+    s.fe.poisson = json_number(f, "poisson");
+    return s;
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(std::string("spec: ") + e.what());
+  }
+}
+
+}  // namespace flexkane::stability

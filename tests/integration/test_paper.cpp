@@ -1,0 +1,87 @@
+// The paper reproduction, reduced (`flexkane paper --quick`: 6 s of each scene): every figure
+// and the report are written, and the numbers are sane: present and FE agree in Problem 1
+// cases 2 and 3 (paper Figs. 4, 5: "in good agreement"), the classical method diverges in
+// case 1 (Fig. 3).
+#include <gtest/gtest.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+extern char** environ;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::vector<std::vector<double>> read_csv(const fs::path& p) {
+  std::ifstream f(p);
+  std::string line;
+  std::getline(f, line);
+  std::vector<std::vector<double>> rows;
+  while (std::getline(f, line)) {
+    std::vector<double> row;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) row.push_back(cell == "NaN" ? NAN : std::stod(cell));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+TEST(Paper, QuickReproductionWritesEveryFigureAndSaneNumbers) {
+  const fs::path out = fs::temp_directory_path() / ("flexkane-test-paper-" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  std::vector<std::string> args{FLEXKANE_EXE, "paper", "--quick", "--quiet", "--scenes",
+                                std::string(FLEXKANE_SOURCE_DIR) + "/scenes", "--out", out.string()};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid;
+  ASSERT_EQ(posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ), 0);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), 0);
+
+  for (const char* fig : {"fig03_problem1_case1", "fig04_problem1_case2", "fig05_problem1_case3", "fig06_problem1_case2_trajectory",
+                          "fig07_problem2", "fig08_problem2_trajectory", "fig09_problem2_configurations", "fig10_problem2_EI"})
+    for (const char* ext : {".png", ".svg", ".csv", ".gp"}) {
+      const fs::path f = out / (std::string(fig) + ext);
+      EXPECT_TRUE(fs::exists(f) && fs::file_size(f) > 100) << f;
+    }
+  EXPECT_TRUE(fs::exists(out / "report.md"));
+  EXPECT_TRUE(fs::exists(out / "report.html"));
+
+  // Present against FE, Problem 1 cases 2 and 3: measured 0.9 mm and 1.3 mm over 15 s (tips of
+  // 0.69 m and 0.05 m); 5 mm is the stated tolerance, 3 % of case 3's peak.
+  for (const char* fig : {"fig04_problem1_case2.csv", "fig05_problem1_case3.csv"}) {
+    const auto rows = read_csv(out / fig);
+    ASSERT_GT(rows.size(), 500u);
+    double d = 0, peak = 0;
+    for (const auto& r : rows) {
+      d = std::max(d, std::abs(r[1] - r[2]));
+      peak = std::max(peak, std::abs(r[2]));
+    }
+    EXPECT_LT(d, 5e-3) << fig;
+    EXPECT_GT(peak, 0.01) << fig;  // something happened
+  }
+  // Case 1: the classical run stops (diverges) while the present one goes on and stays bounded.
+  const auto rows = read_csv(out / "fig03_problem1_case1.csv");
+  double present_peak = 0, classical_peak = 0;
+  bool classical_stopped = false;
+  for (const auto& r : rows) {
+    present_peak = std::max(present_peak, std::abs(r[1]));
+    if (std::isnan(r[2])) classical_stopped = true;
+    else classical_peak = std::max(classical_peak, std::abs(r[2]));
+  }
+  EXPECT_TRUE(classical_stopped);
+  EXPECT_GT(classical_peak, present_peak);
+  EXPECT_LT(present_peak, 0.5);
+  fs::remove_all(out);
+}
+
+}  // namespace
