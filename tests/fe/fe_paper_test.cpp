@@ -1,7 +1,6 @@
-// The paper's problems run by the FE reference without numerical dissipation (rho_inf = 1):
-// Problem 1 cases 2 and 3 (torque at the left end and at the middle) and Problem 2 (Seo & Yoo 2002,
-// Table 1, Eqs. 68-71, Figs. 4, 5, 7). The paper gives no numbers to compare; the tests check that
-// the runs complete and that the momentum balances hold, and print the tip-deflection peaks.
+// The paper's problems on coarser settings than the shipped scenes (fe_paper_slow_test runs those):
+// Problem 2's momentum balances, and Problem 1 (cases 2 and 3) at large steps with the
+// energy-momentum scheme, both without numerical dissipation (Seo & Yoo 2002, Table 1, Eqs. 68-71).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -31,29 +30,6 @@ void print_peaks(const char* what, const RunResult& r) {
   std::printf(
       "%s: tip_lateral min %.4f m at %.2f s, max %.4f m at %.2f s; %ld steps, %s Newton iterations, %.2f s\n",
       what, lo, t_lo, hi, t_hi, r.steps, r.extra["newton_iterations"].dump().c_str(), r.wall_s);
-}
-
-TEST(FePaper, Problem1TorqueAtTheLeftEndAndAtTheMiddle) {
-  // 40 elements, h = 1 ms: with rho_inf = 1 the average-acceleration rule needs h <= ~1 ms here to
-  // stay stable once the beam spins at ~15 rad/s (docs/fe.md). The torque is the only load, so the
-  // angular momentum about O* at 15 s equals the impulse int T dt = Tmax t_f = 1500 N m s, and the
-  // linear momentum stays zero (exactly: the loads and internal forces have no resultant).
-  for (double dT : {0.0, 5.0}) {
-    Scene s = fe_test::problem1(dT);
-    s.fe.elements = 40;
-    s.fe.time_step = 1e-3;
-    const RunResult r = fe::simulate(s);
-    ASSERT_TRUE(r.ok) << r.reason;
-    print_peaks(dT == 0 ? "Problem 1 case 2" : "Problem 1 case 3", r);
-    const std::size_t k = r.history.rows.size() - 1;
-    EXPECT_NEAR(col(r, k, "t"), 15.0, 1e-12);
-    // The discrete angular momentum of the average-acceleration rule lags the impulse at O(h^2): for
-    // a spin omega its relative error is about (omega h)^2 / 4 (measured -0.0843 N m s at h = 1 ms
-    // and -0.0211 at 0.5 ms with 20 elements: (15 rad/s * h)^2 / 4 to 3 digits). Bound: twice that.
-    const double w = 15.0, h = s.fe.time_step;
-    EXPECT_NEAR(col(r, k, "angular_momentum"), 1500.0, 1500 * (w * h) * (w * h) / 2);
-    EXPECT_LT(std::hypot(col(r, k, "px"), col(r, k, "py")), 1e-9);
-  }
 }
 
 TEST(FePaper, Problem1AtLargeStepsWithTheEnergyMomentumScheme) {
@@ -88,10 +64,10 @@ TEST(FePaper, Problem1AtLargeStepsWithTheEnergyMomentumScheme) {
   }
 }
 
-TEST(FePaper, Problem2TorqueAndForceAtTheLeftEnd) {
+TEST(FePaper, Problem2MomentumBalances) {
   Scene s = fe_test::problem2();
-  s.fe.elements = 40;
-  s.fe.time_step = 1e-3;
+  s.fe.elements = 20;
+  s.fe.time_step = 2e-3;
   const RunResult r = fe::simulate(s);
   ASSERT_TRUE(r.ok) << r.reason;
   print_peaks("Problem 2", r);

@@ -498,7 +498,8 @@ RunResult simulate(const Scene& scene, const Options& options) {
     h_min_used = std::min(h_min_used, h_try);
     h_max_used = std::max(h_max_used, h_try);
     // Step control for a third-order local error: grow by at most 1.5, and not right after a rejection.
-    if (adaptive) h = h_try * std::clamp(0.8 * std::cbrt(1 / std::max(err, 1e-12)), 0.2, just_rejected ? 1.0 : 1.5);
+    if (adaptive)
+      h = h_try * std::clamp(0.8 * std::cbrt(1 / std::max(err, 1e-12)), 0.2, just_rejected ? 1.0 : 1.5);
     just_rejected = false;
     if (next.t > t_end - t_tol) next.t = t_end;
 
