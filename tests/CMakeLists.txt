@@ -7,6 +7,7 @@ function(flexkane_test name label)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main ${T_LIBS} flexkane_warnings flexkane_sanitize)
+  target_compile_features(${name} PRIVATE cxx_std_20)
   target_compile_definitions(${name} PRIVATE FLEXKANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              FLEXKANE_BINARY_DIR="${PROJECT_BINARY_DIR}")
   add_test(NAME ${name} COMMAND ${name})
@@ -52,3 +53,14 @@ endif()
 flexkane_test(test_paper integration SOURCES integration/test_paper.cpp)
 target_compile_definitions(test_paper PRIVATE FLEXKANE_EXE="$<TARGET_FILE:flexkane>")
 add_dependencies(test_paper flexkane)
+
+# The hot path allocates nothing: the runtime's system compiled again with Eigen's
+# no-malloc guard (assertions on).
+flexkane_test(test_no_alloc unit SOURCES unit/test_no_alloc.cpp
+  ${PROJECT_SOURCE_DIR}/runtime/src/modal_system.cpp ${PROJECT_SOURCE_DIR}/runtime/src/modal_integrals.cpp
+  ${PROJECT_SOURCE_DIR}/runtime/src/modes.cpp ${PROJECT_SOURCE_DIR}/runtime/src/loads.cpp
+  ${PROJECT_SOURCE_DIR}/runtime/src/kernel_registry.cpp
+  LIBS flexkane_kernels Eigen3::Eigen GSL::gsl)
+target_include_directories(test_no_alloc PRIVATE ${PROJECT_SOURCE_DIR}/runtime/include)
+target_compile_definitions(test_no_alloc PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+target_compile_options(test_no_alloc PRIVATE -UNDEBUG)
