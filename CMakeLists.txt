@@ -38,11 +38,14 @@ if(FLEXKANE_REGENERATE AND NOT FLEXKANE_WITH_GENERATOR)
   message(FATAL_ERROR "FLEXKANE_REGENERATE needs FLEXKANE_WITH_GENERATOR")
 endif()
 
-# The mode sets shipped in generated/ (variant:stretch:bending), linked into the runtime.
+# The mode sets shipped in generated/ (variant:stretch:bending[:loads]), linked into the
+# runtime. Without a load field a set carries every load term; the paper's scenes get sets
+# with only the terms they use (T: torque; TRn: torque and a force fixed in N).
 set(FLEXKANE_SHIPPED_MODELS
     present:2:3 present-sym:2:3 classical:2:3
     present:3:5 present-sym:3:5 classical:3:5
-    present:0:1 present:1:2 present:2:5)
+    present:0:1 present:1:2 present:2:5
+    present:2:3:T present:2:3:TRn classical:2:3:T present-sym:2:3:T present-sym:2:3:TRn)
 
 if(FLEXKANE_WITH_GENERATOR)
   add_subdirectory(generator)

@@ -10,13 +10,24 @@ foreach(model IN LISTS FLEXKANE_SHIPPED_MODELS)
   list(GET parts 0 variant)
   list(GET parts 1 stretch)
   list(GET parts 2 bending)
-  set(dir "${variant}_${stretch}x${bending}")
-  string(REPLACE "-" "_" cname "${variant}_${stretch}x${bending}")
+  # Optional fourth field: the load terms carried (T, TRa, TRn, Rn, ...); absent = all.
+  list(LENGTH parts nparts)
+  set(suffix "")
+  set(loads_arg "")
+  if(nparts GREATER 3)
+    list(GET parts 3 loads)
+    set(suffix "_${loads}")
+    string(REGEX REPLACE "(T|Ra|Rn)" "\\1," loads_csv "${loads}")
+    string(REGEX REPLACE ",$" "" loads_csv "${loads_csv}")
+    set(loads_arg --loads ${loads_csv})
+  endif()
+  set(dir "${variant}_${stretch}x${bending}${suffix}")
+  string(REPLACE "-" "_" cname "${variant}_${stretch}x${bending}${suffix}")
   set(file "fk_${cname}.cpp")
   if(FLEXKANE_REGENERATE)
     set(src "${CMAKE_BINARY_DIR}/generated/${dir}/${file}")
     add_custom_command(OUTPUT ${src}
-      COMMAND flexkane-gen --variant ${variant} --stretch ${stretch} --bending ${bending}
+      COMMAND flexkane-gen --variant ${variant} --stretch ${stretch} --bending ${bending} ${loads_arg}
               --out ${CMAKE_BINARY_DIR}/generated/${dir} --quiet
       DEPENDS flexkane-gen ${PROJECT_SOURCE_DIR}/templates/kernel.cpp.in
       COMMENT "Generating kernels ${dir}" VERBATIM)
@@ -25,7 +36,7 @@ foreach(model IN LISTS FLEXKANE_SHIPPED_MODELS)
   endif()
   list(APPEND _fk_sources ${src})
   list(APPEND _fk_regenerate_commands
-       COMMAND flexkane-gen --variant ${variant} --stretch ${stretch} --bending ${bending}
+       COMMAND flexkane-gen --variant ${variant} --stretch ${stretch} --bending ${bending} ${loads_arg}
                --out ${PROJECT_SOURCE_DIR}/generated/${dir} --quiet)
   string(APPEND _fk_registry_decls "const fk_model_info* fk_${cname}_info(void);\n")
   string(APPEND _fk_registry_rows "    fk_${cname}_info,\n")

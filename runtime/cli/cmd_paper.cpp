@@ -288,7 +288,6 @@ class Paper {
 
 const char* kPresent = "lines lw 2 lc rgb '#000000'";
 const char* kOther = "lines lw 2 dt 2 lc rgb '#d62728'";
-const char* kThird = "lines lw 1.5 dt 3 lc rgb '#1f77b4'";
 
 int Paper::run() {
   fs::create_directories(a_.out);

@@ -240,11 +240,11 @@ Runner add_stability_command(CLI::App& app) {
   opt("--grid", a->grid, "grid points on each axis (default 16)");
   opt("--grid-load", a->grid_load, "grid points on the load axis");
   opt("--grid-eta", a->grid_eta, "grid points on the eta axis");
-  opt("--load-max", a->load_max, "load axis maximum (defaults: torque 0.8, axial 0.2, lateral 1.6)");
-  opt("--eta-min", a->eta_min, "smallest eta (default 0.05)");
-  opt("--eta-max", a->eta_max, "largest eta (default 1.0)");
+  opt("--load-max", a->load_max, "load axis maximum (defaults: torque 0.8, axial 2, lateral 6)");
+  opt("--eta-min", a->eta_min, "smallest eta (default 0.01)");
+  opt("--eta-max", a->eta_max, "largest eta (default 0.6)");
   opt("--tol", a->tol, "bisection tolerance in load (default load axis maximum / 800)");
-  opt("--settle", a->settle, "time after t_f to keep integrating, in t* (default 2)");
+  opt("--settle", a->settle, "time after t_f to keep integrating, in t* (default sqrt(5) = 2.236: Problem 2's 10 s)");
   opt("--at", a->at, "load location d/L (default 0: the left end)");
   opt("--direction", a->direction, "force direction a1 | a2 (follower, frame A) | n1 | n2 (fixed)");
   opt("--theta0", a->theta0, "initial attitude in rad (default 0)");

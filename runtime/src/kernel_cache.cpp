@@ -184,6 +184,12 @@ std::string kernel_cache_key(const KernelRequest& r, const KernelOptions& o) {
 const fk_model_info& find_kernel(const KernelRequest& r, const KernelOptions& o) {
   const std::string model = r.model_name();
   if (const fk_model_info* s = find_shipped_kernel(model)) return *s;
+  // A shipped set that carries more load terms does the job without a compile.
+  if (!(r.torque && r.force_a && r.force_n)) {
+    KernelRequest full = r;
+    full.torque = full.force_a = full.force_n = true;
+    if (const fk_model_info* s = find_shipped_kernel(full.model_name())) return *s;
+  }
   if (!o.allow_on_demand) throw KernelError("no kernel is shipped for " + r.describe() + " (on-demand kernels are off)");
   if (r.stretch < 0 || r.stretch > 40 || r.bending < 1 || r.bending > 40)
     throw KernelError("mode counts out of range for " + r.describe() + ": stretch 0..40, bending 1..40");

@@ -82,7 +82,8 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
   if (!type)
     throw std::invalid_argument("stepper '" + scene.integrator.stepper +
                                 "': expected rkf45, rkck, rk8pd, rk4imp, msbdf or bsimp");
-  const KernelRequest request = kernel_request(scene);
+  // Kernels carry only the load terms the scene has (fewer operations per evaluation).
+  const KernelRequest request = kernel_request(scene, true);
   const fk_model_info& info = find_kernel(request, options.kernels);
   ModalSystem sys(info, scene, parse_mass_solve(scene.integrator.mass_solve));
 

@@ -22,10 +22,20 @@ std::vector<fg::ModelSpec> shipped() {
   std::string item;
   while (std::getline(ss, item, ',')) {
     fg::ModelSpec s;
-    const auto a = item.find(':'), b = item.rfind(':');
-    s.variant = fg::parse_variant(item.substr(0, a));
-    s.n_stretch = std::stoi(item.substr(a + 1, b - a - 1));
-    s.n_bending = std::stoi(item.substr(b + 1));
+    std::vector<std::string> f;
+    std::stringstream fs(item);
+    for (std::string part; std::getline(fs, part, ':');) f.push_back(part);
+    s.variant = fg::parse_variant(f.at(0));
+    s.n_stretch = std::stoi(f.at(1));
+    s.n_bending = std::stoi(f.at(2));
+    if (f.size() > 3) {  // "T", "TRn", ...: the generator's list form "T,Rn"
+      std::string csv;
+      for (std::size_t i = 0; i < f[3].size(); ++i) {
+        if (i && f[3][i] != 'a' && f[3][i] != 'n') csv += ',';
+        csv += f[3][i];
+      }
+      s.loads = fg::parse_loads(csv);
+    }
     out.push_back(s);
   }
   return out;

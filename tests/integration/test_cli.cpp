@@ -33,8 +33,15 @@ pid_t start(const std::vector<std::string>& args, const fs::path& err, const std
   std::vector<char*> argv;
   for (auto& a : all) argv.push_back(a.data());
   argv.push_back(nullptr);
+  // The extra variables replace any of the same name (getenv finds the first one).
   std::vector<std::string> envs;
-  for (char** e = environ; *e; ++e) envs.emplace_back(*e);
+  for (char** e = environ; *e; ++e) {
+    const std::string kv(*e);
+    const std::string name = kv.substr(0, kv.find('='));
+    bool replaced = false;
+    for (const auto& x : extra_env) replaced = replaced || x.substr(0, x.find('=')) == name;
+    if (!replaced) envs.push_back(kv);
+  }
   envs.insert(envs.end(), extra_env.begin(), extra_env.end());
   std::vector<char*> envp;
   for (auto& e : envs) envp.push_back(e.data());
@@ -147,12 +154,12 @@ TEST(Cli, OnDemandKernelTwoConcurrentFirstUses) {
   EXPECT_EQ(read(a / "history.csv"), read(b / "history.csv"));
   const auto ja = nlohmann::json::parse(read(a / "summary.json"));
   EXPECT_EQ(ja["kernel"], "on-demand");
-  EXPECT_EQ(ja["model"], "present_1x3");
+  EXPECT_EQ(ja["model"], "present_1x3_TRn");  // only the load terms the scene has
   // One complete cache entry, no build directories left behind.
   int entries = 0;
   for (const auto& e : fs::directory_iterator(cache)) {
     const std::string name = e.path().filename().string();
-    if (name.rfind("present_1x3-", 0) == 0) {
+    if (name.rfind("present_1x3_TRn-", 0) == 0) {
       ++entries;
       EXPECT_TRUE(fs::exists(e.path() / "kernel.so"));
       EXPECT_TRUE(fs::exists(e.path() / "key.txt"));

@@ -229,7 +229,9 @@ TEST(Physics, ImplicitSteppersAgreeWithRkf45) {
     ASSERT_TRUE(r.ok) << st << ": " << r.reason;
     const auto a = column(ref, "tip_lateral"), b = column(r, "tip_lateral");
     for (std::size_t i = 0; i < a.size(); ++i) EXPECT_NEAR(a[i], b[i], 1e-6) << st << " sample " << i;
-    if (std::string(st) == "msbdf" || std::string(st) == "rk4imp") EXPECT_GT(r.extra["jacobian_evals"].get<long>(), 0) << st;
+    if (std::string(st) == "msbdf" || std::string(st) == "rk4imp") {
+      EXPECT_GT(r.extra["jacobian_evals"].get<long>(), 0) << st;
+    }
   }
 }
 

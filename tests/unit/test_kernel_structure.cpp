@@ -120,8 +120,11 @@ TEST_P(KernelStructure, KernelsWriteOnlyTheirPattern) {
     std::vector<char> in(buf.size(), 0);
     for (int k = 0; k < pat.nnz; ++k) in[pat.index[k]] = 1;
     for (std::size_t i = 0; i < buf.size(); ++i) {
-      if (in[i]) EXPECT_TRUE(std::isfinite(buf[i])) << info.model << " " << what << "[" << i << "] not written";
-      else EXPECT_TRUE(std::isnan(buf[i])) << info.model << " " << what << "[" << i << "] written outside the pattern";
+      if (in[i]) {
+        EXPECT_TRUE(std::isfinite(buf[i])) << info.model << " " << what << "[" << i << "] not written";
+      } else {
+        EXPECT_TRUE(std::isnan(buf[i])) << info.model << " " << what << "[" << i << "] written outside the pattern";
+      }
     }
   };
   std::vector<double> M(n * n, kNaN), C(n * 3, kNaN), J(n * 2 * n, kNaN), D(n * n, kNaN), Jk(n * 2 * n, kNaN);
@@ -157,7 +160,9 @@ TEST_P(KernelStructure, MassAtRestIsSymmetricPositiveDefinite) {
   info.mass(qq.data(), c.data(), Mq.data());
   info.mass_rigid_columns(qq.data(), c.data(), Cq.data());
   EXPECT_EQ((Mq.rightCols(3) - Cq).norm(), 0.0);
-  if (info.mass_elastic_columns_constant) EXPECT_EQ((Mq.leftCols(n - 3) - M.leftCols(n - 3)).norm(), 0.0);
+  if (info.mass_elastic_columns_constant) {
+    EXPECT_EQ((Mq.leftCols(n - 3) - M.leftCols(n - 3)).norm(), 0.0);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Shipped, KernelStructure, ::testing::ValuesIn(flexkane::shipped_kernels()),

@@ -96,7 +96,9 @@ TEST(LinearLimits, RotatingCantileverInPlaneFrequencies) {
       } else {
         const double expect = 3.5160 * 3.5160 - gammas[g] * gammas[g];
         EXPECT_NEAR(w2[0], expect, 2e-3 * std::abs(expect) + 1e-3) << "gamma " << gammas[g];
-        if (gammas[g] > 3.516) EXPECT_LT(w2[0], 0.0) << "classical must lose stiffness past gamma 3.516";
+        if (gammas[g] > 3.516) {
+          EXPECT_LT(w2[0], 0.0) << "classical must lose stiffness past gamma 3.516";
+        }
       }
     }
   }

@@ -26,8 +26,9 @@ struct SimulateOptions {
 // Turns GSL's abort-on-error handler off, once per process (every status is mapped instead).
 void gsl_errors_off();
 
-// The kernel request a scene implies (method, modes, load terms).
-KernelRequest kernel_request(const Scene& scene, bool minimal_loads = false);
+// The kernel request a scene implies (method, modes, and with minimal_loads only the load
+// terms its loads need; simulate_modal asks for that).
+KernelRequest kernel_request(const Scene& scene, bool minimal_loads = true);
 
 // Integrates scene with scene.method in {present, present-sym, classical}. Never throws for a
 // numerical failure: the result says what failed, when, and keeps the history up to there.
