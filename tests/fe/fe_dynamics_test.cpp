@@ -55,26 +55,47 @@ double col(const RunResult& r, std::size_t row, const std::string& name) {
 TEST(FeDynamics, RigidLimitUnderATorqueTurnsAboutTheFixedCentreOfMass) {
   // reference-values.md: theta'' = T / (m L^2 / 12), centre of mass fixed. T = T0 (1 - cos(2 pi t/tf))
   // integrates to theta = theta0 + (T0 / I)(t^2 / 2 + (tf / 2 pi)^2 (cos(2 pi t / tf) - 1)) for t <= tf,
-  // then free rotation at T0 tf / I.
-  Scene s = stiff_scene();
-  const double T0 = 0.5, tf = 1.0, I = s.beam.rho * s.beam.L * s.beam.L * s.beam.L / 12;
-  s.loads = {cosine_pulse("torque", Load::Kind::torque, 0.3, Direction::n1, T0, tf)};
-  s.initial.theta = 0.3;
-  const RunResult r = fe::simulate(s);
-  ASSERT_TRUE(r.ok) << r.reason;
-  const double c = tf / (2 * std::numbers::pi);
-  for (std::size_t k = 0; k < r.history.rows.size(); ++k) {
-    const double t = col(r, k, "t");
-    const double tt = std::min(t, tf);
-    double theta = 0.3 + (T0 / I) * (tt * tt / 2 + c * c * (std::cos(tt / c) - 1));
-    if (t > tf) theta += (T0 * tf / I) * (t - tf);
-    // Flexibility: the beam bends by ~T L / EI = 5e-7 rad; the time discretization error of the
-    // rotation is ~(omega h)^2 / 12 * theta ~ 1e-7 rad (omega <= 3 rad/s). Tolerance 1e-5 rad.
-    EXPECT_NEAR(col(r, k, "theta"), theta, 1e-5) << "t = " << t;
-    // Momentum balance: the torque has no resultant, so the centre of mass stays put (exactly, to
-    // the Newton tolerance).
-    EXPECT_NEAR(col(r, k, "x_cm"), 0.5 * std::cos(0.3), 1e-9) << "t = " << t;
-    EXPECT_NEAR(col(r, k, "y_cm"), 0.5 * std::sin(0.3), 1e-9) << "t = " << t;
+  // then free rotation at T0 tf / I (3 rad/s here).
+  // Flexibility adds ~T L / EI <= 1e-6 rad; the rest is the time discretization, O(h^2): we assert
+  // the error at h = 1 ms is below 2e-5 rad, that it falls as h^2 (ratio >= 3.5 from 2 ms to 1 ms), and
+  // that it does not grow with the stiffness (EI 1e6 and 1e8: the unresolved elastic modes, up to
+  // 1e6 rad/s, must not pollute the rigid motion).
+  for (double EI : {1e6, 1e8}) {
+    double previous = 0;
+    for (double h : {2e-3, 1e-3}) {
+      Scene s = stiff_scene();
+      s.beam.EI = EI;
+      s.beam.EA = 1e4 * EI;
+      s.fe.time_step = h;
+      const double T0 = 0.5, tf = 1.0, I = s.beam.rho * s.beam.L * s.beam.L * s.beam.L / 12;
+      s.loads = {cosine_pulse("torque", Load::Kind::torque, 0.3, Direction::n1, T0, tf)};
+      s.initial.theta = 0.3;
+      const RunResult r = fe::simulate(s);
+      ASSERT_TRUE(r.ok) << r.reason;
+      const double c = tf / (2 * std::numbers::pi);
+      double worst_theta = 0, worst_cm = 0;
+      for (std::size_t k = 0; k < r.history.rows.size(); ++k) {
+        const double t = col(r, k, "t");
+        const double tt = std::min(t, tf);
+        double theta = 0.3 + (T0 / I) * (tt * tt / 2 + c * c * (std::cos(tt / c) - 1));
+        if (t > tf) theta += (T0 * tf / I) * (t - tf);
+        worst_theta = std::max(worst_theta, std::abs(col(r, k, "theta") - theta));
+        // Momentum balance: the torque has no resultant, so the centre of mass stays put (exactly, to
+        // the Newton tolerance).
+        worst_cm = std::max(worst_cm, std::hypot(col(r, k, "x_cm") - 0.5 * std::cos(0.3),
+                                                 col(r, k, "y_cm") - 0.5 * std::sin(0.3)));
+      }
+      std::printf("torque, EI %g, h %g: max |theta - rigid| %.2e rad, max centre-of-mass drift %.2e m\n", EI,
+                  h, worst_theta, worst_cm);
+      EXPECT_LT(worst_cm, 1e-9);
+      if (h == 1e-3) {
+        EXPECT_LT(worst_theta, 2e-5) << "EI " << EI;
+      }
+      if (previous > 0) {
+        EXPECT_GT(previous / worst_theta, 3.5) << "EI " << EI;
+      }
+      previous = worst_theta;
+    }
   }
 }
 
@@ -113,12 +134,17 @@ void expect_rigid(const Scene& s, const std::function<std::array<double, 3>(doub
       rigid({th0, 0, s.initial.x + L / 2 * std::cos(th0), s.initial.y + L / 2 * std::sin(th0), 0, 0},
             s.output.t_end, 1e-4, accel, s.output.interval);
   ASSERT_EQ(ref.size(), r.history.rows.size());
+  double worst_theta = 0, worst_cm = 0;
   for (std::size_t k = 0; k < ref.size(); ++k) {
-    // Tolerances: flexibility ~R L^2 / EI ~ 1e-6, time discretization ~(omega h)^2 ~ 1e-6.
+    worst_theta = std::max(worst_theta, std::abs(col(r, k, "theta") - ref[k][0]));
+    worst_cm = std::max(worst_cm, std::hypot(col(r, k, "x_cm") - ref[k][2], col(r, k, "y_cm") - ref[k][3]));
+    // Tolerances: flexibility ~R L^2 / EI ~ 1e-6; the time discretization error at h = 1 ms is
+    // ~8e-6 rad for the torque case above (same rates here).
     EXPECT_NEAR(col(r, k, "theta"), ref[k][0], 2e-5) << "t = " << col(r, k, "t");
     EXPECT_NEAR(col(r, k, "x_cm"), ref[k][2], 2e-5) << "t = " << col(r, k, "t");
     EXPECT_NEAR(col(r, k, "y_cm"), ref[k][3], 2e-5) << "t = " << col(r, k, "t");
   }
+  std::printf("force: max |theta - rigid| %.2e rad, max |r_cm - rigid| %.2e m\n", worst_theta, worst_cm);
 }
 
 TEST(FeDynamics, RigidLimitUnderAFixedDirectionForceThroughTheLeftEnd) {

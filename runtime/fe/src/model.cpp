@@ -282,8 +282,8 @@ double Model::force_roundoff(const Eigen::VectorXd& q) const {
   double h = nodes_.back(), X = nodes_.back();
   for (std::size_t i = 1; i < nodes_.size(); ++i) h = std::min(h, nodes_[i] - nodes_[i - 1]);
   for (int k = 0; k < dofs(); k += 4) X = std::max({X, std::abs(q[k]), std::abs(q[k + 1])});
-  return 16 * std::numeric_limits<double>::epsilon() * std::sqrt(static_cast<double>(dofs())) * (1 + X / h) *
-         (beam_.EA + 12 * beam_.EI / (h * h));
+  return 4 * std::numeric_limits<double>::epsilon() * std::sqrt(static_cast<double>(dofs())) * (1 + X / h) *
+         (beam_.EA + beam_.EI / (h * h));
 }
 
 Eigen::SparseMatrix<double> Model::pattern() const {

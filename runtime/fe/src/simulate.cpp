@@ -287,27 +287,34 @@ class Integrator {
 
   // Newton iterations: residual(r, scale) evaluates the residual and its force scale, tangent(K)
   // adds the iteration matrix into the zeroed pattern K, update(dq) applies an increment to q.
-  // Converged when |r| <= newton_tol * scale + the round-off level of the internal forces, or when
-  // the increment is at the round-off level of q.
+  // Converged when |r| <= newton_tol * scale; or, when round-off keeps |r| above that (stiff beams:
+  // the strains carry an error of eps |x| / h, times EA), when |r| is at the round-off level and
+  // has stopped falling (a Newton step reduced it by less than 10x); or when the increment is at
+  // the round-off level of q. At least one Newton step is taken before stagnation is accepted, so
+  // the soft (rigid-body) directions, free of that noise, are always corrected.
   template <class Residual, class Tangent, class Update>
   bool newton(const VectorXd& q, Residual residual, Tangent tangent, Update update, std::string& why) {
     VectorXd r;
+    double previous = std::numeric_limits<double>::infinity();
     for (int it = 0; it <= scene_.fe.newton_max_iterations; ++it) {
       double scale = 0;
       residual(r, scale);
       ++residuals_;
       const double res = r.norm();
-      const double tol = scene_.fe.newton_tol * scale + model_.force_roundoff(q);
+      const double tol = scene_.fe.newton_tol * scale;
       if (!std::isfinite(res)) {
         why = "the residual is not finite after " + std::to_string(it) + " Newton iterations";
         return false;
       }
       if (res <= tol) return true;
+      const double noise = model_.force_roundoff(q);
+      if (it > 0 && res <= noise && res > 0.1 * previous) return true;
       if (it == scene_.fe.newton_max_iterations) {
         why = "no convergence in " + std::to_string(it) + " Newton iterations (residual " + fmt(res) +
-              " N, tolerance " + fmt(tol) + " N)";
+              " N, tolerance " + fmt(tol) + " N, round-off level " + fmt(noise) + " N)";
         return false;
       }
+      previous = res;
       K_.coeffs().setZero();
       tangent(K_);
       ++factorizations_;

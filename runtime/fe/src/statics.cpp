@@ -64,17 +64,21 @@ StaticSolution cantilever_tip_force(const Beam& beam, int elements, double P, in
     const double target = std::min(1.0, lambda + dlambda);
     VectorXd qt = q;
     bool converged = false;
+    double previous = std::numeric_limits<double>::infinity();
     for (int it = 0; it < 50; ++it) {
       model.internal_force(qt, f, nullptr);
       f[tip_y] -= target * P;
       VectorXd r(free.size());
       for (std::size_t i = 0; i < free.size(); ++i) r[i] = f[free[i]];
       if (!r.allFinite()) break;
-      const double floor = model.force_roundoff(qt);
-      if (r.norm() <= newton_tol * std::abs(P) + floor) {
+      // Converged at the tolerance, or at the round-off level once Newton stops reducing it.
+      const double res = r.norm();
+      if (res <= newton_tol * std::abs(P) ||
+          (it > 0 && res <= model.force_roundoff(qt) && res > 0.1 * previous)) {
         converged = true;
         break;
       }
+      previous = res;
       K.coeffs().setZero();
       model.internal_force(qt, f, &K);
       const SpMat Kr = restrict_to(K, free, n);

@@ -90,8 +90,9 @@ class Model {
   void discrete_internal_force(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, Eigen::VectorXd& f,
                                Eigen::SparseMatrix<double>* K) const;
   // Round-off level of the internal forces at q (N, 2-norm): the slope r' is a difference of nodal
-  // positions of size max|x|, divided by the element length, so eps is amplified by max|x| / h; the
-  // forces are of size EA eps and EI kappa / h. Newton cannot reduce a residual below this level.
+  // positions of size max|x| divided by the element length h, so the strains carry an error of
+  // ~eps max|x| / h, and the forces one of ~(EA + EI / h^2) eps max|x| / h. Newton cannot reduce a
+  // residual below this level; it is used to recognize stagnation, never alone as convergence.
   double force_roundoff(const Eigen::VectorXd& q) const;
   // The block-tridiagonal sparsity pattern of the element matrices (all stored values zero).
   Eigen::SparseMatrix<double> pattern() const;
