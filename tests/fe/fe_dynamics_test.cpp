@@ -99,6 +99,35 @@ TEST(FeDynamics, RigidLimitUnderATorqueTurnsAboutTheFixedCentreOfMass) {
   }
 }
 
+TEST(FeDynamics, InitialVelocitiesGiveTheRigidFreeFlight) {
+  // Initial state (scene [initial]): left end at (x, y), velocity (vx, vy) in N, angular velocity
+  // omega. With no loads a stiff beam flies rigidly: the centre of mass moves at
+  // v_O + omega n3 x (r_cm - r_O) (exactly: linear momentum is conserved and the mass matrix is
+  // constant), and theta = theta0 + omega t up to the O(h^2) phase error of the rotation.
+  Scene s = stiff_scene();
+  s.initial = {1.0, -2.0, 0.7, 0.3, -0.4, 2.0};
+  s.output.t_end = 2;
+  const RunResult r = fe::simulate(s);
+  ASSERT_TRUE(r.ok) << r.reason;
+  const double L = s.beam.L, th0 = 0.7, w = 2.0;
+  const double cx0 = 1.0 + L / 2 * std::cos(th0), cy0 = -2.0 + L / 2 * std::sin(th0);
+  const double vcx = 0.3 - w * L / 2 * std::sin(th0), vcy = -0.4 + w * L / 2 * std::cos(th0);
+  double worst_theta = 0;
+  for (std::size_t k = 0; k < r.history.rows.size(); ++k) {
+    const double t = col(r, k, "t");
+    EXPECT_NEAR(col(r, k, "x_cm"), cx0 + vcx * t, 1e-9) << "t = " << t;
+    EXPECT_NEAR(col(r, k, "y_cm"), cy0 + vcy * t, 1e-9) << "t = " << t;
+    worst_theta = std::max(worst_theta, std::abs(col(r, k, "theta") - (th0 + w * t)));
+  }
+  EXPECT_NEAR(col(r, 0, "omega"), w, 1e-12);
+  EXPECT_NEAR(col(r, 0, "x_left"), 1.0, 1e-15);
+  // Phase lag of the average-acceleration rule for this rotation: (omega h)^2 / 3 per radian turned
+  // (measured: 2.13e-5, 5.33e-6, 1.33e-6 rad at h = 2, 1, 0.5 ms over the 4 rad turned, exactly
+  // proportional to h^2). Bound at h = 1 ms: 1e-5 rad.
+  std::printf("free flight: max |theta - (theta0 + omega t)| %.2e rad\n", worst_theta);
+  EXPECT_LT(worst_theta, 1e-5);
+}
+
 // Rigid beam ODE (state theta, omega, x_cm, y_cm, vx, vy) integrated with classical RK4 at a fine
 // step, for the force tests. accel(t, theta) returns (theta'', a_x, a_y).
 std::vector<std::array<double, 6>> rigid(std::array<double, 6> y, double t_end, double dt,

@@ -285,13 +285,25 @@ class Integrator {
     return ok;
   }
 
+  // The residual's rigid-body part: resultant force and moment about O* / L (N). The round-off in
+  // the internal forces has none (they are exactly self-equilibrated: B annihilates translations,
+  // and psi is rotation invariant), so this part can meet the tolerance when the whole cannot.
+  double rigid_part(const VectorXd& q, const VectorXd& r) const {
+    double fx = 0, fy = 0, m = 0;
+    for (int k = 0; k < r.size(); k += 2) {
+      if (k % 4 == 0) fx += r[k], fy += r[k + 1];
+      m += q[k] * r[k + 1] - q[k + 1] * r[k];
+    }
+    return std::sqrt(fx * fx + fy * fy + (m / scene_.beam.L) * (m / scene_.beam.L));
+  }
+
   // Newton iterations: residual(r, scale) evaluates the residual and its force scale, tangent(K)
   // adds the iteration matrix into the zeroed pattern K, update(dq) applies an increment to q.
   // Converged when |r| <= newton_tol * scale; or, when round-off keeps |r| above that (stiff beams:
-  // the strains carry an error of eps |x| / h, times EA), when |r| is at the round-off level and
-  // has stopped falling (a Newton step reduced it by less than 10x); or when the increment is at
-  // the round-off level of q. At least one Newton step is taken before stagnation is accepted, so
-  // the soft (rigid-body) directions, free of that noise, are always corrected.
+  // the strains carry an error of eps |x| / h, times EA), after at least one Newton step, when |r|
+  // is at the round-off level and either has stopped falling (a step reduced it by less than 10x)
+  // or its rigid-body part, which carries no round-off, meets the tolerance; or when the increment
+  // is at the round-off level of q.
   template <class Residual, class Tangent, class Update>
   bool newton(const VectorXd& q, Residual residual, Tangent tangent, Update update, std::string& why) {
     VectorXd r;
@@ -308,7 +320,7 @@ class Integrator {
       }
       if (res <= tol) return true;
       const double noise = model_.force_roundoff(q);
-      if (it > 0 && res <= noise && res > 0.1 * previous) return true;
+      if (it > 0 && res <= noise && (res > 0.1 * previous || rigid_part(q, r) <= tol)) return true;
       if (it == scene_.fe.newton_max_iterations) {
         why = "no convergence in " + std::to_string(it) + " Newton iterations (residual " + fmt(res) +
               " N, tolerance " + fmt(tol) + " N, round-off level " + fmt(noise) + " N)";
