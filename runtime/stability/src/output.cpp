@@ -3,6 +3,7 @@
 // so reading a part and writing it again gives the same bytes (what merge relies on).
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -25,6 +26,13 @@ std::string fmt(double v) {
   char buf[64];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
   return std::string(buf, r.ptr);
+}
+
+// Four significant digits, for titles and labels.
+std::string short_num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
 }
 
 std::string phase(const StabilitySpec& s, const Cell& c) {
@@ -178,26 +186,26 @@ void draw_mechanism_chart(const std::string& dir, const StabilityResult& r) {
   const std::string pass = (fs::path(dir) / "mechanism_pass.csv").string();
   const std::string fail = (fs::path(dir) / "mechanism_fail.csv").string();
   Chart c;
-  c.title = "Mass matrix along two runs at eta = " + fmt(m.eta) + ": " + method_label(s) + ", " + to_string(s.load);
+  c.title = "Mass matrix along two runs at eta = " + short_num(m.eta) + ": " + method_label(s) + ", " + to_string(s.load);
   c.xlabel = "tau = t / t*";
   c.ylabel = "ratio to the value at t = 0";
   c.logy = true;
-  c.key = "bottom left";
+  c.key = "bottom right";
   c.width = 1000;
   c.height = 620;
-  const std::string lp = load_symbol(s.load) + " = " + fmt(m.load_pass) + " (passes)";
-  const std::string lf = load_symbol(s.load) + " = " + fmt(m.load_fail) + " (" + (m.fail.ok ? "passes" : "fails: " + m.fail.failure) + ")";
-  c.series.push_back({"det M / det M0, " + lp, pass, "2:4", "lines lw 2 lc rgb '#2ca02c'"});
-  c.series.push_back({"sigma_min(M) / sigma_min(M0), " + lp, pass, "2:7", "lines lw 2 dt 2 lc rgb '#2ca02c'"});
-  c.series.push_back({"det M / det M0, " + lf, fail, "2:4", "lines lw 2 lc rgb '#d62728'"});
-  c.series.push_back({"sigma_min(M) / sigma_min(M0), " + lf, fail, "2:7", "lines lw 2 dt 2 lc rgb '#d62728'"});
+  const std::string lp = load_symbol(s.load) + " = " + short_num(m.load_pass) + " (" + (m.pass.ok ? "passes" : "fails: " + m.pass.failure) + ")";
+  const std::string lf = load_symbol(s.load) + " = " + short_num(m.load_fail) + " (" + (m.fail.ok ? "passes" : "fails: " + m.fail.failure) + ")";
+  c.series.push_back({"det M / det M0, " + lp, pass, "2:4", "lines lw 5 lc rgb '#98df8a'"});
+  c.series.push_back({"sigma_min(M) / sigma_min(M0), " + lp, pass, "2:7", "lines lw 1.5 dt 2 lc rgb '#1a6b1a'"});
+  c.series.push_back({"det M / det M0, " + lf, fail, "2:4", "lines lw 5 lc rgb '#ff9896'"});
+  c.series.push_back({"sigma_min(M) / sigma_min(M0), " + lf, fail, "2:7", "lines lw 1.5 dt 2 lc rgb '#8b0000'"});
   const double ts = s.t_star(), tr = m.eta;
   c.extra.push_back("set arrow from " + fmt(tr) + ", graph 0 to " + fmt(tr) + ", graph 1 nohead dt 3 lc rgb '#888888'");
   c.extra.push_back("set arrow from " + fmt(1.5 * tr) + ", graph 0 to " + fmt(1.5 * tr) + ", graph 1 nohead dt 3 lc rgb '#888888'");
   c.extra.push_back("set arrow from " + fmt(2.5 * tr) + ", graph 0 to " + fmt(2.5 * tr) + ", graph 1 nohead dt 3 lc rgb '#888888'");
-  c.extra.push_back("set label 't_r' at " + fmt(tr) + ", graph 0.03 offset 0.3,0 noenhanced");
-  c.extra.push_back("set label 't_f - t_r' at " + fmt(1.5 * tr) + ", graph 0.03 offset 0.3,0 noenhanced");
-  c.extra.push_back("set label 't_f' at " + fmt(2.5 * tr) + ", graph 0.03 offset 0.3,0 noenhanced");
+  c.extra.push_back("set label 't_r' at " + fmt(tr) + ", graph 0.96 offset 0.3,0 noenhanced");
+  c.extra.push_back("set label 't_f - t_r' at " + fmt(1.5 * tr) + ", graph 0.96 offset 0.3,0 noenhanced");
+  c.extra.push_back("set label 't_f' at " + fmt(2.5 * tr) + ", graph 0.96 offset 0.3,0 noenhanced");
   if (!m.fail.ok) {
     const double tf = m.fail.extra.contains("t_failed") ? m.fail.extra["t_failed"].get<double>() : m.fail.t_reached;
     c.extra.push_back("set label 'fails at tau = " + fmt(std::round(tf / ts * 1e4) / 1e4) + "' at " + fmt(tf / ts) +

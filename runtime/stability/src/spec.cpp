@@ -93,17 +93,29 @@ StabilitySpec default_spec(LoadKind kind) {
   s.beam.I_over_S = 5e-7 / 1e-5;
   s.location = 0;
   s.direction = kind == LoadKind::lateral ? Direction::a2 : Direction::a1;
+  // Axis ranges (docs/stability.md "Axes"): torque the paper's 0..0.8; axial 0..2, ten times the
+  // paper's 0..0.2, because the present method does not fail below R1bar = 0.77 anywhere (measured);
+  // lateral 0..6 (the OCR copy prints no axis). eta 0.01 (t_r = 0.045 s) .. 0.6.
   switch (kind) {
-    case LoadKind::torque: s.load_max = 0.8; break;
-    case LoadKind::axial: s.load_max = 0.2; break;
-    case LoadKind::lateral: s.load_max = 1.6; break;
+    case LoadKind::torque:
+      s.load_max = 0.8;
+      s.eta_max = 0.6;
+      break;
+    case LoadKind::axial:
+      s.load_max = 2.0;
+      s.eta_max = 0.6;
+      break;
+    case LoadKind::lateral:
+      s.load_max = 6.0;
+      s.eta_max = 0.6;
+      break;
   }
-  s.eta_min = 0.05;
-  s.eta_max = 1.0;
+  s.eta_min = 0.01;
   s.grid_load = 16;
   s.grid_eta = 16;
   s.tolerance = s.load_max / 800;  // 1e-3 for the torque axis
-  s.settle = 2.0;
+  // Problem 2 integrates 15 s with t_f = 5 s: 10 s = sqrt(5) t* of free motion after the load.
+  s.settle = std::sqrt(5.0);
   s.samples_per_tstar = 200;
   s.integrator = Integrator{};  // rkf45, rtol 1e-8, atol 1e-10, first step 1e-4 s, floor 1e-12 s
   s.integrator.step_budget = 1'000'000;

@@ -260,31 +260,31 @@ void add_mechanism(StabilityResult& result, const KernelOptions& kernels) {
 }
 
 StabilityResult merge(std::vector<StabilityResult> parts) {
-  if (parts.empty()) throw std::invalid_argument("merge: expected at least one part");
+  if (parts.empty()) throw std::invalid_argument("expected at least one part");
   const nlohmann::json spec0 = to_json(parts[0].spec);
   const int shards = parts[0].shards;
   std::set<int> seen;
   for (const StabilityResult& p : parts) {
     if (to_json(p.spec) != spec0)
-      throw std::invalid_argument("merge: the parts are of different sweeps (their specs differ: " + spec0.dump() +
+      throw std::invalid_argument("the parts are of different sweeps (their specs differ: " + spec0.dump() +
                                   " vs " + to_json(p.spec).dump() + ")");
     if (p.shards != shards)
-      throw std::invalid_argument("merge: the parts were cut into different numbers of shards (" + std::to_string(shards) +
+      throw std::invalid_argument("the parts were cut into different numbers of shards (" + std::to_string(shards) +
                                   " and " + std::to_string(p.shards) + ")");
-    if (!seen.insert(p.shard).second) throw std::invalid_argument("merge: shard " + std::to_string(p.shard) + " given twice");
+    if (!seen.insert(p.shard).second) throw std::invalid_argument("shard " + std::to_string(p.shard) + " given twice");
   }
   std::string missing;
   for (int k = 1; k <= shards; ++k)
     if (!seen.count(k)) missing += (missing.empty() ? "" : ", ") + std::to_string(k);
   if (!missing.empty())
-    throw std::invalid_argument("merge: shards " + missing + " of " + std::to_string(shards) + " are missing");
+    throw std::invalid_argument("shards " + missing + " of " + std::to_string(shards) + " are missing");
 
   std::set<int> rows;
   for (const StabilityResult& p : parts)
     for (const BoundaryPoint& b : p.boundary)
-      if (!rows.insert(b.row).second) throw std::invalid_argument("merge: eta row " + std::to_string(b.row) + " is in two parts");
+      if (!rows.insert(b.row).second) throw std::invalid_argument("eta row " + std::to_string(b.row) + " is in two parts");
   if (static_cast<int>(rows.size()) != parts[0].spec.grid_eta)
-    throw std::invalid_argument("merge: the parts hold " + std::to_string(rows.size()) + " of the sweep's " +
+    throw std::invalid_argument("the parts hold " + std::to_string(rows.size()) + " of the sweep's " +
                                 std::to_string(parts[0].spec.grid_eta) + " eta rows");
 
   StabilityResult out;

@@ -49,11 +49,11 @@ struct StabilitySpec {
   Direction direction = Direction::a1;  // forces: a1 (axial) or a2 (lateral) by default; n1/n2 allowed
   double theta0 = 0;                // initial attitude, rad (matters only for n1/n2 forces)
   double load_max = 0.8;            // load axis 0..load_max (dimensionless)
-  double eta_min = 0.05, eta_max = 1.0;
+  double eta_min = 0.01, eta_max = 0.6;
   int grid_load = 16, grid_eta = 16;
   double tolerance = 1e-3;          // bisection: final bracket width (dimensionless load)
   bool bisect = true;
-  double settle = 2.0;              // run to t_f + settle t*
+  double settle = 2.2360679774997898;  // run to t_f + settle t* (default sqrt(5): Problem 2's 10 s)
   double samples_per_tstar = 200;   // output samples (and rcond-floor checks) per t*
   Integrator integrator;            // default_spec: rkf45, rtol 1e-8, atol 1e-10, floors below
   FeSettings fe;                    // default_spec: 40 elements, time step 1e-3 s, rho_inf 1
@@ -64,7 +64,8 @@ struct StabilitySpec {
 };
 
 // The defaults documented in docs/stability.md: Problem 2's beam, left end, follower force,
-// axis ranges torque 0..0.8 (Fig. 11), axial 0..0.2 (Fig. 12), lateral 0..1.6 (our choice), eta 0.05..1.
+// load axes torque 0..0.8 (Fig. 11's), axial 0..2 (ten times Fig. 12's 0..0.2: nothing fails below),
+// lateral 0..6 (our copy of Fig. 13 prints none); eta 0.01..0.6; settle sqrt(5) t*.
 StabilitySpec default_spec(LoadKind kind);
 // The paper's load axis maximum for a kind (0.8, 0.2; lateral: none printed -> nullopt).
 std::optional<double> paper_load_axis(LoadKind kind);

@@ -1,0 +1,151 @@
+// `flexkane stability` and `flexkane stability merge` (issue 6; paper Figs. 11-13): the files
+// and their headers, the same bytes for 1 and 2 threads and for shards merged, exit status 2
+// with a message naming the option (and nothing written) for bad arguments.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+extern char** environ;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kExe = FLEXKANE_EXE;
+
+fs::path scratch(const std::string& name) {
+  fs::path p = fs::temp_directory_path() / ("flexkane-test-stability-cli-" + std::to_string(::getpid())) / name;
+  fs::remove_all(p);
+  fs::create_directories(p.parent_path());
+  return p;
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::ostringstream o;
+  o << f.rdbuf();
+  return o.str();
+}
+
+// Runs flexkane with argv (no shell); stderr into *err.
+int run(const std::vector<std::string>& args, std::string* err = nullptr) {
+  static int counter = 0;
+  const fs::path err_file = scratch("stderr-" + std::to_string(++counter));
+  std::vector<std::string> all{kExe};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 2, err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, kExe.c_str(), &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) return -1;
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (err) *err = read(err_file);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// A coarse Fig. 11 sweep: 3 x 3 cells and bisection to 0.05.
+std::vector<std::string> small_sweep(const fs::path& out, const std::vector<std::string>& more = {}) {
+  std::vector<std::string> a{"stability", "--load", "torque", "--grid", "3", "--tol", "0.05", "--quiet", "--out", out.string()};
+  a.insert(a.end(), more.begin(), more.end());
+  return a;
+}
+
+}  // namespace
+
+TEST(StabilityCli, WritesCellsBoundaryAndCharts) {
+  const fs::path out = scratch("sweep");
+  std::string err;
+  ASSERT_EQ(run(small_sweep(out), &err), 0) << err;
+  const std::string boundary = read(out / "boundary.csv");
+  EXPECT_EQ(boundary.rfind("eta,critical_load\n", 0), 0u) << boundary;
+  EXPECT_EQ(std::count(boundary.begin(), boundary.end(), '\n'), 4);  // header + 3 eta rows
+  const std::string cells = read(out / "cells.csv");
+  EXPECT_EQ(cells.rfind("eta,load,outcome,cause,t_fail,", 0), 0u);
+  EXPECT_NE(cells.find(",pass,"), std::string::npos);
+  EXPECT_NE(cells.find(",fail,"), std::string::npos);
+  const auto j = nlohmann::json::parse(read(out / "stability.json"));
+  EXPECT_EQ(j["spec"]["load"], "torque");
+  EXPECT_TRUE(j["complete"].get<bool>());
+  if (std::system("command -v gnuplot > /dev/null 2>&1") == 0) {
+    for (const char* f : {"stability.png", "stability.svg", "stability.gp", "mechanism.png", "mechanism.svg"})
+      EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+}
+
+TEST(StabilityCli, OneAndTwoThreadsWriteTheSameBytes) {
+  const fs::path a = scratch("t1"), b = scratch("t2");
+  ASSERT_EQ(run(small_sweep(a, {"--threads", "1", "--no-charts"})), 0);
+  ASSERT_EQ(run(small_sweep(b, {"--threads", "2", "--no-charts"})), 0);
+  EXPECT_EQ(read(a / "cells.csv"), read(b / "cells.csv"));
+  EXPECT_EQ(read(a / "boundary.csv"), read(b / "boundary.csv"));
+}
+
+TEST(StabilityCli, ShardsMergedEqualTheSingleRun) {
+  const fs::path whole = scratch("whole"), p1 = scratch("p1"), p2 = scratch("p2"), merged = scratch("merged");
+  ASSERT_EQ(run(small_sweep(whole, {"--no-charts"})), 0);
+  ASSERT_EQ(run(small_sweep(p1, {"--shard", "1/2"})), 0);
+  ASSERT_EQ(run(small_sweep(p2, {"--shard", "2/2"})), 0);
+  EXPECT_FALSE(fs::exists(p1 / "stability.png"));  // a part draws no charts
+  std::string err;
+  ASSERT_EQ(run({"stability", "merge", p2.string(), p1.string(), "--out", merged.string(), "--quiet", "--no-charts"}, &err), 0)
+      << err;
+  EXPECT_EQ(read(merged / "cells.csv"), read(whole / "cells.csv"));
+  EXPECT_EQ(read(merged / "boundary.csv"), read(whole / "boundary.csv"));
+  // A part missing, or parts of different sweeps: bad input, nothing written.
+  const fs::path bad = scratch("bad-merge");
+  EXPECT_EQ(run({"stability", "merge", p1.string(), "--out", bad.string()}, &err), 2);
+  EXPECT_NE(err.find("shards 2 of 2 are missing"), std::string::npos) << err;
+  const fs::path other = scratch("other");
+  ASSERT_EQ(run({"stability", "--load", "torque", "--grid", "4", "--tol", "0.05", "--quiet", "--shard", "2/2", "--out", other.string()}), 0);
+  EXPECT_EQ(run({"stability", "merge", p1.string(), other.string(), "--out", bad.string()}, &err), 2);
+  EXPECT_NE(err.find("specs differ"), std::string::npos) << err;
+  EXPECT_EQ(run({"stability", "merge", scratch("nothing-here").string(), "--out", bad.string()}, &err), 2);
+  EXPECT_NE(err.find("stability.json"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(bad));
+}
+
+TEST(StabilityCli, BadArgumentsExitWithTwoAndWriteNothing) {
+  const fs::path out = scratch("never");
+  const std::string o = out.string();
+  struct Case {
+    std::vector<std::string> args;
+    std::string expect;
+  };
+  const std::vector<Case> cases{
+      {{"stability", "--out", o}, "--load: required"},
+      {{"stability", "--load", "twist", "--out", o}, "--load: 'twist'; expected torque, axial or lateral"},
+      {{"stability", "--load", "torque", "--method", "rk4", "--out", o}, "--method: 'rk4'"},
+      {{"stability", "--load", "torque", "--grid", "1", "--out", o}, "--grid: expected 2..10000"},
+      {{"stability", "--load", "torque", "--grid", "many", "--out", o}, "--grid"},
+      {{"stability", "--load", "torque", "--threads", "0", "--out", o}, "--threads: expected N >= 1"},
+      {{"stability", "--load", "torque", "--shard", "3/2", "--out", o}, "--shard: expected K/N"},
+      {{"stability", "--load", "torque", "--shard", "1-2", "--out", o}, "--shard: expected K/N"},
+      {{"stability", "--load", "axial", "--at", "1.5", "--out", o}, "--at: expected a load location ratio d/L in [0, 1]"},
+      {{"stability", "--load", "axial", "--direction", "up", "--out", o}, "--direction: expected a1, a2, n1 or n2"},
+      {{"stability", "--load", "torque", "--direction", "a1", "--out", o}, "--direction"},
+      {{"stability", "--load", "torque", "--eta-min", "0.5", "--eta-max", "0.2", "--out", o}, "--eta-max: expected eta_max > eta_min"},
+      {{"stability", "--load", "torque", "--bending", "0", "--out", o}, "--bending"},
+      {{"stability", "--load", "torque", "--tol", "5", "--out", o}, "--tol"},
+      {{"stability", "merge", "--out", o}, "parts"},
+  };
+  for (const Case& c : cases) {
+    std::string err;
+    EXPECT_EQ(run(c.args, &err), 2) << c.args[2];
+    EXPECT_NE(err.find(c.expect), std::string::npos) << "expected '" << c.expect << "' in: " << err;
+    EXPECT_FALSE(fs::exists(out)) << c.expect;
+  }
+}
