@@ -31,7 +31,8 @@ add_library(flexkane_runtime STATIC
   src/kernel_registry.cpp
   src/kernel_cache.cpp
   src/modal_system.cpp
-  src/simulate.cpp)
+  src/simulate.cpp
+  src/mode_selection.cpp)
 add_library(flexkane::runtime ALIAS flexkane_runtime)
 target_include_directories(flexkane_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(flexkane_runtime

@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "flexkane/result.hpp"
+#include "flexkane/mode_selection.hpp"
 #include "flexkane/scene_io.hpp"
 #include "flexkane/simulate.hpp"
 #ifdef FLEXKANE_HAVE_FE
@@ -18,7 +19,8 @@ namespace flexkane::cli {
 namespace {
 
 struct SimulateArgs {
-  std::string scene, method, out, stepper, mass_solve;
+  std::string scene, method, out, stepper, mass_solve, modes;
+  double tol = 1e-3;
   int stretch = -1, bending = -1, elements = -1;
   double rtol = -1, t_end = -1, fe_step = -1;
   bool quiet = false;
@@ -56,6 +58,28 @@ int run_simulate(const SimulateArgs& a) {
     } else {
       SimulateOptions opt;
       opt.kernels = kernel_options(a.quiet);
+      nlohmann::json selection;
+      if (a.modes == "auto") {
+        const ModeChoice c = choose_modes(scene, a.tol, opt);
+        scene.stretch = c.stretch;
+        scene.bending = c.bending;
+        if (!a.quiet)
+          std::cerr << "flexkane: --modes auto chose " << c.stretch << " stretch + " << c.bending << " bending modes: "
+                    << c.why << "\n";
+        selection = {{"stretch", c.stretch}, {"bending", c.bending}, {"tol_m", a.tol}, {"converged", c.converged}, {"why", c.why}};
+        for (const auto& cmp : c.comparisons)
+          selection["comparisons"].push_back({{"set", std::to_string(cmp.stretch) + "x" + std::to_string(cmp.bending)},
+                                              {"against", std::to_string(cmp.other_stretch) + "x" + std::to_string(cmp.other_bending)},
+                                              {"against_ok", cmp.other_ok},
+                                              {"max_tip_difference_m", cmp.tip},
+                                              {"max_trajectory_difference_m", cmp.trajectory}});
+        for (const auto& t : c.trials)
+          selection["trials"].push_back({{"set", std::to_string(t.stretch) + "x" + std::to_string(t.bending)},
+                                         {"ok", t.ok},
+                                         {"failure", t.failure},
+                                         {"t_reached", t.t_reached},
+                                         {"wall_s", t.wall_s}});
+      }
       double next = 0;
       if (!a.quiet && isatty(2))
         opt.progress = [&](double t) {
@@ -66,6 +90,7 @@ int run_simulate(const SimulateArgs& a) {
         };
       result = simulate_modal(scene, opt);
       if (opt.progress) std::fprintf(stderr, "\n");
+      if (!selection.is_null()) result.extra["mode_selection"] = selection;
     }
   } catch (const KernelError& e) {
     std::cerr << "flexkane: " << e.what() << "\n";
@@ -95,6 +120,9 @@ Runner add_simulate_command(CLI::App& app) {
   sim->add_option("--method", a->method, "present | present-sym | classical | fe");
   sim->add_option("--stretch", a->stretch, "stretch modes (overrides the scene)");
   sim->add_option("--bending", a->bending, "bending modes (overrides the scene)");
+  sim->add_option("--modes", a->modes, "auto: the smallest mode set within --tol of the next larger sets")
+      ->check(CLI::IsMember({"auto"}));
+  sim->add_option("--tol", a->tol, "tolerance of --modes auto, m (tip deflection and left-end trajectory; default 1e-3)");
   sim->add_option("--rtol", a->rtol, "relative tolerance (overrides the scene)");
   sim->add_option("--stepper", a->stepper, "rkf45 | rkck | rk8pd | rk4imp | msbdf | bsimp");
   sim->add_option("--mass-solve", a->mass_solve, "auto | structured | lu | cholesky");

@@ -1,0 +1,94 @@
+#include "flexkane/mode_selection.hpp"
+
+#include <cmath>
+#include <map>
+#include <sstream>
+
+namespace flexkane {
+namespace {
+
+// Max over the common samples of |a - b| for the tip and the left end.
+std::pair<double, double> differences(const RunResult& a, const RunResult& b) {
+  const std::size_t tip = a.history.column("tip_lateral");
+  const std::size_t n = std::min(a.history.rows.size(), b.history.rows.size());
+  double dt = 0, dx = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& ra = a.history.rows[i];
+    const auto& rb = b.history.rows[i];
+    dt = std::max(dt, std::abs(ra[tip] - rb[tip]));
+    dx = std::max(dx, std::hypot(ra[1] - rb[1], ra[2] - rb[2]));
+  }
+  return {dt, dx};
+}
+
+}  // namespace
+
+ModeChoice choose_modes(const Scene& scene, double tol, const SimulateOptions& options, int max_stretch, int max_bending) {
+  std::map<std::pair<int, int>, RunResult> runs;
+  ModeChoice choice;
+  auto run = [&](int s, int b) -> const RunResult& {
+    auto key = std::make_pair(s, b);
+    if (auto it = runs.find(key); it != runs.end()) return it->second;
+    Scene sc = scene;
+    sc.stretch = s;
+    sc.bending = b;
+    SimulateOptions o = options;
+    o.mass_health = false;
+    RunResult r = simulate_modal(sc, o);
+    choice.trials.push_back({s, b, r.ok, r.failure, r.t_reached, r.wall_s});
+    return runs.emplace(key, std::move(r)).first->second;
+  };
+  int s = 0, b = 1;
+  std::ostringstream why;
+  while (true) {
+    const RunResult& here = run(s, b);
+    if (!here.ok) {
+      why << "the " << s << "x" << b << " set itself fails (" << here.failure << " at " << here.t_reached << " s)";
+      break;
+    }
+    bool all_ok = true, all_close = true;
+    double worst = -1;
+    int next_s = s, next_b = b;
+    for (auto [ns, nb] : {std::pair{s + 1, b}, std::pair{s, b + 1}}) {
+      if (ns > max_stretch || nb > max_bending) continue;
+      const RunResult& other = run(ns, nb);
+      ModeComparison c{s, b, ns, nb, NAN, NAN, other.ok};
+      if (other.ok) {
+        std::tie(c.tip, c.trajectory) = differences(here, other);
+        const double d = std::max(c.tip, c.trajectory);
+        if (d > tol) all_close = false;
+        if (d > worst) {
+          worst = d;
+          next_s = ns;
+          next_b = nb;
+        }
+      } else {
+        all_ok = false;
+      }
+      choice.comparisons.push_back(c);
+    }
+    if (all_ok && all_close) {
+      choice.converged = true;
+      why << "its larger neighbours agree with it within " << tol << " m (tip and left-end trajectory)";
+      break;
+    }
+    if (!all_ok && all_close) {
+      why << "the neighbours that ran agree within " << tol << " m, but a larger set fails to integrate, so "
+          << "convergence beyond it cannot be confirmed";
+      break;
+    }
+    if (next_s == s && next_b == b) {
+      why << "the mode-count caps (" << max_stretch << " stretch, " << max_bending << " bending) stop the search "
+          << "before the outputs settled within " << tol << " m";
+      break;
+    }
+    s = next_s;
+    b = next_b;
+  }
+  choice.stretch = s;
+  choice.bending = b;
+  choice.why = why.str();
+  return choice;
+}
+
+}  // namespace flexkane
