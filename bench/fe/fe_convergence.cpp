@@ -7,7 +7,8 @@
 // elements at the finest step, steps at a fixed mesh, wall time over an (elements, step) grid, and
 // the coarsest (elements, step) pair whose error against the finest run is <= 1 mm.
 // Problem 1 cases 2 and 3 (Eq. 68): tip-deflection peaks, and the step needed for the bending
-// response with rho_inf = 1 and 0.8. Wall times are of one run each on this machine, not averages.
+// response with rho_inf = 1 and 0.8 and with the energy-momentum scheme. Wall and CPU times are of
+// one run each (CPU time is the better measure on a loaded machine), not averages.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -111,17 +112,18 @@ void row(const Run& a, double err) {
     std::snprintf(scheme, sizeof scheme, "EM");
   else
     std::snprintf(scheme, sizeof scheme, "GA %.1f", a.rho);
-  std::printf("| %4d | %8.2e | %-6s | %-6s | %7ld | %8s | %8.3f | %10.3e |\n", a.elements, a.h, scheme,
-              a.r.ok ? "ok" : "FAILED", a.r.steps, a.r.extra["newton_iterations"].dump().c_str(), a.r.wall_s,
-              err);
+  std::printf("| %4d | %8.2e | %-6s | %-6s | %7ld | %8s | %8.3f | %8.3f | %10.3e |\n", a.elements, a.h,
+              scheme, a.r.ok ? "ok" : "FAILED", a.r.steps, a.r.extra["newton_iterations"].dump().c_str(),
+              a.r.wall_s, a.r.cpu_s, err);
   std::fflush(stdout);
 }
 
 // Scheme: GA rho = generalized-alpha with that rho_infinity; EM = energy-momentum midpoint rule.
 void table_head() {
   std::printf(
-      "| elements | h (s) | scheme | status | steps | Newton | wall (s) | max abs(tip - finest) (m) |\n");
-  std::printf("|---|---|---|---|---|---|---|---|\n");
+      "| elements | h (s) | scheme | status | steps | Newton | wall (s) | CPU (s) | max abs(tip - finest) "
+      "(m) |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
 }
 
 void peaks(const char* what, const Run& a) {
@@ -177,24 +179,25 @@ void problem2_study(bool quick) {
   table_head();
   struct Cell {
     int n;
-    double h, err, wall;
+    double h, err, wall, cpu;
   };
   std::vector<Cell> cells;
   for (int n : quick ? std::vector<int>{10, 20} : std::vector<int>{10, 20, 40, 80})
     for (double h : quick ? std::vector<double>{4e-3, 2e-3} : std::vector<double>{8e-3, 4e-3, 2e-3, 1e-3}) {
       const Run a = run(s, n, h);
       row(a, error(a, ref));
-      cells.push_back({n, h, error(a, ref), a.r.wall_s});
+      cells.push_back({n, h, error(a, ref), a.r.wall_s, a.r.cpu_s});
     }
 
   header("Problem 2: converged to 1 mm");
   const Cell* best = nullptr;
   for (const Cell& c : cells)
-    if (c.err <= 1e-3 && (!best || c.wall < best->wall)) best = &c;
+    if (c.err <= 1e-3 && (!best || c.cpu < best->cpu)) best = &c;
   if (best)
     std::printf(
-        "cheapest grid cell with max |tip - finest| <= 1 mm: %d elements, h = %g s (error %.3e m, %.3f s)\n",
-        best->n, best->h, best->err, best->wall);
+        "cheapest grid cell with max |tip - finest| <= 1 mm: %d elements, h = %g s (error %.3e m, %.3f s "
+        "CPU)\n",
+        best->n, best->h, best->err, best->cpu);
   else
     std::printf("no cell of the grid reaches 1 mm\n");
   // A pair whose separately measured element error (at the finest step) and time error (at n_time
@@ -208,8 +211,8 @@ void problem2_study(bool quick) {
     const Run a = run(s, bn, bh);
     std::printf(
         "cheapest pair with element error + time error <= 1 mm: %d elements, h = %g s (sum %.3e m); "
-        "measured against the finest run: %.3e m, %.3f s wall\n",
-        bn, bh, be, error(a, ref), a.r.wall_s);
+        "measured against the finest run: %.3e m, %.3f s wall, %.3f s CPU\n",
+        bn, bh, be, error(a, ref), a.r.wall_s, a.r.cpu_s);
   }
 }
 
