@@ -19,7 +19,7 @@ namespace flexkane::cli {
 namespace {
 
 struct SimulateArgs {
-  std::string scene, method, out, stepper, mass_solve, modes;
+  std::string scene, method, out, stepper, mass_solve, modes, stretch_treatment;
   double tol = 1e-3;
   int stretch = -1, bending = -1, elements = -1;
   double rtol = -1, t_end = -1, fe_step = -1;
@@ -34,6 +34,7 @@ int run_simulate(const SimulateArgs& a) {
     if (!a.method.empty()) scene.method = a.method;
     if (a.stretch >= 0) scene.stretch = a.stretch;
     if (a.bending >= 0) scene.bending = a.bending;
+    if (!a.stretch_treatment.empty()) scene.stretch_treatment = a.stretch_treatment;
     if (a.rtol > 0) scene.integrator.rtol = a.rtol;
     if (!a.stepper.empty()) scene.integrator.stepper = a.stepper;
     if (!a.mass_solve.empty()) scene.integrator.mass_solve = a.mass_solve;
@@ -120,6 +121,7 @@ Runner add_simulate_command(CLI::App& app) {
   sim->add_option("--method", a->method, "present | present-sym | classical | fe");
   sim->add_option("--stretch", a->stretch, "stretch modes (overrides the scene)");
   sim->add_option("--bending", a->bending, "bending modes (overrides the scene)");
+  sim->add_option("--stretch-treatment", a->stretch_treatment, "dynamic | quasi-static (condensed stretch modes)");
   sim->add_option("--modes", a->modes, "auto: the smallest mode set within --tol of the next larger sets")
       ->check(CLI::IsMember({"auto"}));
   sim->add_option("--tol", a->tol, "tolerance of --modes auto, m (tip deflection and left-end trajectory; default 1e-3)");

@@ -264,4 +264,123 @@ std::vector<double> ModalSystem::initial_state(const Scene& scene) const {
   return y;
 }
 
+// ---------------------------------------------------------------- condensed stretch
+
+CondensedStretch::CondensedStretch(ModalSystem& full)
+    : sys_(full), info_(full.info()), n_(full.n()), m_(full.info().n_stretch), nr_(full.n() - full.info().n_stretch) {
+  if (m_ == 0) throw std::invalid_argument("a quasi-static stretch treatment needs stretch modes (the model has none)");
+  q1_.assign(m_, 0.0);
+  accel_.assign(nr_, 0.0);
+  q_.assign(n_, 0.0);
+  u_.assign(n_, 0.0);
+  a_.assign(n_, 0.0);
+  f_.assign(n_, 0.0);
+  fk_.assign(n_, 0.0);
+  loads_.assign(std::max(1, info_.n_loads), 0.0);
+  D_.assign(n_ * n_, 0.0);
+  M_.assign(n_ * n_, 0.0);
+  J_ = Eigen::MatrixXd::Zero(n_, n_);
+  G_ = Eigen::VectorXd::Zero(n_);
+  dz_ = Eigen::VectorXd::Zero(n_);
+  lu_ = Eigen::PartialPivLU<Eigen::MatrixXd>(n_);
+}
+
+int CondensedStretch::fail(const char* kind, std::string reason, double t) {
+  if (failure_.kind.empty()) failure_ = {kind, std::move(reason), t};
+  return -1;
+}
+
+std::vector<double> CondensedStretch::reduce(const std::vector<double>& y) const {
+  std::vector<double> yr(2 * nr_);
+  for (int i = 0; i < nr_; ++i) {
+    yr[i] = y[m_ + i];
+    yr[nr_ + i] = y[n_ + m_ + i];
+  }
+  return yr;
+}
+
+int CondensedStretch::solve(double t, const double* yr, double* q1, double* accel) {
+  const int n = n_, m = m_, nr = nr_;
+  const double* c = sys_.constants().data();
+  sys_.loads_at(t, loads_.data());
+  for (int i = 0; i < nr; ++i) {
+    q_[m + i] = yr[i];
+    u_[m + i] = yr[nr + i];
+  }
+  for (int i = 0; i < m; ++i) u_[i] = 0.0;  // q1dot = 0
+  for (int it = 0; it < 30; ++it) {
+    ++newton_;
+    for (int i = 0; i < m; ++i) q_[i] = q1[i];
+    for (int i = 0; i < m; ++i) a_[i] = 0.0;  // q1ddot = 0
+    for (int i = 0; i < nr; ++i) a_[m + i] = accel[i];
+    std::fill(M_.begin(), M_.end(), 0.0);
+    std::fill(D_.begin(), D_.end(), 0.0);
+    info_.mass(q_.data(), c, M_.data());
+    info_.forcing(t, q_.data(), u_.data(), loads_.data(), c, f_.data());
+    info_.mass_jacobian(q_.data(), c, a_.data(), D_.data());
+    // Residual G = M a - f (with q1ddot = 0); unknowns z = [q1; accel].
+    for (int r = 0; r < n; ++r) {
+      double s = -f_[r];
+      for (int k = 0; k < nr; ++k) s += M_[r + n * (m + k)] * accel[k];
+      G_[r] = s;
+    }
+    // dG/dq1_k = D[:, k] - df/dq1_k (f is affine in q1: a unit difference is exact);
+    // dG/daccel_k = M[:, m + k].
+    for (int k = 0; k < m; ++k) {
+      q_[k] = q1[k] + 1.0;
+      info_.forcing(t, q_.data(), u_.data(), loads_.data(), c, fk_.data());
+      q_[k] = q1[k];
+      for (int r = 0; r < n; ++r) J_(r, k) = D_[r + n * k] - (fk_[r] - f_[r]);
+    }
+    for (int k = 0; k < nr; ++k)
+      for (int r = 0; r < n; ++r) J_(r, m + k) = M_[r + n * (m + k)];
+    lu_.compute(J_);
+    dz_.noalias() = lu_.solve(G_);
+    double step = 0, size = 0;
+    for (int i = 0; i < m; ++i) {
+      q1[i] -= dz_[i];
+      step = std::max(step, std::abs(dz_[i]));
+      size = std::max(size, std::abs(q1[i]));
+    }
+    double astep = 0, asize = 0;
+    for (int i = 0; i < nr; ++i) {
+      accel[i] -= dz_[m + i];
+      astep = std::max(astep, std::abs(dz_[m + i]));
+      asize = std::max(asize, std::abs(accel[i]));
+    }
+    if (!std::isfinite(step) || !std::isfinite(astep)) return fail("not_finite", "the condensed stretch solve diverged", t);
+    // Rounding sets the floor: J's condition (~cond M0, 1e5) times eps relative to q1 and to
+    // the accelerations; 1e-10 relative (with 1e-12 m of stretch) stays above it.
+    if (step <= 1e-10 * size + 1e-12 && astep <= 1e-10 * (1 + asize)) return 0;
+  }
+  return fail("singular_mass", "the condensed stretch equations did not converge in 30 Newton iterations", t);
+}
+
+int CondensedStretch::rhs(double t, const double* yr, double* dyr) {
+  ++rhs_evals_;
+  if (solve(t, yr, q1_.data(), accel_.data()) != 0) return -1;
+  // Kinematics of the reduced coordinates, then their accelerations.
+  std::vector<double>& qdot = fk_;
+  info_.kinematics(q_.data(), u_.data(), qdot.data());
+  for (int i = 0; i < nr_; ++i) {
+    dyr[i] = qdot[m_ + i];
+    dyr[nr_ + i] = accel_[i];
+  }
+  for (int i = 0; i < 2 * nr_; ++i)
+    if (!std::isfinite(dyr[i])) return fail("not_finite", "a derivative is not finite", t);
+  return 0;
+}
+
+std::vector<double> CondensedStretch::expand(double t, const double* yr) {
+  std::vector<double> q1 = q1_, accel = accel_;
+  solve(t, yr, q1.data(), accel.data());
+  std::vector<double> y(2 * n_, 0.0);
+  for (int i = 0; i < m_; ++i) y[i] = q1[i];
+  for (int i = 0; i < nr_; ++i) {
+    y[m_ + i] = yr[i];
+    y[n_ + m_ + i] = yr[nr_ + i];
+  }
+  return y;
+}
+
 }  // namespace flexkane

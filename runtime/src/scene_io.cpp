@@ -178,11 +178,12 @@ Scene read(const toml::table& root, const std::string& file) {
   // [model]
   if (const toml::table* m = r.table(root, "model", "")) {
     const std::string p = "model.";
-    r.only(*m, p, {"method", "stretch", "bending"});
+    r.only(*m, p, {"method", "stretch", "bending", "stretch_treatment"});
     remember(r, *m, p, s);
     s.method = r.string(*m, "method", p).value_or(s.method);
     s.stretch = static_cast<int>(r.integer(*m, "stretch", p).value_or(s.stretch));
     s.bending = static_cast<int>(r.integer(*m, "bending", p).value_or(s.bending));
+    s.stretch_treatment = r.string(*m, "stretch_treatment", p).value_or(s.stretch_treatment);
   }
 
   // [loads.NAME]
@@ -349,6 +350,10 @@ void validate_scene(const Scene& s) {
   };
   if (s.method != "present" && s.method != "present-sym" && s.method != "classical" && s.method != "fe")
     bad("model.method", "'" + s.method + "'; expected present, present-sym, classical or fe");
+  if (s.stretch_treatment != "dynamic" && s.stretch_treatment != "quasi-static")
+    bad("model.stretch_treatment", "'" + s.stretch_treatment + "'; expected dynamic or quasi-static");
+  if (s.stretch_treatment == "quasi-static" && s.stretch == 0)
+    bad("model.stretch_treatment", "quasi-static needs at least one stretch mode (model.stretch = 0)");
   if (s.stretch < 0 || s.stretch > 40) bad("model.stretch", "expected 0..40 stretch modes; got " + std::to_string(s.stretch));
   if (s.bending < 1 || s.bending > 40) bad("model.bending", "expected 1..40 bending modes; got " + std::to_string(s.bending));
   for (const Load& l : s.loads) {

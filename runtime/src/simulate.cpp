@@ -32,15 +32,45 @@ const gsl_odeiv2_step_type* stepper_type(const std::string& name) {
   return nullptr;
 }
 
-// C callbacks: no exception crosses them (ModalSystem::rhs never throws).
+// What GSL integrates: the full modal system, or the one with condensed stretch modes.
+struct Integrated {
+  ModalSystem* full;
+  CondensedStretch* condensed;  // null: the stretch modes are dynamic
+  std::vector<double> work;     // finite-difference Jacobian of the condensed system
+};
+
+// C callbacks: no exception crosses them (rhs never throws).
 int rhs_callback(double t, const double y[], double dydt[], void* params) {
-  auto* sys = static_cast<ModalSystem*>(params);
-  return sys->rhs(t, y, dydt) == 0 ? GSL_SUCCESS : GSL_EBADFUNC;
+  auto* s = static_cast<Integrated*>(params);
+  const int rc = s->condensed ? s->condensed->rhs(t, y, dydt) : s->full->rhs(t, y, dydt);
+  return rc == 0 ? GSL_SUCCESS : GSL_EBADFUNC;
 }
 
 int jacobian_callback(double t, const double y[], double* dfdy, double dfdt[], void* params) {
-  auto* sys = static_cast<ModalSystem*>(params);
-  return sys->jacobian(t, y, dfdy, dfdt) == 0 ? GSL_SUCCESS : GSL_EBADFUNC;
+  auto* s = static_cast<Integrated*>(params);
+  if (!s->condensed) return s->full->jacobian(t, y, dfdy, dfdt) == 0 ? GSL_SUCCESS : GSL_EBADFUNC;
+  // The condensed system has no emitted Jacobian: central differences of its right-hand side.
+  CondensedStretch& c = *s->condensed;
+  const int N = c.dimension();
+  s->work.assign(static_cast<std::size_t>(4 * N), 0.0);
+  double* yp = s->work.data();
+  double* fp = yp + N;
+  double* fm = fp + N;
+  double* f0 = fm + N;
+  if (c.rhs(t, y, f0) != 0) return GSL_EBADFUNC;
+  for (int k = 0; k < N; ++k) {
+    const double h = 1e-7 * std::max(1.0, std::abs(y[k]));
+    std::copy(y, y + N, yp);
+    yp[k] = y[k] + h;
+    if (c.rhs(t, yp, fp) != 0) return GSL_EBADFUNC;
+    yp[k] = y[k] - h;
+    if (c.rhs(t, yp, fm) != 0) return GSL_EBADFUNC;
+    for (int r = 0; r < N; ++r) dfdy[r * N + k] = (fp[r] - fm[r]) / (2 * h);
+  }
+  const double ht = 1e-6 * std::max(1.0, std::abs(t));
+  if (c.rhs(t + ht, y, fp) != 0 || c.rhs(t - ht, y, fm) != 0) return GSL_EBADFUNC;
+  for (int r = 0; r < N; ++r) dfdt[r] = (fp[r] - fm[r]) / (2 * ht);
+  return GSL_SUCCESS;
 }
 
 double thread_cpu_seconds() {
@@ -86,10 +116,14 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
   const KernelRequest request = kernel_request(scene, true);
   const fk_model_info& info = find_kernel(request, options.kernels);
   ModalSystem sys(info, scene, parse_mass_solve(scene.integrator.mass_solve));
+  std::unique_ptr<CondensedStretch> condensed;
+  if (scene.stretch_treatment == "quasi-static") condensed = std::make_unique<CondensedStretch>(sys);
+  Integrated integrated{&sys, condensed.get(), {}};
+  const Failure* failure_record = condensed ? &condensed->failure() : &sys.failure();
 
-  const int N = sys.dimension();
+  const int N = condensed ? condensed->dimension() : sys.dimension();
   const int n = sys.n();
-  gsl_odeiv2_system gsys{rhs_callback, jacobian_callback, static_cast<std::size_t>(N), &sys};
+  gsl_odeiv2_system gsys{rhs_callback, jacobian_callback, static_cast<std::size_t>(N), &integrated};
   // The driver ties step, control and evolve together (msbdf and rk4imp need that); we
   // still step with evolve_apply ourselves, to sample, stop at breakpoints and check floors.
   std::unique_ptr<gsl_odeiv2_driver, Deleter<gsl_odeiv2_driver, gsl_odeiv2_driver_free>> driver(
@@ -109,10 +143,17 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
   if (options.mass_singular_value) h.columns.push_back("mass_min_singular_value");
 
   std::vector<double> y = sys.initial_state(scene);
+  if (condensed) y = condensed->reduce(y);
   std::vector<double> last_good = y;
+  double t_last_good = 0;
+  // The full state [q, u] behind an integrated one (q1 solved when condensed).
+  auto full_state = [&](double t, const std::vector<double>& state) {
+    return condensed ? condensed->expand(t, state.data()) : state;
+  };
   double out[FK_N_OUTPUTS];
   // Records a sample; returns false when the mass matrix fell below the rcond floor there.
-  auto record = [&](double t, const std::vector<double>& state) {
+  auto record = [&](double t, const std::vector<double>& integrated_state) {
+    const std::vector<double> state = full_state(t, integrated_state);
     double det = 0, rc = 0;
     const bool healthy = sys.check_conditioning(t, state.data(), &det, &rc) == 0;
     sys.outputs(state.data(), out);
@@ -126,6 +167,7 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
     if (options.mass_singular_value) row.push_back(sys.mass_smallest_singular_value(state.data()));
     h.add(std::move(row));
     if (options.keep_states) result.states.push_back(state);
+    (void)integrated_state;
     return healthy;
   };
 
@@ -149,9 +191,9 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
     while (t < target) {
       const int status = gsl_odeiv2_evolve_apply(evolve, control, step, &gsys, &t, target, &hstep, y.data());
       if (status == GSL_EBADFUNC) {
-        failure = sys.failure().kind.empty() ? "gsl" : sys.failure().kind;
-        reason = sys.failure().reason;
-        t_fail = sys.failure().t;
+        failure = failure_record->kind.empty() ? "gsl" : failure_record->kind;
+        reason = failure_record->reason;
+        t_fail = failure_record->t;
         break;
       }
       if (status != GSL_SUCCESS) {
@@ -170,6 +212,7 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
         break;
       }
       last_good = y;
+      t_last_good = t;
       if (t < target && hstep < scene.integrator.step_floor) {
         failure = "step_floor";
         std::ostringstream o;
@@ -201,7 +244,7 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   result.cpu_s = thread_cpu_seconds() - cpu0;
   result.steps = steps;
-  result.rhs_evals = sys.rhs_evaluations();
+  result.rhs_evals = condensed ? condensed->rhs_evaluations() : sys.rhs_evaluations();
   if (failure.empty()) {
     result.ok = true;
     result.t_reached = t_end;
@@ -225,9 +268,11 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
   x["atol"] = scene.integrator.atol;
   x["mass_solve"] = to_string(sys.mass_solve());
   x["jacobian_evals"] = sys.jacobian_evaluations();
+  x["stretch_treatment"] = scene.stretch_treatment;
+  if (condensed) x["condensed_newton_iterations"] = condensed->newton_iterations();
   if (!result.ok) {
     x["t_failed"] = t_fail;
-    std::vector<double> s = last_good;
+    std::vector<double> s = full_state(t_last_good, last_good);
     double o7[FK_N_OUTPUTS];
     sys.outputs(s.data(), o7);
     x["state_at_failure"] = {{"theta", s[n - 1]},

@@ -1,5 +1,6 @@
 // Time integration of the FE model: generalized-alpha (Arnold & Brüls 2007 form, Chung & Hulbert 1993
-// parameters), Newton iterations on the consistent tangent, fixed or adaptive step, output sampling.
+// parameters) or the energy-momentum midpoint rule (Simo & Tarnow 1992), Newton iterations on the
+// consistent tangent, fixed or adaptive step, output sampling.
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseLU>
 #include <algorithm>
@@ -55,6 +56,13 @@ void validate(const Scene& s) {
     require(finite_pos(s.integrator.rtol) || finite_pos(s.integrator.atol), "integrator.rtol",
             "a positive tolerance for the adaptive FE step");
     require(s.integrator.step_floor >= 0, "integrator.step_floor", "a step floor >= 0 s");
+  }
+  for (const Load& l : s.loads) {
+    try {
+      (void)load_value(s, l, 0.0);  // resolves `scaled` sources: an unknown source or a loop throws
+    } catch (const std::exception& e) {
+      throw std::invalid_argument("loads." + l.name + ".history: " + e.what());
+    }
   }
   for (const Load& l : s.loads)
     require(l.location >= 0 && l.location <= s.beam.L, "loads." + l.name + ".location",

@@ -90,6 +90,9 @@ class ModalSystem {
   double rcond_floor() const { return rcond_floor_; }
   void set_rcond_floor(double f) { rcond_floor_ = f; }
 
+  // The kernel's load vector at time t (N m, N).
+  void loads_at(double t, double* loads) const { loads_.evaluate(t, loads); }
+
   const std::vector<double>& parameters() const { return p_; }
   const std::vector<double>& constants() const { return c_; }
   const Eigen::MatrixXd& mass_at_rest() const { return M0_; }
@@ -114,6 +117,41 @@ class ModalSystem {
   double det0_sign_ = 1;
   mutable Eigen::MatrixXd J_, D_, Jk_, dfdu_;
   std::vector<double> work_dy_, work_fp_, work_fm_;
+};
+
+// The stretch modes treated quasi-statically (condensed): q1dot = q1ddot = 0 and q1 follows
+// the stretch equations at every instant, so the axial frequencies no longer limit the step.
+// The state is y_r = [q2, x*, y*, theta, q2dot, v1, v2, w3]. At each evaluation the n
+// equations M(q) udot = f with q1ddot = 0 are solved for [q1; the other accelerations] by
+// Newton's method (they are bilinear: f is affine in q1, M's rigid columns linear in q1),
+// warm-started from the previous solution and iterated to 1e-10 (relative).
+class CondensedStretch {
+ public:
+  explicit CondensedStretch(ModalSystem& full);
+
+  int dimension() const { return 2 * nr_; }
+  int rhs(double t, const double* yr, double* dyr);  // 0, or -1 with a Failure (never throws)
+  // The full state [q, u] at (t, y_r): q1 solved, q1dot = 0.
+  std::vector<double> expand(double t, const double* yr);
+  std::vector<double> reduce(const std::vector<double>& y) const;
+  const Failure& failure() const { return failure_; }
+  long rhs_evaluations() const { return rhs_evals_; }
+  long newton_iterations() const { return newton_; }
+
+ private:
+  int solve(double t, const double* yr, double* q1, double* accel);
+  int fail(const char* kind, std::string reason, double t);
+
+  ModalSystem& sys_;
+  const fk_model_info& info_;
+  int n_, m_, nr_;
+  Failure failure_;
+  long rhs_evals_ = 0, newton_ = 0;
+  std::vector<double> q1_, accel_;  // warm start
+  std::vector<double> q_, u_, a_, f_, fk_, loads_, D_, M_;
+  Eigen::MatrixXd J_;
+  Eigen::VectorXd G_, dz_;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
 };
 
 }  // namespace flexkane

@@ -102,6 +102,9 @@ struct Scene {
   std::string method = "present";  // present | present-sym | classical | fe
   int stretch = 2;
   int bending = 3;
+  // "dynamic", or "quasi-static": the stretch modes condensed (q1dot = q1ddot = 0), so their
+  // high frequencies do not limit the step.
+  std::string stretch_treatment = "dynamic";
   std::vector<Load> loads;
   Initial initial;
   Integrator integrator;

@@ -148,9 +148,9 @@ void draw_stability_chart(const std::string& dir, const StabilityResult& r) {
   c.ylabel = "eta = t_r / t*";
   c.xrange = std::pair{0.0, s.load_max};
   c.yrange = std::pair{0.0, s.eta_max + 0.05 * (s.eta_max - s.eta_min)};
-  c.key = "outside right top";
-  c.width = 1000;
-  c.height = 620;
+  c.key = "below";
+  c.width = 900;
+  c.height = 760;
   // Outcomes present among the grid cells, each its own colour (cells.csv columns: 1 eta,
   // 2 load, 4 cause, 17 kind).
   const std::vector<std::pair<std::string, std::string>> causes{
@@ -170,12 +170,15 @@ void draw_stability_chart(const std::string& dir, const StabilityResult& r) {
   c.series.push_back({"bisection runs", cells, "2:((strcol(17) eq 'bisect') ? $1 : 1/0)", "points pt 1 ps 0.5 lc rgb '#555555'"});
   c.series.push_back({"boundary (bisection, tol " + fmt(s.tolerance) + ")", boundary, "2:1", "linespoints lw 2 pt 7 ps 0.6 lc rgb 'black'"});
   if (const auto paper = paper_load_axis(s.load)) {
-    if (*paper < s.load_max)
+    if (*paper < s.load_max) {
       c.extra.push_back("set arrow from " + fmt(*paper) + ", graph 0 to " + fmt(*paper) + ", graph 1 nohead dt 2 lw 1.5 lc rgb '#444444'");
-    c.extra.push_back("set label \"paper's " + figure(s.load) + " axis: 0.." + fmt(*paper) + "\" at " +
-                      fmt(std::min(*paper, s.load_max)) + ", graph 0.97 right offset -0.5,0 noenhanced");
+      c.extra.push_back("set label \"paper's " + figure(s.load) + " axis: 0.." + fmt(*paper) + "\" at " + fmt(*paper) +
+                        ", graph 0.97 left offset 0.5,0 front noenhanced");
+    } else {
+      c.title += " (load axis: the paper's 0.." + fmt(*paper) + ")";
+    }
   } else {
-    c.extra.push_back("set label \"paper's " + figure(s.load) + ": axis range not legible in our copy\" at graph 0.02, graph 0.97 noenhanced");
+    c.title += " (our copy of " + figure(s.load) + " prints no axis)";
   }
   render_chart(c, (fs::path(dir) / "stability").string());
 }
@@ -185,16 +188,19 @@ void draw_mechanism_chart(const std::string& dir, const StabilityResult& r) {
   const StabilitySpec& s = r.spec;
   const std::string pass = (fs::path(dir) / "mechanism_pass.csv").string();
   const std::string fail = (fs::path(dir) / "mechanism_fail.csv").string();
+  const std::string half = (fs::path(dir) / "mechanism_half.csv").string();
   Chart c;
-  c.title = "Mass matrix along two runs at eta = " + short_num(m.eta) + ": " + method_label(s) + ", " + to_string(s.load);
+  c.title = "Mass matrix along three runs at eta = " + short_num(m.eta) + ": " + method_label(s) + ", " + to_string(s.load);
   c.xlabel = "tau = t / t*";
   c.ylabel = "ratio to the value at t = 0";
   c.logy = true;
-  c.key = "bottom right";
+  c.key = "below";
   c.width = 1000;
-  c.height = 620;
+  c.height = 720;
   const std::string lp = load_symbol(s.load) + " = " + short_num(m.load_pass) + " (" + (m.pass.ok ? "passes" : "fails: " + m.pass.failure) + ")";
   const std::string lf = load_symbol(s.load) + " = " + short_num(m.load_fail) + " (" + (m.fail.ok ? "passes" : "fails: " + m.fail.failure) + ")";
+  const std::string lh = load_symbol(s.load) + " = " + short_num(m.load_half) + " (" + (m.half.ok ? "passes" : "fails: " + m.half.failure) + ")";
+  c.series.push_back({"det M / det M0, " + lh, half, "2:4", "lines lw 2 lc rgb '#1f77b4'"});
   c.series.push_back({"det M / det M0, " + lp, pass, "2:4", "lines lw 5 lc rgb '#98df8a'"});
   c.series.push_back({"sigma_min(M) / sigma_min(M0), " + lp, pass, "2:7", "lines lw 1.5 dt 2 lc rgb '#1a6b1a'"});
   c.series.push_back({"det M / det M0, " + lf, fail, "2:4", "lines lw 5 lc rgb '#ff9896'"});
@@ -246,7 +252,7 @@ nlohmann::json summary_json(const StabilityResult& r) {
       break;
     }
   // Not deterministic (the only part of the output that is not).
-  j["timing"] = {{"wall_s", r.wall_s}, {"cell_wall_s", r.cell_wall_s}, {"threads", r.threads}};
+  j["timing"] = {{"wall_s", r.wall_s}, {"cell_wall_s", r.cell_wall_s}, {"cell_cpu_s", r.cell_cpu_s}, {"threads", r.threads}};
   if (r.mechanism) {
     const Mechanism& m = *r.mechanism;
     auto run = [&](const RunResult& x, double load) {
@@ -257,7 +263,10 @@ nlohmann::json summary_json(const StabilityResult& r) {
       }
       return o;
     };
-    j["mechanism"] = {{"eta", m.eta}, {"pass", run(m.pass, m.load_pass)}, {"fail", run(m.fail, m.load_fail)}};
+    j["mechanism"] = {{"eta", m.eta},
+                      {"pass", run(m.pass, m.load_pass)},
+                      {"fail", run(m.fail, m.load_fail)},
+                      {"half", run(m.half, m.load_half)}};
   }
   j["files"] = {{"cells", "cells.csv"}, {"boundary", "boundary.csv"}};
   return j;
@@ -295,6 +304,7 @@ void write_stability(const std::string& dir, const StabilityResult& r, bool char
   if (r.mechanism) {
     write_file_atomic((d / "mechanism_pass.csv").string(), history_csv(r.mechanism->pass, r.spec, r.mechanism->eta, r.mechanism->load_pass));
     write_file_atomic((d / "mechanism_fail.csv").string(), history_csv(r.mechanism->fail, r.spec, r.mechanism->eta, r.mechanism->load_fail));
+    write_file_atomic((d / "mechanism_half.csv").string(), history_csv(r.mechanism->half, r.spec, r.mechanism->eta, r.mechanism->load_half));
   }
   if (charts && r.complete()) {
     draw_stability_chart(dir, r);
@@ -333,6 +343,7 @@ StabilityResult read_stability(const std::string& dir) {
     const auto& t = j.at("timing");
     r.wall_s = t.at("wall_s").get<double>();
     r.cell_wall_s = t.at("cell_wall_s").get<double>();
+    r.cell_cpu_s = t.value("cell_cpu_s", 0.0);
     r.threads = t.at("threads").get<int>();
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(jp.string() + ": " + e.what());

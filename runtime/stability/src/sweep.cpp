@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include <time.h>
+
 #include "flexkane/scene_io.hpp"
 #include "flexkane/simulate.hpp"
 #include "flexkane/stability.hpp"
@@ -24,6 +26,12 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 // Runs job(i) for i in [0, count) on `threads` workers; the calling thread reports progress.
 // job must not throw (run_cell does not); a throw is caught and kept as a message anyway.
@@ -71,6 +79,7 @@ Cell run_cell(const StabilitySpec& spec, double eta, double load_bar, const Kern
   c.t_fail = kNaN;
   c.det_ratio_at_failure = c.rcond_at_failure = c.min_det_ratio = c.min_rcond = kNaN;
   const auto t0 = Clock::now();
+  const double cpu0 = thread_cpu_seconds();
   try {
     const Scene scene = cell_scene(spec, eta, load_bar);
     c.t_end = scene.output.t_end;
@@ -124,6 +133,7 @@ Cell run_cell(const StabilitySpec& spec, double eta, double load_bar, const Kern
     c.error = "unknown exception";
   }
   c.wall_s = seconds_since(t0);
+  c.cpu_s = thread_cpu_seconds() - cpu0;
   return c;
 }
 
@@ -230,7 +240,10 @@ StabilityResult run_stability(const StabilitySpec& spec, const StabilityOptions&
     for (Cell& c : bis[ri]) result.cells.push_back(std::move(c));
   }
   result.boundary = std::move(bounds);
-  for (const Cell& c : result.cells) result.cell_wall_s += c.wall_s;
+  for (const Cell& c : result.cells) {
+    result.cell_wall_s += c.wall_s;
+    result.cell_cpu_s += c.cpu_s;
+  }
   if (options.mechanism && result.complete()) add_mechanism(result, options.kernels);
   result.wall_s = seconds_since(t0);
   return result;
@@ -254,8 +267,10 @@ void add_mechanism(StabilityResult& result, const KernelOptions& kernels) {
   o.kernels.log = nullptr;
   o.mass_health = true;
   o.mass_singular_value = true;
+  m.load_half = 0.5 * best->critical;
   m.pass = simulate_modal(cell_scene(spec, m.eta, m.load_pass), o);
   m.fail = simulate_modal(cell_scene(spec, m.eta, m.load_fail), o);
+  m.half = simulate_modal(cell_scene(spec, m.eta, m.load_half), o);
   result.mechanism = std::move(m);
 }
 
@@ -295,6 +310,7 @@ StabilityResult merge(std::vector<StabilityResult> parts) {
     out.boundary.insert(out.boundary.end(), p.boundary.begin(), p.boundary.end());
     out.wall_s += p.wall_s;
     out.cell_wall_s += p.cell_wall_s;
+    out.cell_cpu_s += p.cell_cpu_s;
     out.threads = std::max(out.threads, p.threads);
   }
   auto kind_order = [](const std::string& k) { return k == "grid" ? 0 : 1; };

@@ -92,6 +92,7 @@ struct Cell {
   double max_tip_lateral = 0;  // max |u2(L)| / L over the samples
   long steps = 0, rhs_evals = 0;
   double wall_s = 0;        // not deterministic: kept out of cells.csv
+  double cpu_s = 0;         // CPU time of the cell's thread (not deterministic either)
 };
 
 // Per eta row: the first pass -> fail transition in load. critical = (lo + hi) / 2 with
@@ -105,11 +106,12 @@ struct BoundaryPoint {
   bool passes_above = false;  // a grid cell above first_fail_k passes (the row is not monotone)
 };
 
-// Two runs that show the mechanism: det M / det M0 and the smallest singular value of M over
-// time, just below (pass) and just above (fail) the boundary at the row nearest mid-eta.
+// Runs that show the mechanism: det M / det M0 and the smallest singular value of M over time,
+// just below (pass) and just above (fail) the boundary at the row nearest mid-eta, and at half
+// the critical load (half) for contrast.
 struct Mechanism {
-  double eta = 0, load_pass = 0, load_fail = 0;
-  RunResult pass, fail;  // histories carry mass_det_ratio, mass_rcond, mass_min_singular_value
+  double eta = 0, load_pass = 0, load_fail = 0, load_half = 0;
+  RunResult pass, fail, half;  // histories carry mass_det_ratio, mass_rcond, mass_min_singular_value
 };
 
 struct StabilityResult {
@@ -120,6 +122,7 @@ struct StabilityResult {
   std::optional<Mechanism> mechanism;   // whole sweeps of modal methods
   double wall_s = 0;           // elapsed (parts: summed)
   double cell_wall_s = 0;      // sum over cells
+  double cell_cpu_s = 0;       // sum over cells of their threads' CPU time
   int threads = 1;
   bool complete() const { return shard == 1 && shards == 1; }
 };
@@ -154,7 +157,7 @@ StabilityResult merge(std::vector<StabilityResult> parts);
 // Writes DIR/cells.csv, DIR/boundary.csv (header exactly "eta,critical_load"), DIR/stability.json
 // (spec, part, boundary details, timings) and, for whole results with charts = true,
 // DIR/stability.{png,svg,gp} (cells by outcome, boundary, the paper's axis range) and, with a
-// mechanism, DIR/mechanism_{pass,fail}.csv and DIR/mechanism.{png,svg,gp}. Every file is written
+// mechanism, DIR/mechanism_{pass,fail,half}.csv and DIR/mechanism.{png,svg,gp}. Every file is written
 // whole or not at all. Throws std::runtime_error on I/O or gnuplot failure.
 void write_stability(const std::string& dir, const StabilityResult& result, bool charts = true);
 
