@@ -408,6 +408,9 @@ TEST(FeDynamics, BadSettingsThrowNamingTheSetting) {
   s = problem2();
   s.loads[0].location = 11;
   EXPECT_NE(message(s).find("location"), std::string::npos);
+  s = problem2();
+  s.loads[1].history.source = "nothing";  // the force scales an unknown load
+  EXPECT_NE(message(s).find("loads.force.history"), std::string::npos);
 }
 
 TEST(FeDynamics, ALoadBetweenUniformNodesGetsANode) {
