@@ -161,6 +161,7 @@ TEST(StabilitySweep, MechanismRunsShowTheMassMatrixGoingSingular) {
   ASSERT_TRUE(r.mechanism.has_value());
   const Mechanism& m = *r.mechanism;
   EXPECT_TRUE(m.pass.ok) << m.pass.reason;
+  EXPECT_TRUE(m.half.ok) << m.half.reason;
   ASSERT_FALSE(m.fail.ok);
   const std::size_t sv = m.fail.history.column("mass_min_singular_value");
   const double first = m.fail.history.rows.front()[sv], last = m.fail.history.rows.back()[sv];
@@ -169,6 +170,7 @@ TEST(StabilitySweep, MechanismRunsShowTheMassMatrixGoingSingular) {
   write_stability(dir.string(), r, false);
   EXPECT_TRUE(fs::exists(dir / "mechanism_fail.csv"));
   EXPECT_TRUE(fs::exists(dir / "mechanism_pass.csv"));
+  EXPECT_TRUE(fs::exists(dir / "mechanism_half.csv"));
 }
 
 // Measured comparisons on the Fig. 11 plane (docs/stability.md): the symmetric mass matrix keeps
