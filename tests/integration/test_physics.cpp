@@ -236,3 +236,42 @@ TEST(Physics, ImplicitSteppersAgreeWithRkf45) {
 }
 
 }  // namespace
+
+namespace {
+
+// The classical method in every Problem 1 case (the beam spins up to 15 rad/s, four times its
+// first cantilever bending frequency): with 2x3 and with 3x5 modes it fails, so its mode
+// convergence cannot be measured on these problems (measured: case 2 at 1.7 s and 1.1 s,
+// case 3 at 4.1 s and 3.2 s for 2x3 and 3x5).
+TEST(Physics, ClassicalFailsInEveryProblem1Case) {
+  for (int c = 1; c <= 3; ++c)
+    for (auto [ns, nb] : {std::pair{2, 3}, std::pair{3, 5}}) {
+      Scene s = scene("problem1_case" + std::to_string(c) + ".toml");
+      s.method = "classical";
+      s.stretch = ns;
+      s.bending = nb;
+      const RunResult r = flexkane::simulate_modal(s);
+      EXPECT_FALSE(r.ok) << "case " << c << " " << ns << "x" << nb;
+      EXPECT_LT(r.t_reached, 10.0) << "case " << c << " " << ns << "x" << nb;
+    }
+}
+
+// Quasi-static stretch (condensed): the axial frequencies leave the integration, so far fewer
+// steps; the tip deflection stays within 0.5 mm of the dynamic treatment in Problem 1
+// (measured 0.16 mm, 0.014 mm, 0.010 mm for cases 1-3).
+TEST(Physics, QuasiStaticStretchCutsStepsAndKeepsTheDeflection) {
+  for (int c = 1; c <= 3; ++c) {
+    Scene s = scene("problem1_case" + std::to_string(c) + ".toml");
+    const RunResult dyn = flexkane::simulate_modal(s);
+    s.stretch_treatment = "quasi-static";
+    const RunResult qs = flexkane::simulate_modal(s);
+    ASSERT_TRUE(dyn.ok && qs.ok) << qs.reason;
+    EXPECT_LT(qs.steps * 3, dyn.steps) << "case " << c;
+    const auto a = column(dyn, "tip_lateral"), b = column(qs, "tip_lateral");
+    double d = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) d = std::max(d, std::abs(a[i] - b[i]));
+    EXPECT_LT(d, 5e-4) << "case " << c;
+  }
+}
+
+}  // namespace

@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <exception>
 #include <cmath>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <set>
 #include <stdexcept>
 #include <thread>
@@ -34,13 +36,22 @@ double thread_cpu_seconds() {
 }
 
 // Runs job(i) for i in [0, count) on `threads` workers; the calling thread reports progress.
-// job must not throw (run_cell does not); a throw is caught and kept as a message anyway.
+// No exception leaves a worker: the first one thrown is kept, the other workers stop taking
+// jobs, and it is rethrown here after every thread has joined.
 void parallel_for(std::size_t count, int threads, const std::function<void(std::size_t)>& job,
                   const std::function<void()>& poll) {
   std::atomic<std::size_t> next{0};
   std::atomic<int> running{0};
+  std::mutex error_mutex;
+  std::exception_ptr error;
   auto worker = [&] {
-    for (std::size_t i = next.fetch_add(1); i < count; i = next.fetch_add(1)) job(i);
+    try {
+      for (std::size_t i = next.fetch_add(1); i < count; i = next.fetch_add(1)) job(i);
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(error_mutex);
+      if (!error) error = std::current_exception();
+      next = count;
+    }
     running.fetch_sub(1);
   };
   const int n = std::max(1, std::min<int>(threads, static_cast<int>(std::max<std::size_t>(count, 1))));
@@ -48,11 +59,18 @@ void parallel_for(std::size_t count, int threads, const std::function<void(std::
   std::vector<std::thread> pool;
   pool.reserve(static_cast<std::size_t>(n));
   for (int k = 0; k < n; ++k) pool.emplace_back(worker);
+  std::exception_ptr poll_error;  // a throwing progress callback must not leave threads unjoined
   while (running.load() > 0) {
-    if (poll) poll();
+    if (poll && !poll_error) try {
+        poll();
+      } catch (...) {
+        poll_error = std::current_exception();
+      }
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+  if (poll_error) std::rethrow_exception(poll_error);
   if (poll) poll();
 }
 
