@@ -41,7 +41,7 @@ TEST(FePaper, Problem1AtLargeStepsWithTheEnergyMomentumScheme) {
   em.scheme = fe::Scheme::energy_momentum;
   for (double dT : {0.0, 5.0}) {
     Scene s = fe_test::problem1(dT);
-    s.fe.elements = 20;
+    s.fe.elements = 10;  // both runs on the same mesh: the comparison is of time errors
     s.fe.time_step = 1e-3;
     const RunResult fine = fe::simulate(s);
     ASSERT_TRUE(fine.ok) << fine.reason;
