@@ -122,7 +122,7 @@ std::string num(double v) {
   return b;
 }
 
-int run_bench_accuracy(const AccuracyArgs& a) {
+int run_bench_accuracy(const AccuracyArgs& a, std::string* table_out = nullptr) {
 #ifndef FLEXKANE_HAVE_FE
   std::cerr << "flexkane bench accuracy: this build has no FE reference\n";
   return kBadInput;
@@ -284,12 +284,21 @@ int run_bench_accuracy(const AccuracyArgs& a) {
        << (fast && fast_fe ? num(fast_fe->cpu_s / fast->cpu_s) : "") << " |\n";
   }
   write_file_atomic((fs::path(a.out) / "fastest.md").string(), md.str());
-  std::cout << md.str();
+  if (table_out) *table_out = md.str();
+  else std::cout << md.str();
   return kOk;
 #endif
 }
 
 }  // namespace
+
+int bench_accuracy(const std::string& scene, const std::string& out, bool quick, std::string* table) {
+  AccuracyArgs a;
+  a.scene = scene;
+  a.out = out;
+  a.quick = quick;
+  return run_bench_accuracy(a, table);
+}
 
 Runner add_bench_command(CLI::App& app) {
   auto a = std::make_shared<BenchArgs>();

@@ -609,6 +609,38 @@ int Paper::run() {
           "at 0.5 s has 21 instants, so we draw 3.0, 3.5, ..., 12.0 and 13.0 (20 in all).");
   }
 
+  // ---------------------------------------------------------------- speed against accuracy
+  rep.h(2, "Speed against accuracy");
+  rep.p("Each method's CPU time against its error relative to a converged FE solution (80 elements, step 2.5e-4 s): "
+        "the present methods over mode sets 0x1 .. 3x5, tolerances and steppers (rkf45, rk8pd, msbdf, and "
+        "quasi-static stretch), the classical method, and the FE reference from 4 to 64 elements and steps of 1e-2 "
+        "to 1e-3 s. The lines are each method's Pareto front; the tables name the cheapest run that reaches each "
+        "accuracy. Reproduce one with `flexkane bench accuracy --scene scenes/problem2.toml`.");
+  for (const auto& [file, label] : {std::pair{"problem1_case2.toml", "Problem 1 case 2"}, std::pair{"problem2.toml", "Problem 2"}}) {
+    if (!a_.quiet) std::cerr << "flexkane paper: work against precision, " << label << " (a few dozen runs) ...\n";
+    std::string table;
+    const std::string dir = std::string("work_precision_") + fs::path(file).stem().string();
+    if (bench_accuracy((fs::path(a_.scenes) / file).string(), (fs::path(a_.out) / dir).string(), a_.quick, &table) == kOk) {
+      rep.h(3, label);
+      rep.image(dir + "/work_precision.png", std::string("Work against precision, ") + label);
+      std::vector<std::vector<std::string>> rows;
+      std::stringstream ss(table);
+      std::string line;
+      while (std::getline(ss, line)) {
+        if (line.rfind("|---", 0) == 0 || line.empty()) continue;
+        std::vector<std::string> cells;
+        std::stringstream ls(line.substr(1));
+        std::string cell;
+        while (std::getline(ls, cell, '|')) {
+          const auto b = cell.find_first_not_of(' '), e = cell.find_last_not_of(' ');
+          cells.push_back(b == std::string::npos ? "" : cell.substr(b, e - b + 1));
+        }
+        rows.push_back(cells);
+      }
+      rep.table(rows);
+    }
+  }
+
   // ---------------------------------------------------------------- run times
   rep.h(2, "Run time of each method");
   {

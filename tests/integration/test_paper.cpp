@@ -53,6 +53,14 @@ TEST(Paper, QuickReproductionWritesEveryFigureAndSaneNumbers) {
       const fs::path f = out / (std::string(fig) + ext);
       EXPECT_TRUE(fs::exists(f) && fs::file_size(f) > 100) << f;
     }
+  // Speed against accuracy (issue 7) for Problems 1 and 2, with the contract header.
+  for (const char* d : {"work_precision_problem1_case2", "work_precision_problem2"}) {
+    EXPECT_TRUE(fs::exists(out / d / "work_precision.png")) << d;
+    std::ifstream f(out / d / "work_precision.csv");
+    std::string header;
+    std::getline(f, header);
+    EXPECT_EQ(header, "method,setting,cpu_s,rhs_evals,error_tip,error_trajectory") << d;
+  }
   EXPECT_TRUE(fs::exists(out / "report.md"));
   EXPECT_TRUE(fs::exists(out / "report.html"));
 
