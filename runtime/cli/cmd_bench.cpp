@@ -145,7 +145,7 @@ int run_bench_accuracy(const AccuracyArgs& a, std::string* table_out = nullptr) 
   ref_scene.fe.elements = a.ref_elements;
   ref_scene.fe.time_step = a.ref_step;
   log("reference: FE, " + std::to_string(a.ref_elements) + " elements, step " + num(a.ref_step) + " s ...");
-  const RunResult ref = fe::simulate(ref_scene);
+  const RunResult ref = fe::simulate(ref_scene, {fe::parse_scheme(ref_scene.fe.scheme)});
   if (!ref.ok) {
     std::cerr << "flexkane bench accuracy: the reference FE run failed: " << ref.reason << "\n";
     return kFailed;
@@ -206,13 +206,19 @@ int run_bench_accuracy(const AccuracyArgs& a, std::string* table_out = nullptr) 
     steps = {1e-2, 2e-3};
   }
   for (int e : elements)
-    for (double h : steps) {
-      Scene s = base;
-      s.method = "fe";
-      s.fe.elements = e;
-      s.fe.time_step = h;
-      add("fe", std::to_string(e) + "el dt=" + num(h), fe::simulate(s));
-    }
+    for (double h : steps)
+      for (const char* scheme : {"generalized-alpha", "energy-momentum"}) {
+        // The energy-momentum scheme stays stable at steps where generalized-alpha without
+        // dissipation fails; both count.
+        if (std::string(scheme) == "energy-momentum" && h < 4e-3) continue;
+        Scene s = base;
+        s.method = "fe";
+        s.fe.elements = e;
+        s.fe.time_step = h;
+        s.fe.scheme = scheme;
+        add("fe", std::to_string(e) + "el dt=" + num(h) + (std::string(scheme) == "energy-momentum" ? " energy-momentum" : ""),
+            fe::simulate(s, {fe::parse_scheme(s.fe.scheme)}));
+      }
 
   // work_precision.csv (the contract header), then the Pareto fronts and the chart.
   std::ostringstream csv;

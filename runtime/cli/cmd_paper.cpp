@@ -229,7 +229,7 @@ class Paper {
     RunResult r;
     if (s.method == "fe") {
 #ifdef FLEXKANE_HAVE_FE
-      r = fe::simulate(s);
+      r = fe::simulate(s, {fe::parse_scheme(s.fe.scheme)});
 #else
       r.ok = false;
       r.failure = "unavailable";

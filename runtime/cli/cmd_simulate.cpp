@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "commands.hpp"
 #include "flexkane/result.hpp"
@@ -19,9 +20,10 @@ namespace flexkane::cli {
 namespace {
 
 struct SimulateArgs {
-  std::string scene, method, out, stepper, mass_solve, modes, stretch_treatment;
+  std::string scene, method, out, stepper, mass_solve, modes, stretch_treatment, fe_scheme;
   double tol = 1e-3;
-  int stretch = -1, bending = -1, elements = -1;
+  int stretch = -1, bending = -1;
+  std::optional<int> elements;
   double rtol = -1, t_end = -1, fe_step = -1;
   bool quiet = false;
 };
@@ -38,8 +40,9 @@ int run_simulate(const SimulateArgs& a) {
     if (a.rtol > 0) scene.integrator.rtol = a.rtol;
     if (!a.stepper.empty()) scene.integrator.stepper = a.stepper;
     if (!a.mass_solve.empty()) scene.integrator.mass_solve = a.mass_solve;
-    if (a.elements > 0) scene.fe.elements = a.elements;
+    if (a.elements) scene.fe.elements = *a.elements;  // validated below, also when < 1
     if (a.fe_step > 0) scene.fe.time_step = a.fe_step;
+    if (!a.fe_scheme.empty()) scene.fe.scheme = a.fe_scheme;
     if (a.t_end > 0) scene.output.t_end = a.t_end;
     validate_scene(scene);
   } catch (const SceneError& e) {
@@ -51,7 +54,7 @@ int run_simulate(const SimulateArgs& a) {
   try {
     if (scene.method == "fe") {
 #ifdef FLEXKANE_HAVE_FE
-      result = fe::simulate(scene);
+      result = fe::simulate(scene, {fe::parse_scheme(scene.fe.scheme)});
 #else
       std::cerr << "flexkane: method fe: this build has no FE reference\n";
       return kBadInput;
@@ -130,6 +133,7 @@ Runner add_simulate_command(CLI::App& app) {
   sim->add_option("--mass-solve", a->mass_solve, "auto | structured | lu | cholesky");
   sim->add_option("--elements", a->elements, "FE elements (overrides the scene)");
   sim->add_option("--fe-step", a->fe_step, "FE time step in s (overrides the scene)");
+  sim->add_option("--fe-scheme", a->fe_scheme, "generalized-alpha | energy-momentum (overrides the scene)");
   sim->add_option("--t-end", a->t_end, "end time in s (overrides the scene)");
   sim->add_option("--out", a->out, "output directory");
   sim->add_flag("--quiet", a->quiet, "no progress or summary line");

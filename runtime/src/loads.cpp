@@ -15,7 +15,8 @@ const Load* find_load(const Scene& scene, const std::string& name) {
   return nullptr;
 }
 
-double history_value(const Scene& scene, const TimeHistory& h, double t, int depth) {
+// scene may be null for every kind but `scaled` (the hot path evaluates resolved histories).
+double history_value(const Scene* scene, const TimeHistory& h, double t, int depth) {
   using std::numbers::pi;
   switch (h.kind) {
     case TimeHistory::Kind::cosine_pulse:  // paper Eq. 68, as printed
@@ -40,8 +41,9 @@ double history_value(const Scene& scene, const TimeHistory& h, double t, int dep
       return (1 - w) * h.values[k - 1] + w * h.values[k];
     }
     case TimeHistory::Kind::scaled: {
+      if (!scene) throw std::invalid_argument("a scaled history needs its scene to be evaluated");
       if (depth > 16) throw std::runtime_error("load history '" + h.source + "': scaling loop");
-      const Load* src = find_load(scene, h.source);
+      const Load* src = find_load(*scene, h.source);
       if (!src) throw std::runtime_error("load history refers to unknown load '" + h.source + "'");
       return h.factor * history_value(scene, src->history, t, depth + 1);
     }
@@ -66,15 +68,10 @@ void add_breakpoints(const Scene& scene, const TimeHistory& h, std::vector<doubl
 
 }  // namespace
 
-double history_value(const TimeHistory& history, double t) {
-  if (history.kind == TimeHistory::Kind::scaled)
-    throw std::invalid_argument("a scaled history needs its scene to be evaluated");
-  static const Scene no_scene;
-  return history_value(no_scene, history, t, 0);
-}
+double history_value(const TimeHistory& history, double t) { return history_value(nullptr, history, t, 0); }
 
 double load_value(const Scene& scene, const Load& load, double t) {
-  return history_value(scene, load.history, t, 0);
+  return history_value(&scene, load.history, t, 0);
 }
 
 std::vector<double> load_breakpoints(const Scene& scene, double t_end) {

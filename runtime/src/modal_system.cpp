@@ -115,11 +115,9 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
   Jk_ = Eigen::MatrixXd::Zero(n, 2 * n);
   D_ = Eigen::MatrixXd::Zero(n, n);
   dfdu_ = Eigen::MatrixXd::Zero(n, 2 * n);
-  lu_ = Eigen::PartialPivLU<Eigen::MatrixXd>(n);
   work_dy_.assign(static_cast<std::size_t>(2 * n), 0.0);
   work_fp_ = work_dy_;
   work_fm_ = work_dy_;
-  llt_ = Eigen::LLT<Eigen::MatrixXd>(n);
 
   const std::vector<double> q0(static_cast<std::size_t>(n), 0.0);
   info.mass(q0.data(), c_.data(), M0_.data());
@@ -131,6 +129,9 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
                                 " is singular at rest for this beam (rcond " + std::to_string(lu0.rcond()) + ")");
   det0_sign_ = det0 > 0 ? 1 : -1;
   M0inv_ = lu0.inverse();
+  // Factorize once here so the factorizations own their storage before the hot path.
+  lu_.compute(M0_);
+  if (info.mass_symmetric) llt_.compute(M0_);
 }
 
 int ModalSystem::fail(const char* kind, std::string reason, double t) {
@@ -282,7 +283,7 @@ CondensedStretch::CondensedStretch(ModalSystem& full)
   J_ = Eigen::MatrixXd::Zero(n_, n_);
   G_ = Eigen::VectorXd::Zero(n_);
   dz_ = Eigen::VectorXd::Zero(n_);
-  lu_ = Eigen::PartialPivLU<Eigen::MatrixXd>(n_);
+  lu_.compute(Eigen::MatrixXd::Identity(n_, n_));  // owns its storage before the hot path
 }
 
 int CondensedStretch::fail(const char* kind, std::string reason, double t) {

@@ -319,10 +319,11 @@ Scene read(const toml::table& root, const std::string& file) {
   // [fe]
   if (const toml::table* t = r.table(root, "fe", "")) {
     const std::string p = "fe.";
-    r.only(*t, p, {"elements", "rho_infinity", "time_step", "adaptive", "newton_tol", "newton_max_iterations",
+    r.only(*t, p, {"scheme", "elements", "rho_infinity", "time_step", "adaptive", "newton_tol", "newton_max_iterations",
                    "shear_factor", "poisson"});
     remember(r, *t, p, s);
     FeSettings& f = s.fe;
+    f.scheme = r.string(*t, "scheme", p).value_or(f.scheme);
     f.elements = static_cast<int>(r.integer(*t, "elements", p).value_or(f.elements));
     f.rho_infinity = r.number_or(*t, "rho_infinity", p, f.rho_infinity);
     f.time_step = r.number_or(*t, "time_step", p, f.time_step);
@@ -375,7 +376,9 @@ void validate_scene(const Scene& s) {
   if (!(i.rcond_floor >= 0 && i.rcond_floor < 1)) bad("integrator.rcond_floor", "expected a number in [0, 1)");
   if (!(s.output.t_end > 0)) bad("output.t_end", "expected a positive end time (s); got " + num(s.output.t_end));
   if (!(s.output.interval > 0)) bad("output.interval", "expected a positive sampling interval (s); got " + num(s.output.interval));
-  if (s.fe.elements < 1) bad("fe.elements", "expected at least one element");
+  if (s.fe.scheme != "generalized-alpha" && s.fe.scheme != "energy-momentum")
+    bad("fe.scheme", "'" + s.fe.scheme + "'; expected generalized-alpha or energy-momentum");
+  if (s.fe.elements < 1) bad("fe.elements", "expected at least one element; got " + std::to_string(s.fe.elements));
   if (!(s.fe.time_step > 0)) bad("fe.time_step", "expected a positive time step (s)");
   if (!(s.fe.rho_infinity >= 0 && s.fe.rho_infinity <= 1)) bad("fe.rho_infinity", "expected a spectral radius in [0, 1]");
 }
