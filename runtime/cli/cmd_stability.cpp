@@ -23,7 +23,7 @@ namespace {
 using namespace flexkane::stability;
 
 struct StabilityArgs {
-  std::string load, method, out, shard, direction;
+  std::string load, method, out, shard, direction, fe_scheme;
   int stretch = 0, bending = 0, grid = 0, grid_load = 0, grid_eta = 0, threads = 0, elements = 0;
   double load_max = 0, eta_min = 0, eta_max = 0, tol = 0, settle = 0, at = 0, theta0 = 0, rtol = 0, fe_step = 0;
   bool quiet = false, no_charts = false, no_bisect = false;
@@ -153,6 +153,7 @@ int run_sweep(const StabilityArgs& a) {
     if (a.has("--rtol")) spec.integrator.rtol = a.rtol;
     if (a.has("--elements")) spec.fe.elements = a.elements;
     if (a.has("--fe-step")) spec.fe.time_step = a.fe_step;
+    if (a.has("--fe-scheme")) spec.fe.scheme = a.fe_scheme;
     spec.bisect = !a.no_bisect;
     if (a.has("--threads") && a.threads < 1) throw BadInput("--threads: expected N >= 1; got " + std::to_string(a.threads));
     opt.threads = a.has("--threads") ? a.threads : 0;
@@ -251,6 +252,7 @@ Runner add_stability_command(CLI::App& app) {
   opt("--rtol", a->rtol, "relative tolerance of the modal integration (default 1e-8)");
   opt("--elements", a->elements, "FE elements (default 40)");
   opt("--fe-step", a->fe_step, "FE time step in s (default 1e-3)");
+  opt("--fe-scheme", a->fe_scheme, "FE time integration: generalized-alpha (default) | energy-momentum");
   opt("--threads", a->threads, "worker threads (default: all cores)");
   opt("--shard", a->shard, "K/N: run eta rows j with j % N == K - 1 (1 <= K <= N); join with `stability merge`");
   opt("--out", a->out, "output directory");

@@ -140,6 +140,8 @@ TEST(StabilityCli, BadArgumentsExitWithTwoAndWriteNothing) {
       {{"stability", "--load", "torque", "--eta-min", "0.5", "--eta-max", "0.2", "--out", o}, "--eta-max: expected eta_max > eta_min"},
       {{"stability", "--load", "torque", "--bending", "0", "--out", o}, "--bending"},
       {{"stability", "--load", "torque", "--tol", "5", "--out", o}, "--tol"},
+      {{"stability", "--load", "torque", "--method", "fe", "--fe-scheme", "leapfrog", "--out", o}, "--fe-scheme (fe.scheme)"},
+      {{"stability", "--load", "torque", "--rtol", "-1", "--out", o}, "--rtol (integrator.rtol)"},
       {{"stability", "merge", "--out", o}, "parts"},
   };
   for (const Case& c : cases) {

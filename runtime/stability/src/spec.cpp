@@ -2,6 +2,7 @@
 // scene of one cell (paper Eqs. 46, 55-57, 69, 72).
 #include <cmath>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 
@@ -149,7 +150,15 @@ void validate(const StabilitySpec& s) {
   try {
     validate_scene(cell_scene(s, s.eta_min, s.load_max));
   } catch (const SceneError& e) {
-    throw std::invalid_argument(e.what());
+    // The scene key as the option that sets it, where there is one.
+    static const std::map<std::string, std::string> option{
+        {"integrator.rtol", "--rtol"},   {"fe.elements", "--elements"}, {"fe.time_step", "--fe-step"},
+        {"fe.scheme", "--fe-scheme"},    {"model.stretch", "--stretch"}, {"model.bending", "--bending"}};
+    std::string what = e.what();
+    const std::string prefix = e.file + ": " + (e.key.empty() ? "" : e.key + ": ");
+    if (what.rfind(prefix, 0) == 0) what = what.substr(prefix.size());
+    const auto it = option.find(e.key);
+    bad(it != option.end() ? it->second + " (" + e.key + ")" : e.key, what);
   }
 }
 
@@ -205,7 +214,8 @@ nlohmann::json to_json(const StabilitySpec& s) {
                      {"step_floor", i.step_floor},   {"step_budget", i.step_budget},
                      {"mass_solve", i.mass_solve},   {"rcond_floor", i.rcond_floor}};
   const FeSettings& f = s.fe;
-  j["fe"] = {{"elements", f.elements},
+  j["fe"] = {{"scheme", f.scheme},
+             {"elements", f.elements},
              {"rho_infinity", f.rho_infinity},
              {"time_step", f.time_step},
              {"adaptive", f.adaptive},
@@ -254,6 +264,7 @@ StabilitySpec spec_from_json(const nlohmann::json& j) {
     s.integrator.mass_solve = i.at("mass_solve").get<std::string>();
     s.integrator.rcond_floor = json_number(i, "rcond_floor");
     const auto& f = j.at("fe");
+    s.fe.scheme = f.value("scheme", std::string("generalized-alpha"));
     s.fe.elements = f.at("elements").get<int>();
     s.fe.rho_infinity = json_number(f, "rho_infinity");
     s.fe.time_step = json_number(f, "time_step");
