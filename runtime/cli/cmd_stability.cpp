@@ -12,6 +12,7 @@
 
 #include "commands.hpp"
 #ifdef FLEXKANE_HAVE_STABILITY
+#include "flexkane/charts.hpp"
 #include "flexkane/stability.hpp"
 #endif
 
@@ -110,6 +111,14 @@ std::string summary_line(const StabilityResult& r) {
   return o.str();
 }
 
+// Charts need gnuplot; without it the data files are still written, with a warning.
+bool charts_wanted(bool no_charts, bool quiet) {
+  if (no_charts) return false;
+  if (gnuplot_available()) return true;
+  if (!quiet) std::cerr << "flexkane stability: gnuplot is not on PATH: writing the data without charts\n";
+  return false;
+}
+
 int errors_in(const StabilityResult& r) {
   int n = 0;
   for (const Cell& c : r.cells)
@@ -190,7 +199,7 @@ int run_sweep(const StabilityArgs& a) {
   }
   const int errors = errors_in(r);
   try {
-    write_stability(out, r, !a.no_charts);
+    write_stability(out, r, charts_wanted(a.no_charts, a.quiet));
   } catch (const std::exception& e) {
     std::cerr << "flexkane stability: " << e.what() << "\n";
     return kFailed;
@@ -215,7 +224,7 @@ int run_merge(const StabilityArgs& a) {
   }
   try {
     add_mechanism(whole, kernel_options(a.merge_quiet));
-    write_stability(a.merge_out, whole, !a.merge_no_charts);
+    write_stability(a.merge_out, whole, charts_wanted(a.merge_no_charts, a.merge_quiet));
   } catch (const std::exception& e) {
     std::cerr << "flexkane stability merge: " << e.what() << "\n";
     return kFailed;
