@@ -129,6 +129,33 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
                                 " is singular at rest for this beam (rcond " + std::to_string(lu0.rcond()) + ")");
   det0_sign_ = det0 > 0 ? 1 : -1;
   M0inv_ = lu0.inverse();
+  if (solve_ == MassSolve::structured) {
+    // Z_k = M0^-1 (C(e_k) - C0) for each elastic coordinate; the rigid coordinates x*, y*,
+    // theta do not enter M. Linearity is what the truncation promises: check it here.
+    const int ne = n - 3;
+    Zk_.assign(static_cast<std::size_t>(ne * n * 3), 0.0);
+    std::vector<double> e(n, 0.0);
+    Eigen::MatrixXd Ck = Eigen::MatrixXd::Zero(n, 3), C2 = Eigen::MatrixXd::Zero(n, 3);
+    for (int k = 0; k < ne; ++k) {
+      e.assign(n, 0.0);
+      e[k] = 1.0;
+      Ck.setZero();
+      info.mass_rigid_columns(e.data(), c_.data(), Ck.data());
+      const Eigen::MatrixXd Z = M0inv_ * (Ck - C0_);
+      std::copy(Z.data(), Z.data() + n * 3, Zk_.begin() + static_cast<long>(k) * n * 3);
+      e[k] = 2.0;
+      C2.setZero();
+      info.mass_rigid_columns(e.data(), c_.data(), C2.data());
+      if ((C2 - C0_ - 2.0 * (Ck - C0_)).norm() > 1e-9 * (1.0 + C2.norm()))
+        throw std::invalid_argument(std::string("the rigid columns of M are not linear in q for model ") + info.model +
+                                    "; use mass_solve = lu");
+    }
+    M0inv_rows_.resize(static_cast<std::size_t>(n * n));
+    for (int r = 0; r < n; ++r)
+      for (int s2 = 0; s2 < n; ++s2) M0inv_rows_[r * n + s2] = M0inv_(r, s2);
+    Z_flat_.assign(static_cast<std::size_t>(n * 3), 0.0);
+    y_flat_.assign(static_cast<std::size_t>(n), 0.0);
+  }
   // Factorize once here so the factorizations own their storage before the hot path.
   lu_.compute(M0_);
   if (info.mass_symmetric) llt_.compute(M0_);
@@ -153,18 +180,38 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
   switch (solve_) {
     case MassSolve::structured: {
       // M = M0 + dC E^T with dC = C(q) - C0 and E^T picking the rigid accelerations:
-      // M^-1 f = y - Z K^-1 y_r,  y = M0^-1 f,  Z = M0^-1 dC,  K = I + E^T Z  (Woodbury), and
-      // det M / det M0 = det K (matrix determinant lemma): its sign must stay positive.
-      info_.mass_rigid_columns(q, c_.data(), C_.data());
-      C_ -= C0_;
-      Z_.noalias() = M0inv_ * C_;
-      y0_.noalias() = M0inv_ * f_;
-      Eigen::Matrix3d K = Z_.bottomRows<3>();
-      K += Eigen::Matrix3d::Identity();
-      const double det = K.determinant();
+      // M^-1 f = y - Z K^-1 y_r,  y = M0^-1 f,  Z = M0^-1 dC = sum_k q_k Z_k,  K = I + E^T Z
+      // (Woodbury), and det M / det M0 = det K (matrix determinant lemma): it must stay > 0.
+      const int ne = n - 3, n3 = 3 * n;
+      double* Z = Z_flat_.data();
+      double* yv = y_flat_.data();
+      std::fill(Z, Z + n3, 0.0);
+      for (int k = 0; k < ne; ++k) {
+        const double qk = q[k];
+        const double* Zk = Zk_.data() + static_cast<std::size_t>(k) * n3;
+        for (int i = 0; i < n3; ++i) Z[i] += qk * Zk[i];
+      }
+      const double* Mi = M0inv_rows_.data();
+      const double* fv = f_.data();
+      for (int r = 0; r < n; ++r) {
+        double sum = 0;
+        for (int s2 = 0; s2 < n; ++s2) sum += Mi[r * n + s2] * fv[s2];
+        yv[r] = sum;
+      }
+      // K = I + E^T Z (3 x 3, column-major like Z), its determinant and adjugate.
+      const double k00 = 1 + Z[n - 3], k10 = Z[n - 2], k20 = Z[n - 1];
+      const double k01 = Z[2 * n - 3], k11 = 1 + Z[2 * n - 2], k21 = Z[2 * n - 1];
+      const double k02 = Z[3 * n - 3], k12 = Z[3 * n - 2], k22 = 1 + Z[3 * n - 1];
+      const double a00 = k11 * k22 - k12 * k21, a01 = k02 * k21 - k01 * k22, a02 = k01 * k12 - k02 * k11;
+      const double a10 = k12 * k20 - k10 * k22, a11 = k00 * k22 - k02 * k20, a12 = k02 * k10 - k00 * k12;
+      const double a20 = k10 * k21 - k11 * k20, a21 = k01 * k20 - k00 * k21, a22 = k00 * k11 - k01 * k10;
+      const double det = k00 * a00 + k01 * a10 + k02 * a20;
       if (!(det > 0)) return fail("singular_mass", "det M(q) changed sign from its value at q = 0 (det M/det M0 = " + std::to_string(det) + ")", t);
-      const Eigen::Vector3d w = K.inverse() * y0_.tail<3>();
-      ud.noalias() = y0_ - Z_ * w;
+      const double y0 = yv[n - 3], y1 = yv[n - 2], y2 = yv[n - 1];
+      const double w0 = (a00 * y0 + a01 * y1 + a02 * y2) / det;
+      const double w1 = (a10 * y0 + a11 * y1 + a12 * y2) / det;
+      const double w2 = (a20 * y0 + a21 * y1 + a22 * y2) / det;
+      for (int r = 0; r < n; ++r) udot[r] = yv[r] - Z[r] * w0 - Z[n + r] * w1 - Z[2 * n + r] * w2;
       break;
     }
     case MassSolve::lu: {

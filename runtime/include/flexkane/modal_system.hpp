@@ -117,6 +117,11 @@ class ModalSystem {
   double det0_sign_ = 1;
   mutable Eigen::MatrixXd J_, D_, Jk_, dfdu_;
   std::vector<double> work_dy_, work_fp_, work_fm_;
+  // Structured solve: C(q) - C0 = sum_k q_k (C(e_k) - C0) (M1 is linear in q, the first-order
+  // truncation), so Z = M0^-1 (C(q) - C0) = sum_k q_k Z_k with Z_k precomputed; plain loops.
+  std::vector<double> Zk_;     // [k][r + n j], k over the elastic coordinates
+  std::vector<double> M0inv_rows_;  // M0^-1, row-major n x n
+  std::vector<double> Z_flat_, y_flat_;
 };
 
 // The stretch modes treated quasi-statically (condensed): q1dot = q1ddot = 0 and q1 follows
