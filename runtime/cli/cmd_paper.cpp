@@ -23,6 +23,9 @@
 #ifdef FLEXKANE_HAVE_FE
 #include "flexkane/fe.hpp"
 #endif
+#ifdef FLEXKANE_HAVE_STABILITY
+#include "flexkane/stability.hpp"
+#endif
 
 namespace flexkane::cli {
 namespace {
@@ -608,6 +611,76 @@ int Paper::run() {
     rep.p("5. Fig. 9: the paper draws the bold configurations at 3 and 13 s and 18 more at 0.5 s spacing; 3..13 s "
           "at 0.5 s has 21 instants, so we draw 3.0, 3.5, ..., 12.0 and 13.0 (20 in all).");
   }
+
+#ifdef FLEXKANE_HAVE_STABILITY
+  // ---------------------------------------------------------------- stability diagrams
+  {
+    namespace st = stability;
+    rep.h(2, "Stability diagrams (Figs. 11-13): where each method fails");
+    rep.p("Dimensionless sweeps over (load maximum, eta) with Problem 2's slenderness (alpha^2 = 2000), the load at "
+          "the left end with the Problem-2 history (rise eta t*, t_f = 2.5 t_r), forces following frame A; each cell "
+          "runs to t_f + sqrt(5) t*. A run fails when det M(q) leaves its sign at q = 0 (present, classical) or its "
+          "Cholesky factorization fails (present-sym), when rcond(M) < 1e-13 at an output sample, when the step "
+          "falls below 1e-12 s, when a value is not finite, or when 1e6 steps are spent. The boundary per eta row is "
+          "bisected to 1e-3 of the load axis. Choices and the full tables: docs/stability.md; reproduce with "
+          "`flexkane stability --load torque|axial|lateral [--method M] [--grid N]`.");
+    struct Sweep {
+      st::LoadKind load;
+      const char* method;
+      int stretch, bending, grid;
+      const char* dir;
+      const char* caption;
+    };
+    const int g = a_.quick ? 5 : 10, g2 = a_.quick ? 4 : 8;
+    const std::vector<Sweep> sweeps{
+        {st::LoadKind::torque, "present", 2, 3, g, "fig11_torque", "Fig. 11: torque Tbar_max against eta, present 2x3"},
+        {st::LoadKind::axial, "present", 2, 3, g, "fig12_axial", "Fig. 12: axial force R1bar_max against eta, present 2x3"},
+        {st::LoadKind::lateral, "present", 2, 3, g, "fig13_lateral", "Fig. 13: lateral force R2bar_max against eta, present 2x3"},
+        {st::LoadKind::torque, "present", 3, 5, g2, "fig11_torque_present_3x5", "Torque plane, present 3x5"},
+        {st::LoadKind::torque, "present-sym", 2, 3, g2, "fig11_torque_present-sym_2x3", "Torque plane, present-sym 2x3"},
+        {st::LoadKind::torque, "classical", 2, 3, g2, "fig11_torque_classical_2x3", "Torque plane, classical 2x3"}};
+    std::vector<std::vector<std::string>> rows{{"plane", "method", "modes", "grid", "failing cells", "critical load, first eta row",
+                                                "critical load, last eta row with a boundary", "wall s"}};
+    for (const auto& sw : sweeps) {
+      if (!a_.quiet) std::cerr << "flexkane paper: stability, " << sw.caption << " ...\n";
+      st::StabilitySpec spec = st::default_spec(sw.load);
+      spec.method = sw.method;
+      spec.stretch = sw.stretch;
+      spec.bending = sw.bending;
+      spec.grid_load = spec.grid_eta = sw.grid;
+      st::StabilityOptions opt;
+      opt.kernels = kernel_options(true);
+      opt.mechanism = std::string(sw.dir) == "fig11_torque";
+      const st::StabilityResult r = st::run_stability(spec, opt);
+      st::write_stability((fs::path(a_.out) / sw.dir).string(), r);
+      int failing = 0, grid_cells = 0;
+      for (const auto& c : r.cells)
+        if (c.kind == "grid") {
+          ++grid_cells;
+          failing += c.ok ? 0 : 1;
+        }
+      std::string first = "none", last = "none";
+      for (const auto& b : r.boundary)
+        if (b.found) {
+          if (first == "none") first = fmt(b.critical, 3) + " at eta " + fmt(b.eta, 3);
+          last = fmt(b.critical, 3) + " at eta " + fmt(b.eta, 3);
+        }
+      rows.push_back({st::to_string(sw.load), sw.method, std::to_string(sw.stretch) + "x" + std::to_string(sw.bending),
+                      std::to_string(sw.grid) + "x" + std::to_string(sw.grid), std::to_string(failing) + " of " + std::to_string(grid_cells),
+                      first, last, fmt(r.wall_s, 3)});
+      rep.image(std::string(sw.dir) + "/stability.png", sw.caption);
+      if (r.mechanism) rep.image(std::string(sw.dir) + "/mechanism.png", "The mechanism: det M/det M0 and the smallest singular value of M over time, just below and just above the boundary");
+    }
+    rep.table(rows);
+    rep.p("As the paper describes, small loads always integrate, large loads always fail, and the critical torque "
+          "rises with eta on the paper's axis. Failures are the mass matrix going singular (det M/det M0 -> 0, often "
+          "seen as a collapse of the step). A larger mode set fails sooner; the classical method fails almost at "
+          "once; present-sym fails only at the smallest eta, by a blow-up with M still healthy (its missing qdot "
+          "qdot terms); nothing fails on Fig. 12's axis 0..0.2 (our axis runs to 2). The FE reference fails nowhere "
+          "on these planes (docs/stability.md: only far outside them, by Newton non-convergence that a smaller step "
+          "removes).");
+  }
+#endif
 
   // ---------------------------------------------------------------- speed against accuracy
   rep.h(2, "Speed against accuracy");
