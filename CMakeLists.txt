@@ -17,6 +17,11 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 # Warnings and sanitizers travel as an interface target, not as global state.
 add_library(flexkane_warnings INTERFACE)
 target_compile_options(flexkane_warnings INTERFACE -Wall -Wextra)
+# GCC 12 warns -Wrestrict on plain std::string concatenation (a false positive, GCC bug 105329).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12
+   AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(flexkane_warnings INTERFACE -Wno-restrict)
+endif()
 add_library(flexkane_sanitize INTERFACE)
 if(FLEXKANE_SANITIZE)
   target_compile_options(flexkane_sanitize INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer

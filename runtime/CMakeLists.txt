@@ -5,7 +5,8 @@ add_library(flexkane_core STATIC
   src/loads.cpp
   src/result.cpp
   src/scene_io.cpp
-  src/charts.cpp)
+  src/charts.cpp
+  src/process.cpp)
 add_library(flexkane::core ALIAS flexkane_core)
 target_include_directories(flexkane_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(flexkane_core PUBLIC nlohmann_json::nlohmann_json

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "flexkane/generator/errors.hpp"
+#include "terms.hpp"
 
 namespace flexkane::gen {
 
@@ -43,24 +44,13 @@ int CodeGen::add_variable(const ex& e, Variable v) {
 
 int CodeGen::add_trig(const ex& fn, Variable v) { return add_variable(fn, std::move(v)); }
 
-namespace {
-void factors_of(const ex& term, std::vector<std::pair<ex, int>>& out) {
-  if (is_a<mul>(term)) {
-    for (std::size_t i = 0; i < term.nops(); ++i) factors_of(term.op(i), out);
-  } else if (is_a<power>(term) && is_a<numeric>(term.op(1)) && ex_to<numeric>(term.op(1)).is_pos_integer()) {
-    out.emplace_back(term.op(0), ex_to<numeric>(term.op(1)).to_int());
-  } else {
-    out.emplace_back(term, 1);
-  }
-}
-}  // namespace
 
 Poly CodeGen::to_poly(const ex& e, const std::string& where) const {
   Poly p;
   const ex ee = e.expand();
   auto handle = [&](const ex& term) {
     std::vector<std::pair<ex, int>> fs;
-    factors_of(term, fs);
+    terms::factors_of(term, fs);
     numeric coef = 1;
     std::map<int, int> exps;
     for (const auto& [f, m] : fs) {
@@ -83,10 +73,7 @@ Poly CodeGen::to_poly(const ex& e, const std::string& where) const {
       if (it->second.is_zero()) p.erase(it);
     }
   };
-  if (is_a<add>(ee))
-    for (std::size_t i = 0; i < ee.nops(); ++i) handle(ee.op(i));
-  else if (!ee.is_zero())
-    handle(ee);
+  terms::for_each_term(ee, handle);
   return p;
 }
 

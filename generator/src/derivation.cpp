@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "flexkane/generator/errors.hpp"
+#include "terms.hpp"
 
 namespace flexkane::gen {
 
@@ -288,16 +289,6 @@ Series Derivation::space_derivative(const Series& e) const {
 }
 
 namespace {
-// Splits a product term into its factors with multiplicities.
-void factors_of(const ex& term, std::vector<std::pair<ex, int>>& out) {
-  if (is_a<mul>(term)) {
-    for (std::size_t i = 0; i < term.nops(); ++i) factors_of(term.op(i), out);
-  } else if (is_a<power>(term) && is_a<numeric>(term.op(1)) && ex_to<numeric>(term.op(1)).is_pos_integer()) {
-    out.emplace_back(term.op(0), ex_to<numeric>(term.op(1)).to_int());
-  } else {
-    out.emplace_back(term, 1);
-  }
-}
 std::string term_text(const ex& e) {
   std::ostringstream o;
   o << e;
@@ -310,7 +301,7 @@ ex Derivation::integrate(const ex& e) {
   exvector out;
   auto handle = [&](const ex& term) {
     std::vector<std::pair<ex, int>> fs;
-    factors_of(term, fs);
+    terms::factors_of(term, fs);
     ex rest = 1;
     int xpow = 0;
     std::vector<SpatialFactor> modes;
@@ -342,10 +333,7 @@ ex Derivation::integrate(const ex& e) {
     }
     out.push_back(rest * value);
   };
-  if (is_a<add>(ee))
-    for (std::size_t i = 0; i < ee.nops(); ++i) handle(ee.op(i));
-  else if (!ee.is_zero())
-    handle(ee);
+  terms::for_each_term(ee, handle);
   return ex(GiNaC::add(out)).expand();
 }
 

@@ -101,21 +101,6 @@ struct Point {
   bool ok = false;
 };
 
-// Max over the common samples of |tip - ref| and |left end - ref|; a run that stopped early is
-// measured up to where it stopped but marked not ok.
-std::pair<double, double> errors(const RunResult& r, const RunResult& ref) {
-  const std::size_t tip = r.history.column("tip_lateral"), rtip = ref.history.column("tip_lateral");
-  const std::size_t n = std::min(r.history.rows.size(), ref.history.rows.size());
-  double et = 0, ex = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto& a = r.history.rows[i];
-    const auto& b = ref.history.rows[i];
-    et = std::max(et, std::abs(a[tip] - b[rtip]));
-    ex = std::max(ex, std::hypot(a[1] - b[1], a[2] - b[2]));
-  }
-  return {et, ex};
-}
-
 std::string num(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.4g", v);
@@ -154,9 +139,9 @@ int run_bench_accuracy(const AccuracyArgs& a, std::string* table_out = nullptr) 
 
   std::vector<Point> points;
   auto add = [&](const std::string& method, const std::string& setting, const RunResult& r) {
-    Point p{method, setting, r.cpu_s, r.rhs_evals, NAN, NAN, r.ok};
-    std::tie(p.error_tip, p.error_trajectory) = errors(r, ref);
-    if (!r.ok) p.error_tip = p.error_trajectory = NAN;
+    // A run that stopped early has no error over the whole time: it is kept, marked failed.
+    const RunDifference d = compare_runs(r, ref);
+    Point p{method, setting, r.cpu_s, r.rhs_evals, r.ok ? d.tip_max : NAN, r.ok ? d.trajectory_max : NAN, r.ok};
     log(method + " " + setting + ": " + (r.ok ? "ok" : "failed (" + r.failure + ")") + ", cpu " + num(r.cpu_s) +
         " s, tip error " + num(p.error_tip) + " m");
     points.push_back(p);

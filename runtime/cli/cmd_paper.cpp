@@ -192,19 +192,6 @@ Series column(const RunResult& r, const std::string& name) {
   return s;
 }
 
-// max and RMS of a - b over the common samples (same sampling grid: every run samples at the
-// scene's interval from 0).
-std::pair<double, double> difference(const Series& a, const Series& b) {
-  const std::size_t n = std::min(a.v.size(), b.v.size());
-  double mx = 0, ss = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double d = a.v[i] - b.v[i];
-    mx = std::max(mx, std::abs(d));
-    ss += d * d;
-  }
-  return {mx, n ? std::sqrt(ss / static_cast<double>(n)) : NAN};
-}
-
 double max_abs(const Series& s) {
   double m = 0;
   for (double v : s.v) m = std::max(m, std::abs(v));
@@ -450,13 +437,9 @@ int Paper::run() {
   std::vector<std::vector<std::string>> agree{{"case", "max |tip|, present (m)", "max |tip|, FE (m)", "max |difference| (m)",
                                                "RMS difference (m)", "max trajectory distance (m)"}};
   for (const Case& c : {Case{"Problem 1 case 2", &c2p, &c2f}, Case{"Problem 1 case 3", &c3p, &c3f}, Case{"Problem 2", &p2p, &p2f}}) {
-    const auto [mx, rms] = difference(column(*c.p, "tip_lateral"), column(*c.f, "tip_lateral"));
-    const Series xp = column(*c.p, "x_left"), yp = column(*c.p, "y_left"), xf = column(*c.f, "x_left"), yf = column(*c.f, "y_left");
-    double dist = 0;
-    for (std::size_t i = 0; i < std::min(xp.v.size(), xf.v.size()); ++i)
-      dist = std::max(dist, std::hypot(xp.v[i] - xf.v[i], yp.v[i] - yf.v[i]));
-    agree.push_back({c.name, fmt(max_abs(column(*c.p, "tip_lateral"))), fmt(max_abs(column(*c.f, "tip_lateral"))), fmt(mx, 3),
-                     fmt(rms, 3), fmt(dist, 3)});
+    const RunDifference d = compare_runs(*c.p, *c.f);
+    agree.push_back({c.name, fmt(max_abs(column(*c.p, "tip_lateral"))), fmt(max_abs(column(*c.f, "tip_lateral"))),
+                     fmt(d.tip_max, 3), fmt(d.tip_rms, 3), fmt(d.trajectory_max, 3)});
   }
   rep.table(agree);
   {
@@ -561,8 +544,8 @@ int Paper::run() {
           const Series tip = column(r, "tip_lateral");
           rows.push_back({sc.name, variant, std::to_string(ns) + "x" + std::to_string(nb),
                           r.ok ? "ok" : "failed at " + fmt(r.t_reached, 3) + " s (" + r.failure + ")", fmt(max_abs(tip)),
-                          sc.fe ? fmt(difference(tip, column(*sc.fe, "tip_lateral")).first, 3) : "",
-                          ref.ok ? fmt(difference(tip, column(ref, "tip_lateral")).first, 3) : "n/a", fmt(r.wall_s, 3)});
+                          sc.fe ? fmt(compare_runs(r, *sc.fe).tip_max, 3) : "",
+                          ref.ok ? fmt(compare_runs(r, ref).tip_max, 3) : "n/a", fmt(r.wall_s, 3)});
         }
       }
     rep.table(rows);

@@ -1,17 +1,12 @@
 #include "flexkane/charts.hpp"
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-
 #include <cstdlib>
 #include <filesystem>
 #include <sstream>
 #include <stdexcept>
 
 #include "flexkane/result.hpp"
-
-extern char** environ;
+#include "process.hpp"
 
 namespace flexkane {
 namespace {
@@ -51,24 +46,6 @@ std::string script(const Chart& c, const std::string& terminal, const std::strin
   return g.str();
 }
 
-int run_gnuplot(const std::string& gp, const std::string& log) {
-  std::vector<std::string> args{"gnuplot", gp};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  pid_t pid;
-  const int rc = posix_spawnp(&pid, "gnuplot", &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) return -1;
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
 }  // namespace
 
 bool gnuplot_available() {
@@ -93,7 +70,7 @@ void render_chart(const Chart& c, const std::string& base) {
       "\n" + script(c, "set terminal svg size " + std::to_string(c.width) + "," + std::to_string(c.height) + " dynamic",
                     tmp_svg);
   write_file_atomic(base + ".gp", text);
-  const int rc = run_gnuplot(base + ".gp", base + ".log");
+  const int rc = detail::run_process({"gnuplot", base + ".gp"}, base + ".log");
   if (rc != 0 || !fs::exists(tmp_png) || !fs::exists(tmp_svg))
     throw std::runtime_error("gnuplot failed to draw " + base + " (see " + base + ".log" +
                              (rc == -1 ? "; is gnuplot installed?" : "") + ")");

@@ -2,9 +2,7 @@
 // with the system compiler, install atomically into a cache keyed by a hash, dlopen.
 #include <dlfcn.h>
 #include <fcntl.h>
-#include <spawn.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -19,8 +17,8 @@
 #include <sstream>
 
 #include "flexkane/kernels.hpp"
+#include "process.hpp"
 
-extern char** environ;
 extern const char* const flexkane_abi_header_text;  // abi_header_embedded.cpp
 
 namespace flexkane {
@@ -50,29 +48,8 @@ std::string join(const std::vector<std::string>& v) {
   return s;
 }
 
-// Runs argv (no shell) with stdout and stderr appended to log_path; returns the exit status,
-// or -1 if it could not be started (errno kept in *spawn_error).
 int run(const std::vector<std::string>& argv, const std::string& log_path, int* spawn_error) {
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  pid_t pid;
-  const int rc = posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) {
-    *spawn_error = rc;
-    return -1;
-  }
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) return -1;
-  }
-  if (WIFEXITED(status)) return WEXITSTATUS(status);
-  return 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  return detail::run_process(argv, log_path, true, spawn_error);
 }
 
 std::string read_file(const fs::path& p) {

@@ -5,24 +5,6 @@
 #include <sstream>
 
 namespace flexkane {
-namespace {
-
-// Max over the common samples of |a - b| for the tip and the left end.
-std::pair<double, double> differences(const RunResult& a, const RunResult& b) {
-  const std::size_t tip = a.history.column("tip_lateral");
-  const std::size_t n = std::min(a.history.rows.size(), b.history.rows.size());
-  double dt = 0, dx = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto& ra = a.history.rows[i];
-    const auto& rb = b.history.rows[i];
-    dt = std::max(dt, std::abs(ra[tip] - rb[tip]));
-    dx = std::max(dx, std::hypot(ra[1] - rb[1], ra[2] - rb[2]));
-  }
-  return {dt, dx};
-}
-
-}  // namespace
-
 ModeChoice choose_modes(const Scene& scene, double tol, const SimulateOptions& options, int max_stretch, int max_bending) {
   std::map<std::pair<int, int>, RunResult> runs;
   ModeChoice choice;
@@ -54,7 +36,9 @@ ModeChoice choose_modes(const Scene& scene, double tol, const SimulateOptions& o
       const RunResult& other = run(ns, nb);
       ModeComparison c{s, b, ns, nb, NAN, NAN, other.ok};
       if (other.ok) {
-        std::tie(c.tip, c.trajectory) = differences(here, other);
+        const RunDifference diff = compare_runs(here, other);
+        c.tip = diff.tip_max;
+        c.trajectory = diff.trajectory_max;
         const double d = std::max(c.tip, c.trajectory);
         if (d > tol) all_close = false;
         if (d > worst) {

@@ -3,7 +3,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -34,6 +36,25 @@ nlohmann::json RunResult::summary() const {
   j["method"] = method;
   j["samples"] = history.rows.size();
   return j;
+}
+
+RunDifference compare_runs(const RunResult& a, const RunResult& b) {
+  RunDifference d;
+  const std::size_t ta = a.history.column("tip_lateral"), tb = b.history.column("tip_lateral");
+  const std::size_t xa = a.history.column("x_left"), xb = b.history.column("x_left");
+  const std::size_t ya = a.history.column("y_left"), yb = b.history.column("y_left");
+  d.samples = std::min(a.history.rows.size(), b.history.rows.size());
+  double ss = 0;
+  for (std::size_t i = 0; i < d.samples; ++i) {
+    const auto& ra = a.history.rows[i];
+    const auto& rb = b.history.rows[i];
+    const double dt = ra[ta] - rb[tb];
+    d.tip_max = std::max(d.tip_max, std::abs(dt));
+    ss += dt * dt;
+    d.trajectory_max = std::max(d.trajectory_max, std::hypot(ra[xa] - rb[xb], ra[ya] - rb[yb]));
+  }
+  d.tip_rms = d.samples ? std::sqrt(ss / static_cast<double>(d.samples)) : 0.0;
+  return d;
 }
 
 void write_file_atomic(const std::string& path, const std::string& text) {

@@ -42,6 +42,15 @@ struct RunResult {
   nlohmann::json summary() const;
 };
 
+// How far two runs sampled on the same grid (the same interval from t = 0) are apart, over their
+// common samples: the tip deflection (max and RMS of the difference, m) and the left ends (max
+// distance, m).
+struct RunDifference {
+  double tip_max = 0, tip_rms = 0, trajectory_max = 0;
+  std::size_t samples = 0;
+};
+RunDifference compare_runs(const RunResult& a, const RunResult& b);
+
 // Writes DIR/history.csv and DIR/summary.json, each whole or not at all (write, then rename).
 // Throws std::runtime_error naming the path on an I/O failure.
 void write_run(const std::string& dir, const RunResult& result);
