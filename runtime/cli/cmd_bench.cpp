@@ -90,7 +90,7 @@ struct AccuracyArgs {
   int ref_elements = 80;
   double ref_step = 2.5e-4;
   int max_bending = 5;
-  bool quick = false;
+  bool quick = false, quiet = false;
 };
 
 struct Point {
@@ -122,7 +122,9 @@ int run_bench_accuracy(const AccuracyArgs& a, std::string* table_out = nullptr) 
   if (a.quick) base.output.t_end = std::min(base.output.t_end, 3.0);
   const std::string name = fs::path(a.scene).stem().string();
   fs::create_directories(a.out);
-  auto log = [&](const std::string& m) { std::cerr << "flexkane bench accuracy: " << m << "\n"; };
+  auto log = [&](const std::string& m) {
+    if (!a.quiet) std::cerr << "flexkane bench accuracy: " << m << "\n";
+  };
 
   // The converged reference: the FE at a fine mesh and step.
   Scene ref_scene = base;
@@ -283,8 +285,9 @@ int run_bench_accuracy(const AccuracyArgs& a, std::string* table_out = nullptr) 
 
 }  // namespace
 
-int bench_accuracy(const std::string& scene, const std::string& out, bool quick, std::string* table) {
+int bench_accuracy(const std::string& scene, const std::string& out, bool quick, bool quiet, std::string* table) {
   AccuracyArgs a;
+  a.quiet = quiet;
   a.scene = scene;
   a.out = out;
   a.quick = quick;
@@ -309,6 +312,7 @@ Runner add_bench_command(CLI::App& app) {
   accuracy->add_option("--ref-step", acc->ref_step, "FE time step of the reference, s (default 2.5e-4)");
   accuracy->add_option("--max-bending", acc->max_bending, "largest bending mode count tried (default 5)");
   accuracy->add_flag("--quick", acc->quick, "fewer settings and 3 s of the scene (for tests)");
+  accuracy->add_flag("--quiet", acc->quiet, "no progress");
   return [a, runs, acc, accuracy]() -> int {
     if (runs->parsed()) return run_bench_runs(*a);
     if (accuracy->parsed()) return run_bench_accuracy(*acc);

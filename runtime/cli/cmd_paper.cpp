@@ -485,15 +485,48 @@ int Paper::run() {
             "bending stiffness (the rotating-cantilever test in tests/unit/test_linear_limits.cpp shows the same limit).";
     rep.p(text);
   }
-  rep.image("fig03_problem1_case1.png", "Fig. 3: Problem 1 case 1, present vs classical");
-  rep.image("fig04_problem1_case2.png", "Fig. 4: Problem 1 case 2, present vs FE");
-  rep.image("fig05_problem1_case3.png", "Fig. 5: Problem 1 case 3, present vs FE");
-  rep.image("fig06_problem1_case2_trajectory.png", "Fig. 6: left-end trajectory, Problem 1 case 2");
-  rep.image("fig07_problem2.png", "Fig. 7: Problem 2 lateral deflection, present vs FE");
-  rep.image("fig08_problem2_trajectory.png", "Fig. 8: left-end trajectory, Problem 2");
-  if (std::find(figures_.begin(), figures_.end(), "fig09_problem2_configurations") != figures_.end())
+  {
+    const double p1 = max_abs(column(c1p, "tip_lateral")), p2 = max_abs(column(c2p, "tip_lateral")),
+                 p3 = max_abs(column(c3p, "tip_lateral"));
+    const RunDifference d2 = compare_runs(c2p, c2f), d3 = compare_runs(c3p, c3f), dp2 = compare_runs(p2p, p2f);
+    rep.image("fig03_problem1_case1.png", "Fig. 3: Problem 1 case 1, present vs classical");
+    rep.p("What it shows: the tip deflection u2(L) in frame A under a torque at the right end. The paper: the "
+          "classical result diverges while the present one converges, on an axis up to 0.20 m. Here: the same "
+          "qualitative result; the present method peaks at " + fmt(p1, 3) + " m with Eq. 68 as printed (see the "
+          "differences below for the half-amplitude run that fits the paper's axis), the classical run leaves "
+          "any bound and fails at " + fmt(c1c.t_reached, 3) + " s.");
+    rep.image("fig04_problem1_case2.png", "Fig. 4: Problem 1 case 2, present vs FE");
+    rep.p("What it shows: the tip deflection with the torque at the left end, present against nonlinear FE. The "
+          "paper: good agreement overall, with 'disturbing responses' in the commercial FE code. Here: agreement "
+          "to " + fmt(1000 * d2.tip_max, 3) + " mm (RMS " + fmt(1000 * d2.tip_rms, 3) + " mm) on a peak of " + fmt(p2, 3) +
+          " m, and no disturbance: our FE runs without numerical dissipation.");
+    rep.image("fig05_problem1_case3.png", "Fig. 5: Problem 1 case 3, present vs FE");
+    rep.p("What it shows: the same with the torque at the middle. The paper: good agreement, FE disturbed, axis "
+          "0..0.04 m. Here: agreement to " + fmt(1000 * d3.tip_max, 3) + " mm on a peak of " + fmt(p3, 3) + " m.");
+    rep.image("fig06_problem1_case2_trajectory.png", "Fig. 6: left-end trajectory, Problem 1 case 2");
+    rep.p("What it shows: the path of the left end O in N. The paper: present and FE almost identical, circling "
+          "within x -2..12 m, y -6..6 m. Here: O circles the centre of mass (5, 0) at radius 5 m as the beam spins "
+          "up; the two paths part by up to " + fmt(d2.trajectory_max, 3) + " m because the present method's rotation "
+          "angle leads by a fraction of a percent (below).");
+    rep.image("fig07_problem2.png", "Fig. 7: Problem 2 lateral deflection, present vs FE");
+    rep.p("What it shows: Problem 2's tip deflection (a very flexible beam, torque and force at the left end). The "
+          "paper: good agreement in the transient, a phase difference in the steady state that it attributes to "
+          "the artificial damping its FE needed. Here: the transient agrees (max difference " + fmt(dp2.tip_max, 3) +
+          " m on a peak of " + fmt(max_abs(column(p2p, "tip_lateral")), 3) + " m) and a steady-state phase difference "
+          "remains although our FE has no damping at all: it is the present method's first-order truncation at a "
+          "deflection of a third of the length, not only damping.");
+    rep.image("fig08_problem2_trajectory.png", "Fig. 8: left-end trajectory, Problem 2");
+    rep.p("What it shows: the left end's path for Problem 2, starting from the attitude theta0 = atan2(8, 6). The "
+          "paper: a small difference between the methods, attributed to damping; axes x 0..20, y -2..10. Here: "
+          "the same ranges; the paths part by up to " + fmt(dp2.trajectory_max, 3) + " m (the rotation angle again).");
+  }
+  if (std::find(figures_.begin(), figures_.end(), "fig09_problem2_configurations") != figures_.end()) {
     rep.image("fig09_problem2_configurations.png",
               "Fig. 9: 20 flight configurations of Problem 2 with the elastic deformation, bold at 3 s and 13 s");
+    rep.p("What it shows: the deformed beam in N at 20 instants (the model's own kinematics, u1 = s - 1/2 int "
+          "(u2')^2). The paper's Fig. 9 shows the same picture: the beam bent while the loads act (3 s), then "
+          "tumbling nearly straight while it drifts along n1.");
+  }
   {
     double peak = 0, at = 0;
     for (std::size_t i = 0; i < dtheta.v.size(); ++i)
@@ -676,7 +709,7 @@ int Paper::run() {
     if (!a_.quiet) std::cerr << "flexkane paper: work against precision, " << label << " (a few dozen runs) ...\n";
     std::string table;
     const std::string dir = std::string("work_precision_") + fs::path(file).stem().string();
-    if (bench_accuracy((fs::path(a_.scenes) / file).string(), (fs::path(a_.out) / dir).string(), a_.quick, &table) == kOk) {
+    if (bench_accuracy((fs::path(a_.scenes) / file).string(), (fs::path(a_.out) / dir).string(), a_.quick, a_.quiet, &table) == kOk) {
       rep.h(3, label);
       rep.image(dir + "/work_precision.png", std::string("Work against precision, ") + label);
       std::vector<std::vector<std::string>> rows;
