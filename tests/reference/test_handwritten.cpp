@@ -71,6 +71,7 @@
 #include "flexkane/modal_integrals.hpp"
 #include "flexkane/modes.hpp"
 #include "handwritten_2x3.hpp"
+#include "state_text.hpp"
 
 namespace {
 
@@ -126,18 +127,7 @@ std::vector<Case> all_cases(const fk_model_info& info) {
 struct State {
   std::array<double, n> q{}, u{};
   std::array<double, n_loads> loads{};
-  std::string describe() const {
-    std::ostringstream os;
-    os.precision(17);
-    os << "q = [";
-    for (double v : q) os << v << " ";
-    os << "], u = [";
-    for (double v : u) os << v << " ";
-    os << "], loads = [";
-    for (double v : loads) os << v << " ";
-    os << "]";
-    return os.str();
-  }
+  std::string describe() const { return flexkane::reference::state_text(q, u, loads); }
 };
 
 // A random state with every component nonzero (all five loads, theta in (-2 pi, 2 pi));
