@@ -19,10 +19,14 @@ MassSolve parse_mass_solve(const std::string& name) {
 
 std::string to_string(MassSolve s) {
   switch (s) {
-    case MassSolve::automatic: return "auto";
-    case MassSolve::structured: return "structured";
-    case MassSolve::lu: return "lu";
-    case MassSolve::cholesky: return "cholesky";
+    case MassSolve::automatic:
+      return "auto";
+    case MassSolve::structured:
+      return "structured";
+    case MassSolve::lu:
+      return "lu";
+    case MassSolve::cholesky:
+      return "cholesky";
   }
   return "?";
 }
@@ -41,7 +45,8 @@ KernelLoads::KernelLoads(const fk_model_info& info, const Scene& scene) : n_slot
     const TimeHistory* h = &l.history;
     double factor = 1;
     for (int depth = 0; h->kind == TimeHistory::Kind::scaled; ++depth) {
-      if (depth > 16) throw std::invalid_argument("load '" + l.name + "': its scaled history refers back to itself");
+      if (depth > 16)
+        throw std::invalid_argument("load '" + l.name + "': its scaled history refers back to itself");
       const Load* src = nullptr;
       for (const Load& o : scene.loads)
         if (o.name == h->source) src = &o;
@@ -63,16 +68,24 @@ KernelLoads::KernelLoads(const fk_model_info& info, const Scene& scene) : n_slot
       have_force = true;
       dR_ = l.location;
       switch (l.direction) {
-        case Direction::a1: slot_name = "Ra1"; break;
-        case Direction::a2: slot_name = "Ra2"; break;
-        case Direction::n1: slot_name = "Rn1"; break;
-        case Direction::n2: slot_name = "Rn2"; break;
+        case Direction::a1:
+          slot_name = "Ra1";
+          break;
+        case Direction::a2:
+          slot_name = "Ra2";
+          break;
+        case Direction::n1:
+          slot_name = "Rn1";
+          break;
+        case Direction::n2:
+          slot_name = "Rn2";
+          break;
       }
     }
     const int slot = slot_of(slot_name);
     if (slot < 0)
-      throw std::invalid_argument("load '" + l.name + "' needs the kernel term " + slot_name + ", which model " +
-                                  info.model + " does not carry");
+      throw std::invalid_argument("load '" + l.name + "' needs the kernel term " + slot_name +
+                                  ", which model " + info.model + " does not carry");
     terms_.push_back({slot, h, factor});
   }
 }
@@ -84,19 +97,23 @@ void KernelLoads::evaluate(double t, double* loads) const {
 
 // ---------------------------------------------------------------- system
 
-ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolve solve, const ModeFamily& modes)
+ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolve solve,
+                         const ModeFamily& modes)
     : info_(info), n_(info.n), solve_(solve), loads_(info, scene) {
   if (solve_ == MassSolve::automatic)
-    solve_ = info.mass_symmetric ? MassSolve::cholesky : (info.mass_elastic_columns_constant ? MassSolve::structured : MassSolve::lu);
+    solve_ = info.mass_symmetric
+                 ? MassSolve::cholesky
+                 : (info.mass_elastic_columns_constant ? MassSolve::structured : MassSolve::lu);
   if (solve_ == MassSolve::structured && !info.mass_elastic_columns_constant)
-    throw std::invalid_argument(std::string("the structured mass solve needs constant elastic columns; model ") +
-                                info.model + " has not");
+    throw std::invalid_argument(
+        std::string("the structured mass solve needs constant elastic columns; model ") + info.model +
+        " has not");
   if (solve_ == MassSolve::cholesky && !info.mass_symmetric)
-    throw std::invalid_argument(std::string("a Cholesky mass solve needs a symmetric mass matrix; model ") + info.model +
-                                " has not");
+    throw std::invalid_argument(std::string("a Cholesky mass solve needs a symmetric mass matrix; model ") +
+                                info.model + " has not");
   rcond_floor_ = scene.integrator.rcond_floor;
-  ParameterInputs in{scene.beam.rho, scene.beam.EA, scene.beam.EI, scene.beam.L, loads_.torque_location(),
-                     loads_.force_location()};
+  ParameterInputs in{scene.beam.rho,           scene.beam.EA,          scene.beam.EI, scene.beam.L,
+                     loads_.torque_location(), loads_.force_location()};
   p_ = parameter_values(info, modes, in);
   c_.assign(static_cast<std::size_t>(std::max(1, info.n_constants)), 0.0);
   info.constants(p_.data(), c_.data());
@@ -126,7 +143,8 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
   const double det0 = lu0.determinant();
   if (!(std::isfinite(det0)) || det0 == 0 || lu0.rcond() < rcond_floor_)
     throw std::invalid_argument(std::string("the mass matrix of ") + info.model +
-                                " is singular at rest for this beam (rcond " + std::to_string(lu0.rcond()) + ")");
+                                " is singular at rest for this beam (rcond " + std::to_string(lu0.rcond()) +
+                                ")");
   det0_sign_ = det0 > 0 ? 1 : -1;
   M0inv_ = lu0.inverse();
   if (solve_ == MassSolve::structured) {
@@ -143,12 +161,14 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
       info.mass_rigid_columns(e.data(), c_.data(), Ck.data());
       const Eigen::MatrixXd Z = M0inv_ * (Ck - C0_);
       std::copy(Z.data(), Z.data() + n * 3, Zk_.begin() + static_cast<long>(k) * n * 3);
+      for (int j = 0; j < 3; ++j)
+        if ((Ck.col(j) - C0_.col(j)).cwiseAbs().maxCoeff() != 0.0) Zk_columns_.push_back(3 * k + j);
       e[k] = 2.0;
       C2.setZero();
       info.mass_rigid_columns(e.data(), c_.data(), C2.data());
       if ((C2 - C0_ - 2.0 * (Ck - C0_)).norm() > 1e-9 * (1.0 + C2.norm()))
-        throw std::invalid_argument(std::string("the rigid columns of M are not linear in q for model ") + info.model +
-                                    "; use mass_solve = lu");
+        throw std::invalid_argument(std::string("the rigid columns of M are not linear in q for model ") +
+                                    info.model + "; use mass_solve = lu");
     }
     M0inv_rows_.resize(static_cast<std::size_t>(n * n));
     for (int r = 0; r < n; ++r)
@@ -162,7 +182,7 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
 }
 
 int ModalSystem::fail(const char* kind, std::string reason, double t) {
-  if (failure_.kind.empty()) failure_ = {kind, std::move(reason), t};
+  failure_ = {kind, std::move(reason), t};  // the latest: the one nearest the accepted state
   return -1;
 }
 
@@ -182,14 +202,16 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
       // M = M0 + dC E^T with dC = C(q) - C0 and E^T picking the rigid accelerations:
       // M^-1 f = y - Z K^-1 y_r,  y = M0^-1 f,  Z = M0^-1 dC = sum_k q_k Z_k,  K = I + E^T Z
       // (Woodbury), and det M / det M0 = det K (matrix determinant lemma): it must stay > 0.
-      const int ne = n - 3, n3 = 3 * n;
+      const int n3 = 3 * n;
       double* Z = Z_flat_.data();
       double* yv = y_flat_.data();
       std::fill(Z, Z + n3, 0.0);
-      for (int k = 0; k < ne; ++k) {
+      for (const int kj : Zk_columns_) {
+        const int k = kj / 3, j = kj - 3 * k;
         const double qk = q[k];
-        const double* Zk = Zk_.data() + static_cast<std::size_t>(k) * n3;
-        for (int i = 0; i < n3; ++i) Z[i] += qk * Zk[i];
+        const double* Zkj = Zk_.data() + static_cast<std::size_t>(k) * n3 + static_cast<std::size_t>(j) * n;
+        double* Zj = Z + static_cast<std::size_t>(j) * n;
+        for (int i = 0; i < n; ++i) Zj[i] += qk * Zkj[i];
       }
       const double* Mi = M0inv_rows_.data();
       const double* fv = f_.data();
@@ -206,7 +228,10 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
       const double a10 = k12 * k20 - k10 * k22, a11 = k00 * k22 - k02 * k20, a12 = k02 * k10 - k00 * k12;
       const double a20 = k10 * k21 - k11 * k20, a21 = k01 * k20 - k00 * k21, a22 = k00 * k11 - k01 * k10;
       const double det = k00 * a00 + k01 * a10 + k02 * a20;
-      if (!(det > 0)) return fail("singular_mass", "det M(q) changed sign from its value at q = 0 (det M/det M0 = " + std::to_string(det) + ")", t);
+      if (!(det > 0))
+        return fail(
+            "singular_mass",
+            "det M(q) changed sign from its value at q = 0 (det M/det M0 = " + std::to_string(det) + ")", t);
       const double y0 = yv[n - 3], y1 = yv[n - 2], y2 = yv[n - 1];
       const double w0 = (a00 * y0 + a01 * y1 + a02 * y2) / det;
       const double w1 = (a10 * y0 + a11 * y1 + a12 * y2) / det;
@@ -218,18 +243,23 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
       info_.mass(q, c_.data(), M_.data());
       lu_.compute(M_);
       const double det = lu_.determinant();
-      if (!(det * det0_sign_ > 0)) return fail("singular_mass", "det M(q) changed sign from its value at q = 0", t);
+      if (!(det * det0_sign_ > 0))
+        return fail("singular_mass", "det M(q) changed sign from its value at q = 0", t);
       ud.noalias() = lu_.solve(f_);
       break;
     }
     case MassSolve::cholesky: {
       info_.mass(q, c_.data(), M_.data());
       llt_.compute(M_);
-      if (llt_.info() != Eigen::Success) return fail("singular_mass", "the Cholesky factorization of the symmetric mass matrix failed (M(q) not positive definite)", t);
+      if (llt_.info() != Eigen::Success)
+        return fail(
+            "singular_mass",
+            "the Cholesky factorization of the symmetric mass matrix failed (M(q) not positive definite)", t);
       ud.noalias() = llt_.solve(f_);
       break;
     }
-    case MassSolve::automatic: break;
+    case MassSolve::automatic:
+      break;
   }
   for (int i = 0; i < 2 * n; ++i)
     if (!std::isfinite(dydt[i])) return fail("not_finite", "a derivative is not finite", t);
@@ -315,8 +345,13 @@ std::vector<double> ModalSystem::initial_state(const Scene& scene) const {
 // ---------------------------------------------------------------- condensed stretch
 
 CondensedStretch::CondensedStretch(ModalSystem& full)
-    : sys_(full), info_(full.info()), n_(full.n()), m_(full.info().n_stretch), nr_(full.n() - full.info().n_stretch) {
-  if (m_ == 0) throw std::invalid_argument("a quasi-static stretch treatment needs stretch modes (the model has none)");
+    : sys_(full),
+      info_(full.info()),
+      n_(full.n()),
+      m_(full.info().n_stretch),
+      nr_(full.n() - full.info().n_stretch) {
+  if (m_ == 0)
+    throw std::invalid_argument("a quasi-static stretch treatment needs stretch modes (the model has none)");
   q1_.assign(m_, 0.0);
   accel_.assign(nr_, 0.0);
   q_.assign(n_, 0.0);
@@ -334,7 +369,7 @@ CondensedStretch::CondensedStretch(ModalSystem& full)
 }
 
 int CondensedStretch::fail(const char* kind, std::string reason, double t) {
-  if (failure_.kind.empty()) failure_ = {kind, std::move(reason), t};
+  failure_ = {kind, std::move(reason), t};
   return -1;
 }
 
@@ -396,7 +431,8 @@ int CondensedStretch::solve(double t, const double* yr, double* q1, double* acce
       astep = std::max(astep, std::abs(dz_[m + i]));
       asize = std::max(asize, std::abs(accel[i]));
     }
-    if (!std::isfinite(step) || !std::isfinite(astep)) return fail("not_finite", "the condensed stretch solve diverged", t);
+    if (!std::isfinite(step) || !std::isfinite(astep))
+      return fail("not_finite", "the condensed stretch solve diverged", t);
     // Rounding sets the floor: J's condition (~cond M0, 1e5) times eps relative to q1 and to
     // the accelerations; 1e-10 relative (with 1e-12 m of stretch) stays above it.
     if (step <= 1e-10 * size + 1e-12 && astep <= 1e-10 * (1 + asize)) return 0;

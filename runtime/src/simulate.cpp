@@ -39,16 +39,20 @@ struct Integrated {
   std::vector<double> work;     // finite-difference Jacobian of the condensed system
 };
 
-// C callbacks: no exception crosses them (rhs never throws).
+// C callbacks: no exception crosses them (rhs never throws). A failed evaluation is
+// recoverable (GSL_FAILURE, not GSL_EBADFUNC): it may be a trial stage of a step too long for
+// the trajectory, so GSL rejects the step and retries with half of it. The run fails only when
+// the accepted states themselves approach the failure, which the driver sees as the step
+// collapsing under it (SPEC: the mass matrix going singular along the trajectory).
 int rhs_callback(double t, const double y[], double dydt[], void* params) {
   auto* s = static_cast<Integrated*>(params);
   const int rc = s->condensed ? s->condensed->rhs(t, y, dydt) : s->full->rhs(t, y, dydt);
-  return rc == 0 ? GSL_SUCCESS : GSL_EBADFUNC;
+  return rc == 0 ? GSL_SUCCESS : GSL_FAILURE;
 }
 
 int jacobian_callback(double t, const double y[], double* dfdy, double dfdt[], void* params) {
   auto* s = static_cast<Integrated*>(params);
-  if (!s->condensed) return s->full->jacobian(t, y, dfdy, dfdt) == 0 ? GSL_SUCCESS : GSL_EBADFUNC;
+  if (!s->condensed) return s->full->jacobian(t, y, dfdy, dfdt) == 0 ? GSL_SUCCESS : GSL_FAILURE;
   // The condensed system has no emitted Jacobian: central differences of its right-hand side.
   CondensedStretch& c = *s->condensed;
   const int N = c.dimension();
@@ -57,18 +61,18 @@ int jacobian_callback(double t, const double y[], double* dfdy, double dfdt[], v
   double* fp = yp + N;
   double* fm = fp + N;
   double* f0 = fm + N;
-  if (c.rhs(t, y, f0) != 0) return GSL_EBADFUNC;
+  if (c.rhs(t, y, f0) != 0) return GSL_FAILURE;
   for (int k = 0; k < N; ++k) {
     const double h = 1e-7 * std::max(1.0, std::abs(y[k]));
     std::copy(y, y + N, yp);
     yp[k] = y[k] + h;
-    if (c.rhs(t, yp, fp) != 0) return GSL_EBADFUNC;
+    if (c.rhs(t, yp, fp) != 0) return GSL_FAILURE;
     yp[k] = y[k] - h;
-    if (c.rhs(t, yp, fm) != 0) return GSL_EBADFUNC;
+    if (c.rhs(t, yp, fm) != 0) return GSL_FAILURE;
     for (int r = 0; r < N; ++r) dfdy[r * N + k] = (fp[r] - fm[r]) / (2 * h);
   }
   const double ht = 1e-6 * std::max(1.0, std::abs(t));
-  if (c.rhs(t + ht, y, fp) != 0 || c.rhs(t - ht, y, fm) != 0) return GSL_EBADFUNC;
+  if (c.rhs(t + ht, y, fp) != 0 || c.rhs(t - ht, y, fm) != 0) return GSL_FAILURE;
   for (int r = 0; r < N; ++r) dfdt[r] = (fp[r] - fm[r]) / (2 * ht);
   return GSL_SUCCESS;
 }
@@ -96,9 +100,12 @@ KernelRequest kernel_request(const Scene& scene, bool minimal_loads) {
   if (minimal_loads) {
     r.torque = r.force_a = r.force_n = false;
     for (const Load& l : scene.loads) {
-      if (l.kind == Load::Kind::torque) r.torque = true;
-      else if (l.direction == Direction::a1 || l.direction == Direction::a2) r.force_a = true;
-      else r.force_n = true;
+      if (l.kind == Load::Kind::torque)
+        r.torque = true;
+      else if (l.direction == Direction::a1 || l.direction == Direction::a2)
+        r.force_a = true;
+      else
+        r.force_n = true;
     }
   }
   return r;
@@ -137,8 +144,8 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
   RunResult result;
   result.method = scene.method;
   History& h = result.history;
-  h.columns.insert(h.columns.end(), {"momentum_n1", "momentum_n2", "angular_momentum", "kinetic_energy",
-                                     "strain_energy"});
+  h.columns.insert(h.columns.end(),
+                   {"momentum_n1", "momentum_n2", "angular_momentum", "kinetic_energy", "strain_energy"});
   if (options.mass_health) h.columns.insert(h.columns.end(), {"mass_det_ratio", "mass_rcond"});
   if (options.mass_singular_value) h.columns.push_back("mass_min_singular_value");
 
@@ -157,9 +164,17 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
     double det = 0, rc = 0;
     const bool healthy = sys.check_conditioning(t, state.data(), &det, &rc) == 0;
     sys.outputs(state.data(), out);
-    std::vector<double> row{t, state[n - 3], state[n - 2], state[n - 1], out[FK_OUTPUT_TIP_LATERAL],
-                            out[FK_OUTPUT_TIP_AXIAL], out[FK_OUTPUT_MOMENTUM_N1], out[FK_OUTPUT_MOMENTUM_N2],
-                            out[FK_OUTPUT_ANGULAR_MOMENTUM], out[FK_OUTPUT_KINETIC_ENERGY], out[FK_OUTPUT_STRAIN_ENERGY]};
+    std::vector<double> row{t,
+                            state[n - 3],
+                            state[n - 2],
+                            state[n - 1],
+                            out[FK_OUTPUT_TIP_LATERAL],
+                            out[FK_OUTPUT_TIP_AXIAL],
+                            out[FK_OUTPUT_MOMENTUM_N1],
+                            out[FK_OUTPUT_MOMENTUM_N2],
+                            out[FK_OUTPUT_ANGULAR_MOMENTUM],
+                            out[FK_OUTPUT_KINETIC_ENERGY],
+                            out[FK_OUTPUT_STRAIN_ENERGY]};
     if (options.mass_health) {
       row.push_back(det);
       row.push_back(rc);
@@ -189,17 +204,22 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
     // Stop exactly at the next sample or load breakpoint, whichever comes first.
     const double target = next_break < breaks.size() ? std::min(t_sample, breaks[next_break]) : t_sample;
     while (t < target) {
+      // The records hold the latest failed evaluation of this step's attempts, if any.
+      if (condensed) condensed->clear_failure();
+      sys.clear_failure();
       const int status = gsl_odeiv2_evolve_apply(evolve, control, step, &gsys, &t, target, &hstep, y.data());
-      if (status == GSL_EBADFUNC) {
-        failure = failure_record->kind.empty() ? "gsl" : failure_record->kind;
-        reason = failure_record->reason;
-        t_fail = failure_record->t;
-        break;
-      }
+      const Failure rejected = *failure_record;
       if (status != GSL_SUCCESS) {
-        failure = hstep < scene.integrator.step_floor ? "step_floor" : "gsl";
-        reason = std::string("GSL: ") + gsl_strerror(status);
-        t_fail = t;
+        // GSL halved the step down to rounding and every attempt failed.
+        if (!rejected.kind.empty()) {
+          failure = rejected.kind;
+          reason = rejected.reason + " (every step down to rounding met it)";
+          t_fail = rejected.t;
+        } else {
+          failure = hstep < scene.integrator.step_floor ? "step_floor" : "gsl";
+          reason = std::string("GSL: ") + gsl_strerror(status);
+          t_fail = t;
+        }
         break;
       }
       ++steps;
@@ -214,11 +234,20 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
       last_good = y;
       t_last_good = t;
       if (t < target && hstep < scene.integrator.step_floor) {
-        failure = "step_floor";
+        // A step that collapsed because longer ones met a failed evaluation fails by that
+        // evaluation's criterion (e.g. det M changing sign just ahead); otherwise by the floor.
         std::ostringstream o;
-        o << "the step size fell to " << hstep << " s, below the floor " << scene.integrator.step_floor << " s";
-        reason = o.str();
-        t_fail = t;
+        o << "the step size fell to " << hstep << " s, below the floor " << scene.integrator.step_floor
+          << " s";
+        if (!rejected.kind.empty()) {
+          failure = rejected.kind;
+          reason = rejected.reason + " just ahead of the accepted state (" + o.str() + ")";
+          t_fail = rejected.t;
+        } else {
+          failure = "step_floor";
+          reason = o.str();
+          t_fail = t;
+        }
         break;
       }
       if (steps >= scene.integrator.step_budget) {

@@ -72,7 +72,9 @@ TEST(StabilityFigures, SmallLoadsAlwaysPass) {
 
 // Paper Sec. III: "integration failures always occur when external loads are larger than certain
 // values" (Figs. 11-13). Each failure is one of SPEC's named criteria; a step collapse comes with
-// det M / det M0 near zero (the mass matrix going singular, Sec. III).
+// det M / det M0 near zero (the mass matrix going singular, Sec. III). A failed evaluation only
+// rejects the step, so a det-sign failure is found with the accepted state right at the sign
+// change (det M / det M0 ~ 1e-12), not at a trial stage that overshot from a healthy state.
 TEST(StabilityFigures, LargeLoadsAlwaysFail) {
   for (LoadKind kind : {LoadKind::torque, LoadKind::axial, LoadKind::lateral}) {
     const StabilitySpec s = spec_for(kind);
@@ -87,7 +89,7 @@ TEST(StabilityFigures, LargeLoadsAlwaysFail) {
         EXPECT_LT(c.det_ratio_at_failure, 1e-2) << to_string(kind) << " at eta " << eta;
       }
       if (c.failure == "singular_mass") {
-        EXPECT_LT(c.det_ratio_at_failure, 0.1) << to_string(kind) << " at eta " << eta;
+        EXPECT_LT(std::abs(c.det_ratio_at_failure), 1e-6) << to_string(kind) << " at eta " << eta;
       }
     }
   }
@@ -185,7 +187,9 @@ TEST(StabilityMethods, WhereEachMethodStops) {
   EXPECT_TRUE(run_cell(spec_for(LoadKind::torque), 0.3, 0.2).ok);
   EXPECT_FALSE(run_cell(spec_for(LoadKind::torque, "classical"), 0.3, 0.2).ok);
   // Fig. 12 plane: the axial force fails through det M changing sign; the symmetric form does not.
-  EXPECT_EQ(run_cell(spec_for(LoadKind::axial), 0.3, 1.6).failure, "singular_mass");
+  const Cell axial = run_cell(spec_for(LoadKind::axial), 0.3, 1.6);
+  EXPECT_EQ(axial.failure, "singular_mass");
+  EXPECT_LT(std::abs(axial.det_ratio_at_failure), 1e-6) << "the accepted state is at the sign change";
   EXPECT_TRUE(run_cell(spec_for(LoadKind::axial, "present-sym"), 0.3, 1.6).ok);
 }
 

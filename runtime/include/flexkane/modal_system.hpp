@@ -119,7 +119,11 @@ class ModalSystem {
   std::vector<double> work_dy_, work_fp_, work_fm_;
   // Structured solve: C(q) - C0 = sum_k q_k (C(e_k) - C0) (M1 is linear in q, the first-order
   // truncation), so Z = M0^-1 (C(q) - C0) = sum_k q_k Z_k with Z_k precomputed; plain loops.
-  std::vector<double> Zk_;     // [k][r + n j], k over the elastic coordinates
+  std::vector<double> Zk_;  // [k][r + n j], k over the elastic coordinates
+  // The (k, j) with a nonzero column j of Z_k, as k * 3 + j: C(q) is linear in each q_k but
+  // only in some rigid columns (q1 in the v2 and w3 columns, q2 in the v1 and w3 columns), and
+  // skipping exact zeros leaves every sum bit-identical.
+  std::vector<int> Zk_columns_;
   std::vector<double> M0inv_rows_;  // M0^-1, row-major n x n
   std::vector<double> Z_flat_, y_flat_;
 };
@@ -140,6 +144,10 @@ class CondensedStretch {
   std::vector<double> expand(double t, const double* yr);
   std::vector<double> reduce(const std::vector<double>& y) const;
   const Failure& failure() const { return failure_; }
+  void clear_failure() {
+    failure_ = {};
+    sys_.clear_failure();
+  }
   long rhs_evaluations() const { return rhs_evals_; }
   long newton_iterations() const { return newton_; }
 
