@@ -161,8 +161,6 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
       info.mass_rigid_columns(e.data(), c_.data(), Ck.data());
       const Eigen::MatrixXd Z = M0inv_ * (Ck - C0_);
       std::copy(Z.data(), Z.data() + n * 3, Zk_.begin() + static_cast<long>(k) * n * 3);
-      for (int j = 0; j < 3; ++j)
-        if ((Ck.col(j) - C0_.col(j)).cwiseAbs().maxCoeff() != 0.0) Zk_columns_.push_back(3 * k + j);
       e[k] = 2.0;
       C2.setZero();
       info.mass_rigid_columns(e.data(), c_.data(), C2.data());
@@ -202,16 +200,14 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
       // M = M0 + dC E^T with dC = C(q) - C0 and E^T picking the rigid accelerations:
       // M^-1 f = y - Z K^-1 y_r,  y = M0^-1 f,  Z = M0^-1 dC = sum_k q_k Z_k,  K = I + E^T Z
       // (Woodbury), and det M / det M0 = det K (matrix determinant lemma): it must stay > 0.
-      const int n3 = 3 * n;
       double* Z = Z_flat_.data();
       double* yv = y_flat_.data();
+      const int ne = n - 3, n3 = 3 * n;
       std::fill(Z, Z + n3, 0.0);
-      for (const int kj : Zk_columns_) {
-        const int k = kj / 3, j = kj - 3 * k;
+      for (int k = 0; k < ne; ++k) {
         const double qk = q[k];
-        const double* Zkj = Zk_.data() + static_cast<std::size_t>(k) * n3 + static_cast<std::size_t>(j) * n;
-        double* Zj = Z + static_cast<std::size_t>(j) * n;
-        for (int i = 0; i < n; ++i) Zj[i] += qk * Zkj[i];
+        const double* Zk = Zk_.data() + static_cast<std::size_t>(k) * n3;
+        for (int i = 0; i < n3; ++i) Z[i] += qk * Zk[i];
       }
       const double* Mi = M0inv_rows_.data();
       const double* fv = f_.data();

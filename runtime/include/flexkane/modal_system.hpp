@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -118,12 +119,9 @@ class ModalSystem {
   mutable Eigen::MatrixXd J_, D_, Jk_, dfdu_;
   std::vector<double> work_dy_, work_fp_, work_fm_;
   // Structured solve: C(q) - C0 = sum_k q_k (C(e_k) - C0) (M1 is linear in q, the first-order
-  // truncation), so Z = M0^-1 (C(q) - C0) = sum_k q_k Z_k with Z_k precomputed; plain loops.
-  std::vector<double> Zk_;  // [k][r + n j], k over the elastic coordinates
-  // The (k, j) with a nonzero column j of Z_k, as k * 3 + j: C(q) is linear in each q_k but
-  // only in some rigid columns (q1 in the v2 and w3 columns, q2 in the v1 and w3 columns), and
-  // skipping exact zeros leaves every sum bit-identical.
-  std::vector<int> Zk_columns_;
+  // truncation), so Z = M0^-1 (C(q) - C0) = sum_k q_k Z_k with Z_k precomputed; plain loops
+  // over all three columns (skipping the exact-zero ones measured more instructions at 2x3).
+  std::vector<double> Zk_;          // [k][r + n j], k over the elastic coordinates
   std::vector<double> M0inv_rows_;  // M0^-1, row-major n x n
   std::vector<double> Z_flat_, y_flat_;
 };
