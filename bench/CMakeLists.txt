@@ -28,3 +28,17 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fe/CMakeLists.txt)
   add_subdirectory(fe)
 endif()
+
+# A smoke test of the kernel sweep (not a timing assertion): the benchmark binary runs the size
+# sweep over the shipped present sets, and the script fits a growth exponent for each path.
+if(FLEXKANE_BUILD_TESTS)
+  add_test(NAME bench_kernel_sweep_smoke
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kernel_sweep.sh ${PROJECT_BINARY_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/kernel-sweep-smoke --benchmark_filter=^rhs/present_
+                   --benchmark_min_time=0.001)
+  # Five shipped present sets (0x1, 1x2, 2x3, 2x5, 3x5) on each of the four paths.
+  set_tests_properties(bench_kernel_sweep_smoke PROPERTIES
+    LABELS integration
+    ENVIRONMENT FLEXKANE_BENCH_ON_DEMAND=0
+    PASS_REGULAR_EXPRESSION "generated:structured[ ,]+5[ ,].*generic:lu[ ,]+5[ ,]")
+endif()
