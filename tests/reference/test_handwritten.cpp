@@ -71,7 +71,7 @@
 #include "flexkane/modal_integrals.hpp"
 #include "flexkane/modes.hpp"
 #include "handwritten_2x3.hpp"
-#include "state_text.hpp"
+#include "test_support.hpp"
 
 namespace {
 
@@ -83,18 +83,9 @@ constexpr double kTol = 1e-12;
 using Mat8 = Eigen::Matrix<double, n, n>;
 using Vec8 = Eigen::Matrix<double, n, 1>;
 
-unsigned test_seed() {
-  if (const char* s = std::getenv("FLEXKANE_TEST_SEED"))
-    return static_cast<unsigned>(std::strtoul(s, nullptr, 10));
-  return 20020427u;
-}
-
-// Table 1 of the paper.
-struct Beam {
-  const char* name;
-  double rho, E, S, I, L;
-};
-const Beam kBeams[] = {{"Problem 1", 1.2, 70e9, 4e-4, 2e-7, 10.0}, {"Problem 2", 1.0, 1e9, 1e-5, 5e-7, 10.0}};
+using flexkane::reference::Beam;
+using flexkane::reference::kBeams;
+using flexkane::reference::test_seed;
 
 struct Case {
   std::string label;
