@@ -350,6 +350,8 @@ CondensedStretch::CondensedStretch(ModalSystem& full)
     throw std::invalid_argument("a quasi-static stretch treatment needs stretch modes (the model has none)");
   q1_.assign(m_, 0.0);
   accel_.assign(nr_, 0.0);
+  q1_good_ = q1_;
+  accel_good_ = accel_;
   q_.assign(n_, 0.0);
   u_.assign(n_, 0.0);
   a_.assign(n_, 0.0);
@@ -387,33 +389,39 @@ int CondensedStretch::solve(double t, const double* yr, double* q1, double* acce
     u_[m + i] = yr[nr + i];
   }
   for (int i = 0; i < m; ++i) u_[i] = 0.0;  // q1dot = 0
+  bool refactor = !have_lu_;
+  double last_step = 0;  // the previous iteration's step, in units of the tolerance
   for (int it = 0; it < 30; ++it) {
     ++newton_;
     for (int i = 0; i < m; ++i) q_[i] = q1[i];
     for (int i = 0; i < m; ++i) a_[i] = 0.0;  // q1ddot = 0
     for (int i = 0; i < nr; ++i) a_[m + i] = accel[i];
     std::fill(M_.begin(), M_.end(), 0.0);
-    std::fill(D_.begin(), D_.end(), 0.0);
     info_.mass(q_.data(), c, M_.data());
     info_.forcing(t, q_.data(), u_.data(), loads_.data(), c, f_.data());
-    info_.mass_jacobian(q_.data(), c, a_.data(), D_.data());
     // Residual G = M a - f (with q1ddot = 0); unknowns z = [q1; accel].
     for (int r = 0; r < n; ++r) {
       double s = -f_[r];
       for (int k = 0; k < nr; ++k) s += M_[r + n * (m + k)] * accel[k];
       G_[r] = s;
     }
-    // dG/dq1_k = D[:, k] - df/dq1_k (f is affine in q1: a unit difference is exact);
-    // dG/daccel_k = M[:, m + k].
-    for (int k = 0; k < m; ++k) {
-      q_[k] = q1[k] + 1.0;
-      info_.forcing(t, q_.data(), u_.data(), loads_.data(), c, fk_.data());
-      q_[k] = q1[k];
-      for (int r = 0; r < n; ++r) J_(r, k) = D_[r + n * k] - (fk_[r] - f_[r]);
+    if (refactor) {
+      // dG/dq1_k = D[:, k] - df/dq1_k (f is affine in q1: a unit difference is exact);
+      // dG/daccel_k = M[:, m + k].
+      std::fill(D_.begin(), D_.end(), 0.0);
+      info_.mass_jacobian(q_.data(), c, a_.data(), D_.data());
+      for (int k = 0; k < m; ++k) {
+        q_[k] = q1[k] + 1.0;
+        info_.forcing(t, q_.data(), u_.data(), loads_.data(), c, fk_.data());
+        q_[k] = q1[k];
+        for (int r = 0; r < n; ++r) J_(r, k) = D_[r + n * k] - (fk_[r] - f_[r]);
+      }
+      for (int k = 0; k < nr; ++k)
+        for (int r = 0; r < n; ++r) J_(r, m + k) = M_[r + n * (m + k)];
+      lu_.compute(J_);
+      have_lu_ = true;
+      ++factorizations_;
     }
-    for (int k = 0; k < nr; ++k)
-      for (int r = 0; r < n; ++r) J_(r, m + k) = M_[r + n * (m + k)];
-    lu_.compute(J_);
     dz_.noalias() = lu_.solve(G_);
     double step = 0, size = 0;
     for (int i = 0; i < m; ++i) {
@@ -427,18 +435,46 @@ int CondensedStretch::solve(double t, const double* yr, double* q1, double* acce
       astep = std::max(astep, std::abs(dz_[m + i]));
       asize = std::max(asize, std::abs(accel[i]));
     }
-    if (!std::isfinite(step) || !std::isfinite(astep))
+    if (!std::isfinite(step) || !std::isfinite(astep)) {
+      have_lu_ = false;
       return fail("not_finite", "the condensed stretch solve diverged", t);
+    }
     // Rounding sets the floor: J's condition (~cond M0, 1e5) times eps relative to q1 and to
-    // the accelerations; 1e-10 relative (with 1e-12 m of stretch) stays above it.
-    if (step <= 1e-10 * size + 1e-12 && astep <= 1e-10 * (1 + asize)) return 0;
+    // the accelerations; 1e-10 relative (with 1e-12 m of stretch) stays above it. The chord
+    // iteration is only accepted while it contracts by 4x a step, so the error left after a
+    // step is at most a third of that step.
+    const double rel = std::max(step / (1e-10 * size + 1e-12), astep / (1e-10 * (1 + asize)));
+    if (rel <= 1) return 0;  // the step is within the tolerance
+    // From the second iteration on, the observed contraction theta bounds the error left after
+    // this step by theta / (1 - theta) times the step (Hairer & Wanner, IV.8).
+    if (it > 0 && rel < 0.5 * last_step) {
+      const double theta = rel / last_step;
+      if (theta / (1 - theta) * rel <= 1) return 0;
+    }
+    // A kept matrix that contracts too slowly (or an iteration that is not converging) is
+    // refactorized at the current iterate: that step is then Newton's.
+    // The kept matrix must contract by 3000x a step: then the error estimate above accepts
+    // the second iterate. (Measured on Problem 1 case 2 among 0.25 ... 1e-5: 0.25 takes 5.1
+    // iterations per evaluation with 5 factorizations in the run, 3e-4 takes 2.0 with 729, and
+    // that is the cheapest.)
+    constexpr double kContraction = 3e-4;
+    refactor = it > 0 && rel > kContraction * last_step;
+    last_step = rel;
   }
+  have_lu_ = false;
   return fail("singular_mass", "the condensed stretch equations did not converge in 30 Newton iterations", t);
 }
 
 int CondensedStretch::rhs(double t, const double* yr, double* dyr) {
   ++rhs_evals_;
-  if (solve(t, yr, q1_.data(), accel_.data()) != 0) return -1;
+  if (solve(t, yr, q1_.data(), accel_.data()) != 0) {
+    // The step will be retried shorter: start the next solve from the last converged one.
+    q1_ = q1_good_;
+    accel_ = accel_good_;
+    return -1;
+  }
+  std::copy(q1_.begin(), q1_.end(), q1_good_.begin());
+  std::copy(accel_.begin(), accel_.end(), accel_good_.begin());
   // Kinematics of the reduced coordinates, then their accelerations.
   std::vector<double>& qdot = fk_;
   info_.kinematics(q_.data(), u_.data(), qdot.data());

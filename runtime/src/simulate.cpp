@@ -298,7 +298,10 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
   x["mass_solve"] = to_string(sys.mass_solve());
   x["jacobian_evals"] = sys.jacobian_evaluations();
   x["stretch_treatment"] = scene.stretch_treatment;
-  if (condensed) x["condensed_newton_iterations"] = condensed->newton_iterations();
+  if (condensed) {
+    x["condensed_newton_iterations"] = condensed->newton_iterations();
+    x["condensed_factorizations"] = condensed->factorizations();
+  }
   if (!result.ok) {
     x["t_failed"] = t_fail;
     std::vector<double> s = full_state(t_last_good, last_good);

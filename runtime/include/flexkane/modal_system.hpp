@@ -131,7 +131,10 @@ class ModalSystem {
 // The state is y_r = [q2, x*, y*, theta, q2dot, v1, v2, w3]. At each evaluation the n
 // equations M(q) udot = f with q1ddot = 0 are solved for [q1; the other accelerations] by
 // Newton's method (they are bilinear: f is affine in q1, M's rigid columns linear in q1),
-// warm-started from the previous solution and iterated to 1e-10 (relative).
+// warm-started from the previous solution and iterated to 1e-10 (relative). The iteration
+// matrix is kept across evaluations (a chord method: it changes slowly along the trajectory)
+// and refactorized when it is missing or the iteration contracts too slowly, so that most
+// evaluations cost two iterations of one mass matrix, one forcing and a triangular solve.
 class CondensedStretch {
  public:
   explicit CondensedStretch(ModalSystem& full);
@@ -148,6 +151,7 @@ class CondensedStretch {
   }
   long rhs_evaluations() const { return rhs_evals_; }
   long newton_iterations() const { return newton_; }
+  long factorizations() const { return factorizations_; }
 
  private:
   int solve(double t, const double* yr, double* q1, double* accel);
@@ -157,8 +161,10 @@ class CondensedStretch {
   const fk_model_info& info_;
   int n_, m_, nr_;
   Failure failure_;
-  long rhs_evals_ = 0, newton_ = 0;
-  std::vector<double> q1_, accel_;  // warm start
+  long rhs_evals_ = 0, newton_ = 0, factorizations_ = 0;
+  bool have_lu_ = false;                      // lu_ holds a factorized iteration matrix
+  std::vector<double> q1_, accel_;            // warm start
+  std::vector<double> q1_good_, accel_good_;  // the last converged solution
   std::vector<double> q_, u_, a_, f_, fk_, loads_, D_, M_;
   Eigen::MatrixXd J_;
   Eigen::VectorXd G_, dz_;
