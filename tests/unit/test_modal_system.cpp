@@ -14,7 +14,9 @@ namespace {
 using flexkane::MassSolve;
 using flexkane::ModalSystem;
 
-flexkane::Scene problem2() { return flexkane::load_scene(std::string(FLEXKANE_SOURCE_DIR) + "/scenes/problem2.toml"); }
+flexkane::Scene problem2() {
+  return flexkane::load_scene(std::string(FLEXKANE_SOURCE_DIR) + "/scenes/problem2.toml");
+}
 
 // A random state of plausible size: M0 is ill-conditioned (cond 9e4 at 2x3 for Problem 2's
 // beam, SPEC), so det M / det M0 moves by ~450 per metre of the first stretch coordinate;
@@ -47,7 +49,8 @@ TEST(ModalSystem, StructuredSolveAgreesWithLu) {
       ASSERT_EQ(b.rhs(1.0, y.data(), db.data()), 0) << b.failure().reason;
       double scale = 0;
       for (double v : db) scale = std::max(scale, std::abs(v));
-      for (int i = 0; i < N; ++i) EXPECT_NEAR(da[i], db[i], 1e-10 * scale) << model << " seed " << seed << " i " << i;
+      for (int i = 0; i < N; ++i)
+        EXPECT_NEAR(da[i], db[i], 1e-10 * scale) << model << " seed " << seed << " i " << i;
     }
   }
   // present-sym: Cholesky against LU.
@@ -105,7 +108,8 @@ TEST(ModalSystem, SingularMassMatrixIsDetected) {
       if (sys.rhs(0.0, y.data(), d.data()) != 0) {
         failed = true;
         EXPECT_EQ(sys.failure().kind, "singular_mass") << model;
-        EXPECT_TRUE(det <= 0 || rc < sys.rcond_floor() || std::string(model) == "present_sym_2x3") << det << " " << rc;
+        EXPECT_TRUE(det <= 0 || rc < sys.rcond_floor() || std::string(model) == "present_sym_2x3")
+            << det << " " << rc;
       } else {
         EXPECT_GT(det, 0) << model << " a = " << a;
       }
@@ -126,6 +130,48 @@ TEST(ModalSystem, LoadsResolveIntoKernelSlots) {
   EXPECT_DOUBLE_EQ(l[1], 0.0);   // Ra1
   EXPECT_DOUBLE_EQ(l[3], 4.0);   // Rn1 = T / 10
   EXPECT_DOUBLE_EQ(l[4], 0.0);
+}
+
+// The condensed stretch solve keeps its iteration matrix across evaluations (a chord method).
+// At states far apart, evaluated in sequence so that every evaluation starts from the previous
+// one's matrix and solution, it must give the accelerations of a fresh solve (a new
+// CondensedStretch, whose first evaluation factorizes at that state), and those must be the
+// full system's at the expanded state, with q1ddot = 0 (1e-8 of the largest derivative).
+TEST(CondensedStretch, KeptMatrixGivesTheFreshSolution) {
+  const auto scene = problem2();
+  for (const char* model : {"present_2x3", "present_sym_2x3", "present_3x5"}) {
+    const fk_model_info* info = flexkane::find_shipped_kernel(model);
+    ASSERT_NE(info, nullptr);
+    ModalSystem sys(*info, scene);
+    flexkane::CondensedStretch kept(sys);
+    const int Nr = kept.dimension();
+    for (unsigned seed = 1; seed <= 6; ++seed) {
+      auto full = random_state(*info, seed);
+      const std::vector<double> yr = kept.reduce(full);
+      std::vector<double> dk(Nr), df(Nr);
+      const double t = 0.3 * seed;
+      ASSERT_EQ(kept.rhs(t, yr.data(), dk.data()), 0)
+          << model << " seed " << seed << ": " << kept.failure().reason;
+      ModalSystem sys2(*info, scene);
+      flexkane::CondensedStretch fresh(sys2);
+      ASSERT_EQ(fresh.rhs(t, yr.data(), df.data()), 0) << fresh.failure().reason;
+      double scale = 0;
+      for (double v : df) scale = std::max(scale, std::abs(v));
+      for (int i = 0; i < Nr; ++i)
+        EXPECT_NEAR(dk[i], df[i], 1e-8 * scale) << model << " seed " << seed << " i " << i;
+      // The full system at the expanded state (q1 solved, q1dot = 0): q1ddot = 0 and the same
+      // accelerations of the other coordinates.
+      const int n = info->n, m = info->n_stretch, nr = n - m;
+      const std::vector<double> y = fresh.expand(t, yr.data());
+      std::vector<double> dy(2 * n);
+      ModalSystem sys3(*info, scene, MassSolve::lu);
+      ASSERT_EQ(sys3.rhs(t, y.data(), dy.data()), 0) << sys3.failure().reason;
+      for (int i = 0; i < m; ++i) EXPECT_NEAR(dy[n + i], 0.0, 1e-8 * scale) << model << " q1ddot " << i;
+      for (int k = 0; k < nr; ++k)
+        EXPECT_NEAR(dy[n + m + k], df[nr + k], 1e-8 * scale) << model << " accel " << k;
+    }
+    EXPECT_LT(kept.factorizations(), kept.newton_iterations()) << model << ": the matrix was never kept";
+  }
 }
 
 }  // namespace
