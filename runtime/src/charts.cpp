@@ -32,8 +32,9 @@ std::string script(const Chart& c, const std::string& terminal, const std::strin
     << "set key " << c.key << " noenhanced\n";
   if (c.xrange) g << "set xrange [" << c.xrange->first << ":" << c.xrange->second << "]\n";
   if (c.yrange) g << "set yrange [" << c.yrange->first << ":" << c.yrange->second << "]\n";
-  if (c.logx) g << "set logscale x\n";
-  if (c.logy) g << "set logscale y\n";
+  // Log axes label decades as 0.001, 1e-05 rather than gnuplot's fixed 0.0010000.
+  if (c.logx) g << "set logscale x\nset format x '%g'\n";
+  if (c.logy) g << "set logscale y\nset format y '%g'\n";
   if (c.equal_axes) g << "set size ratio -1\n";
   for (const auto& e : c.extra) g << e << "\n";
   g << "plot ";
