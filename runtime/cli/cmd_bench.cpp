@@ -57,7 +57,7 @@ int run_bench_runs(const BenchArgs& a) {
       s.integrator.atol = st.rtol * 1e-2;
       SimulateOptions o;
       o.kernels = kernel_options(true);
-      o.mass_health = false;  // the per-sample LU is not part of the integration
+      o.mass_health = false;  // no det/rcond columns (the rcond floor is still checked per sample)
       RunResult best;
       for (int k = 0; k < std::max(1, a.repeat); ++k) {
         RunResult r = simulate_modal(s, o);
@@ -132,7 +132,7 @@ int run_bench_accuracy(const AccuracyArgs& a, std::string* table_out = nullptr) 
   ref_scene.fe.elements = a.ref_elements;
   ref_scene.fe.time_step = a.ref_step;
   log("reference: FE, " + std::to_string(a.ref_elements) + " elements, step " + num(a.ref_step) + " s ...");
-  const RunResult ref = fe::simulate(ref_scene, {fe::parse_scheme(ref_scene.fe.scheme)});
+  const RunResult ref = fe::simulate(ref_scene);
   if (!ref.ok) {
     std::cerr << "flexkane bench accuracy: the reference FE run failed: " << ref.reason << "\n";
     return kFailed;
@@ -204,7 +204,7 @@ int run_bench_accuracy(const AccuracyArgs& a, std::string* table_out = nullptr) 
         s.fe.time_step = h;
         s.fe.scheme = scheme;
         add("fe", std::to_string(e) + "el dt=" + num(h) + (std::string(scheme) == "energy-momentum" ? " energy-momentum" : ""),
-            fe::simulate(s, {fe::parse_scheme(s.fe.scheme)}));
+            fe::simulate(s));
       }
 
   // work_precision.csv (the contract header), then the Pareto fronts and the chart.

@@ -219,7 +219,7 @@ class Paper {
     RunResult r;
     if (s.method == "fe") {
 #ifdef FLEXKANE_HAVE_FE
-      r = fe::simulate(s, {fe::parse_scheme(s.fe.scheme)});
+      r = fe::simulate(s);
 #else
       r.ok = false;
       r.failure = "unavailable";
@@ -233,9 +233,7 @@ class Paper {
     }
     if (!a_.quiet)
       std::cerr << " " << (r.ok ? "ok" : "failed (" + r.reason + ")") << ", " << fmt(r.wall_s, 3) << " s\n";
-    RunResult stored = r;
-    stored.states.clear();
-    write_run((fs::path(a_.out) / "runs" / key).string(), stored);
+    write_run((fs::path(a_.out) / "runs" / key).string(), r);  // history and summary only
     return runs_.emplace(key, std::move(r)).first->second;
   }
 

@@ -54,7 +54,7 @@ int run_simulate(const SimulateArgs& a) {
   try {
     if (scene.method == "fe") {
 #ifdef FLEXKANE_HAVE_FE
-      result = fe::simulate(scene, {fe::parse_scheme(scene.fe.scheme)});
+      result = fe::simulate(scene);
 #else
       std::cerr << "flexkane: method fe: this build has no FE reference\n";
       return kBadInput;

@@ -114,19 +114,13 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
   rcond_floor_ = scene.integrator.rcond_floor;
   ParameterInputs in{scene.beam.rho,           scene.beam.EA,          scene.beam.EI, scene.beam.L,
                      loads_.torque_location(), loads_.force_location()};
-  p_ = parameter_values(info, modes, in);
+  const std::vector<double> p = parameter_values(info, modes, in);
   c_.assign(static_cast<std::size_t>(std::max(1, info.n_constants)), 0.0);
-  info.constants(p_.data(), c_.data());
+  info.constants(p.data(), c_.data());
 
   const int n = n_;
   M_ = Eigen::MatrixXd::Zero(n, n);
-  M0_ = Eigen::MatrixXd::Zero(n, n);
-  C_ = Eigen::MatrixXd::Zero(n, 3);
-  C0_ = Eigen::MatrixXd::Zero(n, 3);
-  Z_ = Eigen::MatrixXd::Zero(n, 3);
   f_ = Eigen::VectorXd::Zero(n);
-  udot_ = Eigen::VectorXd::Zero(n);
-  y0_ = Eigen::VectorXd::Zero(n);
   loads_buf_ = Eigen::VectorXd::Zero(std::max(1, info.n_loads));
   J_ = Eigen::MatrixXd::Zero(n, 2 * n);
   Jk_ = Eigen::MatrixXd::Zero(n, 2 * n);
@@ -137,16 +131,18 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
   work_fm_ = work_dy_;
 
   const std::vector<double> q0(static_cast<std::size_t>(n), 0.0);
-  info.mass(q0.data(), c_.data(), M0_.data());
-  info.mass_rigid_columns(q0.data(), c_.data(), C0_.data());
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu0(M0_);
+  Eigen::MatrixXd M0 = Eigen::MatrixXd::Zero(n, n), C0 = Eigen::MatrixXd::Zero(n, 3);
+  info.mass(q0.data(), c_.data(), M0.data());
+  info.mass_rigid_columns(q0.data(), c_.data(), C0.data());
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu0(M0);
   const double det0 = lu0.determinant();
   if (!(std::isfinite(det0)) || det0 == 0 || lu0.rcond() < rcond_floor_)
     throw std::invalid_argument(std::string("the mass matrix of ") + info.model +
                                 " is singular at rest for this beam (rcond " + std::to_string(lu0.rcond()) +
                                 ")");
   det0_sign_ = det0 > 0 ? 1 : -1;
-  M0inv_ = lu0.inverse();
+  const Eigen::MatrixXd M0inv = lu0.inverse();
+  det_M0inv_ = M0inv.determinant();  // det M/det M0 = det M * this (mass_health)
   if (solve_ == MassSolve::structured) {
     // Z_k = M0^-1 (C(e_k) - C0) for each elastic coordinate; the rigid coordinates x*, y*,
     // theta do not enter M. Linearity is what the truncation promises: check it here.
@@ -159,24 +155,24 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
       e[k] = 1.0;
       Ck.setZero();
       info.mass_rigid_columns(e.data(), c_.data(), Ck.data());
-      const Eigen::MatrixXd Z = M0inv_ * (Ck - C0_);
+      const Eigen::MatrixXd Z = M0inv * (Ck - C0);
       std::copy(Z.data(), Z.data() + n * 3, Zk_.begin() + static_cast<long>(k) * n * 3);
       e[k] = 2.0;
       C2.setZero();
       info.mass_rigid_columns(e.data(), c_.data(), C2.data());
-      if ((C2 - C0_ - 2.0 * (Ck - C0_)).norm() > 1e-9 * (1.0 + C2.norm()))
+      if ((C2 - C0 - 2.0 * (Ck - C0)).norm() > 1e-9 * (1.0 + C2.norm()))
         throw std::invalid_argument(std::string("the rigid columns of M are not linear in q for model ") +
                                     info.model + "; use mass_solve = lu");
     }
     M0inv_rows_.resize(static_cast<std::size_t>(n * n));
     for (int r = 0; r < n; ++r)
-      for (int s2 = 0; s2 < n; ++s2) M0inv_rows_[r * n + s2] = M0inv_(r, s2);
+      for (int s2 = 0; s2 < n; ++s2) M0inv_rows_[r * n + s2] = M0inv(r, s2);
     Z_flat_.assign(static_cast<std::size_t>(n * 3), 0.0);
     y_flat_.assign(static_cast<std::size_t>(n), 0.0);
   }
   // Factorize once here so the factorizations own their storage before the hot path.
-  lu_.compute(M0_);
-  if (info.mass_symmetric) llt_.compute(M0_);
+  lu_.compute(M0);
+  if (info.mass_symmetric) llt_.compute(M0);
 }
 
 int ModalSystem::fail(const char* kind, std::string reason, double t) {
@@ -269,19 +265,18 @@ int ModalSystem::jacobian(double t, const double* y, double* dfdy, double* dfdt)
   if (rhs(t, y, dy) != 0) return -1;
   const double* q = y;
   const double* u = y + n;
-  // Rows of q': the kinematics Jacobian.
-  Jk_.setZero();
+  // Rows of q': the kinematics Jacobian. (Kernels write only their pattern: the buffers were
+  // zeroed once; J_ is zeroed because D is subtracted from it.) rhs just filled loads_buf_ at t.
   info_.kinematics_jacobian(q, u, Jk_.data());
   // Rows of u': M^-1 ([df/dq | df/du] - [D(udot) | 0]).
-  loads_.evaluate(t, loads_buf_.data());
   J_.setZero();
   info_.forcing_jacobian(t, q, u, loads_buf_.data(), c_.data(), J_.data());
-  D_.setZero();
   info_.mass_jacobian(q, c_.data(), dy + n, D_.data());
   J_.leftCols(n) -= D_;
-  M_.setZero();
-  info_.mass(q, c_.data(), M_.data());
-  lu_.compute(M_);
+  if (solve_ != MassSolve::lu) {  // the LU path of rhs has just factorized M(q)
+    info_.mass(q, c_.data(), M_.data());
+    lu_.compute(M_);
+  }
   dfdu_ = lu_.solve(J_);
   for (int r = 0; r < N; ++r)
     for (int k = 0; k < N; ++k) dfdy[r * N + k] = r < n ? Jk_(r, k) : dfdu_(r - n, k);
@@ -300,11 +295,10 @@ void ModalSystem::outputs(const double* y, double* out) const {
 }
 
 void ModalSystem::mass_health(const double* y, double* det_ratio, double* rcond) const {
-  M_.setZero();
   info_.mass(y, c_.data(), M_.data());
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu(M_);
-  *det_ratio = lu.determinant() * M0inv_.determinant();
-  *rcond = lu.rcond();
+  lu_.compute(M_);
+  *det_ratio = lu_.determinant() * det_M0inv_;
+  *rcond = lu_.rcond();
 }
 
 int ModalSystem::check_conditioning(double t, const double* y, double* det_ratio, double* rcond) {
@@ -318,7 +312,6 @@ int ModalSystem::check_conditioning(double t, const double* y, double* det_ratio
 }
 
 double ModalSystem::mass_smallest_singular_value(const double* y) const {
-  M_.setZero();
   info_.mass(y, c_.data(), M_.data());
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(M_);
   return svd.singularValues().minCoeff();
@@ -396,8 +389,7 @@ int CondensedStretch::solve(double t, const double* yr, double* q1, double* acce
     for (int i = 0; i < m; ++i) q_[i] = q1[i];
     for (int i = 0; i < m; ++i) a_[i] = 0.0;  // q1ddot = 0
     for (int i = 0; i < nr; ++i) a_[m + i] = accel[i];
-    std::fill(M_.begin(), M_.end(), 0.0);
-    info_.mass(q_.data(), c, M_.data());
+    info_.mass(q_.data(), c, M_.data());  // pattern only: M_ was zeroed once
     info_.forcing(t, q_.data(), u_.data(), loads_.data(), c, f_.data());
     // Residual G = M a - f (with q1ddot = 0); unknowns z = [q1; accel].
     for (int r = 0; r < n; ++r) {
@@ -408,7 +400,6 @@ int CondensedStretch::solve(double t, const double* yr, double* q1, double* acce
     if (refactor) {
       // dG/dq1_k = D[:, k] - df/dq1_k (f is affine in q1: a unit difference is exact);
       // dG/daccel_k = M[:, m + k].
-      std::fill(D_.begin(), D_.end(), 0.0);
       info_.mass_jacobian(q_.data(), c, a_.data(), D_.data());
       for (int k = 0; k < m; ++k) {
         q_[k] = q1[k] + 1.0;

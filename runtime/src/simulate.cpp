@@ -36,7 +36,7 @@ const gsl_odeiv2_step_type* stepper_type(const std::string& name) {
 struct Integrated {
   ModalSystem* full;
   CondensedStretch* condensed;  // null: the stretch modes are dynamic
-  std::vector<double> work;     // finite-difference Jacobian of the condensed system
+  std::vector<double> work;     // finite-difference Jacobian of the condensed system, 4 N
 };
 
 // C callbacks: no exception crosses them (rhs never throws). A failed evaluation is
@@ -56,11 +56,12 @@ int jacobian_callback(double t, const double y[], double* dfdy, double dfdt[], v
   // The condensed system has no emitted Jacobian: central differences of its right-hand side.
   CondensedStretch& c = *s->condensed;
   const int N = c.dimension();
-  s->work.assign(static_cast<std::size_t>(4 * N), 0.0);
   double* yp = s->work.data();
   double* fp = yp + N;
   double* fm = fp + N;
   double* f0 = fm + N;
+  // F(y) itself is not needed by the differences; evaluating it first warm-starts the condensed
+  // solve at y and fails early when y itself is bad.
   if (c.rhs(t, y, f0) != 0) return GSL_FAILURE;
   for (int k = 0; k < N; ++k) {
     const double h = 1e-7 * std::max(1.0, std::abs(y[k]));
@@ -126,6 +127,7 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
   std::unique_ptr<CondensedStretch> condensed;
   if (scene.stretch_treatment == "quasi-static") condensed = std::make_unique<CondensedStretch>(sys);
   Integrated integrated{&sys, condensed.get(), {}};
+  if (condensed) integrated.work.assign(static_cast<std::size_t>(4 * condensed->dimension()), 0.0);
   const Failure* failure_record = condensed ? &condensed->failure() : &sys.failure();
 
   const int N = condensed ? condensed->dimension() : sys.dimension();
@@ -182,7 +184,6 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
     if (options.mass_singular_value) row.push_back(sys.mass_smallest_singular_value(state.data()));
     h.add(std::move(row));
     if (options.keep_states) result.states.push_back(state);
-    (void)integrated_state;
     return healthy;
   };
 
@@ -196,39 +197,35 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
   long steps = 0;
   record(0, y);
   long sample = 1;
-  std::string failure, reason;
-  double t_fail = 0;
-  while (failure.empty()) {
+  Failure stop;  // why and when the run stopped; empty kind: it reached t_end
+  while (stop.kind.empty()) {
     const double t_sample = std::min(t_end, static_cast<double>(sample) * dt_out);
     while (next_break < breaks.size() && breaks[next_break] <= t) ++next_break;
     // Stop exactly at the next sample or load breakpoint, whichever comes first.
     const double target = next_break < breaks.size() ? std::min(t_sample, breaks[next_break]) : t_sample;
     while (t < target) {
-      // The records hold the latest failed evaluation of this step's attempts, if any.
-      if (condensed) condensed->clear_failure();
-      sys.clear_failure();
+      // The record holds the latest failed evaluation of this step's attempts, if any
+      // (clearing the condensed system's clears the full one's too).
+      if (condensed)
+        condensed->clear_failure();
+      else
+        sys.clear_failure();
       const int status = gsl_odeiv2_evolve_apply(evolve, control, step, &gsys, &t, target, &hstep, y.data());
-      const Failure rejected = *failure_record;
+      const Failure& rejected = *failure_record;
       if (status != GSL_SUCCESS) {
         // GSL halved the step down to rounding and every attempt failed.
-        if (!rejected.kind.empty()) {
-          failure = rejected.kind;
-          reason = rejected.reason + " (every step down to rounding met it)";
-          t_fail = rejected.t;
-        } else {
-          failure = hstep < scene.integrator.step_floor ? "step_floor" : "gsl";
-          reason = std::string("GSL: ") + gsl_strerror(status);
-          t_fail = t;
-        }
+        if (!rejected.kind.empty())
+          stop = {rejected.kind, rejected.reason + " (every step down to rounding met it)", rejected.t};
+        else
+          stop = {hstep < scene.integrator.step_floor ? "step_floor" : "gsl",
+                  std::string("GSL: ") + gsl_strerror(status), t};
         break;
       }
       ++steps;
       bool finite = true;
       for (double v : y) finite = finite && std::isfinite(v);
       if (!finite) {
-        failure = "not_finite";
-        reason = "the state is not finite";
-        t_fail = t;
+        stop = {"not_finite", "the state is not finite", t};
         break;
       }
       last_good = y;
@@ -239,30 +236,23 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
         std::ostringstream o;
         o << "the step size fell to " << hstep << " s, below the floor " << scene.integrator.step_floor
           << " s";
-        if (!rejected.kind.empty()) {
-          failure = rejected.kind;
-          reason = rejected.reason + " just ahead of the accepted state (" + o.str() + ")";
-          t_fail = rejected.t;
-        } else {
-          failure = "step_floor";
-          reason = o.str();
-          t_fail = t;
-        }
+        if (!rejected.kind.empty())
+          stop = {rejected.kind, rejected.reason + " just ahead of the accepted state (" + o.str() + ")",
+                  rejected.t};
+        else
+          stop = {"step_floor", o.str(), t};
         break;
       }
       if (steps >= scene.integrator.step_budget) {
-        failure = "step_budget";
-        reason = "the step budget of " + std::to_string(scene.integrator.step_budget) + " steps is spent";
-        t_fail = t;
+        stop = {"step_budget",
+                "the step budget of " + std::to_string(scene.integrator.step_budget) + " steps is spent", t};
         break;
       }
     }
-    if (!failure.empty()) break;
+    if (!stop.kind.empty()) break;
     if (t >= t_sample) {
       if (!record(t_sample, y)) {
-        failure = sys.failure().kind;
-        reason = sys.failure().reason;
-        t_fail = t_sample;
+        stop = {sys.failure().kind, sys.failure().reason, t_sample};
         break;
       }
       if (options.progress) options.progress(t);
@@ -274,14 +264,14 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
   result.cpu_s = thread_cpu_seconds() - cpu0;
   result.steps = steps;
   result.rhs_evals = condensed ? condensed->rhs_evaluations() : sys.rhs_evaluations();
-  if (failure.empty()) {
+  if (stop.kind.empty()) {
     result.ok = true;
     result.t_reached = t_end;
   } else {
     result.ok = false;
-    result.failure = failure;
+    result.failure = stop.kind;
     std::ostringstream o;
-    o << reason << " at t = " << t_fail << " s";
+    o << stop.reason << " at t = " << stop.t << " s";
     result.reason = o.str();
     result.t_reached = t;
     // Keep what was computed: the last accepted state, if it is past the last sample.
@@ -303,7 +293,7 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
     x["condensed_factorizations"] = condensed->factorizations();
   }
   if (!result.ok) {
-    x["t_failed"] = t_fail;
+    x["t_failed"] = stop.t;
     std::vector<double> s = full_state(t_last_good, last_good);
     double o7[FK_N_OUTPUTS];
     sys.outputs(s.data(), o7);

@@ -427,7 +427,7 @@ std::string scheme_name(Scheme s) {
   return s == Scheme::energy_momentum ? "energy-momentum" : "generalized-alpha";
 }
 
-RunResult simulate(const Scene& scene) { return simulate(scene, Options{}); }
+RunResult simulate(const Scene& scene) { return simulate(scene, Options{parse_scheme(scene.fe.scheme)}); }
 
 RunResult simulate(const Scene& scene, const Options& options) {
   validate(scene);

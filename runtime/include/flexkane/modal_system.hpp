@@ -89,14 +89,11 @@ class ModalSystem {
   long rhs_evaluations() const { return rhs_evals_; }
   long jacobian_evaluations() const { return jac_evals_; }
   double rcond_floor() const { return rcond_floor_; }
-  void set_rcond_floor(double f) { rcond_floor_ = f; }
 
   // The kernel's load vector at time t (N m, N).
   void loads_at(double t, double* loads) const { loads_.evaluate(t, loads); }
 
-  const std::vector<double>& parameters() const { return p_; }
   const std::vector<double>& constants() const { return c_; }
-  const Eigen::MatrixXd& mass_at_rest() const { return M0_; }
 
  private:
   int fail(const char* kind, std::string reason, double t);
@@ -105,17 +102,17 @@ class ModalSystem {
   int n_;
   MassSolve solve_;
   KernelLoads loads_;
-  std::vector<double> p_, c_;
+  std::vector<double> c_;  // the kernels' constants (from the parameters)
   double rcond_floor_ = 1e-13;
   Failure failure_;
   long rhs_evals_ = 0, jac_evals_ = 0;
 
   // Preallocated work (mutable: const queries reuse it).
-  mutable Eigen::MatrixXd M_, M0_, M0inv_, C_, C0_, Z_;
-  mutable Eigen::VectorXd f_, udot_, y0_, loads_buf_;
+  mutable Eigen::MatrixXd M_;
+  mutable Eigen::VectorXd f_, loads_buf_;
   mutable Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
   mutable Eigen::LLT<Eigen::MatrixXd> llt_;
-  double det0_sign_ = 1;
+  double det0_sign_ = 1, det_M0inv_ = 1;
   mutable Eigen::MatrixXd J_, D_, Jk_, dfdu_;
   std::vector<double> work_dy_, work_fp_, work_fm_;
   // Structured solve: C(q) - C0 = sum_k q_k (C(e_k) - C0) (M1 is linear in q, the first-order

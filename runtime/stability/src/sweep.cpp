@@ -104,7 +104,7 @@ Cell run_cell(const StabilitySpec& spec, double eta, double load_bar, const Kern
     RunResult r;
     if (spec.method == "fe") {
 #ifdef FLEXKANE_STABILITY_HAVE_FE
-      r = fe::simulate(scene, {fe::parse_scheme(scene.fe.scheme)});
+      r = fe::simulate(scene);
 #else
       throw std::invalid_argument("this build has no FE reference");
 #endif

@@ -28,16 +28,16 @@
 
 namespace flexkane::fe {
 
-// Runs a scene with scene.fe settings (elements, rho_infinity, time_step, adaptive, newton_tol,
-// newton_max_iterations). The history has the contract columns, then: omega (rad/s, rate of the
+// Runs a scene with scene.fe settings (scheme, elements, rho_infinity, time_step, adaptive,
+// newton_tol, newton_max_iterations). The history has the contract columns, then: omega (rad/s, rate of the
 // left-end cross section), x_cm, y_cm (m, centre of mass in N), kinetic, strain, energy (J),
 // px, py (N s, linear momentum in N), angular_momentum (kg m^2/s, about O* of N, along n3).
 // Throws std::invalid_argument for bad settings; a numerical failure (Newton not converging) is
 // reported in the RunResult (ok = false, failure = "newton") with the history up to the failure.
 RunResult simulate(const Scene& scene);
 
-// Time integration schemes. generalized_alpha is the default (and the only one the scene selects
-// today). energy_momentum is the midpoint rule with a discrete gradient of the strain energy
+// Time integration schemes (scene.fe.scheme; Options override it). generalized_alpha is the
+// default. energy_momentum is the midpoint rule with a discrete gradient of the strain energy
 // (Simo & Tarnow 1992; Gonzalez 1996): it conserves energy and linear and angular momentum exactly
 // once the loads vanish and stays stable at steps where rho_infinity = 1 generalized-alpha blows up,
 // without numerical dissipation; rho_infinity is ignored by it.
