@@ -42,8 +42,6 @@ int CodeGen::add_variable(const ex& e, Variable v) {
   return id;
 }
 
-int CodeGen::add_trig(const ex& fn, Variable v) { return add_variable(fn, std::move(v)); }
-
 
 Poly CodeGen::to_poly(const ex& e, const std::string& where) const {
   Poly p;
@@ -270,7 +268,6 @@ std::string CodeGen::emit(const std::vector<std::pair<std::string, Poly>>& outpu
       temps[id] = name;
     }
   };
-  std::ostringstream assigns;
   for (const auto& [spelling, r] : roots) {
     prepare(r);
     body << "  " << spelling << " = " << print(r, temps) << ";\n";
@@ -281,13 +278,11 @@ std::string CodeGen::emit(const std::vector<std::pair<std::string, Poly>>& outpu
   return pre + body.str();
 }
 
-std::string CodeGen::emit_constants() const {
-  // Building constants may intern nodes, so work on a copy of the generator state.
-  CodeGen copy = *this;
-  copy.constants_phase_ = true;
+std::string CodeGen::emit_constants() {
+  constants_phase_ = true;
   std::vector<std::pair<std::string, Poly>> outs;
   for (std::size_t k = 0; k < constants_.size(); ++k) outs.emplace_back("c[" + std::to_string(k) + "]", constants_[k]);
-  return copy.emit(outs);
+  return emit(outs);
 }
 
 }  // namespace flexkane::gen

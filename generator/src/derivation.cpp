@@ -24,12 +24,6 @@ ex Series::upto(int order) const {
   return r;
 }
 
-Series Series::truncated(int order) const {
-  Series s = *this;
-  for (int k = order + 1; k <= kMaxOrder; ++k) s.c[k] = 0;
-  return s;
-}
-
 Series Series::map(const std::function<ex(const ex&)>& f) const {
   Series s;
   for (int k = 0; k <= kMaxOrder; ++k) s.c[k] = f(c[k]);
@@ -321,7 +315,7 @@ ex Derivation::integrate(const ex& e) {
     }
     ex value;
     if (inners.empty()) {
-      value = params_.integral(modes, {Weight::Kind::power_of_x, xpow}, Location::L);
+      value = params_.integral(modes, {Weight::Kind::power_of_x, xpow, {}}, Location::L);
     } else if (inners.size() == 1) {
       // int_0^L g(x) int_0^x f(xi) dxi dx = int_0^L f(xi) int_xi^L g(x) dx dxi, g = x^n prod modes;
       // for g = x^n the tail is (L^(n+1) - xi^(n+1))/(n+1).
@@ -346,7 +340,7 @@ ex Derivation::at(const ex& e, Location where) {
       case SpatialInfo::Kind::x: m[sym] = params_.property(where); break;
       case SpatialInfo::Kind::mode: m[sym] = params_.point_value(info.factor, where); break;
       case SpatialInfo::Kind::inner:
-        m[sym] = params_.integral({{2, info.j, 1}, {2, info.k, 1}}, {Weight::Kind::power_of_x, 0}, where);
+        m[sym] = params_.integral({{2, info.j, 1}, {2, info.k, 1}}, {Weight::Kind::power_of_x, 0, {}}, where);
         break;
     }
   }

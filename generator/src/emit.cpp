@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "flexkane/generator/codegen.hpp"
@@ -127,24 +128,24 @@ EmittedKernelSet emit_kernel_set(const ModelSpec& spec) {
   for (const auto& row : d.mass) every.insert(every.end(), row.begin(), row.end());
   every.insert(every.end(), d.forcing.begin(), d.forcing.end());
   every.insert(every.end(), d.outputs.begin(), d.outputs.end());
+  // The symbols of a set of expressions, each expression walked once.
+  auto symbols_of = [](auto first, auto last) {
+    std::set<ex, ex_is_less> found;
+    for (; first != last; ++first)
+      for (auto it = first->preorder_begin(); it != first->preorder_end(); ++it)
+        if (is_a<symbol>(*it)) found.insert(*it);
+    return found;
+  };
+  const std::set<ex, ex_is_less> used = symbols_of(every.begin(), every.end());
   std::vector<ParamDesc> params;
-  for (const auto& p : d.params().ordered()) {
-    if (p.kind == ParamDesc::Kind::property) {
-      params.push_back(p);
-      continue;
-    }
-    for (const auto& e : every)
-      if (e.has(p.sym)) {
-        params.push_back(p);
-        break;
-      }
-  }
+  for (const auto& p : d.params().ordered())
+    if (p.kind == ParamDesc::Kind::property || used.count(p.sym)) params.push_back(p);
 
   CodeGen cg;
   const ex st = sin(S.theta), ct = cos(S.theta);
   const std::string qtheta = "q[" + std::to_string(n - 1) + "]";
-  cg.add_trig(st, {"st", VarClass::outer, "const double st = std::sin(" + qtheta + ");"});
-  cg.add_trig(ct, {"ct", VarClass::outer, "const double ct = std::cos(" + qtheta + ");"});
+  cg.add_variable(st, {"st", VarClass::outer, "const double st = std::sin(" + qtheta + ");"});
+  cg.add_variable(ct, {"ct", VarClass::outer, "const double ct = std::cos(" + qtheta + ");"});
   for (std::size_t i = 0; i < S.loads.size(); ++i)
     cg.add_variable(S.loads[i], {"loads[" + std::to_string(i) + "]", VarClass::outer, ""});
   for (int i = n - 3; i < n; ++i) cg.add_variable(S.speeds[i], {"u[" + std::to_string(i) + "]", VarClass::outer, ""});
@@ -194,12 +195,16 @@ EmittedKernelSet emit_kernel_set(const ModelSpec& spec) {
   for (int r = 0; r < n; ++r) e.emplace_back(r, d.forcing[r]);
   kernel("forcing", "f", n, 1, e);
 
-  e.clear();
-  for (int k = 0; k < 2 * n; ++k) {
-    const symbol& v = ex_to<symbol>(k < n ? S.coordinates[k] : S.speeds[k - n]);
-    for (int r = 0; r < n; ++r) e.emplace_back(r + n * k, d.forcing[r].diff(v));
-  }
-  kernel("forcing_jacobian", "J", n, 2 * n, e);
+  // d f / d[coordinates | speeds], column-major n x 2n.
+  auto state_jacobian = [&](const std::vector<ex>& f) {
+    std::vector<std::pair<int, ex>> entries;
+    for (int k = 0; k < 2 * n; ++k) {
+      const symbol& v = ex_to<symbol>(k < n ? S.coordinates[k] : S.speeds[k - n]);
+      for (int r = 0; r < n; ++r) entries.emplace_back(r + n * k, f[r].diff(v));
+    }
+    return entries;
+  };
+  kernel("forcing_jacobian", "J", n, 2 * n, state_jacobian(d.forcing));
 
   e.clear();
   for (int k = 0; k < n; ++k) {
@@ -216,12 +221,7 @@ EmittedKernelSet emit_kernel_set(const ModelSpec& spec) {
   for (int r = 0; r < n; ++r) e.emplace_back(r, d.kinematics[r]);
   kernel("kinematics", "qdot", n, 1, e);
 
-  e.clear();
-  for (int k = 0; k < 2 * n; ++k) {
-    const symbol& v = ex_to<symbol>(k < n ? S.coordinates[k] : S.speeds[k - n]);
-    for (int r = 0; r < n; ++r) e.emplace_back(r + n * k, d.kinematics[r].diff(v));
-  }
-  kernel("kinematics_jacobian", "J", n, 2 * n, e);
+  kernel("kinematics_jacobian", "J", n, 2 * n, state_jacobian(d.kinematics));
 
   e.clear();
   for (int i = 0; i < static_cast<int>(d.outputs.size()); ++i) e.emplace_back(i, d.outputs[i]);
@@ -231,11 +231,11 @@ EmittedKernelSet emit_kernel_set(const ModelSpec& spec) {
   out.flops["constants"] = 0;
 
   // Metadata.
+  std::vector<ex> elastic_columns;
+  for (int r = 0; r < n; ++r) elastic_columns.insert(elastic_columns.end(), d.mass[r].begin(), d.mass[r].end() - 3);
+  const std::set<ex, ex_is_less> in_elastic = symbols_of(elastic_columns.begin(), elastic_columns.end());
   bool elastic_constant = true;
-  for (int r = 0; r < n && elastic_constant; ++r)
-    for (int s = 0; s < n - 3; ++s)
-      for (int k = 0; k < n; ++k)
-        if (d.mass[r][s].has(S.coordinates[k])) elastic_constant = false;
+  for (const ex& q : S.coordinates) elastic_constant = elastic_constant && !in_elastic.count(q);
   bool symmetric = true;
   for (int r = 0; r < n; ++r)
     for (int s = r + 1; s < n; ++s)

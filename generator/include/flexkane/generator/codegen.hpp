@@ -34,7 +34,6 @@ class CodeGen {
  public:
   // Registers variables in the order given; the id is the registration index.
   int add_variable(const GiNaC::ex& e, Variable v);
-  int add_trig(const GiNaC::ex& fn_of_symbol, Variable v);  // sin(theta) or cos(theta)
 
   // Converts an expanded polynomial expression; throws StructureError naming `where` if
   // it meets anything that is not a polynomial in the registered variables.
@@ -43,8 +42,9 @@ class CodeGen {
   // Emits a kernel body: for each (output spelling, polynomial), in order, an assignment;
   // entries whose polynomial is zero are skipped (structurally zero, costs nothing).
   std::string emit(const std::vector<std::pair<std::string, Poly>>& outputs);
-  // The constants kernel body, c[k] = ... in p[...]; call after every emit().
-  std::string emit_constants() const;
+  // The constants kernel body, c[k] = ... in p[...]; call once, after every emit() (it
+  // switches the generator to building constants from the parameters).
+  std::string emit_constants();
   int n_constants() const { return static_cast<int>(constants_.size()); }
   // Floating-point operations of the last emit() (adds and multiplies), for reports.
   int last_flops() const { return last_flops_; }

@@ -31,7 +31,6 @@ class Series {
 
   // The sum of the parts of degree <= order.
   ex upto(int order) const;
-  Series truncated(int order) const;
   Series map(const std::function<ex(const ex&)>& f) const;
 
   Series operator+(const Series& o) const;
@@ -121,7 +120,6 @@ class Derivation {
  public:
   explicit Derivation(const ModelSpec& spec);
 
-  const ModelSpec& spec() const { return spec_; }
   const Symbols& symbols() const { return s_; }
   const ParamRegistry& params() const { return params_; }
 
