@@ -3,6 +3,8 @@
 // reporting, the output contract and input checks.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <functional>
 #include <numbers>
@@ -426,6 +428,8 @@ TEST(FeDynamics, ALoadBetweenUniformNodesGetsANode) {
   const RunResult even = fe::simulate(s);
   ASSERT_TRUE(odd.ok && even.ok);
   EXPECT_EQ(odd.summary()["elements"], 21);
+  const std::vector<double> mesh = fe::make_mesh(10.0, 21, {5.0});  // as simulate builds it
+  EXPECT_NE(std::find(mesh.begin(), mesh.end(), 5.0), mesh.end()) << "no node at the load";
   const std::size_t k = odd.history.rows.size() - 1;
   EXPECT_NEAR(col(odd, k, "tip_lateral"), col(even, k, "tip_lateral"), 1e-5);
   EXPECT_NEAR(col(odd, k, "theta"), col(even, k, "theta"), 1e-6);

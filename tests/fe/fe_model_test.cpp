@@ -225,6 +225,7 @@ TEST(FeModel, MeshPutsANodeAtEveryLoadPoint) {
   EXPECT_THROW(make_mesh(10.0, 2, {1.0, 3.3}), std::invalid_argument);  // 3 pieces, 2 elements
   try {
     make_mesh(10.0, -3);
+    ADD_FAILURE() << "a negative element count was accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("fe.elements"), std::string::npos);
   }

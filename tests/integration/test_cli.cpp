@@ -148,9 +148,10 @@ TEST(Cli, OnDemandKernelTwoConcurrentFirstUses) {
     v.push_back(out.string());
     return v;
   };
-  const pid_t pa = start(args(a), scratch("err-a"), env), pb = start(args(b), scratch("err-b"), env);
-  EXPECT_EQ(wait_for(pa), 0) << read(scratch("err-a"));
-  EXPECT_EQ(wait_for(pb), 0);
+  const fs::path err_a = scratch("err-a"), err_b = scratch("err-b");
+  const pid_t pa = start(args(a), err_a, env), pb = start(args(b), err_b, env);
+  EXPECT_EQ(wait_for(pa), 0) << read(err_a);
+  EXPECT_EQ(wait_for(pb), 0) << read(err_b);
   EXPECT_EQ(read(a / "history.csv"), read(b / "history.csv"));
   const auto ja = nlohmann::json::parse(read(a / "summary.json"));
   EXPECT_EQ(ja["kernel"], "on-demand");

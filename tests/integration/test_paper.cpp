@@ -64,8 +64,9 @@ TEST(Paper, QuickReproductionWritesEveryFigureAndSaneNumbers) {
   EXPECT_TRUE(fs::exists(out / "report.md"));
   EXPECT_TRUE(fs::exists(out / "report.html"));
 
-  // Present against FE, Problem 1 cases 2 and 3: measured 0.9 mm and 1.3 mm over 15 s (tips of
-  // 0.69 m and 0.05 m); 5 mm is the stated tolerance, 3 % of case 3's peak.
+  // Present against FE, Problem 1 cases 2 and 3: measured 0.9 mm and 1.3 mm over the full 15 s
+  // (tips of 0.69 m and 0.05 m; this --quick run stops at 6 s); 5 mm is the stated tolerance,
+  // 0.7 % of case 2's peak and 10 % of case 3's.
   for (const char* fig : {"fig04_problem1_case2.csv", "fig05_problem1_case3.csv"}) {
     const auto rows = read_csv(out / fig);
     ASSERT_GT(rows.size(), 500u);

@@ -150,7 +150,7 @@ TEST(Physics, ConservationAfterTheLoadsEndScalesWithTheTruncation) {
   const char* names[] = {"linear momentum n1", "linear momentum n2", "angular momentum", "energy"};
   for (int i = 0; i < 4; ++i) {
     EXPECT_GT(big[i], 0.0) << names[i];
-    EXPECT_GT(big[i] / small[i], 8.0) << names[i] << ": drift " << big[i] << " at full load, " << small[i] << " at 1/4";
+    EXPECT_GT(big[i] / small[i], 8.0) << names[i] << ": drift " << big[i] << " at 0.1 of the load, " << small[i] << " at 0.025";
   }
   // At the paper's load the drift is still a small fraction of the quantity (measured: P 0.5 %
   // of 12 N s, H 0.9 % of 100 kg m^2/s, E 0.2 % of 139 J); held at twice that.
@@ -171,14 +171,19 @@ TEST(Physics, ClassicalDivergesInProblem1Case1WhilePresentStaysBounded) {
   s.method = "classical";
   const RunResult classical = flexkane::simulate_modal(s);
   const double grown = max_abs(column(classical, "tip_lateral"));
-  EXPECT_TRUE(!classical.ok || grown > 10 * bound) << "classical reached " << grown << " m";
+  // It diverges: the run stops by a divergence criterion (measured: the step collapses at
+  // 3.21 s, tip 0.43 m and growing, against the present method's bounded 0.26 m).
+  EXPECT_FALSE(classical.ok) << "classical reached " << grown << " m and did not diverge";
+  EXPECT_TRUE(classical.failure == "step_floor" || classical.failure == "not_finite") << classical.reason;
+  EXPECT_GT(classical.t_reached, 1.0) << classical.reason;
   EXPECT_GT(grown, bound);
 }
 
 // Mode convergence (Problem 1, cases 1-3): 2 stretch + 3 bending modes (the paper's set)
 // against 3 + 5. Measured differences of the tip deflection, max over time: case 1 0.010 m of
-// 0.27 m, case 2 0.0004 m of 0.69 m, case 3 0.0017 m of 0.05 m; going from 2x5 to 3x5 changes
-// less than 1e-5 m (the third stretch mode adds nothing). The asserts hold each at twice that.
+// 0.27 m, case 2 0.0004 m of 0.69 m, case 3 0.0017 m of 0.05 m (and, measured in the paper
+// report's mode table, not here: 2x5 to 3x5 changes less than 4e-5 m, the third stretch mode adds
+// nothing). The asserts hold each at twice that.
 TEST(Physics, ModeConvergenceProblem1) {
   const double tol[] = {0.02, 0.001, 0.0035};
   for (int c = 1; c <= 3; ++c)
@@ -218,18 +223,20 @@ TEST(Physics, Problem2LargerModeSetsFailForPresentNotForPresentSym) {
   EXPECT_TRUE(sym.ok) << sym.reason;
 }
 
-// The implicit steppers, fed by the generated Jacobians, give the explicit answer.
+// The other steppers give rkf45's answer: the implicit ones (msbdf, rk4imp, bsimp) fed by the
+// generated Jacobians, and the explicit rk8pd and rkck.
 TEST(Physics, ImplicitSteppersAgreeWithRkf45) {
   Scene s = scene("problem1_case3.toml");
   s.output.t_end = 3.0;
   const RunResult ref = flexkane::simulate_modal(s);
+  ASSERT_TRUE(ref.ok) << ref.reason;
   for (const char* st : {"msbdf", "rk4imp", "bsimp", "rk8pd", "rkck"}) {
     s.integrator.stepper = st;
     const RunResult r = flexkane::simulate_modal(s);
     ASSERT_TRUE(r.ok) << st << ": " << r.reason;
     const auto a = column(ref, "tip_lateral"), b = column(r, "tip_lateral");
     for (std::size_t i = 0; i < a.size(); ++i) EXPECT_NEAR(a[i], b[i], 1e-6) << st << " sample " << i;
-    if (std::string(st) == "msbdf" || std::string(st) == "rk4imp") {
+    if (std::string(st) == "msbdf" || std::string(st) == "rk4imp" || std::string(st) == "bsimp") {
       EXPECT_GT(r.extra["jacobian_evals"].get<long>(), 0) << st;
     }
   }

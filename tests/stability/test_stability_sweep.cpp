@@ -195,7 +195,8 @@ TEST(StabilityMethods, WhereEachMethodStops) {
 
 #ifdef FLEXKANE_TEST_HAVE_FE
 // The FE reference has no mass matrix to lose: at a torque four times the paper's axis maximum,
-// where every modal method fails, it integrates (Fig. 11 plane).
+// where the present method fails (as every modal method does, docs/stability.md), it integrates
+// (Fig. 11 plane).
 TEST(StabilityMethods, FeReferencePassesWhereTheModalMethodsFail) {
   const Cell present = run_cell(spec_for(LoadKind::torque), 0.3, 3.2);
   EXPECT_FALSE(present.ok);

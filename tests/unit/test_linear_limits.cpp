@@ -34,7 +34,8 @@ Linearized linearize(const fk_model_info& info, const flexkane::ParameterInputs&
 
 // Generalized eigenvalues K x = w^2 M x, ascending.
 Eigen::VectorXd squared_frequencies(const Eigen::MatrixXd& K, const Eigen::MatrixXd& M) {
-  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (K + K.transpose()), 0.5 * (M + M.transpose()));
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (K + K.transpose()),
+                                                               0.5 * (M + M.transpose()));
   return es.eigenvalues();
 }
 
@@ -76,7 +77,7 @@ TEST(LinearLimits, FreeFreeFrequencies) {
 // A cantilever spun about its root at Omega (hub radius 0): the in-plane bending equations
 // of the present method at w3 = Omega, v = 0 carry Omega^2 (kgB - m22), so the first in-plane
 // frequency is sqrt(flap^2 - gamma^2): 3.5432 (gamma 1), 4.0740 (5), 5.0519 (10). The
-// classical method keeps only -Omega^2 m22: sqrt(3.5160^2 - gamma^2), imaginary past 3.516.
+// classical method keeps only -Omega^2 m22: sqrt((beta_1 L)^4 - gamma^2), imaginary past 3.516.
 // The bending block alone (no stretch rows) is the inextensible beam without Coriolis
 // coupling that the reference values assume.
 TEST(LinearLimits, RotatingCantileverInPlaneFrequencies) {
@@ -94,8 +95,17 @@ TEST(LinearLimits, RotatingCantileverInPlaneFrequencies) {
       if (std::string(model) == "present_2x5") {
         EXPECT_NEAR(std::sqrt(w2[0]), present_ref[g], 2e-3 * present_ref[g]) << "gamma " << gammas[g];
       } else {
-        const double expect = 3.5160 * 3.5160 - gammas[g] * gammas[g];
-        EXPECT_NEAR(w2[0], expect, 2e-3 * std::abs(expect) + 1e-3) << "gamma " << gammas[g];
+        // Classical: k2 and m22 are diagonal (orthogonal cantilever modes) and nothing couples
+        // them, so w^2 = (beta_1 L)^4 - gamma^2 exactly, beta_1 L the first root of
+        // cos b cosh b = -1 (reference-values.md: 1.875104069); the tolerance is the
+        // quadrature's and the eigensolver's rounding.
+        double b1 = 1.875;
+        for (int it = 0; it < 6; ++it)
+          b1 -= (std::cos(b1) * std::cosh(b1) + 1) /
+                (std::cos(b1) * std::sinh(b1) - std::sin(b1) * std::cosh(b1));
+        const double b4 = std::pow(b1, 4);
+        const double expect = b4 - gammas[g] * gammas[g];
+        EXPECT_NEAR(w2[0], expect, 1e-9 * b4) << "gamma " << gammas[g];
         if (gammas[g] > 3.516) {
           EXPECT_LT(w2[0], 0.0) << "classical must lose stiffness past gamma 3.516";
         }

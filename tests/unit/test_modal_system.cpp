@@ -108,8 +108,10 @@ TEST(ModalSystem, SingularMassMatrixIsDetected) {
       if (sys.rhs(0.0, y.data(), d.data()) != 0) {
         failed = true;
         EXPECT_EQ(sys.failure().kind, "singular_mass") << model;
-        EXPECT_TRUE(det <= 0 || rc < sys.rcond_floor() || std::string(model) == "present_sym_2x3")
-            << det << " " << rc;
+        // present: det M/det M0 changed sign (or rcond below the floor); present-sym: Cholesky
+        // failed, so M(q) has a non-positive eigenvalue -- with one eigenvalue crossing zero
+        // between samples, det M/det M0 <= 0 as well.
+        EXPECT_TRUE(det <= 0 || rc < sys.rcond_floor()) << model << " det " << det << " rcond " << rc;
       } else {
         EXPECT_GT(det, 0) << model << " a = " << a;
       }
