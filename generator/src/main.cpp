@@ -32,15 +32,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    flexkane::gen::ModelSpec spec;
-    spec.variant = flexkane::gen::parse_variant(variant);
-    spec.n_stretch = stretch;
-    spec.n_bending = bending;
-    spec.loads = flexkane::gen::parse_loads(loads);
-    const auto set = flexkane::gen::emit_kernel_set(spec);
-    const auto path = flexkane::gen::write_kernel_set(set, out);
-    if (!quiet)
-      std::cout << path << ": derived in " << set.derive_seconds << " s, emitted in " << set.emit_seconds << " s\n";
+    const std::string report = flexkane::gen::generate(variant, stretch, bending, loads, out);
+    if (!quiet) std::cout << report << "\n";
   } catch (const flexkane::gen::SpecError& e) {
     std::cerr << "flexkane-gen: " << e.what() << "\n";
     return 2;

@@ -36,14 +36,8 @@ Runner add_generate_command(CLI::App& app) {
       return kBadInput;
     }
     try {
-      gen::ModelSpec spec;
-      spec.variant = gen::parse_variant(a->variant);
-      spec.n_stretch = a->stretch;
-      spec.n_bending = a->bending;
-      spec.loads = gen::parse_loads(a->loads);
-      const auto set = gen::emit_kernel_set(spec);
-      const auto path = gen::write_kernel_set(set, a->out);
-      if (!a->quiet) std::cout << path << ": derived in " << set.derive_seconds << " s, emitted in " << set.emit_seconds << " s\n";
+      const std::string report = gen::generate(a->variant, a->stretch, a->bending, a->loads, a->out);
+      if (!a->quiet) std::cout << report << "\n";
     } catch (const gen::SpecError& e) {
       std::cerr << "flexkane generate: " << e.what() << "\n";
       return kBadInput;

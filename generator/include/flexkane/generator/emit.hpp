@@ -24,6 +24,13 @@ EmittedKernelSet emit_kernel_set(const ModelSpec& spec);
 // Returns the path of the written source. Throws EmitError naming the path.
 std::string write_kernel_set(const EmittedKernelSet& set, const std::string& out_dir);
 
+// What flexkane-gen and `flexkane generate` do: the spec from the command's words (variant,
+// mode counts, load terms "all" | "none" | "T,Ra,Rn"), emitted and written into out_dir.
+// Returns the report line ("<path>: derived in .. s, emitted in .. s"). Throws SpecError for a
+// bad spec, EmitError when the files cannot be written.
+std::string generate(const std::string& variant, int stretch, int bending, const std::string& loads,
+                     const std::string& out_dir);
+
 // 64-bit FNV-1a, as 16 hex digits: names the model spec in headers and cache keys.
 std::string fnv1a_hex(const std::string& text);
 
