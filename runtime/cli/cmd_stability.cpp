@@ -87,10 +87,7 @@ std::pair<int, int> parse_shard(const std::string& text) {
 }
 
 Direction parse_direction_option(const std::string& s) {
-  if (s == "a1") return Direction::a1;
-  if (s == "a2") return Direction::a2;
-  if (s == "n1") return Direction::n1;
-  if (s == "n2") return Direction::n2;
+  if (const auto d = parse_direction(s)) return *d;
   throw BadInput("--direction: expected a1, a2, n1 or n2; got '" + s + "'");
 }
 

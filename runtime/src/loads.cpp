@@ -68,6 +68,22 @@ void add_breakpoints(const Scene& scene, const TimeHistory& h, std::vector<doubl
 
 }  // namespace
 
+std::string direction_name(Direction d) {
+  switch (d) {
+    case Direction::n1: return "n1";
+    case Direction::n2: return "n2";
+    case Direction::a1: return "a1";
+    case Direction::a2: return "a2";
+  }
+  return "?";
+}
+
+std::optional<Direction> parse_direction(const std::string& name) {
+  for (Direction d : {Direction::n1, Direction::n2, Direction::a1, Direction::a2})
+    if (name == direction_name(d)) return d;
+  return std::nullopt;
+}
+
 double history_value(const TimeHistory& history, double t) { return history_value(nullptr, history, t, 0); }
 
 double load_value(const Scene& scene, const Load& load, double t) {

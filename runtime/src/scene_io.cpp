@@ -107,10 +107,7 @@ class Reader {
 };
 
 Direction parse_direction(const Reader& r, const toml::table& t, const std::string& key, const std::string& v) {
-  if (v == "n1") return Direction::n1;
-  if (v == "n2") return Direction::n2;
-  if (v == "a1") return Direction::a1;
-  if (v == "a2") return Direction::a2;
+  if (const auto d = flexkane::parse_direction(v)) return *d;
   r.fail(t.get("direction"), key, "'" + v + "' is not a direction; expected n1, n2, a1 or a2");
 }
 

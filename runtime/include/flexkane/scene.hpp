@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -112,6 +113,10 @@ struct Scene {
   Output output;
   FeSettings fe;
 };
+
+// A direction's name ("n1", "n2", "a1", "a2") and back; nullopt for any other name.
+std::string direction_name(Direction d);
+std::optional<Direction> parse_direction(const std::string& name);
 
 // Value of a history at time t; a `scaled` history needs the scene (load_value).
 double history_value(const TimeHistory& history, double t);

@@ -24,21 +24,8 @@ std::string num(double v) {
   throw std::invalid_argument(field + ": " + what);
 }
 
-std::string direction_name(Direction d) {
-  switch (d) {
-    case Direction::n1: return "n1";
-    case Direction::n2: return "n2";
-    case Direction::a1: return "a1";
-    case Direction::a2: return "a2";
-  }
-  return "?";
-}
-
-Direction parse_direction(const std::string& s) {
-  if (s == "n1") return Direction::n1;
-  if (s == "n2") return Direction::n2;
-  if (s == "a1") return Direction::a1;
-  if (s == "a2") return Direction::a2;
+Direction direction_from_json(const std::string& s) {
+  if (const auto d = parse_direction(s)) return *d;
   bad("direction", "'" + s + "'; expected a1, a2, n1 or n2");
 }
 
@@ -243,7 +230,7 @@ StabilitySpec spec_from_json(const nlohmann::json& j) {
     s.beam.L = json_number(b, "L");
     s.beam.I_over_S = json_number(b, "I_over_S");
     s.location = json_number(j, "location");
-    s.direction = parse_direction(j.at("direction").get<std::string>());
+    s.direction = direction_from_json(j.at("direction").get<std::string>());
     s.theta0 = json_number(j, "theta0");
     s.load_max = json_number(j, "load_max");
     s.eta_min = json_number(j, "eta_min");
