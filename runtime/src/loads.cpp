@@ -16,7 +16,7 @@ const Load* find_load(const Scene& scene, const std::string& name) {
 }
 
 // scene may be null for every kind but `scaled` (the hot path evaluates resolved histories).
-double history_value(const Scene* scene, const TimeHistory& h, double t, int depth) {
+double history_value(const Scene* scene, const TimeHistory& h, double t) {
   using std::numbers::pi;
   switch (h.kind) {
     case TimeHistory::Kind::cosine_pulse:  // paper Eq. 68, as printed
@@ -42,10 +42,8 @@ double history_value(const Scene* scene, const TimeHistory& h, double t, int dep
     }
     case TimeHistory::Kind::scaled: {
       if (!scene) throw std::invalid_argument("a scaled history needs its scene to be evaluated");
-      if (depth > 16) throw std::runtime_error("load history '" + h.source + "': scaling loop");
-      const Load* src = find_load(*scene, h.source);
-      if (!src) throw std::runtime_error("load history refers to unknown load '" + h.source + "'");
-      return h.factor * history_value(scene, src->history, t, depth + 1);
+      const ResolvedHistory r = resolve_history(*scene, h);
+      return r.factor * history_value(nullptr, *r.history, t);
     }
   }
   return 0.0;
@@ -68,6 +66,18 @@ void add_breakpoints(const Scene& scene, const TimeHistory& h, std::vector<doubl
 
 }  // namespace
 
+ResolvedHistory resolve_history(const Scene& scene, const TimeHistory& history) {
+  ResolvedHistory r{&history, 1.0};
+  for (int depth = 0; r.history->kind == TimeHistory::Kind::scaled; ++depth) {
+    if (depth > 16) throw std::invalid_argument("load history '" + history.source + "': scaling loop");
+    const Load* src = find_load(scene, r.history->source);
+    if (!src) throw std::invalid_argument("load history refers to unknown load '" + r.history->source + "'");
+    r.factor *= r.history->factor;
+    r.history = &src->history;
+  }
+  return r;
+}
+
 std::string direction_name(Direction d) {
   switch (d) {
     case Direction::n1: return "n1";
@@ -84,10 +94,10 @@ std::optional<Direction> parse_direction(const std::string& name) {
   return std::nullopt;
 }
 
-double history_value(const TimeHistory& history, double t) { return history_value(nullptr, history, t, 0); }
+double history_value(const TimeHistory& history, double t) { return history_value(nullptr, history, t); }
 
 double load_value(const Scene& scene, const Load& load, double t) {
-  return history_value(&scene, load.history, t, 0);
+  return history_value(&scene, load.history, t);
 }
 
 std::vector<double> load_breakpoints(const Scene& scene, double t_end) {

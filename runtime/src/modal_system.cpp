@@ -42,18 +42,14 @@ KernelLoads::KernelLoads(const fk_model_info& info, const Scene& scene) : n_slot
   bool have_torque = false, have_force = false;
   for (const Load& l : scene.loads) {
     // Resolve a chain of scaled histories to its source once.
-    const TimeHistory* h = &l.history;
-    double factor = 1;
-    for (int depth = 0; h->kind == TimeHistory::Kind::scaled; ++depth) {
-      if (depth > 16)
-        throw std::invalid_argument("load '" + l.name + "': its scaled history refers back to itself");
-      const Load* src = nullptr;
-      for (const Load& o : scene.loads)
-        if (o.name == h->source) src = &o;
-      if (!src) throw std::invalid_argument("load '" + l.name + "' scales unknown load '" + h->source + "'");
-      factor *= h->factor;
-      h = &src->history;
+    ResolvedHistory resolved{};
+    try {
+      resolved = resolve_history(scene, l.history);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("load '" + l.name + "': " + e.what());
     }
+    const TimeHistory* h = resolved.history;
+    const double factor = resolved.factor;
     const char* slot_name = "T";
     if (l.kind == Load::Kind::torque) {
       if (have_torque && l.location != dT_)

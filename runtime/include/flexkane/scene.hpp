@@ -118,6 +118,15 @@ struct Scene {
 std::string direction_name(Direction d);
 std::optional<Direction> parse_direction(const std::string& name);
 
+// A history with its chain of `scaled` references followed to the source: its value is
+// factor * history_value(*history, t). Throws std::invalid_argument for an unknown source or a
+// loop.
+struct ResolvedHistory {
+  const TimeHistory* history;
+  double factor;
+};
+ResolvedHistory resolve_history(const Scene& scene, const TimeHistory& history);
+
 // Value of a history at time t; a `scaled` history needs the scene (load_value).
 double history_value(const TimeHistory& history, double t);
 // Value of a load's history at time t (resolves `scaled` through the scene's other loads).
