@@ -17,62 +17,27 @@
 #include <vector>
 
 #include "flexkane/fe.hpp"
+#include "flexkane/scene_io.hpp"
 
 namespace {
 
 using namespace flexkane;
 
-Scene problem1(double dT) {
-  Scene s;
-  s.beam.rho = 1.2;
-  s.beam.EA = 70e9 * 4e-4;
-  s.beam.EI = 70e9 * 2e-7;
-  s.beam.L = 10;
-  s.beam.I_over_S = 2e-7 / 4e-4;
-  Load T;
-  T.name = "torque";
-  T.kind = Load::Kind::torque;
-  T.location = dT;
-  T.history.kind = TimeHistory::Kind::cosine_pulse;
-  T.history.amplitude = 150;
-  T.history.t_final = 10;
-  s.loads = {T};
-  s.output.t_end = 15;
-  s.output.interval = 0.01;
+// The paper's problems from the shipped scenes, run with the FE reference.
+Scene shipped(const std::string& file) {
+  Scene s = load_scene(std::string(FLEXKANE_SOURCE_DIR) + "/scenes/" + file);
   s.method = "fe";
   return s;
 }
 
-Scene problem2() {
-  Scene s;
-  s.beam.rho = 1.0;
-  s.beam.EA = 1e9 * 1e-5;
-  s.beam.EI = 1e9 * 5e-7;
-  s.beam.L = 10;
-  s.beam.I_over_S = 5e-7 / 1e-5;
-  Load T;
-  T.name = "torque";
-  T.kind = Load::Kind::torque;
-  T.location = 0;
-  T.history.kind = TimeHistory::Kind::smooth_trapezoid;
-  T.history.amplitude = 40;
-  T.history.t_rise = 2;
-  T.history.t_final = 5;
-  Load R;
-  R.name = "force";
-  R.kind = Load::Kind::force;
-  R.location = 0;
-  R.direction = Direction::n1;
-  R.history.kind = TimeHistory::Kind::scaled;
-  R.history.source = "torque";
-  R.history.factor = 0.1;
-  s.loads = {T, R};
-  s.initial.theta = std::atan2(8.0, 6.0);
-  s.output.t_end = 15;
-  s.output.interval = 0.01;
-  s.method = "fe";
+// Problem 1 with the torque at dT (case 2: 0, case 3: L/2).
+Scene problem1(double dT) {
+  Scene s = shipped("problem1_case2.toml");
+  s.loads[0].location = dT;
   return s;
 }
+
+Scene problem2() { return shipped("problem2.toml"); }
 
 struct Run {
   int elements;

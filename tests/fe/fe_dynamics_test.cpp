@@ -9,12 +9,9 @@
 #include <functional>
 #include <numbers>
 
+#include "fe_scenes.hpp"
 #include "flexkane/fe.hpp"
 
-namespace flexkane::fe_test {
-Scene problem1(double dT);
-Scene problem2();
-}  // namespace flexkane::fe_test
 
 namespace {
 
@@ -411,7 +408,8 @@ TEST(FeDynamics, BadSettingsThrowNamingTheSetting) {
   s.loads[0].location = 11;
   EXPECT_NE(message(s).find("location"), std::string::npos);
   s = problem2();
-  s.loads[1].history.source = "nothing";  // the force scales an unknown load
+  for (Load& l : s.loads)
+    if (l.name == "force") l.history.source = "nothing";  // the force scales an unknown load
   EXPECT_NE(message(s).find("loads.force.history"), std::string::npos);
 }
 

@@ -7,12 +7,9 @@
 
 #include <cmath>
 
+#include "fe_scenes.hpp"
 #include "flexkane/fe.hpp"
 
-namespace flexkane::fe_test {
-Scene problem1(double dT);
-Scene problem2();
-}  // namespace flexkane::fe_test
 
 namespace {
 
