@@ -164,14 +164,7 @@ int run_sweep(const StabilityArgs& a) {
     if (a.has("--threads") && a.threads < 1) throw BadInput("--threads: expected N >= 1; got " + std::to_string(a.threads));
     opt.threads = a.has("--threads") ? a.threads : 0;
     if (a.has("--shard")) std::tie(opt.shard, opt.shards) = parse_shard(a.shard);
-#ifndef FLEXKANE_HAVE_FE
-    if (spec.method == "fe") throw BadInput("--method fe: this build has no FE reference");
-#endif
-    try {
-      validate(spec);
-    } catch (const std::invalid_argument& e) {
-      throw BadInput(e.what());
-    }
+    // The spec itself is validated by run_stability (std::invalid_argument below, exit 2).
   } catch (const BadInput& e) {
     std::cerr << "flexkane stability: " << e.what() << "\n";
     return kBadInput;
