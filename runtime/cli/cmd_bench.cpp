@@ -107,7 +107,7 @@ std::string num(double v) {
   return b;
 }
 
-int run_bench_accuracy(const AccuracyArgs& a, std::string* table_out = nullptr) {
+int run_bench_accuracy(const AccuracyArgs& a, std::vector<std::vector<std::string>>* table_out = nullptr) {
 #ifndef FLEXKANE_HAVE_FE
   std::cerr << "flexkane bench accuracy: this build has no FE reference\n";
   return kBadInput;
@@ -255,9 +255,9 @@ int run_bench_accuracy(const AccuracyArgs& a, std::string* table_out = nullptr) 
   }
   render_chart(c, (fs::path(a.out) / "work_precision").string());
 
-  // Which model reaches an accuracy fastest.
-  std::ostringstream md;
-  md << "| tip accuracy (m) | fastest run | CPU s | fastest FE run | FE CPU s | FE / fastest |\n|---|---|---|---|---|---|\n";
+  // Which model reaches an accuracy fastest: rows (header first), written as Markdown.
+  std::vector<std::vector<std::string>> rows{
+      {"tip accuracy (m)", "fastest run", "CPU s", "fastest FE run", "FE CPU s", "FE / fastest"}};
   double present_floor = INFINITY;
   for (const auto& p : points)
     if (p.ok && p.method == "present") present_floor = std::min(present_floor, p.error_tip);
@@ -271,13 +271,19 @@ int run_bench_accuracy(const AccuracyArgs& a, std::string* table_out = nullptr) 
       if (!fast || p.cpu_s < fast->cpu_s) fast = &p;
       if (p.method == "fe" && (!fast_fe || p.cpu_s < fast_fe->cpu_s)) fast_fe = &p;
     }
-    md << "| " << num(level) << (level == present_floor * 1.2 ? " (1.2 x the present method's best)" : "") << " | "
-       << (fast ? fast->method + " " + fast->setting : "none") << " | " << (fast ? num(fast->cpu_s) : "") << " | "
-       << (fast_fe ? fast_fe->setting : "none within reach") << " | " << (fast_fe ? num(fast_fe->cpu_s) : "") << " | "
-       << (fast && fast_fe ? num(fast_fe->cpu_s / fast->cpu_s) : "") << " |\n";
+    rows.push_back({num(level) + (level == present_floor * 1.2 ? " (1.2 x the present method's best)" : ""),
+                    fast ? fast->method + " " + fast->setting : "none", fast ? num(fast->cpu_s) : "",
+                    fast_fe ? fast_fe->setting : "none within reach", fast_fe ? num(fast_fe->cpu_s) : "",
+                    fast && fast_fe ? num(fast_fe->cpu_s / fast->cpu_s) : ""});
+  }
+  std::ostringstream md;
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    for (const auto& cell : rows[r]) md << "| " << cell << " ";
+    md << "|\n";
+    if (r == 0) md << "|---|---|---|---|---|---|\n";
   }
   write_file_atomic((fs::path(a.out) / "fastest.md").string(), md.str());
-  if (table_out) *table_out = md.str();
+  if (table_out) *table_out = rows;
   else std::cout << md.str();
   return kOk;
 #endif
@@ -285,7 +291,8 @@ int run_bench_accuracy(const AccuracyArgs& a, std::string* table_out = nullptr) 
 
 }  // namespace
 
-int bench_accuracy(const std::string& scene, const std::string& out, bool quick, bool quiet, std::string* table) {
+int bench_accuracy(const std::string& scene, const std::string& out, bool quick, bool quiet,
+                   std::vector<std::vector<std::string>>* table) {
   AccuracyArgs a;
   a.quiet = quiet;
   a.scene = scene;

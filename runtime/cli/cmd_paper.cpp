@@ -705,25 +705,11 @@ int Paper::run() {
         "accuracy. Reproduce one with `flexkane bench accuracy --scene scenes/problem2.toml`.");
   for (const auto& [file, label] : {std::pair{"problem1_case2.toml", "Problem 1 case 2"}, std::pair{"problem2.toml", "Problem 2"}}) {
     if (!a_.quiet) std::cerr << "flexkane paper: work against precision, " << label << " (a few dozen runs) ...\n";
-    std::string table;
+    std::vector<std::vector<std::string>> rows;
     const std::string dir = std::string("work_precision_") + fs::path(file).stem().string();
-    if (bench_accuracy((fs::path(a_.scenes) / file).string(), (fs::path(a_.out) / dir).string(), a_.quick, a_.quiet, &table) == kOk) {
+    if (bench_accuracy((fs::path(a_.scenes) / file).string(), (fs::path(a_.out) / dir).string(), a_.quick, a_.quiet, &rows) == kOk) {
       rep.h(3, label);
       rep.image(dir + "/work_precision.png", std::string("Work against precision, ") + label);
-      std::vector<std::vector<std::string>> rows;
-      std::stringstream ss(table);
-      std::string line;
-      while (std::getline(ss, line)) {
-        if (line.rfind("|---", 0) == 0 || line.empty()) continue;
-        std::vector<std::string> cells;
-        std::stringstream ls(line.substr(1));
-        std::string cell;
-        while (std::getline(ls, cell, '|')) {
-          const auto b = cell.find_first_not_of(' '), e = cell.find_last_not_of(' ');
-          cells.push_back(b == std::string::npos ? "" : cell.substr(b, e - b + 1));
-        }
-        rows.push_back(cells);
-      }
       rep.table(rows);
     }
   }
