@@ -133,13 +133,16 @@ def simulate(scene, out=None, **overrides):
     scene: a path to a scene file, the TOML text of one, or a dict of its tables.
     overrides: the command line's flags by their Python names: method ("present",
       "present-sym", "classical", "fe"), stretch, bending, stretch_treatment, rtol, stepper,
-      mass_solve, elements, fe_step (s), fe_scheme, t_end (s).
+      mass_solve, elements, fe_step (s), fe_scheme, t_end (s), and kernel (a directory that
+      generate() wrote: its kernel set is compiled into the cache and must fit the scene).
     out: a directory to write history.csv and summary.json into (none by default).
 
     Returns a Result; a failed integration is a Result with ok False, not an exception.
     Raises ValueError for bad input, with the command line's message.
     """
     text, is_path, name = _scene_source(scene)
+    if overrides.get("kernel") is not None:
+        overrides["kernel"] = os.fspath(overrides["kernel"])
     return Result(_flexkane.simulate(text, is_path, name, overrides, "" if out is None else os.fspath(out)))
 
 

@@ -56,7 +56,8 @@ void refuse_unknown(const py::dict& kw, const std::set<std::string>& known, cons
 
 // The command line's `simulate` flags, by their Python names (--fe-step is fe_step, ...).
 const std::set<std::string> kSimulateOverrides{"method", "stretch", "bending", "stretch_treatment", "rtol",
-                                               "stepper", "mass_solve", "elements", "fe_step", "fe_scheme", "t_end"};
+                                               "stepper", "mass_solve", "elements", "fe_step", "fe_scheme", "t_end",
+                                               "kernel"};
 
 void apply_overrides(Scene& scene, const py::dict& kw) {
   refuse_unknown(kw, kSimulateOverrides, "simulate");
@@ -72,6 +73,7 @@ void apply_overrides(Scene& scene, const py::dict& kw) {
   if (kw.contains("fe_step")) scene.fe.time_step = keyword<double>(kw, "fe_step", "a number");
   if (kw.contains("fe_scheme")) scene.fe.scheme = keyword<std::string>(kw, "fe_scheme", "a scheme name");
   if (kw.contains("t_end")) scene.output.t_end = keyword<double>(kw, "t_end", "a number");
+  // kernel is not the scene's: simulate() reads it.
 }
 
 KernelOptions kernel_options() {
@@ -101,10 +103,15 @@ py::dict run_result(const RunResult& r) {
 py::dict simulate(const std::string& source, bool is_path, const std::string& name, const py::dict& overrides,
                   const std::string& out) {
   Scene scene;
+  std::string kernel;  // a kernel set written by generate(), as --kernel DIR
   try {
     scene = is_path ? load_scene(source) : parse_scene(source, name);
     apply_overrides(scene, overrides);
     validate_scene(scene);
+    if (overrides.contains("kernel")) {
+      kernel = keyword<std::string>(overrides, "kernel", "a directory");
+      if (scene.method == "fe") throw py::value_error("--kernel: a kernel set is one model; it cannot go with method fe");
+    }
   } catch (const SceneError& e) {
     throw py::value_error(e.what());
   }
@@ -120,6 +127,7 @@ py::dict simulate(const std::string& source, bool is_path, const std::string& na
     } else {
       SimulateOptions opt;
       opt.kernels = kernel_options();
+      opt.kernel_directory = kernel;
       result = simulate_modal(scene, opt);
     }
   } catch (const KernelError& e) {

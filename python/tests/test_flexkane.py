@@ -201,3 +201,34 @@ def test_stability_gives_cells_and_boundary_as_arrays(tmp_path):
         flexkane.stability("twist")
     p = cli("stability", "--load", "twist", "--out", str(tmp_path / "never"))
     assert p.returncode == 2 and p.stderr.strip() == "flexkane stability: " + str(e.value)
+
+
+def test_a_generated_kernel_directory_runs_and_must_fit_the_scene(tmp_path):
+    # `flexkane generate --out DIR` then `flexkane simulate --kernel DIR` (issue 14): compiled into
+    # the cache, checked against the scene, the same run as the shipped set of the same model.
+    kdir = tmp_path / "kernels"
+    p = cli("generate", "--variant", "present", "--stretch", "1", "--bending", "2", "--loads", "T", "--out", str(kdir),
+            "--quiet")
+    assert p.returncode == 0, p.stderr
+    out = tmp_path / "run"
+    p = cli("simulate", P1C2, "--kernel", str(kdir), "--stretch", "1", "--bending", "2", "--t-end", "0.5",
+            "--out", str(out), "--quiet")
+    assert p.returncode == 0, p.stderr
+    r = flexkane.simulate(P1C2, kernel=kdir, stretch=1, bending=2, t_end=0.5)
+    assert r.ok and r.summary["kernel"] == "directory" and r.summary["model"] == "present_1x2_T"
+    assert (out / "history.csv").exists()
+    shipped = flexkane.simulate(P1C2, stretch=1, bending=2, t_end=0.5)  # present_1x2_T is not shipped: the all-loads set
+    assert shipped.summary["kernel"] == "shipped"
+    np.testing.assert_allclose(r.history["tip_lateral"], shipped.history["tip_lateral"], rtol=1e-7, atol=1e-12)
+    # The scene asks for 2x3: refused with what the set holds, by both, nothing written.
+    with pytest.raises(ValueError) as e:
+        flexkane.simulate(P1C2, kernel=kdir)
+    assert "holds present 1x2 (loads T)" in str(e.value)
+    p = cli("simulate", P1C2, "--kernel", str(kdir), "--out", str(tmp_path / "never"))
+    assert p.returncode == 2 and p.stderr.strip() == "flexkane: " + str(e.value)
+    assert not (tmp_path / "never").exists()
+    # Problem 2 has a force along n1: a torque-only set lacks its load term.
+    with pytest.raises(ValueError, match="lacks the load terms Rn"):
+        flexkane.simulate(P2, kernel=kdir, stretch=1, bending=2)
+    with pytest.raises(ValueError, match="expected one fk_<model>.cpp"):
+        flexkane.simulate(P1C2, kernel=tmp_path, stretch=1, bending=2)

@@ -20,7 +20,7 @@ namespace flexkane::cli {
 namespace {
 
 struct SimulateArgs {
-  std::string scene, method, out, stepper, mass_solve, modes, stretch_treatment, fe_scheme;
+  std::string scene, method, out, stepper, mass_solve, modes, stretch_treatment, fe_scheme, kernel;
   double tol = 1e-3;
   int stretch = -1, bending = -1;
   std::optional<int> elements;
@@ -50,6 +50,11 @@ int run_simulate(const SimulateArgs& a) {
     std::cerr << "flexkane: " << e.what() << "\n";
     return kBadInput;
   }
+  if (!a.kernel.empty() && (a.modes == "auto" || scene.method == "fe")) {
+    std::cerr << "flexkane: --kernel: a kernel set is one model; it cannot go with "
+              << (a.modes == "auto" ? "--modes auto" : "method fe") << "\n";
+    return kBadInput;
+  }
   const std::string out = a.out.empty() ? "out/" + fs::path(a.scene).stem().string() + "_" + scene.method : a.out;
   RunResult result;
   try {
@@ -69,6 +74,7 @@ int run_simulate(const SimulateArgs& a) {
                           : a.dense_output == "off"      ? Interpolation::none
                                                          : Interpolation::automatic;
       opt.measure_interpolation = a.measure_interpolation;
+      opt.kernel_directory = a.kernel;
       nlohmann::json selection;
       if (a.modes == "auto") {
         const ModeChoice c = choose_modes(scene, a.tol, opt);
@@ -142,6 +148,7 @@ Runner add_simulate_command(CLI::App& app) {
   sim->add_option("--fe-step", a->fe_step, "FE time step in s (overrides the scene)");
   sim->add_option("--fe-scheme", a->fe_scheme, "generalized-alpha | energy-momentum (overrides the scene)");
   sim->add_option("--t-end", a->t_end, "end time in s (overrides the scene)");
+  sim->add_option("--kernel", a->kernel, "a kernel set written by `flexkane generate --out DIR` (must fit the scene)");
   sim->add_option("--out", a->out, "output directory");
   sim->add_option("--dense-output", a->dense_output,
                   "auto | cubic | quintic | extended: how samples are interpolated inside the steps; off: every "

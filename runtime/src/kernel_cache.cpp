@@ -16,6 +16,7 @@
 #include <mutex>
 #include <sstream>
 
+#include "flexkane/kernel_directory.hpp"
 #include "flexkane/kernels.hpp"
 #include "process.hpp"
 
@@ -113,6 +114,47 @@ Loaded load(const fs::path& so, const std::string& model) {
   return l;
 }
 
+// Compiles `source` (in the private directory `build`) against the ABI header into
+// build/kernel.so, writes the key file last, and renames `build` to `entry` (atomic install).
+void compile_and_install(const fs::path& build, const fs::path& source, const fs::path& entry, const std::string& key,
+                         const std::string& what, const KernelOptions& o) {
+  const std::string name = entry.filename().string();  // <model>-<hash>
+  const fs::path cache = entry.parent_path();
+  int err = 0;
+  int rc = 0;
+  fs::create_directories(build / "include" / "flexkane");
+  write_file(build / "include" / "flexkane" / "kernel_abi.h", flexkane_abi_header_text);
+  const std::string compiler = o.compiler.empty() ? default_compiler() : o.compiler;
+  std::vector<std::string> cc{compiler};
+  for (const auto& f : kernel_compile_flags()) cc.push_back(f);
+  cc.insert(cc.end(), {"-I", (build / "include").string(), "-o", (build / "kernel.so").string(), source.string()});
+  const fs::path cc_log = build / "compile.log";
+  rc = run(cc, cc_log.string(), &err);
+  if (rc != 0)
+    throw KernelError("the compiler '" + compiler + "' failed on " + what + " (" +
+                      (rc < 0 ? std::string(std::strerror(err)) : "exit status " + std::to_string(rc)) +
+                      "); see " + cc_log.string());
+  write_file(build / "key.txt", key);
+
+  // Atomic install: the directory appears whole under its final name, or not at all. If
+  // another process installed the same key first, its entry is as good as ours.
+  std::error_code ec;
+  fs::rename(build, entry, ec);
+  if (ec) {
+    if (fs::exists(entry / "key.txt") && read_file(entry / "key.txt") == key) {
+      fs::remove_all(build, ec);
+    } else {
+      // A stale or broken entry under our name: replace it through a side name.
+      const fs::path stale = cache / (".stale-" + name + "-" + std::to_string(::getpid()));
+      std::error_code e2;
+      fs::rename(entry, stale, e2);
+      fs::rename(build, entry, e2);
+      if (e2) throw KernelError("cannot install the kernels into " + entry.string() + ": " + e2.message());
+      fs::remove_all(stale, e2);
+    }
+  }
+}
+
 std::mutex g_mutex;
 std::map<std::string, const fk_model_info*> g_loaded;  // by cache key hash
 
@@ -201,40 +243,91 @@ const fk_model_info& find_kernel(const KernelRequest& r, const KernelOptions& o)
   const fs::path source = build / r.source_file_name();
   if (!fs::exists(source)) throw KernelError("the generator wrote no " + source.string() + "; see " + gen_log.string());
 
-  fs::create_directories(build / "include" / "flexkane");
-  write_file(build / "include" / "flexkane" / "kernel_abi.h", flexkane_abi_header_text);
-  const std::string compiler = o.compiler.empty() ? default_compiler() : o.compiler;
-  std::vector<std::string> cc{compiler};
-  for (const auto& f : kernel_compile_flags()) cc.push_back(f);
-  cc.insert(cc.end(), {"-I", (build / "include").string(), "-o", (build / "kernel.so").string(), source.string()});
-  const fs::path cc_log = build / "compile.log";
-  rc = run(cc, cc_log.string(), &err);
-  if (rc != 0)
-    throw KernelError("the compiler '" + compiler + "' failed on the kernels of " + r.describe() + " (" +
-                      (rc < 0 ? std::string(std::strerror(err)) : "exit status " + std::to_string(rc)) +
-                      "); see " + cc_log.string());
-  write_file(build / "key.txt", key);
+  compile_and_install(build, source, entry, key, "the kernels of " + r.describe(), o);
+  Loaded l = load(entry / "kernel.so", model);
+  g_loaded.emplace(hash, l.info);
+  return *l.info;
+}
 
-  // Atomic install: the directory appears whole under its final name, or not at all. If
-  // another process installed the same key first, its entry is as good as ours.
+namespace {
+
+// "T", "Ra1", ... among a set's load names.
+bool carries(const fk_model_info& info, const char* name) {
+  for (int i = 0; i < info.n_loads; ++i)
+    if (std::strcmp(info.load_names[i], name) == 0) return true;
+  return false;
+}
+
+std::string holds(const fk_model_info& info) {
+  std::string loads;
+  for (int i = 0; i < info.n_loads; ++i) loads += std::string(loads.empty() ? "" : " ") + info.load_names[i];
+  return std::string(info.variant) + " " + std::to_string(info.n_stretch) + "x" + std::to_string(info.n_bending) +
+         " (loads " + (loads.empty() ? "none" : loads) + ")";
+}
+
+}  // namespace
+
+const fk_model_info& load_kernel_directory(const std::string& directory, const KernelOptions& o) {
   std::error_code ec;
-  fs::rename(build, entry, ec);
-  if (ec) {
-    if (fs::exists(entry / "key.txt") && read_file(entry / "key.txt") == key) {
-      fs::remove_all(build, ec);
-    } else {
-      // A stale or broken entry under our name: replace it through a side name.
-      const fs::path stale = cache / (".stale-" + model + "-" + hash + "-" + std::to_string(::getpid()));
-      std::error_code e2;
-      fs::rename(entry, stale, e2);
-      fs::rename(build, entry, e2);
-      if (e2) throw KernelError("cannot install the kernels into " + entry.string() + ": " + e2.message());
-      fs::remove_all(stale, e2);
-    }
+  if (!fs::is_directory(directory, ec))
+    throw KernelError("kernel set " + directory + ": not a directory (expected what `flexkane generate --out DIR` wrote)");
+  std::vector<fs::path> sources;
+  for (const auto& e : fs::directory_iterator(directory, ec)) {
+    const std::string name = e.path().filename().string();
+    if (e.is_regular_file() && name.rfind("fk_", 0) == 0 && e.path().extension() == ".cpp") sources.push_back(e.path());
+  }
+  if (sources.size() != 1)
+    throw KernelError("kernel set " + directory + ": expected one fk_<model>.cpp (what `flexkane generate --out DIR` writes); found " +
+                      std::to_string(sources.size()));
+  const fs::path source = sources.front();
+  const std::string model = source.stem().string().substr(3);  // fk_<model>.cpp
+  const std::string text = read_file(source);
+  const std::string compiler = o.compiler.empty() ? default_compiler() : o.compiler;
+
+  std::lock_guard<std::mutex> lock(g_mutex);
+  const std::string cache = o.cache_dir.empty() ? default_cache_dir() : o.cache_dir;
+  fs::create_directories(cache, ec);
+  if (ec) throw KernelError("cannot create the kernel cache " + cache + ": " + ec.message());
+  std::ostringstream k;
+  k << "flexkane kernel cache key (a generated kernel directory)\n"
+    << "abi " << FK_ABI_VERSION << "\n"
+    << "model " << model << "\n"
+    << "source " << fnv1a_hex(text) << " " << text.size() << "\n"
+    << "compiler " << compiler << " | " << version_of({compiler}, cache) << "\n"
+    << "flags " << join(kernel_compile_flags()) << "\n";
+  const std::string key = k.str();
+  const std::string hash = fnv1a_hex(key);
+  if (auto it = g_loaded.find(hash); it != g_loaded.end()) return *it->second;
+  const fs::path entry = fs::path(cache) / (model + "-" + hash);
+  if (!(fs::exists(entry / "key.txt") && read_file(entry / "key.txt") == key)) {
+    if (o.log) o.log("compiling the kernel set " + source.string() + " (first use; cached in " + entry.string() + ")");
+    std::string tmpl = (fs::path(cache) / (".build-" + model + "-" + hash + "-XXXXXX")).string();
+    std::vector<char> buf(tmpl.begin(), tmpl.end());
+    buf.push_back('\0');
+    if (!::mkdtemp(buf.data())) throw KernelError("cannot create a build directory in " + cache + ": " + std::strerror(errno));
+    const fs::path build(buf.data());
+    write_file(build / source.filename(), text);  // the source compiled is the one hashed
+    compile_and_install(build, build / source.filename(), entry, key, "the kernel set " + source.string(), o);
   }
   Loaded l = load(entry / "kernel.so", model);
   g_loaded.emplace(hash, l.info);
   return *l.info;
+}
+
+const fk_model_info& load_kernel_directory(const std::string& directory, const KernelRequest& expected,
+                                           const KernelOptions& o) {
+  const fk_model_info& info = load_kernel_directory(directory, o);
+  const bool same_model = expected.variant_name() == info.variant && expected.n_stretch == info.n_stretch &&
+                          expected.n_bending == info.n_bending;
+  std::string missing;
+  if (expected.loads.torque && !carries(info, "T")) missing += " T";
+  if (expected.loads.force_a && !carries(info, "Ra1")) missing += " Ra";
+  if (expected.loads.force_n && !carries(info, "Rn1")) missing += " Rn";
+  if (!same_model || !missing.empty())
+    throw KernelError("kernel set " + directory + " holds " + holds(info) + "; the scene needs " + expected.describe() +
+                      (missing.empty() ? "" : ": it lacks the load terms" + missing) +
+                      (same_model ? "" : ": set the scene's method and modes to the set's (or --method, --stretch, --bending)"));
+  return info;
 }
 
 }  // namespace flexkane

@@ -16,6 +16,9 @@ namespace flexkane {
 
 struct SimulateOptions {
   KernelOptions kernels;
+  // A kernel set written by `flexkane generate --out DIR` to run instead of the shipped or
+  // on-demand one; it must fit the scene (load_kernel_directory in kernel_directory.hpp).
+  std::string kernel_directory;
   // Called now and then with the time reached (s); may be empty.
   std::function<void(double t)> progress;
   // Extra history columns: mass health (det ratio, rcond) at every sample.
