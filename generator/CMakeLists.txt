@@ -7,6 +7,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${FLEXKANE_TEMPLA
 add_library(flexkane_generator
   src/model.cpp
   src/derivation.cpp
+  src/field_model.cpp
   src/codegen.cpp
   src/emit.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/templates_embedded.cpp)

@@ -35,6 +35,7 @@ flexkane_test(test_model_id unit SOURCES unit/test_model_id.cpp LIBS flexkane_ru
 if(FLEXKANE_WITH_GENERATOR)
   flexkane_test(test_derivation unit SOURCES unit/test_derivation.cpp LIBS flexkane_generator)
   flexkane_test(test_kernels_vs_ginac unit SOURCES unit/test_kernels_vs_ginac.cpp LIBS flexkane_generator flexkane_runtime)
+  flexkane_test(test_field_derivation unit SOURCES unit/test_field_derivation.cpp LIBS flexkane_generator)
   # ---- golden
   string(REPLACE ";" "," _fk_models_csv "${FLEXKANE_SHIPPED_MODELS}")
   flexkane_test(test_golden golden SOURCES golden/test_golden.cpp LIBS flexkane_generator)

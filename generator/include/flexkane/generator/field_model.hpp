@@ -1,0 +1,147 @@
+// The field models `consistent` (issue 11) and `nonlinear` (issue 17): Kane's method done
+// pointwise, for kernels that apply a quadrature rule over the span at run time.
+//
+// Nothing of the inertia is truncated. The position of a generic point P of the neutral axis is
+//   r_OP = (x + u1) a1 + u2 a2,   u1 = s - F(x),   F(x) = int_0^x f(u2'(xi)) dxi,
+// with s = sum phi1_i q1_i and u2 = sum phi2_k q2_k, and a foreshortening law f: Eq. 10's
+// f(w) = w^2/2 (consistent) or the exact f(w) = 1 - sqrt(1 - w^2) of an inextensible bending
+// field (nonlinear). The generator derives, as functions of the field values at one point
+// (u2, u2', u2'', s, s', s'', their rates, and the cumulative integrals F, dF/dq2_k and
+// G = qdot2^T (d^2 F/dq2^2) qdot2), the partial velocities v_P,r, the acceleration remainder
+// (a_P with every acceleration zero), the strain-energy density and its gradient, and the load
+// terms; the emitted kernels integrate them over the span:
+//   M_rs = int rho v_P,r . v_P,s dx   (symmetric, positive definite for every q)
+//   f_r  = -int rho a_rem . v_P,r dx - dU/dq_r + T . w_B,r + R . v_Q,r
+// with the nested integrals F, dF/dq2 and G from one cumulative pass (docs/field_models.md).
+#pragma once
+
+#include <ginac/ginac.h>
+
+#include <string>
+#include <vector>
+
+#include "flexkane/generator/model.hpp"
+
+namespace flexkane::gen {
+
+using GiNaC::ex;
+using GiNaC::symbol;
+
+// u1 = s - int_0^x f(u2'): the law f.
+enum class Foreshortening {
+  quadratic,  // f(w) = w^2/2 (Eq. 10)
+  exact,      // f(w) = 1 - sqrt(1 - w^2): |r'| = 1 for s = 0 exactly; needs |u2'| < 1
+  series      // f(w) = w^2/2 + w^4/8: the exact law's series to w^4
+};
+
+// The strain energy U = 1/2 int (EA eps^2 + EI kappa^2) dx per reference length, with the
+// planar measures of the FE reference, eps = |r'| - 1 and kappa = (r' x r'') / |r'|^2.
+enum class StrainMeasure {
+  degree4,  // expanded to degree 4 in the elastic coordinates (the consistent model)
+  exact     // unexpanded (the nonlinear model)
+};
+
+struct FieldSpec {
+  int n_stretch = 2;  // mu1 >= 0
+  int n_bending = 3;  // mu2 >= 1
+  LoadSet loads;
+  Foreshortening foreshortening = Foreshortening::quadratic;
+  StrainMeasure strain = StrainMeasure::degree4;
+  // Gauss-Legendre orders: the outer rule over [0, L]; the inner rule on each panel between
+  // consecutive outer nodes (the cumulative pass, panels [0, x_1], ..., [x_N, L]); the rule over
+  // [0, dR] for the force's point. 0 picks the default for the mode counts.
+  int outer_order = 0, inner_order = 0, force_order = 0;
+};
+
+// Orders the kernels use for a spec (its own, or the defaults).
+int outer_order(const FieldSpec& spec);
+int inner_order(const FieldSpec& spec);
+int force_order(const FieldSpec& spec);
+
+// Gauss-Legendre rule on [0, 1] (nodes ascending), computed in 40-digit arithmetic (CLN) and
+// rounded once, so the emitted numbers do not depend on the machine's libm.
+struct GaussRule {
+  std::vector<double> node, weight;
+};
+const GaussRule& gauss_legendre(int order);
+
+// The symbols of the field values at one point of the span (a quadrature node, the torque's
+// cross section or the force's point), and the mode factors there.
+struct PointSymbols {
+  PointSymbols(const std::string& tag, int n_stretch, int n_bending);
+  symbol x;                                   // m from the left end
+  std::vector<std::vector<symbol>> phi1, phi2;  // [d][i]: d^d phi_i/dx^d at x, d = 0, 1, 2
+  symbol s, s1, s2, u2, w, w2;                // s, s', s'', u2, u2', u2'' at x (m, 1, 1/m)
+  symbol sd, u2d, wd;                         // sdot, u2dot (m/s), u2dot' (1/s)
+  symbol F, Fd, G;                            // F(x) (m), its rate sum_k F_k q2dot_k, and G (1/(m s^2))
+  std::vector<symbol> Fk;                     // F_k = dF/dq2_k (1)
+  symbol c, ic, nr, inr;                      // sqrt(1 - w^2), 1/c; |r'|, 1/|r'|
+};
+
+class FieldDerivation {
+ public:
+  explicit FieldDerivation(const FieldSpec& spec);
+
+  const FieldSpec& spec() const { return spec_; }
+  int n() const { return n_; }
+
+  // Rigid and elastic variables (the ABI's order), loads, properties.
+  symbol theta, xs, ys, v1, v2, w3, v1d, v2d, w3d;
+  std::vector<symbol> q1, q2, q1d, q2d, q1dd, q2dd;
+  symbol T, Ra1, Ra2, Rn1, Rn2;
+  symbol rho, EA, EI, L, dT, dR;
+  std::vector<ex> coordinates, speeds, accelerations, loads;
+
+  PointSymbols node, torque_point, force_point;  // generic quadrature node; x = dT; x = dR
+  symbol A1, A2;  // the acceleration remainder's measure numbers, named for emission
+  // dU/d(field value) at the node, named for emission: s', s'', u2', u2''.
+  symbol E_s1, E_s2, E_w, E_w2;
+
+  // ---- the cumulative pass, at an inner point (field values of `node`)
+  ex foreshortening;        // f(w)
+  ex foreshortening_slope;  // f'(w)
+  ex foreshortening_rate;   // f''(w) wd^2
+  // ---- auxiliary quantities (the kernel computes them before the densities)
+  ex axial_slope;           // 1 + u1' = 1 + s' - f(w)
+  ex stretch_squared;       // |r'|^2 (nr = sqrt of it)
+  // ---- kinematics at the node, measure numbers in A
+  ex position_a1, position_a2;            // r_OP, m
+  ex velocity_a1, velocity_a2;            // v_P, m/s
+  std::vector<ex> partial_velocity_a1, partial_velocity_a2;  // v_P,r
+  ex remainder_a1, remainder_a2;          // a_P with all accelerations zero, m/s^2
+  // ---- densities per unit length at the node
+  std::vector<std::vector<ex>> mass_density;  // rho v_r . v_s (r, s), symmetric
+  std::vector<std::vector<ex>> mass_density_at_rest;  // the same at q = 0
+  std::vector<ex> inertia_force_density;      // -rho (A1, A2) . v_P,r, with A1, A2 the symbols
+  std::vector<ex> elastic_force_density;      // -dU/dq_r density, with E_* the symbols
+  ex strain_energy_density;                   // J/m
+  ex energy_gradient[4];                      // d(density)/d(s', s'', u2', u2'')
+  ex kinetic_energy_density;                  // rho |v|^2 / 2
+  ex momentum_density_a1, momentum_density_a2;  // rho v in A
+  ex angular_momentum_density;                // rho (r_OP x v) . a3 (about O)
+  // ---- loads: generalized active forces, in the symbols of torque_point / force_point
+  std::vector<ex> active_force;  // T . w_B,r + R . v_Q,r
+  ex cross_section_angle_slope[2];  // d psi / d(s', u2') at dT (psi: the section's angle to a1)
+  // ---- equations
+  std::vector<ex> kinematics;    // qdot(q, u)
+
+  // Total derivative of a pointwise expression with respect to a field value of `p`
+  // (s1, s2, w or w2), through the auxiliary symbols c, ic, nr, inr.
+  ex field_derivative(const ex& e, const PointSymbols& p, const symbol& field) const;
+  // The auxiliary symbols' values in terms of the field values (for evaluation in tests).
+  GiNaC::exmap auxiliary_values(const PointSymbols& p) const;
+
+ private:
+  ex f_of(const ex& w, const PointSymbols& p) const;  // f(w) in the symbols of p
+  ex point_position(const PointSymbols& p, int component) const;  // r_OP . a1 or a2
+  ex point_velocity(const PointSymbols& p, int component) const;  // v_P . a1 or a2
+  ex partial_velocity(const ex& v, const PointSymbols& p, int speed) const;  // d v / d u_speed
+  void derive_point_kinematics();
+  void derive_energy();
+  void derive_loads();
+
+  FieldSpec spec_;
+  int n_ = 0;
+};
+
+}  // namespace flexkane::gen

@@ -1,0 +1,399 @@
+#include "flexkane/generator/field_model.hpp"
+
+#include <algorithm>
+#include <map>
+#include <mutex>
+
+#include "flexkane/generator/errors.hpp"
+
+namespace flexkane::gen {
+
+using namespace GiNaC;
+
+// ---------------------------------------------------------------- specs and rules
+
+// The outer rule must integrate products of up to four mode factors; their highest wavenumber
+// grows with the highest mode (about (k - 1/2) pi per L). Four nodes per mode index plus four:
+// 16 for 2x3, 24 for 3x5, 44 for 6x10 (tests/unit/test_field_kernels.cpp converges them against
+// twice the order). The inner panels are short (L / outer), so a fixed order resolves them.
+int outer_order(const FieldSpec& s) {
+  return s.outer_order > 0 ? s.outer_order : 4 + 4 * std::max(s.n_stretch, s.n_bending);
+}
+// With the quadratic law the inner integrals are tabulated once per parameter set (their order
+// costs nothing per evaluation); otherwise they are the pass every evaluation runs.
+int inner_order(const FieldSpec& s) {
+  if (s.inner_order > 0) return s.inner_order;
+  return s.foreshortening == Foreshortening::quadratic ? 12 : 4;
+}
+int force_order(const FieldSpec& s) { return s.force_order > 0 ? s.force_order : outer_order(s); }
+
+const GaussRule& gauss_legendre(int order) {
+  if (order < 1 || order > 400) throw SpecError("Gauss-Legendre order " + std::to_string(order) + ": expected 1..400");
+  static std::mutex m;
+  static std::map<int, GaussRule> cache;
+  std::lock_guard<std::mutex> lock(m);
+  auto it = cache.find(order);
+  if (it != cache.end()) return it->second;
+  // Newton on P_n from the usual first guesses, in 40 digits; then rounded to double once.
+  const long saved = Digits;
+  Digits = 40;
+  GaussRule rule;
+  const numeric eps("1e-36");
+  const numeric pi_n = ex_to<numeric>(evalf(Pi));
+  std::vector<std::pair<double, double>> nodes;
+  for (int i = 1; i <= order; ++i) {
+    numeric x = cos(pi_n * numeric(4 * i - 1, 4 * order + 2));
+    numeric dp = 0;
+    for (int it2 = 0; it2 < 100; ++it2) {
+      numeric p0 = 1, p1 = x;
+      for (int k = 2; k <= order; ++k) {
+        const numeric p2 = (numeric(2 * k - 1) * x * p1 - numeric(k - 1) * p0) / numeric(k);
+        p0 = p1;
+        p1 = p2;
+      }
+      const numeric pn = order == 1 ? x : p1;
+      const numeric pm = order == 1 ? numeric(1) : p0;
+      dp = numeric(order) * (x * pn - pm) / (x * x - 1);
+      const numeric step = pn / dp;
+      x -= step;
+      if (abs(step) < eps) break;
+    }
+    // Recompute P_n' at the converged node for the weight.
+    numeric p0 = 1, p1 = x;
+    for (int k = 2; k <= order; ++k) {
+      const numeric p2 = (numeric(2 * k - 1) * x * p1 - numeric(k - 1) * p0) / numeric(k);
+      p0 = p1;
+      p1 = p2;
+    }
+    const numeric pn = order == 1 ? x : p1, pm = order == 1 ? numeric(1) : p0;
+    dp = numeric(order) * (x * pn - pm) / (x * x - 1);
+    const numeric w = numeric(2) / ((1 - x * x) * dp * dp);
+    // [-1, 1] -> [0, 1]: t = (1 - x)/2 ascends as x descends.
+    nodes.emplace_back(((1 - x) / 2).to_double(), (w / 2).to_double());
+  }
+  Digits = saved;
+  std::sort(nodes.begin(), nodes.end());
+  for (const auto& [t, w] : nodes) {
+    rule.node.push_back(t);
+    rule.weight.push_back(w);
+  }
+  return cache.emplace(order, std::move(rule)).first->second;
+}
+
+// ---------------------------------------------------------------- symbols
+
+namespace {
+std::vector<symbol> make(const std::string& base, int n) {
+  std::vector<symbol> v;
+  for (int i = 1; i <= n; ++i) v.emplace_back(base + std::to_string(i));
+  return v;
+}
+}  // namespace
+
+PointSymbols::PointSymbols(const std::string& tag, int n_stretch, int n_bending)
+    : x("x" + tag),
+      s("s" + tag), s1("s1" + tag), s2("s2" + tag), u2("u2" + tag), w("w" + tag), w2("w2" + tag),
+      sd("sd" + tag), u2d("u2d" + tag), wd("wd" + tag),
+      F("F" + tag), Fd("Fd" + tag), G("G" + tag), Fk(make("F" + tag + "_", n_bending)),
+      c("c" + tag), ic("ic" + tag), nr("nr" + tag), inr("inr" + tag) {
+  for (int d = 0; d < 3; ++d) {
+    phi1.push_back(make("phi1" + std::string(d, 'p') + tag + "_", n_stretch));
+    phi2.push_back(make("phi2" + std::string(d, 'p') + tag + "_", n_bending));
+  }
+}
+
+// ---------------------------------------------------------------- derivation
+
+FieldDerivation::FieldDerivation(const FieldSpec& spec)
+    : theta("theta"), xs("xs"), ys("ys"), v1("v1"), v2("v2"), w3("w3"), v1d("v1d"), v2d("v2d"), w3d("w3d"),
+      q1(make("q1_", spec.n_stretch)), q2(make("q2_", spec.n_bending)),
+      q1d(make("q1d_", spec.n_stretch)), q2d(make("q2d_", spec.n_bending)),
+      q1dd(make("q1dd_", spec.n_stretch)), q2dd(make("q2dd_", spec.n_bending)),
+      T("T"), Ra1("Ra1"), Ra2("Ra2"), Rn1("Rn1"), Rn2("Rn2"),
+      rho("rho"), EA("EA"), EI("EI"), L("L"), dT("dT"), dR("dR"),
+      node("", spec.n_stretch, spec.n_bending),
+      torque_point("T", spec.n_stretch, spec.n_bending),
+      force_point("R", spec.n_stretch, spec.n_bending),
+      A1("A1"), A2("A2"), E_s1("E_s1"), E_s2("E_s2"), E_w("E_w"), E_w2("E_w2"),
+      spec_(spec) {
+  if (spec.n_stretch < 0 || spec.n_stretch > 40 || spec.n_bending < 1 || spec.n_bending > 40)
+    throw SpecError("field model with " + std::to_string(spec.n_stretch) + " stretch and " +
+                    std::to_string(spec.n_bending) + " bending modes: expected 0..40 and 1..40");
+  n_ = spec.n_stretch + spec.n_bending + 3;
+  for (auto& v : q1) coordinates.push_back(v);
+  for (auto& v : q2) coordinates.push_back(v);
+  coordinates.insert(coordinates.end(), {xs, ys, theta});
+  for (auto& v : q1d) speeds.push_back(v);
+  for (auto& v : q2d) speeds.push_back(v);
+  speeds.insert(speeds.end(), {v1, v2, w3});
+  for (auto& v : q1dd) accelerations.push_back(v);
+  for (auto& v : q2dd) accelerations.push_back(v);
+  accelerations.insert(accelerations.end(), {v1d, v2d, w3d});
+  if (spec.loads.torque) loads.push_back(T);
+  if (spec.loads.force_a) loads.insert(loads.end(), {Ra1, Ra2});
+  if (spec.loads.force_n) loads.insert(loads.end(), {Rn1, Rn2});
+
+  derive_point_kinematics();
+  derive_energy();
+  derive_loads();
+}
+
+ex FieldDerivation::f_of(const ex& w, const PointSymbols& p) const {
+  switch (spec_.foreshortening) {
+    case Foreshortening::quadratic: return w * w / 2;
+    case Foreshortening::exact: return 1 - p.c;  // c = sqrt(1 - w^2)
+    case Foreshortening::series: return w * w / 2 + pow(w, 4) / 8;
+  }
+  return 0;
+}
+
+namespace {
+// f'(w) and f''(w) of each law, in the auxiliary symbols c = sqrt(1 - w^2), ic = 1/c.
+ex f_slope(Foreshortening law, const PointSymbols& p) {
+  switch (law) {
+    case Foreshortening::quadratic: return p.w;
+    case Foreshortening::exact: return p.w * p.ic;
+    case Foreshortening::series: return p.w + pow(p.w, 3) / 2;
+  }
+  return 0;
+}
+ex f_curvature(Foreshortening law, const PointSymbols& p) {
+  switch (law) {
+    case Foreshortening::quadratic: return 1;
+    case Foreshortening::exact: return pow(p.ic, 3);
+    case Foreshortening::series: return 1 + 3 * p.w * p.w / 2;
+  }
+  return 0;
+}
+}  // namespace
+
+ex FieldDerivation::field_derivative(const ex& e, const PointSymbols& p, const symbol& v) const {
+  // Auxiliary symbols are functions of the field values: c, ic of w; nr, inr of s', w (and c).
+  // Each rule below is the aux's total derivative, in lower-level symbols only.
+  const ex r1 = 1 + p.s1 - f_of(p.w, p);
+  auto dr1 = [&](const symbol& f) -> ex {
+    if (f == p.s1) return 1;
+    if (f == p.w) return -f_slope(spec_.foreshortening, p);
+    return 0;
+  };
+  const ex dc = v == p.w ? ex(-p.w * p.ic) : ex(0);
+  const ex dic = v == p.w ? ex(p.w * pow(p.ic, 3)) : ex(0);
+  const ex dnr = (r1 * dr1(v) + (v == p.w ? ex(p.w) : ex(0))) * p.inr;
+  const ex dinr = -p.inr * p.inr * dnr;
+  ex r = e.diff(v);
+  if (e.has(p.c)) r += e.diff(p.c) * dc;
+  if (e.has(p.ic)) r += e.diff(p.ic) * dic;
+  if (e.has(p.nr)) r += e.diff(p.nr) * dnr;
+  if (e.has(p.inr)) r += e.diff(p.inr) * dinr;
+  return r.expand();
+}
+
+GiNaC::exmap FieldDerivation::auxiliary_values(const PointSymbols& p) const {
+  GiNaC::exmap m;
+  const ex c = sqrt(1 - p.w * p.w);
+  m[p.c] = c;
+  m[p.ic] = 1 / c;
+  ex r1 = 1 + p.s1 - f_of(p.w, p);
+  r1 = r1.subs(GiNaC::exmap{{p.c, c}});
+  const ex nr = sqrt(r1 * r1 + p.w * p.w);
+  m[p.nr] = nr;
+  m[p.inr] = 1 / nr;
+  return m;
+}
+
+ex FieldDerivation::point_position(const PointSymbols& p, int component) const {
+  // r_OP = (x + u1) a1 + u2 a2, u1 = s - F.
+  return component == 1 ? ex(p.x + p.s - p.F) : ex(p.u2);
+}
+
+ex FieldDerivation::point_velocity(const PointSymbols& p, int component) const {
+  // v_P = v_O + d_A r/dt + w_A x r (Eq. 4 without truncation), u1dot = sdot - Fd.
+  if (component == 1) return (v1 + p.sd - p.Fd - w3 * point_position(p, 2)).expand();
+  return (v2 + p.u2d + w3 * point_position(p, 1)).expand();
+}
+
+ex FieldDerivation::partial_velocity(const ex& e, const PointSymbols& p, int r) const {
+  // The field rates depend on the elastic speeds through the mode factors:
+  // sdot = sum phi1_i q1dot_i, u2dot = sum phi2_k q2dot_k, u2dot' likewise, Fd = sum F_k q2dot_k.
+  const int m = spec_.n_stretch, nb = spec_.n_bending;
+  ex d = e.diff(ex_to<symbol>(speeds[r]));
+  if (r < m) {
+    d += e.diff(p.sd) * p.phi1[0][r];
+  } else if (r < m + nb) {
+    const int k = r - m;
+    d += e.diff(p.u2d) * p.phi2[0][k] + e.diff(p.wd) * p.phi2[1][k] + e.diff(p.Fd) * p.Fk[k];
+  }
+  return d.expand();
+}
+
+void FieldDerivation::derive_point_kinematics() {
+  const PointSymbols& p = node;
+  const int n = n_, m = spec_.n_stretch, nb = spec_.n_bending;
+
+  // Inner (cumulative) densities.
+  foreshortening = f_of(p.w, p);
+  foreshortening_slope = f_slope(spec_.foreshortening, p);
+  foreshortening_rate = (f_curvature(spec_.foreshortening, p) * p.wd * p.wd).expand();
+  axial_slope = (1 + p.s1 - foreshortening).expand();
+  stretch_squared = (axial_slope * axial_slope + p.w * p.w).expand();
+
+  position_a1 = point_position(p, 1);
+  position_a2 = point_position(p, 2);
+  velocity_a1 = point_velocity(p, 1);
+  velocity_a2 = point_velocity(p, 2);
+  partial_velocity_a1.clear();
+  partial_velocity_a2.clear();
+  for (int r = 0; r < n; ++r) {
+    partial_velocity_a1.push_back(partial_velocity(velocity_a1, p, r));
+    partial_velocity_a2.push_back(partial_velocity(velocity_a2, p, r));
+  }
+
+  // a_P = d_A v/dt + w_A x v (Eq. 5 without truncation). Time derivatives by the chain rule;
+  // the field accelerations sdd, u2dd and Fdd = sum F_k q2ddot_k + G stand for their sums.
+  const symbol sdd("sdd"), u2dd("u2dd"), Fdd("Fdd");
+  const std::vector<std::pair<ex, ex>> rates = {
+      {theta, w3}, {v1, v1d}, {v2, v2d}, {w3, w3d}, {p.s, p.sd}, {p.u2, p.u2d}, {p.F, p.Fd},
+      {p.sd, sdd}, {p.u2d, u2dd}, {p.Fd, Fdd}};
+  auto dt = [&](const ex& e) {
+    ex r = 0;
+    for (const auto& [sym, rate] : rates)
+      if (e.has(sym)) r += e.diff(ex_to<symbol>(sym)) * rate;
+    return r.expand();
+  };
+  const ex acc1 = (dt(velocity_a1) - w3 * velocity_a2).expand();
+  const ex acc2 = (dt(velocity_a2) + w3 * velocity_a1).expand();
+  GiNaC::exmap rest{{v1d, 0}, {v2d, 0}, {w3d, 0}, {sdd, 0}, {u2dd, 0}, {Fdd, p.G}};
+  remainder_a1 = acc1.subs(rest).expand();
+  remainder_a2 = acc2.subs(rest).expand();
+
+  // Kane's structure, checked: a_P = sum_s v_P,s udot_s + a_rem once the field accelerations are
+  // written out. (If this failed, M below would not be the coefficient of udot.)
+  ex sum_sdd = 0, sum_u2dd = 0, sum_Fdd = p.G;
+  for (int i = 0; i < m; ++i) sum_sdd += p.phi1[0][i] * q1dd[i];
+  for (int k = 0; k < nb; ++k) {
+    sum_u2dd += p.phi2[0][k] * q2dd[k];
+    sum_Fdd += p.Fk[k] * q2dd[k];
+  }
+  GiNaC::exmap full{{sdd, sum_sdd}, {u2dd, sum_u2dd}, {Fdd, sum_Fdd}};
+  ex check1 = acc1.subs(full) - remainder_a1, check2 = acc2.subs(full) - remainder_a2;
+  for (int s = 0; s < n; ++s) {
+    check1 -= partial_velocity_a1[s] * accelerations[s];
+    check2 -= partial_velocity_a2[s] * accelerations[s];
+  }
+  if (!check1.expand().is_zero() || !check2.expand().is_zero())
+    throw StructureError("field model acceleration", "a_P is not sum_s v_P,s udot_s + a_rem");
+
+  // Densities.
+  GiNaC::exmap at_rest{{p.s, 0}, {p.u2, 0}, {p.F, 0}};
+  for (const auto& f : p.Fk) at_rest[f] = 0;
+  mass_density.assign(n, std::vector<ex>(n, 0));
+  mass_density_at_rest.assign(n, std::vector<ex>(n, 0));
+  for (int r = 0; r < n; ++r)
+    for (int s = r; s < n; ++s) {
+      const ex d = (rho * (partial_velocity_a1[r] * partial_velocity_a1[s] +
+                           partial_velocity_a2[r] * partial_velocity_a2[s])).expand();
+      mass_density[r][s] = mass_density[s][r] = d;
+      mass_density_at_rest[r][s] = mass_density_at_rest[s][r] = d.subs(at_rest).expand();
+    }
+  inertia_force_density.clear();
+  for (int r = 0; r < n; ++r)
+    inertia_force_density.push_back((-rho * (A1 * partial_velocity_a1[r] + A2 * partial_velocity_a2[r])).expand());
+
+  kinetic_energy_density = (rho / 2 * (velocity_a1 * velocity_a1 + velocity_a2 * velocity_a2)).expand();
+  momentum_density_a1 = (rho * velocity_a1).expand();
+  momentum_density_a2 = (rho * velocity_a2).expand();
+  angular_momentum_density = (rho * (position_a1 * velocity_a2 - position_a2 * velocity_a1)).expand();
+
+  kinematics.clear();
+  for (const auto& v : q1d) kinematics.push_back(v);
+  for (const auto& v : q2d) kinematics.push_back(v);
+  kinematics.push_back(v1 * cos(theta) - v2 * sin(theta));
+  kinematics.push_back(v1 * sin(theta) + v2 * cos(theta));
+  kinematics.push_back(w3);
+}
+
+void FieldDerivation::derive_energy() {
+  const PointSymbols& p = node;
+  // u1' = s' - f(u2'), u1'' = s'' - f'(u2') u2''; r' = (1 + u1') a1 + u2' a2 (frame A).
+  const ex r1 = axial_slope;
+  const ex du1 = p.s2 - foreshortening_slope * p.w2;
+  if (spec_.strain == StrainMeasure::exact) {
+    // eps = |r'| - 1, kappa = (r' x r'') / |r'|^2 with nr = |r'|, inr = 1/|r'|.
+    const ex kappa = (r1 * p.w2 - p.w * du1) * p.inr * p.inr;
+    strain_energy_density = (EA / 2 * pow(p.nr - 1, 2) + EI / 2 * pow(kappa, 2)).expand();
+  } else {
+    // The same measures expanded to degree 4 in the elastic coordinates: every field value
+    // scaled by e, the exact expression expanded in e to e^4 (GiNaC's series), e = 1.
+    const symbol e("e_scale");
+    GiNaC::exmap scale{{p.s1, e * p.s1}, {p.s2, e * p.s2}, {p.w, e * p.w}, {p.w2, e * p.w2}};
+    GiNaC::exmap aux = auxiliary_values(p);
+    const ex r1e = r1.subs(aux).subs(scale);
+    const ex du1e = du1.subs(aux).subs(scale);
+    const ex we = e * p.w, w2e = e * p.w2;
+    const ex rr = r1e * r1e + we * we;
+    const ex eps = sqrt(rr) - 1;
+    const ex kappa = (r1e * w2e - we * du1e) / rr;
+    const ex density = EA / 2 * pow(eps, 2) + EI / 2 * pow(kappa, 2);
+    const ex ser = series_to_poly(density.series(e == 0, 5));
+    strain_energy_density = ser.subs(e == 1).expand();
+    for (const symbol& aux_sym : {p.c, p.ic, p.nr, p.inr})
+      if (strain_energy_density.has(aux_sym))
+        throw StructureError("degree-4 strain energy", "an auxiliary symbol remains after the expansion");
+  }
+  const symbol fields[4] = {p.s1, p.s2, p.w, p.w2};
+  for (int j = 0; j < 4; ++j) energy_gradient[j] = field_derivative(strain_energy_density, p, fields[j]);
+
+  const int m = spec_.n_stretch, nb = spec_.n_bending;
+  elastic_force_density.assign(n_, 0);
+  for (int i = 0; i < m; ++i) elastic_force_density[i] = -(E_s1 * p.phi1[1][i] + E_s2 * p.phi1[2][i]);
+  for (int k = 0; k < nb; ++k) elastic_force_density[m + k] = -(E_w * p.phi2[1][k] + E_w2 * p.phi2[2][k]);
+}
+
+void FieldDerivation::derive_loads() {
+  const int n = n_, m = spec_.n_stretch, nb = spec_.n_bending;
+  active_force.assign(n, 0);
+  // Torque T a3 on the cross section at dT: w_B = (w3 + psi') a3, psi the section's angle to
+  // a1 (Euler-Bernoulli: normal to the deformed axis), tan psi = u2' / (1 + u1').
+  if (spec_.loads.torque) {
+    const PointSymbols& p = torque_point;
+    const ex r1 = (1 + p.s1 - f_of(p.w, p)).expand();
+    if (spec_.strain == StrainMeasure::exact) {
+      // d psi = (r1 dw - w dr1) / |r'|^2
+      const ex dr1_ds1 = 1, dr1_dw = -f_slope(spec_.foreshortening, p);
+      cross_section_angle_slope[0] = (-p.w * dr1_ds1 * p.inr * p.inr).expand();
+      cross_section_angle_slope[1] = ((r1 - p.w * dr1_dw) * p.inr * p.inr).expand();
+    } else {
+      // psi = atan(u2' / (1 + u1')) to degree 4, so that T psi' is consistent with the degree-4
+      // energies; its slopes are then of degree 3.
+      const symbol e("e_scale");
+      GiNaC::exmap aux = auxiliary_values(p);
+      GiNaC::exmap scale{{p.s1, e * p.s1}, {p.w, e * p.w}};
+      const ex psi = atan(e * p.w / r1.subs(aux).subs(scale));
+      const ex poly = series_to_poly(psi.series(e == 0, 5)).subs(e == 1).expand();
+      cross_section_angle_slope[0] = poly.diff(p.s1).expand();
+      cross_section_angle_slope[1] = poly.diff(p.w).expand();
+    }
+    for (int i = 0; i < m; ++i) active_force[i] += T * cross_section_angle_slope[0] * p.phi1[1][i];
+    for (int k = 0; k < nb; ++k) active_force[m + k] += T * cross_section_angle_slope[1] * p.phi2[1][k];
+    active_force[n - 1] += T;
+  }
+  // Force R at x = dR: R . v_Q,r with v_Q,r the partial velocities at the force's point.
+  if (spec_.loads.force_a || spec_.loads.force_n) {
+    const PointSymbols& p = force_point;
+    ex R1 = 0, R2 = 0;
+    if (spec_.loads.force_a) {
+      R1 += Ra1;
+      R2 += Ra2;
+    }
+    if (spec_.loads.force_n) {
+      R1 += Rn1 * cos(theta) + Rn2 * sin(theta);
+      R2 += -Rn1 * sin(theta) + Rn2 * cos(theta);
+    }
+    const ex va1 = point_velocity(p, 1), va2 = point_velocity(p, 2);
+    for (int r = 0; r < n; ++r)
+      active_force[r] += R1 * partial_velocity(va1, p, r) + R2 * partial_velocity(va2, p, r);
+  }
+  for (auto& a : active_force) a = a.expand();
+}
+
+}  // namespace flexkane::gen
