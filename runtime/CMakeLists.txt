@@ -6,6 +6,7 @@ add_library(flexkane_core
   src/result.cpp
   src/scene_io.cpp
   src/charts.cpp
+  src/progress.cpp
   src/process.cpp)
 add_library(flexkane::core ALIAS flexkane_core)
 target_include_directories(flexkane_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
@@ -58,5 +59,6 @@ if(TARGET flexkane_fe)
   add_subdirectory(work_precision)
 endif()
 add_subdirectory(paper)
+add_subdirectory(plot)
 
 add_subdirectory(cli)

@@ -22,6 +22,7 @@ Runner add_kernels_command(CLI::App& app);
 Runner add_paper_command(CLI::App& app);
 Runner add_stability_command(CLI::App& app);
 Runner add_bench_command(CLI::App& app);
+Runner add_plot_command(CLI::App& app);
 
 // Kernel options for this executable: on-demand kernels come from `flexkane generate` (this
 // binary) when it has the generator; progress goes to stderr unless quiet.

@@ -42,6 +42,7 @@ int main(int argc, char** argv) {
   add(add_paper_command);
   add(add_stability_command);
   add(add_bench_command);
+  add(add_plot_command);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

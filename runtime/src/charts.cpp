@@ -11,7 +11,52 @@
 namespace flexkane {
 namespace {
 
-std::string quote(const std::string& s) {
+std::string script(const Chart& c, const std::string& terminal, const std::string& output) {
+  std::ostringstream g;
+  g << terminal << "\n"
+    << "set output " << gnuplot_quote(output) << "\n"
+    << "set datafile separator ','\n"
+    << "set title " << gnuplot_quote(c.title) << " noenhanced\n"
+    << "set xlabel " << gnuplot_quote(c.xlabel) << " noenhanced\n"
+    << "set ylabel " << gnuplot_quote(c.ylabel) << " noenhanced\n";
+  if (!c.y2label.empty()) g << "set y2label " << gnuplot_quote(c.y2label) << " noenhanced\nset y2tics\nset ytics nomirror\n";
+  g << "set grid lc rgb '#d0d0d0'\n"
+    << "set key " << c.key << " noenhanced\n";
+  if (c.xrange) g << "set xrange [" << c.xrange->first << ":" << c.xrange->second << "]\n";
+  if (c.yrange) g << "set yrange [" << c.yrange->first << ":" << c.yrange->second << "]\n";
+  // Log axes label decades as 0.001, 1e-05 rather than gnuplot's fixed 0.0010000.
+  if (c.logx) g << "set logscale x\nset format x '%g'\n";
+  if (c.logy) g << "set logscale y\nset format y '%g'\n";
+  if (c.logy2) g << "set logscale y2\nset format y2 '%g'\n";
+  if (c.equal_axes) g << "set size ratio -1\n";
+  for (const auto& e : c.extra) g << e << "\n";
+  g << "plot ";
+  for (std::size_t i = 0; i < c.series.size(); ++i) {
+    const auto& s = c.series[i];
+    g << (i ? ", \\\n     " : "") << gnuplot_quote(s.csv) << (s.every.empty() ? "" : " every " + s.every) << " using "
+      << s.using_ << (s.axes.empty() ? "" : " axes " + s.axes) << " with " << s.style << " title " << gnuplot_quote(s.title);
+  }
+  g << "\n";
+  return g.str();
+}
+
+GnuplotScript chart_script(const Chart& c) {
+  return [c](const std::vector<std::string>& out) {
+    const std::string size = std::to_string(c.width) + "," + std::to_string(c.height);
+    return script(c, "set terminal pngcairo size " + size + " font 'sans,11'", out.at(0)) + "\n" +
+           script(c, "set terminal svg size " + size + " dynamic", out.at(1));
+  };
+}
+
+// NAME.ext -> NAME.tmp.ext (same directory, same extension: gnuplot's terminals do not care).
+std::string temporary_name(const std::string& path) {
+  const std::filesystem::path p(path);
+  return (p.parent_path() / (p.stem().string() + ".tmp" + p.extension().string())).string();
+}
+
+}  // namespace
+
+std::string gnuplot_quote(const std::string& s) {
   std::string q = "\"";
   for (char c : s) {
     if (c == '"' || c == '\\') q += '\\';
@@ -19,35 +64,6 @@ std::string quote(const std::string& s) {
   }
   return q + "\"";
 }
-
-std::string script(const Chart& c, const std::string& terminal, const std::string& output) {
-  std::ostringstream g;
-  g << terminal << "\n"
-    << "set output " << quote(output) << "\n"
-    << "set datafile separator ','\n"
-    << "set title " << quote(c.title) << " noenhanced\n"
-    << "set xlabel " << quote(c.xlabel) << " noenhanced\n"
-    << "set ylabel " << quote(c.ylabel) << " noenhanced\n"
-    << "set grid lc rgb '#d0d0d0'\n"
-    << "set key " << c.key << " noenhanced\n";
-  if (c.xrange) g << "set xrange [" << c.xrange->first << ":" << c.xrange->second << "]\n";
-  if (c.yrange) g << "set yrange [" << c.yrange->first << ":" << c.yrange->second << "]\n";
-  // Log axes label decades as 0.001, 1e-05 rather than gnuplot's fixed 0.0010000.
-  if (c.logx) g << "set logscale x\nset format x '%g'\n";
-  if (c.logy) g << "set logscale y\nset format y '%g'\n";
-  if (c.equal_axes) g << "set size ratio -1\n";
-  for (const auto& e : c.extra) g << e << "\n";
-  g << "plot ";
-  for (std::size_t i = 0; i < c.series.size(); ++i) {
-    const auto& s = c.series[i];
-    g << (i ? ", \\\n     " : "") << quote(s.csv) << " every ::1 using " << s.using_ << " with " << s.style
-      << " title " << quote(s.title);
-  }
-  g << "\n";
-  return g.str();
-}
-
-}  // namespace
 
 bool gnuplot_available() {
   const char* path = std::getenv("PATH");
@@ -59,32 +75,31 @@ bool gnuplot_available() {
   return false;
 }
 
-void render_chart(const Chart& c, const std::string& base) {
+void render_gnuplot(const std::string& base, const std::vector<std::string>& outputs, const GnuplotScript& make_script) {
   namespace fs = std::filesystem;
-  const std::string png = base + ".png", svg = base + ".svg";
-  // Draw into temporary names, then rename: a chart is there whole or not at all.
-  const std::string tmp_png = base + ".tmp.png", tmp_svg = base + ".tmp.svg";
-  const std::string text =
-      script(c, "set terminal pngcairo size " + std::to_string(c.width) + "," + std::to_string(c.height) +
-                    " font 'sans,11'",
-             tmp_png) +
-      "\n" + script(c, "set terminal svg size " + std::to_string(c.width) + "," + std::to_string(c.height) + " dynamic",
-                    tmp_svg);
-  write_file_atomic(base + ".gp", text);
+  // Draw into temporary names, then rename: a picture is there whole or not at all.
+  std::vector<std::string> tmp;
+  for (const auto& o : outputs) tmp.push_back(temporary_name(o));
+  write_file_atomic(base + ".gp", make_script(tmp));
   const int rc = detail::run_process({"gnuplot", base + ".gp"}, base + ".log");
-  if (rc != 0 || !fs::exists(tmp_png) || !fs::exists(tmp_svg))
+  bool all = rc == 0;
+  for (const auto& t : tmp) all = all && fs::exists(t);
+  if (!all) {
+    std::error_code ec;
+    for (const auto& t : tmp) fs::remove(t, ec);
     throw std::runtime_error("gnuplot failed to draw " + base + " (see " + base + ".log" +
                              (rc == -1 ? "; is gnuplot installed?" : "") + ")");
-  fs::rename(tmp_png, png);
-  fs::rename(tmp_svg, svg);
+  }
+  for (std::size_t i = 0; i < outputs.size(); ++i) fs::rename(tmp[i], outputs[i]);
   std::error_code ec;
   fs::remove(base + ".log", ec);
-  // The script as kept names the final files.
-  std::string final_text = text;
-  for (auto [from, to] : {std::pair{tmp_png, png}, std::pair{tmp_svg, svg}}) {
-    for (auto p = final_text.find(from); p != std::string::npos; p = final_text.find(from)) final_text.replace(p, from.size(), to);
-  }
-  write_file_atomic(base + ".gp", final_text);
+  write_file_atomic(base + ".gp", make_script(outputs));  // the script as kept names the final files
+}
+
+void render_chart(const Chart& c, const std::string& base) { render_gnuplot(base, {base + ".png", base + ".svg"}, chart_script(c)); }
+
+void write_chart_script(const Chart& c, const std::string& base) {
+  write_file_atomic(base + ".gp", chart_script(c)({base + ".png", base + ".svg"}));
 }
 
 }  // namespace flexkane

@@ -405,13 +405,15 @@ State initial_state(const Scene& scene, const Model& model) {
 // theta unwrapped against the step's start to stay continuous.
 class Sampler {
  public:
-  Sampler(const Scene& scene, const Model& model, History& history)
+  // states: where to keep q at every sample (null: not kept).
+  Sampler(const Scene& scene, const Model& model, History& history, std::vector<std::vector<double>>* states)
       : model_(model),
         recorder_(history, {.centre_of_mass = true}),
         interval_(scene.output.interval),
         t_tol_(1e-12 * std::max(1.0, scene.output.t_end)),
         n_samples_(static_cast<long>(std::floor(scene.output.t_end / interval_ + 1e-9)) + 1),
-        theta_(scene.initial.theta) {}
+        theta_(scene.initial.theta),
+        states_(states) {}
 
   void record_start(const State& s) {
     double theta = theta_;
@@ -464,6 +466,7 @@ class Sampler {
     s.x_cm = cm[0];
     s.y_cm = cm[1];
     recorder_.record(s);
+    if (states_) states_->emplace_back(q.data(), q.data() + q.size());
   }
 
   const Model& model_;
@@ -471,6 +474,7 @@ class Sampler {
   double interval_, t_tol_;
   long n_samples_, next_sample_ = 0;
   double theta_;  // the continuous angle at the latest accepted step
+  std::vector<std::vector<double>>* states_;
 };
 
 // Step sizes: fixed (t_n = n h exactly, no drift, the last step clipped to t_end), or adaptive
@@ -626,14 +630,18 @@ std::string scheme_name(Scheme s) {
 
 RunResult simulate(const Scene& scene) { return simulate(scene, Options{parse_scheme(scene.fe.scheme)}); }
 
-RunResult simulate(const Scene& scene, const Options& options) {
-  validate(scene);
+Model scene_model(const Scene& scene) {
   std::vector<double> load_points;
   for (const Load& l : scene.loads) load_points.push_back(l.location);
-  const Model model(scene.beam, make_mesh(scene.beam.L, scene.fe.elements, load_points));
+  return Model(scene.beam, make_mesh(scene.beam.L, scene.fe.elements, load_points));
+}
+
+RunResult simulate(const Scene& scene, const Options& options) {
+  validate(scene);
+  const Model model = scene_model(scene);
   RunResult result;
   result.method = "fe";
-  Sampler sampler(scene, model, result.history);
+  Sampler sampler(scene, model, result.history, options.keep_states ? &result.states : nullptr);
   TimeStepper stepper(scene, model, options.scheme);
   State s = initial_state(scene, model);
 

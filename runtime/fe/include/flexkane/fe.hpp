@@ -47,6 +47,7 @@ Scheme parse_scheme(const std::string& name);  // "generalized-alpha" | "energy-
 std::string scheme_name(Scheme scheme);
 struct Options {
   Scheme scheme = Scheme::generalized_alpha;
+  bool keep_states = false;  // RunResult::states: the coordinates q at every history row (shapes)
 };
 RunResult simulate(const Scene& scene, const Options& options);
 
@@ -55,6 +56,10 @@ RunResult simulate(const Scene& scene, const Options& options);
 // shared among the pieces in proportion to their length. Throws std::invalid_argument when
 // elements < 1 or when there are fewer elements than pieces.
 std::vector<double> make_mesh(double L, int elements, const std::vector<double>& required = {});
+
+class Model;
+// The model fe::simulate builds for a scene: scene.fe.elements elements, a node at every load point.
+Model scene_model(const Scene& scene);
 
 // Interpolation data at a point X of the undeformed axis: the element's first coordinate index
 // (it owns q[first .. first+7]) and the Hermite functions H_a, dH_a/dX, d2H_a/dX2 (a = 0..3 for

@@ -1,0 +1,17 @@
+// Internal to the plot module: the parts plot_runs composes.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "flexkane/plot.hpp"
+
+namespace flexkane::plot {
+
+// tip, path, rotation, energy, momentum, mass (+ compare_tip, compare_path for several runs).
+// draw = false: data and scripts only.
+void draw_charts(const std::vector<RunData>& runs, const std::string& out, bool draw, PlotOutcome& outcome);
+// animation.gif and animation_strip.png of runs[0] (other runs with shapes drawn beside it).
+void draw_animation(const std::vector<RunData>& runs, const PlotOptions& options, bool draw, PlotOutcome& outcome);
+
+}  // namespace flexkane::plot
