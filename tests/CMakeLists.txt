@@ -57,6 +57,10 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/stability/CMakeLists.txt)
   add_subdirectory(stability)
 endif()
 
+flexkane_test(test_plot integration SOURCES integration/test_plot.cpp LIBS flexkane_plot)
+target_compile_definitions(test_plot PRIVATE FLEXKANE_EXE="$<TARGET_FILE:flexkane>")
+add_dependencies(test_plot flexkane)
+
 flexkane_test(test_paper integration SOURCES integration/test_paper.cpp)
 target_compile_definitions(test_paper PRIVATE FLEXKANE_EXE="$<TARGET_FILE:flexkane>")
 add_dependencies(test_paper flexkane)

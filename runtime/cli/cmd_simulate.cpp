@@ -10,6 +10,8 @@
 #include "commands.hpp"
 #include "flexkane/result.hpp"
 #include "flexkane/mode_selection.hpp"
+#include "flexkane/plot.hpp"
+#include "flexkane/progress.hpp"
 #include "flexkane/scene_io.hpp"
 #include "flexkane/simulate.hpp"
 #ifdef FLEXKANE_HAVE_FE
@@ -19,6 +21,8 @@
 namespace flexkane::cli {
 namespace {
 
+constexpr int kShapePoints = 21;  // stations along the beam in shape.csv
+
 struct SimulateArgs {
   std::string scene, method, out, stepper, mass_solve, modes, stretch_treatment, fe_scheme, kernel;
   double tol = 1e-3;
@@ -27,6 +31,7 @@ struct SimulateArgs {
   double rtol = -1, t_end = -1, fe_step = -1;
   std::string dense_output = "auto";
   bool quiet = false, measure_interpolation = false;
+  bool shape = false, plot = false;  // shape.csv and loads.csv; --plot also draws (implies shape)
 };
 
 int run_simulate(const SimulateArgs& a) {
@@ -57,17 +62,19 @@ int run_simulate(const SimulateArgs& a) {
   }
   const std::string out = a.out.empty() ? "out/" + fs::path(a.scene).stem().string() + "_" + scene.method : a.out;
   RunResult result;
+  const bool want_shape = a.shape || a.plot;
+  KernelOptions kernels = kernel_options(a.quiet);
   try {
     if (scene.method == "fe") {
 #ifdef FLEXKANE_HAVE_FE
-      result = fe::simulate(scene);
+      result = fe::simulate(scene, fe::Options{fe::parse_scheme(scene.fe.scheme), want_shape});
 #else
       std::cerr << "flexkane: method fe: this build has no FE reference\n";
       return kBadInput;
 #endif
     } else {
       SimulateOptions opt;
-      opt.kernels = kernel_options(a.quiet);
+      opt.kernels = kernels;
       opt.interpolation = a.dense_output == "cubic"      ? Interpolation::cubic
                           : a.dense_output == "quintic"  ? Interpolation::quintic
                           : a.dense_output == "extended" ? Interpolation::extended
@@ -75,6 +82,7 @@ int run_simulate(const SimulateArgs& a) {
                                                          : Interpolation::automatic;
       opt.measure_interpolation = a.measure_interpolation;
       opt.kernel_directory = a.kernel;
+      opt.keep_states = want_shape;
       nlohmann::json selection;
       if (a.modes == "auto") {
         const ModeChoice c = choose_modes(scene, a.tol, opt);
@@ -118,9 +126,23 @@ int run_simulate(const SimulateArgs& a) {
   }
   try {
     write_run(out, result);
+    if (want_shape)
+      plot::write_shape_files(out, scene, result, plot::run_shape(scene, result, kShapePoints, kernels));
   } catch (const std::exception& e) {
     std::cerr << "flexkane: " << e.what() << "\n";
     return kFailed;
+  }
+  if (a.plot) {
+    try {
+      plot::PlotOptions po;
+      po.out_dir = (std::filesystem::path(out) / "plots").string();
+      const plot::PlotOutcome o = plot::plot_runs({plot::read_run(out)}, po);
+      for (const auto& n : o.notices) std::cerr << "flexkane: note: " << n << "\n";
+      if (!a.quiet) std::cerr << "flexkane: drew " << o.files.size() << " files into " << po.out_dir << "\n";
+    } catch (const std::exception& e) {
+      std::cerr << "flexkane: plotting " << out << ": " << e.what() << "\n";
+      return kFailed;
+    }
   }
   if (!a.quiet)
     std::cerr << "flexkane: " << (result.ok ? "ok" : "FAILED: " + result.reason) << "; " << result.steps << " steps, "
@@ -157,6 +179,8 @@ Runner add_simulate_command(CLI::App& app) {
   sim->add_flag("--measure-interpolation", a->measure_interpolation,
                 "measure the interpolation error at every sample (summary: interpolation_error; slow)");
   sim->add_flag("--quiet", a->quiet, "no progress or summary line");
+  sim->add_flag("--shape", a->shape, "also write shape.csv (the deformed beam at every sample) and loads.csv");
+  sim->add_flag("--plot", a->plot, "also draw the run into DIR/plots (as flexkane plot DIR does; implies --shape)");
   return [a] { return run_simulate(*a); };
 }
 

@@ -1,0 +1,261 @@
+// `flexkane plot` and `simulate --plot` (issue 18; docs in README "Pictures of a run"): every
+// shipped scene draws its charts and its animation without gnuplot errors, with the expected
+// files and frame counts, modal and FE alike; --compare overlays and differences; without
+// gnuplot the data and scripts are written with a one-line notice; bad arguments exit 2 with a
+// message naming the file, line or flag, and write nothing.
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "flexkane/plot.hpp"
+
+extern char** environ;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kExe = FLEXKANE_EXE;
+
+fs::path scratch(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("flexkane-test-plot-" + std::to_string(::getpid())) / name;
+  fs::remove_all(p);
+  fs::create_directories(p.parent_path());
+  return p;
+}
+
+// Runs flexkane with argv (no shell); stderr into *err; env entries replace the inherited ones.
+int run(const std::vector<std::string>& args, std::string* err = nullptr, const std::vector<std::string>& env = {}) {
+  std::vector<std::string> all{kExe};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::vector<std::string> envs;
+  for (char** e = environ; *e; ++e) {
+    const std::string kv(*e), name = kv.substr(0, kv.find('='));
+    bool replaced = false;
+    for (const auto& x : env) replaced = replaced || x.substr(0, x.find('=')) == name;
+    if (!replaced) envs.push_back(kv);
+  }
+  envs.insert(envs.end(), env.begin(), env.end());
+  std::vector<char*> envp;
+  for (auto& e : envs) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  const fs::path err_file = scratch("stderr.txt");
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 2, err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+  pid_t pid = -1;
+  posix_spawn(&pid, kExe.c_str(), &fa, nullptr, argv.data(), envp.data());
+  posix_spawn_file_actions_destroy(&fa);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (err) {
+    std::ifstream f(err_file);
+    std::ostringstream o;
+    o << f.rdbuf();
+    *err = o.str();
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::ostringstream o;
+  o << f.rdbuf();
+  return o.str();
+}
+
+std::size_t lines_of(const fs::path& p) {
+  std::ifstream f(p);
+  std::size_t n = 0;
+  for (std::string l; std::getline(f, l);) ++n;
+  return n;
+}
+
+// Frames of a GIF, by walking its blocks (GIF89a: header, logical screen descriptor and global
+// colour table, then extensions and image descriptors until the trailer). -1 if damaged.
+int gif_frames(const std::string& d) {
+  if (d.size() < 13 || d.compare(0, 6, "GIF89a") != 0) return -1;
+  std::size_t p = 13;
+  const auto flags = static_cast<unsigned char>(d[10]);
+  if (flags & 0x80) p += 3u << ((flags & 7) + 1);
+  auto skip_sub_blocks = [&]() {
+    while (p < d.size() && d[p] != 0) p += 1 + static_cast<unsigned char>(d[p]);
+    ++p;
+  };
+  int frames = 0;
+  while (p < d.size()) {
+    const auto tag = static_cast<unsigned char>(d[p]);
+    if (tag == 0x3B) return frames;  // trailer
+    if (tag == 0x21) {               // extension: label, sub-blocks
+      p += 2;
+      skip_sub_blocks();
+    } else if (tag == 0x2C) {  // image descriptor, local colour table, LZW code size, data
+      if (p + 10 > d.size()) return -1;
+      const auto f = static_cast<unsigned char>(d[p + 9]);
+      p += 10;
+      if (f & 0x80) p += 3u << ((f & 7) + 1);
+      ++p;
+      skip_sub_blocks();
+      ++frames;
+    } else {
+      return -1;
+    }
+  }
+  return -1;
+}
+
+const char* kCharts[] = {"tip", "path", "rotation", "energy", "momentum"};
+
+void expect_chart(const fs::path& dir, const std::string& base) {
+  for (const char* ext : {".png", ".svg", ".gp", ".csv"}) {
+    const fs::path f = dir / (base + ext);
+    EXPECT_TRUE(fs::exists(f) && fs::file_size(f) > 100) << f;
+  }
+}
+
+TEST(Plot, FrameSamplesAreEvenAndBounded) {
+  using flexkane::plot::frame_samples;
+  EXPECT_EQ(frame_samples(5, 120), (std::vector<std::size_t>{0, 1, 2, 3, 4}));
+  EXPECT_EQ(frame_samples(101, 5), (std::vector<std::size_t>{0, 25, 50, 75, 100}));
+  EXPECT_EQ(frame_samples(1, 10), (std::vector<std::size_t>{0}));
+  EXPECT_EQ(frame_samples(1501, 120).size(), 120u);
+  EXPECT_EQ(frame_samples(1501, 120).back(), 1500u);
+}
+
+// Every shipped scene, 1 s of it (101 samples), its own method: charts, mass health, the
+// animation with one frame per sample up to --frames.
+TEST(Plot, EveryShippedSceneDrawsItsChartsAndAnimation) {
+  int scenes = 0;
+  for (const auto& e : fs::directory_iterator(std::string(FLEXKANE_SOURCE_DIR) + "/scenes")) {
+    if (e.path().extension() != ".toml") continue;
+    ++scenes;
+    const fs::path out = scratch(e.path().stem().string());
+    std::string err;
+    ASSERT_EQ(run({"simulate", e.path().string(), "--t-end", "1", "--plot", "--quiet", "--out", out.string()}, &err), 0) << err;
+    EXPECT_EQ(err.find("gnuplot failed"), std::string::npos) << err;
+    const std::size_t samples = lines_of(out / "history.csv") - 1;
+    EXPECT_EQ(samples, 101u) << e.path();
+    EXPECT_EQ(lines_of(out / "shape.csv") - 1, samples * 21) << "21 stations at every sample";
+    EXPECT_EQ(lines_of(out / "loads.csv") - 1, samples);
+    for (const char* c : kCharts) expect_chart(out / "plots", c);
+    if (read(out / "summary.json").find("\"method\": \"fe\"") == std::string::npos) expect_chart(out / "plots", "mass");
+    EXPECT_EQ(gif_frames(read(out / "plots" / "animation.gif")), static_cast<int>(samples)) << e.path();
+    EXPECT_TRUE(fs::exists(out / "plots" / "animation_strip.png"));
+  }
+  EXPECT_GE(scenes, 4);
+}
+
+// An FE run and a modal run of Problem 2 overlaid, with their differences; the frame bound.
+TEST(Plot, CompareOverlaysRunsAndDrawsDifferences) {
+  const std::string scene = std::string(FLEXKANE_SOURCE_DIR) + "/scenes/problem2.toml";
+  const fs::path modal = scratch("p2_present"), fe = scratch("p2_fe"), out = scratch("p2_compare");
+  ASSERT_EQ(run({"simulate", scene, "--t-end", "2", "--shape", "--quiet", "--out", modal.string()}), 0);
+  ASSERT_EQ(run({"simulate", scene, "--t-end", "2", "--method", "fe", "--shape", "--quiet", "--out", fe.string()}), 0);
+  std::string err;
+  ASSERT_EQ(run({"plot", modal.string(), "--compare", fe.string(), "--out", out.string(), "--frames", "25", "--fps", "10"}, &err), 0)
+      << err;
+  for (const char* c : kCharts) expect_chart(out, c);
+  expect_chart(out, "compare_tip");
+  expect_chart(out, "compare_path");
+  // Both runs in the overlay's data, the FE's missing mass health said in a notice.
+  EXPECT_EQ(read(out / "tip.csv").substr(0, read(out / "tip.csv").find('\n')), "t_1,tip_lateral_1,tip_axial_1,t_2,tip_lateral_2,tip_axial_2");
+  EXPECT_NE(err.find("fe 40 el."), std::string::npos) << err;
+  EXPECT_EQ(gif_frames(read(out / "animation.gif")), 25);
+  EXPECT_NE(read(out / "animation.gp").find("delay 10 "), std::string::npos) << "10 frames/s is a delay of 10/100 s";
+  // The differences are measured: present and FE part by millimetres to decimetres in 2 s.
+  std::ifstream f(out / "compare_tip.csv");
+  std::string line;
+  std::getline(f, line);
+  double largest = 0;
+  while (std::getline(f, line)) largest = std::max(largest, std::abs(std::stod(line.substr(line.find(',') + 1))));
+  EXPECT_GT(largest, 1e-4);
+  EXPECT_LT(largest, 1.0);
+}
+
+TEST(Plot, WithoutGnuplotTheDataAndScriptsAreWrittenWithOneNotice) {
+  const std::string scene = std::string(FLEXKANE_SOURCE_DIR) + "/scenes/problem1_case2.toml";
+  const fs::path run_dir = scratch("no_gnuplot_run"), out = scratch("no_gnuplot_plots"), empty = scratch("empty_path");
+  ASSERT_EQ(run({"simulate", scene, "--t-end", "0.5", "--shape", "--quiet", "--out", run_dir.string()}), 0);
+  fs::create_directories(empty);
+  std::string err;
+  ASSERT_EQ(run({"plot", run_dir.string(), "--out", out.string(), "--quiet"}, &err, {"PATH=" + empty.string()}), 0) << err;
+  for (const char* c : kCharts) {
+    EXPECT_TRUE(fs::exists(out / (std::string(c) + ".csv"))) << c;
+    EXPECT_TRUE(fs::exists(out / (std::string(c) + ".gp"))) << c;
+    EXPECT_FALSE(fs::exists(out / (std::string(c) + ".png"))) << c;
+  }
+  EXPECT_TRUE(fs::exists(out / "animation.csv"));
+  EXPECT_TRUE(fs::exists(out / "animation.gp"));
+  EXPECT_FALSE(fs::exists(out / "animation.gif"));
+  std::size_t notices = 0;
+  for (std::stringstream ss(err); std::getline(ss, err);)
+    if (err.find("gnuplot") != std::string::npos) ++notices;
+  EXPECT_EQ(notices, 1u);
+}
+
+// Bad input: exit 2, a message naming what is wrong, nothing written.
+TEST(Plot, BadArgumentsExitTwoAndWriteNothing) {
+  const std::string scene = std::string(FLEXKANE_SOURCE_DIR) + "/scenes/problem1_case2.toml";
+  const fs::path good = scratch("good_run");
+  ASSERT_EQ(run({"simulate", scene, "--t-end", "0.2", "--shape", "--quiet", "--out", good.string()}), 0);
+  const fs::path out = scratch("bad_out");
+  auto expect_refused = [&](const std::vector<std::string>& args, const std::string& message) {
+    std::string err;
+    EXPECT_EQ(run(args, &err), 2) << err;
+    EXPECT_NE(err.find(message), std::string::npos) << "expected '" << message << "' in: " << err;
+    EXPECT_FALSE(fs::exists(out)) << "nothing may be written";
+    fs::remove_all(out);
+  };
+  expect_refused({"plot", scratch("missing").string(), "--out", out.string()}, "no such run directory");
+  const fs::path empty = scratch("no_history");
+  fs::create_directories(empty);
+  expect_refused({"plot", empty.string(), "--out", out.string()}, "no history.csv");
+
+  // Damaged files, each in a copy of the good run: file:line and what was expected.
+  const std::string history = read(good / "history.csv");
+  const std::string header = history.substr(0, history.find('\n'));
+  struct Damage {
+    const char* file;
+    std::string text;
+    const char* message;
+  };
+  const std::string row2 = history.substr(history.find('\n') + 1, history.find('\n', history.find('\n') + 1) - history.find('\n') - 1);
+  const std::vector<Damage> damages{
+      {"history.csv", "", "history.csv:1: expected a header row"},
+      {"history.csv", header + "\n", "no rows below the header"},
+      {"history.csv", "t,x_left\n0,1\n", "history.csv:1: no column 'y_left'"},
+      {"history.csv", header + "\n" + row2 + "\n0,abc\n", "history.csv:3: expected"},
+      {"history.csv", header + "\n" + row2 + "\n" + row2 + "\n", "history.csv:3: column 't': times must increase"},
+      {"history.csv", header + "\n" + std::string(row2).replace(0, row2.find(','), "zzz") + "\n", "history.csv:2: column 't': expected a number, got 'zzz'"},
+      {"summary.json", "{\"method\": ", "summary.json: not valid JSON"},
+      {"shape.csv", "t,s,x,y\n0,0,0,0\n", "shape.csv:2: expected at least two stations"},
+      {"shape.csv", "t,s,x\n", "shape.csv:1: no column 'y'"},
+      {"loads.csv", "t\n0\n", "loads.csv: expected one row per history sample"}};
+  for (const auto& d : damages) {
+    const fs::path copy = scratch("damaged");
+    fs::copy(good, copy, fs::copy_options::recursive);
+    std::ofstream(copy / d.file, std::ios::trunc) << d.text;
+    expect_refused({"plot", copy.string(), "--out", out.string()}, d.message);
+  }
+  // Flags: NaN, inf, negative, zero, 2^32 + 2, wrong type; an output that cannot be written.
+  for (const char* v : {"nan", "inf", "-3", "0", "4294967298", "ten", "2.5", ""})
+    expect_refused({"plot", good.string(), "--out", out.string(), "--frames", v}, "--frames: expected");
+  for (const char* v : {"nan", "inf", "-inf", "-1", "0", "1e300", "fast", ""})
+    expect_refused({"plot", good.string(), "--out", out.string(), "--fps", v}, "--fps: expected");
+  expect_refused({"plot", good.string(), "--out", (good / "history.csv").string()}, "exists and is not a directory");
+  expect_refused({"plot", good.string(), "--out", "/proc/flexkane-plot"}, "cannot be created");
+  expect_refused({"plot", good.string(), "--compare", scratch("missing2").string(), "--out", out.string()}, "no such run directory");
+  EXPECT_FALSE(fs::exists(good / "plots"));
+}
+
+}  // namespace
