@@ -61,6 +61,10 @@ flexkane_test(test_plot integration SOURCES integration/test_plot.cpp LIBS flexk
 target_compile_definitions(test_plot PRIVATE FLEXKANE_EXE="$<TARGET_FILE:flexkane>")
 add_dependencies(test_plot flexkane)
 
+flexkane_test(test_progress integration SOURCES integration/test_progress.cpp LIBS flexkane_core)
+target_compile_definitions(test_progress PRIVATE FLEXKANE_EXE="$<TARGET_FILE:flexkane>")
+add_dependencies(test_progress flexkane)
+
 flexkane_test(test_paper integration SOURCES integration/test_paper.cpp)
 target_compile_definitions(test_paper PRIVATE FLEXKANE_EXE="$<TARGET_FILE:flexkane>")
 add_dependencies(test_paper flexkane)

@@ -13,6 +13,7 @@
 
 #include "commands.hpp"
 #include "flexkane/charts.hpp"
+#include "flexkane/progress.hpp"
 #include "flexkane/result.hpp"
 #include "flexkane/scene_io.hpp"
 #include "flexkane/simulate.hpp"
@@ -113,10 +114,21 @@ int run_bench_accuracy(const AccuracyArgs& a) {
   plan.reference_elements = a.ref_elements;
   plan.reference_step = a.ref_step;
   plan.max_bending = a.max_bending;
+  // Each run's line, and on a terminal the commands' progress line below them.
+  ProgressLine line("flexkane bench accuracy", a.quiet ? ProgressLine::Mode::off : ProgressLine::Mode::terminal);
+  const long total = static_cast<long>(planned_runs(plan)) + 1;  // and the reference
+  long done = 0;
   std::function<void(const std::string&)> log;
-  if (!a.quiet) log = [](const std::string& m) { std::cerr << "flexkane bench accuracy: " << m << "\n"; };
+  if (!a.quiet)
+    log = [&](const std::string& m) {
+      line.message("flexkane bench accuracy: " + m);
+      line.update(static_cast<double>(done) / static_cast<double>(total),
+                  "run " + std::to_string(done + 1) + " of " + std::to_string(total), done, "runs");
+      ++done;
+    };
   const WorkPrecisionResult r =
       run_work_precision(base, fs::path(a.scene).stem().string(), plan, a.out, kernel_options(true), log);
+  line.finish();
   if (!r.reference_ok) {
     std::cerr << "flexkane bench accuracy: the reference FE run failed: " << r.reference_reason << "\n";
     return kFailed;

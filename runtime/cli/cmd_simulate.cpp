@@ -64,10 +64,18 @@ int run_simulate(const SimulateArgs& a) {
   RunResult result;
   const bool want_shape = a.shape || a.plot;
   KernelOptions kernels = kernel_options(a.quiet);
+  // On a terminal, for runs longer than a second: simulated time, steps, rate, time left.
+  ProgressLine progress_line("flexkane simulate", a.quiet ? ProgressLine::Mode::off : ProgressLine::Mode::terminal);
+  const auto progress = [&progress_line](const RunProgress& p) {
+    char where[64];
+    std::snprintf(where, sizeof where, "t = %.2f / %.2f s", p.t, p.t_end);
+    progress_line.update(p.t_end > 0 ? p.t / p.t_end : 1.0, where, p.steps, "steps");
+  };
   try {
     if (scene.method == "fe") {
 #ifdef FLEXKANE_HAVE_FE
-      result = fe::simulate(scene, fe::Options{fe::parse_scheme(scene.fe.scheme), want_shape});
+      result = fe::simulate(scene, fe::Options{fe::parse_scheme(scene.fe.scheme), want_shape, progress});
+      progress_line.finish();
 #else
       std::cerr << "flexkane: method fe: this build has no FE reference\n";
       return kBadInput;
@@ -105,16 +113,9 @@ int run_simulate(const SimulateArgs& a) {
                                          {"t_reached", t.t_reached},
                                          {"wall_s", t.wall_s}});
       }
-      double next = 0;
-      if (!a.quiet && isatty(2))
-        opt.progress = [&](double t) {
-          if (t >= next) {
-            std::fprintf(stderr, "\rflexkane: t = %.2f / %.2f s", t, scene.output.t_end);
-            next = t + scene.output.t_end / 50;
-          }
-        };
+      opt.progress = progress;
       result = simulate_modal(scene, opt);
-      if (opt.progress) std::fprintf(stderr, "\n");
+      progress_line.finish();
       if (!selection.is_null()) result.extra["mode_selection"] = selection;
     }
   } catch (const KernelError& e) {

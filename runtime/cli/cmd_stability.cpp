@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "flexkane/progress.hpp"
 #ifdef FLEXKANE_HAVE_STABILITY
 #include "flexkane/charts.hpp"
 #include "flexkane/stability.hpp"
@@ -44,26 +45,14 @@ struct BadInput : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Progress on stderr: a line rewritten in place on a terminal, a line per tenth otherwise.
+// Progress on stderr in the commands' one style (flexkane/progress.hpp): a line rewritten in
+// place on a terminal, a line per tenth otherwise (batch logs).
 std::function<void(const Progress&)> progress_printer(bool quiet, const std::string& what) {
   if (quiet) return {};
-  const bool tty = isatty(2);
-  auto last_tenth = std::make_shared<long>(-1);
-  return [tty, last_tenth, what](const Progress& p) {
-    const double pct = p.total > 0 ? 100.0 * static_cast<double>(p.done) / static_cast<double>(p.total) : 100.0;
-    if (tty) {
-      std::fprintf(stderr, "\rflexkane stability: %s: %ld/%ld cells (%3.0f%%), %.1f s   ", what.c_str(), p.done, p.total, pct,
-                   p.elapsed_s);
-      if (p.done >= p.total) std::fprintf(stderr, "\n");
-    } else {
-      const long tenth = static_cast<long>(pct / 10);
-      if (tenth > *last_tenth) {
-        *last_tenth = tenth;
-        std::fprintf(stderr, "flexkane stability: %s: %ld/%ld cells (%.0f%%), %.1f s\n", what.c_str(), p.done, p.total, pct,
-                     p.elapsed_s);
-      }
-    }
-    std::fflush(stderr);
+  auto line = std::make_shared<ProgressLine>("flexkane stability", ProgressLine::Mode::terminal_or_tenths);
+  return [line, what](const Progress& p) {
+    const double f = p.total > 0 ? static_cast<double>(p.done) / static_cast<double>(p.total) : 1.0;
+    line->update(f, what + ": " + std::to_string(p.done) + "/" + std::to_string(p.total) + " cells", p.done, "cells");
   };
 }
 
@@ -180,6 +169,7 @@ int run_sweep(const StabilityArgs& a) {
   StabilityResult r;
   try {
     r = run_stability(spec, opt);
+    opt.progress = {};  // ends the progress line before the summary
   } catch (const std::invalid_argument& e) {
     std::cerr << "flexkane stability: " << e.what() << "\n";
     return kBadInput;

@@ -190,7 +190,7 @@ Stop step_and_sample(Driver& driver, ModalSampler& sampler, const Scene& scene,
       }
       if (Failure f = sampler.record(ts, ys); f.failed())
         return {f, ts, std::vector<double>(ys, ys + y.size()), true};
-      if (options.progress) options.progress(ts);
+      if (options.progress) options.progress({ts, t_end, driver.steps()});
       if (ts >= t_end) return {};
     }
   }

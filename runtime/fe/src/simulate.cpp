@@ -405,15 +405,18 @@ State initial_state(const Scene& scene, const Model& model) {
 // theta unwrapped against the step's start to stay continuous.
 class Sampler {
  public:
-  // states: where to keep q at every sample (null: not kept).
-  Sampler(const Scene& scene, const Model& model, History& history, std::vector<std::vector<double>>* states)
+  // states: where to keep q at every sample (null: not kept); progress: told after each step.
+  Sampler(const Scene& scene, const Model& model, History& history, std::vector<std::vector<double>>* states,
+          std::function<void(const RunProgress&)> progress)
       : model_(model),
         recorder_(history, {.centre_of_mass = true}),
         interval_(scene.output.interval),
         t_tol_(1e-12 * std::max(1.0, scene.output.t_end)),
         n_samples_(static_cast<long>(std::floor(scene.output.t_end / interval_ + 1e-9)) + 1),
         theta_(scene.initial.theta),
-        states_(states) {}
+        t_end_(scene.output.t_end),
+        states_(states),
+        progress_(std::move(progress)) {}
 
   void record_start(const State& s) {
     double theta = theta_;
@@ -440,6 +443,8 @@ class Sampler {
       }
     }
     theta_ = unwrap(tip_outputs(model_, next.q).theta, theta_);
+    ++steps_;
+    if (progress_) progress_({next.t, t_end_, steps_});
   }
 
  private:
@@ -474,7 +479,10 @@ class Sampler {
   double interval_, t_tol_;
   long n_samples_, next_sample_ = 0;
   double theta_;  // the continuous angle at the latest accepted step
+  double t_end_;
   std::vector<std::vector<double>>* states_;
+  std::function<void(const RunProgress&)> progress_;
+  long steps_ = 0;  // accepted steps (for progress)
 };
 
 // Step sizes: fixed (t_n = n h exactly, no drift, the last step clipped to t_end), or adaptive
@@ -641,7 +649,7 @@ RunResult simulate(const Scene& scene, const Options& options) {
   const Model model = scene_model(scene);
   RunResult result;
   result.method = "fe";
-  Sampler sampler(scene, model, result.history, options.keep_states ? &result.states : nullptr);
+  Sampler sampler(scene, model, result.history, options.keep_states ? &result.states : nullptr, options.progress);
   TimeStepper stepper(scene, model, options.scheme);
   State s = initial_state(scene, model);
 

@@ -10,6 +10,12 @@
 
 namespace flexkane {
 
+// Where a run is: what simulate_modal and fe::simulate report to a progress callback.
+struct RunProgress {
+  double t = 0, t_end = 0;  // s: reached, asked for
+  long steps = 0;           // accepted steps so far
+};
+
 class ProgressLine {
  public:
   enum class Mode {

@@ -9,6 +9,7 @@
 #include "flexkane/driver.hpp"
 #include "flexkane/kernels.hpp"
 #include "flexkane/modes.hpp"
+#include "flexkane/progress.hpp"
 #include "flexkane/result.hpp"
 #include "flexkane/scene.hpp"
 
@@ -19,8 +20,8 @@ struct SimulateOptions {
   // A kernel set written by `flexkane generate --out DIR` to run instead of the shipped or
   // on-demand one; it must fit the scene (load_kernel_directory in kernel_directory.hpp).
   std::string kernel_directory;
-  // Called now and then with the time reached (s); may be empty.
-  std::function<void(double t)> progress;
+  // Called at every output sample with the time reached and the steps taken; may be empty.
+  std::function<void(const RunProgress&)> progress;
   // Extra history columns: mass health (det ratio, rcond) at every sample.
   bool mass_health = true;
   // Also the smallest singular value of M at every sample (an SVD each: for charts).

@@ -135,6 +135,18 @@ WorkPrecisionPlan default_work_precision_plan(bool quick) {
   return p;
 }
 
+std::size_t planned_runs(const WorkPrecisionPlan& plan) {
+  std::size_t n = 0;
+  for (auto [ns, nb] : plan.mode_sets) {
+    if (nb > plan.max_bending) continue;
+    n += plan.tolerances.size() + (plan.more_steppers ? 2 : 0) + (ns > 0 ? plan.quasi_static_tolerances.size() : 0);
+  }
+  n *= 2;  // present and present-sym
+  n += plan.tolerances.size();  // classical
+  for (double h : plan.fe_steps) n += plan.fe_elements.size() * (h < plan.energy_momentum_min_step ? 1 : 2);
+  return n;
+}
+
 WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& name, const WorkPrecisionPlan& plan,
                                        const std::string& out, const KernelOptions& kernels,
                                        const std::function<void(const std::string&)>& log_line) {

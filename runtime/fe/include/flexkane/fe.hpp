@@ -20,9 +20,11 @@
 
 #include <Eigen/Dense>
 #include <Eigen/Sparse>
+#include <functional>
 #include <string>
 #include <vector>
 
+#include "flexkane/progress.hpp"
 #include "flexkane/result.hpp"
 #include "flexkane/scene.hpp"
 
@@ -48,6 +50,7 @@ std::string scheme_name(Scheme scheme);
 struct Options {
   Scheme scheme = Scheme::generalized_alpha;
   bool keep_states = false;  // RunResult::states: the coordinates q at every history row (shapes)
+  std::function<void(const RunProgress&)> progress = {};  // at every output sample; may be empty
 };
 RunResult simulate(const Scene& scene, const Options& options);
 

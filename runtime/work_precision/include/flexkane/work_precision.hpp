@@ -66,6 +66,9 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
                                        const std::string& out_dir, const KernelOptions& kernels,
                                        const std::function<void(const std::string&)>& log = {});
 
+// How many runs the plan makes besides the reference (for progress).
+std::size_t planned_runs(const WorkPrecisionPlan& plan);
+
 // The "fastest run per accuracy" rows as a Markdown table (what fastest.md holds).
 std::string fastest_markdown(const std::vector<std::vector<std::string>>& rows);
 
