@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "flexkane/modes.hpp"
 #include "flexkane/plot.hpp"
 #include "flexkane/simulate.hpp"
 #ifdef FLEXKANE_HAVE_FE
@@ -39,7 +40,8 @@ ShapeHistory run_shape(const Scene& scene, const RunResult& run, int points, con
   } else {
     // The model's own kinematics (u1 = s - 1/2 int (u2')^2 for the present variants).
     const fk_model_info& info = find_kernel(kernel_request(scene), kernels);
-    for (const auto& y : run.states) shape.points.push_back(deformed_shape(info, y, L, points));
+    const auto family = make_mode_family(run.extra.value("mode_family", "cantilever"));  // the run's
+    for (const auto& y : run.states) shape.points.push_back(deformed_shape(*family, info, y, L, points));
   }
   return shape;
 }
