@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "flexkane/kernel_directory.hpp"
 #include "flexkane/modes.hpp"
 #include "flexkane/plot.hpp"
 #include "flexkane/simulate.hpp"
@@ -39,7 +40,10 @@ ShapeHistory run_shape(const Scene& scene, const RunResult& run, int points, con
 #endif
   } else {
     // The model's own kinematics (u1 = s - 1/2 int (u2')^2 for the present variants).
-    const fk_model_info& info = find_kernel(kernel_request(scene), kernels);
+    // The kernel set the run used: the shipped or on-demand one, or `simulate --kernel DIR`'s.
+    const std::string kernel_dir = run.extra.value("kernel_directory", std::string());
+    const fk_model_info& info = kernel_dir.empty() ? find_kernel(kernel_request(scene), kernels)
+                                                   : load_kernel_directory(kernel_dir, kernel_request(scene), kernels);
     const auto family = make_mode_family(run.extra.value("mode_family", "cantilever"));  // the run's
     for (const auto& y : run.states) shape.points.push_back(deformed_shape(*family, info, y, L, points));
   }
