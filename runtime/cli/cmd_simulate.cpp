@@ -74,7 +74,9 @@ int run_simulate(const SimulateArgs& a) {
   try {
     if (scene.method == "fe") {
 #ifdef FLEXKANE_HAVE_FE
-      result = fe::simulate(scene, fe::Options{fe::parse_scheme(scene.fe.scheme), want_shape, progress});
+      fe::Options fe_options{fe::parse_scheme(scene.fe.scheme), want_shape, progress};
+      fe_options.measure_interpolation = a.measure_interpolation;
+      result = fe::simulate(scene, fe_options);
       progress_line.finish();
 #else
       std::cerr << "flexkane: method fe: this build has no FE reference\n";
@@ -178,7 +180,8 @@ Runner add_simulate_command(CLI::App& app) {
                   "step stops at the samples (modal methods; for comparisons)")
       ->check(CLI::IsMember({"auto", "cubic", "quintic", "extended", "off"}));
   sim->add_flag("--measure-interpolation", a->measure_interpolation,
-                "measure the interpolation error at every sample (summary: interpolation_error; slow)");
+                "measure the interpolation error at every sample (summary: interpolation_error; slow; the FE: "
+                "adaptive mode)");
   sim->add_flag("--quiet", a->quiet, "no progress or summary line");
   sim->add_flag("--shape", a->shape, "also write shape.csv (the deformed beam at every sample) and loads.csv");
   sim->add_flag("--plot", a->plot, "also draw the run into DIR/plots (as flexkane plot DIR does; implies --shape)");

@@ -171,4 +171,53 @@ TEST(DenseOutput, AdaptiveFeStepsDoNotDependOnTheOutputInterval) {
   EXPECT_GT(runs[0].extra["max_step"].get<double>(), 0.01) << "a step longer than the interval";
 }
 
+// The FE's adaptive samples (cubic Hermite in time from q, v at the step's ends), on the four
+// paper scenes (3 s, 8 elements, rtol 1e-6, atol 1e-9). fe::Options::measure_interpolation
+// compares each interpolated q with one step of the scheme from the step's start to the sample,
+// in the step control's units (atol + rtol L for positions): measured worst 0.23-0.35, median
+// 0.03-0.09 (linear interpolation in place of the cubic: 29-38).
+// Asserted: within 2 tolerances at worst.
+// Printed as well: the histories against an adaptive run whose steps stop at every sample. The
+// two take different steps (the stepped one about twice as many), so they differ by the
+// second-order scheme's global errors (measured 35-550 times atol + rtol max|value|); against a
+// tight run (rtol 1e-10) the interpolated run is 2-30 times less accurate than the stepped one,
+// as its steps are twice as long, not because of the interpolation.
+TEST(DenseOutput, AdaptiveFeSamplesAreWithinTheTolerance) {
+  for (const char* name : kScenes) {
+    Scene s = scene(name);
+    s.method = "fe";
+    s.fe.elements = 8;
+    s.fe.adaptive = true;
+    s.integrator.rtol = 1e-6;
+    s.integrator.atol = 1e-9;
+    flexkane::fe::Options dense_options{flexkane::fe::parse_scheme(s.fe.scheme)};
+    dense_options.measure_interpolation = true;
+    flexkane::fe::Options stepped_options{dense_options.scheme};
+    stepped_options.stop_at_samples = true;
+    const RunResult dense = flexkane::fe::simulate(s, dense_options);
+    const RunResult stepped = flexkane::fe::simulate(s, stepped_options);
+    ASSERT_TRUE(dense.ok && stepped.ok) << name << ": " << dense.reason << " / " << stepped.reason;
+    ASSERT_EQ(dense.history.rows.size(), stepped.history.rows.size()) << name;
+    const auto tip_d = column(dense, "tip_lateral"), tip_s = column(stepped, "tip_lateral");
+    const auto xd = column(dense, "x_left"), xs = column(stepped, "x_left");
+    const auto yd = column(dense, "y_left"), ys = column(stepped, "y_left");
+    double tip_max = 0, r_max = 0, tip = 0, path = 0;
+    for (std::size_t k = 0; k < tip_d.size(); ++k) {
+      tip_max = std::max(tip_max, std::abs(tip_s[k]));
+      r_max = std::max(r_max, std::hypot(xs[k], ys[k]));
+      tip = std::max(tip, std::abs(tip_d[k] - tip_s[k]));
+      path = std::max(path, std::hypot(xd[k] - xs[k], yd[k] - ys[k]));
+    }
+    const nlohmann::json& e = dense.extra["interpolation_error"];
+    std::printf("FE %s: %ld steps against %ld; interpolation error max %.2g, median %.2g tolerances (%ld "
+                "samples); against the stepped run: tip %.2g m, left end %.2g m (%.2g, %.2g tolerances)\n",
+                name, dense.steps, stepped.steps, e["max"].get<double>(), e["median"].get<double>(),
+                e["samples"].get<long>(), tip, path, tip / (s.integrator.atol + s.integrator.rtol * tip_max),
+                path / (s.integrator.atol + s.integrator.rtol * r_max));
+    EXPECT_LT(dense.steps, stepped.steps) << name;
+    EXPECT_GT(e["samples"].get<long>(), 200) << name;
+    EXPECT_LT(e["max"].get<double>(), 2.0) << name;
+  }
+}
+
 }  // namespace

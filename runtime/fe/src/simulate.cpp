@@ -372,6 +372,17 @@ class TimeStepper {
     return e;
   }
 
+  // max |q_i - q_ref_i| over the coordinates in the units of error_norm.
+  double position_error_norm(const VectorXd& q, const VectorXd& q_ref) const {
+    const double L = scene_.beam.L;
+    double e = 0;
+    for (int i = 0; i < model_.dofs(); ++i) {
+      const double tol = scene_.integrator.atol + scene_.integrator.rtol * ((i % 4) < 2 ? L : 1.0);
+      e = std::max(e, std::abs(q[i] - q_ref[i]) / tol);
+    }
+    return e;
+  }
+
   long residuals() const { return residuals_; }
   long newton_iterations() const { return newton_iterations_; }
   long factorizations() const { return factorizations_; }
@@ -434,9 +445,8 @@ class Sampler {
       if (std::abs(ts - next.t) <= t_tol_ + 1e-9 * h) {
         record(ts, next.q, next.v, theta);
       } else {
-        const double x = (ts - s.t) / h, x2 = x * x, x3 = x2 * x;
-        const VectorXd q = (2 * x3 - 3 * x2 + 1) * s.q + (x3 - 2 * x2 + x) * h * s.v +
-                           (-2 * x3 + 3 * x2) * next.q + (x3 - x2) * h * next.v;
+        const double x = (ts - s.t) / h, x2 = x * x;
+        const VectorXd q = interpolated_q(s, next, ts);
         const VectorXd v =
             ((6 * x2 - 6 * x) / h) * (s.q - next.q) + (3 * x2 - 4 * x + 1) * s.v + (3 * x2 - 2 * x) * next.v;
         record(ts, q, v, theta);
@@ -445,6 +455,25 @@ class Sampler {
     theta_ = unwrap(tip_outputs(model_, next.q).theta, theta_);
     ++steps_;
     if (progress_) progress_({next.t, t_end_, steps_});
+  }
+
+  // The sample times strictly inside the accepted step s -> next (interpolated ones).
+  std::vector<double> interior_sample_times(const State& s, const State& next) const {
+    std::vector<double> times;
+    for (long k = next_sample_; k < n_samples_; ++k) {
+      const double ts = static_cast<double>(k) * interval_;
+      if (ts >= next.t - t_tol_ - 1e-9 * (next.t - s.t)) break;
+      if (ts > s.t) times.push_back(ts);
+    }
+    return times;
+  }
+
+  // Cubic Hermite in time from q, v at the step's ends.
+  static VectorXd interpolated_q(const State& s, const State& next, double t) {
+    const double h = next.t - s.t;
+    const double x = (t - s.t) / h, x2 = x * x, x3 = x2 * x;
+    return (2 * x3 - 3 * x2 + 1) * s.q + (x3 - 2 * x2 + x) * h * s.v + (-2 * x3 + 3 * x2) * next.q +
+           (x3 - x2) * h * next.v;
   }
 
  private:
@@ -490,9 +519,10 @@ class Sampler {
 // output interval does not limit it: the samples are interpolated inside the steps).
 class StepSizes {
  public:
-  explicit StepSizes(const Scene& scene)
+  StepSizes(const Scene& scene, bool stop_at_samples)
       : scene_(scene),
         adaptive_(scene.fe.adaptive),
+        stop_at_samples_(adaptive_ && stop_at_samples),
         breaks_(load_breakpoints(scene, scene.output.t_end)),
         size_(scene.fe.time_step),
         t_tol_(1e-12 * std::max(1.0, scene.output.t_end)) {}
@@ -511,6 +541,11 @@ class StepSizes {
           h = b - s.t;
           break;
         }
+      if (stop_at_samples_) {
+        const double interval = scene_.output.interval;
+        const double next_sample = (std::floor(s.t / interval + 1e-9) + 1) * interval;
+        if (s.t + h > next_sample - t_tol_) h = next_sample - s.t;
+      }
     } else {
       h = std::min(static_cast<double>(steps + 1) * scene_.fe.time_step, t_end) - s.t;
     }
@@ -536,7 +571,7 @@ class StepSizes {
 
  private:
   const Scene& scene_;
-  bool adaptive_;
+  bool adaptive_, stop_at_samples_;
   std::vector<double> breaks_;
   double size_, t_tol_;
   bool just_rejected_ = false;
@@ -551,10 +586,12 @@ struct StepStatistics {
 
 // Steps from s to the scene's end time, sampling each accepted step. Returns what ended the run
 // early, if anything (the reason names the time); s is the last accepted state.
-Failure step_and_sample(const Scene& scene, TimeStepper& stepper, Sampler& sampler, State& s,
-                        StepStatistics& stats) {
+// With interpolation_errors, also measures the interpolation at every interpolated sample
+// (Options::measure_interpolation).
+Failure step_and_sample(const Scene& scene, const Options& options, TimeStepper& stepper, Sampler& sampler,
+                        State& s, StepStatistics& stats, std::vector<double>* interpolation_errors) {
   const double t_end = scene.output.t_end;
-  StepSizes sizes(scene);
+  StepSizes sizes(scene, options.stop_at_samples);
   State next;
   while (s.t < t_end - sizes.t_tol()) {
     if (stats.steps >= scene.integrator.step_budget)
@@ -587,6 +624,13 @@ Failure step_and_sample(const Scene& scene, TimeStepper& stepper, Sampler& sampl
     stats.max_step = std::max(stats.max_step, h);
     sizes.accept(h, err);
     if (next.t > t_end - sizes.t_tol()) next.t = t_end;
+    if (interpolation_errors)
+      for (double ts : sampler.interior_sample_times(s, next)) {
+        State probe;
+        std::string probe_why;
+        if (stepper.step(s, ts - s.t, probe, probe_why))
+          interpolation_errors->push_back(stepper.position_error_norm(Sampler::interpolated_q(s, next, ts), probe.q));
+      }
     sampler.record_step(s, next);
     std::swap(s, next);
   }
@@ -658,15 +702,26 @@ RunResult simulate(const Scene& scene, const Options& options) {
   StepStatistics stats;
   Failure stop;
   std::string why;
+  std::vector<double> interpolation_errors;
   if (stepper.initialize(s, why)) {
     sampler.record_start(s);
-    stop = step_and_sample(scene, stepper, sampler, s, stats);
+    stop = step_and_sample(scene, options, stepper, sampler, s, stats,
+                           options.measure_interpolation && scene.fe.adaptive ? &interpolation_errors : nullptr);
   } else {
     stop = {"not_finite", why, s.t};
   }
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   result.cpu_s = thread_cpu_seconds() - cpu0;
   summarize(result, scene, model, options, stepper, stats, stop, s.t);
+  if (options.measure_interpolation && scene.fe.adaptive) {
+    std::sort(interpolation_errors.begin(), interpolation_errors.end());
+    const std::vector<double>& e = interpolation_errors;
+    result.extra["interpolation_error"] = {
+        {"samples", e.size()},
+        {"max", e.empty() ? 0.0 : e.back()},
+        {"median", e.empty() ? 0.0 : e[e.size() / 2]},
+        {"unit", "atol + rtol L (positions), atol + rtol (slopes): the step control's"}};
+  }
   return result;
 }
 

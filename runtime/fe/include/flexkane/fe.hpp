@@ -51,6 +51,14 @@ struct Options {
   Scheme scheme = Scheme::generalized_alpha;
   bool keep_states = false;  // RunResult::states: the coordinates q at every history row (shapes)
   std::function<void(const RunProgress&)> progress = {};  // at every output sample; may be empty
+  // Adaptive mode only, for comparisons (docs/dense_output.md): the steps stop at every output
+  // sample instead of the samples being interpolated inside the steps.
+  bool stop_at_samples = false;
+  // Adaptive mode only, a diagnostic: at every interpolated sample, the interpolated q against one
+  // step of the scheme from the step's start to the sample; summary "interpolation_error" (max,
+  // median) in the units of the step control, atol + rtol L for positions, atol + rtol for slopes.
+  // Its Newton iterations count in the summary's figures and cpu_s.
+  bool measure_interpolation = false;
 };
 RunResult simulate(const Scene& scene, const Options& options);
 
