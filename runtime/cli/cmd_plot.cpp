@@ -109,8 +109,9 @@ Runner add_plot_command(CLI::App& app) {
       ->expected(1, -1);
   cmd->add_option("--frames", a->frames, "largest frame count of the animation (default 120)");
   cmd->add_option("--fps", a->fps, "frames per second of the animation (default 15)");
-  cmd->add_flag("--no-animation", a->no_animation, "no animation.gif");
-  cmd->add_flag("--quiet", a->quiet, "no summary line (notices still go to stderr)");
+  // Flags take no value (--quiet=2 is refused, not read as true).
+  cmd->add_flag("--no-animation", a->no_animation, "no animation.gif")->disable_flag_override();
+  cmd->add_flag("--quiet", a->quiet, "no summary line (notices still go to stderr)")->disable_flag_override();
   return [a] { return run_plot(*a); };
 }
 

@@ -183,8 +183,10 @@ Runner add_simulate_command(CLI::App& app) {
                 "measure the interpolation error at every sample (summary: interpolation_error; slow; the FE: "
                 "adaptive mode)");
   sim->add_flag("--quiet", a->quiet, "no progress or summary line");
-  sim->add_flag("--shape", a->shape, "also write shape.csv (the deformed beam at every sample) and loads.csv");
-  sim->add_flag("--plot", a->plot, "also draw the run into DIR/plots (as flexkane plot DIR does; implies --shape)");
+  sim->add_flag("--shape", a->shape, "also write shape.csv (the deformed beam at every sample) and loads.csv")
+      ->disable_flag_override();  // --shape=2 is refused, not read as true
+  sim->add_flag("--plot", a->plot, "also draw the run into DIR/plots (as flexkane plot DIR does; implies --shape)")
+      ->disable_flag_override();
   return [a] { return run_simulate(*a); };
 }
 

@@ -1,7 +1,9 @@
 #include "flexkane/charts.hpp"
 
+#include <cctype>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
@@ -75,7 +77,7 @@ bool gnuplot_available() {
   return false;
 }
 
-void render_gnuplot(const std::string& base, const std::vector<std::string>& outputs, const GnuplotScript& make_script) {
+std::string render_gnuplot(const std::string& base, const std::vector<std::string>& outputs, const GnuplotScript& make_script) {
   namespace fs = std::filesystem;
   // Draw into temporary names, then rename: a picture is there whole or not at all.
   std::vector<std::string> tmp;
@@ -91,12 +93,25 @@ void render_gnuplot(const std::string& base, const std::vector<std::string>& out
                              (rc == -1 ? "; is gnuplot installed?" : "") + ")");
   }
   for (std::size_t i = 0; i < outputs.size(); ++i) fs::rename(tmp[i], outputs[i]);
+  // gnuplot exits 0 after a warning (an empty data set, a bad range): hand the warnings back.
+  std::string warnings;
+  {
+    std::ifstream log(base + ".log");
+    for (std::string line; std::getline(log, line);) {
+      std::string lower = line;  // gnuplot writes both "warning:" and "Warning:"
+      for (char& ch : lower) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+      if (lower.find("warning") != std::string::npos) warnings += (warnings.empty() ? "" : "; ") + line;
+    }
+  }
   std::error_code ec;
   fs::remove(base + ".log", ec);
   write_file_atomic(base + ".gp", make_script(outputs));  // the script as kept names the final files
+  return warnings;
 }
 
-void render_chart(const Chart& c, const std::string& base) { render_gnuplot(base, {base + ".png", base + ".svg"}, chart_script(c)); }
+std::string render_chart(const Chart& c, const std::string& base) {
+  return render_gnuplot(base, {base + ".png", base + ".svg"}, chart_script(c));
+}
 
 void write_chart_script(const Chart& c, const std::string& base) {
   write_file_atomic(base + ".gp", chart_script(c)({base + ".png", base + ".svg"}));

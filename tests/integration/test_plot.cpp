@@ -132,8 +132,9 @@ TEST(Plot, FrameSamplesAreEvenAndBounded) {
   EXPECT_EQ(frame_samples(1501, 120).back(), 1500u);
 }
 
-// Every shipped scene, 1 s of it (101 samples), its own method: charts, mass health, the
-// animation with one frame per sample up to --frames.
+// Every shipped scene, 0.4 s of it (41 samples; kept short: gnuplot draws every frame), its
+// own method: charts, mass health, the animation with one frame per sample, each frame titled
+// with its time and the loads, and the left end's trail; gnuplot neither fails nor warns.
 TEST(Plot, EveryShippedSceneDrawsItsChartsAndAnimation) {
   int scenes = 0;
   for (const auto& e : fs::directory_iterator(std::string(FLEXKANE_SOURCE_DIR) + "/scenes")) {
@@ -141,18 +142,51 @@ TEST(Plot, EveryShippedSceneDrawsItsChartsAndAnimation) {
     ++scenes;
     const fs::path out = scratch(e.path().stem().string());
     std::string err;
-    ASSERT_EQ(run({"simulate", e.path().string(), "--t-end", "1", "--plot", "--quiet", "--out", out.string()}, &err), 0) << err;
+    ASSERT_EQ(run({"simulate", e.path().string(), "--t-end", "0.4", "--plot", "--quiet", "--out", out.string()}, &err), 0) << err;
     EXPECT_EQ(err.find("gnuplot failed"), std::string::npos) << err;
+    EXPECT_EQ(err.find("gnuplot warned"), std::string::npos) << err;
     const std::size_t samples = lines_of(out / "history.csv") - 1;
-    EXPECT_EQ(samples, 101u) << e.path();
+    EXPECT_EQ(samples, 41u) << e.path();
     EXPECT_EQ(lines_of(out / "shape.csv") - 1, samples * 21) << "21 stations at every sample";
     EXPECT_EQ(lines_of(out / "loads.csv") - 1, samples);
     for (const char* c : kCharts) expect_chart(out / "plots", c);
     if (read(out / "summary.json").find("\"method\": \"fe\"") == std::string::npos) expect_chart(out / "plots", "mass");
     EXPECT_EQ(gif_frames(read(out / "plots" / "animation.gif")), static_cast<int>(samples)) << e.path();
     EXPECT_TRUE(fs::exists(out / "plots" / "animation_strip.png"));
+    EXPECT_EQ(lines_of(out / "plots" / "animation_trail.csv") - 1, samples) << "the left end at every frame";
+    // Each frame's title: its time, and every load of loads.csv by name.
+    const std::string script = read(out / "plots" / "animation.gp");
+    std::size_t titles = 0;
+    for (std::size_t p = script.find("set title \"t = "); p != std::string::npos; p = script.find("set title \"t = ", p + 1)) ++titles;
+    EXPECT_EQ(titles, samples) << e.path();
+    EXPECT_NE(script.find("set title \"t = 0.40 s"), std::string::npos) << "the last frame is at the end time";
+    const std::string loads = read(out / "loads.csv");
+    std::stringstream header(loads.substr(0, loads.find('\n')));
+    std::string name;
+    std::getline(header, name, ',');  // t
+    while (std::getline(header, name, ',')) EXPECT_NE(script.find(name + " = "), std::string::npos) << name << " on the frames";
   }
   EXPECT_GE(scenes, 4);
+}
+
+// The warnings check above can fail: a run whose tip never moves gives gnuplot an empty y range,
+// which it draws anyway with a warning; the warning is reported as a notice.
+TEST(Plot, GnuplotWarningsAreReported) {
+  const std::string scene = std::string(FLEXKANE_SOURCE_DIR) + "/scenes/problem1_case2.toml";
+  const fs::path run_dir = scratch("still_run"), out = scratch("still_plots");
+  ASSERT_EQ(run({"simulate", scene, "--t-end", "0.05", "--quiet", "--out", run_dir.string()}), 0);
+  // Every row the first row, at increasing times: every quantity constant.
+  const std::string history = read(run_dir / "history.csv");
+  const std::size_t h = history.find('\n'), r1 = history.find('\n', h + 1);
+  const std::string first = history.substr(h + 1, r1 - h - 1), rest = first.substr(first.find(','));
+  std::string still = history.substr(0, h + 1);
+  for (int i = 0; i < 20; ++i) still += std::to_string(0.01 * i) + rest + "\n";
+  std::ofstream(run_dir / "history.csv", std::ios::trunc) << still;
+  std::string err;
+  ASSERT_EQ(run({"plot", run_dir.string(), "--out", out.string(), "--no-animation"}, &err), 0) << err;
+  EXPECT_NE(err.find("gnuplot warned while drawing " + (out / "tip").string() + ": "), std::string::npos) << err;
+  EXPECT_NE(err.find("empty y range"), std::string::npos) << err;
+  expect_chart(out, "tip");  // drawn all the same
 }
 
 // An FE run and a modal run of Problem 2 overlaid, with their differences; the frame bound.
@@ -252,6 +286,10 @@ TEST(Plot, BadArgumentsExitTwoAndWriteNothing) {
     expect_refused({"plot", good.string(), "--out", out.string(), "--frames", v}, "--frames: expected");
   for (const char* v : {"nan", "inf", "-inf", "-1", "0", "1e300", "fast", ""})
     expect_refused({"plot", good.string(), "--out", out.string(), "--fps", v}, "--fps: expected");
+  expect_refused({"plot", good.string(), "--out", out.string(), "--no-animation=2"}, "no-animation was given a disallowed flag override");
+  expect_refused({"plot", good.string(), "--out", out.string(), "--quiet=nan"}, "quiet was given a disallowed flag override");
+  expect_refused({"simulate", scene, "--t-end", "0.1", "--out", out.string(), "--plot=2"}, "plot was given a disallowed flag override");
+  expect_refused({"simulate", scene, "--t-end", "0.1", "--out", out.string(), "--shape=4294967298"}, "shape was given a disallowed flag override");
   expect_refused({"plot", good.string(), "--out", (good / "history.csv").string()}, "exists and is not a directory");
   expect_refused({"plot", good.string(), "--out", "/proc/flexkane-plot"}, "cannot be created");
   expect_refused({"plot", good.string(), "--compare", scratch("missing2").string(), "--out", out.string()}, "no such run directory");

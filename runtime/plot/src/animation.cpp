@@ -162,8 +162,8 @@ void draw_animation(const std::vector<RunData>& runs, const PlotOptions& options
   };
   const std::string gif_base = (out / "animation").string(), strip_base = (out / "animation_strip").string();
   if (draw) {
-    render_gnuplot(gif_base, {gif_base + ".gif"}, gif);
-    render_gnuplot(strip_base, {strip_base + ".png"}, strip_script);
+    warn_if_any(outcome, gif_base, render_gnuplot(gif_base, {gif_base + ".gif"}, gif));
+    warn_if_any(outcome, strip_base, render_gnuplot(strip_base, {strip_base + ".png"}, strip_script));
     outcome.files.push_back(gif_base + ".gif");
     outcome.files.push_back(strip_base + ".png");
   } else {

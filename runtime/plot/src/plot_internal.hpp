@@ -14,4 +14,9 @@ void draw_charts(const std::vector<RunData>& runs, const std::string& out, bool 
 // animation.gif and animation_strip.png of runs[0] (other runs with shapes drawn beside it).
 void draw_animation(const std::vector<RunData>& runs, const PlotOptions& options, bool draw, PlotOutcome& outcome);
 
+// gnuplot's warnings while drawing BASE (render_gnuplot's answer) as a notice, when there are any.
+inline void warn_if_any(PlotOutcome& outcome, const std::string& base, const std::string& warnings) {
+  if (!warnings.empty()) outcome.notices.push_back("gnuplot warned while drawing " + base + ": " + warnings);
+}
+
 }  // namespace flexkane::plot

@@ -129,6 +129,42 @@ std::string runs_title(const std::vector<RunData>& runs) {
   return s;
 }
 
+// Ranges for a path drawn with equal axes: a path that barely moves across (early in a run, or
+// a straight flight) would make a picture a few pixels high (gnuplot: "extreme aspect ratio"),
+// so each side spans at least half the other, centred, with a 5 % margin.
+void path_ranges(const std::vector<RunData>& runs, const std::vector<std::pair<std::size_t, int>>& present, const Figure& f,
+                 Chart& c) {
+  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+  for (const auto& [r, col] : present) {
+    const auto xs = quantity(runs[r], f.quantities[0].key), ys = quantity(runs[r], f.quantities[1].key);
+    for (double v : *xs)
+      if (std::isfinite(v)) x0 = std::min(x0, v), x1 = std::max(x1, v);
+    for (double v : *ys)
+      if (std::isfinite(v)) y0 = std::min(y0, v), y1 = std::max(y1, v);
+  }
+  if (!(x1 >= x0) || !(y1 >= y0)) return;  // no finite point: gnuplot's own ranges
+  const double side = std::max({x1 - x0, y1 - y0, 1e-3}), least = 0.5 * side, margin = 0.05 * side;
+  auto widen = [&](double& lo, double& hi) {
+    if (hi - lo < least) {
+      const double mid = 0.5 * (lo + hi);
+      lo = mid - 0.5 * least, hi = mid + 0.5 * least;
+    }
+    lo -= margin, hi += margin;
+  };
+  widen(x0, x1);
+  widen(y0, y1);
+  c.xrange = std::make_pair(x0, x1);
+  c.yrange = std::make_pair(y0, y1);
+  // A tall panel: about three ticks across x, at a step of 1, 2 or 5 times a power of ten
+  // (gnuplot's own choice crowds a narrow panel until the labels overlap).
+  if (x1 - x0 >= y1 - y0) return;
+  const double raw = (x1 - x0) / 2.5, decade = std::pow(10.0, std::floor(std::log10(raw))), m = raw / decade;
+  const double step = (m < 1.5 ? 1 : m < 3.5 ? 2 : m < 7.5 ? 5 : 10) * decade;
+  char b[64];
+  std::snprintf(b, sizeof b, "set xtics %.6g", step);
+  c.extra.push_back(b);
+}
+
 void draw_figure(const std::vector<RunData>& runs, const Figure& f, const std::string& out, bool draw, PlotOutcome& outcome) {
   const std::string base = (fs::path(out) / f.base).string();
   const auto present = write_figure_csv(base + ".csv", runs, f);
@@ -163,8 +199,9 @@ void draw_figure(const std::vector<RunData>& runs, const Figure& f, const std::s
       ++qi;
     }
   }
+  if (f.x != "t") path_ranges(runs, present, f, c);
   if (draw) {
-    render_chart(c, base);
+    warn_if_any(outcome, base, render_chart(c, base));
     outcome.files.push_back(base + ".png");
     outcome.files.push_back(base + ".svg");
   } else {
@@ -222,7 +259,7 @@ void draw_differences(const std::vector<RunData>& runs, const std::string& out, 
       c.series.push_back({runs[r].label, base + ".csv", "1:" + std::to_string(r + 1),
                           std::string("lines lw 2 lc rgb '") + kColors[r % 8] + "'"});
     if (draw) {
-      render_chart(c, base);
+      warn_if_any(outcome, base, render_chart(c, base));
       outcome.files.push_back(base + ".png");
       outcome.files.push_back(base + ".svg");
     } else {
