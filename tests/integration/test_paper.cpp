@@ -3,6 +3,7 @@
 // cases 2 and 3 (paper Figs. 4, 5: "in good agreement"), the classical method diverges in
 // case 1 (Fig. 3).
 #include <gtest/gtest.h>
+#include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -42,12 +43,22 @@ TEST(Paper, QuickReproductionWritesEveryFigureAndSaneNumbers) {
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
+  const std::string err_file = out.string() + "-stderr.txt";
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 2, err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   pid_t pid;
-  ASSERT_EQ(posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ), 0);
+  ASSERT_EQ(posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&fa);
   int status = 0;
   waitpid(pid, &status, 0);
+  std::ifstream err_stream(err_file);
+  const std::string err((std::istreambuf_iterator<char>(err_stream)), std::istreambuf_iterator<char>());
+  fs::remove(err_file);
   ASSERT_TRUE(WIFEXITED(status));
-  ASSERT_EQ(WEXITSTATUS(status), 0);
+  ASSERT_EQ(WEXITSTATUS(status), 0) << err;
+  // Every figure drawn without a gnuplot warning (they are reported even with --quiet).
+  EXPECT_EQ(err.find("gnuplot warned"), std::string::npos) << err;
 
   for (const char* fig : {"fig03_problem1_case1", "fig04_problem1_case2", "fig05_problem1_case3", "fig06_problem1_case2_trajectory",
                           "fig07_problem2", "fig08_problem2_trajectory", "fig09_problem2_configurations", "fig10_problem2_EI"})

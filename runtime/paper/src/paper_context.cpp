@@ -99,7 +99,9 @@ void PaperContext::write_csv(const std::string& file, const std::vector<std::str
 
 void PaperContext::chart(Chart c, const std::string& base) {
   for (auto& s : c.series) s.csv = path(s.csv);
-  render_chart(c, path(base));
+  // gnuplot draws after a warning (an empty range, a bad aspect ratio): say so even when quiet.
+  const std::string warnings = render_chart(c, path(base));
+  if (!warnings.empty()) std::cerr << "flexkane paper: note: gnuplot warned while drawing " << base << ": " << warnings << "\n";
   figures_.push_back(base);
 }
 
