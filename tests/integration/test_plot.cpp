@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -123,6 +124,63 @@ void expect_chart(const fs::path& dir, const std::string& base) {
   }
 }
 
+// A CSV file as its header's names and its rows of numbers.
+struct Table {
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> rows;
+  std::size_t column(const std::string& name) const {
+    for (std::size_t i = 0; i < names.size(); ++i)
+      if (names[i] == name) return i;
+    ADD_FAILURE() << "no column " << name;
+    return 0;
+  }
+};
+
+Table read_table(const fs::path& p) {
+  Table t;
+  std::ifstream f(p);
+  std::string line, cell;
+  std::getline(f, line);
+  for (std::stringstream ss(line); std::getline(ss, cell, ',');) t.names.push_back(cell);
+  while (std::getline(f, line)) {
+    std::vector<double> row;
+    for (std::stringstream ss(line); std::getline(ss, cell, ',');) row.push_back(std::stod(cell));
+    t.rows.push_back(row);
+  }
+  return t;
+}
+
+// shape.csv (the deformed beam from the model's own kinematics, or the FE's nodes) against the
+// run's own outputs in history.csv: station 0 is the left end O, and the last station seen from
+// frame A (N rotated by theta) is (L + u1(L), u2(L)) = (L + tip_axial, tip_lateral) (docs/spec.md,
+// the history's columns). The modal shape's foreshortening is a trapezoid sum over the 21
+// stations where the kernel's tip is an exact modal integral: measured at most 3.2e-7 m apart
+// over Problem 2's 15 s (lateral 5.6e-8 m, the CSVs' ten digits); a shape without the
+// foreshortening, in the wrong frame or from other mode functions is off by far more.
+void expect_shape_matches_history(const fs::path& run_dir) {
+  const Table history = read_table(run_dir / "history.csv"), shape = read_table(run_dir / "shape.csv");
+  const std::size_t ht = history.column("t"), hx = history.column("x_left"), hy = history.column("y_left"),
+                    hth = history.column("theta"), hlat = history.column("tip_lateral"), hax = history.column("tip_axial");
+  const std::size_t st = shape.column("t"), ss = shape.column("s"), sx = shape.column("x"), sy = shape.column("y");
+  const std::size_t stations = 21;
+  ASSERT_EQ(shape.rows.size(), history.rows.size() * stations) << run_dir;
+  const double L = shape.rows[stations - 1][ss];
+  double worst_left = 0, worst_lateral = 0, worst_axial = 0, largest_axial = 0;
+  for (std::size_t i = 0; i < history.rows.size(); ++i) {
+    const auto &h = history.rows[i], &o = shape.rows[i * stations], &tip = shape.rows[i * stations + stations - 1];
+    ASSERT_EQ(o[st], h[ht]);
+    ASSERT_EQ(o[ss], 0.0);
+    worst_left = std::max(worst_left, std::hypot(o[sx] - h[hx], o[sy] - h[hy]));
+    const double c = std::cos(h[hth]), s = std::sin(h[hth]), dx = tip[sx] - h[hx], dy = tip[sy] - h[hy];
+    worst_axial = std::max(worst_axial, std::abs(c * dx + s * dy - L - h[hax]));
+    worst_lateral = std::max(worst_lateral, std::abs(-s * dx + c * dy - h[hlat]));
+    largest_axial = std::max(largest_axial, std::abs(h[hax]));
+  }
+  EXPECT_LT(worst_left, 1e-7) << run_dir;
+  EXPECT_LT(worst_lateral, 1e-6) << run_dir;
+  EXPECT_LT(worst_axial, 1e-6) << run_dir << " (largest |u1(L)| " << largest_axial << " m)";
+}
+
 TEST(Plot, FrameSamplesAreEvenAndBounded) {
   using flexkane::plot::frame_samples;
   EXPECT_EQ(frame_samples(5, 120), (std::vector<std::size_t>{0, 1, 2, 3, 4}));
@@ -149,6 +207,7 @@ TEST(Plot, EveryShippedSceneDrawsItsChartsAndAnimation) {
     EXPECT_EQ(samples, 41u) << e.path();
     EXPECT_EQ(lines_of(out / "shape.csv") - 1, samples * 21) << "21 stations at every sample";
     EXPECT_EQ(lines_of(out / "loads.csv") - 1, samples);
+    expect_shape_matches_history(out);
     for (const char* c : kCharts) expect_chart(out / "plots", c);
     if (read(out / "summary.json").find("\"method\": \"fe\"") == std::string::npos) expect_chart(out / "plots", "mass");
     EXPECT_EQ(gif_frames(read(out / "plots" / "animation.gif")), static_cast<int>(samples)) << e.path();
@@ -195,6 +254,8 @@ TEST(Plot, CompareOverlaysRunsAndDrawsDifferences) {
   const fs::path modal = scratch("p2_present"), fe = scratch("p2_fe"), out = scratch("p2_compare");
   ASSERT_EQ(run({"simulate", scene, "--t-end", "2", "--shape", "--quiet", "--out", modal.string()}), 0);
   ASSERT_EQ(run({"simulate", scene, "--t-end", "2", "--method", "fe", "--shape", "--quiet", "--out", fe.string()}), 0);
+  expect_shape_matches_history(modal);  // 2 s of Problem 2: the tip deflects by metres
+  expect_shape_matches_history(fe);
   std::string err;
   ASSERT_EQ(run({"plot", modal.string(), "--compare", fe.string(), "--out", out.string(), "--frames", "25", "--fps", "10"}, &err), 0)
       << err;
