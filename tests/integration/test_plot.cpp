@@ -267,12 +267,23 @@ TEST(Plot, CompareOverlaysRunsAndDrawsDifferences) {
   EXPECT_NE(err.find("fe 40 el."), std::string::npos) << err;
   EXPECT_EQ(gif_frames(read(out / "animation.gif")), 25);
   EXPECT_NE(read(out / "animation.gp").find("delay 10 "), std::string::npos) << "10 frames/s is a delay of 10/100 s";
-  // The differences are measured: present and FE part by millimetres to decimetres in 2 s.
-  std::ifstream f(out / "compare_tip.csv");
-  std::string line;
-  std::getline(f, line);
+  // The differences are the histories' own: both runs sample the same times, so compare_tip is
+  // the FE's u2(L) minus the present method's, and compare_path the distance of their left ends,
+  // sample by sample (to the CSVs' ten digits). Present and FE part by millimetres to decimetres.
+  const Table a = read_table(modal / "history.csv"), b = read_table(fe / "history.csv");
+  const Table tip = read_table(out / "compare_tip.csv"), path = read_table(out / "compare_path.csv");
+  ASSERT_EQ(tip.rows.size(), a.rows.size());
+  ASSERT_EQ(b.rows.size(), a.rows.size());
+  ASSERT_EQ(path.rows.size(), a.rows.size());
+  const std::size_t lat = a.column("tip_lateral"), x = a.column("x_left"), y = a.column("y_left");
   double largest = 0;
-  while (std::getline(f, line)) largest = std::max(largest, std::abs(std::stod(line.substr(line.find(',') + 1))));
+  for (std::size_t i = 0; i < a.rows.size(); ++i) {
+    EXPECT_EQ(tip.rows[i][0], a.rows[i][0]);
+    EXPECT_NEAR(tip.rows[i][1], b.rows[i][lat] - a.rows[i][lat], 1e-8) << "t = " << a.rows[i][0];
+    EXPECT_NEAR(path.rows[i][1], std::hypot(b.rows[i][x] - a.rows[i][x], b.rows[i][y] - a.rows[i][y]), 1e-8)
+        << "t = " << a.rows[i][0];
+    largest = std::max(largest, std::abs(tip.rows[i][1]));
+  }
   EXPECT_GT(largest, 1e-4);
   EXPECT_LT(largest, 1.0);
 }
@@ -295,6 +306,24 @@ TEST(Plot, WithoutGnuplotTheDataAndScriptsAreWrittenWithOneNotice) {
   std::size_t notices = 0;
   for (std::stringstream ss(err); std::getline(ss, err);)
     if (err.find("gnuplot") != std::string::npos) ++notices;
+  EXPECT_EQ(notices, 1u);
+}
+
+// simulate --plot without gnuplot: the run, its shape and the plots' data and scripts, one notice.
+TEST(Plot, SimulatePlotWithoutGnuplotWritesTheDataWithOneNotice) {
+  const std::string scene = std::string(FLEXKANE_SOURCE_DIR) + "/scenes/problem1_case2.toml";
+  const fs::path out = scratch("simulate_no_gnuplot"), empty = scratch("empty_path_2");
+  fs::create_directories(empty);
+  std::string err;
+  ASSERT_EQ(run({"simulate", scene, "--t-end", "0.1", "--plot", "--quiet", "--out", out.string()}, &err, {"PATH=" + empty.string()}), 0)
+      << err;
+  for (const char* f : {"history.csv", "summary.json", "shape.csv", "loads.csv", "plots/tip.csv", "plots/tip.gp", "plots/animation.gp"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  EXPECT_FALSE(fs::exists(out / "plots" / "tip.png"));
+  EXPECT_FALSE(fs::exists(out / "plots" / "animation.gif"));
+  std::size_t notices = 0;
+  for (std::stringstream ss(err); std::getline(ss, err);)
+    if (err.find("gnuplot is not on PATH") != std::string::npos) ++notices;
   EXPECT_EQ(notices, 1u);
 }
 
