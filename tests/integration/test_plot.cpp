@@ -256,6 +256,16 @@ TEST(Plot, CompareOverlaysRunsAndDrawsDifferences) {
   ASSERT_EQ(run({"simulate", scene, "--t-end", "2", "--method", "fe", "--shape", "--quiet", "--out", fe.string()}), 0);
   expect_shape_matches_history(modal);  // 2 s of Problem 2: the tip deflects by metres
   expect_shape_matches_history(fe);
+  {  // The FE run drawn on its own: its charts (no mass health, a notice says why) and animation.
+    const fs::path fe_plots = scratch("p2_fe_plots");
+    std::string fe_err;
+    ASSERT_EQ(run({"plot", fe.string(), "--out", fe_plots.string(), "--frames", "10"}, &fe_err), 0) << fe_err;
+    for (const char* c : kCharts) expect_chart(fe_plots, c);
+    EXPECT_FALSE(fs::exists(fe_plots / "mass.png"));
+    EXPECT_NE(fe_err.find("the FE's mass matrix is constant"), std::string::npos) << fe_err;
+    EXPECT_EQ(fe_err.find("gnuplot warned"), std::string::npos) << fe_err;
+    EXPECT_EQ(gif_frames(read(fe_plots / "animation.gif")), 10);
+  }
   std::string err;
   ASSERT_EQ(run({"plot", modal.string(), "--compare", fe.string(), "--out", out.string(), "--frames", "25", "--fps", "10"}, &err), 0)
       << err;
