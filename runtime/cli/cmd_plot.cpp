@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "commands.hpp"
 #include "flexkane/plot.hpp"
@@ -20,7 +21,8 @@ namespace {
 namespace fs = std::filesystem;
 
 struct PlotArgs {
-  std::string run_dir, out, frames = "120", fps = "15";
+  std::string run_dir, frames = "120", fps = "15";
+  std::optional<std::string> out;  // unset: RUN_DIR/plots
   std::vector<std::string> compare;
   bool no_animation = false, quiet = false;
 };
@@ -70,7 +72,8 @@ int run_plot(const PlotArgs& a) {
     options.max_frames = static_cast<int>(parse_count("--frames", a.frames, 1, 5000, "the animation's largest frame count"));
     options.fps = parse_positive("--fps", a.fps, 100, "the animation's frames per second");
     options.animate = !a.no_animation;
-    options.out_dir = a.out.empty() ? (fs::path(a.run_dir) / "plots").string() : a.out;
+    if (a.out && a.out->empty()) throw BadFlag("--out: expected an output directory, got an empty path");
+    options.out_dir = a.out ? *a.out : (fs::path(a.run_dir) / "plots").string();
     runs.push_back(plot::read_run(a.run_dir));
     for (const auto& c : a.compare) runs.push_back(plot::read_run(c));
     // Two runs with one label are told apart by their directories.

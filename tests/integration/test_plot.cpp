@@ -392,6 +392,8 @@ TEST(Plot, BadArgumentsExitTwoAndWriteNothing) {
   expect_refused({"simulate", scene, "--t-end", "0.1", "--out", out.string(), "--shape=4294967298"}, "shape was given a disallowed flag override");
   expect_refused({"plot", good.string(), "--out", (good / "history.csv").string()}, "exists and is not a directory");
   expect_refused({"plot", good.string(), "--out", "/proc/flexkane-plot"}, "cannot be created");
+  expect_refused({"plot", good.string(), "--out", ""}, "--out: expected an output directory, got an empty path");
+  expect_refused({"plot", good.string(), "--compare"}, "--compare");
   expect_refused({"plot", good.string(), "--compare", scratch("missing2").string(), "--out", out.string()}, "no such run directory");
   EXPECT_FALSE(fs::exists(good / "plots"));
 }
