@@ -89,9 +89,12 @@ void BM_GeneratedFixedLu(benchmark::State& st, const char* model) {
   Eigen::Matrix<double, N, 1> f = Eigen::Matrix<double, N, 1>::Zero();
   double dy[2 * N];
   for (auto _ : st) {
-    info->kinematics(y.data(), y.data() + N, dy);
-    info->mass(y.data(), c.data(), M.data());
-    info->forcing(0.0, y.data(), y.data() + N, loads, c.data(), f.data());
+    // The statuses are checked, as the runtime does.
+    if (info->kinematics(y.data(), y.data() + N, dy) != FK_OK || info->mass(y.data(), c.data(), M.data()) != FK_OK ||
+        info->forcing(0.0, y.data(), y.data() + N, loads, c.data(), f.data()) != FK_OK) {
+      st.SkipWithError("a kernel failed");
+      break;
+    }
     Eigen::Map<Eigen::Matrix<double, N, 1>>(dy + N) = M.partialPivLu().solve(f);
     benchmark::DoNotOptimize(dy);
   }

@@ -32,6 +32,7 @@ flexkane_test(test_linear_limits unit SOURCES unit/test_linear_limits.cpp LIBS f
 flexkane_test(test_modal_system unit SOURCES unit/test_modal_system.cpp LIBS flexkane_runtime)
 flexkane_test(test_document unit SOURCES unit/test_document.cpp LIBS flexkane_paper)
 flexkane_test(test_model_id unit SOURCES unit/test_model_id.cpp LIBS flexkane_runtime)
+flexkane_test(test_kernel_status unit SOURCES unit/test_kernel_status.cpp LIBS flexkane_runtime)
 if(FLEXKANE_WITH_GENERATOR)
   flexkane_test(test_derivation unit SOURCES unit/test_derivation.cpp LIBS flexkane_generator)
   flexkane_test(test_kernels_vs_ginac unit SOURCES unit/test_kernels_vs_ginac.cpp LIBS flexkane_generator flexkane_runtime)

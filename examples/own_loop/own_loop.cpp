@@ -174,10 +174,11 @@ struct System {
   bool rhs(double t, const double* y, double* dy) {
     const int n = info.n;
     for (int i = 0; i < info.n_loads; ++i) loads[i] = !std::strcmp(info.load_names[i], "T") ? torque(t) : 0.0;
-    info.kinematics(y, y + n, dy);  // qdot
+    // Every kernel returns FK_OK, or a status saying why its output has no value.
+    if (info.kinematics(y, y + n, dy) != FK_OK) return false;  // qdot
     // M and f are written only on their patterns; the rest stays as zero-filled once.
-    info.mass(y, c.data(), M.data());
-    info.forcing(t, y, y + n, loads.data(), c.data(), f.data());
+    if (info.mass(y, c.data(), M.data()) != FK_OK) return false;
+    if (info.forcing(t, y, y + n, loads.data(), c.data(), f.data()) != FK_OK) return false;
     std::vector<double> A = M, b = f;
     if (!solve(A, b, n)) return false;
     for (int i = 0; i < n; ++i) dy[n + i] = b[i];  // udot
@@ -209,7 +210,10 @@ int main(int argc, char** argv) {
   for (int i = 0; i < info.n_params; ++i) p[i] = parameter(info.params[i], beam, rule);
   System sys{info, std::vector<double>(info.n_constants), std::vector<double>(n * n, 0.0), std::vector<double>(n, 0.0),
              std::vector<double>(info.n_loads, 0.0)};
-  info.constants(p.data(), sys.c.data());
+  if (info.constants(p.data(), sys.c.data()) != FK_OK) {
+    std::fprintf(stderr, "own_loop: the constants kernel failed for these parameters\n");
+    return 1;
+  }
 
   // At rest, undeformed, theta = 0 (the scene's [initial]); classical RK4.
   std::vector<double> y(2 * n, 0.0), k1(2 * n), k2(2 * n), k3(2 * n), k4(2 * n), tmp(2 * n);
@@ -219,7 +223,10 @@ int main(int argc, char** argv) {
   for (long s = 0; s <= steps; ++s) {
     const double t = s * h;
     if (s % per_sample == 0) {
-      info.outputs(y.data(), y.data() + n, sys.c.data(), out.data());
+      if (info.outputs(y.data(), y.data() + n, sys.c.data(), out.data()) != FK_OK) {
+        std::fprintf(stderr, "own_loop: the outputs kernel failed at t = %g s\n", t);
+        return 1;
+      }
       std::printf("%.6f %.9f\n", t, out[FK_OUTPUT_TIP_LATERAL]);
     }
     if (s == steps) break;
@@ -230,7 +237,7 @@ int main(int argc, char** argv) {
     bool ok = sys.rhs(t, y.data(), k1.data());
     ok = ok && stage(k1, 0.5, k2, t + h / 2) && stage(k2, 0.5, k3, t + h / 2) && stage(k3, 1.0, k4, t + h);
     if (!ok) {
-      std::fprintf(stderr, "own_loop: the mass matrix is singular at t = %g s\n", t);
+      std::fprintf(stderr, "own_loop: a kernel failed or the mass matrix is singular at t = %g s\n", t);
       return 1;
     }
     for (int i = 0; i < 2 * n; ++i) y[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);

@@ -71,16 +71,21 @@ const fk_param_info fk_params[] = {
     {"b2(dR)", FK_PARAM_POINT_VALUE, FK_LOCATION_FORCE, 1, {{2, 2, 0}}, 0, {}, 0, {}, 0},
     {"b3(dR)", FK_PARAM_POINT_VALUE, FK_LOCATION_FORCE, 1, {{2, 3, 0}}, 0, {}, 0, {}, 0},
 };
-const int fk_pattern_forcing_jacobian[] = {0, 1, 5, 7, 8, 9, 13, 15, 18, 19, 20, 22, 23, 26, 27, 28, 30, 31, 34, 35, 36, 38, 39, 56, 57, 58, 59, 60, 61, 62, 63, 66, 67, 68, 70, 71, 74, 75, 76, 78, 79, 80, 81, 85, 88, 89, 93, 96, 97, 101, 106, 107, 108, 110, 111, 112, 113, 117, 119, 120, 121, 122, 123, 124, 125, 126, 127};
-const int fk_pattern_kinematics_jacobian[] = {61, 62, 64, 73, 82, 91, 100, 109, 110, 117, 118, 127};
+const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85};
 const int fk_pattern_mass[] = {0, 1, 5, 8, 9, 13, 18, 19, 20, 22, 23, 26, 27, 28, 30, 31, 34, 35, 36, 38, 39, 40, 41, 45, 47, 50, 51, 52, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63};
-const int fk_pattern_mass_jacobian[] = {2, 3, 4, 6, 7, 10, 11, 12, 14, 15, 16, 17, 21, 23, 24, 25, 29, 31, 32, 33, 37, 39};
 const int fk_pattern_mass_rigid_columns[] = {0, 1, 5, 7, 10, 11, 12, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23};
+const int fk_pattern_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7};
+const int fk_pattern_forcing_jacobian[] = {0, 1, 5, 7, 8, 9, 13, 15, 18, 19, 20, 22, 23, 26, 27, 28, 30, 31, 34, 35, 36, 38, 39, 56, 57, 58, 59, 60, 61, 62, 63, 66, 67, 68, 70, 71, 74, 75, 76, 78, 79, 80, 81, 85, 88, 89, 93, 96, 97, 101, 106, 107, 108, 110, 111, 112, 113, 117, 119, 120, 121, 122, 123, 124, 125, 126, 127};
+const int fk_pattern_mass_jacobian[] = {2, 3, 4, 6, 7, 10, 11, 12, 14, 15, 16, 17, 21, 23, 24, 25, 29, 31, 32, 33, 37, 39};
+const int fk_pattern_kinematics[] = {0, 1, 2, 3, 4, 5, 6, 7};
+const int fk_pattern_kinematics_jacobian[] = {61, 62, 64, 73, 82, 91, 100, 109, 110, 117, 118, 127};
+const int fk_pattern_outputs[] = {0, 1, 2, 3, 4, 5, 6};
 
 }  // namespace
 
 extern "C" {
 
+// c(p): every subexpression in the parameters alone, once per parameter set; 86 x 1. Returns FK_OK.
 int fk_classical_2x3_constants(const double* p, double* c) {
   (void)p;
   (void)c;
@@ -102,8 +107,7 @@ int fk_classical_2x3_constants(const double* p, double* c) {
   c[15] = p[0] * p[36];
   c[16] = p[0] * p[37];
   c[17] = p[0] * p[3];
-  const double t0 = p[3] * (1.0/2.0);
-  c[18] = p[0] * p[3] * t0;
+  c[18] = p[0] * p[3] * p[3] * (1.0/2.0);
   c[19] = p[0] * p[10];
   c[20] = p[0] * p[11];
   c[21] = p[0] * p[12];
@@ -113,17 +117,9 @@ int fk_classical_2x3_constants(const double* p, double* c) {
   c[25] = p[0] * p[7] * 2.0;
   c[26] = p[0] * p[16] * 2.0;
   c[27] = p[0] * p[3] * p[3] * p[3] * (1.0/3.0);
-  c[28] = p[0] * p[7];
-  c[29] = p[0] * p[10] * 2.0;
-  c[30] = p[0] * p[11] * 2.0;
-  c[31] = p[0] * p[12] * 2.0;
   c[32] = p[48];
   c[33] = p[1] * p[13];
   c[34] = p[1] * p[14];
-  c[35] = p[0] * p[16];
-  c[36] = p[0] * p[18] * 2.0;
-  c[37] = p[0] * p[19] * 2.0;
-  c[38] = p[0] * p[20] * 2.0;
   c[39] = p[49];
   c[40] = p[1] * p[21];
   c[41] = p[50];
@@ -138,46 +134,55 @@ int fk_classical_2x3_constants(const double* p, double* c) {
   c[50] = p[52];
   c[51] = p[47];
   c[52] = p[2] * p[39];
-  c[53] = p[0] * p[22] * 2.0;
-  c[54] = p[0] * p[30] * 2.0;
-  c[55] = p[0] * p[36] * 2.0;
-  c[56] = p[0] * p[6] * 2.0;
-  c[57] = p[0] * p[15] * 2.0;
   c[58] = p[5];
-  c[59] = p[0] * p[8] * 2.0;
-  c[60] = p[0] * p[9] * 2.0;
-  c[61] = p[0] * p[17] * 2.0;
-  c[62] = p[0] * p[24] * 2.0;
-  c[63] = p[0] * p[25] * 2.0;
-  c[64] = p[0] * p[26] * 2.0;
-  c[65] = p[0] * p[32] * 2.0;
-  c[66] = p[0] * p[33] * 2.0;
-  c[67] = p[0] * p[38] * 2.0;
-  c[68] = p[0] * p[3] * p[3];
   c[69] = p[42];
   c[70] = p[43];
   c[71] = p[44];
   c[72] = p[40];
   c[73] = p[41];
-  c[74] = p[0] * p[8] * (1.0/2.0);
-  c[75] = p[0] * p[24] * (1.0/2.0);
-  c[76] = p[0] * p[17] * (1.0/2.0);
-  c[77] = p[0] * p[32] * (1.0/2.0);
-  c[78] = p[0] * p[38] * (1.0/2.0);
-  c[79] = p[0] * p[3] * p[3] * p[3] * (1.0/6.0);
-  c[80] = p[0] * t0;
-  c[81] = p[2] * p[27] * (1.0/2.0);
-  c[82] = p[1] * p[13] * (1.0/2.0);
-  c[83] = p[2] * p[34] * (1.0/2.0);
-  c[84] = p[1] * p[21] * (1.0/2.0);
-  c[85] = p[2] * p[39] * (1.0/2.0);
-  return 0;
+  c[28] = (1.0/2.0) * c[25];
+  c[29] = 2.0 * c[19];
+  c[30] = 2.0 * c[20];
+  c[31] = 2.0 * c[21];
+  c[35] = (1.0/2.0) * c[26];
+  c[36] = 2.0 * c[22];
+  c[37] = 2.0 * c[23];
+  c[38] = 2.0 * c[24];
+  c[53] = 2.0 * c[8];
+  c[54] = 2.0 * c[12];
+  c[55] = 2.0 * c[15];
+  c[56] = 2.0 * c[2];
+  c[57] = 2.0 * c[4];
+  c[59] = 2.0 * c[0];
+  c[60] = 2.0 * c[1];
+  c[61] = 2.0 * c[3];
+  c[62] = 2.0 * c[5];
+  c[63] = 2.0 * c[6];
+  c[64] = 2.0 * c[7];
+  c[65] = 2.0 * c[10];
+  c[66] = 2.0 * c[11];
+  c[67] = 2.0 * c[14];
+  c[68] = 2.0 * c[18];
+  c[74] = (1.0/2.0) * c[0];
+  c[75] = (1.0/2.0) * c[5];
+  c[76] = (1.0/2.0) * c[3];
+  c[77] = (1.0/2.0) * c[10];
+  c[78] = (1.0/2.0) * c[14];
+  c[79] = (1.0/2.0) * c[27];
+  c[80] = (1.0/2.0) * c[17];
+  c[81] = (1.0/2.0) * c[43];
+  c[82] = (1.0/2.0) * c[33];
+  c[83] = (1.0/2.0) * c[48];
+  c[84] = (1.0/2.0) * c[40];
+  c[85] = (1.0/2.0) * c[52];
+  return FK_OK;
 }
 
-// M(q), n x n.
+// M(q); 8 x 8. Returns FK_OK.
 int fk_classical_2x3_mass(const double* q, const double* c, double* M) {
   (void)q;
   (void)c;
+  (void)M;
   M[0] = c[0];
   M[1] = c[1];
   M[5] = c[2];
@@ -218,13 +223,14 @@ int fk_classical_2x3_mass(const double* q, const double* c, double* M) {
   M[61] = t0;
   M[62] = t1;
   M[63] = q[0] * c[25] + q[1] * c[26] + c[27];
-  return 0;
+  return FK_OK;
 }
 
-// The last three columns of M(q) (those of v1dot, v2dot, w3dot), n x 3.
+// the last three columns of M(q), those of v1dot, v2dot, w3dot; 8 x 3. Returns FK_OK.
 int fk_classical_2x3_mass_rigid_columns(const double* q, const double* c, double* C) {
   (void)q;
   (void)c;
+  (void)C;
   C[0] = c[2];
   C[1] = c[4];
   C[5] = c[17];
@@ -244,17 +250,17 @@ int fk_classical_2x3_mass_rigid_columns(const double* q, const double* c, double
   C[21] = t0;
   C[22] = t1;
   C[23] = q[0] * c[25] + q[1] * c[26] + c[27];
-  return 0;
+  return FK_OK;
 }
 
-// f(t, q, u, loads), n.
-int fk_classical_2x3_forcing(double t, const double* q, const double* u, const double* loads,
-                         const double* c, double* f) {
+// f(t, q, u, loads); 8 x 1. Returns FK_OK.
+int fk_classical_2x3_forcing(double t, const double* q, const double* u, const double* loads, const double* c, double* f) {
   (void)t;
   (void)q;
   (void)u;
   (void)loads;
   (void)c;
+  (void)f;
   const double st = std::sin(q[7]);
   const double ct = std::cos(q[7]);
   f[0] = u[7] * (u[7] * (q[0] * c[0] + q[1] * c[1] + c[28]) + u[6] * c[2] + u[2] * c[29] + u[3] * c[30] + u[4] * c[31]) + st * loads[4] * c[32] + ct * loads[3] * c[32] + loads[1] * c[32] - q[0] * c[33] - q[1] * c[34];
@@ -269,17 +275,17 @@ int fk_classical_2x3_forcing(double t, const double* q, const double* u, const d
   const double t2 = q[0] * c[32] + q[1] * c[39] + c[58];
   const double t3 = q[2] * c[41] + q[3] * c[46] + q[4] * c[50];
   f[7] = -u[7] * (u[5] * t0 + u[6] * t1 + u[0] * c[25] + u[1] * c[26]) - st * (loads[3] * t2 + loads[4] * t3) + ct * (-loads[3] * t3 + loads[4] * t2) - loads[1] * t3 + loads[2] * t2 + loads[0];
-  return 0;
+  return FK_OK;
 }
 
-// [df/dq | df/du], n x 2n.
-int fk_classical_2x3_forcing_jacobian(double t, const double* q, const double* u, const double* loads,
-                                  const double* c, double* J) {
+// [df/dq | df/du]; 8 x 16. Returns FK_OK.
+int fk_classical_2x3_forcing_jacobian(double t, const double* q, const double* u, const double* loads, const double* c, double* J) {
   (void)t;
   (void)q;
   (void)u;
   (void)loads;
   (void)c;
+  (void)J;
   const double st = std::sin(q[7]);
   const double ct = std::cos(q[7]);
   J[0] = u[7] * u[7] * c[0] - c[33];
@@ -379,14 +385,15 @@ int fk_classical_2x3_forcing_jacobian(double t, const double* q, const double* u
   J[125] = u[7] * (q[0] * c[56] + q[1] * c[57] + c[68]) + u[6] * c[17] + u[2] * c[53] + u[3] * c[54] + u[4] * c[55];
   J[126] = u[7] * (q[2] * c[53] + q[3] * c[54] + q[4] * c[55]) - u[5] * c[17] - u[0] * c[56] - u[1] * c[57];
   J[127] = -(u[5] * t28 + u[6] * t29 + u[0] * c[25] + u[1] * c[26]);
-  return 0;
+  return FK_OK;
 }
 
-// D[r + n k] = sum_s dM_rs/dq_k a_s, n x n.
+// D[r + n k] = sum_s dM_rs/dq_k a_s; 8 x 8. Returns FK_OK.
 int fk_classical_2x3_mass_jacobian(const double* q, const double* c, const double* a, double* D) {
   (void)q;
   (void)c;
   (void)a;
+  (void)D;
   const double t0 = a[7] * c[19];
   D[2] = t0;
   const double t1 = a[7] * c[20];
@@ -415,13 +422,14 @@ int fk_classical_2x3_mass_jacobian(const double* q, const double* c, const doubl
   D[33] = -t5;
   D[37] = -a[7] * c[15];
   D[39] = -a[5] * c[15];
-  return 0;
+  return FK_OK;
 }
 
-// qdot(q, u), n.
+// qdot(q, u); 8 x 1. Returns FK_OK.
 int fk_classical_2x3_kinematics(const double* q, const double* u, double* qdot) {
   (void)q;
   (void)u;
+  (void)qdot;
   const double st = std::sin(q[7]);
   const double ct = std::cos(q[7]);
   qdot[0] = u[0];
@@ -432,13 +440,14 @@ int fk_classical_2x3_kinematics(const double* q, const double* u, double* qdot) 
   qdot[5] = -st * u[6] + ct * u[5];
   qdot[6] = st * u[5] + ct * u[6];
   qdot[7] = u[7];
-  return 0;
+  return FK_OK;
 }
 
-// [dqdot/dq | dqdot/du], n x 2n.
+// [dqdot/dq | dqdot/du]; 8 x 16. Returns FK_OK.
 int fk_classical_2x3_kinematics_jacobian(const double* q, const double* u, double* J) {
   (void)q;
   (void)u;
+  (void)J;
   const double st = std::sin(q[7]);
   const double ct = std::cos(q[7]);
   J[61] = -(st * u[5] + ct * u[6]);
@@ -453,14 +462,15 @@ int fk_classical_2x3_kinematics_jacobian(const double* q, const double* u, doubl
   J[117] = -st;
   J[118] = ct;
   J[127] = 1.0;
-  return 0;
+  return FK_OK;
 }
 
-// FK_OUTPUT_*: tip_lateral, tip_axial, momentum n1, n2, angular momentum, kinetic, strain energy.
+// FK_OUTPUT_*: tip_lateral, tip_axial, momentum n1, n2, angular momentum, kinetic, strain energy; 7 x 1. Returns FK_OK.
 int fk_classical_2x3_outputs(const double* q, const double* u, const double* c, double* out) {
   (void)q;
   (void)u;
   (void)c;
+  (void)out;
   const double st = std::sin(q[7]);
   const double ct = std::cos(q[7]);
   out[0] = q[2] * c[69] + q[3] * c[70] + q[4] * c[71];
@@ -479,7 +489,7 @@ int fk_classical_2x3_outputs(const double* q, const double* u, const double* c, 
   out[4] = u[7] * (st * (-q[5] * t4 + q[6] * t0) + ct * (q[5] * t0 + q[6] * t4) + q[0] * (q[0] * c[0] + q[1] * c[60] + c[25]) + q[2] * (q[2] * c[5] + q[3] * c[63] + q[4] * c[64]) + q[1] * (q[1] * c[3] + c[26]) + q[3] * (q[3] * c[10] + q[4] * c[66]) + q[4] * q[4] * c[14] + c[27]) + st * (q[6] * t2 + q[5] * t6) + ct * (q[5] * t2 - q[6] * t6) + t8;
   out[5] = u[7] * (u[7] * (q[0] * (q[0] * c[74] + q[1] * c[1] + c[28]) + q[2] * (q[2] * c[75] + q[3] * c[6] + q[4] * c[7]) + q[1] * (q[1] * c[76] + c[35]) + q[3] * (q[3] * c[77] + q[4] * c[11]) + q[4] * q[4] * c[78] + c[79]) + t8) + u[6] * (u[6] * c[80] + t1) + u[5] * (u[5] * c[80] + t5) + u[2] * (u[2] * c[75] + u[3] * c[6] + u[4] * c[7]) + u[0] * (u[0] * c[74] + u[1] * c[1]) + u[3] * (u[3] * c[77] + u[4] * c[11]) + u[1] * u[1] * c[76] + u[4] * u[4] * c[78];
   out[6] = q[2] * (q[2] * c[81] + q[3] * c[44] + q[4] * c[45]) + q[0] * (q[0] * c[82] + q[1] * c[34]) + q[3] * (q[3] * c[83] + q[4] * c[49]) + q[1] * q[1] * c[84] + q[4] * q[4] * c[85];
-  return 0;
+  return FK_OK;
 }
 
 const fk_model_info* fk_classical_2x3_info(void) {
@@ -501,11 +511,15 @@ const fk_model_info* fk_classical_2x3_info(void) {
       86,
       1,
       0,
+      {86, 1, 86, fk_pattern_constants},
       {8, 8, 38, fk_pattern_mass},
       {8, 3, 17, fk_pattern_mass_rigid_columns},
+      {8, 1, 8, fk_pattern_forcing},
       {8, 16, 67, fk_pattern_forcing_jacobian},
       {8, 8, 22, fk_pattern_mass_jacobian},
+      {8, 1, 8, fk_pattern_kinematics},
       {8, 16, 12, fk_pattern_kinematics_jacobian},
+      {7, 1, 7, fk_pattern_outputs},
       fk_classical_2x3_constants,
       fk_classical_2x3_mass,
       fk_classical_2x3_mass_rigid_columns,

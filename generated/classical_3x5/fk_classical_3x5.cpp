@@ -118,16 +118,21 @@ const fk_param_info fk_params[] = {
     {"b4(dR)", FK_PARAM_POINT_VALUE, FK_LOCATION_FORCE, 1, {{2, 4, 0}}, 0, {}, 0, {}, 0},
     {"b5(dR)", FK_PARAM_POINT_VALUE, FK_LOCATION_FORCE, 1, {{2, 5, 0}}, 0, {}, 0, {}, 0},
 };
-const int fk_pattern_forcing_jacobian[] = {0, 1, 2, 8, 10, 11, 12, 13, 19, 21, 22, 23, 24, 30, 32, 36, 37, 38, 39, 40, 42, 43, 47, 48, 49, 50, 51, 53, 54, 58, 59, 60, 61, 62, 64, 65, 69, 70, 71, 72, 73, 75, 76, 80, 81, 82, 83, 84, 86, 87, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 124, 125, 126, 127, 128, 130, 131, 135, 136, 137, 138, 139, 141, 142, 146, 147, 148, 149, 150, 152, 153, 154, 155, 156, 162, 165, 166, 167, 173, 176, 177, 178, 184, 187, 188, 189, 195, 198, 199, 200, 206, 212, 213, 214, 215, 216, 218, 219, 220, 221, 222, 228, 230, 231, 232, 233, 234, 235, 236, 237, 238, 239, 240, 241};
-const int fk_pattern_kinematics_jacobian[] = {118, 119, 121, 133, 145, 157, 169, 181, 193, 205, 217, 218, 228, 229, 241};
+const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141, 142, 143, 144, 145, 146, 147, 148, 149, 150, 151, 152, 153, 154, 155, 156, 157, 158, 159, 160, 161, 162, 163};
 const int fk_pattern_mass[] = {0, 1, 2, 8, 11, 12, 13, 19, 22, 23, 24, 30, 36, 37, 38, 39, 40, 42, 43, 47, 48, 49, 50, 51, 53, 54, 58, 59, 60, 61, 62, 64, 65, 69, 70, 71, 72, 73, 75, 76, 80, 81, 82, 83, 84, 86, 87, 88, 89, 90, 96, 98, 102, 103, 104, 105, 106, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120};
-const int fk_pattern_mass_jacobian[] = {3, 4, 5, 6, 7, 9, 10, 14, 15, 16, 17, 18, 20, 21, 25, 26, 27, 28, 29, 31, 32, 33, 34, 35, 41, 43, 44, 45, 46, 52, 54, 55, 56, 57, 63, 65, 66, 67, 68, 74, 76, 77, 78, 79, 85, 87};
 const int fk_pattern_mass_rigid_columns[] = {0, 1, 2, 8, 10, 14, 15, 16, 17, 18, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32};
+const int fk_pattern_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
+const int fk_pattern_forcing_jacobian[] = {0, 1, 2, 8, 10, 11, 12, 13, 19, 21, 22, 23, 24, 30, 32, 36, 37, 38, 39, 40, 42, 43, 47, 48, 49, 50, 51, 53, 54, 58, 59, 60, 61, 62, 64, 65, 69, 70, 71, 72, 73, 75, 76, 80, 81, 82, 83, 84, 86, 87, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 124, 125, 126, 127, 128, 130, 131, 135, 136, 137, 138, 139, 141, 142, 146, 147, 148, 149, 150, 152, 153, 154, 155, 156, 162, 165, 166, 167, 173, 176, 177, 178, 184, 187, 188, 189, 195, 198, 199, 200, 206, 212, 213, 214, 215, 216, 218, 219, 220, 221, 222, 228, 230, 231, 232, 233, 234, 235, 236, 237, 238, 239, 240, 241};
+const int fk_pattern_mass_jacobian[] = {3, 4, 5, 6, 7, 9, 10, 14, 15, 16, 17, 18, 20, 21, 25, 26, 27, 28, 29, 31, 32, 33, 34, 35, 41, 43, 44, 45, 46, 52, 54, 55, 56, 57, 63, 65, 66, 67, 68, 74, 76, 77, 78, 79, 85, 87};
+const int fk_pattern_kinematics[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
+const int fk_pattern_kinematics_jacobian[] = {118, 119, 121, 133, 145, 157, 169, 181, 193, 205, 217, 218, 228, 229, 241};
+const int fk_pattern_outputs[] = {0, 1, 2, 3, 4, 5, 6};
 
 }  // namespace
 
 extern "C" {
 
+// c(p): every subexpression in the parameters alone, once per parameter set; 164 x 1. Returns FK_OK.
 int fk_classical_3x5_constants(const double* p, double* c) {
   (void)p;
   (void)c;
@@ -166,8 +171,7 @@ int fk_classical_3x5_constants(const double* p, double* c) {
   c[32] = p[0] * p[75];
   c[33] = p[0] * p[76];
   c[34] = p[0] * p[3];
-  const double t0 = p[3] * (1.0/2.0);
-  c[35] = p[0] * p[3] * t0;
+  c[35] = p[0] * p[3] * p[3] * (1.0/2.0);
   c[36] = p[0] * p[11];
   c[37] = p[0] * p[12];
   c[38] = p[0] * p[13];
@@ -187,31 +191,13 @@ int fk_classical_3x5_constants(const double* p, double* c) {
   c[52] = p[0] * p[20] * 2.0;
   c[53] = p[0] * p[31] * 2.0;
   c[54] = p[0] * p[3] * p[3] * p[3] * (1.0/3.0);
-  c[55] = p[0] * p[7];
-  c[56] = p[0] * p[11] * 2.0;
-  c[57] = p[0] * p[12] * 2.0;
-  c[58] = p[0] * p[13] * 2.0;
-  c[59] = p[0] * p[14] * 2.0;
-  c[60] = p[0] * p[15] * 2.0;
   c[61] = p[92];
   c[62] = p[1] * p[16];
   c[63] = p[1] * p[17];
   c[64] = p[1] * p[18];
-  c[65] = p[0] * p[20];
-  c[66] = p[0] * p[23] * 2.0;
-  c[67] = p[0] * p[24] * 2.0;
-  c[68] = p[0] * p[25] * 2.0;
-  c[69] = p[0] * p[26] * 2.0;
-  c[70] = p[0] * p[27] * 2.0;
   c[71] = p[93];
   c[72] = p[1] * p[28];
   c[73] = p[1] * p[29];
-  c[74] = p[0] * p[31];
-  c[75] = p[0] * p[33] * 2.0;
-  c[76] = p[0] * p[34] * 2.0;
-  c[77] = p[0] * p[35] * 2.0;
-  c[78] = p[0] * p[36] * 2.0;
-  c[79] = p[0] * p[37] * 2.0;
   c[80] = p[94];
   c[81] = p[1] * p[38];
   c[82] = p[95];
@@ -239,37 +225,7 @@ int fk_classical_3x5_constants(const double* p, double* c) {
   c[104] = p[99];
   c[105] = p[91];
   c[106] = p[2] * p[78];
-  c[107] = p[0] * p[39] * 2.0;
-  c[108] = p[0] * p[51] * 2.0;
-  c[109] = p[0] * p[61] * 2.0;
-  c[110] = p[0] * p[69] * 2.0;
-  c[111] = p[0] * p[75] * 2.0;
-  c[112] = p[0] * p[6] * 2.0;
-  c[113] = p[0] * p[19] * 2.0;
-  c[114] = p[0] * p[30] * 2.0;
   c[115] = p[5];
-  c[116] = p[0] * p[8] * 2.0;
-  c[117] = p[0] * p[9] * 2.0;
-  c[118] = p[0] * p[10] * 2.0;
-  c[119] = p[0] * p[21] * 2.0;
-  c[120] = p[0] * p[22] * 2.0;
-  c[121] = p[0] * p[32] * 2.0;
-  c[122] = p[0] * p[41] * 2.0;
-  c[123] = p[0] * p[42] * 2.0;
-  c[124] = p[0] * p[43] * 2.0;
-  c[125] = p[0] * p[44] * 2.0;
-  c[126] = p[0] * p[45] * 2.0;
-  c[127] = p[0] * p[53] * 2.0;
-  c[128] = p[0] * p[54] * 2.0;
-  c[129] = p[0] * p[55] * 2.0;
-  c[130] = p[0] * p[56] * 2.0;
-  c[131] = p[0] * p[63] * 2.0;
-  c[132] = p[0] * p[64] * 2.0;
-  c[133] = p[0] * p[65] * 2.0;
-  c[134] = p[0] * p[71] * 2.0;
-  c[135] = p[0] * p[72] * 2.0;
-  c[136] = p[0] * p[77] * 2.0;
-  c[137] = p[0] * p[3] * p[3];
   c[138] = p[82];
   c[139] = p[83];
   c[140] = p[84];
@@ -278,31 +234,80 @@ int fk_classical_3x5_constants(const double* p, double* c) {
   c[143] = p[79];
   c[144] = p[80];
   c[145] = p[81];
-  c[146] = p[0] * p[41] * (1.0/2.0);
-  c[147] = p[0] * p[8] * (1.0/2.0);
-  c[148] = p[0] * p[53] * (1.0/2.0);
-  c[149] = p[0] * p[21] * (1.0/2.0);
-  c[150] = p[0] * p[63] * (1.0/2.0);
-  c[151] = p[0] * p[32] * (1.0/2.0);
-  c[152] = p[0] * p[71] * (1.0/2.0);
-  c[153] = p[0] * p[77] * (1.0/2.0);
-  c[154] = p[0] * p[3] * p[3] * p[3] * (1.0/6.0);
-  c[155] = p[0] * t0;
-  c[156] = p[2] * p[46] * (1.0/2.0);
-  c[157] = p[2] * p[57] * (1.0/2.0);
-  c[158] = p[1] * p[16] * (1.0/2.0);
-  c[159] = p[2] * p[66] * (1.0/2.0);
-  c[160] = p[1] * p[28] * (1.0/2.0);
-  c[161] = p[2] * p[73] * (1.0/2.0);
-  c[162] = p[1] * p[38] * (1.0/2.0);
-  c[163] = p[2] * p[78] * (1.0/2.0);
-  return 0;
+  c[55] = (1.0/2.0) * c[51];
+  c[56] = 2.0 * c[36];
+  c[57] = 2.0 * c[37];
+  c[58] = 2.0 * c[38];
+  c[59] = 2.0 * c[39];
+  c[60] = 2.0 * c[40];
+  c[65] = (1.0/2.0) * c[52];
+  c[66] = 2.0 * c[41];
+  c[67] = 2.0 * c[42];
+  c[68] = 2.0 * c[43];
+  c[69] = 2.0 * c[44];
+  c[70] = 2.0 * c[45];
+  c[74] = (1.0/2.0) * c[53];
+  c[75] = 2.0 * c[46];
+  c[76] = 2.0 * c[47];
+  c[77] = 2.0 * c[48];
+  c[78] = 2.0 * c[49];
+  c[79] = 2.0 * c[50];
+  c[107] = 2.0 * c[14];
+  c[108] = 2.0 * c[20];
+  c[109] = 2.0 * c[25];
+  c[110] = 2.0 * c[29];
+  c[111] = 2.0 * c[32];
+  c[112] = 2.0 * c[3];
+  c[113] = 2.0 * c[6];
+  c[114] = 2.0 * c[8];
+  c[116] = 2.0 * c[0];
+  c[117] = 2.0 * c[1];
+  c[118] = 2.0 * c[2];
+  c[119] = 2.0 * c[4];
+  c[120] = 2.0 * c[5];
+  c[121] = 2.0 * c[7];
+  c[122] = 2.0 * c[9];
+  c[123] = 2.0 * c[10];
+  c[124] = 2.0 * c[11];
+  c[125] = 2.0 * c[12];
+  c[126] = 2.0 * c[13];
+  c[127] = 2.0 * c[16];
+  c[128] = 2.0 * c[17];
+  c[129] = 2.0 * c[18];
+  c[130] = 2.0 * c[19];
+  c[131] = 2.0 * c[22];
+  c[132] = 2.0 * c[23];
+  c[133] = 2.0 * c[24];
+  c[134] = 2.0 * c[27];
+  c[135] = 2.0 * c[28];
+  c[136] = 2.0 * c[31];
+  c[137] = 2.0 * c[35];
+  c[146] = (1.0/2.0) * c[9];
+  c[147] = (1.0/2.0) * c[0];
+  c[148] = (1.0/2.0) * c[16];
+  c[149] = (1.0/2.0) * c[4];
+  c[150] = (1.0/2.0) * c[22];
+  c[151] = (1.0/2.0) * c[7];
+  c[152] = (1.0/2.0) * c[27];
+  c[153] = (1.0/2.0) * c[31];
+  c[154] = (1.0/2.0) * c[54];
+  c[155] = (1.0/2.0) * c[34];
+  c[156] = (1.0/2.0) * c[84];
+  c[157] = (1.0/2.0) * c[91];
+  c[158] = (1.0/2.0) * c[62];
+  c[159] = (1.0/2.0) * c[97];
+  c[160] = (1.0/2.0) * c[72];
+  c[161] = (1.0/2.0) * c[102];
+  c[162] = (1.0/2.0) * c[81];
+  c[163] = (1.0/2.0) * c[106];
+  return FK_OK;
 }
 
-// M(q), n x n.
+// M(q); 11 x 11. Returns FK_OK.
 int fk_classical_3x5_mass(const double* q, const double* c, double* M) {
   (void)q;
   (void)c;
+  (void)M;
   M[0] = c[0];
   M[1] = c[1];
   M[2] = c[2];
@@ -375,13 +380,14 @@ int fk_classical_3x5_mass(const double* q, const double* c, double* M) {
   M[118] = t0;
   M[119] = t1;
   M[120] = q[0] * c[51] + q[1] * c[52] + q[2] * c[53] + c[54];
-  return 0;
+  return FK_OK;
 }
 
-// The last three columns of M(q) (those of v1dot, v2dot, w3dot), n x 3.
+// the last three columns of M(q), those of v1dot, v2dot, w3dot; 11 x 3. Returns FK_OK.
 int fk_classical_3x5_mass_rigid_columns(const double* q, const double* c, double* C) {
   (void)q;
   (void)c;
+  (void)C;
   C[0] = c[3];
   C[1] = c[6];
   C[2] = c[8];
@@ -407,17 +413,17 @@ int fk_classical_3x5_mass_rigid_columns(const double* q, const double* c, double
   C[30] = t0;
   C[31] = t1;
   C[32] = q[0] * c[51] + q[1] * c[52] + q[2] * c[53] + c[54];
-  return 0;
+  return FK_OK;
 }
 
-// f(t, q, u, loads), n.
-int fk_classical_3x5_forcing(double t, const double* q, const double* u, const double* loads,
-                         const double* c, double* f) {
+// f(t, q, u, loads); 11 x 1. Returns FK_OK.
+int fk_classical_3x5_forcing(double t, const double* q, const double* u, const double* loads, const double* c, double* f) {
   (void)t;
   (void)q;
   (void)u;
   (void)loads;
   (void)c;
+  (void)f;
   const double st = std::sin(q[10]);
   const double ct = std::cos(q[10]);
   f[0] = u[10] * (u[10] * (q[0] * c[0] + q[1] * c[1] + q[2] * c[2] + c[55]) + u[9] * c[3] + u[3] * c[56] + u[4] * c[57] + u[5] * c[58] + u[6] * c[59] + u[7] * c[60]) + st * loads[4] * c[61] + ct * loads[3] * c[61] + loads[1] * c[61] - q[0] * c[62] - q[1] * c[63] - q[2] * c[64];
@@ -435,17 +441,17 @@ int fk_classical_3x5_forcing(double t, const double* q, const double* u, const d
   const double t2 = q[3] * c[82] + q[4] * c[89] + q[5] * c[95] + q[6] * c[100] + q[7] * c[104];
   const double t3 = q[0] * c[61] + q[1] * c[71] + q[2] * c[80] + c[115];
   f[10] = -u[10] * (u[9] * t1 + u[8] * t0 + u[0] * c[51] + u[1] * c[52] + u[2] * c[53]) - st * (loads[4] * t2 + loads[3] * t3) + ct * (-loads[3] * t2 + loads[4] * t3) - loads[1] * t2 + loads[2] * t3 + loads[0];
-  return 0;
+  return FK_OK;
 }
 
-// [df/dq | df/du], n x 2n.
-int fk_classical_3x5_forcing_jacobian(double t, const double* q, const double* u, const double* loads,
-                                  const double* c, double* J) {
+// [df/dq | df/du]; 11 x 22. Returns FK_OK.
+int fk_classical_3x5_forcing_jacobian(double t, const double* q, const double* u, const double* loads, const double* c, double* J) {
   (void)t;
   (void)q;
   (void)u;
   (void)loads;
   (void)c;
+  (void)J;
   const double st = std::sin(q[10]);
   const double ct = std::cos(q[10]);
   J[0] = u[10] * u[10] * c[0] - c[62];
@@ -630,14 +636,15 @@ int fk_classical_3x5_forcing_jacobian(double t, const double* q, const double* u
   J[239] = u[10] * (q[0] * c[112] + q[1] * c[113] + q[2] * c[114] + c[137]) + u[9] * c[34] + u[3] * c[107] + u[4] * c[108] + u[5] * c[109] + u[6] * c[110] + u[7] * c[111];
   J[240] = u[10] * (q[3] * c[107] + q[4] * c[108] + q[5] * c[109] + q[6] * c[110] + q[7] * c[111]) - u[8] * c[34] - u[0] * c[112] - u[1] * c[113] - u[2] * c[114];
   J[241] = -(u[9] * t56 + u[8] * t55 + u[0] * c[51] + u[1] * c[52] + u[2] * c[53]);
-  return 0;
+  return FK_OK;
 }
 
-// D[r + n k] = sum_s dM_rs/dq_k a_s, n x n.
+// D[r + n k] = sum_s dM_rs/dq_k a_s; 11 x 11. Returns FK_OK.
 int fk_classical_3x5_mass_jacobian(const double* q, const double* c, const double* a, double* D) {
   (void)q;
   (void)c;
   (void)a;
+  (void)D;
   const double t0 = a[10] * c[36];
   D[3] = t0;
   const double t1 = a[10] * c[37];
@@ -699,13 +706,14 @@ int fk_classical_3x5_mass_jacobian(const double* q, const double* c, const doubl
   D[79] = -t14;
   D[85] = -a[10] * c[32];
   D[87] = -a[8] * c[32];
-  return 0;
+  return FK_OK;
 }
 
-// qdot(q, u), n.
+// qdot(q, u); 11 x 1. Returns FK_OK.
 int fk_classical_3x5_kinematics(const double* q, const double* u, double* qdot) {
   (void)q;
   (void)u;
+  (void)qdot;
   const double st = std::sin(q[10]);
   const double ct = std::cos(q[10]);
   qdot[0] = u[0];
@@ -719,13 +727,14 @@ int fk_classical_3x5_kinematics(const double* q, const double* u, double* qdot) 
   qdot[8] = -st * u[9] + ct * u[8];
   qdot[9] = st * u[8] + ct * u[9];
   qdot[10] = u[10];
-  return 0;
+  return FK_OK;
 }
 
-// [dqdot/dq | dqdot/du], n x 2n.
+// [dqdot/dq | dqdot/du]; 11 x 22. Returns FK_OK.
 int fk_classical_3x5_kinematics_jacobian(const double* q, const double* u, double* J) {
   (void)q;
   (void)u;
+  (void)J;
   const double st = std::sin(q[10]);
   const double ct = std::cos(q[10]);
   J[118] = -(st * u[8] + ct * u[9]);
@@ -743,14 +752,15 @@ int fk_classical_3x5_kinematics_jacobian(const double* q, const double* u, doubl
   J[228] = -st;
   J[229] = ct;
   J[241] = 1.0;
-  return 0;
+  return FK_OK;
 }
 
-// FK_OUTPUT_*: tip_lateral, tip_axial, momentum n1, n2, angular momentum, kinetic, strain energy.
+// FK_OUTPUT_*: tip_lateral, tip_axial, momentum n1, n2, angular momentum, kinetic, strain energy; 7 x 1. Returns FK_OK.
 int fk_classical_3x5_outputs(const double* q, const double* u, const double* c, double* out) {
   (void)q;
   (void)u;
   (void)c;
+  (void)out;
   const double st = std::sin(q[10]);
   const double ct = std::cos(q[10]);
   out[0] = q[3] * c[138] + q[4] * c[139] + q[5] * c[140] + q[6] * c[141] + q[7] * c[142];
@@ -769,7 +779,7 @@ int fk_classical_3x5_outputs(const double* q, const double* u, const double* c, 
   out[4] = u[10] * (st * (-q[8] * t4 + q[9] * t0) + ct * (q[9] * t4 + q[8] * t0) + q[3] * (q[3] * c[9] + q[4] * c[123] + q[5] * c[124] + q[6] * c[125] + q[7] * c[126]) + q[0] * (q[0] * c[0] + q[1] * c[117] + q[2] * c[118] + c[51]) + q[4] * (q[4] * c[16] + q[5] * c[128] + q[6] * c[129] + q[7] * c[130]) + q[1] * (q[1] * c[4] + q[2] * c[120] + c[52]) + q[5] * (q[5] * c[22] + q[6] * c[132] + q[7] * c[133]) + q[2] * (q[2] * c[7] + c[53]) + q[6] * (q[6] * c[27] + q[7] * c[135]) + q[7] * q[7] * c[31] + c[54]) + st * (q[9] * t2 + q[8] * t6) + ct * (q[8] * t2 - q[9] * t6) + t8;
   out[5] = u[10] * (u[10] * (q[3] * (q[3] * c[146] + q[4] * c[10] + q[5] * c[11] + q[6] * c[12] + q[7] * c[13]) + q[0] * (q[0] * c[147] + q[1] * c[1] + q[2] * c[2] + c[55]) + q[4] * (q[4] * c[148] + q[5] * c[17] + q[6] * c[18] + q[7] * c[19]) + q[1] * (q[1] * c[149] + q[2] * c[5] + c[65]) + q[5] * (q[5] * c[150] + q[6] * c[23] + q[7] * c[24]) + q[2] * (q[2] * c[151] + c[74]) + q[6] * (q[6] * c[152] + q[7] * c[28]) + q[7] * q[7] * c[153] + c[154]) + t8) + u[9] * (u[9] * c[155] + t1) + u[8] * (u[8] * c[155] + t5) + u[3] * (u[3] * c[146] + u[4] * c[10] + u[5] * c[11] + u[6] * c[12] + u[7] * c[13]) + u[4] * (u[4] * c[148] + u[5] * c[17] + u[6] * c[18] + u[7] * c[19]) + u[0] * (u[0] * c[147] + u[1] * c[1] + u[2] * c[2]) + u[5] * (u[5] * c[150] + u[6] * c[23] + u[7] * c[24]) + u[1] * (u[1] * c[149] + u[2] * c[5]) + u[6] * (u[6] * c[152] + u[7] * c[28]) + u[2] * u[2] * c[151] + u[7] * u[7] * c[153];
   out[6] = q[3] * (q[3] * c[156] + q[4] * c[85] + q[5] * c[86] + q[6] * c[87] + q[7] * c[88]) + q[4] * (q[4] * c[157] + q[5] * c[92] + q[6] * c[93] + q[7] * c[94]) + q[0] * (q[0] * c[158] + q[1] * c[63] + q[2] * c[64]) + q[5] * (q[5] * c[159] + q[6] * c[98] + q[7] * c[99]) + q[1] * (q[1] * c[160] + q[2] * c[73]) + q[6] * (q[6] * c[161] + q[7] * c[103]) + q[2] * q[2] * c[162] + q[7] * q[7] * c[163];
-  return 0;
+  return FK_OK;
 }
 
 const fk_model_info* fk_classical_3x5_info(void) {
@@ -791,11 +801,15 @@ const fk_model_info* fk_classical_3x5_info(void) {
       164,
       1,
       0,
+      {164, 1, 164, fk_pattern_constants},
       {11, 11, 70, fk_pattern_mass},
       {11, 3, 23, fk_pattern_mass_rigid_columns},
+      {11, 1, 11, fk_pattern_forcing},
       {11, 22, 125, fk_pattern_forcing_jacobian},
       {11, 11, 46, fk_pattern_mass_jacobian},
+      {11, 1, 11, fk_pattern_kinematics},
       {11, 22, 15, fk_pattern_kinematics_jacobian},
+      {7, 1, 7, fk_pattern_outputs},
       fk_classical_3x5_constants,
       fk_classical_3x5_mass,
       fk_classical_3x5_mass_rigid_columns,

@@ -107,16 +107,21 @@ const fk_param_info fk_params[] = {
     {"b2(dR)", FK_PARAM_POINT_VALUE, FK_LOCATION_FORCE, 1, {{2, 2, 0}}, 0, {}, 0, {}, 0},
     {"b3(dR)", FK_PARAM_POINT_VALUE, FK_LOCATION_FORCE, 1, {{2, 3, 0}}, 0, {}, 0, {}, 0},
 };
-const int fk_pattern_forcing_jacobian[] = {0, 1, 5, 7, 8, 9, 13, 15, 18, 19, 20, 22, 23, 26, 27, 28, 30, 31, 34, 35, 36, 38, 39, 56, 57, 58, 59, 60, 61, 62, 63, 66, 67, 68, 70, 71, 74, 75, 76, 78, 79, 80, 81, 85, 88, 89, 93, 96, 97, 101, 106, 107, 108, 110, 111, 112, 113, 114, 115, 116, 117, 119, 120, 121, 122, 123, 124, 125, 126, 127};
-const int fk_pattern_kinematics_jacobian[] = {61, 62, 64, 73, 82, 91, 100, 109, 110, 117, 118, 127};
+const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127};
 const int fk_pattern_mass[] = {0, 1, 2, 3, 4, 5, 7, 8, 9, 10, 11, 12, 13, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 47, 50, 51, 52, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63};
-const int fk_pattern_mass_jacobian[] = {2, 3, 4, 6, 7, 10, 11, 12, 14, 15, 16, 17, 18, 19, 20, 21, 23, 24, 25, 26, 27, 28, 29, 31, 32, 33, 34, 35, 36, 37, 39};
 const int fk_pattern_mass_rigid_columns[] = {0, 1, 2, 3, 4, 5, 7, 10, 11, 12, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23};
+const int fk_pattern_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7};
+const int fk_pattern_forcing_jacobian[] = {0, 1, 5, 7, 8, 9, 13, 15, 18, 19, 20, 22, 23, 26, 27, 28, 30, 31, 34, 35, 36, 38, 39, 56, 57, 58, 59, 60, 61, 62, 63, 66, 67, 68, 70, 71, 74, 75, 76, 78, 79, 80, 81, 85, 88, 89, 93, 96, 97, 101, 106, 107, 108, 110, 111, 112, 113, 114, 115, 116, 117, 119, 120, 121, 122, 123, 124, 125, 126, 127};
+const int fk_pattern_mass_jacobian[] = {2, 3, 4, 6, 7, 10, 11, 12, 14, 15, 16, 17, 18, 19, 20, 21, 23, 24, 25, 26, 27, 28, 29, 31, 32, 33, 34, 35, 36, 37, 39};
+const int fk_pattern_kinematics[] = {0, 1, 2, 3, 4, 5, 6, 7};
+const int fk_pattern_kinematics_jacobian[] = {61, 62, 64, 73, 82, 91, 100, 109, 110, 117, 118, 127};
+const int fk_pattern_outputs[] = {0, 1, 2, 3, 4, 5, 6};
 
 }  // namespace
 
 extern "C" {
 
+// c(p): every subexpression in the parameters alone, once per parameter set; 128 x 1. Returns FK_OK.
 int fk_present_sym_2x3_constants(const double* p, double* c) {
   (void)p;
   (void)c;
@@ -162,22 +167,13 @@ int fk_present_sym_2x3_constants(const double* p, double* c) {
   c[39] = p[0] * p[61];
   c[40] = p[0] * p[62];
   c[41] = p[0] * p[3];
-  const double t0 = p[3] * (1.0/2.0);
-  c[42] = p[0] * p[3] * t0;
+  c[42] = p[0] * p[3] * p[3] * (1.0/2.0);
   c[43] = p[0] * p[7] * 2.0;
   c[44] = p[0] * p[16] * 2.0;
   c[45] = p[0] * p[3] * p[3] * p[3] * (1.0/3.0);
-  c[46] = p[0] * p[7];
-  c[47] = p[0] * p[10] * 2.0;
-  c[48] = p[0] * p[11] * 2.0;
-  c[49] = p[0] * p[12] * 2.0;
   c[50] = p[84];
   c[51] = p[1] * p[13];
   c[52] = p[1] * p[14];
-  c[53] = p[0] * p[16];
-  c[54] = p[0] * p[18] * 2.0;
-  c[55] = p[0] * p[19] * 2.0;
-  c[56] = p[0] * p[20] * 2.0;
   c[57] = p[85];
   c[58] = p[1] * p[21];
   c[59] = p[0] * (p[24] - p[31]);
@@ -204,22 +200,7 @@ int fk_present_sym_2x3_constants(const double* p, double* c) {
   c[80] = p[88];
   c[81] = p[83];
   c[82] = p[2] * p[69];
-  c[83] = p[0] * p[22] * 2.0;
-  c[84] = p[0] * p[45] * 2.0;
-  c[85] = p[0] * p[61] * 2.0;
-  c[86] = p[0] * p[6] * 2.0;
-  c[87] = p[0] * p[15] * 2.0;
   c[88] = p[5];
-  c[89] = p[0] * p[8] * 2.0;
-  c[90] = p[0] * p[9] * 2.0;
-  c[91] = p[0] * p[17] * 2.0;
-  c[92] = p[0] * (p[24] * 2.0 - p[31] * 2.0);
-  c[93] = p[0] * (p[25] * 2.0 - p[36] * 2.0);
-  c[94] = p[0] * (p[26] * 2.0 - p[41] * 2.0);
-  c[95] = p[0] * (p[47] * 2.0 - p[53] * 2.0);
-  c[96] = p[0] * (p[48] * 2.0 - p[58] * 2.0);
-  c[97] = p[0] * (p[63] * 2.0 - p[68] * 2.0);
-  c[98] = p[0] * p[3] * p[3];
   c[99] = p[78];
   c[100] = p[79];
   c[101] = p[80];
@@ -231,34 +212,55 @@ int fk_present_sym_2x3_constants(const double* p, double* c) {
   c[107] = p[76];
   c[108] = p[77];
   c[109] = p[64] * (1.0/2.0);
-  c[110] = p[0] * p[28] * (1.0/2.0);
-  c[111] = p[0] * p[50] * (1.0/2.0);
-  c[112] = p[0] * p[65] * (1.0/2.0);
-  const double t1 = p[24] * (1.0/2.0);
-  c[113] = p[0] * (t1 - p[31] * (1.0/2.0));
-  const double t2 = p[47] * (1.0/2.0);
-  c[114] = p[0] * (t2 - p[53] * (1.0/2.0));
-  c[115] = p[0] * p[8] * (1.0/2.0);
-  c[116] = p[0] * p[17] * (1.0/2.0);
-  const double t3 = p[63] * (1.0/2.0);
-  c[117] = p[0] * (t3 - p[68] * (1.0/2.0));
-  c[118] = p[0] * p[3] * p[3] * p[3] * (1.0/6.0);
-  c[119] = p[0] * t0;
-  c[120] = p[0] * t1;
-  c[121] = p[0] * t2;
-  c[122] = p[0] * t3;
-  c[123] = p[2] * p[42] * (1.0/2.0);
-  c[124] = p[1] * p[13] * (1.0/2.0);
-  c[125] = p[2] * p[59] * (1.0/2.0);
-  c[126] = p[1] * p[21] * (1.0/2.0);
-  c[127] = p[2] * p[69] * (1.0/2.0);
-  return 0;
+  c[46] = (1.0/2.0) * c[43];
+  c[47] = 2.0 * c[9];
+  c[48] = 2.0 * c[10];
+  c[49] = 2.0 * c[11];
+  c[53] = (1.0/2.0) * c[44];
+  c[54] = 2.0 * c[20];
+  c[55] = 2.0 * c[21];
+  c[56] = 2.0 * c[22];
+  c[83] = 2.0 * c[29];
+  c[84] = 2.0 * c[35];
+  c[85] = 2.0 * c[39];
+  c[86] = 2.0 * c[8];
+  c[87] = 2.0 * c[19];
+  c[89] = 2.0 * c[0];
+  c[90] = 2.0 * c[1];
+  c[91] = 2.0 * c[12];
+  c[92] = 2.0 * c[59];
+  c[93] = 2.0 * c[60];
+  c[94] = 2.0 * c[61];
+  c[95] = 2.0 * c[70];
+  c[96] = 2.0 * c[71];
+  c[97] = 2.0 * c[78];
+  c[98] = 2.0 * c[42];
+  c[110] = (1.0/2.0) * c[26];
+  c[111] = (1.0/2.0) * c[33];
+  c[112] = (1.0/2.0) * c[38];
+  c[113] = (1.0/2.0) * c[59];
+  c[114] = (1.0/2.0) * c[70];
+  c[115] = (1.0/2.0) * c[0];
+  c[116] = (1.0/2.0) * c[12];
+  c[117] = (1.0/2.0) * c[78];
+  c[118] = (1.0/2.0) * c[45];
+  c[119] = (1.0/2.0) * c[41];
+  c[120] = (1.0/2.0) * c[23];
+  c[121] = (1.0/2.0) * c[31];
+  c[122] = (1.0/2.0) * c[37];
+  c[123] = (1.0/2.0) * c[67];
+  c[124] = (1.0/2.0) * c[51];
+  c[125] = (1.0/2.0) * c[76];
+  c[126] = (1.0/2.0) * c[58];
+  c[127] = (1.0/2.0) * c[82];
+  return FK_OK;
 }
 
-// M(q), n x n.
+// M(q); 8 x 8. Returns FK_OK.
 int fk_present_sym_2x3_mass(const double* q, const double* c, double* M) {
   (void)q;
   (void)c;
+  (void)M;
   M[0] = c[0];
   M[1] = c[1];
   const double t0 = -(q[2] * c[2] + q[3] * c[3] + q[4] * c[4]);
@@ -333,13 +335,14 @@ int fk_present_sym_2x3_mass(const double* q, const double* c, double* M) {
   M[61] = t14;
   M[62] = t15;
   M[63] = q[0] * c[43] + q[1] * c[44] + c[45];
-  return 0;
+  return FK_OK;
 }
 
-// The last three columns of M(q) (those of v1dot, v2dot, w3dot), n x 3.
+// the last three columns of M(q), those of v1dot, v2dot, w3dot; 8 x 3. Returns FK_OK.
 int fk_present_sym_2x3_mass_rigid_columns(const double* q, const double* c, double* C) {
   (void)q;
   (void)c;
+  (void)C;
   C[0] = c[8];
   C[1] = c[19];
   C[2] = -(q[2] * c[26] + q[3] * c[27] + q[4] * c[28]);
@@ -362,17 +365,17 @@ int fk_present_sym_2x3_mass_rigid_columns(const double* q, const double* c, doub
   C[21] = t0;
   C[22] = t1;
   C[23] = q[0] * c[43] + q[1] * c[44] + c[45];
-  return 0;
+  return FK_OK;
 }
 
-// f(t, q, u, loads), n.
-int fk_present_sym_2x3_forcing(double t, const double* q, const double* u, const double* loads,
-                         const double* c, double* f) {
+// f(t, q, u, loads); 8 x 1. Returns FK_OK.
+int fk_present_sym_2x3_forcing(double t, const double* q, const double* u, const double* loads, const double* c, double* f) {
   (void)t;
   (void)q;
   (void)u;
   (void)loads;
   (void)c;
+  (void)f;
   const double st = std::sin(q[7]);
   const double ct = std::cos(q[7]);
   f[0] = u[7] * (u[7] * (q[0] * c[0] + q[1] * c[1] + c[46]) + u[6] * c[8] + u[2] * c[47] + u[3] * c[48] + u[4] * c[49]) + st * loads[4] * c[50] + ct * loads[3] * c[50] + loads[1] * c[50] - q[0] * c[51] - q[1] * c[52];
@@ -390,17 +393,17 @@ int fk_present_sym_2x3_forcing(double t, const double* q, const double* u, const
   const double t5 = q[0] * c[50] + q[1] * c[57] + c[88];
   const double t6 = q[2] * c[65] + q[3] * c[74] + q[4] * c[80];
   f[7] = -u[7] * (u[5] * t3 + u[6] * t4 + u[0] * c[43] + u[1] * c[44]) - st * (loads[3] * t5 + loads[4] * t6) + ct * (-loads[3] * t6 + loads[4] * t5) - loads[1] * t6 + loads[2] * t5 + loads[0];
-  return 0;
+  return FK_OK;
 }
 
-// [df/dq | df/du], n x 2n.
-int fk_present_sym_2x3_forcing_jacobian(double t, const double* q, const double* u, const double* loads,
-                                  const double* c, double* J) {
+// [df/dq | df/du]; 8 x 16. Returns FK_OK.
+int fk_present_sym_2x3_forcing_jacobian(double t, const double* q, const double* u, const double* loads, const double* c, double* J) {
   (void)t;
   (void)q;
   (void)u;
   (void)loads;
   (void)c;
+  (void)J;
   const double st = std::sin(q[7]);
   const double ct = std::cos(q[7]);
   J[0] = u[7] * u[7] * c[0] - c[51];
@@ -509,14 +512,15 @@ int fk_present_sym_2x3_forcing_jacobian(double t, const double* q, const double*
   J[125] = u[7] * (q[0] * c[86] + q[1] * c[87] + c[98]) + u[6] * c[41] + u[2] * c[83] + u[3] * c[84] + u[4] * c[85];
   J[126] = u[7] * (q[2] * c[83] + q[3] * c[84] + q[4] * c[85]) - u[5] * c[41] - u[0] * c[86] - u[1] * c[87];
   J[127] = -(u[5] * t31 + u[6] * t35 + u[0] * c[43] + u[1] * c[44]);
-  return 0;
+  return FK_OK;
 }
 
-// D[r + n k] = sum_s dM_rs/dq_k a_s, n x n.
+// D[r + n k] = sum_s dM_rs/dq_k a_s; 8 x 8. Returns FK_OK.
 int fk_present_sym_2x3_mass_jacobian(const double* q, const double* c, const double* a, double* D) {
   (void)q;
   (void)c;
   (void)a;
+  (void)D;
   const double t0 = a[7] * c[9];
   D[2] = t0;
   const double t1 = a[7] * c[10];
@@ -557,13 +561,14 @@ int fk_present_sym_2x3_mass_jacobian(const double* q, const double* c, const dou
   D[36] = -(a[0] * c[7] + a[1] * c[18] + a[5] * c[38]);
   D[37] = -(a[2] * c[28] + a[3] * c[34] + a[4] * c[38] + a[7] * c[39]);
   D[39] = -(a[0] * c[11] + a[1] * c[22] + a[5] * c[39]);
-  return 0;
+  return FK_OK;
 }
 
-// qdot(q, u), n.
+// qdot(q, u); 8 x 1. Returns FK_OK.
 int fk_present_sym_2x3_kinematics(const double* q, const double* u, double* qdot) {
   (void)q;
   (void)u;
+  (void)qdot;
   const double st = std::sin(q[7]);
   const double ct = std::cos(q[7]);
   qdot[0] = u[0];
@@ -574,13 +579,14 @@ int fk_present_sym_2x3_kinematics(const double* q, const double* u, double* qdot
   qdot[5] = -st * u[6] + ct * u[5];
   qdot[6] = st * u[5] + ct * u[6];
   qdot[7] = u[7];
-  return 0;
+  return FK_OK;
 }
 
-// [dqdot/dq | dqdot/du], n x 2n.
+// [dqdot/dq | dqdot/du]; 8 x 16. Returns FK_OK.
 int fk_present_sym_2x3_kinematics_jacobian(const double* q, const double* u, double* J) {
   (void)q;
   (void)u;
+  (void)J;
   const double st = std::sin(q[7]);
   const double ct = std::cos(q[7]);
   J[61] = -(st * u[5] + ct * u[6]);
@@ -595,14 +601,15 @@ int fk_present_sym_2x3_kinematics_jacobian(const double* q, const double* u, dou
   J[117] = -st;
   J[118] = ct;
   J[127] = 1.0;
-  return 0;
+  return FK_OK;
 }
 
-// FK_OUTPUT_*: tip_lateral, tip_axial, momentum n1, n2, angular momentum, kinetic, strain energy.
+// FK_OUTPUT_*: tip_lateral, tip_axial, momentum n1, n2, angular momentum, kinetic, strain energy; 7 x 1. Returns FK_OK.
 int fk_present_sym_2x3_outputs(const double* q, const double* u, const double* c, double* out) {
   (void)q;
   (void)u;
   (void)c;
+  (void)out;
   const double st = std::sin(q[7]);
   const double ct = std::cos(q[7]);
   out[0] = q[2] * c[99] + q[3] * c[100] + q[4] * c[101];
@@ -630,7 +637,7 @@ int fk_present_sym_2x3_outputs(const double* q, const double* u, const double* c
   out[4] = u[7] * (st * (q[6] * t16 - q[5] * t0) + ct * (q[5] * t16 + q[6] * t0) + q[2] * (q[2] * c[59] + q[3] * c[93] + q[4] * c[94]) + q[3] * (q[3] * c[70] + q[4] * c[96]) + q[0] * (q[0] * c[0] + q[1] * c[90] + c[43]) + q[1] * (q[1] * c[12] + c[44]) + q[4] * q[4] * c[78] + c[45]) + st * (q[5] * t7 + q[6] * t15) + ct * (q[6] * (-t1 + t2 + t3 + t4 - t5) + q[5] * t15) + t17;
   out[5] = u[7] * (u[7] * (q[2] * (q[2] * c[113] + q[3] * c[60] + q[4] * c[61]) + q[3] * (q[3] * c[114] + q[4] * c[71]) + q[0] * (q[0] * c[115] + q[1] * c[1] + c[46]) + q[1] * (q[1] * c[116] + c[53]) + q[4] * q[4] * c[117] + c[118]) + t17) + u[5] * (u[5] * c[119] + t6) + u[6] * (u[6] * c[119] + t14) + u[2] * (u[2] * c[120] + u[3] * c[24] + u[4] * c[25]) + u[0] * (u[0] * c[115] + u[1] * c[1]) + u[3] * (u[3] * c[121] + u[4] * c[32]) + u[1] * u[1] * c[116] + u[4] * u[4] * c[122];
   out[6] = q[2] * (q[2] * c[123] + q[3] * c[68] + q[4] * c[69]) + q[0] * (q[0] * c[124] + q[1] * c[52]) + q[3] * (q[3] * c[125] + q[4] * c[77]) + q[1] * q[1] * c[126] + q[4] * q[4] * c[127];
-  return 0;
+  return FK_OK;
 }
 
 const fk_model_info* fk_present_sym_2x3_info(void) {
@@ -652,11 +659,15 @@ const fk_model_info* fk_present_sym_2x3_info(void) {
       128,
       0,
       1,
+      {128, 1, 128, fk_pattern_constants},
       {8, 8, 58, fk_pattern_mass},
       {8, 3, 20, fk_pattern_mass_rigid_columns},
+      {8, 1, 8, fk_pattern_forcing},
       {8, 16, 70, fk_pattern_forcing_jacobian},
       {8, 8, 31, fk_pattern_mass_jacobian},
+      {8, 1, 8, fk_pattern_kinematics},
       {8, 16, 12, fk_pattern_kinematics_jacobian},
+      {7, 1, 7, fk_pattern_outputs},
       fk_present_sym_2x3_constants,
       fk_present_sym_2x3_mass,
       fk_present_sym_2x3_mass_rigid_columns,

@@ -96,16 +96,21 @@ const fk_param_info fk_params[] = {
     {"b2'(dT)", FK_PARAM_POINT_VALUE, FK_LOCATION_TORQUE, 1, {{2, 2, 1}}, 0, {}, 0, {}, 0},
     {"b3'(dT)", FK_PARAM_POINT_VALUE, FK_LOCATION_TORQUE, 1, {{2, 3, 1}}, 0, {}, 0, {}, 0},
 };
-const int fk_pattern_forcing_jacobian[] = {0, 1, 5, 7, 8, 9, 13, 15, 18, 19, 20, 22, 23, 26, 27, 28, 30, 31, 34, 35, 36, 38, 39, 66, 67, 68, 70, 71, 74, 75, 76, 78, 79, 80, 81, 85, 88, 89, 93, 96, 97, 101, 106, 107, 108, 110, 111, 112, 113, 114, 115, 116, 117, 119, 120, 121, 122, 123, 124, 125, 126, 127};
-const int fk_pattern_kinematics_jacobian[] = {61, 62, 64, 73, 82, 91, 100, 109, 110, 117, 118, 127};
+const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115};
 const int fk_pattern_mass[] = {0, 1, 2, 3, 4, 5, 7, 8, 9, 10, 11, 12, 13, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 47, 50, 51, 52, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63};
-const int fk_pattern_mass_jacobian[] = {2, 3, 4, 6, 7, 10, 11, 12, 14, 15, 16, 17, 18, 19, 20, 21, 23, 24, 25, 26, 27, 28, 29, 31, 32, 33, 34, 35, 36, 37, 39};
 const int fk_pattern_mass_rigid_columns[] = {0, 1, 2, 3, 4, 5, 7, 10, 11, 12, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23};
+const int fk_pattern_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7};
+const int fk_pattern_forcing_jacobian[] = {0, 1, 5, 7, 8, 9, 13, 15, 18, 19, 20, 22, 23, 26, 27, 28, 30, 31, 34, 35, 36, 38, 39, 66, 67, 68, 70, 71, 74, 75, 76, 78, 79, 80, 81, 85, 88, 89, 93, 96, 97, 101, 106, 107, 108, 110, 111, 112, 113, 114, 115, 116, 117, 119, 120, 121, 122, 123, 124, 125, 126, 127};
+const int fk_pattern_mass_jacobian[] = {2, 3, 4, 6, 7, 10, 11, 12, 14, 15, 16, 17, 18, 19, 20, 21, 23, 24, 25, 26, 27, 28, 29, 31, 32, 33, 34, 35, 36, 37, 39};
+const int fk_pattern_kinematics[] = {0, 1, 2, 3, 4, 5, 6, 7};
+const int fk_pattern_kinematics_jacobian[] = {61, 62, 64, 73, 82, 91, 100, 109, 110, 117, 118, 127};
+const int fk_pattern_outputs[] = {0, 1, 2, 3, 4, 5, 6};
 
 }  // namespace
 
 extern "C" {
 
+// c(p): every subexpression in the parameters alone, once per parameter set; 116 x 1. Returns FK_OK.
 int fk_present_sym_2x3_T_constants(const double* p, double* c) {
   (void)p;
   (void)c;
@@ -151,21 +156,12 @@ int fk_present_sym_2x3_T_constants(const double* p, double* c) {
   c[39] = p[0] * p[61];
   c[40] = p[0] * p[62];
   c[41] = p[0] * p[3];
-  const double t0 = p[3] * (1.0/2.0);
-  c[42] = p[0] * p[3] * t0;
+  c[42] = p[0] * p[3] * p[3] * (1.0/2.0);
   c[43] = p[0] * p[7] * 2.0;
   c[44] = p[0] * p[16] * 2.0;
   c[45] = p[0] * p[3] * p[3] * p[3] * (1.0/3.0);
-  c[46] = p[0] * p[7];
-  c[47] = p[0] * p[10] * 2.0;
-  c[48] = p[0] * p[11] * 2.0;
-  c[49] = p[0] * p[12] * 2.0;
   c[50] = p[1] * p[13];
   c[51] = p[1] * p[14];
-  c[52] = p[0] * p[16];
-  c[53] = p[0] * p[18] * 2.0;
-  c[54] = p[0] * p[19] * 2.0;
-  c[55] = p[0] * p[20] * 2.0;
   c[56] = p[1] * p[21];
   c[57] = p[0] * (p[24] - p[31]);
   c[58] = p[0] * (p[25] - p[36]);
@@ -182,21 +178,6 @@ int fk_present_sym_2x3_T_constants(const double* p, double* c) {
   c[69] = p[0] * (p[63] - p[68]);
   c[70] = p[77];
   c[71] = p[2] * p[69];
-  c[72] = p[0] * p[22] * 2.0;
-  c[73] = p[0] * p[45] * 2.0;
-  c[74] = p[0] * p[61] * 2.0;
-  c[75] = p[0] * p[6] * 2.0;
-  c[76] = p[0] * p[15] * 2.0;
-  c[77] = p[0] * p[8] * 2.0;
-  c[78] = p[0] * p[9] * 2.0;
-  c[79] = p[0] * p[17] * 2.0;
-  c[80] = p[0] * (p[24] * 2.0 - p[31] * 2.0);
-  c[81] = p[0] * (p[25] * 2.0 - p[36] * 2.0);
-  c[82] = p[0] * (p[26] * 2.0 - p[41] * 2.0);
-  c[83] = p[0] * (p[47] * 2.0 - p[53] * 2.0);
-  c[84] = p[0] * (p[48] * 2.0 - p[58] * 2.0);
-  c[85] = p[0] * (p[63] * 2.0 - p[68] * 2.0);
-  c[86] = p[0] * p[3] * p[3];
   c[87] = p[72];
   c[88] = p[73];
   c[89] = p[74];
@@ -208,34 +189,55 @@ int fk_present_sym_2x3_T_constants(const double* p, double* c) {
   c[95] = p[70];
   c[96] = p[71];
   c[97] = p[64] * (1.0/2.0);
-  c[98] = p[0] * p[28] * (1.0/2.0);
-  c[99] = p[0] * p[50] * (1.0/2.0);
-  c[100] = p[0] * p[65] * (1.0/2.0);
-  const double t1 = p[24] * (1.0/2.0);
-  c[101] = p[0] * (t1 - p[31] * (1.0/2.0));
-  const double t2 = p[47] * (1.0/2.0);
-  c[102] = p[0] * (t2 - p[53] * (1.0/2.0));
-  c[103] = p[0] * p[8] * (1.0/2.0);
-  c[104] = p[0] * p[17] * (1.0/2.0);
-  const double t3 = p[63] * (1.0/2.0);
-  c[105] = p[0] * (t3 - p[68] * (1.0/2.0));
-  c[106] = p[0] * p[3] * p[3] * p[3] * (1.0/6.0);
-  c[107] = p[0] * t0;
-  c[108] = p[0] * t1;
-  c[109] = p[0] * t2;
-  c[110] = p[0] * t3;
-  c[111] = p[2] * p[42] * (1.0/2.0);
-  c[112] = p[1] * p[13] * (1.0/2.0);
-  c[113] = p[2] * p[59] * (1.0/2.0);
-  c[114] = p[1] * p[21] * (1.0/2.0);
-  c[115] = p[2] * p[69] * (1.0/2.0);
-  return 0;
+  c[46] = (1.0/2.0) * c[43];
+  c[47] = 2.0 * c[9];
+  c[48] = 2.0 * c[10];
+  c[49] = 2.0 * c[11];
+  c[52] = (1.0/2.0) * c[44];
+  c[53] = 2.0 * c[20];
+  c[54] = 2.0 * c[21];
+  c[55] = 2.0 * c[22];
+  c[72] = 2.0 * c[29];
+  c[73] = 2.0 * c[35];
+  c[74] = 2.0 * c[39];
+  c[75] = 2.0 * c[8];
+  c[76] = 2.0 * c[19];
+  c[77] = 2.0 * c[0];
+  c[78] = 2.0 * c[1];
+  c[79] = 2.0 * c[12];
+  c[80] = 2.0 * c[57];
+  c[81] = 2.0 * c[58];
+  c[82] = 2.0 * c[59];
+  c[83] = 2.0 * c[64];
+  c[84] = 2.0 * c[65];
+  c[85] = 2.0 * c[69];
+  c[86] = 2.0 * c[42];
+  c[98] = (1.0/2.0) * c[26];
+  c[99] = (1.0/2.0) * c[33];
+  c[100] = (1.0/2.0) * c[38];
+  c[101] = (1.0/2.0) * c[57];
+  c[102] = (1.0/2.0) * c[64];
+  c[103] = (1.0/2.0) * c[0];
+  c[104] = (1.0/2.0) * c[12];
+  c[105] = (1.0/2.0) * c[69];
+  c[106] = (1.0/2.0) * c[45];
+  c[107] = (1.0/2.0) * c[41];
+  c[108] = (1.0/2.0) * c[23];
+  c[109] = (1.0/2.0) * c[31];
+  c[110] = (1.0/2.0) * c[37];
+  c[111] = (1.0/2.0) * c[61];
+  c[112] = (1.0/2.0) * c[50];
+  c[113] = (1.0/2.0) * c[67];
+  c[114] = (1.0/2.0) * c[56];
+  c[115] = (1.0/2.0) * c[71];
+  return FK_OK;
 }
 
-// M(q), n x n.
+// M(q); 8 x 8. Returns FK_OK.
 int fk_present_sym_2x3_T_mass(const double* q, const double* c, double* M) {
   (void)q;
   (void)c;
+  (void)M;
   M[0] = c[0];
   M[1] = c[1];
   const double t0 = -(q[2] * c[2] + q[3] * c[3] + q[4] * c[4]);
@@ -310,13 +312,14 @@ int fk_present_sym_2x3_T_mass(const double* q, const double* c, double* M) {
   M[61] = t14;
   M[62] = t15;
   M[63] = q[0] * c[43] + q[1] * c[44] + c[45];
-  return 0;
+  return FK_OK;
 }
 
-// The last three columns of M(q) (those of v1dot, v2dot, w3dot), n x 3.
+// the last three columns of M(q), those of v1dot, v2dot, w3dot; 8 x 3. Returns FK_OK.
 int fk_present_sym_2x3_T_mass_rigid_columns(const double* q, const double* c, double* C) {
   (void)q;
   (void)c;
+  (void)C;
   C[0] = c[8];
   C[1] = c[19];
   C[2] = -(q[2] * c[26] + q[3] * c[27] + q[4] * c[28]);
@@ -339,17 +342,17 @@ int fk_present_sym_2x3_T_mass_rigid_columns(const double* q, const double* c, do
   C[21] = t0;
   C[22] = t1;
   C[23] = q[0] * c[43] + q[1] * c[44] + c[45];
-  return 0;
+  return FK_OK;
 }
 
-// f(t, q, u, loads), n.
-int fk_present_sym_2x3_T_forcing(double t, const double* q, const double* u, const double* loads,
-                         const double* c, double* f) {
+// f(t, q, u, loads); 8 x 1. Returns FK_OK.
+int fk_present_sym_2x3_T_forcing(double t, const double* q, const double* u, const double* loads, const double* c, double* f) {
   (void)t;
   (void)q;
   (void)u;
   (void)loads;
   (void)c;
+  (void)f;
   f[0] = u[7] * (u[7] * (q[0] * c[0] + q[1] * c[1] + c[46]) + u[6] * c[8] + u[2] * c[47] + u[3] * c[48] + u[4] * c[49]) - q[0] * c[50] - q[1] * c[51];
   f[1] = u[7] * (u[7] * (q[0] * c[1] + q[1] * c[12] + c[52]) + u[6] * c[19] + u[2] * c[53] + u[3] * c[54] + u[4] * c[55]) - q[0] * c[51] - q[1] * c[56];
   f[2] = u[7] * (u[7] * (q[2] * c[57] + q[3] * c[58] + q[4] * c[59]) - u[6] * (q[2] * c[26] + q[3] * c[27] + q[4] * c[28]) - u[5] * c[29] - u[0] * c[47] - u[1] * c[53]) + loads[0] * c[60] - q[2] * c[61] - q[3] * c[62] - q[4] * c[63];
@@ -360,17 +363,17 @@ int fk_present_sym_2x3_T_forcing(double t, const double* q, const double* u, con
   const double t1 = q[2] * c[29] + q[3] * c[35] + q[4] * c[39];
   f[6] = u[7] * (u[7] * t1 - u[5] * c[41] - u[0] * c[75] - u[1] * c[76]);
   f[7] = -u[7] * (u[5] * t0 + u[6] * t1 + u[0] * c[43] + u[1] * c[44]) + loads[0];
-  return 0;
+  return FK_OK;
 }
 
-// [df/dq | df/du], n x 2n.
-int fk_present_sym_2x3_T_forcing_jacobian(double t, const double* q, const double* u, const double* loads,
-                                  const double* c, double* J) {
+// [df/dq | df/du]; 8 x 16. Returns FK_OK.
+int fk_present_sym_2x3_T_forcing_jacobian(double t, const double* q, const double* u, const double* loads, const double* c, double* J) {
   (void)t;
   (void)q;
   (void)u;
   (void)loads;
   (void)c;
+  (void)J;
   J[0] = u[7] * u[7] * c[0] - c[50];
   const double t0 = u[7] * u[7] * c[1] - c[51];
   J[1] = t0;
@@ -454,14 +457,15 @@ int fk_present_sym_2x3_T_forcing_jacobian(double t, const double* q, const doubl
   J[125] = u[7] * (q[0] * c[75] + q[1] * c[76] + c[86]) + u[6] * c[41] + u[2] * c[72] + u[3] * c[73] + u[4] * c[74];
   J[126] = u[7] * (q[2] * c[72] + q[3] * c[73] + q[4] * c[74]) - u[5] * c[41] - u[0] * c[75] - u[1] * c[76];
   J[127] = -(u[5] * t16 + u[6] * t20 + u[0] * c[43] + u[1] * c[44]);
-  return 0;
+  return FK_OK;
 }
 
-// D[r + n k] = sum_s dM_rs/dq_k a_s, n x n.
+// D[r + n k] = sum_s dM_rs/dq_k a_s; 8 x 8. Returns FK_OK.
 int fk_present_sym_2x3_T_mass_jacobian(const double* q, const double* c, const double* a, double* D) {
   (void)q;
   (void)c;
   (void)a;
+  (void)D;
   const double t0 = a[7] * c[9];
   D[2] = t0;
   const double t1 = a[7] * c[10];
@@ -502,13 +506,14 @@ int fk_present_sym_2x3_T_mass_jacobian(const double* q, const double* c, const d
   D[36] = -(a[0] * c[7] + a[1] * c[18] + a[5] * c[38]);
   D[37] = -(a[2] * c[28] + a[3] * c[34] + a[4] * c[38] + a[7] * c[39]);
   D[39] = -(a[0] * c[11] + a[1] * c[22] + a[5] * c[39]);
-  return 0;
+  return FK_OK;
 }
 
-// qdot(q, u), n.
+// qdot(q, u); 8 x 1. Returns FK_OK.
 int fk_present_sym_2x3_T_kinematics(const double* q, const double* u, double* qdot) {
   (void)q;
   (void)u;
+  (void)qdot;
   const double st = std::sin(q[7]);
   const double ct = std::cos(q[7]);
   qdot[0] = u[0];
@@ -519,13 +524,14 @@ int fk_present_sym_2x3_T_kinematics(const double* q, const double* u, double* qd
   qdot[5] = -st * u[6] + ct * u[5];
   qdot[6] = st * u[5] + ct * u[6];
   qdot[7] = u[7];
-  return 0;
+  return FK_OK;
 }
 
-// [dqdot/dq | dqdot/du], n x 2n.
+// [dqdot/dq | dqdot/du]; 8 x 16. Returns FK_OK.
 int fk_present_sym_2x3_T_kinematics_jacobian(const double* q, const double* u, double* J) {
   (void)q;
   (void)u;
+  (void)J;
   const double st = std::sin(q[7]);
   const double ct = std::cos(q[7]);
   J[61] = -(st * u[5] + ct * u[6]);
@@ -540,14 +546,15 @@ int fk_present_sym_2x3_T_kinematics_jacobian(const double* q, const double* u, d
   J[117] = -st;
   J[118] = ct;
   J[127] = 1.0;
-  return 0;
+  return FK_OK;
 }
 
-// FK_OUTPUT_*: tip_lateral, tip_axial, momentum n1, n2, angular momentum, kinetic, strain energy.
+// FK_OUTPUT_*: tip_lateral, tip_axial, momentum n1, n2, angular momentum, kinetic, strain energy; 7 x 1. Returns FK_OK.
 int fk_present_sym_2x3_T_outputs(const double* q, const double* u, const double* c, double* out) {
   (void)q;
   (void)u;
   (void)c;
+  (void)out;
   const double st = std::sin(q[7]);
   const double ct = std::cos(q[7]);
   out[0] = q[2] * c[87] + q[3] * c[88] + q[4] * c[89];
@@ -575,7 +582,7 @@ int fk_present_sym_2x3_T_outputs(const double* q, const double* u, const double*
   out[4] = u[7] * (st * (q[6] * t16 - q[5] * t0) + ct * (q[5] * t16 + q[6] * t0) + q[2] * (q[2] * c[57] + q[3] * c[81] + q[4] * c[82]) + q[3] * (q[3] * c[64] + q[4] * c[84]) + q[0] * (q[0] * c[0] + q[1] * c[78] + c[43]) + q[1] * (q[1] * c[12] + c[44]) + q[4] * q[4] * c[69] + c[45]) + st * (q[5] * t7 + q[6] * t15) + ct * (q[6] * (-t1 + t2 + t3 + t4 - t5) + q[5] * t15) + t17;
   out[5] = u[7] * (u[7] * (q[2] * (q[2] * c[101] + q[3] * c[58] + q[4] * c[59]) + q[3] * (q[3] * c[102] + q[4] * c[65]) + q[0] * (q[0] * c[103] + q[1] * c[1] + c[46]) + q[1] * (q[1] * c[104] + c[52]) + q[4] * q[4] * c[105] + c[106]) + t17) + u[5] * (u[5] * c[107] + t6) + u[6] * (u[6] * c[107] + t14) + u[2] * (u[2] * c[108] + u[3] * c[24] + u[4] * c[25]) + u[0] * (u[0] * c[103] + u[1] * c[1]) + u[3] * (u[3] * c[109] + u[4] * c[32]) + u[1] * u[1] * c[104] + u[4] * u[4] * c[110];
   out[6] = q[2] * (q[2] * c[111] + q[3] * c[62] + q[4] * c[63]) + q[0] * (q[0] * c[112] + q[1] * c[51]) + q[3] * (q[3] * c[113] + q[4] * c[68]) + q[1] * q[1] * c[114] + q[4] * q[4] * c[115];
-  return 0;
+  return FK_OK;
 }
 
 const fk_model_info* fk_present_sym_2x3_T_info(void) {
@@ -597,11 +604,15 @@ const fk_model_info* fk_present_sym_2x3_T_info(void) {
       116,
       0,
       1,
+      {116, 1, 116, fk_pattern_constants},
       {8, 8, 58, fk_pattern_mass},
       {8, 3, 20, fk_pattern_mass_rigid_columns},
+      {8, 1, 8, fk_pattern_forcing},
       {8, 16, 62, fk_pattern_forcing_jacobian},
       {8, 8, 31, fk_pattern_mass_jacobian},
+      {8, 1, 8, fk_pattern_kinematics},
       {8, 16, 12, fk_pattern_kinematics_jacobian},
+      {7, 1, 7, fk_pattern_outputs},
       fk_present_sym_2x3_T_constants,
       fk_present_sym_2x3_T_mass,
       fk_present_sym_2x3_T_mass_rigid_columns,

@@ -35,16 +35,21 @@ const fk_param_info fk_params[] = {
     {"b1'(dT)", FK_PARAM_POINT_VALUE, FK_LOCATION_TORQUE, 1, {{2, 1, 1}}, 0, {}, 0, {}, 0},
     {"b1(dR)", FK_PARAM_POINT_VALUE, FK_LOCATION_FORCE, 1, {{2, 1, 0}}, 0, {}, 0, {}, 0},
 };
-const int fk_pattern_forcing_jacobian[] = {0, 2, 3, 12, 13, 14, 15, 17, 20, 22, 23, 24, 25, 27, 28, 29, 30, 31};
-const int fk_pattern_kinematics_jacobian[] = {13, 14, 16, 21, 22, 25, 26, 31};
+const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23};
 const int fk_pattern_mass[] = {0, 2, 3, 4, 5, 7, 8, 10, 11, 12, 13, 14, 15};
-const int fk_pattern_mass_jacobian[] = {0, 1, 3};
 const int fk_pattern_mass_rigid_columns[] = {0, 1, 3, 4, 6, 7, 8, 9, 10, 11};
+const int fk_pattern_forcing[] = {0, 1, 2, 3};
+const int fk_pattern_forcing_jacobian[] = {0, 2, 3, 12, 13, 14, 15, 17, 20, 22, 23, 24, 25, 27, 28, 29, 30, 31};
+const int fk_pattern_mass_jacobian[] = {0, 1, 3};
+const int fk_pattern_kinematics[] = {0, 1, 2, 3};
+const int fk_pattern_kinematics_jacobian[] = {13, 14, 16, 21, 22, 25, 26, 31};
+const int fk_pattern_outputs[] = {0, 1, 2, 3, 4, 5, 6};
 
 }  // namespace
 
 extern "C" {
 
+// c(p): every subexpression in the parameters alone, once per parameter set; 24 x 1. Returns FK_OK.
 int fk_present_0x1_constants(const double* p, double* c) {
   (void)p;
   (void)c;
@@ -53,34 +58,33 @@ int fk_present_0x1_constants(const double* p, double* c) {
   c[2] = p[0] * p[7];
   c[3] = p[0] * p[10];
   c[4] = p[0] * p[3];
-  const double t0 = p[3] * (1.0/2.0);
-  c[5] = p[0] * p[3] * t0;
+  c[5] = p[0] * p[3] * p[3] * (1.0/2.0);
   c[6] = p[0] * p[3] * p[3] * p[3] * (1.0/3.0);
   c[7] = p[0] * (p[8] - p[11]);
   c[8] = p[16];
   c[9] = p[13];
   c[10] = p[15];
   c[11] = p[2] * p[12];
-  c[12] = p[0] * p[6] * 2.0;
   c[13] = p[5];
-  c[14] = p[0] * (p[8] * 2.0 - p[11] * 2.0);
-  c[15] = p[0] * p[3] * p[3];
   c[16] = p[14];
   c[17] = p[9] * (1.0/2.0);
-  c[18] = p[0] * p[10] * (1.0/2.0);
-  const double t1 = p[8] * (1.0/2.0);
-  c[19] = p[0] * (t1 - p[11] * (1.0/2.0));
-  c[20] = p[0] * p[3] * p[3] * p[3] * (1.0/6.0);
-  c[21] = p[0] * t0;
-  c[22] = p[0] * t1;
-  c[23] = p[2] * p[12] * (1.0/2.0);
-  return 0;
+  c[12] = 2.0 * c[1];
+  c[14] = 2.0 * c[7];
+  c[15] = 2.0 * c[5];
+  c[18] = (1.0/2.0) * c[3];
+  c[19] = (1.0/2.0) * c[7];
+  c[20] = (1.0/2.0) * c[6];
+  c[21] = (1.0/2.0) * c[4];
+  c[22] = (1.0/2.0) * c[0];
+  c[23] = (1.0/2.0) * c[11];
+  return FK_OK;
 }
 
-// M(q), n x n.
+// M(q); 4 x 4. Returns FK_OK.
 int fk_present_0x1_mass(const double* q, const double* c, double* M) {
   (void)q;
   (void)c;
+  (void)M;
   M[0] = c[0];
   M[2] = c[1];
   M[3] = c[2];
@@ -95,13 +99,14 @@ int fk_present_0x1_mass(const double* q, const double* c, double* M) {
   M[13] = t0;
   M[14] = c[5];
   M[15] = c[6];
-  return 0;
+  return FK_OK;
 }
 
-// The last three columns of M(q) (those of v1dot, v2dot, w3dot), n x 3.
+// the last three columns of M(q), those of v1dot, v2dot, w3dot; 4 x 3. Returns FK_OK.
 int fk_present_0x1_mass_rigid_columns(const double* q, const double* c, double* C) {
   (void)q;
   (void)c;
+  (void)C;
   C[0] = -q[0] * c[3];
   C[1] = c[4];
   const double t0 = -q[0] * c[1];
@@ -113,17 +118,17 @@ int fk_present_0x1_mass_rigid_columns(const double* q, const double* c, double* 
   C[9] = t0;
   C[10] = c[5];
   C[11] = c[6];
-  return 0;
+  return FK_OK;
 }
 
-// f(t, q, u, loads), n.
-int fk_present_0x1_forcing(double t, const double* q, const double* u, const double* loads,
-                         const double* c, double* f) {
+// f(t, q, u, loads); 4 x 1. Returns FK_OK.
+int fk_present_0x1_forcing(double t, const double* q, const double* u, const double* loads, const double* c, double* f) {
   (void)t;
   (void)q;
   (void)u;
   (void)loads;
   (void)c;
+  (void)f;
   const double st = std::sin(q[3]);
   const double ct = std::cos(q[3]);
   const double t0 = q[0] * c[9];
@@ -133,17 +138,17 @@ int fk_present_0x1_forcing(double t, const double* q, const double* u, const dou
   f[2] = u[3] * (-u[1] * c[4] + u[3] * t1) - st * loads[3] + ct * loads[4] + loads[2];
   const double t2 = q[0] * c[8];
   f[3] = -st * (loads[3] * c[13] + loads[4] * t2) + ct * (-loads[3] * t2 + loads[4] * c[13]) - u[3] * (u[1] * c[5] + u[2] * t1) + loads[0] - loads[1] * t2 + loads[2] * c[13];
-  return 0;
+  return FK_OK;
 }
 
-// [df/dq | df/du], n x 2n.
-int fk_present_0x1_forcing_jacobian(double t, const double* q, const double* u, const double* loads,
-                                  const double* c, double* J) {
+// [df/dq | df/du]; 4 x 8. Returns FK_OK.
+int fk_present_0x1_forcing_jacobian(double t, const double* q, const double* u, const double* loads, const double* c, double* J) {
   (void)t;
   (void)q;
   (void)u;
   (void)loads;
   (void)c;
+  (void)J;
   const double st = std::sin(q[3]);
   const double ct = std::cos(q[3]);
   J[0] = u[3] * (u[3] * c[7] - u[2] * c[3]) - st * loads[4] * c[9] - ct * loads[3] * c[9] - loads[1] * c[9] - c[11];
@@ -172,37 +177,40 @@ int fk_present_0x1_forcing_jacobian(double t, const double* q, const double* u, 
   J[29] = u[2] * c[4] + u[3] * c[15] + u[0] * c[12];
   J[30] = -u[1] * c[4] + u[3] * q[0] * c[12];
   J[31] = -(u[1] * c[5] + u[2] * t7);
-  return 0;
+  return FK_OK;
 }
 
-// D[r + n k] = sum_s dM_rs/dq_k a_s, n x n.
+// D[r + n k] = sum_s dM_rs/dq_k a_s; 4 x 4. Returns FK_OK.
 int fk_present_0x1_mass_jacobian(const double* q, const double* c, const double* a, double* D) {
   (void)q;
   (void)c;
   (void)a;
+  (void)D;
   D[0] = -a[1] * c[3];
   D[1] = -a[3] * c[1];
   D[3] = -a[1] * c[1];
-  return 0;
+  return FK_OK;
 }
 
-// qdot(q, u), n.
+// qdot(q, u); 4 x 1. Returns FK_OK.
 int fk_present_0x1_kinematics(const double* q, const double* u, double* qdot) {
   (void)q;
   (void)u;
+  (void)qdot;
   const double st = std::sin(q[3]);
   const double ct = std::cos(q[3]);
   qdot[0] = u[0];
   qdot[1] = -st * u[2] + ct * u[1];
   qdot[2] = st * u[1] + ct * u[2];
   qdot[3] = u[3];
-  return 0;
+  return FK_OK;
 }
 
-// [dqdot/dq | dqdot/du], n x 2n.
+// [dqdot/dq | dqdot/du]; 4 x 8. Returns FK_OK.
 int fk_present_0x1_kinematics_jacobian(const double* q, const double* u, double* J) {
   (void)q;
   (void)u;
+  (void)J;
   const double st = std::sin(q[3]);
   const double ct = std::cos(q[3]);
   J[13] = -(st * u[1] + ct * u[2]);
@@ -213,14 +221,15 @@ int fk_present_0x1_kinematics_jacobian(const double* q, const double* u, double*
   J[25] = -st;
   J[26] = ct;
   J[31] = 1.0;
-  return 0;
+  return FK_OK;
 }
 
-// FK_OUTPUT_*: tip_lateral, tip_axial, momentum n1, n2, angular momentum, kinetic, strain energy.
+// FK_OUTPUT_*: tip_lateral, tip_axial, momentum n1, n2, angular momentum, kinetic, strain energy; 7 x 1. Returns FK_OK.
 int fk_present_0x1_outputs(const double* q, const double* u, const double* c, double* out) {
   (void)q;
   (void)u;
   (void)c;
+  (void)out;
   const double st = std::sin(q[3]);
   const double ct = std::cos(q[3]);
   out[0] = q[0] * c[16];
@@ -240,7 +249,7 @@ int fk_present_0x1_outputs(const double* q, const double* u, const double* c, do
   out[4] = u[3] * (st * (q[2] * t7 - q[1] * t4) + ct * (q[1] * t7 + q[2] * t4) + q[0] * q[0] * c[7] + c[6]) + st * (q[1] * (t3 + t8) + q[2] * t2) + ct * (q[1] * t2 + q[2] * (-t3 + t5)) + t9;
   out[5] = u[3] * (u[3] * (q[0] * q[0] * c[19] + c[20]) + t9) + u[1] * (u[1] * c[21] + t8) + u[2] * (u[2] * c[21] + t1) + u[0] * u[0] * c[22];
   out[6] = q[0] * q[0] * c[23];
-  return 0;
+  return FK_OK;
 }
 
 const fk_model_info* fk_present_0x1_info(void) {
@@ -262,11 +271,15 @@ const fk_model_info* fk_present_0x1_info(void) {
       24,
       1,
       0,
+      {24, 1, 24, fk_pattern_constants},
       {4, 4, 13, fk_pattern_mass},
       {4, 3, 10, fk_pattern_mass_rigid_columns},
+      {4, 1, 4, fk_pattern_forcing},
       {4, 8, 18, fk_pattern_forcing_jacobian},
       {4, 4, 3, fk_pattern_mass_jacobian},
+      {4, 1, 4, fk_pattern_kinematics},
       {4, 8, 8, fk_pattern_kinematics_jacobian},
+      {7, 1, 7, fk_pattern_outputs},
       fk_present_0x1_constants,
       fk_present_0x1_mass,
       fk_present_0x1_mass_rigid_columns,

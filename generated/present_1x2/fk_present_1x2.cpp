@@ -60,16 +60,21 @@ const fk_param_info fk_params[] = {
     {"b1(dR)", FK_PARAM_POINT_VALUE, FK_LOCATION_FORCE, 1, {{2, 1, 0}}, 0, {}, 0, {}, 0},
     {"b2(dR)", FK_PARAM_POINT_VALUE, FK_LOCATION_FORCE, 1, {{2, 2, 0}}, 0, {}, 0, {}, 0},
 };
-const int fk_pattern_forcing_jacobian[] = {0, 3, 5, 7, 8, 10, 11, 13, 14, 16, 17, 30, 31, 32, 33, 34, 35, 37, 38, 40, 41, 42, 45, 48, 51, 55, 56, 58, 59, 60, 61, 62, 63, 65, 66, 67, 68, 69, 70, 71};
-const int fk_pattern_kinematics_jacobian[] = {33, 34, 36, 43, 50, 57, 58, 63, 64, 71};
+const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62};
 const int fk_pattern_mass[] = {0, 3, 7, 8, 10, 11, 13, 14, 16, 17, 18, 19, 20, 21, 23, 25, 26, 28, 29, 30, 31, 32, 33, 34, 35};
-const int fk_pattern_mass_jacobian[] = {1, 2, 4, 5, 6, 7, 8, 9, 11, 12, 13, 14, 15, 17};
 const int fk_pattern_mass_rigid_columns[] = {0, 1, 2, 3, 5, 7, 8, 10, 11, 12, 13, 14, 15, 16, 17};
+const int fk_pattern_forcing[] = {0, 1, 2, 3, 4, 5};
+const int fk_pattern_forcing_jacobian[] = {0, 3, 5, 7, 8, 10, 11, 13, 14, 16, 17, 30, 31, 32, 33, 34, 35, 37, 38, 40, 41, 42, 45, 48, 51, 55, 56, 58, 59, 60, 61, 62, 63, 65, 66, 67, 68, 69, 70, 71};
+const int fk_pattern_mass_jacobian[] = {1, 2, 4, 5, 6, 7, 8, 9, 11, 12, 13, 14, 15, 17};
+const int fk_pattern_kinematics[] = {0, 1, 2, 3, 4, 5};
+const int fk_pattern_kinematics_jacobian[] = {33, 34, 36, 43, 50, 57, 58, 63, 64, 71};
+const int fk_pattern_outputs[] = {0, 1, 2, 3, 4, 5, 6};
 
 }  // namespace
 
 extern "C" {
 
+// c(p): every subexpression in the parameters alone, once per parameter set; 63 x 1. Returns FK_OK.
 int fk_present_1x2_constants(const double* p, double* c) {
   (void)p;
   (void)c;
@@ -86,15 +91,11 @@ int fk_present_1x2_constants(const double* p, double* c) {
   c[10] = p[0] * p[20];
   c[11] = p[0] * p[28];
   c[12] = p[0] * p[3];
-  const double t0 = p[3] * (1.0/2.0);
-  c[13] = p[0] * p[3] * t0;
+  c[13] = p[0] * p[3] * p[3] * (1.0/2.0);
   c[14] = p[0] * p[9];
   c[15] = p[0] * p[10];
   c[16] = p[0] * p[7] * 2.0;
   c[17] = p[0] * p[3] * p[3] * p[3] * (1.0/3.0);
-  c[18] = p[0] * p[7];
-  c[19] = p[0] * p[9] * 2.0;
-  c[20] = p[0] * p[10] * 2.0;
   c[21] = p[39];
   c[22] = p[1] * p[11];
   c[23] = p[0] * (p[14] - p[18]);
@@ -110,42 +111,44 @@ int fk_present_1x2_constants(const double* p, double* c) {
   c[33] = p[41];
   c[34] = p[38];
   c[35] = p[2] * p[30];
-  c[36] = p[0] * p[12] * 2.0;
-  c[37] = p[0] * p[24] * 2.0;
-  c[38] = p[0] * p[6] * 2.0;
   c[39] = p[5];
-  c[40] = p[0] * p[8] * 2.0;
-  c[41] = p[0] * (p[14] * 2.0 - p[18] * 2.0);
-  c[42] = p[0] * (p[15] * 2.0 - p[21] * 2.0);
-  c[43] = p[0] * (p[26] * 2.0 - p[29] * 2.0);
-  c[44] = p[0] * p[3] * p[3];
   c[45] = p[35];
   c[46] = p[36];
   c[47] = p[16] * (1.0/2.0);
   c[48] = p[19];
   c[49] = p[34];
   c[50] = p[27] * (1.0/2.0);
-  c[51] = p[0] * p[17] * (1.0/2.0);
-  c[52] = p[0] * p[28] * (1.0/2.0);
-  const double t1 = p[14] * (1.0/2.0);
-  c[53] = p[0] * (t1 - p[18] * (1.0/2.0));
-  c[54] = p[0] * p[8] * (1.0/2.0);
-  const double t2 = p[26] * (1.0/2.0);
-  c[55] = p[0] * (t2 - p[29] * (1.0/2.0));
-  c[56] = p[0] * p[3] * p[3] * p[3] * (1.0/6.0);
-  c[57] = p[0] * t0;
-  c[58] = p[0] * t1;
-  c[59] = p[0] * t2;
-  c[60] = p[2] * p[22] * (1.0/2.0);
-  c[61] = p[1] * p[11] * (1.0/2.0);
-  c[62] = p[2] * p[30] * (1.0/2.0);
-  return 0;
+  c[18] = (1.0/2.0) * c[16];
+  c[19] = 2.0 * c[14];
+  c[20] = 2.0 * c[15];
+  c[36] = 2.0 * c[4];
+  c[37] = 2.0 * c[7];
+  c[38] = 2.0 * c[1];
+  c[40] = 2.0 * c[0];
+  c[41] = 2.0 * c[23];
+  c[42] = 2.0 * c[24];
+  c[43] = 2.0 * c[31];
+  c[44] = 2.0 * c[13];
+  c[51] = (1.0/2.0) * c[9];
+  c[52] = (1.0/2.0) * c[11];
+  c[53] = (1.0/2.0) * c[23];
+  c[54] = (1.0/2.0) * c[0];
+  c[55] = (1.0/2.0) * c[31];
+  c[56] = (1.0/2.0) * c[17];
+  c[57] = (1.0/2.0) * c[12];
+  c[58] = (1.0/2.0) * c[2];
+  c[59] = (1.0/2.0) * c[6];
+  c[60] = (1.0/2.0) * c[29];
+  c[61] = (1.0/2.0) * c[22];
+  c[62] = (1.0/2.0) * c[35];
+  return FK_OK;
 }
 
-// M(q), n x n.
+// M(q); 6 x 6. Returns FK_OK.
 int fk_present_1x2_mass(const double* q, const double* c, double* M) {
   (void)q;
   (void)c;
+  (void)M;
   M[0] = c[0];
   M[3] = c[1];
   M[7] = c[2];
@@ -173,13 +176,14 @@ int fk_present_1x2_mass(const double* q, const double* c, double* M) {
   M[33] = t0;
   M[34] = t1;
   M[35] = q[0] * c[16] + c[17];
-  return 0;
+  return FK_OK;
 }
 
-// The last three columns of M(q) (those of v1dot, v2dot, w3dot), n x 3.
+// the last three columns of M(q), those of v1dot, v2dot, w3dot; 6 x 3. Returns FK_OK.
 int fk_present_1x2_mass_rigid_columns(const double* q, const double* c, double* C) {
   (void)q;
   (void)c;
+  (void)C;
   C[0] = c[1];
   C[1] = -(q[1] * c[9] + q[2] * c[10]);
   C[2] = -(q[1] * c[10] + q[2] * c[11]);
@@ -197,17 +201,17 @@ int fk_present_1x2_mass_rigid_columns(const double* q, const double* c, double* 
   C[15] = t0;
   C[16] = t1;
   C[17] = q[0] * c[16] + c[17];
-  return 0;
+  return FK_OK;
 }
 
-// f(t, q, u, loads), n.
-int fk_present_1x2_forcing(double t, const double* q, const double* u, const double* loads,
-                         const double* c, double* f) {
+// f(t, q, u, loads); 6 x 1. Returns FK_OK.
+int fk_present_1x2_forcing(double t, const double* q, const double* u, const double* loads, const double* c, double* f) {
   (void)t;
   (void)q;
   (void)u;
   (void)loads;
   (void)c;
+  (void)f;
   const double st = std::sin(q[5]);
   const double ct = std::cos(q[5]);
   f[0] = u[5] * (u[5] * (q[0] * c[0] + c[18]) + u[4] * c[1] + u[1] * c[19] + u[2] * c[20]) + st * loads[4] * c[21] + ct * loads[3] * c[21] + loads[1] * c[21] - q[0] * c[22];
@@ -222,17 +226,17 @@ int fk_present_1x2_forcing(double t, const double* q, const double* u, const dou
   const double t4 = q[0] * c[21] + c[39];
   const double t5 = q[1] * c[27] + q[2] * c[33];
   f[5] = -u[5] * (u[3] * t2 + u[4] * t3 + u[0] * c[16]) - st * (loads[3] * t4 + loads[4] * t5) + ct * (-loads[3] * t5 + loads[4] * t4) - loads[1] * t5 + loads[2] * t4 + loads[0];
-  return 0;
+  return FK_OK;
 }
 
-// [df/dq | df/du], n x 2n.
-int fk_present_1x2_forcing_jacobian(double t, const double* q, const double* u, const double* loads,
-                                  const double* c, double* J) {
+// [df/dq | df/du]; 6 x 12. Returns FK_OK.
+int fk_present_1x2_forcing_jacobian(double t, const double* q, const double* u, const double* loads, const double* c, double* J) {
   (void)t;
   (void)q;
   (void)u;
   (void)loads;
   (void)c;
+  (void)J;
   const double st = std::sin(q[5]);
   const double ct = std::cos(q[5]);
   J[0] = u[5] * u[5] * c[0] - c[22];
@@ -296,14 +300,15 @@ int fk_present_1x2_forcing_jacobian(double t, const double* q, const double* u, 
   J[69] = u[5] * (q[0] * c[38] + c[44]) + u[4] * c[12] + u[1] * c[36] + u[2] * c[37];
   J[70] = u[5] * (q[1] * c[36] + q[2] * c[37]) - u[3] * c[12] - u[0] * c[38];
   J[71] = -(u[3] * t17 + u[4] * t20 + u[0] * c[16]);
-  return 0;
+  return FK_OK;
 }
 
-// D[r + n k] = sum_s dM_rs/dq_k a_s, n x n.
+// D[r + n k] = sum_s dM_rs/dq_k a_s; 6 x 6. Returns FK_OK.
 int fk_present_1x2_mass_jacobian(const double* q, const double* c, const double* a, double* D) {
   (void)q;
   (void)c;
   (void)a;
+  (void)D;
   const double t0 = a[5] * c[14];
   D[1] = t0;
   const double t1 = a[5] * c[15];
@@ -321,13 +326,14 @@ int fk_present_1x2_mass_jacobian(const double* q, const double* c, const double*
   D[14] = -a[3] * c[11];
   D[15] = -a[5] * c[7];
   D[17] = -a[3] * c[7];
-  return 0;
+  return FK_OK;
 }
 
-// qdot(q, u), n.
+// qdot(q, u); 6 x 1. Returns FK_OK.
 int fk_present_1x2_kinematics(const double* q, const double* u, double* qdot) {
   (void)q;
   (void)u;
+  (void)qdot;
   const double st = std::sin(q[5]);
   const double ct = std::cos(q[5]);
   qdot[0] = u[0];
@@ -336,13 +342,14 @@ int fk_present_1x2_kinematics(const double* q, const double* u, double* qdot) {
   qdot[3] = -st * u[4] + ct * u[3];
   qdot[4] = st * u[3] + ct * u[4];
   qdot[5] = u[5];
-  return 0;
+  return FK_OK;
 }
 
-// [dqdot/dq | dqdot/du], n x 2n.
+// [dqdot/dq | dqdot/du]; 6 x 12. Returns FK_OK.
 int fk_present_1x2_kinematics_jacobian(const double* q, const double* u, double* J) {
   (void)q;
   (void)u;
+  (void)J;
   const double st = std::sin(q[5]);
   const double ct = std::cos(q[5]);
   J[33] = -(st * u[3] + ct * u[4]);
@@ -355,14 +362,15 @@ int fk_present_1x2_kinematics_jacobian(const double* q, const double* u, double*
   J[63] = -st;
   J[64] = ct;
   J[71] = 1.0;
-  return 0;
+  return FK_OK;
 }
 
-// FK_OUTPUT_*: tip_lateral, tip_axial, momentum n1, n2, angular momentum, kinetic, strain energy.
+// FK_OUTPUT_*: tip_lateral, tip_axial, momentum n1, n2, angular momentum, kinetic, strain energy; 7 x 1. Returns FK_OK.
 int fk_present_1x2_outputs(const double* q, const double* u, const double* c, double* out) {
   (void)q;
   (void)u;
   (void)c;
+  (void)out;
   const double st = std::sin(q[5]);
   const double ct = std::cos(q[5]);
   out[0] = q[1] * c[45] + q[2] * c[46];
@@ -387,7 +395,7 @@ int fk_present_1x2_outputs(const double* q, const double* u, const double* c, do
   out[4] = u[5] * (st * (q[4] * t13 - q[3] * t5) + ct * (q[3] * t13 + q[4] * t5) + q[1] * (q[1] * c[23] + q[2] * c[42]) + q[0] * (q[0] * c[0] + c[16]) + q[2] * q[2] * c[31] + c[17]) + st * (q[3] * t11 + q[4] * t4) + ct * (q[4] * (-t6 + t7 + t8 - t9) + q[3] * t4) + t14;
   out[5] = u[5] * (u[5] * (q[1] * (q[1] * c[53] + q[2] * c[24]) + q[0] * (q[0] * c[54] + c[18]) + q[2] * q[2] * c[55] + c[56]) + t14) + u[3] * (u[3] * c[57] + t10) + u[4] * (u[4] * c[57] + t3) + u[1] * (u[1] * c[58] + u[2] * c[3]) + u[0] * u[0] * c[54] + u[2] * u[2] * c[59];
   out[6] = q[1] * (q[1] * c[60] + q[2] * c[30]) + q[0] * q[0] * c[61] + q[2] * q[2] * c[62];
-  return 0;
+  return FK_OK;
 }
 
 const fk_model_info* fk_present_1x2_info(void) {
@@ -409,11 +417,15 @@ const fk_model_info* fk_present_1x2_info(void) {
       63,
       1,
       0,
+      {63, 1, 63, fk_pattern_constants},
       {6, 6, 25, fk_pattern_mass},
       {6, 3, 15, fk_pattern_mass_rigid_columns},
+      {6, 1, 6, fk_pattern_forcing},
       {6, 12, 40, fk_pattern_forcing_jacobian},
       {6, 6, 14, fk_pattern_mass_jacobian},
+      {6, 1, 6, fk_pattern_kinematics},
       {6, 12, 10, fk_pattern_kinematics_jacobian},
+      {7, 1, 7, fk_pattern_outputs},
       fk_present_1x2_constants,
       fk_present_1x2_mass,
       fk_present_1x2_mass_rigid_columns,

@@ -95,16 +95,21 @@ const fk_param_info fk_params[] = {
     {"b2(dR)", FK_PARAM_POINT_VALUE, FK_LOCATION_FORCE, 1, {{2, 2, 0}}, 0, {}, 0, {}, 0},
     {"b3(dR)", FK_PARAM_POINT_VALUE, FK_LOCATION_FORCE, 1, {{2, 3, 0}}, 0, {}, 0, {}, 0},
 };
-const int fk_pattern_forcing_jacobian[] = {0, 1, 5, 7, 8, 9, 13, 15, 18, 19, 20, 22, 23, 26, 27, 28, 30, 31, 34, 35, 36, 38, 39, 56, 57, 58, 59, 60, 61, 62, 63, 66, 67, 68, 70, 71, 74, 75, 76, 78, 79, 80, 81, 85, 88, 89, 93, 96, 97, 101, 106, 107, 108, 110, 111, 112, 113, 114, 115, 116, 117, 119, 120, 121, 122, 123, 124, 125, 126, 127};
-const int fk_pattern_kinematics_jacobian[] = {61, 62, 64, 73, 82, 91, 100, 109, 110, 117, 118, 127};
+const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115};
 const int fk_pattern_mass[] = {0, 1, 5, 8, 9, 13, 18, 19, 20, 22, 23, 26, 27, 28, 30, 31, 34, 35, 36, 38, 39, 40, 41, 42, 43, 44, 45, 47, 50, 51, 52, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63};
-const int fk_pattern_mass_jacobian[] = {2, 3, 4, 6, 7, 10, 11, 12, 14, 15, 16, 17, 18, 19, 20, 21, 23, 24, 25, 26, 27, 28, 29, 31, 32, 33, 34, 35, 36, 37, 39};
 const int fk_pattern_mass_rigid_columns[] = {0, 1, 2, 3, 4, 5, 7, 10, 11, 12, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23};
+const int fk_pattern_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7};
+const int fk_pattern_forcing_jacobian[] = {0, 1, 5, 7, 8, 9, 13, 15, 18, 19, 20, 22, 23, 26, 27, 28, 30, 31, 34, 35, 36, 38, 39, 56, 57, 58, 59, 60, 61, 62, 63, 66, 67, 68, 70, 71, 74, 75, 76, 78, 79, 80, 81, 85, 88, 89, 93, 96, 97, 101, 106, 107, 108, 110, 111, 112, 113, 114, 115, 116, 117, 119, 120, 121, 122, 123, 124, 125, 126, 127};
+const int fk_pattern_mass_jacobian[] = {2, 3, 4, 6, 7, 10, 11, 12, 14, 15, 16, 17, 18, 19, 20, 21, 23, 24, 25, 26, 27, 28, 29, 31, 32, 33, 34, 35, 36, 37, 39};
+const int fk_pattern_kinematics[] = {0, 1, 2, 3, 4, 5, 6, 7};
+const int fk_pattern_kinematics_jacobian[] = {61, 62, 64, 73, 82, 91, 100, 109, 110, 117, 118, 127};
+const int fk_pattern_outputs[] = {0, 1, 2, 3, 4, 5, 6};
 
 }  // namespace
 
 extern "C" {
 
+// c(p): every subexpression in the parameters alone, once per parameter set; 116 x 1. Returns FK_OK.
 int fk_present_2x3_constants(const double* p, double* c) {
   (void)p;
   (void)c;
@@ -132,8 +137,7 @@ int fk_present_2x3_constants(const double* p, double* c) {
   c[21] = p[0] * p[47];
   c[22] = p[0] * p[55];
   c[23] = p[0] * p[3];
-  const double t0 = p[3] * (1.0/2.0);
-  c[24] = p[0] * p[3] * t0;
+  c[24] = p[0] * p[3] * p[3] * (1.0/2.0);
   c[25] = p[0] * p[10];
   c[26] = p[0] * p[11];
   c[27] = p[0] * p[12];
@@ -143,17 +147,9 @@ int fk_present_2x3_constants(const double* p, double* c) {
   c[31] = p[0] * p[7] * 2.0;
   c[32] = p[0] * p[16] * 2.0;
   c[33] = p[0] * p[3] * p[3] * p[3] * (1.0/3.0);
-  c[34] = p[0] * p[7];
-  c[35] = p[0] * p[10] * 2.0;
-  c[36] = p[0] * p[11] * 2.0;
-  c[37] = p[0] * p[12] * 2.0;
   c[38] = p[72];
   c[39] = p[1] * p[13];
   c[40] = p[1] * p[14];
-  c[41] = p[0] * p[16];
-  c[42] = p[0] * p[18] * 2.0;
-  c[43] = p[0] * p[19] * 2.0;
-  c[44] = p[0] * p[20] * 2.0;
   c[45] = p[73];
   c[46] = p[1] * p[21];
   c[47] = p[0] * (p[24] - p[29]);
@@ -180,22 +176,7 @@ int fk_present_2x3_constants(const double* p, double* c) {
   c[68] = p[76];
   c[69] = p[71];
   c[70] = p[2] * p[57];
-  c[71] = p[0] * p[22] * 2.0;
-  c[72] = p[0] * p[39] * 2.0;
-  c[73] = p[0] * p[51] * 2.0;
-  c[74] = p[0] * p[6] * 2.0;
-  c[75] = p[0] * p[15] * 2.0;
   c[76] = p[5];
-  c[77] = p[0] * p[8] * 2.0;
-  c[78] = p[0] * p[9] * 2.0;
-  c[79] = p[0] * p[17] * 2.0;
-  c[80] = p[0] * (p[24] * 2.0 - p[29] * 2.0);
-  c[81] = p[0] * (p[25] * 2.0 - p[32] * 2.0);
-  c[82] = p[0] * (p[26] * 2.0 - p[35] * 2.0);
-  c[83] = p[0] * (p[41] * 2.0 - p[45] * 2.0);
-  c[84] = p[0] * (p[42] * 2.0 - p[48] * 2.0);
-  c[85] = p[0] * (p[53] * 2.0 - p[56] * 2.0);
-  c[86] = p[0] * p[3] * p[3];
   c[87] = p[66];
   c[88] = p[67];
   c[89] = p[68];
@@ -207,34 +188,55 @@ int fk_present_2x3_constants(const double* p, double* c) {
   c[95] = p[64];
   c[96] = p[65];
   c[97] = p[54] * (1.0/2.0);
-  c[98] = p[0] * p[28] * (1.0/2.0);
-  c[99] = p[0] * p[44] * (1.0/2.0);
-  c[100] = p[0] * p[55] * (1.0/2.0);
-  const double t1 = p[24] * (1.0/2.0);
-  c[101] = p[0] * (t1 - p[29] * (1.0/2.0));
-  const double t2 = p[41] * (1.0/2.0);
-  c[102] = p[0] * (t2 - p[45] * (1.0/2.0));
-  c[103] = p[0] * p[8] * (1.0/2.0);
-  c[104] = p[0] * p[17] * (1.0/2.0);
-  const double t3 = p[53] * (1.0/2.0);
-  c[105] = p[0] * (t3 - p[56] * (1.0/2.0));
-  c[106] = p[0] * p[3] * p[3] * p[3] * (1.0/6.0);
-  c[107] = p[0] * t0;
-  c[108] = p[0] * t1;
-  c[109] = p[0] * t2;
-  c[110] = p[0] * t3;
-  c[111] = p[2] * p[36] * (1.0/2.0);
-  c[112] = p[1] * p[13] * (1.0/2.0);
-  c[113] = p[2] * p[49] * (1.0/2.0);
-  c[114] = p[1] * p[21] * (1.0/2.0);
-  c[115] = p[2] * p[57] * (1.0/2.0);
-  return 0;
+  c[34] = (1.0/2.0) * c[31];
+  c[35] = 2.0 * c[25];
+  c[36] = 2.0 * c[26];
+  c[37] = 2.0 * c[27];
+  c[41] = (1.0/2.0) * c[32];
+  c[42] = 2.0 * c[28];
+  c[43] = 2.0 * c[29];
+  c[44] = 2.0 * c[30];
+  c[71] = 2.0 * c[8];
+  c[72] = 2.0 * c[12];
+  c[73] = 2.0 * c[15];
+  c[74] = 2.0 * c[2];
+  c[75] = 2.0 * c[4];
+  c[77] = 2.0 * c[0];
+  c[78] = 2.0 * c[1];
+  c[79] = 2.0 * c[3];
+  c[80] = 2.0 * c[47];
+  c[81] = 2.0 * c[48];
+  c[82] = 2.0 * c[49];
+  c[83] = 2.0 * c[58];
+  c[84] = 2.0 * c[59];
+  c[85] = 2.0 * c[66];
+  c[86] = 2.0 * c[24];
+  c[98] = (1.0/2.0) * c[17];
+  c[99] = (1.0/2.0) * c[20];
+  c[100] = (1.0/2.0) * c[22];
+  c[101] = (1.0/2.0) * c[47];
+  c[102] = (1.0/2.0) * c[58];
+  c[103] = (1.0/2.0) * c[0];
+  c[104] = (1.0/2.0) * c[3];
+  c[105] = (1.0/2.0) * c[66];
+  c[106] = (1.0/2.0) * c[33];
+  c[107] = (1.0/2.0) * c[23];
+  c[108] = (1.0/2.0) * c[5];
+  c[109] = (1.0/2.0) * c[10];
+  c[110] = (1.0/2.0) * c[14];
+  c[111] = (1.0/2.0) * c[55];
+  c[112] = (1.0/2.0) * c[39];
+  c[113] = (1.0/2.0) * c[64];
+  c[114] = (1.0/2.0) * c[46];
+  c[115] = (1.0/2.0) * c[70];
+  return FK_OK;
 }
 
-// M(q), n x n.
+// M(q); 8 x 8. Returns FK_OK.
 int fk_present_2x3_mass(const double* q, const double* c, double* M) {
   (void)q;
   (void)c;
+  (void)M;
   M[0] = c[0];
   M[1] = c[1];
   M[5] = c[2];
@@ -278,13 +280,14 @@ int fk_present_2x3_mass(const double* q, const double* c, double* M) {
   M[61] = t0;
   M[62] = t1;
   M[63] = q[0] * c[31] + q[1] * c[32] + c[33];
-  return 0;
+  return FK_OK;
 }
 
-// The last three columns of M(q) (those of v1dot, v2dot, w3dot), n x 3.
+// the last three columns of M(q), those of v1dot, v2dot, w3dot; 8 x 3. Returns FK_OK.
 int fk_present_2x3_mass_rigid_columns(const double* q, const double* c, double* C) {
   (void)q;
   (void)c;
+  (void)C;
   C[0] = c[2];
   C[1] = c[4];
   C[2] = -(q[2] * c[17] + q[3] * c[18] + q[4] * c[19]);
@@ -307,17 +310,17 @@ int fk_present_2x3_mass_rigid_columns(const double* q, const double* c, double* 
   C[21] = t0;
   C[22] = t1;
   C[23] = q[0] * c[31] + q[1] * c[32] + c[33];
-  return 0;
+  return FK_OK;
 }
 
-// f(t, q, u, loads), n.
-int fk_present_2x3_forcing(double t, const double* q, const double* u, const double* loads,
-                         const double* c, double* f) {
+// f(t, q, u, loads); 8 x 1. Returns FK_OK.
+int fk_present_2x3_forcing(double t, const double* q, const double* u, const double* loads, const double* c, double* f) {
   (void)t;
   (void)q;
   (void)u;
   (void)loads;
   (void)c;
+  (void)f;
   const double st = std::sin(q[7]);
   const double ct = std::cos(q[7]);
   f[0] = u[7] * (u[7] * (q[0] * c[0] + q[1] * c[1] + c[34]) + u[6] * c[2] + u[2] * c[35] + u[3] * c[36] + u[4] * c[37]) + st * loads[4] * c[38] + ct * loads[3] * c[38] + loads[1] * c[38] - q[0] * c[39] - q[1] * c[40];
@@ -335,17 +338,17 @@ int fk_present_2x3_forcing(double t, const double* q, const double* u, const dou
   const double t5 = q[0] * c[38] + q[1] * c[45] + c[76];
   const double t6 = q[2] * c[53] + q[3] * c[62] + q[4] * c[68];
   f[7] = -u[7] * (u[5] * t3 + u[6] * t4 + u[0] * c[31] + u[1] * c[32]) - st * (loads[3] * t5 + loads[4] * t6) + ct * (-loads[3] * t6 + loads[4] * t5) - loads[1] * t6 + loads[2] * t5 + loads[0];
-  return 0;
+  return FK_OK;
 }
 
-// [df/dq | df/du], n x 2n.
-int fk_present_2x3_forcing_jacobian(double t, const double* q, const double* u, const double* loads,
-                                  const double* c, double* J) {
+// [df/dq | df/du]; 8 x 16. Returns FK_OK.
+int fk_present_2x3_forcing_jacobian(double t, const double* q, const double* u, const double* loads, const double* c, double* J) {
   (void)t;
   (void)q;
   (void)u;
   (void)loads;
   (void)c;
+  (void)J;
   const double st = std::sin(q[7]);
   const double ct = std::cos(q[7]);
   J[0] = u[7] * u[7] * c[0] - c[39];
@@ -454,14 +457,15 @@ int fk_present_2x3_forcing_jacobian(double t, const double* q, const double* u, 
   J[125] = u[7] * (q[0] * c[74] + q[1] * c[75] + c[86]) + u[6] * c[23] + u[2] * c[71] + u[3] * c[72] + u[4] * c[73];
   J[126] = u[7] * (q[2] * c[71] + q[3] * c[72] + q[4] * c[73]) - u[5] * c[23] - u[0] * c[74] - u[1] * c[75];
   J[127] = -(u[5] * t31 + u[6] * t35 + u[0] * c[31] + u[1] * c[32]);
-  return 0;
+  return FK_OK;
 }
 
-// D[r + n k] = sum_s dM_rs/dq_k a_s, n x n.
+// D[r + n k] = sum_s dM_rs/dq_k a_s; 8 x 8. Returns FK_OK.
 int fk_present_2x3_mass_jacobian(const double* q, const double* c, const double* a, double* D) {
   (void)q;
   (void)c;
   (void)a;
+  (void)D;
   const double t0 = a[7] * c[25];
   D[2] = t0;
   const double t1 = a[7] * c[26];
@@ -502,13 +506,14 @@ int fk_present_2x3_mass_jacobian(const double* q, const double* c, const double*
   D[36] = -a[5] * c[22];
   D[37] = -a[7] * c[15];
   D[39] = -a[5] * c[15];
-  return 0;
+  return FK_OK;
 }
 
-// qdot(q, u), n.
+// qdot(q, u); 8 x 1. Returns FK_OK.
 int fk_present_2x3_kinematics(const double* q, const double* u, double* qdot) {
   (void)q;
   (void)u;
+  (void)qdot;
   const double st = std::sin(q[7]);
   const double ct = std::cos(q[7]);
   qdot[0] = u[0];
@@ -519,13 +524,14 @@ int fk_present_2x3_kinematics(const double* q, const double* u, double* qdot) {
   qdot[5] = -st * u[6] + ct * u[5];
   qdot[6] = st * u[5] + ct * u[6];
   qdot[7] = u[7];
-  return 0;
+  return FK_OK;
 }
 
-// [dqdot/dq | dqdot/du], n x 2n.
+// [dqdot/dq | dqdot/du]; 8 x 16. Returns FK_OK.
 int fk_present_2x3_kinematics_jacobian(const double* q, const double* u, double* J) {
   (void)q;
   (void)u;
+  (void)J;
   const double st = std::sin(q[7]);
   const double ct = std::cos(q[7]);
   J[61] = -(st * u[5] + ct * u[6]);
@@ -540,14 +546,15 @@ int fk_present_2x3_kinematics_jacobian(const double* q, const double* u, double*
   J[117] = -st;
   J[118] = ct;
   J[127] = 1.0;
-  return 0;
+  return FK_OK;
 }
 
-// FK_OUTPUT_*: tip_lateral, tip_axial, momentum n1, n2, angular momentum, kinetic, strain energy.
+// FK_OUTPUT_*: tip_lateral, tip_axial, momentum n1, n2, angular momentum, kinetic, strain energy; 7 x 1. Returns FK_OK.
 int fk_present_2x3_outputs(const double* q, const double* u, const double* c, double* out) {
   (void)q;
   (void)u;
   (void)c;
+  (void)out;
   const double st = std::sin(q[7]);
   const double ct = std::cos(q[7]);
   out[0] = q[2] * c[87] + q[3] * c[88] + q[4] * c[89];
@@ -575,7 +582,7 @@ int fk_present_2x3_outputs(const double* q, const double* u, const double* c, do
   out[4] = u[7] * (st * (q[6] * t16 - q[5] * t0) + ct * (q[5] * t16 + q[6] * t0) + q[2] * (q[2] * c[47] + q[3] * c[81] + q[4] * c[82]) + q[3] * (q[3] * c[58] + q[4] * c[84]) + q[0] * (q[0] * c[0] + q[1] * c[78] + c[31]) + q[1] * (q[1] * c[3] + c[32]) + q[4] * q[4] * c[66] + c[33]) + st * (q[5] * t7 + q[6] * t15) + ct * (q[6] * (-t1 + t2 + t3 + t4 - t5) + q[5] * t15) + t17;
   out[5] = u[7] * (u[7] * (q[2] * (q[2] * c[101] + q[3] * c[48] + q[4] * c[49]) + q[3] * (q[3] * c[102] + q[4] * c[59]) + q[0] * (q[0] * c[103] + q[1] * c[1] + c[34]) + q[1] * (q[1] * c[104] + c[41]) + q[4] * q[4] * c[105] + c[106]) + t17) + u[5] * (u[5] * c[107] + t6) + u[6] * (u[6] * c[107] + t14) + u[2] * (u[2] * c[108] + u[3] * c[6] + u[4] * c[7]) + u[0] * (u[0] * c[103] + u[1] * c[1]) + u[3] * (u[3] * c[109] + u[4] * c[11]) + u[1] * u[1] * c[104] + u[4] * u[4] * c[110];
   out[6] = q[2] * (q[2] * c[111] + q[3] * c[56] + q[4] * c[57]) + q[0] * (q[0] * c[112] + q[1] * c[40]) + q[3] * (q[3] * c[113] + q[4] * c[65]) + q[1] * q[1] * c[114] + q[4] * q[4] * c[115];
-  return 0;
+  return FK_OK;
 }
 
 const fk_model_info* fk_present_2x3_info(void) {
@@ -597,11 +604,15 @@ const fk_model_info* fk_present_2x3_info(void) {
       116,
       1,
       0,
+      {116, 1, 116, fk_pattern_constants},
       {8, 8, 41, fk_pattern_mass},
       {8, 3, 20, fk_pattern_mass_rigid_columns},
+      {8, 1, 8, fk_pattern_forcing},
       {8, 16, 70, fk_pattern_forcing_jacobian},
       {8, 8, 31, fk_pattern_mass_jacobian},
+      {8, 1, 8, fk_pattern_kinematics},
       {8, 16, 12, fk_pattern_kinematics_jacobian},
+      {7, 1, 7, fk_pattern_outputs},
       fk_present_2x3_constants,
       fk_present_2x3_mass,
       fk_present_2x3_mass_rigid_columns,

@@ -163,16 +163,21 @@ const fk_param_info fk_params[] = {
     {"b4(dR)", FK_PARAM_POINT_VALUE, FK_LOCATION_FORCE, 1, {{2, 4, 0}}, 0, {}, 0, {}, 0},
     {"b5(dR)", FK_PARAM_POINT_VALUE, FK_LOCATION_FORCE, 1, {{2, 5, 0}}, 0, {}, 0, {}, 0},
 };
-const int fk_pattern_forcing_jacobian[] = {0, 1, 7, 9, 10, 11, 17, 19, 22, 23, 24, 25, 26, 28, 29, 32, 33, 34, 35, 36, 38, 39, 42, 43, 44, 45, 46, 48, 49, 52, 53, 54, 55, 56, 58, 59, 62, 63, 64, 65, 66, 68, 69, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 102, 103, 104, 105, 106, 108, 109, 112, 113, 114, 115, 116, 118, 119, 120, 121, 127, 130, 131, 137, 140, 141, 147, 150, 151, 157, 160, 161, 167, 172, 173, 174, 175, 176, 178, 179, 180, 181, 182, 183, 184, 185, 186, 187, 189, 190, 191, 192, 193, 194, 195, 196, 197, 198, 199};
-const int fk_pattern_kinematics_jacobian[] = {97, 98, 100, 111, 122, 133, 144, 155, 166, 177, 178, 187, 188, 199};
+const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141, 142, 143, 144, 145, 146, 147, 148, 149, 150, 151, 152, 153, 154, 155, 156, 157, 158, 159, 160, 161, 162, 163, 164, 165, 166, 167, 168, 169, 170, 171, 172, 173, 174, 175, 176, 177, 178, 179, 180, 181, 182, 183, 184, 185, 186, 187, 188, 189, 190, 191, 192, 193, 194, 195, 196, 197, 198, 199, 200, 201, 202, 203, 204, 205, 206};
 const int fk_pattern_mass[] = {0, 1, 7, 10, 11, 17, 22, 23, 24, 25, 26, 28, 29, 32, 33, 34, 35, 36, 38, 39, 42, 43, 44, 45, 46, 48, 49, 52, 53, 54, 55, 56, 58, 59, 62, 63, 64, 65, 66, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 79, 82, 83, 84, 85, 86, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99};
-const int fk_pattern_mass_jacobian[] = {2, 3, 4, 5, 6, 8, 9, 12, 13, 14, 15, 16, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 29, 30, 31, 32, 33, 34, 35, 36, 37, 39, 40, 41, 42, 43, 44, 45, 46, 47, 49, 50, 51, 52, 53, 54, 55, 56, 57, 59, 60, 61, 62, 63, 64, 65, 66, 67, 69};
 const int fk_pattern_mass_rigid_columns[] = {0, 1, 2, 3, 4, 5, 6, 7, 9, 12, 13, 14, 15, 16, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29};
+const int fk_pattern_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9};
+const int fk_pattern_forcing_jacobian[] = {0, 1, 7, 9, 10, 11, 17, 19, 22, 23, 24, 25, 26, 28, 29, 32, 33, 34, 35, 36, 38, 39, 42, 43, 44, 45, 46, 48, 49, 52, 53, 54, 55, 56, 58, 59, 62, 63, 64, 65, 66, 68, 69, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 102, 103, 104, 105, 106, 108, 109, 112, 113, 114, 115, 116, 118, 119, 120, 121, 127, 130, 131, 137, 140, 141, 147, 150, 151, 157, 160, 161, 167, 172, 173, 174, 175, 176, 178, 179, 180, 181, 182, 183, 184, 185, 186, 187, 189, 190, 191, 192, 193, 194, 195, 196, 197, 198, 199};
+const int fk_pattern_mass_jacobian[] = {2, 3, 4, 5, 6, 8, 9, 12, 13, 14, 15, 16, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 29, 30, 31, 32, 33, 34, 35, 36, 37, 39, 40, 41, 42, 43, 44, 45, 46, 47, 49, 50, 51, 52, 53, 54, 55, 56, 57, 59, 60, 61, 62, 63, 64, 65, 66, 67, 69};
+const int fk_pattern_kinematics[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9};
+const int fk_pattern_kinematics_jacobian[] = {97, 98, 100, 111, 122, 133, 144, 155, 166, 177, 178, 187, 188, 199};
+const int fk_pattern_outputs[] = {0, 1, 2, 3, 4, 5, 6};
 
 }  // namespace
 
 extern "C" {
 
+// c(p): every subexpression in the parameters alone, once per parameter set; 207 x 1. Returns FK_OK.
 int fk_present_2x5_constants(const double* p, double* c) {
   (void)p;
   (void)c;
@@ -222,8 +227,7 @@ int fk_present_2x5_constants(const double* p, double* c) {
   c[43] = p[0] * p[100];
   c[44] = p[0] * p[108];
   c[45] = p[0] * p[3];
-  const double t0 = p[3] * (1.0/2.0);
-  c[46] = p[0] * p[3] * t0;
+  c[46] = p[0] * p[3] * p[3] * (1.0/2.0);
   c[47] = p[0] * p[10];
   c[48] = p[0] * p[11];
   c[49] = p[0] * p[12];
@@ -237,21 +241,9 @@ int fk_present_2x5_constants(const double* p, double* c) {
   c[57] = p[0] * p[7] * 2.0;
   c[58] = p[0] * p[18] * 2.0;
   c[59] = p[0] * p[3] * p[3] * p[3] * (1.0/3.0);
-  c[60] = p[0] * p[7];
-  c[61] = p[0] * p[10] * 2.0;
-  c[62] = p[0] * p[11] * 2.0;
-  c[63] = p[0] * p[12] * 2.0;
-  c[64] = p[0] * p[13] * 2.0;
-  c[65] = p[0] * p[14] * 2.0;
   c[66] = p[138];
   c[67] = p[1] * p[15];
   c[68] = p[1] * p[16];
-  c[69] = p[0] * p[18];
-  c[70] = p[0] * p[20] * 2.0;
-  c[71] = p[0] * p[21] * 2.0;
-  c[72] = p[0] * p[22] * 2.0;
-  c[73] = p[0] * p[23] * 2.0;
-  c[74] = p[0] * p[24] * 2.0;
   c[75] = p[139];
   c[76] = p[1] * p[25];
   c[77] = p[0] * (p[28] - p[35]);
@@ -309,33 +301,7 @@ int fk_present_2x5_constants(const double* p, double* c) {
   c[129] = p[144];
   c[130] = p[137];
   c[131] = p[2] * p[110];
-  c[132] = p[0] * p[26] * 2.0;
-  c[133] = p[0] * p[53] * 2.0;
-  c[134] = p[0] * p[75] * 2.0;
-  c[135] = p[0] * p[92] * 2.0;
-  c[136] = p[0] * p[104] * 2.0;
-  c[137] = p[0] * p[6] * 2.0;
-  c[138] = p[0] * p[17] * 2.0;
   c[139] = p[5];
-  c[140] = p[0] * p[8] * 2.0;
-  c[141] = p[0] * p[9] * 2.0;
-  c[142] = p[0] * p[19] * 2.0;
-  c[143] = p[0] * (p[28] * 2.0 - p[35] * 2.0);
-  c[144] = p[0] * (p[29] * 2.0 - p[38] * 2.0);
-  c[145] = p[0] * (p[30] * 2.0 - p[41] * 2.0);
-  c[146] = p[0] * (p[31] * 2.0 - p[44] * 2.0);
-  c[147] = p[0] * (p[32] * 2.0 - p[47] * 2.0);
-  c[148] = p[0] * (p[55] * 2.0 - p[61] * 2.0);
-  c[149] = p[0] * (p[56] * 2.0 - p[64] * 2.0);
-  c[150] = p[0] * (p[57] * 2.0 - p[67] * 2.0);
-  c[151] = p[0] * (p[58] * 2.0 - p[70] * 2.0);
-  c[152] = p[0] * (p[77] * 2.0 - p[82] * 2.0);
-  c[153] = p[0] * (p[78] * 2.0 - p[85] * 2.0);
-  c[154] = p[0] * (p[79] * 2.0 - p[88] * 2.0);
-  c[155] = p[0] * (p[94] * 2.0 - p[98] * 2.0);
-  c[156] = p[0] * (p[95] * 2.0 - p[101] * 2.0);
-  c[157] = p[0] * (p[106] * 2.0 - p[109] * 2.0);
-  c[158] = p[0] * p[3] * p[3];
   c[159] = p[128];
   c[160] = p[129];
   c[161] = p[130];
@@ -358,44 +324,78 @@ int fk_present_2x5_constants(const double* p, double* c) {
   c[178] = p[126];
   c[179] = p[127];
   c[180] = p[107] * (1.0/2.0);
-  c[181] = p[0] * p[34] * (1.0/2.0);
-  c[182] = p[0] * p[60] * (1.0/2.0);
-  c[183] = p[0] * p[81] * (1.0/2.0);
-  c[184] = p[0] * p[97] * (1.0/2.0);
-  c[185] = p[0] * p[108] * (1.0/2.0);
-  const double t1 = p[28] * (1.0/2.0);
-  c[186] = p[0] * (t1 - p[35] * (1.0/2.0));
-  const double t2 = p[55] * (1.0/2.0);
-  c[187] = p[0] * (t2 - p[61] * (1.0/2.0));
-  const double t3 = p[77] * (1.0/2.0);
-  c[188] = p[0] * (t3 - p[82] * (1.0/2.0));
-  const double t4 = p[94] * (1.0/2.0);
-  c[189] = p[0] * (t4 - p[98] * (1.0/2.0));
-  c[190] = p[0] * p[8] * (1.0/2.0);
-  c[191] = p[0] * p[19] * (1.0/2.0);
-  const double t5 = p[106] * (1.0/2.0);
-  c[192] = p[0] * (t5 - p[109] * (1.0/2.0));
-  c[193] = p[0] * p[3] * p[3] * p[3] * (1.0/6.0);
-  c[194] = p[0] * t0;
-  c[195] = p[0] * t1;
-  c[196] = p[0] * t2;
-  c[197] = p[0] * t3;
-  c[198] = p[0] * t4;
-  c[199] = p[0] * t5;
-  c[200] = p[2] * p[48] * (1.0/2.0);
-  c[201] = p[2] * p[71] * (1.0/2.0);
-  c[202] = p[2] * p[89] * (1.0/2.0);
-  c[203] = p[1] * p[15] * (1.0/2.0);
-  c[204] = p[2] * p[102] * (1.0/2.0);
-  c[205] = p[1] * p[25] * (1.0/2.0);
-  c[206] = p[2] * p[110] * (1.0/2.0);
-  return 0;
+  c[60] = (1.0/2.0) * c[57];
+  c[61] = 2.0 * c[47];
+  c[62] = 2.0 * c[48];
+  c[63] = 2.0 * c[49];
+  c[64] = 2.0 * c[50];
+  c[65] = 2.0 * c[51];
+  c[69] = (1.0/2.0) * c[58];
+  c[70] = 2.0 * c[52];
+  c[71] = 2.0 * c[53];
+  c[72] = 2.0 * c[54];
+  c[73] = 2.0 * c[55];
+  c[74] = 2.0 * c[56];
+  c[132] = 2.0 * c[10];
+  c[133] = 2.0 * c[16];
+  c[134] = 2.0 * c[21];
+  c[135] = 2.0 * c[25];
+  c[136] = 2.0 * c[28];
+  c[137] = 2.0 * c[2];
+  c[138] = 2.0 * c[4];
+  c[140] = 2.0 * c[0];
+  c[141] = 2.0 * c[1];
+  c[142] = 2.0 * c[3];
+  c[143] = 2.0 * c[77];
+  c[144] = 2.0 * c[78];
+  c[145] = 2.0 * c[79];
+  c[146] = 2.0 * c[80];
+  c[147] = 2.0 * c[81];
+  c[148] = 2.0 * c[94];
+  c[149] = 2.0 * c[95];
+  c[150] = 2.0 * c[96];
+  c[151] = 2.0 * c[97];
+  c[152] = 2.0 * c[108];
+  c[153] = 2.0 * c[109];
+  c[154] = 2.0 * c[110];
+  c[155] = 2.0 * c[119];
+  c[156] = 2.0 * c[120];
+  c[157] = 2.0 * c[127];
+  c[158] = 2.0 * c[46];
+  c[181] = (1.0/2.0) * c[30];
+  c[182] = (1.0/2.0) * c[35];
+  c[183] = (1.0/2.0) * c[39];
+  c[184] = (1.0/2.0) * c[42];
+  c[185] = (1.0/2.0) * c[44];
+  c[186] = (1.0/2.0) * c[77];
+  c[187] = (1.0/2.0) * c[94];
+  c[188] = (1.0/2.0) * c[108];
+  c[189] = (1.0/2.0) * c[119];
+  c[190] = (1.0/2.0) * c[0];
+  c[191] = (1.0/2.0) * c[3];
+  c[192] = (1.0/2.0) * c[127];
+  c[193] = (1.0/2.0) * c[59];
+  c[194] = (1.0/2.0) * c[45];
+  c[195] = (1.0/2.0) * c[5];
+  c[196] = (1.0/2.0) * c[12];
+  c[197] = (1.0/2.0) * c[18];
+  c[198] = (1.0/2.0) * c[23];
+  c[199] = (1.0/2.0) * c[27];
+  c[200] = (1.0/2.0) * c[89];
+  c[201] = (1.0/2.0) * c[104];
+  c[202] = (1.0/2.0) * c[116];
+  c[203] = (1.0/2.0) * c[67];
+  c[204] = (1.0/2.0) * c[125];
+  c[205] = (1.0/2.0) * c[76];
+  c[206] = (1.0/2.0) * c[131];
+  return FK_OK;
 }
 
-// M(q), n x n.
+// M(q); 10 x 10. Returns FK_OK.
 int fk_present_2x5_mass(const double* q, const double* c, double* M) {
   (void)q;
   (void)c;
+  (void)M;
   M[0] = c[0];
   M[1] = c[1];
   M[7] = c[2];
@@ -465,13 +465,14 @@ int fk_present_2x5_mass(const double* q, const double* c, double* M) {
   M[97] = t0;
   M[98] = t1;
   M[99] = q[0] * c[57] + q[1] * c[58] + c[59];
-  return 0;
+  return FK_OK;
 }
 
-// The last three columns of M(q) (those of v1dot, v2dot, w3dot), n x 3.
+// the last three columns of M(q), those of v1dot, v2dot, w3dot; 10 x 3. Returns FK_OK.
 int fk_present_2x5_mass_rigid_columns(const double* q, const double* c, double* C) {
   (void)q;
   (void)c;
+  (void)C;
   C[0] = c[2];
   C[1] = c[4];
   C[2] = -(q[2] * c[30] + q[3] * c[31] + q[4] * c[32] + q[5] * c[33] + q[6] * c[34]);
@@ -500,17 +501,17 @@ int fk_present_2x5_mass_rigid_columns(const double* q, const double* c, double* 
   C[27] = t0;
   C[28] = t1;
   C[29] = q[0] * c[57] + q[1] * c[58] + c[59];
-  return 0;
+  return FK_OK;
 }
 
-// f(t, q, u, loads), n.
-int fk_present_2x5_forcing(double t, const double* q, const double* u, const double* loads,
-                         const double* c, double* f) {
+// f(t, q, u, loads); 10 x 1. Returns FK_OK.
+int fk_present_2x5_forcing(double t, const double* q, const double* u, const double* loads, const double* c, double* f) {
   (void)t;
   (void)q;
   (void)u;
   (void)loads;
   (void)c;
+  (void)f;
   const double st = std::sin(q[9]);
   const double ct = std::cos(q[9]);
   f[0] = u[9] * (u[9] * (q[0] * c[0] + q[1] * c[1] + c[60]) + u[8] * c[2] + u[2] * c[61] + u[3] * c[62] + u[4] * c[63] + u[5] * c[64] + u[6] * c[65]) + st * loads[4] * c[66] + ct * loads[3] * c[66] + loads[1] * c[66] - q[0] * c[67] - q[1] * c[68];
@@ -532,17 +533,17 @@ int fk_present_2x5_forcing(double t, const double* q, const double* u, const dou
   const double t7 = q[2] * c[87] + q[3] * c[102] + q[4] * c[114] + q[5] * c[123] + q[6] * c[129];
   const double t8 = q[0] * c[66] + q[1] * c[75] + c[139];
   f[9] = -u[9] * (u[8] * t6 + u[7] * t5 + u[0] * c[57] + u[1] * c[58]) - st * (loads[4] * t7 + loads[3] * t8) + ct * (-loads[3] * t7 + loads[4] * t8) - loads[1] * t7 + loads[2] * t8 + loads[0];
-  return 0;
+  return FK_OK;
 }
 
-// [df/dq | df/du], n x 2n.
-int fk_present_2x5_forcing_jacobian(double t, const double* q, const double* u, const double* loads,
-                                  const double* c, double* J) {
+// [df/dq | df/du]; 10 x 20. Returns FK_OK.
+int fk_present_2x5_forcing_jacobian(double t, const double* q, const double* u, const double* loads, const double* c, double* J) {
   (void)t;
   (void)q;
   (void)u;
   (void)loads;
   (void)c;
+  (void)J;
   const double st = std::sin(q[9]);
   const double ct = std::cos(q[9]);
   J[0] = u[9] * u[9] * c[0] - c[67];
@@ -710,14 +711,15 @@ int fk_present_2x5_forcing_jacobian(double t, const double* q, const double* u, 
   J[197] = u[9] * (q[0] * c[137] + q[1] * c[138] + c[158]) + u[8] * c[45] + u[2] * c[132] + u[3] * c[133] + u[4] * c[134] + u[5] * c[135] + u[6] * c[136];
   J[198] = u[9] * (q[2] * c[132] + q[3] * c[133] + q[4] * c[134] + q[5] * c[135] + q[6] * c[136]) - u[7] * c[45] - u[0] * c[137] - u[1] * c[138];
   J[199] = -(u[8] * t56 + u[7] * t50 + u[0] * c[57] + u[1] * c[58]);
-  return 0;
+  return FK_OK;
 }
 
-// D[r + n k] = sum_s dM_rs/dq_k a_s, n x n.
+// D[r + n k] = sum_s dM_rs/dq_k a_s; 10 x 10. Returns FK_OK.
 int fk_present_2x5_mass_jacobian(const double* q, const double* c, const double* a, double* D) {
   (void)q;
   (void)c;
   (void)a;
+  (void)D;
   const double t0 = a[9] * c[47];
   D[2] = t0;
   const double t1 = a[9] * c[48];
@@ -797,13 +799,14 @@ int fk_present_2x5_mass_jacobian(const double* q, const double* c, const double*
   D[66] = -a[7] * c[44];
   D[67] = -a[9] * c[28];
   D[69] = -a[7] * c[28];
-  return 0;
+  return FK_OK;
 }
 
-// qdot(q, u), n.
+// qdot(q, u); 10 x 1. Returns FK_OK.
 int fk_present_2x5_kinematics(const double* q, const double* u, double* qdot) {
   (void)q;
   (void)u;
+  (void)qdot;
   const double st = std::sin(q[9]);
   const double ct = std::cos(q[9]);
   qdot[0] = u[0];
@@ -816,13 +819,14 @@ int fk_present_2x5_kinematics(const double* q, const double* u, double* qdot) {
   qdot[7] = -st * u[8] + ct * u[7];
   qdot[8] = st * u[7] + ct * u[8];
   qdot[9] = u[9];
-  return 0;
+  return FK_OK;
 }
 
-// [dqdot/dq | dqdot/du], n x 2n.
+// [dqdot/dq | dqdot/du]; 10 x 20. Returns FK_OK.
 int fk_present_2x5_kinematics_jacobian(const double* q, const double* u, double* J) {
   (void)q;
   (void)u;
+  (void)J;
   const double st = std::sin(q[9]);
   const double ct = std::cos(q[9]);
   J[97] = -(st * u[7] + ct * u[8]);
@@ -839,14 +843,15 @@ int fk_present_2x5_kinematics_jacobian(const double* q, const double* u, double*
   J[187] = -st;
   J[188] = ct;
   J[199] = 1.0;
-  return 0;
+  return FK_OK;
 }
 
-// FK_OUTPUT_*: tip_lateral, tip_axial, momentum n1, n2, angular momentum, kinetic, strain energy.
+// FK_OUTPUT_*: tip_lateral, tip_axial, momentum n1, n2, angular momentum, kinetic, strain energy; 7 x 1. Returns FK_OK.
 int fk_present_2x5_outputs(const double* q, const double* u, const double* c, double* out) {
   (void)q;
   (void)u;
   (void)c;
+  (void)out;
   const double st = std::sin(q[9]);
   const double ct = std::cos(q[9]);
   out[0] = q[2] * c[159] + q[3] * c[160] + q[4] * c[161] + q[5] * c[162] + q[6] * c[163];
@@ -878,7 +883,7 @@ int fk_present_2x5_outputs(const double* q, const double* u, const double* c, do
   out[4] = u[9] * (st * (q[8] * t20 - q[7] * t0) + ct * (q[7] * t20 + q[8] * t0) + q[2] * (q[2] * c[77] + q[3] * c[144] + q[4] * c[145] + q[5] * c[146] + q[6] * c[147]) + q[3] * (q[3] * c[94] + q[4] * c[149] + q[5] * c[150] + q[6] * c[151]) + q[4] * (q[4] * c[108] + q[5] * c[153] + q[6] * c[154]) + q[5] * (q[5] * c[119] + q[6] * c[156]) + q[0] * (q[0] * c[0] + q[1] * c[141] + c[57]) + q[1] * (q[1] * c[3] + c[58]) + q[6] * q[6] * c[127] + c[59]) + st * (q[7] * t9 + q[8] * t19) + ct * (q[8] * (-t1 + t2 + t3 + t4 + t5 + t6 - t7) + q[7] * t19) + t21;
   out[5] = u[9] * (u[9] * (q[2] * (q[2] * c[186] + q[3] * c[78] + q[4] * c[79] + q[5] * c[80] + q[6] * c[81]) + q[3] * (q[3] * c[187] + q[4] * c[95] + q[5] * c[96] + q[6] * c[97]) + q[4] * (q[4] * c[188] + q[5] * c[109] + q[6] * c[110]) + q[5] * (q[5] * c[189] + q[6] * c[120]) + q[0] * (q[0] * c[190] + q[1] * c[1] + c[60]) + q[1] * (q[1] * c[191] + c[69]) + q[6] * q[6] * c[192] + c[193]) + t21) + u[7] * (u[7] * c[194] + t8) + u[8] * (u[8] * c[194] + t18) + u[2] * (u[2] * c[195] + u[3] * c[6] + u[4] * c[7] + u[5] * c[8] + u[6] * c[9]) + u[3] * (u[3] * c[196] + u[4] * c[13] + u[5] * c[14] + u[6] * c[15]) + u[4] * (u[4] * c[197] + u[5] * c[19] + u[6] * c[20]) + u[0] * (u[0] * c[190] + u[1] * c[1]) + u[5] * (u[5] * c[198] + u[6] * c[24]) + u[1] * u[1] * c[191] + u[6] * u[6] * c[199];
   out[6] = q[2] * (q[2] * c[200] + q[3] * c[90] + q[4] * c[91] + q[5] * c[92] + q[6] * c[93]) + q[3] * (q[3] * c[201] + q[4] * c[105] + q[5] * c[106] + q[6] * c[107]) + q[4] * (q[4] * c[202] + q[5] * c[117] + q[6] * c[118]) + q[0] * (q[0] * c[203] + q[1] * c[68]) + q[5] * (q[5] * c[204] + q[6] * c[126]) + q[1] * q[1] * c[205] + q[6] * q[6] * c[206];
-  return 0;
+  return FK_OK;
 }
 
 const fk_model_info* fk_present_2x5_info(void) {
@@ -900,11 +905,15 @@ const fk_model_info* fk_present_2x5_info(void) {
       207,
       1,
       0,
+      {207, 1, 207, fk_pattern_constants},
       {10, 10, 67, fk_pattern_mass},
       {10, 3, 26, fk_pattern_mass_rigid_columns},
+      {10, 1, 10, fk_pattern_forcing},
       {10, 20, 108, fk_pattern_forcing_jacobian},
       {10, 10, 59, fk_pattern_mass_jacobian},
+      {10, 1, 10, fk_pattern_kinematics},
       {10, 20, 14, fk_pattern_kinematics_jacobian},
+      {7, 1, 7, fk_pattern_outputs},
       fk_present_2x5_constants,
       fk_present_2x5_mass,
       fk_present_2x5_mass_rigid_columns,

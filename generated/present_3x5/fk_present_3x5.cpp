@@ -178,16 +178,21 @@ const fk_param_info fk_params[] = {
     {"b4(dR)", FK_PARAM_POINT_VALUE, FK_LOCATION_FORCE, 1, {{2, 4, 0}}, 0, {}, 0, {}, 0},
     {"b5(dR)", FK_PARAM_POINT_VALUE, FK_LOCATION_FORCE, 1, {{2, 5, 0}}, 0, {}, 0, {}, 0},
 };
-const int fk_pattern_forcing_jacobian[] = {0, 1, 2, 8, 10, 11, 12, 13, 19, 21, 22, 23, 24, 30, 32, 36, 37, 38, 39, 40, 42, 43, 47, 48, 49, 50, 51, 53, 54, 58, 59, 60, 61, 62, 64, 65, 69, 70, 71, 72, 73, 75, 76, 80, 81, 82, 83, 84, 86, 87, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 124, 125, 126, 127, 128, 130, 131, 135, 136, 137, 138, 139, 141, 142, 146, 147, 148, 149, 150, 152, 153, 154, 155, 156, 162, 165, 166, 167, 173, 176, 177, 178, 184, 187, 188, 189, 195, 198, 199, 200, 206, 212, 213, 214, 215, 216, 218, 219, 220, 221, 222, 223, 224, 225, 226, 227, 228, 230, 231, 232, 233, 234, 235, 236, 237, 238, 239, 240, 241};
-const int fk_pattern_kinematics_jacobian[] = {118, 119, 121, 133, 145, 157, 169, 181, 193, 205, 217, 218, 228, 229, 241};
+const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141, 142, 143, 144, 145, 146, 147, 148, 149, 150, 151, 152, 153, 154, 155, 156, 157, 158, 159, 160, 161, 162, 163, 164, 165, 166, 167, 168, 169, 170, 171, 172, 173, 174, 175, 176, 177, 178, 179, 180, 181, 182, 183, 184, 185, 186, 187, 188, 189, 190, 191, 192, 193, 194, 195, 196, 197, 198, 199, 200, 201, 202, 203, 204, 205, 206, 207, 208, 209, 210, 211, 212, 213, 214, 215, 216, 217, 218, 219, 220, 221, 222, 223, 224, 225, 226, 227, 228, 229, 230, 231, 232, 233};
 const int fk_pattern_mass[] = {0, 1, 2, 8, 11, 12, 13, 19, 22, 23, 24, 30, 36, 37, 38, 39, 40, 42, 43, 47, 48, 49, 50, 51, 53, 54, 58, 59, 60, 61, 62, 64, 65, 69, 70, 71, 72, 73, 75, 76, 80, 81, 82, 83, 84, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 98, 102, 103, 104, 105, 106, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120};
-const int fk_pattern_mass_jacobian[] = {3, 4, 5, 6, 7, 9, 10, 14, 15, 16, 17, 18, 20, 21, 25, 26, 27, 28, 29, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 87};
 const int fk_pattern_mass_rigid_columns[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 10, 14, 15, 16, 17, 18, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32};
+const int fk_pattern_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
+const int fk_pattern_forcing_jacobian[] = {0, 1, 2, 8, 10, 11, 12, 13, 19, 21, 22, 23, 24, 30, 32, 36, 37, 38, 39, 40, 42, 43, 47, 48, 49, 50, 51, 53, 54, 58, 59, 60, 61, 62, 64, 65, 69, 70, 71, 72, 73, 75, 76, 80, 81, 82, 83, 84, 86, 87, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 124, 125, 126, 127, 128, 130, 131, 135, 136, 137, 138, 139, 141, 142, 146, 147, 148, 149, 150, 152, 153, 154, 155, 156, 162, 165, 166, 167, 173, 176, 177, 178, 184, 187, 188, 189, 195, 198, 199, 200, 206, 212, 213, 214, 215, 216, 218, 219, 220, 221, 222, 223, 224, 225, 226, 227, 228, 230, 231, 232, 233, 234, 235, 236, 237, 238, 239, 240, 241};
+const int fk_pattern_mass_jacobian[] = {3, 4, 5, 6, 7, 9, 10, 14, 15, 16, 17, 18, 20, 21, 25, 26, 27, 28, 29, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 87};
+const int fk_pattern_kinematics[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
+const int fk_pattern_kinematics_jacobian[] = {118, 119, 121, 133, 145, 157, 169, 181, 193, 205, 217, 218, 228, 229, 241};
+const int fk_pattern_outputs[] = {0, 1, 2, 3, 4, 5, 6};
 
 }  // namespace
 
 extern "C" {
 
+// c(p): every subexpression in the parameters alone, once per parameter set; 234 x 1. Returns FK_OK.
 int fk_present_3x5_constants(const double* p, double* c) {
   (void)p;
   (void)c;
@@ -241,8 +246,7 @@ int fk_present_3x5_constants(const double* p, double* c) {
   c[47] = p[0] * p[113];
   c[48] = p[0] * p[121];
   c[49] = p[0] * p[3];
-  const double t0 = p[3] * (1.0/2.0);
-  c[50] = p[0] * p[3] * t0;
+  c[50] = p[0] * p[3] * p[3] * (1.0/2.0);
   c[51] = p[0] * p[11];
   c[52] = p[0] * p[12];
   c[53] = p[0] * p[13];
@@ -262,31 +266,13 @@ int fk_present_3x5_constants(const double* p, double* c) {
   c[67] = p[0] * p[20] * 2.0;
   c[68] = p[0] * p[31] * 2.0;
   c[69] = p[0] * p[3] * p[3] * p[3] * (1.0/3.0);
-  c[70] = p[0] * p[7];
-  c[71] = p[0] * p[11] * 2.0;
-  c[72] = p[0] * p[12] * 2.0;
-  c[73] = p[0] * p[13] * 2.0;
-  c[74] = p[0] * p[14] * 2.0;
-  c[75] = p[0] * p[15] * 2.0;
   c[76] = p[152];
   c[77] = p[1] * p[16];
   c[78] = p[1] * p[17];
   c[79] = p[1] * p[18];
-  c[80] = p[0] * p[20];
-  c[81] = p[0] * p[23] * 2.0;
-  c[82] = p[0] * p[24] * 2.0;
-  c[83] = p[0] * p[25] * 2.0;
-  c[84] = p[0] * p[26] * 2.0;
-  c[85] = p[0] * p[27] * 2.0;
   c[86] = p[153];
   c[87] = p[1] * p[28];
   c[88] = p[1] * p[29];
-  c[89] = p[0] * p[31];
-  c[90] = p[0] * p[33] * 2.0;
-  c[91] = p[0] * p[34] * 2.0;
-  c[92] = p[0] * p[35] * 2.0;
-  c[93] = p[0] * p[36] * 2.0;
-  c[94] = p[0] * p[37] * 2.0;
   c[95] = p[154];
   c[96] = p[1] * p[38];
   c[97] = p[0] * (p[41] - p[48]);
@@ -344,37 +330,7 @@ int fk_present_3x5_constants(const double* p, double* c) {
   c[149] = p[159];
   c[150] = p[151];
   c[151] = p[2] * p[123];
-  c[152] = p[0] * p[39] * 2.0;
-  c[153] = p[0] * p[66] * 2.0;
-  c[154] = p[0] * p[88] * 2.0;
-  c[155] = p[0] * p[105] * 2.0;
-  c[156] = p[0] * p[117] * 2.0;
-  c[157] = p[0] * p[6] * 2.0;
-  c[158] = p[0] * p[19] * 2.0;
-  c[159] = p[0] * p[30] * 2.0;
   c[160] = p[5];
-  c[161] = p[0] * p[8] * 2.0;
-  c[162] = p[0] * p[9] * 2.0;
-  c[163] = p[0] * p[10] * 2.0;
-  c[164] = p[0] * p[21] * 2.0;
-  c[165] = p[0] * p[22] * 2.0;
-  c[166] = p[0] * p[32] * 2.0;
-  c[167] = p[0] * (p[41] * 2.0 - p[48] * 2.0);
-  c[168] = p[0] * (p[42] * 2.0 - p[51] * 2.0);
-  c[169] = p[0] * (p[43] * 2.0 - p[54] * 2.0);
-  c[170] = p[0] * (p[44] * 2.0 - p[57] * 2.0);
-  c[171] = p[0] * (p[45] * 2.0 - p[60] * 2.0);
-  c[172] = p[0] * (p[68] * 2.0 - p[74] * 2.0);
-  c[173] = p[0] * (p[69] * 2.0 - p[77] * 2.0);
-  c[174] = p[0] * (p[70] * 2.0 - p[80] * 2.0);
-  c[175] = p[0] * (p[71] * 2.0 - p[83] * 2.0);
-  c[176] = p[0] * (p[90] * 2.0 - p[95] * 2.0);
-  c[177] = p[0] * (p[91] * 2.0 - p[98] * 2.0);
-  c[178] = p[0] * (p[92] * 2.0 - p[101] * 2.0);
-  c[179] = p[0] * (p[107] * 2.0 - p[111] * 2.0);
-  c[180] = p[0] * (p[108] * 2.0 - p[114] * 2.0);
-  c[181] = p[0] * (p[119] * 2.0 - p[122] * 2.0);
-  c[182] = p[0] * p[3] * p[3];
   c[183] = p[142];
   c[184] = p[143];
   c[185] = p[144];
@@ -398,46 +354,90 @@ int fk_present_3x5_constants(const double* p, double* c) {
   c[203] = p[140];
   c[204] = p[141];
   c[205] = p[120] * (1.0/2.0);
-  c[206] = p[0] * p[47] * (1.0/2.0);
-  c[207] = p[0] * p[73] * (1.0/2.0);
-  c[208] = p[0] * p[94] * (1.0/2.0);
-  c[209] = p[0] * p[110] * (1.0/2.0);
-  c[210] = p[0] * p[121] * (1.0/2.0);
-  const double t1 = p[41] * (1.0/2.0);
-  c[211] = p[0] * (t1 - p[48] * (1.0/2.0));
-  const double t2 = p[68] * (1.0/2.0);
-  c[212] = p[0] * (t2 - p[74] * (1.0/2.0));
-  const double t3 = p[90] * (1.0/2.0);
-  c[213] = p[0] * (t3 - p[95] * (1.0/2.0));
-  c[214] = p[0] * p[8] * (1.0/2.0);
-  const double t4 = p[107] * (1.0/2.0);
-  c[215] = p[0] * (t4 - p[111] * (1.0/2.0));
-  c[216] = p[0] * p[21] * (1.0/2.0);
-  c[217] = p[0] * p[32] * (1.0/2.0);
-  const double t5 = p[119] * (1.0/2.0);
-  c[218] = p[0] * (t5 - p[122] * (1.0/2.0));
-  c[219] = p[0] * p[3] * p[3] * p[3] * (1.0/6.0);
-  c[220] = p[0] * t0;
-  c[221] = p[0] * t1;
-  c[222] = p[0] * t2;
-  c[223] = p[0] * t3;
-  c[224] = p[0] * t4;
-  c[225] = p[0] * t5;
-  c[226] = p[2] * p[61] * (1.0/2.0);
-  c[227] = p[2] * p[84] * (1.0/2.0);
-  c[228] = p[1] * p[16] * (1.0/2.0);
-  c[229] = p[2] * p[102] * (1.0/2.0);
-  c[230] = p[1] * p[28] * (1.0/2.0);
-  c[231] = p[2] * p[115] * (1.0/2.0);
-  c[232] = p[1] * p[38] * (1.0/2.0);
-  c[233] = p[2] * p[123] * (1.0/2.0);
-  return 0;
+  c[70] = (1.0/2.0) * c[66];
+  c[71] = 2.0 * c[51];
+  c[72] = 2.0 * c[52];
+  c[73] = 2.0 * c[53];
+  c[74] = 2.0 * c[54];
+  c[75] = 2.0 * c[55];
+  c[80] = (1.0/2.0) * c[67];
+  c[81] = 2.0 * c[56];
+  c[82] = 2.0 * c[57];
+  c[83] = 2.0 * c[58];
+  c[84] = 2.0 * c[59];
+  c[85] = 2.0 * c[60];
+  c[89] = (1.0/2.0) * c[68];
+  c[90] = 2.0 * c[61];
+  c[91] = 2.0 * c[62];
+  c[92] = 2.0 * c[63];
+  c[93] = 2.0 * c[64];
+  c[94] = 2.0 * c[65];
+  c[152] = 2.0 * c[14];
+  c[153] = 2.0 * c[20];
+  c[154] = 2.0 * c[25];
+  c[155] = 2.0 * c[29];
+  c[156] = 2.0 * c[32];
+  c[157] = 2.0 * c[3];
+  c[158] = 2.0 * c[6];
+  c[159] = 2.0 * c[8];
+  c[161] = 2.0 * c[0];
+  c[162] = 2.0 * c[1];
+  c[163] = 2.0 * c[2];
+  c[164] = 2.0 * c[4];
+  c[165] = 2.0 * c[5];
+  c[166] = 2.0 * c[7];
+  c[167] = 2.0 * c[97];
+  c[168] = 2.0 * c[98];
+  c[169] = 2.0 * c[99];
+  c[170] = 2.0 * c[100];
+  c[171] = 2.0 * c[101];
+  c[172] = 2.0 * c[114];
+  c[173] = 2.0 * c[115];
+  c[174] = 2.0 * c[116];
+  c[175] = 2.0 * c[117];
+  c[176] = 2.0 * c[128];
+  c[177] = 2.0 * c[129];
+  c[178] = 2.0 * c[130];
+  c[179] = 2.0 * c[139];
+  c[180] = 2.0 * c[140];
+  c[181] = 2.0 * c[147];
+  c[182] = 2.0 * c[50];
+  c[206] = (1.0/2.0) * c[34];
+  c[207] = (1.0/2.0) * c[39];
+  c[208] = (1.0/2.0) * c[43];
+  c[209] = (1.0/2.0) * c[46];
+  c[210] = (1.0/2.0) * c[48];
+  c[211] = (1.0/2.0) * c[97];
+  c[212] = (1.0/2.0) * c[114];
+  c[213] = (1.0/2.0) * c[128];
+  c[214] = (1.0/2.0) * c[0];
+  c[215] = (1.0/2.0) * c[139];
+  c[216] = (1.0/2.0) * c[4];
+  c[217] = (1.0/2.0) * c[7];
+  c[218] = (1.0/2.0) * c[147];
+  c[219] = (1.0/2.0) * c[69];
+  c[220] = (1.0/2.0) * c[49];
+  c[221] = (1.0/2.0) * c[9];
+  c[222] = (1.0/2.0) * c[16];
+  c[223] = (1.0/2.0) * c[22];
+  c[224] = (1.0/2.0) * c[27];
+  c[225] = (1.0/2.0) * c[31];
+  c[226] = (1.0/2.0) * c[109];
+  c[227] = (1.0/2.0) * c[124];
+  c[228] = (1.0/2.0) * c[77];
+  c[229] = (1.0/2.0) * c[136];
+  c[230] = (1.0/2.0) * c[87];
+  c[231] = (1.0/2.0) * c[145];
+  c[232] = (1.0/2.0) * c[96];
+  c[233] = (1.0/2.0) * c[151];
+  return FK_OK;
 }
 
-// M(q), n x n.
+// M(q); 11 x 11. Returns FK_OK.
 int fk_present_3x5_mass(const double* q, const double* c, double* M) {
   (void)q;
   (void)c;
+  (void)M;
   M[0] = c[0];
   M[1] = c[1];
   M[2] = c[2];
@@ -515,13 +515,14 @@ int fk_present_3x5_mass(const double* q, const double* c, double* M) {
   M[118] = t0;
   M[119] = t1;
   M[120] = q[0] * c[66] + q[1] * c[67] + q[2] * c[68] + c[69];
-  return 0;
+  return FK_OK;
 }
 
-// The last three columns of M(q) (those of v1dot, v2dot, w3dot), n x 3.
+// the last three columns of M(q), those of v1dot, v2dot, w3dot; 11 x 3. Returns FK_OK.
 int fk_present_3x5_mass_rigid_columns(const double* q, const double* c, double* C) {
   (void)q;
   (void)c;
+  (void)C;
   C[0] = c[3];
   C[1] = c[6];
   C[2] = c[8];
@@ -552,17 +553,17 @@ int fk_present_3x5_mass_rigid_columns(const double* q, const double* c, double* 
   C[30] = t0;
   C[31] = t1;
   C[32] = q[0] * c[66] + q[1] * c[67] + q[2] * c[68] + c[69];
-  return 0;
+  return FK_OK;
 }
 
-// f(t, q, u, loads), n.
-int fk_present_3x5_forcing(double t, const double* q, const double* u, const double* loads,
-                         const double* c, double* f) {
+// f(t, q, u, loads); 11 x 1. Returns FK_OK.
+int fk_present_3x5_forcing(double t, const double* q, const double* u, const double* loads, const double* c, double* f) {
   (void)t;
   (void)q;
   (void)u;
   (void)loads;
   (void)c;
+  (void)f;
   const double st = std::sin(q[10]);
   const double ct = std::cos(q[10]);
   f[0] = u[10] * (u[10] * (q[0] * c[0] + q[1] * c[1] + q[2] * c[2] + c[70]) + u[9] * c[3] + u[3] * c[71] + u[4] * c[72] + u[5] * c[73] + u[6] * c[74] + u[7] * c[75]) + st * loads[4] * c[76] + ct * loads[3] * c[76] + loads[1] * c[76] - q[0] * c[77] - q[1] * c[78] - q[2] * c[79];
@@ -585,17 +586,17 @@ int fk_present_3x5_forcing(double t, const double* q, const double* u, const dou
   const double t7 = q[3] * c[107] + q[4] * c[122] + q[5] * c[134] + q[6] * c[143] + q[7] * c[149];
   const double t8 = q[0] * c[76] + q[1] * c[86] + q[2] * c[95] + c[160];
   f[10] = -u[10] * (u[9] * t6 + u[8] * t5 + u[0] * c[66] + u[1] * c[67] + u[2] * c[68]) - st * (loads[4] * t7 + loads[3] * t8) + ct * (-loads[3] * t7 + loads[4] * t8) - loads[1] * t7 + loads[2] * t8 + loads[0];
-  return 0;
+  return FK_OK;
 }
 
-// [df/dq | df/du], n x 2n.
-int fk_present_3x5_forcing_jacobian(double t, const double* q, const double* u, const double* loads,
-                                  const double* c, double* J) {
+// [df/dq | df/du]; 11 x 22. Returns FK_OK.
+int fk_present_3x5_forcing_jacobian(double t, const double* q, const double* u, const double* loads, const double* c, double* J) {
   (void)t;
   (void)q;
   (void)u;
   (void)loads;
   (void)c;
+  (void)J;
   const double st = std::sin(q[10]);
   const double ct = std::cos(q[10]);
   J[0] = u[10] * u[10] * c[0] - c[77];
@@ -795,14 +796,15 @@ int fk_present_3x5_forcing_jacobian(double t, const double* q, const double* u, 
   J[239] = u[10] * (q[0] * c[157] + q[1] * c[158] + q[2] * c[159] + c[182]) + u[9] * c[49] + u[3] * c[152] + u[4] * c[153] + u[5] * c[154] + u[6] * c[155] + u[7] * c[156];
   J[240] = u[10] * (q[3] * c[152] + q[4] * c[153] + q[5] * c[154] + q[6] * c[155] + q[7] * c[156]) - u[8] * c[49] - u[0] * c[157] - u[1] * c[158] - u[2] * c[159];
   J[241] = -(u[9] * t66 + u[8] * t60 + u[0] * c[66] + u[1] * c[67] + u[2] * c[68]);
-  return 0;
+  return FK_OK;
 }
 
-// D[r + n k] = sum_s dM_rs/dq_k a_s, n x n.
+// D[r + n k] = sum_s dM_rs/dq_k a_s; 11 x 11. Returns FK_OK.
 int fk_present_3x5_mass_jacobian(const double* q, const double* c, const double* a, double* D) {
   (void)q;
   (void)c;
   (void)a;
+  (void)D;
   const double t0 = a[10] * c[51];
   D[3] = t0;
   const double t1 = a[10] * c[52];
@@ -899,13 +901,14 @@ int fk_present_3x5_mass_jacobian(const double* q, const double* c, const double*
   D[84] = -a[8] * c[48];
   D[85] = -a[10] * c[32];
   D[87] = -a[8] * c[32];
-  return 0;
+  return FK_OK;
 }
 
-// qdot(q, u), n.
+// qdot(q, u); 11 x 1. Returns FK_OK.
 int fk_present_3x5_kinematics(const double* q, const double* u, double* qdot) {
   (void)q;
   (void)u;
+  (void)qdot;
   const double st = std::sin(q[10]);
   const double ct = std::cos(q[10]);
   qdot[0] = u[0];
@@ -919,13 +922,14 @@ int fk_present_3x5_kinematics(const double* q, const double* u, double* qdot) {
   qdot[8] = -st * u[9] + ct * u[8];
   qdot[9] = st * u[8] + ct * u[9];
   qdot[10] = u[10];
-  return 0;
+  return FK_OK;
 }
 
-// [dqdot/dq | dqdot/du], n x 2n.
+// [dqdot/dq | dqdot/du]; 11 x 22. Returns FK_OK.
 int fk_present_3x5_kinematics_jacobian(const double* q, const double* u, double* J) {
   (void)q;
   (void)u;
+  (void)J;
   const double st = std::sin(q[10]);
   const double ct = std::cos(q[10]);
   J[118] = -(st * u[8] + ct * u[9]);
@@ -943,14 +947,15 @@ int fk_present_3x5_kinematics_jacobian(const double* q, const double* u, double*
   J[228] = -st;
   J[229] = ct;
   J[241] = 1.0;
-  return 0;
+  return FK_OK;
 }
 
-// FK_OUTPUT_*: tip_lateral, tip_axial, momentum n1, n2, angular momentum, kinetic, strain energy.
+// FK_OUTPUT_*: tip_lateral, tip_axial, momentum n1, n2, angular momentum, kinetic, strain energy; 7 x 1. Returns FK_OK.
 int fk_present_3x5_outputs(const double* q, const double* u, const double* c, double* out) {
   (void)q;
   (void)u;
   (void)c;
+  (void)out;
   const double st = std::sin(q[10]);
   const double ct = std::cos(q[10]);
   out[0] = q[3] * c[183] + q[4] * c[184] + q[5] * c[185] + q[6] * c[186] + q[7] * c[187];
@@ -983,7 +988,7 @@ int fk_present_3x5_outputs(const double* q, const double* u, const double* c, do
   out[4] = u[10] * (st * (q[9] * t21 - q[8] * t0) + ct * (q[8] * t21 + q[9] * t0) + q[3] * (q[3] * c[97] + q[4] * c[168] + q[5] * c[169] + q[6] * c[170] + q[7] * c[171]) + q[4] * (q[4] * c[114] + q[5] * c[173] + q[6] * c[174] + q[7] * c[175]) + q[5] * (q[5] * c[128] + q[6] * c[177] + q[7] * c[178]) + q[0] * (q[0] * c[0] + q[1] * c[162] + q[2] * c[163] + c[66]) + q[6] * (q[6] * c[139] + q[7] * c[180]) + q[1] * (q[1] * c[4] + q[2] * c[165] + c[67]) + q[2] * (q[2] * c[7] + c[68]) + q[7] * q[7] * c[147] + c[69]) + st * (q[8] * t9 + q[9] * t20) + ct * (q[9] * (-t1 + t2 + t3 + t4 + t5 + t6 - t7) + q[8] * t20) + t22;
   out[5] = u[10] * (u[10] * (q[3] * (q[3] * c[211] + q[4] * c[98] + q[5] * c[99] + q[6] * c[100] + q[7] * c[101]) + q[4] * (q[4] * c[212] + q[5] * c[115] + q[6] * c[116] + q[7] * c[117]) + q[5] * (q[5] * c[213] + q[6] * c[129] + q[7] * c[130]) + q[0] * (q[0] * c[214] + q[1] * c[1] + q[2] * c[2] + c[70]) + q[6] * (q[6] * c[215] + q[7] * c[140]) + q[1] * (q[1] * c[216] + q[2] * c[5] + c[80]) + q[2] * (q[2] * c[217] + c[89]) + q[7] * q[7] * c[218] + c[219]) + t22) + u[8] * (u[8] * c[220] + t8) + u[9] * (u[9] * c[220] + t19) + u[3] * (u[3] * c[221] + u[4] * c[10] + u[5] * c[11] + u[6] * c[12] + u[7] * c[13]) + u[4] * (u[4] * c[222] + u[5] * c[17] + u[6] * c[18] + u[7] * c[19]) + u[0] * (u[0] * c[214] + u[1] * c[1] + u[2] * c[2]) + u[5] * (u[5] * c[223] + u[6] * c[23] + u[7] * c[24]) + u[1] * (u[1] * c[216] + u[2] * c[5]) + u[6] * (u[6] * c[224] + u[7] * c[28]) + u[2] * u[2] * c[217] + u[7] * u[7] * c[225];
   out[6] = q[3] * (q[3] * c[226] + q[4] * c[110] + q[5] * c[111] + q[6] * c[112] + q[7] * c[113]) + q[4] * (q[4] * c[227] + q[5] * c[125] + q[6] * c[126] + q[7] * c[127]) + q[0] * (q[0] * c[228] + q[1] * c[78] + q[2] * c[79]) + q[5] * (q[5] * c[229] + q[6] * c[137] + q[7] * c[138]) + q[1] * (q[1] * c[230] + q[2] * c[88]) + q[6] * (q[6] * c[231] + q[7] * c[146]) + q[2] * q[2] * c[232] + q[7] * q[7] * c[233];
-  return 0;
+  return FK_OK;
 }
 
 const fk_model_info* fk_present_3x5_info(void) {
@@ -1005,11 +1010,15 @@ const fk_model_info* fk_present_3x5_info(void) {
       234,
       1,
       0,
+      {234, 1, 234, fk_pattern_constants},
       {11, 11, 75, fk_pattern_mass},
       {11, 3, 28, fk_pattern_mass_rigid_columns},
+      {11, 1, 11, fk_pattern_forcing},
       {11, 22, 130, fk_pattern_forcing_jacobian},
       {11, 11, 71, fk_pattern_mass_jacobian},
+      {11, 1, 11, fk_pattern_kinematics},
       {11, 22, 15, fk_pattern_kinematics_jacobian},
+      {7, 1, 7, fk_pattern_outputs},
       fk_present_3x5_constants,
       fk_present_3x5_mass,
       fk_present_3x5_mass_rigid_columns,

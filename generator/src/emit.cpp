@@ -12,6 +12,7 @@
 #include "flexkane/generator/codegen.hpp"
 #include "flexkane/generator/derivation.hpp"
 #include "flexkane/generator/errors.hpp"
+#include "flexkane/kernel_abi.h"
 
 extern const char* const flexkane_kernel_template_text;  // templates_embedded.cpp
 
@@ -24,7 +25,10 @@ const std::string& kernel_template() {
   return t;
 }
 
-std::string fill_template(const std::string& tmpl, const std::map<std::string, std::string>& values) {
+namespace {
+// Replaces {{name}} from `item` first, then from `outer`.
+std::string fill_flat(const std::string& tmpl, const std::map<std::string, std::string>& item,
+                      const std::map<std::string, std::string>& outer) {
   std::string out;
   out.reserve(tmpl.size() * 2);
   std::size_t i = 0;
@@ -34,8 +38,9 @@ std::string fill_template(const std::string& tmpl, const std::map<std::string, s
       while (j < tmpl.size() && (std::isalnum(static_cast<unsigned char>(tmpl[j])) || tmpl[j] == '_')) ++j;
       if (j > i + 2 && tmpl.compare(j, 2, "}}") == 0) {
         const std::string key = tmpl.substr(i + 2, j - i - 2);
-        auto it = values.find(key);
-        if (it == values.end()) throw EmitError("template placeholder {{" + key + "}} has no value");
+        auto it = item.find(key);
+        if (it == item.end()) it = outer.find(key);
+        if (it == outer.end()) throw EmitError("template placeholder {{" + key + "}} has no value");
         out += it->second;
         i = j + 2;
         continue;
@@ -44,6 +49,33 @@ std::string fill_template(const std::string& tmpl, const std::map<std::string, s
     out += tmpl[i++];
   }
   return out;
+}
+}  // namespace
+
+std::string fill_template(const std::string& tmpl, const TemplateValues& values) {
+  // Sections {{#list}}...{{/list}} first: their text once per item of the list.
+  std::string expanded;
+  std::size_t i = 0;
+  while (true) {
+    const std::size_t open = tmpl.find("{{#", i);
+    if (open == std::string::npos) {
+      expanded += tmpl.substr(i);
+      break;
+    }
+    const std::size_t name_end = tmpl.find("}}", open);
+    if (name_end == std::string::npos) throw EmitError("template section at offset " + std::to_string(open) + " is not closed");
+    const std::string name = tmpl.substr(open + 3, name_end - open - 3);
+    const std::string close = "{{/" + name + "}}";
+    const std::size_t close_at = tmpl.find(close, name_end);
+    if (close_at == std::string::npos) throw EmitError("template section {{#" + name + "}} has no {{/" + name + "}}");
+    auto list = values.lists.find(name);
+    if (list == values.lists.end()) throw EmitError("template section {{#" + name + "}} has no list");
+    expanded += tmpl.substr(i, open - i);
+    const std::string body = tmpl.substr(name_end + 2, close_at - name_end - 2);
+    for (const auto& item : list->second) expanded += fill_flat(body, item, values.scalars);
+    i = close_at + close.size();
+  }
+  return fill_flat(expanded, {}, values.scalars);
 }
 
 namespace {
@@ -96,14 +128,302 @@ std::string weight_terms(const Weight& w, int& count) {
   return o.str();
 }
 
-struct Pattern {
-  int rows, cols;
-  std::vector<int> index;
+// The ABI's kernel table (flexkane/kernel_abi.h) as the emitter reads it.
+struct KernelRow {
+  int id;
+  const char* name;
+  const char* parameters;  // "(const double* q, const double* c, double* M)"
+  const char* description;
+};
+#define FK_EMITTER_ROW(name, type, params, args, rows, cols, description) \
+  {FK_KERNEL_##name, #name, #params, description},
+const KernelRow kKernelTable[] = {FK_KERNEL_TABLE(FK_EMITTER_ROW)};
+#undef FK_EMITTER_ROW
+
+// The names in a parameter list: "(double t, const double* q)" -> t, q.
+std::vector<std::string> parameter_names(const std::string& list) {
+  std::vector<std::string> names;
+  std::string current;
+  for (char ch : list) {
+    if (std::isalnum(static_cast<unsigned char>(ch)) || ch == '_') {
+      current += ch;
+    } else if (ch == ',' || ch == ')') {
+      names.push_back(current);
+      current.clear();
+    } else {
+      current.clear();
+    }
+  }
+  return names;
+}
+
+// One kernel set, emitted in named steps (run() says the order).
+class KernelSetEmitter {
+ public:
+  KernelSetEmitter(const ModelSpec& spec, const EmitOptions& options)
+      : spec_(spec), d_(spec), S_(d_.symbols()), n_(S_.n), loops_{options.min_loop_block_entries} {}
+
+  EmittedKernelSet run() {
+    select_parameters();
+    register_variables();
+    emit_kernels();
+    emit_metadata();
+    emit_header();
+    out_.text = fill_template(kernel_template(), values_);
+    out_.directory = spec_.directory_name();
+    out_.file_name = spec_.source_file_name();
+    out_.n_params = static_cast<int>(params_.size());
+    out_.n_constants = cg_.n_constants();
+    out_.n_scaled_constants = cg_.n_scaled_constants();
+    return std::move(out_);
+  }
+
+ private:
+  // The symbols of a set of expressions, each expression walked once.
+  template <class It>
+  static std::set<ex, ex_is_less> symbols_of(It first, It last) {
+    std::set<ex, ex_is_less> found;
+    for (; first != last; ++first)
+      for (auto it = first->preorder_begin(); it != first->preorder_end(); ++it)
+        if (is_a<symbol>(*it)) found.insert(*it);
+    return found;
+  }
+
+  // Step 1. The parameters the kernels read, in the derivation's canonical order; the
+  // properties always (they keep fixed positions p[0..5]).
+  void select_parameters() {
+    std::vector<ex> every;
+    for (const auto& row : d_.mass) every.insert(every.end(), row.begin(), row.end());
+    every.insert(every.end(), d_.forcing.begin(), d_.forcing.end());
+    every.insert(every.end(), d_.outputs.begin(), d_.outputs.end());
+    const std::set<ex, ex_is_less> used = symbols_of(every.begin(), every.end());
+    for (const auto& p : d_.params().ordered())
+      if (p.kind == ParamDesc::Kind::property || used.count(p.sym)) params_.push_back(p);
+  }
+
+  // Step 2. The kernels' variables, registered in the order that decides the Horner scheme
+  // (CodeGen::build): by class first -- outer (sin and cos of theta, loads, rigid speeds,
+  // rigid coordinates, the mass Jacobian's contraction vector a), then elastic (coordinates,
+  // then speeds), then parameters -- and within a class by this registration order. Outer
+  // variables are factored out first, so that each leaf of the Horner form is a polynomial in
+  // the parameters alone and becomes one constant c[k].
+  void register_variables() {
+    const ex st = sin(S_.theta), ct = cos(S_.theta);
+    const std::string qtheta = "q[" + std::to_string(n_ - 1) + "]";
+    cg_.add_variable(st, {"st", VarClass::outer, "const double st = std::sin(" + qtheta + ");"});
+    cg_.add_variable(ct, {"ct", VarClass::outer, "const double ct = std::cos(" + qtheta + ");"});
+    for (std::size_t i = 0; i < S_.loads.size(); ++i)
+      cg_.add_variable(S_.loads[i], {"loads[" + std::to_string(i) + "]", VarClass::outer, ""});
+    for (int i = n_ - 3; i < n_; ++i)
+      cg_.add_variable(S_.speeds[i], {"u[" + std::to_string(i) + "]", VarClass::outer, ""});
+    for (int i = n_ - 3; i < n_ - 1; ++i)
+      cg_.add_variable(S_.coordinates[i], {"q[" + std::to_string(i) + "]", VarClass::outer, ""});
+    for (int i = 0; i < n_; ++i) {
+      contraction_.emplace_back("a" + std::to_string(i));
+      cg_.add_variable(contraction_.back(), {"a[" + std::to_string(i) + "]", VarClass::outer, ""});
+    }
+    for (int i = 0; i < n_ - 3; ++i)
+      cg_.add_variable(S_.coordinates[i], {"q[" + std::to_string(i) + "]", VarClass::elastic, ""});
+    for (int i = 0; i < n_ - 3; ++i)
+      cg_.add_variable(S_.speeds[i], {"u[" + std::to_string(i) + "]", VarClass::elastic, ""});
+    for (std::size_t i = 0; i < params_.size(); ++i)
+      cg_.add_variable(params_[i].sym, {"p[" + std::to_string(i) + "]", VarClass::parameter, ""});
+  }
+
+  // d e / d[coordinates | speeds], column-major n x 2n.
+  std::vector<std::pair<int, ex>> state_jacobian(const std::vector<ex>& e) const {
+    std::vector<std::pair<int, ex>> entries;
+    for (int k = 0; k < 2 * n_; ++k) {
+      const symbol& v = ex_to<symbol>(k < n_ ? S_.coordinates[k] : S_.speeds[k - n_]);
+      for (int r = 0; r < n_; ++r) entries.emplace_back(r + n_ * k, e[r].diff(v));
+    }
+    return entries;
+  }
+
+  // The expressions of a kernel of the table, as (column-major output index, expression).
+  std::vector<std::pair<int, ex>> entries_of(int kernel) const {
+    std::vector<std::pair<int, ex>> e;
+    switch (kernel) {
+      case FK_KERNEL_mass:
+        for (int s = 0; s < n_; ++s)
+          for (int r = 0; r < n_; ++r) e.emplace_back(r + n_ * s, d_.mass[r][s]);
+        return e;
+      case FK_KERNEL_mass_rigid_columns:
+        for (int j = 0; j < 3; ++j)
+          for (int r = 0; r < n_; ++r) e.emplace_back(r + n_ * j, d_.mass[r][n_ - 3 + j]);
+        return e;
+      case FK_KERNEL_forcing:
+        for (int r = 0; r < n_; ++r) e.emplace_back(r, d_.forcing[r]);
+        return e;
+      case FK_KERNEL_forcing_jacobian: return state_jacobian(d_.forcing);
+      case FK_KERNEL_mass_jacobian:
+        for (int k = 0; k < n_; ++k) {
+          const symbol& v = ex_to<symbol>(S_.coordinates[k]);
+          for (int r = 0; r < n_; ++r) {
+            ex sum = 0;
+            for (int s = 0; s < n_; ++s) sum += d_.mass[r][s].diff(v) * contraction_[s];
+            e.emplace_back(r + n_ * k, sum);
+          }
+        }
+        return e;
+      case FK_KERNEL_kinematics:
+        for (int r = 0; r < n_; ++r) e.emplace_back(r, d_.kinematics[r]);
+        return e;
+      case FK_KERNEL_kinematics_jacobian: return state_jacobian(d_.kinematics);
+      case FK_KERNEL_outputs:
+        for (int i = 0; i < static_cast<int>(d_.outputs.size()); ++i) e.emplace_back(i, d_.outputs[i]);
+        return e;
+    }
+    throw EmitError(std::string("the ABI's kernel table has a kernel the emitter has no expressions for: ") +
+                    kKernelTable[kernel].name);
+  }
+
+  // Step 3. Every kernel of the table: its body and the pattern of its output. The constants
+  // kernel comes last, when every other kernel has hoisted its constants.
+  void emit_kernels() {
+    for (const KernelRow& row : kKernelTable) {
+      if (row.id == FK_KERNEL_constants) continue;
+      const std::string array = parameter_names(row.parameters).back();
+      std::vector<KernelOutput> outs;
+      std::vector<int>& pattern = patterns_[row.id];
+      for (const auto& [idx, e] : entries_of(row.id)) {
+        Poly p = cg_.to_poly(e, std::string(row.name) + " entry " + std::to_string(idx));
+        if (p.empty()) continue;
+        pattern.push_back(idx);
+        outs.push_back({array, idx, std::move(p)});
+      }
+      bodies_[row.id] = cg_.emit(outs, loops_);
+      out_.flops[row.name] = cg_.last_flops();
+    }
+    bodies_[FK_KERNEL_constants] = cg_.emit_constants();
+    out_.flops["constants"] = cg_.last_flops();
+    std::vector<int>& pattern = patterns_[FK_KERNEL_constants];
+    for (int k = 0; k < cg_.n_constants(); ++k) pattern.push_back(k);
+
+    auto& rows = values_.lists["kernels"];
+    std::ostringstream decls;
+    for (const KernelRow& row : kKernelTable) {
+      int r = 0, c = 0;
+      fk_kernel_shape(row.id, n_, cg_.n_constants(), &r, &c);
+      std::string unused;
+      for (const auto& name : parameter_names(row.parameters)) unused += "  (void)" + name + ";\n";
+      const std::vector<int>& pattern = patterns_[row.id];
+      std::string pattern_value;
+      if (pattern.empty()) {
+        pattern_value = "{" + std::to_string(r) + ", " + std::to_string(c) + ", 0, nullptr}";
+      } else {
+        decls << "const int fk_pattern_" << row.name << "[] = {";
+        for (std::size_t i = 0; i < pattern.size(); ++i) decls << (i ? ", " : "") << pattern[i];
+        decls << "};\n";
+        pattern_value = "{" + std::to_string(r) + ", " + std::to_string(c) + ", " + std::to_string(pattern.size()) +
+                        ", fk_pattern_" + row.name + "}";
+      }
+      rows.push_back({{"name", row.name},
+                      {"description", row.description},
+                      {"parameters", row.parameters},
+                      {"rows", std::to_string(r)},
+                      {"cols", std::to_string(c)},
+                      {"unused", unused},
+                      {"body", bodies_[row.id]},
+                      {"pattern", pattern_value}});
+    }
+    values_.scalars["pattern_decls"] = decls.str();
+  }
+
+  // Step 4. What fk_model_info says besides the kernels: names, parameters and their
+  // integrands, structure flags.
+  void emit_metadata() {
+    auto& v = values_.scalars;
+    std::vector<ex> elastic_columns;
+    for (int r = 0; r < n_; ++r) elastic_columns.insert(elastic_columns.end(), d_.mass[r].begin(), d_.mass[r].end() - 3);
+    const std::set<ex, ex_is_less> in_elastic = symbols_of(elastic_columns.begin(), elastic_columns.end());
+    bool elastic_constant = true;
+    for (const ex& q : S_.coordinates) elastic_constant = elastic_constant && !in_elastic.count(q);
+    bool symmetric = true;
+    for (int r = 0; r < n_; ++r)
+      for (int s = r + 1; s < n_; ++s)
+        if (!(d_.mass[r][s] - d_.mass[s][r]).expand().is_zero()) symmetric = false;
+
+    std::vector<std::string> coord_names, speed_names, load_names;
+    for (const auto& c : S_.coordinates) coord_names.push_back(ex_to<symbol>(c).get_name());
+    for (const auto& c : S_.speeds) speed_names.push_back(ex_to<symbol>(c).get_name());
+    for (const auto& c : S_.loads) load_names.push_back(ex_to<symbol>(c).get_name());
+    v["coordinate_names"] = quoted_list(coord_names);
+    v["speed_names"] = quoted_list(speed_names);
+    if (load_names.empty()) {
+      v["load_names_decl"] = "";
+      v["load_names_ref"] = "nullptr";
+    } else {
+      v["load_names_decl"] = "const char* const fk_load_names[] = {" + quoted_list(load_names) + "};";
+      v["load_names_ref"] = "fk_load_names";
+    }
+
+    std::ostringstream table;
+    for (const auto& p : params_) {
+      int nw = 0;
+      const std::string w = weight_terms(p.weight, nw);
+      const std::string factors = factor_list(p.factors);
+      const bool tail = p.weight.kind == Weight::Kind::tail && !p.weight.tail_factors.empty();
+      if (p.factors.size() > FK_MAX_FACTORS) throw EmitError("parameter " + p.name + " has more than FK_MAX_FACTORS factors");
+      const char* kind = p.kind == ParamDesc::Kind::property   ? "FK_PARAM_PROPERTY"
+                         : p.kind == ParamDesc::Kind::integral ? "FK_PARAM_INTEGRAL"
+                                                               : "FK_PARAM_POINT_VALUE";
+      table << "    {\"" << p.name << "\", " << kind << ", "
+            << (p.kind == ParamDesc::Kind::property ? "FK_LOCATION_NONE" : location_enum(p.location)) << ", "
+            << p.factors.size() << ", " << factors << ", " << nw << ", " << w << ", "
+            << (tail ? p.weight.tail_factors.size() : 0) << ", " << (tail ? factor_list(p.weight.tail_factors) : "{}")
+            << ", " << (tail ? p.weight.power : 0) << "},\n";
+    }
+    std::string tbl = table.str();
+    if (!tbl.empty()) tbl.pop_back();
+    v["param_table"] = tbl;
+
+    v["model"] = spec_.symbol_prefix();
+    v["variant"] = spec_.variant_name();
+    v["model_hash"] = spec_.hash();
+    v["generator_version"] = kGeneratorVersion;
+    v["n"] = std::to_string(n_);
+    v["n_stretch"] = std::to_string(spec_.n_stretch);
+    v["n_bending"] = std::to_string(spec_.n_bending);
+    v["n_loads"] = std::to_string(load_names.size());
+    v["n_params"] = std::to_string(params_.size());
+    v["n_constants"] = std::to_string(cg_.n_constants());
+    v["mass_elastic_columns_constant"] = elastic_constant ? "1" : "0";
+    v["mass_symmetric"] = symmetric ? "1" : "0";
+  }
+
+  // Step 5. The do-not-edit header: generator version, model, hash, how to regenerate; no
+  // timestamp, no path.
+  void emit_header() {
+    std::string generate_command = "flexkane generate";
+    for (const auto& a : spec_.generator_arguments()) generate_command += " " + a;
+    std::ostringstream header;
+    header << "// GENERATED FILE - DO NOT EDIT.\n"
+           << "// Generated by the flexkane generator " << kGeneratorVersion << " (GiNaC, Kane's method).\n"
+           << "// Model: variant " << spec_.variant_name() << ", " << spec_.n_stretch << " stretch modes, "
+           << spec_.n_bending << " bending modes, loads " << spec_.load_list() << ".\n"
+           << "// Model hash " << spec_.hash() << ". Regenerate with:\n"
+           << "//   " << generate_command << " --out DIR";
+    values_.scalars["header"] = header.str();
+  }
+
+  const ModelSpec& spec_;
+  Derivation d_;
+  const Symbols& S_;
+  const int n_;
+  CodeGen cg_;
+  const LoopPolicy loops_;
+  std::vector<ParamDesc> params_;
+  std::vector<symbol> contraction_;  // a, the mass Jacobian's contraction vector
+  std::map<int, std::vector<int>> patterns_;  // by kernel
+  std::map<int, std::string> bodies_;         // by kernel
+  TemplateValues values_;
+  EmittedKernelSet out_;
 };
 
 }  // namespace
 
-EmittedKernelSet emit_kernel_set(const ModelSpec& spec) {
+EmittedKernelSet emit_kernel_set(const ModelSpec& spec, const EmitOptions& options) {
   try {
     validate(spec);
   } catch (const ModelIdError& e) {
@@ -111,209 +431,9 @@ EmittedKernelSet emit_kernel_set(const ModelSpec& spec) {
   }
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
-  Derivation d(spec);
+  KernelSetEmitter emitter(spec, options);
   const auto t1 = clock::now();
-  const Symbols& S = d.symbols();
-  const int n = S.n;
-
-  // Parameters used anywhere, in canonical order; properties always (fixed positions).
-  std::vector<ex> every;
-  for (const auto& row : d.mass) every.insert(every.end(), row.begin(), row.end());
-  every.insert(every.end(), d.forcing.begin(), d.forcing.end());
-  every.insert(every.end(), d.outputs.begin(), d.outputs.end());
-  // The symbols of a set of expressions, each expression walked once.
-  auto symbols_of = [](auto first, auto last) {
-    std::set<ex, ex_is_less> found;
-    for (; first != last; ++first)
-      for (auto it = first->preorder_begin(); it != first->preorder_end(); ++it)
-        if (is_a<symbol>(*it)) found.insert(*it);
-    return found;
-  };
-  const std::set<ex, ex_is_less> used = symbols_of(every.begin(), every.end());
-  std::vector<ParamDesc> params;
-  for (const auto& p : d.params().ordered())
-    if (p.kind == ParamDesc::Kind::property || used.count(p.sym)) params.push_back(p);
-
-  CodeGen cg;
-  const ex st = sin(S.theta), ct = cos(S.theta);
-  const std::string qtheta = "q[" + std::to_string(n - 1) + "]";
-  cg.add_variable(st, {"st", VarClass::outer, "const double st = std::sin(" + qtheta + ");"});
-  cg.add_variable(ct, {"ct", VarClass::outer, "const double ct = std::cos(" + qtheta + ");"});
-  for (std::size_t i = 0; i < S.loads.size(); ++i)
-    cg.add_variable(S.loads[i], {"loads[" + std::to_string(i) + "]", VarClass::outer, ""});
-  for (int i = n - 3; i < n; ++i) cg.add_variable(S.speeds[i], {"u[" + std::to_string(i) + "]", VarClass::outer, ""});
-  for (int i = n - 3; i < n - 1; ++i)
-    cg.add_variable(S.coordinates[i], {"q[" + std::to_string(i) + "]", VarClass::outer, ""});
-  // The contraction vector of the mass Jacobian.
-  std::vector<symbol> avec;
-  for (int i = 0; i < n; ++i) {
-    avec.emplace_back("a" + std::to_string(i));
-    cg.add_variable(avec.back(), {"a[" + std::to_string(i) + "]", VarClass::outer, ""});
-  }
-  for (int i = 0; i < n - 3; ++i) cg.add_variable(S.coordinates[i], {"q[" + std::to_string(i) + "]", VarClass::elastic, ""});
-  for (int i = 0; i < n - 3; ++i) cg.add_variable(S.speeds[i], {"u[" + std::to_string(i) + "]", VarClass::elastic, ""});
-  for (std::size_t i = 0; i < params.size(); ++i)
-    cg.add_variable(params[i].sym, {"p[" + std::to_string(i) + "]", VarClass::parameter, ""});
-
-  std::map<std::string, std::string> values;
-  std::map<std::string, Pattern> patterns;
-  EmittedKernelSet out;
-  // One kernel: its outputs as (linear index, expression); records the pattern.
-  auto kernel = [&](const std::string& name, const std::string& array, int rows, int cols,
-                    const std::vector<std::pair<int, ex>>& entries) {
-    std::vector<std::pair<std::string, Poly>> outs;
-    Pattern pat{rows, cols, {}};
-    for (const auto& [idx, e] : entries) {
-      Poly p = cg.to_poly(e, name + " entry " + std::to_string(idx));
-      if (p.empty()) continue;
-      pat.index.push_back(idx);
-      outs.emplace_back(array + "[" + std::to_string(idx) + "]", std::move(p));
-    }
-    values[name + "_body"] = cg.emit(outs);
-    out.flops[name] = cg.last_flops();
-    patterns[name] = pat;
-  };
-
-  std::vector<std::pair<int, ex>> e;
-  for (int s = 0; s < n; ++s)
-    for (int r = 0; r < n; ++r) e.emplace_back(r + n * s, d.mass[r][s]);
-  kernel("mass", "M", n, n, e);
-
-  e.clear();
-  for (int j = 0; j < 3; ++j)
-    for (int r = 0; r < n; ++r) e.emplace_back(r + n * j, d.mass[r][n - 3 + j]);
-  kernel("mass_rigid_columns", "C", n, 3, e);
-
-  e.clear();
-  for (int r = 0; r < n; ++r) e.emplace_back(r, d.forcing[r]);
-  kernel("forcing", "f", n, 1, e);
-
-  // d f / d[coordinates | speeds], column-major n x 2n.
-  auto state_jacobian = [&](const std::vector<ex>& f) {
-    std::vector<std::pair<int, ex>> entries;
-    for (int k = 0; k < 2 * n; ++k) {
-      const symbol& v = ex_to<symbol>(k < n ? S.coordinates[k] : S.speeds[k - n]);
-      for (int r = 0; r < n; ++r) entries.emplace_back(r + n * k, f[r].diff(v));
-    }
-    return entries;
-  };
-  kernel("forcing_jacobian", "J", n, 2 * n, state_jacobian(d.forcing));
-
-  e.clear();
-  for (int k = 0; k < n; ++k) {
-    const symbol& v = ex_to<symbol>(S.coordinates[k]);
-    for (int r = 0; r < n; ++r) {
-      ex sum = 0;
-      for (int s = 0; s < n; ++s) sum += d.mass[r][s].diff(v) * avec[s];
-      e.emplace_back(r + n * k, sum);
-    }
-  }
-  kernel("mass_jacobian", "D", n, n, e);
-
-  e.clear();
-  for (int r = 0; r < n; ++r) e.emplace_back(r, d.kinematics[r]);
-  kernel("kinematics", "qdot", n, 1, e);
-
-  kernel("kinematics_jacobian", "J", n, 2 * n, state_jacobian(d.kinematics));
-
-  e.clear();
-  for (int i = 0; i < static_cast<int>(d.outputs.size()); ++i) e.emplace_back(i, d.outputs[i]);
-  kernel("outputs", "out", static_cast<int>(d.outputs.size()), 1, e);
-
-  values["constants_body"] = cg.emit_constants();
-  out.flops["constants"] = 0;
-
-  // Metadata.
-  std::vector<ex> elastic_columns;
-  for (int r = 0; r < n; ++r) elastic_columns.insert(elastic_columns.end(), d.mass[r].begin(), d.mass[r].end() - 3);
-  const std::set<ex, ex_is_less> in_elastic = symbols_of(elastic_columns.begin(), elastic_columns.end());
-  bool elastic_constant = true;
-  for (const ex& q : S.coordinates) elastic_constant = elastic_constant && !in_elastic.count(q);
-  bool symmetric = true;
-  for (int r = 0; r < n; ++r)
-    for (int s = r + 1; s < n; ++s)
-      if (!(d.mass[r][s] - d.mass[s][r]).expand().is_zero()) symmetric = false;
-
-  std::vector<std::string> coord_names, speed_names, load_names;
-  for (const auto& c : S.coordinates) coord_names.push_back(ex_to<symbol>(c).get_name());
-  for (const auto& c : S.speeds) speed_names.push_back(ex_to<symbol>(c).get_name());
-  for (const auto& c : S.loads) load_names.push_back(ex_to<symbol>(c).get_name());
-  values["coordinate_names"] = quoted_list(coord_names);
-  values["speed_names"] = quoted_list(speed_names);
-  if (load_names.empty()) {
-    values["load_names_decl"] = "";
-    values["load_names_ref"] = "nullptr";
-  } else {
-    values["load_names_decl"] = "const char* const fk_load_names[] = {" + quoted_list(load_names) + "};";
-    values["load_names_ref"] = "fk_load_names";
-  }
-
-  std::ostringstream table;
-  for (const auto& p : params) {
-    int nw = 0;
-    const std::string w = weight_terms(p.weight, nw);
-    const std::string factors = factor_list(p.factors);
-    const bool tail = p.weight.kind == Weight::Kind::tail && !p.weight.tail_factors.empty();
-    if (p.factors.size() > 4) throw EmitError("parameter " + p.name + " has more than FK_MAX_FACTORS factors");
-    const char* kind = p.kind == ParamDesc::Kind::property   ? "FK_PARAM_PROPERTY"
-                       : p.kind == ParamDesc::Kind::integral ? "FK_PARAM_INTEGRAL"
-                                                             : "FK_PARAM_POINT_VALUE";
-    table << "    {\"" << p.name << "\", " << kind << ", "
-          << (p.kind == ParamDesc::Kind::property ? "FK_LOCATION_NONE" : location_enum(p.location)) << ", "
-          << p.factors.size() << ", " << factors << ", " << nw << ", " << w << ", "
-          << (tail ? p.weight.tail_factors.size() : 0) << ", " << (tail ? factor_list(p.weight.tail_factors) : "{}")
-          << ", " << (tail ? p.weight.power : 0) << "},\n";
-  }
-  std::string tbl = table.str();
-  if (!tbl.empty()) tbl.pop_back();
-  values["param_table"] = tbl;
-
-  std::ostringstream decls;
-  for (const auto& [name, pat] : patterns) {
-    if (name == "forcing" || name == "kinematics" || name == "outputs") continue;
-    if (pat.index.empty()) {
-      values["pattern_" + name] = "{" + std::to_string(pat.rows) + ", " + std::to_string(pat.cols) + ", 0, nullptr}";
-      continue;
-    }
-    decls << "const int fk_pattern_" << name << "[] = {";
-    for (std::size_t i = 0; i < pat.index.size(); ++i) decls << (i ? ", " : "") << pat.index[i];
-    decls << "};\n";
-    values["pattern_" + name] = "{" + std::to_string(pat.rows) + ", " + std::to_string(pat.cols) + ", " +
-                                std::to_string(pat.index.size()) + ", fk_pattern_" + name + "}";
-  }
-  values["pattern_decls"] = decls.str();
-
-  const std::string model = spec.symbol_prefix();
-  const std::string hash = spec.hash();
-  std::string generate_command = "flexkane generate";
-  for (const auto& a : spec.generator_arguments()) generate_command += " " + a;
-  std::ostringstream header;
-  header << "// GENERATED FILE - DO NOT EDIT.\n"
-         << "// Generated by the flexkane generator " << kGeneratorVersion << " (GiNaC, Kane's method).\n"
-         << "// Model: variant " << spec.variant_name() << ", " << spec.n_stretch << " stretch modes, "
-         << spec.n_bending << " bending modes, loads " << spec.load_list() << ".\n"
-         << "// Model hash " << hash << ". Regenerate with:\n"
-         << "//   " << generate_command << " --out DIR";
-  const std::string h = header.str();
-  values["header"] = h;
-  values["model"] = model;
-  values["variant"] = spec.variant_name();
-  values["model_hash"] = hash;
-  values["generator_version"] = kGeneratorVersion;
-  values["n"] = std::to_string(n);
-  values["n_stretch"] = std::to_string(spec.n_stretch);
-  values["n_bending"] = std::to_string(spec.n_bending);
-  values["n_loads"] = std::to_string(load_names.size());
-  values["n_params"] = std::to_string(params.size());
-  values["n_constants"] = std::to_string(cg.n_constants());
-  values["mass_elastic_columns_constant"] = elastic_constant ? "1" : "0";
-  values["mass_symmetric"] = symmetric ? "1" : "0";
-
-  out.text = fill_template(kernel_template(), values);
-  out.directory = spec.directory_name();
-  out.file_name = spec.source_file_name();
-  out.n_params = static_cast<int>(params.size());
-  out.n_constants = cg.n_constants();
+  EmittedKernelSet out = emitter.run();
   const auto t2 = clock::now();
   out.derive_seconds = std::chrono::duration<double>(t1 - t0).count();
   out.emit_seconds = std::chrono::duration<double>(t2 - t1).count();

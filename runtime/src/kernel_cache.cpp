@@ -111,6 +111,7 @@ Loaded load(const fs::path& so, const std::string& model) {
   if (!l.info || l.info->abi_version != FK_ABI_VERSION || model != l.info->model)
     throw KernelError(so.string() + " does not hold the kernels of " + model + " for ABI version " +
                       std::to_string(FK_ABI_VERSION));
+  check_kernel_set(*l.info);
   return l;
 }
 

@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
+#include "flexkane/kernels.hpp"
 #include "flexkane/modal_integrals.hpp"
 
 namespace flexkane {
@@ -113,7 +115,7 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
                      loads_.torque_location(), loads_.force_location()};
   const std::vector<double> p = parameter_values(info, modes, in);
   c_.assign(static_cast<std::size_t>(std::max(1, info.n_constants)), 0.0);
-  info.constants(p.data(), c_.data());
+  check_kernel_status(info, FK_KERNEL_constants, info.constants(p.data(), c_.data()));
 
   const int n = n_;
   M_ = Eigen::MatrixXd::Zero(n, n);
@@ -129,8 +131,8 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
 
   const std::vector<double> q0(static_cast<std::size_t>(n), 0.0);
   Eigen::MatrixXd M0 = Eigen::MatrixXd::Zero(n, n), C0 = Eigen::MatrixXd::Zero(n, 3);
-  info.mass(q0.data(), c_.data(), M0.data());
-  info.mass_rigid_columns(q0.data(), c_.data(), C0.data());
+  check_kernel_status(info, FK_KERNEL_mass, info.mass(q0.data(), c_.data(), M0.data()));
+  check_kernel_status(info, FK_KERNEL_mass_rigid_columns, info.mass_rigid_columns(q0.data(), c_.data(), C0.data()));
   Eigen::PartialPivLU<Eigen::MatrixXd> lu0(M0);
   const double det0 = lu0.determinant();
   if (!(std::isfinite(det0)) || det0 == 0 || lu0.rcond() < rcond_floor_)
@@ -151,12 +153,12 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
       e.assign(n, 0.0);
       e[k] = 1.0;
       Ck.setZero();
-      info.mass_rigid_columns(e.data(), c_.data(), Ck.data());
+      check_kernel_status(info, FK_KERNEL_mass_rigid_columns, info.mass_rigid_columns(e.data(), c_.data(), Ck.data()));
       const Eigen::MatrixXd Z = M0inv * (Ck - C0);
       std::copy(Z.data(), Z.data() + n * 3, Zk_.begin() + static_cast<long>(k) * n * 3);
       e[k] = 2.0;
       C2.setZero();
-      info.mass_rigid_columns(e.data(), c_.data(), C2.data());
+      check_kernel_status(info, FK_KERNEL_mass_rigid_columns, info.mass_rigid_columns(e.data(), c_.data(), C2.data()));
       if ((C2 - C0 - 2.0 * (Ck - C0)).norm() > 1e-9 * (1.0 + C2.norm()))
         throw std::invalid_argument(std::string("the rigid columns of M are not linear in q for model ") +
                                     info.model + "; use mass_solve = lu");
@@ -172,8 +174,17 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
   if (info.mass_symmetric) llt_.compute(M0);
 }
 
+Failure kernel_failure(const fk_model_info& info, fk_kernel id, int status, double t) {
+  return {kernel_failure_kind(status), kernel_status_message(info, id, status), t};
+}
+
 int ModalSystem::fail(const char* kind, std::string reason, double t) {
   failure_ = {kind, std::move(reason), t};  // the latest: the one nearest the accepted state
+  return -1;
+}
+
+int ModalSystem::kernel_failed(fk_kernel id, int status, double t) {
+  failure_ = kernel_failure(info_, id, status, t);
   return -1;
 }
 
@@ -182,9 +193,10 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
   const int n = n_;
   const double* q = y;
   const double* u = y + n;
-  info_.kinematics(q, u, dydt);
+  if (const int s = info_.kinematics(q, u, dydt); s != FK_OK) return kernel_failed(FK_KERNEL_kinematics, s, t);
   loads_.evaluate(t, loads_buf_.data());
-  info_.forcing(t, q, u, loads_buf_.data(), c_.data(), f_.data());
+  if (const int s = info_.forcing(t, q, u, loads_buf_.data(), c_.data(), f_.data()); s != FK_OK)
+    return kernel_failed(FK_KERNEL_forcing, s, t);
   double* udot = dydt + n;
   Eigen::Map<Eigen::VectorXd> ud(udot, n);
 
@@ -229,7 +241,7 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
       break;
     }
     case MassSolve::lu: {
-      info_.mass(q, c_.data(), M_.data());
+      if (const int s = info_.mass(q, c_.data(), M_.data()); s != FK_OK) return kernel_failed(FK_KERNEL_mass, s, t);
       lu_.compute(M_);
       const double det = lu_.determinant();
       if (!(det * det0_sign_ > 0))
@@ -238,7 +250,7 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
       break;
     }
     case MassSolve::cholesky: {
-      info_.mass(q, c_.data(), M_.data());
+      if (const int s = info_.mass(q, c_.data(), M_.data()); s != FK_OK) return kernel_failed(FK_KERNEL_mass, s, t);
       llt_.compute(M_);
       if (llt_.info() != Eigen::Success)
         return fail(
@@ -264,14 +276,17 @@ int ModalSystem::jacobian(double t, const double* y, double* dfdy, double* dfdt)
   const double* u = y + n;
   // Rows of q': the kinematics Jacobian. (Kernels write only their pattern: the buffers were
   // zeroed once; J_ is zeroed because D is subtracted from it.) rhs just filled loads_buf_ at t.
-  info_.kinematics_jacobian(q, u, Jk_.data());
+  if (const int s = info_.kinematics_jacobian(q, u, Jk_.data()); s != FK_OK)
+    return kernel_failed(FK_KERNEL_kinematics_jacobian, s, t);
   // Rows of u': M^-1 ([df/dq | df/du] - [D(udot) | 0]).
   J_.setZero();
-  info_.forcing_jacobian(t, q, u, loads_buf_.data(), c_.data(), J_.data());
-  info_.mass_jacobian(q, c_.data(), dy + n, D_.data());
+  if (const int s = info_.forcing_jacobian(t, q, u, loads_buf_.data(), c_.data(), J_.data()); s != FK_OK)
+    return kernel_failed(FK_KERNEL_forcing_jacobian, s, t);
+  if (const int s = info_.mass_jacobian(q, c_.data(), dy + n, D_.data()); s != FK_OK)
+    return kernel_failed(FK_KERNEL_mass_jacobian, s, t);
   J_.leftCols(n) -= D_;
   if (solve_ != MassSolve::lu) {  // the LU path of rhs has just factorized M(q)
-    info_.mass(q, c_.data(), M_.data());
+    if (const int s = info_.mass(q, c_.data(), M_.data()); s != FK_OK) return kernel_failed(FK_KERNEL_mass, s, t);
     lu_.compute(M_);
   }
   dfdu_ = lu_.solve(J_);
@@ -291,20 +306,24 @@ int ModalSystem::model_state(double, const double* y, double* state) {
   return 0;
 }
 
-void ModalSystem::outputs(const double* y, double* out) const {
+int ModalSystem::outputs(const double* y, double* out) const {
   for (int i = 0; i < FK_N_OUTPUTS; ++i) out[i] = 0;
-  info_.outputs(y, y + n_, c_.data(), out);
+  return info_.outputs(y, y + n_, c_.data(), out);
 }
 
-void ModalSystem::mass_health(const double* y, double* det_ratio, double* rcond) const {
-  info_.mass(y, c_.data(), M_.data());
+int ModalSystem::mass_health(const double* y, double* det_ratio, double* rcond) const {
+  if (const int s = info_.mass(y, c_.data(), M_.data()); s != FK_OK) {
+    *det_ratio = *rcond = std::numeric_limits<double>::quiet_NaN();
+    return s;
+  }
   lu_.compute(M_);
   *det_ratio = lu_.determinant() * det_M0inv_;
   *rcond = lu_.rcond();
+  return FK_OK;
 }
 
 int ModalSystem::check_conditioning(double t, const double* y, double* det_ratio, double* rcond) {
-  mass_health(y, det_ratio, rcond);
+  if (const int s = mass_health(y, det_ratio, rcond); s != FK_OK) return kernel_failed(FK_KERNEL_mass, s, t);
   if (*rcond < rcond_floor_) {
     std::ostringstream o;
     o << "the mass matrix is near singular (rcond " << *rcond << " below the floor " << rcond_floor_ << ")";
@@ -314,7 +333,7 @@ int ModalSystem::check_conditioning(double t, const double* y, double* det_ratio
 }
 
 double ModalSystem::mass_smallest_singular_value(const double* y) const {
-  info_.mass(y, c_.data(), M_.data());
+  check_kernel_status(info_, FK_KERNEL_mass, info_.mass(y, c_.data(), M_.data()));
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(M_);
   return svd.singularValues().minCoeff();
 }
@@ -370,6 +389,11 @@ int CondensedStretch::fail(const char* kind, std::string reason, double t) {
   return -1;
 }
 
+int CondensedStretch::kernel_failed(fk_kernel id, int status, double t) {
+  failure_ = kernel_failure(info_, id, status, t);
+  return -1;
+}
+
 std::vector<double> CondensedStretch::integrated_state(const std::vector<double>& y) const {
   std::vector<double> yr(2 * nr_);
   for (int i = 0; i < nr_; ++i) {
@@ -395,8 +419,10 @@ int CondensedStretch::solve(double t, const double* yr, double* q1, double* acce
     for (int i = 0; i < m; ++i) q_[i] = q1[i];
     for (int i = 0; i < m; ++i) a_[i] = 0.0;  // q1ddot = 0
     for (int i = 0; i < nr; ++i) a_[m + i] = accel[i];
-    info_.mass(q_.data(), c, M_.data());  // pattern only: M_ was zeroed once
-    info_.forcing(t, q_.data(), u_.data(), loads_.data(), c, f_.data());
+    if (const int s = info_.mass(q_.data(), c, M_.data()); s != FK_OK)  // pattern only: M_ was zeroed once
+      return kernel_failed(FK_KERNEL_mass, s, t);
+    if (const int s = info_.forcing(t, q_.data(), u_.data(), loads_.data(), c, f_.data()); s != FK_OK)
+      return kernel_failed(FK_KERNEL_forcing, s, t);
     // Residual G = M a - f (with q1ddot = 0); unknowns z = [q1; accel].
     for (int r = 0; r < n; ++r) {
       double s = -f_[r];
@@ -406,11 +432,13 @@ int CondensedStretch::solve(double t, const double* yr, double* q1, double* acce
     if (refactor) {
       // dG/dq1_k = D[:, k] - df/dq1_k (f is affine in q1: a unit difference is exact);
       // dG/daccel_k = M[:, m + k].
-      info_.mass_jacobian(q_.data(), c, a_.data(), D_.data());
+      if (const int s = info_.mass_jacobian(q_.data(), c, a_.data(), D_.data()); s != FK_OK)
+        return kernel_failed(FK_KERNEL_mass_jacobian, s, t);
       for (int k = 0; k < m; ++k) {
         q_[k] = q1[k] + 1.0;
-        info_.forcing(t, q_.data(), u_.data(), loads_.data(), c, fk_.data());
+        const int s = info_.forcing(t, q_.data(), u_.data(), loads_.data(), c, fk_.data());
         q_[k] = q1[k];
+        if (s != FK_OK) return kernel_failed(FK_KERNEL_forcing, s, t);
         for (int r = 0; r < n; ++r) J_(r, k) = D_[r + n * k] - (fk_[r] - f_[r]);
       }
       for (int k = 0; k < nr; ++k)
@@ -489,7 +517,8 @@ int CondensedStretch::derivatives(double t, const double* accel, double* dyr) {
   // Kinematics of the reduced coordinates (at the q_, u_ the solve left), then their
   // accelerations.
   std::vector<double>& qdot = fk_;
-  info_.kinematics(q_.data(), u_.data(), qdot.data());
+  if (const int s = info_.kinematics(q_.data(), u_.data(), qdot.data()); s != FK_OK)
+    return kernel_failed(FK_KERNEL_kinematics, s, t);
   for (int i = 0; i < nr_; ++i) {
     dyr[i] = qdot[m_ + i];
     dyr[nr_ + i] = accel[i];

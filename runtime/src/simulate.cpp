@@ -77,17 +77,19 @@ class ModalSampler {
         state_(static_cast<std::size_t>(system_.model_dimension())) {}
 
   // Records the sample at t of the integrated state y. Returns the failure that ends the run
-  // there (the model state not found, or the mass matrix below the rcond floor), else none;
-  // a sample whose mass matrix fails the floor is still recorded.
+  // there (the model state not found, the outputs kernel failed, or the mass matrix below the
+  // rcond floor or without a value), else none; a sample whose mass matrix fails its check is
+  // still recorded (without a value: NaN health), one without outputs is not.
   Failure record(double t, const double* y) {
     if (system_.model_state(t, y, state_.data()) != 0) return system_.failure();
     const int n = model_.n();
     const double* q = state_.data();
+    double out[FK_N_OUTPUTS];
+    if (const int status = model_.outputs(q, out); status != FK_OK)
+      return kernel_failure(model_.info(), FK_KERNEL_outputs, status, t);
     Sample s;
     s.t = t;
     const bool healthy = model_.check_conditioning(t, q, &s.mass_det_ratio, &s.mass_rcond) == 0;
-    double out[FK_N_OUTPUTS];
-    model_.outputs(q, out);
     s.x_left = q[n - 3];
     s.y_left = q[n - 2];
     s.theta = q[n - 1];
@@ -242,9 +244,17 @@ void summarize(RunResult& result, const Scene& scene, const fk_model_info& info,
   }
   const int n = model.n();
   double outputs[FK_N_OUTPUTS];
-  model.outputs(state.data(), outputs);
   double det = 0, rcond = 0;
-  model.mass_health(state.data(), &det, &rcond);
+  fk_kernel kernel = FK_KERNEL_outputs;
+  int status = model.outputs(state.data(), outputs);
+  if (status == FK_OK) {
+    kernel = FK_KERNEL_mass;
+    status = model.mass_health(state.data(), &det, &rcond);
+  }
+  if (status != FK_OK) {
+    x["state_at_failure"] = {{"unknown", kernel_status_message(info, kernel, status)}};
+    return;
+  }
   x["state_at_failure"] = {{"theta", state[n - 1]},
                            {"w3", state[2 * n - 1]},
                            {"tip_lateral", outputs[FK_OUTPUT_TIP_LATERAL]},

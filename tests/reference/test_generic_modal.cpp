@@ -91,7 +91,7 @@ Case make_case(const fk_model_info& info, const Beam& b, double dT, double dR) {
   const flexkane::CantileverModes modes;
   const auto p = flexkane::parameter_values(info, modes, in);
   cs.c.assign(static_cast<std::size_t>(std::max(1, info.n_constants)), 0.0);
-  EXPECT_EQ(info.constants(p.data(), cs.c.data()), 0);
+  EXPECT_EQ(info.constants(p.data(), cs.c.data()), FK_OK);
   cs.generic = std::make_unique<GenericModal>(info.n_stretch, info.n_bending, modes, in,
                                               GenericModal::parse_variant(info.variant), load_terms(info));
   return cs;

@@ -101,7 +101,7 @@ Case make_case(const fk_model_info& info, const Beam& b, double dT, double dR) {
   const flexkane::ParameterInputs in{b.rho, b.E * b.S, b.E * b.I, b.L, dT, dR};
   cs.p = flexkane::parameter_values(info, flexkane::CantileverModes(), in);
   cs.c.assign(static_cast<std::size_t>(std::max(1, info.n_constants)), 0.0);
-  EXPECT_EQ(info.constants(cs.p.data(), cs.c.data()), 0);
+  EXPECT_EQ(info.constants(cs.p.data(), cs.c.data()), FK_OK);
   for (int k = 0; k < info.n_params; ++k) cs.by_name[info.params[k].name] = cs.p[static_cast<std::size_t>(k)];
   return cs;
 }

@@ -109,35 +109,52 @@ TEST_P(KernelStructure, KinematicsJacobianMatchesFiniteDifferences) {
   }
 }
 
-// Kernels write exactly their pattern: entries outside stay untouched, entries inside are
-// written (and finite).
+// Every kernel of the ABI's table writes exactly its pattern: entries outside stay untouched,
+// entries inside are written (and finite).
 TEST_P(KernelStructure, KernelsWriteOnlyTheirPattern) {
   const fk_model_info& info = *GetParam();
   const int n = info.n;
-  const auto c = constants(info, physical_params(info));
+  const auto p = physical_params(info);
+  const auto c = constants(info, p);
   std::vector<double> q(n, 0.01), u(n, 0.3), a(n, 0.5), loads(5, 1.0);
-  auto check = [&](const fk_pattern& pat, const std::vector<double>& buf, const char* what) {
-    std::vector<char> in(buf.size(), 0);
-    for (int k = 0; k < pat.nnz; ++k) in[pat.index[k]] = 1;
+  flexkane::check_kernel_set(info);
+  const flexkane::KernelArguments in{0.0, q.data(), u.data(), loads.data(), p.data(), c.data(), a.data()};
+  const auto table = flexkane::kernel_table(info);
+  ASSERT_EQ(static_cast<int>(table.size()), FK_N_KERNELS);
+  for (const auto& k : table) {
+    std::vector<double> buf(static_cast<std::size_t>(k.rows * k.cols), kNaN);
+    flexkane::call_kernel(info, k.id, in, buf.data());
+    std::vector<char> inside(buf.size(), 0);
+    for (int i = 0; i < k.pattern->nnz; ++i) inside[static_cast<std::size_t>(k.pattern->index[i])] = 1;
     for (std::size_t i = 0; i < buf.size(); ++i) {
-      if (in[i]) {
-        EXPECT_TRUE(std::isfinite(buf[i])) << info.model << " " << what << "[" << i << "] not written";
+      if (inside[i]) {
+        EXPECT_TRUE(std::isfinite(buf[i])) << info.model << " " << k.name << "[" << i << "] not written";
       } else {
-        EXPECT_TRUE(std::isnan(buf[i])) << info.model << " " << what << "[" << i << "] written outside the pattern";
+        EXPECT_TRUE(std::isnan(buf[i])) << info.model << " " << k.name << "[" << i << "] written outside the pattern";
       }
     }
-  };
-  std::vector<double> M(n * n, kNaN), C(n * 3, kNaN), J(n * 2 * n, kNaN), D(n * n, kNaN), Jk(n * 2 * n, kNaN);
-  info.mass(q.data(), c.data(), M.data());
-  info.mass_rigid_columns(q.data(), c.data(), C.data());
-  info.forcing_jacobian(0, q.data(), u.data(), loads.data(), c.data(), J.data());
-  info.mass_jacobian(q.data(), c.data(), a.data(), D.data());
-  info.kinematics_jacobian(q.data(), u.data(), Jk.data());
-  check(info.mass_pattern, M, "M");
-  check(info.mass_rigid_columns_pattern, C, "C");
-  check(info.forcing_jacobian_pattern, J, "J");
-  check(info.mass_jacobian_pattern, D, "D");
-  check(info.kinematics_jacobian_pattern, Jk, "Jk");
+  }
+}
+
+// A set whose metadata contradicts the ABI's table is refused (find_kernel checks every set it
+// loads): another ABI version, a pattern of the wrong shape, indices out of order.
+TEST_P(KernelStructure, ASetThatContradictsTheTableIsRefused) {
+  const fk_model_info& info = *GetParam();
+  EXPECT_NO_THROW(flexkane::check_kernel_set(info));
+  fk_model_info bad = info;
+  bad.abi_version = FK_ABI_VERSION - 1;
+  EXPECT_THROW(flexkane::check_kernel_set(bad), flexkane::KernelError);
+  bad = info;
+  bad.forcing_jacobian_pattern.cols = info.n;
+  EXPECT_THROW(flexkane::check_kernel_set(bad), flexkane::KernelError);
+  bad = info;
+  const std::vector<int> reversed(info.mass_pattern.index, info.mass_pattern.index + info.mass_pattern.nnz);
+  std::vector<int> shuffled(reversed.rbegin(), reversed.rend());
+  bad.mass_pattern.index = shuffled.data();
+  EXPECT_THROW(flexkane::check_kernel_set(bad), flexkane::KernelError);
+  bad = info;
+  bad.outputs = nullptr;
+  EXPECT_THROW(flexkane::check_kernel_set(bad), flexkane::KernelError);
 }
 
 // SPEC: M0 = M(0) is symmetric positive definite (for every variant, with real modal

@@ -86,17 +86,17 @@ TEST_P(KernelsVsGinac, EveryKernelAgreesWithTheDerivation) {
     auto eval = [&](const ex& e) { return ex_to<numeric>(GiNaC::evalf(e.subs(values))).to_double(); };
 
     std::vector<double> cc(static_cast<std::size_t>(std::max(1, info->n_constants)));
-    ASSERT_EQ(info->constants(p.data(), cc.data()), 0);
+    ASSERT_EQ(info->constants(p.data(), cc.data()), FK_OK);
     std::vector<double> M(n * n, 0.0), C(n * 3, 0.0), f(n, 0.0), J(n * 2 * n, 0.0), D(n * n, 0.0), qd(n, 0.0),
         Jk(n * 2 * n, 0.0), out(FK_N_OUTPUTS, 0.0);
-    ASSERT_EQ(info->mass(q.data(), cc.data(), M.data()), 0);
-    ASSERT_EQ(info->mass_rigid_columns(q.data(), cc.data(), C.data()), 0);
-    ASSERT_EQ(info->forcing(0.0, q.data(), u.data(), loads.data(), cc.data(), f.data()), 0);
-    ASSERT_EQ(info->forcing_jacobian(0.0, q.data(), u.data(), loads.data(), cc.data(), J.data()), 0);
-    ASSERT_EQ(info->mass_jacobian(q.data(), cc.data(), a.data(), D.data()), 0);
-    ASSERT_EQ(info->kinematics(q.data(), u.data(), qd.data()), 0);
-    ASSERT_EQ(info->kinematics_jacobian(q.data(), u.data(), Jk.data()), 0);
-    ASSERT_EQ(info->outputs(q.data(), u.data(), cc.data(), out.data()), 0);
+    ASSERT_EQ(info->mass(q.data(), cc.data(), M.data()), FK_OK);
+    ASSERT_EQ(info->mass_rigid_columns(q.data(), cc.data(), C.data()), FK_OK);
+    ASSERT_EQ(info->forcing(0.0, q.data(), u.data(), loads.data(), cc.data(), f.data()), FK_OK);
+    ASSERT_EQ(info->forcing_jacobian(0.0, q.data(), u.data(), loads.data(), cc.data(), J.data()), FK_OK);
+    ASSERT_EQ(info->mass_jacobian(q.data(), cc.data(), a.data(), D.data()), FK_OK);
+    ASSERT_EQ(info->kinematics(q.data(), u.data(), qd.data()), FK_OK);
+    ASSERT_EQ(info->kinematics_jacobian(q.data(), u.data(), Jk.data()), FK_OK);
+    ASSERT_EQ(info->outputs(q.data(), u.data(), cc.data(), out.data()), FK_OK);
 
     double worst = 0;
     for (int r = 0; r < n; ++r) {

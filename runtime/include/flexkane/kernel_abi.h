@@ -16,7 +16,16 @@
  * The equations of motion are  qdot = kinematics(q, u),  M(q) udot = f(t, q, u, loads).
  * Matrices are column-major. Kernels write only the structurally nonzero entries of their
  * output (listed in the pattern of fk_model_info): zero-fill an output buffer once.
- * Every kernel returns 0 on success.
+ *
+ * Every kernel returns a status: FK_OK (0) when its output is valid, else why not
+ * (FK_OUT_OF_DOMAIN: the state or parameters lie outside the model's domain, e.g. where exact
+ * kinematics have no value). The runtime checks the status of every call: a non-zero status
+ * is a KernelError naming the kernel and the model, or, during a run, the failure kind
+ * "out_of_domain" (any other status: "kernel_failed") that the run reports. A kernel that
+ * fails may have written part of its output. (ABI 1 returned an int that no caller read.)
+ *
+ * Every kernel is a row of FK_KERNEL_TABLE below: the table declares fk_model_info's members,
+ * the generator emits one function per row, and the runtime lists and checks kernel sets by it.
  */
 #ifndef FLEXKANE_KERNEL_ABI_H
 #define FLEXKANE_KERNEL_ABI_H
@@ -25,7 +34,11 @@
 extern "C" {
 #endif
 
-#define FK_ABI_VERSION 1
+#define FK_ABI_VERSION 2
+
+/* A kernel's return value. */
+#define FK_OK 0            /* the output is valid */
+#define FK_OUT_OF_DOMAIN 1 /* no value at this state or these parameters (the model's domain) */
 
 /* A mode function factor: field 1 = stretch s (axial mode functions), 2 = bending u2;
  * mode is 1-based; derivative is the order of d/dx (x in m). */
@@ -88,8 +101,7 @@ typedef int (*fk_constants_fn)(const double* p, double* c);
 typedef int (*fk_mass_fn)(const double* q, const double* c, double* M);
 typedef int (*fk_forcing_fn)(double t, const double* q, const double* u, const double* loads,
                              const double* c, double* f);
-typedef int (*fk_mass_jacobian_fn)(const double* q, const double* c, const double* a,
-                                   double* D);
+typedef int (*fk_mass_jacobian_fn)(const double* q, const double* c, const double* a, double* D);
 typedef int (*fk_kinematics_fn)(const double* q, const double* u, double* qdot);
 typedef int (*fk_kinematics_jacobian_fn)(const double* q, const double* u, double* J);
 typedef int (*fk_outputs_fn)(const double* q, const double* u, const double* c, double* out);
@@ -103,6 +115,56 @@ typedef int (*fk_outputs_fn)(const double* q, const double* u, const double* c, 
 #define FK_OUTPUT_KINETIC_ENERGY 5   /* J */
 #define FK_OUTPUT_STRAIN_ENERGY 6    /* J */
 #define FK_N_OUTPUTS 7
+
+/* The kernel table: one row per kernel of a set, in the order of fk_model_info's members.
+ *   X(name, function type, parameter list, argument list, rows, cols, description)
+ * The last parameter is the kernel's output, a column-major rows x cols array (`out` in the
+ * argument list, which names the inputs as the parameter list does); rows and cols are C
+ * expressions in n (coordinates), n_constants and FK_N_OUTPUTS. The generator emits one
+ * function fk_<model>_<name> per row; the runtime lists, calls and checks kernels by it
+ * (flexkane/kernels.hpp). Adding a kernel: a row here and its expressions in the generator
+ * (generator/src/emit.cpp). */
+#define FK_KERNEL_TABLE(X)                                                                           \
+  X(constants, fk_constants_fn, (const double* p, double* c), (p, out), n_constants, 1,               \
+    "c(p): every subexpression in the parameters alone, once per parameter set")                     \
+  X(mass, fk_mass_fn, (const double* q, const double* c, double* M), (q, c, out), n, n, "M(q)")      \
+  X(mass_rigid_columns, fk_mass_fn, (const double* q, const double* c, double* C), (q, c, out), n, 3, \
+    "the last three columns of M(q), those of v1dot, v2dot, w3dot")                                  \
+  X(forcing, fk_forcing_fn,                                                                          \
+    (double t, const double* q, const double* u, const double* loads, const double* c, double* f),   \
+    (t, q, u, loads, c, out), n, 1, "f(t, q, u, loads)")                                             \
+  X(forcing_jacobian, fk_forcing_fn,                                                                 \
+    (double t, const double* q, const double* u, const double* loads, const double* c, double* J),   \
+    (t, q, u, loads, c, out), n, 2 * n, "[df/dq | df/du]")                                           \
+  X(mass_jacobian, fk_mass_jacobian_fn, (const double* q, const double* c, const double* a, double* D), \
+    (q, c, a, out), n, n, "D[r + n k] = sum_s dM_rs/dq_k a_s")                                       \
+  X(kinematics, fk_kinematics_fn, (const double* q, const double* u, double* qdot), (q, u, out), n, 1, \
+    "qdot(q, u)")                                                                                    \
+  X(kinematics_jacobian, fk_kinematics_jacobian_fn, (const double* q, const double* u, double* J),   \
+    (q, u, out), n, 2 * n, "[dqdot/dq | dqdot/du]")                                                  \
+  X(outputs, fk_outputs_fn, (const double* q, const double* u, const double* c, double* out),        \
+    (q, u, c, out), FK_N_OUTPUTS, 1,                                                                 \
+    "FK_OUTPUT_*: tip_lateral, tip_axial, momentum n1, n2, angular momentum, kinetic, strain energy")
+
+/* FK_KERNEL_constants, FK_KERNEL_mass, ...: a kernel's row number. */
+#define FK_KERNEL_ENUMERATOR(name, type, params, args, rows, cols, description) FK_KERNEL_##name,
+enum fk_kernel { FK_KERNEL_TABLE(FK_KERNEL_ENUMERATOR) FK_N_KERNELS };
+#undef FK_KERNEL_ENUMERATOR
+
+/* The shape of a kernel's output, for a set with n coordinates and n_constants constants. */
+#define FK_KERNEL_SHAPE_CASE(name, type, params, args, rows, cols, description) \
+  case FK_KERNEL_##name:                                                         \
+    *out_rows = (rows);                                                          \
+    *out_cols = (cols);                                                          \
+    return;
+static inline void fk_kernel_shape(int kernel, int n, int n_constants, int* out_rows, int* out_cols) {
+  (void)n;
+  (void)n_constants;
+  switch (kernel) { FK_KERNEL_TABLE(FK_KERNEL_SHAPE_CASE) }
+  *out_rows = 0;
+  *out_cols = 0;
+}
+#undef FK_KERNEL_SHAPE_CASE
 
 typedef struct fk_model_info {
   int abi_version;
@@ -123,20 +185,14 @@ typedef struct fk_model_info {
   /* 1 when M's elastic columns do not depend on q (present, classical): M = M0 + [0 | C(q)]. */
   int mass_elastic_columns_constant;
   int mass_symmetric; /* 1 for present-sym */
-  fk_pattern mass_pattern;              /* n x n */
-  fk_pattern mass_rigid_columns_pattern; /* n x 3 */
-  fk_pattern forcing_jacobian_pattern;  /* n x 2n: [df/dq | df/du] */
-  fk_pattern mass_jacobian_pattern;     /* n x n: D_rk = sum_s dM_rs/dq_k a_s */
-  fk_pattern kinematics_jacobian_pattern; /* n x 2n */
-  fk_constants_fn constants;
-  fk_mass_fn mass;
-  fk_mass_fn mass_rigid_columns; /* the last 3 columns of M, an n x 3 output */
-  fk_forcing_fn forcing;
-  fk_forcing_fn forcing_jacobian;
-  fk_mass_jacobian_fn mass_jacobian;
-  fk_kinematics_fn kinematics;
-  fk_kinematics_jacobian_fn kinematics_jacobian;
-  fk_outputs_fn outputs;
+  /* Per kernel of the table: the structurally nonzero entries of its output (mass_pattern, ...),
+   * then the function (mass, ...). */
+#define FK_KERNEL_PATTERN_MEMBER(name, type, params, args, rows, cols, description) fk_pattern name##_pattern;
+  FK_KERNEL_TABLE(FK_KERNEL_PATTERN_MEMBER)
+#undef FK_KERNEL_PATTERN_MEMBER
+#define FK_KERNEL_FUNCTION_MEMBER(name, type, params, args, rows, cols, description) type name;
+  FK_KERNEL_TABLE(FK_KERNEL_FUNCTION_MEMBER)
+#undef FK_KERNEL_FUNCTION_MEMBER
 } fk_model_info;
 
 typedef const fk_model_info* (*fk_info_fn)(void);

@@ -38,6 +38,49 @@ struct KernelError : std::runtime_error {
 // works), else the one of the build tree; empty when there is none.
 std::vector<std::string> default_generator();
 
+// A kernel set's kernels, by the ABI's table (FK_KERNEL_TABLE): one row per kernel.
+struct KernelDescription {
+  fk_kernel id;
+  const char* name;         // "mass"
+  const char* description;  // "M(q)"
+  int rows, cols;           // of the output, by the table
+  const fk_pattern* pattern;
+};
+std::vector<KernelDescription> kernel_table(const fk_model_info& info);
+
+// What any kernel may read; each kernel reads the inputs its parameter list names.
+struct KernelArguments {
+  double t = 0;
+  const double* q = nullptr;      // coordinates (n)
+  const double* u = nullptr;      // speeds (n)
+  const double* loads = nullptr;  // n_loads
+  const double* p = nullptr;      // parameters (n_params), for constants
+  const double* c = nullptr;      // constants (n_constants)
+  const double* a = nullptr;      // the mass Jacobian's contraction vector (n)
+};
+// Calls kernel `id` of the set with the arguments it takes, writing its output into out
+// (rows x cols of the table, only the pattern's entries); throws KernelError (see
+// check_kernel_status) when the kernel does not return FK_OK.
+void call_kernel(const fk_model_info& info, fk_kernel id, const KernelArguments& in, double* out);
+
+// A kernel's name by the table ("mass"), or "?" for a number outside it.
+const char* kernel_name(fk_kernel id);
+// A kernel's non-FK_OK status as a run's failure kind: "out_of_domain" for FK_OUT_OF_DOMAIN,
+// "kernel_failed" for any other.
+const char* kernel_failure_kind(int status);
+// "kernel forcing of model present_2x3 returned FK_OUT_OF_DOMAIN (1): ..." for a status.
+std::string kernel_status_message(const fk_model_info& info, fk_kernel id, int status);
+// Throws KernelError(kernel_status_message) when status is not FK_OK: for the calls outside a
+// run's integration (set-up, queries), where a failed kernel is an error, not a failure kind.
+inline void check_kernel_status(const fk_model_info& info, fk_kernel id, int status) {
+  if (status != FK_OK) throw KernelError(kernel_status_message(info, id, status));
+}
+
+// Throws KernelError when a set's metadata contradicts the ABI: its version, a kernel
+// missing, a pattern of another shape than the table's or with indices out of range or not
+// ascending. find_kernel checks every set it loads.
+void check_kernel_set(const fk_model_info& info);
+
 // The shipped set whose symbol prefix (fk_model_info::model) is symbol_prefix, or null.
 const fk_model_info* find_shipped_kernel(const std::string& symbol_prefix);
 std::vector<const fk_model_info*> shipped_kernels();

@@ -49,6 +49,10 @@ class KernelLoads {
   double dT_ = 0, dR_ = 0;
 };
 
+// The Failure of a kernel call that did not return FK_OK at time t (s): kind out_of_domain for
+// FK_OUT_OF_DOMAIN, else kernel_failed; the reason names the kernel and the model.
+Failure kernel_failure(const fk_model_info& info, fk_kernel id, int status, double t);
+
 class ModalSystem final : public OdeSystem {
  public:
   ModalSystem(const fk_model_info& info, const Scene& scene, MassSolve solve = MassSolve::automatic,
@@ -59,7 +63,8 @@ class ModalSystem final : public OdeSystem {
   int dimension() const override { return 2 * n_; }
   MassSolve mass_solve() const { return solve_; }
 
-  // y' = F(t, y). Returns 0, or -1 after recording a Failure (never throws). Checks the
+  // y' = F(t, y). Returns 0, or -1 after recording a Failure (never throws): a kernel that
+  // does not return FK_OK (kernel_failure), or a mass matrix that fails its check. Checks the
   // sign of det M(q) against q = 0 (present, classical) or the Cholesky factorization
   // (present-sym) at every evaluation; the reciprocal-condition floor costs several solves, so
   // the driver checks it at every output sample instead (check_conditioning).
@@ -75,11 +80,14 @@ class ModalSystem final : public OdeSystem {
   int model_state(double t, const double* y, double* state) override;
   std::vector<double> integrated_state(const std::vector<double>& state) const override { return state; }
 
-  // FK_OUTPUT_* quantities at a state.
-  void outputs(const double* y, double* out) const;
-  // det M(q) / det M(0) and the reciprocal condition number of M(q) (L1 estimate).
-  void mass_health(const double* y, double* det_ratio, double* rcond) const;
-  // Smallest singular value of M(q) (an SVD: for charts, not for the hot path).
+  // FK_OUTPUT_* quantities at a state. Returns the outputs kernel's status (FK_OK, else
+  // kernel_failure says why).
+  int outputs(const double* y, double* out) const;
+  // det M(q) / det M(0) and the reciprocal condition number of M(q) (L1 estimate). Returns the
+  // mass kernel's status; when it is not FK_OK, both are NaN.
+  int mass_health(const double* y, double* det_ratio, double* rcond) const;
+  // Smallest singular value of M(q) (an SVD: for charts, not for the hot path). Throws
+  // KernelError when the mass kernel does not return FK_OK.
   double mass_smallest_singular_value(const double* y) const;
 
   // Initial state from the scene (undeformed; rigid velocities resolved into frame A).
@@ -98,6 +106,8 @@ class ModalSystem final : public OdeSystem {
 
  private:
   int fail(const char* kind, std::string reason, double t);
+  // Records kernel_failure(id, status, t); returns -1.
+  int kernel_failed(fk_kernel id, int status, double t);
 
   const fk_model_info& info_;
   int n_;
@@ -169,6 +179,7 @@ class CondensedStretch final : public OdeSystem {
   };
   int solve(double t, const double* yr, double* q1, double* accel, Chord& chord);
   int fail(const char* kind, std::string reason, double t);
+  int kernel_failed(fk_kernel id, int status, double t);  // records kernel_failure; returns -1
   // dy_r from the accelerations of a solve (kinematics at the state it left in q_, u_).
   int derivatives(double t, const double* accel, double* dyr);
 

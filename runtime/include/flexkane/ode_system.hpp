@@ -16,7 +16,9 @@ namespace flexkane {
 
 // Why an evaluation or a run failed (SPEC: failure criteria); kind is empty while all is well.
 struct Failure {
-  std::string kind;  // singular_mass | not_finite | step_floor | step_budget | gsl
+  // singular_mass | not_finite | out_of_domain | kernel_failed (a kernel's status, kernels.hpp) |
+  // step_floor | step_budget | gsl
+  std::string kind;
   std::string reason;
   double t = 0;  // s
   bool failed() const { return !kind.empty(); }

@@ -3,10 +3,11 @@
 // GiNaC orders the terms of a sum by symbol serial numbers, which depend on what else the
 // process created; so nothing here prints a GiNaC expression. Each expression is turned
 // into our own sparse polynomial over variables numbered in a fixed order, factored by a
-// Horner scheme whose choices depend only on that polynomial, and hash-consed into a DAG;
-// nodes used more than once become temporaries t0, t1, ... numbered in emission order.
-// Sub-polynomials in the parameters alone are hoisted into constants c[k], computed once
-// per parameter set by the constants kernel.
+// Horner scheme whose choices depend only on that polynomial (see CodeGen::build), and
+// hash-consed into a DAG; nodes used more than once become temporaries t0, t1, ... numbered
+// in emission order. Sub-polynomials in the parameters alone are hoisted into constants c[k],
+// computed once per parameter set by the constants kernel; constants equal up to a rational
+// factor are evaluated once (the others are that factor times it).
 #pragma once
 
 #include <ginac/ginac.h>
@@ -18,6 +19,7 @@
 namespace flexkane::gen {
 
 // Role of a variable: decides where it goes in the Horner order and how it is spelled.
+// The order of the values is the Horner priority (outer first).
 enum class VarClass { outer, elastic, parameter };
 
 struct Variable {
@@ -30,48 +32,122 @@ struct Variable {
 using Monomial = std::vector<std::pair<int, int>>;  // (variable id, exponent), ascending ids
 using Poly = std::map<Monomial, GiNaC::numeric>;
 
+// The expression DAG: numbers, variables, constants c[k], sums, products, negations.
+struct Node {
+  enum class Op { number, variable, constant, add, mul, neg } op;
+  GiNaC::numeric value;  // number
+  int id = -1;           // variable or constant index
+  std::vector<int> args;
+  bool operator<(const Node& o) const;
+};
+
+// How the DAG is spelled in C. The base prints double arithmetic with exact rational
+// literals, sums flattened into one signed list of terms and compound operands in
+// parentheses; a dialect overrides only what differs, as GiNaC's print_csrc_double does for
+// its own expressions.
+class CPrinter {
+ public:
+  virtual ~CPrinter() = default;
+  // The expression of `node`; a node with a name in `names` (a temporary) prints as the name.
+  std::string expression(const std::vector<Node>& nodes, const std::vector<Variable>& vars, int node,
+                         const std::vector<std::string>& names) const;
+  virtual std::string number(const GiNaC::numeric& v) const;  // "2.0", "(1.0/3.0)", "-0.5"
+  virtual std::string variable(const Variable& v) const { return v.spelling; }
+  virtual std::string constant(int k) const { return "c[" + std::to_string(k) + "]"; }
+  virtual std::string temporary(int k) const { return "t" + std::to_string(k); }
+  // One statement of a kernel body.
+  virtual std::string definition(const std::string& name, const std::string& value) const {
+    return "  const double " + name + " = " + value + ";\n";
+  }
+  virtual std::string assignment(const std::string& target, const std::string& value) const {
+    return "  " + target + " = " + value + ";\n";
+  }
+  // A loop block (see LoopPolicy): array[first_row + i] (= or +=) sum_j c[offset + i +
+  // padded_rows * j] * columns[j], for i < rows; `id` names its locals.
+  virtual std::string block(const std::string& array, int first_row, int rows, int padded_rows, int offset, int id,
+                            const std::vector<std::string>& columns, bool assign) const;
+};
+
+// One output entry of a kernel: array[index] = poly.
+struct KernelOutput {
+  std::string array;  // "f", "M", ...
+  int index = 0;      // column-major linear index
+  Poly poly;
+};
+
+// When a kernel's matrix-vector parts are printed as loops over constant arrays instead of
+// straight-line code. A block is a run of consecutive entries of one output array times the
+// monomials (in the kernels' variables) that all of them contain; its coefficients, in the
+// parameters alone, are stored column-major in c, so that the kernel computes
+//   array[r0 + i] += sum_j c[offset + i + rows * j] * w_j
+// in a loop the compiler vectorizes. Straight-line code stays for everything else.
+struct LoopPolicy {
+  int min_block_entries = 0;  // a block with fewer (rows x monomials) entries stays straight-line; 0: no loops
+};
+
 class CodeGen {
  public:
-  // Registers variables in the order given; the id is the registration index.
+  CodeGen();
+  // Registers variables in the order given; the id is the registration index (the Horner
+  // tie-break, see build()).
   int add_variable(const GiNaC::ex& e, Variable v);
 
   // Converts an expanded polynomial expression; throws StructureError naming `where` if
   // it meets anything that is not a polynomial in the registered variables.
   Poly to_poly(const GiNaC::ex& e, const std::string& where) const;
 
-  // Emits a kernel body: for each (output spelling, polynomial), in order, an assignment;
-  // entries whose polynomial is zero are skipped (structurally zero, costs nothing).
-  std::string emit(const std::vector<std::pair<std::string, Poly>>& outputs);
+  // Emits a kernel body: for each output, in order, an assignment; entries whose polynomial
+  // is zero are skipped (structurally zero, costs nothing). One call is one scope: the outputs
+  // of kernels computed together share their temporaries. With a loop policy, blocks that
+  // qualify become loops over constant arrays (see LoopPolicy).
+  std::string emit(const std::vector<KernelOutput>& outputs, const LoopPolicy& loops = {});
   // The constants kernel body, c[k] = ... in p[...]; call once, after every emit() (it
   // switches the generator to building constants from the parameters).
   std::string emit_constants();
   int n_constants() const { return static_cast<int>(constants_.size()); }
+  // Constants that are a rational multiple of an earlier one (computed as that multiple).
+  int n_scaled_constants() const;
   // Floating-point operations of the last emit() (adds and multiplies), for reports.
   int last_flops() const { return last_flops_; }
 
  private:
-  struct Node {
-    enum class Op { number, variable, constant, add, mul, neg } op;
-    GiNaC::numeric value;  // number
-    int id = -1;           // variable or constant index
-    std::vector<int> args;
-    bool operator<(const Node& o) const;
+  struct Block {
+    std::string array;
+    int first_row = 0, rows = 0, padded_rows = 0;  // output entries first_row .. first_row + rows - 1
+    std::vector<Monomial> columns;                 // the w_j
+    int offset = 0;                                // c[offset ...], padded_rows x columns, column-major
   };
+  // Splits the outputs into blocks (their terms removed from the outputs) and reserves their
+  // constants.
+  std::vector<Block> find_blocks(std::vector<KernelOutput>& outputs, const LoopPolicy& loops);
+  // The constant slot for an exact polynomial (a block entry): shared with an equal or
+  // proportional constant when there is one.
+  int block_constant(const Poly& p);
   int intern(Node n);
   int number(const GiNaC::numeric& v);
   int build(const Poly& p);
   int constant_for(const Poly& p);  // a parameter-only polynomial -> node
-  std::string print(int node, const std::vector<std::string>& temps) const;
-  std::string number_text(const GiNaC::numeric& v) const;
 
   std::vector<Variable> vars_;
   std::map<GiNaC::ex, int, GiNaC::ex_is_less> var_index_;
   std::vector<Node> nodes_;
   std::map<Node, int> node_index_;
-  std::map<Poly, int> memo_[2];  // [0] kernels, [1] the constants kernel
+  std::map<Poly, int> memo_[2];   // [0] kernels, [1] the constants kernel
   bool constants_phase_ = false;  // building c[k] from p: parameters are not hoisted
-  std::vector<Poly> constants_;  // c[k] = constants_[k] (polynomial in parameters)
-  std::map<Poly, int> constant_index_;
+  // c[k] = scale * (the polynomial normalized[k]) or scale * c[base]: every constant is a
+  // rational multiple of a normalized polynomial (leading coefficient 1); the first constant
+  // of each normalized polynomial evaluates it, later multiples scale that one.
+  struct Constant {
+    Poly value;             // the polynomial c[k] stands for (empty: c[k] = 0, block padding)
+    int base = -1;          // -1: evaluated from value; else c[k] = factor * c[base]
+    GiNaC::numeric factor;  // (base >= 0)
+  };
+  // An earlier evaluated constant that p is a rational multiple of: (base, factor), or base -1.
+  std::pair<int, GiNaC::numeric> multiple_of(const Poly& p) const;
+  std::vector<Constant> constants_;
+  std::map<Poly, int> constant_index_;  // exact polynomial -> k
+  std::map<Poly, int> normalized_index_;  // normalized polynomial -> first k with it
+  CPrinter printer_;
   int last_flops_ = 0;
 };
 

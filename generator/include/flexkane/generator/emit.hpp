@@ -3,6 +3,7 @@
 
 #include <map>
 #include <string>
+#include <vector>
 
 #include "flexkane/generator/model.hpp"
 
@@ -14,11 +15,21 @@ struct EmittedKernelSet {
   std::string text;       // the whole source file
   std::map<std::string, int> flops;  // adds and multiplies per kernel
   int n_params = 0, n_constants = 0;
+  int n_scaled_constants = 0;  // constants computed as a rational multiple of another
   double derive_seconds = 0, emit_seconds = 0;
 };
 
+// How the code is printed. The defaults are the generator's policy: the shipped and on-demand
+// kernels use them, so that the model identity decides the bytes; other values are for
+// measuring the policy (bench/, tests).
+struct EmitOptions {
+  // Matrix-vector blocks with at least this many entries become loops over constant arrays
+  // (see LoopPolicy in codegen.hpp); 0: straight-line code only.
+  int min_loop_block_entries = 0;
+};
+
 // Derives the model and returns the emitted source (nothing written).
-EmittedKernelSet emit_kernel_set(const ModelSpec& spec);
+EmittedKernelSet emit_kernel_set(const ModelSpec& spec, const EmitOptions& options = {});
 
 // Writes the kernel set into out_dir (created if missing), atomically per file.
 // Returns the path of the written source. Throws EmitError naming the path.
@@ -31,8 +42,15 @@ std::string write_kernel_set(const EmittedKernelSet& set, const std::string& out
 std::string generate(const std::string& variant, int stretch, int bending, const std::string& loads,
                      const std::string& out_dir);
 
-// Replaces {{name}} placeholders; throws EmitError on a placeholder without a value.
-std::string fill_template(const std::string& tmpl, const std::map<std::string, std::string>& values);
+// What a template is filled with: {{name}} placeholders from `scalars`; sections
+// {{#list}}...{{/list}} repeated for each item of `lists[list]`, whose placeholders are looked
+// up in the item first.
+struct TemplateValues {
+  std::map<std::string, std::string> scalars;
+  std::map<std::string, std::vector<std::map<std::string, std::string>>> lists;
+};
+// Throws EmitError on a placeholder without a value or a section without its list or end.
+std::string fill_template(const std::string& tmpl, const TemplateValues& values);
 
 // The kernel template, embedded at build time from templates/kernel.cpp.in.
 const std::string& kernel_template();
