@@ -49,6 +49,7 @@ target_compile_definitions(test_cli PRIVATE FLEXKANE_EXE="$<TARGET_FILE:flexkane
 add_dependencies(test_cli flexkane)
 flexkane_test(test_physics integration SOURCES integration/test_physics.cpp LIBS flexkane_runtime)
 flexkane_test(test_dense_output integration SOURCES integration/test_dense_output.cpp LIBS flexkane_runtime flexkane_fe)
+flexkane_test(test_stepper_choice integration SOURCES integration/test_stepper_choice.cpp LIBS flexkane_runtime)
 
 # The Python module and the installed package (issue 14).
 add_subdirectory(install)

@@ -28,7 +28,7 @@ struct SimulateArgs {
   double tol = 1e-3;
   int stretch = -1, bending = -1;
   std::optional<int> elements;
-  double rtol = -1, t_end = -1, fe_step = -1;
+  double rtol = -1, atol = -1, t_end = -1, fe_step = -1;
   std::string dense_output = "auto";
   bool quiet = false, measure_interpolation = false;
   bool shape = false, plot = false;  // shape.csv and loads.csv; --plot also draws (implies shape)
@@ -44,6 +44,7 @@ int run_simulate(const SimulateArgs& a) {
     if (a.bending >= 0) scene.bending = a.bending;
     if (!a.stretch_treatment.empty()) scene.stretch_treatment = a.stretch_treatment;
     if (a.rtol > 0) scene.integrator.rtol = a.rtol;
+    if (a.atol >= 0) scene.integrator.atol = a.atol;
     if (!a.stepper.empty()) scene.integrator.stepper = a.stepper;
     if (!a.mass_solve.empty()) scene.integrator.mass_solve = a.mass_solve;
     if (a.elements) scene.fe.elements = *a.elements;  // validated below, also when < 1
@@ -95,6 +96,8 @@ int run_simulate(const SimulateArgs& a) {
       opt.keep_states = want_shape;
       nlohmann::json selection;
       if (a.modes == "auto") {
+        // --modes auto chooses the stepper too (unless --stepper gave one), for the search as well.
+        if (a.stepper.empty()) scene.integrator.stepper = "auto";
         const ModeChoice c = choose_modes(scene, a.tol, opt);
         scene.stretch = c.stretch;
         scene.bending = c.bending;
@@ -102,6 +105,26 @@ int run_simulate(const SimulateArgs& a) {
           std::cerr << "flexkane: --modes auto chose " << c.stretch << " stretch + " << c.bending << " bending modes: "
                     << c.why << "\n";
         selection = {{"stretch", c.stretch}, {"bending", c.bending}, {"tol_m", a.tol}, {"converged", c.converged}, {"why", c.why}};
+        // Then the stretch treatment and the stepper, unless the command line gave them.
+        if (a.stretch_treatment.empty()) {
+          const TreatmentChoice t = choose_stretch_treatment(scene, a.tol, opt);
+          scene.stretch_treatment = t.treatment;
+          selection["stretch_treatment"] = {{"chosen", t.treatment}, {"why", t.why}};
+          if (t.compared)
+            selection["stretch_treatment"].update({{"max_difference_m", t.difference},
+                                                   {"cpu_s_dynamic", t.cpu_dynamic},
+                                                   {"cpu_s_quasi_static", t.cpu_quasi_static}});
+        } else {
+          selection["stretch_treatment"] = {{"chosen", scene.stretch_treatment}, {"why", "given by --stretch-treatment"}};
+        }
+        const StepperChoice sc = scene.integrator.stepper == "auto"
+                                     ? default_stepper(scene.integrator.rtol, scene.stretch_treatment)
+                                     : StepperChoice{scene.integrator.stepper, "given by --stepper"};
+        selection["stepper"] = {{"chosen", sc.stepper}, {"rtol", scene.integrator.rtol}, {"why", sc.why}};
+        if (!a.quiet)
+          std::cerr << "flexkane: --modes auto chose the " << scene.stretch_treatment << " stretch treatment ("
+                    << selection["stretch_treatment"]["why"].get<std::string>() << ") and " << sc.stepper << " ("
+                    << sc.why << ")\n";
         for (const auto& cmp : c.comparisons)
           selection["comparisons"].push_back({{"set", std::to_string(cmp.stretch) + "x" + std::to_string(cmp.bending)},
                                               {"against", std::to_string(cmp.other_stretch) + "x" + std::to_string(cmp.other_bending)},
@@ -163,11 +186,16 @@ Runner add_simulate_command(CLI::App& app) {
   sim->add_option("--stretch", a->stretch, "stretch modes (overrides the scene)");
   sim->add_option("--bending", a->bending, "bending modes (overrides the scene)");
   sim->add_option("--stretch-treatment", a->stretch_treatment, "dynamic | quasi-static (condensed stretch modes)");
-  sim->add_option("--modes", a->modes, "auto: the smallest mode set within --tol of the next larger sets")
+  sim->add_option("--modes", a->modes,
+                  "auto: the smallest mode set within --tol of the next larger sets; then the stretch treatment "
+                  "(condensed when within --tol of dynamic and cheaper) and the stepper, unless given")
       ->check(CLI::IsMember({"auto"}));
   sim->add_option("--tol", a->tol, "tolerance of --modes auto, m (tip deflection and left-end trajectory; default 1e-3)");
   sim->add_option("--rtol", a->rtol, "relative tolerance (overrides the scene)");
-  sim->add_option("--stepper", a->stepper, "rkf45 | rkck | rk8pd | rk4imp | msbdf | bsimp");
+  sim->add_option("--atol", a->atol, "absolute tolerance (overrides the scene)");
+  sim->add_option("--stepper", a->stepper,
+                  "auto | rkf45 | rkck | rk8pd | rk4imp | msbdf | bsimp (overrides the scene; auto: the measured fastest "
+                  "for rtol and the stretch treatment, docs/stepper_choice.md)");
   sim->add_option("--mass-solve", a->mass_solve, "auto | structured | lu | cholesky");
   sim->add_option("--elements", a->elements, "FE elements (overrides the scene)");
   sim->add_option("--fe-step", a->fe_step, "FE time step in s (overrides the scene)");

@@ -26,6 +26,28 @@ const gsl_odeiv2_step_type* gsl_step_type(const std::string& name) {
   return nullptr;
 }
 
+StepperChoice default_stepper(double rtol, const std::string& stretch_treatment) {
+  // Measured (docs/stepper_choice.md: the four paper scenes, 15 s, atol = rtol / 100, errors
+  // against rk8pd at rtol 1e-12): with dynamic stretch modes Problem 1's axial modes (2 280 rad/s)
+  // bound every explicit step by stability, and rk8pd's 13 stages buy the longest stable step:
+  // 0.45-0.62 of rkf45's CPU time over the four scenes at every rtol from 1e-4 to 1e-10, and the
+  // smallest error. With the stretch modes condensed the steps follow the motion: rkck is the
+  // cheapest from rtol 1e-6 to 1e-10, with rkf45's error; at 1e-4 rkf45 fails on Problem 2 (the
+  // condensed solve, 1.3 s) and rkck is 25 times less accurate than rk8pd on Problem 1 case 3.
+  if (stretch_treatment == "quasi-static" && rtol < 1e-5)
+    return {"rkck",
+            "condensed stretch at rtol below 1e-5: rkck was the fastest on the paper scenes' work-precision "
+            "fronts, with rkf45's accuracy (docs/stepper_choice.md)"};
+  if (stretch_treatment == "quasi-static")
+    return {"rk8pd",
+            "condensed stretch at rtol 1e-5 or more: rk8pd was the fastest for its accuracy on the paper scenes' "
+            "work-precision fronts, where rkf45 fails on Problem 2 (docs/stepper_choice.md)"};
+  return {"rk8pd",
+          "dynamic stretch modes: their high axial frequencies bound the step by stability, and rk8pd was the "
+          "fastest at every rtol from 1e-4 to 1e-10 on the paper scenes' work-precision fronts "
+          "(docs/stepper_choice.md)"};
+}
+
 namespace {
 
 // C callbacks: no exception crosses them (OdeSystem::rhs never throws). A failed evaluation is
@@ -109,6 +131,8 @@ Driver::Driver(OdeSystem& system, const gsl_odeiv2_step_type* type, const StepLi
 }
 
 Driver::~Driver() = default;
+
+std::string Driver::stepper_name() const { return gsl_->driver->s->type->name; }
 
 Failure Driver::step(double t_stop) {
   gsl_odeiv2_driver* d = gsl_->driver;

@@ -75,4 +75,40 @@ ModeChoice choose_modes(const Scene& scene, double tol, const SimulateOptions& o
   return choice;
 }
 
+TreatmentChoice choose_stretch_treatment(const Scene& scene, double tol, const SimulateOptions& options) {
+  TreatmentChoice c;
+  std::ostringstream why;
+  if (scene.stretch == 0) {
+    c.why = "the set has no stretch modes";
+    return c;
+  }
+  SimulateOptions o = options;
+  o.mass_health = false;
+  o.progress = {};
+  Scene dynamic = scene, condensed = scene;
+  dynamic.stretch_treatment = "dynamic";
+  condensed.stretch_treatment = "quasi-static";
+  const RunResult d = simulate_modal(dynamic, o);
+  const RunResult q = simulate_modal(condensed, o);
+  c.cpu_dynamic = d.cpu_s;
+  c.cpu_quasi_static = q.cpu_s;
+  if (!q.ok) {
+    c.quasi_static_failure = q.failure;
+    why << "the condensed run fails (" << q.failure << " at " << q.t_reached << " s)";
+  } else if (!d.ok) {
+    c.treatment = "quasi-static";
+    why << "the dynamic run fails (" << d.failure << " at " << d.t_reached << " s) and the condensed one does not";
+  } else {
+    c.compared = true;
+    const RunDifference diff = compare_runs(d, q);
+    c.difference = std::max(diff.tip_max, diff.trajectory_max);
+    why << "condensing the stretch modes changes the outputs by " << c.difference << " m ("
+        << (c.difference <= tol ? "within" : "more than") << " " << tol << " m); CPU " << q.cpu_s
+        << " s condensed against " << d.cpu_s << " s dynamic";
+    if (c.difference <= tol && q.cpu_s < d.cpu_s) c.treatment = "quasi-static";
+  }
+  c.why = why.str();
+  return c;
+}
+
 }  // namespace flexkane

@@ -365,9 +365,9 @@ void validate_scene(const Scene& s) {
   if (!(i.first_step > 0)) bad("integrator.first_step", "expected a positive first step (s); got " + num(i.first_step));
   if (!(i.step_floor > 0)) bad("integrator.step_floor", "expected a positive step floor (s); got " + num(i.step_floor));
   if (i.step_budget < 1) bad("integrator.step_budget", "expected a positive number of steps");
-  const std::set<std::string> steppers{"rkf45", "rkck", "rk8pd", "rk4imp", "msbdf", "bsimp"};
+  const std::set<std::string> steppers{"auto", "rkf45", "rkck", "rk8pd", "rk4imp", "msbdf", "bsimp"};
   if (!steppers.count(i.stepper))
-    bad("integrator.stepper", "'" + i.stepper + "'; expected rkf45, rkck, rk8pd, rk4imp, msbdf or bsimp");
+    bad("integrator.stepper", "'" + i.stepper + "'; expected auto, rkf45, rkck, rk8pd, rk4imp, msbdf or bsimp");
   const std::set<std::string> solves{"auto", "structured", "lu", "cholesky"};
   if (!solves.count(i.mass_solve)) bad("integrator.mass_solve", "'" + i.mass_solve + "'; expected auto, structured, lu or cholesky");
   if (!(i.rcond_floor >= 0 && i.rcond_floor < 1)) bad("integrator.rcond_floor", "expected a number in [0, 1)");

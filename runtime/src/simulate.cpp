@@ -40,7 +40,10 @@ void require_modal_method(const Scene& scene) {
 }
 
 const gsl_odeiv2_step_type* require_stepper(const Scene& scene) {
-  const gsl_odeiv2_step_type* type = gsl_step_type(scene.integrator.stepper);
+  const std::string stepper = scene.integrator.stepper == "auto"
+                                  ? default_stepper(scene.integrator.rtol, scene.stretch_treatment).stepper
+                                  : scene.integrator.stepper;
+  const gsl_odeiv2_step_type* type = gsl_step_type(stepper);
   if (!type)
     throw std::invalid_argument("stepper '" + scene.integrator.stepper +
                                 "': expected rkf45, rkck, rk8pd, rk4imp, msbdf or bsimp");
@@ -223,7 +226,11 @@ void summarize(RunResult& result, const Scene& scene, const fk_model_info& info,
   x["model"] = info.model;
   x["kernel"] = find_shipped_kernel(info.model) ? "shipped" : "on-demand";
   x["mode_family"] = family.name();
-  x["stepper"] = scene.integrator.stepper;
+  x["stepper"] = driver.stepper_name();
+  if (scene.integrator.stepper == "auto")
+    x["stepper_choice"] = {{"requested", "auto"},
+                           {"chosen", driver.stepper_name()},
+                           {"why", default_stepper(scene.integrator.rtol, scene.stretch_treatment).why}};
   x["rtol"] = scene.integrator.rtol;
   x["atol"] = scene.integrator.atol;
   x["dense_output"] = to_string(driver.interpolation());
@@ -299,6 +306,6 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
   return result;
 }
 
-bool is_modal_stepper(const std::string& name) { return gsl_step_type(name) != nullptr; }
+bool is_modal_stepper(const std::string& name) { return name == "auto" || gsl_step_type(name) != nullptr; }
 
 }  // namespace flexkane

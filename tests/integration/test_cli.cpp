@@ -96,6 +96,40 @@ TEST(Cli, SimulateWritesHistoryAndSummary) {
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 102);
 }
 
+// --modes auto --tol X also chooses the stretch treatment and the stepper and says why
+// (issue 12; docs/stepper_choice.md); --stepper and --stretch-treatment override the choice.
+TEST(Cli, ModesAutoChoosesTheStretchTreatmentAndTheStepper) {
+  const fs::path out = scratch("auto");
+  // Problem 2 over 3 s: the chosen set (2x3, measured) has stretch modes, so both treatments run
+  // (condensing moves the outputs by 2 cm there: dynamic is kept).
+  ASSERT_EQ(run({"simulate", kScenes + "problem2.toml", "--t-end", "3", "--modes", "auto", "--tol", "1e-3", "--out",
+                 out.string(), "--quiet"}),
+            0);
+  const auto j = nlohmann::json::parse(read(out / "summary.json"));
+  const auto& m = j["mode_selection"];
+  ASSERT_TRUE(m.contains("stretch_treatment") && m.contains("stepper")) << m.dump();
+  EXPECT_EQ(j["stretch_treatment"], m["stretch_treatment"]["chosen"]);
+  EXPECT_EQ(j["stepper"], m["stepper"]["chosen"]);
+  EXPECT_FALSE(m["stepper"]["why"].get<std::string>().empty());
+  EXPECT_FALSE(m["stretch_treatment"]["why"].get<std::string>().empty());
+  ASSERT_GT(j["stretch_modes"].get<int>(), 0);
+  ASSERT_TRUE(m["stretch_treatment"].contains("max_difference_m")) << m.dump();
+  EXPECT_EQ(m["stretch_treatment"]["chosen"],
+            m["stretch_treatment"]["max_difference_m"].get<double>() <= 1e-3 &&
+                    m["stretch_treatment"]["cpu_s_quasi_static"].get<double>() <
+                        m["stretch_treatment"]["cpu_s_dynamic"].get<double>()
+                ? "quasi-static"
+                : "dynamic");
+  const fs::path given = scratch("auto-given");
+  ASSERT_EQ(run({"simulate", kScenes + "problem1_case2.toml", "--t-end", "1", "--modes", "auto", "--tol", "1e-3",
+                 "--stepper", "rkf45", "--stretch-treatment", "dynamic", "--out", given.string(), "--quiet"}),
+            0);
+  const auto g = nlohmann::json::parse(read(given / "summary.json"));
+  EXPECT_EQ(g["stepper"], "rkf45");
+  EXPECT_EQ(g["stretch_treatment"], "dynamic");
+  EXPECT_EQ(g["mode_selection"]["stepper"]["why"], "given by --stepper");
+}
+
 TEST(Cli, BadSceneExitsWithTwoAndWritesNothing) {
   const fs::path dir = scratch("bad");
   fs::create_directories(dir);

@@ -17,8 +17,18 @@ namespace flexkane {
 // Turns GSL's abort-on-error handler off, once per process (every status is mapped instead).
 void gsl_errors_off();
 
-// GSL's step type of a stepper name (rkf45, rkck, rk8pd, rk4imp, msbdf, bsimp); null for others.
+// GSL's step type of a stepper name (rkf45, rkck, rk8pd, rk4imp, msbdf, bsimp); null for others
+// (also for "auto": resolve it with default_stepper first).
 const gsl_odeiv2_step_type* gsl_step_type(const std::string& stepper);
+
+// The stepper a scene gets when it asks for "auto" (the default): per tolerance and stretch
+// treatment, the fastest on the measured work-precision fronts of the four paper scenes
+// (docs/stepper_choice.md, scripts/stepper_fronts.py). `why` says so in one sentence.
+struct StepperChoice {
+  std::string stepper;
+  std::string why;
+};
+StepperChoice default_stepper(double rtol, const std::string& stretch_treatment);
 
 // What the driver needs from the scene's [integrator] table.
 struct StepLimits {
@@ -80,6 +90,7 @@ class Driver {
   const std::vector<double>& y_accepted() const { return y_accepted_; }
   long steps() const { return steps_; }
   Interpolation interpolation() const { return interpolation_; }
+  std::string stepper_name() const;  // GSL's name of the step type
   // Evaluations of F made for the interpolation only (extended).
   long interpolation_evaluations() const { return interpolation_evals_; }
   OdeSystem& system() { return system_; }

@@ -41,4 +41,18 @@ struct ModeChoice {
 ModeChoice choose_modes(const Scene& scene, double tol, const SimulateOptions& options, int max_stretch = 6,
                         int max_bending = 10);
 
+// The stretch treatment for a mode set (scene.stretch, scene.bending) at tolerance tol (m):
+// quasi-static (condensed) when the set has stretch modes, its outputs agree with the dynamic
+// run's within tol (tip deflection and left-end trajectory), and it took less CPU time; else
+// dynamic. Both runs use the scene's stepper ("auto" resolves per treatment).
+struct TreatmentChoice {
+  std::string treatment = "dynamic";
+  std::string why;             // one sentence, with the figures
+  bool compared = false;       // both treatments were run
+  double difference = 0;       // m, max of tip and trajectory differences (when compared)
+  double cpu_dynamic = 0, cpu_quasi_static = 0;  // s (when compared)
+  std::string quasi_static_failure;              // when the condensed run failed
+};
+TreatmentChoice choose_stretch_treatment(const Scene& scene, double tol, const SimulateOptions& options);
+
 }  // namespace flexkane

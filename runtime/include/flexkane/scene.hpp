@@ -66,7 +66,9 @@ struct Initial {
 };
 
 struct Integrator {
-  std::string stepper = "rkf45";  // rkf45 | rkck | rk8pd | msbdf | rk4imp (modal); the FE has its own
+  // auto | rkf45 | rkck | rk8pd | msbdf | rk4imp | bsimp (modal; the FE has its own). auto: the
+  // measured fastest for rtol and the stretch treatment (default_stepper in driver.hpp).
+  std::string stepper = "auto";
   double rtol = 1e-8;
   double atol = 1e-10;
   double first_step = 1e-4;  // s
