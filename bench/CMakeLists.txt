@@ -18,6 +18,15 @@ if(TARGET flexkane-gen)
   add_dependencies(bench_kernels flexkane-gen)
 endif()
 
+# The field models' right-hand side beside present's, 0x1 to 10x20 (docs/field_models.md).
+add_executable(bench_field_kernels bench_field_kernels.cpp)
+target_link_libraries(bench_field_kernels PRIVATE flexkane_runtime benchmark::benchmark flexkane_warnings)
+target_compile_definitions(bench_field_kernels PRIVATE FLEXKANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(TARGET flexkane-gen)
+  target_compile_definitions(bench_field_kernels PRIVATE FLEXKANE_GEN_EXE="$<TARGET_FILE:flexkane-gen>")
+  add_dependencies(bench_field_kernels flexkane-gen)
+endif()
+
 if(FLEXKANE_WITH_GENERATOR)
   add_executable(bench_generate bench_generate.cpp)
   target_link_libraries(bench_generate PRIVATE flexkane_generator flexkane_warnings)

@@ -270,6 +270,9 @@ std::vector<const fk_model_info*> sweep_sets() {
 
 void register_sweep() {
   for (const fk_model_info* info : sweep_sets()) {
+    // The field models (consistent, nonlinear) have no generic path: bench_field_kernels.
+    const std::string variant = info->variant;
+    if (variant == "consistent" || variant == "nonlinear") continue;
     const bool sym = info->mass_symmetric != 0;
     if (sym) {
       benchmark::RegisterBenchmark(sweep_name(*info, "generated", "cholesky").c_str(), BM_SweepGenerated,

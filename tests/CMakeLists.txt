@@ -37,6 +37,7 @@ if(FLEXKANE_WITH_GENERATOR)
   flexkane_test(test_derivation unit SOURCES unit/test_derivation.cpp LIBS flexkane_generator)
   flexkane_test(test_kernels_vs_ginac unit SOURCES unit/test_kernels_vs_ginac.cpp LIBS flexkane_generator flexkane_runtime)
   flexkane_test(test_field_derivation unit SOURCES unit/test_field_derivation.cpp LIBS flexkane_generator)
+  flexkane_test(test_field_kernels unit SOURCES unit/test_field_kernels.cpp LIBS flexkane_generator flexkane_runtime)
   # ---- golden
   string(REPLACE ";" "," _fk_models_csv "${FLEXKANE_SHIPPED_MODELS}")
   flexkane_test(test_golden golden SOURCES golden/test_golden.cpp LIBS flexkane_generator)
@@ -50,6 +51,8 @@ add_dependencies(test_cli flexkane)
 flexkane_test(test_physics integration SOURCES integration/test_physics.cpp LIBS flexkane_runtime)
 flexkane_test(test_dense_output integration SOURCES integration/test_dense_output.cpp LIBS flexkane_runtime flexkane_fe)
 flexkane_test(test_stepper_choice integration SOURCES integration/test_stepper_choice.cpp LIBS flexkane_runtime)
+flexkane_test(test_field_physics integration SOURCES integration/test_field_physics.cpp LIBS flexkane_runtime)
+flexkane_test(test_field_vs_fe integration SOURCES integration/test_field_vs_fe.cpp LIBS flexkane_runtime flexkane_fe)
 
 # The Python module and the installed package (issue 14).
 add_subdirectory(install)

@@ -210,6 +210,9 @@ std::vector<ParamDesc> ParamRegistry::ordered() const {
 
 Derivation::Derivation(const ModelSpec& spec) : spec_(spec), s_(spec), params_(s_) {
   validate(spec);
+  if (spec.variant == Variant::consistent || spec.variant == Variant::nonlinear)
+    throw SpecError("variant " + spec.variant_name() +
+                    " is a field model: its derivation is FieldDerivation (field_model.hpp)");
   // Spatial symbols and what they stand for.
   auto add_spatial = [&](const ex& e, SpatialInfo info) {
     spatial_index_.emplace(e, static_cast<int>(spatial_info_.size()));

@@ -12,6 +12,7 @@
 #include "flexkane/generator/codegen.hpp"
 #include "flexkane/generator/derivation.hpp"
 #include "flexkane/generator/errors.hpp"
+#include "flexkane/generator/field_emit.hpp"
 #include "flexkane/kernel_abi.h"
 
 extern const char* const flexkane_kernel_template_text;  // templates_embedded.cpp
@@ -372,7 +373,7 @@ class KernelSetEmitter {
             << (p.kind == ParamDesc::Kind::property ? "FK_LOCATION_NONE" : location_enum(p.location)) << ", "
             << p.factors.size() << ", " << factors << ", " << nw << ", " << w << ", "
             << (tail ? p.weight.tail_factors.size() : 0) << ", " << (tail ? factor_list(p.weight.tail_factors) : "{}")
-            << ", " << (tail ? p.weight.power : 0) << "},\n";
+            << ", " << (tail ? p.weight.power : 0) << ", 0.0},\n";
     }
     std::string tbl = table.str();
     if (!tbl.empty()) tbl.pop_back();
@@ -429,6 +430,7 @@ EmittedKernelSet emit_kernel_set(const ModelSpec& spec, const EmitOptions& optio
   } catch (const ModelIdError& e) {
     throw SpecError(e.what());
   }
+  if (is_field_variant(spec.variant)) return emit_field_kernel_set(spec);  // consistent, nonlinear: quadrature
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   KernelSetEmitter emitter(spec, options);

@@ -12,6 +12,22 @@ using namespace GiNaC;
 
 // ---------------------------------------------------------------- specs and rules
 
+bool is_field_variant(Variant v) { return v == Variant::consistent || v == Variant::nonlinear; }
+
+FieldSpec field_spec(const ModelSpec& id) {
+  if (!is_field_variant(id.variant))
+    throw SpecError("variant " + id.variant_name() + " is not a field model (consistent, nonlinear)");
+  FieldSpec f;
+  f.n_stretch = id.n_stretch;
+  f.n_bending = id.n_bending;
+  f.loads = id.loads;
+  if (id.variant == Variant::nonlinear) {
+    f.foreshortening = Foreshortening::exact;
+    f.strain = StrainMeasure::exact;
+  }
+  return f;
+}
+
 // The outer rule must integrate products of up to four mode factors; their highest wavenumber
 // grows with the highest mode (about (k - 1/2) pi per L). Four nodes per mode index plus four:
 // 16 for 2x3, 24 for 3x5, 44 for 6x10 (tests/unit/test_field_kernels.cpp converges them against

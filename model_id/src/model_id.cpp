@@ -11,6 +11,8 @@ const std::vector<VariantInfo>& variants() {
       {Variant::present, "present", "Seo & Yoo's method: Eq. 10 coupling, first order (M not symmetric)"},
       {Variant::present_sym, "present-sym", "present with the whole first-order Gram matrix as M (symmetric)"},
       {Variant::classical, "classical", "the classical linear method (u1 = s), the paper's foil"},
+      {Variant::consistent, "consistent", "Eq. 10 kinematics, exact inertia, strain energy to degree 4 (symmetric M)"},
+      {Variant::nonlinear, "nonlinear", "exact foreshortening and strain measures, exact inertia (symmetric M)"},
   };
   return table;
 }

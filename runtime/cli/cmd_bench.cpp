@@ -147,7 +147,7 @@ Runner add_bench_command(CLI::App& app) {
   auto* runs = bench->add_subcommand("runs", "the paper's scenes with rkf45 (rtol 1e-6, 1e-9) and implicit steppers");
   runs->add_option("--scenes", a->scenes, "directory with the paper's scenes (default ./scenes)");
   runs->add_option("--out", a->out, "output directory for runs.csv and runs.md (default out/bench)");
-  runs->add_option("--method", a->method, "present | present-sym | classical");
+  runs->add_option("--method", a->method, "present | present-sym | classical | consistent | nonlinear");
   runs->add_option("--repeat", a->repeat, "repetitions per setting; the least CPU time is kept (default 3)");
   auto acc = std::make_shared<AccuracyArgs>();
   auto* accuracy = bench->add_subcommand("accuracy", "work against precision: every method's CPU time against its error "

@@ -18,7 +18,7 @@ Runner add_generate_command(CLI::App& app) {
   };
   auto a = std::make_shared<Args>();
   auto* gen = app.add_subcommand("generate", "derive a model by Kane's method and emit its kernels into DIR");
-  gen->add_option("--variant", a->variant, "present | present-sym | classical");
+  gen->add_option("--variant", a->variant, "present | present-sym | classical | consistent | nonlinear");
   gen->add_option("--stretch", a->stretch, "stretch modes mu1 >= 0");
   gen->add_option("--bending", a->bending, "bending modes mu2 >= 1");
   gen->add_option("--loads", a->loads, "load terms: comma-separated T, Ra, Rn, or all, none");

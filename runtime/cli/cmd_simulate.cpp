@@ -182,7 +182,7 @@ Runner add_simulate_command(CLI::App& app) {
   auto a = std::make_shared<SimulateArgs>();
   auto* sim = app.add_subcommand("simulate", "integrate a scene; writes DIR/history.csv and DIR/summary.json");
   sim->add_option("scene", a->scene, "scene file (TOML)")->required();
-  sim->add_option("--method", a->method, "present | present-sym | classical | fe");
+  sim->add_option("--method", a->method, "present | present-sym | classical | consistent | nonlinear | fe");
   sim->add_option("--stretch", a->stretch, "stretch modes (overrides the scene)");
   sim->add_option("--bending", a->bending, "bending modes (overrides the scene)");
   sim->add_option("--stretch-treatment", a->stretch_treatment, "dynamic | quasi-static (condensed stretch modes)");

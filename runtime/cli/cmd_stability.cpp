@@ -224,7 +224,7 @@ Runner add_stability_command(CLI::App& app) {
                                 "DIR/boundary.csv and charts");
   auto opt = [&](const std::string& name, auto& var, const std::string& help) { a->given[name] = st->add_option(name, var, help); };
   opt("--load", a->load, "torque | axial | lateral (Figs. 11, 12, 13)");
-  opt("--method", a->method, "present | present-sym | classical | fe (default present)");
+  opt("--method", a->method, "present | present-sym | classical | consistent | nonlinear | fe (default present)");
   opt("--stretch", a->stretch, "stretch modes (default 2)");
   opt("--bending", a->bending, "bending modes (default 3)");
   opt("--grid", a->grid, "grid points on each axis (default 16)");

@@ -93,6 +93,13 @@ double parameter_value(const fk_param_info& param, const ModeFamily& modes, cons
       const auto& f = param.factors[0];
       return modes.value(f.field, f.mode, f.derivative, location_value(param.location, in), in.L);
     }
+    case FK_PARAM_NODE_VALUE: {
+      if (param.n_factors != 1) throw std::invalid_argument("node value '" + name + "' must have one factor");
+      if (!(param.node >= 0 && param.node <= 1))
+        throw std::invalid_argument("node value '" + name + "' lies outside [0, 1] of its location");
+      const auto& f = param.factors[0];
+      return modes.value(f.field, f.mode, f.derivative, param.node * location_value(param.location, in), in.L);
+    }
     case FK_PARAM_INTEGRAL: {
       const double upper = location_value(param.location, in);
       if (upper == 0) return 0.0;

@@ -1,5 +1,6 @@
 #include "flexkane/modes.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <mutex>
 #include <numbers>
@@ -70,6 +71,9 @@ std::vector<std::pair<double, double>> deformed_shape(const ModeFamily& family, 
                                                       const std::vector<double>& y, double L, int points) {
   const int n = info.n, ns = info.n_stretch, nb = info.n_bending;
   const bool coupled = std::string(info.variant) != "classical";
+  // The foreshortening law: Eq. 10's u2'^2/2, or the nonlinear model's exact 1 - sqrt(1 - u2'^2).
+  const bool exact = std::string(info.variant) == "nonlinear";
+  auto law = [exact](double w) { return exact ? 1 - std::sqrt(std::max(0.0, 1 - w * w)) : 0.5 * w * w; };
   const double theta = y[n - 1], c = std::cos(theta), s = std::sin(theta);
   std::vector<std::pair<double, double>> out;
   double shortening = 0, prev_slope2 = 0, prev_x = 0;
@@ -81,11 +85,11 @@ std::vector<std::pair<double, double>> deformed_shape(const ModeFamily& family, 
       du2 += family.value(2, i + 1, 1, x, L) * y[ns + i];
     }
     for (int i = 0; i < ns; ++i) stretch += family.value(1, i + 1, 0, x, L) * y[i];
-    // int_0^x (u2')^2 by the trapezoid rule along the stations.
-    if (k > 0) shortening += 0.5 * (prev_slope2 + du2 * du2) * (x - prev_x);
-    prev_slope2 = du2 * du2;
+    // int_0^x f(u2') by the trapezoid rule along the stations.
+    if (k > 0) shortening += 0.5 * (prev_slope2 + law(du2)) * (x - prev_x);
+    prev_slope2 = law(du2);
     prev_x = x;
-    const double u1 = stretch - (coupled ? 0.5 * shortening : 0.0);
+    const double u1 = stretch - (coupled ? shortening : 0.0);
     const double a = x + u1;
     out.emplace_back(y[n - 3] + a * c - u2 * s, y[n - 2] + a * s + u2 * c);
   }

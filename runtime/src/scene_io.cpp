@@ -346,8 +346,9 @@ void validate_scene(const Scene& s) {
     o << v;
     return o.str();
   };
-  if (s.method != "present" && s.method != "present-sym" && s.method != "classical" && s.method != "fe")
-    bad("model.method", "'" + s.method + "'; expected present, present-sym, classical or fe");
+  if (s.method != "present" && s.method != "present-sym" && s.method != "classical" && s.method != "consistent" &&
+      s.method != "nonlinear" && s.method != "fe")
+    bad("model.method", "'" + s.method + "'; expected present, present-sym, classical, consistent, nonlinear or fe");
   if (s.stretch_treatment != "dynamic" && s.stretch_treatment != "quasi-static")
     bad("model.stretch_treatment", "'" + s.stretch_treatment + "'; expected dynamic or quasi-static");
   if (s.stretch_treatment == "quasi-static" && s.stretch == 0)

@@ -35,7 +35,8 @@ KernelRequest kernel_request(const Scene& scene, bool minimal_loads) {
 namespace {
 
 void require_modal_method(const Scene& scene) {
-  if (scene.method != "present" && scene.method != "present-sym" && scene.method != "classical")
+  if (scene.method != "present" && scene.method != "present-sym" && scene.method != "classical" &&
+      scene.method != "consistent" && scene.method != "nonlinear")
     throw std::invalid_argument("method '" + scene.method + "' is not a modal method");
 }
 

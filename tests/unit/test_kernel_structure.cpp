@@ -169,8 +169,12 @@ TEST_P(KernelStructure, MassAtRestIsSymmetricPositiveDefinite) {
   EXPECT_LT((M - M.transpose()).norm(), 1e-12 * M.norm()) << info.model;
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(M);
   EXPECT_GT(es.eigenvalues().minCoeff(), 0) << info.model;
-  EXPECT_EQ(info.mass_symmetric, std::string(info.variant) == "present-sym" ? 1 : 0);
-  EXPECT_EQ(info.mass_elastic_columns_constant, std::string(info.variant) == "present-sym" ? 0 : 1);
+  // Symmetric: present-sym and the field models (consistent, nonlinear: M = int rho v_r . v_s
+  // exactly); M's elastic columns are constant only for the paper's method and the classical one.
+  const std::string variant = info.variant;
+  const bool truncated_nonsymmetric = variant == "present" || variant == "classical";
+  EXPECT_EQ(info.mass_symmetric, truncated_nonsymmetric ? 0 : 1);
+  EXPECT_EQ(info.mass_elastic_columns_constant, truncated_nonsymmetric ? 1 : 0);
 
   std::vector<double> qq(n, 0.02);
   Eigen::MatrixXd Mq = Eigen::MatrixXd::Zero(n, n), Cq = Eigen::MatrixXd::Zero(n, 3);

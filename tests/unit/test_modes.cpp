@@ -125,4 +125,23 @@ TEST(ModalIntegrals, TailWeightEqualsTheDoubleIntegral) {
   EXPECT_NEAR(swapped, brute, 1e-5 * (1 + std::abs(brute)));
 }
 
+// A node value (the quadrature kernels of the consistent and nonlinear models) is its factor at
+// a fraction of the location's x: here of dR = 6 m on a 10 m beam, and of L.
+TEST(ModalIntegrals, NodeValueIsTheFactorAtAFractionOfItsLocation) {
+  fk_param_info p{};
+  p.name = "test";
+  p.kind = FK_PARAM_NODE_VALUE;
+  p.location = FK_LOCATION_FORCE;
+  p.n_factors = 1;
+  p.factors[0] = {2, 3, 1};
+  p.node = 0.25;
+  const flexkane::ParameterInputs in{1, 1, 1, 10.0, 0, 6.0};
+  CantileverModes m;
+  EXPECT_DOUBLE_EQ(flexkane::parameter_value(p, m, in), m.value(2, 3, 1, 1.5, 10.0));
+  p.location = FK_LOCATION_L;
+  EXPECT_DOUBLE_EQ(flexkane::parameter_value(p, m, in), m.value(2, 3, 1, 2.5, 10.0));
+  p.node = 1.5;  // outside the location's span
+  EXPECT_THROW(flexkane::parameter_value(p, m, in), std::invalid_argument);
+}
+
 }  // namespace

@@ -23,7 +23,9 @@ inline constexpr int kMaxModes = 40;
 enum class Variant {
   present,      // Seo & Yoo: u1 = s - 1/2 int_0^x (u2')^2, every term of degree >= 2 dropped
   present_sym,  // the same, but M_rs = int rho v_r . v_s to first order for every entry (symmetric)
-  classical     // u1 = s: the classical linear method, the paper's foil
+  classical,    // u1 = s: the classical linear method, the paper's foil
+  consistent,   // Eq. 10 kinematics, exact inertia, strain energy to degree 4 (docs/field_models.md)
+  nonlinear     // exact foreshortening, exact inertia, the FE's exact strain measures
 };
 
 struct VariantInfo {

@@ -58,7 +58,9 @@ typedef struct fk_weight_term {
 typedef enum fk_param_kind {
   FK_PARAM_PROPERTY = 0,    /* rho, EA, EI, L, dT, dR: given by the scene */
   FK_PARAM_INTEGRAL = 1,    /* int_0^upper weight(x) * prod factors(x) dx */
-  FK_PARAM_POINT_VALUE = 2  /* the single factor evaluated at the location */
+  FK_PARAM_POINT_VALUE = 2, /* the single factor evaluated at the location */
+  FK_PARAM_NODE_VALUE = 3   /* the single factor at x = node * (the location's x): a node of a
+                               quadrature rule that the kernel itself applies at run time */
 } fk_param_kind;
 
 typedef enum fk_location {
@@ -87,6 +89,7 @@ typedef struct fk_param_info {
   int n_tail_factors;
   fk_spatial_factor tail_factors[FK_MAX_FACTORS];
   int tail_power_of_x;
+  double node; /* FK_PARAM_NODE_VALUE: x / (the location's x), in [0, 1]; 0 otherwise */
 } fk_param_info;
 
 /* Structurally nonzero entries of a column-major rows x cols output. */

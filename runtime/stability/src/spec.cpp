@@ -112,8 +112,9 @@ StabilitySpec default_spec(LoadKind kind) {
 }
 
 void validate(const StabilitySpec& s) {
-  if (s.method != "present" && s.method != "present-sym" && s.method != "classical" && s.method != "fe")
-    bad("--method", "'" + s.method + "'; expected present, present-sym, classical or fe");
+  if (s.method != "present" && s.method != "present-sym" && s.method != "classical" && s.method != "consistent" &&
+      s.method != "nonlinear" && s.method != "fe")
+    bad("--method", "'" + s.method + "'; expected present, present-sym, classical, consistent, nonlinear or fe");
   if (s.method != "fe") {
     if (s.stretch < 0 || s.stretch > 40) bad("--stretch", "expected 0..40 stretch modes; got " + std::to_string(s.stretch));
     if (s.bending < 1 || s.bending > 40) bad("--bending", "expected 1..40 bending modes; got " + std::to_string(s.bending));

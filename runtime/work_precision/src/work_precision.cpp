@@ -49,9 +49,12 @@ void write_chart(const std::string& out, const std::string& name, const WorkPrec
   c.key = "top right";
   c.width = 1000;
   c.height = 650;
-  const char* colors[] = {"#000000", "#2ca02c", "#d62728", "#1f77b4"};
+  const char* colors[] = {"#000000", "#2ca02c", "#d62728", "#1f77b4", "#9467bd", "#ff7f0e"};
   int ci = 0;
-  for (const char* method : {"present", "present-sym", "classical", "fe"}) {
+  std::vector<std::string> methods{"present", "present-sym"};
+  methods.insert(methods.end(), plan.field_methods.begin(), plan.field_methods.end());
+  methods.insert(methods.end(), {"classical", "fe"});
+  for (const std::string& method : methods) {
     std::vector<WorkPoint> mine;
     for (const auto& p : points)
       if (p.method == method && p.ok && p.error_tip > 0) mine.push_back(p);
@@ -72,7 +75,7 @@ void write_chart(const std::string& out, const std::string& name, const WorkPrec
     write_file_atomic(points_csv, all.str());
     write_file_atomic(front_csv, front.str());
     if (mine.empty()) continue;
-    const std::string col = colors[ci++ % 4];
+    const std::string col = colors[ci++ % 6];
     c.series.push_back({std::string(method) + " runs", points_csv, "1:2", "points pt 7 ps 0.8 lc rgb '" + col + "'"});
     c.series.push_back({std::string(method) + " Pareto front", front_csv, "1:2", "linespoints lw 2 pt 7 lc rgb '" + col + "'"});
   }
@@ -121,12 +124,14 @@ WorkPrecisionPlan default_work_precision_plan(bool quick) {
   if (quick) {
     p.t_end_limit = 3.0;
     p.mode_sets = {{0, 1}, {1, 2}, {2, 3}};
+    p.field_mode_sets = {{2, 3}};
     p.tolerances = {1e-4, 1e-7};
     p.more_steppers = false;
     p.fe_elements = {4, 16};
     p.fe_steps = {1e-2, 2e-3};
   } else {
     p.mode_sets = {{0, 1}, {1, 1}, {1, 2}, {2, 2}, {2, 3}, {2, 4}, {3, 5}};
+    p.field_mode_sets = {{1, 2}, {2, 3}, {3, 5}};
     p.tolerances = {1e-4, 1e-6, 1e-8};
     p.fe_elements = {4, 8, 16, 32, 64};
     p.fe_steps = {1e-2, 4e-3, 1e-3};
@@ -206,6 +211,11 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
       }
       if (ns > 0)
         for (double tol : plan.quasi_static_tolerances) modal(method, ns, nb, "rkf45", tol, "quasi-static");
+    }
+  for (const std::string& method : plan.field_methods)
+    for (auto [ns, nb] : plan.field_mode_sets) {
+      for (double tol : plan.tolerances) modal(method, ns, nb, "rkf45", tol, "dynamic");
+      if (plan.more_steppers) modal(method, ns, nb, "rk8pd", 1e-8, "dynamic");
     }
   for (double tol : plan.tolerances) modal("classical", 2, 3, "rkf45", tol, "dynamic");
 

@@ -53,6 +53,9 @@ struct FieldSpec {
   int outer_order = 0, inner_order = 0, force_order = 0;
 };
 
+// consistent: Eq. 10 and the energy to degree 4; nonlinear: the exact law and measures.
+bool is_field_variant(Variant v);
+FieldSpec field_spec(const ModelSpec& id);  // throws SpecError for the truncated variants
 // Orders the kernels use for a spec (its own, or the defaults).
 int outer_order(const FieldSpec& spec);
 int inner_order(const FieldSpec& spec);

@@ -1,0 +1,113 @@
+// Cost of the field models' right-hand side (docs/field_models.md), ns per call, beside the
+// paper's method at the same mode counts, in one Google Benchmark run:
+//   build/bench/bench_field_kernels [--benchmark_repetitions=3 --benchmark_report_aggregates_only=true]
+// Names: field/<model>/n=<n>/<solve>. Every call is ModalSystem::rhs (loads from Problem 2's
+// histories, kinematics, forcing, mass matrix, its factorization and solve, checks) at a
+// plausible mid-flight state. The field models' M(q) is full and symmetric positive definite,
+// so they are measured with Cholesky and with LU; present with its structured solve. Sets other
+// than the shipped ones (4x8, 6x10, 10x20) are made on demand with the build's generator
+// (FLEXKANE_GEN_EXE), skipped with a message when that fails; FLEXKANE_BENCH_ON_DEMAND=0 leaves
+// them out.
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "flexkane/kernels.hpp"
+#include "flexkane/modal_system.hpp"
+#include "flexkane/scene_io.hpp"
+
+namespace {
+
+const flexkane::Scene& problem2() {
+  static const flexkane::Scene s =
+      flexkane::load_scene(std::string(FLEXKANE_SOURCE_DIR) + "/scenes/problem2.toml");
+  return s;
+}
+
+// A plausible mid-flight state: small elastic coordinates, rigid speeds of order one (the
+// same as bench_kernels').
+std::vector<double> state(const fk_model_info& info) {
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> U(-1, 1);
+  const int n = info.n;
+  std::vector<double> y(2 * n);
+  for (int i = 0; i < n; ++i) {
+    const double a = i < info.n_stretch ? 1e-5 : i < n - 3 ? 1e-3 : 1.0;
+    y[i] = a * U(rng);
+    y[n + i] = (i < n - 3 ? 10 * a : 1.0) * U(rng);
+  }
+  y[n - 1] = 0.9;
+  return y;
+}
+
+void BM_Rhs(benchmark::State& st, const fk_model_info* info, flexkane::MassSolve solve) {
+  flexkane::ModalSystem sys(*info, problem2(), solve);
+  auto y = state(*info);
+  std::vector<double> dy(y.size());
+  if (sys.rhs(1.0, y.data(), dy.data()) != 0) {
+    st.SkipWithError(("rhs failed at the benchmark state: " + sys.failure().reason).c_str());
+    return;
+  }
+  double t = 1.0;
+  for (auto _ : st) {
+    sys.rhs(t, y.data(), dy.data());
+    benchmark::DoNotOptimize(dy.data());
+    benchmark::ClobberMemory();
+    t += 1e-9;
+  }
+}
+
+const fk_model_info* set_for(flexkane::Variant variant, int n1, int n2) {
+  const flexkane::KernelRequest r{.variant = variant, .n_stretch = n1, .n_bending = n2, .loads = {}};  // every load term
+  flexkane::KernelOptions o;
+  const char* env = std::getenv("FLEXKANE_BENCH_ON_DEMAND");
+  o.allow_on_demand = !(env && std::string(env) == "0");
+#ifdef FLEXKANE_GEN_EXE
+  o.generator = {FLEXKANE_GEN_EXE};
+#endif
+  o.log = [](const std::string& m) { std::fprintf(stderr, "[on demand] %s\n", m.c_str()); };
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    const fk_model_info* info = &flexkane::find_kernel(r, o);
+    std::fprintf(stderr, "[kernels] %s ready in %.1f s\n", r.describe().c_str(),
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    return info;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "[kernels] skipping %s: %s\n", r.describe().c_str(), e.what());
+    return nullptr;
+  }
+}
+
+void register_all() {
+  const std::pair<int, int> sizes[] = {{0, 1}, {2, 3}, {3, 5}, {4, 8}, {6, 10}, {10, 20}};
+  for (auto [n1, n2] : sizes) {
+    for (flexkane::Variant v : {flexkane::Variant::present, flexkane::Variant::consistent}) {
+      const fk_model_info* info = set_for(v, n1, n2);
+      if (!info) continue;
+      const std::string base = std::string("field/") + info->model + "/n=" + std::to_string(info->n) + "/";
+      if (v == flexkane::Variant::present) {
+        benchmark::RegisterBenchmark((base + "structured").c_str(), BM_Rhs, info, flexkane::MassSolve::structured);
+      } else {
+        benchmark::RegisterBenchmark((base + "cholesky").c_str(), BM_Rhs, info, flexkane::MassSolve::cholesky);
+        benchmark::RegisterBenchmark((base + "lu").c_str(), BM_Rhs, info, flexkane::MassSolve::lu);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  register_all();
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

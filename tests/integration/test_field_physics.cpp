@@ -1,0 +1,100 @@
+// Whole runs of the field models (consistent, nonlinear; docs/field_models.md) against physics:
+// the rigid limit, and exact conservation of energy and both momenta once the loads end.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "flexkane/scene_io.hpp"
+#include "flexkane/simulate.hpp"
+
+namespace {
+
+using flexkane::RunResult;
+using flexkane::Scene;
+
+Scene scene(const std::string& name) { return flexkane::load_scene(std::string(FLEXKANE_SOURCE_DIR) + "/scenes/" + name); }
+
+const std::vector<std::string> kMethods = {"consistent"};
+
+class FieldPhysics : public ::testing::TestWithParam<std::string> {};
+
+// reference-values.md "Rigid limit": under a pure torque a free beam turns about its centre of
+// mass, theta'' = T / (m L^2 / 12), and the centre does not move; made stiff (EI = 1e8, 1e9 N m^2)
+// the deviation scales like the static deflection T L^2 / EI (one bending mode, as for present).
+TEST_P(FieldPhysics, RigidLimitUnderTorque) {
+  const double T = 10.0, m = 10.0, I = m * 100.0 / 12.0, L = 10.0;
+  auto deviation = [&](double EI) {
+    Scene s;
+    s.file = "stiff_beam";
+    s.beam = {1.0, 1e10, EI, L};
+    s.method = GetParam();
+    s.stretch = 0;
+    s.bending = 1;
+    flexkane::Load l;
+    l.name = "torque";
+    l.kind = flexkane::Load::Kind::torque;
+    l.history.kind = flexkane::TimeHistory::Kind::constant;
+    l.history.amplitude = T;
+    s.loads = {l};
+    s.output = {2.0, 0.01};
+    s.integrator.rtol = 1e-10;
+    s.integrator.atol = 1e-12;
+    const RunResult r = flexkane::simulate_modal(s);
+    EXPECT_TRUE(r.ok) << r.reason;
+    double dev_theta = 0, dev_pos = 0;
+    for (const auto& row : r.history.rows) {
+      const double t = row[0], theta = 0.5 * T / I * t * t;
+      dev_theta = std::max(dev_theta, std::abs(row[3] - theta));
+      dev_pos = std::max(dev_pos, std::hypot(row[1] - (5.0 - 5.0 * std::cos(row[3])), row[2] + 5.0 * std::sin(row[3])));
+    }
+    return std::make_pair(dev_theta, dev_pos);
+  };
+  const auto [th8, pos8] = deviation(1e8);
+  const auto [th9, pos9] = deviation(1e9);
+  EXPECT_LT(pos8, T * L * L / 1e8);
+  EXPECT_LT(th8, T * L / 1e8);
+  EXPECT_LT(pos9, pos8 / 5);
+  EXPECT_LT(th9, th8 / 5);
+}
+
+// Torque-free flight after the loads end (Problem 2 at the paper's load, tip 3.3 m, t > t_f =
+// 5 s): the field models are Lagrange's equations of the energies the outputs report, so energy,
+// linear momentum (frame N) and angular momentum about O* are constant to the integrator's
+// tolerance, not to a truncation (present drifts 0.5 %, 0.9 % and 0.2 % there): the drift is
+// below 1e-5 of each quantity at rtol 1e-8 and falls at least tenfold from rtol 1e-6 to 1e-8.
+TEST_P(FieldPhysics, EnergyAndMomentaAreConservedAfterTheLoadsEnd) {
+  auto drift = [&](double rtol) {
+    Scene s = scene("problem2.toml");
+    s.method = GetParam();
+    s.output.t_end = 8.0;
+    s.integrator.rtol = rtol;
+    s.integrator.atol = rtol / 100;
+    const RunResult r = flexkane::simulate_modal(s);
+    EXPECT_TRUE(r.ok) << r.reason;
+    std::vector<double> d(4, 0.0), ref(4, 0.0);
+    bool first = true;
+    const std::size_t c0 = r.history.column("momentum_n1");
+    for (const auto& row : r.history.rows) {
+      if (row[0] < 5.0) continue;
+      const double v[4] = {row[c0], row[c0 + 1], row[c0 + 2], row[c0 + 3] + row[c0 + 4]};
+      for (int i = 0; i < 4; ++i) {
+        if (first) ref[i] = v[i];
+        d[i] = std::max(d[i], std::abs(v[i] - ref[i]) / std::max(1.0, std::abs(ref[i])));
+      }
+      first = false;
+    }
+    return d;
+  };
+  const auto loose = drift(1e-6), tight = drift(1e-8);
+  const char* names[] = {"linear momentum n1", "linear momentum n2", "angular momentum", "energy"};
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_LT(tight[i], 1e-5) << names[i];
+    EXPECT_GT(loose[i], 10 * tight[i]) << names[i] << ": drift " << loose[i] << " at rtol 1e-6, " << tight[i]
+                                        << " at 1e-8";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(FieldModels, FieldPhysics, ::testing::ValuesIn(kMethods),
+                         [](const auto& info) { return info.param; });
+
+}  // namespace

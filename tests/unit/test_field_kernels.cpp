@@ -1,0 +1,466 @@
+// The field models' emitted kernels (consistent, nonlinear; docs/field_models.md), each checked
+// against another side: GiNaC's own evaluation of the derived densities (assembled here by the
+// same rules, and by rules of twice the order: the quadrature is converged), the kinetic and
+// strain energies of the outputs kernel (M is the Hessian of T, the elastic forces are -dU/dq,
+// free motion keeps E, P and H constant, loads deliver their power), the rigid limit, and the
+// linearization of the paper's method (the models agree with it to first order).
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <random>
+
+#include "flexkane/generator/field_model.hpp"
+#include "flexkane/kernels.hpp"
+#include "flexkane/modal_integrals.hpp"
+#include "flexkane/modes.hpp"
+
+namespace fg = flexkane::gen;
+using flexkane::CantileverModes;
+using flexkane::ParameterInputs;
+using GiNaC::ex;
+using GiNaC::ex_to;
+using GiNaC::numeric;
+
+namespace {
+
+// The field sets shipped (the nonlinear ones join when they are shipped).
+const std::vector<std::string> kSets = {"consistent_2x3", "consistent_3x5"};
+
+// Problem 2's beam (Table 1), the torque at 3 m and the force at 6 m so that every term acts.
+const ParameterInputs kBeam{1.0, 1e4, 500.0, 10.0, 3.0, 6.0};
+
+struct Bound {
+  const fk_model_info* info = nullptr;
+  std::vector<double> c;
+  int n = 0;
+  Bound(const std::string& model, const ParameterInputs& in) {
+    info = flexkane::find_shipped_kernel(model);
+    if (!info) return;
+    n = info->n;
+    const auto p = flexkane::parameter_values(*info, CantileverModes(), in);
+    c.assign(static_cast<std::size_t>(std::max(1, info->n_constants)), 0.0);
+    info->constants(p.data(), c.data());
+  }
+  Eigen::MatrixXd mass(const std::vector<double>& q) const {
+    Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n, n);
+    EXPECT_EQ(info->mass(q.data(), c.data(), M.data()), FK_OK);
+    return M;
+  }
+  Eigen::VectorXd forcing(const std::vector<double>& q, const std::vector<double>& u,
+                          const std::vector<double>& loads) const {
+    Eigen::VectorXd f = Eigen::VectorXd::Zero(n);
+    EXPECT_EQ(info->forcing(0.0, q.data(), u.data(), loads.data(), c.data(), f.data()), FK_OK);
+    return f;
+  }
+  std::vector<double> outputs(const std::vector<double>& q, const std::vector<double>& u) const {
+    std::vector<double> o(FK_N_OUTPUTS, 0.0);
+    EXPECT_EQ(info->outputs(q.data(), u.data(), c.data(), o.data()), FK_OK);
+    return o;
+  }
+  std::vector<double> qdot(const std::vector<double>& q, const std::vector<double>& u) const {
+    std::vector<double> d(n, 0.0);
+    info->kinematics(q.data(), u.data(), d.data());
+    return d;
+  }
+  int loads() const { return info->n_loads; }
+};
+
+// A state of large deflection: tip deflection about `tip` m (Problem 2 reaches 3.3 m), some
+// stretch, rigid motion and elastic rates; seeded.
+struct State {
+  std::vector<double> q, u;
+};
+State random_state(const Bound& b, std::mt19937& rng, double tip) {
+  std::uniform_real_distribution<double> U(-1, 1);
+  const int n = b.n, m = b.info->n_stretch, nb = b.info->n_bending;
+  State s{std::vector<double>(n), std::vector<double>(n)};
+  for (int i = 0; i < m; ++i) s.q[i] = 1e-3 * U(rng) / (i + 1);
+  for (int k = 0; k < nb; ++k) s.q[m + k] = tip / 2 * U(rng) / std::pow(k + 1, 2);
+  s.q[n - 3] = 5 * U(rng);
+  s.q[n - 2] = 5 * U(rng);
+  s.q[n - 1] = 3 * U(rng);
+  for (int i = 0; i < n; ++i) s.u[i] = U(rng) * (i < m ? 0.01 : 1.0);
+  return s;
+}
+
+double rel(double a, double b, double scale) { return std::abs(a - b) / scale; }
+
+class FieldKernels : public ::testing::TestWithParam<std::string> {};
+
+// M(q) = int rho v_r . v_s by a rule with positive weights: symmetric and positive definite at
+// every state, also far from q = 0 (SPEC: the consistent model).
+TEST_P(FieldKernels, MassIsSymmetricPositiveDefiniteAtRandomStates) {
+  const Bound b(GetParam(), kBeam);
+  ASSERT_NE(b.info, nullptr) << GetParam();
+  EXPECT_EQ(b.info->mass_symmetric, 1);
+  std::mt19937 rng(11u);
+  for (int trial = 0; trial < 20; ++trial) {
+    const State s = random_state(b, rng, 4.0);
+    const Eigen::MatrixXd M = b.mass(s.q);
+    EXPECT_EQ((M - M.transpose()).norm(), 0.0) << "trial " << trial << " seed 11";
+    Eigen::LLT<Eigen::MatrixXd> llt(M);
+    EXPECT_EQ(llt.info(), Eigen::Success) << "trial " << trial << " seed 11";
+    EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M).eigenvalues().minCoeff(), 0.0);
+  }
+}
+
+// M_rs = d^2 T / du_r du_s, T the outputs kernel's kinetic energy (computed from the velocity
+// field, not from M): central second differences (T is quadratic in u: exact up to rounding).
+TEST_P(FieldKernels, MassIsTheHessianOfTheKineticEnergy) {
+  const Bound b(GetParam(), kBeam);
+  ASSERT_NE(b.info, nullptr);
+  std::mt19937 rng(12u);
+  const State s = random_state(b, rng, 3.0);
+  const Eigen::MatrixXd M = b.mass(s.q);
+  const double h = 0.1, scale = M.cwiseAbs().maxCoeff();
+  for (int r = 0; r < b.n; ++r)
+    for (int c = 0; c < b.n; ++c) {
+      auto T = [&](double dr, double dc) {
+        std::vector<double> u = s.u;
+        u[r] += dr;
+        u[c] += dc;
+        return b.outputs(s.q, u)[FK_OUTPUT_KINETIC_ENERGY];
+      };
+      const double d2 = (T(h, h) - T(h, -h) - T(-h, h) + T(-h, -h)) / (4 * h * h);
+      EXPECT_LT(rel(d2, M(r, c), scale), 1e-11) << "M(" << r << "," << c << ") seed 12";
+    }
+}
+
+// At rest speeds and without loads the forcing is the elastic force: f_r = -dU/dq_r for the
+// elastic coordinates (U the outputs kernel's strain energy), and nothing in the rigid rows.
+TEST_P(FieldKernels, ElasticForcesAreMinusTheStrainEnergyGradient) {
+  const Bound b(GetParam(), kBeam);
+  ASSERT_NE(b.info, nullptr);
+  std::mt19937 rng(13u);
+  const std::vector<double> none(std::max(1, b.loads()), 0.0);
+  for (int trial = 0; trial < 3; ++trial) {
+    State s = random_state(b, rng, 3.0);
+    std::fill(s.u.begin(), s.u.end(), 0.0);
+    const Eigen::VectorXd f = b.forcing(s.q, s.u, none);
+    for (int r = 0; r < b.n; ++r) {
+      if (r >= b.n - 3) {
+        EXPECT_EQ(f[r], 0.0) << "rigid row " << r;
+        continue;
+      }
+      // Fourth-order central difference; the step is relative to the coordinate's scale.
+      const double h = 1e-4 * (r < b.info->n_stretch ? 1e-3 : 1.0);
+      auto U = [&](double d) {
+        std::vector<double> q = s.q;
+        q[r] += d;
+        return b.outputs(q, s.u)[FK_OUTPUT_STRAIN_ENERGY];
+      };
+      const double g = (-U(2 * h) + 8 * U(h) - 8 * U(-h) + U(-2 * h)) / (12 * h);
+      EXPECT_LT(rel(-g, f[r], f.cwiseAbs().maxCoeff()), 1e-7) << "coordinate " << r << " trial " << trial;
+    }
+  }
+}
+
+// Without loads, dE/dt = 0, dP/dt = 0 and dH/dt = 0 at every state, E = T + U, P and H the
+// linear and angular momentum (about O*) as the outputs kernel computes them: the equations are
+// Lagrange's for the discrete energies, so the conservation holds at each state, not only on
+// average. d/dt = (d/dq) qdot + (d/du) udot with udot = M^-1 f, by central differences.
+TEST_P(FieldKernels, FreeMotionConservesEnergyAndMomentaAtEveryState) {
+  const Bound b(GetParam(), kBeam);
+  ASSERT_NE(b.info, nullptr);
+  std::mt19937 rng(14u);
+  const std::vector<double> none(std::max(1, b.loads()), 0.0);
+  for (int trial = 0; trial < 5; ++trial) {
+    const State s = random_state(b, rng, 3.0);
+    const Eigen::VectorXd ud = b.mass(s.q).llt().solve(b.forcing(s.q, s.u, none));
+    const std::vector<double> qd = b.qdot(s.q, s.u);
+    auto rate = [&](int which) {
+      // Fourth-order central difference: truncation O(h^4), rounding eps |E| / h.
+      const double h = 1e-4;
+      auto at = [&](double e) {
+        std::vector<double> q = s.q, u = s.u;
+        for (int i = 0; i < b.n; ++i) {
+          q[i] += e * qd[i];
+          u[i] += e * ud[i];
+        }
+        const auto o = b.outputs(q, u);
+        return which < 0 ? o[FK_OUTPUT_KINETIC_ENERGY] + o[FK_OUTPUT_STRAIN_ENERGY] : o[which];
+      };
+      return (-at(2 * h) + 8 * at(h) - 8 * at(-h) + at(-2 * h)) / (12 * h);
+    };
+    // Scales: the power of the elastic forces, |u . f|; the momenta's rates of their parts.
+    const Eigen::Map<const Eigen::VectorXd> u(s.u.data(), b.n);
+    const double power = std::abs(u.dot(b.forcing(s.q, s.u, none))) + 1;
+    EXPECT_LT(std::abs(rate(-1)) / power, 1e-8) << "dE/dt, trial " << trial << " seed 14";
+    const double mass = kBeam.rho * kBeam.L;
+    const double force_scale = mass * ud.cwiseAbs().maxCoeff() + 1;
+    EXPECT_LT(std::abs(rate(FK_OUTPUT_MOMENTUM_N1)) / force_scale, 1e-8) << "dP1/dt, trial " << trial;
+    EXPECT_LT(std::abs(rate(FK_OUTPUT_MOMENTUM_N2)) / force_scale, 1e-8) << "dP2/dt, trial " << trial;
+    EXPECT_LT(std::abs(rate(FK_OUTPUT_ANGULAR_MOMENTUM)) / (force_scale * kBeam.L * 3), 1e-8) << "dH/dt, trial " << trial;
+  }
+}
+
+// The loads' generalized forces deliver their power: u . (f(loads) - f(0)) = T (w3 + d psi/dt)
+// + R . v_Q, with psi the section's angle at dT and v_Q the velocity of the force's point, both
+// from the field here (mode functions, the foreshortening integral by a 200-point rule) and
+// differentiated numerically along the motion. The consistent model's torque acts through the
+// angle to degree 4, so a small deflection is used (the gap is O(q^4)).
+TEST_P(FieldKernels, LoadsDeliverTheirPower) {
+  const Bound b(GetParam(), kBeam);
+  ASSERT_NE(b.info, nullptr);
+  ASSERT_EQ(b.loads(), 5);  // T, Ra1, Ra2, Rn1, Rn2
+  const bool exact = b.info->variant == std::string("nonlinear");
+  const CantileverModes modes;
+  const int n = b.n, m = b.info->n_stretch, nb = b.info->n_bending;
+  const double L = kBeam.L;
+  auto field = [&](const std::vector<double>& q, int fld, int der, double x) {
+    double v = 0;
+    const int first = fld == 1 ? 0 : m, count = fld == 1 ? m : nb;
+    for (int i = 0; i < count; ++i) v += modes.value(fld, i + 1, der, x, L) * q[first + i];
+    return v;
+  };
+  auto f_law = [&](double w) { return exact ? 1 - std::sqrt(1 - w * w) : w * w / 2; };
+  auto section_angle = [&](const std::vector<double>& q) {
+    const double w = field(q, 2, 1, kBeam.dT);
+    return std::atan2(w, 1 + field(q, 1, 1, kBeam.dT) - f_law(w)) + q[n - 1];
+  };
+  auto force_point = [&](const std::vector<double>& q) {
+    double F = 0;
+    const int N = 200;
+    for (int i = 0; i < N; ++i) F += f_law(field(q, 2, 1, (i + 0.5) * kBeam.dR / N)) * kBeam.dR / N;
+    const double a1 = kBeam.dR + field(q, 1, 0, kBeam.dR) - F, a2 = field(q, 2, 0, kBeam.dR);
+    const double th = q[n - 1];
+    return std::pair{q[n - 3] + a1 * std::cos(th) - a2 * std::sin(th), q[n - 2] + a1 * std::sin(th) + a2 * std::cos(th)};
+  };
+  std::mt19937 rng(15u);
+  for (int trial = 0; trial < 3; ++trial) {
+    const State s = random_state(b, rng, exact ? 2.0 : 0.05);
+    const std::vector<double> none(5, 0.0), loads = {7.0, 2.0, -3.0, 1.5, 4.0};
+    const Eigen::VectorXd df = b.forcing(s.q, s.u, loads) - b.forcing(s.q, s.u, none);
+    const Eigen::Map<const Eigen::VectorXd> u(s.u.data(), n);
+    const std::vector<double> qd = b.qdot(s.q, s.u);
+    const double h = 1e-6;
+    auto along = [&](double e) {
+      std::vector<double> q = s.q;
+      for (int i = 0; i < n; ++i) q[i] += e * qd[i];
+      return q;
+    };
+    const double psi_rate = (section_angle(along(h)) - section_angle(along(-h))) / (2 * h);
+    const auto [xp, yp] = force_point(along(h));
+    const auto [xm, ym] = force_point(along(-h));
+    const double vx = (xp - xm) / (2 * h), vy = (yp - ym) / (2 * h);
+    // The force: Ra along a1, a2 (the root's frame), Rn along n1, n2.
+    const double th = s.q[n - 1], c = std::cos(th), sn = std::sin(th);
+    const double Rx = loads[1] * c - loads[2] * sn + loads[3], Ry = loads[1] * sn + loads[2] * c + loads[4];
+    const double expected = loads[0] * psi_rate + Rx * vx + Ry * vy;
+    EXPECT_NEAR(u.dot(df), expected, (exact ? 1e-7 : 1e-5) * (std::abs(expected) + 1))
+        << "trial " << trial << " seed 15";
+  }
+}
+
+// The rigid limit: at q = 0 the rigid block of M is the rigid beam's (rho L, rho L^2/2, rho L^3/3),
+// and a rigid motion (q = 0, elastic rates 0, spin w3) feels only the centrifugal force
+// rho L w3^2 L/2 along a1 in the v1 row (f_v1 = int rho w3^2 x) and nothing in v2, w3.
+TEST_P(FieldKernels, RigidLimit) {
+  const Bound b(GetParam(), kBeam);
+  ASSERT_NE(b.info, nullptr);
+  const int n = b.n;
+  const std::vector<double> q(n, 0.0);
+  const Eigen::MatrixXd M = b.mass(q);
+  const double rho = kBeam.rho, L = kBeam.L;
+  Eigen::Matrix3d rigid;
+  rigid << rho * L, 0, 0, 0, rho * L, rho * L * L / 2, 0, rho * L * L / 2, rho * L * L * L / 3;
+  EXPECT_LT((M.bottomRightCorner(3, 3) - rigid).norm(), 1e-12 * rigid.norm());
+  std::vector<double> u(n, 0.0);
+  u[n - 1] = 0.7;
+  u[n - 3] = 0.3;
+  const Eigen::VectorXd f = b.forcing(q, u, std::vector<double>(5, 0.0));
+  EXPECT_NEAR(f[n - 3], rho * 0.49 * L * L / 2, 1e-12 * rho * L * L);
+  EXPECT_NEAR(f[n - 2], -rho * L * 0.7 * 0.3, 1e-12 * rho * L);  // -w3 v1 int rho: Coriolis of the frame
+  EXPECT_NEAR(f[n - 1], -rho * L * L / 2 * 0.7 * 0.3, 1e-12 * rho * L * L);
+}
+
+// To first order the field models are the paper's method: the linearization of M and f about
+// q = 0, at rest and about a steady spin with a drift (v1, v2, w3 not small), equals present's
+// (same modes). df/dq and df/du by the kernels' Jacobians; present's are exact, the field
+// models' central differences, so the comparison is at 1e-6 of the largest entry.
+TEST_P(FieldKernels, LinearizationEqualsThePresentMethods) {
+  std::string present = GetParam();
+  present.replace(0, present.find('_'), "present");
+  const Bound b(GetParam(), kBeam), p(present, kBeam);
+  ASSERT_NE(b.info, nullptr);
+  ASSERT_NE(p.info, nullptr) << present;
+  const int n = b.n;
+  const std::vector<double> q(n, 0.0), loads(5, 0.0);
+  EXPECT_LT((b.mass(q) - p.mass(q)).norm(), 1e-11 * p.mass(q).norm());
+  for (double spin : {0.0, 0.8, 3.0}) {
+    std::vector<double> u(n, 0.0);
+    u[n - 3] = 0.4;
+    u[n - 2] = -0.2;
+    u[n - 1] = spin;
+    Eigen::MatrixXd Jb = Eigen::MatrixXd::Zero(n, 2 * n), Jp = Jb;
+    ASSERT_EQ(b.info->forcing_jacobian(0, q.data(), u.data(), loads.data(), b.c.data(), Jb.data()), FK_OK);
+    ASSERT_EQ(p.info->forcing_jacobian(0, q.data(), u.data(), loads.data(), p.c.data(), Jp.data()), FK_OK);
+    EXPECT_LT((Jb - Jp).cwiseAbs().maxCoeff(), 1e-6 * Jp.cwiseAbs().maxCoeff()) << "spin " << spin;
+    EXPECT_LT((b.forcing(q, u, loads) - p.forcing(q, u, loads)).norm(), 1e-10 * (1 + p.forcing(q, u, loads).norm()));
+    // And so the frequencies of the elastic block (K = -df/dq) agree.
+    const int e = n - 3;
+    auto freqs = [&](const Bound& k, const Eigen::MatrixXd& J) {
+      const Eigen::MatrixXd K = -J.topLeftCorner(e, e), M = k.mass(q).topLeftCorner(e, e);
+      Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (K + K.transpose()), M);
+      return Eigen::VectorXd(es.eigenvalues());
+    };
+    const Eigen::VectorXd wb = freqs(b, Jb), wp = freqs(p, Jp);
+    for (int i = 0; i < e; ++i) EXPECT_NEAR(wb[i] / wp[i], 1.0, 1e-6) << "spin " << spin << " mode " << i;
+  }
+}
+
+// ---------------------------------------------------------------- GiNaC's evaluation
+
+// M, f and the outputs assembled here from the derivation's densities, each evaluated by GiNaC
+// (subs and evalf) at the nodes of the rules of `spec` (the kernel's own orders, or others):
+// an implementation of the quadrature independent of the emitted code.
+struct Assembled {
+  Eigen::MatrixXd M;
+  Eigen::VectorXd f;
+  double kinetic = 0, strain = 0;
+};
+Assembled ginac_assembly(const fg::FieldSpec& spec, const ParameterInputs& in, const std::vector<double>& q,
+                         const std::vector<double>& u, const std::vector<double>& loads) {
+  const fg::FieldDerivation d(spec);
+  const CantileverModes modes;
+  const int n = d.n(), m = spec.n_stretch, nb = spec.n_bending;
+  const double L = in.L;
+  auto eval = [](const ex& e, const GiNaC::exmap& map) {
+    return ex_to<numeric>(GiNaC::evalf(e.subs(map))).to_double();
+  };
+  GiNaC::exmap common{{d.rho, in.rho}, {d.EA, in.EA}, {d.EI, in.EI}, {d.L, L}, {d.dT, in.dT}, {d.dR, in.dR},
+                      {d.theta, q[n - 1]}, {d.xs, q[n - 3]}, {d.ys, q[n - 2]}};
+  for (int i = 0; i < n; ++i) {
+    common[d.coordinates[i]] = q[i];
+    common[d.speeds[i]] = u[i];
+  }
+  for (std::size_t i = 0; i < d.loads.size(); ++i) common[d.loads[i]] = loads[i];
+  // Field values and auxiliary symbols of a point p at x.
+  auto point_map = [&](const fg::PointSymbols& p, double x, double F, const std::vector<double>& Fk, double G) {
+    GiNaC::exmap map = common;
+    double s = 0, s1 = 0, s2 = 0, u2 = 0, w = 0, w2 = 0, sd = 0, u2d = 0, wd = 0, Fd = 0;
+    map[p.x] = x;
+    for (int i = 0; i < m; ++i)
+      for (int der = 0; der < 3; ++der) map[p.phi1[der][i]] = modes.value(1, i + 1, der, x, L);
+    for (int k = 0; k < nb; ++k)
+      for (int der = 0; der < 3; ++der) map[p.phi2[der][k]] = modes.value(2, k + 1, der, x, L);
+    for (int i = 0; i < m; ++i) {
+      s += modes.value(1, i + 1, 0, x, L) * q[i];
+      s1 += modes.value(1, i + 1, 1, x, L) * q[i];
+      s2 += modes.value(1, i + 1, 2, x, L) * q[i];
+      sd += modes.value(1, i + 1, 0, x, L) * u[i];
+    }
+    for (int k = 0; k < nb; ++k) {
+      u2 += modes.value(2, k + 1, 0, x, L) * q[m + k];
+      w += modes.value(2, k + 1, 1, x, L) * q[m + k];
+      w2 += modes.value(2, k + 1, 2, x, L) * q[m + k];
+      u2d += modes.value(2, k + 1, 0, x, L) * u[m + k];
+      wd += modes.value(2, k + 1, 1, x, L) * u[m + k];
+      Fd += Fk[k] * u[m + k];
+    }
+    const std::pair<const GiNaC::symbol*, double> vals[] = {{&p.s, s},   {&p.s1, s1}, {&p.s2, s2}, {&p.u2, u2},
+                                                            {&p.w, w},   {&p.w2, w2}, {&p.sd, sd}, {&p.u2d, u2d},
+                                                            {&p.wd, wd}, {&p.F, F},   {&p.Fd, Fd}, {&p.G, G}};
+    for (const auto& [sym, v] : vals) map[*sym] = v;
+    for (int k = 0; k < nb; ++k) map[p.Fk[k]] = Fk[k];
+    for (const auto& [sym, v] : d.auxiliary_values(p)) map[sym] = GiNaC::evalf(v.subs(map));
+    return map;
+  };
+  // The nested integrals over [a, b] by an order-`order` rule, added to F, Fk, G.
+  auto nested = [&](double a, double b, int order, double& F, std::vector<double>& Fk, double& G) {
+    const fg::GaussRule& r = fg::gauss_legendre(order);
+    for (int i = 0; i < order; ++i) {
+      const double x = a + (b - a) * r.node[i], wgt = r.weight[i] * (b - a);
+      const GiNaC::exmap map = point_map(d.node, x, 0, std::vector<double>(nb, 0.0), 0);
+      F += wgt * eval(d.foreshortening, map);
+      const double slope = eval(d.foreshortening_slope, map);
+      for (int k = 0; k < nb; ++k) Fk[k] += wgt * slope * modes.value(2, k + 1, 1, x, L);
+      G += wgt * eval(d.foreshortening_rate, map);
+    }
+  };
+  Assembled out;
+  out.M = Eigen::MatrixXd::Zero(n, n);
+  out.f = Eigen::VectorXd::Zero(n);
+  const int No = fg::outer_order(spec), Ni = fg::inner_order(spec);
+  const fg::GaussRule& outer = fg::gauss_legendre(No);
+  double F = 0, G = 0;
+  std::vector<double> Fk(nb, 0.0);
+  for (int g = 0; g < No; ++g) {
+    nested(L * (g == 0 ? 0.0 : outer.node[g - 1]), L * outer.node[g], Ni, F, Fk, G);
+    const double x = L * outer.node[g], W = L * outer.weight[g];
+    GiNaC::exmap map = point_map(d.node, x, F, Fk, G);
+    map[d.A1] = eval(d.remainder_a1, map);
+    map[d.A2] = eval(d.remainder_a2, map);
+    const GiNaC::symbol* E[4] = {&d.E_s1, &d.E_s2, &d.E_w, &d.E_w2};
+    for (int j = 0; j < 4; ++j) map[*E[j]] = eval(d.energy_gradient[j], map);
+    for (int r = 0; r < n; ++r) {
+      for (int c = r; c < n; ++c) out.M(r, c) += W * eval(d.mass_density[r][c], map);
+      out.f[r] += W * eval(d.inertia_force_density[r] + d.elastic_force_density[r], map);
+    }
+    out.kinetic += W * eval(d.kinetic_energy_density, map);
+    out.strain += W * eval(d.strain_energy_density, map);
+  }
+  out.M.triangularView<Eigen::StrictlyLower>() = out.M.transpose().triangularView<Eigen::StrictlyLower>();
+  // Loads: the torque's section at dT, the force's point at dR (nested integrals over [0, dR]).
+  GiNaC::exmap lm = point_map(d.torque_point, in.dT, 0, std::vector<double>(nb, 0.0), 0);
+  double FR = 0, GR = 0;
+  std::vector<double> FkR(nb, 0.0);
+  if (in.dR > 0) nested(0, in.dR, fg::force_order(spec), FR, FkR, GR);
+  for (const auto& [k, v] : point_map(d.force_point, in.dR, FR, FkR, GR)) lm[k] = v;
+  for (int r = 0; r < n; ++r) out.f[r] += eval(d.active_force[r], lm);
+  return out;
+}
+
+fg::FieldSpec spec_of(const fk_model_info& info) {
+  fg::ModelSpec id;
+  id.variant = flexkane::parse_variant(info.variant);
+  id.n_stretch = info.n_stretch;
+  id.n_bending = info.n_bending;
+  return fg::field_spec(id);
+}
+
+// The emitted kernels equal GiNaC's evaluation of the same densities by the same rules (the
+// consistent model's inner integrals come from tables there and from the cumulative pass here).
+TEST(FieldKernelsVsGinac, MassForcingAndEnergiesAgree) {
+  for (const std::string model : {"consistent_2x3"}) {
+    const Bound b(model, kBeam);
+    ASSERT_NE(b.info, nullptr);
+    std::mt19937 rng(16u);
+    const State s = random_state(b, rng, 3.0);
+    const std::vector<double> loads = {7.0, 2.0, -3.0, 1.5, 4.0};
+    const Assembled a = ginac_assembly(spec_of(*b.info), kBeam, s.q, s.u, loads);
+    const Eigen::MatrixXd M = b.mass(s.q);
+    const Eigen::VectorXd f = b.forcing(s.q, s.u, loads);
+    const auto o = b.outputs(s.q, s.u);
+    EXPECT_LT((M - a.M).cwiseAbs().maxCoeff(), 1e-12 * a.M.cwiseAbs().maxCoeff()) << model;
+    EXPECT_LT((f - a.f).cwiseAbs().maxCoeff(), 1e-11 * a.f.cwiseAbs().maxCoeff()) << model;
+    EXPECT_NEAR(o[FK_OUTPUT_KINETIC_ENERGY], a.kinetic, 1e-12 * a.kinetic) << model;
+    EXPECT_NEAR(o[FK_OUTPUT_STRAIN_ENERGY], a.strain, 1e-11 * a.strain) << model;
+  }
+}
+
+// The default orders are converged: twice the outer and the inner order change the
+// accelerations M^-1 f by less than 1e-8 (relative) at a deflection of the size Problem 2 reaches.
+TEST(FieldKernelsVsGinac, QuadratureIsConverged) {
+  for (const std::string model : {"consistent_2x3"}) {
+    const Bound b(model, kBeam);
+    ASSERT_NE(b.info, nullptr);
+    fg::FieldSpec fine = spec_of(*b.info);
+    fine.outer_order = 2 * fg::outer_order(fine);
+    fine.inner_order = 2 * fg::inner_order(fine);
+    fine.force_order = 2 * fg::force_order(fine);
+    std::mt19937 rng(17u);
+    const State s = random_state(b, rng, 3.5);
+    const std::vector<double> loads = {7.0, 2.0, -3.0, 1.5, 4.0};
+    const Assembled a = ginac_assembly(fine, kBeam, s.q, s.u, loads);
+    const Eigen::VectorXd ud = b.mass(s.q).llt().solve(b.forcing(s.q, s.u, loads));
+    const Eigen::VectorXd ua = a.M.llt().solve(a.f);
+    EXPECT_LT((ud - ua).norm(), 1e-8 * ua.norm()) << model << ": " << (ud - ua).norm() / ua.norm();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Shipped, FieldKernels, ::testing::ValuesIn(kSets),
+                         [](const auto& info) { return info.param; });
+
+}  // namespace
