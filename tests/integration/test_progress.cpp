@@ -22,7 +22,10 @@ const std::string kScene = std::string(FLEXKANE_SOURCE_DIR) + "/scenes/problem1_
 
 // A run of the FE long enough to pass the one-second delay on any machine we run on.
 std::vector<std::string> long_run(const fs::path& out, bool quiet) {
-  std::vector<std::string> a{FLEXKANE_EXE, "simulate", kScene, "--method", "fe", "--t-end", "15", "--out", out.string()};
+  // The progress line appears after 1 s of wall time: the FE at 0.1 ms steps (150 000 steps,
+  // ~9 s on the 2-core development machine) stays above that on a machine several times faster.
+  std::vector<std::string> a{FLEXKANE_EXE, "simulate", kScene, "--method", "fe", "--fe-step", "1e-4",
+                             "--t-end", "15", "--out", out.string()};
   if (quiet) a.push_back("--quiet");
   return a;
 }
