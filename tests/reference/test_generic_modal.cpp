@@ -316,6 +316,9 @@ TEST(GenericModal, MatchesEveryShippedKernelSet) {
   std::mt19937_64 rng(seed);
   int present_sets = 0;
   for (const fk_model_info* info : flexkane::shipped_kernels()) {
+    // The generic equations are those of the modal-integral variants; the field models
+    // (consistent, nonlinear) are checked by tests/unit/test_field_kernels.cpp.
+    if (std::string(info->variant) == "consistent" || std::string(info->variant) == "nonlinear") continue;
     SCOPED_TRACE(info->model);
     const auto t0 = std::chrono::steady_clock::now();
     check(*info, seed, compare_all(*info, rng, 25));

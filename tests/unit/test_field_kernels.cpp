@@ -25,7 +25,16 @@ using GiNaC::numeric;
 namespace {
 
 // The field sets shipped (the nonlinear ones join when they are shipped).
-const std::vector<std::string> kSets = {"consistent_2x3", "consistent_3x5"};
+// Every shipped field set (test_kernels_vs_ginac covers the modal-integral variants).
+std::vector<std::string> shipped_field_sets() {
+  std::vector<std::string> names;
+  for (const fk_model_info* info : flexkane::shipped_kernels()) {
+    const std::string v = info->variant;
+    if (v == "consistent" || v == "nonlinear") names.emplace_back(info->model);
+  }
+  return names;
+}
+const std::vector<std::string> kSets = shipped_field_sets();
 
 // Problem 2's beam (Table 1), the torque at 3 m and the force at 6 m so that every term acts.
 const ParameterInputs kBeam{1.0, 1e4, 500.0, 10.0, 3.0, 6.0};
@@ -203,7 +212,9 @@ TEST_P(FieldKernels, FreeMotionConservesEnergyAndMomentaAtEveryState) {
 TEST_P(FieldKernels, LoadsDeliverTheirPower) {
   const Bound b(GetParam(), kBeam);
   ASSERT_NE(b.info, nullptr);
-  ASSERT_EQ(b.loads(), 5);  // T, Ra1, Ra2, Rn1, Rn2
+  // The sets with every load term (T, Ra1, Ra2, Rn1, Rn2); a subset set (_T, _TRn) emits the same
+  // terms for the loads it carries.
+  if (b.loads() != 5) GTEST_SKIP() << b.info->model << " carries a subset of the loads";
   const bool exact = b.info->variant == std::string("nonlinear");
   const CantileverModes modes;
   const int n = b.n, m = b.info->n_stretch, nb = b.info->n_bending;

@@ -16,10 +16,18 @@ using GiNaC::symbol;
 
 namespace {
 
-// Every shipped set, by its symbol prefix (the test's parameter).
+// Every shipped set of the modal-integral variants, by its symbol prefix (the test's parameter).
+// The field models (consistent, nonlinear) integrate over the span by quadrature at run time and
+// have no closed-form derivation here: tests/unit/test_field_kernels.cpp checks every shipped
+// field set against GiNaC's evaluation of the derived densities.
+bool is_field_model(const fk_model_info& info) {
+  const std::string v = info.variant;
+  return v == "consistent" || v == "nonlinear";
+}
 std::vector<std::string> shipped_models() {
   std::vector<std::string> names;
-  for (const fk_model_info* info : flexkane::shipped_kernels()) names.emplace_back(info->model);
+  for (const fk_model_info* info : flexkane::shipped_kernels())
+    if (!is_field_model(*info)) names.emplace_back(info->model);
   return names;
 }
 
