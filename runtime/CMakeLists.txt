@@ -3,6 +3,7 @@
 # Scene data, load histories, result writing: shared by the modal runtime and the FE reference.
 add_library(flexkane_core
   src/loads.cpp
+  src/motion.cpp
   src/result.cpp
   src/scene_io.cpp
   src/charts.cpp
@@ -35,6 +36,7 @@ add_library(flexkane_runtime
   src/install_layout.cpp
   src/modal_system.cpp
   src/driver.cpp
+  src/prescribed_system.cpp
   src/simulate.cpp
   src/mode_selection.cpp)
 add_library(flexkane::runtime ALIAS flexkane_runtime)

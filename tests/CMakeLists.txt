@@ -33,6 +33,11 @@ flexkane_test(test_modal_system unit SOURCES unit/test_modal_system.cpp LIBS fle
 flexkane_test(test_document unit SOURCES unit/test_document.cpp LIBS flexkane_paper)
 flexkane_test(test_model_id unit SOURCES unit/test_model_id.cpp LIBS flexkane_runtime)
 flexkane_test(test_kernel_status unit SOURCES unit/test_kernel_status.cpp LIBS flexkane_runtime)
+flexkane_test(test_prescribed_motion unit SOURCES unit/test_prescribed_motion.cpp LIBS flexkane_runtime)
+if(TARGET flexkane-gen)  # the high-spin frequencies need a mode set made on demand
+  target_compile_definitions(test_prescribed_motion PRIVATE FLEXKANE_GEN_EXE="$<TARGET_FILE:flexkane-gen>")
+  add_dependencies(test_prescribed_motion flexkane-gen)
+endif()
 if(FLEXKANE_WITH_GENERATOR)
   flexkane_test(test_derivation unit SOURCES unit/test_derivation.cpp LIBS flexkane_generator)
   flexkane_test(test_kernels_vs_ginac unit SOURCES unit/test_kernels_vs_ginac.cpp LIBS flexkane_generator flexkane_runtime)
@@ -53,6 +58,9 @@ flexkane_test(test_dense_output integration SOURCES integration/test_dense_outpu
 flexkane_test(test_stepper_choice integration SOURCES integration/test_stepper_choice.cpp LIBS flexkane_runtime)
 flexkane_test(test_field_physics integration SOURCES integration/test_field_physics.cpp LIBS flexkane_runtime)
 flexkane_test(test_field_vs_fe integration SOURCES integration/test_field_vs_fe.cpp LIBS flexkane_runtime flexkane_fe)
+flexkane_test(test_spinup integration SOURCES integration/test_spinup.cpp LIBS flexkane_runtime flexkane_fe)
+target_compile_definitions(test_spinup PRIVATE FLEXKANE_EXE="$<TARGET_FILE:flexkane>")
+add_dependencies(test_spinup flexkane)
 
 # The Python module and the installed package (issue 14).
 add_subdirectory(install)

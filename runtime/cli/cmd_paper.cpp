@@ -25,7 +25,8 @@ Runner add_paper_command(CLI::App& app) {
   return [a]() -> int {
     paper::PaperOptions options = *a;
     if (options.scenes_dir.empty()) options.scenes_dir = "scenes";
-    for (const char* f : {"problem1_case1.toml", "problem1_case2.toml", "problem1_case3.toml", "problem2.toml"})
+    for (const char* f : {"problem1_case1.toml", "problem1_case2.toml", "problem1_case3.toml", "problem2.toml",
+                          "spinup_kane1987.toml", "spinup_fast.toml", "spin_hub_steady.toml"})
       if (!fs::exists(fs::path(options.scenes_dir) / f)) {
         std::cerr << "flexkane paper: " << (fs::path(options.scenes_dir) / f).string() << ": missing (give --scenes DIR)\n";
         return kBadInput;

@@ -29,6 +29,10 @@ double history_value(const Scene* scene, const TimeHistory& h, double t) {
       const double s = tf - t;
       return h.amplitude * (s / tr - std::sin(2 * pi * s / tr) / (2 * pi));
     }
+    case TimeHistory::Kind::spin_up:  // Kane, Ryan & Banerjee 1987: the smooth rise, then held
+      if (t <= 0) return 0.0;
+      if (t < h.t_rise) return h.amplitude * (t / h.t_rise - std::sin(2 * pi * t / h.t_rise) / (2 * pi));
+      return h.amplitude;
     case TimeHistory::Kind::constant:
       return (t >= h.t_start && t < h.t_end) ? h.amplitude : 0.0;
     case TimeHistory::Kind::tabulated: {
@@ -55,6 +59,7 @@ void add_breakpoints(const Scene& scene, const TimeHistory& h, std::vector<doubl
     case TimeHistory::Kind::smooth_trapezoid:
       out.insert(out.end(), {h.t_rise, h.t_final - h.t_rise, h.t_final});
       break;
+    case TimeHistory::Kind::spin_up: out.push_back(h.t_rise); break;
     case TimeHistory::Kind::constant: out.insert(out.end(), {h.t_start, h.t_end}); break;
     case TimeHistory::Kind::tabulated: out.insert(out.end(), h.times.begin(), h.times.end()); break;
     case TimeHistory::Kind::scaled:
@@ -103,6 +108,8 @@ double load_value(const Scene& scene, const Load& load, double t) {
 std::vector<double> load_breakpoints(const Scene& scene, double t_end) {
   std::vector<double> all;
   for (const auto& l : scene.loads) add_breakpoints(scene, l.history, all, 0);
+  // A prescribed motion's drive is smooth only between its history's breakpoints too.
+  if (scene.motion.kind == Motion::Kind::prescribed) add_breakpoints(scene, scene.motion.history, all, 0);
   std::vector<double> out;
   for (double b : all)
     if (std::isfinite(b) && b > 0 && b < t_end) out.push_back(b);

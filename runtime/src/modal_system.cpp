@@ -546,25 +546,28 @@ int CondensedStretch::model_state(double t, const double* yr, double* y) {
 }
 
 int CondensedStretch::jacobian(double t, const double* yr, double* dfdy, double* dfdt) {
-  const int N = dimension();
-  double* yp = jacobian_work_.data();
+  return central_difference_jacobian(*this, t, yr, dfdy, dfdt, jacobian_work_.data());
+}
+
+int central_difference_jacobian(OdeSystem& system, double t, const double* y, double* dfdy, double* dfdt,
+                                double* work) {
+  const int N = system.dimension();
+  double* yp = work;
   double* fp = yp + N;
   double* fm = fp + N;
   double* f0 = fm + N;
-  // F(y) itself is not needed by the differences; evaluating it first warm-starts the condensed
-  // solve at y and fails early when y itself is bad.
-  if (rhs(t, yr, f0) != 0) return -1;
+  if (system.rhs(t, y, f0) != 0) return -1;
   for (int k = 0; k < N; ++k) {
-    const double step = 1e-7 * std::max(1.0, std::abs(yr[k]));
-    std::copy(yr, yr + N, yp);
-    yp[k] = yr[k] + step;
-    if (rhs(t, yp, fp) != 0) return -1;
-    yp[k] = yr[k] - step;
-    if (rhs(t, yp, fm) != 0) return -1;
+    const double step = 1e-7 * std::max(1.0, std::abs(y[k]));
+    std::copy(y, y + N, yp);
+    yp[k] = y[k] + step;
+    if (system.rhs(t, yp, fp) != 0) return -1;
+    yp[k] = y[k] - step;
+    if (system.rhs(t, yp, fm) != 0) return -1;
     for (int r = 0; r < N; ++r) dfdy[r * N + k] = (fp[r] - fm[r]) / (2 * step);
   }
   const double time_step = 1e-6 * std::max(1.0, std::abs(t));
-  if (rhs(t + time_step, yr, fp) != 0 || rhs(t - time_step, yr, fm) != 0) return -1;
+  if (system.rhs(t + time_step, y, fp) != 0 || system.rhs(t - time_step, y, fm) != 0) return -1;
   for (int r = 0; r < N; ++r) dfdt[r] = (fp[r] - fm[r]) / (2 * time_step);
   return 0;
 }

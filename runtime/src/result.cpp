@@ -37,6 +37,9 @@ Recorder::Recorder(History& history, SampleColumns columns) : history_(history),
   if (columns_.centre_of_mass) history_.columns.insert(history_.columns.end(), {"x_cm", "y_cm"});
   if (columns_.mass_health) history_.columns.insert(history_.columns.end(), {"mass_det_ratio", "mass_rcond"});
   if (columns_.mass_singular_value) history_.columns.emplace_back("mass_min_singular_value");
+  if (columns_.drive)
+    history_.columns.insert(history_.columns.end(),
+                            {"drive_torque", "drive_force_a1", "drive_force_a2", "drive_torque_root", "drive_work"});
 }
 
 void Recorder::record(const Sample& s) {
@@ -56,6 +59,8 @@ void Recorder::record(const Sample& s) {
   if (columns_.centre_of_mass) row.insert(row.end(), {s.x_cm, s.y_cm});
   if (columns_.mass_health) row.insert(row.end(), {s.mass_det_ratio, s.mass_rcond});
   if (columns_.mass_singular_value) row.push_back(s.mass_min_singular_value);
+  if (columns_.drive)
+    row.insert(row.end(), {s.drive_torque, s.drive_force_a1, s.drive_force_a2, s.drive_torque_root, s.drive_work});
   history_.add(std::move(row));
 }
 

@@ -1,5 +1,7 @@
 #include "flexkane/scene_io.hpp"
 
+#include "flexkane/motion.hpp"
+
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -120,6 +122,67 @@ void positive(const Reader& r, const toml::table& t, const std::string& name, co
   }
 }
 
+constexpr const char* kHistoryKinds = "cosine-pulse, smooth-trapezoid, spin-up, constant, table or scaled";
+
+// A time history's keys in table t (prefix p names it in messages): `history` selects the kind,
+// whose own keys join `keys`, the ones the table may hold besides; unit names the values' unit.
+void read_history(const Reader& r, const toml::table& t, const std::string& p, const std::string& history,
+                  std::set<std::string> keys, const std::string& unit, TimeHistory& h) {
+  if (history == "cosine-pulse") {
+    keys.insert({"max", "duration"});
+    r.only(t, p, keys);
+    h.kind = TimeHistory::Kind::cosine_pulse;
+    h.amplitude = r.required_number(t, "max", p, "the maximum (" + unit + ")");
+    h.t_final = r.required_number(t, "duration", p, "the duration t_f (s)");
+    positive(r, t, "duration", p, h.t_final, "duration (s)");
+  } else if (history == "smooth-trapezoid") {
+    keys.insert({"max", "rise", "duration"});
+    r.only(t, p, keys);
+    h.kind = TimeHistory::Kind::smooth_trapezoid;
+    h.amplitude = r.required_number(t, "max", p, "the maximum (" + unit + ")");
+    h.t_rise = r.required_number(t, "rise", p, "the rise time t_r (s)");
+    h.t_final = r.required_number(t, "duration", p, "the duration t_f (s)");
+    positive(r, t, "rise", p, h.t_rise, "rise time (s)");
+    if (!(h.t_final >= 2 * h.t_rise))
+      r.fail(t.get("duration"), p + "duration", "expected a duration of at least twice the rise time");
+  } else if (history == "constant") {
+    keys.insert({"value", "start", "end"});
+    r.only(t, p, keys);
+    h.kind = TimeHistory::Kind::constant;
+    h.amplitude = r.required_number(t, "value", p, "the value (" + unit + ")");
+    h.t_start = r.number_or(t, "start", p, 0.0);
+    h.t_end = r.number_or(t, "end", p, std::numeric_limits<double>::infinity());
+    if (!(h.t_end > h.t_start)) r.fail(t.get("end"), p + "end", "expected end > start");
+  } else if (history == "table") {
+    keys.insert({"times", "values"});
+    r.only(t, p, keys);
+    h.kind = TimeHistory::Kind::tabulated;
+    h.times = r.numbers(t, "times", p);
+    h.values = r.numbers(t, "values", p);
+    if (h.times.size() != h.values.size() || h.times.size() < 2)
+      r.fail(t.get("values"), p + "values", "expected as many values as times, at least two");
+    for (std::size_t i = 1; i < h.times.size(); ++i)
+      if (!(h.times[i] > h.times[i - 1])) r.fail(t.get("times"), p + "times", "expected strictly increasing times");
+  } else if (history == "spin-up") {
+    keys.insert({"final", "duration"});
+    r.only(t, p, keys);
+    h.kind = TimeHistory::Kind::spin_up;
+    h.amplitude = r.required_number(t, "final", p, "the final value (" + unit + ", reached at the end of the spin-up)");
+    h.t_rise = r.required_number(t, "duration", p, "the spin-up time T_s (s)");
+    positive(r, t, "duration", p, h.t_rise, "spin-up time (s)");
+  } else if (history == "scaled") {
+    keys.insert({"of", "factor"});
+    r.only(t, p, keys);
+    h.kind = TimeHistory::Kind::scaled;
+    const auto of = r.string(t, "of", p);
+    if (!of) r.fail(&t, p + "of", "missing; expected the name of the load this one scales");
+    h.source = *of;
+    h.factor = r.required_number(t, "factor", p, "the scale factor");
+  } else {
+    r.fail(t.get("history"), p + "history", "'" + history + "'; expected " + kHistoryKinds);
+  }
+}
+
 // Source lines of keys, kept so validate_scene can point at them.
 void remember(const Reader& r, const toml::table& t, const std::string& prefix, Scene& s) {
   for (const auto& [k, v] : t) s.key_lines[prefix + std::string(k.str())] = r.line(&v);
@@ -129,7 +192,7 @@ Scene read(const toml::table& root, const std::string& file) {
   Reader r(file);
   Scene s;
   s.file = file;
-  r.only(root, "", {"title", "beam", "model", "loads", "initial", "integrator", "output", "fe"});
+  r.only(root, "", {"title", "beam", "model", "loads", "initial", "motion", "integrator", "output", "fe"});
   s.title = r.string(root, "title", "").value_or("");
 
   // [beam]
@@ -199,58 +262,10 @@ Scene read(const toml::table& root, const std::string& file) {
       else if (*type == "force") l.kind = Load::Kind::force;
       else r.fail(t.get("type"), p + "type", "'" + *type + "'; expected \"torque\" or \"force\"");
       const auto history = r.string(t, "history", p);
-      if (!history)
-        r.fail(&t, p + "history", "missing; expected cosine-pulse, smooth-trapezoid, constant, table or scaled");
+      if (!history) r.fail(&t, p + "history", std::string("missing; expected ") + kHistoryKinds);
       std::set<std::string> keys{"type", "at", "at_ratio", "history"};
       if (l.kind == Load::Kind::force) keys.insert("direction");
-      TimeHistory& h = l.history;
-      if (*history == "cosine-pulse") {
-        keys.insert({"max", "duration"});
-        r.only(t, p, keys);
-        h.kind = TimeHistory::Kind::cosine_pulse;
-        h.amplitude = r.required_number(t, "max", p, "the maximum (N m or N)");
-        h.t_final = r.required_number(t, "duration", p, "the duration t_f (s)");
-        positive(r, t, "duration", p, h.t_final, "duration (s)");
-      } else if (*history == "smooth-trapezoid") {
-        keys.insert({"max", "rise", "duration"});
-        r.only(t, p, keys);
-        h.kind = TimeHistory::Kind::smooth_trapezoid;
-        h.amplitude = r.required_number(t, "max", p, "the maximum (N m or N)");
-        h.t_rise = r.required_number(t, "rise", p, "the rise time t_r (s)");
-        h.t_final = r.required_number(t, "duration", p, "the duration t_f (s)");
-        positive(r, t, "rise", p, h.t_rise, "rise time (s)");
-        if (!(h.t_final >= 2 * h.t_rise))
-          r.fail(t.get("duration"), p + "duration", "expected a duration of at least twice the rise time");
-      } else if (*history == "constant") {
-        keys.insert({"value", "start", "end"});
-        r.only(t, p, keys);
-        h.kind = TimeHistory::Kind::constant;
-        h.amplitude = r.required_number(t, "value", p, "the value (N m or N)");
-        h.t_start = r.number_or(t, "start", p, 0.0);
-        h.t_end = r.number_or(t, "end", p, std::numeric_limits<double>::infinity());
-        if (!(h.t_end > h.t_start)) r.fail(t.get("end"), p + "end", "expected end > start");
-      } else if (*history == "table") {
-        keys.insert({"times", "values"});
-        r.only(t, p, keys);
-        h.kind = TimeHistory::Kind::tabulated;
-        h.times = r.numbers(t, "times", p);
-        h.values = r.numbers(t, "values", p);
-        if (h.times.size() != h.values.size() || h.times.size() < 2)
-          r.fail(t.get("values"), p + "values", "expected as many values as times, at least two");
-        for (std::size_t i = 1; i < h.times.size(); ++i)
-          if (!(h.times[i] > h.times[i - 1])) r.fail(t.get("times"), p + "times", "expected strictly increasing times");
-      } else if (*history == "scaled") {
-        keys.insert({"of", "factor"});
-        r.only(t, p, keys);
-        h.kind = TimeHistory::Kind::scaled;
-        const auto of = r.string(t, "of", p);
-        if (!of) r.fail(&t, p + "of", "missing; expected the name of the load this one scales");
-        h.source = *of;
-        h.factor = r.required_number(t, "factor", p, "the scale factor");
-      } else {
-        r.fail(t.get("history"), p + "history",
-               "'" + *history + "'; expected cosine-pulse, smooth-trapezoid, constant, table or scaled");
-      }
+      read_history(r, t, p, *history, keys, "N m or N", l.history);
       const auto at = r.number(t, "at", p), ratio = r.number(t, "at_ratio", p);
       if (at && ratio) r.fail(t.get("at_ratio"), p + "at_ratio", "give at (m) or at_ratio (d/L), not both");
       if (!at && !ratio) r.fail(&t, p + "at", "missing; expected the location (m from the left end) or at_ratio");
@@ -286,6 +301,37 @@ Scene read(const toml::table& root, const std::string& file) {
     s.initial.vx = r.number_or(*t, "vx", p, 0);
     s.initial.vy = r.number_or(*t, "vy", p, 0);
     s.initial.omega = r.number_or(*t, "omega", p, 0);
+  }
+
+  // [motion]: free (default) or prescribed, with an angular-velocity or angle history
+  if (const toml::table* t = r.table(root, "motion", "")) {
+    const std::string p = "motion.";
+    remember(r, *t, p, s);
+    const auto type = r.string(*t, "type", p);
+    if (!type) r.fail(t, p + "type", "missing; expected \"free\" or \"prescribed\"");
+    if (*type == "free") {
+      r.only(*t, p, {"type"});
+    } else if (*type == "prescribed") {
+      r.only(*t, p, {"type", "hub_radius", "angular_velocity", "angle"});
+      Motion& m = s.motion;
+      m.kind = Motion::Kind::prescribed;
+      m.hub_radius = r.number_or(*t, "hub_radius", p, 0.0);
+      const toml::table* w = r.table(*t, "angular_velocity", p);
+      const toml::table* a = r.table(*t, "angle", p);
+      if (w && a) r.fail(t->get("angle"), p + "angle", "give angular_velocity or angle, not both");
+      if (!w && !a)
+        r.fail(t, p + "angular_velocity",
+               "missing; a prescribed motion needs [motion.angular_velocity] (rad/s) or [motion.angle] (rad)");
+      m.given = w ? Motion::Given::angular_velocity : Motion::Given::angle;
+      const toml::table& h = w ? *w : *a;
+      const std::string hp = p + (w ? "angular_velocity." : "angle.");
+      remember(r, h, hp, s);
+      const auto history = r.string(h, "history", hp);
+      if (!history) r.fail(&h, hp + "history", std::string("missing; expected ") + kHistoryKinds);
+      read_history(r, h, hp, *history, {"history"}, w ? "rad/s" : "rad", m.history);
+    } else {
+      r.fail(t->get("type"), p + "type", "'" + *type + "'; expected \"free\" or \"prescribed\"");
+    }
   }
 
   // [integrator]
@@ -379,6 +425,7 @@ void validate_scene(const Scene& s) {
   if (s.fe.elements < 1) bad("fe.elements", "expected at least one element; got " + std::to_string(s.fe.elements));
   if (!(s.fe.time_step > 0)) bad("fe.time_step", "expected a positive time step (s)");
   if (!(s.fe.rho_infinity >= 0 && s.fe.rho_infinity <= 1)) bad("fe.rho_infinity", "expected a spectral radius in [0, 1]");
+  if (const MotionProblem p = check_motion(s); !p.key.empty()) bad(p.key, p.what);
 }
 
 Scene parse_scene(const std::string& text, const std::string& name) {

@@ -10,6 +10,7 @@
 
 #include "flexkane/driver.hpp"
 #include "flexkane/modal_system.hpp"
+#include "flexkane/prescribed_system.hpp"
 
 namespace flexkane {
 
@@ -55,29 +56,39 @@ StepLimits step_limits(const Integrator& in) {
   return {in.rtol, in.atol, in.first_step, in.step_floor, in.step_budget};
 }
 
-// The kernels bound to the scene, and what the stepper integrates: the modal system itself, or
-// the one with its stretch modes condensed.
+// The kernels bound to the scene, and what the stepper integrates: the modal system itself, the
+// one with its stretch modes condensed, or its elastic rows under a prescribed motion.
 struct IntegratedModel {
   IntegratedModel(const fk_model_info& info, const Scene& scene, const ModeFamily& family)
       : model(info, scene, parse_mass_solve(scene.integrator.mass_solve), family) {
     if (scene.stretch_treatment == "quasi-static") condensed = std::make_unique<CondensedStretch>(model);
+    if (scene.motion.kind == Motion::Kind::prescribed) prescribed = std::make_unique<PrescribedSystem>(model, scene);
   }
-  OdeSystem& system() { return condensed ? static_cast<OdeSystem&>(*condensed) : model; }
+  OdeSystem& system() {
+    if (condensed) return *condensed;
+    if (prescribed) return *prescribed;
+    return model;
+  }
 
   ModalSystem model;
-  std::unique_ptr<CondensedStretch> condensed;  // null: the stretch modes are dynamic
+  std::unique_ptr<CondensedStretch> condensed;    // null: the stretch modes are dynamic
+  std::unique_ptr<PrescribedSystem> prescribed;   // null: free flight
 };
 
 // The samples of a modal run: the model state behind the integrated one, the kernels' outputs,
 // and the mass matrix's health, whose rcond floor is a failure criterion checked at every sample.
 class ModalSampler {
  public:
-  ModalSampler(IntegratedModel& integrated, const SimulateOptions& options, RunResult& result)
+  ModalSampler(IntegratedModel& integrated, const Scene& scene, const SimulateOptions& options, RunResult& result)
       : model_(integrated.model),
         system_(integrated.system()),
+        prescribed_(integrated.prescribed.get()),
+        length_(scene.beam.L),
         options_(options),
         result_(result),
-        recorder_(result.history, {false, options.mass_health, options.mass_singular_value}),
+        recorder_(result.history, {.mass_health = options.mass_health,
+                                   .mass_singular_value = options.mass_singular_value,
+                                   .drive = integrated.prescribed != nullptr}),
         state_(static_cast<std::size_t>(system_.model_dimension())) {}
 
   // Records the sample at t of the integrated state y. Returns the failure that ends the run
@@ -106,8 +117,29 @@ class ModalSampler {
     s.kinetic_energy = out[FK_OUTPUT_KINETIC_ENERGY];
     s.strain_energy = out[FK_OUTPUT_STRAIN_ENERGY];
     if (options_.mass_singular_value) s.mass_min_singular_value = model_.mass_smallest_singular_value(q);
+    if (prescribed_) {
+      const DriveLoads d = prescribed_->drive(t, y);
+      s.drive_torque = d.torque;
+      s.drive_torque_root = d.torque_root;
+      s.drive_force_a1 = d.force_a1;
+      s.drive_force_a2 = d.force_a2;
+      s.drive_work = y[prescribed_->dimension() - 1];
+    }
     recorder_.record(s);
     if (options_.keep_states) result_.states.push_back(state_);
+    if (prescribed_) {
+      // Only M's elastic block is solved under a prescribed motion (constant for present and
+      // classical): the whole M's health is recorded but ends no run. Nothing else stops a linear
+      // model that has lost its stiffness (the classical method past its first bending
+      // frequency): a tip deflection larger than the beam is no small deformation.
+      if (!(std::abs(s.tip_lateral) <= length_)) {
+        std::ostringstream o;
+        o << "the tip deflection " << s.tip_lateral << " m exceeds the beam's length " << length_
+          << " m: the small-deformation model has diverged";
+        return {"diverged", o.str(), t};
+      }
+      return {};
+    }
     if (!healthy) return {model_.failure().kind, model_.failure().reason, t};
     return {};
   }
@@ -116,6 +148,8 @@ class ModalSampler {
  private:
   ModalSystem& model_;
   OdeSystem& system_;
+  PrescribedSystem* prescribed_;  // null: free flight
+  double length_;                 // m
   const SimulateOptions& options_;
   RunResult& result_;
   Recorder recorder_;
@@ -239,6 +273,8 @@ void summarize(RunResult& result, const Scene& scene, const fk_model_info& info,
   x["mass_solve"] = to_string(model.mass_solve());
   x["jacobian_evals"] = model.jacobian_evaluations();
   x["stretch_treatment"] = scene.stretch_treatment;
+  x["motion"] = integrated.prescribed ? "prescribed" : "free";
+  if (integrated.prescribed) x["hub_radius"] = scene.motion.hub_radius;
   if (integrated.condensed) {
     x["condensed_newton_iterations"] = integrated.condensed->newton_iterations();
     x["condensed_factorizations"] = integrated.condensed->factorizations();
@@ -291,7 +327,7 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
                 system.integrated_state(integrated.model.initial_state(scene)), 0, options.interpolation);
   RunResult result;
   result.method = scene.method;
-  ModalSampler sampler(integrated, options, result);
+  ModalSampler sampler(integrated, scene, options, result);
   std::unique_ptr<InterpolationCheck> check;
   if (options.measure_interpolation)
     check = std::make_unique<InterpolationCheck>(step_limits(scene.integrator));

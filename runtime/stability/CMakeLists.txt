@@ -4,7 +4,8 @@ find_package(Threads REQUIRED)
 add_library(flexkane_stability
   src/spec.cpp
   src/sweep.cpp
-  src/output.cpp)
+  src/output.cpp
+  src/spinup_plane.cpp)
 add_library(flexkane::stability ALIAS flexkane_stability)
 target_include_directories(flexkane_stability PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(flexkane_stability PUBLIC flexkane_runtime Threads::Threads

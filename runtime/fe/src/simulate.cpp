@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "driven_root.hpp"
 #include "flexkane/fe.hpp"
 #include "flexkane/ode_system.hpp"
 
@@ -176,10 +177,12 @@ struct State {
 // estimate the adaptive step control uses.
 class TimeStepper {
  public:
-  TimeStepper(const Scene& scene, const Model& model, fe::Scheme scheme)
+  // root: the left end driven by a prescribed motion, or null (free flight).
+  TimeStepper(const Scene& scene, const Model& model, fe::Scheme scheme, DrivenRoot* root)
       : scene_(scene),
         model_(model),
         scheme_(scheme),
+        root_(root),
         alpha_(scene.fe.rho_infinity),
         P_(load_pattern(scene, model)) {
     M_in_P_ = P_;
@@ -201,7 +204,7 @@ class TimeStepper {
       why = "the mass matrix is not positive definite";
       return false;
     }
-    s.acc = chol.solve(f_ext - f_int);
+    s.acc = root_ ? root_->initial_acceleration(model_.mass(), f_ext - f_int) : VectorXd(chol.solve(f_ext - f_int));
     s.a = s.acc;
     return s.acc.allFinite() || (why = "the initial acceleration is not finite", false);
   }
@@ -236,12 +239,14 @@ class TimeStepper {
           const VectorXd inertia = M * out.acc;
           r = inertia + f_int - f_ext;
           scale = std::max({inertia.norm(), f_int.norm(), f_ext.norm()});
+          if (root_) root_->constrain_residual(out.t, out.t, out.q, r);
         },
         [&](SpMat& K) {
           VectorXd f_int, scratch = VectorXd::Zero(model_.dofs());
           model_.internal_force(out.q, f_int, &K);
           add_load_forces(scene_, model_, out.q, out.t, scratch, &K);
           K.coeffs() += bp * M_in_P_.coeffs();
+          if (root_) root_->constrain_tangent(out.t, out.t, K);
         },
         [&](const VectorXd& dq) {
           out.q += dq;
@@ -276,6 +281,7 @@ class TimeStepper {
           const VectorXd inertia = M * ((out.v - s.v) / h);
           r = inertia + f_int - f_ext;
           scale = std::max({inertia.norm(), f_int.norm(), f_ext.norm()});
+          if (root_) root_->constrain_residual(out.t, tm, out.q, r);
         },
         [&](SpMat& K) {
           VectorXd f_int, scratch = VectorXd::Zero(model_.dofs());
@@ -284,6 +290,7 @@ class TimeStepper {
           K.coeffs() *= 0.5;  // d q_{n+1/2} / d q_{n+1} = 1/2
           model_.discrete_internal_force(s.q, out.q, f_int, &K);
           K.coeffs() += (2 / (h * h)) * M_in_P_.coeffs();
+          if (root_) root_->constrain_tangent(out.t, tm, K);
         },
         [&](const VectorXd& dq) {
           out.q += dq;
@@ -383,6 +390,13 @@ class TimeStepper {
     return e;
   }
 
+  // An accepted step s -> out: the driven root's reaction refers to t_{n+1} (generalized-alpha) or
+  // to the midpoint (energy-momentum).
+  void accepted(const State& s, const State& out) {
+    const bool midpoint = scheme_ == fe::Scheme::energy_momentum;
+    if (root_) root_->accept_step(s.q, out.q, s.t, out.t, midpoint ? 0.5 * (s.t + out.t) : out.t, midpoint);
+  }
+
   long residuals() const { return residuals_; }
   long newton_iterations() const { return newton_iterations_; }
   long factorizations() const { return factorizations_; }
@@ -392,6 +406,7 @@ class TimeStepper {
   const Scene& scene_;
   const Model& model_;
   fe::Scheme scheme_;
+  DrivenRoot* root_;
   Alpha alpha_;
   SpMat P_, M_in_P_, K_;
   NewtonSolver solver_{P_};
@@ -403,11 +418,12 @@ double unwrap(double raw, double previous) {
   return raw + two_pi * std::round((previous - raw) / two_pi);
 }
 
-State initial_state(const Scene& scene, const Model& model) {
+State initial_state(const Scene& scene, const Model& model, const DrivenRoot* root) {
   State s;
   s.t = 0;
-  s.q = model.straight(scene.initial.x, scene.initial.y, scene.initial.theta);
-  s.v = model.rigid_velocity(s.q, scene.initial.vx, scene.initial.vy, scene.initial.omega);
+  s.q = root ? root->initial_coordinates() : model.straight(scene.initial.x, scene.initial.y, scene.initial.theta);
+  s.v = root ? root->initial_velocities(s.q)
+             : model.rigid_velocity(s.q, scene.initial.vx, scene.initial.vy, scene.initial.omega);
   return s;
 }
 
@@ -416,11 +432,13 @@ State initial_state(const Scene& scene, const Model& model) {
 // theta unwrapped against the step's start to stay continuous.
 class Sampler {
  public:
-  // states: where to keep q at every sample (null: not kept); progress: told after each step.
-  Sampler(const Scene& scene, const Model& model, History& history, std::vector<std::vector<double>>* states,
-          std::function<void(const RunProgress&)> progress)
+  // root: the driven left end (null: free flight); states: where to keep q at every sample (null:
+  // not kept); progress: told after each step.
+  Sampler(const Scene& scene, const Model& model, History& history, const DrivenRoot* root,
+          std::vector<std::vector<double>>* states, std::function<void(const RunProgress&)> progress)
       : model_(model),
-        recorder_(history, {.centre_of_mass = true}),
+        root_(root),
+        recorder_(history, {.centre_of_mass = true, .drive = root != nullptr}),
         interval_(scene.output.interval),
         t_tol_(1e-12 * std::max(1.0, scene.output.t_end)),
         n_samples_(static_cast<long>(std::floor(scene.output.t_end / interval_ + 1e-9)) + 1),
@@ -499,11 +517,20 @@ class Sampler {
     const Eigen::Vector2d cm = model_.centre_of_mass(q);
     s.x_cm = cm[0];
     s.y_cm = cm[1];
+    if (root_) {
+      const DrivenRoot::Loads d = root_->loads_at(t, q);
+      s.drive_torque = d.torque;
+      s.drive_torque_root = d.torque_root;
+      s.drive_force_a1 = d.force_a1;
+      s.drive_force_a2 = d.force_a2;
+      s.drive_work = root_->work_at(t);
+    }
     recorder_.record(s);
     if (states_) states_->emplace_back(q.data(), q.data() + q.size());
   }
 
   const Model& model_;
+  const DrivenRoot* root_;  // null: free flight
   Recorder recorder_;
   double interval_, t_tol_;
   long n_samples_, next_sample_ = 0;
@@ -624,6 +651,8 @@ Failure step_and_sample(const Scene& scene, const Options& options, TimeStepper&
     stats.max_step = std::max(stats.max_step, h);
     sizes.accept(h, err);
     if (next.t > t_end - sizes.t_tol()) next.t = t_end;
+    // Before any probe: a probe's Newton solve overwrites the driven root's last reaction.
+    stepper.accepted(s, next);
     if (interpolation_errors)
       for (double ts : sampler.interior_sample_times(s, next)) {
         State probe;
@@ -693,9 +722,13 @@ RunResult simulate(const Scene& scene, const Options& options) {
   const Model model = scene_model(scene);
   RunResult result;
   result.method = "fe";
-  Sampler sampler(scene, model, result.history, options.keep_states ? &result.states : nullptr, options.progress);
-  TimeStepper stepper(scene, model, options.scheme);
-  State s = initial_state(scene, model);
+  std::optional<DrivenRoot> root;  // a prescribed motion drives the left end
+  if (scene.motion.kind == Motion::Kind::prescribed) root.emplace(scene, model);
+  DrivenRoot* driven = root ? &*root : nullptr;
+  Sampler sampler(scene, model, result.history, driven, options.keep_states ? &result.states : nullptr,
+                  options.progress);
+  TimeStepper stepper(scene, model, options.scheme, driven);
+  State s = initial_state(scene, model, driven);
 
   const auto wall0 = std::chrono::steady_clock::now();
   const double cpu0 = thread_cpu_seconds();

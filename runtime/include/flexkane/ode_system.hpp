@@ -5,8 +5,9 @@
 //   failure policy) -> simulate_modal (simulate.hpp: sampling, recording, the summary).
 //
 // ModalSystem integrates the whole modal state [q, u]; CondensedStretch integrates it without
-// the stretch modes, which it solves for at every evaluation. A new way of integrating the same
-// kernels (prescribed rigid motion, say) is another OdeSystem over a ModalSystem.
+// the stretch modes, which it solves for at every evaluation; PrescribedSystem
+// (prescribed_system.hpp) integrates the elastic rows under a prescribed rigid motion. Each is an
+// OdeSystem over a ModalSystem.
 #pragma once
 
 #include <string>
@@ -54,5 +55,12 @@ class OdeSystem {
   virtual void clear_failure() = 0;
   virtual long rhs_evaluations() const = 0;
 };
+
+// dF/dy (row-major) and dF/dt of a system without an emitted Jacobian, by central differences of
+// its right-hand side; work holds 4 dimension() values. F(y) is evaluated first (it warm-starts
+// a system that solves for something, and fails early when y itself is bad). Returns 0, or -1
+// when an evaluation failed (its Failure is recorded by the system).
+int central_difference_jacobian(OdeSystem& system, double t, const double* y, double* dfdy, double* dfdt,
+                                double* work);
 
 }  // namespace flexkane

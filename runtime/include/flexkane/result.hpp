@@ -38,6 +38,9 @@ struct Sample {
   double x_cm = 0, y_cm = 0;                  // m, centre of mass in N (FE)
   double mass_det_ratio = 0, mass_rcond = 0;  // det M(q)/det M(0), rcond of M(q) (modal)
   double mass_min_singular_value = 0;         // smallest singular value of M(q) (modal)
+  // A prescribed motion's drive (motion.hpp): torque about the axis and on the root cross
+  // section (N m), the hub's force on the beam at O in frame A (N), the work done so far (J).
+  double drive_torque = 0, drive_torque_root = 0, drive_force_a1 = 0, drive_force_a2 = 0, drive_work = 0;
 };
 
 // The optional column groups of a history.
@@ -45,6 +48,7 @@ struct SampleColumns {
   bool centre_of_mass = false;       // x_cm, y_cm
   bool mass_health = false;          // mass_det_ratio, mass_rcond
   bool mass_singular_value = false;  // mass_min_singular_value
+  bool drive = false;                // drive_torque, drive_force_a1, drive_force_a2, drive_torque_root, drive_work
 };
 
 // One column vocabulary for every method: the contract columns, then omega, momentum_n1,

@@ -34,11 +34,12 @@ struct TimeHistory {
     smooth_trapezoid,  // Eq. 69: rise over t_r, hold, fall over t_r, zero after t_f
     constant,          // amplitude on [t_start, t_end)
     tabulated,         // piecewise linear through (times, values); 0 outside
-    scaled             // factor * (the history of the load named `source`)
+    scaled,            // factor * (the history of the load named `source`)
+    spin_up            // Kane et al. 1987: amplitude (t/t_r - sin(2 pi t/t_r)/(2 pi)) for t < t_r, then amplitude
   };
   Kind kind = Kind::constant;
   double amplitude = 0;  // Tmax (N m) or Rmax (N)
-  double t_rise = 0;     // t_r, s (smooth_trapezoid)
+  double t_rise = 0;     // t_r, s (smooth_trapezoid; spin_up: the spin-up time T_s)
   double t_final = 0;    // t_f, s (cosine_pulse, smooth_trapezoid)
   double t_start = 0;    // s (constant)
   double t_end = std::numeric_limits<double>::infinity();  // s (constant)
@@ -63,6 +64,18 @@ struct Initial {
   double theta = 0;      // angle from n1 to a1, rad
   double vx = 0, vy = 0; // velocity of O in N, m/s
   double omega = 0;      // angular velocity, rad/s
+};
+
+// Overall motion (issue 16): free flight (the paper's problems), or the left-end cross section
+// driven about a fixed axis through a prescribed angular velocity or angle (motion.hpp).
+struct Motion {
+  enum class Kind { free, prescribed } kind = Kind::free;
+  enum class Given {
+    angular_velocity,  // history = Omega(t), rad/s; theta = theta0 + int_0^t Omega
+    angle              // history = theta(t) - theta0, rad
+  } given = Given::angular_velocity;
+  TimeHistory history;
+  double hub_radius = 0;  // r, m: O sits at r from the axis along a1
 };
 
 struct Integrator {
@@ -111,6 +124,7 @@ struct Scene {
   std::string stretch_treatment = "dynamic";
   std::vector<Load> loads;
   Initial initial;
+  Motion motion;
   Integrator integrator;
   Output output;
   FeSettings fe;
@@ -133,7 +147,8 @@ ResolvedHistory resolve_history(const Scene& scene, const TimeHistory& history);
 double history_value(const TimeHistory& history, double t);
 // Value of a load's history at time t (resolves `scaled` through the scene's other loads).
 double load_value(const Scene& scene, const Load& load, double t);
-// Times where a load's history is not smooth (starts, ends, kinks), sorted, within [0, t_end].
+// Times where a load's history, or a prescribed motion's, is not smooth (starts, ends, kinks),
+// sorted, within (0, t_end).
 std::vector<double> load_breakpoints(const Scene& scene, double t_end);
 
 }  // namespace flexkane

@@ -1,0 +1,156 @@
+#include "flexkane/motion.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+namespace flexkane {
+namespace {
+
+using std::numbers::pi;
+
+std::string num(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+
+// The smooth rise of Eq. 69 and of the spin-up, A (t/tr - sin(w t)/(2 pi)), w = 2 pi/tr, on
+// [0, tr]: its integral from 0, value and two derivatives.
+HistoryJet rise(double A, double tr, double t) {
+  const double w = 2 * pi / tr, s = std::sin(w * t), c = std::cos(w * t);
+  return {A * (t * t / (2 * tr) + (c - 1) / (2 * pi * w)), A * (t / tr - s / (2 * pi)), A / tr * (1 - c),
+          A / tr * w * s};
+}
+
+}  // namespace
+
+HistoryJet history_jet(const TimeHistory& h, double t) {
+  const double A = h.amplitude;
+  switch (h.kind) {
+    case TimeHistory::Kind::cosine_pulse: {  // A (1 - cos(w t)) on (0, tf)
+      const double tf = h.t_final, w = 2 * pi / tf;
+      if (t <= 0) return {};
+      if (t >= tf) return {A * tf, 0, 0, 0};
+      return {A * (t - std::sin(w * t) / w), A * (1 - std::cos(w * t)), A * w * std::sin(w * t),
+              A * w * w * std::cos(w * t)};
+    }
+    case TimeHistory::Kind::smooth_trapezoid: {
+      const double tr = h.t_rise, tf = h.t_final;
+      if (t <= 0) return {};
+      if (t < tr) return rise(A, tr, t);
+      if (t < tf - tr) return {A * tr / 2 + A * (t - tr), A, 0, 0};
+      if (t < tf) {  // the mirror image of the rise about tf
+        const HistoryJet r = rise(A, tr, tf - t);
+        return {A * (tf - tr) - r.integral, r.value, -r.rate, r.second};
+      }
+      return {A * (tf - tr), 0, 0, 0};
+    }
+    case TimeHistory::Kind::spin_up: {
+      const double tr = h.t_rise;
+      if (t <= 0) return {};
+      if (t < tr) return rise(A, tr, t);
+      return {A * tr / 2 + A * (t - tr), A, 0, 0};
+    }
+    case TimeHistory::Kind::constant: {
+      if (t < h.t_start) return {};
+      const double on = std::min(t, h.t_end) - std::max(0.0, h.t_start);
+      return {A * std::max(0.0, on), t < h.t_end ? A : 0.0, 0, 0};
+    }
+    case TimeHistory::Kind::tabulated: {
+      HistoryJet j;
+      const auto& T = h.times;
+      const auto& V = h.values;
+      for (std::size_t k = 1; k < T.size(); ++k) {  // trapezoids of the pieces left of t
+        const double a = std::max(0.0, T[k - 1]), b = std::min(t, T[k]);
+        if (b <= a) continue;
+        const double slope = (V[k] - V[k - 1]) / (T[k] - T[k - 1]);
+        const double va = V[k - 1] + slope * (a - T[k - 1]), vb = V[k - 1] + slope * (b - T[k - 1]);
+        j.integral += 0.5 * (va + vb) * (b - a);
+      }
+      j.value = history_value(h, t);
+      if (t >= T.front() && t < T.back()) {
+        const auto it = std::upper_bound(T.begin(), T.end(), t);
+        const std::size_t k = static_cast<std::size_t>(it - T.begin());
+        j.rate = (V[k] - V[k - 1]) / (T[k] - T[k - 1]);
+      }
+      return j;
+    }
+    case TimeHistory::Kind::scaled:
+      break;
+  }
+  throw std::invalid_argument("a scaled history cannot drive a motion (it scales a load)");
+}
+
+PrescribedMotion::PrescribedMotion(const Scene& scene) : motion_(scene.motion) {
+  if (motion_.kind != Motion::Kind::prescribed)
+    throw std::invalid_argument("motion.type: the scene's motion is not prescribed");
+  (void)history_jet(motion_.history, 0.0);  // throws for a history without a closed form
+  r_ = motion_.hub_radius;
+  theta0_ = scene.initial.theta;
+  cx_ = scene.initial.x - r_ * std::cos(theta0_);
+  cy_ = scene.initial.y - r_ * std::sin(theta0_);
+}
+
+RigidMotion PrescribedMotion::at(double t) const {
+  const HistoryJet j = history_jet(motion_.history, t);
+  RigidMotion m;
+  if (motion_.given == Motion::Given::angular_velocity) {
+    m.theta = theta0_ + j.integral;
+    m.omega = j.value;
+    m.omega_dot = j.rate;
+  } else {
+    m.theta = theta0_ + j.value;
+    m.omega = j.rate;
+    m.omega_dot = j.second;
+  }
+  const double c = std::cos(m.theta), s = std::sin(m.theta);
+  m.x = cx_ + r_ * c;
+  m.y = cy_ + r_ * s;
+  m.v1 = 0;
+  m.v2 = r_ * m.omega;
+  m.v1_dot = 0;
+  m.v2_dot = r_ * m.omega_dot;
+  return m;
+}
+
+MotionProblem check_motion(const Scene& s) {
+  const Motion& m = s.motion;
+  if (m.kind != Motion::Kind::prescribed) return {};
+  const std::string hkey = m.given == Motion::Given::angle ? "motion.angle" : "motion.angular_velocity";
+  if (!(std::isfinite(m.hub_radius) && m.hub_radius >= 0))
+    return {"motion.hub_radius", "expected a hub radius >= 0 m; got " + num(m.hub_radius)};
+  if (m.history.kind == TimeHistory::Kind::scaled)
+    return {hkey + ".history", "'scaled' scales a load; a motion needs its own history (cosine-pulse, "
+                               "smooth-trapezoid, spin-up, constant or table)"};
+  for (const char* k : {"vx", "vy", "omega"})
+    if (s.key_lines.count(std::string("initial.") + k))
+      return {std::string("initial.") + k,
+              "the prescribed motion sets the rigid velocities; give initial x, y and theta only"};
+  if (s.stretch_treatment == "quasi-static")
+    return {"model.stretch_treatment", "quasi-static stretch is not available with a prescribed motion; use dynamic"};
+  // Continuity on [0, t_end]: a jump in the angular velocity (or a kink in the angle) is an
+  // impulsive drive torque, which neither the modal nor the FE integration represents.
+  const double t_end = s.output.t_end;
+  Scene probe;  // the motion's breakpoints alone
+  probe.motion = m;
+  const std::vector<double> times = load_breakpoints(probe, t_end);
+  const bool angle = m.given == Motion::Given::angle;
+  for (double b : times) {
+    const double e = 1e-9 * std::max(1.0, b);
+    const HistoryJet lo = history_jet(m.history, b - e), hi = history_jet(m.history, b + e);
+    const double scale = std::max({1.0, std::abs(lo.value), std::abs(hi.value)});
+    const double scale_rate = std::max({1.0, std::abs(lo.rate), std::abs(hi.rate)});
+    if (std::abs(hi.value - lo.value) > 1e-6 * scale)
+      return {hkey, std::string("the ") + (angle ? "angle" : "angular velocity") + " jumps at t = " + num(b) +
+                        " s (an impulsive drive); expected a continuous history"};
+    if (angle && std::abs(hi.rate - lo.rate) > 1e-6 * scale_rate)
+      return {hkey, "the angle's rate jumps at t = " + num(b) +
+                        " s (an impulsive drive); expected an angle with a continuous first derivative"};
+  }
+  return {};
+}
+
+}  // namespace flexkane
