@@ -76,6 +76,24 @@ TEST(Paper, QuickReproductionWritesEveryFigureAndSaneNumbers) {
   }
   EXPECT_TRUE(fs::exists(out / "report.md"));
   EXPECT_TRUE(fs::exists(out / "report.html"));
+  // Beyond the paper: prescribed spin-up (issue 16, docs/prescribed_motion.md): the tip
+  // deflections, the drive torque and the (Omega_s, T_s) plane per method, drawn and tabulated.
+  for (const char* fig : {"spinup_tip", "spinup_torque", "spinup_plane_present", "spinup_plane_classical", "spinup_plane_fe"})
+    EXPECT_TRUE(fs::exists(out / (std::string(fig) + ".png")) && fs::file_size(out / (std::string(fig) + ".png")) > 100) << fig;
+  {
+    std::ifstream plane(out / "spinup_plane.csv");
+    std::string line;
+    std::getline(plane, line);
+    EXPECT_EQ(line, "omega_s,T_s,method,ok,failure,t_fail,peak_tip,tip_error,peak_drive_torque");
+    int cells = 0, classical_diverged = 0;
+    while (std::getline(plane, line)) {
+      ++cells;
+      // The quick plane's 8 rad/s is past the first bending frequency (3.8 rad/s).
+      if (line.rfind("8,", 0) == 0 && line.find(",classical,0,diverged,") != std::string::npos) ++classical_diverged;
+    }
+    EXPECT_EQ(cells, 2 * 2 * 3);
+    EXPECT_EQ(classical_diverged, 2);
+  }
 
   // The prose takes its numbers from the runs (issue 15): cond(M0) of Problem 2's 2x3 run, as
   // 1/rcond at t = 0 from its own history, appears in the mode-convergence paragraph.
