@@ -1,4 +1,4 @@
-# The nonlinear finite-element reference model (SPEC "Nonlinear FE reference"): planar ANCF cable
+# The nonlinear finite-element reference model (docs/spec.md "Nonlinear FE reference"): planar ANCF cable
 # elements, generalized-alpha time integration with Newton on the consistent tangent.
 add_library(flexkane_fe
   src/model.cpp

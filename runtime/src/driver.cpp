@@ -54,7 +54,7 @@ namespace {
 // recoverable (GSL_FAILURE, not GSL_EBADFUNC): it may be a trial stage of a step too long for
 // the trajectory, so GSL rejects the step and retries with half of it. The run fails only when
 // the accepted states themselves approach the failure, which the driver sees as the step
-// collapsing under it (SPEC: the mass matrix going singular along the trajectory).
+// collapsing under it (docs/spec.md: the mass matrix going singular along the trajectory).
 int rhs_callback(double t, const double y[], double dydt[], void* params) {
   return static_cast<OdeSystem*>(params)->rhs(t, y, dydt) == 0 ? GSL_SUCCESS : GSL_FAILURE;
 }

@@ -1,4 +1,4 @@
-// Dynamics of the FE model: the rigid limit (reference-values.md "Rigid limit"), conservation of
+// Dynamics of the FE model: the rigid limit (docs/reference-values.md "Rigid limit"), conservation of
 // energy and momenta after the loads vanish, the observed order in the time step, failure
 // reporting, the output contract and input checks.
 #include <gtest/gtest.h>
@@ -52,7 +52,7 @@ double col(const RunResult& r, std::size_t row, const std::string& name) {
 }
 
 TEST(FeDynamics, RigidLimitUnderATorqueTurnsAboutTheFixedCentreOfMass) {
-  // reference-values.md: theta'' = T / (m L^2 / 12), centre of mass fixed. T = T0 (1 - cos(2 pi t/tf))
+  // docs/reference-values.md: theta'' = T / (m L^2 / 12), centre of mass fixed. T = T0 (1 - cos(2 pi t/tf))
   // integrates to theta = theta0 + (T0 / I)(t^2 / 2 + (tf / 2 pi)^2 (cos(2 pi t / tf) - 1)) for t <= tf,
   // then free rotation at T0 tf / I (3 rad/s here).
   // Flexibility adds ~T L / EI <= 1e-6 rad; the rest is the time discretization, O(h^2): we assert
@@ -176,7 +176,7 @@ void expect_rigid(const Scene& s, const std::function<std::array<double, 3>(doub
 }
 
 TEST(FeDynamics, RigidLimitUnderAFixedDirectionForceThroughTheLeftEnd) {
-  // reference-values.md: m a_cm = R, and the moment (r_O - r_cm) x R = (L/2) R sin(theta) about the
+  // docs/reference-values.md: m a_cm = R, and the moment (r_O - r_cm) x R = (L/2) R sin(theta) about the
   // centre: theta'' = 6 R sin(theta) / (m L).
   Scene s = stiff_scene();
   const double R0 = 0.8, tf = 1.0, m = s.beam.rho * s.beam.L;

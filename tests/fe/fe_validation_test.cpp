@@ -1,4 +1,4 @@
-// Validation of the FE model against published and closed-form values (reference-values.md):
+// Validation of the FE model against published and closed-form values (docs/reference-values.md):
 // Mattiasson's large-deflection cantilever, cantilever and free-free linear frequencies, and the
 // observed convergence order in the element count.
 #include <gtest/gtest.h>
@@ -24,7 +24,7 @@ Beam unit_beam(double alpha) {
   return b;
 }
 
-// reference-values.md, "Large static deflection of a cantilever with a vertical tip load"
+// docs/reference-values.md, "Large static deflection of a cantilever with a vertical tip load"
 // (Mattiasson 1981, rechecked by shooting): k = P L^2 / EI, u/L, w/L, phi.
 struct Elastica {
   double k, u, w, phi;
@@ -73,9 +73,9 @@ TEST(FeValidation, StaticConvergenceOrderInElementsIsAtLeastFour) {
   }
 }
 
-// Cantilever bending: omega_i = (beta_i L)^2 sqrt(EI / (rho L^4)) (reference-values.md).
+// Cantilever bending: omega_i = (beta_i L)^2 sqrt(EI / (rho L^4)) (docs/reference-values.md).
 constexpr double kCantileverBetaL[] = {1.875104069, 4.694091133, 7.854757438};
-// Free-free bending: beta L = 4.730041, 7.853205, 10.995608 (reference-values.md).
+// Free-free bending: beta L = 4.730041, 7.853205, 10.995608 (docs/reference-values.md).
 constexpr double kFreeFreeBetaL[] = {4.730041, 7.853205, 10.995608};
 
 TEST(FeValidation, CantileverFrequencies) {
@@ -125,7 +125,7 @@ TEST(FeValidation, FreeFreeFrequencies) {
 }
 
 // Root of the frequency equation cos(b) cosh(b) = s (s = 1 free-free, -1 cantilever; the equations
-// behind the tables of reference-values.md) in [lo, hi], by bisection on cos(b) - s / cosh(b):
+// behind the tables of docs/reference-values.md) in [lo, hi], by bisection on cos(b) - s / cosh(b):
 // exact to double precision, where the tables give 7 to 10 digits.
 double beta_root(double s, double lo, double hi) {
   const auto g = [s](double b) { return std::cos(b) - s / std::cosh(b); };

@@ -1,4 +1,4 @@
-// The command-line contract (SPEC "Command line and files"): outputs, exit statuses,
+// The command-line contract (docs/spec.md "Command line and files"): outputs, exit statuses,
 // messages for bad input, on-demand kernels (also two first uses at once).
 #include <gtest/gtest.h>
 #include <fcntl.h>

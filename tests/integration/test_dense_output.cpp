@@ -89,7 +89,7 @@ TEST(DenseOutput, AgreesWithSteppingToEverySampleOnThePaperScenes) {
       }
 }
 
-// The step count no longer depends on the output interval (SPEC "What fast means"): the same
+// The step count no longer depends on the output interval (docs/spec.md "What fast means"): the same
 // steps and evaluations at intervals 0.1, 0.01 and 0.003 s (the extended interpolation's own
 // evaluations aside), with dynamic and with condensed stretch modes, whose sampling leaves the
 // warm start and the kept matrix alone.

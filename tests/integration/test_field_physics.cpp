@@ -18,7 +18,7 @@ const std::vector<std::string> kMethods = {"consistent"};
 
 class FieldPhysics : public ::testing::TestWithParam<std::string> {};
 
-// reference-values.md "Rigid limit": under a pure torque a free beam turns about its centre of
+// docs/reference-values.md "Rigid limit": under a pure torque a free beam turns about its centre of
 // mass, theta'' = T / (m L^2 / 12), and the centre does not move; made stiff (EI = 1e8, 1e9 N m^2)
 // the deviation scales like the static deflection T L^2 / EI (one bending mode, as for present).
 TEST_P(FieldPhysics, RigidLimitUnderTorque) {

@@ -57,7 +57,7 @@ flexkane::Load constant(flexkane::Load::Kind kind, double value, flexkane::Direc
   return l;
 }
 
-// reference-values.md "Rigid limit": under a pure torque a free beam turns about its centre
+// docs/reference-values.md "Rigid limit": under a pure torque a free beam turns about its centre
 // of mass, theta'' = T / (m L^2 / 12), and the centre does not move. The elastic deviation
 // scales like the static deflection T L^2 / EI: it must stay below that scale and fall about
 // tenfold when EI grows tenfold.
@@ -86,7 +86,7 @@ TEST(Physics, RigidLimitUnderTorque) {
 }
 
 // A force R through the left end, fixed along n2: m a_cm = R, and the moment (L/2) x R about
-// the centre turns the beam: I theta'' = -(L/2) R cos(theta) (reference-values.md). The rigid
+// the centre turns the beam: I theta'' = -(L/2) R cos(theta) (docs/reference-values.md). The rigid
 // equations are integrated here by a fine classical RK4.
 TEST(Physics, RigidLimitUnderForceThroughAnEnd) {
   const double R = 1.0, m = 10.0, I = m * 100.0 / 12.0;
@@ -206,7 +206,7 @@ TEST(Physics, ModeConvergenceProblem1) {
 // more than three bending modes fails early, because M(q) goes singular (det M / det M0 -> 0):
 // the left-end frame's cantilever modes imitate the rigid lateral motions in the mass sense,
 // cond(M0) grows from 4e3 (one mode) to 9e4 (three) and 4e5 (five), and the first-order M1(q)
-// in the rigid columns tips it over (SPEC). present-sym, with the symmetric first-order Gram
+// in the rigid columns tips it over (docs/spec.md). present-sym, with the symmetric first-order Gram
 // matrix, integrates every set tried.
 TEST(Physics, Problem2LargerModeSetsFailForPresentNotForPresentSym) {
   Scene s = scene("problem2.toml");

@@ -14,7 +14,7 @@
 //   loads = [T, Ra1, Ra2, Rn1, Rn2] (always all five here; a model without some load terms
 //   simply never reads them),  M(q) udot = f(q, u, loads), M column-major.
 //
-// Variants (SPEC "The model"):
+// Variants (docs/spec.md "The model"):
 //   present      the paper's method, u1 = s - 1/2 int_0^x (u2')^2 (Eq. 10);
 //   classical    u1 = s: Eq. (28) without its kgA, kgB and kR terms;
 //   present_sym  present with the whole first-order Gram matrix M_rs = int rho v_r . v_s

@@ -11,7 +11,7 @@
 // Seed: FLEXKANE_TEST_SEED if set, else 20020427; printed.
 //
 // ---- Where the printed Eqs. (27)-(31) and the derivation from the kinematics were compared
-// (the derivation, Eqs. 4-6, 10-11, 19-25, is in handwritten_2x3.cpp; SPEC: the derivation is the
+// (the derivation, Eqs. 4-6, 10-11, 19-25, is in handwritten_2x3.cpp; docs/spec.md: the derivation is the
 // authority). The OCR copy garbles dots, signs and superscripts; each item says what was
 // reconstructed and how the derivation decides it. Term by term, the equations below agree
 // with the generated present_2x3 kernel to 1e-12 (test MatchesGeneratedPresent2x3).
@@ -45,13 +45,13 @@
 //      -v1dot sum kgA q2 and w3dot sum m12_ji q1, Eq. (29) -w3dot sum P2 q2, Eq. (30)
 //      w3dot sum P1 q1, Eq. (31) 2 w3dot sum Q1 q1, -v1dot sum P2 q2, v2dot sum P1 q1. M is
 //      therefore not symmetric (e.g. M(w3 row, q1 column) = 0 but M(q1 row, w3 column) =
-//      -sum m12 q2), as SPEC says; the kernel agrees entry by entry.
+//      -sum m12 q2), as docs/spec.md says; the kernel agrees entry by entry.
 // No term of Eqs. (27)-(31), as far as the OCR copy can be read, disagrees with the
 // derivation; (D1) is a disagreement with the paper's description of the classical method.
 // Modelling note (not a disagreement): Eq. (6) takes the rotation of cross section B as
 // u2'(dT). The tangent angle of the deformed axis is atan(u2' / (1 + u1')) = u2' - u2' s' + ...,
 // whose first-order partial angular velocities would add -T phi1i'(dT) sum phi2j'(dT) q2j to
-// Eq. (27) and -T phi2i'(dT) sum phi1j'(dT) q1j to Eq. (28). The paper, SPEC and the generator
+// Eq. (27) and -T phi2i'(dT) sum phi1j'(dT) q1j to Eq. (28). The paper, docs/spec.md and the generator
 // all use Eq. (6); so does this implementation.
 #include <gtest/gtest.h>
 
@@ -273,7 +273,7 @@ void report(const char* what, unsigned seed, const Worst& w) {
 }  // namespace
 
 // The modal quantities the implementation reads, in the paper's notation, against the
-// closed-form and tabulated values of reference-values.md ("Cantilever bending modes",
+// closed-form and tabulated values of docs/reference-values.md ("Cantilever bending modes",
 // "Cantilever axial modes"; x = L xi, so d/dx = (1/L) d/dxi). Checks the reading of the
 // kernel's parameter names (and the runtime's quadrature) before the equations are compared.
 TEST(Handwritten2x3, ModalQuantitiesMatchReferenceValues) {
@@ -382,7 +382,7 @@ TEST(Handwritten2x3, ComparisonSeesEachGeometricStiffnessTerm) {
       dm);
 }
 
-// The whole right-hand side for the benchmarks: kinematics as in SPEC and udot = M^-1 f. Against
+// The whole right-hand side for the benchmarks: kinematics as in docs/spec.md and udot = M^-1 f. Against
 // the kernel's kinematics and an LU solve of the kernel's M and f. The accelerations agree to
 // the perturbation bound cond(M) * 1e-12 (M and f agree to 1e-12, tested above).
 TEST(Handwritten2x3, RhsMatchesKernelKinematicsAndSolve) {

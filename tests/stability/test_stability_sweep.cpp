@@ -71,7 +71,7 @@ TEST(StabilityFigures, SmallLoadsAlwaysPass) {
 }
 
 // Paper Sec. III: "integration failures always occur when external loads are larger than certain
-// values" (Figs. 11-13). Each failure is one of SPEC's named criteria; a step collapse comes with
+// values" (Figs. 11-13). Each failure is one of docs/spec.md's named criteria; a step collapse comes with
 // det M / det M0 near zero (the mass matrix going singular, Sec. III). A failed evaluation only
 // rejects the step, so a det-sign failure is found with the accepted state right at the sign
 // change (det M / det M0 ~ 1e-12), not at a trial stage that overshot from a healthy state.

@@ -1,6 +1,6 @@
 // Stability sweeps, the parts that need no integration: the dimensionless mapping of a cell
 // (paper Eqs. 46, 55-57, 69, 72), validation messages, files that read back to the same bytes,
-// and merge's checks. (Figs. 11-13 define the planes; SPEC "Stability diagrams".)
+// and merge's checks. (Figs. 11-13 define the planes; docs/spec.md "Stability diagrams".)
 #include <gtest/gtest.h>
 #include <unistd.h>
 

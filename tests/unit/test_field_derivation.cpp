@@ -82,7 +82,7 @@ TEST(ConsistentModel, StrainEnergyDensityIsTheDegree4ExpansionOfTheDocs) {
 }
 
 // For an inextensible bending field (s = 0) Eq. 10 gives kappa = u2''(1 + u2'^2/2) + O(q^5)
-// (SPEC, the consistent model): the density is EI u2''^2 (1 + u2'^2) / 2 to degree 4.
+// (docs/spec.md, the consistent model): the density is EI u2''^2 (1 + u2'^2) / 2 to degree 4.
 TEST(ConsistentModel, BendingOnlyDensityIsCurvatureToDegree4) {
   fg::FieldDerivation d(consistent());
   const auto& p = d.node;

@@ -98,7 +98,7 @@ double rel(double a, double b, double scale) { return std::abs(a - b) / scale; }
 class FieldKernels : public ::testing::TestWithParam<std::string> {};
 
 // M(q) = int rho v_r . v_s by a rule with positive weights: symmetric and positive definite at
-// every state, also far from q = 0 (SPEC: the consistent model).
+// every state, also far from q = 0 (docs/spec.md: the consistent model).
 TEST_P(FieldKernels, MassIsSymmetricPositiveDefiniteAtRandomStates) {
   const Bound b(GetParam(), kBeam);
   ASSERT_NE(b.info, nullptr) << GetParam();

@@ -157,7 +157,7 @@ TEST_P(KernelStructure, ASetThatContradictsTheTableIsRefused) {
   EXPECT_THROW(flexkane::check_kernel_set(bad), flexkane::KernelError);
 }
 
-// SPEC: M0 = M(0) is symmetric positive definite (for every variant, with real modal
+// docs/spec.md: M0 = M(0) is symmetric positive definite (for every variant, with real modal
 // integrals), and the rigid columns kernel returns M's last three columns.
 TEST_P(KernelStructure, MassAtRestIsSymmetricPositiveDefinite) {
   const fk_model_info& info = *GetParam();

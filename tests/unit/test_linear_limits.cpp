@@ -1,5 +1,5 @@
 // Limits with known answers, from the generated kernels: linear frequencies of the free
-// beam and of the rotating cantilever (geometric stiffening), reference-values.md.
+// beam and of the rotating cantilever (geometric stiffening), docs/reference-values.md.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -41,7 +41,7 @@ Eigen::VectorXd squared_frequencies(const Eigen::MatrixXd& K, const Eigen::Matri
 
 // A free-free beam: the modal model (cantilever modes in the left-end frame plus the three
 // rigid speeds) is a Rayleigh-Ritz model of it, so its frequencies approach the free-free
-// ones from above: bending beta L = 4.730041, 7.853205 (reference-values.md), axial
+// ones from above: bending beta L = 4.730041, 7.853205 (docs/reference-values.md), axial
 // w = k pi / L sqrt(EA / rho).
 TEST(LinearLimits, FreeFreeFrequencies) {
   const fk_model_info* info = flexkane::find_shipped_kernel("present_3x5");
@@ -97,7 +97,7 @@ TEST(LinearLimits, RotatingCantileverInPlaneFrequencies) {
       } else {
         // Classical: k2 and m22 are diagonal (orthogonal cantilever modes) and nothing couples
         // them, so w^2 = (beta_1 L)^4 - gamma^2 exactly, beta_1 L the first root of
-        // cos b cosh b = -1 (reference-values.md: 1.875104069); the tolerance is the
+        // cos b cosh b = -1 (docs/reference-values.md: 1.875104069); the tolerance is the
         // quadrature's and the eigensolver's rounding.
         double b1 = 1.875;
         for (int it = 0; it < 6; ++it)

@@ -19,7 +19,7 @@ flexkane::Scene problem2() {
 }
 
 // A random state of plausible size: M0 is ill-conditioned (cond 9e4 at 2x3 for Problem 2's
-// beam, SPEC), so det M / det M0 moves by ~450 per metre of the first stretch coordinate;
+// beam, docs/spec.md), so det M / det M0 moves by ~450 per metre of the first stretch coordinate;
 // stretch 1e-5 m and bending 1e-3 m keep M(q) far from singular.
 std::vector<double> random_state(const fk_model_info& info, unsigned seed) {
   std::mt19937 rng(seed);
@@ -90,7 +90,7 @@ TEST(ModalSystem, JacobianMatchesFiniteDifferencesOfTheRhs) {
   }
 }
 
-// SPEC failure criterion: det M(q) leaving its sign at q = 0 (present) or Cholesky failing
+// docs/spec.md failure criterion: det M(q) leaving its sign at q = 0 (present) or Cholesky failing
 // (present-sym) stops the evaluation with kind singular_mass. A large deflection in the first
 // bending mode makes M1(q) = -kgA q2 in the v1dot column large enough.
 TEST(ModalSystem, SingularMassMatrixIsDetected) {

@@ -1,4 +1,4 @@
-// The cantilever mode family and modal integrals against reference-values.md.
+// The cantilever mode family and modal integrals against docs/reference-values.md.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -21,13 +21,13 @@ fk_param_info integral(std::initializer_list<fk_spatial_factor> factors, std::in
   return p;
 }
 
-// With L = 1 the x-derivatives are the xi-derivatives of reference-values.md.
+// With L = 1 the x-derivatives are the xi-derivatives of docs/reference-values.md.
 double value(const fk_param_info& p, int order = 0) {
   flexkane::ParameterInputs in{1, 1, 1, 1.0, 0, 0};
   return flexkane::parameter_value(p, CantileverModes(), in, order);
 }
 
-// reference-values.md, "Cantilever bending modes": beta_i L, sigma_i.
+// docs/reference-values.md, "Cantilever bending modes": beta_i L, sigma_i.
 TEST(CantileverModes, RootsAndSigmas) {
   const double beta[] = {1.875104069, 4.694091133, 7.854757438, 10.995540735, 14.137168391};
   const double sigma[] = {0.734095514, 1.018467319, 0.999224497, 1.000033553, 0.999998550};
@@ -58,7 +58,7 @@ TEST(CantileverModes, BendingIntegralsMatchTheTable) {
   }
 }
 
-// Geometric-stiffness integrals (derivatives in xi), reference-values.md.
+// Geometric-stiffness integrals (derivatives in xi), docs/reference-values.md.
 TEST(CantileverModes, GeometricStiffnessIntegralsMatchTheTable) {
   auto kgB = [](int i, int j) { return value(integral({{2, i, 1}, {2, j, 1}}, {{0.5, 2, 0}, {-0.5, 0, 2}})); };
   auto kgA = [](int i, int j) { return value(integral({{2, i, 1}, {2, j, 1}}, {{1.0, 1, 0}, {-1.0, 0, 1}})); };
@@ -79,7 +79,7 @@ TEST(CantileverModes, GeometricStiffnessIntegralsMatchTheTable) {
   EXPECT_NEAR(kR(1, 2), -7.379875, 1e-6);
 }
 
-// Cantilever axial modes, sqrt(2) normalisation (reference-values.md).
+// Cantilever axial modes, sqrt(2) normalisation (docs/reference-values.md).
 TEST(CantileverModes, AxialIntegralsMatchTheTable) {
   const double int_psi[] = {0.90031632, 0.30010544, 0.18006326};
   const double int_xpsi[] = {0.57315917, -0.06368435, 0.02292637};

@@ -1,4 +1,4 @@
-// Scenes: the shipped ones parse as SPEC describes; bad input names file, key, line and
+// Scenes: the shipped ones parse as docs/spec.md describes; bad input names file, key, line and
 // what was expected.
 #include <gtest/gtest.h>
 
@@ -13,7 +13,7 @@ using flexkane::SceneError;
 
 const std::string kScenes = std::string(FLEXKANE_SOURCE_DIR) + "/scenes/";
 
-// SPEC Table 1 and "The paper's test problems".
+// docs/spec.md Table 1 and "The paper's test problems".
 TEST(SceneIo, ShippedProblem1Scenes) {
   const double dT[] = {10.0, 0.0, 5.0};
   for (int c = 1; c <= 3; ++c) {

@@ -22,7 +22,7 @@ class ModeFamily {
   virtual double value(int field, int mode, int derivative, double x, double L) const = 0;
 };
 
-// Cantilever eigenfunctions (reference-values.md): bending
+// Cantilever eigenfunctions (docs/reference-values.md): bending
 //   phi_i(xi) = cosh(b xi) - cos(b xi) - sigma_i (sinh(b xi) - sin(b xi)),  b = beta_i L,
 // axial psi_k(xi) = sqrt(2) sin((2k - 1) pi xi / 2); both with int_0^1 f^2 dxi = 1.
 // Evaluated in a form without the cosh - sinh cancellation, so high modes stay accurate.

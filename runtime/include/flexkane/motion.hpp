@@ -6,7 +6,7 @@
 //   theta(t) = theta0 + phi(t),   r_O = C + r a1(theta),   v_O = r Omega a2,
 //   a_O = -r Omega^2 a1 + r Omega_dot a2,
 //
-// so in the model's generalized speeds (SPEC: v_O = v1 a1 + v2 a2, w_A = w3 a3) the rigid speeds
+// so in the model's generalized speeds (docs/spec.md: v_O = v1 a1 + v2 a2, w_A = w3 a3) the rigid speeds
 // are v1 = 0, v2 = r Omega, w3 = Omega, with derivatives v1dot = 0, v2dot = r Omega_dot,
 // w3dot = Omega_dot (Eq. 5's a_O = (v1dot - w3 v2) a1 + (v2dot + w3 v1) a2 gives a_O above).
 // Plain data and closed forms; the modal and FE runtimes integrate the elastic motion under it,

@@ -15,7 +15,7 @@
 
 namespace flexkane {
 
-// Why an evaluation or a run failed (SPEC: failure criteria); kind is empty while all is well.
+// Why an evaluation or a run failed (docs/spec.md: failure criteria); kind is empty while all is well.
 struct Failure {
   // singular_mass | not_finite | out_of_domain | kernel_failed (a kernel's status, kernels.hpp) |
   // step_floor | step_budget | gsl

@@ -7,7 +7,7 @@
 
 namespace flexkane {
 
-// The contract columns of history.csv (SPEC "Command line and files"):
+// The contract columns of history.csv (docs/spec.md "Command line and files"):
 //   t (s), x_left, y_left (m, left end O in N), theta (rad, continuous),
 //   tip_lateral (m, u2(L) in frame A), tip_axial (m, u1(L) in frame A); then extras.
 inline const std::vector<std::string>& contract_columns() {

@@ -11,7 +11,7 @@
 
 namespace flexkane {
 
-// Homogeneous Euler-Bernoulli beam (SPEC, Table 1).
+// Homogeneous Euler-Bernoulli beam (docs/spec.md, Table 1).
 struct Beam {
   double rho = 0;  // mass per unit length, kg/m
   double EA = 0;   // axial stiffness, N
@@ -98,7 +98,7 @@ struct Output {
   double interval = 0.01;   // sampling interval of history.csv, s
 };
 
-// Settings of the nonlinear FE reference (SPEC "Nonlinear FE reference").
+// Settings of the nonlinear FE reference (docs/spec.md "Nonlinear FE reference").
 struct FeSettings {
   std::string scheme = "generalized-alpha";  // or "energy-momentum" (midpoint, discrete gradient)
   int elements = 40;

@@ -28,7 +28,7 @@ struct SimulateOptions {
   bool mass_singular_value = false;
   // Keep the full state y = [q, u] of every sample in RunResult::states (for shapes).
   bool keep_states = false;
-  // Dense output (SPEC: the output interval never limits the step): steps go to the end time,
+  // Dense output (docs/spec.md: the output interval never limits the step): steps go to the end time,
   // stopping only at load breakpoints, and samples are interpolated inside the accepted steps.
   // Interpolation::none stops every step at the samples instead (bsimp; for comparisons).
   Interpolation interpolation = Interpolation::automatic;

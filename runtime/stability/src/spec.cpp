@@ -73,7 +73,7 @@ StabilitySpec default_spec(LoadKind kind) {
   StabilitySpec s;
   s.load = kind;
   // Problem 2 (Table 1): rho 1 kg/m, E 1 GPa, S 1e-5 m^2, I 5e-7 m^4, L 10 m:
-  // EA = 1e4 N, EI = 500 N m^2, alpha^2 = EA L^2 / EI = 2000 (SPEC "Stability diagrams").
+  // EA = 1e4 N, EI = 500 N m^2, alpha^2 = EA L^2 / EI = 2000 (docs/spec.md "Stability diagrams").
   s.beam.rho = 1.0;
   s.beam.EA = 1e4;
   s.beam.EI = 500;

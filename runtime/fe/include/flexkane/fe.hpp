@@ -1,4 +1,4 @@
-// The nonlinear finite-element reference model (SPEC "Nonlinear FE reference", issue 4).
+// The nonlinear finite-element reference model (docs/spec.md "Nonlinear FE reference", issue 4).
 //
 // Formulation: planar ANCF cable elements (absolute nodal coordinates, cubic Hermite interpolation of
 // the position r(X) with nodal coordinates r and dr/dX; Gerstmayr & Irschik, J. Sound Vib. 318 (2008)).

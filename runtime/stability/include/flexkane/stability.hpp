@@ -1,4 +1,4 @@
-// Stability diagrams (Seo & Yoo 2002, Figs. 11-13; SPEC "Stability diagrams"; docs/stability.md).
+// Stability diagrams (Seo & Yoo 2002, Figs. 11-13; docs/spec.md "Stability diagrams"; docs/stability.md).
 //
 // A sweep integrates one beam under one load of the Problem-2 shape (Eq. 69, a smooth trapezoid)
 // over the dimensionless plane (load maximum, eta):
