@@ -24,4 +24,4 @@ target_link_libraries(flexkane_generator PUBLIC flexkane_model_id PkgConfig::GIN
 target_compile_features(flexkane_generator PUBLIC cxx_std_20)
 
 add_executable(flexkane-gen src/main.cpp)
-target_link_libraries(flexkane-gen PRIVATE flexkane_generator CLI11::CLI11 flexkane_warnings)
+target_link_libraries(flexkane-gen PRIVATE flexkane_generator CLI11::CLI11 flexkane_warnings flexkane_sanitize)
