@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "flexkane/generator/errors.hpp"
+#include "flexkane/generator/field_model.hpp"
 #include "terms.hpp"
 
 namespace flexkane::gen {
@@ -210,7 +211,7 @@ std::vector<ParamDesc> ParamRegistry::ordered() const {
 
 Derivation::Derivation(const ModelSpec& spec) : spec_(spec), s_(spec), params_(s_) {
   validate(spec);
-  if (spec.variant == Variant::consistent || spec.variant == Variant::nonlinear)
+  if (is_field_variant(spec.variant))
     throw SpecError("variant " + spec.variant_name() +
                     " is a field model: its derivation is FieldDerivation (field_model.hpp)");
   // Spatial symbols and what they stand for.

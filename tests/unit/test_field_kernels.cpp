@@ -11,6 +11,7 @@
 #include <random>
 
 #include "flexkane/generator/field_model.hpp"
+#include "flexkane/generator/model.hpp"
 #include "flexkane/kernels.hpp"
 #include "flexkane/modal_integrals.hpp"
 #include "flexkane/modes.hpp"
@@ -28,10 +29,8 @@ namespace {
 // Every shipped field set (test_kernels_vs_ginac covers the modal-integral variants).
 std::vector<std::string> shipped_field_sets() {
   std::vector<std::string> names;
-  for (const fk_model_info* info : flexkane::shipped_kernels()) {
-    const std::string v = info->variant;
-    if (v == "consistent" || v == "nonlinear") names.emplace_back(info->model);
-  }
+  for (const fk_model_info* info : flexkane::shipped_kernels())
+    if (fg::is_field_variant(fg::parse_variant(info->variant))) names.emplace_back(info->model);
   return names;
 }
 const std::vector<std::string> kSets = shipped_field_sets();

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "flexkane/generator/derivation.hpp"
+#include "flexkane/generator/field_model.hpp"
 #include "flexkane/kernels.hpp"
 
 namespace fg = flexkane::gen;
@@ -20,14 +21,10 @@ namespace {
 // The field models (consistent, nonlinear) integrate over the span by quadrature at run time and
 // have no closed-form derivation here: tests/unit/test_field_kernels.cpp checks every shipped
 // field set against GiNaC's evaluation of the derived densities.
-bool is_field_model(const fk_model_info& info) {
-  const std::string v = info.variant;
-  return v == "consistent" || v == "nonlinear";
-}
 std::vector<std::string> shipped_models() {
   std::vector<std::string> names;
   for (const fk_model_info* info : flexkane::shipped_kernels())
-    if (!is_field_model(*info)) names.emplace_back(info->model);
+    if (!fg::is_field_variant(fg::parse_variant(info->variant))) names.emplace_back(info->model);
   return names;
 }
 
