@@ -61,7 +61,8 @@ set(FLEXKANE_SHIPPED_MODELS
     present:3:5 present-sym:3:5 classical:3:5
     present:0:1 present:1:2 present:2:5
     present:2:3:T present:2:3:TRn classical:2:3:T present-sym:2:3:T present-sym:2:3:TRn
-    consistent:0:1 consistent:2:3 consistent:3:5 consistent:2:3:T consistent:2:3:TRn)
+    consistent:0:1 consistent:2:3 consistent:3:5 consistent:2:3:T consistent:2:3:TRn
+    nonlinear:0:1 nonlinear:2:3 nonlinear:3:5 nonlinear:2:3:T nonlinear:2:3:TRn)
 
 add_subdirectory(model_id)
 if(FLEXKANE_WITH_GENERATOR)

@@ -58,6 +58,7 @@ flexkane_test(test_dense_output integration SOURCES integration/test_dense_outpu
 flexkane_test(test_stepper_choice integration SOURCES integration/test_stepper_choice.cpp LIBS flexkane_runtime)
 flexkane_test(test_field_physics integration SOURCES integration/test_field_physics.cpp LIBS flexkane_runtime)
 flexkane_test(test_field_vs_fe integration SOURCES integration/test_field_vs_fe.cpp LIBS flexkane_runtime flexkane_fe)
+flexkane_test(test_nonlinear_vs_fe integration SOURCES integration/test_nonlinear_vs_fe.cpp LIBS flexkane_runtime flexkane_fe)
 flexkane_test(test_spinup integration SOURCES integration/test_spinup.cpp LIBS flexkane_runtime flexkane_fe)
 target_compile_definitions(test_spinup PRIVATE FLEXKANE_EXE="$<TARGET_FILE:flexkane>")
 add_dependencies(test_spinup flexkane)

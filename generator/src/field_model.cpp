@@ -32,8 +32,14 @@ FieldSpec field_spec(const ModelSpec& id) {
 // grows with the highest mode (about (k - 1/2) pi per L). Four nodes per mode index plus four:
 // 16 for 2x3, 24 for 3x5, 44 for 6x10 (tests/unit/test_field_kernels.cpp converges them against
 // twice the order). The inner panels are short (L / outer), so a fixed order resolves them.
+// The exact law's integrands hold 1/sqrt(1 - u2'^2), not polynomials in the mode factors: eight
+// nodes per mode index (24 for 2x3, 40 for 3x5) bring M^-1 f within 2e-10 of a rule three times
+// finer at a slope |u2'| of 0.7 (Problem 2 reaches 0.46), where 4 + 4 per index left 3e-5 at 3x5
+// (test_field_kernels' DISABLED_QuadratureOrders measures it; docs/field_models.md).
 int outer_order(const FieldSpec& s) {
-  return s.outer_order > 0 ? s.outer_order : 4 + 4 * std::max(s.n_stretch, s.n_bending);
+  if (s.outer_order > 0) return s.outer_order;
+  const int modes = std::max(s.n_stretch, s.n_bending);
+  return s.foreshortening == Foreshortening::exact ? 8 * std::max(1, modes) : 4 + 4 * modes;
 }
 // With the quadratic law the inner integrals are tabulated once per parameter set (their order
 // costs nothing per evaluation); otherwise they are the pass every evaluation runs.

@@ -48,8 +48,14 @@ std::string kernel_status_message(const fk_model_info& info, fk_kernel id, int s
   const std::string what = status == FK_OUT_OF_DOMAIN
                                ? "FK_OUT_OF_DOMAIN (1): the state or parameters are outside the model's domain"
                                : std::to_string(status) + ", not FK_OK (0)";
+  // The nonlinear model's only domain limit (docs/field_models.md, issue 17): its exact
+  // foreshortening 1 - sqrt(1 - u2'^2) has no value once a section turns 90 degrees from the root.
+  const std::string why = status == FK_OUT_OF_DOMAIN && info.variant && std::string(info.variant) == "nonlinear"
+                              ? " (the bending slope |u2'| reached 1 on the span: a cross section turned past 90 "
+                                "degrees relative to the root, where the exact foreshortening has no value)"
+                              : "";
   return std::string("kernel ") + kernel_name(id) + " of model " + (info.model ? info.model : "(unnamed)") +
-         " returned " + what;
+         " returned " + what + why;
 }
 
 void check_kernel_set(const fk_model_info& info) {

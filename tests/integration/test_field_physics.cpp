@@ -14,7 +14,7 @@ using flexkane::Scene;
 
 Scene scene(const std::string& name) { return flexkane::load_scene(std::string(FLEXKANE_SOURCE_DIR) + "/scenes/" + name); }
 
-const std::vector<std::string> kMethods = {"consistent"};
+const std::vector<std::string> kMethods = {"consistent", "nonlinear"};
 
 class FieldPhysics : public ::testing::TestWithParam<std::string> {};
 

@@ -25,7 +25,6 @@ using GiNaC::numeric;
 
 namespace {
 
-// The field sets shipped (the nonlinear ones join when they are shipped).
 // Every shipped field set (test_kernels_vs_ginac covers the modal-integral variants).
 std::vector<std::string> shipped_field_sets() {
   std::vector<std::string> names;
@@ -79,6 +78,25 @@ struct Bound {
 struct State {
   std::vector<double> q, u;
 };
+// The largest bending slope |u2'| on the span (401 stations).
+double max_slope(const Bound& b, const std::vector<double>& q) {
+  const CantileverModes modes;
+  const int m = b.info->n_stretch, nb = b.info->n_bending;
+  double slope = 0;
+  for (int j = 0; j <= 400; ++j) {
+    double w = 0;
+    for (int k = 0; k < nb; ++k) w += modes.value(2, k + 1, 1, kBeam.L * j / 400, kBeam.L) * q[m + k];
+    slope = std::max(slope, std::abs(w));
+  }
+  return slope;
+}
+// Scales the bending coordinates down so that the largest slope is at most `limit`.
+void limit_slope(const Bound& b, std::vector<double>& q, double limit) {
+  const double slope = max_slope(b, q);
+  if (slope > limit)
+    for (int k = 0; k < b.info->n_bending; ++k) q[b.info->n_stretch + k] *= limit / slope;
+}
+
 State random_state(const Bound& b, std::mt19937& rng, double tip) {
   std::uniform_real_distribution<double> U(-1, 1);
   const int n = b.n, m = b.info->n_stretch, nb = b.info->n_bending;
@@ -89,6 +107,9 @@ State random_state(const Bound& b, std::mt19937& rng, double tip) {
   s.q[n - 2] = 5 * U(rng);
   s.q[n - 1] = 3 * U(rng);
   for (int i = 0; i < n; ++i) s.u[i] = U(rng) * (i < m ? 0.01 : 1.0);
+  // The nonlinear model's exact foreshortening needs |u2'| < 1 on the span (issue 17): at most
+  // 0.9 here (a section at 64 deg to the root; Problem 2 reaches about 0.46).
+  if (b.info->variant == std::string("nonlinear")) limit_slope(b, s.q, 0.9);
   return s;
 }
 
@@ -205,7 +226,8 @@ TEST_P(FieldKernels, FreeMotionConservesEnergyAndMomentaAtEveryState) {
 
 // The loads' generalized forces deliver their power: u . (f(loads) - f(0)) = T (w3 + d psi/dt)
 // + R . v_Q, with psi the section's angle at dT and v_Q the velocity of the force's point, both
-// from the field here (mode functions, the foreshortening integral by a 200-point rule) and
+// from the field here (mode functions, the foreshortening integral by a 2000-point midpoint rule,
+// whose error of order (dR/N)^2 is ~1e-8 of the power; 200 points left 3e-6) and
 // differentiated numerically along the motion. The consistent model's torque acts through the
 // angle to degree 4, so a small deflection is used (the gap is O(q^4)).
 TEST_P(FieldKernels, LoadsDeliverTheirPower) {
@@ -231,7 +253,7 @@ TEST_P(FieldKernels, LoadsDeliverTheirPower) {
   };
   auto force_point = [&](const std::vector<double>& q) {
     double F = 0;
-    const int N = 200;
+    const int N = 2000;
     for (int i = 0; i < N; ++i) F += f_law(field(q, 2, 1, (i + 0.5) * kBeam.dR / N)) * kBeam.dR / N;
     const double a1 = kBeam.dR + field(q, 1, 0, kBeam.dR) - F, a2 = field(q, 2, 0, kBeam.dR);
     const double th = q[n - 1];
@@ -433,7 +455,7 @@ fg::FieldSpec spec_of(const fk_model_info& info) {
 // The emitted kernels equal GiNaC's evaluation of the same densities by the same rules (the
 // consistent model's inner integrals come from tables there and from the cumulative pass here).
 TEST(FieldKernelsVsGinac, MassForcingAndEnergiesAgree) {
-  for (const std::string model : {"consistent_2x3"}) {
+  for (const std::string model : {"consistent_2x3", "nonlinear_2x3", "nonlinear_3x5"}) {
     const Bound b(model, kBeam);
     ASSERT_NE(b.info, nullptr);
     std::mt19937 rng(16u);
@@ -453,7 +475,7 @@ TEST(FieldKernelsVsGinac, MassForcingAndEnergiesAgree) {
 // The default orders are converged: twice the outer and the inner order change the
 // accelerations M^-1 f by less than 1e-8 (relative) at a deflection of the size Problem 2 reaches.
 TEST(FieldKernelsVsGinac, QuadratureIsConverged) {
-  for (const std::string model : {"consistent_2x3"}) {
+  for (const std::string model : {"consistent_2x3", "nonlinear_2x3", "nonlinear_3x5"}) {
     const Bound b(model, kBeam);
     ASSERT_NE(b.info, nullptr);
     fg::FieldSpec fine = spec_of(*b.info);
@@ -461,7 +483,10 @@ TEST(FieldKernelsVsGinac, QuadratureIsConverged) {
     fine.inner_order = 2 * fg::inner_order(fine);
     fine.force_order = 2 * fg::force_order(fine);
     std::mt19937 rng(17u);
-    const State s = random_state(b, rng, 3.5);
+    State s = random_state(b, rng, 3.5);
+    // The nonlinear integrands hold 1/sqrt(1 - u2'^2): converged at the slopes Problem 2 reaches
+    // (0.46), here 0.6; at 0.9 the 3x5 set's outer rule leaves 2.6e-6 (DISABLED_QuadratureOrders).
+    if (b.info->variant == std::string("nonlinear")) limit_slope(b, s.q, 0.6);
     const std::vector<double> loads = {7.0, 2.0, -3.0, 1.5, 4.0};
     const Assembled a = ginac_assembly(fine, kBeam, s.q, s.u, loads);
     const Eigen::VectorXd ud = b.mass(s.q).llt().solve(b.forcing(s.q, s.u, loads));
@@ -470,7 +495,70 @@ TEST(FieldKernelsVsGinac, QuadratureIsConverged) {
   }
 }
 
+// The nonlinear model's exact foreshortening 1 - sqrt(1 - u2'^2) has no value where |u2'| >= 1
+// (a section turned past 90 degrees from the root; issue 17): there every kernel that integrates
+// over the span returns FK_OUT_OF_DOMAIN, and just inside (|u2'| = 0.99 at the tip) FK_OK.
+TEST(NonlinearDomain, KernelsReturnOutOfDomainWhereTheSlopeReachesOne) {
+  for (const std::string model : {"nonlinear_0x1", "nonlinear_2x3", "nonlinear_3x5"}) {
+    const Bound b(model, kBeam);
+    ASSERT_NE(b.info, nullptr) << model;
+    const int n = b.n, m = b.info->n_stretch;
+    // The first mode's slope is largest at the free end (u2' = phi2_1'(L) q2_1).
+    const double tip_slope = CantileverModes().value(2, 1, 1, kBeam.L, kBeam.L);
+    for (double slope : {0.99, 1.01}) {
+      std::vector<double> q(n, 0.0), u(n, 0.1), out(FK_N_OUTPUTS), f(n);
+      std::vector<double> M(n * n), loads(std::max(1, b.loads()), 1.0);
+      q[m] = slope / tip_slope;
+      const int expected = slope < 1 ? FK_OK : FK_OUT_OF_DOMAIN;
+      EXPECT_EQ(b.info->mass(q.data(), b.c.data(), M.data()), expected) << model << " slope " << slope;
+      EXPECT_EQ(b.info->forcing(0, q.data(), u.data(), loads.data(), b.c.data(), f.data()), expected)
+          << model << " slope " << slope;
+      EXPECT_EQ(b.info->outputs(q.data(), u.data(), b.c.data(), out.data()), expected) << model << " slope " << slope;
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Shipped, FieldKernels, ::testing::ValuesIn(kSets),
                          [](const auto& info) { return info.param; });
 
+}  // namespace
+
+namespace {
+// Measurement (issue 17, docs/field_models.md "Quadrature orders"): the relative change of the
+// accelerations M^-1 f when the outer or the inner order is raised, at the QuadratureIsConverged
+// state. Run with --gtest_also_run_disabled_tests --gtest_filter='*QuadratureOrders*'.
+TEST(FieldKernelsVsGinac, DISABLED_QuadratureOrders) {
+  for (const std::string model : {"nonlinear_2x3", "nonlinear_3x5", "consistent_3x5"}) {
+    const Bound b(model, kBeam);
+    ASSERT_NE(b.info, nullptr);
+    for (double slope : {0.5, 0.7, 0.9}) {
+    std::mt19937 rng(17u);
+    State s = random_state(b, rng, 3.5);
+    if (b.info->variant == std::string("nonlinear")) {
+      for (int k = 0; k < b.info->n_bending; ++k) s.q[b.info->n_stretch + k] *= slope / max_slope(b, s.q);
+    } else if (slope != 0.9) {
+      continue;
+    }
+    const std::vector<double> loads = {7.0, 2.0, -3.0, 1.5, 4.0};
+    const fg::FieldSpec base = spec_of(*b.info);
+    fg::FieldSpec ref = base;
+    ref.outer_order = 3 * fg::outer_order(base);
+    ref.inner_order = 16;
+    ref.force_order = 3 * fg::force_order(base);
+    const Assembled r = ginac_assembly(ref, kBeam, s.q, s.u, loads);
+    const Eigen::VectorXd ur = r.M.llt().solve(r.f);
+    for (int outer : {12, 16, 20, 24, 28, 32, 36, 40, 48})
+      for (int inner : {3, 4, 6}) {
+        fg::FieldSpec t = base;
+        t.outer_order = outer;
+        t.force_order = outer;
+        t.inner_order = inner;
+        const Assembled a = ginac_assembly(t, kBeam, s.q, s.u, loads);
+        const Eigen::VectorXd ua = a.M.llt().solve(a.f);
+        std::printf("%s slope %.1f outer %d inner %d: |du|/|u| = %.3g\n", model.c_str(), slope, outer, inner,
+                    (ua - ur).norm() / ur.norm());
+      }
+    }
+  }
+}
 }  // namespace
