@@ -59,21 +59,37 @@ const std::set<std::string> kSimulateOverrides{"method", "stretch", "bending", "
                                                "stepper", "mass_solve", "elements", "fe_step", "fe_scheme", "t_end",
                                                "kernel"};
 
-void apply_overrides(Scene& scene, const py::dict& kw) {
+// The overrides as the command line gives them: read and checked with the scene file's values,
+// and named by their flags in messages (the command line's message, word for word).
+std::vector<SceneOverride> scene_overrides(const py::dict& kw) {
   refuse_unknown(kw, kSimulateOverrides, "simulate");
-  if (kw.contains("method")) scene.method = keyword<std::string>(kw, "method", "a method name");
-  if (kw.contains("stretch")) scene.stretch = keyword<int>(kw, "stretch", "an integer");
-  if (kw.contains("bending")) scene.bending = keyword<int>(kw, "bending", "an integer");
-  if (kw.contains("stretch_treatment"))
-    scene.stretch_treatment = keyword<std::string>(kw, "stretch_treatment", "dynamic or quasi-static");
-  if (kw.contains("rtol")) scene.integrator.rtol = keyword<double>(kw, "rtol", "a number");
-  if (kw.contains("stepper")) scene.integrator.stepper = keyword<std::string>(kw, "stepper", "a stepper name");
-  if (kw.contains("mass_solve")) scene.integrator.mass_solve = keyword<std::string>(kw, "mass_solve", "a solve name");
-  if (kw.contains("elements")) scene.fe.elements = keyword<int>(kw, "elements", "an integer");
-  if (kw.contains("fe_step")) scene.fe.time_step = keyword<double>(kw, "fe_step", "a number");
-  if (kw.contains("fe_scheme")) scene.fe.scheme = keyword<std::string>(kw, "fe_scheme", "a scheme name");
-  if (kw.contains("t_end")) scene.output.t_end = keyword<double>(kw, "t_end", "a number");
-  // kernel is not the scene's: simulate() reads it.
+  struct Key {
+    const char* name;
+    const char* key;
+    const char* flag;
+    enum { integer, real, text } type;
+  };
+  static const Key keys[] = {{"method", "model.method", "--method", Key::text},
+                             {"stretch", "model.stretch", "--stretch", Key::integer},
+                             {"bending", "model.bending", "--bending", Key::integer},
+                             {"stretch_treatment", "model.stretch_treatment", "--stretch-treatment", Key::text},
+                             {"rtol", "integrator.rtol", "--rtol", Key::real},
+                             {"stepper", "integrator.stepper", "--stepper", Key::text},
+                             {"mass_solve", "integrator.mass_solve", "--mass-solve", Key::text},
+                             {"elements", "fe.elements", "--elements", Key::integer},
+                             {"fe_step", "fe.time_step", "--fe-step", Key::real},
+                             {"fe_scheme", "fe.scheme", "--fe-scheme", Key::text},
+                             {"t_end", "output.t_end", "--t-end", Key::real}};
+  std::vector<SceneOverride> out;
+  for (const Key& k : keys) {
+    if (!kw.contains(k.name)) continue;
+    SceneOverride o{k.key, k.flag, std::string()};
+    if (k.type == Key::integer) o.value = static_cast<std::int64_t>(keyword<long long>(kw, k.name, "an integer"));
+    if (k.type == Key::real) o.value = keyword<double>(kw, k.name, "a number");
+    if (k.type == Key::text) o.value = keyword<std::string>(kw, k.name, "a string");
+    out.push_back(std::move(o));
+  }
+  return out;  // kernel is not the scene's: simulate() reads it.
 }
 
 KernelOptions kernel_options() {
@@ -105,9 +121,8 @@ py::dict simulate(const std::string& source, bool is_path, const std::string& na
   Scene scene;
   std::string kernel;  // a kernel set written by generate(), as --kernel DIR
   try {
-    scene = is_path ? load_scene(source) : parse_scene(source, name);
-    apply_overrides(scene, overrides);
-    validate_scene(scene);
+    const std::vector<SceneOverride> given = scene_overrides(overrides);
+    scene = is_path ? load_scene(source, given) : parse_scene(source, name, given);
     if (overrides.contains("kernel")) {
       kernel = keyword<std::string>(overrides, "kernel", "a directory");
       if (scene.method == "fe") throw py::value_error("--kernel: a kernel set is one model; it cannot go with method fe");

@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "commands.hpp"
+#include "flags.hpp"
 #include "flexkane/result.hpp"
 #include "flexkane/mode_selection.hpp"
 #include "flexkane/plot.hpp"
@@ -23,45 +24,80 @@ namespace {
 
 constexpr int kShapePoints = 21;  // stations along the beam in shape.csv
 
+// Flags that set a scene key: read and checked as the scene file's own values are
+// (scene_io.hpp's SceneOverride), and named in their messages.
+struct SceneFlag {
+  const char* flag;
+  const char* key;
+  enum Type { integer, real, text } type;
+  const char* help;
+};
+constexpr SceneFlag kSceneFlags[] = {
+    {"--method", "model.method", SceneFlag::text, "present | present-sym | classical | consistent | nonlinear | fe"},
+    {"--stretch", "model.stretch", SceneFlag::integer, "stretch modes (overrides the scene)"},
+    {"--bending", "model.bending", SceneFlag::integer, "bending modes (overrides the scene)"},
+    {"--stretch-treatment", "model.stretch_treatment", SceneFlag::text, "dynamic | quasi-static (condensed stretch modes)"},
+    {"--rtol", "integrator.rtol", SceneFlag::real, "relative tolerance (overrides the scene)"},
+    {"--atol", "integrator.atol", SceneFlag::real, "absolute tolerance (overrides the scene)"},
+    {"--stepper", "integrator.stepper", SceneFlag::text,
+     "auto | rkf45 | rkck | rk8pd | rk4imp | msbdf | bsimp (overrides the scene; auto: the measured fastest for rtol "
+     "and the stretch treatment, docs/stepper_choice.md)"},
+    {"--mass-solve", "integrator.mass_solve", SceneFlag::text, "auto | structured | lu | cholesky"},
+    {"--elements", "fe.elements", SceneFlag::integer, "FE elements (overrides the scene)"},
+    {"--fe-step", "fe.time_step", SceneFlag::real, "FE time step in s (overrides the scene)"},
+    {"--fe-scheme", "fe.scheme", SceneFlag::text, "generalized-alpha | energy-momentum (overrides the scene)"},
+    {"--t-end", "output.t_end", SceneFlag::real, "end time in s (overrides the scene)"},
+};
+
 struct SimulateArgs {
-  std::string scene, method, out, stepper, mass_solve, modes, stretch_treatment, fe_scheme, kernel;
-  double tol = 1e-3;
-  int stretch = -1, bending = -1;
-  std::optional<int> elements;
-  double rtol = -1, atol = -1, t_end = -1, fe_step = -1;
+  std::string scene, out, modes, kernel, tol;
+  std::map<std::string, std::string> values;     // scene flags by name
+  std::map<std::string, CLI::Option*> options;  // ... and whether they were given
   std::string dense_output = "auto";
   bool quiet = false, measure_interpolation = false;
   bool shape = false, plot = false;  // shape.csv and loads.csv; --plot also draws (implies shape)
+  bool given(const std::string& flag) const {
+    const auto it = options.find(flag);
+    return it != options.end() && it->second->count() > 0;
+  }
 };
+
+std::vector<SceneOverride> scene_overrides(const SimulateArgs& a) {
+  std::vector<SceneOverride> out;
+  for (const SceneFlag& f : kSceneFlags) {
+    if (!a.given(f.flag)) continue;
+    const std::string& text = a.values.at(f.flag);
+    SceneOverride o{f.key, f.flag, text};
+    if (f.type == SceneFlag::integer) o.value = integer_flag(f.flag, text);
+    if (f.type == SceneFlag::real) o.value = number_flag(f.flag, text);
+    out.push_back(std::move(o));
+  }
+  return out;
+}
 
 int run_simulate(const SimulateArgs& a) {
   namespace fs = std::filesystem;
-  Scene scene;
-  try {
-    scene = load_scene(a.scene);
-    if (!a.method.empty()) scene.method = a.method;
-    if (a.stretch >= 0) scene.stretch = a.stretch;
-    if (a.bending >= 0) scene.bending = a.bending;
-    if (!a.stretch_treatment.empty()) scene.stretch_treatment = a.stretch_treatment;
-    if (a.rtol > 0) scene.integrator.rtol = a.rtol;
-    if (a.atol >= 0) scene.integrator.atol = a.atol;
-    if (!a.stepper.empty()) scene.integrator.stepper = a.stepper;
-    if (!a.mass_solve.empty()) scene.integrator.mass_solve = a.mass_solve;
-    if (a.elements) scene.fe.elements = *a.elements;  // validated below, also when < 1
-    if (a.fe_step > 0) scene.fe.time_step = a.fe_step;
-    if (!a.fe_scheme.empty()) scene.fe.scheme = a.fe_scheme;
-    if (a.t_end > 0) scene.output.t_end = a.t_end;
-    validate_scene(scene);
-  } catch (const SceneError& e) {
-    std::cerr << "flexkane: " << e.what() << "\n";
-    return kBadInput;
+  // Every input is read and checked here, before a kernel is made, a run starts or a file is
+  // written: the scene with the flags that override it, the other flags, the output directory.
+  Scene scene = load_scene(a.scene, scene_overrides(a));
+  double tol = 1e-3;
+  if (a.given("--tol")) {
+    if (a.modes != "auto") bad_flag("--tol", "is the tolerance of --modes auto; give it with --modes auto");
+    tol = real_flag("--tol", a.tol, 0, scene.beam.L, "a tolerance in m, at most the beam's length");
   }
-  if (!a.kernel.empty() && (a.modes == "auto" || scene.method == "fe")) {
-    std::cerr << "flexkane: --kernel: a kernel set is one model; it cannot go with "
-              << (a.modes == "auto" ? "--modes auto" : "method fe") << "\n";
-    return kBadInput;
+  if (scene.method == "fe" && a.modes == "auto")
+    bad_flag("--modes", "auto chooses the mode set of a modal method; it cannot go with method fe");
+  if (a.given("--kernel")) {
+    std::error_code ec;
+    if (!fs::is_directory(a.kernel, ec))
+      bad_flag("--kernel", "expected a kernel set's directory (written by flexkane generate --out DIR); got '" + a.kernel + "'");
   }
-  const std::string out = a.out.empty() ? "out/" + fs::path(a.scene).stem().string() + "_" + scene.method : a.out;
+  if (!a.kernel.empty() && (a.modes == "auto" || scene.method == "fe"))
+    bad_flag("--kernel", std::string("a kernel set is one model; it cannot go with ") +
+                             (a.modes == "auto" ? "--modes auto" : "method fe"));
+  const std::string out =
+      a.given("--out") ? a.out : "out/" + fs::path(a.scene).stem().string() + "_" + scene.method;
+  check_output_dir("--out", out);
   RunResult result;
   const bool want_shape = a.shape || a.plot;
   KernelOptions kernels = kernel_options(a.quiet);
@@ -97,17 +133,17 @@ int run_simulate(const SimulateArgs& a) {
       nlohmann::json selection;
       if (a.modes == "auto") {
         // --modes auto chooses the stepper too (unless --stepper gave one), for the search as well.
-        if (a.stepper.empty()) scene.integrator.stepper = "auto";
-        const ModeChoice c = choose_modes(scene, a.tol, opt);
+        if (!a.given("--stepper")) scene.integrator.stepper = "auto";
+        const ModeChoice c = choose_modes(scene, tol, opt);
         scene.stretch = c.stretch;
         scene.bending = c.bending;
         if (!a.quiet)
           std::cerr << "flexkane: --modes auto chose " << c.stretch << " stretch + " << c.bending << " bending modes: "
                     << c.why << "\n";
-        selection = {{"stretch", c.stretch}, {"bending", c.bending}, {"tol_m", a.tol}, {"converged", c.converged}, {"why", c.why}};
+        selection = {{"stretch", c.stretch}, {"bending", c.bending}, {"tol_m", tol}, {"converged", c.converged}, {"why", c.why}};
         // Then the stretch treatment and the stepper, unless the command line gave them.
-        if (a.stretch_treatment.empty()) {
-          const TreatmentChoice t = choose_stretch_treatment(scene, a.tol, opt);
+        if (!a.given("--stretch-treatment")) {
+          const TreatmentChoice t = choose_stretch_treatment(scene, tol, opt);
           scene.stretch_treatment = t.treatment;
           selection["stretch_treatment"] = {{"chosen", t.treatment}, {"why", t.why}};
           if (t.compared)
@@ -182,35 +218,22 @@ Runner add_simulate_command(CLI::App& app) {
   auto a = std::make_shared<SimulateArgs>();
   auto* sim = app.add_subcommand("simulate", "integrate a scene; writes DIR/history.csv and DIR/summary.json");
   sim->add_option("scene", a->scene, "scene file (TOML)")->required();
-  sim->add_option("--method", a->method, "present | present-sym | classical | consistent | nonlinear | fe");
-  sim->add_option("--stretch", a->stretch, "stretch modes (overrides the scene)");
-  sim->add_option("--bending", a->bending, "bending modes (overrides the scene)");
-  sim->add_option("--stretch-treatment", a->stretch_treatment, "dynamic | quasi-static (condensed stretch modes)");
+  for (const SceneFlag& f : kSceneFlags) a->options[f.flag] = sim->add_option(f.flag, a->values[f.flag], f.help);
   sim->add_option("--modes", a->modes,
                   "auto: the smallest mode set within --tol of the next larger sets; then the stretch treatment "
                   "(condensed when within --tol of dynamic and cheaper) and the stepper, unless given")
       ->check(CLI::IsMember({"auto"}));
-  sim->add_option("--tol", a->tol, "tolerance of --modes auto, m (tip deflection and left-end trajectory; default 1e-3)");
-  sim->add_option("--rtol", a->rtol, "relative tolerance (overrides the scene)");
-  sim->add_option("--atol", a->atol, "absolute tolerance (overrides the scene)");
-  sim->add_option("--stepper", a->stepper,
-                  "auto | rkf45 | rkck | rk8pd | rk4imp | msbdf | bsimp (overrides the scene; auto: the measured fastest "
-                  "for rtol and the stretch treatment, docs/stepper_choice.md)");
-  sim->add_option("--mass-solve", a->mass_solve, "auto | structured | lu | cholesky");
-  sim->add_option("--elements", a->elements, "FE elements (overrides the scene)");
-  sim->add_option("--fe-step", a->fe_step, "FE time step in s (overrides the scene)");
-  sim->add_option("--fe-scheme", a->fe_scheme, "generalized-alpha | energy-momentum (overrides the scene)");
-  sim->add_option("--t-end", a->t_end, "end time in s (overrides the scene)");
-  sim->add_option("--kernel", a->kernel, "a kernel set written by `flexkane generate --out DIR` (must fit the scene)");
-  sim->add_option("--out", a->out, "output directory");
+  a->options["--tol"] = sim->add_option("--tol", a->tol, "tolerance of --modes auto, m (tip deflection and left-end trajectory; default 1e-3)");
+  a->options["--kernel"] = sim->add_option("--kernel", a->kernel, "a kernel set written by `flexkane generate --out DIR` (must fit the scene)");
+  a->options["--out"] = sim->add_option("--out", a->out, "output directory");
   sim->add_option("--dense-output", a->dense_output,
                   "auto | cubic | quintic | extended: how samples are interpolated inside the steps; off: every "
                   "step stops at the samples (modal methods; for comparisons)")
       ->check(CLI::IsMember({"auto", "cubic", "quintic", "extended", "off"}));
-  sim->add_flag("--measure-interpolation", a->measure_interpolation,
+  switch_flag(sim, "--measure-interpolation", a->measure_interpolation,
                 "measure the interpolation error at every sample (summary: interpolation_error; slow; the FE: "
                 "adaptive mode)");
-  sim->add_flag("--quiet", a->quiet, "no progress or summary line");
+  switch_flag(sim, "--quiet", a->quiet, "no progress or summary line");
   sim->add_flag("--shape", a->shape, "also write shape.csv (the deformed beam at every sample) and loads.csv")
       ->disable_flag_override();  // --shape=2 is refused, not read as true
   sim->add_flag("--plot", a->plot, "also draw the run into DIR/plots (as flexkane plot DIR does; implies --shape)")

@@ -1,11 +1,13 @@
-// flexkane: the command line. Exit status 0 = the run reached its end, 1 = the integration
-// failed (what was computed is kept, summary.json says why and when), 2 = bad input
-// (nothing written; the message names the file, the key and what was expected).
+// flexkane: the command line. Exit status, the same for every subcommand: 0 = done (a run
+// reached its end), 1 = the computation failed (what was computed is kept, summary.json says
+// why and when), 2 = bad input or environment (checked before any work, nothing written; the
+// message names the file:line and key, or the flag, and what was expected).
 #include <filesystem>
 #include <iostream>
 #include <vector>
 
 #include "commands.hpp"
+#include "flexkane/errors.hpp"
 
 namespace flexkane::cli {
 
@@ -22,6 +24,43 @@ KernelOptions kernel_options(bool quiet) {
 #endif
   if (!quiet) o.log = [](const std::string& m) { std::cerr << "flexkane: " << m << "\n"; };
   return o;
+}
+
+// The one mapping of a subcommand's exceptions to exit statuses (docs/spec.md): bad input or
+// environment (nothing was written) is 2, anything else that stops a computation is 1. Called
+// inside a catch block; prints the message with the subcommand's prefix.
+int exit_status_of_current_exception(const std::string& prefix) {
+  try {
+    throw;
+  } catch (const InputError& e) {
+    std::cerr << prefix << e.what() << "\n";
+    return kBadInput;
+  } catch (const KernelError& e) {  // a kernel set that does not fit, or cannot be made here
+    std::cerr << prefix << e.what() << "\n";
+    return kBadInput;
+  } catch (const std::invalid_argument& e) {  // the runtime's own checks of its input
+    std::cerr << prefix << e.what() << "\n";
+    return kBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << prefix << e.what() << "\n";
+    return kFailed;
+  } catch (...) {
+    std::cerr << prefix << "failed (an exception of unknown type)\n";
+    return kFailed;
+  }
+}
+
+// "flexkane frobnicate" names the word it did not know (CLI11 would say a subcommand is required).
+bool unknown_subcommand(const CLI::App& app, int argc, char** argv) {
+  if (argc < 2 || argv[1][0] == '-') return false;
+  const std::string word = argv[1];
+  std::string names;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+    if (sub->check_name(word)) return false;
+    names += (names.empty() ? "" : ", ") + sub->get_name();
+  }
+  std::cerr << "flexkane: unknown subcommand '" << word << "'; expected one of " << names << " (flexkane --help)\n";
+  return true;
 }
 
 }  // namespace flexkane::cli
@@ -43,6 +82,7 @@ int main(int argc, char** argv) {
   add(add_stability_command);
   add(add_bench_command);
   add(add_plot_command);
+  if (unknown_subcommand(app, argc, argv)) return kBadInput;
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -53,9 +93,10 @@ int main(int argc, char** argv) {
     if (sub->parsed()) {
       try {
         return run();
-      } catch (const std::exception& e) {
-        std::cerr << "flexkane " << sub->get_name() << ": " << e.what() << "\n";
-        return kFailed;
+      } catch (...) {
+        // simulate keeps the short prefix, which the Python module's messages match.
+        return exit_status_of_current_exception(sub->get_name() == "simulate" ? "flexkane: "
+                                                                               : "flexkane " + sub->get_name() + ": ");
       }
     }
   return kBadInput;

@@ -63,7 +63,7 @@ void add_breakpoints(const Scene& scene, const TimeHistory& h, std::vector<doubl
     case TimeHistory::Kind::constant: out.insert(out.end(), {h.t_start, h.t_end}); break;
     case TimeHistory::Kind::tabulated: out.insert(out.end(), h.times.begin(), h.times.end()); break;
     case TimeHistory::Kind::scaled:
-      if (depth > 16) return;
+      if (depth > static_cast<int>(scene.loads.size())) return;  // a loop (refused when the scene is read)
       if (const Load* src = find_load(scene, h.source)) add_breakpoints(scene, src->history, out, depth + 1);
       break;
   }
@@ -74,7 +74,9 @@ void add_breakpoints(const Scene& scene, const TimeHistory& h, std::vector<doubl
 ResolvedHistory resolve_history(const Scene& scene, const TimeHistory& history) {
   ResolvedHistory r{&history, 1.0};
   for (int depth = 0; r.history->kind == TimeHistory::Kind::scaled; ++depth) {
-    if (depth > 16) throw std::invalid_argument("load history '" + history.source + "': scaling loop");
+    // A chain longer than the loads is a loop (scene_io refuses loops when it reads the scene).
+    if (depth > static_cast<int>(scene.loads.size()))
+      throw std::invalid_argument("load history '" + history.source + "': scaling loop");
     const Load* src = find_load(scene, r.history->source);
     if (!src) throw std::invalid_argument("load history refers to unknown load '" + r.history->source + "'");
     r.factor *= r.history->factor;

@@ -133,12 +133,23 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
   Eigen::MatrixXd M0 = Eigen::MatrixXd::Zero(n, n), C0 = Eigen::MatrixXd::Zero(n, 3);
   check_kernel_status(info, FK_KERNEL_mass, info.mass(q0.data(), c_.data(), M0.data()));
   check_kernel_status(info, FK_KERNEL_mass_rigid_columns, info.mass_rigid_columns(q0.data(), c_.data(), C0.data()));
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu0(M0);
-  const double det0 = lu0.determinant();
-  if (!(std::isfinite(det0)) || det0 == 0 || lu0.rcond() < rcond_floor_)
+  if (!M0.allFinite())
     throw std::invalid_argument(std::string("the mass matrix of ") + info.model +
-                                " is singular at rest for this beam (rcond " + std::to_string(lu0.rcond()) +
-                                ")");
+                                " at rest has entries out of double range for this beam (rho, L)");
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu0(M0);
+  const double det0 = lu0.determinant(), rcond0 = lu0.rcond();
+  if (!(rcond0 >= rcond_floor_) || rcond0 == 0) {
+    std::ostringstream o;
+    o << "the mass matrix of " << info.model << " is singular at rest for this beam (rcond " << rcond0 << ")";
+    throw std::invalid_argument(o.str());
+  }
+  // A well-conditioned M0 whose determinant leaves double range (a heavy or long beam): not
+  // singular, but det M / det M0, the health figure, cannot be formed.
+  if (!std::isfinite(det0) || det0 == 0 || !std::isfinite(1 / det0))
+    throw std::invalid_argument(std::string("the mass matrix of ") + info.model + " at rest is well conditioned (rcond " +
+                                std::to_string(rcond0) + ") but its determinant is out of double range (" +
+                                (std::isfinite(det0) && std::abs(det0) < 1 ? "underflows" : "overflows") +
+                                "): the beam's rho and L are too large or too small in SI units");
   det0_sign_ = det0 > 0 ? 1 : -1;
   const Eigen::MatrixXd M0inv = lu0.inverse();
   det_M0inv_ = M0inv.determinant();  // det M/det M0 = det M * this (mass_health)

@@ -2,8 +2,15 @@
 
 #include "flexkane/motion.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cfloat>
 #include <cmath>
-#include <fstream>
+#include <cstring>
 #include <set>
 #include <sstream>
 #include <toml++/toml.h>
@@ -22,16 +29,32 @@ std::string scene_message(const std::string& file, int line, const std::string& 
 }
 }  // namespace
 
+InputError::InputError(const std::string& o, int l, const std::string& k, const std::string& what)
+    : std::runtime_error(scene_message(o, l, k, what)), origin(o), key(k), line(l), what_expected(what) {}
+
 SceneError::SceneError(const std::string& f, int l, const std::string& k, const std::string& what)
-    : std::runtime_error(scene_message(f, l, k, what)), file(f), key(k), line(l) {}
+    : InputError(f, l, k, what), file(f) {}
 
 namespace {
 
+// No value of a scene is larger in magnitude (SI units): beyond it a beam's products lose every
+// digit of its deformation, and a time or a count that large is a typo, not a run.
+constexpr double kLargest = 1e15;
+
+std::string num(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+
 class Reader {
  public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
+  Reader(std::string file, const std::map<std::string, std::string>& origins)
+      : file_(std::move(file)), origins_(origins) {}
 
+  // A key set by a flag is blamed on the flag, not on a line of the file.
   [[noreturn]] void fail(const toml::node* n, const std::string& key, const std::string& what) const {
+    if (const auto it = origins_.find(key); it != origins_.end()) throw SceneError(it->second, 0, "", what);
     const int line = n ? static_cast<int>(n->source().begin.line) : 0;
     throw SceneError(file_, line, key, what);
   }
@@ -55,15 +78,28 @@ class Reader {
     return n->as_table();
   }
 
-  std::optional<double> number(const toml::table& t, const std::string& name, const std::string& prefix) const {
+  // A finite number of magnitude <= kLargest (an integer is a number too); infinity only where
+  // allowed (an open end).
+  double checked_number(const toml::node& n, const std::string& key, bool allow_infinity = false) const {
+    double v = 0;
+    if (n.is_integer()) v = static_cast<double>(n.as_integer()->get());
+    else if (n.is_floating_point()) v = n.as_floating_point()->get();
+    else fail(&n, key, "expected a number");
+    if (std::isnan(v)) fail(&n, key, "expected a number; got nan");
+    if (std::isinf(v) && !(allow_infinity && v > 0)) fail(&n, key, "expected a finite number; got " + num(v));
+    if (std::isfinite(v) && std::abs(v) > kLargest)
+      fail(&n, key, "expected a number of magnitude at most " + num(kLargest) + " (SI units); got " + num(v));
+    return v;
+  }
+  std::optional<double> number(const toml::table& t, const std::string& name, const std::string& prefix,
+                               bool allow_infinity = false) const {
     const toml::node* n = t.get(name);
     if (!n) return std::nullopt;
-    if (n->is_integer()) return static_cast<double>(n->as_integer()->get());
-    if (n->is_floating_point()) return n->as_floating_point()->get();
-    fail(n, prefix + name, "expected a number");
+    return checked_number(*n, prefix + name, allow_infinity);
   }
-  double number_or(const toml::table& t, const std::string& name, const std::string& prefix, double dflt) const {
-    return number(t, name, prefix).value_or(dflt);
+  double number_or(const toml::table& t, const std::string& name, const std::string& prefix, double dflt,
+                   bool allow_infinity = false) const {
+    return number(t, name, prefix, allow_infinity).value_or(dflt);
   }
   double required_number(const toml::table& t, const std::string& name, const std::string& prefix,
                          const std::string& what) const {
@@ -71,11 +107,17 @@ class Reader {
     if (!v) fail(&t, prefix + name, "missing; expected " + what);
     return *v;
   }
-  std::optional<long> integer(const toml::table& t, const std::string& name, const std::string& prefix) const {
+  // An integer in [lo, hi], checked before it is narrowed (4294967298 is refused, not read as 2).
+  std::optional<long> integer(const toml::table& t, const std::string& name, const std::string& prefix, long lo,
+                              long hi, const std::string& what) const {
     const toml::node* n = t.get(name);
     if (!n) return std::nullopt;
-    if (!n->is_integer()) fail(n, prefix + name, "expected an integer");
-    return static_cast<long>(n->as_integer()->get());
+    if (!n->is_integer()) fail(n, prefix + name, "expected an integer (" + what + ")");
+    const std::int64_t v = n->as_integer()->get();
+    if (v < lo || v > hi)
+      fail(n, prefix + name,
+           "expected " + std::to_string(lo) + ".." + std::to_string(hi) + " " + what + "; got " + std::to_string(v));
+    return static_cast<long>(v);
   }
   std::optional<std::string> string(const toml::table& t, const std::string& name, const std::string& prefix) const {
     const toml::node* n = t.get(name);
@@ -95,9 +137,8 @@ class Reader {
     if (!n->is_array()) fail(n, prefix + name, "expected an array of numbers");
     std::vector<double> out;
     for (const auto& e : *n->as_array()) {
-      if (e.is_integer()) out.push_back(static_cast<double>(e.as_integer()->get()));
-      else if (e.is_floating_point()) out.push_back(e.as_floating_point()->get());
-      else fail(&e, prefix + name, "expected an array of numbers");
+      if (!e.is_integer() && !e.is_floating_point()) fail(&e, prefix + name, "expected an array of numbers");
+      out.push_back(checked_number(e, prefix + name));
     }
     return out;
   }
@@ -106,6 +147,7 @@ class Reader {
 
  private:
   std::string file_;
+  const std::map<std::string, std::string>& origins_;
 };
 
 Direction parse_direction(const Reader& r, const toml::table& t, const std::string& key, const std::string& v) {
@@ -122,7 +164,18 @@ void positive(const Reader& r, const toml::table& t, const std::string& name, co
   }
 }
 
+// A history's durations: positive and not shorter than a step can resolve (the default step
+// floor), so that t / duration stays a number.
+constexpr double kShortestDuration = 1e-12;  // s
+void duration(const Reader& r, const toml::table& t, const std::string& name, const std::string& prefix, double v,
+              const std::string& what) {
+  positive(r, t, name, prefix, v, what);
+  if (v < kShortestDuration)
+    r.fail(t.get(name), prefix + name, "expected a " + what + " of at least " + num(kShortestDuration) + " s; got " + num(v));
+}
+
 constexpr const char* kHistoryKinds = "cosine-pulse, smooth-trapezoid, spin-up, constant, table or scaled";
+constexpr long kMaxTablePoints = 100'000;
 
 // A time history's keys in table t (prefix p names it in messages): `history` selects the kind,
 // whose own keys join `keys`, the ones the table may hold besides; unit names the values' unit.
@@ -134,7 +187,7 @@ void read_history(const Reader& r, const toml::table& t, const std::string& p, c
     h.kind = TimeHistory::Kind::cosine_pulse;
     h.amplitude = r.required_number(t, "max", p, "the maximum (" + unit + ")");
     h.t_final = r.required_number(t, "duration", p, "the duration t_f (s)");
-    positive(r, t, "duration", p, h.t_final, "duration (s)");
+    duration(r, t, "duration", p, h.t_final, "duration (s)");
   } else if (history == "smooth-trapezoid") {
     keys.insert({"max", "rise", "duration"});
     r.only(t, p, keys);
@@ -142,7 +195,7 @@ void read_history(const Reader& r, const toml::table& t, const std::string& p, c
     h.amplitude = r.required_number(t, "max", p, "the maximum (" + unit + ")");
     h.t_rise = r.required_number(t, "rise", p, "the rise time t_r (s)");
     h.t_final = r.required_number(t, "duration", p, "the duration t_f (s)");
-    positive(r, t, "rise", p, h.t_rise, "rise time (s)");
+    duration(r, t, "rise", p, h.t_rise, "rise time (s)");
     if (!(h.t_final >= 2 * h.t_rise))
       r.fail(t.get("duration"), p + "duration", "expected a duration of at least twice the rise time");
   } else if (history == "constant") {
@@ -151,7 +204,7 @@ void read_history(const Reader& r, const toml::table& t, const std::string& p, c
     h.kind = TimeHistory::Kind::constant;
     h.amplitude = r.required_number(t, "value", p, "the value (" + unit + ")");
     h.t_start = r.number_or(t, "start", p, 0.0);
-    h.t_end = r.number_or(t, "end", p, std::numeric_limits<double>::infinity());
+    h.t_end = r.number_or(t, "end", p, std::numeric_limits<double>::infinity(), /*allow_infinity=*/true);
     if (!(h.t_end > h.t_start)) r.fail(t.get("end"), p + "end", "expected end > start");
   } else if (history == "table") {
     keys.insert({"times", "values"});
@@ -161,6 +214,8 @@ void read_history(const Reader& r, const toml::table& t, const std::string& p, c
     h.values = r.numbers(t, "values", p);
     if (h.times.size() != h.values.size() || h.times.size() < 2)
       r.fail(t.get("values"), p + "values", "expected as many values as times, at least two");
+    if (static_cast<long>(h.times.size()) > kMaxTablePoints)
+      r.fail(t.get("times"), p + "times", "expected at most " + std::to_string(kMaxTablePoints) + " points");
     for (std::size_t i = 1; i < h.times.size(); ++i)
       if (!(h.times[i] > h.times[i - 1])) r.fail(t.get("times"), p + "times", "expected strictly increasing times");
   } else if (history == "spin-up") {
@@ -169,7 +224,7 @@ void read_history(const Reader& r, const toml::table& t, const std::string& p, c
     h.kind = TimeHistory::Kind::spin_up;
     h.amplitude = r.required_number(t, "final", p, "the final value (" + unit + ", reached at the end of the spin-up)");
     h.t_rise = r.required_number(t, "duration", p, "the spin-up time T_s (s)");
-    positive(r, t, "duration", p, h.t_rise, "spin-up time (s)");
+    duration(r, t, "duration", p, h.t_rise, "spin-up time (s)");
   } else if (history == "scaled") {
     keys.insert({"of", "factor"});
     r.only(t, p, keys);
@@ -188,10 +243,42 @@ void remember(const Reader& r, const toml::table& t, const std::string& prefix, 
   for (const auto& [k, v] : t) s.key_lines[prefix + std::string(k.str())] = r.line(&v);
 }
 
-Scene read(const toml::table& root, const std::string& file) {
-  Reader r(file);
+// Scaled loads must end at a load that is not scaled: follow each chain, refuse a loop at the
+// load where it starts, naming the chain.
+void check_scaled_chains(const Reader& r, const toml::table& loads, const Scene& s) {
+  auto find_load = [&](const std::string& name) -> const Load* {
+    for (const Load& o : s.loads)
+      if (o.name == name) return &o;
+    return nullptr;
+  };
+  for (const Load& l : s.loads) {
+    if (l.history.kind != TimeHistory::Kind::scaled) continue;
+    const toml::node* of = loads.get(l.name)->as_table()->get("of");
+    std::vector<std::string> chain{l.name};
+    for (const Load* cur = &l; cur->history.kind == TimeHistory::Kind::scaled;) {
+      const Load* next = find_load(cur->history.source);
+      if (!next || next == cur) {
+        if (cur == &l) r.fail(of, "loads." + l.name + ".of", "'" + l.history.source + "' is not another load of this scene");
+        break;  // reported at the load whose own `of` is wrong
+      }
+      const bool loop = std::find(chain.begin(), chain.end(), next->name) != chain.end();
+      chain.push_back(next->name);
+      if (loop) {
+        std::string path;
+        for (const auto& c : chain) path += (path.empty() ? "" : " -> ") + c;
+        r.fail(of, "loads." + l.name + ".of",
+               "the scaled loads form a loop (" + path + "); expected a chain that ends at a load that is not scaled");
+      }
+      cur = next;
+    }
+  }
+}
+
+Scene read(const toml::table& root, const std::string& file, const std::map<std::string, std::string>& origins) {
+  Reader r(file, origins);
   Scene s;
   s.file = file;
+  s.key_origins = origins;
   r.only(root, "", {"title", "beam", "model", "loads", "initial", "motion", "integrator", "output", "fe"});
   s.title = r.string(root, "title", "").value_or("");
 
@@ -217,6 +304,11 @@ Scene read(const toml::table& root, const std::string& file) {
       s.beam.EA = *E * *S;
       s.beam.EI = *E * *I;
       s.beam.I_over_S = *I / *S;
+      // The products must be numbers a run can use (E*I neither overflows nor underflows).
+      if (!(std::isfinite(s.beam.EA) && s.beam.EA >= DBL_MIN))
+        r.fail(beam->get("S"), p + "S", "E*S = " + num(s.beam.EA) + " N is out of range; expected E and S in SI units");
+      if (!(std::isfinite(s.beam.EI) && s.beam.EI >= DBL_MIN))
+        r.fail(beam->get("I"), p + "I", "E*I = " + num(s.beam.EI) + " N m^2 is out of range; expected E and I in SI units");
     } else {
       if (!EI) r.fail(beam, p + "EI", "missing; expected E, S, I, or EI (N m^2) with EA (N) or alpha");
       positive(r, *beam, "EI", p, *EI, "bending stiffness (N m^2)");
@@ -228,6 +320,8 @@ Scene read(const toml::table& root, const std::string& file) {
       } else if (alpha) {
         positive(r, *beam, "alpha", p, *alpha, "slenderness alpha = sqrt(S L^2 / I)");
         s.beam.EA = *alpha * *alpha * *EI / (s.beam.L * s.beam.L);  // Eq. 54
+        if (!(std::isfinite(s.beam.EA) && s.beam.EA >= DBL_MIN))
+          r.fail(beam->get("alpha"), p + "alpha", "alpha^2 EI / L^2 = " + num(s.beam.EA) + " N is out of range");
       } else {
         r.fail(beam, p + "EA", "missing; expected EA (N) or alpha");
       }
@@ -241,8 +335,8 @@ Scene read(const toml::table& root, const std::string& file) {
     r.only(*m, p, {"method", "stretch", "bending", "stretch_treatment"});
     remember(r, *m, p, s);
     s.method = r.string(*m, "method", p).value_or(s.method);
-    s.stretch = static_cast<int>(r.integer(*m, "stretch", p).value_or(s.stretch));
-    s.bending = static_cast<int>(r.integer(*m, "bending", p).value_or(s.bending));
+    s.stretch = static_cast<int>(r.integer(*m, "stretch", p, 0, 40, "stretch modes").value_or(s.stretch));
+    s.bending = static_cast<int>(r.integer(*m, "bending", p, 1, 40, "bending modes").value_or(s.bending));
     s.stretch_treatment = r.string(*m, "stretch_treatment", p).value_or(s.stretch_treatment);
   }
 
@@ -269,6 +363,8 @@ Scene read(const toml::table& root, const std::string& file) {
       const auto at = r.number(t, "at", p), ratio = r.number(t, "at_ratio", p);
       if (at && ratio) r.fail(t.get("at_ratio"), p + "at_ratio", "give at (m) or at_ratio (d/L), not both");
       if (!at && !ratio) r.fail(&t, p + "at", "missing; expected the location (m from the left end) or at_ratio");
+      if (ratio && !(*ratio >= 0 && *ratio <= 1))
+        r.fail(t.get("at_ratio"), p + "at_ratio", "expected a location ratio d/L in [0, 1]; got " + num(*ratio));
       l.location = at ? *at : *ratio * s.beam.L;
       if (l.kind == Load::Kind::force) {
         const auto dir = r.string(t, "direction", p);
@@ -277,15 +373,7 @@ Scene read(const toml::table& root, const std::string& file) {
       }
       s.loads.push_back(l);
     }
-    for (const Load& l : s.loads)
-      if (l.history.kind == TimeHistory::Kind::scaled) {
-        bool found = false;
-        for (const Load& o : s.loads) found = found || (o.name == l.history.source && o.name != l.name);
-        if (!found) {
-          const toml::node* n = loads->get(l.name)->as_table()->get("of");
-          r.fail(n, "loads." + l.name + ".of", "'" + l.history.source + "' is not another load of this scene");
-        }
-      }
+    check_scaled_chains(r, *loads, s);
   }
 
   // [initial]
@@ -345,7 +433,7 @@ Scene read(const toml::table& root, const std::string& file) {
     i.atol = r.number_or(*t, "atol", p, i.atol);
     i.first_step = r.number_or(*t, "first_step", p, i.first_step);
     i.step_floor = r.number_or(*t, "step_floor", p, i.step_floor);
-    i.step_budget = r.integer(*t, "step_budget", p).value_or(i.step_budget);
+    i.step_budget = r.integer(*t, "step_budget", p, 1, kMaxStepBudget, "steps").value_or(i.step_budget);
     i.mass_solve = r.string(*t, "mass_solve", p).value_or(i.mass_solve);
     i.rcond_floor = r.number_or(*t, "rcond_floor", p, i.rcond_floor);
   }
@@ -353,10 +441,12 @@ Scene read(const toml::table& root, const std::string& file) {
   // [output]
   if (const toml::table* t = r.table(root, "output", "")) {
     const std::string p = "output.";
-    r.only(*t, p, {"t_end", "interval"});
+    r.only(*t, p, {"t_end", "interval", "max_samples"});
     remember(r, *t, p, s);
     s.output.t_end = r.number_or(*t, "t_end", p, s.output.t_end);
     s.output.interval = r.number_or(*t, "interval", p, s.output.interval);
+    s.output.max_samples =
+        r.integer(*t, "max_samples", p, 1, kMaxSamplesLimit, "samples").value_or(s.output.max_samples);
   }
 
   // [fe]
@@ -367,16 +457,36 @@ Scene read(const toml::table& root, const std::string& file) {
     remember(r, *t, p, s);
     FeSettings& f = s.fe;
     f.scheme = r.string(*t, "scheme", p).value_or(f.scheme);
-    f.elements = static_cast<int>(r.integer(*t, "elements", p).value_or(f.elements));
+    f.elements = static_cast<int>(r.integer(*t, "elements", p, 1, kMaxElements, "elements").value_or(f.elements));
     f.rho_infinity = r.number_or(*t, "rho_infinity", p, f.rho_infinity);
     f.time_step = r.number_or(*t, "time_step", p, f.time_step);
     f.adaptive = r.boolean(*t, "adaptive", p).value_or(f.adaptive);
     f.newton_tol = r.number_or(*t, "newton_tol", p, f.newton_tol);
-    f.newton_max_iterations = static_cast<int>(r.integer(*t, "newton_max_iterations", p).value_or(f.newton_max_iterations));
+    f.newton_max_iterations = static_cast<int>(
+        r.integer(*t, "newton_max_iterations", p, 1, kMaxNewtonIterations, "iterations").value_or(f.newton_max_iterations));
     f.shear_factor = r.number_or(*t, "shear_factor", p, f.shear_factor);
     f.poisson = r.number_or(*t, "poisson", p, f.poisson);
   }
   return s;
+}
+
+// Puts the overrides into the parsed file's tables (creating the tables they need), so that they
+// are read by the same code as the file's own values.
+void insert_overrides(toml::table& root, const std::vector<SceneOverride>& overrides,
+                      std::map<std::string, std::string>& origins) {
+  for (const SceneOverride& o : overrides) {
+    origins[o.key] = o.origin;
+    toml::table* t = &root;
+    std::string rest = o.key;
+    for (std::size_t dot; (dot = rest.find('.')) != std::string::npos; rest = rest.substr(dot + 1)) {
+      const std::string part = rest.substr(0, dot);
+      toml::node* n = t->get(part);
+      if (!n) n = &t->insert_or_assign(part, toml::table{}).first->second;
+      if (!n->is_table()) throw SceneError(o.origin, 0, "", "the scene's " + part + " is not a table");
+      t = n->as_table();
+    }
+    std::visit([&](const auto& v) { t->insert_or_assign(rest, v); }, o.value);
+  }
 }
 
 }  // namespace
@@ -386,66 +496,157 @@ void validate_scene(const Scene& s) {
     auto it = s.key_lines.find(key);
     return it == s.key_lines.end() ? 0 : it->second;
   };
-  auto bad = [&](const std::string& key, const std::string& what) { throw SceneError(s.file, line(key), key, what); };
-  auto num = [](double v) {
-    std::ostringstream o;
-    o << v;
-    return o.str();
+  auto bad = [&](const std::string& key, const std::string& what) {
+    if (const auto it = s.key_origins.find(key); it != s.key_origins.end()) throw SceneError(it->second, 0, "", what);
+    throw SceneError(s.file, line(key), key, what);
+  };
+  // Values set in code (the Python keywords, the sweeps) meet the file's checks here.
+  auto finite = [&](const std::string& key, double v) {
+    if (!std::isfinite(v) || std::abs(v) > kLargest)
+      bad(key, "expected a finite number of magnitude at most " + num(kLargest) + "; got " + num(v));
   };
   if (s.method != "present" && s.method != "present-sym" && s.method != "classical" && s.method != "consistent" &&
       s.method != "nonlinear" && s.method != "fe")
     bad("model.method", "'" + s.method + "'; expected present, present-sym, classical, consistent, nonlinear or fe");
   if (s.stretch_treatment != "dynamic" && s.stretch_treatment != "quasi-static")
     bad("model.stretch_treatment", "'" + s.stretch_treatment + "'; expected dynamic or quasi-static");
-  if (s.stretch_treatment == "quasi-static" && s.stretch == 0)
-    bad("model.stretch_treatment", "quasi-static needs at least one stretch mode (model.stretch = 0)");
   if (s.stretch < 0 || s.stretch > 40) bad("model.stretch", "expected 0..40 stretch modes; got " + std::to_string(s.stretch));
   if (s.bending < 1 || s.bending > 40) bad("model.bending", "expected 1..40 bending modes; got " + std::to_string(s.bending));
+  if (s.stretch_treatment == "quasi-static" && s.stretch == 0)
+    bad("model.stretch_treatment", "quasi-static needs at least one stretch mode (model.stretch = 0)");
+  const Beam& b = s.beam;
+  for (const auto& [key, v] : {std::pair<const char*, double>{"beam.rho", b.rho}, {"beam.L", b.L}, {"beam.EA", b.EA},
+                               {"beam.EI", b.EI}})
+    if (!(std::isfinite(v) && v >= DBL_MIN)) bad(key, "expected a positive finite value; got " + num(v));
+  if (!(std::isfinite(b.reference_time()) && b.reference_time() > 0))
+    bad("beam.rho", "the reference time sqrt(rho L^4 / EI) = " + num(b.reference_time()) + " s is out of range");
   for (const Load& l : s.loads) {
-    const std::string key = "loads." + l.name + (line("loads." + l.name + ".at") ? ".at" : ".at_ratio");
-    if (!(l.location >= 0 && l.location <= s.beam.L))
-      bad(key, "expected a location on the beam, in [0, L] = [0, " + num(s.beam.L) + "] m; got " + num(l.location));
+    const std::string p = "loads." + l.name + ".";
+    const TimeHistory& h = l.history;
+    const bool ratio = !line(p + "at") && line(p + "at_ratio");
+    if (!(l.location >= 0 && l.location <= b.L)) {
+      if (ratio) bad(p + "at_ratio", "expected a location ratio d/L in [0, 1]; got " + num(l.location / b.L));
+      bad(p + "at", "expected a location on the beam, in [0, L] = [0, " + num(b.L) + "] m; got " + num(l.location));
+    }
+    const char* amplitude_key = h.kind == TimeHistory::Kind::constant ? "value"
+                                : h.kind == TimeHistory::Kind::spin_up ? "final"
+                                                                       : "max";
+    if (h.kind != TimeHistory::Kind::tabulated && h.kind != TimeHistory::Kind::scaled) finite(p + amplitude_key, h.amplitude);
+    if (h.kind == TimeHistory::Kind::scaled) finite(p + "factor", h.factor);
+    for (double v : h.values) finite(p + "values", v);
+    for (double v : h.times) finite(p + "times", v);
   }
+  // A modal kernel set carries one torque point and one force point (the FE takes any).
+  if (s.method != "fe") {
+    const Load* first[2] = {nullptr, nullptr};
+    for (const Load& l : s.loads) {
+      const Load*& f = first[l.kind == Load::Kind::torque ? 0 : 1];
+      if (!f) f = &l;
+      if (f->location != l.location) {
+        const std::string p = "loads." + l.name + (line("loads." + l.name + ".at") ? ".at" : ".at_ratio");
+        bad(p, std::string(l.kind == Load::Kind::torque ? "torques" : "forces") + " at two points (" + num(f->location) +
+                   " m, loads." + f->name + ", and " + num(l.location) + " m): the modal methods carry one " +
+                   (l.kind == Load::Kind::torque ? "torque" : "force") + " point; expected the same location (or method fe)");
+      }
+    }
+  }
+  const Initial& in = s.initial;
+  for (const auto& [key, v] : {std::pair<const char*, double>{"initial.x", in.x}, {"initial.y", in.y},
+                               {"initial.vx", in.vx}, {"initial.vy", in.vy}, {"initial.omega", in.omega}})
+    finite(key, v);
+  finite(line("initial.theta_deg") ? "initial.theta_deg" : "initial.theta", in.theta);
   const Integrator& i = s.integrator;
-  if (!(i.rtol > 0)) bad("integrator.rtol", "expected a positive relative tolerance; got " + num(i.rtol));
-  if (!(i.atol >= 0)) bad("integrator.atol", "expected a non-negative absolute tolerance; got " + num(i.atol));
-  if (!(i.first_step > 0)) bad("integrator.first_step", "expected a positive first step (s); got " + num(i.first_step));
-  if (!(i.step_floor > 0)) bad("integrator.step_floor", "expected a positive step floor (s); got " + num(i.step_floor));
-  if (i.step_budget < 1) bad("integrator.step_budget", "expected a positive number of steps");
+  // Error control must stay on: rtol in [1e-15, 0.1] (below, the steps drown in round-off;
+  // above, nothing is controlled), atol finite.
+  if (!(i.rtol >= 1e-15 && i.rtol <= 0.1))
+    bad("integrator.rtol", "expected a relative tolerance in [1e-15, 0.1]; got " + num(i.rtol));
+  if (!(i.atol >= 0 && i.atol <= 1)) bad("integrator.atol", "expected an absolute tolerance in [0, 1]; got " + num(i.atol));
+  if (!(i.first_step > 0 && i.first_step <= kLargest))
+    bad("integrator.first_step", "expected a positive first step (s); got " + num(i.first_step));
+  if (!(i.step_floor > 0 && i.step_floor <= i.first_step))
+    bad("integrator.step_floor", "expected a positive step floor (s), at most the first step; got " + num(i.step_floor));
+  if (i.step_budget < 1 || i.step_budget > kMaxStepBudget)
+    bad("integrator.step_budget", "expected 1.." + std::to_string(kMaxStepBudget) + " steps; got " + std::to_string(i.step_budget));
   const std::set<std::string> steppers{"auto", "rkf45", "rkck", "rk8pd", "rk4imp", "msbdf", "bsimp"};
   if (!steppers.count(i.stepper))
     bad("integrator.stepper", "'" + i.stepper + "'; expected auto, rkf45, rkck, rk8pd, rk4imp, msbdf or bsimp");
   const std::set<std::string> solves{"auto", "structured", "lu", "cholesky"};
   if (!solves.count(i.mass_solve)) bad("integrator.mass_solve", "'" + i.mass_solve + "'; expected auto, structured, lu or cholesky");
-  if (!(i.rcond_floor >= 0 && i.rcond_floor < 1)) bad("integrator.rcond_floor", "expected a number in [0, 1)");
-  if (!(s.output.t_end > 0)) bad("output.t_end", "expected a positive end time (s); got " + num(s.output.t_end));
-  if (!(s.output.interval > 0)) bad("output.interval", "expected a positive sampling interval (s); got " + num(s.output.interval));
-  if (s.fe.scheme != "generalized-alpha" && s.fe.scheme != "energy-momentum")
-    bad("fe.scheme", "'" + s.fe.scheme + "'; expected generalized-alpha or energy-momentum");
-  if (s.fe.elements < 1) bad("fe.elements", "expected at least one element; got " + std::to_string(s.fe.elements));
-  if (!(s.fe.time_step > 0)) bad("fe.time_step", "expected a positive time step (s)");
-  if (!(s.fe.rho_infinity >= 0 && s.fe.rho_infinity <= 1)) bad("fe.rho_infinity", "expected a spectral radius in [0, 1]");
+  if (!(i.rcond_floor >= 0 && i.rcond_floor < 1)) bad("integrator.rcond_floor", "expected a number in [0, 1); got " + num(i.rcond_floor));
+  const Output& o = s.output;
+  if (!(o.t_end > 0 && o.t_end <= kLargest)) bad("output.t_end", "expected a positive end time (s); got " + num(o.t_end));
+  if (!(o.interval > 0 && o.interval <= o.t_end))
+    bad("output.interval", "expected a positive sampling interval (s), at most t_end = " + num(o.t_end) + "; got " + num(o.interval));
+  if (o.max_samples < 1 || o.max_samples > kMaxSamplesLimit)
+    bad("output.max_samples", "expected 1.." + std::to_string(kMaxSamplesLimit) + " samples; got " + std::to_string(o.max_samples));
+  if (const double samples = std::floor(o.t_end / o.interval) + 1; !(samples <= static_cast<double>(o.max_samples)))
+    bad(s.key_origins.count("output.t_end") || line("output.t_end") ? "output.t_end" : "output.interval",
+        "t_end / interval gives " + num(samples) + " samples, more than output.max_samples = " +
+            std::to_string(o.max_samples) + "; raise [output] max_samples (up to " + std::to_string(kMaxSamplesLimit) +
+            "), or sample less often");
+  const FeSettings& f = s.fe;
+  if (f.scheme != "generalized-alpha" && f.scheme != "energy-momentum")
+    bad("fe.scheme", "'" + f.scheme + "'; expected generalized-alpha or energy-momentum");
+  if (f.elements < 1 || f.elements > kMaxElements)
+    bad("fe.elements", "expected 1.." + std::to_string(kMaxElements) + " elements; got " + std::to_string(f.elements));
+  if (!(f.time_step > 0 && f.time_step <= o.t_end))
+    bad("fe.time_step", "expected a positive time step (s), at most t_end = " + num(o.t_end) + "; got " + num(f.time_step));
+  if (s.method == "fe" && !f.adaptive && o.t_end / f.time_step > static_cast<double>(i.step_budget))
+    bad("fe.time_step", "t_end / time_step = " + num(o.t_end / f.time_step) + " steps, more than integrator.step_budget = " +
+                            std::to_string(i.step_budget) + "; expected a larger step or budget");
+  if (!(f.rho_infinity >= 0 && f.rho_infinity <= 1)) bad("fe.rho_infinity", "expected a spectral radius in [0, 1]; got " + num(f.rho_infinity));
+  if (!(f.newton_tol > 0 && f.newton_tol <= 0.1)) bad("fe.newton_tol", "expected a relative tolerance in (0, 0.1]; got " + num(f.newton_tol));
+  if (f.newton_max_iterations < 1 || f.newton_max_iterations > kMaxNewtonIterations)
+    bad("fe.newton_max_iterations", "expected 1.." + std::to_string(kMaxNewtonIterations) + " iterations; got " +
+                                        std::to_string(f.newton_max_iterations));
+  if (!(f.shear_factor > 0 && f.shear_factor <= 10)) bad("fe.shear_factor", "expected a shear factor in (0, 10]; got " + num(f.shear_factor));
+  if (!(f.poisson > -1 && f.poisson <= 0.5)) bad("fe.poisson", "expected a Poisson ratio in (-1, 0.5]; got " + num(f.poisson));
   if (const MotionProblem p = check_motion(s); !p.key.empty()) bad(p.key, p.what);
 }
 
-Scene parse_scene(const std::string& text, const std::string& name) {
+Scene parse_scene(const std::string& text, const std::string& name, const std::vector<SceneOverride>& overrides) {
   toml::table root;
   try {
     root = toml::parse(text, name);
   } catch (const toml::parse_error& e) {
     throw SceneError(name, static_cast<int>(e.source().begin.line), "", std::string("not valid TOML: ") + std::string(e.description()));
   }
-  Scene s = read(root, name);
+  std::map<std::string, std::string> origins;
+  insert_overrides(root, overrides, origins);
+  Scene s = read(root, name, origins);
   validate_scene(s);
   return s;
 }
 
-Scene load_scene(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw SceneError(path, 0, "", "cannot read the scene file");
-  std::ostringstream o;
-  o << f.rdbuf();
-  return parse_scene(o.str(), path);
+Scene load_scene(const std::string& path, const std::vector<SceneOverride>& overrides) {
+  // Read at most kMaxSceneBytes + 1 bytes: /dev/zero or a huge file is refused, not slurped.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw SceneError(path, 0, "", std::string("cannot read the scene file (") + std::strerror(errno) + ")");
+  struct stat st {};
+  if (::fstat(fd, &st) == 0 && S_ISDIR(st.st_mode)) {
+    ::close(fd);
+    throw SceneError(path, 0, "", "is a directory; expected a scene file (TOML)");
+  }
+  std::string text;
+  char buf[65536];
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int e = errno;
+      ::close(fd);
+      throw SceneError(path, 0, "", std::string("cannot read the scene file (") + std::strerror(e) + ")");
+    }
+    if (n == 0) break;
+    text.append(buf, static_cast<std::size_t>(n));
+    if (static_cast<long>(text.size()) > kMaxSceneBytes) {
+      ::close(fd);
+      throw SceneError(path, 0, "", "larger than " + std::to_string(kMaxSceneBytes) +
+                                        " bytes; expected a scene file (a few kB of TOML)");
+    }
+  }
+  ::close(fd);
+  return parse_scene(text, path, overrides);
 }
 
 }  // namespace flexkane

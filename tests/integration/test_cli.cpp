@@ -145,7 +145,7 @@ TEST(Cli, BadSceneExitsWithTwoAndWritesNothing) {
   EXPECT_FALSE(fs::exists(out));
   // A non-physical override is bad input too.
   EXPECT_EQ(run({"simulate", kScenes + "problem2.toml", "--bending", "0", "--out", out.string()}, &err), 2);
-  EXPECT_NE(err.find("model.bending"), std::string::npos) << err;
+  EXPECT_NE(err.find("--bending: expected 1..40"), std::string::npos) << err;  // the flag, not the scene line
   EXPECT_FALSE(fs::exists(out));
   EXPECT_EQ(run({"simulate", (dir / "missing.toml").string(), "--out", out.string()}, &err), 2);
   EXPECT_NE(err.find("missing.toml"), std::string::npos) << err;

@@ -83,7 +83,7 @@ TEST(SceneIo, GoodSceneParses) { EXPECT_EQ(error_of(kGood), "(no error)"); }
 TEST(SceneIo, UnknownTableOrKey) {
   EXPECT_EQ(error_of(kGood + "[nonsense]\nx = 1\n").rfind("bad.toml:12: nonsense: unknown key", 0), 0u) << error_of(kGood + "[nonsense]\nx = 1\n");
   const std::string e = error_of(kGood + "[output]\nt_ende = 3.0\n");
-  EXPECT_NE(e.find("bad.toml:13: output.t_ende: unknown key; expected one of: interval, t_end"), std::string::npos) << e;
+  EXPECT_NE(e.find("bad.toml:13: output.t_ende: unknown key; expected one of: interval, max_samples, t_end"), std::string::npos) << e;
 }
 
 TEST(SceneIo, MissingValue) {

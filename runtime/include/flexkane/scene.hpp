@@ -11,6 +11,12 @@
 
 namespace flexkane {
 
+// Upper bounds of a scene's counts (scene_io.cpp refuses more, up front).
+constexpr long kMaxStepBudget = 1'000'000'000;  // integrator.step_budget
+constexpr long kMaxSamplesLimit = 100'000'000;  // output.max_samples (rows of history.csv)
+constexpr int kMaxElements = 10'000;            // fe.elements
+constexpr int kMaxNewtonIterations = 1'000;     // fe.newton_max_iterations
+
 // Homogeneous Euler-Bernoulli beam (docs/spec.md, Table 1).
 struct Beam {
   double rho = 0;  // mass per unit length, kg/m
@@ -96,6 +102,8 @@ struct Integrator {
 struct Output {
   double t_end = 15;        // s
   double interval = 0.01;   // sampling interval of history.csv, s
+  // The most samples (rows of history.csv) a run may write; a longer run is refused up front.
+  long max_samples = 500'000;
 };
 
 // Settings of the nonlinear FE reference (docs/spec.md "Nonlinear FE reference").
@@ -114,6 +122,8 @@ struct FeSettings {
 struct Scene {
   std::string file;     // where it came from, for messages
   std::map<std::string, int> key_lines;  // "beam.rho" -> its line in the file, for messages
+  // Keys set from outside the file: "integrator.rtol" -> "--rtol" (the flag), for messages.
+  std::map<std::string, std::string> key_origins;
   std::string title;
   Beam beam;
   std::string method = "present";  // present | present-sym | classical | fe

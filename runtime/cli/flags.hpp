@@ -1,0 +1,34 @@
+// Flag values, read strictly and checked before any work: the whole text must be the value (no
+// wrapping, no trailing characters), and a bad one is an InputError naming the flag.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <string>
+
+#include "flexkane/errors.hpp"
+
+namespace flexkane::cli {
+
+// "--rtol: expected ...; got 'x'" (exit 2).
+[[noreturn]] void bad_flag(const std::string& flag, const std::string& what);
+
+// A whole number; out of the range of a 64-bit integer or not a whole number is refused.
+std::int64_t integer_flag(const std::string& flag, const std::string& text);
+// A number as strtod reads it (nan and inf included: the checks that follow refuse them by name).
+double number_flag(const std::string& flag, const std::string& text);
+// A whole number in [lo, hi].
+long count_flag(const std::string& flag, const std::string& text, long lo, long hi, const std::string& what);
+// A finite number in (lo, hi] (lo_open) or [lo, hi].
+double real_flag(const std::string& flag, const std::string& text, double lo, double hi, const std::string& what,
+                 bool lo_open = true);
+
+// The output directory a command will write: an existing directory we can write into, or a path
+// whose nearest existing ancestor is one (probed with a temporary file that is removed again).
+// Nothing is created. Throws InputError naming the flag.
+void check_output_dir(const std::string& flag, const std::string& dir);
+
+// Flags without values refuse --flag=value (--quiet=2 is not read as true).
+CLI::Option* switch_flag(CLI::App* app, const std::string& name, bool& value, const std::string& help);
+
+}  // namespace flexkane::cli

@@ -1,0 +1,525 @@
+// Bad input, table-driven, against the real `flexkane` binary (issue 13; docs/spec.md "Command
+// line and files": bad input exits 2 before any work, names the file:line and key or the flag,
+// and writes nothing). Every scene key and every flag is tried with NaN, +inf, -inf, 0, a
+// negative number, 1e300, 2^32 + 2, the wrong type and an empty string. A case whose value is
+// legitimate for its key (an initial position of 0, a load of -1 N) is skipped with its reason,
+// and counted. Each case runs in a fresh working directory with a fresh kernel cache: afterwards
+// the directory holds only the scene, the --out directory does not exist and the cache is empty.
+//
+// The counts (tried, refused, skipped, leaks) are printed at the end; the README quotes them:
+//   ctest --test-dir build -R test_bad_input --output-on-failure -V | grep 'bad input:'
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+extern char** environ;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kExe = FLEXKANE_EXE;
+const std::string kScenes = std::string(FLEXKANE_SOURCE_DIR) + "/scenes/";
+
+// ------------------------------------------------------------------ running flexkane
+
+struct Outcome {
+  int status = -1;  // exit status; -1 for a signal
+  std::string err;
+  std::vector<std::string> leaks;  // files written that should not have been
+};
+
+fs::path scratch_root() {
+  static const fs::path root = [] {
+    fs::path p = fs::temp_directory_path() / ("flexkane-test-bad-input-" + std::to_string(::getpid()));
+    fs::remove_all(p);
+    fs::create_directories(p);
+    return p;
+  }();
+  return root;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::ostringstream o;
+  o << f.rdbuf();
+  return o.str();
+}
+
+std::vector<std::string> files_under(const fs::path& dir) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) return out;
+  for (auto it = fs::recursive_directory_iterator(dir, ec); it != fs::recursive_directory_iterator(); it.increment(ec))
+    out.push_back(it->path().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// Runs flexkane with args (no shell) in a fresh directory `work`, where `files` are written first
+// (name -> content); "{work}" in an argument is replaced by that directory. The cache is
+// work/../cache; it must stay empty, and `work` must afterwards hold only `files`.
+Outcome run_case(const std::vector<std::string>& args, const std::map<std::string, std::string>& files = {}) {
+  static int counter = 0;
+  const fs::path base = scratch_root() / std::to_string(counter++);
+  const fs::path work = base / "work", cache = base / "cache", err = base / "stderr";
+  fs::create_directories(work);
+  std::set<std::string> expected;
+  for (const auto& [name, text] : files) {
+    std::ofstream(work / name, std::ios::binary) << text;
+    expected.insert((work / name).string());
+  }
+  std::vector<std::string> all{kExe};
+  for (std::string a : args) {
+    for (std::size_t at; (at = a.find("{work}")) != std::string::npos;) a.replace(at, 6, work.string());
+    all.push_back(a);
+  }
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::vector<std::string> envs;
+  for (char** e = environ; *e; ++e)
+    if (std::string(*e).rfind("FLEXKANE_CACHE_DIR=", 0) != 0) envs.emplace_back(*e);
+  envs.push_back("FLEXKANE_CACHE_DIR=" + cache.string());
+  std::vector<char*> envp;
+  for (auto& e : envs) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addchdir_np(&fa, work.c_str());
+  posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+  pid_t pid = -1;
+  Outcome o;
+  if (posix_spawn(&pid, kExe.c_str(), &fa, nullptr, argv.data(), envp.data()) == 0) {
+    int status = 0;
+    waitpid(pid, &status, 0);
+    o.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  posix_spawn_file_actions_destroy(&fa);
+  o.err = slurp(err);
+  for (const auto& f : files_under(work))
+    if (!expected.count(f)) o.leaks.push_back(f);
+  for (const auto& f : files_under(cache)) o.leaks.push_back(f);
+  fs::remove_all(base);
+  return o;
+}
+
+// ------------------------------------------------------------------ the values tried
+
+struct Value {
+  const char* name;
+  const char* toml;  // as a scene's value
+  const char* flag;  // as a flag's text
+};
+const Value kValues[] = {
+    {"nan", "nan", "nan"},           {"+inf", "inf", "inf"},        {"-inf", "-inf", "-inf"},
+    {"0", "0", "0"},                 {"negative", "-1", "-1"},      {"1e300", "1e300", "1e300"},
+    {"2^32+2", "4294967298", "4294967298"},
+    {"wrong type", "\"text\"", "text"},  // a string where a number is due (a number where a string is)
+    {"empty string", "\"\"", ""},
+};
+
+struct Counts {
+  int tried = 0, refused = 0, skipped = 0, leaks = 0;
+  std::vector<std::string> skip_reasons;
+};
+Counts& counts() {
+  static Counts c;
+  return c;
+}
+
+// ------------------------------------------------------------------ scenes
+
+// A scene as tables of (key, TOML value) in order; rendered to text with its line numbers known.
+using Table = std::vector<std::pair<std::string, std::string>>;
+using SceneText = std::vector<std::pair<std::string, Table>>;
+
+// t_end is short so that a case that wrongly passes validation still ends quickly.
+SceneText modal_scene() {
+  return {
+      {"beam", {{"rho", "1.2"}, {"E", "7.0e10"}, {"S", "4.0e-4"}, {"I", "2.0e-7"}, {"L", "10.0"}}},
+      {"model", {{"method", "\"present\""}, {"stretch", "2"}, {"bending", "3"}, {"stretch_treatment", "\"dynamic\""}}},
+      {"loads.torque",
+       {{"type", "\"torque\""}, {"at", "0.0"}, {"history", "\"smooth-trapezoid\""}, {"max", "40.0"}, {"rise", "2.0"},
+        {"duration", "5.0"}}},
+      {"loads.force",
+       {{"type", "\"force\""},
+        {"at", "0.0"},
+        {"direction", "\"n1\""},
+        {"history", "\"scaled\""},
+        {"of", "\"torque\""},
+        {"factor", "0.1"}}},
+      {"initial", {{"x", "0.0"}, {"y", "0.0"}, {"theta", "0.5"}, {"vx", "0.0"}, {"vy", "0.0"}, {"omega", "0.0"}}},
+      {"integrator",
+       {{"stepper", "\"rkf45\""},
+        {"rtol", "1e-6"},
+        {"atol", "1e-8"},
+        {"first_step", "1e-4"},
+        {"step_floor", "1e-12"},
+        {"step_budget", "100000"},
+        {"mass_solve", "\"auto\""},
+        {"rcond_floor", "1e-13"}}},
+      {"output", {{"t_end", "0.05"}, {"interval", "0.01"}, {"max_samples", "1000"}}},
+      {"fe",
+       {{"scheme", "\"generalized-alpha\""},
+        {"elements", "4"},
+        {"rho_infinity", "1.0"},
+        {"time_step", "1e-3"},
+        {"adaptive", "false"},
+        {"newton_tol", "1e-10"},
+        {"newton_max_iterations", "25"},
+        {"shear_factor", "0.8333"},
+        {"poisson", "0.3"}}},
+  };
+}
+
+void set(SceneText& s, const std::string& table, const std::string& key, const std::string& value) {
+  for (auto& [name, t] : s)
+    if (name == table) {
+      for (auto& kv : t)
+        if (kv.first == key) {
+          kv.second = value;
+          return;
+        }
+      t.emplace_back(key, value);
+      return;
+    }
+  s.push_back({table, {{key, value}}});
+}
+void erase(SceneText& s, const std::string& table, const std::string& key) {
+  for (auto& [name, t] : s)
+    if (name == table) t.erase(std::remove_if(t.begin(), t.end(), [&](const auto& kv) { return kv.first == key; }), t.end());
+}
+void replace_table(SceneText& s, const std::string& table, const Table& with) {
+  for (auto& [name, t] : s)
+    if (name == table) {
+      t = with;
+      return;
+    }
+  s.push_back({table, with});
+}
+
+// The text and the line of each key ("beam.rho" -> 3).
+std::string render(const SceneText& s, std::map<std::string, int>* lines = nullptr) {
+  std::ostringstream o;
+  int line = 1;
+  for (const auto& [name, t] : s) {
+    o << "[" << name << "]\n";
+    ++line;
+    for (const auto& [k, v] : t) {
+      o << k << " = " << v << "\n";
+      if (lines) (*lines)[name + "." + k] = line;
+      ++line;
+    }
+  }
+  return o.str();
+}
+
+// The variants that hold every scene key somewhere.
+std::map<std::string, SceneText> base_scenes() {
+  std::map<std::string, SceneText> b;
+  b["modal"] = modal_scene();
+  SceneText ea = modal_scene();
+  replace_table(ea, "beam", {{"rho", "1.0"}, {"EA", "1.0e4"}, {"EI", "500.0"}, {"L", "10.0"}});
+  b["beam EA, EI"] = ea;
+  SceneText alpha = modal_scene();
+  replace_table(alpha, "beam", {{"rho", "1.0"}, {"alpha", "44.72"}, {"EI", "500.0"}, {"L", "10.0"}});
+  b["beam alpha, EI"] = alpha;
+  SceneText pulse = modal_scene();
+  replace_table(pulse, "loads.torque",
+                {{"type", "\"torque\""}, {"at_ratio", "0.5"}, {"history", "\"cosine-pulse\""}, {"max", "150.0"}, {"duration", "10.0"}});
+  erase(pulse, "loads.force", "at");
+  set(pulse, "loads.force", "at_ratio", "0.5");
+  erase(pulse, "initial", "theta");
+  set(pulse, "initial", "theta_deg", "30.0");
+  b["cosine pulse, at_ratio, theta_deg"] = pulse;
+  SceneText constant = modal_scene();
+  replace_table(constant, "loads.torque",
+                {{"type", "\"torque\""}, {"at", "0.0"}, {"history", "\"constant\""}, {"value", "1.0"}, {"start", "0.0"}, {"end", "1.0"}});
+  b["constant"] = constant;
+  SceneText table = modal_scene();
+  replace_table(table, "loads.torque",
+                {{"type", "\"torque\""}, {"at", "0.0"}, {"history", "\"table\""}, {"times", "[0.0, 1.0]"}, {"values", "[0.0, 1.0]"}});
+  b["table"] = table;
+  SceneText spin = modal_scene();
+  replace_table(spin, "loads.torque", {{"type", "\"torque\""}, {"at", "0.0"}, {"history", "\"spin-up\""}, {"final", "1.0"}, {"duration", "2.0"}});
+  b["spin-up"] = spin;
+  SceneText motion = modal_scene();
+  erase(motion, "initial", "vx");
+  erase(motion, "initial", "vy");
+  erase(motion, "initial", "omega");
+  erase(motion, "loads.torque", "");
+  motion.erase(std::remove_if(motion.begin(), motion.end(), [](const auto& t) { return t.first.rfind("loads", 0) == 0; }),
+               motion.end());
+  set(motion, "motion", "type", "\"prescribed\"");
+  set(motion, "motion", "hub_radius", "0.5");
+  replace_table(motion, "motion.angular_velocity", {{"history", "\"spin-up\""}, {"final", "6.0"}, {"duration", "15.0"}});
+  b["prescribed angular velocity"] = motion;
+  SceneText angle = motion;
+  angle.erase(std::remove_if(angle.begin(), angle.end(), [](const auto& t) { return t.first == "motion.angular_velocity"; }),
+              angle.end());
+  replace_table(angle, "motion.angle", {{"history", "\"smooth-trapezoid\""}, {"max", "1.0"}, {"rise", "1.0"}, {"duration", "3.0"}});
+  b["prescribed angle"] = angle;
+  return b;
+}
+
+// Values that are legitimate for a key: the case is skipped, with this reason.
+std::string legitimate(const std::string& key, const std::string& value) {
+  const std::string leaf = key.substr(key.rfind('.') + 1);
+  const bool signed_value = key.rfind("initial.", 0) == 0 || leaf == "max" || leaf == "value" || leaf == "final" ||
+                            leaf == "factor" || leaf == "start" || leaf == "values";
+  if (signed_value && (value == "0" || value == "negative"))
+    return "an initial state, a load's size (or a table's value) or a start time may be 0 or negative";
+  if (value == "0" && (leaf == "at" || leaf == "at_ratio" || leaf == "atol" || leaf == "rcond_floor" ||
+                       leaf == "rho_infinity" || leaf == "hub_radius" || leaf == "stretch"))
+    return "0 is in the key's range (the left end, no absolute tolerance, no floor, full dissipation, no hub, no stretch modes)";
+  if (value == "0" && (leaf == "poisson"))
+    return "a Poisson ratio of 0 is physical";
+  if (value == "2^32+2" &&
+      (key.rfind("beam.", 0) == 0 || signed_value || leaf == "times" || leaf == "values" || leaf == "end" ||
+       leaf == "duration" || leaf == "rise" || leaf == "first_step" || leaf == "hub_radius"))
+    return "a real number in the key's range (2^32 + 2 tests integers that wrap)";
+  if (value == "+inf" && leaf == "end") return "a constant load may last for ever (end = inf)";
+  return "";
+}
+
+// An array key gets its values as the array's second element (the first is 0).
+std::string as_value(const std::string& key, const Value& v) {
+  const std::string leaf = key.substr(key.rfind('.') + 1);
+  if ((leaf == "times" || leaf == "values") && std::string(v.name) != "wrong type" && std::string(v.name) != "empty string")
+    return std::string("[0.0, ") + v.toml + "]";
+  return v.toml;
+}
+
+// A string key's "wrong type" is a number.
+std::string wrong_type_for(const std::string& key, const Value& v, const SceneText& s) {
+  if (std::string(v.name) != "wrong type") return "";
+  const std::string table = key.substr(0, key.rfind('.')), leaf = key.substr(key.rfind('.') + 1);
+  for (const auto& [name, t] : s)
+    if (name == table)
+      for (const auto& [k, val] : t)
+        if (k == leaf && !val.empty() && val[0] == '"') return "1.5";
+  return "";
+}
+
+void expect_refused(const std::string& what, const Outcome& o, const std::vector<std::string>& must_name) {
+  ++counts().tried;
+  bool ok = o.status == 2;
+  for (const auto& n : must_name) ok = ok && o.err.find(n) != std::string::npos;
+  if (ok) ++counts().refused;
+  if (!o.leaks.empty()) ++counts().leaks;
+  EXPECT_EQ(o.status, 2) << what << "\n" << o.err;
+  for (const auto& n : must_name) EXPECT_NE(o.err.find(n), std::string::npos) << what << ": the message must name " << n << "\n" << o.err;
+  EXPECT_TRUE(o.leaks.empty()) << what << ": wrote " << (o.leaks.empty() ? "" : o.leaks.front());
+}
+
+void skip(const std::string& what, const std::string& reason) {
+  ++counts().skipped;
+  counts().skip_reasons.push_back(what + ": " + reason);
+}
+
+// ------------------------------------------------------------------ scene keys
+
+TEST(BadInput, EverySceneKeyWithEveryHostileValue) {
+  std::set<std::string> keys_done;
+  for (const auto& [variant, scene] : base_scenes()) {
+    // The base scene itself is good (it would run): check it once, quickly, without writing.
+    for (const auto& [table, t] : scene)
+      for (const auto& [leaf, value] : t) {
+        const std::string key = table + "." + leaf;
+        if (keys_done.count(key)) continue;
+        keys_done.insert(key);
+        for (const Value& v : kValues) {
+          const std::string what = key + " = " + v.name + " (" + variant + ")";
+          if (const std::string why = legitimate(key, v.name); !why.empty()) {
+            skip(what, why);
+            continue;
+          }
+          SceneText s = scene;
+          const std::string wrong = wrong_type_for(key, v, scene);
+          set(s, table, leaf, wrong.empty() ? as_value(key, v) : wrong);
+          std::map<std::string, int> lines;
+          const std::string text = render(s, &lines);
+          const Outcome o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--quiet"}, {{"scene.toml", text}});
+          expect_refused(what, o, {"scene.toml:" + std::to_string(lines[key]) + ": " + key});
+        }
+      }
+  }
+  // Every key of the scene format is covered (docs/spec.md, README "Scenes").
+  for (const char* k : {"beam.rho", "beam.E", "beam.S", "beam.I", "beam.L", "beam.EA", "beam.EI", "beam.alpha",
+                        "model.method", "model.stretch", "model.bending", "model.stretch_treatment", "loads.torque.type",
+                        "loads.torque.at", "loads.torque.at_ratio", "loads.force.direction", "loads.torque.history",
+                        "loads.torque.max", "loads.torque.duration", "loads.torque.rise", "loads.torque.value",
+                        "loads.torque.start", "loads.torque.end", "loads.torque.times", "loads.torque.values",
+                        "loads.force.of", "loads.force.factor", "loads.torque.final", "initial.x", "initial.y",
+                        "initial.theta", "initial.theta_deg", "initial.vx", "initial.vy", "initial.omega", "motion.type",
+                        "motion.hub_radius", "motion.angular_velocity.history", "motion.angular_velocity.final",
+                        "motion.angle.max", "integrator.stepper", "integrator.rtol", "integrator.atol",
+                        "integrator.first_step", "integrator.step_floor", "integrator.step_budget",
+                        "integrator.mass_solve", "integrator.rcond_floor", "output.t_end", "output.interval",
+                        "output.max_samples", "fe.scheme", "fe.elements", "fe.rho_infinity", "fe.time_step",
+                        "fe.adaptive", "fe.newton_tol", "fe.newton_max_iterations", "fe.shear_factor", "fe.poisson"})
+    EXPECT_TRUE(keys_done.count(k)) << k << " is not tried";
+}
+
+// The base scenes are good: each runs (exit 0) in the same harness, so that refusals above are
+// the values' doing. Their runs are 0.05 s long and write only into --out.
+TEST(BadInput, TheBaseScenesAreGood) {
+  for (const auto& [variant, scene] : base_scenes()) {
+    const Outcome o = run_case({"simulate", "scene.toml", "--out", "out", "--quiet"}, {{"scene.toml", render(scene)}});
+    EXPECT_EQ(o.status, 0) << variant << "\n" << o.err;
+  }
+}
+
+// ------------------------------------------------------------------ flags of simulate
+
+TEST(BadInput, EverySimulateFlagWithEveryHostileValue) {
+  const std::string scene = render(modal_scene());
+  struct Flag {
+    std::string name;
+    std::vector<std::string> with;  // other arguments it needs
+    std::set<std::string> legitimate;
+    std::string reason;
+  };
+  const std::vector<Flag> flags = {
+      {"--method", {}, {}, ""},
+      {"--stretch", {}, {"0"}, "0 stretch modes is a valid model"},
+      {"--bending", {}, {}, ""},
+      {"--stretch-treatment", {}, {}, ""},
+      {"--rtol", {}, {}, ""},
+      {"--atol", {}, {"0"}, "atol = 0 is relative error control only"},
+      {"--stepper", {}, {}, ""},
+      {"--mass-solve", {}, {}, ""},
+      {"--elements", {"--method", "fe"}, {}, ""},
+      {"--fe-step", {"--method", "fe"}, {}, ""},
+      {"--fe-scheme", {"--method", "fe"}, {}, ""},
+      {"--t-end", {}, {}, ""},
+      {"--tol", {"--modes", "auto"}, {}, ""},
+      {"--modes", {}, {}, ""},
+      {"--kernel", {}, {}, ""},
+      {"--dense-output", {}, {}, ""},
+  };
+  for (const Flag& f : flags)
+    for (const Value& v : kValues) {
+      const std::string what = f.name + " " + v.name;
+      if (f.legitimate.count(v.name)) {
+        skip(what, f.reason);
+        continue;
+      }
+      std::vector<std::string> args{"simulate", "scene.toml", "--out", "{work}/out", "--quiet"};
+      args.insert(args.end(), f.with.begin(), f.with.end());
+      args.push_back(f.name);
+      args.push_back(v.flag);
+      expect_refused(what, run_case(args, {{"scene.toml", scene}}), {f.name});
+    }
+  // Switches take no value.
+  for (const char* sw : {"--quiet", "--shape", "--plot", "--measure-interpolation"})
+    expect_refused(std::string(sw) + "=2", run_case({"simulate", "scene.toml", "--out", "{work}/out", std::string(sw) + "=2"},
+                                                    {{"scene.toml", scene}}),
+                   {std::string(sw).substr(2)});  // CLI11 names a switch without its dashes
+}
+
+// --out where nothing can be written: found before the run, exit 2, nothing written.
+TEST(BadInput, OutputDirectoryCheckedUpFront) {
+  const std::string scene = render(modal_scene());
+  const std::map<std::string, std::string> files{{"scene.toml", scene}, {"a-file", "x"}};
+  for (const std::string out : {"{work}/a-file/out", "{work}/scene.toml", "{work}/a-file", "/proc/flexkane-out", ""}) {
+    const Outcome o = run_case({"simulate", "scene.toml", "--out", out, "--quiet"}, files);
+    expect_refused("--out " + out, o, {"--out"});
+  }
+}
+
+// Files that are not scenes.
+TEST(BadInput, HostileSceneFiles) {
+  const std::string big(2u << 20, '#');
+  struct File {
+    std::string what, arg;
+    std::map<std::string, std::string> files;
+    std::string names;
+  };
+  const std::vector<File> cases = {
+      {"/dev/zero", "/dev/zero", {}, "/dev/zero"},
+      {"a directory", "{work}", {}, "is a directory"},
+      {"a 2 MiB file", "big.toml", {{"big.toml", big}}, "big.toml"},
+      {"binary", "bin.toml", {{"bin.toml", std::string("\0\x01\xff\xfe[beam]\n", 10)}}, "bin.toml"},
+      {"missing", "missing.toml", {}, "missing.toml"},
+      {"empty", "empty.toml", {{"empty.toml", ""}}, "empty.toml"},
+  };
+  for (const File& c : cases) expect_refused(c.what, run_case({"simulate", c.arg, "--out", "{work}/out", "--quiet"}, c.files), {c.names});
+}
+
+// The words of particular refusals (issue 13).
+TEST(BadInput, MessagesSayWhatWasWrong) {
+  SceneText s = modal_scene();
+  replace_table(s, "loads.torque",
+                {{"type", "\"torque\""}, {"at_ratio", "1.5"}, {"history", "\"cosine-pulse\""}, {"max", "1.0"}, {"duration", "1.0"}});
+  Outcome o = run_case({"simulate", "scene.toml", "--out", "{work}/out"}, {{"scene.toml", render(s)}});
+  expect_refused("at_ratio = 1.5", o, {"loads.torque.at_ratio", "d/L in [0, 1]; got 1.5"});
+  EXPECT_EQ(o.err.find("got 15"), std::string::npos) << o.err;
+
+  o = run_case({"frobnicate"});
+  expect_refused("unknown subcommand", o, {"unknown subcommand 'frobnicate'"});
+
+  // A loop of scaled loads is found when the scene is read, at the load and line that start it.
+  s = modal_scene();
+  set(s, "loads.torque", "history", "\"scaled\"");
+  erase(s, "loads.torque", "max");
+  erase(s, "loads.torque", "rise");
+  erase(s, "loads.torque", "duration");
+  set(s, "loads.torque", "of", "\"force\"");
+  set(s, "loads.torque", "factor", "2.0");
+  std::map<std::string, int> lines;
+  const std::string text = render(s, &lines);
+  o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--stretch", "1", "--bending", "4"}, {{"scene.toml", text}});
+  expect_refused("a scaled loop", o, {"scene.toml:" + std::to_string(lines["loads.force.of"]) + ": loads.force.of", "loop"});
+
+  // --bending 0 names the flag, not the scene's model.bending line.
+  o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--bending", "0"}, {{"scene.toml", render(modal_scene())}});
+  expect_refused("--bending 0", o, {"--bending: expected 1..40"});
+  EXPECT_EQ(o.err.find("model.bending"), std::string::npos) << o.err;
+
+  // A history too long for the sample bound says how to raise it.
+  o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--t-end", "1e6"}, {{"scene.toml", render(modal_scene())}});
+  expect_refused("--t-end 1e6", o, {"--t-end", "max_samples"});
+}
+
+// An acyclic chain of 18 scaled loads is not a loop: it runs.
+TEST(BadInput, ALongChainOfScaledLoadsIsNotALoop) {
+  SceneText s = modal_scene();
+  s.erase(std::remove_if(s.begin(), s.end(), [](const auto& t) { return t.first == "loads.force"; }), s.end());
+  std::string prev = "torque";
+  for (int i = 1; i <= 18; ++i) {
+    const std::string name = "f" + std::to_string(i);
+    replace_table(s, "loads." + name,
+                  {{"type", "\"force\""}, {"at", "0.0"}, {"direction", "\"n1\""}, {"history", "\"scaled\""},
+                   {"of", "\"" + prev + "\""}, {"factor", "0.5"}});
+    prev = name;
+  }
+  const Outcome o = run_case({"simulate", "scene.toml", "--out", "out", "--quiet"}, {{"scene.toml", render(s)}});
+  EXPECT_EQ(o.status, 0) << o.err;
+}
+
+// Last (the suite's tests run in order): the counts the README quotes.
+TEST(BadInput, ZCounts) {
+  const Counts& c = counts();
+  std::printf("bad input: %d tried, %d refused (exit 2, the key or flag named), %d with a file written; %d skipped as "
+              "legitimate values\n",
+              c.tried, c.refused, c.leaks, c.skipped);
+  for (const auto& r : c.skip_reasons) std::printf("  skipped: %s\n", r.c_str());
+  EXPECT_EQ(c.refused, c.tried);
+  EXPECT_EQ(c.leaks, 0);
+}
+
+}  // namespace
