@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "flags.hpp"
 #include "flexkane/charts.hpp"
 #include "flexkane/progress.hpp"
 #include "flexkane/result.hpp"
@@ -29,10 +30,14 @@ namespace fs = std::filesystem;
 struct BenchArgs {
   std::string scenes = "scenes", out = "out/bench";
   std::string method = "present";
-  int repeat = 3;
+  std::string repeat = "3";
 };
 
 int run_bench_runs(const BenchArgs& a) {
+  const int repeat = static_cast<int>(count_flag("--repeat", a.repeat, 1, 1000, "repetitions"));
+  if (a.method != "present" && a.method != "present-sym" && a.method != "classical" && a.method != "consistent" &&
+      a.method != "nonlinear")
+    bad_flag("--method", "'" + a.method + "'; expected present, present-sym, classical, consistent or nonlinear");
   std::vector<std::string> files;
   for (const char* f : {"problem1_case1.toml", "problem1_case2.toml", "problem1_case3.toml", "problem2.toml"}) {
     const fs::path p = fs::path(a.scenes) / f;
@@ -42,6 +47,9 @@ int run_bench_runs(const BenchArgs& a) {
     }
     files.push_back(p.string());
   }
+  std::vector<Scene> scenes;  // all read before the first run
+  for (const auto& file : files) scenes.push_back(load_scene(file));
+  check_output_dir("--out", a.out);
   struct Setting {
     const char* stepper;
     double rtol;
@@ -49,10 +57,11 @@ int run_bench_runs(const BenchArgs& a) {
   const Setting settings[] = {{"rkf45", 1e-6}, {"rkf45", 1e-9}, {"msbdf", 1e-6}, {"msbdf", 1e-9}, {"rk4imp", 1e-6}};
   std::ostringstream csv, md;
   csv << "scene,method,stepper,rtol,status,wall_s,cpu_s,steps,rhs_evals,jacobian_evals,ns_per_rhs\n";
-  md << "| scene | stepper | rtol | status | CPU s (best of " << a.repeat << ") | steps | RHS evals | Jacobians | ns/RHS |\n"
+  md << "| scene | stepper | rtol | status | CPU s (best of " << repeat << ") | steps | RHS evals | Jacobians | ns/RHS |\n"
      << "|---|---|---|---|---|---|---|---|---|\n";
-  for (const auto& file : files) {
-    Scene base = load_scene(file);
+  for (std::size_t f = 0; f < files.size(); ++f) {
+    const std::string& file = files[f];
+    Scene base = scenes[f];
     base.method = a.method;
     for (const auto& st : settings) {
       Scene s = base;
@@ -63,7 +72,7 @@ int run_bench_runs(const BenchArgs& a) {
       o.kernels = kernel_options(true);
       o.mass_health = false;  // no det/rcond columns (the rcond floor is still checked per sample)
       RunResult best;
-      for (int k = 0; k < std::max(1, a.repeat); ++k) {
+      for (int k = 0; k < repeat; ++k) {
         RunResult r = simulate_modal(s, o);
         if (k == 0 || r.cpu_s < best.cpu_s) best = std::move(r);
       }
@@ -91,9 +100,9 @@ int run_bench_runs(const BenchArgs& a) {
 
 struct AccuracyArgs {
   std::string scene, out = "out/bench-accuracy";
-  int ref_elements = 80;     // the defaults of WorkPrecisionPlan
-  double ref_step = 2.5e-4;  // s
-  int max_bending = 5;
+  std::string ref_elements = "80";    // the defaults of WorkPrecisionPlan
+  std::string ref_step = "2.5e-4";    // s
+  std::string max_bending = "5";
   bool quick = false, quiet = false;
 };
 
@@ -103,17 +112,12 @@ int run_bench_accuracy(const AccuracyArgs& a) {
   std::cerr << "flexkane bench accuracy: this build has no FE reference\n";
   return kBadInput;
 #else
-  Scene base;
-  try {
-    base = load_scene(a.scene);
-  } catch (const SceneError& e) {
-    std::cerr << "flexkane bench accuracy: " << e.what() << "\n";
-    return kBadInput;
-  }
+  const Scene base = load_scene(a.scene);  // InputError: exit 2
   WorkPrecisionPlan plan = default_work_precision_plan(a.quick);
-  plan.reference_elements = a.ref_elements;
-  plan.reference_step = a.ref_step;
-  plan.max_bending = a.max_bending;
+  plan.reference_elements = static_cast<int>(count_flag("--ref-elements", a.ref_elements, 1, kMaxElements, "FE elements"));
+  plan.reference_step = real_flag("--ref-step", a.ref_step, 0, base.output.t_end, "an FE time step in s, at most t_end");
+  plan.max_bending = static_cast<int>(count_flag("--max-bending", a.max_bending, 1, 40, "bending modes"));
+  check_output_dir("--out", a.out);
   // Each run's line, and on a terminal the commands' progress line below them.
   ProgressLine line("flexkane bench accuracy", a.quiet ? ProgressLine::Mode::off : ProgressLine::Mode::terminal);
   const long total = static_cast<long>(planned_runs(plan)) + 1;  // and the reference
@@ -157,8 +161,8 @@ Runner add_bench_command(CLI::App& app) {
   accuracy->add_option("--ref-elements", acc->ref_elements, "FE elements of the reference (default 80)");
   accuracy->add_option("--ref-step", acc->ref_step, "FE time step of the reference, s (default 2.5e-4)");
   accuracy->add_option("--max-bending", acc->max_bending, "largest bending mode count tried (default 5)");
-  accuracy->add_flag("--quick", acc->quick, "fewer settings and 3 s of the scene (for tests)");
-  accuracy->add_flag("--quiet", acc->quiet, "no progress");
+  switch_flag(accuracy, "--quick", acc->quick, "fewer settings and 3 s of the scene (for tests)");
+  switch_flag(accuracy, "--quiet", acc->quiet, "no progress");
   return [a, runs, acc, accuracy]() -> int {
     if (runs->parsed()) return run_bench_runs(*a);
     if (accuracy->parsed()) return run_bench_accuracy(*acc);

@@ -3,6 +3,8 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "flags.hpp"
+#include "flexkane/model_id.hpp"
 #ifdef FLEXKANE_HAVE_GENERATOR
 #include "flexkane/generator/emit.hpp"
 #include "flexkane/generator/errors.hpp"
@@ -13,7 +15,7 @@ namespace flexkane::cli {
 Runner add_generate_command(CLI::App& app) {
   struct Args {
     std::string variant = "present", loads = "all", out;
-    int stretch = 2, bending = 3;
+    std::string stretch = "2", bending = "3";
     bool quiet = false, version = false;
   };
   auto a = std::make_shared<Args>();
@@ -23,8 +25,8 @@ Runner add_generate_command(CLI::App& app) {
   gen->add_option("--bending", a->bending, "bending modes mu2 >= 1");
   gen->add_option("--loads", a->loads, "load terms: comma-separated T, Ra, Rn, or all, none");
   gen->add_option("--out", a->out, "output directory");
-  gen->add_flag("--quiet", a->quiet, "print nothing on success");
-  gen->add_flag("--version", a->version, "print the generator version");
+  switch_flag(gen, "--quiet", a->quiet, "print nothing on success");
+  switch_flag(gen, "--version", a->version, "print the generator version");
   return [a]() -> int {
 #ifdef FLEXKANE_HAVE_GENERATOR
     if (a->version) {
@@ -35,8 +37,22 @@ Runner add_generate_command(CLI::App& app) {
       std::cerr << "flexkane generate: --out DIR is required\n";
       return kBadInput;
     }
+    // The variant and the load terms by the model identity's own names (model_id.hpp).
     try {
-      const std::string report = gen::generate(a->variant, a->stretch, a->bending, a->loads, a->out);
+      (void)parse_variant(a->variant);
+    } catch (const ModelIdError& e) {
+      bad_flag("--variant", e.what());
+    }
+    try {
+      (void)parse_loads(a->loads);
+    } catch (const ModelIdError& e) {
+      bad_flag("--loads", e.what());
+    }
+    const int stretch = static_cast<int>(count_flag("--stretch", a->stretch, 0, 40, "stretch modes mu1"));
+    const int bending = static_cast<int>(count_flag("--bending", a->bending, 1, 40, "bending modes mu2"));
+    check_output_dir("--out", a->out);
+    try {
+      const std::string report = gen::generate(a->variant, stretch, bending, a->loads, a->out);
       if (!a->quiet) std::cout << report << "\n";
     } catch (const gen::SpecError& e) {
       std::cerr << "flexkane generate: " << e.what() << "\n";

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "flags.hpp"
 #include "flexkane/charts.hpp"
 #include "flexkane/paper/paper.hpp"
 #include "flexkane/scene_io.hpp"
@@ -20,8 +21,8 @@ Runner add_paper_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("paper", "reproduce the paper's figures and write a report (Markdown + HTML)");
   cmd->add_option("--scenes", a->scenes_dir, "directory with the paper's scenes (default: ./scenes)");
   cmd->add_option("--out", a->out_dir, "output directory (default out/paper)");
-  cmd->add_flag("--quick", a->quick, "a reduced run (6 s, fewer mode sets) for tests");
-  cmd->add_flag("--quiet", a->quiet, "no progress");
+  switch_flag(cmd, "--quick", a->quick, "a reduced run (6 s, fewer mode sets) for tests");
+  switch_flag(cmd, "--quiet", a->quiet, "no progress");
   return [a]() -> int {
     paper::PaperOptions options = *a;
     if (options.scenes_dir.empty()) options.scenes_dir = "scenes";
@@ -31,6 +32,11 @@ Runner add_paper_command(CLI::App& app) {
         std::cerr << "flexkane paper: " << (fs::path(options.scenes_dir) / f).string() << ": missing (give --scenes DIR)\n";
         return kBadInput;
       }
+    // Every scene read (and checked) and the output directory probed before the first run.
+    for (const char* f : {"problem1_case1.toml", "problem1_case2.toml", "problem1_case3.toml", "problem2.toml",
+                          "spinup_kane1987.toml", "spinup_fast.toml", "spin_hub_steady.toml"})
+      (void)load_scene((fs::path(options.scenes_dir) / f).string());
+    check_output_dir("--out", options.out_dir);
     if (!gnuplot_available()) {
       std::cerr << "flexkane paper: gnuplot is not on PATH (install gnuplot-nox)\n";
       return kBadInput;

@@ -75,7 +75,13 @@ int run_plot(const PlotArgs& a) {
     if (a.out && a.out->empty()) throw BadFlag("--out: expected an output directory, got an empty path");
     options.out_dir = a.out ? *a.out : (fs::path(a.run_dir) / "plots").string();
     runs.push_back(plot::read_run(a.run_dir));
-    for (const auto& c : a.compare) runs.push_back(plot::read_run(c));
+    for (const auto& c : a.compare) {
+      try {
+        runs.push_back(plot::read_run(c));
+      } catch (const plot::PlotInputError& e) {
+        throw BadFlag(std::string("--compare: ") + e.what());
+      }
+    }
     // Two runs with one label are told apart by their directories.
     for (std::size_t i = 0; i < runs.size(); ++i)
       for (std::size_t j = 0; j < runs.size(); ++j)

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "flags.hpp"
 #include "flexkane/progress.hpp"
 #ifdef FLEXKANE_HAVE_STABILITY
 #include "flexkane/charts.hpp"
@@ -25,9 +26,9 @@ namespace {
 using namespace flexkane::stability;
 
 struct StabilityArgs {
-  std::string load, method, out, shard, direction, fe_scheme;
-  int stretch = 0, bending = 0, grid = 0, grid_load = 0, grid_eta = 0, threads = 0, elements = 0;
-  double load_max = 0, eta_min = 0, eta_max = 0, tol = 0, settle = 0, at = 0, theta0 = 0, rtol = 0, fe_step = 0;
+  // Every option's text, read strictly in run_sweep (flags.hpp): --grid 4294967298 or
+  // --load-max nan is refused naming the flag, not run.
+  std::map<std::string, std::string> text;
   bool quiet = false, no_charts = false, no_bisect = false;
   // Which options were given (CLI11 option pointers).
   std::map<std::string, CLI::Option*> given;
@@ -35,6 +36,7 @@ struct StabilityArgs {
     auto it = given.find(name);
     return it != given.end() && it->second->count() > 0;
   }
+  const std::string& operator[](const std::string& name) const { return text.at(name); }
   // merge
   std::vector<std::string> parts;
   std::string merge_out;
@@ -115,57 +117,69 @@ int errors_in(const StabilityResult& r) {
   return n;
 }
 
+// Bounds of the sweep's options beyond the spec's own checks: values past them are typos (a
+// dimensionless load of 1e300), not sweeps.
+constexpr double kLargestLoadAxis = 1e6, kLargestEta = 1e3, kLargestSettle = 1e3, kLargestAngle = 1e6;
+
 int run_sweep(const StabilityArgs& a) {
   StabilitySpec spec;
   StabilityOptions opt;
   try {
-    if (a.load.empty()) throw BadInput("--load: required; expected torque, axial or lateral");
+    if (!a.has("--load")) throw BadInput("--load: required; expected torque, axial or lateral");
     try {
-      spec = default_spec(parse_load_kind(a.load));
+      spec = default_spec(parse_load_kind(a["--load"]));
     } catch (const std::invalid_argument& e) {
-      throw BadInput(e.what());
+      throw BadInput(std::string("--load: ") + e.what());
     }
-    if (a.has("--method")) spec.method = a.method;
-    if (a.has("--stretch")) spec.stretch = a.stretch;
-    if (a.has("--bending")) spec.bending = a.bending;
-    if (a.has("--grid")) spec.grid_load = spec.grid_eta = a.grid;
-    if (a.has("--grid-load")) spec.grid_load = a.grid_load;
-    if (a.has("--grid-eta")) spec.grid_eta = a.grid_eta;
+    if (a.has("--method")) spec.method = a["--method"];
+    if (a.has("--stretch")) spec.stretch = static_cast<int>(count_flag("--stretch", a["--stretch"], 0, 40, "stretch modes"));
+    if (a.has("--bending")) spec.bending = static_cast<int>(count_flag("--bending", a["--bending"], 1, 40, "bending modes"));
+    if (a.has("--grid")) spec.grid_load = spec.grid_eta = static_cast<int>(count_flag("--grid", a["--grid"], 2, 10000, "grid points"));
+    if (a.has("--grid-load"))
+      spec.grid_load = static_cast<int>(count_flag("--grid-load", a["--grid-load"], 2, 10000, "grid points"));
+    if (a.has("--grid-eta")) spec.grid_eta = static_cast<int>(count_flag("--grid-eta", a["--grid-eta"], 2, 10000, "grid points"));
     if (a.has("--load-max")) {
-      spec.load_max = a.load_max;
+      spec.load_max = real_flag("--load-max", a["--load-max"], 0, kLargestLoadAxis, "a load axis maximum");
       if (!a.has("--tol")) spec.tolerance = spec.load_max / 800;
     }
-    if (a.has("--eta-min")) spec.eta_min = a.eta_min;
-    if (a.has("--eta-max")) spec.eta_max = a.eta_max;
-    if (a.has("--tol")) spec.tolerance = a.tol;
-    if (a.has("--settle")) spec.settle = a.settle;
-    if (a.has("--at")) spec.location = a.at;
+    if (a.has("--eta-min")) spec.eta_min = real_flag("--eta-min", a["--eta-min"], 0, kLargestEta, "eta = t_r / t*");
+    if (a.has("--eta-max")) spec.eta_max = real_flag("--eta-max", a["--eta-max"], 0, kLargestEta, "eta = t_r / t*");
+    if (a.has("--tol")) spec.tolerance = real_flag("--tol", a["--tol"], 0, spec.load_max, "a bisection tolerance in load");
+    if (a.has("--settle"))
+      spec.settle = real_flag("--settle", a["--settle"], 0, kLargestSettle, "a settling time in t*", /*lo_open=*/false);
+    if (a.has("--at")) spec.location = real_flag("--at", a["--at"], 0, 1, "a location ratio d/L", /*lo_open=*/false);
     if (a.has("--direction")) {
       if (spec.load == LoadKind::torque) throw BadInput("--direction: a torque acts about a3 = n3; --direction is for forces");
-      spec.direction = parse_direction_option(a.direction);
+      spec.direction = parse_direction_option(a["--direction"]);
     }
-    if (a.has("--theta0")) spec.theta0 = a.theta0;
-    if (a.has("--rtol")) spec.integrator.rtol = a.rtol;
-    if (a.has("--elements")) spec.fe.elements = a.elements;
-    if (a.has("--fe-step")) spec.fe.time_step = a.fe_step;
-    if (a.has("--fe-scheme")) spec.fe.scheme = a.fe_scheme;
+    if (a.has("--theta0"))
+      spec.theta0 = real_flag("--theta0", a["--theta0"], -kLargestAngle, kLargestAngle, "an angle in rad", /*lo_open=*/false);
+    if (a.has("--rtol")) spec.integrator.rtol = number_flag("--rtol", a["--rtol"]);  // the scene's range, below
+    if (a.has("--elements")) spec.fe.elements = static_cast<int>(count_flag("--elements", a["--elements"], 1, kMaxElements, "elements"));
+    if (a.has("--fe-step")) spec.fe.time_step = number_flag("--fe-step", a["--fe-step"]);  // the scene's range, below
+    if (a.has("--fe-scheme")) spec.fe.scheme = a["--fe-scheme"];
     spec.bisect = !a.no_bisect;
-    if (a.has("--threads") && a.threads < 1) throw BadInput("--threads: expected N >= 1; got " + std::to_string(a.threads));
-    opt.threads = a.has("--threads") ? a.threads : 0;
-    if (a.has("--shard")) std::tie(opt.shard, opt.shards) = parse_shard(a.shard);
-    // The spec itself is validated by run_stability (std::invalid_argument below, exit 2).
+    if (a.has("--threads")) opt.threads = static_cast<int>(count_flag("--threads", a["--threads"], 1, 1024, "worker threads"));
+    if (a.has("--shard")) std::tie(opt.shard, opt.shards) = parse_shard(a["--shard"]);
+    // The spec itself is validated by run_stability (std::invalid_argument below, exit 2); its
+    // scene-level checks first, so that nothing is written for a bad one.
+    validate(spec);
   } catch (const BadInput& e) {
     std::cerr << "flexkane stability: " << e.what() << "\n";
     return kBadInput;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "flexkane stability: " << e.what() << "\n";
+    return kBadInput;
   }
-  std::string out = a.out;
-  if (out.empty()) {
-    out = "out/stability_" + a.load + "_" + spec.method;
+  std::string out = a.has("--out") ? a["--out"] : "";
+  if (!a.has("--out")) {
+    out = "out/stability_" + a["--load"] + "_" + spec.method;
     if (spec.method != "fe") out += "_" + std::to_string(spec.stretch) + "x" + std::to_string(spec.bending);
     if (opt.shards > 1) out += "_part" + std::to_string(opt.shard) + "of" + std::to_string(opt.shards);
   }
+  check_output_dir("--out", out);
   opt.kernels = kernel_options(a.quiet);
-  opt.progress = progress_printer(a.quiet, a.load + ", " + spec.method);
+  opt.progress = progress_printer(a.quiet, a["--load"] + ", " + spec.method);
   StabilityResult r;
   try {
     r = run_stability(spec, opt);
@@ -193,6 +207,7 @@ int run_merge(const StabilityArgs& a) {
     std::cerr << "flexkane stability merge: --out: required; expected the directory to write the whole sweep into\n";
     return kBadInput;
   }
+  check_output_dir("--out", a.merge_out);
   StabilityResult whole;
   try {
     std::vector<StabilityResult> parts;
@@ -222,37 +237,37 @@ Runner add_stability_command(CLI::App& app) {
   auto* st = app.add_subcommand("stability",
                                 "stability diagrams (paper Figs. 11-13): sweep (load maximum, eta), write DIR/cells.csv, "
                                 "DIR/boundary.csv and charts");
-  auto opt = [&](const std::string& name, auto& var, const std::string& help) { a->given[name] = st->add_option(name, var, help); };
-  opt("--load", a->load, "torque | axial | lateral (Figs. 11, 12, 13)");
-  opt("--method", a->method, "present | present-sym | classical | consistent | nonlinear | fe (default present)");
-  opt("--stretch", a->stretch, "stretch modes (default 2)");
-  opt("--bending", a->bending, "bending modes (default 3)");
-  opt("--grid", a->grid, "grid points on each axis (default 16)");
-  opt("--grid-load", a->grid_load, "grid points on the load axis");
-  opt("--grid-eta", a->grid_eta, "grid points on the eta axis");
-  opt("--load-max", a->load_max, "load axis maximum (defaults: torque 0.8, axial 2, lateral 6)");
-  opt("--eta-min", a->eta_min, "smallest eta (default 0.01)");
-  opt("--eta-max", a->eta_max, "largest eta (default 0.6)");
-  opt("--tol", a->tol, "bisection tolerance in load (default load axis maximum / 800)");
-  opt("--settle", a->settle, "time after t_f to keep integrating, in t* (default sqrt(5) = 2.236: Problem 2's 10 s)");
-  opt("--at", a->at, "load location d/L (default 0: the left end)");
-  opt("--direction", a->direction, "force direction a1 | a2 (follower, frame A) | n1 | n2 (fixed)");
-  opt("--theta0", a->theta0, "initial attitude in rad (default 0)");
-  opt("--rtol", a->rtol, "relative tolerance of the modal integration (default 1e-8)");
-  opt("--elements", a->elements, "FE elements (default 40)");
-  opt("--fe-step", a->fe_step, "FE time step in s (default 1e-3)");
-  opt("--fe-scheme", a->fe_scheme, "FE time integration: generalized-alpha (default) | energy-momentum");
-  opt("--threads", a->threads, "worker threads (default: all cores)");
-  opt("--shard", a->shard, "K/N: run eta rows j with j % N == K - 1 (1 <= K <= N); join with `stability merge`");
-  opt("--out", a->out, "output directory");
-  st->add_flag("--no-bisect", a->no_bisect, "grid only (boundary.csv then holds the grid brackets' midpoints)");
-  st->add_flag("--no-charts", a->no_charts, "no PNG/SVG charts");
-  st->add_flag("--quiet", a->quiet, "no progress or summary");
+  auto opt = [&](const std::string& name, const std::string& help) { a->given[name] = st->add_option(name, a->text[name], help); };
+  opt("--load", "torque | axial | lateral (Figs. 11, 12, 13)");
+  opt("--method", "present | present-sym | classical | consistent | nonlinear | fe (default present)");
+  opt("--stretch", "stretch modes (default 2)");
+  opt("--bending", "bending modes (default 3)");
+  opt("--grid", "grid points on each axis (default 16)");
+  opt("--grid-load", "grid points on the load axis");
+  opt("--grid-eta", "grid points on the eta axis");
+  opt("--load-max", "load axis maximum (defaults: torque 0.8, axial 2, lateral 6)");
+  opt("--eta-min", "smallest eta (default 0.01)");
+  opt("--eta-max", "largest eta (default 0.6)");
+  opt("--tol", "bisection tolerance in load (default load axis maximum / 800)");
+  opt("--settle", "time after t_f to keep integrating, in t* (default sqrt(5) = 2.236: Problem 2's 10 s)");
+  opt("--at", "load location d/L (default 0: the left end)");
+  opt("--direction", "force direction a1 | a2 (follower, frame A) | n1 | n2 (fixed)");
+  opt("--theta0", "initial attitude in rad (default 0)");
+  opt("--rtol", "relative tolerance of the modal integration (default 1e-8)");
+  opt("--elements", "FE elements (default 40)");
+  opt("--fe-step", "FE time step in s (default 1e-3)");
+  opt("--fe-scheme", "FE time integration: generalized-alpha (default) | energy-momentum");
+  opt("--threads", "worker threads (default: all cores)");
+  opt("--shard", "K/N: run eta rows j with j % N == K - 1 (1 <= K <= N); join with `stability merge`");
+  opt("--out", "output directory");
+  switch_flag(st, "--no-bisect", a->no_bisect, "grid only (boundary.csv then holds the grid brackets' midpoints)");
+  switch_flag(st, "--no-charts", a->no_charts, "no PNG/SVG charts");
+  switch_flag(st, "--quiet", a->quiet, "no progress or summary");
   auto* mg = st->add_subcommand("merge", "join the parts of a sharded sweep into the files a single run writes");
   mg->add_option("parts", a->parts, "part directories (written by --shard K/N)")->required();
   mg->add_option("--out", a->merge_out, "output directory")->required();
-  mg->add_flag("--no-charts", a->merge_no_charts, "no PNG/SVG charts");
-  mg->add_flag("--quiet", a->merge_quiet, "no summary");
+  switch_flag(mg, "--no-charts", a->merge_no_charts, "no PNG/SVG charts");
+  switch_flag(mg, "--quiet", a->merge_quiet, "no summary");
   return [a, mg] { return mg->parsed() ? run_merge(*a) : run_sweep(*a); };
 }
 

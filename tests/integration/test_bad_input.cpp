@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -77,8 +78,9 @@ Outcome run_case(const std::vector<std::string>& args, const std::map<std::strin
   fs::create_directories(work);
   std::set<std::string> expected;
   for (const auto& [name, text] : files) {
+    fs::create_directories((work / name).parent_path());
     std::ofstream(work / name, std::ios::binary) << text;
-    expected.insert((work / name).string());
+    for (fs::path q = work / name; q != work; q = q.parent_path()) expected.insert(q.string());
   }
   std::vector<std::string> all{kExe};
   for (std::string a : args) {
@@ -429,6 +431,108 @@ TEST(BadInput, EverySimulateFlagWithEveryHostileValue) {
     expect_refused(std::string(sw) + "=2", run_case({"simulate", "scene.toml", "--out", "{work}/out", std::string(sw) + "=2"},
                                                     {{"scene.toml", scene}}),
                    {std::string(sw).substr(2)});  // CLI11 names a switch without its dashes
+}
+
+// ------------------------------------------------------------------ flags of the other subcommands
+
+struct SubcommandFlag {
+  std::vector<std::string> base;  // the subcommand and what it needs besides the flag
+  std::string flag;
+  std::map<std::string, std::string> legitimate;  // value name -> why it is not bad input
+};
+
+// A run directory for `plot` (history.csv and summary.json of a 0.05 s run), made once.
+const std::map<std::string, std::string>& run_files() {
+  static const std::map<std::string, std::string> files = [] {
+    const fs::path dir = scratch_root() / "a-run";
+    const std::string scene = (scratch_root() / "a-run.toml").string();
+    std::ofstream(scene) << render(modal_scene());
+    const std::string cmd = kExe + " simulate " + scene + " --quiet --out " + dir.string();
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    return std::map<std::string, std::string>{{"run/history.csv", slurp(dir / "history.csv")},
+                                              {"run/summary.json", slurp(dir / "summary.json")}};
+  }();
+  return files;
+}
+
+TEST(BadInput, EveryFlagOfEverySubcommandWithEveryHostileValue) {
+  const std::string scenes = std::string(FLEXKANE_SOURCE_DIR) + "/scenes";
+  const std::vector<std::string> stability{"stability", "--load",     "torque", "--grid", "2",           "--no-bisect",
+                                           "--no-charts", "--threads", "1",      "--quiet", "--out", "{work}/out"};
+  auto with = [](std::vector<std::string> base, std::vector<std::string> more) {
+    base.insert(base.end(), more.begin(), more.end());
+    return base;
+  };
+  const std::vector<std::string> generate{"generate", "--quiet", "--out", "{work}/out"};
+  const std::vector<std::string> bench_runs{"bench", "runs", "--scenes", scenes, "--out", "{work}/out"};
+  const std::vector<std::string> accuracy{"bench", "accuracy", "--scene", "scene.toml", "--quick", "--quiet", "--out", "{work}/out"};
+  const std::vector<std::string> plot{"plot", "run", "--out", "{work}/out", "--no-animation", "--quiet"};
+  const std::vector<std::string> paper{"paper", "--quick", "--quiet", "--out", "{work}/out"};  // --scenes is the flag
+  const std::string zero_modes = "0 stretch modes is a valid model";
+  const std::vector<SubcommandFlag> flags = {
+      {generate, "--variant", {}},
+      {generate, "--stretch", {{"0", zero_modes}}},
+      {generate, "--bending", {}},
+      {generate, "--loads", {}},
+      {stability, "--load", {}},
+      {stability, "--method", {}},
+      {stability, "--stretch", {{"0", zero_modes}}},
+      {stability, "--bending", {}},
+      {stability, "--grid", {}},
+      {stability, "--grid-load", {}},
+      {stability, "--grid-eta", {}},
+      {stability, "--load-max", {}},
+      {stability, "--eta-min", {}},
+      {stability, "--eta-max", {}},
+      {stability, "--tol", {}},
+      {stability, "--settle", {{"0", "no settling time after the load is a valid sweep"}}},
+      {stability, "--at", {{"0", "the left end"}}},
+      {with(stability, {"--load", "axial"}), "--direction", {}},
+      {stability, "--theta0", {{"0", "an attitude may be 0 or negative"}, {"negative", "an attitude may be 0 or negative"}}},
+      {stability, "--rtol", {}},
+      {with(stability, {"--method", "fe"}), "--elements", {}},
+      {with(stability, {"--method", "fe"}), "--fe-step", {}},
+      {with(stability, {"--method", "fe"}), "--fe-scheme", {}},
+      {stability, "--threads", {}},
+      {stability, "--shard", {}},
+      {bench_runs, "--repeat", {}},
+      {bench_runs, "--method", {}},
+      {bench_runs, "--scenes", {}},
+      {accuracy, "--ref-elements", {}},
+      {accuracy, "--ref-step", {}},
+      {accuracy, "--max-bending", {}},
+      {accuracy, "--scene", {}},
+      {plot, "--frames", {}},
+      {plot, "--fps", {}},
+      {plot, "--compare", {}},
+      {paper, "--scenes", {}},
+  };
+  const std::string scene = render(modal_scene());
+  for (const SubcommandFlag& f : flags)
+    for (const Value& v : kValues) {
+      std::string what = f.base[0] + (f.base[1][0] != '-' ? " " + f.base[1] : "") + " " + f.flag + " " + v.name;
+      if (const auto it = f.legitimate.find(v.name); it != f.legitimate.end()) {
+        skip(what, it->second);
+        continue;
+      }
+      std::map<std::string, std::string> files = run_files();
+      files["scene.toml"] = scene;
+      expect_refused(what, run_case(with(f.base, {f.flag, v.flag}), files), {f.flag});
+    }
+  // --out where nothing can be written, for each subcommand that writes.
+  const std::vector<std::vector<std::string>> writers = {
+      {"generate", "--quiet"},
+      {"stability", "--load", "torque", "--grid", "2", "--no-bisect", "--no-charts", "--threads", "1", "--quiet"},
+      {"bench", "runs", "--scenes", scenes},
+      {"bench", "accuracy", "--scene", "scene.toml", "--quick", "--quiet"},
+      {"plot", "run", "--no-animation", "--quiet"},
+      {"paper", "--quick", "--quiet", "--scenes", scenes}};
+  for (const auto& w : writers)
+    for (const std::string out : {"{work}/scene.toml/out", "{work}/scene.toml"}) {
+      std::map<std::string, std::string> files = run_files();
+      files["scene.toml"] = scene;
+      expect_refused(w[0] + " --out " + out, run_case(with(w, {"--out", out}), files), {"--out"});
+    }
 }
 
 // --out where nothing can be written: found before the run, exit 2, nothing written.
