@@ -184,6 +184,11 @@ py::list kernels() {
 #ifdef FLEXKANE_PYTHON_HAVE_GENERATOR
 std::string generate(const std::string& variant, int stretch, int bending, const std::string& loads,
                      const std::string& out) {
+  // The command line's checks of --stretch and --bending, word for word (runtime/cli/flags.cpp).
+  if (stretch < 0 || stretch > 40)
+    throw py::value_error("--stretch: expected stretch modes mu1, 0..40; got " + std::to_string(stretch));
+  if (bending < 1 || bending > 40)
+    throw py::value_error("--bending: expected bending modes mu2, 1..40; got " + std::to_string(bending));
   try {
     py::gil_scoped_release release;
     return gen::generate(variant, stretch, bending, loads, out);

@@ -4,6 +4,7 @@
 // Stability diagrams of the time integration (paper Figs. 11-13); see docs/stability.md.
 #include <unistd.h>
 
+#include <climits>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -117,9 +118,11 @@ int errors_in(const StabilityResult& r) {
   return n;
 }
 
-// Bounds of the sweep's options beyond the spec's own checks: values past them are typos (a
-// dimensionless load of 1e300), not sweeps.
-constexpr double kLargestLoadAxis = 1e6, kLargestEta = 1e3, kLargestSettle = 1e3, kLargestAngle = 1e6;
+// An int option: a whole number that fits (4294967298 is refused, not wrapped); its range is the
+// spec's check (validate), shared with the Python module.
+int int_flag(const std::string& flag, const std::string& text) {
+  return static_cast<int>(count_flag(flag, text, INT_MIN, INT_MAX, "a whole number"));
+}
 
 int run_sweep(const StabilityArgs& a) {
   StabilitySpec spec;
@@ -129,37 +132,41 @@ int run_sweep(const StabilityArgs& a) {
     try {
       spec = default_spec(parse_load_kind(a["--load"]));
     } catch (const std::invalid_argument& e) {
-      throw BadInput(std::string("--load: ") + e.what());
+      throw BadInput(e.what());
     }
     if (a.has("--method")) spec.method = a["--method"];
-    if (a.has("--stretch")) spec.stretch = static_cast<int>(count_flag("--stretch", a["--stretch"], 0, 40, "stretch modes"));
-    if (a.has("--bending")) spec.bending = static_cast<int>(count_flag("--bending", a["--bending"], 1, 40, "bending modes"));
-    if (a.has("--grid")) spec.grid_load = spec.grid_eta = static_cast<int>(count_flag("--grid", a["--grid"], 2, 10000, "grid points"));
+    if (a.has("--stretch")) spec.stretch = int_flag("--stretch", a["--stretch"]);
+    if (a.has("--bending")) spec.bending = int_flag("--bending", a["--bending"]);
+    if (a.has("--grid")) spec.grid_load = spec.grid_eta = int_flag("--grid", a["--grid"]);
     if (a.has("--grid-load"))
-      spec.grid_load = static_cast<int>(count_flag("--grid-load", a["--grid-load"], 2, 10000, "grid points"));
-    if (a.has("--grid-eta")) spec.grid_eta = static_cast<int>(count_flag("--grid-eta", a["--grid-eta"], 2, 10000, "grid points"));
+      spec.grid_load = int_flag("--grid-load", a["--grid-load"]);
+    if (a.has("--grid-eta")) spec.grid_eta = int_flag("--grid-eta", a["--grid-eta"]);
     if (a.has("--load-max")) {
-      spec.load_max = real_flag("--load-max", a["--load-max"], 0, kLargestLoadAxis, "a load axis maximum");
+      spec.load_max = number_flag("--load-max", a["--load-max"]);
       if (!a.has("--tol")) spec.tolerance = spec.load_max / 800;
     }
-    if (a.has("--eta-min")) spec.eta_min = real_flag("--eta-min", a["--eta-min"], 0, kLargestEta, "eta = t_r / t*");
-    if (a.has("--eta-max")) spec.eta_max = real_flag("--eta-max", a["--eta-max"], 0, kLargestEta, "eta = t_r / t*");
-    if (a.has("--tol")) spec.tolerance = real_flag("--tol", a["--tol"], 0, spec.load_max, "a bisection tolerance in load");
+    if (a.has("--eta-min")) spec.eta_min = number_flag("--eta-min", a["--eta-min"]);
+    if (a.has("--eta-max")) spec.eta_max = number_flag("--eta-max", a["--eta-max"]);
+    if (a.has("--tol")) spec.tolerance = number_flag("--tol", a["--tol"]);
     if (a.has("--settle"))
-      spec.settle = real_flag("--settle", a["--settle"], 0, kLargestSettle, "a settling time in t*", /*lo_open=*/false);
-    if (a.has("--at")) spec.location = real_flag("--at", a["--at"], 0, 1, "a location ratio d/L", /*lo_open=*/false);
+      spec.settle = number_flag("--settle", a["--settle"]);
+    if (a.has("--at")) spec.location = number_flag("--at", a["--at"]);
     if (a.has("--direction")) {
       if (spec.load == LoadKind::torque) throw BadInput("--direction: a torque acts about a3 = n3; --direction is for forces");
       spec.direction = parse_direction_option(a["--direction"]);
     }
     if (a.has("--theta0"))
-      spec.theta0 = real_flag("--theta0", a["--theta0"], -kLargestAngle, kLargestAngle, "an angle in rad", /*lo_open=*/false);
+      spec.theta0 = number_flag("--theta0", a["--theta0"]);
     if (a.has("--rtol")) spec.integrator.rtol = number_flag("--rtol", a["--rtol"]);  // the scene's range, below
-    if (a.has("--elements")) spec.fe.elements = static_cast<int>(count_flag("--elements", a["--elements"], 1, kMaxElements, "elements"));
+    if (a.has("--elements")) spec.fe.elements = int_flag("--elements", a["--elements"]);
     if (a.has("--fe-step")) spec.fe.time_step = number_flag("--fe-step", a["--fe-step"]);  // the scene's range, below
     if (a.has("--fe-scheme")) spec.fe.scheme = a["--fe-scheme"];
     spec.bisect = !a.no_bisect;
-    if (a.has("--threads")) opt.threads = static_cast<int>(count_flag("--threads", a["--threads"], 1, 1024, "worker threads"));
+    if (a.has("--threads")) {
+      opt.threads = int_flag("--threads", a["--threads"]);
+      if (opt.threads < 1 || opt.threads > 1024)
+        throw BadInput("--threads: expected N >= 1 (and at most 1024); got " + a["--threads"]);
+    }
     if (a.has("--shard")) std::tie(opt.shard, opt.shards) = parse_shard(a["--shard"]);
     // The spec itself is validated by run_stability (std::invalid_argument below, exit 2); its
     // scene-level checks first, so that nothing is written for a bad one.

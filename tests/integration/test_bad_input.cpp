@@ -457,12 +457,13 @@ const std::map<std::string, std::string>& run_files() {
 
 TEST(BadInput, EveryFlagOfEverySubcommandWithEveryHostileValue) {
   const std::string scenes = std::string(FLEXKANE_SOURCE_DIR) + "/scenes";
-  const std::vector<std::string> stability{"stability", "--load",     "torque", "--grid", "2",           "--no-bisect",
-                                           "--no-charts", "--threads", "1",      "--quiet", "--out", "{work}/out"};
+  const std::vector<std::string> sweep{"stability", "--grid", "2", "--no-bisect", "--no-charts", "--threads", "1", "--quiet",
+                                       "--out",     "{work}/out"};
   auto with = [](std::vector<std::string> base, std::vector<std::string> more) {
     base.insert(base.end(), more.begin(), more.end());
     return base;
   };
+  const std::vector<std::string> stability = with(sweep, {"--load", "torque"});
   const std::vector<std::string> generate{"generate", "--quiet", "--out", "{work}/out"};
   const std::vector<std::string> bench_runs{"bench", "runs", "--scenes", scenes, "--out", "{work}/out"};
   const std::vector<std::string> accuracy{"bench", "accuracy", "--scene", "scene.toml", "--quick", "--quiet", "--out", "{work}/out"};
@@ -474,7 +475,6 @@ TEST(BadInput, EveryFlagOfEverySubcommandWithEveryHostileValue) {
       {generate, "--stretch", {{"0", zero_modes}}},
       {generate, "--bending", {}},
       {generate, "--loads", {}},
-      {stability, "--load", {}},
       {stability, "--method", {}},
       {stability, "--stretch", {{"0", zero_modes}}},
       {stability, "--bending", {}},
@@ -487,7 +487,8 @@ TEST(BadInput, EveryFlagOfEverySubcommandWithEveryHostileValue) {
       {stability, "--tol", {}},
       {stability, "--settle", {{"0", "no settling time after the load is a valid sweep"}}},
       {stability, "--at", {{"0", "the left end"}}},
-      {with(stability, {"--load", "axial"}), "--direction", {}},
+      {with(sweep, {"--load", "axial"}), "--direction", {}},
+      {sweep, "--load", {}},
       {stability, "--theta0", {{"0", "an attitude may be 0 or negative"}, {"negative", "an attitude may be 0 or negative"}}},
       {stability, "--rtol", {}},
       {with(stability, {"--method", "fe"}), "--elements", {}},

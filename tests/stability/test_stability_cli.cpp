@@ -129,7 +129,7 @@ TEST(StabilityCli, BadArgumentsExitWithTwoAndWriteNothing) {
       {{"stability", "--out", o}, "--load: required"},
       {{"stability", "--load", "twist", "--out", o}, "--load: 'twist'; expected torque, axial or lateral"},
       {{"stability", "--load", "torque", "--method", "rk4", "--out", o}, "--method: 'rk4'"},
-      {{"stability", "--load", "torque", "--grid", "1", "--out", o}, "--grid: expected 2..10000"},
+      {{"stability", "--load", "torque", "--grid", "1", "--out", o}, "--grid-load (or --grid): expected 2..10000"},
       {{"stability", "--load", "torque", "--grid", "many", "--out", o}, "--grid"},
       {{"stability", "--load", "torque", "--threads", "0", "--out", o}, "--threads: expected N >= 1"},
       {{"stability", "--load", "torque", "--shard", "3/2", "--out", o}, "--shard: expected K/N"},

@@ -132,7 +132,7 @@ TEST(StabilitySpec, ValidationNamesTheOption) {
   };
   EXPECT_EQ(with([](StabilitySpec& t) { t.method = "x"; }).rfind("--method:", 0), 0u);
   EXPECT_EQ(with([](StabilitySpec& t) { t.bending = 0; }).rfind("--bending:", 0), 0u);
-  EXPECT_EQ(with([](StabilitySpec& t) { t.grid_load = 1; }).rfind("--grid:", 0), 0u);
+  EXPECT_EQ(with([](StabilitySpec& t) { t.grid_load = 1; }).rfind("--grid-load (or --grid):", 0), 0u);  // names the flag that sets it
   EXPECT_EQ(with([](StabilitySpec& t) { t.eta_min = 0; }).rfind("--eta-min:", 0), 0u);
   EXPECT_EQ(with([](StabilitySpec& t) { t.eta_max = 0.005; }).rfind("--eta-max:", 0), 0u);
   EXPECT_EQ(with([](StabilitySpec& t) { t.location = -0.1; }).rfind("--at:", 0), 0u);

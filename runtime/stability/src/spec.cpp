@@ -122,16 +122,17 @@ void validate(const StabilitySpec& s) {
   if (!(s.beam.rho > 0 && s.beam.EA > 0 && s.beam.EI > 0 && s.beam.L > 0))
     bad("beam", "expected positive rho, EA, EI and L");
   if (!(s.location >= 0 && s.location <= 1)) bad("--at", "expected a load location ratio d/L in [0, 1]; got " + num(s.location));
-  if (!std::isfinite(s.theta0)) bad("--theta0", "expected a finite angle (rad)");
-  if (!(s.load_max > 0 && std::isfinite(s.load_max))) bad("--load-max", "expected a positive load axis maximum; got " + num(s.load_max));
-  if (!(s.eta_min > 0 && std::isfinite(s.eta_min))) bad("--eta-min", "expected eta > 0 (t_r = eta t*); got " + num(s.eta_min));
-  if (!(s.eta_max > s.eta_min && std::isfinite(s.eta_max)))
-    bad("--eta-max", "expected eta_max > eta_min = " + num(s.eta_min) + "; got " + num(s.eta_max));
-  if (s.grid_load < 2 || s.grid_load > 10000) bad("--grid", "expected 2..10000 load values; got " + std::to_string(s.grid_load));
-  if (s.grid_eta < 2 || s.grid_eta > 10000) bad("--grid", "expected 2..10000 eta values; got " + std::to_string(s.grid_eta));
+  // Upper bounds: past them a value is a typo (a dimensionless load of 1e300), not a sweep.
+  if (!(std::isfinite(s.theta0) && std::abs(s.theta0) <= 1e6)) bad("--theta0", "expected a finite angle (rad), |theta0| <= 1e6; got " + num(s.theta0));
+  if (!(s.load_max > 0 && s.load_max <= 1e6)) bad("--load-max", "expected a positive load axis maximum, at most 1e6; got " + num(s.load_max));
+  if (!(s.eta_min > 0 && s.eta_min <= 1e3)) bad("--eta-min", "expected eta > 0 (t_r = eta t*), at most 1e3; got " + num(s.eta_min));
+  if (!(s.eta_max > s.eta_min && s.eta_max <= 1e3))
+    bad("--eta-max", "expected eta_max > eta_min = " + num(s.eta_min) + ", at most 1e3; got " + num(s.eta_max));
+  if (s.grid_load < 2 || s.grid_load > 10000) bad("--grid-load (or --grid)", "expected 2..10000 load values; got " + std::to_string(s.grid_load));
+  if (s.grid_eta < 2 || s.grid_eta > 10000) bad("--grid-eta (or --grid)", "expected 2..10000 eta values; got " + std::to_string(s.grid_eta));
   if (!(s.tolerance > 0 && s.tolerance < s.load_max))
     bad("--tol", "expected a bisection tolerance in (0, load_max = " + num(s.load_max) + "); got " + num(s.tolerance));
-  if (!(s.settle >= 0 && std::isfinite(s.settle))) bad("--settle", "expected a settling time >= 0 (in t*); got " + num(s.settle));
+  if (!(s.settle >= 0 && s.settle <= 1e3)) bad("--settle", "expected a settling time in [0, 1e3] (in t*); got " + num(s.settle));
   if (!(s.samples_per_tstar >= 1 && std::isfinite(s.samples_per_tstar)))
     bad("samples_per_tstar", "expected >= 1; got " + num(s.samples_per_tstar));
   // The integrator and FE settings through the scene checks (same rules as a scene file).
