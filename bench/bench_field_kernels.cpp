@@ -1,5 +1,5 @@
 // Cost of the field models' right-hand side (docs/field_models.md), ns per call, beside the
-// paper's method at the same mode counts, in one Google Benchmark run:
+// paper's method at the same mode counts, in one Google Benchmark run (nonlinear up to 6x10):
 //   build/bench/bench_field_kernels [--benchmark_repetitions=3 --benchmark_report_aggregates_only=true]
 // Names: field/<model>/n=<n>/<solve>. Every call is ModalSystem::rhs (loads from Problem 2's
 // histories, kinematics, forcing, mass matrix, its factorization and solve, checks) at a
@@ -87,7 +87,8 @@ const fk_model_info* set_for(flexkane::Variant variant, int n1, int n2) {
 void register_all() {
   const std::pair<int, int> sizes[] = {{0, 1}, {2, 3}, {3, 5}, {4, 8}, {6, 10}, {10, 20}};
   for (auto [n1, n2] : sizes) {
-    for (flexkane::Variant v : {flexkane::Variant::present, flexkane::Variant::consistent}) {
+    for (flexkane::Variant v : {flexkane::Variant::present, flexkane::Variant::consistent, flexkane::Variant::nonlinear}) {
+      if (v == flexkane::Variant::nonlinear && n2 > 10) continue;  // issue 17 measures up to 6x10
       const fk_model_info* info = set_for(v, n1, n2);
       if (!info) continue;
       const std::string base = std::string("field/") + info->model + "/n=" + std::to_string(info->n) + "/";
@@ -95,7 +96,8 @@ void register_all() {
         benchmark::RegisterBenchmark((base + "structured").c_str(), BM_Rhs, info, flexkane::MassSolve::structured);
       } else {
         benchmark::RegisterBenchmark((base + "cholesky").c_str(), BM_Rhs, info, flexkane::MassSolve::cholesky);
-        benchmark::RegisterBenchmark((base + "lu").c_str(), BM_Rhs, info, flexkane::MassSolve::lu);
+        if (v == flexkane::Variant::consistent)  // Cholesky and LU measured alike (docs/field_models.md)
+          benchmark::RegisterBenchmark((base + "lu").c_str(), BM_Rhs, info, flexkane::MassSolve::lu);
       }
     }
   }

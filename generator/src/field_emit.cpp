@@ -534,7 +534,16 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spe
   // The default orders keep the identity's own hash (the runtime's cache and registry know it);
   // other orders are part of what the bytes depend on.
   const bool default_orders = spec.outer_order == 0 && spec.inner_order == 0 && spec.force_order == 0;
-  const std::string hash = default_orders ? id.hash() : fnv1a_hex(std::string(kGeneratorVersion) + " " + id.canonical() + orders);
+  // The variant's own law and measures likewise; another (the series law, for measurements) too.
+  const FieldSpec standard = field_spec(id);
+  const bool standard_law = spec.foreshortening == standard.foreshortening && spec.strain == standard.strain;
+  const std::string law = standard_law ? "" : std::string(" foreshortening=") +
+                                                  (spec.foreshortening == Foreshortening::series  ? "series"
+                                                   : spec.foreshortening == Foreshortening::exact ? "exact"
+                                                                                                   : "quadratic");
+  const std::string hash = default_orders && standard_law
+                               ? id.hash()
+                               : fnv1a_hex(std::string(kGeneratorVersion) + " " + id.canonical() + orders + law);
   std::string regenerate = "flexkane generate";
   for (const auto& a : id.generator_arguments()) regenerate += " " + a;
   regenerate += " --out DIR";
@@ -545,6 +554,7 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spe
          << id.load_list() << ";\n"
          << "// quadrature: " << N_outer << " outer Gauss nodes, " << N_inner << " per panel of the cumulative pass, "
          << N_force << " over [0, dR].\n"
+         << (standard_law ? "" : "// A measurement variation:" + law + " (docs/field_models.md).\n")
          << "// Model hash " << hash << ". Regenerate with:\n"
          << "//   " << regenerate;
   values["header"] = header.str();

@@ -5,18 +5,54 @@
 
 #include "flexkane/generator/emit.hpp"
 #include "flexkane/generator/errors.hpp"
+#include "flexkane/generator/field_emit.hpp"
+#include "flexkane/generator/field_model.hpp"
+
+namespace {
+
+// A field model with other quadrature orders or the series law: for the measurements of
+// docs/field_models.md only (the hash then names the variation; the runtime loads such a set
+// with --kernel DIR). Throws SpecError.
+std::string generate_field_variation(const std::string& variant, int stretch, int bending, const std::string& loads,
+                                     const std::string& out, const std::vector<int>& quadrature,
+                                     const std::string& law) {
+  namespace fg = flexkane::gen;
+  fg::ModelSpec id;
+  id.variant = fg::parse_variant(variant);
+  id.n_stretch = stretch;
+  id.n_bending = bending;
+  id.loads = fg::parse_loads(loads);
+  if (!fg::is_field_variant(id.variant))
+    throw fg::SpecError("--quadrature and --foreshortening apply to the field variants (consistent, nonlinear)");
+  fg::FieldSpec spec = fg::field_spec(id);
+  if (!quadrature.empty()) {
+    spec.outer_order = spec.force_order = quadrature[0];
+    if (quadrature.size() > 1) spec.inner_order = quadrature[1];
+  }
+  if (law == "series") spec.foreshortening = fg::Foreshortening::series;
+  else if (law == "exact") spec.foreshortening = fg::Foreshortening::exact;
+  else if (!law.empty()) throw fg::SpecError("--foreshortening " + law + ": expected exact or series");
+  return fg::write_kernel_set(fg::emit_field_kernel_set(id, spec), out);
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"flexkane-gen: derive the Seo-Yoo beam by Kane's method and emit C++ kernels"};
   std::string variant = "present", loads = "all", out;
   int stretch = 2, bending = 3;
   bool quiet = false, version = false;
+  std::vector<int> quadrature;
+  std::string law;
   app.add_option("--variant", variant, "present | present-sym | classical");
   app.add_option("--stretch", stretch, "stretch modes mu1 >= 0");
   app.add_option("--bending", bending, "bending modes mu2 >= 1");
   app.add_option("--loads", loads, "load terms: comma-separated T, Ra, Rn, or all, none");
   app.add_option("--out", out, "output directory (the kernel goes directly into it)");
   app.add_flag("--version", version, "print the generator version");
+  // Measurement options (docs/field_models.md), not shown in --help.
+  app.add_option("--quadrature", quadrature, "field models: OUTER [INNER] Gauss orders")->expected(1, 2)->group("");
+  app.add_option("--foreshortening", law, "field models: exact | series (u2'^2/2 + u2'^4/8)")->group("");
   app.add_flag("--quiet", quiet, "print nothing on success");
   try {
     app.parse(argc, argv);
@@ -32,7 +68,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    const std::string report = flexkane::gen::generate(variant, stretch, bending, loads, out);
+    const std::string report = quadrature.empty() && law.empty()
+                                   ? flexkane::gen::generate(variant, stretch, bending, loads, out)
+                                   : generate_field_variation(variant, stretch, bending, loads, out, quadrature, law);
     if (!quiet) std::cout << report << "\n";
   } catch (const flexkane::gen::SpecError& e) {
     std::cerr << "flexkane-gen: " << e.what() << "\n";

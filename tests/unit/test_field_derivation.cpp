@@ -8,6 +8,7 @@
 #include <cmath>
 #include <random>
 
+#include "flexkane/generator/field_emit.hpp"
 #include "flexkane/generator/field_model.hpp"
 
 namespace fg = flexkane::gen;
@@ -217,6 +218,32 @@ TEST(FieldModels, MassDensityIsSymmetricAndItsRestValueIsFreeOfTheDeformation) {
   // The w3-w3 entry is rho |r_OP|^2 = rho ((x + u1)^2 + u2^2): the rotary inertia of the point.
   const ex j = d.mass_density[d.n() - 1][d.n() - 1];
   EXPECT_TRUE((j - d.rho * (GiNaC::pow(p.x + p.s - p.F, 2) + p.u2 * p.u2)).expand().is_zero()) << j;
+}
+
+// The measurement variations of flexkane-gen (--foreshortening series, --quadrature; issue 17,
+// docs/field_models.md): the shipped model keeps its identity's hash and header; a variation says
+// what it is in the header and has a hash of its own, so no cache or registry takes it for the
+// model itself.
+TEST(FieldModels, MeasurementVariationsAreNamedAndHashedApart) {
+  fg::ModelSpec id;
+  id.variant = fg::Variant::nonlinear;
+  id.n_stretch = 1;
+  id.n_bending = 2;
+  const fg::EmittedKernelSet standard = fg::emit_field_kernel_set(id);
+  EXPECT_NE(standard.text.find("Model hash " + id.hash()), std::string::npos);
+  EXPECT_EQ(standard.text.find("measurement variation"), std::string::npos);
+  EXPECT_NE(standard.text.find("std::sqrt(cw)"), std::string::npos);
+  fg::FieldSpec series = fg::field_spec(id);
+  series.foreshortening = fg::Foreshortening::series;
+  const fg::EmittedKernelSet s = fg::emit_field_kernel_set(id, series);
+  EXPECT_NE(s.text.find("measurement variation: foreshortening=series"), std::string::npos);
+  EXPECT_EQ(s.text.find("Model hash " + id.hash()), std::string::npos);
+  EXPECT_EQ(s.text.find("std::sqrt(cw)"), std::string::npos);  // no domain limit without the root
+  fg::FieldSpec finer = fg::field_spec(id);
+  finer.outer_order = 40;
+  const fg::EmittedKernelSet f = fg::emit_field_kernel_set(id, finer);
+  EXPECT_NE(f.text.find("quadrature: 40 outer Gauss nodes"), std::string::npos);
+  EXPECT_EQ(f.text.find("Model hash " + id.hash()), std::string::npos);
 }
 
 }  // namespace
