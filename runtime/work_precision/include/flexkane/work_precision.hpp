@@ -33,7 +33,7 @@ struct WorkPrecisionPlan {
   // The field models (consistent, nonlinear; docs/field_models.md): their mode sets, rkf45 at
   // every tolerance and, with more_steppers, rk8pd at 1e-8 (no condensed stretch: their stretch
   // equations are not affine in q1).
-  std::vector<std::string> field_methods = {"consistent"};
+  std::vector<std::string> field_methods = {"consistent", "nonlinear"};
   std::vector<std::pair<int, int>> field_mode_sets;
   // The classical method: 2x3, rkf45 at every tolerance.
   // FE runs: every element count x step, generalized-alpha; energy-momentum too at steps of at
