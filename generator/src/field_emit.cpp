@@ -558,7 +558,10 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spe
          << "// Model hash " << hash << ". Regenerate with:\n"
          << "//   " << regenerate;
   values["header"] = header.str();
-  values["model"] = id.symbol_prefix();
+  // A variation carries a name of its own: loaded with --kernel DIR under a shipped set's name, its
+  // functions would bind to the shipped ones (libflexkane_kernels.so comes first in the lookup).
+  const std::string model = default_orders && standard_law ? id.symbol_prefix() : id.symbol_prefix() + "_v" + hash.substr(0, 8);
+  values["model"] = model;
   values["variant"] = id.variant_name();
   values["model_hash"] = hash;
   values["generator_version"] = kGeneratorVersion;
@@ -571,7 +574,7 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spe
 
   out.text = fill_template(field_kernel_template(), template_values);
   out.directory = id.directory_name();
-  out.file_name = id.source_file_name();
+  out.file_name = default_orders && standard_law ? id.source_file_name() : "fk_" + model + ".cpp";
   out.n_params = static_cast<int>(params.size());
   out.n_constants = hoisted + tables;
   const auto t2 = clock::now();

@@ -239,6 +239,11 @@ TEST(FieldModels, MeasurementVariationsAreNamedAndHashedApart) {
   EXPECT_NE(s.text.find("measurement variation: foreshortening=series"), std::string::npos);
   EXPECT_EQ(s.text.find("Model hash " + id.hash()), std::string::npos);
   EXPECT_EQ(s.text.find("std::sqrt(cw)"), std::string::npos);  // no domain limit without the root
+  // Its own name (symbols and file), so that it never binds to or passes for the shipped set.
+  EXPECT_EQ(standard.file_name, "fk_nonlinear_1x2.cpp");
+  EXPECT_EQ(s.file_name.rfind("fk_nonlinear_1x2_v", 0), 0u) << s.file_name;
+  EXPECT_NE(s.text.find("fk_" + s.file_name.substr(3, s.file_name.size() - 7) + "_info"), std::string::npos);
+  EXPECT_EQ(s.text.find("fk_nonlinear_1x2_info"), std::string::npos);
   fg::FieldSpec finer = fg::field_spec(id);
   finer.outer_order = 40;
   const fg::EmittedKernelSet f = fg::emit_field_kernel_set(id, finer);
