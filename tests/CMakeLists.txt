@@ -52,6 +52,7 @@ if(FLEXKANE_WITH_GENERATOR)
 endif()
 
 # ---- integration (the command line and whole runs)
+flexkane_test(test_shipped_scenes integration SOURCES integration/test_shipped_scenes.cpp LIBS flexkane_core)
 flexkane_test(test_cli integration SOURCES integration/test_cli.cpp LIBS flexkane_core)
 target_compile_definitions(test_cli PRIVATE FLEXKANE_EXE="$<TARGET_FILE:flexkane>")
 add_dependencies(test_cli flexkane)

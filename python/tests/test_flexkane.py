@@ -1,6 +1,7 @@
 """Tests of the Python module flexkane (issue 14), run by ctest as python_module (label
 integration) with PYTHONPATH=build/python. The scenes are the repository's (scenes/, Seo &
 Yoo 2002 Problems 1 and 2); the command line they are compared with is the build's flexkane."""
+import json
 import os
 import subprocess
 import threading
@@ -220,6 +221,23 @@ def test_a_generated_kernel_directory_runs_and_must_fit_the_scene(tmp_path):
     shipped = flexkane.simulate(P1C2, stretch=1, bending=2, t_end=0.5)  # present_1x2_T is not shipped: the all-loads set
     assert shipped.summary["kernel"] == "shipped"
     np.testing.assert_allclose(r.history["tip_lateral"], shipped.history["tip_lateral"], rtol=1e-7, atol=1e-12)
+    # The same set named by the scene itself: [model] kernel, relative to the scene file.
+    text = open(P1C2).read().replace("stretch = 2 ", "stretch = 1 ").replace("bending = 3", 'bending = 2\nkernel = "kernels"')
+    own = tmp_path / "own_kernel.toml"
+    own.write_text(text)
+    p = cli("simulate", str(own), "--t-end", "0.5", "--out", str(tmp_path / "own"), "--quiet")
+    assert p.returncode == 0, p.stderr
+    j = json.loads((tmp_path / "own" / "summary.json").read_text())
+    assert j["kernel"] == "directory" and j["kernel_directory"] == str(kdir)
+    own_history = np.genfromtxt(tmp_path / "own" / "history.csv", delimiter=",", names=True)
+    # history.csv holds ten significant digits.
+    np.testing.assert_allclose(own_history["tip_lateral"], r.history["tip_lateral"], rtol=1e-9, atol=1e-12)
+    # A kernel set is a modal model: with method fe the scene is refused, naming the key.
+    p = cli("simulate", str(own), "--method", "fe", "--out", str(tmp_path / "never"))
+    assert p.returncode == 2 and "model.kernel" in p.stderr, p.stderr
+    (tmp_path / "own_bad.toml").write_text(text.replace('kernel = "kernels"', 'kernel = ""'))
+    p = cli("simulate", str(tmp_path / "own_bad.toml"), "--out", str(tmp_path / "never"))
+    assert p.returncode == 2 and "model.kernel" in p.stderr, p.stderr
     # The scene asks for 2x3: refused with what the set holds, by both, nothing written.
     with pytest.raises(ValueError) as e:
         flexkane.simulate(P1C2, kernel=kdir)

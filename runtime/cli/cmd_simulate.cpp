@@ -95,6 +95,8 @@ int run_simulate(const SimulateArgs& a) {
   if (!a.kernel.empty() && (a.modes == "auto" || scene.method == "fe"))
     bad_flag("--kernel", std::string("a kernel set is one model; it cannot go with ") +
                              (a.modes == "auto" ? "--modes auto" : "method fe"));
+  if (a.kernel.empty() && !scene.kernel_directory.empty() && a.modes == "auto")
+    bad_flag("--modes", "auto chooses the mode set; the scene's model.kernel names one set (" + scene.kernel_directory + ")");
   const std::string out =
       a.given("--out") ? a.out : "out/" + fs::path(a.scene).stem().string() + "_" + scene.method;
   check_output_dir("--out", out);

@@ -11,6 +11,7 @@
 #include <cfloat>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <set>
 #include <sstream>
 #include <toml++/toml.h>
@@ -332,12 +333,24 @@ Scene read(const toml::table& root, const std::string& file, const std::map<std:
   // [model]
   if (const toml::table* m = r.table(root, "model", "")) {
     const std::string p = "model.";
-    r.only(*m, p, {"method", "stretch", "bending", "stretch_treatment"});
+    r.only(*m, p, {"method", "stretch", "bending", "stretch_treatment", "kernel"});
     remember(r, *m, p, s);
     s.method = r.string(*m, "method", p).value_or(s.method);
     s.stretch = static_cast<int>(r.integer(*m, "stretch", p, 0, 40, "stretch modes").value_or(s.stretch));
     s.bending = static_cast<int>(r.integer(*m, "bending", p, 1, 40, "bending modes").value_or(s.bending));
     s.stretch_treatment = r.string(*m, "stretch_treatment", p).value_or(s.stretch_treatment);
+    if (const auto kernel = r.string(*m, "kernel", p)) {
+      if (kernel->empty()) r.fail(m->get("kernel"), p + "kernel", "expected a directory written by `flexkane generate --out DIR`");
+      // Relative to the scene file, so that a scene and its kernel set move together.
+      const std::filesystem::path dir(*kernel);
+      s.kernel_directory = dir.is_relative() && !file.empty() ? (std::filesystem::path(file).parent_path() / dir).lexically_normal().string()
+                                                              : dir.string();
+      std::error_code ec;
+      if (!std::filesystem::is_directory(s.kernel_directory, ec))
+        r.fail(m->get("kernel"), p + "kernel",
+               "expected a kernel set's directory (written by `flexkane generate --out DIR`); no directory '" +
+                   s.kernel_directory + "'");
+    }
   }
 
   // [loads.NAME]
@@ -510,6 +523,8 @@ void validate_scene(const Scene& s) {
     bad("model.method", "'" + s.method + "'; expected present, present-sym, classical, consistent, nonlinear or fe");
   if (s.stretch_treatment != "dynamic" && s.stretch_treatment != "quasi-static")
     bad("model.stretch_treatment", "'" + s.stretch_treatment + "'; expected dynamic or quasi-static");
+  if (!s.kernel_directory.empty() && s.method == "fe")
+    bad("model.kernel", "a kernel set is a modal model; it cannot go with method fe");
   if (s.stretch < 0 || s.stretch > 40) bad("model.stretch", "expected 0..40 stretch modes; got " + std::to_string(s.stretch));
   if (s.bending < 1 || s.bending > 40) bad("model.bending", "expected 1..40 bending modes; got " + std::to_string(s.bending));
   if (s.stretch_treatment == "quasi-static" && s.stretch == 0)

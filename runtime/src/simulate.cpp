@@ -313,9 +313,11 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
   require_modal_method(scene);
   const gsl_odeiv2_step_type* stepper = require_stepper(scene);
   // Kernels carry only the load terms the scene has (fewer operations per evaluation).
-  const fk_model_info& info = options.kernel_directory.empty()
+  // --kernel (the options) overrides the scene's [model] kernel.
+  const std::string& kernel_directory = options.kernel_directory.empty() ? scene.kernel_directory : options.kernel_directory;
+  const fk_model_info& info = kernel_directory.empty()
                                   ? find_kernel(kernel_request(scene, true), options.kernels)
-                                  : load_kernel_directory(options.kernel_directory, kernel_request(scene, true), options.kernels);
+                                  : load_kernel_directory(kernel_directory, kernel_request(scene, true), options.kernels);
   // A whole run's time, like the FE's: the model's set-up (modal integrals, M0^-1) and the
   // integration; not the kernel's lookup, which may compile one on first use.
   const auto wall0 = std::chrono::steady_clock::now();
@@ -336,9 +338,9 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
   result.cpu_s = thread_cpu_seconds() - cpu0;
   summarize(result, scene, info, *family, integrated, driver, sampler, stop);
   if (check) result.extra["interpolation_error"] = check->summary();
-  if (!options.kernel_directory.empty()) {
+  if (!kernel_directory.empty()) {
     result.extra["kernel"] = "directory";
-    result.extra["kernel_directory"] = options.kernel_directory;
+    result.extra["kernel_directory"] = kernel_directory;
   }
   return result;
 }

@@ -112,7 +112,7 @@ TEST(DenseOutput, StepCountDoesNotDependOnTheOutputInterval) {
           EXPECT_EQ(r.rhs_evals - r.extra["interpolation_evals"].get<long>(),
                     runs[0].rhs_evals - runs[0].extra["interpolation_evals"].get<long>())
               << what;
-          EXPECT_DOUBLE_EQ(r.history.rows.back()[4], runs[0].history.rows.back()[4])
+          EXPECT_DOUBLE_EQ(r.history.rows.back()[r.history.column("tip_lateral")], runs[0].history.rows.back()[runs[0].history.column("tip_lateral")])
               << what << ": the tip at 3 s";
         }
       }
@@ -167,7 +167,8 @@ TEST(DenseOutput, AdaptiveFeStepsDoNotDependOnTheOutputInterval) {
     ASSERT_TRUE(runs.back().ok) << runs.back().reason;
   }
   EXPECT_EQ(runs[0].steps, runs[1].steps);
-  EXPECT_EQ(runs[0].history.rows.back()[4], runs[1].history.rows.back()[4]);
+  const std::size_t tip = runs[0].history.column("tip_lateral");
+  EXPECT_EQ(runs[0].history.rows.back()[tip], runs[1].history.rows.back()[tip]);
   EXPECT_GT(runs[0].extra["max_step"].get<double>(), 0.01) << "a step longer than the interval";
 }
 

@@ -86,10 +86,24 @@ TEST(Paper, QuickReproductionWritesEveryFigureAndSaneNumbers) {
     std::getline(plane, line);
     EXPECT_EQ(line, "omega_s,T_s,method,ok,failure,t_fail,peak_tip,tip_error,peak_drive_torque");
     int cells = 0, classical_diverged = 0;
+    const auto split = [](const std::string& text) {
+      std::vector<std::string> out;
+      std::stringstream ss(text);
+      for (std::string cell; std::getline(ss, cell, ',');) out.push_back(cell);
+      return out;
+    };
+    const std::vector<std::string> names = split(line);
+    const auto col = [&](const std::string& name) {
+      return static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
+    };
     while (std::getline(plane, line)) {
       ++cells;
+      const std::vector<std::string> c = split(line);
+      ASSERT_EQ(c.size(), names.size()) << line;
       // The quick plane's 8 rad/s is past the first bending frequency (3.8 rad/s).
-      if (line.rfind("8,", 0) == 0 && line.find(",classical,0,diverged,") != std::string::npos) ++classical_diverged;
+      if (std::stod(c[col("omega_s")]) == 8 && c[col("method")] == "classical" && c[col("ok")] == "0" &&
+          c[col("failure")] == "diverged")
+        ++classical_diverged;
     }
     EXPECT_EQ(cells, 2 * 2 * 3);
     EXPECT_EQ(classical_diverged, 2);

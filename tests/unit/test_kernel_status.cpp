@@ -12,6 +12,7 @@
 #include "flexkane/kernels.hpp"
 #include "flexkane/modal_system.hpp"
 #include "flexkane/scene_io.hpp"
+#include "unit_scenes.hpp"
 
 namespace {
 
@@ -20,9 +21,7 @@ using flexkane::ModalSystem;
 
 const fk_model_info& shipped() { return *flexkane::find_shipped_kernel("present_2x3"); }
 
-flexkane::Scene problem2() {
-  return flexkane::load_scene(std::string(FLEXKANE_SOURCE_DIR) + "/scenes/problem2.toml");
-}
+using flexkane::test::problem2;
 
 constexpr double kOutOfDomainFrom = 0.05;  // s: the replaced forcing fails from here on
 

@@ -8,15 +8,13 @@
 #include "flexkane/kernels.hpp"
 #include "flexkane/modal_system.hpp"
 #include "flexkane/scene_io.hpp"
+#include "unit_scenes.hpp"
 
 namespace {
 
 using flexkane::MassSolve;
 using flexkane::ModalSystem;
-
-flexkane::Scene problem2() {
-  return flexkane::load_scene(std::string(FLEXKANE_SOURCE_DIR) + "/scenes/problem2.toml");
-}
+using flexkane::test::problem2;
 
 // A random state of plausible size: M0 is ill-conditioned (cond 9e4 at 2x3 for Problem 2's
 // beam, docs/spec.md), so det M / det M0 moves by ~450 per metre of the first stretch coordinate;

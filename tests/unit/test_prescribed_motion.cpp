@@ -352,10 +352,6 @@ TEST(PrescribedMotion, SceneReadsTheMotionTable) {
            "[motion.angle]\nhistory = \"cosine-pulse\"\nmax = 0.5\nduration = 4.0\n"),
       "angle.toml");
   EXPECT_EQ(angle.motion.given, Motion::Given::angle);
-  for (const char* name : {"spinup_kane1987.toml", "spinup_fast.toml", "spin_hub_steady.toml"}) {
-    const Scene shipped = flexkane::load_scene(std::string(FLEXKANE_SOURCE_DIR) + "/scenes/" + name);
-    EXPECT_EQ(shipped.motion.kind, Motion::Kind::prescribed) << name;
-  }
 }
 
 // Bad combinations are refused (exit 2 at the command line) with the file, line and key.

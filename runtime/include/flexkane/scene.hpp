@@ -132,6 +132,9 @@ struct Scene {
   // "dynamic", or "quasi-static": the stretch modes condensed (q1dot = q1ddot = 0), so their
   // high frequencies do not limit the step.
   std::string stretch_treatment = "dynamic";
+  // [model] kernel = "DIR": a kernel set written by `flexkane generate --out DIR`, resolved
+  // against the scene file's directory; empty means shipped or on-demand kernels.
+  std::string kernel_directory;
   std::vector<Load> loads;
   Initial initial;
   Motion motion;

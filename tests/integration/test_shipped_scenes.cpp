@@ -1,0 +1,65 @@
+// The shipped paper scenes parse as docs/spec.md describes (Table 1, Eqs. 68-71): an integration
+// test, since it reads files of the repository's scenes/ and checks their numbers.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "flexkane/scene_io.hpp"
+
+namespace {
+
+using flexkane::Scene;
+
+const std::string kScenes = std::string(FLEXKANE_SOURCE_DIR) + "/scenes/";
+
+// docs/spec.md Table 1 and "The paper's test problems".
+TEST(SceneIo, ShippedProblem1Scenes) {
+  const double dT[] = {10.0, 0.0, 5.0};
+  for (int c = 1; c <= 3; ++c) {
+    const Scene s = flexkane::load_scene(kScenes + "problem1_case" + std::to_string(c) + ".toml");
+    EXPECT_DOUBLE_EQ(s.beam.rho, 1.2);
+    EXPECT_DOUBLE_EQ(s.beam.EA, 70e9 * 4e-4);
+    EXPECT_DOUBLE_EQ(s.beam.EI, 70e9 * 2e-7);
+    EXPECT_DOUBLE_EQ(s.beam.L, 10.0);
+    ASSERT_EQ(s.loads.size(), 1u);
+    EXPECT_EQ(s.loads[0].kind, flexkane::Load::Kind::torque);
+    EXPECT_DOUBLE_EQ(s.loads[0].location, dT[c - 1]);
+    EXPECT_EQ(s.loads[0].history.kind, flexkane::TimeHistory::Kind::cosine_pulse);
+    // Eq. 68 as printed: peak 2 Tmax at t = t_f / 2.
+    EXPECT_NEAR(flexkane::load_value(s, s.loads[0], 5.0), 300.0, 1e-9);
+    EXPECT_EQ(flexkane::load_value(s, s.loads[0], 10.5), 0.0);
+    EXPECT_DOUBLE_EQ(s.output.t_end, 15.0);
+    EXPECT_EQ(s.stretch, 2);
+    EXPECT_EQ(s.bending, 3);
+    EXPECT_EQ(s.initial.theta, 0.0);
+  }
+}
+
+TEST(SceneIo, ShippedProblem2Scene) {
+  const Scene s = flexkane::load_scene(kScenes + "problem2.toml");
+  EXPECT_DOUBLE_EQ(s.beam.EI, 500.0);
+  EXPECT_DOUBLE_EQ(s.beam.EA, 1e4);
+  EXPECT_NEAR(s.initial.theta, std::atan2(8.0, 6.0), 1e-15);
+  ASSERT_EQ(s.loads.size(), 2u);
+  const auto& T = s.loads[0].name == "torque" ? s.loads[0] : s.loads[1];
+  const auto& R = s.loads[0].name == "torque" ? s.loads[1] : s.loads[0];
+  EXPECT_EQ(T.name, "torque");
+  EXPECT_EQ(R.name, "force");
+  EXPECT_EQ(R.direction, flexkane::Direction::n1);
+  // Eq. 69: rise, hold at Tmax, fall, zero after t_f; R = T / 10 (Eq. 71).
+  EXPECT_NEAR(flexkane::load_value(s, T, 1.0), 40.0 * (0.5 - std::sin(M_PI) / (2 * M_PI)), 1e-12);
+  EXPECT_NEAR(flexkane::load_value(s, T, 2.5), 40.0, 1e-12);
+  EXPECT_NEAR(flexkane::load_value(s, T, 4.0), 40.0 * 0.5, 1e-12);
+  EXPECT_EQ(flexkane::load_value(s, T, 5.5), 0.0);
+  for (double t : {0.3, 1.7, 2.2, 3.9, 4.8}) EXPECT_NEAR(flexkane::load_value(s, R, t), flexkane::load_value(s, T, t) / 10, 1e-12);
+}
+
+// The shipped spin-up scenes (issue 16) drive the beam.
+TEST(SceneIo, ShippedPrescribedMotionScenes) {
+  for (const char* name : {"spinup_kane1987.toml", "spinup_fast.toml", "spin_hub_steady.toml"}) {
+    const Scene shipped = flexkane::load_scene(kScenes + name);
+    EXPECT_EQ(shipped.motion.kind, flexkane::Motion::Kind::prescribed) << name;
+  }
+}
+
+}  // namespace
