@@ -250,3 +250,29 @@ def test_a_generated_kernel_directory_runs_and_must_fit_the_scene(tmp_path):
         flexkane.simulate(P2, kernel=kdir, stretch=1, bending=2)
     with pytest.raises(ValueError, match="expected one fk_<model>.cpp"):
         flexkane.simulate(P1C2, kernel=tmp_path, stretch=1, bending=2)
+
+
+def test_a_generated_set_under_a_shipped_name_runs_its_own_code(tmp_path):
+    # `--kernel DIR` with a set that has a shipped set's name (present_2x3_T): the loaded library
+    # must call its own functions, not the shipped ones that the program already holds under the
+    # same symbols (issue 14). The copy is edited to add 1 m to its tip output, so it must differ.
+    kdir = tmp_path / "kernels"
+    p = cli("generate", "--variant", "present", "--stretch", "2", "--bending", "3", "--loads", "T", "--out", str(kdir),
+            "--quiet")
+    assert p.returncode == 0, p.stderr
+    src = kdir / "fk_present_2x3_T.cpp"
+    text = src.read_text()
+    start = text.index("int fk_present_2x3_T_outputs(")
+    end = text.index("\n  return ", start) + 1
+    src.write_text(text[:end] + "  out[FK_OUTPUT_TIP_LATERAL] += 1.0;\n" + text[end:])
+    # The command line links the shipped kernels into its global scope (the Python module does
+    # not): both must run the edited copy.
+    p = cli("simulate", P1C2, "--kernel", str(kdir), "--t-end", "0.2", "--out", str(tmp_path / "own"), "--quiet")
+    assert p.returncode == 0, p.stderr
+    cli_own = np.genfromtxt(tmp_path / "own" / "history.csv", delimiter=",", names=True)
+    own = flexkane.simulate(P1C2, kernel=kdir, t_end=0.2)
+    shipped = flexkane.simulate(P1C2, t_end=0.2)
+    assert own.ok and shipped.ok and own.summary["kernel"] == "directory" and shipped.summary["kernel"] == "shipped"
+    np.testing.assert_allclose(own.history["tip_lateral"] - shipped.history["tip_lateral"], 1.0, rtol=0, atol=1e-9)
+    # history.csv holds ten significant digits.
+    np.testing.assert_allclose(cli_own["tip_lateral"] - shipped.history["tip_lateral"], 1.0, rtol=0, atol=1e-8)

@@ -163,7 +163,10 @@ std::map<std::string, const fk_model_info*> g_loaded;  // by cache key hash
 
 std::vector<std::string> kernel_compile_flags() {
   // -O2, not -Ofast: NaN and IEEE semantics stay intact (a failed run must see its NaN).
-  return {"-std=c++17", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra"};
+  // -Bsymbolic: the library's own references (its fk_model_info's function pointers) bind to its
+  // own definitions. Without it a set under a shipped set's name (`--kernel DIR`) ran the shipped
+  // functions that the program already holds in its global scope.
+  return {"-std=c++17", "-O2", "-fPIC", "-shared", "-Wl,-Bsymbolic", "-Wall", "-Wextra"};
 }
 
 std::string kernel_cache_key(const KernelRequest& r, const KernelOptions& o) {
