@@ -8,6 +8,8 @@ add_library(flexkane_core
   src/scene_io.cpp
   src/charts.cpp
   src/progress.cpp
+  src/interrupt.cpp
+  src/checksum.cpp
   src/process.cpp)
 add_library(flexkane::core ALIAS flexkane_core)
 target_include_directories(flexkane_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -100,3 +100,15 @@ flexkane_test(test_no_alloc unit SOURCES unit/test_no_alloc.cpp
 target_include_directories(test_no_alloc PRIVATE ${PROJECT_SOURCE_DIR}/runtime/include)
 target_compile_definitions(test_no_alloc PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 target_compile_options(test_no_alloc PRIVATE -UNDEBUG)
+
+# The kernel cache heals itself and its key follows the generator (issue 13).
+if(TARGET flexkane-gen)
+  flexkane_test(test_kernel_cache integration SOURCES integration/test_kernel_cache.cpp LIBS flexkane_runtime)
+  target_compile_definitions(test_kernel_cache PRIVATE FLEXKANE_EXE="$<TARGET_FILE:flexkane>"
+                             FLEXKANE_GEN_EXE="$<TARGET_FILE:flexkane-gen>" FLEXKANE_CMAKE_COMMAND="${CMAKE_COMMAND}")
+  add_dependencies(test_kernel_cache flexkane flexkane-gen)
+endif()
+flexkane_test(test_checksum unit SOURCES unit/test_checksum.cpp LIBS flexkane_core)
+flexkane_test(test_interrupts integration SOURCES integration/test_interrupts.cpp LIBS flexkane_core)
+target_compile_definitions(test_interrupts PRIVATE FLEXKANE_EXE="$<TARGET_FILE:flexkane>")
+add_dependencies(test_interrupts flexkane)

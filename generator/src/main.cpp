@@ -7,6 +7,7 @@
 #include "flexkane/generator/errors.hpp"
 #include "flexkane/generator/field_emit.hpp"
 #include "flexkane/generator/field_model.hpp"
+#include "flexkane/generator/version.hpp"
 
 namespace {
 
@@ -60,7 +61,7 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   if (version) {
-    std::cout << "flexkane generator " << flexkane::gen::kGeneratorVersion << "\n";
+    std::cout << flexkane::gen::version_line() << "\n";
     return 0;
   }
   if (out.empty()) {

@@ -8,6 +8,7 @@
 #ifdef FLEXKANE_HAVE_GENERATOR
 #include "flexkane/generator/emit.hpp"
 #include "flexkane/generator/errors.hpp"
+#include "flexkane/generator/version.hpp"
 #endif
 
 namespace flexkane::cli {
@@ -30,7 +31,7 @@ Runner add_generate_command(CLI::App& app) {
   return [a]() -> int {
 #ifdef FLEXKANE_HAVE_GENERATOR
     if (a->version) {
-      std::cout << "flexkane generator " << gen::kGeneratorVersion << "\n";
+      std::cout << gen::version_line() << "\n";
       return kOk;
     }
     if (a->out.empty()) {

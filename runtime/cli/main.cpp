@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "flexkane/errors.hpp"
+#include "flexkane/interrupt.hpp"
 
 namespace flexkane::cli {
 
@@ -65,6 +66,18 @@ bool unknown_subcommand(const CLI::App& app, int argc, char** argv) {
 
 }  // namespace flexkane::cli
 
+namespace {
+
+// Signals: SIGINT or SIGTERM asks a run to stop at its next step (flexkane/interrupt.hpp); what
+// was computed is written (status "interrupted") and the exit status is the shell's 128 + signal
+// (130, 143), whatever the subcommand returned.
+int exit_status_after_signal(int status) {
+  const int signal = flexkane::interrupt_signal();
+  return signal ? 128 + signal : status;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace flexkane::cli;
   CLI::App app{"flexkane: flexible beams in large overall motion (Seo & Yoo 2002) with generated kernels"};
@@ -89,14 +102,15 @@ int main(int argc, char** argv) {
     const int rc = app.exit(e);
     return rc == 0 ? kOk : kBadInput;
   }
+  flexkane::install_interrupt_handlers();
   for (auto& [sub, run] : commands)
     if (sub->parsed()) {
       try {
-        return run();
+        return exit_status_after_signal(run());
       } catch (...) {
         // simulate keeps the short prefix, which the Python module's messages match.
-        return exit_status_of_current_exception(sub->get_name() == "simulate" ? "flexkane: "
-                                                                               : "flexkane " + sub->get_name() + ": ");
+        return exit_status_after_signal(exit_status_of_current_exception(
+            sub->get_name() == "simulate" ? "flexkane: " : "flexkane " + sub->get_name() + ": "));
       }
     }
   return kBadInput;

@@ -83,7 +83,16 @@ std::string render_gnuplot(const std::string& base, const std::vector<std::strin
   std::vector<std::string> tmp;
   for (const auto& o : outputs) tmp.push_back(temporary_name(o));
   write_file_atomic(base + ".gp", make_script(tmp));
-  const int rc = detail::run_process({"gnuplot", base + ".gp"}, base + ".log");
+  int rc = 0;
+  try {
+    rc = detail::run_process({"gnuplot", base + ".gp"}, base + ".log");
+  } catch (...) {  // a stop request (interrupt.hpp): no half-drawn picture, script or log stays
+    std::error_code ec;
+    for (const auto& t : tmp) fs::remove(t, ec);
+    fs::remove(base + ".log", ec);
+    fs::remove(base + ".gp", ec);
+    throw;
+  }
   bool all = rc == 0;
   for (const auto& t : tmp) all = all && fs::exists(t);
   if (!all) {

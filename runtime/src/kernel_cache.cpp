@@ -1,21 +1,36 @@
 // On-demand kernels: generate (a separate process: the runtime never links GiNaC), compile
 // with the system compiler, install atomically into a cache keyed by a hash, dlopen.
+//
+// An entry is a directory <model>-<hash of the key> holding kernel.so and key.txt: the key text
+// and the SHA-256 of kernel.so. Before an entry is loaded its key and checksum are verified, and
+// after dlopen the model's symbol and fk_model_info; an entry that fails any of these (truncated,
+// garbled, a foreign library, a wrong checksum, missing symbols, another model) is rebuilt with
+// a one-line notice instead of crashing the run (a truncated .so is a bus error inside dlopen).
+// Entries are built in a private directory .build-<model>-<hash>-<owner>-XXXXXX and renamed in
+// whole after kernel.so, key.txt and the directory are fsynced; the cache directory is fsynced
+// after the rename. Build directories whose owner is gone are removed by the next build.
 #include <dlfcn.h>
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
+#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <mutex>
 #include <sstream>
 
+#include "flexkane/checksum.hpp"
+#include "flexkane/interrupt.hpp"
 #include "flexkane/kernel_directory.hpp"
 #include "flexkane/kernels.hpp"
 #include "process.hpp"
@@ -26,6 +41,11 @@ namespace flexkane {
 namespace fs = std::filesystem;
 
 namespace {
+
+constexpr const char* kKeyFile = "key.txt";
+constexpr const char* kSharedObject = "kernel.so";
+// A leftover build directory of another host (whose processes we cannot see) is removed after this.
+constexpr auto kLeftoverAge = std::chrono::hours(24);
 
 std::string env(const char* name) {
   const char* v = std::getenv(name);
@@ -38,10 +58,6 @@ std::string join(const std::vector<std::string>& v) {
   return s;
 }
 
-int run(const std::vector<std::string>& argv, const std::string& log_path, int* spawn_error) {
-  return detail::run_process(argv, log_path, true, spawn_error);
-}
-
 std::string read_file(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);
   std::ostringstream o;
@@ -49,10 +65,30 @@ std::string read_file(const fs::path& p) {
   return o.str();
 }
 
-void write_file(const fs::path& p, const std::string& text) {
-  std::ofstream f(p, std::ios::binary);
-  f << text;
-  if (!f) throw KernelError("cannot write " + p.string());
+// fsync of a file or a directory (a rename is durable once its directory is).
+bool sync_path(const fs::path& p) {
+  const int fd = ::open(p.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool ok = ::fsync(fd) == 0;
+  ::close(fd);
+  return ok;
+}
+
+void write_file_synced(const fs::path& p, const std::string& text) {
+  const int fd = ::open(p.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw KernelError("cannot write " + p.string() + ": " + std::strerror(errno));
+  std::size_t off = 0;
+  while (off < text.size()) {
+    const ssize_t w = ::write(fd, text.data() + off, text.size() - off);
+    if (w < 0 && errno == EINTR) continue;
+    if (w < 0) {
+      const int e = errno;
+      ::close(fd);
+      throw KernelError("cannot write " + p.string() + ": " + std::strerror(e));
+    }
+    off += static_cast<std::size_t>(w);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0) throw KernelError("cannot write " + p.string() + ": " + std::strerror(errno));
 }
 
 std::string default_cache_dir() {
@@ -61,6 +97,8 @@ std::string default_cache_dir() {
   if (auto d = env("HOME"); !d.empty()) return d + "/.cache/flexkane";
   return (fs::temp_directory_path() / "flexkane-cache").string();
 }
+
+fs::path cache_dir(const KernelOptions& o) { return o.cache_dir.empty() ? default_cache_dir() : o.cache_dir; }
 
 std::string default_compiler() {
   if (auto c = env("CXX"); !c.empty()) return c;
@@ -71,20 +109,23 @@ std::string default_compiler() {
 #endif
 }
 
-// First line that `argv --version` prints, cached per argv.
-std::string version_of(const std::vector<std::string>& argv, const fs::path& scratch) {
+// What to do when the cache cannot be written: the message names the directory and the variable.
+std::string unwritable(const fs::path& cache, const std::string& why) {
+  return "the kernel cache " + cache.string() + " is not writable (" + why +
+         "): on-demand kernels are built there on first use; set FLEXKANE_CACHE_DIR to a writable directory";
+}
+
+// First line that `argv --version` prints, cached per argv (captured: the cache need not be writable).
+std::string version_of(const std::vector<std::string>& argv) {
   static std::mutex m;
   static std::map<std::vector<std::string>, std::string> cache;
   std::lock_guard<std::mutex> lock(m);
   if (auto it = cache.find(argv); it != cache.end()) return it->second;
-  const fs::path log = scratch / (".version." + std::to_string(::getpid()) + "." + fnv1a_hex(join(argv)));
   std::vector<std::string> a = argv;
   a.push_back("--version");
   int err = 0;
-  const int rc = run(a, log.string(), &err);
-  std::string text = read_file(log);
-  std::error_code ec;
-  fs::remove(log, ec);
+  std::string text;
+  const int rc = detail::run_process_captured(a, &text, &err);
   if (rc != 0) {
     std::string why = rc < 0 ? std::string(std::strerror(err)) : "exit status " + std::to_string(rc);
     throw KernelError("cannot run '" + join(a) + "': " + why);
@@ -94,70 +135,276 @@ std::string version_of(const std::vector<std::string>& argv, const fs::path& scr
   return text;
 }
 
-struct Loaded {
-  void* handle = nullptr;
-  const fk_model_info* info = nullptr;
-};
+// ---- who owns a build directory
 
-// dlopen a cached kernel and check that it is the model asked for.
-Loaded load(const fs::path& so, const std::string& model) {
-  Loaded l;
-  l.handle = dlopen(so.c_str(), RTLD_NOW | RTLD_LOCAL);
-  if (!l.handle) throw KernelError("cannot load " + so.string() + ": " + dlerror());
-  const std::string sym = "fk_" + model + "_info";
-  auto fn = reinterpret_cast<fk_info_fn>(dlsym(l.handle, sym.c_str()));
-  if (!fn) throw KernelError(so.string() + " has no symbol " + sym);
-  l.info = fn();
-  if (!l.info || l.info->abi_version != FK_ABI_VERSION || model != l.info->model)
-    throw KernelError(so.string() + " does not hold the kernels of " + model + " for ABI version " +
-                      std::to_string(FK_ABI_VERSION));
-  check_kernel_set(*l.info);
-  return l;
+// The start time of a process (clock ticks since boot, /proc/PID/stat field 22); empty when unknown.
+std::string process_start_time(long pid) {
+  std::ifstream f("/proc/" + std::to_string(pid) + "/stat");
+  std::string stat;
+  std::getline(f, stat);
+  const std::size_t paren = stat.rfind(')');
+  if (paren == std::string::npos) return {};
+  std::istringstream fields(stat.substr(paren + 2));
+  std::string field;
+  for (int i = 3; i <= 22 && fields >> field; ++i)
+    if (i == 22) return field;
+  return {};
 }
 
-// Compiles `source` (in the private directory `build`) against the ABI header into
-// build/kernel.so, writes the key file last, and renames `build` to `entry` (atomic install).
-void compile_and_install(const fs::path& build, const fs::path& source, const fs::path& entry, const std::string& key,
-                         const std::string& what, const KernelOptions& o) {
-  const std::string name = entry.filename().string();  // <model>-<hash>
+std::string host_tag() {
+  char name[256] = {};
+  ::gethostname(name, sizeof name - 1);
+  return fnv1a_hex(name).substr(0, 8);
+}
+
+// "<host>.<pid>.<start time>": who made a build directory, so that a later build can tell a live
+// one (another process building the same key) from the leftover of a killed or failed build.
+std::string owner_tag() {
+  static const std::string tag = host_tag() + "." + std::to_string(::getpid()) + "." + process_start_time(::getpid());
+  return tag;
+}
+
+enum class Owner { alive, gone, unknown };
+
+// A tag's process: gone when it ran on this host and no process has that pid and start time (a
+// reused pid has another start time); unknown for another host's or an untagged directory.
+Owner owner_state(const std::string& tag) {
+  const std::size_t a = tag.find('.'), b = a == std::string::npos ? a : tag.find('.', a + 1);
+  if (b == std::string::npos || tag.substr(0, a) != host_tag()) return Owner::unknown;
+  const long pid = std::atol(tag.substr(a + 1, b - a - 1).c_str());
+  const std::string start = tag.substr(b + 1);
+  if (pid <= 0) return Owner::unknown;
+  if (fs::exists("/proc/self/stat")) return !start.empty() && process_start_time(pid) == start ? Owner::alive : Owner::gone;
+  return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM ? Owner::alive : Owner::gone;
+}
+
+// Removes the build and side directories of builds whose process is gone (killed, or failed
+// before it could clean up); those whose owner cannot be told (another host's, an older
+// flexkane's) once they are older than kLeftoverAge (untagged: an hour). Live ones of concurrent
+// builders stay.
+void remove_leftovers(const fs::path& cache) {
+  std::error_code ec;
+  const auto now = fs::file_time_type::clock::now();
+  for (const auto& e : fs::directory_iterator(cache, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(".build-", 0) != 0 && name.rfind(".stale-", 0) != 0) continue;
+    // .build-<model>-<hash>-<owner>-XXXXXX, .stale-<model>-<hash>-<owner>-N
+    const std::size_t last = name.rfind('-');
+    const std::size_t before = last == 0 ? std::string::npos : name.rfind('-', last - 1);
+    const std::string tag = before == std::string::npos ? "" : name.substr(before + 1, last - before - 1);
+    const Owner owner = owner_state(tag);
+    if (owner == Owner::alive) continue;
+    std::error_code e2;
+    const auto age = now - fs::last_write_time(e.path(), e2);
+    const bool tagged = tag.find('.') != std::string::npos;
+    if (owner == Owner::gone || (!e2 && age > (tagged ? kLeftoverAge : std::chrono::hours(1))))
+      fs::remove_all(e.path(), e2);
+  }
+}
+
+// A private directory in the cache for one build, removed when it goes out of scope unless it
+// was installed (a failed build keeps its logs as .failed-<model>-<hash>, one per key).
+class BuildDirectory {
+ public:
+  BuildDirectory(const fs::path& cache, const std::string& name) : cache_(cache), name_(name) {
+    std::error_code ec;
+    fs::create_directories(cache, ec);
+    if (ec) throw KernelError(unwritable(cache, ec.message()));
+    remove_leftovers(cache);
+    std::string tmpl = (cache / (".build-" + name + "-" + owner_tag() + "-XXXXXX")).string();
+    std::vector<char> buf(tmpl.begin(), tmpl.end());
+    buf.push_back('\0');
+    if (!::mkdtemp(buf.data())) throw KernelError(unwritable(cache, std::strerror(errno)));
+    path_ = buf.data();
+  }
+  ~BuildDirectory() {
+    std::error_code ec;
+    if (!path_.empty()) fs::remove_all(path_, ec);
+  }
+  BuildDirectory(const BuildDirectory&) = delete;
+  BuildDirectory& operator=(const BuildDirectory&) = delete;
+
+  const fs::path& path() const { return path_; }
+  void installed() { path_.clear(); }
+  // Keeps the failed build's logs and source where the message can point: .failed-<name>.
+  fs::path keep_failed(const fs::path& log) {
+    const fs::path kept = cache_ / (".failed-" + name_);
+    std::error_code ec;
+    fs::remove_all(kept, ec);
+    fs::rename(path_, kept, ec);
+    if (ec) return log;
+    path_.clear();
+    return kept / log.filename();
+  }
+
+ private:
+  fs::path cache_;
+  std::string name_;
+  fs::path path_;
+};
+
+// ---- entries
+
+std::string key_file_text(const std::string& key, const std::string& digest, unsigned long long size) {
+  return key + kSharedObject + " sha256 " + digest + " " + std::to_string(size) + "\n";
+}
+
+// Why an installed entry cannot be used ("" when its key and checksum hold).
+std::string entry_damage(const fs::path& entry, const std::string& key) {
+  std::error_code ec;
+  if (!fs::is_regular_file(entry / kKeyFile, ec)) return "its key file is missing";
+  const std::string text = read_file(entry / kKeyFile);
+  if (text.compare(0, key.size(), key) != 0) return "its key file holds another key";
+  std::istringstream trailer(text.substr(key.size()));
+  std::string file, algorithm, digest, rest;
+  unsigned long long size = 0;
+  if (!(trailer >> file >> algorithm >> digest >> size) || file != kSharedObject || algorithm != "sha256" ||
+      digest.size() != 64 || (trailer >> rest))
+    return "its key file has no checksum of kernel.so";
+  std::string actual;
+  unsigned long long actual_size = 0;
+  if (!file_sha256_hex((entry / kSharedObject).string(), &actual, &actual_size)) return "kernel.so is missing";
+  if (actual_size != size)
+    return "kernel.so has " + std::to_string(actual_size) + " bytes, its key file says " + std::to_string(size);
+  if (actual != digest) return "kernel.so does not match its checksum";
+  return {};
+}
+
+// dlopens a verified kernel.so and checks that it holds the model's kernels; "" when it does
+// (*info set; the library stays loaded), else why not (the library is closed again).
+std::string try_load(const fs::path& so, const std::string& model, const fk_model_info** info) {
+  void* handle = dlopen(so.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (!handle) {
+    const char* e = dlerror();
+    return std::string("it does not load: ") + (e ? e : "?");
+  }
+  auto fail = [&](const std::string& why) {
+    dlclose(handle);
+    return why;
+  };
+  const std::string sym = "fk_" + model + "_info";
+  auto fn = reinterpret_cast<fk_info_fn>(dlsym(handle, sym.c_str()));
+  if (!fn) return fail("it has no symbol " + sym);
+  const fk_model_info* i = fn();
+  if (!i || i->abi_version != FK_ABI_VERSION || !i->model || model != i->model)
+    return fail("it does not hold the kernels of " + model + " for ABI version " + std::to_string(FK_ABI_VERSION));
+  try {
+    check_kernel_set(*i);
+  } catch (const KernelError& e) {
+    return fail(e.what());
+  }
+  *info = i;
+  return {};
+}
+
+// The entry's kernels, or null with *why saying what is wrong with it (empty: there is no entry).
+const fk_model_info* open_entry(const fs::path& entry, const std::string& key, const std::string& model,
+                                std::string* why) {
+  why->clear();
+  std::error_code ec;
+  if (!fs::exists(entry, ec)) return nullptr;
+  *why = entry_damage(entry, key);
+  if (!why->empty()) return nullptr;
+  const fk_model_info* info = nullptr;
+  *why = try_load(entry / kSharedObject, model, &info);
+  return info;
+}
+
+// Moves the finished build in under the entry's name. If another process installed a good entry
+// first, that one is as good as ours; a damaged one is replaced through a side name.
+void install(BuildDirectory& build, const fs::path& entry, const std::string& key) {
   const fs::path cache = entry.parent_path();
-  int err = 0;
-  int rc = 0;
-  fs::create_directories(build / "include" / "flexkane");
-  write_file(build / "include" / "flexkane" / "kernel_abi.h", flexkane_abi_header_text);
+  std::error_code ec;
+  fs::rename(build.path(), entry, ec);
+  if (!ec) {
+    build.installed();
+    sync_path(cache);
+    return;
+  }
+  if (entry_damage(entry, key).empty()) return;  // another process's good entry (~BuildDirectory removes ours)
+  static std::atomic<int> side_names{0};
+  const fs::path stale =
+      cache / (".stale-" + entry.filename().string() + "-" + owner_tag() + "-" + std::to_string(side_names++));
+  std::error_code e2;
+  fs::rename(entry, stale, e2);
+  fs::rename(build.path(), entry, e2);
+  if (!e2)
+    build.installed();
+  else if (!entry_damage(entry, key).empty())
+    throw KernelError("cannot install the kernels into " + entry.string() + ": " + e2.message());
+  fs::remove_all(stale, e2);
+  sync_path(cache);
+}
+
+// Compiles `source` (in the build directory) against the ABI header into kernel.so, writes the
+// key file with its checksum, fsyncs both and the directory, and installs it as `entry`.
+void compile_and_install(BuildDirectory& build, const fs::path& source, const fs::path& entry, const std::string& key,
+                         const std::string& what, const KernelOptions& o) {
+  const fs::path dir = build.path();
+  std::error_code ec;
+  fs::create_directories(dir / "include" / "flexkane", ec);
+  if (ec) throw KernelError(unwritable(build.path().parent_path(), ec.message()));
+  write_file_synced(dir / "include" / "flexkane" / "kernel_abi.h", flexkane_abi_header_text);
   const std::string compiler = o.compiler.empty() ? default_compiler() : o.compiler;
   std::vector<std::string> cc{compiler};
   for (const auto& f : kernel_compile_flags()) cc.push_back(f);
-  cc.insert(cc.end(), {"-I", (build / "include").string(), "-o", (build / "kernel.so").string(), source.string()});
-  const fs::path cc_log = build / "compile.log";
-  rc = run(cc, cc_log.string(), &err);
-  if (rc != 0)
-    throw KernelError("the compiler '" + compiler + "' failed on " + what + " (" +
-                      (rc < 0 ? std::string(std::strerror(err)) : "exit status " + std::to_string(rc)) +
-                      "); see " + cc_log.string());
-  write_file(build / "key.txt", key);
-
-  // Atomic install: the directory appears whole under its final name, or not at all. If
-  // another process installed the same key first, its entry is as good as ours.
-  std::error_code ec;
-  fs::rename(build, entry, ec);
-  if (ec) {
-    if (fs::exists(entry / "key.txt") && read_file(entry / "key.txt") == key) {
-      fs::remove_all(build, ec);
-    } else {
-      // A stale or broken entry under our name: replace it through a side name.
-      const fs::path stale = cache / (".stale-" + name + "-" + std::to_string(::getpid()));
-      std::error_code e2;
-      fs::rename(entry, stale, e2);
-      fs::rename(build, entry, e2);
-      if (e2) throw KernelError("cannot install the kernels into " + entry.string() + ": " + e2.message());
-      fs::remove_all(stale, e2);
-    }
+  cc.insert(cc.end(), {"-I", (dir / "include").string(), "-o", (dir / kSharedObject).string(), source.string()});
+  const fs::path cc_log = dir / "compile.log";
+  int err = 0;
+  const int rc = detail::run_process(cc, cc_log.string(), true, &err);
+  if (rc != 0) {
+    const std::string why = rc < 0 ? std::string(std::strerror(err)) : "exit status " + std::to_string(rc);
+    throw KernelError("the compiler '" + compiler + "' failed on " + what + " (" + why + "); see " +
+                      build.keep_failed(cc_log).string());
   }
+  std::string digest;
+  unsigned long long size = 0;
+  if (!sync_path(dir / kSharedObject) || !file_sha256_hex((dir / kSharedObject).string(), &digest, &size))
+    throw KernelError("the compiler '" + compiler + "' wrote no readable " + (dir / kSharedObject).string());
+  write_file_synced(dir / kKeyFile, key_file_text(key, digest, size));
+  sync_path(dir);
+  throw_if_interrupted("while installing " + what);
+  install(build, entry, key);
+}
+
+void notice(const KernelOptions& o, const std::string& message) {
+  if (o.notice)
+    o.notice(message);
+  else
+    std::cerr << "flexkane: " << message << "\n";
+}
+
+// The kernels of `model` under `key`: loaded from the cache when its entry is whole, else built
+// by make_source (which writes the source into the build directory and returns its path),
+// compiled and installed (a damaged entry is replaced, with a notice).
+template <class MakeSource>
+const fk_model_info& cached_kernels(const std::string& model, const std::string& key, const std::string& what,
+                                    const KernelOptions& o, const std::string& first_use, MakeSource make_source) {
+  const fs::path cache = cache_dir(o);
+  const fs::path entry = cache / (model + "-" + fnv1a_hex(key));
+  std::string damage;
+  if (const fk_model_info* info = open_entry(entry, key, model, &damage)) return *info;
+  if (!damage.empty())
+    notice(o, "the cached kernels in " + entry.string() + " are damaged (" + damage + "); rebuilding them");
+  else if (o.log)
+    o.log(first_use + " (first use; cached in " + entry.string() + ")");
+  {
+    BuildDirectory build(cache, entry.filename().string());
+    const fs::path source = make_source(build);
+    compile_and_install(build, source, entry, key, what, o);
+  }
+  const fk_model_info* info = open_entry(entry, key, model, &damage);
+  if (!info) throw KernelError("the kernels just built for " + what + " in " + entry.string() + " do not load: " + damage);
+  return *info;
 }
 
 std::mutex g_mutex;
 std::map<std::string, const fk_model_info*> g_loaded;  // by cache key hash
+
+std::string abi_header_digest() {
+  static const std::string digest = sha256_hex(flexkane_abi_header_text);
+  return digest;
+}
 
 }  // namespace
 
@@ -177,17 +424,16 @@ std::string kernel_cache_key(const KernelRequest& r, const KernelOptions& o) {
     throw KernelError("no kernel is shipped for " + r.describe() +
                       " and no generator is available to make one: build flexkane with the generator "
                       "(libginac-dev installed) or set FLEXKANE_GENERATOR to a flexkane-gen executable");
-  const std::string cache = o.cache_dir.empty() ? default_cache_dir() : o.cache_dir;
-  std::error_code ec;
-  fs::create_directories(cache, ec);
-  if (ec) throw KernelError("cannot create the kernel cache " + cache + ": " + ec.message());
+  // The generator's --version line carries a hash of its own sources (generator/, templates/,
+  // model_id/, the ABI header and GiNaC's version; generator/CMakeLists.txt): a generator
+  // whose emitted code may differ gets a new key, without running it for every lookup.
   std::ostringstream k;
   k << "flexkane kernel cache key\n"
-    << "abi " << FK_ABI_VERSION << "\n"
-    << "generator " << version_of(gen, cache) << "\n"
+    << "abi " << FK_ABI_VERSION << " " << abi_header_digest() << "\n"
+    << "generator " << version_of(gen) << "\n"
     << "variant " << r.variant_name() << "\nstretch " << r.n_stretch << "\nbending " << r.n_bending << "\n"
     << "loads " << r.loads_argument() << "\n"
-    << "compiler " << compiler << " | " << version_of({compiler}, cache) << "\n"
+    << "compiler " << compiler << " | " << version_of({compiler}) << "\n"
     << "flags " << join(kernel_compile_flags()) << "\n";
   return k.str();
 }
@@ -212,45 +458,29 @@ const fk_model_info& find_kernel(const KernelRequest& r, const KernelOptions& o)
   const std::string key = kernel_cache_key(r, o);
   const std::string hash = fnv1a_hex(key);
   if (auto it = g_loaded.find(hash); it != g_loaded.end()) return *it->second;
-
-  const fs::path cache = o.cache_dir.empty() ? default_cache_dir() : o.cache_dir;
-  const fs::path entry = cache / (model + "-" + hash);
-  auto log = [&](const std::string& m) {
-    if (o.log) o.log(m);
-  };
-  // A complete entry has its key file written last, before the directory was renamed in.
-  if (fs::exists(entry / "key.txt") && read_file(entry / "key.txt") == key) {
-    Loaded l = load(entry / "kernel.so", model);
-    g_loaded.emplace(hash, l.info);
-    return *l.info;
-  }
-
-  log("generating and compiling kernels for " + r.describe() + " (first use; cached in " + entry.string() + ")");
-  std::string tmpl = (cache / (".build-" + model + "-" + hash + "-XXXXXX")).string();
-  std::vector<char> buf(tmpl.begin(), tmpl.end());
-  buf.push_back('\0');
-  if (!::mkdtemp(buf.data())) throw KernelError("cannot create a build directory in " + cache.string() + ": " + std::strerror(errno));
-  const fs::path build(buf.data());
-
-  std::vector<std::string> gen = o.generator;
-  if (gen.empty()) gen = default_generator();
-  const std::vector<std::string> model_arguments = r.generator_arguments();
-  gen.insert(gen.end(), model_arguments.begin(), model_arguments.end());
-  gen.insert(gen.end(), {"--out", build.string(), "--quiet"});
-  const fs::path gen_log = build / "generate.log";
-  int err = 0;
-  int rc = run(gen, gen_log.string(), &err);
-  if (rc != 0)
-    throw KernelError("the generator failed for " + r.describe() + " (" +
-                      (rc < 0 ? std::string(std::strerror(err)) : "exit status " + std::to_string(rc)) +
-                      "); see " + gen_log.string());
-  const fs::path source = build / r.source_file_name();
-  if (!fs::exists(source)) throw KernelError("the generator wrote no " + source.string() + "; see " + gen_log.string());
-
-  compile_and_install(build, source, entry, key, "the kernels of " + r.describe(), o);
-  Loaded l = load(entry / "kernel.so", model);
-  g_loaded.emplace(hash, l.info);
-  return *l.info;
+  const fk_model_info& info = cached_kernels(
+      model, key, "the kernels of " + r.describe(), o, "generating and compiling kernels for " + r.describe(),
+      [&](BuildDirectory& build) {
+        std::vector<std::string> gen = o.generator;
+        if (gen.empty()) gen = default_generator();
+        const std::vector<std::string> model_arguments = r.generator_arguments();
+        gen.insert(gen.end(), model_arguments.begin(), model_arguments.end());
+        gen.insert(gen.end(), {"--out", build.path().string(), "--quiet"});
+        const fs::path gen_log = build.path() / "generate.log";
+        int err = 0;
+        const int rc = detail::run_process(gen, gen_log.string(), true, &err);
+        if (rc != 0)
+          throw KernelError("the generator failed for " + r.describe() + " (" +
+                            (rc < 0 ? std::string(std::strerror(err)) : "exit status " + std::to_string(rc)) +
+                            "); see " + build.keep_failed(gen_log).string());
+        const fs::path source = build.path() / r.source_file_name();
+        if (!fs::exists(source))
+          throw KernelError("the generator wrote no " + source.filename().string() + "; see " +
+                            build.keep_failed(gen_log).string());
+        return source;
+      });
+  g_loaded.emplace(hash, &info);
+  return info;
 }
 
 namespace {
@@ -289,33 +519,25 @@ const fk_model_info& load_kernel_directory(const std::string& directory, const K
   const std::string compiler = o.compiler.empty() ? default_compiler() : o.compiler;
 
   std::lock_guard<std::mutex> lock(g_mutex);
-  const std::string cache = o.cache_dir.empty() ? default_cache_dir() : o.cache_dir;
-  fs::create_directories(cache, ec);
-  if (ec) throw KernelError("cannot create the kernel cache " + cache + ": " + ec.message());
   std::ostringstream k;
   k << "flexkane kernel cache key (a generated kernel directory)\n"
-    << "abi " << FK_ABI_VERSION << "\n"
+    << "abi " << FK_ABI_VERSION << " " << abi_header_digest() << "\n"
     << "model " << model << "\n"
-    << "source " << fnv1a_hex(text) << " " << text.size() << "\n"
-    << "compiler " << compiler << " | " << version_of({compiler}, cache) << "\n"
+    << "source sha256 " << sha256_hex(text) << " " << text.size() << "\n"
+    << "compiler " << compiler << " | " << version_of({compiler}) << "\n"
     << "flags " << join(kernel_compile_flags()) << "\n";
   const std::string key = k.str();
   const std::string hash = fnv1a_hex(key);
   if (auto it = g_loaded.find(hash); it != g_loaded.end()) return *it->second;
-  const fs::path entry = fs::path(cache) / (model + "-" + hash);
-  if (!(fs::exists(entry / "key.txt") && read_file(entry / "key.txt") == key)) {
-    if (o.log) o.log("compiling the kernel set " + source.string() + " (first use; cached in " + entry.string() + ")");
-    std::string tmpl = (fs::path(cache) / (".build-" + model + "-" + hash + "-XXXXXX")).string();
-    std::vector<char> buf(tmpl.begin(), tmpl.end());
-    buf.push_back('\0');
-    if (!::mkdtemp(buf.data())) throw KernelError("cannot create a build directory in " + cache + ": " + std::strerror(errno));
-    const fs::path build(buf.data());
-    write_file(build / source.filename(), text);  // the source compiled is the one hashed
-    compile_and_install(build, build / source.filename(), entry, key, "the kernel set " + source.string(), o);
-  }
-  Loaded l = load(entry / "kernel.so", model);
-  g_loaded.emplace(hash, l.info);
-  return *l.info;
+  const fk_model_info& info =
+      cached_kernels(model, key, "the kernel set " + source.string(), o, "compiling the kernel set " + source.string(),
+                     [&](BuildDirectory& build) {
+                       const fs::path copy = build.path() / source.filename();
+                       write_file_synced(copy, text);  // the source compiled is the one hashed
+                       return copy;
+                     });
+  g_loaded.emplace(hash, &info);
+  return info;
 }
 
 const fk_model_info& load_kernel_directory(const std::string& directory, const KernelRequest& expected,

@@ -1,5 +1,6 @@
 #include "flexkane/result.hpp"
 
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
@@ -70,7 +71,8 @@ double Recorder::last_time() const {
 
 nlohmann::json RunResult::summary() const {
   nlohmann::json j = extra;
-  j["status"] = ok ? "ok" : "failed";
+  // "interrupted": a stop request (SIGINT, SIGTERM) ended the run; reason and t_reached say when.
+  j["status"] = ok ? "ok" : failure == "interrupted" ? "interrupted" : "failed";
   if (!ok) {
     j["reason"] = reason;
     j["failure"] = failure;
@@ -104,6 +106,17 @@ RunDifference compare_runs(const RunResult& a, const RunResult& b) {
   return d;
 }
 
+namespace {
+// fsync of a directory: a rename in it is durable once it is.
+void sync_directory(const std::filesystem::path& dir) {
+  const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return;
+  ::fsync(fd);
+  ::close(fd);
+}
+
+}  // namespace
+
 void write_file_atomic(const std::string& path, const std::string& text) {
   namespace fs = std::filesystem;
   const fs::path target(path);
@@ -136,6 +149,7 @@ void write_file_atomic(const std::string& path, const std::string& text) {
     ::unlink(tmp.c_str());
     throw std::runtime_error("cannot move the finished file into " + path + ": " + std::strerror(e));
   }
+  sync_directory(dir);
 }
 
 namespace {
@@ -155,13 +169,57 @@ std::string csv_text(const History& h) {
 }
 }  // namespace
 
-void write_run(const std::string& dir, const RunResult& result) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw std::runtime_error("cannot create output directory " + dir + ": " + ec.message());
+namespace {
+
+void write_run_files(const std::filesystem::path& dir, const RunResult& result) {
   // History first, summary last: a summary present means the history beside it is whole.
-  write_file_atomic((std::filesystem::path(dir) / "history.csv").string(), csv_text(result.history));
-  write_file_atomic((std::filesystem::path(dir) / "summary.json").string(), result.summary().dump(2) + "\n");
+  write_file_atomic((dir / "history.csv").string(), csv_text(result.history));
+  write_file_atomic((dir / "summary.json").string(), result.summary().dump(2) + "\n");
+}
+
+}  // namespace
+
+void write_run(const std::string& dir, const RunResult& result) {
+  namespace fs = std::filesystem;
+  fs::path target = fs::path(dir).lexically_normal();
+  if (!target.has_filename()) target = target.parent_path();
+  std::error_code ec;
+  if (fs::exists(target, ec)) {
+    if (!fs::is_directory(target, ec)) throw std::runtime_error("cannot write into " + dir + ": not a directory");
+    write_run_files(target, result);
+    return;
+  }
+  // A new output directory appears whole: written in a private sibling and renamed in, so that
+  // nothing (a signal, a full disk, a crash) leaves it empty or with a history but no summary.
+  const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  fs::create_directories(parent, ec);
+  if (ec) throw std::runtime_error("cannot create output directory " + dir + ": " + ec.message());
+  std::string tmpl = (parent / ("." + target.filename().string() + ".tmp-XXXXXX")).string();
+  std::vector<char> buf(tmpl.begin(), tmpl.end());
+  buf.push_back('\0');
+  if (!::mkdtemp(buf.data()))
+    throw std::runtime_error("cannot create output directory " + dir + ": " + std::strerror(errno));
+  const fs::path staging(buf.data());
+  try {
+    fs::permissions(staging, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                                 fs::perms::others_read | fs::perms::others_exec);
+    write_run_files(staging, result);
+    sync_directory(staging);
+  } catch (...) {
+    fs::remove_all(staging, ec);
+    throw;
+  }
+  fs::rename(staging, target, ec);
+  if (ec) {
+    fs::remove_all(staging);
+    // Someone made the directory meanwhile: write into it as into any existing one.
+    std::error_code e2;
+    if (!fs::is_directory(target, e2))
+      throw std::runtime_error("cannot create output directory " + dir + ": " + ec.message());
+    write_run_files(target, result);
+    return;
+  }
+  sync_directory(parent);
 }
 
 }  // namespace flexkane

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "flexkane/driver.hpp"
+#include "flexkane/interrupt.hpp"
 #include "flexkane/modal_system.hpp"
 #include "flexkane/prescribed_system.hpp"
 
@@ -217,6 +218,13 @@ Stop step_and_sample(Driver& driver, ModalSampler& sampler, const Scene& scene,
   if (Failure f = sampler.record(0, driver.y().data()); f.failed()) return {f, 0, driver.y(), true};
   long sample = 1;
   while (true) {
+    // A stop request (SIGINT, SIGTERM) ends the run at the last accepted step.
+    if (const int signal = interrupt_signal()) {
+      std::ostringstream at;
+      at << "at t = " << driver.t_accepted() << " s";
+      if (!options.keep_interrupted) throw Interrupted(signal, at.str());
+      return stopped({"interrupted", "interrupted by " + signal_name(signal), driver.t_accepted()});
+    }
     while (next_break < breaks.size() && breaks[next_break] <= driver.t()) ++next_break;
     double t_stop = next_break < breaks.size() ? std::min(t_end, breaks[next_break]) : t_end;
     if (driver.interpolation() == Interpolation::none) t_stop = std::min(t_stop, sample_time(sample));
@@ -281,6 +289,7 @@ void summarize(RunResult& result, const Scene& scene, const fk_model_info& info,
   }
   if (result.ok) return;
   x["t_failed"] = stop.failure.t;
+  if (stop.failure.kind == "interrupted") x["signal"] = signal_name(interrupt_signal());
   std::vector<double> state(static_cast<std::size_t>(system.model_dimension()));
   if (system.model_state(stop.t, stop.y.data(), state.data()) != 0) {
     x["state_at_failure"] = {{"unknown", system.failure().reason}};

@@ -11,8 +11,9 @@
 
 namespace flexkane {
 
-// The generator's version; part of every emitted header, of the model hash and of the kernel
-// cache key.
+// The generator's release version; part of every emitted header and of the model hash (which
+// names the model spec in headers). It does not change with every change of the derivation:
+// the kernel cache key carries the generator's source hash instead (flexkane-gen --version).
 inline constexpr const char* kGeneratorVersion = "0.1.0";
 
 // Mode counts a kernel set may have (stretch 0..kMaxModes, bending 1..kMaxModes).

@@ -15,6 +15,7 @@
 
 #include "driven_root.hpp"
 #include "flexkane/fe.hpp"
+#include "flexkane/interrupt.hpp"
 #include "flexkane/ode_system.hpp"
 
 namespace flexkane::fe {
@@ -621,6 +622,11 @@ Failure step_and_sample(const Scene& scene, const Options& options, TimeStepper&
   StepSizes sizes(scene, options.stop_at_samples);
   State next;
   while (s.t < t_end - sizes.t_tol()) {
+    // A stop request (SIGINT, SIGTERM) ends the run at the last accepted step.
+    if (const int signal = interrupt_signal()) {
+      if (!options.keep_interrupted) throw Interrupted(signal, "at t = " + fmt(s.t) + " s");
+      return {"interrupted", "interrupted by " + signal_name(signal) + " at t = " + fmt(s.t) + " s", s.t};
+    }
     if (stats.steps >= scene.integrator.step_budget)
       return {"step_budget",
               "the step budget of " + std::to_string(scene.integrator.step_budget) +
@@ -695,6 +701,7 @@ void summarize(RunResult& result, const Scene& scene, const Model& model, const 
       {"rejected_steps", stats.rejected},
       {"min_step", stats.steps ? stats.min_step : 0.0},
       {"max_step", stats.max_step}};
+  if (stop.kind == "interrupted") result.extra["signal"] = signal_name(interrupt_signal());
 }
 
 }  // namespace

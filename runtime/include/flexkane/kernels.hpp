@@ -26,6 +26,9 @@ struct KernelOptions {
   std::string compiler;
   bool allow_on_demand = true;
   std::function<void(const std::string&)> log;  // progress messages (may be empty)
+  // One-line notices the user should see even when quiet (a damaged cache entry rebuilt).
+  // Empty: "flexkane: <message>" on stderr.
+  std::function<void(const std::string&)> notice;
 };
 
 struct KernelError : std::runtime_error {

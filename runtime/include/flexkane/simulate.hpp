@@ -40,6 +40,11 @@ struct SimulateOptions {
   // The mode functions the kernels' modal integrals are evaluated with (make_mode_family); the
   // summary names it ("mode_family"), and deformed_shape needs the same one.
   std::string mode_family = "cantilever";
+  // On a stop request (SIGINT, SIGTERM: interrupt.hpp) the run ends at its next step. false:
+  // it throws Interrupted (batches, whose partial results mean nothing); true: it returns what it
+  // computed, failure "interrupted" (status "interrupted" in the summary), as `flexkane
+  // simulate` writes it.
+  bool keep_interrupted = false;
 };
 
 // The kernel request a scene implies (method, modes, and with minimal_loads only the load

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <thread>
 
+#include "flexkane/interrupt.hpp"
 #include "flexkane/simulate.hpp"
 #ifdef FLEXKANE_STABILITY_HAVE_FE
 #include "flexkane/fe.hpp"
@@ -123,6 +124,8 @@ std::vector<SpinupCell> run_spinup_plane(const SpinupPlaneSpec& spec, const Kern
       for (std::size_t i = next++; i < points.size(); i = next++) {
         try {
           results[i] = run_point(spec, points[i].first, points[i].second, kernels);
+        } catch (const Interrupted&) {
+          next = points.size();  // a stop request: no more points; rethrown after the join
         } catch (const std::exception& e) {
           SpinupCell c;
           c.omega_s = points[i].first;
@@ -134,6 +137,7 @@ std::vector<SpinupCell> run_spinup_plane(const SpinupPlaneSpec& spec, const Kern
       }
     });
   for (auto& t : pool) t.join();
+  throw_if_interrupted("during the spin-up plane");
   std::vector<SpinupCell> cells;
   for (auto& r : results) cells.insert(cells.end(), r.begin(), r.end());
   return cells;

@@ -15,6 +15,7 @@
 #include <time.h>
 
 #include "flexkane/scene_io.hpp"
+#include "flexkane/interrupt.hpp"
 #include "flexkane/simulate.hpp"
 #include "flexkane/stability.hpp"
 #ifdef FLEXKANE_STABILITY_HAVE_FE
@@ -141,6 +142,8 @@ Cell run_cell(const StabilitySpec& spec, double eta, double load_bar, const Kern
       if (tip >= 0 && std::isfinite(row[static_cast<std::size_t>(tip)])) max_tip = std::max(max_tip, std::abs(row[static_cast<std::size_t>(tip)]));
     }
     c.max_tip_lateral = max_tip / spec.beam.L;
+  } catch (const Interrupted&) {
+    throw;  // a stop request ends the sweep (parallel_for rethrows it), it is no cell's error
   } catch (const std::exception& e) {
     c.ok = false;
     c.failure = "error";

@@ -59,6 +59,9 @@ struct Options {
   // median) in the units of the step control, atol + rtol L for positions, atol + rtol for slopes.
   // Its Newton iterations count in the summary's figures and cpu_s.
   bool measure_interpolation = false;
+  // On a stop request (interrupt.hpp) the run ends at its next step: it throws Interrupted, or
+  // with keep_interrupted returns what it computed (failure "interrupted"), as SimulateOptions.
+  bool keep_interrupted = false;
 };
 RunResult simulate(const Scene& scene, const Options& options);
 

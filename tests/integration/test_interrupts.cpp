@@ -1,0 +1,140 @@
+// SIGINT and SIGTERM (issue 13; docs/spec.md "Command line and files"): a run stops at its next
+// step, writes the history computed so far with status "interrupted" and exits 130 or 143; no
+// empty directory or temporary file stays. A signal during a first-use kernel build kills the
+// generator or compiler (its process group) and removes the private build directory. The batch
+// subcommands stop too, without partial files.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_process.hpp"
+
+namespace fs = std::filesystem;
+using namespace flexkane::test;
+using namespace std::chrono_literals;
+
+namespace {
+
+const std::string kExe = FLEXKANE_EXE;
+const std::string kScenes = std::string(FLEXKANE_SOURCE_DIR) + "/scenes/";
+
+fs::path scratch(const std::string& name) {
+  fs::path p = fs::temp_directory_path() / ("flexkane-test-interrupts-" + std::to_string(::getpid())) / name;
+  fs::remove_all(p);
+  fs::create_directories(p.parent_path());
+  return p;
+}
+
+// Every entry of dir by name.
+std::vector<std::string> names_in(const fs::path& dir) {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+// Starts `flexkane simulate` on a run far longer than the test, signals it once it has run for
+// a while, and checks what it left: exit 128 + signal, history.csv with rows, the summary.
+void expect_interrupted_run(const std::vector<std::string>& run, int signal, const std::string& name) {
+  const fs::path out = scratch(name);
+  std::vector<std::string> args = run;
+  args.insert(args.end(), {"--quiet", "--out", out.string()});
+  const fs::path err = scratch(name + ".err");
+  const pid_t pid = start_process(kExe, args, err);
+  std::this_thread::sleep_for(1500ms);
+  ::kill(pid, signal);
+  EXPECT_EQ(wait_exit(pid), 128 + signal) << read_text(err);
+  ASSERT_TRUE(fs::exists(out / "summary.json")) << read_text(err);
+  EXPECT_EQ(names_in(out), (std::vector<std::string>{"history.csv", "summary.json"}));
+  EXPECT_TRUE(temporary_files(out.parent_path()).empty());
+  const std::string csv = read_text(out / "history.csv");
+  EXPECT_GT(std::count(csv.begin(), csv.end(), '\n'), 2) << "a header and at least two samples";
+  const auto j = nlohmann::json::parse(read_text(out / "summary.json"));
+  const std::string sig = signal == SIGINT ? "SIGINT" : "SIGTERM";
+  EXPECT_EQ(j["status"], "interrupted") << j.dump(1);
+  EXPECT_EQ(j["failure"], "interrupted");
+  EXPECT_EQ(j["signal"], sig);
+  EXPECT_NE(j["reason"].get<std::string>().find("interrupted by " + sig + " at t = "), std::string::npos) << j["reason"];
+  EXPECT_GT(j["t_reached"].get<double>(), 0.0);
+  // The last row is within one output interval (problem2.toml: 0.01 s) of where it stopped
+  // (the modal path records that state too, the FE its samples).
+  const std::string last = csv.substr(csv.rfind('\n', csv.size() - 2) + 1);
+  const double t_last = std::stod(last.substr(0, last.find(','))), t_reached = j["t_reached"].get<double>();
+  EXPECT_LE(t_last, t_reached + 1e-9);
+  EXPECT_GT(t_last, t_reached - 0.0101);
+}
+
+TEST(Interrupts, FeRunStopsOnSigtermAndKeepsItsHistory) {
+  expect_interrupted_run({"simulate", kScenes + "problem2.toml", "--method", "fe", "--t-end", "600"}, SIGTERM, "fe-term");
+}
+
+TEST(Interrupts, ModalRunStopsOnSigintAndKeepsItsHistory) {
+  expect_interrupted_run({"simulate", kScenes + "problem2.toml", "--rtol", "1e-13", "--atol", "1e-15", "--t-end", "600"},
+                         SIGINT, "modal-int");
+}
+
+// A signal while the kernels of a set no build ships are made on first use: the child (the
+// generator, then the compiler) and its process group end, the build directory goes, nothing is
+// installed or written.
+void expect_build_interrupted(const std::string& child, int signal, const std::string& bending) {
+  const fs::path cache = scratch("cache-" + child), out = scratch("build-" + child), err = scratch(child + ".err");
+  const pid_t pid = start_process(kExe,
+                                  {"simulate", kScenes + "problem1_case2.toml", "--stretch", "1", "--bending", bending,
+                                   "--t-end", "0.5", "--out", out.string()},
+                                  err, {"FLEXKANE_CACHE_DIR=" + cache.string()});
+  // The generator is `flexkane generate` (this executable); the compiler anything else.
+  long group = 0;
+  const bool seen = wait_until(
+      [&] {
+        for (const auto& [kid, comm] : children_of(pid))
+          if ((child == "generator") == (comm == "flexkane")) group = kid;
+        return group != 0;
+      },
+      120s);
+  ASSERT_TRUE(seen) << "no " << child << " started: " << read_text(err);
+  ::kill(pid, signal);
+  EXPECT_EQ(wait_exit(pid), 128 + signal) << read_text(err);
+  EXPECT_TRUE(wait_until([&] { return ::kill(static_cast<pid_t>(-group), 0) != 0 && errno == ESRCH; }, 3s))
+      << "the " << child << "'s process group outlived flexkane";
+  EXPECT_NE(read_text(err).find("interrupted by"), std::string::npos) << read_text(err);
+  EXPECT_TRUE(names_in(cache).empty()) << "left in the cache: " << testing::PrintToString(names_in(cache));
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(Interrupts, SigtermDuringFirstUseCompileLeavesNoCompilerAndNoBuildDirectory) {
+  expect_build_interrupted("compiler", SIGTERM, "7");
+}
+
+TEST(Interrupts, SigintDuringGenerationLeavesNoGeneratorAndNoBuildDirectory) {
+  expect_build_interrupted("generator", SIGINT, "8");
+}
+
+// The batch subcommands: exit 143 without their output (stability, bench) or with whole files
+// only (paper: the runs written before the signal).
+void expect_batch_interrupted(std::vector<std::string> args, const std::string& name, bool output_may_exist) {
+  const fs::path out = scratch(name), err = scratch(name + ".err");
+  args.insert(args.end(), {"--out", out.string()});
+  const pid_t pid = start_process(kExe, args, err);
+  std::this_thread::sleep_for(1500ms);
+  ::kill(pid, SIGTERM);
+  EXPECT_EQ(wait_exit(pid), 143) << read_text(err);
+  if (!output_may_exist) EXPECT_FALSE(fs::exists(out)) << testing::PrintToString(names_in(out));
+  EXPECT_TRUE(temporary_files(out.parent_path()).empty()) << testing::PrintToString(temporary_files(out.parent_path()));
+}
+
+TEST(Interrupts, StabilityStopsOnSigterm) {
+  expect_batch_interrupted({"stability", "--load", "torque", "--threads", "2", "--quiet"}, "stability", false);
+}
+
+TEST(Interrupts, BenchStopsOnSigterm) {
+  expect_batch_interrupted({"bench", "runs", "--scenes", kScenes, "--repeat", "5"}, "bench", false);
+}
+
+TEST(Interrupts, PaperStopsOnSigterm) {
+  expect_batch_interrupted({"paper", "--scenes", kScenes, "--quick", "--quiet"}, "paper", true);
+}
+
+}  // namespace

@@ -1,0 +1,295 @@
+// The kernel cache heals itself (issue 13; docs/architecture.md "The kernel cache"): an entry
+// whose kernel.so is truncated, garbled, a foreign library, or whose key file's checksum is
+// wrong is rebuilt with a one-line notice, and the run's history equals an undamaged run's
+// (before, a truncated kernel.so was a bus error in every later run). Its key follows the
+// generator's source hash; build directories of dead builds are removed; an unwritable cache
+// is a clear error.
+#include <dlfcn.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+
+#include "cli_process.hpp"
+#include "flexkane/checksum.hpp"
+#include "flexkane/kernels.hpp"
+
+namespace fs = std::filesystem;
+using namespace flexkane::test;
+
+namespace {
+
+const std::string kExe = FLEXKANE_EXE;
+const std::string kScene = std::string(FLEXKANE_SOURCE_DIR) + "/scenes/problem1_case2.toml";
+// A set no build ships (stretch 0, bending 2, the torque term only): made on demand.
+const std::vector<std::string> kRun{"simulate", kScene, "--stretch", "0", "--bending", "2", "--t-end", "0.5", "--out"};
+constexpr const char* kModel = "present_0x2_T";
+
+fs::path scratch(const std::string& name) {
+  fs::path p = fs::temp_directory_path() / ("flexkane-test-cache-" + std::to_string(::getpid())) / name;
+  fs::remove_all(p);
+  fs::create_directories(p.parent_path());
+  return p;
+}
+
+struct Run {
+  int rc;
+  std::string err;
+};
+
+Run simulate(const fs::path& cache, const fs::path& out, const std::vector<std::string>& env = {}) {
+  std::vector<std::string> args = kRun;
+  args.push_back(out.string());
+  std::vector<std::string> e{"FLEXKANE_CACHE_DIR=" + cache.string()};
+  e.insert(e.end(), env.begin(), env.end());
+  Run r;
+  r.rc = run_process(kExe, args, &r.err, scratch("stderr-" + out.filename().string()), e);
+  return r;
+}
+
+fs::path entry_of(const fs::path& cache) {
+  for (const auto& e : fs::directory_iterator(cache))
+    if (e.path().filename().string().rfind(std::string(kModel) + "-", 0) == 0) return e.path();
+  return {};
+}
+
+int count(const std::string& text, const std::string& what) {
+  int n = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+// One undamaged cache entry and the history of a run with it, made once per process.
+struct Pristine {
+  fs::path cache, history;
+};
+const Pristine& pristine() {
+  static const Pristine p = [] {
+    Pristine q{scratch("pristine-cache"), scratch("pristine-run") / "history.csv"};
+    const Run r = simulate(q.cache, q.history.parent_path());
+    EXPECT_EQ(r.rc, 0) << r.err;
+    EXPECT_FALSE(entry_of(q.cache).empty());
+    return q;
+  }();
+  return p;
+}
+
+// A copy of the pristine cache, damaged by `damage(entry)`, then run: the run heals it with one
+// notice and gives the undamaged history; a second run finds the entry whole.
+void expect_heals(const std::string& name, const std::function<void(const fs::path&)>& damage,
+                  const std::string& why) {
+  const Pristine& p = pristine();
+  ASSERT_FALSE(entry_of(p.cache).empty());
+  const fs::path cache = scratch(name + "-cache");
+  fs::copy(p.cache, cache, fs::copy_options::recursive);
+  const fs::path entry = entry_of(cache);
+  damage(entry);
+  const fs::path out = scratch(name + "-run");
+  const Run healed = simulate(cache, out);
+  ASSERT_EQ(healed.rc, 0) << healed.err;
+  EXPECT_EQ(count(healed.err, "are damaged"), 1) << healed.err;
+  EXPECT_NE(healed.err.find(entry.string()), std::string::npos) << healed.err;
+  EXPECT_NE(healed.err.find(why), std::string::npos) << healed.err;
+  EXPECT_EQ(read_text(out / "history.csv"), read_text(p.history));
+  const Run again = simulate(cache, scratch(name + "-again"));
+  ASSERT_EQ(again.rc, 0) << again.err;
+  EXPECT_EQ(count(again.err, "are damaged"), 0) << again.err;
+  for (const auto& e : fs::directory_iterator(cache))
+    EXPECT_NE(e.path().filename().string().rfind(".build-", 0), 0u) << e.path();
+}
+
+void write_bytes(const fs::path& p, const std::string& bytes) {
+  std::ofstream f(p, std::ios::binary | std::ios::trunc);
+  f << bytes;
+}
+
+std::string libm_path() {
+  Dl_info info{};
+  double (*cosine)(double) = std::cos;
+  dladdr(reinterpret_cast<void*>(cosine), &info);
+  return info.dli_fname ? info.dli_fname : "";
+}
+
+// The key file with its checksum line replaced by the one of `so` (a forged but consistent entry).
+void forge_checksum(const fs::path& entry, const fs::path& so) {
+  std::string key = read_text(entry / "key.txt");
+  key = key.substr(0, key.rfind("kernel.so sha256 "));
+  std::string digest;
+  unsigned long long size = 0;
+  ASSERT_TRUE(flexkane::file_sha256_hex(so.string(), &digest, &size));
+  write_bytes(entry / "key.txt", key + "kernel.so sha256 " + digest + " " + std::to_string(size) + "\n");
+}
+
+TEST(KernelCacheDamage, TruncatedSharedObjectIsRebuilt) {
+  // The issue's reproduction: kernel.so cut to 1000 bytes was a bus error (exit 135) every time.
+  expect_heals("truncated", [](const fs::path& e) { fs::resize_file(e / "kernel.so", 1000); }, "bytes");
+}
+
+TEST(KernelCacheDamage, GarbledSharedObjectIsRebuilt) {
+  expect_heals("garbled", [](const fs::path& e) {
+    std::string so = read_text(e / "kernel.so");
+    for (std::size_t i = so.size() / 2; i < so.size() / 2 + 4096 && i < so.size(); ++i) so[i] = '\xa5';
+    write_bytes(e / "kernel.so", so);
+  }, "does not match its checksum");
+}
+
+TEST(KernelCacheDamage, ForeignLibraryIsRebuilt) {
+  const std::string libm = libm_path();
+  ASSERT_FALSE(libm.empty());
+  expect_heals("foreign", [&](const fs::path& e) { fs::copy_file(libm, e / "kernel.so", fs::copy_options::overwrite_existing); },
+               "kernel.so has");
+}
+
+TEST(KernelCacheDamage, ForeignLibraryWithItsOwnChecksumIsRebuilt) {
+  // Checksum and library agree, but the library holds no kernels of this model: found after dlopen.
+  const std::string libm = libm_path();
+  ASSERT_FALSE(libm.empty());
+  expect_heals("forged", [&](const fs::path& e) {
+    fs::copy_file(libm, e / "kernel.so", fs::copy_options::overwrite_existing);
+    forge_checksum(e, e / "kernel.so");
+  }, "has no symbol fk_present_0x2_T_info");
+}
+
+TEST(KernelCacheDamage, WrongChecksumIsRebuilt) {
+  expect_heals("checksum", [](const fs::path& e) {
+    std::string key = read_text(e / "key.txt");
+    const std::size_t at = key.rfind("sha256 ") + 7;
+    key[at] = key[at] == '0' ? '1' : '0';
+    write_bytes(e / "key.txt", key);
+  }, "does not match its checksum");
+}
+
+TEST(KernelCacheDamage, MissingKeyFileIsRebuilt) {
+  expect_heals("nokey", [](const fs::path& e) { fs::remove(e / "key.txt"); }, "key file is missing");
+}
+
+// Build directories of builds whose process is gone (or, when that cannot be told, that are old)
+// are removed by the next build; a live builder's stays.
+TEST(KernelCache, LeftoversOfDeadBuildsAreRemovedLiveOnesKept) {
+  const fs::path cache = scratch("leftovers-cache");
+  fs::create_directories(cache);
+  char host[256] = {};
+  ::gethostname(host, sizeof host - 1);
+  const std::string here = flexkane::fnv1a_hex(host).substr(0, 8);
+  const pid_t dead = start_process("/bin/true", {}, "/dev/null");
+  wait_exit(dead);
+  const std::string me = std::to_string(::getpid()) + "." + proc_stat_field(::getpid(), 22);
+  const std::string prefix = std::string(".build-") + kModel + "-0123456789abcdef-";
+  const fs::path gone = cache / (prefix + here + "." + std::to_string(dead) + ".12345-AAAAAA");
+  const fs::path live = cache / (prefix + here + "." + me + "-BBBBBB");
+  const fs::path reused_pid = cache / (prefix + here + "." + std::to_string(::getpid()) + ".1-CCCCCC");
+  const fs::path untagged_old = cache / (prefix + "DDDDDD");
+  const fs::path other_host = cache / (prefix + "ffffffff.1.1-EEEEEE");
+  for (const fs::path& d : {gone, live, reused_pid, untagged_old, other_host}) {
+    fs::create_directories(d);
+    write_bytes(d / "compile.log", "a leftover\n");
+  }
+  fs::last_write_time(untagged_old, fs::file_time_type::clock::now() - std::chrono::hours(2));
+  const Run r = simulate(cache, scratch("leftovers-run"));
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_FALSE(fs::exists(gone));
+  EXPECT_FALSE(fs::exists(reused_pid));  // the pid lives, but with another start time
+  EXPECT_FALSE(fs::exists(untagged_old));
+  EXPECT_TRUE(fs::exists(live));
+  EXPECT_TRUE(fs::exists(other_host));  // another host's, fresh: it may be building
+}
+
+// A failed compile leaves no build directory, only its logs under one name per key.
+TEST(KernelCache, FailedCompileKeepsOneLogDirectoryAndNoBuildDirectory) {
+  const fs::path cache = scratch("failing-cache");
+  const fs::path compiler = scratch("failing-c++");
+  write_bytes(compiler, "#!/bin/sh\n[ \"$1\" = --version ] && { echo 'failing c++ 1.0'; exit 0; }\necho 'no, never' >&2\nexit 1\n");
+  fs::permissions(compiler, fs::perms::owner_all);
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    const Run r = simulate(cache, scratch("failing-run"), {"CXX=" + compiler.string()});
+    EXPECT_EQ(r.rc, 2) << r.err;
+    EXPECT_NE(r.err.find("failed"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(scratch("failing-run")));
+  }
+  int failed = 0;
+  for (const auto& e : fs::directory_iterator(cache)) {
+    const std::string name = e.path().filename().string();
+    EXPECT_NE(name.rfind(".build-", 0), 0u) << name;
+    if (name.rfind(".failed-", 0) == 0) {
+      ++failed;
+      EXPECT_NE(read_text(e.path() / "compile.log").find("no, never"), std::string::npos);
+    }
+  }
+  EXPECT_EQ(failed, 1);
+}
+
+// The message names the cache and the variable that moves it; exit 2; nothing written.
+TEST(KernelCache, UnwritableCacheIsAClearError) {
+  const fs::path file = scratch("a-regular-file");
+  write_bytes(file, "not a directory\n");
+  const fs::path cache = file / "cache", out = scratch("unwritable-run");
+  const Run r = simulate(cache, out);
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find(cache.string()), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("FLEXKANE_CACHE_DIR"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("--version"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+// flexkane-gen and flexkane generate report the same identity, with the source hash the build
+// computed (cmake/GeneratorSourceHash.cmake); the cache key carries it.
+TEST(KernelCacheKey, GeneratorVersionCarriesTheSourceHash) {
+  const fs::path out_a = scratch("version-a"), out_b = scratch("version-b");
+  ASSERT_EQ(wait_exit(start_process(kExe, {"generate", "--version"}, scratch("v1"), {}, out_a)), 0);
+  ASSERT_EQ(wait_exit(start_process(FLEXKANE_GEN_EXE, {"--version"}, scratch("v2"), {}, out_b)), 0);
+  const std::string a = read_text(out_a), b = read_text(out_b);
+  EXPECT_EQ(a, b);
+  EXPECT_TRUE(std::regex_search(a, std::regex(R"(^flexkane generator \S+ \(sources [0-9a-f]{16}, GiNaC \S+ CLN \S+\)\n$)")))
+      << a;
+  flexkane::KernelRequest r;
+  r.n_stretch = 0;
+  r.n_bending = 2;
+  flexkane::KernelOptions o;
+  o.generator = {FLEXKANE_GEN_EXE};
+  const std::string key = flexkane::kernel_cache_key(r, o);
+  EXPECT_NE(key.find("generator " + a.substr(0, a.size() - 1) + "\n"), std::string::npos) << key;
+}
+
+// A generator whose identity differs (another source hash) gets another key, so another entry.
+TEST(KernelCacheKey, ChangedGeneratorHashGivesANewKey) {
+  flexkane::KernelRequest r;
+  r.n_stretch = 0;
+  r.n_bending = 2;
+  flexkane::KernelOptions one, two;
+  // echo prints its arguments (and the --version it is given): two generators that differ
+  // only in their source hash.
+  one.generator = {"/bin/echo", "flexkane generator 0.1.0 (sources 00000000000000aa, GiNaC 1 CLN 1)"};
+  two.generator = {"/bin/echo", "flexkane generator 0.1.0 (sources 00000000000000ab, GiNaC 1 CLN 1)"};
+  const std::string k1 = flexkane::kernel_cache_key(r, one), k2 = flexkane::kernel_cache_key(r, two);
+  EXPECT_NE(k1, k2);
+  EXPECT_NE(flexkane::fnv1a_hex(k1), flexkane::fnv1a_hex(k2));
+  EXPECT_EQ(k1, flexkane::kernel_cache_key(r, one));  // and it is a function of them
+}
+
+// The build step behind the hash: the same files give the same hash, a changed byte another.
+TEST(KernelCacheKey, SourceHashStepFollowsTheContent) {
+  const fs::path dir = scratch("hash-step");
+  fs::create_directories(dir);
+  write_bytes(dir / "derivation.cpp", "int kane = 1;\n");
+  write_bytes(dir / "list.txt", (dir / "derivation.cpp").string() + "\n");
+  auto hash = [&] {
+    const int rc = run_process(FLEXKANE_CMAKE_COMMAND,
+                               {"-DLIST=" + (dir / "list.txt").string(), "-DROOT=" + dir.string(), "-DTOOLS=GiNaC x",
+                                "-DOUT=" + (dir / "hash.cpp").string(), "-P",
+                                std::string(FLEXKANE_SOURCE_DIR) + "/cmake/GeneratorSourceHash.cmake"},
+                               nullptr, dir / "cmake.log");
+    EXPECT_EQ(rc, 0) << read_text(dir / "cmake.log");
+    return read_text(dir / "hash.cpp");
+  };
+  const std::string h1 = hash(), h1_again = hash();
+  write_bytes(dir / "derivation.cpp", "int kane = 2;\n");
+  const std::string h2 = hash();
+  EXPECT_EQ(h1, h1_again);
+  EXPECT_NE(h1, h2);
+  EXPECT_NE(h1.find("kGeneratorSourceHash = \""), std::string::npos) << h1;
+}
+
+}  // namespace
