@@ -273,13 +273,22 @@ std::string entry_damage(const fs::path& entry, const std::string& key) {
 // dlopens a verified kernel.so and checks that it holds the model's kernels; "" when it does
 // (*info set; the library stays loaded), else why not (the library is closed again).
 std::string try_load(const fs::path& so, const std::string& model, const fk_model_info** info) {
-  void* handle = dlopen(so.c_str(), RTLD_NOW | RTLD_LOCAL);
+  // The loader hands back an object already loaded under the same path name without looking at
+  // the file again, and a rejected library may stay loaded after dlclose (libm, for one: static
+  // TLS). A path that was rejected before is therefore spelled anew (dir/./kernel.so, ...), so
+  // the rebuilt file is opened and compared by its inode.
+  static std::map<std::string, int> rejected;
+  fs::path spelled = so.parent_path();
+  for (int i = 0, n = rejected[so.string()]; i < n; ++i) spelled /= ".";
+  spelled /= so.filename();
+  void* handle = dlopen(spelled.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!handle) {
     const char* e = dlerror();
     return std::string("it does not load: ") + (e ? e : "?");
   }
   auto fail = [&](const std::string& why) {
     dlclose(handle);
+    ++rejected[so.string()];
     return why;
   };
   const std::string sym = "fk_" + model + "_info";
@@ -310,30 +319,33 @@ const fk_model_info* open_entry(const fs::path& entry, const std::string& key, c
   return info;
 }
 
-// Moves the finished build in under the entry's name. If another process installed a good entry
-// first, that one is as good as ours; a damaged one is replaced through a side name.
+// Renames a damaged entry out of the way and removes it (a process that loaded its library keeps
+// its mapping). Someone else may have moved it first: then there is nothing to do.
+void move_aside(const fs::path& entry) {
+  static std::atomic<int> side_names{0};
+  const fs::path stale = entry.parent_path() / (".stale-" + entry.filename().string() + "-" + owner_tag() + "-" +
+                                                std::to_string(side_names++));
+  std::error_code ec;
+  fs::rename(entry, stale, ec);
+  if (!ec) fs::remove_all(stale, ec);
+}
+
+// Moves the finished build in under the entry's name. If another process installed a whole entry
+// first, that one is as good as ours; anything else there is moved aside once.
 void install(BuildDirectory& build, const fs::path& entry, const std::string& key) {
   const fs::path cache = entry.parent_path();
   std::error_code ec;
-  fs::rename(build.path(), entry, ec);
-  if (!ec) {
-    build.installed();
-    sync_path(cache);
-    return;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    fs::rename(build.path(), entry, ec);
+    if (!ec) {
+      build.installed();
+      sync_path(cache);
+      return;
+    }
+    if (entry_damage(entry, key).empty()) return;  // another process's entry (~BuildDirectory removes ours)
+    move_aside(entry);
   }
-  if (entry_damage(entry, key).empty()) return;  // another process's good entry (~BuildDirectory removes ours)
-  static std::atomic<int> side_names{0};
-  const fs::path stale =
-      cache / (".stale-" + entry.filename().string() + "-" + owner_tag() + "-" + std::to_string(side_names++));
-  std::error_code e2;
-  fs::rename(entry, stale, e2);
-  fs::rename(build.path(), entry, e2);
-  if (!e2)
-    build.installed();
-  else if (!entry_damage(entry, key).empty())
-    throw KernelError("cannot install the kernels into " + entry.string() + ": " + e2.message());
-  fs::remove_all(stale, e2);
-  sync_path(cache);
+  throw KernelError("cannot install the kernels into " + entry.string() + ": " + ec.message());
 }
 
 // Compiles `source` (in the build directory) against the ABI header into kernel.so, writes the
@@ -384,9 +396,12 @@ const fk_model_info& cached_kernels(const std::string& model, const std::string&
   const fs::path entry = cache / (model + "-" + fnv1a_hex(key));
   std::string damage;
   if (const fk_model_info* info = open_entry(entry, key, model, &damage)) return *info;
-  if (!damage.empty())
+  if (!damage.empty()) {
     notice(o, "the cached kernels in " + entry.string() + " are damaged (" + damage + "); rebuilding them");
-  else if (o.log)
+    // Out of the way first: a damaged entry may pass its checksum (a foreign library with its
+    // own), so install could not tell it from one another process installed meanwhile.
+    move_aside(entry);
+  } else if (o.log)
     o.log(first_use + " (first use; cached in " + entry.string() + ")");
   {
     BuildDirectory build(cache, entry.filename().string());

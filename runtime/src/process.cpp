@@ -40,16 +40,16 @@ int exit_status(int status) {
   return 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
 }
 
-// Spawns argv with stdout and stderr on out_fd, in a process group of its own, with SIGINT and
-// SIGTERM at their default actions (even when this process ignores them).
-int spawn(const std::vector<std::string>& argv, int out_fd, pid_t* pid) {
+// Spawns argv with stdout on out_fd and stderr on err_fd, in a process group of its own, with
+// SIGINT and SIGTERM at their default actions (even when this process ignores them).
+int spawn(const std::vector<std::string>& argv, int out_fd, int err_fd, pid_t* pid) {
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_adddup2(&actions, out_fd, 1);
-  posix_spawn_file_actions_adddup2(&actions, out_fd, 2);
+  posix_spawn_file_actions_adddup2(&actions, err_fd, 2);
   posix_spawnattr_t attributes;
   posix_spawnattr_init(&attributes);
   sigset_t defaults;
@@ -104,7 +104,7 @@ int run_process(const std::vector<std::string>& argv, const std::string& log_pat
     return -1;
   }
   pid_t pid = 0;
-  const int rc = spawn(argv, fd, &pid);
+  const int rc = spawn(argv, fd, fd, &pid);
   ::close(fd);
   if (rc != 0) {
     if (spawn_error) *spawn_error = rc;
@@ -119,9 +119,13 @@ int run_process_captured(const std::vector<std::string>& argv, std::string* outp
     if (spawn_error) *spawn_error = errno;
     return -1;
   }
+  // stdout only: what a program says on stderr (a warning, a debugging variable's output) is no
+  // part of its version.
+  const int null_fd = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
   pid_t pid = 0;
-  const int rc = spawn(argv, fds[1], &pid);
+  const int rc = spawn(argv, fds[1], null_fd >= 0 ? null_fd : fds[1], &pid);
   ::close(fds[1]);
+  if (null_fd >= 0) ::close(null_fd);
   if (rc != 0) {
     ::close(fds[0]);
     if (spawn_error) *spawn_error = rc;

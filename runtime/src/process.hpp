@@ -16,7 +16,7 @@ namespace flexkane::detail {
 int run_process(const std::vector<std::string>& argv, const std::string& log_path, bool append = false,
                 int* spawn_error = nullptr);
 
-// The same with stdout and stderr captured into *output (for short outputs such as --version).
+// The same with stdout captured into *output, stderr discarded (for short outputs such as --version).
 int run_process_captured(const std::vector<std::string>& argv, std::string* output, int* spawn_error = nullptr);
 
 }  // namespace flexkane::detail

@@ -121,7 +121,9 @@ void expect_batch_interrupted(std::vector<std::string> args, const std::string& 
   std::this_thread::sleep_for(1500ms);
   ::kill(pid, SIGTERM);
   EXPECT_EQ(wait_exit(pid), 143) << read_text(err);
-  if (!output_may_exist) EXPECT_FALSE(fs::exists(out)) << testing::PrintToString(names_in(out));
+  if (!output_may_exist) {
+    EXPECT_FALSE(fs::exists(out)) << testing::PrintToString(names_in(out));
+  }
   EXPECT_TRUE(temporary_files(out.parent_path()).empty()) << testing::PrintToString(temporary_files(out.parent_path()));
 }
 

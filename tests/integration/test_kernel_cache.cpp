@@ -35,17 +35,17 @@ fs::path scratch(const std::string& name) {
   return p;
 }
 
-struct Run {
+struct Outcome {
   int rc;
   std::string err;
 };
 
-Run simulate(const fs::path& cache, const fs::path& out, const std::vector<std::string>& env = {}) {
+Outcome simulate(const fs::path& cache, const fs::path& out, const std::vector<std::string>& env = {}) {
   std::vector<std::string> args = kRun;
   args.push_back(out.string());
   std::vector<std::string> e{"FLEXKANE_CACHE_DIR=" + cache.string()};
   e.insert(e.end(), env.begin(), env.end());
-  Run r;
+  Outcome r;
   r.rc = run_process(kExe, args, &r.err, scratch("stderr-" + out.filename().string()), e);
   return r;
 }
@@ -69,7 +69,7 @@ struct Pristine {
 const Pristine& pristine() {
   static const Pristine p = [] {
     Pristine q{scratch("pristine-cache"), scratch("pristine-run") / "history.csv"};
-    const Run r = simulate(q.cache, q.history.parent_path());
+    const Outcome r = simulate(q.cache, q.history.parent_path());
     EXPECT_EQ(r.rc, 0) << r.err;
     EXPECT_FALSE(entry_of(q.cache).empty());
     return q;
@@ -88,13 +88,13 @@ void expect_heals(const std::string& name, const std::function<void(const fs::pa
   const fs::path entry = entry_of(cache);
   damage(entry);
   const fs::path out = scratch(name + "-run");
-  const Run healed = simulate(cache, out);
+  const Outcome healed = simulate(cache, out);
   ASSERT_EQ(healed.rc, 0) << healed.err;
   EXPECT_EQ(count(healed.err, "are damaged"), 1) << healed.err;
   EXPECT_NE(healed.err.find(entry.string()), std::string::npos) << healed.err;
   EXPECT_NE(healed.err.find(why), std::string::npos) << healed.err;
   EXPECT_EQ(read_text(out / "history.csv"), read_text(p.history));
-  const Run again = simulate(cache, scratch(name + "-again"));
+  const Outcome again = simulate(cache, scratch(name + "-again"));
   ASSERT_EQ(again.rc, 0) << again.err;
   EXPECT_EQ(count(again.err, "are damaged"), 0) << again.err;
   for (const auto& e : fs::directory_iterator(cache))
@@ -188,7 +188,7 @@ TEST(KernelCache, LeftoversOfDeadBuildsAreRemovedLiveOnesKept) {
     write_bytes(d / "compile.log", "a leftover\n");
   }
   fs::last_write_time(untagged_old, fs::file_time_type::clock::now() - std::chrono::hours(2));
-  const Run r = simulate(cache, scratch("leftovers-run"));
+  const Outcome r = simulate(cache, scratch("leftovers-run"));
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_FALSE(fs::exists(gone));
   EXPECT_FALSE(fs::exists(reused_pid));  // the pid lives, but with another start time
@@ -204,7 +204,7 @@ TEST(KernelCache, FailedCompileKeepsOneLogDirectoryAndNoBuildDirectory) {
   write_bytes(compiler, "#!/bin/sh\n[ \"$1\" = --version ] && { echo 'failing c++ 1.0'; exit 0; }\necho 'no, never' >&2\nexit 1\n");
   fs::permissions(compiler, fs::perms::owner_all);
   for (int attempt = 0; attempt < 2; ++attempt) {
-    const Run r = simulate(cache, scratch("failing-run"), {"CXX=" + compiler.string()});
+    const Outcome r = simulate(cache, scratch("failing-run"), {"CXX=" + compiler.string()});
     EXPECT_EQ(r.rc, 2) << r.err;
     EXPECT_NE(r.err.find("failed"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(scratch("failing-run")));
@@ -226,7 +226,7 @@ TEST(KernelCache, UnwritableCacheIsAClearError) {
   const fs::path file = scratch("a-regular-file");
   write_bytes(file, "not a directory\n");
   const fs::path cache = file / "cache", out = scratch("unwritable-run");
-  const Run r = simulate(cache, out);
+  const Outcome r = simulate(cache, out);
   EXPECT_EQ(r.rc, 2) << r.err;
   EXPECT_NE(r.err.find(cache.string()), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("FLEXKANE_CACHE_DIR"), std::string::npos) << r.err;
