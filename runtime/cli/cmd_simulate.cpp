@@ -115,7 +115,8 @@ int run_simulate(const SimulateArgs& a) {
 #ifdef FLEXKANE_HAVE_FE
       fe::Options fe_options{fe::parse_scheme(scene.fe.scheme), want_shape, progress};
       fe_options.measure_interpolation = a.measure_interpolation;
-      fe_options.keep_interrupted = true;  // SIGINT, SIGTERM: write what was computed (main.cpp exits 130, 143)
+      // SIGINT, SIGTERM: write what was computed (main.cpp exits 130, 143).
+      fe_options.keep_interrupted = true;
       result = fe::simulate(scene, fe_options);
       progress_line.finish();
 #else
@@ -178,7 +179,7 @@ int run_simulate(const SimulateArgs& a) {
                                          {"wall_s", t.wall_s}});
       }
       opt.progress = progress;
-      opt.keep_interrupted = true;  // SIGINT, SIGTERM: write what was computed (main.cpp exits 130, 143)
+      opt.keep_interrupted = true;  // SIGINT, SIGTERM: write what was computed
       result = simulate_modal(scene, opt);
       progress_line.finish();
       if (!selection.is_null()) result.extra["mode_selection"] = selection;

@@ -1,7 +1,7 @@
 #include "flexkane/interrupt.hpp"
 
-#include <csignal>
 #include <atomic>
+#include <csignal>
 
 namespace flexkane {
 namespace {
@@ -47,7 +47,8 @@ std::string signal_name(int signal) {
 }
 
 Interrupted::Interrupted(int signal_number, const std::string& during)
-    : std::runtime_error("interrupted by " + signal_name(signal_number) + (during.empty() ? "" : " " + during)),
+    : std::runtime_error("interrupted by " + signal_name(signal_number) +
+                         (during.empty() ? "" : " " + during)),
       signal(signal_number) {}
 
 void throw_if_interrupted(const std::string& during) {

@@ -88,7 +88,8 @@ void write_file_synced(const fs::path& p, const std::string& text) {
     }
     off += static_cast<std::size_t>(w);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) throw KernelError("cannot write " + p.string() + ": " + std::strerror(errno));
+  if (::fsync(fd) != 0 || ::close(fd) != 0)
+    throw KernelError("cannot write " + p.string() + ": " + std::strerror(errno));
 }
 
 std::string default_cache_dir() {
@@ -160,7 +161,8 @@ std::string host_tag() {
 // "<host>.<pid>.<start time>": who made a build directory, so that a later build can tell a live
 // one (another process building the same key) from the leftover of a killed or failed build.
 std::string owner_tag() {
-  static const std::string tag = host_tag() + "." + std::to_string(::getpid()) + "." + process_start_time(::getpid());
+  static const std::string tag =
+      host_tag() + "." + std::to_string(::getpid()) + "." + process_start_time(::getpid());
   return tag;
 }
 
@@ -174,7 +176,8 @@ Owner owner_state(const std::string& tag) {
   const long pid = std::atol(tag.substr(a + 1, b - a - 1).c_str());
   const std::string start = tag.substr(b + 1);
   if (pid <= 0) return Owner::unknown;
-  if (fs::exists("/proc/self/stat")) return !start.empty() && process_start_time(pid) == start ? Owner::alive : Owner::gone;
+  if (fs::exists("/proc/self/stat"))
+    return !start.empty() && process_start_time(pid) == start ? Owner::alive : Owner::gone;
   return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM ? Owner::alive : Owner::gone;
 }
 
@@ -263,9 +266,11 @@ std::string entry_damage(const fs::path& entry, const std::string& key) {
     return "its key file has no checksum of kernel.so";
   std::string actual;
   unsigned long long actual_size = 0;
-  if (!file_sha256_hex((entry / kSharedObject).string(), &actual, &actual_size)) return "kernel.so is missing";
+  if (!file_sha256_hex((entry / kSharedObject).string(), &actual, &actual_size))
+    return "kernel.so is missing";
   if (actual_size != size)
-    return "kernel.so has " + std::to_string(actual_size) + " bytes, its key file says " + std::to_string(size);
+    return "kernel.so has " + std::to_string(actual_size) + " bytes, its key file says " +
+           std::to_string(size);
   if (actual != digest) return "kernel.so does not match its checksum";
   return {};
 }
@@ -296,7 +301,8 @@ std::string try_load(const fs::path& so, const std::string& model, const fk_mode
   if (!fn) return fail("it has no symbol " + sym);
   const fk_model_info* i = fn();
   if (!i || i->abi_version != FK_ABI_VERSION || !i->model || model != i->model)
-    return fail("it does not hold the kernels of " + model + " for ABI version " + std::to_string(FK_ABI_VERSION));
+    return fail("it does not hold the kernels of " + model + " for ABI version " +
+                std::to_string(FK_ABI_VERSION));
   try {
     check_kernel_set(*i);
   } catch (const KernelError& e) {
@@ -323,8 +329,8 @@ const fk_model_info* open_entry(const fs::path& entry, const std::string& key, c
 // its mapping). Someone else may have moved it first: then there is nothing to do.
 void move_aside(const fs::path& entry) {
   static std::atomic<int> side_names{0};
-  const fs::path stale = entry.parent_path() / (".stale-" + entry.filename().string() + "-" + owner_tag() + "-" +
-                                                std::to_string(side_names++));
+  const fs::path stale = entry.parent_path() / (".stale-" + entry.filename().string() + "-" + owner_tag() +
+                                                "-" + std::to_string(side_names++));
   std::error_code ec;
   fs::rename(entry, stale, ec);
   if (!ec) fs::remove_all(stale, ec);
@@ -350,8 +356,8 @@ void install(BuildDirectory& build, const fs::path& entry, const std::string& ke
 
 // Compiles `source` (in the build directory) against the ABI header into kernel.so, writes the
 // key file with its checksum, fsyncs both and the directory, and installs it as `entry`.
-void compile_and_install(BuildDirectory& build, const fs::path& source, const fs::path& entry, const std::string& key,
-                         const std::string& what, const KernelOptions& o) {
+void compile_and_install(BuildDirectory& build, const fs::path& source, const fs::path& entry,
+                         const std::string& key, const std::string& what, const KernelOptions& o) {
   const fs::path dir = build.path();
   std::error_code ec;
   fs::create_directories(dir / "include" / "flexkane", ec);
@@ -360,7 +366,8 @@ void compile_and_install(BuildDirectory& build, const fs::path& source, const fs
   const std::string compiler = o.compiler.empty() ? default_compiler() : o.compiler;
   std::vector<std::string> cc{compiler};
   for (const auto& f : kernel_compile_flags()) cc.push_back(f);
-  cc.insert(cc.end(), {"-I", (dir / "include").string(), "-o", (dir / kSharedObject).string(), source.string()});
+  cc.insert(cc.end(),
+            {"-I", (dir / "include").string(), "-o", (dir / kSharedObject).string(), source.string()});
   const fs::path cc_log = dir / "compile.log";
   int err = 0;
   const int rc = detail::run_process(cc, cc_log.string(), true, &err);
@@ -391,7 +398,8 @@ void notice(const KernelOptions& o, const std::string& message) {
 // compiled and installed (a damaged entry is replaced, with a notice).
 template <class MakeSource>
 const fk_model_info& cached_kernels(const std::string& model, const std::string& key, const std::string& what,
-                                    const KernelOptions& o, const std::string& first_use, MakeSource make_source) {
+                                    const KernelOptions& o, const std::string& first_use,
+                                    MakeSource make_source) {
   const fs::path cache = cache_dir(o);
   const fs::path entry = cache / (model + "-" + fnv1a_hex(key));
   std::string damage;
@@ -409,7 +417,9 @@ const fk_model_info& cached_kernels(const std::string& model, const std::string&
     compile_and_install(build, source, entry, key, what, o);
   }
   const fk_model_info* info = open_entry(entry, key, model, &damage);
-  if (!info) throw KernelError("the kernels just built for " + what + " in " + entry.string() + " do not load: " + damage);
+  if (!info)
+    throw KernelError("the kernels just built for " + what + " in " + entry.string() +
+                      " do not load: " + damage);
   return *info;
 }
 
@@ -545,8 +555,8 @@ const fk_model_info& load_kernel_directory(const std::string& directory, const K
   const std::string hash = fnv1a_hex(key);
   if (auto it = g_loaded.find(hash); it != g_loaded.end()) return *it->second;
   const fk_model_info& info =
-      cached_kernels(model, key, "the kernel set " + source.string(), o, "compiling the kernel set " + source.string(),
-                     [&](BuildDirectory& build) {
+      cached_kernels(model, key, "the kernel set " + source.string(), o,
+                     "compiling the kernel set " + source.string(), [&](BuildDirectory& build) {
                        const fs::path copy = build.path() / source.filename();
                        write_file_synced(copy, text);  // the source compiled is the one hashed
                        return copy;

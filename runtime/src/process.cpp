@@ -97,8 +97,10 @@ int wait_for(pid_t pid, const std::vector<std::string>& argv, int capture_fd, st
 
 }  // namespace
 
-int run_process(const std::vector<std::string>& argv, const std::string& log_path, bool append, int* spawn_error) {
-  const int fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC | (append ? O_APPEND : O_TRUNC), 0644);
+int run_process(const std::vector<std::string>& argv, const std::string& log_path, bool append,
+                int* spawn_error) {
+  const int fd =
+      ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC | (append ? O_APPEND : O_TRUNC), 0644);
   if (fd < 0) {
     if (spawn_error) *spawn_error = errno;
     return -1;

@@ -17,6 +17,7 @@ int run_process(const std::vector<std::string>& argv, const std::string& log_pat
                 int* spawn_error = nullptr);
 
 // The same with stdout captured into *output, stderr discarded (for short outputs such as --version).
-int run_process_captured(const std::vector<std::string>& argv, std::string* output, int* spawn_error = nullptr);
+int run_process_captured(const std::vector<std::string>& argv, std::string* output,
+                         int* spawn_error = nullptr);
 
 }  // namespace flexkane::detail

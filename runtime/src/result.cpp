@@ -185,7 +185,8 @@ void write_run(const std::string& dir, const RunResult& result) {
   if (!target.has_filename()) target = target.parent_path();
   std::error_code ec;
   if (fs::exists(target, ec)) {
-    if (!fs::is_directory(target, ec)) throw std::runtime_error("cannot write into " + dir + ": not a directory");
+    if (!fs::is_directory(target, ec))
+      throw std::runtime_error("cannot write into " + dir + ": not a directory");
     write_run_files(target, result);
     return;
   }

@@ -1,5 +1,4 @@
 #include "flexkane/simulate.hpp"
-#include "flexkane/kernel_directory.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -10,6 +9,7 @@
 
 #include "flexkane/driver.hpp"
 #include "flexkane/interrupt.hpp"
+#include "flexkane/kernel_directory.hpp"
 #include "flexkane/modal_system.hpp"
 #include "flexkane/prescribed_system.hpp"
 

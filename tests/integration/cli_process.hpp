@@ -68,8 +68,9 @@ inline int wait_exit(pid_t pid) {
   return WIFSIGNALED(status) ? 1000 + WTERMSIG(status) : -1;  // 1000+: killed, not an exit status
 }
 
-inline int run_process(const std::string& program, const std::vector<std::string>& args, std::string* err_text,
-                       const std::filesystem::path& err_file, const std::vector<std::string>& env = {}) {
+inline int run_process(const std::string& program, const std::vector<std::string>& args,
+                       std::string* err_text, const std::filesystem::path& err_file,
+                       const std::vector<std::string>& env = {}) {
   const int rc = wait_exit(start_process(program, args, err_file, env));
   if (err_text) *err_text = read_text(err_file);
   return rc;
@@ -123,10 +124,11 @@ inline std::vector<std::string> temporary_files(const std::filesystem::path& dir
   std::vector<std::string> found;
   std::error_code ec;
   if (!std::filesystem::exists(dir, ec)) return found;
-  for (auto it = std::filesystem::recursive_directory_iterator(dir, ec); it != std::filesystem::recursive_directory_iterator();
-       it.increment(ec)) {
+  for (auto it = std::filesystem::recursive_directory_iterator(dir, ec);
+       it != std::filesystem::recursive_directory_iterator(); it.increment(ec)) {
     const std::string name = it->path().filename().string();
-    if (name.rfind('.', 0) == 0 || name.find(".tmp") != std::string::npos) found.push_back(it->path().string());
+    if (name.rfind('.', 0) == 0 || name.find(".tmp") != std::string::npos)
+      found.push_back(it->path().string());
   }
   return found;
 }

@@ -6,7 +6,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-
 #include <nlohmann/json.hpp>
 
 #include "cli_process.hpp"
@@ -57,7 +56,8 @@ void expect_interrupted_run(const std::vector<std::string>& run, int signal, con
   EXPECT_EQ(j["status"], "interrupted") << j.dump(1);
   EXPECT_EQ(j["failure"], "interrupted");
   EXPECT_EQ(j["signal"], sig);
-  EXPECT_NE(j["reason"].get<std::string>().find("interrupted by " + sig + " at t = "), std::string::npos) << j["reason"];
+  EXPECT_NE(j["reason"].get<std::string>().find("interrupted by " + sig + " at t = "), std::string::npos)
+      << j["reason"];
   EXPECT_GT(j["t_reached"].get<double>(), 0.0);
   // The last row is within one output interval (problem2.toml: 0.01 s) of where it stopped
   // (the modal path records that state too, the FE its samples).
@@ -68,22 +68,25 @@ void expect_interrupted_run(const std::vector<std::string>& run, int signal, con
 }
 
 TEST(Interrupts, FeRunStopsOnSigtermAndKeepsItsHistory) {
-  expect_interrupted_run({"simulate", kScenes + "problem2.toml", "--method", "fe", "--t-end", "600"}, SIGTERM, "fe-term");
+  expect_interrupted_run({"simulate", kScenes + "problem2.toml", "--method", "fe", "--t-end", "600"}, SIGTERM,
+                         "fe-term");
 }
 
 TEST(Interrupts, ModalRunStopsOnSigintAndKeepsItsHistory) {
-  expect_interrupted_run({"simulate", kScenes + "problem2.toml", "--rtol", "1e-13", "--atol", "1e-15", "--t-end", "600"},
-                         SIGINT, "modal-int");
+  expect_interrupted_run(
+      {"simulate", kScenes + "problem2.toml", "--rtol", "1e-13", "--atol", "1e-15", "--t-end", "600"}, SIGINT,
+      "modal-int");
 }
 
 // A signal while the kernels of a set no build ships are made on first use: the child (the
 // generator, then the compiler) and its process group end, the build directory goes, nothing is
 // installed or written.
 void expect_build_interrupted(const std::string& child, int signal, const std::string& bending) {
-  const fs::path cache = scratch("cache-" + child), out = scratch("build-" + child), err = scratch(child + ".err");
+  const fs::path cache = scratch("cache-" + child), out = scratch("build-" + child),
+                 err = scratch(child + ".err");
   const pid_t pid = start_process(kExe,
-                                  {"simulate", kScenes + "problem1_case2.toml", "--stretch", "1", "--bending", bending,
-                                   "--t-end", "0.5", "--out", out.string()},
+                                  {"simulate", kScenes + "problem1_case2.toml", "--stretch", "1", "--bending",
+                                   bending, "--t-end", "0.5", "--out", out.string()},
                                   err, {"FLEXKANE_CACHE_DIR=" + cache.string()});
   // The generator is `flexkane generate` (this executable); the compiler anything else.
   long group = 0;
@@ -124,11 +127,13 @@ void expect_batch_interrupted(std::vector<std::string> args, const std::string& 
   if (!output_may_exist) {
     EXPECT_FALSE(fs::exists(out)) << testing::PrintToString(names_in(out));
   }
-  EXPECT_TRUE(temporary_files(out.parent_path()).empty()) << testing::PrintToString(temporary_files(out.parent_path()));
+  EXPECT_TRUE(temporary_files(out.parent_path()).empty())
+      << testing::PrintToString(temporary_files(out.parent_path()));
 }
 
 TEST(Interrupts, StabilityStopsOnSigterm) {
-  expect_batch_interrupted({"stability", "--load", "torque", "--threads", "2", "--quiet"}, "stability", false);
+  expect_batch_interrupted({"stability", "--load", "torque", "--threads", "2", "--quiet"}, "stability",
+                           false);
 }
 
 TEST(Interrupts, BenchStopsOnSigterm) {

@@ -25,7 +25,8 @@ namespace {
 const std::string kExe = FLEXKANE_EXE;
 const std::string kScene = std::string(FLEXKANE_SOURCE_DIR) + "/scenes/problem1_case2.toml";
 // A set no build ships (stretch 0, bending 2, the torque term only): made on demand.
-const std::vector<std::string> kRun{"simulate", kScene, "--stretch", "0", "--bending", "2", "--t-end", "0.5", "--out"};
+const std::vector<std::string> kRun{"simulate", kScene,    "--stretch", "0",    "--bending",
+                                    "2",        "--t-end", "0.5",       "--out"};
 constexpr const char* kModel = "present_0x2_T";
 
 fs::path scratch(const std::string& name) {
@@ -125,45 +126,58 @@ void forge_checksum(const fs::path& entry, const fs::path& so) {
 
 TEST(KernelCacheDamage, TruncatedSharedObjectIsRebuilt) {
   // The issue's reproduction: kernel.so cut to 1000 bytes was a bus error (exit 135) every time.
-  expect_heals("truncated", [](const fs::path& e) { fs::resize_file(e / "kernel.so", 1000); }, "bytes");
+  expect_heals(
+      "truncated", [](const fs::path& e) { fs::resize_file(e / "kernel.so", 1000); }, "bytes");
 }
 
 TEST(KernelCacheDamage, GarbledSharedObjectIsRebuilt) {
-  expect_heals("garbled", [](const fs::path& e) {
-    std::string so = read_text(e / "kernel.so");
-    for (std::size_t i = so.size() / 2; i < so.size() / 2 + 4096 && i < so.size(); ++i) so[i] = '\xa5';
-    write_bytes(e / "kernel.so", so);
-  }, "does not match its checksum");
+  expect_heals(
+      "garbled",
+      [](const fs::path& e) {
+        std::string so = read_text(e / "kernel.so");
+        for (std::size_t i = so.size() / 2; i < so.size() / 2 + 4096 && i < so.size(); ++i) so[i] = '\xa5';
+        write_bytes(e / "kernel.so", so);
+      },
+      "does not match its checksum");
 }
 
 TEST(KernelCacheDamage, ForeignLibraryIsRebuilt) {
   const std::string libm = libm_path();
   ASSERT_FALSE(libm.empty());
-  expect_heals("foreign", [&](const fs::path& e) { fs::copy_file(libm, e / "kernel.so", fs::copy_options::overwrite_existing); },
-               "kernel.so has");
+  expect_heals(
+      "foreign",
+      [&](const fs::path& e) { fs::copy_file(libm, e / "kernel.so", fs::copy_options::overwrite_existing); },
+      "kernel.so has");
 }
 
 TEST(KernelCacheDamage, ForeignLibraryWithItsOwnChecksumIsRebuilt) {
   // Checksum and library agree, but the library holds no kernels of this model: found after dlopen.
   const std::string libm = libm_path();
   ASSERT_FALSE(libm.empty());
-  expect_heals("forged", [&](const fs::path& e) {
-    fs::copy_file(libm, e / "kernel.so", fs::copy_options::overwrite_existing);
-    forge_checksum(e, e / "kernel.so");
-  }, "has no symbol fk_present_0x2_T_info");
+  expect_heals(
+      "forged",
+      [&](const fs::path& e) {
+        fs::copy_file(libm, e / "kernel.so", fs::copy_options::overwrite_existing);
+        forge_checksum(e, e / "kernel.so");
+      },
+      "has no symbol fk_present_0x2_T_info");
 }
 
 TEST(KernelCacheDamage, WrongChecksumIsRebuilt) {
-  expect_heals("checksum", [](const fs::path& e) {
-    std::string key = read_text(e / "key.txt");
-    const std::size_t at = key.rfind("sha256 ") + 7;
-    key[at] = key[at] == '0' ? '1' : '0';
-    write_bytes(e / "key.txt", key);
-  }, "does not match its checksum");
+  expect_heals(
+      "checksum",
+      [](const fs::path& e) {
+        std::string key = read_text(e / "key.txt");
+        const std::size_t at = key.rfind("sha256 ") + 7;
+        key[at] = key[at] == '0' ? '1' : '0';
+        write_bytes(e / "key.txt", key);
+      },
+      "does not match its checksum");
 }
 
 TEST(KernelCacheDamage, MissingKeyFileIsRebuilt) {
-  expect_heals("nokey", [](const fs::path& e) { fs::remove(e / "key.txt"); }, "key file is missing");
+  expect_heals(
+      "nokey", [](const fs::path& e) { fs::remove(e / "key.txt"); }, "key file is missing");
 }
 
 // Build directories of builds whose process is gone (or, when that cannot be told, that are old)
@@ -201,7 +215,9 @@ TEST(KernelCache, LeftoversOfDeadBuildsAreRemovedLiveOnesKept) {
 TEST(KernelCache, FailedCompileKeepsOneLogDirectoryAndNoBuildDirectory) {
   const fs::path cache = scratch("failing-cache");
   const fs::path compiler = scratch("failing-c++");
-  write_bytes(compiler, "#!/bin/sh\n[ \"$1\" = --version ] && { echo 'failing c++ 1.0'; exit 0; }\necho 'no, never' >&2\nexit 1\n");
+  write_bytes(compiler,
+              "#!/bin/sh\n[ \"$1\" = --version ] && { echo 'failing c++ 1.0'; exit 0; }\necho 'no, never' "
+              ">&2\nexit 1\n");
   fs::permissions(compiler, fs::perms::owner_all);
   for (int attempt = 0; attempt < 2; ++attempt) {
     const Outcome r = simulate(cache, scratch("failing-run"), {"CXX=" + compiler.string()});
@@ -242,7 +258,8 @@ TEST(KernelCacheKey, GeneratorVersionCarriesTheSourceHash) {
   ASSERT_EQ(wait_exit(start_process(FLEXKANE_GEN_EXE, {"--version"}, scratch("v2"), {}, out_b)), 0);
   const std::string a = read_text(out_a), b = read_text(out_b);
   EXPECT_EQ(a, b);
-  EXPECT_TRUE(std::regex_search(a, std::regex(R"(^flexkane generator \S+ \(sources [0-9a-f]{16}, GiNaC \S+ CLN \S+\)\n$)")))
+  EXPECT_TRUE(std::regex_search(
+      a, std::regex(R"(^flexkane generator \S+ \(sources [0-9a-f]{16}, GiNaC \S+ CLN \S+\)\n$)")))
       << a;
   flexkane::KernelRequest r;
   r.n_stretch = 0;
@@ -277,8 +294,8 @@ TEST(KernelCacheKey, SourceHashStepFollowsTheContent) {
   write_bytes(dir / "list.txt", (dir / "derivation.cpp").string() + "\n");
   auto hash = [&] {
     const int rc = run_process(FLEXKANE_CMAKE_COMMAND,
-                               {"-DLIST=" + (dir / "list.txt").string(), "-DROOT=" + dir.string(), "-DTOOLS=GiNaC x",
-                                "-DOUT=" + (dir / "hash.cpp").string(), "-P",
+                               {"-DLIST=" + (dir / "list.txt").string(), "-DROOT=" + dir.string(),
+                                "-DTOOLS=GiNaC x", "-DOUT=" + (dir / "hash.cpp").string(), "-P",
                                 std::string(FLEXKANE_SOURCE_DIR) + "/cmake/GeneratorSourceHash.cmake"},
                                nullptr, dir / "cmake.log");
     EXPECT_EQ(rc, 0) << read_text(dir / "cmake.log");

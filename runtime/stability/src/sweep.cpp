@@ -1,10 +1,12 @@
 // Running a sweep: cells on a pool of std::threads (each cell a pure function of its inputs, so
 // the results do not depend on the thread count), bisection per eta row, shards and merging.
+#include <time.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <exception>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <map>
 #include <mutex>
@@ -12,10 +14,8 @@
 #include <stdexcept>
 #include <thread>
 
-#include <time.h>
-
-#include "flexkane/scene_io.hpp"
 #include "flexkane/interrupt.hpp"
+#include "flexkane/scene_io.hpp"
 #include "flexkane/simulate.hpp"
 #include "flexkane/stability.hpp"
 #ifdef FLEXKANE_STABILITY_HAVE_FE
