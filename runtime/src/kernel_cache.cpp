@@ -346,6 +346,8 @@ void install(BuildDirectory& build, const fs::path& entry, const std::string& ke
     if (!ec) {
       build.installed();
       sync_path(cache);
+      std::error_code e2;
+      fs::remove_all(cache / (".failed-" + entry.filename().string()), e2);  // an earlier failure's logs
       return;
     }
     if (entry_damage(entry, key).empty()) return;  // another process's entry (~BuildDirectory removes ours)
