@@ -102,9 +102,12 @@ int main(int argc, char** argv) {
     const int rc = app.exit(e);
     return rc == 0 ? kOk : kBadInput;
   }
-  flexkane::install_interrupt_handlers();
   for (auto& [sub, run] : commands)
     if (sub->parsed()) {
+      // `generate` has no step to stop at (a derivation runs whole) and writes its one file
+      // atomically: the signals keep their default action there, so an on-demand build that
+      // terminates its generator does so at once.
+      if (sub->get_name() != "generate") flexkane::install_interrupt_handlers();
       try {
         return exit_status_after_signal(run());
       } catch (...) {

@@ -255,7 +255,11 @@ std::string key_file_text(const std::string& key, const std::string& digest, uns
 // Why an installed entry cannot be used ("" when its key and checksum hold).
 std::string entry_damage(const fs::path& entry, const std::string& key) {
   std::error_code ec;
+  // Regular files only, and a key file of a sane size: a key.txt or kernel.so that is a device
+  // (/dev/zero), a FIFO or a directory must not hang or exhaust the reading.
   if (!fs::is_regular_file(entry / kKeyFile, ec)) return "its key file is missing";
+  if (fs::file_size(entry / kKeyFile, ec) > 64 * 1024 || ec) return "its key file is not a key";
+  if (!fs::is_regular_file(entry / kSharedObject, ec)) return "kernel.so is missing";
   const std::string text = read_file(entry / kKeyFile);
   if (text.compare(0, key.size(), key) != 0) return "its key file holds another key";
   std::istringstream trailer(text.substr(key.size()));

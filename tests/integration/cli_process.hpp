@@ -94,7 +94,15 @@ inline std::string proc_stat_field(long pid, int index) {
   return {};
 }
 
-// The live (not zombie) children of pid, with their command names.
+// The command line of a process, its arguments joined by spaces.
+inline std::string command_line(long pid) {
+  std::string text = read_text("/proc/" + std::to_string(pid) + "/cmdline");
+  for (char& c : text)
+    if (c == '\0') c = ' ';
+  return text;
+}
+
+// The live (not zombie) children of pid, with their command lines.
 inline std::vector<std::pair<long, std::string>> children_of(long pid) {
   std::vector<std::pair<long, std::string>> kids;
   for (const auto& e : std::filesystem::directory_iterator("/proc")) {
@@ -102,7 +110,7 @@ inline std::vector<std::pair<long, std::string>> children_of(long pid) {
     if (name.find_first_not_of("0123456789") != std::string::npos) continue;
     const long child = std::stol(name);
     if (proc_stat_field(child, 4) == std::to_string(pid) && proc_stat_field(child, 3) != "Z")
-      kids.emplace_back(child, proc_stat_field(child, 2));
+      kids.emplace_back(child, command_line(child));
   }
   return kids;
 }

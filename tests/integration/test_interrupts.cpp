@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "cli_process.hpp"
@@ -37,7 +38,8 @@ std::vector<std::string> names_in(const fs::path& dir) {
 
 // Starts `flexkane simulate` on a run far longer than the test, signals it once it has run for
 // a while, and checks what it left: exit 128 + signal, history.csv with rows, the summary.
-void expect_interrupted_run(const std::vector<std::string>& run, int signal, const std::string& name) {
+void expect_interrupted_run(const std::vector<std::string>& run, int signal, const std::string& name,
+                            double interval = 0.01) {
   const fs::path out = scratch(name);
   std::vector<std::string> args = run;
   args.insert(args.end(), {"--quiet", "--out", out.string()});
@@ -59,12 +61,12 @@ void expect_interrupted_run(const std::vector<std::string>& run, int signal, con
   EXPECT_NE(j["reason"].get<std::string>().find("interrupted by " + sig + " at t = "), std::string::npos)
       << j["reason"];
   EXPECT_GT(j["t_reached"].get<double>(), 0.0);
-  // The last row is within one output interval (problem2.toml: 0.01 s) of where it stopped
-  // (the modal path records that state too, the FE its samples).
+  // The last row is within one output interval of where it stopped (the modal path records that
+  // state too, the FE its samples); history.csv has 10 digits.
   const std::string last = csv.substr(csv.rfind('\n', csv.size() - 2) + 1);
   const double t_last = std::stod(last.substr(0, last.find(','))), t_reached = j["t_reached"].get<double>();
-  EXPECT_LE(t_last, t_reached + 1e-9);
-  EXPECT_GT(t_last, t_reached - 0.0101);
+  EXPECT_LE(t_last, t_reached * (1 + 1e-9));
+  EXPECT_GT(t_last, t_reached - 1.01 * interval);
 }
 
 TEST(Interrupts, FeRunStopsOnSigtermAndKeepsItsHistory) {
@@ -73,9 +75,18 @@ TEST(Interrupts, FeRunStopsOnSigtermAndKeepsItsHistory) {
 }
 
 TEST(Interrupts, ModalRunStopsOnSigintAndKeepsItsHistory) {
-  expect_interrupted_run(
-      {"simulate", kScenes + "problem2.toml", "--rtol", "1e-13", "--atol", "1e-15", "--t-end", "600"}, SIGINT,
-      "modal-int");
+  // Problem 2 for a day, sampled every second: far beyond 1.5 s of any machine (it reached 234 s
+  // with the 0.01 s interval under load; the history stays small).
+  std::string scene = read_text(kScenes + "problem2.toml");
+  const auto replace = [&](const std::string& from, const std::string& to) {
+    ASSERT_NE(scene.find(from), std::string::npos) << from;
+    scene.replace(scene.find(from), from.size(), to);
+  };
+  replace("t_end = 15.0", "t_end = 86400.0");
+  replace("interval = 0.01", "interval = 1.0");
+  const fs::path file = scratch("problem2_day.toml");
+  std::ofstream(file) << scene;
+  expect_interrupted_run({"simulate", file.string()}, SIGINT, "modal-int", 1.0);
 }
 
 // A signal while the kernels of a set no build ships are made on first use: the child (the
@@ -88,12 +99,14 @@ void expect_build_interrupted(const std::string& child, int signal, const std::s
                                   {"simulate", kScenes + "problem1_case2.toml", "--stretch", "1", "--bending",
                                    bending, "--t-end", "0.5", "--out", out.string()},
                                   err, {"FLEXKANE_CACHE_DIR=" + cache.string()});
-  // The generator is `flexkane generate` (this executable); the compiler anything else.
+  // The generator writes the source (`flexkane generate ... --out BUILD`), the compiler
+  // kernel.so (the --version calls before them do not count).
+  const std::string mark = child == "generator" ? " --out " : "/kernel.so ";
   long group = 0;
   const bool seen = wait_until(
       [&] {
-        for (const auto& [kid, comm] : children_of(pid))
-          if ((child == "generator") == (comm == "flexkane")) group = kid;
+        for (const auto& [kid, command] : children_of(pid))
+          if (command.find(mark) != std::string::npos) group = kid;
         return group != 0;
       },
       120s);
@@ -132,8 +145,10 @@ void expect_batch_interrupted(std::vector<std::string> args, const std::string& 
 }
 
 TEST(Interrupts, StabilityStopsOnSigterm) {
-  expect_batch_interrupted({"stability", "--load", "torque", "--threads", "2", "--quiet"}, "stability",
-                           false);
+  // FE cells (64 of 10 s each): minutes, where the modal default grid ends within the delay.
+  expect_batch_interrupted(
+      {"stability", "--load", "torque", "--method", "fe", "--grid", "8", "--threads", "2", "--quiet"},
+      "stability", false);
 }
 
 TEST(Interrupts, BenchStopsOnSigterm) {
