@@ -410,23 +410,29 @@ const fk_model_info& cached_kernels(const std::string& model, const std::string&
   const fs::path entry = cache / (model + "-" + fnv1a_hex(key));
   std::string damage;
   if (const fk_model_info* info = open_entry(entry, key, model, &damage)) return *info;
-  if (!damage.empty()) {
+  if (!damage.empty())
     notice(o, "the cached kernels in " + entry.string() + " are damaged (" + damage + "); rebuilding them");
-    // Out of the way first: a damaged entry may pass its checksum (a foreign library with its
-    // own), so install could not tell it from one another process installed meanwhile.
-    move_aside(entry);
-  } else if (o.log)
+  else if (o.log)
     o.log(first_use + " (first use; cached in " + entry.string() + ")");
-  {
-    BuildDirectory build(cache, entry.filename().string());
-    const fs::path source = make_source(build);
-    compile_and_install(build, source, entry, key, what, o);
+  // Twice at most: a concurrent healer may move aside the entry we just installed (it found the
+  // damaged one before we replaced it), and then builds its own; we build again or take its.
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    if (!damage.empty()) {
+      // Out of the way first: a damaged entry may pass its checksum (a foreign library with its
+      // own), so install could not tell it from one another process installed meanwhile. Unless
+      // another process healed it since we looked.
+      if (const fk_model_info* info = open_entry(entry, key, model, &damage)) return *info;
+      move_aside(entry);
+    }
+    {
+      BuildDirectory build(cache, entry.filename().string());
+      const fs::path source = make_source(build);
+      compile_and_install(build, source, entry, key, what, o);
+    }
+    if (const fk_model_info* info = open_entry(entry, key, model, &damage)) return *info;
   }
-  const fk_model_info* info = open_entry(entry, key, model, &damage);
-  if (!info)
-    throw KernelError("the kernels just built for " + what + " in " + entry.string() +
-                      " do not load: " + damage);
-  return *info;
+  throw KernelError("the kernels just built for " + what + " in " + entry.string() + " do not load" +
+                    (damage.empty() ? ": the entry is gone" : ": " + damage));
 }
 
 std::mutex g_mutex;

@@ -180,6 +180,32 @@ TEST(KernelCacheDamage, MissingKeyFileIsRebuilt) {
       "nokey", [](const fs::path& e) { fs::remove(e / "key.txt"); }, "key file is missing");
 }
 
+// Two runs that find the same damaged entry at once both heal it (one installs, the other takes
+// that entry or its own) and both give the undamaged history.
+TEST(KernelCacheDamage, TwoRunsHealingAtOnceBothSucceed) {
+  const Pristine& p = pristine();
+  ASSERT_FALSE(entry_of(p.cache).empty());
+  const fs::path cache = scratch("together-cache");
+  fs::copy(p.cache, cache, fs::copy_options::recursive);
+  fs::resize_file(entry_of(cache) / "kernel.so", 1000);
+  const fs::path out_a = scratch("together-a"), out_b = scratch("together-b");
+  const fs::path err_a = scratch("together-a.err"), err_b = scratch("together-b.err");
+  auto args = [&](const fs::path& out) {
+    std::vector<std::string> a = kRun;
+    a.push_back(out.string());
+    return a;
+  };
+  const std::vector<std::string> env{"FLEXKANE_CACHE_DIR=" + cache.string()};
+  const pid_t a = start_process(kExe, args(out_a), err_a, env), b = start_process(kExe, args(out_b), err_b, env);
+  EXPECT_EQ(wait_exit(a), 0) << read_text(err_a);
+  EXPECT_EQ(wait_exit(b), 0) << read_text(err_b);
+  EXPECT_EQ(read_text(out_a / "history.csv"), read_text(p.history));
+  EXPECT_EQ(read_text(out_b / "history.csv"), read_text(p.history));
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(cache)) names.push_back(e.path().filename().string());
+  EXPECT_EQ(names.size(), 1u) << testing::PrintToString(names);  // the entry; no build or side directory
+}
+
 // Build directories of builds whose process is gone (or, when that cannot be told, that are old)
 // are removed by the next build; a live builder's stays.
 TEST(KernelCache, LeftoversOfDeadBuildsAreRemovedLiveOnesKept) {
