@@ -12,7 +12,6 @@ using namespace GiNaC;
 
 // ---------------------------------------------------------------- specs and rules
 
-bool is_field_variant(Variant v) { return v == Variant::consistent || v == Variant::nonlinear; }
 
 FieldSpec field_spec(const ModelSpec& id) {
   if (!is_field_variant(id.variant))

@@ -39,6 +39,8 @@ Variant parse_variant(std::string_view name) {
   throw ModelIdError("variant '" + std::string(name) + "': expected " + variant_choices());
 }
 
+bool is_field_variant(Variant v) { return v == Variant::consistent || v == Variant::nonlinear; }
+
 LoadSet parse_loads(std::string_view list) {
   if (list == "all") return LoadSet{};
   LoadSet l{false, false, false};

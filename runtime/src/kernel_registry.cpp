@@ -1,5 +1,7 @@
 #include "flexkane/kernels.hpp"
 
+#include "flexkane/model_id.hpp"
+
 #include <string>
 
 namespace flexkane {
@@ -50,7 +52,7 @@ std::string kernel_status_message(const fk_model_info& info, fk_kernel id, int s
                                : std::to_string(status) + ", not FK_OK (0)";
   // The nonlinear model's only domain limit (docs/field_models.md, issue 17): its exact
   // foreshortening 1 - sqrt(1 - u2'^2) has no value once a section turns 90 degrees from the root.
-  const std::string why = status == FK_OUT_OF_DOMAIN && info.variant && std::string(info.variant) == "nonlinear"
+  const std::string why = status == FK_OUT_OF_DOMAIN && info.variant && parse_variant(info.variant) == Variant::nonlinear
                               ? " (the bending slope |u2'| reached 1 on the span: a cross section turned past 90 "
                                 "degrees relative to the root, where the exact foreshortening has no value)"
                               : "";

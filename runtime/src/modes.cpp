@@ -1,5 +1,7 @@
 #include "flexkane/modes.hpp"
 
+#include "flexkane/model_id.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <mutex>
@@ -72,7 +74,7 @@ std::vector<std::pair<double, double>> deformed_shape(const ModeFamily& family, 
   const int n = info.n, ns = info.n_stretch, nb = info.n_bending;
   const bool coupled = std::string(info.variant) != "classical";
   // The foreshortening law: Eq. 10's u2'^2/2, or the nonlinear model's exact 1 - sqrt(1 - u2'^2).
-  const bool exact = std::string(info.variant) == "nonlinear";
+  const bool exact = parse_variant(info.variant) == Variant::nonlinear;
   auto law = [exact](double w) { return exact ? 1 - std::sqrt(std::max(0.0, 1 - w * w)) : 0.5 * w * w; };
   const double theta = y[n - 1], c = std::cos(theta), s = std::sin(theta);
   std::vector<std::pair<double, double>> out;

@@ -37,6 +37,7 @@
 
 #include "flexkane/kernels.hpp"
 #include "flexkane/modal_integrals.hpp"
+#include "flexkane/model_id.hpp"
 #include "flexkane/modes.hpp"
 #include "generic_modal.hpp"
 #include "test_support.hpp"
@@ -318,7 +319,7 @@ TEST(GenericModal, MatchesEveryShippedKernelSet) {
   for (const fk_model_info* info : flexkane::shipped_kernels()) {
     // The generic equations are those of the modal-integral variants; the field models
     // (consistent, nonlinear) are checked by tests/unit/test_field_kernels.cpp.
-    if (std::string(info->variant) == "consistent" || std::string(info->variant) == "nonlinear") continue;
+    if (flexkane::is_field_variant(flexkane::parse_variant(info->variant))) continue;
     SCOPED_TRACE(info->model);
     const auto t0 = std::chrono::steady_clock::now();
     check(*info, seed, compare_all(*info, rng, 25));

@@ -10,6 +10,7 @@
 
 #include "flexkane/kernels.hpp"
 #include "flexkane/modal_integrals.hpp"
+#include "flexkane/model_id.hpp"
 
 namespace {
 
@@ -171,8 +172,8 @@ TEST_P(KernelStructure, MassAtRestIsSymmetricPositiveDefinite) {
   EXPECT_GT(es.eigenvalues().minCoeff(), 0) << info.model;
   // Symmetric: present-sym and the field models (consistent, nonlinear: M = int rho v_r . v_s
   // exactly); M's elastic columns are constant only for the paper's method and the classical one.
-  const std::string variant = info.variant;
-  const bool truncated_nonsymmetric = variant == "present" || variant == "classical";
+  const flexkane::Variant variant = flexkane::parse_variant(info.variant);
+  const bool truncated_nonsymmetric = variant == flexkane::Variant::present || variant == flexkane::Variant::classical;
   EXPECT_EQ(info.mass_symmetric, truncated_nonsymmetric ? 0 : 1);
   EXPECT_EQ(info.mass_elastic_columns_constant, truncated_nonsymmetric ? 1 : 0);
 

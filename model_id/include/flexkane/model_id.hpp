@@ -47,6 +47,9 @@ struct ModelIdError : std::invalid_argument {
 
 // Accepts the name ("present-sym") and its identifier spelling ("present_sym").
 Variant parse_variant(std::string_view name);  // throws ModelIdError
+// The field models (consistent, nonlinear): kernels that integrate pointwise densities over the
+// span by quadrature, with a full symmetric M, instead of the truncated variants' modal integrals.
+bool is_field_variant(Variant v);
 
 // Which external load terms the kernels carry (a scene's kernels carry only what it has).
 struct LoadSet {

@@ -54,7 +54,7 @@ struct FieldSpec {
 };
 
 // consistent: Eq. 10 and the energy to degree 4; nonlinear: the exact law and measures.
-bool is_field_variant(Variant v);
+using flexkane::is_field_variant;
 FieldSpec field_spec(const ModelSpec& id);  // throws SpecError for the truncated variants
 // Orders the kernels use for a spec (its own, or the defaults).
 int outer_order(const FieldSpec& spec);
