@@ -26,7 +26,7 @@ using namespace flexkane;
 // The paper's problems from the shipped scenes, run with the FE reference.
 Scene shipped(const std::string& file) {
   Scene s = load_scene(std::string(FLEXKANE_SOURCE_DIR) + "/scenes/" + file);
-  s.method = "fe";
+  s.method = flexkane::Method::fe;
   return s;
 }
 

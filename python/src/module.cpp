@@ -125,7 +125,7 @@ py::dict simulate(const std::string& source, bool is_path, const std::string& na
     scene = is_path ? load_scene(source, given) : parse_scene(source, name, given);
     if (overrides.contains("kernel")) {
       kernel = keyword<std::string>(overrides, "kernel", "a directory");
-      if (scene.method == "fe") throw py::value_error("--kernel: a kernel set is one model; it cannot go with method fe");
+      if (scene.method == Method::fe) throw py::value_error("--kernel: a kernel set is one model; it cannot go with method fe");
     }
   } catch (const SceneError& e) {
     throw py::value_error(e.what());
@@ -133,7 +133,7 @@ py::dict simulate(const std::string& source, bool is_path, const std::string& na
   RunResult result;
   try {
     py::gil_scoped_release release;  // held again when an exception reaches the handlers below
-    if (scene.method == "fe") {
+    if (scene.method == Method::fe) {
 #ifdef FLEXKANE_PYTHON_HAVE_FE
       result = fe::simulate(scene);
 #else
@@ -215,7 +215,12 @@ py::dict stability_sweep(const std::string& load, const py::dict& kw) {
   } catch (const std::invalid_argument& e) {
     throw py::value_error(e.what());
   }
-  if (kw.contains("method")) spec.method = keyword<std::string>(kw, "method", "a method name");
+  if (kw.contains("method")) {
+    const std::string name = keyword<std::string>(kw, "method", "a method name");
+    const auto m = parse_choice<Method>(name);
+    if (!m) throw py::value_error("--method: '" + name + "'; expected " + choice_list<Method>());  // as the command line says
+    spec.method = *m;
+  }
   if (kw.contains("stretch")) spec.stretch = keyword<int>(kw, "stretch", "an integer");
   if (kw.contains("bending")) spec.bending = keyword<int>(kw, "bending", "an integer");
   if (kw.contains("grid")) spec.grid_load = spec.grid_eta = keyword<int>(kw, "grid", "an integer");

@@ -35,9 +35,9 @@ struct BenchArgs {
 
 int run_bench_runs(const BenchArgs& a) {
   const int repeat = static_cast<int>(count_flag("--repeat", a.repeat, 1, 1000, "repetitions"));
-  if (a.method != "present" && a.method != "present-sym" && a.method != "classical" && a.method != "consistent" &&
-      a.method != "nonlinear")
-    bad_flag("--method", "'" + a.method + "'; expected present, present-sym, classical, consistent or nonlinear");
+  const std::optional<Method> method = parse_choice<Method>(a.method);
+  if (!method || !is_modal(*method))
+    bad_flag("--method", "'" + a.method + "'; expected a modal method: present, present-sym, classical, consistent or nonlinear");
   std::vector<std::string> files;
   for (const char* f : {"problem1_case1.toml", "problem1_case2.toml", "problem1_case3.toml", "problem2.toml"}) {
     const fs::path p = fs::path(a.scenes) / f;
@@ -62,10 +62,10 @@ int run_bench_runs(const BenchArgs& a) {
   for (std::size_t f = 0; f < files.size(); ++f) {
     const std::string& file = files[f];
     Scene base = scenes[f];
-    base.method = a.method;
+    base.method = *method;
     for (const auto& st : settings) {
       Scene s = base;
-      s.integrator.stepper = st.stepper;
+      s.integrator.stepper = choice_named<Stepper>(st.stepper);
       s.integrator.rtol = st.rtol;
       s.integrator.atol = st.rtol * 1e-2;
       SimulateOptions o;

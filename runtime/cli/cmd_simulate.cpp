@@ -85,20 +85,20 @@ int run_simulate(const SimulateArgs& a) {
     if (a.modes != "auto") bad_flag("--tol", "is the tolerance of --modes auto; give it with --modes auto");
     tol = real_flag("--tol", a.tol, 0, scene.beam.L, "a tolerance in m, at most the beam's length");
   }
-  if (scene.method == "fe" && a.modes == "auto")
+  if (scene.method == Method::fe && a.modes == "auto")
     bad_flag("--modes", "auto chooses the mode set of a modal method; it cannot go with method fe");
   if (a.given("--kernel")) {
     std::error_code ec;
     if (!fs::is_directory(a.kernel, ec))
       bad_flag("--kernel", "expected a kernel set's directory (written by flexkane generate --out DIR); got '" + a.kernel + "'");
   }
-  if (!a.kernel.empty() && (a.modes == "auto" || scene.method == "fe"))
+  if (!a.kernel.empty() && (a.modes == "auto" || scene.method == Method::fe))
     bad_flag("--kernel", std::string("a kernel set is one model; it cannot go with ") +
                              (a.modes == "auto" ? "--modes auto" : "method fe"));
   if (a.kernel.empty() && !scene.kernel_directory.empty() && a.modes == "auto")
     bad_flag("--modes", "auto chooses the mode set; the scene's model.kernel names one set (" + scene.kernel_directory + ")");
   const std::string out =
-      a.given("--out") ? a.out : "out/" + fs::path(a.scene).stem().string() + "_" + scene.method;
+      a.given("--out") ? a.out : "out/" + fs::path(a.scene).stem().string() + "_" + to_string(scene.method);
   check_output_dir("--out", out);
   RunResult result;
   const bool want_shape = a.shape || a.plot;
@@ -111,7 +111,7 @@ int run_simulate(const SimulateArgs& a) {
     progress_line.update(p.t_end > 0 ? p.t / p.t_end : 1.0, where, p.steps, "steps");
   };
   try {
-    if (scene.method == "fe") {
+    if (scene.method == Method::fe) {
 #ifdef FLEXKANE_HAVE_FE
       fe::Options fe_options{fe::parse_scheme(scene.fe.scheme), want_shape, progress};
       fe_options.measure_interpolation = a.measure_interpolation;
@@ -137,7 +137,7 @@ int run_simulate(const SimulateArgs& a) {
       nlohmann::json selection;
       if (a.modes == "auto") {
         // --modes auto chooses the stepper too (unless --stepper gave one), for the search as well.
-        if (!a.given("--stepper")) scene.integrator.stepper = "auto";
+        if (!a.given("--stepper")) scene.integrator.stepper = Stepper::automatic;
         const ModeChoice c = choose_modes(scene, tol, opt);
         scene.stretch = c.stretch;
         scene.bending = c.bending;
@@ -149,21 +149,21 @@ int run_simulate(const SimulateArgs& a) {
         if (!a.given("--stretch-treatment")) {
           const TreatmentChoice t = choose_stretch_treatment(scene, tol, opt);
           scene.stretch_treatment = t.treatment;
-          selection["stretch_treatment"] = {{"chosen", t.treatment}, {"why", t.why}};
+          selection["stretch_treatment"] = {{"chosen", to_string(t.treatment)}, {"why", t.why}};
           if (t.compared)
             selection["stretch_treatment"].update({{"max_difference_m", t.difference},
                                                    {"cpu_s_dynamic", t.cpu_dynamic},
                                                    {"cpu_s_quasi_static", t.cpu_quasi_static}});
         } else {
-          selection["stretch_treatment"] = {{"chosen", scene.stretch_treatment}, {"why", "given by --stretch-treatment"}};
+          selection["stretch_treatment"] = {{"chosen", to_string(scene.stretch_treatment)}, {"why", "given by --stretch-treatment"}};
         }
-        const StepperChoice sc = scene.integrator.stepper == "auto"
+        const StepperChoice sc = scene.integrator.stepper == Stepper::automatic
                                      ? default_stepper(scene.integrator.rtol, scene.stretch_treatment)
                                      : StepperChoice{scene.integrator.stepper, "given by --stepper"};
-        selection["stepper"] = {{"chosen", sc.stepper}, {"rtol", scene.integrator.rtol}, {"why", sc.why}};
+        selection["stepper"] = {{"chosen", to_string(sc.stepper)}, {"rtol", scene.integrator.rtol}, {"why", sc.why}};
         if (!a.quiet)
-          std::cerr << "flexkane: --modes auto chose the " << scene.stretch_treatment << " stretch treatment ("
-                    << selection["stretch_treatment"]["why"].get<std::string>() << ") and " << sc.stepper << " ("
+          std::cerr << "flexkane: --modes auto chose the " << to_string(scene.stretch_treatment) << " stretch treatment ("
+                    << selection["stretch_treatment"]["why"].get<std::string>() << ") and " << to_string(sc.stepper) << " ("
                     << sc.why << ")\n";
         for (const auto& cmp : c.comparisons)
           selection["comparisons"].push_back({{"set", std::to_string(cmp.stretch) + "x" + std::to_string(cmp.bending)},

@@ -134,7 +134,11 @@ int run_sweep(const StabilityArgs& a) {
     } catch (const std::invalid_argument& e) {
       throw BadInput(e.what());
     }
-    if (a.has("--method")) spec.method = a["--method"];
+    if (a.has("--method")) {
+      const auto m = parse_choice<Method>(a["--method"]);
+      if (!m) throw BadInput("--method: '" + a["--method"] + "'; expected " + choice_list<Method>());
+      spec.method = *m;
+    }
     if (a.has("--stretch")) spec.stretch = int_flag("--stretch", a["--stretch"]);
     if (a.has("--bending")) spec.bending = int_flag("--bending", a["--bending"]);
     if (a.has("--grid")) spec.grid_load = spec.grid_eta = int_flag("--grid", a["--grid"]);
@@ -180,13 +184,13 @@ int run_sweep(const StabilityArgs& a) {
   }
   std::string out = a.has("--out") ? a["--out"] : "";
   if (!a.has("--out")) {
-    out = "out/stability_" + a["--load"] + "_" + spec.method;
-    if (spec.method != "fe") out += "_" + std::to_string(spec.stretch) + "x" + std::to_string(spec.bending);
+    out = "out/stability_" + a["--load"] + "_" + to_string(spec.method);
+    if (spec.method != Method::fe) out += "_" + std::to_string(spec.stretch) + "x" + std::to_string(spec.bending);
     if (opt.shards > 1) out += "_part" + std::to_string(opt.shard) + "of" + std::to_string(opt.shards);
   }
   check_output_dir("--out", out);
   opt.kernels = kernel_options(a.quiet);
-  opt.progress = progress_printer(a.quiet, a["--load"] + ", " + spec.method);
+  opt.progress = progress_printer(a.quiet, a["--load"] + ", " + to_string(spec.method));
   StabilityResult r;
   try {
     r = run_stability(spec, opt);

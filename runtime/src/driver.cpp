@@ -16,17 +16,20 @@ void gsl_errors_off() {
   std::call_once(once, [] { gsl_set_error_handler_off(); });
 }
 
-const gsl_odeiv2_step_type* gsl_step_type(const std::string& name) {
-  if (name == "rkf45") return gsl_odeiv2_step_rkf45;
-  if (name == "rkck") return gsl_odeiv2_step_rkck;
-  if (name == "rk8pd") return gsl_odeiv2_step_rk8pd;
-  if (name == "rk4imp") return gsl_odeiv2_step_rk4imp;
-  if (name == "msbdf") return gsl_odeiv2_step_msbdf;
-  if (name == "bsimp") return gsl_odeiv2_step_bsimp;
+const gsl_odeiv2_step_type* gsl_step_type(Stepper stepper) {
+  switch (stepper) {
+    case Stepper::rkf45: return gsl_odeiv2_step_rkf45;
+    case Stepper::rkck: return gsl_odeiv2_step_rkck;
+    case Stepper::rk8pd: return gsl_odeiv2_step_rk8pd;
+    case Stepper::rk4imp: return gsl_odeiv2_step_rk4imp;
+    case Stepper::msbdf: return gsl_odeiv2_step_msbdf;
+    case Stepper::bsimp: return gsl_odeiv2_step_bsimp;
+    case Stepper::automatic: break;
+  }
   return nullptr;
 }
 
-StepperChoice default_stepper(double rtol, const std::string& stretch_treatment) {
+StepperChoice default_stepper(double rtol, StretchTreatment stretch_treatment) {
   // Measured (docs/stepper_choice.md: the four paper scenes, 15 s, atol = rtol / 100, errors
   // against rk8pd at rtol 1e-12): with dynamic stretch modes Problem 1's axial modes (2 280 rad/s)
   // bound every explicit step by stability, and rk8pd's 13 stages buy the longest stable step:
@@ -34,15 +37,15 @@ StepperChoice default_stepper(double rtol, const std::string& stretch_treatment)
   // smallest error. With the stretch modes condensed the steps follow the motion: rkck is the
   // cheapest from rtol 1e-6 to 1e-10, with rkf45's error; at 1e-4 rkf45 fails on Problem 2 (the
   // condensed solve, 1.3 s) and rkck is 25 times less accurate than rk8pd on Problem 1 case 3.
-  if (stretch_treatment == "quasi-static" && rtol < 1e-5)
-    return {"rkck",
+  if (stretch_treatment == StretchTreatment::quasi_static && rtol < 1e-5)
+    return {Stepper::rkck,
             "condensed stretch at rtol below 1e-5: rkck was the fastest on the paper scenes' work-precision "
             "fronts, with rkf45's accuracy (docs/stepper_choice.md)"};
-  if (stretch_treatment == "quasi-static")
-    return {"rk8pd",
+  if (stretch_treatment == StretchTreatment::quasi_static)
+    return {Stepper::rk8pd,
             "condensed stretch at rtol 1e-5 or more: rk8pd was the fastest for its accuracy on the paper scenes' "
             "work-precision fronts, where rkf45 fails on Problem 2 (docs/stepper_choice.md)"};
-  return {"rk8pd",
+  return {Stepper::rk8pd,
           "dynamic stretch modes: their high axial frequencies bound the step by stability, and rk8pd was the "
           "fastest at every rtol from 1e-4 to 1e-10 on the paper scenes' work-precision fronts "
           "(docs/stepper_choice.md)"};

@@ -12,28 +12,6 @@
 
 namespace flexkane {
 
-MassSolve parse_mass_solve(const std::string& name) {
-  if (name == "auto" || name == "automatic") return MassSolve::automatic;
-  if (name == "structured") return MassSolve::structured;
-  if (name == "lu") return MassSolve::lu;
-  if (name == "cholesky") return MassSolve::cholesky;
-  throw std::invalid_argument("mass solve '" + name + "': expected auto, structured, lu or cholesky");
-}
-
-std::string to_string(MassSolve s) {
-  switch (s) {
-    case MassSolve::automatic:
-      return "auto";
-    case MassSolve::structured:
-      return "structured";
-    case MassSolve::lu:
-      return "lu";
-    case MassSolve::cholesky:
-      return "cholesky";
-  }
-  return "?";
-}
-
 // ---------------------------------------------------------------- loads
 
 KernelLoads::KernelLoads(const fk_model_info& info, const Scene& scene) : n_slots_(info.n_loads) {

@@ -86,8 +86,8 @@ TreatmentChoice choose_stretch_treatment(const Scene& scene, double tol, const S
   o.mass_health = false;
   o.progress = {};
   Scene dynamic = scene, condensed = scene;
-  dynamic.stretch_treatment = "dynamic";
-  condensed.stretch_treatment = "quasi-static";
+  dynamic.stretch_treatment = StretchTreatment::dynamic;
+  condensed.stretch_treatment = StretchTreatment::quasi_static;
   const RunResult d = simulate_modal(dynamic, o);
   const RunResult q = simulate_modal(condensed, o);
   c.cpu_dynamic = d.cpu_s;
@@ -96,7 +96,7 @@ TreatmentChoice choose_stretch_treatment(const Scene& scene, double tol, const S
     c.quasi_static_failure = q.failure;
     why << "the condensed run fails (" << q.failure << " at " << q.t_reached << " s)";
   } else if (!d.ok) {
-    c.treatment = "quasi-static";
+    c.treatment = StretchTreatment::quasi_static;
     why << "the dynamic run fails (" << d.failure << " at " << d.t_reached << " s) and the condensed one does not";
   } else {
     c.compared = true;
@@ -105,7 +105,7 @@ TreatmentChoice choose_stretch_treatment(const Scene& scene, double tol, const S
     why << "condensing the stretch modes changes the outputs by " << c.difference << " m ("
         << (c.difference <= tol ? "within" : "more than") << " " << tol << " m); CPU " << q.cpu_s
         << " s condensed against " << d.cpu_s << " s dynamic";
-    if (c.difference <= tol && q.cpu_s < d.cpu_s) c.treatment = "quasi-static";
+    if (c.difference <= tol && q.cpu_s < d.cpu_s) c.treatment = StretchTreatment::quasi_static;
   }
   c.why = why.str();
   return c;

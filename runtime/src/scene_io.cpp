@@ -126,6 +126,14 @@ class Reader {
     if (!n->is_string()) fail(n, prefix + name, "expected a string");
     return n->as_string()->get();
   }
+  // One of an enum's names (choices.hpp), parsed here once.
+  template <class E>
+  std::optional<E> choice(const toml::table& t, const std::string& name, const std::string& prefix) const {
+    const auto text = string(t, name, prefix);
+    if (!text) return std::nullopt;
+    if (const auto v = parse_choice<E>(*text)) return v;
+    fail(t.get(name), prefix + name, "'" + *text + "'; expected " + choice_list<E>());
+  }
   std::optional<bool> boolean(const toml::table& t, const std::string& name, const std::string& prefix) const {
     const toml::node* n = t.get(name);
     if (!n) return std::nullopt;
@@ -335,10 +343,10 @@ Scene read(const toml::table& root, const std::string& file, const std::map<std:
     const std::string p = "model.";
     r.only(*m, p, {"method", "stretch", "bending", "stretch_treatment", "kernel"});
     remember(r, *m, p, s);
-    s.method = r.string(*m, "method", p).value_or(s.method);
+    s.method = r.choice<Method>(*m, "method", p).value_or(s.method);
     s.stretch = static_cast<int>(r.integer(*m, "stretch", p, 0, 40, "stretch modes").value_or(s.stretch));
     s.bending = static_cast<int>(r.integer(*m, "bending", p, 1, 40, "bending modes").value_or(s.bending));
-    s.stretch_treatment = r.string(*m, "stretch_treatment", p).value_or(s.stretch_treatment);
+    s.stretch_treatment = r.choice<StretchTreatment>(*m, "stretch_treatment", p).value_or(s.stretch_treatment);
     if (const auto kernel = r.string(*m, "kernel", p)) {
       if (kernel->empty()) r.fail(m->get("kernel"), p + "kernel", "expected a directory written by `flexkane generate --out DIR`");
       // Relative to the scene file, so that a scene and its kernel set move together.
@@ -441,13 +449,13 @@ Scene read(const toml::table& root, const std::string& file, const std::map<std:
     r.only(*t, p, {"stepper", "rtol", "atol", "first_step", "step_floor", "step_budget", "mass_solve", "rcond_floor"});
     remember(r, *t, p, s);
     Integrator& i = s.integrator;
-    i.stepper = r.string(*t, "stepper", p).value_or(i.stepper);
+    i.stepper = r.choice<Stepper>(*t, "stepper", p).value_or(i.stepper);
     i.rtol = r.number_or(*t, "rtol", p, i.rtol);
     i.atol = r.number_or(*t, "atol", p, i.atol);
     i.first_step = r.number_or(*t, "first_step", p, i.first_step);
     i.step_floor = r.number_or(*t, "step_floor", p, i.step_floor);
     i.step_budget = r.integer(*t, "step_budget", p, 1, kMaxStepBudget, "steps").value_or(i.step_budget);
-    i.mass_solve = r.string(*t, "mass_solve", p).value_or(i.mass_solve);
+    i.mass_solve = r.choice<MassSolve>(*t, "mass_solve", p).value_or(i.mass_solve);
     i.rcond_floor = r.number_or(*t, "rcond_floor", p, i.rcond_floor);
   }
 
@@ -518,16 +526,12 @@ void validate_scene(const Scene& s) {
     if (!std::isfinite(v) || std::abs(v) > kLargest)
       bad(key, "expected a finite number of magnitude at most " + num(kLargest) + "; got " + num(v));
   };
-  if (s.method != "present" && s.method != "present-sym" && s.method != "classical" && s.method != "consistent" &&
-      s.method != "nonlinear" && s.method != "fe")
-    bad("model.method", "'" + s.method + "'; expected present, present-sym, classical, consistent, nonlinear or fe");
-  if (s.stretch_treatment != "dynamic" && s.stretch_treatment != "quasi-static")
-    bad("model.stretch_treatment", "'" + s.stretch_treatment + "'; expected dynamic or quasi-static");
-  if (!s.kernel_directory.empty() && s.method == "fe")
+  // The method, stretch treatment, stepper and mass solve are enums: read by name, in range.
+  if (!s.kernel_directory.empty() && s.method == Method::fe)
     bad("model.kernel", "a kernel set is a modal model; it cannot go with method fe");
   if (s.stretch < 0 || s.stretch > 40) bad("model.stretch", "expected 0..40 stretch modes; got " + std::to_string(s.stretch));
   if (s.bending < 1 || s.bending > 40) bad("model.bending", "expected 1..40 bending modes; got " + std::to_string(s.bending));
-  if (s.stretch_treatment == "quasi-static" && s.stretch == 0)
+  if (s.stretch_treatment == StretchTreatment::quasi_static && s.stretch == 0)
     bad("model.stretch_treatment", "quasi-static needs at least one stretch mode (model.stretch = 0)");
   const Beam& b = s.beam;
   for (const auto& [key, v] : {std::pair<const char*, double>{"beam.rho", b.rho}, {"beam.L", b.L}, {"beam.EA", b.EA},
@@ -552,7 +556,7 @@ void validate_scene(const Scene& s) {
     for (double v : h.times) finite(p + "times", v);
   }
   // A modal kernel set carries one torque point and one force point (the FE takes any).
-  if (s.method != "fe") {
+  if (is_modal(s.method)) {
     const Load* first[2] = {nullptr, nullptr};
     for (const Load& l : s.loads) {
       const Load*& f = first[l.kind == Load::Kind::torque ? 0 : 1];
@@ -582,11 +586,6 @@ void validate_scene(const Scene& s) {
     bad("integrator.step_floor", "expected a positive step floor (s), at most the first step; got " + num(i.step_floor));
   if (i.step_budget < 1 || i.step_budget > kMaxStepBudget)
     bad("integrator.step_budget", "expected 1.." + std::to_string(kMaxStepBudget) + " steps; got " + std::to_string(i.step_budget));
-  const std::set<std::string> steppers{"auto", "rkf45", "rkck", "rk8pd", "rk4imp", "msbdf", "bsimp"};
-  if (!steppers.count(i.stepper))
-    bad("integrator.stepper", "'" + i.stepper + "'; expected auto, rkf45, rkck, rk8pd, rk4imp, msbdf or bsimp");
-  const std::set<std::string> solves{"auto", "structured", "lu", "cholesky"};
-  if (!solves.count(i.mass_solve)) bad("integrator.mass_solve", "'" + i.mass_solve + "'; expected auto, structured, lu or cholesky");
   if (!(i.rcond_floor >= 0 && i.rcond_floor < 1)) bad("integrator.rcond_floor", "expected a number in [0, 1); got " + num(i.rcond_floor));
   const Output& o = s.output;
   if (!(o.t_end > 0 && o.t_end <= kLargest)) bad("output.t_end", "expected a positive end time (s); got " + num(o.t_end));
@@ -606,7 +605,7 @@ void validate_scene(const Scene& s) {
     bad("fe.elements", "expected 1.." + std::to_string(kMaxElements) + " elements; got " + std::to_string(f.elements));
   if (!(f.time_step > 0 && f.time_step <= o.t_end))
     bad("fe.time_step", "expected a positive time step (s), at most t_end = " + num(o.t_end) + "; got " + num(f.time_step));
-  if (s.method == "fe" && !f.adaptive && o.t_end / f.time_step > static_cast<double>(i.step_budget))
+  if (s.method == Method::fe && !f.adaptive && o.t_end / f.time_step > static_cast<double>(i.step_budget))
     bad("fe.time_step", "t_end / time_step = " + num(o.t_end / f.time_step) + " steps, more than integrator.step_budget = " +
                             std::to_string(i.step_budget) + "; expected a larger step or budget");
   if (!(f.rho_infinity >= 0 && f.rho_infinity <= 1)) bad("fe.rho_infinity", "expected a spectral radius in [0, 1]; got " + num(f.rho_infinity));

@@ -17,7 +17,7 @@ namespace flexkane {
 
 KernelRequest kernel_request(const Scene& scene, bool minimal_loads) {
   KernelRequest r;
-  r.variant = parse_variant(scene.method);
+  r.variant = parse_variant(to_string(scene.method));  // the modal methods are the variants by name
   r.n_stretch = scene.stretch;
   r.n_bending = scene.bending;
   if (minimal_loads) {
@@ -37,20 +37,14 @@ KernelRequest kernel_request(const Scene& scene, bool minimal_loads) {
 namespace {
 
 void require_modal_method(const Scene& scene) {
-  if (scene.method != "present" && scene.method != "present-sym" && scene.method != "classical" &&
-      scene.method != "consistent" && scene.method != "nonlinear")
-    throw std::invalid_argument("method '" + scene.method + "' is not a modal method");
+  if (!is_modal(scene.method)) throw std::invalid_argument("method '" + to_string(scene.method) + "' is not a modal method");
 }
 
-const gsl_odeiv2_step_type* require_stepper(const Scene& scene) {
-  const std::string stepper = scene.integrator.stepper == "auto"
-                                  ? default_stepper(scene.integrator.rtol, scene.stretch_treatment).stepper
-                                  : scene.integrator.stepper;
-  const gsl_odeiv2_step_type* type = gsl_step_type(stepper);
-  if (!type)
-    throw std::invalid_argument("stepper '" + scene.integrator.stepper +
-                                "': expected rkf45, rkck, rk8pd, rk4imp, msbdf or bsimp");
-  return type;
+const gsl_odeiv2_step_type* stepper_type(const Scene& scene) {
+  const Stepper stepper = scene.integrator.stepper == Stepper::automatic
+                              ? default_stepper(scene.integrator.rtol, scene.stretch_treatment).stepper
+                              : scene.integrator.stepper;
+  return gsl_step_type(stepper);
 }
 
 StepLimits step_limits(const Integrator& in) {
@@ -61,8 +55,8 @@ StepLimits step_limits(const Integrator& in) {
 // one with its stretch modes condensed, or its elastic rows under a prescribed motion.
 struct IntegratedModel {
   IntegratedModel(const fk_model_info& info, const Scene& scene, const ModeFamily& family)
-      : model(info, scene, parse_mass_solve(scene.integrator.mass_solve), family) {
-    if (scene.stretch_treatment == "quasi-static") condensed = std::make_unique<CondensedStretch>(model);
+      : model(info, scene, scene.integrator.mass_solve, family) {
+    if (scene.stretch_treatment == StretchTreatment::quasi_static) condensed = std::make_unique<CondensedStretch>(model);
     if (scene.motion.kind == Motion::Kind::prescribed) prescribed = std::make_unique<PrescribedSystem>(model, scene);
   }
   OdeSystem& system() {
@@ -177,7 +171,7 @@ class InterpolationCheck {
     tight.rtol *= 1e-3;
     tight.atol *= 1e-3;
     tight.first_step = std::min(limits_.first_step, t - driver.t_start());
-    Driver reference(driver.system(), gsl_step_type("rk8pd"), tight, driver.y_start(), driver.t_start(),
+    Driver reference(driver.system(), gsl_step_type(Stepper::rk8pd), tight, driver.y_start(), driver.t_start(),
                      Interpolation::cubic, true);
     while (reference.t() < t)
       if (reference.step(t).failed()) return;
@@ -270,7 +264,7 @@ void summarize(RunResult& result, const Scene& scene, const fk_model_info& info,
   x["kernel"] = find_shipped_kernel(info.model) ? "shipped" : "on-demand";
   x["mode_family"] = family.name();
   x["stepper"] = driver.stepper_name();
-  if (scene.integrator.stepper == "auto")
+  if (scene.integrator.stepper == Stepper::automatic)
     x["stepper_choice"] = {{"requested", "auto"},
                            {"chosen", driver.stepper_name()},
                            {"why", default_stepper(scene.integrator.rtol, scene.stretch_treatment).why}};
@@ -280,7 +274,7 @@ void summarize(RunResult& result, const Scene& scene, const fk_model_info& info,
   x["interpolation_evals"] = driver.interpolation_evaluations();
   x["mass_solve"] = to_string(model.mass_solve());
   x["jacobian_evals"] = model.jacobian_evaluations();
-  x["stretch_treatment"] = scene.stretch_treatment;
+  x["stretch_treatment"] = to_string(scene.stretch_treatment);
   x["motion"] = integrated.prescribed ? "prescribed" : "free";
   if (integrated.prescribed) x["hub_radius"] = scene.motion.hub_radius;
   if (integrated.condensed) {
@@ -320,7 +314,7 @@ void summarize(RunResult& result, const Scene& scene, const fk_model_info& info,
 
 RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
   require_modal_method(scene);
-  const gsl_odeiv2_step_type* stepper = require_stepper(scene);
+  const gsl_odeiv2_step_type* stepper = stepper_type(scene);
   // Kernels carry only the load terms the scene has (fewer operations per evaluation).
   // --kernel (the options) overrides the scene's [model] kernel.
   const std::string& kernel_directory = options.kernel_directory.empty() ? scene.kernel_directory : options.kernel_directory;
@@ -337,7 +331,7 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
   Driver driver(system, stepper, step_limits(scene.integrator),
                 system.integrated_state(integrated.model.initial_state(scene)), 0, options.interpolation);
   RunResult result;
-  result.method = scene.method;
+  result.method = to_string(scene.method);
   ModalSampler sampler(integrated, scene, options, result);
   std::unique_ptr<InterpolationCheck> check;
   if (options.measure_interpolation)
@@ -354,6 +348,5 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
   return result;
 }
 
-bool is_modal_stepper(const std::string& name) { return name == "auto" || gsl_step_type(name) != nullptr; }
 
 }  // namespace flexkane

@@ -9,7 +9,7 @@ namespace flexkane::fe_test {
 namespace {
 Scene shipped(const std::string& file) {
   Scene s = load_scene(std::string(FLEXKANE_SOURCE_DIR) + "/scenes/" + file);
-  s.method = "fe";
+  s.method = flexkane::Method::fe;
   return s;
 }
 }  // namespace

@@ -61,8 +61,8 @@ TEST(DenseOutput, AgreesWithSteppingToEverySampleOnThePaperScenes) {
             std::string(name) == "problem2")
           continue;
         Scene s = scene(name);
-        s.integrator.stepper = stepper;
-        s.stretch_treatment = treatment;
+        s.integrator.stepper = flexkane::choice_named<flexkane::Stepper>(stepper);
+        s.stretch_treatment = flexkane::choice_named<flexkane::StretchTreatment>(treatment);
         const RunResult dense = run(s, Interpolation::automatic);
         const RunResult stepped = run(s, Interpolation::none);
         const std::string what = std::string(name) + " " + stepper + " " + treatment;
@@ -98,8 +98,8 @@ TEST(DenseOutput, StepCountDoesNotDependOnTheOutputInterval) {
     for (const char* stepper : {"rkf45", "rk8pd", "msbdf"})
       for (const char* treatment : {"dynamic", "quasi-static"}) {
         Scene s = scene(name);
-        s.integrator.stepper = stepper;
-        s.stretch_treatment = treatment;
+        s.integrator.stepper = flexkane::choice_named<flexkane::Stepper>(stepper);
+        s.stretch_treatment = flexkane::choice_named<flexkane::StretchTreatment>(treatment);
         std::vector<RunResult> runs;
         for (double interval : {0.1, 0.01, 0.003}) {
           s.output.interval = interval;
@@ -139,7 +139,7 @@ TEST(DenseOutput, TheTwoStepQuinticIsWithinTheTolerance) {
 // interior derivatives take it to 310 (measured), at four more evaluations per sampled step.
 TEST(DenseOutput, InteriorDerivativesRefineTheHighOrderStepper) {
   Scene s = scene("problem2");
-  s.integrator.stepper = "rk8pd";
+  s.integrator.stepper = flexkane::Stepper::rk8pd;
   const RunResult quintic = run(s, Interpolation::quintic, true);
   const RunResult extended = run(s, Interpolation::extended, true);
   ASSERT_TRUE(quintic.ok && extended.ok);
@@ -154,7 +154,7 @@ TEST(DenseOutput, InteriorDerivativesRefineTheHighOrderStepper) {
 // count does not depend on it either; samples are cubic Hermite in time inside the steps.
 TEST(DenseOutput, AdaptiveFeStepsDoNotDependOnTheOutputInterval) {
   Scene s = scene("problem2", 4.0);
-  s.method = "fe";
+  s.method = flexkane::Method::fe;
   s.fe.elements = 8;
   s.fe.adaptive = true;
   s.fe.time_step = 1e-3;
@@ -186,7 +186,7 @@ TEST(DenseOutput, AdaptiveFeStepsDoNotDependOnTheOutputInterval) {
 TEST(DenseOutput, AdaptiveFeSamplesAreWithinTheTolerance) {
   for (const char* name : kScenes) {
     Scene s = scene(name);
-    s.method = "fe";
+    s.method = flexkane::Method::fe;
     s.fe.elements = 8;
     s.fe.adaptive = true;
     s.integrator.rtol = 1e-6;

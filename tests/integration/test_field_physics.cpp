@@ -27,7 +27,7 @@ TEST_P(FieldPhysics, RigidLimitUnderTorque) {
     Scene s;
     s.file = "stiff_beam";
     s.beam = {1.0, 1e10, EI, L};
-    s.method = GetParam();
+    s.method = flexkane::choice_named<flexkane::Method>(GetParam());
     s.stretch = 0;
     s.bending = 1;
     flexkane::Load l;
@@ -65,7 +65,7 @@ TEST_P(FieldPhysics, RigidLimitUnderTorque) {
 TEST_P(FieldPhysics, EnergyAndMomentaAreConservedAfterTheLoadsEnd) {
   auto drift = [&](double rtol) {
     Scene s = scene("problem2.toml");
-    s.method = GetParam();
+    s.method = flexkane::choice_named<flexkane::Method>(GetParam());
     s.output.t_end = 8.0;
     s.integrator.rtol = rtol;
     s.integrator.atol = rtol / 100;

@@ -26,14 +26,14 @@ Scene scene(const std::string& name) {
 // 2's tip and path, 9e-5 m (tip) and 2e-5 m (path) on Problem 2 -- far below the differences
 // asserted here; the FE's default (40 elements, 1 ms) is itself 0.04 m off on Problem 1 case 2.
 RunResult converged_fe(Scene s) {
-  s.method = "fe";
+  s.method = flexkane::Method::fe;
   s.fe.elements = 16;
   s.fe.time_step = 2.5e-4;
   return flexkane::fe::simulate(s);
 }
 
 RunResult modal(Scene s, const std::string& method) {
-  s.method = method;
+  s.method = flexkane::choice_named<flexkane::Method>(method);
   return flexkane::simulate_modal(s);
 }
 

@@ -24,14 +24,14 @@ Scene scene(const std::string& name) {
 // The FE reference of test_field_vs_fe: 16 elements at 0.25 ms, 1e-6 m (Problem 1 case 2) and
 // 9e-5 m (Problem 2's tip) from 80 elements -- below every difference asserted here.
 RunResult converged_fe(Scene s) {
-  s.method = "fe";
+  s.method = flexkane::Method::fe;
   s.fe.elements = 16;
   s.fe.time_step = 2.5e-4;
   return flexkane::fe::simulate(s);
 }
 
 RunDifference against(const RunResult& fe, Scene s, const std::string& method, int stretch, int bending) {
-  s.method = method;
+  s.method = flexkane::choice_named<flexkane::Method>(method);
   s.stretch = stretch;
   s.bending = bending;
   const RunResult r = flexkane::simulate_modal(s);
@@ -88,7 +88,7 @@ TEST(NonlinearAgainstFe, Problem1Case2ConvergesWithTheModeCount) {
 // command line) and keeps the history up to the last accepted sample.
 TEST(NonlinearAgainstFe, FoldingPastNinetyDegreesFailsWithANamedReason) {
   Scene s = scene("problem2");
-  s.method = "nonlinear";
+  s.method = flexkane::Method::nonlinear;
   for (auto& l : s.loads)
     if (l.name == "torque") l.history.amplitude *= 10;
   const RunResult r = flexkane::simulate_modal(s);

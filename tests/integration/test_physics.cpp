@@ -36,7 +36,7 @@ Scene stiff_beam(flexkane::Load load, const std::string& method = "present") {
   Scene s;
   s.file = "stiff_beam";
   s.beam = {1.0, 1e10, 1e8, 10.0};  // rho kg/m, EA N, EI N m^2, L m: omega_1 = 352 rad/s
-  s.method = method;
+  s.method = flexkane::choice_named<flexkane::Method>(method);
   s.stretch = 0;
   s.bending = 1;
   s.loads = {load};
@@ -168,7 +168,7 @@ TEST(Physics, ClassicalDivergesInProblem1Case1WhilePresentStaysBounded) {
   ASSERT_TRUE(present.ok) << present.reason;
   const double bound = max_abs(column(present, "tip_lateral"));
   EXPECT_LT(bound, 0.5);
-  s.method = "classical";
+  s.method = flexkane::Method::classical;
   const RunResult classical = flexkane::simulate_modal(s);
   const double grown = max_abs(column(classical, "tip_lateral"));
   // It diverges: the run stops by a divergence criterion (measured: the step collapses at
@@ -189,7 +189,7 @@ TEST(Physics, ModeConvergenceProblem1) {
   for (int c = 1; c <= 3; ++c)
     for (const char* v : {"present", "present-sym"}) {
       Scene s = scene("problem1_case" + std::to_string(c) + ".toml");
-      s.method = v;
+      s.method = flexkane::choice_named<flexkane::Method>(v);
       const RunResult a = flexkane::simulate_modal(s);
       s.stretch = 3;
       s.bending = 5;
@@ -218,7 +218,7 @@ TEST(Physics, Problem2LargerModeSetsFailForPresentNotForPresentSym) {
   EXPECT_FALSE(larger.ok);
   EXPECT_LT(larger.t_reached, 2.0);
   EXPECT_LT(larger.extra["state_at_failure"]["mass_det_ratio"].get<double>(), 1e-3) << larger.reason;
-  s.method = "present-sym";
+  s.method = flexkane::Method::present_sym;
   const RunResult sym = flexkane::simulate_modal(s);
   EXPECT_TRUE(sym.ok) << sym.reason;
 }
@@ -231,7 +231,7 @@ TEST(Physics, ImplicitSteppersAgreeWithRkf45) {
   const RunResult ref = flexkane::simulate_modal(s);
   ASSERT_TRUE(ref.ok) << ref.reason;
   for (const char* st : {"msbdf", "rk4imp", "bsimp", "rk8pd", "rkck"}) {
-    s.integrator.stepper = st;
+    s.integrator.stepper = flexkane::choice_named<flexkane::Stepper>(st);
     const RunResult r = flexkane::simulate_modal(s);
     ASSERT_TRUE(r.ok) << st << ": " << r.reason;
     const auto a = column(ref, "tip_lateral"), b = column(r, "tip_lateral");
@@ -254,7 +254,7 @@ TEST(Physics, ClassicalFailsInEveryProblem1Case) {
   for (int c = 1; c <= 3; ++c)
     for (auto [ns, nb] : {std::pair{2, 3}, std::pair{3, 5}}) {
       Scene s = scene("problem1_case" + std::to_string(c) + ".toml");
-      s.method = "classical";
+      s.method = flexkane::Method::classical;
       s.stretch = ns;
       s.bending = nb;
       const RunResult r = flexkane::simulate_modal(s);
@@ -272,7 +272,7 @@ TEST(Physics, QuasiStaticStretchCutsStepsAndKeepsTheDeflection) {
   for (int c = 1; c <= 3; ++c) {
     Scene s = scene("problem1_case" + std::to_string(c) + ".toml");
     const RunResult dyn = flexkane::simulate_modal(s);
-    s.stretch_treatment = "quasi-static";
+    s.stretch_treatment = flexkane::StretchTreatment::quasi_static;
     const RunResult qs = flexkane::simulate_modal(s);
     ASSERT_TRUE(dyn.ok && qs.ok) << qs.reason;
     EXPECT_LT(qs.steps * 2, dyn.steps) << "case " << c;

@@ -59,7 +59,7 @@ void print_summary(const char* what, const RunResult& r) {
 // 5 ms energy-momentum step are within 0.1 mm (tip) and 0.11 N m (drive torque) of 40 elements and
 // 1 ms (measured; docs/prescribed_motion.md), at a twentieth of the cost.
 RunResult fe_run(Scene s) {
-  s.method = "fe";
+  s.method = flexkane::Method::fe;
   s.fe.scheme = "energy-momentum";
   s.fe.elements = 10;
   s.fe.time_step = 5e-3;
@@ -76,7 +76,7 @@ TEST(Spinup, Kane1987ClassicalDivergesPresentAgreesWithTheFe) {
   const RunResult present = flexkane::simulate_modal(s);
   print_summary("present", present);
   ASSERT_TRUE(present.ok) << present.reason;
-  s.method = "classical";
+  s.method = flexkane::Method::classical;
   const RunResult classical = flexkane::simulate_modal(s);
   print_summary("classical", classical);
   const RunResult fe = fe_run(scene("spinup_kane1987.toml"));
@@ -181,7 +181,7 @@ TEST(Spinup, SteadySpinOnAHubVibratesAtTheChordwiseFrequency) {
   std::printf("chordwise frequency: linear %.5f, present %.5f, fe %.5f rad/s\n", linear, wp, wf);
   EXPECT_NEAR(wp / linear, 1.0, 1e-3);
   EXPECT_NEAR(wf / linear, 1.0, 1e-3);
-  s.method = "classical";
+  s.method = flexkane::Method::classical;
   const RunResult classical = flexkane::simulate_modal(s);
   EXPECT_EQ(classical.failure, "diverged") << classical.reason;
   EXPECT_LT(classical.t_reached, 12.0);

@@ -27,7 +27,7 @@ Scene scene(const std::string& name, double t_end) {
 }
 
 RunResult run(Scene s, const std::string& stepper, double rtol) {
-  s.integrator.stepper = stepper;
+  s.integrator.stepper = flexkane::choice_named<flexkane::Stepper>(stepper);
   s.integrator.rtol = rtol;
   s.integrator.atol = rtol * 1e-2;
   flexkane::SimulateOptions o;
@@ -46,10 +46,10 @@ double tip_error(const RunResult& r, const RunResult& reference) {
 
 TEST(StepperChoice, TheRuleOfTheMeasuredFronts) {
   using flexkane::default_stepper;
-  for (double rtol : {1e-3, 1e-4, 1e-6, 1e-8, 1e-10, 1e-12}) EXPECT_EQ(default_stepper(rtol, "dynamic").stepper, "rk8pd");
-  for (double rtol : {1e-6, 1e-8, 1e-10}) EXPECT_EQ(default_stepper(rtol, "quasi-static").stepper, "rkck");
-  for (double rtol : {1e-3, 1e-4}) EXPECT_EQ(default_stepper(rtol, "quasi-static").stepper, "rk8pd");
-  EXPECT_NE(default_stepper(1e-8, "dynamic").why.find("stability"), std::string::npos);
+  for (double rtol : {1e-3, 1e-4, 1e-6, 1e-8, 1e-10, 1e-12}) EXPECT_EQ(default_stepper(rtol, flexkane::StretchTreatment::dynamic).stepper, flexkane::Stepper::rk8pd);
+  for (double rtol : {1e-6, 1e-8, 1e-10}) EXPECT_EQ(default_stepper(rtol, flexkane::StretchTreatment::quasi_static).stepper, flexkane::Stepper::rkck);
+  for (double rtol : {1e-3, 1e-4}) EXPECT_EQ(default_stepper(rtol, flexkane::StretchTreatment::quasi_static).stepper, flexkane::Stepper::rk8pd);
+  EXPECT_NE(default_stepper(1e-8, flexkane::StretchTreatment::dynamic).why.find("stability"), std::string::npos);
 }
 
 // On the paper scenes (their whole 15 s, as measured) at loose and tight tolerances, each with the
@@ -68,7 +68,7 @@ TEST(StepperChoice, TheDefaultIsCheaperThanRkf45AndAsAccurate) {
                         {"problem2", "quasi-static", 1e-10},      {"problem2", "dynamic", 1e-8}};
   for (const Case& c : cases) {
     Scene s = scene(c.scene, 15.0);
-    s.stretch_treatment = c.treatment;
+    s.stretch_treatment = flexkane::choice_named<flexkane::StretchTreatment>(c.treatment);
     const RunResult reference = run(s, "rk8pd", 1e-12);
     const RunResult chosen = run(s, "auto", c.rtol);
     const RunResult rkf45 = run(s, "rkf45", c.rtol);
@@ -80,7 +80,7 @@ TEST(StepperChoice, TheDefaultIsCheaperThanRkf45AndAsAccurate) {
     std::printf("%s: %s %ld evaluations, tip error %.2g m; rkf45 %ld, %.2g m\n", what.c_str(),
                 chosen.extra["stepper"].get<std::string>().c_str(), chosen.rhs_evals, e_chosen, rkf45.rhs_evals,
                 e_rkf45);
-    EXPECT_EQ(chosen.extra["stepper"], flexkane::default_stepper(c.rtol, c.treatment).stepper) << what;
+    EXPECT_EQ(chosen.extra["stepper"], flexkane::to_string(flexkane::default_stepper(c.rtol, flexkane::choice_named<flexkane::StretchTreatment>(c.treatment)).stepper)) << what;
     EXPECT_LT(chosen.rhs_evals, rkf45.rhs_evals) << what;
     double tip_max = 0;
     const std::size_t tip = reference.history.column("tip_lateral");
@@ -93,7 +93,7 @@ TEST(StepperChoice, TheDefaultIsCheaperThanRkf45AndAsAccurate) {
 // solve does not converge at 1.3 s).
 TEST(StepperChoice, TheDefaultRunsWhereRkf45Fails) {
   Scene s = scene("problem2", 3.0);
-  s.stretch_treatment = "quasi-static";
+  s.stretch_treatment = flexkane::StretchTreatment::quasi_static;
   const RunResult rkf45 = run(s, "rkf45", 1e-4);
   const RunResult chosen = run(s, "auto", 1e-4);
   EXPECT_FALSE(rkf45.ok);

@@ -29,7 +29,7 @@ const std::set<std::string> kModalFailures{"singular_mass", "step_floor", "not_f
 
 StabilitySpec spec_for(LoadKind kind, const std::string& method = "present", int stretch = 2, int bending = 3) {
   StabilitySpec s = default_spec(kind);
-  s.method = method;
+  s.method = flexkane::choice_named<flexkane::Method>(method);
   s.stretch = stretch;
   s.bending = bending;
   return s;

@@ -130,7 +130,6 @@ TEST(StabilitySpec, ValidationNamesTheOption) {
     change(t);
     return message_of(t);
   };
-  EXPECT_EQ(with([](StabilitySpec& t) { t.method = "x"; }).rfind("--method:", 0), 0u);
   EXPECT_EQ(with([](StabilitySpec& t) { t.bending = 0; }).rfind("--bending:", 0), 0u);
   EXPECT_EQ(with([](StabilitySpec& t) { t.grid_load = 1; }).rfind("--grid-load (or --grid):", 0), 0u);  // names the flag that sets it
   EXPECT_EQ(with([](StabilitySpec& t) { t.eta_min = 0; }).rfind("--eta-min:", 0), 0u);
@@ -144,7 +143,7 @@ TEST(StabilitySpec, ValidationNamesTheOption) {
 
 TEST(StabilitySpec, JsonRoundTrip) {
   StabilitySpec s = default_spec(LoadKind::axial);
-  s.method = "present-sym";
+  s.method = flexkane::Method::present_sym;
   s.stretch = 3;
   s.bending = 5;
   s.theta0 = 0.1 + 0.2;

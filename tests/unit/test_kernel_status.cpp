@@ -102,7 +102,7 @@ TEST(KernelStatus, TheDriverEndsTheRunWithTheKernelsFailureKind) {
   flexkane::StepLimits limits;
   limits.rtol = 1e-6;
   limits.atol = 1e-9;
-  flexkane::Driver driver(system, flexkane::gsl_step_type("rkf45"), limits, system.initial_state(scene));
+  flexkane::Driver driver(system, flexkane::gsl_step_type(flexkane::Stepper::rkf45), limits, system.initial_state(scene));
   flexkane::Failure failure;
   for (int i = 0; i < 100000 && !failure.failed() && driver.t() < 1.0; ++i) failure = driver.step(1.0);
   ASSERT_TRUE(failure.failed()) << "reached t = " << driver.t() << " s";

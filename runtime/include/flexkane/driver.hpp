@@ -12,23 +12,24 @@
 
 #include "flexkane/ode_system.hpp"
 
+#include "flexkane/choices.hpp"
+
 namespace flexkane {
 
 // Turns GSL's abort-on-error handler off, once per process (every status is mapped instead).
 void gsl_errors_off();
 
-// GSL's step type of a stepper name (rkf45, rkck, rk8pd, rk4imp, msbdf, bsimp); null for others
-// (also for "auto": resolve it with default_stepper first).
-const gsl_odeiv2_step_type* gsl_step_type(const std::string& stepper);
+// GSL's step type of a stepper; null for Stepper::automatic (resolve it with default_stepper).
+const gsl_odeiv2_step_type* gsl_step_type(Stepper stepper);
 
 // The stepper a scene gets when it asks for "auto" (the default): per tolerance and stretch
 // treatment, the fastest on the measured work-precision fronts of the four paper scenes
 // (docs/stepper_choice.md, scripts/stepper_fronts.py). `why` says so in one sentence.
 struct StepperChoice {
-  std::string stepper;
+  Stepper stepper;
   std::string why;
 };
-StepperChoice default_stepper(double rtol, const std::string& stretch_treatment);
+StepperChoice default_stepper(double rtol, StretchTreatment stretch_treatment);
 
 // What the driver needs from the scene's [integrator] table.
 struct StepLimits {
@@ -55,7 +56,7 @@ enum class Interpolation {
               // steps are too long for any of the above; and for comparisons)
 };
 std::string to_string(Interpolation interpolation);
-// The interpolation `automatic` means for a stepper.
+// The interpolation `automatic` means for a stepper (by GSL's name of its step type).
 Interpolation interpolation_for(const std::string& stepper);
 
 class Driver {

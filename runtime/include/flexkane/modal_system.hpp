@@ -18,14 +18,7 @@
 
 namespace flexkane {
 
-enum class MassSolve {
-  automatic,   // structured for present/classical, cholesky for present-sym
-  structured,  // M = M0 + [0 | C(q) - C0]: M0^-1 once, a 3x3 capacitance solve per call
-  lu,          // partial-pivot LU of M(q) every call
-  cholesky     // LLT of M(q) every call (symmetric M only)
-};
-MassSolve parse_mass_solve(const std::string& name);  // throws std::invalid_argument
-std::string to_string(MassSolve s);
+// MassSolve (how M udot = f is solved) is a scene choice: flexkane/choices.hpp.
 
 // Load magnitudes resolved once into the kernel's load slots (T, Ra1, Ra2, Rn1, Rn2).
 class KernelLoads {

@@ -46,7 +46,7 @@ ModeChoice choose_modes(const Scene& scene, double tol, const SimulateOptions& o
 // run's within tol (tip deflection and left-end trajectory), and it took less CPU time; else
 // dynamic. Both runs use the scene's stepper ("auto" resolves per treatment).
 struct TreatmentChoice {
-  std::string treatment = "dynamic";
+  StretchTreatment treatment = StretchTreatment::dynamic;
   std::string why;             // one sentence, with the figures
   bool compared = false;       // both treatments were run
   double difference = 0;       // m, max of tip and trajectory differences (when compared)

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "flexkane/choices.hpp"
+
 namespace flexkane {
 
 // Upper bounds of a scene's counts (scene_io.cpp refuses more, up front).
@@ -85,17 +87,17 @@ struct Motion {
 };
 
 struct Integrator {
-  // auto | rkf45 | rkck | rk8pd | msbdf | rk4imp | bsimp (modal; the FE has its own). auto: the
-  // measured fastest for rtol and the stretch treatment (default_stepper in driver.hpp).
-  std::string stepper = "auto";
+  // The modal methods' stepper (the FE has its own); automatic: the measured fastest for rtol
+  // and the stretch treatment (default_stepper in driver.hpp).
+  Stepper stepper = Stepper::automatic;
   double rtol = 1e-8;
   double atol = 1e-10;
   double first_step = 1e-4;  // s
   double step_floor = 1e-12; // s: a step below this is a failure
   long step_budget = 5'000'000;
-  // Modal methods: how M udot = f is solved (auto | structured | lu | cholesky) and the
-  // reciprocal condition number below which the mass matrix counts as singular.
-  std::string mass_solve = "auto";
+  // Modal methods: how M udot = f is solved and the reciprocal condition number below which
+  // the mass matrix counts as singular.
+  MassSolve mass_solve = MassSolve::automatic;
   double rcond_floor = 1e-13;
 };
 
@@ -126,12 +128,12 @@ struct Scene {
   std::map<std::string, std::string> key_origins;
   std::string title;
   Beam beam;
-  std::string method = "present";  // present | present-sym | classical | fe
+  Method method = Method::present;
   int stretch = 2;
   int bending = 3;
-  // "dynamic", or "quasi-static": the stretch modes condensed (q1dot = q1ddot = 0), so their
-  // high frequencies do not limit the step.
-  std::string stretch_treatment = "dynamic";
+  // dynamic, or quasi-static: the stretch modes condensed (q1dot = q1ddot = 0), so their high
+  // frequencies do not limit the step.
+  StretchTreatment stretch_treatment = StretchTreatment::dynamic;
   // [model] kernel = "DIR": a kernel set written by `flexkane generate --out DIR`, resolved
   // against the scene file's directory; empty means shipped or on-demand kernels.
   std::string kernel_directory;

@@ -56,7 +56,5 @@ KernelRequest kernel_request(const Scene& scene, bool minimal_loads = true);
 // Throws std::invalid_argument / KernelError for a scene or model that cannot be set up.
 RunResult simulate_modal(const Scene& scene, const SimulateOptions& options = {});
 
-// Names of the steppers simulate_modal accepts.
-bool is_modal_stepper(const std::string& name);
 
 }  // namespace flexkane

@@ -16,7 +16,7 @@ namespace {
 // elements, 0.25 ms); its default (40 elements, 1 ms) is itself 0.04 m off the converged path
 // in Problem 1 case 2, more than these models' errors. --quick: the default.
 Scene converged_fe(const PaperContext& ctx, Scene s) {
-  s.method = "fe";
+  s.method = Method::fe;
   if (!ctx.quick()) {
     s.fe.elements = 80;
     s.fe.time_step = 2.5e-4;

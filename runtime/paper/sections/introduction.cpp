@@ -15,7 +15,7 @@ void write_introduction(PaperContext& ctx) {
   doc.paragraph(std::string("Every number on this page was measured by `flexkane paper") + (ctx.quick() ? " --quick" : "") +
                 "` in the run that wrote it. Methods: the present method (Kane derivation of Seo & Yoo with " +
                 std::to_string(s.stretch) + " stretch + " + std::to_string(s.bending) +
-                " bending cantilever modes, generated kernels, GSL " + s.integrator.stepper +
+                " bending cantilever modes, generated kernels, GSL " + to_string(s.integrator.stepper) +
                 "), the classical linear method (u1 = s), and our nonlinear FE reference (planar ANCF cable elements, " +
                 fe_scheme + "). Lateral deflection is u2(L) in the left-end frame A (FE: (r(L) - r(0)) . a2(0)). The "
                 "runs' histories and summaries are in runs/, each figure's data in the CSV beside it.");

@@ -51,7 +51,7 @@ void write_stability_section(PaperContext& ctx) {
   for (const auto& sw : sweeps) {
     ctx.log(std::string("stability, ") + sw.caption + " ...");
     st::StabilitySpec spec = st::default_spec(sw.load);
-    spec.method = sw.method;
+    spec.method = choice_named<Method>(sw.method);
     spec.stretch = sw.stretch;
     spec.bending = sw.bending;
     spec.grid_load = spec.grid_eta = sw.grid;

@@ -53,7 +53,7 @@ const RunResult& PaperContext::run(const std::string& key, const Scene& s, const
   ++runs_started_;
   if (!options_.quiet) std::cerr << "flexkane paper: [" << runs_started_ << "] " << what << " ..." << std::flush;
   RunResult r;
-  if (s.method == "fe") {
+  if (s.method == Method::fe) {
 #ifdef FLEXKANE_HAVE_FE
     r = fe::simulate(s);
 #else
@@ -127,7 +127,7 @@ Scene problem1_scene(const PaperContext& ctx, int case_number) {
 Scene problem2_scene(const PaperContext& ctx) { return ctx.scene("problem2.toml"); }
 
 Scene with_method(Scene s, const std::string& method) {
-  s.method = method;
+  s.method = choice_named<Method>(method);
   return s;
 }
 

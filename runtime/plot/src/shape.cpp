@@ -22,7 +22,7 @@ ShapeHistory run_shape(const Scene& scene, const RunResult& run, int points, con
   for (int k = 0; k < points; ++k) shape.stations.push_back(L * k / (points - 1));
   const std::size_t t_col = run.history.column("t");
   for (const auto& row : run.history.rows) shape.times.push_back(row[t_col]);
-  if (scene.method == "fe") {
+  if (scene.method == Method::fe) {
 #ifdef FLEXKANE_HAVE_FE
     // The FE's own interpolation between its nodes (cubic Hermite in position and slope).
     const fe::Model model = fe::scene_model(scene);

@@ -91,8 +91,8 @@ nlohmann::json jnum(double v) { return std::isfinite(v) ? nlohmann::json(v) : nl
 double numj(const nlohmann::json& j) { return j.is_number() ? j.get<double>() : kNaN; }
 
 std::string method_label(const StabilitySpec& s) {
-  if (s.method == "fe") return "FE reference (" + std::to_string(s.fe.elements) + " elements)";
-  return s.method + " " + std::to_string(s.stretch) + "x" + std::to_string(s.bending);
+  if (s.method == Method::fe) return "FE reference (" + std::to_string(s.fe.elements) + " elements)";
+  return to_string(s.method) + " " + std::to_string(s.stretch) + "x" + std::to_string(s.bending);
 }
 
 std::string load_symbol(LoadKind k) {

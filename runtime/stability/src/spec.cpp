@@ -112,10 +112,7 @@ StabilitySpec default_spec(LoadKind kind) {
 }
 
 void validate(const StabilitySpec& s) {
-  if (s.method != "present" && s.method != "present-sym" && s.method != "classical" && s.method != "consistent" &&
-      s.method != "nonlinear" && s.method != "fe")
-    bad("--method", "'" + s.method + "'; expected present, present-sym, classical, consistent, nonlinear or fe");
-  if (s.method != "fe") {
+  if (s.method != Method::fe) {
     if (s.stretch < 0 || s.stretch > 40) bad("--stretch", "expected 0..40 stretch modes; got " + std::to_string(s.stretch));
     if (s.bending < 1 || s.bending > 40) bad("--bending", "expected 1..40 bending modes; got " + std::to_string(s.bending));
   }
@@ -180,7 +177,7 @@ Scene cell_scene(const StabilitySpec& spec, double eta, double load_bar) {
 nlohmann::json to_json(const StabilitySpec& s) {
   nlohmann::json j;
   j["load"] = to_string(s.load);
-  j["method"] = s.method;
+  j["method"] = to_string(s.method);
   j["stretch"] = s.stretch;
   j["bending"] = s.bending;
   j["beam"] = {{"rho", s.beam.rho}, {"EA", s.beam.EA}, {"EI", s.beam.EI}, {"L", s.beam.L}};
@@ -198,10 +195,10 @@ nlohmann::json to_json(const StabilitySpec& s) {
   j["settle"] = s.settle;
   j["samples_per_tstar"] = s.samples_per_tstar;
   const Integrator& i = s.integrator;
-  j["integrator"] = {{"stepper", i.stepper},         {"rtol", i.rtol},
+  j["integrator"] = {{"stepper", to_string(i.stepper)},         {"rtol", i.rtol},
                      {"atol", i.atol},               {"first_step", i.first_step},
                      {"step_floor", i.step_floor},   {"step_budget", i.step_budget},
-                     {"mass_solve", i.mass_solve},   {"rcond_floor", i.rcond_floor}};
+                     {"mass_solve", to_string(i.mass_solve)},   {"rcond_floor", i.rcond_floor}};
   const FeSettings& f = s.fe;
   j["fe"] = {{"scheme", f.scheme},
              {"elements", f.elements},
@@ -222,7 +219,7 @@ StabilitySpec spec_from_json(const nlohmann::json& j) {
   try {
     StabilitySpec s;
     s.load = parse_load_kind(j.at("load").get<std::string>());
-    s.method = j.at("method").get<std::string>();
+    s.method = choice_named<Method>(j.at("method").get<std::string>());
     s.stretch = j.at("stretch").get<int>();
     s.bending = j.at("bending").get<int>();
     const auto& b = j.at("beam");
@@ -244,13 +241,13 @@ StabilitySpec spec_from_json(const nlohmann::json& j) {
     s.settle = json_number(j, "settle");
     s.samples_per_tstar = json_number(j, "samples_per_tstar");
     const auto& i = j.at("integrator");
-    s.integrator.stepper = i.at("stepper").get<std::string>();
+    s.integrator.stepper = choice_named<Stepper>(i.at("stepper").get<std::string>());
     s.integrator.rtol = json_number(i, "rtol");
     s.integrator.atol = json_number(i, "atol");
     s.integrator.first_step = json_number(i, "first_step");
     s.integrator.step_floor = json_number(i, "step_floor");
     s.integrator.step_budget = i.at("step_budget").get<long>();
-    s.integrator.mass_solve = i.at("mass_solve").get<std::string>();
+    s.integrator.mass_solve = choice_named<MassSolve>(i.at("mass_solve").get<std::string>());
     s.integrator.rcond_floor = json_number(i, "rcond_floor");
     const auto& f = j.at("fe");
     s.fe.scheme = f.value("scheme", std::string("generalized-alpha"));

@@ -60,7 +60,7 @@ std::vector<SpinupCell> run_point(const SpinupPlaneSpec& spec, double omega, dou
   std::vector<SpinupCell> out;
 #ifdef FLEXKANE_STABILITY_HAVE_FE
   Scene f = s;
-  f.method = "fe";
+  f.method = Method::fe;
   const RunResult fe = fe::simulate(f);
   const std::vector<double> fe_tip = fe.history.rows.empty() ? std::vector<double>{} : column(fe, "tip_lateral");
 #endif
@@ -68,7 +68,7 @@ std::vector<SpinupCell> run_point(const SpinupPlaneSpec& spec, double omega, dou
   options.kernels = kernels;
   options.mass_health = false;
   for (const char* method : {"present", "classical"}) {
-    s.method = method;
+    s.method = choice_named<Method>(method);
     const RunResult r = simulate_modal(s, options);
     SpinupCell c = summarize(r, omega, duration);
 #ifdef FLEXKANE_STABILITY_HAVE_FE
@@ -108,7 +108,7 @@ std::vector<SpinupCell> run_spinup_plane(const SpinupPlaneSpec& spec, const Kern
   // Find the kernels once, before the threads (an on-demand build must not race).
   for (const char* method : {"present", "classical"}) {
     Scene s = spec.base;
-    s.method = method;
+    s.method = choice_named<Method>(method);
     s.loads.clear();
     (void)find_kernel(kernel_request(s, true), kernels);
   }

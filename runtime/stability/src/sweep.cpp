@@ -103,7 +103,7 @@ Cell run_cell(const StabilitySpec& spec, double eta, double load_bar, const Kern
     const Scene scene = cell_scene(spec, eta, load_bar);
     c.t_end = scene.output.t_end;
     RunResult r;
-    if (spec.method == "fe") {
+    if (spec.method == Method::fe) {
 #ifdef FLEXKANE_STABILITY_HAVE_FE
       r = fe::simulate(scene);
 #else
@@ -166,10 +166,10 @@ StabilityResult run_stability(const StabilitySpec& spec, const StabilityOptions&
                                 std::to_string(options.shards));
   if (options.threads < 0) throw std::invalid_argument("--threads: expected N >= 1");
 #ifndef FLEXKANE_STABILITY_HAVE_FE
-  if (spec.method == "fe") throw std::invalid_argument("--method fe: this build has no FE reference");
+  if (spec.method == Method::fe) throw std::invalid_argument("--method fe: this build has no FE reference");
 #endif
   // Find (or generate and compile) the kernels once, here, before any thread needs them.
-  if (spec.method != "fe") {
+  if (spec.method != Method::fe) {
     gsl_errors_off();
     find_kernel(kernel_request(cell_scene(spec, spec.eta_min, spec.load_max)), options.kernels);
   }
@@ -272,7 +272,7 @@ StabilityResult run_stability(const StabilitySpec& spec, const StabilityOptions&
 
 void add_mechanism(StabilityResult& result, const KernelOptions& kernels) {
   const StabilitySpec& spec = result.spec;
-  if (spec.method == "fe") return;  // constant mass matrix: nothing to show
+  if (spec.method == Method::fe) return;  // constant mass matrix: nothing to show
   // The row with a boundary nearest mid-eta (ties: the lower row).
   const double mid = 0.5 * (spec.eta_min + spec.eta_max);
   const BoundaryPoint* best = nullptr;

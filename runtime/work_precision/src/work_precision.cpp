@@ -165,7 +165,7 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
   fs::create_directories(out);
 
   Scene ref_scene = base;
-  ref_scene.method = "fe";
+  ref_scene.method = Method::fe;
   ref_scene.fe.elements = plan.reference_elements;
   ref_scene.fe.time_step = plan.reference_step;
   log("reference: FE, " + std::to_string(plan.reference_elements) + " elements, step " + num(plan.reference_step) + " s ...");
@@ -185,13 +185,13 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
   };
   auto modal = [&](const std::string& method, int ns, int nb, const char* stepper, double rtol, const std::string& treatment) {
     Scene s = base;
-    s.method = method;
+    s.method = choice_named<Method>(method);
     s.stretch = ns;
     s.bending = nb;
-    s.integrator.stepper = stepper;
+    s.integrator.stepper = choice_named<Stepper>(stepper);
     s.integrator.rtol = rtol;
     s.integrator.atol = rtol * 1e-2;
-    s.stretch_treatment = treatment;
+    s.stretch_treatment = choice_named<StretchTreatment>(treatment);
     SimulateOptions o;
     o.kernels = kernels;
     o.mass_health = false;
@@ -225,7 +225,7 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
         const bool energy_momentum = std::string(scheme) == "energy-momentum";
         if (energy_momentum && h < plan.energy_momentum_min_step) continue;
         Scene s = base;
-        s.method = "fe";
+        s.method = Method::fe;
         s.fe.elements = e;
         s.fe.time_step = h;
         s.fe.scheme = scheme;

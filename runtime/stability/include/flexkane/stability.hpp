@@ -42,7 +42,7 @@ LoadKind parse_load_kind(const std::string& name);  // "torque" | "axial" | "lat
 
 struct StabilitySpec {
   LoadKind load = LoadKind::torque;
-  std::string method = "present";  // present | present-sym | classical | fe
+  Method method = Method::present;
   int stretch = 2, bending = 3;     // modal methods
   Beam beam;                        // default_spec: Problem 2 (rho 1, EA 1e4, EI 500, L 10; alpha^2 = 2000)
   double location = 0;              // delta = d / L of the load point (0 = left end, paper Fig. 2b)
