@@ -11,7 +11,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-extern char** environ;
+#include "cli_process.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -28,32 +29,7 @@ fs::path scratch(const std::string& name) {
 
 // Starts flexkane with argv (no shell), stderr to a file; returns the pid.
 pid_t start(const std::vector<std::string>& args, const fs::path& err, const std::vector<std::string>& extra_env = {}) {
-  std::vector<std::string> all{kExe};
-  all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  // The extra variables replace any of the same name (getenv finds the first one).
-  std::vector<std::string> envs;
-  for (char** e = environ; *e; ++e) {
-    const std::string kv(*e);
-    const std::string name = kv.substr(0, kv.find('='));
-    bool replaced = false;
-    for (const auto& x : extra_env) replaced = replaced || x.substr(0, x.find('=')) == name;
-    if (!replaced) envs.push_back(kv);
-  }
-  envs.insert(envs.end(), extra_env.begin(), extra_env.end());
-  std::vector<char*> envp;
-  for (auto& e : envs) envp.push_back(e.data());
-  envp.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
-  pid_t pid = -1;
-  posix_spawn(&pid, kExe.c_str(), &fa, nullptr, argv.data(), envp.data());
-  posix_spawn_file_actions_destroy(&fa);
-  return pid;
+  return flexkane::test::start_process(kExe, args, err, extra_env);
 }
 
 int wait_for(pid_t pid) {
@@ -74,12 +50,7 @@ int run(const std::vector<std::string>& args, std::string* err_text = nullptr, c
   return rc;
 }
 
-std::string read(const fs::path& p) {
-  std::ifstream f(p);
-  std::ostringstream o;
-  o << f.rdbuf();
-  return o.str();
-}
+std::string read(const fs::path& p) { return flexkane::test::read_text(p); }
 
 TEST(Cli, SimulateWritesHistoryAndSummary) {
   const fs::path out = scratch("p2");
