@@ -49,6 +49,16 @@ double max_difference(const RunResult& a, const RunResult& b, const std::string&
   return d;
 }
 
+// The largest |W - (K + U - K0 - U0)| over the samples (the drive's work against the change of
+// energy), and the final work W, J.
+std::pair<double, double> energy_residual(const RunResult& r) {
+  const auto W = column(r, "drive_work");
+  const auto K = column(r, "kinetic_energy"), U = column(r, "strain_energy");
+  double worst = 0;
+  for (std::size_t i = 0; i < W.size(); ++i) worst = std::max(worst, std::abs(W[i] - (K[i] + U[i] - K[0] - U[0])));
+  return {worst, W.back()};
+}
+
 void print_summary(const char* what, const RunResult& r) {
   std::printf("%s: ok %d (%s) t %.3f s, steps %ld, peak tip %.5f m, peak drive torque %.3f N m, cpu %.3f s\n",
               what, r.ok, r.reason.c_str(), r.t_reached, r.steps, max_abs(column(r, "tip_lateral")),
@@ -106,13 +116,7 @@ TEST(Spinup, Kane1987ClassicalDivergesPresentAgreesWithTheFe) {
 // rad/s. Halving the spin divides the residual by 12 (the square of the deformation, ~1.9x, times
 // Omega^2, 4x); a first-order error would fall 8x.
 TEST(Spinup, DriveWorkIsTheChangeOfEnergy) {
-  auto residual = [](const RunResult& r) {
-    const auto W = column(r, "drive_work");
-    const auto K = column(r, "kinetic_energy"), U = column(r, "strain_energy");
-    double worst = 0;
-    for (std::size_t i = 0; i < W.size(); ++i) worst = std::max(worst, std::abs(W[i] - (K[i] + U[i] - K[0] - U[0])));
-    return std::make_pair(worst, W.back());
-  };
+  const auto residual = energy_residual;
   Scene s = scene("spinup_kane1987.toml");
   const RunResult fast = flexkane::simulate_modal(s);
   ASSERT_TRUE(fast.ok) << fast.reason;
@@ -130,6 +134,41 @@ TEST(Spinup, DriveWorkIsTheChangeOfEnergy) {
   EXPECT_LT(r_fe, 1e-8 * w_fe);
   EXPECT_LT(r_fast, 5e-4 * w_fast);
   EXPECT_GT(r_fast / r_slow, 10.0);
+}
+
+// The field models (docs/field_models.md) under the same spin-up: PrescribedSystem takes their
+// kernels as they are (M_ee(q) factorized at every evaluation). Their tip deflection against the
+// FE, their drive torque, and the energy balance: their rigid rows are not truncated in the
+// elastic coordinates (the field models' equations are not series in them), so the drive's work
+// is the change of energy to the integration's accuracy. Measured (2x3, FE 10 elements, 5 ms):
+// tip off the FE by 0.91 mm (consistent) and 0.20 mm (nonlinear; present 0.65 mm), drive torque
+// by 0.18 and 0.14 N m of 321, energy balance 2.1e-10 J and 7.8e-9 J of 7205 J (present: 1.7 J).
+TEST(Spinup, FieldModelsOnKane1987AgreeWithTheFeAndBalanceEnergy) {
+  Scene s = scene("spinup_kane1987.toml");
+  const RunResult fe = fe_run(s);
+  ASSERT_TRUE(fe.ok) << fe.reason;
+  const RunResult present = flexkane::simulate_modal(s);
+  ASSERT_TRUE(present.ok) << present.reason;
+  const double d_present = max_difference(present, fe, "tip_lateral");
+  for (const flexkane::Method method : {flexkane::Method::consistent, flexkane::Method::nonlinear}) {
+    s.method = method;
+    const RunResult r = flexkane::simulate_modal(s);
+    print_summary(flexkane::to_string(method).c_str(), r);
+    ASSERT_TRUE(r.ok) << r.reason;
+    EXPECT_EQ(r.extra["motion"], "prescribed");
+    const double d_tip = max_difference(r, fe, "tip_lateral");
+    const double d_torque = max_difference(r, fe, "drive_torque");
+    const auto [residual, work] = energy_residual(r);
+    std::printf("%s - fe: tip %.5f m (present %.5f m), drive torque %.4f N m; energy %.4g J of %.1f J\n",
+                flexkane::to_string(method).c_str(), d_tip, d_present, d_torque, residual, work);
+    EXPECT_NEAR(max_abs(column(r, "tip_lateral")), 0.574, 0.01);
+    EXPECT_LT(d_tip, method == flexkane::Method::nonlinear ? 6e-4 : 2e-3);
+    if (method == flexkane::Method::nonlinear) {
+      EXPECT_LT(d_tip, d_present) << "the exact law comes closer";
+    }
+    EXPECT_LT(d_torque, 0.6);
+    EXPECT_LT(residual, 1e-10 * work);
+  }
 }
 
 // A steady spin on a hub (scenes/spin_hub_steady.toml: 4 rad/s reached in 10 s, r = 2 m): nudged at

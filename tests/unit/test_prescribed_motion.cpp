@@ -133,7 +133,8 @@ TEST(PrescribedMotion, KinematicsOfTheDrive) {
 TEST(PrescribedMotion, ElasticRowsHoldAndRigidRowsAreTheDrive) {
   std::mt19937 rng(16);
   std::uniform_real_distribution<double> U(-1, 1);
-  for (const char* model : {"present_2x3", "present_sym_2x3", "classical_2x3", "present_3x5"}) {
+  for (const char* model :
+       {"present_2x3", "present_sym_2x3", "classical_2x3", "present_3x5", "consistent_2x3", "nonlinear_2x3"}) {
     const fk_model_info* info = flexkane::find_shipped_kernel(model);
     ASSERT_NE(info, nullptr) << model;
     Scene s = spinning(1.5, spin_up(6.0, 15.0));
@@ -215,8 +216,11 @@ TEST(PrescribedMotion, RigidRowsAtRestAreTheRigidBody) {
 const double kDelta[3] = {0, 1, 5}, kGamma[3] = {2, 10, 50};
 const double kTable2[3][3] = {{3.6196, 4.9700, 7.3337}, {4.3978, 13.0482, 41.2275}, {6.6430, 27.2660, 74.0031}};
 
-// The eigenvalues of the Jacobian of the prescribed system's elastic rows at a steady spin (the
-// present method is linear in the elastic state there): +-i omega.
+// The eigenvalues of the Jacobian of the prescribed system's elastic rows at a steady spin, about
+// its equilibrium (the beam stretched by the centrifugal load, at rest in A): +-i omega. The
+// present and classical methods are linear in the elastic state, so their Jacobian is the same
+// everywhere; the field models (consistent, nonlinear) are not, and are linearized where the
+// spinning beam rests (found by Newton's method on qddot(q, 0) = 0).
 Eigen::VectorXcd spectrum(const fk_model_info& info, double delta, double gamma) {
   TimeHistory steady;
   steady.kind = TimeHistory::Kind::constant;
@@ -226,19 +230,34 @@ Eigen::VectorXcd spectrum(const fk_model_info& info, double delta, double gamma)
   s.initial = {};
   flexkane::ModalSystem full(info, s);
   flexkane::PrescribedSystem sys(full, s);
-  const int N = 2 * sys.elastic();
+  const int m = sys.elastic(), N = 2 * m;
   std::vector<double> y(sys.dimension(), 0.0), yp, ym, fp(sys.dimension()), fm(sys.dimension());
-  Eigen::MatrixXd A(N, N);
-  for (int k = 0; k < N; ++k) {
-    yp = ym = y;
-    const double h = 1e-4;
-    yp[k] += h;
-    ym[k] -= h;
-    EXPECT_EQ(sys.rhs(0.5, yp.data(), fp.data()), 0);
-    EXPECT_EQ(sys.rhs(0.5, ym.data(), fm.data()), 0);
-    for (int r = 0; r < N; ++r) A(r, k) = (fp[r] - fm[r]) / (2 * h);
+  auto jacobian = [&](int columns, double h) {
+    Eigen::MatrixXd A(N, columns);
+    for (int k = 0; k < columns; ++k) {
+      yp = ym = y;
+      yp[k] += h;
+      ym[k] -= h;
+      EXPECT_EQ(sys.rhs(0.5, yp.data(), fp.data()), 0) << sys.failure().reason;
+      EXPECT_EQ(sys.rhs(0.5, ym.data(), fm.data()), 0) << sys.failure().reason;
+      for (int r = 0; r < N; ++r) A(r, k) = (fp[r] - fm[r]) / (2 * h);
+    }
+    return A;
+  };
+  if (flexkane::is_field_variant(flexkane::parse_variant(info.variant))) {
+    for (int iteration = 0; iteration < 20; ++iteration) {
+      EXPECT_EQ(sys.rhs(0.5, y.data(), fp.data()), 0);
+      const Eigen::VectorXd residual = Eigen::Map<Eigen::VectorXd>(fp.data() + m, m);
+      if (residual.norm() < 1e-12 * (1 + gamma * gamma)) break;
+      const Eigen::MatrixXd K = jacobian(m, 1e-7).bottomRows(m);
+      const Eigen::VectorXd step = K.partialPivLu().solve(residual);
+      for (int i = 0; i < m; ++i) y[i] -= step[i];
+    }
+    EXPECT_EQ(sys.rhs(0.5, y.data(), fp.data()), 0);
+    EXPECT_LT(Eigen::Map<Eigen::VectorXd>(fp.data() + m, m).norm(), 1e-9 * (1 + gamma * gamma))
+        << info.model << ": no equilibrium at gamma " << gamma;
   }
-  return Eigen::EigenSolver<Eigen::MatrixXd>(A).eigenvalues();
+  return Eigen::EigenSolver<Eigen::MatrixXd>(jacobian(N, 1e-4)).eigenvalues();
 }
 
 struct Mode {
@@ -278,6 +297,41 @@ TEST(PrescribedMotion, ChordwiseFrequenciesAgainstChungAndYooTable2) {
       else
         EXPECT_LT(c.growth, 1e-8 * ref);
     }
+}
+
+// The field models under the same steady spin, linearized about the stretched beam at rest, against
+// the same table and beside present's with the same modes. The table is a small-strain model
+// (linearized about the undeformed beam); the field models keep the geometry of the stretched beam,
+// so they depart from it by the order of the steady strain at the root, eps = gamma^2 (delta +
+// 1/2) / alpha^2 (4e-4 at gamma 2, delta 0; 0.11 at gamma 10, delta 5), from below. Measured, 3x5
+// (consistent and nonlinear alike to 3e-3 up to gamma 10): f / present - 1 = -0.30 eps to -0.66 eps;
+// against the table -2.8e-4 (gamma 2, delta 0) to -3.1e-2 (gamma 10, delta 5, eps = 0.11). At gamma
+// 50 (eps = 0.26 to 2.8) nonlinear stays neutrally stable (8.349, 33.83, 50.41 against 7.334,
+// 41.23, 74.00); consistent, whose energy is a degree-4 expansion, has a real positive eigenvalue
+// there (its equilibrium is out of its domain) and is not checked.
+TEST(PrescribedMotion, FieldModelsChordwiseFrequenciesAgainstChungAndYooTable2) {
+  const fk_model_info* present = flexkane::find_shipped_kernel("present_3x5");
+  ASSERT_NE(present, nullptr);
+  for (const char* model : {"consistent_3x5", "nonlinear_3x5"}) {
+    const fk_model_info* info = flexkane::find_shipped_kernel(model);
+    ASSERT_NE(info, nullptr) << model;
+    const bool exact = std::string(model) == "nonlinear_3x5";
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        const double ref = kTable2[i][j];
+        const double eps = kGamma[j] * kGamma[j] * (kDelta[i] + 0.5) / (70.0 * 70.0);
+        if (kGamma[j] > 20 && !exact) continue;
+        const Mode f = first_mode(spectrum(*info, kDelta[i], kGamma[j]));
+        const Mode p = first_mode(spectrum(*present, kDelta[i], kGamma[j]));
+        std::printf("%s delta %g gamma %g (eps %.3g): %.5f, present %.5f, table %.4f: %+.2e of the table, %+.2f eps of present\n",
+                    model, kDelta[i], kGamma[j], eps, f.omega, p.omega, ref, f.omega / ref - 1, (f.omega / p.omega - 1) / eps);
+        EXPECT_LT(f.growth, 1e-6 * ref) << model << ": a steady spin is neutrally stable";
+        if (kGamma[j] > 20) continue;
+        EXPECT_LT(f.omega, p.omega) << model << ": the stretched beam is softer than the small-strain model";
+        EXPECT_LT(p.omega - f.omega, eps * p.omega) << model << " delta " << kDelta[i] << " gamma " << kGamma[j];
+        EXPECT_NEAR(f.omega / ref, 1.0, 3.5e-3 + eps) << model << " delta " << kDelta[i] << " gamma " << kGamma[j];
+      }
+  }
 }
 
 TEST(PrescribedMotion, ChordwiseFrequenciesAtHighSpinOnDemand) {
