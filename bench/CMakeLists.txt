@@ -34,6 +34,43 @@ if(FLEXKANE_WITH_GENERATOR)
                                                     FLEXKANE_CXX_COMPILER="${CMAKE_CXX_COMPILER}")
 endif()
 
+# Prescribed motion (docs/prescribed_motion.md): the runtime's partition of the free model's
+# kernels against kernels derived with the motion substituted (prescribed_reduced_gen), present
+# 2x3, 3x5 (shipped) and 6x10 (made here by flexkane-gen, with the same flags as the bench).
+if(TARGET flexkane_generator AND TARGET flexkane-gen)
+  add_executable(prescribed_reduced_gen prescribed_reduced_gen.cpp)
+  target_link_libraries(prescribed_reduced_gen PRIVATE flexkane_generator flexkane_warnings)
+  set(_fk_prescribed_dir ${CMAKE_CURRENT_BINARY_DIR}/prescribed)
+  set(_fk_prescribed_sources)
+  foreach(_fk_set "2;3;all;present_2x3" "3;5;all;present_3x5" "6;10;none;present_6x10_free")
+    list(GET _fk_set 0 _fk_s)
+    list(GET _fk_set 1 _fk_b)
+    list(GET _fk_set 2 _fk_loads)
+    list(GET _fk_set 3 _fk_name)
+    add_custom_command(
+      OUTPUT ${_fk_prescribed_dir}/reduced_${_fk_name}.cpp
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${_fk_prescribed_dir}
+      COMMAND prescribed_reduced_gen present ${_fk_s} ${_fk_b} ${_fk_loads} ${_fk_prescribed_dir}/reduced_${_fk_name}.cpp
+      DEPENDS prescribed_reduced_gen
+      COMMENT "Deriving the prescribed-motion reduction of present ${_fk_s}x${_fk_b}"
+      VERBATIM)
+    list(APPEND _fk_prescribed_sources ${_fk_prescribed_dir}/reduced_${_fk_name}.cpp)
+  endforeach()
+  set_source_files_properties(${_fk_prescribed_sources} PROPERTIES HEADER_FILE_ONLY ON)
+  add_custom_command(
+    OUTPUT ${_fk_prescribed_dir}/fk_present_6x10_free.cpp
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${_fk_prescribed_dir}
+    COMMAND flexkane-gen --variant present --stretch 6 --bending 10 --loads none --out ${_fk_prescribed_dir} --quiet
+    DEPENDS flexkane-gen
+    COMMENT "Generating present 6x10 for bench_prescribed"
+    VERBATIM)
+  add_executable(bench_prescribed bench_prescribed.cpp ${_fk_prescribed_dir}/fk_present_6x10_free.cpp
+                                  ${_fk_prescribed_sources})
+  target_include_directories(bench_prescribed PRIVATE ${_fk_prescribed_dir})
+  target_link_libraries(bench_prescribed PRIVATE flexkane_runtime benchmark::benchmark flexkane_warnings)
+  target_compile_definitions(bench_prescribed PRIVATE FLEXKANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fe/CMakeLists.txt)
   add_subdirectory(fe)
 endif()
@@ -50,4 +87,11 @@ if(FLEXKANE_BUILD_TESTS)
     LABELS integration
     ENVIRONMENT FLEXKANE_BENCH_ON_DEMAND=0
     PASS_REGULAR_EXPRESSION "generated:structured[ ,]+5[ ,].*generic:lu[ ,]+5[ ,]")
+endif()
+
+# The paper report's spin-up plane alone, full resolution (docs/prescribed_motion.md).
+if(TARGET flexkane_stability)
+  add_executable(spinup_plane_run spinup_plane_run.cpp)
+  target_link_libraries(spinup_plane_run PRIVATE flexkane_stability flexkane_warnings)
+  target_compile_definitions(spinup_plane_run PRIVATE FLEXKANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

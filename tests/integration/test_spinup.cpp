@@ -55,7 +55,8 @@ std::pair<double, double> energy_residual(const RunResult& r) {
   const auto W = column(r, "drive_work");
   const auto K = column(r, "kinetic_energy"), U = column(r, "strain_energy");
   double worst = 0;
-  for (std::size_t i = 0; i < W.size(); ++i) worst = std::max(worst, std::abs(W[i] - (K[i] + U[i] - K[0] - U[0])));
+  for (std::size_t i = 0; i < W.size(); ++i)
+    worst = std::max(worst, std::abs(W[i] - (K[i] + U[i] - K[0] - U[0])));
   return {worst, W.back()};
 }
 

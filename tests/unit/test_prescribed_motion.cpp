@@ -133,8 +133,8 @@ TEST(PrescribedMotion, KinematicsOfTheDrive) {
 TEST(PrescribedMotion, ElasticRowsHoldAndRigidRowsAreTheDrive) {
   std::mt19937 rng(16);
   std::uniform_real_distribution<double> U(-1, 1);
-  for (const char* model :
-       {"present_2x3", "present_sym_2x3", "classical_2x3", "present_3x5", "consistent_2x3", "nonlinear_2x3"}) {
+  for (const char* model : {"present_2x3", "present_sym_2x3", "classical_2x3", "present_3x5",
+                            "consistent_2x3", "nonlinear_2x3"}) {
     const fk_model_info* info = flexkane::find_shipped_kernel(model);
     ASSERT_NE(info, nullptr) << model;
     Scene s = spinning(1.5, spin_up(6.0, 15.0));
@@ -323,13 +323,18 @@ TEST(PrescribedMotion, FieldModelsChordwiseFrequenciesAgainstChungAndYooTable2) 
         if (kGamma[j] > 20 && !exact) continue;
         const Mode f = first_mode(spectrum(*info, kDelta[i], kGamma[j]));
         const Mode p = first_mode(spectrum(*present, kDelta[i], kGamma[j]));
-        std::printf("%s delta %g gamma %g (eps %.3g): %.5f, present %.5f, table %.4f: %+.2e of the table, %+.2f eps of present\n",
-                    model, kDelta[i], kGamma[j], eps, f.omega, p.omega, ref, f.omega / ref - 1, (f.omega / p.omega - 1) / eps);
+        std::printf(
+            "%s delta %g gamma %g (eps %.3g): %.5f, present %.5f, table %.4f: %+.2e of the table, %+.2f eps "
+            "of present\n",
+            model, kDelta[i], kGamma[j], eps, f.omega, p.omega, ref, f.omega / ref - 1,
+            (f.omega / p.omega - 1) / eps);
         EXPECT_LT(f.growth, 1e-6 * ref) << model << ": a steady spin is neutrally stable";
         if (kGamma[j] > 20) continue;
         EXPECT_LT(f.omega, p.omega) << model << ": the stretched beam is softer than the small-strain model";
-        EXPECT_LT(p.omega - f.omega, eps * p.omega) << model << " delta " << kDelta[i] << " gamma " << kGamma[j];
-        EXPECT_NEAR(f.omega / ref, 1.0, 3.5e-3 + eps) << model << " delta " << kDelta[i] << " gamma " << kGamma[j];
+        EXPECT_LT(p.omega - f.omega, eps * p.omega)
+            << model << " delta " << kDelta[i] << " gamma " << kGamma[j];
+        EXPECT_NEAR(f.omega / ref, 1.0, 3.5e-3 + eps)
+            << model << " delta " << kDelta[i] << " gamma " << kGamma[j];
       }
   }
 }
