@@ -132,31 +132,55 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
   const Eigen::MatrixXd M0inv = lu0.inverse();
   det_M0inv_ = M0inv.determinant();  // det M/det M0 = det M * this (mass_health)
   if (solve_ == MassSolve::structured) {
-    // Z_k = M0^-1 (C(e_k) - C0) for each elastic coordinate; the rigid coordinates x*, y*,
-    // theta do not enter M. Linearity is what the truncation promises: check it here.
-    const int ne = n - 3;
-    Zk_.assign(static_cast<std::size_t>(ne * n * 3), 0.0);
-    std::vector<double> e(n, 0.0);
-    Eigen::MatrixXd Ck = Eigen::MatrixXd::Zero(n, 3), C2 = Eigen::MatrixXd::Zero(n, 3);
-    for (int k = 0; k < ne; ++k) {
-      e.assign(n, 0.0);
-      e[k] = 1.0;
-      Ck.setZero();
-      check_kernel_status(info, FK_KERNEL_mass_rigid_columns, info.mass_rigid_columns(e.data(), c_.data(), Ck.data()));
-      const Eigen::MatrixXd Z = M0inv * (Ck - C0);
-      std::copy(Z.data(), Z.data() + n * 3, Zk_.begin() + static_cast<long>(k) * n * 3);
-      e[k] = 2.0;
-      C2.setZero();
-      check_kernel_status(info, FK_KERNEL_mass_rigid_columns, info.mass_rigid_columns(e.data(), c_.data(), C2.data()));
-      if ((C2 - C0 - 2.0 * (Ck - C0)).norm() > 1e-9 * (1.0 + C2.norm()))
-        throw std::invalid_argument(std::string("the rigid columns of M are not linear in q for model ") +
-                                    info.model + "; use mass_solve = lu");
+    // The rigid columns at rest, and M0^-1 as dense blocks of the coupled coordinates: M0 is
+    // block diagonal up to a permutation (present, classical: {q1, v1} and {q2, v2, w3}), so
+    // is its inverse, and a product with it costs the blocks' sizes squared, not n^2.
+    C0_.assign(C0.data(), C0.data() + n * 3);
+    C_.assign(static_cast<std::size_t>(n * 3), 0.0);  // the kernel writes its pattern only
+    dC_.assign(static_cast<std::size_t>(n * 3), 0.0);
+    std::vector<int> component(static_cast<std::size_t>(n), -1);
+    int n_blocks = 0;
+    for (int start = 0; start < n; ++start) {
+      if (component[start] >= 0) continue;
+      std::vector<int> stack{start};
+      component[start] = n_blocks;
+      while (!stack.empty()) {
+        const int r = stack.back();
+        stack.pop_back();
+        for (int s2 = 0; s2 < n; ++s2)
+          if (component[s2] < 0 && (M0(r, s2) != 0 || M0(s2, r) != 0)) {
+            component[s2] = n_blocks;
+            stack.push_back(s2);
+          }
+      }
+      ++n_blocks;
     }
-    M0inv_rows_.resize(static_cast<std::size_t>(n * n));
-    for (int r = 0; r < n; ++r)
-      for (int s2 = 0; s2 < n; ++s2) M0inv_rows_[r * n + s2] = M0inv(r, s2);
-    Z_flat_.assign(static_cast<std::size_t>(n * 3), 0.0);
-    y_flat_.assign(static_cast<std::size_t>(n), 0.0);
+    block_order_.clear();
+    block_starts_.assign(1, 0);
+    for (int b = 0; b < n_blocks; ++b) {
+      for (int r = 0; r < n; ++r)
+        if (component[r] == b) block_order_.push_back(r);
+      block_starts_.push_back(static_cast<int>(block_order_.size()));
+    }
+    block_inverses_.clear();
+    Eigen::MatrixXd M0inv_blocks = Eigen::MatrixXd::Zero(n, n);
+    for (int b = 0; b < n_blocks; ++b) {
+      const int first = block_starts_[b], size = block_starts_[b + 1] - first;
+      Eigen::MatrixXd block(size, size);
+      for (int i = 0; i < size; ++i)
+        for (int j = 0; j < size; ++j) block(i, j) = M0(block_order_[first + i], block_order_[first + j]);
+      const Eigen::MatrixXd inverse = block.partialPivLu().inverse();
+      for (int i = 0; i < size; ++i)
+        for (int j = 0; j < size; ++j) {
+          block_inverses_.push_back(inverse(i, j));  // row-major
+          M0inv_blocks(block_order_[first + i], block_order_[first + j]) = inverse(i, j);
+        }
+    }
+    // E^T M0^-1: the rows of the rigid accelerations, row-major 3 x n.
+    rigid_rows_.resize(static_cast<std::size_t>(3 * n));
+    for (int a = 0; a < 3; ++a)
+      for (int s2 = 0; s2 < n; ++s2) rigid_rows_[a * n + s2] = M0inv_blocks(n - 3 + a, s2);
+    g_ordered_.assign(static_cast<std::size_t>(n), 0.0);
   }
   // Factorize once here so the factorizations own their storage before the hot path.
   lu_.compute(M0);
@@ -191,29 +215,37 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
 
   switch (solve_) {
     case MassSolve::structured: {
-      // M = M0 + dC E^T with dC = C(q) - C0 and E^T picking the rigid accelerations:
-      // M^-1 f = y - Z K^-1 y_r,  y = M0^-1 f,  Z = M0^-1 dC = sum_k q_k Z_k,  K = I + E^T Z
-      // (Woodbury), and det M / det M0 = det K (matrix determinant lemma): it must stay > 0.
-      double* Z = Z_flat_.data();
-      double* yv = y_flat_.data();
-      const int ne = n - 3, n3 = 3 * n;
-      std::fill(Z, Z + n3, 0.0);
-      for (int k = 0; k < ne; ++k) {
-        const double qk = q[k];
-        const double* Zk = Zk_.data() + static_cast<std::size_t>(k) * n3;
-        for (int i = 0; i < n3; ++i) Z[i] += qk * Zk[i];
-      }
-      const double* Mi = M0inv_rows_.data();
+      // M = M0 + dC E^T with dC = C(q) - C0 and E^T picking the rigid accelerations a.
+      // Woodbury: a = K^-1 E^T M0^-1 f with K = I + E^T M0^-1 dC (3 x 3), then
+      // udot = M0^-1 (f - dC a); and det M / det M0 = det K (matrix determinant lemma): it must
+      // stay > 0. The generated rigid columns carry the structure of C(q) (each entry sums
+      // only the coordinates it contains), so nothing here is n x (n - 3) x 3.
+      if (const int s = info_.mass_rigid_columns(q, c_.data(), C_.data()); s != FK_OK)
+        return kernel_failed(FK_KERNEL_mass_rigid_columns, s, t);
+      const int n3 = 3 * n;
+      double* dC = dC_.data();
+      for (int i = 0; i < n3; ++i) dC[i] = C_[i] - C0_[i];
       const double* fv = f_.data();
-      for (int r = 0; r < n; ++r) {
-        double sum = 0;
-        for (int s2 = 0; s2 < n; ++s2) sum += Mi[r * n + s2] * fv[s2];
-        yv[r] = sum;
+      const double* G = rigid_rows_.data();
+      double y[3], K[3][3];
+      for (int a = 0; a < 3; ++a) {
+        const double* Ga = G + a * n;
+        double ya = 0, ka0 = 0, ka1 = 0, ka2 = 0;
+        for (int s2 = 0; s2 < n; ++s2) {
+          ya += Ga[s2] * fv[s2];
+          ka0 += Ga[s2] * dC[s2];
+          ka1 += Ga[s2] * dC[n + s2];
+          ka2 += Ga[s2] * dC[2 * n + s2];
+        }
+        y[a] = ya;
+        K[a][0] = ka0 + (a == 0);
+        K[a][1] = ka1 + (a == 1);
+        K[a][2] = ka2 + (a == 2);
       }
-      // K = I + E^T Z (3 x 3, column-major like Z), its determinant and adjugate.
-      const double k00 = 1 + Z[n - 3], k10 = Z[n - 2], k20 = Z[n - 1];
-      const double k01 = Z[2 * n - 3], k11 = 1 + Z[2 * n - 2], k21 = Z[2 * n - 1];
-      const double k02 = Z[3 * n - 3], k12 = Z[3 * n - 2], k22 = 1 + Z[3 * n - 1];
+      // det K and the adjugate.
+      const double k00 = K[0][0], k01 = K[0][1], k02 = K[0][2];
+      const double k10 = K[1][0], k11 = K[1][1], k12 = K[1][2];
+      const double k20 = K[2][0], k21 = K[2][1], k22 = K[2][2];
       const double a00 = k11 * k22 - k12 * k21, a01 = k02 * k21 - k01 * k22, a02 = k01 * k12 - k02 * k11;
       const double a10 = k12 * k20 - k10 * k22, a11 = k00 * k22 - k02 * k20, a12 = k02 * k10 - k00 * k12;
       const double a20 = k10 * k21 - k11 * k20, a21 = k01 * k20 - k00 * k21, a22 = k00 * k11 - k01 * k10;
@@ -222,11 +254,26 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
         return fail(
             "singular_mass",
             "det M(q) changed sign from its value at q = 0 (det M/det M0 = " + std::to_string(det) + ")", t);
-      const double y0 = yv[n - 3], y1 = yv[n - 2], y2 = yv[n - 1];
-      const double w0 = (a00 * y0 + a01 * y1 + a02 * y2) / det;
-      const double w1 = (a10 * y0 + a11 * y1 + a12 * y2) / det;
-      const double w2 = (a20 * y0 + a21 * y1 + a22 * y2) / det;
-      for (int r = 0; r < n; ++r) udot[r] = yv[r] - Z[r] * w0 - Z[n + r] * w1 - Z[2 * n + r] * w2;
+      const double w0 = (a00 * y[0] + a01 * y[1] + a02 * y[2]) / det;
+      const double w1 = (a10 * y[0] + a11 * y[1] + a12 * y[2]) / det;
+      const double w2 = (a20 * y[0] + a21 * y[1] + a22 * y[2]) / det;
+      // udot = M0^-1 (f - dC a), block by block in block_order_.
+      double* g = g_ordered_.data();
+      const int* order = block_order_.data();
+      for (int i = 0; i < n; ++i) {
+        const int r = order[i];
+        g[i] = fv[r] - dC[r] * w0 - dC[n + r] * w1 - dC[2 * n + r] * w2;
+      }
+      const double* B = block_inverses_.data();
+      for (std::size_t b = 0; b + 1 < block_starts_.size(); ++b) {
+        const int first = block_starts_[b], size = block_starts_[b + 1] - first;
+        const double* gb = g + first;
+        for (int i = 0; i < size; ++i, B += size) {
+          double sum = 0;
+          for (int j = 0; j < size; ++j) sum += B[j] * gb[j];
+          udot[order[first + i]] = sum;
+        }
+      }
       break;
     }
     case MassSolve::lu: {

@@ -119,12 +119,14 @@ class ModalSystem final : public OdeSystem {
   double det0_sign_ = 1, det_M0inv_ = 1;
   mutable Eigen::MatrixXd J_, D_, Jk_, dfdu_;
   std::vector<double> work_dy_, work_fp_, work_fm_;
-  // Structured solve: C(q) - C0 = sum_k q_k (C(e_k) - C0) (M1 is linear in q, the first-order
-  // truncation), so Z = M0^-1 (C(q) - C0) = sum_k q_k Z_k with Z_k precomputed; plain loops
-  // over all three columns (skipping the exact-zero ones measured more instructions at 2x3).
-  std::vector<double> Zk_;          // [k][r + n j], k over the elastic coordinates
-  std::vector<double> M0inv_rows_;  // M0^-1, row-major n x n
-  std::vector<double> Z_flat_, y_flat_;
+  // Structured solve (rhs): the rigid columns C(q) from their kernel, those at rest (C0, n x 3
+  // column-major like C_), E^T M0^-1 and M0^-1 as the dense inverses of M0's decoupled blocks.
+  std::vector<double> C0_, C_, dC_;
+  std::vector<double> rigid_rows_;      // E^T M0^-1, row-major 3 x n
+  std::vector<int> block_order_;        // the coordinates block by block
+  std::vector<int> block_starts_;       // block b is block_order_[starts[b], starts[b + 1])
+  std::vector<double> block_inverses_;  // each block's inverse, row-major, one after another
+  std::vector<double> g_ordered_;       // f - dC a in block_order_
 };
 
 // The stretch modes treated quasi-statically (condensed): q1dot = q1ddot = 0 and q1 follows
