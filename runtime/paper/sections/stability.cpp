@@ -1,6 +1,8 @@
 // Stability diagrams (paper Figs. 11-13): where each method fails, over (load maximum, eta).
 #ifdef FLEXKANE_HAVE_STABILITY
 #include <cmath>
+#include <map>
+#include <string>
 
 #include "flexkane/stability.hpp"
 #include "section.hpp"
@@ -43,10 +45,13 @@ void write_stability_section(PaperContext& ctx) {
       {st::LoadKind::lateral, "present", 2, 3, g, "fig13_lateral", "Fig. 13: lateral force R2bar_max against eta, present 2x3"},
       {st::LoadKind::torque, "present", 3, 5, g2, "fig11_torque_present_3x5", "Torque plane, present 3x5"},
       {st::LoadKind::torque, "present-sym", 2, 3, g2, "fig11_torque_present-sym_2x3", "Torque plane, present-sym 2x3"},
-      {st::LoadKind::torque, "classical", 2, 3, g2, "fig11_torque_classical_2x3", "Torque plane, classical 2x3"}};
+      {st::LoadKind::torque, "classical", 2, 3, g2, "fig11_torque_classical_2x3", "Torque plane, classical 2x3"},
+      // Issue 11: the consistent model's M is positive definite for every q, so what stops it is not M.
+      {st::LoadKind::torque, "consistent", 2, 3, g2, "fig11_torque_consistent_2x3", "Torque plane, consistent 2x3"},
+      {st::LoadKind::lateral, "consistent", 2, 3, g2, "fig13_lateral_consistent_2x3", "Lateral plane, consistent 2x3"}};
   std::vector<std::vector<std::string>> rows{{"plane", "method", "modes", "grid", "failing cells", "lowest failing load",
                                               "critical load, first eta row", "critical load, last eta row with a boundary",
-                                              "wall s"}};
+                                              "failure causes (grid cells)", "wall s"}};
   double axial_lowest_failure = INFINITY, axial_axis = axial.load_max;
   for (const auto& sw : sweeps) {
     ctx.log(std::string("stability, ") + sw.caption + " ...");
@@ -62,13 +67,17 @@ void write_stability_section(PaperContext& ctx) {
     st::write_stability(ctx.path(sw.dir), r);
     int failing = 0, grid_cells = 0;
     double lowest_failure = INFINITY;
+    std::map<std::string, int> causes;  // failure kind -> grid cells (sorted, so the text is deterministic)
     for (const auto& c : r.cells) {
       if (!c.ok) lowest_failure = std::min(lowest_failure, c.load);
       if (c.kind == "grid") {
         ++grid_cells;
         failing += c.ok ? 0 : 1;
+        if (!c.ok) ++causes[std::string(c.failure)];
       }
     }
+    std::string cause_text;
+    for (const auto& [kind, n] : causes) cause_text += (cause_text.empty() ? "" : ", ") + kind + " " + std::to_string(n);
     if (sw.load == st::LoadKind::axial && std::string(sw.method) == "present") {
       axial_lowest_failure = lowest_failure;
       axial_axis = spec.load_max;
@@ -81,7 +90,8 @@ void write_stability_section(PaperContext& ctx) {
       }
     rows.push_back({st::to_string(sw.load), sw.method, std::to_string(sw.stretch) + "x" + std::to_string(sw.bending),
                     std::to_string(sw.grid) + "x" + std::to_string(sw.grid), std::to_string(failing) + " of " + std::to_string(grid_cells),
-                    std::isfinite(lowest_failure) ? fmt(lowest_failure, 3) : "none", first, last, fmt(r.wall_s, 3)});
+                    std::isfinite(lowest_failure) ? fmt(lowest_failure, 3) : "none", first, last,
+                    cause_text.empty() ? "none" : cause_text, fmt(r.wall_s, 3)});
     doc.figure(std::string(sw.dir) + "/stability.png", sw.caption);
     if (r.mechanism)
       doc.figure(std::string(sw.dir) + "/mechanism.png",
@@ -99,7 +109,9 @@ void write_stability_section(PaperContext& ctx) {
                 "lowest failing load and the boundary at the first and last eta rows. Failures are the mass matrix going "
                 "singular (det M/det M0 -> 0, often seen as a collapse of the step; cells.csv has each cell's cause). A "
                 "larger mode set fails sooner; present-sym fails by a blow-up with M still healthy (its missing qdot "
-                "qdot terms); " + axial_text + ". The FE reference is not swept here: docs/stability.md has its planes "
+                "qdot terms); the consistent model's M is positive definite for every q, so none of its failures is the mass "
+                "matrix (the causes column says what stopped it; docs/field_models.md reads its lateral-plane runaway); " +
+                axial_text + ". The FE reference is not swept here: docs/stability.md has its planes "
                 "(it fails only far outside them, by Newton non-convergence that a smaller step removes).");
 }
 
