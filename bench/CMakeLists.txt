@@ -69,6 +69,11 @@ if(TARGET flexkane_generator AND TARGET flexkane-gen)
   target_include_directories(bench_prescribed PRIVATE ${_fk_prescribed_dir})
   target_link_libraries(bench_prescribed PRIVATE flexkane_runtime benchmark::benchmark flexkane_warnings)
   target_compile_definitions(bench_prescribed PRIVATE FLEXKANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  if(FLEXKANE_BUILD_TESTS)
+    # Not a timing assertion: the binary exits 1 when the reduced kernels and the partition differ.
+    add_test(NAME bench_prescribed_smoke COMMAND bench_prescribed --benchmark_min_time=0.001)
+    set_tests_properties(bench_prescribed_smoke PROPERTIES LABELS integration)
+  endif()
 endif()
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fe/CMakeLists.txt)

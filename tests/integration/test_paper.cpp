@@ -113,6 +113,25 @@ TEST(Paper, QuickReproductionWritesEveryFigureAndSaneNumbers) {
   // 1/rcond at t = 0 from its own history, appears in the mode-convergence paragraph.
   std::ifstream report_file(out / "report.md");
   const std::string report((std::istreambuf_iterator<char>(report_file)), std::istreambuf_iterator<char>());
+  // The field models' spin-up rows (issue 16): each ran the scene to its end (a number, not "fails
+  // at"), its peak tip within 1 % of present's.
+  {
+    const std::size_t section = report.find("Beyond the paper: prescribed spin-up");
+    ASSERT_NE(section, std::string::npos);
+    const auto peak_of = [&](const std::string& method) {
+      const std::size_t at = report.find("\n| " + method + " | ", section);
+      if (at == std::string::npos) return -1.0;
+      try {
+        return std::stod(report.substr(at + method.size() + 5, 12));
+      } catch (const std::exception&) {
+        return -1.0;
+      }
+    };
+    const double present = peak_of("present");
+    ASSERT_GT(present, 0.1) << "the spin-up table's present row";
+    for (const char* method : {"consistent", "nonlinear"})
+      EXPECT_NEAR(peak_of(method), present, 0.01 * present) << method;
+  }
   {
     std::ifstream h(out / "runs" / "p2_present" / "history.csv");
     std::string header, first;

@@ -113,6 +113,38 @@ void write_spinup(PaperContext& ctx) {
                 fmt(energy_residual(fe, "kinetic_energy", "strain_energy"), 3) + " J for the FE's energy-momentum scheme (its discrete "
                 "energy balance).");
 
+  // The field models through the same partition: not truncated in the elastic coordinates, so
+  // their rigid rows (the drive) balance the energy to the integration's accuracy.
+  std::vector<std::vector<std::string>> field_rows{
+      {"method", "peak tip (m)", "max tip difference to the FE (mm)", "max drive-torque difference (N m)",
+       "drive work (J)", "energy balance (J)", "CPU (s)"}};
+  auto field_row = [&](const std::string& label, const RunResult& r) {
+    field_rows.push_back({label, fmt(max_abs(column(r, "tip_lateral")), 4),
+                          fmt(1000 * max_difference(r, fe, "tip_lateral"), 3),
+                          fmt(max_difference(r, fe, "drive_torque"), 3),
+                          fmt(column(r, "drive_work").v.back(), 6),
+                          fmt(energy_residual(r, "kinetic_energy", "strain_energy"), 3), fmt(r.cpu_s, 3)});
+  };
+  field_row("present", present);
+  for (const char* method : {"consistent", "nonlinear"}) {
+    const RunResult& r = ctx.run(std::string("spinup_") + method, with_method(kane, method),
+                                 std::string("spin-up, ") + method);
+    if (r.ok)
+      field_row(method, r);
+    else
+      field_rows.push_back({method, run_state(r), "", "", "", "", ""});
+  }
+  doc.paragraph(
+      "The field models (docs/field_models.md) run the spin-up through the same partition, with the same "
+      "modes (" +
+      std::to_string(kane.stretch) + "x" + std::to_string(kane.bending) +
+      "). Their equations are "
+      "not series in the elastic coordinates, so neither are their rigid rows: the drive's work balances the "
+      "energy to the integration's accuracy (the history's precision), where the present method's "
+      "first-order "
+      "rigid rows leave a residual of second order in the deformation.");
+  doc.table(field_rows);
+
   // A faster spin-up and a steady spin on a hub.
   const Scene fast = ctx.scene("spinup_fast.toml"), hub = ctx.scene("spin_hub_steady.toml");
   const RunResult& fast_p = ctx.run("spinup_fast_present", fast, "fast spin-up, present");
