@@ -35,6 +35,7 @@ add_library(flexkane_generator
   src/derivation.cpp
   src/field_model.cpp
   src/field_emit.cpp
+  src/field_modal.cpp
   src/codegen.cpp
   src/emit.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/templates_embedded.cpp

@@ -7,6 +7,7 @@
 
 #include "flexkane/generator/codegen.hpp"
 #include "flexkane/generator/errors.hpp"
+#include "flexkane/generator/field_modal.hpp"
 #include "flexkane/kernel_abi.h"
 
 extern const char* const flexkane_field_kernel_template_text;  // templates_embedded.cpp
@@ -83,6 +84,9 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id) { return emit_field_
 EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spec) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
+  if (spec.integrals == SpanIntegrals::modal &&
+      (spec.foreshortening != Foreshortening::quadratic || spec.strain != StrainMeasure::degree4))
+    throw SpecError("--integrals modal: the consistent model's polynomial densities only (not the exact law)");
   FieldDerivation d(spec);
   const auto t1 = clock::now();
   const int n = d.n(), m = spec.n_stretch, nb = spec.n_bending;
@@ -423,6 +427,38 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spe
     values["forcing_loads"] = text;
   }
 
+  // ---- the modal form (issue 11's measurement): M and the span part of f as polynomials
+  const bool modal = spec.integrals == SpanIntegrals::modal;
+  ModalCode modal_code;
+  if (modal) {
+    const GiNaC::exmap written{{d.A1, d.remainder_a1}, {d.A2, d.remainder_a2}, {d.E_s1, d.energy_gradient[0]},
+                               {d.E_s2, d.energy_gradient[1]}, {d.E_w, d.energy_gradient[2]},
+                               {d.E_w2, d.energy_gradient[3]}};
+    std::vector<ex> forcing_densities;
+    for (int r = 0; r < n; ++r)
+      forcing_densities.push_back((d.inertia_force_density[r] + d.elastic_force_density[r]).subs(written).expand());
+    const ModalForm form = modal_form(d, mass_uses, forcing_densities);
+    std::vector<std::pair<int, int>> store;
+    for (std::size_t j = 0; j < upper.size(); ++j) store.emplace_back(upper[j], lower[j]);
+    modal_code = emit_modal_form(form, n, store);
+    out.flops["modal mass"] = static_cast<int>(2 * form.mass_terms() + modal_code.mass_monomials);
+    out.flops["modal forcing"] = static_cast<int>(2 * form.forcing_terms() + modal_code.forcing_monomials);
+    out.modal_summary = std::to_string(form.integrals.size()) + " modal integrals, " +
+                        std::to_string(form.coefficients.size()) + " coefficients; M(q): " +
+                        std::to_string(form.mass_terms()) + " terms in " + std::to_string(modal_code.mass_monomials) +
+                        " built monomials; f: " + std::to_string(form.forcing_terms()) + " terms in " +
+                        std::to_string(modal_code.forcing_monomials) + " built monomials";
+  } else {
+    template_values.lists["quadrature"].push_back({});
+  }
+  values["modal_layout"] = modal_code.layout;
+  values["modal_extent"] = modal_code.extent;
+  values["modal_tables"] = modal_code.tables;
+  values["modal_constants"] = modal_code.constants;
+  values["modal_mass"] = modal_code.mass;
+  values["modal_forcing"] = modal_code.forcing;
+  if (modal) template_values.lists["quadrature"];  // the section, empty: no quadrature loops in M, f
+
   // ---- outputs
   {
     std::vector<ex> dens = {d.kinetic_energy_density, d.momentum_density_a1, d.momentum_density_a2,
@@ -491,7 +527,7 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spe
   const int pairs = nb * (nb + 1) / 2;
   const int tables = N_outer * (2 + 3 * m + 3 * nb + (precomputed ? pairs : 0)) + (N_outer + 1) * N_inner * (1 + nb) +
                      N_force * (1 + nb) + (precomputed ? 2 * pairs : 0) + 1;
-  dense("constants", hoisted + tables, 1);
+  dense("constants", hoisted + tables + modal_code.n_constants, 1);
   // fk_model_info's members in the order of the ABI's kernel table: the patterns, then the
   // functions (the template writes one function per row by hand; a row it lacks fails to compile).
 #define FK_FIELD_KERNEL_ROW(name, type, params, args, rows, cols, description) \
@@ -536,11 +572,13 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spe
   const bool default_orders = spec.outer_order == 0 && spec.inner_order == 0 && spec.force_order == 0;
   // The variant's own law and measures likewise; another (the series law, for measurements) too.
   const FieldSpec standard = field_spec(id);
-  const bool standard_law = spec.foreshortening == standard.foreshortening && spec.strain == standard.strain;
-  const std::string law = standard_law ? "" : std::string(" foreshortening=") +
-                                                  (spec.foreshortening == Foreshortening::series  ? "series"
-                                                   : spec.foreshortening == Foreshortening::exact ? "exact"
-                                                                                                   : "quadratic");
+  const bool same_law = spec.foreshortening == standard.foreshortening && spec.strain == standard.strain;
+  const bool standard_law = same_law && !modal;
+  const std::string law = (same_law ? std::string() : std::string(" foreshortening=") +
+                                                          (spec.foreshortening == Foreshortening::series  ? "series"
+                                                           : spec.foreshortening == Foreshortening::exact ? "exact"
+                                                                                                           : "quadratic")) +
+                          (modal ? " integrals=modal" : "");
   const std::string hash = default_orders && standard_law
                                ? id.hash()
                                : fnv1a_hex(std::string(kGeneratorVersion) + " " + id.canonical() + orders + law);
@@ -555,6 +593,7 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spe
          << "// quadrature: " << N_outer << " outer Gauss nodes, " << N_inner << " per panel of the cumulative pass, "
          << N_force << " over [0, dR].\n"
          << (standard_law ? "" : "// A measurement variation:" + law + " (docs/field_models.md).\n")
+         << (modal ? "// The modal form: " + out.modal_summary + ".\n" : "")
          << "// Model hash " << hash << ". Regenerate with:\n"
          << "//   " << regenerate;
   values["header"] = header.str();
@@ -570,13 +609,13 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spe
   values["n_bending"] = std::to_string(nb);
   values["n_loads"] = std::to_string(load_names.size());
   values["n_params"] = std::to_string(params.size());
-  values["n_constants"] = std::to_string(hoisted + tables);
+  values["n_constants"] = std::to_string(hoisted + tables + modal_code.n_constants);
 
   out.text = fill_template(field_kernel_template(), template_values);
   out.directory = id.directory_name();
   out.file_name = default_orders && standard_law ? id.source_file_name() : "fk_" + model + ".cpp";
   out.n_params = static_cast<int>(params.size());
-  out.n_constants = hoisted + tables;
+  out.n_constants = hoisted + tables + modal_code.n_constants;
   const auto t2 = clock::now();
   out.derive_seconds = std::chrono::duration<double>(t1 - t0).count();
   out.emit_seconds = std::chrono::duration<double>(t2 - t1).count();

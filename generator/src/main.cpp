@@ -11,12 +11,12 @@
 
 namespace {
 
-// A field model with other quadrature orders or the series law: for the measurements of
+// A field model with other quadrature orders, the series law or the modal form: for the measurements of
 // docs/field_models.md only (the hash then names the variation; the runtime loads such a set
 // with --kernel DIR). Throws SpecError.
 std::string generate_field_variation(const std::string& variant, int stretch, int bending, const std::string& loads,
                                      const std::string& out, const std::vector<int>& quadrature,
-                                     const std::string& law) {
+                                     const std::string& law, const std::string& integrals) {
   namespace fg = flexkane::gen;
   fg::ModelSpec id;
   id.variant = fg::parse_variant(variant);
@@ -24,7 +24,7 @@ std::string generate_field_variation(const std::string& variant, int stretch, in
   id.n_bending = bending;
   id.loads = fg::parse_loads(loads);
   if (!fg::is_field_variant(id.variant))
-    throw fg::SpecError("--quadrature and --foreshortening apply to the field variants (consistent, nonlinear)");
+    throw fg::SpecError("--quadrature, --foreshortening and --integrals apply to the field variants (consistent, nonlinear)");
   fg::FieldSpec spec = fg::field_spec(id);
   if (!quadrature.empty()) {
     spec.outer_order = spec.force_order = quadrature[0];
@@ -33,7 +33,14 @@ std::string generate_field_variation(const std::string& variant, int stretch, in
   if (law == "series") spec.foreshortening = fg::Foreshortening::series;
   else if (law == "exact") spec.foreshortening = fg::Foreshortening::exact;
   else if (!law.empty()) throw fg::SpecError("--foreshortening " + law + ": expected exact or series");
-  return fg::write_kernel_set(fg::emit_field_kernel_set(id, spec), out);
+  if (integrals == "modal") spec.integrals = fg::SpanIntegrals::modal;
+  else if (!integrals.empty() && integrals != "quadrature")
+    throw fg::SpecError("--integrals " + integrals + ": expected quadrature or modal");
+  const fg::EmittedKernelSet set = fg::emit_field_kernel_set(id, spec);
+  std::string report = fg::write_kernel_set(set, out) + ": derived in " + std::to_string(set.derive_seconds) +
+                       " s, emitted in " + std::to_string(set.emit_seconds) + " s";
+  if (!set.modal_summary.empty()) report += "; " + set.modal_summary;
+  return report;
 }
 
 }  // namespace
@@ -44,7 +51,7 @@ int main(int argc, char** argv) {
   int stretch = 2, bending = 3;
   bool quiet = false, version = false;
   std::vector<int> quadrature;
-  std::string law;
+  std::string law, integrals;
   app.add_option("--variant", variant, "present | present-sym | classical");
   app.add_option("--stretch", stretch, "stretch modes mu1 >= 0");
   app.add_option("--bending", bending, "bending modes mu2 >= 1");
@@ -54,6 +61,7 @@ int main(int argc, char** argv) {
   // Measurement options (docs/field_models.md), not shown in --help.
   app.add_option("--quadrature", quadrature, "field models: OUTER [INNER] Gauss orders")->expected(1, 2)->group("");
   app.add_option("--foreshortening", law, "field models: exact | series (u2'^2/2 + u2'^4/8)")->group("");
+  app.add_option("--integrals", integrals, "consistent: quadrature | modal (M, f as polynomials in q)")->group("");
   app.add_flag("--quiet", quiet, "print nothing on success");
   try {
     app.parse(argc, argv);
@@ -69,9 +77,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    const std::string report = quadrature.empty() && law.empty()
+    const std::string report = quadrature.empty() && law.empty() && integrals.empty()
                                    ? flexkane::gen::generate(variant, stretch, bending, loads, out)
-                                   : generate_field_variation(variant, stretch, bending, loads, out, quadrature, law);
+                                   : generate_field_variation(variant, stretch, bending, loads, out, quadrature, law, integrals);
     if (!quiet) std::cout << report << "\n";
   } catch (const flexkane::gen::SpecError& e) {
     std::cerr << "flexkane-gen: " << e.what() << "\n";

@@ -17,6 +17,7 @@ struct EmittedKernelSet {
   int n_params = 0, n_constants = 0;
   int n_scaled_constants = 0;  // constants computed as a rational multiple of another
   double derive_seconds = 0, emit_seconds = 0;
+  std::string modal_summary;  // a field model's modal form (issue 11): its term counts
 };
 
 // How the code is printed. The defaults are the generator's policy: the shipped and on-demand

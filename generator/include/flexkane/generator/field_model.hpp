@@ -41,6 +41,13 @@ enum class StrainMeasure {
   exact     // unexpanded (the nonlinear model)
 };
 
+// How the kernels evaluate the span integrals of M(q) and of the forcing: by the outer rule at
+// every call (the shipped form), or as polynomials in q and u whose coefficients are modal
+// integrals of products of mode factors (and of the inner integrals I_jk), tabulated by the same
+// rule once per parameter set (field_modal.hpp; the quadratic law and the degree-4 energy only:
+// issue 11's measurement, docs/field_models.md).
+enum class SpanIntegrals { quadrature, modal };
+
 struct FieldSpec {
   int n_stretch = 2;  // mu1 >= 0
   int n_bending = 3;  // mu2 >= 1
@@ -51,6 +58,7 @@ struct FieldSpec {
   // consecutive outer nodes (the cumulative pass, panels [0, x_1], ..., [x_N, L]); the rule over
   // [0, dR] for the force's point. 0 picks the default for the mode counts.
   int outer_order = 0, inner_order = 0, force_order = 0;
+  SpanIntegrals integrals = SpanIntegrals::quadrature;
 };
 
 // consistent: Eq. 10 and the energy to degree 4; nonlinear: the exact law and measures.
