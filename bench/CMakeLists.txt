@@ -32,6 +32,11 @@ if(FLEXKANE_WITH_GENERATOR)
   target_link_libraries(bench_generate PRIVATE flexkane_generator flexkane_warnings)
   target_compile_definitions(bench_generate PRIVATE FLEXKANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                     FLEXKANE_CXX_COMPILER="${CMAKE_CXX_COMPILER}")
+  # The consistent model's quadrature kernels against its modal form (issue 11, docs/field_models.md).
+  add_executable(bench_modal_form bench_modal_form.cpp)
+  target_link_libraries(bench_modal_form PRIVATE flexkane_generator flexkane_runtime benchmark::benchmark flexkane_warnings)
+  target_compile_definitions(bench_modal_form PRIVATE FLEXKANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                      FLEXKANE_BINARY_DIR="${PROJECT_BINARY_DIR}")
 endif()
 
 # Prescribed motion (docs/prescribed_motion.md): the runtime's partition of the free model's

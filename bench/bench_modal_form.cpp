@@ -1,0 +1,194 @@
+// The consistent model's two ways to evaluate its quartic terms (issue 11; docs/field_models.md
+// "Quadrature or modal integrals (measured)"): Gauss quadrature at run time (the shipped kernels)
+// against M(q) and f as polynomials with modal-integral coefficients (flexkane-gen --integrals
+// modal), per call, at the same mode counts:
+//   build-bench/bench/bench_modal_form [--benchmark_repetitions=3 --benchmark_report_aggregates_only=true]
+// Names: modal_form/<modes>/<quadrature|modal>/<mass|forcing|rhs>. mass and forcing are the
+// kernels alone; rhs is ModalSystem::rhs (loads, kinematics, forcing, M, Cholesky, checks) at
+// bench_field_kernels' mid-flight state. Both forms are emitted in-process here (generation time,
+// source size and the modal form's term counts go to stderr and into the counters), written to
+// <build>/bench/modal-form/<modes>/ and compiled like `--kernel DIR` sets into their own cache
+// <build>/bench/modal-form/cache (the load time printed is the compile time on the first run;
+// delete the cache to measure it again). FLEXKANE_BENCH_MODAL_SIZES=0x1,2x3,... picks the sizes
+// (default 0x1,1x2,2x3,3x5,4x8,6x10; 10x20 is opt-in: its modal source is 25 MB).
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "flexkane/generator/emit.hpp"
+#include "flexkane/generator/field_emit.hpp"
+#include "flexkane/generator/field_model.hpp"
+#include "flexkane/kernel_directory.hpp"
+#include "flexkane/modal_integrals.hpp"
+#include "flexkane/modal_system.hpp"
+#include "flexkane/modes.hpp"
+#include "flexkane/scene_io.hpp"
+
+namespace fg = flexkane::gen;
+namespace fs = std::filesystem;
+
+namespace {
+
+using clock_type = std::chrono::steady_clock;
+double since(clock_type::time_point t0) {
+  return std::chrono::duration<double>(clock_type::now() - t0).count();
+}
+
+const flexkane::Scene& problem2() {
+  static const flexkane::Scene s =
+      flexkane::load_scene(std::string(FLEXKANE_SOURCE_DIR) + "/scenes/problem2.toml");
+  return s;
+}
+
+// Problem 2's beam (Table 1) for the kernels alone; ModalSystem takes the scene's.
+const flexkane::ParameterInputs kBeam{1.0, 1e4, 500.0, 10.0, 3.0, 6.0};
+
+// bench_field_kernels' state: small elastic coordinates, rigid speeds of order one.
+std::vector<double> state(const fk_model_info& info) {
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> U(-1, 1);
+  const int n = info.n;
+  std::vector<double> y(2 * n);
+  for (int i = 0; i < n; ++i) {
+    const double a = i < info.n_stretch ? 1e-5 : i < n - 3 ? 1e-3 : 1.0;
+    y[i] = a * U(rng);
+    y[n + i] = (i < n - 3 ? 10 * a : 1.0) * U(rng);
+  }
+  y[n - 1] = 0.9;
+  return y;
+}
+
+struct Set {
+  const fk_model_info* info = nullptr;
+  std::vector<double> c;
+  std::map<std::string, double> counters;
+};
+
+// Emits, writes, compiles and loads one form; nullptr (and a message) when that fails.
+Set make(const fg::ModelSpec& id, fg::SpanIntegrals form, const fs::path& root) {
+  Set s;
+  const std::string name =
+      id.directory_name() + (form == fg::SpanIntegrals::modal ? "/modal" : "/quadrature");
+  try {
+    fg::FieldSpec spec = fg::field_spec(id);
+    spec.integrals = form;
+    auto t0 = clock_type::now();
+    const fg::EmittedKernelSet set = fg::emit_field_kernel_set(id, spec);
+    const double generate_s = since(t0);
+    const fs::path dir = root / name;
+    fg::write_kernel_set(set, dir.string());
+    flexkane::KernelOptions o;
+    o.cache_dir = (root / "cache").string();
+    t0 = clock_type::now();
+    s.info = &flexkane::load_kernel_directory(dir.string(), o);
+    const double load_s = since(t0);
+    std::fprintf(stderr,
+                 "[modal form] %s: generated in %.2f s, %zu bytes of C++, loaded (compiled if not cached) in "
+                 "%.1f s%s%s\n",
+                 name.c_str(), generate_s, set.text.size(), load_s, set.modal_summary.empty() ? "" : "; ",
+                 set.modal_summary.c_str());
+    s.counters["source_bytes"] = static_cast<double>(set.text.size());
+    for (const auto& [kernel, flops] : set.flops)
+      if (kernel.rfind("modal ", 0) == 0) s.counters[kernel.substr(6) + "_flops"] = flops;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "[modal form] skipping %s: %s\n", name.c_str(), e.what());
+    s.info = nullptr;
+    return s;
+  }
+  const auto p = flexkane::parameter_values(*s.info, flexkane::CantileverModes(), kBeam);
+  s.c.assign(static_cast<std::size_t>(std::max(1, s.info->n_constants)), 0.0);
+  s.info->constants(p.data(), s.c.data());
+  return s;
+}
+
+void BM_Mass(benchmark::State& st, const Set* s) {
+  const int n = s->info->n;
+  const auto y = state(*s->info);
+  std::vector<double> M(static_cast<std::size_t>(n * n), 0.0);
+  for (auto _ : st) {
+    s->info->mass(y.data(), s->c.data(), M.data());
+    benchmark::DoNotOptimize(M.data());
+    benchmark::ClobberMemory();
+  }
+  for (const auto& [k, v] : s->counters) st.counters[k] = v;
+}
+
+void BM_Forcing(benchmark::State& st, const Set* s) {
+  const int n = s->info->n;
+  const auto y = state(*s->info);
+  std::vector<double> f(static_cast<std::size_t>(n), 0.0),
+      loads(static_cast<std::size_t>(s->info->n_loads), 1.0);
+  for (auto _ : st) {
+    s->info->forcing(1.0, y.data(), y.data() + n, loads.data(), s->c.data(), f.data());
+    benchmark::DoNotOptimize(f.data());
+    benchmark::ClobberMemory();
+  }
+  for (const auto& [k, v] : s->counters) st.counters[k] = v;
+}
+
+void BM_Rhs(benchmark::State& st, const Set* s) {
+  flexkane::ModalSystem sys(*s->info, problem2(), flexkane::MassSolve::cholesky);
+  auto y = state(*s->info);
+  std::vector<double> dy(y.size());
+  if (sys.rhs(1.0, y.data(), dy.data()) != 0) {
+    st.SkipWithError(("rhs failed at the benchmark state: " + sys.failure().reason).c_str());
+    return;
+  }
+  double t = 1.0;
+  for (auto _ : st) {
+    sys.rhs(t, y.data(), dy.data());
+    benchmark::DoNotOptimize(dy.data());
+    benchmark::ClobberMemory();
+    t += 1e-9;
+  }
+}
+
+std::vector<Set>& sets() {
+  static std::vector<Set> s;
+  return s;
+}
+
+void register_all() {
+  const char* env = std::getenv("FLEXKANE_BENCH_MODAL_SIZES");
+  std::string list = env && *env ? env : "0x1,1x2,2x3,3x5,4x8,6x10";
+  const fs::path root = fs::path(FLEXKANE_BINARY_DIR) / "bench" / "modal-form";
+  sets().reserve(64);  // the benchmarks keep pointers into it
+  std::istringstream in(list);
+  for (std::string size; std::getline(in, size, ',');) {
+    fg::ModelSpec id;
+    id.variant = fg::Variant::consistent;
+    if (std::sscanf(size.c_str(), "%dx%d", &id.n_stretch, &id.n_bending) != 2) {
+      std::fprintf(stderr, "[modal form] FLEXKANE_BENCH_MODAL_SIZES: %s is not MxN\n", size.c_str());
+      continue;
+    }
+    for (fg::SpanIntegrals form : {fg::SpanIntegrals::quadrature, fg::SpanIntegrals::modal}) {
+      sets().push_back(make(id, form, root));
+      const Set* s = &sets().back();
+      if (!s->info) continue;
+      const std::string base =
+          "modal_form/" + size + (form == fg::SpanIntegrals::modal ? "/modal/" : "/quadrature/");
+      benchmark::RegisterBenchmark((base + "mass").c_str(), BM_Mass, s);
+      benchmark::RegisterBenchmark((base + "forcing").c_str(), BM_Forcing, s);
+      benchmark::RegisterBenchmark((base + "rhs").c_str(), BM_Rhs, s);
+    }
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  register_all();
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
