@@ -3,14 +3,16 @@
 // against M(q) and f as polynomials with modal-integral coefficients (flexkane-gen --integrals
 // modal), per call, at the same mode counts:
 //   build-bench/bench/bench_modal_form [--benchmark_repetitions=3 --benchmark_report_aggregates_only=true]
-// Names: modal_form/<modes>/<quadrature|modal>/<mass|forcing|rhs>. mass and forcing are the
+// Names: modal_form/<modes>/<quadrature|modal|modal-table>/<mass|forcing|rhs> (modal: the
+// polynomials as straight-line code; modal-table: as index tables and one loop). mass and forcing are the
 // kernels alone; rhs is ModalSystem::rhs (loads, kinematics, forcing, M, Cholesky, checks) at
 // bench_field_kernels' mid-flight state. Both forms are emitted in-process here (generation time,
 // source size and the modal form's term counts go to stderr and into the counters), written to
 // <build>/bench/modal-form/<modes>/ and compiled like `--kernel DIR` sets into their own cache
 // <build>/bench/modal-form/cache (the load time printed is the compile time on the first run;
 // delete the cache to measure it again). FLEXKANE_BENCH_MODAL_SIZES=0x1,2x3,... picks the sizes
-// (default 0x1,1x2,2x3,3x5,4x8,6x10; 10x20 is opt-in: its modal source is 25 MB).
+// (default 0x1,1x2,2x3,3x5,4x8,6x10; 10x20 is opt-in: its straight-line source is 25 MB), and
+// FLEXKANE_BENCH_MODAL_FORMS=quadrature,modal-table the forms (default all three).
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -72,11 +74,22 @@ struct Set {
   std::map<std::string, double> counters;
 };
 
+const char* form_name(fg::SpanIntegrals form) {
+  switch (form) {
+    case fg::SpanIntegrals::quadrature:
+      return "quadrature";
+    case fg::SpanIntegrals::modal:
+      return "modal";
+    case fg::SpanIntegrals::modal_table:
+      return "modal-table";
+  }
+  return "";
+}
+
 // Emits, writes, compiles and loads one form; nullptr (and a message) when that fails.
 Set make(const fg::ModelSpec& id, fg::SpanIntegrals form, const fs::path& root) {
   Set s;
-  const std::string name =
-      id.directory_name() + (form == fg::SpanIntegrals::modal ? "/modal" : "/quadrature");
+  const std::string name = id.directory_name() + "/" + form_name(form);
   try {
     fg::FieldSpec spec = fg::field_spec(id);
     spec.integrals = form;
@@ -159,6 +172,9 @@ std::vector<Set>& sets() {
 void register_all() {
   const char* env = std::getenv("FLEXKANE_BENCH_MODAL_SIZES");
   std::string list = env && *env ? env : "0x1,1x2,2x3,3x5,4x8,6x10";
+  const char* forms_env = std::getenv("FLEXKANE_BENCH_MODAL_FORMS");
+  const std::string forms =
+      std::string(",") + (forms_env && *forms_env ? forms_env : "quadrature,modal,modal-table") + ",";
   const fs::path root = fs::path(FLEXKANE_BINARY_DIR) / "bench" / "modal-form";
   sets().reserve(64);  // the benchmarks keep pointers into it
   std::istringstream in(list);
@@ -169,12 +185,13 @@ void register_all() {
       std::fprintf(stderr, "[modal form] FLEXKANE_BENCH_MODAL_SIZES: %s is not MxN\n", size.c_str());
       continue;
     }
-    for (fg::SpanIntegrals form : {fg::SpanIntegrals::quadrature, fg::SpanIntegrals::modal}) {
+    for (fg::SpanIntegrals form :
+         {fg::SpanIntegrals::quadrature, fg::SpanIntegrals::modal, fg::SpanIntegrals::modal_table}) {
+      if (forms.find(std::string(",") + form_name(form) + ",") == std::string::npos) continue;
       sets().push_back(make(id, form, root));
       const Set* s = &sets().back();
       if (!s->info) continue;
-      const std::string base =
-          "modal_form/" + size + (form == fg::SpanIntegrals::modal ? "/modal/" : "/quadrature/");
+      const std::string base = "modal_form/" + size + "/" + form_name(form) + "/";
       benchmark::RegisterBenchmark((base + "mass").c_str(), BM_Mass, s);
       benchmark::RegisterBenchmark((base + "forcing").c_str(), BM_Forcing, s);
       benchmark::RegisterBenchmark((base + "rhs").c_str(), BM_Rhs, s);

@@ -84,7 +84,7 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id) { return emit_field_
 EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spec) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
-  if (spec.integrals == SpanIntegrals::modal &&
+  if (spec.integrals != SpanIntegrals::quadrature &&
       (spec.foreshortening != Foreshortening::quadratic || spec.strain != StrainMeasure::degree4))
     throw SpecError("--integrals modal: the consistent model's polynomial densities only (not the exact law)");
   FieldDerivation d(spec);
@@ -428,7 +428,7 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spe
   }
 
   // ---- the modal form (issue 11's measurement): M and the span part of f as polynomials
-  const bool modal = spec.integrals == SpanIntegrals::modal;
+  const bool modal = spec.integrals != SpanIntegrals::quadrature;
   ModalCode modal_code;
   if (modal) {
     const GiNaC::exmap written{{d.A1, d.remainder_a1}, {d.A2, d.remainder_a2}, {d.E_s1, d.energy_gradient[0]},
@@ -440,7 +440,7 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spe
     const ModalForm form = modal_form(d, mass_uses, forcing_densities);
     std::vector<std::pair<int, int>> store;
     for (std::size_t j = 0; j < upper.size(); ++j) store.emplace_back(upper[j], lower[j]);
-    modal_code = emit_modal_form(form, n, store);
+    modal_code = emit_modal_form(form, n, store, spec.integrals == SpanIntegrals::modal_table);
     out.flops["modal mass"] = static_cast<int>(2 * form.mass_terms() + modal_code.mass_monomials);
     out.flops["modal forcing"] = static_cast<int>(2 * form.forcing_terms() + modal_code.forcing_monomials);
     out.modal_summary = std::to_string(form.integrals.size()) + " modal integrals, " +
@@ -578,7 +578,7 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spe
                                                           (spec.foreshortening == Foreshortening::series  ? "series"
                                                            : spec.foreshortening == Foreshortening::exact ? "exact"
                                                                                                            : "quadratic")) +
-                          (modal ? " integrals=modal" : "");
+                          (!modal ? "" : spec.integrals == SpanIntegrals::modal ? " integrals=modal" : " integrals=modal-table");
   const std::string hash = default_orders && standard_law
                                ? id.hash()
                                : fnv1a_hex(std::string(kGeneratorVersion) + " " + id.canonical() + orders + law);

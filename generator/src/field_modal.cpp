@@ -215,6 +215,88 @@ std::map<int, std::string> declare_monomials(const ModalForm& form, const ModalF
   return spelling;
 }
 
+// The tabulated evaluation: every monomial a kernel's terms use and its prefixes, 1 first, each
+// as (parent, variable) so that value = value[parent] * variable; and each used monomial's slot.
+struct MonomialTable {
+  std::vector<int> parent, variable;
+  std::map<int, int> slot;
+};
+MonomialTable monomial_table(const ModalForm& form, const ModalForm::Terms& terms) {
+  std::set<int> used;
+  for (const auto& row : terms)
+    for (const auto& [mono, coef] : row) used.insert(mono);
+  std::map<std::pair<std::size_t, Key>, int> needed;  // (degree, key) ordered; value: used index or -1
+  needed[{0, Key{}}] = -1;
+  for (int mono : used) {
+    Key k = form.monomials[static_cast<std::size_t>(mono)];
+    needed[{k.size(), k}] = mono;
+    while (k.size() > 1) {
+      k.pop_back();
+      needed.emplace(std::make_pair(k.size(), k), -1);
+    }
+  }
+  MonomialTable table;
+  std::map<Key, int> index;
+  for (const auto& [dk, mono] : needed) {
+    const Key& k = dk.second;
+    const int at = static_cast<int>(table.parent.size());
+    if (k.empty()) {
+      table.parent.push_back(0);
+      table.variable.push_back(0);
+    } else {
+      table.parent.push_back(index.at(Key(k.begin(), k.end() - 1)));
+      table.variable.push_back(k.back());
+    }
+    index[k] = at;
+    if (mono >= 0) table.slot[mono] = at;
+  }
+  return table;
+}
+
+// A kernel's polynomials as tables and one loop: monomials, then each output's dot product.
+// `store` is the output's spelling with `e` its index; `value` reads variable v.
+std::string tabulated_text(const std::string& tag, const ModalForm::Terms& terms, const ModalForm& form,
+                           const std::vector<std::string>& stores, const std::string& value,
+                           std::string& tables, std::size_t& count) {
+  const MonomialTable mt = monomial_table(form, terms);
+  count = mt.parent.size() - 1;
+  std::vector<int> start{0}, mono, coef;
+  for (const auto& row : terms) {
+    for (const auto& [mi, ci] : row) {
+      mono.push_back(mt.slot.at(mi));
+      coef.push_back(ci);
+    }
+    start.push_back(static_cast<int>(mono.size()));
+  }
+  auto int_text = [](int v) { return std::to_string(v); };
+  const std::string N = std::to_string(mt.parent.size()), R = std::to_string(terms.size());
+  const std::string T = std::to_string(std::max<std::size_t>(1, mono.size()));
+  tables +=
+      "// " + tag +
+      ": monomial i = monomial[parent i] * variable i (q[v], or u[v - kN]); then per output its terms.\n";
+  tables += array_text("const int k" + tag + "Parent[" + N + "]", mt.parent, int_text);
+  tables += array_text("const int k" + tag + "Variable[" + N + "]", mt.variable, int_text);
+  tables += array_text("const int k" + tag + "Start[" + R + " + 1]", start, int_text);
+  tables += array_text("const int k" + tag + "Monomial[" + T + "]", mono, int_text);
+  tables += array_text("const int k" + tag + "Coefficient[" + T + "]", coef, int_text);
+  std::string s;
+  s += "  const double* k = c + kCoefficientTable;\n";
+  s += "  static thread_local double mono[" + N + "];  // not on the stack: 10x20 needs 0.7 MB\n";
+  s += "  mono[0] = 1.0;\n";
+  s += "  for (int i = 1; i < " + N + "; ++i) {\n";
+  s += "    const int v = k" + tag + "Variable[i];\n";
+  s += "    mono[i] = mono[k" + tag + "Parent[i]] * (" + value + ");\n  }\n";
+  s += "  double out[" + R + "];\n";
+  s += "  for (int e = 0; e < " + R + "; ++e) {\n";
+  s += "    double a = 0;\n";
+  s += "    for (int t = k" + tag + "Start[e]; t < k" + tag + "Start[e + 1]; ++t) a += k[k" + tag +
+       "Coefficient[t]] * mono[k" + tag + "Monomial[t]];\n";
+  s += "    out[e] = a;\n  }\n";
+  for (std::size_t e = 0; e < stores.size(); ++e)
+    if (!stores[e].empty()) s += stores[e] + std::to_string(e) + "];\n";
+  return s;
+}
+
 // a = sum of k[coefficient] * monomial, a few terms per line.
 std::string dot_text(const std::vector<std::pair<int, int>>& row,
                      const std::map<int, std::string>& spelling) {
@@ -282,7 +364,8 @@ ModalForm modal_form(const FieldDerivation& d, const std::vector<ex>& mass_densi
   return form;
 }
 
-ModalCode emit_modal_form(const ModalForm& form, int n, const std::vector<std::pair<int, int>>& mass_store) {
+ModalCode emit_modal_form(const ModalForm& form, int n, const std::vector<std::pair<int, int>>& mass_store,
+                          bool tabulated) {
   ModalCode code;
   const std::size_t J = form.integrals.size(), C = form.coefficients.size();
   code.n_constants = static_cast<int>(J + C);
@@ -343,6 +426,20 @@ ModalCode emit_modal_form(const ModalForm& form, int n, const std::vector<std::p
       "    c[kCoefficientTable + a] = sum;\n"
       "  }\n";
 
+  if (tabulated) {
+    std::vector<std::string> mass_stores, forcing_stores;
+    for (const auto& [upper, lower] : mass_store)
+      mass_stores.push_back(
+          "  M[" + std::to_string(upper) +
+          "] = " + (lower != upper ? "M[" + std::to_string(lower) + "] = " : std::string()) + "out[");
+    for (int r = 0; r < n; ++r) forcing_stores.push_back("  acc[" + std::to_string(r) + "] = out[");
+    code.mass =
+        tabulated_text("Mass", form.mass, form, mass_stores, "q[v]", code.tables, code.mass_monomials);
+    code.forcing = "  double acc[kN] = {};\n" + tabulated_text("Forcing", form.forcing, form, forcing_stores,
+                                                               "v < kN ? q[v] : u[v - kN]", code.tables,
+                                                               code.forcing_monomials);
+    return code;
+  }
   // M(q): the monomials of q, then each entry's dot product.
   {
     std::string text = "  const double* k = c + kCoefficientTable;\n";

@@ -39,7 +39,9 @@ struct Loaded {
 Loaded load(const fg::ModelSpec& id, fg::SpanIntegrals form, const fs::path& dir) {
   fg::FieldSpec spec = fg::field_spec(id);
   spec.integrals = form;
-  const fs::path out = dir / (form == fg::SpanIntegrals::modal ? "modal" : "quadrature");
+  const fs::path out = dir / (form == fg::SpanIntegrals::modal         ? "modal"
+                              : form == fg::SpanIntegrals::modal_table ? "modal-table"
+                                                                       : "quadrature");
   fg::write_kernel_set(fg::emit_field_kernel_set(id, spec), out.string());
   Loaded l;
   l.info = &flexkane::load_kernel_directory(out.string());
@@ -60,45 +62,50 @@ TEST_P(ModalForm, MassAndForcingEqualTheQuadratureKernels) {
   const fs::path dir = fs::path(FLEXKANE_BINARY_DIR) / "tests" / "field-modal" / id.directory_name();
   fs::remove_all(dir);
   const Loaded quad = load(id, fg::SpanIntegrals::quadrature, dir);
-  const Loaded modal = load(id, fg::SpanIntegrals::modal, dir);
-  ASSERT_NE(std::string(quad.info->model), modal.info->model) << "the variation must carry a name of its own";
-  ASSERT_EQ(quad.info->n, modal.info->n);
-  ASSERT_EQ(quad.info->n_loads, 5);
-  const int n = quad.info->n;
-  // The mass kernels write their structural nonzeros: the same pattern.
-  ASSERT_EQ(quad.info->mass_pattern.nnz, modal.info->mass_pattern.nnz);
+  // Both printings of the polynomials: straight-line code and tables with one loop.
+  for (fg::SpanIntegrals form : {fg::SpanIntegrals::modal, fg::SpanIntegrals::modal_table}) {
+    SCOPED_TRACE(form == fg::SpanIntegrals::modal ? "modal" : "modal-table");
+    const Loaded modal = load(id, form, dir);
+    ASSERT_NE(std::string(quad.info->model), modal.info->model)
+        << "the variation must carry a name of its own";
+    ASSERT_EQ(quad.info->n, modal.info->n);
+    ASSERT_EQ(quad.info->n_loads, 5);
+    const int n = quad.info->n;
+    // The mass kernels write their structural nonzeros: the same pattern.
+    ASSERT_EQ(quad.info->mass_pattern.nnz, modal.info->mass_pattern.nnz);
 
-  std::mt19937 rng(23u);
-  std::uniform_real_distribution<double> U(-1, 1);
-  for (int trial = 0; trial < 10; ++trial) {
-    // Large deflection (a tip of about 2 m on the 10 m beam, a slope below 1), stretch, rigid
-    // motion, elastic rates and every load.
-    std::vector<double> q(n), u(n), loads(5);
-    for (int i = 0; i < m; ++i) q[i] = 1e-3 * U(rng) / (i + 1);
-    for (int k = 0; k < nb; ++k) q[m + k] = 1.0 * U(rng) / std::pow(k + 1, 2);
-    q[n - 3] = 5 * U(rng);
-    q[n - 2] = 5 * U(rng);
-    q[n - 1] = 3 * U(rng);
-    for (int i = 0; i < n; ++i) u[i] = U(rng) * (i < m ? 0.01 : 1.0);
-    for (double& l : loads) l = 50 * U(rng);
+    std::mt19937 rng(23u);
+    std::uniform_real_distribution<double> U(-1, 1);
+    for (int trial = 0; trial < 10; ++trial) {
+      // Large deflection (a tip of about 2 m on the 10 m beam, a slope below 1), stretch, rigid
+      // motion, elastic rates and every load.
+      std::vector<double> q(n), u(n), loads(5);
+      for (int i = 0; i < m; ++i) q[i] = 1e-3 * U(rng) / (i + 1);
+      for (int k = 0; k < nb; ++k) q[m + k] = 1.0 * U(rng) / std::pow(k + 1, 2);
+      q[n - 3] = 5 * U(rng);
+      q[n - 2] = 5 * U(rng);
+      q[n - 1] = 3 * U(rng);
+      for (int i = 0; i < n; ++i) u[i] = U(rng) * (i < m ? 0.01 : 1.0);
+      for (double& l : loads) l = 50 * U(rng);
 
-    Eigen::MatrixXd Mq = Eigen::MatrixXd::Zero(n, n), Mm = Eigen::MatrixXd::Zero(n, n);
-    ASSERT_EQ(quad.info->mass(q.data(), quad.c.data(), Mq.data()), FK_OK);
-    ASSERT_EQ(modal.info->mass(q.data(), modal.c.data(), Mm.data()), FK_OK);
-    const double mscale = Mq.cwiseAbs().maxCoeff();
-    EXPECT_LT((Mm - Mq).cwiseAbs().maxCoeff() / mscale, 1e-12)
-        << id.directory_name() << " trial " << trial << " seed 23: M differs";
-    EXPECT_EQ((Mm - Mm.transpose()).norm(), 0.0) << "trial " << trial;
+      Eigen::MatrixXd Mq = Eigen::MatrixXd::Zero(n, n), Mm = Eigen::MatrixXd::Zero(n, n);
+      ASSERT_EQ(quad.info->mass(q.data(), quad.c.data(), Mq.data()), FK_OK);
+      ASSERT_EQ(modal.info->mass(q.data(), modal.c.data(), Mm.data()), FK_OK);
+      const double mscale = Mq.cwiseAbs().maxCoeff();
+      EXPECT_LT((Mm - Mq).cwiseAbs().maxCoeff() / mscale, 1e-12)
+          << id.directory_name() << " trial " << trial << " seed 23: M differs";
+      EXPECT_EQ((Mm - Mm.transpose()).norm(), 0.0) << "trial " << trial;
 
-    Eigen::VectorXd fq = Eigen::VectorXd::Zero(n), fm = Eigen::VectorXd::Zero(n);
-    ASSERT_EQ(quad.info->forcing(0.0, q.data(), u.data(), loads.data(), quad.c.data(), fq.data()), FK_OK);
-    ASSERT_EQ(modal.info->forcing(0.0, q.data(), u.data(), loads.data(), modal.c.data(), fm.data()), FK_OK);
-    const double fscale = fq.cwiseAbs().maxCoeff();
-    ASSERT_GT(fscale, 0.0);
-    for (int r = 0; r < n; ++r)
-      EXPECT_LT(std::abs(fm[r] - fq[r]) / fscale, 1e-11)
-          << id.directory_name() << " trial " << trial << " seed 23: f[" << r << "] " << fm[r] << " against "
-          << fq[r];
+      Eigen::VectorXd fq = Eigen::VectorXd::Zero(n), fm = Eigen::VectorXd::Zero(n);
+      ASSERT_EQ(quad.info->forcing(0.0, q.data(), u.data(), loads.data(), quad.c.data(), fq.data()), FK_OK);
+      ASSERT_EQ(modal.info->forcing(0.0, q.data(), u.data(), loads.data(), modal.c.data(), fm.data()), FK_OK);
+      const double fscale = fq.cwiseAbs().maxCoeff();
+      ASSERT_GT(fscale, 0.0);
+      for (int r = 0; r < n; ++r)
+        EXPECT_LT(std::abs(fm[r] - fq[r]) / fscale, 1e-11)
+            << id.directory_name() << " trial " << trial << " seed 23: f[" << r << "] " << fm[r]
+            << " against " << fq[r];
+    }
   }
 }
 

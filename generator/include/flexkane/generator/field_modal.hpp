@@ -50,6 +50,8 @@ struct ModalCode {
   int n_constants = 0;                                    // J and C, appended to the constants table
   std::size_t mass_monomials = 0, forcing_monomials = 0;  // the distinct ones each kernel builds
 };
-ModalCode emit_modal_form(const ModalForm& form, int n, const std::vector<std::pair<int, int>>& mass_store);
+// Straight-line code (SpanIntegrals::modal), or tables and loops (modal_table: compiles at any size).
+ModalCode emit_modal_form(const ModalForm& form, int n, const std::vector<std::pair<int, int>>& mass_store,
+                          bool tabulated);
 
 }  // namespace flexkane::gen

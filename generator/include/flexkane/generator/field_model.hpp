@@ -45,8 +45,9 @@ enum class StrainMeasure {
 // every call (the shipped form), or as polynomials in q and u whose coefficients are modal
 // integrals of products of mode factors (and of the inner integrals I_jk), tabulated by the same
 // rule once per parameter set (field_modal.hpp; the quadratic law and the degree-4 energy only:
-// issue 11's measurement, docs/field_models.md).
-enum class SpanIntegrals { quadrature, modal };
+// issue 11's measurement, docs/field_models.md); the polynomials printed as straight-line code
+// (modal) or as index tables and one loop (modal_table).
+enum class SpanIntegrals { quadrature, modal, modal_table };
 
 struct FieldSpec {
   int n_stretch = 2;  // mu1 >= 0
