@@ -254,9 +254,9 @@ MonomialTable monomial_table(const ModalForm& form, const ModalForm::Terms& term
 }
 
 // A kernel's polynomials as tables and one loop: monomials, then each output's dot product.
-// `store` is the output's spelling with `e` its index; `value` reads variable v.
+// `stores` spell each output's assignment; `speed` is u[i] (the forcing) or 0.0 (M(q) has no u).
 std::string tabulated_text(const std::string& tag, const ModalForm::Terms& terms, const ModalForm& form,
-                           const std::vector<std::string>& stores, const std::string& value,
+                           const std::vector<std::string>& stores, const std::string& speed,
                            std::string& tables, std::size_t& count) {
   const MonomialTable mt = monomial_table(form, terms);
   count = mt.parent.size() - 1;
@@ -271,9 +271,8 @@ std::string tabulated_text(const std::string& tag, const ModalForm::Terms& terms
   auto int_text = [](int v) { return std::to_string(v); };
   const std::string N = std::to_string(mt.parent.size()), R = std::to_string(terms.size());
   const std::string T = std::to_string(std::max<std::size_t>(1, mono.size()));
-  tables +=
-      "// " + tag +
-      ": monomial i = monomial[parent i] * variable i (q[v], or u[v - kN]); then per output its terms.\n";
+  tables += "// " + tag +
+            ": monomial i = monomial[parent i] * variable i (x: q, then u); then per output its terms.\n";
   tables += array_text("const int k" + tag + "Parent[" + N + "]", mt.parent, int_text);
   tables += array_text("const int k" + tag + "Variable[" + N + "]", mt.variable, int_text);
   tables += array_text("const int k" + tag + "Start[" + R + " + 1]", start, int_text);
@@ -281,15 +280,18 @@ std::string tabulated_text(const std::string& tag, const ModalForm::Terms& terms
   tables += array_text("const int k" + tag + "Coefficient[" + T + "]", coef, int_text);
   std::string s;
   s += "  const double* k = c + kCoefficientTable;\n";
-  s += "  static thread_local double mono[" + N + "];  // not on the stack: 10x20 needs 0.7 MB\n";
+  // Small tables on the stack; a large one (10x20: 0.7 MB) per thread instead.
+  const bool on_stack = mt.parent.size() * sizeof(double) <= 64 * 1024;
+  s += std::string(on_stack ? "  double" : "  static thread_local double") + " mono[" + N + "];\n";
+  s += "  double x[2 * kN];  // q, then u: the variables' ids\n";
+  s += "  for (int i = 0; i < kN; ++i) {\n    x[i] = q[i];\n    x[kN + i] = " + speed + ";\n  }\n";
   s += "  mono[0] = 1.0;\n";
-  s += "  for (int i = 1; i < " + N + "; ++i) {\n";
-  s += "    const int v = k" + tag + "Variable[i];\n";
-  s += "    mono[i] = mono[k" + tag + "Parent[i]] * (" + value + ");\n  }\n";
+  s += "  for (int i = 1; i < " + N + "; ++i) mono[i] = mono[k" + tag + "Parent[i]] * x[k" + tag +
+       "Variable[i]];\n";
   s += "  double out[" + R + "];\n";
   s += "  for (int e = 0; e < " + R + "; ++e) {\n";
   s += "    double a = 0;\n";
-  s += "    for (int t = k" + tag + "Start[e]; t < k" + tag + "Start[e + 1]; ++t) a += k[k" + tag +
+  s += "    for (int t = k" + tag + "Start[e]; t < k" + tag + "Start[e + 1]; ++t)\n      a += k[k" + tag +
        "Coefficient[t]] * mono[k" + tag + "Monomial[t]];\n";
   s += "    out[e] = a;\n  }\n";
   for (std::size_t e = 0; e < stores.size(); ++e)
@@ -433,11 +435,9 @@ ModalCode emit_modal_form(const ModalForm& form, int n, const std::vector<std::p
           "  M[" + std::to_string(upper) +
           "] = " + (lower != upper ? "M[" + std::to_string(lower) + "] = " : std::string()) + "out[");
     for (int r = 0; r < n; ++r) forcing_stores.push_back("  acc[" + std::to_string(r) + "] = out[");
-    code.mass =
-        tabulated_text("Mass", form.mass, form, mass_stores, "q[v]", code.tables, code.mass_monomials);
+    code.mass = tabulated_text("Mass", form.mass, form, mass_stores, "0.0", code.tables, code.mass_monomials);
     code.forcing = "  double acc[kN] = {};\n" + tabulated_text("Forcing", form.forcing, form, forcing_stores,
-                                                               "v < kN ? q[v] : u[v - kN]", code.tables,
-                                                               code.forcing_monomials);
+                                                               "u[i]", code.tables, code.forcing_monomials);
     return code;
   }
   // M(q): the monomials of q, then each entry's dot product.
