@@ -280,9 +280,9 @@ std::string tabulated_text(const std::string& tag, const ModalForm::Terms& terms
   tables += array_text("const int k" + tag + "Coefficient[" + T + "]", coef, int_text);
   std::string s;
   s += "  const double* k = c + kCoefficientTable;\n";
-  // Small tables on the stack; a large one (10x20: 0.7 MB) per thread instead.
-  const bool on_stack = mt.parent.size() * sizeof(double) <= 64 * 1024;
-  s += std::string(on_stack ? "  double" : "  static thread_local double") + " mono[" + N + "];\n";
+  // On the stack even when large (10x20: 0.7 MB, within a thread's default 8 MB): a thread_local
+  // table costs a TLS lookup per access in a dlopen'ed set (measured 4x slower at 6x10, 5x at 10x20).
+  s += "  double mono[" + N + "];\n";
   s += "  double x[2 * kN];  // q, then u: the variables' ids\n";
   s += "  for (int i = 0; i < kN; ++i) {\n    x[i] = q[i];\n    x[kN + i] = " + speed + ";\n  }\n";
   s += "  mono[0] = 1.0;\n";
