@@ -35,6 +35,7 @@ flexkane_test(test_modal_system unit SOURCES unit/test_modal_system.cpp LIBS fle
 flexkane_test(test_document unit SOURCES unit/test_document.cpp LIBS flexkane_paper)
 flexkane_test(test_model_id unit SOURCES unit/test_model_id.cpp LIBS flexkane_runtime)
 flexkane_test(test_kernel_status unit SOURCES unit/test_kernel_status.cpp LIBS flexkane_runtime)
+flexkane_test(test_driver unit SOURCES unit/test_driver.cpp LIBS flexkane_runtime)
 flexkane_test(test_prescribed_motion unit SOURCES unit/test_prescribed_motion.cpp LIBS flexkane_runtime)
 if(TARGET flexkane-gen)  # the high-spin frequencies need a mode set made on demand
   target_compile_definitions(test_prescribed_motion PRIVATE FLEXKANE_GEN_EXE="$<TARGET_FILE:flexkane-gen>")

@@ -27,22 +27,29 @@ KernelOptions kernel_options(bool quiet) {
   return o;
 }
 
-// The one mapping of a subcommand's exceptions to exit statuses (docs/spec.md): bad input or
-// environment (nothing was written) is 2, anything else that stops a computation is 1. Called
-// inside a catch block; prints the message with the subcommand's prefix.
+// The one mapping of a subcommand's exceptions to exit statuses (docs/spec.md, flexkane/errors.hpp):
+// bad input or environment (nothing was written) is 2, wherever it was found; anything else
+// that stops a computation is 1. Called inside a catch block; prints the message with the
+// subcommand's prefix. (A run that fails is no exception: its RunResult says why, exit 1.)
 int exit_status_of_current_exception(const std::string& prefix) {
   try {
     throw;
-  } catch (const InputError& e) {
+  } catch (const InputError& e) {  // the scene reader's and the flags' checks
+    std::cerr << prefix << e.what() << "\n";
+    return kBadInput;
+  } catch (const ModelError& e) {  // bad input found deep down, when the model is built
     std::cerr << prefix << e.what() << "\n";
     return kBadInput;
   } catch (const KernelError& e) {  // a kernel set that does not fit, or cannot be made here
     std::cerr << prefix << e.what() << "\n";
     return kBadInput;
-  } catch (const std::invalid_argument& e) {  // the runtime's own checks of its input
+  } catch (const PreconditionError& e) {  // flexkane's own bug, not the input
+    std::cerr << prefix << e.what() << "\n";
+    return kFailed;
+  } catch (const std::invalid_argument& e) {  // the studies' checks of their specs (stability)
     std::cerr << prefix << e.what() << "\n";
     return kBadInput;
-  } catch (const std::exception& e) {
+  } catch (const std::exception& e) {  // I/O, gnuplot, GSL allocation, Interrupted (128 + signal after)
     std::cerr << prefix << e.what() << "\n";
     return kFailed;
   } catch (...) {

@@ -5,9 +5,13 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <exception>
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
+
+#include "flexkane/errors.hpp"
 
 namespace flexkane {
 
@@ -53,27 +57,47 @@ StepperChoice default_stepper(double rtol, StretchTreatment stretch_treatment) {
 
 namespace {
 
-// C callbacks: no exception crosses them (OdeSystem::rhs never throws). A failed evaluation is
-// recoverable (GSL_FAILURE, not GSL_EBADFUNC): it may be a trial stage of a step too long for
-// the trajectory, so GSL rejects the step and retries with half of it. The run fails only when
-// the accepted states themselves approach the failure, which the driver sees as the step
-// collapsing under it (docs/spec.md: the mass matrix going singular along the trajectory).
+// What GSL's callbacks reach: the system, and the exception an evaluation threw, if any.
+struct CallbackContext {
+  OdeSystem* system;
+  std::exception_ptr error;
+};
+
+// C callbacks: no exception crosses them. OdeSystem::rhs records its failures and returns -1;
+// anything it throws all the same (std::bad_alloc) is kept here, GSL is told GSL_EBADFUNC (it
+// stops at once) and Driver::step rethrows it. A failed evaluation is recoverable (GSL_FAILURE,
+// not GSL_EBADFUNC): it may be a trial stage of a step too long for the trajectory, so GSL
+// rejects the step and retries with half of it. The run fails only when the accepted states
+// themselves approach the failure, which the driver sees as the step collapsing under it
+// (docs/spec.md: the mass matrix going singular along the trajectory).
+template <class Evaluate>
+int guarded(void* params, Evaluate evaluate) noexcept {
+  auto* context = static_cast<CallbackContext*>(params);
+  try {
+    return evaluate(*context->system) == 0 ? GSL_SUCCESS : GSL_FAILURE;
+  } catch (...) {
+    context->error = std::current_exception();
+    return GSL_EBADFUNC;
+  }
+}
+
 int rhs_callback(double t, const double y[], double dydt[], void* params) {
-  return static_cast<OdeSystem*>(params)->rhs(t, y, dydt) == 0 ? GSL_SUCCESS : GSL_FAILURE;
+  return guarded(params, [&](OdeSystem& s) { return s.rhs(t, y, dydt); });
 }
 
 int jacobian_callback(double t, const double y[], double* dfdy, double dfdt[], void* params) {
-  return static_cast<OdeSystem*>(params)->jacobian(t, y, dfdy, dfdt) == 0 ? GSL_SUCCESS : GSL_FAILURE;
+  return guarded(params, [&](OdeSystem& s) { return s.jacobian(t, y, dfdy, dfdt); });
 }
 
 // A detached driver's evaluations leave the integration state of the system alone.
 int detached_rhs_callback(double t, const double y[], double dydt[], void* params) {
-  return static_cast<OdeSystem*>(params)->rhs_for_output(t, y, dydt) == 0 ? GSL_SUCCESS : GSL_FAILURE;
+  return guarded(params, [&](OdeSystem& s) { return s.rhs_for_output(t, y, dydt); });
 }
 
 }  // namespace
 
 struct Driver::Gsl {
+  CallbackContext context;
   gsl_odeiv2_system system;
   gsl_odeiv2_driver* driver = nullptr;
   ~Gsl() {
@@ -120,11 +144,12 @@ Driver::Driver(OdeSystem& system, const gsl_odeiv2_step_type* type, const StepLi
       t0_(t0),
       tp_(t0) {
   gsl_errors_off();
+  gsl_->context.system = &system_;
   if (static_cast<int>(y_.size()) != system.dimension())
-    throw std::invalid_argument("the initial state does not fit the integrated system");
+    throw PreconditionError("the initial state does not fit the integrated system");
   if (interpolation_ == Interpolation::automatic) interpolation_ = interpolation_for(type->name);
   gsl_->system = {detached ? detached_rhs_callback : rhs_callback, jacobian_callback,
-                  static_cast<std::size_t>(system.dimension()), &system_};
+                  static_cast<std::size_t>(system.dimension()), &gsl_->context};
   // GSL's driver ties step, control and evolve together (msbdf and rk4imp need that); we still
   // step with evolve_apply ourselves, to stop at breakpoints and check the floor and budget.
   gsl_->driver =
@@ -151,17 +176,18 @@ Failure Driver::step(double t_stop) {
   }
   const int status =
       gsl_odeiv2_evolve_apply(d->e, d->c, d->s, &gsl_->system, &t_, t_stop, &step_size_, y_.data());
+  if (gsl_->context.error) std::rethrow_exception(std::exchange(gsl_->context.error, nullptr));
   const Failure& rejected = system_.failure();
   if (status != GSL_SUCCESS) {
     // GSL halved the step down to rounding and every attempt failed.
     if (rejected.failed())
       return {rejected.kind, rejected.reason + " (every step down to rounding met it)", rejected.t};
-    return {step_size_ < limits_.step_floor ? "step_floor" : "gsl",
+    return {step_size_ < limits_.step_floor ? FailureKind::step_floor : FailureKind::gsl,
             std::string("GSL: ") + gsl_strerror(status), t_};
   }
   ++steps_;
   for (double v : y_)
-    if (!std::isfinite(v)) return {"not_finite", "the state is not finite", t_};
+    if (!std::isfinite(v)) return {FailureKind::not_finite, "the state is not finite", t_};
   // The accepted step [t_before, t_]: evolve kept its start and both end derivatives. The step
   // before it counts for the interpolation unless a stop (a load breakpoint, where F has a kink)
   // lies between them.
@@ -188,10 +214,10 @@ Failure Driver::step(double t_stop) {
     if (rejected.failed())
       return {rejected.kind, rejected.reason + " just ahead of the accepted state (" + o.str() + ")",
               rejected.t};
-    return {"step_floor", o.str(), t_};
+    return {FailureKind::step_floor, o.str(), t_};
   }
   if (steps_ >= limits_.step_budget)
-    return {"step_budget", "the step budget of " + std::to_string(limits_.step_budget) + " steps is spent",
+    return {FailureKind::step_budget, "the step budget of " + std::to_string(limits_.step_budget) + " steps is spent",
             t_};
   return {};
 }

@@ -44,7 +44,9 @@ const char* kernel_name(fk_kernel id) {
   return "?";
 }
 
-const char* kernel_failure_kind(int status) { return status == FK_OUT_OF_DOMAIN ? "out_of_domain" : "kernel_failed"; }
+FailureKind kernel_failure_kind(int status) {
+  return status == FK_OUT_OF_DOMAIN ? FailureKind::out_of_domain : FailureKind::kernel_failed;
+}
 
 std::string kernel_status_message(const fk_model_info& info, fk_kernel id, int status) {
   const std::string what = status == FK_OUT_OF_DOMAIN

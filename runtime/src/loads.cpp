@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "flexkane/errors.hpp"
 #include "flexkane/scene.hpp"
 
 namespace flexkane {
@@ -45,7 +46,7 @@ double history_value(const Scene* scene, const TimeHistory& h, double t) {
       return (1 - w) * h.values[k - 1] + w * h.values[k];
     }
     case TimeHistory::Kind::scaled: {
-      if (!scene) throw std::invalid_argument("a scaled history needs its scene to be evaluated");
+      if (!scene) throw PreconditionError("a scaled history needs its scene to be evaluated");
       const ResolvedHistory r = resolve_history(*scene, h);
       return r.factor * history_value(nullptr, *r.history, t);
     }
@@ -76,9 +77,9 @@ ResolvedHistory resolve_history(const Scene& scene, const TimeHistory& history) 
   for (int depth = 0; r.history->kind == TimeHistory::Kind::scaled; ++depth) {
     // A chain longer than the loads is a loop (scene_io refuses loops when it reads the scene).
     if (depth > static_cast<int>(scene.loads.size()))
-      throw std::invalid_argument("load history '" + history.source + "': scaling loop");
+      throw ModelError("load history '" + history.source + "': scaling loop");
     const Load* src = find_load(scene, r.history->source);
-    if (!src) throw std::invalid_argument("load history refers to unknown load '" + r.history->source + "'");
+    if (!src) throw ModelError("load history refers to unknown load '" + r.history->source + "'");
     r.factor *= r.history->factor;
     r.history = &src->history;
   }

@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "flexkane/errors.hpp"
+
 namespace flexkane {
 namespace {
 
@@ -18,7 +20,7 @@ double location_value(int location, const ParameterInputs& in) {
     case FK_LOCATION_L: return in.L;
     case FK_LOCATION_TORQUE: return in.dT;
     case FK_LOCATION_FORCE: return in.dR;
-    default: throw std::invalid_argument("parameter without a location");
+    default: throw KernelError("parameter without a location");
   }
 }
 
@@ -87,16 +89,16 @@ double parameter_value(const fk_param_info& param, const ModeFamily& modes, cons
       if (name == "L") return in.L;
       if (name == "dT") return in.dT;
       if (name == "dR") return in.dR;
-      throw std::invalid_argument("kernel parameter '" + name + "' is not a known property");
+      throw KernelError("kernel parameter '" + name + "' is not a known property");
     case FK_PARAM_POINT_VALUE: {
-      if (param.n_factors != 1) throw std::invalid_argument("point value '" + name + "' must have one factor");
+      if (param.n_factors != 1) throw KernelError("point value '" + name + "' must have one factor");
       const auto& f = param.factors[0];
       return modes.value(f.field, f.mode, f.derivative, location_value(param.location, in), in.L);
     }
     case FK_PARAM_NODE_VALUE: {
-      if (param.n_factors != 1) throw std::invalid_argument("node value '" + name + "' must have one factor");
+      if (param.n_factors != 1) throw KernelError("node value '" + name + "' must have one factor");
       if (!(param.node >= 0 && param.node <= 1))
-        throw std::invalid_argument("node value '" + name + "' lies outside [0, 1] of its location");
+        throw KernelError("node value '" + name + "' lies outside [0, 1] of its location");
       const auto& f = param.factors[0];
       return modes.value(f.field, f.mode, f.derivative, param.node * location_value(param.location, in), in.L);
     }
@@ -125,7 +127,7 @@ double parameter_value(const fk_param_info& param, const ModeFamily& modes, cons
       return sum;
     }
   }
-  throw std::invalid_argument("kernel parameter '" + name + "' has an unknown kind");
+  throw KernelError("kernel parameter '" + name + "' has an unknown kind");
 }
 
 std::vector<double> parameter_values(const fk_model_info& info, const ModeFamily& modes,

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "flexkane/errors.hpp"
 #include "flexkane/kernels.hpp"
 #include "flexkane/modal_integrals.hpp"
 
@@ -26,21 +27,21 @@ KernelLoads::KernelLoads(const fk_model_info& info, const Scene& scene) : n_slot
     ResolvedHistory resolved{};
     try {
       resolved = resolve_history(scene, l.history);
-    } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument("load '" + l.name + "': " + e.what());
+    } catch (const ModelError& e) {
+      throw ModelError("load '" + l.name + "': " + e.what());
     }
     const TimeHistory* h = resolved.history;
     const double factor = resolved.factor;
     const char* slot_name = "T";
     if (l.kind == Load::Kind::torque) {
       if (have_torque && l.location != dT_)
-        throw std::invalid_argument("torques at two points (" + std::to_string(dT_) + " m and " +
+        throw ModelError("torques at two points (" + std::to_string(dT_) + " m and " +
                                     std::to_string(l.location) + " m): a kernel carries one torque point");
       have_torque = true;
       dT_ = l.location;
     } else {
       if (have_force && l.location != dR_)
-        throw std::invalid_argument("forces at two points (" + std::to_string(dR_) + " m and " +
+        throw ModelError("forces at two points (" + std::to_string(dR_) + " m and " +
                                     std::to_string(l.location) + " m): a kernel carries one force point");
       have_force = true;
       dR_ = l.location;
@@ -61,7 +62,7 @@ KernelLoads::KernelLoads(const fk_model_info& info, const Scene& scene) : n_slot
     }
     const int slot = slot_of(slot_name);
     if (slot < 0)
-      throw std::invalid_argument("load '" + l.name + "' needs the kernel term " + slot_name +
+      throw ModelError("load '" + l.name + "' needs the kernel term " + slot_name +
                                   ", which model " + info.model + " does not carry");
     terms_.push_back({slot, h, factor});
   }
@@ -82,11 +83,11 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
                  ? MassSolve::cholesky
                  : (info.mass_elastic_columns_constant ? MassSolve::structured : MassSolve::lu);
   if (solve_ == MassSolve::structured && !info.mass_elastic_columns_constant)
-    throw std::invalid_argument(
+    throw ModelError(
         std::string("the structured mass solve needs constant elastic columns; model ") + info.model +
         " has not");
   if (solve_ == MassSolve::cholesky && !info.mass_symmetric)
-    throw std::invalid_argument(std::string("a Cholesky mass solve needs a symmetric mass matrix; model ") +
+    throw ModelError(std::string("a Cholesky mass solve needs a symmetric mass matrix; model ") +
                                 info.model + " has not");
   rcond_floor_ = scene.integrator.rcond_floor;
   ParameterInputs in{scene.beam.rho,           scene.beam.EA,          scene.beam.EI, scene.beam.L,
@@ -112,19 +113,19 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
   check_kernel_status(info, FK_KERNEL_mass, info.mass(q0.data(), c_.data(), M0.data()));
   check_kernel_status(info, FK_KERNEL_mass_rigid_columns, info.mass_rigid_columns(q0.data(), c_.data(), C0.data()));
   if (!M0.allFinite())
-    throw std::invalid_argument(std::string("the mass matrix of ") + info.model +
+    throw ModelError(std::string("the mass matrix of ") + info.model +
                                 " at rest has entries out of double range for this beam (rho, L)");
   Eigen::PartialPivLU<Eigen::MatrixXd> lu0(M0);
   const double det0 = lu0.determinant(), rcond0 = lu0.rcond();
   if (!(rcond0 >= rcond_floor_) || rcond0 == 0) {
     std::ostringstream o;
     o << "the mass matrix of " << info.model << " is singular at rest for this beam (rcond " << rcond0 << ")";
-    throw std::invalid_argument(o.str());
+    throw ModelError(o.str());
   }
   // A well-conditioned M0 whose determinant leaves double range (a heavy or long beam): not
   // singular, but det M / det M0, the health figure, cannot be formed.
   if (!std::isfinite(det0) || det0 == 0 || !std::isfinite(1 / det0))
-    throw std::invalid_argument(std::string("the mass matrix of ") + info.model + " at rest is well conditioned (rcond " +
+    throw ModelError(std::string("the mass matrix of ") + info.model + " at rest is well conditioned (rcond " +
                                 std::to_string(rcond0) + ") but its determinant is out of double range (" +
                                 (std::isfinite(det0) && std::abs(det0) < 1 ? "underflows" : "overflows") +
                                 "): the beam's rho and L are too large or too small in SI units");
@@ -191,7 +192,7 @@ Failure kernel_failure(const fk_model_info& info, fk_kernel id, int status, doub
   return {kernel_failure_kind(status), kernel_status_message(info, id, status), t};
 }
 
-int ModalSystem::fail(const char* kind, std::string reason, double t) {
+int ModalSystem::fail(FailureKind kind, std::string reason, double t) {
   failure_ = {kind, std::move(reason), t};  // the latest: the one nearest the accepted state
   return -1;
 }
@@ -252,7 +253,7 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
       const double det = k00 * a00 + k01 * a10 + k02 * a20;
       if (!(det > 0))
         return fail(
-            "singular_mass",
+            FailureKind::singular_mass,
             "det M(q) changed sign from its value at q = 0 (det M/det M0 = " + std::to_string(det) + ")", t);
       const double w0 = (a00 * y[0] + a01 * y[1] + a02 * y[2]) / det;
       const double w1 = (a10 * y[0] + a11 * y[1] + a12 * y[2]) / det;
@@ -281,7 +282,7 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
       lu_.compute(M_);
       const double det = lu_.determinant();
       if (!(det * det0_sign_ > 0))
-        return fail("singular_mass", "det M(q) changed sign from its value at q = 0", t);
+        return fail(FailureKind::singular_mass, "det M(q) changed sign from its value at q = 0", t);
       ud.noalias() = lu_.solve(f_);
       break;
     }
@@ -290,7 +291,7 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
       llt_.compute(M_);
       if (llt_.info() != Eigen::Success)
         return fail(
-            "singular_mass",
+            FailureKind::singular_mass,
             "the Cholesky factorization of the symmetric mass matrix failed (M(q) not positive definite)", t);
       ud.noalias() = llt_.solve(f_);
       break;
@@ -299,7 +300,7 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
       break;
   }
   for (int i = 0; i < 2 * n; ++i)
-    if (!std::isfinite(dydt[i])) return fail("not_finite", "a derivative is not finite", t);
+    if (!std::isfinite(dydt[i])) return fail(FailureKind::not_finite, "a derivative is not finite", t);
   return 0;
 }
 
@@ -363,7 +364,7 @@ int ModalSystem::check_conditioning(double t, const double* y, double* det_ratio
   if (*rcond < rcond_floor_) {
     std::ostringstream o;
     o << "the mass matrix is near singular (rcond " << *rcond << " below the floor " << rcond_floor_ << ")";
-    return fail("singular_mass", o.str(), t);
+    return fail(FailureKind::singular_mass, o.str(), t);
   }
   return 0;
 }
@@ -397,7 +398,7 @@ CondensedStretch::CondensedStretch(ModalSystem& full)
       m_(full.info().n_stretch),
       nr_(full.n() - full.info().n_stretch) {
   if (m_ == 0)
-    throw std::invalid_argument("a quasi-static stretch treatment needs stretch modes (the model has none)");
+    throw ModelError("a quasi-static stretch treatment needs stretch modes (the model has none)");
   q1_.assign(m_, 0.0);
   accel_.assign(nr_, 0.0);
   q1_good_ = q1_;
@@ -420,7 +421,7 @@ CondensedStretch::CondensedStretch(ModalSystem& full)
   jacobian_work_.assign(static_cast<std::size_t>(4 * 2 * nr_), 0.0);
 }
 
-int CondensedStretch::fail(const char* kind, std::string reason, double t) {
+int CondensedStretch::fail(FailureKind kind, std::string reason, double t) {
   failure_ = {kind, std::move(reason), t};
   return -1;
 }
@@ -498,7 +499,7 @@ int CondensedStretch::solve(double t, const double* yr, double* q1, double* acce
     }
     if (!std::isfinite(step) || !std::isfinite(astep)) {
       chord.valid = false;
-      return fail("not_finite", "the condensed stretch solve diverged", t);
+      return fail(FailureKind::not_finite, "the condensed stretch solve diverged", t);
     }
     // Rounding sets the floor: J's condition (~cond M0, 1e5) times eps relative to q1 and to
     // the accelerations; 1e-10 relative (with 1e-12 m of stretch) stays above it. The chord
@@ -523,7 +524,7 @@ int CondensedStretch::solve(double t, const double* yr, double* q1, double* acce
     last_step = rel;
   }
   chord.valid = false;
-  return fail("singular_mass", "the condensed stretch equations did not converge in 30 Newton iterations", t);
+  return fail(FailureKind::singular_mass, "the condensed stretch equations did not converge in 30 Newton iterations", t);
 }
 
 int CondensedStretch::rhs(double t, const double* yr, double* dyr) {
@@ -560,7 +561,7 @@ int CondensedStretch::derivatives(double t, const double* accel, double* dyr) {
     dyr[nr_ + i] = accel[i];
   }
   for (int i = 0; i < 2 * nr_; ++i)
-    if (!std::isfinite(dyr[i])) return fail("not_finite", "a derivative is not finite", t);
+    if (!std::isfinite(dyr[i])) return fail(FailureKind::not_finite, "a derivative is not finite", t);
   return 0;
 }
 

@@ -1,5 +1,6 @@
 #include "flexkane/modes.hpp"
 
+#include "flexkane/errors.hpp"
 #include "flexkane/model_id.hpp"
 
 #include <algorithm>
@@ -14,7 +15,7 @@ namespace flexkane {
 using std::numbers::pi;
 
 double CantileverModes::bending_root(int mode) {
-  if (mode < 1) throw std::invalid_argument("bending mode index must be >= 1");
+  if (mode < 1) throw PreconditionError("bending mode index must be >= 1");
   static std::mutex m;
   static std::vector<double> cache;
   std::lock_guard<std::mutex> lock(m);
@@ -41,14 +42,14 @@ double CantileverModes::bending_sigma(int mode) {
 }
 
 double CantileverModes::value(int field, int mode, int derivative, double x, double L) const {
-  if (mode < 1 || derivative < 0) throw std::invalid_argument("mode >= 1 and derivative >= 0 expected");
+  if (mode < 1 || derivative < 0) throw PreconditionError("mode >= 1 and derivative >= 0 expected");
   const double xi = x / L;
   if (field == 1) {
     const double k = (2 * mode - 1) * pi / 2;  // wavenumber in xi
     // d^d/dxi^d sin(k xi) = k^d sin(k xi + d pi/2)
     return std::sqrt(2.0) * std::pow(k / L, derivative) * std::sin(k * xi + derivative * pi / 2);
   }
-  if (field != 2) throw std::invalid_argument("field must be 1 (stretch) or 2 (bending)");
+  if (field != 2) throw PreconditionError("field must be 1 (stretch) or 2 (bending)");
   const double b = bending_root(mode);
   const double sigma = bending_sigma(mode);
   const double z = b * xi;
@@ -66,7 +67,7 @@ double CantileverModes::value(int field, int mode, int derivative, double x, dou
 
 std::unique_ptr<ModeFamily> make_mode_family(const std::string& name) {
   if (name == "cantilever") return std::make_unique<CantileverModes>();
-  throw std::invalid_argument("mode family '" + name + "': expected cantilever");
+  throw ModelError("mode family '" + name + "': expected cantilever");
 }
 
 std::vector<std::pair<double, double>> deformed_shape(const ModeFamily& family, const fk_model_info& info,

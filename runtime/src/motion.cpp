@@ -6,6 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "flexkane/errors.hpp"
+
 namespace flexkane {
 namespace {
 
@@ -81,12 +83,12 @@ HistoryJet history_jet(const TimeHistory& h, double t) {
     case TimeHistory::Kind::scaled:
       break;
   }
-  throw std::invalid_argument("a scaled history cannot drive a motion (it scales a load)");
+  throw ModelError("a scaled history cannot drive a motion (it scales a load)");
 }
 
 PrescribedMotion::PrescribedMotion(const Scene& scene) : motion_(scene.motion) {
   if (motion_.kind != Motion::Kind::prescribed)
-    throw std::invalid_argument("motion.type: the scene's motion is not prescribed");
+    throw PreconditionError("motion.type: the scene's motion is not prescribed");
   (void)history_jet(motion_.history, 0.0);  // throws for a history without a closed form
   r_ = motion_.hub_radius;
   theta0_ = scene.initial.theta;

@@ -1,5 +1,6 @@
 #include "flexkane/prescribed_system.hpp"
 
+#include "flexkane/errors.hpp"
 #include "flexkane/kernels.hpp"
 
 #include <cmath>
@@ -31,7 +32,7 @@ PrescribedSystem::PrescribedSystem(ModalSystem& full, const Scene& scene)
   Mee_ = M_.topLeftCorner(m, m);
   llt_.compute(Mee_);
   if (llt_.info() != Eigen::Success)
-    throw std::invalid_argument(std::string("the elastic block of the mass matrix of ") + info_.model +
+    throw ModelError(std::string("the elastic block of the mass matrix of ") + info_.model +
                                 " is not positive definite at rest");
   const Eigen::MatrixXd inv = llt_.solve(Eigen::MatrixXd::Identity(m, m));
   Mee_inv_rows_.resize(static_cast<std::size_t>(m * m));
@@ -42,7 +43,7 @@ PrescribedSystem::PrescribedSystem(ModalSystem& full, const Scene& scene)
     for (int k = 0; k < m; ++k) Mre0_rows_[r * m + k] = M_(n - 3 + r, k);
 }
 
-int PrescribedSystem::fail(const char* kind, std::string reason, double t) {
+int PrescribedSystem::fail(FailureKind kind, std::string reason, double t) {
   failure_ = {kind, std::move(reason), t};
   return -1;
 }
@@ -140,7 +141,7 @@ int PrescribedSystem::evaluate(double t, const double* y, double* qddot, DriveLo
     Mee_ = M_.topLeftCorner(m, m);
     llt_.compute(Mee_);
     if (llt_.info() != Eigen::Success)
-      return fail("singular_mass",
+      return fail(FailureKind::singular_mass,
                   "the Cholesky factorization of the elastic block of M(q) failed (not positive definite)", t);
     Eigen::Map<Eigen::VectorXd>(qddot, m).noalias() = llt_.solve(rhs_e_);
     if (!drive) return 0;
@@ -167,7 +168,7 @@ int PrescribedSystem::rhs(double t, const double* y, double* dydt) {
   for (int i = 0; i < m; ++i) dydt[i] = y[m + i];
   dydt[2 * m] = d.power;
   for (int i = 0; i < 2 * m + 1; ++i)
-    if (!std::isfinite(dydt[i])) return fail("not_finite", "a derivative is not finite", t);
+    if (!std::isfinite(dydt[i])) return fail(FailureKind::not_finite, "a derivative is not finite", t);
   return 0;
 }
 

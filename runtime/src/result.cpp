@@ -16,6 +16,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "flexkane/ode_system.hpp"
+
 namespace flexkane {
 
 double thread_cpu_seconds() {
@@ -72,7 +74,7 @@ double Recorder::last_time() const {
 nlohmann::json RunResult::summary() const {
   nlohmann::json j = extra;
   // "interrupted": a stop request (SIGINT, SIGTERM) ended the run; reason and t_reached say when.
-  j["status"] = ok ? "ok" : failure == "interrupted" ? "interrupted" : "failed";
+  j["status"] = ok ? "ok" : failure == to_string(FailureKind::interrupted) ? "interrupted" : "failed";
   if (!ok) {
     j["reason"] = reason;
     j["failure"] = failure;

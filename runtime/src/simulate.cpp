@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "flexkane/driver.hpp"
+#include "flexkane/errors.hpp"
 #include "flexkane/interrupt.hpp"
 #include "flexkane/kernel_directory.hpp"
 #include "flexkane/modal_system.hpp"
@@ -37,7 +38,7 @@ KernelRequest kernel_request(const Scene& scene, bool minimal_loads) {
 namespace {
 
 void require_modal_method(const Scene& scene) {
-  if (!is_modal(scene.method)) throw std::invalid_argument("method '" + to_string(scene.method) + "' is not a modal method");
+  if (!is_modal(scene.method)) throw PreconditionError("method '" + to_string(scene.method) + "' is not a modal method");
 }
 
 const gsl_odeiv2_step_type* stepper_type(const Scene& scene) {
@@ -131,7 +132,7 @@ class ModalSampler {
         std::ostringstream o;
         o << "the tip deflection " << s.tip_lateral << " m exceeds the beam's length " << length_
           << " m: the small-deformation model has diverged";
-        return {"diverged", o.str(), t};
+        return {FailureKind::diverged, o.str(), t};
       }
       return {};
     }
@@ -217,7 +218,7 @@ Stop step_and_sample(Driver& driver, ModalSampler& sampler, const Scene& scene,
       std::ostringstream at;
       at << "at t = " << driver.t_accepted() << " s";
       if (!options.keep_interrupted) throw Interrupted(signal, at.str());
-      return stopped({"interrupted", "interrupted by " + signal_name(signal), driver.t_accepted()});
+      return stopped({FailureKind::interrupted, "interrupted by " + signal_name(signal), driver.t_accepted()});
     }
     while (next_break < breaks.size() && breaks[next_break] <= driver.t()) ++next_break;
     double t_stop = next_break < breaks.size() ? std::min(t_end, breaks[next_break]) : t_end;
@@ -249,7 +250,7 @@ void summarize(RunResult& result, const Scene& scene, const fk_model_info& info,
   if (result.ok) {
     result.t_reached = scene.output.t_end;
   } else {
-    result.failure = stop.failure.kind;
+    result.failure = to_string(stop.failure.kind);
     std::ostringstream o;
     o << stop.failure.reason << " at t = " << stop.failure.t << " s";
     result.reason = o.str();
@@ -283,7 +284,7 @@ void summarize(RunResult& result, const Scene& scene, const fk_model_info& info,
   }
   if (result.ok) return;
   x["t_failed"] = stop.failure.t;
-  if (stop.failure.kind == "interrupted") x["signal"] = signal_name(interrupt_signal());
+  if (stop.failure.kind == FailureKind::interrupted) x["signal"] = signal_name(interrupt_signal());
   std::vector<double> state(static_cast<std::size_t>(system.model_dimension()));
   if (system.model_state(stop.t, stop.y.data(), state.data()) != 0) {
     x["state_at_failure"] = {{"unknown", system.failure().reason}};

@@ -51,8 +51,8 @@ TEST(KernelStatus, CallKernelThrowsNamingTheKernelAndTheModel) {
     EXPECT_TRUE(contains(e.what(), "kernel mass of model present_2x3")) << e.what();
     EXPECT_TRUE(contains(e.what(), "7")) << e.what();
   }
-  EXPECT_STREQ(flexkane::kernel_failure_kind(7), "kernel_failed");
-  EXPECT_STREQ(flexkane::kernel_failure_kind(FK_OUT_OF_DOMAIN), "out_of_domain");
+  EXPECT_EQ(flexkane::kernel_failure_kind(7), flexkane::FailureKind::kernel_failed);
+  EXPECT_EQ(flexkane::kernel_failure_kind(FK_OUT_OF_DOMAIN), flexkane::FailureKind::out_of_domain);
 }
 
 TEST(KernelStatus, ConstantsOutOfDomainIsAKernelErrorAtSetUp) {
@@ -77,7 +77,7 @@ TEST(KernelStatus, RightHandSideRecordsTheKernelsFailure) {
   EXPECT_EQ(system.rhs(0.0, y.data(), dy.data()), 0) << system.failure().reason;
   EXPECT_FALSE(system.failure().failed());
   EXPECT_EQ(system.rhs(0.1, y.data(), dy.data()), -1);
-  EXPECT_EQ(system.failure().kind, "out_of_domain");
+  EXPECT_EQ(system.failure().kind, flexkane::FailureKind::out_of_domain);
   EXPECT_TRUE(contains(system.failure().reason, "kernel forcing of model present_2x3")) << system.failure().reason;
   EXPECT_DOUBLE_EQ(system.failure().t, 0.1);
 
@@ -88,7 +88,7 @@ TEST(KernelStatus, RightHandSideRecordsTheKernelsFailure) {
   std::vector<double> dyr(yr.size());
   EXPECT_EQ(condensed.rhs(0.0, yr.data(), dyr.data()), 0) << condensed.failure().reason;
   EXPECT_EQ(condensed.rhs(0.1, yr.data(), dyr.data()), -1);
-  EXPECT_EQ(condensed.failure().kind, "out_of_domain");
+  EXPECT_EQ(condensed.failure().kind, flexkane::FailureKind::out_of_domain);
   EXPECT_TRUE(contains(condensed.failure().reason, "kernel forcing")) << condensed.failure().reason;
 }
 
@@ -106,7 +106,7 @@ TEST(KernelStatus, TheDriverEndsTheRunWithTheKernelsFailureKind) {
   flexkane::Failure failure;
   for (int i = 0; i < 100000 && !failure.failed() && driver.t() < 1.0; ++i) failure = driver.step(1.0);
   ASSERT_TRUE(failure.failed()) << "reached t = " << driver.t() << " s";
-  EXPECT_EQ(failure.kind, "out_of_domain") << failure.reason;
+  EXPECT_EQ(failure.kind, flexkane::FailureKind::out_of_domain) << failure.reason;
   EXPECT_TRUE(contains(failure.reason, "forcing")) << failure.reason;
   EXPECT_LT(driver.t_accepted(), kOutOfDomainFrom);
   EXPECT_GT(driver.t_accepted(), 0.9 * kOutOfDomainFrom);

@@ -105,7 +105,7 @@ TEST(ModalSystem, SingularMassMatrixIsDetected) {
       sys.mass_health(y.data(), &det, &rc);
       if (sys.rhs(0.0, y.data(), d.data()) != 0) {
         failed = true;
-        EXPECT_EQ(sys.failure().kind, "singular_mass") << model;
+        EXPECT_EQ(sys.failure().kind, flexkane::FailureKind::singular_mass) << model;
         // present: det M/det M0 changed sign (or rcond below the floor); present-sym: Cholesky
         // failed, so M(q) has a non-positive eigenvalue -- with one eigenvalue crossing zero
         // between samples, det M/det M0 <= 0 as well.

@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "flexkane/errors.hpp"
 #include "flexkane/modal_integrals.hpp"
 #include "flexkane/modes.hpp"
 
@@ -141,7 +142,7 @@ TEST(ModalIntegrals, NodeValueIsTheFactorAtAFractionOfItsLocation) {
   p.location = FK_LOCATION_L;
   EXPECT_DOUBLE_EQ(flexkane::parameter_value(p, m, in), m.value(2, 3, 1, 2.5, 10.0));
   p.node = 1.5;  // outside the location's span
-  EXPECT_THROW(flexkane::parameter_value(p, m, in), std::invalid_argument);
+  EXPECT_THROW(flexkane::parameter_value(p, m, in), flexkane::KernelError);
 }
 
 }  // namespace

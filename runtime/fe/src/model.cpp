@@ -8,6 +8,7 @@
 #include <string>
 
 #include "flexkane/fe.hpp"
+#include "flexkane/errors.hpp"
 
 namespace flexkane::fe {
 namespace {
@@ -188,10 +189,10 @@ void add_block(Eigen::SparseMatrix<double>& K, int first, const Mat8& B) {
 
 std::vector<double> make_mesh(double L, int elements, const std::vector<double>& required) {
   if (elements < 1)
-    throw std::invalid_argument("fe.elements: expected an element count >= 1, got " +
+    throw ModelError("fe.elements: expected an element count >= 1, got " +
                                 std::to_string(elements));
   if (!(L > 0) || !std::isfinite(L))
-    throw std::invalid_argument("beam.L: expected a positive, finite length");
+    throw ModelError("beam.L: expected a positive, finite length");
   const double tol = 1e-9 * L;
   std::vector<double> breaks{0.0, L};
   for (double x : required)
@@ -214,7 +215,7 @@ std::vector<double> make_mesh(double L, int elements, const std::vector<double>&
     return nodes;
   }
   if (elements < pieces)
-    throw std::invalid_argument("fe.elements: expected at least " + std::to_string(pieces) +
+    throw ModelError("fe.elements: expected at least " + std::to_string(pieces) +
                                 " elements to put a node at every load point, got " +
                                 std::to_string(elements));
   // Share the elements among the pieces in proportion to length (largest remainder), >= 1 each.
@@ -240,9 +241,9 @@ std::vector<double> make_mesh(double L, int elements, const std::vector<double>&
 }
 
 Model::Model(const Beam& beam, std::vector<double> nodes) : beam_(beam), nodes_(std::move(nodes)) {
-  if (nodes_.size() < 2) throw std::invalid_argument("fe mesh: expected at least two nodes");
+  if (nodes_.size() < 2) throw ModelError("fe mesh: expected at least two nodes");
   for (std::size_t i = 1; i < nodes_.size(); ++i)
-    if (!(nodes_[i] > nodes_[i - 1])) throw std::invalid_argument("fe mesh: node positions must increase");
+    if (!(nodes_[i] > nodes_[i - 1])) throw ModelError("fe mesh: node positions must increase");
   const int n = dofs();
   std::vector<Eigen::Triplet<double>> trip;
   mass_moment_ = Eigen::VectorXd::Zero(n);

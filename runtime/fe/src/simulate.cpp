@@ -14,6 +14,7 @@
 #include <string>
 
 #include "driven_root.hpp"
+#include "flexkane/errors.hpp"
 #include "flexkane/fe.hpp"
 #include "flexkane/interrupt.hpp"
 #include "flexkane/ode_system.hpp"
@@ -31,7 +32,7 @@ std::string fmt(double x) {
 }
 
 void require(bool ok, const std::string& key, const std::string& expected) {
-  if (!ok) throw std::invalid_argument(key + ": expected " + expected);
+  if (!ok) throw ModelError(key + ": expected " + expected);
 }
 
 void validate(const Scene& s) {
@@ -63,7 +64,7 @@ void validate(const Scene& s) {
     try {
       (void)load_value(s, l, 0.0);  // resolves `scaled` sources: an unknown source or a loop throws
     } catch (const std::exception& e) {
-      throw std::invalid_argument("loads." + l.name + ".history: " + e.what());
+      throw ModelError("loads." + l.name + ".history: " + e.what());
     }
   }
   for (const Load& l : s.loads)
@@ -625,10 +626,10 @@ Failure step_and_sample(const Scene& scene, const Options& options, TimeStepper&
     // A stop request (SIGINT, SIGTERM) ends the run at the last accepted step.
     if (const int signal = interrupt_signal()) {
       if (!options.keep_interrupted) throw Interrupted(signal, "at t = " + fmt(s.t) + " s");
-      return {"interrupted", "interrupted by " + signal_name(signal) + " at t = " + fmt(s.t) + " s", s.t};
+      return {FailureKind::interrupted, "interrupted by " + signal_name(signal) + " at t = " + fmt(s.t) + " s", s.t};
     }
     if (stats.steps >= scene.integrator.step_budget)
-      return {"step_budget",
+      return {FailureKind::step_budget,
               "the step budget of " + std::to_string(scene.integrator.step_budget) +
                   " steps ran out at t = " + fmt(s.t) + " s",
               s.t};
@@ -639,12 +640,12 @@ Failure step_and_sample(const Scene& scene, const Options& options, TimeStepper&
     const double err = converged && sizes.adaptive() ? stepper.error_norm(s, next, h) : 0.0;
     if (!converged || err > 1) {
       if (!sizes.adaptive())
-        return {"newton",
+        return {FailureKind::newton,
                 "Newton failed in the step from t = " + fmt(s.t) + " s (h = " + fmt(h) + " s): " + newton_why,
                 s.t};
       ++stats.rejected;
       if (!sizes.reject(h, converged, err, s.t))
-        return {converged ? "step_floor" : "newton",
+        return {converged ? FailureKind::step_floor : FailureKind::newton,
                 "the step fell below the floor of " + fmt(scene.integrator.step_floor) +
                     " s at t = " + fmt(s.t) + " s" + (converged ? "" : " (Newton: " + newton_why + ")"),
                 s.t};
@@ -676,7 +677,7 @@ void summarize(RunResult& result, const Scene& scene, const Model& model, const 
                const TimeStepper& stepper, const StepStatistics& stats, const Failure& stop,
                double t_reached) {
   result.ok = !stop.failed();
-  result.failure = stop.kind;
+  result.failure = to_string(stop.kind);
   result.reason = stop.reason;
   result.t_reached = t_reached;
   result.steps = stats.steps;
@@ -701,7 +702,7 @@ void summarize(RunResult& result, const Scene& scene, const Model& model, const 
       {"rejected_steps", stats.rejected},
       {"min_step", stats.steps ? stats.min_step : 0.0},
       {"max_step", stats.max_step}};
-  if (stop.kind == "interrupted") result.extra["signal"] = signal_name(interrupt_signal());
+  if (stop.kind == FailureKind::interrupted) result.extra["signal"] = signal_name(interrupt_signal());
 }
 
 }  // namespace
@@ -709,7 +710,7 @@ void summarize(RunResult& result, const Scene& scene, const Model& model, const 
 Scheme parse_scheme(const std::string& name) {
   if (name == "generalized-alpha") return Scheme::generalized_alpha;
   if (name == "energy-momentum") return Scheme::energy_momentum;
-  throw std::invalid_argument("fe.scheme: expected generalized-alpha or energy-momentum, got '" + name + "'");
+  throw ModelError("fe.scheme: expected generalized-alpha or energy-momentum, got '" + name + "'");
 }
 
 std::string scheme_name(Scheme s) {
@@ -748,7 +749,7 @@ RunResult simulate(const Scene& scene, const Options& options) {
     stop = step_and_sample(scene, options, stepper, sampler, s, stats,
                            options.measure_interpolation && scene.fe.adaptive ? &interpolation_errors : nullptr);
   } else {
-    stop = {"not_finite", why, s.t};
+    stop = {FailureKind::not_finite, why, s.t};
   }
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   result.cpu_s = thread_cpu_seconds() - cpu0;

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "flexkane/fe.hpp"
+#include "flexkane/errors.hpp"
 
 namespace flexkane::fe {
 namespace {
@@ -19,7 +20,7 @@ using SpMat = Eigen::SparseMatrix<double>;
 void check_beam(const Beam& b) {
   const auto pos = [](double x) { return std::isfinite(x) && x > 0; };
   if (!pos(b.rho) || !pos(b.EA) || !pos(b.EI) || !pos(b.L))
-    throw std::invalid_argument("beam: expected positive, finite rho, EA, EI and L");
+    throw ModelError("beam: expected positive, finite rho, EA, EI and L");
 }
 
 // Rows and columns `keep` of A.
@@ -43,7 +44,7 @@ StaticSolution cantilever_tip_force(const Beam& beam, int elements, double P, in
                                     double newton_tol) {
   check_beam(beam);
   if (min_load_steps < 1)
-    throw std::invalid_argument("min_load_steps: expected >= 1, got " + std::to_string(min_load_steps));
+    throw ModelError("min_load_steps: expected >= 1, got " + std::to_string(min_load_steps));
   const Model model(beam, make_mesh(beam.L, elements));
   const int n = model.dofs();
   // Clamp at X = 0 along n1: x0, y0 and the lateral slope y'0 fixed; x'0 (axial strain) free.

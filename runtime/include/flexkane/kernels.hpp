@@ -8,7 +8,9 @@
 #include <vector>
 
 #include "flexkane/kernel_abi.h"
+#include "flexkane/errors.hpp"
 #include "flexkane/model_id.hpp"
+#include "flexkane/ode_system.hpp"
 
 namespace flexkane {
 
@@ -29,10 +31,6 @@ struct KernelOptions {
   // One-line notices the user should see even when quiet (a damaged cache entry rebuilt).
   // Empty: "flexkane: <message>" on stderr.
   std::function<void(const std::string&)> notice;
-};
-
-struct KernelError : std::runtime_error {
-  using std::runtime_error::runtime_error;
 };
 
 // The generator on-demand kernels use when KernelOptions::generator is empty: $FLEXKANE_GENERATOR
@@ -68,9 +66,9 @@ void call_kernel(const fk_model_info& info, fk_kernel id, const KernelArguments&
 
 // A kernel's name by the table ("mass"), or "?" for a number outside it.
 const char* kernel_name(fk_kernel id);
-// A kernel's non-FK_OK status as a run's failure kind: "out_of_domain" for FK_OUT_OF_DOMAIN,
-// "kernel_failed" for any other.
-const char* kernel_failure_kind(int status);
+// A kernel's non-FK_OK status as a run's failure kind: out_of_domain for FK_OUT_OF_DOMAIN,
+// kernel_failed for any other.
+FailureKind kernel_failure_kind(int status);
 // "kernel forcing of model present_2x3 returned FK_OUT_OF_DOMAIN (1): ..." for a status.
 std::string kernel_status_message(const fk_model_info& info, fk_kernel id, int status);
 // Throws KernelError(kernel_status_message) when status is not FK_OK: for the calls outside a

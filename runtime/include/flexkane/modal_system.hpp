@@ -98,7 +98,7 @@ class ModalSystem final : public OdeSystem {
   const std::vector<double>& constants() const { return c_; }
 
  private:
-  int fail(const char* kind, std::string reason, double t);
+  int fail(FailureKind kind, std::string reason, double t);
   // Records kernel_failure(id, status, t); returns -1.
   int kernel_failed(fk_kernel id, int status, double t);
 
@@ -173,7 +173,7 @@ class CondensedStretch final : public OdeSystem {
     bool valid = false;  // lu holds a factorized iteration matrix
   };
   int solve(double t, const double* yr, double* q1, double* accel, Chord& chord);
-  int fail(const char* kind, std::string reason, double t);
+  int fail(FailureKind kind, std::string reason, double t);
   int kernel_failed(fk_kernel id, int status, double t);  // records kernel_failure; returns -1
   // dy_r from the accelerations of a solve (kinematics at the state it left in q_, u_).
   int derivatives(double t, const double* accel, double* dyr);

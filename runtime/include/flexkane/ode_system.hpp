@@ -10,19 +10,54 @@
 // OdeSystem over a ModalSystem.
 #pragma once
 
+#include <array>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
+
+#include "flexkane/choices.hpp"
 
 namespace flexkane {
 
-// Why an evaluation or a run failed (docs/spec.md: failure criteria); kind is empty while all is well.
+// What ended a run, or failed an evaluation (docs/spec.md: failure criteria). Named (by the table
+// below) only for output: RunResult::failure, summary.json, messages.
+enum class FailureKind {
+  none,           // all is well
+  singular_mass,  // M(q) singular, or the condensed stretch solve did not converge
+  not_finite,     // a derivative or the state is not finite
+  out_of_domain,  // a kernel returned FK_OUT_OF_DOMAIN (kernels.hpp)
+  kernel_failed,  // a kernel returned any other non-FK_OK status
+  step_floor,     // the step size fell below the floor
+  step_budget,    // the step budget is spent
+  gsl,            // any other GSL status
+  diverged,       // a prescribed-motion run's tip deflection exceeds the beam's length
+  newton,         // the FE's Newton iteration did not converge
+  interrupted     // a stop request (SIGINT, SIGTERM)
+};
+
+template <>
+struct ChoiceNames<FailureKind> {
+  static constexpr std::array<std::pair<FailureKind, std::string_view>, 11> table{
+      {{FailureKind::none, ""},
+       {FailureKind::singular_mass, "singular_mass"},
+       {FailureKind::not_finite, "not_finite"},
+       {FailureKind::out_of_domain, "out_of_domain"},
+       {FailureKind::kernel_failed, "kernel_failed"},
+       {FailureKind::step_floor, "step_floor"},
+       {FailureKind::step_budget, "step_budget"},
+       {FailureKind::gsl, "gsl"},
+       {FailureKind::diverged, "diverged"},
+       {FailureKind::newton, "newton"},
+       {FailureKind::interrupted, "interrupted"}}};
+};
+
+// Why an evaluation or a run failed; kind none while all is well.
 struct Failure {
-  // singular_mass | not_finite | out_of_domain | kernel_failed (a kernel's status, kernels.hpp) |
-  // step_floor | step_budget | gsl
-  std::string kind;
+  FailureKind kind = FailureKind::none;
   std::string reason;
   double t = 0;  // s
-  bool failed() const { return !kind.empty(); }
+  bool failed() const { return kind != FailureKind::none; }
 };
 
 class OdeSystem {

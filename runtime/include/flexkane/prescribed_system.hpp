@@ -65,7 +65,7 @@ class PrescribedSystem final : public OdeSystem {
 
  private:
   int evaluate(double t, const double* y, double* qddot, DriveLoads* drive);
-  int fail(const char* kind, std::string reason, double t);
+  int fail(FailureKind kind, std::string reason, double t);
   int kernel_failed(fk_kernel id, int status, double t);  // records kernel_failure; returns -1
 
   ModalSystem& sys_;

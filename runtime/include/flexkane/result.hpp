@@ -70,8 +70,8 @@ class Recorder {
 struct RunResult {
   History history;
   bool ok = false;
-  std::string failure;   // short failure kind: "singular_mass", "step_floor", "not_finite",
-                         // "step_budget", "newton" ... empty when ok
+  std::string failure;   // the FailureKind's name (ode_system.hpp): "singular_mass", "step_floor",
+                         // "not_finite", "step_budget", "newton" ...; empty when ok
   std::string reason;    // a sentence saying why and when
   double t_reached = 0;  // s
   long steps = 0;
