@@ -82,7 +82,7 @@ void BM_GeneratedFixedLu(benchmark::State& st, const char* model) {
   const auto p = flexkane::parameter_values(*info, flexkane::CantileverModes(),
                                             {sc.beam.rho, sc.beam.EA, sc.beam.EI, sc.beam.L, 0, 0});
   std::vector<double> c(info->n_constants);
-  info->constants(p.data(), c.data());
+  flexkane::check_kernel_status(*info, FK_KERNEL_constants, info->constants(p.data(), c.data()));
   auto y = state(*info);
   double loads[5] = {10, 0, 0, 1, 0};
   Eigen::Matrix<double, N, N> M = Eigen::Matrix<double, N, N>::Zero();
@@ -105,7 +105,10 @@ void BM_KernelMass(benchmark::State& st, const char* model) {
   std::vector<double> c(info->n_constants, 1.0), M(info->n * info->n, 0.0);
   auto y = state(*info);
   for (auto _ : st) {
-    info->mass(y.data(), c.data(), M.data());
+    if (info->mass(y.data(), c.data(), M.data()) != FK_OK) {
+      st.SkipWithError("the mass kernel failed");
+      break;
+    }
     benchmark::DoNotOptimize(M.data());
   }
 }
@@ -116,7 +119,10 @@ void BM_KernelForcing(benchmark::State& st, const char* model) {
   auto y = state(*info);
   double loads[5] = {1, 1, 1, 1, 1};
   for (auto _ : st) {
-    info->forcing(0.0, y.data(), y.data() + info->n, loads, c.data(), f.data());
+    if (info->forcing(0.0, y.data(), y.data() + info->n, loads, c.data(), f.data()) != FK_OK) {
+      st.SkipWithError("the forcing kernel failed");
+      break;
+    }
     benchmark::DoNotOptimize(f.data());
   }
 }

@@ -28,7 +28,7 @@ inline std::string read_text(const std::filesystem::path& p) {
 }
 
 // Starts program with args (stdout to out, stderr to err); the extra variables replace any of
-// the same name. Returns the pid.
+// the same name. Returns the pid, or -1 when it could not be started.
 inline pid_t start_process(const std::string& program, const std::vector<std::string>& args,
                            const std::filesystem::path& err, const std::vector<std::string>& extra_env = {},
                            const std::filesystem::path& out = "/dev/null") {
@@ -54,13 +54,14 @@ inline pid_t start_process(const std::string& program, const std::vector<std::st
   posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   pid_t pid = -1;
-  posix_spawn(&pid, program.c_str(), &fa, nullptr, argv.data(), envp.data());
+  const int rc = posix_spawn(&pid, program.c_str(), &fa, nullptr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&fa);
-  return pid;
+  return rc == 0 ? pid : -1;
 }
 
-// The exit status; 128 + signal when a signal ended it (as a shell reports it).
+// The exit status; 1000 + signal when a signal ended it; -1 when it did not start (pid -1).
 inline int wait_exit(pid_t pid) {
+  if (pid < 0) return -1;  // waitpid(-1) would wait for any child
   int status = 0;
   while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }

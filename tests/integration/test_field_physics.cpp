@@ -42,10 +42,12 @@ TEST_P(FieldPhysics, RigidLimitUnderTorque) {
     const RunResult r = flexkane::simulate_modal(s);
     EXPECT_TRUE(r.ok) << r.reason;
     double dev_theta = 0, dev_pos = 0;
-    for (const auto& row : r.history.rows) {
-      const double t = row[0], theta = 0.5 * T / I * t * t;
-      dev_theta = std::max(dev_theta, std::abs(row[3] - theta));
-      dev_pos = std::max(dev_pos, std::hypot(row[1] - (5.0 - 5.0 * std::cos(row[3])), row[2] + 5.0 * std::sin(row[3])));
+    const flexkane::History& h = r.history;
+    const std::size_t ct = h.column("t"), cx = h.column("x_left"), cy = h.column("y_left"), cth = h.column("theta");
+    for (const auto& row : h.rows) {
+      const double t = row[ct], theta = 0.5 * T / I * t * t;
+      dev_theta = std::max(dev_theta, std::abs(row[cth] - theta));
+      dev_pos = std::max(dev_pos, std::hypot(row[cx] - (5.0 - 5.0 * std::cos(row[cth])), row[cy] + 5.0 * std::sin(row[cth])));
     }
     return std::make_pair(dev_theta, dev_pos);
   };
@@ -73,10 +75,12 @@ TEST_P(FieldPhysics, EnergyAndMomentaAreConservedAfterTheLoadsEnd) {
     EXPECT_TRUE(r.ok) << r.reason;
     std::vector<double> d(4, 0.0), ref(4, 0.0);
     bool first = true;
-    const std::size_t c0 = r.history.column("momentum_n1");
-    for (const auto& row : r.history.rows) {
-      if (row[0] < 5.0) continue;
-      const double v[4] = {row[c0], row[c0 + 1], row[c0 + 2], row[c0 + 3] + row[c0 + 4]};
+    const flexkane::History& h = r.history;
+    const std::size_t ct = h.column("t"), cp1 = h.column("momentum_n1"), cp2 = h.column("momentum_n2"),
+                      ch = h.column("angular_momentum"), ck = h.column("kinetic_energy"), cs = h.column("strain_energy");
+    for (const auto& row : h.rows) {
+      if (row[ct] < 5.0) continue;
+      const double v[4] = {row[cp1], row[cp2], row[ch], row[ck] + row[cs]};
       for (int i = 0; i < 4; ++i) {
         if (first) ref[i] = v[i];
         d[i] = std::max(d[i], std::abs(v[i] - ref[i]) / std::max(1.0, std::abs(ref[i])));

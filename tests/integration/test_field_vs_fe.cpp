@@ -8,8 +8,7 @@
 
 #include <cmath>
 
-#include "flexkane/fe.hpp"
-#include "flexkane/scene_io.hpp"
+#include "fe_reference.hpp"
 #include "flexkane/simulate.hpp"
 
 namespace {
@@ -17,20 +16,8 @@ namespace {
 using flexkane::RunResult;
 using flexkane::Scene;
 
-Scene scene(const std::string& name) {
-  return flexkane::load_scene(std::string(FLEXKANE_SOURCE_DIR) + "/scenes/" + name + ".toml");
-}
-
-// The FE reference: 16 elements and a 0.25 ms step. Measured against 80 elements at the same
-// step (flexkane simulate --method fe --elements 80 --fe-step 2.5e-4): 1e-6 m on Problem 1 case
-// 2's tip and path, 9e-5 m (tip) and 2e-5 m (path) on Problem 2 -- far below the differences
-// asserted here; the FE's default (40 elements, 1 ms) is itself 0.04 m off on Problem 1 case 2.
-RunResult converged_fe(Scene s) {
-  s.method = flexkane::Method::fe;
-  s.fe.elements = 16;
-  s.fe.time_step = 2.5e-4;
-  return flexkane::fe::simulate(s);
-}
+using flexkane::test::converged_fe;
+Scene scene(const std::string& name) { return flexkane::test::shipped_scene(name); }
 
 RunResult modal(Scene s, const std::string& method) {
   s.method = flexkane::choice_named<flexkane::Method>(method);

@@ -7,8 +7,7 @@
 
 #include <cmath>
 
-#include "flexkane/fe.hpp"
-#include "flexkane/scene_io.hpp"
+#include "fe_reference.hpp"
 #include "flexkane/simulate.hpp"
 
 namespace {
@@ -17,18 +16,8 @@ using flexkane::RunDifference;
 using flexkane::RunResult;
 using flexkane::Scene;
 
-Scene scene(const std::string& name) {
-  return flexkane::load_scene(std::string(FLEXKANE_SOURCE_DIR) + "/scenes/" + name + ".toml");
-}
-
-// The FE reference of test_field_vs_fe: 16 elements at 0.25 ms, 1e-6 m (Problem 1 case 2) and
-// 9e-5 m (Problem 2's tip) from 80 elements -- below every difference asserted here.
-RunResult converged_fe(Scene s) {
-  s.method = flexkane::Method::fe;
-  s.fe.elements = 16;
-  s.fe.time_step = 2.5e-4;
-  return flexkane::fe::simulate(s);
-}
+using flexkane::test::converged_fe;
+Scene scene(const std::string& name) { return flexkane::test::shipped_scene(name); }
 
 RunDifference against(const RunResult& fe, Scene s, const std::string& method, int stretch, int bending) {
   s.method = flexkane::choice_named<flexkane::Method>(method);
@@ -99,7 +88,7 @@ TEST(NonlinearAgainstFe, FoldingPastNinetyDegreesFailsWithANamedReason) {
   EXPECT_GT(r.t_reached, 0.1);
   EXPECT_LT(r.t_reached, s.output.t_end);
   ASSERT_GT(r.history.rows.size(), 10u);
-  EXPECT_LE(r.history.rows.back()[0], r.t_reached);
+  EXPECT_LE(r.history.rows.back()[r.history.column("t")], r.t_reached);
 }
 
 }  // namespace

@@ -69,11 +69,13 @@ TEST(Physics, RigidLimitUnderTorque) {
     const RunResult r = flexkane::simulate_modal(s);
     EXPECT_TRUE(r.ok) << r.reason;
     double dev_theta = 0, dev_pos = 0;
-    for (const auto& row : r.history.rows) {
-      const double t = row[0], theta = 0.5 * T / I * t * t;
-      dev_theta = std::max(dev_theta, std::abs(row[3] - theta));
+    const flexkane::History& h = r.history;
+    const std::size_t ct = h.column("t"), cx = h.column("x_left"), cy = h.column("y_left"), cth = h.column("theta");
+    for (const auto& row : h.rows) {
+      const double t = row[ct], theta = 0.5 * T / I * t * t;
+      dev_theta = std::max(dev_theta, std::abs(row[cth] - theta));
       // Left end O = centre (5, 0) - (L/2)(cos theta, sin theta).
-      dev_pos = std::max(dev_pos, std::hypot(row[1] - (5.0 - 5.0 * std::cos(row[3])), row[2] + 5.0 * std::sin(row[3])));
+      dev_pos = std::max(dev_pos, std::hypot(row[cx] - (5.0 - 5.0 * std::cos(row[cth])), row[cy] + 5.0 * std::sin(row[cth])));
     }
     return std::make_pair(dev_theta, dev_pos);
   };
@@ -96,6 +98,8 @@ TEST(Physics, RigidLimitUnderForceThroughAnEnd) {
   double th = 0, w = 0, t = 0;
   const double h = 1e-4;
   std::size_t row = 1;
+  const std::size_t ct = r.history.column("t"), cx = r.history.column("x_left"), cy = r.history.column("y_left"),
+                    cth = r.history.column("theta");
   auto acc = [&](double theta) { return -5.0 * R * std::cos(theta) / I; };
   while (row < r.history.rows.size()) {
     // RK4 on (theta, w)
@@ -106,13 +110,13 @@ TEST(Physics, RigidLimitUnderForceThroughAnEnd) {
     th += h / 6 * (k1t + 2 * k2t + 2 * k3t + k4t);
     w += h / 6 * (k1w + 2 * k2w + 2 * k3w + k4w);
     t += h;
-    if (std::abs(t - r.history.rows[row][0]) < 0.5 * h) {
+    if (std::abs(t - r.history.rows[row][ct]) < 0.5 * h) {
       const auto& q = r.history.rows[row];
       const double ycm = 0.5 * R / m * t * t;
       // Elastic scale: R L^3 / EI = 1e-5 m, R L^2 / EI = 1e-6 rad.
-      EXPECT_NEAR(q[3], th, 1e-6) << "t " << t;
-      EXPECT_NEAR(q[1], 5.0 - 5.0 * std::cos(th), 1e-5) << "t " << t;
-      EXPECT_NEAR(q[2], ycm - 5.0 * std::sin(th), 1e-5) << "t " << t;
+      EXPECT_NEAR(q[cth], th, 1e-6) << "t " << t;
+      EXPECT_NEAR(q[cx], 5.0 - 5.0 * std::cos(th), 1e-5) << "t " << t;
+      EXPECT_NEAR(q[cy], ycm - 5.0 * std::sin(th), 1e-5) << "t " << t;
       ++row;
     }
   }
@@ -134,10 +138,12 @@ TEST(Physics, ConservationAfterTheLoadsEndScalesWithTheTruncation) {
     EXPECT_TRUE(r.ok) << r.reason;
     std::vector<double> d(4, 0.0), ref(4, 0.0);
     bool first = true;
-    const std::size_t c0 = r.history.column("momentum_n1");
-    for (const auto& row : r.history.rows) {
-      if (row[0] < 5.0) continue;
-      const double v[4] = {row[c0], row[c0 + 1], row[c0 + 2], row[c0 + 3] + row[c0 + 4]};
+    const flexkane::History& h = r.history;
+    const std::size_t ct = h.column("t"), cp1 = h.column("momentum_n1"), cp2 = h.column("momentum_n2"),
+                      ch = h.column("angular_momentum"), ck = h.column("kinetic_energy"), cs = h.column("strain_energy");
+    for (const auto& row : h.rows) {
+      if (row[ct] < 5.0) continue;
+      const double v[4] = {row[cp1], row[cp2], row[ch], row[ck] + row[cs]};
       for (int i = 0; i < 4; ++i) {
         if (first) ref[i] = v[i];
         d[i] = std::max(d[i], std::abs(v[i] - ref[i]));

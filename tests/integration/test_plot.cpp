@@ -4,9 +4,6 @@
 // gnuplot the data and scripts are written with a one-line notice; bad arguments exit 2 with a
 // message naming the file, line or flag, and write nothing.
 #include <gtest/gtest.h>
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -15,9 +12,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "cli_process.hpp"
 #include "flexkane/plot.hpp"
 
-extern char** environ;
 namespace fs = std::filesystem;
 
 namespace {
@@ -33,47 +30,10 @@ fs::path scratch(const std::string& name) {
 
 // Runs flexkane with argv (no shell); stderr into *err; env entries replace the inherited ones.
 int run(const std::vector<std::string>& args, std::string* err = nullptr, const std::vector<std::string>& env = {}) {
-  std::vector<std::string> all{kExe};
-  all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  std::vector<std::string> envs;
-  for (char** e = environ; *e; ++e) {
-    const std::string kv(*e), name = kv.substr(0, kv.find('='));
-    bool replaced = false;
-    for (const auto& x : env) replaced = replaced || x.substr(0, x.find('=')) == name;
-    if (!replaced) envs.push_back(kv);
-  }
-  envs.insert(envs.end(), env.begin(), env.end());
-  std::vector<char*> envp;
-  for (auto& e : envs) envp.push_back(e.data());
-  envp.push_back(nullptr);
-  const fs::path err_file = scratch("stderr.txt");
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 2, err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
-  pid_t pid = -1;
-  posix_spawn(&pid, kExe.c_str(), &fa, nullptr, argv.data(), envp.data());
-  posix_spawn_file_actions_destroy(&fa);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  if (err) {
-    std::ifstream f(err_file);
-    std::ostringstream o;
-    o << f.rdbuf();
-    *err = o.str();
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return flexkane::test::run_process(kExe, args, err, scratch("stderr.txt"), env);
 }
 
-std::string read(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::ostringstream o;
-  o << f.rdbuf();
-  return o.str();
-}
+std::string read(const fs::path& p) { return flexkane::test::read_text(p); }
 
 std::size_t lines_of(const fs::path& p) {
   std::ifstream f(p);
@@ -285,14 +245,15 @@ TEST(Plot, CompareOverlaysRunsAndDrawsDifferences) {
   ASSERT_EQ(tip.rows.size(), a.rows.size());
   ASSERT_EQ(b.rows.size(), a.rows.size());
   ASSERT_EQ(path.rows.size(), a.rows.size());
-  const std::size_t lat = a.column("tip_lateral"), x = a.column("x_left"), y = a.column("y_left");
+  const std::size_t t = a.column("t"), lat = a.column("tip_lateral"), x = a.column("x_left"), y = a.column("y_left");
+  const std::size_t tip_t = tip.column("t"), tip_d = tip.column("run_2"), path_d = path.column("run_2");
   double largest = 0;
   for (std::size_t i = 0; i < a.rows.size(); ++i) {
-    EXPECT_EQ(tip.rows[i][0], a.rows[i][0]);
-    EXPECT_NEAR(tip.rows[i][1], b.rows[i][lat] - a.rows[i][lat], 1e-8) << "t = " << a.rows[i][0];
-    EXPECT_NEAR(path.rows[i][1], std::hypot(b.rows[i][x] - a.rows[i][x], b.rows[i][y] - a.rows[i][y]), 1e-8)
-        << "t = " << a.rows[i][0];
-    largest = std::max(largest, std::abs(tip.rows[i][1]));
+    EXPECT_EQ(tip.rows[i][tip_t], a.rows[i][t]);
+    EXPECT_NEAR(tip.rows[i][tip_d], b.rows[i][lat] - a.rows[i][lat], 1e-8) << "t = " << a.rows[i][t];
+    EXPECT_NEAR(path.rows[i][path_d], std::hypot(b.rows[i][x] - a.rows[i][x], b.rows[i][y] - a.rows[i][y]), 1e-8)
+        << "t = " << a.rows[i][t];
+    largest = std::max(largest, std::abs(tip.rows[i][tip_d]));
   }
   EXPECT_GT(largest, 1e-4);
   EXPECT_LT(largest, 1.0);

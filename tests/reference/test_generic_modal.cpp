@@ -168,7 +168,7 @@ Worst compare(const fk_model_info& info, const Case& cs, const GenericModal& g, 
   const int n = info.n;
   const double* c = cs.c.data();
   MatrixXd Mk = MatrixXd::Zero(n, n), Mg(n, n);
-  info.mass(s.q.data(), c, Mk.data());
+  EXPECT_EQ(info.mass(s.q.data(), c, Mk.data()), FK_OK);
   g.mass(s.q.data(), Mg.data());
   for (int r = 0; r < n; ++r) {
     const double scale = Mk.row(r).cwiseAbs().maxCoeff();
@@ -186,21 +186,21 @@ Worst compare(const fk_model_info& info, const Case& cs, const GenericModal& g, 
   }
   const auto lk = kernel_loads(info, s.loads);
   VectorXd fk = VectorXd::Zero(n), fg(n);
-  info.forcing(0.0, s.q.data(), s.u.data(), lk.data(), c, fk.data());
+  EXPECT_EQ(info.forcing(0.0, s.q.data(), s.u.data(), lk.data(), c, fk.data()), FK_OK);
   g.forcing(s.q.data(), s.u.data(), s.loads.data(), fg.data());
   MatrixXd J = MatrixXd::Zero(n, 2 * n);
-  info.forcing_jacobian(0.0, s.q.data(), s.u.data(), lk.data(), c, J.data());
+  EXPECT_EQ(info.forcing_jacobian(0.0, s.q.data(), s.u.data(), lk.data(), c, J.data()), FK_OK);
   VectorXd S = fk.cwiseAbs();
   for (int k = 0; k < 2 * n; ++k) S += (J.col(k) * (k < n ? s.q[k] : s.u[k - n])).cwiseAbs();
   {
     const std::vector<double> none(lk.size(), 0.0);
     VectorXd f0 = VectorXd::Zero(n);
-    info.forcing(0.0, s.q.data(), s.u.data(), none.data(), c, f0.data());
+    EXPECT_EQ(info.forcing(0.0, s.q.data(), s.u.data(), none.data(), c, f0.data()), FK_OK);
     for (std::size_t l = 0; l < lk.size(); ++l) {
       std::vector<double> one(lk.size(), 0.0);
       one[l] = lk[l];
       VectorXd fl = VectorXd::Zero(n);
-      info.forcing(0.0, s.q.data(), s.u.data(), one.data(), c, fl.data());
+      EXPECT_EQ(info.forcing(0.0, s.q.data(), s.u.data(), one.data(), c, fl.data()), FK_OK);
       S += (fl - f0).cwiseAbs();
     }
   }
@@ -227,9 +227,9 @@ Worst compare_rhs(const fk_model_info& info, const Case& cs, GenericModal& g, co
   const auto lk = kernel_loads(info, s.loads);
   MatrixXd Mk = MatrixXd::Zero(n, n);
   VectorXd fk = VectorXd::Zero(n), qdot = VectorXd::Zero(n);
-  info.mass(s.q.data(), c, Mk.data());
-  info.forcing(0.0, s.q.data(), s.u.data(), lk.data(), c, fk.data());
-  info.kinematics(s.q.data(), s.u.data(), qdot.data());
+  EXPECT_EQ(info.mass(s.q.data(), c, Mk.data()), FK_OK);
+  EXPECT_EQ(info.forcing(0.0, s.q.data(), s.u.data(), lk.data(), c, fk.data()), FK_OK);
+  EXPECT_EQ(info.kinematics(s.q.data(), s.u.data(), qdot.data()), FK_OK);
   const VectorXd a = Eigen::PartialPivLU<MatrixXd>(Mk).solve(fk);
   const Eigen::JacobiSVD<MatrixXd> svd(Mk);
   const double cond = svd.singularValues()(0) / svd.singularValues()(n - 1);

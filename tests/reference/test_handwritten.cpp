@@ -184,7 +184,7 @@ Worst compare(const fk_model_info& info, const Case& cs, const Handwritten2x3& h
   Worst w;
   const double* c = cs.c.data();
   Mat8 Mk = Mat8::Zero(), Mh;
-  info.mass(s.q.data(), c, Mk.data());
+  EXPECT_EQ(info.mass(s.q.data(), c, Mk.data()), FK_OK);
   hw.mass(s.q.data(), Mh.data());
   for (int r = 0; r < n; ++r) {
     const double scale = Mk.row(r).cwiseAbs().maxCoeff();
@@ -201,22 +201,22 @@ Worst compare(const fk_model_info& info, const Case& cs, const Handwritten2x3& h
   w.mass_matrix = (Mh - Mk).cwiseAbs().maxCoeff() / Mk.cwiseAbs().maxCoeff();
 
   Vec8 fk = Vec8::Zero(), fh;
-  info.forcing(0.0, s.q.data(), s.u.data(), s.loads.data(), c, fk.data());
+  EXPECT_EQ(info.forcing(0.0, s.q.data(), s.u.data(), s.loads.data(), c, fk.data()), FK_OK);
   hw.forcing(s.q.data(), s.u.data(), s.loads.data(), fh.data());
   // The size of the terms of each row (see the header).
   Eigen::Matrix<double, n, 2 * n> J = Eigen::Matrix<double, n, 2 * n>::Zero();
-  info.forcing_jacobian(0.0, s.q.data(), s.u.data(), s.loads.data(), c, J.data());
+  EXPECT_EQ(info.forcing_jacobian(0.0, s.q.data(), s.u.data(), s.loads.data(), c, J.data()), FK_OK);
   Vec8 S = fk.cwiseAbs();
   for (int k = 0; k < 2 * n; ++k) S += (J.col(k) * (k < n ? s.q[k] : s.u[k - n])).cwiseAbs();
   {
     const std::array<double, n_loads> none{};
     Vec8 f0 = Vec8::Zero();
-    info.forcing(0.0, s.q.data(), s.u.data(), none.data(), c, f0.data());
+    EXPECT_EQ(info.forcing(0.0, s.q.data(), s.u.data(), none.data(), c, f0.data()), FK_OK);
     for (int l = 0; l < n_loads; ++l) {
       std::array<double, n_loads> one{};
       one[l] = s.loads[l];
       Vec8 fl = Vec8::Zero();
-      info.forcing(0.0, s.q.data(), s.u.data(), one.data(), c, fl.data());
+      EXPECT_EQ(info.forcing(0.0, s.q.data(), s.u.data(), one.data(), c, fl.data()), FK_OK);
       S += (fl - f0).cwiseAbs();
     }
   }
@@ -399,15 +399,15 @@ TEST(Handwritten2x3, RhsMatchesKernelKinematicsAndSolve) {
       hw.rhs(0.0, y.data(), s.loads.data(), dy.data());
 
       Vec8 qdot = Vec8::Zero();
-      info.kinematics(s.q.data(), s.u.data(), qdot.data());
+      EXPECT_EQ(info.kinematics(s.q.data(), s.u.data(), qdot.data()), FK_OK);
       const double vscale = std::abs(s.u[5]) + std::abs(s.u[6]) + 1e-300;
       for (int i = 0; i < n; ++i)
         worst_kin = std::max(worst_kin, std::abs(dy[i] - qdot(i)) / std::max(vscale, std::abs(qdot(i))));
 
       Mat8 M = Mat8::Zero();
       Vec8 f = Vec8::Zero();
-      info.mass(s.q.data(), cs.c.data(), M.data());
-      info.forcing(0.0, s.q.data(), s.u.data(), s.loads.data(), cs.c.data(), f.data());
+      EXPECT_EQ(info.mass(s.q.data(), cs.c.data(), M.data()), FK_OK);
+      EXPECT_EQ(info.forcing(0.0, s.q.data(), s.u.data(), s.loads.data(), cs.c.data(), f.data()), FK_OK);
       const Vec8 a = Eigen::PartialPivLU<Mat8>(M).solve(f);
       const Eigen::JacobiSVD<Mat8> svd(M);
       const double cond = svd.singularValues()(0) / svd.singularValues()(n - 1);

@@ -1,10 +1,7 @@
 // `flexkane stability` and `flexkane stability merge` (issue 6; paper Figs. 11-13): the files
 // and their headers, the same bytes for 1 and 2 threads and for shards merged, exit status 2
 // with a message naming the option (and nothing written) for bad arguments.
-#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -13,7 +10,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-extern char** environ;
+#include "../integration/cli_process.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -27,34 +25,12 @@ fs::path scratch(const std::string& name) {
   return p;
 }
 
-std::string read(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::ostringstream o;
-  o << f.rdbuf();
-  return o.str();
-}
+std::string read(const fs::path& p) { return flexkane::test::read_text(p); }
 
 // Runs flexkane with argv (no shell); stderr into *err.
 int run(const std::vector<std::string>& args, std::string* err = nullptr) {
   static int counter = 0;
-  const fs::path err_file = scratch("stderr-" + std::to_string(++counter));
-  std::vector<std::string> all{kExe};
-  all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 2, err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, kExe.c_str(), &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) return -1;
-  int status = 0;
-  waitpid(pid, &status, 0);
-  if (err) *err = read(err_file);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return flexkane::test::run_process(kExe, args, err, scratch("stderr-" + std::to_string(++counter)));
 }
 
 // A coarse Fig. 11 sweep: 3 x 3 cells and bisection to 0.05.

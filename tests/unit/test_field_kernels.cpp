@@ -47,7 +47,7 @@ struct Bound {
     n = info->n;
     const auto p = flexkane::parameter_values(*info, CantileverModes(), in);
     c.assign(static_cast<std::size_t>(std::max(1, info->n_constants)), 0.0);
-    info->constants(p.data(), c.data());
+    EXPECT_EQ(info->constants(p.data(), c.data()), FK_OK);
   }
   Eigen::MatrixXd mass(const std::vector<double>& q) const {
     Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n, n);
@@ -67,7 +67,7 @@ struct Bound {
   }
   std::vector<double> qdot(const std::vector<double>& q, const std::vector<double>& u) const {
     std::vector<double> d(n, 0.0);
-    info->kinematics(q.data(), u.data(), d.data());
+    EXPECT_EQ(info->kinematics(q.data(), u.data(), d.data()), FK_OK);
     return d;
   }
   int loads() const { return info->n_loads; }

@@ -24,7 +24,7 @@ std::vector<double> physical_params(const fk_model_info& info) {
 
 std::vector<double> constants(const fk_model_info& info, const std::vector<double>& p) {
   std::vector<double> c(static_cast<std::size_t>(std::max(1, info.n_constants)));
-  info.constants(p.data(), c.data());
+  flexkane::check_kernel_status(info, FK_KERNEL_constants, info.constants(p.data(), c.data()));
   return c;
 }
 
@@ -44,7 +44,7 @@ TEST_P(KernelStructure, ForcingJacobianMatchesFiniteDifferences) {
   }
   for (auto& l : loads) l = 10 * U(rng);
   std::vector<double> J(n * 2 * n, 0.0);
-  info.forcing_jacobian(0, q.data(), u.data(), loads.data(), c.data(), J.data());
+  ASSERT_EQ(info.forcing_jacobian(0, q.data(), u.data(), loads.data(), c.data(), J.data()), FK_OK);
   const double h = 1e-6;
   for (int k = 0; k < 2 * n; ++k) {
     std::vector<double> qp = q, qm = q, up = u, um = u, fp(n, 0.0), fm(n, 0.0);
@@ -55,8 +55,8 @@ TEST_P(KernelStructure, ForcingJacobianMatchesFiniteDifferences) {
       up[k - n] += h;
       um[k - n] -= h;
     }
-    info.forcing(0, qp.data(), up.data(), loads.data(), c.data(), fp.data());
-    info.forcing(0, qm.data(), um.data(), loads.data(), c.data(), fm.data());
+    ASSERT_EQ(info.forcing(0, qp.data(), up.data(), loads.data(), c.data(), fp.data()), FK_OK);
+    ASSERT_EQ(info.forcing(0, qm.data(), um.data(), loads.data(), c.data(), fm.data()), FK_OK);
     for (int r = 0; r < n; ++r) {
       const double fd = (fp[r] - fm[r]) / (2 * h);
       EXPECT_NEAR(J[r + n * k], fd, 1e-6 * (1 + std::abs(fd))) << info.model << " df" << r << "/dy" << k;
@@ -76,14 +76,14 @@ TEST_P(KernelStructure, MassJacobianMatchesFiniteDifferencesOfTheMassMatrix) {
     a[i] = U(rng);
   }
   std::vector<double> D(n * n, 0.0);
-  info.mass_jacobian(q.data(), c.data(), a.data(), D.data());
+  ASSERT_EQ(info.mass_jacobian(q.data(), c.data(), a.data(), D.data()), FK_OK);
   const double h = 1e-6;
   for (int k = 0; k < n; ++k) {
     std::vector<double> qp = q, qm = q, Mp(n * n, 0.0), Mm(n * n, 0.0);
     qp[k] += h;
     qm[k] -= h;
-    info.mass(qp.data(), c.data(), Mp.data());
-    info.mass(qm.data(), c.data(), Mm.data());
+    ASSERT_EQ(info.mass(qp.data(), c.data(), Mp.data()), FK_OK);
+    ASSERT_EQ(info.mass(qm.data(), c.data(), Mm.data()), FK_OK);
     for (int r = 0; r < n; ++r) {
       double fd = 0;
       for (int s = 0; s < n; ++s) fd += (Mp[r + n * s] - Mm[r + n * s]) / (2 * h) * a[s];
@@ -98,14 +98,14 @@ TEST_P(KernelStructure, KinematicsJacobianMatchesFiniteDifferences) {
   std::vector<double> q(n, 0.1), u(n, 0.2);
   q[n - 1] = 0.7;
   std::vector<double> J(n * 2 * n, 0.0);
-  info.kinematics_jacobian(q.data(), u.data(), J.data());
+  ASSERT_EQ(info.kinematics_jacobian(q.data(), u.data(), J.data()), FK_OK);
   const double h = 1e-6;
   for (int k = 0; k < 2 * n; ++k) {
     std::vector<double> qp = q, qm = q, up = u, um = u, fp(n, 0.0), fm(n, 0.0);
     (k < n ? qp[k] : up[k - n]) += h;
     (k < n ? qm[k] : um[k - n]) -= h;
-    info.kinematics(qp.data(), up.data(), fp.data());
-    info.kinematics(qm.data(), um.data(), fm.data());
+    ASSERT_EQ(info.kinematics(qp.data(), up.data(), fp.data()), FK_OK);
+    ASSERT_EQ(info.kinematics(qm.data(), um.data(), fm.data()), FK_OK);
     for (int r = 0; r < n; ++r) EXPECT_NEAR(J[r + n * k], (fp[r] - fm[r]) / (2 * h), 1e-8);
   }
 }
@@ -166,7 +166,7 @@ TEST_P(KernelStructure, MassAtRestIsSymmetricPositiveDefinite) {
   const auto c = constants(info, physical_params(info));
   std::vector<double> q(n, 0.0);
   Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n, n);
-  info.mass(q.data(), c.data(), M.data());
+  ASSERT_EQ(info.mass(q.data(), c.data(), M.data()), FK_OK);
   EXPECT_LT((M - M.transpose()).norm(), 1e-12 * M.norm()) << info.model;
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(M);
   EXPECT_GT(es.eigenvalues().minCoeff(), 0) << info.model;
@@ -179,8 +179,8 @@ TEST_P(KernelStructure, MassAtRestIsSymmetricPositiveDefinite) {
 
   std::vector<double> qq(n, 0.02);
   Eigen::MatrixXd Mq = Eigen::MatrixXd::Zero(n, n), Cq = Eigen::MatrixXd::Zero(n, 3);
-  info.mass(qq.data(), c.data(), Mq.data());
-  info.mass_rigid_columns(qq.data(), c.data(), Cq.data());
+  ASSERT_EQ(info.mass(qq.data(), c.data(), Mq.data()), FK_OK);
+  ASSERT_EQ(info.mass_rigid_columns(qq.data(), c.data(), Cq.data()), FK_OK);
   EXPECT_EQ((Mq.rightCols(3) - Cq).norm(), 0.0);
   if (info.mass_elastic_columns_constant) {
     EXPECT_EQ((Mq.leftCols(n - 3) - M.leftCols(n - 3)).norm(), 0.0);

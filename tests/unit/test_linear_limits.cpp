@@ -20,14 +20,14 @@ Linearized linearize(const fk_model_info& info, const flexkane::ParameterInputs&
   const int n = info.n;
   const auto p = flexkane::parameter_values(info, flexkane::CantileverModes(), in);
   std::vector<double> c(static_cast<std::size_t>(std::max(1, info.n_constants)));
-  info.constants(p.data(), c.data());
+  EXPECT_EQ(info.constants(p.data(), c.data()), FK_OK);
   std::vector<double> q(n, 0.0), u(n, 0.0), loads(5, 0.0);
   u[n - 1] = w3;
   Linearized L;
   L.M = Eigen::MatrixXd::Zero(n, n);
-  info.mass(q.data(), c.data(), L.M.data());
+  EXPECT_EQ(info.mass(q.data(), c.data(), L.M.data()), FK_OK);
   Eigen::MatrixXd J = Eigen::MatrixXd::Zero(n, 2 * n);
-  info.forcing_jacobian(0, q.data(), u.data(), loads.data(), c.data(), J.data());
+  EXPECT_EQ(info.forcing_jacobian(0, q.data(), u.data(), loads.data(), c.data(), J.data()), FK_OK);
   L.K = -J.leftCols(n);
   return L;
 }
