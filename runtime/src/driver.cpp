@@ -217,8 +217,8 @@ Failure Driver::step(double t_stop) {
     return {FailureKind::step_floor, o.str(), t_};
   }
   if (steps_ >= limits_.step_budget)
-    return {FailureKind::step_budget, "the step budget of " + std::to_string(limits_.step_budget) + " steps is spent",
-            t_};
+    return {FailureKind::step_budget,
+            "the step budget of " + std::to_string(limits_.step_budget) + " steps is spent", t_};
   return {};
 }
 

@@ -36,13 +36,13 @@ KernelLoads::KernelLoads(const fk_model_info& info, const Scene& scene) : n_slot
     if (l.kind == Load::Kind::torque) {
       if (have_torque && l.location != dT_)
         throw ModelError("torques at two points (" + std::to_string(dT_) + " m and " +
-                                    std::to_string(l.location) + " m): a kernel carries one torque point");
+                         std::to_string(l.location) + " m): a kernel carries one torque point");
       have_torque = true;
       dT_ = l.location;
     } else {
       if (have_force && l.location != dR_)
         throw ModelError("forces at two points (" + std::to_string(dR_) + " m and " +
-                                    std::to_string(l.location) + " m): a kernel carries one force point");
+                         std::to_string(l.location) + " m): a kernel carries one force point");
       have_force = true;
       dR_ = l.location;
       switch (l.direction) {
@@ -62,8 +62,8 @@ KernelLoads::KernelLoads(const fk_model_info& info, const Scene& scene) : n_slot
     }
     const int slot = slot_of(slot_name);
     if (slot < 0)
-      throw ModelError("load '" + l.name + "' needs the kernel term " + slot_name +
-                                  ", which model " + info.model + " does not carry");
+      throw ModelError("load '" + l.name + "' needs the kernel term " + slot_name + ", which model " +
+                       info.model + " does not carry");
     terms_.push_back({slot, h, factor});
   }
 }
@@ -83,12 +83,11 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
                  ? MassSolve::cholesky
                  : (info.mass_elastic_columns_constant ? MassSolve::structured : MassSolve::lu);
   if (solve_ == MassSolve::structured && !info.mass_elastic_columns_constant)
-    throw ModelError(
-        std::string("the structured mass solve needs constant elastic columns; model ") + info.model +
-        " has not");
+    throw ModelError(std::string("the structured mass solve needs constant elastic columns; model ") +
+                     info.model + " has not");
   if (solve_ == MassSolve::cholesky && !info.mass_symmetric)
-    throw ModelError(std::string("a Cholesky mass solve needs a symmetric mass matrix; model ") +
-                                info.model + " has not");
+    throw ModelError(std::string("a Cholesky mass solve needs a symmetric mass matrix; model ") + info.model +
+                     " has not");
   rcond_floor_ = scene.integrator.rcond_floor;
   ParameterInputs in{scene.beam.rho,           scene.beam.EA,          scene.beam.EI, scene.beam.L,
                      loads_.torque_location(), loads_.force_location()};
@@ -114,7 +113,7 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
   check_kernel_status(info, FK_KERNEL_mass_rigid_columns, info.mass_rigid_columns(q0.data(), c_.data(), C0.data()));
   if (!M0.allFinite())
     throw ModelError(std::string("the mass matrix of ") + info.model +
-                                " at rest has entries out of double range for this beam (rho, L)");
+                     " at rest has entries out of double range for this beam (rho, L)");
   Eigen::PartialPivLU<Eigen::MatrixXd> lu0(M0);
   const double det0 = lu0.determinant(), rcond0 = lu0.rcond();
   if (!(rcond0 >= rcond_floor_) || rcond0 == 0) {
@@ -125,10 +124,11 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
   // A well-conditioned M0 whose determinant leaves double range (a heavy or long beam): not
   // singular, but det M / det M0, the health figure, cannot be formed.
   if (!std::isfinite(det0) || det0 == 0 || !std::isfinite(1 / det0))
-    throw ModelError(std::string("the mass matrix of ") + info.model + " at rest is well conditioned (rcond " +
-                                std::to_string(rcond0) + ") but its determinant is out of double range (" +
-                                (std::isfinite(det0) && std::abs(det0) < 1 ? "underflows" : "overflows") +
-                                "): the beam's rho and L are too large or too small in SI units");
+    throw ModelError(std::string("the mass matrix of ") + info.model +
+                     " at rest is well conditioned (rcond " + std::to_string(rcond0) +
+                     ") but its determinant is out of double range (" +
+                     (std::isfinite(det0) && std::abs(det0) < 1 ? "underflows" : "overflows") +
+                     "): the beam's rho and L are too large or too small in SI units");
   det0_sign_ = det0 > 0 ? 1 : -1;
   const Eigen::MatrixXd M0inv = lu0.inverse();
   det_M0inv_ = M0inv.determinant();  // det M/det M0 = det M * this (mass_health)
@@ -397,8 +397,7 @@ CondensedStretch::CondensedStretch(ModalSystem& full)
       n_(full.n()),
       m_(full.info().n_stretch),
       nr_(full.n() - full.info().n_stretch) {
-  if (m_ == 0)
-    throw ModelError("a quasi-static stretch treatment needs stretch modes (the model has none)");
+  if (m_ == 0) throw ModelError("a quasi-static stretch treatment needs stretch modes (the model has none)");
   q1_.assign(m_, 0.0);
   accel_.assign(nr_, 0.0);
   q1_good_ = q1_;
@@ -524,7 +523,8 @@ int CondensedStretch::solve(double t, const double* yr, double* q1, double* acce
     last_step = rel;
   }
   chord.valid = false;
-  return fail(FailureKind::singular_mass, "the condensed stretch equations did not converge in 30 Newton iterations", t);
+  return fail(FailureKind::singular_mass,
+              "the condensed stretch equations did not converge in 30 Newton iterations", t);
 }
 
 int CondensedStretch::rhs(double t, const double* yr, double* dyr) {

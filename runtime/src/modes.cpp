@@ -1,14 +1,14 @@
 #include "flexkane/modes.hpp"
 
-#include "flexkane/errors.hpp"
-#include "flexkane/model_id.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <mutex>
 #include <numbers>
 #include <stdexcept>
 #include <vector>
+
+#include "flexkane/errors.hpp"
+#include "flexkane/model_id.hpp"
 
 namespace flexkane {
 

@@ -1,11 +1,11 @@
 #include "flexkane/prescribed_system.hpp"
 
-#include "flexkane/errors.hpp"
-#include "flexkane/kernels.hpp"
-
 #include <cmath>
 #include <stdexcept>
 #include <string>
+
+#include "flexkane/errors.hpp"
+#include "flexkane/kernels.hpp"
 
 namespace flexkane {
 
@@ -33,7 +33,7 @@ PrescribedSystem::PrescribedSystem(ModalSystem& full, const Scene& scene)
   llt_.compute(Mee_);
   if (llt_.info() != Eigen::Success)
     throw ModelError(std::string("the elastic block of the mass matrix of ") + info_.model +
-                                " is not positive definite at rest");
+                     " is not positive definite at rest");
   const Eigen::MatrixXd inv = llt_.solve(Eigen::MatrixXd::Identity(m, m));
   Mee_inv_rows_.resize(static_cast<std::size_t>(m * m));
   Mre0_rows_.resize(static_cast<std::size_t>(3 * m));
@@ -142,7 +142,8 @@ int PrescribedSystem::evaluate(double t, const double* y, double* qddot, DriveLo
     llt_.compute(Mee_);
     if (llt_.info() != Eigen::Success)
       return fail(FailureKind::singular_mass,
-                  "the Cholesky factorization of the elastic block of M(q) failed (not positive definite)", t);
+                  "the Cholesky factorization of the elastic block of M(q) failed (not positive definite)",
+                  t);
     Eigen::Map<Eigen::VectorXd>(qddot, m).noalias() = llt_.solve(rhs_e_);
     if (!drive) return 0;
     for (int k = 0; k < 3; ++k) {

@@ -38,7 +38,8 @@ KernelRequest kernel_request(const Scene& scene, bool minimal_loads) {
 namespace {
 
 void require_modal_method(const Scene& scene) {
-  if (!is_modal(scene.method)) throw PreconditionError("method '" + to_string(scene.method) + "' is not a modal method");
+  if (!is_modal(scene.method))
+    throw PreconditionError("method '" + to_string(scene.method) + "' is not a modal method");
 }
 
 const gsl_odeiv2_step_type* stepper_type(const Scene& scene) {
@@ -218,7 +219,8 @@ Stop step_and_sample(Driver& driver, ModalSampler& sampler, const Scene& scene,
       std::ostringstream at;
       at << "at t = " << driver.t_accepted() << " s";
       if (!options.keep_interrupted) throw Interrupted(signal, at.str());
-      return stopped({FailureKind::interrupted, "interrupted by " + signal_name(signal), driver.t_accepted()});
+      return stopped(
+          {FailureKind::interrupted, "interrupted by " + signal_name(signal), driver.t_accepted()});
     }
     while (next_break < breaks.size() && breaks[next_break] <= driver.t()) ++next_break;
     double t_stop = next_break < breaks.size() ? std::min(t_end, breaks[next_break]) : t_end;

@@ -43,11 +43,13 @@ TEST_P(FieldPhysics, RigidLimitUnderTorque) {
     EXPECT_TRUE(r.ok) << r.reason;
     double dev_theta = 0, dev_pos = 0;
     const flexkane::History& h = r.history;
-    const std::size_t ct = h.column("t"), cx = h.column("x_left"), cy = h.column("y_left"), cth = h.column("theta");
+    const std::size_t ct = h.column("t"), cx = h.column("x_left"), cy = h.column("y_left"),
+                      cth = h.column("theta");
     for (const auto& row : h.rows) {
       const double t = row[ct], theta = 0.5 * T / I * t * t;
       dev_theta = std::max(dev_theta, std::abs(row[cth] - theta));
-      dev_pos = std::max(dev_pos, std::hypot(row[cx] - (5.0 - 5.0 * std::cos(row[cth])), row[cy] + 5.0 * std::sin(row[cth])));
+      dev_pos = std::max(dev_pos, std::hypot(row[cx] - (5.0 - 5.0 * std::cos(row[cth])),
+                                             row[cy] + 5.0 * std::sin(row[cth])));
     }
     return std::make_pair(dev_theta, dev_pos);
   };
@@ -77,7 +79,8 @@ TEST_P(FieldPhysics, EnergyAndMomentaAreConservedAfterTheLoadsEnd) {
     bool first = true;
     const flexkane::History& h = r.history;
     const std::size_t ct = h.column("t"), cp1 = h.column("momentum_n1"), cp2 = h.column("momentum_n2"),
-                      ch = h.column("angular_momentum"), ck = h.column("kinetic_energy"), cs = h.column("strain_energy");
+                      ch = h.column("angular_momentum"), ck = h.column("kinetic_energy"),
+                      cs = h.column("strain_energy");
     for (const auto& row : h.rows) {
       if (row[ct] < 5.0) continue;
       const double v[4] = {row[cp1], row[cp2], row[ch], row[ck] + row[cs]};

@@ -245,13 +245,15 @@ TEST(Plot, CompareOverlaysRunsAndDrawsDifferences) {
   ASSERT_EQ(tip.rows.size(), a.rows.size());
   ASSERT_EQ(b.rows.size(), a.rows.size());
   ASSERT_EQ(path.rows.size(), a.rows.size());
-  const std::size_t t = a.column("t"), lat = a.column("tip_lateral"), x = a.column("x_left"), y = a.column("y_left");
+  const std::size_t t = a.column("t"), lat = a.column("tip_lateral"), x = a.column("x_left"),
+                    y = a.column("y_left");
   const std::size_t tip_t = tip.column("t"), tip_d = tip.column("run_2"), path_d = path.column("run_2");
   double largest = 0;
   for (std::size_t i = 0; i < a.rows.size(); ++i) {
     EXPECT_EQ(tip.rows[i][tip_t], a.rows[i][t]);
     EXPECT_NEAR(tip.rows[i][tip_d], b.rows[i][lat] - a.rows[i][lat], 1e-8) << "t = " << a.rows[i][t];
-    EXPECT_NEAR(path.rows[i][path_d], std::hypot(b.rows[i][x] - a.rows[i][x], b.rows[i][y] - a.rows[i][y]), 1e-8)
+    EXPECT_NEAR(path.rows[i][path_d], std::hypot(b.rows[i][x] - a.rows[i][x], b.rows[i][y] - a.rows[i][y]),
+                1e-8)
         << "t = " << a.rows[i][t];
     largest = std::max(largest, std::abs(tip.rows[i][tip_d]));
   }

@@ -7,8 +7,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "flexkane/fe.hpp"
 #include "flexkane/errors.hpp"
+#include "flexkane/fe.hpp"
 
 namespace flexkane::fe {
 namespace {
@@ -189,10 +189,8 @@ void add_block(Eigen::SparseMatrix<double>& K, int first, const Mat8& B) {
 
 std::vector<double> make_mesh(double L, int elements, const std::vector<double>& required) {
   if (elements < 1)
-    throw ModelError("fe.elements: expected an element count >= 1, got " +
-                                std::to_string(elements));
-  if (!(L > 0) || !std::isfinite(L))
-    throw ModelError("beam.L: expected a positive, finite length");
+    throw ModelError("fe.elements: expected an element count >= 1, got " + std::to_string(elements));
+  if (!(L > 0) || !std::isfinite(L)) throw ModelError("beam.L: expected a positive, finite length");
   const double tol = 1e-9 * L;
   std::vector<double> breaks{0.0, L};
   for (double x : required)
@@ -216,8 +214,7 @@ std::vector<double> make_mesh(double L, int elements, const std::vector<double>&
   }
   if (elements < pieces)
     throw ModelError("fe.elements: expected at least " + std::to_string(pieces) +
-                                " elements to put a node at every load point, got " +
-                                std::to_string(elements));
+                     " elements to put a node at every load point, got " + std::to_string(elements));
   // Share the elements among the pieces in proportion to length (largest remainder), >= 1 each.
   std::vector<int> count(pieces, 1);
   int left = elements - pieces;

@@ -626,7 +626,8 @@ Failure step_and_sample(const Scene& scene, const Options& options, TimeStepper&
     // A stop request (SIGINT, SIGTERM) ends the run at the last accepted step.
     if (const int signal = interrupt_signal()) {
       if (!options.keep_interrupted) throw Interrupted(signal, "at t = " + fmt(s.t) + " s");
-      return {FailureKind::interrupted, "interrupted by " + signal_name(signal) + " at t = " + fmt(s.t) + " s", s.t};
+      return {FailureKind::interrupted,
+              "interrupted by " + signal_name(signal) + " at t = " + fmt(s.t) + " s", s.t};
     }
     if (stats.steps >= scene.integrator.step_budget)
       return {FailureKind::step_budget,

@@ -8,8 +8,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "flexkane/fe.hpp"
 #include "flexkane/errors.hpp"
+#include "flexkane/fe.hpp"
 
 namespace flexkane::fe {
 namespace {

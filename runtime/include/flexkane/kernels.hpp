@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "flexkane/kernel_abi.h"
 #include "flexkane/errors.hpp"
+#include "flexkane/kernel_abi.h"
 #include "flexkane/model_id.hpp"
 #include "flexkane/ode_system.hpp"
 

@@ -48,6 +48,9 @@ double theta_gap_at_end(const RunResult& a, const RunResult& b) {
 void write_beyond(PaperContext& ctx) {
   Document& doc = ctx.document();
   const Scene reference = converged_fe(ctx, problem2_scene(ctx));  // the prose names its resolution
+  const std::string against = "Against the FE at " + std::to_string(reference.fe.elements) + " elements and " +
+                              fmt(reference.fe.time_step * 1e3, 3) + " ms" +
+                              (ctx.quick() ? " (--quick: the default FE)" : "") + ", 2 + 3 modes each:";
   doc.heading(2, "Beyond the paper: consistent and converging modal models");
   doc.paragraph(
       "The paper's method truncates every equation to first order in the elastic coordinates. `consistent` keeps the "
@@ -55,9 +58,7 @@ void write_beyond(PaperContext& ctx) {
       "exact planar strain energy of it expanded to degree 4, so it conserves energy and both momenta once the loads "
       "stop. `nonlinear` replaces Eq. 10 by the exact foreshortening u1 = s - int (1 - sqrt(1 - u2'^2)) and uses the "
       "FE's exact measures. Both evaluate their integrals by Gauss quadrature inside the kernel (docs/field_models.md). "
-      "Against the FE at " + std::to_string(reference.fe.elements) + " elements and " +
-      fmt(reference.fe.time_step * 1e3, 3) + " ms" + std::string(ctx.quick() ? " (--quick: the default FE)" : "") +
-      ", 2 + 3 modes each:");
+      + against);
   const std::vector<SceneCase> cases = {{"p1_case1", "Problem 1 case 1", problem1_scene(ctx, 1)},
                                         {"p1_case2", "Problem 1 case 2", problem1_scene(ctx, 2)},
                                         {"p1_case3", "Problem 1 case 3", problem1_scene(ctx, 3)},
