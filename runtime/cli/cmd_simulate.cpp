@@ -184,12 +184,10 @@ int run_simulate(const SimulateArgs& a) {
       progress_line.finish();
       if (!selection.is_null()) result.extra["mode_selection"] = selection;
     }
-  } catch (const KernelError& e) {
-    std::cerr << "flexkane: " << e.what() << "\n";
-    return kBadInput;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "flexkane: " << a.scene << ": " << e.what() << "\n";
-    return kBadInput;
+  } catch (const KernelError&) {
+    return exit_status_of_current_exception("flexkane: ");
+  } catch (const std::invalid_argument&) {  // ModelError: bad input found building the model
+    return exit_status_of_current_exception("flexkane: " + a.scene + ": ");
   }
   try {
     write_run(out, result);

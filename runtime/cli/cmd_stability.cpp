@@ -178,9 +178,8 @@ int run_sweep(const StabilityArgs& a) {
   } catch (const BadInput& e) {
     std::cerr << "flexkane stability: " << e.what() << "\n";
     return kBadInput;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "flexkane stability: " << e.what() << "\n";
-    return kBadInput;
+  } catch (const std::invalid_argument&) {
+    return exit_status_of_current_exception("flexkane stability: ");
   }
   std::string out = a.has("--out") ? a["--out"] : "";
   if (!a.has("--out")) {
@@ -195,12 +194,10 @@ int run_sweep(const StabilityArgs& a) {
   try {
     r = run_stability(spec, opt);
     opt.progress = {};  // ends the progress line before the summary
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "flexkane stability: " << e.what() << "\n";
-    return kBadInput;
-  } catch (const KernelError& e) {
-    std::cerr << "flexkane stability: " << e.what() << "\n";
-    return kBadInput;
+  } catch (const std::invalid_argument&) {  // the spec's checks, ModelError
+    return exit_status_of_current_exception("flexkane stability: ");
+  } catch (const KernelError&) {
+    return exit_status_of_current_exception("flexkane stability: ");
   }
   const int errors = errors_in(r);
   try {
@@ -224,9 +221,8 @@ int run_merge(const StabilityArgs& a) {
     std::vector<StabilityResult> parts;
     for (const std::string& d : a.parts) parts.push_back(read_stability(d));
     whole = merge(std::move(parts));
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "flexkane stability merge: " << e.what() << "\n";
-    return kBadInput;
+  } catch (const std::invalid_argument&) {  // parts that do not fit together
+    return exit_status_of_current_exception("flexkane stability merge: ");
   }
   try {
     add_mechanism(whole, kernel_options(a.merge_quiet));

@@ -14,6 +14,11 @@ namespace flexkane::cli {
 
 constexpr int kOk = 0, kFailed = 1, kBadInput = 2;
 
+// The one mapping of exceptions to exit statuses (main.cpp, flexkane/errors.hpp); called inside a
+// catch block, it prints the message after prefix. Subcommands that add context to a message
+// (the scene's path) catch, and return what this says.
+int exit_status_of_current_exception(const std::string& prefix);
+
 using Runner = std::function<int()>;
 
 Runner add_simulate_command(CLI::App& app);
