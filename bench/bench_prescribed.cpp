@@ -128,8 +128,8 @@ struct Case {
     const flexkane::RigidMotion rm = motion.at(t);
     fill(rm);
     const double* c = full.constants().data();
-    info->forcing(t, q.data(), u.data(), loads.data(), c, f.data());
-    info->mass_rigid_columns(q.data(), c, C.data());
+    flexkane::check_kernel_status(*info, FK_KERNEL_forcing, info->forcing(t, q.data(), u.data(), loads.data(), c, f.data()));
+    flexkane::check_kernel_status(*info, FK_KERNEL_mass_rigid_columns, info->mass_rigid_columns(q.data(), c, C.data()));
     for (int r = 0; r < m; ++r)
       b[r] = f[r] - C[r] * rm.v1_dot - C[n + r] * rm.v2_dot - C[2 * n + r] * rm.omega_dot;
     finish(out, nullptr, rm);
