@@ -51,11 +51,13 @@ double parse_positive(const std::string& flag, const std::string& text, double h
 }
 
 // The output directory must be one we can write; checked (created, a file written and removed)
-// after every input has been read, before anything else is written into it.
-void prepare_output_dir(const std::string& dir) {
+// after every input has been read, before anything else is written into it. Returns whether it
+// was created here, so that a drawing that fails can take back the empty directory.
+bool prepare_output_dir(const std::string& dir) {
   std::error_code ec;
   const fs::path p(dir);
-  if (fs::exists(p, ec) && !fs::is_directory(p, ec)) throw BadFlag("--out " + dir + ": exists and is not a directory");
+  const bool existed = fs::exists(p, ec);
+  if (existed && !fs::is_directory(p, ec)) throw BadFlag("--out " + dir + ": exists and is not a directory");
   fs::create_directories(p, ec);
   if (ec) throw BadFlag("--out " + dir + ": cannot be created (" + ec.message() + ")");
   const std::string probe = (p / ".flexkane-write-probe").string();
@@ -63,11 +65,13 @@ void prepare_output_dir(const std::string& dir) {
   if (fd < 0) throw BadFlag("--out " + dir + ": not writable (" + std::strerror(errno) + ")");
   ::close(fd);
   ::unlink(probe.c_str());
+  return !existed;
 }
 
 int run_plot(const PlotArgs& a) {
   plot::PlotOptions options;
   std::vector<plot::RunData> runs;
+  bool created_out_dir = false;
   try {
     options.max_frames = static_cast<int>(parse_count("--frames", a.frames, 1, 5000, "the animation's largest frame count"));
     options.fps = parse_positive("--fps", a.fps, 100, "the animation's frames per second");
@@ -86,7 +90,7 @@ int run_plot(const PlotArgs& a) {
     for (std::size_t i = 0; i < runs.size(); ++i)
       for (std::size_t j = 0; j < runs.size(); ++j)
         if (i != j && runs[i].label == runs[j].label) runs[i].label += " (" + fs::path(runs[i].dir).filename().string() + ")";
-    prepare_output_dir(options.out_dir);
+    created_out_dir = prepare_output_dir(options.out_dir);
   } catch (const BadFlag& e) {
     std::cerr << "flexkane plot: " << e.what() << "\n";
     return kBadInput;
@@ -99,6 +103,9 @@ int run_plot(const PlotArgs& a) {
     outcome = plot::plot_runs(runs, options);
   } catch (const std::exception& e) {
     std::cerr << "flexkane plot: " << e.what() << "\n";
+    // Every file is written whole or not at all; a directory we made and left empty goes too.
+    std::error_code ec;
+    if (created_out_dir && fs::is_empty(options.out_dir, ec) && !ec) fs::remove(options.out_dir, ec);
     return kFailed;
   }
   for (const auto& n : outcome.notices) std::cerr << "flexkane plot: note: " << n << "\n";

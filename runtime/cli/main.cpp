@@ -4,6 +4,7 @@
 // message names the file:line and key, or the flag, and what was expected).
 #include <filesystem>
 #include <iostream>
+#include <string>
 #include <vector>
 
 #include "commands.hpp"
@@ -106,6 +107,17 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    // CLI11 names a switch given a value without its dashes and without the value; say both.
+    static const std::string override_tail = " was given a disallowed flag override";
+    const std::string what = e.what();
+    if (what.size() > override_tail.size() && what.compare(what.size() - override_tail.size(), std::string::npos, override_tail) == 0) {
+      const std::string flag = "--" + what.substr(0, what.size() - override_tail.size());
+      std::string given = flag + "=...";
+      for (int i = 1; i < argc; ++i)
+        if (std::string(argv[i]).rfind(flag + "=", 0) == 0) given = argv[i];
+      std::cerr << "flexkane: " << flag << " is a switch and takes no value; got '" << given << "' (write " << flag << " alone)\n";
+      return kBadInput;
+    }
     const int rc = app.exit(e);
     return rc == 0 ? kOk : kBadInput;
   }

@@ -430,7 +430,7 @@ TEST(BadInput, EverySimulateFlagWithEveryHostileValue) {
   for (const char* sw : {"--quiet", "--shape", "--plot", "--measure-interpolation"})
     expect_refused(std::string(sw) + "=2", run_case({"simulate", "scene.toml", "--out", "{work}/out", std::string(sw) + "=2"},
                                                     {{"scene.toml", scene}}),
-                   {std::string(sw).substr(2)});  // CLI11 names a switch without its dashes
+                   {std::string(sw), std::string(sw) + "=2", "takes no value"});  // the flag as written, and what it got
 }
 
 // ------------------------------------------------------------------ flags of the other subcommands

@@ -349,10 +349,10 @@ TEST(Plot, BadArgumentsExitTwoAndWriteNothing) {
     expect_refused({"plot", good.string(), "--out", out.string(), "--frames", v}, "--frames: expected");
   for (const char* v : {"nan", "inf", "-inf", "-1", "0", "1e300", "fast", ""})
     expect_refused({"plot", good.string(), "--out", out.string(), "--fps", v}, "--fps: expected");
-  expect_refused({"plot", good.string(), "--out", out.string(), "--no-animation=2"}, "no-animation was given a disallowed flag override");
-  expect_refused({"plot", good.string(), "--out", out.string(), "--quiet=nan"}, "quiet was given a disallowed flag override");
-  expect_refused({"simulate", scene, "--t-end", "0.1", "--out", out.string(), "--plot=2"}, "plot was given a disallowed flag override");
-  expect_refused({"simulate", scene, "--t-end", "0.1", "--out", out.string(), "--shape=4294967298"}, "shape was given a disallowed flag override");
+  expect_refused({"plot", good.string(), "--out", out.string(), "--no-animation=2"}, "--no-animation is a switch and takes no value; got '--no-animation=2'");
+  expect_refused({"plot", good.string(), "--out", out.string(), "--quiet=nan"}, "--quiet is a switch and takes no value; got '--quiet=nan'");
+  expect_refused({"simulate", scene, "--t-end", "0.1", "--out", out.string(), "--plot=2"}, "--plot is a switch and takes no value; got '--plot=2'");
+  expect_refused({"simulate", scene, "--t-end", "0.1", "--out", out.string(), "--shape=4294967298"}, "--shape is a switch and takes no value; got '--shape=4294967298'");
   expect_refused({"plot", good.string(), "--out", (good / "history.csv").string()}, "exists and is not a directory");
   expect_refused({"plot", good.string(), "--out", "/proc/flexkane-plot"}, "cannot be created");
   expect_refused({"plot", good.string(), "--out", ""}, "--out: expected an output directory, got an empty path");
