@@ -3,7 +3,6 @@
 // method stays bounded and the FE reference decides which is right; the drive's work against the
 // change of kinetic plus strain energy; a steady spin with a hub radius.
 #include <gtest/gtest.h>
-
 #include <sys/wait.h>
 
 #include <Eigen/Dense>
@@ -11,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "flexkane/fe.hpp"
@@ -170,6 +170,98 @@ TEST(Spinup, FieldModelsOnKane1987AgreeWithTheFeAndBalanceEnergy) {
     EXPECT_LT(d_torque, 0.6);
     EXPECT_LT(residual, 1e-10 * work);
   }
+}
+
+// Upward zero crossings of the tip deflection (less its mean) after t_from: the mean angular
+// frequency, rad/s.
+double chordwise_frequency(const RunResult& r, double t_from) {
+  const auto t = column(r, "t"), y = column(r, "tip_lateral");
+  double mean = 0;
+  int count = 0;
+  for (std::size_t k = 0; k < t.size(); ++k)
+    if (t[k] > t_from) {
+      mean += y[k];
+      ++count;
+    }
+  mean /= std::max(count, 1);
+  std::vector<double> up;
+  for (std::size_t k = 1; k < t.size(); ++k) {
+    const double a = y[k - 1] - mean, b = y[k] - mean;
+    if (t[k - 1] > t_from && a < 0 && b >= 0) up.push_back(t[k - 1] + (t[k] - t[k - 1]) * -a / (b - a));
+  }
+  EXPECT_GE(up.size(), 5u);
+  return up.size() < 2 ? NAN : 2 * M_PI * (up.size() - 1) / (up.back() - up.front());
+}
+
+// Who is right where the steady strain is not small: Chung & Yoo's beam (slenderness alpha = 70,
+// rho = EI = L = 1) spun up slowly to gamma = 10 on a hub of 5 L (root strain eps = 0.11), nudged
+// at the tip, vibrates in the plane of rotation at a frequency that the geometrically exact FE
+// puts 3.2 % below their small-strain table (27.2660) and the present method's linear model: the
+// field models, which keep the stretched geometry, agree with the FE (test_prescribed_motion has
+// their linearizations below the table by the order of eps). Measured (3x5; FE 10 elements, 1 ms,
+// within 2e-4 of 20 elements and 0.5 ms): FE 26.411, consistent 26.414, nonlinear 26.478, present
+// 27.339 rad/s.
+TEST(Spinup, FieldModelsMatchTheFeWhereTheSteadyStrainIsLarge) {
+  const std::string text = R"(
+[beam]
+rho = 1.0
+EA = 4900.0
+EI = 1.0
+L = 1.0
+[model]
+method = "present"
+stretch = 3
+bending = 5
+[motion]
+type = "prescribed"
+hub_radius = 5.0
+[motion.angular_velocity]
+history = "spin-up"
+final = 10.0
+duration = 10.0
+[loads.nudge]
+type = "torque"
+at = 1.0
+history = "table"
+times = [10.5, 10.55, 10.6]
+values = [0.0, 0.02, 0.0]
+[integrator]
+stepper = "rkf45"
+rtol = 1.0e-9
+atol = 1.0e-12
+[output]
+t_end = 13.0
+interval = 5.0e-4
+[fe]
+scheme = "energy-momentum"
+elements = 10
+time_step = 1.0e-3
+)";
+  Scene s = flexkane::parse_scene(text, "alpha70.toml");
+  const double table = 27.2660;  // Chung & Yoo 2002, Table 2: delta 5, gamma 10
+  Scene f = s;
+  f.method = flexkane::Method::fe;
+  const RunResult fe = flexkane::fe::simulate(f);
+  ASSERT_TRUE(fe.ok) << fe.reason;
+  const double w_fe = chordwise_frequency(fe, 10.7);
+  std::map<flexkane::Method, double> w;
+  for (const flexkane::Method method :
+       {flexkane::Method::present, flexkane::Method::consistent, flexkane::Method::nonlinear}) {
+    s.method = method;
+    const RunResult r = flexkane::simulate_modal(s);
+    ASSERT_TRUE(r.ok) << flexkane::to_string(method) << ": " << r.reason;
+    w[method] = chordwise_frequency(r, 10.7);
+  }
+  std::printf(
+      "chordwise frequency at eps = 0.11: fe %.4f, consistent %.4f, nonlinear %.4f, present %.4f, table "
+      "%.4f\n",
+      w_fe, w[flexkane::Method::consistent], w[flexkane::Method::nonlinear], w[flexkane::Method::present],
+      table);
+  EXPECT_LT(w_fe / table - 1, -0.02) << "the stretched beam is softer than the small-strain table";
+  EXPECT_GT(w[flexkane::Method::present] / w_fe - 1, 0.02) << "present is the small-strain model";
+  EXPECT_NEAR(w[flexkane::Method::present] / table, 1.0, 5e-3);
+  EXPECT_NEAR(w[flexkane::Method::consistent] / w_fe, 1.0, 2e-3);
+  EXPECT_NEAR(w[flexkane::Method::nonlinear] / w_fe, 1.0, 8e-3);
 }
 
 // A steady spin on a hub (scenes/spin_hub_steady.toml: 4 rad/s reached in 10 s, r = 2 m): nudged at
