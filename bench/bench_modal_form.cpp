@@ -3,8 +3,9 @@
 // against M(q) and f as polynomials with modal-integral coefficients (flexkane-gen --integrals
 // modal), per call, at the same mode counts:
 //   build-bench/bench/bench_modal_form [--benchmark_repetitions=3 --benchmark_report_aggregates_only=true]
-// Names: modal_form/<modes>/<quadrature|modal|modal-table>/<mass|forcing|rhs> (modal: the
-// polynomials as straight-line code; modal-table: as index tables and one loop). mass and forcing are the
+// Names: modal_form/<modes>/<quadrature|modal|modal-table|modal-mass>/<mass|forcing|rhs> (modal:
+// the polynomials as straight-line code; modal-table: as index tables and one loop; modal-mass:
+// M straight-line, f by quadrature). mass and forcing are the
 // kernels alone; rhs is ModalSystem::rhs (loads, kinematics, forcing, M, Cholesky, checks) at
 // bench_field_kernels' mid-flight state. Both forms are emitted in-process here (generation time,
 // source size and the modal form's term counts go to stderr and into the counters), written to
@@ -12,7 +13,7 @@
 // <build>/bench/modal-form/cache (the load time printed is the compile time on the first run;
 // delete the cache to measure it again). FLEXKANE_BENCH_MODAL_SIZES=0x1,2x3,... picks the sizes
 // (default 0x1,1x2,2x3,3x5,4x8,6x10; 10x20 is opt-in: its straight-line source is 25 MB), and
-// FLEXKANE_BENCH_MODAL_FORMS=quadrature,modal-table the forms (default all three).
+// FLEXKANE_BENCH_MODAL_FORMS=quadrature,modal-table the forms (default all four).
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -82,6 +83,8 @@ const char* form_name(fg::SpanIntegrals form) {
       return "modal";
     case fg::SpanIntegrals::modal_table:
       return "modal-table";
+    case fg::SpanIntegrals::modal_mass:
+      return "modal-mass";
   }
   return "";
 }
@@ -174,7 +177,8 @@ void register_all() {
   std::string list = env && *env ? env : "0x1,1x2,2x3,3x5,4x8,6x10";
   const char* forms_env = std::getenv("FLEXKANE_BENCH_MODAL_FORMS");
   const std::string forms =
-      std::string(",") + (forms_env && *forms_env ? forms_env : "quadrature,modal,modal-table") + ",";
+      std::string(",") + (forms_env && *forms_env ? forms_env : "quadrature,modal,modal-table,modal-mass") +
+      ",";
   const fs::path root = fs::path(FLEXKANE_BINARY_DIR) / "bench" / "modal-form";
   sets().reserve(64);  // the benchmarks keep pointers into it
   std::istringstream in(list);
@@ -185,8 +189,8 @@ void register_all() {
       std::fprintf(stderr, "[modal form] FLEXKANE_BENCH_MODAL_SIZES: %s is not MxN\n", size.c_str());
       continue;
     }
-    for (fg::SpanIntegrals form :
-         {fg::SpanIntegrals::quadrature, fg::SpanIntegrals::modal, fg::SpanIntegrals::modal_table}) {
+    for (fg::SpanIntegrals form : {fg::SpanIntegrals::quadrature, fg::SpanIntegrals::modal,
+                                   fg::SpanIntegrals::modal_table, fg::SpanIntegrals::modal_mass}) {
       if (forms.find(std::string(",") + form_name(form) + ",") == std::string::npos) continue;
       sets().push_back(make(id, form, root));
       const Set* s = &sets().back();

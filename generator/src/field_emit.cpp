@@ -435,8 +435,9 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spe
                                {d.E_s2, d.energy_gradient[1]}, {d.E_w, d.energy_gradient[2]},
                                {d.E_w2, d.energy_gradient[3]}};
     std::vector<ex> forcing_densities;
-    for (int r = 0; r < n; ++r)
-      forcing_densities.push_back((d.inertia_force_density[r] + d.elastic_force_density[r]).subs(written).expand());
+    if (spec.integrals != SpanIntegrals::modal_mass)  // modal_mass: f by quadrature
+      for (int r = 0; r < n; ++r)
+        forcing_densities.push_back((d.inertia_force_density[r] + d.elastic_force_density[r]).subs(written).expand());
     const ModalForm form = modal_form(d, mass_uses, forcing_densities);
     std::vector<std::pair<int, int>> store;
     for (std::size_t j = 0; j < upper.size(); ++j) store.emplace_back(upper[j], lower[j]);
@@ -448,8 +449,14 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spe
                         std::to_string(form.mass_terms()) + " terms in " + std::to_string(modal_code.mass_monomials) +
                         " built monomials; f: " + std::to_string(form.forcing_terms()) + " terms in " +
                         std::to_string(modal_code.forcing_monomials) + " built monomials";
-  } else {
-    template_values.lists["quadrature"].push_back({});
+  }
+  // The quadrature loops of each kernel, or none (a section with an empty list).
+  template_values.lists["quadrature_mass"];
+  template_values.lists["quadrature_forcing"];
+  if (!modal) template_values.lists["quadrature_mass"].push_back({});
+  if (!modal || spec.integrals == SpanIntegrals::modal_mass) {
+    template_values.lists["quadrature_forcing"].push_back({});
+    modal_code.forcing.clear();
   }
   values["modal_layout"] = modal_code.layout;
   values["modal_extent"] = modal_code.extent;
@@ -457,7 +464,6 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spe
   values["modal_constants"] = modal_code.constants;
   values["modal_mass"] = modal_code.mass;
   values["modal_forcing"] = modal_code.forcing;
-  if (modal) template_values.lists["quadrature"];  // the section, empty: no quadrature loops in M, f
 
   // ---- outputs
   {
@@ -578,7 +584,10 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spe
                                                           (spec.foreshortening == Foreshortening::series  ? "series"
                                                            : spec.foreshortening == Foreshortening::exact ? "exact"
                                                                                                            : "quadratic")) +
-                          (!modal ? "" : spec.integrals == SpanIntegrals::modal ? " integrals=modal" : " integrals=modal-table");
+                          (!modal                                        ? ""
+                           : spec.integrals == SpanIntegrals::modal       ? " integrals=modal"
+                           : spec.integrals == SpanIntegrals::modal_table ? " integrals=modal-table"
+                                                                          : " integrals=modal-mass");
   const std::string hash = default_orders && standard_law
                                ? id.hash()
                                : fnv1a_hex(std::string(kGeneratorVersion) + " " + id.canonical() + orders + law);

@@ -35,8 +35,9 @@ std::string generate_field_variation(const std::string& variant, int stretch, in
   else if (!law.empty()) throw fg::SpecError("--foreshortening " + law + ": expected exact or series");
   if (integrals == "modal") spec.integrals = fg::SpanIntegrals::modal;
   else if (integrals == "modal-table") spec.integrals = fg::SpanIntegrals::modal_table;
+  else if (integrals == "modal-mass") spec.integrals = fg::SpanIntegrals::modal_mass;
   else if (!integrals.empty() && integrals != "quadrature")
-    throw fg::SpecError("--integrals " + integrals + ": expected quadrature, modal or modal-table");
+    throw fg::SpecError("--integrals " + integrals + ": expected quadrature, modal, modal-table or modal-mass");
   const fg::EmittedKernelSet set = fg::emit_field_kernel_set(id, spec);
   std::string report = fg::write_kernel_set(set, out) + ": derived in " + std::to_string(set.derive_seconds) +
                        " s, emitted in " + std::to_string(set.emit_seconds) + " s";
@@ -62,7 +63,7 @@ int main(int argc, char** argv) {
   // Measurement options (docs/field_models.md), not shown in --help.
   app.add_option("--quadrature", quadrature, "field models: OUTER [INNER] Gauss orders")->expected(1, 2)->group("");
   app.add_option("--foreshortening", law, "field models: exact | series (u2'^2/2 + u2'^4/8)")->group("");
-  app.add_option("--integrals", integrals, "consistent: quadrature | modal | modal-table (M, f as polynomials in q)")->group("");
+  app.add_option("--integrals", integrals, "consistent: quadrature | modal | modal-table | modal-mass (M, f as polynomials in q)")->group("");
   app.add_flag("--quiet", quiet, "print nothing on success");
   try {
     app.parse(argc, argv);

@@ -41,6 +41,7 @@ Loaded load(const fg::ModelSpec& id, fg::SpanIntegrals form, const fs::path& dir
   spec.integrals = form;
   const fs::path out = dir / (form == fg::SpanIntegrals::modal         ? "modal"
                               : form == fg::SpanIntegrals::modal_table ? "modal-table"
+                              : form == fg::SpanIntegrals::modal_mass  ? "modal-mass"
                                                                        : "quadrature");
   fg::write_kernel_set(fg::emit_field_kernel_set(id, spec), out.string());
   Loaded l;
@@ -62,9 +63,12 @@ TEST_P(ModalForm, MassAndForcingEqualTheQuadratureKernels) {
   const fs::path dir = fs::path(FLEXKANE_BINARY_DIR) / "tests" / "field-modal" / id.directory_name();
   fs::remove_all(dir);
   const Loaded quad = load(id, fg::SpanIntegrals::quadrature, dir);
-  // Both printings of the polynomials: straight-line code and tables with one loop.
-  for (fg::SpanIntegrals form : {fg::SpanIntegrals::modal, fg::SpanIntegrals::modal_table}) {
-    SCOPED_TRACE(form == fg::SpanIntegrals::modal ? "modal" : "modal-table");
+  // Both printings of the polynomials (straight-line code, tables with one loop), and M alone.
+  for (fg::SpanIntegrals form :
+       {fg::SpanIntegrals::modal, fg::SpanIntegrals::modal_table, fg::SpanIntegrals::modal_mass}) {
+    SCOPED_TRACE(form == fg::SpanIntegrals::modal         ? "modal"
+                 : form == fg::SpanIntegrals::modal_table ? "modal-table"
+                                                          : "modal-mass");
     const Loaded modal = load(id, form, dir);
     ASSERT_NE(std::string(quad.info->model), modal.info->model)
         << "the variation must carry a name of its own";

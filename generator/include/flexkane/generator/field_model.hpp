@@ -46,8 +46,9 @@ enum class StrainMeasure {
 // integrals of products of mode factors (and of the inner integrals I_jk), tabulated by the same
 // rule once per parameter set (field_modal.hpp; the quadratic law and the degree-4 energy only:
 // issue 11's measurement, docs/field_models.md); the polynomials printed as straight-line code
-// (modal) or as index tables and one loop (modal_table).
-enum class SpanIntegrals { quadrature, modal, modal_table };
+// (modal) or as index tables and one loop (modal_table); or M alone as straight-line polynomials
+// and f by quadrature (modal_mass: the modal form wins M at every size, f only at small ones).
+enum class SpanIntegrals { quadrature, modal, modal_table, modal_mass };
 
 struct FieldSpec {
   int n_stretch = 2;  // mu1 >= 0
