@@ -18,33 +18,15 @@
 #include <string>
 #include <vector>
 
+#include "bench_state.hpp"
 #include "flexkane/kernels.hpp"
 #include "flexkane/modal_system.hpp"
 #include "flexkane/scene_io.hpp"
 
 namespace {
 
-const flexkane::Scene& problem2() {
-  static const flexkane::Scene s =
-      flexkane::load_scene(std::string(FLEXKANE_SOURCE_DIR) + "/scenes/problem2.toml");
-  return s;
-}
-
-// A plausible mid-flight state: small elastic coordinates, rigid speeds of order one (the
-// same as bench_kernels').
-std::vector<double> state(const fk_model_info& info) {
-  std::mt19937 rng(1);
-  std::uniform_real_distribution<double> U(-1, 1);
-  const int n = info.n;
-  std::vector<double> y(2 * n);
-  for (int i = 0; i < n; ++i) {
-    const double a = i < info.n_stretch ? 1e-5 : i < n - 3 ? 1e-3 : 1.0;
-    y[i] = a * U(rng);
-    y[n + i] = (i < n - 3 ? 10 * a : 1.0) * U(rng);
-  }
-  y[n - 1] = 0.9;
-  return y;
-}
+using flexkane_bench::problem2;
+using flexkane_bench::state;
 
 void BM_Rhs(benchmark::State& st, const fk_model_info* info, flexkane::MassSolve solve) {
   flexkane::ModalSystem sys(*info, problem2(), solve);

@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_state.hpp"
 #include "flexkane/kernels.hpp"
 #include "flexkane/modal_integrals.hpp"
 #include "flexkane/modal_system.hpp"
@@ -37,26 +38,8 @@
 
 namespace {
 
-const flexkane::Scene& problem2() {
-  static const flexkane::Scene s =
-      flexkane::load_scene(std::string(FLEXKANE_SOURCE_DIR) + "/scenes/problem2.toml");
-  return s;
-}
-
-// A plausible mid-flight state: small elastic coordinates, rigid speeds of order one.
-std::vector<double> state(const fk_model_info& info) {
-  std::mt19937 rng(1);
-  std::uniform_real_distribution<double> U(-1, 1);
-  const int n = info.n;
-  std::vector<double> y(2 * n);
-  for (int i = 0; i < n; ++i) {
-    const double a = i < info.n_stretch ? 1e-5 : i < n - 3 ? 1e-3 : 1.0;
-    y[i] = a * U(rng);
-    y[n + i] = (i < n - 3 ? 10 * a : 1.0) * U(rng);
-  }
-  y[n - 1] = 0.9;
-  return y;
-}
+using flexkane_bench::problem2;
+using flexkane_bench::state;
 
 // The runtime's right-hand side: kinematics, loads from their histories, forcing, mass
 // (structured Woodbury solve, LU, or Cholesky), checks.
@@ -255,7 +238,7 @@ std::vector<const fk_model_info*> sweep_sets() {
   if (env && std::string(env) == "0") return sets;
 #ifdef FLEXKANE_GEN_EXE
   for (auto [n1, n2] : {std::pair{4, 8}, std::pair{6, 10}, std::pair{10, 20}}) {
-    const flexkane::KernelRequest r{.variant = flexkane::Variant::present, .n_stretch = n1, .n_bending = n2};
+    const flexkane::KernelRequest r{.variant = flexkane::Variant::present, .n_stretch = n1, .n_bending = n2, .loads = {}};
     flexkane::KernelOptions o;
     o.generator = {FLEXKANE_GEN_EXE};
     o.log = [](const std::string& m) { std::fprintf(stderr, "[on demand] %s\n", m.c_str()); };

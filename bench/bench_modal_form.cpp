@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_state.hpp"
 #include "flexkane/generator/emit.hpp"
 #include "flexkane/generator/field_emit.hpp"
 #include "flexkane/generator/field_model.hpp"
@@ -40,34 +41,16 @@ namespace fs = std::filesystem;
 
 namespace {
 
+using flexkane_bench::problem2;
+using flexkane_bench::state;
+
 using clock_type = std::chrono::steady_clock;
 double since(clock_type::time_point t0) {
   return std::chrono::duration<double>(clock_type::now() - t0).count();
 }
 
-const flexkane::Scene& problem2() {
-  static const flexkane::Scene s =
-      flexkane::load_scene(std::string(FLEXKANE_SOURCE_DIR) + "/scenes/problem2.toml");
-  return s;
-}
-
 // Problem 2's beam (Table 1) for the kernels alone; ModalSystem takes the scene's.
 const flexkane::ParameterInputs kBeam{1.0, 1e4, 500.0, 10.0, 3.0, 6.0};
-
-// bench_field_kernels' state: small elastic coordinates, rigid speeds of order one.
-std::vector<double> state(const fk_model_info& info) {
-  std::mt19937 rng(1);
-  std::uniform_real_distribution<double> U(-1, 1);
-  const int n = info.n;
-  std::vector<double> y(2 * n);
-  for (int i = 0; i < n; ++i) {
-    const double a = i < info.n_stretch ? 1e-5 : i < n - 3 ? 1e-3 : 1.0;
-    y[i] = a * U(rng);
-    y[n + i] = (i < n - 3 ? 10 * a : 1.0) * U(rng);
-  }
-  y[n - 1] = 0.9;
-  return y;
-}
 
 struct Set {
   const fk_model_info* info = nullptr;

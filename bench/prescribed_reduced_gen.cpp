@@ -22,18 +22,6 @@
 using namespace GiNaC;
 using namespace flexkane::gen;
 
-namespace {
-
-std::set<ex, ex_is_less> symbols_of(const std::vector<ex>& es) {
-  std::set<ex, ex_is_less> found;
-  for (const ex& e : es)
-    for (auto it = e.preorder_begin(); it != e.preorder_end(); ++it)
-      if (is_a<symbol>(*it)) found.insert(*it);
-  return found;
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
   if (argc != 6) {
     std::fprintf(stderr, "usage: %s VARIANT STRETCH BENDING LOADS OUT.cpp\n", argv[0]);

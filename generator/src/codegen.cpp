@@ -1,6 +1,7 @@
 #include "flexkane/generator/codegen.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <functional>
 #include <set>
 #include <sstream>
@@ -11,6 +12,22 @@
 namespace flexkane::gen {
 
 using namespace GiNaC;
+
+std::string exact_double(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  std::string s = buf;
+  if (s.find_first_of(".eE") == std::string::npos) s += ".0";
+  return s;
+}
+
+std::set<ex, ex_is_less> symbols_of(const std::vector<ex>& es) {
+  std::set<ex, ex_is_less> found;
+  for (const ex& e : es)
+    for (auto it = e.preorder_begin(); it != e.preorder_end(); ++it)
+      if (is_a<symbol>(*it)) found.insert(*it);
+  return found;
+}
 
 std::string format_rational(const numeric& v) {
   // Exact rationals only: the derivation produces integers and simple fractions.

@@ -23,15 +23,6 @@ const std::string& field_kernel_template() {
 
 namespace {
 
-// Round-trip decimal of a double (%.17g): the rules' numbers, exactly as computed.
-std::string exact_double(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  std::string s = buf;
-  if (s.find_first_of(".eE") == std::string::npos) s += ".0";
-  return s;
-}
-
 std::string number_list(const std::vector<double>& v) {
   if (v.empty()) return "0.0";
   std::string s;
@@ -66,15 +57,6 @@ std::string param_row_text(const ParamRow& r) {
   else o << "1, {{" << r.field << ", " << r.mode << ", " << r.derivative << "}}, ";
   o << "0, {}, 0, {}, 0, " << exact_double(r.node) << "},";
   return o.str();
-}
-
-// Symbols used by a set of expressions.
-std::set<ex, ex_is_less> symbols_of(const std::vector<ex>& es) {
-  std::set<ex, ex_is_less> found;
-  for (const ex& e : es)
-    for (auto it = e.preorder_begin(); it != e.preorder_end(); ++it)
-      if (is_a<symbol>(*it)) found.insert(*it);
-  return found;
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "flexkane/generator/codegen.hpp"
 #include "flexkane/generator/errors.hpp"
 
 namespace flexkane::gen {
@@ -152,14 +153,6 @@ class Expander {
   std::map<ex, int, ex_is_less> point_, state_;
   std::map<ex, std::vector<Choice>, ex_is_less> field_;
 };
-
-std::string exact_double(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  std::string s = buf;
-  if (s.find_first_of(".eE") == std::string::npos) s += ".0";
-  return s;
-}
 
 // A constant array's initializer, wrapped.
 template <class T, class Print>

@@ -6,6 +6,7 @@
 
 #include "flexkane/scene_io.hpp"
 #include "flexkane/simulate.hpp"
+#include "rigid_spin.hpp"
 
 namespace {
 
@@ -41,17 +42,7 @@ TEST_P(FieldPhysics, RigidLimitUnderTorque) {
     s.integrator.atol = 1e-12;
     const RunResult r = flexkane::simulate_modal(s);
     EXPECT_TRUE(r.ok) << r.reason;
-    double dev_theta = 0, dev_pos = 0;
-    const flexkane::History& h = r.history;
-    const std::size_t ct = h.column("t"), cx = h.column("x_left"), cy = h.column("y_left"),
-                      cth = h.column("theta");
-    for (const auto& row : h.rows) {
-      const double t = row[ct], theta = 0.5 * T / I * t * t;
-      dev_theta = std::max(dev_theta, std::abs(row[cth] - theta));
-      dev_pos = std::max(dev_pos, std::hypot(row[cx] - (5.0 - 5.0 * std::cos(row[cth])),
-                                             row[cy] + 5.0 * std::sin(row[cth])));
-    }
-    return std::make_pair(dev_theta, dev_pos);
+    return flexkane_test::deviation_from_rigid_spin(r.history, T, I);
   };
   const auto [th8, pos8] = deviation(1e8);
   const auto [th9, pos9] = deviation(1e9);

@@ -78,12 +78,12 @@ TEST(ModelId, BadInputIsRefusedWithWhatWasExpected) {
   EXPECT_NE(message([] { flexkane::parse_variant("presnt"); }).find("expected present | present-sym"), std::string::npos);
   EXPECT_NE(message([] { flexkane::parse_loads("T,Rx"); }).find("'Rx'"), std::string::npos);
   EXPECT_NE(message([] { flexkane::parse_loads(""); }).find("expected"), std::string::npos);
-  EXPECT_NE(message([] { flexkane::validate(ModelId{.n_stretch = 41}); }).find("expected 0..40"), std::string::npos);
-  EXPECT_NE(message([] { flexkane::validate(ModelId{.n_bending = 0}); }).find("expected 1..40"), std::string::npos);
+  EXPECT_NE(message([] { flexkane::validate(ModelId{.n_stretch = 41, .loads = {}}); }).find("expected 0..40"), std::string::npos);
+  EXPECT_NE(message([] { flexkane::validate(ModelId{.n_bending = 0, .loads = {}}); }).find("expected 1..40"), std::string::npos);
   for (const char* bad : {"present", "present:2", "present:2:3:T:x", "present:a:3", "present:-1:3", "present:2:3:RnT",
                           "present:2:3:", "present:2:41", "present:1234:1"})
     EXPECT_NE(message([&] { flexkane::parse_model_entry(bad); }), "(no error)") << bad;
-  EXPECT_NO_THROW(flexkane::validate(ModelId{.n_stretch = 0, .n_bending = 40}));
+  EXPECT_NO_THROW(flexkane::validate(ModelId{.n_stretch = 0, .n_bending = 40, .loads = {}}));
 }
 
 // FNV-1a 64 of known texts (the published test vectors of the hash).

@@ -13,6 +13,7 @@
 #include <ginac/ginac.h>
 
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -152,5 +153,12 @@ class CodeGen {
 };
 
 std::string format_rational(const GiNaC::numeric& v);  // "2.0", "(1.0/3.0)", "-0.5"
+
+// Round-trip decimal of a double (%.17g, ".0" appended where it would read as an integer): a
+// tabulated number (quadrature nodes, weights) emitted exactly as computed.
+std::string exact_double(double v);
+
+// The symbols the expressions use, in GiNaC's canonical order (so emission order is fixed).
+std::set<GiNaC::ex, GiNaC::ex_is_less> symbols_of(const std::vector<GiNaC::ex>& es);
 
 }  // namespace flexkane::gen

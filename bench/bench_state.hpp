@@ -1,0 +1,37 @@
+// What the kernel benchmarks share: Problem 2's scene (Seo & Yoo Table 1, scenes/problem2.toml)
+// and one plausible mid-flight state, so that every benchmark binary times the same point.
+#pragma once
+
+#include <random>
+#include <string>
+#include <vector>
+
+#include "flexkane/kernels.hpp"
+#include "flexkane/scene_io.hpp"
+
+namespace flexkane_bench {
+
+inline const flexkane::Scene& problem2() {
+  static const flexkane::Scene s =
+      flexkane::load_scene(std::string(FLEXKANE_SOURCE_DIR) + "/scenes/problem2.toml");
+  return s;
+}
+
+// State [q; qdot] of the set's size: small elastic coordinates (stretch 1e-5, bending 1e-3, in
+// the units of q), rigid speeds of order one, the rotation angle at 0.9 rad. Seeded: the same
+// numbers in every run.
+inline std::vector<double> state(const fk_model_info& info) {
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> U(-1, 1);
+  const int n = info.n;
+  std::vector<double> y(2 * n);
+  for (int i = 0; i < n; ++i) {
+    const double a = i < info.n_stretch ? 1e-5 : i < n - 3 ? 1e-3 : 1.0;
+    y[i] = a * U(rng);
+    y[n + i] = (i < n - 3 ? 10 * a : 1.0) * U(rng);
+  }
+  y[n - 1] = 0.9;
+  return y;
+}
+
+}  // namespace flexkane_bench
