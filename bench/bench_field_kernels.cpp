@@ -29,20 +29,7 @@ using flexkane_bench::problem2;
 using flexkane_bench::state;
 
 void BM_Rhs(benchmark::State& st, const fk_model_info* info, flexkane::MassSolve solve) {
-  flexkane::ModalSystem sys(*info, problem2(), solve);
-  auto y = state(*info);
-  std::vector<double> dy(y.size());
-  if (sys.rhs(1.0, y.data(), dy.data()) != 0) {
-    st.SkipWithError(("rhs failed at the benchmark state: " + sys.failure().reason).c_str());
-    return;
-  }
-  double t = 1.0;
-  for (auto _ : st) {
-    sys.rhs(t, y.data(), dy.data());
-    benchmark::DoNotOptimize(dy.data());
-    benchmark::ClobberMemory();
-    t += 1e-9;
-  }
+  flexkane_bench::time_modal_rhs(st, *info, problem2(), solve);
 }
 
 const fk_model_info* set_for(flexkane::Variant variant, int n1, int n2) {

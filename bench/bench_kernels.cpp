@@ -167,20 +167,7 @@ std::string sweep_name(const fk_model_info& info, const char* path, const char* 
 
 // (a) The generated kernels through the runtime's right-hand side.
 void BM_SweepGenerated(benchmark::State& st, const fk_model_info* info, flexkane::MassSolve solve) {
-  flexkane::ModalSystem sys(*info, scene_for(*info), solve);
-  auto y = state(*info);
-  std::vector<double> dy(y.size());
-  if (sys.rhs(1.0, y.data(), dy.data()) != 0) {
-    st.SkipWithError(("rhs failed at the benchmark state: " + sys.failure().reason).c_str());
-    return;
-  }
-  double t = 1.0;
-  for (auto _ : st) {
-    sys.rhs(t, y.data(), dy.data());
-    benchmark::DoNotOptimize(dy.data());
-    benchmark::ClobberMemory();
-    t += 1e-9;
-  }
+  flexkane_bench::time_modal_rhs(st, *info, scene_for(*info), solve);
 }
 
 #ifdef FLEXKANE_HAVE_GENERIC

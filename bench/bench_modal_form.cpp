@@ -134,20 +134,7 @@ void BM_Forcing(benchmark::State& st, const Set* s) {
 }
 
 void BM_Rhs(benchmark::State& st, const Set* s) {
-  flexkane::ModalSystem sys(*s->info, problem2(), flexkane::MassSolve::cholesky);
-  auto y = state(*s->info);
-  std::vector<double> dy(y.size());
-  if (sys.rhs(1.0, y.data(), dy.data()) != 0) {
-    st.SkipWithError(("rhs failed at the benchmark state: " + sys.failure().reason).c_str());
-    return;
-  }
-  double t = 1.0;
-  for (auto _ : st) {
-    sys.rhs(t, y.data(), dy.data());
-    benchmark::DoNotOptimize(dy.data());
-    benchmark::ClobberMemory();
-    t += 1e-9;
-  }
+  flexkane_bench::time_modal_rhs(st, *s->info, problem2(), flexkane::MassSolve::cholesky);
 }
 
 std::vector<Set>& sets() {

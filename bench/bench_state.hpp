@@ -2,11 +2,14 @@
 // and one plausible mid-flight state, so that every benchmark binary times the same point.
 #pragma once
 
+#include <benchmark/benchmark.h>
+
 #include <random>
 #include <string>
 #include <vector>
 
 #include "flexkane/kernels.hpp"
+#include "flexkane/modal_system.hpp"
 #include "flexkane/scene_io.hpp"
 
 namespace flexkane_bench {
@@ -32,6 +35,27 @@ inline std::vector<double> state(const fk_model_info& info) {
   }
   y[n - 1] = 0.9;
   return y;
+}
+
+// Times the runtime's whole right-hand side (loads, kinematics, forcing, mass solve, checks) at
+// that state; skips with the reason when it fails there. t moves by 1e-9 s a call so that the
+// loads are evaluated afresh and nothing is hoisted out of the loop.
+inline void time_modal_rhs(benchmark::State& st, const fk_model_info& info, const flexkane::Scene& scene,
+                           flexkane::MassSolve solve) {
+  flexkane::ModalSystem sys(info, scene, solve);
+  auto y = state(info);
+  std::vector<double> dy(y.size());
+  if (sys.rhs(1.0, y.data(), dy.data()) != 0) {
+    st.SkipWithError(("rhs failed at the benchmark state: " + sys.failure().reason).c_str());
+    return;
+  }
+  double t = 1.0;
+  for (auto _ : st) {
+    sys.rhs(t, y.data(), dy.data());
+    benchmark::DoNotOptimize(dy.data());
+    benchmark::ClobberMemory();
+    t += 1e-9;
+  }
 }
 
 }  // namespace flexkane_bench

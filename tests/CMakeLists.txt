@@ -68,6 +68,8 @@ flexkane_test(test_field_physics integration SOURCES integration/test_field_phys
 flexkane_test(test_field_vs_fe integration SOURCES integration/test_field_vs_fe.cpp LIBS flexkane_runtime flexkane_fe)
 if(FLEXKANE_WITH_GENERATOR)  # the consistent model's modal form against its quadrature kernels (issue 11)
   flexkane_test(test_field_modal integration SOURCES integration/test_field_modal.cpp LIBS flexkane_generator flexkane_runtime)
+  target_compile_definitions(test_field_modal PRIVATE FLEXKANE_GEN_EXE="$<TARGET_FILE:flexkane-gen>")
+  add_dependencies(test_field_modal flexkane-gen)
 endif()
 flexkane_test(test_nonlinear_vs_fe integration SOURCES integration/test_nonlinear_vs_fe.cpp LIBS flexkane_runtime flexkane_fe)
 flexkane_test(test_spinup integration SOURCES integration/test_spinup.cpp LIBS flexkane_runtime flexkane_fe)

@@ -2,6 +2,8 @@
 // call it; `flexkane generate` runs the same code).
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <string>
+#include <utility>
 
 #include "flexkane/generator/emit.hpp"
 #include "flexkane/generator/errors.hpp"
@@ -52,7 +54,7 @@ int main(int argc, char** argv) {
   std::string variant = "present", loads = "all", out;
   int stretch = 2, bending = 3;
   bool quiet = false, version = false;
-  std::vector<int> quadrature;
+  std::vector<std::string> quadrature_text;  // parsed below, so that a bad value names the flag
   std::string law, integrals;
   app.add_option("--variant", variant, "present | present-sym | classical");
   app.add_option("--stretch", stretch, "stretch modes mu1 >= 0");
@@ -61,7 +63,7 @@ int main(int argc, char** argv) {
   app.add_option("--out", out, "output directory (the kernel goes directly into it)");
   app.add_flag("--version", version, "print the generator version");
   // Measurement options (docs/field_models.md), not shown in --help.
-  app.add_option("--quadrature", quadrature, "field models: OUTER [INNER] Gauss orders")->expected(1, 2)->group("");
+  app.add_option("--quadrature", quadrature_text, "field models: OUTER [INNER] Gauss orders")->expected(1, 2)->group("");
   app.add_option("--foreshortening", law, "field models: exact | series (u2'^2/2 + u2'^4/8)")->group("");
   app.add_option("--integrals", integrals, "consistent: quadrature | modal | modal-table | modal-mass (M, f as polynomials in q)")->group("");
   app.add_flag("--quiet", quiet, "print nothing on success");
@@ -78,6 +80,28 @@ int main(int argc, char** argv) {
     std::cerr << "flexkane-gen: --out DIR is required\n";
     return 2;
   }
+  // FieldSpec reads an order of 0 as "the default", so 0 and negatives are refused here.
+  std::vector<int> quadrature;
+  for (const std::string& t : quadrature_text) {
+    std::size_t used = 0;
+    long v = 0;
+    try {
+      v = std::stol(t, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (t.empty() || used != t.size() || v < 1 || v > 400) {
+      std::cerr << "flexkane-gen: --quadrature " << t << ": expected a Gauss order of 1..400\n";
+      return 2;
+    }
+    quadrature.push_back(static_cast<int>(v));
+  }
+  // An empty value would read as the option left out (the default form); refuse it instead.
+  for (const auto& [flag, value] : {std::pair<const char*, const std::string*>{"--foreshortening", &law}, {"--integrals", &integrals}})
+    if (app.count(flag) && value->empty()) {
+      std::cerr << "flexkane-gen: " << flag << ": expected a value, got an empty string\n";
+      return 2;
+    }
   try {
     const std::string report = quadrature.empty() && law.empty() && integrals.empty()
                                    ? flexkane::gen::generate(variant, stretch, bending, loads, out)

@@ -14,6 +14,7 @@
 #include <random>
 #include <string>
 
+#include "cli_process.hpp"
 #include "flexkane/generator/emit.hpp"
 #include "flexkane/generator/errors.hpp"
 #include "flexkane/generator/field_emit.hpp"
@@ -129,6 +130,35 @@ TEST(ModalFormSpec, NonlinearIsRefused) {
 
 // Deterministic: the same spec gives the same bytes, and the shipped form is untouched by the
 // option's existence (the golden test checks the shipped sets; here the default spec).
+// The measurement flags as a hostile user gives them: each is refused with exit 2, names the
+// flag, and writes nothing (0 or a negative order would otherwise read as "the default order",
+// an empty form as the option left out).
+TEST(ModalFormSpec, BadMeasurementFlagsAreRefused) {
+  const fs::path dir = fs::temp_directory_path() / ("flexkane_modal_flags_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases{
+      {{"--integrals", "bogus"}, "--integrals bogus"},
+      {{"--integrals", ""}, "--integrals"},
+      {{"--foreshortening", ""}, "--foreshortening"},
+      {{"--quadrature", "0"}, "--quadrature 0"},
+      {{"--quadrature", "-1"}, "--quadrature -1"},
+      {{"--quadrature", "24", "0"}, "--quadrature 0"},
+      {{"--quadrature", "100000"}, "--quadrature 100000"},
+      {{"--quadrature", "4294967298"}, "--quadrature 4294967298"},
+      {{"--quadrature", "nan"}, "--quadrature nan"}};
+  for (const auto& [flags, named] : cases) {
+    const fs::path out = dir / "out";
+    std::vector<std::string> args{"--variant", "consistent", "--stretch", "1", "--bending", "2", "--out", out.string()};
+    args.insert(args.end(), flags.begin(), flags.end());
+    std::string err;
+    EXPECT_EQ(flexkane::test::run_process(FLEXKANE_GEN_EXE, args, &err, dir / "err.txt"), 2) << named << "\n" << err;
+    EXPECT_NE(err.find(named), std::string::npos) << "the message must name " << named << ":\n" << err;
+    EXPECT_FALSE(fs::exists(out)) << named << ": wrote " << out;
+  }
+  fs::remove_all(dir);
+}
+
 TEST(ModalFormSpec, EmissionIsDeterministic) {
   fg::ModelSpec id;
   id.variant = fg::Variant::consistent;

@@ -6,7 +6,7 @@
 
 #include "flexkane/scene_io.hpp"
 #include "flexkane/simulate.hpp"
-#include "rigid_spin.hpp"
+#include "history_checks.hpp"
 
 namespace {
 
@@ -66,22 +66,7 @@ TEST_P(FieldPhysics, EnergyAndMomentaAreConservedAfterTheLoadsEnd) {
     s.integrator.atol = rtol / 100;
     const RunResult r = flexkane::simulate_modal(s);
     EXPECT_TRUE(r.ok) << r.reason;
-    std::vector<double> d(4, 0.0), ref(4, 0.0);
-    bool first = true;
-    const flexkane::History& h = r.history;
-    const std::size_t ct = h.column("t"), cp1 = h.column("momentum_n1"), cp2 = h.column("momentum_n2"),
-                      ch = h.column("angular_momentum"), ck = h.column("kinetic_energy"),
-                      cs = h.column("strain_energy");
-    for (const auto& row : h.rows) {
-      if (row[ct] < 5.0) continue;
-      const double v[4] = {row[cp1], row[cp2], row[ch], row[ck] + row[cs]};
-      for (int i = 0; i < 4; ++i) {
-        if (first) ref[i] = v[i];
-        d[i] = std::max(d[i], std::abs(v[i] - ref[i]) / std::max(1.0, std::abs(ref[i])));
-      }
-      first = false;
-    }
-    return d;
+    return flexkane_test::drift_of_conserved(r.history, 5.0, true);
   };
   const auto loose = drift(1e-6), tight = drift(1e-8);
   const char* names[] = {"linear momentum n1", "linear momentum n2", "angular momentum", "energy"};
