@@ -228,7 +228,7 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
       for (int i = 0; i < n3; ++i) dC[i] = C_[i] - C0_[i];
       const double* fv = f_.data();
       const double* G = rigid_rows_.data();
-      double y[3], K[3][3];
+      double rigid_f[3], K[3][3];  // E^T M0^-1 f (not the state y)
       for (int a = 0; a < 3; ++a) {
         const double* Ga = G + a * n;
         double ya = 0, ka0 = 0, ka1 = 0, ka2 = 0;
@@ -238,7 +238,7 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
           ka1 += Ga[s2] * dC[n + s2];
           ka2 += Ga[s2] * dC[2 * n + s2];
         }
-        y[a] = ya;
+        rigid_f[a] = ya;
         K[a][0] = ka0 + (a == 0);
         K[a][1] = ka1 + (a == 1);
         K[a][2] = ka2 + (a == 2);
@@ -255,9 +255,9 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
         return fail(
             FailureKind::singular_mass,
             "det M(q) changed sign from its value at q = 0 (det M/det M0 = " + std::to_string(det) + ")", t);
-      const double w0 = (a00 * y[0] + a01 * y[1] + a02 * y[2]) / det;
-      const double w1 = (a10 * y[0] + a11 * y[1] + a12 * y[2]) / det;
-      const double w2 = (a20 * y[0] + a21 * y[1] + a22 * y[2]) / det;
+      const double w0 = (a00 * rigid_f[0] + a01 * rigid_f[1] + a02 * rigid_f[2]) / det;
+      const double w1 = (a10 * rigid_f[0] + a11 * rigid_f[1] + a12 * rigid_f[2]) / det;
+      const double w2 = (a20 * rigid_f[0] + a21 * rigid_f[1] + a22 * rigid_f[2]) / det;
       // udot = M0^-1 (f - dC a), block by block in block_order_.
       double* g = g_ordered_.data();
       const int* order = block_order_.data();
