@@ -1,6 +1,6 @@
 // flexkane bench runs [--scenes DIR] [--out DIR] [--repeat N]: whole runs of the paper's
-// scenes with rkf45 at rtol 1e-6 and 1e-9 and with the implicit steppers (msbdf, rk4imp fed by
-// the generated Jacobians): wall and CPU time, steps, RHS and Jacobian evaluations. CPU times are
+// scenes with rkf45 and rk8pd (the default stepper of these runs, docs/stepper_choice.md) at rtol
+// 1e-6 and 1e-9 and with the implicit steppers (msbdf, rk4imp fed by the generated Jacobians): wall and CPU time, steps, RHS and Jacobian evaluations. CPU times are
 // the run's own thread's (thread_cpu_seconds), like every cpu_s in a summary; the best of the
 // repetitions is the one with the least CPU time.
 #include <algorithm>
@@ -54,7 +54,8 @@ int run_bench_runs(const BenchArgs& a) {
     const char* stepper;
     double rtol;
   };
-  const Setting settings[] = {{"rkf45", 1e-6}, {"rkf45", 1e-9}, {"msbdf", 1e-6}, {"msbdf", 1e-9}, {"rk4imp", 1e-6}};
+  const Setting settings[] = {{"rkf45", 1e-6}, {"rkf45", 1e-9}, {"rk8pd", 1e-6}, {"rk8pd", 1e-9},
+                               {"msbdf", 1e-6}, {"msbdf", 1e-9}, {"rk4imp", 1e-6}};
   std::ostringstream csv, md;
   csv << "scene,method,stepper,rtol,status,wall_s,cpu_s,steps,rhs_evals,jacobian_evals,ns_per_rhs\n";
   md << "| scene | stepper | rtol | status | CPU s (best of " << repeat << ") | steps | RHS evals | Jacobians | ns/RHS |\n"
@@ -148,7 +149,7 @@ Runner add_bench_command(CLI::App& app) {
   auto a = std::make_shared<BenchArgs>();
   auto* bench = app.add_subcommand("bench", "whole-run benchmarks");
   bench->require_subcommand(1);
-  auto* runs = bench->add_subcommand("runs", "the paper's scenes with rkf45 (rtol 1e-6, 1e-9) and implicit steppers");
+  auto* runs = bench->add_subcommand("runs", "the paper's scenes with rkf45 and rk8pd (rtol 1e-6, 1e-9) and implicit steppers");
   runs->add_option("--scenes", a->scenes, "directory with the paper's scenes (default ./scenes)");
   runs->add_option("--out", a->out, "output directory for runs.csv and runs.md (default out/bench)");
   runs->add_option("--method", a->method, "present | present-sym | classical | consistent | nonlinear");
