@@ -46,6 +46,8 @@ if(FLEXKANE_WITH_GENERATOR)
   flexkane_test(test_kernels_vs_ginac unit SOURCES unit/test_kernels_vs_ginac.cpp LIBS flexkane_generator flexkane_runtime)
   flexkane_test(test_field_derivation unit SOURCES unit/test_field_derivation.cpp LIBS flexkane_generator)
   flexkane_test(test_field_kernels unit SOURCES unit/test_field_kernels.cpp LIBS flexkane_generator flexkane_runtime)
+  # The loop form of the matrix-vector parts against the straight-line form (issue 12).
+  flexkane_test(test_kernel_loops unit SOURCES unit/test_kernel_loops.cpp LIBS flexkane_generator flexkane_runtime)
   # ---- golden
   string(REPLACE ";" "," _fk_models_csv "${FLEXKANE_SHIPPED_MODELS}")
   flexkane_test(test_golden golden SOURCES golden/test_golden.cpp LIBS flexkane_generator)

@@ -1,6 +1,7 @@
 #include "flexkane/generator/codegen.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <functional>
 #include <set>
@@ -241,22 +242,21 @@ int CodeGen::build(const Poly& p) {
 
 std::string CPrinter::number(const numeric& v) const { return format_rational(v); }
 
-std::string CPrinter::block(const std::string& array, int first_row, int rows, int padded_rows, int offset, int id,
-                            const std::vector<std::string>& columns, bool assign) const {
-  const std::string b = std::to_string(id), cols = std::to_string(columns.size()), pr = std::to_string(padded_rows);
-  std::string s = "  // " + array + "[" + std::to_string(first_row) + " .. " + std::to_string(first_row + rows - 1) +
-                  "] " + (assign ? "=" : "+=") + " (c[" + std::to_string(offset) + " ...], " + pr + " x " + cols +
-                  ") * w" + b + "\n";
-  s += "  const double w" + b + "[" + cols + "] = {";
-  for (std::size_t j = 0; j < columns.size(); ++j) s += (j ? ", " : "") + columns[j];
-  s += "};\n";
-  s += "  double acc" + b + "[" + pr + "] = {};\n";
-  s += "  for (int j = 0; j < " + cols + "; ++j)\n";
-  s += "    for (int i = 0; i < " + pr + "; ++i) acc" + b + "[i] += c[" + std::to_string(offset) + " + i + " + pr +
-       " * j] * w" + b + "[j];\n";
-  s += "  for (int i = 0; i < " + std::to_string(rows) + "; ++i) " + array + "[" + std::to_string(first_row) + " + i] " +
-       (assign ? "=" : "+=") + " acc" + b + "[i];\n";
-  return s;
+std::string CPrinter::product_chunk(const std::string& y, int first_row, int padded_rows, int offset,
+                                   const std::string& column_base, int n_columns) const {
+  const int pairs = padded_rows / 2;
+  std::string s = "  {\n    fk_pair ";
+  for (int i = 0; i < pairs; ++i) s += (i ? ", s" : "s") + std::to_string(i) + " = {}";
+  s += ";\n    const double* a = c + " + std::to_string(offset) + ";\n";
+  s += "    for (int j = 0; j < " + std::to_string(n_columns) + "; ++j, a += " + std::to_string(padded_rows) + ") {\n";
+  s += "      const fk_pair x = {" + column_base + "[j], " + column_base + "[j]};\n";
+  for (int i = 0; i < pairs; ++i)
+    s += "      s" + std::to_string(i) + " += fk_load(a + " + std::to_string(2 * i) + ") * x;\n";
+  s += "    }\n";
+  for (int i = 0; i < pairs; ++i)
+    s += "    __builtin_memcpy(" + y + " + " + std::to_string(first_row + 2 * i) + ", &s" + std::to_string(i) +
+         ", sizeof s" + std::to_string(i) + ");\n";
+  return s + "  }\n";
 }
 
 std::string CPrinter::expression(const std::vector<Node>& nodes, const std::vector<Variable>& vars, int node,
@@ -310,100 +310,158 @@ std::string CPrinter::expression(const std::vector<Node>& nodes, const std::vect
   return "0.0";
 }
 
-std::vector<CodeGen::Block> CodeGen::find_blocks(std::vector<KernelOutput>& outputs, const LoopPolicy& loops) {
-  std::vector<Block> blocks;
-  if (loops.min_block_entries <= 0 || constants_phase_) return blocks;
-  // Per array: which outputs each monomial (the part in the kernels' variables) occurs in.
-  std::map<std::string, std::map<Monomial, std::map<int, Poly>>> terms;  // array -> w -> index -> coefficient
-  std::map<std::pair<std::string, int>, std::size_t> position;             // (array, index) -> outputs[i]
-  for (std::size_t i = 0; i < outputs.size(); ++i) {
-    position[{outputs[i].array, outputs[i].index}] = i;
-    for (const auto& [m, c] : outputs[i].poly) {
-      Monomial w, coefficient;
-      for (const auto& ve : m) (vars_[ve.first].cls == VarClass::parameter ? coefficient : w).push_back(ve);
-      terms[outputs[i].array][w][outputs[i].index].emplace(coefficient, c);
-    }
-  }
-  for (const auto& [array, by_w] : terms) {
-    // Monomials with the same set of outputs form one group; each run of consecutive outputs
-    // in that set is a block candidate.
-    std::map<std::vector<int>, std::vector<Monomial>> groups;
-    for (const auto& [w, by_index] : by_w) {
-      std::vector<int> rows;
-      for (const auto& [index, coefficient] : by_index) rows.push_back(index);
-      groups[rows].push_back(w);
-    }
-    for (const auto& [rows, columns] : groups) {
-      std::size_t start = 0;
-      while (start < rows.size()) {
-        std::size_t end = start + 1;
-        while (end < rows.size() && rows[end] == rows[end - 1] + 1) ++end;
-        const int run = static_cast<int>(end - start);
-        if (run * static_cast<int>(columns.size()) >= loops.min_block_entries) {
-          Block b;
-          b.array = array;
-          b.first_row = rows[start];
-          b.rows = run;
-          b.padded_rows = run + (run % 2);  // even: the vectorized loop needs no remainder
-          b.columns = columns;
-          b.offset = static_cast<int>(constants_.size());
-          for (const Monomial& w : columns) {
-            const auto& by_index = by_w.at(w);
-            for (int i = 0; i < b.padded_rows; ++i) {
-              const int index = b.first_row + i;
-              if (i >= run) {
-                block_constant(Poly{});
-                continue;
-              }
-              block_constant(by_index.at(index));
-              // The term leaves the straight-line part of its output.
-              Poly& poly = outputs[position.at({array, index})].poly;
-              for (const auto& [pm, c] : by_index.at(index)) {
-                Monomial m = w;
-                m.insert(m.end(), pm.begin(), pm.end());
-                std::sort(m.begin(), m.end());
-                poly.erase(m);
-              }
-            }
-          }
-          blocks.push_back(std::move(b));
+namespace {
+// "q[12]" -> ("q", 12); false for anything else.
+bool array_element(const std::string& spelling, std::string* base, int* index) {
+  const std::size_t open = spelling.find('['), close = spelling.size() - 1;
+  if (open == std::string::npos || open == 0 || spelling[close] != ']' || close == open + 1) return false;
+  for (std::size_t i = open + 1; i < close; ++i)
+    if (!std::isdigit(static_cast<unsigned char>(spelling[i]))) return false;
+  *base = spelling.substr(0, open);
+  *index = std::stoi(spelling.substr(open + 1, close - open - 1));
+  return true;
+}
+
+// Rows of one loop: 8 packed pairs keep the accumulators, the column and a loaded pair within
+// the 16 SSE registers.
+constexpr int kChunkRows = 16;
+}  // namespace
+
+std::string CodeGen::extract_products(std::vector<KernelOutput>& outputs, const LoopPolicy& loops) {
+  // The dot products: (output, s) -> linear variable x -> coefficient in the parameters.
+  using Dot = std::map<int, Poly>;
+  std::map<std::pair<std::size_t, Monomial>, Dot> dots;
+  for (std::size_t o = 0; o < outputs.size(); ++o)
+    for (const auto& [m, c] : outputs[o].poly) {
+      int x = -1;
+      for (const auto& ve : m)
+        if (vars_[ve.first].cls == VarClass::elastic) x = ve.first;  // the last: ids ascend
+      if (x < 0) continue;
+      Monomial s, coefficient;
+      for (const auto& [v, e] : m) {
+        if (v == x) {
+          if (e > 1) s.emplace_back(v, e - 1);
+        } else {
+          (vars_[v].cls == VarClass::parameter ? coefficient : s).emplace_back(v, e);
         }
-        start = end;
       }
+      dots[{o, s}][x].emplace(coefficient, c);
+    }
+  // Distinct dot products up to a rational factor, keyed by their linear variables and their
+  // coefficients normalized by the first one's leading number.
+  using Key = std::pair<std::vector<int>, std::vector<Poly>>;
+  std::map<Key, int> class_index;
+  std::vector<const Key*> classes;
+  struct Use {
+    std::size_t output;
+    const Monomial* s;
+    const Dot* dot;
+    int cls;
+    numeric factor;
+  };
+  std::vector<Use> uses;
+  for (const auto& [where, dot] : dots) {
+    Key key;
+    const numeric lead = dot.begin()->second.begin()->second;
+    for (const auto& [x, coefficient] : dot) {
+      key.first.push_back(x);
+      Poly normalized = coefficient;
+      for (auto& [m, c] : normalized) c = c / lead;
+      key.second.push_back(std::move(normalized));
+    }
+    auto [it, inserted] = class_index.emplace(std::move(key), static_cast<int>(classes.size()));
+    if (inserted) classes.push_back(&it->first);
+    uses.push_back({where.first, &where.second, &dot, it->second, lead});
+  }
+  // Dot products over the same linear variables are the rows of one matrix.
+  std::map<std::vector<int>, std::vector<int>> matrices;  // columns -> classes (rows)
+  for (std::size_t k = 0; k < classes.size(); ++k) matrices[classes[k]->first].push_back(static_cast<int>(k));
+
+  std::string code;
+  std::vector<int> y_var(classes.size(), -1);
+  int product = 0;
+  for (const auto& [columns, rows] : matrices) {
+    const int n_rows = static_cast<int>(rows.size()), n_columns = static_cast<int>(columns.size());
+    if (n_columns < 2 || n_rows * n_columns < loops.min_block_entries) continue;
+    const std::string y = "y" + std::to_string(product++);
+    for (int i = 0; i < n_rows; ++i) {
+      y_var[rows[i]] = static_cast<int>(vars_.size());
+      vars_.push_back({y + "[" + std::to_string(i) + "]", VarClass::outer, ""});
+    }
+    // The columns straight from q or u when they are consecutive entries of one of them.
+    std::string base, column_base;
+    int first = 0;
+    bool consecutive = array_element(vars_[columns[0]].spelling, &base, &first);
+    for (int j = 1; consecutive && j < n_columns; ++j) {
+      std::string b;
+      int index = 0;
+      consecutive = array_element(vars_[columns[j]].spelling, &b, &index) && b == base && index == first + j;
+    }
+    std::string head = "  // " + y + " = (c[" + std::to_string(constants_.size()) + " ...]) * (";
+    if (consecutive) {
+      column_base = "x" + y.substr(1);
+      head += base + "[" + std::to_string(first) + " .. " + std::to_string(first + n_columns - 1) + "])";
+      code += head + ": " + std::to_string(n_rows) + " x " + std::to_string(n_columns) + "\n";
+      code += "  const double* " + column_base + " = " + base + " + " + std::to_string(first) + ";\n";
+    } else {
+      column_base = "w" + y.substr(1);
+      code += head + column_base + "): " + std::to_string(n_rows) + " x " + std::to_string(n_columns) + "\n";
+      code += "  const double " + column_base + "[" + std::to_string(n_columns) + "] = {";
+      for (int j = 0; j < n_columns; ++j) code += (j ? ", " : "") + vars_[columns[j]].spelling;
+      code += "};\n";
+    }
+    code += "  double " + y + "[" + std::to_string(n_rows + n_rows % 2) + "];\n";
+    for (int r0 = 0; r0 < n_rows; r0 += kChunkRows) {
+      const int chunk = std::min(kChunkRows, n_rows - r0), padded = chunk + chunk % 2;
+      const int offset = static_cast<int>(constants_.size());
+      for (int j = 0; j < n_columns; ++j)
+        for (int i = 0; i < padded; ++i) block_constant(i < chunk ? classes[rows[r0 + i]]->second[j] : Poly{});
+      code += printer_.product_chunk(y, r0, padded, offset, column_base, n_columns);
+      flops_ += 2 * padded * n_columns;
     }
   }
-  return blocks;
+  if (product == 0) return code;
+  // Each use of a matrix row leaves its terms and becomes s * factor * y_i.
+  for (const Use& use : uses) {
+    const int yv = y_var[use.cls];
+    if (yv < 0) continue;
+    Poly& poly = outputs[use.output].poly;
+    for (const auto& [x, coefficient] : *use.dot)
+      for (const auto& [pm, c] : coefficient) {
+        Monomial m = *use.s;
+        m.insert(m.end(), pm.begin(), pm.end());
+        m.emplace_back(x, 1);
+        std::sort(m.begin(), m.end());
+        for (std::size_t i = 1; i < m.size(); ++i)  // x may already be in s
+          if (m[i].first == m[i - 1].first) {
+            m[i - 1].second += m[i].second;
+            m.erase(m.begin() + static_cast<std::ptrdiff_t>(i));
+            break;
+          }
+        poly.erase(m);
+      }
+    Monomial m = *use.s;
+    m.emplace_back(yv, 1);  // the y are the newest variables
+    poly.emplace(std::move(m), use.factor);
+  }
+  return "  typedef double fk_pair __attribute__((vector_size(16)));  // a packed pair, SSE2\n"
+         "  const auto fk_load = [](const double* p) {\n"
+         "    fk_pair v;\n"
+         "    __builtin_memcpy(&v, p, sizeof v);\n"
+         "    return v;\n"
+         "  };\n" +
+         code;
 }
 
 std::string CodeGen::emit(const std::vector<KernelOutput>& given, const LoopPolicy& loops) {
   std::vector<KernelOutput> outputs = given;
-  const std::vector<Block> blocks = find_blocks(outputs, loops);
-  // Outputs a block writes first (nothing straight-line before it) take '=' from it.
-  std::set<std::pair<std::string, int>> written;
-  for (const auto& o : outputs)
-    if (!o.poly.empty()) written.insert({o.array, o.index});
-  std::vector<char> block_assigns(blocks.size(), 0);
-  std::set<std::pair<std::string, int>> zeroed;  // written as 0.0 before a block adds to them
-  for (std::size_t b = 0; b < blocks.size(); ++b) {
-    bool fresh = true;
-    for (int i = 0; i < blocks[b].rows; ++i) fresh = fresh && !written.count({blocks[b].array, blocks[b].first_row + i});
-    block_assigns[b] = fresh;
-    for (int i = 0; i < blocks[b].rows; ++i) {
-      const std::pair<std::string, int> key{blocks[b].array, blocks[b].first_row + i};
-      if (!fresh && !written.count(key)) zeroed.insert(key);
-      written.insert(key);
-    }
-  }
+  flops_ = 0;
+  const std::string products =
+      loops.min_block_entries > 0 && !constants_phase_ ? extract_products(outputs, loops) : std::string();
 
-  std::vector<std::pair<std::string, int>> roots;  // straight-line assignments
-  for (const auto& o : outputs) {
-    const std::string spelling = o.array + "[" + std::to_string(o.index) + "]";
-    if (!o.poly.empty()) roots.emplace_back(spelling, build(o.poly));
-    else if (zeroed.count({o.array, o.index})) roots.emplace_back(spelling, number(0));
-  }
-  std::vector<std::vector<int>> columns(blocks.size());  // the w_j of each block, as nodes
-  for (std::size_t b = 0; b < blocks.size(); ++b)
-    for (const Monomial& w : blocks[b].columns) columns[b].push_back(build(Poly{{w, 1}}));
+  std::vector<std::pair<std::string, int>> roots;
+  for (const auto& o : outputs)
+    if (!o.poly.empty()) roots.emplace_back(o.array + "[" + std::to_string(o.index) + "]", build(o.poly));
 
   // Reference counts within this kernel: a node used twice or more becomes a temporary.
   std::vector<int> refs(nodes_.size(), 0);
@@ -420,17 +478,12 @@ std::string CodeGen::emit(const std::vector<KernelOutput>& given, const LoopPoli
     ++refs[r];
     count(r);
   }
-  for (const auto& cols : columns)
-    for (int r : cols) {
-      ++refs[r];
-      count(r);
-    }
 
   std::vector<std::string> temps(nodes_.size());
   std::ostringstream body;
   std::set<int> used_vars;
   int next_temp = 0;
-  last_flops_ = 0;
+  last_flops_ = flops_;
   std::vector<char> done(nodes_.size(), 0);
   std::function<void(int)> prepare = [&](int id) {
     if (done[id]) return;
@@ -450,28 +503,16 @@ std::string CodeGen::emit(const std::vector<KernelOutput>& given, const LoopPoli
     prepare(r);
     body << printer_.assignment(spelling, printer_.expression(nodes_, vars_, r, temps));
   }
-  for (std::size_t b = 0; b < blocks.size(); ++b) {
-    const Block& B = blocks[b];
-    for (int r : columns[b]) prepare(r);
-    body << printer_.block(B.array, B.first_row, B.rows, B.padded_rows, B.offset, static_cast<int>(b),
-                           [&] {
-                             std::vector<std::string> w;
-                             for (int r : columns[b]) w.push_back(printer_.expression(nodes_, vars_, r, temps));
-                             return w;
-                           }(),
-                           block_assigns[b] != 0);
-    last_flops_ += 2 * B.rows * static_cast<int>(B.columns.size());
-  }
   std::string pre;
   for (int v : used_vars)
     if (!vars_[v].preamble.empty()) pre += "  " + vars_[v].preamble + "\n";
-  return pre + body.str();
+  return pre + products + body.str();
 }
 
 std::string CodeGen::emit_constants() {
   constants_phase_ = true;
   // The evaluated constants in one scope (they share temporaries), then each multiple as its
-  // factor times its base, and the zeros that pad loop blocks.
+  // factor times its base, and the zeros that pad the loops' matrices.
   std::vector<KernelOutput> evaluated;
   for (std::size_t k = 0; k < constants_.size(); ++k)
     if (constants_[k].base < 0 && !constants_[k].value.empty())

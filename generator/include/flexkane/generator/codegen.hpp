@@ -63,10 +63,11 @@ class CPrinter {
   virtual std::string assignment(const std::string& target, const std::string& value) const {
     return "  " + target + " = " + value + ";\n";
   }
-  // A loop block (see LoopPolicy): array[first_row + i] (= or +=) sum_j c[offset + i +
-  // padded_rows * j] * columns[j], for i < rows; `id` names its locals.
-  virtual std::string block(const std::string& array, int first_row, int rows, int padded_rows, int offset, int id,
-                            const std::vector<std::string>& columns, bool assign) const;
+  // The loop that forms one chunk of a matrix-vector product (see LoopPolicy): y[first_row + i] =
+  // sum_j c[offset + i + padded_rows * j] * x_j for i < padded_rows (an even count: packed
+  // pairs), x_j read as `column_base[j]`.
+  virtual std::string product_chunk(const std::string& y, int first_row, int padded_rows, int offset,
+                                    const std::string& column_base, int n_columns) const;
 };
 
 // One output entry of a kernel: array[index] = poly.
@@ -77,13 +78,19 @@ struct KernelOutput {
 };
 
 // When a kernel's matrix-vector parts are printed as loops over constant arrays instead of
-// straight-line code. A block is a run of consecutive entries of one output array times the
-// monomials (in the kernels' variables) that all of them contain; its coefficients, in the
-// parameters alone, are stored column-major in c, so that the kernel computes
-//   array[r0 + i] += sum_j c[offset + i + rows * j] * w_j
-// in a loop the compiler vectorizes. Straight-line code stays for everything else.
+// straight-line code. Every term of an output is (scalar factor s) x (linear variable x) x
+// (coefficient in the parameters), x the term's last elastic variable (q_j or u_j of an elastic
+// mode) and s the rest (w3^2, v2, a load, sin theta, other elastic variables ...). For each
+// output and s, the terms over x form one dot product sum_x a_x x; dot products with the same
+// coefficients up to a rational factor are one (R1 = loads[1] + ct loads[3] + st loads[4] multiplies
+// one kR q2 in three terms). The distinct dot products over the same set of linear variables form
+// a matrix A, stored column-major in c, and y = A x is one loop over x on packed pairs of rows;
+// the outputs then sum s * factor * y_i in straight-line code, as the Horner form sums s * (its
+// dot product). So the multiply-adds are those of the matrix-vector products, on pairs.
+// Terms without an elastic variable, and matrices of fewer entries than the threshold, stay
+// straight-line.
 struct LoopPolicy {
-  int min_block_entries = 0;  // a block with fewer (rows x monomials) entries stays straight-line; 0: no loops
+  int min_block_entries = 0;  // a matrix with fewer (rows x columns) entries stays straight-line; 0: no loops
 };
 
 class CodeGen {
@@ -99,8 +106,8 @@ class CodeGen {
 
   // Emits a kernel body: for each output, in order, an assignment; entries whose polynomial
   // is zero are skipped (structurally zero, costs nothing). One call is one scope: the outputs
-  // of kernels computed together share their temporaries. With a loop policy, blocks that
-  // qualify become loops over constant arrays (see LoopPolicy).
+  // of kernels computed together share their temporaries. With a loop policy, matrix-vector
+  // parts that qualify become loops over constant arrays (see LoopPolicy).
   std::string emit(const std::vector<KernelOutput>& outputs, const LoopPolicy& loops = {});
   // The constants kernel body, c[k] = ... in p[...]; call once, after every emit() (it
   // switches the generator to building constants from the parameters).
@@ -112,16 +119,11 @@ class CodeGen {
   int last_flops() const { return last_flops_; }
 
  private:
-  struct Block {
-    std::string array;
-    int first_row = 0, rows = 0, padded_rows = 0;  // output entries first_row .. first_row + rows - 1
-    std::vector<Monomial> columns;                 // the w_j
-    int offset = 0;                                // c[offset ...], padded_rows x columns, column-major
-  };
-  // Splits the outputs into blocks (their terms removed from the outputs) and reserves their
-  // constants.
-  std::vector<Block> find_blocks(std::vector<KernelOutput>& outputs, const LoopPolicy& loops);
-  // The constant slot for an exact polynomial (a block entry): shared with an equal or
+  // Takes the matrix-vector parts out of the outputs (LoopPolicy): their terms become s * factor
+  // * y_i with new variables y_i, the loops forming the y are returned as code, their
+  // coefficients reserved in the constants; flops_ counts their multiply-adds.
+  std::string extract_products(std::vector<KernelOutput>& outputs, const LoopPolicy& loops);
+  // The constant slot for an exact polynomial (a matrix entry): shared with an equal or
   // proportional constant when there is one.
   int block_constant(const Poly& p);
   int intern(Node n);
@@ -139,7 +141,7 @@ class CodeGen {
   // rational multiple of a normalized polynomial (leading coefficient 1); the first constant
   // of each normalized polynomial evaluates it, later multiples scale that one.
   struct Constant {
-    Poly value;             // the polynomial c[k] stands for (empty: c[k] = 0, block padding)
+    Poly value;             // the polynomial c[k] stands for (empty: c[k] = 0, matrix padding)
     int base = -1;          // -1: evaluated from value; else c[k] = factor * c[base]
     GiNaC::numeric factor;  // (base >= 0)
   };
@@ -150,6 +152,7 @@ class CodeGen {
   std::map<Poly, int> normalized_index_;  // normalized polynomial -> first k with it
   CPrinter printer_;
   int last_flops_ = 0;
+  int flops_ = 0;  // the loops' share of the emit() in progress
 };
 
 std::string format_rational(const GiNaC::numeric& v);  // "2.0", "(1.0/3.0)", "-0.5"
