@@ -5,7 +5,7 @@
 //   flexkane generate --variant classical --stretch 2 --bending 3 --out DIR
 // Equations of motion (see flexkane/kernel_abi.h for the layout of every array):
 //   qdot = kinematics(q, u),   M(q) udot = f(t, q, u, loads).
-// Inputs: q[8], u[8], loads[5], p[53]; c[86] = constants(p).
+// Inputs: q[8], u[8], loads[5], p[53]; c[110] = constants(p).
 // Outputs are column-major; only the structurally nonzero entries are written.
 #include <cmath>
 
@@ -71,7 +71,7 @@ const fk_param_info fk_params[] = {
     {"b2(dR)", FK_PARAM_POINT_VALUE, FK_LOCATION_FORCE, 1, {{2, 2, 0}}, 0, {}, 0, {}, 0, 0.0},
     {"b3(dR)", FK_PARAM_POINT_VALUE, FK_LOCATION_FORCE, 1, {{2, 3, 0}}, 0, {}, 0, {}, 0, 0.0},
 };
-const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85};
+const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109};
 const int fk_pattern_mass[] = {0, 1, 5, 8, 9, 13, 18, 19, 20, 22, 23, 26, 27, 28, 30, 31, 34, 35, 36, 38, 39, 40, 41, 45, 47, 50, 51, 52, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63};
 const int fk_pattern_mass_rigid_columns[] = {0, 1, 5, 7, 10, 11, 12, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23};
 const int fk_pattern_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7};
@@ -85,7 +85,7 @@ const int fk_pattern_outputs[] = {0, 1, 2, 3, 4, 5, 6};
 
 extern "C" {
 
-// c(p): every subexpression in the parameters alone, once per parameter set; 86 x 1. Returns FK_OK.
+// c(p): every subexpression in the parameters alone, once per parameter set; 110 x 1. Returns FK_OK.
 int fk_classical_2x3_constants(const double* p, double* c) {
   (void)p;
   (void)c;
@@ -117,64 +117,88 @@ int fk_classical_2x3_constants(const double* p, double* c) {
   c[25] = p[0] * p[7] * 2.0;
   c[26] = p[0] * p[16] * 2.0;
   c[27] = p[0] * p[3] * p[3] * p[3] * (1.0/3.0);
-  c[32] = p[48];
-  c[33] = p[1] * p[13];
-  c[34] = p[1] * p[14];
-  c[39] = p[49];
-  c[40] = p[1] * p[21];
-  c[41] = p[50];
-  c[42] = p[45];
-  c[43] = p[2] * p[27];
-  c[44] = p[2] * p[28];
-  c[45] = p[2] * p[29];
-  c[46] = p[51];
-  c[47] = p[46];
-  c[48] = p[2] * p[34];
-  c[49] = p[2] * p[35];
-  c[50] = p[52];
-  c[51] = p[47];
-  c[52] = p[2] * p[39];
-  c[58] = p[5];
-  c[69] = p[42];
-  c[70] = p[43];
-  c[71] = p[44];
-  c[72] = p[40];
-  c[73] = p[41];
-  c[28] = (1.0/2.0) * c[25];
-  c[29] = 2.0 * c[19];
-  c[30] = 2.0 * c[20];
-  c[31] = 2.0 * c[21];
-  c[35] = (1.0/2.0) * c[26];
-  c[36] = 2.0 * c[22];
-  c[37] = 2.0 * c[23];
-  c[38] = 2.0 * c[24];
-  c[53] = 2.0 * c[8];
-  c[54] = 2.0 * c[12];
-  c[55] = 2.0 * c[15];
-  c[56] = 2.0 * c[2];
-  c[57] = 2.0 * c[4];
-  c[59] = 2.0 * c[0];
-  c[60] = 2.0 * c[1];
-  c[61] = 2.0 * c[3];
-  c[62] = 2.0 * c[5];
-  c[63] = 2.0 * c[6];
-  c[64] = 2.0 * c[7];
-  c[65] = 2.0 * c[10];
-  c[66] = 2.0 * c[11];
-  c[67] = 2.0 * c[14];
-  c[68] = 2.0 * c[18];
-  c[74] = (1.0/2.0) * c[0];
-  c[75] = (1.0/2.0) * c[5];
-  c[76] = (1.0/2.0) * c[3];
-  c[77] = (1.0/2.0) * c[10];
-  c[78] = (1.0/2.0) * c[14];
-  c[79] = (1.0/2.0) * c[27];
-  c[80] = (1.0/2.0) * c[17];
-  c[81] = (1.0/2.0) * c[43];
-  c[82] = (1.0/2.0) * c[33];
-  c[83] = (1.0/2.0) * c[48];
-  c[84] = (1.0/2.0) * c[40];
-  c[85] = (1.0/2.0) * c[52];
+  c[28] = p[2] * p[27];
+  c[30] = p[2] * p[28];
+  c[32] = p[2] * p[29];
+  c[35] = p[50];
+  c[38] = p[2] * p[34];
+  c[40] = p[2] * p[35];
+  c[43] = p[51];
+  c[48] = p[2] * p[39];
+  c[51] = p[52];
+  c[56] = p[48];
+  c[57] = p[1] * p[13];
+  c[58] = p[1] * p[14];
+  c[63] = p[49];
+  c[64] = p[1] * p[21];
+  c[66] = p[45];
+  c[68] = p[46];
+  c[70] = p[47];
+  c[76] = p[5];
+  c[93] = p[42];
+  c[94] = p[43];
+  c[95] = p[44];
+  c[96] = p[40];
+  c[97] = p[41];
+  c[29] = c[5];
+  c[31] = c[6];
+  c[33] = c[7];
+  c[34] = c[8];
+  c[36] = c[30];
+  c[37] = c[6];
+  c[39] = c[10];
+  c[41] = c[11];
+  c[42] = c[12];
+  c[44] = c[32];
+  c[45] = c[7];
+  c[46] = c[40];
+  c[47] = c[11];
+  c[49] = c[14];
+  c[50] = c[15];
+  c[52] = (1.0/2.0) * c[25];
+  c[53] = 2.0 * c[19];
+  c[54] = 2.0 * c[20];
+  c[55] = 2.0 * c[21];
+  c[59] = (1.0/2.0) * c[26];
+  c[60] = 2.0 * c[22];
+  c[61] = 2.0 * c[23];
+  c[62] = 2.0 * c[24];
+  c[65] = c[35];
+  c[67] = c[43];
+  c[69] = c[51];
+  c[71] = 2.0 * c[8];
+  c[72] = 2.0 * c[12];
+  c[73] = 2.0 * c[15];
+  c[74] = 2.0 * c[2];
+  c[75] = 2.0 * c[4];
+  c[77] = c[28];
+  c[78] = c[30];
+  c[79] = c[32];
+  c[80] = c[38];
+  c[81] = c[40];
+  c[82] = c[48];
+  c[83] = 2.0 * c[0];
+  c[84] = 2.0 * c[1];
+  c[85] = 2.0 * c[3];
+  c[86] = 2.0 * c[5];
+  c[87] = 2.0 * c[6];
+  c[88] = 2.0 * c[7];
+  c[89] = 2.0 * c[10];
+  c[90] = 2.0 * c[11];
+  c[91] = 2.0 * c[14];
+  c[92] = 2.0 * c[18];
+  c[98] = (1.0/2.0) * c[0];
+  c[99] = (1.0/2.0) * c[5];
+  c[100] = (1.0/2.0) * c[3];
+  c[101] = (1.0/2.0) * c[10];
+  c[102] = (1.0/2.0) * c[14];
+  c[103] = (1.0/2.0) * c[27];
+  c[104] = (1.0/2.0) * c[17];
+  c[105] = (1.0/2.0) * c[28];
+  c[106] = (1.0/2.0) * c[57];
+  c[107] = (1.0/2.0) * c[38];
+  c[108] = (1.0/2.0) * c[64];
+  c[109] = (1.0/2.0) * c[48];
   return FK_OK;
 }
 
@@ -263,18 +287,40 @@ int fk_classical_2x3_forcing(double t, const double* q, const double* u, const d
   (void)f;
   const double st = std::sin(q[7]);
   const double ct = std::cos(q[7]);
-  f[0] = u[7] * (u[7] * (q[0] * c[0] + q[1] * c[1] + c[28]) + u[6] * c[2] + u[2] * c[29] + u[3] * c[30] + u[4] * c[31]) + st * loads[4] * c[32] + ct * loads[3] * c[32] + loads[1] * c[32] - q[0] * c[33] - q[1] * c[34];
-  f[1] = u[7] * (u[7] * (q[0] * c[1] + q[1] * c[3] + c[35]) + u[6] * c[4] + u[2] * c[36] + u[3] * c[37] + u[4] * c[38]) + st * loads[4] * c[39] + ct * loads[3] * c[39] + loads[1] * c[39] - q[0] * c[34] - q[1] * c[40];
-  f[2] = u[7] * (u[7] * (q[2] * c[5] + q[3] * c[6] + q[4] * c[7]) - u[5] * c[8] - u[0] * c[29] - u[1] * c[36]) - st * loads[3] * c[41] + ct * loads[4] * c[41] + loads[0] * c[42] + loads[2] * c[41] - q[2] * c[43] - q[3] * c[44] - q[4] * c[45];
-  f[3] = u[7] * (u[7] * (q[2] * c[6] + q[3] * c[10] + q[4] * c[11]) - u[5] * c[12] - u[0] * c[30] - u[1] * c[37]) - st * loads[3] * c[46] + ct * loads[4] * c[46] + loads[0] * c[47] + loads[2] * c[46] - q[2] * c[44] - q[3] * c[48] - q[4] * c[49];
-  f[4] = u[7] * (u[7] * (q[2] * c[7] + q[3] * c[11] + q[4] * c[14]) - u[5] * c[15] - u[0] * c[31] - u[1] * c[38]) - st * loads[3] * c[50] + ct * loads[4] * c[50] + loads[0] * c[51] + loads[2] * c[50] - q[2] * c[45] - q[3] * c[49] - q[4] * c[52];
+  typedef double fk_pair __attribute__((vector_size(16)));  // a packed pair, SSE2
+  const auto fk_load = [](const double* p) {
+    fk_pair v;
+    __builtin_memcpy(&v, p, sizeof v);
+    return v;
+  };
+  // y0 = (c[28 ...]) * (q[2 .. 4]): 8 x 3
+  const double* x0 = q + 2;
+  double y0[8];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {};
+    const double* a = c + 28;
+    for (int j = 0; j < 3; ++j, a += 8) {
+      const fk_pair x = {x0[j], x0[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+      s3 += fk_load(a + 6) * x;
+    }
+    __builtin_memcpy(y0 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y0 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y0 + 4, &s2, sizeof s2);
+    __builtin_memcpy(y0 + 6, &s3, sizeof s3);
+  }
+  f[0] = u[7] * (u[7] * (q[0] * c[0] + q[1] * c[1] + c[52]) + u[6] * c[2] + u[2] * c[53] + u[3] * c[54] + u[4] * c[55]) + st * loads[4] * c[56] + ct * loads[3] * c[56] + loads[1] * c[56] - q[0] * c[57] - q[1] * c[58];
+  f[1] = u[7] * (u[7] * (q[0] * c[1] + q[1] * c[3] + c[59]) + u[6] * c[4] + u[2] * c[60] + u[3] * c[61] + u[4] * c[62]) + st * loads[4] * c[63] + ct * loads[3] * c[63] + loads[1] * c[63] - q[0] * c[58] - q[1] * c[64];
+  f[2] = u[7] * (-u[5] * c[8] + u[7] * y0[1] - u[0] * c[53] - u[1] * c[60]) - st * loads[3] * c[65] + ct * loads[4] * c[65] + loads[0] * c[66] + loads[2] * c[65] - y0[0];
+  f[3] = u[7] * (-u[5] * c[12] + u[7] * y0[3] - u[0] * c[54] - u[1] * c[61]) - st * loads[3] * c[67] + ct * loads[4] * c[67] + loads[0] * c[68] + loads[2] * c[67] - y0[2];
+  f[4] = u[7] * (-u[5] * c[15] + u[7] * y0[5] - u[0] * c[55] - u[1] * c[62]) - st * loads[3] * c[69] + ct * loads[4] * c[69] + loads[0] * c[70] + loads[2] * c[69] - y0[4];
   const double t0 = q[0] * c[2] + q[1] * c[4] + c[18];
-  f[5] = u[7] * (u[7] * t0 + u[6] * c[17] + u[2] * c[53] + u[3] * c[54] + u[4] * c[55]) + st * loads[4] + ct * loads[3] + loads[1];
-  const double t1 = q[2] * c[8] + q[3] * c[12] + q[4] * c[15];
-  f[6] = u[7] * (u[7] * t1 - u[5] * c[17] - u[0] * c[56] - u[1] * c[57]) - st * loads[3] + ct * loads[4] + loads[2];
-  const double t2 = q[0] * c[32] + q[1] * c[39] + c[58];
-  const double t3 = q[2] * c[41] + q[3] * c[46] + q[4] * c[50];
-  f[7] = -u[7] * (u[5] * t0 + u[6] * t1 + u[0] * c[25] + u[1] * c[26]) - st * (loads[3] * t2 + loads[4] * t3) + ct * (-loads[3] * t3 + loads[4] * t2) - loads[1] * t3 + loads[2] * t2 + loads[0];
+  f[5] = u[7] * (u[7] * t0 + u[6] * c[17] + u[2] * c[71] + u[3] * c[72] + u[4] * c[73]) + st * loads[4] + ct * loads[3] + loads[1];
+  f[6] = u[7] * (-u[5] * c[17] + u[7] * y0[6] - u[0] * c[74] - u[1] * c[75]) - st * loads[3] + ct * loads[4] + loads[2];
+  const double t1 = q[0] * c[56] + q[1] * c[63] + c[76];
+  f[7] = -u[7] * (u[5] * t0 + u[6] * y0[6] + u[0] * c[25] + u[1] * c[26]) - st * (loads[3] * t1 + loads[4] * y0[7]) + ct * (loads[4] * t1 - loads[3] * y0[7]) + loads[2] * t1 + loads[0] - loads[1] * y0[7];
   return FK_OK;
 }
 
@@ -288,48 +334,48 @@ int fk_classical_2x3_forcing_jacobian(double t, const double* q, const double* u
   (void)J;
   const double st = std::sin(q[7]);
   const double ct = std::cos(q[7]);
-  J[0] = u[7] * u[7] * c[0] - c[33];
-  const double t0 = u[7] * u[7] * c[1] - c[34];
+  J[0] = u[7] * u[7] * c[0] - c[57];
+  const double t0 = u[7] * u[7] * c[1] - c[58];
   J[1] = t0;
   const double t1 = u[7] * c[2];
   J[5] = u[7] * t1;
-  const double t2 = -st * loads[3] * c[32];
-  const double t3 = ct * loads[4] * c[32];
-  J[7] = t2 + t3 + loads[2] * c[32] - u[5] * t1;
+  const double t2 = -st * loads[3] * c[56];
+  const double t3 = ct * loads[4] * c[56];
+  J[7] = t2 + t3 + loads[2] * c[56] - u[5] * t1;
   J[8] = t0;
-  J[9] = u[7] * u[7] * c[3] - c[40];
+  J[9] = u[7] * u[7] * c[3] - c[64];
   const double t4 = u[7] * c[4];
   J[13] = u[7] * t4;
-  const double t5 = -st * loads[3] * c[39];
-  const double t6 = ct * loads[4] * c[39];
-  J[15] = t5 + t6 + loads[2] * c[39] - u[5] * t4;
-  J[18] = u[7] * u[7] * c[5] - c[43];
-  const double t7 = u[7] * u[7] * c[6] - c[44];
+  const double t5 = -st * loads[3] * c[63];
+  const double t6 = ct * loads[4] * c[63];
+  J[15] = t5 + t6 + loads[2] * c[63] - u[5] * t4;
+  J[18] = u[7] * u[7] * c[5] - c[77];
+  const double t7 = u[7] * u[7] * c[6] - c[78];
   J[19] = t7;
-  const double t8 = u[7] * u[7] * c[7] - c[45];
+  const double t8 = u[7] * u[7] * c[7] - c[79];
   J[20] = t8;
   const double t9 = u[7] * c[8];
   J[22] = u[7] * t9;
-  const double t10 = st * loads[4] * c[41];
-  const double t11 = ct * loads[3] * c[41];
-  J[23] = -(t10 + t11 + loads[1] * c[41] + u[6] * t9);
+  const double t10 = st * loads[4] * c[65];
+  const double t11 = ct * loads[3] * c[65];
+  J[23] = -(t10 + t11 + loads[1] * c[65] + u[6] * t9);
   J[26] = t7;
-  J[27] = u[7] * u[7] * c[10] - c[48];
-  const double t12 = u[7] * u[7] * c[11] - c[49];
+  J[27] = u[7] * u[7] * c[10] - c[80];
+  const double t12 = u[7] * u[7] * c[11] - c[81];
   J[28] = t12;
   const double t13 = u[7] * c[12];
   J[30] = u[7] * t13;
-  const double t14 = st * loads[4] * c[46];
-  const double t15 = ct * loads[3] * c[46];
-  J[31] = -(t14 + t15 + loads[1] * c[46] + u[6] * t13);
+  const double t14 = st * loads[4] * c[67];
+  const double t15 = ct * loads[3] * c[67];
+  J[31] = -(t14 + t15 + loads[1] * c[67] + u[6] * t13);
   J[34] = t8;
   J[35] = t12;
-  J[36] = u[7] * u[7] * c[14] - c[52];
+  J[36] = u[7] * u[7] * c[14] - c[82];
   const double t16 = u[7] * c[15];
   J[38] = u[7] * t16;
-  const double t17 = st * loads[4] * c[50];
-  const double t18 = ct * loads[3] * c[50];
-  J[39] = -(t17 + t18 + loads[1] * c[50] + u[6] * t16);
+  const double t17 = st * loads[4] * c[69];
+  const double t18 = ct * loads[3] * c[69];
+  J[39] = -(t17 + t18 + loads[1] * c[69] + u[6] * t16);
   J[56] = t2 + t3;
   J[57] = t5 + t6;
   J[58] = -(t10 + t11);
@@ -337,34 +383,34 @@ int fk_classical_2x3_forcing_jacobian(double t, const double* q, const double* u
   J[60] = -(t17 + t18);
   J[61] = -st * loads[3] + ct * loads[4];
   J[62] = -(st * loads[4] + ct * loads[3]);
-  const double t19 = q[2] * c[41] + q[3] * c[46] + q[4] * c[50];
-  const double t20 = q[0] * c[32] + q[1] * c[39] + c[58];
+  const double t19 = q[2] * c[65] + q[3] * c[67] + q[4] * c[69];
+  const double t20 = q[0] * c[56] + q[1] * c[63] + c[76];
   J[63] = st * (loads[3] * t19 - loads[4] * t20) - ct * (loads[3] * t20 + loads[4] * t19);
-  const double t21 = u[7] * c[29];
+  const double t21 = u[7] * c[53];
   J[66] = -t21;
-  const double t22 = u[7] * c[30];
+  const double t22 = u[7] * c[54];
   J[67] = -t22;
-  const double t23 = u[7] * c[31];
+  const double t23 = u[7] * c[55];
   J[68] = -t23;
-  J[70] = -u[7] * c[56];
+  J[70] = -u[7] * c[74];
   J[71] = -u[7] * c[25];
-  const double t24 = u[7] * c[36];
+  const double t24 = u[7] * c[60];
   J[74] = -t24;
-  const double t25 = u[7] * c[37];
+  const double t25 = u[7] * c[61];
   J[75] = -t25;
-  const double t26 = u[7] * c[38];
+  const double t26 = u[7] * c[62];
   J[76] = -t26;
-  J[78] = -u[7] * c[57];
+  J[78] = -u[7] * c[75];
   J[79] = -u[7] * c[26];
   J[80] = t21;
   J[81] = t24;
-  J[85] = u[7] * c[53];
+  J[85] = u[7] * c[71];
   J[88] = t22;
   J[89] = t25;
-  J[93] = u[7] * c[54];
+  J[93] = u[7] * c[72];
   J[96] = t23;
   J[97] = t26;
-  J[101] = u[7] * c[55];
+  J[101] = u[7] * c[73];
   J[106] = -t9;
   J[107] = -t13;
   J[108] = -t16;
@@ -377,13 +423,13 @@ int fk_classical_2x3_forcing_jacobian(double t, const double* q, const double* u
   J[117] = t27;
   const double t29 = q[2] * c[8] + q[3] * c[12] + q[4] * c[15];
   J[119] = -u[7] * t29;
-  J[120] = u[7] * (q[0] * c[59] + q[1] * c[60] + c[25]) + u[6] * c[2] + u[2] * c[29] + u[3] * c[30] + u[4] * c[31];
-  J[121] = u[7] * (q[0] * c[60] + q[1] * c[61] + c[26]) + u[6] * c[4] + u[2] * c[36] + u[3] * c[37] + u[4] * c[38];
-  J[122] = u[7] * (q[2] * c[62] + q[3] * c[63] + q[4] * c[64]) - u[5] * c[8] - u[0] * c[29] - u[1] * c[36];
-  J[123] = u[7] * (q[2] * c[63] + q[3] * c[65] + q[4] * c[66]) - u[5] * c[12] - u[0] * c[30] - u[1] * c[37];
-  J[124] = u[7] * (q[2] * c[64] + q[3] * c[66] + q[4] * c[67]) - u[5] * c[15] - u[0] * c[31] - u[1] * c[38];
-  J[125] = u[7] * (q[0] * c[56] + q[1] * c[57] + c[68]) + u[6] * c[17] + u[2] * c[53] + u[3] * c[54] + u[4] * c[55];
-  J[126] = u[7] * (q[2] * c[53] + q[3] * c[54] + q[4] * c[55]) - u[5] * c[17] - u[0] * c[56] - u[1] * c[57];
+  J[120] = u[7] * (q[0] * c[83] + q[1] * c[84] + c[25]) + u[6] * c[2] + u[2] * c[53] + u[3] * c[54] + u[4] * c[55];
+  J[121] = u[7] * (q[0] * c[84] + q[1] * c[85] + c[26]) + u[6] * c[4] + u[2] * c[60] + u[3] * c[61] + u[4] * c[62];
+  J[122] = u[7] * (q[2] * c[86] + q[3] * c[87] + q[4] * c[88]) - u[5] * c[8] - u[0] * c[53] - u[1] * c[60];
+  J[123] = u[7] * (q[2] * c[87] + q[3] * c[89] + q[4] * c[90]) - u[5] * c[12] - u[0] * c[54] - u[1] * c[61];
+  J[124] = u[7] * (q[2] * c[88] + q[3] * c[90] + q[4] * c[91]) - u[5] * c[15] - u[0] * c[55] - u[1] * c[62];
+  J[125] = u[7] * (q[0] * c[74] + q[1] * c[75] + c[92]) + u[6] * c[17] + u[2] * c[71] + u[3] * c[72] + u[4] * c[73];
+  J[126] = u[7] * (q[2] * c[71] + q[3] * c[72] + q[4] * c[73]) - u[5] * c[17] - u[0] * c[74] - u[1] * c[75];
   J[127] = -(u[5] * t28 + u[6] * t29 + u[0] * c[25] + u[1] * c[26]);
   return FK_OK;
 }
@@ -473,8 +519,8 @@ int fk_classical_2x3_outputs(const double* q, const double* u, const double* c, 
   (void)out;
   const double st = std::sin(q[7]);
   const double ct = std::cos(q[7]);
-  out[0] = q[2] * c[69] + q[3] * c[70] + q[4] * c[71];
-  out[1] = q[0] * c[72] + q[1] * c[73];
+  out[0] = q[2] * c[93] + q[3] * c[94] + q[4] * c[95];
+  out[1] = q[0] * c[96] + q[1] * c[97];
   const double t0 = q[0] * c[2] + q[1] * c[4] + c[18];
   const double t1 = u[2] * c[8] + u[3] * c[12] + u[4] * c[15];
   const double t2 = u[6] * c[17] + t1;
@@ -486,9 +532,9 @@ int fk_classical_2x3_outputs(const double* q, const double* u, const double* c, 
   out[2] = -st * t3 + ct * t7;
   out[3] = ct * t3 + st * t7;
   const double t8 = -u[5] * t4 + u[6] * t0 + q[0] * (u[2] * c[19] + u[3] * c[20] + u[4] * c[21]) + q[1] * (u[2] * c[22] + u[3] * c[23] + u[4] * c[24]) - u[0] * (q[2] * c[19] + q[3] * c[20] + q[4] * c[21]) - u[1] * (q[2] * c[22] + q[3] * c[23] + q[4] * c[24]) + u[2] * c[9] + u[3] * c[13] + u[4] * c[16];
-  out[4] = u[7] * (st * (-q[5] * t4 + q[6] * t0) + ct * (q[5] * t0 + q[6] * t4) + q[0] * (q[0] * c[0] + q[1] * c[60] + c[25]) + q[2] * (q[2] * c[5] + q[3] * c[63] + q[4] * c[64]) + q[1] * (q[1] * c[3] + c[26]) + q[3] * (q[3] * c[10] + q[4] * c[66]) + q[4] * q[4] * c[14] + c[27]) + st * (q[6] * t2 + q[5] * t6) + ct * (q[5] * t2 - q[6] * t6) + t8;
-  out[5] = u[7] * (u[7] * (q[0] * (q[0] * c[74] + q[1] * c[1] + c[28]) + q[2] * (q[2] * c[75] + q[3] * c[6] + q[4] * c[7]) + q[1] * (q[1] * c[76] + c[35]) + q[3] * (q[3] * c[77] + q[4] * c[11]) + q[4] * q[4] * c[78] + c[79]) + t8) + u[6] * (u[6] * c[80] + t1) + u[5] * (u[5] * c[80] + t5) + u[2] * (u[2] * c[75] + u[3] * c[6] + u[4] * c[7]) + u[0] * (u[0] * c[74] + u[1] * c[1]) + u[3] * (u[3] * c[77] + u[4] * c[11]) + u[1] * u[1] * c[76] + u[4] * u[4] * c[78];
-  out[6] = q[2] * (q[2] * c[81] + q[3] * c[44] + q[4] * c[45]) + q[0] * (q[0] * c[82] + q[1] * c[34]) + q[3] * (q[3] * c[83] + q[4] * c[49]) + q[1] * q[1] * c[84] + q[4] * q[4] * c[85];
+  out[4] = u[7] * (st * (-q[5] * t4 + q[6] * t0) + ct * (q[5] * t0 + q[6] * t4) + q[0] * (q[0] * c[0] + q[1] * c[84] + c[25]) + q[2] * (q[2] * c[5] + q[3] * c[87] + q[4] * c[88]) + q[1] * (q[1] * c[3] + c[26]) + q[3] * (q[3] * c[10] + q[4] * c[90]) + q[4] * q[4] * c[14] + c[27]) + st * (q[6] * t2 + q[5] * t6) + ct * (q[5] * t2 - q[6] * t6) + t8;
+  out[5] = u[7] * (u[7] * (q[0] * (q[0] * c[98] + q[1] * c[1] + c[52]) + q[2] * (q[2] * c[99] + q[3] * c[6] + q[4] * c[7]) + q[1] * (q[1] * c[100] + c[59]) + q[3] * (q[3] * c[101] + q[4] * c[11]) + q[4] * q[4] * c[102] + c[103]) + t8) + u[6] * (u[6] * c[104] + t1) + u[5] * (u[5] * c[104] + t5) + u[2] * (u[2] * c[99] + u[3] * c[6] + u[4] * c[7]) + u[0] * (u[0] * c[98] + u[1] * c[1]) + u[3] * (u[3] * c[101] + u[4] * c[11]) + u[1] * u[1] * c[100] + u[4] * u[4] * c[102];
+  out[6] = q[2] * (q[2] * c[105] + q[3] * c[78] + q[4] * c[79]) + q[0] * (q[0] * c[106] + q[1] * c[58]) + q[3] * (q[3] * c[107] + q[4] * c[81]) + q[1] * q[1] * c[108] + q[4] * q[4] * c[109];
   return FK_OK;
 }
 
@@ -508,10 +554,10 @@ const fk_model_info* fk_classical_2x3_info(void) {
       fk_load_names,
       53,
       fk_params,
-      86,
+      110,
       1,
       0,
-      {86, 1, 86, fk_pattern_constants},
+      {110, 1, 110, fk_pattern_constants},
       {8, 8, 38, fk_pattern_mass},
       {8, 3, 17, fk_pattern_mass_rigid_columns},
       {8, 1, 8, fk_pattern_forcing},

@@ -5,7 +5,7 @@
 //   flexkane generate --variant present --stretch 1 --bending 2 --out DIR
 // Equations of motion (see flexkane/kernel_abi.h for the layout of every array):
 //   qdot = kinematics(q, u),   M(q) udot = f(t, q, u, loads).
-// Inputs: q[6], u[6], loads[5], p[42]; c[63] = constants(p).
+// Inputs: q[6], u[6], loads[5], p[42]; c[97] = constants(p).
 // Outputs are column-major; only the structurally nonzero entries are written.
 #include <cmath>
 
@@ -60,7 +60,7 @@ const fk_param_info fk_params[] = {
     {"b1(dR)", FK_PARAM_POINT_VALUE, FK_LOCATION_FORCE, 1, {{2, 1, 0}}, 0, {}, 0, {}, 0, 0.0},
     {"b2(dR)", FK_PARAM_POINT_VALUE, FK_LOCATION_FORCE, 1, {{2, 2, 0}}, 0, {}, 0, {}, 0, 0.0},
 };
-const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62};
+const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96};
 const int fk_pattern_mass[] = {0, 3, 7, 8, 10, 11, 13, 14, 16, 17, 18, 19, 20, 21, 23, 25, 26, 28, 29, 30, 31, 32, 33, 34, 35};
 const int fk_pattern_mass_rigid_columns[] = {0, 1, 2, 3, 5, 7, 8, 10, 11, 12, 13, 14, 15, 16, 17};
 const int fk_pattern_forcing[] = {0, 1, 2, 3, 4, 5};
@@ -74,7 +74,7 @@ const int fk_pattern_outputs[] = {0, 1, 2, 3, 4, 5, 6};
 
 extern "C" {
 
-// c(p): every subexpression in the parameters alone, once per parameter set; 63 x 1. Returns FK_OK.
+// c(p): every subexpression in the parameters alone, once per parameter set; 97 x 1. Returns FK_OK.
 int fk_present_1x2_constants(const double* p, double* c) {
   (void)p;
   (void)c;
@@ -96,51 +96,85 @@ int fk_present_1x2_constants(const double* p, double* c) {
   c[15] = p[0] * p[10];
   c[16] = p[0] * p[7] * 2.0;
   c[17] = p[0] * p[3] * p[3] * p[3] * (1.0/3.0);
-  c[21] = p[39];
-  c[22] = p[1] * p[11];
-  c[23] = p[0] * (p[14] - p[18]);
-  c[24] = p[0] * (p[15] - p[21]);
-  c[25] = p[31];
-  c[26] = p[32];
+  c[18] = p[2] * p[22];
+  c[19] = p[31];
+  c[21] = p[0] * (p[14] - p[18]);
+  c[22] = p[2] * p[23];
+  c[23] = p[32];
+  c[25] = p[0] * (p[15] - p[21]);
   c[27] = p[40];
-  c[28] = p[37];
-  c[29] = p[2] * p[22];
-  c[30] = p[2] * p[23];
-  c[31] = p[0] * (p[26] - p[29]);
-  c[32] = p[33];
-  c[33] = p[41];
-  c[34] = p[38];
-  c[35] = p[2] * p[30];
-  c[39] = p[5];
-  c[45] = p[35];
-  c[46] = p[36];
-  c[47] = p[16] * (1.0/2.0);
-  c[48] = p[19];
-  c[49] = p[34];
-  c[50] = p[27] * (1.0/2.0);
-  c[18] = (1.0/2.0) * c[16];
-  c[19] = 2.0 * c[14];
-  c[20] = 2.0 * c[15];
-  c[36] = 2.0 * c[4];
-  c[37] = 2.0 * c[7];
-  c[38] = 2.0 * c[1];
-  c[40] = 2.0 * c[0];
-  c[41] = 2.0 * c[23];
-  c[42] = 2.0 * c[24];
-  c[43] = 2.0 * c[31];
-  c[44] = 2.0 * c[13];
-  c[51] = (1.0/2.0) * c[9];
-  c[52] = (1.0/2.0) * c[11];
-  c[53] = (1.0/2.0) * c[23];
-  c[54] = (1.0/2.0) * c[0];
-  c[55] = (1.0/2.0) * c[31];
-  c[56] = (1.0/2.0) * c[17];
-  c[57] = (1.0/2.0) * c[12];
-  c[58] = (1.0/2.0) * c[2];
-  c[59] = (1.0/2.0) * c[6];
-  c[60] = (1.0/2.0) * c[29];
-  c[61] = (1.0/2.0) * c[22];
-  c[62] = (1.0/2.0) * c[35];
+  c[32] = p[2] * p[30];
+  c[33] = p[33];
+  c[35] = p[0] * (p[26] - p[29]);
+  c[37] = p[41];
+  c[41] = p[39];
+  c[42] = p[1] * p[11];
+  c[44] = p[37];
+  c[46] = p[38];
+  c[50] = p[5];
+  c[78] = p[35];
+  c[79] = p[36];
+  c[80] = p[16] * (1.0/2.0);
+  c[81] = p[19];
+  c[82] = p[34];
+  c[83] = p[27] * (1.0/2.0);
+  c[20] = c[9];
+  c[24] = c[10];
+  c[26] = c[4];
+  c[28] = c[22];
+  c[29] = c[23];
+  c[30] = c[10];
+  c[31] = c[25];
+  c[34] = c[11];
+  c[36] = c[7];
+  c[38] = (1.0/2.0) * c[16];
+  c[39] = 2.0 * c[14];
+  c[40] = 2.0 * c[15];
+  c[43] = c[27];
+  c[45] = c[37];
+  c[47] = 2.0 * c[4];
+  c[48] = 2.0 * c[7];
+  c[49] = 2.0 * c[1];
+  c[51] = c[19];
+  c[52] = c[23];
+  c[53] = c[27];
+  c[54] = c[9];
+  c[55] = c[10];
+  c[56] = c[4];
+  c[57] = c[21];
+  c[58] = c[25];
+  c[59] = c[23];
+  c[60] = c[33];
+  c[61] = c[37];
+  c[62] = c[10];
+  c[63] = c[11];
+  c[64] = c[7];
+  c[65] = c[25];
+  c[66] = c[35];
+  c[67] = c[21];
+  c[68] = c[19];
+  c[69] = c[18];
+  c[70] = c[25];
+  c[71] = c[23];
+  c[72] = c[22];
+  c[73] = c[35];
+  c[74] = c[33];
+  c[75] = c[32];
+  c[76] = 2.0 * c[0];
+  c[77] = 2.0 * c[13];
+  c[84] = (1.0/2.0) * c[9];
+  c[85] = (1.0/2.0) * c[11];
+  c[86] = 2.0 * c[25];
+  c[87] = (1.0/2.0) * c[21];
+  c[88] = (1.0/2.0) * c[0];
+  c[89] = (1.0/2.0) * c[35];
+  c[90] = (1.0/2.0) * c[17];
+  c[91] = (1.0/2.0) * c[12];
+  c[92] = (1.0/2.0) * c[2];
+  c[93] = (1.0/2.0) * c[6];
+  c[94] = (1.0/2.0) * c[18];
+  c[95] = (1.0/2.0) * c[42];
+  c[96] = (1.0/2.0) * c[32];
   return FK_OK;
 }
 
@@ -214,18 +248,41 @@ int fk_present_1x2_forcing(double t, const double* q, const double* u, const dou
   (void)f;
   const double st = std::sin(q[5]);
   const double ct = std::cos(q[5]);
-  f[0] = u[5] * (u[5] * (q[0] * c[0] + c[18]) + u[4] * c[1] + u[1] * c[19] + u[2] * c[20]) + st * loads[4] * c[21] + ct * loads[3] * c[21] + loads[1] * c[21] - q[0] * c[22];
-  const double t0 = q[1] * c[25] + q[2] * c[26];
-  f[1] = u[5] * (u[5] * (q[1] * c[23] + q[2] * c[24]) - u[4] * (q[1] * c[9] + q[2] * c[10]) - u[3] * c[4] - u[0] * c[19]) - st * (loads[4] * t0 + loads[3] * c[27]) + ct * (-loads[3] * t0 + loads[4] * c[27]) - loads[1] * t0 + loads[0] * c[28] + loads[2] * c[27] - q[1] * c[29] - q[2] * c[30];
-  const double t1 = q[1] * c[26] + q[2] * c[32];
-  f[2] = u[5] * (u[5] * (q[1] * c[24] + q[2] * c[31]) - u[4] * (q[1] * c[10] + q[2] * c[11]) - u[3] * c[7] - u[0] * c[20]) - st * (loads[4] * t1 + loads[3] * c[33]) + ct * (-loads[3] * t1 + loads[4] * c[33]) - loads[1] * t1 + loads[0] * c[34] + loads[2] * c[33] - q[1] * c[30] - q[2] * c[35];
-  const double t2 = q[0] * c[1] + c[13];
-  f[3] = u[5] * (u[5] * t2 + u[4] * c[12] + u[1] * c[36] + u[2] * c[37]) + st * loads[4] + ct * loads[3] + loads[1];
-  const double t3 = q[1] * c[4] + q[2] * c[7];
-  f[4] = u[5] * (u[5] * t3 - u[3] * c[12] - u[0] * c[38]) - st * loads[3] + ct * loads[4] + loads[2];
-  const double t4 = q[0] * c[21] + c[39];
-  const double t5 = q[1] * c[27] + q[2] * c[33];
-  f[5] = -u[5] * (u[3] * t2 + u[4] * t3 + u[0] * c[16]) - st * (loads[3] * t4 + loads[4] * t5) + ct * (-loads[3] * t5 + loads[4] * t4) - loads[1] * t5 + loads[2] * t4 + loads[0];
+  typedef double fk_pair __attribute__((vector_size(16)));  // a packed pair, SSE2
+  const auto fk_load = [](const double* p) {
+    fk_pair v;
+    __builtin_memcpy(&v, p, sizeof v);
+    return v;
+  };
+  // y0 = (c[18 ...]) * (q[1 .. 2]): 10 x 2
+  const double* x0 = q + 1;
+  double y0[10];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {};
+    const double* a = c + 18;
+    for (int j = 0; j < 2; ++j, a += 10) {
+      const fk_pair x = {x0[j], x0[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+      s3 += fk_load(a + 6) * x;
+      s4 += fk_load(a + 8) * x;
+    }
+    __builtin_memcpy(y0 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y0 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y0 + 4, &s2, sizeof s2);
+    __builtin_memcpy(y0 + 6, &s3, sizeof s3);
+    __builtin_memcpy(y0 + 8, &s4, sizeof s4);
+  }
+  f[0] = u[5] * (u[5] * (q[0] * c[0] + c[38]) + u[4] * c[1] + u[1] * c[39] + u[2] * c[40]) + st * loads[4] * c[41] + ct * loads[3] * c[41] + loads[1] * c[41] - q[0] * c[42];
+  const double t0 = st * loads[4] + ct * loads[3] + loads[1];
+  f[1] = u[5] * (-u[3] * c[4] - u[4] * y0[2] + u[5] * y0[3] - u[0] * c[39]) - y0[1] * t0 - st * loads[3] * c[43] + ct * loads[4] * c[43] + loads[0] * c[44] + loads[2] * c[43] - y0[0];
+  f[2] = u[5] * (-u[3] * c[7] - u[4] * y0[6] + u[5] * y0[7] - u[0] * c[40]) - y0[5] * t0 - st * loads[3] * c[45] + ct * loads[4] * c[45] + loads[0] * c[46] + loads[2] * c[45] - y0[4];
+  const double t1 = q[0] * c[1] + c[13];
+  f[3] = u[5] * (u[5] * t1 + u[4] * c[12] + u[1] * c[47] + u[2] * c[48]) + t0;
+  f[4] = u[5] * (-u[3] * c[12] + u[5] * y0[8] - u[0] * c[49]) - st * loads[3] + ct * loads[4] + loads[2];
+  const double t2 = q[0] * c[41] + c[50];
+  f[5] = -u[5] * (u[3] * t1 + u[4] * y0[8] + u[0] * c[16]) - st * (loads[3] * t2 + loads[4] * y0[9]) + ct * (loads[4] * t2 - loads[3] * y0[9]) + loads[2] * t2 + loads[0] - loads[1] * y0[9];
   return FK_OK;
 }
 
@@ -239,67 +296,85 @@ int fk_present_1x2_forcing_jacobian(double t, const double* q, const double* u, 
   (void)J;
   const double st = std::sin(q[5]);
   const double ct = std::cos(q[5]);
-  J[0] = u[5] * u[5] * c[0] - c[22];
+  typedef double fk_pair __attribute__((vector_size(16)));  // a packed pair, SSE2
+  const auto fk_load = [](const double* p) {
+    fk_pair v;
+    __builtin_memcpy(&v, p, sizeof v);
+    return v;
+  };
+  // y0 = (c[51 ...]) * (q[1 .. 2]): 8 x 2
+  const double* x0 = q + 1;
+  double y0[8];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {};
+    const double* a = c + 51;
+    for (int j = 0; j < 2; ++j, a += 8) {
+      const fk_pair x = {x0[j], x0[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+      s3 += fk_load(a + 6) * x;
+    }
+    __builtin_memcpy(y0 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y0 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y0 + 4, &s2, sizeof s2);
+    __builtin_memcpy(y0 + 6, &s3, sizeof s3);
+  }
+  J[0] = u[5] * u[5] * c[0] - c[42];
   const double t0 = u[5] * c[1];
   J[3] = u[5] * t0;
-  const double t1 = -st * loads[3] * c[21];
-  const double t2 = ct * loads[4] * c[21];
-  J[5] = t1 + t2 + loads[2] * c[21] - u[3] * t0;
-  J[7] = u[5] * (u[5] * c[23] - u[4] * c[9]) - st * loads[4] * c[25] - ct * loads[3] * c[25] - loads[1] * c[25] - c[29];
-  const double t3 = u[5] * (u[5] * c[24] - u[4] * c[10]) - st * loads[4] * c[26] - ct * loads[3] * c[26] - loads[1] * c[26] - c[30];
+  const double t1 = -st * loads[3] * c[41];
+  const double t2 = ct * loads[4] * c[41];
+  J[5] = t1 + t2 + loads[2] * c[41] - u[3] * t0;
+  J[7] = u[5] * (u[5] * c[67] - u[4] * c[9]) - st * loads[4] * c[68] - ct * loads[3] * c[68] - loads[1] * c[68] - c[69];
+  const double t3 = u[5] * (u[5] * c[70] - u[4] * c[10]) - st * loads[4] * c[71] - ct * loads[3] * c[71] - loads[1] * c[71] - c[72];
   J[8] = t3;
   const double t4 = u[5] * c[4];
   J[10] = u[5] * t4;
-  const double t5 = loads[4] * c[27];
-  const double t6 = loads[3] * c[27];
-  J[11] = -(st * t5 + ct * t6 + loads[1] * c[27] + u[4] * t4);
+  const double t5 = loads[4] * c[43];
+  const double t6 = loads[3] * c[43];
+  J[11] = -(st * t5 + ct * t6 + loads[1] * c[43] + u[4] * t4);
   J[13] = t3;
-  J[14] = u[5] * (u[5] * c[31] - u[4] * c[11]) - st * loads[4] * c[32] - ct * loads[3] * c[32] - loads[1] * c[32] - c[35];
+  J[14] = u[5] * (u[5] * c[73] - u[4] * c[11]) - st * loads[4] * c[74] - ct * loads[3] * c[74] - loads[1] * c[74] - c[75];
   const double t7 = u[5] * c[7];
   J[16] = u[5] * t7;
-  const double t8 = loads[4] * c[33];
-  const double t9 = loads[3] * c[33];
-  J[17] = -(st * t8 + ct * t9 + loads[1] * c[33] + u[4] * t7);
+  const double t8 = loads[4] * c[45];
+  const double t9 = loads[3] * c[45];
+  J[17] = -(st * t8 + ct * t9 + loads[1] * c[45] + u[4] * t7);
   J[30] = t1 + t2;
-  const double t10 = q[1] * c[25] + q[2] * c[26];
-  J[31] = st * (loads[3] * t10 - t5) - ct * (loads[4] * t10 + t6);
-  const double t11 = q[1] * c[26] + q[2] * c[32];
-  J[32] = st * (loads[3] * t11 - t8) - ct * (loads[4] * t11 + t9);
+  J[31] = st * (loads[3] * y0[0] - t5) - ct * (t6 + loads[4] * y0[0]);
+  J[32] = st * (loads[3] * y0[1] - t8) - ct * (t9 + loads[4] * y0[1]);
   J[33] = -st * loads[3] + ct * loads[4];
   J[34] = -(st * loads[4] + ct * loads[3]);
-  const double t12 = q[1] * c[27] + q[2] * c[33];
-  const double t13 = q[0] * c[21] + c[39];
-  J[35] = st * (loads[3] * t12 - loads[4] * t13) - ct * (loads[3] * t13 + loads[4] * t12);
-  const double t14 = u[5] * c[19];
-  J[37] = -t14;
-  const double t15 = u[5] * c[20];
-  J[38] = -t15;
-  J[40] = -u[5] * c[38];
+  const double t10 = q[0] * c[41] + c[50];
+  J[35] = st * (-loads[4] * t10 + loads[3] * y0[2]) - ct * (loads[3] * t10 + loads[4] * y0[2]);
+  const double t11 = u[5] * c[39];
+  J[37] = -t11;
+  const double t12 = u[5] * c[40];
+  J[38] = -t12;
+  J[40] = -u[5] * c[49];
   J[41] = -u[5] * c[16];
-  J[42] = t14;
-  J[45] = u[5] * c[36];
-  J[48] = t15;
-  J[51] = u[5] * c[37];
+  J[42] = t11;
+  J[45] = u[5] * c[47];
+  J[48] = t12;
+  J[51] = u[5] * c[48];
   J[55] = -t4;
   J[56] = -t7;
-  const double t16 = u[5] * c[12];
-  J[58] = -t16;
-  const double t17 = q[0] * c[1] + c[13];
-  J[59] = -u[5] * t17;
+  const double t13 = u[5] * c[12];
+  J[58] = -t13;
+  const double t14 = q[0] * c[1] + c[13];
+  J[59] = -u[5] * t14;
   J[60] = t0;
-  const double t18 = q[1] * c[9] + q[2] * c[10];
-  J[61] = -u[5] * t18;
-  const double t19 = q[1] * c[10] + q[2] * c[11];
-  J[62] = -u[5] * t19;
-  J[63] = t16;
-  const double t20 = q[1] * c[4] + q[2] * c[7];
-  J[65] = -u[5] * t20;
-  J[66] = u[5] * (q[0] * c[40] + c[16]) + u[4] * c[1] + u[1] * c[19] + u[2] * c[20];
-  J[67] = u[5] * (q[1] * c[41] + q[2] * c[42]) - u[4] * t18 - u[3] * c[4] - u[0] * c[19];
-  J[68] = u[5] * (q[1] * c[42] + q[2] * c[43]) - u[4] * t19 - u[3] * c[7] - u[0] * c[20];
-  J[69] = u[5] * (q[0] * c[38] + c[44]) + u[4] * c[12] + u[1] * c[36] + u[2] * c[37];
-  J[70] = u[5] * (q[1] * c[36] + q[2] * c[37]) - u[3] * c[12] - u[0] * c[38];
-  J[71] = -(u[3] * t17 + u[4] * t20 + u[0] * c[16]);
+  J[61] = -u[5] * y0[3];
+  J[62] = -u[5] * y0[4];
+  J[63] = t13;
+  J[65] = -u[5] * y0[5];
+  J[66] = u[5] * (q[0] * c[76] + c[16]) + u[4] * c[1] + u[1] * c[39] + u[2] * c[40];
+  J[67] = -u[3] * c[4] - u[4] * y0[3] + u[5] * y0[6] * 2.0 - u[0] * c[39];
+  J[68] = -u[3] * c[7] - u[4] * y0[4] + u[5] * y0[7] * 2.0 - u[0] * c[40];
+  J[69] = u[5] * (q[0] * c[49] + c[77]) + u[4] * c[12] + u[1] * c[47] + u[2] * c[48];
+  J[70] = -u[3] * c[12] + u[5] * y0[5] * 2.0 - u[0] * c[49];
+  J[71] = -(u[3] * t14 + u[4] * y0[5] + u[0] * c[16]);
   return FK_OK;
 }
 
@@ -373,11 +448,11 @@ int fk_present_1x2_outputs(const double* q, const double* u, const double* c, do
   (void)out;
   const double st = std::sin(q[5]);
   const double ct = std::cos(q[5]);
-  out[0] = q[1] * c[45] + q[2] * c[46];
-  out[1] = -q[1] * (q[1] * c[47] + q[2] * c[48]) + q[0] * c[49] - q[2] * q[2] * c[50];
-  const double t0 = q[1] * (q[1] * c[51] + q[2] * c[10]);
+  out[0] = q[1] * c[78] + q[2] * c[79];
+  out[1] = -q[1] * (q[1] * c[80] + q[2] * c[81]) + q[0] * c[82] - q[2] * q[2] * c[83];
+  const double t0 = q[1] * (q[1] * c[84] + q[2] * c[10]);
   const double t1 = q[0] * c[1];
-  const double t2 = q[2] * q[2] * c[52];
+  const double t2 = q[2] * q[2] * c[85];
   const double t3 = u[1] * c[4] + u[2] * c[7];
   const double t4 = u[4] * c[12] + t3;
   const double t5 = q[1] * c[4] + q[2] * c[7];
@@ -392,9 +467,9 @@ int fk_present_1x2_outputs(const double* q, const double* u, const double* c, do
   const double t13 = -t0 + t1 - t2 + c[13];
   out[3] = st * t12 + ct * (u[5] * t13 + t4);
   const double t14 = u[4] * t13 - u[3] * t5 + q[0] * (u[1] * c[14] + u[2] * c[15]) - u[0] * (q[1] * c[14] + q[2] * c[15]) + u[1] * c[5] + u[2] * c[8];
-  out[4] = u[5] * (st * (q[4] * t13 - q[3] * t5) + ct * (q[3] * t13 + q[4] * t5) + q[1] * (q[1] * c[23] + q[2] * c[42]) + q[0] * (q[0] * c[0] + c[16]) + q[2] * q[2] * c[31] + c[17]) + st * (q[3] * t11 + q[4] * t4) + ct * (q[4] * (-t6 + t7 + t8 - t9) + q[3] * t4) + t14;
-  out[5] = u[5] * (u[5] * (q[1] * (q[1] * c[53] + q[2] * c[24]) + q[0] * (q[0] * c[54] + c[18]) + q[2] * q[2] * c[55] + c[56]) + t14) + u[3] * (u[3] * c[57] + t10) + u[4] * (u[4] * c[57] + t3) + u[1] * (u[1] * c[58] + u[2] * c[3]) + u[0] * u[0] * c[54] + u[2] * u[2] * c[59];
-  out[6] = q[1] * (q[1] * c[60] + q[2] * c[30]) + q[0] * q[0] * c[61] + q[2] * q[2] * c[62];
+  out[4] = u[5] * (st * (q[4] * t13 - q[3] * t5) + ct * (q[3] * t13 + q[4] * t5) + q[1] * (q[1] * c[67] + q[2] * c[86]) + q[0] * (q[0] * c[0] + c[16]) + q[2] * q[2] * c[73] + c[17]) + st * (q[3] * t11 + q[4] * t4) + ct * (q[4] * (-t6 + t7 + t8 - t9) + q[3] * t4) + t14;
+  out[5] = u[5] * (u[5] * (q[1] * (q[1] * c[87] + q[2] * c[70]) + q[0] * (q[0] * c[88] + c[38]) + q[2] * q[2] * c[89] + c[90]) + t14) + u[3] * (u[3] * c[91] + t10) + u[4] * (u[4] * c[91] + t3) + u[1] * (u[1] * c[92] + u[2] * c[3]) + u[0] * u[0] * c[88] + u[2] * u[2] * c[93];
+  out[6] = q[1] * (q[1] * c[94] + q[2] * c[72]) + q[0] * q[0] * c[95] + q[2] * q[2] * c[96];
   return FK_OK;
 }
 
@@ -414,10 +489,10 @@ const fk_model_info* fk_present_1x2_info(void) {
       fk_load_names,
       42,
       fk_params,
-      63,
+      97,
       1,
       0,
-      {63, 1, 63, fk_pattern_constants},
+      {97, 1, 97, fk_pattern_constants},
       {6, 6, 25, fk_pattern_mass},
       {6, 3, 15, fk_pattern_mass_rigid_columns},
       {6, 1, 6, fk_pattern_forcing},

@@ -47,6 +47,24 @@ std::string generate_field_variation(const std::string& variant, int stretch, in
   return report;
 }
 
+// A modal-integral set with another loop threshold (EmitOptions::min_loop_block_entries): for
+// the measurements of docs/kernel_bench.md only; the runtime loads such a set with --kernel DIR
+// (keyed by its source), never as the model's on-demand set. Throws SpecError.
+std::string generate_loop_variation(const std::string& variant, int stretch, int bending, const std::string& loads,
+                                    const std::string& out, int loop_entries) {
+  namespace fg = flexkane::gen;
+  fg::ModelSpec id;
+  id.variant = fg::parse_variant(variant);
+  id.n_stretch = stretch;
+  id.n_bending = bending;
+  id.loads = fg::parse_loads(loads);
+  if (fg::is_field_variant(id.variant))
+    throw fg::SpecError("--loop-entries applies to the modal-integral variants (present, present-sym, classical)");
+  const fg::EmittedKernelSet set = fg::emit_kernel_set(id, fg::EmitOptions{.min_loop_block_entries = loop_entries});
+  return fg::write_kernel_set(set, out) + ": derived in " + std::to_string(set.derive_seconds) + " s, emitted in " +
+         std::to_string(set.emit_seconds) + " s";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -56,6 +74,7 @@ int main(int argc, char** argv) {
   bool quiet = false, version = false;
   std::vector<std::string> quadrature_text;  // parsed below, so that a bad value names the flag
   std::string law, integrals;
+  int loop_entries = -1;  // -1: the generator's policy
   app.add_option("--variant", variant, "present | present-sym | classical");
   app.add_option("--stretch", stretch, "stretch modes mu1 >= 0");
   app.add_option("--bending", bending, "bending modes mu2 >= 1");
@@ -66,6 +85,10 @@ int main(int argc, char** argv) {
   app.add_option("--quadrature", quadrature_text, "field models: OUTER [INNER] Gauss orders")->expected(1, 2)->group("");
   app.add_option("--foreshortening", law, "field models: exact | series (u2'^2/2 + u2'^4/8)")->group("");
   app.add_option("--integrals", integrals, "consistent: quadrature | modal | modal-table | modal-mass (M, f as polynomials in q)")->group("");
+  app.add_option("--loop-entries", loop_entries,
+                 "modal-integral variants: matrices of at least N entries as loops, 0 none (docs/kernel_bench.md)")
+      ->check(CLI::Range(0, 1 << 20))
+      ->group("");
   app.add_flag("--quiet", quiet, "print nothing on success");
   try {
     app.parse(argc, argv);
@@ -103,9 +126,13 @@ int main(int argc, char** argv) {
       return 2;
     }
   try {
-    const std::string report = quadrature.empty() && law.empty() && integrals.empty()
-                                   ? flexkane::gen::generate(variant, stretch, bending, loads, out)
-                                   : generate_field_variation(variant, stretch, bending, loads, out, quadrature, law, integrals);
+    const bool field_variation = !quadrature.empty() || !law.empty() || !integrals.empty();
+    if (field_variation && loop_entries >= 0)
+      throw flexkane::gen::SpecError("--loop-entries does not combine with the field models' options");
+    const std::string report =
+        field_variation     ? generate_field_variation(variant, stretch, bending, loads, out, quadrature, law, integrals)
+        : loop_entries >= 0 ? generate_loop_variation(variant, stretch, bending, loads, out, loop_entries)
+                            : flexkane::gen::generate(variant, stretch, bending, loads, out);
     if (!quiet) std::cout << report << "\n";
   } catch (const flexkane::gen::SpecError& e) {
     std::cerr << "flexkane-gen: " << e.what() << "\n";

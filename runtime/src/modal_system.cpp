@@ -75,6 +75,30 @@ void KernelLoads::evaluate(double t, double* loads) const {
 
 // ---------------------------------------------------------------- system
 
+namespace {
+// From this length on, the structured solve's products are Eigen's packed ones: below it, their
+// dynamic-size set-up costs more than the pairs save (measured, docs/kernel_bench.md).
+constexpr int kPackedSize = 8;
+
+// out[k] = row . x_k for the four vectors x_k = x + k * stride, each of length size.
+inline void four_dots(const double* row, const double* x, int stride, int size, double* out) {
+  if (size >= kPackedSize) {
+    using Vec = Eigen::Map<const Eigen::VectorXd>;
+    const Vec r(row, size);
+    for (int k = 0; k < 4; ++k) out[k] = r.dot(Vec(x + k * stride, size));
+    return;
+  }
+  double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+  for (int i = 0; i < size; ++i) {
+    s0 += row[i] * x[i];
+    s1 += row[i] * x[stride + i];
+    s2 += row[i] * x[2 * stride + i];
+    s3 += row[i] * x[3 * stride + i];
+  }
+  out[0] = s0, out[1] = s1, out[2] = s2, out[3] = s3;
+}
+}  // namespace
+
 ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolve solve,
                          const ModeFamily& modes)
     : info_(info), n_(info.n), solve_(solve), loads_(info, scene) {
@@ -138,7 +162,6 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
     // is its inverse, and a product with it costs the blocks' sizes squared, not n^2.
     C0_.assign(C0.data(), C0.data() + n * 3);
     C_.assign(static_cast<std::size_t>(n * 3), 0.0);  // the kernel writes its pattern only
-    dC_.assign(static_cast<std::size_t>(n * 3), 0.0);
     std::vector<int> component(static_cast<std::size_t>(n), -1);
     int n_blocks = 0;
     for (int start = 0; start < n; ++start) {
@@ -164,24 +187,21 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
       block_starts_.push_back(static_cast<int>(block_order_.size()));
     }
     block_inverses_.clear();
-    Eigen::MatrixXd M0inv_blocks = Eigen::MatrixXd::Zero(n, n);
     for (int b = 0; b < n_blocks; ++b) {
       const int first = block_starts_[b], size = block_starts_[b + 1] - first;
       Eigen::MatrixXd block(size, size);
       for (int i = 0; i < size; ++i)
         for (int j = 0; j < size; ++j) block(i, j) = M0(block_order_[first + i], block_order_[first + j]);
       const Eigen::MatrixXd inverse = block.partialPivLu().inverse();
-      for (int i = 0; i < size; ++i)
-        for (int j = 0; j < size; ++j) {
-          block_inverses_.push_back(inverse(i, j));  // row-major
-          M0inv_blocks(block_order_[first + i], block_order_[first + j]) = inverse(i, j);
-        }
+      for (int i = 0; i < size; ++i) {
+        const int coordinate = block_order_[first + i];
+        if (coordinate >= n - 3)
+          rigid_rows_[coordinate - (n - 3)] = {first, size, block_inverses_.size()};
+        for (int j = 0; j < size; ++j) block_inverses_.push_back(inverse(i, j));  // row-major
+      }
     }
-    // E^T M0^-1: the rows of the rigid accelerations, row-major 3 x n.
-    rigid_rows_.resize(static_cast<std::size_t>(3 * n));
-    for (int a = 0; a < 3; ++a)
-      for (int s2 = 0; s2 < n; ++s2) rigid_rows_[a * n + s2] = M0inv_blocks(n - 3 + a, s2);
-    g_ordered_.assign(static_cast<std::size_t>(n), 0.0);
+    ordered_.assign(static_cast<std::size_t>(4 * n), 0.0);
+    block_product_.assign(static_cast<std::size_t>(n), 0.0);
   }
   // Factorize once here so the factorizations own their storage before the hot path.
   lu_.compute(M0);
@@ -223,25 +243,32 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
       // only the coordinates it contains), so nothing here is n x (n - 3) x 3.
       if (const int s = info_.mass_rigid_columns(q, c_.data(), C_.data()); s != FK_OK)
         return kernel_failed(FK_KERNEL_mass_rigid_columns, s, t);
-      const int n3 = 3 * n;
-      double* dC = dC_.data();
-      for (int i = 0; i < n3; ++i) dC[i] = C_[i] - C0_[i];
-      const double* fv = f_.data();
-      const double* G = rigid_rows_.data();
+      // Everything below works in block order, where each row of M0^-1 (a rigid row of
+      // E^T M0^-1 too) is nonzero in its own block only.
+      const int* order = block_order_.data();
+      double* fo = ordered_.data();
+      double* d0 = fo + n;
+      double* d1 = d0 + n;
+      double* d2 = d1 + n;
+      {
+        const double* fv = f_.data();
+        const double* C = C_.data();
+        const double* C0 = C0_.data();
+        for (int i = 0; i < n; ++i) {
+          const int r = order[i];
+          fo[i] = fv[r];
+          d0[i] = C[r] - C0[r];
+          d1[i] = C[n + r] - C0[n + r];
+          d2[i] = C[2 * n + r] - C0[2 * n + r];
+        }
+      }
       double rigid_f[3], K[3][3];  // E^T M0^-1 f (not the state y)
       for (int a = 0; a < 3; ++a) {
-        const double* Ga = G + a * n;
-        double ya = 0, ka0 = 0, ka1 = 0, ka2 = 0;
-        for (int s2 = 0; s2 < n; ++s2) {
-          ya += Ga[s2] * fv[s2];
-          ka0 += Ga[s2] * dC[s2];
-          ka1 += Ga[s2] * dC[n + s2];
-          ka2 += Ga[s2] * dC[2 * n + s2];
-        }
-        rigid_f[a] = ya;
-        K[a][0] = ka0 + (a == 0);
-        K[a][1] = ka1 + (a == 1);
-        K[a][2] = ka2 + (a == 2);
+        const RigidRow& row = rigid_rows_[a];
+        double dots[4];
+        four_dots(block_inverses_.data() + row.inverse, fo + row.first, n, row.size, dots);
+        rigid_f[a] = dots[0];
+        for (int b = 0; b < 3; ++b) K[a][b] = dots[1 + b] + (a == b);
       }
       // det K and the adjugate.
       const double k00 = K[0][0], k01 = K[0][1], k02 = K[0][2];
@@ -258,21 +285,31 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
       const double w0 = (a00 * rigid_f[0] + a01 * rigid_f[1] + a02 * rigid_f[2]) / det;
       const double w1 = (a10 * rigid_f[0] + a11 * rigid_f[1] + a12 * rigid_f[2]) / det;
       const double w2 = (a20 * rigid_f[0] + a21 * rigid_f[1] + a22 * rigid_f[2]) / det;
-      // udot = M0^-1 (f - dC a), block by block in block_order_.
-      double* g = g_ordered_.data();
-      const int* order = block_order_.data();
-      for (int i = 0; i < n; ++i) {
-        const int r = order[i];
-        g[i] = fv[r] - dC[r] * w0 - dC[n + r] * w1 - dC[2 * n + r] * w2;
+      // udot = M0^-1 (f - dC a), block by block; g = f - dC a in place of f.
+      double* g = fo;
+      if (n >= kPackedSize) {
+        using Vec = Eigen::Map<Eigen::VectorXd>;
+        Vec(g, n) -= w0 * Vec(d0, n) + w1 * Vec(d1, n) + w2 * Vec(d2, n);
+      } else {
+        for (int i = 0; i < n; ++i) g[i] -= d0[i] * w0 + d1[i] * w1 + d2[i] * w2;
       }
       const double* B = block_inverses_.data();
       for (std::size_t b = 0; b + 1 < block_starts_.size(); ++b) {
         const int first = block_starts_[b], size = block_starts_[b + 1] - first;
         const double* gb = g + first;
-        for (int i = 0; i < size; ++i, B += size) {
-          double sum = 0;
-          for (int j = 0; j < size; ++j) sum += B[j] * gb[j];
-          udot[order[first + i]] = sum;
+        const int* to = order + first;
+        if (size >= kPackedSize) {
+          using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+          Eigen::Map<Eigen::VectorXd> product(block_product_.data(), size);
+          product.noalias() = Eigen::Map<const RowMajor>(B, size, size) * Eigen::Map<const Eigen::VectorXd>(gb, size);
+          for (int i = 0; i < size; ++i) udot[to[i]] = product[i];
+          B += size * size;
+        } else {
+          for (int i = 0; i < size; ++i, B += size) {
+            double sum = 0;
+            for (int j = 0; j < size; ++j) sum += B[j] * gb[j];
+            udot[to[i]] = sum;
+          }
         }
       }
       break;

@@ -121,12 +121,18 @@ class ModalSystem final : public OdeSystem {
   std::vector<double> work_dy_, work_fp_, work_fm_;
   // Structured solve (rhs): the rigid columns C(q) from their kernel, those at rest (C0, n x 3
   // column-major like C_), E^T M0^-1 and M0^-1 as the dense inverses of M0's decoupled blocks.
-  std::vector<double> C0_, C_, dC_;
-  std::vector<double> rigid_rows_;      // E^T M0^-1, row-major 3 x n
+  std::vector<double> C0_, C_;
+  struct RigidRow {  // the row of E^T M0^-1 of a rigid acceleration: nonzero in its block only
+    int first = 0, size = 0;          // the block: block_order_[first, first + size)
+    std::size_t inverse = 0;          // its row of the block's inverse: block_inverses_[inverse ...]
+  };
+  RigidRow rigid_rows_[3];
   std::vector<int> block_order_;        // the coordinates block by block
   std::vector<int> block_starts_;       // block b is block_order_[starts[b], starts[b + 1])
   std::vector<double> block_inverses_;  // each block's inverse, row-major, one after another
-  std::vector<double> g_ordered_;       // f - dC a in block_order_
+  // f and the three columns of dC = C(q) - C0 in block_order_ (4 x n, one after another), then
+  // g = f - dC a in place of f; and a block's product before it is scattered to udot.
+  std::vector<double> ordered_, block_product_;
 };
 
 // The stretch modes treated quasi-statically (condensed): q1dot = q1ddot = 0 and q1 follows

@@ -24,9 +24,11 @@ struct EmittedKernelSet {
 // kernels use them, so that the model identity decides the bytes; other values are for
 // measuring the policy (bench/, tests).
 struct EmitOptions {
-  // Matrix-vector blocks with at least this many entries become loops over constant arrays
-  // (see LoopPolicy in codegen.hpp); 0: straight-line code only.
-  int min_loop_block_entries = 0;
+  // Matrices of at least this many entries (rows x columns) become loops over constant arrays
+  // (see LoopPolicy in codegen.hpp); 0: straight-line code only. 16 measured fastest from 1x2 to
+  // 10x20 (docs/kernel_bench.md): the 1x2 and 0x1 sets keep some straight-line code, 2x3 and up
+  // print every matrix of their bending and stretch coordinates as loops.
+  int min_loop_block_entries = 16;
 };
 
 // Derives the model and returns the emitted source (nothing written).
