@@ -37,7 +37,8 @@ struct Loaded {
 };
 
 Loaded load(const fg::ModelSpec& spec, int min_entries, const fs::path& dir) {
-  const fg::EmittedKernelSet set = fg::emit_kernel_set(spec, fg::EmitOptions{.min_loop_block_entries = min_entries});
+  const fg::EmittedKernelSet set =
+      fg::emit_kernel_set(spec, fg::EmitOptions{.min_loop_block_entries = min_entries});
   fg::write_kernel_set(set, dir.string());
   Loaded l;
   l.text = set.text;
@@ -54,7 +55,8 @@ struct Inputs {
 };
 
 // Calls kernel `id` of the ABI's table by its row (the table's argument lists name the inputs).
-int call(const fk_model_info& info, int id, const Inputs& in, const std::vector<double>& constants, double* out) {
+int call(const fk_model_info& info, int id, const Inputs& in, const std::vector<double>& constants,
+         double* out) {
   const double t = in.t;
   const double* q = in.q.data();
   const double* u = in.u.data();
@@ -141,16 +143,18 @@ TEST_P(LoopForm, EveryKernelEqualsTheStraightLineForm) {
       const double rel = diff / std::max(scale, 1e-300);
       if (rel > worst) {
         worst = rel;
-        worst_where = std::string(kernel_name(id)) + " entry " + std::to_string(at) + " trial " + std::to_string(trial);
+        worst_where =
+            std::string(kernel_name(id)) + " entry " + std::to_string(at) + " trial " + std::to_string(trial);
       }
     }
   }
-  std::printf("[%s] max |loop - straight| / max |straight| = %.3e (%s)\n", s.model, worst, worst_where.c_str());
+  std::printf("[%s] max |loop - straight| / max |straight| = %.3e (%s)\n", s.model, worst,
+              worst_where.c_str());
   EXPECT_LE(worst, 1e-13) << worst_where;
 }
 
-INSTANTIATE_TEST_SUITE_P(ModalIntegralVariants, LoopForm, ::testing::Values("present", "classical", "present-sym"),
-                         [](const auto& info) {
+INSTANTIATE_TEST_SUITE_P(ModalIntegralVariants, LoopForm,
+                         ::testing::Values("present", "classical", "present-sym"), [](const auto& info) {
                            std::string name = info.param;
                            std::replace(name.begin(), name.end(), '-', '_');
                            return name;
