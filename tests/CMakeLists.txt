@@ -36,6 +36,10 @@ flexkane_test(test_document unit SOURCES unit/test_document.cpp LIBS flexkane_pa
 flexkane_test(test_model_id unit SOURCES unit/test_model_id.cpp LIBS flexkane_runtime)
 flexkane_test(test_kernel_status unit SOURCES unit/test_kernel_status.cpp LIBS flexkane_runtime)
 flexkane_test(test_driver unit SOURCES unit/test_driver.cpp LIBS flexkane_runtime)
+# The command line's one mapping of exceptions to exit statuses (runtime/cli/exit_status.hpp).
+flexkane_test(test_exit_status unit SOURCES unit/test_exit_status.cpp ${PROJECT_SOURCE_DIR}/runtime/cli/exit_status.cpp
+              LIBS flexkane_runtime)
+target_include_directories(test_exit_status PRIVATE ${PROJECT_SOURCE_DIR}/runtime/cli)
 flexkane_test(test_prescribed_motion unit SOURCES unit/test_prescribed_motion.cpp LIBS flexkane_runtime)
 if(TARGET flexkane-gen)  # the high-spin frequencies need a mode set made on demand
   target_compile_definitions(test_prescribed_motion PRIVATE FLEXKANE_GEN_EXE="$<TARGET_FILE:flexkane-gen>")

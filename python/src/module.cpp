@@ -212,7 +212,7 @@ py::dict stability_sweep(const std::string& load, const py::dict& kw) {
   StabilityOptions opt;
   try {
     spec = default_spec(parse_load_kind(load));
-  } catch (const std::invalid_argument& e) {
+  } catch (const InputError& e) {
     throw py::value_error(e.what());
   }
   if (kw.contains("method")) {
@@ -263,7 +263,9 @@ py::dict stability_sweep(const std::string& load, const py::dict& kw) {
   try {
     py::gil_scoped_release release;
     r = run_stability(spec, opt);
-  } catch (const std::invalid_argument& e) {
+  } catch (const InputError& e) {  // the spec's checks, as the command line's
+    throw py::value_error(e.what());
+  } catch (const ModelError& e) {
     throw py::value_error(e.what());
   } catch (const KernelError& e) {
     throw py::value_error(e.what());

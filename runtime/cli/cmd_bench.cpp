@@ -41,10 +41,7 @@ int run_bench_runs(const BenchArgs& a) {
   std::vector<std::string> files;
   for (const char* f : {"problem1_case1.toml", "problem1_case2.toml", "problem1_case3.toml", "problem2.toml"}) {
     const fs::path p = fs::path(a.scenes) / f;
-    if (!fs::exists(p)) {
-      std::cerr << "flexkane bench: " << p.string() << ": missing (give --scenes DIR)\n";
-      return kBadInput;
-    }
+    if (!fs::exists(p)) throw InputError(p.string(), 0, "", "missing (give --scenes DIR)");
     files.push_back(p.string());
   }
   std::vector<Scene> scenes;  // all read before the first run
@@ -90,7 +87,7 @@ int run_bench_runs(const BenchArgs& a) {
       std::cerr << line;
     }
   }
-  fs::create_directories(a.out);
+  create_output_dir(a.out);
   write_file_atomic((fs::path(a.out) / "runs.csv").string(), csv.str());
   write_file_atomic((fs::path(a.out) / "runs.md").string(), md.str());
   std::cout << md.str();
@@ -110,8 +107,7 @@ struct AccuracyArgs {
 int run_bench_accuracy(const AccuracyArgs& a) {
 #ifndef FLEXKANE_HAVE_WORK_PRECISION
   (void)a;
-  std::cerr << "flexkane bench accuracy: this build has no FE reference\n";
-  return kBadInput;
+  throw EnvironmentError("this build has no FE reference");
 #else
   const Scene base = load_scene(a.scene);  // InputError: exit 2
   WorkPrecisionPlan plan = default_work_precision_plan(a.quick);
@@ -167,7 +163,7 @@ Runner add_bench_command(CLI::App& app) {
   return [a, runs, acc, accuracy]() -> int {
     if (runs->parsed()) return run_bench_runs(*a);
     if (accuracy->parsed()) return run_bench_accuracy(*acc);
-    return kBadInput;
+    throw PreconditionError("bench: CLI11 requires one of runs or accuracy");
   };
 }
 

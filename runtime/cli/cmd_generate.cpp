@@ -34,10 +34,7 @@ Runner add_generate_command(CLI::App& app) {
       std::cout << gen::version_line() << "\n";
       return kOk;
     }
-    if (a->out.empty()) {
-      std::cerr << "flexkane generate: --out DIR is required\n";
-      return kBadInput;
-    }
+    if (a->out.empty()) bad_flag("--out", "required; expected the directory to write the kernel set into");
     // The variant and the load terms by the model identity's own names (model_id.hpp).
     try {
       (void)parse_variant(a->variant);
@@ -52,17 +49,18 @@ Runner add_generate_command(CLI::App& app) {
     const int stretch = static_cast<int>(count_flag("--stretch", a->stretch, 0, 40, "stretch modes mu1"));
     const int bending = static_cast<int>(count_flag("--bending", a->bending, 1, 40, "bending modes mu2"));
     check_output_dir("--out", a->out);
+    std::string report;
     try {
-      const std::string report = gen::generate(a->variant, stretch, bending, a->loads, a->out);
-      if (!a->quiet) std::cout << report << "\n";
-    } catch (const gen::SpecError& e) {
-      std::cerr << "flexkane generate: " << e.what() << "\n";
-      return kBadInput;
-    }
+      report = gen::generate(a->variant, stretch, bending, a->loads, a->out);
+    } catch (const gen::SpecError& e) {  // a model the flags' checks let through: still bad input
+      throw ModelError(e.what());
+    } catch (const gen::EmitError& e) {  // the files could not be written
+      throw EnvironmentError(e.what());
+    }  // the generator's other errors (a structure it cannot reduce) are its bugs: internal error
+    if (!a->quiet) std::cout << report << "\n";
     return kOk;
 #else
-    std::cerr << "flexkane generate: this build has no generator (configure with GiNaC: libginac-dev)\n";
-    return kBadInput;
+    throw EnvironmentError("this build has no generator (configure with GiNaC: libginac-dev)");
 #endif
   };
 }

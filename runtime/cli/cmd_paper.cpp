@@ -28,27 +28,17 @@ Runner add_paper_command(CLI::App& app) {
     if (options.scenes_dir.empty()) options.scenes_dir = "scenes";
     for (const char* f : {"problem1_case1.toml", "problem1_case2.toml", "problem1_case3.toml", "problem2.toml",
                           "spinup_kane1987.toml", "spinup_fast.toml", "spin_hub_steady.toml"})
-      if (!fs::exists(fs::path(options.scenes_dir) / f)) {
-        std::cerr << "flexkane paper: " << (fs::path(options.scenes_dir) / f).string() << ": missing (give --scenes DIR)\n";
-        return kBadInput;
-      }
+      if (!fs::exists(fs::path(options.scenes_dir) / f))
+        throw InputError((fs::path(options.scenes_dir) / f).string(), 0, "", "missing (give --scenes DIR)");
     // Every scene read (and checked) and the output directory probed before the first run.
     for (const char* f : {"problem1_case1.toml", "problem1_case2.toml", "problem1_case3.toml", "problem2.toml",
                           "spinup_kane1987.toml", "spinup_fast.toml", "spin_hub_steady.toml"})
       (void)load_scene((fs::path(options.scenes_dir) / f).string());
     check_output_dir("--out", options.out_dir);
-    if (!gnuplot_available()) {
-      std::cerr << "flexkane paper: gnuplot is not on PATH (install gnuplot-nox)\n";
-      return kBadInput;
-    }
+    if (!gnuplot_available()) throw EnvironmentError("gnuplot is not on PATH (install gnuplot-nox)");
     options.kernels = kernel_options(true);
-    try {
-      paper::write_paper(options);
-      return kOk;
-    } catch (const SceneError& e) {
-      std::cerr << "flexkane paper: " << e.what() << "\n";
-      return kBadInput;
-    }
+    paper::write_paper(options);
+    return kOk;
   };
 }
 

@@ -13,6 +13,7 @@
 #include <optional>
 
 #include "commands.hpp"
+#include "flags.hpp"
 #include "flexkane/plot.hpp"
 
 namespace flexkane::cli {
@@ -27,17 +28,13 @@ struct PlotArgs {
   bool no_animation = false, quiet = false;
 };
 
-struct BadFlag : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
 long parse_count(const std::string& flag, const std::string& text, long lo, long hi, const std::string& what) {
   errno = 0;
   char* end = nullptr;
   const long long v = std::strtoll(text.c_str(), &end, 10);
   if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || v < lo || v > hi)
-    throw BadFlag(flag + ": expected " + what + ", a whole number from " + std::to_string(lo) + " to " + std::to_string(hi) +
-                  "; got '" + text + "'");
+    bad_flag(flag, "expected " + what + ", a whole number from " + std::to_string(lo) + " to " + std::to_string(hi) +
+                       "; got '" + text + "'");
   return static_cast<long>(v);
 }
 
@@ -46,7 +43,7 @@ double parse_positive(const std::string& flag, const std::string& text, double h
   char* end = nullptr;
   const double v = std::strtod(text.c_str(), &end);
   if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || !std::isfinite(v) || !(v > 0) || v > hi)
-    throw BadFlag(flag + ": expected " + what + ", a number > 0 and <= " + std::to_string(static_cast<long>(hi)) + "; got '" + text + "'");
+    bad_flag(flag, "expected " + what + ", a number > 0 and <= " + std::to_string(static_cast<long>(hi)) + "; got '" + text + "'");
   return v;
 }
 
@@ -57,12 +54,12 @@ bool prepare_output_dir(const std::string& dir) {
   std::error_code ec;
   const fs::path p(dir);
   const bool existed = fs::exists(p, ec);
-  if (existed && !fs::is_directory(p, ec)) throw BadFlag("--out " + dir + ": exists and is not a directory");
+  if (existed && !fs::is_directory(p, ec)) bad_flag("--out " + dir, "exists and is not a directory");
   fs::create_directories(p, ec);
-  if (ec) throw BadFlag("--out " + dir + ": cannot be created (" + ec.message() + ")");
+  if (ec) bad_flag("--out " + dir, "cannot be created (" + ec.message() + ")");
   const std::string probe = (p / ".flexkane-write-probe").string();
   const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) throw BadFlag("--out " + dir + ": not writable (" + std::strerror(errno) + ")");
+  if (fd < 0) bad_flag("--out " + dir, std::string("not writable (") + std::strerror(errno) + ")");
   ::close(fd);
   ::unlink(probe.c_str());
   return !existed;
@@ -71,42 +68,33 @@ bool prepare_output_dir(const std::string& dir) {
 int run_plot(const PlotArgs& a) {
   plot::PlotOptions options;
   std::vector<plot::RunData> runs;
-  bool created_out_dir = false;
-  try {
-    options.max_frames = static_cast<int>(parse_count("--frames", a.frames, 1, 5000, "the animation's largest frame count"));
-    options.fps = parse_positive("--fps", a.fps, 100, "the animation's frames per second");
-    options.animate = !a.no_animation;
-    if (a.out && a.out->empty()) throw BadFlag("--out: expected an output directory, got an empty path");
-    options.out_dir = a.out ? *a.out : (fs::path(a.run_dir) / "plots").string();
-    runs.push_back(plot::read_run(a.run_dir));
-    for (const auto& c : a.compare) {
-      try {
-        runs.push_back(plot::read_run(c));
-      } catch (const plot::PlotInputError& e) {
-        throw BadFlag(std::string("--compare: ") + e.what());
-      }
+  options.max_frames = static_cast<int>(parse_count("--frames", a.frames, 1, 5000, "the animation's largest frame count"));
+  options.fps = parse_positive("--fps", a.fps, 100, "the animation's frames per second");
+  options.animate = !a.no_animation;
+  if (a.out && a.out->empty()) bad_flag("--out", "expected an output directory, got an empty path");
+  options.out_dir = a.out ? *a.out : (fs::path(a.run_dir) / "plots").string();
+  runs.push_back(plot::read_run(a.run_dir));  // PlotInputError naming the file
+  for (const auto& c : a.compare) {
+    try {
+      runs.push_back(plot::read_run(c));
+    } catch (const plot::PlotInputError& e) {
+      bad_flag("--compare", e.what());
     }
-    // Two runs with one label are told apart by their directories.
-    for (std::size_t i = 0; i < runs.size(); ++i)
-      for (std::size_t j = 0; j < runs.size(); ++j)
-        if (i != j && runs[i].label == runs[j].label) runs[i].label += " (" + fs::path(runs[i].dir).filename().string() + ")";
-    created_out_dir = prepare_output_dir(options.out_dir);
-  } catch (const BadFlag& e) {
-    std::cerr << "flexkane plot: " << e.what() << "\n";
-    return kBadInput;
-  } catch (const plot::PlotInputError& e) {
-    std::cerr << "flexkane plot: " << e.what() << "\n";
-    return kBadInput;
   }
+  // Two runs with one label are told apart by their directories.
+  for (std::size_t i = 0; i < runs.size(); ++i)
+    for (std::size_t j = 0; j < runs.size(); ++j)
+      if (i != j && runs[i].label == runs[j].label) runs[i].label += " (" + fs::path(runs[i].dir).filename().string() + ")";
+  const bool created_out_dir = prepare_output_dir(options.out_dir);
   plot::PlotOutcome outcome;
   try {
     outcome = plot::plot_runs(runs, options);
-  } catch (const std::exception& e) {
-    std::cerr << "flexkane plot: " << e.what() << "\n";
+  } catch (...) {
     // Every file is written whole or not at all; a directory we made and left empty goes too.
+    // Then main's mapping says what failed (gnuplot: EnvironmentError, exit 2).
     std::error_code ec;
     if (created_out_dir && fs::is_empty(options.out_dir, ec) && !ec) fs::remove(options.out_dir, ec);
-    return kFailed;
+    throw;
   }
   for (const auto& n : outcome.notices) std::cerr << "flexkane plot: note: " << n << "\n";
   if (!a.quiet) std::cerr << "flexkane plot: wrote " << outcome.files.size() << " files into " << options.out_dir << "\n";

@@ -120,8 +120,7 @@ int run_simulate(const SimulateArgs& a) {
       result = fe::simulate(scene, fe_options);
       progress_line.finish();
 #else
-      std::cerr << "flexkane: method fe: this build has no FE reference\n";
-      return kBadInput;
+      throw EnvironmentError("method fe: this build has no FE reference");
 #endif
     } else {
       SimulateOptions opt;
@@ -184,20 +183,15 @@ int run_simulate(const SimulateArgs& a) {
       progress_line.finish();
       if (!selection.is_null()) result.extra["mode_selection"] = selection;
     }
-  } catch (const KernelError&) {
-    return exit_status_of_current_exception("flexkane: ");
-  } catch (const std::invalid_argument&) {  // ModelError: bad input found building the model
-    return exit_status_of_current_exception("flexkane: " + a.scene + ": ");
+  } catch (const ModelError& e) {  // bad input found building the model: named by its scene
+    throw ModelError(a.scene + ": " + e.what());
   }
-  try {
-    write_run(out, result);
-    if (want_shape)
-      plot::write_shape_files(out, scene, result, plot::run_shape(scene, result, kShapePoints, kernels));
-  } catch (const std::exception& e) {
-    std::cerr << "flexkane: " << e.what() << "\n";
-    return kFailed;
-  }
+  write_run(out, result);  // EnvironmentError naming the path (exit 2)
+  if (want_shape) plot::write_shape_files(out, scene, result, plot::run_shape(scene, result, kShapePoints, kernels));
   if (a.plot) {
+    // The run is written: pictures that cannot be drawn (gnuplot failing) are a part of the
+    // work that failed with its results kept, exit 1, whatever the exception (Interrupted too:
+    // main makes it 128 + signal). The one catch outside main's mapping that decides a status.
     try {
       plot::PlotOptions po;
       po.out_dir = (std::filesystem::path(out) / "plots").string();

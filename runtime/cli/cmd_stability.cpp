@@ -44,10 +44,6 @@ struct StabilityArgs {
   bool merge_quiet = false, merge_no_charts = false;
 };
 
-struct BadInput : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
 // Progress on stderr in the commands' one style (flexkane/progress.hpp): a line rewritten in
 // place on a terminal, a line per tenth otherwise (batch logs).
 std::function<void(const Progress&)> progress_printer(bool quiet, const std::string& what) {
@@ -61,26 +57,21 @@ std::function<void(const Progress&)> progress_printer(bool quiet, const std::str
 
 std::pair<int, int> parse_shard(const std::string& text) {
   const auto slash = text.find('/');
-  auto bad = [&] { throw BadInput("--shard: expected K/N with integers 1 <= K <= N (e.g. 2/8); got '" + text + "'"); };
+  auto bad = [&] { bad_flag("--shard", "expected K/N with integers 1 <= K <= N (e.g. 2/8); got '" + text + "'"); };
+  // Digits only on both sides (std::stoi would take " 2", "+2" and "2 "), at most 5 of them.
+  auto whole = [&](const std::string& part) {
+    if (part.empty() || part.size() > 5 || part.find_first_not_of("0123456789") != std::string::npos) bad();
+    return std::stoi(part);
+  };
   if (slash == std::string::npos) bad();
-  int k = 0, n = 0;
-  try {
-    std::size_t used = 0;
-    k = std::stoi(text.substr(0, slash), &used);
-    if (used != slash) bad();
-    const std::string rest = text.substr(slash + 1);
-    n = std::stoi(rest, &used);
-    if (used != rest.size()) bad();
-  } catch (const std::logic_error&) {
-    bad();
-  }
+  const int k = whole(text.substr(0, slash)), n = whole(text.substr(slash + 1));
   if (n < 1 || k < 1 || k > n) bad();
   return {k, n};
 }
 
 Direction parse_direction_option(const std::string& s) {
   if (const auto d = parse_direction(s)) return *d;
-  throw BadInput("--direction: expected a1, a2, n1 or n2; got '" + s + "'");
+  bad_flag("--direction", "expected a1, a2, n1 or n2; got '" + s + "'");
 }
 
 std::string summary_line(const StabilityResult& r) {
@@ -124,63 +115,53 @@ int int_flag(const std::string& flag, const std::string& text) {
   return static_cast<int>(count_flag(flag, text, INT_MIN, INT_MAX, "a whole number"));
 }
 
+// Every option read and the spec checked (InputError naming the option, exit 2) before the
+// output directory is probed and a kernel is made.
 int run_sweep(const StabilityArgs& a) {
   StabilitySpec spec;
   StabilityOptions opt;
-  try {
-    if (!a.has("--load")) throw BadInput("--load: required; expected torque, axial or lateral");
-    try {
-      spec = default_spec(parse_load_kind(a["--load"]));
-    } catch (const std::invalid_argument& e) {
-      throw BadInput(e.what());
-    }
-    if (a.has("--method")) {
-      const auto m = parse_choice<Method>(a["--method"]);
-      if (!m) throw BadInput("--method: '" + a["--method"] + "'; expected " + choice_list<Method>());
-      spec.method = *m;
-    }
-    if (a.has("--stretch")) spec.stretch = int_flag("--stretch", a["--stretch"]);
-    if (a.has("--bending")) spec.bending = int_flag("--bending", a["--bending"]);
-    if (a.has("--grid")) spec.grid_load = spec.grid_eta = int_flag("--grid", a["--grid"]);
-    if (a.has("--grid-load"))
-      spec.grid_load = int_flag("--grid-load", a["--grid-load"]);
-    if (a.has("--grid-eta")) spec.grid_eta = int_flag("--grid-eta", a["--grid-eta"]);
-    if (a.has("--load-max")) {
-      spec.load_max = number_flag("--load-max", a["--load-max"]);
-      if (!a.has("--tol")) spec.tolerance = spec.load_max / 800;
-    }
-    if (a.has("--eta-min")) spec.eta_min = number_flag("--eta-min", a["--eta-min"]);
-    if (a.has("--eta-max")) spec.eta_max = number_flag("--eta-max", a["--eta-max"]);
-    if (a.has("--tol")) spec.tolerance = number_flag("--tol", a["--tol"]);
-    if (a.has("--settle"))
-      spec.settle = number_flag("--settle", a["--settle"]);
-    if (a.has("--at")) spec.location = number_flag("--at", a["--at"]);
-    if (a.has("--direction")) {
-      if (spec.load == LoadKind::torque) throw BadInput("--direction: a torque acts about a3 = n3; --direction is for forces");
-      spec.direction = parse_direction_option(a["--direction"]);
-    }
-    if (a.has("--theta0"))
-      spec.theta0 = number_flag("--theta0", a["--theta0"]);
-    if (a.has("--rtol")) spec.integrator.rtol = number_flag("--rtol", a["--rtol"]);  // the scene's range, below
-    if (a.has("--elements")) spec.fe.elements = int_flag("--elements", a["--elements"]);
-    if (a.has("--fe-step")) spec.fe.time_step = number_flag("--fe-step", a["--fe-step"]);  // the scene's range, below
-    if (a.has("--fe-scheme")) spec.fe.scheme = a["--fe-scheme"];
-    spec.bisect = !a.no_bisect;
-    if (a.has("--threads")) {
-      opt.threads = int_flag("--threads", a["--threads"]);
-      if (opt.threads < 1 || opt.threads > 1024)
-        throw BadInput("--threads: expected N >= 1 (and at most 1024); got " + a["--threads"]);
-    }
-    if (a.has("--shard")) std::tie(opt.shard, opt.shards) = parse_shard(a["--shard"]);
-    // The spec itself is validated by run_stability (std::invalid_argument below, exit 2); its
-    // scene-level checks first, so that nothing is written for a bad one.
-    validate(spec);
-  } catch (const BadInput& e) {
-    std::cerr << "flexkane stability: " << e.what() << "\n";
-    return kBadInput;
-  } catch (const std::invalid_argument&) {
-    return exit_status_of_current_exception("flexkane stability: ");
+  if (!a.has("--load")) bad_flag("--load", "required; expected torque, axial or lateral");
+  spec = default_spec(parse_load_kind(a["--load"]));
+  if (a.has("--method")) {
+    const auto m = parse_choice<Method>(a["--method"]);
+    if (!m) bad_flag("--method", "'" + a["--method"] + "'; expected " + choice_list<Method>());
+    spec.method = *m;
   }
+  if (a.has("--stretch")) spec.stretch = int_flag("--stretch", a["--stretch"]);
+  if (a.has("--bending")) spec.bending = int_flag("--bending", a["--bending"]);
+  if (a.has("--grid")) spec.grid_load = spec.grid_eta = int_flag("--grid", a["--grid"]);
+  if (a.has("--grid-load"))
+    spec.grid_load = int_flag("--grid-load", a["--grid-load"]);
+  if (a.has("--grid-eta")) spec.grid_eta = int_flag("--grid-eta", a["--grid-eta"]);
+  if (a.has("--load-max")) {
+    spec.load_max = number_flag("--load-max", a["--load-max"]);
+    if (!a.has("--tol")) spec.tolerance = spec.load_max / 800;
+  }
+  if (a.has("--eta-min")) spec.eta_min = number_flag("--eta-min", a["--eta-min"]);
+  if (a.has("--eta-max")) spec.eta_max = number_flag("--eta-max", a["--eta-max"]);
+  if (a.has("--tol")) spec.tolerance = number_flag("--tol", a["--tol"]);
+  if (a.has("--settle"))
+    spec.settle = number_flag("--settle", a["--settle"]);
+  if (a.has("--at")) spec.location = number_flag("--at", a["--at"]);
+  if (a.has("--direction")) {
+    if (spec.load == LoadKind::torque) bad_flag("--direction", "a torque acts about a3 = n3; --direction is for forces");
+    spec.direction = parse_direction_option(a["--direction"]);
+  }
+  if (a.has("--theta0"))
+    spec.theta0 = number_flag("--theta0", a["--theta0"]);
+  if (a.has("--rtol")) spec.integrator.rtol = number_flag("--rtol", a["--rtol"]);  // the scene's range, below
+  if (a.has("--elements")) spec.fe.elements = int_flag("--elements", a["--elements"]);
+  if (a.has("--fe-step")) spec.fe.time_step = number_flag("--fe-step", a["--fe-step"]);  // the scene's range, below
+  if (a.has("--fe-scheme")) spec.fe.scheme = a["--fe-scheme"];
+  spec.bisect = !a.no_bisect;
+  if (a.has("--threads")) {
+    opt.threads = int_flag("--threads", a["--threads"]);
+    if (opt.threads < 1 || opt.threads > 1024) bad_flag("--threads", "expected N >= 1 (and at most 1024); got " + a["--threads"]);
+  }
+  if (a.has("--shard")) std::tie(opt.shard, opt.shards) = parse_shard(a["--shard"]);
+  // run_stability validates the spec again; its scene-level checks here, so that nothing is
+  // written for a bad one.
+  validate(spec);
   std::string out = a.has("--out") ? a["--out"] : "";
   if (!a.has("--out")) {
     out = "out/stability_" + a["--load"] + "_" + to_string(spec.method);
@@ -190,47 +171,22 @@ int run_sweep(const StabilityArgs& a) {
   check_output_dir("--out", out);
   opt.kernels = kernel_options(a.quiet);
   opt.progress = progress_printer(a.quiet, a["--load"] + ", " + to_string(spec.method));
-  StabilityResult r;
-  try {
-    r = run_stability(spec, opt);
-    opt.progress = {};  // ends the progress line before the summary
-  } catch (const std::invalid_argument&) {  // the spec's checks, ModelError
-    return exit_status_of_current_exception("flexkane stability: ");
-  } catch (const KernelError&) {
-    return exit_status_of_current_exception("flexkane stability: ");
-  }
+  const StabilityResult r = run_stability(spec, opt);
+  opt.progress = {};  // ends the progress line before the summary
   const int errors = errors_in(r);
-  try {
-    write_stability(out, r, charts_wanted(a.no_charts, a.quiet));
-  } catch (const std::exception& e) {
-    std::cerr << "flexkane stability: " << e.what() << "\n";
-    return kFailed;
-  }
+  write_stability(out, r, charts_wanted(a.no_charts, a.quiet));
   if (!a.quiet) std::cerr << "flexkane stability: " << summary_line(r) << "; wrote " << out << "\n";
   return errors ? kFailed : kOk;
 }
 
 int run_merge(const StabilityArgs& a) {
-  if (a.merge_out.empty()) {
-    std::cerr << "flexkane stability merge: --out: required; expected the directory to write the whole sweep into\n";
-    return kBadInput;
-  }
+  if (a.merge_out.empty()) bad_flag("--out", "required; expected the directory to write the whole sweep into");
   check_output_dir("--out", a.merge_out);
-  StabilityResult whole;
-  try {
-    std::vector<StabilityResult> parts;
-    for (const std::string& d : a.parts) parts.push_back(read_stability(d));
-    whole = merge(std::move(parts));
-  } catch (const std::invalid_argument&) {  // parts that do not fit together
-    return exit_status_of_current_exception("flexkane stability merge: ");
-  }
-  try {
-    add_mechanism(whole, kernel_options(a.merge_quiet));
-    write_stability(a.merge_out, whole, charts_wanted(a.merge_no_charts, a.merge_quiet));
-  } catch (const std::exception& e) {
-    std::cerr << "flexkane stability merge: " << e.what() << "\n";
-    return kFailed;
-  }
+  std::vector<StabilityResult> parts;
+  for (const std::string& d : a.parts) parts.push_back(read_stability(d));
+  StabilityResult whole = merge(std::move(parts));  // InputError: parts that do not fit together
+  add_mechanism(whole, kernel_options(a.merge_quiet));
+  write_stability(a.merge_out, whole, charts_wanted(a.merge_no_charts, a.merge_quiet));
   if (!a.merge_quiet)
     std::cerr << "flexkane stability merge: " << a.parts.size() << " parts -> " << summary_line(whole) << " (summed); wrote "
               << a.merge_out << "\n";
@@ -282,10 +238,7 @@ Runner add_stability_command(CLI::App& app) {
 
 Runner add_stability_command(CLI::App& app) {
   app.add_subcommand("stability", "stability diagrams (paper Figs. 11-13)")->allow_extras();
-  return [] {
-    std::cerr << "flexkane stability: this build has no stability library\n";
-    return kBadInput;
-  };
+  return []() -> int { throw EnvironmentError("this build has no stability library"); };
 }
 
 #endif

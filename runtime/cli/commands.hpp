@@ -1,6 +1,8 @@
 // The subcommands of `flexkane`, one file each. Each add_*_command registers its options on
-// the app and returns the function to run when it was chosen, which returns the exit status:
-// 0 = done, 1 = an integration (or a part of a batch) failed, 2 = bad input.
+// the app and returns the function to run when it was chosen, which returns the exit status of
+// its own logic: 0 = done, 1 = an integration (or a part of a batch) failed, what was computed
+// kept. Bad input and environment are thrown, typed (flexkane/errors.hpp, flags.hpp), and main
+// maps them (exit_status.hpp); a subcommand that catches one to add context throws it again.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -8,16 +10,10 @@
 #include <string>
 #include <vector>
 
+#include "exit_status.hpp"
 #include "flexkane/kernels.hpp"
 
 namespace flexkane::cli {
-
-constexpr int kOk = 0, kFailed = 1, kBadInput = 2;
-
-// The one mapping of exceptions to exit statuses (main.cpp, flexkane/errors.hpp); called inside a
-// catch block, it prints the message after prefix. Subcommands that add context to a message
-// (the scene's path) catch, and return what this says.
-int exit_status_of_current_exception(const std::string& prefix);
 
 using Runner = std::function<int()>;
 

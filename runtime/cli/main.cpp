@@ -8,7 +8,6 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "flexkane/errors.hpp"
 #include "flexkane/interrupt.hpp"
 
 namespace flexkane::cli {
@@ -28,37 +27,6 @@ KernelOptions kernel_options(bool quiet) {
   return o;
 }
 
-// The one mapping of a subcommand's exceptions to exit statuses (docs/spec.md, flexkane/errors.hpp):
-// bad input or environment (nothing was written) is 2, wherever it was found; anything else
-// that stops a computation is 1. Called inside a catch block; prints the message with the
-// subcommand's prefix. (A run that fails is no exception: its RunResult says why, exit 1.)
-int exit_status_of_current_exception(const std::string& prefix) {
-  try {
-    throw;
-  } catch (const InputError& e) {  // the scene reader's and the flags' checks
-    std::cerr << prefix << e.what() << "\n";
-    return kBadInput;
-  } catch (const ModelError& e) {  // bad input found deep down, when the model is built
-    std::cerr << prefix << e.what() << "\n";
-    return kBadInput;
-  } catch (const KernelError& e) {  // a kernel set that does not fit, or cannot be made here
-    std::cerr << prefix << e.what() << "\n";
-    return kBadInput;
-  } catch (const PreconditionError& e) {  // flexkane's own bug, not the input
-    std::cerr << prefix << e.what() << "\n";
-    return kFailed;
-  } catch (const std::invalid_argument& e) {  // the studies' checks of their specs (stability)
-    std::cerr << prefix << e.what() << "\n";
-    return kBadInput;
-  } catch (const std::exception& e) {  // I/O, gnuplot, GSL allocation, Interrupted (128 + signal after)
-    std::cerr << prefix << e.what() << "\n";
-    return kFailed;
-  } catch (...) {
-    std::cerr << prefix << "failed (an exception of unknown type)\n";
-    return kFailed;
-  }
-}
-
 // "flexkane frobnicate" names the word it did not know (CLI11 would say a subcommand is required).
 bool unknown_subcommand(const CLI::App& app, int argc, char** argv) {
   if (argc < 2 || argv[1][0] == '-') return false;
@@ -70,6 +38,18 @@ bool unknown_subcommand(const CLI::App& app, int argc, char** argv) {
   }
   std::cerr << "flexkane: unknown subcommand '" << word << "'; expected one of " << names << " (flexkane --help)\n";
   return true;
+}
+
+// "flexkane stability merge: " for the subcommands chosen; simulate keeps the short prefix,
+// which the Python module's messages match.
+std::string message_prefix(CLI::App& sub) {
+  if (sub.get_name() == "simulate") return "flexkane: ";
+  std::string prefix = "flexkane " + sub.get_name();
+  for (CLI::App* s = &sub; !s->get_subcommands().empty();) {
+    s = s->get_subcommands().front();
+    prefix += " " + s->get_name();
+  }
+  return prefix + ": ";
 }
 
 }  // namespace flexkane::cli
@@ -130,9 +110,8 @@ int main(int argc, char** argv) {
       try {
         return exit_status_after_signal(run());
       } catch (...) {
-        // simulate keeps the short prefix, which the Python module's messages match.
-        return exit_status_after_signal(exit_status_of_current_exception(
-            sub->get_name() == "simulate" ? "flexkane: " : "flexkane " + sub->get_name() + ": "));
+        // The one mapping of exceptions to exit statuses (exit_status.hpp).
+        return exit_status_after_signal(exit_status_of_current_exception(message_prefix(*sub), std::cerr));
       }
     }
   return kBadInput;

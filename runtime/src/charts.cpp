@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "flexkane/errors.hpp"
 #include "flexkane/result.hpp"
 #include "process.hpp"
 
@@ -98,8 +99,8 @@ std::string render_gnuplot(const std::string& base, const std::vector<std::strin
   if (!all) {
     std::error_code ec;
     for (const auto& t : tmp) fs::remove(t, ec);
-    throw std::runtime_error("gnuplot failed to draw " + base + " (see " + base + ".log" +
-                             (rc == -1 ? "; is gnuplot installed?" : "") + ")");
+    throw EnvironmentError("gnuplot failed to draw " + base + " (see " + base + ".log" +
+                           (rc == -1 ? "; is gnuplot installed?" : "") + ")");
   }
   for (std::size_t i = 0; i < outputs.size(); ++i) fs::rename(tmp[i], outputs[i]);
   // gnuplot exits 0 after a warning (an empty data set, a bad range): hand the warnings back.

@@ -154,7 +154,7 @@ Driver::Driver(OdeSystem& system, const gsl_odeiv2_step_type* type, const StepLi
   // step with evolve_apply ourselves, to stop at breakpoints and check the floor and budget.
   gsl_->driver =
       gsl_odeiv2_driver_alloc_y_new(&gsl_->system, type, limits.first_step, limits.atol, limits.rtol);
-  if (!gsl_->driver) throw std::runtime_error("GSL could not allocate the integrator");
+  if (!gsl_->driver) throw EnvironmentError("GSL could not allocate the integrator");
   y0_ = f0_ = f1_ = yp_ = fp_ = y_;
 }
 

@@ -43,7 +43,7 @@ const gsl_integration_glfixed_table* table(int requested) {
   auto it = tables.find(order);
   if (it == tables.end()) {
     gsl_integration_glfixed_table* t = gsl_integration_glfixed_table_alloc(static_cast<std::size_t>(order));
-    if (!t) throw std::runtime_error("cannot allocate a Gauss-Legendre table of order " + std::to_string(order));
+    if (!t) throw EnvironmentError("cannot allocate a Gauss-Legendre table of order " + std::to_string(order));
     it = tables.emplace(order, decltype(tables)::mapped_type(t, gsl_integration_glfixed_table_free)).first;
   }
   return it->second.get();

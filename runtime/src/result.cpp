@@ -16,6 +16,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "flexkane/errors.hpp"
 #include "flexkane/ode_system.hpp"
 
 namespace flexkane {
@@ -29,7 +30,7 @@ double thread_cpu_seconds() {
 std::size_t History::column(const std::string& name) const {
   for (std::size_t i = 0; i < columns.size(); ++i)
     if (columns[i] == name) return i;
-  throw std::out_of_range("history has no column '" + name + "'");
+  throw PreconditionError("history has no column '" + name + "'");
 }
 
 Recorder::Recorder(History& history, SampleColumns columns) : history_(history), columns_(columns) {
@@ -128,7 +129,7 @@ void write_file_atomic(const std::string& path, const std::string& text) {
   buf.push_back('\0');
   const int fd = ::mkstemp(buf.data());
   if (fd < 0)
-    throw std::runtime_error("cannot create a temporary file beside " + path + ": " + std::strerror(errno));
+    throw EnvironmentError("cannot create a temporary file beside " + path + ": " + std::strerror(errno));
   const std::string tmp(buf.data());
   std::size_t off = 0;
   while (off < text.size()) {
@@ -137,19 +138,19 @@ void write_file_atomic(const std::string& path, const std::string& text) {
       const int e = errno;
       ::close(fd);
       ::unlink(tmp.c_str());
-      throw std::runtime_error("cannot write " + path + ": " + std::strerror(e));
+      throw EnvironmentError("cannot write " + path + ": " + std::strerror(e));
     }
     off += static_cast<std::size_t>(w);
   }
   if (::fsync(fd) != 0 || ::close(fd) != 0) {
     ::unlink(tmp.c_str());
-    throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
+    throw EnvironmentError("cannot write " + path + ": " + std::strerror(errno));
   }
   ::chmod(tmp.c_str(), 0644);
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     const int e = errno;
     ::unlink(tmp.c_str());
-    throw std::runtime_error("cannot move the finished file into " + path + ": " + std::strerror(e));
+    throw EnvironmentError("cannot move the finished file into " + path + ": " + std::strerror(e));
   }
   sync_directory(dir);
 }
@@ -181,6 +182,12 @@ void write_run_files(const std::filesystem::path& dir, const RunResult& result) 
 
 }  // namespace
 
+void create_output_dir(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw EnvironmentError("cannot create output directory " + dir + ": " + ec.message());
+}
+
 void write_run(const std::string& dir, const RunResult& result) {
   namespace fs = std::filesystem;
   fs::path target = fs::path(dir).lexically_normal();
@@ -188,7 +195,7 @@ void write_run(const std::string& dir, const RunResult& result) {
   std::error_code ec;
   if (fs::exists(target, ec)) {
     if (!fs::is_directory(target, ec))
-      throw std::runtime_error("cannot write into " + dir + ": not a directory");
+      throw EnvironmentError("cannot write into " + dir + ": not a directory");
     write_run_files(target, result);
     return;
   }
@@ -196,12 +203,12 @@ void write_run(const std::string& dir, const RunResult& result) {
   // nothing (a signal, a full disk, a crash) leaves it empty or with a history but no summary.
   const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
   fs::create_directories(parent, ec);
-  if (ec) throw std::runtime_error("cannot create output directory " + dir + ": " + ec.message());
+  if (ec) throw EnvironmentError("cannot create output directory " + dir + ": " + ec.message());
   std::string tmpl = (parent / ("." + target.filename().string() + ".tmp-XXXXXX")).string();
   std::vector<char> buf(tmpl.begin(), tmpl.end());
   buf.push_back('\0');
   if (!::mkdtemp(buf.data()))
-    throw std::runtime_error("cannot create output directory " + dir + ": " + std::strerror(errno));
+    throw EnvironmentError("cannot create output directory " + dir + ": " + std::strerror(errno));
   const fs::path staging(buf.data());
   try {
     fs::permissions(staging, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
@@ -218,7 +225,7 @@ void write_run(const std::string& dir, const RunResult& result) {
     // Someone made the directory meanwhile: write into it as into any existing one.
     std::error_code e2;
     if (!fs::is_directory(target, e2))
-      throw std::runtime_error("cannot create output directory " + dir + ": " + ec.message());
+      throw EnvironmentError("cannot create output directory " + dir + ": " + ec.message());
     write_run_files(target, result);
     return;
   }

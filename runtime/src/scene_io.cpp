@@ -21,9 +21,11 @@ namespace flexkane {
 namespace {
 std::string scene_message(const std::string& file, int line, const std::string& key, const std::string& what) {
   std::ostringstream o;
-  o << file;
-  if (line > 0) o << ":" << line;
-  o << ": ";
+  if (!file.empty()) {
+    o << file;
+    if (line > 0) o << ":" << line;
+    o << ": ";
+  }
   if (!key.empty()) o << key << ": ";
   o << what;
   return o.str();

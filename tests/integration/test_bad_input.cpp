@@ -529,11 +529,48 @@ TEST(BadInput, EveryFlagOfEverySubcommandWithEveryHostileValue) {
       {"plot", "run", "--no-animation", "--quiet"},
       {"paper", "--quick", "--quiet", "--scenes", scenes}};
   for (const auto& w : writers)
-    for (const std::string out : {"{work}/scene.toml/out", "{work}/scene.toml"}) {
+    for (const std::string out : {"{work}/scene.toml/out", "{work}/scene.toml", "", "/proc/flexkane-out"}) {
       std::map<std::string, std::string> files = run_files();
       files["scene.toml"] = scene;
       expect_refused(w[0] + " --out " + out, run_case(with(w, {"--out", out}), files), {"--out"});
     }
+}
+
+// The flags a subcommand cannot do without, and what `stability merge` reads: exit 2 through
+// the one mapping (runtime/cli/exit_status.hpp), the subcommand's prefix and the flag or the
+// file named, nothing written.
+TEST(BadInput, RequiredFlagsAndMergeParts) {
+  const std::string scene = render(modal_scene());
+  struct Case {
+    std::string what;
+    std::vector<std::string> args;
+    std::map<std::string, std::string> files;
+    std::vector<std::string> names;
+  };
+  const std::string part_json = "{\"spec\": {}}";
+  const std::vector<Case> cases = {
+      {"generate without --out", {"generate", "--quiet"}, {}, {"flexkane generate: --out: required"}},
+      {"generate --out ''", {"generate", "--quiet", "--out", ""}, {}, {"flexkane generate: --out: required"}},
+      {"stability without --load", {"stability", "--quiet", "--out", "{work}/out"}, {}, {"flexkane stability: --load: required"}},
+      {"stability --load ''", {"stability", "--load", "", "--out", "{work}/out"}, {}, {"flexkane stability: --load: ''"}},
+      {"merge of a missing part", {"stability", "merge", "{work}/nowhere", "--out", "{work}/out"}, {},
+       {"flexkane stability merge: ", "nowhere/stability.json: cannot read it"}},
+      {"merge of a part that is not JSON", {"stability", "merge", "{work}/part", "--out", "{work}/out"},
+       {{"part/stability.json", "{"}}, {"flexkane stability merge: ", "part/stability.json: not valid JSON"}},
+      {"merge of a part without a spec", {"stability", "merge", "{work}/part", "--out", "{work}/out"},
+       {{"part/stability.json", part_json}}, {"flexkane stability merge: ", "part/stability.json: "}},
+      {"merge --out ''", {"stability", "merge", "{work}/part", "--out", ""}, {{"part/stability.json", "{"}},
+       {"flexkane stability merge: --out"}},
+      {"merge --out a file", {"stability", "merge", "{work}/part", "--out", "{work}/part/stability.json"},
+       {{"part/stability.json", "{"}}, {"--out", "exists and is not a directory"}},
+      {"bench accuracy of a missing scene", {"bench", "accuracy", "--scene", "missing.toml", "--quick", "--out", "{work}/out"}, {},
+       {"flexkane bench accuracy: ", "missing.toml"}},
+      {"bench runs --scenes ''", {"bench", "runs", "--scenes", "", "--out", "{work}/out"}, {},
+       {"flexkane bench runs: ", "missing (give --scenes DIR)"}},
+      {"paper --scenes a file", {"paper", "--quick", "--scenes", "{work}/scene.toml", "--out", "{work}/out"},
+       {{"scene.toml", scene}}, {"flexkane paper: ", "missing (give --scenes DIR)"}},
+  };
+  for (const Case& c : cases) expect_refused(c.what, run_case(c.args, c.files), c.names);
 }
 
 // --out where nothing can be written: found before the run, exit 2, nothing written.

@@ -300,6 +300,34 @@ TEST(Plot, SimulatePlotWithoutGnuplotWritesTheDataWithOneNotice) {
   EXPECT_EQ(notices, 1u);
 }
 
+// A gnuplot that fails (here a stand-in that exits 1) is the environment's failure, not the
+// input's nor a computation's: `plot` exits 2 through the one mapping (docs/architecture.md
+// "Failures and errors"), naming the chart, with no half-drawn picture. `simulate --plot` has
+// written its run by then: exit 1, the run kept.
+TEST(Plot, AFailingGnuplotIsAnEnvironmentError) {
+  const std::string scene = std::string(FLEXKANE_SOURCE_DIR) + "/scenes/problem1_case2.toml";
+  const fs::path run_dir = scratch("failing_gnuplot_run"), out = scratch("failing_gnuplot_plots");
+  const fs::path fake = scratch("failing_gnuplot_bin");
+  ASSERT_EQ(run({"simulate", scene, "--t-end", "0.2", "--quiet", "--out", run_dir.string()}), 0);
+  fs::create_directories(fake);
+  std::ofstream(fake / "gnuplot") << "#!/bin/sh\nexit 1\n";
+  fs::permissions(fake / "gnuplot", fs::perms::owner_all);
+  std::string err;
+  EXPECT_EQ(run({"plot", run_dir.string(), "--out", out.string(), "--no-animation", "--quiet"}, &err, {"PATH=" + fake.string()}), 2)
+      << err;
+  EXPECT_NE(err.find("flexkane plot: gnuplot failed to draw"), std::string::npos) << err;
+  EXPECT_EQ(err.find("internal error"), std::string::npos) << err;
+  EXPECT_TRUE(flexkane::test::temporary_files(out).empty());
+  for (const char* c : kCharts) EXPECT_FALSE(fs::exists(out / (std::string(c) + ".png"))) << c;
+
+  const fs::path sim = scratch("failing_gnuplot_simulate");
+  EXPECT_EQ(run({"simulate", scene, "--t-end", "0.1", "--plot", "--quiet", "--out", sim.string()}, &err, {"PATH=" + fake.string()}), 1)
+      << err;
+  EXPECT_NE(err.find("flexkane: plotting " + sim.string() + ": gnuplot failed to draw"), std::string::npos) << err;
+  EXPECT_TRUE(fs::exists(sim / "history.csv"));
+  EXPECT_TRUE(fs::exists(sim / "summary.json"));
+}
+
 // Bad input: exit 2, a message naming what is wrong, nothing written.
 TEST(Plot, BadArgumentsExitTwoAndWriteNothing) {
   const std::string scene = std::string(FLEXKANE_SOURCE_DIR) + "/scenes/problem1_case2.toml";

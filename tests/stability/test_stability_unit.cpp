@@ -26,7 +26,7 @@ fs::path scratch(const std::string& name) {
 std::string message_of(const StabilitySpec& s) {
   try {
     validate(s);
-  } catch (const std::invalid_argument& e) {
+  } catch (const flexkane::InputError& e) {
     return e.what();
   }
   return "";
@@ -138,7 +138,7 @@ TEST(StabilitySpec, ValidationNamesTheOption) {
   EXPECT_EQ(with([](StabilitySpec& t) { t.tolerance = 0; }).rfind("--tol:", 0), 0u);
   EXPECT_EQ(with([](StabilitySpec& t) { t.load_max = -1; }).rfind("--load-max:", 0), 0u);
   EXPECT_NE(with([](StabilitySpec& t) { t.integrator.rtol = -1; }).find("integrator.rtol"), std::string::npos);
-  EXPECT_THROW(parse_load_kind("twist"), std::invalid_argument);
+  EXPECT_THROW(parse_load_kind("twist"), flexkane::InputError);
 }
 
 TEST(StabilitySpec, JsonRoundTrip) {
@@ -175,7 +175,7 @@ TEST(StabilityFiles, MergeChecksTheParts) {
   auto message = [](std::vector<StabilityResult> parts) {
     try {
       merge(std::move(parts));
-    } catch (const std::invalid_argument& e) {
+    } catch (const flexkane::InputError& e) {
       return std::string(e.what());
     }
     return std::string();
@@ -193,8 +193,8 @@ TEST(StabilityFiles, ReadingSomethingElseSaysWhat) {
   fs::create_directories(dir);
   try {
     read_stability(dir.string());
-    FAIL() << "expected std::invalid_argument";
-  } catch (const std::invalid_argument& e) {
+    FAIL() << "expected an InputError";
+  } catch (const flexkane::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("stability.json"), std::string::npos) << e.what();
   }
 }

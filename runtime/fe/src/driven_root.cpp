@@ -2,7 +2,6 @@
 
 #include <Eigen/SparseLU>
 #include <cmath>
-#include <stdexcept>
 #include <vector>
 
 namespace flexkane::fe {
@@ -25,8 +24,8 @@ Eigen::VectorXd DrivenRoot::initial_velocities(const Eigen::VectorXd& q0) const 
   return model_.rigid_velocity(q0, m.v1 * c - m.v2 * s, m.v1 * s + m.v2 * c, m.omega);
 }
 
-Eigen::VectorXd DrivenRoot::initial_acceleration(const Eigen::SparseMatrix<double>& M,
-                                                 const Eigen::VectorXd& rhs) {
+std::optional<Eigen::VectorXd> DrivenRoot::initial_acceleration(const Eigen::SparseMatrix<double>& M,
+                                                                const Eigen::VectorXd& rhs) {
   const RigidMotion m = motion_.at(0.0);
   const double c = std::cos(m.theta), s = std::sin(m.theta);
   std::vector<Eigen::Triplet<double>> trip;
@@ -51,7 +50,7 @@ Eigen::VectorXd DrivenRoot::initial_acceleration(const Eigen::SparseMatrix<doubl
   b[2] = c * rhs[2] + s * rhs[3];
   b[3] = m.omega_dot;  // r'(0) = p a1 with p = 1, pdot = 0: a2 . r'' = 2 pdot Omega + p Omega_dot
   Eigen::SparseLU<Eigen::SparseMatrix<double>> lu(A);
-  if (lu.info() != Eigen::Success) throw std::runtime_error("the driven root's initial acceleration is singular");
+  if (lu.info() != Eigen::Success) return std::nullopt;
   const Eigen::VectorXd acc = lu.solve(b);
   reaction_ = (M * acc - rhs).head<4>();
   r0_ = r1_ = reaction_;

@@ -10,6 +10,7 @@
 
 #include <Eigen/Dense>
 #include <Eigen/Sparse>
+#include <optional>
 
 #include "flexkane/fe.hpp"
 #include "flexkane/motion.hpp"
@@ -25,8 +26,9 @@ class DrivenRoot {
   Eigen::VectorXd initial_velocities(const Eigen::VectorXd& q0) const;
   // The constrained initial acceleration: M acc = rhs on the free equations, the root's
   // acceleration prescribed (O's, and a2 . r''(0) = Omega_dot for r'(0) = a1 at rest in A);
-  // rhs = f_ext - f_int. Keeps the reaction M acc - rhs at node 0.
-  Eigen::VectorXd initial_acceleration(const Eigen::SparseMatrix<double>& M, const Eigen::VectorXd& rhs);
+  // rhs = f_ext - f_int. Keeps the reaction M acc - rhs at node 0. Empty when the constrained
+  // matrix is singular: a numerical failure at t0, which the run reports (exit 1), no exception.
+  std::optional<Eigen::VectorXd> initial_acceleration(const Eigen::SparseMatrix<double>& M, const Eigen::VectorXd& rhs);
 
   // Replaces node 0's rows of the residual r (of the unconstrained equations at q) with the
   // constraints at time t_position and the equilibrium along a1(t_direction); the replaced

@@ -180,7 +180,7 @@ void add_block(Eigen::SparseMatrix<double>& K, int first, const Mat8& B) {
     const int* p = std::lower_bound(inner + outer[c], inner + outer[c + 1], first);
     const int k = static_cast<int>(p - inner);
     if (k + 7 >= outer[c + 1] || inner[k] != first || inner[k + 7] != first + 7)
-      throw std::logic_error("fe: the tangent matrix lacks the element pattern");
+      throw PreconditionError("fe: the tangent matrix lacks the element pattern");  // our bug, no input's
     for (int a = 0; a < 8; ++a) values[k + a] += B(a, b);
   }
 }

@@ -63,7 +63,7 @@ void validate(const Scene& s) {
   for (const Load& l : s.loads) {
     try {
       (void)load_value(s, l, 0.0);  // resolves `scaled` sources: an unknown source or a loop throws
-    } catch (const std::exception& e) {
+    } catch (const ModelError& e) {
       throw ModelError("loads." + l.name + ".history: " + e.what());
     }
   }
@@ -206,7 +206,16 @@ class TimeStepper {
       why = "the mass matrix is not positive definite";
       return false;
     }
-    s.acc = root_ ? root_->initial_acceleration(model_.mass(), f_ext - f_int) : VectorXd(chol.solve(f_ext - f_int));
+    if (root_) {
+      const std::optional<VectorXd> acc = root_->initial_acceleration(model_.mass(), f_ext - f_int);
+      if (!acc) {
+        why = "the driven root's initial acceleration is singular";
+        return false;
+      }
+      s.acc = *acc;
+    } else {
+      s.acc = chol.solve(f_ext - f_int);
+    }
     s.a = s.acc;
     return s.acc.allFinite() || (why = "the initial acceleration is not finite", false);
   }

@@ -31,7 +31,7 @@ struct Chart {
   int width = 900, height = 560;
 };
 
-// Writes BASE.gp, BASE.png and BASE.svg; throws std::runtime_error if gnuplot is missing or
+// Writes BASE.gp, BASE.png and BASE.svg; throws EnvironmentError if gnuplot is missing or
 // fails (the message points to BASE.log). Returns gnuplot's warnings (its lines that say
 // "warning", joined by "; "), empty when it drew without any.
 std::string render_chart(const Chart& chart, const std::string& base);
@@ -40,7 +40,7 @@ void write_chart_script(const Chart& chart, const std::string& base);
 
 // The general form: make_script(outputs) is a gnuplot script drawing the files `outputs`. It
 // is run with temporary output names, which are renamed to `outputs` once all exist, and kept
-// as BASE.gp naming the final files. Throws std::runtime_error when gnuplot fails (the message
+// as BASE.gp naming the final files. Throws EnvironmentError when gnuplot fails (the message
 // points to BASE.log, which is removed on success). Returns gnuplot's warnings, as render_chart.
 using GnuplotScript = std::function<std::string(const std::vector<std::string>& outputs)>;
 std::string render_gnuplot(const std::string& base, const std::vector<std::string>& outputs, const GnuplotScript& make_script);

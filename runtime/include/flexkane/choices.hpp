@@ -12,6 +12,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "flexkane/errors.hpp"
+
 namespace flexkane {
 
 // How the beam is modelled: the modal variants (generated kernels) or the FE reference.
@@ -87,11 +89,12 @@ std::string choice_list() {
   return out;
 }
 
-// The value of a name known to be one (code, tests, a plan's table); std::invalid_argument else.
+// The value of a name known to be one (code, tests, a plan's table): PreconditionError else, a
+// bug of the caller. A name from input is read with parse_choice and refused naming its origin.
 template <class E>
 E choice_named(std::string_view name) {
   if (const auto v = parse_choice<E>(name)) return *v;
-  throw std::invalid_argument("'" + std::string(name) + "'; expected " + choice_list<E>());
+  throw PreconditionError("'" + std::string(name) + "'; expected " + choice_list<E>());
 }
 
 inline bool is_modal(Method m) { return m != Method::fe; }

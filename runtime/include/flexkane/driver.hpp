@@ -61,7 +61,7 @@ Interpolation interpolation_for(const std::string& stepper);
 
 class Driver {
  public:
-  // Starts at (t0, y0); throws std::runtime_error when GSL cannot allocate.
+  // Starts at (t0, y0); throws EnvironmentError when GSL cannot allocate.
   // A detached driver evaluates with rhs_for_output: it leaves the integration state of a system
   // another driver integrates as it was (for checks).
   Driver(OdeSystem& system, const gsl_odeiv2_step_type* type, const StepLimits& limits,

@@ -1,12 +1,14 @@
 // Typed errors of the runtime, and what each means to a caller. The command line maps them to
-// exit statuses in one place (runtime/cli/main.cpp, exit_status_of_current_exception); the
-// Python module raises ValueError for the first three.
+// exit statuses in one place (runtime/cli/exit_status.hpp, called by main.cpp); the Python
+// module raises ValueError for the first three.
 //
-//   InputError        bad input, found by the scene reader or a flag check before any work  -> 2
-//   ModelError        bad input found only when the model is built from it (deep down)      -> 2
-//   KernelError       a kernel set that does not fit the scene or the ABI, or cannot be made -> 2
-//   PreconditionError a runtime function called against its contract: a bug of the caller   -> 1
-//   Interrupted       a stop request (interrupt.hpp)                               -> 128 + signal
+//   InputError        bad input, found by the scene reader or a flag check before any work   -> 2
+//   ModelError        bad input found only when the model is built from it (deep down)       -> 2
+//   KernelError       a kernel set that does not fit the scene or the ABI, or cannot be made  -> 2
+//   EnvironmentError  the machine cannot do it: write a file, run gnuplot, allocate            -> 2
+//   PreconditionError a runtime function called against its contract: flexkane's bug         -> 1
+//   Interrupted       a stop request (interrupt.hpp)                                -> 128 + signal
+// Any other exception reaching the command line is a bug as well ("internal error", exit 1).
 //
 // A run that starts and then fails is no exception: it returns a RunResult with a FailureKind
 // (ode_system.hpp), exit 1. No exception crosses a C callback (driver.cpp).
@@ -22,7 +24,8 @@ namespace flexkane {
 // keyword that gave it), and what was expected.
 struct InputError : std::runtime_error {
   // origin: "scenes/p.toml" or "--rtol"; line 0 when there is none; key "" when the origin is
-  // the key itself (a flag) or the whole file.
+  // the key itself (a flag) or the whole file; origin "" when the message names what it is
+  // about itself (the parts of a sharded sweep that do not fit together).
   InputError(const std::string& origin, int line, const std::string& key, const std::string& what);
   std::string origin, key;
   int line;
@@ -44,6 +47,15 @@ struct ModelError : std::invalid_argument {
 // kinds), that cannot be made here (no generator, a compiler failure, an unwritable cache), or
 // a kernel's non-FK_OK status outside a run's integration (set-up): exit 2.
 struct KernelError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// The environment cannot do what a command needs: an output directory or file that cannot be
+// made or written (the message names the path), gnuplot missing or failing, memory GSL cannot
+// allocate, a part this build was made without. Not the input's fault and not a computation's
+// failure: exit 2, like bad input. Checked before any work where it can be (an output directory
+// is probed first, flags.hpp); found later (a full disk), the files written whole before it stay.
+struct EnvironmentError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 

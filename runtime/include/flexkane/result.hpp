@@ -19,7 +19,7 @@ struct History {
   std::vector<std::string> columns = contract_columns();
   std::vector<std::vector<double>> rows;  // one per sample, columns.size() values each
   void add(std::vector<double> row) { rows.push_back(std::move(row)); }
-  // Index of a column by name; throws std::out_of_range when absent.
+  // Index of a column by name; throws PreconditionError when absent (the caller's bug).
   std::size_t column(const std::string& name) const;
 };
 
@@ -96,15 +96,19 @@ struct RunDifference {
 RunDifference compare_runs(const RunResult& a, const RunResult& b);
 
 // Writes DIR/history.csv and DIR/summary.json, each whole or not at all (write, then rename).
-// Throws std::runtime_error naming the path on an I/O failure.
+// Throws EnvironmentError naming the path on an I/O failure.
 void write_run(const std::string& dir, const RunResult& result);
+
+// Creates dir and its parents unless they exist; EnvironmentError naming it when it cannot.
+void create_output_dir(const std::string& dir);
 
 // CPU time consumed by the calling thread, s (CLOCK_THREAD_CPUTIME_ID). Every run's cpu_s, modal or
 // FE, comes from this one clock, so that runs timed on several threads at once, or beside other
 // work in the same process, are timed alike (std::clock() counts the whole process).
 double thread_cpu_seconds();
 
-// Writes text to path atomically (temporary file in the same directory, then rename).
+// Writes text to path atomically (temporary file in the same directory, then rename);
+// EnvironmentError naming the path when it cannot.
 void write_file_atomic(const std::string& path, const std::string& text);
 
 }  // namespace flexkane

@@ -150,7 +150,7 @@ std::string direction_name(Direction d);
 std::optional<Direction> parse_direction(const std::string& name);
 
 // A history with its chain of `scaled` references followed to the source: its value is
-// factor * history_value(*history, t). Throws std::invalid_argument for an unknown source or a
+// factor * history_value(*history, t). Throws ModelError for an unknown source or a
 // loop.
 struct ResolvedHistory {
   const TimeHistory* history;

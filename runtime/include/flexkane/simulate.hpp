@@ -53,7 +53,7 @@ KernelRequest kernel_request(const Scene& scene, bool minimal_loads = true);
 
 // Integrates scene with scene.method in {present, present-sym, classical}. Never throws for a
 // numerical failure: the result says what failed, when, and keeps the history up to there.
-// Throws std::invalid_argument / KernelError for a scene or model that cannot be set up.
+// Throws ModelError / KernelError for a scene or model that cannot be set up.
 RunResult simulate_modal(const Scene& scene, const SimulateOptions& options = {});
 
 

@@ -43,7 +43,7 @@ SectionRegistration::SectionRegistration(int order, const char* name, SectionWri
 const std::vector<Section>& registered_sections() { return section_table(); }
 
 void write_paper(const PaperOptions& options) {
-  std::filesystem::create_directories(options.out_dir);
+  create_output_dir(options.out_dir);
   PaperContext ctx(options);
   for (const Section& s : registered_sections()) s.write(ctx);
   write_file_atomic(ctx.path("report.md"), ctx.document().markdown());

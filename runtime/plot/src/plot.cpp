@@ -8,7 +8,7 @@ namespace flexkane::plot {
 PlotOutcome plot_runs(const std::vector<RunData>& runs, const PlotOptions& options) {
   PlotOutcome outcome;
   if (runs.empty()) return outcome;
-  std::filesystem::create_directories(options.out_dir);
+  create_output_dir(options.out_dir);
   const bool draw = gnuplot_available();
   if (!draw)
     outcome.notices.push_back("gnuplot is not on PATH: wrote the data (CSV) and the gnuplot scripts (.gp) into " + options.out_dir +

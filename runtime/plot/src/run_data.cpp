@@ -14,7 +14,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-[[noreturn]] void bad(const std::string& where, const std::string& what) { throw PlotInputError(where + ": " + what); }
+[[noreturn]] void bad(const std::string& where, const std::string& what) { throw PlotInputError(where, what); }
 
 std::vector<std::string> split(const std::string& line) {
   std::vector<std::string> cells;

@@ -14,9 +14,9 @@
 namespace flexkane::plot {
 
 ShapeHistory run_shape(const Scene& scene, const RunResult& run, int points, const KernelOptions& kernels) {
-  if (points < 2) throw std::invalid_argument("a shape needs at least two points along the beam");
+  if (points < 2) throw PreconditionError("a shape needs at least two points along the beam");
   if (run.states.size() != run.history.rows.size())
-    throw std::invalid_argument("the run kept no states (simulate with keep_states) to draw its shape from");
+    throw PreconditionError("the run kept no states (simulate with keep_states) to draw its shape from");
   ShapeHistory shape;
   const double L = scene.beam.L;
   for (int k = 0; k < points; ++k) shape.stations.push_back(L * k / (points - 1));
@@ -36,7 +36,7 @@ ShapeHistory run_shape(const Scene& scene, const RunResult& run, int points, con
       shape.points.push_back(std::move(pts));
     }
 #else
-    throw std::invalid_argument("this build has no FE reference");
+    throw EnvironmentError("this build has no FE reference");
 #endif
   } else {
     // The model's own kinematics (u1 = s - 1/2 int (u2')^2 for the present variants).

@@ -67,7 +67,7 @@ double parse_double(const std::string& s, const std::string& where) {
   if (s.empty()) return kNaN;
   double v = 0;
   const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (r.ec != std::errc() || r.ptr != s.data() + s.size()) throw std::invalid_argument(where + ": '" + s + "' is not a number");
+  if (r.ec != std::errc() || r.ptr != s.data() + s.size()) throw InputError(where, 0, "", "'" + s + "' is not a number");
   return v;
 }
 
@@ -75,13 +75,13 @@ long parse_long(const std::string& s, const std::string& where) {
   long v = 0;
   const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
   if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size())
-    throw std::invalid_argument(where + ": '" + s + "' is not an integer");
+    throw InputError(where, 0, "", "'" + s + "' is not an integer");
   return v;
 }
 
 std::string read_text(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);
-  if (!f) throw std::invalid_argument(p.string() + ": cannot read it (is this a stability output directory?)");
+  if (!f) throw InputError(p.string(), 0, "", "cannot read it (is this a stability output directory?)");
   std::ostringstream o;
   o << f.rdbuf();
   return o.str();
@@ -295,9 +295,7 @@ std::string boundary_csv(const StabilityResult& r) {
 }
 
 void write_stability(const std::string& dir, const StabilityResult& r, bool charts) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw std::runtime_error("cannot create output directory " + dir + ": " + ec.message());
+  create_output_dir(dir);
   const fs::path d(dir);
   write_file_atomic((d / "cells.csv").string(), cells_csv(r));
   write_file_atomic((d / "boundary.csv").string(), boundary_csv(r));
@@ -321,7 +319,7 @@ StabilityResult read_stability(const std::string& dir) {
   try {
     j = nlohmann::json::parse(read_text(jp));
   } catch (const nlohmann::json::exception& e) {
-    throw std::invalid_argument(jp.string() + ": not valid JSON (" + e.what() + ")");
+    throw InputError(jp.string(), 0, "", std::string("not valid JSON (") + e.what() + ")");
   }
   StabilityResult r;
   try {
@@ -346,21 +344,21 @@ StabilityResult read_stability(const std::string& dir) {
     r.cell_cpu_s = t.value("cell_cpu_s", 0.0);
     r.threads = t.at("threads").get<int>();
   } catch (const nlohmann::json::exception& e) {
-    throw std::invalid_argument(jp.string() + ": " + e.what());
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(jp.string() + ": " + e.what());
+    throw InputError(jp.string(), 0, "", e.what());
+  } catch (const InputError& e) {  // the spec's checks (spec_from_json)
+    throw InputError(jp.string(), 0, "", e.what());
   }
   std::istringstream in(read_text(cp));
   std::string line;
   std::getline(in, line);
-  if (line != kCellColumns) throw std::invalid_argument(cp.string() + ": unexpected header (expected '" + std::string(kCellColumns) + "')");
+  if (line != kCellColumns) throw InputError(cp.string(), 0, "", "unexpected header (expected '" + std::string(kCellColumns) + "')");
   int n = 1;
   while (std::getline(in, line)) {
     ++n;
     if (line.empty()) continue;
     const auto f = split(line);
     const std::string where = cp.string() + ":" + std::to_string(n);
-    if (f.size() != 18) throw std::invalid_argument(where + ": expected 18 fields, found " + std::to_string(f.size()));
+    if (f.size() != 18) throw InputError(where, 0, "", "expected 18 fields, found " + std::to_string(f.size()));
     Cell c;
     c.eta = parse_double(f[0], where);
     c.load = parse_double(f[1], where);

@@ -20,8 +20,14 @@ std::string num(double v) {
   return o.str();
 }
 
-[[noreturn]] void bad(const std::string& field, const std::string& what) {
-  throw std::invalid_argument(field + ": " + what);
+// The field is the option that sets it (--at), or the spec's own key when none does.
+[[noreturn]] void bad(const std::string& field, const std::string& what) { throw InputError(field, 0, "", what); }
+
+// A name read back from a spec (stability.json), checked as the options' are.
+template <class E>
+E named(const std::string& field, const std::string& name) {
+  if (const auto v = parse_choice<E>(name)) return *v;
+  bad(field, "'" + name + "'; expected " + choice_list<E>());
 }
 
 Direction direction_from_json(const std::string& s) {
@@ -219,7 +225,7 @@ StabilitySpec spec_from_json(const nlohmann::json& j) {
   try {
     StabilitySpec s;
     s.load = parse_load_kind(j.at("load").get<std::string>());
-    s.method = choice_named<Method>(j.at("method").get<std::string>());
+    s.method = named<Method>("method", j.at("method").get<std::string>());
     s.stretch = j.at("stretch").get<int>();
     s.bending = j.at("bending").get<int>();
     const auto& b = j.at("beam");
@@ -241,13 +247,13 @@ StabilitySpec spec_from_json(const nlohmann::json& j) {
     s.settle = json_number(j, "settle");
     s.samples_per_tstar = json_number(j, "samples_per_tstar");
     const auto& i = j.at("integrator");
-    s.integrator.stepper = choice_named<Stepper>(i.at("stepper").get<std::string>());
+    s.integrator.stepper = named<Stepper>("integrator.stepper", i.at("stepper").get<std::string>());
     s.integrator.rtol = json_number(i, "rtol");
     s.integrator.atol = json_number(i, "atol");
     s.integrator.first_step = json_number(i, "first_step");
     s.integrator.step_floor = json_number(i, "step_floor");
     s.integrator.step_budget = i.at("step_budget").get<long>();
-    s.integrator.mass_solve = choice_named<MassSolve>(i.at("mass_solve").get<std::string>());
+    s.integrator.mass_solve = named<MassSolve>("integrator.mass_solve", i.at("mass_solve").get<std::string>());
     s.integrator.rcond_floor = json_number(i, "rcond_floor");
     const auto& f = j.at("fe");
     s.fe.scheme = f.value("scheme", std::string("generalized-alpha"));
@@ -261,7 +267,7 @@ StabilitySpec spec_from_json(const nlohmann::json& j) {
     s.fe.poisson = json_number(f, "poisson");
     return s;
   } catch (const nlohmann::json::exception& e) {
-    throw std::invalid_argument(std::string("spec: ") + e.what());
+    throw InputError("spec", 0, "", e.what());
   }
 }
 

@@ -107,7 +107,7 @@ Cell run_cell(const StabilitySpec& spec, double eta, double load_bar, const Kern
 #ifdef FLEXKANE_STABILITY_HAVE_FE
       r = fe::simulate(scene);
 #else
-      throw std::invalid_argument("this build has no FE reference");
+      throw EnvironmentError("this build has no FE reference");
 #endif
     } else {
       SimulateOptions o;
@@ -160,13 +160,13 @@ Cell run_cell(const StabilitySpec& spec, double eta, double load_bar, const Kern
 
 StabilityResult run_stability(const StabilitySpec& spec, const StabilityOptions& options) {
   validate(spec);
-  if (options.shards < 1) throw std::invalid_argument("--shard: expected K/N with N >= 1");
+  if (options.shards < 1) throw InputError("--shard", 0, "", "expected K/N with N >= 1");
   if (options.shard < 1 || options.shard > options.shards)
-    throw std::invalid_argument("--shard: expected K/N with 1 <= K <= N; got " + std::to_string(options.shard) + "/" +
-                                std::to_string(options.shards));
-  if (options.threads < 0) throw std::invalid_argument("--threads: expected N >= 1");
+    throw InputError("--shard", 0, "", "expected K/N with 1 <= K <= N; got " + std::to_string(options.shard) + "/" +
+                                           std::to_string(options.shards));
+  if (options.threads < 0) throw InputError("--threads", 0, "", "expected N >= 1");
 #ifndef FLEXKANE_STABILITY_HAVE_FE
-  if (spec.method == Method::fe) throw std::invalid_argument("--method fe: this build has no FE reference");
+  if (spec.method == Method::fe) throw EnvironmentError("--method fe: this build has no FE reference");
 #endif
   // Find (or generate and compile) the kernels once, here, before any thread needs them.
   if (spec.method != Method::fe) {
@@ -296,31 +296,30 @@ void add_mechanism(StabilityResult& result, const KernelOptions& kernels) {
 }
 
 StabilityResult merge(std::vector<StabilityResult> parts) {
-  if (parts.empty()) throw std::invalid_argument("expected at least one part");
+  if (parts.empty()) throw InputError("", 0, "", "expected at least one part");
   const nlohmann::json spec0 = to_json(parts[0].spec);
   const int shards = parts[0].shards;
   std::set<int> seen;
   for (const StabilityResult& p : parts) {
     if (to_json(p.spec) != spec0)
-      throw std::invalid_argument("the parts are of different sweeps (their specs differ: " + spec0.dump() +
-                                  " vs " + to_json(p.spec).dump() + ")");
+      throw InputError("", 0, "", "the parts are of different sweeps (their specs differ: " + spec0.dump() + " vs " + to_json(p.spec).dump() + ")");
     if (p.shards != shards)
-      throw std::invalid_argument("the parts were cut into different numbers of shards (" + std::to_string(shards) +
+      throw InputError("", 0, "", "the parts were cut into different numbers of shards (" + std::to_string(shards) +
                                   " and " + std::to_string(p.shards) + ")");
-    if (!seen.insert(p.shard).second) throw std::invalid_argument("shard " + std::to_string(p.shard) + " given twice");
+    if (!seen.insert(p.shard).second) throw InputError("", 0, "", "shard " + std::to_string(p.shard) + " given twice");
   }
   std::string missing;
   for (int k = 1; k <= shards; ++k)
     if (!seen.count(k)) missing += (missing.empty() ? "" : ", ") + std::to_string(k);
   if (!missing.empty())
-    throw std::invalid_argument("shards " + missing + " of " + std::to_string(shards) + " are missing");
+    throw InputError("", 0, "", "shards " + missing + " of " + std::to_string(shards) + " are missing");
 
   std::set<int> rows;
   for (const StabilityResult& p : parts)
     for (const BoundaryPoint& b : p.boundary)
-      if (!rows.insert(b.row).second) throw std::invalid_argument("eta row " + std::to_string(b.row) + " is in two parts");
+      if (!rows.insert(b.row).second) throw InputError("", 0, "", "eta row " + std::to_string(b.row) + " is in two parts");
   if (static_cast<int>(rows.size()) != parts[0].spec.grid_eta)
-    throw std::invalid_argument("the parts hold " + std::to_string(rows.size()) + " of the sweep's " +
+    throw InputError("", 0, "", "the parts hold " + std::to_string(rows.size()) + " of the sweep's " +
                                 std::to_string(parts[0].spec.grid_eta) + " eta rows");
 
   StabilityResult out;

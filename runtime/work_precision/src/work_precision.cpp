@@ -162,7 +162,7 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
   result.plan = plan;
   Scene base = scene;
   if (plan.t_end_limit > 0) base.output.t_end = std::min(base.output.t_end, plan.t_end_limit);
-  fs::create_directories(out);
+  create_output_dir(out);
 
   Scene ref_scene = base;
   ref_scene.method = Method::fe;

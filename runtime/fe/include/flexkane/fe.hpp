@@ -35,7 +35,7 @@ namespace flexkane::fe {
 // result.hpp): the contract columns, omega (rad/s, rate of the left-end cross section),
 // momentum_n1, momentum_n2 (N s, linear momentum in N), angular_momentum (kg m^2/s, about O* of N,
 // along n3), kinetic_energy, strain_energy, energy (J); then x_cm, y_cm (m, centre of mass in N).
-// Throws std::invalid_argument for bad settings; a numerical failure (Newton not converging) is
+// Throws ModelError for bad settings; a numerical failure (Newton not converging) is
 // reported in the RunResult (ok = false, failure = "newton") with the history up to the failure.
 RunResult simulate(const Scene& scene);
 
@@ -67,7 +67,7 @@ RunResult simulate(const Scene& scene, const Options& options);
 
 // Node positions 0 = X_0 < ... < X_elements = L along the undeformed axis: uniform, except that a
 // node is put at every point of `required` strictly inside (0, L) (load points), the elements
-// shared among the pieces in proportion to their length. Throws std::invalid_argument when
+// shared among the pieces in proportion to their length. Throws ModelError when
 // elements < 1 or when there are fewer elements than pieces.
 std::vector<double> make_mesh(double L, int elements, const std::vector<double>& required = {});
 

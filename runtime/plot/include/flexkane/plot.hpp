@@ -23,16 +23,17 @@
 #include <utility>
 #include <vector>
 
+#include "flexkane/errors.hpp"
 #include "flexkane/kernels.hpp"
 #include "flexkane/result.hpp"
 #include "flexkane/scene.hpp"
 
 namespace flexkane::plot {
 
-// Bad input: a missing or damaged run directory (the message names the file, the line and what
-// was expected).
-struct PlotInputError : std::runtime_error {
-  using std::runtime_error::runtime_error;
+// Bad input: a missing or damaged run directory (where: the file, with its line; and what was
+// expected). An InputError (exit 2).
+struct PlotInputError : InputError {
+  PlotInputError(const std::string& where, const std::string& what) : InputError(where, 0, "", what) {}
 };
 
 // The deformed beam at output samples (shape.csv).
@@ -72,7 +73,7 @@ struct PlotOutcome {
 
 // Draws the pictures of `runs` (the first is the reference of the differences) into
 // options.out_dir. Without gnuplot on PATH it writes the data and the scripts and says so in a
-// notice. Throws std::runtime_error on an I/O failure or when gnuplot fails.
+// notice. Throws EnvironmentError on an I/O failure or when gnuplot fails.
 PlotOutcome plot_runs(const std::vector<RunData>& runs, const PlotOptions& options);
 
 // The animation's frames: at most max_frames sample indices, evenly spread over [0, samples),
@@ -82,7 +83,7 @@ std::vector<std::size_t> frame_samples(std::size_t samples, int max_frames);
 // The deformed beam of a finished run at each of its output samples, at `points` stations
 // evenly spaced along the undeformed axis: modal runs from their states (run.states, kept with
 // SimulateOptions::keep_states) and the model's kinematics, FE runs from their nodal coordinates
-// (fe::Options::keep_states). Throws std::invalid_argument when the run kept no states.
+// (fe::Options::keep_states). Throws PreconditionError when the run kept no states (the caller's bug).
 ShapeHistory run_shape(const Scene& scene, const RunResult& run, int points, const KernelOptions& kernels);
 
 // Writes DIR/shape.csv and DIR/loads.csv (t and each load's magnitude at the history's times).

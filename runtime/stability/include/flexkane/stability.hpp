@@ -38,7 +38,7 @@ namespace flexkane::stability {
 
 enum class LoadKind { torque, axial, lateral };
 std::string to_string(LoadKind kind);
-LoadKind parse_load_kind(const std::string& name);  // "torque" | "axial" | "lateral"; throws std::invalid_argument
+LoadKind parse_load_kind(const std::string& name);  // "torque" | "axial" | "lateral"; throws InputError
 
 struct StabilitySpec {
   LoadKind load = LoadKind::torque;
@@ -69,10 +69,10 @@ struct StabilitySpec {
 StabilitySpec default_spec(LoadKind kind);
 // The paper's load axis maximum for a kind (0.8, 0.2; lateral: none printed -> nullopt).
 std::optional<double> paper_load_axis(LoadKind kind);
-// Throws std::invalid_argument with a message naming the field and what was expected.
+// Throws InputError naming the field (the option that sets it) and what was expected.
 void validate(const StabilitySpec& spec);
 nlohmann::json to_json(const StabilitySpec& spec);
-StabilitySpec spec_from_json(const nlohmann::json& j);  // throws std::invalid_argument
+StabilitySpec spec_from_json(const nlohmann::json& j);  // throws InputError
 
 // The scene one cell integrates (one load named "load"; end time t_f + settle t*).
 Scene cell_scene(const StabilitySpec& spec, double eta, double load_bar);
@@ -143,7 +143,7 @@ struct StabilityOptions {
 // Runs one cell (never throws: a cell that cannot run has failure "error").
 Cell run_cell(const StabilitySpec& spec, double eta, double load_bar, const KernelOptions& kernels = {});
 
-// Runs a sweep (or one shard of it). Throws std::invalid_argument for a bad spec or options,
+// Runs a sweep (or one shard of it). Throws InputError for a bad spec or options,
 // KernelError when the model's kernels cannot be had; numerical failures are results.
 StabilityResult run_stability(const StabilitySpec& spec, const StabilityOptions& options = {});
 
@@ -151,18 +151,18 @@ StabilityResult run_stability(const StabilitySpec& spec, const StabilityOptions&
 void add_mechanism(StabilityResult& result, const KernelOptions& kernels = {});
 
 // Joins the parts of one sweep (same spec, shards 1..N each once) into the whole result.
-// Throws std::invalid_argument saying what does not match.
+// Throws InputError saying what does not match.
 StabilityResult merge(std::vector<StabilityResult> parts);
 
 // Writes DIR/cells.csv, DIR/boundary.csv (header exactly "eta,critical_load"), DIR/stability.json
 // (spec, part, boundary details, timings) and, for whole results with charts = true,
 // DIR/stability.{png,svg,gp} (cells by outcome, boundary, the paper's axis range) and, with a
 // mechanism, DIR/mechanism_{pass,fail,half}.csv and DIR/mechanism.{png,svg,gp}. Every file is written
-// whole or not at all. Throws std::runtime_error on I/O or gnuplot failure.
+// whole or not at all. Throws EnvironmentError on I/O or gnuplot failure.
 void write_stability(const std::string& dir, const StabilityResult& result, bool charts = true);
 
 // Reads what write_stability wrote (a part or a whole; the mechanism is not read back).
-// Throws std::invalid_argument naming the file and what is wrong.
+// Throws InputError naming the file and what is wrong.
 StabilityResult read_stability(const std::string& dir);
 
 // The CSV text of cells.csv and boundary.csv (what write_stability writes).

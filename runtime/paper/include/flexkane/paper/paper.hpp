@@ -19,7 +19,7 @@ struct PaperOptions {
 };
 
 // Writes everything into options.out_dir. Throws SceneError for a bad scene and
-// std::runtime_error when gnuplot fails or a file cannot be written.
+// EnvironmentError when gnuplot fails or a file cannot be written.
 void write_paper(const PaperOptions& options);
 
 }  // namespace flexkane::paper
