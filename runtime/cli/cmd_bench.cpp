@@ -114,6 +114,15 @@ int run_bench_accuracy(const AccuracyArgs& a) {
   plan.reference_elements = static_cast<int>(count_flag("--ref-elements", a.ref_elements, 1, kMaxElements, "FE elements"));
   plan.reference_step = real_flag("--ref-step", a.ref_step, 0, base.output.t_end, "an FE time step in s, at most t_end");
   plan.max_bending = static_cast<int>(count_flag("--max-bending", a.max_bending, 1, 40, "bending modes"));
+  // The reference as a scene file's FE settings are checked (--ref-step 1e-300 would be 1e300
+  // steps, more than the step budget), named by the flag that set them.
+  try {
+    validate_scene(reference_scene(base, plan));
+  } catch (const SceneError& e) {
+    const std::string flag = e.key == "fe.time_step" ? "--ref-step" : e.key == "fe.elements" ? "--ref-elements" : "";
+    if (flag.empty()) throw;
+    bad_flag(flag, e.what_expected + " (the reference's " + e.key + ")");
+  }
   check_output_dir("--out", a.out);
   // Each run's line, and on a terminal the commands' progress line below them.
   ProgressLine line("flexkane bench accuracy", a.quiet ? ProgressLine::Mode::off : ProgressLine::Mode::terminal);

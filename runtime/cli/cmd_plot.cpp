@@ -73,8 +73,10 @@ int run_plot(const PlotArgs& a) {
   options.animate = !a.no_animation;
   if (a.out && a.out->empty()) bad_flag("--out", "expected an output directory, got an empty path");
   options.out_dir = a.out ? *a.out : (fs::path(a.run_dir) / "plots").string();
+  if (a.run_dir.empty()) bad_flag("RUN_DIR", "expected a run directory, got an empty path");
   runs.push_back(plot::read_run(a.run_dir));  // PlotInputError naming the file
   for (const auto& c : a.compare) {
+    if (c.empty()) bad_flag("--compare", "expected a run directory, got an empty path");
     try {
       runs.push_back(plot::read_run(c));
     } catch (const plot::PlotInputError& e) {

@@ -567,6 +567,11 @@ TEST(BadInput, RequiredFlagsAndMergeParts) {
        {"flexkane bench accuracy: ", "missing.toml"}},
       {"bench runs --scenes ''", {"bench", "runs", "--scenes", "", "--out", "{work}/out"}, {},
        {"flexkane bench runs: ", "missing (give --scenes DIR)"}},
+      {"bench accuracy --ref-step 1e-300 (1e298 reference steps)",
+       {"bench", "accuracy", "--scene", "scene.toml", "--quick", "--ref-step", "1e-300", "--out", "{work}/out"},
+       {{"scene.toml", scene}}, {"flexkane bench accuracy: --ref-step", "step_budget"}},
+      {"plot ''", {"plot", "", "--out", "{work}/out"}, {}, {"flexkane plot: RUN_DIR: expected a run directory"}},
+      {"plot --compare ''", {"plot", "run", "--compare", "", "--out", "{work}/out"}, run_files(), {"--compare"}},
       {"paper --scenes a file", {"paper", "--quick", "--scenes", "{work}/scene.toml", "--out", "{work}/out"},
        {{"scene.toml", scene}}, {"flexkane paper: ", "missing (give --scenes DIR)"}},
   };

@@ -152,6 +152,15 @@ std::size_t planned_runs(const WorkPrecisionPlan& plan) {
   return n;
 }
 
+Scene reference_scene(const Scene& scene, const WorkPrecisionPlan& plan) {
+  Scene s = scene;
+  if (plan.t_end_limit > 0) s.output.t_end = std::min(s.output.t_end, plan.t_end_limit);
+  s.method = Method::fe;
+  s.fe.elements = plan.reference_elements;
+  s.fe.time_step = plan.reference_step;
+  return s;
+}
+
 WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& name, const WorkPrecisionPlan& plan,
                                        const std::string& out, const KernelOptions& kernels,
                                        const std::function<void(const std::string&)>& log_line) {
@@ -164,10 +173,7 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
   if (plan.t_end_limit > 0) base.output.t_end = std::min(base.output.t_end, plan.t_end_limit);
   create_output_dir(out);
 
-  Scene ref_scene = base;
-  ref_scene.method = Method::fe;
-  ref_scene.fe.elements = plan.reference_elements;
-  ref_scene.fe.time_step = plan.reference_step;
+  const Scene ref_scene = reference_scene(scene, plan);
   log("reference: FE, " + std::to_string(plan.reference_elements) + " elements, step " + num(plan.reference_step) + " s ...");
   const RunResult ref = fe::simulate(ref_scene);
   if (!ref.ok) {

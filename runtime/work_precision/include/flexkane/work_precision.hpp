@@ -71,6 +71,10 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
                                        const std::string& out_dir, const KernelOptions& kernels,
                                        const std::function<void(const std::string&)>& log = {});
 
+// The reference run's scene: `scene` cut to the plan's t_end limit, the FE with the plan's
+// reference elements and step. The command line checks it (validate_scene) before any work.
+Scene reference_scene(const Scene& scene, const WorkPrecisionPlan& plan);
+
 // How many runs the plan makes besides the reference (for progress).
 std::size_t planned_runs(const WorkPrecisionPlan& plan);
 
