@@ -511,20 +511,42 @@ std::string CodeGen::emit(const std::vector<KernelOutput>& given, const LoopPoli
 
 std::string CodeGen::emit_constants() {
   constants_phase_ = true;
-  // The evaluated constants in one scope (they share temporaries), then each multiple as its
-  // factor times its base, and the zeros that pad the loops' matrices.
+  // The evaluated constants in one scope (they share temporaries), the zeros that pad the loops'
+  // matrices, then each multiple as its factor times its base.
   std::vector<KernelOutput> evaluated;
   for (std::size_t k = 0; k < constants_.size(); ++k)
     if (constants_[k].base < 0 && !constants_[k].value.empty())
       evaluated.push_back({"c", static_cast<int>(k), constants_[k].value});
   std::string body = emit(evaluated);
+  std::vector<int> multiples;
   for (std::size_t k = 0; k < constants_.size(); ++k) {
     const Constant& con = constants_[k];
-    const std::string target = printer_.constant(static_cast<int>(k));
-    if (con.base < 0) {
-      if (con.value.empty()) body += printer_.assignment(target, printer_.number(0));
-      continue;
+    if (con.base >= 0) multiples.push_back(static_cast<int>(k));
+    else if (con.value.empty()) body += printer_.assignment(printer_.constant(static_cast<int>(k)), printer_.number(0));
+  }
+  // Many multiples (the loops' matrices repeat constants of the straight-line code) go through a
+  // table: thousands of c[k] = f * c[base] statements, loads after stores to the same array, took
+  // GCC's alias analysis most of a 10x20 set's compile time.
+  constexpr std::size_t kTableMultiples = 64;
+  if (multiples.size() >= kTableMultiples) {
+    std::string pairs, factors;
+    for (std::size_t i = 0; i < multiples.size(); ++i) {
+      const Constant& con = constants_[multiples[i]];
+      pairs += (i == 0 ? "" : i % 8 == 0 ? ",\n      " : ", ") +
+               ("{" + std::to_string(multiples[i]) + ", " + std::to_string(con.base) + "}");
+      factors += (i == 0 ? "" : i % 8 == 0 ? ",\n      " : ", ") + printer_.number(con.factor);
+      if (con.factor != 1 && con.factor != -1) ++last_flops_;
     }
+    const std::string count = std::to_string(multiples.size());
+    body += "  // c[k] = f * c[base]: the constants that are a rational multiple of an evaluated one\n";
+    body += "  static const int fk_multiple_of[" + count + "][2] = {" + pairs + "};\n";
+    body += "  static const double fk_multiple_factor[" + count + "] = {" + factors + "};\n";
+    body += "  for (int i = 0; i < " + count +
+            "; ++i) c[fk_multiple_of[i][0]] = fk_multiple_factor[i] * c[fk_multiple_of[i][1]];\n";
+    return body;
+  }
+  for (int k : multiples) {
+    const Constant& con = constants_[k];
     std::string value = printer_.constant(con.base);
     if (con.factor == -1) {
       value = "-" + value;
@@ -532,7 +554,7 @@ std::string CodeGen::emit_constants() {
       value = printer_.number(con.factor) + " * " + value;
       ++last_flops_;
     }
-    body += printer_.assignment(target, value);
+    body += printer_.assignment(printer_.constant(k), value);
   }
   return body;
 }
