@@ -38,6 +38,7 @@ int run_bench_runs(const BenchArgs& a) {
   const std::optional<Method> method = parse_choice<Method>(a.method);
   if (!method || !is_modal(*method))
     bad_flag("--method", "'" + a.method + "'; expected a modal method: present, present-sym, classical, consistent or nonlinear");
+  if (a.scenes.empty()) bad_flag("--scenes", "expected the directory with the paper's scenes, got an empty path");
   std::vector<std::string> files;
   for (const char* f : {"problem1_case1.toml", "problem1_case2.toml", "problem1_case3.toml", "problem2.toml"}) {
     const fs::path p = fs::path(a.scenes) / f;

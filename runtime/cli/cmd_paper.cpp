@@ -17,7 +17,7 @@ namespace fs = std::filesystem;
 
 Runner add_paper_command(CLI::App& app) {
   auto a = std::make_shared<paper::PaperOptions>();
-  a->scenes_dir.clear();
+  a->scenes_dir = "scenes";
   auto* cmd = app.add_subcommand("paper", "reproduce the paper's figures and write a report (Markdown + HTML)");
   cmd->add_option("--scenes", a->scenes_dir, "directory with the paper's scenes (default: ./scenes)");
   cmd->add_option("--out", a->out_dir, "output directory (default out/paper)");
@@ -25,7 +25,8 @@ Runner add_paper_command(CLI::App& app) {
   switch_flag(cmd, "--quiet", a->quiet, "no progress");
   return [a]() -> int {
     paper::PaperOptions options = *a;
-    if (options.scenes_dir.empty()) options.scenes_dir = "scenes";
+    // --scenes '' is not the default ./scenes: a variable that expanded to nothing, refused.
+    if (options.scenes_dir.empty()) bad_flag("--scenes", "expected the directory with the paper's scenes, got an empty path");
     for (const char* f : {"problem1_case1.toml", "problem1_case2.toml", "problem1_case3.toml", "problem2.toml",
                           "spinup_kane1987.toml", "spinup_fast.toml", "spin_hub_steady.toml"})
       if (!fs::exists(fs::path(options.scenes_dir) / f))

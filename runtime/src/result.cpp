@@ -215,6 +215,13 @@ void write_run(const std::string& dir, const RunResult& result) {
                                  fs::perms::others_read | fs::perms::others_exec);
     write_run_files(staging, result);
     sync_directory(staging);
+  } catch (const EnvironmentError& e) {
+    fs::remove_all(staging, ec);
+    // Named by the directory asked for, not by the private sibling that is gone again.
+    std::string what = e.what();
+    for (std::size_t at; (at = what.find(staging.string())) != std::string::npos;)
+      what.replace(at, staging.string().size(), target.string());
+    throw EnvironmentError(what);
   } catch (...) {
     fs::remove_all(staging, ec);
     throw;
