@@ -18,6 +18,15 @@ if(TARGET flexkane-gen)
   add_dependencies(bench_kernels flexkane-gen)
 endif()
 
+# The combined kernels against the single kernels they replace (issue 15, docs/kernel_bench.md).
+add_executable(bench_combined bench_combined.cpp)
+target_link_libraries(bench_combined PRIVATE flexkane_runtime benchmark::benchmark flexkane_warnings)
+target_compile_definitions(bench_combined PRIVATE FLEXKANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(TARGET flexkane-gen)
+  target_compile_definitions(bench_combined PRIVATE FLEXKANE_GEN_EXE="$<TARGET_FILE:flexkane-gen>")
+  add_dependencies(bench_combined flexkane-gen)
+endif()
+
 # The field models' right-hand side beside present's, 0x1 to 10x20 (docs/field_models.md).
 add_executable(bench_field_kernels bench_field_kernels.cpp)
 target_link_libraries(bench_field_kernels PRIVATE flexkane_runtime benchmark::benchmark flexkane_warnings)

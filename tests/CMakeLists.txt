@@ -52,8 +52,10 @@ if(FLEXKANE_WITH_GENERATOR)
   flexkane_test(test_field_kernels unit SOURCES unit/test_field_kernels.cpp LIBS flexkane_generator flexkane_runtime)
   # The loop form of the matrix-vector parts against the straight-line form (issue 12).
   flexkane_test(test_kernel_loops unit SOURCES unit/test_kernel_loops.cpp LIBS flexkane_generator flexkane_runtime)
-  # ---- golden
   string(REPLACE ";" "," _fk_models_csv "${FLEXKANE_SHIPPED_MODELS}")
+  flexkane_test(test_kernel_sharing unit SOURCES unit/test_kernel_sharing.cpp LIBS flexkane_generator)
+  target_compile_definitions(test_kernel_sharing PRIVATE "FLEXKANE_SHIPPED_MODELS=\"${_fk_models_csv}\"")
+  # ---- golden
   flexkane_test(test_golden golden SOURCES golden/test_golden.cpp LIBS flexkane_generator)
   target_compile_definitions(test_golden PRIVATE "FLEXKANE_SHIPPED_MODELS=\"${_fk_models_csv}\"")
 endif()

@@ -5,7 +5,7 @@
 //   flexkane generate --variant classical --stretch 2 --bending 3 --loads T --out DIR
 // Equations of motion (see flexkane/kernel_abi.h for the layout of every array):
 //   qdot = kinematics(q, u),   M(q) udot = f(t, q, u, loads).
-// Inputs: q[8], u[8], loads[1], p[48]; c[104] = constants(p).
+// Inputs: q[8], u[8], loads[1], p[48]; c[222] = constants(p).
 // Outputs are column-major; only the structurally nonzero entries are written.
 #include <cmath>
 
@@ -66,7 +66,7 @@ const fk_param_info fk_params[] = {
     {"b2'(dT)", FK_PARAM_POINT_VALUE, FK_LOCATION_TORQUE, 1, {{2, 2, 1}}, 0, {}, 0, {}, 0, 0.0},
     {"b3'(dT)", FK_PARAM_POINT_VALUE, FK_LOCATION_TORQUE, 1, {{2, 3, 1}}, 0, {}, 0, {}, 0, 0.0},
 };
-const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103};
+const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141, 142, 143, 144, 145, 146, 147, 148, 149, 150, 151, 152, 153, 154, 155, 156, 157, 158, 159, 160, 161, 162, 163, 164, 165, 166, 167, 168, 169, 170, 171, 172, 173, 174, 175, 176, 177, 178, 179, 180, 181, 182, 183, 184, 185, 186, 187, 188, 189, 190, 191, 192, 193, 194, 195, 196, 197, 198, 199, 200, 201, 202, 203, 204, 205, 206, 207, 208, 209, 210, 211, 212, 213, 214, 215, 216, 217, 218, 219, 220, 221};
 const int fk_pattern_mass[] = {0, 1, 5, 8, 9, 13, 18, 19, 20, 22, 23, 26, 27, 28, 30, 31, 34, 35, 36, 38, 39, 40, 41, 45, 47, 50, 51, 52, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63};
 const int fk_pattern_mass_rigid_columns[] = {0, 1, 5, 7, 10, 11, 12, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23};
 const int fk_pattern_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7};
@@ -75,12 +75,15 @@ const int fk_pattern_mass_jacobian[] = {2, 3, 4, 6, 7, 10, 11, 12, 14, 15, 16, 1
 const int fk_pattern_kinematics[] = {0, 1, 2, 3, 4, 5, 6, 7};
 const int fk_pattern_kinematics_jacobian[] = {61, 62, 64, 73, 82, 91, 100, 109, 110, 117, 118, 127};
 const int fk_pattern_outputs[] = {0, 1, 2, 3, 4, 5, 6};
+const int fk_pattern_mass_forcing[] = {0, 1, 5, 8, 9, 13, 18, 19, 20, 22, 23, 26, 27, 28, 30, 31, 34, 35, 36, 38, 39, 40, 41, 45, 47, 50, 51, 52, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71};
+const int fk_pattern_rigid_columns_forcing[] = {0, 1, 5, 7, 10, 11, 12, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31};
+const int fk_pattern_jacobians[] = {0, 1, 5, 7, 8, 9, 13, 15, 18, 19, 20, 22, 23, 26, 27, 28, 30, 31, 34, 35, 36, 38, 39, 66, 67, 68, 70, 71, 74, 75, 76, 78, 79, 80, 81, 85, 88, 89, 93, 96, 97, 101, 106, 107, 108, 110, 111, 112, 113, 117, 119, 120, 121, 122, 123, 124, 125, 126, 127, 130, 131, 132, 134, 135, 138, 139, 140, 142, 143, 144, 145, 149, 151, 152, 153, 157, 159, 160, 161, 165, 167, 192, 193, 197, 200, 201, 205, 210, 211, 212, 214, 215, 218, 219, 220, 222, 223, 226, 227, 228, 230, 231, 232, 233, 237, 239, 242, 243, 244, 246, 247, 248, 249, 250, 251, 252, 253, 254, 255};
 
 }  // namespace
 
 extern "C" {
 
-// c(p): every subexpression in the parameters alone, once per parameter set; 104 x 1. Returns FK_OK.
+// c(p): every subexpression in the parameters alone, once per parameter set; 222 x 1. Returns FK_OK.
 int fk_classical_2x3_T_constants(const double* p, double* c) {
   (void)p;
   (void)c;
@@ -132,62 +135,60 @@ int fk_classical_2x3_T_constants(const double* p, double* c) {
   c[35] = 0.0;
   c[43] = 0.0;
   c[51] = 0.0;
-  c[29] = c[5];
-  c[31] = c[6];
-  c[33] = c[7];
-  c[34] = c[8];
-  c[36] = c[30];
-  c[37] = c[6];
-  c[39] = c[10];
-  c[41] = c[11];
-  c[42] = c[12];
-  c[44] = c[32];
-  c[45] = c[7];
-  c[46] = c[40];
-  c[47] = c[11];
-  c[49] = c[14];
-  c[50] = c[15];
-  c[52] = (1.0/2.0) * c[25];
-  c[53] = 2.0 * c[19];
-  c[54] = 2.0 * c[20];
-  c[55] = 2.0 * c[21];
-  c[58] = (1.0/2.0) * c[26];
-  c[59] = 2.0 * c[22];
-  c[60] = 2.0 * c[23];
-  c[61] = 2.0 * c[24];
-  c[66] = 2.0 * c[8];
-  c[67] = 2.0 * c[12];
-  c[68] = 2.0 * c[15];
-  c[69] = 2.0 * c[2];
-  c[70] = 2.0 * c[4];
-  c[71] = c[28];
-  c[72] = c[30];
-  c[73] = c[32];
-  c[74] = c[38];
-  c[75] = c[40];
-  c[76] = c[48];
-  c[77] = 2.0 * c[0];
-  c[78] = 2.0 * c[1];
-  c[79] = 2.0 * c[3];
-  c[80] = 2.0 * c[5];
-  c[81] = 2.0 * c[6];
-  c[82] = 2.0 * c[7];
-  c[83] = 2.0 * c[10];
-  c[84] = 2.0 * c[11];
-  c[85] = 2.0 * c[14];
-  c[86] = 2.0 * c[18];
-  c[92] = (1.0/2.0) * c[0];
-  c[93] = (1.0/2.0) * c[5];
-  c[94] = (1.0/2.0) * c[3];
-  c[95] = (1.0/2.0) * c[10];
-  c[96] = (1.0/2.0) * c[14];
-  c[97] = (1.0/2.0) * c[27];
-  c[98] = (1.0/2.0) * c[17];
-  c[99] = (1.0/2.0) * c[28];
-  c[100] = (1.0/2.0) * c[56];
-  c[101] = (1.0/2.0) * c[38];
-  c[102] = (1.0/2.0) * c[62];
-  c[103] = (1.0/2.0) * c[48];
+  c[113] = 0.0;
+  c[123] = 0.0;
+  c[133] = 0.0;
+  c[143] = 0.0;
+  c[153] = 0.0;
+  c[163] = 0.0;
+  c[173] = 0.0;
+  c[183] = 0.0;
+  c[193] = 0.0;
+  c[203] = 0.0;
+  // c[k] = f * c[base]: the constants that are a rational multiple of an evaluated one
+  static const int fk_multiple_of[164][2] = {{29, 5}, {31, 6}, {33, 7}, {34, 8}, {36, 30}, {37, 6}, {39, 10}, {41, 11},
+      {42, 12}, {44, 32}, {45, 7}, {46, 40}, {47, 11}, {49, 14}, {50, 15}, {52, 25},
+      {53, 19}, {54, 20}, {55, 21}, {58, 26}, {59, 22}, {60, 23}, {61, 24}, {66, 8},
+      {67, 12}, {68, 15}, {69, 2}, {70, 4}, {71, 28}, {72, 30}, {73, 32}, {74, 38},
+      {75, 40}, {76, 48}, {77, 0}, {78, 1}, {79, 3}, {80, 5}, {81, 6}, {82, 7},
+      {83, 10}, {84, 11}, {85, 14}, {86, 18}, {92, 0}, {93, 5}, {94, 3}, {95, 10},
+      {96, 14}, {97, 27}, {98, 17}, {99, 28}, {100, 56}, {101, 38}, {102, 62}, {103, 48},
+      {104, 2}, {105, 19}, {106, 20}, {107, 21}, {108, 25}, {109, 56}, {110, 0}, {111, 57},
+      {112, 1}, {114, 4}, {115, 22}, {116, 23}, {117, 24}, {118, 26}, {119, 57}, {120, 1},
+      {121, 62}, {122, 3}, {124, 8}, {125, 19}, {126, 22}, {127, 28}, {128, 5}, {129, 30},
+      {130, 6}, {131, 32}, {132, 7}, {134, 12}, {135, 20}, {136, 23}, {137, 30}, {138, 6},
+      {139, 38}, {140, 10}, {141, 40}, {142, 11}, {144, 15}, {145, 21}, {146, 24}, {147, 32},
+      {148, 7}, {149, 40}, {150, 11}, {151, 48}, {152, 14}, {154, 2}, {155, 19}, {156, 20},
+      {157, 21}, {158, 25}, {159, 56}, {160, 0}, {161, 57}, {162, 1}, {164, 4}, {165, 22},
+      {166, 23}, {167, 24}, {168, 26}, {169, 57}, {170, 1}, {171, 62}, {172, 3}, {174, 8},
+      {175, 19}, {176, 22}, {177, 28}, {178, 5}, {179, 30}, {180, 6}, {181, 32}, {182, 7},
+      {184, 12}, {185, 20}, {186, 23}, {187, 30}, {188, 6}, {189, 38}, {190, 10}, {191, 40},
+      {192, 11}, {194, 15}, {195, 21}, {196, 24}, {197, 32}, {198, 7}, {199, 40}, {200, 11},
+      {201, 48}, {202, 14}, {204, 8}, {205, 5}, {206, 6}, {207, 7}, {208, 19}, {209, 22},
+      {210, 12}, {211, 6}, {212, 10}, {213, 11}, {214, 20}, {215, 23}, {216, 15}, {217, 7},
+      {218, 11}, {219, 14}, {220, 21}, {221, 24}};
+  static const double fk_multiple_factor[164] = {1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, (1.0/2.0),
+      2.0, 2.0, 2.0, (1.0/2.0), 2.0, 2.0, 2.0, 2.0,
+      2.0, 2.0, 2.0, 2.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0,
+      2.0, 2.0, 2.0, 2.0, (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0),
+      (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0),
+      1.0, 1.0, 1.0, 1.0, (1.0/2.0), 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, (1.0/2.0), 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, (1.0/2.0), 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, (1.0/2.0), 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0};
+  for (int i = 0; i < 164; ++i) c[fk_multiple_of[i][0]] = fk_multiple_factor[i] * c[fk_multiple_of[i][1]];
   return FK_OK;
 }
 
@@ -502,6 +503,372 @@ int fk_classical_2x3_T_outputs(const double* q, const double* u, const double* c
   return FK_OK;
 }
 
+// [M | f]: mass and forcing in one scope; 8 x 9. Returns FK_OK.
+int fk_classical_2x3_T_mass_forcing(double t, const double* q, const double* u, const double* loads, const double* c, double* Mf) {
+  (void)t;
+  (void)q;
+  (void)u;
+  (void)loads;
+  (void)c;
+  (void)Mf;
+  typedef double fk_pair __attribute__((vector_size(16)));  // a packed pair, SSE2
+  const auto fk_load = [](const double* p) {
+    fk_pair v;
+    __builtin_memcpy(&v, p, sizeof v);
+    return v;
+  };
+  // y0 = (c[104 ...]) * (q[0 .. 1]): 9 x 2
+  const double* x0 = q + 0;
+  double y0[10];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {};
+    const double* a = c + 104;
+    for (int j = 0; j < 2; ++j, a += 10) {
+      const fk_pair x = {x0[j], x0[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+      s3 += fk_load(a + 6) * x;
+      s4 += fk_load(a + 8) * x;
+    }
+    __builtin_memcpy(y0 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y0 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y0 + 4, &s2, sizeof s2);
+    __builtin_memcpy(y0 + 6, &s3, sizeof s3);
+    __builtin_memcpy(y0 + 8, &s4, sizeof s4);
+  }
+  // y1 = (c[124 ...]) * (q[2 .. 4]): 9 x 3
+  const double* x1 = q + 2;
+  double y1[10];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {};
+    const double* a = c + 124;
+    for (int j = 0; j < 3; ++j, a += 10) {
+      const fk_pair x = {x1[j], x1[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+      s3 += fk_load(a + 6) * x;
+      s4 += fk_load(a + 8) * x;
+    }
+    __builtin_memcpy(y1 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y1 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y1 + 4, &s2, sizeof s2);
+    __builtin_memcpy(y1 + 6, &s3, sizeof s3);
+    __builtin_memcpy(y1 + 8, &s4, sizeof s4);
+  }
+  Mf[0] = c[0];
+  Mf[1] = c[1];
+  Mf[5] = c[2];
+  Mf[8] = c[1];
+  Mf[9] = c[3];
+  Mf[13] = c[4];
+  Mf[18] = c[5];
+  Mf[19] = c[6];
+  Mf[20] = c[7];
+  Mf[22] = c[8];
+  Mf[23] = c[9];
+  Mf[26] = c[6];
+  Mf[27] = c[10];
+  Mf[28] = c[11];
+  Mf[30] = c[12];
+  Mf[31] = c[13];
+  Mf[34] = c[7];
+  Mf[35] = c[11];
+  Mf[36] = c[14];
+  Mf[38] = c[15];
+  Mf[39] = c[16];
+  Mf[40] = c[2];
+  Mf[41] = c[4];
+  Mf[45] = c[17];
+  const double t0 = -y1[0];
+  Mf[47] = t0;
+  Mf[50] = c[8];
+  Mf[51] = c[12];
+  Mf[52] = c[15];
+  Mf[54] = c[17];
+  const double t1 = y0[0] + c[18];
+  Mf[55] = t1;
+  Mf[56] = -y1[1];
+  Mf[57] = -y1[2];
+  Mf[58] = y0[1] + c[9];
+  Mf[59] = y0[2] + c[13];
+  Mf[60] = y0[3] + c[16];
+  Mf[61] = t0;
+  Mf[62] = t1;
+  Mf[63] = y0[4] * 2.0 + c[27];
+  Mf[64] = u[7] * (u[7] * (y0[6] + c[52]) + u[6] * c[2] + u[2] * c[53] + u[3] * c[54] + u[4] * c[55]) - y0[5];
+  Mf[65] = u[7] * (u[7] * (y0[8] + c[58]) + u[6] * c[4] + u[2] * c[59] + u[3] * c[60] + u[4] * c[61]) - y0[7];
+  Mf[66] = u[7] * (-u[5] * c[8] + u[7] * y1[4] - u[0] * c[53] - u[1] * c[59]) + loads[0] * c[63] - y1[3];
+  Mf[67] = u[7] * (-u[5] * c[12] + u[7] * y1[6] - u[0] * c[54] - u[1] * c[60]) + loads[0] * c[64] - y1[5];
+  Mf[68] = u[7] * (-u[5] * c[15] + u[7] * y1[8] - u[0] * c[55] - u[1] * c[61]) + loads[0] * c[65] - y1[7];
+  Mf[69] = u[7] * (u[7] * t1 + u[6] * c[17] + u[2] * c[66] + u[3] * c[67] + u[4] * c[68]);
+  Mf[70] = u[7] * (-u[5] * c[17] + u[7] * y1[0] - u[0] * c[69] - u[1] * c[70]);
+  Mf[71] = -u[7] * (u[5] * t1 + u[6] * y1[0] + u[0] * c[25] + u[1] * c[26]) + loads[0];
+  return FK_OK;
+}
+
+// [C | f]: mass_rigid_columns and forcing in one scope; 8 x 4. Returns FK_OK.
+int fk_classical_2x3_T_rigid_columns_forcing(double t, const double* q, const double* u, const double* loads, const double* c, double* Cf) {
+  (void)t;
+  (void)q;
+  (void)u;
+  (void)loads;
+  (void)c;
+  (void)Cf;
+  typedef double fk_pair __attribute__((vector_size(16)));  // a packed pair, SSE2
+  const auto fk_load = [](const double* p) {
+    fk_pair v;
+    __builtin_memcpy(&v, p, sizeof v);
+    return v;
+  };
+  // y0 = (c[154 ...]) * (q[0 .. 1]): 9 x 2
+  const double* x0 = q + 0;
+  double y0[10];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {};
+    const double* a = c + 154;
+    for (int j = 0; j < 2; ++j, a += 10) {
+      const fk_pair x = {x0[j], x0[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+      s3 += fk_load(a + 6) * x;
+      s4 += fk_load(a + 8) * x;
+    }
+    __builtin_memcpy(y0 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y0 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y0 + 4, &s2, sizeof s2);
+    __builtin_memcpy(y0 + 6, &s3, sizeof s3);
+    __builtin_memcpy(y0 + 8, &s4, sizeof s4);
+  }
+  // y1 = (c[174 ...]) * (q[2 .. 4]): 9 x 3
+  const double* x1 = q + 2;
+  double y1[10];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {};
+    const double* a = c + 174;
+    for (int j = 0; j < 3; ++j, a += 10) {
+      const fk_pair x = {x1[j], x1[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+      s3 += fk_load(a + 6) * x;
+      s4 += fk_load(a + 8) * x;
+    }
+    __builtin_memcpy(y1 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y1 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y1 + 4, &s2, sizeof s2);
+    __builtin_memcpy(y1 + 6, &s3, sizeof s3);
+    __builtin_memcpy(y1 + 8, &s4, sizeof s4);
+  }
+  Cf[0] = c[2];
+  Cf[1] = c[4];
+  Cf[5] = c[17];
+  const double t0 = -y1[0];
+  Cf[7] = t0;
+  Cf[10] = c[8];
+  Cf[11] = c[12];
+  Cf[12] = c[15];
+  Cf[14] = c[17];
+  const double t1 = y0[0] + c[18];
+  Cf[15] = t1;
+  Cf[16] = -y1[1];
+  Cf[17] = -y1[2];
+  Cf[18] = y0[1] + c[9];
+  Cf[19] = y0[2] + c[13];
+  Cf[20] = y0[3] + c[16];
+  Cf[21] = t0;
+  Cf[22] = t1;
+  Cf[23] = y0[4] * 2.0 + c[27];
+  Cf[24] = u[7] * (u[7] * (y0[6] + c[52]) + u[6] * c[2] + u[2] * c[53] + u[3] * c[54] + u[4] * c[55]) - y0[5];
+  Cf[25] = u[7] * (u[7] * (y0[8] + c[58]) + u[6] * c[4] + u[2] * c[59] + u[3] * c[60] + u[4] * c[61]) - y0[7];
+  Cf[26] = u[7] * (-u[5] * c[8] + u[7] * y1[4] - u[0] * c[53] - u[1] * c[59]) + loads[0] * c[63] - y1[3];
+  Cf[27] = u[7] * (-u[5] * c[12] + u[7] * y1[6] - u[0] * c[54] - u[1] * c[60]) + loads[0] * c[64] - y1[5];
+  Cf[28] = u[7] * (-u[5] * c[15] + u[7] * y1[8] - u[0] * c[55] - u[1] * c[61]) + loads[0] * c[65] - y1[7];
+  Cf[29] = u[7] * (u[7] * t1 + u[6] * c[17] + u[2] * c[66] + u[3] * c[67] + u[4] * c[68]);
+  Cf[30] = u[7] * (-u[5] * c[17] + u[7] * y1[0] - u[0] * c[69] - u[1] * c[70]);
+  Cf[31] = -u[7] * (u[5] * t1 + u[6] * y1[0] + u[0] * c[25] + u[1] * c[26]) + loads[0];
+  return FK_OK;
+}
+
+// [df/dq | df/du | D | M]: forcing_jacobian, mass_jacobian and mass in one scope; 8 x 32. Returns FK_OK.
+int fk_classical_2x3_T_jacobians(double t, const double* q, const double* u, const double* loads, const double* c, const double* a, double* JDM) {
+  (void)t;
+  (void)q;
+  (void)u;
+  (void)loads;
+  (void)c;
+  (void)a;
+  (void)JDM;
+  typedef double fk_pair __attribute__((vector_size(16)));  // a packed pair, SSE2
+  const auto fk_load = [](const double* p) {
+    fk_pair v;
+    __builtin_memcpy(&v, p, sizeof v);
+    return v;
+  };
+  // y0 = (c[204 ...]) * (q[2 .. 4]): 6 x 3
+  const double* x0 = q + 2;
+  double y0[6];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {};
+    const double* a = c + 204;
+    for (int j = 0; j < 3; ++j, a += 6) {
+      const fk_pair x = {x0[j], x0[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+    }
+    __builtin_memcpy(y0 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y0 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y0 + 4, &s2, sizeof s2);
+  }
+  JDM[0] = u[7] * u[7] * c[0] - c[56];
+  const double t0 = u[7] * u[7] * c[1] - c[57];
+  JDM[1] = t0;
+  const double t1 = u[7] * c[2];
+  JDM[5] = u[7] * t1;
+  JDM[7] = -u[5] * t1;
+  JDM[8] = t0;
+  JDM[9] = u[7] * u[7] * c[3] - c[62];
+  const double t2 = u[7] * c[4];
+  JDM[13] = u[7] * t2;
+  JDM[15] = -u[5] * t2;
+  JDM[18] = u[7] * u[7] * c[5] - c[71];
+  const double t3 = u[7] * u[7] * c[6] - c[72];
+  JDM[19] = t3;
+  const double t4 = u[7] * u[7] * c[7] - c[73];
+  JDM[20] = t4;
+  const double t5 = u[7] * c[8];
+  JDM[22] = u[7] * t5;
+  JDM[23] = -u[6] * t5;
+  JDM[26] = t3;
+  JDM[27] = u[7] * u[7] * c[10] - c[74];
+  const double t6 = u[7] * u[7] * c[11] - c[75];
+  JDM[28] = t6;
+  const double t7 = u[7] * c[12];
+  JDM[30] = u[7] * t7;
+  JDM[31] = -u[6] * t7;
+  JDM[34] = t4;
+  JDM[35] = t6;
+  JDM[36] = u[7] * u[7] * c[14] - c[76];
+  const double t8 = u[7] * c[15];
+  JDM[38] = u[7] * t8;
+  JDM[39] = -u[6] * t8;
+  const double t9 = u[7] * c[53];
+  JDM[66] = -t9;
+  const double t10 = u[7] * c[54];
+  JDM[67] = -t10;
+  const double t11 = u[7] * c[55];
+  JDM[68] = -t11;
+  JDM[70] = -u[7] * c[69];
+  JDM[71] = -u[7] * c[25];
+  const double t12 = u[7] * c[59];
+  JDM[74] = -t12;
+  const double t13 = u[7] * c[60];
+  JDM[75] = -t13;
+  const double t14 = u[7] * c[61];
+  JDM[76] = -t14;
+  JDM[78] = -u[7] * c[70];
+  JDM[79] = -u[7] * c[26];
+  JDM[80] = t9;
+  JDM[81] = t12;
+  JDM[85] = u[7] * c[66];
+  JDM[88] = t10;
+  JDM[89] = t13;
+  JDM[93] = u[7] * c[67];
+  JDM[96] = t11;
+  JDM[97] = t14;
+  JDM[101] = u[7] * c[68];
+  JDM[106] = -t5;
+  JDM[107] = -t7;
+  JDM[108] = -t8;
+  const double t15 = u[7] * c[17];
+  JDM[110] = -t15;
+  const double t16 = q[0] * c[2] + q[1] * c[4] + c[18];
+  JDM[111] = -u[7] * t16;
+  JDM[112] = t1;
+  JDM[113] = t2;
+  JDM[117] = t15;
+  JDM[119] = -u[7] * y0[0];
+  JDM[120] = u[7] * (q[0] * c[77] + q[1] * c[78] + c[25]) + u[6] * c[2] + u[2] * c[53] + u[3] * c[54] + u[4] * c[55];
+  JDM[121] = u[7] * (q[0] * c[78] + q[1] * c[79] + c[26]) + u[6] * c[4] + u[2] * c[59] + u[3] * c[60] + u[4] * c[61];
+  JDM[122] = -u[5] * c[8] + u[7] * y0[1] * 2.0 - u[0] * c[53] - u[1] * c[59];
+  JDM[123] = -u[5] * c[12] + u[7] * y0[2] * 2.0 - u[0] * c[54] - u[1] * c[60];
+  JDM[124] = -u[5] * c[15] + u[7] * y0[3] * 2.0 - u[0] * c[55] - u[1] * c[61];
+  JDM[125] = u[7] * (q[0] * c[69] + q[1] * c[70] + c[86]) + u[6] * c[17] + u[2] * c[66] + u[3] * c[67] + u[4] * c[68];
+  JDM[126] = -u[5] * c[17] + u[7] * y0[0] * 2.0 - u[0] * c[69] - u[1] * c[70];
+  JDM[127] = -(u[5] * t16 + u[6] * y0[0] + u[0] * c[25] + u[1] * c[26]);
+  const double t17 = a[7] * c[19];
+  JDM[130] = t17;
+  const double t18 = a[7] * c[20];
+  JDM[131] = t18;
+  const double t19 = a[7] * c[21];
+  JDM[132] = t19;
+  JDM[134] = a[7] * c[2];
+  JDM[135] = a[6] * c[2] + a[7] * c[25];
+  const double t20 = a[7] * c[22];
+  JDM[138] = t20;
+  const double t21 = a[7] * c[23];
+  JDM[139] = t21;
+  const double t22 = a[7] * c[24];
+  JDM[140] = t22;
+  JDM[142] = a[7] * c[4];
+  JDM[143] = a[6] * c[4] + a[7] * c[26];
+  JDM[144] = -t17;
+  JDM[145] = -t20;
+  JDM[149] = -a[7] * c[8];
+  JDM[151] = -a[5] * c[8];
+  JDM[152] = -t18;
+  JDM[153] = -t21;
+  JDM[157] = -a[7] * c[12];
+  JDM[159] = -a[5] * c[12];
+  JDM[160] = -t19;
+  JDM[161] = -t22;
+  JDM[165] = -a[7] * c[15];
+  JDM[167] = -a[5] * c[15];
+  JDM[192] = c[0];
+  JDM[193] = c[1];
+  JDM[197] = c[2];
+  JDM[200] = c[1];
+  JDM[201] = c[3];
+  JDM[205] = c[4];
+  JDM[210] = c[5];
+  JDM[211] = c[6];
+  JDM[212] = c[7];
+  JDM[214] = c[8];
+  JDM[215] = c[9];
+  JDM[218] = c[6];
+  JDM[219] = c[10];
+  JDM[220] = c[11];
+  JDM[222] = c[12];
+  JDM[223] = c[13];
+  JDM[226] = c[7];
+  JDM[227] = c[11];
+  JDM[228] = c[14];
+  JDM[230] = c[15];
+  JDM[231] = c[16];
+  JDM[232] = c[2];
+  JDM[233] = c[4];
+  JDM[237] = c[17];
+  const double t23 = -y0[0];
+  JDM[239] = t23;
+  JDM[242] = c[8];
+  JDM[243] = c[12];
+  JDM[244] = c[15];
+  JDM[246] = c[17];
+  JDM[247] = t16;
+  JDM[248] = -y0[4];
+  JDM[249] = -y0[5];
+  JDM[250] = q[0] * c[19] + q[1] * c[22] + c[9];
+  JDM[251] = q[0] * c[20] + q[1] * c[23] + c[13];
+  JDM[252] = q[0] * c[21] + q[1] * c[24] + c[16];
+  JDM[253] = t23;
+  JDM[254] = t16;
+  JDM[255] = q[0] * c[25] + q[1] * c[26] + c[27];
+  return FK_OK;
+}
+
 const fk_model_info* fk_classical_2x3_T_info(void) {
   static const fk_model_info info = {
       FK_ABI_VERSION,
@@ -518,10 +885,10 @@ const fk_model_info* fk_classical_2x3_T_info(void) {
       fk_load_names,
       48,
       fk_params,
-      104,
+      222,
       1,
       0,
-      {104, 1, 104, fk_pattern_constants},
+      {222, 1, 222, fk_pattern_constants},
       {8, 8, 38, fk_pattern_mass},
       {8, 3, 17, fk_pattern_mass_rigid_columns},
       {8, 1, 8, fk_pattern_forcing},
@@ -530,6 +897,9 @@ const fk_model_info* fk_classical_2x3_T_info(void) {
       {8, 1, 8, fk_pattern_kinematics},
       {8, 16, 12, fk_pattern_kinematics_jacobian},
       {7, 1, 7, fk_pattern_outputs},
+      {8, 9, 46, fk_pattern_mass_forcing},
+      {8, 4, 25, fk_pattern_rigid_columns_forcing},
+      {8, 32, 119, fk_pattern_jacobians},
       fk_classical_2x3_T_constants,
       fk_classical_2x3_T_mass,
       fk_classical_2x3_T_mass_rigid_columns,
@@ -539,6 +909,9 @@ const fk_model_info* fk_classical_2x3_T_info(void) {
       fk_classical_2x3_T_kinematics,
       fk_classical_2x3_T_kinematics_jacobian,
       fk_classical_2x3_T_outputs,
+      fk_classical_2x3_T_mass_forcing,
+      fk_classical_2x3_T_rigid_columns_forcing,
+      fk_classical_2x3_T_jacobians,
   };
   return &info;
 }

@@ -891,6 +891,9 @@ const fk_param_info fk_params[] = {
 };
 const int fk_pattern_mass[] = {0, 1, 2, 3, 4, 5, 7, 8, 9, 10, 11, 12, 13, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 47, 50, 51, 52, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63};
 const int fk_pattern_kinematics_jacobian[] = {61, 62, 64, 73, 82, 91, 100, 109, 110, 117, 118, 127};
+const int fk_pattern_mass_forcing[] = {0, 1, 2, 3, 4, 5, 7, 8, 9, 10, 11, 12, 13, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 47, 50, 51, 52, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71};
+const int fk_pattern_rigid_columns_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31};
+const int fk_pattern_jacobians[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141, 142, 143, 144, 145, 146, 147, 148, 149, 150, 151, 152, 153, 154, 155, 156, 157, 158, 159, 160, 161, 162, 163, 164, 165, 166, 167, 168, 169, 170, 171, 172, 173, 174, 175, 176, 177, 178, 179, 180, 181, 182, 183, 184, 185, 186, 187, 188, 189, 190, 191, 192, 193, 194, 195, 196, 197, 199, 200, 201, 202, 203, 204, 205, 207, 208, 209, 210, 211, 212, 213, 214, 215, 216, 217, 218, 219, 220, 221, 222, 223, 224, 225, 226, 227, 228, 229, 230, 231, 232, 233, 234, 235, 236, 237, 239, 242, 243, 244, 246, 247, 248, 249, 250, 251, 252, 253, 254, 255};
 const int fk_pattern_mass_rigid_columns[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23};
 const int fk_pattern_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7};
 const int fk_pattern_forcing_jacobian[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127};
@@ -1449,6 +1452,244 @@ int fk_consistent_2x3_T_outputs(const double* q, const double* u, const double* 
   return FK_OK;
 }
 
+// The combined kernels (kernel_abi.h): the single kernels' outputs side by side.
+// [M | f], n x (n + 1). By quadrature: one loop over the outer nodes for both, the nested
+// integrals (with rates), the node's fields and the forcing's terms once a node, the mass and
+// forcing densities in one scope sharing their subexpressions (docs/field_models.md, "Combined
+// kernels"). The modal forms call mass and forcing.
+int fk_consistent_2x3_T_mass_forcing(double t, const double* q, const double* u, const double* loads, const double* c,
+                              double* Mf) {
+  (void)t;
+  (void)loads;
+  double* M = Mf;
+  double* f = Mf + kN * kN;
+  double F = 0, G = 0, Fk[kBending] = {};
+  double macc[33] = {}, acc[kN] = {};
+  const double* inner = c + kInnerTable;
+  for (int g = 0; g < kOuter; ++g, inner += kInner * kPointStride) {
+    const double* nd = c + kOuterTable + g * kOuterStride;
+    if (nested<true>(inner, kInner, nd + kPairsAt, q, u, F, Fk, G) != FK_OK) return FK_OUT_OF_DOMAIN;
+    const double W = nd[1];
+    double s = 0;
+    double s1 = 0;
+    double s2 = 0;
+    double u2 = 0;
+    double w = 0;
+    double w2 = 0;
+    double sd = 0;
+    double u2d = 0;
+    double Fd = 0;
+    {
+      s = nd[2] * q[0] + nd[3] * q[1];
+      s1 = nd[4] * q[0] + nd[5] * q[1];
+      s2 = nd[6] * q[0] + nd[7] * q[1];
+      u2 = nd[8] * q[2] + nd[9] * q[3] + nd[10] * q[4];
+      w = nd[11] * q[2] + nd[12] * q[3] + nd[13] * q[4];
+      w2 = nd[14] * q[2] + nd[15] * q[3] + nd[16] * q[4];
+      sd = nd[2] * u[0] + nd[3] * u[1];
+      u2d = nd[8] * u[2] + nd[9] * u[3] + nd[10] * u[4];
+      Fd = Fk[0] * u[2] + Fk[1] * u[3] + Fk[2] * u[4];
+    }
+    double A1 = 0, A2 = 0, E_s1 = 0, E_s2 = 0, E_w = 0, E_w2 = 0;
+    {
+      A1 = u[7] * (u[7] * (s * (-1.0) + F - nd[0]) - u[6] - u2d * 2.0) - G;
+      A2 = u[7] * (u[5] - u[7] * u2 + sd * 2.0 - Fd * 2.0);
+      const double t0 = w2 * c[4];
+      E_s1 = s1 * (-w * w * c[2] + w2 * w2 * c[3] + c[2]) + w2 * (s2 * w * c[3] - t0);
+      const double t1 = s1 * c[3];
+      const double t2 = t1 - c[4];
+      const double t3 = w * c[4];
+      const double t4 = w2 * t2 + s2 * t3;
+      E_s2 = w * t4;
+      E_w = s2 * t4 + w * (-s1 * s1 * c[2] + w2 * t0);
+      E_w2 = w2 * (s1 * (t1 - c[5]) + w * t3 + c[4]) + s2 * w * t2;
+    }
+    (void)E_s1;
+    (void)E_s2;
+    {
+      const double t0 = nd[2] * c[0];
+      macc[0] = W * nd[2] * t0 + macc[0];
+      const double t1 = nd[3] * c[0];
+      macc[1] = W * nd[2] * t1 + macc[1];
+      macc[2] = W * nd[3] * t1 + macc[2];
+      const double t2 = W * t0;
+      macc[3] = -Fk[0] * t2 + macc[3];
+      const double t3 = W * t1;
+      macc[4] = -Fk[0] * t3 + macc[4];
+      const double t4 = Fk[0] * c[0];
+      const double t5 = nd[8] * c[0];
+      macc[5] = W * (Fk[0] * t4 + nd[8] * t5) + macc[5];
+      macc[6] = -Fk[1] * t2 + macc[6];
+      macc[7] = -Fk[1] * t3 + macc[7];
+      const double t6 = Fk[1] * c[0];
+      const double t7 = nd[9] * c[0];
+      macc[8] = W * (Fk[0] * t6 + nd[8] * t7) + macc[8];
+      macc[9] = W * (Fk[1] * t6 + nd[9] * t7) + macc[9];
+      macc[10] = -Fk[2] * t2 + macc[10];
+      macc[11] = -Fk[2] * t3 + macc[11];
+      const double t8 = Fk[2] * c[0];
+      const double t9 = nd[10] * c[0];
+      macc[12] = W * (Fk[0] * t8 + nd[8] * t9) + macc[12];
+      macc[13] = W * (Fk[1] * t8 + nd[9] * t9) + macc[13];
+      macc[14] = W * (Fk[2] * t8 + nd[10] * t9) + macc[14];
+      macc[15] = t2 + macc[15];
+      macc[16] = t3 + macc[16];
+      const double t10 = W * c[0];
+      macc[17] = -Fk[0] * t10 + macc[17];
+      macc[18] = -Fk[1] * t10 + macc[18];
+      macc[19] = -Fk[2] * t10 + macc[19];
+      macc[20] = t10 + macc[20];
+      macc[21] = W * t5 + macc[21];
+      macc[22] = W * t7 + macc[22];
+      macc[23] = W * t9 + macc[23];
+      macc[24] = t10 + macc[24];
+      macc[25] = -u2 * t2 + macc[25];
+      macc[26] = -u2 * t3 + macc[26];
+      const double t11 = s * c[0];
+      const double t12 = F * c[0];
+      const double t13 = nd[0] * c[0];
+      const double t14 = t11 - t12 + t13;
+      macc[27] = W * (nd[8] * t14 + u2 * t4) + macc[27];
+      macc[28] = W * (nd[9] * t14 + u2 * t6) + macc[28];
+      macc[29] = W * (nd[10] * t14 + u2 * t8) + macc[29];
+      macc[30] = -u2 * t10 + macc[30];
+      macc[31] = W * t14 + macc[31];
+      const double t15 = nd[0] * c[1];
+      const double t16 = u2 * c[0];
+      macc[32] = W * (s * (t11 - F * c[1] + t15) + F * (t12 - t15) + u2 * t16 + nd[0] * t13) + macc[32];
+      acc[0] = -W * (A1 * t0 + E_s1 * nd[4] + E_s2 * nd[6]) + acc[0];
+      acc[1] = -W * (A1 * t1 + E_s1 * nd[5] + E_s2 * nd[7]) + acc[1];
+      acc[2] = W * (A1 * t4 - A2 * t5 - E_w * nd[11] - E_w2 * nd[14]) + acc[2];
+      acc[3] = W * (A1 * t6 - A2 * t7 - E_w * nd[12] - E_w2 * nd[15]) + acc[3];
+      acc[4] = W * (A1 * t8 - A2 * t9 - E_w * nd[13] - E_w2 * nd[16]) + acc[4];
+      acc[5] = -A1 * t10 + acc[5];
+      acc[6] = -A2 * t10 + acc[6];
+      acc[7] = W * (A2 * (-t11 + t12 - t13) + A1 * t16) + acc[7];
+    }
+  }
+  M[0] = macc[0];
+  M[8] = macc[1];
+  M[1] = macc[1];
+  M[9] = macc[2];
+  M[16] = macc[3];
+  M[2] = macc[3];
+  M[17] = macc[4];
+  M[10] = macc[4];
+  M[18] = macc[5];
+  M[24] = macc[6];
+  M[3] = macc[6];
+  M[25] = macc[7];
+  M[11] = macc[7];
+  M[26] = macc[8];
+  M[19] = macc[8];
+  M[27] = macc[9];
+  M[32] = macc[10];
+  M[4] = macc[10];
+  M[33] = macc[11];
+  M[12] = macc[11];
+  M[34] = macc[12];
+  M[20] = macc[12];
+  M[35] = macc[13];
+  M[28] = macc[13];
+  M[36] = macc[14];
+  M[40] = macc[15];
+  M[5] = macc[15];
+  M[41] = macc[16];
+  M[13] = macc[16];
+  M[42] = macc[17];
+  M[21] = macc[17];
+  M[43] = macc[18];
+  M[29] = macc[18];
+  M[44] = macc[19];
+  M[37] = macc[19];
+  M[45] = macc[20];
+  M[50] = macc[21];
+  M[22] = macc[21];
+  M[51] = macc[22];
+  M[30] = macc[22];
+  M[52] = macc[23];
+  M[38] = macc[23];
+  M[54] = macc[24];
+  M[56] = macc[25];
+  M[7] = macc[25];
+  M[57] = macc[26];
+  M[15] = macc[26];
+  M[58] = macc[27];
+  M[23] = macc[27];
+  M[59] = macc[28];
+  M[31] = macc[28];
+  M[60] = macc[29];
+  M[39] = macc[29];
+  M[61] = macc[30];
+  M[47] = macc[30];
+  M[62] = macc[31];
+  M[55] = macc[31];
+  M[63] = macc[32];
+  double s1T = 0, wT = 0;
+  {
+    s1T = q[0] * c[6] + q[1] * c[7];
+    wT = q[2] * c[8] + q[3] * c[9] + q[4] * c[10];
+  }
+  (void)s1T;
+  {
+    f[0] = loads[0] * wT * (s1T * (-s1T * c[11] + c[12]) - c[6]) + acc[0];
+    f[1] = loads[0] * wT * (s1T * (-s1T * c[13] + c[14]) - c[7]) + acc[1];
+    f[2] = loads[0] * (s1T * (s1T * (-s1T * c[8] + c[8]) - c[8]) + wT * wT * c[15] + c[8]) + acc[2];
+    f[3] = loads[0] * (s1T * (s1T * (-s1T * c[9] + c[9]) - c[9]) + wT * wT * c[16] + c[9]) + acc[3];
+    f[4] = loads[0] * (s1T * (s1T * (-s1T * c[10] + c[10]) - c[10]) + wT * wT * c[17] + c[10]) + acc[4];
+    f[5] = acc[5];
+    f[6] = acc[6];
+    f[7] = loads[0] + acc[7];
+  }
+  return FK_OK;
+}
+
+// [C | f], n x 4: from mass_forcing (the rigid columns are M's last three).
+int fk_consistent_2x3_T_rigid_columns_forcing(double t, const double* q, const double* u, const double* loads,
+                                       const double* c, double* Cf) {
+  double Mf[kN * (kN + 1)] = {};
+  const int rc = fk_consistent_2x3_T_mass_forcing(t, q, u, loads, c, Mf);
+  for (int i = 0; i < 3 * kN; ++i) Cf[i] = Mf[kN * (kN - 3) + i];
+  for (int r = 0; r < kN; ++r) Cf[3 * kN + r] = Mf[kN * kN + r];
+  return rc;
+}
+
+// [df/dq | df/du | D | M], n x 4n, by central differences as forcing_jacobian and mass_jacobian
+// (the same steps), the q columns of both from one mass_forcing call each side.
+int fk_consistent_2x3_T_jacobians(double t, const double* q, const double* u, const double* loads, const double* c,
+                           const double* a, double* JDM) {
+  double x[2 * kN], MFp[kN * (kN + 1)] = {}, MFm[kN * (kN + 1)] = {};  // the mass part writes its pattern only
+  for (int i = 0; i < kN; ++i) {
+    x[i] = q[i];
+    x[kN + i] = u[i];
+  }
+  double* J = JDM;
+  double* D = JDM + 2 * kN * kN;
+  for (int k = 0; k < 2 * kN; ++k) {
+    const double x0 = x[k];
+    const double h = 1e-6 * (1.0 + std::fabs(x0));
+    int rc;
+    x[k] = x0 + h;
+    rc = k < kN ? fk_consistent_2x3_T_mass_forcing(t, x, x + kN, loads, c, MFp)
+                : fk_consistent_2x3_T_forcing(t, x, x + kN, loads, c, MFp + kN * kN);
+    x[k] = x0 - h;
+    rc |= k < kN ? fk_consistent_2x3_T_mass_forcing(t, x, x + kN, loads, c, MFm)
+                 : fk_consistent_2x3_T_forcing(t, x, x + kN, loads, c, MFm + kN * kN);
+    x[k] = x0;
+    if (rc != FK_OK) return FK_OUT_OF_DOMAIN;
+    const double* fp = MFp + kN * kN;
+    const double* fm = MFm + kN * kN;
+    for (int r = 0; r < kN; ++r) J[r + kN * k] = (fp[r] - fm[r]) / (2 * h);
+    if (k < kN)
+      for (int r = 0; r < kN; ++r) {
+        double sum = 0;
+        for (int s = 0; s < kN; ++s) sum += (MFp[r + kN * s] - MFm[r + kN * s]) * a[s];
+        D[r + kN * k] = sum / (2 * h);
+      }
+  }
+  return fk_consistent_2x3_T_mass(q, c, JDM + 3 * kN * kN);
+}
+
 const fk_model_info* fk_consistent_2x3_T_info(void) {
   static const fk_model_info info = {
       FK_ABI_VERSION,
@@ -1477,6 +1718,9 @@ const fk_model_info* fk_consistent_2x3_T_info(void) {
       {8, 1, 8, fk_pattern_kinematics},
       {8, 16, 12, fk_pattern_kinematics_jacobian},
       {7, 1, 7, fk_pattern_outputs},
+      {8, 9, 66, fk_pattern_mass_forcing},
+      {8, 4, 32, fk_pattern_rigid_columns_forcing},
+      {8, 32, 250, fk_pattern_jacobians},
       fk_consistent_2x3_T_constants,
       fk_consistent_2x3_T_mass,
       fk_consistent_2x3_T_mass_rigid_columns,
@@ -1486,6 +1730,9 @@ const fk_model_info* fk_consistent_2x3_T_info(void) {
       fk_consistent_2x3_T_kinematics,
       fk_consistent_2x3_T_kinematics_jacobian,
       fk_consistent_2x3_T_outputs,
+      fk_consistent_2x3_T_mass_forcing,
+      fk_consistent_2x3_T_rigid_columns_forcing,
+      fk_consistent_2x3_T_jacobians,
   };
   return &info;
 }

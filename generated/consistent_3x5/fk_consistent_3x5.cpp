@@ -2249,6 +2249,9 @@ const fk_param_info fk_params[] = {
 };
 const int fk_pattern_mass[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 98, 102, 103, 104, 105, 106, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120};
 const int fk_pattern_kinematics_jacobian[] = {118, 119, 121, 133, 145, 157, 169, 181, 193, 205, 217, 218, 228, 229, 241};
+const int fk_pattern_mass_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 98, 102, 103, 104, 105, 106, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127, 128, 129, 130, 131};
+const int fk_pattern_rigid_columns_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43};
+const int fk_pattern_jacobians[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141, 142, 143, 144, 145, 146, 147, 148, 149, 150, 151, 152, 153, 154, 155, 156, 157, 158, 159, 160, 161, 162, 163, 164, 165, 166, 167, 168, 169, 170, 171, 172, 173, 174, 175, 176, 177, 178, 179, 180, 181, 182, 183, 184, 185, 186, 187, 188, 189, 190, 191, 192, 193, 194, 195, 196, 197, 198, 199, 200, 201, 202, 203, 204, 205, 206, 207, 208, 209, 210, 211, 212, 213, 214, 215, 216, 217, 218, 219, 220, 221, 222, 223, 224, 225, 226, 227, 228, 229, 230, 231, 232, 233, 234, 235, 236, 237, 238, 239, 240, 241, 242, 243, 244, 245, 246, 247, 248, 249, 250, 251, 252, 253, 254, 255, 256, 257, 258, 259, 260, 261, 262, 263, 264, 265, 266, 267, 268, 269, 270, 271, 272, 273, 274, 275, 276, 277, 278, 279, 280, 281, 282, 283, 284, 285, 286, 287, 288, 289, 290, 291, 292, 293, 294, 295, 296, 297, 298, 299, 300, 301, 302, 303, 304, 305, 306, 307, 308, 309, 310, 311, 312, 313, 314, 315, 316, 317, 318, 319, 320, 321, 322, 323, 324, 325, 326, 327, 328, 329, 330, 331, 332, 333, 334, 335, 336, 337, 338, 339, 340, 341, 342, 343, 344, 345, 346, 347, 348, 349, 350, 351, 352, 353, 354, 355, 356, 357, 358, 359, 360, 361, 362, 363, 364, 365, 366, 367, 368, 369, 370, 371, 373, 374, 375, 376, 377, 378, 379, 380, 381, 382, 384, 385, 386, 387, 388, 389, 390, 391, 392, 393, 395, 396, 397, 398, 399, 400, 401, 402, 403, 404, 405, 406, 407, 408, 409, 410, 411, 412, 413, 414, 415, 416, 417, 418, 419, 420, 421, 422, 423, 424, 425, 426, 427, 428, 429, 430, 431, 432, 433, 434, 435, 436, 437, 438, 439, 440, 441, 442, 443, 444, 445, 446, 447, 448, 449, 450, 451, 452, 453, 454, 455, 456, 457, 458, 459, 461, 465, 466, 467, 468, 469, 471, 472, 473, 474, 475, 476, 477, 478, 479, 480, 481, 482, 483};
 const int fk_pattern_mass_rigid_columns[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32};
 const int fk_pattern_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
 const int fk_pattern_forcing_jacobian[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141, 142, 143, 144, 145, 146, 147, 148, 149, 150, 151, 152, 153, 154, 155, 156, 157, 158, 159, 160, 161, 162, 163, 164, 165, 166, 167, 168, 169, 170, 171, 172, 173, 174, 175, 176, 177, 178, 179, 180, 181, 182, 183, 184, 185, 186, 187, 188, 189, 190, 191, 192, 193, 194, 195, 196, 197, 198, 199, 200, 201, 202, 203, 204, 205, 206, 207, 208, 209, 210, 211, 212, 213, 214, 215, 216, 217, 218, 219, 220, 221, 222, 223, 224, 225, 226, 227, 228, 229, 230, 231, 232, 233, 234, 235, 236, 237, 238, 239, 240, 241};
@@ -2951,6 +2954,357 @@ int fk_consistent_3x5_outputs(const double* q, const double* u, const double* c,
   return FK_OK;
 }
 
+// The combined kernels (kernel_abi.h): the single kernels' outputs side by side.
+// [M | f], n x (n + 1). By quadrature: one loop over the outer nodes for both, the nested
+// integrals (with rates), the node's fields and the forcing's terms once a node, the mass and
+// forcing densities in one scope sharing their subexpressions (docs/field_models.md, "Combined
+// kernels"). The modal forms call mass and forcing.
+int fk_consistent_3x5_mass_forcing(double t, const double* q, const double* u, const double* loads, const double* c,
+                              double* Mf) {
+  (void)t;
+  (void)loads;
+  double* M = Mf;
+  double* f = Mf + kN * kN;
+  double F = 0, G = 0, Fk[kBending] = {};
+  double macc[62] = {}, acc[kN] = {};
+  const double* inner = c + kInnerTable;
+  for (int g = 0; g < kOuter; ++g, inner += kInner * kPointStride) {
+    const double* nd = c + kOuterTable + g * kOuterStride;
+    if (nested<true>(inner, kInner, nd + kPairsAt, q, u, F, Fk, G) != FK_OK) return FK_OUT_OF_DOMAIN;
+    const double W = nd[1];
+    double s = 0;
+    double s1 = 0;
+    double s2 = 0;
+    double u2 = 0;
+    double w = 0;
+    double w2 = 0;
+    double sd = 0;
+    double u2d = 0;
+    double Fd = 0;
+    {
+      s = nd[2] * q[0] + nd[3] * q[1] + nd[4] * q[2];
+      s1 = nd[5] * q[0] + nd[6] * q[1] + nd[7] * q[2];
+      s2 = nd[8] * q[0] + nd[9] * q[1] + nd[10] * q[2];
+      u2 = nd[11] * q[3] + nd[12] * q[4] + nd[13] * q[5] + nd[14] * q[6] + nd[15] * q[7];
+      w = nd[16] * q[3] + nd[17] * q[4] + nd[18] * q[5] + nd[19] * q[6] + nd[20] * q[7];
+      w2 = nd[21] * q[3] + nd[22] * q[4] + nd[23] * q[5] + nd[24] * q[6] + nd[25] * q[7];
+      sd = nd[2] * u[0] + nd[3] * u[1] + nd[4] * u[2];
+      u2d = nd[11] * u[3] + nd[12] * u[4] + nd[13] * u[5] + nd[14] * u[6] + nd[15] * u[7];
+      Fd = Fk[0] * u[3] + Fk[1] * u[4] + Fk[2] * u[5] + Fk[3] * u[6] + Fk[4] * u[7];
+    }
+    double A1 = 0, A2 = 0, E_s1 = 0, E_s2 = 0, E_w = 0, E_w2 = 0;
+    {
+      A1 = u[10] * (u[10] * (s * (-1.0) + F - nd[0]) - u[9] - u2d * 2.0) - G;
+      A2 = u[10] * (u[8] - u[10] * u2 + sd * 2.0 - Fd * 2.0);
+      const double t0 = w2 * c[4];
+      E_s1 = s1 * (-w * w * c[2] + w2 * w2 * c[3] + c[2]) + w2 * (s2 * w * c[3] - t0);
+      const double t1 = s1 * c[3];
+      const double t2 = t1 - c[4];
+      const double t3 = w * c[4];
+      const double t4 = w2 * t2 + s2 * t3;
+      E_s2 = w * t4;
+      E_w = s2 * t4 + w * (-s1 * s1 * c[2] + w2 * t0);
+      E_w2 = w2 * (s1 * (t1 - c[5]) + w * t3 + c[4]) + s2 * w * t2;
+    }
+    (void)E_s1;
+    (void)E_s2;
+    {
+      const double t0 = nd[2] * c[0];
+      macc[0] = W * nd[2] * t0 + macc[0];
+      const double t1 = nd[3] * c[0];
+      macc[1] = W * nd[2] * t1 + macc[1];
+      macc[2] = W * nd[3] * t1 + macc[2];
+      const double t2 = nd[4] * c[0];
+      macc[3] = W * nd[2] * t2 + macc[3];
+      macc[4] = W * nd[3] * t2 + macc[4];
+      macc[5] = W * nd[4] * t2 + macc[5];
+      const double t3 = W * t0;
+      macc[6] = -Fk[0] * t3 + macc[6];
+      const double t4 = W * t1;
+      macc[7] = -Fk[0] * t4 + macc[7];
+      const double t5 = W * t2;
+      macc[8] = -Fk[0] * t5 + macc[8];
+      const double t6 = Fk[0] * c[0];
+      const double t7 = nd[11] * c[0];
+      macc[9] = W * (Fk[0] * t6 + nd[11] * t7) + macc[9];
+      macc[10] = -Fk[1] * t3 + macc[10];
+      macc[11] = -Fk[1] * t4 + macc[11];
+      macc[12] = -Fk[1] * t5 + macc[12];
+      const double t8 = Fk[1] * c[0];
+      const double t9 = nd[12] * c[0];
+      macc[13] = W * (Fk[0] * t8 + nd[11] * t9) + macc[13];
+      macc[14] = W * (Fk[1] * t8 + nd[12] * t9) + macc[14];
+      macc[15] = -Fk[2] * t3 + macc[15];
+      macc[16] = -Fk[2] * t4 + macc[16];
+      macc[17] = -Fk[2] * t5 + macc[17];
+      const double t10 = Fk[2] * c[0];
+      const double t11 = nd[13] * c[0];
+      macc[18] = W * (Fk[0] * t10 + nd[11] * t11) + macc[18];
+      macc[19] = W * (Fk[1] * t10 + nd[12] * t11) + macc[19];
+      macc[20] = W * (Fk[2] * t10 + nd[13] * t11) + macc[20];
+      macc[21] = -Fk[3] * t3 + macc[21];
+      macc[22] = -Fk[3] * t4 + macc[22];
+      macc[23] = -Fk[3] * t5 + macc[23];
+      const double t12 = Fk[3] * c[0];
+      const double t13 = nd[14] * c[0];
+      macc[24] = W * (Fk[0] * t12 + nd[11] * t13) + macc[24];
+      macc[25] = W * (Fk[1] * t12 + nd[12] * t13) + macc[25];
+      macc[26] = W * (Fk[2] * t12 + nd[13] * t13) + macc[26];
+      macc[27] = W * (Fk[3] * t12 + nd[14] * t13) + macc[27];
+      macc[28] = -Fk[4] * t3 + macc[28];
+      macc[29] = -Fk[4] * t4 + macc[29];
+      macc[30] = -Fk[4] * t5 + macc[30];
+      const double t14 = Fk[4] * c[0];
+      const double t15 = nd[15] * c[0];
+      macc[31] = W * (Fk[0] * t14 + nd[11] * t15) + macc[31];
+      macc[32] = W * (Fk[1] * t14 + nd[12] * t15) + macc[32];
+      macc[33] = W * (Fk[2] * t14 + nd[13] * t15) + macc[33];
+      macc[34] = W * (Fk[3] * t14 + nd[14] * t15) + macc[34];
+      macc[35] = W * (Fk[4] * t14 + nd[15] * t15) + macc[35];
+      macc[36] = t3 + macc[36];
+      macc[37] = t4 + macc[37];
+      macc[38] = t5 + macc[38];
+      const double t16 = W * c[0];
+      macc[39] = -Fk[0] * t16 + macc[39];
+      macc[40] = -Fk[1] * t16 + macc[40];
+      macc[41] = -Fk[2] * t16 + macc[41];
+      macc[42] = -Fk[3] * t16 + macc[42];
+      macc[43] = -Fk[4] * t16 + macc[43];
+      macc[44] = t16 + macc[44];
+      macc[45] = W * t7 + macc[45];
+      macc[46] = W * t9 + macc[46];
+      macc[47] = W * t11 + macc[47];
+      macc[48] = W * t13 + macc[48];
+      macc[49] = W * t15 + macc[49];
+      macc[50] = t16 + macc[50];
+      macc[51] = -u2 * t3 + macc[51];
+      macc[52] = -u2 * t4 + macc[52];
+      macc[53] = -u2 * t5 + macc[53];
+      const double t17 = s * c[0];
+      const double t18 = F * c[0];
+      const double t19 = nd[0] * c[0];
+      const double t20 = t17 - t18 + t19;
+      macc[54] = W * (nd[11] * t20 + u2 * t6) + macc[54];
+      macc[55] = W * (nd[12] * t20 + u2 * t8) + macc[55];
+      macc[56] = W * (nd[13] * t20 + u2 * t10) + macc[56];
+      macc[57] = W * (nd[14] * t20 + u2 * t12) + macc[57];
+      macc[58] = W * (nd[15] * t20 + u2 * t14) + macc[58];
+      macc[59] = -u2 * t16 + macc[59];
+      macc[60] = W * t20 + macc[60];
+      const double t21 = nd[0] * c[1];
+      const double t22 = u2 * c[0];
+      macc[61] = W * (s * (t17 - F * c[1] + t21) + F * (t18 - t21) + u2 * t22 + nd[0] * t19) + macc[61];
+      acc[0] = -W * (A1 * t0 + E_s1 * nd[5] + E_s2 * nd[8]) + acc[0];
+      acc[1] = -W * (A1 * t1 + E_s1 * nd[6] + E_s2 * nd[9]) + acc[1];
+      acc[2] = -W * (A1 * t2 + E_s1 * nd[7] + E_s2 * nd[10]) + acc[2];
+      acc[3] = W * (A1 * t6 - A2 * t7 - E_w * nd[16] - E_w2 * nd[21]) + acc[3];
+      acc[4] = W * (A1 * t8 - A2 * t9 - E_w * nd[17] - E_w2 * nd[22]) + acc[4];
+      acc[5] = W * (A1 * t10 - A2 * t11 - E_w * nd[18] - E_w2 * nd[23]) + acc[5];
+      acc[6] = W * (A1 * t12 - A2 * t13 - E_w * nd[19] - E_w2 * nd[24]) + acc[6];
+      acc[7] = W * (A1 * t14 - A2 * t15 - E_w * nd[20] - E_w2 * nd[25]) + acc[7];
+      acc[8] = -A1 * t16 + acc[8];
+      acc[9] = -A2 * t16 + acc[9];
+      acc[10] = W * (A2 * (-t17 + t18 - t19) + A1 * t22) + acc[10];
+    }
+  }
+  M[0] = macc[0];
+  M[11] = macc[1];
+  M[1] = macc[1];
+  M[12] = macc[2];
+  M[22] = macc[3];
+  M[2] = macc[3];
+  M[23] = macc[4];
+  M[13] = macc[4];
+  M[24] = macc[5];
+  M[33] = macc[6];
+  M[3] = macc[6];
+  M[34] = macc[7];
+  M[14] = macc[7];
+  M[35] = macc[8];
+  M[25] = macc[8];
+  M[36] = macc[9];
+  M[44] = macc[10];
+  M[4] = macc[10];
+  M[45] = macc[11];
+  M[15] = macc[11];
+  M[46] = macc[12];
+  M[26] = macc[12];
+  M[47] = macc[13];
+  M[37] = macc[13];
+  M[48] = macc[14];
+  M[55] = macc[15];
+  M[5] = macc[15];
+  M[56] = macc[16];
+  M[16] = macc[16];
+  M[57] = macc[17];
+  M[27] = macc[17];
+  M[58] = macc[18];
+  M[38] = macc[18];
+  M[59] = macc[19];
+  M[49] = macc[19];
+  M[60] = macc[20];
+  M[66] = macc[21];
+  M[6] = macc[21];
+  M[67] = macc[22];
+  M[17] = macc[22];
+  M[68] = macc[23];
+  M[28] = macc[23];
+  M[69] = macc[24];
+  M[39] = macc[24];
+  M[70] = macc[25];
+  M[50] = macc[25];
+  M[71] = macc[26];
+  M[61] = macc[26];
+  M[72] = macc[27];
+  M[77] = macc[28];
+  M[7] = macc[28];
+  M[78] = macc[29];
+  M[18] = macc[29];
+  M[79] = macc[30];
+  M[29] = macc[30];
+  M[80] = macc[31];
+  M[40] = macc[31];
+  M[81] = macc[32];
+  M[51] = macc[32];
+  M[82] = macc[33];
+  M[62] = macc[33];
+  M[83] = macc[34];
+  M[73] = macc[34];
+  M[84] = macc[35];
+  M[88] = macc[36];
+  M[8] = macc[36];
+  M[89] = macc[37];
+  M[19] = macc[37];
+  M[90] = macc[38];
+  M[30] = macc[38];
+  M[91] = macc[39];
+  M[41] = macc[39];
+  M[92] = macc[40];
+  M[52] = macc[40];
+  M[93] = macc[41];
+  M[63] = macc[41];
+  M[94] = macc[42];
+  M[74] = macc[42];
+  M[95] = macc[43];
+  M[85] = macc[43];
+  M[96] = macc[44];
+  M[102] = macc[45];
+  M[42] = macc[45];
+  M[103] = macc[46];
+  M[53] = macc[46];
+  M[104] = macc[47];
+  M[64] = macc[47];
+  M[105] = macc[48];
+  M[75] = macc[48];
+  M[106] = macc[49];
+  M[86] = macc[49];
+  M[108] = macc[50];
+  M[110] = macc[51];
+  M[10] = macc[51];
+  M[111] = macc[52];
+  M[21] = macc[52];
+  M[112] = macc[53];
+  M[32] = macc[53];
+  M[113] = macc[54];
+  M[43] = macc[54];
+  M[114] = macc[55];
+  M[54] = macc[55];
+  M[115] = macc[56];
+  M[65] = macc[56];
+  M[116] = macc[57];
+  M[76] = macc[57];
+  M[117] = macc[58];
+  M[87] = macc[58];
+  M[118] = macc[59];
+  M[98] = macc[59];
+  M[119] = macc[60];
+  M[109] = macc[60];
+  M[120] = macc[61];
+  double s1T = 0, wT = 0;
+  {
+    s1T = q[0] * c[6] + q[1] * c[7] + q[2] * c[8];
+    wT = q[3] * c[9] + q[4] * c[10] + q[5] * c[11] + q[6] * c[12] + q[7] * c[13];
+  }
+  (void)s1T;
+  double FR = 0, GR = 0, FkR[kBending] = {};
+  if (c[kForceLength] != 0 &&
+      nested<false>(c + kForceTable, kForce, c + kEndPairs + kPairs, q, nullptr, FR, FkR, GR) != FK_OK)
+    return FK_OUT_OF_DOMAIN;
+  double sR = 0, u2R = 0;
+  {
+    sR = q[0] * c[14] + q[1] * c[15] + q[2] * c[16];
+    u2R = q[3] * c[17] + q[4] * c[18] + q[5] * c[19] + q[6] * c[20] + q[7] * c[21];
+  }
+  (void)sR;
+  (void)u2R;
+  {
+    const double st = std::sin(q[10]);
+    const double ct = std::cos(q[10]);
+    f[0] = loads[0] * wT * (s1T * (-s1T * c[22] + c[23]) - c[6]) + st * loads[4] * c[14] + ct * loads[3] * c[14] + loads[1] * c[14] + acc[0];
+    f[1] = loads[0] * wT * (s1T * (-s1T * c[24] + c[25]) - c[7]) + st * loads[4] * c[15] + ct * loads[3] * c[15] + loads[1] * c[15] + acc[1];
+    f[2] = loads[0] * wT * (s1T * (-s1T * c[26] + c[27]) - c[8]) + st * loads[4] * c[16] + ct * loads[3] * c[16] + loads[1] * c[16] + acc[2];
+    const double t0 = st * loads[4];
+    const double t1 = ct * loads[3];
+    const double t2 = t0 + t1 + loads[1];
+    f[3] = loads[0] * (s1T * (s1T * (-s1T * c[9] + c[9]) - c[9]) + wT * wT * c[28] + c[9]) - FkR[0] * t2 - st * loads[3] * c[17] + ct * loads[4] * c[17] + loads[2] * c[17] + acc[3];
+    f[4] = loads[0] * (s1T * (s1T * (-s1T * c[10] + c[10]) - c[10]) + wT * wT * c[29] + c[10]) - FkR[1] * t2 - st * loads[3] * c[18] + ct * loads[4] * c[18] + loads[2] * c[18] + acc[4];
+    f[5] = loads[0] * (s1T * (s1T * (-s1T * c[11] + c[11]) - c[11]) + wT * wT * c[30] + c[11]) - FkR[2] * t2 - st * loads[3] * c[19] + ct * loads[4] * c[19] + loads[2] * c[19] + acc[5];
+    f[6] = loads[0] * (s1T * (s1T * (-s1T * c[12] + c[12]) - c[12]) + wT * wT * c[31] + c[12]) - FkR[3] * t2 - st * loads[3] * c[20] + ct * loads[4] * c[20] + loads[2] * c[20] + acc[6];
+    f[7] = loads[0] * (s1T * (s1T * (-s1T * c[13] + c[13]) - c[13]) + wT * wT * c[32] + c[13]) - FkR[4] * t2 - st * loads[3] * c[21] + ct * loads[4] * c[21] + loads[2] * c[21] + acc[7];
+    f[8] = t0 + t1 + loads[1] + acc[8];
+    f[9] = -st * loads[3] + ct * loads[4] + loads[2] + acc[9];
+    const double t3 = sR + FR * (-1.0) + c[33];
+    f[10] = st * (loads[3] * (sR * (-1.0) + FR - c[33]) - loads[4] * u2R) + ct * (loads[4] * t3 - loads[3] * u2R) + loads[2] * t3 + loads[0] - loads[1] * u2R + acc[10];
+  }
+  return FK_OK;
+}
+
+// [C | f], n x 4: from mass_forcing (the rigid columns are M's last three).
+int fk_consistent_3x5_rigid_columns_forcing(double t, const double* q, const double* u, const double* loads,
+                                       const double* c, double* Cf) {
+  double Mf[kN * (kN + 1)] = {};
+  const int rc = fk_consistent_3x5_mass_forcing(t, q, u, loads, c, Mf);
+  for (int i = 0; i < 3 * kN; ++i) Cf[i] = Mf[kN * (kN - 3) + i];
+  for (int r = 0; r < kN; ++r) Cf[3 * kN + r] = Mf[kN * kN + r];
+  return rc;
+}
+
+// [df/dq | df/du | D | M], n x 4n, by central differences as forcing_jacobian and mass_jacobian
+// (the same steps), the q columns of both from one mass_forcing call each side.
+int fk_consistent_3x5_jacobians(double t, const double* q, const double* u, const double* loads, const double* c,
+                           const double* a, double* JDM) {
+  double x[2 * kN], MFp[kN * (kN + 1)] = {}, MFm[kN * (kN + 1)] = {};  // the mass part writes its pattern only
+  for (int i = 0; i < kN; ++i) {
+    x[i] = q[i];
+    x[kN + i] = u[i];
+  }
+  double* J = JDM;
+  double* D = JDM + 2 * kN * kN;
+  for (int k = 0; k < 2 * kN; ++k) {
+    const double x0 = x[k];
+    const double h = 1e-6 * (1.0 + std::fabs(x0));
+    int rc;
+    x[k] = x0 + h;
+    rc = k < kN ? fk_consistent_3x5_mass_forcing(t, x, x + kN, loads, c, MFp)
+                : fk_consistent_3x5_forcing(t, x, x + kN, loads, c, MFp + kN * kN);
+    x[k] = x0 - h;
+    rc |= k < kN ? fk_consistent_3x5_mass_forcing(t, x, x + kN, loads, c, MFm)
+                 : fk_consistent_3x5_forcing(t, x, x + kN, loads, c, MFm + kN * kN);
+    x[k] = x0;
+    if (rc != FK_OK) return FK_OUT_OF_DOMAIN;
+    const double* fp = MFp + kN * kN;
+    const double* fm = MFm + kN * kN;
+    for (int r = 0; r < kN; ++r) J[r + kN * k] = (fp[r] - fm[r]) / (2 * h);
+    if (k < kN)
+      for (int r = 0; r < kN; ++r) {
+        double sum = 0;
+        for (int s = 0; s < kN; ++s) sum += (MFp[r + kN * s] - MFm[r + kN * s]) * a[s];
+        D[r + kN * k] = sum / (2 * h);
+      }
+  }
+  return fk_consistent_3x5_mass(q, c, JDM + 3 * kN * kN);
+}
+
 const fk_model_info* fk_consistent_3x5_info(void) {
   static const fk_model_info info = {
       FK_ABI_VERSION,
@@ -2979,6 +3333,9 @@ const fk_model_info* fk_consistent_3x5_info(void) {
       {11, 1, 11, fk_pattern_kinematics},
       {11, 22, 15, fk_pattern_kinematics_jacobian},
       {7, 1, 7, fk_pattern_outputs},
+      {11, 12, 124, fk_pattern_mass_forcing},
+      {11, 4, 44, fk_pattern_rigid_columns_forcing},
+      {11, 44, 476, fk_pattern_jacobians},
       fk_consistent_3x5_constants,
       fk_consistent_3x5_mass,
       fk_consistent_3x5_mass_rigid_columns,
@@ -2988,6 +3345,9 @@ const fk_model_info* fk_consistent_3x5_info(void) {
       fk_consistent_3x5_kinematics,
       fk_consistent_3x5_kinematics_jacobian,
       fk_consistent_3x5_outputs,
+      fk_consistent_3x5_mass_forcing,
+      fk_consistent_3x5_rigid_columns_forcing,
+      fk_consistent_3x5_jacobians,
   };
   return &info;
 }

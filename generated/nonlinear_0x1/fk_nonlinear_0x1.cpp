@@ -100,6 +100,9 @@ const fk_param_info fk_params[] = {
 };
 const int fk_pattern_mass[] = {0, 1, 2, 3, 4, 5, 7, 8, 10, 11, 12, 13, 14, 15};
 const int fk_pattern_kinematics_jacobian[] = {13, 14, 16, 21, 22, 25, 26, 31};
+const int fk_pattern_mass_forcing[] = {0, 1, 2, 3, 4, 5, 7, 8, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19};
+const int fk_pattern_rigid_columns_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+const int fk_pattern_jacobians[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 55, 56, 58, 59, 60, 61, 62, 63};
 const int fk_pattern_mass_rigid_columns[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11};
 const int fk_pattern_forcing[] = {0, 1, 2, 3};
 const int fk_pattern_forcing_jacobian[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31};
@@ -597,6 +600,202 @@ int fk_nonlinear_0x1_outputs(const double* q, const double* u, const double* c, 
   return FK_OK;
 }
 
+// The combined kernels (kernel_abi.h): the single kernels' outputs side by side.
+// [M | f], n x (n + 1). By quadrature: one loop over the outer nodes for both, the nested
+// integrals (with rates), the node's fields and the forcing's terms once a node, the mass and
+// forcing densities in one scope sharing their subexpressions (docs/field_models.md, "Combined
+// kernels"). The modal forms call mass and forcing.
+int fk_nonlinear_0x1_mass_forcing(double t, const double* q, const double* u, const double* loads, const double* c,
+                              double* Mf) {
+  (void)t;
+  (void)loads;
+  double* M = Mf;
+  double* f = Mf + kN * kN;
+  double F = 0, G = 0, Fk[kBending] = {};
+  double macc[9] = {}, acc[kN] = {};
+  const double* inner = c + kInnerTable;
+  for (int g = 0; g < kOuter; ++g, inner += kInner * kPointStride) {
+    const double* nd = c + kOuterTable + g * kOuterStride;
+    if (nested<true>(inner, kInner, nd + kPairsAt, q, u, F, Fk, G) != FK_OK) return FK_OUT_OF_DOMAIN;
+    const double W = nd[1];
+    double s = 0;
+    double s1 = 0;
+    double s2 = 0;
+    double u2 = 0;
+    double w = 0;
+    double w2 = 0;
+    double sd = 0;
+    double u2d = 0;
+    double Fd = 0;
+    {
+      u2 = nd[2] * q[0];
+      w = nd[3] * q[0];
+      w2 = nd[4] * q[0];
+      u2d = nd[2] * u[0];
+      Fd = Fk[0] * u[0];
+    }
+    const double cw = 1.0 - w * w;
+    if (!(cw > 0)) return FK_OUT_OF_DOMAIN;
+    const double sq = std::sqrt(cw), isq = 1.0 / sq;
+    (void)sq;
+    (void)isq;
+    double rr = 0;
+    {
+      rr = s1 * (s1 + sq * 2.0) + w * w + sq * sq;
+    }
+    const double nrm = std::sqrt(rr), inrm = 1.0 / nrm;
+    (void)nrm;
+    (void)inrm;
+    double A1 = 0, A2 = 0, E_s1 = 0, E_s2 = 0, E_w = 0, E_w2 = 0;
+    {
+      A1 = u[3] * (u[3] * (s * (-1.0) + F - nd[0]) - u[2] - u2d * 2.0) - G;
+      A2 = u[3] * (u[1] - u[3] * u2 + sd * 2.0 - Fd * 2.0);
+      const double t0 = s1 * c[2];
+      const double t1 = isq * c[3];
+      const double t2 = sq * c[4];
+      const double t3 = -c[3];
+      const double t4 = sq * c[2];
+      const double t5 = sq * t4;
+      const double t6 = s1 * c[5];
+      const double t7 = isq * c[5];
+      const double t8 = w * w * t7;
+      const double t9 = sq * c[5];
+      const double t10 = t0 + t4;
+      const double t11 = s2 * w * c[2];
+      const double t12 = s1 * c[3];
+      const double t13 = sq * c[6];
+      const double t14 = sq * c[3];
+      const double t15 = nrm * c[7];
+      const double t16 = -t15 + c[7];
+      const double t17 = t6 + t9;
+      E_w = inrm * (w * (inrm * inrm * inrm * (w2 * (isq * (w * (w * (isq * (w2 * (inrm * inrm * (s1 * (t0 + w * w * t1 + t2) + w * w * (sq * t1 + t3) + t5) + isq * (t6 + t8 + t9) + c[5]) - s2 * w * (inrm * inrm * t10 + t7)) + inrm * inrm * (-w2 * t10 + t11)) - s2 * (inrm * inrm * (s1 * (t0 + t2) + t5) + c[3])) + w2 * (s1 * (inrm * inrm * (s1 * (t12 + t13) + sq * t13) + c[5]) + sq * (sq * sq * inrm * inrm * c[3] + c[5]))) + inrm * inrm * (s1 * (-w2 * (t12 + t4) + t11) + sq * (t11 - w2 * t14))) + s2 * s2 * (w * w * inrm * inrm * (isq * (t12 + t14) + t3) + c[5])) + isq * (s1 * t16 + sq * t16) + t15 - c[7]) - s2 * w2 * inrm * inrm * inrm * t17);
+      E_w2 = inrm * inrm * inrm * inrm * (w * (w * isq * (w2 * (t12 + t8 + t14) - s2 * w * c[5]) - s2 * t17) + w2 * (s1 * (t6 + t14) + sq * t9));
+    }
+    (void)E_s1;
+    (void)E_s2;
+    {
+      const double t0 = Fk[0] * c[0];
+      const double t1 = nd[2] * c[0];
+      macc[0] = W * (Fk[0] * t0 + nd[2] * t1) + macc[0];
+      const double t2 = W * c[0];
+      macc[1] = -Fk[0] * t2 + macc[1];
+      macc[2] = t2 + macc[2];
+      macc[3] = W * t1 + macc[3];
+      macc[4] = t2 + macc[4];
+      const double t3 = s * c[0];
+      const double t4 = F * c[0];
+      const double t5 = nd[0] * c[0];
+      const double t6 = t3 - t4 + t5;
+      macc[5] = W * (nd[2] * t6 + u2 * t0) + macc[5];
+      macc[6] = -u2 * t2 + macc[6];
+      macc[7] = W * t6 + macc[7];
+      const double t7 = nd[0] * c[1];
+      const double t8 = u2 * c[0];
+      macc[8] = W * (s * (t3 - F * c[1] + t7) + F * (t4 - t7) + u2 * t8 + nd[0] * t5) + macc[8];
+      acc[0] = W * (A1 * t0 - A2 * t1 - E_w * nd[3] - E_w2 * nd[4]) + acc[0];
+      acc[1] = -A1 * t2 + acc[1];
+      acc[2] = -A2 * t2 + acc[2];
+      acc[3] = W * (A2 * (-t3 + t4 - t5) + A1 * t8) + acc[3];
+    }
+  }
+  M[0] = macc[0];
+  M[4] = macc[1];
+  M[1] = macc[1];
+  M[5] = macc[2];
+  M[8] = macc[3];
+  M[2] = macc[3];
+  M[10] = macc[4];
+  M[12] = macc[5];
+  M[3] = macc[5];
+  M[13] = macc[6];
+  M[7] = macc[6];
+  M[14] = macc[7];
+  M[11] = macc[7];
+  M[15] = macc[8];
+  double s1T = 0, wT = 0;
+  {
+    wT = q[0] * c[8];
+  }
+  const double cwT = 1.0 - wT * wT;
+  if (!(cwT > 0)) return FK_OUT_OF_DOMAIN;
+  const double sqT = std::sqrt(cwT), isqT = 1.0 / sqT;
+  (void)isqT;
+  double rrT = 0;
+  {
+    rrT = s1T * (s1T + sqT * 2.0) + wT * wT + sqT * sqT;
+  }
+  const double inrmT = 1.0 / std::sqrt(rrT);
+  (void)s1T;
+  double FR = 0, GR = 0, FkR[kBending] = {};
+  if (c[kForceLength] != 0 &&
+      nested<false>(c + kForceTable, kForce, c + kEndPairs + kPairs, q, nullptr, FR, FkR, GR) != FK_OK)
+    return FK_OUT_OF_DOMAIN;
+  double sR = 0, u2R = 0;
+  {
+    u2R = q[0] * c[9];
+  }
+  (void)sR;
+  (void)u2R;
+  {
+    const double st = std::sin(q[3]);
+    const double ct = std::cos(q[3]);
+    const double t0 = st * loads[4];
+    const double t1 = ct * loads[3];
+    f[0] = loads[0] * inrmT * inrmT * (s1T * c[8] + wT * wT * isqT * c[8] + sqT * c[8]) - FkR[0] * (t0 + t1 + loads[1]) - st * loads[3] * c[9] + ct * loads[4] * c[9] + loads[2] * c[9] + acc[0];
+    f[1] = t0 + t1 + loads[1] + acc[1];
+    f[2] = -st * loads[3] + ct * loads[4] + loads[2] + acc[2];
+    const double t2 = sR + FR * (-1.0) + c[10];
+    f[3] = st * (loads[3] * (sR * (-1.0) + FR - c[10]) - loads[4] * u2R) + ct * (loads[4] * t2 - loads[3] * u2R) + loads[2] * t2 + loads[0] - loads[1] * u2R + acc[3];
+  }
+  return FK_OK;
+}
+
+// [C | f], n x 4: from mass_forcing (the rigid columns are M's last three).
+int fk_nonlinear_0x1_rigid_columns_forcing(double t, const double* q, const double* u, const double* loads,
+                                       const double* c, double* Cf) {
+  double Mf[kN * (kN + 1)] = {};
+  const int rc = fk_nonlinear_0x1_mass_forcing(t, q, u, loads, c, Mf);
+  for (int i = 0; i < 3 * kN; ++i) Cf[i] = Mf[kN * (kN - 3) + i];
+  for (int r = 0; r < kN; ++r) Cf[3 * kN + r] = Mf[kN * kN + r];
+  return rc;
+}
+
+// [df/dq | df/du | D | M], n x 4n, by central differences as forcing_jacobian and mass_jacobian
+// (the same steps), the q columns of both from one mass_forcing call each side.
+int fk_nonlinear_0x1_jacobians(double t, const double* q, const double* u, const double* loads, const double* c,
+                           const double* a, double* JDM) {
+  double x[2 * kN], MFp[kN * (kN + 1)] = {}, MFm[kN * (kN + 1)] = {};  // the mass part writes its pattern only
+  for (int i = 0; i < kN; ++i) {
+    x[i] = q[i];
+    x[kN + i] = u[i];
+  }
+  double* J = JDM;
+  double* D = JDM + 2 * kN * kN;
+  for (int k = 0; k < 2 * kN; ++k) {
+    const double x0 = x[k];
+    const double h = 1e-6 * (1.0 + std::fabs(x0));
+    int rc;
+    x[k] = x0 + h;
+    rc = k < kN ? fk_nonlinear_0x1_mass_forcing(t, x, x + kN, loads, c, MFp)
+                : fk_nonlinear_0x1_forcing(t, x, x + kN, loads, c, MFp + kN * kN);
+    x[k] = x0 - h;
+    rc |= k < kN ? fk_nonlinear_0x1_mass_forcing(t, x, x + kN, loads, c, MFm)
+                 : fk_nonlinear_0x1_forcing(t, x, x + kN, loads, c, MFm + kN * kN);
+    x[k] = x0;
+    if (rc != FK_OK) return FK_OUT_OF_DOMAIN;
+    const double* fp = MFp + kN * kN;
+    const double* fm = MFm + kN * kN;
+    for (int r = 0; r < kN; ++r) J[r + kN * k] = (fp[r] - fm[r]) / (2 * h);
+    if (k < kN)
+      for (int r = 0; r < kN; ++r) {
+        double sum = 0;
+        for (int s = 0; s < kN; ++s) sum += (MFp[r + kN * s] - MFm[r + kN * s]) * a[s];
+        D[r + kN * k] = sum / (2 * h);
+      }
+  }
+  return fk_nonlinear_0x1_mass(q, c, JDM + 3 * kN * kN);
+}
+
 const fk_model_info* fk_nonlinear_0x1_info(void) {
   static const fk_model_info info = {
       FK_ABI_VERSION,
@@ -625,6 +824,9 @@ const fk_model_info* fk_nonlinear_0x1_info(void) {
       {4, 1, 4, fk_pattern_kinematics},
       {4, 8, 8, fk_pattern_kinematics_jacobian},
       {7, 1, 7, fk_pattern_outputs},
+      {4, 5, 18, fk_pattern_mass_forcing},
+      {4, 4, 16, fk_pattern_rigid_columns_forcing},
+      {4, 16, 62, fk_pattern_jacobians},
       fk_nonlinear_0x1_constants,
       fk_nonlinear_0x1_mass,
       fk_nonlinear_0x1_mass_rigid_columns,
@@ -634,6 +836,9 @@ const fk_model_info* fk_nonlinear_0x1_info(void) {
       fk_nonlinear_0x1_kinematics,
       fk_nonlinear_0x1_kinematics_jacobian,
       fk_nonlinear_0x1_outputs,
+      fk_nonlinear_0x1_mass_forcing,
+      fk_nonlinear_0x1_rigid_columns_forcing,
+      fk_nonlinear_0x1_jacobians,
   };
   return &info;
 }

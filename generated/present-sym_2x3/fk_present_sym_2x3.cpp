@@ -5,7 +5,7 @@
 //   flexkane generate --variant present-sym --stretch 2 --bending 3 --out DIR
 // Equations of motion (see flexkane/kernel_abi.h for the layout of every array):
 //   qdot = kinematics(q, u),   M(q) udot = f(t, q, u, loads).
-// Inputs: q[8], u[8], loads[5], p[89]; c[287] = constants(p).
+// Inputs: q[8], u[8], loads[5], p[89]; c[517] = constants(p).
 // Outputs are column-major; only the structurally nonzero entries are written.
 #include <cmath>
 
@@ -107,7 +107,7 @@ const fk_param_info fk_params[] = {
     {"b2(dR)", FK_PARAM_POINT_VALUE, FK_LOCATION_FORCE, 1, {{2, 2, 0}}, 0, {}, 0, {}, 0, 0.0},
     {"b3(dR)", FK_PARAM_POINT_VALUE, FK_LOCATION_FORCE, 1, {{2, 3, 0}}, 0, {}, 0, {}, 0, 0.0},
 };
-const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141, 142, 143, 144, 145, 146, 147, 148, 149, 150, 151, 152, 153, 154, 155, 156, 157, 158, 159, 160, 161, 162, 163, 164, 165, 166, 167, 168, 169, 170, 171, 172, 173, 174, 175, 176, 177, 178, 179, 180, 181, 182, 183, 184, 185, 186, 187, 188, 189, 190, 191, 192, 193, 194, 195, 196, 197, 198, 199, 200, 201, 202, 203, 204, 205, 206, 207, 208, 209, 210, 211, 212, 213, 214, 215, 216, 217, 218, 219, 220, 221, 222, 223, 224, 225, 226, 227, 228, 229, 230, 231, 232, 233, 234, 235, 236, 237, 238, 239, 240, 241, 242, 243, 244, 245, 246, 247, 248, 249, 250, 251, 252, 253, 254, 255, 256, 257, 258, 259, 260, 261, 262, 263, 264, 265, 266, 267, 268, 269, 270, 271, 272, 273, 274, 275, 276, 277, 278, 279, 280, 281, 282, 283, 284, 285, 286};
+const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141, 142, 143, 144, 145, 146, 147, 148, 149, 150, 151, 152, 153, 154, 155, 156, 157, 158, 159, 160, 161, 162, 163, 164, 165, 166, 167, 168, 169, 170, 171, 172, 173, 174, 175, 176, 177, 178, 179, 180, 181, 182, 183, 184, 185, 186, 187, 188, 189, 190, 191, 192, 193, 194, 195, 196, 197, 198, 199, 200, 201, 202, 203, 204, 205, 206, 207, 208, 209, 210, 211, 212, 213, 214, 215, 216, 217, 218, 219, 220, 221, 222, 223, 224, 225, 226, 227, 228, 229, 230, 231, 232, 233, 234, 235, 236, 237, 238, 239, 240, 241, 242, 243, 244, 245, 246, 247, 248, 249, 250, 251, 252, 253, 254, 255, 256, 257, 258, 259, 260, 261, 262, 263, 264, 265, 266, 267, 268, 269, 270, 271, 272, 273, 274, 275, 276, 277, 278, 279, 280, 281, 282, 283, 284, 285, 286, 287, 288, 289, 290, 291, 292, 293, 294, 295, 296, 297, 298, 299, 300, 301, 302, 303, 304, 305, 306, 307, 308, 309, 310, 311, 312, 313, 314, 315, 316, 317, 318, 319, 320, 321, 322, 323, 324, 325, 326, 327, 328, 329, 330, 331, 332, 333, 334, 335, 336, 337, 338, 339, 340, 341, 342, 343, 344, 345, 346, 347, 348, 349, 350, 351, 352, 353, 354, 355, 356, 357, 358, 359, 360, 361, 362, 363, 364, 365, 366, 367, 368, 369, 370, 371, 372, 373, 374, 375, 376, 377, 378, 379, 380, 381, 382, 383, 384, 385, 386, 387, 388, 389, 390, 391, 392, 393, 394, 395, 396, 397, 398, 399, 400, 401, 402, 403, 404, 405, 406, 407, 408, 409, 410, 411, 412, 413, 414, 415, 416, 417, 418, 419, 420, 421, 422, 423, 424, 425, 426, 427, 428, 429, 430, 431, 432, 433, 434, 435, 436, 437, 438, 439, 440, 441, 442, 443, 444, 445, 446, 447, 448, 449, 450, 451, 452, 453, 454, 455, 456, 457, 458, 459, 460, 461, 462, 463, 464, 465, 466, 467, 468, 469, 470, 471, 472, 473, 474, 475, 476, 477, 478, 479, 480, 481, 482, 483, 484, 485, 486, 487, 488, 489, 490, 491, 492, 493, 494, 495, 496, 497, 498, 499, 500, 501, 502, 503, 504, 505, 506, 507, 508, 509, 510, 511, 512, 513, 514, 515, 516};
 const int fk_pattern_mass[] = {0, 1, 2, 3, 4, 5, 7, 8, 9, 10, 11, 12, 13, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 47, 50, 51, 52, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63};
 const int fk_pattern_mass_rigid_columns[] = {0, 1, 2, 3, 4, 5, 7, 10, 11, 12, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23};
 const int fk_pattern_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7};
@@ -116,12 +116,15 @@ const int fk_pattern_mass_jacobian[] = {2, 3, 4, 6, 7, 10, 11, 12, 14, 15, 16, 1
 const int fk_pattern_kinematics[] = {0, 1, 2, 3, 4, 5, 6, 7};
 const int fk_pattern_kinematics_jacobian[] = {61, 62, 64, 73, 82, 91, 100, 109, 110, 117, 118, 127};
 const int fk_pattern_outputs[] = {0, 1, 2, 3, 4, 5, 6};
+const int fk_pattern_mass_forcing[] = {0, 1, 2, 3, 4, 5, 7, 8, 9, 10, 11, 12, 13, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 47, 50, 51, 52, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71};
+const int fk_pattern_rigid_columns_forcing[] = {0, 1, 2, 3, 4, 5, 7, 10, 11, 12, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31};
+const int fk_pattern_jacobians[] = {0, 1, 5, 7, 8, 9, 13, 15, 18, 19, 20, 22, 23, 26, 27, 28, 30, 31, 34, 35, 36, 38, 39, 56, 57, 58, 59, 60, 61, 62, 63, 66, 67, 68, 70, 71, 74, 75, 76, 78, 79, 80, 81, 85, 88, 89, 93, 96, 97, 101, 106, 107, 108, 110, 111, 112, 113, 114, 115, 116, 117, 119, 120, 121, 122, 123, 124, 125, 126, 127, 130, 131, 132, 134, 135, 138, 139, 140, 142, 143, 144, 145, 146, 147, 148, 149, 151, 152, 153, 154, 155, 156, 157, 159, 160, 161, 162, 163, 164, 165, 167, 192, 193, 194, 195, 196, 197, 199, 200, 201, 202, 203, 204, 205, 207, 208, 209, 210, 211, 212, 213, 214, 215, 216, 217, 218, 219, 220, 221, 222, 223, 224, 225, 226, 227, 228, 229, 230, 231, 232, 233, 234, 235, 236, 237, 239, 242, 243, 244, 246, 247, 248, 249, 250, 251, 252, 253, 254, 255};
 
 }  // namespace
 
 extern "C" {
 
-// c(p): every subexpression in the parameters alone, once per parameter set; 287 x 1. Returns FK_OK.
+// c(p): every subexpression in the parameters alone, once per parameter set; 517 x 1. Returns FK_OK.
 int fk_present_sym_2x3_constants(const double* p, double* c) {
   (void)p;
   (void)c;
@@ -215,8 +218,11 @@ int fk_present_sym_2x3_constants(const double* p, double* c) {
   c[160] = 0.0;
   c[172] = 0.0;
   c[184] = 0.0;
+  c[508] = 0.0;
+  c[512] = 0.0;
+  c[516] = 0.0;
   // c[k] = f * c[base]: the constants that are a rational multiple of an evaluated one
-  static const int fk_multiple_of[197][2] = {{12, 1}, {16, 5}, {20, 9}, {24, 2}, {25, 14}, {28, 6}, {29, 18}, {32, 10},
+  static const int fk_multiple_of[424][2] = {{12, 1}, {16, 5}, {20, 9}, {24, 2}, {25, 14}, {28, 6}, {29, 18}, {32, 10},
       {33, 22}, {44, 11}, {45, 3}, {46, 7}, {50, 23}, {51, 15}, {52, 19}, {55, 35},
       {56, 27}, {57, 31}, {64, 8}, {65, 9}, {66, 10}, {67, 11}, {68, 3}, {69, 7},
       {70, 9}, {71, 21}, {72, 22}, {73, 23}, {74, 15}, {75, 19}, {76, 10}, {77, 22},
@@ -240,8 +246,36 @@ int fk_present_sym_2x3_constants(const double* p, double* c) {
       {253, 21}, {254, 22}, {255, 53}, {256, 15}, {257, 19}, {258, 42}, {259, 35}, {260, 10},
       {261, 22}, {262, 34}, {263, 58}, {264, 27}, {265, 31}, {266, 43}, {272, 21}, {273, 34},
       {274, 107}, {275, 103}, {276, 36}, {277, 39}, {278, 121}, {279, 63}, {280, 59}, {281, 48},
-      {282, 54}, {283, 129}, {284, 100}, {285, 136}, {286, 118}};
-  static const double fk_multiple_factor[197] = {1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      {282, 54}, {283, 129}, {284, 100}, {285, 136}, {286, 118}, {287, 3}, {288, 15}, {289, 27},
+      {290, 38}, {291, 61}, {292, 129}, {293, 36}, {294, 130}, {295, 37}, {296, 128}, {297, 7},
+      {298, 19}, {299, 31}, {300, 40}, {301, 62}, {302, 130}, {303, 37}, {304, 136}, {305, 39},
+      {306, 135}, {307, 0}, {308, 1}, {309, 2}, {310, 3}, {311, 4}, {312, 5}, {313, 6},
+      {314, 7}, {315, 8}, {316, 9}, {317, 10}, {318, 11}, {319, 82}, {320, 83}, {321, 85},
+      {322, 86}, {323, 1}, {324, 13}, {325, 14}, {326, 15}, {327, 5}, {328, 17}, {329, 18},
+      {330, 19}, {331, 9}, {332, 21}, {333, 22}, {334, 23}, {335, 86}, {336, 87}, {337, 89},
+      {338, 100}, {339, 2}, {340, 14}, {341, 26}, {342, 27}, {343, 6}, {344, 18}, {345, 30},
+      {346, 31}, {347, 10}, {348, 22}, {349, 34}, {350, 35}, {351, 90}, {352, 91}, {353, 93},
+      {354, 104}, {355, 87}, {356, 89}, {357, 90}, {358, 91}, {359, 93}, {360, 95}, {361, 101},
+      {362, 103}, {363, 104}, {364, 105}, {365, 107}, {366, 109}, {367, 105}, {368, 107}, {369, 118},
+      {370, 119}, {371, 121}, {372, 123}, {373, 38}, {374, 3}, {375, 15}, {376, 27}, {377, 61},
+      {378, 129}, {379, 36}, {380, 130}, {381, 37}, {382, 128}, {383, 40}, {384, 7}, {385, 19},
+      {386, 31}, {387, 62}, {388, 130}, {389, 37}, {390, 136}, {391, 39}, {392, 135}, {393, 8},
+      {394, 9}, {395, 10}, {396, 11}, {397, 3}, {398, 7}, {399, 82}, {400, 83}, {401, 85},
+      {402, 86}, {403, 87}, {404, 89}, {405, 90}, {406, 91}, {407, 93}, {408, 95}, {409, 9},
+      {410, 21}, {411, 22}, {412, 23}, {413, 15}, {414, 19}, {415, 86}, {416, 87}, {417, 89},
+      {418, 100}, {419, 101}, {420, 103}, {421, 104}, {422, 105}, {423, 107}, {424, 109}, {425, 10},
+      {426, 22}, {427, 34}, {428, 35}, {429, 27}, {430, 31}, {431, 90}, {432, 91}, {433, 93},
+      {434, 104}, {435, 105}, {436, 107}, {437, 118}, {438, 119}, {439, 121}, {440, 123}, {441, 128},
+      {442, 38}, {443, 36}, {444, 37}, {445, 3}, {446, 15}, {447, 27}, {448, 61}, {449, 135},
+      {450, 40}, {451, 37}, {452, 39}, {453, 7}, {454, 19}, {455, 31}, {456, 62}, {457, 83},
+      {458, 87}, {459, 91}, {460, 95}, {461, 8}, {462, 9}, {463, 10}, {464, 11}, {465, 85},
+      {466, 89}, {467, 93}, {468, 0}, {469, 1}, {470, 2}, {471, 3}, {472, 4}, {473, 87},
+      {474, 101}, {475, 105}, {476, 109}, {477, 9}, {478, 21}, {479, 22}, {480, 23}, {481, 89},
+      {482, 103}, {483, 107}, {484, 1}, {485, 13}, {486, 14}, {487, 15}, {488, 5}, {489, 91},
+      {490, 105}, {491, 119}, {492, 123}, {493, 10}, {494, 22}, {495, 34}, {496, 35}, {497, 93},
+      {498, 107}, {499, 121}, {500, 2}, {501, 14}, {502, 26}, {503, 27}, {504, 6}, {505, 5},
+      {506, 6}, {507, 7}, {509, 17}, {510, 18}, {511, 19}, {513, 18}, {514, 30}, {515, 31}};
+  static const double fk_multiple_factor[424] = {1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
       1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
       1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
       1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
@@ -265,8 +299,36 @@ int fk_present_sym_2x3_constants(const double* p, double* c) {
       1.0, 1.0, 1.0, 1.0, 1.0, 2.0, 1.0, 1.0,
       1.0, 1.0, 1.0, 1.0, 1.0, 2.0, (1.0/2.0), (1.0/2.0),
       2.0, (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0),
-      (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0)};
-  for (int i = 0; i < 197; ++i) c[fk_multiple_of[i][0]] = fk_multiple_factor[i] * c[fk_multiple_of[i][1]];
+      (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0), 1.0, 1.0, 1.0,
+      1.0, (1.0/2.0), 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, (1.0/2.0), 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, (1.0/2.0),
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, (1.0/2.0), 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, (1.0/2.0), 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, (1.0/2.0), 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0};
+  for (int i = 0; i < 424; ++i) c[fk_multiple_of[i][0]] = fk_multiple_factor[i] * c[fk_multiple_of[i][1]];
   return FK_OK;
 }
 
@@ -788,6 +850,551 @@ int fk_present_sym_2x3_outputs(const double* q, const double* u, const double* c
   return FK_OK;
 }
 
+// [M | f]: mass and forcing in one scope; 8 x 9. Returns FK_OK.
+int fk_present_sym_2x3_mass_forcing(double t, const double* q, const double* u, const double* loads, const double* c, double* Mf) {
+  (void)t;
+  (void)q;
+  (void)u;
+  (void)loads;
+  (void)c;
+  (void)Mf;
+  const double st = std::sin(q[7]);
+  const double ct = std::cos(q[7]);
+  typedef double fk_pair __attribute__((vector_size(16)));  // a packed pair, SSE2
+  const auto fk_load = [](const double* p) {
+    fk_pair v;
+    __builtin_memcpy(&v, p, sizeof v);
+    return v;
+  };
+  // y0 = (c[287 ...]) * (q[0 .. 1]): 10 x 2
+  const double* x0 = q + 0;
+  double y0[10];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {};
+    const double* a = c + 287;
+    for (int j = 0; j < 2; ++j, a += 10) {
+      const fk_pair x = {x0[j], x0[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+      s3 += fk_load(a + 6) * x;
+      s4 += fk_load(a + 8) * x;
+    }
+    __builtin_memcpy(y0 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y0 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y0 + 4, &s2, sizeof s2);
+    __builtin_memcpy(y0 + 6, &s3, sizeof s3);
+    __builtin_memcpy(y0 + 8, &s4, sizeof s4);
+  }
+  // y1 = (c[307 ...]) * (q[2 .. 4]): 22 x 3
+  const double* x1 = q + 2;
+  double y1[22];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {}, s5 = {}, s6 = {}, s7 = {};
+    const double* a = c + 307;
+    for (int j = 0; j < 3; ++j, a += 16) {
+      const fk_pair x = {x1[j], x1[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+      s3 += fk_load(a + 6) * x;
+      s4 += fk_load(a + 8) * x;
+      s5 += fk_load(a + 10) * x;
+      s6 += fk_load(a + 12) * x;
+      s7 += fk_load(a + 14) * x;
+    }
+    __builtin_memcpy(y1 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y1 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y1 + 4, &s2, sizeof s2);
+    __builtin_memcpy(y1 + 6, &s3, sizeof s3);
+    __builtin_memcpy(y1 + 8, &s4, sizeof s4);
+    __builtin_memcpy(y1 + 10, &s5, sizeof s5);
+    __builtin_memcpy(y1 + 12, &s6, sizeof s6);
+    __builtin_memcpy(y1 + 14, &s7, sizeof s7);
+  }
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {};
+    const double* a = c + 355;
+    for (int j = 0; j < 3; ++j, a += 6) {
+      const fk_pair x = {x1[j], x1[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+    }
+    __builtin_memcpy(y1 + 16, &s0, sizeof s0);
+    __builtin_memcpy(y1 + 18, &s1, sizeof s1);
+    __builtin_memcpy(y1 + 20, &s2, sizeof s2);
+  }
+  Mf[0] = c[36];
+  Mf[1] = c[37];
+  const double t0 = -y1[0];
+  Mf[2] = t0;
+  const double t1 = -y1[1];
+  Mf[3] = t1;
+  const double t2 = -y1[2];
+  Mf[4] = t2;
+  Mf[5] = c[38];
+  const double t3 = -y1[3];
+  Mf[7] = t3;
+  Mf[8] = c[37];
+  Mf[9] = c[39];
+  const double t4 = -y1[4];
+  Mf[10] = t4;
+  const double t5 = -y1[5];
+  Mf[11] = t5;
+  const double t6 = -y1[6];
+  Mf[12] = t6;
+  Mf[13] = c[40];
+  const double t7 = -y1[7];
+  Mf[15] = t7;
+  Mf[16] = t0;
+  Mf[17] = t4;
+  Mf[18] = c[41];
+  Mf[19] = c[42];
+  Mf[20] = c[43];
+  const double t8 = -y1[8];
+  Mf[21] = t8;
+  Mf[22] = c[44];
+  const double t9 = y0[0] + c[47];
+  Mf[23] = t9;
+  Mf[24] = t1;
+  Mf[25] = t5;
+  Mf[26] = c[42];
+  Mf[27] = c[48];
+  Mf[28] = c[49];
+  const double t10 = -y1[9];
+  Mf[29] = t10;
+  Mf[30] = c[50];
+  const double t11 = y0[1] + c[53];
+  Mf[31] = t11;
+  Mf[32] = t2;
+  Mf[33] = t6;
+  Mf[34] = c[43];
+  Mf[35] = c[49];
+  Mf[36] = c[54];
+  const double t12 = -y1[10];
+  Mf[37] = t12;
+  Mf[38] = c[55];
+  const double t13 = y0[2] + c[58];
+  Mf[39] = t13;
+  Mf[40] = c[38];
+  Mf[41] = c[40];
+  Mf[42] = t8;
+  Mf[43] = t10;
+  Mf[44] = t12;
+  Mf[45] = c[59];
+  const double t14 = -y1[11];
+  Mf[47] = t14;
+  Mf[50] = c[44];
+  Mf[51] = c[50];
+  Mf[52] = c[55];
+  Mf[54] = c[59];
+  const double t15 = y0[3] + c[60];
+  Mf[55] = t15;
+  Mf[56] = t3;
+  Mf[57] = t7;
+  Mf[58] = t9;
+  Mf[59] = t11;
+  Mf[60] = t13;
+  Mf[61] = t14;
+  Mf[62] = t15;
+  Mf[63] = y0[4] * 2.0 + c[63];
+  Mf[64] = u[7] * (u[7] * (y0[6] + c[124]) + u[6] * c[38] + u[2] * c[125] + u[3] * c[126] + u[4] * c[127]) + st * loads[4] * c[128] + ct * loads[3] * c[128] + loads[1] * c[128] - y0[5];
+  Mf[65] = u[7] * (u[7] * (y0[8] + c[131]) + u[6] * c[40] + u[2] * c[132] + u[3] * c[133] + u[4] * c[134]) + st * loads[4] * c[135] + ct * loads[3] * c[135] + loads[1] * c[135] - y0[7];
+  const double t16 = st * loads[4] + ct * loads[3] + loads[1];
+  Mf[66] = u[7] * (-u[5] * c[44] - u[6] * y1[8] + u[7] * y1[14] - u[0] * c[125] - u[1] * c[132]) - y1[13] * t16 - st * loads[3] * c[137] + ct * loads[4] * c[137] + loads[0] * c[138] + loads[2] * c[137] - y1[12];
+  Mf[67] = u[7] * (-u[5] * c[50] - u[6] * y1[9] + u[7] * y1[17] - u[0] * c[126] - u[1] * c[133]) - y1[16] * t16 - st * loads[3] * c[139] + ct * loads[4] * c[139] + loads[0] * c[140] + loads[2] * c[139] - y1[15];
+  Mf[68] = u[7] * (-u[5] * c[55] - u[6] * y1[10] + u[7] * y1[20] - u[0] * c[127] - u[1] * c[134]) - y1[19] * t16 - st * loads[3] * c[141] + ct * loads[4] * c[141] + loads[0] * c[142] + loads[2] * c[141] - y1[18];
+  Mf[69] = u[7] * (u[7] * t15 + u[6] * c[59] + u[2] * c[143] + u[3] * c[144] + u[4] * c[145]) + t16;
+  Mf[70] = u[7] * (-u[5] * c[59] + u[7] * y1[11] - u[0] * c[146] - u[1] * c[147]) - st * loads[3] + ct * loads[4] + loads[2];
+  const double t17 = y0[9] + c[148];
+  Mf[71] = -u[7] * (u[5] * t15 + u[6] * y1[11] + u[0] * c[61] + u[1] * c[62]) - st * (loads[3] * t17 + loads[4] * y1[21]) + ct * (loads[4] * t17 - loads[3] * y1[21]) + loads[2] * t17 + loads[0] - loads[1] * y1[21];
+  return FK_OK;
+}
+
+// [C | f]: mass_rigid_columns and forcing in one scope; 8 x 4. Returns FK_OK.
+int fk_present_sym_2x3_rigid_columns_forcing(double t, const double* q, const double* u, const double* loads, const double* c, double* Cf) {
+  (void)t;
+  (void)q;
+  (void)u;
+  (void)loads;
+  (void)c;
+  (void)Cf;
+  const double st = std::sin(q[7]);
+  const double ct = std::cos(q[7]);
+  typedef double fk_pair __attribute__((vector_size(16)));  // a packed pair, SSE2
+  const auto fk_load = [](const double* p) {
+    fk_pair v;
+    __builtin_memcpy(&v, p, sizeof v);
+    return v;
+  };
+  // y0 = (c[373 ...]) * (q[0 .. 1]): 10 x 2
+  const double* x0 = q + 0;
+  double y0[10];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {};
+    const double* a = c + 373;
+    for (int j = 0; j < 2; ++j, a += 10) {
+      const fk_pair x = {x0[j], x0[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+      s3 += fk_load(a + 6) * x;
+      s4 += fk_load(a + 8) * x;
+    }
+    __builtin_memcpy(y0 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y0 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y0 + 4, &s2, sizeof s2);
+    __builtin_memcpy(y0 + 6, &s3, sizeof s3);
+    __builtin_memcpy(y0 + 8, &s4, sizeof s4);
+  }
+  // y1 = (c[393 ...]) * (q[2 .. 4]): 16 x 3
+  const double* x1 = q + 2;
+  double y1[16];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {}, s5 = {}, s6 = {}, s7 = {};
+    const double* a = c + 393;
+    for (int j = 0; j < 3; ++j, a += 16) {
+      const fk_pair x = {x1[j], x1[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+      s3 += fk_load(a + 6) * x;
+      s4 += fk_load(a + 8) * x;
+      s5 += fk_load(a + 10) * x;
+      s6 += fk_load(a + 12) * x;
+      s7 += fk_load(a + 14) * x;
+    }
+    __builtin_memcpy(y1 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y1 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y1 + 4, &s2, sizeof s2);
+    __builtin_memcpy(y1 + 6, &s3, sizeof s3);
+    __builtin_memcpy(y1 + 8, &s4, sizeof s4);
+    __builtin_memcpy(y1 + 10, &s5, sizeof s5);
+    __builtin_memcpy(y1 + 12, &s6, sizeof s6);
+    __builtin_memcpy(y1 + 14, &s7, sizeof s7);
+  }
+  Cf[0] = c[38];
+  Cf[1] = c[40];
+  Cf[2] = -y1[0];
+  Cf[3] = -y1[1];
+  Cf[4] = -y1[2];
+  Cf[5] = c[59];
+  const double t0 = -y1[3];
+  Cf[7] = t0;
+  Cf[10] = c[44];
+  Cf[11] = c[50];
+  Cf[12] = c[55];
+  Cf[14] = c[59];
+  const double t1 = y0[0] + c[60];
+  Cf[15] = t1;
+  Cf[16] = -y1[4];
+  Cf[17] = -y1[5];
+  Cf[18] = y0[1] + c[47];
+  Cf[19] = y0[2] + c[53];
+  Cf[20] = y0[3] + c[58];
+  Cf[21] = t0;
+  Cf[22] = t1;
+  Cf[23] = y0[4] * 2.0 + c[63];
+  Cf[24] = u[7] * (u[7] * (y0[6] + c[124]) + u[6] * c[38] + u[2] * c[125] + u[3] * c[126] + u[4] * c[127]) + st * loads[4] * c[128] + ct * loads[3] * c[128] + loads[1] * c[128] - y0[5];
+  Cf[25] = u[7] * (u[7] * (y0[8] + c[131]) + u[6] * c[40] + u[2] * c[132] + u[3] * c[133] + u[4] * c[134]) + st * loads[4] * c[135] + ct * loads[3] * c[135] + loads[1] * c[135] - y0[7];
+  const double t2 = st * loads[4] + ct * loads[3] + loads[1];
+  Cf[26] = u[7] * (-u[5] * c[44] - u[6] * y1[0] + u[7] * y1[8] - u[0] * c[125] - u[1] * c[132]) - y1[7] * t2 - st * loads[3] * c[137] + ct * loads[4] * c[137] + loads[0] * c[138] + loads[2] * c[137] - y1[6];
+  Cf[27] = u[7] * (-u[5] * c[50] - u[6] * y1[1] + u[7] * y1[11] - u[0] * c[126] - u[1] * c[133]) - y1[10] * t2 - st * loads[3] * c[139] + ct * loads[4] * c[139] + loads[0] * c[140] + loads[2] * c[139] - y1[9];
+  Cf[28] = u[7] * (-u[5] * c[55] - u[6] * y1[2] + u[7] * y1[14] - u[0] * c[127] - u[1] * c[134]) - y1[13] * t2 - st * loads[3] * c[141] + ct * loads[4] * c[141] + loads[0] * c[142] + loads[2] * c[141] - y1[12];
+  Cf[29] = u[7] * (u[7] * t1 + u[6] * c[59] + u[2] * c[143] + u[3] * c[144] + u[4] * c[145]) + t2;
+  Cf[30] = u[7] * (-u[5] * c[59] + u[7] * y1[3] - u[0] * c[146] - u[1] * c[147]) - st * loads[3] + ct * loads[4] + loads[2];
+  const double t3 = y0[9] + c[148];
+  Cf[31] = -u[7] * (u[5] * t1 + u[6] * y1[3] + u[0] * c[61] + u[1] * c[62]) - st * (loads[3] * t3 + loads[4] * y1[15]) + ct * (loads[4] * t3 - loads[3] * y1[15]) + loads[2] * t3 + loads[0] - loads[1] * y1[15];
+  return FK_OK;
+}
+
+// [df/dq | df/du | D | M]: forcing_jacobian, mass_jacobian and mass in one scope; 8 x 32. Returns FK_OK.
+int fk_present_sym_2x3_jacobians(double t, const double* q, const double* u, const double* loads, const double* c, const double* a, double* JDM) {
+  (void)t;
+  (void)q;
+  (void)u;
+  (void)loads;
+  (void)c;
+  (void)a;
+  (void)JDM;
+  const double st = std::sin(q[7]);
+  const double ct = std::cos(q[7]);
+  typedef double fk_pair __attribute__((vector_size(16)));  // a packed pair, SSE2
+  const auto fk_load = [](const double* p) {
+    fk_pair v;
+    __builtin_memcpy(&v, p, sizeof v);
+    return v;
+  };
+  // y0 = (c[441 ...]) * (q[0 .. 1]): 8 x 2
+  const double* x0 = q + 0;
+  double y0[8];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {};
+    const double* a = c + 441;
+    for (int j = 0; j < 2; ++j, a += 8) {
+      const fk_pair x = {x0[j], x0[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+      s3 += fk_load(a + 6) * x;
+    }
+    __builtin_memcpy(y0 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y0 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y0 + 4, &s2, sizeof s2);
+    __builtin_memcpy(y0 + 6, &s3, sizeof s3);
+  }
+  // y1 = (c[457 ...]) * (q[2 .. 4]): 19 x 3
+  const double* x1 = q + 2;
+  double y1[20];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {}, s5 = {}, s6 = {}, s7 = {};
+    const double* a = c + 457;
+    for (int j = 0; j < 3; ++j, a += 16) {
+      const fk_pair x = {x1[j], x1[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+      s3 += fk_load(a + 6) * x;
+      s4 += fk_load(a + 8) * x;
+      s5 += fk_load(a + 10) * x;
+      s6 += fk_load(a + 12) * x;
+      s7 += fk_load(a + 14) * x;
+    }
+    __builtin_memcpy(y1 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y1 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y1 + 4, &s2, sizeof s2);
+    __builtin_memcpy(y1 + 6, &s3, sizeof s3);
+    __builtin_memcpy(y1 + 8, &s4, sizeof s4);
+    __builtin_memcpy(y1 + 10, &s5, sizeof s5);
+    __builtin_memcpy(y1 + 12, &s6, sizeof s6);
+    __builtin_memcpy(y1 + 14, &s7, sizeof s7);
+  }
+  {
+    fk_pair s0 = {}, s1 = {};
+    const double* a = c + 505;
+    for (int j = 0; j < 3; ++j, a += 4) {
+      const fk_pair x = {x1[j], x1[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+    }
+    __builtin_memcpy(y1 + 16, &s0, sizeof s0);
+    __builtin_memcpy(y1 + 18, &s1, sizeof s1);
+  }
+  JDM[0] = u[7] * u[7] * c[36] - c[129];
+  const double t0 = u[7] * u[7] * c[37] - c[130];
+  JDM[1] = t0;
+  const double t1 = u[7] * c[38];
+  JDM[5] = u[7] * t1;
+  const double t2 = -st * loads[3] * c[128];
+  const double t3 = ct * loads[4] * c[128];
+  JDM[7] = t2 + t3 + loads[2] * c[128] - u[5] * t1;
+  JDM[8] = t0;
+  JDM[9] = u[7] * u[7] * c[39] - c[136];
+  const double t4 = u[7] * c[40];
+  JDM[13] = u[7] * t4;
+  const double t5 = -st * loads[3] * c[135];
+  const double t6 = ct * loads[4] * c[135];
+  JDM[15] = t5 + t6 + loads[2] * c[135] - u[5] * t4;
+  JDM[18] = u[7] * (u[7] * c[185] - u[6] * c[186]) - st * loads[4] * c[187] - ct * loads[3] * c[187] - loads[1] * c[187] - c[188];
+  const double t7 = u[7] * (u[7] * c[189] - u[6] * c[190]) - st * loads[4] * c[191] - ct * loads[3] * c[191] - loads[1] * c[191] - c[192];
+  JDM[19] = t7;
+  const double t8 = u[7] * (u[7] * c[193] - u[6] * c[194]) - st * loads[4] * c[195] - ct * loads[3] * c[195] - loads[1] * c[195] - c[196];
+  JDM[20] = t8;
+  const double t9 = u[7] * c[44];
+  JDM[22] = u[7] * t9;
+  const double t10 = loads[4] * c[137];
+  const double t11 = loads[3] * c[137];
+  JDM[23] = -(st * t10 + ct * t11 + loads[1] * c[137] + u[6] * t9);
+  JDM[26] = t7;
+  JDM[27] = u[7] * (u[7] * c[197] - u[6] * c[198]) - st * loads[4] * c[199] - ct * loads[3] * c[199] - loads[1] * c[199] - c[200];
+  const double t12 = u[7] * (u[7] * c[201] - u[6] * c[202]) - st * loads[4] * c[203] - ct * loads[3] * c[203] - loads[1] * c[203] - c[204];
+  JDM[28] = t12;
+  const double t13 = u[7] * c[50];
+  JDM[30] = u[7] * t13;
+  const double t14 = loads[4] * c[139];
+  const double t15 = loads[3] * c[139];
+  JDM[31] = -(st * t14 + ct * t15 + loads[1] * c[139] + u[6] * t13);
+  JDM[34] = t8;
+  JDM[35] = t12;
+  JDM[36] = u[7] * (u[7] * c[205] - u[6] * c[206]) - st * loads[4] * c[207] - ct * loads[3] * c[207] - loads[1] * c[207] - c[208];
+  const double t16 = u[7] * c[55];
+  JDM[38] = u[7] * t16;
+  const double t17 = loads[4] * c[141];
+  const double t18 = loads[3] * c[141];
+  JDM[39] = -(st * t17 + ct * t18 + loads[1] * c[141] + u[6] * t16);
+  JDM[56] = t2 + t3;
+  JDM[57] = t5 + t6;
+  JDM[58] = st * (loads[3] * y1[0] - t10) - ct * (t11 + loads[4] * y1[0]);
+  JDM[59] = st * (loads[3] * y1[1] - t14) - ct * (t15 + loads[4] * y1[1]);
+  JDM[60] = st * (loads[3] * y1[2] - t17) - ct * (t18 + loads[4] * y1[2]);
+  JDM[61] = -st * loads[3] + ct * loads[4];
+  JDM[62] = -(st * loads[4] + ct * loads[3]);
+  const double t19 = y0[0] + c[148];
+  JDM[63] = st * (-loads[4] * t19 + loads[3] * y1[3]) - ct * (loads[3] * t19 + loads[4] * y1[3]);
+  const double t20 = u[7] * c[125];
+  JDM[66] = -t20;
+  const double t21 = u[7] * c[126];
+  JDM[67] = -t21;
+  const double t22 = u[7] * c[127];
+  JDM[68] = -t22;
+  JDM[70] = -u[7] * c[146];
+  JDM[71] = -u[7] * c[61];
+  const double t23 = u[7] * c[132];
+  JDM[74] = -t23;
+  const double t24 = u[7] * c[133];
+  JDM[75] = -t24;
+  const double t25 = u[7] * c[134];
+  JDM[76] = -t25;
+  JDM[78] = -u[7] * c[147];
+  JDM[79] = -u[7] * c[62];
+  JDM[80] = t20;
+  JDM[81] = t23;
+  JDM[85] = u[7] * c[143];
+  JDM[88] = t21;
+  JDM[89] = t24;
+  JDM[93] = u[7] * c[144];
+  JDM[96] = t22;
+  JDM[97] = t25;
+  JDM[101] = u[7] * c[145];
+  JDM[106] = -t9;
+  JDM[107] = -t13;
+  JDM[108] = -t16;
+  const double t26 = u[7] * c[59];
+  JDM[110] = -t26;
+  const double t27 = y0[1] + c[60];
+  JDM[111] = -u[7] * t27;
+  JDM[112] = t1;
+  JDM[113] = t4;
+  JDM[114] = -u[7] * y1[4];
+  JDM[115] = -u[7] * y1[5];
+  JDM[116] = -u[7] * y1[6];
+  JDM[117] = t26;
+  JDM[119] = -u[7] * y1[7];
+  JDM[120] = u[7] * (y0[2] * 2.0 + c[61]) + u[6] * c[38] + u[2] * c[125] + u[3] * c[126] + u[4] * c[127];
+  JDM[121] = u[7] * (y0[3] * 2.0 + c[62]) + u[6] * c[40] + u[2] * c[132] + u[3] * c[133] + u[4] * c[134];
+  JDM[122] = -u[5] * c[44] - u[6] * y1[4] + u[7] * y1[8] * 2.0 - u[0] * c[125] - u[1] * c[132];
+  JDM[123] = -u[5] * c[50] - u[6] * y1[5] + u[7] * y1[9] * 2.0 - u[0] * c[126] - u[1] * c[133];
+  JDM[124] = -u[5] * c[55] - u[6] * y1[6] + u[7] * y1[10] * 2.0 - u[0] * c[127] - u[1] * c[134];
+  JDM[125] = u[7] * (y0[1] * 2.0 + c[212]) + u[6] * c[59] + u[2] * c[143] + u[3] * c[144] + u[4] * c[145];
+  JDM[126] = -u[5] * c[59] + u[7] * y1[7] * 2.0 - u[0] * c[146] - u[1] * c[147];
+  JDM[127] = -(u[5] * t27 + u[6] * y1[7] + u[0] * c[61] + u[1] * c[62]);
+  const double t28 = a[7] * c[45];
+  JDM[130] = t28;
+  const double t29 = a[7] * c[51];
+  JDM[131] = t29;
+  const double t30 = a[7] * c[56];
+  JDM[132] = t30;
+  JDM[134] = a[7] * c[38];
+  JDM[135] = a[2] * c[45] + a[3] * c[51] + a[4] * c[56] + a[6] * c[38] + a[7] * c[61];
+  const double t31 = a[7] * c[46];
+  JDM[138] = t31;
+  const double t32 = a[7] * c[52];
+  JDM[139] = t32;
+  const double t33 = a[7] * c[57];
+  JDM[140] = t33;
+  JDM[142] = a[7] * c[40];
+  JDM[143] = a[2] * c[46] + a[3] * c[52] + a[4] * c[57] + a[6] * c[40] + a[7] * c[62];
+  JDM[144] = -(a[2] * c[213] + a[3] * c[214] + a[4] * c[215] + t28);
+  JDM[145] = -(a[2] * c[216] + a[3] * c[217] + a[4] * c[218] + t31);
+  JDM[146] = -(a[0] * c[213] + a[1] * c[216] + a[5] * c[186]);
+  const double t34 = -(a[0] * c[214] + a[1] * c[217] + a[5] * c[190]);
+  JDM[147] = t34;
+  const double t35 = -(a[0] * c[215] + a[1] * c[218] + a[5] * c[194]);
+  JDM[148] = t35;
+  JDM[149] = -(a[2] * c[186] + a[3] * c[190] + a[4] * c[194] + a[7] * c[44]);
+  JDM[151] = -(a[0] * c[45] + a[1] * c[46] + a[5] * c[44]);
+  JDM[152] = -(a[2] * c[214] + a[3] * c[219] + a[4] * c[220] + t29);
+  JDM[153] = -(a[2] * c[217] + a[3] * c[221] + a[4] * c[222] + t32);
+  JDM[154] = t34;
+  JDM[155] = -(a[0] * c[219] + a[1] * c[221] + a[5] * c[198]);
+  const double t36 = -(a[0] * c[220] + a[1] * c[222] + a[5] * c[202]);
+  JDM[156] = t36;
+  JDM[157] = -(a[2] * c[190] + a[3] * c[198] + a[4] * c[202] + a[7] * c[50]);
+  JDM[159] = -(a[0] * c[51] + a[1] * c[52] + a[5] * c[50]);
+  JDM[160] = -(a[2] * c[215] + a[3] * c[220] + a[4] * c[223] + t30);
+  JDM[161] = -(a[2] * c[218] + a[3] * c[222] + a[4] * c[224] + t33);
+  JDM[162] = t35;
+  JDM[163] = t36;
+  JDM[164] = -(a[0] * c[223] + a[1] * c[224] + a[5] * c[206]);
+  JDM[165] = -(a[2] * c[194] + a[3] * c[202] + a[4] * c[206] + a[7] * c[55]);
+  JDM[167] = -(a[0] * c[56] + a[1] * c[57] + a[5] * c[55]);
+  JDM[192] = c[36];
+  JDM[193] = c[37];
+  const double t37 = -y1[11];
+  JDM[194] = t37;
+  const double t38 = -y1[12];
+  JDM[195] = t38;
+  const double t39 = -y1[13];
+  JDM[196] = t39;
+  JDM[197] = c[38];
+  const double t40 = -y1[14];
+  JDM[199] = t40;
+  JDM[200] = c[37];
+  JDM[201] = c[39];
+  const double t41 = -y1[15];
+  JDM[202] = t41;
+  const double t42 = -y1[16];
+  JDM[203] = t42;
+  const double t43 = -y1[17];
+  JDM[204] = t43;
+  JDM[205] = c[40];
+  const double t44 = -y1[18];
+  JDM[207] = t44;
+  JDM[208] = t37;
+  JDM[209] = t41;
+  JDM[210] = c[41];
+  JDM[211] = c[42];
+  JDM[212] = c[43];
+  const double t45 = -y1[4];
+  JDM[213] = t45;
+  JDM[214] = c[44];
+  const double t46 = y0[4] + c[47];
+  JDM[215] = t46;
+  JDM[216] = t38;
+  JDM[217] = t42;
+  JDM[218] = c[42];
+  JDM[219] = c[48];
+  JDM[220] = c[49];
+  const double t47 = -y1[5];
+  JDM[221] = t47;
+  JDM[222] = c[50];
+  const double t48 = y0[5] + c[53];
+  JDM[223] = t48;
+  JDM[224] = t39;
+  JDM[225] = t43;
+  JDM[226] = c[43];
+  JDM[227] = c[49];
+  JDM[228] = c[54];
+  const double t49 = -y1[6];
+  JDM[229] = t49;
+  JDM[230] = c[55];
+  const double t50 = y0[6] + c[58];
+  JDM[231] = t50;
+  JDM[232] = c[38];
+  JDM[233] = c[40];
+  JDM[234] = t45;
+  JDM[235] = t47;
+  JDM[236] = t49;
+  JDM[237] = c[59];
+  const double t51 = -y1[7];
+  JDM[239] = t51;
+  JDM[242] = c[44];
+  JDM[243] = c[50];
+  JDM[244] = c[55];
+  JDM[246] = c[59];
+  JDM[247] = t27;
+  JDM[248] = t40;
+  JDM[249] = t44;
+  JDM[250] = t46;
+  JDM[251] = t48;
+  JDM[252] = t50;
+  JDM[253] = t51;
+  JDM[254] = t27;
+  JDM[255] = y0[7] * 2.0 + c[63];
+  return FK_OK;
+}
+
 const fk_model_info* fk_present_sym_2x3_info(void) {
   static const fk_model_info info = {
       FK_ABI_VERSION,
@@ -804,10 +1411,10 @@ const fk_model_info* fk_present_sym_2x3_info(void) {
       fk_load_names,
       89,
       fk_params,
-      287,
+      517,
       0,
       1,
-      {287, 1, 287, fk_pattern_constants},
+      {517, 1, 517, fk_pattern_constants},
       {8, 8, 58, fk_pattern_mass},
       {8, 3, 20, fk_pattern_mass_rigid_columns},
       {8, 1, 8, fk_pattern_forcing},
@@ -816,6 +1423,9 @@ const fk_model_info* fk_present_sym_2x3_info(void) {
       {8, 1, 8, fk_pattern_kinematics},
       {8, 16, 12, fk_pattern_kinematics_jacobian},
       {7, 1, 7, fk_pattern_outputs},
+      {8, 9, 66, fk_pattern_mass_forcing},
+      {8, 4, 28, fk_pattern_rigid_columns_forcing},
+      {8, 32, 159, fk_pattern_jacobians},
       fk_present_sym_2x3_constants,
       fk_present_sym_2x3_mass,
       fk_present_sym_2x3_mass_rigid_columns,
@@ -825,6 +1435,9 @@ const fk_model_info* fk_present_sym_2x3_info(void) {
       fk_present_sym_2x3_kinematics,
       fk_present_sym_2x3_kinematics_jacobian,
       fk_present_sym_2x3_outputs,
+      fk_present_sym_2x3_mass_forcing,
+      fk_present_sym_2x3_rigid_columns_forcing,
+      fk_present_sym_2x3_jacobians,
   };
   return &info;
 }

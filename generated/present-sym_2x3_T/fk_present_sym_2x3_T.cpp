@@ -5,7 +5,7 @@
 //   flexkane generate --variant present-sym --stretch 2 --bending 3 --loads T --out DIR
 // Equations of motion (see flexkane/kernel_abi.h for the layout of every array):
 //   qdot = kinematics(q, u),   M(q) udot = f(t, q, u, loads).
-// Inputs: q[8], u[8], loads[1], p[78]; c[251] = constants(p).
+// Inputs: q[8], u[8], loads[1], p[78]; c[429] = constants(p).
 // Outputs are column-major; only the structurally nonzero entries are written.
 #include <cmath>
 
@@ -96,7 +96,7 @@ const fk_param_info fk_params[] = {
     {"b2'(dT)", FK_PARAM_POINT_VALUE, FK_LOCATION_TORQUE, 1, {{2, 2, 1}}, 0, {}, 0, {}, 0, 0.0},
     {"b3'(dT)", FK_PARAM_POINT_VALUE, FK_LOCATION_TORQUE, 1, {{2, 3, 1}}, 0, {}, 0, {}, 0, 0.0},
 };
-const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141, 142, 143, 144, 145, 146, 147, 148, 149, 150, 151, 152, 153, 154, 155, 156, 157, 158, 159, 160, 161, 162, 163, 164, 165, 166, 167, 168, 169, 170, 171, 172, 173, 174, 175, 176, 177, 178, 179, 180, 181, 182, 183, 184, 185, 186, 187, 188, 189, 190, 191, 192, 193, 194, 195, 196, 197, 198, 199, 200, 201, 202, 203, 204, 205, 206, 207, 208, 209, 210, 211, 212, 213, 214, 215, 216, 217, 218, 219, 220, 221, 222, 223, 224, 225, 226, 227, 228, 229, 230, 231, 232, 233, 234, 235, 236, 237, 238, 239, 240, 241, 242, 243, 244, 245, 246, 247, 248, 249, 250};
+const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141, 142, 143, 144, 145, 146, 147, 148, 149, 150, 151, 152, 153, 154, 155, 156, 157, 158, 159, 160, 161, 162, 163, 164, 165, 166, 167, 168, 169, 170, 171, 172, 173, 174, 175, 176, 177, 178, 179, 180, 181, 182, 183, 184, 185, 186, 187, 188, 189, 190, 191, 192, 193, 194, 195, 196, 197, 198, 199, 200, 201, 202, 203, 204, 205, 206, 207, 208, 209, 210, 211, 212, 213, 214, 215, 216, 217, 218, 219, 220, 221, 222, 223, 224, 225, 226, 227, 228, 229, 230, 231, 232, 233, 234, 235, 236, 237, 238, 239, 240, 241, 242, 243, 244, 245, 246, 247, 248, 249, 250, 251, 252, 253, 254, 255, 256, 257, 258, 259, 260, 261, 262, 263, 264, 265, 266, 267, 268, 269, 270, 271, 272, 273, 274, 275, 276, 277, 278, 279, 280, 281, 282, 283, 284, 285, 286, 287, 288, 289, 290, 291, 292, 293, 294, 295, 296, 297, 298, 299, 300, 301, 302, 303, 304, 305, 306, 307, 308, 309, 310, 311, 312, 313, 314, 315, 316, 317, 318, 319, 320, 321, 322, 323, 324, 325, 326, 327, 328, 329, 330, 331, 332, 333, 334, 335, 336, 337, 338, 339, 340, 341, 342, 343, 344, 345, 346, 347, 348, 349, 350, 351, 352, 353, 354, 355, 356, 357, 358, 359, 360, 361, 362, 363, 364, 365, 366, 367, 368, 369, 370, 371, 372, 373, 374, 375, 376, 377, 378, 379, 380, 381, 382, 383, 384, 385, 386, 387, 388, 389, 390, 391, 392, 393, 394, 395, 396, 397, 398, 399, 400, 401, 402, 403, 404, 405, 406, 407, 408, 409, 410, 411, 412, 413, 414, 415, 416, 417, 418, 419, 420, 421, 422, 423, 424, 425, 426, 427, 428};
 const int fk_pattern_mass[] = {0, 1, 2, 3, 4, 5, 7, 8, 9, 10, 11, 12, 13, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 47, 50, 51, 52, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63};
 const int fk_pattern_mass_rigid_columns[] = {0, 1, 2, 3, 4, 5, 7, 10, 11, 12, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23};
 const int fk_pattern_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7};
@@ -105,12 +105,15 @@ const int fk_pattern_mass_jacobian[] = {2, 3, 4, 6, 7, 10, 11, 12, 14, 15, 16, 1
 const int fk_pattern_kinematics[] = {0, 1, 2, 3, 4, 5, 6, 7};
 const int fk_pattern_kinematics_jacobian[] = {61, 62, 64, 73, 82, 91, 100, 109, 110, 117, 118, 127};
 const int fk_pattern_outputs[] = {0, 1, 2, 3, 4, 5, 6};
+const int fk_pattern_mass_forcing[] = {0, 1, 2, 3, 4, 5, 7, 8, 9, 10, 11, 12, 13, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 47, 50, 51, 52, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71};
+const int fk_pattern_rigid_columns_forcing[] = {0, 1, 2, 3, 4, 5, 7, 10, 11, 12, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31};
+const int fk_pattern_jacobians[] = {0, 1, 5, 7, 8, 9, 13, 15, 18, 19, 20, 22, 23, 26, 27, 28, 30, 31, 34, 35, 36, 38, 39, 66, 67, 68, 70, 71, 74, 75, 76, 78, 79, 80, 81, 85, 88, 89, 93, 96, 97, 101, 106, 107, 108, 110, 111, 112, 113, 114, 115, 116, 117, 119, 120, 121, 122, 123, 124, 125, 126, 127, 130, 131, 132, 134, 135, 138, 139, 140, 142, 143, 144, 145, 146, 147, 148, 149, 151, 152, 153, 154, 155, 156, 157, 159, 160, 161, 162, 163, 164, 165, 167, 192, 193, 194, 195, 196, 197, 199, 200, 201, 202, 203, 204, 205, 207, 208, 209, 210, 211, 212, 213, 214, 215, 216, 217, 218, 219, 220, 221, 222, 223, 224, 225, 226, 227, 228, 229, 230, 231, 232, 233, 234, 235, 236, 237, 239, 242, 243, 244, 246, 247, 248, 249, 250, 251, 252, 253, 254, 255};
 
 }  // namespace
 
 extern "C" {
 
-// c(p): every subexpression in the parameters alone, once per parameter set; 251 x 1. Returns FK_OK.
+// c(p): every subexpression in the parameters alone, once per parameter set; 429 x 1. Returns FK_OK.
 int fk_present_sym_2x3_T_constants(const double* p, double* c) {
   (void)p;
   (void)c;
@@ -192,8 +195,15 @@ int fk_present_sym_2x3_T_constants(const double* p, double* c) {
   c[138] = 0.0;
   c[146] = 0.0;
   c[154] = 0.0;
+  c[260] = 0.0;
+  c[270] = 0.0;
+  c[334] = 0.0;
+  c[344] = 0.0;
+  c[396] = 0.0;
+  c[412] = 0.0;
+  c[428] = 0.0;
   // c[k] = f * c[base]: the constants that are a rational multiple of an evaluated one
-  static const int fk_multiple_of[173][2] = {{12, 1}, {16, 5}, {20, 9}, {24, 2}, {25, 14}, {28, 6}, {29, 18}, {32, 10},
+  static const int fk_multiple_of[344][2] = {{12, 1}, {16, 5}, {20, 9}, {24, 2}, {25, 14}, {28, 6}, {29, 18}, {32, 10},
       {33, 22}, {44, 11}, {45, 3}, {46, 7}, {50, 23}, {51, 15}, {52, 19}, {55, 35},
       {56, 27}, {57, 31}, {64, 8}, {65, 9}, {66, 10}, {67, 11}, {68, 3}, {69, 7},
       {70, 9}, {71, 21}, {72, 22}, {73, 23}, {74, 15}, {75, 19}, {76, 10}, {77, 22},
@@ -214,8 +224,29 @@ int fk_present_sym_2x3_T_constants(const double* p, double* c) {
       {217, 21}, {218, 22}, {219, 53}, {220, 15}, {221, 19}, {222, 42}, {223, 35}, {224, 10},
       {225, 22}, {226, 34}, {227, 58}, {228, 27}, {229, 31}, {230, 43}, {236, 21}, {237, 34},
       {238, 100}, {239, 97}, {240, 36}, {241, 39}, {242, 110}, {243, 63}, {244, 59}, {245, 48},
-      {246, 54}, {247, 116}, {248, 95}, {249, 122}, {250, 108}};
-  static const double fk_multiple_factor[173] = {1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      {246, 54}, {247, 116}, {248, 95}, {249, 122}, {250, 108}, {251, 3}, {252, 15}, {253, 27},
+      {254, 38}, {255, 61}, {256, 116}, {257, 36}, {258, 117}, {259, 37}, {261, 7}, {262, 19},
+      {263, 31}, {264, 40}, {265, 62}, {266, 117}, {267, 37}, {268, 122}, {269, 39}, {271, 0},
+      {272, 1}, {273, 2}, {274, 3}, {275, 4}, {276, 5}, {277, 6}, {278, 7}, {279, 8},
+      {280, 9}, {281, 10}, {282, 11}, {283, 82}, {284, 84}, {285, 85}, {286, 87}, {287, 1},
+      {288, 13}, {289, 14}, {290, 15}, {291, 5}, {292, 17}, {293, 18}, {294, 19}, {295, 9},
+      {296, 21}, {297, 22}, {298, 23}, {299, 85}, {300, 87}, {301, 95}, {302, 97}, {303, 2},
+      {304, 14}, {305, 26}, {306, 27}, {307, 6}, {308, 18}, {309, 30}, {310, 31}, {311, 10},
+      {312, 22}, {313, 34}, {314, 35}, {315, 88}, {316, 90}, {317, 98}, {318, 100}, {319, 88},
+      {320, 90}, {321, 98}, {322, 100}, {323, 108}, {324, 110}, {325, 38}, {326, 3}, {327, 15},
+      {328, 27}, {329, 61}, {330, 116}, {331, 36}, {332, 117}, {333, 37}, {335, 40}, {336, 7},
+      {337, 19}, {338, 31}, {339, 62}, {340, 117}, {341, 37}, {342, 122}, {343, 39}, {345, 8},
+      {346, 9}, {347, 10}, {348, 11}, {349, 3}, {350, 7}, {351, 82}, {352, 84}, {353, 85},
+      {354, 87}, {355, 88}, {356, 90}, {357, 9}, {358, 21}, {359, 22}, {360, 23}, {361, 15},
+      {362, 19}, {363, 85}, {364, 87}, {365, 95}, {366, 97}, {367, 98}, {368, 100}, {369, 10},
+      {370, 22}, {371, 34}, {372, 35}, {373, 27}, {374, 31}, {375, 88}, {376, 90}, {377, 98},
+      {378, 100}, {379, 108}, {380, 110}, {381, 8}, {382, 9}, {383, 10}, {384, 11}, {385, 84},
+      {386, 87}, {387, 90}, {388, 0}, {389, 1}, {390, 2}, {391, 3}, {392, 4}, {393, 5},
+      {394, 6}, {395, 7}, {397, 9}, {398, 21}, {399, 22}, {400, 23}, {401, 87}, {402, 97},
+      {403, 100}, {404, 1}, {405, 13}, {406, 14}, {407, 15}, {408, 5}, {409, 17}, {410, 18},
+      {411, 19}, {413, 10}, {414, 22}, {415, 34}, {416, 35}, {417, 90}, {418, 100}, {419, 110},
+      {420, 2}, {421, 14}, {422, 26}, {423, 27}, {424, 6}, {425, 18}, {426, 30}, {427, 31}};
+  static const double fk_multiple_factor[344] = {1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
       1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
       1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
       1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
@@ -236,8 +267,29 @@ int fk_present_sym_2x3_T_constants(const double* p, double* c) {
       1.0, 1.0, 1.0, 1.0, 1.0, 2.0, 1.0, 1.0,
       1.0, 1.0, 1.0, 1.0, 1.0, 2.0, (1.0/2.0), (1.0/2.0),
       2.0, (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0),
-      (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0)};
-  for (int i = 0; i < 173; ++i) c[fk_multiple_of[i][0]] = fk_multiple_factor[i] * c[fk_multiple_of[i][1]];
+      (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0), 1.0, 1.0, 1.0,
+      1.0, (1.0/2.0), 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, (1.0/2.0), 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, (1.0/2.0), 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, (1.0/2.0), 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0};
+  for (int i = 0; i < 344; ++i) c[fk_multiple_of[i][0]] = fk_multiple_factor[i] * c[fk_multiple_of[i][1]];
   return FK_OK;
 }
 
@@ -726,6 +778,485 @@ int fk_present_sym_2x3_T_outputs(const double* q, const double* u, const double*
   return FK_OK;
 }
 
+// [M | f]: mass and forcing in one scope; 8 x 9. Returns FK_OK.
+int fk_present_sym_2x3_T_mass_forcing(double t, const double* q, const double* u, const double* loads, const double* c, double* Mf) {
+  (void)t;
+  (void)q;
+  (void)u;
+  (void)loads;
+  (void)c;
+  (void)Mf;
+  typedef double fk_pair __attribute__((vector_size(16)));  // a packed pair, SSE2
+  const auto fk_load = [](const double* p) {
+    fk_pair v;
+    __builtin_memcpy(&v, p, sizeof v);
+    return v;
+  };
+  // y0 = (c[251 ...]) * (q[0 .. 1]): 9 x 2
+  const double* x0 = q + 0;
+  double y0[10];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {};
+    const double* a = c + 251;
+    for (int j = 0; j < 2; ++j, a += 10) {
+      const fk_pair x = {x0[j], x0[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+      s3 += fk_load(a + 6) * x;
+      s4 += fk_load(a + 8) * x;
+    }
+    __builtin_memcpy(y0 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y0 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y0 + 4, &s2, sizeof s2);
+    __builtin_memcpy(y0 + 6, &s3, sizeof s3);
+    __builtin_memcpy(y0 + 8, &s4, sizeof s4);
+  }
+  // y1 = (c[271 ...]) * (q[2 .. 4]): 18 x 3
+  const double* x1 = q + 2;
+  double y1[18];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {}, s5 = {}, s6 = {}, s7 = {};
+    const double* a = c + 271;
+    for (int j = 0; j < 3; ++j, a += 16) {
+      const fk_pair x = {x1[j], x1[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+      s3 += fk_load(a + 6) * x;
+      s4 += fk_load(a + 8) * x;
+      s5 += fk_load(a + 10) * x;
+      s6 += fk_load(a + 12) * x;
+      s7 += fk_load(a + 14) * x;
+    }
+    __builtin_memcpy(y1 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y1 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y1 + 4, &s2, sizeof s2);
+    __builtin_memcpy(y1 + 6, &s3, sizeof s3);
+    __builtin_memcpy(y1 + 8, &s4, sizeof s4);
+    __builtin_memcpy(y1 + 10, &s5, sizeof s5);
+    __builtin_memcpy(y1 + 12, &s6, sizeof s6);
+    __builtin_memcpy(y1 + 14, &s7, sizeof s7);
+  }
+  {
+    fk_pair s0 = {};
+    const double* a = c + 319;
+    for (int j = 0; j < 3; ++j, a += 2) {
+      const fk_pair x = {x1[j], x1[j]};
+      s0 += fk_load(a + 0) * x;
+    }
+    __builtin_memcpy(y1 + 16, &s0, sizeof s0);
+  }
+  Mf[0] = c[36];
+  Mf[1] = c[37];
+  const double t0 = -y1[0];
+  Mf[2] = t0;
+  const double t1 = -y1[1];
+  Mf[3] = t1;
+  const double t2 = -y1[2];
+  Mf[4] = t2;
+  Mf[5] = c[38];
+  const double t3 = -y1[3];
+  Mf[7] = t3;
+  Mf[8] = c[37];
+  Mf[9] = c[39];
+  const double t4 = -y1[4];
+  Mf[10] = t4;
+  const double t5 = -y1[5];
+  Mf[11] = t5;
+  const double t6 = -y1[6];
+  Mf[12] = t6;
+  Mf[13] = c[40];
+  const double t7 = -y1[7];
+  Mf[15] = t7;
+  Mf[16] = t0;
+  Mf[17] = t4;
+  Mf[18] = c[41];
+  Mf[19] = c[42];
+  Mf[20] = c[43];
+  const double t8 = -y1[8];
+  Mf[21] = t8;
+  Mf[22] = c[44];
+  const double t9 = y0[0] + c[47];
+  Mf[23] = t9;
+  Mf[24] = t1;
+  Mf[25] = t5;
+  Mf[26] = c[42];
+  Mf[27] = c[48];
+  Mf[28] = c[49];
+  const double t10 = -y1[9];
+  Mf[29] = t10;
+  Mf[30] = c[50];
+  const double t11 = y0[1] + c[53];
+  Mf[31] = t11;
+  Mf[32] = t2;
+  Mf[33] = t6;
+  Mf[34] = c[43];
+  Mf[35] = c[49];
+  Mf[36] = c[54];
+  const double t12 = -y1[10];
+  Mf[37] = t12;
+  Mf[38] = c[55];
+  const double t13 = y0[2] + c[58];
+  Mf[39] = t13;
+  Mf[40] = c[38];
+  Mf[41] = c[40];
+  Mf[42] = t8;
+  Mf[43] = t10;
+  Mf[44] = t12;
+  Mf[45] = c[59];
+  const double t14 = -y1[11];
+  Mf[47] = t14;
+  Mf[50] = c[44];
+  Mf[51] = c[50];
+  Mf[52] = c[55];
+  Mf[54] = c[59];
+  const double t15 = y0[3] + c[60];
+  Mf[55] = t15;
+  Mf[56] = t3;
+  Mf[57] = t7;
+  Mf[58] = t9;
+  Mf[59] = t11;
+  Mf[60] = t13;
+  Mf[61] = t14;
+  Mf[62] = t15;
+  Mf[63] = y0[4] * 2.0 + c[63];
+  Mf[64] = u[7] * (u[7] * (y0[6] + c[112]) + u[6] * c[38] + u[2] * c[113] + u[3] * c[114] + u[4] * c[115]) - y0[5];
+  Mf[65] = u[7] * (u[7] * (y0[8] + c[118]) + u[6] * c[40] + u[2] * c[119] + u[3] * c[120] + u[4] * c[121]) - y0[7];
+  Mf[66] = u[7] * (-u[5] * c[44] - u[6] * y1[8] + u[7] * y1[13] - u[0] * c[113] - u[1] * c[119]) + loads[0] * c[123] - y1[12];
+  Mf[67] = u[7] * (-u[5] * c[50] - u[6] * y1[9] + u[7] * y1[15] - u[0] * c[114] - u[1] * c[120]) + loads[0] * c[124] - y1[14];
+  Mf[68] = u[7] * (-u[5] * c[55] - u[6] * y1[10] + u[7] * y1[17] - u[0] * c[115] - u[1] * c[121]) + loads[0] * c[125] - y1[16];
+  Mf[69] = u[7] * (u[7] * t15 + u[6] * c[59] + u[2] * c[126] + u[3] * c[127] + u[4] * c[128]);
+  Mf[70] = u[7] * (-u[5] * c[59] + u[7] * y1[11] - u[0] * c[129] - u[1] * c[130]);
+  Mf[71] = -u[7] * (u[5] * t15 + u[6] * y1[11] + u[0] * c[61] + u[1] * c[62]) + loads[0];
+  return FK_OK;
+}
+
+// [C | f]: mass_rigid_columns and forcing in one scope; 8 x 4. Returns FK_OK.
+int fk_present_sym_2x3_T_rigid_columns_forcing(double t, const double* q, const double* u, const double* loads, const double* c, double* Cf) {
+  (void)t;
+  (void)q;
+  (void)u;
+  (void)loads;
+  (void)c;
+  (void)Cf;
+  typedef double fk_pair __attribute__((vector_size(16)));  // a packed pair, SSE2
+  const auto fk_load = [](const double* p) {
+    fk_pair v;
+    __builtin_memcpy(&v, p, sizeof v);
+    return v;
+  };
+  // y0 = (c[325 ...]) * (q[0 .. 1]): 9 x 2
+  const double* x0 = q + 0;
+  double y0[10];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {};
+    const double* a = c + 325;
+    for (int j = 0; j < 2; ++j, a += 10) {
+      const fk_pair x = {x0[j], x0[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+      s3 += fk_load(a + 6) * x;
+      s4 += fk_load(a + 8) * x;
+    }
+    __builtin_memcpy(y0 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y0 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y0 + 4, &s2, sizeof s2);
+    __builtin_memcpy(y0 + 6, &s3, sizeof s3);
+    __builtin_memcpy(y0 + 8, &s4, sizeof s4);
+  }
+  // y1 = (c[345 ...]) * (q[2 .. 4]): 12 x 3
+  const double* x1 = q + 2;
+  double y1[12];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {}, s5 = {};
+    const double* a = c + 345;
+    for (int j = 0; j < 3; ++j, a += 12) {
+      const fk_pair x = {x1[j], x1[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+      s3 += fk_load(a + 6) * x;
+      s4 += fk_load(a + 8) * x;
+      s5 += fk_load(a + 10) * x;
+    }
+    __builtin_memcpy(y1 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y1 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y1 + 4, &s2, sizeof s2);
+    __builtin_memcpy(y1 + 6, &s3, sizeof s3);
+    __builtin_memcpy(y1 + 8, &s4, sizeof s4);
+    __builtin_memcpy(y1 + 10, &s5, sizeof s5);
+  }
+  Cf[0] = c[38];
+  Cf[1] = c[40];
+  Cf[2] = -y1[0];
+  Cf[3] = -y1[1];
+  Cf[4] = -y1[2];
+  Cf[5] = c[59];
+  const double t0 = -y1[3];
+  Cf[7] = t0;
+  Cf[10] = c[44];
+  Cf[11] = c[50];
+  Cf[12] = c[55];
+  Cf[14] = c[59];
+  const double t1 = y0[0] + c[60];
+  Cf[15] = t1;
+  Cf[16] = -y1[4];
+  Cf[17] = -y1[5];
+  Cf[18] = y0[1] + c[47];
+  Cf[19] = y0[2] + c[53];
+  Cf[20] = y0[3] + c[58];
+  Cf[21] = t0;
+  Cf[22] = t1;
+  Cf[23] = y0[4] * 2.0 + c[63];
+  Cf[24] = u[7] * (u[7] * (y0[6] + c[112]) + u[6] * c[38] + u[2] * c[113] + u[3] * c[114] + u[4] * c[115]) - y0[5];
+  Cf[25] = u[7] * (u[7] * (y0[8] + c[118]) + u[6] * c[40] + u[2] * c[119] + u[3] * c[120] + u[4] * c[121]) - y0[7];
+  Cf[26] = u[7] * (-u[5] * c[44] - u[6] * y1[0] + u[7] * y1[7] - u[0] * c[113] - u[1] * c[119]) + loads[0] * c[123] - y1[6];
+  Cf[27] = u[7] * (-u[5] * c[50] - u[6] * y1[1] + u[7] * y1[9] - u[0] * c[114] - u[1] * c[120]) + loads[0] * c[124] - y1[8];
+  Cf[28] = u[7] * (-u[5] * c[55] - u[6] * y1[2] + u[7] * y1[11] - u[0] * c[115] - u[1] * c[121]) + loads[0] * c[125] - y1[10];
+  Cf[29] = u[7] * (u[7] * t1 + u[6] * c[59] + u[2] * c[126] + u[3] * c[127] + u[4] * c[128]);
+  Cf[30] = u[7] * (-u[5] * c[59] + u[7] * y1[3] - u[0] * c[129] - u[1] * c[130]);
+  Cf[31] = -u[7] * (u[5] * t1 + u[6] * y1[3] + u[0] * c[61] + u[1] * c[62]) + loads[0];
+  return FK_OK;
+}
+
+// [df/dq | df/du | D | M]: forcing_jacobian, mass_jacobian and mass in one scope; 8 x 32. Returns FK_OK.
+int fk_present_sym_2x3_T_jacobians(double t, const double* q, const double* u, const double* loads, const double* c, const double* a, double* JDM) {
+  (void)t;
+  (void)q;
+  (void)u;
+  (void)loads;
+  (void)c;
+  (void)a;
+  (void)JDM;
+  typedef double fk_pair __attribute__((vector_size(16)));  // a packed pair, SSE2
+  const auto fk_load = [](const double* p) {
+    fk_pair v;
+    __builtin_memcpy(&v, p, sizeof v);
+    return v;
+  };
+  // y0 = (c[381 ...]) * (q[2 .. 4]): 15 x 3
+  const double* x0 = q + 2;
+  double y0[16];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {}, s5 = {}, s6 = {}, s7 = {};
+    const double* a = c + 381;
+    for (int j = 0; j < 3; ++j, a += 16) {
+      const fk_pair x = {x0[j], x0[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+      s3 += fk_load(a + 6) * x;
+      s4 += fk_load(a + 8) * x;
+      s5 += fk_load(a + 10) * x;
+      s6 += fk_load(a + 12) * x;
+      s7 += fk_load(a + 14) * x;
+    }
+    __builtin_memcpy(y0 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y0 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y0 + 4, &s2, sizeof s2);
+    __builtin_memcpy(y0 + 6, &s3, sizeof s3);
+    __builtin_memcpy(y0 + 8, &s4, sizeof s4);
+    __builtin_memcpy(y0 + 10, &s5, sizeof s5);
+    __builtin_memcpy(y0 + 12, &s6, sizeof s6);
+    __builtin_memcpy(y0 + 14, &s7, sizeof s7);
+  }
+  JDM[0] = u[7] * u[7] * c[36] - c[116];
+  const double t0 = u[7] * u[7] * c[37] - c[117];
+  JDM[1] = t0;
+  const double t1 = u[7] * c[38];
+  JDM[5] = u[7] * t1;
+  JDM[7] = -u[5] * t1;
+  JDM[8] = t0;
+  JDM[9] = u[7] * u[7] * c[39] - c[122];
+  const double t2 = u[7] * c[40];
+  JDM[13] = u[7] * t2;
+  JDM[15] = -u[5] * t2;
+  JDM[18] = u[7] * (u[7] * c[155] - u[6] * c[156]) - c[157];
+  const double t3 = u[7] * (u[7] * c[158] - u[6] * c[159]) - c[160];
+  JDM[19] = t3;
+  const double t4 = u[7] * (u[7] * c[161] - u[6] * c[162]) - c[163];
+  JDM[20] = t4;
+  const double t5 = u[7] * c[44];
+  JDM[22] = u[7] * t5;
+  JDM[23] = -u[6] * t5;
+  JDM[26] = t3;
+  JDM[27] = u[7] * (u[7] * c[164] - u[6] * c[165]) - c[166];
+  const double t6 = u[7] * (u[7] * c[167] - u[6] * c[168]) - c[169];
+  JDM[28] = t6;
+  const double t7 = u[7] * c[50];
+  JDM[30] = u[7] * t7;
+  JDM[31] = -u[6] * t7;
+  JDM[34] = t4;
+  JDM[35] = t6;
+  JDM[36] = u[7] * (u[7] * c[170] - u[6] * c[171]) - c[172];
+  const double t8 = u[7] * c[55];
+  JDM[38] = u[7] * t8;
+  JDM[39] = -u[6] * t8;
+  const double t9 = u[7] * c[113];
+  JDM[66] = -t9;
+  const double t10 = u[7] * c[114];
+  JDM[67] = -t10;
+  const double t11 = u[7] * c[115];
+  JDM[68] = -t11;
+  JDM[70] = -u[7] * c[129];
+  JDM[71] = -u[7] * c[61];
+  const double t12 = u[7] * c[119];
+  JDM[74] = -t12;
+  const double t13 = u[7] * c[120];
+  JDM[75] = -t13;
+  const double t14 = u[7] * c[121];
+  JDM[76] = -t14;
+  JDM[78] = -u[7] * c[130];
+  JDM[79] = -u[7] * c[62];
+  JDM[80] = t9;
+  JDM[81] = t12;
+  JDM[85] = u[7] * c[126];
+  JDM[88] = t10;
+  JDM[89] = t13;
+  JDM[93] = u[7] * c[127];
+  JDM[96] = t11;
+  JDM[97] = t14;
+  JDM[101] = u[7] * c[128];
+  JDM[106] = -t5;
+  JDM[107] = -t7;
+  JDM[108] = -t8;
+  const double t15 = u[7] * c[59];
+  JDM[110] = -t15;
+  const double t16 = q[0] * c[38] + q[1] * c[40] + c[60];
+  JDM[111] = -u[7] * t16;
+  JDM[112] = t1;
+  JDM[113] = t2;
+  JDM[114] = -u[7] * y0[0];
+  JDM[115] = -u[7] * y0[1];
+  JDM[116] = -u[7] * y0[2];
+  JDM[117] = t15;
+  JDM[119] = -u[7] * y0[3];
+  JDM[120] = u[7] * (q[0] * c[173] + q[1] * c[174] + c[61]) + u[6] * c[38] + u[2] * c[113] + u[3] * c[114] + u[4] * c[115];
+  JDM[121] = u[7] * (q[0] * c[174] + q[1] * c[175] + c[62]) + u[6] * c[40] + u[2] * c[119] + u[3] * c[120] + u[4] * c[121];
+  JDM[122] = -u[5] * c[44] - u[6] * y0[0] + u[7] * y0[4] * 2.0 - u[0] * c[113] - u[1] * c[119];
+  JDM[123] = -u[5] * c[50] - u[6] * y0[1] + u[7] * y0[5] * 2.0 - u[0] * c[114] - u[1] * c[120];
+  JDM[124] = -u[5] * c[55] - u[6] * y0[2] + u[7] * y0[6] * 2.0 - u[0] * c[115] - u[1] * c[121];
+  JDM[125] = u[7] * (q[0] * c[129] + q[1] * c[130] + c[176]) + u[6] * c[59] + u[2] * c[126] + u[3] * c[127] + u[4] * c[128];
+  JDM[126] = -u[5] * c[59] + u[7] * y0[3] * 2.0 - u[0] * c[129] - u[1] * c[130];
+  JDM[127] = -(u[5] * t16 + u[6] * y0[3] + u[0] * c[61] + u[1] * c[62]);
+  const double t17 = a[7] * c[45];
+  JDM[130] = t17;
+  const double t18 = a[7] * c[51];
+  JDM[131] = t18;
+  const double t19 = a[7] * c[56];
+  JDM[132] = t19;
+  JDM[134] = a[7] * c[38];
+  JDM[135] = a[2] * c[45] + a[3] * c[51] + a[4] * c[56] + a[6] * c[38] + a[7] * c[61];
+  const double t20 = a[7] * c[46];
+  JDM[138] = t20;
+  const double t21 = a[7] * c[52];
+  JDM[139] = t21;
+  const double t22 = a[7] * c[57];
+  JDM[140] = t22;
+  JDM[142] = a[7] * c[40];
+  JDM[143] = a[2] * c[46] + a[3] * c[52] + a[4] * c[57] + a[6] * c[40] + a[7] * c[62];
+  JDM[144] = -(a[2] * c[177] + a[3] * c[178] + a[4] * c[179] + t17);
+  JDM[145] = -(a[2] * c[180] + a[3] * c[181] + a[4] * c[182] + t20);
+  JDM[146] = -(a[0] * c[177] + a[1] * c[180] + a[5] * c[156]);
+  const double t23 = -(a[0] * c[178] + a[1] * c[181] + a[5] * c[159]);
+  JDM[147] = t23;
+  const double t24 = -(a[0] * c[179] + a[1] * c[182] + a[5] * c[162]);
+  JDM[148] = t24;
+  JDM[149] = -(a[2] * c[156] + a[3] * c[159] + a[4] * c[162] + a[7] * c[44]);
+  JDM[151] = -(a[0] * c[45] + a[1] * c[46] + a[5] * c[44]);
+  JDM[152] = -(a[2] * c[178] + a[3] * c[183] + a[4] * c[184] + t18);
+  JDM[153] = -(a[2] * c[181] + a[3] * c[185] + a[4] * c[186] + t21);
+  JDM[154] = t23;
+  JDM[155] = -(a[0] * c[183] + a[1] * c[185] + a[5] * c[165]);
+  const double t25 = -(a[0] * c[184] + a[1] * c[186] + a[5] * c[168]);
+  JDM[156] = t25;
+  JDM[157] = -(a[2] * c[159] + a[3] * c[165] + a[4] * c[168] + a[7] * c[50]);
+  JDM[159] = -(a[0] * c[51] + a[1] * c[52] + a[5] * c[50]);
+  JDM[160] = -(a[2] * c[179] + a[3] * c[184] + a[4] * c[187] + t19);
+  JDM[161] = -(a[2] * c[182] + a[3] * c[186] + a[4] * c[188] + t22);
+  JDM[162] = t24;
+  JDM[163] = t25;
+  JDM[164] = -(a[0] * c[187] + a[1] * c[188] + a[5] * c[171]);
+  JDM[165] = -(a[2] * c[162] + a[3] * c[168] + a[4] * c[171] + a[7] * c[55]);
+  JDM[167] = -(a[0] * c[56] + a[1] * c[57] + a[5] * c[55]);
+  JDM[192] = c[36];
+  JDM[193] = c[37];
+  const double t26 = -y0[7];
+  JDM[194] = t26;
+  const double t27 = -y0[8];
+  JDM[195] = t27;
+  const double t28 = -y0[9];
+  JDM[196] = t28;
+  JDM[197] = c[38];
+  const double t29 = -y0[10];
+  JDM[199] = t29;
+  JDM[200] = c[37];
+  JDM[201] = c[39];
+  const double t30 = -y0[11];
+  JDM[202] = t30;
+  const double t31 = -y0[12];
+  JDM[203] = t31;
+  const double t32 = -y0[13];
+  JDM[204] = t32;
+  JDM[205] = c[40];
+  const double t33 = -y0[14];
+  JDM[207] = t33;
+  JDM[208] = t26;
+  JDM[209] = t30;
+  JDM[210] = c[41];
+  JDM[211] = c[42];
+  JDM[212] = c[43];
+  const double t34 = -y0[0];
+  JDM[213] = t34;
+  JDM[214] = c[44];
+  const double t35 = q[0] * c[45] + q[1] * c[46] + c[47];
+  JDM[215] = t35;
+  JDM[216] = t27;
+  JDM[217] = t31;
+  JDM[218] = c[42];
+  JDM[219] = c[48];
+  JDM[220] = c[49];
+  const double t36 = -y0[1];
+  JDM[221] = t36;
+  JDM[222] = c[50];
+  const double t37 = q[0] * c[51] + q[1] * c[52] + c[53];
+  JDM[223] = t37;
+  JDM[224] = t28;
+  JDM[225] = t32;
+  JDM[226] = c[43];
+  JDM[227] = c[49];
+  JDM[228] = c[54];
+  const double t38 = -y0[2];
+  JDM[229] = t38;
+  JDM[230] = c[55];
+  const double t39 = q[0] * c[56] + q[1] * c[57] + c[58];
+  JDM[231] = t39;
+  JDM[232] = c[38];
+  JDM[233] = c[40];
+  JDM[234] = t34;
+  JDM[235] = t36;
+  JDM[236] = t38;
+  JDM[237] = c[59];
+  const double t40 = -y0[3];
+  JDM[239] = t40;
+  JDM[242] = c[44];
+  JDM[243] = c[50];
+  JDM[244] = c[55];
+  JDM[246] = c[59];
+  JDM[247] = t16;
+  JDM[248] = t29;
+  JDM[249] = t33;
+  JDM[250] = t35;
+  JDM[251] = t37;
+  JDM[252] = t39;
+  JDM[253] = t40;
+  JDM[254] = t16;
+  JDM[255] = q[0] * c[61] + q[1] * c[62] + c[63];
+  return FK_OK;
+}
+
 const fk_model_info* fk_present_sym_2x3_T_info(void) {
   static const fk_model_info info = {
       FK_ABI_VERSION,
@@ -742,10 +1273,10 @@ const fk_model_info* fk_present_sym_2x3_T_info(void) {
       fk_load_names,
       78,
       fk_params,
-      251,
+      429,
       0,
       1,
-      {251, 1, 251, fk_pattern_constants},
+      {429, 1, 429, fk_pattern_constants},
       {8, 8, 58, fk_pattern_mass},
       {8, 3, 20, fk_pattern_mass_rigid_columns},
       {8, 1, 8, fk_pattern_forcing},
@@ -754,6 +1285,9 @@ const fk_model_info* fk_present_sym_2x3_T_info(void) {
       {8, 1, 8, fk_pattern_kinematics},
       {8, 16, 12, fk_pattern_kinematics_jacobian},
       {7, 1, 7, fk_pattern_outputs},
+      {8, 9, 66, fk_pattern_mass_forcing},
+      {8, 4, 28, fk_pattern_rigid_columns_forcing},
+      {8, 32, 151, fk_pattern_jacobians},
       fk_present_sym_2x3_T_constants,
       fk_present_sym_2x3_T_mass,
       fk_present_sym_2x3_T_mass_rigid_columns,
@@ -763,6 +1297,9 @@ const fk_model_info* fk_present_sym_2x3_T_info(void) {
       fk_present_sym_2x3_T_kinematics,
       fk_present_sym_2x3_T_kinematics_jacobian,
       fk_present_sym_2x3_T_outputs,
+      fk_present_sym_2x3_T_mass_forcing,
+      fk_present_sym_2x3_T_rigid_columns_forcing,
+      fk_present_sym_2x3_T_jacobians,
   };
   return &info;
 }

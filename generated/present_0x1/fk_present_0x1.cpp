@@ -44,6 +44,9 @@ const int fk_pattern_mass_jacobian[] = {0, 1, 3};
 const int fk_pattern_kinematics[] = {0, 1, 2, 3};
 const int fk_pattern_kinematics_jacobian[] = {13, 14, 16, 21, 22, 25, 26, 31};
 const int fk_pattern_outputs[] = {0, 1, 2, 3, 4, 5, 6};
+const int fk_pattern_mass_forcing[] = {0, 2, 3, 4, 5, 7, 8, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19};
+const int fk_pattern_rigid_columns_forcing[] = {0, 1, 3, 4, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+const int fk_pattern_jacobians[] = {0, 2, 3, 12, 13, 14, 15, 17, 20, 22, 23, 24, 25, 27, 28, 29, 30, 31, 32, 33, 35, 48, 50, 51, 52, 53, 55, 56, 58, 59, 60, 61, 62, 63};
 
 }  // namespace
 
@@ -252,6 +255,130 @@ int fk_present_0x1_outputs(const double* q, const double* u, const double* c, do
   return FK_OK;
 }
 
+// [M | f]: mass and forcing in one scope; 4 x 5. Returns FK_OK.
+int fk_present_0x1_mass_forcing(double t, const double* q, const double* u, const double* loads, const double* c, double* Mf) {
+  (void)t;
+  (void)q;
+  (void)u;
+  (void)loads;
+  (void)c;
+  (void)Mf;
+  const double st = std::sin(q[3]);
+  const double ct = std::cos(q[3]);
+  Mf[0] = c[0];
+  Mf[2] = c[1];
+  Mf[3] = c[2];
+  const double t0 = q[0] * c[3];
+  Mf[4] = -t0;
+  Mf[5] = c[4];
+  const double t1 = q[0] * c[1];
+  const double t2 = -t1;
+  Mf[7] = t2;
+  Mf[8] = c[1];
+  Mf[10] = c[4];
+  Mf[11] = c[5];
+  Mf[12] = c[2];
+  Mf[13] = t2;
+  Mf[14] = c[5];
+  Mf[15] = c[6];
+  const double t3 = q[0] * c[9];
+  Mf[16] = u[3] * (u[3] * q[0] * c[7] - u[1] * c[1] - u[2] * t0) - st * (loads[3] * c[8] + loads[4] * t3) + ct * (-loads[3] * t3 + loads[4] * c[8]) + loads[0] * c[10] - loads[1] * t3 + loads[2] * c[8] - q[0] * c[11];
+  Mf[17] = u[3] * (u[2] * c[4] + u[3] * c[5] + u[0] * c[12]) + st * loads[4] + ct * loads[3] + loads[1];
+  Mf[18] = u[3] * (-u[1] * c[4] + u[3] * t1) - st * loads[3] + ct * loads[4] + loads[2];
+  const double t4 = q[0] * c[8];
+  Mf[19] = -st * (loads[3] * c[13] + loads[4] * t4) + ct * (-loads[3] * t4 + loads[4] * c[13]) - u[3] * (u[1] * c[5] + u[2] * t1) + loads[0] - loads[1] * t4 + loads[2] * c[13];
+  return FK_OK;
+}
+
+// [C | f]: mass_rigid_columns and forcing in one scope; 4 x 4. Returns FK_OK.
+int fk_present_0x1_rigid_columns_forcing(double t, const double* q, const double* u, const double* loads, const double* c, double* Cf) {
+  (void)t;
+  (void)q;
+  (void)u;
+  (void)loads;
+  (void)c;
+  (void)Cf;
+  const double st = std::sin(q[3]);
+  const double ct = std::cos(q[3]);
+  const double t0 = q[0] * c[3];
+  Cf[0] = -t0;
+  Cf[1] = c[4];
+  const double t1 = q[0] * c[1];
+  const double t2 = -t1;
+  Cf[3] = t2;
+  Cf[4] = c[1];
+  Cf[6] = c[4];
+  Cf[7] = c[5];
+  Cf[8] = c[2];
+  Cf[9] = t2;
+  Cf[10] = c[5];
+  Cf[11] = c[6];
+  const double t3 = q[0] * c[9];
+  Cf[12] = u[3] * (u[3] * q[0] * c[7] - u[1] * c[1] - u[2] * t0) - st * (loads[3] * c[8] + loads[4] * t3) + ct * (-loads[3] * t3 + loads[4] * c[8]) + loads[0] * c[10] - loads[1] * t3 + loads[2] * c[8] - q[0] * c[11];
+  Cf[13] = u[3] * (u[2] * c[4] + u[3] * c[5] + u[0] * c[12]) + st * loads[4] + ct * loads[3] + loads[1];
+  Cf[14] = u[3] * (-u[1] * c[4] + u[3] * t1) - st * loads[3] + ct * loads[4] + loads[2];
+  const double t4 = q[0] * c[8];
+  Cf[15] = -st * (loads[3] * c[13] + loads[4] * t4) + ct * (-loads[3] * t4 + loads[4] * c[13]) - u[3] * (u[1] * c[5] + u[2] * t1) + loads[0] - loads[1] * t4 + loads[2] * c[13];
+  return FK_OK;
+}
+
+// [df/dq | df/du | D | M]: forcing_jacobian, mass_jacobian and mass in one scope; 4 x 16. Returns FK_OK.
+int fk_present_0x1_jacobians(double t, const double* q, const double* u, const double* loads, const double* c, const double* a, double* JDM) {
+  (void)t;
+  (void)q;
+  (void)u;
+  (void)loads;
+  (void)c;
+  (void)a;
+  (void)JDM;
+  const double st = std::sin(q[3]);
+  const double ct = std::cos(q[3]);
+  JDM[0] = u[3] * (u[3] * c[7] - u[2] * c[3]) - st * loads[4] * c[9] - ct * loads[3] * c[9] - loads[1] * c[9] - c[11];
+  const double t0 = u[3] * c[1];
+  JDM[2] = u[3] * t0;
+  const double t1 = loads[4] * c[8];
+  const double t2 = loads[3] * c[8];
+  JDM[3] = -(st * t1 + ct * t2 + loads[1] * c[8] + u[2] * t0);
+  const double t3 = q[0] * c[9];
+  JDM[12] = st * (loads[3] * t3 - t1) - ct * (t2 + loads[4] * t3);
+  JDM[13] = -st * loads[3] + ct * loads[4];
+  JDM[14] = -(st * loads[4] + ct * loads[3]);
+  const double t4 = q[0] * c[8];
+  JDM[15] = st * (loads[3] * t4 - loads[4] * c[13]) - ct * (loads[3] * c[13] + loads[4] * t4);
+  JDM[17] = u[3] * c[12];
+  JDM[20] = -t0;
+  const double t5 = u[3] * c[4];
+  JDM[22] = -t5;
+  JDM[23] = -u[3] * c[5];
+  const double t6 = q[0] * c[3];
+  JDM[24] = -u[3] * t6;
+  JDM[25] = t5;
+  const double t7 = q[0] * c[1];
+  JDM[27] = -u[3] * t7;
+  JDM[28] = u[3] * q[0] * c[14] - u[1] * c[1] - u[2] * t6;
+  JDM[29] = u[2] * c[4] + u[3] * c[15] + u[0] * c[12];
+  JDM[30] = -u[1] * c[4] + u[3] * q[0] * c[12];
+  JDM[31] = -(u[1] * c[5] + u[2] * t7);
+  JDM[32] = -a[1] * c[3];
+  JDM[33] = -a[3] * c[1];
+  JDM[35] = -a[1] * c[1];
+  JDM[48] = c[0];
+  JDM[50] = c[1];
+  JDM[51] = c[2];
+  JDM[52] = -t6;
+  JDM[53] = c[4];
+  const double t8 = -t7;
+  JDM[55] = t8;
+  JDM[56] = c[1];
+  JDM[58] = c[4];
+  JDM[59] = c[5];
+  JDM[60] = c[2];
+  JDM[61] = t8;
+  JDM[62] = c[5];
+  JDM[63] = c[6];
+  return FK_OK;
+}
+
 const fk_model_info* fk_present_0x1_info(void) {
   static const fk_model_info info = {
       FK_ABI_VERSION,
@@ -280,6 +407,9 @@ const fk_model_info* fk_present_0x1_info(void) {
       {4, 1, 4, fk_pattern_kinematics},
       {4, 8, 8, fk_pattern_kinematics_jacobian},
       {7, 1, 7, fk_pattern_outputs},
+      {4, 5, 17, fk_pattern_mass_forcing},
+      {4, 4, 14, fk_pattern_rigid_columns_forcing},
+      {4, 16, 34, fk_pattern_jacobians},
       fk_present_0x1_constants,
       fk_present_0x1_mass,
       fk_present_0x1_mass_rigid_columns,
@@ -289,6 +419,9 @@ const fk_model_info* fk_present_0x1_info(void) {
       fk_present_0x1_kinematics,
       fk_present_0x1_kinematics_jacobian,
       fk_present_0x1_outputs,
+      fk_present_0x1_mass_forcing,
+      fk_present_0x1_rigid_columns_forcing,
+      fk_present_0x1_jacobians,
   };
   return &info;
 }

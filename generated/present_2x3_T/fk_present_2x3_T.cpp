@@ -5,7 +5,7 @@
 //   flexkane generate --variant present --stretch 2 --bending 3 --loads T --out DIR
 // Equations of motion (see flexkane/kernel_abi.h for the layout of every array):
 //   qdot = kinematics(q, u),   M(q) udot = f(t, q, u, loads).
-// Inputs: q[8], u[8], loads[1], p[66]; c[221] = constants(p).
+// Inputs: q[8], u[8], loads[1], p[66]; c[363] = constants(p).
 // Outputs are column-major; only the structurally nonzero entries are written.
 #include <cmath>
 
@@ -84,7 +84,7 @@ const fk_param_info fk_params[] = {
     {"b2'(dT)", FK_PARAM_POINT_VALUE, FK_LOCATION_TORQUE, 1, {{2, 2, 1}}, 0, {}, 0, {}, 0, 0.0},
     {"b3'(dT)", FK_PARAM_POINT_VALUE, FK_LOCATION_TORQUE, 1, {{2, 3, 1}}, 0, {}, 0, {}, 0, 0.0},
 };
-const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141, 142, 143, 144, 145, 146, 147, 148, 149, 150, 151, 152, 153, 154, 155, 156, 157, 158, 159, 160, 161, 162, 163, 164, 165, 166, 167, 168, 169, 170, 171, 172, 173, 174, 175, 176, 177, 178, 179, 180, 181, 182, 183, 184, 185, 186, 187, 188, 189, 190, 191, 192, 193, 194, 195, 196, 197, 198, 199, 200, 201, 202, 203, 204, 205, 206, 207, 208, 209, 210, 211, 212, 213, 214, 215, 216, 217, 218, 219, 220};
+const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141, 142, 143, 144, 145, 146, 147, 148, 149, 150, 151, 152, 153, 154, 155, 156, 157, 158, 159, 160, 161, 162, 163, 164, 165, 166, 167, 168, 169, 170, 171, 172, 173, 174, 175, 176, 177, 178, 179, 180, 181, 182, 183, 184, 185, 186, 187, 188, 189, 190, 191, 192, 193, 194, 195, 196, 197, 198, 199, 200, 201, 202, 203, 204, 205, 206, 207, 208, 209, 210, 211, 212, 213, 214, 215, 216, 217, 218, 219, 220, 221, 222, 223, 224, 225, 226, 227, 228, 229, 230, 231, 232, 233, 234, 235, 236, 237, 238, 239, 240, 241, 242, 243, 244, 245, 246, 247, 248, 249, 250, 251, 252, 253, 254, 255, 256, 257, 258, 259, 260, 261, 262, 263, 264, 265, 266, 267, 268, 269, 270, 271, 272, 273, 274, 275, 276, 277, 278, 279, 280, 281, 282, 283, 284, 285, 286, 287, 288, 289, 290, 291, 292, 293, 294, 295, 296, 297, 298, 299, 300, 301, 302, 303, 304, 305, 306, 307, 308, 309, 310, 311, 312, 313, 314, 315, 316, 317, 318, 319, 320, 321, 322, 323, 324, 325, 326, 327, 328, 329, 330, 331, 332, 333, 334, 335, 336, 337, 338, 339, 340, 341, 342, 343, 344, 345, 346, 347, 348, 349, 350, 351, 352, 353, 354, 355, 356, 357, 358, 359, 360, 361, 362};
 const int fk_pattern_mass[] = {0, 1, 5, 8, 9, 13, 18, 19, 20, 22, 23, 26, 27, 28, 30, 31, 34, 35, 36, 38, 39, 40, 41, 42, 43, 44, 45, 47, 50, 51, 52, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63};
 const int fk_pattern_mass_rigid_columns[] = {0, 1, 2, 3, 4, 5, 7, 10, 11, 12, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23};
 const int fk_pattern_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7};
@@ -93,12 +93,15 @@ const int fk_pattern_mass_jacobian[] = {2, 3, 4, 6, 7, 10, 11, 12, 14, 15, 16, 1
 const int fk_pattern_kinematics[] = {0, 1, 2, 3, 4, 5, 6, 7};
 const int fk_pattern_kinematics_jacobian[] = {61, 62, 64, 73, 82, 91, 100, 109, 110, 117, 118, 127};
 const int fk_pattern_outputs[] = {0, 1, 2, 3, 4, 5, 6};
+const int fk_pattern_mass_forcing[] = {0, 1, 5, 8, 9, 13, 18, 19, 20, 22, 23, 26, 27, 28, 30, 31, 34, 35, 36, 38, 39, 40, 41, 42, 43, 44, 45, 47, 50, 51, 52, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71};
+const int fk_pattern_rigid_columns_forcing[] = {0, 1, 2, 3, 4, 5, 7, 10, 11, 12, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31};
+const int fk_pattern_jacobians[] = {0, 1, 5, 7, 8, 9, 13, 15, 18, 19, 20, 22, 23, 26, 27, 28, 30, 31, 34, 35, 36, 38, 39, 66, 67, 68, 70, 71, 74, 75, 76, 78, 79, 80, 81, 85, 88, 89, 93, 96, 97, 101, 106, 107, 108, 110, 111, 112, 113, 114, 115, 116, 117, 119, 120, 121, 122, 123, 124, 125, 126, 127, 130, 131, 132, 134, 135, 138, 139, 140, 142, 143, 144, 145, 146, 147, 148, 149, 151, 152, 153, 154, 155, 156, 157, 159, 160, 161, 162, 163, 164, 165, 167, 192, 193, 197, 200, 201, 205, 210, 211, 212, 214, 215, 218, 219, 220, 222, 223, 226, 227, 228, 230, 231, 232, 233, 234, 235, 236, 237, 239, 242, 243, 244, 246, 247, 248, 249, 250, 251, 252, 253, 254, 255};
 
 }  // namespace
 
 extern "C" {
 
-// c(p): every subexpression in the parameters alone, once per parameter set; 221 x 1. Returns FK_OK.
+// c(p): every subexpression in the parameters alone, once per parameter set; 363 x 1. Returns FK_OK.
 int fk_present_2x3_T_constants(const double* p, double* c) {
   (void)p;
   (void)c;
@@ -168,8 +171,15 @@ int fk_present_2x3_T_constants(const double* p, double* c) {
   c[120] = 0.0;
   c[128] = 0.0;
   c[136] = 0.0;
+  c[230] = 0.0;
+  c[240] = 0.0;
+  c[286] = 0.0;
+  c[296] = 0.0;
+  c[342] = 0.0;
+  c[352] = 0.0;
+  c[362] = 0.0;
   // c[k] = f * c[base]: the constants that are a rational multiple of an evaluated one
-  static const int fk_multiple_of[155][2] = {{6, 1}, {12, 2}, {13, 8}, {26, 3}, {30, 9}, {33, 15}, {37, 4}, {38, 5},
+  static const int fk_multiple_of[290][2] = {{6, 1}, {12, 2}, {13, 8}, {26, 3}, {30, 9}, {33, 15}, {37, 4}, {38, 5},
       {39, 10}, {40, 11}, {41, 16}, {42, 17}, {46, 0}, {47, 1}, {48, 2}, {49, 3},
       {50, 4}, {51, 5}, {52, 1}, {53, 7}, {54, 8}, {55, 9}, {56, 10}, {57, 11},
       {58, 2}, {59, 8}, {60, 14}, {61, 15}, {62, 16}, {63, 17}, {65, 0}, {68, 1},
@@ -188,8 +198,25 @@ int fk_present_2x3_T_constants(const double* p, double* c) {
       {189, 31}, {190, 10}, {191, 11}, {192, 24}, {193, 15}, {194, 2}, {195, 8}, {196, 14},
       {197, 34}, {198, 16}, {199, 17}, {200, 25}, {206, 7}, {207, 14}, {208, 82}, {209, 79},
       {210, 18}, {211, 21}, {212, 92}, {213, 45}, {214, 35}, {215, 28}, {216, 32}, {217, 98},
-      {218, 77}, {219, 104}, {220, 90}};
-  static const double fk_multiple_factor[155] = {1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      {218, 77}, {219, 104}, {220, 90}, {221, 20}, {222, 4}, {223, 10}, {224, 16}, {225, 43},
+      {226, 98}, {227, 18}, {228, 99}, {229, 19}, {231, 22}, {232, 5}, {233, 11}, {234, 17},
+      {235, 44}, {236, 99}, {237, 19}, {238, 104}, {239, 21}, {241, 0}, {242, 1}, {243, 2},
+      {244, 3}, {245, 4}, {246, 5}, {247, 64}, {248, 66}, {249, 67}, {250, 69}, {251, 70},
+      {252, 72}, {253, 1}, {254, 7}, {255, 8}, {256, 9}, {257, 10}, {258, 11}, {259, 67},
+      {260, 69}, {261, 77}, {262, 79}, {263, 80}, {264, 82}, {265, 2}, {266, 8}, {267, 14},
+      {268, 15}, {269, 16}, {270, 17}, {271, 70}, {272, 72}, {273, 80}, {274, 82}, {275, 90},
+      {276, 92}, {277, 20}, {278, 4}, {279, 10}, {280, 16}, {281, 43}, {282, 98}, {283, 18},
+      {284, 99}, {285, 19}, {287, 22}, {288, 5}, {289, 11}, {290, 17}, {291, 44}, {292, 99},
+      {293, 19}, {294, 104}, {295, 21}, {297, 0}, {298, 1}, {299, 2}, {300, 3}, {301, 4},
+      {302, 5}, {303, 64}, {304, 66}, {305, 67}, {306, 69}, {307, 70}, {308, 72}, {309, 1},
+      {310, 7}, {311, 8}, {312, 9}, {313, 10}, {314, 11}, {315, 67}, {316, 69}, {317, 77},
+      {318, 79}, {319, 80}, {320, 82}, {321, 2}, {322, 8}, {323, 14}, {324, 15}, {325, 16},
+      {326, 17}, {327, 70}, {328, 72}, {329, 80}, {330, 82}, {331, 90}, {332, 92}, {333, 0},
+      {334, 1}, {335, 2}, {336, 3}, {337, 66}, {338, 69}, {339, 72}, {340, 4}, {341, 5},
+      {343, 1}, {344, 7}, {345, 8}, {346, 9}, {347, 69}, {348, 79}, {349, 82}, {350, 10},
+      {351, 11}, {353, 2}, {354, 8}, {355, 14}, {356, 15}, {357, 72}, {358, 82}, {359, 92},
+      {360, 16}, {361, 17}};
+  static const double fk_multiple_factor[290] = {1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
       1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
       1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
       1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
@@ -208,8 +235,25 @@ int fk_present_2x3_T_constants(const double* p, double* c) {
       1.0, 1.0, 1.0, 2.0, 1.0, 1.0, 1.0, 1.0,
       1.0, 1.0, 1.0, 2.0, (1.0/2.0), (1.0/2.0), 2.0, (1.0/2.0),
       (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0),
-      (1.0/2.0), (1.0/2.0), (1.0/2.0)};
-  for (int i = 0; i < 155; ++i) c[fk_multiple_of[i][0]] = fk_multiple_factor[i] * c[fk_multiple_of[i][1]];
+      (1.0/2.0), (1.0/2.0), (1.0/2.0), 1.0, 1.0, 1.0, 1.0, (1.0/2.0),
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      (1.0/2.0), 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, (1.0/2.0), 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, (1.0/2.0), 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0};
+  for (int i = 0; i < 290; ++i) c[fk_multiple_of[i][0]] = fk_multiple_factor[i] * c[fk_multiple_of[i][1]];
   return FK_OK;
 }
 
@@ -661,6 +705,404 @@ int fk_present_2x3_T_outputs(const double* q, const double* u, const double* c, 
   return FK_OK;
 }
 
+// [M | f]: mass and forcing in one scope; 8 x 9. Returns FK_OK.
+int fk_present_2x3_T_mass_forcing(double t, const double* q, const double* u, const double* loads, const double* c, double* Mf) {
+  (void)t;
+  (void)q;
+  (void)u;
+  (void)loads;
+  (void)c;
+  (void)Mf;
+  typedef double fk_pair __attribute__((vector_size(16)));  // a packed pair, SSE2
+  const auto fk_load = [](const double* p) {
+    fk_pair v;
+    __builtin_memcpy(&v, p, sizeof v);
+    return v;
+  };
+  // y0 = (c[221 ...]) * (q[0 .. 1]): 9 x 2
+  const double* x0 = q + 0;
+  double y0[10];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {};
+    const double* a = c + 221;
+    for (int j = 0; j < 2; ++j, a += 10) {
+      const fk_pair x = {x0[j], x0[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+      s3 += fk_load(a + 6) * x;
+      s4 += fk_load(a + 8) * x;
+    }
+    __builtin_memcpy(y0 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y0 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y0 + 4, &s2, sizeof s2);
+    __builtin_memcpy(y0 + 6, &s3, sizeof s3);
+    __builtin_memcpy(y0 + 8, &s4, sizeof s4);
+  }
+  // y1 = (c[241 ...]) * (q[2 .. 4]): 12 x 3
+  const double* x1 = q + 2;
+  double y1[12];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {}, s5 = {};
+    const double* a = c + 241;
+    for (int j = 0; j < 3; ++j, a += 12) {
+      const fk_pair x = {x1[j], x1[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+      s3 += fk_load(a + 6) * x;
+      s4 += fk_load(a + 8) * x;
+      s5 += fk_load(a + 10) * x;
+    }
+    __builtin_memcpy(y1 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y1 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y1 + 4, &s2, sizeof s2);
+    __builtin_memcpy(y1 + 6, &s3, sizeof s3);
+    __builtin_memcpy(y1 + 8, &s4, sizeof s4);
+    __builtin_memcpy(y1 + 10, &s5, sizeof s5);
+  }
+  Mf[0] = c[18];
+  Mf[1] = c[19];
+  Mf[5] = c[20];
+  Mf[8] = c[19];
+  Mf[9] = c[21];
+  Mf[13] = c[22];
+  Mf[18] = c[23];
+  Mf[19] = c[24];
+  Mf[20] = c[25];
+  Mf[22] = c[26];
+  Mf[23] = c[27];
+  Mf[26] = c[24];
+  Mf[27] = c[28];
+  Mf[28] = c[29];
+  Mf[30] = c[30];
+  Mf[31] = c[31];
+  Mf[34] = c[25];
+  Mf[35] = c[29];
+  Mf[36] = c[32];
+  Mf[38] = c[33];
+  Mf[39] = c[34];
+  Mf[40] = c[20];
+  Mf[41] = c[22];
+  Mf[42] = -y1[0];
+  Mf[43] = -y1[1];
+  Mf[44] = -y1[2];
+  Mf[45] = c[35];
+  const double t0 = -y1[3];
+  Mf[47] = t0;
+  Mf[50] = c[26];
+  Mf[51] = c[30];
+  Mf[52] = c[33];
+  Mf[54] = c[35];
+  const double t1 = y0[0] + c[36];
+  Mf[55] = t1;
+  Mf[56] = -y1[4];
+  Mf[57] = -y1[5];
+  Mf[58] = y0[1] + c[27];
+  Mf[59] = y0[2] + c[31];
+  Mf[60] = y0[3] + c[34];
+  Mf[61] = t0;
+  Mf[62] = t1;
+  Mf[63] = y0[4] * 2.0 + c[45];
+  Mf[64] = u[7] * (u[7] * (y0[6] + c[94]) + u[6] * c[20] + u[2] * c[95] + u[3] * c[96] + u[4] * c[97]) - y0[5];
+  Mf[65] = u[7] * (u[7] * (y0[8] + c[100]) + u[6] * c[22] + u[2] * c[101] + u[3] * c[102] + u[4] * c[103]) - y0[7];
+  Mf[66] = u[7] * (-u[5] * c[26] - u[6] * y1[0] + u[7] * y1[7] - u[0] * c[95] - u[1] * c[101]) + loads[0] * c[105] - y1[6];
+  Mf[67] = u[7] * (-u[5] * c[30] - u[6] * y1[1] + u[7] * y1[9] - u[0] * c[96] - u[1] * c[102]) + loads[0] * c[106] - y1[8];
+  Mf[68] = u[7] * (-u[5] * c[33] - u[6] * y1[2] + u[7] * y1[11] - u[0] * c[97] - u[1] * c[103]) + loads[0] * c[107] - y1[10];
+  Mf[69] = u[7] * (u[7] * t1 + u[6] * c[35] + u[2] * c[108] + u[3] * c[109] + u[4] * c[110]);
+  Mf[70] = u[7] * (-u[5] * c[35] + u[7] * y1[3] - u[0] * c[111] - u[1] * c[112]);
+  Mf[71] = -u[7] * (u[5] * t1 + u[6] * y1[3] + u[0] * c[43] + u[1] * c[44]) + loads[0];
+  return FK_OK;
+}
+
+// [C | f]: mass_rigid_columns and forcing in one scope; 8 x 4. Returns FK_OK.
+int fk_present_2x3_T_rigid_columns_forcing(double t, const double* q, const double* u, const double* loads, const double* c, double* Cf) {
+  (void)t;
+  (void)q;
+  (void)u;
+  (void)loads;
+  (void)c;
+  (void)Cf;
+  typedef double fk_pair __attribute__((vector_size(16)));  // a packed pair, SSE2
+  const auto fk_load = [](const double* p) {
+    fk_pair v;
+    __builtin_memcpy(&v, p, sizeof v);
+    return v;
+  };
+  // y0 = (c[277 ...]) * (q[0 .. 1]): 9 x 2
+  const double* x0 = q + 0;
+  double y0[10];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {};
+    const double* a = c + 277;
+    for (int j = 0; j < 2; ++j, a += 10) {
+      const fk_pair x = {x0[j], x0[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+      s3 += fk_load(a + 6) * x;
+      s4 += fk_load(a + 8) * x;
+    }
+    __builtin_memcpy(y0 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y0 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y0 + 4, &s2, sizeof s2);
+    __builtin_memcpy(y0 + 6, &s3, sizeof s3);
+    __builtin_memcpy(y0 + 8, &s4, sizeof s4);
+  }
+  // y1 = (c[297 ...]) * (q[2 .. 4]): 12 x 3
+  const double* x1 = q + 2;
+  double y1[12];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {}, s5 = {};
+    const double* a = c + 297;
+    for (int j = 0; j < 3; ++j, a += 12) {
+      const fk_pair x = {x1[j], x1[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+      s3 += fk_load(a + 6) * x;
+      s4 += fk_load(a + 8) * x;
+      s5 += fk_load(a + 10) * x;
+    }
+    __builtin_memcpy(y1 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y1 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y1 + 4, &s2, sizeof s2);
+    __builtin_memcpy(y1 + 6, &s3, sizeof s3);
+    __builtin_memcpy(y1 + 8, &s4, sizeof s4);
+    __builtin_memcpy(y1 + 10, &s5, sizeof s5);
+  }
+  Cf[0] = c[20];
+  Cf[1] = c[22];
+  Cf[2] = -y1[0];
+  Cf[3] = -y1[1];
+  Cf[4] = -y1[2];
+  Cf[5] = c[35];
+  const double t0 = -y1[3];
+  Cf[7] = t0;
+  Cf[10] = c[26];
+  Cf[11] = c[30];
+  Cf[12] = c[33];
+  Cf[14] = c[35];
+  const double t1 = y0[0] + c[36];
+  Cf[15] = t1;
+  Cf[16] = -y1[4];
+  Cf[17] = -y1[5];
+  Cf[18] = y0[1] + c[27];
+  Cf[19] = y0[2] + c[31];
+  Cf[20] = y0[3] + c[34];
+  Cf[21] = t0;
+  Cf[22] = t1;
+  Cf[23] = y0[4] * 2.0 + c[45];
+  Cf[24] = u[7] * (u[7] * (y0[6] + c[94]) + u[6] * c[20] + u[2] * c[95] + u[3] * c[96] + u[4] * c[97]) - y0[5];
+  Cf[25] = u[7] * (u[7] * (y0[8] + c[100]) + u[6] * c[22] + u[2] * c[101] + u[3] * c[102] + u[4] * c[103]) - y0[7];
+  Cf[26] = u[7] * (-u[5] * c[26] - u[6] * y1[0] + u[7] * y1[7] - u[0] * c[95] - u[1] * c[101]) + loads[0] * c[105] - y1[6];
+  Cf[27] = u[7] * (-u[5] * c[30] - u[6] * y1[1] + u[7] * y1[9] - u[0] * c[96] - u[1] * c[102]) + loads[0] * c[106] - y1[8];
+  Cf[28] = u[7] * (-u[5] * c[33] - u[6] * y1[2] + u[7] * y1[11] - u[0] * c[97] - u[1] * c[103]) + loads[0] * c[107] - y1[10];
+  Cf[29] = u[7] * (u[7] * t1 + u[6] * c[35] + u[2] * c[108] + u[3] * c[109] + u[4] * c[110]);
+  Cf[30] = u[7] * (-u[5] * c[35] + u[7] * y1[3] - u[0] * c[111] - u[1] * c[112]);
+  Cf[31] = -u[7] * (u[5] * t1 + u[6] * y1[3] + u[0] * c[43] + u[1] * c[44]) + loads[0];
+  return FK_OK;
+}
+
+// [df/dq | df/du | D | M]: forcing_jacobian, mass_jacobian and mass in one scope; 8 x 32. Returns FK_OK.
+int fk_present_2x3_T_jacobians(double t, const double* q, const double* u, const double* loads, const double* c, const double* a, double* JDM) {
+  (void)t;
+  (void)q;
+  (void)u;
+  (void)loads;
+  (void)c;
+  (void)a;
+  (void)JDM;
+  typedef double fk_pair __attribute__((vector_size(16)));  // a packed pair, SSE2
+  const auto fk_load = [](const double* p) {
+    fk_pair v;
+    __builtin_memcpy(&v, p, sizeof v);
+    return v;
+  };
+  // y0 = (c[333 ...]) * (q[2 .. 4]): 9 x 3
+  const double* x0 = q + 2;
+  double y0[10];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {};
+    const double* a = c + 333;
+    for (int j = 0; j < 3; ++j, a += 10) {
+      const fk_pair x = {x0[j], x0[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+      s3 += fk_load(a + 6) * x;
+      s4 += fk_load(a + 8) * x;
+    }
+    __builtin_memcpy(y0 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y0 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y0 + 4, &s2, sizeof s2);
+    __builtin_memcpy(y0 + 6, &s3, sizeof s3);
+    __builtin_memcpy(y0 + 8, &s4, sizeof s4);
+  }
+  JDM[0] = u[7] * u[7] * c[18] - c[98];
+  const double t0 = u[7] * u[7] * c[19] - c[99];
+  JDM[1] = t0;
+  const double t1 = u[7] * c[20];
+  JDM[5] = u[7] * t1;
+  JDM[7] = -u[5] * t1;
+  JDM[8] = t0;
+  JDM[9] = u[7] * u[7] * c[21] - c[104];
+  const double t2 = u[7] * c[22];
+  JDM[13] = u[7] * t2;
+  JDM[15] = -u[5] * t2;
+  JDM[18] = u[7] * (u[7] * c[137] - u[6] * c[138]) - c[139];
+  const double t3 = u[7] * (u[7] * c[140] - u[6] * c[141]) - c[142];
+  JDM[19] = t3;
+  const double t4 = u[7] * (u[7] * c[143] - u[6] * c[144]) - c[145];
+  JDM[20] = t4;
+  const double t5 = u[7] * c[26];
+  JDM[22] = u[7] * t5;
+  JDM[23] = -u[6] * t5;
+  JDM[26] = t3;
+  JDM[27] = u[7] * (u[7] * c[146] - u[6] * c[147]) - c[148];
+  const double t6 = u[7] * (u[7] * c[149] - u[6] * c[150]) - c[151];
+  JDM[28] = t6;
+  const double t7 = u[7] * c[30];
+  JDM[30] = u[7] * t7;
+  JDM[31] = -u[6] * t7;
+  JDM[34] = t4;
+  JDM[35] = t6;
+  JDM[36] = u[7] * (u[7] * c[152] - u[6] * c[153]) - c[154];
+  const double t8 = u[7] * c[33];
+  JDM[38] = u[7] * t8;
+  JDM[39] = -u[6] * t8;
+  const double t9 = u[7] * c[95];
+  JDM[66] = -t9;
+  const double t10 = u[7] * c[96];
+  JDM[67] = -t10;
+  const double t11 = u[7] * c[97];
+  JDM[68] = -t11;
+  JDM[70] = -u[7] * c[111];
+  JDM[71] = -u[7] * c[43];
+  const double t12 = u[7] * c[101];
+  JDM[74] = -t12;
+  const double t13 = u[7] * c[102];
+  JDM[75] = -t13;
+  const double t14 = u[7] * c[103];
+  JDM[76] = -t14;
+  JDM[78] = -u[7] * c[112];
+  JDM[79] = -u[7] * c[44];
+  JDM[80] = t9;
+  JDM[81] = t12;
+  JDM[85] = u[7] * c[108];
+  JDM[88] = t10;
+  JDM[89] = t13;
+  JDM[93] = u[7] * c[109];
+  JDM[96] = t11;
+  JDM[97] = t14;
+  JDM[101] = u[7] * c[110];
+  JDM[106] = -t5;
+  JDM[107] = -t7;
+  JDM[108] = -t8;
+  const double t15 = u[7] * c[35];
+  JDM[110] = -t15;
+  const double t16 = q[0] * c[20] + q[1] * c[22] + c[36];
+  JDM[111] = -u[7] * t16;
+  JDM[112] = t1;
+  JDM[113] = t2;
+  JDM[114] = -u[7] * y0[0];
+  JDM[115] = -u[7] * y0[1];
+  JDM[116] = -u[7] * y0[2];
+  JDM[117] = t15;
+  JDM[119] = -u[7] * y0[3];
+  JDM[120] = u[7] * (q[0] * c[155] + q[1] * c[156] + c[43]) + u[6] * c[20] + u[2] * c[95] + u[3] * c[96] + u[4] * c[97];
+  JDM[121] = u[7] * (q[0] * c[156] + q[1] * c[157] + c[44]) + u[6] * c[22] + u[2] * c[101] + u[3] * c[102] + u[4] * c[103];
+  JDM[122] = -u[5] * c[26] - u[6] * y0[0] + u[7] * y0[4] * 2.0 - u[0] * c[95] - u[1] * c[101];
+  JDM[123] = -u[5] * c[30] - u[6] * y0[1] + u[7] * y0[5] * 2.0 - u[0] * c[96] - u[1] * c[102];
+  JDM[124] = -u[5] * c[33] - u[6] * y0[2] + u[7] * y0[6] * 2.0 - u[0] * c[97] - u[1] * c[103];
+  JDM[125] = u[7] * (q[0] * c[111] + q[1] * c[112] + c[158]) + u[6] * c[35] + u[2] * c[108] + u[3] * c[109] + u[4] * c[110];
+  JDM[126] = -u[5] * c[35] + u[7] * y0[3] * 2.0 - u[0] * c[111] - u[1] * c[112];
+  JDM[127] = -(u[5] * t16 + u[6] * y0[3] + u[0] * c[43] + u[1] * c[44]);
+  const double t17 = a[7] * c[37];
+  JDM[130] = t17;
+  const double t18 = a[7] * c[39];
+  JDM[131] = t18;
+  const double t19 = a[7] * c[41];
+  JDM[132] = t19;
+  JDM[134] = a[7] * c[20];
+  JDM[135] = a[6] * c[20] + a[7] * c[43];
+  const double t20 = a[7] * c[38];
+  JDM[138] = t20;
+  const double t21 = a[7] * c[40];
+  JDM[139] = t21;
+  const double t22 = a[7] * c[42];
+  JDM[140] = t22;
+  JDM[142] = a[7] * c[22];
+  JDM[143] = a[6] * c[22] + a[7] * c[44];
+  JDM[144] = -t17;
+  JDM[145] = -t20;
+  JDM[146] = -a[5] * c[138];
+  const double t23 = -a[5] * c[141];
+  JDM[147] = t23;
+  const double t24 = -a[5] * c[144];
+  JDM[148] = t24;
+  JDM[149] = -a[7] * c[26];
+  JDM[151] = -a[5] * c[26];
+  JDM[152] = -t18;
+  JDM[153] = -t21;
+  JDM[154] = t23;
+  JDM[155] = -a[5] * c[147];
+  const double t25 = -a[5] * c[150];
+  JDM[156] = t25;
+  JDM[157] = -a[7] * c[30];
+  JDM[159] = -a[5] * c[30];
+  JDM[160] = -t19;
+  JDM[161] = -t22;
+  JDM[162] = t24;
+  JDM[163] = t25;
+  JDM[164] = -a[5] * c[153];
+  JDM[165] = -a[7] * c[33];
+  JDM[167] = -a[5] * c[33];
+  JDM[192] = c[18];
+  JDM[193] = c[19];
+  JDM[197] = c[20];
+  JDM[200] = c[19];
+  JDM[201] = c[21];
+  JDM[205] = c[22];
+  JDM[210] = c[23];
+  JDM[211] = c[24];
+  JDM[212] = c[25];
+  JDM[214] = c[26];
+  JDM[215] = c[27];
+  JDM[218] = c[24];
+  JDM[219] = c[28];
+  JDM[220] = c[29];
+  JDM[222] = c[30];
+  JDM[223] = c[31];
+  JDM[226] = c[25];
+  JDM[227] = c[29];
+  JDM[228] = c[32];
+  JDM[230] = c[33];
+  JDM[231] = c[34];
+  JDM[232] = c[20];
+  JDM[233] = c[22];
+  JDM[234] = -y0[0];
+  JDM[235] = -y0[1];
+  JDM[236] = -y0[2];
+  JDM[237] = c[35];
+  const double t26 = -y0[3];
+  JDM[239] = t26;
+  JDM[242] = c[26];
+  JDM[243] = c[30];
+  JDM[244] = c[33];
+  JDM[246] = c[35];
+  JDM[247] = t16;
+  JDM[248] = -y0[7];
+  JDM[249] = -y0[8];
+  JDM[250] = q[0] * c[37] + q[1] * c[38] + c[27];
+  JDM[251] = q[0] * c[39] + q[1] * c[40] + c[31];
+  JDM[252] = q[0] * c[41] + q[1] * c[42] + c[34];
+  JDM[253] = t26;
+  JDM[254] = t16;
+  JDM[255] = q[0] * c[43] + q[1] * c[44] + c[45];
+  return FK_OK;
+}
+
 const fk_model_info* fk_present_2x3_T_info(void) {
   static const fk_model_info info = {
       FK_ABI_VERSION,
@@ -677,10 +1119,10 @@ const fk_model_info* fk_present_2x3_T_info(void) {
       fk_load_names,
       66,
       fk_params,
-      221,
+      363,
       1,
       0,
-      {221, 1, 221, fk_pattern_constants},
+      {363, 1, 363, fk_pattern_constants},
       {8, 8, 41, fk_pattern_mass},
       {8, 3, 20, fk_pattern_mass_rigid_columns},
       {8, 1, 8, fk_pattern_forcing},
@@ -689,6 +1131,9 @@ const fk_model_info* fk_present_2x3_T_info(void) {
       {8, 1, 8, fk_pattern_kinematics},
       {8, 16, 12, fk_pattern_kinematics_jacobian},
       {7, 1, 7, fk_pattern_outputs},
+      {8, 9, 49, fk_pattern_mass_forcing},
+      {8, 4, 28, fk_pattern_rigid_columns_forcing},
+      {8, 32, 134, fk_pattern_jacobians},
       fk_present_2x3_T_constants,
       fk_present_2x3_T_mass,
       fk_present_2x3_T_mass_rigid_columns,
@@ -698,6 +1143,9 @@ const fk_model_info* fk_present_2x3_T_info(void) {
       fk_present_2x3_T_kinematics,
       fk_present_2x3_T_kinematics_jacobian,
       fk_present_2x3_T_outputs,
+      fk_present_2x3_T_mass_forcing,
+      fk_present_2x3_T_rigid_columns_forcing,
+      fk_present_2x3_T_jacobians,
   };
   return &info;
 }

@@ -5,7 +5,7 @@
 //   flexkane generate --variant present --stretch 2 --bending 3 --loads T,Rn --out DIR
 // Equations of motion (see flexkane/kernel_abi.h for the layout of every array):
 //   qdot = kinematics(q, u),   M(q) udot = f(t, q, u, loads).
-// Inputs: q[8], u[8], loads[3], p[77]; c[257] = constants(p).
+// Inputs: q[8], u[8], loads[3], p[77]; c[451] = constants(p).
 // Outputs are column-major; only the structurally nonzero entries are written.
 #include <cmath>
 
@@ -95,7 +95,7 @@ const fk_param_info fk_params[] = {
     {"b2(dR)", FK_PARAM_POINT_VALUE, FK_LOCATION_FORCE, 1, {{2, 2, 0}}, 0, {}, 0, {}, 0, 0.0},
     {"b3(dR)", FK_PARAM_POINT_VALUE, FK_LOCATION_FORCE, 1, {{2, 3, 0}}, 0, {}, 0, {}, 0, 0.0},
 };
-const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141, 142, 143, 144, 145, 146, 147, 148, 149, 150, 151, 152, 153, 154, 155, 156, 157, 158, 159, 160, 161, 162, 163, 164, 165, 166, 167, 168, 169, 170, 171, 172, 173, 174, 175, 176, 177, 178, 179, 180, 181, 182, 183, 184, 185, 186, 187, 188, 189, 190, 191, 192, 193, 194, 195, 196, 197, 198, 199, 200, 201, 202, 203, 204, 205, 206, 207, 208, 209, 210, 211, 212, 213, 214, 215, 216, 217, 218, 219, 220, 221, 222, 223, 224, 225, 226, 227, 228, 229, 230, 231, 232, 233, 234, 235, 236, 237, 238, 239, 240, 241, 242, 243, 244, 245, 246, 247, 248, 249, 250, 251, 252, 253, 254, 255, 256};
+const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141, 142, 143, 144, 145, 146, 147, 148, 149, 150, 151, 152, 153, 154, 155, 156, 157, 158, 159, 160, 161, 162, 163, 164, 165, 166, 167, 168, 169, 170, 171, 172, 173, 174, 175, 176, 177, 178, 179, 180, 181, 182, 183, 184, 185, 186, 187, 188, 189, 190, 191, 192, 193, 194, 195, 196, 197, 198, 199, 200, 201, 202, 203, 204, 205, 206, 207, 208, 209, 210, 211, 212, 213, 214, 215, 216, 217, 218, 219, 220, 221, 222, 223, 224, 225, 226, 227, 228, 229, 230, 231, 232, 233, 234, 235, 236, 237, 238, 239, 240, 241, 242, 243, 244, 245, 246, 247, 248, 249, 250, 251, 252, 253, 254, 255, 256, 257, 258, 259, 260, 261, 262, 263, 264, 265, 266, 267, 268, 269, 270, 271, 272, 273, 274, 275, 276, 277, 278, 279, 280, 281, 282, 283, 284, 285, 286, 287, 288, 289, 290, 291, 292, 293, 294, 295, 296, 297, 298, 299, 300, 301, 302, 303, 304, 305, 306, 307, 308, 309, 310, 311, 312, 313, 314, 315, 316, 317, 318, 319, 320, 321, 322, 323, 324, 325, 326, 327, 328, 329, 330, 331, 332, 333, 334, 335, 336, 337, 338, 339, 340, 341, 342, 343, 344, 345, 346, 347, 348, 349, 350, 351, 352, 353, 354, 355, 356, 357, 358, 359, 360, 361, 362, 363, 364, 365, 366, 367, 368, 369, 370, 371, 372, 373, 374, 375, 376, 377, 378, 379, 380, 381, 382, 383, 384, 385, 386, 387, 388, 389, 390, 391, 392, 393, 394, 395, 396, 397, 398, 399, 400, 401, 402, 403, 404, 405, 406, 407, 408, 409, 410, 411, 412, 413, 414, 415, 416, 417, 418, 419, 420, 421, 422, 423, 424, 425, 426, 427, 428, 429, 430, 431, 432, 433, 434, 435, 436, 437, 438, 439, 440, 441, 442, 443, 444, 445, 446, 447, 448, 449, 450};
 const int fk_pattern_mass[] = {0, 1, 5, 8, 9, 13, 18, 19, 20, 22, 23, 26, 27, 28, 30, 31, 34, 35, 36, 38, 39, 40, 41, 42, 43, 44, 45, 47, 50, 51, 52, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63};
 const int fk_pattern_mass_rigid_columns[] = {0, 1, 2, 3, 4, 5, 7, 10, 11, 12, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23};
 const int fk_pattern_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7};
@@ -104,12 +104,15 @@ const int fk_pattern_mass_jacobian[] = {2, 3, 4, 6, 7, 10, 11, 12, 14, 15, 16, 1
 const int fk_pattern_kinematics[] = {0, 1, 2, 3, 4, 5, 6, 7};
 const int fk_pattern_kinematics_jacobian[] = {61, 62, 64, 73, 82, 91, 100, 109, 110, 117, 118, 127};
 const int fk_pattern_outputs[] = {0, 1, 2, 3, 4, 5, 6};
+const int fk_pattern_mass_forcing[] = {0, 1, 5, 8, 9, 13, 18, 19, 20, 22, 23, 26, 27, 28, 30, 31, 34, 35, 36, 38, 39, 40, 41, 42, 43, 44, 45, 47, 50, 51, 52, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71};
+const int fk_pattern_rigid_columns_forcing[] = {0, 1, 2, 3, 4, 5, 7, 10, 11, 12, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31};
+const int fk_pattern_jacobians[] = {0, 1, 5, 7, 8, 9, 13, 15, 18, 19, 20, 22, 23, 26, 27, 28, 30, 31, 34, 35, 36, 38, 39, 56, 57, 58, 59, 60, 61, 62, 63, 66, 67, 68, 70, 71, 74, 75, 76, 78, 79, 80, 81, 85, 88, 89, 93, 96, 97, 101, 106, 107, 108, 110, 111, 112, 113, 114, 115, 116, 117, 119, 120, 121, 122, 123, 124, 125, 126, 127, 130, 131, 132, 134, 135, 138, 139, 140, 142, 143, 144, 145, 146, 147, 148, 149, 151, 152, 153, 154, 155, 156, 157, 159, 160, 161, 162, 163, 164, 165, 167, 192, 193, 197, 200, 201, 205, 210, 211, 212, 214, 215, 218, 219, 220, 222, 223, 226, 227, 228, 230, 231, 232, 233, 234, 235, 236, 237, 239, 242, 243, 244, 246, 247, 248, 249, 250, 251, 252, 253, 254, 255};
 
 }  // namespace
 
 extern "C" {
 
-// c(p): every subexpression in the parameters alone, once per parameter set; 257 x 1. Returns FK_OK.
+// c(p): every subexpression in the parameters alone, once per parameter set; 451 x 1. Returns FK_OK.
 int fk_present_2x3_TRn_constants(const double* p, double* c) {
   (void)p;
   (void)c;
@@ -191,8 +194,11 @@ int fk_present_2x3_TRn_constants(const double* p, double* c) {
   c[142] = 0.0;
   c[154] = 0.0;
   c[166] = 0.0;
+  c[422] = 0.0;
+  c[436] = 0.0;
+  c[450] = 0.0;
   // c[k] = f * c[base]: the constants that are a rational multiple of an evaluated one
-  static const int fk_multiple_of[179][2] = {{6, 1}, {12, 2}, {13, 8}, {26, 3}, {30, 9}, {33, 15}, {37, 4}, {38, 5},
+  static const int fk_multiple_of[370][2] = {{6, 1}, {12, 2}, {13, 8}, {26, 3}, {30, 9}, {33, 15}, {37, 4}, {38, 5},
       {39, 10}, {40, 11}, {41, 16}, {42, 17}, {46, 0}, {47, 1}, {48, 2}, {49, 3},
       {50, 4}, {51, 5}, {52, 1}, {53, 7}, {54, 8}, {55, 9}, {56, 10}, {57, 11},
       {58, 2}, {59, 8}, {60, 14}, {61, 15}, {62, 16}, {63, 17}, {66, 0}, {70, 1},
@@ -214,8 +220,32 @@ int fk_present_2x3_TRn_constants(const double* p, double* c) {
       {225, 31}, {226, 10}, {227, 11}, {228, 24}, {229, 15}, {230, 2}, {231, 8}, {232, 14},
       {233, 34}, {234, 16}, {235, 17}, {236, 25}, {242, 7}, {243, 14}, {244, 89}, {245, 85},
       {246, 18}, {247, 21}, {248, 103}, {249, 45}, {250, 35}, {251, 28}, {252, 32}, {253, 111},
-      {254, 82}, {255, 118}, {256, 100}};
-  static const double fk_multiple_factor[179] = {1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      {254, 82}, {255, 118}, {256, 100}, {257, 20}, {258, 4}, {259, 10}, {260, 16}, {261, 43},
+      {262, 111}, {263, 18}, {264, 112}, {265, 19}, {266, 110}, {267, 22}, {268, 5}, {269, 11},
+      {270, 17}, {271, 44}, {272, 112}, {273, 19}, {274, 118}, {275, 21}, {276, 117}, {277, 0},
+      {278, 1}, {279, 2}, {280, 3}, {281, 4}, {282, 5}, {283, 64}, {284, 65}, {285, 67},
+      {286, 68}, {287, 69}, {288, 71}, {289, 72}, {290, 73}, {291, 75}, {292, 77}, {293, 1},
+      {294, 7}, {295, 8}, {296, 9}, {297, 10}, {298, 11}, {299, 68}, {300, 69}, {301, 71},
+      {302, 82}, {303, 83}, {304, 85}, {305, 86}, {306, 87}, {307, 89}, {308, 91}, {309, 2},
+      {310, 8}, {311, 14}, {312, 15}, {313, 16}, {314, 17}, {315, 72}, {316, 73}, {317, 75},
+      {318, 86}, {319, 87}, {320, 89}, {321, 100}, {322, 101}, {323, 103}, {324, 105}, {325, 20},
+      {326, 4}, {327, 10}, {328, 16}, {329, 43}, {330, 111}, {331, 18}, {332, 112}, {333, 19},
+      {334, 110}, {335, 22}, {336, 5}, {337, 11}, {338, 17}, {339, 44}, {340, 112}, {341, 19},
+      {342, 118}, {343, 21}, {344, 117}, {345, 0}, {346, 1}, {347, 2}, {348, 3}, {349, 4},
+      {350, 5}, {351, 64}, {352, 65}, {353, 67}, {354, 68}, {355, 69}, {356, 71}, {357, 72},
+      {358, 73}, {359, 75}, {360, 77}, {361, 1}, {362, 7}, {363, 8}, {364, 9}, {365, 10},
+      {366, 11}, {367, 68}, {368, 69}, {369, 71}, {370, 82}, {371, 83}, {372, 85}, {373, 86},
+      {374, 87}, {375, 89}, {376, 91}, {377, 2}, {378, 8}, {379, 14}, {380, 15}, {381, 16},
+      {382, 17}, {383, 72}, {384, 73}, {385, 75}, {386, 86}, {387, 87}, {388, 89}, {389, 100},
+      {390, 101}, {391, 103}, {392, 105}, {393, 110}, {394, 20}, {395, 18}, {396, 19}, {397, 4},
+      {398, 10}, {399, 16}, {400, 43}, {401, 117}, {402, 22}, {403, 19}, {404, 21}, {405, 5},
+      {406, 11}, {407, 17}, {408, 44}, {409, 65}, {410, 69}, {411, 73}, {412, 77}, {413, 0},
+      {414, 1}, {415, 2}, {416, 3}, {417, 67}, {418, 71}, {419, 75}, {420, 4}, {421, 5},
+      {423, 69}, {424, 83}, {425, 87}, {426, 91}, {427, 1}, {428, 7}, {429, 8}, {430, 9},
+      {431, 71}, {432, 85}, {433, 89}, {434, 10}, {435, 11}, {437, 73}, {438, 87}, {439, 101},
+      {440, 105}, {441, 2}, {442, 8}, {443, 14}, {444, 15}, {445, 75}, {446, 89}, {447, 103},
+      {448, 16}, {449, 17}};
+  static const double fk_multiple_factor[370] = {1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
       1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
       1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
       1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
@@ -237,8 +267,32 @@ int fk_present_2x3_TRn_constants(const double* p, double* c) {
       1.0, 1.0, 1.0, 2.0, 1.0, 1.0, 1.0, 1.0,
       1.0, 1.0, 1.0, 2.0, (1.0/2.0), (1.0/2.0), 2.0, (1.0/2.0),
       (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0),
-      (1.0/2.0), (1.0/2.0), (1.0/2.0)};
-  for (int i = 0; i < 179; ++i) c[fk_multiple_of[i][0]] = fk_multiple_factor[i] * c[fk_multiple_of[i][1]];
+      (1.0/2.0), (1.0/2.0), (1.0/2.0), 1.0, 1.0, 1.0, 1.0, (1.0/2.0),
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, (1.0/2.0), 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, (1.0/2.0), 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, (1.0/2.0), 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, (1.0/2.0), 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, (1.0/2.0), 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      1.0, 1.0};
+  for (int i = 0; i < 370; ++i) c[fk_multiple_of[i][0]] = fk_multiple_factor[i] * c[fk_multiple_of[i][1]];
   return FK_OK;
 }
 
@@ -722,6 +776,461 @@ int fk_present_2x3_TRn_outputs(const double* q, const double* u, const double* c
   return FK_OK;
 }
 
+// [M | f]: mass and forcing in one scope; 8 x 9. Returns FK_OK.
+int fk_present_2x3_TRn_mass_forcing(double t, const double* q, const double* u, const double* loads, const double* c, double* Mf) {
+  (void)t;
+  (void)q;
+  (void)u;
+  (void)loads;
+  (void)c;
+  (void)Mf;
+  const double st = std::sin(q[7]);
+  const double ct = std::cos(q[7]);
+  typedef double fk_pair __attribute__((vector_size(16)));  // a packed pair, SSE2
+  const auto fk_load = [](const double* p) {
+    fk_pair v;
+    __builtin_memcpy(&v, p, sizeof v);
+    return v;
+  };
+  // y0 = (c[257 ...]) * (q[0 .. 1]): 10 x 2
+  const double* x0 = q + 0;
+  double y0[10];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {};
+    const double* a = c + 257;
+    for (int j = 0; j < 2; ++j, a += 10) {
+      const fk_pair x = {x0[j], x0[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+      s3 += fk_load(a + 6) * x;
+      s4 += fk_load(a + 8) * x;
+    }
+    __builtin_memcpy(y0 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y0 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y0 + 4, &s2, sizeof s2);
+    __builtin_memcpy(y0 + 6, &s3, sizeof s3);
+    __builtin_memcpy(y0 + 8, &s4, sizeof s4);
+  }
+  // y1 = (c[277 ...]) * (q[2 .. 4]): 16 x 3
+  const double* x1 = q + 2;
+  double y1[16];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {}, s5 = {}, s6 = {}, s7 = {};
+    const double* a = c + 277;
+    for (int j = 0; j < 3; ++j, a += 16) {
+      const fk_pair x = {x1[j], x1[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+      s3 += fk_load(a + 6) * x;
+      s4 += fk_load(a + 8) * x;
+      s5 += fk_load(a + 10) * x;
+      s6 += fk_load(a + 12) * x;
+      s7 += fk_load(a + 14) * x;
+    }
+    __builtin_memcpy(y1 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y1 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y1 + 4, &s2, sizeof s2);
+    __builtin_memcpy(y1 + 6, &s3, sizeof s3);
+    __builtin_memcpy(y1 + 8, &s4, sizeof s4);
+    __builtin_memcpy(y1 + 10, &s5, sizeof s5);
+    __builtin_memcpy(y1 + 12, &s6, sizeof s6);
+    __builtin_memcpy(y1 + 14, &s7, sizeof s7);
+  }
+  Mf[0] = c[18];
+  Mf[1] = c[19];
+  Mf[5] = c[20];
+  Mf[8] = c[19];
+  Mf[9] = c[21];
+  Mf[13] = c[22];
+  Mf[18] = c[23];
+  Mf[19] = c[24];
+  Mf[20] = c[25];
+  Mf[22] = c[26];
+  Mf[23] = c[27];
+  Mf[26] = c[24];
+  Mf[27] = c[28];
+  Mf[28] = c[29];
+  Mf[30] = c[30];
+  Mf[31] = c[31];
+  Mf[34] = c[25];
+  Mf[35] = c[29];
+  Mf[36] = c[32];
+  Mf[38] = c[33];
+  Mf[39] = c[34];
+  Mf[40] = c[20];
+  Mf[41] = c[22];
+  Mf[42] = -y1[0];
+  Mf[43] = -y1[1];
+  Mf[44] = -y1[2];
+  Mf[45] = c[35];
+  const double t0 = -y1[3];
+  Mf[47] = t0;
+  Mf[50] = c[26];
+  Mf[51] = c[30];
+  Mf[52] = c[33];
+  Mf[54] = c[35];
+  const double t1 = y0[0] + c[36];
+  Mf[55] = t1;
+  Mf[56] = -y1[4];
+  Mf[57] = -y1[5];
+  Mf[58] = y0[1] + c[27];
+  Mf[59] = y0[2] + c[31];
+  Mf[60] = y0[3] + c[34];
+  Mf[61] = t0;
+  Mf[62] = t1;
+  Mf[63] = y0[4] * 2.0 + c[45];
+  Mf[64] = u[7] * (u[7] * (y0[6] + c[106]) + u[6] * c[20] + u[2] * c[107] + u[3] * c[108] + u[4] * c[109]) + st * loads[2] * c[110] + ct * loads[1] * c[110] - y0[5];
+  Mf[65] = u[7] * (u[7] * (y0[8] + c[113]) + u[6] * c[22] + u[2] * c[114] + u[3] * c[115] + u[4] * c[116]) + st * loads[2] * c[117] + ct * loads[1] * c[117] - y0[7];
+  Mf[66] = u[7] * (-u[5] * c[26] - u[6] * y1[0] + u[7] * y1[8] - u[0] * c[107] - u[1] * c[114]) - st * (loads[1] * c[119] + loads[2] * y1[7]) + ct * (-loads[1] * y1[7] + loads[2] * c[119]) + loads[0] * c[120] - y1[6];
+  Mf[67] = u[7] * (-u[5] * c[30] - u[6] * y1[1] + u[7] * y1[11] - u[0] * c[108] - u[1] * c[115]) - st * (loads[1] * c[121] + loads[2] * y1[10]) + ct * (-loads[1] * y1[10] + loads[2] * c[121]) + loads[0] * c[122] - y1[9];
+  Mf[68] = u[7] * (-u[5] * c[33] - u[6] * y1[2] + u[7] * y1[14] - u[0] * c[109] - u[1] * c[116]) - st * (loads[1] * c[123] + loads[2] * y1[13]) + ct * (-loads[1] * y1[13] + loads[2] * c[123]) + loads[0] * c[124] - y1[12];
+  Mf[69] = u[7] * (u[7] * t1 + u[6] * c[35] + u[2] * c[125] + u[3] * c[126] + u[4] * c[127]) + st * loads[2] + ct * loads[1];
+  Mf[70] = u[7] * (-u[5] * c[35] + u[7] * y1[3] - u[0] * c[128] - u[1] * c[129]) - st * loads[1] + ct * loads[2];
+  const double t2 = y0[9] + c[130];
+  Mf[71] = -u[7] * (u[5] * t1 + u[6] * y1[3] + u[0] * c[43] + u[1] * c[44]) - st * (loads[1] * t2 + loads[2] * y1[15]) + ct * (loads[2] * t2 - loads[1] * y1[15]) + loads[0];
+  return FK_OK;
+}
+
+// [C | f]: mass_rigid_columns and forcing in one scope; 8 x 4. Returns FK_OK.
+int fk_present_2x3_TRn_rigid_columns_forcing(double t, const double* q, const double* u, const double* loads, const double* c, double* Cf) {
+  (void)t;
+  (void)q;
+  (void)u;
+  (void)loads;
+  (void)c;
+  (void)Cf;
+  const double st = std::sin(q[7]);
+  const double ct = std::cos(q[7]);
+  typedef double fk_pair __attribute__((vector_size(16)));  // a packed pair, SSE2
+  const auto fk_load = [](const double* p) {
+    fk_pair v;
+    __builtin_memcpy(&v, p, sizeof v);
+    return v;
+  };
+  // y0 = (c[325 ...]) * (q[0 .. 1]): 10 x 2
+  const double* x0 = q + 0;
+  double y0[10];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {};
+    const double* a = c + 325;
+    for (int j = 0; j < 2; ++j, a += 10) {
+      const fk_pair x = {x0[j], x0[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+      s3 += fk_load(a + 6) * x;
+      s4 += fk_load(a + 8) * x;
+    }
+    __builtin_memcpy(y0 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y0 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y0 + 4, &s2, sizeof s2);
+    __builtin_memcpy(y0 + 6, &s3, sizeof s3);
+    __builtin_memcpy(y0 + 8, &s4, sizeof s4);
+  }
+  // y1 = (c[345 ...]) * (q[2 .. 4]): 16 x 3
+  const double* x1 = q + 2;
+  double y1[16];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {}, s5 = {}, s6 = {}, s7 = {};
+    const double* a = c + 345;
+    for (int j = 0; j < 3; ++j, a += 16) {
+      const fk_pair x = {x1[j], x1[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+      s3 += fk_load(a + 6) * x;
+      s4 += fk_load(a + 8) * x;
+      s5 += fk_load(a + 10) * x;
+      s6 += fk_load(a + 12) * x;
+      s7 += fk_load(a + 14) * x;
+    }
+    __builtin_memcpy(y1 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y1 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y1 + 4, &s2, sizeof s2);
+    __builtin_memcpy(y1 + 6, &s3, sizeof s3);
+    __builtin_memcpy(y1 + 8, &s4, sizeof s4);
+    __builtin_memcpy(y1 + 10, &s5, sizeof s5);
+    __builtin_memcpy(y1 + 12, &s6, sizeof s6);
+    __builtin_memcpy(y1 + 14, &s7, sizeof s7);
+  }
+  Cf[0] = c[20];
+  Cf[1] = c[22];
+  Cf[2] = -y1[0];
+  Cf[3] = -y1[1];
+  Cf[4] = -y1[2];
+  Cf[5] = c[35];
+  const double t0 = -y1[3];
+  Cf[7] = t0;
+  Cf[10] = c[26];
+  Cf[11] = c[30];
+  Cf[12] = c[33];
+  Cf[14] = c[35];
+  const double t1 = y0[0] + c[36];
+  Cf[15] = t1;
+  Cf[16] = -y1[4];
+  Cf[17] = -y1[5];
+  Cf[18] = y0[1] + c[27];
+  Cf[19] = y0[2] + c[31];
+  Cf[20] = y0[3] + c[34];
+  Cf[21] = t0;
+  Cf[22] = t1;
+  Cf[23] = y0[4] * 2.0 + c[45];
+  Cf[24] = u[7] * (u[7] * (y0[6] + c[106]) + u[6] * c[20] + u[2] * c[107] + u[3] * c[108] + u[4] * c[109]) + st * loads[2] * c[110] + ct * loads[1] * c[110] - y0[5];
+  Cf[25] = u[7] * (u[7] * (y0[8] + c[113]) + u[6] * c[22] + u[2] * c[114] + u[3] * c[115] + u[4] * c[116]) + st * loads[2] * c[117] + ct * loads[1] * c[117] - y0[7];
+  Cf[26] = u[7] * (-u[5] * c[26] - u[6] * y1[0] + u[7] * y1[8] - u[0] * c[107] - u[1] * c[114]) - st * (loads[1] * c[119] + loads[2] * y1[7]) + ct * (-loads[1] * y1[7] + loads[2] * c[119]) + loads[0] * c[120] - y1[6];
+  Cf[27] = u[7] * (-u[5] * c[30] - u[6] * y1[1] + u[7] * y1[11] - u[0] * c[108] - u[1] * c[115]) - st * (loads[1] * c[121] + loads[2] * y1[10]) + ct * (-loads[1] * y1[10] + loads[2] * c[121]) + loads[0] * c[122] - y1[9];
+  Cf[28] = u[7] * (-u[5] * c[33] - u[6] * y1[2] + u[7] * y1[14] - u[0] * c[109] - u[1] * c[116]) - st * (loads[1] * c[123] + loads[2] * y1[13]) + ct * (-loads[1] * y1[13] + loads[2] * c[123]) + loads[0] * c[124] - y1[12];
+  Cf[29] = u[7] * (u[7] * t1 + u[6] * c[35] + u[2] * c[125] + u[3] * c[126] + u[4] * c[127]) + st * loads[2] + ct * loads[1];
+  Cf[30] = u[7] * (-u[5] * c[35] + u[7] * y1[3] - u[0] * c[128] - u[1] * c[129]) - st * loads[1] + ct * loads[2];
+  const double t2 = y0[9] + c[130];
+  Cf[31] = -u[7] * (u[5] * t1 + u[6] * y1[3] + u[0] * c[43] + u[1] * c[44]) - st * (loads[1] * t2 + loads[2] * y1[15]) + ct * (loads[2] * t2 - loads[1] * y1[15]) + loads[0];
+  return FK_OK;
+}
+
+// [df/dq | df/du | D | M]: forcing_jacobian, mass_jacobian and mass in one scope; 8 x 32. Returns FK_OK.
+int fk_present_2x3_TRn_jacobians(double t, const double* q, const double* u, const double* loads, const double* c, const double* a, double* JDM) {
+  (void)t;
+  (void)q;
+  (void)u;
+  (void)loads;
+  (void)c;
+  (void)a;
+  (void)JDM;
+  const double st = std::sin(q[7]);
+  const double ct = std::cos(q[7]);
+  typedef double fk_pair __attribute__((vector_size(16)));  // a packed pair, SSE2
+  const auto fk_load = [](const double* p) {
+    fk_pair v;
+    __builtin_memcpy(&v, p, sizeof v);
+    return v;
+  };
+  // y0 = (c[393 ...]) * (q[0 .. 1]): 8 x 2
+  const double* x0 = q + 0;
+  double y0[8];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {};
+    const double* a = c + 393;
+    for (int j = 0; j < 2; ++j, a += 8) {
+      const fk_pair x = {x0[j], x0[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+      s3 += fk_load(a + 6) * x;
+    }
+    __builtin_memcpy(y0 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y0 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y0 + 4, &s2, sizeof s2);
+    __builtin_memcpy(y0 + 6, &s3, sizeof s3);
+  }
+  // y1 = (c[409 ...]) * (q[2 .. 4]): 13 x 3
+  const double* x1 = q + 2;
+  double y1[14];
+  {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {}, s5 = {}, s6 = {};
+    const double* a = c + 409;
+    for (int j = 0; j < 3; ++j, a += 14) {
+      const fk_pair x = {x1[j], x1[j]};
+      s0 += fk_load(a + 0) * x;
+      s1 += fk_load(a + 2) * x;
+      s2 += fk_load(a + 4) * x;
+      s3 += fk_load(a + 6) * x;
+      s4 += fk_load(a + 8) * x;
+      s5 += fk_load(a + 10) * x;
+      s6 += fk_load(a + 12) * x;
+    }
+    __builtin_memcpy(y1 + 0, &s0, sizeof s0);
+    __builtin_memcpy(y1 + 2, &s1, sizeof s1);
+    __builtin_memcpy(y1 + 4, &s2, sizeof s2);
+    __builtin_memcpy(y1 + 6, &s3, sizeof s3);
+    __builtin_memcpy(y1 + 8, &s4, sizeof s4);
+    __builtin_memcpy(y1 + 10, &s5, sizeof s5);
+    __builtin_memcpy(y1 + 12, &s6, sizeof s6);
+  }
+  JDM[0] = u[7] * u[7] * c[18] - c[111];
+  const double t0 = u[7] * u[7] * c[19] - c[112];
+  JDM[1] = t0;
+  const double t1 = u[7] * c[20];
+  JDM[5] = u[7] * t1;
+  const double t2 = -st * loads[1] * c[110];
+  const double t3 = ct * loads[2] * c[110];
+  JDM[7] = t2 + t3 - u[5] * t1;
+  JDM[8] = t0;
+  JDM[9] = u[7] * u[7] * c[21] - c[118];
+  const double t4 = u[7] * c[22];
+  JDM[13] = u[7] * t4;
+  const double t5 = -st * loads[1] * c[117];
+  const double t6 = ct * loads[2] * c[117];
+  JDM[15] = t5 + t6 - u[5] * t4;
+  JDM[18] = u[7] * (u[7] * c[167] - u[6] * c[168]) - st * loads[2] * c[169] - ct * loads[1] * c[169] - c[170];
+  const double t7 = u[7] * (u[7] * c[171] - u[6] * c[172]) - st * loads[2] * c[173] - ct * loads[1] * c[173] - c[174];
+  JDM[19] = t7;
+  const double t8 = u[7] * (u[7] * c[175] - u[6] * c[176]) - st * loads[2] * c[177] - ct * loads[1] * c[177] - c[178];
+  JDM[20] = t8;
+  const double t9 = u[7] * c[26];
+  JDM[22] = u[7] * t9;
+  const double t10 = loads[2] * c[119];
+  const double t11 = loads[1] * c[119];
+  JDM[23] = -(st * t10 + ct * t11 + u[6] * t9);
+  JDM[26] = t7;
+  JDM[27] = u[7] * (u[7] * c[179] - u[6] * c[180]) - st * loads[2] * c[181] - ct * loads[1] * c[181] - c[182];
+  const double t12 = u[7] * (u[7] * c[183] - u[6] * c[184]) - st * loads[2] * c[185] - ct * loads[1] * c[185] - c[186];
+  JDM[28] = t12;
+  const double t13 = u[7] * c[30];
+  JDM[30] = u[7] * t13;
+  const double t14 = loads[2] * c[121];
+  const double t15 = loads[1] * c[121];
+  JDM[31] = -(st * t14 + ct * t15 + u[6] * t13);
+  JDM[34] = t8;
+  JDM[35] = t12;
+  JDM[36] = u[7] * (u[7] * c[187] - u[6] * c[188]) - st * loads[2] * c[189] - ct * loads[1] * c[189] - c[190];
+  const double t16 = u[7] * c[33];
+  JDM[38] = u[7] * t16;
+  const double t17 = loads[2] * c[123];
+  const double t18 = loads[1] * c[123];
+  JDM[39] = -(st * t17 + ct * t18 + u[6] * t16);
+  JDM[56] = t2 + t3;
+  JDM[57] = t5 + t6;
+  JDM[58] = st * (loads[1] * y1[0] - t10) - ct * (t11 + loads[2] * y1[0]);
+  JDM[59] = st * (loads[1] * y1[1] - t14) - ct * (t15 + loads[2] * y1[1]);
+  JDM[60] = st * (loads[1] * y1[2] - t17) - ct * (t18 + loads[2] * y1[2]);
+  JDM[61] = -st * loads[1] + ct * loads[2];
+  JDM[62] = -(st * loads[2] + ct * loads[1]);
+  const double t19 = y0[0] + c[130];
+  JDM[63] = st * (-loads[2] * t19 + loads[1] * y1[3]) - ct * (loads[1] * t19 + loads[2] * y1[3]);
+  const double t20 = u[7] * c[107];
+  JDM[66] = -t20;
+  const double t21 = u[7] * c[108];
+  JDM[67] = -t21;
+  const double t22 = u[7] * c[109];
+  JDM[68] = -t22;
+  JDM[70] = -u[7] * c[128];
+  JDM[71] = -u[7] * c[43];
+  const double t23 = u[7] * c[114];
+  JDM[74] = -t23;
+  const double t24 = u[7] * c[115];
+  JDM[75] = -t24;
+  const double t25 = u[7] * c[116];
+  JDM[76] = -t25;
+  JDM[78] = -u[7] * c[129];
+  JDM[79] = -u[7] * c[44];
+  JDM[80] = t20;
+  JDM[81] = t23;
+  JDM[85] = u[7] * c[125];
+  JDM[88] = t21;
+  JDM[89] = t24;
+  JDM[93] = u[7] * c[126];
+  JDM[96] = t22;
+  JDM[97] = t25;
+  JDM[101] = u[7] * c[127];
+  JDM[106] = -t9;
+  JDM[107] = -t13;
+  JDM[108] = -t16;
+  const double t26 = u[7] * c[35];
+  JDM[110] = -t26;
+  const double t27 = y0[1] + c[36];
+  JDM[111] = -u[7] * t27;
+  JDM[112] = t1;
+  JDM[113] = t4;
+  JDM[114] = -u[7] * y1[4];
+  JDM[115] = -u[7] * y1[5];
+  JDM[116] = -u[7] * y1[6];
+  JDM[117] = t26;
+  JDM[119] = -u[7] * y1[7];
+  JDM[120] = u[7] * (y0[2] * 2.0 + c[43]) + u[6] * c[20] + u[2] * c[107] + u[3] * c[108] + u[4] * c[109];
+  JDM[121] = u[7] * (y0[3] * 2.0 + c[44]) + u[6] * c[22] + u[2] * c[114] + u[3] * c[115] + u[4] * c[116];
+  JDM[122] = -u[5] * c[26] - u[6] * y1[4] + u[7] * y1[8] * 2.0 - u[0] * c[107] - u[1] * c[114];
+  JDM[123] = -u[5] * c[30] - u[6] * y1[5] + u[7] * y1[9] * 2.0 - u[0] * c[108] - u[1] * c[115];
+  JDM[124] = -u[5] * c[33] - u[6] * y1[6] + u[7] * y1[10] * 2.0 - u[0] * c[109] - u[1] * c[116];
+  JDM[125] = u[7] * (y0[1] * 2.0 + c[194]) + u[6] * c[35] + u[2] * c[125] + u[3] * c[126] + u[4] * c[127];
+  JDM[126] = -u[5] * c[35] + u[7] * y1[7] * 2.0 - u[0] * c[128] - u[1] * c[129];
+  JDM[127] = -(u[5] * t27 + u[6] * y1[7] + u[0] * c[43] + u[1] * c[44]);
+  const double t28 = a[7] * c[37];
+  JDM[130] = t28;
+  const double t29 = a[7] * c[39];
+  JDM[131] = t29;
+  const double t30 = a[7] * c[41];
+  JDM[132] = t30;
+  JDM[134] = a[7] * c[20];
+  JDM[135] = a[6] * c[20] + a[7] * c[43];
+  const double t31 = a[7] * c[38];
+  JDM[138] = t31;
+  const double t32 = a[7] * c[40];
+  JDM[139] = t32;
+  const double t33 = a[7] * c[42];
+  JDM[140] = t33;
+  JDM[142] = a[7] * c[22];
+  JDM[143] = a[6] * c[22] + a[7] * c[44];
+  JDM[144] = -t28;
+  JDM[145] = -t31;
+  JDM[146] = -a[5] * c[168];
+  const double t34 = -a[5] * c[172];
+  JDM[147] = t34;
+  const double t35 = -a[5] * c[176];
+  JDM[148] = t35;
+  JDM[149] = -a[7] * c[26];
+  JDM[151] = -a[5] * c[26];
+  JDM[152] = -t29;
+  JDM[153] = -t32;
+  JDM[154] = t34;
+  JDM[155] = -a[5] * c[180];
+  const double t36 = -a[5] * c[184];
+  JDM[156] = t36;
+  JDM[157] = -a[7] * c[30];
+  JDM[159] = -a[5] * c[30];
+  JDM[160] = -t30;
+  JDM[161] = -t33;
+  JDM[162] = t35;
+  JDM[163] = t36;
+  JDM[164] = -a[5] * c[188];
+  JDM[165] = -a[7] * c[33];
+  JDM[167] = -a[5] * c[33];
+  JDM[192] = c[18];
+  JDM[193] = c[19];
+  JDM[197] = c[20];
+  JDM[200] = c[19];
+  JDM[201] = c[21];
+  JDM[205] = c[22];
+  JDM[210] = c[23];
+  JDM[211] = c[24];
+  JDM[212] = c[25];
+  JDM[214] = c[26];
+  JDM[215] = c[27];
+  JDM[218] = c[24];
+  JDM[219] = c[28];
+  JDM[220] = c[29];
+  JDM[222] = c[30];
+  JDM[223] = c[31];
+  JDM[226] = c[25];
+  JDM[227] = c[29];
+  JDM[228] = c[32];
+  JDM[230] = c[33];
+  JDM[231] = c[34];
+  JDM[232] = c[20];
+  JDM[233] = c[22];
+  JDM[234] = -y1[4];
+  JDM[235] = -y1[5];
+  JDM[236] = -y1[6];
+  JDM[237] = c[35];
+  const double t37 = -y1[7];
+  JDM[239] = t37;
+  JDM[242] = c[26];
+  JDM[243] = c[30];
+  JDM[244] = c[33];
+  JDM[246] = c[35];
+  JDM[247] = t27;
+  JDM[248] = -y1[11];
+  JDM[249] = -y1[12];
+  JDM[250] = y0[4] + c[27];
+  JDM[251] = y0[5] + c[31];
+  JDM[252] = y0[6] + c[34];
+  JDM[253] = t37;
+  JDM[254] = t27;
+  JDM[255] = y0[7] * 2.0 + c[45];
+  return FK_OK;
+}
+
 const fk_model_info* fk_present_2x3_TRn_info(void) {
   static const fk_model_info info = {
       FK_ABI_VERSION,
@@ -738,10 +1247,10 @@ const fk_model_info* fk_present_2x3_TRn_info(void) {
       fk_load_names,
       77,
       fk_params,
-      257,
+      451,
       1,
       0,
-      {257, 1, 257, fk_pattern_constants},
+      {451, 1, 451, fk_pattern_constants},
       {8, 8, 41, fk_pattern_mass},
       {8, 3, 20, fk_pattern_mass_rigid_columns},
       {8, 1, 8, fk_pattern_forcing},
@@ -750,6 +1259,9 @@ const fk_model_info* fk_present_2x3_TRn_info(void) {
       {8, 1, 8, fk_pattern_kinematics},
       {8, 16, 12, fk_pattern_kinematics_jacobian},
       {7, 1, 7, fk_pattern_outputs},
+      {8, 9, 49, fk_pattern_mass_forcing},
+      {8, 4, 28, fk_pattern_rigid_columns_forcing},
+      {8, 32, 142, fk_pattern_jacobians},
       fk_present_2x3_TRn_constants,
       fk_present_2x3_TRn_mass,
       fk_present_2x3_TRn_mass_rigid_columns,
@@ -759,6 +1271,9 @@ const fk_model_info* fk_present_2x3_TRn_info(void) {
       fk_present_2x3_TRn_kinematics,
       fk_present_2x3_TRn_kinematics_jacobian,
       fk_present_2x3_TRn_outputs,
+      fk_present_2x3_TRn_mass_forcing,
+      fk_present_2x3_TRn_rigid_columns_forcing,
+      fk_present_2x3_TRn_jacobians,
   };
   return &info;
 }

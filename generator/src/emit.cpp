@@ -241,7 +241,19 @@ class KernelSetEmitter {
     return entries;
   }
 
-  // The expressions of a kernel of the table, as (column-major output index, expression).
+  // A combined kernel's parts: the single kernels whose outputs it writes side by side, each
+  // from its first column on (kernel_abi.h); empty for a single kernel.
+  std::vector<std::pair<int, int>> parts_of(int kernel) const {
+    switch (kernel) {
+      case FK_KERNEL_mass_forcing: return {{FK_KERNEL_mass, 0}, {FK_KERNEL_forcing, n_}};
+      case FK_KERNEL_rigid_columns_forcing: return {{FK_KERNEL_mass_rigid_columns, 0}, {FK_KERNEL_forcing, 3}};
+      case FK_KERNEL_jacobians:
+        return {{FK_KERNEL_forcing_jacobian, 0}, {FK_KERNEL_mass_jacobian, 2 * n_}, {FK_KERNEL_mass, 3 * n_}};
+    }
+    return {};
+  }
+
+  // The expressions of a single kernel of the table, as (column-major output index, expression).
   std::vector<std::pair<int, ex>> entries_of(int kernel) const {
     std::vector<std::pair<int, ex>> e;
     switch (kernel) {
@@ -279,20 +291,43 @@ class KernelSetEmitter {
                     kKernelTable[kernel].name);
   }
 
-  // Step 3. Every kernel of the table: its body and the pattern of its output. The constants
-  // kernel comes last, when every other kernel has hoisted its constants.
+  // The structurally nonzero entries of a kernel's output as polynomials, written to `array`:
+  // a combined kernel's are its parts' (each single kernel's converted once), shifted to the
+  // part's columns.
+  std::vector<KernelOutput> outputs_of(int kernel, const std::string& array) {
+    const std::vector<std::pair<int, int>> parts = parts_of(kernel);
+    std::vector<KernelOutput> outs;
+    if (parts.empty()) {
+      if (auto it = single_outputs_.find(kernel); it != single_outputs_.end()) {
+        outs = it->second;
+      } else {
+        for (const auto& [idx, e] : entries_of(kernel)) {
+          Poly p = cg_.to_poly(e, std::string(kKernelTable[kernel].name) + " entry " + std::to_string(idx));
+          if (!p.empty()) outs.push_back({"", idx, std::move(p)});
+        }
+        single_outputs_.emplace(kernel, outs);
+      }
+    } else {
+      for (const auto& [part, first_column] : parts)
+        for (KernelOutput& o : outputs_of(part, "")) {
+          o.index += n_ * first_column;
+          outs.push_back(std::move(o));
+        }
+    }
+    for (KernelOutput& o : outs) o.array = array;
+    return outs;
+  }
+
+  // Step 3. Every kernel of the table: its body and the pattern of its output. A combined
+  // kernel is one emit() of its parts' outputs: one scope, so a subexpression its parts share
+  // becomes one temporary. The constants kernel comes last, when every other kernel has hoisted
+  // its constants.
   void emit_kernels() {
     for (const KernelRow& row : kKernelTable) {
       if (row.id == FK_KERNEL_constants) continue;
-      const std::string array = parameter_names(row.parameters).back();
-      std::vector<KernelOutput> outs;
+      const std::vector<KernelOutput> outs = outputs_of(row.id, parameter_names(row.parameters).back());
       std::vector<int>& pattern = patterns_[row.id];
-      for (const auto& [idx, e] : entries_of(row.id)) {
-        Poly p = cg_.to_poly(e, std::string(row.name) + " entry " + std::to_string(idx));
-        if (p.empty()) continue;
-        pattern.push_back(idx);
-        outs.push_back({array, idx, std::move(p)});
-      }
+      for (const KernelOutput& o : outs) pattern.push_back(o.index);
       bodies_[row.id] = cg_.emit(outs, loops_);
       out_.flops[row.name] = cg_.last_flops();
     }
@@ -416,6 +451,7 @@ class KernelSetEmitter {
   const LoopPolicy loops_;
   std::vector<ParamDesc> params_;
   std::vector<symbol> contraction_;  // a, the mass Jacobian's contraction vector
+  std::map<int, std::vector<KernelOutput>> single_outputs_;  // by kernel, converted once
   std::map<int, std::vector<int>> patterns_;  // by kernel
   std::map<int, std::string> bodies_;         // by kernel
   TemplateValues values_;

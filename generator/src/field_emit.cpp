@@ -259,7 +259,8 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spe
             "      ");
 
   // Field values at a node from the table and q, u (only those a block uses).
-  auto fields_for = [&](const std::vector<ex>& uses, bool rates_from_Fk) {
+  // `kernel` names the block's operations in EmittedKernelSet::flops ("<kernel> fields").
+  auto fields_for = [&](const std::vector<ex>& uses, bool rates_from_Fk, const std::string& kernel) {
     const std::set<ex, ex_is_less> used = symbols_of(uses);
     std::vector<std::pair<std::string, ex>> e;
     ex s = 0, s1 = 0, s2 = 0, u2 = 0, w = 0, w2 = 0, sd = 0, u2d = 0, Fd = 0;
@@ -293,7 +294,7 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spe
       e.emplace_back("Fd", Fd);
     }
     std::string text = decl;
-    if (!e.empty()) text += "    {\n" + block("node fields", e, "    ") + "    }\n";
+    if (!e.empty()) text += "    {\n" + block(kernel + " fields", e, "    ") + "    }\n";
     if (need_sq && exact_law) {
       text += "    const double cw = 1.0 - w * w;\n"
               "    if (!(cw > 0)) return FK_OUT_OF_DOMAIN;\n"
@@ -312,7 +313,7 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spe
 
   // ---- mass
   std::vector<std::pair<std::string, ex>> mass_entries;
-  std::vector<int> upper, lower;
+  std::vector<int> upper, lower, mass_pattern;
   std::vector<ex> mass_uses;
   std::vector<symbol> mass_acc;
   for (int s = 0; s < n; ++s)
@@ -328,7 +329,7 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spe
       mass_uses.push_back(e);
     }
   values["mass_nnz"] = std::to_string(upper.size());
-  values["mass_fields"] = fields_for(mass_uses, false);
+  values["mass_fields"] = fields_for(mass_uses, false, "mass");
   values["mass_densities"] = block("mass", mass_entries, "    ");
   {
     std::ostringstream o;
@@ -348,6 +349,7 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spe
     values["pattern_decls"] = "const int fk_pattern_mass[] = {" + list + "};\n";
     values["pattern_mass"] = "{" + std::to_string(n) + ", " + std::to_string(n) + ", " +
                              std::to_string(pattern.size()) + ", fk_pattern_mass}";
+    mass_pattern = pattern;
   }
 
   // ---- forcing: remainder and energy gradient at the node, then the densities
@@ -363,9 +365,35 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spe
     term_uses.push_back(e);
     if (!e.is_zero()) force_entries.emplace_back("acc[" + std::to_string(r) + "]", (acc[r] + W * e).expand());
   }
-  values["forcing_fields"] = fields_for(term_uses, true);
+  values["forcing_fields"] = fields_for(term_uses, true, "forcing");
   values["forcing_terms"] = block("forcing terms", terms, "    ");
   values["forcing_densities"] = block("forcing", force_entries, "    ");
+
+  // ---- mass and forcing in one loop (the combined kernel mass_forcing): the nested integrals,
+  // the node's fields and the forcing's terms once a node, and the mass and forcing densities
+  // in one scope, so that the subexpressions they have in common are computed once. The mass's
+  // node sums are macc here (acc is the forcing's).
+  {
+    std::vector<std::pair<std::string, ex>> entries;
+    std::vector<symbol> macc;
+    for (std::size_t j = 0; j < mass_uses.size(); ++j) {
+      const std::string spelling = "macc[" + std::to_string(j) + "]";
+      macc.emplace_back("fused_macc" + std::to_string(j));
+      local(macc.back(), spelling);
+      entries.emplace_back(spelling, (macc.back() + W * mass_uses[j]).expand());
+    }
+    entries.insert(entries.end(), force_entries.begin(), force_entries.end());
+    std::vector<ex> uses = mass_uses;
+    uses.insert(uses.end(), term_uses.begin(), term_uses.end());
+    values["mass_forcing_fields"] = fields_for(uses, true, "mass and forcing");
+    values["mass_forcing_densities"] = block("mass and forcing", entries, "    ");
+    std::ostringstream o;
+    for (std::size_t j = 0; j < upper.size(); ++j) {
+      o << "  M[" << upper[j] << "] = macc[" << j << "];\n";
+      if (lower[j] != upper[j]) o << "  M[" << lower[j] << "] = macc[" << j << "];\n";
+    }
+    values["mass_forcing_store"] = o.str();
+  }
   {
     // Loads: the torque's section at dT and the force's point at dR, then f = acc + F_active.
     std::string text;
@@ -432,9 +460,13 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spe
                         " built monomials; f: " + std::to_string(form.forcing_terms()) + " terms in " +
                         std::to_string(modal_code.forcing_monomials) + " built monomials";
   }
-  // The quadrature loops of each kernel, or none (a section with an empty list).
+  // The quadrature loops of each kernel, or none (a section with an empty list). The modal
+  // forms' mass_forcing calls mass and forcing.
   template_values.lists["quadrature_mass"];
   template_values.lists["quadrature_forcing"];
+  template_values.lists["fused_mass_forcing"];
+  template_values.lists["composed_mass_forcing"];
+  template_values.lists[modal ? "composed_mass_forcing" : "fused_mass_forcing"].push_back({});
   if (!modal) template_values.lists["quadrature_mass"].push_back({});
   if (!modal || spec.integrals == SpanIntegrals::modal_mass) {
     template_values.lists["quadrature_forcing"].push_back({});
@@ -453,7 +485,7 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spe
                             d.angular_momentum_density, d.strain_energy_density};
     std::vector<std::pair<std::string, ex>> e;
     for (int j = 0; j < 5; ++j) e.emplace_back("acc[" + std::to_string(j) + "]", (acc_out[j] + W * dens[j]).expand());
-    values["outputs_fields"] = fields_for(dens, true);
+    values["outputs_fields"] = fields_for(dens, true, "outputs");
     values["outputs_densities"] = block("outputs", e, "    ");
     // Right end: u2(L), u1(L) = s(L) - F(L); momenta in N; angular momentum about O*.
     ex u2L = 0, sL = 0;
@@ -503,6 +535,25 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spe
     values["pattern_" + name] = "{" + std::to_string(rows) + ", " + std::to_string(cols) + ", " +
                                 std::to_string(rows * cols) + ", fk_pattern_" + name + "}";
   };
+  // The combined kernels: their parts' patterns side by side (kernel_abi.h).
+  auto side_by_side = [&](const std::string& name, int cols,
+                          const std::vector<std::pair<std::vector<int>, int>>& parts) {  // (pattern, first column)
+    std::string list;
+    int nnz = 0;
+    for (const auto& [pattern, first_column] : parts)
+      for (int i : pattern) list += (nnz++ ? ", " : "") + std::to_string(i + n * first_column);
+    values["pattern_decls"] += "const int fk_pattern_" + name + "[] = {" + list + "};\n";
+    values["pattern_" + name] = "{" + std::to_string(n) + ", " + std::to_string(cols) + ", " + std::to_string(nnz) +
+                                ", fk_pattern_" + name + "}";
+  };
+  auto all_of = [](int count) {
+    std::vector<int> v(static_cast<std::size_t>(count));
+    for (int i = 0; i < count; ++i) v[static_cast<std::size_t>(i)] = i;
+    return v;
+  };
+  side_by_side("mass_forcing", n + 1, {{mass_pattern, 0}, {all_of(n), n}});
+  side_by_side("rigid_columns_forcing", 4, {{all_of(3 * n), 0}, {all_of(n), 3}});
+  side_by_side("jacobians", 4 * n, {{all_of(2 * n * n), 0}, {all_of(n * n), 2 * n}, {mass_pattern, 3 * n}});
   dense("mass_rigid_columns", n, 3);
   dense("forcing", n, 1);
   dense("forcing_jacobian", n, 2 * n);

@@ -121,11 +121,11 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
 
   const int n = n_;
   M_ = Eigen::MatrixXd::Zero(n, n);
-  f_ = Eigen::VectorXd::Zero(n);
+  Mf_ = Eigen::MatrixXd::Zero(n, n + 1);
   loads_buf_ = Eigen::VectorXd::Zero(std::max(1, info.n_loads));
   J_ = Eigen::MatrixXd::Zero(n, 2 * n);
   Jk_ = Eigen::MatrixXd::Zero(n, 2 * n);
-  D_ = Eigen::MatrixXd::Zero(n, n);
+  JDM_ = Eigen::MatrixXd::Zero(n, 4 * n);
   dfdu_ = Eigen::MatrixXd::Zero(n, 2 * n);
   work_dy_.assign(static_cast<std::size_t>(2 * n), 0.0);
   work_fp_ = work_dy_;
@@ -161,7 +161,7 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
     // block diagonal up to a permutation (present, classical: {q1, v1} and {q2, v2, w3}), so
     // is its inverse, and a product with it costs the blocks' sizes squared, not n^2.
     C0_.assign(C0.data(), C0.data() + n * 3);
-    C_.assign(static_cast<std::size_t>(n * 3), 0.0);  // the kernel writes its pattern only
+    Cf_.assign(static_cast<std::size_t>(n * 4), 0.0);  // the kernel writes its pattern only
     std::vector<int> component(static_cast<std::size_t>(n), -1);
     int n_blocks = 0;
     for (int start = 0; start < n; ++start) {
@@ -229,8 +229,6 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
   const double* u = y + n;
   if (const int s = info_.kinematics(q, u, dydt); s != FK_OK) return kernel_failed(FK_KERNEL_kinematics, s, t);
   loads_.evaluate(t, loads_buf_.data());
-  if (const int s = info_.forcing(t, q, u, loads_buf_.data(), c_.data(), f_.data()); s != FK_OK)
-    return kernel_failed(FK_KERNEL_forcing, s, t);
   double* udot = dydt + n;
   Eigen::Map<Eigen::VectorXd> ud(udot, n);
 
@@ -241,8 +239,8 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
       // udot = M0^-1 (f - dC a); and det M / det M0 = det K (matrix determinant lemma): it must
       // stay > 0. The generated rigid columns carry the structure of C(q) (each entry sums
       // only the coordinates it contains), so nothing here is n x (n - 3) x 3.
-      if (const int s = info_.mass_rigid_columns(q, c_.data(), C_.data()); s != FK_OK)
-        return kernel_failed(FK_KERNEL_mass_rigid_columns, s, t);
+      if (const int s = info_.rigid_columns_forcing(t, q, u, loads_buf_.data(), c_.data(), Cf_.data()); s != FK_OK)
+        return kernel_failed(FK_KERNEL_rigid_columns_forcing, s, t);
       // Everything below works in block order, where each row of M0^-1 (a rigid row of
       // E^T M0^-1 too) is nonzero in its own block only.
       const int* order = block_order_.data();
@@ -251,8 +249,8 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
       double* d1 = d0 + n;
       double* d2 = d1 + n;
       {
-        const double* fv = f_.data();
-        const double* C = C_.data();
+        const double* C = Cf_.data();
+        const double* fv = C + 3 * n;
         const double* C0 = C0_.data();
         for (int i = 0; i < n; ++i) {
           const int r = order[i];
@@ -315,22 +313,24 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
       break;
     }
     case MassSolve::lu: {
-      if (const int s = info_.mass(q, c_.data(), M_.data()); s != FK_OK) return kernel_failed(FK_KERNEL_mass, s, t);
-      lu_.compute(M_);
+      if (const int s = info_.mass_forcing(t, q, u, loads_buf_.data(), c_.data(), Mf_.data()); s != FK_OK)
+        return kernel_failed(FK_KERNEL_mass_forcing, s, t);
+      lu_.compute(Mf_.leftCols(n));
       const double det = lu_.determinant();
       if (!(det * det0_sign_ > 0))
         return fail(FailureKind::singular_mass, "det M(q) changed sign from its value at q = 0", t);
-      ud.noalias() = lu_.solve(f_);
+      ud.noalias() = lu_.solve(Mf_.col(n));
       break;
     }
     case MassSolve::cholesky: {
-      if (const int s = info_.mass(q, c_.data(), M_.data()); s != FK_OK) return kernel_failed(FK_KERNEL_mass, s, t);
-      llt_.compute(M_);
+      if (const int s = info_.mass_forcing(t, q, u, loads_buf_.data(), c_.data(), Mf_.data()); s != FK_OK)
+        return kernel_failed(FK_KERNEL_mass_forcing, s, t);
+      llt_.compute(Mf_.leftCols(n));
       if (llt_.info() != Eigen::Success)
         return fail(
             FailureKind::singular_mass,
             "the Cholesky factorization of the symmetric mass matrix failed (M(q) not positive definite)", t);
-      ud.noalias() = llt_.solve(f_);
+      ud.noalias() = llt_.solve(Mf_.col(n));
       break;
     }
     case MassSolve::automatic:
@@ -352,17 +352,13 @@ int ModalSystem::jacobian(double t, const double* y, double* dfdy, double* dfdt)
   // zeroed once; J_ is zeroed because D is subtracted from it.) rhs just filled loads_buf_ at t.
   if (const int s = info_.kinematics_jacobian(q, u, Jk_.data()); s != FK_OK)
     return kernel_failed(FK_KERNEL_kinematics_jacobian, s, t);
-  // Rows of u': M^-1 ([df/dq | df/du] - [D(udot) | 0]).
-  J_.setZero();
-  if (const int s = info_.forcing_jacobian(t, q, u, loads_buf_.data(), c_.data(), J_.data()); s != FK_OK)
-    return kernel_failed(FK_KERNEL_forcing_jacobian, s, t);
-  if (const int s = info_.mass_jacobian(q, c_.data(), dy + n, D_.data()); s != FK_OK)
-    return kernel_failed(FK_KERNEL_mass_jacobian, s, t);
-  J_.leftCols(n) -= D_;
-  if (solve_ != MassSolve::lu) {  // the LU path of rhs has just factorized M(q)
-    if (const int s = info_.mass(q, c_.data(), M_.data()); s != FK_OK) return kernel_failed(FK_KERNEL_mass, s, t);
-    lu_.compute(M_);
-  }
+  // Rows of u': M^-1 ([df/dq | df/du] - [D(udot) | 0]), with df/dq, df/du, D and M from one
+  // kernel (JDM_ keeps only the kernel's pattern: J_ is formed apart, D subtracted from it).
+  if (const int s = info_.jacobians(t, q, u, loads_buf_.data(), c_.data(), dy + n, JDM_.data()); s != FK_OK)
+    return kernel_failed(FK_KERNEL_jacobians, s, t);
+  J_ = JDM_.leftCols(2 * n);
+  J_.leftCols(n) -= JDM_.middleCols(2 * n, n);
+  if (solve_ != MassSolve::lu) lu_.compute(JDM_.rightCols(n));  // the LU path of rhs has just factorized M(q)
   dfdu_ = lu_.solve(J_);
   for (int r = 0; r < N; ++r)
     for (int k = 0; k < N; ++k) dfdy[r * N + k] = r < n ? Jk_(r, k) : dfdu_(r - n, k);
@@ -442,11 +438,10 @@ CondensedStretch::CondensedStretch(ModalSystem& full)
   q_.assign(n_, 0.0);
   u_.assign(n_, 0.0);
   a_.assign(n_, 0.0);
-  f_.assign(n_, 0.0);
   fk_.assign(n_, 0.0);
   loads_.assign(std::max(1, info_.n_loads), 0.0);
   D_.assign(n_ * n_, 0.0);
-  M_.assign(n_ * n_, 0.0);
+  Mf_.assign(n_ * (n_ + 1), 0.0);
   J_ = Eigen::MatrixXd::Zero(n_, n_);
   G_ = Eigen::VectorXd::Zero(n_);
   dz_ = Eigen::VectorXd::Zero(n_);
@@ -492,14 +487,15 @@ int CondensedStretch::solve(double t, const double* yr, double* q1, double* acce
     for (int i = 0; i < m; ++i) q_[i] = q1[i];
     for (int i = 0; i < m; ++i) a_[i] = 0.0;  // q1ddot = 0
     for (int i = 0; i < nr; ++i) a_[m + i] = accel[i];
-    if (const int s = info_.mass(q_.data(), c, M_.data()); s != FK_OK)  // pattern only: M_ was zeroed once
-      return kernel_failed(FK_KERNEL_mass, s, t);
-    if (const int s = info_.forcing(t, q_.data(), u_.data(), loads_.data(), c, f_.data()); s != FK_OK)
-      return kernel_failed(FK_KERNEL_forcing, s, t);
+    // [M | f] in one call (pattern only: Mf_ was zeroed once).
+    if (const int s = info_.mass_forcing(t, q_.data(), u_.data(), loads_.data(), c, Mf_.data()); s != FK_OK)
+      return kernel_failed(FK_KERNEL_mass_forcing, s, t);
+    const double* M = Mf_.data();
+    const double* f = M + n * n;
     // Residual G = M a - f (with q1ddot = 0); unknowns z = [q1; accel].
     for (int r = 0; r < n; ++r) {
-      double s = -f_[r];
-      for (int k = 0; k < nr; ++k) s += M_[r + n * (m + k)] * accel[k];
+      double s = -f[r];
+      for (int k = 0; k < nr; ++k) s += M[r + n * (m + k)] * accel[k];
       G_[r] = s;
     }
     if (refactor) {
@@ -512,10 +508,10 @@ int CondensedStretch::solve(double t, const double* yr, double* q1, double* acce
         const int s = info_.forcing(t, q_.data(), u_.data(), loads_.data(), c, fk_.data());
         q_[k] = q1[k];
         if (s != FK_OK) return kernel_failed(FK_KERNEL_forcing, s, t);
-        for (int r = 0; r < n; ++r) J_(r, k) = D_[r + n * k] - (fk_[r] - f_[r]);
+        for (int r = 0; r < n; ++r) J_(r, k) = D_[r + n * k] - (fk_[r] - f[r]);
       }
       for (int k = 0; k < nr; ++k)
-        for (int r = 0; r < n; ++r) J_(r, m + k) = M_[r + n * (m + k)];
+        for (int r = 0; r < n; ++r) J_(r, m + k) = M[r + n * (m + k)];
       chord.lu.compute(J_);
       chord.valid = true;
       ++factorizations_;

@@ -20,16 +20,16 @@ PrescribedSystem::PrescribedSystem(ModalSystem& full, const Scene& scene)
   q_.assign(n, 0.0);
   u_.assign(n, 0.0);
   a_.assign(n, 0.0);
-  f_.assign(n, 0.0);
   loads_.assign(std::max(1, info_.n_loads), 0.0);
   jacobian_work_.assign(static_cast<std::size_t>(4 * (2 * m + 1)), 0.0);
-  M_ = Eigen::MatrixXd::Zero(n, n);
-  C_ = Eigen::MatrixXd::Zero(n, 3);
+  Cf_ = Eigen::MatrixXd::Zero(n, 4);
+  Mf_ = Eigen::MatrixXd::Zero(n, n + 1);
   rhs_e_ = Eigen::VectorXd::Zero(m);
   qdd_ = Eigen::VectorXd::Zero(m);
   // M at q = 0: its elastic block and the rigid rows' elastic columns.
-  check_kernel_status(info_, FK_KERNEL_mass, info_.mass(q_.data(), sys_.constants().data(), M_.data()));
-  Mee_ = M_.topLeftCorner(m, m);
+  Eigen::MatrixXd M0 = Eigen::MatrixXd::Zero(n, n);
+  check_kernel_status(info_, FK_KERNEL_mass, info_.mass(q_.data(), sys_.constants().data(), M0.data()));
+  Mee_ = M0.topLeftCorner(m, m);
   llt_.compute(Mee_);
   if (llt_.info() != Eigen::Success)
     throw ModelError(std::string("the elastic block of the mass matrix of ") + info_.model +
@@ -40,7 +40,7 @@ PrescribedSystem::PrescribedSystem(ModalSystem& full, const Scene& scene)
   for (int r = 0; r < m; ++r)
     for (int k = 0; k < m; ++k) Mee_inv_rows_[r * m + k] = inv(r, k);
   for (int r = 0; r < 3; ++r)
-    for (int k = 0; k < m; ++k) Mre0_rows_[r * m + k] = M_(n - 3 + r, k);
+    for (int k = 0; k < m; ++k) Mre0_rows_[r * m + k] = M0(n - 3 + r, k);
 }
 
 int PrescribedSystem::fail(FailureKind kind, std::string reason, double t) {
@@ -97,7 +97,6 @@ int PrescribedSystem::evaluate(double t, const double* y, double* qddot, DriveLo
   // Local pointers: the buffers do not alias, and the compiler may then keep them in registers.
   double* __restrict q = q_.data();
   double* __restrict u = u_.data();
-  double* __restrict f = f_.data();
   double* __restrict b = rhs_e_.data();
   for (int i = 0; i < m; ++i) {
     q[i] = y[i];
@@ -111,15 +110,14 @@ int PrescribedSystem::evaluate(double t, const double* y, double* qddot, DriveLo
   u[n - 1] = rm.omega;
   const double a0 = rm.v1_dot, a1 = rm.v2_dot, a2 = rm.omega_dot;
   if (info_.n_loads > 0) sys_.loads_at(t, loads_.data());
-  if (const int st = info_.forcing(t, q, u, loads_.data(), c, f); st != FK_OK)
-    return kernel_failed(FK_KERNEL_forcing, st, t);
   double g[3];  // rigid rows: (F1, F2, T_A) = M_re qddot + M_rr a_r - f_r
   if (constant_elastic_block_) {
     // M = M0 + [0 | C(q) - C0]: the rigid columns are all that depends on q. Plain loops: at
     // these sizes they beat Eigen's dynamic-size products.
-    double* __restrict C = C_.data();  // n x 3, column-major
-    if (const int st = info_.mass_rigid_columns(q, c, C); st != FK_OK)
-      return kernel_failed(FK_KERNEL_mass_rigid_columns, st, t);
+    if (const int st = info_.rigid_columns_forcing(t, q, u, loads_.data(), c, Cf_.data()); st != FK_OK)
+      return kernel_failed(FK_KERNEL_rigid_columns_forcing, st, t);
+    const double* __restrict C = Cf_.data();  // n x 3, column-major
+    const double* __restrict f = C + 3 * n;
     for (int r = 0; r < m; ++r) b[r] = f[r] - C[r] * a0 - C[n + r] * a1 - C[2 * n + r] * a2;
     const double* __restrict Mi = Mee_inv_rows_.data();
     for (int r = 0; r < m; ++r) {
@@ -136,9 +134,12 @@ int PrescribedSystem::evaluate(double t, const double* y, double* qddot, DriveLo
       g[k] = sum;
     }
   } else {
-    if (const int st = info_.mass(q, c, M_.data()); st != FK_OK) return kernel_failed(FK_KERNEL_mass, st, t);
-    for (int r = 0; r < m; ++r) b[r] = f[r] - M_(r, n - 3) * a0 - M_(r, n - 2) * a1 - M_(r, n - 1) * a2;
-    Mee_ = M_.topLeftCorner(m, m);
+    if (const int st = info_.mass_forcing(t, q, u, loads_.data(), c, Mf_.data()); st != FK_OK)
+      return kernel_failed(FK_KERNEL_mass_forcing, st, t);
+    const auto M = Mf_.leftCols(n);
+    const double* __restrict f = Mf_.data() + n * n;
+    for (int r = 0; r < m; ++r) b[r] = f[r] - M(r, n - 3) * a0 - M(r, n - 2) * a1 - M(r, n - 1) * a2;
+    Mee_ = M.topLeftCorner(m, m);
     llt_.compute(Mee_);
     if (llt_.info() != Eigen::Success)
       return fail(FailureKind::singular_mass,
@@ -148,8 +149,8 @@ int PrescribedSystem::evaluate(double t, const double* y, double* qddot, DriveLo
     if (!drive) return 0;
     for (int k = 0; k < 3; ++k) {
       const int r = n - 3 + k;
-      double sum = M_(r, n - 3) * a0 + M_(r, n - 2) * a1 + M_(r, n - 1) * a2 - f[r];
-      for (int j = 0; j < m; ++j) sum += M_(r, j) * qddot[j];
+      double sum = M(r, n - 3) * a0 + M(r, n - 2) * a1 + M(r, n - 1) * a2 - f[r];
+      for (int j = 0; j < m; ++j) sum += M(r, j) * qddot[j];
       g[k] = sum;
     }
   }

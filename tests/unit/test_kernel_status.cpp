@@ -31,6 +31,25 @@ int forcing_failing_late(double t, const double* q, const double* u, const doubl
   const int status = shipped().forcing(t, q, u, loads, c, f);
   return t >= kOutOfDomainFrom ? FK_OUT_OF_DOMAIN : status;
 }
+// The combined kernels the runtime calls in rhs (rigid_columns_forcing for the structured solve
+// of present_2x3, mass_forcing for the LU, Cholesky and condensed solves), failing likewise.
+int rigid_columns_forcing_failing_late(double t, const double* q, const double* u, const double* loads,
+                                       const double* c, double* Cf) {
+  const int status = shipped().rigid_columns_forcing(t, q, u, loads, c, Cf);
+  return t >= kOutOfDomainFrom ? FK_OUT_OF_DOMAIN : status;
+}
+int mass_forcing_failing_late(double t, const double* q, const double* u, const double* loads, const double* c,
+                              double* Mf) {
+  const int status = shipped().mass_forcing(t, q, u, loads, c, Mf);
+  return t >= kOutOfDomainFrom ? FK_OUT_OF_DOMAIN : status;
+}
+fk_model_info forcing_fails_late() {
+  fk_model_info info = shipped();
+  info.forcing = forcing_failing_late;
+  info.rigid_columns_forcing = rigid_columns_forcing_failing_late;
+  info.mass_forcing = mass_forcing_failing_late;
+  return info;
+}
 int constants_out_of_domain(const double*, double*) { return FK_OUT_OF_DOMAIN; }
 int mass_status_7(const double*, const double*, double*) { return 7; }
 
@@ -68,8 +87,7 @@ TEST(KernelStatus, ConstantsOutOfDomainIsAKernelErrorAtSetUp) {
 }
 
 TEST(KernelStatus, RightHandSideRecordsTheKernelsFailure) {
-  fk_model_info info = shipped();
-  info.forcing = forcing_failing_late;
+  const fk_model_info info = forcing_fails_late();
   const auto scene = problem2();
   ModalSystem system(info, scene);
   const std::vector<double> y = system.initial_state(scene);
@@ -78,10 +96,11 @@ TEST(KernelStatus, RightHandSideRecordsTheKernelsFailure) {
   EXPECT_FALSE(system.failure().failed());
   EXPECT_EQ(system.rhs(0.1, y.data(), dy.data()), -1);
   EXPECT_EQ(system.failure().kind, flexkane::FailureKind::out_of_domain);
-  EXPECT_TRUE(contains(system.failure().reason, "kernel forcing of model present_2x3")) << system.failure().reason;
+  EXPECT_TRUE(contains(system.failure().reason, "kernel rigid_columns_forcing of model present_2x3"))
+      << system.failure().reason;
   EXPECT_DOUBLE_EQ(system.failure().t, 0.1);
 
-  // The condensed system calls the same forcing in its stretch solve.
+  // The condensed system calls mass_forcing in its stretch solve.
   system.clear_failure();
   flexkane::CondensedStretch condensed(system);
   const std::vector<double> yr = condensed.integrated_state(y);
@@ -89,14 +108,13 @@ TEST(KernelStatus, RightHandSideRecordsTheKernelsFailure) {
   EXPECT_EQ(condensed.rhs(0.0, yr.data(), dyr.data()), 0) << condensed.failure().reason;
   EXPECT_EQ(condensed.rhs(0.1, yr.data(), dyr.data()), -1);
   EXPECT_EQ(condensed.failure().kind, flexkane::FailureKind::out_of_domain);
-  EXPECT_TRUE(contains(condensed.failure().reason, "kernel forcing")) << condensed.failure().reason;
+  EXPECT_TRUE(contains(condensed.failure().reason, "kernel mass_forcing")) << condensed.failure().reason;
 }
 
 // The run's driver: the steps shrink against the failing evaluations until the floor, and the
 // run ends with the kernel's failure kind, its last accepted state before kOutOfDomainFrom.
 TEST(KernelStatus, TheDriverEndsTheRunWithTheKernelsFailureKind) {
-  fk_model_info info = shipped();
-  info.forcing = forcing_failing_late;
+  const fk_model_info info = forcing_fails_late();
   const auto scene = problem2();
   ModalSystem system(info, scene);
   flexkane::StepLimits limits;

@@ -110,6 +110,66 @@ TEST_P(KernelStructure, KinematicsJacobianMatchesFiniteDifferences) {
   }
 }
 
+// The combined kernels (kernel_abi.h) are their parts side by side: at random states, each
+// part equals its single kernel to 1e-13 relative to the part's largest entry (they evaluate the
+// same expressions; only the temporaries differ), and the pattern is the parts' patterns shifted
+// to the part's columns.
+TEST_P(KernelStructure, CombinedKernelsEqualTheSingleKernels) {
+  const fk_model_info& info = *GetParam();
+  const int n = info.n;
+  const auto p = physical_params(info);
+  const auto c = constants(info, p);
+  const auto table = flexkane::kernel_table(info);
+  struct Part {
+    fk_kernel single;
+    int first_column;
+  };
+  const std::vector<std::pair<fk_kernel, std::vector<Part>>> combined = {
+      {FK_KERNEL_mass_forcing, {{FK_KERNEL_mass, 0}, {FK_KERNEL_forcing, n}}},
+      {FK_KERNEL_rigid_columns_forcing, {{FK_KERNEL_mass_rigid_columns, 0}, {FK_KERNEL_forcing, 3}}},
+      {FK_KERNEL_jacobians,
+       {{FK_KERNEL_forcing_jacobian, 0}, {FK_KERNEL_mass_jacobian, 2 * n}, {FK_KERNEL_mass, 3 * n}}}};
+  for (const auto& [id, parts] : combined) {
+    const auto& k = table[id];
+    std::vector<int> pattern;
+    int cols = 0;
+    for (const Part& part : parts) {
+      const fk_pattern& pp = *table[part.single].pattern;
+      for (int i = 0; i < pp.nnz; ++i) pattern.push_back(pp.index[i] + n * part.first_column);
+      cols = part.first_column + table[part.single].cols;
+    }
+    EXPECT_EQ(cols, k.cols) << k.name;
+    EXPECT_EQ(std::vector<int>(k.pattern->index, k.pattern->index + k.pattern->nnz), pattern) << info.model << " " << k.name;
+  }
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(-1, 1);
+  for (int trial = 0; trial < 5; ++trial) {
+    std::vector<double> q(n), u(n), a(n), loads(5);
+    for (int i = 0; i < n; ++i) {
+      q[i] = (i < n - 3 ? 0.05 : 3.0) * U(rng);
+      u[i] = 2 * U(rng);
+      a[i] = U(rng);
+    }
+    for (auto& l : loads) l = 10 * U(rng);
+    const flexkane::KernelArguments in{0.1 * trial, q.data(), u.data(), loads.data(), p.data(), c.data(), a.data()};
+    for (const auto& [id, parts] : combined) {
+      const auto& k = table[id];
+      std::vector<double> out(static_cast<std::size_t>(k.rows * k.cols), 0.0);
+      flexkane::call_kernel(info, id, in, out.data());
+      for (const Part& part : parts) {
+        const auto& single = table[part.single];
+        std::vector<double> want(static_cast<std::size_t>(single.rows * single.cols), 0.0);
+        flexkane::call_kernel(info, part.single, in, want.data());
+        double scale = 0;
+        for (double v : want) scale = std::max(scale, std::abs(v));
+        for (std::size_t i = 0; i < want.size(); ++i)
+          ASSERT_LE(std::abs(out[i + static_cast<std::size_t>(n * part.first_column)] - want[i]), 1e-13 * scale)
+              << info.model << " " << k.name << " part " << single.name << " entry " << i << " (trial " << trial << ")";
+      }
+    }
+  }
+}
+
 // Every kernel of the ABI's table writes exactly its pattern: entries outside stay untouched,
 // entries inside are written (and finite).
 TEST_P(KernelStructure, KernelsWriteOnlyTheirPattern) {

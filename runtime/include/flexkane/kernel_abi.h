@@ -26,6 +26,13 @@
  *
  * Every kernel is a row of FK_KERNEL_TABLE below: the table declares fk_model_info's members,
  * the generator emits one function per row, and the runtime lists and checks kernel sets by it.
+ *
+ * The combined kernels (mass_forcing, rigid_columns_forcing, jacobians) compute what the runtime
+ * needs together in one scope, so that the subexpressions the single kernels share (the trig of
+ * theta, products of coordinates, speeds and constants) are computed once; their output is the
+ * single kernels' outputs side by side ([M | f] is n x (n + 1), column n holding f) and equals
+ * them to rounding. The single kernels stay for callers that need one output.
+ * (ABI 3 added them; ABI 2 had the single kernels only.)
  */
 #ifndef FLEXKANE_KERNEL_ABI_H
 #define FLEXKANE_KERNEL_ABI_H
@@ -34,7 +41,7 @@
 extern "C" {
 #endif
 
-#define FK_ABI_VERSION 2
+#define FK_ABI_VERSION 3
 
 /* A kernel's return value. */
 #define FK_OK 0            /* the output is valid */
@@ -108,6 +115,8 @@ typedef int (*fk_mass_jacobian_fn)(const double* q, const double* c, const doubl
 typedef int (*fk_kinematics_fn)(const double* q, const double* u, double* qdot);
 typedef int (*fk_kinematics_jacobian_fn)(const double* q, const double* u, double* J);
 typedef int (*fk_outputs_fn)(const double* q, const double* u, const double* c, double* out);
+typedef int (*fk_jacobians_fn)(double t, const double* q, const double* u, const double* loads, const double* c,
+                               const double* a, double* out);
 
 /* Names of the outputs kernel's entries, in order. */
 #define FK_OUTPUT_TIP_LATERAL 0 /* u2(L), m, frame A */
@@ -147,7 +156,18 @@ typedef int (*fk_outputs_fn)(const double* q, const double* u, const double* c, 
     (q, u, out), n, 2 * n, "[dqdot/dq | dqdot/du]")                                                  \
   X(outputs, fk_outputs_fn, (const double* q, const double* u, const double* c, double* out),        \
     (q, u, c, out), FK_N_OUTPUTS, 1,                                                                 \
-    "FK_OUTPUT_*: tip_lateral, tip_axial, momentum n1, n2, angular momentum, kinetic, strain energy")
+    "FK_OUTPUT_*: tip_lateral, tip_axial, momentum n1, n2, angular momentum, kinetic, strain energy")  \
+  X(mass_forcing, fk_forcing_fn,                                                                     \
+    (double t, const double* q, const double* u, const double* loads, const double* c, double* Mf),  \
+    (t, q, u, loads, c, out), n, n + 1, "[M | f]: mass and forcing in one scope")                    \
+  X(rigid_columns_forcing, fk_forcing_fn,                                                            \
+    (double t, const double* q, const double* u, const double* loads, const double* c, double* Cf),  \
+    (t, q, u, loads, c, out), n, 4, "[C | f]: mass_rigid_columns and forcing in one scope")          \
+  X(jacobians, fk_jacobians_fn,                                                                      \
+    (double t, const double* q, const double* u, const double* loads, const double* c, const double* a, \
+     double* JDM),                                                                                   \
+    (t, q, u, loads, c, a, out), n, 4 * n,                                                           \
+    "[df/dq | df/du | D | M]: forcing_jacobian, mass_jacobian and mass in one scope")
 
 /* FK_KERNEL_constants, FK_KERNEL_mass, ...: a kernel's row number. */
 #define FK_KERNEL_ENUMERATOR(name, type, params, args, rows, cols, description) FK_KERNEL_##name,

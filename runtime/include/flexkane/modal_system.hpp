@@ -112,16 +112,22 @@ class ModalSystem final : public OdeSystem {
   long rhs_evals_ = 0, jac_evals_ = 0;
 
   // Preallocated work (mutable: const queries reuse it).
-  mutable Eigen::MatrixXd M_;
-  mutable Eigen::VectorXd f_, loads_buf_;
+  mutable Eigen::MatrixXd M_;  // the const queries' M(q)
+  // rhs: [M | f] from mass_forcing (LU and Cholesky solves), n x (n + 1); f alone is its last
+  // column. The combined kernels compute what is used together in one scope (kernel_abi.h).
+  Eigen::MatrixXd Mf_;
+  mutable Eigen::VectorXd loads_buf_;
   mutable Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
   mutable Eigen::LLT<Eigen::MatrixXd> llt_;
   double det0_sign_ = 1, det_M0inv_ = 1;
-  mutable Eigen::MatrixXd J_, D_, Jk_, dfdu_;
+  // jacobian: [df/dq | df/du | D | M] from the jacobians kernel, n x 4n; J_ = [df/dq - D | df/du].
+  Eigen::MatrixXd JDM_;
+  mutable Eigen::MatrixXd J_, Jk_, dfdu_;
   std::vector<double> work_dy_, work_fp_, work_fm_;
-  // Structured solve (rhs): the rigid columns C(q) from their kernel, those at rest (C0, n x 3
-  // column-major like C_), E^T M0^-1 and M0^-1 as the dense inverses of M0's decoupled blocks.
-  std::vector<double> C0_, C_;
+  // Structured solve (rhs): [C(q) | f] from rigid_columns_forcing (n x 4, column-major), the
+  // rigid columns at rest (C0, n x 3), E^T M0^-1 and M0^-1 as the dense inverses of M0's
+  // decoupled blocks.
+  std::vector<double> C0_, Cf_;
   struct RigidRow {  // the row of E^T M0^-1 of a rigid acceleration: nonzero in its block only
     int first = 0, size = 0;          // the block: block_order_[first, first + size)
     std::size_t inverse = 0;          // its row of the block's inverse: block_inverses_[inverse ...]
@@ -193,7 +199,8 @@ class CondensedStretch final : public OdeSystem {
   std::vector<double> q1_good_, accel_good_;      // the last converged solution
   std::vector<double> q1_expand_, accel_expand_;  // model_state's own solution (not a warm start)
   std::vector<double> jacobian_work_;             // y_r + h e_k, F(+), F(-), F(y_r): 4 x 2 nr
-  std::vector<double> q_, u_, a_, f_, fk_, loads_, D_, M_;
+  std::vector<double> q_, u_, a_, fk_, loads_, D_;
+  std::vector<double> Mf_;  // [M | f] from mass_forcing, n x (n + 1) column-major
   Eigen::MatrixXd J_;
   Eigen::VectorXd G_, dz_;
   Chord chord_, sample_chord_;  // the integration's, and model_state's copy

@@ -76,8 +76,10 @@ class PrescribedSystem final : public OdeSystem {
   Failure failure_;
   long rhs_evals_ = 0;
   // Work buffers (allocated once).
-  std::vector<double> q_, u_, loads_, f_, a_, jacobian_work_;
-  Eigen::MatrixXd M_, C_;         // full mass (present-sym), rigid columns n x 3
+  std::vector<double> q_, u_, loads_, a_, jacobian_work_;
+  // From the combined kernels (kernel_abi.h): [C | f] (n x 4, the rigid columns and the forcing)
+  // for a constant elastic block, else [M | f] (n x (n + 1), present-sym).
+  Eigen::MatrixXd Cf_, Mf_;
   // The constant elastic block's inverse and M0's rigid rows in its elastic columns, row-major.
   std::vector<double> Mee_inv_rows_, Mre0_rows_;
   Eigen::MatrixXd Mee_;
