@@ -5,7 +5,7 @@
 //   flexkane generate --variant classical --stretch 2 --bending 3 --out DIR
 // Equations of motion (see flexkane/kernel_abi.h for the layout of every array):
 //   qdot = kinematics(q, u),   M(q) udot = f(t, q, u, loads).
-// Inputs: q[8], u[8], loads[5], p[53]; c[250] = constants(p).
+// Inputs: q[8], u[8], loads[5], p[53]; c[158] = constants(p).
 // Outputs are column-major; only the structurally nonzero entries are written.
 #include <cmath>
 
@@ -71,7 +71,7 @@ const fk_param_info fk_params[] = {
     {"b2(dR)", FK_PARAM_POINT_VALUE, FK_LOCATION_FORCE, 1, {{2, 2, 0}}, 0, {}, 0, {}, 0, 0.0},
     {"b3(dR)", FK_PARAM_POINT_VALUE, FK_LOCATION_FORCE, 1, {{2, 3, 0}}, 0, {}, 0, {}, 0, 0.0},
 };
-const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141, 142, 143, 144, 145, 146, 147, 148, 149, 150, 151, 152, 153, 154, 155, 156, 157, 158, 159, 160, 161, 162, 163, 164, 165, 166, 167, 168, 169, 170, 171, 172, 173, 174, 175, 176, 177, 178, 179, 180, 181, 182, 183, 184, 185, 186, 187, 188, 189, 190, 191, 192, 193, 194, 195, 196, 197, 198, 199, 200, 201, 202, 203, 204, 205, 206, 207, 208, 209, 210, 211, 212, 213, 214, 215, 216, 217, 218, 219, 220, 221, 222, 223, 224, 225, 226, 227, 228, 229, 230, 231, 232, 233, 234, 235, 236, 237, 238, 239, 240, 241, 242, 243, 244, 245, 246, 247, 248, 249};
+const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141, 142, 143, 144, 145, 146, 147, 148, 149, 150, 151, 152, 153, 154, 155, 156, 157};
 const int fk_pattern_mass[] = {0, 1, 5, 8, 9, 13, 18, 19, 20, 22, 23, 26, 27, 28, 30, 31, 34, 35, 36, 38, 39, 40, 41, 45, 47, 50, 51, 52, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63};
 const int fk_pattern_mass_rigid_columns[] = {0, 1, 5, 7, 10, 11, 12, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23};
 const int fk_pattern_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7};
@@ -88,7 +88,7 @@ const int fk_pattern_jacobians[] = {0, 1, 5, 7, 8, 9, 13, 15, 18, 19, 20, 22, 23
 
 extern "C" {
 
-// c(p): every subexpression in the parameters alone, once per parameter set; 250 x 1. Returns FK_OK.
+// c(p): every subexpression in the parameters alone, once per parameter set; 158 x 1. Returns FK_OK.
 int fk_classical_2x3_constants(const double* p, double* c) {
   (void)p;
   (void)c;
@@ -143,61 +143,36 @@ int fk_classical_2x3_constants(const double* p, double* c) {
   c[95] = p[44];
   c[96] = p[40];
   c[97] = p[41];
-  c[233] = 0.0;
-  c[241] = 0.0;
-  c[249] = 0.0;
   // c[k] = f * c[base]: the constants that are a rational multiple of an evaluated one
-  static const int fk_multiple_of[196][2] = {{29, 5}, {31, 6}, {33, 7}, {34, 8}, {36, 30}, {37, 6}, {39, 10}, {41, 11},
+  static const int fk_multiple_of[107][2] = {{29, 5}, {31, 6}, {33, 7}, {34, 8}, {36, 30}, {37, 6}, {39, 10}, {41, 11},
       {42, 12}, {44, 32}, {45, 7}, {46, 40}, {47, 11}, {49, 14}, {50, 15}, {52, 25},
       {53, 19}, {54, 20}, {55, 21}, {59, 26}, {60, 22}, {61, 23}, {62, 24}, {65, 35},
       {67, 43}, {69, 51}, {71, 8}, {72, 12}, {73, 15}, {74, 2}, {75, 4}, {77, 28},
       {78, 30}, {79, 32}, {80, 38}, {81, 40}, {82, 48}, {83, 0}, {84, 1}, {85, 3},
       {86, 5}, {87, 6}, {88, 7}, {89, 10}, {90, 11}, {91, 14}, {92, 18}, {98, 0},
       {99, 5}, {100, 3}, {101, 10}, {102, 14}, {103, 27}, {104, 17}, {105, 28}, {106, 57},
-      {107, 38}, {108, 64}, {109, 48}, {110, 2}, {111, 19}, {112, 20}, {113, 21}, {114, 25},
-      {115, 57}, {116, 0}, {117, 58}, {118, 1}, {119, 56}, {120, 4}, {121, 22}, {122, 23},
-      {123, 24}, {124, 26}, {125, 58}, {126, 1}, {127, 64}, {128, 3}, {129, 63}, {130, 8},
-      {131, 19}, {132, 22}, {133, 28}, {134, 5}, {135, 30}, {136, 6}, {137, 32}, {138, 7},
-      {139, 35}, {140, 12}, {141, 20}, {142, 23}, {143, 30}, {144, 6}, {145, 38}, {146, 10},
-      {147, 40}, {148, 11}, {149, 43}, {150, 15}, {151, 21}, {152, 24}, {153, 32}, {154, 7},
-      {155, 40}, {156, 11}, {157, 48}, {158, 14}, {159, 51}, {160, 2}, {161, 19}, {162, 20},
-      {163, 21}, {164, 25}, {165, 57}, {166, 0}, {167, 58}, {168, 1}, {169, 56}, {170, 4},
-      {171, 22}, {172, 23}, {173, 24}, {174, 26}, {175, 58}, {176, 1}, {177, 64}, {178, 3},
-      {179, 63}, {180, 8}, {181, 19}, {182, 22}, {183, 28}, {184, 5}, {185, 30}, {186, 6},
-      {187, 32}, {188, 7}, {189, 35}, {190, 12}, {191, 20}, {192, 23}, {193, 30}, {194, 6},
-      {195, 38}, {196, 10}, {197, 40}, {198, 11}, {199, 43}, {200, 15}, {201, 21}, {202, 24},
-      {203, 32}, {204, 7}, {205, 40}, {206, 11}, {207, 48}, {208, 14}, {209, 51}, {210, 56},
-      {211, 2}, {212, 0}, {213, 1}, {214, 19}, {215, 20}, {216, 21}, {217, 25}, {218, 63},
-      {219, 4}, {220, 1}, {221, 3}, {222, 22}, {223, 23}, {224, 24}, {225, 26}, {226, 35},
-      {227, 8}, {228, 5}, {229, 6}, {230, 7}, {231, 19}, {232, 22}, {234, 43}, {235, 12},
-      {236, 6}, {237, 10}, {238, 11}, {239, 20}, {240, 23}, {242, 51}, {243, 15}, {244, 7},
-      {245, 11}, {246, 14}, {247, 21}, {248, 24}};
-  static const double fk_multiple_factor[196] = {1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      {107, 38}, {108, 64}, {109, 48}, {110, 28}, {111, 5}, {112, 30}, {113, 6}, {114, 32},
+      {115, 7}, {116, 8}, {117, 35}, {118, 30}, {119, 6}, {120, 38}, {121, 10}, {122, 40},
+      {123, 11}, {124, 12}, {125, 43}, {126, 32}, {127, 7}, {128, 40}, {129, 11}, {130, 48},
+      {131, 14}, {132, 15}, {133, 51}, {134, 28}, {135, 5}, {136, 30}, {137, 6}, {138, 32},
+      {139, 7}, {140, 8}, {141, 35}, {142, 30}, {143, 6}, {144, 38}, {145, 10}, {146, 40},
+      {147, 11}, {148, 12}, {149, 43}, {150, 32}, {151, 7}, {152, 40}, {153, 11}, {154, 48},
+      {155, 14}, {156, 15}, {157, 51}};
+  static const double fk_multiple_factor[107] = {1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
       1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, (1.0/2.0),
       2.0, 2.0, 2.0, (1.0/2.0), 2.0, 2.0, 2.0, 1.0,
       1.0, 1.0, 2.0, 2.0, 2.0, 2.0, 2.0, 1.0,
       1.0, 1.0, 1.0, 1.0, 1.0, 2.0, 2.0, 2.0,
       2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0, (1.0/2.0),
       (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0), (1.0/2.0),
-      (1.0/2.0), (1.0/2.0), (1.0/2.0), 1.0, 1.0, 1.0, 1.0, (1.0/2.0),
-      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
-      1.0, (1.0/2.0), 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      (1.0/2.0), (1.0/2.0), (1.0/2.0), 1.0, 1.0, 1.0, 1.0, 1.0,
       1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
       1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
       1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
       1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
-      1.0, (1.0/2.0), 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
-      1.0, 1.0, 1.0, (1.0/2.0), 1.0, 1.0, 1.0, 1.0,
       1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
-      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
-      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
-      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
-      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, (1.0/2.0), 1.0,
-      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, (1.0/2.0), 1.0,
-      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
-      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
-      1.0, 1.0, 1.0, 1.0};
-  for (int i = 0; i < 196; ++i) c[fk_multiple_of[i][0]] = fk_multiple_factor[i] * c[fk_multiple_of[i][1]];
+      1.0, 1.0, 1.0};
+  for (int i = 0; i < 107; ++i) c[fk_multiple_of[i][0]] = fk_multiple_factor[i] * c[fk_multiple_of[i][1]];
   return FK_OK;
 }
 
@@ -553,45 +528,23 @@ int fk_classical_2x3_mass_forcing(double t, const double* q, const double* u, co
     __builtin_memcpy(&v, p, sizeof v);
     return v;
   };
-  // y0 = (c[110 ...]) * (q[0 .. 1]): 10 x 2
-  const double* x0 = q + 0;
-  double y0[10];
+  // y0 = (c[110 ...]) * (q[2 .. 4]): 8 x 3
+  const double* x0 = q + 2;
+  double y0[8];
   {
-    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {};
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {};
     const double* a = c + 110;
-    for (int j = 0; j < 2; ++j, a += 10) {
+    for (int j = 0; j < 3; ++j, a += 8) {
       const fk_pair x = {x0[j], x0[j]};
       s0 += fk_load(a + 0) * x;
       s1 += fk_load(a + 2) * x;
       s2 += fk_load(a + 4) * x;
       s3 += fk_load(a + 6) * x;
-      s4 += fk_load(a + 8) * x;
     }
     __builtin_memcpy(y0 + 0, &s0, sizeof s0);
     __builtin_memcpy(y0 + 2, &s1, sizeof s1);
     __builtin_memcpy(y0 + 4, &s2, sizeof s2);
     __builtin_memcpy(y0 + 6, &s3, sizeof s3);
-    __builtin_memcpy(y0 + 8, &s4, sizeof s4);
-  }
-  // y1 = (c[130 ...]) * (q[2 .. 4]): 10 x 3
-  const double* x1 = q + 2;
-  double y1[10];
-  {
-    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {};
-    const double* a = c + 130;
-    for (int j = 0; j < 3; ++j, a += 10) {
-      const fk_pair x = {x1[j], x1[j]};
-      s0 += fk_load(a + 0) * x;
-      s1 += fk_load(a + 2) * x;
-      s2 += fk_load(a + 4) * x;
-      s3 += fk_load(a + 6) * x;
-      s4 += fk_load(a + 8) * x;
-    }
-    __builtin_memcpy(y1 + 0, &s0, sizeof s0);
-    __builtin_memcpy(y1 + 2, &s1, sizeof s1);
-    __builtin_memcpy(y1 + 4, &s2, sizeof s2);
-    __builtin_memcpy(y1 + 6, &s3, sizeof s3);
-    __builtin_memcpy(y1 + 8, &s4, sizeof s4);
   }
   Mf[0] = c[0];
   Mf[1] = c[1];
@@ -617,31 +570,31 @@ int fk_classical_2x3_mass_forcing(double t, const double* q, const double* u, co
   Mf[40] = c[2];
   Mf[41] = c[4];
   Mf[45] = c[17];
-  const double t0 = -y1[0];
+  const double t0 = -(q[2] * c[8] + q[3] * c[12] + q[4] * c[15]);
   Mf[47] = t0;
   Mf[50] = c[8];
   Mf[51] = c[12];
   Mf[52] = c[15];
   Mf[54] = c[17];
-  const double t1 = y0[0] + c[18];
+  const double t1 = q[0] * c[2] + q[1] * c[4] + c[18];
   Mf[55] = t1;
-  Mf[56] = -y1[1];
-  Mf[57] = -y1[2];
-  Mf[58] = y0[1] + c[9];
-  Mf[59] = y0[2] + c[13];
-  Mf[60] = y0[3] + c[16];
+  Mf[56] = -(q[2] * c[19] + q[3] * c[20] + q[4] * c[21]);
+  Mf[57] = -(q[2] * c[22] + q[3] * c[23] + q[4] * c[24]);
+  Mf[58] = q[0] * c[19] + q[1] * c[22] + c[9];
+  Mf[59] = q[0] * c[20] + q[1] * c[23] + c[13];
+  Mf[60] = q[0] * c[21] + q[1] * c[24] + c[16];
   Mf[61] = t0;
   Mf[62] = t1;
-  Mf[63] = y0[4] * 2.0 + c[27];
-  Mf[64] = u[7] * (u[7] * (y0[6] + c[52]) + u[6] * c[2] + u[2] * c[53] + u[3] * c[54] + u[4] * c[55]) + st * loads[4] * c[56] + ct * loads[3] * c[56] + loads[1] * c[56] - y0[5];
-  Mf[65] = u[7] * (u[7] * (y0[8] + c[59]) + u[6] * c[4] + u[2] * c[60] + u[3] * c[61] + u[4] * c[62]) + st * loads[4] * c[63] + ct * loads[3] * c[63] + loads[1] * c[63] - y0[7];
-  Mf[66] = u[7] * (-u[5] * c[8] + u[7] * y1[4] - u[0] * c[53] - u[1] * c[60]) - st * loads[3] * c[65] + ct * loads[4] * c[65] + loads[0] * c[66] + loads[2] * c[65] - y1[3];
-  Mf[67] = u[7] * (-u[5] * c[12] + u[7] * y1[6] - u[0] * c[54] - u[1] * c[61]) - st * loads[3] * c[67] + ct * loads[4] * c[67] + loads[0] * c[68] + loads[2] * c[67] - y1[5];
-  Mf[68] = u[7] * (-u[5] * c[15] + u[7] * y1[8] - u[0] * c[55] - u[1] * c[62]) - st * loads[3] * c[69] + ct * loads[4] * c[69] + loads[0] * c[70] + loads[2] * c[69] - y1[7];
+  Mf[63] = q[0] * c[25] + q[1] * c[26] + c[27];
+  Mf[64] = u[7] * (u[7] * (q[0] * c[0] + q[1] * c[1] + c[52]) + u[6] * c[2] + u[2] * c[53] + u[3] * c[54] + u[4] * c[55]) + st * loads[4] * c[56] + ct * loads[3] * c[56] + loads[1] * c[56] - q[0] * c[57] - q[1] * c[58];
+  Mf[65] = u[7] * (u[7] * (q[0] * c[1] + q[1] * c[3] + c[59]) + u[6] * c[4] + u[2] * c[60] + u[3] * c[61] + u[4] * c[62]) + st * loads[4] * c[63] + ct * loads[3] * c[63] + loads[1] * c[63] - q[0] * c[58] - q[1] * c[64];
+  Mf[66] = u[7] * (-u[5] * c[8] + u[7] * y0[1] - u[0] * c[53] - u[1] * c[60]) - st * loads[3] * c[65] + ct * loads[4] * c[65] + loads[0] * c[66] + loads[2] * c[65] - y0[0];
+  Mf[67] = u[7] * (-u[5] * c[12] + u[7] * y0[3] - u[0] * c[54] - u[1] * c[61]) - st * loads[3] * c[67] + ct * loads[4] * c[67] + loads[0] * c[68] + loads[2] * c[67] - y0[2];
+  Mf[68] = u[7] * (-u[5] * c[15] + u[7] * y0[5] - u[0] * c[55] - u[1] * c[62]) - st * loads[3] * c[69] + ct * loads[4] * c[69] + loads[0] * c[70] + loads[2] * c[69] - y0[4];
   Mf[69] = u[7] * (u[7] * t1 + u[6] * c[17] + u[2] * c[71] + u[3] * c[72] + u[4] * c[73]) + st * loads[4] + ct * loads[3] + loads[1];
-  Mf[70] = u[7] * (-u[5] * c[17] + u[7] * y1[0] - u[0] * c[74] - u[1] * c[75]) - st * loads[3] + ct * loads[4] + loads[2];
-  const double t2 = y0[9] + c[76];
-  Mf[71] = -u[7] * (u[5] * t1 + u[6] * y1[0] + u[0] * c[25] + u[1] * c[26]) - st * (loads[3] * t2 + loads[4] * y1[9]) + ct * (loads[4] * t2 - loads[3] * y1[9]) + loads[2] * t2 + loads[0] - loads[1] * y1[9];
+  Mf[70] = u[7] * (-u[5] * c[17] + u[7] * y0[6] - u[0] * c[74] - u[1] * c[75]) - st * loads[3] + ct * loads[4] + loads[2];
+  const double t2 = q[0] * c[56] + q[1] * c[63] + c[76];
+  Mf[71] = -u[7] * (u[5] * t1 + u[6] * y0[6] + u[0] * c[25] + u[1] * c[26]) - st * (loads[3] * t2 + loads[4] * y0[7]) + ct * (loads[4] * t2 - loads[3] * y0[7]) + loads[2] * t2 + loads[0] - loads[1] * y0[7];
   return FK_OK;
 }
 
@@ -661,74 +614,52 @@ int fk_classical_2x3_rigid_columns_forcing(double t, const double* q, const doub
     __builtin_memcpy(&v, p, sizeof v);
     return v;
   };
-  // y0 = (c[160 ...]) * (q[0 .. 1]): 10 x 2
-  const double* x0 = q + 0;
-  double y0[10];
+  // y0 = (c[134 ...]) * (q[2 .. 4]): 8 x 3
+  const double* x0 = q + 2;
+  double y0[8];
   {
-    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {};
-    const double* a = c + 160;
-    for (int j = 0; j < 2; ++j, a += 10) {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {};
+    const double* a = c + 134;
+    for (int j = 0; j < 3; ++j, a += 8) {
       const fk_pair x = {x0[j], x0[j]};
       s0 += fk_load(a + 0) * x;
       s1 += fk_load(a + 2) * x;
       s2 += fk_load(a + 4) * x;
       s3 += fk_load(a + 6) * x;
-      s4 += fk_load(a + 8) * x;
     }
     __builtin_memcpy(y0 + 0, &s0, sizeof s0);
     __builtin_memcpy(y0 + 2, &s1, sizeof s1);
     __builtin_memcpy(y0 + 4, &s2, sizeof s2);
     __builtin_memcpy(y0 + 6, &s3, sizeof s3);
-    __builtin_memcpy(y0 + 8, &s4, sizeof s4);
-  }
-  // y1 = (c[180 ...]) * (q[2 .. 4]): 10 x 3
-  const double* x1 = q + 2;
-  double y1[10];
-  {
-    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {};
-    const double* a = c + 180;
-    for (int j = 0; j < 3; ++j, a += 10) {
-      const fk_pair x = {x1[j], x1[j]};
-      s0 += fk_load(a + 0) * x;
-      s1 += fk_load(a + 2) * x;
-      s2 += fk_load(a + 4) * x;
-      s3 += fk_load(a + 6) * x;
-      s4 += fk_load(a + 8) * x;
-    }
-    __builtin_memcpy(y1 + 0, &s0, sizeof s0);
-    __builtin_memcpy(y1 + 2, &s1, sizeof s1);
-    __builtin_memcpy(y1 + 4, &s2, sizeof s2);
-    __builtin_memcpy(y1 + 6, &s3, sizeof s3);
-    __builtin_memcpy(y1 + 8, &s4, sizeof s4);
   }
   Cf[0] = c[2];
   Cf[1] = c[4];
   Cf[5] = c[17];
-  const double t0 = -y1[0];
+  const double t0 = -(q[2] * c[8] + q[3] * c[12] + q[4] * c[15]);
   Cf[7] = t0;
   Cf[10] = c[8];
   Cf[11] = c[12];
   Cf[12] = c[15];
   Cf[14] = c[17];
-  const double t1 = y0[0] + c[18];
+  const double t1 = q[0] * c[2] + q[1] * c[4] + c[18];
   Cf[15] = t1;
-  Cf[16] = -y1[1];
-  Cf[17] = -y1[2];
-  Cf[18] = y0[1] + c[9];
-  Cf[19] = y0[2] + c[13];
-  Cf[20] = y0[3] + c[16];
+  Cf[16] = -(q[2] * c[19] + q[3] * c[20] + q[4] * c[21]);
+  Cf[17] = -(q[2] * c[22] + q[3] * c[23] + q[4] * c[24]);
+  Cf[18] = q[0] * c[19] + q[1] * c[22] + c[9];
+  Cf[19] = q[0] * c[20] + q[1] * c[23] + c[13];
+  Cf[20] = q[0] * c[21] + q[1] * c[24] + c[16];
   Cf[21] = t0;
   Cf[22] = t1;
-  Cf[23] = y0[4] * 2.0 + c[27];
-  Cf[24] = u[7] * (u[7] * (y0[6] + c[52]) + u[6] * c[2] + u[2] * c[53] + u[3] * c[54] + u[4] * c[55]) + st * loads[4] * c[56] + ct * loads[3] * c[56] + loads[1] * c[56] - y0[5];
-  Cf[25] = u[7] * (u[7] * (y0[8] + c[59]) + u[6] * c[4] + u[2] * c[60] + u[3] * c[61] + u[4] * c[62]) + st * loads[4] * c[63] + ct * loads[3] * c[63] + loads[1] * c[63] - y0[7];
-  Cf[26] = u[7] * (-u[5] * c[8] + u[7] * y1[4] - u[0] * c[53] - u[1] * c[60]) - st * loads[3] * c[65] + ct * loads[4] * c[65] + loads[0] * c[66] + loads[2] * c[65] - y1[3];
-  Cf[27] = u[7] * (-u[5] * c[12] + u[7] * y1[6] - u[0] * c[54] - u[1] * c[61]) - st * loads[3] * c[67] + ct * loads[4] * c[67] + loads[0] * c[68] + loads[2] * c[67] - y1[5];
-  Cf[28] = u[7] * (-u[5] * c[15] + u[7] * y1[8] - u[0] * c[55] - u[1] * c[62]) - st * loads[3] * c[69] + ct * loads[4] * c[69] + loads[0] * c[70] + loads[2] * c[69] - y1[7];
+  Cf[23] = q[0] * c[25] + q[1] * c[26] + c[27];
+  Cf[24] = u[7] * (u[7] * (q[0] * c[0] + q[1] * c[1] + c[52]) + u[6] * c[2] + u[2] * c[53] + u[3] * c[54] + u[4] * c[55]) + st * loads[4] * c[56] + ct * loads[3] * c[56] + loads[1] * c[56] - q[0] * c[57] - q[1] * c[58];
+  Cf[25] = u[7] * (u[7] * (q[0] * c[1] + q[1] * c[3] + c[59]) + u[6] * c[4] + u[2] * c[60] + u[3] * c[61] + u[4] * c[62]) + st * loads[4] * c[63] + ct * loads[3] * c[63] + loads[1] * c[63] - q[0] * c[58] - q[1] * c[64];
+  Cf[26] = u[7] * (-u[5] * c[8] + u[7] * y0[1] - u[0] * c[53] - u[1] * c[60]) - st * loads[3] * c[65] + ct * loads[4] * c[65] + loads[0] * c[66] + loads[2] * c[65] - y0[0];
+  Cf[27] = u[7] * (-u[5] * c[12] + u[7] * y0[3] - u[0] * c[54] - u[1] * c[61]) - st * loads[3] * c[67] + ct * loads[4] * c[67] + loads[0] * c[68] + loads[2] * c[67] - y0[2];
+  Cf[28] = u[7] * (-u[5] * c[15] + u[7] * y0[5] - u[0] * c[55] - u[1] * c[62]) - st * loads[3] * c[69] + ct * loads[4] * c[69] + loads[0] * c[70] + loads[2] * c[69] - y0[4];
   Cf[29] = u[7] * (u[7] * t1 + u[6] * c[17] + u[2] * c[71] + u[3] * c[72] + u[4] * c[73]) + st * loads[4] + ct * loads[3] + loads[1];
-  Cf[30] = u[7] * (-u[5] * c[17] + u[7] * y1[0] - u[0] * c[74] - u[1] * c[75]) - st * loads[3] + ct * loads[4] + loads[2];
-  const double t2 = y0[9] + c[76];
-  Cf[31] = -u[7] * (u[5] * t1 + u[6] * y1[0] + u[0] * c[25] + u[1] * c[26]) - st * (loads[3] * t2 + loads[4] * y1[9]) + ct * (loads[4] * t2 - loads[3] * y1[9]) + loads[2] * t2 + loads[0] - loads[1] * y1[9];
+  Cf[30] = u[7] * (-u[5] * c[17] + u[7] * y0[6] - u[0] * c[74] - u[1] * c[75]) - st * loads[3] + ct * loads[4] + loads[2];
+  const double t2 = q[0] * c[56] + q[1] * c[63] + c[76];
+  Cf[31] = -u[7] * (u[5] * t1 + u[6] * y0[6] + u[0] * c[25] + u[1] * c[26]) - st * (loads[3] * t2 + loads[4] * y0[7]) + ct * (loads[4] * t2 - loads[3] * y0[7]) + loads[2] * t2 + loads[0] - loads[1] * y0[7];
   return FK_OK;
 }
 
@@ -743,48 +674,6 @@ int fk_classical_2x3_jacobians(double t, const double* q, const double* u, const
   (void)JDM;
   const double st = std::sin(q[7]);
   const double ct = std::cos(q[7]);
-  typedef double fk_pair __attribute__((vector_size(16)));  // a packed pair, SSE2
-  const auto fk_load = [](const double* p) {
-    fk_pair v;
-    __builtin_memcpy(&v, p, sizeof v);
-    return v;
-  };
-  // y0 = (c[210 ...]) * (q[0 .. 1]): 8 x 2
-  const double* x0 = q + 0;
-  double y0[8];
-  {
-    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {};
-    const double* a = c + 210;
-    for (int j = 0; j < 2; ++j, a += 8) {
-      const fk_pair x = {x0[j], x0[j]};
-      s0 += fk_load(a + 0) * x;
-      s1 += fk_load(a + 2) * x;
-      s2 += fk_load(a + 4) * x;
-      s3 += fk_load(a + 6) * x;
-    }
-    __builtin_memcpy(y0 + 0, &s0, sizeof s0);
-    __builtin_memcpy(y0 + 2, &s1, sizeof s1);
-    __builtin_memcpy(y0 + 4, &s2, sizeof s2);
-    __builtin_memcpy(y0 + 6, &s3, sizeof s3);
-  }
-  // y1 = (c[226 ...]) * (q[2 .. 4]): 7 x 3
-  const double* x1 = q + 2;
-  double y1[8];
-  {
-    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {};
-    const double* a = c + 226;
-    for (int j = 0; j < 3; ++j, a += 8) {
-      const fk_pair x = {x1[j], x1[j]};
-      s0 += fk_load(a + 0) * x;
-      s1 += fk_load(a + 2) * x;
-      s2 += fk_load(a + 4) * x;
-      s3 += fk_load(a + 6) * x;
-    }
-    __builtin_memcpy(y1 + 0, &s0, sizeof s0);
-    __builtin_memcpy(y1 + 2, &s1, sizeof s1);
-    __builtin_memcpy(y1 + 4, &s2, sizeof s2);
-    __builtin_memcpy(y1 + 6, &s3, sizeof s3);
-  }
   JDM[0] = u[7] * u[7] * c[0] - c[57];
   const double t0 = u[7] * u[7] * c[1] - c[58];
   JDM[1] = t0;
@@ -834,78 +723,80 @@ int fk_classical_2x3_jacobians(double t, const double* q, const double* u, const
   JDM[60] = -(t17 + t18);
   JDM[61] = -st * loads[3] + ct * loads[4];
   JDM[62] = -(st * loads[4] + ct * loads[3]);
-  const double t19 = y0[0] + c[76];
-  JDM[63] = st * (-loads[4] * t19 + loads[3] * y1[0]) - ct * (loads[3] * t19 + loads[4] * y1[0]);
-  const double t20 = u[7] * c[53];
-  JDM[66] = -t20;
-  const double t21 = u[7] * c[54];
-  JDM[67] = -t21;
-  const double t22 = u[7] * c[55];
-  JDM[68] = -t22;
+  const double t19 = q[2] * c[65] + q[3] * c[67] + q[4] * c[69];
+  const double t20 = q[0] * c[56] + q[1] * c[63] + c[76];
+  JDM[63] = st * (loads[3] * t19 - loads[4] * t20) - ct * (loads[3] * t20 + loads[4] * t19);
+  const double t21 = u[7] * c[53];
+  JDM[66] = -t21;
+  const double t22 = u[7] * c[54];
+  JDM[67] = -t22;
+  const double t23 = u[7] * c[55];
+  JDM[68] = -t23;
   JDM[70] = -u[7] * c[74];
   JDM[71] = -u[7] * c[25];
-  const double t23 = u[7] * c[60];
-  JDM[74] = -t23;
-  const double t24 = u[7] * c[61];
-  JDM[75] = -t24;
-  const double t25 = u[7] * c[62];
-  JDM[76] = -t25;
+  const double t24 = u[7] * c[60];
+  JDM[74] = -t24;
+  const double t25 = u[7] * c[61];
+  JDM[75] = -t25;
+  const double t26 = u[7] * c[62];
+  JDM[76] = -t26;
   JDM[78] = -u[7] * c[75];
   JDM[79] = -u[7] * c[26];
-  JDM[80] = t20;
-  JDM[81] = t23;
+  JDM[80] = t21;
+  JDM[81] = t24;
   JDM[85] = u[7] * c[71];
-  JDM[88] = t21;
-  JDM[89] = t24;
+  JDM[88] = t22;
+  JDM[89] = t25;
   JDM[93] = u[7] * c[72];
-  JDM[96] = t22;
-  JDM[97] = t25;
+  JDM[96] = t23;
+  JDM[97] = t26;
   JDM[101] = u[7] * c[73];
   JDM[106] = -t9;
   JDM[107] = -t13;
   JDM[108] = -t16;
-  const double t26 = u[7] * c[17];
-  JDM[110] = -t26;
-  const double t27 = y0[1] + c[18];
-  JDM[111] = -u[7] * t27;
+  const double t27 = u[7] * c[17];
+  JDM[110] = -t27;
+  const double t28 = q[0] * c[2] + q[1] * c[4] + c[18];
+  JDM[111] = -u[7] * t28;
   JDM[112] = t1;
   JDM[113] = t4;
-  JDM[117] = t26;
-  JDM[119] = -u[7] * y1[1];
-  JDM[120] = u[7] * (y0[2] * 2.0 + c[25]) + u[6] * c[2] + u[2] * c[53] + u[3] * c[54] + u[4] * c[55];
-  JDM[121] = u[7] * (y0[3] * 2.0 + c[26]) + u[6] * c[4] + u[2] * c[60] + u[3] * c[61] + u[4] * c[62];
-  JDM[122] = -u[5] * c[8] + u[7] * y1[2] * 2.0 - u[0] * c[53] - u[1] * c[60];
-  JDM[123] = -u[5] * c[12] + u[7] * y1[3] * 2.0 - u[0] * c[54] - u[1] * c[61];
-  JDM[124] = -u[5] * c[15] + u[7] * y1[4] * 2.0 - u[0] * c[55] - u[1] * c[62];
-  JDM[125] = u[7] * (y0[1] * 2.0 + c[92]) + u[6] * c[17] + u[2] * c[71] + u[3] * c[72] + u[4] * c[73];
-  JDM[126] = -u[5] * c[17] + u[7] * y1[1] * 2.0 - u[0] * c[74] - u[1] * c[75];
-  JDM[127] = -(u[5] * t27 + u[6] * y1[1] + u[0] * c[25] + u[1] * c[26]);
-  const double t28 = a[7] * c[19];
-  JDM[130] = t28;
-  const double t29 = a[7] * c[20];
-  JDM[131] = t29;
-  const double t30 = a[7] * c[21];
-  JDM[132] = t30;
+  JDM[117] = t27;
+  const double t29 = q[2] * c[8] + q[3] * c[12] + q[4] * c[15];
+  JDM[119] = -u[7] * t29;
+  JDM[120] = u[7] * (q[0] * c[83] + q[1] * c[84] + c[25]) + u[6] * c[2] + u[2] * c[53] + u[3] * c[54] + u[4] * c[55];
+  JDM[121] = u[7] * (q[0] * c[84] + q[1] * c[85] + c[26]) + u[6] * c[4] + u[2] * c[60] + u[3] * c[61] + u[4] * c[62];
+  JDM[122] = u[7] * (q[2] * c[86] + q[3] * c[87] + q[4] * c[88]) - u[5] * c[8] - u[0] * c[53] - u[1] * c[60];
+  JDM[123] = u[7] * (q[2] * c[87] + q[3] * c[89] + q[4] * c[90]) - u[5] * c[12] - u[0] * c[54] - u[1] * c[61];
+  JDM[124] = u[7] * (q[2] * c[88] + q[3] * c[90] + q[4] * c[91]) - u[5] * c[15] - u[0] * c[55] - u[1] * c[62];
+  JDM[125] = u[7] * (q[0] * c[74] + q[1] * c[75] + c[92]) + u[6] * c[17] + u[2] * c[71] + u[3] * c[72] + u[4] * c[73];
+  JDM[126] = u[7] * (q[2] * c[71] + q[3] * c[72] + q[4] * c[73]) - u[5] * c[17] - u[0] * c[74] - u[1] * c[75];
+  JDM[127] = -(u[5] * t28 + u[6] * t29 + u[0] * c[25] + u[1] * c[26]);
+  const double t30 = a[7] * c[19];
+  JDM[130] = t30;
+  const double t31 = a[7] * c[20];
+  JDM[131] = t31;
+  const double t32 = a[7] * c[21];
+  JDM[132] = t32;
   JDM[134] = a[7] * c[2];
   JDM[135] = a[6] * c[2] + a[7] * c[25];
-  const double t31 = a[7] * c[22];
-  JDM[138] = t31;
-  const double t32 = a[7] * c[23];
-  JDM[139] = t32;
-  const double t33 = a[7] * c[24];
-  JDM[140] = t33;
+  const double t33 = a[7] * c[22];
+  JDM[138] = t33;
+  const double t34 = a[7] * c[23];
+  JDM[139] = t34;
+  const double t35 = a[7] * c[24];
+  JDM[140] = t35;
   JDM[142] = a[7] * c[4];
   JDM[143] = a[6] * c[4] + a[7] * c[26];
-  JDM[144] = -t28;
-  JDM[145] = -t31;
+  JDM[144] = -t30;
+  JDM[145] = -t33;
   JDM[149] = -a[7] * c[8];
   JDM[151] = -a[5] * c[8];
-  JDM[152] = -t29;
-  JDM[153] = -t32;
+  JDM[152] = -t31;
+  JDM[153] = -t34;
   JDM[157] = -a[7] * c[12];
   JDM[159] = -a[5] * c[12];
-  JDM[160] = -t30;
-  JDM[161] = -t33;
+  JDM[160] = -t32;
+  JDM[161] = -t35;
   JDM[165] = -a[7] * c[15];
   JDM[167] = -a[5] * c[15];
   JDM[192] = c[0];
@@ -932,21 +823,21 @@ int fk_classical_2x3_jacobians(double t, const double* q, const double* u, const
   JDM[232] = c[2];
   JDM[233] = c[4];
   JDM[237] = c[17];
-  const double t34 = -y1[1];
-  JDM[239] = t34;
+  const double t36 = -t29;
+  JDM[239] = t36;
   JDM[242] = c[8];
   JDM[243] = c[12];
   JDM[244] = c[15];
   JDM[246] = c[17];
-  JDM[247] = t27;
-  JDM[248] = -y1[5];
-  JDM[249] = -y1[6];
-  JDM[250] = y0[4] + c[9];
-  JDM[251] = y0[5] + c[13];
-  JDM[252] = y0[6] + c[16];
-  JDM[253] = t34;
-  JDM[254] = t27;
-  JDM[255] = y0[7] * 2.0 + c[27];
+  JDM[247] = t28;
+  JDM[248] = -(q[2] * c[19] + q[3] * c[20] + q[4] * c[21]);
+  JDM[249] = -(q[2] * c[22] + q[3] * c[23] + q[4] * c[24]);
+  JDM[250] = q[0] * c[19] + q[1] * c[22] + c[9];
+  JDM[251] = q[0] * c[20] + q[1] * c[23] + c[13];
+  JDM[252] = q[0] * c[21] + q[1] * c[24] + c[16];
+  JDM[253] = t36;
+  JDM[254] = t28;
+  JDM[255] = q[0] * c[25] + q[1] * c[26] + c[27];
   return FK_OK;
 }
 
@@ -966,10 +857,10 @@ const fk_model_info* fk_classical_2x3_info(void) {
       fk_load_names,
       53,
       fk_params,
-      250,
+      158,
       1,
       0,
-      {250, 1, 250, fk_pattern_constants},
+      {158, 1, 158, fk_pattern_constants},
       {8, 8, 38, fk_pattern_mass},
       {8, 3, 17, fk_pattern_mass_rigid_columns},
       {8, 1, 8, fk_pattern_forcing},

@@ -5,7 +5,7 @@
 //   flexkane generate --variant present --stretch 1 --bending 2 --out DIR
 // Equations of motion (see flexkane/kernel_abi.h for the layout of every array):
 //   qdot = kinematics(q, u),   M(q) udot = f(t, q, u, loads).
-// Inputs: q[6], u[6], loads[5], p[42]; c[165] = constants(p).
+// Inputs: q[6], u[6], loads[5], p[42]; c[153] = constants(p).
 // Outputs are column-major; only the structurally nonzero entries are written.
 #include <cmath>
 
@@ -60,7 +60,7 @@ const fk_param_info fk_params[] = {
     {"b1(dR)", FK_PARAM_POINT_VALUE, FK_LOCATION_FORCE, 1, {{2, 1, 0}}, 0, {}, 0, {}, 0, 0.0},
     {"b2(dR)", FK_PARAM_POINT_VALUE, FK_LOCATION_FORCE, 1, {{2, 2, 0}}, 0, {}, 0, {}, 0, 0.0},
 };
-const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141, 142, 143, 144, 145, 146, 147, 148, 149, 150, 151, 152, 153, 154, 155, 156, 157, 158, 159, 160, 161, 162, 163, 164};
+const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141, 142, 143, 144, 145, 146, 147, 148, 149, 150, 151, 152};
 const int fk_pattern_mass[] = {0, 3, 7, 8, 10, 11, 13, 14, 16, 17, 18, 19, 20, 21, 23, 25, 26, 28, 29, 30, 31, 32, 33, 34, 35};
 const int fk_pattern_mass_rigid_columns[] = {0, 1, 2, 3, 5, 7, 8, 10, 11, 12, 13, 14, 15, 16, 17};
 const int fk_pattern_forcing[] = {0, 1, 2, 3, 4, 5};
@@ -77,7 +77,7 @@ const int fk_pattern_jacobians[] = {0, 3, 5, 7, 8, 10, 11, 13, 14, 16, 17, 30, 3
 
 extern "C" {
 
-// c(p): every subexpression in the parameters alone, once per parameter set; 165 x 1. Returns FK_OK.
+// c(p): every subexpression in the parameters alone, once per parameter set; 153 x 1. Returns FK_OK.
 int fk_present_1x2_constants(const double* p, double* c) {
   (void)p;
   (void)c;
@@ -121,29 +121,23 @@ int fk_present_1x2_constants(const double* p, double* c) {
   c[81] = p[19];
   c[82] = p[34];
   c[83] = p[27] * (1.0/2.0);
-  c[108] = 0.0;
-  c[120] = 0.0;
-  c[132] = 0.0;
-  c[144] = 0.0;
-  c[154] = 0.0;
-  c[164] = 0.0;
   // c[k] = f * c[base]: the constants that are a rational multiple of an evaluated one
-  static const int fk_multiple_of[119][2] = {{20, 9}, {24, 10}, {26, 4}, {28, 22}, {29, 23}, {30, 10}, {31, 25}, {34, 11},
+  static const int fk_multiple_of[113][2] = {{20, 9}, {24, 10}, {26, 4}, {28, 22}, {29, 23}, {30, 10}, {31, 25}, {34, 11},
       {36, 7}, {38, 16}, {39, 14}, {40, 15}, {43, 27}, {45, 37}, {47, 4}, {48, 7},
       {49, 1}, {51, 19}, {52, 23}, {53, 27}, {54, 9}, {55, 10}, {56, 4}, {57, 21},
       {58, 25}, {59, 23}, {60, 33}, {61, 37}, {62, 10}, {63, 11}, {64, 7}, {65, 25},
       {66, 35}, {67, 21}, {68, 19}, {69, 18}, {70, 25}, {71, 23}, {72, 22}, {73, 35},
       {74, 33}, {75, 32}, {76, 0}, {77, 13}, {84, 9}, {85, 11}, {86, 25}, {87, 21},
       {88, 0}, {89, 35}, {90, 17}, {91, 12}, {92, 2}, {93, 6}, {94, 18}, {95, 42},
-      {96, 32}, {97, 9}, {98, 10}, {99, 4}, {100, 14}, {101, 18}, {102, 19}, {103, 21},
-      {104, 22}, {105, 23}, {106, 25}, {107, 27}, {109, 10}, {110, 11}, {111, 7}, {112, 15},
-      {113, 22}, {114, 23}, {115, 25}, {116, 32}, {117, 33}, {118, 35}, {119, 37}, {121, 9},
-      {122, 10}, {123, 4}, {124, 14}, {125, 18}, {126, 19}, {127, 21}, {128, 22}, {129, 23},
-      {130, 25}, {131, 27}, {133, 10}, {134, 11}, {135, 7}, {136, 15}, {137, 22}, {138, 23},
-      {139, 25}, {140, 32}, {141, 33}, {142, 35}, {143, 37}, {145, 19}, {146, 23}, {147, 27},
-      {148, 9}, {149, 10}, {150, 4}, {151, 21}, {152, 25}, {153, 14}, {155, 23}, {156, 33},
-      {157, 37}, {158, 10}, {159, 11}, {160, 7}, {161, 25}, {162, 35}, {163, 15}};
-  static const double fk_multiple_factor[119] = {1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+      {96, 32}, {97, 18}, {98, 19}, {99, 9}, {100, 21}, {101, 22}, {102, 23}, {103, 10},
+      {104, 25}, {105, 4}, {106, 27}, {107, 22}, {108, 23}, {109, 10}, {110, 25}, {111, 32},
+      {112, 33}, {113, 11}, {114, 35}, {115, 7}, {116, 37}, {117, 18}, {118, 19}, {119, 9},
+      {120, 21}, {121, 22}, {122, 23}, {123, 10}, {124, 25}, {125, 4}, {126, 27}, {127, 22},
+      {128, 23}, {129, 10}, {130, 25}, {131, 32}, {132, 33}, {133, 11}, {134, 35}, {135, 7},
+      {136, 37}, {137, 19}, {138, 23}, {139, 27}, {140, 9}, {141, 10}, {142, 4}, {143, 21},
+      {144, 25}, {145, 23}, {146, 33}, {147, 37}, {148, 10}, {149, 11}, {150, 7}, {151, 25},
+      {152, 35}};
+  static const double fk_multiple_factor[113] = {1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
       1.0, (1.0/2.0), 2.0, 2.0, 1.0, 1.0, 2.0, 2.0,
       2.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
       1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
@@ -157,8 +151,8 @@ int fk_present_1x2_constants(const double* p, double* c) {
       1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
       1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
       1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
-      1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0};
-  for (int i = 0; i < 119; ++i) c[fk_multiple_of[i][0]] = fk_multiple_factor[i] * c[fk_multiple_of[i][1]];
+      1.0};
+  for (int i = 0; i < 113; ++i) c[fk_multiple_of[i][0]] = fk_multiple_factor[i] * c[fk_multiple_of[i][1]];
   return FK_OK;
 }
 
@@ -473,27 +467,25 @@ int fk_present_1x2_mass_forcing(double t, const double* q, const double* u, cons
     __builtin_memcpy(&v, p, sizeof v);
     return v;
   };
-  // y0 = (c[97 ...]) * (q[1 .. 2]): 11 x 2
+  // y0 = (c[97 ...]) * (q[1 .. 2]): 10 x 2
   const double* x0 = q + 1;
-  double y0[12];
+  double y0[10];
   {
-    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {}, s5 = {};
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {};
     const double* a = c + 97;
-    for (int j = 0; j < 2; ++j, a += 12) {
+    for (int j = 0; j < 2; ++j, a += 10) {
       const fk_pair x = {x0[j], x0[j]};
       s0 += fk_load(a + 0) * x;
       s1 += fk_load(a + 2) * x;
       s2 += fk_load(a + 4) * x;
       s3 += fk_load(a + 6) * x;
       s4 += fk_load(a + 8) * x;
-      s5 += fk_load(a + 10) * x;
     }
     __builtin_memcpy(y0 + 0, &s0, sizeof s0);
     __builtin_memcpy(y0 + 2, &s1, sizeof s1);
     __builtin_memcpy(y0 + 4, &s2, sizeof s2);
     __builtin_memcpy(y0 + 6, &s3, sizeof s3);
     __builtin_memcpy(y0 + 8, &s4, sizeof s4);
-    __builtin_memcpy(y0 + 10, &s5, sizeof s5);
   }
   Mf[0] = c[0];
   Mf[3] = c[1];
@@ -506,17 +498,17 @@ int fk_present_1x2_mass_forcing(double t, const double* q, const double* u, cons
   Mf[16] = c[7];
   Mf[17] = c[8];
   Mf[18] = c[1];
-  Mf[19] = -y0[0];
-  Mf[20] = -y0[1];
+  Mf[19] = -(q[1] * c[9] + q[2] * c[10]);
+  Mf[20] = -(q[1] * c[10] + q[2] * c[11]);
   Mf[21] = c[12];
-  const double t0 = -y0[2];
+  const double t0 = -(q[1] * c[4] + q[2] * c[7]);
   Mf[23] = t0;
   Mf[25] = c[4];
   Mf[26] = c[7];
   Mf[28] = c[12];
   const double t1 = q[0] * c[1] + c[13];
   Mf[29] = t1;
-  Mf[30] = -y0[3];
+  Mf[30] = -(q[1] * c[14] + q[2] * c[15]);
   Mf[31] = q[0] * c[14] + c[5];
   Mf[32] = q[0] * c[15] + c[8];
   Mf[33] = t0;
@@ -524,12 +516,12 @@ int fk_present_1x2_mass_forcing(double t, const double* q, const double* u, cons
   Mf[35] = q[0] * c[16] + c[17];
   Mf[36] = u[5] * (u[5] * (q[0] * c[0] + c[38]) + u[4] * c[1] + u[1] * c[39] + u[2] * c[40]) + st * loads[4] * c[41] + ct * loads[3] * c[41] + loads[1] * c[41] - q[0] * c[42];
   const double t2 = st * loads[4] + ct * loads[3] + loads[1];
-  Mf[37] = u[5] * (-u[3] * c[4] - u[4] * y0[0] + u[5] * y0[6] - u[0] * c[39]) - y0[5] * t2 - st * loads[3] * c[43] + ct * loads[4] * c[43] + loads[0] * c[44] + loads[2] * c[43] - y0[4];
-  Mf[38] = u[5] * (-u[3] * c[7] - u[4] * y0[1] + u[5] * y0[9] - u[0] * c[40]) - y0[8] * t2 - st * loads[3] * c[45] + ct * loads[4] * c[45] + loads[0] * c[46] + loads[2] * c[45] - y0[7];
+  Mf[37] = u[5] * (-u[3] * c[4] - u[4] * y0[2] + u[5] * y0[3] - u[0] * c[39]) - y0[1] * t2 - st * loads[3] * c[43] + ct * loads[4] * c[43] + loads[0] * c[44] + loads[2] * c[43] - y0[0];
+  Mf[38] = u[5] * (-u[3] * c[7] - u[4] * y0[6] + u[5] * y0[7] - u[0] * c[40]) - y0[5] * t2 - st * loads[3] * c[45] + ct * loads[4] * c[45] + loads[0] * c[46] + loads[2] * c[45] - y0[4];
   Mf[39] = u[5] * (u[5] * t1 + u[4] * c[12] + u[1] * c[47] + u[2] * c[48]) + t2;
-  Mf[40] = u[5] * (-u[3] * c[12] + u[5] * y0[2] - u[0] * c[49]) - st * loads[3] + ct * loads[4] + loads[2];
+  Mf[40] = u[5] * (-u[3] * c[12] + u[5] * y0[8] - u[0] * c[49]) - st * loads[3] + ct * loads[4] + loads[2];
   const double t3 = q[0] * c[41] + c[50];
-  Mf[41] = -u[5] * (u[3] * t1 + u[4] * y0[2] + u[0] * c[16]) - st * (loads[3] * t3 + loads[4] * y0[10]) + ct * (loads[4] * t3 - loads[3] * y0[10]) + loads[2] * t3 + loads[0] - loads[1] * y0[10];
+  Mf[41] = -u[5] * (u[3] * t1 + u[4] * y0[8] + u[0] * c[16]) - st * (loads[3] * t3 + loads[4] * y0[9]) + ct * (loads[4] * t3 - loads[3] * y0[9]) + loads[2] * t3 + loads[0] - loads[1] * y0[9];
   return FK_OK;
 }
 
@@ -549,40 +541,38 @@ int fk_present_1x2_rigid_columns_forcing(double t, const double* q, const double
     __builtin_memcpy(&v, p, sizeof v);
     return v;
   };
-  // y0 = (c[121 ...]) * (q[1 .. 2]): 11 x 2
+  // y0 = (c[117 ...]) * (q[1 .. 2]): 10 x 2
   const double* x0 = q + 1;
-  double y0[12];
+  double y0[10];
   {
-    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {}, s5 = {};
-    const double* a = c + 121;
-    for (int j = 0; j < 2; ++j, a += 12) {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {};
+    const double* a = c + 117;
+    for (int j = 0; j < 2; ++j, a += 10) {
       const fk_pair x = {x0[j], x0[j]};
       s0 += fk_load(a + 0) * x;
       s1 += fk_load(a + 2) * x;
       s2 += fk_load(a + 4) * x;
       s3 += fk_load(a + 6) * x;
       s4 += fk_load(a + 8) * x;
-      s5 += fk_load(a + 10) * x;
     }
     __builtin_memcpy(y0 + 0, &s0, sizeof s0);
     __builtin_memcpy(y0 + 2, &s1, sizeof s1);
     __builtin_memcpy(y0 + 4, &s2, sizeof s2);
     __builtin_memcpy(y0 + 6, &s3, sizeof s3);
     __builtin_memcpy(y0 + 8, &s4, sizeof s4);
-    __builtin_memcpy(y0 + 10, &s5, sizeof s5);
   }
   Cf[0] = c[1];
-  Cf[1] = -y0[0];
-  Cf[2] = -y0[1];
+  Cf[1] = -(q[1] * c[9] + q[2] * c[10]);
+  Cf[2] = -(q[1] * c[10] + q[2] * c[11]);
   Cf[3] = c[12];
-  const double t0 = -y0[2];
+  const double t0 = -(q[1] * c[4] + q[2] * c[7]);
   Cf[5] = t0;
   Cf[7] = c[4];
   Cf[8] = c[7];
   Cf[10] = c[12];
   const double t1 = q[0] * c[1] + c[13];
   Cf[11] = t1;
-  Cf[12] = -y0[3];
+  Cf[12] = -(q[1] * c[14] + q[2] * c[15]);
   Cf[13] = q[0] * c[14] + c[5];
   Cf[14] = q[0] * c[15] + c[8];
   Cf[15] = t0;
@@ -590,12 +580,12 @@ int fk_present_1x2_rigid_columns_forcing(double t, const double* q, const double
   Cf[17] = q[0] * c[16] + c[17];
   Cf[18] = u[5] * (u[5] * (q[0] * c[0] + c[38]) + u[4] * c[1] + u[1] * c[39] + u[2] * c[40]) + st * loads[4] * c[41] + ct * loads[3] * c[41] + loads[1] * c[41] - q[0] * c[42];
   const double t2 = st * loads[4] + ct * loads[3] + loads[1];
-  Cf[19] = u[5] * (-u[3] * c[4] - u[4] * y0[0] + u[5] * y0[6] - u[0] * c[39]) - y0[5] * t2 - st * loads[3] * c[43] + ct * loads[4] * c[43] + loads[0] * c[44] + loads[2] * c[43] - y0[4];
-  Cf[20] = u[5] * (-u[3] * c[7] - u[4] * y0[1] + u[5] * y0[9] - u[0] * c[40]) - y0[8] * t2 - st * loads[3] * c[45] + ct * loads[4] * c[45] + loads[0] * c[46] + loads[2] * c[45] - y0[7];
+  Cf[19] = u[5] * (-u[3] * c[4] - u[4] * y0[2] + u[5] * y0[3] - u[0] * c[39]) - y0[1] * t2 - st * loads[3] * c[43] + ct * loads[4] * c[43] + loads[0] * c[44] + loads[2] * c[43] - y0[0];
+  Cf[20] = u[5] * (-u[3] * c[7] - u[4] * y0[6] + u[5] * y0[7] - u[0] * c[40]) - y0[5] * t2 - st * loads[3] * c[45] + ct * loads[4] * c[45] + loads[0] * c[46] + loads[2] * c[45] - y0[4];
   Cf[21] = u[5] * (u[5] * t1 + u[4] * c[12] + u[1] * c[47] + u[2] * c[48]) + t2;
-  Cf[22] = u[5] * (-u[3] * c[12] + u[5] * y0[2] - u[0] * c[49]) - st * loads[3] + ct * loads[4] + loads[2];
+  Cf[22] = u[5] * (-u[3] * c[12] + u[5] * y0[8] - u[0] * c[49]) - st * loads[3] + ct * loads[4] + loads[2];
   const double t3 = q[0] * c[41] + c[50];
-  Cf[23] = -u[5] * (u[3] * t1 + u[4] * y0[2] + u[0] * c[16]) - st * (loads[3] * t3 + loads[4] * y0[10]) + ct * (loads[4] * t3 - loads[3] * y0[10]) + loads[2] * t3 + loads[0] - loads[1] * y0[10];
+  Cf[23] = -u[5] * (u[3] * t1 + u[4] * y0[8] + u[0] * c[16]) - st * (loads[3] * t3 + loads[4] * y0[9]) + ct * (loads[4] * t3 - loads[3] * y0[9]) + loads[2] * t3 + loads[0] - loads[1] * y0[9];
   return FK_OK;
 }
 
@@ -616,25 +606,23 @@ int fk_present_1x2_jacobians(double t, const double* q, const double* u, const d
     __builtin_memcpy(&v, p, sizeof v);
     return v;
   };
-  // y0 = (c[145 ...]) * (q[1 .. 2]): 9 x 2
+  // y0 = (c[137 ...]) * (q[1 .. 2]): 8 x 2
   const double* x0 = q + 1;
-  double y0[10];
+  double y0[8];
   {
-    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {}, s4 = {};
-    const double* a = c + 145;
-    for (int j = 0; j < 2; ++j, a += 10) {
+    fk_pair s0 = {}, s1 = {}, s2 = {}, s3 = {};
+    const double* a = c + 137;
+    for (int j = 0; j < 2; ++j, a += 8) {
       const fk_pair x = {x0[j], x0[j]};
       s0 += fk_load(a + 0) * x;
       s1 += fk_load(a + 2) * x;
       s2 += fk_load(a + 4) * x;
       s3 += fk_load(a + 6) * x;
-      s4 += fk_load(a + 8) * x;
     }
     __builtin_memcpy(y0 + 0, &s0, sizeof s0);
     __builtin_memcpy(y0 + 2, &s1, sizeof s1);
     __builtin_memcpy(y0 + 4, &s2, sizeof s2);
     __builtin_memcpy(y0 + 6, &s3, sizeof s3);
-    __builtin_memcpy(y0 + 8, &s4, sizeof s4);
   }
   JDM[0] = u[5] * u[5] * c[0] - c[42];
   const double t0 = u[5] * c[1];
@@ -719,16 +707,16 @@ int fk_present_1x2_jacobians(double t, const double* q, const double* u, const d
   JDM[124] = c[7];
   JDM[125] = c[8];
   JDM[126] = c[1];
-  JDM[127] = -y0[3];
-  JDM[128] = -y0[4];
+  JDM[127] = -(q[1] * c[9] + q[2] * c[10]);
+  JDM[128] = -(q[1] * c[10] + q[2] * c[11]);
   JDM[129] = c[12];
-  const double t18 = -y0[5];
+  const double t18 = -(q[1] * c[4] + q[2] * c[7]);
   JDM[131] = t18;
   JDM[133] = c[4];
   JDM[134] = c[7];
   JDM[136] = c[12];
   JDM[137] = t14;
-  JDM[138] = -y0[8];
+  JDM[138] = -(q[1] * c[14] + q[2] * c[15]);
   JDM[139] = q[0] * c[14] + c[5];
   JDM[140] = q[0] * c[15] + c[8];
   JDM[141] = t18;
@@ -753,10 +741,10 @@ const fk_model_info* fk_present_1x2_info(void) {
       fk_load_names,
       42,
       fk_params,
-      165,
+      153,
       1,
       0,
-      {165, 1, 165, fk_pattern_constants},
+      {153, 1, 153, fk_pattern_constants},
       {6, 6, 25, fk_pattern_mass},
       {6, 3, 15, fk_pattern_mass_rigid_columns},
       {6, 1, 6, fk_pattern_forcing},

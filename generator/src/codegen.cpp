@@ -327,7 +327,7 @@ bool array_element(const std::string& spelling, std::string* base, int* index) {
 constexpr int kChunkRows = 16;
 }  // namespace
 
-std::string CodeGen::extract_products(std::vector<KernelOutput>& outputs, const LoopPolicy& loops) {
+std::string CodeGen::extract_products(std::vector<KernelOutput>& outputs, const LoopPolicy& loops, int& product) {
   // The dot products: (output, s) -> linear variable x -> coefficient in the parameters.
   using Dot = std::map<int, Poly>;
   std::map<std::pair<std::size_t, Monomial>, Dot> dots;
@@ -379,7 +379,7 @@ std::string CodeGen::extract_products(std::vector<KernelOutput>& outputs, const 
 
   std::string code;
   std::vector<int> y_var(classes.size(), -1);
-  int product = 0;
+  const int first_product = product;
   for (const auto& [columns, rows] : matrices) {
     const int n_rows = static_cast<int>(rows.size()), n_columns = static_cast<int>(columns.size());
     if (n_columns < 2 || n_rows * n_columns < loops.min_block_entries) continue;
@@ -420,7 +420,7 @@ std::string CodeGen::extract_products(std::vector<KernelOutput>& outputs, const 
       flops_ += 2 * padded * n_columns;
     }
   }
-  if (product == 0) return code;
+  if (product == first_product) return code;
   // Each use of a matrix row leaves its terms and becomes s * factor * y_i.
   for (const Use& use : uses) {
     const int yv = y_var[use.cls];
@@ -444,20 +444,37 @@ std::string CodeGen::extract_products(std::vector<KernelOutput>& outputs, const 
     m.emplace_back(yv, 1);  // the y are the newest variables
     poly.emplace(std::move(m), use.factor);
   }
-  return "  typedef double fk_pair __attribute__((vector_size(16)));  // a packed pair, SSE2\n"
-         "  const auto fk_load = [](const double* p) {\n"
-         "    fk_pair v;\n"
-         "    __builtin_memcpy(&v, p, sizeof v);\n"
-         "    return v;\n"
-         "  };\n" +
-         code;
+  return code;
 }
 
 std::string CodeGen::emit(const std::vector<KernelOutput>& given, const LoopPolicy& loops) {
   std::vector<KernelOutput> outputs = given;
   flops_ = 0;
-  const std::string products =
-      loops.min_block_entries > 0 && !constants_phase_ ? extract_products(outputs, loops) : std::string();
+  std::string products;
+  if (loops.min_block_entries > 0 && !constants_phase_) {
+    // Part by part (KernelOutput::part), in order of first appearance.
+    std::vector<int> parts;
+    for (const auto& o : outputs)
+      if (std::find(parts.begin(), parts.end(), o.part) == parts.end()) parts.push_back(o.part);
+    int product = 0;
+    for (int part : parts) {
+      std::vector<KernelOutput> group;
+      for (const auto& o : outputs)
+        if (o.part == part) group.push_back(o);
+      products += extract_products(group, loops, product);
+      std::size_t g = 0;
+      for (auto& o : outputs)
+        if (o.part == part) o.poly = std::move(group[g++].poly);
+    }
+    if (product > 0)
+      products = "  typedef double fk_pair __attribute__((vector_size(16)));  // a packed pair, SSE2\n"
+                 "  const auto fk_load = [](const double* p) {\n"
+                 "    fk_pair v;\n"
+                 "    __builtin_memcpy(&v, p, sizeof v);\n"
+                 "    return v;\n"
+                 "  };\n" +
+                 products;
+  }
 
   std::vector<std::pair<std::string, int>> roots;
   for (const auto& o : outputs)

@@ -311,6 +311,7 @@ class KernelSetEmitter {
       for (const auto& [part, first_column] : parts)
         for (KernelOutput& o : outputs_of(part, "")) {
           o.index += n_ * first_column;
+          o.part = part;
           outs.push_back(std::move(o));
         }
     }
@@ -320,7 +321,8 @@ class KernelSetEmitter {
 
   // Step 3. Every kernel of the table: its body and the pattern of its output. A combined
   // kernel is one emit() of its parts' outputs: one scope, so a subexpression its parts share
-  // becomes one temporary. The constants kernel comes last, when every other kernel has hoisted
+  // becomes one temporary; each part keeps its single kernel's loops (KernelOutput::part), so
+  // the values are the single kernels' bit for bit and the runtime's results do not move. The constants kernel comes last, when every other kernel has hoisted
   // its constants.
   void emit_kernels() {
     for (const KernelRow& row : kKernelTable) {

@@ -4,9 +4,8 @@
 //   computed once. In the straight-line form (no loops) the combined kernel's operations (adds
 //   and multiplies of the emitted DAG, EmittedKernelSet::flops) are fewer than its parts'
 //   together and at least its largest part's, and sin and cos of theta are evaluated at most
-//   once. (In the shipped loop form the operation count is no measure: merged matrices reach the
-//   loop threshold that the parts' did not, and a loop's operations are packed pairs; there the
-//   parts' dot products over the same coordinates are one matrix, one loop, checked below.)
+//   once. In the shipped loop form each part keeps its own loops (checked below), so that the
+//   combined kernel's values are its parts' bit for bit; what is shared there is the rest.
 // - the field models (consistent, nonlinear, by quadrature): mass_forcing runs one loop over the
 //   outer nodes with one nested pass, and its operations per node (the node's fields, the
 //   forcing's terms, the densities) are fewer than the mass's and the forcing's together
@@ -83,21 +82,20 @@ TEST(KernelSharing, CombinedKernelsCostLessThanTheirParts) {
   }
 }
 
-// The shipped (loop) form: in a combined kernel every set of linear variables has one matrix,
-// so the parts' dot products over the same coordinates share one loop; and the parts' matrices
-// are all there (each range of a part is a range of the combined kernel).
-TEST(KernelSharing, CombinedKernelsHaveOneMatrixPerCoordinateRange) {
+// The shipped (loop) form: a combined kernel's matrix-vector loops are its parts' own (the same
+// coordinates, rows and columns; KernelOutput::part), so that its values are its single kernels'
+// (docs/kernel_bench.md, "Combined kernels"), and it costs no more operations than its parts.
+TEST(KernelSharing, CombinedKernelsKeepTheirPartsLoops) {
   const std::vector<std::pair<std::string, std::vector<std::string>>> combined = {
       {"mass_forcing", {"mass", "forcing"}},
       {"rigid_columns_forcing", {"mass_rigid_columns", "forcing"}},
       {"jacobians", {"forcing_jacobian", "mass_jacobian", "mass"}}};
-  // "// y3 = (c[277 ...]) * (q[2 .. 4]): 16 x 3" -> "q[2 .. 4]"
-  const auto ranges = [](const std::string& body) {
-    std::vector<std::string> found;
+  // "  // y3 = (c[277 ...]) * (q[2 .. 4]): 16 x 3" -> "q[2 .. 4]): 16 x 3"
+  const auto loops_of = [](const std::string& body) {
+    std::multiset<std::string> found;
     for (std::size_t at = body.find(" = (c["); at != std::string::npos; at = body.find(" = (c[", at + 1)) {
-      const std::size_t open = body.find(") * (", at), close = body.find("):", at);
-      if (open != std::string::npos && close != std::string::npos && open < close)
-        found.push_back(body.substr(open + 5, close - open - 5));
+      const std::size_t open = body.find(") * (", at), end = body.find('\n', at);
+      if (open != std::string::npos && open < end) found.insert(body.substr(open + 5, end - open - 5));
     }
     return found;
   };
@@ -105,13 +103,17 @@ TEST(KernelSharing, CombinedKernelsHaveOneMatrixPerCoordinateRange) {
   for (const auto& spec : shipped(false)) {
     const fg::EmittedKernelSet set = fg::emit_kernel_set(spec);
     for (const auto& [name, parts] : combined) {
-      const std::vector<std::string> mine = ranges(body_of(set.text, spec.symbol_prefix(), name));
+      const std::multiset<std::string> mine = loops_of(body_of(set.text, spec.symbol_prefix(), name));
+      std::multiset<std::string> theirs;
+      int sum = 0;
+      for (const auto& part : parts) {
+        const auto l = loops_of(body_of(set.text, spec.symbol_prefix(), part));
+        theirs.insert(l.begin(), l.end());
+        sum += set.flops.at(part);
+      }
+      EXPECT_EQ(mine, theirs) << spec.canonical() << " " << name;
+      EXPECT_LE(set.flops.at(name), sum) << spec.canonical() << " " << name;
       loops += static_cast<int>(mine.size());
-      const std::set<std::string> distinct(mine.begin(), mine.end());
-      EXPECT_EQ(distinct.size(), mine.size()) << spec.canonical() << " " << name;
-      for (const auto& part : parts)
-        for (const auto& range : ranges(body_of(set.text, spec.symbol_prefix(), part)))
-          EXPECT_TRUE(distinct.count(range)) << spec.canonical() << " " << name << ": " << part << "'s " << range;
     }
   }
   EXPECT_GT(loops, 0);  // the shipped sets are in the loop form

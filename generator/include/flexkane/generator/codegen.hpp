@@ -75,6 +75,10 @@ struct KernelOutput {
   std::string array;  // "f", "M", ...
   int index = 0;      // column-major linear index
   Poly poly;
+  // In a combined kernel, the single kernel the output belongs to: each part's matrix-vector
+  // loops are its single kernel's (so the values are the same bit for bit), the straight-line
+  // code is one scope.
+  int part = 0;
 };
 
 // When a kernel's matrix-vector parts are printed as loops over constant arrays instead of
@@ -122,7 +126,8 @@ class CodeGen {
   // Takes the matrix-vector parts out of the outputs (LoopPolicy): their terms become s * factor
   // * y_i with new variables y_i, the loops forming the y are returned as code, their
   // coefficients reserved in the constants; flops_ counts their multiply-adds.
-  std::string extract_products(std::vector<KernelOutput>& outputs, const LoopPolicy& loops);
+  // The loops are named y<product>, y<product + 1>, ...; product is advanced past them.
+  std::string extract_products(std::vector<KernelOutput>& outputs, const LoopPolicy& loops, int& product);
   // The constant slot for an exact polynomial (a matrix entry): shared with an equal or
   // proportional constant when there is one.
   int block_constant(const Poly& p);
