@@ -80,6 +80,56 @@ namespace {
 // dynamic-size set-up costs more than the pairs save (measured, docs/kernel_bench.md).
 constexpr int kPackedSize = 8;
 
+// Below kPackedSize the blocks' sizes are compile-time constants (a switch on the size), so that
+// the compiler unrolls their loops completely: the shipped sets' blocks are 3 to 7 long, where the
+// loop overhead of a dynamic size cost more than the multiply-adds.
+template <int Size>
+inline void four_dots_fixed(const double* row, const double* x, int stride, double* out) {
+  double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+  for (int i = 0; i < Size; ++i) {
+    s0 += row[i] * x[i];
+    s1 += row[i] * x[stride + i];
+    s2 += row[i] * x[2 * stride + i];
+    s3 += row[i] * x[3 * stride + i];
+  }
+  out[0] = s0, out[1] = s1, out[2] = s2, out[3] = s3;
+}
+
+// udot[to[i]] = sum_j B[i * Size + j] g[j]: one block of M0^-1 (row-major) times g.
+template <int Size>
+inline void block_product_fixed(const double* B, const double* g, const int* to, double* udot) {
+  for (int i = 0; i < Size; ++i, B += Size) {
+    double sum = 0;
+    for (int j = 0; j < Size; ++j) sum += B[j] * g[j];
+    udot[to[i]] = sum;
+  }
+}
+
+// The cases 1 .. kPackedSize - 1 of a switch on a size: function<size>(args...), then return.
+#define FLEXKANE_FIXED_SIZE_CASES(function, ...) \
+  case 1:                                         \
+    function<1>(__VA_ARGS__);                     \
+    return;                                       \
+  case 2:                                         \
+    function<2>(__VA_ARGS__);                     \
+    return;                                       \
+  case 3:                                         \
+    function<3>(__VA_ARGS__);                     \
+    return;                                       \
+  case 4:                                         \
+    function<4>(__VA_ARGS__);                     \
+    return;                                       \
+  case 5:                                         \
+    function<5>(__VA_ARGS__);                     \
+    return;                                       \
+  case 6:                                         \
+    function<6>(__VA_ARGS__);                     \
+    return;                                       \
+  case 7:                                         \
+    function<7>(__VA_ARGS__);                     \
+    return;
+static_assert(kPackedSize == 8, "FLEXKANE_FIXED_SIZE_CASES covers the sizes below kPackedSize");
+
 // out[k] = row . x_k for the four vectors x_k = x + k * stride, each of length size.
 inline void four_dots(const double* row, const double* x, int stride, int size, double* out) {
   if (size >= kPackedSize) {
@@ -88,15 +138,14 @@ inline void four_dots(const double* row, const double* x, int stride, int size, 
     for (int k = 0; k < 4; ++k) out[k] = r.dot(Vec(x + k * stride, size));
     return;
   }
-  double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
-  for (int i = 0; i < size; ++i) {
-    s0 += row[i] * x[i];
-    s1 += row[i] * x[stride + i];
-    s2 += row[i] * x[2 * stride + i];
-    s3 += row[i] * x[3 * stride + i];
-  }
-  out[0] = s0, out[1] = s1, out[2] = s2, out[3] = s3;
+  switch (size) { FLEXKANE_FIXED_SIZE_CASES(four_dots_fixed, row, x, stride, out) }
 }
+
+// udot[to[i]] = (B g)_i for a block's size x size inverse B (row-major), size < kPackedSize.
+inline void small_block_product(const double* B, const double* g, const int* to, int size, double* udot) {
+  switch (size) { FLEXKANE_FIXED_SIZE_CASES(block_product_fixed, B, g, to, udot) }
+}
+#undef FLEXKANE_FIXED_SIZE_CASES
 }  // namespace
 
 ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolve solve,
@@ -263,7 +312,7 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
       double rigid_f[3], K[3][3];  // E^T M0^-1 f (not the state y)
       for (int a = 0; a < 3; ++a) {
         const RigidRow& row = rigid_rows_[a];
-        double dots[4];
+        double dots[4] = {};  // four_dots sets all four (sizes 1 and up)
         four_dots(block_inverses_.data() + row.inverse, fo + row.first, n, row.size, dots);
         rigid_f[a] = dots[0];
         for (int b = 0; b < 3; ++b) K[a][b] = dots[1 + b] + (a == b);
@@ -301,14 +350,10 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
           Eigen::Map<Eigen::VectorXd> product(block_product_.data(), size);
           product.noalias() = Eigen::Map<const RowMajor>(B, size, size) * Eigen::Map<const Eigen::VectorXd>(gb, size);
           for (int i = 0; i < size; ++i) udot[to[i]] = product[i];
-          B += size * size;
         } else {
-          for (int i = 0; i < size; ++i, B += size) {
-            double sum = 0;
-            for (int j = 0; j < size; ++j) sum += B[j] * gb[j];
-            udot[to[i]] = sum;
-          }
+          small_block_product(B, gb, to, size, udot);
         }
+        B += size * size;
       }
       break;
     }
