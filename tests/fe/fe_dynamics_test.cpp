@@ -388,7 +388,7 @@ TEST(FeDynamics, BadSettingsThrowNamingTheSetting) {
   const auto message = [](Scene s) {
     try {
       fe::simulate(s);
-    } catch (const std::invalid_argument& e) {
+    } catch (const ModelError& e) {  // bad input found building the model (exit 2)
       return std::string(e.what());
     }
     return std::string("no exception");

@@ -221,12 +221,12 @@ TEST(FeModel, MeshPutsANodeAtEveryLoadPoint) {
   EXPECT_DOUBLE_EQ(n.back(), 10.0);
   const auto u = make_mesh(10.0, 8, {5.0, 0.0, 10.0});  // fits the uniform mesh
   for (int i = 0; i <= 8; ++i) EXPECT_NEAR(u[i], 1.25 * i, 1e-12);
-  EXPECT_THROW(make_mesh(10.0, 0), std::invalid_argument);
-  EXPECT_THROW(make_mesh(10.0, 2, {1.0, 3.3}), std::invalid_argument);  // 3 pieces, 2 elements
+  EXPECT_THROW(make_mesh(10.0, 0), flexkane::ModelError);
+  EXPECT_THROW(make_mesh(10.0, 2, {1.0, 3.3}), flexkane::ModelError);  // 3 pieces, 2 elements
   try {
     make_mesh(10.0, -3);
     ADD_FAILURE() << "a negative element count was accepted";
-  } catch (const std::invalid_argument& e) {
+  } catch (const flexkane::ModelError& e) {
     EXPECT_NE(std::string(e.what()).find("fe.elements"), std::string::npos);
   }
 }

@@ -47,25 +47,32 @@ TEST(ExitStatus, EachTypedErrorHasItsStatusAndItsMessage) {
     std::string message;
   };
   const std::vector<Case> cases = {
-      {"InputError (a flag)", [] { throw flexkane::InputError("--rtol", 0, "", "expected a number; got 'x'"); }, 2,
+      {"InputError (a flag)",
+       [] { throw flexkane::InputError("--rtol", 0, "", "expected a number; got 'x'"); }, 2,
        "flexkane test: --rtol: expected a number; got 'x'\n"},
       {"SceneError (file:line and key)",
        [] { throw flexkane::SceneError("p.toml", 3, "beam.L", "expected a positive length"); }, 2,
        "flexkane test: p.toml:3: beam.L: expected a positive length\n"},
-      {"InputError without an origin", [] { throw flexkane::InputError("", 0, "", "shard 1 given twice"); }, 2,
-       "flexkane test: shard 1 given twice\n"},
+      {"InputError without an origin", [] { throw flexkane::InputError("", 0, "", "shard 1 given twice"); },
+       2, "flexkane test: shard 1 given twice\n"},
       {"ModelError", [] { throw flexkane::ModelError("loads.f: the kernel set has no term"); }, 2,
        "flexkane test: loads.f: the kernel set has no term\n"},
       {"KernelError", [] { throw flexkane::KernelError("no kernel is shipped for present 9x9"); }, 2,
        "flexkane test: no kernel is shipped for present 9x9\n"},
-      {"EnvironmentError", [] { throw flexkane::EnvironmentError("cannot write out/history.csv: No space left"); }, 2,
+      {"EnvironmentError",
+       [] { throw flexkane::EnvironmentError("cannot write out/history.csv: No space left"); }, 2,
        "flexkane test: cannot write out/history.csv: No space left\n"},
       {"filesystem_error",
-       [] { throw std::filesystem::filesystem_error("cannot create", std::make_error_code(std::errc::permission_denied)); },
+       [] {
+         throw std::filesystem::filesystem_error("cannot create",
+                                                 std::make_error_code(std::errc::permission_denied));
+       },
        2, ""},
       {"bad_alloc", [] { throw std::bad_alloc(); }, 2, "flexkane test: out of memory\n"},
-      {"Interrupted by SIGINT", [] { throw flexkane::Interrupted(SIGINT, "while building kernels"); }, 128 + SIGINT, ""},
-      {"Interrupted by SIGTERM", [] { throw flexkane::Interrupted(SIGTERM, "while building kernels"); }, 128 + SIGTERM, ""},
+      {"Interrupted by SIGINT", [] { throw flexkane::Interrupted(SIGINT, "while building kernels"); },
+       128 + SIGINT, ""},
+      {"Interrupted by SIGTERM", [] { throw flexkane::Interrupted(SIGTERM, "while building kernels"); },
+       128 + SIGTERM, ""},
       {"PreconditionError", [] { throw flexkane::PreconditionError("a state of the wrong size"); }, 1,
        "flexkane test: internal error: a state of the wrong size\n"},
       {"an untyped std::exception", [] { throw std::invalid_argument("untyped"); }, 1,
@@ -93,7 +100,8 @@ TEST(ExitStatus, DerivedTypesAreNotTakenForTheirBases) {
   EXPECT_EQ(map([] { throw flexkane::EnvironmentError("x"); }).status, 2);
   EXPECT_EQ(map([] { throw std::logic_error("x"); }).status, 1);
   // Interrupted's message names the signal.
-  EXPECT_NE(map([] { throw flexkane::Interrupted(SIGINT, "while x"); }).message.find("SIGINT"), std::string::npos);
+  EXPECT_NE(map([] { throw flexkane::Interrupted(SIGINT, "while x"); }).message.find("SIGINT"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -171,7 +171,6 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
   result.plan = plan;
   Scene base = scene;
   if (plan.t_end_limit > 0) base.output.t_end = std::min(base.output.t_end, plan.t_end_limit);
-  create_output_dir(out);
 
   const Scene ref_scene = reference_scene(scene, plan);
   log("reference: FE, " + std::to_string(plan.reference_elements) + " elements, step " + num(plan.reference_step) + " s ...");
@@ -181,6 +180,8 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
     return result;
   }
   result.reference_ok = true;
+  // Only now: a reference that fails (or a stop request during it) leaves no empty directory.
+  create_output_dir(out);
   write_run((fs::path(out) / "reference").string(), ref);
 
   auto add = [&](const std::string& method, const std::string& setting, const RunResult& r) {

@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "flexkane/errors.hpp"  // ModelError for bad settings
 #include "flexkane/progress.hpp"
 #include "flexkane/result.hpp"
 #include "flexkane/scene.hpp"
