@@ -28,8 +28,9 @@ struct Inputs {
 
 Inputs inputs(const fk_model_info& info) {
   const auto& sc = problem2();
-  const auto p = flexkane::parameter_values(info, flexkane::CantileverModes(),
-                                            {sc.beam.rho, sc.beam.EA, sc.beam.EI, sc.beam.L, sc.beam.L / 2, sc.beam.L});
+  const auto p =
+      flexkane::parameter_values(info, flexkane::CantileverModes(),
+                                 {sc.beam.rho, sc.beam.EA, sc.beam.EI, sc.beam.L, sc.beam.L / 2, sc.beam.L});
   Inputs in;
   in.c.assign(static_cast<std::size_t>(std::max(1, info.n_constants)), 0.0);
   flexkane::check_kernel_status(info, FK_KERNEL_constants, info.constants(p.data(), in.c.data()));
@@ -44,8 +45,8 @@ Inputs inputs(const fk_model_info& info) {
 void BM_Kernels(benchmark::State& st, const fk_model_info* info, std::vector<fk_kernel> ids) {
   const Inputs in = inputs(*info);
   const int n = info->n;
-  const flexkane::KernelArguments args{1.0, in.y.data(), in.y.data() + n, in.loads.data(), nullptr, in.c.data(),
-                                       in.a.data()};
+  const flexkane::KernelArguments args{1.0,     in.y.data(), in.y.data() + n, in.loads.data(),
+                                       nullptr, in.c.data(), in.a.data()};
   const auto table = flexkane::kernel_table(*info);
   std::vector<std::vector<double>> out;
   for (fk_kernel id : ids) out.emplace_back(static_cast<std::size_t>(table[id].rows * table[id].cols), 0.0);
@@ -64,17 +65,19 @@ void register_set(const fk_model_info* info) {
       {FK_KERNEL_jacobians, {FK_KERNEL_forcing_jacobian, FK_KERNEL_mass_jacobian, FK_KERNEL_mass}}};
   for (const auto& [combined, parts] : groups) {
     std::string separate;
-    for (fk_kernel k : parts) separate += (separate.empty() ? "" : "+") + std::string(flexkane::kernel_name(k));
+    for (fk_kernel k : parts)
+      separate += (separate.empty() ? "" : "+") + std::string(flexkane::kernel_name(k));
     benchmark::RegisterBenchmark(("separate/" + model + "/" + separate).c_str(), BM_Kernels, info, parts);
-    benchmark::RegisterBenchmark(("combined/" + model + "/" + flexkane::kernel_name(combined)).c_str(), BM_Kernels,
-                                 info, std::vector<fk_kernel>{combined});
+    benchmark::RegisterBenchmark(("combined/" + model + "/" + flexkane::kernel_name(combined)).c_str(),
+                                 BM_Kernels, info, std::vector<fk_kernel>{combined});
   }
 }
 
 void register_all() {
   for (const char* model : {"present_2x3", "present_3x5"}) register_set(flexkane::find_shipped_kernel(model));
 #ifdef FLEXKANE_GEN_EXE
-  const flexkane::KernelRequest r{.variant = flexkane::Variant::present, .n_stretch = 6, .n_bending = 10, .loads = {}};
+  const flexkane::KernelRequest r{
+      .variant = flexkane::Variant::present, .n_stretch = 6, .n_bending = 10, .loads = {}};
   flexkane::KernelOptions o;
   o.generator = {FLEXKANE_GEN_EXE};
   try {

@@ -327,7 +327,8 @@ bool array_element(const std::string& spelling, std::string* base, int* index) {
 constexpr int kChunkRows = 16;
 }  // namespace
 
-std::string CodeGen::extract_products(std::vector<KernelOutput>& outputs, const LoopPolicy& loops, int& product) {
+std::string CodeGen::extract_products(std::vector<KernelOutput>& outputs, const LoopPolicy& loops,
+                                      int& product) {
   // The dot products: (output, s) -> linear variable x -> coefficient in the parameters.
   using Dot = std::map<int, Poly>;
   std::map<std::pair<std::size_t, Monomial>, Dot> dots;
@@ -467,13 +468,14 @@ std::string CodeGen::emit(const std::vector<KernelOutput>& given, const LoopPoli
         if (o.part == part) o.poly = std::move(group[g++].poly);
     }
     if (product > 0)
-      products = "  typedef double fk_pair __attribute__((vector_size(16)));  // a packed pair, SSE2\n"
-                 "  const auto fk_load = [](const double* p) {\n"
-                 "    fk_pair v;\n"
-                 "    __builtin_memcpy(&v, p, sizeof v);\n"
-                 "    return v;\n"
-                 "  };\n" +
-                 products;
+      products =
+          "  typedef double fk_pair __attribute__((vector_size(16)));  // a packed pair, SSE2\n"
+          "  const auto fk_load = [](const double* p) {\n"
+          "    fk_pair v;\n"
+          "    __builtin_memcpy(&v, p, sizeof v);\n"
+          "    return v;\n"
+          "  };\n" +
+          products;
   }
 
   std::vector<std::pair<std::string, int>> roots;

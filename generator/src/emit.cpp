@@ -245,8 +245,10 @@ class KernelSetEmitter {
   // from its first column on (kernel_abi.h); empty for a single kernel.
   std::vector<std::pair<int, int>> parts_of(int kernel) const {
     switch (kernel) {
-      case FK_KERNEL_mass_forcing: return {{FK_KERNEL_mass, 0}, {FK_KERNEL_forcing, n_}};
-      case FK_KERNEL_rigid_columns_forcing: return {{FK_KERNEL_mass_rigid_columns, 0}, {FK_KERNEL_forcing, 3}};
+      case FK_KERNEL_mass_forcing:
+        return {{FK_KERNEL_mass, 0}, {FK_KERNEL_forcing, n_}};
+      case FK_KERNEL_rigid_columns_forcing:
+        return {{FK_KERNEL_mass_rigid_columns, 0}, {FK_KERNEL_forcing, 3}};
       case FK_KERNEL_jacobians:
         return {{FK_KERNEL_forcing_jacobian, 0}, {FK_KERNEL_mass_jacobian, 2 * n_}, {FK_KERNEL_mass, 3 * n_}};
     }
@@ -322,8 +324,8 @@ class KernelSetEmitter {
   // Step 3. Every kernel of the table: its body and the pattern of its output. A combined
   // kernel is one emit() of its parts' outputs: one scope, so a subexpression its parts share
   // becomes one temporary; each part keeps its single kernel's loops (KernelOutput::part), so
-  // the values are the single kernels' bit for bit and the runtime's results do not move. The constants kernel comes last, when every other kernel has hoisted
-  // its constants.
+  // the values are the single kernels' bit for bit and the runtime's results do not move. The
+  // constants kernel comes last, when every other kernel has hoisted its constants.
   void emit_kernels() {
     for (const KernelRow& row : kKernelTable) {
       if (row.id == FK_KERNEL_constants) continue;

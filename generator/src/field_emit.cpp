@@ -536,16 +536,17 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spe
                                 std::to_string(rows * cols) + ", fk_pattern_" + name + "}";
   };
   // The combined kernels: their parts' patterns side by side (kernel_abi.h).
-  auto side_by_side = [&](const std::string& name, int cols,
-                          const std::vector<std::pair<std::vector<int>, int>>& parts) {  // (pattern, first column)
-    std::string list;
-    int nnz = 0;
-    for (const auto& [pattern, first_column] : parts)
-      for (int i : pattern) list += (nnz++ ? ", " : "") + std::to_string(i + n * first_column);
-    values["pattern_decls"] += "const int fk_pattern_" + name + "[] = {" + list + "};\n";
-    values["pattern_" + name] = "{" + std::to_string(n) + ", " + std::to_string(cols) + ", " + std::to_string(nnz) +
-                                ", fk_pattern_" + name + "}";
-  };
+  auto side_by_side =
+      [&](const std::string& name, int cols,
+          const std::vector<std::pair<std::vector<int>, int>>& parts) {  // (pattern, first column)
+        std::string list;
+        int nnz = 0;
+        for (const auto& [pattern, first_column] : parts)
+          for (int i : pattern) list += (nnz++ ? ", " : "") + std::to_string(i + n * first_column);
+        values["pattern_decls"] += "const int fk_pattern_" + name + "[] = {" + list + "};\n";
+        values["pattern_" + name] = "{" + std::to_string(n) + ", " + std::to_string(cols) + ", " +
+                                    std::to_string(nnz) + ", fk_pattern_" + name + "}";
+      };
   auto all_of = [](int count) {
     std::vector<int> v(static_cast<std::size_t>(count));
     for (int i = 0; i < count; ++i) v[static_cast<std::size_t>(i)] = i;

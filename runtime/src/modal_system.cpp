@@ -288,7 +288,8 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
       // udot = M0^-1 (f - dC a); and det M / det M0 = det K (matrix determinant lemma): it must
       // stay > 0. The generated rigid columns carry the structure of C(q) (each entry sums
       // only the coordinates it contains), so nothing here is n x (n - 3) x 3.
-      if (const int s = info_.rigid_columns_forcing(t, q, u, loads_buf_.data(), c_.data(), Cf_.data()); s != FK_OK)
+      if (const int s = info_.rigid_columns_forcing(t, q, u, loads_buf_.data(), c_.data(), Cf_.data());
+          s != FK_OK)
         return kernel_failed(FK_KERNEL_rigid_columns_forcing, s, t);
       // Everything below works in block order, where each row of M0^-1 (a rigid row of
       // E^T M0^-1 too) is nonzero in its own block only.

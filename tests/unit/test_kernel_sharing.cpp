@@ -76,8 +76,8 @@ TEST(KernelSharing, CombinedKernelsCostLessThanTheirParts) {
       ASSERT_FALSE(body.empty()) << spec.canonical() << " " << name;
       EXPECT_LE(occurrences(body, "std::sin("), 1) << spec.canonical() << " " << name;
       EXPECT_LE(occurrences(body, "std::cos("), 1) << spec.canonical() << " " << name;
-      std::printf("%-24s %-22s %5d operations, parts %5d (%.0f%% fewer)\n", spec.symbol_prefix().c_str(), name.c_str(),
-                  flops, sum, 100.0 * (sum - flops) / sum);
+      std::printf("%-24s %-22s %5d operations, parts %5d (%.0f%% fewer)\n", spec.symbol_prefix().c_str(),
+                  name.c_str(), flops, sum, 100.0 * (sum - flops) / sum);
     }
   }
 }
@@ -126,17 +126,20 @@ TEST(KernelSharing, FieldMassForcingRunsOneLoopAndSharesTheNodesWork) {
     const fg::EmittedKernelSet set = fg::emit_kernel_set(spec);
     // Per outer node (the forcing's terms are one block, emitted once, in both kernels).
     const int mass = flops_of(set, "mass fields") + flops_of(set, "mass");
-    const int forcing = flops_of(set, "forcing fields") + flops_of(set, "forcing terms") + flops_of(set, "forcing");
-    const int fused =
-        flops_of(set, "mass and forcing fields") + flops_of(set, "forcing terms") + flops_of(set, "mass and forcing");
+    const int forcing =
+        flops_of(set, "forcing fields") + flops_of(set, "forcing terms") + flops_of(set, "forcing");
+    const int fused = flops_of(set, "mass and forcing fields") + flops_of(set, "forcing terms") +
+                      flops_of(set, "mass and forcing");
     ASSERT_GT(flops_of(set, "mass and forcing"), 0) << spec.canonical();
     EXPECT_LT(fused, mass + forcing) << spec.canonical();
     EXPECT_GE(fused, std::max(mass, forcing)) << spec.canonical();
     const std::string body = body_of(set.text, spec.symbol_prefix(), "mass_forcing");
     EXPECT_EQ(occurrences(body, "for (int g = 0; g < kOuter"), 1) << spec.canonical();
-    EXPECT_EQ(occurrences(body, "nested<true>"), 1) << spec.canonical();  // (nested<false>: the force's point)
+    EXPECT_EQ(occurrences(body, "nested<true>"), 1)
+        << spec.canonical();  // (nested<false>: the force's point)
     std::printf("%-24s mass_forcing per node %5d operations, mass + forcing %5d (%.0f%% fewer)\n",
-                spec.symbol_prefix().c_str(), fused, mass + forcing, 100.0 * (mass + forcing - fused) / (mass + forcing));
+                spec.symbol_prefix().c_str(), fused, mass + forcing,
+                100.0 * (mass + forcing - fused) / (mass + forcing));
   }
 }
 

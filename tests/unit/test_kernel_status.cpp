@@ -38,8 +38,8 @@ int rigid_columns_forcing_failing_late(double t, const double* q, const double* 
   const int status = shipped().rigid_columns_forcing(t, q, u, loads, c, Cf);
   return t >= kOutOfDomainFrom ? FK_OUT_OF_DOMAIN : status;
 }
-int mass_forcing_failing_late(double t, const double* q, const double* u, const double* loads, const double* c,
-                              double* Mf) {
+int mass_forcing_failing_late(double t, const double* q, const double* u, const double* loads,
+                              const double* c, double* Mf) {
   const int status = shipped().mass_forcing(t, q, u, loads, c, Mf);
   return t >= kOutOfDomainFrom ? FK_OUT_OF_DOMAIN : status;
 }

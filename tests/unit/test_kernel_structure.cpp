@@ -139,7 +139,8 @@ TEST_P(KernelStructure, CombinedKernelsEqualTheSingleKernels) {
       cols = part.first_column + table[part.single].cols;
     }
     EXPECT_EQ(cols, k.cols) << k.name;
-    EXPECT_EQ(std::vector<int>(k.pattern->index, k.pattern->index + k.pattern->nnz), pattern) << info.model << " " << k.name;
+    EXPECT_EQ(std::vector<int>(k.pattern->index, k.pattern->index + k.pattern->nnz), pattern)
+        << info.model << " " << k.name;
   }
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> U(-1, 1);
@@ -151,7 +152,8 @@ TEST_P(KernelStructure, CombinedKernelsEqualTheSingleKernels) {
       a[i] = U(rng);
     }
     for (auto& l : loads) l = 10 * U(rng);
-    const flexkane::KernelArguments in{0.1 * trial, q.data(), u.data(), loads.data(), p.data(), c.data(), a.data()};
+    const flexkane::KernelArguments in{0.1 * trial, q.data(), u.data(), loads.data(),
+                                       p.data(),    c.data(), a.data()};
     for (const auto& [id, parts] : combined) {
       const auto& k = table[id];
       std::vector<double> out(static_cast<std::size_t>(k.rows * k.cols), 0.0);
@@ -163,8 +165,10 @@ TEST_P(KernelStructure, CombinedKernelsEqualTheSingleKernels) {
         double scale = 0;
         for (double v : want) scale = std::max(scale, std::abs(v));
         for (std::size_t i = 0; i < want.size(); ++i)
-          ASSERT_LE(std::abs(out[i + static_cast<std::size_t>(n * part.first_column)] - want[i]), 1e-13 * scale)
-              << info.model << " " << k.name << " part " << single.name << " entry " << i << " (trial " << trial << ")";
+          ASSERT_LE(std::abs(out[i + static_cast<std::size_t>(n * part.first_column)] - want[i]),
+                    1e-13 * scale)
+              << info.model << " " << k.name << " part " << single.name << " entry " << i << " (trial "
+              << trial << ")";
       }
     }
   }
