@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <stdexcept>
 
@@ -52,6 +53,29 @@ GnuplotScript chart_script(const Chart& c) {
 }
 
 // NAME.ext -> NAME.tmp.ext (same directory, same extension: gnuplot's terminals do not care).
+// gnuplot exits 0 after writing a cut-off picture (a full disk: a 4096-byte SVG), so a picture
+// counts as drawn only when it ends as its format ends: an SVG with </svg>, a PNG with its IEND
+// chunk; any other terminal's output when it is not empty.
+bool drawn_whole(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad() || data.empty()) return false;
+  const auto ends_with = [&](const std::string& tail) {
+    std::size_t end = data.find_last_not_of(" \t\r\n");
+    if (end == std::string::npos) return false;
+    ++end;
+    return end >= tail.size() && data.compare(end - tail.size(), tail.size(), tail) == 0;
+  };
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext == ".svg") return ends_with("</svg>");
+  if (ext == ".png") {
+    static const std::string iend("IEND\xae\x42\x60\x82", 8);
+    return data.size() >= iend.size() && data.compare(data.size() - iend.size(), iend.size(), iend) == 0;
+  }
+  return true;
+}
+
 std::string temporary_name(const std::string& path) {
   const std::filesystem::path p(path);
   return (p.parent_path() / (p.stem().string() + ".tmp" + p.extension().string())).string();
@@ -94,11 +118,14 @@ std::string render_gnuplot(const std::string& base, const std::vector<std::strin
     fs::remove(base + ".gp", ec);
     throw;
   }
-  bool all = rc == 0;
-  for (const auto& t : tmp) all = all && fs::exists(t);
-  if (!all) {
+  std::string cut_off;  // the first picture gnuplot left incomplete although it exited 0
+  for (std::size_t i = 0; i < tmp.size() && rc == 0 && cut_off.empty(); ++i)
+    if (!drawn_whole(tmp[i])) cut_off = outputs[i];
+  if (rc != 0 || !cut_off.empty()) {
     std::error_code ec;
     for (const auto& t : tmp) fs::remove(t, ec);
+    if (!cut_off.empty())
+      throw EnvironmentError("gnuplot left " + cut_off + " missing or incomplete (is the disk full? see " + base + ".log)");
     throw EnvironmentError("gnuplot failed to draw " + base + " (see " + base + ".log" +
                            (rc == -1 ? "; is gnuplot installed?" : "") + ")");
   }

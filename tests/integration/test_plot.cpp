@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -326,6 +327,34 @@ TEST(Plot, AFailingGnuplotIsAnEnvironmentError) {
   EXPECT_NE(err.find("flexkane: plotting " + sim.string() + ": gnuplot failed to draw"), std::string::npos) << err;
   EXPECT_TRUE(fs::exists(sim / "history.csv"));
   EXPECT_TRUE(fs::exists(sim / "summary.json"));
+}
+
+// gnuplot exits 0 after writing a cut-off SVG when the disk fills (measured on a 64 KiB tmpfs:
+// 4096 bytes). Here a stand-in runs the real gnuplot and then cuts every SVG it drew to 4096
+// bytes: the picture is not whole, so plot exits 2 naming it, and no cut-off picture is renamed
+// into place.
+TEST(Plot, ACutOffPictureIsNotKept) {
+  std::string real;
+  if (const char* path = std::getenv("PATH")) {
+    std::stringstream dirs(path);
+    for (std::string d; real.empty() && std::getline(dirs, d, ':');)
+      if (!d.empty() && fs::exists(fs::path(d) / "gnuplot")) real = (fs::path(d) / "gnuplot").string();
+  }
+  if (real.empty()) GTEST_SKIP() << "gnuplot is not on PATH";
+  const std::string scene = std::string(FLEXKANE_SOURCE_DIR) + "/scenes/problem1_case2.toml";
+  const fs::path run_dir = scratch("cut_off_run"), out = scratch("cut_off_plots"), fake = scratch("cut_off_bin");
+  ASSERT_EQ(run({"simulate", scene, "--t-end", "0.2", "--quiet", "--out", run_dir.string()}), 0);
+  fs::create_directories(fake);
+  std::ofstream(fake / "gnuplot") << "#!/bin/sh\n'" << real << "' \"$@\" || exit $?\n"
+                                  << "for f in \"$(dirname \"$1\")\"/*.svg; do [ -f \"$f\" ] && truncate -s 4096 \"$f\"; done\n"
+                                  << "exit 0\n";
+  fs::permissions(fake / "gnuplot", fs::perms::owner_all);
+  std::string err;
+  const std::string path = "PATH=" + fake.string() + ":/usr/bin:/bin";
+  EXPECT_EQ(run({"plot", run_dir.string(), "--out", out.string(), "--no-animation", "--quiet"}, &err, {path}), 2) << err;
+  EXPECT_NE(err.find("missing or incomplete (is the disk full?"), std::string::npos) << err;
+  EXPECT_TRUE(flexkane::test::temporary_files(out).empty());
+  for (const char* c : kCharts) EXPECT_FALSE(fs::exists(out / (std::string(c) + ".svg"))) << c;
 }
 
 // Bad input: exit 2, a message naming what is wrong, nothing written.

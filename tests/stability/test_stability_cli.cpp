@@ -107,6 +107,7 @@ TEST(StabilityCli, BadArgumentsExitWithTwoAndWriteNothing) {
       {{"stability", "--load", "torque", "--method", "rk4", "--out", o}, "--method: 'rk4'"},
       {{"stability", "--load", "torque", "--grid", "1", "--out", o}, "--grid-load (or --grid): expected 2..10000"},
       {{"stability", "--load", "torque", "--grid", "many", "--out", o}, "--grid"},
+      {{"stability", "--load", "torque", "--grid", "10000", "--out", o}, "--grid (--grid-load x --grid-eta): expected at most 1000000 cells"},
       {{"stability", "--load", "torque", "--threads", "0", "--out", o}, "--threads: expected N >= 1"},
       {{"stability", "--load", "torque", "--shard", "3/2", "--out", o}, "--shard: expected K/N"},
       {{"stability", "--load", "torque", "--shard", "1-2", "--out", o}, "--shard: expected K/N"},

@@ -132,6 +132,14 @@ TEST(StabilitySpec, ValidationNamesTheOption) {
   };
   EXPECT_EQ(with([](StabilitySpec& t) { t.bending = 0; }).rfind("--bending:", 0), 0u);
   EXPECT_EQ(with([](StabilitySpec& t) { t.grid_load = 1; }).rfind("--grid-load (or --grid):", 0), 0u);  // names the flag that sets it
+  // Both axes within 2..10000, the plane too large to finish: refused by its cell count.
+  EXPECT_EQ(with([](StabilitySpec& t) { t.grid_load = t.grid_eta = 10000; }).rfind("--grid (--grid-load x --grid-eta):", 0), 0u);
+  EXPECT_EQ(with([](StabilitySpec& t) { t.grid_load = t.grid_eta = 1000; }), "");
+  EXPECT_EQ(with([](StabilitySpec& t) {
+              t.grid_load = 1000;
+              t.grid_eta = 1001;
+            }).rfind("--grid (--grid-load x --grid-eta):", 0),
+            0u);
   EXPECT_EQ(with([](StabilitySpec& t) { t.eta_min = 0; }).rfind("--eta-min:", 0), 0u);
   EXPECT_EQ(with([](StabilitySpec& t) { t.eta_max = 0.005; }).rfind("--eta-max:", 0), 0u);
   EXPECT_EQ(with([](StabilitySpec& t) { t.location = -0.1; }).rfind("--at:", 0), 0u);

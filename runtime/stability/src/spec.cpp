@@ -133,6 +133,11 @@ void validate(const StabilitySpec& s) {
     bad("--eta-max", "expected eta_max > eta_min = " + num(s.eta_min) + ", at most 1e3; got " + num(s.eta_max));
   if (s.grid_load < 2 || s.grid_load > 10000) bad("--grid-load (or --grid)", "expected 2..10000 load values; got " + std::to_string(s.grid_load));
   if (s.grid_eta < 2 || s.grid_eta > 10000) bad("--grid-eta (or --grid)", "expected 2..10000 eta values; got " + std::to_string(s.grid_eta));
+  // Each cell is a whole run: 10000 x 10000 is within both axes' bounds but would never finish.
+  if (long long cells = static_cast<long long>(s.grid_load) * s.grid_eta; cells > kMaxStabilityCells)
+    bad("--grid (--grid-load x --grid-eta)", "expected at most " + std::to_string(kMaxStabilityCells) +
+                                                 " cells, each one run; got " + std::to_string(s.grid_load) + " x " +
+                                                 std::to_string(s.grid_eta) + " = " + std::to_string(cells));
   if (!(s.tolerance > 0 && s.tolerance < s.load_max))
     bad("--tol", "expected a bisection tolerance in (0, load_max = " + num(s.load_max) + "); got " + num(s.tolerance));
   if (!(s.settle >= 0 && s.settle <= 1e3)) bad("--settle", "expected a settling time in [0, 1e3] (in t*); got " + num(s.settle));

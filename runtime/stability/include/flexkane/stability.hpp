@@ -69,6 +69,9 @@ struct StabilitySpec {
 StabilitySpec default_spec(LoadKind kind);
 // The paper's load axis maximum for a kind (0.8, 0.2; lateral: none printed -> nullopt).
 std::optional<double> paper_load_axis(LoadKind kind);
+// At most this many grid cells (a million runs: hours to days on one machine), so that a grid
+// within both axes' bounds cannot start a sweep that never finishes.
+inline constexpr long long kMaxStabilityCells = 1'000'000;
 // Throws InputError naming the field (the option that sets it) and what was expected.
 void validate(const StabilitySpec& spec);
 nlohmann::json to_json(const StabilitySpec& spec);
