@@ -1,5 +1,6 @@
 // What the kernel benchmarks share: Problem 2's scene (Seo & Yoo Table 1, scenes/problem2.toml)
-// and one plausible mid-flight state, so that every benchmark binary times the same point.
+// and one plausible mid-flight state, so that every benchmark binary times the same point; and
+// their main(), which registers its benchmarks at run time (the sets are found or built then).
 #pragma once
 
 #include <benchmark/benchmark.h>
@@ -56,6 +57,17 @@ inline void time_modal_rhs(benchmark::State& st, const fk_model_info& info, cons
     benchmark::ClobberMemory();
     t += 1e-9;
   }
+}
+
+// Google Benchmark's main with the binary's own registration (the kernel sets it times are
+// found or generated at run time, so the benchmarks cannot be registered statically).
+inline int run_benchmarks(int argc, char** argv, void (*register_benchmarks)()) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  register_benchmarks();
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
 }
 
 }  // namespace flexkane_bench

@@ -13,6 +13,18 @@
 
 namespace {
 
+// The model a measurement variation starts from, parsed from flexkane-gen's flags (throws
+// SpecError naming a bad variant or load list).
+flexkane::gen::ModelSpec model_spec_of(const std::string& variant, int stretch, int bending, const std::string& loads) {
+  namespace fg = flexkane::gen;
+  fg::ModelSpec id;
+  id.variant = fg::parse_variant(variant);
+  id.n_stretch = stretch;
+  id.n_bending = bending;
+  id.loads = fg::parse_loads(loads);
+  return id;
+}
+
 // A field model with other quadrature orders, the series law or the modal form: for the measurements of
 // docs/field_models.md only (the hash then names the variation; the runtime loads such a set
 // with --kernel DIR). Throws SpecError.
@@ -20,11 +32,7 @@ std::string generate_field_variation(const std::string& variant, int stretch, in
                                      const std::string& out, const std::vector<int>& quadrature,
                                      const std::string& law, const std::string& integrals) {
   namespace fg = flexkane::gen;
-  fg::ModelSpec id;
-  id.variant = fg::parse_variant(variant);
-  id.n_stretch = stretch;
-  id.n_bending = bending;
-  id.loads = fg::parse_loads(loads);
+  const fg::ModelSpec id = model_spec_of(variant, stretch, bending, loads);
   if (!fg::is_field_variant(id.variant))
     throw fg::SpecError("--quadrature, --foreshortening and --integrals apply to the field variants (consistent, nonlinear)");
   fg::FieldSpec spec = fg::field_spec(id);
@@ -53,11 +61,7 @@ std::string generate_field_variation(const std::string& variant, int stretch, in
 std::string generate_loop_variation(const std::string& variant, int stretch, int bending, const std::string& loads,
                                     const std::string& out, int loop_entries) {
   namespace fg = flexkane::gen;
-  fg::ModelSpec id;
-  id.variant = fg::parse_variant(variant);
-  id.n_stretch = stretch;
-  id.n_bending = bending;
-  id.loads = fg::parse_loads(loads);
+  const fg::ModelSpec id = model_spec_of(variant, stretch, bending, loads);
   if (fg::is_field_variant(id.variant))
     throw fg::SpecError("--loop-entries applies to the modal-integral variants (present, present-sym, classical)");
   const fg::EmittedKernelSet set = fg::emit_kernel_set(id, fg::EmitOptions{.min_loop_block_entries = loop_entries});
