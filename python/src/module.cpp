@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "flexkane/errors.hpp"
 #include "flexkane/kernels.hpp"
 #include "flexkane/result.hpp"
 #include "flexkane/scene_io.hpp"
@@ -137,7 +138,7 @@ py::dict simulate(const std::string& source, bool is_path, const std::string& na
 #ifdef FLEXKANE_PYTHON_HAVE_FE
       result = fe::simulate(scene);
 #else
-      throw std::invalid_argument("method fe: this build has no FE reference");
+      throw EnvironmentError("method fe: this build has no FE reference");  // -> RuntimeError
 #endif
     } else {
       SimulateOptions opt;
@@ -152,7 +153,7 @@ py::dict simulate(const std::string& source, bool is_path, const std::string& na
   }
   if (!out.empty()) {
     py::gil_scoped_release release;
-    write_run(out, result);  // std::runtime_error naming the path -> RuntimeError
+    write_run(out, result);  // EnvironmentError naming the path -> RuntimeError
   }
   return run_result(result);
 }

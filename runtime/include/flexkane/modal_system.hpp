@@ -24,7 +24,7 @@ namespace flexkane {
 class KernelLoads {
  public:
   KernelLoads() = default;
-  // Throws std::invalid_argument if the scene has loads the kernel does not carry, or two
+  // Throws ModelError if the scene has loads the kernel does not carry, or two
   // torques (or forces) at different points.
   KernelLoads(const fk_model_info& info, const Scene& scene);
   void evaluate(double t, double* loads) const;
