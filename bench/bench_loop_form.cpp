@@ -64,7 +64,7 @@ Set make(const fg::ModelSpec& id, const char* form, int min_entries, const fs::p
   }
   const auto p = flexkane::parameter_values(*s.info, flexkane::CantileverModes(), kBeam);
   s.c.assign(static_cast<std::size_t>(std::max(1, s.info->n_constants)), 0.0);
-  s.info->constants(p.data(), s.c.data());
+  flexkane::check_kernel_status(*s.info, FK_KERNEL_constants, s.info->constants(p.data(), s.c.data()));
   return s;
 }
 
@@ -75,6 +75,13 @@ void time_kernel(benchmark::State& st, const Set* s, int outputs, Call call) {
   const auto y = state(*s->info);
   std::vector<double> out(static_cast<std::size_t>(outputs), 0.0),
       loads(static_cast<std::size_t>(std::max(1, s->info->n_loads)), 1.0);
+  // The status is checked once, at the benchmark's state, so that the loop times the kernel only.
+  if (const int status = call(*s->info, y.data(), y.data() + n, loads.data(), s->c.data(), out.data());
+      status != FK_OK) {
+    const std::string why = "the kernel failed at the benchmark state (status " + std::to_string(status) + ")";
+    st.SkipWithError(why.c_str());
+    return;
+  }
   for (auto _ : st) {
     call(*s->info, y.data(), y.data() + n, loads.data(), s->c.data(), out.data());
     benchmark::DoNotOptimize(out.data());
@@ -84,22 +91,22 @@ void time_kernel(benchmark::State& st, const Set* s, int outputs, Call call) {
 
 void BM_Forcing(benchmark::State& st, const Set* s) {
   time_kernel(st, s, s->info->n, [](const fk_model_info& i, const double* q, const double* u, const double* l,
-                                    const double* c, double* out) { i.forcing(1.0, q, u, l, c, out); });
+                                    const double* c, double* out) { return i.forcing(1.0, q, u, l, c, out); });
 }
 void BM_RigidColumns(benchmark::State& st, const Set* s) {
   time_kernel(st, s, 3 * s->info->n,
               [](const fk_model_info& i, const double* q, const double*, const double*, const double* c,
-                 double* out) { i.mass_rigid_columns(q, c, out); });
+                 double* out) { return i.mass_rigid_columns(q, c, out); });
 }
 void BM_Mass(benchmark::State& st, const Set* s) {
   time_kernel(st, s, s->info->n * s->info->n,
               [](const fk_model_info& i, const double* q, const double*, const double*, const double* c,
-                 double* out) { i.mass(q, c, out); });
+                 double* out) { return i.mass(q, c, out); });
 }
 void BM_ForcingJacobian(benchmark::State& st, const Set* s) {
   time_kernel(st, s, 2 * s->info->n * s->info->n,
               [](const fk_model_info& i, const double* q, const double* u, const double* l, const double* c,
-                 double* out) { i.forcing_jacobian(1.0, q, u, l, c, out); });
+                 double* out) { return i.forcing_jacobian(1.0, q, u, l, c, out); });
 }
 void BM_Rhs(benchmark::State& st, const Set* s) {
   flexkane_bench::time_modal_rhs(st, *s->info, problem2(), flexkane::MassSolve::structured);
