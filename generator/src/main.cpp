@@ -2,6 +2,7 @@
 // call it; `flexkane generate` runs the same code).
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -12,6 +13,20 @@
 #include "flexkane/generator/version.hpp"
 
 namespace {
+
+// The whole of text as a decimal integer in [lo, hi], or nothing (CLI11's range check does not
+// name the flag; std::stol alone would take "8x" as 8).
+std::optional<int> integer_in(const std::string& text, long lo, long hi) {
+  std::size_t used = 0;
+  long v = 0;
+  try {
+    v = std::stol(text, &used);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  if (text.empty() || used != text.size() || v < lo || v > hi) return std::nullopt;
+  return static_cast<int>(v);
+}
 
 // The model a measurement variation starts from, parsed from flexkane-gen's flags (throws
 // SpecError naming a bad variant or load list).
@@ -78,7 +93,7 @@ int main(int argc, char** argv) {
   bool quiet = false, version = false;
   std::vector<std::string> quadrature_text;  // parsed below, so that a bad value names the flag
   std::string law, integrals;
-  int loop_entries = -1;  // -1: the generator's policy
+  std::string loop_entries_text;  // parsed below, as --quadrature, so that a bad value names the flag
   app.add_option("--variant", variant, "present | present-sym | classical");
   app.add_option("--stretch", stretch, "stretch modes mu1 >= 0");
   app.add_option("--bending", bending, "bending modes mu2 >= 1");
@@ -89,9 +104,8 @@ int main(int argc, char** argv) {
   app.add_option("--quadrature", quadrature_text, "field models: OUTER [INNER] Gauss orders")->expected(1, 2)->group("");
   app.add_option("--foreshortening", law, "field models: exact | series (u2'^2/2 + u2'^4/8)")->group("");
   app.add_option("--integrals", integrals, "consistent: quadrature | modal | modal-table | modal-mass (M, f as polynomials in q)")->group("");
-  app.add_option("--loop-entries", loop_entries,
+  app.add_option("--loop-entries", loop_entries_text,
                  "modal-integral variants: matrices of at least N entries as loops, 0 none (docs/kernel_bench.md)")
-      ->check(CLI::Range(0, 1 << 20))
       ->group("");
   app.add_flag("--quiet", quiet, "print nothing on success");
   try {
@@ -110,18 +124,21 @@ int main(int argc, char** argv) {
   // FieldSpec reads an order of 0 as "the default", so 0 and negatives are refused here.
   std::vector<int> quadrature;
   for (const std::string& t : quadrature_text) {
-    std::size_t used = 0;
-    long v = 0;
-    try {
-      v = std::stol(t, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (t.empty() || used != t.size() || v < 1 || v > 400) {
+    const std::optional<int> order = integer_in(t, 1, 400);
+    if (!order) {
       std::cerr << "flexkane-gen: --quadrature " << t << ": expected a Gauss order of 1..400\n";
       return 2;
     }
-    quadrature.push_back(static_cast<int>(v));
+    quadrature.push_back(*order);
+  }
+  int loop_entries = -1;  // -1: the generator's policy
+  if (app.count("--loop-entries")) {
+    const std::optional<int> entries = integer_in(loop_entries_text, 0, 1 << 20);
+    if (!entries) {
+      std::cerr << "flexkane-gen: --loop-entries " << loop_entries_text << ": expected a matrix size of 0..1048576 entries\n";
+      return 2;
+    }
+    loop_entries = *entries;
   }
   // An empty value would read as the option left out (the default form); refuse it instead.
   for (const auto& [flag, value] : {std::pair<const char*, const std::string*>{"--foreshortening", &law}, {"--integrals", &integrals}})

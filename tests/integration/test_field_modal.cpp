@@ -146,10 +146,17 @@ TEST(ModalFormSpec, BadMeasurementFlagsAreRefused) {
       {{"--quadrature", "24", "0"}, "--quadrature 0"},
       {{"--quadrature", "100000"}, "--quadrature 100000"},
       {{"--quadrature", "4294967298"}, "--quadrature 4294967298"},
-      {{"--quadrature", "nan"}, "--quadrature nan"}};
+      {{"--quadrature", "nan"}, "--quadrature nan"},
+      // The loop threshold of the modal-integral variants (docs/kernel_bench.md), on present.
+      {{"--variant", "present", "--loop-entries", "-1"}, "--loop-entries -1: expected"},
+      {{"--variant", "present", "--loop-entries", "4294967298"}, "--loop-entries 4294967298: expected"},
+      {{"--variant", "present", "--loop-entries", "nan"}, "--loop-entries nan: expected"},
+      {{"--variant", "present", "--loop-entries", "8x"}, "--loop-entries 8x: expected"},
+      {{"--variant", "present", "--loop-entries", ""}, "--loop-entries : expected"}};
   for (const auto& [flags, named] : cases) {
     const fs::path out = dir / "out";
-    std::vector<std::string> args{"--variant", "consistent", "--stretch", "1", "--bending", "2", "--out", out.string()};
+    std::vector<std::string> args{"--stretch", "1", "--bending", "2", "--out", out.string()};
+    if (flags.front() != "--variant") args.insert(args.end(), {"--variant", "consistent"});
     args.insert(args.end(), flags.begin(), flags.end());
     std::string err;
     EXPECT_EQ(flexkane::test::run_process(FLEXKANE_GEN_EXE, args, &err, dir / "err.txt"), 2) << named << "\n" << err;
