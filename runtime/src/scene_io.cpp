@@ -285,6 +285,203 @@ void check_scaled_chains(const Reader& r, const toml::table& loads, const Scene&
   }
 }
 
+// [beam]: the density, length and stiffnesses (E, S, I; or EA, EI; or alpha with EI).
+void read_beam(const Reader& r, const toml::table& beam, Scene& s) {
+  const std::string p = "beam.";
+  r.only(beam, p, {"rho", "E", "S", "I", "L", "EA", "EI", "alpha"});
+  remember(r, beam, p, s);
+  s.beam.rho = r.required_number(beam, "rho", p, "the mass per unit length rho (kg/m)");
+  s.beam.L = r.required_number(beam, "L", p, "the length L (m)");
+  positive(r, beam, "rho", p, s.beam.rho, "mass per unit length (kg/m)");
+  positive(r, beam, "L", p, s.beam.L, "length (m)");
+  const auto E = r.number(beam, "E", p), S = r.number(beam, "S", p), I = r.number(beam, "I", p);
+  const auto EA = r.number(beam, "EA", p), EI = r.number(beam, "EI", p), alpha = r.number(beam, "alpha", p);
+  if (E || S || I) {
+    if (!E || !S || !I) r.fail(&beam, p + (!E ? "E" : !S ? "S" : "I"), "missing; E, S and I go together (Pa, m^2, m^4)");
+    if (EA || EI || alpha) r.fail(&beam, p + "EA", "give E, S, I or EA, EI (or alpha with EI), not both");
+    positive(r, beam, "E", p, *E, "Young's modulus (Pa)");
+    positive(r, beam, "S", p, *S, "cross-sectional area (m^2)");
+    positive(r, beam, "I", p, *I, "area moment of inertia (m^4)");
+    s.beam.EA = *E * *S;
+    s.beam.EI = *E * *I;
+    s.beam.I_over_S = *I / *S;
+    // The products must be numbers a run can use (E*I neither overflows nor underflows).
+    if (!(std::isfinite(s.beam.EA) && s.beam.EA >= DBL_MIN))
+      r.fail(beam.get("S"), p + "S", "E*S = " + num(s.beam.EA) + " N is out of range; expected E and S in SI units");
+    if (!(std::isfinite(s.beam.EI) && s.beam.EI >= DBL_MIN))
+      r.fail(beam.get("I"), p + "I", "E*I = " + num(s.beam.EI) + " N m^2 is out of range; expected E and I in SI units");
+  } else {
+    if (!EI) r.fail(&beam, p + "EI", "missing; expected E, S, I, or EI (N m^2) with EA (N) or alpha");
+    positive(r, beam, "EI", p, *EI, "bending stiffness (N m^2)");
+    s.beam.EI = *EI;
+    if (EA && alpha) r.fail(&beam, p + "alpha", "give EA or alpha, not both");
+    if (EA) {
+      positive(r, beam, "EA", p, *EA, "axial stiffness (N)");
+      s.beam.EA = *EA;
+    } else if (alpha) {
+      positive(r, beam, "alpha", p, *alpha, "slenderness alpha = sqrt(S L^2 / I)");
+      s.beam.EA = *alpha * *alpha * *EI / (s.beam.L * s.beam.L);  // Eq. 54
+      if (!(std::isfinite(s.beam.EA) && s.beam.EA >= DBL_MIN))
+        r.fail(beam.get("alpha"), p + "alpha", "alpha^2 EI / L^2 = " + num(s.beam.EA) + " N is out of range");
+    } else {
+      r.fail(&beam, p + "EA", "missing; expected EA (N) or alpha");
+    }
+    s.beam.I_over_S = s.beam.EI / s.beam.EA;
+  }
+}
+
+// [model]: the method, the mode counts, the stretch treatment and a kernel set of its own.
+void read_model(const Reader& r, const toml::table& m, Scene& s) {
+  const std::string p = "model.";
+  r.only(m, p, {"method", "stretch", "bending", "stretch_treatment", "kernel"});
+  remember(r, m, p, s);
+  s.method = r.choice<Method>(m, "method", p).value_or(s.method);
+  s.stretch = static_cast<int>(r.integer(m, "stretch", p, 0, 40, "stretch modes").value_or(s.stretch));
+  s.bending = static_cast<int>(r.integer(m, "bending", p, 1, 40, "bending modes").value_or(s.bending));
+  s.stretch_treatment = r.choice<StretchTreatment>(m, "stretch_treatment", p).value_or(s.stretch_treatment);
+  if (const auto kernel = r.string(m, "kernel", p)) {
+    if (kernel->empty()) r.fail(m.get("kernel"), p + "kernel", "expected a directory written by `flexkane generate --out DIR`");
+    // Relative to the scene file, so that a scene and its kernel set move together.
+    const std::filesystem::path dir(*kernel);
+    s.kernel_directory = dir.is_relative() && !s.file.empty()
+                             ? (std::filesystem::path(s.file).parent_path() / dir).lexically_normal().string()
+                             : dir.string();
+    std::error_code ec;
+    if (!std::filesystem::is_directory(s.kernel_directory, ec))
+      r.fail(m.get("kernel"), p + "kernel",
+             "expected a kernel set's directory (written by `flexkane generate --out DIR`); no directory '" +
+                 s.kernel_directory + "'");
+  }
+}
+
+// [loads.NAME]: each load's type, location and time history; scaled chains checked at the end.
+void read_loads(const Reader& r, const toml::table& loads, Scene& s) {
+  for (const auto& [k, v] : loads) {
+    const std::string name(k.str());
+    const std::string p = "loads." + name + ".";
+    if (!v.is_table()) r.fail(&v, "loads." + name, "expected a table [loads." + name + "]");
+    const toml::table& t = *v.as_table();
+    remember(r, t, p, s);
+    Load l;
+    l.name = name;
+    const auto type = r.string(t, "type", p);
+    if (!type) r.fail(&t, p + "type", "missing; expected \"torque\" or \"force\"");
+    if (*type == "torque") l.kind = Load::Kind::torque;
+    else if (*type == "force") l.kind = Load::Kind::force;
+    else r.fail(t.get("type"), p + "type", "'" + *type + "'; expected \"torque\" or \"force\"");
+    const auto history = r.string(t, "history", p);
+    if (!history) r.fail(&t, p + "history", std::string("missing; expected ") + kHistoryKinds);
+    std::set<std::string> keys{"type", "at", "at_ratio", "history"};
+    if (l.kind == Load::Kind::force) keys.insert("direction");
+    read_history(r, t, p, *history, keys, "N m or N", l.history);
+    const auto at = r.number(t, "at", p), ratio = r.number(t, "at_ratio", p);
+    if (at && ratio) r.fail(t.get("at_ratio"), p + "at_ratio", "give at (m) or at_ratio (d/L), not both");
+    if (!at && !ratio) r.fail(&t, p + "at", "missing; expected the location (m from the left end) or at_ratio");
+    if (ratio && !(*ratio >= 0 && *ratio <= 1))
+      r.fail(t.get("at_ratio"), p + "at_ratio", "expected a location ratio d/L in [0, 1]; got " + num(*ratio));
+    l.location = at ? *at : *ratio * s.beam.L;
+    if (l.kind == Load::Kind::force) {
+      const auto dir = r.string(t, "direction", p);
+      if (!dir) r.fail(&t, p + "direction", "missing; expected n1, n2, a1 or a2");
+      l.direction = parse_direction(r, t, p + "direction", *dir);
+    }
+    s.loads.push_back(l);
+  }
+  check_scaled_chains(r, loads, s);
+}
+
+// [initial]: the rigid-body state at t = 0.
+void read_initial(const Reader& r, const toml::table& t, Scene& s) {
+  const std::string p = "initial.";
+  r.only(t, p, {"x", "y", "theta", "theta_deg", "vx", "vy", "omega"});
+  remember(r, t, p, s);
+  s.initial.x = r.number_or(t, "x", p, 0);
+  s.initial.y = r.number_or(t, "y", p, 0);
+  const auto th = r.number(t, "theta", p), thd = r.number(t, "theta_deg", p);
+  if (th && thd) r.fail(t.get("theta_deg"), p + "theta_deg", "give theta (rad) or theta_deg, not both");
+  s.initial.theta = th ? *th : thd ? *thd * M_PI / 180 : 0.0;
+  s.initial.vx = r.number_or(t, "vx", p, 0);
+  s.initial.vy = r.number_or(t, "vy", p, 0);
+  s.initial.omega = r.number_or(t, "omega", p, 0);
+}
+
+// [motion]: free (default) or prescribed, with an angular-velocity or angle history.
+void read_motion(const Reader& r, const toml::table& t, Scene& s) {
+  const std::string p = "motion.";
+  remember(r, t, p, s);
+  const auto type = r.string(t, "type", p);
+  if (!type) r.fail(&t, p + "type", "missing; expected \"free\" or \"prescribed\"");
+  if (*type == "free") {
+    r.only(t, p, {"type"});
+  } else if (*type == "prescribed") {
+    r.only(t, p, {"type", "hub_radius", "angular_velocity", "angle"});
+    Motion& m = s.motion;
+    m.kind = Motion::Kind::prescribed;
+    m.hub_radius = r.number_or(t, "hub_radius", p, 0.0);
+    const toml::table* w = r.table(t, "angular_velocity", p);
+    const toml::table* a = r.table(t, "angle", p);
+    if (w && a) r.fail(t.get("angle"), p + "angle", "give angular_velocity or angle, not both");
+    if (!w && !a)
+      r.fail(&t, p + "angular_velocity",
+             "missing; a prescribed motion needs [motion.angular_velocity] (rad/s) or [motion.angle] (rad)");
+    m.given = w ? Motion::Given::angular_velocity : Motion::Given::angle;
+    const toml::table& h = w ? *w : *a;
+    const std::string hp = p + (w ? "angular_velocity." : "angle.");
+    remember(r, h, hp, s);
+    const auto history = r.string(h, "history", hp);
+    if (!history) r.fail(&h, hp + "history", std::string("missing; expected ") + kHistoryKinds);
+    read_history(r, h, hp, *history, {"history"}, w ? "rad/s" : "rad", m.history);
+  } else {
+    r.fail(t.get("type"), p + "type", "'" + *type + "'; expected \"free\" or \"prescribed\"");
+  }
+}
+
+// [integrator]: the stepper, its tolerances and budget, and the mass solve.
+void read_integrator(const Reader& r, const toml::table& t, Scene& s) {
+  const std::string p = "integrator.";
+  r.only(t, p, {"stepper", "rtol", "atol", "first_step", "step_floor", "step_budget", "mass_solve", "rcond_floor"});
+  remember(r, t, p, s);
+  Integrator& i = s.integrator;
+  i.stepper = r.choice<Stepper>(t, "stepper", p).value_or(i.stepper);
+  i.rtol = r.number_or(t, "rtol", p, i.rtol);
+  i.atol = r.number_or(t, "atol", p, i.atol);
+  i.first_step = r.number_or(t, "first_step", p, i.first_step);
+  i.step_floor = r.number_or(t, "step_floor", p, i.step_floor);
+  i.step_budget = r.integer(t, "step_budget", p, 1, kMaxStepBudget, "steps").value_or(i.step_budget);
+  i.mass_solve = r.choice<MassSolve>(t, "mass_solve", p).value_or(i.mass_solve);
+  i.rcond_floor = r.number_or(t, "rcond_floor", p, i.rcond_floor);
+}
+
+// [output]: the end time, the sampling interval and the sample bound.
+void read_output(const Reader& r, const toml::table& t, Scene& s) {
+  const std::string p = "output.";
+  r.only(t, p, {"t_end", "interval", "max_samples"});
+  remember(r, t, p, s);
+  s.output.t_end = r.number_or(t, "t_end", p, s.output.t_end);
+  s.output.interval = r.number_or(t, "interval", p, s.output.interval);
+  s.output.max_samples =
+      r.integer(t, "max_samples", p, 1, kMaxSamplesLimit, "samples").value_or(s.output.max_samples);
+}
+
+// [fe]: the finite-element reference's scheme, mesh, step and Newton settings.
+void read_fe(const Reader& r, const toml::table& t, Scene& s) {
+  const std::string p = "fe.";
+  r.only(t, p, {"scheme", "elements", "rho_infinity", "time_step", "adaptive", "newton_tol", "newton_max_iterations",
+                 "shear_factor", "poisson"});
+  remember(r, t, p, s);
+  FeSettings& f = s.fe;
+  f.scheme = r.string(t, "scheme", p).value_or(f.scheme);
+  f.elements = static_cast<int>(r.integer(t, "elements", p, 1, kMaxElements, "elements").value_or(f.elements));
+  f.rho_infinity = r.number_or(t, "rho_infinity", p, f.rho_infinity);
+  f.time_step = r.number_or(t, "time_step", p, f.time_step);
+  f.adaptive = r.boolean(t, "adaptive", p).value_or(f.adaptive);
+  f.newton_tol = r.number_or(t, "newton_tol", p, f.newton_tol);
+  f.newton_max_iterations = static_cast<int>(
+      r.integer(t, "newton_max_iterations", p, 1, kMaxNewtonIterations, "iterations").value_or(f.newton_max_iterations));
+  f.shear_factor = r.number_or(t, "shear_factor", p, f.shear_factor);
+  f.poisson = r.number_or(t, "poisson", p, f.poisson);
+}
+
 Scene read(const toml::table& root, const std::string& file, const std::map<std::string, std::string>& origins) {
   Reader r(file, origins);
   Scene s;
@@ -292,204 +489,16 @@ Scene read(const toml::table& root, const std::string& file, const std::map<std:
   s.key_origins = origins;
   r.only(root, "", {"title", "beam", "model", "loads", "initial", "motion", "integrator", "output", "fe"});
   s.title = r.string(root, "title", "").value_or("");
-
-  // [beam]
   const toml::table* beam = r.table(root, "beam", "");
   if (!beam) r.fail(&root, "beam", "missing table; expected [beam] with rho, L and E, S, I (or EA, EI, or alpha)");
-  {
-    const std::string p = "beam.";
-    r.only(*beam, p, {"rho", "E", "S", "I", "L", "EA", "EI", "alpha"});
-    remember(r, *beam, p, s);
-    s.beam.rho = r.required_number(*beam, "rho", p, "the mass per unit length rho (kg/m)");
-    s.beam.L = r.required_number(*beam, "L", p, "the length L (m)");
-    positive(r, *beam, "rho", p, s.beam.rho, "mass per unit length (kg/m)");
-    positive(r, *beam, "L", p, s.beam.L, "length (m)");
-    const auto E = r.number(*beam, "E", p), S = r.number(*beam, "S", p), I = r.number(*beam, "I", p);
-    const auto EA = r.number(*beam, "EA", p), EI = r.number(*beam, "EI", p), alpha = r.number(*beam, "alpha", p);
-    if (E || S || I) {
-      if (!E || !S || !I) r.fail(beam, p + (!E ? "E" : !S ? "S" : "I"), "missing; E, S and I go together (Pa, m^2, m^4)");
-      if (EA || EI || alpha) r.fail(beam, p + "EA", "give E, S, I or EA, EI (or alpha with EI), not both");
-      positive(r, *beam, "E", p, *E, "Young's modulus (Pa)");
-      positive(r, *beam, "S", p, *S, "cross-sectional area (m^2)");
-      positive(r, *beam, "I", p, *I, "area moment of inertia (m^4)");
-      s.beam.EA = *E * *S;
-      s.beam.EI = *E * *I;
-      s.beam.I_over_S = *I / *S;
-      // The products must be numbers a run can use (E*I neither overflows nor underflows).
-      if (!(std::isfinite(s.beam.EA) && s.beam.EA >= DBL_MIN))
-        r.fail(beam->get("S"), p + "S", "E*S = " + num(s.beam.EA) + " N is out of range; expected E and S in SI units");
-      if (!(std::isfinite(s.beam.EI) && s.beam.EI >= DBL_MIN))
-        r.fail(beam->get("I"), p + "I", "E*I = " + num(s.beam.EI) + " N m^2 is out of range; expected E and I in SI units");
-    } else {
-      if (!EI) r.fail(beam, p + "EI", "missing; expected E, S, I, or EI (N m^2) with EA (N) or alpha");
-      positive(r, *beam, "EI", p, *EI, "bending stiffness (N m^2)");
-      s.beam.EI = *EI;
-      if (EA && alpha) r.fail(beam, p + "alpha", "give EA or alpha, not both");
-      if (EA) {
-        positive(r, *beam, "EA", p, *EA, "axial stiffness (N)");
-        s.beam.EA = *EA;
-      } else if (alpha) {
-        positive(r, *beam, "alpha", p, *alpha, "slenderness alpha = sqrt(S L^2 / I)");
-        s.beam.EA = *alpha * *alpha * *EI / (s.beam.L * s.beam.L);  // Eq. 54
-        if (!(std::isfinite(s.beam.EA) && s.beam.EA >= DBL_MIN))
-          r.fail(beam->get("alpha"), p + "alpha", "alpha^2 EI / L^2 = " + num(s.beam.EA) + " N is out of range");
-      } else {
-        r.fail(beam, p + "EA", "missing; expected EA (N) or alpha");
-      }
-      s.beam.I_over_S = s.beam.EI / s.beam.EA;
-    }
-  }
-
-  // [model]
-  if (const toml::table* m = r.table(root, "model", "")) {
-    const std::string p = "model.";
-    r.only(*m, p, {"method", "stretch", "bending", "stretch_treatment", "kernel"});
-    remember(r, *m, p, s);
-    s.method = r.choice<Method>(*m, "method", p).value_or(s.method);
-    s.stretch = static_cast<int>(r.integer(*m, "stretch", p, 0, 40, "stretch modes").value_or(s.stretch));
-    s.bending = static_cast<int>(r.integer(*m, "bending", p, 1, 40, "bending modes").value_or(s.bending));
-    s.stretch_treatment = r.choice<StretchTreatment>(*m, "stretch_treatment", p).value_or(s.stretch_treatment);
-    if (const auto kernel = r.string(*m, "kernel", p)) {
-      if (kernel->empty()) r.fail(m->get("kernel"), p + "kernel", "expected a directory written by `flexkane generate --out DIR`");
-      // Relative to the scene file, so that a scene and its kernel set move together.
-      const std::filesystem::path dir(*kernel);
-      s.kernel_directory = dir.is_relative() && !file.empty() ? (std::filesystem::path(file).parent_path() / dir).lexically_normal().string()
-                                                              : dir.string();
-      std::error_code ec;
-      if (!std::filesystem::is_directory(s.kernel_directory, ec))
-        r.fail(m->get("kernel"), p + "kernel",
-               "expected a kernel set's directory (written by `flexkane generate --out DIR`); no directory '" +
-                   s.kernel_directory + "'");
-    }
-  }
-
-  // [loads.NAME]
-  if (const toml::table* loads = r.table(root, "loads", "")) {
-    for (const auto& [k, v] : *loads) {
-      const std::string name(k.str());
-      const std::string p = "loads." + name + ".";
-      if (!v.is_table()) r.fail(&v, "loads." + name, "expected a table [loads." + name + "]");
-      const toml::table& t = *v.as_table();
-      remember(r, t, p, s);
-      Load l;
-      l.name = name;
-      const auto type = r.string(t, "type", p);
-      if (!type) r.fail(&t, p + "type", "missing; expected \"torque\" or \"force\"");
-      if (*type == "torque") l.kind = Load::Kind::torque;
-      else if (*type == "force") l.kind = Load::Kind::force;
-      else r.fail(t.get("type"), p + "type", "'" + *type + "'; expected \"torque\" or \"force\"");
-      const auto history = r.string(t, "history", p);
-      if (!history) r.fail(&t, p + "history", std::string("missing; expected ") + kHistoryKinds);
-      std::set<std::string> keys{"type", "at", "at_ratio", "history"};
-      if (l.kind == Load::Kind::force) keys.insert("direction");
-      read_history(r, t, p, *history, keys, "N m or N", l.history);
-      const auto at = r.number(t, "at", p), ratio = r.number(t, "at_ratio", p);
-      if (at && ratio) r.fail(t.get("at_ratio"), p + "at_ratio", "give at (m) or at_ratio (d/L), not both");
-      if (!at && !ratio) r.fail(&t, p + "at", "missing; expected the location (m from the left end) or at_ratio");
-      if (ratio && !(*ratio >= 0 && *ratio <= 1))
-        r.fail(t.get("at_ratio"), p + "at_ratio", "expected a location ratio d/L in [0, 1]; got " + num(*ratio));
-      l.location = at ? *at : *ratio * s.beam.L;
-      if (l.kind == Load::Kind::force) {
-        const auto dir = r.string(t, "direction", p);
-        if (!dir) r.fail(&t, p + "direction", "missing; expected n1, n2, a1 or a2");
-        l.direction = parse_direction(r, t, p + "direction", *dir);
-      }
-      s.loads.push_back(l);
-    }
-    check_scaled_chains(r, *loads, s);
-  }
-
-  // [initial]
-  if (const toml::table* t = r.table(root, "initial", "")) {
-    const std::string p = "initial.";
-    r.only(*t, p, {"x", "y", "theta", "theta_deg", "vx", "vy", "omega"});
-    remember(r, *t, p, s);
-    s.initial.x = r.number_or(*t, "x", p, 0);
-    s.initial.y = r.number_or(*t, "y", p, 0);
-    const auto th = r.number(*t, "theta", p), thd = r.number(*t, "theta_deg", p);
-    if (th && thd) r.fail(t->get("theta_deg"), p + "theta_deg", "give theta (rad) or theta_deg, not both");
-    s.initial.theta = th ? *th : thd ? *thd * M_PI / 180 : 0.0;
-    s.initial.vx = r.number_or(*t, "vx", p, 0);
-    s.initial.vy = r.number_or(*t, "vy", p, 0);
-    s.initial.omega = r.number_or(*t, "omega", p, 0);
-  }
-
-  // [motion]: free (default) or prescribed, with an angular-velocity or angle history
-  if (const toml::table* t = r.table(root, "motion", "")) {
-    const std::string p = "motion.";
-    remember(r, *t, p, s);
-    const auto type = r.string(*t, "type", p);
-    if (!type) r.fail(t, p + "type", "missing; expected \"free\" or \"prescribed\"");
-    if (*type == "free") {
-      r.only(*t, p, {"type"});
-    } else if (*type == "prescribed") {
-      r.only(*t, p, {"type", "hub_radius", "angular_velocity", "angle"});
-      Motion& m = s.motion;
-      m.kind = Motion::Kind::prescribed;
-      m.hub_radius = r.number_or(*t, "hub_radius", p, 0.0);
-      const toml::table* w = r.table(*t, "angular_velocity", p);
-      const toml::table* a = r.table(*t, "angle", p);
-      if (w && a) r.fail(t->get("angle"), p + "angle", "give angular_velocity or angle, not both");
-      if (!w && !a)
-        r.fail(t, p + "angular_velocity",
-               "missing; a prescribed motion needs [motion.angular_velocity] (rad/s) or [motion.angle] (rad)");
-      m.given = w ? Motion::Given::angular_velocity : Motion::Given::angle;
-      const toml::table& h = w ? *w : *a;
-      const std::string hp = p + (w ? "angular_velocity." : "angle.");
-      remember(r, h, hp, s);
-      const auto history = r.string(h, "history", hp);
-      if (!history) r.fail(&h, hp + "history", std::string("missing; expected ") + kHistoryKinds);
-      read_history(r, h, hp, *history, {"history"}, w ? "rad/s" : "rad", m.history);
-    } else {
-      r.fail(t->get("type"), p + "type", "'" + *type + "'; expected \"free\" or \"prescribed\"");
-    }
-  }
-
-  // [integrator]
-  if (const toml::table* t = r.table(root, "integrator", "")) {
-    const std::string p = "integrator.";
-    r.only(*t, p, {"stepper", "rtol", "atol", "first_step", "step_floor", "step_budget", "mass_solve", "rcond_floor"});
-    remember(r, *t, p, s);
-    Integrator& i = s.integrator;
-    i.stepper = r.choice<Stepper>(*t, "stepper", p).value_or(i.stepper);
-    i.rtol = r.number_or(*t, "rtol", p, i.rtol);
-    i.atol = r.number_or(*t, "atol", p, i.atol);
-    i.first_step = r.number_or(*t, "first_step", p, i.first_step);
-    i.step_floor = r.number_or(*t, "step_floor", p, i.step_floor);
-    i.step_budget = r.integer(*t, "step_budget", p, 1, kMaxStepBudget, "steps").value_or(i.step_budget);
-    i.mass_solve = r.choice<MassSolve>(*t, "mass_solve", p).value_or(i.mass_solve);
-    i.rcond_floor = r.number_or(*t, "rcond_floor", p, i.rcond_floor);
-  }
-
-  // [output]
-  if (const toml::table* t = r.table(root, "output", "")) {
-    const std::string p = "output.";
-    r.only(*t, p, {"t_end", "interval", "max_samples"});
-    remember(r, *t, p, s);
-    s.output.t_end = r.number_or(*t, "t_end", p, s.output.t_end);
-    s.output.interval = r.number_or(*t, "interval", p, s.output.interval);
-    s.output.max_samples =
-        r.integer(*t, "max_samples", p, 1, kMaxSamplesLimit, "samples").value_or(s.output.max_samples);
-  }
-
-  // [fe]
-  if (const toml::table* t = r.table(root, "fe", "")) {
-    const std::string p = "fe.";
-    r.only(*t, p, {"scheme", "elements", "rho_infinity", "time_step", "adaptive", "newton_tol", "newton_max_iterations",
-                   "shear_factor", "poisson"});
-    remember(r, *t, p, s);
-    FeSettings& f = s.fe;
-    f.scheme = r.string(*t, "scheme", p).value_or(f.scheme);
-    f.elements = static_cast<int>(r.integer(*t, "elements", p, 1, kMaxElements, "elements").value_or(f.elements));
-    f.rho_infinity = r.number_or(*t, "rho_infinity", p, f.rho_infinity);
-    f.time_step = r.number_or(*t, "time_step", p, f.time_step);
-    f.adaptive = r.boolean(*t, "adaptive", p).value_or(f.adaptive);
-    f.newton_tol = r.number_or(*t, "newton_tol", p, f.newton_tol);
-    f.newton_max_iterations = static_cast<int>(
-        r.integer(*t, "newton_max_iterations", p, 1, kMaxNewtonIterations, "iterations").value_or(f.newton_max_iterations));
-    f.shear_factor = r.number_or(*t, "shear_factor", p, f.shear_factor);
-    f.poisson = r.number_or(*t, "poisson", p, f.poisson);
-  }
+  read_beam(r, *beam, s);  // first: the loads' at_ratio needs L
+  if (const toml::table* t = r.table(root, "model", "")) read_model(r, *t, s);
+  if (const toml::table* t = r.table(root, "loads", "")) read_loads(r, *t, s);
+  if (const toml::table* t = r.table(root, "initial", "")) read_initial(r, *t, s);
+  if (const toml::table* t = r.table(root, "motion", "")) read_motion(r, *t, s);
+  if (const toml::table* t = r.table(root, "integrator", "")) read_integrator(r, *t, s);
+  if (const toml::table* t = r.table(root, "output", "")) read_output(r, *t, s);
+  if (const toml::table* t = r.table(root, "fe", "")) read_fe(r, *t, s);
   return s;
 }
 
