@@ -7,7 +7,8 @@
 // so they are measured with Cholesky and with LU; present with its structured solve. Sets other
 // than the shipped ones (4x8, 6x10, 10x20) are made on demand with the build's generator
 // (FLEXKANE_GEN_EXE), skipped with a message when that fails; FLEXKANE_BENCH_ON_DEMAND=0 leaves
-// them out.
+// them out. Beside each field set's right-hand side: its Jacobian kernels (FLEXKANE_BENCH_NO_JACOBIANS
+// leaves them out).
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -20,7 +21,9 @@
 
 #include "bench_state.hpp"
 #include "flexkane/kernels.hpp"
+#include "flexkane/modal_integrals.hpp"
 #include "flexkane/modal_system.hpp"
+#include "flexkane/modes.hpp"
 #include "flexkane/scene_io.hpp"
 
 namespace {
@@ -30,6 +33,35 @@ using flexkane_bench::state;
 
 void BM_Rhs(benchmark::State& st, const fk_model_info* info, flexkane::MassSolve solve) {
   flexkane_bench::time_modal_rhs(st, *info, problem2(), solve);
+}
+
+// One Jacobian kernel at the same state (the field models' analytic Jacobians, issue 25, against
+// their right-hand side in the same run): forcing_jacobian, mass_jacobian or jacobians, on Problem
+// 2's beam with the torque at 3 m and the force at 6 m, every load 1.
+void BM_Jacobian(benchmark::State& st, const fk_model_info* info, int kernel) {
+  const int n = info->n;
+  const auto p = flexkane::parameter_values(*info, flexkane::CantileverModes(),
+                                            flexkane::ParameterInputs{1.0, 1e4, 500.0, 10.0, 3.0, 6.0});
+  std::vector<double> c(static_cast<std::size_t>(std::max(1, info->n_constants))), loads(std::max(1, info->n_loads), 1.0);
+  std::vector<double> a(n, 0.5), out(static_cast<std::size_t>(4 * n * n));
+  if (info->constants(p.data(), c.data()) != FK_OK) return st.SkipWithError("constants failed");
+  const auto y = state(*info);
+  const double *q = y.data(), *u = y.data() + n;
+  auto call = [&](double t) {
+    switch (kernel) {
+      case FK_KERNEL_forcing_jacobian: return info->forcing_jacobian(t, q, u, loads.data(), c.data(), out.data());
+      case FK_KERNEL_mass_jacobian: return info->mass_jacobian(q, c.data(), a.data(), out.data());
+      default: return info->jacobians(t, q, u, loads.data(), c.data(), a.data(), out.data());
+    }
+  };
+  if (call(1.0) != FK_OK) return st.SkipWithError("the kernel failed at the benchmark state");
+  double t = 1.0;
+  for (auto _ : st) {
+    call(t);
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+    t += 1e-9;
+  }
 }
 
 const fk_model_info* set_for(flexkane::Variant variant, int n1, int n2) {
@@ -67,6 +99,9 @@ void register_all() {
         benchmark::RegisterBenchmark((base + "cholesky").c_str(), BM_Rhs, info, flexkane::MassSolve::cholesky);
         if (v == flexkane::Variant::consistent)  // Cholesky and LU measured alike (docs/field_models.md)
           benchmark::RegisterBenchmark((base + "lu").c_str(), BM_Rhs, info, flexkane::MassSolve::lu);
+        if (!std::getenv("FLEXKANE_BENCH_NO_JACOBIANS"))
+          for (int k : {FK_KERNEL_forcing_jacobian, FK_KERNEL_mass_jacobian, FK_KERNEL_jacobians})
+            benchmark::RegisterBenchmark((base + flexkane::kernel_name(static_cast<fk_kernel>(k))).c_str(), BM_Jacobian, info, k);
       }
     }
   }

@@ -34,6 +34,7 @@ add_library(flexkane_generator
   src/model.cpp
   src/derivation.cpp
   src/field_model.cpp
+  src/field_jacobian.cpp
   src/field_emit.cpp
   src/field_modal.cpp
   src/codegen.cpp

@@ -9,7 +9,7 @@
 // foreshortening F = int_0^x f(u2') (with F_k = dF/dq2_k and G = qdot2^T d^2F/dq2^2 qdot2) in one
 // cumulative pass over the panels between the outer nodes. See flexkane/kernel_abi.h for the
 // layout of every array; here M(q) = int rho v_r . v_s is symmetric and written whole.
-// Inputs: q[4], u[4], loads[5], p[149]; c[298] = constants(p).
+// Inputs: q[4], u[4], loads[5], p[149]; c[299] = constants(p).
 #include <cmath>
 
 #include "flexkane/kernel_abi.h"
@@ -181,7 +181,7 @@ const int fk_pattern_forcing_jacobian[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11,
 const int fk_pattern_mass_jacobian[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
 const int fk_pattern_kinematics[] = {0, 1, 2, 3};
 const int fk_pattern_outputs[] = {0, 1, 2, 3, 4, 5, 6};
-const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141, 142, 143, 144, 145, 146, 147, 148, 149, 150, 151, 152, 153, 154, 155, 156, 157, 158, 159, 160, 161, 162, 163, 164, 165, 166, 167, 168, 169, 170, 171, 172, 173, 174, 175, 176, 177, 178, 179, 180, 181, 182, 183, 184, 185, 186, 187, 188, 189, 190, 191, 192, 193, 194, 195, 196, 197, 198, 199, 200, 201, 202, 203, 204, 205, 206, 207, 208, 209, 210, 211, 212, 213, 214, 215, 216, 217, 218, 219, 220, 221, 222, 223, 224, 225, 226, 227, 228, 229, 230, 231, 232, 233, 234, 235, 236, 237, 238, 239, 240, 241, 242, 243, 244, 245, 246, 247, 248, 249, 250, 251, 252, 253, 254, 255, 256, 257, 258, 259, 260, 261, 262, 263, 264, 265, 266, 267, 268, 269, 270, 271, 272, 273, 274, 275, 276, 277, 278, 279, 280, 281, 282, 283, 284, 285, 286, 287, 288, 289, 290, 291, 292, 293, 294, 295, 296, 297};
+const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141, 142, 143, 144, 145, 146, 147, 148, 149, 150, 151, 152, 153, 154, 155, 156, 157, 158, 159, 160, 161, 162, 163, 164, 165, 166, 167, 168, 169, 170, 171, 172, 173, 174, 175, 176, 177, 178, 179, 180, 181, 182, 183, 184, 185, 186, 187, 188, 189, 190, 191, 192, 193, 194, 195, 196, 197, 198, 199, 200, 201, 202, 203, 204, 205, 206, 207, 208, 209, 210, 211, 212, 213, 214, 215, 216, 217, 218, 219, 220, 221, 222, 223, 224, 225, 226, 227, 228, 229, 230, 231, 232, 233, 234, 235, 236, 237, 238, 239, 240, 241, 242, 243, 244, 245, 246, 247, 248, 249, 250, 251, 252, 253, 254, 255, 256, 257, 258, 259, 260, 261, 262, 263, 264, 265, 266, 267, 268, 269, 270, 271, 272, 273, 274, 275, 276, 277, 278, 279, 280, 281, 282, 283, 284, 285, 286, 287, 288, 289, 290, 291, 292, 293, 294, 295, 296, 297, 298};
 
 constexpr int kN = 4;
 constexpr int kStretch = 0;
@@ -208,7 +208,7 @@ constexpr int kPairs = kBending * (kBending + 1) / 2;  // I_jk, j <= k, packed b
 //   inner point:  w (m), phi2_k'             -- panel by panel, kInner points each
 //   force point:  w (m), phi2_k'             -- the rule over [0, dR]
 //   (precomputed) I_jk(L), I_jk(dR); then dR
-constexpr int kHoisted = 15;
+constexpr int kHoisted = 16;
 constexpr int kNodeValues = 3 * kStretch + 3 * kBending;
 constexpr int kOuterStride = 2 + kNodeValues + (kPrecomputed ? kPairs : 0);
 constexpr int kPairsAt = 2 + kNodeValues;  // offset of I_jk in an outer row
@@ -219,7 +219,7 @@ constexpr int kForceTable = kInnerTable + (kOuter + 1) * kInner * kPointStride;
 constexpr int kEndPairs = kForceTable + kForce * kPointStride;  // I_jk(L), then I_jk(dR)
 constexpr int kForceLength = kEndPairs + (kPrecomputed ? 2 * kPairs : 0);  // dR (m)
 constexpr int kTableEnd = kForceLength + 1;
-static_assert(kTableEnd == 298, "constants layout");
+static_assert(kTableEnd == 299, "constants layout");
 // Where the node values start in p.
 constexpr int kOuterValues = 9;
 constexpr int kInnerValues = kOuterValues + kOuter * kNodeValues;
@@ -228,9 +228,15 @@ constexpr int kForceValues = kInnerValues + (kOuter + 1) * kInner * kBending;
 // The nested integrals at the next point: F, F_k and (with rates) G. Precomputed: from the
 // tabulated I_jk (values, not increments). Otherwise the cumulative pass over `count` points of a
 // point table adds their contributions. Returns FK_OUT_OF_DOMAIN where the law has no value.
-template <bool kRates>
+// kSecond (the Jacobians) adds H_kj = dF_k/dq2_j (packed like I_jk) and, with rates, GQ_k = dG/dq2_k and
+// GU_k = dG/dq2dot_k; precomputed, H is the tabulated I_jk, GQ = 0 and GU = 2 H qdot2 (the caller's).
+template <bool kRates, bool kSecond = false>
 inline int nested(const double* table, int count, const double* pairs, const double* q, const double* u,
-                  double& F, double* Fk, double& G) {
+                  double& F, double* Fk, double& G, double* H = nullptr, double* GQ = nullptr,
+                  double* GU = nullptr) {
+  (void)H;
+  (void)GQ;
+  (void)GU;
   (void)table;
   (void)count;
   (void)pairs;
@@ -261,17 +267,32 @@ inline int nested(const double* table, int count, const double* pairs, const dou
       if (kRates)
         for (int k = 0; k < kBending; ++k) wd += b1[k] * u[kStretch + k];
       (void)wd;
-      double f_value = 0, f_slope = 0, f_rate = 0;
+      double f_value = 0, f_slope = 0, f_rate = 0, f_curv = 0, f_rate_w = 0, f_rate_wd = 0;
       {
         f_value = w * w * (1.0/2.0);
         f_slope = w;
         f_rate = wd * wd;
+        f_curv = 1.0;
+        f_rate_wd = wd * 2.0;
       }
       (void)f_rate;
+      (void)f_curv;
+      (void)f_rate_w;
+      (void)f_rate_wd;
       Fl += wi * f_value;
       const double a = wi * f_slope;
       for (int k = 0; k < kBending; ++k) Fkl[k] += a * b1[k];
       if (kRates) Gl += wi * f_rate;
+      if constexpr (kSecond) {
+        const double h = wi * f_curv;
+        for (int k = 0, idx = 0; k < kBending; ++k)
+          for (int j = 0; j <= k; ++j, ++idx) H[idx] += h * b1[j] * b1[k];
+        if constexpr (kRates)
+          for (int k = 0; k < kBending; ++k) {
+            GQ[k] += wi * f_rate_w * b1[k];
+            GU[k] += wi * f_rate_wd * b1[k];
+          }
+      }
     }
     F = Fl;
     G = Gl;
@@ -300,15 +321,16 @@ int fk_consistent_0x1_constants(const double* p, double* c) {
   c[6] = p[6];
   c[7] = p[7];
   c[9] = p[5];
-  c[14] = p[8];
+  c[10] = p[6] * p[6];
+  c[15] = p[8];
   c[1] = 2.0 * c[0];
   c[3] = (1.0/3.0) * c[2];
   c[5] = (2.0/3.0) * c[2];
   c[8] = (1.0/2.0) * c[6];
-  c[10] = (1.0/2.0) * c[0];
-  c[11] = (1.0/2.0) * c[2];
-  c[12] = (1.0/6.0) * c[2];
-  c[13] = (1.0/2.0) * c[4];
+  c[11] = (1.0/2.0) * c[0];
+  c[12] = (1.0/2.0) * c[2];
+  c[13] = (1.0/6.0) * c[2];
+  c[14] = (1.0/2.0) * c[4];
   const double L = p[3], dR = p[5];
   for (int g = 0; g < kOuter; ++g) {
     double* row = c + kOuterTable + g * kOuterStride;
@@ -484,48 +506,193 @@ int fk_consistent_0x1_forcing(double t, const double* q, const double* u, const 
   return FK_OK;
 }
 
-// [df/dq | df/du], n x 2n, by central differences of the forcing (the implicit steppers and the
-// condensed stretch need an approximation only; documented in docs/field_models.md).
+// [df/dq | df/du], n x 2n: the derivative densities (field_jacobian.hpp) integrated by the rule of
+// the forcing, so that it is the forcing's exact derivative to rounding; then the loads' part.
 int fk_consistent_0x1_forcing_jacobian(double t, const double* q, const double* u, const double* loads,
                                   const double* c, double* J) {
-  double x[2 * kN], fp[kN], fm[kN];
-  for (int i = 0; i < kN; ++i) {
-    x[i] = q[i];
-    x[kN + i] = u[i];
+  (void)t;
+  (void)loads;
+  double F = 0, G = 0, Fk[kBending] = {}, Hl[kPairs] = {}, GQ[kBending] = {}, GU[kBending] = {};
+  double jacc[2 * kN * kN] = {};
+  const double* inner = c + kInnerTable;
+  for (int g = 0; g < kOuter; ++g, inner += kInner * kPointStride) {
+    const double* nd = c + kOuterTable + g * kOuterStride;
+    if (nested<true, true>(inner, kInner, nd + kPairsAt, q, u, F, Fk, G, Hl, GQ, GU) != FK_OK)
+      return FK_OUT_OF_DOMAIN;
+    const double W = nd[1];
+    const double* H = kPrecomputed ? nd + kPairsAt : Hl;
+    (void)H;
+    double s = 0;
+    double s1 = 0;
+    double s2 = 0;
+    double u2 = 0;
+    double w = 0;
+    double w2 = 0;
+    double sd = 0;
+    double u2d = 0;
+    double Fd = 0;
+    {
+      u2 = nd[2] * q[0];
+      w = nd[3] * q[0];
+      w2 = nd[4] * q[0];
+      u2d = nd[2] * u[0];
+      Fd = Fk[0] * u[0];
+    }
+    double A1 = 0, A2 = 0, E_s1 = 0, E_s2 = 0, E_w = 0, E_w2 = 0;
+    {
+      A1 = u[3] * (u[3] * (s * (-1.0) + F - nd[0]) - u[2] - u2d * 2.0) - G;
+      A2 = u[3] * (u[1] - u[3] * u2 + sd * 2.0 - Fd * 2.0);
+      const double t0 = s1 * c[2];
+      const double t1 = t0 - c[3];
+      const double t2 = w * c[3];
+      E_w = s2 * (w2 * t1 + s2 * t2) + w * (-s1 * s1 * c[4] + w2 * w2 * c[3]);
+      E_w2 = w2 * (s1 * (t0 - c[5]) + w * t2 + c[3]) + s2 * w * t1;
+    }
+    (void)A1;
+    (void)A2;
+    (void)E_s1;
+    (void)E_s2;
+    (void)E_w;
+    (void)E_w2;
+    double HU0 = 0, jp0 = 0, jp1 = 0, jp2 = 0, jp3 = 0, jp4 = 0, jp5 = 0, jp6 = 0, jp7 = 0, jp8 = 0, jp9 = 0, jp10 = 0, jp11 = 0, jp12 = 0;
+    {
+      HU0 = H[0] * u[0];
+      const double t0 = u[3] * u[3];
+      jp0 = t0;
+      jp1 = -1.0;
+      const double t1 = -u[3] * 2.0;
+      jp2 = t1;
+      jp3 = -u[3];
+      jp4 = u[3] * (s * (-2.0) + F * 2.0 - nd[0] * 2.0) - u[2] - u2d * 2.0;
+      jp5 = -t0;
+      jp6 = t1;
+      jp7 = u[3];
+      jp8 = u[1] - u[3] * u2 * 2.0 + sd * 2.0 - Fd * 2.0;
+      jp9 = -s1 * s1 * c[4] + s2 * s2 * c[3] + w2 * w2 * c[3];
+      const double t2 = s1 * c[2];
+      const double t3 = s2 * (t2 - c[3]) + w * w2 * c[5];
+      jp10 = t3;
+      jp11 = t3;
+      jp12 = s1 * (t2 - c[5]) + w * w * c[3] + c[3];
+    }
+    double jd0 = 0, jd1 = 0, jd2 = 0, jd3 = 0, jd4 = 0, jd5 = 0, jd6 = 0, jd7 = 0, jd8 = 0, jd9 = 0;
+    {
+      jd0 = Fk[0] * jp0;
+      jd1 = nd[2] * jp2 + HU0 * jp1 * 2.0;
+      jd2 = jp3;
+      jd3 = jp4;
+      jd4 = nd[2] * jp5 + HU0 * jp6;
+      jd5 = Fk[0] * jp6;
+      jd6 = jp7;
+      jd7 = jp8;
+      jd8 = nd[3] * jp9 + nd[4] * jp10;
+      jd9 = nd[3] * jp11 + nd[4] * jp12;
+    }
+    {
+      const double t0 = jd0 * c[0];
+      const double t1 = jd4 * c[0];
+      jacc[0] = W * (A1 * H[0] * c[0] + Fk[0] * t0 - nd[2] * t1 - nd[3] * jd8 - nd[4] * jd9) + jacc[0];
+      jacc[1] = -W * t0 + jacc[1];
+      jacc[2] = -W * t1 + jacc[2];
+      const double t2 = -s * c[0] + F * c[0] - nd[0] * c[0];
+      jacc[3] = W * (jd4 * t2 + A1 * nd[2] * c[0] + A2 * Fk[0] * c[0] + u2 * t0) + jacc[3];
+      const double t3 = jd1 * c[0];
+      const double t4 = jd5 * c[0];
+      jacc[16] = W * (Fk[0] * t3 - nd[2] * t4) + jacc[16];
+      jacc[17] = -W * t3 + jacc[17];
+      jacc[18] = -W * t4 + jacc[18];
+      jacc[19] = W * (jd5 * t2 + u2 * t3) + jacc[19];
+      const double t5 = jd6 * c[0];
+      jacc[20] = -W * nd[2] * t5 + jacc[20];
+      jacc[22] = -W * t5 + jacc[22];
+      jacc[23] = W * jd6 * t2 + jacc[23];
+      const double t6 = W * jd2 * c[0];
+      jacc[24] = Fk[0] * t6 + jacc[24];
+      jacc[25] = -t6 + jacc[25];
+      jacc[27] = u2 * t6 + jacc[27];
+      const double t7 = jd3 * c[0];
+      const double t8 = jd7 * c[0];
+      jacc[28] = W * (Fk[0] * t7 - nd[2] * t8) + jacc[28];
+      jacc[29] = -W * t7 + jacc[29];
+      jacc[30] = -W * t8 + jacc[30];
+      jacc[31] = W * (jd7 * t2 + u2 * t7) + jacc[31];
+    }
   }
-  for (int k = 0; k < 2 * kN; ++k) {
-    const double x0 = x[k];
-    const double h = 1e-6 * (1.0 + std::fabs(x0));
-    x[k] = x0 + h;
-    int rc = fk_consistent_0x1_forcing(t, x, x + kN, loads, c, fp);
-    x[k] = x0 - h;
-    rc |= fk_consistent_0x1_forcing(t, x, x + kN, loads, c, fm);
-    x[k] = x0;
-    if (rc != FK_OK) return FK_OUT_OF_DOMAIN;
-    for (int r = 0; r < kN; ++r) J[r + kN * k] = (fp[r] - fm[r]) / (2 * h);
+  for (int i = 0; i < 2 * kN * kN; ++i) J[i] = jacc[i];
+  double s1T = 0, wT = 0;
+  {
+    wT = q[0] * c[6];
+  }
+  (void)s1T;
+  double FR = 0, GR = 0, FkR[kBending] = {}, HRl[kPairs] = {};
+  if (c[kForceLength] != 0 && nested<false, true>(c + kForceTable, kForce, c + kEndPairs + kPairs, q,
+                                                  nullptr, FR, FkR, GR, HRl) != FK_OK)
+    return FK_OUT_OF_DOMAIN;
+  const double* HR = kPrecomputed ? c + kEndPairs + kPairs : HRl;
+  (void)HR;
+  double sR = 0, u2R = 0;
+  {
+    u2R = q[0] * c[7];
+  }
+  (void)sR;
+  (void)u2R;
+  {
+    const double st = std::sin(q[3]);
+    const double ct = std::cos(q[3]);
+    const double t0 = st * loads[4];
+    const double t1 = ct * loads[3];
+    J[0] = -HR[0] * (t0 + t1 + loads[1]) + loads[0] * wT * c[10] + jacc[0];
+    const double t2 = st * loads[3];
+    const double t3 = ct * loads[4];
+    const double t4 = loads[4] * c[7];
+    const double t5 = loads[3] * c[7];
+    J[3] = FkR[0] * (t2 - t3 - loads[2]) - st * t4 - ct * t5 - loads[1] * c[7] + jacc[3];
+    J[12] = st * (loads[3] * FkR[0] - t4) - ct * (t5 + loads[4] * FkR[0]) + jacc[12];
+    J[13] = -t2 + t3 + jacc[13];
+    J[14] = -t0 - t1 + jacc[14];
+    const double t6 = sR * (-1.0) + FR - c[9];
+    J[15] = st * (loads[4] * t6 + loads[3] * u2R) + ct * (loads[3] * t6 - loads[4] * u2R) + jacc[15];
   }
   return FK_OK;
 }
 
-// D[r + n k] = sum_s dM_rs/dq_k a_s, n x n, by central differences of M(q) a.
+// D[r + n k] = sum_s dM_rs/dq_k a_s, n x n: d(M a)/dq by the mass's rule (M = int rho V^T V).
 int fk_consistent_0x1_mass_jacobian(const double* q, const double* c, const double* a, double* D) {
-  double x[kN], Mp[kN * kN] = {}, Mm[kN * kN] = {};  // the mass kernel writes its pattern only
-  for (int i = 0; i < kN; ++i) x[i] = q[i];
-  for (int k = 0; k < kN; ++k) {
-    const double x0 = x[k];
-    const double h = 1e-6 * (1.0 + std::fabs(x0));
-    x[k] = x0 + h;
-    int rc = fk_consistent_0x1_mass(x, c, Mp);
-    x[k] = x0 - h;
-    rc |= fk_consistent_0x1_mass(x, c, Mm);
-    x[k] = x0;
-    if (rc != FK_OK) return FK_OUT_OF_DOMAIN;
-    for (int r = 0; r < kN; ++r) {
-      double sum = 0;
-      for (int s = 0; s < kN; ++s) sum += (Mp[r + kN * s] - Mm[r + kN * s]) * a[s];
-      D[r + kN * k] = sum / (2 * h);
+  double F = 0, G = 0, Fk[kBending] = {}, Hl[kPairs] = {};
+  double dacc[kN * kN] = {};
+  const double* inner = c + kInnerTable;
+  for (int g = 0; g < kOuter; ++g, inner += kInner * kPointStride) {
+    const double* nd = c + kOuterTable + g * kOuterStride;
+    if (nested<false, true>(inner, kInner, nd + kPairsAt, q, nullptr, F, Fk, G, Hl) != FK_OK) return FK_OUT_OF_DOMAIN;
+    const double W = nd[1];
+    const double* H = kPrecomputed ? nd + kPairsAt : Hl;
+    (void)H;
+    double s = 0;
+    double u2 = 0;
+    {
+      u2 = nd[2] * q[0];
+    }
+    double B0 = 0, B1 = 0;
+    {
+      B0 = -u2 * a[3] - Fk[0] * a[0] + a[1];
+      B1 = a[3] * (s + F * (-1.0) + nd[0]) + nd[2] * a[0] + a[2];
+    }
+    double jd10 = 0, jd11 = 0;
+    {
+      jd10 = -(nd[2] * a[3] + H[0] * a[0]);
+      jd11 = -Fk[0] * a[3];
+    }
+    {
+      const double t0 = jd10 * c[0];
+      const double t1 = jd11 * c[0];
+      const double t2 = B0 * c[0];
+      dacc[0] = W * (-Fk[0] * t0 + nd[2] * t1 - H[0] * t2) + dacc[0];
+      dacc[1] = W * t0 + dacc[1];
+      dacc[2] = W * t1 + dacc[2];
+      dacc[3] = W * (jd11 * (s * c[0] - F * c[0] + nd[0] * c[0]) - u2 * t0 - Fk[0] * B1 * c[0] - nd[2] * t2) + dacc[3];
     }
   }
+  for (int i = 0; i < kN * kN; ++i) D[i] = dacc[i];
   return FK_OK;
 }
 
@@ -598,15 +765,15 @@ int fk_consistent_0x1_outputs(const double* q, const double* u, const double* c,
       const double t9 = -t7;
       const double t10 = t6 + t9;
       const double t11 = u2d * c[0];
-      acc[0] = W * (u[3] * (u[3] * (s * (s * c[10] + t2) + F * (F * c[10] - t1) + u2 * u2 * c[10] + nd[0] * nd[0] * c[10]) + t8) + u[1] * (u[1] * c[10] + t10) + u[2] * (u[2] * c[10] + t11) + sd * (sd * c[10] + t9) + u2d * u2d * c[10] + Fd * Fd * c[10]) + acc[0];
+      acc[0] = W * (u[3] * (u[3] * (s * (s * c[11] + t2) + F * (F * c[11] - t1) + u2 * u2 * c[11] + nd[0] * nd[0] * c[11]) + t8) + u[1] * (u[1] * c[11] + t10) + u[2] * (u[2] * c[11] + t11) + sd * (sd * c[11] + t9) + u2d * u2d * c[11] + Fd * Fd * c[11]) + acc[0];
       const double t12 = u2 * c[0];
       acc[1] = W * (t5 - u[3] * t12 + t10) + acc[1];
       acc[2] = W * (u[3] * t4 + u[2] * c[0] + t11) + acc[2];
       const double t13 = nd[0] * c[1];
       acc[3] = W * (u[3] * (s * (t3 - F * c[1] + t13) + F * (t0 - t13) + u2 * t12 + nd[0] * t1) + t8) + acc[3];
       const double t14 = -c[3];
-      const double t15 = w * w * c[12];
-      acc[4] = W * (w2 * (w2 * (s1 * (s1 * c[11] + t14) + t15 + c[12]) + s2 * w * (s1 * c[2] + t14)) + s1 * s1 * (-w * w * c[13] + c[13]) + s2 * s2 * t15) + acc[4];
+      const double t15 = w * w * c[13];
+      acc[4] = W * (w2 * (w2 * (s1 * (s1 * c[12] + t14) + t15 + c[13]) + s2 * w * (s1 * c[2] + t14)) + s1 * s1 * (-w * w * c[14] + c[14]) + s2 * s2 * t15) + acc[4];
     }
   }
   // The last panel, [x_N, L]: F at the right end.
@@ -614,7 +781,7 @@ int fk_consistent_0x1_outputs(const double* q, const double* u, const double* c,
   {
     const double st = std::sin(q[3]);
     const double ct = std::cos(q[3]);
-    out[0] = q[0] * c[14];
+    out[0] = q[0] * c[15];
     out[1] = -F;
     out[2] = -st * acc[2] + ct * acc[1];
     out[3] = st * acc[1] + ct * acc[2];
@@ -749,39 +916,12 @@ int fk_consistent_0x1_rigid_columns_forcing(double t, const double* q, const dou
   return rc;
 }
 
-// [df/dq | df/du | D | M], n x 4n, by central differences as forcing_jacobian and mass_jacobian
-// (the same steps), the q columns of both from one mass_forcing call each side.
+// [df/dq | df/du | D | M], n x 4n: forcing_jacobian, mass_jacobian and mass called in turn (their
+// node code in one loop, sharing the nested pass, compiled to slower code: docs/field_models.md).
 int fk_consistent_0x1_jacobians(double t, const double* q, const double* u, const double* loads, const double* c,
                            const double* a, double* JDM) {
-  double x[2 * kN], MFp[kN * (kN + 1)] = {}, MFm[kN * (kN + 1)] = {};  // the mass part writes its pattern only
-  for (int i = 0; i < kN; ++i) {
-    x[i] = q[i];
-    x[kN + i] = u[i];
-  }
-  double* J = JDM;
-  double* D = JDM + 2 * kN * kN;
-  for (int k = 0; k < 2 * kN; ++k) {
-    const double x0 = x[k];
-    const double h = 1e-6 * (1.0 + std::fabs(x0));
-    int rc;
-    x[k] = x0 + h;
-    rc = k < kN ? fk_consistent_0x1_mass_forcing(t, x, x + kN, loads, c, MFp)
-                : fk_consistent_0x1_forcing(t, x, x + kN, loads, c, MFp + kN * kN);
-    x[k] = x0 - h;
-    rc |= k < kN ? fk_consistent_0x1_mass_forcing(t, x, x + kN, loads, c, MFm)
-                 : fk_consistent_0x1_forcing(t, x, x + kN, loads, c, MFm + kN * kN);
-    x[k] = x0;
-    if (rc != FK_OK) return FK_OUT_OF_DOMAIN;
-    const double* fp = MFp + kN * kN;
-    const double* fm = MFm + kN * kN;
-    for (int r = 0; r < kN; ++r) J[r + kN * k] = (fp[r] - fm[r]) / (2 * h);
-    if (k < kN)
-      for (int r = 0; r < kN; ++r) {
-        double sum = 0;
-        for (int s = 0; s < kN; ++s) sum += (MFp[r + kN * s] - MFm[r + kN * s]) * a[s];
-        D[r + kN * k] = sum / (2 * h);
-      }
-  }
+  if (const int rc = fk_consistent_0x1_forcing_jacobian(t, q, u, loads, c, JDM); rc != FK_OK) return rc;
+  if (const int rc = fk_consistent_0x1_mass_jacobian(q, c, a, JDM + 2 * kN * kN); rc != FK_OK) return rc;
   return fk_consistent_0x1_mass(q, c, JDM + 3 * kN * kN);
 }
 
@@ -801,10 +941,10 @@ const fk_model_info* fk_consistent_0x1_info(void) {
       fk_load_names,
       149,
       fk_params,
-      298,
+      299,
       0,
       1,
-      {298, 1, 298, fk_pattern_constants},
+      {299, 1, 299, fk_pattern_constants},
       {4, 4, 14, fk_pattern_mass},
       {4, 3, 12, fk_pattern_mass_rigid_columns},
       {4, 1, 4, fk_pattern_forcing},

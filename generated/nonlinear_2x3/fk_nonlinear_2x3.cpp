@@ -9,7 +9,7 @@
 // foreshortening F = int_0^x f(u2') (with F_k = dF/dq2_k and G = qdot2^T d^2F/dq2^2 qdot2) in one
 // cumulative pass over the panels between the outer nodes. See flexkane/kernel_abi.h for the
 // layout of every array; here M(q) = int rho v_r . v_s is symmetric and written whole.
-// Inputs: q[8], u[8], loads[5], p[753]; c[932] = constants(p).
+// Inputs: q[8], u[8], loads[5], p[753]; c[982] = constants(p).
 #include <cmath>
 
 #include "flexkane/kernel_abi.h"
@@ -785,7 +785,7 @@ const int fk_pattern_forcing_jacobian[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11,
 const int fk_pattern_mass_jacobian[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63};
 const int fk_pattern_kinematics[] = {0, 1, 2, 3, 4, 5, 6, 7};
 const int fk_pattern_outputs[] = {0, 1, 2, 3, 4, 5, 6};
-const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141, 142, 143, 144, 145, 146, 147, 148, 149, 150, 151, 152, 153, 154, 155, 156, 157, 158, 159, 160, 161, 162, 163, 164, 165, 166, 167, 168, 169, 170, 171, 172, 173, 174, 175, 176, 177, 178, 179, 180, 181, 182, 183, 184, 185, 186, 187, 188, 189, 190, 191, 192, 193, 194, 195, 196, 197, 198, 199, 200, 201, 202, 203, 204, 205, 206, 207, 208, 209, 210, 211, 212, 213, 214, 215, 216, 217, 218, 219, 220, 221, 222, 223, 224, 225, 226, 227, 228, 229, 230, 231, 232, 233, 234, 235, 236, 237, 238, 239, 240, 241, 242, 243, 244, 245, 246, 247, 248, 249, 250, 251, 252, 253, 254, 255, 256, 257, 258, 259, 260, 261, 262, 263, 264, 265, 266, 267, 268, 269, 270, 271, 272, 273, 274, 275, 276, 277, 278, 279, 280, 281, 282, 283, 284, 285, 286, 287, 288, 289, 290, 291, 292, 293, 294, 295, 296, 297, 298, 299, 300, 301, 302, 303, 304, 305, 306, 307, 308, 309, 310, 311, 312, 313, 314, 315, 316, 317, 318, 319, 320, 321, 322, 323, 324, 325, 326, 327, 328, 329, 330, 331, 332, 333, 334, 335, 336, 337, 338, 339, 340, 341, 342, 343, 344, 345, 346, 347, 348, 349, 350, 351, 352, 353, 354, 355, 356, 357, 358, 359, 360, 361, 362, 363, 364, 365, 366, 367, 368, 369, 370, 371, 372, 373, 374, 375, 376, 377, 378, 379, 380, 381, 382, 383, 384, 385, 386, 387, 388, 389, 390, 391, 392, 393, 394, 395, 396, 397, 398, 399, 400, 401, 402, 403, 404, 405, 406, 407, 408, 409, 410, 411, 412, 413, 414, 415, 416, 417, 418, 419, 420, 421, 422, 423, 424, 425, 426, 427, 428, 429, 430, 431, 432, 433, 434, 435, 436, 437, 438, 439, 440, 441, 442, 443, 444, 445, 446, 447, 448, 449, 450, 451, 452, 453, 454, 455, 456, 457, 458, 459, 460, 461, 462, 463, 464, 465, 466, 467, 468, 469, 470, 471, 472, 473, 474, 475, 476, 477, 478, 479, 480, 481, 482, 483, 484, 485, 486, 487, 488, 489, 490, 491, 492, 493, 494, 495, 496, 497, 498, 499, 500, 501, 502, 503, 504, 505, 506, 507, 508, 509, 510, 511, 512, 513, 514, 515, 516, 517, 518, 519, 520, 521, 522, 523, 524, 525, 526, 527, 528, 529, 530, 531, 532, 533, 534, 535, 536, 537, 538, 539, 540, 541, 542, 543, 544, 545, 546, 547, 548, 549, 550, 551, 552, 553, 554, 555, 556, 557, 558, 559, 560, 561, 562, 563, 564, 565, 566, 567, 568, 569, 570, 571, 572, 573, 574, 575, 576, 577, 578, 579, 580, 581, 582, 583, 584, 585, 586, 587, 588, 589, 590, 591, 592, 593, 594, 595, 596, 597, 598, 599, 600, 601, 602, 603, 604, 605, 606, 607, 608, 609, 610, 611, 612, 613, 614, 615, 616, 617, 618, 619, 620, 621, 622, 623, 624, 625, 626, 627, 628, 629, 630, 631, 632, 633, 634, 635, 636, 637, 638, 639, 640, 641, 642, 643, 644, 645, 646, 647, 648, 649, 650, 651, 652, 653, 654, 655, 656, 657, 658, 659, 660, 661, 662, 663, 664, 665, 666, 667, 668, 669, 670, 671, 672, 673, 674, 675, 676, 677, 678, 679, 680, 681, 682, 683, 684, 685, 686, 687, 688, 689, 690, 691, 692, 693, 694, 695, 696, 697, 698, 699, 700, 701, 702, 703, 704, 705, 706, 707, 708, 709, 710, 711, 712, 713, 714, 715, 716, 717, 718, 719, 720, 721, 722, 723, 724, 725, 726, 727, 728, 729, 730, 731, 732, 733, 734, 735, 736, 737, 738, 739, 740, 741, 742, 743, 744, 745, 746, 747, 748, 749, 750, 751, 752, 753, 754, 755, 756, 757, 758, 759, 760, 761, 762, 763, 764, 765, 766, 767, 768, 769, 770, 771, 772, 773, 774, 775, 776, 777, 778, 779, 780, 781, 782, 783, 784, 785, 786, 787, 788, 789, 790, 791, 792, 793, 794, 795, 796, 797, 798, 799, 800, 801, 802, 803, 804, 805, 806, 807, 808, 809, 810, 811, 812, 813, 814, 815, 816, 817, 818, 819, 820, 821, 822, 823, 824, 825, 826, 827, 828, 829, 830, 831, 832, 833, 834, 835, 836, 837, 838, 839, 840, 841, 842, 843, 844, 845, 846, 847, 848, 849, 850, 851, 852, 853, 854, 855, 856, 857, 858, 859, 860, 861, 862, 863, 864, 865, 866, 867, 868, 869, 870, 871, 872, 873, 874, 875, 876, 877, 878, 879, 880, 881, 882, 883, 884, 885, 886, 887, 888, 889, 890, 891, 892, 893, 894, 895, 896, 897, 898, 899, 900, 901, 902, 903, 904, 905, 906, 907, 908, 909, 910, 911, 912, 913, 914, 915, 916, 917, 918, 919, 920, 921, 922, 923, 924, 925, 926, 927, 928, 929, 930, 931};
+const int fk_pattern_constants[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141, 142, 143, 144, 145, 146, 147, 148, 149, 150, 151, 152, 153, 154, 155, 156, 157, 158, 159, 160, 161, 162, 163, 164, 165, 166, 167, 168, 169, 170, 171, 172, 173, 174, 175, 176, 177, 178, 179, 180, 181, 182, 183, 184, 185, 186, 187, 188, 189, 190, 191, 192, 193, 194, 195, 196, 197, 198, 199, 200, 201, 202, 203, 204, 205, 206, 207, 208, 209, 210, 211, 212, 213, 214, 215, 216, 217, 218, 219, 220, 221, 222, 223, 224, 225, 226, 227, 228, 229, 230, 231, 232, 233, 234, 235, 236, 237, 238, 239, 240, 241, 242, 243, 244, 245, 246, 247, 248, 249, 250, 251, 252, 253, 254, 255, 256, 257, 258, 259, 260, 261, 262, 263, 264, 265, 266, 267, 268, 269, 270, 271, 272, 273, 274, 275, 276, 277, 278, 279, 280, 281, 282, 283, 284, 285, 286, 287, 288, 289, 290, 291, 292, 293, 294, 295, 296, 297, 298, 299, 300, 301, 302, 303, 304, 305, 306, 307, 308, 309, 310, 311, 312, 313, 314, 315, 316, 317, 318, 319, 320, 321, 322, 323, 324, 325, 326, 327, 328, 329, 330, 331, 332, 333, 334, 335, 336, 337, 338, 339, 340, 341, 342, 343, 344, 345, 346, 347, 348, 349, 350, 351, 352, 353, 354, 355, 356, 357, 358, 359, 360, 361, 362, 363, 364, 365, 366, 367, 368, 369, 370, 371, 372, 373, 374, 375, 376, 377, 378, 379, 380, 381, 382, 383, 384, 385, 386, 387, 388, 389, 390, 391, 392, 393, 394, 395, 396, 397, 398, 399, 400, 401, 402, 403, 404, 405, 406, 407, 408, 409, 410, 411, 412, 413, 414, 415, 416, 417, 418, 419, 420, 421, 422, 423, 424, 425, 426, 427, 428, 429, 430, 431, 432, 433, 434, 435, 436, 437, 438, 439, 440, 441, 442, 443, 444, 445, 446, 447, 448, 449, 450, 451, 452, 453, 454, 455, 456, 457, 458, 459, 460, 461, 462, 463, 464, 465, 466, 467, 468, 469, 470, 471, 472, 473, 474, 475, 476, 477, 478, 479, 480, 481, 482, 483, 484, 485, 486, 487, 488, 489, 490, 491, 492, 493, 494, 495, 496, 497, 498, 499, 500, 501, 502, 503, 504, 505, 506, 507, 508, 509, 510, 511, 512, 513, 514, 515, 516, 517, 518, 519, 520, 521, 522, 523, 524, 525, 526, 527, 528, 529, 530, 531, 532, 533, 534, 535, 536, 537, 538, 539, 540, 541, 542, 543, 544, 545, 546, 547, 548, 549, 550, 551, 552, 553, 554, 555, 556, 557, 558, 559, 560, 561, 562, 563, 564, 565, 566, 567, 568, 569, 570, 571, 572, 573, 574, 575, 576, 577, 578, 579, 580, 581, 582, 583, 584, 585, 586, 587, 588, 589, 590, 591, 592, 593, 594, 595, 596, 597, 598, 599, 600, 601, 602, 603, 604, 605, 606, 607, 608, 609, 610, 611, 612, 613, 614, 615, 616, 617, 618, 619, 620, 621, 622, 623, 624, 625, 626, 627, 628, 629, 630, 631, 632, 633, 634, 635, 636, 637, 638, 639, 640, 641, 642, 643, 644, 645, 646, 647, 648, 649, 650, 651, 652, 653, 654, 655, 656, 657, 658, 659, 660, 661, 662, 663, 664, 665, 666, 667, 668, 669, 670, 671, 672, 673, 674, 675, 676, 677, 678, 679, 680, 681, 682, 683, 684, 685, 686, 687, 688, 689, 690, 691, 692, 693, 694, 695, 696, 697, 698, 699, 700, 701, 702, 703, 704, 705, 706, 707, 708, 709, 710, 711, 712, 713, 714, 715, 716, 717, 718, 719, 720, 721, 722, 723, 724, 725, 726, 727, 728, 729, 730, 731, 732, 733, 734, 735, 736, 737, 738, 739, 740, 741, 742, 743, 744, 745, 746, 747, 748, 749, 750, 751, 752, 753, 754, 755, 756, 757, 758, 759, 760, 761, 762, 763, 764, 765, 766, 767, 768, 769, 770, 771, 772, 773, 774, 775, 776, 777, 778, 779, 780, 781, 782, 783, 784, 785, 786, 787, 788, 789, 790, 791, 792, 793, 794, 795, 796, 797, 798, 799, 800, 801, 802, 803, 804, 805, 806, 807, 808, 809, 810, 811, 812, 813, 814, 815, 816, 817, 818, 819, 820, 821, 822, 823, 824, 825, 826, 827, 828, 829, 830, 831, 832, 833, 834, 835, 836, 837, 838, 839, 840, 841, 842, 843, 844, 845, 846, 847, 848, 849, 850, 851, 852, 853, 854, 855, 856, 857, 858, 859, 860, 861, 862, 863, 864, 865, 866, 867, 868, 869, 870, 871, 872, 873, 874, 875, 876, 877, 878, 879, 880, 881, 882, 883, 884, 885, 886, 887, 888, 889, 890, 891, 892, 893, 894, 895, 896, 897, 898, 899, 900, 901, 902, 903, 904, 905, 906, 907, 908, 909, 910, 911, 912, 913, 914, 915, 916, 917, 918, 919, 920, 921, 922, 923, 924, 925, 926, 927, 928, 929, 930, 931, 932, 933, 934, 935, 936, 937, 938, 939, 940, 941, 942, 943, 944, 945, 946, 947, 948, 949, 950, 951, 952, 953, 954, 955, 956, 957, 958, 959, 960, 961, 962, 963, 964, 965, 966, 967, 968, 969, 970, 971, 972, 973, 974, 975, 976, 977, 978, 979, 980, 981};
 
 constexpr int kN = 8;
 constexpr int kStretch = 2;
@@ -812,7 +812,7 @@ constexpr int kPairs = kBending * (kBending + 1) / 2;  // I_jk, j <= k, packed b
 //   inner point:  w (m), phi2_k'             -- panel by panel, kInner points each
 //   force point:  w (m), phi2_k'             -- the rule over [0, dR]
 //   (precomputed) I_jk(L), I_jk(dR); then dR
-constexpr int kHoisted = 27;
+constexpr int kHoisted = 77;
 constexpr int kNodeValues = 3 * kStretch + 3 * kBending;
 constexpr int kOuterStride = 2 + kNodeValues + (kPrecomputed ? kPairs : 0);
 constexpr int kPairsAt = 2 + kNodeValues;  // offset of I_jk in an outer row
@@ -823,7 +823,7 @@ constexpr int kForceTable = kInnerTable + (kOuter + 1) * kInner * kPointStride;
 constexpr int kEndPairs = kForceTable + kForce * kPointStride;  // I_jk(L), then I_jk(dR)
 constexpr int kForceLength = kEndPairs + (kPrecomputed ? 2 * kPairs : 0);  // dR (m)
 constexpr int kTableEnd = kForceLength + 1;
-static_assert(kTableEnd == 932, "constants layout");
+static_assert(kTableEnd == 982, "constants layout");
 // Where the node values start in p.
 constexpr int kOuterValues = 21;
 constexpr int kInnerValues = kOuterValues + kOuter * kNodeValues;
@@ -832,9 +832,15 @@ constexpr int kForceValues = kInnerValues + (kOuter + 1) * kInner * kBending;
 // The nested integrals at the next point: F, F_k and (with rates) G. Precomputed: from the
 // tabulated I_jk (values, not increments). Otherwise the cumulative pass over `count` points of a
 // point table adds their contributions. Returns FK_OUT_OF_DOMAIN where the law has no value.
-template <bool kRates>
+// kSecond (the Jacobians) adds H_kj = dF_k/dq2_j (packed like I_jk) and, with rates, GQ_k = dG/dq2_k and
+// GU_k = dG/dq2dot_k; precomputed, H is the tabulated I_jk, GQ = 0 and GU = 2 H qdot2 (the caller's).
+template <bool kRates, bool kSecond = false>
 inline int nested(const double* table, int count, const double* pairs, const double* q, const double* u,
-                  double& F, double* Fk, double& G) {
+                  double& F, double* Fk, double& G, double* H = nullptr, double* GQ = nullptr,
+                  double* GU = nullptr) {
+  (void)H;
+  (void)GQ;
+  (void)GU;
   (void)table;
   (void)count;
   (void)pairs;
@@ -864,17 +870,34 @@ inline int nested(const double* table, int count, const double* pairs, const dou
       if (!(cw > 0)) return FK_OUT_OF_DOMAIN;  // |u2'| >= 1: the section turned past 90 deg
       const double sq = std::sqrt(cw), isq = 1.0 / sq;
       (void)sq;
-      double f_value = 0, f_slope = 0, f_rate = 0;
+      double f_value = 0, f_slope = 0, f_rate = 0, f_curv = 0, f_rate_w = 0, f_rate_wd = 0;
       {
         f_value = sq * (-1.0) + 1.0;
         f_slope = w * isq;
-        f_rate = wd * wd * isq * isq * isq;
+        const double t0 = isq * isq;
+        f_rate = wd * wd * isq * t0;
+        f_curv = isq * (w * w * t0 + 1.0);
+        f_rate_w = w * wd * wd * isq * isq * isq * isq * isq * 3.0;
+        f_rate_wd = wd * isq * isq * isq * 2.0;
       }
       (void)f_rate;
+      (void)f_curv;
+      (void)f_rate_w;
+      (void)f_rate_wd;
       Fl += wi * f_value;
       const double a = wi * f_slope;
       for (int k = 0; k < kBending; ++k) Fkl[k] += a * b1[k];
       if (kRates) Gl += wi * f_rate;
+      if constexpr (kSecond) {
+        const double h = wi * f_curv;
+        for (int k = 0, idx = 0; k < kBending; ++k)
+          for (int j = 0; j <= k; ++j, ++idx) H[idx] += h * b1[j] * b1[k];
+        if constexpr (kRates)
+          for (int k = 0; k < kBending; ++k) {
+            GQ[k] += wi * f_rate_w * b1[k];
+            GU[k] += wi * f_rate_wd * b1[k];
+          }
+      }
     }
     F = Fl;
     G = Gl;
@@ -911,19 +934,73 @@ int fk_nonlinear_2x3_constants(const double* p, double* c) {
   c[16] = p[14];
   c[17] = p[15];
   c[18] = p[5];
-  c[22] = p[18];
-  c[23] = p[19];
-  c[24] = p[20];
-  c[25] = p[16];
-  c[26] = p[17];
+  c[30] = p[6] * p[6] * 2.0;
+  const double t0 = p[7] * 2.0;
+  c[31] = p[6] * t0;
+  const double t1 = p[8] * 2.0;
+  c[32] = p[6] * t1;
+  const double t2 = p[9] * 2.0;
+  c[35] = p[6] * t2;
+  const double t3 = p[10] * 2.0;
+  c[38] = p[6] * t3;
+  c[41] = p[7] * t0;
+  c[42] = p[7] * t1;
+  c[45] = p[7] * t2;
+  c[48] = p[7] * t3;
+  c[51] = p[8] * t1;
+  c[54] = p[8] * t2;
+  c[57] = p[8] * t3;
+  c[60] = p[9] * t2;
+  c[63] = p[9] * t3;
+  c[66] = p[10] * t3;
+  c[72] = p[18];
+  c[73] = p[19];
+  c[74] = p[20];
+  c[75] = p[16];
+  c[76] = p[17];
   c[1] = 2.0 * c[0];
   c[3] = (1.0/2.0) * c[2];
   c[4] = 2.0 * c[2];
   c[5] = (3.0/2.0) * c[2];
   c[6] = (1.0/4.0) * c[2];
-  c[19] = (1.0/2.0) * c[0];
-  c[20] = (1.0/8.0) * c[2];
-  c[21] = (1.0/2.0) * c[7];
+  c[19] = 6.0 * c[2];
+  c[20] = 3.0 * c[2];
+  c[21] = 18.0 * c[2];
+  c[22] = 12.0 * c[2];
+  c[23] = (5.0/2.0) * c[2];
+  c[24] = 5.0 * c[2];
+  c[25] = 2.0 * c[7];
+  c[26] = 9.0 * c[2];
+  c[27] = 4.0 * c[2];
+  c[28] = 24.0 * c[2];
+  c[29] = (3.0/4.0) * c[2];
+  c[33] = 2.0 * c[32];
+  c[34] = (1.0/2.0) * c[32];
+  c[36] = 2.0 * c[35];
+  c[37] = (1.0/2.0) * c[35];
+  c[39] = 2.0 * c[38];
+  c[40] = (1.0/2.0) * c[38];
+  c[43] = 2.0 * c[42];
+  c[44] = (1.0/2.0) * c[42];
+  c[46] = 2.0 * c[45];
+  c[47] = (1.0/2.0) * c[45];
+  c[49] = 2.0 * c[48];
+  c[50] = (1.0/2.0) * c[48];
+  c[52] = 2.0 * c[51];
+  c[53] = (1.0/2.0) * c[51];
+  c[55] = 2.0 * c[54];
+  c[56] = (1.0/2.0) * c[54];
+  c[58] = 2.0 * c[57];
+  c[59] = (1.0/2.0) * c[57];
+  c[61] = 2.0 * c[60];
+  c[62] = (1.0/2.0) * c[60];
+  c[64] = 2.0 * c[63];
+  c[65] = (1.0/2.0) * c[63];
+  c[67] = 2.0 * c[66];
+  c[68] = (1.0/2.0) * c[66];
+  c[69] = (1.0/2.0) * c[0];
+  c[70] = (1.0/8.0) * c[2];
+  c[71] = (1.0/2.0) * c[7];
   const double L = p[3], dR = p[5];
   for (int g = 0; g < kOuter; ++g) {
     double* row = c + kOuterTable + g * kOuterStride;
@@ -1239,48 +1316,622 @@ int fk_nonlinear_2x3_forcing(double t, const double* q, const double* u, const d
   return FK_OK;
 }
 
-// [df/dq | df/du], n x 2n, by central differences of the forcing (the implicit steppers and the
-// condensed stretch need an approximation only; documented in docs/field_models.md).
+// [df/dq | df/du], n x 2n: the derivative densities (field_jacobian.hpp) integrated by the rule of
+// the forcing, so that it is the forcing's exact derivative to rounding; then the loads' part.
 int fk_nonlinear_2x3_forcing_jacobian(double t, const double* q, const double* u, const double* loads,
                                   const double* c, double* J) {
-  double x[2 * kN], fp[kN], fm[kN];
-  for (int i = 0; i < kN; ++i) {
-    x[i] = q[i];
-    x[kN + i] = u[i];
+  (void)t;
+  (void)loads;
+  double F = 0, G = 0, Fk[kBending] = {}, Hl[kPairs] = {}, GQ[kBending] = {}, GU[kBending] = {};
+  double jacc[2 * kN * kN] = {};
+  const double* inner = c + kInnerTable;
+  for (int g = 0; g < kOuter; ++g, inner += kInner * kPointStride) {
+    const double* nd = c + kOuterTable + g * kOuterStride;
+    if (nested<true, true>(inner, kInner, nd + kPairsAt, q, u, F, Fk, G, Hl, GQ, GU) != FK_OK)
+      return FK_OUT_OF_DOMAIN;
+    const double W = nd[1];
+    const double* H = kPrecomputed ? nd + kPairsAt : Hl;
+    (void)H;
+    double s = 0;
+    double s1 = 0;
+    double s2 = 0;
+    double u2 = 0;
+    double w = 0;
+    double w2 = 0;
+    double sd = 0;
+    double u2d = 0;
+    double Fd = 0;
+    {
+      s = nd[2] * q[0] + nd[3] * q[1];
+      s1 = nd[4] * q[0] + nd[5] * q[1];
+      s2 = nd[6] * q[0] + nd[7] * q[1];
+      u2 = nd[8] * q[2] + nd[9] * q[3] + nd[10] * q[4];
+      w = nd[11] * q[2] + nd[12] * q[3] + nd[13] * q[4];
+      w2 = nd[14] * q[2] + nd[15] * q[3] + nd[16] * q[4];
+      sd = nd[2] * u[0] + nd[3] * u[1];
+      u2d = nd[8] * u[2] + nd[9] * u[3] + nd[10] * u[4];
+      Fd = Fk[0] * u[2] + Fk[1] * u[3] + Fk[2] * u[4];
+    }
+    const double cw = 1.0 - w * w;
+    if (!(cw > 0)) return FK_OUT_OF_DOMAIN;
+    const double sq = std::sqrt(cw), isq = 1.0 / sq;
+    (void)sq;
+    (void)isq;
+    double rr = 0;
+    {
+      rr = s1 * (s1 + sq * 2.0) + w * w + sq * sq;
+    }
+    const double nrm = std::sqrt(rr), inrm = 1.0 / nrm;
+    (void)nrm;
+    (void)inrm;
+    double A1 = 0, A2 = 0, E_s1 = 0, E_s2 = 0, E_w = 0, E_w2 = 0;
+    {
+      A1 = u[7] * (u[7] * (s * (-1.0) + F - nd[0]) - u[6] - u2d * 2.0) - G;
+      A2 = u[7] * (u[5] - u[7] * u2 + sd * 2.0 - Fd * 2.0);
+      const double t0 = s1 * c[2];
+      const double t1 = isq * c[3];
+      const double t2 = w * w * t1;
+      const double t3 = sq * c[4];
+      const double t4 = s1 * (t0 + t2 + t3);
+      const double t5 = sq * c[2];
+      const double t6 = t0 + t5;
+      const double t7 = sq * t5;
+      const double t8 = s1 * (t0 + t3) + t7;
+      const double t9 = s1 * c[3];
+      const double t10 = sq * c[5];
+      const double t11 = s1 * (t9 + t10) + sq * t10;
+      const double t12 = sq * c[3];
+      const double t13 = s1 * c[6];
+      const double t14 = isq * c[6];
+      const double t15 = w * w * t14;
+      const double t16 = sq * c[6];
+      const double t17 = t13 + t15 + t16;
+      const double t18 = w2 * t17;
+      const double t19 = s2 * w * c[6];
+      const double t20 = -t19;
+      const double t21 = t9 + t12;
+      const double t22 = nrm * c[7];
+      const double t23 = t22 - c[7];
+      E_s1 = inrm * (inrm * inrm * inrm * (w2 * (inrm * inrm * (w * (w * isq * (-w2 * (t4 + sq * (t2 + t5)) + s2 * w * t6) + s2 * t8) - w2 * (s1 * t11 + sq * sq * t12)) + t18 + t20) - s2 * s2 * w * w * inrm * inrm * t21) + s1 * t23 + sq * t23);
+      E_s2 = w * inrm * inrm * inrm * inrm * (-t18 + t19);
+      const double t24 = -c[3];
+      const double t25 = s2 * w * c[2];
+      const double t26 = -t22 + c[7];
+      const double t27 = t13 + t16;
+      E_w = inrm * (w * (inrm * inrm * inrm * (w2 * (isq * (w * (w * (isq * (w2 * (inrm * inrm * (t4 + w * w * (sq * t1 + t24) + t7) + isq * t17 + c[6]) - s2 * w * (inrm * inrm * t6 + t14)) + inrm * inrm * (-w2 * t6 + t25)) - s2 * (inrm * inrm * t8 + c[3])) + w2 * (s1 * (inrm * inrm * t11 + c[6]) + sq * (sq * sq * inrm * inrm * c[3] + c[6]))) + inrm * inrm * (s1 * (-w2 * (t9 + t5) + t25) + sq * (t25 - w2 * t12))) + s2 * s2 * (w * w * inrm * inrm * (isq * t21 + t24) + c[6])) + isq * (s1 * t26 + sq * t26) + t23) - s2 * w2 * inrm * inrm * inrm * t27);
+      E_w2 = inrm * inrm * inrm * inrm * (w * (w * isq * (w2 * (t9 + t15 + t12) + t20) - s2 * t27) + w2 * (s1 * (t13 + t12) + sq * t16));
+    }
+    (void)A1;
+    (void)A2;
+    (void)E_s1;
+    (void)E_s2;
+    (void)E_w;
+    (void)E_w2;
+    double HU0 = 0, HU1 = 0, HU2 = 0, jp0 = 0, jp1 = 0, jp2 = 0, jp3 = 0, jp4 = 0, jp5 = 0, jp6 = 0, jp7 = 0, jp8 = 0, jp9 = 0, jp10 = 0, jp11 = 0, jp12 = 0, jp13 = 0, jp14 = 0, jp15 = 0, jp16 = 0, jp17 = 0, jp18 = 0, jp19 = 0, jp20 = 0, jp21 = 0, jp22 = 0, jp23 = 0, jp24 = 0, jp25 = 0, jp26 = 0;
+    {
+      HU0 = H[0] * u[2] + H[1] * u[3] + H[3] * u[4];
+      HU1 = H[1] * u[2] + H[2] * u[3] + H[4] * u[4];
+      HU2 = H[3] * u[2] + H[4] * u[3] + H[5] * u[4];
+      const double t0 = u[7] * u[7];
+      const double t1 = -t0;
+      jp0 = t1;
+      jp1 = t0;
+      jp2 = -1.0;
+      const double t2 = u[7] * 2.0;
+      const double t3 = -t2;
+      jp3 = t3;
+      jp4 = -u[7];
+      jp5 = u[7] * (s * (-2.0) + F * 2.0 - nd[0] * 2.0) - u[6] - u2d * 2.0;
+      jp6 = t1;
+      jp7 = t3;
+      jp8 = t2;
+      jp9 = u[7];
+      jp10 = u[5] - u[7] * u2 * 2.0 + sd * 2.0 - Fd * 2.0;
+      const double t4 = s1 * c[19];
+      const double t5 = isq * c[20];
+      const double t6 = w * w * t5;
+      const double t7 = sq * c[21];
+      const double t8 = s1 * (t4 + t6 + t7);
+      const double t9 = isq * c[19];
+      const double t10 = sq * c[19];
+      const double t11 = s1 * c[20];
+      const double t12 = isq * c[3];
+      const double t13 = w * w * t12;
+      const double t14 = sq * c[20];
+      const double t15 = sq * c[22];
+      const double t16 = t4 + t15;
+      const double t17 = sq * t10;
+      const double t18 = t4 + t7;
+      const double t19 = s1 * t18;
+      const double t20 = sq * t7;
+      const double t21 = t19 + t20;
+      const double t22 = inrm * inrm * c[19];
+      const double t23 = sq * t22;
+      const double t24 = t11 + t15;
+      const double t25 = inrm * inrm * (s1 * t24 + t20);
+      const double t26 = -c[23];
+      const double t27 = sq * inrm * inrm * c[22];
+      const double t28 = sq * t27;
+      const double t29 = inrm * inrm * c[20];
+      const double t30 = sq * t29;
+      const double t31 = sq * t30;
+      const double t32 = t11 + t10;
+      const double t33 = sq * t14;
+      const double t34 = -c[3];
+      const double t35 = w2 * c[6];
+      const double t36 = nrm * c[7];
+      const double t37 = -t36 + c[7];
+      const double t38 = s1 * t37;
+      const double t39 = nrm * c[25];
+      const double t40 = t38 + sq * (-t39 + c[25]);
+      const double t41 = sq * t37;
+      const double t42 = s1 * c[7] + sq * c[25];
+      const double t43 = t36 - c[7];
+      jp11 = inrm * (inrm * (inrm * (inrm * (inrm * inrm * (w2 * (w * (w * isq * (w2 * (inrm * inrm * (s1 * (t8 + sq * (w * w * t9 + t7)) + sq * sq * (t6 + t10)) - t11 - t13 - t14) + s2 * w * (-inrm * inrm * (s1 * t16 + t17) + c[2])) + s2 * (s1 * (-inrm * inrm * t21 + c[20]) + sq * (-sq * t23 + c[20]))) + w2 * (s1 * (s1 * (t25 + t26) + sq * (t28 - c[24])) + sq * sq * (t31 + t26))) + s2 * s2 * w * w * (inrm * inrm * (s1 * t32 + t33) + t34)) + w2 * t35) + s1 * t40 + sq * t41) + s1 * t42 + sq * sq * c[7]) + t43);
+      const double t44 = s1 * c[2];
+      const double t45 = isq * c[2];
+      const double t46 = w * w * t45;
+      const double t47 = sq * c[4];
+      const double t48 = t46 + t47;
+      const double t49 = t44 + t48;
+      const double t50 = s1 * t49;
+      const double t51 = sq * c[2];
+      const double t52 = t44 + t51;
+      const double t53 = s2 * w * t52;
+      const double t54 = w * inrm * inrm * inrm * inrm * (inrm * inrm * (w2 * (t50 + sq * (t46 + t51)) - t53) - t35);
+      jp12 = t54;
+      const double t55 = sq * t9;
+      const double t56 = -t20;
+      const double t57 = sq * (t23 + t45);
+      const double t58 = inrm * inrm * t16;
+      const double t59 = -c[2];
+      const double t60 = w * c[19];
+      const double t61 = -s2 * t60;
+      const double t62 = w2 * t10;
+      const double t63 = sq * t17;
+      const double t64 = sq * c[26];
+      const double t65 = sq * (t61 + w2 * t14);
+      const double t66 = w2 * t52;
+      const double t67 = s2 * w * c[2];
+      const double t68 = inrm * inrm * (s1 * (-isq * t32 + c[20]) + sq * (-sq * t5 + c[20]));
+      const double t69 = isq * c[6];
+      const double t70 = w * w * isq * t69;
+      const double t71 = -c[25];
+      const double t72 = t39 + t71;
+      const double t73 = isq * t42;
+      const double t74 = sq * isq * c[7];
+      const double t75 = t44 + t47;
+      const double t76 = sq * t51;
+      const double t77 = s1 * t75 + t76;
+      const double t78 = inrm * inrm * t77;
+      const double t79 = isq * t37;
+      const double t80 = inrm * (inrm * (w * (inrm * (inrm * (inrm * inrm * (w2 * (isq * (w * (w * (isq * (w2 * (s1 * (inrm * inrm * (-t8 + w * w * (-t55 + c[20]) + t56) - isq * t49 + c[2]) + sq * (w * w * (-isq * (t30 + t45) + t29) - t57 + c[2]) + t13) + s2 * w * (s1 * (t58 + t45) + t57 + t59)) + inrm * inrm * (s1 * (w2 * t16 + t61) + sq * (t61 + t62)) - w2 * c[2]) + s2 * inrm * inrm * (s1 * t21 + t63)) + w2 * (s1 * (s1 * (-t25 + c[3]) + sq * (-t28 + c[2])) + sq * sq * (-t31 + c[3]))) + inrm * inrm * (s1 * (s1 * (w2 * (t11 + t64) + t61) + sq * (-s2 * w * c[22] + w2 * t64)) + sq * t65) - t66 + t67) + s2 * s2 * (w * w * (t68 + t12) - t52)) + w2 * w2 * isq * (t70 + c[6])) + s1 * (isq * (s1 * t43 + sq * t72) + t37) + sq * (sq * isq * t43 + t37)) + s1 * (-t73 + c[7]) + sq * (-t74 + c[7])) + s2 * w2 * inrm * inrm * (t78 - c[6])) + w * t79);
+      jp13 = t80;
+      const double t81 = s1 * c[4];
+      const double t82 = s1 * (t81 + t46 + sq * c[27]);
+      const double t83 = s1 * (t44 + t14) + t33;
+      const double t84 = s1 * c[3];
+      const double t85 = sq * c[3];
+      const double t86 = t13 + t85;
+      const double t87 = t84 + t86;
+      const double t88 = inrm * inrm * inrm * inrm * (inrm * inrm * (w * (w * isq * (-w2 * (t82 + sq * t48) + t53) + s2 * t77) - w2 * (s1 * t83 + sq * t76)) + w2 * t87 - s2 * w * c[6]);
+      jp14 = t88;
+      jp15 = t54;
+      jp16 = w * w * inrm * inrm * inrm * inrm * c[6];
+      const double t89 = sq * t45;
+      const double t90 = s1 * c[6];
+      const double t91 = sq * c[6];
+      const double t92 = t90 + t91;
+      const double t93 = inrm * inrm * inrm * inrm * (w * (w * (inrm * inrm * (w2 * (isq * (-t50 + w * w * (-t89 + c[2]) - t76) + t52) + s2 * w * (isq * t52 + t59)) - w2 * isq * (t70 + c[3])) + s2 * c[3]) - w2 * t92);
+      jp17 = t93;
+      const double t94 = w * w * t69;
+      const double t95 = -w * inrm * inrm * inrm * inrm * (t90 + t94 + t91);
+      jp18 = t95;
+      jp19 = t80;
+      jp20 = t93;
+      const double t96 = isq * c[23];
+      const double t97 = w * w * t96;
+      const double t98 = sq * (t23 + t5);
+      const double t99 = s1 * c[22];
+      const double t100 = t99 + sq * c[28];
+      const double t101 = w * w * c[20];
+      const double t102 = sq * t15;
+      const double t103 = sq * inrm * inrm * c[21];
+      const double t104 = isq * c[5];
+      const double t105 = sq * (t30 + t12);
+      const double t106 = w * t60;
+      const double t107 = isq * c[29];
+      const double t108 = t38 + t41;
+      jp21 = inrm * (inrm * (inrm * (w * (w * (isq * (inrm * (inrm * inrm * (w2 * (isq * (w * (w * (isq * (w2 * (s1 * (inrm * inrm * (t8 + w * w * (t55 - c[19]) + t20) + isq * (t11 + t97 + t10) + t34) + sq * (w * w * (isq * (t30 + t96) - t22) + t98 + t34) - t97) + s2 * w * (-s1 * (t58 + t5) - t98 + c[20])) + inrm * inrm * (w2 * (-s1 * t100 + t101 - t102) + s2 * w * (t99 + t15)) - w2 * c[23]) - s2 * (s1 * (s1 * (inrm * inrm * t18 + t45) + sq * (t103 + isq * c[4]) + c[27]) + sq * (t57 + c[27]))) + w2 * (s1 * (s1 * (s1 * (inrm * inrm * t24 + t12) + sq * (t103 + t104) + c[23]) + sq * (sq * (t27 + t104) + c[24])) + sq * sq * (t105 + c[23]))) + inrm * inrm * (s1 * (w2 * (-t19 + t106 + t56) + s2 * w * t100) + w * (s2 * (-t106 + t102) + w * t62) - w2 * t63) - w2 * (t11 + t14) + s2 * w * c[24]) + s2 * s2 * (w * w * (isq * (s1 * (inrm * inrm * t32 + t12) + t105 + t34) - inrm * inrm * (t4 + t10)) + s1 * c[23] + sq * c[23])) + w2 * isq * (isq * (w * (w * isq * (w2 * (isq * (s1 * c[29] + t46 + sq * c[29]) + c[5]) - s2 * w * t107) - s2 * c[5]) + t66) + w2 * c[3])) + s1 * (isq * t40 + t72) + sq * (sq * t79 + t72)) + inrm * inrm * inrm * (inrm * inrm * (w2 * (s1 * (w2 * t32 + t61) + t65) + s2 * s2 * t101) - s2 * s2 * c[23]) + t37) + s2 * w2 * inrm * (t68 - t107)) + inrm * (w2 * w2 * (inrm * inrm * (s1 * (s1 * (isq * (t84 + sq * c[5]) + t34) + sq * (sq * t104 + t59)) + sq * sq * (sq * t12 + t34)) + isq * t92) + s2 * s2 * c[6])) + w * w * (isq * (s1 * (t73 + t71) + sq * (t74 + t71)) + c[7])) + isq * (w * w * isq * (isq * t108 + t43) + t108) + t43);
+      const double t109 = inrm * inrm * inrm * inrm * (w * (isq * (w * (w * (isq * (w2 * (inrm * inrm * (t82 + w * w * (t89 + t59) + sq * t47) + isq * t87 + c[3]) - s2 * w * (inrm * inrm * t52 + t69)) + inrm * inrm * (-w2 * (t81 + t47) + t67)) - s2 * (t78 + c[3])) + w2 * (s1 * (inrm * inrm * t83 + c[3]) + sq * (sq * sq * inrm * inrm * c[2] + c[3]))) + inrm * inrm * (s1 * (-w2 * t75 + t67) + sq * (t67 - w2 * t51))) - s2 * t92);
+      jp22 = t109;
+      jp23 = t88;
+      jp24 = t95;
+      jp25 = t109;
+      jp26 = inrm * inrm * inrm * inrm * (s1 * (t90 + t86) + w * w * isq * (t94 + t85) + sq * t91);
+    }
+    double jd0 = 0, jd1 = 0, jd2 = 0, jd3 = 0, jd4 = 0, jd5 = 0, jd6 = 0, jd7 = 0, jd8 = 0, jd9 = 0, jd10 = 0, jd11 = 0, jd12 = 0, jd13 = 0, jd14 = 0, jd15 = 0, jd16 = 0, jd17 = 0, jd18 = 0, jd19 = 0, jd20 = 0, jd21 = 0, jd22 = 0, jd23 = 0, jd24 = 0, jd25 = 0, jd26 = 0, jd27 = 0, jd28 = 0, jd29 = 0, jd30 = 0, jd31 = 0, jd32 = 0, jd33 = 0, jd34 = 0, jd35 = 0, jd36 = 0, jd37 = 0, jd38 = 0, jd39 = 0;
+    {
+      jd0 = nd[2] * jp0;
+      jd1 = nd[3] * jp0;
+      jd2 = Fk[0] * jp1 + GQ[0] * jp2;
+      jd3 = Fk[1] * jp1 + GQ[1] * jp2;
+      jd4 = Fk[2] * jp1 + GQ[2] * jp2;
+      jd5 = nd[8] * jp3 + GU[0] * jp2;
+      jd6 = nd[9] * jp3 + GU[1] * jp2;
+      jd7 = nd[10] * jp3 + GU[2] * jp2;
+      jd8 = jp4;
+      jd9 = jp5;
+      jd10 = nd[8] * jp6 + HU0 * jp7;
+      jd11 = nd[9] * jp6 + HU1 * jp7;
+      jd12 = nd[10] * jp6 + HU2 * jp7;
+      jd13 = nd[2] * jp8;
+      jd14 = nd[3] * jp8;
+      jd15 = Fk[0] * jp7;
+      jd16 = Fk[1] * jp7;
+      jd17 = Fk[2] * jp7;
+      jd18 = jp9;
+      jd19 = jp10;
+      jd20 = nd[4] * jp11 + nd[6] * jp12;
+      jd21 = nd[5] * jp11 + nd[7] * jp12;
+      jd22 = nd[11] * jp13 + nd[14] * jp14;
+      jd23 = nd[12] * jp13 + nd[15] * jp14;
+      jd24 = nd[13] * jp13 + nd[16] * jp14;
+      jd25 = nd[4] * jp15 + nd[6] * jp16;
+      jd26 = nd[5] * jp15 + nd[7] * jp16;
+      jd27 = nd[11] * jp17 + nd[14] * jp18;
+      jd28 = nd[12] * jp17 + nd[15] * jp18;
+      jd29 = nd[13] * jp17 + nd[16] * jp18;
+      jd30 = nd[4] * jp19 + nd[6] * jp20;
+      jd31 = nd[5] * jp19 + nd[7] * jp20;
+      jd32 = nd[11] * jp21 + nd[14] * jp22;
+      jd33 = nd[12] * jp21 + nd[15] * jp22;
+      jd34 = nd[13] * jp21 + nd[16] * jp22;
+      jd35 = nd[4] * jp23 + nd[6] * jp24;
+      jd36 = nd[5] * jp23 + nd[7] * jp24;
+      jd37 = nd[11] * jp25 + nd[14] * jp26;
+      jd38 = nd[12] * jp25 + nd[15] * jp26;
+      jd39 = nd[13] * jp25 + nd[16] * jp26;
+    }
+    {
+      const double t0 = jd0 * c[0];
+      jacc[0] = -W * (nd[2] * t0 + nd[4] * jd20 + nd[6] * jd25) + jacc[0];
+      jacc[1] = -W * (nd[3] * t0 + nd[5] * jd20 + nd[7] * jd25) + jacc[1];
+      jacc[2] = W * (Fk[0] * t0 - nd[11] * jd30 - nd[14] * jd35) + jacc[2];
+      jacc[3] = W * (Fk[1] * t0 - nd[12] * jd30 - nd[15] * jd35) + jacc[3];
+      jacc[4] = W * (Fk[2] * t0 - nd[13] * jd30 - nd[16] * jd35) + jacc[4];
+      jacc[5] = -W * t0 + jacc[5];
+      jacc[7] = W * (-A2 * nd[2] * c[0] + u2 * t0) + jacc[7];
+      const double t1 = jd1 * c[0];
+      jacc[8] = -W * (nd[2] * t1 + nd[4] * jd21 + nd[6] * jd26) + jacc[8];
+      jacc[9] = -W * (nd[3] * t1 + nd[5] * jd21 + nd[7] * jd26) + jacc[9];
+      jacc[10] = W * (Fk[0] * t1 - nd[11] * jd31 - nd[14] * jd36) + jacc[10];
+      jacc[11] = W * (Fk[1] * t1 - nd[12] * jd31 - nd[15] * jd36) + jacc[11];
+      jacc[12] = W * (Fk[2] * t1 - nd[13] * jd31 - nd[16] * jd36) + jacc[12];
+      jacc[13] = -W * t1 + jacc[13];
+      jacc[15] = W * (-A2 * nd[3] * c[0] + u2 * t1) + jacc[15];
+      const double t2 = jd2 * c[0];
+      jacc[16] = -W * (nd[2] * t2 + nd[4] * jd22 + nd[6] * jd27) + jacc[16];
+      jacc[17] = -W * (nd[3] * t2 + nd[5] * jd22 + nd[7] * jd27) + jacc[17];
+      const double t3 = jd10 * c[0];
+      jacc[18] = W * (A1 * H[0] * c[0] + Fk[0] * t2 - nd[8] * t3 - nd[11] * jd32 - nd[14] * jd37) + jacc[18];
+      const double t4 = A1 * H[1] * c[0];
+      jacc[19] = W * (t4 + Fk[1] * t2 - nd[9] * t3 - nd[12] * jd32 - nd[15] * jd37) + jacc[19];
+      const double t5 = A1 * H[3] * c[0];
+      jacc[20] = W * (t5 + Fk[2] * t2 - nd[10] * t3 - nd[13] * jd32 - nd[16] * jd37) + jacc[20];
+      jacc[21] = -W * t2 + jacc[21];
+      jacc[22] = -W * t3 + jacc[22];
+      const double t6 = -s * c[0] + F * c[0] - nd[0] * c[0];
+      jacc[23] = W * (jd10 * t6 + A1 * nd[8] * c[0] + A2 * Fk[0] * c[0] + u2 * t2) + jacc[23];
+      const double t7 = jd3 * c[0];
+      jacc[24] = -W * (nd[2] * t7 + nd[4] * jd23 + nd[6] * jd28) + jacc[24];
+      jacc[25] = -W * (nd[3] * t7 + nd[5] * jd23 + nd[7] * jd28) + jacc[25];
+      const double t8 = jd11 * c[0];
+      jacc[26] = W * (t4 + Fk[0] * t7 - nd[8] * t8 - nd[11] * jd33 - nd[14] * jd38) + jacc[26];
+      jacc[27] = W * (A1 * H[2] * c[0] + Fk[1] * t7 - nd[9] * t8 - nd[12] * jd33 - nd[15] * jd38) + jacc[27];
+      const double t9 = A1 * H[4] * c[0];
+      jacc[28] = W * (t9 + Fk[2] * t7 - nd[10] * t8 - nd[13] * jd33 - nd[16] * jd38) + jacc[28];
+      jacc[29] = -W * t7 + jacc[29];
+      jacc[30] = -W * t8 + jacc[30];
+      jacc[31] = W * (jd11 * t6 + A1 * nd[9] * c[0] + A2 * Fk[1] * c[0] + u2 * t7) + jacc[31];
+      const double t10 = jd4 * c[0];
+      jacc[32] = -W * (nd[2] * t10 + nd[4] * jd24 + nd[6] * jd29) + jacc[32];
+      jacc[33] = -W * (nd[3] * t10 + nd[5] * jd24 + nd[7] * jd29) + jacc[33];
+      const double t11 = jd12 * c[0];
+      jacc[34] = W * (t5 + Fk[0] * t10 - nd[8] * t11 - nd[11] * jd34 - nd[14] * jd39) + jacc[34];
+      jacc[35] = W * (t9 + Fk[1] * t10 - nd[9] * t11 - nd[12] * jd34 - nd[15] * jd39) + jacc[35];
+      jacc[36] = W * (A1 * H[5] * c[0] + Fk[2] * t10 - nd[10] * t11 - nd[13] * jd34 - nd[16] * jd39) + jacc[36];
+      jacc[37] = -W * t10 + jacc[37];
+      jacc[38] = -W * t11 + jacc[38];
+      jacc[39] = W * (jd12 * t6 + A1 * nd[10] * c[0] + A2 * Fk[2] * c[0] + u2 * t10) + jacc[39];
+      const double t12 = jd13 * c[0];
+      jacc[66] = -W * nd[8] * t12 + jacc[66];
+      jacc[67] = -W * nd[9] * t12 + jacc[67];
+      jacc[68] = -W * nd[10] * t12 + jacc[68];
+      jacc[70] = -W * t12 + jacc[70];
+      jacc[71] = W * jd13 * t6 + jacc[71];
+      const double t13 = jd14 * c[0];
+      jacc[74] = -W * nd[8] * t13 + jacc[74];
+      jacc[75] = -W * nd[9] * t13 + jacc[75];
+      jacc[76] = -W * nd[10] * t13 + jacc[76];
+      jacc[78] = -W * t13 + jacc[78];
+      jacc[79] = W * jd14 * t6 + jacc[79];
+      const double t14 = jd5 * c[0];
+      jacc[80] = -W * nd[2] * t14 + jacc[80];
+      jacc[81] = -W * nd[3] * t14 + jacc[81];
+      const double t15 = jd15 * c[0];
+      jacc[82] = W * (Fk[0] * t14 - nd[8] * t15) + jacc[82];
+      jacc[83] = W * (Fk[1] * t14 - nd[9] * t15) + jacc[83];
+      jacc[84] = W * (Fk[2] * t14 - nd[10] * t15) + jacc[84];
+      jacc[85] = -W * t14 + jacc[85];
+      jacc[86] = -W * t15 + jacc[86];
+      jacc[87] = W * (jd15 * t6 + u2 * t14) + jacc[87];
+      const double t16 = jd6 * c[0];
+      jacc[88] = -W * nd[2] * t16 + jacc[88];
+      jacc[89] = -W * nd[3] * t16 + jacc[89];
+      const double t17 = jd16 * c[0];
+      jacc[90] = W * (Fk[0] * t16 - nd[8] * t17) + jacc[90];
+      jacc[91] = W * (Fk[1] * t16 - nd[9] * t17) + jacc[91];
+      jacc[92] = W * (Fk[2] * t16 - nd[10] * t17) + jacc[92];
+      jacc[93] = -W * t16 + jacc[93];
+      jacc[94] = -W * t17 + jacc[94];
+      jacc[95] = W * (jd16 * t6 + u2 * t16) + jacc[95];
+      const double t18 = jd7 * c[0];
+      jacc[96] = -W * nd[2] * t18 + jacc[96];
+      jacc[97] = -W * nd[3] * t18 + jacc[97];
+      const double t19 = jd17 * c[0];
+      jacc[98] = W * (Fk[0] * t18 - nd[8] * t19) + jacc[98];
+      jacc[99] = W * (Fk[1] * t18 - nd[9] * t19) + jacc[99];
+      jacc[100] = W * (Fk[2] * t18 - nd[10] * t19) + jacc[100];
+      jacc[101] = -W * t18 + jacc[101];
+      jacc[102] = -W * t19 + jacc[102];
+      jacc[103] = W * (jd17 * t6 + u2 * t18) + jacc[103];
+      const double t20 = jd18 * c[0];
+      jacc[106] = -W * nd[8] * t20 + jacc[106];
+      jacc[107] = -W * nd[9] * t20 + jacc[107];
+      jacc[108] = -W * nd[10] * t20 + jacc[108];
+      jacc[110] = -W * t20 + jacc[110];
+      jacc[111] = W * jd18 * t6 + jacc[111];
+      const double t21 = jd8 * c[0];
+      jacc[112] = -W * nd[2] * t21 + jacc[112];
+      jacc[113] = -W * nd[3] * t21 + jacc[113];
+      const double t22 = W * t21;
+      jacc[114] = Fk[0] * t22 + jacc[114];
+      jacc[115] = Fk[1] * t22 + jacc[115];
+      jacc[116] = Fk[2] * t22 + jacc[116];
+      jacc[117] = -t22 + jacc[117];
+      jacc[119] = u2 * t22 + jacc[119];
+      const double t23 = jd9 * c[0];
+      jacc[120] = -W * nd[2] * t23 + jacc[120];
+      jacc[121] = -W * nd[3] * t23 + jacc[121];
+      const double t24 = jd19 * c[0];
+      jacc[122] = W * (Fk[0] * t23 - nd[8] * t24) + jacc[122];
+      jacc[123] = W * (Fk[1] * t23 - nd[9] * t24) + jacc[123];
+      jacc[124] = W * (Fk[2] * t23 - nd[10] * t24) + jacc[124];
+      jacc[125] = -W * t23 + jacc[125];
+      jacc[126] = -W * t24 + jacc[126];
+      jacc[127] = W * (jd19 * t6 + u2 * t23) + jacc[127];
+    }
   }
-  for (int k = 0; k < 2 * kN; ++k) {
-    const double x0 = x[k];
-    const double h = 1e-6 * (1.0 + std::fabs(x0));
-    x[k] = x0 + h;
-    int rc = fk_nonlinear_2x3_forcing(t, x, x + kN, loads, c, fp);
-    x[k] = x0 - h;
-    rc |= fk_nonlinear_2x3_forcing(t, x, x + kN, loads, c, fm);
-    x[k] = x0;
-    if (rc != FK_OK) return FK_OUT_OF_DOMAIN;
-    for (int r = 0; r < kN; ++r) J[r + kN * k] = (fp[r] - fm[r]) / (2 * h);
+  for (int i = 0; i < 2 * kN * kN; ++i) J[i] = jacc[i];
+  double s1T = 0, wT = 0;
+  {
+    s1T = q[0] * c[8] + q[1] * c[9];
+    wT = q[2] * c[10] + q[3] * c[11] + q[4] * c[12];
+  }
+  const double cwT = 1.0 - wT * wT;
+  if (!(cwT > 0)) return FK_OUT_OF_DOMAIN;
+  const double sqT = std::sqrt(cwT), isqT = 1.0 / sqT;
+  (void)isqT;
+  double rrT = 0;
+  {
+    rrT = s1T * (s1T + sqT * 2.0) + wT * wT + sqT * sqT;
+  }
+  const double inrmT = 1.0 / std::sqrt(rrT);
+  (void)s1T;
+  double FR = 0, GR = 0, FkR[kBending] = {}, HRl[kPairs] = {};
+  if (c[kForceLength] != 0 && nested<false, true>(c + kForceTable, kForce, c + kEndPairs + kPairs, q,
+                                                  nullptr, FR, FkR, GR, HRl) != FK_OK)
+    return FK_OUT_OF_DOMAIN;
+  const double* HR = kPrecomputed ? c + kEndPairs + kPairs : HRl;
+  (void)HR;
+  double sR = 0, u2R = 0;
+  {
+    sR = q[0] * c[13] + q[1] * c[14];
+    u2R = q[2] * c[15] + q[3] * c[16] + q[4] * c[17];
+  }
+  (void)sR;
+  (void)u2R;
+  {
+    const double st = std::sin(q[7]);
+    const double ct = std::cos(q[7]);
+    J[0] = loads[0] * wT * inrmT * inrmT * inrmT * inrmT * (s1T * c[30] + sqT * c[30]) + jacc[0];
+    const double t0 = loads[0] * wT * inrmT * inrmT * inrmT * inrmT * (s1T * c[31] + sqT * c[31]);
+    J[1] = t0 + jacc[1];
+    const double t1 = s1T * c[32];
+    const double t2 = wT * wT * isqT * c[32];
+    const double t3 = sqT * c[32];
+    J[2] = loads[0] * inrmT * inrmT * (-inrmT * inrmT * (s1T * (t1 + t2 + sqT * c[33]) + sqT * (t2 + t3)) + c[34]) + jacc[2];
+    const double t4 = s1T * c[35];
+    const double t5 = wT * wT * isqT * c[35];
+    const double t6 = sqT * c[35];
+    J[3] = loads[0] * inrmT * inrmT * (-inrmT * inrmT * (s1T * (t4 + t5 + sqT * c[36]) + sqT * (t5 + t6)) + c[37]) + jacc[3];
+    const double t7 = s1T * c[38];
+    const double t8 = wT * wT * isqT * c[38];
+    const double t9 = sqT * c[38];
+    J[4] = loads[0] * inrmT * inrmT * (-inrmT * inrmT * (s1T * (t7 + t8 + sqT * c[39]) + sqT * (t8 + t9)) + c[40]) + jacc[4];
+    const double t10 = -st * loads[3] * c[13];
+    const double t11 = ct * loads[4] * c[13];
+    J[7] = t10 + t11 + loads[2] * c[13] + jacc[7];
+    J[8] = t0 + jacc[8];
+    J[9] = loads[0] * wT * inrmT * inrmT * inrmT * inrmT * (s1T * c[41] + sqT * c[41]) + jacc[9];
+    const double t12 = s1T * c[42];
+    const double t13 = wT * wT * isqT * c[42];
+    const double t14 = sqT * c[42];
+    J[10] = loads[0] * inrmT * inrmT * (-inrmT * inrmT * (s1T * (t12 + t13 + sqT * c[43]) + sqT * (t13 + t14)) + c[44]) + jacc[10];
+    const double t15 = s1T * c[45];
+    const double t16 = wT * wT * isqT * c[45];
+    const double t17 = sqT * c[45];
+    J[11] = loads[0] * inrmT * inrmT * (-inrmT * inrmT * (s1T * (t15 + t16 + sqT * c[46]) + sqT * (t16 + t17)) + c[47]) + jacc[11];
+    const double t18 = s1T * c[48];
+    const double t19 = wT * wT * isqT * c[48];
+    const double t20 = sqT * c[48];
+    J[12] = loads[0] * inrmT * inrmT * (-inrmT * inrmT * (s1T * (t18 + t19 + sqT * c[49]) + sqT * (t19 + t20)) + c[50]) + jacc[12];
+    const double t21 = -st * loads[3] * c[14];
+    const double t22 = ct * loads[4] * c[14];
+    J[15] = t21 + t22 + loads[2] * c[14] + jacc[15];
+    J[16] = loads[0] * inrmT * inrmT * (wT * wT * inrmT * inrmT * (-isqT * (t1 + t3) + c[32]) - c[34]) + jacc[16];
+    J[17] = loads[0] * inrmT * inrmT * (wT * wT * inrmT * inrmT * (-isqT * (t12 + t14) + c[42]) - c[44]) + jacc[17];
+    const double t23 = s1T * c[51];
+    const double t24 = isqT * c[51];
+    const double t25 = sqT * c[51];
+    const double t26 = st * loads[4];
+    const double t27 = ct * loads[3];
+    const double t28 = t26 + t27 + loads[1];
+    J[18] = loads[0] * wT * inrmT * inrmT * (isqT * (inrmT * inrmT * (s1T * (t23 + wT * wT * t24 + sqT * c[52]) + wT * wT * (sqT * t24 - c[51]) + sqT * t25) + wT * wT * isqT * isqT * c[53] + c[53]) - inrmT * inrmT * (t23 + t25)) - HR[0] * t28 + jacc[18];
+    const double t29 = s1T * c[54];
+    const double t30 = isqT * c[54];
+    const double t31 = sqT * c[54];
+    const double t32 = loads[0] * wT * inrmT * inrmT * (isqT * (inrmT * inrmT * (s1T * (t29 + wT * wT * t30 + sqT * c[55]) + wT * wT * (sqT * t30 - c[54]) + sqT * t31) + wT * wT * isqT * isqT * c[56] + c[56]) - inrmT * inrmT * (t29 + t31));
+    const double t33 = -HR[1] * t28;
+    J[19] = t32 + t33 + jacc[19];
+    const double t34 = s1T * c[57];
+    const double t35 = isqT * c[57];
+    const double t36 = sqT * c[57];
+    const double t37 = loads[0] * wT * inrmT * inrmT * (isqT * (inrmT * inrmT * (s1T * (t34 + wT * wT * t35 + sqT * c[58]) + wT * wT * (sqT * t35 - c[57]) + sqT * t36) + wT * wT * isqT * isqT * c[59] + c[59]) - inrmT * inrmT * (t34 + t36));
+    const double t38 = -HR[3] * t28;
+    J[20] = t37 + t38 + jacc[20];
+    const double t39 = st * loads[3];
+    const double t40 = ct * loads[4];
+    const double t41 = t39 - t40 - loads[2];
+    const double t42 = loads[4] * c[15];
+    const double t43 = loads[3] * c[15];
+    J[23] = FkR[0] * t41 - st * t42 - ct * t43 - loads[1] * c[15] + jacc[23];
+    J[24] = loads[0] * inrmT * inrmT * (wT * wT * inrmT * inrmT * (-isqT * (t4 + t6) + c[35]) - c[37]) + jacc[24];
+    J[25] = loads[0] * inrmT * inrmT * (wT * wT * inrmT * inrmT * (-isqT * (t15 + t17) + c[45]) - c[47]) + jacc[25];
+    J[26] = t32 + t33 + jacc[26];
+    const double t44 = s1T * c[60];
+    const double t45 = isqT * c[60];
+    const double t46 = sqT * c[60];
+    J[27] = loads[0] * wT * inrmT * inrmT * (isqT * (inrmT * inrmT * (s1T * (t44 + wT * wT * t45 + sqT * c[61]) + wT * wT * (sqT * t45 - c[60]) + sqT * t46) + wT * wT * isqT * isqT * c[62] + c[62]) - inrmT * inrmT * (t44 + t46)) - HR[2] * t28 + jacc[27];
+    const double t47 = s1T * c[63];
+    const double t48 = isqT * c[63];
+    const double t49 = sqT * c[63];
+    const double t50 = loads[0] * wT * inrmT * inrmT * (isqT * (inrmT * inrmT * (s1T * (t47 + wT * wT * t48 + sqT * c[64]) + wT * wT * (sqT * t48 - c[63]) + sqT * t49) + wT * wT * isqT * isqT * c[65] + c[65]) - inrmT * inrmT * (t47 + t49));
+    const double t51 = -HR[4] * t28;
+    J[28] = t50 + t51 + jacc[28];
+    const double t52 = loads[4] * c[16];
+    const double t53 = loads[3] * c[16];
+    J[31] = FkR[1] * t41 - st * t52 - ct * t53 - loads[1] * c[16] + jacc[31];
+    J[32] = loads[0] * inrmT * inrmT * (wT * wT * inrmT * inrmT * (-isqT * (t7 + t9) + c[38]) - c[40]) + jacc[32];
+    J[33] = loads[0] * inrmT * inrmT * (wT * wT * inrmT * inrmT * (-isqT * (t18 + t20) + c[48]) - c[50]) + jacc[33];
+    J[34] = t37 + t38 + jacc[34];
+    J[35] = t50 + t51 + jacc[35];
+    const double t54 = s1T * c[66];
+    const double t55 = isqT * c[66];
+    const double t56 = sqT * c[66];
+    J[36] = loads[0] * wT * inrmT * inrmT * (isqT * (inrmT * inrmT * (s1T * (t54 + wT * wT * t55 + sqT * c[67]) + wT * wT * (sqT * t55 - c[66]) + sqT * t56) + wT * wT * isqT * isqT * c[68] + c[68]) - inrmT * inrmT * (t54 + t56)) - HR[5] * t28 + jacc[36];
+    const double t57 = loads[4] * c[17];
+    const double t58 = loads[3] * c[17];
+    J[39] = FkR[2] * t41 - st * t57 - ct * t58 - loads[1] * c[17] + jacc[39];
+    J[56] = t10 + t11 + jacc[56];
+    J[57] = t21 + t22 + jacc[57];
+    J[58] = st * (loads[3] * FkR[0] - t42) - ct * (t43 + loads[4] * FkR[0]) + jacc[58];
+    J[59] = st * (loads[3] * FkR[1] - t52) - ct * (t53 + loads[4] * FkR[1]) + jacc[59];
+    J[60] = st * (loads[3] * FkR[2] - t57) - ct * (t58 + loads[4] * FkR[2]) + jacc[60];
+    J[61] = -t39 + t40 + jacc[61];
+    J[62] = -t26 - t27 + jacc[62];
+    const double t59 = sR * (-1.0) + FR - c[18];
+    J[63] = st * (loads[4] * t59 + loads[3] * u2R) + ct * (loads[3] * t59 - loads[4] * u2R) + jacc[63];
   }
   return FK_OK;
 }
 
-// D[r + n k] = sum_s dM_rs/dq_k a_s, n x n, by central differences of M(q) a.
+// D[r + n k] = sum_s dM_rs/dq_k a_s, n x n: d(M a)/dq by the mass's rule (M = int rho V^T V).
 int fk_nonlinear_2x3_mass_jacobian(const double* q, const double* c, const double* a, double* D) {
-  double x[kN], Mp[kN * kN] = {}, Mm[kN * kN] = {};  // the mass kernel writes its pattern only
-  for (int i = 0; i < kN; ++i) x[i] = q[i];
-  for (int k = 0; k < kN; ++k) {
-    const double x0 = x[k];
-    const double h = 1e-6 * (1.0 + std::fabs(x0));
-    x[k] = x0 + h;
-    int rc = fk_nonlinear_2x3_mass(x, c, Mp);
-    x[k] = x0 - h;
-    rc |= fk_nonlinear_2x3_mass(x, c, Mm);
-    x[k] = x0;
-    if (rc != FK_OK) return FK_OUT_OF_DOMAIN;
-    for (int r = 0; r < kN; ++r) {
-      double sum = 0;
-      for (int s = 0; s < kN; ++s) sum += (Mp[r + kN * s] - Mm[r + kN * s]) * a[s];
-      D[r + kN * k] = sum / (2 * h);
+  double F = 0, G = 0, Fk[kBending] = {}, Hl[kPairs] = {};
+  double dacc[kN * kN] = {};
+  const double* inner = c + kInnerTable;
+  for (int g = 0; g < kOuter; ++g, inner += kInner * kPointStride) {
+    const double* nd = c + kOuterTable + g * kOuterStride;
+    if (nested<false, true>(inner, kInner, nd + kPairsAt, q, nullptr, F, Fk, G, Hl) != FK_OK) return FK_OUT_OF_DOMAIN;
+    const double W = nd[1];
+    const double* H = kPrecomputed ? nd + kPairsAt : Hl;
+    (void)H;
+    double s = 0;
+    double u2 = 0;
+    {
+      s = nd[2] * q[0] + nd[3] * q[1];
+      u2 = nd[8] * q[2] + nd[9] * q[3] + nd[10] * q[4];
+    }
+    double B0 = 0, B1 = 0;
+    {
+      B0 = -u2 * a[7] - Fk[0] * a[2] - Fk[1] * a[3] - Fk[2] * a[4] + nd[2] * a[0] + nd[3] * a[1] + a[5];
+      B1 = a[7] * (s + F * (-1.0) + nd[0]) + nd[8] * a[2] + nd[9] * a[3] + nd[10] * a[4] + a[6];
+    }
+    double jd40 = 0, jd41 = 0, jd42 = 0, jd43 = 0, jd44 = 0, jd45 = 0, jd46 = 0, jd47 = 0;
+    {
+      jd40 = -(nd[8] * a[7] + H[0] * a[2] + H[1] * a[3] + H[3] * a[4]);
+      jd41 = -(nd[9] * a[7] + H[1] * a[2] + H[2] * a[3] + H[4] * a[4]);
+      jd42 = -(nd[10] * a[7] + H[3] * a[2] + H[4] * a[3] + H[5] * a[4]);
+      jd43 = nd[2] * a[7];
+      jd44 = nd[3] * a[7];
+      jd45 = -Fk[0] * a[7];
+      jd46 = -Fk[1] * a[7];
+      jd47 = -Fk[2] * a[7];
+    }
+    {
+      const double t0 = jd43 * c[0];
+      dacc[2] = W * nd[8] * t0 + dacc[2];
+      dacc[3] = W * nd[9] * t0 + dacc[3];
+      dacc[4] = W * nd[10] * t0 + dacc[4];
+      dacc[6] = W * t0 + dacc[6];
+      const double t1 = s * c[0] - F * c[0] + nd[0] * c[0];
+      const double t2 = B1 * c[0];
+      dacc[7] = W * (jd43 * t1 + nd[2] * t2) + dacc[7];
+      const double t3 = jd44 * c[0];
+      dacc[10] = W * nd[8] * t3 + dacc[10];
+      dacc[11] = W * nd[9] * t3 + dacc[11];
+      dacc[12] = W * nd[10] * t3 + dacc[12];
+      dacc[14] = W * t3 + dacc[14];
+      dacc[15] = W * (jd44 * t1 + nd[3] * t2) + dacc[15];
+      const double t4 = jd40 * c[0];
+      dacc[16] = W * nd[2] * t4 + dacc[16];
+      dacc[17] = W * nd[3] * t4 + dacc[17];
+      const double t5 = jd45 * c[0];
+      const double t6 = B0 * c[0];
+      dacc[18] = W * (-Fk[0] * t4 + nd[8] * t5 - H[0] * t6) + dacc[18];
+      const double t7 = -H[1] * t6;
+      dacc[19] = W * (-Fk[1] * t4 + nd[9] * t5 + t7) + dacc[19];
+      const double t8 = -H[3] * t6;
+      dacc[20] = W * (-Fk[2] * t4 + nd[10] * t5 + t8) + dacc[20];
+      dacc[21] = W * t4 + dacc[21];
+      dacc[22] = W * t5 + dacc[22];
+      dacc[23] = W * (jd45 * t1 - u2 * t4 - Fk[0] * t2 - nd[8] * t6) + dacc[23];
+      const double t9 = jd41 * c[0];
+      dacc[24] = W * nd[2] * t9 + dacc[24];
+      dacc[25] = W * nd[3] * t9 + dacc[25];
+      const double t10 = jd46 * c[0];
+      dacc[26] = W * (-Fk[0] * t9 + nd[8] * t10 + t7) + dacc[26];
+      dacc[27] = W * (-Fk[1] * t9 + nd[9] * t10 - H[2] * t6) + dacc[27];
+      const double t11 = -H[4] * t6;
+      dacc[28] = W * (-Fk[2] * t9 + nd[10] * t10 + t11) + dacc[28];
+      dacc[29] = W * t9 + dacc[29];
+      dacc[30] = W * t10 + dacc[30];
+      dacc[31] = W * (jd46 * t1 - u2 * t9 - Fk[1] * t2 - nd[9] * t6) + dacc[31];
+      const double t12 = jd42 * c[0];
+      dacc[32] = W * nd[2] * t12 + dacc[32];
+      dacc[33] = W * nd[3] * t12 + dacc[33];
+      const double t13 = jd47 * c[0];
+      dacc[34] = W * (-Fk[0] * t12 + nd[8] * t13 + t8) + dacc[34];
+      dacc[35] = W * (-Fk[1] * t12 + nd[9] * t13 + t11) + dacc[35];
+      dacc[36] = W * (-Fk[2] * t12 + nd[10] * t13 - H[5] * t6) + dacc[36];
+      dacc[37] = W * t12 + dacc[37];
+      dacc[38] = W * t13 + dacc[38];
+      dacc[39] = W * (jd47 * t1 - u2 * t12 - Fk[2] * t2 - nd[10] * t6) + dacc[39];
     }
   }
+  for (int i = 0; i < kN * kN; ++i) D[i] = dacc[i];
   return FK_OK;
 }
 
@@ -1377,7 +2028,7 @@ int fk_nonlinear_2x3_outputs(const double* q, const double* u, const double* c, 
       const double t9 = -t7;
       const double t10 = t6 + t9;
       const double t11 = u2d * c[0];
-      acc[0] = W * (u[7] * (u[7] * (s * (s * c[19] + t2) + F * (F * c[19] - t1) + u2 * u2 * c[19] + nd[0] * nd[0] * c[19]) + t8) + u[5] * (u[5] * c[19] + t10) + u[6] * (u[6] * c[19] + t11) + sd * (sd * c[19] + t9) + u2d * u2d * c[19] + Fd * Fd * c[19]) + acc[0];
+      acc[0] = W * (u[7] * (u[7] * (s * (s * c[69] + t2) + F * (F * c[69] - t1) + u2 * u2 * c[69] + nd[0] * nd[0] * c[69]) + t8) + u[5] * (u[5] * c[69] + t10) + u[6] * (u[6] * c[69] + t11) + sd * (sd * c[69] + t9) + u2d * u2d * c[69] + Fd * Fd * c[69]) + acc[0];
       const double t12 = u2 * c[0];
       acc[1] = W * (t5 - u[7] * t12 + t10) + acc[1];
       acc[2] = W * (u[7] * t4 + u[6] * c[0] + t11) + acc[2];
@@ -1385,7 +2036,7 @@ int fk_nonlinear_2x3_outputs(const double* q, const double* u, const double* c, 
       acc[3] = W * (u[7] * (s * (t3 - F * c[1] + t13) + F * (t0 - t13) + u2 * t12 + nd[0] * t1) + t8) + acc[3];
       const double t14 = s1 * c[6];
       const double t15 = sq * c[6];
-      acc[4] = W * (inrm * inrm * inrm * inrm * (w2 * (w * (w * isq * (w2 * (t14 + w * w * isq * c[20] + t15) - s2 * w * c[6]) - s2 * (t14 + t15)) + w2 * (s1 * (s1 * c[20] + t15) + sq * sq * c[20])) + s2 * s2 * w * w * c[20]) + nrm * (nrm * c[21] - c[7]) + c[21]) + acc[4];
+      acc[4] = W * (inrm * inrm * inrm * inrm * (w2 * (w * (w * isq * (w2 * (t14 + w * w * isq * c[70] + t15) - s2 * w * c[6]) - s2 * (t14 + t15)) + w2 * (s1 * (s1 * c[70] + t15) + sq * sq * c[70])) + s2 * s2 * w * w * c[70]) + nrm * (nrm * c[71] - c[7]) + c[71]) + acc[4];
     }
   }
   // The last panel, [x_N, L]: F at the right end.
@@ -1393,8 +2044,8 @@ int fk_nonlinear_2x3_outputs(const double* q, const double* u, const double* c, 
   {
     const double st = std::sin(q[7]);
     const double ct = std::cos(q[7]);
-    out[0] = q[2] * c[22] + q[3] * c[23] + q[4] * c[24];
-    out[1] = F * (-1.0) + q[0] * c[25] + q[1] * c[26];
+    out[0] = q[2] * c[72] + q[3] * c[73] + q[4] * c[74];
+    out[1] = F * (-1.0) + q[0] * c[75] + q[1] * c[76];
     out[2] = -st * acc[2] + ct * acc[1];
     out[3] = st * acc[1] + ct * acc[2];
     out[4] = st * (q[5] * acc[1] + q[6] * acc[2]) + ct * (q[5] * acc[2] - q[6] * acc[1]) + acc[3];
@@ -1667,39 +2318,12 @@ int fk_nonlinear_2x3_rigid_columns_forcing(double t, const double* q, const doub
   return rc;
 }
 
-// [df/dq | df/du | D | M], n x 4n, by central differences as forcing_jacobian and mass_jacobian
-// (the same steps), the q columns of both from one mass_forcing call each side.
+// [df/dq | df/du | D | M], n x 4n: forcing_jacobian, mass_jacobian and mass called in turn (their
+// node code in one loop, sharing the nested pass, compiled to slower code: docs/field_models.md).
 int fk_nonlinear_2x3_jacobians(double t, const double* q, const double* u, const double* loads, const double* c,
                            const double* a, double* JDM) {
-  double x[2 * kN], MFp[kN * (kN + 1)] = {}, MFm[kN * (kN + 1)] = {};  // the mass part writes its pattern only
-  for (int i = 0; i < kN; ++i) {
-    x[i] = q[i];
-    x[kN + i] = u[i];
-  }
-  double* J = JDM;
-  double* D = JDM + 2 * kN * kN;
-  for (int k = 0; k < 2 * kN; ++k) {
-    const double x0 = x[k];
-    const double h = 1e-6 * (1.0 + std::fabs(x0));
-    int rc;
-    x[k] = x0 + h;
-    rc = k < kN ? fk_nonlinear_2x3_mass_forcing(t, x, x + kN, loads, c, MFp)
-                : fk_nonlinear_2x3_forcing(t, x, x + kN, loads, c, MFp + kN * kN);
-    x[k] = x0 - h;
-    rc |= k < kN ? fk_nonlinear_2x3_mass_forcing(t, x, x + kN, loads, c, MFm)
-                 : fk_nonlinear_2x3_forcing(t, x, x + kN, loads, c, MFm + kN * kN);
-    x[k] = x0;
-    if (rc != FK_OK) return FK_OUT_OF_DOMAIN;
-    const double* fp = MFp + kN * kN;
-    const double* fm = MFm + kN * kN;
-    for (int r = 0; r < kN; ++r) J[r + kN * k] = (fp[r] - fm[r]) / (2 * h);
-    if (k < kN)
-      for (int r = 0; r < kN; ++r) {
-        double sum = 0;
-        for (int s = 0; s < kN; ++s) sum += (MFp[r + kN * s] - MFm[r + kN * s]) * a[s];
-        D[r + kN * k] = sum / (2 * h);
-      }
-  }
+  if (const int rc = fk_nonlinear_2x3_forcing_jacobian(t, q, u, loads, c, JDM); rc != FK_OK) return rc;
+  if (const int rc = fk_nonlinear_2x3_mass_jacobian(q, c, a, JDM + 2 * kN * kN); rc != FK_OK) return rc;
   return fk_nonlinear_2x3_mass(q, c, JDM + 3 * kN * kN);
 }
 
@@ -1719,10 +2343,10 @@ const fk_model_info* fk_nonlinear_2x3_info(void) {
       fk_load_names,
       753,
       fk_params,
-      932,
+      982,
       0,
       1,
-      {932, 1, 932, fk_pattern_constants},
+      {982, 1, 982, fk_pattern_constants},
       {8, 8, 58, fk_pattern_mass},
       {8, 3, 24, fk_pattern_mass_rigid_columns},
       {8, 1, 8, fk_pattern_forcing},

@@ -7,6 +7,7 @@
 
 #include "flexkane/generator/codegen.hpp"
 #include "flexkane/generator/errors.hpp"
+#include "flexkane/generator/field_jacobian.hpp"
 #include "flexkane/generator/field_modal.hpp"
 #include "flexkane/kernel_abi.h"
 
@@ -253,9 +254,15 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spe
     values["nested_without_rates"] = precomputed ? block("nested integrals", e, "      ") : "";
     values["nested_with_rates"] = precomputed ? block("nested integrals", er, "      ") : "";
   }
+  const FieldJacobian jac(d);
   values["inner_densities"] =
       block("cumulative pass",
-            {{"f_value", d.foreshortening}, {"f_slope", d.foreshortening_slope}, {"f_rate", d.foreshortening_rate}},
+            {{"f_value", d.foreshortening},
+             {"f_slope", d.foreshortening_slope},
+             {"f_rate", d.foreshortening_rate},
+             {"f_curv", jac.foreshortening_curvature},
+             {"f_rate_w", jac.rate_slope},
+             {"f_rate_wd", jac.rate_speed}},
             "      ");
 
   // Field values at a node from the table and q, u (only those a block uses).
@@ -394,10 +401,11 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spe
     }
     values["mass_forcing_store"] = o.str();
   }
-  {
-    // Loads: the torque's section at dT and the force's point at dR, then f = acc + F_active.
+  // The loads' points: the torque's section at dT and the force's point at dR (F and F_k there;
+  // with `second`, H at dR too, for the Jacobians), as far as `uses` needs them.
+  auto load_points = [&](const std::vector<ex>& uses, bool second) {
     std::string text;
-    const std::set<ex, ex_is_less> used = symbols_of(d.active_force);
+    const std::set<ex, ex_is_less> used = symbols_of(uses);
     if (torque) {
       const PointSymbols& Tp = d.torque_point;
       ex s1 = 0, w = 0;
@@ -419,22 +427,118 @@ EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spe
     if (force) {
       const PointSymbols& Rp = d.force_point;
       // At dR = 0 (a force on the left end) F and F_k vanish: no pass.
-      text += "  double FR = 0, GR = 0, FkR[kBending] = {};\n"
-              "  if (c[kForceLength] != 0 &&\n"
-              "      nested<false>(c + kForceTable, kForce, c + kEndPairs + kPairs, q, nullptr, FR, FkR, GR) != FK_OK)\n"
-              "    return FK_OUT_OF_DOMAIN;\n";
+      if (second)
+        text += "  double FR = 0, GR = 0, FkR[kBending] = {}, HRl[kPairs] = {};\n"
+                "  if (c[kForceLength] != 0 && nested<false, true>(c + kForceTable, kForce, c + kEndPairs + kPairs, q,\n"
+                "                                                  nullptr, FR, FkR, GR, HRl) != FK_OK)\n"
+                "    return FK_OUT_OF_DOMAIN;\n"
+                "  const double* HR = kPrecomputed ? c + kEndPairs + kPairs : HRl;\n"
+                "  (void)HR;\n";
+      else
+        text += "  double FR = 0, GR = 0, FkR[kBending] = {};\n"
+                "  if (c[kForceLength] != 0 &&\n"
+                "      nested<false>(c + kForceTable, kForce, c + kEndPairs + kPairs, q, nullptr, FR, FkR, GR) != FK_OK)\n"
+                "    return FK_OUT_OF_DOMAIN;\n";
       ex s = 0, u2 = 0;
       for (int i = 0; i < m; ++i) s += Rp.phi1[0][i] * d.q1[i];
       for (int k = 0; k < nb; ++k) u2 += Rp.phi2[0][k] * d.q2[k];
       text += "  double sR = 0, u2R = 0;\n  {\n" + block("force point", {{"sR", s}, {"u2R", u2}}, "  ") + "  }\n";
       text += "  (void)sR;\n  (void)u2R;\n";
     }
-    // x at the force's point is dR: a property.
-    GiNaC::exmap xs{{d.force_point.x, d.dR}, {d.torque_point.x, d.dT}};
+    return text;
+  };
+  // x at the force's point is dR, at the torque's dT: properties.
+  const GiNaC::exmap load_x{{d.force_point.x, d.dR}, {d.torque_point.x, d.dT}};
+  {
+    // f = acc + F_active.
+    std::string text = load_points(d.active_force, false);
     std::vector<std::pair<std::string, ex>> fin;
-    for (int r = 0; r < n; ++r) fin.emplace_back("f[" + std::to_string(r) + "]", (acc[r] + d.active_force[r].subs(xs)).expand());
+    for (int r = 0; r < n; ++r)
+      fin.emplace_back("f[" + std::to_string(r) + "]", (acc[r] + d.active_force[r].subs(load_x)).expand());
     text += "  {\n" + block("forcing loads", fin, "  ") + "  }\n";
     values["forcing_loads"] = text;
+  }
+
+  // ---- the analytic Jacobians (field_jacobian.hpp): the derivative densities integrated by the
+  // same rule in the node loop, in three stages, then the loads' part at their points.
+  {
+    for (const symbol& h : jac.H) local(h, "H[" + std::to_string(&h - jac.H.data()) + "]");
+    for (const symbol& h : jac.HR) local(h, "HR[" + std::to_string(&h - jac.HR.data()) + "]");
+    for (int k = 0; k < nb; ++k) {
+      local(jac.GQ[k], "GQ[" + std::to_string(k) + "]");
+      local(jac.GU[k], "GU[" + std::to_string(k) + "]");
+    }
+    for (int s = 0; s < n; ++s) cg.add_variable(jac.a[s], {"a[" + std::to_string(s) + "]", VarClass::outer, ""});
+    auto scalar = [](const JacobianLocal& l) { return l.array + std::to_string(l.index); };
+    for (const auto* stage : {&jac.first, &jac.second})
+      for (const JacobianLocal& l : *stage) local(l.sym, scalar(l));
+    std::vector<symbol> jacc, dacc;
+    std::vector<std::pair<std::string, ex>> j_entries, d_entries;
+    for (int j = 0; j < 2 * n; ++j)
+      for (int r = 0; r < n; ++r) {
+        const std::string spelling = "jacc[" + std::to_string(r + n * j) + "]";
+        jacc.emplace_back("jacc" + std::to_string(r + n * j));
+        local(jacc.back(), spelling);
+        if (!jac.forcing[r][j].is_zero())
+          j_entries.emplace_back(spelling, (jacc.back() + W * jac.forcing[r][j]).expand());
+      }
+    for (int k = 0; k < n; ++k)
+      for (int r = 0; r < n; ++r) {
+        const std::string spelling = "dacc[" + std::to_string(r + n * k) + "]";
+        dacc.emplace_back("dacc" + std::to_string(r + n * k));
+        local(dacc.back(), spelling);
+        if (!jac.mass[r][k].is_zero()) d_entries.emplace_back(spelling, (dacc.back() + W * jac.mass[r][k]).expand());
+      }
+    const std::vector<std::pair<std::string, ex>> forcing_terms_list = terms;
+    // One node's code: fields, the forcing's terms where read, the stages' locals that the
+    // densities read (directly or through a later stage), the densities.
+    auto node = [&](const std::vector<std::pair<std::string, ex>>& finals, const std::string& kernel) {
+      std::vector<ex> uses;
+      for (const auto& [spelling, e] : finals) uses.push_back(e);
+      std::set<ex, ex_is_less> used = symbols_of(uses);
+      std::vector<std::pair<std::string, ex>> stage[2];
+      for (int st = 1; st >= 0; --st) {
+        const std::vector<JacobianLocal>& all = st == 1 ? jac.second : jac.first;
+        for (const JacobianLocal& l : all)
+          if (used.count(l.sym)) {
+            stage[st].emplace_back(scalar(l), l.value);
+            uses.push_back(l.value);
+          }
+        used = symbols_of(uses);
+      }
+      const bool need_terms = used.count(d.A1) || used.count(d.A2) || used.count(d.E_s1) || used.count(d.E_s2) ||
+                              used.count(d.E_w) || used.count(d.E_w2);
+      if (need_terms)
+        for (const auto& [name, e] : forcing_terms_list) uses.push_back(e);
+      std::string text = fields_for(uses, true, kernel);
+      if (need_terms)
+        text += "    double A1 = 0, A2 = 0, E_s1 = 0, E_s2 = 0, E_w = 0, E_w2 = 0;\n    {\n" +
+                block("forcing terms", forcing_terms_list, "    ") +
+                "    }\n    (void)A1;\n    (void)A2;\n    (void)E_s1;\n    (void)E_s2;\n    (void)E_w;\n    (void)E_w2;\n";
+      for (int st = 0; st < 2; ++st) {
+        if (stage[st].empty()) continue;
+        std::string decl;
+        for (const auto& [spelling, e] : stage[st]) decl += (decl.empty() ? "" : ", ") + spelling + " = 0";
+        text += "    double " + decl + ";\n    {\n" + block(kernel + " stage " + std::to_string(st + 1), stage[st], "    ") +
+                "    }\n";
+      }
+      text += "    {\n" + block(kernel, finals, "    ") + "    }\n";
+      return text;
+    };
+    values["forcing_jacobian_node"] = node(j_entries, "forcing_jacobian");
+    values["mass_jacobian_node"] = node(d_entries, "mass_jacobian");
+    // The loads' part: J = jacc + d(active force)/dx at the points.
+    std::vector<ex> load_uses;
+    std::vector<std::pair<std::string, ex>> fin;
+    for (int j = 0; j < 2 * n; ++j)
+      for (int r = 0; r < n; ++r) {
+        const ex e = jac.loads[r][j].subs(load_x).expand();
+        if (e.is_zero()) continue;
+        load_uses.push_back(e);
+        fin.emplace_back("J[" + std::to_string(r + n * j) + "]", (jacc[r + n * j] + e).expand());
+      }
+    values["forcing_jacobian_loads"] =
+        fin.empty() ? "" : load_points(load_uses, true) + "  {\n" + block("forcing_jacobian loads", fin, "  ") + "  }\n";
   }
 
   // ---- the modal form (issue 11's measurement): M and the span part of f as polynomials

@@ -342,6 +342,54 @@ TEST_P(FieldKernels, LinearizationEqualsThePresentMethods) {
   }
 }
 
+// The analytic Jacobians (issue 25; docs/field_models.md "Analytic Jacobians") against central
+// differences of the kernels they differentiate, on every shipped set, at states of large
+// deflection with every load acting: [df/dq | df/du] of the forcing, D = d(M a)/dq of the mass,
+// and the combined kernel equal to its parts. The differences' own error (h = 1e-6 (1 + |x|):
+// truncation ~h^2, rounding ~1e-16 |f| / h) is below 1e-7 of the largest entry; a dropped term
+// of the derivative densities shows as 1e-3 or more.
+TEST_P(FieldKernels, AnalyticJacobiansEqualCentralDifferences) {
+  const Bound b(GetParam(), kBeam);
+  ASSERT_NE(b.info, nullptr);
+  const int n = b.n;
+  std::mt19937 rng(25u);
+  std::uniform_real_distribution<double> U(-1, 1);
+  for (int trial = 0; trial < 4; ++trial) {
+    const State s = random_state(b, rng, 2.0);
+    std::vector<double> loads(std::max(1, b.loads())), a(n);
+    for (double& l : loads) l = 20 * U(rng);
+    for (double& x : a) x = U(rng);
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(n, 2 * n), D = Eigen::MatrixXd::Zero(n, n);
+    ASSERT_EQ(b.info->forcing_jacobian(0, s.q.data(), s.u.data(), loads.data(), b.c.data(), J.data()), FK_OK);
+    ASSERT_EQ(b.info->mass_jacobian(s.q.data(), b.c.data(), a.data(), D.data()), FK_OK);
+    Eigen::MatrixXd Jn(n, 2 * n), Dn(n, n);
+    const Eigen::Map<const Eigen::VectorXd> av(a.data(), n);
+    for (int k = 0; k < 2 * n; ++k) {
+      std::vector<double> q = s.q, u = s.u;
+      double& x = k < n ? q[k] : u[k - n];
+      const double x0 = x, h = 1e-6 * (1 + std::abs(x0));
+      x = x0 + h;
+      const Eigen::VectorXd fp = b.forcing(q, u, loads);
+      const Eigen::VectorXd Map = k < n ? Eigen::VectorXd(b.mass(q) * av) : Eigen::VectorXd();
+      x = x0 - h;
+      Jn.col(k) = (fp - b.forcing(q, u, loads)) / (2 * h);
+      if (k < n) Dn.col(k) = (Map - b.mass(q) * av) / (2 * h);
+    }
+    const double js = J.cwiseAbs().maxCoeff(), ds = D.cwiseAbs().maxCoeff();
+    EXPECT_LT((J - Jn).cwiseAbs().maxCoeff(), 1e-7 * js) << GetParam() << " trial " << trial << " seed 25";
+    EXPECT_LT((D - Dn).cwiseAbs().maxCoeff(), 1e-7 * ds) << GetParam() << " trial " << trial << " seed 25";
+    // Columns of small entries too (the rates' columns are much smaller than the stiffness').
+    for (int k = 0; k < 2 * n; ++k)
+      EXPECT_LT((J.col(k) - Jn.col(k)).cwiseAbs().maxCoeff(), 1e-6 * J.col(k).cwiseAbs().maxCoeff() + 1e-9 * js)
+          << GetParam() << " column " << k << " trial " << trial;
+    Eigen::MatrixXd JDM = Eigen::MatrixXd::Zero(n, 4 * n);
+    ASSERT_EQ(b.info->jacobians(0, s.q.data(), s.u.data(), loads.data(), b.c.data(), a.data(), JDM.data()), FK_OK);
+    EXPECT_LT((JDM.leftCols(2 * n) - J).cwiseAbs().maxCoeff(), 1e-12 * js) << GetParam();
+    EXPECT_LT((JDM.middleCols(2 * n, n) - D).cwiseAbs().maxCoeff(), 1e-12 * ds) << GetParam();
+    EXPECT_LT((JDM.rightCols(n) - b.mass(s.q)).cwiseAbs().maxCoeff(), 1e-12 * b.mass(s.q).cwiseAbs().maxCoeff());
+  }
+}
+
 // ---------------------------------------------------------------- GiNaC's evaluation
 
 // M, f and the outputs assembled here from the derivation's densities, each evaluated by GiNaC
@@ -514,6 +562,12 @@ TEST(NonlinearDomain, KernelsReturnOutOfDomainWhereTheSlopeReachesOne) {
       EXPECT_EQ(b.info->forcing(0, q.data(), u.data(), loads.data(), b.c.data(), f.data()), expected)
           << model << " slope " << slope;
       EXPECT_EQ(b.info->outputs(q.data(), u.data(), b.c.data(), out.data()), expected) << model << " slope " << slope;
+      std::vector<double> J(2 * n * n), D(n * n), JDM(4 * n * n), a(n, 1.0);
+      EXPECT_EQ(b.info->forcing_jacobian(0, q.data(), u.data(), loads.data(), b.c.data(), J.data()), expected)
+          << model << " slope " << slope;
+      EXPECT_EQ(b.info->mass_jacobian(q.data(), b.c.data(), a.data(), D.data()), expected) << model << " slope " << slope;
+      EXPECT_EQ(b.info->jacobians(0, q.data(), u.data(), loads.data(), b.c.data(), a.data(), JDM.data()), expected)
+          << model << " slope " << slope;
     }
   }
 }
