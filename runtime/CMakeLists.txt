@@ -9,6 +9,7 @@ add_library(flexkane_core
   src/charts.cpp
   src/progress.cpp
   src/interrupt.cpp
+  src/sampling.cpp
   src/checksum.cpp
   src/process.cpp)
 add_library(flexkane::core ALIAS flexkane_core)

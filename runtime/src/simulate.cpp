@@ -13,6 +13,7 @@
 #include "flexkane/kernel_directory.hpp"
 #include "flexkane/modal_system.hpp"
 #include "flexkane/prescribed_system.hpp"
+#include "flexkane/sampling.hpp"
 
 namespace flexkane {
 
@@ -197,49 +198,43 @@ class InterpolationCheck {
   std::vector<double> errors_;
 };
 
-// Steps to the scene's end time, stopping only at load breakpoints (and, without interpolation,
-// at every sample), and records every output sample: the step's end, or the driver's
-// interpolation inside the step that passed it.
-Stop step_and_sample(Driver& driver, ModalSampler& sampler, const Scene& scene,
-                     const SimulateOptions& options, InterpolationCheck* check) {
-  const double t_end = scene.output.t_end;
-  const double interval = scene.output.interval;
-  const std::vector<double> breaks = load_breakpoints(scene, t_end);
-  std::size_t next_break = 0;
-  auto sample_time = [&](long k) { return std::min(t_end, static_cast<double>(k) * interval); };
-  auto stopped = [&](Failure f) {
-    return Stop{std::move(f), driver.t_accepted(), driver.y_accepted(), false};
-  };
-  std::vector<double> y(driver.y().size());
-  if (Failure f = sampler.record(0, driver.y().data()); f.failed()) return {f, 0, driver.y(), true};
-  long sample = 1;
-  while (true) {
-    // A stop request (SIGINT, SIGTERM) ends the run at the last accepted step.
-    if (const int signal = interrupt_signal()) {
-      std::ostringstream at;
-      at << "at t = " << driver.t_accepted() << " s";
-      if (!options.keep_interrupted) throw Interrupted(signal, at.str());
-      return stopped(
-          {FailureKind::interrupted, "interrupted by " + signal_name(signal), driver.t_accepted()});
+// The modal method as the sampling loop steps it (sampling.hpp): the driver's accepted steps, its
+// interpolation inside them, and the sampler's records; the state where a sample's check failed.
+class ModalStepping : public SteppedMethod {
+ public:
+  ModalStepping(Driver& driver, ModalSampler& sampler, InterpolationCheck* check)
+      : driver_(driver), sampler_(sampler), check_(check), y_(driver.y().size()) {}
+  Failure step(double t_stop) override { return driver_.step(t_stop); }
+  double t() const override { return driver_.t(); }
+  long steps() const override { return driver_.steps(); }
+  Failure sample(double ts, bool at_step_end) override {
+    const double* ys = driver_.y().data();
+    if (!at_step_end) {
+      driver_.interpolate(ts, y_.data());
+      ys = y_.data();
+      if (check_) check_->check(driver_, ts, ys);
     }
-    while (next_break < breaks.size() && breaks[next_break] <= driver.t()) ++next_break;
-    double t_stop = next_break < breaks.size() ? std::min(t_end, breaks[next_break]) : t_end;
-    if (driver.interpolation() == Interpolation::none) t_stop = std::min(t_stop, sample_time(sample));
-    if (Failure f = driver.step(t_stop); f.failed()) return stopped(f);
-    for (double ts = sample_time(sample); ts <= driver.t(); ts = sample_time(++sample)) {
-      const double* ys = driver.y().data();
-      if (ts < driver.t()) {
-        driver.interpolate(ts, y.data());
-        ys = y.data();
-        if (check) check->check(driver, ts, ys);
-      }
-      if (Failure f = sampler.record(ts, ys); f.failed())
-        return {f, ts, std::vector<double>(ys, ys + y.size()), true};
-      if (options.progress) options.progress({ts, t_end, driver.steps()});
-      if (ts >= t_end) return {};
+    Failure f = sampler_.record(ts, ys);
+    if (f.failed()) {
+      failed_t_ = ts;
+      failed_state_.assign(ys, ys + y_.size());
     }
+    return f;
   }
-}
+  // Where and why the run stopped: the failed sample's state, else the last accepted step's.
+  Stop stop(const SamplingEnd& end) const {
+    if (end.at_sample) return {end.failure, failed_t_, failed_state_, true};
+    if (!end.failure.failed()) return {};
+    return {end.failure, driver_.t_accepted(), driver_.y_accepted(), false};
+  }
+
+ private:
+  Driver& driver_;
+  ModalSampler& sampler_;
+  InterpolationCheck* check_;
+  std::vector<double> y_, failed_state_;
+  double failed_t_ = 0;
+};
 
 // The summary's method specifics, and on failure why, when and the state there.
 void summarize(RunResult& result, const Scene& scene, const fk_model_info& info, const ModeFamily& family,
@@ -339,7 +334,12 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
   std::unique_ptr<InterpolationCheck> check;
   if (options.measure_interpolation)
     check = std::make_unique<InterpolationCheck>(step_limits(scene.integrator));
-  const Stop stop = step_and_sample(driver, sampler, scene, options, check.get());
+  ModalStepping stepping(driver, sampler, check.get());
+  const Stop stop = stepping.stop(step_and_sample(
+      stepping, scene,
+      {.stop_at_samples = driver.interpolation() == Interpolation::none,
+       .keep_interrupted = options.keep_interrupted,
+       .progress = options.progress}));
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   result.cpu_s = thread_cpu_seconds() - cpu0;
   summarize(result, scene, info, *family, integrated, driver, sampler, stop);

@@ -18,6 +18,7 @@
 #include "flexkane/fe.hpp"
 #include "flexkane/interrupt.hpp"
 #include "flexkane/ode_system.hpp"
+#include "flexkane/sampling.hpp"
 
 namespace flexkane::fe {
 namespace {
@@ -438,64 +439,37 @@ State initial_state(const Scene& scene, const Model& model, const DrivenRoot* ro
   return s;
 }
 
-// The FE run's samples, one every output interval: the step's end state, or cubic Hermite
-// interpolation in time inside the step (q from q, v at both ends; v from its derivative), with
-// theta unwrapped against the step's start to stay continuous.
+// The FE run's samples: the step's end state, or cubic Hermite interpolation in time inside the
+// step (q from q, v at both ends; v from its derivative), with theta unwrapped against the step's
+// start to stay continuous.
 class Sampler {
  public:
   // root: the driven left end (null: free flight); states: where to keep q at every sample (null:
-  // not kept); progress: told after each step.
+  // not kept).
   Sampler(const Scene& scene, const Model& model, History& history, const DrivenRoot* root,
-          std::vector<std::vector<double>>* states, std::function<void(const RunProgress&)> progress)
+          std::vector<std::vector<double>>* states)
       : model_(model),
         root_(root),
         recorder_(history, {.centre_of_mass = true, .drive = root != nullptr}),
-        interval_(scene.output.interval),
-        t_tol_(1e-12 * std::max(1.0, scene.output.t_end)),
-        n_samples_(static_cast<long>(std::floor(scene.output.t_end / interval_ + 1e-9)) + 1),
         theta_(scene.initial.theta),
-        t_end_(scene.output.t_end),
-        states_(states),
-        progress_(std::move(progress)) {}
+        states_(states) {}
 
-  void record_start(const State& s) {
+  // The sample at ts of the accepted step s -> next: next's state (at_end), else interpolated.
+  void sample(double ts, const State& s, const State& next, bool at_end) {
     double theta = theta_;
-    record(0.0, s.q, s.v, theta);
-    next_sample_ = 1;
-  }
-
-  // The samples in (s.t, next.t] of the accepted step s -> next.
-  void record_step(const State& s, const State& next) {
+    if (at_end) {
+      record(ts, next.q, next.v, theta);
+      return;
+    }
     const double h = next.t - s.t;
-    for (; next_sample_ < n_samples_; ++next_sample_) {
-      const double ts = static_cast<double>(next_sample_) * interval_;
-      if (ts > next.t + t_tol_) break;
-      double theta = theta_;
-      if (std::abs(ts - next.t) <= t_tol_ + 1e-9 * h) {
-        record(ts, next.q, next.v, theta);
-      } else {
-        const double x = (ts - s.t) / h, x2 = x * x;
-        const VectorXd q = interpolated_q(s, next, ts);
-        const VectorXd v =
-            ((6 * x2 - 6 * x) / h) * (s.q - next.q) + (3 * x2 - 4 * x + 1) * s.v + (3 * x2 - 2 * x) * next.v;
-        record(ts, q, v, theta);
-      }
-    }
-    theta_ = unwrap(tip_outputs(model_, next.q).theta, theta_);
-    ++steps_;
-    if (progress_) progress_({next.t, t_end_, steps_});
+    const double x = (ts - s.t) / h, x2 = x * x;
+    const VectorXd q = interpolated_q(s, next, ts);
+    const VectorXd v =
+        ((6 * x2 - 6 * x) / h) * (s.q - next.q) + (3 * x2 - 4 * x + 1) * s.v + (3 * x2 - 2 * x) * next.v;
+    record(ts, q, v, theta);
   }
-
-  // The sample times strictly inside the accepted step s -> next (interpolated ones).
-  std::vector<double> interior_sample_times(const State& s, const State& next) const {
-    std::vector<double> times;
-    for (long k = next_sample_; k < n_samples_; ++k) {
-      const double ts = static_cast<double>(k) * interval_;
-      if (ts >= next.t - t_tol_ - 1e-9 * (next.t - s.t)) break;
-      if (ts > s.t) times.push_back(ts);
-    }
-    return times;
-  }
+  // After the samples of a step: its end state's angle is the reference for the next step's.
+  void advance(const State& end) { theta_ = unwrap(tip_outputs(model_, end.q).theta, theta_); }
 
   // Cubic Hermite in time from q, v at the step's ends.
   static VectorXd interpolated_q(const State& s, const State& next, double t) {
@@ -543,47 +517,32 @@ class Sampler {
   const Model& model_;
   const DrivenRoot* root_;  // null: free flight
   Recorder recorder_;
-  double interval_, t_tol_;
-  long n_samples_, next_sample_ = 0;
   double theta_;  // the continuous angle at the latest accepted step
-  double t_end_;
   std::vector<std::vector<double>>* states_;
-  std::function<void(const RunProgress&)> progress_;
-  long steps_ = 0;  // accepted steps (for progress)
 };
 
 // Step sizes: fixed (t_n = n h exactly, no drift, the last step clipped to t_end), or adaptive
-// (the local error estimate against rtol/atol; a step never crosses a load breakpoint, and the
-// output interval does not limit it: the samples are interpolated inside the steps).
+// (the local error estimate against rtol/atol; a step never crosses t_stop, a load breakpoint or
+// the end time, and the output interval does not limit it: the samples are interpolated inside
+// the steps).
 class StepSizes {
  public:
-  StepSizes(const Scene& scene, bool stop_at_samples)
+  explicit StepSizes(const Scene& scene)
       : scene_(scene),
         adaptive_(scene.fe.adaptive),
-        stop_at_samples_(adaptive_ && stop_at_samples),
-        breaks_(load_breakpoints(scene, scene.output.t_end)),
         size_(scene.fe.time_step),
         t_tol_(1e-12 * std::max(1.0, scene.output.t_end)) {}
 
   bool adaptive() const { return adaptive_; }
   double t_tol() const { return t_tol_; }
 
-  // The next trial step from s after `steps` accepted ones.
-  double trial(const State& s, long steps) const {
+  // The next trial step from s after `steps` accepted ones, toward t_stop (adaptive only).
+  double trial(const State& s, long steps, double t_stop) const {
     const double t_end = scene_.output.t_end;
     double h;
     if (adaptive_) {
       h = size_;
-      for (double b : breaks_)
-        if (b > s.t + t_tol_ && s.t + h > b - t_tol_) {
-          h = b - s.t;
-          break;
-        }
-      if (stop_at_samples_) {
-        const double interval = scene_.output.interval;
-        const double next_sample = (std::floor(s.t / interval + 1e-9) + 1) * interval;
-        if (s.t + h > next_sample - t_tol_) h = next_sample - s.t;
-      }
+      if (s.t + h > t_stop - t_tol_) h = t_stop - s.t;
     } else {
       h = std::min(static_cast<double>(steps + 1) * scene_.fe.time_step, t_end) - s.t;
     }
@@ -609,8 +568,7 @@ class StepSizes {
 
  private:
   const Scene& scene_;
-  bool adaptive_, stop_at_samples_;
-  std::vector<double> breaks_;
+  bool adaptive_;
   double size_, t_tol_;
   bool just_rejected_ = false;
 };
@@ -622,65 +580,104 @@ struct StepStatistics {
   double min_step = std::numeric_limits<double>::infinity(), max_step = 0;
 };
 
-// Steps from s to the scene's end time, sampling each accepted step. Returns what ended the run
-// early, if anything (the reason names the time); s is the last accepted state.
+// The FE as the sampling loop steps it (sampling.hpp): trial steps until one is accepted (Newton
+// converged, and in adaptive mode the error estimate within the tolerance), the samples inside it.
 // With interpolation_errors, also measures the interpolation at every interpolated sample
 // (Options::measure_interpolation).
-Failure step_and_sample(const Scene& scene, const Options& options, TimeStepper& stepper, Sampler& sampler,
-                        State& s, StepStatistics& stats, std::vector<double>* interpolation_errors) {
-  const double t_end = scene.output.t_end;
-  StepSizes sizes(scene, options.stop_at_samples);
-  State next;
-  while (s.t < t_end - sizes.t_tol()) {
-    // A stop request (SIGINT, SIGTERM) ends the run at the last accepted step.
-    if (const int signal = interrupt_signal()) {
-      if (!options.keep_interrupted) throw Interrupted(signal, "at t = " + fmt(s.t) + " s");
-      return {FailureKind::interrupted,
-              "interrupted by " + signal_name(signal) + " at t = " + fmt(s.t) + " s", s.t};
-    }
-    if (stats.steps >= scene.integrator.step_budget)
+class FeStepping : public SteppedMethod {
+ public:
+  FeStepping(const Scene& scene, TimeStepper& stepper, Sampler& sampler, State start,
+             std::vector<double>* interpolation_errors)
+      : scene_(scene),
+        stepper_(stepper),
+        sampler_(sampler),
+        sizes_(scene),
+        times_{scene.output.t_end, scene.output.interval},
+        s_(std::move(start)),
+        interpolation_errors_(interpolation_errors) {}
+
+  Failure step(double t_stop) override;
+  double t() const override { return s_.t; }
+  long steps() const override { return stats_.steps; }
+  double time_tolerance() const override { return sizes_.t_tol() + 1e-9 * h_; }
+  Failure sample(double ts, bool at_step_end) override {
+    sampler_.sample(ts, at_step_end ? s_ : prev_, s_, at_step_end);
+    ++samples_;
+    return {};
+  }
+  const State& state() const { return s_; }  // the latest accepted state
+  const StepStatistics& statistics() const { return stats_; }
+
+ private:
+  void probe_interpolation(const State& s, const State& next);
+
+  const Scene& scene_;
+  TimeStepper& stepper_;
+  Sampler& sampler_;
+  StepSizes sizes_;
+  SampleTimes times_;
+  State prev_, s_, next_;  // the latest accepted step prev_ -> s_, and a trial's scratch
+  double h_ = 0;           // s, the latest accepted step's size
+  long samples_ = 0;       // samples recorded: the index of the next one
+  StepStatistics stats_;
+  std::vector<double>* interpolation_errors_;
+};
+
+Failure FeStepping::step(double t_stop) {
+  if (stats_.steps > 0) sampler_.advance(s_);
+  while (true) {
+    if (stats_.steps >= scene_.integrator.step_budget)
       return {FailureKind::step_budget,
-              "the step budget of " + std::to_string(scene.integrator.step_budget) +
-                  " steps ran out at t = " + fmt(s.t) + " s",
-              s.t};
-    const double h = sizes.trial(s, stats.steps);
-    const long iterations_before = stepper.newton_iterations();
+              "the step budget of " + std::to_string(scene_.integrator.step_budget) +
+                  " steps ran out at t = " + fmt(s_.t) + " s",
+              s_.t};
+    const double h = sizes_.trial(s_, stats_.steps, t_stop);
+    const long iterations_before = stepper_.newton_iterations();
     std::string newton_why;
-    const bool converged = stepper.step(s, h, next, newton_why);
-    const double err = converged && sizes.adaptive() ? stepper.error_norm(s, next, h) : 0.0;
+    const bool converged = stepper_.step(s_, h, next_, newton_why);
+    const double err = converged && sizes_.adaptive() ? stepper_.error_norm(s_, next_, h) : 0.0;
     if (!converged || err > 1) {
-      if (!sizes.adaptive())
+      if (!sizes_.adaptive())
         return {FailureKind::newton,
-                "Newton failed in the step from t = " + fmt(s.t) + " s (h = " + fmt(h) + " s): " + newton_why,
-                s.t};
-      ++stats.rejected;
-      if (!sizes.reject(h, converged, err, s.t))
+                "Newton failed in the step from t = " + fmt(s_.t) + " s (h = " + fmt(h) + " s): " + newton_why,
+                s_.t};
+      ++stats_.rejected;
+      if (!sizes_.reject(h, converged, err, s_.t))
         return {converged ? FailureKind::step_floor : FailureKind::newton,
-                "the step fell below the floor of " + fmt(scene.integrator.step_floor) +
-                    " s at t = " + fmt(s.t) + " s" + (converged ? "" : " (Newton: " + newton_why + ")"),
-                s.t};
+                "the step fell below the floor of " + fmt(scene_.integrator.step_floor) +
+                    " s at t = " + fmt(s_.t) + " s" + (converged ? "" : " (Newton: " + newton_why + ")"),
+                s_.t};
       continue;
     }
-    ++stats.steps;
-    stats.max_newton_iterations = std::max(stats.max_newton_iterations,
-                                           static_cast<int>(stepper.newton_iterations() - iterations_before));
-    stats.min_step = std::min(stats.min_step, h);
-    stats.max_step = std::max(stats.max_step, h);
-    sizes.accept(h, err);
-    if (next.t > t_end - sizes.t_tol()) next.t = t_end;
+    ++stats_.steps;
+    stats_.max_newton_iterations = std::max(stats_.max_newton_iterations,
+                                            static_cast<int>(stepper_.newton_iterations() - iterations_before));
+    stats_.min_step = std::min(stats_.min_step, h);
+    stats_.max_step = std::max(stats_.max_step, h);
+    sizes_.accept(h, err);
+    if (next_.t > scene_.output.t_end - sizes_.t_tol()) next_.t = scene_.output.t_end;
     // Before any probe: a probe's Newton solve overwrites the driven root's last reaction.
-    stepper.accepted(s, next);
-    if (interpolation_errors)
-      for (double ts : sampler.interior_sample_times(s, next)) {
-        State probe;
-        std::string probe_why;
-        if (stepper.step(s, ts - s.t, probe, probe_why))
-          interpolation_errors->push_back(stepper.position_error_norm(Sampler::interpolated_q(s, next, ts), probe.q));
-      }
-    sampler.record_step(s, next);
-    std::swap(s, next);
+    stepper_.accepted(s_, next_);
+    h_ = h;
+    if (interpolation_errors_) probe_interpolation(s_, next_);
+    std::swap(prev_, s_);
+    std::swap(s_, next_);
+    return {};
   }
-  return {};
+}
+
+// The samples strictly inside the accepted step s -> next (interpolated ones), each against one
+// step of the scheme from s to it.
+void FeStepping::probe_interpolation(const State& s, const State& next) {
+  for (long k = samples_;; ++k) {
+    const double ts = times_(k);
+    if (ts >= next.t - sizes_.t_tol() - 1e-9 * (next.t - s.t)) break;
+    if (!(ts > s.t)) continue;
+    State probe;
+    std::string why;
+    if (stepper_.step(s, ts - s.t, probe, why))
+      interpolation_errors_->push_back(stepper_.position_error_norm(Sampler::interpolated_q(s, next, ts), probe.q));
+  }
 }
 
 void summarize(RunResult& result, const Scene& scene, const Model& model, const Options& options,
@@ -743,28 +740,34 @@ RunResult simulate(const Scene& scene, const Options& options) {
   std::optional<DrivenRoot> root;  // a prescribed motion drives the left end
   if (scene.motion.kind == Motion::Kind::prescribed) root.emplace(scene, model);
   DrivenRoot* driven = root ? &*root : nullptr;
-  Sampler sampler(scene, model, result.history, driven, options.keep_states ? &result.states : nullptr,
-                  options.progress);
+  Sampler sampler(scene, model, result.history, driven, options.keep_states ? &result.states : nullptr);
   TimeStepper stepper(scene, model, options.scheme, driven);
   State s = initial_state(scene, model, driven);
 
   const auto wall0 = std::chrono::steady_clock::now();
   const double cpu0 = thread_cpu_seconds();
-  StepStatistics stats;
   Failure stop;
   std::string why;
   std::vector<double> interpolation_errors;
+  const bool measure = options.measure_interpolation && scene.fe.adaptive;
+  std::optional<FeStepping> stepping;
   if (stepper.initialize(s, why)) {
-    sampler.record_start(s);
-    stop = step_and_sample(scene, options, stepper, sampler, s, stats,
-                           options.measure_interpolation && scene.fe.adaptive ? &interpolation_errors : nullptr);
+    stepping.emplace(scene, stepper, sampler, std::move(s), measure ? &interpolation_errors : nullptr);
+    stop = step_and_sample(*stepping, scene,
+                           {.stop_at_samples = options.stop_at_samples && scene.fe.adaptive,
+                            .keep_interrupted = options.keep_interrupted,
+                            .progress = options.progress})
+               .failure;
+    if (stop.kind == FailureKind::interrupted) stop.reason += " at t = " + fmt(stop.t) + " s";
   } else {
     stop = {FailureKind::not_finite, why, s.t};
   }
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   result.cpu_s = thread_cpu_seconds() - cpu0;
-  summarize(result, scene, model, options, stepper, stats, stop, s.t);
-  if (options.measure_interpolation && scene.fe.adaptive) {
+  const StepStatistics none;
+  summarize(result, scene, model, options, stepper, stepping ? stepping->statistics() : none, stop,
+            stepping ? stepping->state().t : s.t);
+  if (measure) {
     std::sort(interpolation_errors.begin(), interpolation_errors.end());
     const std::vector<double>& e = interpolation_errors;
     result.extra["interpolation_error"] = {
