@@ -41,6 +41,7 @@ add_library(flexkane_runtime
   src/driver.cpp
   src/prescribed_system.cpp
   src/simulate.cpp
+  src/run.cpp
   src/mode_selection.cpp)
 add_library(flexkane::runtime ALIAS flexkane_runtime)
 target_include_directories(flexkane_runtime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
@@ -53,6 +54,12 @@ target_compile_definitions(flexkane_runtime PRIVATE
   FLEXKANE_VERSION="${PROJECT_VERSION}"
   # The generator is looked up relative to the installed library (src/install_layout.cpp).
   FLEXKANE_LIBDIR_TO_BINDIR="${FLEXKANE_LIBDIR_TO_BINDIR}")
+
+# The run front (src/run.cpp) serves every method, the FE's too: the one FLEXKANE_HAVE_FE.
+if(TARGET flexkane_fe)
+  target_link_libraries(flexkane_runtime PUBLIC flexkane_fe)
+  target_compile_definitions(flexkane_runtime PRIVATE FLEXKANE_HAVE_FE=1)
+endif()
 
 # Stability sweeps (paper Figs. 11-13): their own directory and target.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/stability/CMakeLists.txt)

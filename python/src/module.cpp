@@ -16,10 +16,7 @@
 #include "flexkane/kernels.hpp"
 #include "flexkane/result.hpp"
 #include "flexkane/scene_io.hpp"
-#include "flexkane/simulate.hpp"
-#ifdef FLEXKANE_PYTHON_HAVE_FE
-#include "flexkane/fe.hpp"
-#endif
+#include "flexkane/run.hpp"
 #ifdef FLEXKANE_PYTHON_HAVE_STABILITY
 #include "flexkane/stability.hpp"
 #endif
@@ -134,18 +131,10 @@ py::dict simulate(const std::string& source, bool is_path, const std::string& na
   RunResult result;
   try {
     py::gil_scoped_release release;  // held again when an exception reaches the handlers below
-    if (scene.method == Method::fe) {
-#ifdef FLEXKANE_PYTHON_HAVE_FE
-      result = fe::simulate(scene);
-#else
-      throw EnvironmentError("method fe: this build has no FE reference");  // -> RuntimeError
-#endif
-    } else {
-      SimulateOptions opt;
-      opt.kernels = kernel_options();
-      opt.kernel_directory = kernel;
-      result = simulate_modal(scene, opt);
-    }
+    SimulateOptions opt;
+    opt.kernels = kernel_options();
+    opt.kernel_directory = kernel;
+    result = run(scene, opt);
   } catch (const KernelError& e) {
     throw py::value_error(e.what());
   } catch (const std::invalid_argument& e) {
@@ -356,10 +345,6 @@ PYBIND11_MODULE(_flexkane, m) {
 #ifdef FLEXKANE_PYTHON_HAVE_STABILITY
   m.def("stability", &stability_sweep, py::arg("load"), py::arg("options"));
 #endif
-#ifdef FLEXKANE_PYTHON_HAVE_FE
-  m.attr("has_fe") = true;
-#else
-  m.attr("has_fe") = false;
-#endif
+  m.attr("has_fe") = has_fe();
   m.attr("version") = FLEXKANE_VERSION;
 }

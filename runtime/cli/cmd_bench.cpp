@@ -17,7 +17,7 @@
 #include "flexkane/progress.hpp"
 #include "flexkane/result.hpp"
 #include "flexkane/scene_io.hpp"
-#include "flexkane/simulate.hpp"
+#include "flexkane/run.hpp"
 #ifdef FLEXKANE_HAVE_WORK_PRECISION
 #include "flexkane/work_precision.hpp"
 #endif
@@ -72,7 +72,7 @@ int run_bench_runs(const BenchArgs& a) {
       o.mass_health = false;  // no det/rcond columns (the rcond floor is still checked per sample)
       RunResult best;
       for (int k = 0; k < repeat; ++k) {
-        RunResult r = simulate_modal(s, o);
+        RunResult r = run(s, o);
         if (k == 0 || r.cpu_s < best.cpu_s) best = std::move(r);
       }
       const std::string name = fs::path(file).stem().string();

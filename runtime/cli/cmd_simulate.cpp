@@ -14,10 +14,7 @@
 #include "flexkane/plot.hpp"
 #include "flexkane/progress.hpp"
 #include "flexkane/scene_io.hpp"
-#include "flexkane/simulate.hpp"
-#ifdef FLEXKANE_HAVE_FE
-#include "flexkane/fe.hpp"
-#endif
+#include "flexkane/run.hpp"
 
 namespace flexkane::cli {
 namespace {
@@ -111,78 +108,65 @@ int run_simulate(const SimulateArgs& a) {
     progress_line.update(p.t_end > 0 ? p.t / p.t_end : 1.0, where, p.steps, "steps");
   };
   try {
-    if (scene.method == Method::fe) {
-#ifdef FLEXKANE_HAVE_FE
-      fe::Options fe_options{fe::parse_scheme(scene.fe.scheme), want_shape, progress};
-      fe_options.measure_interpolation = a.measure_interpolation;
-      // SIGINT, SIGTERM: write what was computed (main.cpp exits 130, 143).
-      fe_options.keep_interrupted = true;
-      result = fe::simulate(scene, fe_options);
-      progress_line.finish();
-#else
-      throw EnvironmentError("method fe: this build has no FE reference");
-#endif
-    } else {
-      SimulateOptions opt;
-      opt.kernels = kernels;
-      opt.interpolation = a.dense_output == "cubic"      ? Interpolation::cubic
-                          : a.dense_output == "quintic"  ? Interpolation::quintic
-                          : a.dense_output == "extended" ? Interpolation::extended
-                          : a.dense_output == "off"      ? Interpolation::none
-                                                         : Interpolation::automatic;
-      opt.measure_interpolation = a.measure_interpolation;
-      opt.kernel_directory = a.kernel;
-      opt.keep_states = want_shape;
-      nlohmann::json selection;
-      if (a.modes == "auto") {
-        // --modes auto chooses the stepper too (unless --stepper gave one), for the search as well.
-        if (!a.given("--stepper")) scene.integrator.stepper = Stepper::automatic;
-        const ModeChoice c = choose_modes(scene, tol, opt);
-        scene.stretch = c.stretch;
-        scene.bending = c.bending;
-        if (!a.quiet)
-          std::cerr << "flexkane: --modes auto chose " << c.stretch << " stretch + " << c.bending << " bending modes: "
-                    << c.why << "\n";
-        selection = {{"stretch", c.stretch}, {"bending", c.bending}, {"tol_m", tol}, {"converged", c.converged}, {"why", c.why}};
-        // Then the stretch treatment and the stepper, unless the command line gave them.
-        if (!a.given("--stretch-treatment")) {
-          const TreatmentChoice t = choose_stretch_treatment(scene, tol, opt);
-          scene.stretch_treatment = t.treatment;
-          selection["stretch_treatment"] = {{"chosen", to_string(t.treatment)}, {"why", t.why}};
-          if (t.compared)
-            selection["stretch_treatment"].update({{"max_difference_m", t.difference},
-                                                   {"cpu_s_dynamic", t.cpu_dynamic},
-                                                   {"cpu_s_quasi_static", t.cpu_quasi_static}});
-        } else {
-          selection["stretch_treatment"] = {{"chosen", to_string(scene.stretch_treatment)}, {"why", "given by --stretch-treatment"}};
-        }
-        const StepperChoice sc = scene.integrator.stepper == Stepper::automatic
-                                     ? default_stepper(scene.integrator.rtol, scene.stretch_treatment)
-                                     : StepperChoice{scene.integrator.stepper, "given by --stepper"};
-        selection["stepper"] = {{"chosen", to_string(sc.stepper)}, {"rtol", scene.integrator.rtol}, {"why", sc.why}};
-        if (!a.quiet)
-          std::cerr << "flexkane: --modes auto chose the " << to_string(scene.stretch_treatment) << " stretch treatment ("
-                    << selection["stretch_treatment"]["why"].get<std::string>() << ") and " << to_string(sc.stepper) << " ("
-                    << sc.why << ")\n";
-        for (const auto& cmp : c.comparisons)
-          selection["comparisons"].push_back({{"set", std::to_string(cmp.stretch) + "x" + std::to_string(cmp.bending)},
-                                              {"against", std::to_string(cmp.other_stretch) + "x" + std::to_string(cmp.other_bending)},
-                                              {"against_ok", cmp.other_ok},
-                                              {"max_tip_difference_m", cmp.tip},
-                                              {"max_trajectory_difference_m", cmp.trajectory}});
-        for (const auto& t : c.trials)
-          selection["trials"].push_back({{"set", std::to_string(t.stretch) + "x" + std::to_string(t.bending)},
-                                         {"ok", t.ok},
-                                         {"failure", t.failure},
-                                         {"t_reached", t.t_reached},
-                                         {"wall_s", t.wall_s}});
+    SimulateOptions opt;
+    opt.kernels = kernels;
+    opt.interpolation = a.dense_output == "cubic"      ? Interpolation::cubic
+                        : a.dense_output == "quintic"  ? Interpolation::quintic
+                        : a.dense_output == "extended" ? Interpolation::extended
+                        : a.dense_output == "off"      ? Interpolation::none
+                                                       : Interpolation::automatic;
+    opt.measure_interpolation = a.measure_interpolation;
+    opt.kernel_directory = a.kernel;
+    opt.keep_states = want_shape;
+    nlohmann::json selection;
+    if (a.modes == "auto") {
+      // --modes auto chooses the stepper too (unless --stepper gave one), for the search as well.
+      if (!a.given("--stepper")) scene.integrator.stepper = Stepper::automatic;
+      const ModeChoice c = choose_modes(scene, tol, opt);
+      scene.stretch = c.stretch;
+      scene.bending = c.bending;
+      if (!a.quiet)
+        std::cerr << "flexkane: --modes auto chose " << c.stretch << " stretch + " << c.bending << " bending modes: "
+                  << c.why << "\n";
+      selection = {{"stretch", c.stretch}, {"bending", c.bending}, {"tol_m", tol}, {"converged", c.converged}, {"why", c.why}};
+      // Then the stretch treatment and the stepper, unless the command line gave them.
+      if (!a.given("--stretch-treatment")) {
+        const TreatmentChoice t = choose_stretch_treatment(scene, tol, opt);
+        scene.stretch_treatment = t.treatment;
+        selection["stretch_treatment"] = {{"chosen", to_string(t.treatment)}, {"why", t.why}};
+        if (t.compared)
+          selection["stretch_treatment"].update({{"max_difference_m", t.difference},
+                                                 {"cpu_s_dynamic", t.cpu_dynamic},
+                                                 {"cpu_s_quasi_static", t.cpu_quasi_static}});
+      } else {
+        selection["stretch_treatment"] = {{"chosen", to_string(scene.stretch_treatment)}, {"why", "given by --stretch-treatment"}};
       }
-      opt.progress = progress;
-      opt.keep_interrupted = true;  // SIGINT, SIGTERM: write what was computed
-      result = simulate_modal(scene, opt);
-      progress_line.finish();
-      if (!selection.is_null()) result.extra["mode_selection"] = selection;
+      const StepperChoice sc = scene.integrator.stepper == Stepper::automatic
+                                   ? default_stepper(scene.integrator.rtol, scene.stretch_treatment)
+                                   : StepperChoice{scene.integrator.stepper, "given by --stepper"};
+      selection["stepper"] = {{"chosen", to_string(sc.stepper)}, {"rtol", scene.integrator.rtol}, {"why", sc.why}};
+      if (!a.quiet)
+        std::cerr << "flexkane: --modes auto chose the " << to_string(scene.stretch_treatment) << " stretch treatment ("
+                  << selection["stretch_treatment"]["why"].get<std::string>() << ") and " << to_string(sc.stepper) << " ("
+                  << sc.why << ")\n";
+      for (const auto& cmp : c.comparisons)
+        selection["comparisons"].push_back({{"set", std::to_string(cmp.stretch) + "x" + std::to_string(cmp.bending)},
+                                            {"against", std::to_string(cmp.other_stretch) + "x" + std::to_string(cmp.other_bending)},
+                                            {"against_ok", cmp.other_ok},
+                                            {"max_tip_difference_m", cmp.tip},
+                                            {"max_trajectory_difference_m", cmp.trajectory}});
+      for (const auto& t : c.trials)
+        selection["trials"].push_back({{"set", std::to_string(t.stretch) + "x" + std::to_string(t.bending)},
+                                       {"ok", t.ok},
+                                       {"failure", t.failure},
+                                       {"t_reached", t.t_reached},
+                                       {"wall_s", t.wall_s}});
     }
+    opt.progress = progress;
+    opt.keep_interrupted = true;  // SIGINT, SIGTERM: write what was computed
+    result = run(scene, opt);  // every method, the FE too
+    progress_line.finish();
+    if (!selection.is_null()) result.extra["mode_selection"] = selection;
   } catch (const ModelError& e) {  // bad input found building the model: named by its scene
     throw ModelError(a.scene + ": " + e.what());
   }

@@ -12,10 +12,6 @@ add_library(flexkane_paper OBJECT
 target_include_directories(flexkane_paper PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(flexkane_paper PUBLIC flexkane_runtime PRIVATE flexkane_warnings flexkane_sanitize)
-if(TARGET flexkane_fe)
-  target_link_libraries(flexkane_paper PUBLIC flexkane_fe)
-  target_compile_definitions(flexkane_paper PRIVATE FLEXKANE_HAVE_FE=1)
-endif()
 if(TARGET flexkane_work_precision)
   target_link_libraries(flexkane_paper PUBLIC flexkane_work_precision)
   target_compile_definitions(flexkane_paper PRIVATE FLEXKANE_HAVE_WORK_PRECISION=1)

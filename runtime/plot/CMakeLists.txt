@@ -4,7 +4,3 @@ add_library(flexkane_plot STATIC src/run_data.cpp src/plots.cpp src/animation.cp
 add_library(flexkane::plot ALIAS flexkane_plot)
 target_include_directories(flexkane_plot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(flexkane_plot PUBLIC flexkane_runtime PRIVATE flexkane_warnings flexkane_sanitize)
-if(TARGET flexkane_fe)
-  target_link_libraries(flexkane_plot PRIVATE flexkane_fe)
-  target_compile_definitions(flexkane_plot PRIVATE FLEXKANE_HAVE_FE=1)
-endif()

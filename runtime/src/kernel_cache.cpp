@@ -580,6 +580,11 @@ const fk_model_info& load_kernel_directory(const std::string& directory, const K
 const fk_model_info& load_kernel_directory(const std::string& directory, const KernelRequest& expected,
                                            const KernelOptions& o) {
   const fk_model_info& info = load_kernel_directory(directory, o);
+  require_kernel_fits(info, expected, "kernel set " + directory);
+  return info;
+}
+
+void require_kernel_fits(const fk_model_info& info, const KernelRequest& expected, const std::string& what) {
   const bool same_model = expected.variant_name() == info.variant && expected.n_stretch == info.n_stretch &&
                           expected.n_bending == info.n_bending;
   std::string missing;
@@ -587,10 +592,9 @@ const fk_model_info& load_kernel_directory(const std::string& directory, const K
   if (expected.loads.force_a && !carries(info, "Ra1")) missing += " Ra";
   if (expected.loads.force_n && !carries(info, "Rn1")) missing += " Rn";
   if (!same_model || !missing.empty())
-    throw KernelError("kernel set " + directory + " holds " + holds(info) + "; the scene needs " + expected.describe() +
+    throw KernelError(what + " holds " + holds(info) + "; the scene needs " + expected.describe() +
                       (missing.empty() ? "" : ": it lacks the load terms" + missing) +
                       (same_model ? "" : ": set the scene's method and modes to the set's (or --method, --stretch, --bending)"));
-  return info;
 }
 
 }  // namespace flexkane

@@ -271,6 +271,22 @@ int ModalSystem::kernel_failed(fk_kernel id, int status, double t) {
   return -1;
 }
 
+int ModalSystem::mass(const double* q, double* M) const {
+  std::fill(M, M + static_cast<std::size_t>(n_) * n_, 0.0);  // the kernel writes the nonzero entries
+  return info_.mass(q, c_.data(), M);
+}
+
+int ModalSystem::forcing(double t, const double* q, const double* u, double* f) const {
+  std::fill(f, f + n_, 0.0);
+  loads_.evaluate(t, loads_buf_.data());
+  return info_.forcing(t, q, u, loads_buf_.data(), c_.data(), f);
+}
+
+int ModalSystem::kinematics(const double* q, const double* u, double* qdot) const {
+  std::fill(qdot, qdot + n_, 0.0);
+  return info_.kinematics(q, u, qdot);
+}
+
 int ModalSystem::rhs(double t, const double* y, double* dydt) {
   ++rhs_evals_;
   const int n = n_;

@@ -38,6 +38,13 @@ KernelRequest kernel_request(const Scene& scene, bool minimal_loads) {
 
 namespace {
 
+// A linked set, checked like any other and against the scene.
+const fk_model_info& linked_kernel(const fk_model_info& info, const KernelRequest& request) {
+  check_kernel_set(info);
+  require_kernel_fits(info, request, "the linked kernel set fk_" + std::string(info.model) + "_info");
+  return info;
+}
+
 void require_modal_method(const Scene& scene) {
   if (!is_modal(scene.method))
     throw PreconditionError("method '" + to_string(scene.method) + "' is not a modal method");
@@ -315,10 +322,14 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
   const gsl_odeiv2_step_type* stepper = stepper_type(scene);
   // Kernels carry only the load terms the scene has (fewer operations per evaluation).
   // --kernel (the options) overrides the scene's [model] kernel.
-  const std::string& kernel_directory = options.kernel_directory.empty() ? scene.kernel_directory : options.kernel_directory;
-  const fk_model_info& info = kernel_directory.empty()
-                                  ? find_kernel(kernel_request(scene, true), options.kernels)
-                                  : load_kernel_directory(kernel_directory, kernel_request(scene, true), options.kernels);
+  // A linked set (the options) comes first.
+  const std::string& kernel_directory = options.model                      ? std::string()
+                                        : options.kernel_directory.empty() ? scene.kernel_directory
+                                                                           : options.kernel_directory;
+  const KernelRequest request = kernel_request(scene, true);
+  const fk_model_info& info = options.model             ? linked_kernel(*options.model, request)
+                              : kernel_directory.empty() ? find_kernel(request, options.kernels)
+                                                         : load_kernel_directory(kernel_directory, request, options.kernels);
   // A whole run's time, like the FE's: the model's set-up (modal integrals, M0^-1) and the
   // integration; not the kernel's lookup, which may compile one on first use.
   const auto wall0 = std::chrono::steady_clock::now();
@@ -344,6 +355,7 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
   result.cpu_s = thread_cpu_seconds() - cpu0;
   summarize(result, scene, info, *family, integrated, driver, sampler, stop);
   if (check) result.extra["interpolation_error"] = check->summary();
+  if (options.model && options.model != find_shipped_kernel(info.model)) result.extra["kernel"] = "linked";
   if (!kernel_directory.empty()) {
     result.extra["kernel"] = "directory";
     result.extra["kernel_directory"] = kernel_directory;

@@ -10,8 +10,4 @@ add_library(flexkane::stability ALIAS flexkane_stability)
 target_include_directories(flexkane_stability PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(flexkane_stability PUBLIC flexkane_runtime Threads::Threads
                       PRIVATE flexkane_warnings flexkane_sanitize)
-if(TARGET flexkane_fe)
-  target_link_libraries(flexkane_stability PUBLIC flexkane_fe)
-  target_compile_definitions(flexkane_stability PRIVATE FLEXKANE_STABILITY_HAVE_FE=1)
-endif()
 target_compile_features(flexkane_stability PUBLIC cxx_std_20)

@@ -17,4 +17,8 @@ const fk_model_info& load_kernel_directory(const std::string& directory, const K
 const fk_model_info& load_kernel_directory(const std::string& directory, const KernelRequest& expected,
                                            const KernelOptions& options = {});
 
+// Throws KernelError unless the set is the model `expected` asks for (the same variant and mode
+// counts, and at least its load terms); the message names the set as `what`.
+void require_kernel_fits(const fk_model_info& info, const KernelRequest& expected, const std::string& what);
+
 }  // namespace flexkane

@@ -83,6 +83,16 @@ class ModalSystem final : public OdeSystem {
   // KernelError when the mass kernel does not return FK_OK.
   double mass_smallest_singular_value(const double* y) const;
 
+  // The equations of motion M(q) udot = f(t, q, u), qdot = kinematics(q, u), as the kernels give
+  // them (q, u in the ABI's order: info().coordinate_names, speed_names). Each returns the
+  // kernel's status (FK_OK, else kernel_status_message says why) and writes every entry.
+  // M: n x n, column-major (kg, kg m, kg m^2 by the speeds' units).
+  int mass(const double* q, double* M) const;
+  // f: n values (N, N m), with the scene's loads at t.
+  int forcing(double t, const double* q, const double* u, double* f) const;
+  // qdot: n values (the rigid rows turn v1, v2 in A into xs', ys' in N).
+  int kinematics(const double* q, const double* u, double* qdot) const;
+
   // Initial state from the scene (undeformed; rigid velocities resolved into frame A).
   std::vector<double> initial_state(const Scene& scene) const;
 

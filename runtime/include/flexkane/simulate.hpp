@@ -1,6 +1,7 @@
 // Running a scene with a modal method, the last layer of the integration path: the kernel for
 // the scene, the system it integrates (ode_system.hpp), the stepper and driver (driver.hpp),
-// sampling and recording (result.hpp's Recorder), the summary.
+// sampling (sampling.hpp) and recording (result.hpp's Recorder), the summary. Run scenes of any
+// method, the FE's too, through flexkane::run (run.hpp), which takes these options.
 #pragma once
 
 #include <functional>
@@ -17,6 +18,10 @@ namespace flexkane {
 
 struct SimulateOptions {
   KernelOptions kernels;
+  // A kernel set linked into the program to run instead of looking one up: a shipped set, or
+  // one you generated and compiled in, whose header fk_<model>.h declares fk_<model>_info.
+  // It must fit the scene (method, mode counts, at least its load terms); else KernelError.
+  const fk_model_info* model = nullptr;
   // A kernel set written by `flexkane generate --out DIR` to run instead of the shipped or
   // on-demand one; it must fit the scene (load_kernel_directory in kernel_directory.hpp).
   std::string kernel_directory;
@@ -51,7 +56,8 @@ struct SimulateOptions {
 // terms its loads need; simulate_modal asks for that).
 KernelRequest kernel_request(const Scene& scene, bool minimal_loads = true);
 
-// Integrates scene with scene.method in {present, present-sym, classical}. Never throws for a
+// Integrates scene with a modal method (present, present-sym, classical, consistent,
+// nonlinear: is_modal(scene.method)); flexkane::run does this for every method. Never throws for a
 // numerical failure: the result says what failed, when, and keeps the history up to there.
 // Throws ModelError / KernelError for a scene or model that cannot be set up.
 RunResult simulate_modal(const Scene& scene, const SimulateOptions& options = {});

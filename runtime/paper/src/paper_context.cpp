@@ -7,10 +7,7 @@
 #include <sstream>
 
 #include "flexkane/scene_io.hpp"
-#include "flexkane/simulate.hpp"
-#ifdef FLEXKANE_HAVE_FE
-#include "flexkane/fe.hpp"
-#endif
+#include "flexkane/run.hpp"
 
 namespace flexkane::paper {
 
@@ -53,19 +50,15 @@ const RunResult& PaperContext::run(const std::string& key, const Scene& s, const
   ++runs_started_;
   if (!options_.quiet) std::cerr << "flexkane paper: [" << runs_started_ << "] " << what << " ..." << std::flush;
   RunResult r;
-  if (s.method == Method::fe) {
-#ifdef FLEXKANE_HAVE_FE
-    r = fe::simulate(s);
-#else
+  if (s.method == Method::fe && !has_fe()) {
     r.ok = false;
     r.failure = "unavailable";
     r.reason = "this build has no FE reference";
-#endif
   } else {
     SimulateOptions o;
     o.kernels = options_.kernels;
     o.keep_states = keep_states;
-    r = simulate_modal(s, o);
+    r = flexkane::run(s, o);
   }
   if (!options_.quiet) std::cerr << " " << (r.ok ? "ok" : "failed (" + r.reason + ")") << ", " << fmt(r.wall_s, 3) << " s\n";
   write_run(path("runs/" + key), r);  // history and summary only

@@ -3,50 +3,18 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "flexkane/kernel_directory.hpp"
-#include "flexkane/modes.hpp"
 #include "flexkane/plot.hpp"
-#include "flexkane/simulate.hpp"
-#ifdef FLEXKANE_HAVE_FE
-#include "flexkane/fe.hpp"
-#endif
+#include "flexkane/run.hpp"
 
 namespace flexkane::plot {
 
 ShapeHistory run_shape(const Scene& scene, const RunResult& run, int points, const KernelOptions& kernels) {
-  if (points < 2) throw PreconditionError("a shape needs at least two points along the beam");
-  if (run.states.size() != run.history.rows.size())
-    throw PreconditionError("the run kept no states (simulate with keep_states) to draw its shape from");
   ShapeHistory shape;
+  shape.points = deformed_shapes(scene, run, points, kernels);  // checks points and the states
   const double L = scene.beam.L;
   for (int k = 0; k < points; ++k) shape.stations.push_back(L * k / (points - 1));
   const std::size_t t_col = run.history.column("t");
   for (const auto& row : run.history.rows) shape.times.push_back(row[t_col]);
-  if (scene.method == Method::fe) {
-#ifdef FLEXKANE_HAVE_FE
-    // The FE's own interpolation between its nodes (cubic Hermite in position and slope).
-    const fe::Model model = fe::scene_model(scene);
-    for (const auto& q : run.states) {
-      const Eigen::Map<const Eigen::VectorXd> qv(q.data(), static_cast<Eigen::Index>(q.size()));
-      std::vector<std::pair<double, double>> pts;
-      for (double s : shape.stations) {
-        const Eigen::Vector2d r = model.position(qv, s);
-        pts.emplace_back(r[0], r[1]);
-      }
-      shape.points.push_back(std::move(pts));
-    }
-#else
-    throw EnvironmentError("this build has no FE reference");
-#endif
-  } else {
-    // The model's own kinematics (u1 = s - 1/2 int (u2')^2 for the present variants).
-    // The kernel set the run used: the shipped or on-demand one, or `simulate --kernel DIR`'s.
-    const std::string kernel_dir = run.extra.value("kernel_directory", std::string());
-    const fk_model_info& info = kernel_dir.empty() ? find_kernel(kernel_request(scene), kernels)
-                                                   : load_kernel_directory(kernel_dir, kernel_request(scene), kernels);
-    const auto family = make_mode_family(run.extra.value("mode_family", "cantilever"));  // the run's
-    for (const auto& y : run.states) shape.points.push_back(deformed_shape(*family, info, y, L, points));
-  }
   return shape;
 }
 

@@ -9,10 +9,7 @@
 #include <thread>
 
 #include "flexkane/interrupt.hpp"
-#include "flexkane/simulate.hpp"
-#ifdef FLEXKANE_STABILITY_HAVE_FE
-#include "flexkane/fe.hpp"
-#endif
+#include "flexkane/run.hpp"
 
 namespace flexkane::stability {
 namespace {
@@ -58,20 +55,21 @@ std::vector<SpinupCell> run_point(const SpinupPlaneSpec& spec, double omega, dou
   s.motion.history.t_rise = duration;
   s.output.t_end = duration + spec.settle;
   std::vector<SpinupCell> out;
-#ifdef FLEXKANE_STABILITY_HAVE_FE
-  Scene f = s;
-  f.method = Method::fe;
-  const RunResult fe = fe::simulate(f);
+  // The FE reference, where this build has it, judges the modal runs' accuracy.
+  RunResult fe;
+  if (has_fe()) {
+    Scene f = s;
+    f.method = Method::fe;
+    fe = run(f);
+  }
   const std::vector<double> fe_tip = fe.history.rows.empty() ? std::vector<double>{} : column(fe, "tip_lateral");
-#endif
   SimulateOptions options;
   options.kernels = kernels;
   options.mass_health = false;
   for (const char* method : {"present", "classical"}) {
     s.method = choice_named<Method>(method);
-    const RunResult r = simulate_modal(s, options);
+    const RunResult r = run(s, options);
     SpinupCell c = summarize(r, omega, duration);
-#ifdef FLEXKANE_STABILITY_HAVE_FE
     if (fe.ok) {
       const std::vector<double> tip = column(r, "tip_lateral");
       for (std::size_t i = 0; i < std::min(tip.size(), fe_tip.size()); ++i)
@@ -81,12 +79,9 @@ std::vector<SpinupCell> run_point(const SpinupPlaneSpec& spec, double omega, dou
         c.failure = "inaccurate";
       }
     }
-#endif
     out.push_back(c);
   }
-#ifdef FLEXKANE_STABILITY_HAVE_FE
-  out.push_back(summarize(fe, omega, duration));
-#endif
+  if (has_fe()) out.push_back(summarize(fe, omega, duration));
   return out;
 }
 

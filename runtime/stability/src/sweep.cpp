@@ -16,11 +16,8 @@
 
 #include "flexkane/interrupt.hpp"
 #include "flexkane/scene_io.hpp"
-#include "flexkane/simulate.hpp"
+#include "flexkane/run.hpp"
 #include "flexkane/stability.hpp"
-#ifdef FLEXKANE_STABILITY_HAVE_FE
-#include "flexkane/fe.hpp"
-#endif
 
 namespace flexkane::stability {
 namespace {
@@ -102,20 +99,11 @@ Cell run_cell(const StabilitySpec& spec, double eta, double load_bar, const Kern
   try {
     const Scene scene = cell_scene(spec, eta, load_bar);
     c.t_end = scene.output.t_end;
-    RunResult r;
-    if (spec.method == Method::fe) {
-#ifdef FLEXKANE_STABILITY_HAVE_FE
-      r = fe::simulate(scene);
-#else
-      throw EnvironmentError("this build has no FE reference");
-#endif
-    } else {
-      SimulateOptions o;
-      o.kernels = kernels;
-      o.kernels.log = nullptr;  // kernels are found before the sweep starts
-      o.mass_health = true;
-      r = simulate_modal(scene, o);
-    }
+    SimulateOptions o;
+    o.kernels = kernels;
+    o.kernels.log = nullptr;  // kernels are found before the sweep starts
+    o.mass_health = true;
+    const RunResult r = run(scene, o);
     c.ok = r.ok;
     c.failure = r.ok ? "" : (r.failure.empty() ? "unknown" : r.failure);
     c.steps = r.steps;
@@ -165,9 +153,7 @@ StabilityResult run_stability(const StabilitySpec& spec, const StabilityOptions&
     throw InputError("--shard", 0, "", "expected K/N with 1 <= K <= N; got " + std::to_string(options.shard) + "/" +
                                            std::to_string(options.shards));
   if (options.threads < 0) throw InputError("--threads", 0, "", "expected N >= 1");
-#ifndef FLEXKANE_STABILITY_HAVE_FE
-  if (spec.method == Method::fe) throw EnvironmentError("--method fe: this build has no FE reference");
-#endif
+  if (spec.method == Method::fe && !has_fe()) throw EnvironmentError("--method fe: this build has no FE reference");
   // Find (or generate and compile) the kernels once, here, before any thread needs them.
   if (spec.method != Method::fe) {
     gsl_errors_off();

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "flexkane/charts.hpp"
-#include "flexkane/fe.hpp"
+#include "flexkane/run.hpp"
 #include "flexkane/result.hpp"
 #include "flexkane/simulate.hpp"
 
@@ -174,7 +174,7 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
 
   const Scene ref_scene = reference_scene(scene, plan);
   log("reference: FE, " + std::to_string(plan.reference_elements) + " elements, step " + num(plan.reference_step) + " s ...");
-  const RunResult ref = fe::simulate(ref_scene);
+  const RunResult ref = run(ref_scene);
   if (!ref.ok) {
     result.reference_reason = ref.reason;
     return result;
@@ -202,7 +202,7 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
     SimulateOptions o;
     o.kernels = kernels;
     o.mass_health = false;
-    const RunResult r = simulate_modal(s, o);
+    const RunResult r = run(s, o);
     std::string setting = std::to_string(ns) + "x" + std::to_string(nb) + " " + stepper + " rtol=" + num(rtol);
     if (treatment != "dynamic") setting += " stretch=quasi-static";
     add(method, setting, r);
@@ -236,7 +236,7 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
         s.fe.elements = e;
         s.fe.time_step = h;
         s.fe.scheme = scheme;
-        add("fe", std::to_string(e) + "el dt=" + num(h) + (energy_momentum ? " energy-momentum" : ""), fe::simulate(s));
+        add("fe", std::to_string(e) + "el dt=" + num(h) + (energy_momentum ? " energy-momentum" : ""), run(s));
       }
 
   write_points_csv(out, result.points);
