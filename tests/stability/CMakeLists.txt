@@ -5,9 +5,6 @@ flexkane_test(test_stability_sweep integration SOURCES test_stability_sweep.cpp 
 flexkane_test(test_stability_cli integration SOURCES test_stability_cli.cpp LIBS flexkane_stability)
 target_compile_definitions(test_stability_cli PRIVATE FLEXKANE_EXE="$<TARGET_FILE:flexkane>")
 add_dependencies(test_stability_cli flexkane)
-if(TARGET flexkane_fe)
-  target_compile_definitions(test_stability_sweep PRIVATE FLEXKANE_TEST_HAVE_FE=1)
-endif()
 # The spin-up plane (issue 16): a 2 x 2 corner of (Omega_s, T_s), three methods per cell.
 if(TARGET flexkane_fe)
   flexkane_test(test_spinup_plane integration SOURCES test_spinup_plane.cpp LIBS flexkane_stability)

@@ -10,6 +10,7 @@
 #include <set>
 #include <vector>
 
+#include "flexkane/run.hpp"
 #include "flexkane/stability.hpp"
 
 namespace fs = std::filesystem;
@@ -193,15 +194,14 @@ TEST(StabilityMethods, WhereEachMethodStops) {
   EXPECT_TRUE(run_cell(spec_for(LoadKind::axial, "present-sym"), 0.3, 1.6).ok);
 }
 
-#ifdef FLEXKANE_TEST_HAVE_FE
 // The FE reference has no mass matrix to lose: at a torque four times the paper's axis maximum,
 // where the present method fails (as every modal method does, docs/stability.md), it integrates
 // (Fig. 11 plane).
 TEST(StabilityMethods, FeReferencePassesWhereTheModalMethodsFail) {
+  if (!flexkane::has_fe()) GTEST_SKIP() << "this build has no FE reference";
   const Cell present = run_cell(spec_for(LoadKind::torque), 0.3, 3.2);
   EXPECT_FALSE(present.ok);
   const Cell fe = run_cell(spec_for(LoadKind::torque, "fe"), 0.3, 3.2);
   EXPECT_TRUE(fe.ok) << fe.failure << " " << fe.error;
   EXPECT_GT(fe.max_tip_lateral, 0.1);  // and the beam does deform a lot
 }
-#endif
