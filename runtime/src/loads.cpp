@@ -3,6 +3,7 @@
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <unordered_map>
 
 #include "flexkane/errors.hpp"
 #include "flexkane/scene.hpp"
@@ -54,7 +55,7 @@ double history_value(const Scene* scene, const TimeHistory& h, double t) {
   return 0.0;
 }
 
-void add_breakpoints(const Scene& scene, const TimeHistory& h, std::vector<double>& out, int depth) {
+void add_breakpoints(const TimeHistory& h, std::vector<double>& out) {
   switch (h.kind) {
     case TimeHistory::Kind::cosine_pulse: out.push_back(h.t_final); break;
     case TimeHistory::Kind::smooth_trapezoid:
@@ -63,27 +64,58 @@ void add_breakpoints(const Scene& scene, const TimeHistory& h, std::vector<doubl
     case TimeHistory::Kind::spin_up: out.push_back(h.t_rise); break;
     case TimeHistory::Kind::constant: out.insert(out.end(), {h.t_start, h.t_end}); break;
     case TimeHistory::Kind::tabulated: out.insert(out.end(), h.times.begin(), h.times.end()); break;
-    case TimeHistory::Kind::scaled:
-      if (depth > static_cast<int>(scene.loads.size())) return;  // a loop (refused when the scene is read)
-      if (const Load* src = find_load(scene, h.source)) add_breakpoints(scene, src->history, out, depth + 1);
-      break;
+    case TimeHistory::Kind::scaled: break;  // its source's breakpoints are the source load's own
   }
 }
 
 }  // namespace
 
-ResolvedHistory resolve_history(const Scene& scene, const TimeHistory& history) {
-  ResolvedHistory r{&history, 1.0};
-  for (int depth = 0; r.history->kind == TimeHistory::Kind::scaled; ++depth) {
-    // A chain longer than the loads is a loop (scene_io refuses loops when it reads the scene).
-    if (depth > static_cast<int>(scene.loads.size()))
-      throw ModelError("load history '" + history.source + "': scaling loop");
-    const Load* src = find_load(scene, r.history->source);
-    if (!src) throw ModelError("load history refers to unknown load '" + r.history->source + "'");
-    r.factor *= r.history->factor;
-    r.history = &src->history;
+std::vector<ResolvedHistory> resolve_loads(const Scene& scene) {
+  // Linear in the loads: each load's chain is followed until a load already resolved, then the
+  // loads on the way are resolved back from there (a chain of n loads costs n, not n^2).
+  const std::size_t n = scene.loads.size();
+  std::unordered_map<std::string, std::size_t> index;
+  index.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) index.emplace(scene.loads[i].name, i);
+  std::vector<ResolvedHistory> out(n, ResolvedHistory{nullptr, 1.0});
+  std::vector<char> state(n, 0);  // 0 not seen, 1 on the current path, 2 resolved
+  std::vector<std::size_t> path;
+  for (std::size_t start = 0; start < n; ++start) {
+    path.clear();
+    std::size_t i = start;
+    while (state[i] == 0) {
+      const TimeHistory& h = scene.loads[i].history;
+      if (h.kind != TimeHistory::Kind::scaled) {
+        out[i] = {&h, 1.0};
+        state[i] = 2;
+        break;
+      }
+      state[i] = 1;
+      path.push_back(i);
+      const auto it = index.find(h.source);
+      if (it == index.end())
+        throw ModelError("load '" + scene.loads[i].name + "': its history refers to unknown load '" + h.source + "'");
+      i = it->second;
+    }
+    if (state[i] == 1)
+      throw ModelError("load '" + scene.loads[start].name + "': its scaled history is part of a loop (through load '" +
+                       scene.loads[i].name + "')");
+    for (auto k = path.rbegin(); k != path.rend(); ++k) {
+      const std::size_t next = index.at(scene.loads[*k].history.source);
+      out[*k] = {out[next].history, scene.loads[*k].history.factor * out[next].factor};
+      state[*k] = 2;
+    }
   }
-  return r;
+  return out;
+}
+
+ResolvedHistory resolve_history(const Scene& scene, const TimeHistory& history) {
+  if (history.kind != TimeHistory::Kind::scaled) return {&history, 1.0};
+  const std::vector<ResolvedHistory> all = resolve_loads(scene);
+  const Load* src = find_load(scene, history.source);
+  if (!src) throw ModelError("load history refers to unknown load '" + history.source + "'");
+  const ResolvedHistory& r = all[static_cast<std::size_t>(src - scene.loads.data())];
+  return {r.history, history.factor * r.factor};
 }
 
 std::string direction_name(Direction d) {
@@ -110,9 +142,10 @@ double load_value(const Scene& scene, const Load& load, double t) {
 
 std::vector<double> load_breakpoints(const Scene& scene, double t_end) {
   std::vector<double> all;
-  for (const auto& l : scene.loads) add_breakpoints(scene, l.history, all, 0);
+  // A scaled load's source is a load of the scene too: its breakpoints are added as its own.
+  for (const auto& l : scene.loads) add_breakpoints(l.history, all);
   // A prescribed motion's drive is smooth only between its history's breakpoints too.
-  if (scene.motion.kind == Motion::Kind::prescribed) add_breakpoints(scene, scene.motion.history, all, 0);
+  if (scene.motion.kind == Motion::Kind::prescribed) add_breakpoints(scene.motion.history, all);
   std::vector<double> out;
   for (double b : all)
     if (std::isfinite(b) && b > 0 && b < t_end) out.push_back(b);

@@ -22,14 +22,11 @@ KernelLoads::KernelLoads(const fk_model_info& info, const Scene& scene) : n_slot
     return -1;
   };
   bool have_torque = false, have_force = false;
-  for (const Load& l : scene.loads) {
-    // Resolve a chain of scaled histories to its source once.
-    ResolvedHistory resolved{};
-    try {
-      resolved = resolve_history(scene, l.history);
-    } catch (const ModelError& e) {
-      throw ModelError("load '" + l.name + "': " + e.what());
-    }
+  // Chains of scaled histories resolved to their sources once (the error names the load).
+  const std::vector<ResolvedHistory> all = resolve_loads(scene);
+  for (std::size_t k = 0; k < scene.loads.size(); ++k) {
+    const Load& l = scene.loads[k];
+    const ResolvedHistory& resolved = all[k];
     const TimeHistory* h = resolved.history;
     const double factor = resolved.factor;
     const char* slot_name = "T";

@@ -27,9 +27,46 @@ HistoryJet rise(double A, double tr, double t) {
           A / tr * w * s};
 }
 
+// The trapezoid of a table's piece k (between times[k-1] and times[k]) from max(0, times[k-1]) to
+// min(t, times[k]); 0 when that is empty.
+double table_piece(const TimeHistory& h, std::size_t k, double t) {
+  const auto& T = h.times;
+  const auto& V = h.values;
+  const double a = std::max(0.0, T[k - 1]), b = std::min(t, T[k]);
+  if (b <= a) return 0.0;
+  const double slope = (V[k] - V[k - 1]) / (T[k] - T[k - 1]);
+  const double va = V[k - 1] + slope * (a - T[k - 1]), vb = V[k - 1] + slope * (b - T[k - 1]);
+  return 0.5 * (va + vb) * (b - a);
+}
+
 }  // namespace
 
-HistoryJet history_jet(const TimeHistory& h, double t) {
+std::vector<double> table_integrals(const TimeHistory& h) {
+  if (h.kind != TimeHistory::Kind::tabulated) return {};
+  std::vector<double> c(h.times.size(), 0.0);
+  for (std::size_t k = 1; k < h.times.size(); ++k) c[k] = c[k - 1] + table_piece(h, k, h.times[k]);
+  return c;
+}
+
+HistoryJet table_jet(const TimeHistory& h, double t, const std::vector<double>& integrals) {
+  // The piece that holds t by bisection, and the pieces left of it from the running sums: the
+  // same sums, in the same order, as adding the pieces one by one.
+  HistoryJet j;
+  const auto& T = h.times;
+  const auto& V = h.values;
+  if (T.size() < 2 || integrals.size() != T.size()) throw PreconditionError("table_jet: a table and its integrals");
+  const std::size_t k = static_cast<std::size_t>(std::upper_bound(T.begin(), T.end(), t) - T.begin());
+  if (k == 0) j.integral = 0;
+  else if (k == T.size()) j.integral = integrals.back();
+  else j.integral = integrals[k - 1] + table_piece(h, k, t);
+  j.value = history_value(h, t);
+  if (t >= T.front() && t < T.back()) j.rate = (V[k] - V[k - 1]) / (T[k] - T[k - 1]);
+  return j;
+}
+
+namespace {
+
+HistoryJet closed_form_jet(const TimeHistory& h, double t) {
   const double A = h.amplitude;
   switch (h.kind) {
     case TimeHistory::Kind::cosine_pulse: {  // A (1 - cos(w t)) on (0, tf)
@@ -61,35 +98,23 @@ HistoryJet history_jet(const TimeHistory& h, double t) {
       const double on = std::min(t, h.t_end) - std::max(0.0, h.t_start);
       return {A * std::max(0.0, on), t < h.t_end ? A : 0.0, 0, 0};
     }
-    case TimeHistory::Kind::tabulated: {
-      HistoryJet j;
-      const auto& T = h.times;
-      const auto& V = h.values;
-      for (std::size_t k = 1; k < T.size(); ++k) {  // trapezoids of the pieces left of t
-        const double a = std::max(0.0, T[k - 1]), b = std::min(t, T[k]);
-        if (b <= a) continue;
-        const double slope = (V[k] - V[k - 1]) / (T[k] - T[k - 1]);
-        const double va = V[k - 1] + slope * (a - T[k - 1]), vb = V[k - 1] + slope * (b - T[k - 1]);
-        j.integral += 0.5 * (va + vb) * (b - a);
-      }
-      j.value = history_value(h, t);
-      if (t >= T.front() && t < T.back()) {
-        const auto it = std::upper_bound(T.begin(), T.end(), t);
-        const std::size_t k = static_cast<std::size_t>(it - T.begin());
-        j.rate = (V[k] - V[k - 1]) / (T[k] - T[k - 1]);
-      }
-      return j;
-    }
+    case TimeHistory::Kind::tabulated:
+      return table_jet(h, t, table_integrals(h));
     case TimeHistory::Kind::scaled:
       break;
   }
   throw ModelError("a scaled history cannot drive a motion (it scales a load)");
 }
 
+}  // namespace
+
+HistoryJet history_jet(const TimeHistory& h, double t) { return closed_form_jet(h, t); }
+
 PrescribedMotion::PrescribedMotion(const Scene& scene) : motion_(scene.motion) {
   if (motion_.kind != Motion::Kind::prescribed)
     throw PreconditionError("motion.type: the scene's motion is not prescribed");
   (void)history_jet(motion_.history, 0.0);  // throws for a history without a closed form
+  integrals_ = table_integrals(motion_.history);
   r_ = motion_.hub_radius;
   theta0_ = scene.initial.theta;
   cx_ = scene.initial.x - r_ * std::cos(theta0_);
@@ -97,7 +122,8 @@ PrescribedMotion::PrescribedMotion(const Scene& scene) : motion_(scene.motion) {
 }
 
 RigidMotion PrescribedMotion::at(double t) const {
-  const HistoryJet j = history_jet(motion_.history, t);
+  const HistoryJet j = motion_.history.kind == TimeHistory::Kind::tabulated ? table_jet(motion_.history, t, integrals_)
+                                                                            : history_jet(motion_.history, t);
   RigidMotion m;
   if (motion_.given == Motion::Given::angular_velocity) {
     m.theta = theta0_ + j.integral;
@@ -140,9 +166,11 @@ MotionProblem check_motion(const Scene& s) {
   probe.motion = m;
   const std::vector<double> times = load_breakpoints(probe, t_end);
   const bool angle = m.given == Motion::Given::angle;
+  const std::vector<double> integrals = table_integrals(m.history);
+  auto jet = [&](double t) { return integrals.empty() ? history_jet(m.history, t) : table_jet(m.history, t, integrals); };
   for (double b : times) {
     const double e = 1e-9 * std::max(1.0, b);
-    const HistoryJet lo = history_jet(m.history, b - e), hi = history_jet(m.history, b + e);
+    const HistoryJet lo = jet(b - e), hi = jet(b + e);
     const double scale = std::max({1.0, std::abs(lo.value), std::abs(hi.value)});
     const double scale_rate = std::max({1.0, std::abs(lo.rate), std::abs(hi.rate)});
     if (std::abs(hi.value - lo.value) > 1e-6 * scale)

@@ -13,6 +13,7 @@
 #include <cstring>
 #include <filesystem>
 #include <set>
+#include <unordered_map>
 #include <sstream>
 #include <toml++/toml.h>
 
@@ -255,33 +256,44 @@ void remember(const Reader& r, const toml::table& t, const std::string& prefix, 
 }
 
 // Scaled loads must end at a load that is not scaled: follow each chain, refuse a loop at the
-// load where it starts, naming the chain.
+// load where the walk starts, naming the chain. Linear in the loads: a walk stops at a load
+// already known to end well.
 void check_scaled_chains(const Reader& r, const toml::table& loads, const Scene& s) {
-  auto find_load = [&](const std::string& name) -> const Load* {
-    for (const Load& o : s.loads)
-      if (o.name == name) return &o;
-    return nullptr;
-  };
-  for (const Load& l : s.loads) {
-    if (l.history.kind != TimeHistory::Kind::scaled) continue;
-    const toml::node* of = loads.get(l.name)->as_table()->get("of");
-    std::vector<std::string> chain{l.name};
-    for (const Load* cur = &l; cur->history.kind == TimeHistory::Kind::scaled;) {
-      const Load* next = find_load(cur->history.source);
-      if (!next || next == cur) {
-        if (cur == &l) r.fail(of, "loads." + l.name + ".of", "'" + l.history.source + "' is not another load of this scene");
-        break;  // reported at the load whose own `of` is wrong
-      }
-      const bool loop = std::find(chain.begin(), chain.end(), next->name) != chain.end();
-      chain.push_back(next->name);
-      if (loop) {
-        std::string path;
-        for (const auto& c : chain) path += (path.empty() ? "" : " -> ") + c;
-        r.fail(of, "loads." + l.name + ".of",
-               "the scaled loads form a loop (" + path + "); expected a chain that ends at a load that is not scaled");
-      }
-      cur = next;
+  const std::size_t n = s.loads.size();
+  std::unordered_map<std::string, std::size_t> index;
+  for (std::size_t i = 0; i < n; ++i) index.emplace(s.loads[i].name, i);
+  auto of_node = [&](std::size_t i) { return loads.get(s.loads[i].name)->as_table()->get("of"); };
+  std::vector<char> state(n, 0);  // 0 not seen, 1 on the current walk, 2 ends well
+  std::vector<std::size_t> path;
+  for (std::size_t start = 0; start < n; ++start) {
+    path.clear();
+    std::size_t i = start;
+    while (state[i] == 0 && s.loads[i].history.kind == TimeHistory::Kind::scaled) {
+      state[i] = 1;
+      path.push_back(i);
+      const Load& l = s.loads[i];
+      const auto it = index.find(l.history.source);
+      if (it == index.end() || it->second == i)
+        r.fail(of_node(i), "loads." + l.name + ".of", "'" + l.history.source + "' is not another load of this scene");
+      i = it->second;
     }
+    if (state[i] == 1) {
+      path.push_back(i);
+      std::string chain;  // a long loop by its ends
+      for (std::size_t k = 0; k < path.size(); ++k) {
+        if (path.size() > 8 && k == 4) {
+          chain += " -> ... " + std::to_string(path.size() - 7) + " more ...";
+          k = path.size() - 4;
+          continue;
+        }
+        chain += (k ? " -> " : "") + s.loads[path[k]].name;
+      }
+      r.fail(of_node(start), "loads." + s.loads[start].name + ".of",
+             "the scaled loads form a loop (" + chain +
+                 "); expected a chain that ends at a load that is not scaled");
+    }
+    state[i] = 2;
+    for (const std::size_t k : path) state[k] = 2;
   }
 }
 
@@ -356,6 +368,9 @@ void read_model(const Reader& r, const toml::table& m, Scene& s) {
 
 // [loads.NAME]: each load's type, location and time history; scaled chains checked at the end.
 void read_loads(const Reader& r, const toml::table& loads, Scene& s) {
+  if (loads.size() > kMaxLoads)
+    r.fail(&loads, "loads", "a scene of " + std::to_string(loads.size()) + " loads; expected at most " +
+                                std::to_string(kMaxLoads));
   for (const auto& [k, v] : loads) {
     const std::string name(k.str());
     const std::string p = "loads." + name + ".";
@@ -521,6 +536,73 @@ void insert_overrides(toml::table& root, const std::vector<SceneOverride>& overr
   }
 }
 
+// toml++ recurses once per level of table nesting while it parses (and caps only the nesting of
+// values, at 256), so `x.x.x…x = 1` 50 000 levels deep overflows the stack inside toml::parse.
+// Scanned first, without recursion: the depth of every key (the header's parts, the enclosing
+// inline tables and arrays, the key's own dotted parts), overestimated where in doubt. A
+// scene's keys are at most four levels deep (motion.angular_velocity.history).
+constexpr int kMaxKeyDepth = 32;
+
+struct DepthScan {
+  int depth = 0, line = 0;
+};
+
+DepthScan deepest_key(const std::string& text) {
+  DepthScan worst;
+  std::vector<int> open;    // the depth at each open '{' or '['
+  std::vector<bool> table;  // whether that bracket is an inline table (keys follow '{' and ',')
+  bool key = true, header = false;
+  int line = 1, header_depth = 0, parts = 1;
+  auto base = [&] { return !open.empty() ? open.back() : header ? 0 : header_depth; };
+  auto note = [&](int d) {
+    if (d > worst.depth) worst = {d, line};
+  };
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '"' || c == '\'') {  // a string (a quoted key part or a value): skipped whole
+      const std::string close(text.compare(i, 3, std::string(3, c)) == 0 ? 3 : 1, c);
+      std::size_t j = i + close.size();
+      for (; j < text.size() && text.compare(j, close.size(), close) != 0; ++j) {
+        if (text[j] == '\n') ++line;
+        if (c == '"' && text[j] == '\\') ++j;  // an escape; a literal string has none
+      }
+      i = std::min(text.size(), j + close.size()) - 1;
+      continue;
+    }
+    if (c == '#') {
+      while (i + 1 < text.size() && text[i + 1] != '\n') ++i;
+      continue;
+    }
+    if (c == '\n') {
+      ++line;
+      if (open.empty()) key = true, header = false, parts = 1;
+    } else if (key && c == '.') {
+      note(base() + ++parts);
+    } else if (key && c == '[' && open.empty() && !header) {
+      header = true;
+    } else if (key && c == ']' && header) {
+      note(parts);
+      header_depth = parts;
+      key = false;
+    } else if (key && c == '=') {
+      note(base() + parts);
+      key = false;
+    } else if (!key && (c == '{' || c == '[')) {
+      open.push_back(base() + parts);
+      table.push_back(c == '{');
+      note(open.back());
+      if (c == '{') key = true, parts = 1;
+    } else if ((c == '}' || (!key && c == ']')) && !open.empty()) {
+      open.pop_back();
+      table.pop_back();
+      key = false;
+    } else if (!key && c == ',' && !table.empty() && table.back()) {
+      key = true, parts = 1;
+    }
+  }
+  return worst;
+}
+
 }  // namespace
 
 void validate_scene(const Scene& s) {
@@ -630,6 +712,9 @@ void validate_scene(const Scene& s) {
 }
 
 Scene parse_scene(const std::string& text, const std::string& name, const std::vector<SceneOverride>& overrides) {
+  if (const DepthScan d = deepest_key(text); d.depth > kMaxKeyDepth)
+    throw SceneError(name, d.line, "", "keys nested " + std::to_string(d.depth) + " levels deep; expected at most " +
+                                           std::to_string(kMaxKeyDepth) + " (a scene's keys are a few levels deep)");
   toml::table root;
   try {
     root = toml::parse(text, name);

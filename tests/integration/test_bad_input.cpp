@@ -593,6 +593,11 @@ TEST(BadInput, OutputDirectoryCheckedUpFront) {
 // Files that are not scenes.
 TEST(BadInput, HostileSceneFiles) {
   const std::string big(2u << 20, '#');
+  std::string deep;  // issue 30 item 1: toml++ overflowed the stack on it (exit 139)
+  for (int i = 0; i < 50000; ++i) deep += i ? ".x" : "x";
+  std::string many = render(modal_scene());  // issue 30 item 2: 1001 loads
+  for (int i = 0; i < 999; ++i)
+    many += "[loads.f" + std::to_string(i) + "]\ntype = \"force\"\nat = 0.0\ndirection = \"n1\"\nhistory = \"scaled\"\nof = \"torque\"\nfactor = 0.5\n";
   struct File {
     std::string what, arg;
     std::map<std::string, std::string> files;
@@ -605,6 +610,8 @@ TEST(BadInput, HostileSceneFiles) {
       {"binary", "bin.toml", {{"bin.toml", std::string("\0\x01\xff\xfe[beam]\n", 10)}}, "bin.toml"},
       {"missing", "missing.toml", {}, "missing.toml"},
       {"empty", "empty.toml", {{"empty.toml", ""}}, "empty.toml"},
+      {"a key 50 000 levels deep", "deep.toml", {{"deep.toml", deep + " = 1\n"}}, "deep.toml:1: keys nested 50000 levels deep"},
+      {"1001 loads", "many.toml", {{"many.toml", many}}, "loads: a scene of 1001 loads; expected at most 1000"},
   };
   for (const File& c : cases) expect_refused(c.what, run_case({"simulate", c.arg, "--out", "{work}/out", "--quiet"}, c.files), {c.names});
 }

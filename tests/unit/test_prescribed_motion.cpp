@@ -447,3 +447,37 @@ TEST(PrescribedMotion, BadCombinationsNameTheKey) {
 }
 
 }  // namespace
+
+namespace {
+// Issue 30 item 10: a prescribed motion's table cost O(table) on every right-hand side (a
+// 50 000-point angular-velocity table took 188 s instead of 0.04 s). Its running integrals are
+// computed once; the jet then bisects. The same sums in the same order: equal to the bit to
+// summing the pieces one by one (the former code, written out here).
+TEST(PrescribedMotion, TableJetBisectsAndEqualsThePieceByPieceSum) {
+  TimeHistory tab;
+  tab.kind = TimeHistory::Kind::tabulated;
+  for (int i = 0; i < 2000; ++i) {
+    tab.times.push_back(-0.5 + 0.01 * i);
+    tab.values.push_back(std::sin(0.37 * i) + 0.001 * i);
+  }
+  const std::vector<double> integrals = flexkane::table_integrals(tab);
+  ASSERT_EQ(integrals.size(), tab.times.size());
+  for (double t = -1.0; t < 21.0; t += 0.00731) {
+    double by_pieces = 0;
+    for (std::size_t k = 1; k < tab.times.size(); ++k) {
+      const double a = std::max(0.0, tab.times[k - 1]), b = std::min(t, tab.times[k]);
+      if (b <= a) continue;
+      const double slope = (tab.values[k] - tab.values[k - 1]) / (tab.times[k] - tab.times[k - 1]);
+      const double va = tab.values[k - 1] + slope * (a - tab.times[k - 1]);
+      const double vb = tab.values[k - 1] + slope * (b - tab.times[k - 1]);
+      by_pieces += 0.5 * (va + vb) * (b - a);
+    }
+    const flexkane::HistoryJet j = flexkane::table_jet(tab, t, integrals);
+    ASSERT_EQ(j.integral, by_pieces) << "t = " << t;
+    ASSERT_EQ(j.value, flexkane::history_value(tab, t)) << "t = " << t;
+    const flexkane::HistoryJet h = flexkane::history_jet(tab, t);
+    ASSERT_EQ(h.integral, j.integral);
+    ASSERT_EQ(h.rate, j.rate);
+  }
+}
+}  // namespace

@@ -3,6 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <vector>
+
+#include "flexkane/errors.hpp"
 
 #include "flexkane/scene_io.hpp"
 
@@ -89,6 +93,74 @@ TEST(SceneIo, DimensionlessBeamWithAlpha) {
   const Scene s = flexkane::parse_scene(text, "alpha.toml");
   EXPECT_NEAR(s.beam.EA, 1e4, 1e-8);
   EXPECT_NEAR(s.beam.slenderness(), std::sqrt(2000.0), 1e-12);
+}
+
+// Issue 30 item 1: toml++ recurses once per table level while it parses, so a key 50 000 levels
+// deep (a 100 kB scene) overflowed the stack (exit 139). The depth is bounded before parsing,
+// wherever the levels come from: dotted keys, table headers, inline tables, arrays.
+TEST(SceneIo, DeepKeysAreRefusedBeforeParsing) {
+  std::string deep;
+  for (int i = 0; i < 50000; ++i) deep += i ? ".x" : "x";
+  std::string e = error_of(deep + " = 1\n");
+  EXPECT_NE(e.find("bad.toml:1: keys nested "), std::string::npos) << e.substr(0, 300);
+  EXPECT_NE(e.find("expected at most 32"), std::string::npos) << e.substr(0, 300);
+  e = error_of(kGood + "[" + deep + "]\n");
+  EXPECT_NE(e.find("bad.toml:12: keys nested"), std::string::npos) << e.substr(0, 300);
+  std::string inline_deep = "a = ";
+  for (int i = 0; i < 40; ++i) inline_deep += "{b.c = ";
+  e = error_of(inline_deep + "1" + std::string(40, '}') + "\n");
+  EXPECT_NE(e.find("keys nested"), std::string::npos) << e.substr(0, 300);
+  // 33 levels from a header and a dotted key together; 32 are read (and refused as unknown keys).
+  std::string header = "[a", key = "b";
+  for (int i = 0; i < 15; ++i) header += ".h", key += ".k";
+  EXPECT_NE(error_of(header + "]\n" + key + ".z = 1\n").find("keys nested 33 levels"), std::string::npos)
+      << error_of(header + "]\n" + key + ".z = 1\n");
+  EXPECT_NE(error_of(header + "]\n" + key + " = 1\n").find("a: unknown key"), std::string::npos)
+      << error_of(header + "]\n" + key + " = 1\n");
+  // Dots in strings, comments and numbers are not levels: a long table of floats reads.
+  std::string times = "[0.0", values = "[0.5";
+  for (int i = 1; i < 5000; ++i) times += ", " + std::to_string(i) + ".5", values += ", 1.25";
+  const std::string table = kGood + "[loads.t2]\ntype = \"torque\"\nat = 0.0 # a.b.c.d.e.f.g.h.i.j.k.l.m.n.o.p.q.r.s.t.u.v.w.x.y.z.a.b.c.d.e.f.g\n" +
+                            "history = \"table\"\ntimes = " + times + "]\nvalues = " + values + "]\n" +
+                            "[\"a.b.c.d.e.f.g.h.i.j.k.l.m.n.o.p.q.r.s.t.u.v.w.x.y.z.a.b.c.d.e.f.g.h\"]\n";
+  EXPECT_NE(error_of(table).find("a.b.c.d.e.f.g.h.i.j.k.l.m.n.o.p.q.r.s.t.u.v.w.x.y.z.a.b.c.d.e.f.g.h: unknown key"),
+            std::string::npos)
+      << error_of(table).substr(0, 300);
+}
+
+// A scene of n loads, each force scaled from the one before, the first from the torque.
+std::string chain_scene(int n, bool loop = false) {
+  std::string s = kGood;
+  for (int i = 1; i <= n; ++i)
+    s += "[loads.f" + std::to_string(i) + "]\ntype = \"force\"\nat = 0.0\ndirection = \"n1\"\nhistory = \"scaled\"\nof = \"" +
+         (i == 1 ? (loop ? "f" + std::to_string(n) : std::string("torque")) : "f" + std::to_string(i - 1)) + "\"\nfactor = 0.5\n";
+  return s;
+}
+
+// Issue 30 item 2: a chain of scaled loads is resolved once, in time linear in the loads (2 000
+// loads took 15 s to read, then re-resolved on every right-hand side), and the count is bounded.
+TEST(SceneIo, ScaledChainsResolveOnceAndTheCountIsBounded) {
+  const Scene s = flexkane::parse_scene(chain_scene(999), "chain.toml");
+  ASSERT_EQ(s.loads.size(), 1000u);
+  const std::vector<flexkane::ResolvedHistory> r = flexkane::resolve_loads(s);
+  ASSERT_EQ(r.size(), 1000u);
+  for (std::size_t i = 0; i < s.loads.size(); ++i) {
+    const int depth = s.loads[i].name == "torque" ? 0 : std::stoi(s.loads[i].name.substr(1));
+    EXPECT_EQ(r[i].history, &s.loads.back().history) << s.loads[i].name;  // "torque", last in key order
+    EXPECT_EQ(r[i].history->kind, flexkane::TimeHistory::Kind::constant) << s.loads[i].name;
+    EXPECT_EQ(r[i].factor, std::ldexp(1.0, -depth)) << s.loads[i].name;
+    EXPECT_EQ(flexkane::load_value(s, s.loads[i], 1.0), std::ldexp(1.0, -depth)) << s.loads[i].name;
+  }
+  std::string e = error_of(chain_scene(1000));
+  EXPECT_NE(e.find("bad.toml:7: loads: a scene of 1001 loads; expected at most 1000"), std::string::npos) << e;
+  e = error_of(chain_scene(999, /*loop=*/true));
+  EXPECT_NE(e.find("loads.f1.of: the scaled loads form a loop (f1 -> f999 -> f998 -> f997 -> ... 993 more ... -> f3 -> f2 -> f1)"), std::string::npos) << e.substr(0, 300);
+  // Built in code (the sweeps, Python): resolve_loads refuses the same loop and unknown sources.
+  Scene code = flexkane::parse_scene(chain_scene(3), "chain.toml");
+  code.loads[1].history.source = "f3";
+  EXPECT_THROW(flexkane::resolve_loads(code), flexkane::ModelError);
+  code.loads[1].history.source = "nowhere";
+  EXPECT_THROW(flexkane::resolve_loads(code), flexkane::ModelError);
 }
 
 }  // namespace

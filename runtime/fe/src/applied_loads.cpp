@@ -21,8 +21,14 @@ bool is_follower(const Load& l) {
 
 void add_load_forces(const Scene& scene, const Model& model, const Eigen::VectorXd& q, double t,
                      Eigen::VectorXd& f, Eigen::SparseMatrix<double>* K) {
-  for (const Load& load : scene.loads) {
-    const double value = load_value(scene, load, t);
+  add_load_forces(scene, resolve_loads(scene), model, q, t, f, K);
+}
+
+void add_load_forces(const Scene& scene, const std::vector<ResolvedHistory>& resolved, const Model& model,
+                     const Eigen::VectorXd& q, double t, Eigen::VectorXd& f, Eigen::SparseMatrix<double>* K) {
+  for (std::size_t k = 0; k < scene.loads.size(); ++k) {
+    const Load& load = scene.loads[k];
+    const double value = resolved[k].factor * history_value(*resolved[k].history, t);
     if (value == 0.0) continue;
     const Interpolation I = model.at(load.location);
     if (load.kind == Load::Kind::torque) {

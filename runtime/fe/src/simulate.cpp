@@ -187,6 +187,7 @@ class TimeStepper {
         scheme_(scheme),
         root_(root),
         alpha_(scene.fe.rho_infinity),
+        loads_(resolve_loads(scene)),
         P_(load_pattern(scene, model)) {
     M_in_P_ = P_;
     M_in_P_.coeffs().setZero();
@@ -200,7 +201,7 @@ class TimeStepper {
   bool initialize(State& s, std::string& why) {
     VectorXd f_int, f_ext = VectorXd::Zero(model_.dofs());
     model_.internal_force(s.q, f_int, nullptr);
-    add_load_forces(scene_, model_, s.q, s.t, f_ext, nullptr);
+    add_load_forces(scene_, loads_, model_, s.q, s.t, f_ext, nullptr);
     ++residuals_;
     Eigen::SimplicialLDLT<SpMat> chol(model_.mass());
     if (chol.info() != Eigen::Success) {
@@ -247,7 +248,7 @@ class TimeStepper {
         [&](VectorXd& r, double& scale) {
           VectorXd f_int, f_ext = VectorXd::Zero(model_.dofs());
           model_.internal_force(out.q, f_int, nullptr);
-          add_load_forces(scene_, model_, out.q, out.t, f_ext, nullptr);
+          add_load_forces(scene_, loads_, model_, out.q, out.t, f_ext, nullptr);
           const VectorXd inertia = M * out.acc;
           r = inertia + f_int - f_ext;
           scale = std::max({inertia.norm(), f_int.norm(), f_ext.norm()});
@@ -256,7 +257,7 @@ class TimeStepper {
         [&](SpMat& K) {
           VectorXd f_int, scratch = VectorXd::Zero(model_.dofs());
           model_.internal_force(out.q, f_int, &K);
-          add_load_forces(scene_, model_, out.q, out.t, scratch, &K);
+          add_load_forces(scene_, loads_, model_, out.q, out.t, scratch, &K);
           K.coeffs() += bp * M_in_P_.coeffs();
           if (root_) root_->constrain_tangent(out.t, out.t, K);
         },
@@ -289,7 +290,7 @@ class TimeStepper {
           VectorXd f_int, f_ext = VectorXd::Zero(model_.dofs());
           const VectorXd qm = 0.5 * (s.q + out.q);
           model_.discrete_internal_force(s.q, out.q, f_int, nullptr);
-          add_load_forces(scene_, model_, qm, tm, f_ext, nullptr);
+          add_load_forces(scene_, loads_, model_, qm, tm, f_ext, nullptr);
           const VectorXd inertia = M * ((out.v - s.v) / h);
           r = inertia + f_int - f_ext;
           scale = std::max({inertia.norm(), f_int.norm(), f_ext.norm()});
@@ -298,7 +299,7 @@ class TimeStepper {
         [&](SpMat& K) {
           VectorXd f_int, scratch = VectorXd::Zero(model_.dofs());
           const VectorXd qm = 0.5 * (s.q + out.q);
-          add_load_forces(scene_, model_, qm, tm, scratch, &K);
+          add_load_forces(scene_, loads_, model_, qm, tm, scratch, &K);
           K.coeffs() *= 0.5;  // d q_{n+1/2} / d q_{n+1} = 1/2
           model_.discrete_internal_force(s.q, out.q, f_int, &K);
           K.coeffs() += (2 / (h * h)) * M_in_P_.coeffs();
@@ -420,6 +421,7 @@ class TimeStepper {
   fe::Scheme scheme_;
   DrivenRoot* root_;
   Alpha alpha_;
+  std::vector<ResolvedHistory> loads_;  // the scaled chains resolved once
   SpMat P_, M_in_P_, K_;
   NewtonSolver solver_{P_};
   long residuals_ = 0, newton_iterations_ = 0, factorizations_ = 0;

@@ -30,6 +30,10 @@ struct HistoryJet {
 // in closed form; where a derivative jumps (at breakpoints) it is the one from the right.
 // Throws InputError for `scaled`, which has no closed form without its scene.
 HistoryJet history_jet(const TimeHistory& h, double t);
+// A table's integral from 0 to each of its times (empty for other kinds), and its jet from them
+// in O(log n) (history_jet costs O(n) on a table: a run computes the integrals once).
+std::vector<double> table_integrals(const TimeHistory& h);
+HistoryJet table_jet(const TimeHistory& h, double t, const std::vector<double>& integrals);
 
 // The rigid motion at one instant.
 struct RigidMotion {
@@ -55,6 +59,7 @@ class PrescribedMotion {
 
  private:
   Motion motion_;
+  std::vector<double> integrals_;  // a table's running integrals (table_integrals)
   double r_ = 0, theta0_ = 0, cx_ = 0, cy_ = 0;
 };
 

@@ -18,6 +18,7 @@ constexpr long kMaxStepBudget = 1'000'000'000;  // integrator.step_budget
 constexpr long kMaxSamplesLimit = 100'000'000;  // output.max_samples (rows of history.csv)
 constexpr int kMaxElements = 10'000;            // fe.elements
 constexpr int kMaxNewtonIterations = 1'000;     // fe.newton_max_iterations
+constexpr std::size_t kMaxLoads = 1'000;        // [loads.NAME] tables
 
 // Homogeneous Euler-Bernoulli beam (docs/spec.md, Table 1).
 struct Beam {
@@ -157,6 +158,9 @@ struct ResolvedHistory {
   double factor;
 };
 ResolvedHistory resolve_history(const Scene& scene, const TimeHistory& history);
+// Every load's history resolved at once, in the loads' order, in time linear in the loads (the
+// runs resolve once, before their first step). Throws ModelError for an unknown source or a loop.
+std::vector<ResolvedHistory> resolve_loads(const Scene& scene);
 
 // Value of a history at time t; a `scaled` history needs the scene (load_value).
 double history_value(const TimeHistory& history, double t);

@@ -142,6 +142,10 @@ class Model {
 // given, adds -d f / dq (the loads' part of the tangent stiffness) into K, which must contain
 // load_pattern(). Torques do virtual work T delta(phi(X_P)); a force R at X_P does R d . delta r(X_P)
 // with d = n1, n2 (fixed) or a1, a2 of the left-end cross section (follower: d depends on r'(0)).
+// `resolved` is resolve_loads(scene), resolved once per run (not per right-hand side); the form
+// without it resolves on each call.
+void add_load_forces(const Scene& scene, const std::vector<ResolvedHistory>& resolved, const Model& model,
+                     const Eigen::VectorXd& q, double t, Eigen::VectorXd& f, Eigen::SparseMatrix<double>* K);
 void add_load_forces(const Scene& scene, const Model& model, const Eigen::VectorXd& q, double t,
                      Eigen::VectorXd& f, Eigen::SparseMatrix<double>* K);
 // Model pattern plus the entries the scene's loads touch in the tangent.
