@@ -8,7 +8,7 @@
 // than the shipped ones (4x8, 6x10, 10x20) are made on demand with the build's generator
 // (FLEXKANE_GEN_EXE), skipped with a message when that fails; FLEXKANE_BENCH_ON_DEMAND=0 leaves
 // them out. Beside each field set's right-hand side: its Jacobian kernels (FLEXKANE_BENCH_NO_JACOBIANS
-// leaves them out).
+// leaves them out). FLEXKANE_BENCH_KERNEL_DIRS adds sets from directories (register_directories).
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "bench_state.hpp"
+#include "flexkane/kernel_directory.hpp"
 #include "flexkane/kernels.hpp"
 #include "flexkane/modal_integrals.hpp"
 #include "flexkane/modal_system.hpp"
@@ -85,7 +86,29 @@ const fk_model_info* set_for(flexkane::Variant variant, int n1, int n2) {
   }
 }
 
+// Sets written by `flexkane-gen ... --out DIR` (FLEXKANE_BENCH_KERNEL_DIRS, colon-separated), timed
+// beside the others under dir/<model>/...: e.g. other quadrature orders, to compare in one run.
+void register_directories() {
+  const char* env = std::getenv("FLEXKANE_BENCH_KERNEL_DIRS");
+  if (!env) return;
+  std::string list = env;
+  for (std::size_t at = 0; at <= list.size();) {
+    const std::size_t end = std::min(list.find(':', at), list.size());
+    const std::string dir = list.substr(at, end - at);
+    at = end + 1;
+    if (dir.empty()) continue;
+    try {
+      const fk_model_info* info = &flexkane::load_kernel_directory(dir);
+      const std::string base = std::string("dir/") + info->model + "/n=" + std::to_string(info->n) + "/";
+      benchmark::RegisterBenchmark((base + "cholesky").c_str(), BM_Rhs, info, flexkane::MassSolve::cholesky);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "[kernels] skipping %s: %s\n", dir.c_str(), e.what());
+    }
+  }
+}
+
 void register_all() {
+  register_directories();
   const std::pair<int, int> sizes[] = {{0, 1}, {2, 3}, {3, 5}, {4, 8}, {6, 10}, {10, 20}};
   for (auto [n1, n2] : sizes) {
     for (flexkane::Variant v : {flexkane::Variant::present, flexkane::Variant::consistent, flexkane::Variant::nonlinear}) {

@@ -27,24 +27,26 @@ FieldSpec field_spec(const ModelSpec& id) {
   return f;
 }
 
-// The outer rule must integrate products of up to four mode factors; their highest wavenumber
-// grows with the highest mode (about (k - 1/2) pi per L). Four nodes per mode index plus four:
-// 16 for 2x3, 24 for 3x5, 44 for 6x10 (tests/unit/test_field_kernels.cpp converges them against
-// twice the order). The inner panels are short (L / outer), so a fixed order resolves them.
-// The exact law's integrands hold 1/sqrt(1 - u2'^2), not polynomials in the mode factors: eight
-// nodes per mode index (24 for 2x3, 40 for 3x5) bring M^-1 f within 2e-10 of a rule three times
-// finer at a slope |u2'| of 0.7 (Problem 2 reaches 0.46), where 4 + 4 per index left 3e-5 at 3x5
-// (test_field_kernels' DISABLED_QuadratureOrders measures it; docs/field_models.md).
+// The orders are chosen by the error they add to a run, against the model's own error against
+// the FE (issue 25; docs/field_models.md "Quadrature orders"): on Problem 2 and Problem 1 case 2
+// the tip moves by at most 1/1000 of that error when the orders are raised further. The outer
+// rule integrates products of up to four mode factors, whose highest wavenumber grows with the
+// highest mode (about (k - 1/2) pi per L): 4 nodes per mode index and at least 8 (12 at 2x3, 20
+// at 3x5, 40 at 6x10), for the exact law's densities, which hold 1/sqrt(1 - u2'^2), as for the
+// quadratic law's polynomials (with 4 + 2 per index, M at rest moved by 7e-7 from the modal
+// integrals, against 1e-11 here: tests/unit/test_field_kernels.cpp, LinearizationEquals...). The
+// inner panels are short (L / outer), so a fixed order resolves them: 3 points with the exact
+// law (its pass runs at every evaluation; 2 left 1e-4 m on Problem 2's tip), 12 with the
+// quadratic one (tabulated once per parameter set, free at run time).
+// tests/unit/test_field_kernels.cpp (QuadratureErrorIsBelowTheModelsError) bounds the error.
 int outer_order(const FieldSpec& s) {
   if (s.outer_order > 0) return s.outer_order;
   const int modes = std::max(s.n_stretch, s.n_bending);
-  return s.foreshortening == Foreshortening::exact ? 8 * std::max(1, modes) : 4 + 4 * modes;
+  return std::max(8, 4 * modes);
 }
-// With the quadratic law the inner integrals are tabulated once per parameter set (their order
-// costs nothing per evaluation); otherwise they are the pass every evaluation runs.
 int inner_order(const FieldSpec& s) {
   if (s.inner_order > 0) return s.inner_order;
-  return s.foreshortening == Foreshortening::quadratic ? 12 : 4;
+  return s.foreshortening == Foreshortening::quadratic ? 12 : 3;
 }
 int force_order(const FieldSpec& s) { return s.force_order > 0 ? s.force_order : outer_order(s); }
 

@@ -173,7 +173,7 @@ TEST_P(FieldKernels, ElasticForcesAreMinusTheStrainEnergyGradient) {
         continue;
       }
       // Fourth-order central difference; the step is relative to the coordinate's scale.
-      const double h = 1e-4 * (r < b.info->n_stretch ? 1e-3 : 1.0);
+      const double h = 1e-4 * (r < b.info->n_stretch ? 1e-2 : 1.0);
       auto U = [&](double d) {
         std::vector<double> q = s.q;
         q[r] += d;
@@ -520,10 +520,17 @@ TEST(FieldKernelsVsGinac, MassForcingAndEnergiesAgree) {
   }
 }
 
-// The default orders are converged: twice the outer and the inner order change the
-// accelerations M^-1 f by less than 1e-8 (relative) at a deflection of the size Problem 2 reaches.
-TEST(FieldKernelsVsGinac, QuadratureIsConverged) {
-  for (const std::string model : {"consistent_2x3", "nonlinear_2x3", "nonlinear_3x5"}) {
+// The quadrature orders are chosen by the error they add against the model's own error against
+// the FE (issue 25; docs/field_models.md "Quadrature orders"): at a state of Problem 2's size
+// (tip 3.5 m; the nonlinear sets' slope at 0.6, Problem 2 reaching 0.46) the accelerations
+// M^-1 f move, against rules of twice the orders (evaluated by GiNaC), by less than a twentieth of
+// the model's relative tip error against the FE on Problem 2 (docs/field_models.md: consistent 2x3
+// 0.295 m, nonlinear 2x3 0.0193 m, 3x5 0.0054 m, of a 3.3 m peak). The state excites every mode
+// with rates of order one, so this bounds more than the runs show (their tips move by 1e-7 m).
+TEST(FieldKernelsVsGinac, QuadratureErrorIsBelowTheModelsError) {
+  const std::pair<std::string, double> sets[] = {
+      {"consistent_2x3", 0.295}, {"nonlinear_2x3", 0.0193}, {"nonlinear_3x5", 0.0054}};
+  for (const auto& [model, tip_error] : sets) {
     const Bound b(model, kBeam);
     ASSERT_NE(b.info, nullptr);
     fg::FieldSpec fine = spec_of(*b.info);
@@ -532,14 +539,13 @@ TEST(FieldKernelsVsGinac, QuadratureIsConverged) {
     fine.force_order = 2 * fg::force_order(fine);
     std::mt19937 rng(17u);
     State s = random_state(b, rng, 3.5);
-    // The nonlinear integrands hold 1/sqrt(1 - u2'^2): converged at the slopes Problem 2 reaches
-    // (0.46), here 0.6; at 0.9 the 3x5 set's outer rule leaves 2.6e-6 (DISABLED_QuadratureOrders).
     if (b.info->variant == std::string("nonlinear")) limit_slope(b, s.q, 0.6);
     const std::vector<double> loads = {7.0, 2.0, -3.0, 1.5, 4.0};
     const Assembled a = ginac_assembly(fine, kBeam, s.q, s.u, loads);
     const Eigen::VectorXd ud = b.mass(s.q).llt().solve(b.forcing(s.q, s.u, loads));
     const Eigen::VectorXd ua = a.M.llt().solve(a.f);
-    EXPECT_LT((ud - ua).norm(), 1e-8 * ua.norm()) << model << ": " << (ud - ua).norm() / ua.norm();
+    const double bound = tip_error / 3.3 / 20;
+    EXPECT_LT((ud - ua).norm(), bound * ua.norm()) << model << ": " << (ud - ua).norm() / ua.norm();
   }
 }
 
@@ -579,7 +585,7 @@ INSTANTIATE_TEST_SUITE_P(Shipped, FieldKernels, ::testing::ValuesIn(kSets),
 
 namespace {
 // Measurement (issue 17, docs/field_models.md "Quadrature orders"): the relative change of the
-// accelerations M^-1 f when the outer or the inner order is raised, at the QuadratureIsConverged
+// accelerations M^-1 f when the outer or the inner order is raised, at the QuadratureErrorIsBelowTheModelsError
 // state. Run with --gtest_also_run_disabled_tests --gtest_filter='*QuadratureOrders*'.
 TEST(FieldKernelsVsGinac, DISABLED_QuadratureOrders) {
   for (const std::string model : {"nonlinear_2x3", "nonlinear_3x5", "consistent_3x5"}) {

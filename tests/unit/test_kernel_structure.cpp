@@ -45,20 +45,20 @@ TEST_P(KernelStructure, ForcingJacobianMatchesFiniteDifferences) {
   for (auto& l : loads) l = 10 * U(rng);
   std::vector<double> J(n * 2 * n, 0.0);
   ASSERT_EQ(info.forcing_jacobian(0, q.data(), u.data(), loads.data(), c.data(), J.data()), FK_OK);
-  const double h = 1e-6;
+  // Fourth-order central differences: truncation O(h^4), rounding ~1e-16 |f| / h, both far below
+  // the tolerance (a second-order difference at h = 1e-6 rounds to 1e-6 on the stiff rows, where
+  // |f| is of order EA; the field models' Jacobians are exact since issue 25).
+  const double h = 1e-4;
   for (int k = 0; k < 2 * n; ++k) {
-    std::vector<double> qp = q, qm = q, up = u, um = u, fp(n, 0.0), fm(n, 0.0);
-    if (k < n) {
-      qp[k] += h;
-      qm[k] -= h;
-    } else {
-      up[k - n] += h;
-      um[k - n] -= h;
-    }
-    ASSERT_EQ(info.forcing(0, qp.data(), up.data(), loads.data(), c.data(), fp.data()), FK_OK);
-    ASSERT_EQ(info.forcing(0, qm.data(), um.data(), loads.data(), c.data(), fm.data()), FK_OK);
+    auto at = [&](double e) {
+      std::vector<double> qe = q, ue = u, f(n, 0.0);
+      (k < n ? qe[k] : ue[k - n]) += e;
+      EXPECT_EQ(info.forcing(0, qe.data(), ue.data(), loads.data(), c.data(), f.data()), FK_OK);
+      return f;
+    };
+    const std::vector<double> fp2 = at(2 * h), fp = at(h), fm = at(-h), fm2 = at(-2 * h);
     for (int r = 0; r < n; ++r) {
-      const double fd = (fp[r] - fm[r]) / (2 * h);
+      const double fd = (-fp2[r] + 8 * fp[r] - 8 * fm[r] + fm2[r]) / (12 * h);
       EXPECT_NEAR(J[r + n * k], fd, 1e-6 * (1 + std::abs(fd))) << info.model << " df" << r << "/dy" << k;
     }
   }
