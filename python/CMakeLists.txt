@@ -30,10 +30,16 @@ foreach(layer stability generator)
     target_compile_definitions(flexkane_python PRIVATE FLEXKANE_PYTHON_HAVE_${LAYER}=1)
   endif()
 endforeach()
-# Installed, the module finds libflexkane_* relative to itself.
+# Installed, the module finds libflexkane_* relative to itself; in a wheel (pip install ., setup.py)
+# they lie beside it.
+option(FLEXKANE_PYTHON_BUNDLE "Build the module for a wheel: its libraries beside it" OFF)
 file(RELATIVE_PATH _fk_python_to_lib ${CMAKE_INSTALL_PREFIX}/${FLEXKANE_INSTALL_PYTHONDIR}/flexkane
      ${CMAKE_INSTALL_FULL_LIBDIR})
-set_target_properties(flexkane_python PROPERTIES INSTALL_RPATH "$ORIGIN/${_fk_python_to_lib}")
+if(FLEXKANE_PYTHON_BUNDLE)
+  set_target_properties(flexkane_python PROPERTIES INSTALL_RPATH "$ORIGIN")
+else()
+  set_target_properties(flexkane_python PROPERTIES INSTALL_RPATH "$ORIGIN/${_fk_python_to_lib}")
+endif()
 
 # The pure-Python part, copied beside the extension at build time.
 set(_fk_python_sources flexkane/__init__.py)

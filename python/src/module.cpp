@@ -6,14 +6,23 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <csignal>
+#include <filesystem>
+#include <memory>
 #include <optional>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "flexkane/errors.hpp"
+#include "flexkane/interrupt.hpp"
+#include "flexkane/kernel_directory.hpp"
 #include "flexkane/kernels.hpp"
+#include "flexkane/modal_system.hpp"
 #include "flexkane/result.hpp"
 #include "flexkane/scene_io.hpp"
 #include "flexkane/run.hpp"
@@ -37,8 +46,31 @@ T keyword(const py::dict& kw, const char* name, const char* expected) {
     return kw[name].cast<T>();
   } catch (const py::cast_error&) {
     throw py::value_error(std::string(name) + ": expected " + expected + "; got " +
-                          py::str(kw[name]).cast<std::string>());
+                          py::repr(kw[name]).cast<std::string>());
   }
+}
+
+// A Python value as a scene value of the type the key's reader expects to see: bool stays bool,
+// int a 64-bit integer, float a number, str a string; anything else, or an int beyond 64 bits,
+// is a ValueError naming `origin`. The scene reader then checks it as it checks the file's.
+SceneOverride scene_value(const std::string& key, const std::string& origin, const py::handle& v) {
+  SceneOverride o{key, origin, std::string()};
+  const std::string got = py::repr(v).cast<std::string>();
+  if (py::isinstance<py::bool_>(v)) {
+    o.value = v.cast<bool>();
+  } else if (py::isinstance<py::int_>(v)) {
+    int overflow = 0;
+    const long long x = PyLong_AsLongLongAndOverflow(v.ptr(), &overflow);
+    if (overflow != 0) throw py::value_error(origin + ": expected a whole number of at most 64 bits; got " + got);
+    o.value = static_cast<std::int64_t>(x);
+  } else if (py::isinstance<py::float_>(v)) {
+    o.value = v.cast<double>();
+  } else if (py::isinstance<py::str>(v)) {
+    o.value = v.cast<std::string>();
+  } else {
+    throw py::value_error(origin + ": expected a number, a string or a boolean; got " + got);
+  }
+  return o;
 }
 
 void refuse_unknown(const py::dict& kw, const std::set<std::string>& known, const char* what) {
@@ -52,42 +84,69 @@ void refuse_unknown(const py::dict& kw, const std::set<std::string>& known, cons
   }
 }
 
-// The command line's `simulate` flags, by their Python names (--fe-step is fe_step, ...).
-const std::set<std::string> kSimulateOverrides{"method", "stretch", "bending", "stretch_treatment", "rtol",
-                                               "stepper", "mass_solve", "elements", "fe_step", "fe_scheme", "t_end",
-                                               "kernel"};
+// The command line's `simulate` flags that set a scene key, by their Python names (--fe-step is
+// fe_step, ...): read and checked as the scene file's values are, and named by the keyword.
+struct KeywordKey {
+  const char* name;
+  const char* key;
+  enum Type { integer, real, text } type;
+};
+constexpr KeywordKey kSceneKeywords[] = {{"method", "model.method", KeywordKey::text},
+                                         {"stretch", "model.stretch", KeywordKey::integer},
+                                         {"bending", "model.bending", KeywordKey::integer},
+                                         {"stretch_treatment", "model.stretch_treatment", KeywordKey::text},
+                                         {"rtol", "integrator.rtol", KeywordKey::real},
+                                         {"atol", "integrator.atol", KeywordKey::real},
+                                         {"stepper", "integrator.stepper", KeywordKey::text},
+                                         {"mass_solve", "integrator.mass_solve", KeywordKey::text},
+                                         {"elements", "fe.elements", KeywordKey::integer},
+                                         {"fe_step", "fe.time_step", KeywordKey::real},
+                                         {"fe_scheme", "fe.scheme", KeywordKey::text},
+                                         {"t_end", "output.t_end", KeywordKey::real}};
+// ... and the run's own settings (not scene keys).
+const std::set<std::string> kRunKeywords{"kernel", "dense_output", "measure_interpolation", "shape", "set"};
 
-// The overrides as the command line gives them: read and checked with the scene file's values,
-// and named by their flags in messages (the command line's message, word for word).
+std::set<std::string> simulate_keywords() {
+  std::set<std::string> known = kRunKeywords;
+  for (const KeywordKey& k : kSceneKeywords) known.insert(k.name);
+  return known;
+}
+
+// The keywords as scene overrides, then set={"loads.torque.max": 30.0} for any scene key.
 std::vector<SceneOverride> scene_overrides(const py::dict& kw) {
-  refuse_unknown(kw, kSimulateOverrides, "simulate");
-  struct Key {
-    const char* name;
-    const char* key;
-    const char* flag;
-    enum { integer, real, text } type;
-  };
-  static const Key keys[] = {{"method", "model.method", "--method", Key::text},
-                             {"stretch", "model.stretch", "--stretch", Key::integer},
-                             {"bending", "model.bending", "--bending", Key::integer},
-                             {"stretch_treatment", "model.stretch_treatment", "--stretch-treatment", Key::text},
-                             {"rtol", "integrator.rtol", "--rtol", Key::real},
-                             {"stepper", "integrator.stepper", "--stepper", Key::text},
-                             {"mass_solve", "integrator.mass_solve", "--mass-solve", Key::text},
-                             {"elements", "fe.elements", "--elements", Key::integer},
-                             {"fe_step", "fe.time_step", "--fe-step", Key::real},
-                             {"fe_scheme", "fe.scheme", "--fe-scheme", Key::text},
-                             {"t_end", "output.t_end", "--t-end", Key::real}};
+  refuse_unknown(kw, simulate_keywords(), "simulate");
   std::vector<SceneOverride> out;
-  for (const Key& k : keys) {
+  for (const KeywordKey& k : kSceneKeywords) {
     if (!kw.contains(k.name)) continue;
-    SceneOverride o{k.key, k.flag, std::string()};
-    if (k.type == Key::integer) o.value = static_cast<std::int64_t>(keyword<long long>(kw, k.name, "an integer"));
-    if (k.type == Key::real) o.value = keyword<double>(kw, k.name, "a number");
-    if (k.type == Key::text) o.value = keyword<std::string>(kw, k.name, "a string");
+    const py::handle v = kw[k.name];
+    const std::string got = py::repr(v).cast<std::string>();
+    const bool is_bool = py::isinstance<py::bool_>(v);
+    if (k.type == KeywordKey::integer && (is_bool || !py::isinstance<py::int_>(v)))
+      throw py::value_error(std::string(k.name) + ": expected a whole number; got " + got);
+    if (k.type == KeywordKey::real && (is_bool || !(py::isinstance<py::int_>(v) || py::isinstance<py::float_>(v))))
+      throw py::value_error(std::string(k.name) + ": expected a number; got " + got);
+    if (k.type == KeywordKey::text && !py::isinstance<py::str>(v))
+      throw py::value_error(std::string(k.name) + ": expected a string; got " + got);
+    SceneOverride o = scene_value(k.key, k.name, v);
+    if (k.type == KeywordKey::real && std::holds_alternative<std::int64_t>(o.value))
+      o.value = static_cast<double>(std::get<std::int64_t>(o.value));
     out.push_back(std::move(o));
   }
-  return out;  // kernel is not the scene's: simulate() reads it.
+  if (kw.contains("set")) {
+    if (!py::isinstance<py::dict>(kw["set"]))
+      throw py::value_error("set: expected a dict of scene keys and values, e.g. {\"loads.torque.max\": 30.0}; got " +
+                            py::repr(kw["set"]).cast<std::string>());
+    for (const auto& item : kw["set"].cast<py::dict>()) {
+      if (!py::isinstance<py::str>(item.first))
+        throw py::value_error("set: expected scene keys as strings (\"integrator.rtol\"); got " +
+                              py::repr(item.first).cast<std::string>());
+      const std::string key = item.first.cast<std::string>();
+      if (key.empty() || key.front() == '.' || key.back() == '.' || key.find("..") != std::string::npos)
+        throw py::value_error("set: expected a dotted scene key (\"loads.torque.max\"); got '" + key + "'");
+      out.push_back(scene_value(key, "set['" + key + "']", item.second));
+    }
+  }
+  return out;
 }
 
 KernelOptions kernel_options() {
@@ -112,39 +171,155 @@ py::dict run_result(const RunResult& r) {
   return out;
 }
 
+// Ctrl-C during a run. Python's own SIGINT handler only sets a flag that the interpreter acts on
+// when it runs bytecode again, which a run (the GIL released) never does until it returns. So the
+// runtime's stop request polls it (interrupt.hpp's set_interrupt_poll): on the main thread, every
+// 256th poll and at most every 20 ms, PyErr_CheckSignals runs the Python handler; the exception it
+// raises (KeyboardInterrupt) is kept, the run stops at its next step with what it computed, and
+// simulate() raises the exception with the partial result attached (flexkane/__init__.py).
+namespace signals {
+
+std::thread::id g_main_thread;
+std::atomic<PyObject*> g_pending{nullptr};  // the exception a handler raised, owned
+
+int poll() noexcept {
+  if (std::this_thread::get_id() != g_main_thread) return 0;
+  static unsigned calls = 0;
+  if (++calls % 256 != 0) return 0;
+  using Clock = std::chrono::steady_clock;
+  static Clock::time_point next{};
+  const Clock::time_point now = Clock::now();
+  if (now < next) return 0;
+  next = now + std::chrono::milliseconds(20);
+  PyGILState_STATE gil = PyGILState_Ensure();
+  int signal = 0;
+  if (PyErr_CheckSignals() != 0) {
+    PyObject *type = nullptr, *value = nullptr, *trace = nullptr;
+    PyErr_Fetch(&type, &value, &trace);
+    PyErr_NormalizeException(&type, &value, &trace);
+    if (value && trace) PyException_SetTraceback(value, trace);
+    Py_XDECREF(type);
+    Py_XDECREF(trace);
+    if (PyObject* old = g_pending.exchange(value)) Py_DECREF(old);
+    signal = SIGINT;
+  }
+  PyGILState_Release(gil);
+  return signal;
+}
+
+// The exception a handler raised during the run (None if none), and the stop request forgotten,
+// so that the next run starts clean. With the GIL held.
+py::object take_pending() {
+  clear_interrupt();
+  if (PyObject* e = g_pending.exchange(nullptr)) return py::reinterpret_steal<py::object>(e);
+  return py::none();
+}
+
+// A computation that keeps no partial result stopped (Interrupted: a kernel build, a sweep):
+// the handler's exception, or KeyboardInterrupt.
+[[noreturn]] void raise_interrupted(const Interrupted& e) {
+  py::object pending = take_pending();
+  if (pending.is_none()) pending = py::module_::import("builtins").attr("KeyboardInterrupt")(e.what());
+  PyErr_SetObject(reinterpret_cast<PyObject*>(Py_TYPE(pending.ptr())), pending.ptr());
+  throw py::error_already_set();
+}
+
+}  // namespace signals
+
+// The settings of one simulate() that are not scene keys, checked before any work.
+struct RunSettings {
+  std::string kernel;  // a kernel set written by generate(), as --kernel DIR
+  Interpolation interpolation = Interpolation::automatic;
+  bool measure_interpolation = false, shape = false;
+};
+
+RunSettings run_settings(const py::dict& kw, const Scene& scene) {
+  RunSettings r;
+  if (kw.contains("kernel")) {
+    r.kernel = keyword<std::string>(kw, "kernel", "a kernel set's directory (written by flexkane.generate(out=DIR))");
+    std::error_code ec;
+    if (!std::filesystem::is_directory(r.kernel, ec))
+      throw py::value_error("kernel: expected a kernel set's directory (written by flexkane.generate(out=DIR)); got '" +
+                            r.kernel + "'");
+    if (scene.method == Method::fe) throw py::value_error("kernel: a kernel set is one model; it cannot go with method fe");
+  }
+  if (kw.contains("dense_output")) {
+    const std::string d = keyword<std::string>(kw, "dense_output", "auto, cubic, quintic, extended or off");
+    if (d == "cubic") r.interpolation = Interpolation::cubic;
+    else if (d == "quintic") r.interpolation = Interpolation::quintic;
+    else if (d == "extended") r.interpolation = Interpolation::extended;
+    else if (d == "off") r.interpolation = Interpolation::none;
+    else if (d != "auto") throw py::value_error("dense_output: expected auto, cubic, quintic, extended or off; got '" + d + "'");
+  }
+  auto boolean = [&](const char* name, bool& to) {
+    if (!kw.contains(name)) return;
+    if (!py::isinstance<py::bool_>(kw[name]))
+      throw py::value_error(std::string(name) + ": expected True or False; got " + py::repr(kw[name]).cast<std::string>());
+    to = kw[name].cast<bool>();
+  };
+  boolean("measure_interpolation", r.measure_interpolation);
+  boolean("shape", r.shape);
+  return r;
+}
+
+constexpr int kShapePoints = 21;  // stations along the beam, as the command line's shape.csv
+
 // simulate(source, is_path, name, overrides, out): a scene from a file or from TOML text (name:
-// what messages call it).
+// what messages call it). Every input is checked before any work: out first, then the keywords
+// and the scene, then the run's settings.
 py::dict simulate(const std::string& source, bool is_path, const std::string& name, const py::dict& overrides,
                   const std::string& out) {
   Scene scene;
-  std::string kernel;  // a kernel set written by generate(), as --kernel DIR
+  RunSettings settings;
   try {
+    if (!out.empty()) check_output_dir("out", out);
     const std::vector<SceneOverride> given = scene_overrides(overrides);
     scene = is_path ? load_scene(source, given) : parse_scene(source, name, given);
-    if (overrides.contains("kernel")) {
-      kernel = keyword<std::string>(overrides, "kernel", "a directory");
-      if (scene.method == Method::fe) throw py::value_error("--kernel: a kernel set is one model; it cannot go with method fe");
-    }
-  } catch (const SceneError& e) {
+    settings = run_settings(overrides, scene);
+  } catch (const InputError& e) {
     throw py::value_error(e.what());
   }
   RunResult result;
+  std::vector<BeamPoints> shapes;
   try {
     py::gil_scoped_release release;  // held again when an exception reaches the handlers below
     SimulateOptions opt;
     opt.kernels = kernel_options();
-    opt.kernel_directory = kernel;
+    opt.kernel_directory = settings.kernel;
+    opt.interpolation = settings.interpolation;
+    opt.measure_interpolation = settings.measure_interpolation;
+    opt.keep_states = settings.shape;
+    opt.keep_interrupted = true;  // Ctrl-C: the partial result, reachable from the exception
     result = run(scene, opt);
+    if (settings.shape && !result.history.rows.empty()) shapes = deformed_shapes(scene, result, kShapePoints, opt.kernels);
+  } catch (const Interrupted& e) {
+    signals::raise_interrupted(e);
   } catch (const KernelError& e) {
+    signals::take_pending();
     throw py::value_error(e.what());
   } catch (const std::invalid_argument& e) {
+    signals::take_pending();
     throw py::value_error(name + ": " + e.what());
   }
+  py::object pending = signals::take_pending();
   if (!out.empty()) {
     py::gil_scoped_release release;
     write_run(out, result);  // EnvironmentError naming the path -> RuntimeError
   }
-  return run_result(result);
+  py::dict d = run_result(result);
+  d["interruption"] = pending;
+  if (settings.shape) {
+    const std::size_t samples = shapes.size();
+    py::array_t<double> points({samples, static_cast<std::size_t>(kShapePoints), std::size_t{2}});
+    auto a = points.mutable_unchecked<3>();
+    for (std::size_t i = 0; i < samples; ++i)
+      for (std::size_t k = 0; k < static_cast<std::size_t>(kShapePoints); ++k) {
+        a(i, k, 0) = shapes[i][k].first;
+        a(i, k, 1) = shapes[i][k].second;
+      }
+    d["shape"] = points;
+  }
+  return d;
 }
 
 py::list kernels() {
@@ -253,6 +428,8 @@ py::dict stability_sweep(const std::string& load, const py::dict& kw) {
   try {
     py::gil_scoped_release release;
     r = run_stability(spec, opt);
+  } catch (const Interrupted& e) {
+    signals::raise_interrupted(e);
   } catch (const InputError& e) {  // the spec's checks, as the command line's
     throw py::value_error(e.what());
   } catch (const ModelError& e) {
@@ -328,12 +505,183 @@ py::dict stability_sweep(const std::string& load, const py::dict& kw) {
 }
 #endif
 
+// flexkane.model(scene): the equations of motion of a scene's kernel set, PyDy-style, for a
+// Python integrator (scipy.integrate.solve_ivp): M(q) udot = f(t, q, u), qdot = kinematics(q, u),
+// x = [q, u] in the ABI's order (the set's coordinates and speeds). The scene (and the loads'
+// histories the system points into) lives as long as the model.
+class PyModel {
+ public:
+  PyModel(Scene scene, const fk_model_info& info)
+      : scene_(std::move(scene)),
+        family_(make_mode_family("cantilever")),
+        system_(info, scene_, scene_.integrator.mass_solve, *family_),
+        n_(system_.n()) {}
+
+  int n() const { return n_; }
+  const fk_model_info& info() const { return system_.info(); }
+  const Scene& scene() const { return scene_; }
+
+  py::array_t<double> mass(const py::array_t<double, py::array::c_style | py::array::forcecast>& q) const {
+    check(q, n_, "q");
+    py::array_t<double, py::array::f_style> M({n_, n_});
+    raise_on(system_.mass(q.data(), M.mutable_data()), FK_KERNEL_mass);
+    return M;
+  }
+  py::array_t<double> forcing(double t, const py::array_t<double, py::array::c_style | py::array::forcecast>& q,
+                              const py::array_t<double, py::array::c_style | py::array::forcecast>& u) const {
+    check(q, n_, "q");
+    check(u, n_, "u");
+    py::array_t<double> f(n_);
+    raise_on(system_.forcing(t, q.data(), u.data(), f.mutable_data()), FK_KERNEL_forcing);
+    return f;
+  }
+  py::array_t<double> kinematics(const py::array_t<double, py::array::c_style | py::array::forcecast>& q,
+                                 const py::array_t<double, py::array::c_style | py::array::forcecast>& u) const {
+    check(q, n_, "q");
+    check(u, n_, "u");
+    py::array_t<double> qdot(n_);
+    raise_on(system_.kinematics(q.data(), u.data(), qdot.mutable_data()), FK_KERNEL_kinematics);
+    return qdot;
+  }
+  // dx/dt = [kinematics(q, u), M(q)^-1 f(t, q, u)], solved as the runs solve it (the scene's
+  // mass solve), with the same checks of M: a singular one raises FloatingPointError.
+  py::array_t<double> rhs(double t, const py::array_t<double, py::array::c_style | py::array::forcecast>& x) {
+    check(x, 2 * n_, "x");
+    py::array_t<double> dx(2 * n_);
+    if (system_.rhs(t, x.data(), dx.mutable_data()) != 0) {
+      const Failure f = system_.failure();
+      system_.clear_failure();
+      PyErr_SetString(PyExc_FloatingPointError, (to_string(f.kind) + ": " + f.reason + " at t = " + std::to_string(t) + " s").c_str());
+      throw py::error_already_set();
+    }
+    return dx;
+  }
+  py::array_t<double> initial_state() const {
+    const std::vector<double> y = system_.initial_state(scene_);
+    py::array_t<double> a(static_cast<py::ssize_t>(y.size()));
+    std::copy(y.begin(), y.end(), a.mutable_data());
+    return a;
+  }
+  // The history's columns at the states: x one state (2n values: scalars) or the columns of a
+  // (2n, m) array (solve_ivp's sol.y: arrays of m values).
+  py::dict outputs(const py::object& /*t*/, const py::array_t<double, py::array::c_style | py::array::forcecast>& x) const {
+    const bool many = x.ndim() == 2;
+    if (!(x.ndim() == 1 || many) || x.shape(0) != 2 * n_)
+      throw py::value_error("x: expected 2n = " + std::to_string(2 * n_) + " values, or a (" + std::to_string(2 * n_) +
+                            ", m) array of states; got shape " + py::repr(py::tuple(py::cast(std::vector<py::ssize_t>(
+                                                                             x.shape(), x.shape() + x.ndim())))).cast<std::string>());
+    const py::ssize_t m = many ? x.shape(1) : 1;
+    static const char* const names[] = {"x_left", "y_left", "theta", "tip_lateral", "tip_axial", "omega",
+                                        "momentum_n1", "momentum_n2", "angular_momentum", "kinetic_energy",
+                                        "strain_energy", "energy"};
+    constexpr int k = sizeof names / sizeof *names;
+    std::vector<py::array_t<double>> columns;
+    for (int j = 0; j < k; ++j) columns.emplace_back(m);
+    std::vector<double> y(2 * n_);
+    double out[FK_N_OUTPUTS];
+    for (py::ssize_t c = 0; c < m; ++c) {
+      for (int i = 0; i < 2 * n_; ++i) y[i] = many ? x.at(i, c) : x.at(i);
+      raise_on(system_.outputs(y.data(), out), FK_KERNEL_outputs);
+      const double v[k] = {y[n_ - 3], y[n_ - 2], y[n_ - 1], out[FK_OUTPUT_TIP_LATERAL], out[FK_OUTPUT_TIP_AXIAL],
+                           y[2 * n_ - 1], out[FK_OUTPUT_MOMENTUM_N1], out[FK_OUTPUT_MOMENTUM_N2],
+                           out[FK_OUTPUT_ANGULAR_MOMENTUM], out[FK_OUTPUT_KINETIC_ENERGY], out[FK_OUTPUT_STRAIN_ENERGY],
+                           out[FK_OUTPUT_KINETIC_ENERGY] + out[FK_OUTPUT_STRAIN_ENERGY]};
+      for (int j = 0; j < k; ++j) columns[j].mutable_at(c) = v[j];
+    }
+    py::dict d;
+    for (int j = 0; j < k; ++j) d[names[j]] = many ? py::object(columns[j]) : py::object(py::float_(columns[j].at(0)));
+    return d;
+  }
+
+ private:
+  static void check(const py::array& a, int size, const char* name) {
+    if (a.ndim() != 1 || a.shape(0) != size)
+      throw py::value_error(std::string(name) + ": expected " + std::to_string(size) + " values; got an array of shape " +
+                            py::repr(py::tuple(py::cast(std::vector<py::ssize_t>(a.shape(), a.shape() + a.ndim()))))
+                                .cast<std::string>());
+  }
+  void raise_on(int status, fk_kernel id) const {
+    if (status != FK_OK) {
+      PyErr_SetString(PyExc_FloatingPointError, kernel_status_message(system_.info(), id, status).c_str());
+      throw py::error_already_set();
+    }
+  }
+
+  Scene scene_;
+  std::unique_ptr<ModeFamily> family_;
+  ModalSystem system_;
+  int n_;
+};
+
+std::unique_ptr<PyModel> make_model(const std::string& source, bool is_path, const std::string& name,
+                                    const py::dict& overrides) {
+  Scene scene;
+  RunSettings settings;
+  try {
+    for (const char* k : {"dense_output", "measure_interpolation", "shape"})
+      if (overrides.contains(k)) throw py::value_error(std::string("model: '") + k + "' is a setting of a run (simulate), not of the model");
+    const std::vector<SceneOverride> given = scene_overrides(overrides);
+    scene = is_path ? load_scene(source, given) : parse_scene(source, name, given);
+    settings = run_settings(overrides, scene);
+  } catch (const InputError& e) {
+    throw py::value_error(e.what());
+  }
+  if (!is_modal(scene.method))
+    throw py::value_error("model: method " + to_string(scene.method) + " has no kernel set; the model functions are a modal method's");
+  if (scene.motion.kind == Motion::Kind::prescribed)
+    throw py::value_error("model: the model functions are those of free flight; a prescribed motion ([motion]) is simulate()'s");
+  if (scene.stretch_treatment == StretchTreatment::quasi_static)
+    throw py::value_error("model: the model functions are those of every coordinate (stretch_treatment dynamic); quasi-static is simulate()'s");
+  try {
+    const fk_model_info* info = nullptr;
+    {
+      py::gil_scoped_release release;  // an on-demand set is generated and compiled
+      const KernelRequest request = kernel_request(scene, true);
+      info = settings.kernel.empty() ? &find_kernel(request, kernel_options())
+                                     : &load_kernel_directory(settings.kernel, request, kernel_options());
+    }
+    return std::make_unique<PyModel>(std::move(scene), *info);
+  } catch (const Interrupted& e) {
+    signals::raise_interrupted(e);
+  } catch (const KernelError& e) {
+    throw py::value_error(e.what());
+  } catch (const std::invalid_argument& e) {
+    throw py::value_error(name + ": " + e.what());
+  }
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_flexkane, m) {
   m.doc() = "flexkane's C++ runtime (use the flexkane package, not this module)";
   gsl_errors_off();
+  signals::g_main_thread = std::this_thread::get_id();
+  set_interrupt_poll(&signals::poll);
   m.def("simulate", &simulate, py::arg("source"), py::arg("is_path"), py::arg("name"), py::arg("overrides"), py::arg("out"));
+  py::class_<PyModel>(m, "Model")
+      .def_property_readonly("n", &PyModel::n)
+      .def_property_readonly("model", [](const PyModel& p) { return std::string(p.info().model); })
+      .def_property_readonly("method", [](const PyModel& p) { return to_string(p.scene().method); })
+      .def_property_readonly("coordinates", [](const PyModel& p) {
+        return std::vector<std::string>(p.info().coordinate_names, p.info().coordinate_names + p.n());
+      })
+      .def_property_readonly("speeds", [](const PyModel& p) {
+        return std::vector<std::string>(p.info().speed_names, p.info().speed_names + p.n());
+      })
+      .def_property_readonly("loads", [](const PyModel& p) {
+        return std::vector<std::string>(p.info().load_names, p.info().load_names + p.info().n_loads);
+      })
+      .def_property_readonly("t_end", [](const PyModel& p) { return p.scene().output.t_end; })
+      .def_property_readonly("interval", [](const PyModel& p) { return p.scene().output.interval; })
+      .def_property_readonly("rtol", [](const PyModel& p) { return p.scene().integrator.rtol; })
+      .def_property_readonly("atol", [](const PyModel& p) { return p.scene().integrator.atol; })
+      .def("mass", &PyModel::mass, py::arg("q"))
+      .def("forcing", &PyModel::forcing, py::arg("t"), py::arg("q"), py::arg("u"))
+      .def("kinematics", &PyModel::kinematics, py::arg("q"), py::arg("u"))
+      .def("rhs", &PyModel::rhs, py::arg("t"), py::arg("x"))
+      .def("initial_state", &PyModel::initial_state)
+      .def("outputs", &PyModel::outputs, py::arg("t"), py::arg("x"));
+  m.def("model", &make_model, py::arg("source"), py::arg("is_path"), py::arg("name"), py::arg("overrides"));
   m.def("kernels", &kernels);
 #ifdef FLEXKANE_PYTHON_HAVE_GENERATOR
   m.def("generate", &generate, py::arg("variant"), py::arg("stretch"), py::arg("bending"), py::arg("loads"),

@@ -107,13 +107,15 @@ def test_bad_override_raises_value_error_with_the_command_lines_message(tmp_path
         flexkane.simulate(P2, stepper="euler")
     p = cli("simulate", P2, "--stepper", "euler", "--out", str(tmp_path / "never"))
     assert p.returncode == 2
-    assert p.stderr.strip() == "flexkane: " + str(e.value)
+    # The same message, naming the keyword where the command line names its flag.
+    assert str(e.value).startswith("stepper: ")
+    assert p.stderr.strip() == "flexkane: " + str(e.value).replace("stepper", "--stepper", 1)
 
 
 def test_unknown_override_and_wrong_type_raise_value_error():
     with pytest.raises(ValueError, match="unknown keyword 'rtoll'"):
         flexkane.simulate(P2, rtoll=1e-6)
-    with pytest.raises(ValueError, match="stretch: expected an integer"):
+    with pytest.raises(ValueError, match="stretch: expected a whole number"):
         flexkane.simulate(P2, stretch="two")
     with pytest.raises(ValueError, match="expected a path, a TOML string or a dict"):
         flexkane.simulate(42)
@@ -180,10 +182,12 @@ def test_generate_writes_the_same_bytes_as_the_command_line(tmp_path):
             "--out", str(tmp_path / "cli"), "--quiet")
     assert p.returncode == 0, p.stderr
     assert (tmp_path / "py" / "fk_present_1x2_T.cpp").read_bytes() == (tmp_path / "cli" / "fk_present_1x2_T.cpp").read_bytes()
+    # With its header (issue 28): the same bytes too.
+    assert (tmp_path / "py" / "fk_present_1x2_T.h").read_bytes() == (tmp_path / "cli" / "fk_present_1x2_T.h").read_bytes()
     with pytest.raises(ValueError) as e:
         flexkane.generate("present", -1, 2, out=tmp_path / "bad")
     p = cli("generate", "--variant", "present", "--stretch", "-1", "--bending", "2", "--out", str(tmp_path / "bad"))
-    assert p.returncode == 2 and p.stderr.strip() == "flexkane generate: " + str(e.value)
+    assert p.returncode == 2 and p.stderr.strip() == "flexkane generate: " + str(e.value).replace("stretch", "--stretch", 1)
 
 
 def test_stability_gives_cells_and_boundary_as_arrays(tmp_path):

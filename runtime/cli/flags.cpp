@@ -58,28 +58,6 @@ double real_flag(const std::string& flag, const std::string& text, double lo, do
   return v;
 }
 
-void check_output_dir(const std::string& flag, const std::string& dir) {
-  namespace fs = std::filesystem;
-  if (dir.empty()) bad_flag(flag, "expected an output directory; got an empty path");
-  std::error_code ec;
-  fs::path p = fs::absolute(dir, ec);
-  if (ec) bad_flag(flag, dir + ": not a usable path (" + ec.message() + ")");
-  // The nearest existing ancestor (or the directory itself) must be a directory we can write.
-  fs::path probe_in = p;
-  while (!fs::exists(fs::symlink_status(probe_in, ec)) && probe_in.has_parent_path() && probe_in != probe_in.parent_path())
-    probe_in = probe_in.parent_path();
-  if (!fs::is_directory(probe_in, ec))
-    bad_flag(flag, dir + ": " + (probe_in == p ? std::string("exists and is not a directory")
-                                               : probe_in.string() + " is not a directory"));
-  std::string probe = (probe_in / ".flexkane-probe-XXXXXX").string();
-  const int fd = ::mkstemp(probe.data());
-  if (fd < 0)
-    bad_flag(flag, dir + ": " + (probe_in == p ? std::string("not writable") : "cannot be created in " + probe_in.string()) +
-                       " (" + std::strerror(errno) + ")");
-  ::close(fd);
-  ::unlink(probe.c_str());
-}
-
 CLI::Option* switch_flag(CLI::App* app, const std::string& name, bool& value, const std::string& help) {
   return app->add_flag(name, value, help)->disable_flag_override();
 }

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "flexkane/errors.hpp"
+#include "flexkane/result.hpp"  // check_output_dir
 
 namespace flexkane::cli {
 
@@ -23,10 +24,7 @@ long count_flag(const std::string& flag, const std::string& text, long lo, long 
 double real_flag(const std::string& flag, const std::string& text, double lo, double hi, const std::string& what,
                  bool lo_open = true);
 
-// The output directory a command will write: an existing directory we can write into, or a path
-// whose nearest existing ancestor is one (probed with a temporary file that is removed again).
-// Nothing is created. Throws InputError naming the flag.
-void check_output_dir(const std::string& flag, const std::string& dir);
+// check_output_dir (the --out flags): flexkane/result.hpp, shared with the Python module.
 
 // Flags without values refuse --flag=value (--quiet=2 is not read as true).
 CLI::Option* switch_flag(CLI::App* app, const std::string& name, bool& value, const std::string& help);

@@ -10,6 +10,7 @@ namespace {
 // but the step loops of other threads read it too).
 std::atomic<int> g_signal{0};
 static_assert(std::atomic<int>::is_always_lock_free);
+std::atomic<InterruptPoll> g_poll{nullptr};
 
 extern "C" void on_stop_signal(int signal) {
   int none = 0;
@@ -31,7 +32,17 @@ void install_interrupt_handlers() {
   sigaction(SIGTERM, &action, nullptr);
 }
 
-int interrupt_signal() noexcept { return g_signal.load(std::memory_order_relaxed); }
+int interrupt_signal() noexcept {
+  if (const int s = g_signal.load(std::memory_order_relaxed)) return s;
+  if (const InterruptPoll poll = g_poll.load(std::memory_order_relaxed))
+    if (const int s = poll()) {
+      request_interrupt(s);
+      return g_signal.load(std::memory_order_relaxed);
+    }
+  return 0;
+}
+
+void set_interrupt_poll(InterruptPoll poll) noexcept { g_poll.store(poll); }
 
 void request_interrupt(int signal) noexcept {
   int none = 0;

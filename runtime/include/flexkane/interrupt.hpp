@@ -20,6 +20,14 @@ void request_interrupt(int signal) noexcept;
 // Forgets a request (tests; a host that has dealt with one).
 void clear_interrupt() noexcept;
 
+// A host with signal handling of its own (the Python module: Python's SIGINT handler only sets a
+// flag that the interpreter acts on between bytecodes) gives a poll: while no request is stored,
+// interrupt_signal() calls it, and a non-zero signal it returns becomes the request. It is called
+// from every thread that checks for a stop (before every step): keep it cheap, and rate-limit
+// anything that is not. Null: none (the default).
+using InterruptPoll = int (*)() noexcept;
+void set_interrupt_poll(InterruptPoll poll) noexcept;
+
 // "SIGINT", "SIGTERM", "signal N".
 std::string signal_name(int signal);
 

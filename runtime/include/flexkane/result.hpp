@@ -99,6 +99,12 @@ RunDifference compare_runs(const RunResult& a, const RunResult& b);
 // Throws EnvironmentError naming the path on an I/O failure.
 void write_run(const std::string& dir, const RunResult& result);
 
+// The output directory a command will write, checked before any work: an existing directory we
+// can write into, or a path whose nearest existing ancestor is one (probed with a temporary file
+// that is removed again). Nothing is created. Throws InputError naming `origin` (the flag, the
+// Python keyword).
+void check_output_dir(const std::string& origin, const std::string& dir);
+
 // Creates dir and its parents unless they exist; EnvironmentError naming it when it cannot.
 void create_output_dir(const std::string& dir);
 

@@ -59,6 +59,7 @@ void parallel_for(std::size_t count, int threads, const std::function<void(std::
   for (int k = 0; k < n; ++k) pool.emplace_back(worker);
   std::exception_ptr poll_error;  // a throwing progress callback must not leave threads unjoined
   while (running.load() > 0) {
+    (void)interrupt_signal();  // a host's poll (interrupt.hpp: Python's Ctrl-C) runs on this thread
     if (poll && !poll_error) try {
         poll();
       } catch (...) {
