@@ -24,12 +24,22 @@ foreach(layer IN LISTS _fk_export)
 endforeach()
 
 if(BUILD_SHARED_LIBS)
+  # Two export sets, two components: runtime (everything but the generator; no GiNaC) and
+  # generator (find_package(flexkane COMPONENTS generator) looks for GiNaC and CLN).
+  list(REMOVE_ITEM _fk_export_targets flexkane_generator)
   install(TARGETS ${_fk_export_targets} EXPORT flexkaneTargets
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
     INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(EXPORT flexkaneTargets NAMESPACE flexkane:: DESTINATION ${FLEXKANE_INSTALL_CMAKEDIR})
+  if(TARGET flexkane_generator)
+    install(TARGETS flexkane_generator EXPORT flexkaneGeneratorTargets
+      LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+      ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+      INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+    install(EXPORT flexkaneGeneratorTargets NAMESPACE flexkane:: DESTINATION ${FLEXKANE_INSTALL_CMAKEDIR})
+  endif()
 else()
   # Static libraries would carry their private build-only dependencies into the package.
   message(STATUS "flexkane: BUILD_SHARED_LIBS is OFF: no CMake package or pkg-config file is installed")
@@ -71,11 +81,18 @@ if(BUILD_SHARED_LIBS)
   install(FILES ${CMAKE_BINARY_DIR}/flexkaneConfig.cmake ${CMAKE_BINARY_DIR}/flexkaneConfigVersion.cmake
     DESTINATION ${FLEXKANE_INSTALL_CMAKEDIR})
 
-  # pkg-config: flexkane (the runtime API) and flexkane-kernels (the ABI and the shipped kernels,
-  # C-callable, libm only). Their prefix is found from the file's own place (${pcfiledir}).
+  # pkg-config: flexkane (the runtime API, the run front with the FE), flexkane-kernels (the ABI and
+  # the shipped kernels, C-callable, libm only), flexkane-fe (the FE reference alone) and
+  # flexkane-stability (the sweeps). Their prefix is found from the file's own place (${pcfiledir}).
   file(RELATIVE_PATH FLEXKANE_PCDIR_TO_PREFIX ${CMAKE_INSTALL_FULL_LIBDIR}/pkgconfig ${CMAKE_INSTALL_PREFIX})
   string(REGEX REPLACE "/$" "" FLEXKANE_PCDIR_TO_PREFIX "${FLEXKANE_PCDIR_TO_PREFIX}")
-  foreach(pc flexkane flexkane-kernels)
+  set(_fk_pc flexkane flexkane-kernels)
+  foreach(layer fe stability)
+    if(TARGET flexkane_${layer})
+      list(APPEND _fk_pc flexkane-${layer})
+    endif()
+  endforeach()
+  foreach(pc IN LISTS _fk_pc)
     configure_file(${CMAKE_CURRENT_LIST_DIR}/${pc}.pc.in ${CMAKE_BINARY_DIR}/${pc}.pc @ONLY)
     install(FILES ${CMAKE_BINARY_DIR}/${pc}.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
   endforeach()

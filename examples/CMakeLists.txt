@@ -3,7 +3,7 @@
 cmake_minimum_required(VERSION 3.25)
 project(flexkane_examples LANGUAGES CXX)
 
-find_package(flexkane 0.1 CONFIG REQUIRED)
+find_package(flexkane 0.1 CONFIG REQUIRED COMPONENTS runtime)  # no GiNaC needed
 
 # A program on the runtime API: load a scene, run it, print the tip history.
 add_executable(simulate_scene simulate_scene/main.cpp)

@@ -34,6 +34,8 @@ flexkane_test(test_linear_limits unit SOURCES unit/test_linear_limits.cpp LIBS f
 flexkane_test(test_modal_system unit SOURCES unit/test_modal_system.cpp LIBS flexkane_runtime)
 # The one run front: every method, a linked kernel set, the public M(q) and f (issues 28, 29).
 flexkane_test(test_run_front unit SOURCES unit/test_run_front.cpp LIBS flexkane_runtime)
+target_include_directories(test_run_front PRIVATE ${PROJECT_SOURCE_DIR}/generated/present_2x3_TRn
+                                                  ${PROJECT_SOURCE_DIR}/generated/nonlinear_2x3_TRn)
 flexkane_test(test_document unit SOURCES unit/test_document.cpp LIBS flexkane_paper)
 flexkane_test(test_model_id unit SOURCES unit/test_model_id.cpp LIBS flexkane_runtime)
 flexkane_test(test_kernel_status unit SOURCES unit/test_kernel_status.cpp LIBS flexkane_runtime)

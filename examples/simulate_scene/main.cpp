@@ -1,4 +1,5 @@
-// Loads a scene, runs it through flexkane's runtime API and prints the tip history.
+// Loads a scene, runs it through flexkane's one run front (flexkane::run: every method, the FE
+// reference too) and prints the tip history.
 //
 //   simulate_scene SCENE.toml [t_end] [stretch bending]
 //
@@ -14,7 +15,7 @@
 #include <string>
 
 #include <flexkane/scene_io.hpp>
-#include <flexkane/simulate.hpp>
+#include <flexkane/run.hpp>
 
 int main(int argc, char** argv) {
   if (argc != 2 && argc != 3 && argc != 5) {
@@ -39,7 +40,7 @@ int main(int argc, char** argv) {
   options.kernels.log = [](const std::string& message) { std::cerr << "simulate_scene: " << message << "\n"; };
   flexkane::RunResult run;
   try {
-    run = flexkane::simulate_modal(scene, options);
+    run = flexkane::run(scene, options);
   } catch (const std::exception& e) {  // no kernel for the model, a scene the method cannot run
     std::cerr << "simulate_scene: " << e.what() << "\n";
     return 2;

@@ -482,16 +482,45 @@ EmittedKernelSet emit_kernel_set(const ModelSpec& spec, const EmitOptions& optio
   return out;
 }
 
-std::string write_kernel_set(const EmittedKernelSet& set, const std::string& out_dir) {
+std::string header_file_name(const EmittedKernelSet& set) {
+  const std::string& f = set.file_name;
+  return f.substr(0, f.size() - std::string(".cpp").size()) + ".h";
+}
+
+std::string kernel_set_header(const EmittedKernelSet& set) {
+  const std::string prefix = set.file_name.substr(0, set.file_name.size() - std::string(".cpp").size());  // fk_<model>
+  std::string guard = prefix + "_H";
+  for (char& ch : guard) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+  std::ostringstream h;
+  // The source's leading comment lines, up to the layout notes: generator, model, hash, regenerate.
+  std::istringstream text(set.text);
+  for (std::string line; std::getline(text, line) && line.rfind("//", 0) == 0;) {
+    if (line.rfind("// Equations of motion", 0) == 0) break;
+    h << line << "\n";
+  }
+  h << "// The declarations of the kernel set " << set.file_name << ": link that source (or, for a\n"
+    << "// shipped set, libflexkane_kernels) and pass " << prefix << "_info() to\n"
+    << "// flexkane::SimulateOptions::model, or call the kernels yourself (layouts: flexkane/kernel_abi.h).\n"
+    << "#ifndef " << guard << "\n#define " << guard << "\n\n#include \"flexkane/kernel_abi.h\"\n\n"
+    << "#ifdef __cplusplus\nextern \"C\" {\n#endif\n\n"
+    << "const fk_model_info* " << prefix << "_info(void);\n";
+#define FK_DECLARE(name, type, params, args, rows, cols, description) \
+  h << "int " << prefix << "_" #name #params ";\n";
+  FK_KERNEL_TABLE(FK_DECLARE)
+#undef FK_DECLARE
+  h << "\n#ifdef __cplusplus\n}  // extern \"C\"\n#endif\n\n#endif  // " << guard << "\n";
+  return h.str();
+}
+
+namespace {
+
+void write_atomically(const std::filesystem::path& target, const std::string& text) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  fs::create_directories(out_dir, ec);
-  if (ec) throw EmitError("cannot create " + out_dir + ": " + ec.message());
-  const fs::path target = fs::path(out_dir) / set.file_name;
-  const fs::path tmp = fs::path(out_dir) / ("." + set.file_name + ".tmp." + std::to_string(::getpid()));
+  const fs::path tmp = target.parent_path() / ("." + target.filename().string() + ".tmp." + std::to_string(::getpid()));
   {
     std::ofstream f(tmp, std::ios::binary);
-    f << set.text;
+    f << text;
     f.close();
     if (!f) throw EmitError("cannot write " + tmp.string());
   }
@@ -500,6 +529,19 @@ std::string write_kernel_set(const EmittedKernelSet& set, const std::string& out
     fs::remove(tmp, ec);
     throw EmitError("cannot move the emitted kernel into " + target.string());
   }
+}
+
+}  // namespace
+
+std::string write_kernel_set(const EmittedKernelSet& set, const std::string& out_dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec) throw EmitError("cannot create " + out_dir + ": " + ec.message());
+  // The header first: a directory with the source always has the header that goes with it.
+  write_atomically(fs::path(out_dir) / header_file_name(set), kernel_set_header(set));
+  const fs::path target = fs::path(out_dir) / set.file_name;
+  write_atomically(target, set.text);
   return target.string();
 }
 

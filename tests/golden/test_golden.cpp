@@ -25,8 +25,8 @@ std::vector<fg::ModelSpec> shipped() {
   return out;
 }
 
-std::string committed(const fg::EmittedKernelSet& set) {
-  const std::string path = std::string(FLEXKANE_SOURCE_DIR) + "/generated/" + set.directory + "/" + set.file_name;
+std::string committed(const fg::EmittedKernelSet& set, const std::string& file) {
+  const std::string path = std::string(FLEXKANE_SOURCE_DIR) + "/generated/" + set.directory + "/" + file;
   std::ifstream f(path, std::ios::binary);
   EXPECT_TRUE(f.good()) << "missing " << path;
   std::ostringstream o;
@@ -45,8 +45,11 @@ std::string first_difference(const std::string& a, const std::string& b) {
 TEST(Golden, RegeneratingTheShippedSetsGivesTheCommittedBytes) {
   for (const auto& spec : shipped()) {
     const auto set = fg::emit_kernel_set(spec);
-    const std::string want = committed(set);
+    const std::string want = committed(set, set.file_name);
     EXPECT_TRUE(set.text == want) << spec.canonical() << ": " << first_difference(set.text, want);
+    // Its header fk_<model>.h (issue 28), emitted with it.
+    const std::string header = fg::kernel_set_header(set), want_header = committed(set, fg::header_file_name(set));
+    EXPECT_TRUE(header == want_header) << spec.canonical() << " header: " << first_difference(header, want_header);
   }
 }
 

@@ -5,14 +5,25 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <type_traits>
 
 #include "flexkane/errors.hpp"
 #include "flexkane/kernels.hpp"
 #include "flexkane/modal_system.hpp"
 #include "flexkane/run.hpp"
+#include "fk_nonlinear_2x3_TRn.h"  // the generated sets' own headers (generated/<set>/fk_<model>.h)
+#include "fk_present_2x3_TRn.h"
 #include "unit_scenes.hpp"
 
 namespace {
+
+// Every kernel a set's header declares has the type of its row of FK_KERNEL_TABLE.
+#define FK_CHECK_DECLARATION(model, name, type) \
+  static_assert(std::is_same_v<decltype(&fk_##model##_##name), type>, #model " " #name);
+#define FK_CHECK_PRESENT(name, type, params, args, rows, cols, description) FK_CHECK_DECLARATION(present_2x3_TRn, name, type)
+#define FK_CHECK_NONLINEAR(name, type, params, args, rows, cols, description) FK_CHECK_DECLARATION(nonlinear_2x3_TRn, name, type)
+FK_KERNEL_TABLE(FK_CHECK_PRESENT)
+FK_KERNEL_TABLE(FK_CHECK_NONLINEAR)
 
 using flexkane::RunResult;
 using flexkane::SimulateOptions;
@@ -49,8 +60,8 @@ TEST(RunFront, LinkedKernelSet) {
   const flexkane::Scene s = short_run(0.5);
   const RunResult looked_up = flexkane::run(s);
   SimulateOptions o;
-  o.model = flexkane::find_shipped_kernel("present_2x3_TRn");
-  ASSERT_NE(o.model, nullptr);
+  o.model = fk_present_2x3_TRn_info();  // declared by the set's header
+  ASSERT_EQ(o.model, flexkane::find_shipped_kernel("present_2x3_TRn"));
   const RunResult linked = flexkane::run(s, o);
   ASSERT_TRUE(linked.ok) << linked.reason;
   EXPECT_EQ(linked.history.rows, looked_up.history.rows);

@@ -9,6 +9,16 @@
 
 namespace flexkane::gen {
 
+struct EmittedKernelSet;
+// The header of a kernel set, fk_<model>.h beside fk_<model>.cpp: the source's do-not-edit lines
+// (generator, model, hash, how to regenerate) and the declarations a program that links the set
+// needs: fk_<model>_info() (the whole set, for flexkane::SimulateOptions::model or a loop of your
+// own) and every kernel of FK_KERNEL_TABLE as fk_<model>_<kernel>. A function of the source's
+// text, so it is as deterministic as the source.
+std::string kernel_set_header(const EmittedKernelSet& set);
+// "fk_present_2x3.h" for "fk_present_2x3.cpp".
+std::string header_file_name(const EmittedKernelSet& set);
+
 struct EmittedKernelSet {
   std::string directory;  // e.g. "present_2x3", relative to the output root
   std::string file_name;  // e.g. "fk_present_2x3.cpp"
