@@ -1,8 +1,16 @@
 #!/usr/bin/env bash
 # Configures and builds flexkane into BUILD_DIR (default build/), after installing what is missing.
+#   build.sh [CMAKE_ARGS...]       everything: tests, benchmarks and the Python module included
+# DEPS=paper installs only what the paper needs, and configures without the tests, benchmarks
+# and Python module (which need more); TARGETS="a b" builds only those targets.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${BUILD_DIR:-$root/build}
-"$root/scripts/deps.sh"
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=${BUILD_TYPE:-Release} "$@" >/dev/null
-cmake --build "$build" -j"${JOBS:-$(nproc)}"
+"$root/scripts/deps.sh" "${DEPS:-all}"
+parts=ON
+[ "${DEPS:-all}" = paper ] && parts=OFF
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=${BUILD_TYPE:-Release} -DFLEXKANE_BUILD_TESTS=$parts \
+      -DFLEXKANE_BUILD_BENCHMARKS=$parts -DFLEXKANE_BUILD_PYTHON=$parts "$@" >/dev/null
+targets=()
+for t in ${TARGETS:-}; do targets+=(--target "$t"); done
+cmake --build "$build" -j"${JOBS:-$(nproc)}" "${targets[@]}"

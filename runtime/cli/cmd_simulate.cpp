@@ -190,6 +190,8 @@ int run_simulate(const SimulateArgs& a) {
   if (!a.quiet)
     std::cerr << "flexkane: " << (result.ok ? "ok" : "FAILED: " + result.reason) << "; " << result.steps << " steps, "
               << result.rhs_evals << " evaluations, " << result.wall_s << " s; wrote " << out << "\n";
+  if (!a.quiet && !want_shape)
+    std::cerr << "flexkane: `flexkane plot " << out << "` draws it; rerun with --shape (or --plot) for the animation\n";
   return result.ok ? kOk : kFailed;
 }
 

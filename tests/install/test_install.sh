@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Integration test of the installed package (issue 14): runs the README's "Use it as a library"
+# Integration test of the installed package (issue 14): runs docs/library.md's "Use it as a library"
 # snippets, in order, as a reader would: from a directory holding `build` (this build tree),
 # `examples` and `scenes`, with PREFIX a fresh temporary install prefix. ```sh blocks run in one
 # bash script; ```python blocks run there with the Python the module was built for; every line
@@ -24,18 +24,18 @@ export PREFIX="$work/prefix"
 export FLEXKANE_CACHE_DIR="$work/cache"
 unset FLEXKANE_GENERATOR PYTHONPATH PKG_CONFIG_PATH
 
-# The snippets of the README section, in order.
+# The snippets of docs/library.md's section, in order.
 script="$work/readme_snippets.sh"
-"$python" - "$src/README.md" "$src/examples/CMakeLists.txt" "$script" <<'PY'
+"$python" - "$src/docs/library.md" "$src/examples/CMakeLists.txt" "$script" <<'PY'
 import re, sys
 readme, cmakelists, out = sys.argv[1:4]
 text = open(readme, encoding="utf-8").read()
 m = re.search(r"^## Use it as a library\n(.*?)(?=^## |\Z)", text, re.S | re.M)
 if not m:
-    sys.exit("README.md has no section '## Use it as a library'")
+    sys.exit("docs/library.md has no section '## Use it as a library'")
 blocks = re.findall(r"^```(\w+)\n(.*?)^```", m.group(1), re.S | re.M)
 if not blocks:
-    sys.exit("README.md's 'Use it as a library' has no code blocks")
+    sys.exit("docs/library.md's 'Use it as a library' has no code blocks")
 cmake_text = open(cmakelists, encoding="utf-8").read()
 lines = ["set -euo pipefail", "set -x"]
 counts = {}

@@ -236,6 +236,13 @@ TEST(Plot, CompareOverlaysRunsAndDrawsDifferences) {
   // Both runs in the overlay's data, the FE's missing mass health said in a notice.
   EXPECT_EQ(read(out / "tip.csv").substr(0, read(out / "tip.csv").find('\n')), "t_1,tip_lateral_1,tip_axial_1,t_2,tip_lateral_2,tip_axial_2");
   EXPECT_NE(err.find("fe 40 el."), std::string::npos) << err;
+  // A chart is titled by the runs it draws (issue 28: mass.png said "vs fe 40 el." without an FE
+  // curve), and with two y-axes each series says which one it is read on.
+  const std::string mass = read(out / "mass.gp"), tip_script = read(out / "tip.gp");
+  EXPECT_EQ(mass.find("fe 40 el."), std::string::npos) << mass;
+  EXPECT_NE(tip_script.find("fe 40 el."), std::string::npos) << tip_script;
+  EXPECT_NE(tip_script.find("u2(L) (left axis)"), std::string::npos) << tip_script;
+  EXPECT_NE(tip_script.find("u1(L) (right axis)"), std::string::npos) << tip_script;
   EXPECT_EQ(gif_frames(read(out / "animation.gif")), 25);
   EXPECT_NE(read(out / "animation.gp").find("delay 10 "), std::string::npos) << "10 frames/s is a delay of 10/100 s";
   // The differences are the histories' own: both runs sample the same times, so compare_tip is

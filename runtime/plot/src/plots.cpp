@@ -171,7 +171,11 @@ void draw_figure(const std::vector<RunData>& runs, const Figure& f, const std::s
   outcome.files.push_back(base + ".csv");
   if (present.empty()) return;
   Chart c;
-  c.title = f.title + ": " + runs_title(runs);
+  // Named by the runs it draws: a run without the figure's quantities (the FE has no mass matrix)
+  // is not in it (a notice says so).
+  std::vector<RunData> drawn;
+  for (const auto& [r, col] : present) drawn.push_back(runs[r]);
+  c.title = f.title + ": " + runs_title(drawn);
   c.xlabel = f.xlabel;
   c.ylabel = f.ylabel;
   c.y2label = f.y2label;
@@ -193,7 +197,9 @@ void draw_figure(const std::vector<RunData>& runs, const Figure& f, const std::s
     for (const auto& q : f.quantities) {
       const std::string color = several ? kColors[r % 8] : kColors[qi % 8];
       const std::string dash = several ? kDashes[qi % 4] : "1";
-      c.series.push_back({several ? runs[r].label + ": " + q.title : q.title, base + ".csv",
+      // With a second y-axis, each series says which axis it is read on.
+      const std::string axis = f.y2label.empty() ? "" : q.right_axis ? " (right axis)" : " (left axis)";
+      c.series.push_back({(several ? runs[r].label + ": " + q.title : q.title) + axis, base + ".csv",
                           std::to_string(col) + ":" + std::to_string(col + 1 + qi), "lines lw 2 lc rgb '" + color + "' dt " + dash,
                           q.right_axis ? "x1y2" : ""});
       ++qi;
