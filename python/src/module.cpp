@@ -174,7 +174,8 @@ py::dict run_result(const RunResult& r) {
 // Ctrl-C during a run. Python's own SIGINT handler only sets a flag that the interpreter acts on
 // when it runs bytecode again, which a run (the GIL released) never does until it returns. So the
 // runtime's stop request polls it (interrupt.hpp's set_interrupt_poll): on the main thread, every
-// 256th poll and at most every 20 ms, PyErr_CheckSignals runs the Python handler; the exception it
+// 16th poll (a step: a clock read per step would cost the fastest modal runs a few per cent) and
+// at most every 20 ms, PyErr_CheckSignals runs the Python handler; the exception it
 // raises (KeyboardInterrupt) is kept, the run stops at its next step with what it computed, and
 // simulate() raises the exception with the partial result attached (flexkane/__init__.py).
 namespace signals {
@@ -185,7 +186,7 @@ std::atomic<PyObject*> g_pending{nullptr};  // the exception a handler raised, o
 int poll() noexcept {
   if (std::this_thread::get_id() != g_main_thread) return 0;
   static unsigned calls = 0;
-  if (++calls % 256 != 0) return 0;
+  if (++calls % 16 != 0) return 0;
   using Clock = std::chrono::steady_clock;
   static Clock::time_point next{};
   const Clock::time_point now = Clock::now();
