@@ -70,6 +70,8 @@ endif()
 if(TARGET flexkane_fe)
   add_subdirectory(work_precision)
 endif()
+# Linear models, eigen-analysis and Campbell diagrams (after the runtime and the FE).
+add_subdirectory(linear)
 add_subdirectory(paper)
 add_subdirectory(plot)
 

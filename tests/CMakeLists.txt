@@ -130,3 +130,9 @@ flexkane_test(test_checksum unit SOURCES unit/test_checksum.cpp LIBS flexkane_co
 flexkane_test(test_interrupts integration SOURCES integration/test_interrupts.cpp LIBS flexkane_core)
 target_compile_definitions(test_interrupts PRIVATE FLEXKANE_EXE="$<TARGET_FILE:flexkane>")
 add_dependencies(test_interrupts flexkane)
+
+# Linear models, eigen-analysis and Campbell diagrams (issue 26, docs/linear.md).
+flexkane_test(test_linearize unit SOURCES unit/test_linearize.cpp LIBS flexkane_linear)
+flexkane_test(test_linear_cli integration SOURCES integration/test_linear_cli.cpp LIBS nlohmann_json::nlohmann_json)
+target_compile_definitions(test_linear_cli PRIVATE FLEXKANE_EXE="$<TARGET_FILE:flexkane>")
+add_dependencies(test_linear_cli flexkane)

@@ -1,6 +1,6 @@
 # Command line: the top layer; it may link the generator (flexkane generate) and the FE.
-add_executable(flexkane main.cpp exit_status.cpp flags.cpp cmd_simulate.cpp cmd_generate.cpp cmd_paper.cpp cmd_stability.cpp cmd_bench.cpp cmd_plot.cpp)
-target_link_libraries(flexkane PRIVATE flexkane_runtime flexkane_paper flexkane_plot CLI11::CLI11 flexkane_warnings flexkane_sanitize)
+add_executable(flexkane main.cpp exit_status.cpp flags.cpp cmd_simulate.cpp cmd_generate.cpp cmd_paper.cpp cmd_stability.cpp cmd_bench.cpp cmd_plot.cpp cmd_linearize.cpp cmd_campbell.cpp)
+target_link_libraries(flexkane PRIVATE flexkane_runtime flexkane_linear flexkane_paper flexkane_plot CLI11::CLI11 flexkane_warnings flexkane_sanitize)
 if(FLEXKANE_WITH_GENERATOR)
   target_link_libraries(flexkane PRIVATE flexkane_generator)
   target_compile_definitions(flexkane PRIVATE FLEXKANE_HAVE_GENERATOR=1)

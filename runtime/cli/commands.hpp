@@ -24,6 +24,8 @@ Runner add_paper_command(CLI::App& app);
 Runner add_stability_command(CLI::App& app);
 Runner add_bench_command(CLI::App& app);
 Runner add_plot_command(CLI::App& app);
+Runner add_linearize_command(CLI::App& app);  // cmd_linearize.cpp (issue 26)
+Runner add_campbell_command(CLI::App& app);   // cmd_campbell.cpp (issue 26)
 
 // Kernel options for this executable: on-demand kernels come from `flexkane generate` (this
 // binary) when it has the generator; progress goes to stderr unless quiet.

@@ -83,6 +83,8 @@ int main(int argc, char** argv) {
   add(add_stability_command);
   add(add_bench_command);
   add(add_plot_command);
+  add(add_linearize_command);
+  add(add_campbell_command);
   if (unknown_subcommand(app, argc, argv)) return kBadInput;
   try {
     app.parse(argc, argv);
