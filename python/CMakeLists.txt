@@ -19,9 +19,9 @@ set(FLEXKANE_INSTALL_PYTHONDIR ${_fk_python_platlib} CACHE STRING
 
 set(_fk_python_out ${CMAKE_BINARY_DIR}/python/flexkane)
 # NO_EXTRAS: no LTO (a slow serial link for a thin wrapper) and no stripping.
-pybind11_add_module(flexkane_python MODULE NO_EXTRAS src/module.cpp)
+pybind11_add_module(flexkane_python MODULE NO_EXTRAS src/module.cpp src/linear.cpp)
 set_target_properties(flexkane_python PROPERTIES OUTPUT_NAME _flexkane LIBRARY_OUTPUT_DIRECTORY ${_fk_python_out})
-target_link_libraries(flexkane_python PRIVATE flexkane_runtime flexkane_warnings)
+target_link_libraries(flexkane_python PRIVATE flexkane_runtime flexkane_linear flexkane_warnings)
 target_compile_definitions(flexkane_python PRIVATE FLEXKANE_VERSION="${PROJECT_VERSION}")
 foreach(layer stability generator)
   if(TARGET flexkane_${layer})
@@ -42,7 +42,7 @@ else()
 endif()
 
 # The pure-Python part, copied beside the extension at build time.
-set(_fk_python_sources flexkane/__init__.py)
+set(_fk_python_sources flexkane/__init__.py flexkane/linear.py)
 set(_fk_python_copies "")
 foreach(f IN LISTS _fk_python_sources)
   add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/python/${f}

@@ -296,3 +296,9 @@ def stability(load, **options):
     KeyboardInterrupt (a sweep keeps no partial result)."""
     _paths(options, "out")
     return StabilityResult(_flexkane.stability(load, options))
+
+
+# Linear models (issue 26, docs/linear.md): flexkane.linearize, in flexkane/linear.py.
+from .linear import LinearModel, linearize  # noqa: E402
+
+__all__ += ["linearize", "LinearModel"]

@@ -37,6 +37,8 @@
 namespace py = pybind11;
 using namespace flexkane;
 
+void register_linear(py::module_& m);  // linear.cpp: linearize (issue 26)
+
 namespace {
 
 // A keyword argument's value as T, or ValueError naming the keyword and the type expected.
@@ -684,6 +686,7 @@ PYBIND11_MODULE(_flexkane, m) {
       .def("outputs", &PyModel::outputs, py::arg("t"), py::arg("x"));
   m.def("model", &make_model, py::arg("source"), py::arg("is_path"), py::arg("name"), py::arg("overrides"));
   m.def("kernels", &kernels);
+  register_linear(m);
 #ifdef FLEXKANE_PYTHON_HAVE_GENERATOR
   m.def("generate", &generate, py::arg("variant"), py::arg("stretch"), py::arg("bending"), py::arg("loads"),
         py::arg("out"));
