@@ -17,7 +17,7 @@ target_include_directories(flexkane_linear PUBLIC $<BUILD_INTERFACE:${CMAKE_CURR
 target_link_libraries(flexkane_linear PUBLIC flexkane_runtime PRIVATE flexkane_warnings flexkane_sanitize)
 if(TARGET flexkane_fe)
   target_link_libraries(flexkane_linear PRIVATE flexkane_fe)
-  target_compile_definitions(flexkane_linear PRIVATE FLEXKANE_LINEAR_HAVE_FE=1)
+  target_compile_definitions(flexkane_linear PRIVATE FLEXKANE_HAVE_FE=1)
 endif()
 target_compile_features(flexkane_linear PUBLIC cxx_std_20)
 set_target_properties(flexkane_linear PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -116,10 +116,9 @@ TEST(Linearize, PrescribedAAgainstCentralDifferences) {
     PrescribedSystem sys(full, s);
     const int me = sys.elastic();
     std::vector<double> y = sys.integrated_state(lm.point.state), fp(sys.dimension()), fm(sys.dimension());
-    // The field models' kernels give their Jacobians by central differences themselves (step 1e-6,
-    // templates/field_kernel.cpp.in): on this stiff beam (EA = 2.8e7 N) their rounding is ~1e-4
-    // of a column (measured 1.9e-5), as is the reference's; the emitted Jacobians (present, present-sym) are
-    // exact.
+    // The reference is central differences of PrescribedSystem::rhs at h = 1e-6: exact for the
+    // truncated variants (their f is affine in the elastic state), for the field models limited
+    // by the rounding of their quadrature on this stiff beam (EA = 2.8e7 N; measured 1.4e-5).
     const double tol = is_field_variant(parse_variant(to_string(m))) ? 1e-4 : 1e-5;
     double measured = 0;
     for (int k = 0; k < 2 * me; ++k) {

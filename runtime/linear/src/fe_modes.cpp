@@ -9,15 +9,16 @@
 
 #include "flexkane/errors.hpp"
 #include "flexkane/linear.hpp"
+#include "flexkane/run.hpp"
 #include "mode_list.hpp"
-#ifdef FLEXKANE_LINEAR_HAVE_FE
+#ifdef FLEXKANE_HAVE_FE
 #include "flexkane/fe.hpp"
 #endif
 
 namespace flexkane::linear {
 
-#ifdef FLEXKANE_LINEAR_HAVE_FE
-bool have_fe() { return true; }
+#ifdef FLEXKANE_HAVE_FE
+bool have_fe() { return has_fe(); }
 
 namespace {
 

@@ -9,6 +9,7 @@
 #include "flexkane/modal_system.hpp"
 #include "flexkane/motion.hpp"
 #include "flexkane/prescribed_system.hpp"
+#include "flexkane/run.hpp"
 #include "flexkane/simulate.hpp"
 #include "steady.hpp"
 
@@ -102,7 +103,7 @@ std::vector<double> state_at(const fk_model_info& info, const Scene& scene, Moda
   o.kernels = options.kernels;
   o.keep_states = true;
   o.mass_health = false;
-  const RunResult r = simulate_modal(s, o);
+  const RunResult r = flexkane::run(s, o);
   if (!r.ok || r.states.empty())
     bad(options.at_origin, "expected a time inside the scene's run; the run fails before T = " + num(T) +
                                " s (" + r.reason + ")");

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "flexkane/errors.hpp"
+#include "flexkane/run.hpp"
 #include "flexkane/simulate.hpp"
 
 namespace flexkane::linear {
@@ -142,7 +143,7 @@ OperatingPoint find_steady(const fk_model_info& info, ModalSystem& model, const 
       o.kernels = options.kernels;
       o.keep_states = true;
       o.mass_health = false;
-      const RunResult r = simulate_modal(scene, o);
+      const RunResult r = flexkane::run(scene, o);
       if (!r.ok || r.states.empty())
         bad(options.steady_origin,
             "no steady state: the scene's run, whose final spin it would be, fails (" + r.reason + ")");
