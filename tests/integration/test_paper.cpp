@@ -74,6 +74,10 @@ TEST(Paper, QuickReproductionWritesEveryFigureAndSaneNumbers) {
     std::getline(f, header);
     EXPECT_EQ(header, "method,setting,cpu_s,rhs_evals,error_tip,error_trajectory") << d;
   }
+  // Linear models (issue 26, docs/linear.md): Problem 1's Campbell diagram, eigenvalues along case 1.
+  for (const char* f : {"campbell_problem1/campbell.csv", "campbell_problem1/campbell.png", "linear_problem1_case1.csv",
+                        "linear_problem1_case1.png"})
+    EXPECT_TRUE(fs::exists(out / f) && fs::file_size(out / f) > 100) << f;
   EXPECT_TRUE(fs::exists(out / "report.md"));
   EXPECT_TRUE(fs::exists(out / "report.html"));
   // Beyond the paper: prescribed spin-up (issue 16, docs/prescribed_motion.md): the tip

@@ -11,12 +11,17 @@ namespace flexkane::linear {
 
 std::vector<std::size_t> mode_candidates(const Eigen::VectorXcd& ev, double zero) {
   std::vector<std::size_t> keep;
+  int zeros = 0;
   for (Eigen::Index k = 0; k < ev.size(); ++k) {
     const std::complex<double> l = ev[k];
     // One of each conjugate pair (Im > 0); of a real pair +-sigma (a conservative system's
-    // divergence) the growing one; every zero eigenvalue (the rigid motions' cyclic coordinates).
-    if (l.imag() > zero || (std::abs(l.imag()) <= zero && (l.real() > zero || std::abs(l) <= zero)))
+    // divergence) the growing one; of the zero eigenvalues one of each pair (a coordinate and
+    // its speed: a rigid motion's, or a mode at the spin where it is lost).
+    if (std::abs(l) <= zero) {
+      if (zeros++ % 2 == 0) keep.push_back(static_cast<std::size_t>(k));
+    } else if (l.imag() > zero || (std::abs(l.imag()) <= zero && l.real() > zero)) {
       keep.push_back(static_cast<std::size_t>(k));
+    }
   }
   return keep;
 }
