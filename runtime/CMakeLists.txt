@@ -40,6 +40,7 @@ add_library(flexkane_runtime
   src/modal_system.cpp
   src/driver.cpp
   src/prescribed_system.cpp
+  src/pinned_system.cpp
   src/simulate.cpp
   src/run.cpp
   src/mode_selection.cpp)

@@ -51,6 +51,8 @@ if(TARGET flexkane-gen)  # the high-spin frequencies need a mode set made on dem
 endif()
 if(FLEXKANE_WITH_GENERATOR)
   flexkane_test(test_derivation unit SOURCES unit/test_derivation.cpp LIBS flexkane_generator)
+  # The tip body's and gravity's terms (issue 27, docs/systems.md).
+  flexkane_test(test_systems_derivation unit SOURCES unit/test_systems_derivation.cpp LIBS flexkane_generator)
   flexkane_test(test_kernels_vs_ginac unit SOURCES unit/test_kernels_vs_ginac.cpp LIBS flexkane_generator flexkane_runtime)
   flexkane_test(test_field_derivation unit SOURCES unit/test_field_derivation.cpp LIBS flexkane_generator)
   flexkane_test(test_field_kernels unit SOURCES unit/test_field_kernels.cpp LIBS flexkane_generator flexkane_runtime)
@@ -83,6 +85,8 @@ if(FLEXKANE_WITH_GENERATOR)  # the consistent model's modal form against its qua
   target_compile_definitions(test_field_modal PRIVATE FLEXKANE_GEN_EXE="$<TARGET_FILE:flexkane-gen>")
   add_dependencies(test_field_modal flexkane-gen)
 endif()
+# Pinned root, gravity, tip body against physics and the FE (issue 27).
+flexkane_test(test_systems integration SOURCES integration/test_systems.cpp LIBS flexkane_runtime flexkane_fe)
 flexkane_test(test_nonlinear_vs_fe integration SOURCES integration/test_nonlinear_vs_fe.cpp LIBS flexkane_runtime flexkane_fe)
 flexkane_test(test_spinup integration SOURCES integration/test_spinup.cpp LIBS flexkane_runtime flexkane_fe)
 target_compile_definitions(test_spinup PRIVATE FLEXKANE_EXE="$<TARGET_FILE:flexkane>")

@@ -80,8 +80,13 @@ Symbols::Symbols(const ModelSpec& spec)
       q1(make("q1_", spec.n_stretch)), q2(make("q2_", spec.n_bending)),
       q1d(make("q1d_", spec.n_stretch)), q2d(make("q2d_", spec.n_bending)),
       q1dd(make("q1dd_", spec.n_stretch)), q2dd(make("q2dd_", spec.n_bending)),
-      T("T"), Ra1("Ra1"), Ra2("Ra2"), Rn1("Rn1"), Rn2("Rn2"),
-      rho("rho"), EA("EA"), EI("EI"), L("L"), dT("dT"), dR("dR"), x("x") {
+      T("T"), Ra1("Ra1"), Ra2("Ra2"), Rn1("Rn1"), Rn2("Rn2"), gx("gx"), gy("gy"),
+      Th("Th"), Rha1("Rha1"), Rha2("Rha2"), Rhn1("Rhn1"), Rhn2("Rhn2"),
+      rho("rho"), EA("EA"), EI("EI"), L("L"), dT("dT"), dR("dR"),
+      m_tip("m_tip"), J_tip("J_tip"), e_tip("e_tip"), m_hub("m_hub"), J_hub("J_hub"), r_hub("r_hub"), x("x") {
+  tip = spec.tip;
+  hub = spec.hub;
+  gravity = spec.loads.gravity;
   n_stretch = spec.n_stretch;
   n_bending = spec.n_bending;
   n = n_stretch + n_bending + 3;
@@ -104,6 +109,7 @@ Symbols::Symbols(const ModelSpec& spec)
   if (spec.loads.torque) loads.push_back(T);
   if (spec.loads.force_a) loads.insert(loads.end(), {Ra1, Ra2});
   if (spec.loads.force_n) loads.insert(loads.end(), {Rn1, Rn2});
+  if (spec.loads.hub) loads.insert(loads.end(), {Th, Rha1, Rha2, Rhn1, Rhn2});
 }
 
 // ---------------------------------------------------------------- ParamRegistry
@@ -143,7 +149,11 @@ std::tuple<int, int, std::vector<SpatialFactor>, Weight, std::string> ParamDesc:
 }
 
 ParamRegistry::ParamRegistry(const Symbols& s) : s_(s) {
-  for (const symbol& p : {s.rho, s.EA, s.EI, s.L, s.dT, s.dR}) {
+  std::vector<symbol> props{s.rho, s.EA, s.EI, s.L, s.dT, s.dR};
+  if (s.tip) props.insert(props.end(), {s.m_tip, s.J_tip, s.e_tip});
+  if (s.hub) props.insert(props.end(), {s.m_hub, s.J_hub, s.r_hub});
+  if (s.gravity) props.insert(props.end(), {s.gx, s.gy});
+  for (const symbol& p : props) {
     ParamDesc d;
     d.kind = ParamDesc::Kind::property;
     d.name = p.get_name();
@@ -410,6 +420,52 @@ void Derivation::derive_kinematics() {
   kinematics.push_back(S.v1 * cos(S.theta) - S.v2 * sin(S.theta));
   kinematics.push_back(S.v1 * sin(S.theta) + S.v2 * cos(S.theta));
   kinematics.push_back(S.w3);
+  if (spec_.tip) derive_tip_kinematics();
+  if (spec_.hub) derive_hub_kinematics();
+}
+
+void Derivation::derive_hub_kinematics() {
+  const Symbols& S = s_;
+  // H = O - r_hub a1, fixed in A: Eqs. 4-5 at H have no elastic part.
+  hub_position = {Series::of(-S.r_hub), Series::of(0)};
+  hub_velocity.a1 = Series::of(S.v1) - hub_position.a2 * S.w3;
+  hub_velocity.a2 = Series::of(S.v2) + hub_position.a1 * S.w3;
+  hub_acceleration.a1 = time_derivative(hub_velocity.a1) - hub_velocity.a2 * S.w3;
+  hub_acceleration.a2 = time_derivative(hub_velocity.a2) + hub_velocity.a1 * S.w3;
+  partial_velocity_hub.clear();
+  for (int r = 0; r < S.n; ++r) {
+    const bool elastic = r < S.n - 3;
+    const ex& u = S.speeds[r];
+    partial_velocity_hub.push_back({partial(hub_velocity.a1, u, elastic), partial(hub_velocity.a2, u, elastic)});
+  }
+}
+
+void Derivation::derive_tip_kinematics() {
+  const Symbols& S = s_;
+  // The end cross section stays normal to the deformed axis (Euler-Bernoulli): its angle to a1 is
+  // beta = atan(u2' / (1 + u1')) at x = L, to degree 2: u2' - u1' u2' (u1' = s' to degree 1 in
+  // every variant; Eq. 10's part of u1' is of degree 2 and enters beta at degree 3).
+  const Series du1 = at(space_derivative(u1), Location::L), du2 = at(space_derivative(u2), Location::L);
+  tip_angle = du2 - product(du1, du2, 2);
+  // C = the end point + e_tip (cos beta a1 + sin beta a2); cos beta = 1 - beta^2/2, sin beta = beta.
+  const Series beta2 = product(tip_angle, tip_angle, 2);
+  tip_position.a1 = Series::of(S.L + S.e_tip) + at(u1, Location::L) - beta2 * (S.e_tip / 2);
+  tip_position.a2 = at(u2, Location::L) + tip_angle * S.e_tip;
+  const Vec2 rdot{time_derivative(tip_position.a1), time_derivative(tip_position.a2)};
+  tip_velocity.a1 = Series::of(S.v1) + rdot.a1 - tip_position.a2 * S.w3;  // Eq. 4 at C
+  tip_velocity.a2 = Series::of(S.v2) + rdot.a2 + tip_position.a1 * S.w3;
+  tip_acceleration.a1 = time_derivative(tip_velocity.a1) - tip_velocity.a2 * S.w3;  // Eq. 5 at C
+  tip_acceleration.a2 = time_derivative(tip_velocity.a2) + tip_velocity.a1 * S.w3;
+  tip_angular_velocity = Series::of(S.w3) + time_derivative(tip_angle);
+  tip_angular_acceleration = time_derivative(tip_angular_velocity);
+  partial_velocity_tip.clear();
+  partial_angular_velocity_tip.clear();
+  for (int r = 0; r < S.n; ++r) {
+    const bool elastic = r < S.n - 3;
+    const ex& u = S.speeds[r];
+    partial_velocity_tip.push_back({partial(tip_velocity.a1, u, elastic), partial(tip_velocity.a2, u, elastic)});
+    partial_angular_velocity_tip.push_back(partial(tip_angular_velocity, u, elastic));
+  }
 }
 
 void Derivation::derive_generalized_forces() {
@@ -434,23 +490,63 @@ void Derivation::derive_generalized_forces() {
     R2 += -S.Rn1 * sin(S.theta) + S.Rn2 * cos(S.theta);
   }
 
+  // Gravity g = gx n1 + gy n2, resolved in A (issue 27).
+  if (spec_.loads.gravity) {
+    gravity_a1 = S.gx * cos(S.theta) + S.gy * sin(S.theta);
+    gravity_a2 = -S.gx * sin(S.theta) + S.gy * cos(S.theta);
+  }
+
   generalized_inertia_force.clear();
   generalized_active_force.clear();
   for (int r = 0; r < S.n; ++r) {
-    // F*_r = -int rho a_P . v_P,r dx  (Eq. 19), first order
+    // F*_r = -int rho a_P . v_P,r dx  (Eq. 19), first order; the tip body's
+    // -m_tip a_C . v_C,r - J_tip alpha w_tip,r likewise.
     const ex integrand = dot(acceleration, partial_velocity[r], first).upto(first);
-    generalized_inertia_force.push_back((-S.rho * integrate(integrand)).expand());
-    // F_r = -dU/dq_r (Eqs. 21-23) + T . w_B,r + R . v_Q,r (Eq. 24)
+    ex Fstar = -S.rho * integrate(integrand);
+    if (spec_.tip)
+      Fstar -= S.m_tip * dot(tip_acceleration, partial_velocity_tip[r], first).upto(first) +
+               S.J_tip * product(tip_angular_acceleration, partial_angular_velocity_tip[r], first).upto(first);
+    // The hub: -m_hub a_H . v_H,r - J_hub w3dot (its angular velocity is A's, w3).
+    if (spec_.hub)
+      Fstar -= S.m_hub * dot(hub_acceleration, partial_velocity_hub[r], first).upto(first) +
+               (r == S.n - 1 ? ex(S.J_hub * S.w3d) : ex(0));
+    generalized_inertia_force.push_back(Fstar.expand());
+    // F_r = -dU/dq_r (Eqs. 21-23) + T . w_B,r + R . v_Q,r (Eq. 24) + gravity:
+    // int rho g . v_P,r dx + m_tip g . v_C,r.
     ex F = 0;
     if (r < S.n - 3) F -= strain_energy.diff(ex_to<symbol>(S.coordinates[r]));
     if (spec_.loads.torque) F += S.T * partial_angular_velocity[r].upto(first);
     F += R1 * partial_velocity_Q[r].a1.upto(first) + R2 * partial_velocity_Q[r].a2.upto(first);
+    if (spec_.loads.gravity) {
+      F += S.rho * integrate((gravity_a1 * partial_velocity[r].a1.upto(first) +
+                              gravity_a2 * partial_velocity[r].a2.upto(first)).expand());
+      if (spec_.tip)
+        F += S.m_tip * (gravity_a1 * partial_velocity_tip[r].a1.upto(first) +
+                        gravity_a2 * partial_velocity_tip[r].a2.upto(first));
+      if (spec_.hub)
+        F += S.m_hub * (gravity_a1 * partial_velocity_hub[r].a1.upto(first) +
+                        gravity_a2 * partial_velocity_hub[r].a2.upto(first));
+    }
+    // Loads on the hub: a torque Th (partial angular velocity 1 for w3), a force at its centre.
+    if (spec_.loads.hub) {
+      const ex H1 = S.Rha1 + S.Rhn1 * cos(S.theta) + S.Rhn2 * sin(S.theta);
+      const ex H2 = S.Rha2 - S.Rhn1 * sin(S.theta) + S.Rhn2 * cos(S.theta);
+      if (r == S.n - 1) F += S.Th;
+      F += H1 * partial_velocity_hub[r].a1.upto(first) + H2 * partial_velocity_hub[r].a2.upto(first);
+    }
     generalized_active_force.push_back(F.expand());
   }
 }
 
 ex Derivation::gram_entry(int r, int s, int order) {
-  return (s_.rho * integrate(dot(partial_velocity[r], partial_velocity[s], order).upto(order))).expand();
+  ex e = s_.rho * integrate(dot(partial_velocity[r], partial_velocity[s], order).upto(order));
+  if (spec_.tip)
+    e += s_.m_tip * dot(partial_velocity_tip[r], partial_velocity_tip[s], order).upto(order) +
+         s_.J_tip * product(partial_angular_velocity_tip[r], partial_angular_velocity_tip[s], order).upto(order);
+  if (spec_.hub)
+    e += s_.m_hub * dot(partial_velocity_hub[r], partial_velocity_hub[s], order).upto(order) +
+         (r == s_.n - 1 && s == s_.n - 1 ? ex(s_.J_hub) : ex(0));
+  return e.expand();
 }
 
 void Derivation::derive_equations() {
@@ -487,19 +583,50 @@ void Derivation::derive_outputs() {
   outputs.assign(7, 0);
   outputs[0] = at(u2, Location::L).upto(second);
   outputs[1] = at(u1, Location::L).upto(second);
-  // Linear momentum int rho v dx, measure numbers in A, then resolved in N.
-  const ex P1 = S.rho * integrate(velocity.a1.upto(second));
-  const ex P2 = S.rho * integrate(velocity.a2.upto(second));
+  // Linear momentum int rho v dx (+ m_tip v_C), measure numbers in A, then resolved in N.
+  ex P1 = S.rho * integrate(velocity.a1.upto(second));
+  ex P2 = S.rho * integrate(velocity.a2.upto(second));
+  // Angular momentum about O*: r_O x P + int rho r_OP x v dx (+ m_tip r_OC x v_C + J_tip w_tip).
+  ex own = S.rho * integrate((product(position.a1, velocity.a2, second) -
+                              product(position.a2, velocity.a1, second)).upto(second));
+  ex kinetic = S.rho / 2 * integrate(dot(velocity, velocity, second).upto(second));
+  // First moment of mass about O in A: int rho r_OP dx (+ m_tip r_OC), for gravity's potential.
+  ex moment1 = 0, moment2 = 0, mass = S.rho * S.L;
+  if (spec_.loads.gravity) {
+    moment1 = S.rho * integrate(position.a1.upto(second));
+    moment2 = S.rho * integrate(position.a2.upto(second));
+  }
+  if (spec_.tip) {
+    P1 += S.m_tip * tip_velocity.a1.upto(second);
+    P2 += S.m_tip * tip_velocity.a2.upto(second);
+    own += S.m_tip * (product(tip_position.a1, tip_velocity.a2, second) -
+                      product(tip_position.a2, tip_velocity.a1, second)).upto(second) +
+           S.J_tip * tip_angular_velocity.upto(second);
+    kinetic += S.m_tip / 2 * dot(tip_velocity, tip_velocity, second).upto(second) +
+               S.J_tip / 2 * product(tip_angular_velocity, tip_angular_velocity, second).upto(second);
+    moment1 += S.m_tip * tip_position.a1.upto(second);
+    moment2 += S.m_tip * tip_position.a2.upto(second);
+    mass += S.m_tip;
+  }
+  if (spec_.hub) {
+    P1 += S.m_hub * hub_velocity.a1.upto(second);
+    P2 += S.m_hub * hub_velocity.a2.upto(second);
+    own += S.m_hub * (product(hub_position.a1, hub_velocity.a2, second) -
+                      product(hub_position.a2, hub_velocity.a1, second)).upto(second) +
+           S.J_hub * S.w3;
+    kinetic += S.m_hub / 2 * dot(hub_velocity, hub_velocity, second).upto(second) + S.J_hub / 2 * S.w3 * S.w3;
+    moment1 += S.m_hub * hub_position.a1.upto(second);
+    mass += S.m_hub;
+  }
   const ex c = cos(S.theta), sn = sin(S.theta);
   outputs[2] = (P1 * c - P2 * sn).expand();
   outputs[3] = (P1 * sn + P2 * c).expand();
-  // Angular momentum about O*: r_O x P + int rho r_OP x v dx (n3 component).
   const ex rO1 = S.xs * c + S.ys * sn, rO2 = -S.xs * sn + S.ys * c;
-  const ex own = S.rho * integrate((product(position.a1, velocity.a2, second) -
-                                    product(position.a2, velocity.a1, second)).upto(second));
   outputs[4] = (rO1 * P2 - rO2 * P1 + own).expand();
-  outputs[5] = (S.rho / 2 * integrate(dot(velocity, velocity, second).upto(second))).expand();
-  outputs[6] = strain_energy;
+  outputs[5] = kinetic.expand();
+  if (spec_.loads.gravity)
+    gravity_potential = (-(S.gx * S.xs + S.gy * S.ys) * mass - gravity_a1 * moment1 - gravity_a2 * moment2).expand();
+  outputs[6] = (strain_energy + gravity_potential).expand();
 }
 
 }  // namespace flexkane::gen

@@ -30,13 +30,16 @@ std::optional<int> integer_in(const std::string& text, long lo, long hi) {
 
 // The model a measurement variation starts from, parsed from flexkane-gen's flags (throws
 // SpecError naming a bad variant or load list).
-flexkane::gen::ModelSpec model_spec_of(const std::string& variant, int stretch, int bending, const std::string& loads) {
+flexkane::gen::ModelSpec model_spec_of(const std::string& variant, int stretch, int bending, const std::string& loads,
+                                       bool tip = false, bool hub = false) {
   namespace fg = flexkane::gen;
   fg::ModelSpec id;
   id.variant = fg::parse_variant(variant);
   id.n_stretch = stretch;
   id.n_bending = bending;
   id.loads = fg::parse_loads(loads);
+  id.tip = tip;
+  id.hub = hub;
   return id;
 }
 
@@ -90,14 +93,16 @@ int main(int argc, char** argv) {
   CLI::App app{"flexkane-gen: derive the Seo-Yoo beam by Kane's method and emit C++ kernels"};
   std::string variant = "present", loads = "all", out;
   int stretch = 2, bending = 3;
-  bool quiet = false, version = false;
+  bool quiet = false, version = false, tip = false, hub = false;
   std::vector<std::string> quadrature_text;  // parsed below, so that a bad value names the flag
   std::string law, integrals;
   std::string loop_entries_text;  // parsed below, as --quadrature, so that a bad value names the flag
   app.add_option("--variant", variant, "present | present-sym | classical");
   app.add_option("--stretch", stretch, "stretch modes mu1 >= 0");
   app.add_option("--bending", bending, "bending modes mu2 >= 1");
-  app.add_option("--loads", loads, "load terms: comma-separated T, Ra, Rn, or all, none");
+  app.add_option("--loads", loads, "load terms: comma-separated T, Ra, Rn, G (gravity), or all, none");
+  app.add_flag("--tip", tip, "a rigid tip body at s = L (mass, inertia, offset as kernel properties)");
+  app.add_flag("--hub", hub, "a rigid hub at the left end (mass, inertia, radius as kernel properties)");
   app.add_option("--out", out, "output directory (the kernel goes directly into it)");
   app.add_flag("--version", version, "print the generator version");
   // Measurement options (docs/field_models.md), not shown in --help.
@@ -148,12 +153,14 @@ int main(int argc, char** argv) {
     }
   try {
     const bool field_variation = !quadrature.empty() || !law.empty() || !integrals.empty();
+    if ((tip || hub) && (field_variation || loop_entries >= 0))
+      throw flexkane::gen::SpecError("--tip and --hub do not combine with the measurement variations");
     if (field_variation && loop_entries >= 0)
       throw flexkane::gen::SpecError("--loop-entries does not combine with the field models' options");
     const std::string report =
         field_variation     ? generate_field_variation(variant, stretch, bending, loads, out, quadrature, law, integrals)
         : loop_entries >= 0 ? generate_loop_variation(variant, stretch, bending, loads, out, loop_entries)
-                            : flexkane::gen::generate(variant, stretch, bending, loads, out);
+                            : flexkane::gen::generate(variant, stretch, bending, loads, out, tip, hub);
     if (!quiet) std::cout << report << "\n";
   } catch (const flexkane::gen::SpecError& e) {
     std::cerr << "flexkane-gen: " << e.what() << "\n";

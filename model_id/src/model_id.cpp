@@ -43,7 +43,7 @@ bool is_field_variant(Variant v) { return v == Variant::consistent || v == Varia
 
 LoadSet parse_loads(std::string_view list) {
   if (list == "all") return LoadSet{};
-  LoadSet l{false, false, false};
+  LoadSet l{false, false, false, false, false};
   if (list == "none") return l;
   std::size_t start = 0;
   while (start <= list.size()) {
@@ -52,9 +52,12 @@ LoadSet parse_loads(std::string_view list) {
     if (item == "T") l.torque = true;
     else if (item == "Ra") l.force_a = true;
     else if (item == "Rn") l.force_n = true;
+    else if (item == "G") l.gravity = true;
+    else if (item == "H") l.hub = true;
+    else if (item == "all") l.torque = l.force_a = l.force_n = true;
     else
       throw ModelIdError("load term '" + std::string(item) +
-                         "': expected a comma-separated list of T, Ra, Rn (or all, none)");
+                         "': expected a comma-separated list of T, Ra, Rn, G, H (or all, none)");
     start = end + 1;
   }
   return l;
@@ -63,12 +66,15 @@ LoadSet parse_loads(std::string_view list) {
 std::string ModelId::variant_name() const { return flexkane::variant_name(variant); }
 
 std::string ModelId::load_suffix() const {
-  if (loads.all()) return "";
+  const std::string body = std::string(hub ? "_hub" : "") + (tip ? "_tip" : "");
+  if (loads.all() && !loads.gravity && !loads.hub) return body;
   std::string s = "_";
   if (loads.torque) s += "T";
   if (loads.force_a) s += "Ra";
   if (loads.force_n) s += "Rn";
-  return s == "_" ? "_free" : s;
+  if (loads.gravity) s += "G";
+  if (loads.hub) s += "H";
+  return (s == "_" ? "_free" : s) + body;
 }
 
 std::string ModelId::directory_name() const {
@@ -90,34 +96,42 @@ std::string ModelId::load_list() const {
   if (loads.torque) add("T");
   if (loads.force_a) add("Ra1 Ra2");
   if (loads.force_n) add("Rn1 Rn2");
+  if (loads.gravity) add("gx gy");
+  if (loads.hub) add("Th Rha1 Rha2 Rhn1 Rhn2");
   return s.empty() ? "none" : s;
 }
 
 std::string ModelId::loads_argument() const {
-  if (loads.all()) return "all";
+  if (loads.all() && !loads.gravity && !loads.hub) return "all";
   std::string s;
   if (loads.torque) s += ",T";
   if (loads.force_a) s += ",Ra";
   if (loads.force_n) s += ",Rn";
+  if (loads.gravity) s += ",G";
+  if (loads.hub) s += ",H";
   return s.empty() ? "none" : s.substr(1);
 }
 
 std::string ModelId::canonical() const {
+  // A model without a tip body keeps the text (and so the hash) it had before bodies existed.
   return "variant=" + variant_name() + " stretch=" + std::to_string(n_stretch) +
-         " bending=" + std::to_string(n_bending) + " loads=" + load_list();
+         " bending=" + std::to_string(n_bending) + " loads=" + load_list() +
+         (hub && tip ? " bodies=hub,tip" : hub ? " bodies=hub" : tip ? " bodies=tip" : "");
 }
 
 std::string ModelId::hash() const { return fnv1a_hex(std::string(kGeneratorVersion) + " " + canonical()); }
 
 std::string ModelId::describe() const {
   return variant_name() + " " + std::to_string(n_stretch) + "x" + std::to_string(n_bending) + " (loads " +
-         loads_argument() + ")";
+         loads_argument() + (hub ? "; hub" : "") + (tip ? "; tip body" : "") + ")";
 }
 
 std::vector<std::string> ModelId::generator_arguments() const {
   std::vector<std::string> a{"--variant", variant_name(), "--stretch", std::to_string(n_stretch),
                              "--bending", std::to_string(n_bending)};
-  if (!loads.all()) a.insert(a.end(), {"--loads", loads_argument()});
+  if (loads_argument() != "all") a.insert(a.end(), {"--loads", loads_argument()});
+  if (hub) a.push_back("--hub");
+  if (tip) a.push_back("--tip");
   return a;
 }
 
@@ -154,24 +168,33 @@ ModelId parse_model_entry(std::string_view entry) {
     if (end == std::string_view::npos) break;
     start = end + 1;
   }
-  if (f.size() < 3 || f.size() > 4)
-    throw ModelIdError("model entry '" + std::string(entry) + "': expected variant:stretch:bending[:loads]");
+  if (f.size() < 3 || f.size() > 5)
+    throw ModelIdError("model entry '" + std::string(entry) + "': expected variant:stretch:bending[:loads[:tip]]");
   ModelId id;
   id.variant = parse_variant(f[0]);
   id.n_stretch = parse_count(f[1], entry, "stretch");
   id.n_bending = parse_count(f[2], entry, "bending");
-  if (f.size() == 4) {
-    // The suffix form: "T", "TRa", "TRn", "RaRn", "free".
+  if (f.size() >= 4 && f[3] != "all") {
+    // The suffix form: "T", "TRa", "TRn", "RaRn", "TG", "free".
     std::string_view s = f[3];
-    id.loads = {false, false, false};
+    id.loads = {false, false, false, false};
     if (s != "free") {
       if (s.substr(0, 1) == "T") id.loads.torque = true, s.remove_prefix(1);
       if (s.substr(0, 2) == "Ra") id.loads.force_a = true, s.remove_prefix(2);
       if (s.substr(0, 2) == "Rn") id.loads.force_n = true, s.remove_prefix(2);
+      if (s.substr(0, 1) == "G") id.loads.gravity = true, s.remove_prefix(1);
+      if (s.substr(0, 1) == "H") id.loads.hub = true, s.remove_prefix(1);
       if (!s.empty() || f[3].empty())
         throw ModelIdError("model entry '" + std::string(entry) + "': loads '" + std::string(f[3]) +
-                           "': expected T, Ra, Rn in that order (e.g. TRn) or free");
+                           "': expected T, Ra, Rn, G, H in that order (e.g. TRnG), all or free");
     }
+  }
+  if (f.size() == 5) {
+    if (f[4] != "tip" && f[4] != "hub" && f[4] != "hub+tip")
+      throw ModelIdError("model entry '" + std::string(entry) + "': bodies '" + std::string(f[4]) +
+                         "': expected tip, hub or hub+tip");
+    id.hub = f[4] != "tip";
+    id.tip = f[4] != "hub";
   }
   validate(id);
   return id;

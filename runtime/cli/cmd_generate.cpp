@@ -1,4 +1,4 @@
-// flexkane generate --variant V --stretch N --bending N [--loads L] --out DIR
+// flexkane generate --variant V --stretch N --bending N [--loads L] [--tip] --out DIR
 #include <iostream>
 #include <memory>
 
@@ -17,14 +17,16 @@ Runner add_generate_command(CLI::App& app) {
   struct Args {
     std::string variant = "present", loads = "all", out;
     std::string stretch = "2", bending = "3";
-    bool quiet = false, version = false;
+    bool quiet = false, version = false, tip = false, hub = false;
   };
   auto a = std::make_shared<Args>();
   auto* gen = app.add_subcommand("generate", "derive a model by Kane's method and emit its kernels into DIR");
   gen->add_option("--variant", a->variant, "present | present-sym | classical | consistent | nonlinear");
   gen->add_option("--stretch", a->stretch, "stretch modes mu1 >= 0");
   gen->add_option("--bending", a->bending, "bending modes mu2 >= 1");
-  gen->add_option("--loads", a->loads, "load terms: comma-separated T, Ra, Rn, or all, none");
+  gen->add_option("--loads", a->loads, "load terms: comma-separated T, Ra, Rn, G (gravity), or all, none");
+  switch_flag(gen, "--tip", a->tip, "a rigid tip body at s = L (issue 27)");
+  switch_flag(gen, "--hub", a->hub, "a rigid hub at the left end (issue 27)");
   gen->add_option("--out", a->out, "output directory");
   switch_flag(gen, "--quiet", a->quiet, "print nothing on success");
   switch_flag(gen, "--version", a->version, "print the generator version");
@@ -51,7 +53,7 @@ Runner add_generate_command(CLI::App& app) {
     check_output_dir("--out", a->out);
     std::string report;
     try {
-      report = gen::generate(a->variant, stretch, bending, a->loads, a->out);
+      report = gen::generate(a->variant, stretch, bending, a->loads, a->out, a->tip, a->hub);
     } catch (const gen::SpecError& e) {  // a model the flags' checks let through: still bad input
       throw ModelError(e.what());
     } catch (const gen::EmitError& e) {  // the files could not be written

@@ -5,7 +5,8 @@ add_library(flexkane_fe
   src/applied_loads.cpp
   src/simulate.cpp
   src/statics.cpp
-  src/driven_root.cpp)
+  src/driven_root.cpp
+  src/root_support.cpp)
 add_library(flexkane::fe ALIAS flexkane_fe)
 target_include_directories(flexkane_fe PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(flexkane_fe PUBLIC flexkane_core Eigen3::Eigen PRIVATE flexkane_warnings flexkane_sanitize)

@@ -470,6 +470,7 @@ std::string kernel_cache_key(const KernelRequest& r, const KernelOptions& o) {
     << "generator " << version_of(gen) << "\n"
     << "variant " << r.variant_name() << "\nstretch " << r.n_stretch << "\nbending " << r.n_bending << "\n"
     << "loads " << r.loads_argument() << "\n"
+    << (r.tip ? "bodies tip\n" : "") << (r.hub ? "bodies hub\n" : "")
     << "compiler " << compiler << " | " << version_of({compiler}) << "\n"
     << "flags " << join(kernel_compile_flags()) << "\n";
   return k.str();
@@ -482,6 +483,8 @@ const fk_model_info& find_kernel(const KernelRequest& r, const KernelOptions& o)
   if (!r.loads.all()) {
     KernelRequest full = r;
     full.loads = LoadSet{};
+    full.loads.gravity = r.loads.gravity;
+    full.loads.hub = r.loads.hub;
     if (const fk_model_info* s = find_shipped_kernel(full.symbol_prefix())) return *s;
   }
   if (!o.allow_on_demand) throw KernelError("no kernel is shipped for " + r.describe() + " (on-demand kernels are off)");
@@ -591,6 +594,13 @@ void require_kernel_fits(const fk_model_info& info, const KernelRequest& expecte
   if (expected.loads.torque && !carries(info, "T")) missing += " T";
   if (expected.loads.force_a && !carries(info, "Ra1")) missing += " Ra";
   if (expected.loads.force_n && !carries(info, "Rn1")) missing += " Rn";
+  bool has_tip = false, has_gravity = false;
+  for (int i = 0; i < info.n_params; ++i) {
+    has_tip = has_tip || std::string(info.params[i].name) == "m_tip";
+    has_gravity = has_gravity || std::string(info.params[i].name) == "gx";
+  }
+  if (expected.loads.gravity && !has_gravity) missing += " G";
+  if (expected.tip != has_tip) missing += expected.tip ? " (a tip body)" : "";
   if (!same_model || !missing.empty())
     throw KernelError(what + " holds " + holds(info) + "; the scene needs " + expected.describe() +
                       (missing.empty() ? "" : ": it lacks the load terms" + missing) +

@@ -89,6 +89,14 @@ double parameter_value(const fk_param_info& param, const ModeFamily& modes, cons
       if (name == "L") return in.L;
       if (name == "dT") return in.dT;
       if (name == "dR") return in.dR;
+      if (name == "m_tip") return in.m_tip;
+      if (name == "J_tip") return in.J_tip;
+      if (name == "e_tip") return in.e_tip;
+      if (name == "m_hub") return in.m_hub;
+      if (name == "J_hub") return in.J_hub;
+      if (name == "r_hub") return in.r_hub;
+      if (name == "gx") return in.gx;
+      if (name == "gy") return in.gy;
       throw KernelError("kernel parameter '" + name + "' is not a known property");
     case FK_PARAM_POINT_VALUE: {
       if (param.n_factors != 1) throw KernelError("point value '" + name + "' must have one factor");

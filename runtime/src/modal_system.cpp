@@ -30,7 +30,11 @@ KernelLoads::KernelLoads(const fk_model_info& info, const Scene& scene) : n_slot
     const TimeHistory* h = resolved.history;
     const double factor = resolved.factor;
     const char* slot_name = "T";
-    if (l.kind == Load::Kind::torque) {
+    if (l.on_hub) {
+      // On the hub: its torque, or a force at its centre (its own slots, any number of loads).
+      static const char* const hub_slot[] = {"Rhn1", "Rhn2", "Rha1", "Rha2"};
+      slot_name = l.kind == Load::Kind::torque ? "Th" : hub_slot[static_cast<int>(l.direction)];
+    } else if (l.kind == Load::Kind::torque) {
       if (have_torque && l.location != dT_)
         throw ModelError("torques at two points (" + std::to_string(dT_) + " m and " +
                          std::to_string(l.location) + " m): a kernel carries one torque point");
@@ -161,6 +165,26 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
   rcond_floor_ = scene.integrator.rcond_floor;
   ParameterInputs in{scene.beam.rho,           scene.beam.EA,          scene.beam.EI, scene.beam.L,
                      loads_.torque_location(), loads_.force_location()};
+  in.m_tip = scene.tip.mass;
+  in.J_tip = scene.tip.inertia;
+  in.e_tip = scene.tip.offset;
+  in.m_hub = scene.hub.mass;
+  in.J_hub = scene.hub.inertia;
+  in.r_hub = scene.hub.radius;
+  in.gx = scene.gravity.gx;
+  in.gy = scene.gravity.gy;
+  bool has_gravity = false;
+  for (int i = 0; i < info.n_params; ++i) has_gravity = has_gravity || std::strcmp(info.params[i].name, "gx") == 0;
+  if (scene.gravity.present && !has_gravity)
+    throw ModelError(std::string("the scene's gravity needs a model that carries it; model ") + info.model + " does not");
+  bool has_tip = false;
+  for (int i = 0; i < info.n_params; ++i) has_tip = has_tip || std::strcmp(info.params[i].name, "m_tip") == 0;
+  if (scene.tip.present && !has_tip)
+    throw ModelError(std::string("the scene's tip body needs a model with one; model ") + info.model + " has none");
+  bool has_hub = false;
+  for (int i = 0; i < info.n_params; ++i) has_hub = has_hub || std::strcmp(info.params[i].name, "m_hub") == 0;
+  if (scene.hub.present && !has_hub)
+    throw ModelError(std::string("the scene's hub needs a model with one; model ") + info.model + " has none");
   const std::vector<double> p = parameter_values(info, modes, in);
   c_.assign(static_cast<std::size_t>(std::max(1, info.n_constants)), 0.0);
   check_kernel_status(info, FK_KERNEL_constants, info.constants(p.data(), c_.data()));

@@ -386,15 +386,24 @@ void read_loads(const Reader& r, const toml::table& loads, Scene& s) {
     else r.fail(t.get("type"), p + "type", "'" + *type + "'; expected \"torque\" or \"force\"");
     const auto history = r.string(t, "history", p);
     if (!history) r.fail(&t, p + "history", std::string("missing; expected ") + kHistoryKinds);
-    std::set<std::string> keys{"type", "at", "at_ratio", "history"};
+    std::set<std::string> keys{"type", "at", "at_ratio", "history", "on"};
     if (l.kind == Load::Kind::force) keys.insert("direction");
     read_history(r, t, p, *history, keys, "N m or N", l.history);
     const auto at = r.number(t, "at", p), ratio = r.number(t, "at_ratio", p);
+    // on = "hub" (issue 27): the load acts on the hub, not at a point of the beam.
+    if (const auto on = r.string(t, "on", p)) {
+      if (*on != "hub" && *on != "beam") r.fail(t.get("on"), p + "on", "'" + *on + "'; expected \"hub\" or \"beam\"");
+      l.on_hub = *on == "hub";
+    }
+    if (l.on_hub && (at || ratio))
+      r.fail(t.get(at ? "at" : "at_ratio"), p + (at ? "at" : "at_ratio"),
+             "a load on the hub acts at the hub's centre (a force) or on the hub (a torque); expected no location");
     if (at && ratio) r.fail(t.get("at_ratio"), p + "at_ratio", "give at (m) or at_ratio (d/L), not both");
-    if (!at && !ratio) r.fail(&t, p + "at", "missing; expected the location (m from the left end) or at_ratio");
+    if (!at && !ratio && !l.on_hub)
+      r.fail(&t, p + "at", "missing; expected the location (m from the left end) or at_ratio (or on = \"hub\")");
     if (ratio && !(*ratio >= 0 && *ratio <= 1))
       r.fail(t.get("at_ratio"), p + "at_ratio", "expected a location ratio d/L in [0, 1]; got " + num(*ratio));
-    l.location = at ? *at : *ratio * s.beam.L;
+    l.location = at ? *at : ratio ? *ratio * s.beam.L : 0.0;
     if (l.kind == Load::Kind::force) {
       const auto dir = r.string(t, "direction", p);
       if (!dir) r.fail(&t, p + "direction", "missing; expected n1, n2, a1 or a2");
@@ -497,12 +506,83 @@ void read_fe(const Reader& r, const toml::table& t, Scene& s) {
   f.poisson = r.number_or(t, "poisson", p, f.poisson);
 }
 
+// A value that must not be negative (a mass, an inertia, a spring).
+void non_negative(const Reader& r, const toml::table& t, const std::string& name, const std::string& prefix, double v,
+                  const std::string& what) {
+  if (!(v >= 0)) r.fail(t.get(name) ? t.get(name) : &t, prefix + name, "expected a non-negative " + what + "; got " + num(v));
+}
+
+// [tip]: a rigid body at s = L (issue 27).
+void read_tip(const Reader& r, const toml::table& table, Scene& s) {
+  const toml::table* t = &table;
+  const std::string p = "tip.";
+  r.only(*t, p, {"mass", "inertia", "offset"});
+  remember(r, *t, p, s);
+  TipBody& b = s.tip;
+  b.mass = r.required_number(*t, "mass", p, "the tip body's mass (kg)");
+  b.inertia = r.number_or(*t, "inertia", p, 0.0);
+  b.offset = r.number_or(*t, "offset", p, 0.0);
+  non_negative(r, *t, "mass", p, b.mass, "mass (kg)");
+  non_negative(r, *t, "inertia", p, b.inertia, "moment of inertia about its centre (kg m^2)");
+  b.present = true;
+}
+
+// [hub]: a rigid body at the left end (issue 27).
+void read_hub(const Reader& r, const toml::table& table, Scene& s) {
+  const toml::table* t = &table;
+  const std::string p = "hub.";
+  r.only(*t, p, {"mass", "inertia", "radius"});
+  remember(r, *t, p, s);
+  Hub& h = s.hub;
+  h.mass = r.required_number(*t, "mass", p, "the hub's mass (kg)");
+  h.inertia = r.required_number(*t, "inertia", p, "the hub's moment of inertia about its centre (kg m^2)");
+  h.radius = r.number_or(*t, "radius", p, 0.0);
+  non_negative(r, *t, "mass", p, h.mass, "mass (kg)");
+  non_negative(r, *t, "inertia", p, h.inertia, "moment of inertia about its centre (kg m^2)");
+  non_negative(r, *t, "radius", p, h.radius, "radius (m): the beam's root from the hub's centre");
+  h.present = true;
+}
+
+// [root]: free (default) or pinned, with a torsional spring and damper (issue 27).
+void read_root(const Reader& r, const toml::table& table, Scene& s) {
+  const toml::table* t = &table;
+  const std::string p = "root.";
+  remember(r, *t, p, s);
+  const std::string type = r.string(*t, "type", p).value_or("free");
+  if (type == "free") {
+    r.only(*t, p, {"type"});
+    s.root.kind = Root::Kind::free;
+    return;
+  }
+  if (type != "pinned") r.fail(t->get("type"), p + "type", "'" + type + "'; expected \"free\" or \"pinned\"");
+  r.only(*t, p, {"type", "stiffness", "damping"});
+  s.root.kind = Root::Kind::pinned;
+  s.root.stiffness = r.number_or(*t, "stiffness", p, 0.0);
+  s.root.damping = r.number_or(*t, "damping", p, 0.0);
+  non_negative(r, *t, "stiffness", p, s.root.stiffness, "torsional stiffness (N m/rad)");
+  non_negative(r, *t, "damping", p, s.root.damping, "torsional damping (N m s/rad)");
+}
+
+// [gravity]: g = [gx, gy] in N (issue 27).
+void read_gravity(const Reader& r, const toml::table& table, Scene& s) {
+  const toml::table* t = &table;
+  const std::string p = "gravity.";
+  r.only(*t, p, {"g"});
+  remember(r, *t, p, s);
+  const std::vector<double> g = r.numbers(*t, "g", p);
+  if (g.size() != 2)
+    r.fail(t->get("g"), p + "g",
+           "expected two components [gx, gy] (m/s^2, in the plane's frame N); got " + std::to_string(g.size()));
+  s.gravity = {true, g[0], g[1]};
+}
+
 Scene read(const toml::table& root, const std::string& file, const std::map<std::string, std::string>& origins) {
   Reader r(file, origins);
   Scene s;
   s.file = file;
   s.key_origins = origins;
-  r.only(root, "", {"title", "beam", "model", "loads", "initial", "motion", "integrator", "output", "fe"});
+  r.only(root, "", {"title", "beam", "model", "loads", "initial", "motion", "integrator", "output", "fe", "tip", "root",
+                    "gravity", "hub"});
   s.title = r.string(root, "title", "").value_or("");
   const toml::table* beam = r.table(root, "beam", "");
   if (!beam) r.fail(&root, "beam", "missing table; expected [beam] with rho, L and E, S, I (or EA, EI, or alpha)");
@@ -514,6 +594,10 @@ Scene read(const toml::table& root, const std::string& file, const std::map<std:
   if (const toml::table* t = r.table(root, "integrator", "")) read_integrator(r, *t, s);
   if (const toml::table* t = r.table(root, "output", "")) read_output(r, *t, s);
   if (const toml::table* t = r.table(root, "fe", "")) read_fe(r, *t, s);
+  if (const toml::table* t = r.table(root, "tip", "")) read_tip(r, *t, s);
+  if (const toml::table* t = r.table(root, "hub", "")) read_hub(r, *t, s);
+  if (const toml::table* t = r.table(root, "root", "")) read_root(r, *t, s);
+  if (const toml::table* t = r.table(root, "gravity", "")) read_gravity(r, *t, s);
   return s;
 }
 
@@ -603,6 +687,67 @@ DepthScan deepest_key(const std::string& text) {
   return worst;
 }
 
+// The keys of issue 27 (tip body, root, gravity), in their own and in each other's terms.
+template <class Bad>
+void validate_systems(const Scene& s, Bad&& bad) {
+  auto finite = [&](const std::string& key, double v) {
+    if (!std::isfinite(v) || std::abs(v) > kLargest)
+      bad(key, "expected a finite number of magnitude at most " + num(kLargest) + "; got " + num(v));
+  };
+  const TipBody& tip = s.tip;
+  if (tip.present) {
+    finite("tip.mass", tip.mass);
+    finite("tip.inertia", tip.inertia);
+    finite("tip.offset", tip.offset);
+    if (!(tip.mass >= 0)) bad("tip.mass", "expected a non-negative mass (kg); got " + num(tip.mass));
+    if (!(tip.inertia >= 0)) bad("tip.inertia", "expected a non-negative moment of inertia (kg m^2); got " + num(tip.inertia));
+  }
+  const Hub& hub = s.hub;
+  if (hub.present) {
+    finite("hub.mass", hub.mass);
+    finite("hub.inertia", hub.inertia);
+    finite("hub.radius", hub.radius);
+    if (!(hub.mass >= 0)) bad("hub.mass", "expected a non-negative mass (kg); got " + num(hub.mass));
+    if (!(hub.inertia >= 0)) bad("hub.inertia", "expected a non-negative moment of inertia (kg m^2); got " + num(hub.inertia));
+    if (!(hub.radius >= 0)) bad("hub.radius", "expected a non-negative radius (m); got " + num(hub.radius));
+    if (s.motion.kind == Motion::Kind::prescribed)
+      bad("hub.mass", "a hub with a prescribed [motion]: the motion drives the root (its hub_radius places it); "
+                      "expected no [hub] or [motion] type = \"free\"");
+  }
+  for (const Load& l : s.loads)
+    if (l.on_hub && !hub.present)
+      bad("loads." + l.name + ".on", "on = \"hub\" without a hub; expected a [hub] table (mass, inertia, radius)");
+  const Root& root = s.root;
+  finite("root.stiffness", root.stiffness);
+  finite("root.damping", root.damping);
+  if (!(root.stiffness >= 0)) bad("root.stiffness", "expected a non-negative stiffness (N m/rad); got " + num(root.stiffness));
+  if (!(root.damping >= 0)) bad("root.damping", "expected a non-negative damping (N m s/rad); got " + num(root.damping));
+  if (root.kind == Root::Kind::pinned) {
+    if (s.motion.kind == Motion::Kind::prescribed)
+      bad("root.type", "a pinned root with a prescribed [motion]: the motion already holds the root; expected "
+                       "type = \"free\" or [motion] type = \"free\"");
+    if (s.initial.vx != 0 || s.initial.vy != 0)
+      bad(s.initial.vx != 0 ? "initial.vx" : "initial.vy",
+          "a pinned root holds O at rest; expected vx = vy = 0 (omega may be given)");
+    if (s.stretch_treatment == StretchTreatment::quasi_static)
+      bad("model.stretch_treatment", "quasi-static stretch with a pinned root is not supported; expected dynamic");
+    if (s.method == Method::fe && hub.present && hub.radius != 0)
+      bad("root.type", "the FE does not yet pin a hub's centre (docs/systems.md); expected a free hub, or a modal method");
+  } else if (root.stiffness != 0 || root.damping != 0) {
+    bad(root.stiffness != 0 ? "root.stiffness" : "root.damping",
+        "a torsional spring or damper needs a pinned root; expected [root] type = \"pinned\"");
+  }
+  if (s.gravity.present) {
+    finite("gravity.g", s.gravity.gx);
+    finite("gravity.g", s.gravity.gy);
+  }
+  const bool field = s.method == Method::consistent || s.method == Method::nonlinear;
+  if (field && (s.gravity.present || tip.present || hub.present))
+    bad(s.gravity.present ? "gravity.g" : tip.present ? "tip.mass" : "hub.mass",
+        "method " + to_string(s.method) + " does not carry gravity, a tip body or a hub yet; expected method present, "
+        "present-sym, classical or fe (docs/systems.md)");
+}
+
 }  // namespace
 
 void validate_scene(const Scene& s) {
@@ -636,7 +781,7 @@ void validate_scene(const Scene& s) {
     const std::string p = "loads." + l.name + ".";
     const TimeHistory& h = l.history;
     const bool ratio = !line(p + "at") && line(p + "at_ratio");
-    if (!(l.location >= 0 && l.location <= b.L)) {
+    if (!l.on_hub && !(l.location >= 0 && l.location <= b.L)) {
       if (ratio) bad(p + "at_ratio", "expected a location ratio d/L in [0, 1]; got " + num(l.location / b.L));
       bad(p + "at", "expected a location on the beam, in [0, L] = [0, " + num(b.L) + "] m; got " + num(l.location));
     }
@@ -652,6 +797,7 @@ void validate_scene(const Scene& s) {
   if (is_modal(s.method)) {
     const Load* first[2] = {nullptr, nullptr};
     for (const Load& l : s.loads) {
+      if (l.on_hub) continue;  // the hub's own slots
       const Load*& f = first[l.kind == Load::Kind::torque ? 0 : 1];
       if (!f) f = &l;
       if (f->location != l.location) {
@@ -709,6 +855,7 @@ void validate_scene(const Scene& s) {
   if (!(f.shear_factor > 0 && f.shear_factor <= 10)) bad("fe.shear_factor", "expected a shear factor in (0, 10]; got " + num(f.shear_factor));
   if (!(f.poisson > -1 && f.poisson <= 0.5)) bad("fe.poisson", "expected a Poisson ratio in (-1, 0.5]; got " + num(f.poisson));
   if (const MotionProblem p = check_motion(s); !p.key.empty()) bad(p.key, p.what);
+  validate_systems(s, bad);
 }
 
 Scene parse_scene(const std::string& text, const std::string& name, const std::vector<SceneOverride>& overrides) {

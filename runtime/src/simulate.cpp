@@ -12,6 +12,7 @@
 #include "flexkane/interrupt.hpp"
 #include "flexkane/kernel_directory.hpp"
 #include "flexkane/modal_system.hpp"
+#include "flexkane/pinned_system.hpp"
 #include "flexkane/prescribed_system.hpp"
 #include "flexkane/sampling.hpp"
 
@@ -25,6 +26,7 @@ KernelRequest kernel_request(const Scene& scene, bool minimal_loads) {
   if (minimal_loads) {
     r.loads = {false, false, false};
     for (const Load& l : scene.loads) {
+      if (l.on_hub) continue;
       if (l.kind == Load::Kind::torque)
         r.loads.torque = true;
       else if (l.direction == Direction::a1 || l.direction == Direction::a2)
@@ -33,6 +35,11 @@ KernelRequest kernel_request(const Scene& scene, bool minimal_loads) {
         r.loads.force_n = true;
     }
   }
+  // Gravity and a tip body are terms of the kernels too (issue 27): only when the scene has them.
+  r.loads.gravity = scene.gravity.present;
+  r.tip = scene.tip.present;
+  r.hub = scene.hub.present;
+  for (const Load& l : scene.loads) r.loads.hub = r.loads.hub || l.on_hub;
   return r;
 }
 
@@ -68,16 +75,19 @@ struct IntegratedModel {
       : model(info, scene, scene.integrator.mass_solve, family) {
     if (scene.stretch_treatment == StretchTreatment::quasi_static) condensed = std::make_unique<CondensedStretch>(model);
     if (scene.motion.kind == Motion::Kind::prescribed) prescribed = std::make_unique<PrescribedSystem>(model, scene);
+    if (scene.root.kind == Root::Kind::pinned) pinned = std::make_unique<PinnedSystem>(model, scene);
   }
   OdeSystem& system() {
     if (condensed) return *condensed;
     if (prescribed) return *prescribed;
+    if (pinned) return *pinned;
     return model;
   }
 
   ModalSystem model;
   std::unique_ptr<CondensedStretch> condensed;    // null: the stretch modes are dynamic
   std::unique_ptr<PrescribedSystem> prescribed;   // null: free flight
+  std::unique_ptr<PinnedSystem> pinned;           // null: the root is free
 };
 
 // The samples of a modal run: the model state behind the integrated one, the kernels' outputs,
@@ -88,6 +98,7 @@ class ModalSampler {
       : model_(integrated.model),
         system_(integrated.system()),
         prescribed_(integrated.prescribed.get()),
+        pinned_(integrated.pinned.get()),
         length_(scene.beam.L),
         options_(options),
         result_(result),
@@ -120,7 +131,10 @@ class ModalSampler {
     s.momentum_n2 = out[FK_OUTPUT_MOMENTUM_N2];
     s.angular_momentum = out[FK_OUTPUT_ANGULAR_MOMENTUM];
     s.kinetic_energy = out[FK_OUTPUT_KINETIC_ENERGY];
+    // With gravity the kernels' entry holds its potential too; the root's spring is added here:
+    // the column is then the whole potential energy (docs/systems.md).
     s.strain_energy = out[FK_OUTPUT_STRAIN_ENERGY];
+    if (pinned_) s.strain_energy += pinned_->spring_energy(q);
     if (options_.mass_singular_value) s.mass_min_singular_value = model_.mass_smallest_singular_value(q);
     if (prescribed_) {
       const DriveLoads d = prescribed_->drive(t, y);
@@ -145,7 +159,9 @@ class ModalSampler {
       }
       return {};
     }
-    if (!healthy) return {model_.failure().kind, model_.failure().reason, t};
+    // A pinned run solves M's pinned block (checked at every evaluation): the whole M's health is
+    // recorded but ends no run.
+    if (!healthy && !pinned_) return {model_.failure().kind, model_.failure().reason, t};
     return {};
   }
   double last_time() const { return recorder_.last_time(); }
@@ -154,6 +170,7 @@ class ModalSampler {
   ModalSystem& model_;
   OdeSystem& system_;
   PrescribedSystem* prescribed_;  // null: free flight
+  PinnedSystem* pinned_;          // null: the root is free
   double length_;                 // m
   const SimulateOptions& options_;
   RunResult& result_;
@@ -282,6 +299,12 @@ void summarize(RunResult& result, const Scene& scene, const fk_model_info& info,
   x["stretch_treatment"] = to_string(scene.stretch_treatment);
   x["motion"] = integrated.prescribed ? "prescribed" : "free";
   if (integrated.prescribed) x["hub_radius"] = scene.motion.hub_radius;
+  x["root"] = integrated.pinned ? "pinned" : "free";
+  if (scene.gravity.present) x["gravity"] = {scene.gravity.gx, scene.gravity.gy};
+  if (scene.tip.present)
+    x["tip"] = {{"mass", scene.tip.mass}, {"inertia", scene.tip.inertia}, {"offset", scene.tip.offset}};
+  if (scene.hub.present)
+    x["hub"] = {{"mass", scene.hub.mass}, {"inertia", scene.hub.inertia}, {"radius", scene.hub.radius}};
   if (integrated.condensed) {
     x["condensed_newton_iterations"] = integrated.condensed->newton_iterations();
     x["condensed_factorizations"] = integrated.condensed->factorizations();

@@ -23,6 +23,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 extern char** environ;
@@ -274,6 +275,17 @@ std::map<std::string, SceneText> base_scenes() {
               angle.end());
   replace_table(angle, "motion.angle", {{"history", "\"smooth-trapezoid\""}, {"max", "1.0"}, {"rise", "1.0"}, {"duration", "3.0"}});
   b["prescribed angle"] = angle;
+  // Issue 27's keys: a pinned root with its spring and damper, gravity, a tip body; run by the FE
+  // (it needs no kernel set made on demand).
+  SceneText pendulum = modal_scene();
+  set(pendulum, "model", "method", "\"fe\"");
+  replace_table(pendulum, "root", {{"type", "\"pinned\""}, {"stiffness", "1.0"}, {"damping", "0.1"}});
+  replace_table(pendulum, "gravity", {{"g", "[0.0, -9.81]"}});
+  replace_table(pendulum, "tip", {{"mass", "0.5"}, {"inertia", "0.01"}, {"offset", "0.05"}});
+  replace_table(pendulum, "hub", {{"mass", "5.0"}, {"inertia", "1.0"}, {"radius", "0.0"}});
+  replace_table(pendulum, "loads.motor",
+                {{"type", "\"torque\""}, {"on", "\"hub\""}, {"history", "\"constant\""}, {"value", "1.0"}});
+  b["pinned, gravity, tip (fe)"] = pendulum;
   return b;
 }
 
@@ -289,6 +301,14 @@ std::string legitimate(const std::string& key, const std::string& value) {
     return "0 is in the key's range (the left end, no absolute tolerance, no floor, full dissipation, no hub, no stretch modes)";
   if (value == "0" && (leaf == "poisson"))
     return "a Poisson ratio of 0 is physical";
+  const bool systems = key == "tip.mass" || key == "tip.inertia" || key == "root.stiffness" || key == "root.damping" ||
+                       key == "hub.mass" || key == "hub.inertia" || key == "hub.radius";
+  if ((value == "0" || value == "negative" || value == "2^32+2") && key == "tip.offset")
+    return "an offset may be 0, negative (inside the beam's end) or large";
+  if (value == "0" && systems) return "no tip body, no spring, no damper: 0 is in range";
+  if (key == "gravity.g" && (value == "0" || value == "negative" || value == "2^32+2"))
+    return "a gravity component may be 0, negative or large";
+  if (value == "2^32+2" && systems) return "a real number in the key's range (2^32 + 2 tests integers that wrap)";
   if (value == "2^32+2" &&
       (key.rfind("beam.", 0) == 0 || signed_value || leaf == "times" || leaf == "values" || leaf == "end" ||
        leaf == "duration" || leaf == "rise" || leaf == "first_step" || leaf == "hub_radius"))
@@ -300,7 +320,8 @@ std::string legitimate(const std::string& key, const std::string& value) {
 // An array key gets its values as the array's second element (the first is 0).
 std::string as_value(const std::string& key, const Value& v) {
   const std::string leaf = key.substr(key.rfind('.') + 1);
-  if ((leaf == "times" || leaf == "values") && std::string(v.name) != "wrong type" && std::string(v.name) != "empty string")
+  if ((leaf == "times" || leaf == "values" || key == "gravity.g") && std::string(v.name) != "wrong type" &&
+      std::string(v.name) != "empty string")
     return std::string("[0.0, ") + v.toml + "]";
   return v.toml;
 }
@@ -372,7 +393,9 @@ TEST(BadInput, EverySceneKeyWithEveryHostileValue) {
                         "integrator.first_step", "integrator.step_floor", "integrator.step_budget",
                         "integrator.mass_solve", "integrator.rcond_floor", "output.t_end", "output.interval",
                         "output.max_samples", "fe.scheme", "fe.elements", "fe.rho_infinity", "fe.time_step",
-                        "fe.adaptive", "fe.newton_tol", "fe.newton_max_iterations", "fe.shear_factor", "fe.poisson"})
+                        "fe.adaptive", "fe.newton_tol", "fe.newton_max_iterations", "fe.shear_factor", "fe.poisson",
+                        "root.type", "root.stiffness", "root.damping", "gravity.g", "tip.mass", "tip.inertia", "tip.offset",
+                        "hub.mass", "hub.inertia", "hub.radius", "loads.motor.on"})
     EXPECT_TRUE(keys_done.count(k)) << k << " is not tried";
 }
 
@@ -649,6 +672,68 @@ TEST(BadInput, MessagesSayWhatWasWrong) {
   // A history too long for the sample bound says how to raise it.
   o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--t-end", "1e6"}, {{"scene.toml", render(modal_scene())}});
   expect_refused("--t-end 1e6", o, {"--t-end", "max_samples"});
+}
+
+// Issue 27's refusals by name: each names its file:line and key, exits 2 and writes nothing.
+TEST(BadInput, SystemsKeysAreRefusedByName) {
+  struct Case {
+    std::string what;
+    std::vector<std::tuple<std::string, std::string, std::string>> set;  // table, key, value
+    std::string key, words;
+  };
+  const std::vector<Case> cases = {
+      {"a negative tip mass", {{"tip", "mass", "-0.5"}}, "tip.mass", "non-negative mass"},
+      {"a negative tip inertia", {{"tip", "mass", "0.5"}, {"tip", "inertia", "-1.0"}}, "tip.inertia", "non-negative"},
+      {"a negative spring", {{"root", "type", "\"pinned\""}, {"root", "stiffness", "-2.0"}}, "root.stiffness", "non-negative"},
+      {"a spring on a free root", {{"root", "type", "\"free\""}, {"root", "stiffness", "2.0"}}, "root.stiffness", "unknown key"},
+      {"gravity with three components", {{"gravity", "g", "[0.0, -9.81, 0.0]"}}, "gravity.g", "two components"},
+      {"gravity with one component", {{"gravity", "g", "[9.81]"}}, "gravity.g", "two components"},
+      {"a root type that is not one", {{"root", "type", "\"clamped\""}}, "root.type", "expected \"free\" or \"pinned\""},
+      {"a pinned root with a velocity", {{"root", "type", "\"pinned\""}, {"initial", "vx", "1.0"}}, "initial.vx", "pinned root"},
+      {"gravity in a field model", {{"model", "method", "\"nonlinear\""}, {"gravity", "g", "[0.0, -9.81]"}}, "gravity.g",
+       "does not carry gravity"},
+      {"a negative hub mass", {{"hub", "mass", "-1.0"}, {"hub", "inertia", "1.0"}}, "hub.mass", "non-negative mass"},
+      {"a negative hub radius", {{"hub", "mass", "1.0"}, {"hub", "inertia", "1.0"}, {"hub", "radius", "-0.1"}},
+       "hub.radius", "non-negative radius"},
+      {"on = \"hub\" without a hub", {{"loads.torque", "on", "\"hub\""}, {"loads.torque", "at", "0.0"}}, "loads.torque.at",
+       "no location"},
+      {"on = \"hub\" on a beam load", {{"loads.torque", "on", "\"wheel\""}}, "loads.torque.on", "expected \"hub\""},
+  };
+  for (const Case& c : cases) {
+    SceneText s = modal_scene();
+    for (const auto& [table, key, value] : c.set) set(s, table, key, value);
+    std::map<std::string, int> lines;
+    const std::string text = render(s, &lines);
+    const Outcome o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--quiet"}, {{"scene.toml", text}});
+    expect_refused(c.what, o, {"scene.toml:" + std::to_string(lines[c.key]) + ": " + c.key, c.words});
+  }
+  // on = "hub" without a hub.
+  {
+    SceneText h = modal_scene();
+    replace_table(h, "loads.torque", {{"type", "\"torque\""}, {"on", "\"hub\""}, {"history", "\"constant\""}, {"value", "1.0"}});
+    std::map<std::string, int> hl;
+    const std::string ht = render(h, &hl);
+    const Outcome ho = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--quiet"}, {{"scene.toml", ht}});
+    expect_refused("on = \"hub\" without a hub", ho,
+                   {"scene.toml:" + std::to_string(hl["loads.torque.on"]) + ": loads.torque.on", "without a hub"});
+  }
+  // A hub with a prescribed motion.
+  {
+    SceneText h = base_scenes().at("prescribed angular velocity");
+    replace_table(h, "hub", {{"mass", "1.0"}, {"inertia", "1.0"}});
+    std::map<std::string, int> hl;
+    const std::string ht = render(h, &hl);
+    const Outcome ho = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--quiet"}, {{"scene.toml", ht}});
+    expect_refused("a hub with a prescribed motion", ho, {"scene.toml:" + std::to_string(hl["hub.mass"]) + ": hub.mass", "prescribed"});
+  }
+  // A pinned root with a prescribed motion: both hold the root.
+  SceneText m = base_scenes().at("prescribed angular velocity");
+  set(m, "root", "type", "\"pinned\"");
+  std::map<std::string, int> lines;
+  const std::string text = render(m, &lines);
+  const Outcome o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--quiet"}, {{"scene.toml", text}});
+  expect_refused("a pinned root with a prescribed motion", o,
+                 {"scene.toml:" + std::to_string(lines["root.type"]) + ": root.type", "prescribed"});
 }
 
 // An acyclic chain of 18 scaled loads is not a loop: it runs.

@@ -63,3 +63,34 @@ TEST(SceneIo, ShippedPrescribedMotionScenes) {
 }
 
 }  // namespace
+
+// The systems scenes of issue 27 (docs/systems.md): the flexible pendulum of Berzeri & Shabana
+// (2000), with and without a tip mass, and the hub-beam slew.
+TEST(SceneIo, ShippedSystemsScenes) {
+  for (const char* file : {"flexible_pendulum.toml", "flexible_pendulum_tip.toml"}) {
+    const Scene s = flexkane::load_scene(kScenes + file);
+    EXPECT_NEAR(s.beam.rho, 5540 * 0.0018, 1e-12) << file;
+    EXPECT_NEAR(s.beam.EI, 0.7e6 * 1.215e-8, 1e-15) << file;
+    EXPECT_DOUBLE_EQ(s.beam.L, 1.2) << file;
+    EXPECT_EQ(s.root.kind, flexkane::Root::Kind::pinned) << file;
+    EXPECT_TRUE(s.gravity.present);
+    EXPECT_DOUBLE_EQ(s.gravity.gy, -9.81);
+    EXPECT_EQ(s.initial.theta, 0.0);  // released from horizontal
+    EXPECT_EQ(s.tip.present, std::string(file) == "flexible_pendulum_tip.toml");
+  }
+  const Scene slew = flexkane::load_scene(kScenes + "hub_slew.toml");
+  EXPECT_TRUE(slew.hub.present);
+  EXPECT_DOUBLE_EQ(slew.hub.inertia, 2.0);
+  EXPECT_DOUBLE_EQ(slew.hub.radius, 0.3);
+  EXPECT_EQ(slew.root.kind, flexkane::Root::Kind::free);
+  ASSERT_EQ(slew.loads.size(), 2u);
+  for (const auto& l : slew.loads) EXPECT_TRUE(l.on_hub) << l.name;
+  // Bang-bang: +4 N m for 1 s, then -4 N m for 1 s.
+  double torque_at_half = 0, torque_at_one_and_half = 0;
+  for (const auto& l : slew.loads) {
+    torque_at_half += flexkane::load_value(slew, l, 0.5);
+    torque_at_one_and_half += flexkane::load_value(slew, l, 1.5);
+  }
+  EXPECT_DOUBLE_EQ(torque_at_half, 4.0);
+  EXPECT_DOUBLE_EQ(torque_at_one_and_half, -4.0);
+}

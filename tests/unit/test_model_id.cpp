@@ -17,7 +17,8 @@ using flexkane::Variant;
 
 std::vector<LoadSet> every_load_set() {
   std::vector<LoadSet> v;
-  for (int bits = 0; bits < 8; ++bits) v.push_back({(bits & 1) != 0, (bits & 2) != 0, (bits & 4) != 0});
+  for (int bits = 0; bits < 16; ++bits)
+    v.push_back({(bits & 1) != 0, (bits & 2) != 0, (bits & 4) != 0, (bits & 8) != 0});
   return v;
 }
 
@@ -40,6 +41,19 @@ TEST(ModelId, NamesOfASet) {
   EXPECT_EQ(none.directory_name(), "present_2x3_free");
   EXPECT_EQ(none.load_list(), "none");
   EXPECT_EQ(none.loads_argument(), "none");
+  // Gravity and a tip body (issue 27): named only when a set has them.
+  ModelId pendulum{.variant = Variant::present, .n_stretch = 2, .n_bending = 3, .loads = {true, false, false, true}, .tip = true};
+  EXPECT_EQ(pendulum.directory_name(), "present_2x3_TG_tip");
+  EXPECT_EQ(pendulum.load_list(), "T gx gy");
+  EXPECT_EQ(pendulum.canonical(), "variant=present stretch=2 bending=3 loads=T gx gy bodies=tip");
+  EXPECT_EQ(pendulum.generator_arguments(), (std::vector<std::string>{"--variant", "present", "--stretch", "2", "--bending",
+                                                                       "3", "--loads", "T,G", "--tip"}));
+  EXPECT_EQ(flexkane::parse_model_entry("present:2:3:TG:tip"), pendulum);
+  ModelId tip_only = full;
+  tip_only.tip = true;
+  EXPECT_EQ(tip_only.directory_name(), "present_2x3_tip");
+  EXPECT_EQ(flexkane::parse_model_entry("present:2:3:all:tip"), tip_only);
+  EXPECT_EQ(flexkane::parse_loads("all,G"), (LoadSet{true, true, true, true}));
 }
 
 // Every name is distinct for distinct identities, and each parser inverts its printer.
@@ -48,9 +62,10 @@ TEST(ModelId, NamesAreDistinctAndParseBack) {
   int count = 0;
   for (const auto& v : flexkane::variants())
     for (const LoadSet& l : every_load_set())
+      for (bool tip : {false, true})
       for (int s : {0, 2, 12})
         for (int b : {1, 3, 21}) {
-          const ModelId id{.variant = v.variant, .n_stretch = s, .n_bending = b, .loads = l};
+          const ModelId id{.variant = v.variant, .n_stretch = s, .n_bending = b, .loads = l, .tip = tip};
           ++count;
           dirs.insert(id.directory_name());
           prefixes.insert(id.symbol_prefix());
@@ -58,7 +73,11 @@ TEST(ModelId, NamesAreDistinctAndParseBack) {
           EXPECT_EQ(flexkane::parse_variant(id.variant_name()), v.variant);
           EXPECT_EQ(flexkane::parse_loads(id.loads_argument()), l) << id.loads_argument();
           std::string entry = id.variant_name() + ":" + std::to_string(s) + ":" + std::to_string(b);
-          if (!l.all()) entry += ":" + id.load_suffix().substr(1);
+          ModelId bare = id;
+          bare.tip = false;
+          const std::string loads = bare.load_suffix();
+          if (!loads.empty()) entry += ":" + loads.substr(1);
+          if (tip) entry += (loads.empty() ? ":all" : "") + std::string(":tip");
           EXPECT_EQ(flexkane::parse_model_entry(entry), id) << entry;
         }
   EXPECT_EQ(static_cast<int>(dirs.size()), count);

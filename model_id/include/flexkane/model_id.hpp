@@ -56,10 +56,17 @@ struct LoadSet {
   bool torque = true;   // T along a3 at x = dT
   bool force_a = true;  // Ra1, Ra2 along a1, a2 at x = dR
   bool force_n = true;  // Rn1, Rn2 along n1, n2 at x = dR
+  // gx, gy: a uniform gravity field, m/s^2 in N (issue 27), on the beam and on the tip body.
+  // Not part of "all": a scene without gravity keeps the kernels it had.
+  bool gravity = false;
+  // Th, Rha1, Rha2, Rhn1, Rhn2: a torque on the hub and a force at its centre along a1, a2 and
+  // n1, n2 (issue 27, loads with on = "hub"); only with a hub.
+  bool hub = false;
   bool operator==(const LoadSet&) const = default;
+  // The paper's load terms (T, Ra, Rn), whatever the gravity.
   bool all() const { return torque && force_a && force_n; }
 };
-// "T,Ra,Rn" style lists (any of T, Ra, Rn; or all, none); throws ModelIdError.
+// "T,Ra,Rn,G,H" style lists (any of T, Ra, Rn, G, H; or all, none; all = T,Ra,Rn); throws ModelIdError.
 LoadSet parse_loads(std::string_view list);
 
 struct ModelId {
@@ -67,10 +74,17 @@ struct ModelId {
   int n_stretch = 2;  // mu1 >= 0
   int n_bending = 3;  // mu2 >= 1
   LoadSet loads;
+  // A rigid body at s = L (issue 27): its mass m_tip, inertia J_tip about its centre and the
+  // centre's offset e_tip beyond s = L along the end cross section's axis (kernel properties).
+  bool tip = false;
+  // A rigid hub at the left end (issue 27): the beam clamped to it at r_hub from its centre along
+  // a1; its mass m_hub and inertia J_hub about its centre (kernel properties).
+  bool hub = false;
   bool operator==(const ModelId&) const = default;
 
   std::string variant_name() const;  // "present-sym"
-  // "" for the full load set, else "_T", "_TRa", "_TRn", "_Rn", ... ("_free" for none).
+  // "" for the full load set without gravity or bodies, else "_T", "_TRa", "_TRn", "_Rn", "_TG",
+  // ... ("_free" for none), then "_tip" with a tip body ("_tip" alone for the full set).
   std::string load_suffix() const;
   // The C identifier after fk_ in every kernel symbol: "present_sym_2x3_T".
   std::string symbol_prefix() const;
@@ -78,9 +92,9 @@ struct ModelId {
   std::string directory_name() const;
   // The emitted source's file name: "fk_present_sym_2x3_T.cpp".
   std::string source_file_name() const;
-  // The load symbols carried, "T Ra1 Ra2 Rn1 Rn2"; "none" when empty.
+  // The load symbols carried, "T Ra1 Ra2 Rn1 Rn2 gx gy"; "none" when empty.
   std::string load_list() const;
-  // The generator's --loads value: "all", "T,Rn", "none".
+  // The generator's --loads value: "all", "T,Rn", "T,Ra,Rn,G", "none".
   std::string loads_argument() const;
   // Canonical one-line description: everything that decides the emitted bytes.
   std::string canonical() const;
@@ -89,15 +103,16 @@ struct ModelId {
   // "present-sym 2x3 (loads T,Rn)", for messages.
   std::string describe() const;
   // The generator's arguments that make this set: --variant V --stretch N --bending N
-  // [--loads L] (no --loads for the full set).
+  // [--loads L] (no --loads for the full set) [--tip].
   std::vector<std::string> generator_arguments() const;
 };
 
 // Throws ModelIdError when a mode count is outside its range.
 void validate(const ModelId& id);
 
-// The build's list form "variant:stretch:bending[:loads]" (loads as in the suffix: T, TRa,
-// TRn, Rn, ..., free; absent = all), e.g. "present-sym:2:3:TRn"; validated.
+// The build's list form "variant:stretch:bending[:loads[:bodies]]" (bodies: tip, hub or hub+tip) (loads as in the suffix: T, TRa,
+// TRn, Rn, TG, ..., free; absent or "all" = T, Ra, Rn), e.g. "present-sym:2:3:TRn",
+// "present:2:3:G:tip"; validated.
 ModelId parse_model_entry(std::string_view entry);
 
 // 64-bit FNV-1a, as 16 lower-case hex digits.

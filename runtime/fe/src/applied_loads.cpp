@@ -26,6 +26,8 @@ void add_load_forces(const Scene& scene, const Model& model, const Eigen::Vector
 
 void add_load_forces(const Scene& scene, const std::vector<ResolvedHistory>& resolved, const Model& model,
                      const Eigen::VectorXd& q, double t, Eigen::VectorXd& f, Eigen::SparseMatrix<double>* K) {
+  // Gravity (issue 27): dead loads, no tangent.
+  if (scene.gravity.present) f += model.gravity_force(scene.gravity.gx, scene.gravity.gy);
   for (std::size_t k = 0; k < scene.loads.size(); ++k) {
     const Load& load = scene.loads[k];
     const double value = resolved[k].factor * history_value(*resolved[k].history, t);
@@ -82,6 +84,15 @@ void add_load_forces(const Scene& scene, const std::vector<ResolvedHistory>& res
       for (int a = 0; a < 4; ++a)
         for (int i = 0; i < 2; ++i)
           for (int j = 0; j < 2; ++j) K->coeffRef(I.first + 2 * a + i, 2 + j) -= value * I.H[a] * dd(i, j);
+    // A force on the hub acts at its centre H = r(0) - r r'(0): its virtual work R d . delta H
+    // also reaches node 0's slope, times -r (the hub taken at |r'(0)| = 1, as its mass is).
+    if (load.on_hub && scene.hub.present && scene.hub.radius != 0) {
+      const double rad = scene.hub.radius;
+      f.segment<2>(2) -= (rad * value) * d;
+      if (K && is_follower(load))
+        for (int i = 0; i < 2; ++i)
+          for (int j = 0; j < 2; ++j) K->coeffRef(2 + i, 2 + j) += rad * value * dd(i, j);
+    }
   }
 }
 

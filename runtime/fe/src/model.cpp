@@ -274,6 +274,36 @@ Model::Model(const Beam& beam, std::vector<double> nodes) : beam_(beam), nodes_(
   mass_.resize(n, n);
   mass_.setFromTriplets(trip.begin(), trip.end());
   mass_.makeCompressed();
+  total_mass_ = beam_.rho * beam_.L;
+}
+
+void Model::add_rigid_body(int node, double mass, double inertia, double offset) {
+  if (node < 0 || node >= static_cast<int>(nodes_.size())) throw ModelError("fe rigid body: no node " + std::to_string(node));
+  const int k = 4 * node;  // x, y, then x', y' of the node
+  const double e = offset;
+  for (int c = 0; c < 2; ++c) {
+    mass_.coeffRef(k + c, k + c) += mass;
+    mass_.coeffRef(k + c, k + 2 + c) += mass * e;
+    mass_.coeffRef(k + 2 + c, k + c) += mass * e;
+    mass_.coeffRef(k + 2 + c, k + 2 + c) += mass * e * e + inertia;
+    mass_moment_[k + c] += mass;
+    mass_moment_[k + 2 + c] += mass * e;
+  }
+  mass_.makeCompressed();
+  total_mass_ += mass;
+}
+
+Eigen::VectorXd Model::gravity_force(double gx, double gy) const {
+  Eigen::VectorXd f(dofs());
+  for (int k = 0; k < dofs(); k += 2) {
+    f[k] = gx * mass_moment_[k];
+    f[k + 1] = gy * mass_moment_[k + 1];
+  }
+  return f;
+}
+
+double Model::gravity_potential(const Eigen::VectorXd& q, double gx, double gy) const {
+  return -gravity_force(gx, gy).dot(q);
 }
 
 double Model::force_roundoff(const Eigen::VectorXd& q) const {

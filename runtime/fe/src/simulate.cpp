@@ -68,6 +68,13 @@ void validate(const Scene& s) {
       throw ModelError("loads." + l.name + ".history: " + e.what());
     }
   }
+  require(!s.tip.present || (s.tip.mass >= 0 && s.tip.inertia >= 0), "tip", "a mass and an inertia >= 0");
+  // A pinned hub (its centre held) did not reproduce the driven root in the FE
+  // (tests/integration/test_systems.cpp): refused until it does.
+  require(!(s.root.kind == Root::Kind::pinned && s.hub.present && s.hub.radius != 0), "root.type",
+          "a free root with a hub of nonzero radius: the FE does not yet pin a hub's centre (docs/systems.md)");
+  require(!(s.root.kind == Root::Kind::pinned && s.motion.kind == Motion::Kind::prescribed), "root.type",
+          "a free root with a prescribed motion (a pinned root and a prescribed motion both hold the root)");
   for (const Load& l : s.loads)
     require(l.location >= 0 && l.location <= s.beam.L, "loads." + l.name + ".location",
             "a distance from the left end in [0, L] = [0, " + fmt(s.beam.L) + "] m, got " + fmt(l.location));
@@ -176,16 +183,76 @@ struct State {
   VectorXd q, v, acc, a;  // coordinates, velocities, accelerations, pseudo-accelerations
 };
 
+// A pinned root (issue 27): node 0's position held at O's initial position, its slope free. The
+// two constraints replace node 0's position equations in every Newton iteration (scaled to
+// forces, as the driven root's); the pin's force is what those equations leave unbalanced.
+class PinnedRoot {
+ public:
+  // With a hub of radius r the pin holds its centre H = r(0) - r r'(0) (at |r'(0)| = 1, as the
+  // hub's mass is taken: Model::add_rigid_body): G q = H0 with G = [I, -r I] on node 0. The pin's
+  // multiplier acts on the slope rows through -r: they take r times the position rows before
+  // those are replaced by the constraint.
+  PinnedRoot(const Scene& scene, const Model& model)
+      : r_(scene.hub.present ? scene.hub.radius : 0.0),
+        x0_(scene.initial.x - r_ * std::cos(scene.initial.theta)),
+        y0_(scene.initial.y - r_ * std::sin(scene.initial.theta)),
+        k_(scene.beam.EA / (model.nodes()[1] - model.nodes()[0])) {}
+  void constrain_residual(const VectorXd& q, VectorXd& r) const {
+    r[2] += r_ * r[0];
+    r[3] += r_ * r[1];
+    r[0] = k_ * (q[0] - r_ * q[2] - x0_);
+    r[1] = k_ * (q[1] - r_ * q[3] - y0_);
+  }
+  void constrain_tangent(SpMat& K) const {
+    for (int col = 0; col < K.outerSize(); ++col) {
+      double* p[4] = {nullptr, nullptr, nullptr, nullptr};
+      for (SpMat::InnerIterator it(K, col); it; ++it)
+        if (it.row() < 4) p[it.row()] = &it.valueRef();
+      if (p[2] && p[0]) *p[2] += r_ * *p[0];
+      if (p[3] && p[1]) *p[3] += r_ * *p[1];
+      for (int i = 0; i < 2; ++i)
+        if (p[i]) *p[i] = col == i ? k_ : col == i + 2 ? -r_ * k_ : 0.0;
+    }
+  }
+  // M acc = rhs with the pinned point's acceleration zero.
+  std::optional<VectorXd> initial_acceleration(const SpMat& M, const VectorXd& rhs) const {
+    std::vector<Eigen::Triplet<double>> trip;
+    for (int k = 0; k < M.outerSize(); ++k)
+      for (SpMat::InnerIterator it(M, k); it; ++it) {
+        const int row = static_cast<int>(it.row());
+        if (row >= 2) trip.emplace_back(row, k, it.value());
+        if (row < 2) trip.emplace_back(row + 2, k, r_ * it.value());
+      }
+    for (int i = 0; i < 2; ++i) {
+      trip.emplace_back(i, i, 1.0);
+      if (r_ != 0) trip.emplace_back(i, i + 2, -r_);
+    }
+    SpMat A(M.rows(), M.cols());
+    A.setFromTriplets(trip.begin(), trip.end());
+    VectorXd b = rhs;
+    b[2] += r_ * rhs[0];
+    b[3] += r_ * rhs[1];
+    b[0] = b[1] = 0;
+    Eigen::SparseLU<SpMat> lu(A);
+    if (lu.info() != Eigen::Success) return std::nullopt;
+    return VectorXd(lu.solve(b));
+  }
+
+ private:
+  double r_, x0_, y0_, k_;
+};
+
 // One time step of the scheme: the Newton iterations on the consistent tangent, and the local error
 // estimate the adaptive step control uses.
 class TimeStepper {
  public:
   // root: the left end driven by a prescribed motion, or null (free flight).
-  TimeStepper(const Scene& scene, const Model& model, fe::Scheme scheme, DrivenRoot* root)
+  TimeStepper(const Scene& scene, const Model& model, fe::Scheme scheme, DrivenRoot* root, const PinnedRoot* pin)
       : scene_(scene),
         model_(model),
         scheme_(scheme),
         root_(root),
+        pin_(pin),
         alpha_(scene.fe.rho_infinity),
         loads_(resolve_loads(scene)),
         P_(load_pattern(scene, model)) {
@@ -202,6 +269,7 @@ class TimeStepper {
     VectorXd f_int, f_ext = VectorXd::Zero(model_.dofs());
     model_.internal_force(s.q, f_int, nullptr);
     add_load_forces(scene_, loads_, model_, s.q, s.t, f_ext, nullptr);
+    add_root_torque(scene_, s.q, s.v, f_ext, nullptr, 0.0);
     ++residuals_;
     Eigen::SimplicialLDLT<SpMat> chol(model_.mass());
     if (chol.info() != Eigen::Success) {
@@ -212,6 +280,13 @@ class TimeStepper {
       const std::optional<VectorXd> acc = root_->initial_acceleration(model_.mass(), f_ext - f_int);
       if (!acc) {
         why = "the driven root's initial acceleration is singular";
+        return false;
+      }
+      s.acc = *acc;
+    } else if (pin_) {
+      const std::optional<VectorXd> acc = pin_->initial_acceleration(model_.mass(), f_ext - f_int);
+      if (!acc) {
+        why = "the pinned root's initial acceleration is singular";
         return false;
       }
       s.acc = *acc;
@@ -249,17 +324,21 @@ class TimeStepper {
           VectorXd f_int, f_ext = VectorXd::Zero(model_.dofs());
           model_.internal_force(out.q, f_int, nullptr);
           add_load_forces(scene_, loads_, model_, out.q, out.t, f_ext, nullptr);
+          add_root_torque(scene_, out.q, out.v, f_ext, nullptr, 0.0);
           const VectorXd inertia = M * out.acc;
           r = inertia + f_int - f_ext;
           scale = std::max({inertia.norm(), f_int.norm(), f_ext.norm()});
           if (root_) root_->constrain_residual(out.t, out.t, out.q, r);
+          if (pin_) pin_->constrain_residual(out.q, r);
         },
         [&](SpMat& K) {
           VectorXd f_int, scratch = VectorXd::Zero(model_.dofs());
           model_.internal_force(out.q, f_int, &K);
           add_load_forces(scene_, loads_, model_, out.q, out.t, scratch, &K);
+          add_root_torque(scene_, out.q, out.v, scratch, &K, gp);
           K.coeffs() += bp * M_in_P_.coeffs();
           if (root_) root_->constrain_tangent(out.t, out.t, K);
+          if (pin_) pin_->constrain_tangent(K);
         },
         [&](const VectorXd& dq) {
           out.q += dq;
@@ -291,19 +370,24 @@ class TimeStepper {
           const VectorXd qm = 0.5 * (s.q + out.q);
           model_.discrete_internal_force(s.q, out.q, f_int, nullptr);
           add_load_forces(scene_, loads_, model_, qm, tm, f_ext, nullptr);
+          // The spring and damper at the midpoint, with the step's mean rate (q_{n+1} - q_n) / h.
+          add_root_torque(scene_, qm, (out.q - s.q) / h, f_ext, nullptr, 0.0);
           const VectorXd inertia = M * ((out.v - s.v) / h);
           r = inertia + f_int - f_ext;
           scale = std::max({inertia.norm(), f_int.norm(), f_ext.norm()});
           if (root_) root_->constrain_residual(out.t, tm, out.q, r);
+          if (pin_) pin_->constrain_residual(out.q, r);
         },
         [&](SpMat& K) {
           VectorXd f_int, scratch = VectorXd::Zero(model_.dofs());
           const VectorXd qm = 0.5 * (s.q + out.q);
           add_load_forces(scene_, loads_, model_, qm, tm, scratch, &K);
+          add_root_torque(scene_, qm, (out.q - s.q) / h, scratch, &K, 2.0 / h);
           K.coeffs() *= 0.5;  // d q_{n+1/2} / d q_{n+1} = 1/2
           model_.discrete_internal_force(s.q, out.q, f_int, &K);
           K.coeffs() += (2 / (h * h)) * M_in_P_.coeffs();
           if (root_) root_->constrain_tangent(out.t, tm, K);
+          if (pin_) pin_->constrain_tangent(K);
         },
         [&](const VectorXd& dq) {
           out.q += dq;
@@ -420,6 +504,7 @@ class TimeStepper {
   const Model& model_;
   fe::Scheme scheme_;
   DrivenRoot* root_;
+  const PinnedRoot* pin_;  // null: the root is not pinned
   Alpha alpha_;
   std::vector<ResolvedHistory> loads_;  // the scaled chains resolved once
   SpMat P_, M_in_P_, K_;
@@ -436,8 +521,11 @@ State initial_state(const Scene& scene, const Model& model, const DrivenRoot* ro
   State s;
   s.t = 0;
   s.q = root ? root->initial_coordinates() : model.straight(scene.initial.x, scene.initial.y, scene.initial.theta);
+  // A pinned hub holds its centre: O on its rim moves at r omega a2.
+  const double r = scene.root.kind == Root::Kind::pinned && scene.hub.present ? scene.hub.radius : 0.0;
+  const double th = scene.initial.theta, w = scene.initial.omega;
   s.v = root ? root->initial_velocities(s.q)
-             : model.rigid_velocity(s.q, scene.initial.vx, scene.initial.vy, scene.initial.omega);
+             : model.rigid_velocity(s.q, scene.initial.vx - r * w * std::sin(th), scene.initial.vy + r * w * std::cos(th), w);
   return s;
 }
 
@@ -450,7 +538,8 @@ class Sampler {
   // not kept).
   Sampler(const Scene& scene, const Model& model, History& history, const DrivenRoot* root,
           std::vector<std::vector<double>>* states)
-      : model_(model),
+      : scene_(scene),
+        model_(model),
         root_(root),
         recorder_(history, {.centre_of_mass = true, .drive = root != nullptr}),
         theta_(scene.initial.theta),
@@ -500,7 +589,10 @@ class Sampler {
     s.momentum_n2 = p[1];
     s.angular_momentum = model_.angular_momentum(q, v);
     s.kinetic_energy = model_.kinetic_energy(v);
-    s.strain_energy = model_.strain_energy(q);
+    // With gravity or a root spring the column holds the whole potential energy (docs/systems.md),
+    // as the modal runs' does.
+    s.strain_energy = model_.strain_energy(q) + root_spring_energy(scene_, q);
+    if (scene_.gravity.present) s.strain_energy += model_.gravity_potential(q, scene_.gravity.gx, scene_.gravity.gy);
     const Eigen::Vector2d cm = model_.centre_of_mass(q);
     s.x_cm = cm[0];
     s.y_cm = cm[1];
@@ -516,6 +608,7 @@ class Sampler {
     if (states_) states_->emplace_back(q.data(), q.data() + q.size());
   }
 
+  const Scene& scene_;
   const Model& model_;
   const DrivenRoot* root_;  // null: free flight
   Recorder recorder_;
@@ -731,7 +824,11 @@ RunResult simulate(const Scene& scene) { return simulate(scene, Options{parse_sc
 Model scene_model(const Scene& scene) {
   std::vector<double> load_points;
   for (const Load& l : scene.loads) load_points.push_back(l.location);
-  return Model(scene.beam, make_mesh(scene.beam.L, scene.fe.elements, load_points));
+  Model model(scene.beam, make_mesh(scene.beam.L, scene.fe.elements, load_points));
+  if (scene.tip.present)
+    model.add_rigid_body(static_cast<int>(model.nodes().size()) - 1, scene.tip.mass, scene.tip.inertia, scene.tip.offset);
+  if (scene.hub.present) model.add_rigid_body(0, scene.hub.mass, scene.hub.inertia, -scene.hub.radius);
+  return model;
 }
 
 RunResult simulate(const Scene& scene, const Options& options) {
@@ -742,8 +839,10 @@ RunResult simulate(const Scene& scene, const Options& options) {
   std::optional<DrivenRoot> root;  // a prescribed motion drives the left end
   if (scene.motion.kind == Motion::Kind::prescribed) root.emplace(scene, model);
   DrivenRoot* driven = root ? &*root : nullptr;
+  std::optional<PinnedRoot> pin;  // [root] type = "pinned"
+  if (scene.root.kind == Root::Kind::pinned) pin.emplace(scene, model);
   Sampler sampler(scene, model, result.history, driven, options.keep_states ? &result.states : nullptr);
-  TimeStepper stepper(scene, model, options.scheme, driven);
+  TimeStepper stepper(scene, model, options.scheme, driven, pin ? &*pin : nullptr);
   State s = initial_state(scene, model, driven);
 
   const auto wall0 = std::chrono::steady_clock::now();

@@ -115,9 +115,11 @@ StaticSolution cantilever_tip_force(const Beam& beam, int elements, double P, in
   return sol;
 }
 
-LinearFrequencies linear_frequencies(const Beam& beam, int elements, Support support) {
+LinearFrequencies linear_frequencies(const Beam& beam, int elements, Support support, double tip_mass) {
   check_beam(beam);
-  const Model model(beam, make_mesh(beam.L, elements));
+  if (!(tip_mass >= 0 && std::isfinite(tip_mass))) throw ModelError("tip mass: expected a finite mass >= 0 kg");
+  Model model(beam, make_mesh(beam.L, elements));
+  if (tip_mass > 0) model.add_tip_mass(tip_mass);
   const int n = model.dofs();
   const VectorXd q = model.straight(0, 0, 0);
   VectorXd f(n);

@@ -11,6 +11,9 @@ namespace flexkane {
 struct ParameterInputs {
   double rho = 0, EA = 0, EI = 0, L = 0;  // kg/m, N, N m^2, m
   double dT = 0, dR = 0;                  // torque and force locations, m from the left end
+  double m_tip = 0, J_tip = 0, e_tip = 0;  // the tip body (issue 27): kg, kg m^2, m
+  double m_hub = 0, J_hub = 0, r_hub = 0;  // the hub (issue 27): kg, kg m^2, m
+  double gx = 0, gy = 0;                  // gravity (issue 27): m/s^2 in N
 };
 
 // One parameter's value. Integrals use Gauss-Legendre quadrature of `order` points on

@@ -20,7 +20,8 @@ namespace flexkane {
 
 // MassSolve (how M udot = f is solved) is a scene choice: flexkane/choices.hpp.
 
-// Load magnitudes resolved once into the kernel's load slots (T, Ra1, Ra2, Rn1, Rn2).
+// Load magnitudes resolved once into the kernel's load slots (T, Ra1, Ra2, Rn1, Rn2; the hub's Th,
+// Rha1, Rha2, Rhn1, Rhn2). Gravity is a kernel property (ParameterInputs), not a slot.
 class KernelLoads {
  public:
   KernelLoads() = default;

@@ -66,6 +66,10 @@ struct Load {
   double location = 0;    // distance from the left end O along the undeformed axis, m
   Direction direction = Direction::n1;  // forces only; a torque acts along n3 = a3
   TimeHistory history;
+  // on = "hub" (issue 27): the load acts on the hub -- a torque on it, a force at its centre --
+  // instead of on the beam at `location`. Last, so that {name, kind, location, direction,
+  // history} initializers stay valid.
+  bool on_hub = false;
 };
 
 struct Initial {
@@ -85,6 +89,39 @@ struct Motion {
   } given = Given::angular_velocity;
   TimeHistory history;
   double hub_radius = 0;  // r, m: O sits at r from the axis along a1
+};
+
+// A rigid hub at the left end (issue 27, [hub]): the beam is clamped to it at `radius` from its
+// centre H along a1 (O = H + radius a1); it turns with the root cross section A.
+struct Hub {
+  bool present = false;
+  double mass = 0;     // kg
+  double inertia = 0;  // kg m^2, about its centre
+  double radius = 0;   // m
+};
+
+// A rigid body at the beam's right end s = L (issue 27, [tip]); absent when mass = inertia = 0
+// and no [tip] table was given.
+struct TipBody {
+  bool present = false;
+  double mass = 0;     // kg
+  double inertia = 0;  // kg m^2, about its centre
+  double offset = 0;   // m, its centre beyond s = L along the end cross section's axis
+};
+
+// How the left end O is held (issue 27, [root]): free flight (the paper's problems), or pinned:
+// O (with a hub: the hub's centre) fixed in N, the angle theta free, with a torsional spring and
+// damper on the root cross section (torque -stiffness (theta - theta0) - damping w3).
+struct Root {
+  enum class Kind { free, pinned } kind = Kind::free;
+  double stiffness = 0;  // N m/rad
+  double damping = 0;    // N m s/rad
+};
+
+// A uniform gravity field (issue 27, [gravity] g = [gx, gy]), m/s^2 in N.
+struct Gravity {
+  bool present = false;
+  double gx = 0, gy = 0;
 };
 
 struct Integrator {
@@ -141,6 +178,10 @@ struct Scene {
   std::vector<Load> loads;
   Initial initial;
   Motion motion;
+  TipBody tip;
+  Hub hub;
+  Root root;
+  Gravity gravity;
   Integrator integrator;
   Output output;
   FeSettings fe;

@@ -88,7 +88,16 @@ struct Symbols {
   symbol v1, v2, w3, v1d, v2d, w3d;        // rigid speeds (frame A) and their derivatives
   std::vector<symbol> q1, q2, q1d, q2d, q1dd, q2dd;  // elastic coordinates, speeds, accelerations
   symbol T, Ra1, Ra2, Rn1, Rn2;            // load measure numbers
+  // Gravity, m/s^2 in N (issue 27): kernel properties, not load inputs, so that the outputs
+  // kernel (which takes no loads) has its potential; constant over a run.
+  symbol gx, gy;
+  symbol Th, Rha1, Rha2, Rhn1, Rhn2;       // loads on the hub (slot H): torque, force at its centre
   symbol rho, EA, EI, L, dT, dR;           // properties
+  symbol m_tip, J_tip, e_tip;              // the tip body's properties (kg, kg m^2, m; issue 27)
+  symbol m_hub, J_hub, r_hub;              // the hub's (kg, kg m^2 about its centre, m)
+  bool tip = false;                        // the model carries a tip body
+  bool hub = false;                        // the model carries a hub
+  bool gravity = false;                    // the model carries gravity (properties gx, gy)
   symbol x;                                // position along the undeformed axis
   std::vector<std::vector<symbol>> s, b;   // s[d][i] = d^d phi1_{i+1}/dx^d, b[d][i] likewise phi2
   std::vector<std::vector<symbol>> inner;  // inner[j][k], j <= k: int_0^x phi2_j' phi2_k' dxi
@@ -147,11 +156,27 @@ class Derivation {
   std::vector<Vec2> partial_velocity;            // v_P,r for each generalized speed
   std::vector<Series> partial_angular_velocity;  // w_B,r
   std::vector<Vec2> partial_velocity_Q;          // v_Q,r
+  // The tip body (issue 27), when the model has one: its centre C at e_tip beyond s = L along
+  // the end cross section, whose angle to a1 is beta = atan(u2'(L) / (1 + u1'(L))) (to degree 2).
+  Series tip_angle;                              // beta, rad
+  Vec2 tip_position, tip_velocity, tip_acceleration;  // r_OC, v_C, a_C in A
+  Series tip_angular_velocity, tip_angular_acceleration;  // w3 + beta', its derivative
+  std::vector<Vec2> partial_velocity_tip;        // v_C,r
+  std::vector<Series> partial_angular_velocity_tip;  // w_tip,r
+  // The hub (issue 27), when the model has one: a rigid body whose centre H sits at -r_hub a1
+  // from O, rotating with A.
+  Vec2 hub_position, hub_velocity, hub_acceleration;  // r_OH, v_H, a_H in A
+  std::vector<Vec2> partial_velocity_hub;             // v_H,r
+  // Gravity's measure numbers in A (g = g1 a1 + g2 a2), zero without gravity.
+  ex gravity_a1 = 0, gravity_a2 = 0;
 
   // Kane's quantities, truncated to first order, integrals named (rho included).
   std::vector<ex> generalized_inertia_force;  // F*_r = -int rho a_P . v_P,r dx
   std::vector<ex> generalized_active_force;   // F_r = -dU/dq_r + T . w_B,r + R . v_Q,r
   ex strain_energy;                           // U (exact: quadratic)
+  // Gravity's potential -g . (m_total r_O + int rho r_OP dx + m_tip r_OC), to degree 2; 0 without
+  // gravity. The outputs' "strain energy" entry is strain_energy + gravity_potential.
+  ex gravity_potential = 0;
 
   // Equations of motion M(q) udot = f.
   std::vector<std::vector<ex>> mass;  // mass[r][s]
@@ -167,6 +192,8 @@ class Derivation {
 
  private:
   void derive_kinematics();
+  void derive_tip_kinematics();
+  void derive_hub_kinematics();
   void derive_generalized_forces();
   void derive_equations();
   void derive_outputs();

@@ -101,7 +101,20 @@ class Model {
   Eigen::VectorXd rigid_velocity(const Eigen::VectorXd& q, double vx, double vy, double omega) const;
 
   const Eigen::SparseMatrix<double>& mass() const { return mass_; }  // kg (and kg m, kg m^2)
-  double total_mass() const { return beam_.rho * beam_.L; }          // kg
+  double total_mass() const { return total_mass_; }                  // kg, the tip mass included
+
+  // A rigid body on a node (issue 27: the tip body on the last node, the hub on node 0): mass m,
+  // rotary inertia J about its centre C = r + e r' (e the offset along the cross section's axis,
+  // m). Its kinetic energy 1/2 m |v_C|^2 + 1/2 J phi'^2 is taken with |r'| = 1 at the node, where
+  // it is the constant quadratic form m |r_dot + e r'_dot|^2 + J |r'_dot|^2 of the node's
+  // velocities: the neglected part is of the order of the node's axial strain (EA-limited).
+  // Added to the mass matrix and the mass moments (momentum, gravity, centre of mass follow).
+  void add_rigid_body(int node, double mass, double inertia, double offset);
+  void add_tip_mass(double mass) { add_rigid_body(static_cast<int>(nodes_.size()) - 1, mass, 0.0, 0.0); }
+  // Gravity's generalized forces (N): the consistent nodal loads g int rho H_a dX, and the tip
+  // mass's m g; constant. Its potential -g . (sum of the mass moments times q) = -g . m r_cm (J).
+  Eigen::VectorXd gravity_force(double gx, double gy) const;
+  double gravity_potential(const Eigen::VectorXd& q, double gx, double gy) const;
 
   double strain_energy(const Eigen::VectorXd& q) const;  // J
   // Sets f = dU/dq (N); if K is given, adds d2U/dq2 into K (whose pattern must contain pattern()).
@@ -133,6 +146,7 @@ class Model {
   std::vector<double> nodes_;
   Eigen::SparseMatrix<double> mass_;
   Eigen::VectorXd mass_moment_;  // rho int H_a dX for each coordinate: p = mass_moment_ . v per axis
+  double total_mass_ = 0;        // kg
   // Per element and quadrature point: the strain operator (r', r'') = B q_e and the weight le w_k.
   std::vector<Eigen::Matrix<double, 4, 8>> strain_op_;
   std::vector<double> strain_weight_;
@@ -148,6 +162,15 @@ void add_load_forces(const Scene& scene, const std::vector<ResolvedHistory>& res
                      const Eigen::VectorXd& q, double t, Eigen::VectorXd& f, Eigen::SparseMatrix<double>* K);
 void add_load_forces(const Scene& scene, const Model& model, const Eigen::VectorXd& q, double t,
                      Eigen::VectorXd& f, Eigen::SparseMatrix<double>* K);
+// The pinned root's torsional spring and damper (issue 27, [root] type = "pinned"): the torque
+// tau = -stiffness (phi - theta0) - damping phi' on the root cross section, phi = atan2(r'(0)),
+// does virtual work tau delta(phi); added to f (N). If K is given, adds -d f / dq - dv_dq d f / dv
+// (dv_dq: the scheme's d v / d q of a Newton increment) into K (node 0's block).
+void add_root_torque(const Scene& scene, const Eigen::VectorXd& q, const Eigen::VectorXd& v, Eigen::VectorXd& f,
+                     Eigen::SparseMatrix<double>* K, double dv_dq);
+// The spring's potential 1/2 stiffness (phi - theta0)^2 at q (J).
+double root_spring_energy(const Scene& scene, const Eigen::VectorXd& q);
+
 // Model pattern plus the entries the scene's loads touch in the tangent.
 Eigen::SparseMatrix<double> load_pattern(const Scene& scene, const Model& model);
 
@@ -182,6 +205,7 @@ struct LinearFrequencies {
   std::vector<double> bending, axial;
   std::vector<double> rigid;  // free-free: the dropped rigid-body frequencies (should be ~0), rad/s
 };
-LinearFrequencies linear_frequencies(const Beam& beam, int elements, Support support);
+// tip_mass: a point mass at X = L (kg; issue 27).
+LinearFrequencies linear_frequencies(const Beam& beam, int elements, Support support, double tip_mass = 0);
 
 }  // namespace flexkane::fe

@@ -1,0 +1,155 @@
+// Beyond the paper: the systems users bring (issue 27, docs/systems.md). The shipped scenes --
+// the flexible pendulum (Berzeri & Shabana 2000: a pinned root under gravity, with and without a
+// tip mass) and the hub-beam slew (a free hub driven by a motor torque) -- each run by the FE
+// reference and the truncated modal methods, compared sample by sample; and a stiffer pendulum
+// where the modal methods' small-deformation kinematics hold.
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "section.hpp"
+
+namespace flexkane::paper {
+namespace {
+
+// The largest difference of a column over the samples both runs have.
+double max_difference(const RunResult& a, const RunResult& b, const std::string& name) {
+  const TimeSeries x = column(a, name), y = column(b, name);
+  double d = 0;
+  for (std::size_t i = 0; i < std::min(x.v.size(), y.v.size()); ++i)
+    d = std::max(d, std::abs(x.v[i] - y.v[i]));
+  return d;
+}
+
+// When the scene's loads have ended (s): the energy is conserved from there on.
+double loads_end(const Scene& s) {
+  double t = 0;
+  for (const Load& l : s.loads)
+    t = std::max(t, l.history.kind == TimeHistory::Kind::constant ? l.history.t_end : l.history.t_final);
+  return t;
+}
+
+// The energy's largest drift after t_from, relative to the largest kinetic energy.
+double energy_drift(const RunResult& r, double t_from) {
+  const TimeSeries E = column(r, "energy"), K = column(r, "kinetic_energy");
+  double d = 0, e0 = NAN;
+  for (std::size_t i = 0; i < E.v.size(); ++i) {
+    if (E.t[i] < t_from) continue;
+    if (std::isnan(e0)) e0 = E.v[i];
+    d = std::max(d, std::abs(E.v[i] - e0));
+  }
+  return d / max_abs(K);
+}
+
+std::string state(const RunResult& r) {
+  return r.ok ? "reaches " + fmt(r.t_reached, 3) + " s"
+              : "fails at " + fmt(r.t_reached, 3) + " s (" + r.failure + ")";
+}
+
+// One scene's comparison: a row per modal method against the FE, and a chart of the root angle
+// and the tip deflection.
+void compare(PaperContext& ctx, const Scene& base, const std::string& key, const std::string& label) {
+  Document& doc = ctx.document();
+  Scene scene = base;
+  if (ctx.quick()) scene.output.t_end = std::min(scene.output.t_end, 0.5);
+  const RunResult& fe = ctx.run(key + "_fe", with_method(scene, "fe"), label + ", FE");
+  const double quiet = loads_end(scene);
+  std::vector<std::vector<std::string>> rows{{"method", "run", "peak tip deflection (m)",
+                                              "max root angle difference (rad)", "max tip difference (m)",
+                                              "energy drift / peak kinetic energy"}};
+  rows.push_back(
+      {"FE (" + std::to_string(base.fe.elements) + " elements, " + fmt(1000 * base.fe.time_step) + " ms)",
+       state(fe), fmt(max_abs(column(fe, "tip_lateral")), 4), "-", "-", fmt(energy_drift(fe, quiet), 2)});
+  std::vector<TimeSeries> theta{column(fe, "theta")}, tip{column(fe, "tip_lateral")};
+  // --quick: the present method alone, over half a second (the kernels are made on demand).
+  std::vector<std::string> methods{"present"};
+  if (!ctx.quick()) methods = {"present", "present-sym", "classical"};
+  for (const std::string& method : methods) {
+    const RunResult& r = ctx.run(key + "_" + method, with_method(scene, method), label + ", " + method);
+    rows.push_back({method, state(r), fmt(max_abs(column(r, "tip_lateral")), 4),
+                    fmt(max_difference(r, fe, "theta"), 3), fmt(max_difference(r, fe, "tip_lateral"), 3),
+                    fmt(energy_drift(r, quiet), 2)});
+    theta.push_back(column(r, "theta"));
+    tip.push_back(column(r, "tip_lateral"));
+  }
+  doc.table(rows);
+  const std::vector<std::string> names{"fe", "present", "present_sym", "classical"};
+  ctx.write_csv(key + "_theta.csv", names, theta);
+  ctx.write_csv(key + "_tip.csv", names, tip);
+  for (const auto& [what, csv, ylabel] :
+       {std::tuple<std::string, std::string, std::string>{"root angle", key + "_theta.csv", "theta (rad)"},
+        {"tip deflection", key + "_tip.csv", "u2(L) (m)"}}) {
+    Chart c;
+    c.title = label + ": " + what;
+    c.xlabel = "t (s)";
+    c.ylabel = ylabel;
+    c.key = "bottom left";
+    c.series = {{"Nonlinear F.E. (flexkane)", csv, "1:2", "lines lw 2 dt 3 lc rgb '#1f77b4'"},
+                {"present", csv, "1:3", kPresentStyle},
+                {"present-sym", csv, "1:4", "lines lw 1 lc rgb '#2ca02c'"},
+                {"classical", csv, "1:5", kOtherStyle}};
+    const std::string base_name = key + (what == "root angle" ? "_theta" : "_tip");
+    ctx.chart(c, base_name);
+    doc.figure(base_name + ".png", label + ": " + what + ", FE and the modal methods");
+  }
+}
+
+void write_systems(PaperContext& ctx) {
+  Document& doc = ctx.document();
+  doc.heading(2, "Beyond the paper: a pinned root, gravity, a tip mass and a hub");
+  doc.paragraph(
+      "Issue 27 adds the systems users bring; this section compares the shipped scenes of the first of them "
+      "against "
+      "the FE reference (docs/systems.md). A pinned root holds O fixed in N and leaves the angle free; "
+      "gravity and "
+      "the tip body and the hub are terms of the kernels, derived by Kane's method; the FE carries gravity "
+      "as "
+      "consistent nodal loads, the tip and the hub as rigid bodies on its last and first nodes and the pin "
+      "as two "
+      "constraints. The energy "
+      "column holds gravity's potential, so that it is conserved without loads or damping.");
+
+  const Scene pendulum = ctx.scene("flexible_pendulum.toml");
+  doc.paragraph(
+      "The flexible pendulum of Berzeri & Shabana (2000), scenes/flexible_pendulum.toml: L = " +
+      fmt(pendulum.beam.L) + " m, rho = " + fmt(pendulum.beam.rho) + " kg/m, EI = " + fmt(pendulum.beam.EI) +
+      " N m^2, released from horizontal. Its beam is so soft that it bends through large angles as it falls: "
+      "the benchmark of the absolute nodal coordinates, and outside the small-deformation kinematics of the "
+      "truncated modal methods, which the table shows.");
+  compare(ctx, pendulum, "pendulum", "Flexible pendulum");
+
+  const Scene tip = ctx.scene("flexible_pendulum_tip.toml");
+  doc.paragraph("The same pendulum with a tip mass of " + fmt(tip.tip.mass) +
+                " kg, scenes/flexible_pendulum_tip.toml.");
+  compare(ctx, tip, "pendulum_tip", "Flexible pendulum with a tip mass");
+
+  // A stiffer link, where the modal kinematics hold: the one of tests/integration/test_systems.cpp.
+  Scene stiff = tip;
+  stiff.beam = {1.0, 1e7, 5.0, 1.0};
+  stiff.beam.I_over_S = 5.0 / 1e7;
+  stiff.tip.mass = 0.5;
+  stiff.stretch = 1;
+  stiff.bending = 3;
+  stiff.output.t_end = std::min(stiff.output.t_end, 0.8);
+  stiff.fe.time_step = 2e-4;
+  doc.paragraph("A stiffer link for contrast: L = 1 m, rho = 1 kg/m, EI = 5 N m^2 (first clamped frequency " +
+                fmt(1.8751 * 1.8751 * std::sqrt(5.0), 3) +
+                " rad/s), a 0.5 kg tip mass, released from horizontal: "
+                "the modal methods with 1 + 3 modes against the FE.");
+  compare(ctx, stiff, "pendulum_stiff", "Stiff link with a tip mass");
+
+  const Scene slew = ctx.scene("hub_slew.toml");
+  doc.paragraph("The hub-beam slew, scenes/hub_slew.toml: a free-flying hub of " + fmt(slew.hub.inertia) +
+                " kg m^2 (radius " + fmt(slew.hub.radius) + " m) with a " + fmt(slew.beam.L) +
+                " m strip (EI = " + fmt(slew.beam.EI) + " N m^2) and a " + fmt(slew.tip.mass) +
+                " kg tip mass, slewed by a bang-bang torque on the hub "
+                "(after Junkins & Kim 1993). The energy drift is measured after the torque ends at " +
+                fmt(loads_end(slew)) + " s.");
+  compare(ctx, slew, "hub_slew", "Hub-beam slew");
+}
+
+}  // namespace
+
+FLEXKANE_PAPER_SECTION(105, "Beyond the paper: a pinned root, gravity, a tip mass and a hub", write_systems);
+
+}  // namespace flexkane::paper

@@ -1,0 +1,201 @@
+// Symbolic checks of the terms issue 27 adds to the Kane derivation (docs/systems.md): a tip body
+// at s = L (mass, rotary inertia, offset) and gravity, each against another side -- the kinetic
+// energy (M is its Hessian), the Gram matrix, the potential (the forces are -grad V and deliver
+// the power -dV/dt), and the limit without the new terms.
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <string>
+
+#include "flexkane/generator/derivation.hpp"
+#include "flexkane/generator/errors.hpp"
+#include "flexkane/generator/field_model.hpp"
+
+namespace fg = flexkane::gen;
+using GiNaC::ex;
+using GiNaC::ex_to;
+using GiNaC::symbol;
+
+namespace {
+
+fg::ModelSpec spec(fg::Variant v, bool tip, bool gravity, bool hub = false) {
+  fg::ModelSpec m;
+  m.variant = v;
+  m.n_stretch = 2;
+  m.n_bending = 2;
+  m.tip = tip;
+  m.hub = hub;
+  m.loads.gravity = gravity;
+  m.loads.hub = hub;
+  return m;
+}
+
+// Every elastic coordinate and speed scaled by eps: the degree of a term is its power of eps.
+GiNaC::exmap grading(const fg::Symbols& S, const symbol& eps) {
+  GiNaC::exmap graded;
+  for (int i = 0; i < S.n - 3; ++i) {
+    graded[S.coordinates[i]] = eps * S.coordinates[i];
+    graded[S.speeds[i]] = eps * S.speeds[i];
+  }
+  return graded;
+}
+
+class SystemsDerivation : public ::testing::TestWithParam<fg::Variant> {};
+
+// As DerivationTest.MassMatrixIsTheHessianOfTheKineticEnergy, with the tip body's kinetic energy
+// 1/2 m_tip v_C . v_C + 1/2 J_tip w_tip^2 from its velocity alone (Eq. 4 at C), and the hub's
+// 1/2 m_hub v_H . v_H + 1/2 J_hub w3^2, never from the accelerations that give M.
+TEST_P(SystemsDerivation, MassMatrixIsTheHessianOfTheKineticEnergyWithATipBodyAndAHub) {
+  fg::Derivation d(spec(GetParam(), true, true, true));
+  const auto& S = d.symbols();
+  const symbol eps("eps");
+  const GiNaC::exmap graded = grading(S, eps);
+  const ex v1 = d.velocity.a1.upto(2), v2 = d.velocity.a2.upto(2);
+  const ex c1 = d.tip_velocity.a1.upto(2), c2 = d.tip_velocity.a2.upto(2), w = d.tip_angular_velocity.upto(2);
+  const ex beam = (v1 * v1 + v2 * v2).subs(graded).expand();
+  const ex h1 = d.hub_velocity.a1.upto(2), h2 = d.hub_velocity.a2.upto(2);
+  const ex body = (S.m_tip / 2 * (c1 * c1 + c2 * c2) + S.J_tip / 2 * w * w +
+                   S.m_hub / 2 * (h1 * h1 + h2 * h2) + S.J_hub / 2 * S.w3 * S.w3)
+                      .subs(graded)
+                      .expand();
+  std::vector<ex> K(4);
+  for (int k = 0; k <= 3; ++k)
+    K[k] = (S.rho / 2 * d.integrate(beam.coeff(eps, k)) + body.coeff(eps, k)).expand();
+  const bool sym = GetParam() == fg::Variant::present_sym;
+  for (int r = 0; r < S.n; ++r)
+    for (int s = 0; s < S.n; ++s) {
+      const int er = r < S.n - 3 ? 1 : 0, es = s < S.n - 3 ? 1 : 0;
+      const int keep = sym ? 1 : 1 - es;
+      ex hessian = 0;
+      for (int k = er + es; k <= std::min(3, keep + er + es); ++k)
+        hessian += K[k].diff(ex_to<symbol>(S.speeds[r])).diff(ex_to<symbol>(S.speeds[s]));
+      const ex diff = (d.mass[r][s] - hessian).expand();
+      EXPECT_TRUE(diff.is_zero()) << "M(" << r << "," << s << ") - d2K/du_r du_s = " << diff;
+    }
+  // The tip body is in M: the rigid block carries m_tip and J_tip.
+  EXPECT_TRUE(d.mass[S.n - 1][S.n - 1].has(S.m_tip));
+  EXPECT_TRUE(d.mass[S.n - 1][S.n - 1].has(S.J_tip));
+  EXPECT_TRUE(d.mass[S.n - 1][S.n - 1].has(S.J_hub));
+  EXPECT_TRUE(d.mass[S.n - 2][S.n - 1].has(S.r_hub));
+}
+
+// Gravity's generalized active forces are -grad V of its potential V = -g . (m r_cm) (the
+// derivation forms them from g . v_P,r, never from V): for an elastic coordinate dV/dq_r, for the
+// rigid speeds the gradient in x*, y*, theta resolved by the kinematics (v1 = a1 . dr_O/dt, ...),
+// each to degree 1. And they deliver V's rate: sum_r F_r u_r = -dV/dt to degree 1.
+TEST_P(SystemsDerivation, GravityForcesAreMinusTheGradientOfItsPotentialAndDeliverItsPower) {
+  fg::Derivation d(spec(GetParam(), true, true, true));
+  const auto& S = d.symbols();
+  const symbol eps("eps");
+  const GiNaC::exmap graded = grading(S, eps);
+  GiNaC::exmap others{{S.T, 0},  {S.Ra1, 0},  {S.Ra2, 0},  {S.Rn1, 0},  {S.Rn2, 0},
+                      {S.Th, 0}, {S.Rha1, 0}, {S.Rha2, 0}, {S.Rhn1, 0}, {S.Rhn2, 0}};
+  const ex V = d.gravity_potential;
+  ASSERT_FALSE(V.is_zero());
+  const ex c = cos(S.theta), sn = sin(S.theta);
+  const ex dVx = V.diff(S.xs), dVy = V.diff(S.ys);
+  auto upto1 = [&](const ex& e) {
+    const ex g = e.subs(graded).expand();
+    return (g.coeff(eps, 0) + g.coeff(eps, 1)).expand();
+  };
+  ex power = 0;
+  for (int r = 0; r < S.n; ++r) {
+    ex F = d.generalized_active_force[r].subs(others);
+    if (r < S.n - 3) F += d.strain_energy.diff(ex_to<symbol>(S.coordinates[r]));  // gravity's part alone
+    ex gradient;
+    if (r < S.n - 3)
+      gradient = V.diff(ex_to<symbol>(S.coordinates[r]));
+    else if (r == S.n - 3)
+      gradient = dVx * c + dVy * sn;
+    else if (r == S.n - 2)
+      gradient = -dVx * sn + dVy * c;
+    else
+      gradient = V.diff(S.theta);
+    const ex diff = (upto1(F) + upto1(gradient)).expand();
+    EXPECT_TRUE(diff.is_zero()) << "speed " << r << ": F_r + dV = " << diff;
+    power += F * S.speeds[r];
+  }
+  const ex rate = d.time_derivative(V);
+  EXPECT_TRUE((upto1(power) + upto1(rate)).expand().is_zero());
+}
+
+// The truncation's structure holds with the tip body: M_rs = Gram_rs (tip included) truncated to
+// degree 1 - deg(udot_s) (the whole first order for present-sym); M0 = Gram at q = 0.
+TEST_P(SystemsDerivation, MassMatrixIsTheTruncatedGramMatrixWithATipBodyAndAHub) {
+  fg::Derivation d(spec(GetParam(), true, false, true));
+  const auto& S = d.symbols();
+  for (int r = 0; r < S.n; ++r)
+    for (int s = 0; s < S.n; ++s) {
+      const int order = GetParam() == fg::Variant::present_sym ? 1 : (s < S.n - 3 ? 0 : 1);
+      EXPECT_TRUE((d.mass[r][s] - d.gram_entry(r, s, order)).expand().is_zero()) << r << "," << s;
+    }
+}
+
+// Without the new terms the derivation is what it was: the tip's properties and gravity's slots
+// set to zero give the model without them. The two derivations' symbols are distinct objects with
+// the same names, so both are evaluated at one value per name (a hash of the name).
+double value_by_name(const ex& e) {
+  GiNaC::exmap m;
+  for (auto it = e.preorder_begin(); it != e.preorder_end(); ++it)
+    if (GiNaC::is_a<symbol>(*it)) {
+      const std::string name = ex_to<symbol>(*it).get_name();
+      m[*it] = GiNaC::numeric(static_cast<double>(std::hash<std::string>{}(name) % 1000) / 997.0 + 0.1);
+    }
+  return ex_to<GiNaC::numeric>(GiNaC::evalf(e.subs(m))).to_double();
+}
+
+TEST_P(SystemsDerivation, ZeroTipAndZeroGravityGiveTheBareModel) {
+  fg::Derivation bare(spec(GetParam(), false, false)), full(spec(GetParam(), true, true, true));
+  const auto& S = full.symbols();
+  GiNaC::exmap zero{{S.m_tip, 0}, {S.J_tip, 0}, {S.e_tip, 0}, {S.gx, 0}, {S.gy, 0},
+                    {S.m_hub, 0}, {S.J_hub, 0}, {S.r_hub, 0}, {S.Th, 0}, {S.Rha1, 0},
+                    {S.Rha2, 0},  {S.Rhn1, 0},  {S.Rhn2, 0}};
+  for (int r = 0; r < S.n; ++r) {
+    EXPECT_NEAR(value_by_name(full.forcing[r].subs(zero)), value_by_name(bare.forcing[r]), 1e-9) << r;
+    for (int s = 0; s < S.n; ++s)
+      EXPECT_NEAR(value_by_name(full.mass[r][s].subs(zero)), value_by_name(bare.mass[r][s]), 1e-9)
+          << r << "," << s;
+  }
+  // And the terms are there when their values are not zero.
+  EXPECT_TRUE(full.forcing[S.n - 1].has(S.gx));
+  EXPECT_TRUE(full.mass[S.n - 1][S.n - 1].has(S.m_tip));
+}
+
+INSTANTIATE_TEST_SUITE_P(Variants, SystemsDerivation,
+                         ::testing::Values(fg::Variant::present, fg::Variant::present_sym,
+                                           fg::Variant::classical),
+                         [](const auto& info) {
+                           return info.param == fg::Variant::present       ? std::string("present")
+                                  : info.param == fg::Variant::present_sym ? std::string("present_sym")
+                                                                           : std::string("classical");
+                         });
+
+// The loads on the hub deliver their power: sum_r F_r u_r = Th w3 + R . v_H (exactly: the hub is
+// rigid), with R's measure numbers in A.
+TEST_P(SystemsDerivation, LoadsOnTheHubDeliverTheirPower) {
+  fg::Derivation d(spec(GetParam(), false, false, true));
+  const auto& S = d.symbols();
+  GiNaC::exmap beam{{S.T, 0}, {S.Ra1, 0}, {S.Ra2, 0}, {S.Rn1, 0}, {S.Rn2, 0}};
+  ex power = 0;
+  for (int r = 0; r < S.n; ++r) {
+    ex F = d.generalized_active_force[r].subs(beam);
+    if (r < S.n - 3) F += d.strain_energy.diff(ex_to<symbol>(S.coordinates[r]));
+    power += F * S.speeds[r];
+  }
+  const ex c = cos(S.theta), sn = sin(S.theta);
+  const ex H1 = S.Rha1 + S.Rhn1 * c + S.Rhn2 * sn, H2 = S.Rha2 - S.Rhn1 * sn + S.Rhn2 * c;
+  const ex expected = S.Th * S.w3 + H1 * d.hub_velocity.a1.upto(1) + H2 * d.hub_velocity.a2.upto(1);
+  EXPECT_TRUE((power - expected).expand().is_zero()) << (power - expected).expand();
+}
+
+// The field models do not carry these terms yet: asked for them, they refuse by name.
+TEST(SystemsDerivation, FieldModelsRefuseGravityAndATipBody) {
+  for (auto v : {fg::Variant::consistent, fg::Variant::nonlinear}) {
+    EXPECT_THROW(fg::field_spec(spec(v, true, false)), fg::SpecError);
+    EXPECT_THROW(fg::field_spec(spec(v, false, true)), fg::SpecError);
+    EXPECT_THROW(fg::field_spec(spec(v, false, false, true)), fg::SpecError);
+    EXPECT_NO_THROW(fg::field_spec(spec(v, false, false)));
+  }
+}
+
+}  // namespace
