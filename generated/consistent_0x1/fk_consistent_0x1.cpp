@@ -308,11 +308,10 @@ inline void add_pairs(const double* table, int count, double* pairs) {
       for (int j = 0; j <= k; ++j, ++idx) pairs[idx] += table[0] * table[1 + j] * table[1 + k];
 }
 
-}  // namespace
 
-extern "C" {
+// The kernels' bodies; the exported functions (one per row of FK_KERNEL_TABLE) call them below.
 
-int fk_consistent_0x1_constants(const double* p, double* c) {
+int constants_body(const double* p, double* c) {
   (void)p;
   (void)c;
   c[0] = p[0];
@@ -370,7 +369,7 @@ int fk_consistent_0x1_constants(const double* p, double* c) {
 }
 
 // M(q) = sum over the outer nodes of W rho v_r . v_s, n x n (symmetric, written whole).
-int fk_consistent_0x1_mass(const double* q, const double* c, double* M) {
+int mass_body(const double* q, const double* c, double* M) {
   double F = 0, G = 0, Fk[kBending] = {};
   double acc[9] = {};
   const double* inner = c + kInnerTable;
@@ -421,16 +420,16 @@ int fk_consistent_0x1_mass(const double* q, const double* c, double* M) {
 }
 
 // The last three columns of M(q), n x 3.
-int fk_consistent_0x1_mass_rigid_columns(const double* q, const double* c, double* C) {
+int mass_rigid_columns_body(const double* q, const double* c, double* C) {
   double M[kN * kN] = {};
-  const int rc = fk_consistent_0x1_mass(q, c, M);
+  const int rc = mass_body(q, c, M);
   for (int j = 0; j < 3; ++j)
     for (int r = 0; r < kN; ++r) C[r + kN * j] = M[r + kN * (kN - 3 + j)];
   return rc;
 }
 
 // f(t, q, u, loads) = -int rho a_rem . v_r - dU/dq_r + T . w_B,r + R . v_Q,r, n.
-int fk_consistent_0x1_forcing(double t, const double* q, const double* u, const double* loads, const double* c,
+int forcing_body(double t, const double* q, const double* u, const double* loads, const double* c,
                          double* f) {
   (void)t;
   (void)loads;
@@ -508,7 +507,7 @@ int fk_consistent_0x1_forcing(double t, const double* q, const double* u, const 
 
 // [df/dq | df/du], n x 2n: the derivative densities (field_jacobian.hpp) integrated by the rule of
 // the forcing, so that it is the forcing's exact derivative to rounding; then the loads' part.
-int fk_consistent_0x1_forcing_jacobian(double t, const double* q, const double* u, const double* loads,
+int forcing_jacobian_body(double t, const double* q, const double* u, const double* loads,
                                   const double* c, double* J) {
   (void)t;
   (void)loads;
@@ -657,7 +656,7 @@ int fk_consistent_0x1_forcing_jacobian(double t, const double* q, const double* 
 }
 
 // D[r + n k] = sum_s dM_rs/dq_k a_s, n x n: d(M a)/dq by the mass's rule (M = int rho V^T V).
-int fk_consistent_0x1_mass_jacobian(const double* q, const double* c, const double* a, double* D) {
+int mass_jacobian_body(const double* q, const double* c, const double* a, double* D) {
   double F = 0, G = 0, Fk[kBending] = {}, Hl[kPairs] = {};
   double dacc[kN * kN] = {};
   const double* inner = c + kInnerTable;
@@ -697,7 +696,7 @@ int fk_consistent_0x1_mass_jacobian(const double* q, const double* c, const doub
 }
 
 // qdot(q, u), n.
-int fk_consistent_0x1_kinematics(const double* q, const double* u, double* qdot) {
+int kinematics_body(const double* q, const double* u, double* qdot) {
   (void)q;
   (void)u;
   const double st = std::sin(q[3]);
@@ -710,7 +709,7 @@ int fk_consistent_0x1_kinematics(const double* q, const double* u, double* qdot)
 }
 
 // [dqdot/dq | dqdot/du], n x 2n.
-int fk_consistent_0x1_kinematics_jacobian(const double* q, const double* u, double* J) {
+int kinematics_jacobian_body(const double* q, const double* u, double* J) {
   (void)q;
   (void)u;
   const double st = std::sin(q[3]);
@@ -728,7 +727,7 @@ int fk_consistent_0x1_kinematics_jacobian(const double* q, const double* u, doub
 
 // FK_OUTPUT_*: tip_lateral, tip_axial, momentum n1, n2, angular momentum, kinetic, strain energy;
 // the integrals by the same rule as M and f (so that the conserved quantities are these).
-int fk_consistent_0x1_outputs(const double* q, const double* u, const double* c, double* out) {
+int outputs_body(const double* q, const double* u, const double* c, double* out) {
   double F = 0, G = 0, Fk[kBending] = {};
   double acc[5] = {};  // kinetic energy, momentum a1, a2, angular momentum about O, strain energy
   const double* inner = c + kInnerTable;
@@ -797,7 +796,7 @@ int fk_consistent_0x1_outputs(const double* q, const double* u, const double* c,
 // integrals (with rates), the node's fields and the forcing's terms once a node, the mass and
 // forcing densities in one scope sharing their subexpressions (docs/field_models.md, "Combined
 // kernels"). The modal forms call mass and forcing.
-int fk_consistent_0x1_mass_forcing(double t, const double* q, const double* u, const double* loads, const double* c,
+int mass_forcing_body(double t, const double* q, const double* u, const double* loads, const double* c,
                               double* Mf) {
   (void)t;
   (void)loads;
@@ -907,10 +906,10 @@ int fk_consistent_0x1_mass_forcing(double t, const double* q, const double* u, c
 }
 
 // [C | f], n x 4: from mass_forcing (the rigid columns are M's last three).
-int fk_consistent_0x1_rigid_columns_forcing(double t, const double* q, const double* u, const double* loads,
+int rigid_columns_forcing_body(double t, const double* q, const double* u, const double* loads,
                                        const double* c, double* Cf) {
   double Mf[kN * (kN + 1)] = {};
-  const int rc = fk_consistent_0x1_mass_forcing(t, q, u, loads, c, Mf);
+  const int rc = mass_forcing_body(t, q, u, loads, c, Mf);
   for (int i = 0; i < 3 * kN; ++i) Cf[i] = Mf[kN * (kN - 3) + i];
   for (int r = 0; r < kN; ++r) Cf[3 * kN + r] = Mf[kN * kN + r];
   return rc;
@@ -918,12 +917,52 @@ int fk_consistent_0x1_rigid_columns_forcing(double t, const double* q, const dou
 
 // [df/dq | df/du | D | M], n x 4n: forcing_jacobian, mass_jacobian and mass called in turn (their
 // node code in one loop, sharing the nested pass, compiled to slower code: docs/field_models.md).
-int fk_consistent_0x1_jacobians(double t, const double* q, const double* u, const double* loads, const double* c,
+int jacobians_body(double t, const double* q, const double* u, const double* loads, const double* c,
                            const double* a, double* JDM) {
-  if (const int rc = fk_consistent_0x1_forcing_jacobian(t, q, u, loads, c, JDM); rc != FK_OK) return rc;
-  if (const int rc = fk_consistent_0x1_mass_jacobian(q, c, a, JDM + 2 * kN * kN); rc != FK_OK) return rc;
-  return fk_consistent_0x1_mass(q, c, JDM + 3 * kN * kN);
+  if (const int rc = forcing_jacobian_body(t, q, u, loads, c, JDM); rc != FK_OK) return rc;
+  if (const int rc = mass_jacobian_body(q, c, a, JDM + 2 * kN * kN); rc != FK_OK) return rc;
+  return mass_body(q, c, JDM + 3 * kN * kN);
 }
+
+}  // namespace
+
+extern "C" {
+
+// c(p): every subexpression in the parameters alone, once per parameter set; 299 x 1.
+int fk_consistent_0x1_constants(const double* p, double* c) { return constants_body(p, c); }
+
+// M(q); 4 x 4.
+int fk_consistent_0x1_mass(const double* q, const double* c, double* M) { return mass_body(q, c, M); }
+
+// the last three columns of M(q), those of v1dot, v2dot, w3dot; 4 x 3.
+int fk_consistent_0x1_mass_rigid_columns(const double* q, const double* c, double* C) { return mass_rigid_columns_body(q, c, C); }
+
+// f(t, q, u, loads); 4 x 1.
+int fk_consistent_0x1_forcing(double t, const double* q, const double* u, const double* loads, const double* c, double* f) { return forcing_body(t, q, u, loads, c, f); }
+
+// [df/dq | df/du]; 4 x 8.
+int fk_consistent_0x1_forcing_jacobian(double t, const double* q, const double* u, const double* loads, const double* c, double* J) { return forcing_jacobian_body(t, q, u, loads, c, J); }
+
+// D[r + n k] = sum_s dM_rs/dq_k a_s; 4 x 4.
+int fk_consistent_0x1_mass_jacobian(const double* q, const double* c, const double* a, double* D) { return mass_jacobian_body(q, c, a, D); }
+
+// qdot(q, u); 4 x 1.
+int fk_consistent_0x1_kinematics(const double* q, const double* u, double* qdot) { return kinematics_body(q, u, qdot); }
+
+// [dqdot/dq | dqdot/du]; 4 x 8.
+int fk_consistent_0x1_kinematics_jacobian(const double* q, const double* u, double* J) { return kinematics_jacobian_body(q, u, J); }
+
+// FK_OUTPUT_*: tip_lateral, tip_axial, momentum n1, n2, angular momentum, kinetic, strain energy; 7 x 1.
+int fk_consistent_0x1_outputs(const double* q, const double* u, const double* c, double* out) { return outputs_body(q, u, c, out); }
+
+// [M | f]: mass and forcing in one scope; 4 x 5.
+int fk_consistent_0x1_mass_forcing(double t, const double* q, const double* u, const double* loads, const double* c, double* Mf) { return mass_forcing_body(t, q, u, loads, c, Mf); }
+
+// [C | f]: mass_rigid_columns and forcing in one scope; 4 x 4.
+int fk_consistent_0x1_rigid_columns_forcing(double t, const double* q, const double* u, const double* loads, const double* c, double* Cf) { return rigid_columns_forcing_body(t, q, u, loads, c, Cf); }
+
+// [df/dq | df/du | D | M]: forcing_jacobian, mass_jacobian and mass in one scope; 4 x 16.
+int fk_consistent_0x1_jacobians(double t, const double* q, const double* u, const double* loads, const double* c, const double* a, double* JDM) { return jacobians_body(t, q, u, loads, c, a, JDM); }
 
 const fk_model_info* fk_consistent_0x1_info(void) {
   static const fk_model_info info = {

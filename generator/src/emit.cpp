@@ -129,35 +129,6 @@ std::string weight_terms(const Weight& w, int& count) {
   return o.str();
 }
 
-// The ABI's kernel table (flexkane/kernel_abi.h) as the emitter reads it.
-struct KernelRow {
-  int id;
-  const char* name;
-  const char* parameters;  // "(const double* q, const double* c, double* M)"
-  const char* description;
-};
-#define FK_EMITTER_ROW(name, type, params, args, rows, cols, description) \
-  {FK_KERNEL_##name, #name, #params, description},
-const KernelRow kKernelTable[] = {FK_KERNEL_TABLE(FK_EMITTER_ROW)};
-#undef FK_EMITTER_ROW
-
-// The names in a parameter list: "(double t, const double* q)" -> t, q.
-std::vector<std::string> parameter_names(const std::string& list) {
-  std::vector<std::string> names;
-  std::string current;
-  for (char ch : list) {
-    if (std::isalnum(static_cast<unsigned char>(ch)) || ch == '_') {
-      current += ch;
-    } else if (ch == ',' || ch == ')') {
-      names.push_back(current);
-      current.clear();
-    } else {
-      current.clear();
-    }
-  }
-  return names;
-}
-
 // One kernel set, emitted in named steps (run() says the order).
 class KernelSetEmitter {
  public:
@@ -241,19 +212,7 @@ class KernelSetEmitter {
     return entries;
   }
 
-  // A combined kernel's parts: the single kernels whose outputs it writes side by side, each
-  // from its first column on (kernel_abi.h); empty for a single kernel.
-  std::vector<std::pair<int, int>> parts_of(int kernel) const {
-    switch (kernel) {
-      case FK_KERNEL_mass_forcing:
-        return {{FK_KERNEL_mass, 0}, {FK_KERNEL_forcing, n_}};
-      case FK_KERNEL_rigid_columns_forcing:
-        return {{FK_KERNEL_mass_rigid_columns, 0}, {FK_KERNEL_forcing, 3}};
-      case FK_KERNEL_jacobians:
-        return {{FK_KERNEL_forcing_jacobian, 0}, {FK_KERNEL_mass_jacobian, 2 * n_}, {FK_KERNEL_mass, 3 * n_}};
-    }
-    return {};
-  }
+  std::vector<std::pair<int, int>> parts_of(int kernel) const { return combined_kernel_parts(kernel, n_); }
 
   // The expressions of a single kernel of the table, as (column-major output index, expression).
   std::vector<std::pair<int, ex>> entries_of(int kernel) const {
@@ -290,7 +249,7 @@ class KernelSetEmitter {
         return e;
     }
     throw EmitError(std::string("the ABI's kernel table has a kernel the emitter has no expressions for: ") +
-                    kKernelTable[kernel].name);
+                    kernel_rows()[kernel].name);
   }
 
   // The structurally nonzero entries of a kernel's output as polynomials, written to `array`:
@@ -304,7 +263,7 @@ class KernelSetEmitter {
         outs = it->second;
       } else {
         for (const auto& [idx, e] : entries_of(kernel)) {
-          Poly p = cg_.to_poly(e, std::string(kKernelTable[kernel].name) + " entry " + std::to_string(idx));
+          Poly p = cg_.to_poly(e, std::string(kernel_rows()[kernel].name) + " entry " + std::to_string(idx));
           if (!p.empty()) outs.push_back({"", idx, std::move(p)});
         }
         single_outputs_.emplace(kernel, outs);
@@ -327,7 +286,7 @@ class KernelSetEmitter {
   // the values are the single kernels' bit for bit and the runtime's results do not move. The
   // constants kernel comes last, when every other kernel has hoisted its constants.
   void emit_kernels() {
-    for (const KernelRow& row : kKernelTable) {
+    for (const KernelRow& row : kernel_rows()) {
       if (row.id == FK_KERNEL_constants) continue;
       const std::vector<KernelOutput> outs = outputs_of(row.id, parameter_names(row.parameters).back());
       std::vector<int>& pattern = patterns_[row.id];
@@ -342,7 +301,7 @@ class KernelSetEmitter {
 
     auto& rows = values_.lists["kernels"];
     std::ostringstream decls;
-    for (const KernelRow& row : kKernelTable) {
+    for (const KernelRow& row : kernel_rows()) {
       int r = 0, c = 0;
       fk_kernel_shape(row.id, n_, cg_.n_constants(), &r, &c);
       std::string unused;
@@ -358,14 +317,10 @@ class KernelSetEmitter {
         pattern_value = "{" + std::to_string(r) + ", " + std::to_string(c) + ", " + std::to_string(pattern.size()) +
                         ", fk_pattern_" + row.name + "}";
       }
-      rows.push_back({{"name", row.name},
-                      {"description", row.description},
-                      {"parameters", row.parameters},
-                      {"rows", std::to_string(r)},
-                      {"cols", std::to_string(c)},
-                      {"unused", unused},
-                      {"body", bodies_[row.id]},
-                      {"pattern", pattern_value}});
+      std::map<std::string, std::string> item = kernel_row_values(row, n_, cg_.n_constants(), pattern_value);
+      item["unused"] = unused;
+      item["body"] = bodies_[row.id];
+      rows.push_back(std::move(item));
     }
     values_.scalars["pattern_decls"] = decls.str();
   }
@@ -384,19 +339,7 @@ class KernelSetEmitter {
       for (int s = r + 1; s < n_; ++s)
         if (!(d_.mass[r][s] - d_.mass[s][r]).expand().is_zero()) symmetric = false;
 
-    std::vector<std::string> coord_names, speed_names, load_names;
-    for (const auto& c : S_.coordinates) coord_names.push_back(ex_to<symbol>(c).get_name());
-    for (const auto& c : S_.speeds) speed_names.push_back(ex_to<symbol>(c).get_name());
-    for (const auto& c : S_.loads) load_names.push_back(ex_to<symbol>(c).get_name());
-    v["coordinate_names"] = quoted_list(coord_names);
-    v["speed_names"] = quoted_list(speed_names);
-    if (load_names.empty()) {
-      v["load_names_decl"] = "";
-      v["load_names_ref"] = "nullptr";
-    } else {
-      v["load_names_decl"] = "const char* const fk_load_names[] = {" + quoted_list(load_names) + "};";
-      v["load_names_ref"] = "fk_load_names";
-    }
+    set_model_names(values_, S_.coordinates, S_.speeds, S_.loads);
 
     std::ostringstream table;
     for (const auto& p : params_) {
@@ -418,35 +361,14 @@ class KernelSetEmitter {
     if (!tbl.empty()) tbl.pop_back();
     v["param_table"] = tbl;
 
-    v["model"] = spec_.symbol_prefix();
-    v["variant"] = spec_.variant_name();
-    v["model_hash"] = spec_.hash();
-    v["generator_version"] = kGeneratorVersion;
-    v["n"] = std::to_string(n_);
-    v["n_stretch"] = std::to_string(spec_.n_stretch);
-    v["n_bending"] = std::to_string(spec_.n_bending);
-    v["n_loads"] = std::to_string(load_names.size());
-    v["n_params"] = std::to_string(params_.size());
-    v["n_constants"] = std::to_string(cg_.n_constants());
+    set_model_sizes(values_, spec_, spec_.symbol_prefix(), spec_.hash(), static_cast<int>(S_.loads.size()),
+                    static_cast<int>(params_.size()), cg_.n_constants());
     v["mass_elastic_columns_constant"] = elastic_constant ? "1" : "0";
     v["mass_symmetric"] = symmetric ? "1" : "0";
   }
 
-  // Step 5. The do-not-edit header: generator version, model, hash, how to regenerate; no
-  // timestamp, no path.
-  void emit_header() {
-    std::string generate_command = "flexkane generate";
-    for (const auto& a : spec_.generator_arguments()) generate_command += " " + a;
-    std::ostringstream header;
-    header << "// GENERATED FILE - DO NOT EDIT.\n"
-           << "// Generated by the flexkane generator " << kGeneratorVersion << " (GiNaC, Kane's method).\n"
-           << "// Model: variant " << spec_.variant_name() << ", " << spec_.n_stretch << " stretch modes, "
-           << spec_.n_bending << " bending modes, loads " << spec_.load_list() << (spec_.hub ? ", a hub" : "") << (spec_.tip ? ", a tip body" : "")
-           << ".\n"
-           << "// Model hash " << spec_.hash() << ". Regenerate with:\n"
-           << "//   " << generate_command << " --out DIR";
-    values_.scalars["header"] = header.str();
-  }
+  // Step 5. The do-not-edit header (do_not_edit_header).
+  void emit_header() { values_.scalars["header"] = do_not_edit_header(spec_, ".\n", spec_.hash()); }
 
   const ModelSpec& spec_;
   Derivation d_;
@@ -464,6 +386,98 @@ class KernelSetEmitter {
 };
 
 }  // namespace
+
+const std::vector<KernelRow>& kernel_rows() {
+#define FK_EMITTER_ROW(name, type, params, args, rows, cols, description) \
+  {FK_KERNEL_##name, #name, #params, description},
+  static const std::vector<KernelRow> rows = {FK_KERNEL_TABLE(FK_EMITTER_ROW)};
+#undef FK_EMITTER_ROW
+  return rows;
+}
+
+std::vector<std::string> parameter_names(const std::string& list) {
+  std::vector<std::string> names;
+  std::string current;
+  for (char ch : list) {
+    if (std::isalnum(static_cast<unsigned char>(ch)) || ch == '_') {
+      current += ch;
+    } else if (ch == ',' || ch == ')') {
+      names.push_back(current);
+      current.clear();
+    } else {
+      current.clear();
+    }
+  }
+  return names;
+}
+
+std::map<std::string, std::string> kernel_row_values(const KernelRow& row, int n, int n_constants,
+                                                     const std::string& pattern_value) {
+  int r = 0, c = 0;
+  fk_kernel_shape(row.id, n, n_constants, &r, &c);
+  std::string arguments;
+  for (const std::string& a : parameter_names(row.parameters)) arguments += (arguments.empty() ? "" : ", ") + a;
+  return {{"name", row.name},
+          {"description", row.description},
+          {"parameters", row.parameters},
+          {"arguments", "(" + arguments + ")"},
+          {"rows", std::to_string(r)},
+          {"cols", std::to_string(c)},
+          {"pattern", pattern_value}};
+}
+
+std::vector<std::pair<int, int>> combined_kernel_parts(int kernel, int n) {
+  switch (kernel) {
+    case FK_KERNEL_mass_forcing: return {{FK_KERNEL_mass, 0}, {FK_KERNEL_forcing, n}};
+    case FK_KERNEL_rigid_columns_forcing: return {{FK_KERNEL_mass_rigid_columns, 0}, {FK_KERNEL_forcing, 3}};
+    case FK_KERNEL_jacobians:
+      return {{FK_KERNEL_forcing_jacobian, 0}, {FK_KERNEL_mass_jacobian, 2 * n}, {FK_KERNEL_mass, 3 * n}};
+  }
+  return {};
+}
+
+std::string do_not_edit_header(const ModelSpec& spec, const std::string& after_loads, const std::string& hash) {
+  std::string generate_command = "flexkane generate";
+  for (const auto& a : spec.generator_arguments()) generate_command += " " + a;
+  std::ostringstream header;
+  header << "// GENERATED FILE - DO NOT EDIT.\n"
+         << "// Generated by the flexkane generator " << kGeneratorVersion << " (GiNaC, Kane's method).\n"
+         << "// Model: variant " << spec.variant_name() << ", " << spec.n_stretch << " stretch modes, "
+         << spec.n_bending << " bending modes, loads " << spec.load_list() << (spec.hub ? ", a hub" : "")
+         << (spec.tip ? ", a tip body" : "") << after_loads << "// Model hash " << hash
+         << ". Regenerate with:\n"
+         << "//   " << generate_command << " --out DIR";
+  return header.str();
+}
+
+void set_model_names(TemplateValues& values, const std::vector<ex>& coordinates, const std::vector<ex>& speeds,
+                     const std::vector<ex>& loads) {
+  auto names = [](const std::vector<ex>& symbols) {
+    std::vector<std::string> out;
+    for (const auto& c : symbols) out.push_back(ex_to<symbol>(c).get_name());
+    return quoted_list(out);
+  };
+  auto& v = values.scalars;
+  v["coordinate_names"] = names(coordinates);
+  v["speed_names"] = names(speeds);
+  v["load_names_decl"] = loads.empty() ? "" : "const char* const fk_load_names[] = {" + names(loads) + "};";
+  v["load_names_ref"] = loads.empty() ? "nullptr" : "fk_load_names";
+}
+
+void set_model_sizes(TemplateValues& values, const ModelSpec& spec, const std::string& model, const std::string& hash,
+                     int n_loads, int n_params, int n_constants) {
+  auto& v = values.scalars;
+  v["model"] = model;
+  v["variant"] = spec.variant_name();
+  v["model_hash"] = hash;
+  v["generator_version"] = kGeneratorVersion;
+  v["n"] = std::to_string(spec.n_stretch + spec.n_bending + 3);
+  v["n_stretch"] = std::to_string(spec.n_stretch);
+  v["n_bending"] = std::to_string(spec.n_bending);
+  v["n_loads"] = std::to_string(n_loads);
+  v["n_params"] = std::to_string(n_params);
+  v["n_constants"] = std::to_string(n_constants);
+}
 
 EmittedKernelSet emit_kernel_set(const ModelSpec& spec, const EmitOptions& options) {
   try {

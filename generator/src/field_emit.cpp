@@ -1,7 +1,9 @@
 #include "flexkane/generator/field_emit.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -31,12 +33,6 @@ std::string number_list(const std::vector<double>& v) {
   return s;
 }
 
-std::string quoted_list(const std::vector<std::string>& names) {
-  std::string s;
-  for (std::size_t i = 0; i < names.size(); ++i) s += (i ? ", " : "") + ("\"" + names[i] + "\"");
-  return s;
-}
-
 std::string factor_name(int field, int mode, int derivative) {
   return (field == 1 ? "s" : "b") + std::to_string(mode) + std::string(derivative, '\'');
 }
@@ -54,719 +50,831 @@ struct ParamRow {
 std::string param_row_text(const ParamRow& r) {
   std::ostringstream o;
   o << "    {\"" << r.name << "\", " << r.kind << ", " << r.location << ", ";
-  if (r.field == 0) o << "0, {}, ";
-  else o << "1, {{" << r.field << ", " << r.mode << ", " << r.derivative << "}}, ";
+  if (r.field == 0)
+    o << "0, {}, ";
+  else
+    o << "1, {{" << r.field << ", " << r.mode << ", " << r.derivative << "}}, ";
   o << "0, {}, 0, {}, 0, " << exact_double(r.node) << "},";
   return o.str();
 }
 
-}  // namespace
+std::vector<int> all_of(int count) {
+  std::vector<int> v(static_cast<std::size_t>(count));
+  for (int i = 0; i < count; ++i) v[static_cast<std::size_t>(i)] = i;
+  return v;
+}
 
-EmittedKernelSet emit_field_kernel_set(const ModelSpec& id) { return emit_field_kernel_set(id, field_spec(id)); }
+using Entries = std::vector<std::pair<std::string, ex>>;  // (C spelling of the target, value)
 
-EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spec) {
+// One field kernel set, emitted in named steps (run() says the order). The template
+// (templates/field_kernel.cpp.in) holds the quadrature loops; each step prints the expressions
+// of one part of them. What the field and the truncated sets share (the do-not-edit header, the
+// names of fk_model_info, the kernel rows and the combined kernels' patterns) comes from
+// emit.hpp's shared steps.
+class FieldSetEmitter {
+ public:
+  FieldSetEmitter(const ModelSpec& id, const FieldSpec& spec)
+      : id_(id),
+        spec_(checked(spec)),
+        t0_(clock::now()),
+        d_(spec_),
+        jac_(d_),
+        t1_(clock::now()),
+        P_(d_.node),
+        n_(d_.n()),
+        m_(spec.n_stretch),
+        nb_(spec.n_bending),
+        torque_(spec.loads.torque),
+        force_(spec.loads.force_a || spec.loads.force_n),
+        N_outer_(outer_order(spec)),
+        N_inner_(inner_order(spec)),
+        N_force_(force_ ? force_order(spec) : 0),
+        outer_(gauss_legendre(N_outer_)),
+        inner_(gauss_legendre(N_inner_)),
+        exact_law_(spec.foreshortening == Foreshortening::exact),
+        exact_measure_(spec.strain == StrainMeasure::exact),
+        precomputed_(spec.foreshortening == Foreshortening::quadratic),
+        modal_(spec.integrals != SpanIntegrals::quadrature),
+        W_("W") {}
+
+  EmittedKernelSet run() {
+    select_parameters();
+    register_variables();
+    emit_cumulative_pass();
+    emit_mass();
+    emit_forcing();
+    emit_mass_forcing();
+    emit_loads();
+    emit_jacobians();
+    emit_modal_form();
+    emit_outputs();
+    emit_kinematics();
+    emit_patterns();
+    emit_metadata();
+    emit_header();
+    out_.text = fill_template(field_kernel_template(), values_);
+    out_.directory = id_.directory_name();
+    out_.file_name = standard() ? id_.source_file_name() : "fk_" + model_name() + ".cpp";
+    out_.n_params = static_cast<int>(params_.size());
+    out_.n_constants = n_constants();
+    out_.derive_seconds = std::chrono::duration<double>(t1_ - t0_).count();
+    out_.emit_seconds = std::chrono::duration<double>(clock::now() - t1_).count();
+    return std::move(out_);
+  }
+
+ private:
   using clock = std::chrono::steady_clock;
-  const auto t0 = clock::now();
-  if (spec.integrals != SpanIntegrals::quadrature &&
-      (spec.foreshortening != Foreshortening::quadratic || spec.strain != StrainMeasure::degree4))
-    throw SpecError("--integrals modal: the consistent model's polynomial densities only (not the exact law)");
-  FieldDerivation d(spec);
-  const auto t1 = clock::now();
-  const int n = d.n(), m = spec.n_stretch, nb = spec.n_bending;
-  const bool torque = spec.loads.torque, force = spec.loads.force_a || spec.loads.force_n;
-  const int N_outer = outer_order(spec), N_inner = inner_order(spec), N_force = force ? force_order(spec) : 0;
-  const GaussRule& outer = gauss_legendre(N_outer);
-  const GaussRule& inner = gauss_legendre(N_inner);
 
-  // ---- parameters: properties, point values, node values (in the constants kernel's order)
-  std::vector<ParamRow> params;
-  for (const symbol& p : {d.rho, d.EA, d.EI, d.L, d.dT, d.dR})
-    params.push_back({p.get_name(), "FK_PARAM_PROPERTY", "FK_LOCATION_NONE", 0, 0, 0, 0, p});
-  auto point = [&](const symbol& sym, int field, int mode, int der, const char* loc, const char* where) {
-    params.push_back({factor_name(field, mode, der) + "(" + where + ")", "FK_PARAM_POINT_VALUE", loc, field, mode,
-                      der, 0, sym});
-  };
-  if (torque) {
-    for (int i = 0; i < m; ++i) point(d.torque_point.phi1[1][i], 1, i + 1, 1, "FK_LOCATION_TORQUE", "dT");
-    for (int k = 0; k < nb; ++k) point(d.torque_point.phi2[1][k], 2, k + 1, 1, "FK_LOCATION_TORQUE", "dT");
-  }
-  if (force) {
-    for (int i = 0; i < m; ++i) point(d.force_point.phi1[0][i], 1, i + 1, 0, "FK_LOCATION_FORCE", "dR");
-    for (int k = 0; k < nb; ++k) point(d.force_point.phi2[0][k], 2, k + 1, 0, "FK_LOCATION_FORCE", "dR");
-  }
-  // The right end (outputs): symbols of their own.
-  std::vector<symbol> stretch_at_L, bending_at_L;
-  for (int i = 0; i < m; ++i) {
-    stretch_at_L.emplace_back("s" + std::to_string(i + 1) + "(L)");
-    point(stretch_at_L.back(), 1, i + 1, 0, "FK_LOCATION_L", "L");
-  }
-  for (int k = 0; k < nb; ++k) {
-    bending_at_L.emplace_back("b" + std::to_string(k + 1) + "(L)");
-    point(bending_at_L.back(), 2, k + 1, 0, "FK_LOCATION_L", "L");
-  }
-  const int outer_values = static_cast<int>(params.size());
-  auto node_value = [&](const std::string& where, int field, int mode, int der, const char* loc, double at) {
-    params.push_back({factor_name(field, mode, der) + "(" + where + ")", "FK_PARAM_NODE_VALUE", loc, field, mode, der,
-                      at, ex()});
-  };
-  for (int g = 0; g < N_outer; ++g) {
-    const std::string where = "outer node " + std::to_string(g + 1);
-    for (int der = 0; der < 3; ++der)
-      for (int i = 0; i < m; ++i) node_value(where, 1, i + 1, der, "FK_LOCATION_L", outer.node[g]);
-    for (int der = 0; der < 3; ++der)
-      for (int k = 0; k < nb; ++k) node_value(where, 2, k + 1, der, "FK_LOCATION_L", outer.node[g]);
-  }
-  for (int panel = 0; panel <= N_outer; ++panel) {
-    const double a = panel == 0 ? 0.0 : outer.node[panel - 1];
-    const double b = panel == N_outer ? 1.0 : outer.node[panel];
-    for (int i = 0; i < N_inner; ++i) {
-      const std::string where = "panel " + std::to_string(panel + 1) + " point " + std::to_string(i + 1);
-      for (int k = 0; k < nb; ++k) node_value(where, 2, k + 1, 1, "FK_LOCATION_L", a + (b - a) * inner.node[i]);
-    }
-  }
-  if (force) {
-    const GaussRule& fr = gauss_legendre(N_force);
-    for (int i = 0; i < N_force; ++i)
-      for (int k = 0; k < nb; ++k)
-        node_value("force node " + std::to_string(i + 1), 2, k + 1, 1, "FK_LOCATION_FORCE", fr.node[i]);
+  static const FieldSpec& checked(const FieldSpec& spec) {
+    if (spec.integrals != SpanIntegrals::quadrature &&
+        (spec.foreshortening != Foreshortening::quadratic || spec.strain != StrainMeasure::degree4))
+      throw SpecError(
+          "--integrals modal: the consistent model's polynomial densities only (not the exact law)");
+    return spec;
   }
 
-  // ---- code generator variables (registration order: see CodeGen's Horner policy)
-  CodeGen cg;
-  const ex st = sin(d.theta), ct = cos(d.theta);
-  const std::string qtheta = "q[" + std::to_string(n - 1) + "]";
-  cg.add_variable(st, {"st", VarClass::outer, "const double st = std::sin(" + qtheta + ");"});
-  cg.add_variable(ct, {"ct", VarClass::outer, "const double ct = std::cos(" + qtheta + ");"});
-  for (std::size_t i = 0; i < d.loads.size(); ++i)
-    cg.add_variable(d.loads[i], {"loads[" + std::to_string(i) + "]", VarClass::outer, ""});
-  for (int i = n - 3; i < n; ++i) cg.add_variable(d.speeds[i], {"u[" + std::to_string(i) + "]", VarClass::outer, ""});
-  for (int i = n - 3; i < n - 1; ++i)
-    cg.add_variable(d.coordinates[i], {"q[" + std::to_string(i) + "]", VarClass::outer, ""});
-  // Locals of the node loops (names as spelled in the template).
-  // acc: the forcing's node sums; acc_out: the outputs' (kinetic energy, momentum a1, a2,
-  // angular momentum about O, strain energy).
-  std::vector<symbol> acc, acc_out;
-  for (int r = 0; r < n; ++r) acc.emplace_back("acc" + std::to_string(r));
-  for (int j = 0; j < 5; ++j) acc_out.emplace_back("accout" + std::to_string(j));
-  auto local = [&](const ex& e, const std::string& spelling) { cg.add_variable(e, {spelling, VarClass::outer, ""}); };
-  for (const auto& [sym, name] : std::vector<std::pair<symbol, std::string>>{
-           {d.A1, "A1"}, {d.A2, "A2"}, {d.E_s1, "E_s1"}, {d.E_s2, "E_s2"}, {d.E_w, "E_w"}, {d.E_w2, "E_w2"}})
-    local(sym, name);
-  for (int r = 0; r < n; ++r) local(acc[r], "acc[" + std::to_string(r) + "]");
-  for (int j = 0; j < 5; ++j) local(acc_out[j], "acc[" + std::to_string(j) + "]");
-  auto point_locals = [&](const PointSymbols& p, const std::string& tag) {
-    local(p.s, "s" + tag);
-    local(p.s1, "s1" + tag);
-    local(p.s2, "s2" + tag);
-    local(p.u2, "u2" + tag);
-    local(p.w, "w" + tag);
-    local(p.w2, "w2" + tag);
-    local(p.sd, "sd" + tag);
-    local(p.u2d, "u2d" + tag);
-    local(p.wd, "wd" + tag);
-    local(p.F, "F" + tag);
-    local(p.Fd, "Fd" + tag);
-    local(p.G, "G" + tag);
-    for (int k = 0; k < nb; ++k) local(p.Fk[k], "Fk" + tag + "[" + std::to_string(k) + "]");
-    local(p.c, "sq" + tag);
-    local(p.ic, "isq" + tag);
-    local(p.nr, "nrm" + tag);
-    local(p.inr, "inrm" + tag);
-  };
-  point_locals(d.node, "");
-  const symbol W("W");  // the node's weight (m), a local of the loops
-  local(W, "W");
-  // Precomputed inner integrals I_jk (j <= k), read from a row of the table.
-  std::vector<std::vector<symbol>> pair_sym(nb);
-  for (int k = 0, idx = 0; k < nb; ++k)
-    for (int j = 0; j <= k; ++j, ++idx) {
-      pair_sym[k].emplace_back("I" + std::to_string(j) + "_" + std::to_string(k));
-      local(pair_sym[k].back(), "pairs[" + std::to_string(idx) + "]");
-    }
-  point_locals(d.torque_point, "T");
-  point_locals(d.force_point, "R");
-  // The node table: x, W, phi1 (d = 0..2), phi2 (d = 0..2).
-  local(d.node.x, "nd[0]");
-  for (int der = 0; der < 3; ++der)
-    for (int i = 0; i < m; ++i) local(d.node.phi1[der][i], "nd[" + std::to_string(2 + der * m + i) + "]");
-  for (int der = 0; der < 3; ++der)
-    for (int k = 0; k < nb; ++k) local(d.node.phi2[der][k], "nd[" + std::to_string(2 + 3 * m + der * nb + k) + "]");
-  for (int i = 0; i < n - 3; ++i)
-    cg.add_variable(d.coordinates[i], {"q[" + std::to_string(i) + "]", VarClass::elastic, ""});
-  for (int i = 0; i < n - 3; ++i) cg.add_variable(d.speeds[i], {"u[" + std::to_string(i) + "]", VarClass::elastic, ""});
-  for (std::size_t i = 0; i < params.size(); ++i)
-    if (!params[i].sym.is_zero() && is_a<symbol>(params[i].sym))
-      cg.add_variable(params[i].sym, {"p[" + std::to_string(i) + "]", VarClass::parameter, ""});
+  std::string& value(const std::string& key) { return values_.scalars[key]; }
 
-  TemplateValues template_values;
-  std::map<std::string, std::string>& values = template_values.scalars;
-  EmittedKernelSet out;
-  // A block of assignments printed by the code generator, indented for the loops.
-  auto block = [&](const std::string& where, const std::vector<std::pair<std::string, ex>>& entries,
-                   const std::string& indent) {
-    // CodeGen writes array[index]; a scalar local (F, G, ...) goes in as index -1, spelled back after.
+  // ---------------------------------------------------------------- tools
+
+  // A local of the node loops (its spelling as in the template).
+  void local(const ex& e, const std::string& spelling) {
+    cg_.add_variable(e, {spelling, VarClass::outer, ""});
+  }
+
+  // A block of assignments printed by the code generator, indented for the loops. CodeGen writes
+  // array[index]; a scalar local (F, G, ...) goes in as index -1, spelled back after.
+  std::string block(const std::string& where, const Entries& entries, const std::string& indent) {
     std::vector<KernelOutput> outs;
     for (const auto& [spelling, e] : entries) {
       const std::size_t open = spelling.find('[');
       KernelOutput o;
       o.array = spelling.substr(0, open);
       o.index = open == std::string::npos ? -1 : std::stoi(spelling.substr(open + 1));
-      o.poly = cg.to_poly(e, where + " " + spelling);
+      o.poly = cg_.to_poly(e, where + " " + spelling);
       outs.push_back(std::move(o));
     }
-    std::string body = cg.emit(outs);
+    std::string body = cg_.emit(outs);
     for (std::size_t at; (at = body.find("[-1]")) != std::string::npos;) body.erase(at, 4);
-    out.flops[where] += cg.last_flops();
+    out_.flops[where] += cg_.last_flops();
     std::string r;
     std::istringstream in(body);
     for (std::string line; std::getline(in, line);) r += indent + line + "\n";
     return r;
-  };
-  const PointSymbols& P = d.node;
-
-  // ---- the cumulative pass: aux and densities at an inner point (w, wd are the loop's locals)
-  const bool exact_law = spec.foreshortening == Foreshortening::exact;
-  const bool exact_measure = spec.strain == StrainMeasure::exact;
-  values["inner_aux"] = exact_law ? "      const double cw = 1.0 - w * w;\n"
-                                    "      if (!(cw > 0)) return FK_OUT_OF_DOMAIN;  // |u2'| >= 1: the section turned past 90 deg\n"
-                                    "      const double sq = std::sqrt(cw), isq = 1.0 / sq;\n"
-                                    "      (void)sq;\n"
-                                  : "";
-  const bool precomputed = spec.foreshortening == Foreshortening::quadratic;
-  values["precomputed_inner"] = precomputed ? "true" : "false";
-  {
-    // The quadratic law: F_k = sum_j I_jk q2_j, F = sum_k q2_k F_k / 2, G = sum_jk I_jk q2dot_j q2dot_k.
-    std::vector<std::pair<std::string, ex>> e, er;
-    auto I = [&](int j, int k) { return ex(j <= k ? pair_sym[k][j] : pair_sym[j][k]); };
-    ex Fsum = 0, Gsum = 0;
-    for (int k = 0; k < nb; ++k) {
-      ex Fk = 0;
-      for (int j = 0; j < nb; ++j) {
-        Fk += I(j, k) * d.q2[j];
-        Gsum += I(j, k) * d.q2d[j] * d.q2d[k];
-      }
-      e.emplace_back("Fk[" + std::to_string(k) + "]", Fk);
-      Fsum += Fk * d.q2[k];
-    }
-    e.emplace_back("F", (Fsum / 2).expand());
-    er = e;
-    er.emplace_back("G", Gsum.expand());
-    values["nested_without_rates"] = precomputed ? block("nested integrals", e, "      ") : "";
-    values["nested_with_rates"] = precomputed ? block("nested integrals", er, "      ") : "";
-  }
-  const FieldJacobian jac(d);
-  values["inner_densities"] =
-      block("cumulative pass",
-            {{"f_value", d.foreshortening},
-             {"f_slope", d.foreshortening_slope},
-             {"f_rate", d.foreshortening_rate},
-             {"f_curv", jac.foreshortening_curvature},
-             {"f_rate_w", jac.rate_slope},
-             {"f_rate_wd", jac.rate_speed}},
-            "      ");
-
-  // Field values at a node from the table and q, u (only those a block uses).
-  // `kernel` names the block's operations in EmittedKernelSet::flops ("<kernel> fields").
-  auto fields_for = [&](const std::vector<ex>& uses, bool rates_from_Fk, const std::string& kernel) {
-    const std::set<ex, ex_is_less> used = symbols_of(uses);
-    std::vector<std::pair<std::string, ex>> e;
-    ex s = 0, s1 = 0, s2 = 0, u2 = 0, w = 0, w2 = 0, sd = 0, u2d = 0, Fd = 0;
-    for (int i = 0; i < m; ++i) {
-      s += P.phi1[0][i] * d.q1[i];
-      s1 += P.phi1[1][i] * d.q1[i];
-      s2 += P.phi1[2][i] * d.q1[i];
-      sd += P.phi1[0][i] * d.q1d[i];
-    }
-    for (int k = 0; k < nb; ++k) {
-      u2 += P.phi2[0][k] * d.q2[k];
-      w += P.phi2[1][k] * d.q2[k];
-      w2 += P.phi2[2][k] * d.q2[k];
-      u2d += P.phi2[0][k] * d.q2d[k];
-      Fd += P.Fk[k] * d.q2d[k];
-    }
-    const std::vector<std::pair<symbol, ex>> all = {{P.s, s},   {P.s1, s1},   {P.s2, s2}, {P.u2, u2}, {P.w, w},
-                                                    {P.w2, w2}, {P.sd, sd},   {P.u2d, u2d}};
-    std::string decl;
-    // Aux quantities pull in the fields they are made of.
-    const bool need_sq = used.count(P.c) || used.count(P.ic) || used.count(P.nr) || used.count(P.inr);
-    const bool need_nr = used.count(P.nr) || used.count(P.inr);
-    for (const auto& [sym, value] : all) {
-      const bool base = (sym == P.w && need_sq) || (sym == P.s1 && need_nr) || (sym == P.w && need_nr);
-      if (!used.count(sym) && !base) continue;
-      decl += "    double " + sym.get_name() + " = 0;\n";
-      e.emplace_back(sym.get_name(), value);
-    }
-    if (rates_from_Fk && used.count(P.Fd)) {
-      decl += "    double Fd = 0;\n";
-      e.emplace_back("Fd", Fd);
-    }
-    std::string text = decl;
-    if (!e.empty()) text += "    {\n" + block(kernel + " fields", e, "    ") + "    }\n";
-    if (need_sq && exact_law) {
-      text += "    const double cw = 1.0 - w * w;\n"
-              "    if (!(cw > 0)) return FK_OUT_OF_DOMAIN;\n"
-              "    const double sq = std::sqrt(cw), isq = 1.0 / sq;\n"
-              "    (void)sq;\n"
-              "    (void)isq;\n";
-    }
-    if (need_nr && exact_measure) {
-      text += "    double rr = 0;\n    {\n" + block("node stretch", {{"rr", d.stretch_squared}}, "    ") + "    }\n";
-      text += "    const double nrm = std::sqrt(rr), inrm = 1.0 / nrm;\n"
-              "    (void)nrm;\n"
-              "    (void)inrm;\n";
-    }
-    return text;
-  };
-
-  // ---- mass
-  std::vector<std::pair<std::string, ex>> mass_entries;
-  std::vector<int> upper, lower, mass_pattern;
-  std::vector<ex> mass_uses;
-  std::vector<symbol> mass_acc;
-  for (int s = 0; s < n; ++s)
-    for (int r = 0; r <= s; ++r) {
-      const ex e = d.mass_density[r][s];
-      if (e.is_zero()) continue;
-      // acc[j] += W * density: the weight folded into the printed sum.
-      mass_acc.emplace_back("macc" + std::to_string(upper.size()));
-      local(mass_acc.back(), "acc[" + std::to_string(upper.size()) + "]");
-      mass_entries.emplace_back("acc[" + std::to_string(upper.size()) + "]", (mass_acc.back() + W * e).expand());
-      upper.push_back(r + n * s);
-      lower.push_back(s + n * r);
-      mass_uses.push_back(e);
-    }
-  values["mass_nnz"] = std::to_string(upper.size());
-  values["mass_fields"] = fields_for(mass_uses, false, "mass");
-  values["mass_densities"] = block("mass", mass_entries, "    ");
-  {
-    std::ostringstream o;
-    std::vector<int> pattern;
-    for (std::size_t j = 0; j < upper.size(); ++j) {
-      o << "  M[" << upper[j] << "] = acc[" << j << "];\n";
-      pattern.push_back(upper[j]);
-      if (lower[j] != upper[j]) {
-        o << "  M[" << lower[j] << "] = acc[" << j << "];\n";
-        pattern.push_back(lower[j]);
-      }
-    }
-    values["mass_store"] = o.str();
-    std::sort(pattern.begin(), pattern.end());
-    std::string list;
-    for (std::size_t i = 0; i < pattern.size(); ++i) list += (i ? ", " : "") + std::to_string(pattern[i]);
-    values["pattern_decls"] = "const int fk_pattern_mass[] = {" + list + "};\n";
-    values["pattern_mass"] = "{" + std::to_string(n) + ", " + std::to_string(n) + ", " +
-                             std::to_string(pattern.size()) + ", fk_pattern_mass}";
-    mass_pattern = pattern;
   }
 
-  // ---- forcing: remainder and energy gradient at the node, then the densities
-  std::vector<std::pair<std::string, ex>> terms = {{"A1", d.remainder_a1}, {"A2", d.remainder_a2},
-                                                   {"E_s1", d.energy_gradient[0]}, {"E_s2", d.energy_gradient[1]},
-                                                   {"E_w", d.energy_gradient[2]},  {"E_w2", d.energy_gradient[3]}};
-  if (m == 0) terms.erase(terms.begin() + 2, terms.begin() + 4);  // no stretch: E_s1, E_s2 unused
-  std::vector<ex> term_uses;
-  for (const auto& [s, e] : terms) term_uses.push_back(e);
-  std::vector<std::pair<std::string, ex>> force_entries;
-  for (int r = 0; r < n; ++r) {
-    const ex e = (d.inertia_force_density[r] + d.elastic_force_density[r]).expand();
-    term_uses.push_back(e);
-    if (!e.is_zero()) force_entries.emplace_back("acc[" + std::to_string(r) + "]", (acc[r] + W * e).expand());
-  }
-  values["forcing_fields"] = fields_for(term_uses, true, "forcing");
-  values["forcing_terms"] = block("forcing terms", terms, "    ");
-  values["forcing_densities"] = block("forcing", force_entries, "    ");
-
-  // ---- mass and forcing in one loop (the combined kernel mass_forcing): the nested integrals,
-  // the node's fields and the forcing's terms once a node, and the mass and forcing densities
-  // in one scope, so that the subexpressions they have in common are computed once. The mass's
-  // node sums are macc here (acc is the forcing's).
-  {
-    std::vector<std::pair<std::string, ex>> entries;
-    std::vector<symbol> macc;
-    for (std::size_t j = 0; j < mass_uses.size(); ++j) {
-      const std::string spelling = "macc[" + std::to_string(j) + "]";
-      macc.emplace_back("fused_macc" + std::to_string(j));
-      local(macc.back(), spelling);
-      entries.emplace_back(spelling, (macc.back() + W * mass_uses[j]).expand());
-    }
-    entries.insert(entries.end(), force_entries.begin(), force_entries.end());
-    std::vector<ex> uses = mass_uses;
-    uses.insert(uses.end(), term_uses.begin(), term_uses.end());
-    values["mass_forcing_fields"] = fields_for(uses, true, "mass and forcing");
-    values["mass_forcing_densities"] = block("mass and forcing", entries, "    ");
-    std::ostringstream o;
-    for (std::size_t j = 0; j < upper.size(); ++j) {
-      o << "  M[" << upper[j] << "] = macc[" << j << "];\n";
-      if (lower[j] != upper[j]) o << "  M[" << lower[j] << "] = macc[" << j << "];\n";
-    }
-    values["mass_forcing_store"] = o.str();
-  }
+  // Field values at a node from the table and q, u (only those `uses` reads); `kernel` names
+  // the block's operations in EmittedKernelSet::flops ("<kernel> fields").
+  std::string fields_for(const std::vector<ex>& uses, bool rates_from_Fk, const std::string& kernel);
   // The loads' points: the torque's section at dT and the force's point at dR (F and F_k there;
   // with `second`, H at dR too, for the Jacobians), as far as `uses` needs them.
-  auto load_points = [&](const std::vector<ex>& uses, bool second) {
-    std::string text;
-    const std::set<ex, ex_is_less> used = symbols_of(uses);
-    if (torque) {
-      const PointSymbols& Tp = d.torque_point;
-      ex s1 = 0, w = 0;
-      for (int i = 0; i < m; ++i) s1 += Tp.phi1[1][i] * d.q1[i];
-      for (int k = 0; k < nb; ++k) w += Tp.phi2[1][k] * d.q2[k];
-      text += "  double s1T = 0, wT = 0;\n  {\n" + block("torque point", {{"s1T", s1}, {"wT", w}}, "  ") + "  }\n";
-      if (exact_law)
-        text += "  const double cwT = 1.0 - wT * wT;\n"
-                "  if (!(cwT > 0)) return FK_OUT_OF_DOMAIN;\n"
-                "  const double sqT = std::sqrt(cwT), isqT = 1.0 / sqT;\n"
-                "  (void)isqT;\n";
-      if (used.count(Tp.inr) || used.count(Tp.nr)) {
-        const ex r1 = (1 + Tp.s1 - (exact_law ? ex(1 - Tp.c) : ex(Tp.w * Tp.w / 2))).expand();
-        text += "  double rrT = 0;\n  {\n" + block("torque stretch", {{"rrT", (r1 * r1 + Tp.w * Tp.w).expand()}}, "  ") +
-                "  }\n  const double inrmT = 1.0 / std::sqrt(rrT);\n";
-      }
-      text += "  (void)s1T;\n";
-    }
-    if (force) {
-      const PointSymbols& Rp = d.force_point;
-      // At dR = 0 (a force on the left end) F and F_k vanish: no pass.
-      if (second)
-        text += "  double FR = 0, GR = 0, FkR[kBending] = {}, HRl[kPairs] = {};\n"
-                "  if (c[kForceLength] != 0 && nested<false, true>(c + kForceTable, kForce, c + kEndPairs + kPairs, q,\n"
-                "                                                  nullptr, FR, FkR, GR, HRl) != FK_OK)\n"
-                "    return FK_OUT_OF_DOMAIN;\n"
-                "  const double* HR = kPrecomputed ? c + kEndPairs + kPairs : HRl;\n"
-                "  (void)HR;\n";
-      else
-        text += "  double FR = 0, GR = 0, FkR[kBending] = {};\n"
-                "  if (c[kForceLength] != 0 &&\n"
-                "      nested<false>(c + kForceTable, kForce, c + kEndPairs + kPairs, q, nullptr, FR, FkR, GR) != FK_OK)\n"
-                "    return FK_OUT_OF_DOMAIN;\n";
-      ex s = 0, u2 = 0;
-      for (int i = 0; i < m; ++i) s += Rp.phi1[0][i] * d.q1[i];
-      for (int k = 0; k < nb; ++k) u2 += Rp.phi2[0][k] * d.q2[k];
-      text += "  double sR = 0, u2R = 0;\n  {\n" + block("force point", {{"sR", s}, {"u2R", u2}}, "  ") + "  }\n";
-      text += "  (void)sR;\n  (void)u2R;\n";
-    }
-    return text;
+  std::string load_points(const std::vector<ex>& uses, bool second);
+  // One node of a Jacobian kernel: fields, the forcing's terms where read, the stages' locals that
+  // the densities read (directly or through a later stage), the densities.
+  std::string jacobian_node(const Entries& finals, const std::string& kernel);
+  // A pattern declaration and its fk_pattern value.
+  void pattern(const std::string& name, int rows, int cols, const std::vector<int>& entries);
+
+  // ---------------------------------------------------------------- steps
+
+  void select_parameters();
+  void register_variables();
+  void emit_cumulative_pass();
+  void emit_mass();
+  void emit_forcing();
+  void emit_mass_forcing();
+  void emit_loads();
+  void emit_jacobians();
+  void emit_modal_form();
+  void emit_outputs();
+  void emit_kinematics();
+  void emit_patterns();
+  void emit_metadata();
+  void emit_header();
+
+  // The default orders, the variant's own law and measures and quadrature integrals: the
+  // identity's own name and hash (the runtime's cache and registry know them).
+  bool default_orders() const {
+    return spec_.outer_order == 0 && spec_.inner_order == 0 && spec_.force_order == 0;
+  }
+  bool same_law() const {
+    const FieldSpec standard = field_spec(id_);
+    return spec_.foreshortening == standard.foreshortening && spec_.strain == standard.strain;
+  }
+  bool standard_law() const { return same_law() && !modal_; }
+  bool standard() const { return default_orders() && standard_law(); }
+  std::string law_text() const;
+  std::string hash() const;
+  // A variation carries a name of its own: loaded with --kernel DIR under a shipped set's name, its
+  // functions would bind to the shipped ones (libflexkane_kernels.so comes first in the lookup).
+  std::string model_name() const {
+    return standard() ? id_.symbol_prefix() : id_.symbol_prefix() + "_v" + hash().substr(0, 8);
+  }
+  int n_tables() const {
+    const int pairs = nb_ * (nb_ + 1) / 2;
+    return N_outer_ * (2 + 3 * m_ + 3 * nb_ + (precomputed_ ? pairs : 0)) +
+           (N_outer_ + 1) * N_inner_ * (1 + nb_) + N_force_ * (1 + nb_) + (precomputed_ ? 2 * pairs : 0) + 1;
+  }
+  int n_constants() const { return cg_.n_constants() + n_tables() + modal_code_.n_constants; }
+
+  const ModelSpec& id_;
+  const FieldSpec& spec_;
+  const clock::time_point t0_;
+  const FieldDerivation d_;
+  const FieldJacobian jac_;
+  const clock::time_point t1_;
+  const PointSymbols& P_;
+  const int n_, m_, nb_;
+  const bool torque_, force_;
+  const int N_outer_, N_inner_, N_force_;
+  const GaussRule &outer_, &inner_;
+  const bool exact_law_, exact_measure_, precomputed_, modal_;
+  const symbol W_;  // the node's weight (m), a local of the loops
+
+  CodeGen cg_;
+  std::vector<ParamRow> params_;
+  int outer_values_ = 0;                             // where the node values start in p
+  std::vector<symbol> stretch_at_L_, bending_at_L_;  // point values at the right end
+  std::vector<symbol> acc_, acc_out_;                // the forcing's and the outputs' node sums
+  std::vector<std::vector<symbol>> pair_sym_;        // the tabulated I_jk, j <= k
+  std::vector<int> upper_, lower_, mass_pattern_;    // M's stored entries (upper, mirrored) and pattern
+  std::vector<ex> mass_uses_;                        // M's densities, in upper_'s order
+  Entries terms_;                                    // the forcing's terms A1, A2, E_* at a node
+  std::vector<ex> term_uses_;                        // what the forcing's node code reads
+  Entries force_entries_;                            // the forcing's node sums
+  GiNaC::exmap load_x_;                              // x at the loads' points: dT, dR
+  ModalCode modal_code_;
+  TemplateValues values_;
+  EmittedKernelSet out_;
+};
+
+// Step 1. Properties, point values, node values, in the constants kernel's order.
+void FieldSetEmitter::select_parameters() {
+  for (const symbol& p : {d_.rho, d_.EA, d_.EI, d_.L, d_.dT, d_.dR})
+    params_.push_back({p.get_name(), "FK_PARAM_PROPERTY", "FK_LOCATION_NONE", 0, 0, 0, 0, p});
+  auto point = [&](const symbol& sym, int field, int mode, int der, const char* loc, const char* where) {
+    params_.push_back({factor_name(field, mode, der) + "(" + where + ")", "FK_PARAM_POINT_VALUE", loc, field,
+                       mode, der, 0, sym});
   };
-  // x at the force's point is dR, at the torque's dT: properties.
-  const GiNaC::exmap load_x{{d.force_point.x, d.dR}, {d.torque_point.x, d.dT}};
-  {
-    // f = acc + F_active.
-    std::string text = load_points(d.active_force, false);
-    std::vector<std::pair<std::string, ex>> fin;
-    for (int r = 0; r < n; ++r)
-      fin.emplace_back("f[" + std::to_string(r) + "]", (acc[r] + d.active_force[r].subs(load_x)).expand());
-    text += "  {\n" + block("forcing loads", fin, "  ") + "  }\n";
-    values["forcing_loads"] = text;
+  if (torque_) {
+    for (int i = 0; i < m_; ++i) point(d_.torque_point.phi1[1][i], 1, i + 1, 1, "FK_LOCATION_TORQUE", "dT");
+    for (int k = 0; k < nb_; ++k) point(d_.torque_point.phi2[1][k], 2, k + 1, 1, "FK_LOCATION_TORQUE", "dT");
   }
-
-  // ---- the analytic Jacobians (field_jacobian.hpp): the derivative densities integrated by the
-  // same rule in the node loop, in three stages, then the loads' part at their points.
-  {
-    for (const symbol& h : jac.H) local(h, "H[" + std::to_string(&h - jac.H.data()) + "]");
-    for (const symbol& h : jac.HR) local(h, "HR[" + std::to_string(&h - jac.HR.data()) + "]");
-    for (int k = 0; k < nb; ++k) {
-      local(jac.GQ[k], "GQ[" + std::to_string(k) + "]");
-      local(jac.GU[k], "GU[" + std::to_string(k) + "]");
+  if (force_) {
+    for (int i = 0; i < m_; ++i) point(d_.force_point.phi1[0][i], 1, i + 1, 0, "FK_LOCATION_FORCE", "dR");
+    for (int k = 0; k < nb_; ++k) point(d_.force_point.phi2[0][k], 2, k + 1, 0, "FK_LOCATION_FORCE", "dR");
+  }
+  // The right end (outputs): symbols of their own.
+  for (int i = 0; i < m_; ++i) {
+    stretch_at_L_.emplace_back("s" + std::to_string(i + 1) + "(L)");
+    point(stretch_at_L_.back(), 1, i + 1, 0, "FK_LOCATION_L", "L");
+  }
+  for (int k = 0; k < nb_; ++k) {
+    bending_at_L_.emplace_back("b" + std::to_string(k + 1) + "(L)");
+    point(bending_at_L_.back(), 2, k + 1, 0, "FK_LOCATION_L", "L");
+  }
+  outer_values_ = static_cast<int>(params_.size());
+  auto node_value = [&](const std::string& where, int field, int mode, int der, const char* loc, double at) {
+    params_.push_back({factor_name(field, mode, der) + "(" + where + ")", "FK_PARAM_NODE_VALUE", loc, field,
+                       mode, der, at, ex()});
+  };
+  for (int g = 0; g < N_outer_; ++g) {
+    const std::string where = "outer node " + std::to_string(g + 1);
+    for (int der = 0; der < 3; ++der)
+      for (int i = 0; i < m_; ++i) node_value(where, 1, i + 1, der, "FK_LOCATION_L", outer_.node[g]);
+    for (int der = 0; der < 3; ++der)
+      for (int k = 0; k < nb_; ++k) node_value(where, 2, k + 1, der, "FK_LOCATION_L", outer_.node[g]);
+  }
+  for (int panel = 0; panel <= N_outer_; ++panel) {
+    const double a = panel == 0 ? 0.0 : outer_.node[panel - 1];
+    const double b = panel == N_outer_ ? 1.0 : outer_.node[panel];
+    for (int i = 0; i < N_inner_; ++i) {
+      const std::string where = "panel " + std::to_string(panel + 1) + " point " + std::to_string(i + 1);
+      for (int k = 0; k < nb_; ++k)
+        node_value(where, 2, k + 1, 1, "FK_LOCATION_L", a + (b - a) * inner_.node[i]);
     }
-    for (int s = 0; s < n; ++s) cg.add_variable(jac.a[s], {"a[" + std::to_string(s) + "]", VarClass::outer, ""});
-    auto scalar = [](const JacobianLocal& l) { return l.array + std::to_string(l.index); };
-    for (const auto* stage : {&jac.first, &jac.second})
-      for (const JacobianLocal& l : *stage) local(l.sym, scalar(l));
-    std::vector<symbol> jacc, dacc;
-    std::vector<std::pair<std::string, ex>> j_entries, d_entries;
-    for (int j = 0; j < 2 * n; ++j)
-      for (int r = 0; r < n; ++r) {
-        const std::string spelling = "jacc[" + std::to_string(r + n * j) + "]";
-        jacc.emplace_back("jacc" + std::to_string(r + n * j));
-        local(jacc.back(), spelling);
-        if (!jac.forcing[r][j].is_zero())
-          j_entries.emplace_back(spelling, (jacc.back() + W * jac.forcing[r][j]).expand());
-      }
-    for (int k = 0; k < n; ++k)
-      for (int r = 0; r < n; ++r) {
-        const std::string spelling = "dacc[" + std::to_string(r + n * k) + "]";
-        dacc.emplace_back("dacc" + std::to_string(r + n * k));
-        local(dacc.back(), spelling);
-        if (!jac.mass[r][k].is_zero()) d_entries.emplace_back(spelling, (dacc.back() + W * jac.mass[r][k]).expand());
-      }
-    const std::vector<std::pair<std::string, ex>> forcing_terms_list = terms;
-    // One node's code: fields, the forcing's terms where read, the stages' locals that the
-    // densities read (directly or through a later stage), the densities.
-    auto node = [&](const std::vector<std::pair<std::string, ex>>& finals, const std::string& kernel) {
-      std::vector<ex> uses;
-      for (const auto& [spelling, e] : finals) uses.push_back(e);
-      std::set<ex, ex_is_less> used = symbols_of(uses);
-      std::vector<std::pair<std::string, ex>> stage[2];
-      for (int st = 1; st >= 0; --st) {
-        const std::vector<JacobianLocal>& all = st == 1 ? jac.second : jac.first;
-        for (const JacobianLocal& l : all)
-          if (used.count(l.sym)) {
-            stage[st].emplace_back(scalar(l), l.value);
-            uses.push_back(l.value);
-          }
-        used = symbols_of(uses);
-      }
-      const bool need_terms = used.count(d.A1) || used.count(d.A2) || used.count(d.E_s1) || used.count(d.E_s2) ||
-                              used.count(d.E_w) || used.count(d.E_w2);
-      if (need_terms)
-        for (const auto& [name, e] : forcing_terms_list) uses.push_back(e);
-      std::string text = fields_for(uses, true, kernel);
-      if (need_terms)
-        text += "    double A1 = 0, A2 = 0, E_s1 = 0, E_s2 = 0, E_w = 0, E_w2 = 0;\n    {\n" +
-                block("forcing terms", forcing_terms_list, "    ") +
-                "    }\n    (void)A1;\n    (void)A2;\n    (void)E_s1;\n    (void)E_s2;\n    (void)E_w;\n    (void)E_w2;\n";
-      for (int st = 0; st < 2; ++st) {
-        if (stage[st].empty()) continue;
-        std::string decl;
-        for (const auto& [spelling, e] : stage[st]) decl += (decl.empty() ? "" : ", ") + spelling + " = 0";
-        text += "    double " + decl + ";\n    {\n" + block(kernel + " stage " + std::to_string(st + 1), stage[st], "    ") +
-                "    }\n";
-      }
-      text += "    {\n" + block(kernel, finals, "    ") + "    }\n";
-      return text;
-    };
-    values["forcing_jacobian_node"] = node(j_entries, "forcing_jacobian");
-    values["mass_jacobian_node"] = node(d_entries, "mass_jacobian");
-    // The loads' part: J = jacc + d(active force)/dx at the points.
-    std::vector<ex> load_uses;
-    std::vector<std::pair<std::string, ex>> fin;
-    for (int j = 0; j < 2 * n; ++j)
-      for (int r = 0; r < n; ++r) {
-        const ex e = jac.loads[r][j].subs(load_x).expand();
-        if (e.is_zero()) continue;
-        load_uses.push_back(e);
-        fin.emplace_back("J[" + std::to_string(r + n * j) + "]", (jacc[r + n * j] + e).expand());
-      }
-    values["forcing_jacobian_loads"] =
-        fin.empty() ? "" : load_points(load_uses, true) + "  {\n" + block("forcing_jacobian loads", fin, "  ") + "  }\n";
   }
+  if (force_) {
+    const GaussRule& fr = gauss_legendre(N_force_);
+    for (int i = 0; i < N_force_; ++i)
+      for (int k = 0; k < nb_; ++k)
+        node_value("force node " + std::to_string(i + 1), 2, k + 1, 1, "FK_LOCATION_FORCE", fr.node[i]);
+  }
+}
 
-  // ---- the modal form (issue 11's measurement): M and the span part of f as polynomials
-  const bool modal = spec.integrals != SpanIntegrals::quadrature;
-  ModalCode modal_code;
-  if (modal) {
-    const GiNaC::exmap written{{d.A1, d.remainder_a1}, {d.A2, d.remainder_a2}, {d.E_s1, d.energy_gradient[0]},
-                               {d.E_s2, d.energy_gradient[1]}, {d.E_w, d.energy_gradient[2]},
-                               {d.E_w2, d.energy_gradient[3]}};
+// Step 2. The code generator's variables, in registration order (CodeGen's Horner policy), spelled
+// as the template spells them.
+void FieldSetEmitter::register_variables() {
+  const ex st = sin(d_.theta), ct = cos(d_.theta);
+  const std::string qtheta = "q[" + std::to_string(n_ - 1) + "]";
+  cg_.add_variable(st, {"st", VarClass::outer, "const double st = std::sin(" + qtheta + ");"});
+  cg_.add_variable(ct, {"ct", VarClass::outer, "const double ct = std::cos(" + qtheta + ");"});
+  for (std::size_t i = 0; i < d_.loads.size(); ++i)
+    cg_.add_variable(d_.loads[i], {"loads[" + std::to_string(i) + "]", VarClass::outer, ""});
+  for (int i = n_ - 3; i < n_; ++i)
+    cg_.add_variable(d_.speeds[i], {"u[" + std::to_string(i) + "]", VarClass::outer, ""});
+  for (int i = n_ - 3; i < n_ - 1; ++i)
+    cg_.add_variable(d_.coordinates[i], {"q[" + std::to_string(i) + "]", VarClass::outer, ""});
+  // acc: the forcing's node sums; acc_out: the outputs' (kinetic energy, momentum a1, a2,
+  // angular momentum about O, strain energy).
+  for (int r = 0; r < n_; ++r) acc_.emplace_back("acc" + std::to_string(r));
+  for (int j = 0; j < 5; ++j) acc_out_.emplace_back("accout" + std::to_string(j));
+  for (const auto& [sym, name] : std::vector<std::pair<symbol, std::string>>{{d_.A1, "A1"},
+                                                                             {d_.A2, "A2"},
+                                                                             {d_.E_s1, "E_s1"},
+                                                                             {d_.E_s2, "E_s2"},
+                                                                             {d_.E_w, "E_w"},
+                                                                             {d_.E_w2, "E_w2"}})
+    local(sym, name);
+  for (int r = 0; r < n_; ++r) local(acc_[r], "acc[" + std::to_string(r) + "]");
+  for (int j = 0; j < 5; ++j) local(acc_out_[j], "acc[" + std::to_string(j) + "]");
+  auto point_locals = [&](const PointSymbols& p, const std::string& tag) {
+    const std::vector<std::pair<symbol, std::string>> names = {
+        {p.s, "s"},   {p.s1, "s1"},   {p.s2, "s2"}, {p.u2, "u2"}, {p.w, "w"},   {p.w2, "w2"},
+        {p.sd, "sd"}, {p.u2d, "u2d"}, {p.wd, "wd"}, {p.F, "F"},   {p.Fd, "Fd"}, {p.G, "G"}};
+    for (const auto& [sym, name] : names) local(sym, name + tag);
+    for (int k = 0; k < nb_; ++k) local(p.Fk[k], "Fk" + tag + "[" + std::to_string(k) + "]");
+    local(p.c, "sq" + tag);
+    local(p.ic, "isq" + tag);
+    local(p.nr, "nrm" + tag);
+    local(p.inr, "inrm" + tag);
+  };
+  point_locals(d_.node, "");
+  local(W_, "W");
+  // Precomputed inner integrals I_jk (j <= k), read from a row of the table.
+  pair_sym_.assign(nb_, {});
+  for (int k = 0, idx = 0; k < nb_; ++k)
+    for (int j = 0; j <= k; ++j, ++idx) {
+      pair_sym_[k].emplace_back("I" + std::to_string(j) + "_" + std::to_string(k));
+      local(pair_sym_[k].back(), "pairs[" + std::to_string(idx) + "]");
+    }
+  point_locals(d_.torque_point, "T");
+  point_locals(d_.force_point, "R");
+  // The node table: x, W, phi1 (d = 0..2), phi2 (d = 0..2).
+  local(P_.x, "nd[0]");
+  for (int der = 0; der < 3; ++der)
+    for (int i = 0; i < m_; ++i) local(P_.phi1[der][i], "nd[" + std::to_string(2 + der * m_ + i) + "]");
+  for (int der = 0; der < 3; ++der)
+    for (int k = 0; k < nb_; ++k)
+      local(P_.phi2[der][k], "nd[" + std::to_string(2 + 3 * m_ + der * nb_ + k) + "]");
+  for (int i = 0; i < n_ - 3; ++i)
+    cg_.add_variable(d_.coordinates[i], {"q[" + std::to_string(i) + "]", VarClass::elastic, ""});
+  for (int i = 0; i < n_ - 3; ++i)
+    cg_.add_variable(d_.speeds[i], {"u[" + std::to_string(i) + "]", VarClass::elastic, ""});
+  for (std::size_t i = 0; i < params_.size(); ++i)
+    if (!params_[i].sym.is_zero() && is_a<symbol>(params_[i].sym))
+      cg_.add_variable(params_[i].sym, {"p[" + std::to_string(i) + "]", VarClass::parameter, ""});
+}
+
+// Step 3. The nested integrals: the quadratic law's from the tabulated I_jk (straight-line), the
+// others' densities at a point of the cumulative pass (w, wd are the loop's locals).
+void FieldSetEmitter::emit_cumulative_pass() {
+  value("inner_aux") =
+      exact_law_
+          ? "      const double cw = 1.0 - w * w;\n"
+            "      if (!(cw > 0)) return FK_OUT_OF_DOMAIN;  // |u2'| >= 1: the section turned past 90 deg\n"
+            "      const double sq = std::sqrt(cw), isq = 1.0 / sq;\n"
+            "      (void)sq;\n"
+          : "";
+  value("precomputed_inner") = precomputed_ ? "true" : "false";
+  // The quadratic law: F_k = sum_j I_jk q2_j, F = sum_k q2_k F_k / 2, G = sum_jk I_jk q2dot_j q2dot_k.
+  Entries e;
+  auto I = [&](int j, int k) { return ex(j <= k ? pair_sym_[k][j] : pair_sym_[j][k]); };
+  ex Fsum = 0, Gsum = 0;
+  for (int k = 0; k < nb_; ++k) {
+    ex Fk = 0;
+    for (int j = 0; j < nb_; ++j) {
+      Fk += I(j, k) * d_.q2[j];
+      Gsum += I(j, k) * d_.q2d[j] * d_.q2d[k];
+    }
+    e.emplace_back("Fk[" + std::to_string(k) + "]", Fk);
+    Fsum += Fk * d_.q2[k];
+  }
+  e.emplace_back("F", (Fsum / 2).expand());
+  Entries er = e;
+  er.emplace_back("G", Gsum.expand());
+  value("nested_without_rates") = precomputed_ ? block("nested integrals", e, "      ") : "";
+  value("nested_with_rates") = precomputed_ ? block("nested integrals", er, "      ") : "";
+  value("inner_densities") = block("cumulative pass",
+                                   {{"f_value", d_.foreshortening},
+                                    {"f_slope", d_.foreshortening_slope},
+                                    {"f_rate", d_.foreshortening_rate},
+                                    {"f_curv", jac_.foreshortening_curvature},
+                                    {"f_rate_w", jac_.rate_slope},
+                                    {"f_rate_wd", jac_.rate_speed}},
+                                   "      ");
+}
+
+std::string FieldSetEmitter::fields_for(const std::vector<ex>& uses, bool rates_from_Fk,
+                                        const std::string& kernel) {
+  const std::set<ex, ex_is_less> used = symbols_of(uses);
+  Entries e;
+  ex s = 0, s1 = 0, s2 = 0, u2 = 0, w = 0, w2 = 0, sd = 0, u2d = 0, Fd = 0;
+  for (int i = 0; i < m_; ++i) {
+    s += P_.phi1[0][i] * d_.q1[i];
+    s1 += P_.phi1[1][i] * d_.q1[i];
+    s2 += P_.phi1[2][i] * d_.q1[i];
+    sd += P_.phi1[0][i] * d_.q1d[i];
+  }
+  for (int k = 0; k < nb_; ++k) {
+    u2 += P_.phi2[0][k] * d_.q2[k];
+    w += P_.phi2[1][k] * d_.q2[k];
+    w2 += P_.phi2[2][k] * d_.q2[k];
+    u2d += P_.phi2[0][k] * d_.q2d[k];
+    Fd += P_.Fk[k] * d_.q2d[k];
+  }
+  const std::vector<std::pair<symbol, ex>> all = {{P_.s, s}, {P_.s1, s1}, {P_.s2, s2}, {P_.u2, u2},
+                                                  {P_.w, w}, {P_.w2, w2}, {P_.sd, sd}, {P_.u2d, u2d}};
+  std::string decl;
+  // Aux quantities pull in the fields they are made of.
+  const bool need_sq = used.count(P_.c) || used.count(P_.ic) || used.count(P_.nr) || used.count(P_.inr);
+  const bool need_nr = used.count(P_.nr) || used.count(P_.inr);
+  for (const auto& [sym, val] : all) {
+    const bool base = (sym == P_.w && need_sq) || (sym == P_.s1 && need_nr) || (sym == P_.w && need_nr);
+    if (!used.count(sym) && !base) continue;
+    decl += "    double " + sym.get_name() + " = 0;\n";
+    e.emplace_back(sym.get_name(), val);
+  }
+  if (rates_from_Fk && used.count(P_.Fd)) {
+    decl += "    double Fd = 0;\n";
+    e.emplace_back("Fd", Fd);
+  }
+  std::string text = decl;
+  if (!e.empty()) text += "    {\n" + block(kernel + " fields", e, "    ") + "    }\n";
+  if (need_sq && exact_law_) {
+    text +=
+        "    const double cw = 1.0 - w * w;\n"
+        "    if (!(cw > 0)) return FK_OUT_OF_DOMAIN;\n"
+        "    const double sq = std::sqrt(cw), isq = 1.0 / sq;\n"
+        "    (void)sq;\n"
+        "    (void)isq;\n";
+  }
+  if (need_nr && exact_measure_) {
+    text += "    double rr = 0;\n    {\n" + block("node stretch", {{"rr", d_.stretch_squared}}, "    ") +
+            "    }\n";
+    text +=
+        "    const double nrm = std::sqrt(rr), inrm = 1.0 / nrm;\n"
+        "    (void)nrm;\n"
+        "    (void)inrm;\n";
+  }
+  return text;
+}
+
+void FieldSetEmitter::pattern(const std::string& name, int rows, int cols, const std::vector<int>& entries) {
+  std::string list;
+  for (std::size_t i = 0; i < entries.size(); ++i) list += (i ? ", " : "") + std::to_string(entries[i]);
+  value("pattern_decls") += "const int fk_pattern_" + name + "[] = {" + list + "};\n";
+  value("pattern_" + name) = "{" + std::to_string(rows) + ", " + std::to_string(cols) + ", " +
+                             std::to_string(entries.size()) + ", fk_pattern_" + name + "}";
+}
+
+// Step 4. M = sum over the nodes of W rho v_r . v_s: its upper triangle's node sums, mirrored.
+void FieldSetEmitter::emit_mass() {
+  Entries entries;
+  for (int s = 0; s < n_; ++s)
+    for (int r = 0; r <= s; ++r) {
+      const ex e = d_.mass_density[r][s];
+      if (e.is_zero()) continue;
+      // acc[j] += W * density: the weight folded into the printed sum.
+      const symbol sum("macc" + std::to_string(upper_.size()));
+      local(sum, "acc[" + std::to_string(upper_.size()) + "]");
+      entries.emplace_back("acc[" + std::to_string(upper_.size()) + "]", (sum + W_ * e).expand());
+      upper_.push_back(r + n_ * s);
+      lower_.push_back(s + n_ * r);
+      mass_uses_.push_back(e);
+    }
+  value("mass_nnz") = std::to_string(upper_.size());
+  value("mass_fields") = fields_for(mass_uses_, false, "mass");
+  value("mass_densities") = block("mass", entries, "    ");
+  std::ostringstream o;
+  for (std::size_t j = 0; j < upper_.size(); ++j) {
+    o << "  M[" << upper_[j] << "] = acc[" << j << "];\n";
+    mass_pattern_.push_back(upper_[j]);
+    if (lower_[j] != upper_[j]) {
+      o << "  M[" << lower_[j] << "] = acc[" << j << "];\n";
+      mass_pattern_.push_back(lower_[j]);
+    }
+  }
+  value("mass_store") = o.str();
+  std::sort(mass_pattern_.begin(), mass_pattern_.end());
+  value("pattern_decls") = "";
+  pattern("mass", n_, n_, mass_pattern_);
+}
+
+// Step 5. The forcing's span part: the remainder and the energy gradient at the node (its terms),
+// then the densities -rho a_rem . v_r - dU/dq_r.
+void FieldSetEmitter::emit_forcing() {
+  terms_ = {{"A1", d_.remainder_a1},         {"A2", d_.remainder_a2},        {"E_s1", d_.energy_gradient[0]},
+            {"E_s2", d_.energy_gradient[1]}, {"E_w", d_.energy_gradient[2]}, {"E_w2", d_.energy_gradient[3]}};
+  if (m_ == 0) terms_.erase(terms_.begin() + 2, terms_.begin() + 4);  // no stretch: E_s1, E_s2 unused
+  for (const auto& [s, e] : terms_) term_uses_.push_back(e);
+  for (int r = 0; r < n_; ++r) {
+    const ex e = (d_.inertia_force_density[r] + d_.elastic_force_density[r]).expand();
+    term_uses_.push_back(e);
+    if (!e.is_zero())
+      force_entries_.emplace_back("acc[" + std::to_string(r) + "]", (acc_[r] + W_ * e).expand());
+  }
+  value("forcing_fields") = fields_for(term_uses_, true, "forcing");
+  value("forcing_terms") = block("forcing terms", terms_, "    ");
+  value("forcing_densities") = block("forcing", force_entries_, "    ");
+}
+
+// Step 6. Mass and forcing in one loop (the combined kernel mass_forcing): the nested integrals,
+// the node's fields and the forcing's terms once a node, and the mass and forcing densities in
+// one scope, so that the subexpressions they have in common are computed once. The mass's node
+// sums are macc here (acc is the forcing's).
+void FieldSetEmitter::emit_mass_forcing() {
+  Entries entries;
+  for (std::size_t j = 0; j < mass_uses_.size(); ++j) {
+    const std::string spelling = "macc[" + std::to_string(j) + "]";
+    const symbol sum("fused_macc" + std::to_string(j));
+    local(sum, spelling);
+    entries.emplace_back(spelling, (sum + W_ * mass_uses_[j]).expand());
+  }
+  entries.insert(entries.end(), force_entries_.begin(), force_entries_.end());
+  std::vector<ex> uses = mass_uses_;
+  uses.insert(uses.end(), term_uses_.begin(), term_uses_.end());
+  value("mass_forcing_fields") = fields_for(uses, true, "mass and forcing");
+  value("mass_forcing_densities") = block("mass and forcing", entries, "    ");
+  std::ostringstream o;
+  for (std::size_t j = 0; j < upper_.size(); ++j) {
+    o << "  M[" << upper_[j] << "] = macc[" << j << "];\n";
+    if (lower_[j] != upper_[j]) o << "  M[" << lower_[j] << "] = macc[" << j << "];\n";
+  }
+  value("mass_forcing_store") = o.str();
+}
+
+std::string FieldSetEmitter::load_points(const std::vector<ex>& uses, bool second) {
+  std::string text;
+  const std::set<ex, ex_is_less> used = symbols_of(uses);
+  if (torque_) {
+    const PointSymbols& Tp = d_.torque_point;
+    ex s1 = 0, w = 0;
+    for (int i = 0; i < m_; ++i) s1 += Tp.phi1[1][i] * d_.q1[i];
+    for (int k = 0; k < nb_; ++k) w += Tp.phi2[1][k] * d_.q2[k];
+    text +=
+        "  double s1T = 0, wT = 0;\n  {\n" + block("torque point", {{"s1T", s1}, {"wT", w}}, "  ") + "  }\n";
+    if (exact_law_)
+      text +=
+          "  const double cwT = 1.0 - wT * wT;\n"
+          "  if (!(cwT > 0)) return FK_OUT_OF_DOMAIN;\n"
+          "  const double sqT = std::sqrt(cwT), isqT = 1.0 / sqT;\n"
+          "  (void)isqT;\n";
+    if (used.count(Tp.inr) || used.count(Tp.nr)) {
+      const ex r1 = (1 + Tp.s1 - (exact_law_ ? ex(1 - Tp.c) : ex(Tp.w * Tp.w / 2))).expand();
+      text += "  double rrT = 0;\n  {\n" +
+              block("torque stretch", {{"rrT", (r1 * r1 + Tp.w * Tp.w).expand()}}, "  ") +
+              "  }\n  const double inrmT = 1.0 / std::sqrt(rrT);\n";
+    }
+    text += "  (void)s1T;\n";
+  }
+  if (force_) {
+    const PointSymbols& Rp = d_.force_point;
+    // At dR = 0 (a force on the left end) F and F_k vanish: no pass.
+    if (second)
+      text +=
+          "  double FR = 0, GR = 0, FkR[kBending] = {}, HRl[kPairs] = {};\n"
+          "  if (c[kForceLength] != 0 && nested<false, true>(c + kForceTable, kForce, c + kEndPairs + "
+          "kPairs, q,\n"
+          "                                                  nullptr, FR, FkR, GR, HRl) != FK_OK)\n"
+          "    return FK_OUT_OF_DOMAIN;\n"
+          "  const double* HR = kPrecomputed ? c + kEndPairs + kPairs : HRl;\n"
+          "  (void)HR;\n";
+    else
+      text +=
+          "  double FR = 0, GR = 0, FkR[kBending] = {};\n"
+          "  if (c[kForceLength] != 0 &&\n"
+          "      nested<false>(c + kForceTable, kForce, c + kEndPairs + kPairs, q, nullptr, FR, FkR, GR) != "
+          "FK_OK)\n"
+          "    return FK_OUT_OF_DOMAIN;\n";
+    ex s = 0, u2 = 0;
+    for (int i = 0; i < m_; ++i) s += Rp.phi1[0][i] * d_.q1[i];
+    for (int k = 0; k < nb_; ++k) u2 += Rp.phi2[0][k] * d_.q2[k];
+    text +=
+        "  double sR = 0, u2R = 0;\n  {\n" + block("force point", {{"sR", s}, {"u2R", u2}}, "  ") + "  }\n";
+    text += "  (void)sR;\n  (void)u2R;\n";
+  }
+  return text;
+}
+
+// Step 7. The loads' generalized active forces at their points: f = acc + F_active.
+void FieldSetEmitter::emit_loads() {
+  // x at the force's point is dR, at the torque's dT: properties.
+  load_x_ = {{d_.force_point.x, d_.dR}, {d_.torque_point.x, d_.dT}};
+  std::string text = load_points(d_.active_force, false);
+  Entries fin;
+  for (int r = 0; r < n_; ++r)
+    fin.emplace_back("f[" + std::to_string(r) + "]", (acc_[r] + d_.active_force[r].subs(load_x_)).expand());
+  text += "  {\n" + block("forcing loads", fin, "  ") + "  }\n";
+  value("forcing_loads") = text;
+}
+
+std::string FieldSetEmitter::jacobian_node(const Entries& finals, const std::string& kernel) {
+  auto scalar = [](const JacobianLocal& l) { return l.array + std::to_string(l.index); };
+  std::vector<ex> uses;
+  for (const auto& [spelling, e] : finals) uses.push_back(e);
+  std::set<ex, ex_is_less> used = symbols_of(uses);
+  Entries stage[2];
+  for (int st = 1; st >= 0; --st) {
+    for (const JacobianLocal& l : st == 1 ? jac_.second : jac_.first)
+      if (used.count(l.sym)) {
+        stage[st].emplace_back(scalar(l), l.value);
+        uses.push_back(l.value);
+      }
+    used = symbols_of(uses);
+  }
+  const bool need_terms = used.count(d_.A1) || used.count(d_.A2) || used.count(d_.E_s1) ||
+                          used.count(d_.E_s2) || used.count(d_.E_w) || used.count(d_.E_w2);
+  if (need_terms)
+    for (const auto& [name, e] : terms_) uses.push_back(e);
+  std::string text = fields_for(uses, true, kernel);
+  if (need_terms)
+    text += "    double A1 = 0, A2 = 0, E_s1 = 0, E_s2 = 0, E_w = 0, E_w2 = 0;\n    {\n" +
+            block("forcing terms", terms_, "    ") +
+            "    }\n    (void)A1;\n    (void)A2;\n    (void)E_s1;\n    (void)E_s2;\n    (void)E_w;\n    "
+            "(void)E_w2;\n";
+  for (int st = 0; st < 2; ++st) {
+    if (stage[st].empty()) continue;
+    std::string decl;
+    for (const auto& [spelling, e] : stage[st]) decl += (decl.empty() ? "" : ", ") + spelling + " = 0";
+    text += "    double " + decl + ";\n    {\n" +
+            block(kernel + " stage " + std::to_string(st + 1), stage[st], "    ") + "    }\n";
+  }
+  text += "    {\n" + block(kernel, finals, "    ") + "    }\n";
+  return text;
+}
+
+// Step 8. The analytic Jacobians (field_jacobian.hpp): the derivative densities integrated by the
+// same rule in the node loop, in three stages, then the loads' part at their points.
+void FieldSetEmitter::emit_jacobians() {
+  for (std::size_t i = 0; i < jac_.H.size(); ++i) local(jac_.H[i], "H[" + std::to_string(i) + "]");
+  for (std::size_t i = 0; i < jac_.HR.size(); ++i) local(jac_.HR[i], "HR[" + std::to_string(i) + "]");
+  for (int k = 0; k < nb_; ++k) {
+    local(jac_.GQ[k], "GQ[" + std::to_string(k) + "]");
+    local(jac_.GU[k], "GU[" + std::to_string(k) + "]");
+  }
+  for (int s = 0; s < n_; ++s)
+    cg_.add_variable(jac_.a[s], {"a[" + std::to_string(s) + "]", VarClass::outer, ""});
+  for (const auto* stage : {&jac_.first, &jac_.second})
+    for (const JacobianLocal& l : *stage) local(l.sym, l.array + std::to_string(l.index));
+  std::vector<symbol> jacc;
+  Entries j_entries, d_entries;
+  for (int j = 0; j < 2 * n_; ++j)
+    for (int r = 0; r < n_; ++r) {
+      const std::string spelling = "jacc[" + std::to_string(r + n_ * j) + "]";
+      jacc.emplace_back("jacc" + std::to_string(r + n_ * j));
+      local(jacc.back(), spelling);
+      if (!jac_.forcing[r][j].is_zero())
+        j_entries.emplace_back(spelling, (jacc.back() + W_ * jac_.forcing[r][j]).expand());
+    }
+  for (int k = 0; k < n_; ++k)
+    for (int r = 0; r < n_; ++r) {
+      const std::string spelling = "dacc[" + std::to_string(r + n_ * k) + "]";
+      const symbol sum("dacc" + std::to_string(r + n_ * k));
+      local(sum, spelling);
+      if (!jac_.mass[r][k].is_zero()) d_entries.emplace_back(spelling, (sum + W_ * jac_.mass[r][k]).expand());
+    }
+  value("forcing_jacobian_node") = jacobian_node(j_entries, "forcing_jacobian");
+  value("mass_jacobian_node") = jacobian_node(d_entries, "mass_jacobian");
+  // The loads' part: J = jacc + d(active force)/dx at the points.
+  std::vector<ex> load_uses;
+  Entries fin;
+  for (int j = 0; j < 2 * n_; ++j)
+    for (int r = 0; r < n_; ++r) {
+      const ex e = jac_.loads[r][j].subs(load_x_).expand();
+      if (e.is_zero()) continue;
+      load_uses.push_back(e);
+      fin.emplace_back("J[" + std::to_string(r + n_ * j) + "]", (jacc[r + n_ * j] + e).expand());
+    }
+  value("forcing_jacobian_loads") = fin.empty() ? ""
+                                                : load_points(load_uses, true) + "  {\n" +
+                                                      block("forcing_jacobian loads", fin, "  ") + "  }\n";
+}
+
+// Step 9. The modal form (issue 11's measurement, field_modal.hpp): M and the span part of f as
+// polynomials; and which of the template's quadrature loops each kernel keeps.
+void FieldSetEmitter::emit_modal_form() {
+  if (modal_) {
+    const GiNaC::exmap written{{d_.A1, d_.remainder_a1},         {d_.A2, d_.remainder_a2},
+                               {d_.E_s1, d_.energy_gradient[0]}, {d_.E_s2, d_.energy_gradient[1]},
+                               {d_.E_w, d_.energy_gradient[2]},  {d_.E_w2, d_.energy_gradient[3]}};
     std::vector<ex> forcing_densities;
-    if (spec.integrals != SpanIntegrals::modal_mass)  // modal_mass: f by quadrature
-      for (int r = 0; r < n; ++r)
-        forcing_densities.push_back((d.inertia_force_density[r] + d.elastic_force_density[r]).subs(written).expand());
-    const ModalForm form = modal_form(d, mass_uses, forcing_densities);
+    if (spec_.integrals != SpanIntegrals::modal_mass)  // modal_mass: f by quadrature
+      for (int r = 0; r < n_; ++r)
+        forcing_densities.push_back(
+            (d_.inertia_force_density[r] + d_.elastic_force_density[r]).subs(written).expand());
+    const ModalForm form = modal_form(d_, mass_uses_, forcing_densities);
     std::vector<std::pair<int, int>> store;
-    for (std::size_t j = 0; j < upper.size(); ++j) store.emplace_back(upper[j], lower[j]);
-    modal_code = emit_modal_form(form, n, store, spec.integrals == SpanIntegrals::modal_table);
-    out.flops["modal mass"] = static_cast<int>(2 * form.mass_terms() + modal_code.mass_monomials);
-    out.flops["modal forcing"] = static_cast<int>(2 * form.forcing_terms() + modal_code.forcing_monomials);
-    out.modal_summary = std::to_string(form.integrals.size()) + " modal integrals, " +
-                        std::to_string(form.coefficients.size()) + " coefficients; M(q): " +
-                        std::to_string(form.mass_terms()) + " terms in " + std::to_string(modal_code.mass_monomials) +
-                        " built monomials; f: " + std::to_string(form.forcing_terms()) + " terms in " +
-                        std::to_string(modal_code.forcing_monomials) + " built monomials";
+    for (std::size_t j = 0; j < upper_.size(); ++j) store.emplace_back(upper_[j], lower_[j]);
+    modal_code_ = gen::emit_modal_form(form, n_, store, spec_.integrals == SpanIntegrals::modal_table);
+    out_.flops["modal mass"] = static_cast<int>(2 * form.mass_terms() + modal_code_.mass_monomials);
+    out_.flops["modal forcing"] = static_cast<int>(2 * form.forcing_terms() + modal_code_.forcing_monomials);
+    out_.modal_summary = std::to_string(form.integrals.size()) + " modal integrals, " +
+                         std::to_string(form.coefficients.size()) +
+                         " coefficients; M(q): " + std::to_string(form.mass_terms()) + " terms in " +
+                         std::to_string(modal_code_.mass_monomials) +
+                         " built monomials; f: " + std::to_string(form.forcing_terms()) + " terms in " +
+                         std::to_string(modal_code_.forcing_monomials) + " built monomials";
   }
   // The quadrature loops of each kernel, or none (a section with an empty list). The modal
   // forms' mass_forcing calls mass and forcing.
-  template_values.lists["quadrature_mass"];
-  template_values.lists["quadrature_forcing"];
-  template_values.lists["fused_mass_forcing"];
-  template_values.lists["composed_mass_forcing"];
-  template_values.lists[modal ? "composed_mass_forcing" : "fused_mass_forcing"].push_back({});
-  if (!modal) template_values.lists["quadrature_mass"].push_back({});
-  if (!modal || spec.integrals == SpanIntegrals::modal_mass) {
-    template_values.lists["quadrature_forcing"].push_back({});
-    modal_code.forcing.clear();
+  auto& lists = values_.lists;
+  lists["quadrature_mass"];
+  lists["quadrature_forcing"];
+  lists["fused_mass_forcing"];
+  lists["composed_mass_forcing"];
+  lists[modal_ ? "composed_mass_forcing" : "fused_mass_forcing"].push_back({});
+  if (!modal_) lists["quadrature_mass"].push_back({});
+  if (!modal_ || spec_.integrals == SpanIntegrals::modal_mass) {
+    lists["quadrature_forcing"].push_back({});
+    modal_code_.forcing.clear();
   }
-  values["modal_layout"] = modal_code.layout;
-  values["modal_extent"] = modal_code.extent;
-  values["modal_tables"] = modal_code.tables;
-  values["modal_constants"] = modal_code.constants;
-  values["modal_mass"] = modal_code.mass;
-  values["modal_forcing"] = modal_code.forcing;
+  value("modal_layout") = modal_code_.layout;
+  value("modal_extent") = modal_code_.extent;
+  value("modal_tables") = modal_code_.tables;
+  value("modal_constants") = modal_code_.constants;
+  value("modal_mass") = modal_code_.mass;
+  value("modal_forcing") = modal_code_.forcing;
+}
 
-  // ---- outputs
-  {
-    std::vector<ex> dens = {d.kinetic_energy_density, d.momentum_density_a1, d.momentum_density_a2,
-                            d.angular_momentum_density, d.strain_energy_density};
-    std::vector<std::pair<std::string, ex>> e;
-    for (int j = 0; j < 5; ++j) e.emplace_back("acc[" + std::to_string(j) + "]", (acc_out[j] + W * dens[j]).expand());
-    values["outputs_fields"] = fields_for(dens, true, "outputs");
-    values["outputs_densities"] = block("outputs", e, "    ");
-    // Right end: u2(L), u1(L) = s(L) - F(L); momenta in N; angular momentum about O*.
-    ex u2L = 0, sL = 0;
-    for (int i = 0; i < m; ++i) sL += stretch_at_L[i] * d.q1[i];
-    for (int k = 0; k < nb; ++k) u2L += bending_at_L[k] * d.q2[k];
-    const ex P1 = acc_out[1], P2 = acc_out[2];
-    const ex rO1 = d.xs * ct + d.ys * st, rO2 = -d.xs * st + d.ys * ct;
-    std::vector<std::pair<std::string, ex>> fin = {
-        {"out[0]", u2L},
-        {"out[1]", sL - P.F},
-        {"out[2]", P1 * ct - P2 * st},
-        {"out[3]", P1 * st + P2 * ct},
-        {"out[4]", (rO1 * P2 - rO2 * P1 + acc_out[3]).expand()},
-        {"out[5]", acc_out[0]},
-        {"out[6]", acc_out[4]}};
-    values["outputs_store"] = "  {\n" + block("outputs store", fin, "  ") + "  }\n";
-  }
+// Step 10. The outputs: energies and momenta by the same rule, the right end's displacements.
+void FieldSetEmitter::emit_outputs() {
+  const std::vector<ex> dens = {d_.kinetic_energy_density, d_.momentum_density_a1, d_.momentum_density_a2,
+                                d_.angular_momentum_density, d_.strain_energy_density};
+  Entries e;
+  for (int j = 0; j < 5; ++j)
+    e.emplace_back("acc[" + std::to_string(j) + "]", (acc_out_[j] + W_ * dens[j]).expand());
+  value("outputs_fields") = fields_for(dens, true, "outputs");
+  value("outputs_densities") = block("outputs", e, "    ");
+  // Right end: u2(L), u1(L) = s(L) - F(L); momenta in N; angular momentum about O*.
+  ex u2L = 0, sL = 0;
+  for (int i = 0; i < m_; ++i) sL += stretch_at_L_[i] * d_.q1[i];
+  for (int k = 0; k < nb_; ++k) u2L += bending_at_L_[k] * d_.q2[k];
+  const ex st = sin(d_.theta), ct = cos(d_.theta);
+  const ex P1 = acc_out_[1], P2 = acc_out_[2];
+  const ex rO1 = d_.xs * ct + d_.ys * st, rO2 = -d_.xs * st + d_.ys * ct;
+  const Entries fin = {{"out[0]", u2L},
+                       {"out[1]", sL - P_.F},
+                       {"out[2]", P1 * ct - P2 * st},
+                       {"out[3]", P1 * st + P2 * ct},
+                       {"out[4]", (rO1 * P2 - rO2 * P1 + acc_out_[3]).expand()},
+                       {"out[5]", acc_out_[0]},
+                       {"out[6]", acc_out_[4]}};
+  value("outputs_store") = "  {\n" + block("outputs store", fin, "  ") + "  }\n";
+}
 
-  // ---- kinematics and its Jacobian (as for the truncated models)
-  {
-    std::vector<std::pair<std::string, ex>> e;
-    for (int r = 0; r < n; ++r) e.emplace_back("qdot[" + std::to_string(r) + "]", d.kinematics[r]);
-    values["kinematics_body"] = block("kinematics", e, "");
-    std::vector<std::pair<std::string, ex>> je;
-    std::vector<int> pat;
-    for (int k = 0; k < 2 * n; ++k) {
-      const symbol& v = ex_to<symbol>(k < n ? d.coordinates[k] : d.speeds[k - n]);
-      for (int r = 0; r < n; ++r) {
-        const ex de = d.kinematics[r].diff(v);
-        if (de.is_zero()) continue;
-        je.emplace_back("J[" + std::to_string(r + n * k) + "]", de);
-        pat.push_back(r + n * k);
-      }
+// Step 11. The kinematics and its Jacobian (as for the truncated models).
+void FieldSetEmitter::emit_kinematics() {
+  Entries e;
+  for (int r = 0; r < n_; ++r) e.emplace_back("qdot[" + std::to_string(r) + "]", d_.kinematics[r]);
+  value("kinematics_body") = block("kinematics", e, "");
+  Entries je;
+  std::vector<int> pat;
+  for (int k = 0; k < 2 * n_; ++k) {
+    const symbol& v = ex_to<symbol>(k < n_ ? d_.coordinates[k] : d_.speeds[k - n_]);
+    for (int r = 0; r < n_; ++r) {
+      const ex de = d_.kinematics[r].diff(v);
+      if (de.is_zero()) continue;
+      je.emplace_back("J[" + std::to_string(r + n_ * k) + "]", de);
+      pat.push_back(r + n_ * k);
     }
-    values["kinematics_jacobian_body"] = block("kinematics_jacobian", je, "");
-    std::string list;
-    for (std::size_t i = 0; i < pat.size(); ++i) list += (i ? ", " : "") + std::to_string(pat[i]);
-    values["pattern_decls"] += "const int fk_pattern_kinematics_jacobian[] = {" + list + "};\n";
-    values["pattern_kinematics_jacobian"] = "{" + std::to_string(n) + ", " + std::to_string(2 * n) + ", " +
-                                            std::to_string(pat.size()) + ", fk_pattern_kinematics_jacobian}";
   }
-  // Dense outputs (the finite-difference kernels and the rigid columns write every entry).
-  auto dense = [&](const std::string& name, int rows, int cols) {
-    std::string list;
-    for (int i = 0; i < rows * cols; ++i) list += (i ? ", " : "") + std::to_string(i);
-    values["pattern_decls"] += "const int fk_pattern_" + name + "[] = {" + list + "};\n";
-    values["pattern_" + name] = "{" + std::to_string(rows) + ", " + std::to_string(cols) + ", " +
-                                std::to_string(rows * cols) + ", fk_pattern_" + name + "}";
-  };
-  // The combined kernels: their parts' patterns side by side (kernel_abi.h).
-  auto side_by_side =
-      [&](const std::string& name, int cols,
-          const std::vector<std::pair<std::vector<int>, int>>& parts) {  // (pattern, first column)
-        std::string list;
-        int nnz = 0;
-        for (const auto& [pattern, first_column] : parts)
-          for (int i : pattern) list += (nnz++ ? ", " : "") + std::to_string(i + n * first_column);
-        values["pattern_decls"] += "const int fk_pattern_" + name + "[] = {" + list + "};\n";
-        values["pattern_" + name] = "{" + std::to_string(n) + ", " + std::to_string(cols) + ", " +
-                                    std::to_string(nnz) + ", fk_pattern_" + name + "}";
-      };
-  auto all_of = [](int count) {
-    std::vector<int> v(static_cast<std::size_t>(count));
-    for (int i = 0; i < count; ++i) v[static_cast<std::size_t>(i)] = i;
-    return v;
-  };
-  side_by_side("mass_forcing", n + 1, {{mass_pattern, 0}, {all_of(n), n}});
-  side_by_side("rigid_columns_forcing", 4, {{all_of(3 * n), 0}, {all_of(n), 3}});
-  side_by_side("jacobians", 4 * n, {{all_of(2 * n * n), 0}, {all_of(n * n), 2 * n}, {mass_pattern, 3 * n}});
-  dense("mass_rigid_columns", n, 3);
-  dense("forcing", n, 1);
-  dense("forcing_jacobian", n, 2 * n);
-  dense("mass_jacobian", n, n);
-  dense("kinematics", n, 1);
-  dense("outputs", FK_N_OUTPUTS, 1);
+  value("kinematics_jacobian_body") = block("kinematics_jacobian", je, "");
+  pattern("kinematics_jacobian", n_, 2 * n_, pat);
+}
 
-  values["constants_body"] = cg.emit_constants();
-  const int hoisted = cg.n_constants();
-  const int pairs = nb * (nb + 1) / 2;
-  const int tables = N_outer * (2 + 3 * m + 3 * nb + (precomputed ? pairs : 0)) + (N_outer + 1) * N_inner * (1 + nb) +
-                     N_force * (1 + nb) + (precomputed ? 2 * pairs : 0) + 1;
-  dense("constants", hoisted + tables + modal_code.n_constants, 1);
-  // fk_model_info's members in the order of the ABI's kernel table: the patterns, then the
-  // functions (the template writes one function per row by hand; a row it lacks fails to compile).
-#define FK_FIELD_KERNEL_ROW(name, type, params, args, rows, cols, description) \
-  template_values.lists["kernels"].push_back({{"name", #name}, {"pattern", values.at("pattern_" #name)}});
-  FK_KERNEL_TABLE(FK_FIELD_KERNEL_ROW)
-#undef FK_FIELD_KERNEL_ROW
-
-  // ---- metadata and header
-  std::vector<std::string> coord_names, speed_names, load_names;
-  for (const auto& c : d.coordinates) coord_names.push_back(ex_to<symbol>(c).get_name());
-  for (const auto& c : d.speeds) speed_names.push_back(ex_to<symbol>(c).get_name());
-  for (const auto& c : d.loads) load_names.push_back(ex_to<symbol>(c).get_name());
-  values["coordinate_names"] = quoted_list(coord_names);
-  values["speed_names"] = quoted_list(speed_names);
-  if (load_names.empty()) {
-    values["load_names_decl"] = "";
-    values["load_names_ref"] = "nullptr";
-  } else {
-    values["load_names_decl"] = "const char* const fk_load_names[] = {" + quoted_list(load_names) + "};";
-    values["load_names_ref"] = "fk_load_names";
+// Step 12. The other kernels' patterns: dense for the single ones, the combined kernels' their
+// parts' side by side (combined_kernel_parts, as for the truncated sets); then the constants
+// kernel, which comes last (every kernel has hoisted its constants by now), and one row a kernel
+// of the ABI's table (kernel_row_values): the template's exported functions and fk_model_info.
+void FieldSetEmitter::emit_patterns() {
+  std::map<int, std::vector<int>> single = {{FK_KERNEL_mass, mass_pattern_},
+                                            {FK_KERNEL_mass_rigid_columns, all_of(3 * n_)},
+                                            {FK_KERNEL_forcing, all_of(n_)},
+                                            {FK_KERNEL_forcing_jacobian, all_of(2 * n_ * n_)},
+                                            {FK_KERNEL_mass_jacobian, all_of(n_ * n_)}};
+  for (const KernelRow& row : kernel_rows()) {
+    const auto parts = combined_kernel_parts(row.id, n_);
+    if (parts.empty()) continue;
+    std::vector<int> entries;
+    for (const auto& [part, first_column] : parts)
+      for (int i : single.at(part)) entries.push_back(i + n_ * first_column);
+    int rows = 0, cols = 0;
+    fk_kernel_shape(row.id, n_, 0, &rows, &cols);
+    pattern(row.name, rows, cols, entries);
   }
+  pattern("mass_rigid_columns", n_, 3, all_of(3 * n_));
+  pattern("forcing", n_, 1, all_of(n_));
+  pattern("forcing_jacobian", n_, 2 * n_, all_of(2 * n_ * n_));
+  pattern("mass_jacobian", n_, n_, all_of(n_ * n_));
+  pattern("kinematics", n_, 1, all_of(n_));
+  pattern("outputs", FK_N_OUTPUTS, 1, all_of(FK_N_OUTPUTS));
+  value("constants_body") = cg_.emit_constants();
+  pattern("constants", n_constants(), 1, all_of(n_constants()));
+  for (const KernelRow& row : kernel_rows())
+    values_.lists["kernels"].push_back(
+        kernel_row_values(row, n_, n_constants(), values_.scalars.at(std::string("pattern_") + row.name)));
+}
+
+// Step 13. What fk_model_info says besides the kernels: names, parameters, rules, sizes.
+void FieldSetEmitter::emit_metadata() {
+  set_model_names(values_, d_.coordinates, d_.speeds, d_.loads);
   std::string table;
-  for (const auto& r : params) table += param_row_text(r) + "\n";
+  for (const auto& r : params_) table += param_row_text(r) + "\n";
   if (!table.empty()) table.pop_back();
-  values["param_table"] = table;
+  value("param_table") = table;
+  const GaussRule& frule = gauss_legendre(std::max(1, N_force_));
+  value("outer_order") = std::to_string(N_outer_);
+  value("inner_order") = std::to_string(N_inner_);
+  value("force_order") = std::to_string(N_force_);
+  value("outer_nodes") = number_list(outer_.node);
+  value("outer_weights") = number_list(outer_.weight);
+  value("inner_weights") = number_list(inner_.weight);
+  value("force_weights") = N_force_ ? number_list(frule.weight) : "0.0";
+  value("n_hoisted") = std::to_string(cg_.n_constants());
+  value("outer_values") = std::to_string(outer_values_);
+  set_model_sizes(values_, id_, model_name(), hash(), static_cast<int>(d_.loads.size()),
+                  static_cast<int>(params_.size()), n_constants());
+}
 
-  const GaussRule& frule = gauss_legendre(std::max(1, N_force));
-  values["outer_order"] = std::to_string(N_outer);
-  values["inner_order"] = std::to_string(N_inner);
-  values["force_order"] = std::to_string(N_force);
-  values["outer_nodes"] = number_list(outer.node);
-  values["outer_weights"] = number_list(outer.weight);
-  values["inner_weights"] = number_list(inner.weight);
-  values["force_weights"] = N_force ? number_list(frule.weight) : "0.0";
-  values["n_hoisted"] = std::to_string(hoisted);
-  values["outer_values"] = std::to_string(outer_values);
+std::string FieldSetEmitter::law_text() const {
+  const char* law = spec_.foreshortening == Foreshortening::series  ? "series"
+                    : spec_.foreshortening == Foreshortening::exact ? "exact"
+                                                                    : "quadratic";
+  return (same_law() ? std::string() : std::string(" foreshortening=") + law) +
+         (!modal_                                         ? ""
+          : spec_.integrals == SpanIntegrals::modal       ? " integrals=modal"
+          : spec_.integrals == SpanIntegrals::modal_table ? " integrals=modal-table"
+                                                          : " integrals=modal-mass");
+}
 
-  const std::string orders = " quadrature=" + std::to_string(N_outer) + "x" + std::to_string(N_inner) + "+" +
-                             std::to_string(N_force);
-  // The default orders keep the identity's own hash (the runtime's cache and registry know it);
-  // other orders are part of what the bytes depend on.
-  const bool default_orders = spec.outer_order == 0 && spec.inner_order == 0 && spec.force_order == 0;
-  // The variant's own law and measures likewise; another (the series law, for measurements) too.
-  const FieldSpec standard = field_spec(id);
-  const bool same_law = spec.foreshortening == standard.foreshortening && spec.strain == standard.strain;
-  const bool standard_law = same_law && !modal;
-  const std::string law = (same_law ? std::string() : std::string(" foreshortening=") +
-                                                          (spec.foreshortening == Foreshortening::series  ? "series"
-                                                           : spec.foreshortening == Foreshortening::exact ? "exact"
-                                                                                                           : "quadratic")) +
-                          (!modal                                        ? ""
-                           : spec.integrals == SpanIntegrals::modal       ? " integrals=modal"
-                           : spec.integrals == SpanIntegrals::modal_table ? " integrals=modal-table"
-                                                                          : " integrals=modal-mass");
-  const std::string hash = default_orders && standard_law
-                               ? id.hash()
-                               : fnv1a_hex(std::string(kGeneratorVersion) + " " + id.canonical() + orders + law);
-  std::string regenerate = "flexkane generate";
-  for (const auto& a : id.generator_arguments()) regenerate += " " + a;
-  regenerate += " --out DIR";
-  std::ostringstream header;
-  header << "// GENERATED FILE - DO NOT EDIT.\n"
-         << "// Generated by the flexkane generator " << kGeneratorVersion << " (GiNaC, Kane's method).\n"
-         << "// Model: variant " << id.variant_name() << ", " << m << " stretch modes, " << nb << " bending modes, loads "
-         << id.load_list() << ";\n"
-         << "// quadrature: " << N_outer << " outer Gauss nodes, " << N_inner << " per panel of the cumulative pass, "
-         << N_force << " over [0, dR].\n"
-         << (standard_law ? "" : "// A measurement variation:" + law + " (docs/field_models.md).\n")
-         << (modal ? "// The modal form: " + out.modal_summary + ".\n" : "")
-         << "// Model hash " << hash << ". Regenerate with:\n"
-         << "//   " << regenerate;
-  values["header"] = header.str();
-  // A variation carries a name of its own: loaded with --kernel DIR under a shipped set's name, its
-  // functions would bind to the shipped ones (libflexkane_kernels.so comes first in the lookup).
-  const std::string model = default_orders && standard_law ? id.symbol_prefix() : id.symbol_prefix() + "_v" + hash.substr(0, 8);
-  values["model"] = model;
-  values["variant"] = id.variant_name();
-  values["model_hash"] = hash;
-  values["generator_version"] = kGeneratorVersion;
-  values["n"] = std::to_string(n);
-  values["n_stretch"] = std::to_string(m);
-  values["n_bending"] = std::to_string(nb);
-  values["n_loads"] = std::to_string(load_names.size());
-  values["n_params"] = std::to_string(params.size());
-  values["n_constants"] = std::to_string(hoisted + tables + modal_code.n_constants);
+// The identity's own hash for the standard orders and law; other orders and laws are part of what
+// the bytes depend on.
+std::string FieldSetEmitter::hash() const {
+  const std::string orders = " quadrature=" + std::to_string(N_outer_) + "x" + std::to_string(N_inner_) +
+                             "+" + std::to_string(N_force_);
+  return standard() ? id_.hash()
+                    : fnv1a_hex(std::string(kGeneratorVersion) + " " + id_.canonical() + orders + law_text());
+}
 
-  out.text = fill_template(field_kernel_template(), template_values);
-  out.directory = id.directory_name();
-  out.file_name = default_orders && standard_law ? id.source_file_name() : "fk_" + model + ".cpp";
-  out.n_params = static_cast<int>(params.size());
-  out.n_constants = hoisted + tables + modal_code.n_constants;
-  const auto t2 = clock::now();
-  out.derive_seconds = std::chrono::duration<double>(t1 - t0).count();
-  out.emit_seconds = std::chrono::duration<double>(t2 - t1).count();
-  return out;
+// Step 14. The do-not-edit header, with the rules and what a variation varies.
+void FieldSetEmitter::emit_header() {
+  std::ostringstream extra;
+  extra << ";\n// quadrature: " << N_outer_ << " outer Gauss nodes, " << N_inner_
+        << " per panel of the cumulative pass, " << N_force_ << " over [0, dR].\n"
+        << (standard_law() ? "" : "// A measurement variation:" + law_text() + " (docs/field_models.md).\n")
+        << (modal_ ? "// The modal form: " + out_.modal_summary + ".\n" : "");
+  value("header") = do_not_edit_header(id_, extra.str(), hash());
+}
+
+}  // namespace
+
+EmittedKernelSet emit_field_kernel_set(const ModelSpec& id) {
+  return emit_field_kernel_set(id, field_spec(id));
+}
+
+EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spec) {
+  return FieldSetEmitter(id, spec).run();
 }
 
 }  // namespace flexkane::gen

@@ -31,8 +31,9 @@ Rates node_rates(const FieldDerivation& d, const FieldJacobian& J, const std::ve
     r.insert(r.end(), {{P.s, P.phi1[0][j]}, {P.s1, P.phi1[1][j]}, {P.s2, P.phi1[2][j]}});
   } else if (j < m + nb) {
     const int k = j - m;
-    r.insert(r.end(), {{P.u2, P.phi2[0][k]}, {P.w, P.phi2[1][k]}, {P.w2, P.phi2[2][k]}, {P.F, P.Fk[k]},
-                       {P.Fd, HU[k]}});
+    r.insert(
+        r.end(),
+        {{P.u2, P.phi2[0][k]}, {P.w, P.phi2[1][k]}, {P.w2, P.phi2[2][k]}, {P.F, P.Fk[k]}, {P.Fd, HU[k]}});
     r.emplace_back(P.G, J.tabulated_pairs ? ex(0) : ex(J.GQ[k]));
     for (int l = 0; l < nb; ++l) r.emplace_back(P.Fk[l], J.H[packed(k, l)]);
   } else if (j >= n && j - n < m) {
@@ -103,7 +104,8 @@ FieldJacobian::FieldJacobian(const FieldDerivation& d) {
       const ex v = d.rho * (d.partial_velocity_a1[r] * d.partial_velocity_a1[s] +
                             d.partial_velocity_a2[r] * d.partial_velocity_a2[s]);
       if (!(d.mass_density[r][s] - v).expand().is_zero())
-        throw StructureError("field model mass Jacobian", "M's density is not rho V^T V with V the partial velocities");
+        throw StructureError("field model mass Jacobian",
+                             "M's density is not rho V^T V with V the partial velocities");
     }
 
   // Stage 1: HU, B = V a, and the intermediates' partials by each field value.
@@ -124,7 +126,9 @@ FieldJacobian::FieldJacobian(const FieldDerivation& d) {
   for (int j = 0; j < 2 * n; ++j) rates.push_back(node_rates(d, *this, HU, j));
   const std::vector<symbol> Z = bases(rates);
   std::vector<std::pair<symbol, ex>> intermediates = {{d.A1, d.remainder_a1}, {d.A2, d.remainder_a2}};
-  if (m > 0) intermediates.insert(intermediates.end(), {{d.E_s1, d.energy_gradient[0]}, {d.E_s2, d.energy_gradient[1]}});
+  if (m > 0)
+    intermediates.insert(intermediates.end(),
+                         {{d.E_s1, d.energy_gradient[0]}, {d.E_s2, d.energy_gradient[1]}});
   intermediates.insert(intermediates.end(), {{d.E_w, d.energy_gradient[2]}, {d.E_w2, d.energy_gradient[3]}});
   int count = 0;
   std::vector<std::vector<ex>> partial(intermediates.size(), std::vector<ex>(Z.size(), 0));
@@ -171,16 +175,21 @@ FieldJacobian::FieldJacobian(const FieldDerivation& d) {
     const ex Ma = (d.rho * (d.partial_velocity_a1[r] * B[0] + d.partial_velocity_a2[r] * B[1])).expand();
     for (int j = 0; j < 2 * n; ++j) {
       ex v = chain(d, e, P, rates[j]);
-      for (std::size_t i = 0; i < intermediates.size(); ++i) v += e.diff(intermediates[i].first) * total[i][j];
+      for (std::size_t i = 0; i < intermediates.size(); ++i)
+        v += e.diff(intermediates[i].first) * total[i][j];
       forcing[r][j] = v.expand();
-      if (j < n) mass[r][j] = (chain(d, Ma, P, rates[j]) + Ma.diff(B[0]) * dB[0][j] + Ma.diff(B[1]) * dB[1][j]).expand();
+      if (j < n)
+        mass[r][j] =
+            (chain(d, Ma, P, rates[j]) + Ma.diff(B[0]) * dB[0][j] + Ma.diff(B[1]) * dB[1][j]).expand();
       const Rates lr = load_rates(d, *this, j);
       ex l = 0;
       for (const auto& [z, rate] : lr) {
         const bool at_force = z == d.force_point.s || z == d.force_point.u2 || z == d.force_point.F;
         bool force_slope = false;
         for (const symbol& f : d.force_point.Fk) force_slope = force_slope || z == f;
-        l += d.field_derivative(d.active_force[r], at_force || force_slope ? d.force_point : d.torque_point, z) * rate;
+        l += d.field_derivative(d.active_force[r], at_force || force_slope ? d.force_point : d.torque_point,
+                                z) *
+             rate;
       }
       loads[r][j] = l.expand();
     }

@@ -35,8 +35,11 @@ std::vector<fg::ModelSpec> shipped(bool field) {
 }
 
 // The body of kernel fk_<model>_<name> in the emitted text.
+// A kernel's body: the exported function's, or, in a field set, the <name>_body it calls
+// (templates/field_kernel.cpp.in).
 std::string body_of(const std::string& text, const std::string& model, const std::string& name) {
-  const std::size_t start = text.find("int fk_" + model + "_" + name + "(");
+  std::size_t start = text.find("int " + name + "_body(");
+  if (start == std::string::npos) start = text.find("int fk_" + model + "_" + name + "(");
   if (start == std::string::npos) return {};
   return text.substr(start, text.find("\n}\n", start) - start);
 }

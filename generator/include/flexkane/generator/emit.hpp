@@ -1,6 +1,8 @@
 // Emitting a model's kernel set: derive, generate code, fill the template, write.
 #pragma once
 
+#include <ginac/ginac.h>
+
 #include <map>
 #include <string>
 #include <vector>
@@ -67,5 +69,34 @@ std::string fill_template(const std::string& tmpl, const TemplateValues& values)
 
 // The kernel template, embedded at build time from templates/kernel.cpp.in.
 const std::string& kernel_template();
+
+// What every kernel set's source says of itself, for both emitters (emit.cpp, field_emit.cpp):
+// the do-not-edit header (generator version, model, `after_loads` -- ".\n", or a field set's
+// ";\n" and its rules --, the hash, how to regenerate; no timestamp, no path) and fk_model_info's
+// names and sizes, as template values.
+// The ABI's kernel table (flexkane/kernel_abi.h, FK_KERNEL_TABLE) as both emitters read it: a
+// kernel set is one function per row, its fk_model_info members in the rows' order.
+struct KernelRow {
+  int id;
+  const char* name;
+  const char* parameters;  // "(const double* q, const double* c, double* M)"
+  const char* description;
+};
+const std::vector<KernelRow>& kernel_rows();
+// The names in a parameter list: "(double t, const double* q)" -> t, q.
+std::vector<std::string> parameter_names(const std::string& list);
+// A row's template values: name, description, parameters, arguments ("(t, q, u, loads, c, f)"),
+// rows and cols (numbers for n coordinates and n_constants constants), and its pattern's value.
+std::map<std::string, std::string> kernel_row_values(const KernelRow& row, int n, int n_constants,
+                                                     const std::string& pattern_value);
+// A combined kernel's parts: the single kernels whose outputs it writes side by side, each from
+// its first column on (kernel_abi.h); empty for a single kernel.
+std::vector<std::pair<int, int>> combined_kernel_parts(int kernel, int n);
+
+std::string do_not_edit_header(const ModelSpec& spec, const std::string& after_loads, const std::string& hash);
+void set_model_names(TemplateValues& values, const std::vector<GiNaC::ex>& coordinates,
+                     const std::vector<GiNaC::ex>& speeds, const std::vector<GiNaC::ex>& loads);
+void set_model_sizes(TemplateValues& values, const ModelSpec& spec, const std::string& model, const std::string& hash,
+                     int n_loads, int n_params, int n_constants);
 
 }  // namespace flexkane::gen

@@ -38,14 +38,14 @@ struct JacobianLocal {
 struct FieldJacobian {
   explicit FieldJacobian(const FieldDerivation& d);
 
-  std::vector<symbol> a;        // mass_jacobian's vector a (n)
-  std::vector<symbol> H, HR;    // d F_k / d q2_j at the node and at dR, packed k, j <= k
-  std::vector<symbol> GQ, GU;   // dG/dq2_k, dG/dq2dot_k at the node (the cumulative pass's)
+  std::vector<symbol> a;       // mass_jacobian's vector a (n)
+  std::vector<symbol> H, HR;   // d F_k / d q2_j at the node and at dR, packed k, j <= k
+  std::vector<symbol> GQ, GU;  // dG/dq2_k, dG/dq2dot_k at the node (the cumulative pass's)
   // At an inner point of the cumulative pass (the node's symbols w, wd and their aux): the
   // densities of H, GQ and GU, in the order of the pass's own f_value, f_slope, f_rate.
-  ex foreshortening_curvature;  // f''(w) = d f'(w) / dw
-  ex rate_slope;                // d (f''(w) wd^2) / dw
-  ex rate_speed;                // d (f''(w) wd^2) / dwd
+  ex foreshortening_curvature;   // f''(w) = d f'(w) / dw
+  ex rate_slope;                 // d (f''(w) wd^2) / dw
+  ex rate_speed;                 // d (f''(w) wd^2) / dwd
   bool tabulated_pairs = false;  // the quadratic law: H and HR are the tabulated I_jk, G' = 0
 
   std::vector<JacobianLocal> first;   // stage 1 (and HU)
