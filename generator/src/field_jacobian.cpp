@@ -82,11 +82,135 @@ std::vector<symbol> bases(const std::vector<Rates>& lists) {
   return out;
 }
 
+// M = int rho V^T V with V the partial velocities' measure numbers (a1, a2 rows): checked, so
+// that D = d(M a)/dq may use B = V a (a new inertia term must extend the rows here).
+void check_mass_is_a_product(const FieldDerivation& d) {
+  const int n = d.n();
+  for (int r = 0; r < n; ++r)
+    for (int s = 0; s < n; ++s) {
+      const ex v = d.rho * (d.partial_velocity_a1[r] * d.partial_velocity_a1[s] +
+                            d.partial_velocity_a2[r] * d.partial_velocity_a2[s]);
+      if (!(d.mass_density[r][s] - v).expand().is_zero())
+        throw StructureError("field model mass Jacobian",
+                             "M's density is not rho V^T V with V the partial velocities");
+    }
+}
+
+// What the stages hand on: the rates by each variable, the field values differentiated by, the
+// node's intermediates with their partials and totals, B = V a and its derivatives.
+struct Work {
+  std::vector<symbol> HU, B;
+  ex B1, B2;
+  std::vector<Rates> rates;
+  std::vector<symbol> Z;
+  std::vector<std::pair<symbol, ex>> intermediates;
+  std::vector<std::vector<ex>> partial, total, dB;
+};
+
+// Stage 1: HU, B = V a, and the intermediates' partials by each field value.
+void stage_one(const FieldDerivation& d, FieldJacobian& J, Work& w) {
+  const int n = d.n(), m = d.spec().n_stretch, nb = d.spec().n_bending;
+  w.HU = named("HU", nb);
+  w.B = named("B", 2);
+  for (int k = 0; k < nb; ++k) {
+    ex v = 0;
+    for (int l = 0; l < nb; ++l) v += J.H[packed(k, l)] * d.q2d[l];
+    J.first.push_back({"HU", k, w.HU[k], v.expand()});
+  }
+  w.B1 = w.B2 = 0;
+  for (int s = 0; s < n; ++s) {
+    w.B1 += d.partial_velocity_a1[s] * J.a[s];
+    w.B2 += d.partial_velocity_a2[s] * J.a[s];
+  }
+  J.first.push_back({"B", 0, w.B[0], w.B1.expand()});
+  J.first.push_back({"B", 1, w.B[1], w.B2.expand()});
+  for (int j = 0; j < 2 * n; ++j) w.rates.push_back(node_rates(d, J, w.HU, j));
+  w.Z = bases(w.rates);
+  w.intermediates = {{d.A1, d.remainder_a1}, {d.A2, d.remainder_a2}};
+  if (m > 0)
+    w.intermediates.insert(w.intermediates.end(),
+                           {{d.E_s1, d.energy_gradient[0]}, {d.E_s2, d.energy_gradient[1]}});
+  w.intermediates.insert(w.intermediates.end(),
+                         {{d.E_w, d.energy_gradient[2]}, {d.E_w2, d.energy_gradient[3]}});
+  int count = 0;
+  w.partial.assign(w.intermediates.size(), std::vector<ex>(w.Z.size(), 0));
+  for (std::size_t i = 0; i < w.intermediates.size(); ++i)
+    for (std::size_t z = 0; z < w.Z.size(); ++z) {
+      const ex v = d.field_derivative(w.intermediates[i].second, d.node, w.Z[z]);
+      if (v.is_zero()) continue;
+      const symbol s("p" + w.intermediates[i].first.get_name() + "_" + w.Z[z].get_name());
+      J.first.push_back({"jp", count++, s, v});
+      w.partial[i][z] = s;
+    }
+}
+
+// Stage 2: the intermediates' and B's total derivatives by each coordinate and speed.
+void stage_two(const FieldDerivation& d, FieldJacobian& J, Work& w) {
+  const int n = d.n();
+  w.total.assign(w.intermediates.size(), std::vector<ex>(2 * n, 0));
+  w.dB.assign(2, std::vector<ex>(n, 0));
+  int count = 0;
+  for (std::size_t i = 0; i < w.intermediates.size(); ++i)
+    for (int j = 0; j < 2 * n; ++j) {
+      ex v = 0;
+      for (const auto& [zs, rate] : w.rates[j])
+        for (std::size_t z = 0; z < w.Z.size(); ++z)
+          if (w.Z[z] == zs) v += w.partial[i][z] * rate;
+      v = v.expand();
+      if (v.is_zero()) continue;
+      const symbol s("d" + w.intermediates[i].first.get_name() + "_" + std::to_string(j));
+      J.second.push_back({"jd", count++, s, v});
+      w.total[i][j] = s;
+    }
+  for (int c = 0; c < 2; ++c)
+    for (int k = 0; k < n; ++k) {
+      const ex v = chain(d, c == 0 ? w.B1 : w.B2, d.node, w.rates[k]);
+      if (v.is_zero()) continue;
+      const symbol s("dB" + std::to_string(c) + "_" + std::to_string(k));
+      J.second.push_back({"jd", count++, s, v});
+      w.dB[c][k] = s;
+    }
+}
+
+// The loads' part of d f_r / d x_j, at the torque's and the force's points.
+ex load_derivative(const FieldDerivation& d, const ex& active_force, const Rates& lr) {
+  ex l = 0;
+  for (const auto& [z, rate] : lr) {
+    bool at_force = z == d.force_point.s || z == d.force_point.u2 || z == d.force_point.F;
+    for (const symbol& f : d.force_point.Fk) at_force = at_force || z == f;
+    l += d.field_derivative(active_force, at_force ? d.force_point : d.torque_point, z) * rate;
+  }
+  return l.expand();
+}
+
+// Stage 3: the rows of f and of M a, and the loads' part.
+void stage_three(const FieldDerivation& d, FieldJacobian& J, Work& w) {
+  const int n = d.n();
+  J.forcing.assign(n, std::vector<ex>(2 * n, 0));
+  J.mass.assign(n, std::vector<ex>(n, 0));
+  J.loads.assign(n, std::vector<ex>(2 * n, 0));
+  for (int r = 0; r < n; ++r) {
+    const ex e = (d.inertia_force_density[r] + d.elastic_force_density[r]).expand();
+    const ex Ma = (d.rho * (d.partial_velocity_a1[r] * w.B[0] + d.partial_velocity_a2[r] * w.B[1])).expand();
+    for (int j = 0; j < 2 * n; ++j) {
+      ex v = chain(d, e, d.node, w.rates[j]);
+      for (std::size_t i = 0; i < w.intermediates.size(); ++i)
+        v += e.diff(w.intermediates[i].first) * w.total[i][j];
+      J.forcing[r][j] = v.expand();
+      if (j < n)
+        J.mass[r][j] =
+            (chain(d, Ma, d.node, w.rates[j]) + Ma.diff(w.B[0]) * w.dB[0][j] + Ma.diff(w.B[1]) * w.dB[1][j])
+                .expand();
+      J.loads[r][j] = load_derivative(d, d.active_force[r], load_rates(d, J, j));
+    }
+  }
+}
+
 }  // namespace
 
 FieldJacobian::FieldJacobian(const FieldDerivation& d) {
   const PointSymbols& P = d.node;
-  const int n = d.n(), m = d.spec().n_stretch, nb = d.spec().n_bending, pairs = nb * (nb + 1) / 2;
+  const int n = d.n(), nb = d.spec().n_bending, pairs = nb * (nb + 1) / 2;
   tabulated_pairs = d.spec().foreshortening == Foreshortening::quadratic;
   a = named("a", n);
   H = named("H", pairs);
@@ -97,103 +221,11 @@ FieldJacobian::FieldJacobian(const FieldDerivation& d) {
   rate_slope = d.field_derivative(d.foreshortening_rate, P, P.w);
   rate_speed = d.field_derivative(d.foreshortening_rate, P, P.wd);
 
-  // M = int rho V^T V with V the partial velocities' measure numbers (a1, a2 rows): checked, so
-  // that D = d(M a)/dq may use B = V a (a new inertia term must extend the rows here).
-  for (int r = 0; r < n; ++r)
-    for (int s = 0; s < n; ++s) {
-      const ex v = d.rho * (d.partial_velocity_a1[r] * d.partial_velocity_a1[s] +
-                            d.partial_velocity_a2[r] * d.partial_velocity_a2[s]);
-      if (!(d.mass_density[r][s] - v).expand().is_zero())
-        throw StructureError("field model mass Jacobian",
-                             "M's density is not rho V^T V with V the partial velocities");
-    }
-
-  // Stage 1: HU, B = V a, and the intermediates' partials by each field value.
-  std::vector<symbol> HU = named("HU", nb), B = named("B", 2);
-  for (int k = 0; k < nb; ++k) {
-    ex v = 0;
-    for (int l = 0; l < nb; ++l) v += H[packed(k, l)] * d.q2d[l];
-    first.push_back({"HU", k, HU[k], v.expand()});
-  }
-  ex B1 = 0, B2 = 0;
-  for (int s = 0; s < n; ++s) {
-    B1 += d.partial_velocity_a1[s] * a[s];
-    B2 += d.partial_velocity_a2[s] * a[s];
-  }
-  first.push_back({"B", 0, B[0], B1.expand()});
-  first.push_back({"B", 1, B[1], B2.expand()});
-  std::vector<Rates> rates;
-  for (int j = 0; j < 2 * n; ++j) rates.push_back(node_rates(d, *this, HU, j));
-  const std::vector<symbol> Z = bases(rates);
-  std::vector<std::pair<symbol, ex>> intermediates = {{d.A1, d.remainder_a1}, {d.A2, d.remainder_a2}};
-  if (m > 0)
-    intermediates.insert(intermediates.end(),
-                         {{d.E_s1, d.energy_gradient[0]}, {d.E_s2, d.energy_gradient[1]}});
-  intermediates.insert(intermediates.end(), {{d.E_w, d.energy_gradient[2]}, {d.E_w2, d.energy_gradient[3]}});
-  int count = 0;
-  std::vector<std::vector<ex>> partial(intermediates.size(), std::vector<ex>(Z.size(), 0));
-  for (std::size_t i = 0; i < intermediates.size(); ++i)
-    for (std::size_t z = 0; z < Z.size(); ++z) {
-      const ex v = d.field_derivative(intermediates[i].second, P, Z[z]);
-      if (v.is_zero()) continue;
-      const symbol s("p" + intermediates[i].first.get_name() + "_" + Z[z].get_name());
-      first.push_back({"jp", count++, s, v});
-      partial[i][z] = s;
-    }
-
-  // Stage 2: the intermediates' and B's total derivatives by each coordinate and speed.
-  std::vector<std::vector<ex>> total(intermediates.size(), std::vector<ex>(2 * n, 0));
-  std::vector<std::vector<ex>> dB(2, std::vector<ex>(n, 0));
-  count = 0;
-  for (std::size_t i = 0; i < intermediates.size(); ++i)
-    for (int j = 0; j < 2 * n; ++j) {
-      ex v = 0;
-      for (const auto& [zs, rate] : rates[j])
-        for (std::size_t z = 0; z < Z.size(); ++z)
-          if (Z[z] == zs) v += partial[i][z] * rate;
-      v = v.expand();
-      if (v.is_zero()) continue;
-      const symbol s("d" + intermediates[i].first.get_name() + "_" + std::to_string(j));
-      second.push_back({"jd", count++, s, v});
-      total[i][j] = s;
-    }
-  for (int c = 0; c < 2; ++c)
-    for (int k = 0; k < n; ++k) {
-      const ex v = chain(d, c == 0 ? B1 : B2, P, rates[k]);
-      if (v.is_zero()) continue;
-      const symbol s("dB" + std::to_string(c) + "_" + std::to_string(k));
-      second.push_back({"jd", count++, s, v});
-      dB[c][k] = s;
-    }
-
-  // Stage 3: the rows of f and of M a.
-  forcing.assign(n, std::vector<ex>(2 * n, 0));
-  mass.assign(n, std::vector<ex>(n, 0));
-  loads.assign(n, std::vector<ex>(2 * n, 0));
-  for (int r = 0; r < n; ++r) {
-    const ex e = (d.inertia_force_density[r] + d.elastic_force_density[r]).expand();
-    const ex Ma = (d.rho * (d.partial_velocity_a1[r] * B[0] + d.partial_velocity_a2[r] * B[1])).expand();
-    for (int j = 0; j < 2 * n; ++j) {
-      ex v = chain(d, e, P, rates[j]);
-      for (std::size_t i = 0; i < intermediates.size(); ++i)
-        v += e.diff(intermediates[i].first) * total[i][j];
-      forcing[r][j] = v.expand();
-      if (j < n)
-        mass[r][j] =
-            (chain(d, Ma, P, rates[j]) + Ma.diff(B[0]) * dB[0][j] + Ma.diff(B[1]) * dB[1][j]).expand();
-      const Rates lr = load_rates(d, *this, j);
-      ex l = 0;
-      for (const auto& [z, rate] : lr) {
-        const bool at_force = z == d.force_point.s || z == d.force_point.u2 || z == d.force_point.F;
-        bool force_slope = false;
-        for (const symbol& f : d.force_point.Fk) force_slope = force_slope || z == f;
-        l += d.field_derivative(d.active_force[r], at_force || force_slope ? d.force_point : d.torque_point,
-                                z) *
-             rate;
-      }
-      loads[r][j] = l.expand();
-    }
-  }
+  check_mass_is_a_product(d);
+  Work w;
+  stage_one(d, *this, w);
+  stage_two(d, *this, w);
+  stage_three(d, *this, w);
 }
 
 }  // namespace flexkane::gen
