@@ -40,6 +40,7 @@ flexkane_test(test_document unit SOURCES unit/test_document.cpp LIBS flexkane_pa
 flexkane_test(test_model_id unit SOURCES unit/test_model_id.cpp LIBS flexkane_runtime)
 flexkane_test(test_kernel_status unit SOURCES unit/test_kernel_status.cpp LIBS flexkane_runtime)
 flexkane_test(test_driver unit SOURCES unit/test_driver.cpp LIBS flexkane_runtime)
+flexkane_test(test_sdirk unit SOURCES unit/test_sdirk.cpp LIBS flexkane_runtime)
 # The command line's one mapping of exceptions to exit statuses (runtime/cli/exit_status.hpp).
 flexkane_test(test_exit_status unit SOURCES unit/test_exit_status.cpp ${PROJECT_SOURCE_DIR}/runtime/cli/exit_status.cpp
               LIBS flexkane_runtime)
@@ -78,6 +79,8 @@ add_dependencies(test_bad_input flexkane)
 flexkane_test(test_physics integration SOURCES integration/test_physics.cpp LIBS flexkane_runtime)
 flexkane_test(test_dense_output integration SOURCES integration/test_dense_output.cpp LIBS flexkane_runtime flexkane_fe)
 flexkane_test(test_stepper_choice integration SOURCES integration/test_stepper_choice.cpp LIBS flexkane_runtime)
+flexkane_test(test_mode_selection integration SOURCES integration/test_mode_selection.cpp LIBS flexkane_runtime)
+flexkane_test(test_condensed_stretch integration SOURCES integration/test_condensed_stretch.cpp LIBS flexkane_runtime)
 flexkane_test(test_field_physics integration SOURCES integration/test_field_physics.cpp LIBS flexkane_runtime)
 flexkane_test(test_field_vs_fe integration SOURCES integration/test_field_vs_fe.cpp LIBS flexkane_runtime flexkane_fe)
 if(FLEXKANE_WITH_GENERATOR)  # the consistent model's modal form against its quadrature kernels (issue 11)
@@ -116,7 +119,7 @@ add_dependencies(test_paper flexkane)
 # no-malloc guard (assertions on).
 flexkane_test(test_no_alloc unit SOURCES unit/test_no_alloc.cpp
   ${PROJECT_SOURCE_DIR}/runtime/src/modal_system.cpp ${PROJECT_SOURCE_DIR}/runtime/src/modal_integrals.cpp
-  ${PROJECT_SOURCE_DIR}/runtime/src/modes.cpp ${PROJECT_SOURCE_DIR}/runtime/src/loads.cpp
+  ${PROJECT_SOURCE_DIR}/runtime/src/modes.cpp ${PROJECT_SOURCE_DIR}/runtime/src/loads.cpp ${PROJECT_SOURCE_DIR}/runtime/src/motion.cpp
   ${PROJECT_SOURCE_DIR}/runtime/src/kernel_registry.cpp
   LIBS flexkane_kernels flexkane_model_id Eigen3::Eigen GSL::gsl)
 target_include_directories(test_no_alloc PRIVATE ${PROJECT_SOURCE_DIR}/runtime/include)

@@ -507,13 +507,17 @@ std::vector<double> ModalSystem::initial_state(const Scene& scene) const {
 
 // ---------------------------------------------------------------- condensed stretch
 
-CondensedStretch::CondensedStretch(ModalSystem& full)
+CondensedStretch::CondensedStretch(ModalSystem& full, const Scene* prescribed)
     : sys_(full),
       info_(full.info()),
+      motion_(prescribed ? std::make_unique<PrescribedMotion>(*prescribed) : nullptr),
       n_(full.n()),
       m_(full.info().n_stretch),
-      nr_(full.n() - full.info().n_stretch) {
+      rows_(prescribed ? full.n() - 3 : full.n()),
+      nr_(rows_ - full.info().n_stretch) {
   if (m_ == 0) throw ModelError("a quasi-static stretch treatment needs stretch modes (the model has none)");
+  const std::string variant = info_.variant;
+  contraction_ = variant == "consistent" || variant == "nonlinear" ? 0.03 : 3e-4;  // solve(): why
   q1_.assign(m_, 0.0);
   accel_.assign(nr_, 0.0);
   q1_good_ = q1_;
@@ -523,16 +527,16 @@ CondensedStretch::CondensedStretch(ModalSystem& full)
   a_.assign(n_, 0.0);
   fk_.assign(n_, 0.0);
   loads_.assign(std::max(1, info_.n_loads), 0.0);
-  D_.assign(n_ * n_, 0.0);
+  JDM_ = Eigen::MatrixXd::Zero(n_, 4 * n_);
   Mf_.assign(n_ * (n_ + 1), 0.0);
-  J_ = Eigen::MatrixXd::Zero(n_, n_);
-  G_ = Eigen::VectorXd::Zero(n_);
-  dz_ = Eigen::VectorXd::Zero(n_);
-  chord_.lu.compute(Eigen::MatrixXd::Identity(n_, n_));  // owns its storage before the hot path
+  J_ = Eigen::MatrixXd::Zero(rows_, rows_);
+  G_ = Eigen::VectorXd::Zero(rows_);
+  dz_ = Eigen::VectorXd::Zero(rows_);
+  chord_.lu.compute(Eigen::MatrixXd::Identity(rows_, rows_));  // owns its storage before the hot path
   sample_chord_ = chord_;
   q1_expand_ = q1_;
   accel_expand_ = accel_;
-  jacobian_work_.assign(static_cast<std::size_t>(4 * 2 * nr_), 0.0);
+  jacobian_work_.assign(static_cast<std::size_t>(4 * dimension()), 0.0);
 }
 
 int CondensedStretch::fail(FailureKind kind, std::string reason, double t) {
@@ -546,7 +550,7 @@ int CondensedStretch::kernel_failed(fk_kernel id, int status, double t) {
 }
 
 std::vector<double> CondensedStretch::integrated_state(const std::vector<double>& y) const {
-  std::vector<double> yr(2 * nr_);
+  std::vector<double> yr(static_cast<std::size_t>(dimension()), 0.0);  // no drive work yet
   for (int i = 0; i < nr_; ++i) {
     yr[i] = y[m_ + i];
     yr[nr_ + i] = y[n_ + m_ + i];
@@ -563,6 +567,17 @@ int CondensedStretch::solve(double t, const double* yr, double* q1, double* acce
     u_[m + i] = yr[nr + i];
   }
   for (int i = 0; i < m; ++i) u_[i] = 0.0;  // q1dot = 0
+  if (motion_) {  // the rigid coordinates, speeds and accelerations are given
+    rigid_ = motion_->at(t);
+    const RigidMotion& r = rigid_;
+    const double q[3] = {r.x, r.y, r.theta}, u[3] = {r.v1, r.v2, r.omega}, a[3] = {r.v1_dot, r.v2_dot, r.omega_dot};
+    for (int k = 0; k < 3; ++k) {
+      q_[n - 3 + k] = q[k];
+      u_[n - 3 + k] = u[k];
+      a_[n - 3 + k] = a[k];
+    }
+  }
+  const int rows = rows_;
   bool refactor = !chord.valid;
   double last_step = 0;  // the previous iteration's step, in units of the tolerance
   for (int it = 0; it < 30; ++it) {
@@ -575,26 +590,28 @@ int CondensedStretch::solve(double t, const double* yr, double* q1, double* acce
       return kernel_failed(FK_KERNEL_mass_forcing, s, t);
     const double* M = Mf_.data();
     const double* f = M + n * n;
-    // Residual G = M a - f (with q1ddot = 0); unknowns z = [q1; accel].
-    for (int r = 0; r < n; ++r) {
+    // Residual G = M a - f over the solved rows (with q1ddot = 0, and a prescribed motion's
+    // rigid accelerations); unknowns z = [q1; accel].
+    for (int r = 0; r < rows; ++r) {
       double s = -f[r];
-      for (int k = 0; k < nr; ++k) s += M[r + n * (m + k)] * accel[k];
+      for (int k = m; k < n; ++k) s += M[r + n * k] * a_[k];
       G_[r] = s;
     }
     if (refactor) {
-      // dG/dq1_k = D[:, k] - df/dq1_k (f is affine in q1: a unit difference is exact);
-      // dG/daccel_k = M[:, m + k].
-      if (const int s = info_.mass_jacobian(q_.data(), c, a_.data(), D_.data()); s != FK_OK)
-        return kernel_failed(FK_KERNEL_mass_jacobian, s, t);
-      for (int k = 0; k < m; ++k) {
-        q_[k] = q1[k] + 1.0;
-        const int s = info_.forcing(t, q_.data(), u_.data(), loads_.data(), c, fk_.data());
-        q_[k] = q1[k];
-        if (s != FK_OK) return kernel_failed(FK_KERNEL_forcing, s, t);
-        for (int r = 0; r < n; ++r) J_(r, k) = D_[r + n * k] - (fk_[r] - f[r]);
-      }
+      // dG/dq1_k = D(a)[:, k] - df/dq1_k and dG/daccel_k = M[:, m + k], with df/dq and D from
+      // the kernel set's own Jacobians (analytic for the truncated variants). A unit difference
+      // of f in q1, which this once used, is exact only where f is affine in q1 (present,
+      // classical); the field models' forcing is not, and Newton with that matrix stalled
+      // (singular_mass, docs/field_models.md).
+      if (const int s = info_.jacobians(t, q_.data(), u_.data(), loads_.data(), c, a_.data(), JDM_.data());
+          s != FK_OK)
+        return kernel_failed(FK_KERNEL_jacobians, s, t);
+      const double* dfdq = JDM_.data();
+      const double* D = JDM_.data() + 2 * n * n;
+      for (int k = 0; k < m; ++k)
+        for (int r = 0; r < rows; ++r) J_(r, k) = D[r + n * k] - dfdq[r + n * k];
       for (int k = 0; k < nr; ++k)
-        for (int r = 0; r < n; ++r) J_(r, m + k) = M[r + n * (m + k)];
+        for (int r = 0; r < rows; ++r) J_(r, m + k) = M[r + n * (m + k)];
       chord.lu.compute(J_);
       chord.valid = true;
       ++factorizations_;
@@ -629,12 +646,15 @@ int CondensedStretch::solve(double t, const double* yr, double* q1, double* acce
       if (theta / (1 - theta) * rel <= 1) return 0;
     }
     // A kept matrix that contracts too slowly (or an iteration that is not converging) is
-    // refactorized at the current iterate: that step is then Newton's.
-    // The kept matrix must contract by 3000x a step: then the error estimate above accepts
-    // the second iterate. (Measured on Problem 1 case 2 among 0.25 ... 1e-5: 0.25 takes 5.1
-    // iterations per evaluation with 5 factorizations in the run, 3e-4 takes 2.0 with 729, and
-    // that is the cheapest.)
-    constexpr double kContraction = 3e-4;
+    // refactorized at the current iterate: that step is then Newton's. How slowly is a matter
+    // of what a refactorization costs against an iteration (one mass_forcing call):
+    // - present, present-sym, classical (forcing affine in q1, Jacobians analytic and cheap): the kept matrix
+    //   must contract by 3000x a step, so that the error estimate above accepts the second
+    //   iterate (measured on Problem 1 case 2 among 0.25 ... 1e-5: 0.25 takes 5.1 iterations
+    //   per evaluation with 5 factorizations in the run, 3e-4 takes 2.0 with 729, the cheapest);
+    // - the field models (forcing nonlinear in q1, whose every state moves the Jacobian): 0.03,
+    //   the cheapest of 3e-4 ... 0.3 on Problems 1 and 2 (docs/field_models.md).
+    const double kContraction = contraction_;
     refactor = it > 0 && rel > kContraction * last_step;
     last_step = rel;
   }
@@ -676,7 +696,24 @@ int CondensedStretch::derivatives(double t, const double* accel, double* dyr) {
     dyr[i] = qdot[m_ + i];
     dyr[nr_ + i] = accel[i];
   }
-  for (int i = 0; i < 2 * nr_; ++i)
+  if (motion_) {
+    // The drive's power: its loads from the rigid rows, (F1, F2, T_A) = M_r a - f_r, with the
+    // [M | f] of the solve's last iterate (within its tolerance of the solution) and a from it.
+    const int n = n_;
+    const double* M = Mf_.data();
+    const double* f = M + n * n;
+    for (int i = 0; i < nr_; ++i) a_[m_ + i] = accel[i];
+    double g[3];
+    for (int k = 0; k < 3; ++k) {
+      const int r = n - 3 + k;
+      double s = -f[r];
+      for (int j = m_; j < n; ++j) s += M[r + n * j] * a_[j];
+      g[k] = s;
+    }
+    const double torque = g[2] + motion_->hub_radius() * g[1];
+    dyr[2 * nr_] = torque * rigid_.omega;
+  }
+  for (int i = 0; i < dimension(); ++i)
     if (!std::isfinite(dyr[i])) return fail(FailureKind::not_finite, "a derivative is not finite", t);
   return 0;
 }
@@ -694,6 +731,12 @@ int CondensedStretch::model_state(double t, const double* yr, double* y) {
   for (int i = 0; i < nr_; ++i) {
     y[m_ + i] = yr[i];
     y[n_ + m_ + i] = yr[nr_ + i];
+  }
+  if (motion_) {  // the solve left the motion at t in q_ and u_
+    for (int k = n_ - 3; k < n_; ++k) {
+      y[k] = q_[k];
+      y[n_ + k] = u_[k];
+    }
   }
   return 0;
 }

@@ -157,8 +157,6 @@ MotionProblem check_motion(const Scene& s) {
     if (s.key_lines.count(std::string("initial.") + k))
       return {std::string("initial.") + k,
               "the prescribed motion sets the rigid velocities; give initial x, y and theta only"};
-  if (s.stretch_treatment == StretchTreatment::quasi_static)
-    return {"model.stretch_treatment", "quasi-static stretch is not available with a prescribed motion; use dynamic"};
   // Continuity on [0, t_end]: a jump in the angular velocity (or a kink in the angle) is an
   // impulsive drive torque, which neither the modal nor the FE integration represents.
   const double t_end = s.output.t_end;

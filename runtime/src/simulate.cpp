@@ -73,8 +73,11 @@ StepLimits step_limits(const Integrator& in) {
 struct IntegratedModel {
   IntegratedModel(const fk_model_info& info, const Scene& scene, const ModeFamily& family)
       : model(info, scene, scene.integrator.mass_solve, family) {
-    if (scene.stretch_treatment == StretchTreatment::quasi_static) condensed = std::make_unique<CondensedStretch>(model);
-    if (scene.motion.kind == Motion::Kind::prescribed) prescribed = std::make_unique<PrescribedSystem>(model, scene);
+    const bool driven = scene.motion.kind == Motion::Kind::prescribed;
+    if (driven) prescribed = std::make_unique<PrescribedSystem>(model, scene);
+    // Condensed under a prescribed motion too: then its elastic rows alone (modal_system.hpp).
+    if (scene.stretch_treatment == StretchTreatment::quasi_static)
+      condensed = std::make_unique<CondensedStretch>(model, driven ? &scene : nullptr);
     if (scene.root.kind == Root::Kind::pinned) pinned = std::make_unique<PinnedSystem>(model, scene);
   }
   OdeSystem& system() {
@@ -137,12 +140,17 @@ class ModalSampler {
     if (pinned_) s.strain_energy += pinned_->spring_energy(q);
     if (options_.mass_singular_value) s.mass_min_singular_value = model_.mass_smallest_singular_value(q);
     if (prescribed_) {
-      const DriveLoads d = prescribed_->drive(t, y);
+      // The drive from the model state (a condensed run integrates another state; its stretch
+      // accelerations, zero, are what the elastic block gives there too); the work is the
+      // integrated state's last entry in both.
+      drive_state_ = prescribed_->integrated_state(state_);
+      drive_state_.back() = y[system_.dimension() - 1];
+      const DriveLoads d = prescribed_->drive(t, drive_state_.data());
       s.drive_torque = d.torque;
       s.drive_torque_root = d.torque_root;
       s.drive_force_a1 = d.force_a1;
       s.drive_force_a2 = d.force_a2;
-      s.drive_work = y[prescribed_->dimension() - 1];
+      s.drive_work = drive_state_.back();
     }
     recorder_.record(s);
     if (options_.keep_states) result_.states.push_back(state_);
@@ -176,6 +184,7 @@ class ModalSampler {
   RunResult& result_;
   Recorder recorder_;
   std::vector<double> state_;
+  std::vector<double> drive_state_;  // the prescribed system's state of a sample
 };
 
 // Where and why a run stopped: its failure (none: it reached the end time), and the last good

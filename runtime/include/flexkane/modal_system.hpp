@@ -8,11 +8,13 @@
 
 #include <Eigen/Dense>
 #include <array>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "flexkane/kernel_abi.h"
 #include "flexkane/modes.hpp"
+#include "flexkane/motion.hpp"
 #include "flexkane/ode_system.hpp"
 #include "flexkane/scene.hpp"
 
@@ -156,16 +158,22 @@ class ModalSystem final : public OdeSystem {
 // the stretch equations at every instant, so the axial frequencies no longer limit the step.
 // The state is y_r = [q2, x*, y*, theta, q2dot, v1, v2, w3]. At each evaluation the n
 // equations M(q) udot = f with q1ddot = 0 are solved for [q1; the other accelerations] by
-// Newton's method (they are bilinear: f is affine in q1, M's rigid columns linear in q1),
-// warm-started from the previous solution and iterated to 1e-10 (relative). The iteration
+// Newton's method with the kernel set's Jacobians (df/dq and D = d(M a)/dq; the equations are
+// bilinear for present and classical, nonlinear in q1 for the field models), warm-started from
+// the previous solution and iterated to 1e-10 (relative). The iteration
 // matrix is kept across evaluations (a chord method: it changes slowly along the trajectory)
 // and refactorized when it is missing or the iteration contracts too slowly, so that most
 // evaluations cost two iterations of one mass matrix, one forcing and a triangular solve.
+//
+// Under a prescribed motion (prescribed_system.hpp) the rigid coordinates, speeds and
+// accelerations are given: only the n - 3 elastic rows are solved, for [q1; q2ddot], and the
+// state is y_r = [q2, q2dot, W] with the drive's work W, as PrescribedSystem's without q1.
 class CondensedStretch final : public OdeSystem {
  public:
-  explicit CondensedStretch(ModalSystem& full);
+  // prescribed: the scene whose [motion] is prescribed; null for free flight.
+  explicit CondensedStretch(ModalSystem& full, const Scene* prescribed = nullptr);
 
-  int dimension() const override { return 2 * nr_; }
+  int dimension() const override { return 2 * nr_ + (motion_ ? 1 : 0); }
   int rhs(double t, const double* yr, double* dyr) override;  // 0, or -1 with a Failure (never throws)
   // The same from copies of the warm start and the kept matrix (for output).
   int rhs_for_output(double t, const double* yr, double* dyr) override;
@@ -203,14 +211,20 @@ class CondensedStretch final : public OdeSystem {
 
   ModalSystem& sys_;
   const fk_model_info& info_;
-  int n_, m_, nr_;
+  std::unique_ptr<PrescribedMotion> motion_;  // null: free flight
+  int n_, m_;
+  int rows_;  // the equations solved: n, or the n - 3 elastic rows under a prescribed motion
+  int nr_;    // the integrated coordinates (rows_ - m_), whose accelerations the solve finds
+  RigidMotion rigid_;  // the prescribed motion at the latest solve's time
+  double contraction_ = 3e-4;  // the kept matrix is refactorized when an iteration contracts less
   Failure failure_;
   long rhs_evals_ = 0, newton_ = 0, factorizations_ = 0;
   std::vector<double> q1_, accel_;                // warm start
   std::vector<double> q1_good_, accel_good_;      // the last converged solution
   std::vector<double> q1_expand_, accel_expand_;  // model_state's own solution (not a warm start)
   std::vector<double> jacobian_work_;             // y_r + h e_k, F(+), F(-), F(y_r): 4 x 2 nr
-  std::vector<double> q_, u_, a_, fk_, loads_, D_;
+  std::vector<double> q_, u_, a_, fk_, loads_;
+  Eigen::MatrixXd JDM_;     // [df/dq | df/du | D | M] from the jacobians kernel, n x 4n
   std::vector<double> Mf_;  // [M | f] from mass_forcing, n x (n + 1) column-major
   Eigen::MatrixXd J_;
   Eigen::VectorXd G_, dz_;
