@@ -39,6 +39,7 @@ add_library(flexkane_runtime
   src/install_layout.cpp
   src/modal_system.cpp
   src/driver.cpp
+  src/sdirk.cpp
   src/prescribed_system.cpp
   src/pinned_system.cpp
   src/simulate.cpp

@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "flexkane/errors.hpp"
+#include "flexkane/sdirk.hpp"
 
 namespace flexkane {
 
@@ -28,6 +29,7 @@ const gsl_odeiv2_step_type* gsl_step_type(Stepper stepper) {
     case Stepper::rk4imp: return gsl_odeiv2_step_rk4imp;
     case Stepper::msbdf: return gsl_odeiv2_step_msbdf;
     case Stepper::bsimp: return gsl_odeiv2_step_bsimp;
+    case Stepper::sdirk4: return sdirk4_step_type();
     case Stepper::automatic: break;
   }
   return nullptr;

@@ -207,20 +207,21 @@ TEST(Physics, Problem2LargerModeSetsFailForPresentNotForPresentSym) {
   EXPECT_TRUE(sym.ok) << sym.reason;
 }
 
-// The other steppers give rkf45's answer: the implicit ones (msbdf, rk4imp, bsimp) fed by the
+// The other steppers give rkf45's answer: the implicit ones (msbdf, rk4imp, bsimp, sdirk4) fed by the
 // generated Jacobians, and the explicit rk8pd and rkck.
 TEST(Physics, ImplicitSteppersAgreeWithRkf45) {
   Scene s = scene("problem1_case3.toml");
   s.output.t_end = 3.0;
   const RunResult ref = flexkane::simulate_modal(s);
   ASSERT_TRUE(ref.ok) << ref.reason;
-  for (const char* st : {"msbdf", "rk4imp", "bsimp", "rk8pd", "rkck"}) {
+  for (const char* st : {"msbdf", "rk4imp", "bsimp", "sdirk4", "rk8pd", "rkck"}) {
     s.integrator.stepper = flexkane::choice_named<flexkane::Stepper>(st);
     const RunResult r = flexkane::simulate_modal(s);
     ASSERT_TRUE(r.ok) << st << ": " << r.reason;
     const auto a = column(ref, "tip_lateral"), b = column(r, "tip_lateral");
     for (std::size_t i = 0; i < a.size(); ++i) EXPECT_NEAR(a[i], b[i], 1e-6) << st << " sample " << i;
-    if (std::string(st) == "msbdf" || std::string(st) == "rk4imp" || std::string(st) == "bsimp") {
+    if (std::string(st) == "msbdf" || std::string(st) == "rk4imp" || std::string(st) == "bsimp" ||
+        std::string(st) == "sdirk4") {
       EXPECT_GT(r.extra["jacobian_evals"].get<long>(), 0) << st;
     }
   }
