@@ -37,7 +37,7 @@ constexpr SceneFlag kSceneFlags[] = {
     {"--rtol", "integrator.rtol", SceneFlag::real, "relative tolerance (overrides the scene)"},
     {"--atol", "integrator.atol", SceneFlag::real, "absolute tolerance (overrides the scene)"},
     {"--stepper", "integrator.stepper", SceneFlag::text,
-     "auto | rkf45 | rkck | rk8pd | rk4imp | msbdf | bsimp (overrides the scene; auto: the measured fastest for rtol "
+     "auto | rkf45 | rkck | rk8pd | rk4imp | msbdf | bsimp | sdirk4 (overrides the scene; auto: the measured fastest for rtol "
      "and the stretch treatment, docs/stepper_choice.md)"},
     {"--mass-solve", "integrator.mass_solve", SceneFlag::text, "auto | structured | lu | cholesky"},
     {"--elements", "fe.elements", SceneFlag::integer, "FE elements (overrides the scene)"},
@@ -121,46 +121,13 @@ int run_simulate(const SimulateArgs& a) {
     nlohmann::json selection;
     if (a.modes == "auto") {
       // --modes auto chooses the stepper too (unless --stepper gave one), for the search as well.
-      if (!a.given("--stepper")) scene.integrator.stepper = Stepper::automatic;
-      const ModeChoice c = choose_modes(scene, tol, opt);
-      scene.stretch = c.stretch;
-      scene.bending = c.bending;
+      const ModeSelection sel = select_modes(scene, tol, opt, !a.given("--stretch-treatment"), !a.given("--stepper"));
+      selection = mode_selection_record(sel);
       if (!a.quiet)
-        std::cerr << "flexkane: --modes auto chose " << c.stretch << " stretch + " << c.bending << " bending modes: "
-                  << c.why << "\n";
-      selection = {{"stretch", c.stretch}, {"bending", c.bending}, {"tol_m", tol}, {"converged", c.converged}, {"why", c.why}};
-      // Then the stretch treatment and the stepper, unless the command line gave them.
-      if (!a.given("--stretch-treatment")) {
-        const TreatmentChoice t = choose_stretch_treatment(scene, tol, opt);
-        scene.stretch_treatment = t.treatment;
-        selection["stretch_treatment"] = {{"chosen", to_string(t.treatment)}, {"why", t.why}};
-        if (t.compared)
-          selection["stretch_treatment"].update({{"max_difference_m", t.difference},
-                                                 {"cpu_s_dynamic", t.cpu_dynamic},
-                                                 {"cpu_s_quasi_static", t.cpu_quasi_static}});
-      } else {
-        selection["stretch_treatment"] = {{"chosen", to_string(scene.stretch_treatment)}, {"why", "given by --stretch-treatment"}};
-      }
-      const StepperChoice sc = scene.integrator.stepper == Stepper::automatic
-                                   ? default_stepper(scene.integrator.rtol, scene.stretch_treatment)
-                                   : StepperChoice{scene.integrator.stepper, "given by --stepper"};
-      selection["stepper"] = {{"chosen", to_string(sc.stepper)}, {"rtol", scene.integrator.rtol}, {"why", sc.why}};
-      if (!a.quiet)
-        std::cerr << "flexkane: --modes auto chose the " << to_string(scene.stretch_treatment) << " stretch treatment ("
-                  << selection["stretch_treatment"]["why"].get<std::string>() << ") and " << to_string(sc.stepper) << " ("
-                  << sc.why << ")\n";
-      for (const auto& cmp : c.comparisons)
-        selection["comparisons"].push_back({{"set", std::to_string(cmp.stretch) + "x" + std::to_string(cmp.bending)},
-                                            {"against", std::to_string(cmp.other_stretch) + "x" + std::to_string(cmp.other_bending)},
-                                            {"against_ok", cmp.other_ok},
-                                            {"max_tip_difference_m", cmp.tip},
-                                            {"max_trajectory_difference_m", cmp.trajectory}});
-      for (const auto& t : c.trials)
-        selection["trials"].push_back({{"set", std::to_string(t.stretch) + "x" + std::to_string(t.bending)},
-                                       {"ok", t.ok},
-                                       {"failure", t.failure},
-                                       {"t_reached", t.t_reached},
-                                       {"wall_s", t.wall_s}});
+        std::cerr << "flexkane: --modes auto chose " << sel.modes.stretch << " stretch + " << sel.modes.bending
+                  << " bending modes: " << sel.modes.why << "\n"
+                  << "flexkane: --modes auto chose the " << to_string(scene.stretch_treatment) << " stretch treatment ("
+                  << sel.treatment.why << ") and " << to_string(sel.stepper.stepper) << " (" << sel.stepper.why << ")\n";
     }
     opt.progress = progress;
     opt.keep_interrupted = true;  // SIGINT, SIGTERM: write what was computed

@@ -2,6 +2,7 @@
 // larger sets within a tolerance.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -23,11 +24,12 @@ struct ModeComparison {
   double tip = 0;          // max over time |tip_lateral - other's|, m
   double trajectory = 0;   // max over time |left end - other's|, m
   bool other_ok = false;
+  bool checked = true;     // false: the neighbour lies beyond the mode caps and was not run
 };
 
 struct ModeChoice {
   int stretch = 0, bending = 0;
-  bool converged = false;  // both larger neighbours ran and agree within tol
+  bool converged = false;  // both larger neighbours ran and agree within tol (none skipped)
   std::string why;         // one sentence
   std::vector<ModeTrial> trials;
   std::vector<ModeComparison> comparisons;
@@ -37,7 +39,10 @@ struct ModeChoice {
 // (stretch, bending + 1); stops at the first set that both agree with within tol (m, on the
 // tip deflection and the left-end trajectory), else moves to the neighbour that differs more.
 // A neighbour that fails to integrate cannot confirm convergence: the choice stops at the
-// last set that ran, and says so. Mode counts are capped at max_stretch, max_bending.
+// last set that ran, and says so. Mode counts are capped at max_stretch, max_bending: a
+// neighbour beyond a cap is not run, its comparison is recorded as unchecked, and a set whose
+// checked neighbours agree but which has an unchecked one is chosen without a claim of
+// convergence (converged false, and why says which comparison was not made).
 ModeChoice choose_modes(const Scene& scene, double tol, const SimulateOptions& options, int max_stretch = 6,
                         int max_bending = 10);
 
@@ -54,5 +59,22 @@ struct TreatmentChoice {
   std::string quasi_static_failure;              // when the condensed run failed
 };
 TreatmentChoice choose_stretch_treatment(const Scene& scene, double tol, const SimulateOptions& options);
+
+// `--modes auto --tol X`: the mode set (choose_modes), then the stretch treatment unless the
+// caller gives it (choose_stretch_treatment), then the stepper unless given (default_stepper
+// for the treatment), each written into the scene.
+struct ModeSelection {
+  double tol = 0;          // m
+  ModeChoice modes;
+  bool treatment_chosen = false;  // false: the scene's (given) treatment was kept
+  TreatmentChoice treatment;
+  StepperChoice stepper{Stepper::automatic, ""};
+  double rtol = 0;  // the stepper's
+};
+ModeSelection select_modes(Scene& scene, double tol, const SimulateOptions& options, bool choose_treatment,
+                           bool choose_stepper);
+// summary.json's "mode_selection": what was chosen, why, every comparison (checked or not) and
+// every trial run.
+nlohmann::json mode_selection_record(const ModeSelection& selection);
 
 }  // namespace flexkane
