@@ -36,17 +36,21 @@ double max_difference(const RunResult& a, const RunResult& b, const std::string&
 
 struct Case {
   const char* scene;
-  double t_end;      // s: the scene's own, or shorter to keep the test short
-  double tolerance;  // m: on the tip deflection, condensed against dynamic (docs/field_models.md)
+  double t_end;      // s: the scene's own
+  // m: on the tip deflection, condensed against dynamic (docs/field_models.md), for the field
+  // models and for present (whose truncation moves it more on Problem 1 case 1)
+  double field_tolerance, present_tolerance;
 };
 
-// Measured differences (docs/field_models.md "Condensed stretch"), held at about twice each.
+// Measured differences (docs/field_models.md "Condensed stretch"), held at about twice each:
+// field models 8.1e-6, 1.3e-5, 3.3e-7, 0.028, 6.0e-5 m; present 1.6e-4, 1.4e-5, 9.8e-6, 0.014,
+// 6.0e-5 m.
 const Case kCases[] = {
-    {"problem1_case1.toml", 15.0, 2e-5},
-    {"problem1_case2.toml", 15.0, 3e-5},
-    {"problem1_case3.toml", 15.0, 1e-6},
-    {"problem2.toml", 15.0, 0.06},
-    {"spinup_kane1987.toml", 20.0, 1.2e-4},
+    {"problem1_case1.toml", 15.0, 2e-5, 3.5e-4},
+    {"problem1_case2.toml", 15.0, 3e-5, 3e-5},
+    {"problem1_case3.toml", 15.0, 1e-6, 2e-5},
+    {"problem2.toml", 15.0, 0.06, 0.03},
+    {"spinup_kane1987.toml", 20.0, 1.2e-4, 1.2e-4},
 };
 
 class CondensedStretch : public ::testing::TestWithParam<std::string> {};
@@ -63,9 +67,13 @@ TEST_P(CondensedStretch, AgreesWithTheDynamicStretchOnEveryPaperScene) {
     ASSERT_TRUE(dynamic.ok) << c.scene << ": " << dynamic.reason;
     ASSERT_TRUE(condensed.ok) << c.scene << ": " << condensed.reason;
     EXPECT_EQ(condensed.extra["motion"], s.motion.kind == flexkane::Motion::Kind::prescribed ? "prescribed" : "free");
-    EXPECT_LT(max_difference(dynamic, condensed, "tip_lateral"), c.tolerance) << c.scene;
-    // The kept Newton matrix: refactorized far less often than the equations are solved.
-    EXPECT_LT(condensed.extra["condensed_factorizations"].get<long>() * 5, condensed.rhs_evals) << c.scene;
+    const bool field = GetParam() != "present";
+    EXPECT_LT(max_difference(dynamic, condensed, "tip_lateral"), field ? c.field_tolerance : c.present_tolerance)
+        << c.scene;
+    // The field models' kept Newton matrix (whose Jacobians cost 2n forcings): refactorized far
+    // less often than the equations are solved (present refactorizes at will: it is cheap).
+    if (field)
+      EXPECT_LT(condensed.extra["condensed_factorizations"].get<long>() * 5, condensed.rhs_evals) << c.scene;
   }
 }
 

@@ -15,22 +15,22 @@ using flexkane::Scene;
 
 Scene scene(const std::string& name) { return flexkane::load_scene(std::string(FLEXKANE_SOURCE_DIR) + "/scenes/" + name); }
 
-// Problem 1 case 2 at a tolerance no set meets: the search walks to the caps (1 stretch, 2
-// bending here), where both larger neighbours lie beyond them.
+// Problem 1 case 2 at a tolerance no bending set meets: the search walks to the caps (0 stretch,
+// 2 bending here), where both larger neighbours lie beyond them.
 TEST(ModeSelection, NeighboursBeyondTheCapsAreUncheckedNotAgreeing) {
   Scene s = scene("problem1_case2.toml");
   s.output.t_end = 0.3;
-  const ModeChoice c = flexkane::choose_modes(s, 1e-9, {}, 1, 2);
-  EXPECT_EQ(c.stretch, 1);
+  const ModeChoice c = flexkane::choose_modes(s, 1e-9, {}, 0, 2);
+  EXPECT_EQ(c.stretch, 0);
   EXPECT_EQ(c.bending, 2);
   EXPECT_FALSE(c.converged) << c.why;
   EXPECT_NE(c.why.find("not checked"), std::string::npos) << c.why;
   EXPECT_EQ(c.why.find("agree with it"), std::string::npos) << c.why;
-  int unchecked = 0;
+  int unchecked = 0;  // of the chosen set (0x1's 1x1 lies beyond the stretch cap too)
   for (const auto& cmp : c.comparisons)
-    if (!cmp.checked) {
+    if (!cmp.checked && cmp.stretch == 0 && cmp.bending == 2) {
       ++unchecked;
-      EXPECT_TRUE(cmp.other_stretch > 1 || cmp.other_bending > 2) << cmp.other_stretch << "x" << cmp.other_bending;
+      EXPECT_TRUE(cmp.other_stretch > 0 || cmp.other_bending > 2) << cmp.other_stretch << "x" << cmp.other_bending;
     }
   EXPECT_EQ(unchecked, 2);
   const flexkane::ModeSelection sel{1e-9, c};
@@ -38,7 +38,7 @@ TEST(ModeSelection, NeighboursBeyondTheCapsAreUncheckedNotAgreeing) {
   EXPECT_FALSE(record["converged"].get<bool>());
   int reported = 0;
   for (const auto& cmp : record["comparisons"])
-    if (!cmp["checked"].get<bool>()) {
+    if (!cmp["checked"].get<bool>() && cmp["set"] == "0x2") {
       ++reported;
       EXPECT_FALSE(cmp.contains("max_tip_difference_m")) << cmp.dump();
     }
