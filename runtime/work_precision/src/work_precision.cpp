@@ -83,19 +83,20 @@ void write_chart(const std::string& out, const std::string& name, const WorkPrec
 }
 
 // For each accuracy level: the cheapest run that reaches it, and the cheapest FE run.
-std::vector<std::vector<std::string>> fastest_table(const std::vector<WorkPoint>& points) {
-  std::vector<std::vector<std::string>> rows{
-      {"tip accuracy (m)", "fastest run", "CPU s", "fastest FE run", "FE CPU s", "FE / fastest"}};
+std::vector<std::vector<std::string>> fastest_table(const std::vector<WorkPoint>& points, bool path) {
+  const auto error = [path](const WorkPoint& p) { return path ? p.error_trajectory : p.error_tip; };
+  std::vector<std::vector<std::string>> rows{{path ? "left-end path accuracy (m)" : "tip accuracy (m)", "fastest run",
+                                              "CPU s", "fastest FE run", "FE CPU s", "FE / fastest"}};
   double present_floor = INFINITY;
   for (const auto& p : points)
-    if (p.ok && p.method == "present") present_floor = std::min(present_floor, p.error_tip);
+    if (p.ok && p.method == "present") present_floor = std::min(present_floor, error(p));
   std::vector<double> levels{1e-1, 3e-2, 1e-2, 3e-3, 1e-3, 3e-4, 1e-4};
   if (std::isfinite(present_floor)) levels.push_back(present_floor * 1.2);
   std::sort(levels.begin(), levels.end(), std::greater<>());
   for (double level : levels) {
     const WorkPoint *fast = nullptr, *fast_fe = nullptr;
     for (const auto& p : points) {
-      if (!p.ok || !(p.error_tip <= level)) continue;
+      if (!p.ok || !(error(p) <= level)) continue;
       if (!fast || p.cpu_s < fast->cpu_s) fast = &p;
       if (p.method == "fe" && (!fast_fe || p.cpu_s < fast_fe->cpu_s)) fast_fe = &p;
     }
@@ -132,6 +133,7 @@ WorkPrecisionPlan default_work_precision_plan(bool quick) {
   } else {
     p.mode_sets = {{0, 1}, {1, 1}, {1, 2}, {2, 2}, {2, 3}, {2, 4}, {3, 5}};
     p.field_mode_sets = {{1, 2}, {2, 3}, {3, 5}};
+    p.field_large_mode_sets = {{4, 8}, {6, 10}};
     p.tolerances = {1e-4, 1e-6, 1e-8};
     p.fe_elements = {4, 8, 16, 32, 64};
     p.fe_steps = {1e-2, 4e-3, 1e-3};
@@ -148,6 +150,10 @@ std::size_t planned_runs(const WorkPrecisionPlan& plan) {
   }
   n *= 2;  // present and present-sym
   n += plan.tolerances.size();  // classical
+  for (auto [ns, nb] : plan.field_mode_sets)
+    n += plan.field_methods.size() * (plan.tolerances.size() + (plan.more_steppers ? 1 : 0) +
+                                      plan.implicit_tolerances.size() + (ns > 0 ? plan.quasi_static_tolerances.size() : 0));
+  for (auto [ns, nb] : plan.field_large_mode_sets) n += plan.field_methods.size() * (ns > 0 ? 3 : 2);
   for (double h : plan.fe_steps) n += plan.fe_elements.size() * (h < plan.energy_momentum_min_step ? 1 : 2);
   return n;
 }
@@ -219,11 +225,21 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
       if (ns > 0)
         for (double tol : plan.quasi_static_tolerances) modal(method, ns, nb, "rkf45", tol, "quasi-static");
     }
-  for (const std::string& method : plan.field_methods)
+  for (const std::string& method : plan.field_methods) {
     for (auto [ns, nb] : plan.field_mode_sets) {
       for (double tol : plan.tolerances) modal(method, ns, nb, "rkf45", tol, "dynamic");
       if (plan.more_steppers) modal(method, ns, nb, "rk8pd", 1e-8, "dynamic");
+      for (double tol : plan.implicit_tolerances) modal(method, ns, nb, "sdirk4", tol, "dynamic");
+      if (ns > 0)
+        for (double tol : plan.quasi_static_tolerances) modal(method, ns, nb, "rkf45", tol, "quasi-static");
     }
+    // The large sets once each way: explicit, implicit, condensed (their steps cost the most).
+    for (auto [ns, nb] : plan.field_large_mode_sets) {
+      modal(method, ns, nb, "rk8pd", plan.large_tolerance, "dynamic");
+      modal(method, ns, nb, "sdirk4", plan.large_tolerance, "dynamic");
+      if (ns > 0) modal(method, ns, nb, "rkck", plan.large_tolerance, "quasi-static");
+    }
+  }
   for (double tol : plan.tolerances) modal("classical", 2, 3, "rkf45", tol, "dynamic");
 
   for (int e : plan.fe_elements)
@@ -241,8 +257,11 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
 
   write_points_csv(out, result.points);
   write_chart(out, name, plan, result.points);
-  result.fastest = fastest_table(result.points);
-  write_file_atomic((fs::path(out) / "fastest.md").string(), fastest_markdown(result.fastest));
+  result.fastest = fastest_table(result.points, false);
+  result.fastest_path = fastest_table(result.points, true);
+  write_file_atomic((fs::path(out) / "fastest.md").string(),
+                    "Tip deflection\n\n" + fastest_markdown(result.fastest) + "\nLeft-end path\n\n" +
+                        fastest_markdown(result.fastest_path));
   return result;
 }
 

@@ -35,6 +35,11 @@ struct WorkPrecisionPlan {
   // equations are not affine in q1).
   std::vector<std::string> field_methods = {"consistent", "nonlinear"};
   std::vector<std::pair<int, int>> field_mode_sets;
+  // ... also with sdirk4 at these tolerances, and condensed (rkf45 at quasi_static_tolerances);
+  // the large sets once each with rk8pd, sdirk4 and condensed rkck at large_tolerance.
+  std::vector<double> implicit_tolerances = {1e-4, 1e-6};
+  std::vector<std::pair<int, int>> field_large_mode_sets;
+  double large_tolerance = 1e-6;
   // The classical method: 2x3, rkf45 at every tolerance.
   // FE runs: every element count x step, generalized-alpha; energy-momentum too at steps of at
   // least energy_momentum_min_step (it stays stable where generalized-alpha without dissipation
@@ -62,6 +67,8 @@ struct WorkPrecisionResult {
   std::vector<WorkPoint> points;
   // "Which run reaches an accuracy fastest": rows, header first (also written as fastest.md).
   std::vector<std::vector<std::string>> fastest;
+  // The same for the left-end path error (max over time of the left end's distance).
+  std::vector<std::vector<std::string>> fastest_path;
 };
 
 // Runs the plan on `scene` (its method is ignored) and writes the files above into out_dir.
