@@ -30,7 +30,8 @@ struct SceneFlag {
   const char* help;
 };
 constexpr SceneFlag kSceneFlags[] = {
-    {"--method", "model.method", SceneFlag::text, "present | present-sym | classical | consistent | nonlinear | fe"},
+    {"--method", "model.method", SceneFlag::text,
+     "present | present-sym | classical | consistent | nonlinear | fe | auto (auto: the cheapest model within --tol)"},
     {"--stretch", "model.stretch", SceneFlag::integer, "stretch modes (overrides the scene)"},
     {"--bending", "model.bending", SceneFlag::integer, "bending modes (overrides the scene)"},
     {"--stretch-treatment", "model.stretch_treatment", SceneFlag::text, "dynamic | quasi-static (condensed stretch modes)"},
@@ -64,6 +65,7 @@ std::vector<SceneOverride> scene_overrides(const SimulateArgs& a) {
   for (const SceneFlag& f : kSceneFlags) {
     if (!a.given(f.flag)) continue;
     const std::string& text = a.values.at(f.flag);
+    if (std::string(f.flag) == "--method" && text == "auto") continue;  // not a scene value: run_simulate
     SceneOverride o{f.key, f.flag, text};
     if (f.type == SceneFlag::integer) o.value = integer_flag(f.flag, text);
     if (f.type == SceneFlag::real) o.value = number_flag(f.flag, text);
@@ -77,9 +79,19 @@ int run_simulate(const SimulateArgs& a) {
   // Every input is read and checked here, before a kernel is made, a run starts or a file is
   // written: the scene with the flags that override it, the other flags, the output directory.
   Scene scene = load_scene(a.scene, scene_overrides(a));
+  const bool method_auto = a.given("--method") && a.values.at("--method") == "auto";
+  if (method_auto) {
+    // --method auto chooses the model, its modes, treatment and stepper (mode_selection.hpp).
+    for (const char* f : {"--modes", "--stretch", "--bending", "--kernel"})
+      if (a.given(f)) bad_flag(f, "--method auto chooses the model and its mode set; it cannot go with " + std::string(f));
+    if (!scene.kernel_directory.empty())
+      bad_flag("--method", "auto chooses the model; the scene's model.kernel names one set (" + scene.kernel_directory + ")");
+    scene.method = Method::nonlinear;  // until the choice replaces it
+  }
   double tol = 1e-3;
   if (a.given("--tol")) {
-    if (a.modes != "auto") bad_flag("--tol", "is the tolerance of --modes auto; give it with --modes auto");
+    if (a.modes != "auto" && !method_auto)
+      bad_flag("--tol", "is the tolerance of --modes auto or --method auto; give it with one of them");
     tol = real_flag("--tol", a.tol, 0, scene.beam.L, "a tolerance in m, at most the beam's length");
   }
   if (scene.method == Method::fe && a.modes == "auto")
@@ -95,7 +107,8 @@ int run_simulate(const SimulateArgs& a) {
   if (a.kernel.empty() && !scene.kernel_directory.empty() && a.modes == "auto")
     bad_flag("--modes", "auto chooses the mode set; the scene's model.kernel names one set (" + scene.kernel_directory + ")");
   const std::string out =
-      a.given("--out") ? a.out : "out/" + fs::path(a.scene).stem().string() + "_" + to_string(scene.method);
+      a.given("--out") ? a.out
+                       : "out/" + fs::path(a.scene).stem().string() + "_" + (method_auto ? "auto" : to_string(scene.method));
   check_output_dir("--out", out);
   RunResult result;
   const bool want_shape = a.shape || a.plot;
@@ -119,6 +132,14 @@ int run_simulate(const SimulateArgs& a) {
     opt.kernel_directory = a.kernel;
     opt.keep_states = want_shape;
     nlohmann::json selection;
+    nlohmann::json method_record;
+    if (method_auto) {
+      const MethodSelection ms = select_method(scene, tol, opt, !a.given("--stretch-treatment"), !a.given("--stepper"));
+      method_record = method_selection_record(ms);
+      if (!a.quiet)
+        std::cerr << "flexkane: --method auto chose " << ms.why << "; " << to_string(ms.stepper.stepper) << " ("
+                  << ms.stepper.why << ")\n";
+    }
     if (a.modes == "auto") {
       // --modes auto chooses the stepper too (unless --stepper gave one), for the search as well.
       const ModeSelection sel = select_modes(scene, tol, opt, !a.given("--stretch-treatment"), !a.given("--stepper"));
@@ -134,6 +155,7 @@ int run_simulate(const SimulateArgs& a) {
     result = run(scene, opt);  // every method, the FE too
     progress_line.finish();
     if (!selection.is_null()) result.extra["mode_selection"] = selection;
+    if (!method_record.is_null()) result.extra["method_selection"] = method_record;
   } catch (const ModelError& e) {  // bad input found building the model: named by its scene
     throw ModelError(a.scene + ": " + e.what());
   }
@@ -173,7 +195,7 @@ Runner add_simulate_command(CLI::App& app) {
                   "auto: the smallest mode set within --tol of the next larger sets; then the stretch treatment "
                   "(condensed when within --tol of dynamic and cheaper) and the stepper, unless given")
       ->check(CLI::IsMember({"auto"}));
-  a->options["--tol"] = sim->add_option("--tol", a->tol, "tolerance of --modes auto, m (tip deflection and left-end trajectory; default 1e-3)");
+  a->options["--tol"] = sim->add_option("--tol", a->tol, "tolerance of --modes auto and --method auto, m (tip deflection and left-end trajectory; default 1e-3)");
   a->options["--kernel"] = sim->add_option("--kernel", a->kernel, "a kernel set written by `flexkane generate --out DIR` (must fit the scene)");
   a->options["--out"] = sim->add_option("--out", a->out, "output directory");
   sim->add_option("--dense-output", a->dense_output,

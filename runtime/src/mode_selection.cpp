@@ -15,8 +15,12 @@ std::string join(const std::vector<std::string>& names) {
 }
 }  // namespace
 
-ModeChoice choose_modes(const Scene& scene, double tol, const SimulateOptions& options, int max_stretch, int max_bending) {
-  std::map<std::pair<int, int>, RunResult> runs;
+namespace {
+using RunMap = std::map<std::pair<int, int>, RunResult>;
+
+// choose_modes, keeping every run it made in runs (by set).
+ModeChoice search_modes(const Scene& scene, double tol, const SimulateOptions& options, int max_stretch,
+                        int max_bending, RunMap& runs) {
   ModeChoice choice;
   auto run = [&](int s, int b) -> const RunResult& {
     auto key = std::make_pair(s, b);
@@ -99,6 +103,12 @@ ModeChoice choose_modes(const Scene& scene, double tol, const SimulateOptions& o
   choice.bending = b;
   choice.why = why.str();
   return choice;
+}
+}  // namespace
+
+ModeChoice choose_modes(const Scene& scene, double tol, const SimulateOptions& options, int max_stretch, int max_bending) {
+  RunMap runs;
+  return search_modes(scene, tol, options, max_stretch, max_bending, runs);
 }
 
 TreatmentChoice choose_stretch_treatment(const Scene& scene, double tol, const SimulateOptions& options) {
@@ -192,6 +202,169 @@ nlohmann::json mode_selection_record(const ModeSelection& sel) {
                            {"failure", tr.failure},
                            {"t_reached", tr.t_reached},
                            {"wall_s", tr.wall_s}});
+  return j;
+}
+
+
+// ---------------------------------------------------------------- --method auto
+
+namespace {
+
+// The reference of select_method: of the nonlinear set's richer neighbours that ran, the one
+// that differs most from it (the larger error estimate); else the set itself, unchecked.
+const RunResult& pick_reference(const ModeChoice& nl, const RunMap& runs, MethodSelection& sel) {
+  double worst = -1;
+  std::pair<int, int> key{nl.stretch, nl.bending};
+  for (const ModeComparison& c : nl.comparisons) {
+    if (c.stretch != nl.stretch || c.bending != nl.bending || !c.checked || !c.other_ok) continue;
+    const double d = std::max(c.tip, c.trajectory);
+    if (d > worst) {
+      worst = d;
+      key = {c.other_stretch, c.other_bending};
+    }
+  }
+  sel.reference_stretch = key.first;
+  sel.reference_bending = key.second;
+  sel.reference_checked = worst >= 0;
+  std::ostringstream why;
+  why << "nonlinear " << set_name(nl.stretch, nl.bending) << " is the nonlinear mode search's choice at " << sel.tol
+      << " m (" << nl.why << "); ";
+  if (sel.reference_checked)
+    why << "its richer neighbour " << set_name(key.first, key.second) << " differs most from it and is the reference";
+  else
+    why << "no richer nonlinear set ran, so the reference is that set itself and every error below is a difference "
+           "from it, not an estimate";
+  sel.reference_why = why.str();
+  return runs.at(key);
+}
+
+MethodCandidate candidate_of(Method method, const Scene& s, const RunResult& r, bool converged,
+                             const RunResult& reference) {
+  MethodCandidate c;
+  c.method = method;
+  c.stretch = s.stretch;
+  c.bending = s.bending;
+  c.treatment = s.stretch_treatment;
+  c.ok = r.ok;
+  c.modes_converged = converged;
+  c.cpu_s = r.cpu_s;
+  if (!r.ok) {
+    std::ostringstream o;
+    o << r.failure << " at " << r.t_reached << " s";
+    c.note = o.str();
+  } else if (!reference.ok) {
+    c.note = "the reference failed";
+  } else {
+    const RunDifference d = compare_runs(r, reference);
+    c.error = std::max(d.tip_max, d.trajectory_max);
+  }
+  return c;
+}
+
+// The index of the cheapest candidate within tol, else of the smallest error (-1: none ran).
+int cheapest_within(const std::vector<MethodCandidate>& cs, double tol, bool& within) {
+  int best = -1, closest = -1;
+  for (int i = 0; i < static_cast<int>(cs.size()); ++i) {
+    const MethodCandidate& c = cs[static_cast<std::size_t>(i)];
+    if (!c.ok || !std::isfinite(c.error)) continue;
+    if (c.error <= tol && (best < 0 || c.cpu_s < cs[static_cast<std::size_t>(best)].cpu_s)) best = i;
+    if (closest < 0 || c.error < cs[static_cast<std::size_t>(closest)].error) closest = i;
+  }
+  within = best >= 0;
+  return within ? best : closest;
+}
+
+}  // namespace
+
+MethodSelection select_method(Scene& scene, double tol, const SimulateOptions& options, bool choose_treatment,
+                              bool choose_stepper) {
+  MethodSelection sel;
+  sel.tol = tol;
+  if (choose_stepper) scene.integrator.stepper = Stepper::automatic;
+  SimulateOptions o = options;
+  o.mass_health = false;
+  o.progress = {};
+  const StretchTreatment given = scene.stretch_treatment;
+  Scene base = scene;
+  base.stretch_treatment = StretchTreatment::dynamic;  // the searches; condensing comes after
+  Scene nl = base;
+  nl.method = Method::nonlinear;
+  RunMap nl_runs;
+  const ModeChoice nl_choice = search_modes(nl, tol, o, 6, 10, nl_runs);
+  const RunResult& reference = pick_reference(nl_choice, nl_runs, sel);
+  for (Method m : {Method::present, Method::present_sym, Method::consistent, Method::nonlinear}) {
+    Scene s = base;
+    s.method = m;
+    RunMap own;
+    const ModeChoice mc = m == Method::nonlinear ? nl_choice : search_modes(s, tol, o, 6, 10, own);
+    const RunMap& runs = m == Method::nonlinear ? nl_runs : own;
+    s.stretch = mc.stretch;
+    s.bending = mc.bending;
+    const RunResult& dynamic = runs.at({mc.stretch, mc.bending});
+    const bool condense = s.stretch > 0 && (choose_treatment || given == StretchTreatment::quasi_static);
+    if (choose_treatment || given == StretchTreatment::dynamic || s.stretch == 0)
+      sel.candidates.push_back(candidate_of(m, s, dynamic, mc.converged, reference));
+    if (condense) {
+      s.stretch_treatment = StretchTreatment::quasi_static;
+      sel.candidates.push_back(candidate_of(m, s, simulate_modal(s, o), mc.converged, reference));
+    }
+  }
+  bool within = false;
+  sel.chosen = cheapest_within(sel.candidates, tol, within);
+  std::ostringstream why;
+  if (sel.chosen < 0) {
+    why << "no candidate ran to the end";
+  } else {
+    const MethodCandidate& c = sel.candidates[static_cast<std::size_t>(sel.chosen)];
+    why << (within ? "the cheapest candidate within " : "no candidate is within ") << tol << " m"
+        << (within ? "" : "; the one with the smallest error") << ": " << to_string(c.method) << " "
+        << set_name(c.stretch, c.bending) << " " << to_string(c.treatment) << ", estimated error " << c.error
+        << " m, CPU " << c.cpu_s << " s" << (sel.reference_checked ? "" : " (errors against an unchecked reference)");
+    scene.method = c.method;
+    scene.stretch = c.stretch;
+    scene.bending = c.bending;
+    scene.stretch_treatment = c.treatment;
+  }
+  sel.why = why.str();
+  sel.stepper = scene.integrator.stepper == Stepper::automatic
+                    ? default_stepper(scene.integrator.rtol, scene.stretch_treatment)
+                    : StepperChoice{scene.integrator.stepper, "given by --stepper"};
+  sel.rtol = scene.integrator.rtol;
+  return sel;
+}
+
+nlohmann::json method_selection_record(const MethodSelection& sel) {
+  nlohmann::json j = {{"tol_m", sel.tol},
+                      {"reference", {{"method", "nonlinear"},
+                                     {"set", set_name(sel.reference_stretch, sel.reference_bending)},
+                                     {"checked", sel.reference_checked},
+                                     {"why", sel.reference_why}}},
+                      {"why", sel.why}};
+  j["candidates"] = nlohmann::json::array();
+  for (const MethodCandidate& c : sel.candidates) {
+    nlohmann::json r = {{"method", to_string(c.method)},
+                        {"set", set_name(c.stretch, c.bending)},
+                        {"stretch_treatment", to_string(c.treatment)},
+                        {"ok", c.ok},
+                        {"modes_converged", c.modes_converged},
+                        {"cpu_s", c.cpu_s}};
+    if (std::isfinite(c.error)) {
+      r["error_estimate_m"] = c.error;
+      r["within_tol"] = c.error <= sel.tol;
+    }
+    if (!c.note.empty()) r["note"] = c.note;
+    j["candidates"].push_back(r);
+  }
+  if (sel.chosen >= 0) {
+    const MethodCandidate& c = sel.candidates[static_cast<std::size_t>(sel.chosen)];
+    j["chosen"] = {{"method", to_string(c.method)},
+                   {"stretch", c.stretch},
+                   {"bending", c.bending},
+                   {"stretch_treatment", to_string(c.treatment)},
+                   {"error_estimate_m", c.error},
+                   {"within_tol", c.error <= sel.tol}};
+  }
+  j["stepper"] = {{"chosen", to_string(sel.stepper.stepper)}, {"rtol", sel.rtol}, {"why", sel.stepper.why}};
   return j;
 }
 

@@ -1,6 +1,8 @@
 // The command-line contract (docs/spec.md "Command line and files"): outputs, exit statuses,
 // messages for bad input, on-demand kernels (also two first uses at once).
 #include <gtest/gtest.h>
+
+#include <set>
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -99,6 +101,47 @@ TEST(Cli, ModesAutoChoosesTheStretchTreatmentAndTheStepper) {
   EXPECT_EQ(g["stepper"], "rkf45");
   EXPECT_EQ(g["stretch_treatment"], "dynamic");
   EXPECT_EQ(g["mode_selection"]["stepper"]["why"], "given by --stepper");
+}
+
+// --method auto --tol X (issue 25 part 5; docs/stepper_choice.md "--method auto"): the cheapest
+// candidate within X of the richer nonlinear reference, and summary.json says what and why.
+TEST(Cli, MethodAutoChoosesTheCheapestModelWithinTheTolerance) {
+  const fs::path out = scratch("method-auto");
+  ASSERT_EQ(run({"simulate", kScenes + "problem2.toml", "--t-end", "1", "--method", "auto", "--tol", "0.01", "--out",
+                 out.string(), "--quiet"}),
+            0);
+  const auto j = nlohmann::json::parse(read(out / "summary.json"));
+  const auto& m = j["method_selection"];
+  ASSERT_TRUE(m.contains("chosen") && m.contains("candidates") && m.contains("reference")) << m.dump();
+  EXPECT_EQ(j["method"], m["chosen"]["method"]);
+  EXPECT_EQ(j["stretch_modes"], m["chosen"]["stretch"]);
+  EXPECT_EQ(j["bending_modes"], m["chosen"]["bending"]);
+  EXPECT_EQ(j["stretch_treatment"], m["chosen"]["stretch_treatment"]);
+  EXPECT_FALSE(m["why"].get<std::string>().empty());
+  // Every method was a candidate, and the chosen one is the cheapest of those within the tolerance.
+  std::set<std::string> methods;
+  double cheapest = INFINITY;
+  for (const auto& c : m["candidates"]) {
+    methods.insert(c["method"].get<std::string>());
+    if (c.value("within_tol", false)) cheapest = std::min(cheapest, c["cpu_s"].get<double>());
+  }
+  EXPECT_EQ(methods, (std::set<std::string>{"present", "present-sym", "consistent", "nonlinear"}));
+  ASSERT_TRUE(m["chosen"]["within_tol"].get<bool>()) << m.dump();
+  EXPECT_LE(m["chosen"]["error_estimate_m"].get<double>(), 0.01);
+  bool found = false;
+  for (const auto& c : m["candidates"])
+    if (c["method"] == m["chosen"]["method"] && c["set"] == std::to_string(m["chosen"]["stretch"].get<int>()) + "x" +
+                                                                std::to_string(m["chosen"]["bending"].get<int>()) &&
+        c["stretch_treatment"] == m["chosen"]["stretch_treatment"])
+      found = found || c["cpu_s"].get<double>() == cheapest;
+  EXPECT_TRUE(found) << m.dump();
+  // What --method auto chooses itself cannot also be given.
+  EXPECT_EQ(run({"simulate", kScenes + "problem2.toml", "--method", "auto", "--modes", "auto", "--out",
+                 scratch("method-auto-bad").string(), "--quiet"}),
+            2);
+  EXPECT_EQ(run({"simulate", kScenes + "problem2.toml", "--method", "auto", "--bending", "3", "--out",
+                 scratch("method-auto-bad2").string(), "--quiet"}),
+            2);
 }
 
 TEST(Cli, BadSceneExitsWithTwoAndWritesNothing) {

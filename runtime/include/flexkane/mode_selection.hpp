@@ -3,6 +3,7 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -76,5 +77,41 @@ ModeSelection select_modes(Scene& scene, double tol, const SimulateOptions& opti
 // summary.json's "mode_selection": what was chosen, why, every comparison (checked or not) and
 // every trial run.
 nlohmann::json mode_selection_record(const ModeSelection& selection);
+
+
+// `--method auto --tol X` (issue 25 part 5): the cheapest modal model within X m of the answer,
+// with its method, mode set, stretch treatment and stepper. The answer is estimated as
+// --modes auto estimates a mode set's error: the nonlinear model's mode search at X gives its
+// set, and the next richer nonlinear set that differs most from it is the reference. Every
+// other modal method's own mode search at X gives its set; a candidate's error is its run's
+// largest difference from the reference (tip deflection and left-end trajectory), condensed
+// candidates adding their difference from the dynamic run. The cheapest candidate (CPU of its
+// run) within X is chosen; when none is, the one with the smallest error, and why says so.
+struct MethodCandidate {
+  Method method = Method::nonlinear;
+  int stretch = 0, bending = 0;
+  StretchTreatment treatment = StretchTreatment::dynamic;
+  bool ok = false;               // the run reached the end
+  bool modes_converged = false;  // its own mode search confirmed the set
+  double error = NAN;            // m, estimated against the reference (NaN: not estimated)
+  double cpu_s = 0;
+  std::string note;              // why not estimated, or a failure
+};
+struct MethodSelection {
+  double tol = 0;
+  int reference_stretch = 0, reference_bending = 0;
+  bool reference_checked = false;  // a richer nonlinear set ran and serves as the reference
+  std::string reference_why;
+  std::vector<MethodCandidate> candidates;
+  int chosen = -1;  // index into candidates, -1: none ran
+  std::string why;
+  StepperChoice stepper{Stepper::automatic, ""};
+  double rtol = 0;
+};
+// Sets the scene's method, modes, treatment (unless !choose_treatment) and stepper (unless
+// !choose_stepper) to the choice.
+MethodSelection select_method(Scene& scene, double tol, const SimulateOptions& options, bool choose_treatment,
+                              bool choose_stepper);
+nlohmann::json method_selection_record(const MethodSelection& selection);
 
 }  // namespace flexkane
