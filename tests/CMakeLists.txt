@@ -81,6 +81,7 @@ flexkane_test(test_dense_output integration SOURCES integration/test_dense_outpu
 flexkane_test(test_stepper_choice integration SOURCES integration/test_stepper_choice.cpp LIBS flexkane_runtime)
 flexkane_test(test_mode_selection integration SOURCES integration/test_mode_selection.cpp LIBS flexkane_runtime)
 flexkane_test(test_condensed_stretch integration SOURCES integration/test_condensed_stretch.cpp LIBS flexkane_runtime)
+flexkane_test(test_modal_spectrum integration SOURCES integration/test_modal_spectrum.cpp LIBS flexkane_runtime)
 flexkane_test(test_field_physics integration SOURCES integration/test_field_physics.cpp LIBS flexkane_runtime)
 flexkane_test(test_field_vs_fe integration SOURCES integration/test_field_vs_fe.cpp LIBS flexkane_runtime flexkane_fe)
 if(FLEXKANE_WITH_GENERATOR)  # the consistent model's modal form against its quadrature kernels (issue 11)

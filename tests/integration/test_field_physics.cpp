@@ -77,6 +77,32 @@ TEST_P(FieldPhysics, EnergyAndMomentaAreConservedAfterTheLoadsEnd) {
   }
 }
 
+// The implicit sdirk4 (docs/stepper_choice.md "sdirk4") in torque-free flight (Problem 2 after
+// the loads end, nonlinear 2x3, 148 J): an L-stable method damps what it does not resolve, yet
+// here energy and both momenta stay constant to the tolerance's order (measured at rtol 1e-6:
+// energy within 6.3e-7 J, 4e-9 of it; angular momentum within 7.4e-6 of 100 kg m^2/s), and
+// energy does not grow beyond that.
+TEST(FieldPhysicsSdirk4, EnergyAndMomentaInFreeFlight) {
+  Scene s = scene("problem2.toml");
+  s.method = flexkane::Method::nonlinear;
+  s.output.t_end = 8.0;
+  s.integrator.stepper = flexkane::Stepper::sdirk4;
+  s.integrator.rtol = 1e-6;
+  s.integrator.atol = 1e-8;
+  const RunResult r = flexkane::simulate_modal(s);
+  ASSERT_TRUE(r.ok) << r.reason;
+  const auto drift = flexkane_test::drift_of_conserved(r.history, 5.0, true);
+  const char* names[] = {"linear momentum n1", "linear momentum n2", "angular momentum", "energy"};
+  for (int i = 0; i < 4; ++i) EXPECT_LT(drift[i], 1e-6) << names[i];
+  const std::size_t t = r.history.column("t"), k = r.history.column("kinetic_energy"),
+                    u = r.history.column("strain_energy");
+  double e5 = NAN;
+  for (const auto& row : r.history.rows)
+    if (row[t] >= 5.0 && std::isnan(e5)) e5 = row[k] + row[u];
+  const auto& last = r.history.rows.back();
+  EXPECT_LT(last[k] + last[u] - e5, 1e-6 * e5) << "energy grew in free flight";
+}
+
 INSTANTIATE_TEST_SUITE_P(FieldModels, FieldPhysics, ::testing::ValuesIn(kMethods),
                          [](const auto& info) { return info.param; });
 
