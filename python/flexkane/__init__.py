@@ -167,6 +167,11 @@ def scene_toml(scene):
     lines = []
 
     def table(d, path):
+        # Bounded as the scene reader bounds a file's keys (issue 30: a 2000-deep dict raised
+        # RecursionError; the reader refuses more than 32 levels).
+        if len(path) > 32:
+            raise ValueError(f"scene: tables nested {len(path)} levels deep at {'.'.join(map(str, path[:4]))}...; "
+                             "expected at most 32 (a scene's keys are a few levels deep)")
         scalars = [(k, v) for k, v in d.items() if not isinstance(v, dict)]
         tables = [(k, v) for k, v in d.items() if isinstance(v, dict)]
         if path and (scalars or not tables):

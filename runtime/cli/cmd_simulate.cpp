@@ -9,6 +9,8 @@
 
 #include "commands.hpp"
 #include "flags.hpp"
+#include "flexkane/output_dir.hpp"
+#include "flexkane/interrupt.hpp"
 #include "flexkane/result.hpp"
 #include "flexkane/mode_selection.hpp"
 #include "flexkane/plot.hpp"
@@ -94,6 +96,9 @@ int run_simulate(const SimulateArgs& a) {
       bad_flag("--tol", "is the tolerance of --modes auto or --method auto; give it with one of them");
     tol = real_flag("--tol", a.tol, 0, scene.beam.L, "a tolerance in m, at most the beam's length");
   }
+  if (scene.method == Method::fe)  // the FE has its own scheme, step and solver
+    for (const char* flag : {"--stretch-treatment", "--mass-solve", "--stepper", "--dense-output"})
+      if (a.given(flag)) bad_flag(flag, "does nothing with method fe (its settings are --fe-scheme, --fe-step and --elements)");
   if (scene.method == Method::fe && a.modes == "auto")
     bad_flag("--modes", "auto chooses the mode set of a modal method; it cannot go with method fe");
   if (a.given("--kernel")) {
@@ -110,6 +115,7 @@ int run_simulate(const SimulateArgs& a) {
       a.given("--out") ? a.out
                        : "out/" + fs::path(a.scene).stem().string() + "_" + (method_auto ? "auto" : to_string(scene.method));
   check_output_dir("--out", out);
+  check_run_dir("--out", out);
   RunResult result;
   const bool want_shape = a.shape || a.plot;
   KernelOptions kernels = kernel_options(a.quiet);
@@ -159,8 +165,16 @@ int run_simulate(const SimulateArgs& a) {
   } catch (const ModelError& e) {  // bad input found building the model: named by its scene
     throw ModelError(a.scene + ": " + e.what());
   }
-  write_run(out, result);  // EnvironmentError naming the path (exit 2)
-  if (want_shape) plot::write_shape_files(out, scene, result, plot::run_shape(scene, result, kShapePoints, kernels));
+  std::vector<RunFile> shapes;
+  if (want_shape) shapes = plot::shape_files(scene, result, plot::run_shape(scene, result, kShapePoints, kernels));
+  write_run(out, result, shapes);  // all of them or none; EnvironmentError naming the path (exit 2)
+  if (const int signal = interrupt_signal(); signal && result.ok) {
+    // The run had reached its end: it is written whole and says ok, and so does the exit status.
+    std::cerr << "flexkane: " << signal_name(signal) << " while writing; the run had reached its end and is written whole in "
+              << out << (a.plot ? " (not drawn)" : "") << "\n";
+    clear_interrupt();
+    return kOk;
+  }
   if (a.plot) {
     // The run is written: pictures that cannot be drawn (gnuplot failing) are a part of the
     // work that failed with its results kept, exit 1, whatever the exception (Interrupted too:
@@ -198,7 +212,7 @@ Runner add_simulate_command(CLI::App& app) {
   a->options["--tol"] = sim->add_option("--tol", a->tol, "tolerance of --modes auto and --method auto, m (tip deflection and left-end trajectory; default 1e-3)");
   a->options["--kernel"] = sim->add_option("--kernel", a->kernel, "a kernel set written by `flexkane generate --out DIR` (must fit the scene)");
   a->options["--out"] = sim->add_option("--out", a->out, "output directory");
-  sim->add_option("--dense-output", a->dense_output,
+  a->options["--dense-output"] = sim->add_option("--dense-output", a->dense_output,
                   "auto | cubic | quintic | extended: how samples are interpolated inside the steps; off: every "
                   "step stops at the samples (modal methods; for comparisons)")
       ->check(CLI::IsMember({"auto", "cubic", "quintic", "extended", "off"}));

@@ -2,6 +2,7 @@
 //                    [--threads N] [--shard K/N] [--out DIR] ...
 // flexkane stability merge PART_DIR... --out DIR
 // Stability diagrams of the time integration (paper Figs. 11-13); see docs/stability.md.
+#include <filesystem>
 #include <unistd.h>
 
 #include <climits>
@@ -182,6 +183,14 @@ int run_sweep(const StabilityArgs& a) {
 int run_merge(const StabilityArgs& a) {
   if (a.merge_out.empty()) bad_flag("--out", "required; expected the directory to write the whole sweep into");
   check_output_dir("--out", a.merge_out);
+  {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::path out = fs::weakly_canonical(a.merge_out, ec);
+    for (const std::string& d : a.parts)
+      if (!ec && fs::weakly_canonical(d, ec) == out)
+        bad_flag("--out", a.merge_out + " is one of the parts it merges; expected a directory of its own");
+  }
   std::vector<StabilityResult> parts;
   for (const std::string& d : a.parts) parts.push_back(read_stability(d));
   StabilityResult whole = merge(std::move(parts));  // InputError: parts that do not fit together

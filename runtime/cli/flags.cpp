@@ -1,5 +1,7 @@
 #include "flags.hpp"
 
+#include "flexkane/output_dir.hpp"
+
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -56,6 +58,20 @@ double real_flag(const std::string& flag, const std::string& text, double lo, do
   if (!(std::isfinite(v) && above && v <= hi))
     bad_flag(flag, "expected " + what + ", a number in " + (lo_open ? "(" : "[") + num(lo) + ", " + num(hi) + "]; got " + text);
   return v;
+}
+
+void check_run_dir(const std::string& flag, const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return;  // made whole by write_run
+  for (const char* f : kRunFiles) {
+    const fs::file_status st = fs::symlink_status(fs::path(dir) / f, ec);
+    if (fs::exists(st) && !fs::is_regular_file(st))
+      bad_flag(flag, (fs::path(dir) / f).string() + " exists and is not a file; expected a run directory (or a new one)");
+  }
+  const fs::file_status plots = fs::symlink_status(fs::path(dir) / "plots", ec);
+  if (fs::exists(plots) && !fs::is_directory(plots))
+    bad_flag(flag, (fs::path(dir) / "plots").string() + " exists and is not a directory; expected a run directory (or a new one)");
 }
 
 CLI::Option* switch_flag(CLI::App* app, const std::string& name, bool& value, const std::string& help) {

@@ -25,6 +25,9 @@ double real_flag(const std::string& flag, const std::string& text, double lo, do
                  bool lo_open = true);
 
 // check_output_dir (the --out flags): flexkane/result.hpp, shared with the Python module.
+// A run directory's names (result.hpp kRunFiles, plots/) where dir exists: each is absent or of
+// its kind (a file; plots/ a directory), so that writing the run cannot fail on one of them.
+void check_run_dir(const std::string& flag, const std::string& dir);
 
 // Flags without values refuse --flag=value (--quiet=2 is not read as true).
 CLI::Option* switch_flag(CLI::App* app, const std::string& name, bool& value, const std::string& help);

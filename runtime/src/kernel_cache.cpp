@@ -271,7 +271,7 @@ std::string entry_damage(const fs::path& entry, const std::string& key) {
   std::string actual;
   unsigned long long actual_size = 0;
   if (!file_sha256_hex((entry / kSharedObject).string(), &actual, &actual_size))
-    return "kernel.so is missing";
+    return std::string("kernel.so cannot be read (") + std::strerror(errno) + ")";  // there, but unreadable
   if (actual_size != size)
     return "kernel.so has " + std::to_string(actual_size) + " bytes, its key file says " +
            std::to_string(size);

@@ -157,11 +157,13 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
                  ? MassSolve::cholesky
                  : (info.mass_elastic_columns_constant ? MassSolve::structured : MassSolve::lu);
   if (solve_ == MassSolve::structured && !info.mass_elastic_columns_constant)
-    throw ModelError(std::string("the structured mass solve needs constant elastic columns; model ") +
-                     info.model + " has not");
+    throw ModelError(std::string("integrator.mass_solve (--mass-solve) = structured: the structured mass solve needs "
+                                 "constant elastic columns; model ") +
+                     info.model + " has not (expected auto, lu or cholesky)");
   if (solve_ == MassSolve::cholesky && !info.mass_symmetric)
-    throw ModelError(std::string("a Cholesky mass solve needs a symmetric mass matrix; model ") + info.model +
-                     " has not");
+    throw ModelError(std::string("integrator.mass_solve (--mass-solve) = cholesky: a Cholesky mass solve needs a "
+                                 "symmetric mass matrix; model ") +
+                     info.model + " has not (expected auto, lu or structured)");
   rcond_floor_ = scene.integrator.rcond_floor;
   ParameterInputs in{scene.beam.rho,           scene.beam.EA,          scene.beam.EI, scene.beam.L,
                      loads_.torque_location(), loads_.force_location()};
@@ -212,7 +214,9 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
   const double det0 = lu0.determinant(), rcond0 = lu0.rcond();
   if (!(rcond0 >= rcond_floor_) || rcond0 == 0) {
     std::ostringstream o;
-    o << "the mass matrix of " << info.model << " is singular at rest for this beam (rcond " << rcond0 << ")";
+    o << "the mass matrix of " << info.model << " is singular at rest for this beam (rcond " << rcond0;
+    if (rcond0 > 0) o << ", below integrator.rcond_floor = " << rcond_floor_;
+    o << ")";
     throw ModelError(o.str());
   }
   // A well-conditioned M0 whose determinant leaves double range (a heavy or long beam): not

@@ -144,6 +144,14 @@ RigidMotion PrescribedMotion::at(double t) const {
   return m;
 }
 
+namespace {
+// " (line N)" of a key of the scene file; empty when it has none (set in code).
+std::string at_line(const Scene& s, const std::string& key) {
+  const auto it = s.key_lines.find(key);
+  return it == s.key_lines.end() || it->second <= 0 ? "" : " (line " + std::to_string(it->second) + ")";
+}
+}  // namespace
+
 MotionProblem check_motion(const Scene& s) {
   const Motion& m = s.motion;
   if (m.kind != Motion::Kind::prescribed) return {};
@@ -155,8 +163,8 @@ MotionProblem check_motion(const Scene& s) {
                                "smooth-trapezoid, spin-up, constant or table)"};
   for (const char* k : {"vx", "vy", "omega"})
     if (s.key_lines.count(std::string("initial.") + k))
-      return {std::string("initial.") + k,
-              "the prescribed motion sets the rigid velocities; give initial x, y and theta only"};
+      return {std::string("initial.") + k, "contradicts motion.type = \"prescribed\"" + at_line(s, "motion.type") +
+                                               ", which sets the rigid velocities; give initial x, y and theta only"};
   // Continuity on [0, t_end]: a jump in the angular velocity (or a kink in the angle) is an
   // impulsive drive torque, which neither the modal nor the FE integration represents.
   const double t_end = s.output.t_end;

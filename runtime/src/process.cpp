@@ -8,9 +8,12 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
+#include <cstdlib>
 #include <chrono>
 #include <thread>
 
+#include "flexkane/errors.hpp"
 #include "flexkane/interrupt.hpp"
 
 extern char** environ;
@@ -67,7 +70,19 @@ int spawn(const std::vector<std::string>& argv, int out_fd, int err_fd, pid_t* p
 
 // Waits for pid, reading from capture_fd (when >= 0) into *output as it goes; polls for a stop
 // request every few milliseconds.
-int wait_for(pid_t pid, const std::vector<std::string>& argv, int capture_fd, std::string* output) {
+// The longest a program may run (s): FLEXKANE_PROCESS_TIMEOUT, else `fallback`. A compiler
+// that hangs (a CXX waiting on a terminal, a licence server, a stuck NFS mount) is terminated
+// then, and the error says which program and how long it was given.
+double time_limit(double fallback) {
+  const char* v = std::getenv("FLEXKANE_PROCESS_TIMEOUT");
+  if (!v || !*v) return fallback;
+  char* end = nullptr;
+  const double s = std::strtod(v, &end);
+  return end && *end == '\0' && s > 0 ? s : fallback;
+}
+
+int wait_for(pid_t pid, const std::vector<std::string>& argv, int capture_fd, std::string* output, double limit_s) {
+  const auto started = std::chrono::steady_clock::now();
   int status = 0;
   int pause_ms = 1;
   auto drain = [&] {
@@ -89,6 +104,13 @@ int wait_for(pid_t pid, const std::vector<std::string>& argv, int capture_fd, st
     if (const int signal = interrupt_signal()) {
       terminate_group(pid);
       throw Interrupted(signal, "while running " + argv.front());
+    }
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() > limit_s) {
+      terminate_group(pid);
+      char b[32];
+      std::snprintf(b, sizeof b, "%g", limit_s);
+      throw KernelError("'" + argv.front() + "' did not finish within " + b +
+                        " s and was stopped (FLEXKANE_PROCESS_TIMEOUT sets the limit, in s)");
     }
   }
   if (capture_fd >= 0) drain();
@@ -112,7 +134,7 @@ int run_process(const std::vector<std::string>& argv, const std::string& log_pat
     if (spawn_error) *spawn_error = rc;
     return -1;
   }
-  return wait_for(pid, argv, -1, nullptr);
+  return wait_for(pid, argv, -1, nullptr, time_limit(3600));  // a generator or a compiler
 }
 
 int run_process_captured(const std::vector<std::string>& argv, std::string* output, int* spawn_error) {
@@ -135,7 +157,7 @@ int run_process_captured(const std::vector<std::string>& argv, std::string* outp
   }
   ::fcntl(fds[0], F_SETFL, ::fcntl(fds[0], F_GETFL) | O_NONBLOCK);
   try {
-    const int status = wait_for(pid, argv, fds[0], output);
+    const int status = wait_for(pid, argv, fds[0], output, time_limit(60));  // --version
     ::close(fds[0]);
     return status;
   } catch (...) {

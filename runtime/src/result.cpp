@@ -1,6 +1,8 @@
 #include "flexkane/result.hpp"
+#include "flexkane/output_dir.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
@@ -9,6 +11,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -88,6 +91,12 @@ nlohmann::json RunResult::summary() const {
   j["method"] = method;
   j["samples"] = history.rows.size();
   return j;
+}
+
+std::string json_text(const nlohmann::json& j, int indent) {
+  // Strings that are not UTF-8 (a path's bytes) are written with U+FFFD in their place: a
+  // summary that cannot name a path exactly still records the run (nlohmann throws otherwise).
+  return j.dump(indent, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 RunDifference compare_runs(const RunResult& a, const RunResult& b) {
@@ -177,7 +186,7 @@ namespace {
 void write_run_files(const std::filesystem::path& dir, const RunResult& result) {
   // History first, summary last: a summary present means the history beside it is whole.
   write_file_atomic((dir / "history.csv").string(), csv_text(result.history));
-  write_file_atomic((dir / "summary.json").string(), result.summary().dump(2) + "\n");
+  write_file_atomic((dir / "summary.json").string(), json_text(result.summary()) + "\n");
 }
 
 }  // namespace
@@ -188,55 +197,66 @@ void create_output_dir(const std::string& dir) {
   if (ec) throw EnvironmentError("cannot create output directory " + dir + ": " + ec.message());
 }
 
-void write_run(const std::string& dir, const RunResult& result) {
-  namespace fs = std::filesystem;
+namespace {
+
+namespace fs = std::filesystem;
+
+// What a run writes into its directory. A directory that holds only these (files, and plots/ a
+// directory) is an earlier run's: it is replaced whole. Anything else is the user's, kept.
+bool only_run_files(const fs::path& dir) {
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (it->is_symlink(ec)) return false;
+    if (name == "plots" && it->is_directory(ec)) continue;
+    if (std::find(std::begin(kRunFiles), std::end(kRunFiles), name) == std::end(kRunFiles) || !it->is_regular_file(ec))
+      return false;
+  }
+  return !ec;
+}
+
+// Staging directories are named .NAME.tmp-PID-XXXXXX: one whose process is gone (killed by a
+// second signal, or by SIGKILL, in the middle of writing) is removed by the next writer.
+std::string staging_prefix(const fs::path& target) { return "." + target.filename().string() + ".tmp-"; }
+
+void remove_stale_staging(const fs::path& parent, const fs::path& target) {
+  const std::string prefix = staging_prefix(target);
+  std::error_code ec;
+  std::vector<fs::path> stale;
+  for (fs::directory_iterator it(parent, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
+    if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) stale.push_back(it->path());
+  }
+  for (const auto& p : stale) fs::remove_all(p, ec);
+}
+
+fs::path normal_target(const std::string& dir) {
   fs::path target = fs::path(dir).lexically_normal();
   if (!target.has_filename()) target = target.parent_path();
+  return target;
+}
+
+}  // namespace
+
+StagedDirectory::StagedDirectory(const std::string& dir) : dir_(dir) {
+  const fs::path target = normal_target(dir);
   std::error_code ec;
-  if (fs::exists(target, ec)) {
-    if (!fs::is_directory(target, ec))
-      throw EnvironmentError("cannot write into " + dir + ": not a directory");
-    write_run_files(target, result);
-    return;
-  }
-  // A new output directory appears whole: written in a private sibling and renamed in, so that
-  // nothing (a signal, a full disk, a crash) leaves it empty or with a history but no summary.
+  if (fs::exists(fs::symlink_status(target, ec)) && !fs::is_directory(target, ec))
+    throw EnvironmentError("cannot write into " + dir + ": not a directory");
   const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
   fs::create_directories(parent, ec);
   if (ec) throw EnvironmentError("cannot create output directory " + dir + ": " + ec.message());
-  std::string tmpl = (parent / ("." + target.filename().string() + ".tmp-XXXXXX")).string();
+  remove_stale_staging(parent, target);
+  std::string tmpl = (parent / (staging_prefix(target) + std::to_string(::getpid()) + "-XXXXXX")).string();
   std::vector<char> buf(tmpl.begin(), tmpl.end());
   buf.push_back('\0');
-  if (!::mkdtemp(buf.data()))
-    throw EnvironmentError("cannot create output directory " + dir + ": " + std::strerror(errno));
-  const fs::path staging(buf.data());
-  try {
-    fs::permissions(staging, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
-                                 fs::perms::others_read | fs::perms::others_exec);
-    write_run_files(staging, result);
-    sync_directory(staging);
-  } catch (const EnvironmentError& e) {
-    fs::remove_all(staging, ec);
-    // Named by the directory asked for, not by the private sibling that is gone again.
-    std::string what = e.what();
-    for (std::size_t at; (at = what.find(staging.string())) != std::string::npos;)
-      what.replace(at, staging.string().size(), target.string());
-    throw EnvironmentError(what);
-  } catch (...) {
-    fs::remove_all(staging, ec);
-    throw;
-  }
-  fs::rename(staging, target, ec);
-  if (ec) {
-    fs::remove_all(staging);
-    // Someone made the directory meanwhile: write into it as into any existing one.
-    std::error_code e2;
-    if (!fs::is_directory(target, e2))
-      throw EnvironmentError("cannot create output directory " + dir + ": " + ec.message());
-    write_run_files(target, result);
-    return;
-  }
-  sync_directory(parent);
+  if (!::mkdtemp(buf.data())) throw EnvironmentError("cannot create output directory " + dir + ": " + std::strerror(errno));
+  path_ = buf.data();
+  fs::permissions(path_, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec | fs::perms::others_read |
+                             fs::perms::others_exec,
+                  ec);
 }
 
 void check_output_dir(const std::string& flag, const std::string& dir) {
@@ -260,5 +280,77 @@ void check_output_dir(const std::string& flag, const std::string& dir) {
   ::close(fd);
   ::unlink(probe.c_str());
 }
+
+StagedDirectory::~StagedDirectory() {
+  std::error_code ec;
+  if (!path_.empty()) fs::remove_all(path_, ec);
+}
+
+std::string StagedDirectory::named_by_target(const std::string& what) const {
+  std::string out = what;
+  const std::string target = normal_target(dir_).string();
+  for (std::size_t at; (at = out.find(path_)) != std::string::npos;) out.replace(at, path_.size(), target);
+  return out;
+}
+
+void StagedDirectory::commit(const std::function<bool(const std::string&)>& replaceable, const std::vector<std::string>& remove) {
+  // Renamed in when there was no directory; exchanged with an earlier one (renameat2
+  // RENAME_EXCHANGE: one atomic step) when `replaceable` says it holds only earlier output;
+  // else the staged entries are moved in one by one, after `remove` (an earlier output's entries
+  // that this one does not replace), the summary-like entries listed first in `remove` going last.
+  const fs::path target = normal_target(dir_), staging(path_);
+  const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  sync_directory(staging);
+  std::error_code ec;
+  if (::renameat2(AT_FDCWD, staging.c_str(), AT_FDCWD, target.c_str(), RENAME_NOREPLACE) == 0) {
+    path_.clear();
+    sync_directory(parent);
+    return;
+  }
+  if (!fs::is_directory(target, ec)) throw EnvironmentError("cannot write into " + dir_ + ": not a directory");
+  if (!fs::is_symlink(target, ec) && replaceable(target.string()) &&
+      ::renameat2(AT_FDCWD, staging.c_str(), AT_FDCWD, target.c_str(), RENAME_EXCHANGE) == 0) {
+    fs::remove_all(staging, ec);  // the earlier output, now at the staging name
+    path_.clear();
+    sync_directory(parent);
+    return;
+  }
+  std::vector<std::string> staged;
+  for (fs::directory_iterator it(staging, ec), end; !ec && it != end; it.increment(ec))
+    staged.push_back(it->path().filename().string());
+  std::sort(staged.begin(), staged.end());
+  for (const std::string& name : staged) {  // what cannot be replaced is found before anything is
+    const fs::file_status st = fs::symlink_status(target / name, ec);
+    if (fs::exists(st) && fs::is_directory(st) != fs::is_directory(staging / name))
+      throw EnvironmentError("cannot write into " + dir_ + ": " + (target / name).string() + " is in the way");
+  }
+  for (const std::string& name : remove) fs::remove_all(target / name, ec);
+  auto last = [&](const std::string& n) { return !remove.empty() && n == remove.front(); };
+  std::stable_partition(staged.begin(), staged.end(), [&](const std::string& n) { return !last(n); });
+  for (const std::string& name : staged) {
+    fs::remove_all(target / name, ec);
+    if (std::rename((staging / name).c_str(), (target / name).c_str()) != 0)
+      throw EnvironmentError("cannot move " + name + " into " + dir_ + ": " + std::strerror(errno));
+  }
+  sync_directory(target);
+}
+
+void write_run(const std::string& dir, const RunResult& result, const std::vector<RunFile>& more) {
+  // Written into a private sibling first: nothing the user sees changes when a write fails (a
+  // full disk, a signal); then the sibling becomes the directory, so that a rerun never leaves
+  // files of two runs side by side.
+  StagedDirectory staged(dir);
+  try {
+    for (const RunFile& f : more) write_file_atomic((fs::path(staged.path()) / f.name).string(), f.text);
+    write_run_files(staged.path(), result);
+  } catch (const EnvironmentError& e) {
+    throw EnvironmentError(staged.named_by_target(e.what()));  // the directory asked for, not the sibling
+  }
+  std::vector<std::string> remove{"summary.json", "plots"};
+  for (const char* f : kRunFiles) remove.emplace_back(f);
+  staged.commit([](const std::string& d) { return only_run_files(d); }, remove);
+}
+
+void write_run(const std::string& dir, const RunResult& result) { write_run(dir, result, {}); }
 
 }  // namespace flexkane

@@ -1,8 +1,11 @@
 #include "flexkane/scene_io.hpp"
 
+#include "flexkane/interrupt.hpp"
 #include "flexkane/motion.hpp"
 
 #include <fcntl.h>
+#include <poll.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -49,6 +52,13 @@ std::string num(double v) {
   std::ostringstream o;
   o << v;
   return o.str();
+}
+// A count as its digits (100000001, not 1e+08) up to 2^53, beyond as num.
+std::string exact(double v) {
+  if (!(std::abs(v) < 9007199254740992.0)) return num(v);
+  char b[32];
+  std::snprintf(b, sizeof b, "%.0f", v);
+  return b;
 }
 
 class Reader {
@@ -834,7 +844,7 @@ void validate_scene(const Scene& s) {
     bad("output.max_samples", "expected 1.." + std::to_string(kMaxSamplesLimit) + " samples; got " + std::to_string(o.max_samples));
   if (const double samples = std::floor(o.t_end / o.interval) + 1; !(samples <= static_cast<double>(o.max_samples)))
     bad(s.key_origins.count("output.t_end") || line("output.t_end") ? "output.t_end" : "output.interval",
-        "t_end / interval gives " + num(samples) + " samples, more than output.max_samples = " +
+        "t_end / interval gives " + exact(samples) + " samples, more than output.max_samples = " +
             std::to_string(o.max_samples) + "; raise [output] max_samples (up to " + std::to_string(kMaxSamplesLimit) +
             "), or sample less often");
   const FeSettings& f = s.fe;
@@ -842,7 +852,7 @@ void validate_scene(const Scene& s) {
     bad("fe.scheme", "'" + f.scheme + "'; expected generalized-alpha or energy-momentum");
   if (f.elements < 1 || f.elements > kMaxElements)
     bad("fe.elements", "expected 1.." + std::to_string(kMaxElements) + " elements; got " + std::to_string(f.elements));
-  if (!(f.time_step > 0 && f.time_step <= o.t_end))
+  if (!(f.time_step > 0 && (f.time_step <= o.t_end || s.method != Method::fe)))  // a modal run does not use it
     bad("fe.time_step", "expected a positive time step (s), at most t_end = " + num(o.t_end) + "; got " + num(f.time_step));
   if (s.method == Method::fe && !f.adaptive && o.t_end / f.time_step > static_cast<double>(i.step_budget))
     bad("fe.time_step", "t_end / time_step = " + num(o.t_end / f.time_step) + " steps, more than integrator.step_budget = " +
@@ -858,6 +868,31 @@ void validate_scene(const Scene& s) {
   validate_systems(s, bad);
 }
 
+namespace {
+void check_history_memory(const Scene& s) {
+  // A run holds its samples until it writes them (rows of doubles, then their text): about
+  // kBytesPerSample each (1e6 rows of a modal run took 0.52 GB, issue 30). Refused up front when
+  // that is more than the process may have (the machine's memory, or its address-space limit),
+  // rather than ending in "out of memory" after the work.
+  constexpr double kBytesPerSample = 520;
+  const double samples = std::floor(s.output.t_end / s.output.interval) + 1;
+  const double need = samples * kBytesPerSample;
+  double have = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
+  rlimit lim{};
+  if (::getrlimit(RLIMIT_AS, &lim) == 0 && lim.rlim_cur != RLIM_INFINITY) have = std::min(have, static_cast<double>(lim.rlim_cur));
+  if (!(have > 0) || need <= 0.8 * have) return;
+  const std::string key = s.key_origins.count("output.t_end") || s.key_lines.count("output.t_end") ? "output.t_end" : "output.interval";
+  char what[320];
+  std::snprintf(what, sizeof what,
+                "t_end / interval gives %s samples, which a run holds in memory until it writes them: about %.1f GB, "
+                "more than the %.1f GB this process can have; expected a larger output.interval or a shorter t_end",
+                exact(samples).c_str(), need / 1e9, have / 1e9);
+  if (const auto it = s.key_origins.find(key); it != s.key_origins.end()) throw SceneError(it->second, 0, "", what);
+  const auto line = s.key_lines.find(key);
+  throw SceneError(s.file, line == s.key_lines.end() ? 0 : line->second, key, what);
+}
+}  // namespace
+
 Scene parse_scene(const std::string& text, const std::string& name, const std::vector<SceneOverride>& overrides) {
   if (const DepthScan d = deepest_key(text); d.depth > kMaxKeyDepth)
     throw SceneError(name, d.line, "", "keys nested " + std::to_string(d.depth) + " levels deep; expected at most " +
@@ -872,12 +907,15 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
   insert_overrides(root, overrides, origins);
   Scene s = read(root, name, origins);
   validate_scene(s);
+  check_history_memory(s);
   return s;
 }
 
 Scene load_scene(const std::string& path, const std::vector<SceneOverride>& overrides) {
   // Read at most kMaxSceneBytes + 1 bytes: /dev/zero or a huge file is refused, not slurped.
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  // O_NONBLOCK: a FIFO without a writer does not block open(); a pipe's reads poll, so that
+  // SIGINT stops them (exit 130).
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
   if (fd < 0) throw SceneError(path, 0, "", std::string("cannot read the scene file (") + std::strerror(errno) + ")");
   struct stat st {};
   if (::fstat(fd, &st) == 0 && S_ISDIR(st.st_mode)) {
@@ -889,6 +927,15 @@ Scene load_scene(const std::string& path, const std::vector<SceneOverride>& over
   for (;;) {
     const ssize_t n = ::read(fd, buf, sizeof buf);
     if (n < 0 && errno == EINTR) continue;
+    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
+      pollfd p{fd, POLLIN, 0};
+      ::poll(&p, 1, 50);
+      if (interrupt_signal()) {
+        ::close(fd);
+        throw_if_interrupted("while reading the scene " + path);
+      }
+      continue;
+    }
     if (n < 0) {
       const int e = errno;
       ::close(fd);
@@ -903,6 +950,8 @@ Scene load_scene(const std::string& path, const std::vector<SceneOverride>& over
     }
   }
   ::close(fd);
+  if (text.empty() && S_ISFIFO(st.st_mode))
+    throw SceneError(path, 0, "", "is a FIFO that nothing wrote into; expected a scene file (TOML)");
   return parse_scene(text, path, overrides);
 }
 

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <fcntl.h>
 #include <spawn.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -599,6 +600,22 @@ TEST(BadInput, RequiredFlagsAndMergeParts) {
       {"plot --compare ''", {"plot", "run", "--compare", "", "--out", "{work}/out"}, run_files(), {"--compare"}},
       {"paper --scenes a file", {"paper", "--quick", "--scenes", "{work}/scene.toml", "--out", "{work}/out"},
        {{"scene.toml", scene}}, {"flexkane paper: ", "missing (give --scenes DIR)"}},
+      // Issue 30: flags that do nothing with the FE are refused, not ignored.
+      {"--method fe --stepper", {"simulate", "scene.toml", "--method", "fe", "--stepper", "rkf45", "--out", "{work}/out"},
+       {{"scene.toml", scene}}, {"--stepper: does nothing with method fe"}},
+      {"--method fe --mass-solve", {"simulate", "scene.toml", "--method", "fe", "--mass-solve", "lu", "--out", "{work}/out"},
+       {{"scene.toml", scene}}, {"--mass-solve: does nothing with method fe"}},
+      {"--method fe --stretch-treatment",
+       {"simulate", "scene.toml", "--method", "fe", "--stretch-treatment", "dynamic", "--out", "{work}/out"},
+       {{"scene.toml", scene}}, {"--stretch-treatment: does nothing with method fe"}},
+      {"--method fe --dense-output", {"simulate", "scene.toml", "--method", "fe", "--dense-output", "cubic", "--out", "{work}/out"},
+       {{"scene.toml", scene}}, {"--dense-output: does nothing with method fe"}},
+      // A run directory whose summary.json is a directory: refused before any work (it replaced
+      // history.csv, then failed on the summary).
+      {"--out whose summary.json is a directory", {"simulate", "scene.toml", "--out", "{work}/run"},
+       {{"scene.toml", scene}, {"run/summary.json/x", ""}}, {"--out: ", "summary.json exists and is not a file"}},
+      {"merge --out naming a part", {"stability", "merge", "{work}/part", "--out", "{work}/part"},
+       {{"part/stability.json", "{"}}, {"flexkane stability merge: --out: ", "is one of the parts it merges"}},
   };
   for (const Case& c : cases) expect_refused(c.what, run_case(c.args, c.files), c.names);
 }
@@ -672,6 +689,19 @@ TEST(BadInput, MessagesSayWhatWasWrong) {
   // A history too long for the sample bound says how to raise it.
   o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--t-end", "1e6"}, {{"scene.toml", render(modal_scene())}});
   expect_refused("--t-end 1e6", o, {"--t-end", "max_samples"});
+  EXPECT_NE(o.err.find("gives 100000001 samples"), std::string::npos) << o.err;  // not "1e+08"
+
+  // Contradictory settings between tables name both keys.
+  s = modal_scene();
+  set(s, "motion", "type", "\"prescribed\"");
+  replace_table(s, "motion.angular_velocity", {{"history", "\"spin-up\""}, {"final", "1.0"}, {"duration", "2.0"}});
+  s.erase(std::remove_if(s.begin(), s.end(), [](const auto& t) { return t.first.rfind("loads", 0) == 0; }), s.end());
+  lines.clear();
+  const std::string both = render(s, &lines);
+  o = run_case({"simulate", "scene.toml", "--out", "{work}/out"}, {{"scene.toml", both}});
+  expect_refused("[initial] vx with a prescribed motion", o,
+                 {"scene.toml:" + std::to_string(lines["initial.vx"]) + ": initial.vx: contradicts motion.type = \"prescribed\" (line " +
+                  std::to_string(lines["motion.type"]) + ")"});
 }
 
 // Issue 27's refusals by name: each names its file:line and key, exits 2 and writes nothing.
@@ -750,6 +780,109 @@ TEST(BadInput, ALongChainOfScaledLoadsIsNotALoop) {
   }
   const Outcome o = run_case({"simulate", "scene.toml", "--out", "out", "--quiet"}, {{"scene.toml", render(s)}});
   EXPECT_EQ(o.status, 0) << o.err;
+}
+
+// A shell command's exit status.
+int shell(const std::string& cmd) {
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+// Issue 30, "Wrong behaviour": a FIFO as the scene blocked in open() and ignored SIGINT; a present
+// run with t_end below fe.time_step was refused on a key it does not use; a hanging CXX left
+// flexkane waiting for ever.
+TEST(BadInput, FifoSceneTimeStepAndHangingCompiler) {
+  const fs::path dir = scratch_root() / "fifo";
+  fs::create_directories(dir);
+  const std::string fifo = (dir / "scene.toml").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  std::string cmd = "cd " + dir.string() + " && timeout 20 " + kExe + " simulate scene.toml --out out 2>err.txt";
+  ++counts().tried;
+  const int fifo_rc = shell(cmd);
+  const std::string err = slurp(dir / "err.txt");
+  if (fifo_rc == 2 && err.find("is a FIFO that nothing wrote into") != std::string::npos) ++counts().refused;
+  EXPECT_EQ(fifo_rc, 2) << err;
+  EXPECT_NE(err.find("scene.toml: is a FIFO that nothing wrote into"), std::string::npos) << err;
+  // A FIFO a writer holds open but does not write: SIGINT stops the read (exit 130).
+  cmd = "cd " + dir.string() + " && (exec 3<>scene.toml; " + kExe +
+        " simulate scene.toml --out out 2>err2.txt & p=$!; sleep 1; kill -INT $p; wait $p)";
+  EXPECT_EQ(shell(cmd), 130) << slurp(dir / "err2.txt");
+  EXPECT_FALSE(fs::exists(dir / "out"));
+
+  SceneText short_run = modal_scene();  // its fe.time_step is 1e-3 s
+  set(short_run, "output", "t_end", "5e-4");
+  set(short_run, "output", "interval", "1e-4");
+  const Outcome o = run_case({"simulate", "scene.toml", "--out", "out", "--quiet"}, {{"scene.toml", render(short_run)}});
+  EXPECT_EQ(o.status, 0) << o.err;
+
+  // CXX that hangs: stopped after FLEXKANE_PROCESS_TIMEOUT, and the message says what.
+  const fs::path cxx = dir / "hanging-cxx";
+  std::ofstream(cxx) << "#!/bin/sh\nsleep 60\n";
+  fs::permissions(cxx, fs::perms::owner_all);
+  std::ofstream(dir / "modal.toml") << render(modal_scene());
+  cmd = "cd " + dir.string() + " && FLEXKANE_CACHE_DIR=" + (dir / "cache").string() + " CXX=" + cxx.string() +
+        " FLEXKANE_PROCESS_TIMEOUT=1 timeout 50 " + kExe + " simulate modal.toml --stretch 1 --bending 6 --out out2 --quiet 2>err3.txt";
+  ++counts().tried;
+  const int cxx_rc = shell(cmd);
+  const std::string cxx_err = slurp(dir / "err3.txt");
+  if (cxx_rc == 2 && cxx_err.find("did not finish within 1 s") != std::string::npos) ++counts().refused;
+  EXPECT_EQ(cxx_rc, 2) << cxx_err;
+  EXPECT_NE(cxx_err.find("hanging-cxx' did not finish within 1 s and was stopped (FLEXKANE_PROCESS_TIMEOUT"), std::string::npos)
+      << cxx_err;
+  EXPECT_FALSE(fs::exists(dir / "out2"));
+}
+
+// Issue 30 item 5 and "Also meant": a rerun into a run directory replaces it whole (no file of
+// the earlier run stays beside the new ones); in a directory that holds the user's files too,
+// only the run's files are replaced; a staging directory left by a killed run is removed by the
+// next one.
+TEST(BadInput, RunDirectoriesAreReplacedWhole) {
+  const fs::path dir = scratch_root() / "rerun";
+  fs::create_directories(dir);
+  std::ofstream(dir / "scene.toml") << render(modal_scene());
+  const std::string run = "cd " + dir.string() + " && " + kExe + " simulate scene.toml --quiet ";
+  ASSERT_EQ(shell(run + "--out out --shape"), 0);
+  ASSERT_TRUE(fs::exists(dir / "out/shape.csv"));
+  const std::string first = slurp(dir / "out/history.csv");
+  fs::create_directories(dir / ".out.tmp-999999999-left");  // a staging directory of a process that is gone
+  std::ofstream(dir / ".out.tmp-999999999-left/history.csv") << "partial";
+  ASSERT_EQ(shell(run + "--out out --t-end 0.02"), 0);
+  EXPECT_FALSE(fs::exists(dir / "out/shape.csv")) << "a file of the earlier run beside the new ones";
+  EXPECT_FALSE(fs::exists(dir / "out/loads.csv"));
+  EXPECT_NE(slurp(dir / "out/history.csv"), first);
+  EXPECT_NE(slurp(dir / "out/summary.json").find("\"samples\": 3"), std::string::npos) << slurp(dir / "out/summary.json");
+  EXPECT_FALSE(fs::exists(dir / ".out.tmp-999999999-left"));
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".out.tmp-"), std::string::npos) << e.path();
+  // The user's own files in --out are kept; the run's are replaced.
+  std::ofstream(dir / "out/notes.txt") << "mine";
+  ASSERT_EQ(shell(run + "--out out --shape"), 0);
+  EXPECT_EQ(slurp(dir / "out/notes.txt"), "mine");
+  EXPECT_EQ(slurp(dir / "out/history.csv"), first);
+  EXPECT_TRUE(fs::exists(dir / "out/shape.csv"));
+  ASSERT_EQ(shell(run + "--out out --t-end 0.02"), 0);
+  EXPECT_FALSE(fs::exists(dir / "out/shape.csv"));
+  EXPECT_EQ(slurp(dir / "out/notes.txt"), "mine");
+}
+
+// Issue 30, "Messages": plot said nothing of a run that was interrupted, or of a NaN it drew.
+TEST(BadInput, PlotSaysARunWasInterruptedAndHeldNaN) {
+  std::map<std::string, std::string> files = run_files();
+  std::string& summary = files["run/summary.json"];
+  const std::size_t at = summary.find("\"status\": \"ok\"");
+  ASSERT_NE(at, std::string::npos) << summary;
+  summary.replace(at, 14, "\"status\": \"interrupted\"");
+  std::string& h = files["run/history.csv"];
+  const std::size_t row = h.find('\n', h.find('\n') + 1) + 1;  // the second sample
+  std::size_t field = row;
+  for (int k = 0; k < 4; ++k) field = h.find(',', field) + 1;  // tip_lateral, the fifth column
+  h.replace(field, h.find(',', field) - field, "nan");
+  const Outcome o = run_case({"plot", "run", "--out", "{work}/out", "--no-animation"}, files);
+  EXPECT_EQ(o.status, 0) << o.err;
+  EXPECT_NE(o.err.find("was interrupted at t = "), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("history.csv holds values that are not finite numbers (1; the first: tip_lateral at t = 0.01"),
+            std::string::npos)
+      << o.err;
 }
 
 // Last (the suite's tests run in order): the counts the README quotes.

@@ -128,8 +128,8 @@ TEST(Interrupts, SigintDuringGenerationLeavesNoGeneratorAndNoBuildDirectory) {
   expect_build_interrupted("generator", SIGINT, "8");
 }
 
-// The batch subcommands: exit 143 without their output (stability, bench) or with whole files
-// only (paper: the runs written before the signal).
+// The batch subcommands: exit 143 without their output (stability, bench, paper: issue 30 item 8,
+// an interrupted paper left about 100 partial files; it is written whole or not at all).
 void expect_batch_interrupted(std::vector<std::string> args, const std::string& name, bool output_may_exist) {
   const fs::path out = scratch(name), err = scratch(name + ".err");
   args.insert(args.end(), {"--out", out.string()});
@@ -156,7 +156,7 @@ TEST(Interrupts, BenchStopsOnSigterm) {
 }
 
 TEST(Interrupts, PaperStopsOnSigterm) {
-  expect_batch_interrupted({"paper", "--scenes", kScenes, "--quick", "--quiet"}, "paper", true);
+  expect_batch_interrupted({"paper", "--scenes", kScenes, "--quick", "--quiet"}, "paper", false);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // The shipped paper scenes parse as docs/spec.md describes (Table 1, Eqs. 68-71): an integration
 // test, since it reads files of the repository's scenes/ and checks their numbers.
+#include <cstdio>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -59,6 +60,23 @@ TEST(SceneIo, ShippedPrescribedMotionScenes) {
   for (const char* name : {"spinup_kane1987.toml", "spinup_fast.toml", "spin_hub_steady.toml"}) {
     const Scene shipped = flexkane::load_scene(kScenes + name);
     EXPECT_EQ(shipped.motion.kind, flexkane::Motion::Kind::prescribed) << name;
+    // The title's numbers are the scene's (issue 30: spinup_fast.toml's said 6 rad/s in 15 s
+    // for 10 rad/s in 10 s).
+    auto g = [](double v) {
+      char b[32];
+      std::snprintf(b, sizeof b, "%g", v);
+      return std::string(b);
+    };
+    const auto& h = shipped.motion.history;
+    ASSERT_EQ(h.kind, flexkane::TimeHistory::Kind::spin_up) << name;
+    EXPECT_NE(shipped.title.find(" " + g(h.amplitude) + " rad/s"), std::string::npos) << name << ": " << shipped.title;
+    if (shipped.title.find("T_s = ") != std::string::npos) {
+      EXPECT_NE(shipped.title.find("T_s = " + g(h.t_rise) + " s"), std::string::npos) << name << ": " << shipped.title;
+    }
+    if (shipped.title.find("radius ") != std::string::npos) {
+      EXPECT_NE(shipped.title.find("radius " + g(shipped.motion.hub_radius) + " m"), std::string::npos)
+          << name << ": " << shipped.title;
+    }
   }
 }
 

@@ -92,6 +92,22 @@ TEST(StabilityCli, ShardsMergedEqualTheSingleRun) {
   EXPECT_EQ(run({"stability", "merge", scratch("nothing-here").string(), "--out", bad.string()}, &err), 2);
   EXPECT_NE(err.find("stability.json"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(bad));
+  // Issue 30: a NaN load in a part is refused naming the file and line; --out naming one of the
+  // parts is refused before anything is read or written (it overwrote the part).
+  const fs::path nan_part = scratch("p1-nan");
+  fs::copy(p1, nan_part, fs::copy_options::recursive);
+  std::string cells = read(nan_part / "cells.csv");
+  const std::size_t row = cells.find('\n') + 1, comma = cells.find(',', row), next = cells.find(',', comma + 1);
+  cells.replace(comma + 1, next - comma - 1, "nan");
+  std::ofstream(nan_part / "cells.csv", std::ios::binary) << cells;
+  EXPECT_EQ(run({"stability", "merge", nan_part.string(), p2.string(), "--out", bad.string()}, &err), 2);
+  EXPECT_NE(err.find("cells.csv:2: a cell at eta = "), std::string::npos) << err;
+  EXPECT_NE(err.find("load = nan; expected a positive eta and a finite load"), std::string::npos) << err;
+  const std::string p1_before = read(p1 / "stability.json");
+  EXPECT_EQ(run({"stability", "merge", p1.string(), p2.string(), "--out", p1.string()}, &err), 2);
+  EXPECT_NE(err.find("--out: " + p1.string() + " is one of the parts it merges"), std::string::npos) << err;
+  EXPECT_EQ(read(p1 / "stability.json"), p1_before);
+  EXPECT_FALSE(fs::exists(bad));
 }
 
 TEST(StabilityCli, BadArgumentsExitWithTwoAndWriteNothing) {

@@ -35,7 +35,9 @@ std::vector<double> random_state(const fk_model_info& info, unsigned seed) {
 // The structured (Woodbury) solve and partial-pivot LU give the same accelerations.
 TEST(ModalSystem, StructuredSolveAgreesWithLu) {
   const auto scene = problem2();
-  for (const char* model : {"present_2x3", "classical_2x3", "present_3x5"}) {
+  // Every branch of the structured solve (issue 29): the sizes below kPackedSize (0x1: n = 1,
+  // 1x2: n = 3, 2x3: 5, 2x5: 7, the shipped small sets) and the packed products (3x5: n = 8).
+  for (const char* model : {"present_0x1", "present_1x2", "present_2x3", "present_2x5", "classical_2x3", "present_3x5"}) {
     const fk_model_info* info = flexkane::find_shipped_kernel(model);
     ASSERT_NE(info, nullptr);
     ModalSystem a(*info, scene, MassSolve::structured), b(*info, scene, MassSolve::lu);

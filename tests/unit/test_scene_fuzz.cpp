@@ -122,10 +122,40 @@ class Mutator {
   std::mt19937 rng_;
 };
 
-// What a scene the reader accepted must satisfy: its own checks pass again, and its loads and
+// Every accepted value within the documented ranges (README "Scenes", scene.hpp), checked here
+// on their own rather than by validate_scene again (issue 29): removing a range check from the
+// reader makes an accepted mutant fail these.
+void expect_in_documented_ranges(const Scene& s) {
+  auto in = [](double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; };
+  const auto& b = s.beam;
+  ASSERT_TRUE(b.rho > 0 && b.L > 0 && b.EA > 0 && b.EI > 0 && std::isfinite(b.rho * b.L * b.EA * b.EI)) << "beam";
+  ASSERT_TRUE(s.stretch >= 0 && s.stretch <= 40 && s.bending >= 1 && s.bending <= 40) << "mode counts";
+  const auto& i = s.integrator;
+  ASSERT_TRUE(in(i.rtol, 1e-15, 0.1)) << "integrator.rtol = " << i.rtol;
+  ASSERT_TRUE(in(i.atol, 0, 1)) << "integrator.atol = " << i.atol;
+  ASSERT_TRUE(i.first_step > 0 && in(i.step_floor, 1e-300, i.first_step)) << "steps";
+  ASSERT_TRUE(i.step_budget >= 1 && i.step_budget <= flexkane::kMaxStepBudget) << "integrator.step_budget";
+  ASSERT_TRUE(i.rcond_floor >= 0 && i.rcond_floor < 1) << "integrator.rcond_floor";
+  const auto& o = s.output;
+  ASSERT_TRUE(in(o.t_end, 1e-300, 1e15) && in(o.interval, 1e-300, o.t_end)) << "output";
+  ASSERT_TRUE(o.max_samples >= 1 && o.max_samples <= flexkane::kMaxSamplesLimit) << "output.max_samples";
+  ASSERT_LE(std::floor(o.t_end / o.interval) + 1, static_cast<double>(o.max_samples)) << "samples";
+  const auto& f = s.fe;
+  ASSERT_TRUE(f.elements >= 1 && f.elements <= flexkane::kMaxElements) << "fe.elements";
+  ASSERT_TRUE(in(f.rho_infinity, 0, 1) && f.time_step > 0 && f.newton_tol > 0 && f.newton_tol <= 0.1) << "fe";
+  ASSERT_TRUE(f.newton_max_iterations >= 1 && f.newton_max_iterations <= flexkane::kMaxNewtonIterations) << "fe";
+  ASSERT_TRUE(f.shear_factor > 0 && f.shear_factor <= 10 && f.poisson > -1 && f.poisson <= 0.5) << "fe";
+  ASSERT_LE(s.loads.size(), flexkane::kMaxLoads);
+  for (const auto& l : s.loads) ASSERT_TRUE(in(l.location, 0, b.L)) << "loads." << l.name << ".at";
+  for (double v : {s.initial.x, s.initial.y, s.initial.theta, s.initial.vx, s.initial.vy, s.initial.omega})
+    ASSERT_TRUE(std::isfinite(v)) << "initial";
+}
+
+// What a scene the reader accepted must satisfy: the documented ranges, and its loads and
 // breakpoints are finite numbers over the run.
 void expect_usable(const Scene& s) {
-  flexkane::validate_scene(s);
+  expect_in_documented_ranges(s);
+  if (::testing::Test::HasFatalFailure()) return;
   for (const double t : flexkane::load_breakpoints(s, s.output.t_end)) ASSERT_TRUE(std::isfinite(t));
   for (const auto& l : s.loads)
     for (double t : {0.0, 0.5 * s.output.t_end, s.output.t_end}) {

@@ -2,11 +2,17 @@
 // by tests/integration/test_shipped_scenes.cpp.)
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "flexkane/errors.hpp"
+#include "flexkane/result.hpp"
 
 #include "flexkane/scene_io.hpp"
 
@@ -75,6 +81,16 @@ TEST(SceneIo, NonPhysicalValues) {
       << error_of(kGood + "[model]\nbending = 0\n");
   EXPECT_NE(error_of(kGood + "[model]\nstretch = -1\n").find("model.stretch: expected 0..40"), std::string::npos);
   EXPECT_NE(error_of(kGood + "[model]\nmethod = \"magic\"\n").find("model.method: 'magic'; expected present"), std::string::npos);
+}
+
+// Error control stays on: rtol outside [1e-15, 0.1] is refused (issue 29: removing this check
+// passed every test).
+TEST(SceneIo, RtolOutsideItsRangeIsRefused) {
+  for (const char* v : {"0.5", "1e-16", "0.0"}) {
+    const std::string e = error_of(kGood + "[integrator]\nrtol = " + v + "\n");
+    EXPECT_NE(e.find("bad.toml:13: integrator.rtol: expected a relative tolerance in [1e-15, 0.1]"), std::string::npos) << e;
+  }
+  EXPECT_EQ(error_of(kGood + "[integrator]\nrtol = 0.1\n"), "(no error)");
 }
 
 TEST(SceneIo, NotToml) {
@@ -161,6 +177,39 @@ TEST(SceneIo, ScaledChainsResolveOnceAndTheCountIsBounded) {
   EXPECT_THROW(flexkane::resolve_loads(code), flexkane::ModelError);
   code.loads[1].history.source = "nowhere";
   EXPECT_THROW(flexkane::resolve_loads(code), flexkane::ModelError);
+}
+
+// Issue 30 item 6: a path that is not UTF-8 in a summary (a kernel set's directory) made
+// writing it throw json type_error.316 after the run, losing it; written with U+FFFD instead.
+TEST(SceneIo, SummaryWithANonUtf8PathIsWritten) {
+  flexkane::RunResult r;
+  r.ok = true;
+  r.method = "present";
+  r.extra["kernel"] = std::string("k\xff");
+  r.history.columns = {"t"};
+  r.history.rows = {{0.0}};
+  const std::string dir = ::testing::TempDir() + "flexkane-non-utf8-summary";
+  std::filesystem::remove_all(dir);
+  flexkane::write_run(dir, r);
+  std::ifstream in(dir + "/summary.json");
+  std::ostringstream text;
+  text << in.rdbuf();
+  EXPECT_NE(text.str().find("\"kernel\": \"k\xef\xbf\xbd\""), std::string::npos) << text.str();
+  std::filesystem::remove_all(dir);
+}
+
+// Issue 30 item 9: 1e8 samples needed about 50 GB, and the run ended in "out of memory" after
+// its work. The memory is bounded before the run starts, saying how much and why.
+TEST(SceneIo, HistoryTooLargeForMemoryIsRefusedUpFront) {
+  const double machine = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
+  if (machine > 40e9) GTEST_SKIP() << "this machine has " << machine / 1e9 << " GB: 1e8 samples (52 GB) would fit";
+  const std::string e = error_of(kGood + "[output]\nt_end = 999999.98\ninterval = 0.01\nmax_samples = 100000000\n");
+  EXPECT_NE(e.find("bad.toml:13: output.t_end: t_end / interval gives 9999999"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find(" samples, which a run holds in memory until it writes them: about 5"), std::string::npos) << e;
+  EXPECT_NE(e.find("GB, more than the "), std::string::npos) << e;
+  EXPECT_EQ(error_of(kGood + "[output]\nt_end = 9999.98\ninterval = 0.01\nmax_samples = 1000000\n"), "(no error)");
 }
 
 }  // namespace

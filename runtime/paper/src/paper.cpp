@@ -19,7 +19,9 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "flexkane/errors.hpp"
 #include "flexkane/paper/paper.hpp"
+#include "flexkane/output_dir.hpp"
 #include "section.hpp"
 
 namespace flexkane::paper {
@@ -43,12 +45,26 @@ SectionRegistration::SectionRegistration(int order, const char* name, SectionWri
 const std::vector<Section>& registered_sections() { return section_table(); }
 
 void write_paper(const PaperOptions& options) {
-  create_output_dir(options.out_dir);
-  PaperContext ctx(options);
-  for (const Section& s : registered_sections()) s.write(ctx);
-  write_file_atomic(ctx.path("report.md"), ctx.document().markdown());
-  write_file_atomic(ctx.path("report.html"), ctx.document().html(options.out_dir));
-  ctx.log("wrote " + ctx.path("report.html") + " (" + fmt(ctx.elapsed_s(), 3) + " s)");
+  // Whole or not at all (issue 30 item 8: an interrupted paper left about 100 partial files):
+  // written into a private sibling of out_dir and put in place at the end; an interruption or a
+  // failure removes the sibling and leaves an earlier report as it was.
+  StagedDirectory staged(options.out_dir);
+  PaperOptions inside = options;
+  inside.out_dir = staged.path();
+  PaperContext ctx(inside);
+  try {
+    for (const Section& s : registered_sections()) s.write(ctx);
+    write_file_atomic(ctx.path("report.md"), ctx.document().markdown());
+    write_file_atomic(ctx.path("report.html"), ctx.document().html(inside.out_dir));
+  } catch (const EnvironmentError& e) {
+    throw EnvironmentError(staged.named_by_target(e.what()));
+  }
+  // An earlier report's directory is replaced whole; one that holds other files keeps them.
+  staged.commit([](const std::string& d) {
+    std::error_code ec;
+    return std::filesystem::exists(std::filesystem::path(d) / "report.md", ec) || std::filesystem::is_empty(d, ec);
+  }, {"report.html", "report.md"});
+  ctx.log("wrote " + (std::filesystem::path(options.out_dir) / "report.html").string() + " (" + fmt(ctx.elapsed_s(), 3) + " s)");
 }
 
 }  // namespace flexkane::paper

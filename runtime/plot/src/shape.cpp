@@ -18,7 +18,7 @@ ShapeHistory run_shape(const Scene& scene, const RunResult& run, int points, con
   return shape;
 }
 
-void write_shape_files(const std::string& dir, const Scene& scene, const RunResult& run, const ShapeHistory& shape) {
+std::vector<RunFile> shape_files(const Scene& scene, const RunResult& run, const ShapeHistory& shape) {
   std::string text = "t,s,x,y\n";
   char b[128];
   for (std::size_t i = 0; i < shape.times.size(); ++i)
@@ -27,7 +27,6 @@ void write_shape_files(const std::string& dir, const Scene& scene, const RunResu
                     shape.points[i][k].second);
       text += b;
     }
-  write_file_atomic((std::filesystem::path(dir) / "shape.csv").string(), text);
 
   // Each load's magnitude at the history's times, named with its unit (frame labels).
   std::string loads = "t";
@@ -38,16 +37,22 @@ void write_shape_files(const std::string& dir, const Scene& scene, const RunResu
   }
   loads += "\n";
   const std::size_t t_col = run.history.column("t");
+  const std::vector<ResolvedHistory> resolved = resolve_loads(scene);  // once, not per row
   for (const auto& row : run.history.rows) {
     std::snprintf(b, sizeof b, "%.10g", row[t_col]);
     loads += b;
-    for (const Load& l : scene.loads) {
-      std::snprintf(b, sizeof b, ",%.10g", load_value(scene, l, row[t_col]));
+    for (const ResolvedHistory& r : resolved) {
+      std::snprintf(b, sizeof b, ",%.10g", r.factor * history_value(*r.history, row[t_col]));
       loads += b;
     }
     loads += "\n";
   }
-  write_file_atomic((std::filesystem::path(dir) / "loads.csv").string(), loads);
+  return {{"shape.csv", std::move(text)}, {"loads.csv", std::move(loads)}};
+}
+
+void write_shape_files(const std::string& dir, const Scene& scene, const RunResult& run, const ShapeHistory& shape) {
+  for (const RunFile& f : shape_files(scene, run, shape))
+    write_file_atomic((std::filesystem::path(dir) / f.name).string(), f.text);
 }
 
 }  // namespace flexkane::plot

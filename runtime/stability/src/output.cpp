@@ -362,6 +362,9 @@ StabilityResult read_stability(const std::string& dir) {
     Cell c;
     c.eta = parse_double(f[0], where);
     c.load = parse_double(f[1], where);
+    // A cell's place in the plane: finite, or the merged sweep would draw and bisect nonsense.
+    if (!std::isfinite(c.eta) || !std::isfinite(c.load) || c.eta <= 0)
+      throw InputError(where, 0, "", "a cell at eta = " + f[0] + ", load = " + f[1] + "; expected a positive eta and a finite load");
     c.ok = f[2] == "pass";
     c.failure = f[3];
     if (c.failure == "error") c.error = "(read back from " + cp.string() + ")";

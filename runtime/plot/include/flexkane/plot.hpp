@@ -25,6 +25,7 @@
 
 #include "flexkane/errors.hpp"
 #include "flexkane/kernels.hpp"
+#include "flexkane/output_dir.hpp"
 #include "flexkane/result.hpp"
 #include "flexkane/scene.hpp"
 
@@ -86,7 +87,9 @@ std::vector<std::size_t> frame_samples(std::size_t samples, int max_frames);
 // (fe::Options::keep_states). Throws PreconditionError when the run kept no states (the caller's bug).
 ShapeHistory run_shape(const Scene& scene, const RunResult& run, int points, const KernelOptions& kernels);
 
-// Writes DIR/shape.csv and DIR/loads.csv (t and each load's magnitude at the history's times).
+// shape.csv and loads.csv (t and each load's magnitude at the history's times), for write_run;
+// or written into DIR, each atomically.
+std::vector<RunFile> shape_files(const Scene& scene, const RunResult& run, const ShapeHistory& shape);
 void write_shape_files(const std::string& dir, const Scene& scene, const RunResult& run, const ShapeHistory& shape);
 
 }  // namespace flexkane::plot
