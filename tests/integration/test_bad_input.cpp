@@ -315,6 +315,8 @@ std::string legitimate(const std::string& key, const std::string& value) {
        leaf == "duration" || leaf == "rise" || leaf == "first_step" || leaf == "hub_radius"))
     return "a real number in the key's range (2^32 + 2 tests integers that wrap)";
   if (value == "+inf" && leaf == "end") return "a constant load may last for ever (end = inf)";
+  if (value == "2^32+2" && key == "fe.time_step")
+    return "a modal run does not use fe.time_step: it is bounded by t_end for method fe only (issue 30)";
   return "";
 }
 
