@@ -84,8 +84,12 @@ int run_simulate(const SimulateArgs& a) {
   const bool method_auto = a.given("--method") && a.values.at("--method") == "auto";
   if (method_auto) {
     // --method auto chooses the model, its modes, treatment and stepper (mode_selection.hpp).
-    for (const char* f : {"--modes", "--stretch", "--bending", "--kernel"})
-      if (a.given(f)) bad_flag(f, "--method auto chooses the model and its mode set; it cannot go with " + std::string(f));
+    // (--modes and --kernel are plain options: given when not empty.)
+    for (const auto& [f, given] : {std::pair<const char*, bool>{"--modes", !a.modes.empty()},
+                                   {"--stretch", a.given("--stretch")},
+                                   {"--bending", a.given("--bending")},
+                                   {"--kernel", !a.kernel.empty()}})
+      if (given) bad_flag(f, "--method auto chooses the model and its mode set; it cannot go with " + std::string(f));
     if (!scene.kernel_directory.empty())
       bad_flag("--method", "auto chooses the model; the scene's model.kernel names one set (" + scene.kernel_directory + ")");
     scene.method = Method::nonlinear;  // until the choice replaces it
