@@ -98,7 +98,7 @@ TEST(Golden, SameBytesInAProcessThatCreatedOtherSymbolsFirst) {
   unlink(tmpl);
   fg::ModelSpec spec;
   const auto set = fg::emit_kernel_set(spec);
-  EXPECT_TRUE(o.str() == committed(set)) << first_difference(o.str(), committed(set));
+  EXPECT_TRUE(o.str() == committed(set, set.file_name)) << first_difference(o.str(), committed(set, set.file_name));
 }
 
 // The header names the generator version and the model, and carries no timestamp or path.
