@@ -15,6 +15,7 @@
 
 #include "cli_process.hpp"
 #include "flexkane/plot.hpp"
+#include "flexkane/scene_io.hpp"
 
 namespace fs = std::filesystem;
 
@@ -165,7 +166,9 @@ TEST(Plot, EveryShippedSceneDrawsItsChartsAndAnimation) {
     EXPECT_EQ(err.find("gnuplot failed"), std::string::npos) << err;
     EXPECT_EQ(err.find("gnuplot warned"), std::string::npos) << err;
     const std::size_t samples = lines_of(out / "history.csv") - 1;
-    EXPECT_EQ(samples, 41u) << e.path();
+    // 0.4 s at the scene's own output interval (41 samples at the paper scenes' 0.01 s).
+    const double interval = flexkane::load_scene(e.path().string()).output.interval;
+    EXPECT_EQ(samples, static_cast<std::size_t>(std::lround(0.4 / interval)) + 1) << e.path();
     EXPECT_EQ(lines_of(out / "shape.csv") - 1, samples * 21) << "21 stations at every sample";
     EXPECT_EQ(lines_of(out / "loads.csv") - 1, samples);
     expect_shape_matches_history(out);

@@ -419,7 +419,7 @@ TEST(PrescribedMotion, BadCombinationsNameTheKey) {
       {with(kPrescribed, "hub_radius = 0.5", "hub_radius = -1.0"),
        "spin.toml:9: motion.hub_radius: expected a hub radius >= 0 m; got -1"},
       {kPrescribed + "[initial]\nomega = 2.0\n",
-       "spin.toml:17: initial.omega: the prescribed motion sets the rigid velocities; give initial x, y and theta only"},
+       "spin.toml:17: initial.omega: contradicts motion.type = \"prescribed\" (line 8), which sets the rigid velocities; give initial x, y and theta only"},
       {with(kPrescribed, "history = \"spin-up\"\nfinal = 6.0\nduration = 15.0\n",
             "history = \"constant\"\nvalue = 6.0\nend = 5.0\n"),
        "spin.toml:10: motion.angular_velocity: the angular velocity jumps at t = 5 s (an impulsive drive); expected a "

@@ -73,7 +73,8 @@ void compare(PaperContext& ctx, const Scene& base, const std::string& key, const
     tip.push_back(column(r, "tip_lateral"));
   }
   doc.table(rows);
-  const std::vector<std::string> names{"fe", "present", "present_sym", "classical"};
+  std::vector<std::string> names{"fe"};
+  for (const std::string& m : methods) names.push_back(m == "present-sym" ? "present_sym" : m);
   ctx.write_csv(key + "_theta.csv", names, theta);
   ctx.write_csv(key + "_tip.csv", names, tip);
   for (const auto& [what, csv, ylabel] :
@@ -84,10 +85,11 @@ void compare(PaperContext& ctx, const Scene& base, const std::string& key, const
     c.xlabel = "t (s)";
     c.ylabel = ylabel;
     c.key = "bottom left";
-    c.series = {{"Nonlinear F.E. (flexkane)", csv, "1:2", "lines lw 2 dt 3 lc rgb '#1f77b4'"},
-                {"present", csv, "1:3", kPresentStyle},
-                {"present-sym", csv, "1:4", "lines lw 1 lc rgb '#2ca02c'"},
-                {"classical", csv, "1:5", kOtherStyle}};
+    // Only the methods that ran (--quick runs present alone): a column per run, FE first.
+    const std::vector<std::string> styles{kPresentStyle, "lines lw 1 lc rgb '#2ca02c'", kOtherStyle};
+    c.series = {{"Nonlinear F.E. (flexkane)", csv, "1:2", "lines lw 2 dt 3 lc rgb '#1f77b4'"}};
+    for (std::size_t i = 0; i < methods.size(); ++i)
+      c.series.push_back({methods[i], csv, "1:" + std::to_string(i + 3), styles[i % styles.size()]});
     const std::string base_name = key + (what == "root angle" ? "_theta" : "_tip");
     ctx.chart(c, base_name);
     doc.figure(base_name + ".png", label + ": " + what + ", FE and the modal methods");
