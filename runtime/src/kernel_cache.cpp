@@ -594,12 +594,8 @@ void require_kernel_fits(const fk_model_info& info, const KernelRequest& expecte
   if (expected.loads.torque && !carries(info, "T")) missing += " T";
   if (expected.loads.force_a && !carries(info, "Ra1")) missing += " Ra";
   if (expected.loads.force_n && !carries(info, "Rn1")) missing += " Rn";
-  bool has_tip = false, has_gravity = false;
-  for (int i = 0; i < info.n_params; ++i) {
-    has_tip = has_tip || std::string(info.params[i].name) == "m_tip";
-    has_gravity = has_gravity || std::string(info.params[i].name) == "gx";
-  }
-  if (expected.loads.gravity && !has_gravity) missing += " G";
+  const bool has_tip = has_parameter(info, "m_tip");
+  if (expected.loads.gravity && !has_parameter(info, "gx")) missing += " G";
   if (expected.tip != has_tip) missing += expected.tip ? " (a tip body)" : "";
   if (!same_model || !missing.empty())
     throw KernelError(what + " holds " + holds(info) + "; the scene needs " + expected.describe() +

@@ -1,10 +1,17 @@
 #include "flexkane/kernels.hpp"
 
-#include "flexkane/model_id.hpp"
-
+#include <cstring>
 #include <string>
 
+#include "flexkane/model_id.hpp"
+
 namespace flexkane {
+
+bool has_parameter(const fk_model_info& info, const char* name) {
+  for (int i = 0; i < info.n_params; ++i)
+    if (std::strcmp(info.params[i].name, name) == 0) return true;
+  return false;
+}
 
 std::vector<KernelDescription> kernel_table(const fk_model_info& info) {
   std::vector<KernelDescription> table;

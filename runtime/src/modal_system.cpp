@@ -175,17 +175,11 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
   in.r_hub = scene.hub.radius;
   in.gx = scene.gravity.gx;
   in.gy = scene.gravity.gy;
-  bool has_gravity = false;
-  for (int i = 0; i < info.n_params; ++i) has_gravity = has_gravity || std::strcmp(info.params[i].name, "gx") == 0;
-  if (scene.gravity.present && !has_gravity)
+  if (scene.gravity.present && !has_parameter(info, "gx"))
     throw ModelError(std::string("the scene's gravity needs a model that carries it; model ") + info.model + " does not");
-  bool has_tip = false;
-  for (int i = 0; i < info.n_params; ++i) has_tip = has_tip || std::strcmp(info.params[i].name, "m_tip") == 0;
-  if (scene.tip.present && !has_tip)
+  if (scene.tip.present && !has_parameter(info, "m_tip"))
     throw ModelError(std::string("the scene's tip body needs a model with one; model ") + info.model + " has none");
-  bool has_hub = false;
-  for (int i = 0; i < info.n_params; ++i) has_hub = has_hub || std::strcmp(info.params[i].name, "m_hub") == 0;
-  if (scene.hub.present && !has_hub)
+  if (scene.hub.present && !has_parameter(info, "m_hub"))
     throw ModelError(std::string("the scene's hub needs a model with one; model ") + info.model + " has none");
   const std::vector<double> p = parameter_values(info, modes, in);
   c_.assign(static_cast<std::size_t>(std::max(1, info.n_constants)), 0.0);
@@ -520,8 +514,7 @@ CondensedStretch::CondensedStretch(ModalSystem& full, const Scene* prescribed)
       rows_(prescribed ? full.n() - 3 : full.n()),
       nr_(rows_ - full.info().n_stretch) {
   if (m_ == 0) throw ModelError("a quasi-static stretch treatment needs stretch modes (the model has none)");
-  const std::string variant = info_.variant;
-  contraction_ = variant == "consistent" || variant == "nonlinear" ? 0.03 : 3e-4;  // solve(): why
+  contraction_ = is_field_variant(parse_variant(info_.variant)) ? 0.03 : 3e-4;  // solve(): why
   q1_.assign(m_, 0.0);
   accel_.assign(nr_, 0.0);
   q1_good_ = q1_;
@@ -651,13 +644,11 @@ int CondensedStretch::solve(double t, const double* yr, double* q1, double* acce
     }
     // A kept matrix that contracts too slowly (or an iteration that is not converging) is
     // refactorized at the current iterate: that step is then Newton's. How slowly is a matter
-    // of what a refactorization costs against an iteration (one mass_forcing call):
-    // - present, present-sym, classical (forcing affine in q1, Jacobians analytic and cheap): the kept matrix
-    //   must contract by 3000x a step, so that the error estimate above accepts the second
-    //   iterate (measured on Problem 1 case 2 among 0.25 ... 1e-5: 0.25 takes 5.1 iterations
-    //   per evaluation with 5 factorizations in the run, 3e-4 takes 2.0 with 729, the cheapest);
-    // - the field models (forcing nonlinear in q1, whose every state moves the Jacobian): 0.03,
-    //   the cheapest of 3e-4 ... 0.3 on Problems 1 and 2 (docs/field_models.md).
+    // of what a refactorization costs against an iteration (one mass_forcing call): the
+    // truncated variants (forcing affine in q1, cheap Jacobians) ask a contraction of 3000x a
+    // step, so that the error estimate above accepts the second iterate; the field models
+    // (forcing nonlinear in q1) 0.03. Both were measured as the cheapest (docs/field_models.md,
+    // "Condensed stretch").
     const double kContraction = contraction_;
     refactor = it > 0 && rel > kContraction * last_step;
     last_step = rel;

@@ -32,16 +32,23 @@ PinnedSystem::PinnedSystem(ModalSystem& full, const Scene& scene)
   Eigen::MatrixXd M0 = Eigen::MatrixXd::Zero(n, n);
   check_kernel_status(info_, FK_KERNEL_mass, info_.mass(state_.data(), sys_.constants().data(), M0.data()));
   Eigen::MatrixXd B(k, k);
-  const double rad = radius_;
-  auto MR = [&](int row, int s) { return s < m_ ? M0(row, s) : M0(row, n - 1) + rad * M0(row, n - 2); };
-  for (int r = 0; r < k; ++r)
-    for (int s = 0; s < k; ++s) B(r, s) = r < m_ ? MR(r, s) : MR(n - 1, s) + rad * MR(n - 2, s);
+  pinned_block(M0, B);
   Eigen::PartialPivLU<Eigen::MatrixXd> lu0(B);
   const double det0 = lu0.determinant();
   if (!(std::isfinite(det0) && det0 != 0 && lu0.rcond() > 1e-14))
     throw ModelError(std::string("the pinned block of the mass matrix of ") + info_.model +
                      " is singular at rest");
   det0_sign_ = det0 > 0 ? 1 : -1;
+}
+
+void PinnedSystem::pinned_block(const Eigen::MatrixXd& mass, Eigen::MatrixXd& block) const {
+  // R^T M R over the free speeds [q_e dot, w3]: w3's column and row take r times v2's (v1 = 0,
+  // v2 = r w3 with the pin fixed).
+  const int n = n_, m = m_, k = m + 1;
+  const double rad = radius_;
+  auto MR = [&](int row, int s) { return s < m ? mass(row, s) : mass(row, n - 1) + rad * mass(row, n - 2); };
+  for (int r = 0; r < k; ++r)
+    for (int s = 0; s < k; ++s) block(r, s) = r < m ? MR(r, s) : MR(n - 1, s) + rad * MR(n - 2, s);
 }
 
 int PinnedSystem::fail(FailureKind kind, std::string reason, double t) {
@@ -91,13 +98,9 @@ int PinnedSystem::evaluate(double t, const double* state, double* accel) {
     failure_ = kernel_failure(info_, FK_KERNEL_mass_forcing, st, t);
     return -1;
   }
-  // (M R)(row, s) and R^T applied to the rows: w3's column and row take r times v2's.
+  pinned_block(Mf_, M_);  // the first n columns of [M | f]
   const double rad = radius_;
-  auto MR = [&](int row, int s) { return s < m ? Mf_(row, s) : Mf_(row, n - 1) + rad * Mf_(row, n - 2); };
-  for (int r = 0; r < k; ++r) {
-    for (int s = 0; s < k; ++s) M_(r, s) = r < m ? MR(r, s) : MR(n - 1, s) + rad * MR(n - 2, s);
-    b_[r] = r < m ? Mf_(r, n) : Mf_(n - 1, n) + rad * Mf_(n - 2, n);
-  }
+  for (int r = 0; r < k; ++r) b_[r] = r < m ? Mf_(r, n) : Mf_(n - 1, n) + rad * Mf_(n - 2, n);
   b_[m] += -stiffness_ * (state[n - 1] - theta0_) - damping_ * state[2 * n - 1];
   if (symmetric_) {
     llt_.compute(M_);

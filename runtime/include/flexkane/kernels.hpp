@@ -49,6 +49,10 @@ struct KernelDescription {
 };
 std::vector<KernelDescription> kernel_table(const fk_model_info& info);
 
+// Whether the set has a parameter of that name: the terms a scene's bodies and fields need
+// (gravity's gx, the tip body's m_tip, the hub's m_hub) are emitted only when a scene has them.
+bool has_parameter(const fk_model_info& info, const char* name);
+
 // What any kernel may read; each kernel reads the inputs its parameter list names.
 struct KernelArguments {
   double t = 0;

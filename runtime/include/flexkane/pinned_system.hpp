@@ -53,6 +53,8 @@ class PinnedSystem final : public OdeSystem {
 
  private:
   int evaluate(double t, const double* state, double* accel);  // accel: m + 1 values
+  // The pinned block R^T M R (k x k) of a mass matrix whose first n columns are M.
+  void pinned_block(const Eigen::MatrixXd& mass, Eigen::MatrixXd& block) const;
   int fail(FailureKind kind, std::string reason, double t);
 
   ModalSystem& sys_;

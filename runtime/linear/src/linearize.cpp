@@ -12,6 +12,7 @@
 #include "flexkane/run.hpp"
 #include "flexkane/simulate.hpp"
 #include "steady.hpp"
+#include "messages.hpp"
 
 namespace flexkane::linear {
 
@@ -28,17 +29,6 @@ const char* point_kind_name(PointKind kind) {
 }
 
 namespace {
-
-std::string num(double v) {
-  std::ostringstream o;
-  o.precision(10);
-  o << v;
-  return o.str();
-}
-
-[[noreturn]] void bad(const std::string& origin, const std::string& what) {
-  throw InputError(origin, 0, "", what);
-}
 
 // The method's origin for messages: the flag that set it, else the scene file's key.
 [[noreturn]] void bad_method(const Scene& scene, const std::string& what) {

@@ -6,20 +6,10 @@
 #include "flexkane/errors.hpp"
 #include "flexkane/run.hpp"
 #include "flexkane/simulate.hpp"
+#include "messages.hpp"
 
 namespace flexkane::linear {
 namespace {
-
-std::string num(double v) {
-  std::ostringstream o;
-  o.precision(10);
-  o << v;
-  return o.str();
-}
-
-[[noreturn]] void bad(const std::string& origin, const std::string& what) {
-  throw InputError(origin, 0, "", what);
-}
 
 std::string load_unit(const Load& l) { return l.kind == Load::Kind::torque ? " N m" : " N"; }
 
