@@ -11,6 +11,12 @@
 // layout of every array; here M(q) = int rho v_r . v_s is symmetric and written whole.
 // Inputs: q[11], u[11], loads[5], p[1870]; c[2603] = constants(p).
 #include <cmath>
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define FK_LANES_AVX 1
+#include <immintrin.h>
+#elif defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "flexkane/kernel_abi.h"
 
@@ -2041,6 +2047,281 @@ inline void add_pairs(const double* table, int count, double* pairs) {
 }
 
 
+
+// SIMD across the outer nodes: mass_forcing's nodes kLanes at a time, one in each lane of V (GCC's
+// and Clang's vector extension). With GCC on x86-64, 4 doubles compiled for AVX (this region only,
+// chosen at run time where the processor has it; elsewhere the scalar loop runs every node);
+// otherwise 2 doubles, SSE2's or NEON's width, which need no flag. The node code is the scalar
+// loop's, printed with V for its locals (field_emit.cpp, lane_text); the node sums stay in lanes
+// and are added once at the end (docs/kernel_bench.md, "SIMD across nodes").
+#if FK_LANES_AVX
+#pragma GCC push_options
+#pragma GCC target("avx")
+typedef double V __attribute__((vector_size(32)));
+inline V fk_sqrt(V x) { return _mm256_sqrt_pd(x); }
+#else
+typedef double V __attribute__((vector_size(16)));
+inline V fk_sqrt(V x) {
+#if defined(__SSE2__)
+  return _mm_sqrt_pd(x);
+#else
+  return V{std::sqrt(x[0]), std::sqrt(x[1])};
+#endif
+}
+#endif
+constexpr int kLanes = static_cast<int>(sizeof(V) / sizeof(double));
+inline bool fk_out(V x) {
+  bool out = false;
+  for (int l = 0; l < kLanes; ++l) out = out || !(x[l] > 0);
+  return out;
+}
+inline V fk_v(V x) { return x; }
+inline V fk_v(double x) { return x - V{}; }
+// Entry j of kLanes consecutive rows of a table (stride apart).
+inline V fk_gather(const double* row, int stride, int j) {
+  V v;
+  for (int l = 0; l < kLanes; ++l) v[l] = row[l * stride + j];
+  return v;
+}
+inline double fk_lane_sum(V x) {
+  double s = 0;
+  for (int l = 0; l < kLanes; ++l) s += x[l];
+  return s;
+}
+
+// The nested integrals at the outer nodes g .. g + kLanes - 1 (the lanes), from their values at
+// node g - 1 (Fp, Fkp, Gp, scalar, which become the last lane's). Precomputed: from the tabulated
+// I_jk of the nodes (`pairs`). Otherwise the panels g .. g + kLanes - 1 of the cumulative pass,
+// one a lane, then their prefix sums.
+inline int nested_lanes(const double* table, const V* pairs, const double* q, const double* u, double& Fp,
+                        double* Fkp, double& Gp, V& F, V* Fk, V& G) {
+  (void)table;
+  (void)pairs;
+  (void)Fp;
+  (void)Fkp;
+  (void)Gp;
+  if constexpr (kPrecomputed) {
+        Fk[0] = fk_v(pairs[0] * q[3] + pairs[1] * q[4] + pairs[3] * q[5] + pairs[6] * q[6] + pairs[10] * q[7]);
+        Fk[1] = fk_v(pairs[1] * q[3] + pairs[2] * q[4] + pairs[4] * q[5] + pairs[7] * q[6] + pairs[11] * q[7]);
+        Fk[2] = fk_v(pairs[3] * q[3] + pairs[4] * q[4] + pairs[5] * q[5] + pairs[8] * q[6] + pairs[12] * q[7]);
+        Fk[3] = fk_v(pairs[6] * q[3] + pairs[7] * q[4] + pairs[8] * q[5] + pairs[9] * q[6] + pairs[13] * q[7]);
+        Fk[4] = fk_v(pairs[10] * q[3] + pairs[11] * q[4] + pairs[12] * q[5] + pairs[13] * q[6] + pairs[14] * q[7]);
+        F = fk_v(pairs[0] * q[3] * q[3] * (1.0/2.0) + pairs[1] * q[3] * q[4] + pairs[2] * q[4] * q[4] * (1.0/2.0) + pairs[3] * q[3] * q[5] + pairs[4] * q[4] * q[5] + pairs[5] * q[5] * q[5] * (1.0/2.0) + pairs[6] * q[3] * q[6] + pairs[7] * q[4] * q[6] + pairs[8] * q[5] * q[6] + pairs[9] * q[6] * q[6] * (1.0/2.0) + pairs[10] * q[3] * q[7] + pairs[11] * q[4] * q[7] + pairs[12] * q[5] * q[7] + pairs[13] * q[6] * q[7] + pairs[14] * q[7] * q[7] * (1.0/2.0));
+        const auto t0 = u[5] * 2.0;
+        const auto t1 = u[6] * 2.0;
+        const auto t2 = u[7] * 2.0;
+        G = fk_v(pairs[0] * u[3] * u[3] + pairs[1] * u[3] * u[4] * 2.0 + pairs[2] * u[4] * u[4] + pairs[3] * u[3] * t0 + pairs[4] * u[4] * t0 + pairs[5] * u[5] * u[5] + pairs[6] * u[3] * t1 + pairs[7] * u[4] * t1 + pairs[8] * u[5] * t1 + pairs[9] * u[6] * u[6] + pairs[10] * u[3] * t2 + pairs[11] * u[4] * t2 + pairs[12] * u[5] * t2 + pairs[13] * u[6] * t2 + pairs[14] * u[7] * u[7]);
+  } else {
+    const double* q2 = q + kStretch;
+    V dF = {}, dG = {}, dFk[kBending] = {};
+    for (int i = 0; i < kInner; ++i) {
+      const double* point = table + i * kPointStride;  // lane l: panel g + l
+      const V wi = fk_gather(point, kInner * kPointStride, 0);
+      V b1[kBending], w = {}, wd = {};
+      for (int k = 0; k < kBending; ++k) {
+        b1[k] = fk_gather(point, kInner * kPointStride, 1 + k);
+        w += b1[k] * q2[k];
+        wd += b1[k] * u[kStretch + k];
+      }
+      (void)wd;
+      V f_value = {}, f_slope = {}, f_rate = {}, f_curv = {}, f_rate_w = {}, f_rate_wd = {};
+      {
+        f_value = fk_v(w * w * (1.0/2.0));
+        f_slope = fk_v(w);
+        f_rate = fk_v(wd * wd);
+        f_curv = fk_v(1.0);
+        f_rate_wd = fk_v(wd * 2.0);
+      }
+      (void)f_curv;
+      (void)f_rate_w;
+      (void)f_rate_wd;
+      dF += wi * f_value;
+      const V a = wi * f_slope;
+      for (int k = 0; k < kBending; ++k) dFk[k] += a * b1[k];
+      dG += wi * f_rate;
+    }
+    for (int l = 0; l < kLanes; ++l) {
+      Fp += dF[l];
+      Gp += dG[l];
+      F[l] = Fp;
+      G[l] = Gp;
+    }
+    for (int k = 0; k < kBending; ++k)
+      for (int l = 0; l < kLanes; ++l) {
+        Fkp[k] += dFk[k][l];
+        Fk[k][l] = Fkp[k];
+      }
+  }
+  return FK_OK;
+}
+
+// mass_forcing's node sums over the first kOuter - kOuter % kLanes outer nodes, kLanes a step;
+// F, Fk, G come back at the last of them (the nodes left are the scalar loop's).
+int mass_forcing_lanes(const double* q, const double* u, const double* c, double& Fs, double* Fks, double& Gs,
+                       double* maccs, double* accs) {
+  V macc[62] = {}, acc[kN] = {};
+  const double* inner = c + kInnerTable;
+  for (int g = 0; g + kLanes <= kOuter; g += kLanes, inner += kLanes * kInner * kPointStride) {
+    const double* row = c + kOuterTable + g * kOuterStride;
+    V nv[kOuterStride];
+    for (int j = 0; j < kOuterStride; ++j) nv[j] = fk_gather(row, kOuterStride, j);
+    const V* nd = nv;
+    V F = {}, G = {}, Fk[kBending] = {};
+    if (nested_lanes(inner, nd + kPairsAt, q, u, Fs, Fks, Gs, F, Fk, G) != FK_OK) return FK_OUT_OF_DOMAIN;
+    const V W = nd[1];
+    V s = {};
+    V s1 = {};
+    V s2 = {};
+    V u2 = {};
+    V w = {};
+    V w2 = {};
+    V sd = {};
+    V u2d = {};
+    V Fd = {};
+    {
+      s = fk_v(nd[2] * q[0] + nd[3] * q[1] + nd[4] * q[2]);
+      s1 = fk_v(nd[5] * q[0] + nd[6] * q[1] + nd[7] * q[2]);
+      s2 = fk_v(nd[8] * q[0] + nd[9] * q[1] + nd[10] * q[2]);
+      u2 = fk_v(nd[11] * q[3] + nd[12] * q[4] + nd[13] * q[5] + nd[14] * q[6] + nd[15] * q[7]);
+      w = fk_v(nd[16] * q[3] + nd[17] * q[4] + nd[18] * q[5] + nd[19] * q[6] + nd[20] * q[7]);
+      w2 = fk_v(nd[21] * q[3] + nd[22] * q[4] + nd[23] * q[5] + nd[24] * q[6] + nd[25] * q[7]);
+      sd = fk_v(nd[2] * u[0] + nd[3] * u[1] + nd[4] * u[2]);
+      u2d = fk_v(nd[11] * u[3] + nd[12] * u[4] + nd[13] * u[5] + nd[14] * u[6] + nd[15] * u[7]);
+      Fd = fk_v(Fk[0] * u[3] + Fk[1] * u[4] + Fk[2] * u[5] + Fk[3] * u[6] + Fk[4] * u[7]);
+    }
+    V A1 = {}, A2 = {}, E_s1 = {}, E_s2 = {}, E_w = {}, E_w2 = {};
+    {
+      A1 = fk_v(u[10] * (u[10] * (s * (-1.0) + F - nd[0]) - u[9] - u2d * 2.0) - G);
+      A2 = fk_v(u[10] * (u[8] - u[10] * u2 + sd * 2.0 - Fd * 2.0));
+      const auto t0 = w2 * c[4];
+      E_s1 = fk_v(s1 * (-w * w * c[2] + w2 * w2 * c[3] + c[2]) + w2 * (s2 * w * c[3] - t0));
+      const auto t1 = s1 * c[3];
+      const auto t2 = t1 - c[4];
+      const auto t3 = w * c[4];
+      const auto t4 = w2 * t2 + s2 * t3;
+      E_s2 = fk_v(w * t4);
+      E_w = fk_v(s2 * t4 + w * (-s1 * s1 * c[2] + w2 * t0));
+      E_w2 = fk_v(w2 * (s1 * (t1 - c[5]) + w * t3 + c[4]) + s2 * w * t2);
+    }
+    (void)E_s1;
+    (void)E_s2;
+    {
+      const auto t0 = nd[2] * c[0];
+      macc[0] = fk_v(W * nd[2] * t0 + macc[0]);
+      const auto t1 = nd[3] * c[0];
+      macc[1] = fk_v(W * nd[2] * t1 + macc[1]);
+      macc[2] = fk_v(W * nd[3] * t1 + macc[2]);
+      const auto t2 = nd[4] * c[0];
+      macc[3] = fk_v(W * nd[2] * t2 + macc[3]);
+      macc[4] = fk_v(W * nd[3] * t2 + macc[4]);
+      macc[5] = fk_v(W * nd[4] * t2 + macc[5]);
+      const auto t3 = W * t0;
+      macc[6] = fk_v(-Fk[0] * t3 + macc[6]);
+      const auto t4 = W * t1;
+      macc[7] = fk_v(-Fk[0] * t4 + macc[7]);
+      const auto t5 = W * t2;
+      macc[8] = fk_v(-Fk[0] * t5 + macc[8]);
+      const auto t6 = Fk[0] * c[0];
+      const auto t7 = nd[11] * c[0];
+      macc[9] = fk_v(W * (Fk[0] * t6 + nd[11] * t7) + macc[9]);
+      macc[10] = fk_v(-Fk[1] * t3 + macc[10]);
+      macc[11] = fk_v(-Fk[1] * t4 + macc[11]);
+      macc[12] = fk_v(-Fk[1] * t5 + macc[12]);
+      const auto t8 = Fk[1] * c[0];
+      const auto t9 = nd[12] * c[0];
+      macc[13] = fk_v(W * (Fk[0] * t8 + nd[11] * t9) + macc[13]);
+      macc[14] = fk_v(W * (Fk[1] * t8 + nd[12] * t9) + macc[14]);
+      macc[15] = fk_v(-Fk[2] * t3 + macc[15]);
+      macc[16] = fk_v(-Fk[2] * t4 + macc[16]);
+      macc[17] = fk_v(-Fk[2] * t5 + macc[17]);
+      const auto t10 = Fk[2] * c[0];
+      const auto t11 = nd[13] * c[0];
+      macc[18] = fk_v(W * (Fk[0] * t10 + nd[11] * t11) + macc[18]);
+      macc[19] = fk_v(W * (Fk[1] * t10 + nd[12] * t11) + macc[19]);
+      macc[20] = fk_v(W * (Fk[2] * t10 + nd[13] * t11) + macc[20]);
+      macc[21] = fk_v(-Fk[3] * t3 + macc[21]);
+      macc[22] = fk_v(-Fk[3] * t4 + macc[22]);
+      macc[23] = fk_v(-Fk[3] * t5 + macc[23]);
+      const auto t12 = Fk[3] * c[0];
+      const auto t13 = nd[14] * c[0];
+      macc[24] = fk_v(W * (Fk[0] * t12 + nd[11] * t13) + macc[24]);
+      macc[25] = fk_v(W * (Fk[1] * t12 + nd[12] * t13) + macc[25]);
+      macc[26] = fk_v(W * (Fk[2] * t12 + nd[13] * t13) + macc[26]);
+      macc[27] = fk_v(W * (Fk[3] * t12 + nd[14] * t13) + macc[27]);
+      macc[28] = fk_v(-Fk[4] * t3 + macc[28]);
+      macc[29] = fk_v(-Fk[4] * t4 + macc[29]);
+      macc[30] = fk_v(-Fk[4] * t5 + macc[30]);
+      const auto t14 = Fk[4] * c[0];
+      const auto t15 = nd[15] * c[0];
+      macc[31] = fk_v(W * (Fk[0] * t14 + nd[11] * t15) + macc[31]);
+      macc[32] = fk_v(W * (Fk[1] * t14 + nd[12] * t15) + macc[32]);
+      macc[33] = fk_v(W * (Fk[2] * t14 + nd[13] * t15) + macc[33]);
+      macc[34] = fk_v(W * (Fk[3] * t14 + nd[14] * t15) + macc[34]);
+      macc[35] = fk_v(W * (Fk[4] * t14 + nd[15] * t15) + macc[35]);
+      macc[36] = fk_v(t3 + macc[36]);
+      macc[37] = fk_v(t4 + macc[37]);
+      macc[38] = fk_v(t5 + macc[38]);
+      const auto t16 = W * c[0];
+      macc[39] = fk_v(-Fk[0] * t16 + macc[39]);
+      macc[40] = fk_v(-Fk[1] * t16 + macc[40]);
+      macc[41] = fk_v(-Fk[2] * t16 + macc[41]);
+      macc[42] = fk_v(-Fk[3] * t16 + macc[42]);
+      macc[43] = fk_v(-Fk[4] * t16 + macc[43]);
+      macc[44] = fk_v(t16 + macc[44]);
+      macc[45] = fk_v(W * t7 + macc[45]);
+      macc[46] = fk_v(W * t9 + macc[46]);
+      macc[47] = fk_v(W * t11 + macc[47]);
+      macc[48] = fk_v(W * t13 + macc[48]);
+      macc[49] = fk_v(W * t15 + macc[49]);
+      macc[50] = fk_v(t16 + macc[50]);
+      macc[51] = fk_v(-u2 * t3 + macc[51]);
+      macc[52] = fk_v(-u2 * t4 + macc[52]);
+      macc[53] = fk_v(-u2 * t5 + macc[53]);
+      const auto t17 = s * c[0];
+      const auto t18 = F * c[0];
+      const auto t19 = nd[0] * c[0];
+      const auto t20 = t17 - t18 + t19;
+      macc[54] = fk_v(W * (nd[11] * t20 + u2 * t6) + macc[54]);
+      macc[55] = fk_v(W * (nd[12] * t20 + u2 * t8) + macc[55]);
+      macc[56] = fk_v(W * (nd[13] * t20 + u2 * t10) + macc[56]);
+      macc[57] = fk_v(W * (nd[14] * t20 + u2 * t12) + macc[57]);
+      macc[58] = fk_v(W * (nd[15] * t20 + u2 * t14) + macc[58]);
+      macc[59] = fk_v(-u2 * t16 + macc[59]);
+      macc[60] = fk_v(W * t20 + macc[60]);
+      const auto t21 = nd[0] * c[1];
+      const auto t22 = u2 * c[0];
+      macc[61] = fk_v(W * (s * (t17 - F * c[1] + t21) + F * (t18 - t21) + u2 * t22 + nd[0] * t19) + macc[61]);
+      acc[0] = fk_v(-W * (A1 * t0 + E_s1 * nd[5] + E_s2 * nd[8]) + acc[0]);
+      acc[1] = fk_v(-W * (A1 * t1 + E_s1 * nd[6] + E_s2 * nd[9]) + acc[1]);
+      acc[2] = fk_v(-W * (A1 * t2 + E_s1 * nd[7] + E_s2 * nd[10]) + acc[2]);
+      acc[3] = fk_v(W * (A1 * t6 - A2 * t7 - E_w * nd[16] - E_w2 * nd[21]) + acc[3]);
+      acc[4] = fk_v(W * (A1 * t8 - A2 * t9 - E_w * nd[17] - E_w2 * nd[22]) + acc[4]);
+      acc[5] = fk_v(W * (A1 * t10 - A2 * t11 - E_w * nd[18] - E_w2 * nd[23]) + acc[5]);
+      acc[6] = fk_v(W * (A1 * t12 - A2 * t13 - E_w * nd[19] - E_w2 * nd[24]) + acc[6]);
+      acc[7] = fk_v(W * (A1 * t14 - A2 * t15 - E_w * nd[20] - E_w2 * nd[25]) + acc[7]);
+      acc[8] = fk_v(-A1 * t16 + acc[8]);
+      acc[9] = fk_v(-A2 * t16 + acc[9]);
+      acc[10] = fk_v(W * (A2 * (-t17 + t18 - t19) + A1 * t22) + acc[10]);
+    }
+  }
+  for (int j = 0; j < 62; ++j) maccs[j] = fk_lane_sum(macc[j]);
+  for (int r = 0; r < kN; ++r) accs[r] = fk_lane_sum(acc[r]);
+  return FK_OK;
+}
+#if FK_LANES_AVX
+#pragma GCC pop_options
+#endif
+
+// Whether mass_forcing_lanes runs here (the AVX form: where the processor has AVX).
+inline bool lanes_here() {
+#if FK_LANES_AVX
+  static const bool avx = __builtin_cpu_supports("avx");
+  return avx;
+#else
+  return true;
+#endif
+}
+
 // The kernels' bodies; the exported functions (one per row of FK_KERNEL_TABLE) call them below.
 
 int constants_body(const double* p, double* c) {
@@ -3391,8 +3672,13 @@ int mass_forcing_body(double t, const double* q, const double* u, const double* 
   double* f = Mf + kN * kN;
   double F = 0, G = 0, Fk[kBending] = {};
   double macc[62] = {}, acc[kN] = {};
-  const double* inner = c + kInnerTable;
-  for (int g = 0; g < kOuter; ++g, inner += kInner * kPointStride) {
+  int paired = 0;  // the nodes mass_forcing_lanes summed
+  if (lanes_here()) {
+    if (mass_forcing_lanes(q, u, c, F, Fk, G, macc, acc) != FK_OK) return FK_OUT_OF_DOMAIN;
+    paired = kOuter - kOuter % kLanes;
+  }
+  const double* inner = c + kInnerTable + paired * kInner * kPointStride;
+  for (int g = paired; g < kOuter; ++g, inner += kInner * kPointStride) {
     const double* nd = c + kOuterTable + g * kOuterStride;
     if (nested<true>(inner, kInner, nd + kPairsAt, q, u, F, Fk, G) != FK_OK) return FK_OUT_OF_DOMAIN;
     const double W = nd[1];

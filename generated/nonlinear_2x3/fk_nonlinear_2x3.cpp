@@ -11,6 +11,12 @@
 // layout of every array; here M(q) = int rho v_r . v_s is symmetric and written whole.
 // Inputs: q[8], u[8], loads[5], p[354]; c[486] = constants(p).
 #include <cmath>
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define FK_LANES_AVX 1
+#include <immintrin.h>
+#elif defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "flexkane/kernel_abi.h"
 
@@ -514,6 +520,274 @@ inline void add_pairs(const double* table, int count, double* pairs) {
       for (int j = 0; j <= k; ++j, ++idx) pairs[idx] += table[0] * table[1 + j] * table[1 + k];
 }
 
+
+
+// SIMD across the outer nodes: mass_forcing's nodes kLanes at a time, one in each lane of V (GCC's
+// and Clang's vector extension). With GCC on x86-64, 4 doubles compiled for AVX (this region only,
+// chosen at run time where the processor has it; elsewhere the scalar loop runs every node);
+// otherwise 2 doubles, SSE2's or NEON's width, which need no flag. The node code is the scalar
+// loop's, printed with V for its locals (field_emit.cpp, lane_text); the node sums stay in lanes
+// and are added once at the end (docs/kernel_bench.md, "SIMD across nodes").
+#if FK_LANES_AVX
+#pragma GCC push_options
+#pragma GCC target("avx")
+typedef double V __attribute__((vector_size(32)));
+inline V fk_sqrt(V x) { return _mm256_sqrt_pd(x); }
+#else
+typedef double V __attribute__((vector_size(16)));
+inline V fk_sqrt(V x) {
+#if defined(__SSE2__)
+  return _mm_sqrt_pd(x);
+#else
+  return V{std::sqrt(x[0]), std::sqrt(x[1])};
+#endif
+}
+#endif
+constexpr int kLanes = static_cast<int>(sizeof(V) / sizeof(double));
+inline bool fk_out(V x) {
+  bool out = false;
+  for (int l = 0; l < kLanes; ++l) out = out || !(x[l] > 0);
+  return out;
+}
+inline V fk_v(V x) { return x; }
+inline V fk_v(double x) { return x - V{}; }
+// Entry j of kLanes consecutive rows of a table (stride apart).
+inline V fk_gather(const double* row, int stride, int j) {
+  V v;
+  for (int l = 0; l < kLanes; ++l) v[l] = row[l * stride + j];
+  return v;
+}
+inline double fk_lane_sum(V x) {
+  double s = 0;
+  for (int l = 0; l < kLanes; ++l) s += x[l];
+  return s;
+}
+
+// The nested integrals at the outer nodes g .. g + kLanes - 1 (the lanes), from their values at
+// node g - 1 (Fp, Fkp, Gp, scalar, which become the last lane's). Precomputed: from the tabulated
+// I_jk of the nodes (`pairs`). Otherwise the panels g .. g + kLanes - 1 of the cumulative pass,
+// one a lane, then their prefix sums.
+inline int nested_lanes(const double* table, const V* pairs, const double* q, const double* u, double& Fp,
+                        double* Fkp, double& Gp, V& F, V* Fk, V& G) {
+  (void)table;
+  (void)pairs;
+  (void)Fp;
+  (void)Fkp;
+  (void)Gp;
+  if constexpr (kPrecomputed) {
+  } else {
+    const double* q2 = q + kStretch;
+    V dF = {}, dG = {}, dFk[kBending] = {};
+    for (int i = 0; i < kInner; ++i) {
+      const double* point = table + i * kPointStride;  // lane l: panel g + l
+      const V wi = fk_gather(point, kInner * kPointStride, 0);
+      V b1[kBending], w = {}, wd = {};
+      for (int k = 0; k < kBending; ++k) {
+        b1[k] = fk_gather(point, kInner * kPointStride, 1 + k);
+        w += b1[k] * q2[k];
+        wd += b1[k] * u[kStretch + k];
+      }
+      (void)wd;
+      const auto cw = 1.0 - w * w;
+      if (fk_out(cw)) return FK_OUT_OF_DOMAIN;  // |u2'| >= 1: the section turned past 90 deg
+      const auto sq = fk_sqrt(cw), isq = 1.0 / sq;
+      (void)sq;
+      V f_value = {}, f_slope = {}, f_rate = {}, f_curv = {}, f_rate_w = {}, f_rate_wd = {};
+      {
+        f_value = fk_v(sq * (-1.0) + 1.0);
+        f_slope = fk_v(w * isq);
+        const auto t0 = isq * isq;
+        f_rate = fk_v(wd * wd * isq * t0);
+        f_curv = fk_v(isq * (w * w * t0 + 1.0));
+        f_rate_w = fk_v(w * wd * wd * isq * isq * isq * isq * isq * 3.0);
+        f_rate_wd = fk_v(wd * isq * isq * isq * 2.0);
+      }
+      (void)f_curv;
+      (void)f_rate_w;
+      (void)f_rate_wd;
+      dF += wi * f_value;
+      const V a = wi * f_slope;
+      for (int k = 0; k < kBending; ++k) dFk[k] += a * b1[k];
+      dG += wi * f_rate;
+    }
+    for (int l = 0; l < kLanes; ++l) {
+      Fp += dF[l];
+      Gp += dG[l];
+      F[l] = Fp;
+      G[l] = Gp;
+    }
+    for (int k = 0; k < kBending; ++k)
+      for (int l = 0; l < kLanes; ++l) {
+        Fkp[k] += dFk[k][l];
+        Fk[k][l] = Fkp[k];
+      }
+  }
+  return FK_OK;
+}
+
+// mass_forcing's node sums over the first kOuter - kOuter % kLanes outer nodes, kLanes a step;
+// F, Fk, G come back at the last of them (the nodes left are the scalar loop's).
+int mass_forcing_lanes(const double* q, const double* u, const double* c, double& Fs, double* Fks, double& Gs,
+                       double* maccs, double* accs) {
+  V macc[33] = {}, acc[kN] = {};
+  const double* inner = c + kInnerTable;
+  for (int g = 0; g + kLanes <= kOuter; g += kLanes, inner += kLanes * kInner * kPointStride) {
+    const double* row = c + kOuterTable + g * kOuterStride;
+    V nv[kOuterStride];
+    for (int j = 0; j < kOuterStride; ++j) nv[j] = fk_gather(row, kOuterStride, j);
+    const V* nd = nv;
+    V F = {}, G = {}, Fk[kBending] = {};
+    if (nested_lanes(inner, nd + kPairsAt, q, u, Fs, Fks, Gs, F, Fk, G) != FK_OK) return FK_OUT_OF_DOMAIN;
+    const V W = nd[1];
+    V s = {};
+    V s1 = {};
+    V s2 = {};
+    V u2 = {};
+    V w = {};
+    V w2 = {};
+    V sd = {};
+    V u2d = {};
+    V Fd = {};
+    {
+      s = fk_v(nd[2] * q[0] + nd[3] * q[1]);
+      s1 = fk_v(nd[4] * q[0] + nd[5] * q[1]);
+      s2 = fk_v(nd[6] * q[0] + nd[7] * q[1]);
+      u2 = fk_v(nd[8] * q[2] + nd[9] * q[3] + nd[10] * q[4]);
+      w = fk_v(nd[11] * q[2] + nd[12] * q[3] + nd[13] * q[4]);
+      w2 = fk_v(nd[14] * q[2] + nd[15] * q[3] + nd[16] * q[4]);
+      sd = fk_v(nd[2] * u[0] + nd[3] * u[1]);
+      u2d = fk_v(nd[8] * u[2] + nd[9] * u[3] + nd[10] * u[4]);
+      Fd = fk_v(Fk[0] * u[2] + Fk[1] * u[3] + Fk[2] * u[4]);
+    }
+    const auto cw = 1.0 - w * w;
+    if (fk_out(cw)) return FK_OUT_OF_DOMAIN;
+    const auto sq = fk_sqrt(cw), isq = 1.0 / sq;
+    (void)sq;
+    (void)isq;
+    V rr = {};
+    {
+      rr = fk_v(s1 * (s1 + sq * 2.0) + w * w + sq * sq);
+    }
+    const auto nrm = fk_sqrt(rr), inrm = 1.0 / nrm;
+    (void)nrm;
+    (void)inrm;
+    V A1 = {}, A2 = {}, E_s1 = {}, E_s2 = {}, E_w = {}, E_w2 = {};
+    {
+      A1 = fk_v(u[7] * (u[7] * (s * (-1.0) + F - nd[0]) - u[6] - u2d * 2.0) - G);
+      A2 = fk_v(u[7] * (u[5] - u[7] * u2 + sd * 2.0 - Fd * 2.0));
+      const auto t0 = s1 * c[2];
+      const auto t1 = isq * c[3];
+      const auto t2 = w * w * t1;
+      const auto t3 = sq * c[4];
+      const auto t4 = s1 * (t0 + t2 + t3);
+      const auto t5 = sq * c[2];
+      const auto t6 = t0 + t5;
+      const auto t7 = sq * t5;
+      const auto t8 = s1 * (t0 + t3) + t7;
+      const auto t9 = s1 * c[3];
+      const auto t10 = sq * c[5];
+      const auto t11 = s1 * (t9 + t10) + sq * t10;
+      const auto t12 = sq * c[3];
+      const auto t13 = s1 * c[6];
+      const auto t14 = isq * c[6];
+      const auto t15 = w * w * t14;
+      const auto t16 = sq * c[6];
+      const auto t17 = t13 + t15 + t16;
+      const auto t18 = w2 * t17;
+      const auto t19 = s2 * w * c[6];
+      const auto t20 = -t19;
+      const auto t21 = t9 + t12;
+      const auto t22 = nrm * c[7];
+      const auto t23 = t22 - c[7];
+      E_s1 = fk_v(inrm * (inrm * inrm * inrm * (w2 * (inrm * inrm * (w * (w * isq * (-w2 * (t4 + sq * (t2 + t5)) + s2 * w * t6) + s2 * t8) - w2 * (s1 * t11 + sq * sq * t12)) + t18 + t20) - s2 * s2 * w * w * inrm * inrm * t21) + s1 * t23 + sq * t23));
+      E_s2 = fk_v(w * inrm * inrm * inrm * inrm * (-t18 + t19));
+      const auto t24 = -c[3];
+      const auto t25 = s2 * w * c[2];
+      const auto t26 = -t22 + c[7];
+      const auto t27 = t13 + t16;
+      E_w = fk_v(inrm * (w * (inrm * inrm * inrm * (w2 * (isq * (w * (w * (isq * (w2 * (inrm * inrm * (t4 + w * w * (sq * t1 + t24) + t7) + isq * t17 + c[6]) - s2 * w * (inrm * inrm * t6 + t14)) + inrm * inrm * (-w2 * t6 + t25)) - s2 * (inrm * inrm * t8 + c[3])) + w2 * (s1 * (inrm * inrm * t11 + c[6]) + sq * (sq * sq * inrm * inrm * c[3] + c[6]))) + inrm * inrm * (s1 * (-w2 * (t9 + t5) + t25) + sq * (t25 - w2 * t12))) + s2 * s2 * (w * w * inrm * inrm * (isq * t21 + t24) + c[6])) + isq * (s1 * t26 + sq * t26) + t23) - s2 * w2 * inrm * inrm * inrm * t27));
+      E_w2 = fk_v(inrm * inrm * inrm * inrm * (w * (w * isq * (w2 * (t9 + t15 + t12) + t20) - s2 * t27) + w2 * (s1 * (t13 + t12) + sq * t16)));
+    }
+    (void)E_s1;
+    (void)E_s2;
+    {
+      const auto t0 = nd[2] * c[0];
+      macc[0] = fk_v(W * nd[2] * t0 + macc[0]);
+      const auto t1 = nd[3] * c[0];
+      macc[1] = fk_v(W * nd[2] * t1 + macc[1]);
+      macc[2] = fk_v(W * nd[3] * t1 + macc[2]);
+      const auto t2 = W * t0;
+      macc[3] = fk_v(-Fk[0] * t2 + macc[3]);
+      const auto t3 = W * t1;
+      macc[4] = fk_v(-Fk[0] * t3 + macc[4]);
+      const auto t4 = Fk[0] * c[0];
+      const auto t5 = nd[8] * c[0];
+      macc[5] = fk_v(W * (Fk[0] * t4 + nd[8] * t5) + macc[5]);
+      macc[6] = fk_v(-Fk[1] * t2 + macc[6]);
+      macc[7] = fk_v(-Fk[1] * t3 + macc[7]);
+      const auto t6 = Fk[1] * c[0];
+      const auto t7 = nd[9] * c[0];
+      macc[8] = fk_v(W * (Fk[0] * t6 + nd[8] * t7) + macc[8]);
+      macc[9] = fk_v(W * (Fk[1] * t6 + nd[9] * t7) + macc[9]);
+      macc[10] = fk_v(-Fk[2] * t2 + macc[10]);
+      macc[11] = fk_v(-Fk[2] * t3 + macc[11]);
+      const auto t8 = Fk[2] * c[0];
+      const auto t9 = nd[10] * c[0];
+      macc[12] = fk_v(W * (Fk[0] * t8 + nd[8] * t9) + macc[12]);
+      macc[13] = fk_v(W * (Fk[1] * t8 + nd[9] * t9) + macc[13]);
+      macc[14] = fk_v(W * (Fk[2] * t8 + nd[10] * t9) + macc[14]);
+      macc[15] = fk_v(t2 + macc[15]);
+      macc[16] = fk_v(t3 + macc[16]);
+      const auto t10 = W * c[0];
+      macc[17] = fk_v(-Fk[0] * t10 + macc[17]);
+      macc[18] = fk_v(-Fk[1] * t10 + macc[18]);
+      macc[19] = fk_v(-Fk[2] * t10 + macc[19]);
+      macc[20] = fk_v(t10 + macc[20]);
+      macc[21] = fk_v(W * t5 + macc[21]);
+      macc[22] = fk_v(W * t7 + macc[22]);
+      macc[23] = fk_v(W * t9 + macc[23]);
+      macc[24] = fk_v(t10 + macc[24]);
+      macc[25] = fk_v(-u2 * t2 + macc[25]);
+      macc[26] = fk_v(-u2 * t3 + macc[26]);
+      const auto t11 = s * c[0];
+      const auto t12 = F * c[0];
+      const auto t13 = nd[0] * c[0];
+      const auto t14 = t11 - t12 + t13;
+      macc[27] = fk_v(W * (nd[8] * t14 + u2 * t4) + macc[27]);
+      macc[28] = fk_v(W * (nd[9] * t14 + u2 * t6) + macc[28]);
+      macc[29] = fk_v(W * (nd[10] * t14 + u2 * t8) + macc[29]);
+      macc[30] = fk_v(-u2 * t10 + macc[30]);
+      macc[31] = fk_v(W * t14 + macc[31]);
+      const auto t15 = nd[0] * c[1];
+      const auto t16 = u2 * c[0];
+      macc[32] = fk_v(W * (s * (t11 - F * c[1] + t15) + F * (t12 - t15) + u2 * t16 + nd[0] * t13) + macc[32]);
+      acc[0] = fk_v(-W * (A1 * t0 + E_s1 * nd[4] + E_s2 * nd[6]) + acc[0]);
+      acc[1] = fk_v(-W * (A1 * t1 + E_s1 * nd[5] + E_s2 * nd[7]) + acc[1]);
+      acc[2] = fk_v(W * (A1 * t4 - A2 * t5 - E_w * nd[11] - E_w2 * nd[14]) + acc[2]);
+      acc[3] = fk_v(W * (A1 * t6 - A2 * t7 - E_w * nd[12] - E_w2 * nd[15]) + acc[3]);
+      acc[4] = fk_v(W * (A1 * t8 - A2 * t9 - E_w * nd[13] - E_w2 * nd[16]) + acc[4]);
+      acc[5] = fk_v(-A1 * t10 + acc[5]);
+      acc[6] = fk_v(-A2 * t10 + acc[6]);
+      acc[7] = fk_v(W * (A2 * (-t11 + t12 - t13) + A1 * t16) + acc[7]);
+    }
+  }
+  for (int j = 0; j < 33; ++j) maccs[j] = fk_lane_sum(macc[j]);
+  for (int r = 0; r < kN; ++r) accs[r] = fk_lane_sum(acc[r]);
+  return FK_OK;
+}
+#if FK_LANES_AVX
+#pragma GCC pop_options
+#endif
+
+// Whether mass_forcing_lanes runs here (the AVX form: where the processor has AVX).
+inline bool lanes_here() {
+#if FK_LANES_AVX
+  static const bool avx = __builtin_cpu_supports("avx");
+  return avx;
+#else
+  return true;
+#endif
+}
 
 // The kernels' bodies; the exported functions (one per row of FK_KERNEL_TABLE) call them below.
 
@@ -1668,8 +1942,13 @@ int mass_forcing_body(double t, const double* q, const double* u, const double* 
   double* f = Mf + kN * kN;
   double F = 0, G = 0, Fk[kBending] = {};
   double macc[33] = {}, acc[kN] = {};
-  const double* inner = c + kInnerTable;
-  for (int g = 0; g < kOuter; ++g, inner += kInner * kPointStride) {
+  int paired = 0;  // the nodes mass_forcing_lanes summed
+  if (lanes_here()) {
+    if (mass_forcing_lanes(q, u, c, F, Fk, G, macc, acc) != FK_OK) return FK_OUT_OF_DOMAIN;
+    paired = kOuter - kOuter % kLanes;
+  }
+  const double* inner = c + kInnerTable + paired * kInner * kPointStride;
+  for (int g = paired; g < kOuter; ++g, inner += kInner * kPointStride) {
     const double* nd = c + kOuterTable + g * kOuterStride;
     if (nested<true>(inner, kInner, nd + kPairsAt, q, u, F, Fk, G) != FK_OK) return FK_OUT_OF_DOMAIN;
     const double W = nd[1];

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <map>
+#include <regex>
 #include <set>
 #include <sstream>
 
@@ -25,6 +26,27 @@ const std::string& field_kernel_template() {
 }
 
 namespace {
+
+// Node code for kLanes nodes at once (the template's mass_forcing_lanes, SIMD across nodes): the
+// scalar text with its locals as V (auto where the value may be scalar: a constant's product
+// broadcasts where it meets a V), the square roots and domain checks lane by lane.
+std::string lane_text(const std::string& scalar) {
+  static const std::regex zero_local(R"(double (\w+) = 0;)");
+  static const std::regex const_local(R"(const double )");
+  static const std::regex root(R"(std::sqrt\()");
+  static const std::regex outside(R"(!\((\w+) > 0\))");
+  // An assignment to a V local whose value is a number alone goes through fk_v (the broadcast).
+  static const std::regex assignment(R"(^(\s*)([A-Za-z_]\w*(\[\d+\])?) = (.*);$)");
+  std::string t = std::regex_replace(scalar, zero_local, "V $1 = {};");
+  t = std::regex_replace(t, const_local, "const auto ");
+  t = std::regex_replace(t, root, "fk_sqrt(");
+  t = std::regex_replace(t, outside, "fk_out($1)");
+  std::string r;
+  std::istringstream in(t);
+  for (std::string line; std::getline(in, line);)
+    r += std::regex_replace(line, assignment, "$1$2 = fk_v($4);") + "\n";
+  return r;
+}
 
 std::string number_list(const std::vector<double>& v) {
   if (v.empty()) return "0.0";
@@ -542,6 +564,12 @@ void FieldSetEmitter::emit_mass_forcing() {
     if (lower_[j] != upper_[j]) o << "  M[" << lower_[j] << "] = macc[" << j << "];\n";
   }
   value("mass_forcing_store") = o.str();
+  value("mass_forcing_fields_lanes") = lane_text(value("mass_forcing_fields"));
+  value("forcing_terms_lanes") = lane_text(value("forcing_terms"));
+  value("mass_forcing_densities_lanes") = lane_text(value("mass_forcing_densities"));
+  value("inner_aux_lanes") = lane_text(value("inner_aux"));
+  value("inner_densities_lanes") = lane_text(value("inner_densities"));
+  value("nested_with_rates_lanes") = lane_text(value("nested_with_rates"));
 }
 
 std::string FieldSetEmitter::load_points(const std::vector<ex>& uses, bool second) {

@@ -147,6 +147,42 @@ inline void small_block_product(const double* B, const double* g, const int* to,
   switch (size) { FLEXKANE_FIXED_SIZE_CASES(block_product_fixed, B, g, to, udot) }
 }
 #undef FLEXKANE_FIXED_SIZE_CASES
+
+// The Cholesky solve of a small symmetric positive definite M x = b (M column-major, its lower
+// triangle read), in a stack buffer, right-looking: each column's update of the columns after it
+// is independent work (no chain of dependent sums, which bounds the left-looking form and
+// Eigen's unblocked LLT at these sizes). For n up to kSmallCholesky; larger n use Eigen's LLT.
+// Returns false where a pivot is <= 0 (M not positive definite; a NaN goes on, as in Eigen's, to
+// the finiteness check).
+constexpr int kSmallCholesky = 24;
+bool small_cholesky_solve(const double* M, int n, const double* b, double* x) {
+  double A[kSmallCholesky * kSmallCholesky];  // column-major, lower triangle: L(i, k) = A[i + n k]
+  for (int k = 0; k < n; ++k)
+    for (int i = k; i < n; ++i) A[i + n * k] = M[i + n * k];
+  for (int i = 0; i < n; ++i) x[i] = b[i];
+  for (int j = 0; j < n; ++j) {
+    double* Aj = A + n * j;
+    if (Aj[j] <= 0) return false;
+    const double d = std::sqrt(Aj[j]), inv = 1.0 / d;
+    Aj[j] = d;
+    for (int i = j + 1; i < n; ++i) Aj[i] *= inv;
+    x[j] *= inv;  // L y = b, column by column
+    for (int k = j + 1; k < n; ++k) {
+      double* Ak = A + n * k;
+      const double l = Aj[k];
+      for (int i = k; i < n; ++i) Ak[i] -= Aj[i] * l;
+      x[k] -= l * x[j];
+    }
+  }
+  for (int i = n - 1; i >= 0; --i) {  // L^T x = y
+    const double* Ai = A + n * i;
+    double sum = x[i];
+    for (int k = i + 1; k < n; ++k) sum -= Ai[k] * x[k];
+    x[i] = sum / Ai[i];
+  }
+  return true;
+}
+
 }  // namespace
 
 ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolve solve,
@@ -406,12 +442,18 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
     case MassSolve::cholesky: {
       if (const int s = info_.mass_forcing(t, q, u, loads_buf_.data(), c_.data(), Mf_.data()); s != FK_OK)
         return kernel_failed(FK_KERNEL_mass_forcing, s, t);
-      llt_.compute(Mf_.leftCols(n));
-      if (llt_.info() != Eigen::Success)
+      bool positive = true;
+      if (n <= kSmallCholesky) {
+        positive = small_cholesky_solve(Mf_.data(), n, Mf_.data() + n * n, udot);
+      } else {
+        llt_.compute(Mf_.leftCols(n));
+        positive = llt_.info() == Eigen::Success;
+        if (positive) ud.noalias() = llt_.solve(Mf_.col(n));
+      }
+      if (!positive)
         return fail(
             FailureKind::singular_mass,
             "the Cholesky factorization of the symmetric mass matrix failed (M(q) not positive definite)", t);
-      ud.noalias() = llt_.solve(Mf_.col(n));
       break;
     }
     case MassSolve::automatic:

@@ -7,9 +7,9 @@
 //   once. In the shipped loop form each part keeps its own loops (checked below), so that the
 //   combined kernel's values are its parts' bit for bit; what is shared there is the rest.
 // - the field models (consistent, nonlinear, by quadrature): mass_forcing runs one loop over the
-//   outer nodes with one nested pass, and its operations per node (the node's fields, the
-//   forcing's terms, the densities) are fewer than the mass's and the forcing's together
-//   (docs/field_models.md, "Combined kernels").
+//   outer nodes (kLanes a step) with one nested pass, and its operations per node (the node's
+//   fields, the forcing's terms, the densities) are fewer than the mass's and the forcing's
+//   together (docs/field_models.md, "Combined kernels").
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -136,10 +136,18 @@ TEST(KernelSharing, FieldMassForcingRunsOneLoopAndSharesTheNodesWork) {
     ASSERT_GT(flops_of(set, "mass and forcing"), 0) << spec.canonical();
     EXPECT_LT(fused, mass + forcing) << spec.canonical();
     EXPECT_GE(fused, std::max(mass, forcing)) << spec.canonical();
+    // kLanes nodes at a time (SIMD across nodes: mass_forcing_lanes, one loop, one nested pass a
+    // step), the nodes left in the scalar loop after it (docs/kernel_bench.md).
     const std::string body = body_of(set.text, spec.symbol_prefix(), "mass_forcing");
-    EXPECT_EQ(occurrences(body, "for (int g = 0; g < kOuter"), 1) << spec.canonical();
+    EXPECT_EQ(occurrences(body, "mass_forcing_lanes("), 1) << spec.canonical();
+    EXPECT_EQ(occurrences(body, "for (int g = paired; g < kOuter"), 1) << spec.canonical();
     EXPECT_EQ(occurrences(body, "nested<true>"), 1)
         << spec.canonical();  // (nested<false>: the force's point)
+    const std::size_t lanes_at = set.text.find("int mass_forcing_lanes(");
+    ASSERT_NE(lanes_at, std::string::npos) << spec.canonical();
+    const std::string lanes = set.text.substr(lanes_at, set.text.find("\n}\n", lanes_at) - lanes_at);
+    EXPECT_EQ(occurrences(lanes, "for (int g = 0; g + kLanes <= kOuter; g += kLanes"), 1) << spec.canonical();
+    EXPECT_EQ(occurrences(lanes, "nested_lanes("), 1) << spec.canonical();
     std::printf("%-24s mass_forcing per node %5d operations, mass + forcing %5d (%.0f%% fewer)\n",
                 spec.symbol_prefix().c_str(), fused, mass + forcing,
                 100.0 * (mass + forcing - fused) / (mass + forcing));
