@@ -141,6 +141,9 @@ add_dependencies(test_interrupts flexkane)
 
 # Linear models, eigen-analysis and Campbell diagrams (issue 26, docs/linear.md).
 flexkane_test(test_linearize unit SOURCES unit/test_linearize.cpp LIBS flexkane_linear)
+if(TARGET flexkane_fe)
+  flexkane_test(test_fe_linear integration SOURCES integration/test_fe_linear.cpp LIBS flexkane_linear flexkane_fe)
+endif()
 flexkane_test(test_linear_cli integration SOURCES integration/test_linear_cli.cpp LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(test_linear_cli PRIVATE FLEXKANE_EXE="$<TARGET_FILE:flexkane>")
 add_dependencies(test_linear_cli flexkane)

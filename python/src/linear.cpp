@@ -123,9 +123,12 @@ py::dict linearize(const std::string& source, bool is_path, const std::string& n
   try {
     py::gil_scoped_release release;
     lm = linear::linearize(scene, opt);
-    if (lm.point.kind == linear::PointKind::steady_prescribed && scene.loads.empty() && linear::have_fe())
-      fe.push_back(
-          linear::fe_spin_modes(scene.beam, scene.motion.hub_radius, lm.point.omega, scene.fe.elements));
+    // The FE about the same steady spin (with the scene's loads) beside a modal method's.
+    if (lm.point.kind == linear::PointKind::steady_prescribed && lm.method != "fe" && linear::have_fe()) {
+      Scene s = scene;
+      s.method = Method::fe;
+      fe.push_back(linear::as_fe_spin(linear::linearize(s, opt)));
+    }
     if (!out.empty()) linear::write_linear_model(out, lm, fe);
   } catch (const InputError& e) {
     throw py::value_error(e.what());

@@ -57,6 +57,19 @@ def test_bad_input_raises_value_error_naming_the_keyword():
     with pytest.raises(ValueError, match="steady"):
         flexkane.linearize(P1C1, steady="yes")
     with pytest.raises(ValueError, match="method"):
-        flexkane.linearize(P1C1, method="fe")
+        flexkane.linearize(P1C1, method="bogus")
     with pytest.raises(ValueError, match="unknown keyword"):
         flexkane.linearize(P1C1, frequency=3)
+
+
+def test_the_fe_linear_model():
+    # The FE's own linear model about its state at T (docs/linear.md "The FE's linear model").
+    m = flexkane.linearize(P1C1, method="fe", elements=6, at=1.0)
+    n = 4 * 7  # dofs of 6 elements, all free in free flight
+    assert m.A.shape == (2 * n, 2 * n) and m.B.shape == (2 * n, 1) and m.C.shape == (6, 2 * n)
+    assert m.state_names[0] == "x_0" and m.state_names[n] == "x_0_dot"
+    mine = sorted(abs(e) for e in m.eigenvalues)
+    numpys = sorted(abs(e) for e in np.linalg.eigvals(m.A))
+    for a, b in zip(mine[6:14], numpys[6:14]):  # past the rigid motions' cluster
+        assert abs(a - b) <= 1e-6 * b
+    assert any(mode["kind"] == "chordwise" for mode in m.modes)

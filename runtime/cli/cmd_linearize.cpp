@@ -1,6 +1,7 @@
 // flexkane linearize SCENE [--method M --stretch N --bending N] [--at T | --steady] [--out DIR]
 // (issue 26, docs/linear.md): the linear model x' = A x + B w, y = C x + D w about an operating
-// point, its eigen-analysis, and for a prescribed steady spin the FE's about the same beam.
+// point, its eigen-analysis (method fe: the FE's, in a frame turning with the beam), and for a
+// prescribed steady spin the FE's beside a modal method's.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -68,11 +69,13 @@ int run_linearize(const LinearizeArgs& a) {
   std::vector<linear::FeSpin> fe;
   try {
     lm = linear::linearize(scene, opt);
-    // The FE about the same steady spin, from its tangent stiffness and mass (no loads: the
-    // FE's steady state under loads is not solved for).
-    if (lm.point.kind == linear::PointKind::steady_prescribed && scene.loads.empty() && linear::have_fe())
-      fe.push_back(
-          linear::fe_spin_modes(scene.beam, scene.motion.hub_radius, lm.point.omega, scene.fe.elements));
+    // The FE about the same steady spin (with the scene's loads), from its tangent stiffness and
+    // mass: its modes beside the modal method's.
+    if (lm.point.kind == linear::PointKind::steady_prescribed && lm.method != "fe" && linear::have_fe()) {
+      Scene s = scene;
+      s.method = Method::fe;
+      fe.push_back(linear::as_fe_spin(linear::linearize(s, opt)));
+    }
   } catch (const ModelError& e) {
     throw ModelError(a.scene + ": " + e.what());
   }
@@ -96,11 +99,11 @@ Runner add_linearize_command(CLI::App& app) {
       "mode_shapes.csv and a picture");
   c->add_option("scene", a->scene, "scene file (TOML)")->required();
   a->method_opt =
-      c->add_option("--method", a->method, "present | present-sym | classical | consistent | nonlinear");
+      c->add_option("--method", a->method, "present | present-sym | classical | consistent | nonlinear | fe");
   a->stretch_opt = c->add_option("--stretch", a->stretch, "stretch modes (overrides the scene)");
   a->bending_opt = c->add_option("--bending", a->bending, "bending modes (overrides the scene)");
   a->elements_opt =
-      c->add_option("--elements", a->elements, "FE elements of the FE's modes at a prescribed steady spin");
+      c->add_option("--elements", a->elements, "FE elements (overrides the scene's fe.elements): of --method fe, and of the FE's modes beside a modal method's at a prescribed steady spin");
   a->at_opt = c->add_option("--at", a->at,
                             "the operating point: the state of the scene's run at T s (default: T = 0)");
   switch_flag(c, "--steady", a->steady,

@@ -8,6 +8,9 @@ add_library(flexkane_linear STATIC
   src/steady.cpp
   src/eigen.cpp
   src/fe_modes.cpp
+  src/fe_linear.cpp
+  src/fe_point.cpp
+  src/fe_model.cpp
   src/campbell.cpp
   src/linear_output.cpp
   src/npz.cpp)

@@ -140,7 +140,7 @@ TEST(LinearCli, BadInputIsRefusedAndNothingWritten) {
       {{"linearize", p1, "--at", "x"}, "--at"},
       {{"linearize", p1, "--at", "2", "--steady"}, "--at"},
       {{"linearize", free_torqued.string(), "--steady"}, "--steady"},
-      {{"linearize", p1, "--method", "fe"}, "--method"},
+      {{"linearize", p1, "--method", "bogus"}, "--method"},
       {{"campbell", spin.string(), "--omega", "5:1:10"}, "--omega"},
       {{"campbell", spin.string(), "--omega", "0:1:0"}, "--omega"},
       {{"campbell", spin.string(), "--omega", "0:1"}, "--omega"},

@@ -370,9 +370,16 @@ TEST(Linearize, OperatingPointsThatDoNotExistAreInputErrors) {
     EXPECT_EQ(e.origin, "--steady");
     EXPECT_NE(std::string(e.what()).find("no steady state"), std::string::npos) << e.what();
   }
-  Scene fe = p2;
-  fe.method = Method::fe;
-  EXPECT_THROW(linear::linearize(fe, o), InputError);
+  if (linear::have_fe()) {
+    Scene fe = torqued;  // the FE's linear model refuses the same point, before any FE run
+    fe.method = Method::fe;
+    try {
+      linear::linearize(fe, o);
+      FAIL() << "fe: a free beam under a constant torque has no steady state";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.origin, "--steady");
+    }
+  }
   linear::CampbellSpec c;
   c.omega_min = 5, c.omega_max = 1, c.count = 10, c.methods = {Method::present};
   EXPECT_THROW(linear::check_campbell(c), InputError);

@@ -559,6 +559,7 @@ class Sampler {
         ((6 * x2 - 6 * x) / h) * (s.q - next.q) + (3 * x2 - 4 * x + 1) * s.v + (3 * x2 - 2 * x) * next.v;
     record(ts, q, v, theta);
   }
+  void keep_velocities() { velocities_ = true; }
   // After the samples of a step: its end state's angle is the reference for the next step's.
   void advance(const State& end) { theta_ = unwrap(tip_outputs(model_, end.q).theta, theta_); }
 
@@ -605,7 +606,10 @@ class Sampler {
       s.drive_work = root_->work_at(t);
     }
     recorder_.record(s);
-    if (states_) states_->emplace_back(q.data(), q.data() + q.size());
+    if (states_) {
+      states_->emplace_back(q.data(), q.data() + q.size());
+      if (velocities_) states_->back().insert(states_->back().end(), v.data(), v.data() + v.size());
+    }
   }
 
   const Scene& scene_;
@@ -614,6 +618,7 @@ class Sampler {
   Recorder recorder_;
   double theta_;  // the continuous angle at the latest accepted step
   std::vector<std::vector<double>>* states_;
+  bool velocities_ = false;  // each kept state is [q, v] (Options::keep_velocities)
 };
 
 // Step sizes: fixed (t_n = n h exactly, no drift, the last step clipped to t_end), or adaptive
@@ -842,6 +847,7 @@ RunResult simulate(const Scene& scene, const Options& options) {
   std::optional<PinnedRoot> pin;  // [root] type = "pinned"
   if (scene.root.kind == Root::Kind::pinned) pin.emplace(scene, model);
   Sampler sampler(scene, model, result.history, driven, options.keep_states ? &result.states : nullptr);
+  if (options.keep_velocities) sampler.keep_velocities();
   TimeStepper stepper(scene, model, options.scheme, driven, pin ? &*pin : nullptr);
   State s = initial_state(scene, model, driven);
 

@@ -157,8 +157,13 @@ nlohmann::json model_json(const LinearModel& lm, const std::vector<FeSpin>& fe) 
   nlohmann::json j;
   j["method"] = lm.method;
   j["model"] = lm.model;
-  j["stretch_modes"] = lm.stretch;
-  j["bending_modes"] = lm.bending;
+  if (lm.method == "fe") {
+    j["elements"] = lm.elements;
+    j["frame"] = lm.frame;
+  } else {
+    j["stretch_modes"] = lm.stretch;
+    j["bending_modes"] = lm.bending;
+  }
   j["motion"] = lm.prescribed ? "prescribed" : "free";
   if (lm.prescribed) j["hub_radius"] = lm.hub_radius;
   j["form"] = "x' = A x + B w, y = C x + D w; x, w, y deviations from the operating point";
@@ -170,6 +175,7 @@ nlohmann::json model_json(const LinearModel& lm, const std::vector<FeSpin>& fe) 
   op["q"] = std::vector<double>(p.state.begin(), p.state.begin() + n);
   op["u"] = std::vector<double>(p.state.begin() + n, p.state.end());
   op["inputs"] = p.inputs;
+  if (!p.outputs.empty()) op["outputs"] = p.outputs;
   if (p.kind != PointKind::at_time)
     op.update(
         {{"residual_N", p.residual}, {"residual_scale_N", p.residual_scale}, {"iterations", p.iterations}});

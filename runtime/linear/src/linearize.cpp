@@ -134,6 +134,14 @@ Eigen::VectorXd forcing_per_load(const fk_model_info& info, const std::vector<do
   return (fp - fm) / 2;
 }
 
+// tip_lateral, tip_axial (m, in frame A) at the state y.
+std::vector<double> tip_outputs_at(const fk_model_info& info, const std::vector<double>& c,
+                                   const std::vector<double>& y) {
+  double o[FK_N_OUTPUTS] = {};
+  check_kernel_status(info, FK_KERNEL_outputs, info.outputs(y.data(), y.data() + info.n, c.data(), o));
+  return {o[FK_OUTPUT_TIP_LATERAL], o[FK_OUTPUT_TIP_AXIAL]};
+}
+
 // The outputs' rows by central differences of the outputs kernel in q (tip_lateral, tip_axial).
 Eigen::MatrixXd tip_rows(const fk_model_info& info, const std::vector<double>& c,
                          const std::vector<double>& y, double L, int columns) {
@@ -173,6 +181,8 @@ void free_matrices(LinearModel& lm, const fk_model_info& info, ModalSystem& mode
         lu.solve(forcing_per_load(info, model.constants(), p.t, p.state, loads, slots[j]));
   lm.C = Eigen::MatrixXd::Zero(6, N);
   lm.C.topRows(2) = tip_rows(info, model.constants(), p.state, scene.beam.L, N);
+  const std::vector<double> tip = tip_outputs_at(info, model.constants(), p.state);
+  lm.point.outputs = {tip[0], tip[1], p.state[n - 3], p.state[n - 2], p.state[n - 1], p.state[2 * n - 1]};
   lm.C(2, n - 3) = lm.C(3, n - 2) = lm.C(4, n - 1) = lm.C(5, 2 * n - 1) = 1;
   Names s, y;
   for (int i = 0; i < n; ++i) s.add(info.coordinate_names[i], coordinate_unit(info, i));
@@ -223,6 +233,7 @@ void prescribed_matrices(LinearModel& lm, const fk_model_info& info, ModalSystem
   // C over x = [q_e, qdot_e]: the tip outputs depend on q_e only.
   lm.C = Eigen::MatrixXd::Zero(2, 2 * m);
   lm.C.leftCols(m) = tip_rows(info, c, p.state, scene.beam.L, m);
+  lm.point.outputs = tip_outputs_at(info, c, p.state);
   Names s, y;
   for (int i = 0; i < m; ++i) s.add(info.coordinate_names[i], "m");
   for (int i = 0; i < m; ++i) s.add(info.speed_names[i], "m/s");
@@ -236,19 +247,23 @@ void prescribed_matrices(LinearModel& lm, const fk_model_info& info, ModalSystem
 // ---------------------------------------------------------------- linearize
 
 LinearModel linearize(const Scene& scene, const LinearizeOptions& options) {
-  if (!is_modal(scene.method))
-    bad_method(
-        scene,
-        "method '" + to_string(scene.method) +
-            "' has no generated Jacobians, and linearize needs them; expected a modal method (present, "
-            "present-sym, classical, consistent or nonlinear). The FE's frequencies about a spinning "
-            "beam: flexkane campbell --methods fe");
+  if (!is_modal(scene.method) && scene.method != Method::fe)
+    bad_method(scene, "method '" + to_string(scene.method) +
+                          "' has no linear model; expected a modal method (present, present-sym, classical, "
+                          "consistent or nonlinear) or fe");
   if (options.at && options.steady)
     bad(options.at_origin, "is an operating point of its own; it cannot go with " + options.steady_origin);
   const double T = options.at.value_or(0.0);
   if (options.at && !(std::isfinite(T) && T >= 0 && T <= scene.output.t_end))
     bad(options.at_origin, "expected a time of the scene's run, in [0, " + num(scene.output.t_end) +
                                "] s (output.t_end); got " + num(T));
+  if (!(options.stations >= 2 && options.stations <= 100000))
+    throw PreconditionError("linearize: stations must be in [2, 100000]");
+  if (scene.method == Method::fe) {
+    if (!have_fe()) bad_method(scene, "method 'fe': this build has no FE reference");
+    if (options.steady) (void)steady_request(scene, options.steady_origin);  // its checks first
+    return fe_linearize(scene, options);
+  }
   const bool prescribed = scene.motion.kind == Motion::Kind::prescribed;
   // The steady point's own checks come before any kernel is made.
   SteadyRequest steady;

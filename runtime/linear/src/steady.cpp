@@ -22,6 +22,22 @@ SteadyRequest steady_request(const Scene& scene, const std::string& origin) {
   SteadyRequest r;
   r.t = scene.output.t_end;
   r.prescribed = scene.motion.kind == Motion::Kind::prescribed;
+  if (scene.root.kind == Root::Kind::pinned)
+    bad(origin, "expected a prescribed motion or a free beam; the steady state of a pinned root ([root] type = "
+                "\"pinned\") is not solved for: linearize it --at T");
+  const auto fixed_in_n = [&](double omega) {
+    // A load fixed in N, or gravity, turns in the spinning frame: the state cannot be steady.
+    if (omega == 0) return;
+    if (scene.gravity.present)
+      bad(origin, "no steady state exists: gravity ([gravity]) turns in the frame spinning at " + num(omega) +
+                      " rad/s");
+    for (const Load& l : scene.loads)
+      if (l.kind != Load::Kind::torque && (l.direction == Direction::n1 || l.direction == Direction::n2) &&
+          load_value(scene, l, r.t) != 0)
+        bad(origin, "no steady state exists: load '" + l.name +
+                        "' acts along a direction fixed in N, which turns in the frame spinning at " + num(omega) +
+                        " rad/s; expected loads along a1, a2 or torques");
+  };
   if (r.prescribed) {
     const PrescribedMotion pm(scene);
     r.motion = pm.at(r.t);
@@ -29,6 +45,7 @@ SteadyRequest steady_request(const Scene& scene, const std::string& origin) {
     if (std::abs(r.motion.omega_dot) > 1e-12 * (1 + std::abs(r.omega)))
       bad(origin, "expected a constant prescribed spin at the scene's end (t = " + num(r.t) +
                       " s); its angular acceleration there is " + num(r.motion.omega_dot) + " rad/s^2");
+    fixed_in_n(r.omega);
     for (const Load& l : scene.loads) {
       const double dt = 1e-6 * std::max(1.0, r.t);
       const double w1 = load_value(scene, l, r.t), w0 = load_value(scene, l, r.t - dt);
@@ -45,6 +62,8 @@ SteadyRequest steady_request(const Scene& scene, const std::string& origin) {
                       load_unit(l) + " at the scene's end (t = " + num(r.t) +
                       " s), and a free beam under a load that does not vanish has no steady spin");
   }
+  if (scene.gravity.present)
+    bad(origin, "no steady state exists: the free beam falls under gravity ([gravity])");
   r.needs_run = !scene.loads.empty();
   r.omega = scene.initial.omega;
   return r;
@@ -59,16 +78,32 @@ bool prescribed_equilibrium(const fk_model_info& info, const std::vector<double>
   Eigen::VectorXd f = Eigen::VectorXd::Zero(n);
   Eigen::MatrixXd JDM = Eigen::MatrixXd::Zero(n, 4 * n);
   const Eigen::VectorXd a = Eigen::VectorXd::Zero(n);
+  // |f_e| at q, or infinity where the model has no value (the field models' foreshortening needs
+  // |u2'| < 1).
+  const auto norm_at = [&] {
+    if (info.forcing(t, q, u, loads, c.data(), f.data()) != FK_OK) return HUGE_VAL;
+    const double r = f.head(m).norm();
+    return std::isfinite(r) ? r : HUGE_VAL;
+  };
+  *residual = norm_at();
   for (int it = 0;; ++it) {
-    if (info.forcing(t, q, u, loads, c.data(), f.data()) != FK_OK) return false;
-    *residual = f.head(m).norm();
     *iterations = it;
     if (!std::isfinite(*residual)) return false;
     if (*residual <= kTolerance * scale) return true;
     if (it == kMaxIterations) return false;
-    if (info.jacobians(t, q, u, loads, c.data(), a.data(), JDM.data()) != FK_OK) return false;
+    check_kernel_status(info, FK_KERNEL_jacobians, info.jacobians(t, q, u, loads, c.data(), a.data(), JDM.data()));
     const Eigen::VectorXd step = JDM.topLeftCorner(m, m).fullPivLu().solve(f.head(m));
-    for (int i = 0; i < m; ++i) q[i] -= step[i];
+    // Newton's step, halved while it does not reduce |f_e| (a large load: the full step from the
+    // straight beam overshoots).
+    const Eigen::VectorXd q0 = Eigen::Map<const Eigen::VectorXd>(q, m);
+    double r = HUGE_VAL;
+    for (double lambda = 1; lambda > 1e-6; lambda /= 2) {
+      for (int i = 0; i < m; ++i) q[i] = q0[i] - lambda * step[i];
+      r = norm_at();
+      if (r < *residual) break;
+    }
+    if (!(r < *residual)) return false;
+    *residual = r;
   }
 }
 

@@ -51,6 +51,7 @@ std::string scheme_name(Scheme scheme);
 struct Options {
   Scheme scheme = Scheme::generalized_alpha;
   bool keep_states = false;  // RunResult::states: the coordinates q at every history row (shapes)
+  bool keep_velocities = false;  // with keep_states: each state is [q, v] (linearization, issue 26)
   std::function<void(const RunProgress&)> progress = {};  // at every output sample; may be empty
   // Adaptive mode only, for comparisons (docs/dense_output.md): the steps stop at every output
   // sample instead of the samples being interpolated inside the steps.

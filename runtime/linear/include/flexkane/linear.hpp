@@ -41,6 +41,7 @@ struct OperatingPoint {
   double residual_scale = 0;   // N: the size of the forces the residual is measured against
   int iterations = 0;          // steady: Newton iterations
   std::string how;             // a sentence: how the point was found
+  std::vector<double> outputs; // y at the point, as LinearModel::output_names
 };
 
 // One mode of a linear model: an eigenvalue (pair) of A.
@@ -59,8 +60,10 @@ struct Mode {
 };
 
 struct LinearModel {
-  std::string method, model;  // "present", "present_2x3"
+  std::string method, model;  // "present", "present_2x3"; "fe", "fe_40el"
   int stretch = 0, bending = 0;
+  int elements = 0;   // fe
+  std::string frame;  // fe: the frame the state is measured in (a sentence; json "frame")
   bool prescribed = false;  // x = [q_e, qdot_e] (rigid motion given), else x = [q, u]
   double hub_radius = 0;    // m (prescribed)
   Eigen::MatrixXd A, B, C, D;
@@ -84,7 +87,7 @@ struct LinearizeOptions {
 // The linear model of scene about the operating point the options choose. Throws InputError
 // naming the option for a point that does not exist (a T outside the run or past its failure,
 // --steady where no steady state exists, both or neither of at/steady), ModelError / KernelError
-// as the model's set-up does; a method without kernels (fe) is an InputError naming the method.
+// as the model's set-up does. Method fe: fe_linearize (below).
 LinearModel linearize(const Scene& scene, const LinearizeOptions& options);
 
 // The eigen-analysis of a model's A (fills eigenvalues, modes, stations): used by linearize.
@@ -114,6 +117,50 @@ struct FeSpin {
 FeSpin fe_spin_modes(const Beam& beam, double hub_radius, double omega, int elements, int stations = 21,
                      int keep_modes = 12);
 bool have_fe();
+
+// ---------------------------------------------------------------- the FE's linear model
+// (method fe, docs/linear.md "The FE's linear model"): the ANCF equations of runtime/fe about an
+// FE state at T or an FE steady state, measured in a frame that spins with the beam.
+
+// Where the FE's state is measured: positions q = o(t) + R(theta(t)) q~ and slopes R q~ per node,
+// theta(t) = theta + omega (t - t0) + omega_dot (t - t0)^2 / 2, o(t) = origin + origin_velocity (t - t0).
+// The coordinates in `fixed` are held in it (a driven root: node 0's position and lateral slope; a
+// pinned root: node 0's position).
+struct FeFrame {
+  double t0 = 0;                                              // s: T, where the frame is as below
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero();           // m, in N at T
+  Eigen::Vector2d origin_velocity = Eigen::Vector2d::Zero();  // m/s, in N
+  double theta = 0, omega = 0, omega_dot = 0;                 // rad, rad/s, rad/s^2
+  std::vector<int> fixed;
+};
+
+// The FE's equations in the frame at time t: the accelerations q~'' (every coordinate; the fixed
+// ones 0) of the state x~ = [q~, q~'] (2 dofs). The right-hand side the FE's linear model is the
+// tangent of (the tests' central differences check it).
+Eigen::VectorXd fe_frame_rhs(const Scene& scene, const FeFrame& frame, double t, const Eigen::VectorXd& x);
+
+// A as the analytic tangent of fe_frame_rhs on the free coordinates [q~_f, q~'_f], from the FE's
+// tangent stiffness, its loads' and root's tangents and its mass.
+Eigen::MatrixXd fe_frame_jacobian(const Scene& scene, const FeFrame& frame, double t, const Eigen::VectorXd& x);
+
+// The FE's linear model of the scene (method fe) about options' operating point.
+LinearModel fe_linearize(const Scene& scene, const LinearizeOptions& options);
+
+// The FE's frame and state the model of fe_linearize was built about (tests: the small
+// perturbation run starts from it).
+struct FePoint {
+  FeFrame frame;
+  Eigen::VectorXd x;    // [q~, q~'] in the frame, 2 dofs
+  OperatingPoint point;  // point.state = x
+};
+FePoint fe_operating_point(const Scene& scene, const LinearizeOptions& options);
+
+// The FE model's elastic modes as the FE's comparison beside a modal model (linearize --steady).
+FeSpin as_fe_spin(const LinearModel& fe_model);
+
+// A state [q, v] in N at time t from one in the frame, and back.
+Eigen::VectorXd fe_to_newtonian(const FeFrame& frame, double t, const Eigen::VectorXd& x);
+Eigen::VectorXd fe_from_newtonian(const FeFrame& frame, double t, const Eigen::VectorXd& y);
 
 // ---------------------------------------------------------------- Campbell diagrams
 
