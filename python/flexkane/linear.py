@@ -39,11 +39,14 @@ def linearize(scene, at=None, steady=False, out=None, **overrides):
     overrides: method, stretch, bending, rtol, t_end, elements.
     out: a directory to write linear_model.json, the matrices and the modes into.
     Returns a LinearModel; raises ValueError for bad input (a time outside the run, a steady
-    state that does not exist, a method without Jacobians), naming the keyword."""
+    state that does not exist, an unknown method), naming the keyword. method="fe": the FE's own
+    linear model (docs/linear.md "The FE's linear model"); elements= sets its element count."""
     from . import _scene_source  # flexkane/__init__.py: path, TOML text or dict
 
     if not isinstance(steady, bool):
         raise ValueError(f"steady: expected True or False; got {steady!r}")
+    if out is not None and not isinstance(out, (str, bytes, os.PathLike)):
+        raise ValueError(f"out: expected a directory path; got {out!r}")
     text, is_path, name = _scene_source(scene)
     return LinearModel(_flexkane.linearize(text, is_path, name, at, steady, overrides,
                                            "" if out is None else os.fspath(out)))

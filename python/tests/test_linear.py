@@ -58,6 +58,13 @@ def test_bad_input_raises_value_error_naming_the_keyword():
         flexkane.linearize(P1C1, steady="yes")
     with pytest.raises(ValueError, match="method"):
         flexkane.linearize(P1C1, method="bogus")
+    with pytest.raises(ValueError, match="out: expected a directory"):
+        flexkane.linearize(P1C1, out=5)
+    for bad in (float("nan"), float("inf"), -1.0, True, [1]):
+        with pytest.raises(ValueError, match="at"):
+            flexkane.linearize(P1C1, at=bad)
+    with pytest.raises(ValueError, match="elements"):
+        flexkane.linearize(P1C1, method="fe", elements=0)
     with pytest.raises(ValueError, match="unknown keyword"):
         flexkane.linearize(P1C1, frequency=3)
 

@@ -84,6 +84,26 @@ TEST(LinearCli, LinearizeWritesTheModelAtATime) {
   }
 }
 
+TEST(LinearCli, TheFeLinearModelAtATime) {
+  Work w;
+  std::string err;
+  const fs::path out = w.dir / "fe";
+  ASSERT_EQ(w.run({"linearize", kScenes + "/problem1_case1.toml", "--method", "fe", "--elements", "4", "--at", "1",
+                   "--out", out.string()},
+                  &err),
+            0)
+      << err;
+  const auto j = nlohmann::json::parse(read_text(out / "linear_model.json"));
+  EXPECT_EQ(j["method"], "fe");
+  EXPECT_EQ(j["elements"], 4);
+  EXPECT_EQ(j["states"].size(), 40u);  // [q~, q~'] of 5 nodes, all free in free flight
+  EXPECT_EQ(j["states"][0]["name"], "x_0");
+  EXPECT_NE(j["frame"].get<std::string>().find("turning at"), std::string::npos);
+  EXPECT_EQ(j["operating_point"]["outputs"].size(), 6u);
+  EXPECT_EQ(j["modes"][0]["kind"], "rigid");
+  EXPECT_NE(read_text(out / "modes.csv").find("\nfe,1,chordwise,1,"), std::string::npos);
+}
+
 TEST(LinearCli, SteadySpinWithTheFe) {
   Work w;
   std::string err;

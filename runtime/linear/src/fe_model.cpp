@@ -100,9 +100,11 @@ void span_shapes(const fe::Model& model, const Vec& q, const CVec& dq, const std
   }
 }
 
-// A rigid motion (free flight; a pinned root's turn) moves the nodes without deforming: its
-// largest deformation along the span below this share of its largest nodal motion.
-constexpr double kRigid = 1e-3;
+// A rigid motion (free flight; a pinned root's turn) moves the nodes without deforming much: its
+// largest deformation along the span below this share of its largest nodal motion (an elastic
+// mode's is of order 1 and more; a rigid turn at a state that is not steady, frozen, measured
+// 0.09 on Problem 1 at t = 1 s, docs/linear.md).
+constexpr double kRigid = 0.5;
 
 // A mode's displacement on the free coordinates and what it does along the span.
 struct Shape {
@@ -128,10 +130,9 @@ Shape shape_of(const FeEquations& eq, const Vec& q, const CVec& qf, const std::v
   return sh;
 }
 
-Mode to_mode(Shape sh, double zero, bool prescribed) {
+Mode to_mode(Shape sh, double zero, bool rigid) {
   Mode mode;
   fill_mode(mode, sh.lambda, zero);
-  const bool rigid = !prescribed && sh.ratio < kRigid;
   mode.kind = rigid ? "rigid" : sh.e_lat >= sh.e_ax ? "chordwise" : "axial";
   normalize_shape(sh.lat, sh.ax, mode);
   return mode;
@@ -172,7 +173,7 @@ void fe_analyze(LinearModel& lm, const FeEquations& eq, const Mat& Gq, const Mat
   for (int s = 0; s < stations; ++s) lm.stations.push_back(L * s / (stations - 1));
   const Vec q = x.head(eq.n);
   lm.modes.clear();
-  std::vector<Shape> zeros;  // the zero eigenvalues', taken below
+  std::vector<Shape> zeros, others;  // of the zero eigenvalues and the rest
   for (Eigen::Index k = 0; k < ev.size(); ++k) {
     const std::complex<double> l = ev[k];
     const bool is_zero = std::abs(l) <= zero;
@@ -181,18 +182,13 @@ void fe_analyze(LinearModel& lm, const FeEquations& eq, const Mat& Gq, const Mat
     const CVec qf = Phi.cast<std::complex<double>>() * top.cwiseQuotient(S.cast<std::complex<double>>());
     Shape sh = shape_of(eq, q, qf, idx, lm.stations);
     sh.lambda = l;
-    if (is_zero) {
-      zeros.push_back(std::move(sh));  // each of a pair: counted below
-      continue;
-    }
-    lm.modes.push_back(to_mode(sh, zero, lm.prescribed));
+    (is_zero ? zeros : others).push_back(std::move(sh));
   }
-  // Under a prescribed motion a zero eigenvalue is a mode at its loss (defective: the solver's
-  // vectors near-parallel): one mode per independent displacement.
+  int rigid_left = lm.prescribed ? 0 : eq.scene.root.kind == Root::Kind::pinned ? 1 : 3;
   if (!lm.prescribed) {
     // A free or pinned beam's zero eigenvalues are its rigid motions (a displacement and its rate
     // each): their vectors from the solver are round-off mixtures, the modes are the motions.
-    for (std::size_t k = 0; k < (zeros.size() + 1) / 2; ++k) {
+    for (std::size_t k = 0; k < (zeros.size() + 1) / 2; ++k, --rigid_left) {
       Mode rigid;
       fill_mode(rigid, 0.0, zero);
       rigid.kind = "rigid";
@@ -200,14 +196,23 @@ void fe_analyze(LinearModel& lm, const FeEquations& eq, const Mat& Gq, const Mat
     }
     zeros.clear();
   }
-  std::sort(zeros.begin(), zeros.end(), [](const Shape& a, const Shape& b) { return a.ratio < b.ratio; });
+  // The rest of the rigid motions (a turning frame's translations at +-i Omega; a turn frozen at
+  // a state that is not steady): the least deformed modes.
+  std::sort(others.begin(), others.end(), [](const Shape& a, const Shape& b) { return a.ratio < b.ratio; });
+  for (const Shape& o : others) {
+    const bool rigid = rigid_left > 0 && o.ratio < kRigid;
+    rigid_left -= rigid;
+    lm.modes.push_back(to_mode(o, zero, rigid));
+  }
+  // Under a prescribed motion a zero eigenvalue is a mode at its loss (defective: the solver's
+  // vectors near-parallel): one mode per independent displacement.
   Eigen::MatrixXcd basis(F, 0);
   for (const Shape& z : zeros) {
     Eigen::MatrixXcd with(F, basis.cols() + 1);
     with << basis, z.qf / z.qf.norm();
     if (Eigen::ColPivHouseholderQR<Eigen::MatrixXcd>(with).setThreshold(1e-6).rank() <= basis.cols()) continue;
     basis = with;
-    lm.modes.push_back(to_mode(z, zero, lm.prescribed));
+    lm.modes.push_back(to_mode(z, zero, false));
   }
   number_modes(lm.modes);
   std::vector<Mode> kept;
@@ -289,7 +294,10 @@ LinearModel fe_linearize(const Scene& scene, const LinearizeOptions& options) {
                      "measured in a frame F: " + lm.frame);
   if (fp.point.kind == PointKind::at_time && fp.point.t > 0)
     lm.notes.push_back("A is the tangent of the FE's equations in F frozen at t = " + num(fp.point.t) +
-                       " s; along a changing run it holds for deviations over a short time");
+                       " s; along a changing run it holds for deviations over a short time. Away from a steady "
+                       "state the rigid turn of the absolute coordinates is not a null direction of the frozen "
+                       "tangent: a free beam's spectrum then has a slow mode (|lambda| far below the elastic "
+                       "frequencies) that the modal models, whose angle is cyclic, do not");
   lm.notes.push_back("modes: the lowest 12 of each kind (eigenvalues: all)");
   fe_analyze(lm, eq, Gq, Gw, idx, fp.x, options.stations, 12);
   return lm;
