@@ -415,7 +415,12 @@ py::dict stability_sweep(const std::string& load, const py::dict& kw) {
   if (kw.contains("rtol")) spec.integrator.rtol = keyword<double>(kw, "rtol", "a number");
   if (kw.contains("elements")) spec.fe.elements = keyword<int>(kw, "elements", "an integer");
   if (kw.contains("fe_step")) spec.fe.time_step = keyword<double>(kw, "fe_step", "a number");
-  if (kw.contains("fe_scheme")) spec.fe.scheme = keyword<std::string>(kw, "fe_scheme", "a scheme name");
+  if (kw.contains("fe_scheme")) {
+    const std::string name = keyword<std::string>(kw, "fe_scheme", "a scheme name");
+    const auto scheme = parse_choice<FeScheme>(name);
+    if (!scheme) throw py::value_error("fe_scheme: expected " + choice_list<FeScheme>() + "; got '" + name + "'");
+    spec.fe.scheme = *scheme;
+  }
   if (kw.contains("bisect")) spec.bisect = keyword<bool>(kw, "bisect", "True or False");
   if (kw.contains("threads")) {
     opt.threads = keyword<int>(kw, "threads", "an integer");

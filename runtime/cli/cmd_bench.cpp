@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "flexkane/output_dir.hpp"
 #include "flags.hpp"
 #include "flexkane/charts.hpp"
 #include "flexkane/progress.hpp"
@@ -88,9 +89,7 @@ int run_bench_runs(const BenchArgs& a) {
       std::cerr << line;
     }
   }
-  create_output_dir(a.out);
-  write_file_atomic((fs::path(a.out) / "runs.csv").string(), csv.str());
-  write_file_atomic((fs::path(a.out) / "runs.md").string(), md.str());
+  write_files_whole(a.out, {{"runs.md", md.str()}, {"runs.csv", csv.str()}});
   std::cout << md.str();
   return kOk;
 }

@@ -50,7 +50,7 @@ Runner add_generate_command(CLI::App& app) {
     }
     const int stretch = static_cast<int>(count_flag("--stretch", a->stretch, 0, 40, "stretch modes mu1"));
     const int bending = static_cast<int>(count_flag("--bending", a->bending, 1, 40, "bending modes mu2"));
-    check_output_dir("--out", a->out);
+    check_output_dir("--out", a->out, false);  // written in place, file by file
     std::string report;
     try {
       report = gen::generate(a->variant, stretch, bending, a->loads, a->out, a->tip, a->hub);

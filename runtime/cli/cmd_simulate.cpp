@@ -143,18 +143,25 @@ int run_simulate(const SimulateArgs& a) {
     opt.keep_states = want_shape;
     nlohmann::json selection;
     nlohmann::json method_record;
+    std::optional<RunResult> stopped;  // a stop request during a selection: the run it ended
     if (method_auto) {
-      const MethodSelection ms = select_method(scene, tol, opt, !a.given("--stretch-treatment"), !a.given("--stepper"));
+      MethodSelection ms = select_method(scene, tol, opt, !a.given("--stretch-treatment"), !a.given("--stepper"));
       method_record = method_selection_record(ms);
-      if (!a.quiet)
+      stopped = std::move(ms.interrupted_run);
+      if (stopped && !a.quiet)
+        std::cerr << "flexkane: --method auto: " << ms.why << "\n";
+      else if (!a.quiet)
         std::cerr << "flexkane: --method auto chose " << ms.why << "; " << to_string(ms.stepper.stepper) << " ("
                   << ms.stepper.why << ")\n";
     }
-    if (a.modes == "auto") {
+    if (a.modes == "auto" && !stopped) {
       // --modes auto chooses the stepper too (unless --stepper gave one), for the search as well.
-      const ModeSelection sel = select_modes(scene, tol, opt, !a.given("--stretch-treatment"), !a.given("--stepper"));
+      ModeSelection sel = select_modes(scene, tol, opt, !a.given("--stretch-treatment"), !a.given("--stepper"));
       selection = mode_selection_record(sel);
-      if (!a.quiet)
+      stopped = std::move(sel.interrupted_run);
+      if (stopped && !a.quiet)
+        std::cerr << "flexkane: --modes auto: " << (sel.modes.interrupted ? sel.modes.why : sel.treatment.why) << "\n";
+      else if (!a.quiet)
         std::cerr << "flexkane: --modes auto chose " << sel.modes.stretch << " stretch + " << sel.modes.bending
                   << " bending modes: " << sel.modes.why << "\n"
                   << "flexkane: --modes auto chose the " << to_string(scene.stretch_treatment) << " stretch treatment ("
@@ -162,7 +169,8 @@ int run_simulate(const SimulateArgs& a) {
     }
     opt.progress = progress;
     opt.keep_interrupted = true;  // SIGINT, SIGTERM: write what was computed
-    result = run(scene, opt);  // every method, the FE too
+    // Interrupted during a selection, the run it stopped is the result: its history so far.
+    result = stopped ? std::move(*stopped) : run(scene, opt);  // every method, the FE too
     progress_line.finish();
     if (!selection.is_null()) result.extra["mode_selection"] = selection;
     if (!method_record.is_null()) result.extra["method_selection"] = method_record;

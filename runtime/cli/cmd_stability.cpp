@@ -153,7 +153,11 @@ int run_sweep(const StabilityArgs& a) {
   if (a.has("--rtol")) spec.integrator.rtol = number_flag("--rtol", a["--rtol"]);  // the scene's range, below
   if (a.has("--elements")) spec.fe.elements = int_flag("--elements", a["--elements"]);
   if (a.has("--fe-step")) spec.fe.time_step = number_flag("--fe-step", a["--fe-step"]);  // the scene's range, below
-  if (a.has("--fe-scheme")) spec.fe.scheme = a["--fe-scheme"];
+  if (a.has("--fe-scheme")) {
+    const auto scheme = parse_choice<FeScheme>(a["--fe-scheme"]);
+    if (!scheme) bad_flag("--fe-scheme (fe.scheme)", "'" + a["--fe-scheme"] + "'; expected " + choice_list<FeScheme>());
+    spec.fe.scheme = *scheme;
+  }
   spec.bisect = !a.no_bisect;
   if (a.has("--threads")) {
     opt.threads = int_flag("--threads", a["--threads"]);

@@ -1,6 +1,7 @@
 #include "flags.hpp"
 
 #include "flexkane/output_dir.hpp"
+#include "flexkane/format.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -15,11 +16,7 @@
 namespace flexkane::cli {
 namespace {
 
-std::string num(double v) {
-  std::ostringstream o;
-  o << v;
-  return o.str();
-}
+std::string num(double v) { return format_g(v); }
 
 }  // namespace
 

@@ -13,6 +13,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -33,6 +34,7 @@
 #include "flexkane/interrupt.hpp"
 #include "flexkane/kernel_directory.hpp"
 #include "flexkane/kernels.hpp"
+#include "flexkane/result.hpp"
 #include "process.hpp"
 
 extern const char* const flexkane_abi_header_text;  // abi_header_embedded.cpp
@@ -74,24 +76,6 @@ bool sync_path(const fs::path& p) {
   return ok;
 }
 
-void write_file_synced(const fs::path& p, const std::string& text) {
-  const int fd = ::open(p.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw KernelError("cannot write " + p.string() + ": " + std::strerror(errno));
-  std::size_t off = 0;
-  while (off < text.size()) {
-    const ssize_t w = ::write(fd, text.data() + off, text.size() - off);
-    if (w < 0 && errno == EINTR) continue;
-    if (w < 0) {
-      const int e = errno;
-      ::close(fd);
-      throw KernelError("cannot write " + p.string() + ": " + std::strerror(e));
-    }
-    off += static_cast<std::size_t>(w);
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0)
-    throw KernelError("cannot write " + p.string() + ": " + std::strerror(errno));
-}
-
 std::string default_cache_dir() {
   if (auto d = env("FLEXKANE_CACHE_DIR"); !d.empty()) return d;
   if (auto d = env("XDG_CACHE_HOME"); !d.empty()) return d + "/flexkane";
@@ -114,6 +98,30 @@ std::string default_compiler() {
 std::string unwritable(const fs::path& cache, const std::string& why) {
   return "the kernel cache " + cache.string() + " is not writable (" + why +
          "): on-demand kernels are built there on first use; set FLEXKANE_CACHE_DIR to a writable directory";
+}
+
+// Below this much free space a build in the cache cannot be expected to finish (a source and its
+// library take a few MB; the compiler's output and the logs more). A child that fails there
+// most likely met a full disk, and may not have been able to say so in its log.
+constexpr unsigned long long kRoomForABuild = 64ull << 20;
+
+// "" or why the cache's file system is the likely cause of a failure: it is (nearly) full.
+std::string full_disk(const fs::path& cache) {
+  struct statvfs st {};
+  if (::statvfs(cache.c_str(), &st) != 0) return "";
+  const unsigned long long room = static_cast<unsigned long long>(st.f_bavail) * st.f_frsize;
+  if (room >= kRoomForABuild && st.f_favail != 0) return "";
+  return "the file system of the kernel cache " + cache.string() + " has " + std::to_string(room >> 10) + " kB" +
+         (st.f_favail == 0 ? " and no inodes" : "") +
+         " free, too little for a build (No space left on device, most likely); free space there or set "
+         "FLEXKANE_CACHE_DIR to a directory on another disk";
+}
+
+// Free bytes in dir's file system (max when unknown).
+unsigned long long free_bytes(const fs::path& dir) {
+  struct statvfs st {};
+  if (::statvfs(dir.c_str(), &st) != 0) return ~0ull;
+  return static_cast<unsigned long long>(st.f_bavail) * st.f_frsize;
 }
 
 // First line that `argv --version` prints, cached per argv (captured: the cache need not be writable).
@@ -246,6 +254,51 @@ class BuildDirectory {
   fs::path path_;
 };
 
+// The message for a generator or compiler that failed: its exit status and log, or (a full
+// disk) the disk, without a log that it could not write.
+std::string child_failed(const std::string& who, int rc, int err, const fs::path& log, BuildDirectory& build) {
+  const std::string status = rc < 0                ? std::string(std::strerror(err))
+                             : rc == 128 + SIGKILL ? "killed by SIGKILL: out of memory, most likely"
+                                                   : "exit status " + std::to_string(rc);
+  if (std::string full = full_disk(log.parent_path().parent_path()); !full.empty())
+    return who + " failed (" + status + "): " + full;  // the build directory goes (~BuildDirectory)
+  std::error_code ec;
+  const bool empty_log = fs::file_size(log, ec) == 0 || ec;
+  return who + " failed (" + status + ")" + (empty_log ? " and wrote nothing to its log " : "; see ") +
+         build.keep_failed(log).string();
+}
+
+// The model whose fk_<model>_info a kernel source defines ("" when none), read in pieces.
+std::string defined_model(const fs::path& source) {
+  static const std::string mark = "const fk_model_info* fk_";
+  std::ifstream in(source, std::ios::binary);
+  std::string window;
+  std::vector<char> chunk(1 << 20);
+  while (in.read(chunk.data(), static_cast<std::streamsize>(chunk.size())) || in.gcount() > 0) {
+    window.append(chunk.data(), static_cast<std::size_t>(in.gcount()));
+    for (std::size_t at = window.find(mark); at != std::string::npos; at = window.find(mark, at + 1)) {
+      const std::size_t name = at + mark.size(), end = window.find("_info(void)", name);
+      if (end == std::string::npos) break;  // maybe in the next piece
+      const std::string model = window.substr(name, end - name);
+      if (!model.empty() && model.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_") == std::string::npos)
+        return model;
+    }
+    window.erase(0, window.size() > 256 ? window.size() - 256 : 0);  // a mark cut by the piece's end
+  }
+  return "";
+}
+
+// source copied to copy, synced; KernelError naming them (a full disk) when it cannot.
+void copy_synced(const fs::path& source, const fs::path& copy) {
+  std::error_code ec;
+  fs::copy_file(source, copy, fs::copy_options::overwrite_existing, ec);
+  if (ec || !sync_path(copy)) {
+    const std::string full = full_disk(copy.parent_path().parent_path());
+    throw KernelError("cannot copy " + source.string() + " into the kernel cache: " +
+                      (full.empty() ? (ec ? ec.message() : std::string("fsync failed")) : full));
+  }
+}
+
 // ---- entries
 
 std::string key_file_text(const std::string& key, const std::string& digest, unsigned long long size) {
@@ -368,7 +421,7 @@ void compile_and_install(BuildDirectory& build, const fs::path& source, const fs
   std::error_code ec;
   fs::create_directories(dir / "include" / "flexkane", ec);
   if (ec) throw KernelError(unwritable(build.path().parent_path(), ec.message()));
-  write_file_synced(dir / "include" / "flexkane" / "kernel_abi.h", flexkane_abi_header_text);
+  write_file_synced((dir / "include" / "flexkane" / "kernel_abi.h").string(), flexkane_abi_header_text);
   const std::string compiler = o.compiler.empty() ? default_compiler() : o.compiler;
   std::vector<std::string> cc{compiler};
   for (const auto& f : kernel_compile_flags()) cc.push_back(f);
@@ -377,16 +430,12 @@ void compile_and_install(BuildDirectory& build, const fs::path& source, const fs
   const fs::path cc_log = dir / "compile.log";
   int err = 0;
   const int rc = detail::run_process(cc, cc_log.string(), true, &err);
-  if (rc != 0) {
-    const std::string why = rc < 0 ? std::string(std::strerror(err)) : "exit status " + std::to_string(rc);
-    throw KernelError("the compiler '" + compiler + "' failed on " + what + " (" + why + "); see " +
-                      build.keep_failed(cc_log).string());
-  }
+  if (rc != 0) throw KernelError(child_failed("the compiler '" + compiler + "' on " + what, rc, err, cc_log, build));
   std::string digest;
   unsigned long long size = 0;
   if (!sync_path(dir / kSharedObject) || !file_sha256_hex((dir / kSharedObject).string(), &digest, &size))
     throw KernelError("the compiler '" + compiler + "' wrote no readable " + (dir / kSharedObject).string());
-  write_file_synced(dir / kKeyFile, key_file_text(key, digest, size));
+  write_file_synced((dir / kKeyFile).string(), key_file_text(key, digest, size));
   sync_path(dir);
   throw_if_interrupted("while installing " + what);
   install(build, entry, key);
@@ -509,10 +558,7 @@ const fk_model_info& find_kernel(const KernelRequest& r, const KernelOptions& o)
         const fs::path gen_log = build.path() / "generate.log";
         int err = 0;
         const int rc = detail::run_process(gen, gen_log.string(), true, &err);
-        if (rc != 0)
-          throw KernelError("the generator failed for " + r.describe() + " (" +
-                            (rc < 0 ? std::string(std::strerror(err)) : "exit status " + std::to_string(rc)) +
-                            "); see " + build.keep_failed(gen_log).string());
+        if (rc != 0) throw KernelError(child_failed("the generator for " + r.describe(), rc, err, gen_log, build));
         const fs::path source = build.path() / r.source_file_name();
         if (!fs::exists(source))
           throw KernelError("the generator wrote no " + source.filename().string() + "; see " +
@@ -555,7 +601,31 @@ const fk_model_info& load_kernel_directory(const std::string& directory, const K
                       std::to_string(sources.size()));
   const fs::path source = sources.front();
   const std::string model = source.stem().string().substr(3);  // fk_<model>.cpp
-  const std::string text = read_file(source);
+  // It is copied into the cache to be built there: a source larger than the room there is
+  // refused before anything is read or written.
+  const fs::path cache = cache_dir(o);
+  std::error_code size_ec;
+  const unsigned long long source_size = fs::file_size(source, size_ec);
+  fs::path existing = cache;
+  while (!fs::exists(existing, size_ec) && existing.has_parent_path() && existing != existing.parent_path())
+    existing = existing.parent_path();
+  if (!size_ec && source_size > free_bytes(existing))
+    throw KernelError("kernel set " + directory + ": " + source.string() + " is " + std::to_string(source_size >> 10) +
+                      " kB, more than the " + std::to_string(free_bytes(existing) >> 10) + " kB free for the kernel cache " +
+                      cache.string() + " where it is built; free space there or set FLEXKANE_CACHE_DIR");
+  // The model is the one the source defines; a file under another model's name would be built
+  // into an entry that never loads, and rebuilt on every use.
+  const std::string defined = defined_model(source);
+  if (defined != model)
+    throw KernelError("kernel set " + directory + ": " + source.filename().string() +
+                      (defined.empty() ? " defines no fk_<model>_info (it is not a source `flexkane generate` wrote)"
+                                       : " holds the kernels of " + defined + " (its fk_" + defined +
+                                             "_info); name it fk_" + defined + ".cpp, as flexkane generate does"));
+  // Hashed as a file, never held in memory whole (a huge source is the compiler's to refuse).
+  std::string digest;
+  unsigned long long size = 0;
+  if (!file_sha256_hex(source.string(), &digest, &size))
+    throw KernelError("kernel set " + directory + ": cannot read " + source.string() + ": " + std::strerror(errno));
   const std::string compiler = o.compiler.empty() ? default_compiler() : o.compiler;
 
   std::lock_guard<std::mutex> lock(g_mutex);
@@ -563,7 +633,7 @@ const fk_model_info& load_kernel_directory(const std::string& directory, const K
   k << "flexkane kernel cache key (a generated kernel directory)\n"
     << "abi " << FK_ABI_VERSION << " " << abi_header_digest() << "\n"
     << "model " << model << "\n"
-    << "source sha256 " << sha256_hex(text) << " " << text.size() << "\n"
+    << "source sha256 " << digest << " " << size << "\n"
     << "compiler " << compiler << " | " << version_of({compiler}) << "\n"
     << "flags " << join(kernel_compile_flags()) << "\n";
   const std::string key = k.str();
@@ -573,7 +643,12 @@ const fk_model_info& load_kernel_directory(const std::string& directory, const K
       cached_kernels(model, key, "the kernel set " + source.string(), o,
                      "compiling the kernel set " + source.string(), [&](BuildDirectory& build) {
                        const fs::path copy = build.path() / source.filename();
-                       write_file_synced(copy, text);  // the source compiled is the one hashed
+                       copy_synced(source, copy);
+                       std::string copied;  // the source compiled is the one hashed
+                       unsigned long long copied_size = 0;
+                       if (!file_sha256_hex(copy.string(), &copied, &copied_size) || copied != digest)
+                         throw KernelError("kernel set " + directory + ": " + source.string() +
+                                           " changed while it was read; run again");
                        return copy;
                      });
   g_loaded.emplace(hash, &info);

@@ -18,6 +18,11 @@ std::string join(const std::vector<std::string>& names) {
 namespace {
 using RunMap = std::map<std::pair<int, int>, RunResult>;
 
+// The searches run their trials keeping what a stop request (SIGINT, SIGTERM) leaves: a trial it
+// ended stops the search there, and that trial's history so far is what the command writes.
+bool stopped(const RunResult& r) { return r.failure == to_string(FailureKind::interrupted); }
+std::string stop_note(const std::string& what, const RunResult& r) { return what + " was " + r.reason; }  // "... at t = T s"
+
 // choose_modes, keeping every run it made in runs (by set).
 ModeChoice search_modes(const Scene& scene, double tol, const SimulateOptions& options, int max_stretch,
                         int max_bending, RunMap& runs) {
@@ -30,14 +35,26 @@ ModeChoice search_modes(const Scene& scene, double tol, const SimulateOptions& o
     sc.bending = b;
     SimulateOptions o = options;
     o.mass_health = false;
+    o.keep_interrupted = true;
     RunResult r = simulate_modal(sc, o);
     choice.trials.push_back({s, b, r.ok, r.failure, r.t_reached, r.wall_s});
     return runs.emplace(key, std::move(r)).first->second;
   };
   int s = 0, b = 1;
   std::ostringstream why;
-  while (true) {
+  const auto interrupted = [&](int ts, int tb, const RunResult& r) {
+    choice.interrupted = true;
+    why << "the search stopped: " << stop_note("the run of " + set_name(ts, tb), r)
+        << "; no set is confirmed, and that run's history so far is the one kept";
+    s = ts;
+    b = tb;
+  };
+  while (!choice.interrupted) {
     const RunResult& here = run(s, b);
+    if (stopped(here)) {
+      interrupted(s, b, here);
+      break;
+    }
     if (!here.ok) {
       why << "the " << s << "x" << b << " set itself fails (" << here.failure << " at " << here.t_reached << " s)";
       break;
@@ -54,6 +71,10 @@ ModeChoice search_modes(const Scene& scene, double tol, const SimulateOptions& o
         continue;
       }
       const RunResult& other = run(ns, nb);
+      if (stopped(other)) {
+        interrupted(ns, nb, other);
+        break;
+      }
       c.other_ok = other.ok;
       c.checked = true;
       if (other.ok) {
@@ -72,6 +93,7 @@ ModeChoice search_modes(const Scene& scene, double tol, const SimulateOptions& o
       }
       choice.comparisons.push_back(c);
     }
+    if (choice.interrupted) break;
     if (all_ok && all_close && unchecked.empty()) {
       choice.converged = true;
       why << "its larger neighbours agree with it within " << tol << " m (tip and left-end trajectory)";
@@ -111,7 +133,10 @@ ModeChoice choose_modes(const Scene& scene, double tol, const SimulateOptions& o
   return search_modes(scene, tol, options, max_stretch, max_bending, runs);
 }
 
-TreatmentChoice choose_stretch_treatment(const Scene& scene, double tol, const SimulateOptions& options) {
+namespace {
+// choose_stretch_treatment, keeping the run a stop request ended in *stop.
+TreatmentChoice compare_treatments(const Scene& scene, double tol, const SimulateOptions& options,
+                                   std::optional<RunResult>* stop) {
   TreatmentChoice c;
   std::ostringstream why;
   if (scene.stretch == 0) {
@@ -121,13 +146,21 @@ TreatmentChoice choose_stretch_treatment(const Scene& scene, double tol, const S
   SimulateOptions o = options;
   o.mass_health = false;
   o.progress = {};
+  o.keep_interrupted = true;
   Scene dynamic = scene, condensed = scene;
   dynamic.stretch_treatment = StretchTreatment::dynamic;
   condensed.stretch_treatment = StretchTreatment::quasi_static;
-  const RunResult d = simulate_modal(dynamic, o);
-  const RunResult q = simulate_modal(condensed, o);
+  RunResult d = simulate_modal(dynamic, o);
+  RunResult q = stopped(d) ? RunResult{} : simulate_modal(condensed, o);
   c.cpu_dynamic = d.cpu_s;
   c.cpu_quasi_static = q.cpu_s;
+  if (stopped(d) || stopped(q)) {
+    c.interrupted = true;
+    c.treatment = stopped(d) ? StretchTreatment::dynamic : StretchTreatment::quasi_static;
+    c.why = "not chosen: " + stop_note(stopped(d) ? "the dynamic run" : "the condensed run", stopped(d) ? d : q);
+    if (stop) *stop = std::move(stopped(d) ? d : q);
+    return c;
+  }
   if (!q.ok) {
     c.quasi_static_failure = q.failure;
     why << "the condensed run fails (" << q.failure << " at " << q.t_reached << " s)";
@@ -146,6 +179,11 @@ TreatmentChoice choose_stretch_treatment(const Scene& scene, double tol, const S
   c.why = why.str();
   return c;
 }
+}  // namespace
+
+TreatmentChoice choose_stretch_treatment(const Scene& scene, double tol, const SimulateOptions& options) {
+  return compare_treatments(scene, tol, options, nullptr);
+}
 
 ModeSelection select_modes(Scene& scene, double tol, const SimulateOptions& options, bool choose_treatment,
                            bool choose_stepper) {
@@ -153,12 +191,17 @@ ModeSelection select_modes(Scene& scene, double tol, const SimulateOptions& opti
   sel.tol = tol;
   // The stepper the search runs with is the one chosen for it: auto unless given.
   if (choose_stepper) scene.integrator.stepper = Stepper::automatic;
-  sel.modes = choose_modes(scene, tol, options);
+  RunMap runs;
+  sel.modes = search_modes(scene, tol, options, 6, 10, runs);
   scene.stretch = sel.modes.stretch;
   scene.bending = sel.modes.bending;
-  sel.treatment_chosen = choose_treatment;
-  if (choose_treatment) {
-    sel.treatment = choose_stretch_treatment(scene, tol, options);
+  sel.treatment_chosen = choose_treatment && !sel.modes.interrupted;
+  if (sel.modes.interrupted) {
+    sel.interrupted_run = std::move(runs.at({scene.stretch, scene.bending}));
+    sel.treatment.treatment = scene.stretch_treatment;
+    sel.treatment.why = "not chosen: the mode search was interrupted";
+  } else if (choose_treatment) {
+    sel.treatment = compare_treatments(scene, tol, options, &sel.interrupted_run);
     scene.stretch_treatment = sel.treatment.treatment;
   } else {
     sel.treatment.treatment = scene.stretch_treatment;
@@ -176,6 +219,7 @@ nlohmann::json mode_selection_record(const ModeSelection& sel) {
   nlohmann::json j = {{"stretch", c.stretch}, {"bending", c.bending}, {"tol_m", sel.tol},
                       {"converged", c.converged}, {"why", c.why}};
   const TreatmentChoice& t = sel.treatment;
+  if (sel.interrupted_run) j["interrupted"] = true;  // the history kept is the stopped run's
   j["stretch_treatment"] = {{"chosen", to_string(t.treatment)}, {"why", t.why}};
   if (sel.treatment_chosen && t.compared)
     j["stretch_treatment"].update({{"max_difference_m", t.difference},
@@ -289,24 +333,43 @@ MethodSelection select_method(Scene& scene, double tol, const SimulateOptions& o
   base.stretch_treatment = StretchTreatment::dynamic;  // the searches; condensing comes after
   Scene nl = base;
   nl.method = Method::nonlinear;
+  o.keep_interrupted = true;  // a stop request ends the selection at the run it stopped
+  // After a stop request: the stopped run is kept, the scene set to its model.
+  const auto interrupted = [&](const Scene& s, RunResult& r, const std::string& where) -> MethodSelection {
+    sel.why = "the selection stopped: " + stop_note(where, r) + "; no method is chosen, and that run's history so far is the one kept";
+    scene.method = s.method;
+    scene.stretch = s.stretch;
+    scene.bending = s.bending;
+    scene.stretch_treatment = s.stretch_treatment;
+    sel.interrupted_run = std::move(r);
+    return std::move(sel);
+  };
   RunMap nl_runs;
   const ModeChoice nl_choice = search_modes(nl, tol, o, 6, 10, nl_runs);
+  if (nl_choice.interrupted) {
+    nl.stretch = nl_choice.stretch;
+    nl.bending = nl_choice.bending;
+    return interrupted(nl, nl_runs.at({nl.stretch, nl.bending}), "the nonlinear mode search's run of " + set_name(nl.stretch, nl.bending));
+  }
   const RunResult& reference = pick_reference(nl_choice, nl_runs, sel);
   for (Method m : {Method::present, Method::present_sym, Method::consistent, Method::nonlinear}) {
     Scene s = base;
     s.method = m;
     RunMap own;
     const ModeChoice mc = m == Method::nonlinear ? nl_choice : search_modes(s, tol, o, 6, 10, own);
-    const RunMap& runs = m == Method::nonlinear ? nl_runs : own;
+    RunMap& runs = m == Method::nonlinear ? nl_runs : own;
     s.stretch = mc.stretch;
     s.bending = mc.bending;
-    const RunResult& dynamic = runs.at({mc.stretch, mc.bending});
+    RunResult& dynamic = runs.at({mc.stretch, mc.bending});
+    if (mc.interrupted) return interrupted(s, dynamic, "the " + to_string(m) + " mode search's run of " + set_name(s.stretch, s.bending));
     const bool condense = s.stretch > 0 && (choose_treatment || given == StretchTreatment::quasi_static);
     if (choose_treatment || given == StretchTreatment::dynamic || s.stretch == 0)
       sel.candidates.push_back(candidate_of(m, s, dynamic, mc.converged, reference));
     if (condense) {
       s.stretch_treatment = StretchTreatment::quasi_static;
-      sel.candidates.push_back(candidate_of(m, s, simulate_modal(s, o), mc.converged, reference));
+      RunResult q = simulate_modal(s, o);
+      if (stopped(q)) return interrupted(s, q, "the condensed run of " + to_string(m) + " " + set_name(s.stretch, s.bending));
+      sel.candidates.push_back(candidate_of(m, s, q, mc.converged, reference));
     }
   }
   bool within = false;
@@ -340,6 +403,7 @@ nlohmann::json method_selection_record(const MethodSelection& sel) {
                                      {"checked", sel.reference_checked},
                                      {"why", sel.reference_why}}},
                       {"why", sel.why}};
+  if (sel.interrupted_run) j["interrupted"] = true;  // the history kept is the stopped run's
   j["candidates"] = nlohmann::json::array();
   for (const MethodCandidate& c : sel.candidates) {
     nlohmann::json r = {{"method", to_string(c.method)},

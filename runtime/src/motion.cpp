@@ -7,17 +7,14 @@
 #include <stdexcept>
 
 #include "flexkane/errors.hpp"
+#include "flexkane/format.hpp"
 
 namespace flexkane {
 namespace {
 
 using std::numbers::pi;
 
-std::string num(double v) {
-  std::ostringstream o;
-  o << v;
-  return o.str();
-}
+std::string num(double v) { return format_g(v); }
 
 // The smooth rise of Eq. 69 and of the spin-up, A (t/tr - sin(w t)/(2 pi)), w = 2 pi/tr, on
 // [0, tr]: its integral from 0, value and two derivatives.

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -81,8 +82,13 @@ double time_limit(double fallback) {
   return end && *end == '\0' && s > 0 ? s : fallback;
 }
 
+// A child that has run this long (or half its limit, when that is less) gets one line on
+// stderr saying what flexkane waits for and when it gives up: a hanging CXX was silent.
+constexpr double kWaitNotice = 60;
+
 int wait_for(pid_t pid, const std::vector<std::string>& argv, int capture_fd, std::string* output, double limit_s) {
   const auto started = std::chrono::steady_clock::now();
+  bool told = false;
   int status = 0;
   int pause_ms = 1;
   auto drain = [&] {
@@ -105,7 +111,15 @@ int wait_for(pid_t pid, const std::vector<std::string>& argv, int capture_fd, st
       terminate_group(pid);
       throw Interrupted(signal, "while running " + argv.front());
     }
-    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() > limit_s) {
+    const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    if (!told && waited > std::min(kWaitNotice, limit_s / 2)) {
+      told = true;
+      std::string what = argv.front();
+      for (std::size_t i = 1; i < argv.size() && i < 3; ++i) what += " " + argv[i];
+      std::fprintf(stderr, "flexkane: still waiting for '%s%s' after %.3g s; it is stopped after %.3g s (FLEXKANE_PROCESS_TIMEOUT)\n",
+                   what.c_str(), argv.size() > 3 ? " ..." : "", waited, limit_s);
+    }
+    if (waited > limit_s) {
       terminate_group(pid);
       char b[32];
       std::snprintf(b, sizeof b, "%g", limit_s);

@@ -129,6 +129,28 @@ void sync_directory(const std::filesystem::path& dir) {
 
 }  // namespace
 
+namespace {
+// Writes text to fd and fsyncs it: 0, or the errno of the first failure.
+int write_whole(int fd, const std::string& text) {
+  std::size_t off = 0;
+  while (off < text.size()) {
+    const ssize_t w = ::write(fd, text.data() + off, text.size() - off);
+    if (w < 0 && errno == EINTR) continue;
+    if (w < 0) return errno;
+    off += static_cast<std::size_t>(w);
+  }
+  return ::fsync(fd) != 0 ? errno : 0;
+}
+}  // namespace
+
+void write_file_synced(const std::string& path, const std::string& text) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw EnvironmentError("cannot write " + path + ": " + std::strerror(errno));
+  int e = write_whole(fd, text);
+  if (::close(fd) != 0 && e == 0) e = errno;
+  if (e != 0) throw EnvironmentError("cannot write " + path + ": " + std::strerror(e));
+}
+
 void write_file_atomic(const std::string& path, const std::string& text) {
   namespace fs = std::filesystem;
   const fs::path target(path);
@@ -140,24 +162,15 @@ void write_file_atomic(const std::string& path, const std::string& text) {
   if (fd < 0)
     throw EnvironmentError("cannot create a temporary file beside " + path + ": " + std::strerror(errno));
   const std::string tmp(buf.data());
-  std::size_t off = 0;
-  while (off < text.size()) {
-    const ssize_t w = ::write(fd, text.data() + off, text.size() - off);
-    if (w < 0) {
-      const int e = errno;
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw EnvironmentError("cannot write " + path + ": " + std::strerror(e));
-    }
-    off += static_cast<std::size_t>(w);
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+  int e = write_whole(fd, text);
+  if (::close(fd) != 0 && e == 0) e = errno;
+  if (e != 0) {
     ::unlink(tmp.c_str());
-    throw EnvironmentError("cannot write " + path + ": " + std::strerror(errno));
+    throw EnvironmentError("cannot write " + path + ": " + std::strerror(e));
   }
   ::chmod(tmp.c_str(), 0644);
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int e = errno;
+    e = errno;
     ::unlink(tmp.c_str());
     throw EnvironmentError("cannot move the finished file into " + path + ": " + std::strerror(e));
   }
@@ -215,6 +228,19 @@ bool only_run_files(const fs::path& dir) {
   return !ec;
 }
 
+}  // namespace
+
+bool holds_only(const std::string& dir, const std::vector<std::string>& names) {
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+    if (it->is_symlink(ec) ||
+        std::find(names.begin(), names.end(), it->path().filename().string()) == names.end())
+      return false;
+  return !ec;
+}
+
+namespace {
+
 // Staging directories are named .NAME.tmp-PID-XXXXXX: one whose process is gone (killed by a
 // second signal, or by SIGKILL, in the middle of writing) is removed by the next writer.
 std::string staging_prefix(const fs::path& target) { return "." + target.filename().string() + ".tmp-"; }
@@ -230,6 +256,24 @@ void remove_stale_staging(const fs::path& parent, const fs::path& target) {
     if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) stale.push_back(it->path());
   }
   for (const auto& p : stale) fs::remove_all(p, ec);
+}
+
+std::string file_text(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::ostringstream o;
+  o << f.rdbuf();
+  return o.str();
+}
+
+// The gnuplot scripts (.gp) below dir that name `path`, relative to dir.
+std::vector<fs::path> scripts_naming(const fs::path& dir, const std::string& path) {
+  std::vector<fs::path> out;
+  std::error_code ec;
+  for (fs::recursive_directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+    if (it->is_regular_file(ec) && it->path().extension() == ".gp" &&
+        file_text(it->path()).find(path) != std::string::npos)
+      out.push_back(fs::relative(it->path(), dir, ec));
+  return out;
 }
 
 fs::path normal_target(const std::string& dir) {
@@ -259,7 +303,7 @@ StagedDirectory::StagedDirectory(const std::string& dir) : dir_(dir) {
                   ec);
 }
 
-void check_output_dir(const std::string& flag, const std::string& dir) {
+void check_output_dir(const std::string& flag, const std::string& dir, bool staged) {
   namespace fs = std::filesystem;
   if (dir.empty()) throw InputError(flag, 0, "", "expected an output directory; got an empty path");
   std::error_code ec;
@@ -279,6 +323,17 @@ void check_output_dir(const std::string& flag, const std::string& dir) {
                        " (" + std::strerror(errno) + ")");
   ::close(fd);
   ::unlink(probe.c_str());
+  // A directory that exists is written as a sibling beside it (StagedDirectory): its parent must
+  // take that sibling too.
+  const fs::path target = normal_target(p.string());
+  if (staged && probe_in == p && target.has_parent_path()) {
+    std::string sibling = (target.parent_path() / (staging_prefix(target) + "probe-XXXXXX")).string();
+    if (!::mkdtemp(sibling.data()))
+      throw InputError(flag, 0, "", dir + ": its parent " + target.parent_path().string() +
+                                        " is not writable (" + std::strerror(errno) +
+                                        "); the output is written beside the directory first, then put in place");
+    ::rmdir(sibling.c_str());
+  }
 }
 
 StagedDirectory::~StagedDirectory() {
@@ -300,19 +355,31 @@ void StagedDirectory::commit(const std::function<bool(const std::string&)>& repl
   // that this one does not replace), the summary-like entries listed first in `remove` going last.
   const fs::path target = normal_target(dir_), staging(path_);
   const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  const std::vector<fs::path> scripts = scripts_naming(staging, path_);
+  // Chart scripts drawn in the staging directory name their data there: once in place, they
+  // name the directory.
+  const auto retarget = [&] {
+    for (const fs::path& rel : scripts) {
+      std::string text = file_text(target / rel);
+      for (std::size_t at; (at = text.find(path_)) != std::string::npos;) text.replace(at, path_.size(), target.string());
+      write_file_atomic((target / rel).string(), text);
+    }
+  };
   sync_directory(staging);
   std::error_code ec;
   if (::renameat2(AT_FDCWD, staging.c_str(), AT_FDCWD, target.c_str(), RENAME_NOREPLACE) == 0) {
-    path_.clear();
     sync_directory(parent);
+    retarget();
+    path_.clear();
     return;
   }
   if (!fs::is_directory(target, ec)) throw EnvironmentError("cannot write into " + dir_ + ": not a directory");
   if (!fs::is_symlink(target, ec) && replaceable(target.string()) &&
       ::renameat2(AT_FDCWD, staging.c_str(), AT_FDCWD, target.c_str(), RENAME_EXCHANGE) == 0) {
     fs::remove_all(staging, ec);  // the earlier output, now at the staging name
-    path_.clear();
     sync_directory(parent);
+    retarget();
+    path_.clear();
     return;
   }
   std::vector<std::string> staged;
@@ -333,6 +400,21 @@ void StagedDirectory::commit(const std::function<bool(const std::string&)>& repl
       throw EnvironmentError("cannot move " + name + " into " + dir_ + ": " + std::strerror(errno));
   }
   sync_directory(target);
+  retarget();
+}
+
+void write_files_whole(const std::string& dir, const std::vector<RunFile>& files) {
+  StagedDirectory staged(dir);
+  std::vector<std::string> names;
+  try {
+    for (const RunFile& f : files) {
+      write_file_atomic((fs::path(staged.path()) / f.name).string(), f.text);
+      names.push_back(f.name);
+    }
+  } catch (const EnvironmentError& e) {
+    throw EnvironmentError(staged.named_by_target(e.what()));
+  }
+  staged.commit([&](const std::string& d) { return holds_only(d, names); }, names);
 }
 
 void write_run(const std::string& dir, const RunResult& result, const std::vector<RunFile>& more) {

@@ -30,7 +30,7 @@ RunResult run(const Scene& scene, const SimulateOptions& options) {
     throw ModelError("a kernel set is a modal model; it cannot go with method fe");
 #ifdef FLEXKANE_HAVE_FE
   fe::Options o;
-  o.scheme = fe::parse_scheme(scene.fe.scheme);
+  o.scheme = scene.fe.scheme;
   o.keep_states = options.keep_states;
   o.progress = options.progress;
   o.measure_interpolation = options.measure_interpolation;

@@ -2,6 +2,7 @@
 
 #include "flexkane/interrupt.hpp"
 #include "flexkane/motion.hpp"
+#include "flexkane/format.hpp"
 
 #include <fcntl.h>
 #include <poll.h>
@@ -48,11 +49,7 @@ namespace {
 // digit of its deformation, and a time or a count that large is a typo, not a run.
 constexpr double kLargest = 1e15;
 
-std::string num(double v) {
-  std::ostringstream o;
-  o << v;
-  return o.str();
-}
+std::string num(double v) { return format_g(v); }
 // A count as its digits (100000001, not 1e+08) up to 2^53, beyond as num.
 std::string exact(double v) {
   if (!(std::abs(v) < 9007199254740992.0)) return num(v);
@@ -504,7 +501,7 @@ void read_fe(const Reader& r, const toml::table& t, Scene& s) {
                  "shear_factor", "poisson"});
   remember(r, t, p, s);
   FeSettings& f = s.fe;
-  f.scheme = r.string(t, "scheme", p).value_or(f.scheme);
+  f.scheme = r.choice<FeScheme>(t, "scheme", p).value_or(f.scheme);
   f.elements = static_cast<int>(r.integer(t, "elements", p, 1, kMaxElements, "elements").value_or(f.elements));
   f.rho_infinity = r.number_or(t, "rho_infinity", p, f.rho_infinity);
   f.time_step = r.number_or(t, "time_step", p, f.time_step);
@@ -758,6 +755,10 @@ void validate_systems(const Scene& s, Bad&& bad) {
         "present-sym, classical or fe (docs/systems.md)");
 }
 
+bool has_load(const Scene& s, const std::string& name) {
+  return std::any_of(s.loads.begin(), s.loads.end(), [&](const Load& l) { return l.name == name; });
+}
+
 }  // namespace
 
 void validate_scene(const Scene& s) {
@@ -800,6 +801,8 @@ void validate_scene(const Scene& s) {
                                                                        : "max";
     if (h.kind != TimeHistory::Kind::tabulated && h.kind != TimeHistory::Kind::scaled) finite(p + amplitude_key, h.amplitude);
     if (h.kind == TimeHistory::Kind::scaled) finite(p + "factor", h.factor);
+    if (h.kind == TimeHistory::Kind::scaled && (h.source == l.name || !has_load(s, h.source)))
+      bad(p + "of", "'" + h.source + "' is not another load of this scene");  // a scene set in code
     for (double v : h.values) finite(p + "values", v);
     for (double v : h.times) finite(p + "times", v);
   }
@@ -848,8 +851,6 @@ void validate_scene(const Scene& s) {
             std::to_string(o.max_samples) + "; raise [output] max_samples (up to " + std::to_string(kMaxSamplesLimit) +
             "), or sample less often");
   const FeSettings& f = s.fe;
-  if (f.scheme != "generalized-alpha" && f.scheme != "energy-momentum")
-    bad("fe.scheme", "'" + f.scheme + "'; expected generalized-alpha or energy-momentum");
   if (f.elements < 1 || f.elements > kMaxElements)
     bad("fe.elements", "expected 1.." + std::to_string(kMaxElements) + " elements; got " + std::to_string(f.elements));
   if (!(f.time_step > 0 && (f.time_step <= o.t_end || s.method != Method::fe)))  // a modal run does not use it

@@ -388,7 +388,7 @@ TEST(FeDynamics, BadSettingsThrowNamingTheSetting) {
   const auto message = [](Scene s) {
     try {
       fe::simulate(s);
-    } catch (const ModelError& e) {  // bad input found building the model (exit 2)
+    } catch (const InputError& e) {  // the scene's own checks (validate_scene), exit 2
       return std::string(e.what());
     }
     return std::string("no exception");
@@ -410,7 +410,7 @@ TEST(FeDynamics, BadSettingsThrowNamingTheSetting) {
   s = problem2();
   for (Load& l : s.loads)
     if (l.name == "force") l.history.source = "nothing";  // the force scales an unknown load
-  EXPECT_NE(message(s).find("loads.force.history"), std::string::npos);
+  EXPECT_NE(message(s).find("loads.force.of"), std::string::npos);
 }
 
 TEST(FeDynamics, ALoadBetweenUniformNodesGetsANode) {

@@ -632,6 +632,35 @@ TEST(BadInput, OutputDirectoryCheckedUpFront) {
   }
 }
 
+// Issue 30: an output directory is written as a sibling first and then put in place, so its
+// parent must take the sibling. An existing --out that is writable under a parent that is not
+// (a read-only tmpfs with a writable one mounted on the directory: root ignores permissions) was
+// found only after the work; it is refused before any. Skipped where tmpfs cannot be mounted.
+TEST(BadInput, OutputDirectoryWhoseParentCannotTakeTheStaging) {
+  const fs::path parent = scratch_root() / "read-only-parent", out = parent / "out";
+  fs::create_directories(parent);
+  const auto sh = [](const std::string& c) { return std::system((c + " 2>/dev/null").c_str()) == 0; };
+  if (!sh("mount -t tmpfs -o size=64k tmpfs '" + parent.string() + "'")) GTEST_SKIP() << "cannot mount a tmpfs here";
+  fs::create_directories(out);
+  const bool mounted = sh("mount -t tmpfs -o size=64k tmpfs '" + out.string() + "'") &&
+                       sh("mount -o remount,ro '" + parent.string() + "'");
+  if (mounted) {
+    const std::string scene = render(modal_scene());
+    const std::vector<std::vector<std::string>> commands{
+        {"simulate", "scene.toml", "--quiet", "--out", out.string()},
+        {"stability", "--load", "torque", "--grid", "2", "--quiet", "--out", out.string()},
+        {"bench", "runs", "--scenes", std::string(FLEXKANE_SOURCE_DIR) + "/scenes", "--out", out.string()}};
+    for (const auto& args : commands) {
+      const Outcome o = run_case(args, {{"scene.toml", scene}});
+      expect_refused(args[0] + " --out under a read-only parent", o, {"--out", "its parent " + parent.string() + " is not writable"});
+      EXPECT_TRUE(fs::is_empty(out)) << args[0];
+    }
+  }
+  sh("umount '" + out.string() + "'");
+  sh("umount '" + parent.string() + "'");
+  ASSERT_TRUE(mounted) << "could not set up the read-only parent";
+}
+
 // Files that are not scenes.
 TEST(BadInput, HostileSceneFiles) {
   const std::string big(2u << 20, '#');
@@ -829,6 +858,7 @@ TEST(BadInput, FifoSceneTimeStepAndHangingCompiler) {
   const std::string cxx_err = slurp(dir / "err3.txt");
   if (cxx_rc == 2 && cxx_err.find("did not finish within 1 s") != std::string::npos) ++counts().refused;
   EXPECT_EQ(cxx_rc, 2) << cxx_err;
+  EXPECT_NE(cxx_err.find("flexkane: still waiting for '" + cxx.string()), std::string::npos) << cxx_err;  // what it waits for
   EXPECT_NE(cxx_err.find("hanging-cxx' did not finish within 1 s and was stopped (FLEXKANE_PROCESS_TIMEOUT"), std::string::npos)
       << cxx_err;
   EXPECT_FALSE(fs::exists(dir / "out2"));

@@ -191,7 +191,7 @@ TEST(DenseOutput, AdaptiveFeSamplesAreWithinTheTolerance) {
     s.fe.adaptive = true;
     s.integrator.rtol = 1e-6;
     s.integrator.atol = 1e-9;
-    flexkane::fe::Options dense_options{flexkane::fe::parse_scheme(s.fe.scheme)};
+    flexkane::fe::Options dense_options{s.fe.scheme};
     dense_options.measure_interpolation = true;
     flexkane::fe::Options stepped_options{dense_options.scheme};
     stepped_options.stop_at_samples = true;

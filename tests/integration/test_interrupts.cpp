@@ -37,8 +37,9 @@ std::vector<std::string> names_in(const fs::path& dir) {
 }
 
 // Starts `flexkane simulate` on a run far longer than the test, signals it once it has run for
-// a while, and checks what it left: exit 128 + signal, history.csv with rows, the summary.
-void expect_interrupted_run(const std::vector<std::string>& run, int signal, const std::string& name,
+// a while, and checks what it left: exit 128 + signal, history.csv with rows, the summary
+// (returned).
+nlohmann::json expect_interrupted_run(const std::vector<std::string>& run, int signal, const std::string& name,
                             double interval = 0.01) {
   const fs::path out = scratch(name);
   std::vector<std::string> args = run;
@@ -48,7 +49,8 @@ void expect_interrupted_run(const std::vector<std::string>& run, int signal, con
   std::this_thread::sleep_for(1500ms);
   ::kill(pid, signal);
   EXPECT_EQ(wait_exit(pid), 128 + signal) << read_text(err);
-  ASSERT_TRUE(fs::exists(out / "summary.json")) << read_text(err);
+  EXPECT_TRUE(fs::exists(out / "summary.json")) << read_text(err);
+  if (!fs::exists(out / "summary.json")) return {};
   EXPECT_EQ(names_in(out), (std::vector<std::string>{"history.csv", "summary.json"}));
   EXPECT_TRUE(temporary_files(out.parent_path()).empty());
   const std::string csv = read_text(out / "history.csv");
@@ -67,6 +69,7 @@ void expect_interrupted_run(const std::vector<std::string>& run, int signal, con
   const double t_last = std::stod(last.substr(0, last.find(','))), t_reached = j["t_reached"].get<double>();
   EXPECT_LE(t_last, t_reached * (1 + 1e-9));
   EXPECT_GT(t_last, t_reached - 1.01 * interval);
+  return j;
 }
 
 TEST(Interrupts, FeRunStopsOnSigtermAndKeepsItsHistory) {
@@ -74,9 +77,9 @@ TEST(Interrupts, FeRunStopsOnSigtermAndKeepsItsHistory) {
                          "fe-term");
 }
 
-TEST(Interrupts, ModalRunStopsOnSigintAndKeepsItsHistory) {
-  // Problem 2 for a day, sampled every second: far beyond 1.5 s of any machine (it reached 234 s
-  // with the 0.01 s interval under load; the history stays small).
+// Problem 2 for a day, sampled every second: far beyond 1.5 s of any machine (it reached 234 s
+// with the 0.01 s interval under load; the history stays small).
+fs::path problem2_for_a_day() {
   std::string scene = read_text(kScenes + "problem2.toml");
   const auto replace = [&](const std::string& from, const std::string& to) {
     ASSERT_NE(scene.find(from), std::string::npos) << from;
@@ -86,7 +89,29 @@ TEST(Interrupts, ModalRunStopsOnSigintAndKeepsItsHistory) {
   replace("interval = 0.01", "interval = 1.0");
   const fs::path file = scratch("problem2_day.toml");
   std::ofstream(file) << scene;
-  expect_interrupted_run({"simulate", file.string()}, SIGINT, "modal-int", 1.0);
+  return file;
+}
+
+TEST(Interrupts, ModalRunStopsOnSigintAndKeepsItsHistory) {
+  expect_interrupted_run({"simulate", problem2_for_a_day().string()}, SIGINT, "modal-int", 1.0);
+}
+
+// Issue 30: `--modes auto` interrupted in its search wrote nothing. The trial the signal stopped
+// (the first, 0x1, here: a day) is kept with its history so far, and the selection record says
+// that the search stopped, where and when.
+TEST(Interrupts, ModesAutoStoppedInItsSearchKeepsTheStoppedTrial) {
+  const nlohmann::json j = expect_interrupted_run(
+      {"simulate", problem2_for_a_day().string(), "--modes", "auto", "--tol", "1e-9"}, SIGINT, "auto-int", 1.0);
+  ASSERT_TRUE(j.contains("mode_selection")) << j.dump(1);
+  const nlohmann::json& sel = j["mode_selection"];
+  EXPECT_EQ(sel.value("interrupted", false), true) << sel.dump(1);
+  EXPECT_EQ(sel["converged"], false);
+  const std::string why = sel["why"];
+  EXPECT_NE(why.find("the search stopped: the run of 0x1 was interrupted by SIGINT at t = "), std::string::npos) << why;
+  ASSERT_EQ(sel["trials"].size(), 1u) << sel.dump(1);
+  EXPECT_EQ(sel["trials"][0]["failure"], "interrupted");
+  EXPECT_EQ(sel["stretch"], 0);
+  EXPECT_EQ(sel["bending"], 1);
 }
 
 // A signal while the kernels of a set no build ships are made on first use: the child (the

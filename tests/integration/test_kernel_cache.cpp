@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -273,6 +274,119 @@ TEST(KernelCache, UnwritableCacheIsAClearError) {
   EXPECT_NE(r.err.find(cache.string()), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("FLEXKANE_CACHE_DIR"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("--version"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+// A small file system for the cache (a tmpfs of `size`), or "" where none can be mounted (not
+// root, no privilege): the full-disk tests then skip.
+struct SmallDisk {
+  fs::path dir;
+  explicit SmallDisk(const std::string& name, const std::string& size) {
+    const fs::path d = scratch(name);
+    fs::create_directories(d);
+    if (std::system(("mount -t tmpfs -o size=" + size + " tmpfs '" + d.string() + "' 2>/dev/null").c_str()) == 0)
+      dir = d;
+  }
+  ~SmallDisk() {
+    if (!dir.empty()) (void)std::system(("umount '" + dir.string() + "'").c_str());
+  }
+};
+
+std::vector<std::string> names_in(const fs::path& dir) {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) names.push_back(e.path().filename().string());
+  return names;
+}
+
+// Issue 30: on a full cache disk the message was "the generator failed (exit status 2); see
+// generate.log", a log that was empty (the disk was full). It now names the disk and the room
+// left, and nothing is left in the cache (no entry, no build or failure directory).
+TEST(KernelCache, FullCacheDiskIsNamedAndPoisonsNothing) {
+  const SmallDisk disk("full-disk", "16k");
+  if (disk.dir.empty()) GTEST_SKIP() << "cannot mount a tmpfs here";
+  const fs::path cache = disk.dir / "cache", out = scratch("full-disk-run");
+  const Outcome r = simulate(cache, out);
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find("the file system of the kernel cache " + cache.string() + " has "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("No space left on device"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("FLEXKANE_CACHE_DIR"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("generate.log"), std::string::npos) << r.err;
+  EXPECT_TRUE(names_in(cache).empty()) << testing::PrintToString(names_in(cache));
+  EXPECT_FALSE(fs::exists(out));
+}
+
+// A shipped set's source copied into a directory under a file name.
+fs::path kernel_set_named(const std::string& name, const std::string& file, const std::string& text) {
+  const fs::path dir = scratch(name);
+  fs::create_directories(dir);
+  write_bytes(dir / file, text);
+  return dir;
+}
+
+const std::string kShippedSource = std::string(FLEXKANE_SOURCE_DIR) + "/generated/present_2x3/fk_present_2x3.cpp";
+
+Outcome simulate_with_set(const fs::path& cache, const fs::path& set, const fs::path& out) {
+  Outcome r;
+  r.rc = run_process(kExe, {"simulate", kScene, "--kernel", set.string(), "--t-end", "0.01", "--out", out.string()},
+                     &r.err, scratch("stderr-" + out.filename().string()), {"FLEXKANE_CACHE_DIR=" + cache.string()});
+  return r;
+}
+
+// Issue 30: a kernel set whose file name is not its model was installed into the cache and
+// rebuilt on every use. It is refused, naming the model the source holds, before any build.
+TEST(KernelCache, MisnamedKernelSetIsRefusedBeforeAnyBuild) {
+  const fs::path cache = scratch("misnamed-cache"), out = scratch("misnamed-run");
+  const fs::path set = kernel_set_named("misnamed-set", "fk_present_1x3.cpp", read_text(kShippedSource));
+  Outcome r = simulate_with_set(cache, set, out);
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find("fk_present_1x3.cpp holds the kernels of present_2x3 (its fk_present_2x3_info); name it "
+                       "fk_present_2x3.cpp"),
+            std::string::npos)
+      << r.err;
+  EXPECT_TRUE(names_in(cache).empty()) << testing::PrintToString(names_in(cache));
+  EXPECT_FALSE(fs::exists(out));
+
+  const fs::path junk = kernel_set_named("junk-set", "fk_present_2x3.cpp", "int not_a_kernel_set = 1;\n");
+  r = simulate_with_set(cache, junk, out);
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find("fk_present_2x3.cpp defines no fk_<model>_info"), std::string::npos) << r.err;
+  EXPECT_TRUE(names_in(cache).empty()) << testing::PrintToString(names_in(cache));
+}
+
+// Issue 30 item 6: a kernel set under a path that is not UTF-8 (`generate --out $'k\xff'`) ran,
+// and then writing the summary failed with "json type_error.316": exit 1, nothing written. The
+// run is written, the path's byte shown as U+FFFD.
+TEST(KernelCache, AKernelSetUnderANonUtf8PathIsRunAndWritten) {
+  const fs::path set = kernel_set_named(std::string("k\xff"), "fk_present_2x3.cpp", read_text(kShippedSource));
+  const fs::path cache = scratch("non-utf8-cache"), out = scratch("non-utf8-run");
+  const Outcome r = simulate_with_set(cache, set, out);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const auto j = nlohmann::json::parse(read_text(out / "summary.json"));
+  EXPECT_EQ(j["status"], "ok");
+  EXPECT_EQ(j["kernel"], "directory");
+  EXPECT_NE(j["kernel_directory"].get<std::string>().find("k\xef\xbf\xbd"), std::string::npos) << j.dump(1);
+  EXPECT_TRUE(fs::exists(out / "history.csv"));
+}
+
+// Issue 30: a huge kernel source failed with "out of memory", naming no file (it was read
+// whole into memory). It is hashed and copied as a file; one larger than the room in the cache
+// is refused naming it, before anything is written.
+TEST(KernelCache, KernelSourceLargerThanTheCacheIsRefusedNamingIt) {
+  const SmallDisk disk("small-disk", "1m");
+  if (disk.dir.empty()) GTEST_SKIP() << "cannot mount a tmpfs here";
+  std::string text = read_text(kShippedSource);
+  text += std::string(4u << 20, '\n');  // 4 MiB of blank lines: still the same model
+  const fs::path set = kernel_set_named("huge-set", "fk_present_2x3.cpp", text);
+  const fs::path cache = disk.dir / "cache", out = scratch("huge-run");
+  const Outcome r = simulate_with_set(cache, set, out);
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find((set / "fk_present_2x3.cpp").string() + " is " + std::to_string(text.size() >> 10) +
+                           " kB, more than the "),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.err.find("out of memory"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(cache)) << testing::PrintToString(names_in(cache));
   EXPECT_FALSE(fs::exists(out));
 }
 

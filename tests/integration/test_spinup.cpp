@@ -71,7 +71,7 @@ void print_summary(const char* what, const RunResult& r) {
 // 1 ms (measured; docs/prescribed_motion.md), at a twentieth of the cost.
 RunResult fe_run(Scene s) {
   s.method = flexkane::Method::fe;
-  s.fe.scheme = "energy-momentum";
+  s.fe.scheme = flexkane::FeScheme::energy_momentum;
   s.fe.elements = 10;
   s.fe.time_step = 5e-3;
   return flexkane::fe::simulate(s);

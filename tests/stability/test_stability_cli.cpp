@@ -144,3 +144,31 @@ TEST(StabilityCli, BadArgumentsExitWithTwoAndWriteNothing) {
     EXPECT_FALSE(fs::exists(out)) << c.expect;
   }
 }
+
+// Issue 30: stability wrote its files one by one into --out, so a rerun with other settings left
+// an earlier run's files beside the new ones (charts of one plane beside cells of another). The
+// directory is staged beside itself and put in place whole: an earlier plane's directory is
+// replaced (its charts go with it), one that holds the user's files keeps them, the chart
+// scripts name the directory, not the staging sibling, and no staging directory stays.
+TEST(StabilityCli, ARerunReplacesTheDirectoryWhole) {
+  const fs::path out = scratch("rerun");
+  std::string err;
+  ASSERT_EQ(run(small_sweep(out), &err), 0) << err;
+  const bool charts = std::system("command -v gnuplot > /dev/null 2>&1") == 0;
+  if (charts) {
+    const std::string script = read(out / "stability.gp");
+    EXPECT_NE(script.find((out / "cells.csv").string()), std::string::npos) << script;
+    EXPECT_EQ(script.find(".tmp-"), std::string::npos) << script;
+  }
+  ASSERT_EQ(run(small_sweep(out, {"--no-charts"}), &err), 0) << err;
+  for (const char* f : {"stability.png", "stability.svg", "stability.gp", "mechanism.png"})
+    EXPECT_FALSE(fs::exists(out / f)) << f << " of the earlier run is left beside the new one";
+  EXPECT_TRUE(fs::exists(out / "stability.json"));
+  EXPECT_TRUE(flexkane::test::temporary_files(out.parent_path()).empty())
+      << testing::PrintToString(flexkane::test::temporary_files(out.parent_path()));
+
+  std::ofstream(out / "notes.txt") << "mine\n";
+  ASSERT_EQ(run(small_sweep(out, {"--no-charts"}), &err), 0) << err;
+  EXPECT_EQ(read(out / "notes.txt"), "mine\n");
+  EXPECT_TRUE(fs::exists(out / "cells.csv"));
+}

@@ -19,6 +19,8 @@
 #include "flexkane/interrupt.hpp"
 #include "flexkane/ode_system.hpp"
 #include "flexkane/sampling.hpp"
+#include "flexkane/format.hpp"
+#include "flexkane/scene_io.hpp"
 
 namespace flexkane::fe {
 namespace {
@@ -26,59 +28,7 @@ namespace {
 using Eigen::VectorXd;
 using SpMat = Eigen::SparseMatrix<double>;
 
-std::string fmt(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", x);
-  return buf;
-}
-
-void require(bool ok, const std::string& key, const std::string& expected) {
-  if (!ok) throw ModelError(key + ": expected " + expected);
-}
-
-void validate(const Scene& s) {
-  const auto finite_pos = [](double x) { return std::isfinite(x) && x > 0; };
-  require(s.fe.elements >= 1, "fe.elements", "an element count >= 1, got " + std::to_string(s.fe.elements));
-  require(finite_pos(s.fe.time_step), "fe.time_step",
-          "a positive, finite step in s, got " + fmt(s.fe.time_step));
-  require(s.fe.rho_infinity >= 0 && s.fe.rho_infinity <= 1, "fe.rho_infinity",
-          "a spectral radius in [0, 1], got " + fmt(s.fe.rho_infinity));
-  require(finite_pos(s.fe.newton_tol), "fe.newton_tol", "a positive tolerance, got " + fmt(s.fe.newton_tol));
-  require(s.fe.newton_max_iterations >= 1, "fe.newton_max_iterations",
-          "an iteration count >= 1, got " + std::to_string(s.fe.newton_max_iterations));
-  require(finite_pos(s.beam.rho), "beam.rho", "a positive mass per unit length in kg/m");
-  require(finite_pos(s.beam.EA), "beam.EA", "a positive axial stiffness in N");
-  require(finite_pos(s.beam.EI), "beam.EI", "a positive bending stiffness in N m^2");
-  require(finite_pos(s.beam.L), "beam.L", "a positive length in m");
-  require(finite_pos(s.output.interval), "output.interval", "a positive sampling interval in s");
-  require(std::isfinite(s.output.t_end) && s.output.t_end >= 0, "output.t_end", "a finite end time >= 0 s");
-  const Initial& i = s.initial;
-  require(std::isfinite(i.x) && std::isfinite(i.y) && std::isfinite(i.theta) && std::isfinite(i.vx) &&
-              std::isfinite(i.vy) && std::isfinite(i.omega),
-          "initial", "finite values");
-  if (s.fe.adaptive) {
-    require(finite_pos(s.integrator.rtol) || finite_pos(s.integrator.atol), "integrator.rtol",
-            "a positive tolerance for the adaptive FE step");
-    require(s.integrator.step_floor >= 0, "integrator.step_floor", "a step floor >= 0 s");
-  }
-  for (const Load& l : s.loads) {
-    try {
-      (void)load_value(s, l, 0.0);  // resolves `scaled` sources: an unknown source or a loop throws
-    } catch (const ModelError& e) {
-      throw ModelError("loads." + l.name + ".history: " + e.what());
-    }
-  }
-  require(!s.tip.present || (s.tip.mass >= 0 && s.tip.inertia >= 0), "tip", "a mass and an inertia >= 0");
-  // A pinned hub (its centre held) did not reproduce the driven root in the FE
-  // (tests/integration/test_systems.cpp): refused until it does.
-  require(!(s.root.kind == Root::Kind::pinned && s.hub.present && s.hub.radius != 0), "root.type",
-          "a free root with a hub of nonzero radius: the FE does not yet pin a hub's centre (docs/systems.md)");
-  require(!(s.root.kind == Root::Kind::pinned && s.motion.kind == Motion::Kind::prescribed), "root.type",
-          "a free root with a prescribed motion (a pinned root and a prescribed motion both hold the root)");
-  for (const Load& l : s.loads)
-    require(l.location >= 0 && l.location <= s.beam.L, "loads." + l.name + ".location",
-            "a distance from the left end in [0, L] = [0, " + fmt(s.beam.L) + "] m, got " + fmt(l.location));
-}
+std::string fmt(double x) { return format_g(x); }
 
 // LU factorization with partial pivoting of a band matrix (kl sub- and ku super-diagonals), in the
 // manner of LAPACK's dgbtf2: the Newton matrices of the beam are banded (half-bandwidth 7) unless a
@@ -810,16 +760,13 @@ void summarize(RunResult& result, const Scene& scene, const Model& model, const 
 }  // namespace
 
 Scheme parse_scheme(const std::string& name) {
-  if (name == "generalized-alpha") return Scheme::generalized_alpha;
-  if (name == "energy-momentum") return Scheme::energy_momentum;
-  throw ModelError("fe.scheme: expected generalized-alpha or energy-momentum, got '" + name + "'");
+  if (const auto s = parse_choice<FeScheme>(name)) return *s;
+  throw ModelError("fe.scheme: expected " + choice_list<FeScheme>() + ", got '" + name + "'");
 }
 
-std::string scheme_name(Scheme s) {
-  return s == Scheme::energy_momentum ? "energy-momentum" : "generalized-alpha";
-}
+std::string scheme_name(Scheme s) { return to_string(s); }
 
-RunResult simulate(const Scene& scene) { return simulate(scene, Options{parse_scheme(scene.fe.scheme)}); }
+RunResult simulate(const Scene& scene) { return simulate(scene, Options{scene.fe.scheme}); }
 
 Model scene_model(const Scene& scene) {
   std::vector<double> load_points;
@@ -832,7 +779,10 @@ Model scene_model(const Scene& scene) {
 }
 
 RunResult simulate(const Scene& scene, const Options& options) {
-  validate(scene);
+  // The scene's own checks (scene_io.cpp), those of method fe: one validation for every front.
+  Scene as_fe = scene;
+  as_fe.method = Method::fe;
+  validate_scene(as_fe);
   const Model model = scene_model(scene);
   RunResult result;
   result.method = "fe";

@@ -31,6 +31,10 @@ enum class MassSolve {
   cholesky     // LLT of M(q) every call (symmetric M only)
 };
 
+// The FE reference's time integration (fe.hpp): generalized-alpha, or the energy-momentum midpoint
+// rule with a discrete gradient.
+enum class FeScheme { generalized_alpha, energy_momentum };
+
 template <class E>
 struct ChoiceNames;  // names<E>: {value, name} in the order messages list them
 
@@ -66,6 +70,12 @@ struct ChoiceNames<MassSolve> {
                                                                                 {MassSolve::structured, "structured"},
                                                                                 {MassSolve::lu, "lu"},
                                                                                 {MassSolve::cholesky, "cholesky"}}};
+};
+
+template <>
+struct ChoiceNames<FeScheme> {
+  static constexpr std::array<std::pair<FeScheme, std::string_view>, 2> table{
+      {{FeScheme::generalized_alpha, "generalized-alpha"}, {FeScheme::energy_momentum, "energy-momentum"}}};
 };
 
 // The name of a value ("present-sym", "quasi-static", "auto").

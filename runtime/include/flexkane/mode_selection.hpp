@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,7 @@ struct ModeComparison {
 struct ModeChoice {
   int stretch = 0, bending = 0;
   bool converged = false;  // both larger neighbours ran and agree within tol (none skipped)
+  bool interrupted = false;  // a stop request ended a trial: the search stopped there (why says where)
   std::string why;         // one sentence
   std::vector<ModeTrial> trials;
   std::vector<ModeComparison> comparisons;
@@ -43,7 +45,9 @@ struct ModeChoice {
 // last set that ran, and says so. Mode counts are capped at max_stretch, max_bending: a
 // neighbour beyond a cap is not run, its comparison is recorded as unchecked, and a set whose
 // checked neighbours agree but which has an unchecked one is chosen without a claim of
-// convergence (converged false, and why says which comparison was not made).
+// convergence (converged false, and why says which comparison was not made). A stop request
+// (SIGINT, SIGTERM) that ends a trial stops the search at that trial: interrupted, stretch and
+// bending are the trial's set, and why says which set, which signal and when.
 ModeChoice choose_modes(const Scene& scene, double tol, const SimulateOptions& options, int max_stretch = 6,
                         int max_bending = 10);
 
@@ -58,6 +62,7 @@ struct TreatmentChoice {
   double difference = 0;       // m, max of tip and trajectory differences (when compared)
   double cpu_dynamic = 0, cpu_quasi_static = 0;  // s (when compared)
   std::string quasi_static_failure;              // when the condensed run failed
+  bool interrupted = false;                      // a stop request ended one of the two runs
 };
 TreatmentChoice choose_stretch_treatment(const Scene& scene, double tol, const SimulateOptions& options);
 
@@ -71,6 +76,10 @@ struct ModeSelection {
   TreatmentChoice treatment;
   StepperChoice stepper{Stepper::automatic, ""};
   double rtol = 0;  // the stepper's
+  // A stop request during the search or the treatment comparison: the run it ended, with its
+  // history so far (failure "interrupted"), to be written instead of a final run; the scene is
+  // set to that run's model.
+  std::optional<RunResult> interrupted_run;
 };
 ModeSelection select_modes(Scene& scene, double tol, const SimulateOptions& options, bool choose_treatment,
                            bool choose_stepper);
@@ -107,9 +116,10 @@ struct MethodSelection {
   std::string why;
   StepperChoice stepper{Stepper::automatic, ""};
   double rtol = 0;
+  std::optional<RunResult> interrupted_run;  // as ModeSelection's: the search stopped there
 };
 // Sets the scene's method, modes, treatment (unless !choose_treatment) and stepper (unless
-// !choose_stepper) to the choice.
+// !choose_stepper) to the choice; after a stop request, to the interrupted run's model.
 MethodSelection select_method(Scene& scene, double tol, const SimulateOptions& options, bool choose_treatment,
                               bool choose_stepper);
 nlohmann::json method_selection_record(const MethodSelection& selection);

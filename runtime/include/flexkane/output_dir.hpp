@@ -44,6 +44,15 @@ class StagedDirectory {
   std::string dir_, path_;
 };
 
+// A directory of these files (the first goes in last, a summary), written whole or not at all
+// through StagedDirectory: an earlier directory of the same files is replaced whole, one that
+// holds other files keeps them. EnvironmentError naming dir.
+void write_files_whole(const std::string& dir, const std::vector<RunFile>& files);
+
+// True when dir holds entries named in `names` (no symbolic links) and nothing else (an earlier output of the
+// same kind: StagedDirectory::commit may replace it whole).
+bool holds_only(const std::string& dir, const std::vector<std::string>& names);
+
 // JSON text with any string that is not UTF-8 (a path's bytes) written with U+FFFD in its place.
 std::string json_text(const nlohmann::json& j, int indent = 2);
 

@@ -101,9 +101,10 @@ void write_run(const std::string& dir, const RunResult& result);
 
 // The output directory a command will write, checked before any work: an existing directory we
 // can write into, or a path whose nearest existing ancestor is one (probed with a temporary file
-// that is removed again). Nothing is created. Throws InputError naming `origin` (the flag, the
-// Python keyword).
-void check_output_dir(const std::string& origin, const std::string& dir);
+// that is removed again). A directory written through StagedDirectory (`staged`: every output
+// directory but generate's) is first written as a sibling: its parent is probed for that too.
+// Nothing is created. Throws InputError naming `origin` (the flag, the Python keyword).
+void check_output_dir(const std::string& origin, const std::string& dir, bool staged = true);
 
 // Creates dir and its parents unless they exist; EnvironmentError naming it when it cannot.
 void create_output_dir(const std::string& dir);
@@ -116,5 +117,8 @@ double thread_cpu_seconds();
 // Writes text to path atomically (temporary file in the same directory, then rename);
 // EnvironmentError naming the path when it cannot.
 void write_file_atomic(const std::string& path, const std::string& text);
+// Writes text to path in place and fsyncs it, for a file inside a private directory that is put
+// in place whole afterwards (a kernel cache build); EnvironmentError naming the path.
+void write_file_synced(const std::string& path, const std::string& text);
 
 }  // namespace flexkane

@@ -148,7 +148,7 @@ struct Output {
 
 // Settings of the nonlinear FE reference (docs/spec.md "Nonlinear FE reference").
 struct FeSettings {
-  std::string scheme = "generalized-alpha";  // or "energy-momentum" (midpoint, discrete gradient)
+  FeScheme scheme = FeScheme::generalized_alpha;  // or energy_momentum (midpoint, discrete gradient)
   int elements = 40;
   double rho_infinity = 1.0;   // generalized-alpha spectral radius at infinity (1 = no dissipation)
   double time_step = 1e-3;     // s; fixed step unless adaptive

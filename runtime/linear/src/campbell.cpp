@@ -14,16 +14,12 @@
 #include "flexkane/modes.hpp"
 #include "flexkane/result.hpp"
 #include "output_dir.hpp"
+#include "flexkane/format.hpp"
 
 namespace flexkane::linear {
 namespace {
 
-std::string num(double v) {
-  std::ostringstream o;
-  o.precision(8);
-  o << v;
-  return o.str();
-}
+std::string num(double v) { return format_g(v, 8); }
 
 // The scene spun at Omega from the start on its hub radius, without its loads.
 Scene spun(const Scene& scene, Method method, double omega) {

@@ -14,52 +14,30 @@
 #include "flexkane/linear.hpp"
 #include "flexkane/result.hpp"
 #include "output_dir.hpp"
+#include "flexkane/format.hpp"
+#include "flexkane/output_dir.hpp"
 
 namespace flexkane::linear {
 
 namespace fs = std::filesystem;
 
-std::string csv_number(double v) {
-  if (std::isnan(v)) return "NaN";
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
+std::string csv_number(double v) { return std::isnan(v) ? "NaN" : format_g(v, 17); }
 
-// The directory written whole: into a private sibling, renamed in (an existing directory: each
-// file atomically in place). write(staging) writes the files; after the rename, fix(final) may
-// rewrite what names its own directory (the charts' scripts).
+// The directory written whole (StagedDirectory): into a private sibling, renamed in; an existing
+// directory gets the staged files moved in one by one, each whole. write(staging) writes the
+// files; after they are in place, fix(final) may rewrite what names its own directory (the
+// charts' scripts).
 void write_directory(const std::string& dir, const std::function<void(const fs::path&)>& write,
                      const std::function<void(const fs::path&)>& fix) {
+  StagedDirectory staged(dir);
+  try {
+    write(staged.path());
+  } catch (const EnvironmentError& e) {
+    throw EnvironmentError(staged.named_by_target(e.what()));
+  }
+  staged.commit([](const std::string&) { return false; });  // an existing directory keeps its other files
   fs::path target = fs::path(dir).lexically_normal();
   if (!target.has_filename()) target = target.parent_path();
-  std::error_code ec;
-  if (fs::exists(target, ec)) {
-    if (!fs::is_directory(target, ec))
-      throw EnvironmentError("cannot write into " + dir + ": not a directory");
-    write(target);
-    return;
-  }
-  const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  fs::create_directories(parent, ec);
-  if (ec) throw EnvironmentError("cannot create output directory " + dir + ": " + ec.message());
-  std::string tmpl = (parent / ("." + target.filename().string() + ".tmp-XXXXXX")).string();
-  if (!::mkdtemp(tmpl.data()))
-    throw EnvironmentError("cannot create output directory " + dir + ": " + std::strerror(errno));
-  const fs::path staging(tmpl);
-  try {
-    fs::permissions(staging, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
-                                 fs::perms::others_read | fs::perms::others_exec);
-    write(staging);
-  } catch (...) {
-    fs::remove_all(staging, ec);
-    throw;
-  }
-  fs::rename(staging, target, ec);
-  if (ec) {
-    fs::remove_all(staging, ec);
-    throw EnvironmentError("cannot create output directory " + dir + ": " + ec.message());
-  }
   fix(target);
 }
 

@@ -6,15 +6,11 @@
 #include <string>
 
 #include "flexkane/errors.hpp"
+#include "flexkane/format.hpp"
 
 namespace flexkane::linear {
 
-inline std::string num(double v) {
-  std::ostringstream o;
-  o.precision(10);
-  o << v;
-  return o.str();
-}
+inline std::string num(double v) { return format_g(v, 10); }
 
 [[noreturn]] inline void bad(const std::string& origin, const std::string& what) {
   throw InputError(origin, 0, "", what);

@@ -9,9 +9,9 @@ void write_introduction(PaperContext& ctx) {
   Document& doc = ctx.document();
   doc.heading(1, "Seo & Yoo (2002) reproduced with flexkane");
   const std::string fe_scheme =
-      s.fe.scheme == "generalized-alpha"
+      s.fe.scheme == FeScheme::generalized_alpha
           ? "generalized-alpha with rho_inf = " + fmt(s.fe.rho_infinity) + (s.fe.rho_infinity == 1 ? ", i.e. no numerical damping" : "")
-          : s.fe.scheme + " time integration";
+          : to_string(s.fe.scheme) + " time integration";
   doc.paragraph(std::string("Every number on this page was measured by `flexkane paper") + (ctx.quick() ? " --quick" : "") +
                 "` in the run that wrote it. Methods: the present method (Kane derivation of Seo & Yoo with " +
                 std::to_string(s.stretch) + " stretch + " + std::to_string(s.bending) +

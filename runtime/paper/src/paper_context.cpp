@@ -8,6 +8,7 @@
 
 #include "flexkane/scene_io.hpp"
 #include "flexkane/run.hpp"
+#include "flexkane/format.hpp"
 
 namespace flexkane::paper {
 
@@ -29,12 +30,7 @@ double max_abs(const TimeSeries& s) {
   return m;
 }
 
-std::string fmt(double v, int digits) {
-  if (!std::isfinite(v)) return "n/a";
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*g", digits, v);
-  return b;
-}
+std::string fmt(double v, int digits) { return std::isfinite(v) ? format_g(v, digits) : "n/a"; }
 
 PaperContext::PaperContext(const PaperOptions& options)
     : options_(options), document_("flexkane: Seo & Yoo (2002) reproduced"), start_(std::chrono::steady_clock::now()) {}

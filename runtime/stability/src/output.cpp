@@ -13,6 +13,8 @@
 
 #include "flexkane/charts.hpp"
 #include "flexkane/stability.hpp"
+#include "flexkane/output_dir.hpp"
+#include "flexkane/format.hpp"
 
 namespace flexkane::stability {
 namespace {
@@ -21,19 +23,10 @@ namespace fs = std::filesystem;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Shortest round-trip text; empty for NaN.
-std::string fmt(double v) {
-  if (std::isnan(v)) return "";
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
+std::string fmt(double v) { return std::isnan(v) ? "" : format_shortest(v); }
 
 // Four significant digits, for titles and labels.
-std::string short_num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
-}
+std::string short_num(double v) { return format_g(v, 4); }
 
 std::string phase(const StabilitySpec& s, const Cell& c) {
   if (c.ok || std::isnan(c.t_fail)) return "";
@@ -294,8 +287,8 @@ std::string boundary_csv(const StabilityResult& r) {
   return out;
 }
 
-void write_stability(const std::string& dir, const StabilityResult& r, bool charts) {
-  create_output_dir(dir);
+namespace {
+void write_stability_files(const std::string& dir, const StabilityResult& r, bool charts) {
   const fs::path d(dir);
   write_file_atomic((d / "cells.csv").string(), cells_csv(r));
   write_file_atomic((d / "boundary.csv").string(), boundary_csv(r));
@@ -310,6 +303,23 @@ void write_stability(const std::string& dir, const StabilityResult& r, bool char
   }
   // Last: stability.json present means the files beside it are whole.
   write_file_atomic((d / "stability.json").string(), summary_json(r).dump(2) + "\n");
+}
+}  // namespace
+
+void write_stability(const std::string& dir, const StabilityResult& r, bool charts) {
+  // Whole or not at all (issue 30): written into a private sibling, then put in place; an earlier
+  // plane's directory is replaced whole, and a directory that holds other files keeps them.
+  StagedDirectory staged(dir);
+  try {
+    write_stability_files(staged.path(), r, charts);
+  } catch (const EnvironmentError& e) {
+    throw EnvironmentError(staged.named_by_target(e.what()));
+  }
+  std::vector<std::string> remove{"stability.json", "cells.csv", "boundary.csv"};
+  for (const char* base : {"mechanism_pass", "mechanism_fail", "mechanism_half"}) remove.push_back(std::string(base) + ".csv");
+  for (const char* base : {"stability", "mechanism"})
+    for (const char* ext : {".png", ".svg", ".gp"}) remove.push_back(std::string(base) + ext);
+  staged.commit([&](const std::string& d) { return holds_only(d, remove); }, remove);
 }
 
 StabilityResult read_stability(const std::string& dir) {

@@ -8,17 +8,14 @@
 
 #include "flexkane/scene_io.hpp"
 #include "flexkane/stability.hpp"
+#include "flexkane/format.hpp"
 
 namespace flexkane::stability {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::string num(double v) {
-  std::ostringstream o;
-  o << v;
-  return o.str();
-}
+std::string num(double v) { return format_g(v); }
 
 // The field is the option that sets it (--at), or the spec's own key when none does.
 [[noreturn]] void bad(const std::string& field, const std::string& what) { throw InputError(field, 0, "", what); }
@@ -211,7 +208,7 @@ nlohmann::json to_json(const StabilitySpec& s) {
                      {"step_floor", i.step_floor},   {"step_budget", i.step_budget},
                      {"mass_solve", to_string(i.mass_solve)},   {"rcond_floor", i.rcond_floor}};
   const FeSettings& f = s.fe;
-  j["fe"] = {{"scheme", f.scheme},
+  j["fe"] = {{"scheme", to_string(f.scheme)},
              {"elements", f.elements},
              {"rho_infinity", f.rho_infinity},
              {"time_step", f.time_step},
@@ -261,7 +258,7 @@ StabilitySpec spec_from_json(const nlohmann::json& j) {
     s.integrator.mass_solve = named<MassSolve>("integrator.mass_solve", i.at("mass_solve").get<std::string>());
     s.integrator.rcond_floor = json_number(i, "rcond_floor");
     const auto& f = j.at("fe");
-    s.fe.scheme = f.value("scheme", std::string("generalized-alpha"));
+    s.fe.scheme = named<FeScheme>("fe.scheme", f.value("scheme", std::string("generalized-alpha")));
     s.fe.elements = f.at("elements").get<int>();
     s.fe.rho_infinity = json_number(f, "rho_infinity");
     s.fe.time_step = json_number(f, "time_step");

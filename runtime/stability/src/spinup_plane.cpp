@@ -90,7 +90,7 @@ std::vector<SpinupCell> run_point(const SpinupPlaneSpec& spec, double omega, dou
 SpinupPlaneSpec default_spinup_plane(const Scene& kane) {
   SpinupPlaneSpec spec;
   spec.base = kane;
-  spec.base.fe.scheme = "energy-momentum";
+  spec.base.fe.scheme = FeScheme::energy_momentum;
   spec.base.fe.elements = 10;
   spec.base.fe.time_step = 5e-3;
   spec.base.output.interval = 0.02;

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "flexkane/interrupt.hpp"
+#include "flexkane/result.hpp"  // thread_cpu_seconds
 #include "flexkane/scene_io.hpp"
 #include "flexkane/run.hpp"
 #include "flexkane/stability.hpp"
@@ -26,12 +27,6 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-double thread_cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 // Runs job(i) for i in [0, count) on `threads` workers; the calling thread reports progress.
 // No exception leaves a worker: the first one thrown is kept, the other workers stop taking

@@ -1,4 +1,5 @@
 #include "flexkane/work_precision.hpp"
+#include "flexkane/output_dir.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,17 +11,14 @@
 #include "flexkane/run.hpp"
 #include "flexkane/result.hpp"
 #include "flexkane/simulate.hpp"
+#include "flexkane/format.hpp"
 
 namespace flexkane {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string num(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.4g", v);
-  return b;
-}
+std::string num(double v) { return format_g(v, 4); }
 
 // One point per run: a run that stopped early has no error over the whole time (kept, failed).
 WorkPoint point(const std::string& method, const std::string& setting, const RunResult& r, const RunResult& reference) {
@@ -186,9 +184,6 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
     return result;
   }
   result.reference_ok = true;
-  // Only now: a reference that fails (or a stop request during it) leaves no empty directory.
-  create_output_dir(out);
-  write_run((fs::path(out) / "reference").string(), ref);
 
   auto add = [&](const std::string& method, const std::string& setting, const RunResult& r) {
     const WorkPoint p = point(method, setting, r, ref);
@@ -244,8 +239,8 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
 
   for (int e : plan.fe_elements)
     for (double h : plan.fe_steps)
-      for (const char* scheme : {"generalized-alpha", "energy-momentum"}) {
-        const bool energy_momentum = std::string(scheme) == "energy-momentum";
+      for (const FeScheme scheme : {FeScheme::generalized_alpha, FeScheme::energy_momentum}) {
+        const bool energy_momentum = scheme == FeScheme::energy_momentum;
         if (energy_momentum && h < plan.energy_momentum_min_step) continue;
         Scene s = base;
         s.method = Method::fe;
@@ -255,13 +250,26 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
         add("fe", std::to_string(e) + "el dt=" + num(h) + (energy_momentum ? " energy-momentum" : ""), run(s));
       }
 
-  write_points_csv(out, result.points);
-  write_chart(out, name, plan, result.points);
   result.fastest = fastest_table(result.points, false);
   result.fastest_path = fastest_table(result.points, true);
-  write_file_atomic((fs::path(out) / "fastest.md").string(),
-                    "Tip deflection\n\n" + fastest_markdown(result.fastest) + "\nLeft-end path\n\n" +
-                        fastest_markdown(result.fastest_path));
+  // Whole or not at all (issue 30), at the end: a reference that fails, a stop request or a
+  // full disk leaves no directory and no partial one.
+  StagedDirectory staged(out);
+  try {
+    write_run((fs::path(staged.path()) / "reference").string(), ref);
+    write_points_csv(staged.path(), result.points);
+    write_chart(staged.path(), name, plan, result.points);
+    write_file_atomic((fs::path(staged.path()) / "fastest.md").string(),
+                      "Tip deflection\n\n" + fastest_markdown(result.fastest) + "\nLeft-end path\n\n" +
+                          fastest_markdown(result.fastest_path));
+  } catch (const EnvironmentError& e) {
+    throw EnvironmentError(staged.named_by_target(e.what()));
+  }
+  std::vector<std::string> remove{"fastest.md", "work_precision.csv", "reference"};
+  for (const char* ext : {".png", ".svg", ".gp"}) remove.push_back(std::string("work_precision") + ext);
+  for (const char* method : {"present", "present-sym", "consistent", "nonlinear", "classical", "fe"})
+    for (const char* kind : {"points_", "front_"}) remove.push_back(kind + std::string(method) + ".csv");
+  staged.commit([&](const std::string& d) { return holds_only(d, remove); }, remove);  // an earlier study's
   return result;
 }
 

@@ -45,8 +45,8 @@ RunResult simulate(const Scene& scene);
 // (Simo & Tarnow 1992; Gonzalez 1996): it conserves energy and linear and angular momentum exactly
 // once the loads vanish and stays stable at steps where rho_infinity = 1 generalized-alpha blows up,
 // without numerical dissipation; rho_infinity is ignored by it.
-enum class Scheme { generalized_alpha, energy_momentum };
-Scheme parse_scheme(const std::string& name);  // "generalized-alpha" | "energy-momentum"
+using Scheme = FeScheme;  // choices.hpp names them
+Scheme parse_scheme(const std::string& name);  // "generalized-alpha" | "energy-momentum"; ModelError else
 std::string scheme_name(Scheme scheme);
 struct Options {
   Scheme scheme = Scheme::generalized_alpha;
