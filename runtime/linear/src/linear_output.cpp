@@ -137,7 +137,8 @@ Chart shapes_chart(const LinearModel& lm, const std::vector<const Mode*>& used, 
   Chart c;
   c.title = "Mode shapes of " + lm.model + " at the operating point (" + point_kind_name(lm.point.kind) + ")";
   c.xlabel = "x (m)";
-  c.ylabel = "u2 (solid), stretch s (dashed); max |.| = 1";
+  c.ylabel = lm.method == "fe" ? "u2 (solid), u1 (dashed) in frame A; max |.| = 1"
+                               : "u2 (solid), stretch s (dashed); max |.| = 1";
   c.key = "outside right";
   for (std::size_t i = 0; i < used.size(); ++i) {
     const Mode& m = *used[i];
