@@ -221,7 +221,8 @@ TEST(FeLinear, SteadySpinWithAndWithoutLoads) {
   }
 }
 
-// The FE's and the nonlinear modal model's linearizations at matching states: a steady free spin.
+// The FE's and the nonlinear modal model's linearizations at matching states: a steady free spin,
+// and Problem 1 case 1 after its torque.
 TEST(FeLinear, MatchesTheModalModelAtMatchingStates) {
   linear::LinearizeOptions steady;
   steady.steady = true;
@@ -238,6 +239,25 @@ TEST(FeLinear, MatchesTheModalModelAtMatchingStates) {
     const double f = mode_of(fe.modes, "chordwise", k).frequency, m = mode_of(nl.modes, "chordwise", k).frequency;
     std::printf("steady free spin 2 rad/s, chordwise %d: FE %.6f, nonlinear %.6f rad/s\n", k, f, m);
     EXPECT_NEAR(f / m, 1, k < 3 ? 1e-3 : 2e-3);
+  }
+  // Problem 1 case 1 after its torque (t = 12 s: spinning at 15 rad/s and vibrating), each about
+  // its own run's state there.
+  linear::LinearizeOptions at;
+  at.at = 12.0;
+  Scene p1 = problem1(16);
+  const LinearModel fe12 = linear::linearize(p1, at);
+  p1.method = Method::nonlinear;
+  p1.stretch = 3;
+  p1.bending = 5;
+  const LinearModel nl12 = linear::linearize(p1, at);
+  int rigid = 0;
+  for (const Mode& m : fe12.modes) rigid += m.kind == "rigid";
+  EXPECT_EQ(rigid, 3) << "the translations at +-i Omega and the turn (slow, off a steady state)";
+  for (int k = 1; k <= 3; ++k) {
+    const double f = mode_of(fe12.modes, "chordwise", k).frequency,
+                 m = mode_of(nl12.modes, "chordwise", k).frequency;
+    std::printf("problem 1 case 1 at t = 12 s, chordwise %d: FE %.6f, nonlinear %.6f rad/s\n", k, f, m);
+    EXPECT_NEAR(f / m, 1, 2e-3);
   }
 }
 

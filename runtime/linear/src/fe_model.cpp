@@ -102,8 +102,7 @@ void span_shapes(const fe::Model& model, const Vec& q, const CVec& dq, const std
 
 // A rigid motion (free flight; a pinned root's turn) moves the nodes without deforming much: its
 // largest deformation along the span below this share of its largest nodal motion (an elastic
-// mode's is of order 1 and more; a rigid turn at a state that is not steady, frozen, measured
-// 0.09 on Problem 1 at t = 1 s, docs/linear.md).
+// mode's is of order 1 and more, docs/linear.md).
 constexpr double kRigid = 0.5;
 
 // A mode's displacement on the free coordinates and what it does along the span.
@@ -199,11 +198,23 @@ void fe_analyze(LinearModel& lm, const FeEquations& eq, const Mat& Gq, const Mat
   // The rest of the rigid motions (a turning frame's translations at +-i Omega; a turn frozen at
   // a state that is not steady): the least deformed modes.
   std::sort(others.begin(), others.end(), [](const Shape& a, const Shape& b) { return a.ratio < b.ratio; });
-  for (const Shape& o : others) {
-    const bool rigid = rigid_left > 0 && o.ratio < kRigid;
-    rigid_left -= rigid;
-    lm.modes.push_back(to_mode(o, zero, rigid));
+  std::vector<bool> rigid(others.size(), false);
+  for (std::size_t k = 0; k < others.size() && rigid_left > 0 && others[k].ratio < kRigid; ++k, --rigid_left)
+    rigid[k] = true;
+  // Off a steady state a free beam's turn is not a null direction of the frozen tangent
+  // (docs/linear.md): a slow mode, below a tenth of every other, is that turn.
+  if (rigid_left > 0) {
+    std::vector<std::size_t> by_size;
+    for (std::size_t k = 0; k < others.size(); ++k)
+      if (!rigid[k]) by_size.push_back(k);
+    std::sort(by_size.begin(), by_size.end(),
+              [&](std::size_t a, std::size_t b) { return std::abs(others[a].lambda) < std::abs(others[b].lambda); });
+    for (std::size_t i = 0; i + 1 < by_size.size() && rigid_left > 0; ++i, --rigid_left) {
+      if (!(std::abs(others[by_size[i]].lambda) < 0.1 * std::abs(others[by_size[i + 1]].lambda))) break;
+      rigid[by_size[i]] = true;
+    }
   }
+  for (std::size_t k = 0; k < others.size(); ++k) lm.modes.push_back(to_mode(others[k], zero, rigid[k]));
   // Under a prescribed motion a zero eigenvalue is a mode at its loss (defective: the solver's
   // vectors near-parallel): one mode per independent displacement.
   Eigen::MatrixXcd basis(F, 0);
