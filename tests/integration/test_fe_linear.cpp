@@ -85,7 +85,8 @@ double check_A_and_B(const Scene& scene, double T) {
   const std::vector<int> idx = free_coordinates(n, p.frame.fixed);
   const int F = static_cast<int>(idx.size());
   EXPECT_EQ(lm.A.rows(), 2 * F);
-  EXPECT_LT((lm.A - linear::fe_frame_jacobian(scene, p.frame, T, p.x)).cwiseAbs().maxCoeff(), 1e-9 * lm.A.cwiseAbs().maxCoeff());
+  EXPECT_LT((lm.A - linear::fe_frame_jacobian(scene, p.frame, T, p.x)).cwiseAbs().maxCoeff(),
+            1e-9 * lm.A.cwiseAbs().maxCoeff());
   double worst = 0;
   for (int k = 0; k < 2 * F; ++k) {
     const int i = (k < F ? 0 : n) + idx[k % F];
@@ -101,8 +102,8 @@ double check_A_and_B(const Scene& scene, double T) {
     Eigen::Index row = 0;
     const double e = (lm.A.col(k) - col).cwiseAbs().maxCoeff(&row) / size;
     if (e > worst && std::getenv("FK_DEBUG"))
-      std::printf("col %d (%s) row %d (%s): A %.9g cd %.9g size %.3g\n", k, lm.state_names[k].c_str(), int(row),
-                  lm.state_names[row].c_str(), lm.A(row, k), col[row], size);
+      std::printf("col %d (%s) row %d (%s): A %.9g cd %.9g size %.3g\n", k, lm.state_names[k].c_str(),
+                  int(row), lm.state_names[row].c_str(), lm.A(row, k), col[row], size);
     worst = std::max(worst, e);
   }
   for (std::size_t j = 0; j < scene.loads.size(); ++j) {
@@ -141,9 +142,10 @@ TEST(FeLinear, AAndBAgainstCentralDifferencesOfTheFeEquations) {
   pinned.loads[0].kind = Load::Kind::force;
   const double pin = check_A_and_B(pinned, 2.0);
   EXPECT_LT(pin, 1e-6);
-  std::printf("A against central differences of the FE's equations (max over columns, relative): free %.2e, "
-              "driven %.2e, pinned %.2e\n",
-              free, driven, pin);
+  std::printf(
+      "A against central differences of the FE's equations (max over columns, relative): free %.2e, "
+      "driven %.2e, pinned %.2e\n",
+      free, driven, pin);
 }
 
 // At rest: a beam on a hub at Omega = 0 is the cantilever; the free beam (Problem 1 at t = 0) is the
@@ -156,8 +158,8 @@ TEST(FeLinear, AtRestTheCantileverAndTheFreeFreeBeam) {
   double previous = 1;
   for (int e : {2, 4, 8, 16}) {
     const LinearModel lm = linear::linearize(spinning(0, 0, Method::fe, e), {});
-    const double err = std::abs(mode_of(lm.modes, "chordwise", 1).frequency /
-                                    (cantilever[0] * cantilever[0] * scale) - 1);
+    const double err =
+        std::abs(mode_of(lm.modes, "chordwise", 1).frequency / (cantilever[0] * cantilever[0] * scale) - 1);
     std::printf("FE %2d elements at rest, cantilever mode 1: relative error %.2e\n", e, err);
     EXPECT_LT(err, previous);
     previous = err;
@@ -165,7 +167,8 @@ TEST(FeLinear, AtRestTheCantileverAndTheFreeFreeBeam) {
   EXPECT_LT(previous, 1e-6);
   const LinearModel lm = linear::linearize(spinning(0, 0, Method::fe, 16), {});
   for (int k = 0; k < 3; ++k)
-    EXPECT_NEAR(mode_of(lm.modes, "chordwise", k + 1).frequency / (cantilever[k] * cantilever[k] * scale), 1, 1e-4);
+    EXPECT_NEAR(mode_of(lm.modes, "chordwise", k + 1).frequency / (cantilever[k] * cantilever[k] * scale), 1,
+                1e-4);
   const LinearModel ff = linear::linearize(problem1(16), {});
   int rigid = 0;
   for (const Mode& m : ff.modes) rigid += m.kind == "rigid";
@@ -173,12 +176,13 @@ TEST(FeLinear, AtRestTheCantileverAndTheFreeFreeBeam) {
   const fe::LinearFrequencies lf = fe::linear_frequencies(b, 16, fe::Support::free_free);
   for (int k = 0; k < 3; ++k) {
     const double f = mode_of(ff.modes, "chordwise", k + 1).frequency;
-    std::printf("free-free chordwise %d: %.9f rad/s, fe::linear_frequencies %.9f, beam theory %.9f\n", k + 1, f,
-                lf.bending[k], free_free[k] * free_free[k] * scale);
+    std::printf("free-free chordwise %d: %.9f rad/s, fe::linear_frequencies %.9f, beam theory %.9f\n", k + 1,
+                f, lf.bending[k], free_free[k] * free_free[k] * scale);
     EXPECT_NEAR(f, lf.bending[k], 1e-8 * f) << "the FE's own undeformed frequencies";
     EXPECT_NEAR(f / (free_free[k] * free_free[k] * scale), 1, 2e-4);
   }
-  EXPECT_NEAR(mode_of(ff.modes, "axial", 1).frequency, M_PI * std::sqrt(b.EA / (b.rho * b.L * b.L)), 1e-4 * 3e3);
+  EXPECT_NEAR(mode_of(ff.modes, "axial", 1).frequency, M_PI * std::sqrt(b.EA / (b.rho * b.L * b.L)),
+              1e-4 * 3e3);
 }
 
 // About a prescribed steady spin: the same frequencies as the Campbell diagram's FE; with a tip
@@ -200,10 +204,13 @@ TEST(FeLinear, SteadySpinWithAndWithoutLoads) {
   const Eigen::VectorXd acc = linear::fe_frame_rhs(loaded, p.frame, p.frame.t0, p.x);
   const fe::Model model = fe::scene_model(loaded);
   const Eigen::VectorXd force = Eigen::MatrixXd(model.mass()) * acc;
-  const double scale = 1.2 * 10 * 11 * 9, roundoff = model.force_roundoff(linear::fe_to_newtonian(p.frame, p.frame.t0, p.x).head(model.dofs()));
-  std::printf("FE steady spin with a tip torque: |M q~''| = %.2e N, %.2e of the centrifugal force, %.2f of the FE's "
-              "round-off level\n",
-              force.norm(), force.norm() / scale, force.norm() / roundoff);
+  const double scale = 1.2 * 10 * 11 * 9,
+               roundoff =
+                   model.force_roundoff(linear::fe_to_newtonian(p.frame, p.frame.t0, p.x).head(model.dofs()));
+  std::printf(
+      "FE steady spin with a tip torque: |M q~''| = %.2e N, %.2e of the centrifugal force, %.2f of the FE's "
+      "round-off level\n",
+      force.norm(), force.norm() / scale, force.norm() / roundoff);
   EXPECT_LT(force.norm(), 10 * roundoff) << "the steady state satisfies the equations to the FE's round-off";
   EXPECT_LT(force.norm(), 1e-7 * scale);
   const LinearModel fe = linear::linearize(loaded, steady);
@@ -215,7 +222,8 @@ TEST(FeLinear, SteadySpinWithAndWithoutLoads) {
               fe.point.outputs[0], nl.point.outputs[0]);
   EXPECT_NEAR(fe.point.outputs[0], nl.point.outputs[0], 1e-2 * std::abs(nl.point.outputs[0]));
   for (int k = 1; k <= 3; ++k) {
-    const double f = mode_of(fe.modes, "chordwise", k).frequency, m = mode_of(nl.modes, "chordwise", k).frequency;
+    const double f = mode_of(fe.modes, "chordwise", k).frequency,
+                 m = mode_of(nl.modes, "chordwise", k).frequency;
     std::printf("  chordwise %d: FE %.6f, nonlinear %.6f rad/s\n", k, f, m);
     EXPECT_NEAR(f / m, 1, 1e-3);
   }
@@ -236,7 +244,8 @@ TEST(FeLinear, MatchesTheModalModelAtMatchingStates) {
   modal.bending = 5;
   const LinearModel nl = linear::linearize(modal, steady);
   for (int k = 1; k <= 3; ++k) {
-    const double f = mode_of(fe.modes, "chordwise", k).frequency, m = mode_of(nl.modes, "chordwise", k).frequency;
+    const double f = mode_of(fe.modes, "chordwise", k).frequency,
+                 m = mode_of(nl.modes, "chordwise", k).frequency;
     std::printf("steady free spin 2 rad/s, chordwise %d: FE %.6f, nonlinear %.6f rad/s\n", k, f, m);
     EXPECT_NEAR(f / m, 1, k < 3 ? 1e-3 : 2e-3);
   }
@@ -262,8 +271,8 @@ TEST(FeLinear, MatchesTheModalModelAtMatchingStates) {
 }
 
 // The FE's own small perturbation: Problem 1's beam spinning freely at 1 rad/s, run twice, once
-// with an extra tip torque (a cosine pulse of peak 0.5 N m over 2 s); the difference of the tips against the linear model's
-// response x' = A x + B w from x = 0 (RK4), over 4 s.
+// with an extra tip torque (a cosine pulse of peak 0.5 N m over 2 s); the difference of the tips against the
+// linear model's response x' = A x + B w from x = 0 (RK4), over 4 s.
 void small_perturbation(double omega, double tolerance) {
   Scene base = problem1(8);
   base.loads = {tip_torque(0)};
@@ -280,7 +289,9 @@ void small_perturbation(double omega, double tolerance) {
   o.at = 0.0;
   const LinearModel lm = linear::linearize(base, o);
   const Eigen::MatrixXd& A = lm.A;
-  const auto Bw = [&](double t) -> Eigen::VectorXd { return lm.B.col(0) * load_value(pushed, pushed.loads[0], t); };
+  const auto Bw = [&](double t) -> Eigen::VectorXd {
+    return lm.B.col(0) * load_value(pushed, pushed.loads[0], t);
+  };
   const double lmax = lm.eigenvalues.cwiseAbs().maxCoeff();
   const int sub = static_cast<int>(std::ceil(0.01 * lmax / 2.0));
   const double h = 0.01 / sub;
@@ -300,9 +311,10 @@ void small_perturbation(double omega, double tolerance) {
       x += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
     }
   }
-  std::printf("FE small perturbation at %g rad/s: linear tip response within %.3e m of the difference of two FE "
-              "runs (peak %.3e m, %.2e of it)\n",
-              omega, err, peak, err / peak);
+  std::printf(
+      "FE small perturbation at %g rad/s: linear tip response within %.3e m of the difference of two FE "
+      "runs (peak %.3e m, %.2e of it)\n",
+      omega, err, peak, err / peak);
   EXPECT_GT(peak, 1e-4);
   EXPECT_LT(err, tolerance * peak);
 }

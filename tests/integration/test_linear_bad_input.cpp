@@ -66,7 +66,8 @@ class Sweep : public ::testing::Test {
     const int rc = run_process(kExe, args, &err, dir / "stderr.txt",
                                {"FLEXKANE_CACHE_DIR=" + std::string(FLEXKANE_BINARY_DIR) + "/kernel-cache"});
     EXPECT_EQ(rc, 2) << line << ": " << err;
-    EXPECT_NE(err.find(c.named), std::string::npos) << line << ": the message names " << c.named << ": " << err;
+    EXPECT_NE(err.find(c.named), std::string::npos)
+        << line << ": the message names " << c.named << ": " << err;
     EXPECT_NE(err.find(c.expected), std::string::npos) << line << ": says '" << c.expected << "': " << err;
     EXPECT_FALSE(fs::exists(out)) << line << ": nothing written";
   }
@@ -76,14 +77,16 @@ TEST_F(Sweep, LinearizeFlags) {
   const std::string p1 = kScenes + "/problem1_case1.toml";
   const std::string spin = write("spin.toml", kSpin).string();
   std::string n1 = kSpin;
-  n1 += "[loads.push]\ntype = \"force\"\nat = 10.0\ndirection = \"n1\"\nhistory = \"constant\"\nvalue = 5.0\n";
+  n1 +=
+      "[loads.push]\ntype = \"force\"\nat = 10.0\ndirection = \"n1\"\nhistory = \"constant\"\nvalue = 5.0\n";
   const std::string pushed = write("pushed.toml", n1).string();
   std::string g = kSpin;
   g += "[gravity]\ng = [0.0, -9.81]\n";
   const std::string heavy = write("heavy.toml", g).string();
   std::string torqued = kSpin;
   torqued.replace(torqued.find("[motion]"), std::string::npos,
-                  "[loads.torque]\ntype = \"torque\"\nat = 0.0\nhistory = \"constant\"\nvalue = 5.0\n[output]\nt_end = 2.0\n");
+                  "[loads.torque]\ntype = \"torque\"\nat = 0.0\nhistory = \"constant\"\nvalue = "
+                  "5.0\n[output]\nt_end = 2.0\n");
   const std::string free_torqued = write("torqued.toml", torqued).string();
   const std::vector<Case> cases = {
       // --at: not a number, not finite, outside the run, past the run's failure, with --steady.
@@ -104,9 +107,13 @@ TEST_F(Sweep, LinearizeFlags) {
       {{"linearize", p1, "--at", "2", "--steady"}, "--at", "cannot go with --steady"},
       // --steady where no steady state exists.
       {{"linearize", free_torqued, "--steady"}, "--steady", "no steady state"},
-      {{"linearize", free_torqued, "--steady", "--method", "fe", "--elements", "4"}, "--steady", "no steady state"},
+      {{"linearize", free_torqued, "--steady", "--method", "fe", "--elements", "4"},
+       "--steady",
+       "no steady state"},
       {{"linearize", pushed, "--steady"}, "--steady", "expected loads along a1, a2 or torques"},
-      {{"linearize", pushed, "--steady", "--method", "fe", "--elements", "4"}, "--steady", "expected loads along a1"},
+      {{"linearize", pushed, "--steady", "--method", "fe", "--elements", "4"},
+       "--steady",
+       "expected loads along a1"},
       {{"linearize", heavy, "--steady"}, "--steady", "gravity"},
       // --method, --stretch, --bending, --elements.
       {{"linearize", p1, "--method", "bogus"}, "--method", "expected present"},
@@ -161,10 +168,16 @@ TEST_F(Sweep, CampbellFlags) {
       methods("FE", "got 'FE'"),
       {{"campbell", spin, "--omega", "0:1:2", "--harmonics", "-1"}, "--harmonics", "0..50"},
       {{"campbell", spin, "--omega", "0:1:2", "--harmonics", "51"}, "--harmonics", "0..50"},
-      {{"campbell", spin, "--omega", "0:1:2", "--harmonics", "2.5"}, "--harmonics", "expected a whole number"},
+      {{"campbell", spin, "--omega", "0:1:2", "--harmonics", "2.5"},
+       "--harmonics",
+       "expected a whole number"},
       {{"campbell", spin, "--omega", "0:1:2", "--harmonics", ""}, "--harmonics", "expected a whole number"},
-      {{"campbell", spin, "--omega", "0:1:2", "--methods", "fe", "--elements", "0"}, "--elements", "expected 1..10000"},
-      {{"campbell", spin, "--omega", "0:1:2", "--methods", "fe", "--elements", "x"}, "--elements", "whole number"},
+      {{"campbell", spin, "--omega", "0:1:2", "--methods", "fe", "--elements", "0"},
+       "--elements",
+       "expected 1..10000"},
+      {{"campbell", spin, "--omega", "0:1:2", "--methods", "fe", "--elements", "x"},
+       "--elements",
+       "whole number"},
       {{"campbell", spin, "--omega", "0:1:2", "--stretch", "-1"}, "--stretch", "expected 0..40"},
       {{"campbell", spin, "--omega", "0:1:2", "--bending", "0"}, "--bending", "expected 1..40"},
       {{"campbell", spin, "--methods", "present"}, "--omega", "required"},

@@ -31,7 +31,8 @@ struct FeEquations {
 
 // The coordinates not in fixed, and a matrix's rows and columns at given indices.
 std::vector<int> free_of(int n, const std::vector<int>& fixed);
-Eigen::MatrixXd restrict_to(const Eigen::MatrixXd& A, const std::vector<int>& rows, const std::vector<int>& cols);
+Eigen::MatrixXd restrict_to(const Eigen::MatrixXd& A, const std::vector<int>& rows,
+                            const std::vector<int>& cols);
 // R(theta) on every (x, y) pair.
 Eigen::VectorXd rotate(const Eigen::VectorXd& v, double theta);
 

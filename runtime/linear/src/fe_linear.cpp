@@ -96,7 +96,7 @@ void FeEquations::tangents(const FeFrame& f, double t, const Vec& x, Mat& Gq, Ma
   Eigen::SparseMatrix<double> K1 = K;
   fe::add_root_torque(scene, q, v, scratch, &K, 0.0);   // adds -df/dq
   fe::add_root_torque(scene, q, v, scratch, &K1, 1.0);  // adds -df/dq - df/dv
-  const Mat Kq(K), Cv = Mat(K1) - Kq;                    // Cv = -df/dv
+  const Mat Kq(K), Cv = Mat(K1) - Kq;                   // Cv = -df/dv
   const double th = angle_at(f, t), w = rate_at(f, t);
   const Mat R = rotation(n, th), J = rotation(n, 0.5 * M_PI);
   const Mat RtCvR = R.transpose() * Cv * R;

@@ -47,7 +47,8 @@ Vec outputs(const fe::Model& model, const Vec& y) {
 
 // The rows of C over the free coordinates [q~_f, q~'_f] by central differences (theta's difference
 // taken modulo 2 pi).
-Mat output_rows(const FeEquations& eq, const FeFrame& f, const Vec& x, const std::vector<int>& idx, int rows) {
+Mat output_rows(const FeEquations& eq, const FeFrame& f, const Vec& x, const std::vector<int>& idx,
+                int rows) {
   const int F = static_cast<int>(idx.size());
   Mat C(rows, 2 * F);
   for (int k = 0; k < 2 * F; ++k) {
@@ -68,8 +69,8 @@ Mat output_rows(const FeEquations& eq, const FeFrame& f, const Vec& x, const std
 // Also the energies of the deformation across and along the deformed axis (the kind of a mode of a
 // bent beam): the displacement less the root's rigid motion, on the local normal and tangent.
 void span_shapes(const fe::Model& model, const Vec& q, const CVec& dq, const std::vector<double>& X,
-                 std::vector<std::complex<double>>& lat, std::vector<std::complex<double>>& ax, double& e_across,
-                 double& e_along) {
+                 std::vector<std::complex<double>>& lat, std::vector<std::complex<double>>& ax,
+                 double& e_across, double& e_along) {
   const Eigen::Vector2d g0 = q.segment<2>(2), r0 = q.head<2>();
   const double n0 = g0.norm();
   const Eigen::Vector2d a1 = g0 / n0, a2(-a1[1], a1[0]);
@@ -163,7 +164,8 @@ void fe_analyze(LinearModel& lm, const FeEquations& eq, const Mat& Gq, const Mat
   std::vector<Eigen::Index> order(ev.size());
   for (Eigen::Index k = 0; k < ev.size(); ++k) order[k] = k;
   std::sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) {
-    return std::abs(ev[a]) != std::abs(ev[b]) ? std::abs(ev[a]) < std::abs(ev[b]) : ev[a].imag() > ev[b].imag();
+    return std::abs(ev[a]) != std::abs(ev[b]) ? std::abs(ev[a]) < std::abs(ev[b])
+                                              : ev[a].imag() > ev[b].imag();
   });
   lm.eigenvalues.resize(ev.size());
   for (Eigen::Index k = 0; k < ev.size(); ++k) lm.eigenvalues[k] = ev[order[k]];
@@ -207,8 +209,9 @@ void fe_analyze(LinearModel& lm, const FeEquations& eq, const Mat& Gq, const Mat
     std::vector<std::size_t> by_size;
     for (std::size_t k = 0; k < others.size(); ++k)
       if (!rigid[k]) by_size.push_back(k);
-    std::sort(by_size.begin(), by_size.end(),
-              [&](std::size_t a, std::size_t b) { return std::abs(others[a].lambda) < std::abs(others[b].lambda); });
+    std::sort(by_size.begin(), by_size.end(), [&](std::size_t a, std::size_t b) {
+      return std::abs(others[a].lambda) < std::abs(others[b].lambda);
+    });
     for (std::size_t i = 0; i + 1 < by_size.size() && rigid_left > 0; ++i, --rigid_left) {
       if (!(std::abs(others[by_size[i]].lambda) < 0.1 * std::abs(others[by_size[i + 1]].lambda))) break;
       rigid[by_size[i]] = true;
@@ -221,7 +224,8 @@ void fe_analyze(LinearModel& lm, const FeEquations& eq, const Mat& Gq, const Mat
   for (const Shape& z : zeros) {
     Eigen::MatrixXcd with(F, basis.cols() + 1);
     with << basis, z.qf / z.qf.norm();
-    if (Eigen::ColPivHouseholderQR<Eigen::MatrixXcd>(with).setThreshold(1e-6).rank() <= basis.cols()) continue;
+    if (Eigen::ColPivHouseholderQR<Eigen::MatrixXcd>(with).setThreshold(1e-6).rank() <= basis.cols())
+      continue;
     basis = with;
     lm.modes.push_back(to_mode(z, zero, false));
   }
@@ -238,7 +242,8 @@ void name_states(LinearModel& lm, const std::vector<int>& idx) {
   static const char* rate[4] = {"m/s", "m/s", "1/s", "1/s"};
   for (int i : idx) lm.state_names.push_back(std::string(coordinate[i % 4]) + "_" + std::to_string(i / 4));
   for (int i : idx) lm.state_units.push_back(unit[i % 4]);
-  for (int i : idx) lm.state_names.push_back(std::string(coordinate[i % 4]) + "_" + std::to_string(i / 4) + "_dot");
+  for (int i : idx)
+    lm.state_names.push_back(std::string(coordinate[i % 4]) + "_" + std::to_string(i / 4) + "_dot");
   for (int i : idx) lm.state_units.push_back(rate[i % 4]);
   const char* out[6] = {"tip_lateral", "tip_axial", "x_left", "y_left", "theta", "omega"};
   const char* out_unit[6] = {"m", "m", "m", "m", "rad", "rad/s"};
@@ -249,14 +254,15 @@ void name_states(LinearModel& lm, const std::vector<int>& idx) {
 }
 
 std::string frame_sentence(const Scene& scene, const FeFrame& f) {
-  const std::string turning = "axes at " + num(f.theta) + " rad from n1 at t = " + num(f.t0) + " s, turning at " +
-                              num(f.omega) + " rad/s" +
+  const std::string turning = "axes at " + num(f.theta) + " rad from n1 at t = " + num(f.t0) +
+                              " s, turning at " + num(f.omega) + " rad/s" +
                               (f.omega_dot != 0 ? " accelerating at " + num(f.omega_dot) + " rad/s^2" : "");
   if (scene.motion.kind == Motion::Kind::prescribed)
     return "the drive's frame: origin on the hub's axis, " + turning +
            " with the root; node 0's position and lateral slope are held in it (not states)";
   if (scene.root.kind == Root::Kind::pinned)
-    return "origin at the pin, " + turning + " (the root cross section's rate at T); node 0's position is held";
+    return "origin at the pin, " + turning +
+           " (the root cross section's rate at T); node 0's position is held";
   return "origin at the left end O at T moving with the centre of mass's velocity, " + turning +
          " (the root cross section's rate at T)";
 }
@@ -301,14 +307,17 @@ LinearModel fe_linearize(const Scene& scene, const LinearizeOptions& options) {
   lm.point.outputs.assign(y0.data(), y0.data() + y0.size());
   lm.C = output_rows(eq, f, fp.x, idx, static_cast<int>(lm.output_names.size()));
   lm.D = Mat::Zero(lm.C.rows(), lm.B.cols());
-  lm.notes.push_back("the FE's state is its nodal coordinates (positions and slopes dr/dX, node i at X_i) "
-                     "measured in a frame F: " + lm.frame);
+  lm.notes.push_back(
+      "the FE's state is its nodal coordinates (positions and slopes dr/dX, node i at X_i) "
+      "measured in a frame F: " +
+      lm.frame);
   if (fp.point.kind == PointKind::at_time && fp.point.t > 0)
-    lm.notes.push_back("A is the tangent of the FE's equations in F frozen at t = " + num(fp.point.t) +
-                       " s; along a changing run it holds for deviations over a short time. Away from a steady "
-                       "state the rigid turn of the absolute coordinates is not a null direction of the frozen "
-                       "tangent: a free beam's spectrum then has a slow mode (|lambda| far below the elastic "
-                       "frequencies) that the modal models, whose angle is cyclic, do not");
+    lm.notes.push_back(
+        "A is the tangent of the FE's equations in F frozen at t = " + num(fp.point.t) +
+        " s; along a changing run it holds for deviations over a short time. Away from a steady "
+        "state the rigid turn of the absolute coordinates is not a null direction of the frozen "
+        "tangent: a free beam's spectrum then has a slow mode (|lambda| far below the elastic "
+        "frequencies) that the modal models, whose angle is cyclic, do not");
   lm.notes.push_back("modes: the lowest 12 of each kind (eigenvalues: all)");
   fe_analyze(lm, eq, Gq, Gw, idx, fp.x, options.stations, 12);
   return lm;

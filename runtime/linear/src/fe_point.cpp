@@ -117,12 +117,14 @@ FePoint steady_point(const Scene& scene, const FeEquations& eq, const LinearizeO
     fp.frame.omega_dot = 0;  // steady_request: the spin is constant there
     x.head(eq.n) = eq.model.straight(scene.motion.hub_radius, 0, 0);
     unknown = free_of(eq.n, fp.frame.fixed);
-    p.residual_scale = b.rho * b.L * (scene.motion.hub_radius + b.L) * req.omega * req.omega + b.EI / (b.L * b.L);
+    p.residual_scale =
+        b.rho * b.L * (scene.motion.hub_radius + b.L) * req.omega * req.omega + b.EI / (b.L * b.L);
   } else {
     p.kind = PointKind::steady_free;
     double omega = req.omega, theta = scene.initial.theta;
     if (req.needs_run) {
-      const Vec y = fe_state_at(scene, req.t, options.steady_origin, "no steady state: its spin is the run's at its end");
+      const Vec y = fe_state_at(scene, req.t, options.steady_origin,
+                                "no steady state: its spin is the run's at its end");
       omega = root_rate(y, eq.n);
       theta = root_angle(y);
     }
@@ -147,8 +149,8 @@ FePoint steady_point(const Scene& scene, const FeEquations& eq, const LinearizeO
   p.omega = fp.frame.omega;
   p.how = req.prescribed
               ? "the FE's stretched equilibrium under the prescribed constant spin " + num(p.omega) +
-                    " rad/s (hub radius " + num(scene.motion.hub_radius) + " m) with the loads at t = " +
-                    num(p.t) + " s, by Newton's method on the free coordinates"
+                    " rad/s (hub radius " + num(scene.motion.hub_radius) +
+                    " m) with the loads at t = " + num(p.t) + " s, by Newton's method on the free coordinates"
               : "a steady free spin of the FE at " + num(p.omega) + " rad/s (" +
                     (req.needs_run ? std::string("the spin of the FE's run at its end")
                                    : std::string("the scene's initial spin")) +
@@ -165,13 +167,15 @@ FePoint fe_operating_point(const Scene& scene, const LinearizeOptions& options) 
   const double T = options.at.value_or(0.0);
   const Vec y = fe_state_at(scene, T, options.at_origin, "expected a time inside the scene's run");
   FePoint fp;
-  fp.frame = scene.motion.kind == Motion::Kind::prescribed ? drive_frame(scene, T) : body_frame(scene, eq, T, y);
+  fp.frame =
+      scene.motion.kind == Motion::Kind::prescribed ? drive_frame(scene, T) : body_frame(scene, eq, T, y);
   fp.x = fe_from_newtonian(fp.frame, T, y);
   OperatingPoint& p = fp.point;
   p.kind = PointKind::at_time;
   p.t = T;
   p.omega = fp.frame.omega;
-  p.how = T == 0 ? "the FE's initial state (t = 0)" : "the state of the FE's run of the scene at t = " + num(T) + " s";
+  p.how = T == 0 ? "the FE's initial state (t = 0)"
+                 : "the state of the FE's run of the scene at t = " + num(T) + " s";
   return fp;
 }
 
