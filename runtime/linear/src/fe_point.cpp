@@ -28,7 +28,7 @@ Vec fe_state_at(const Scene& scene, double t, const std::string& origin, const s
   Scene s = scene;
   s.output.t_end = t;
   if (t > 0) s.output.interval = std::min(scene.output.interval, t);
-  fe::Options o{fe::parse_scheme(scene.fe.scheme)};
+  fe::Options o{scene.fe.scheme};
   o.keep_states = o.keep_velocities = true;
   const RunResult r = fe::simulate(s, o);
   if (!r.ok || r.states.empty())
