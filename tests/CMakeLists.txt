@@ -91,6 +91,8 @@ if(FLEXKANE_WITH_GENERATOR)  # the consistent model's modal form against its qua
 endif()
 # Pinned root, gravity, tip body against physics and the FE (issue 27).
 flexkane_test(test_systems integration SOURCES integration/test_systems.cpp LIBS flexkane_runtime flexkane_fe)
+# Distributed loads against their power, the foreshortening's stiffness, statics and the FE (issue 27).
+flexkane_test(test_systems_loads integration SOURCES integration/test_systems_loads.cpp LIBS flexkane_runtime flexkane_fe)
 flexkane_test(test_nonlinear_vs_fe integration SOURCES integration/test_nonlinear_vs_fe.cpp LIBS flexkane_runtime flexkane_fe)
 flexkane_test(test_spinup integration SOURCES integration/test_spinup.cpp LIBS flexkane_runtime flexkane_fe)
 target_compile_definitions(test_spinup PRIVATE FLEXKANE_EXE="$<TARGET_FILE:flexkane>")

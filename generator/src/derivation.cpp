@@ -82,11 +82,13 @@ Symbols::Symbols(const ModelSpec& spec)
       q1dd(make("q1dd_", spec.n_stretch)), q2dd(make("q2dd_", spec.n_bending)),
       T("T"), Ra1("Ra1"), Ra2("Ra2"), Rn1("Rn1"), Rn2("Rn2"), gx("gx"), gy("gy"),
       Th("Th"), Rha1("Rha1"), Rha2("Rha2"), Rhn1("Rhn1"), Rhn2("Rhn2"),
+      Da1("Da1"), Da2("Da2"), Dn1("Dn1"), Dn2("Dn2"), dD0("dD0"), dD1("dD1"),
       rho("rho"), EA("EA"), EI("EI"), L("L"), dT("dT"), dR("dR"),
       m_tip("m_tip"), J_tip("J_tip"), e_tip("e_tip"), m_hub("m_hub"), J_hub("J_hub"), r_hub("r_hub"), x("x") {
   tip = spec.tip;
   hub = spec.hub;
   gravity = spec.loads.gravity;
+  distributed = spec.loads.distributed;
   n_stretch = spec.n_stretch;
   n_bending = spec.n_bending;
   n = n_stretch + n_bending + 3;
@@ -110,6 +112,7 @@ Symbols::Symbols(const ModelSpec& spec)
   if (spec.loads.force_a) loads.insert(loads.end(), {Ra1, Ra2});
   if (spec.loads.force_n) loads.insert(loads.end(), {Rn1, Rn2});
   if (spec.loads.hub) loads.insert(loads.end(), {Th, Rha1, Rha2, Rhn1, Rhn2});
+  if (spec.loads.distributed) loads.insert(loads.end(), {Da1, Da2, Dn1, Dn2});
 }
 
 // ---------------------------------------------------------------- ParamRegistry
@@ -123,6 +126,8 @@ const char* location_name(Location l) {
     case Location::L: return "L";
     case Location::torque: return "dT";
     case Location::force: return "dR";
+    case Location::span_from: return "dD0";
+    case Location::span_to: return "dD1";
   }
   return "?";
 }
@@ -153,6 +158,7 @@ ParamRegistry::ParamRegistry(const Symbols& s) : s_(s) {
   if (s.tip) props.insert(props.end(), {s.m_tip, s.J_tip, s.e_tip});
   if (s.hub) props.insert(props.end(), {s.m_hub, s.J_hub, s.r_hub});
   if (s.gravity) props.insert(props.end(), {s.gx, s.gy});
+  if (s.distributed) props.insert(props.end(), {s.dD0, s.dD1});
   for (const symbol& p : props) {
     ParamDesc d;
     d.kind = ParamDesc::Kind::property;
@@ -165,10 +171,10 @@ ParamRegistry::ParamRegistry(const Symbols& s) : s_(s) {
 ex ParamRegistry::integral(std::vector<SpatialFactor> factors, Weight w, Location upper) {
   std::sort(factors.begin(), factors.end());
   if (factors.empty()) {
-    if (w.kind != Weight::Kind::power_of_x || upper != Location::L)
+    if (w.kind != Weight::Kind::power_of_x)
       throw UnsupportedIntegral(weight_name(w), "an integral without mode functions");
-    // int_0^L x^n dx in closed form.
-    return pow(s_.L, w.power + 1) / (w.power + 1);
+    // int_0^upper x^n dx in closed form.
+    return pow(property(upper), w.power + 1) / (w.power + 1);
   }
   auto key = std::make_tuple(static_cast<int>(ParamDesc::Kind::integral), static_cast<int>(upper), factors, w);
   if (w.tail_factors.size() > 4) throw UnsupportedIntegral(weight_name(w), "more than 4 factors in a tail integral");
@@ -207,6 +213,8 @@ ex ParamRegistry::property(Location at) const {
     case Location::L: return s_.L;
     case Location::torque: return s_.dT;
     case Location::force: return s_.dR;
+    case Location::span_from: return s_.dD0;
+    case Location::span_to: return s_.dD1;
   }
   return s_.L;
 }
@@ -304,45 +312,85 @@ std::string term_text(const ex& e) {
 }
 }  // namespace
 
+// A monomial's spatial part: x^xpow, its mode factors and its inner integrals I_jk(x); rest is
+// the part that does not depend on x.
+struct Derivation::SpatialTerm {
+  ex rest = 1;
+  int xpow = 0;
+  std::vector<SpatialFactor> modes;
+  std::vector<std::pair<int, int>> inners;
+};
+
+Derivation::SpatialTerm Derivation::split(const ex& term) const {
+  std::vector<std::pair<ex, int>> fs;
+  terms::factors_of(term, fs);
+  SpatialTerm t;
+  for (const auto& [f, m] : fs) {
+    auto it = spatial_index_.find(f);
+    if (it == spatial_index_.end()) {
+      t.rest *= pow(f, m);
+      continue;
+    }
+    const SpatialInfo& info = spatial_info_[it->second];
+    for (int r = 0; r < m; ++r) {
+      if (info.kind == SpatialInfo::Kind::x) ++t.xpow;
+      else if (info.kind == SpatialInfo::Kind::mode) t.modes.push_back(info.factor);
+      else t.inners.emplace_back(info.j, info.k);
+    }
+  }
+  return t;
+}
+
 ex Derivation::integrate(const ex& e) {
   const ex ee = e.expand();
   exvector out;
   auto handle = [&](const ex& term) {
-    std::vector<std::pair<ex, int>> fs;
-    terms::factors_of(term, fs);
-    ex rest = 1;
-    int xpow = 0;
-    std::vector<SpatialFactor> modes;
-    std::vector<std::pair<int, int>> inners;
-    for (const auto& [f, m] : fs) {
-      auto it = spatial_index_.find(f);
-      if (it == spatial_index_.end()) {
-        rest *= pow(f, m);
-        continue;
-      }
-      const SpatialInfo& info = spatial_info_[it->second];
-      for (int r = 0; r < m; ++r) {
-        if (info.kind == SpatialInfo::Kind::x) ++xpow;
-        else if (info.kind == SpatialInfo::Kind::mode) modes.push_back(info.factor);
-        else inners.emplace_back(info.j, info.k);
-      }
-    }
+    SpatialTerm t = split(term);
     ex value;
-    if (inners.empty()) {
-      value = params_.integral(modes, {Weight::Kind::power_of_x, xpow, {}}, Location::L);
-    } else if (inners.size() == 1) {
+    if (t.inners.empty()) {
+      value = params_.integral(t.modes, {Weight::Kind::power_of_x, t.xpow, {}}, Location::L);
+    } else if (t.inners.size() == 1) {
       // int_0^L g(x) int_0^x f(xi) dxi dx = int_0^L f(xi) int_xi^L g(x) dx dxi, g = x^n prod modes;
       // for g = x^n the tail is (L^(n+1) - xi^(n+1))/(n+1).
-      const auto [j, k] = inners.front();
-      std::sort(modes.begin(), modes.end());
-      value = params_.integral({{2, j, 1}, {2, k, 1}}, {Weight::Kind::tail, xpow, modes}, Location::L);
+      const auto [j, k] = t.inners.front();
+      std::sort(t.modes.begin(), t.modes.end());
+      value = params_.integral({{2, j, 1}, {2, k, 1}}, {Weight::Kind::tail, t.xpow, t.modes}, Location::L);
     } else {
       throw UnsupportedIntegral(term_text(term), "a product of two or more inner integrals");
     }
-    out.push_back(rest * value);
+    out.push_back(t.rest * value);
   };
   terms::for_each_term(ee, handle);
   return ex(GiNaC::add(out)).expand();
+}
+
+ex Derivation::integrate_upto(const ex& e, Location upper) {
+  const ex ee = e.expand();
+  const ex b = params_.property(upper);
+  exvector out;
+  auto handle = [&](const ex& term) {
+    const SpatialTerm t = split(term);
+    const Weight plain{Weight::Kind::power_of_x, t.xpow, {}};
+    if (t.inners.empty()) {
+      out.push_back(t.rest * params_.integral(t.modes, plain, upper));
+    } else if (t.inners.size() == 1 && t.modes.empty()) {
+      // int_0^b x^n int_0^x f(xi) dxi dx = int_0^b f(xi) (b^(n+1) - xi^(n+1))/(n+1) dxi, with
+      // f = phi2_j' phi2_k': two plain integrals up to b (no tail weight, whose upper end is L).
+      const auto [j, k] = t.inners.front();
+      const std::vector<SpatialFactor> f{{2, j, 1}, {2, k, 1}};
+      const int n1 = t.xpow + 1;
+      out.push_back(t.rest * (pow(b, n1) * params_.integral(f, {Weight::Kind::power_of_x, 0, {}}, upper) -
+                              params_.integral(f, {Weight::Kind::power_of_x, n1, {}}, upper)) / n1);
+    } else {
+      throw UnsupportedIntegral(term_text(term), "an integral over a span of an inner integral times mode functions");
+    }
+  };
+  terms::for_each_term(ee, handle);
+  return ex(GiNaC::add(out)).expand();
+}
+
+ex Derivation::integrate_span(const ex& e) {
+  return (integrate_upto(e, Location::span_to) - integrate_upto(e, Location::span_from)).expand();
 }
 
 ex Derivation::at(const ex& e, Location where) {
@@ -534,8 +582,22 @@ void Derivation::derive_generalized_forces() {
       if (r == S.n - 1) F += S.Th;
       F += H1 * partial_velocity_hub[r].a1.upto(first) + H2 * partial_velocity_hub[r].a2.upto(first);
     }
+    if (spec_.loads.distributed) F += distributed_force(r);
     generalized_active_force.push_back(F.expand());
   }
+}
+
+ex Derivation::distributed_force(int r) {
+  const Symbols& S = s_;
+  constexpr int first = 1;
+  // A load per unit length D = D1 a1 + D2 a2 on [dD0, dD1], its parts fixed in N resolved by
+  // theta: F_r = int_dD0^dD1 D . v_P,r dx (Kane & Levinson, generalized active forces of a
+  // distributed load). In the present variants v_P,r . a1 of a bending speed carries Eq. 10's
+  // -I_jk(x) q2_k, so an axial load stiffens or softens bending.
+  const ex D1 = S.Da1 + S.Dn1 * cos(S.theta) + S.Dn2 * sin(S.theta);
+  const ex D2 = S.Da2 - S.Dn1 * sin(S.theta) + S.Dn2 * cos(S.theta);
+  return (D1 * integrate_span(partial_velocity[r].a1.upto(first)) +
+          D2 * integrate_span(partial_velocity[r].a2.upto(first))).expand();
 }
 
 ex Derivation::gram_entry(int r, int s, int order) {

@@ -86,6 +86,8 @@ std::string location_enum(Location l) {
     case Location::L: return "FK_LOCATION_L";
     case Location::torque: return "FK_LOCATION_TORQUE";
     case Location::force: return "FK_LOCATION_FORCE";
+    case Location::span_from: return "FK_LOCATION_SPAN_FROM";
+    case Location::span_to: return "FK_LOCATION_SPAN_TO";
   }
   return "FK_LOCATION_NONE";
 }

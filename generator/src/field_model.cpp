@@ -17,8 +17,9 @@ FieldSpec field_spec(const ModelSpec& id) {
   if (!is_field_variant(id.variant))
     throw SpecError("variant " + id.variant_name() + " is not a field model (consistent, nonlinear)");
   // Gravity and a tip body are derived for the truncated variants only so far (docs/systems.md).
-  if (id.loads.gravity || id.tip || id.hub || id.loads.hub)
-    throw SpecError("variant " + id.variant_name() + " does not carry gravity, a tip body or a hub yet (issue 27): "
+  if (id.loads.gravity || id.tip || id.hub || id.loads.hub || id.loads.distributed)
+    throw SpecError("variant " + id.variant_name() +
+                    " does not carry gravity, a tip body, a hub or a distributed load yet (issue 27): "
                     "use present, present-sym, classical or the FE");
   FieldSpec f;
   f.n_stretch = id.n_stretch;

@@ -100,7 +100,7 @@ int main(int argc, char** argv) {
   app.add_option("--variant", variant, "present | present-sym | classical");
   app.add_option("--stretch", stretch, "stretch modes mu1 >= 0");
   app.add_option("--bending", bending, "bending modes mu2 >= 1");
-  app.add_option("--loads", loads, "load terms: comma-separated T, Ra, Rn, G (gravity), or all, none");
+  app.add_option("--loads", loads, "load terms: comma-separated T, Ra, Rn, G (gravity), H (on the hub), D (distributed), or all, none");
   app.add_flag("--tip", tip, "a rigid tip body at s = L (mass, inertia, offset as kernel properties)");
   app.add_flag("--hub", hub, "a rigid hub at the left end (mass, inertia, radius as kernel properties)");
   app.add_option("--out", out, "output directory (the kernel goes directly into it)");

@@ -54,10 +54,11 @@ LoadSet parse_loads(std::string_view list) {
     else if (item == "Rn") l.force_n = true;
     else if (item == "G") l.gravity = true;
     else if (item == "H") l.hub = true;
+    else if (item == "D") l.distributed = true;
     else if (item == "all") l.torque = l.force_a = l.force_n = true;
     else
       throw ModelIdError("load term '" + std::string(item) +
-                         "': expected a comma-separated list of T, Ra, Rn, G, H (or all, none)");
+                         "': expected a comma-separated list of T, Ra, Rn, G, H, D (or all, none)");
     start = end + 1;
   }
   return l;
@@ -67,13 +68,14 @@ std::string ModelId::variant_name() const { return flexkane::variant_name(varian
 
 std::string ModelId::load_suffix() const {
   const std::string body = std::string(hub ? "_hub" : "") + (tip ? "_tip" : "");
-  if (loads.all() && !loads.gravity && !loads.hub) return body;
+  if (loads.all() && !loads.gravity && !loads.hub && !loads.distributed) return body;
   std::string s = "_";
   if (loads.torque) s += "T";
   if (loads.force_a) s += "Ra";
   if (loads.force_n) s += "Rn";
   if (loads.gravity) s += "G";
   if (loads.hub) s += "H";
+  if (loads.distributed) s += "D";
   return (s == "_" ? "_free" : s) + body;
 }
 
@@ -98,17 +100,19 @@ std::string ModelId::load_list() const {
   if (loads.force_n) add("Rn1 Rn2");
   if (loads.gravity) add("gx gy");
   if (loads.hub) add("Th Rha1 Rha2 Rhn1 Rhn2");
+  if (loads.distributed) add("Da1 Da2 Dn1 Dn2");
   return s.empty() ? "none" : s;
 }
 
 std::string ModelId::loads_argument() const {
-  if (loads.all() && !loads.gravity && !loads.hub) return "all";
+  if (loads.all() && !loads.gravity && !loads.hub && !loads.distributed) return "all";
   std::string s;
   if (loads.torque) s += ",T";
   if (loads.force_a) s += ",Ra";
   if (loads.force_n) s += ",Rn";
   if (loads.gravity) s += ",G";
   if (loads.hub) s += ",H";
+  if (loads.distributed) s += ",D";
   return s.empty() ? "none" : s.substr(1);
 }
 
@@ -184,9 +188,10 @@ ModelId parse_model_entry(std::string_view entry) {
       if (s.substr(0, 2) == "Rn") id.loads.force_n = true, s.remove_prefix(2);
       if (s.substr(0, 1) == "G") id.loads.gravity = true, s.remove_prefix(1);
       if (s.substr(0, 1) == "H") id.loads.hub = true, s.remove_prefix(1);
+      if (s.substr(0, 1) == "D") id.loads.distributed = true, s.remove_prefix(1);
       if (!s.empty() || f[3].empty())
         throw ModelIdError("model entry '" + std::string(entry) + "': loads '" + std::string(f[3]) +
-                           "': expected T, Ra, Rn, G, H in that order (e.g. TRnG), all or free");
+                           "': expected T, Ra, Rn, G, H, D in that order (e.g. TRnG), all or free");
     }
   }
   if (f.size() == 5) {

@@ -482,9 +482,7 @@ const fk_model_info& find_kernel(const KernelRequest& r, const KernelOptions& o)
   // A shipped set that carries more load terms does the job without a compile.
   if (!r.loads.all()) {
     KernelRequest full = r;
-    full.loads = LoadSet{};
-    full.loads.gravity = r.loads.gravity;
-    full.loads.hub = r.loads.hub;
+    full.loads.torque = full.loads.force_a = full.loads.force_n = true;  // the other terms as asked
     if (const fk_model_info* s = find_shipped_kernel(full.symbol_prefix())) return *s;
   }
   if (!o.allow_on_demand) throw KernelError("no kernel is shipped for " + r.describe() + " (on-demand kernels are off)");
@@ -596,6 +594,7 @@ void require_kernel_fits(const fk_model_info& info, const KernelRequest& expecte
   if (expected.loads.force_n && !carries(info, "Rn1")) missing += " Rn";
   const bool has_tip = has_parameter(info, "m_tip");
   if (expected.loads.gravity && !has_parameter(info, "gx")) missing += " G";
+  if (expected.loads.distributed && !carries(info, "Da1")) missing += " D";
   if (expected.tip != has_tip) missing += expected.tip ? " (a tip body)" : "";
   if (!same_model || !missing.empty())
     throw KernelError(what + " holds " + holds(info) + "; the scene needs " + expected.describe() +

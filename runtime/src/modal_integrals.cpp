@@ -20,6 +20,8 @@ double location_value(int location, const ParameterInputs& in) {
     case FK_LOCATION_L: return in.L;
     case FK_LOCATION_TORQUE: return in.dT;
     case FK_LOCATION_FORCE: return in.dR;
+    case FK_LOCATION_SPAN_FROM: return in.dD0;
+    case FK_LOCATION_SPAN_TO: return in.dD1;
     default: throw KernelError("parameter without a location");
   }
 }
@@ -97,6 +99,8 @@ double parameter_value(const fk_param_info& param, const ModeFamily& modes, cons
       if (name == "r_hub") return in.r_hub;
       if (name == "gx") return in.gx;
       if (name == "gy") return in.gy;
+      if (name == "dD0") return in.dD0;
+      if (name == "dD1") return in.dD1;
       throw KernelError("kernel parameter '" + name + "' is not a known property");
     case FK_PARAM_POINT_VALUE: {
       if (param.n_factors != 1) throw KernelError("point value '" + name + "' must have one factor");

@@ -15,13 +15,27 @@ namespace flexkane {
 
 // ---------------------------------------------------------------- loads
 
+const char* kernel_load_slot(const Load& l) {
+  // Indexed by Direction: n1, n2, a1, a2.
+  static const char* const force[] = {"Rn1", "Rn2", "Ra1", "Ra2"};
+  static const char* const hub[] = {"Rhn1", "Rhn2", "Rha1", "Rha2"};
+  static const char* const span[] = {"Dn1", "Dn2", "Da1", "Da2"};
+  const int d = static_cast<int>(l.direction);
+  switch (l.kind) {
+    case Load::Kind::torque: return l.on_hub ? "Th" : "T";
+    case Load::Kind::force: return l.on_hub ? hub[d] : force[d];
+    case Load::Kind::distributed: return span[d];
+  }
+  return "T";
+}
+
 KernelLoads::KernelLoads(const fk_model_info& info, const Scene& scene) : n_slots_(info.n_loads) {
   auto slot_of = [&](const char* name) {
     for (int i = 0; i < info.n_loads; ++i)
       if (std::strcmp(info.load_names[i], name) == 0) return i;
     return -1;
   };
-  bool have_torque = false, have_force = false;
+  bool have_torque = false, have_force = false, have_span = false;
   // Chains of scaled histories resolved to their sources once (the error names the load).
   const std::vector<ResolvedHistory> all = resolve_loads(scene);
   for (std::size_t k = 0; k < scene.loads.size(); ++k) {
@@ -29,11 +43,18 @@ KernelLoads::KernelLoads(const fk_model_info& info, const Scene& scene) : n_slot
     const ResolvedHistory& resolved = all[k];
     const TimeHistory* h = resolved.history;
     const double factor = resolved.factor;
-    const char* slot_name = "T";
-    if (l.on_hub) {
-      // On the hub: its torque, or a force at its centre (its own slots, any number of loads).
-      static const char* const hub_slot[] = {"Rhn1", "Rhn2", "Rha1", "Rha2"};
-      slot_name = l.kind == Load::Kind::torque ? "Th" : hub_slot[static_cast<int>(l.direction)];
+    const char* slot_name = kernel_load_slot(l);
+    if (l.kind == Load::Kind::distributed) {
+      // Per unit length over its span: one span per kernel set (its ends are properties).
+      if (have_span && (l.from != dD0_ || l.to != dD1_))
+        throw ModelError("distributed loads on two spans ([" + std::to_string(dD0_) + ", " + std::to_string(dD1_) +
+                         "] m and [" + std::to_string(l.from) + ", " + std::to_string(l.to) +
+                         "] m): a kernel carries one span");
+      have_span = true;
+      dD0_ = l.from;
+      dD1_ = l.to;
+    } else if (l.on_hub) {
+      // On the hub: its own slots, any number of loads.
     } else if (l.kind == Load::Kind::torque) {
       if (have_torque && l.location != dT_)
         throw ModelError("torques at two points (" + std::to_string(dT_) + " m and " +
@@ -46,20 +67,6 @@ KernelLoads::KernelLoads(const fk_model_info& info, const Scene& scene) : n_slot
                          std::to_string(l.location) + " m): a kernel carries one force point");
       have_force = true;
       dR_ = l.location;
-      switch (l.direction) {
-        case Direction::a1:
-          slot_name = "Ra1";
-          break;
-        case Direction::a2:
-          slot_name = "Ra2";
-          break;
-        case Direction::n1:
-          slot_name = "Rn1";
-          break;
-        case Direction::n2:
-          slot_name = "Rn2";
-          break;
-      }
     }
     const int slot = slot_of(slot_name);
     if (slot < 0)
@@ -175,6 +182,8 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
   in.r_hub = scene.hub.radius;
   in.gx = scene.gravity.gx;
   in.gy = scene.gravity.gy;
+  in.dD0 = loads_.span_from();
+  in.dD1 = loads_.span_to();
   if (scene.gravity.present && !has_parameter(info, "gx"))
     throw ModelError(std::string("the scene's gravity needs a model that carries it; model ") + info.model + " does not");
   if (scene.tip.present && !has_parameter(info, "m_tip"))

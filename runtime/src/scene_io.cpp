@@ -376,6 +376,18 @@ void read_model(const Reader& r, const toml::table& m, Scene& s) {
   }
 }
 
+// A distributed load's keys (issue 27): direction, the span [from, to] (default the whole beam)
+// and its history in N/m; validate_systems checks the span against the beam.
+void read_distributed(const Reader& r, const toml::table& t, const std::string& p, const std::string& history,
+                      const Scene& s, Load& l) {
+  read_history(r, t, p, history, {"type", "direction", "from", "to", "history"}, "N/m", l.history);
+  const auto dir = r.string(t, "direction", p);
+  if (!dir) r.fail(&t, p + "direction", "missing; expected n1, n2, a1 or a2");
+  l.direction = parse_direction(r, t, p + "direction", *dir);
+  l.from = r.number_or(t, "from", p, 0.0);
+  l.to = r.number_or(t, "to", p, s.beam.L);
+}
+
 // [loads.NAME]: each load's type, location and time history; scaled chains checked at the end.
 void read_loads(const Reader& r, const toml::table& loads, Scene& s) {
   if (loads.size() > kMaxLoads)
@@ -390,12 +402,18 @@ void read_loads(const Reader& r, const toml::table& loads, Scene& s) {
     Load l;
     l.name = name;
     const auto type = r.string(t, "type", p);
-    if (!type) r.fail(&t, p + "type", "missing; expected \"torque\" or \"force\"");
+    if (!type) r.fail(&t, p + "type", "missing; expected \"torque\", \"force\" or \"distributed\"");
     if (*type == "torque") l.kind = Load::Kind::torque;
     else if (*type == "force") l.kind = Load::Kind::force;
-    else r.fail(t.get("type"), p + "type", "'" + *type + "'; expected \"torque\" or \"force\"");
+    else if (*type == "distributed") l.kind = Load::Kind::distributed;
+    else r.fail(t.get("type"), p + "type", "'" + *type + "'; expected \"torque\", \"force\" or \"distributed\"");
     const auto history = r.string(t, "history", p);
     if (!history) r.fail(&t, p + "history", std::string("missing; expected ") + kHistoryKinds);
+    if (l.kind == Load::Kind::distributed) {
+      read_distributed(r, t, p, *history, s, l);
+      s.loads.push_back(l);
+      continue;
+    }
     std::set<std::string> keys{"type", "at", "at_ratio", "history", "on"};
     if (l.kind == Load::Kind::force) keys.insert("direction");
     read_history(r, t, p, *history, keys, "N m or N", l.history);
@@ -697,6 +715,33 @@ DepthScan deepest_key(const std::string& text) {
   return worst;
 }
 
+// Distributed loads (issue 27): a span [from, to] on the beam, from < to; the modal methods carry
+// one span (its ends are kernel properties), the field models none yet.
+template <class Bad, class Finite>
+void validate_distributed(const Scene& s, Bad&& bad, Finite&& finite) {
+  const Load* first = nullptr;
+  for (const Load& l : s.loads) {
+    if (l.kind != Load::Kind::distributed) continue;
+    const std::string p = "loads." + l.name + ".";
+    finite(p + "from", l.from);
+    finite(p + "to", l.to);
+    if (!(l.from >= 0 && l.from <= s.beam.L))
+      bad(p + "from", "expected the span's start on the beam, in [0, L] = [0, " + num(s.beam.L) + "] m; got " + num(l.from));
+    if (!(l.to >= 0 && l.to <= s.beam.L))
+      bad(p + "to", "expected the span's end on the beam, in [0, L] = [0, " + num(s.beam.L) + "] m; got " + num(l.to));
+    if (!(l.from < l.to)) bad(p + "to", "expected from < to; got from = " + num(l.from) + " m, to = " + num(l.to) + " m");
+    if (s.method == Method::consistent || s.method == Method::nonlinear)
+      bad(p + "type", "method " + to_string(s.method) + " does not carry distributed loads yet; expected method present, "
+                      "present-sym, classical or fe (docs/systems.md)");
+    if (!first) first = &l;
+    if (is_modal(s.method) && (l.from != first->from || l.to != first->to))
+      bad(p + (l.from != first->from ? "from" : "to"),
+          "distributed loads on two spans ([" + num(first->from) + ", " + num(first->to) + "] m, loads." + first->name +
+              ", and [" + num(l.from) + ", " + num(l.to) + "] m): the modal methods carry one span; expected the same "
+              "from and to (or method fe)");
+  }
+}
+
 // The keys of issue 27 (tip body, root, gravity), in their own and in each other's terms.
 template <class Bad>
 void validate_systems(const Scene& s, Bad&& bad) {
@@ -751,6 +796,7 @@ void validate_systems(const Scene& s, Bad&& bad) {
     finite("gravity.g", s.gravity.gx);
     finite("gravity.g", s.gravity.gy);
   }
+  validate_distributed(s, bad, finite);
   const bool field = s.method == Method::consistent || s.method == Method::nonlinear;
   if (field && (s.gravity.present || tip.present || hub.present))
     bad(s.gravity.present ? "gravity.g" : tip.present ? "tip.mass" : "hub.mass",
@@ -807,7 +853,7 @@ void validate_scene(const Scene& s) {
   if (is_modal(s.method)) {
     const Load* first[2] = {nullptr, nullptr};
     for (const Load& l : s.loads) {
-      if (l.on_hub) continue;  // the hub's own slots
+      if (l.on_hub || l.kind == Load::Kind::distributed) continue;  // the hub's own slots; the span's
       const Load*& f = first[l.kind == Load::Kind::torque ? 0 : 1];
       if (!f) f = &l;
       if (f->location != l.location) {

@@ -26,7 +26,7 @@ KernelRequest kernel_request(const Scene& scene, bool minimal_loads) {
   if (minimal_loads) {
     r.loads = {false, false, false};
     for (const Load& l : scene.loads) {
-      if (l.on_hub) continue;
+      if (l.on_hub || l.kind == Load::Kind::distributed) continue;
       if (l.kind == Load::Kind::torque)
         r.loads.torque = true;
       else if (l.direction == Direction::a1 || l.direction == Direction::a2)
@@ -39,7 +39,10 @@ KernelRequest kernel_request(const Scene& scene, bool minimal_loads) {
   r.loads.gravity = scene.gravity.present;
   r.tip = scene.tip.present;
   r.hub = scene.hub.present;
-  for (const Load& l : scene.loads) r.loads.hub = r.loads.hub || l.on_hub;
+  for (const Load& l : scene.loads) {
+    r.loads.hub = r.loads.hub || l.on_hub;
+    r.loads.distributed = r.loads.distributed || l.kind == Load::Kind::distributed;
+  }
   return r;
 }
 

@@ -286,6 +286,9 @@ std::map<std::string, SceneText> base_scenes() {
   replace_table(pendulum, "hub", {{"mass", "5.0"}, {"inertia", "1.0"}, {"radius", "0.0"}});
   replace_table(pendulum, "loads.motor",
                 {{"type", "\"torque\""}, {"on", "\"hub\""}, {"history", "\"constant\""}, {"value", "1.0"}});
+  replace_table(pendulum, "loads.wind",
+                {{"type", "\"distributed\""}, {"direction", "\"a2\""}, {"from", "2.0"}, {"to", "8.0"},
+                 {"history", "\"constant\""}, {"value", "1.0"}});
   b["pinned, gravity, tip (fe)"] = pendulum;
   return b;
 }
@@ -300,6 +303,7 @@ std::string legitimate(const std::string& key, const std::string& value) {
   if (value == "0" && (leaf == "at" || leaf == "at_ratio" || leaf == "atol" || leaf == "rcond_floor" ||
                        leaf == "rho_infinity" || leaf == "hub_radius" || leaf == "stretch"))
     return "0 is in the key's range (the left end, no absolute tolerance, no floor, full dissipation, no hub, no stretch modes)";
+  if (value == "0" && key == "loads.wind.from") return "a distributed load may start at the left end";
   if (value == "0" && (leaf == "poisson"))
     return "a Poisson ratio of 0 is physical";
   const bool systems = key == "tip.mass" || key == "tip.inertia" || key == "root.stiffness" || key == "root.damping" ||
@@ -704,6 +708,53 @@ TEST(BadInput, MessagesSayWhatWasWrong) {
   expect_refused("[initial] vx with a prescribed motion", o,
                  {"scene.toml:" + std::to_string(lines["initial.vx"]) + ": initial.vx: contradicts motion.type = \"prescribed\" (line " +
                   std::to_string(lines["motion.type"]) + ")"});
+}
+
+// Distributed loads' refusals (issue 27): each names its file:line and key, exits 2, writes nothing.
+TEST(BadInput, DistributedLoadKeysAreRefusedByName) {
+  struct Case {
+    std::string what;
+    std::vector<std::pair<std::string, std::string>> keys;  // of [loads.wind], besides type and history
+    std::string method, key, words;
+  };
+  const std::vector<Case> cases = {
+      {"a span beyond the beam", {{"direction", "\"n2\""}, {"from", "2.0"}, {"to", "12.0"}}, "present", "loads.wind.to",
+       "on the beam"},
+      {"a span before the beam", {{"direction", "\"n2\""}, {"from", "-1.0"}}, "fe", "loads.wind.from", "on the beam"},
+      {"from = to", {{"direction", "\"n2\""}, {"from", "3.0"}, {"to", "3.0"}}, "present", "loads.wind.to", "from < to"},
+      {"from > to", {{"direction", "\"n2\""}, {"from", "5.0"}, {"to", "3.0"}}, "fe", "loads.wind.to", "from < to"},
+      {"a bad direction", {{"direction", "\"up\""}}, "present", "loads.wind.direction", "not a direction"},
+      {"no direction", {}, "present", "loads.wind.direction", "missing"},
+      {"a location", {{"direction", "\"n2\""}, {"at", "3.0"}}, "present", "loads.wind.at", "unknown key"},
+      {"on the hub", {{"direction", "\"n2\""}, {"on", "\"hub\""}}, "present", "loads.wind.on", "unknown key"},
+      {"a field model", {{"direction", "\"n2\""}}, "nonlinear", "loads.wind.type", "does not carry distributed loads"},
+      {"a span that is no number", {{"direction", "\"n2\""}, {"to", "\"end\""}}, "present", "loads.wind.to",
+       "expected a number"},
+  };
+  for (const Case& c : cases) {
+    SceneText s = modal_scene();
+    set(s, "model", "method", "\"" + c.method + "\"");
+    std::vector<std::pair<std::string, std::string>> keys{{"type", "\"distributed\""}};
+    keys.insert(keys.end(), c.keys.begin(), c.keys.end());
+    keys.insert(keys.end(), {{"history", "\"constant\""}, {"value", "1.0"}});
+    replace_table(s, "loads.wind", keys);
+    std::map<std::string, int> lines;
+    const std::string text = render(s, &lines);
+    const Outcome o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--quiet"}, {{"scene.toml", text}});
+    // A missing key is blamed on its table's header, the line before its first key.
+    const int line = lines.count(c.key) ? lines[c.key] : lines["loads.wind.type"] - 1;
+    expect_refused(c.what, o, {"scene.toml:" + std::to_string(line) + ": " + c.key, c.words});
+  }
+  // Two spans: one kernel set carries one (the modal methods), the FE takes any.
+  SceneText s = modal_scene();
+  replace_table(s, "loads.wind",
+                {{"type", "\"distributed\""}, {"direction", "\"n2\""}, {"from", "4.0"}, {"history", "\"constant\""}, {"value", "1.0"}});
+  replace_table(s, "loads.gust",  // read first: the scene's tables come in the order of their names
+                {{"type", "\"distributed\""}, {"direction", "\"n1\""}, {"from", "2.0"}, {"history", "\"constant\""}, {"value", "1.0"}});
+  std::map<std::string, int> lines;
+  const std::string text = render(s, &lines);
+  const Outcome o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--quiet"}, {{"scene.toml", text}});
+  expect_refused("two spans", o, {"scene.toml:" + std::to_string(lines["loads.wind.from"]) + ": loads.wind.from", "one span"});
 }
 
 // Issue 27's refusals by name: each names its file:line and key, exits 2 and writes nothing.

@@ -96,6 +96,13 @@ TEST(SceneIo, ShippedSystemsScenes) {
     EXPECT_EQ(s.initial.theta, 0.0);  // released from horizontal
     EXPECT_EQ(s.tip.present, std::string(file) == "flexible_pendulum_tip.toml");
   }
+  const Scene wind = flexkane::load_scene(kScenes + "wind_gust.toml");  // a distributed load
+  ASSERT_EQ(wind.loads.size(), 1u);
+  EXPECT_EQ(wind.loads[0].kind, flexkane::Load::Kind::distributed);
+  EXPECT_EQ(wind.loads[0].direction, flexkane::Direction::n2);
+  EXPECT_DOUBLE_EQ(wind.loads[0].from, 0.4);
+  EXPECT_DOUBLE_EQ(wind.loads[0].to, 1.2);
+  EXPECT_DOUBLE_EQ(flexkane::load_value(wind, wind.loads[0], 1.0), 2.0);  // N/m at the hold
   const Scene slew = flexkane::load_scene(kScenes + "hub_slew.toml");
   EXPECT_TRUE(slew.hub.present);
   EXPECT_DOUBLE_EQ(slew.hub.inertia, 2.0);

@@ -54,6 +54,17 @@ TEST(ModelId, NamesOfASet) {
   EXPECT_EQ(tip_only.directory_name(), "present_2x3_tip");
   EXPECT_EQ(flexkane::parse_model_entry("present:2:3:all:tip"), tip_only);
   EXPECT_EQ(flexkane::parse_loads("all,G"), (LoadSet{true, true, true, true}));
+  // A distributed load (slot D, issue 27): its own suffix letter, symbols and --loads item.
+  ModelId wind{.variant = Variant::present, .n_stretch = 1, .n_bending = 3, .loads = {false, false, false, false, false, true}};
+  EXPECT_EQ(wind.directory_name(), "present_1x3_D");
+  EXPECT_EQ(wind.load_list(), "Da1 Da2 Dn1 Dn2");
+  EXPECT_EQ(wind.loads_argument(), "D");
+  EXPECT_EQ(flexkane::parse_model_entry("present:1:3:D"), wind);
+  EXPECT_EQ(flexkane::parse_loads("T,D"), (LoadSet{true, false, false, false, false, true}));
+  ModelId all_d = full;
+  all_d.loads.distributed = true;
+  EXPECT_EQ(all_d.directory_name(), "present_2x3_TRaRnD");
+  EXPECT_EQ(flexkane::parse_model_entry("present:2:3:TRaRnD"), all_d);
 }
 
 // Every name is distinct for distinct identities, and each parser inverts its printer.

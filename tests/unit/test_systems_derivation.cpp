@@ -188,12 +188,96 @@ TEST_P(SystemsDerivation, LoadsOnTheHubDeliverTheirPower) {
   EXPECT_TRUE((power - expected).expand().is_zero()) << (power - expected).expand();
 }
 
+// A distributed load's generalized forces (slot D), against the kinematics directly: with
+// polynomial mode functions (phi1_i = x^i, phi2_k = x^(k+1)) and the inner integrals
+// I_jk(x) = int_0^x phi2_j' phi2_k' formed as polynomials, F_r = int_a^b D . v_P,r dx is
+// integrated by GiNaC, and the derivation's F_r -- its modal integrals over [0, dD1] minus
+// [0, dD0], the inner ones swapped into plain ones -- evaluated for the same functions must equal
+// it, term by term to degree 1 (the a1 load's -D1 int I_jk q2_k included). Their power
+// sum_r F_r u_r is then int_a^b D . v_P dx to degree 1.
+struct PolynomialModes {
+  GiNaC::exmap spatial;  // every spatial symbol of the derivation -> its polynomial in x
+  std::function<ex(int, int)> mode;  // (field, mode) -> phi(x)
+};
+
+PolynomialModes polynomial_modes(const fg::Symbols& S) {
+  PolynomialModes p;
+  p.mode = [&S](int field, int m) { return field == 1 ? pow(S.x, m) : pow(S.x, m + 1); };
+  for (std::size_t d = 0; d < S.s.size(); ++d)
+    for (int i = 0; i < S.n_stretch; ++i) p.spatial[S.s[d][i]] = p.mode(1, i + 1).diff(S.x, static_cast<int>(d));
+  for (std::size_t d = 0; d < S.b.size(); ++d)
+    for (int k = 0; k < S.n_bending; ++k) p.spatial[S.b[d][k]] = p.mode(2, k + 1).diff(S.x, static_cast<int>(d));
+  const symbol xi("xi");
+  for (int j = 0; j < S.n_bending; ++j)
+    for (int k = j; k < S.n_bending; ++k) {
+      const ex f = (p.mode(2, j + 1).diff(S.x) * p.mode(2, k + 1).diff(S.x)).subs(S.x == xi);
+      p.spatial[S.inner[j][k]] = GiNaC::integral(xi, 0, S.x, f).eval_integ();
+    }
+  return p;
+}
+
+// The value of each modal integral and point value the derivation named, for these modes.
+GiNaC::exmap parameter_values(const fg::Derivation& d, const PolynomialModes& p) {
+  const auto& S = d.symbols();
+  GiNaC::exmap m;
+  for (const fg::ParamDesc& q : d.params().ordered()) {
+    if (q.kind != fg::ParamDesc::Kind::integral || q.weight.kind != fg::Weight::Kind::power_of_x) continue;
+    ex f = pow(S.x, q.weight.power);
+    for (const auto& sf : q.factors) f *= p.mode(sf.field, sf.mode).diff(S.x, sf.derivative);
+    const ex upper = d.params().property(q.location);
+    m[q.sym] = GiNaC::integral(S.x, 0, upper, f.expand()).eval_integ();
+  }
+  return m;
+}
+
+TEST_P(SystemsDerivation, DistributedLoadForcesAreTheLoadDottedWithThePartialVelocities) {
+  fg::ModelSpec m = spec(GetParam(), false, false);
+  m.loads.distributed = true;
+  fg::Derivation d(m);
+  const auto& S = d.symbols();
+  const PolynomialModes modes = polynomial_modes(S);
+  const GiNaC::exmap values = parameter_values(d, modes);
+  GiNaC::exmap off{{S.Da1, 0}, {S.Da2, 0}, {S.Dn1, 0}, {S.Dn2, 0}};
+  const symbol eps("eps");
+  const GiNaC::exmap graded = grading(S, eps);
+  auto upto1 = [&](const ex& e) {
+    const ex g = e.subs(graded).expand();
+    return (g.coeff(eps, 0) + g.coeff(eps, 1)).expand();
+  };
+  const ex c = cos(S.theta), sn = sin(S.theta);
+  const ex D1 = S.Da1 + S.Dn1 * c + S.Dn2 * sn, D2 = S.Da2 - S.Dn1 * sn + S.Dn2 * c;
+  const GiNaC::exmap span{{S.dD0, GiNaC::numeric(3, 10)}, {S.dD1, GiNaC::numeric(4, 5)}};
+  auto over_span = [&](const ex& e) {
+    return GiNaC::integral(S.x, GiNaC::numeric(3, 10), GiNaC::numeric(4, 5), e.subs(modes.spatial).expand()).eval_integ();
+  };
+  ex power = 0;
+  bool geometric = false;
+  for (int r = 0; r < S.n; ++r) {
+    const ex F = (d.generalized_active_force[r] - d.generalized_active_force[r].subs(off)).expand();
+    const ex derived = F.subs(values).subs(span).expand();
+    const ex direct = (D1 * over_span(d.partial_velocity[r].a1.upto(1)) +
+                       D2 * over_span(d.partial_velocity[r].a2.upto(1))).expand();
+    const ex diff = upto1(derived - direct);
+    EXPECT_TRUE(diff.is_zero()) << "speed " << r << ": F_r - int D . v_P,r = " << diff;
+    if (r == S.n_stretch)  // the first bending speed's force under an axial load Da1
+      geometric = F.subs(GiNaC::exmap{{S.Da2, 0}, {S.Dn1, 0}, {S.Dn2, 0}}).has(S.q2[0]);
+    power += derived * S.speeds[r];
+  }
+  const ex v = (D1 * d.velocity.a1.upto(1) + D2 * d.velocity.a2.upto(1)).expand();
+  EXPECT_TRUE((upto1(power) - upto1(over_span(v))).expand().is_zero());
+  // Eq. 10's foreshortening: an axial load acts on the bending coordinates (not in classical).
+  EXPECT_EQ(geometric, GetParam() != fg::Variant::classical);
+}
+
 // The field models do not carry these terms yet: asked for them, they refuse by name.
 TEST(SystemsDerivation, FieldModelsRefuseGravityAndATipBody) {
   for (auto v : {fg::Variant::consistent, fg::Variant::nonlinear}) {
     EXPECT_THROW(fg::field_spec(spec(v, true, false)), fg::SpecError);
     EXPECT_THROW(fg::field_spec(spec(v, false, true)), fg::SpecError);
     EXPECT_THROW(fg::field_spec(spec(v, false, false, true)), fg::SpecError);
+    fg::ModelSpec distributed = spec(v, false, false);
+    distributed.loads.distributed = true;
+    EXPECT_THROW(fg::field_spec(distributed), fg::SpecError);
     EXPECT_NO_THROW(fg::field_spec(spec(v, false, false)));
   }
 }

@@ -62,11 +62,14 @@ struct LoadSet {
   // Th, Rha1, Rha2, Rhn1, Rhn2: a torque on the hub and a force at its centre along a1, a2 and
   // n1, n2 (issue 27, loads with on = "hub"); only with a hub.
   bool hub = false;
+  // Da1, Da2, Dn1, Dn2: a load per unit length, uniform over the span [dD0, dD1] (kernel
+  // properties), along a1, a2 and n1, n2 (issue 27, loads with type = "distributed").
+  bool distributed = false;
   bool operator==(const LoadSet&) const = default;
   // The paper's load terms (T, Ra, Rn), whatever the gravity.
   bool all() const { return torque && force_a && force_n; }
 };
-// "T,Ra,Rn,G,H" style lists (any of T, Ra, Rn, G, H; or all, none; all = T,Ra,Rn); throws ModelIdError.
+// "T,Ra,Rn,G,H,D" style lists (any of T, Ra, Rn, G, H, D; or all, none; all = T,Ra,Rn); throws ModelIdError.
 LoadSet parse_loads(std::string_view list);
 
 struct ModelId {

@@ -1,4 +1,5 @@
 // Generalized forces of the scene's torques and forces, and their tangent (see fe.hpp).
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -14,7 +15,75 @@ Eigen::Vector2d slope_at(const Interpolation& I, const Eigen::VectorXd& q) {
 }
 
 bool is_follower(const Load& l) {
-  return l.kind == Load::Kind::force && (l.direction == Direction::a1 || l.direction == Direction::a2);
+  return l.kind != Load::Kind::torque && (l.direction == Direction::a1 || l.direction == Direction::a2);
+}
+
+// The direction d of a force or distributed load, and dd = d d / d r'(0) for a1, a2: they
+// follow the root cross section A, whose axis is node 0's slope r'(0) / |r'(0)|.
+void direction_of(const Load& load, const Eigen::VectorXd& q, Eigen::Vector2d& d, Eigen::Matrix2d& dd) {
+  dd.setZero();
+  switch (load.direction) {
+    case Direction::n1:
+      d << 1, 0;
+      break;
+    case Direction::n2:
+      d << 0, 1;
+      break;
+    case Direction::a1:
+    case Direction::a2: {
+      const Eigen::Vector2d g0 = q.segment<2>(2);  // r'(0): node 0's slope coordinates
+      const double n0 = g0.norm();
+      const Eigen::Vector2d a1 = g0 / n0;
+      const Eigen::Matrix2d da1 = (Eigen::Matrix2d::Identity() - a1 * a1.transpose()) / n0;
+      Eigen::Matrix2d J;
+      J << 0, -1, 1, 0;
+      if (load.direction == Direction::a1) {
+        d = a1;
+        dd = da1;
+      } else {
+        d = J * a1;
+        dd = J * da1;
+      }
+      break;
+    }
+  }
+}
+
+// The elements' parts of a span [from, to]: element e, and the part's ends.
+template <class F>
+void for_each_span_part(const Model& model, double from, double to, F&& f) {
+  const std::vector<double>& X = model.nodes();
+  for (int e = 0; e < model.elements(); ++e) {
+    const double a = std::max(from, X[e]), b = std::min(to, X[e + 1]);
+    if (b > a) f(e, a, b);
+  }
+}
+
+// A load w d per unit length on [from, to]: consistent nodal loads w d int H_a dX over each
+// element's part (4-point Gauss-Legendre: exact for the cubic shape functions), and for a follower
+// their tangent through d's dependence on r'(0).
+void add_distributed_force(const Load& load, double w, const Model& model, const Eigen::VectorXd& q,
+                           Eigen::VectorXd& f, Eigen::SparseMatrix<double>* K) {
+  static const double xg[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
+                               0.8611363115940526};
+  static const double wg[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
+                               0.3478548451374538};
+  Eigen::Vector2d d;
+  Eigen::Matrix2d dd;
+  direction_of(load, q, d, dd);
+  for_each_span_part(model, load.from, load.to, [&](int e, double a, double b) {
+    Eigen::Vector4d integral = Eigen::Vector4d::Zero();  // int_a^b H_a dX on element e
+    for (int g = 0; g < 4; ++g) {
+      const double X = 0.5 * (a + b) + 0.5 * (b - a) * xg[g];
+      integral += (0.5 * (b - a) * wg[g]) * model.at(X).H;
+    }
+    const int first = 4 * e;
+    for (int n = 0; n < 4; ++n) f.segment<2>(first + 2 * n) += (w * integral[n]) * d;
+    if (K && is_follower(load))
+      for (int n = 0; n < 4; ++n)
+        for (int i = 0; i < 2; ++i)
+          for (int j = 0; j < 2; ++j) K->coeffRef(first + 2 * n + i, 2 + j) -= w * integral[n] * dd(i, j);
+  });
 }
 
 }  // namespace
@@ -32,6 +101,10 @@ void add_load_forces(const Scene& scene, const std::vector<ResolvedHistory>& res
     const Load& load = scene.loads[k];
     const double value = resolved[k].factor * history_value(*resolved[k].history, t);
     if (value == 0.0) continue;
+    if (load.kind == Load::Kind::distributed) {
+      add_distributed_force(load, value, model, q, f, K);
+      continue;
+    }
     const Interpolation I = model.at(load.location);
     if (load.kind == Load::Kind::torque) {
       // Virtual work T delta(phi), phi = atan2(g_y, g_x), g = r'(X_P): conservative, symmetric tangent.
@@ -52,33 +125,9 @@ void add_load_forces(const Scene& scene, const std::vector<ResolvedHistory>& res
       continue;
     }
     // A force R d at X_P: virtual work R d . delta r(X_P).
-    Eigen::Vector2d d = Eigen::Vector2d::Zero();
-    Eigen::Matrix2d dd = Eigen::Matrix2d::Zero();  // d d / d r'(0)
-    switch (load.direction) {
-      case Direction::n1:
-        d << 1, 0;
-        break;
-      case Direction::n2:
-        d << 0, 1;
-        break;
-      case Direction::a1:
-      case Direction::a2: {
-        const Eigen::Vector2d g0 = q.segment<2>(2);  // r'(0): node 0's slope coordinates
-        const double n0 = g0.norm();
-        const Eigen::Vector2d a1 = g0 / n0;
-        const Eigen::Matrix2d da1 = (Eigen::Matrix2d::Identity() - a1 * a1.transpose()) / n0;
-        Eigen::Matrix2d J;
-        J << 0, -1, 1, 0;
-        if (load.direction == Direction::a1) {
-          d = a1;
-          dd = da1;
-        } else {
-          d = J * a1;
-          dd = J * da1;
-        }
-        break;
-      }
-    }
+    Eigen::Vector2d d;
+    Eigen::Matrix2d dd;  // d d / d r'(0)
+    direction_of(load, q, d, dd);
     for (int a = 0; a < 4; ++a) f.segment<2>(I.first + 2 * a) += (value * I.H[a]) * d;
     if (K && is_follower(load))
       for (int a = 0; a < 4; ++a)
@@ -102,6 +151,14 @@ Eigen::SparseMatrix<double> load_pattern(const Scene& scene, const Model& model)
     for (int a = 0; a < 8; ++a)
       for (int b = 0; b < 8; ++b) trip.emplace_back(4 * e + a, 4 * e + b, 0.0);
   for (const Load& load : scene.loads) {
+    if (load.kind == Load::Kind::distributed) {
+      if (is_follower(load))
+        for_each_span_part(model, load.from, load.to, [&](int e, double, double) {
+          for (int a = 0; a < 8; ++a)
+            for (int j = 0; j < 2; ++j) trip.emplace_back(4 * e + a, 2 + j, 0.0);
+        });
+      continue;
+    }
     const Interpolation I = model.at(load.location);
     for (int a = 0; a < 8; ++a) {
       if (load.kind == Load::Kind::torque)

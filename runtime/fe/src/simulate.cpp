@@ -78,6 +78,10 @@ void validate(const Scene& s) {
   for (const Load& l : s.loads)
     require(l.location >= 0 && l.location <= s.beam.L, "loads." + l.name + ".location",
             "a distance from the left end in [0, L] = [0, " + fmt(s.beam.L) + "] m, got " + fmt(l.location));
+  for (const Load& l : s.loads)
+    if (l.kind == Load::Kind::distributed)
+      require(l.from >= 0 && l.from < l.to && l.to <= s.beam.L, "loads." + l.name + ".to",
+              "a span 0 <= from < to <= L = " + fmt(s.beam.L) + " m, got [" + fmt(l.from) + ", " + fmt(l.to) + "]");
 }
 
 // LU factorization with partial pivoting of a band matrix (kl sub- and ku super-diagonals), in the
@@ -823,7 +827,10 @@ RunResult simulate(const Scene& scene) { return simulate(scene, Options{parse_sc
 
 Model scene_model(const Scene& scene) {
   std::vector<double> load_points;
-  for (const Load& l : scene.loads) load_points.push_back(l.location);
+  // A distributed load's span ends are nodes, so that no element carries the load's jump.
+  for (const Load& l : scene.loads)
+    if (l.kind == Load::Kind::distributed) load_points.insert(load_points.end(), {l.from, l.to});
+    else load_points.push_back(l.location);
   Model model(scene.beam, make_mesh(scene.beam.L, scene.fe.elements, load_points));
   if (scene.tip.present)
     model.add_rigid_body(static_cast<int>(model.nodes().size()) - 1, scene.tip.mass, scene.tip.inertia, scene.tip.offset);

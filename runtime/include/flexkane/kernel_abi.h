@@ -74,7 +74,9 @@ typedef enum fk_location {
   FK_LOCATION_NONE = 0,
   FK_LOCATION_L = 1,      /* x = L, the right end */
   FK_LOCATION_TORQUE = 2, /* x = dT */
-  FK_LOCATION_FORCE = 3   /* x = dR */
+  FK_LOCATION_FORCE = 3,  /* x = dR */
+  FK_LOCATION_SPAN_FROM = 4, /* x = dD0, where a distributed load starts */
+  FK_LOCATION_SPAN_TO = 5    /* x = dD1, where it ends */
 } fk_location;
 
 #define FK_MAX_FACTORS 4

@@ -14,6 +14,7 @@ struct ParameterInputs {
   double m_tip = 0, J_tip = 0, e_tip = 0;  // the tip body (issue 27): kg, kg m^2, m
   double m_hub = 0, J_hub = 0, r_hub = 0;  // the hub (issue 27): kg, kg m^2, m
   double gx = 0, gy = 0;                  // gravity (issue 27): m/s^2 in N
+  double dD0 = 0, dD1 = 0;                // a distributed load's span (issue 27), m from the left end
 };
 
 // One parameter's value. Integrals use Gauss-Legendre quadrature of `order` points on

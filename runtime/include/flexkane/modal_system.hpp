@@ -24,6 +24,10 @@ namespace flexkane {
 
 // Load magnitudes resolved once into the kernel's load slots (T, Ra1, Ra2, Rn1, Rn2; the hub's Th,
 // Rha1, Rha2, Rhn1, Rhn2). Gravity is a kernel property (ParameterInputs), not a slot.
+// The kernel input a load goes into: T, Ra1 .. Rn2 on the beam, Th, Rha1 .. Rhn2 on the hub,
+// Da1 .. Dn2 for a distributed load (the one mapping; linearize uses it too).
+const char* kernel_load_slot(const Load& l);
+
 class KernelLoads {
  public:
   KernelLoads() = default;
@@ -33,6 +37,9 @@ class KernelLoads {
   void evaluate(double t, double* loads) const;
   double torque_location() const { return dT_; }
   double force_location() const { return dR_; }
+  // The distributed loads' span [from, to] (one per kernel set), m.
+  double span_from() const { return dD0_; }
+  double span_to() const { return dD1_; }
 
  private:
   struct Term {
@@ -43,6 +50,7 @@ class KernelLoads {
   std::vector<Term> terms_;
   int n_slots_ = 0;
   double dT_ = 0, dR_ = 0;
+  double dD0_ = 0, dD1_ = 0;
 };
 
 // The Failure of a kernel call that did not return FK_OK at time t (s): kind out_of_domain for

@@ -60,7 +60,8 @@ struct TimeHistory {
 enum class Direction { n1, n2, a1, a2 };  // n: Newtonian frame; a: left-end cross section A
 
 struct Load {
-  enum class Kind { torque, force };
+  // distributed (issue 27): a load per unit length, uniform over [from, to], along direction.
+  enum class Kind { torque, force, distributed };
   std::string name;       // the scene's table name, e.g. "torque" or "force"
   Kind kind = Kind::torque;
   double location = 0;    // distance from the left end O along the undeformed axis, m
@@ -70,6 +71,7 @@ struct Load {
   // instead of on the beam at `location`. Last, so that {name, kind, location, direction,
   // history} initializers stay valid.
   bool on_hub = false;
+  double from = 0, to = 0;  // a distributed load's span, m from O along the undeformed axis
 };
 
 struct Initial {

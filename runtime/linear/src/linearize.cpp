@@ -48,23 +48,7 @@ const fk_model_info& kernels_for(const Scene& scene, const KernelOptions& option
 std::vector<int> load_slots(const fk_model_info& info, const Scene& scene) {
   std::vector<int> slots;
   for (const Load& l : scene.loads) {
-    const char* name = "T";
-    if (l.kind == Load::Kind::force) {
-      switch (l.direction) {
-        case Direction::a1:
-          name = "Ra1";
-          break;
-        case Direction::a2:
-          name = "Ra2";
-          break;
-        case Direction::n1:
-          name = "Rn1";
-          break;
-        case Direction::n2:
-          name = "Rn2";
-          break;
-      }
-    }
+    const char* name = kernel_load_slot(l);
     int slot = -1;
     for (int i = 0; i < info.n_loads; ++i)
       if (std::strcmp(info.load_names[i], name) == 0) slot = i;

@@ -49,8 +49,9 @@ struct Vec2 {
 };
 Series dot(const Vec2& a, const Vec2& b, int order);
 
-// Where a field is evaluated: the right end, the torque's cross section, the force's point.
-enum class Location { L, torque, force };
+// Where a field is evaluated: the right end, the torque's cross section, the force's point, and
+// the ends of a distributed load's span [dD0, dD1] (the upper limits of its integrals).
+enum class Location { L, torque, force, span_from, span_to };
 
 // One mode-function factor (as in the ABI): field 1 = stretch, 2 = bending; mode 1-based.
 struct SpatialFactor {
@@ -92,12 +93,15 @@ struct Symbols {
   // kernel (which takes no loads) has its potential; constant over a run.
   symbol gx, gy;
   symbol Th, Rha1, Rha2, Rhn1, Rhn2;       // loads on the hub (slot H): torque, force at its centre
+  symbol Da1, Da2, Dn1, Dn2;               // a distributed load (slot D), N/m along a1, a2, n1, n2
+  symbol dD0, dD1;                         // its span [dD0, dD1], m from O (kernel properties)
   symbol rho, EA, EI, L, dT, dR;           // properties
   symbol m_tip, J_tip, e_tip;              // the tip body's properties (kg, kg m^2, m; issue 27)
   symbol m_hub, J_hub, r_hub;              // the hub's (kg, kg m^2 about its centre, m)
   bool tip = false;                        // the model carries a tip body
   bool hub = false;                        // the model carries a hub
   bool gravity = false;                    // the model carries gravity (properties gx, gy)
+  bool distributed = false;                // the model carries a distributed load (properties dD0, dD1)
   symbol x;                                // position along the undeformed axis
   std::vector<std::vector<symbol>> s, b;   // s[d][i] = d^d phi1_{i+1}/dx^d, b[d][i] likewise phi2
   std::vector<std::vector<symbol>> inner;  // inner[j][k], j <= k: int_0^x phi2_j' phi2_k' dxi
@@ -140,6 +144,12 @@ class Derivation {
   Series space_derivative(const Series& e) const;
   // int_0^L e dx, with every spatial monomial replaced by its named modal integral.
   ex integrate(const ex& e);
+  // int_dD0^dD1 e dx over a distributed load's span: int_0^dD1 - int_0^dD0, each monomial a modal
+  // integral with that upper limit (an inner integral swapped to plain ones; e's monomials may
+  // carry x^n and mode factors, or x^n and one inner integral).
+  ex integrate_span(const ex& e);
+  // int_0^upper e dx (integrate_span's halves).
+  ex integrate_upto(const ex& e, Location upper);
   // The field evaluated at a location: spatial symbols replaced by point values.
   ex at(const ex& e, Location where);
   Vec2 at(const Vec2& v, Location where);
@@ -195,8 +205,13 @@ class Derivation {
   void derive_tip_kinematics();
   void derive_hub_kinematics();
   void derive_generalized_forces();
+  // The distributed load's generalized active force for speed r (slot D).
+  ex distributed_force(int r);
   void derive_equations();
   void derive_outputs();
+
+  struct SpatialTerm;
+  SpatialTerm split(const ex& term) const;
 
   ModelSpec spec_;
   Symbols s_;
