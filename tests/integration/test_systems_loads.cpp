@@ -148,9 +148,9 @@ TEST_P(DistributedModal, AnAxialLoadCarriesTheForeshorteningsGeometricStiffness)
   }
 }
 
-// The shipped wind gust (scenes/wind_gust.toml): at the gust's hold the tip deflection is the
-// static cantilever's under q on [a, L], q (3 L^4 - 4 a^3 L + a^4) / (24 EI), and every method
-// follows the FE sample by sample.
+// The shipped wind gust (scenes/wind_gust.toml, a blade on a stiff pivot): at the gust's hold the
+// tip deflection in the root's frame is the static cantilever's under q on [a, L],
+// q (3 L^4 - 4 a^3 L + a^4) / (24 EI), and every method follows the FE sample by sample.
 TEST_P(DistributedModal, TheWindGustFollowsTheStaticDeflectionAndTheFe) {
   Scene s = flexkane::load_scene(kScenes + "wind_gust.toml");
   s.method = flexkane::choice_named<flexkane::Method>(GetParam());
@@ -167,8 +167,9 @@ TEST_P(DistributedModal, TheWindGustFollowsTheStaticDeflectionAndTheFe) {
   ASSERT_EQ(tip.size(), tip_fe.size());
   const double L = s.beam.L, a = s.loads[0].from, q = s.loads[0].history.amplitude;
   const double statics = q * (3 * std::pow(L, 4) - 4 * a * a * a * L + std::pow(a, 4)) / (24 * s.beam.EI);
-  // The mean over two periods of the first mode (from 1 s, inside the hold) is the static value:
-  // the ringing the rise left averages out.
+  // The mean over two periods of the first cantilever mode (from 1 s, inside the hold) is close to
+  // the static value: most of the ringing the rise left averages out (the pivot's spring lowers
+  // the mode's frequency a little, so not all of it).
   const double period =
       2 * std::numbers::pi / (1.8751 * 1.8751 * std::sqrt(s.beam.EI / (s.beam.rho * std::pow(L, 4))));
   auto hold_mean = [&](const std::vector<double>& y) {
@@ -186,10 +187,10 @@ TEST_P(DistributedModal, TheWindGustFollowsTheStaticDeflectionAndTheFe) {
     peak = std::max(peak, std::abs(tip_fe[i]));
   }
   const double hold = hold_mean(tip), hold_fe = hold_mean(tip_fe);
-  // Measured: 6.2e-4 (modal, 1 + 3 modes) and 5.4e-4 (FE, 16 elements) below the static value.
-  EXPECT_NEAR(hold / statics, 1.0, 3e-3) << GetParam() << ": " << hold << " m vs " << statics << " m";
-  EXPECT_NEAR(hold_fe / statics, 1.0, 3e-3) << "fe: " << hold_fe << " m vs " << statics << " m";
-  // Measured: 1.3e-4 of the peak.
+  // Measured: 5.0e-3 (modal, 1 + 3 modes) and 4.9e-3 (FE, 16 elements) below the static value.
+  EXPECT_NEAR(hold / statics, 1.0, 1e-2) << GetParam() << ": " << hold << " m vs " << statics << " m";
+  EXPECT_NEAR(hold_fe / statics, 1.0, 1e-2) << "fe: " << hold_fe << " m vs " << statics << " m";
+  // Measured: 1.4e-4 (present, present-sym) and 1.5e-4 (classical) of the peak.
   EXPECT_LT(e / peak, 1e-3) << GetParam() << ": max difference " << e << " m of a peak of " << peak << " m";
 }
 

@@ -266,7 +266,7 @@ LinearModel linearize(const Scene& scene, const LinearizeOptions& options) {
     free_matrices(lm, info, model, scene, slots);
   for (const Load& l : scene.loads) {
     lm.input_names.push_back(l.name);
-    lm.input_units.push_back(l.kind == Load::Kind::torque ? "N m" : "N");
+    lm.input_units.push_back(l.kind == Load::Kind::torque ? "N m" : l.kind == Load::Kind::distributed ? "N/m" : "N");
   }
   lm.D = Eigen::MatrixXd::Zero(lm.C.rows(), lm.B.cols());
   if (scene.stretch_treatment == StretchTreatment::quasi_static)

@@ -11,7 +11,9 @@
 namespace flexkane::linear {
 namespace {
 
-std::string load_unit(const Load& l) { return l.kind == Load::Kind::torque ? " N m" : " N"; }
+std::string load_unit(const Load& l) {
+  return l.kind == Load::Kind::torque ? " N m" : l.kind == Load::Kind::distributed ? " N/m" : " N";
+}
 
 constexpr int kMaxIterations = 60;
 constexpr double kTolerance = 1e-11;  // |residual| / scale

@@ -33,7 +33,8 @@ std::vector<RunFile> shape_files(const Scene& scene, const RunResult& run, const
   for (const Load& l : scene.loads) {
     std::string name = l.name;  // a CSV header cell: no commas
     for (char& c : name) c = c == ',' ? ';' : c;
-    loads += "," + name + (l.kind == Load::Kind::torque ? " (N m)" : " (N)");
+    loads += "," + name +
+             (l.kind == Load::Kind::torque ? " (N m)" : l.kind == Load::Kind::distributed ? " (N/m)" : " (N)");
   }
   loads += "\n";
   const std::size_t t_col = run.history.column("t");
