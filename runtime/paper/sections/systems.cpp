@@ -148,6 +148,20 @@ void write_systems(PaperContext& ctx) {
                 "(after Junkins & Kim 1993). The energy drift is measured after the torque ends at " +
                 fmt(loads_end(slew)) + " s.");
   compare(ctx, slew, "hub_slew", "Hub-beam slew");
+
+  // A distributed load (its span and history from the scene): at rest under it the blade is a
+  // cantilever in its root's frame, with the static tip deflection q (3 L^4 - 4 a^3 L + a^4) / (24 EI).
+  const Scene wind = ctx.scene("wind_gust.toml");
+  const Load& gust = wind.loads.at(0);
+  const double L = wind.beam.L, a = gust.from, q = gust.history.amplitude;
+  doc.paragraph("A distributed load, scenes/wind_gust.toml: a gust of " + fmt(q) + " N/m on [" + fmt(a) + ", " +
+                fmt(gust.to) + "] m of a " + fmt(L) + " m blade (EI = " + fmt(wind.beam.EI) +
+                " N m^2) on a stiff pivot (a pinned root with a " + fmt(wind.root.stiffness) +
+                " N m/rad spring), fixed in N, rising and falling smoothly; the static tip deflection under "
+                "it is " +
+                fmt(q * (3 * std::pow(L, 4) - 4 * a * a * a * L + std::pow(a, 4)) / (24 * wind.beam.EI), 4) +
+                " m. The energy drift is measured after the gust ends at " + fmt(loads_end(wind)) + " s.");
+  compare(ctx, wind, "wind_gust", "Wind gust (distributed load)");
 }
 
 }  // namespace
