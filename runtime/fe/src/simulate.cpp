@@ -775,7 +775,10 @@ RunResult simulate(const Scene& scene) { return simulate(scene, Options{scene.fe
 
 Model scene_model(const Scene& scene) {
   std::vector<double> load_points;
-  for (const Load& l : scene.loads) load_points.push_back(l.location);
+  // A distributed load's span ends are nodes, so that no element carries the load's jump.
+  for (const Load& l : scene.loads)
+    if (l.kind == Load::Kind::distributed) load_points.insert(load_points.end(), {l.from, l.to});
+    else load_points.push_back(l.location);
   Model model(scene.beam, make_mesh(scene.beam.L, scene.fe.elements, load_points));
   if (scene.tip.present)
     model.add_rigid_body(static_cast<int>(model.nodes().size()) - 1, scene.tip.mass, scene.tip.inertia, scene.tip.offset);
