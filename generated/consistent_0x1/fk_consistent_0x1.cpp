@@ -315,7 +315,6 @@ inline void add_pairs(const double* table, int count, double* pairs) {
 }
 
 
-
 // SIMD across the outer nodes: mass_forcing's nodes kLanes at a time, one in each lane of V (GCC's
 // and Clang's vector extension). With GCC on x86-64, 4 doubles compiled for AVX (this region only,
 // chosen at run time where the processor has it; elsewhere the scalar loop runs every node);
@@ -358,23 +357,39 @@ inline double fk_lane_sum(V x) {
 }
 
 // The nested integrals at the outer nodes g .. g + kLanes - 1 (the lanes), from their values at
-// node g - 1 (Fp, Fkp, Gp, scalar, which become the last lane's). Precomputed: from the tabulated
-// I_jk of the nodes (`pairs`). Otherwise the panels g .. g + kLanes - 1 of the cumulative pass,
-// one a lane, then their prefix sums.
+// node g - 1 (Fp, Fkp, Gp and, with kSecond, Hp, GQp, GUp: scalar, which become the last lane's).
+// Precomputed: from the tabulated I_jk of the nodes (`pairs`; H is those, as in nested). Otherwise
+// the panels g .. g + kLanes - 1 of the cumulative pass, one a lane, then their prefix sums.
+template <bool kRates, bool kSecond = false>
 inline int nested_lanes(const double* table, const V* pairs, const double* q, const double* u, double& Fp,
-                        double* Fkp, double& Gp, V& F, V* Fk, V& G) {
+                        double* Fkp, double& Gp, V& F, V* Fk, V& G, double* Hp = nullptr, double* GQp = nullptr,
+                        double* GUp = nullptr, V* H = nullptr, V* GQ = nullptr, V* GU = nullptr) {
   (void)table;
   (void)pairs;
+  (void)u;
   (void)Fp;
   (void)Fkp;
   (void)Gp;
+  (void)G;
+  (void)Hp;
+  (void)GQp;
+  (void)GUp;
+  (void)H;
+  (void)GQ;
+  (void)GU;
   if constexpr (kPrecomputed) {
+    if constexpr (kRates) {
         Fk[0] = fk_v(pairs[0] * q[0]);
         F = fk_v(pairs[0] * q[0] * q[0] * (1.0/2.0));
         G = fk_v(pairs[0] * u[0] * u[0]);
+    } else {
+        Fk[0] = fk_v(pairs[0] * q[0]);
+        F = fk_v(pairs[0] * q[0] * q[0] * (1.0/2.0));
+    }
   } else {
     const double* q2 = q + kStretch;
-    V dF = {}, dG = {}, dFk[kBending] = {};
+    V dF = {}, dG = {}, dFk[kBending] = {}, dH[kSecond ? kPairs : 1] = {}, dGQ[kBending] = {},
+      dGU[kBending] = {};
     for (int i = 0; i < kInner; ++i) {
       const double* point = table + i * kPointStride;  // lane l: panel g + l
       const V wi = fk_gather(point, kInner * kPointStride, 0);
@@ -382,7 +397,7 @@ inline int nested_lanes(const double* table, const V* pairs, const double* q, co
       for (int k = 0; k < kBending; ++k) {
         b1[k] = fk_gather(point, kInner * kPointStride, 1 + k);
         w += b1[k] * q2[k];
-        wd += b1[k] * u[kStretch + k];
+        if constexpr (kRates) wd += b1[k] * u[kStretch + k];
       }
       (void)wd;
       V f_value = {}, f_slope = {}, f_rate = {}, f_curv = {}, f_rate_w = {}, f_rate_wd = {};
@@ -393,28 +408,215 @@ inline int nested_lanes(const double* table, const V* pairs, const double* q, co
         f_curv = fk_v(1.0);
         f_rate_wd = fk_v(wd * 2.0);
       }
+      (void)f_rate;
       (void)f_curv;
       (void)f_rate_w;
       (void)f_rate_wd;
       dF += wi * f_value;
       const V a = wi * f_slope;
       for (int k = 0; k < kBending; ++k) dFk[k] += a * b1[k];
-      dG += wi * f_rate;
+      if constexpr (kRates) dG += wi * f_rate;
+      if constexpr (kSecond) {
+        const V h = wi * f_curv;
+        for (int k = 0, idx = 0; k < kBending; ++k)
+          for (int j = 0; j <= k; ++j, ++idx) dH[idx] += h * b1[j] * b1[k];
+        if constexpr (kRates)
+          for (int k = 0; k < kBending; ++k) {
+            dGQ[k] += wi * f_rate_w * b1[k];
+            dGU[k] += wi * f_rate_wd * b1[k];
+          }
+      }
     }
     for (int l = 0; l < kLanes; ++l) {
       Fp += dF[l];
-      Gp += dG[l];
       F[l] = Fp;
-      G[l] = Gp;
+      if constexpr (kRates) {
+        Gp += dG[l];
+        G[l] = Gp;
+      }
     }
     for (int k = 0; k < kBending; ++k)
       for (int l = 0; l < kLanes; ++l) {
         Fkp[k] += dFk[k][l];
         Fk[k][l] = Fkp[k];
       }
+    if constexpr (kSecond) {
+      for (int j = 0; j < kPairs; ++j)
+        for (int l = 0; l < kLanes; ++l) {
+          Hp[j] += dH[j][l];
+          H[j][l] = Hp[j];
+        }
+      if constexpr (kRates)
+        for (int k = 0; k < kBending; ++k)
+          for (int l = 0; l < kLanes; ++l) {
+            GQp[k] += dGQ[k][l];
+            GQ[k][l] = GQp[k];
+            GUp[k] += dGU[k][l];
+            GU[k][l] = GUp[k];
+          }
+    }
   }
   return FK_OK;
 }
+
+// The Jacobians' node sums over the first kOuter - kOuter % kLanes outer nodes, kLanes a step (as
+// mass_forcing_lanes): forcing_jacobian's (kForcing, into jaccs) or mass_jacobian's (into daccs).
+// The nested integrals come back at the last of them (the nodes left are the scalar loop's).
+template <bool kForcing>
+int jacobian_lanes(const double* q, const double* u, const double* c, const double* a, double& Fs, double* Fks,
+                   double& Gs, double* Hs, double* GQs, double* GUs, double* sums) {
+  (void)u;
+  (void)a;
+  constexpr int kSums = kForcing ? 2 * kN * kN : kN * kN;
+  V acc[kSums] = {};
+  V* jacc = acc;
+  V* dacc = acc;
+  (void)jacc;
+  (void)dacc;
+  const double* inner = c + kInnerTable;
+  for (int g = 0; g + kLanes <= kOuter; g += kLanes, inner += kLanes * kInner * kPointStride) {
+    const double* row = c + kOuterTable + g * kOuterStride;
+    V nv[kOuterStride];
+    for (int j = 0; j < kOuterStride; ++j) nv[j] = fk_gather(row, kOuterStride, j);
+    const V* nd = nv;
+    V F = {}, G = {}, Fk[kBending] = {}, Hl[kPairs] = {}, GQ[kBending] = {}, GU[kBending] = {};
+    if (nested_lanes<kForcing, true>(inner, nd + kPairsAt, q, u, Fs, Fks, Gs, F, Fk, G, Hs, GQs, GUs, Hl, GQ,
+                                     GU) != FK_OK)
+      return FK_OUT_OF_DOMAIN;
+    const V W = nd[1];
+    const V* H = kPrecomputed ? nd + kPairsAt : Hl;
+    (void)H;
+    (void)G;
+    (void)GQ;
+    (void)GU;
+    (void)W;
+    if constexpr (kForcing) {
+    V s = {};
+    V s1 = {};
+    V s2 = {};
+    V u2 = {};
+    V w = {};
+    V w2 = {};
+    V sd = {};
+    V u2d = {};
+    V Fd = {};
+    {
+      u2 = fk_v(nd[2] * q[0]);
+      w = fk_v(nd[3] * q[0]);
+      w2 = fk_v(nd[4] * q[0]);
+      u2d = fk_v(nd[2] * u[0]);
+      Fd = fk_v(Fk[0] * u[0]);
+    }
+    V A1 = {}, A2 = {}, E_s1 = {}, E_s2 = {}, E_w = {}, E_w2 = {};
+    {
+      A1 = fk_v(u[3] * (u[3] * (s * (-1.0) + F - nd[0]) - u[2] - u2d * 2.0) - G);
+      A2 = fk_v(u[3] * (u[1] - u[3] * u2 + sd * 2.0 - Fd * 2.0));
+      const auto t0 = s1 * c[2];
+      const auto t1 = t0 - c[3];
+      const auto t2 = w * c[3];
+      E_w = fk_v(s2 * (w2 * t1 + s2 * t2) + w * (-s1 * s1 * c[4] + w2 * w2 * c[3]));
+      E_w2 = fk_v(w2 * (s1 * (t0 - c[5]) + w * t2 + c[3]) + s2 * w * t1);
+    }
+    (void)A1;
+    (void)A2;
+    (void)E_s1;
+    (void)E_s2;
+    (void)E_w;
+    (void)E_w2;
+    V HU0 = {}, jp0 = {}, jp1 = {}, jp2 = {}, jp3 = {}, jp4 = {}, jp5 = {}, jp6 = {}, jp7 = {}, jp8 = {}, jp9 = {}, jp10 = {}, jp11 = {}, jp12 = {};
+    {
+      HU0 = fk_v(H[0] * u[0]);
+      const auto t0 = u[3] * u[3];
+      jp0 = fk_v(t0);
+      jp1 = fk_v(-1.0);
+      const auto t1 = -u[3] * 2.0;
+      jp2 = fk_v(t1);
+      jp3 = fk_v(-u[3]);
+      jp4 = fk_v(u[3] * (s * (-2.0) + F * 2.0 - nd[0] * 2.0) - u[2] - u2d * 2.0);
+      jp5 = fk_v(-t0);
+      jp6 = fk_v(t1);
+      jp7 = fk_v(u[3]);
+      jp8 = fk_v(u[1] - u[3] * u2 * 2.0 + sd * 2.0 - Fd * 2.0);
+      jp9 = fk_v(-s1 * s1 * c[4] + s2 * s2 * c[3] + w2 * w2 * c[3]);
+      const auto t2 = s1 * c[2];
+      const auto t3 = s2 * (t2 - c[3]) + w * w2 * c[5];
+      jp10 = fk_v(t3);
+      jp11 = fk_v(t3);
+      jp12 = fk_v(s1 * (t2 - c[5]) + w * w * c[3] + c[3]);
+    }
+    V jd0 = {}, jd1 = {}, jd2 = {}, jd3 = {}, jd4 = {}, jd5 = {}, jd6 = {}, jd7 = {}, jd8 = {}, jd9 = {};
+    {
+      jd0 = fk_v(Fk[0] * jp0);
+      jd1 = fk_v(nd[2] * jp2 + HU0 * jp1 * 2.0);
+      jd2 = fk_v(jp3);
+      jd3 = fk_v(jp4);
+      jd4 = fk_v(nd[2] * jp5 + HU0 * jp6);
+      jd5 = fk_v(Fk[0] * jp6);
+      jd6 = fk_v(jp7);
+      jd7 = fk_v(jp8);
+      jd8 = fk_v(nd[3] * jp9 + nd[4] * jp10);
+      jd9 = fk_v(nd[3] * jp11 + nd[4] * jp12);
+    }
+    {
+      const auto t0 = jd0 * c[0];
+      const auto t1 = jd4 * c[0];
+      jacc[0] = fk_v(W * (A1 * H[0] * c[0] + Fk[0] * t0 - nd[2] * t1 - nd[3] * jd8 - nd[4] * jd9) + jacc[0]);
+      jacc[1] = fk_v(-W * t0 + jacc[1]);
+      jacc[2] = fk_v(-W * t1 + jacc[2]);
+      const auto t2 = -s * c[0] + F * c[0] - nd[0] * c[0];
+      jacc[3] = fk_v(W * (jd4 * t2 + A1 * nd[2] * c[0] + A2 * Fk[0] * c[0] + u2 * t0) + jacc[3]);
+      const auto t3 = jd1 * c[0];
+      const auto t4 = jd5 * c[0];
+      jacc[16] = fk_v(W * (Fk[0] * t3 - nd[2] * t4) + jacc[16]);
+      jacc[17] = fk_v(-W * t3 + jacc[17]);
+      jacc[18] = fk_v(-W * t4 + jacc[18]);
+      jacc[19] = fk_v(W * (jd5 * t2 + u2 * t3) + jacc[19]);
+      const auto t5 = jd6 * c[0];
+      jacc[20] = fk_v(-W * nd[2] * t5 + jacc[20]);
+      jacc[22] = fk_v(-W * t5 + jacc[22]);
+      jacc[23] = fk_v(W * jd6 * t2 + jacc[23]);
+      const auto t6 = W * jd2 * c[0];
+      jacc[24] = fk_v(Fk[0] * t6 + jacc[24]);
+      jacc[25] = fk_v(-t6 + jacc[25]);
+      jacc[27] = fk_v(u2 * t6 + jacc[27]);
+      const auto t7 = jd3 * c[0];
+      const auto t8 = jd7 * c[0];
+      jacc[28] = fk_v(W * (Fk[0] * t7 - nd[2] * t8) + jacc[28]);
+      jacc[29] = fk_v(-W * t7 + jacc[29]);
+      jacc[30] = fk_v(-W * t8 + jacc[30]);
+      jacc[31] = fk_v(W * (jd7 * t2 + u2 * t7) + jacc[31]);
+    }
+    } else {
+    V s = {};
+    V u2 = {};
+    {
+      u2 = fk_v(nd[2] * q[0]);
+    }
+    V B0 = {}, B1 = {};
+    {
+      B0 = fk_v(-u2 * a[3] - Fk[0] * a[0] + a[1]);
+      B1 = fk_v(a[3] * (s + F * (-1.0) + nd[0]) + nd[2] * a[0] + a[2]);
+    }
+    V jd10 = {}, jd11 = {};
+    {
+      jd10 = fk_v(-(nd[2] * a[3] + H[0] * a[0]));
+      jd11 = fk_v(-Fk[0] * a[3]);
+    }
+    {
+      const auto t0 = jd10 * c[0];
+      const auto t1 = jd11 * c[0];
+      const auto t2 = B0 * c[0];
+      dacc[0] = fk_v(W * (-Fk[0] * t0 + nd[2] * t1 - H[0] * t2) + dacc[0]);
+      dacc[1] = fk_v(W * t0 + dacc[1]);
+      dacc[2] = fk_v(W * t1 + dacc[2]);
+      dacc[3] = fk_v(W * (jd11 * (s * c[0] - F * c[0] + nd[0] * c[0]) - u2 * t0 - Fk[0] * B1 * c[0] - nd[2] * t2) + dacc[3]);
+    }
+    }
+  }
+  for (int i = 0; i < kSums; ++i) sums[i] = fk_lane_sum(acc[i]);
+  return FK_OK;
+}
+
 
 // mass_forcing's node sums over the first kOuter - kOuter % kLanes outer nodes, kLanes a step;
 // F, Fk, G come back at the last of them (the nodes left are the scalar loop's).
@@ -428,7 +630,7 @@ int mass_forcing_lanes(const double* q, const double* u, const double* c, double
     for (int j = 0; j < kOuterStride; ++j) nv[j] = fk_gather(row, kOuterStride, j);
     const V* nd = nv;
     V F = {}, G = {}, Fk[kBending] = {};
-    if (nested_lanes(inner, nd + kPairsAt, q, u, Fs, Fks, Gs, F, Fk, G) != FK_OK) return FK_OUT_OF_DOMAIN;
+    if (nested_lanes<true>(inner, nd + kPairsAt, q, u, Fs, Fks, Gs, F, Fk, G) != FK_OK) return FK_OUT_OF_DOMAIN;
     const V W = nd[1];
     V s = {};
     V s1 = {};
@@ -487,6 +689,7 @@ int mass_forcing_lanes(const double* q, const double* u, const double* c, double
   for (int r = 0; r < kN; ++r) accs[r] = fk_lane_sum(acc[r]);
   return FK_OK;
 }
+
 #if FK_LANES_AVX
 #pragma GCC pop_options
 #endif
@@ -705,8 +908,13 @@ int forcing_jacobian_body(double t, const double* q, const double* u, const doub
   (void)loads;
   double F = 0, G = 0, Fk[kBending] = {}, Hl[kPairs] = {}, GQ[kBending] = {}, GU[kBending] = {};
   double jacc[2 * kN * kN] = {};
-  const double* inner = c + kInnerTable;
-  for (int g = 0; g < kOuter; ++g, inner += kInner * kPointStride) {
+  int paired = 0;  // the nodes jacobian_lanes summed
+  if (lanes_here()) {
+    if (jacobian_lanes<true>(q, u, c, nullptr, F, Fk, G, Hl, GQ, GU, jacc) != FK_OK) return FK_OUT_OF_DOMAIN;
+    paired = kOuter - kOuter % kLanes;
+  }
+  const double* inner = c + kInnerTable + paired * kInner * kPointStride;
+  for (int g = paired; g < kOuter; ++g, inner += kInner * kPointStride) {
     const double* nd = c + kOuterTable + g * kOuterStride;
     if (nested<true, true>(inner, kInner, nd + kPairsAt, q, u, F, Fk, G, Hl, GQ, GU) != FK_OK)
       return FK_OUT_OF_DOMAIN;
@@ -851,8 +1059,14 @@ int forcing_jacobian_body(double t, const double* q, const double* u, const doub
 int mass_jacobian_body(const double* q, const double* c, const double* a, double* D) {
   double F = 0, G = 0, Fk[kBending] = {}, Hl[kPairs] = {};
   double dacc[kN * kN] = {};
-  const double* inner = c + kInnerTable;
-  for (int g = 0; g < kOuter; ++g, inner += kInner * kPointStride) {
+  int paired = 0;  // the nodes jacobian_lanes summed
+  if (lanes_here()) {
+    if (jacobian_lanes<false>(q, nullptr, c, a, F, Fk, G, Hl, nullptr, nullptr, dacc) != FK_OK)
+      return FK_OUT_OF_DOMAIN;
+    paired = kOuter - kOuter % kLanes;
+  }
+  const double* inner = c + kInnerTable + paired * kInner * kPointStride;
+  for (int g = paired; g < kOuter; ++g, inner += kInner * kPointStride) {
     const double* nd = c + kOuterTable + g * kOuterStride;
     if (nested<false, true>(inner, kInner, nd + kPairsAt, q, nullptr, F, Fk, G, Hl) != FK_OK) return FK_OUT_OF_DOMAIN;
     const double W = nd[1];

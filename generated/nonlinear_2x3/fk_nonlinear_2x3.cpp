@@ -521,7 +521,6 @@ inline void add_pairs(const double* table, int count, double* pairs) {
 }
 
 
-
 // SIMD across the outer nodes: mass_forcing's nodes kLanes at a time, one in each lane of V (GCC's
 // and Clang's vector extension). With GCC on x86-64, 4 doubles compiled for AVX (this region only,
 // chosen at run time where the processor has it; elsewhere the scalar loop runs every node);
@@ -564,20 +563,34 @@ inline double fk_lane_sum(V x) {
 }
 
 // The nested integrals at the outer nodes g .. g + kLanes - 1 (the lanes), from their values at
-// node g - 1 (Fp, Fkp, Gp, scalar, which become the last lane's). Precomputed: from the tabulated
-// I_jk of the nodes (`pairs`). Otherwise the panels g .. g + kLanes - 1 of the cumulative pass,
-// one a lane, then their prefix sums.
+// node g - 1 (Fp, Fkp, Gp and, with kSecond, Hp, GQp, GUp: scalar, which become the last lane's).
+// Precomputed: from the tabulated I_jk of the nodes (`pairs`; H is those, as in nested). Otherwise
+// the panels g .. g + kLanes - 1 of the cumulative pass, one a lane, then their prefix sums.
+template <bool kRates, bool kSecond = false>
 inline int nested_lanes(const double* table, const V* pairs, const double* q, const double* u, double& Fp,
-                        double* Fkp, double& Gp, V& F, V* Fk, V& G) {
+                        double* Fkp, double& Gp, V& F, V* Fk, V& G, double* Hp = nullptr, double* GQp = nullptr,
+                        double* GUp = nullptr, V* H = nullptr, V* GQ = nullptr, V* GU = nullptr) {
   (void)table;
   (void)pairs;
+  (void)u;
   (void)Fp;
   (void)Fkp;
   (void)Gp;
+  (void)G;
+  (void)Hp;
+  (void)GQp;
+  (void)GUp;
+  (void)H;
+  (void)GQ;
+  (void)GU;
   if constexpr (kPrecomputed) {
+    if constexpr (kRates) {
+    } else {
+    }
   } else {
     const double* q2 = q + kStretch;
-    V dF = {}, dG = {}, dFk[kBending] = {};
+    V dF = {}, dG = {}, dFk[kBending] = {}, dH[kSecond ? kPairs : 1] = {}, dGQ[kBending] = {},
+      dGU[kBending] = {};
     for (int i = 0; i < kInner; ++i) {
       const double* point = table + i * kPointStride;  // lane l: panel g + l
       const V wi = fk_gather(point, kInner * kPointStride, 0);
@@ -585,7 +598,7 @@ inline int nested_lanes(const double* table, const V* pairs, const double* q, co
       for (int k = 0; k < kBending; ++k) {
         b1[k] = fk_gather(point, kInner * kPointStride, 1 + k);
         w += b1[k] * q2[k];
-        wd += b1[k] * u[kStretch + k];
+        if constexpr (kRates) wd += b1[k] * u[kStretch + k];
       }
       (void)wd;
       const auto cw = 1.0 - w * w;
@@ -602,28 +615,548 @@ inline int nested_lanes(const double* table, const V* pairs, const double* q, co
         f_rate_w = fk_v(w * wd * wd * isq * isq * isq * isq * isq * 3.0);
         f_rate_wd = fk_v(wd * isq * isq * isq * 2.0);
       }
+      (void)f_rate;
       (void)f_curv;
       (void)f_rate_w;
       (void)f_rate_wd;
       dF += wi * f_value;
       const V a = wi * f_slope;
       for (int k = 0; k < kBending; ++k) dFk[k] += a * b1[k];
-      dG += wi * f_rate;
+      if constexpr (kRates) dG += wi * f_rate;
+      if constexpr (kSecond) {
+        const V h = wi * f_curv;
+        for (int k = 0, idx = 0; k < kBending; ++k)
+          for (int j = 0; j <= k; ++j, ++idx) dH[idx] += h * b1[j] * b1[k];
+        if constexpr (kRates)
+          for (int k = 0; k < kBending; ++k) {
+            dGQ[k] += wi * f_rate_w * b1[k];
+            dGU[k] += wi * f_rate_wd * b1[k];
+          }
+      }
     }
     for (int l = 0; l < kLanes; ++l) {
       Fp += dF[l];
-      Gp += dG[l];
       F[l] = Fp;
-      G[l] = Gp;
+      if constexpr (kRates) {
+        Gp += dG[l];
+        G[l] = Gp;
+      }
     }
     for (int k = 0; k < kBending; ++k)
       for (int l = 0; l < kLanes; ++l) {
         Fkp[k] += dFk[k][l];
         Fk[k][l] = Fkp[k];
       }
+    if constexpr (kSecond) {
+      for (int j = 0; j < kPairs; ++j)
+        for (int l = 0; l < kLanes; ++l) {
+          Hp[j] += dH[j][l];
+          H[j][l] = Hp[j];
+        }
+      if constexpr (kRates)
+        for (int k = 0; k < kBending; ++k)
+          for (int l = 0; l < kLanes; ++l) {
+            GQp[k] += dGQ[k][l];
+            GQ[k][l] = GQp[k];
+            GUp[k] += dGU[k][l];
+            GU[k][l] = GUp[k];
+          }
+    }
   }
   return FK_OK;
 }
+
+// The Jacobians' node sums over the first kOuter - kOuter % kLanes outer nodes, kLanes a step (as
+// mass_forcing_lanes): forcing_jacobian's (kForcing, into jaccs) or mass_jacobian's (into daccs).
+// The nested integrals come back at the last of them (the nodes left are the scalar loop's).
+template <bool kForcing>
+int jacobian_lanes(const double* q, const double* u, const double* c, const double* a, double& Fs, double* Fks,
+                   double& Gs, double* Hs, double* GQs, double* GUs, double* sums) {
+  (void)u;
+  (void)a;
+  constexpr int kSums = kForcing ? 2 * kN * kN : kN * kN;
+  V acc[kSums] = {};
+  V* jacc = acc;
+  V* dacc = acc;
+  (void)jacc;
+  (void)dacc;
+  const double* inner = c + kInnerTable;
+  for (int g = 0; g + kLanes <= kOuter; g += kLanes, inner += kLanes * kInner * kPointStride) {
+    const double* row = c + kOuterTable + g * kOuterStride;
+    V nv[kOuterStride];
+    for (int j = 0; j < kOuterStride; ++j) nv[j] = fk_gather(row, kOuterStride, j);
+    const V* nd = nv;
+    V F = {}, G = {}, Fk[kBending] = {}, Hl[kPairs] = {}, GQ[kBending] = {}, GU[kBending] = {};
+    if (nested_lanes<kForcing, true>(inner, nd + kPairsAt, q, u, Fs, Fks, Gs, F, Fk, G, Hs, GQs, GUs, Hl, GQ,
+                                     GU) != FK_OK)
+      return FK_OUT_OF_DOMAIN;
+    const V W = nd[1];
+    const V* H = kPrecomputed ? nd + kPairsAt : Hl;
+    (void)H;
+    (void)G;
+    (void)GQ;
+    (void)GU;
+    (void)W;
+    if constexpr (kForcing) {
+    V s = {};
+    V s1 = {};
+    V s2 = {};
+    V u2 = {};
+    V w = {};
+    V w2 = {};
+    V sd = {};
+    V u2d = {};
+    V Fd = {};
+    {
+      s = fk_v(nd[2] * q[0] + nd[3] * q[1]);
+      s1 = fk_v(nd[4] * q[0] + nd[5] * q[1]);
+      s2 = fk_v(nd[6] * q[0] + nd[7] * q[1]);
+      u2 = fk_v(nd[8] * q[2] + nd[9] * q[3] + nd[10] * q[4]);
+      w = fk_v(nd[11] * q[2] + nd[12] * q[3] + nd[13] * q[4]);
+      w2 = fk_v(nd[14] * q[2] + nd[15] * q[3] + nd[16] * q[4]);
+      sd = fk_v(nd[2] * u[0] + nd[3] * u[1]);
+      u2d = fk_v(nd[8] * u[2] + nd[9] * u[3] + nd[10] * u[4]);
+      Fd = fk_v(Fk[0] * u[2] + Fk[1] * u[3] + Fk[2] * u[4]);
+    }
+    const auto cw = 1.0 - w * w;
+    if (fk_out(cw)) return FK_OUT_OF_DOMAIN;
+    const auto sq = fk_sqrt(cw), isq = 1.0 / sq;
+    (void)sq;
+    (void)isq;
+    V rr = {};
+    {
+      rr = fk_v(s1 * (s1 + sq * 2.0) + w * w + sq * sq);
+    }
+    const auto nrm = fk_sqrt(rr), inrm = 1.0 / nrm;
+    (void)nrm;
+    (void)inrm;
+    V A1 = {}, A2 = {}, E_s1 = {}, E_s2 = {}, E_w = {}, E_w2 = {};
+    {
+      A1 = fk_v(u[7] * (u[7] * (s * (-1.0) + F - nd[0]) - u[6] - u2d * 2.0) - G);
+      A2 = fk_v(u[7] * (u[5] - u[7] * u2 + sd * 2.0 - Fd * 2.0));
+      const auto t0 = s1 * c[2];
+      const auto t1 = isq * c[3];
+      const auto t2 = w * w * t1;
+      const auto t3 = sq * c[4];
+      const auto t4 = s1 * (t0 + t2 + t3);
+      const auto t5 = sq * c[2];
+      const auto t6 = t0 + t5;
+      const auto t7 = sq * t5;
+      const auto t8 = s1 * (t0 + t3) + t7;
+      const auto t9 = s1 * c[3];
+      const auto t10 = sq * c[5];
+      const auto t11 = s1 * (t9 + t10) + sq * t10;
+      const auto t12 = sq * c[3];
+      const auto t13 = s1 * c[6];
+      const auto t14 = isq * c[6];
+      const auto t15 = w * w * t14;
+      const auto t16 = sq * c[6];
+      const auto t17 = t13 + t15 + t16;
+      const auto t18 = w2 * t17;
+      const auto t19 = s2 * w * c[6];
+      const auto t20 = -t19;
+      const auto t21 = t9 + t12;
+      const auto t22 = nrm * c[7];
+      const auto t23 = t22 - c[7];
+      E_s1 = fk_v(inrm * (inrm * inrm * inrm * (w2 * (inrm * inrm * (w * (w * isq * (-w2 * (t4 + sq * (t2 + t5)) + s2 * w * t6) + s2 * t8) - w2 * (s1 * t11 + sq * sq * t12)) + t18 + t20) - s2 * s2 * w * w * inrm * inrm * t21) + s1 * t23 + sq * t23));
+      E_s2 = fk_v(w * inrm * inrm * inrm * inrm * (-t18 + t19));
+      const auto t24 = -c[3];
+      const auto t25 = s2 * w * c[2];
+      const auto t26 = -t22 + c[7];
+      const auto t27 = t13 + t16;
+      E_w = fk_v(inrm * (w * (inrm * inrm * inrm * (w2 * (isq * (w * (w * (isq * (w2 * (inrm * inrm * (t4 + w * w * (sq * t1 + t24) + t7) + isq * t17 + c[6]) - s2 * w * (inrm * inrm * t6 + t14)) + inrm * inrm * (-w2 * t6 + t25)) - s2 * (inrm * inrm * t8 + c[3])) + w2 * (s1 * (inrm * inrm * t11 + c[6]) + sq * (sq * sq * inrm * inrm * c[3] + c[6]))) + inrm * inrm * (s1 * (-w2 * (t9 + t5) + t25) + sq * (t25 - w2 * t12))) + s2 * s2 * (w * w * inrm * inrm * (isq * t21 + t24) + c[6])) + isq * (s1 * t26 + sq * t26) + t23) - s2 * w2 * inrm * inrm * inrm * t27));
+      E_w2 = fk_v(inrm * inrm * inrm * inrm * (w * (w * isq * (w2 * (t9 + t15 + t12) + t20) - s2 * t27) + w2 * (s1 * (t13 + t12) + sq * t16)));
+    }
+    (void)A1;
+    (void)A2;
+    (void)E_s1;
+    (void)E_s2;
+    (void)E_w;
+    (void)E_w2;
+    V HU0 = {}, HU1 = {}, HU2 = {}, jp0 = {}, jp1 = {}, jp2 = {}, jp3 = {}, jp4 = {}, jp5 = {}, jp6 = {}, jp7 = {}, jp8 = {}, jp9 = {}, jp10 = {}, jp11 = {}, jp12 = {}, jp13 = {}, jp14 = {}, jp15 = {}, jp16 = {}, jp17 = {}, jp18 = {}, jp19 = {}, jp20 = {}, jp21 = {}, jp22 = {}, jp23 = {}, jp24 = {}, jp25 = {}, jp26 = {};
+    {
+      HU0 = fk_v(H[0] * u[2] + H[1] * u[3] + H[3] * u[4]);
+      HU1 = fk_v(H[1] * u[2] + H[2] * u[3] + H[4] * u[4]);
+      HU2 = fk_v(H[3] * u[2] + H[4] * u[3] + H[5] * u[4]);
+      const auto t0 = u[7] * u[7];
+      const auto t1 = -t0;
+      jp0 = fk_v(t1);
+      jp1 = fk_v(t0);
+      jp2 = fk_v(-1.0);
+      const auto t2 = u[7] * 2.0;
+      const auto t3 = -t2;
+      jp3 = fk_v(t3);
+      jp4 = fk_v(-u[7]);
+      jp5 = fk_v(u[7] * (s * (-2.0) + F * 2.0 - nd[0] * 2.0) - u[6] - u2d * 2.0);
+      jp6 = fk_v(t1);
+      jp7 = fk_v(t3);
+      jp8 = fk_v(t2);
+      jp9 = fk_v(u[7]);
+      jp10 = fk_v(u[5] - u[7] * u2 * 2.0 + sd * 2.0 - Fd * 2.0);
+      const auto t4 = s1 * c[19];
+      const auto t5 = isq * c[20];
+      const auto t6 = w * w * t5;
+      const auto t7 = sq * c[21];
+      const auto t8 = s1 * (t4 + t6 + t7);
+      const auto t9 = isq * c[19];
+      const auto t10 = sq * c[19];
+      const auto t11 = s1 * c[20];
+      const auto t12 = isq * c[3];
+      const auto t13 = w * w * t12;
+      const auto t14 = sq * c[20];
+      const auto t15 = sq * c[22];
+      const auto t16 = t4 + t15;
+      const auto t17 = sq * t10;
+      const auto t18 = t4 + t7;
+      const auto t19 = s1 * t18;
+      const auto t20 = sq * t7;
+      const auto t21 = t19 + t20;
+      const auto t22 = inrm * inrm * c[19];
+      const auto t23 = sq * t22;
+      const auto t24 = t11 + t15;
+      const auto t25 = inrm * inrm * (s1 * t24 + t20);
+      const auto t26 = -c[23];
+      const auto t27 = sq * inrm * inrm * c[22];
+      const auto t28 = sq * t27;
+      const auto t29 = inrm * inrm * c[20];
+      const auto t30 = sq * t29;
+      const auto t31 = sq * t30;
+      const auto t32 = t11 + t10;
+      const auto t33 = sq * t14;
+      const auto t34 = -c[3];
+      const auto t35 = w2 * c[6];
+      const auto t36 = nrm * c[7];
+      const auto t37 = -t36 + c[7];
+      const auto t38 = s1 * t37;
+      const auto t39 = nrm * c[25];
+      const auto t40 = t38 + sq * (-t39 + c[25]);
+      const auto t41 = sq * t37;
+      const auto t42 = s1 * c[7] + sq * c[25];
+      const auto t43 = t36 - c[7];
+      jp11 = fk_v(inrm * (inrm * (inrm * (inrm * (inrm * inrm * (w2 * (w * (w * isq * (w2 * (inrm * inrm * (s1 * (t8 + sq * (w * w * t9 + t7)) + sq * sq * (t6 + t10)) - t11 - t13 - t14) + s2 * w * (-inrm * inrm * (s1 * t16 + t17) + c[2])) + s2 * (s1 * (-inrm * inrm * t21 + c[20]) + sq * (-sq * t23 + c[20]))) + w2 * (s1 * (s1 * (t25 + t26) + sq * (t28 - c[24])) + sq * sq * (t31 + t26))) + s2 * s2 * w * w * (inrm * inrm * (s1 * t32 + t33) + t34)) + w2 * t35) + s1 * t40 + sq * t41) + s1 * t42 + sq * sq * c[7]) + t43));
+      const auto t44 = s1 * c[2];
+      const auto t45 = isq * c[2];
+      const auto t46 = w * w * t45;
+      const auto t47 = sq * c[4];
+      const auto t48 = t46 + t47;
+      const auto t49 = t44 + t48;
+      const auto t50 = s1 * t49;
+      const auto t51 = sq * c[2];
+      const auto t52 = t44 + t51;
+      const auto t53 = s2 * w * t52;
+      const auto t54 = w * inrm * inrm * inrm * inrm * (inrm * inrm * (w2 * (t50 + sq * (t46 + t51)) - t53) - t35);
+      jp12 = fk_v(t54);
+      const auto t55 = sq * t9;
+      const auto t56 = -t20;
+      const auto t57 = sq * (t23 + t45);
+      const auto t58 = inrm * inrm * t16;
+      const auto t59 = -c[2];
+      const auto t60 = w * c[19];
+      const auto t61 = -s2 * t60;
+      const auto t62 = w2 * t10;
+      const auto t63 = sq * t17;
+      const auto t64 = sq * c[26];
+      const auto t65 = sq * (t61 + w2 * t14);
+      const auto t66 = w2 * t52;
+      const auto t67 = s2 * w * c[2];
+      const auto t68 = inrm * inrm * (s1 * (-isq * t32 + c[20]) + sq * (-sq * t5 + c[20]));
+      const auto t69 = isq * c[6];
+      const auto t70 = w * w * isq * t69;
+      const auto t71 = -c[25];
+      const auto t72 = t39 + t71;
+      const auto t73 = isq * t42;
+      const auto t74 = sq * isq * c[7];
+      const auto t75 = t44 + t47;
+      const auto t76 = sq * t51;
+      const auto t77 = s1 * t75 + t76;
+      const auto t78 = inrm * inrm * t77;
+      const auto t79 = isq * t37;
+      const auto t80 = inrm * (inrm * (w * (inrm * (inrm * (inrm * inrm * (w2 * (isq * (w * (w * (isq * (w2 * (s1 * (inrm * inrm * (-t8 + w * w * (-t55 + c[20]) + t56) - isq * t49 + c[2]) + sq * (w * w * (-isq * (t30 + t45) + t29) - t57 + c[2]) + t13) + s2 * w * (s1 * (t58 + t45) + t57 + t59)) + inrm * inrm * (s1 * (w2 * t16 + t61) + sq * (t61 + t62)) - w2 * c[2]) + s2 * inrm * inrm * (s1 * t21 + t63)) + w2 * (s1 * (s1 * (-t25 + c[3]) + sq * (-t28 + c[2])) + sq * sq * (-t31 + c[3]))) + inrm * inrm * (s1 * (s1 * (w2 * (t11 + t64) + t61) + sq * (-s2 * w * c[22] + w2 * t64)) + sq * t65) - t66 + t67) + s2 * s2 * (w * w * (t68 + t12) - t52)) + w2 * w2 * isq * (t70 + c[6])) + s1 * (isq * (s1 * t43 + sq * t72) + t37) + sq * (sq * isq * t43 + t37)) + s1 * (-t73 + c[7]) + sq * (-t74 + c[7])) + s2 * w2 * inrm * inrm * (t78 - c[6])) + w * t79);
+      jp13 = fk_v(t80);
+      const auto t81 = s1 * c[4];
+      const auto t82 = s1 * (t81 + t46 + sq * c[27]);
+      const auto t83 = s1 * (t44 + t14) + t33;
+      const auto t84 = s1 * c[3];
+      const auto t85 = sq * c[3];
+      const auto t86 = t13 + t85;
+      const auto t87 = t84 + t86;
+      const auto t88 = inrm * inrm * inrm * inrm * (inrm * inrm * (w * (w * isq * (-w2 * (t82 + sq * t48) + t53) + s2 * t77) - w2 * (s1 * t83 + sq * t76)) + w2 * t87 - s2 * w * c[6]);
+      jp14 = fk_v(t88);
+      jp15 = fk_v(t54);
+      jp16 = fk_v(w * w * inrm * inrm * inrm * inrm * c[6]);
+      const auto t89 = sq * t45;
+      const auto t90 = s1 * c[6];
+      const auto t91 = sq * c[6];
+      const auto t92 = t90 + t91;
+      const auto t93 = inrm * inrm * inrm * inrm * (w * (w * (inrm * inrm * (w2 * (isq * (-t50 + w * w * (-t89 + c[2]) - t76) + t52) + s2 * w * (isq * t52 + t59)) - w2 * isq * (t70 + c[3])) + s2 * c[3]) - w2 * t92);
+      jp17 = fk_v(t93);
+      const auto t94 = w * w * t69;
+      const auto t95 = -w * inrm * inrm * inrm * inrm * (t90 + t94 + t91);
+      jp18 = fk_v(t95);
+      jp19 = fk_v(t80);
+      jp20 = fk_v(t93);
+      const auto t96 = isq * c[23];
+      const auto t97 = w * w * t96;
+      const auto t98 = sq * (t23 + t5);
+      const auto t99 = s1 * c[22];
+      const auto t100 = t99 + sq * c[28];
+      const auto t101 = w * w * c[20];
+      const auto t102 = sq * t15;
+      const auto t103 = sq * inrm * inrm * c[21];
+      const auto t104 = isq * c[5];
+      const auto t105 = sq * (t30 + t12);
+      const auto t106 = w * t60;
+      const auto t107 = isq * c[29];
+      const auto t108 = t38 + t41;
+      jp21 = fk_v(inrm * (inrm * (inrm * (w * (w * (isq * (inrm * (inrm * inrm * (w2 * (isq * (w * (w * (isq * (w2 * (s1 * (inrm * inrm * (t8 + w * w * (t55 - c[19]) + t20) + isq * (t11 + t97 + t10) + t34) + sq * (w * w * (isq * (t30 + t96) - t22) + t98 + t34) - t97) + s2 * w * (-s1 * (t58 + t5) - t98 + c[20])) + inrm * inrm * (w2 * (-s1 * t100 + t101 - t102) + s2 * w * (t99 + t15)) - w2 * c[23]) - s2 * (s1 * (s1 * (inrm * inrm * t18 + t45) + sq * (t103 + isq * c[4]) + c[27]) + sq * (t57 + c[27]))) + w2 * (s1 * (s1 * (s1 * (inrm * inrm * t24 + t12) + sq * (t103 + t104) + c[23]) + sq * (sq * (t27 + t104) + c[24])) + sq * sq * (t105 + c[23]))) + inrm * inrm * (s1 * (w2 * (-t19 + t106 + t56) + s2 * w * t100) + w * (s2 * (-t106 + t102) + w * t62) - w2 * t63) - w2 * (t11 + t14) + s2 * w * c[24]) + s2 * s2 * (w * w * (isq * (s1 * (inrm * inrm * t32 + t12) + t105 + t34) - inrm * inrm * (t4 + t10)) + s1 * c[23] + sq * c[23])) + w2 * isq * (isq * (w * (w * isq * (w2 * (isq * (s1 * c[29] + t46 + sq * c[29]) + c[5]) - s2 * w * t107) - s2 * c[5]) + t66) + w2 * c[3])) + s1 * (isq * t40 + t72) + sq * (sq * t79 + t72)) + inrm * inrm * inrm * (inrm * inrm * (w2 * (s1 * (w2 * t32 + t61) + t65) + s2 * s2 * t101) - s2 * s2 * c[23]) + t37) + s2 * w2 * inrm * (t68 - t107)) + inrm * (w2 * w2 * (inrm * inrm * (s1 * (s1 * (isq * (t84 + sq * c[5]) + t34) + sq * (sq * t104 + t59)) + sq * sq * (sq * t12 + t34)) + isq * t92) + s2 * s2 * c[6])) + w * w * (isq * (s1 * (t73 + t71) + sq * (t74 + t71)) + c[7])) + isq * (w * w * isq * (isq * t108 + t43) + t108) + t43));
+      const auto t109 = inrm * inrm * inrm * inrm * (w * (isq * (w * (w * (isq * (w2 * (inrm * inrm * (t82 + w * w * (t89 + t59) + sq * t47) + isq * t87 + c[3]) - s2 * w * (inrm * inrm * t52 + t69)) + inrm * inrm * (-w2 * (t81 + t47) + t67)) - s2 * (t78 + c[3])) + w2 * (s1 * (inrm * inrm * t83 + c[3]) + sq * (sq * sq * inrm * inrm * c[2] + c[3]))) + inrm * inrm * (s1 * (-w2 * t75 + t67) + sq * (t67 - w2 * t51))) - s2 * t92);
+      jp22 = fk_v(t109);
+      jp23 = fk_v(t88);
+      jp24 = fk_v(t95);
+      jp25 = fk_v(t109);
+      jp26 = fk_v(inrm * inrm * inrm * inrm * (s1 * (t90 + t86) + w * w * isq * (t94 + t85) + sq * t91));
+    }
+    V jd0 = {}, jd1 = {}, jd2 = {}, jd3 = {}, jd4 = {}, jd5 = {}, jd6 = {}, jd7 = {}, jd8 = {}, jd9 = {}, jd10 = {}, jd11 = {}, jd12 = {}, jd13 = {}, jd14 = {}, jd15 = {}, jd16 = {}, jd17 = {}, jd18 = {}, jd19 = {}, jd20 = {}, jd21 = {}, jd22 = {}, jd23 = {}, jd24 = {}, jd25 = {}, jd26 = {}, jd27 = {}, jd28 = {}, jd29 = {}, jd30 = {}, jd31 = {}, jd32 = {}, jd33 = {}, jd34 = {}, jd35 = {}, jd36 = {}, jd37 = {}, jd38 = {}, jd39 = {};
+    {
+      jd0 = fk_v(nd[2] * jp0);
+      jd1 = fk_v(nd[3] * jp0);
+      jd2 = fk_v(Fk[0] * jp1 + GQ[0] * jp2);
+      jd3 = fk_v(Fk[1] * jp1 + GQ[1] * jp2);
+      jd4 = fk_v(Fk[2] * jp1 + GQ[2] * jp2);
+      jd5 = fk_v(nd[8] * jp3 + GU[0] * jp2);
+      jd6 = fk_v(nd[9] * jp3 + GU[1] * jp2);
+      jd7 = fk_v(nd[10] * jp3 + GU[2] * jp2);
+      jd8 = fk_v(jp4);
+      jd9 = fk_v(jp5);
+      jd10 = fk_v(nd[8] * jp6 + HU0 * jp7);
+      jd11 = fk_v(nd[9] * jp6 + HU1 * jp7);
+      jd12 = fk_v(nd[10] * jp6 + HU2 * jp7);
+      jd13 = fk_v(nd[2] * jp8);
+      jd14 = fk_v(nd[3] * jp8);
+      jd15 = fk_v(Fk[0] * jp7);
+      jd16 = fk_v(Fk[1] * jp7);
+      jd17 = fk_v(Fk[2] * jp7);
+      jd18 = fk_v(jp9);
+      jd19 = fk_v(jp10);
+      jd20 = fk_v(nd[4] * jp11 + nd[6] * jp12);
+      jd21 = fk_v(nd[5] * jp11 + nd[7] * jp12);
+      jd22 = fk_v(nd[11] * jp13 + nd[14] * jp14);
+      jd23 = fk_v(nd[12] * jp13 + nd[15] * jp14);
+      jd24 = fk_v(nd[13] * jp13 + nd[16] * jp14);
+      jd25 = fk_v(nd[4] * jp15 + nd[6] * jp16);
+      jd26 = fk_v(nd[5] * jp15 + nd[7] * jp16);
+      jd27 = fk_v(nd[11] * jp17 + nd[14] * jp18);
+      jd28 = fk_v(nd[12] * jp17 + nd[15] * jp18);
+      jd29 = fk_v(nd[13] * jp17 + nd[16] * jp18);
+      jd30 = fk_v(nd[4] * jp19 + nd[6] * jp20);
+      jd31 = fk_v(nd[5] * jp19 + nd[7] * jp20);
+      jd32 = fk_v(nd[11] * jp21 + nd[14] * jp22);
+      jd33 = fk_v(nd[12] * jp21 + nd[15] * jp22);
+      jd34 = fk_v(nd[13] * jp21 + nd[16] * jp22);
+      jd35 = fk_v(nd[4] * jp23 + nd[6] * jp24);
+      jd36 = fk_v(nd[5] * jp23 + nd[7] * jp24);
+      jd37 = fk_v(nd[11] * jp25 + nd[14] * jp26);
+      jd38 = fk_v(nd[12] * jp25 + nd[15] * jp26);
+      jd39 = fk_v(nd[13] * jp25 + nd[16] * jp26);
+    }
+    {
+      const auto t0 = jd0 * c[0];
+      jacc[0] = fk_v(-W * (nd[2] * t0 + nd[4] * jd20 + nd[6] * jd25) + jacc[0]);
+      jacc[1] = fk_v(-W * (nd[3] * t0 + nd[5] * jd20 + nd[7] * jd25) + jacc[1]);
+      jacc[2] = fk_v(W * (Fk[0] * t0 - nd[11] * jd30 - nd[14] * jd35) + jacc[2]);
+      jacc[3] = fk_v(W * (Fk[1] * t0 - nd[12] * jd30 - nd[15] * jd35) + jacc[3]);
+      jacc[4] = fk_v(W * (Fk[2] * t0 - nd[13] * jd30 - nd[16] * jd35) + jacc[4]);
+      jacc[5] = fk_v(-W * t0 + jacc[5]);
+      jacc[7] = fk_v(W * (-A2 * nd[2] * c[0] + u2 * t0) + jacc[7]);
+      const auto t1 = jd1 * c[0];
+      jacc[8] = fk_v(-W * (nd[2] * t1 + nd[4] * jd21 + nd[6] * jd26) + jacc[8]);
+      jacc[9] = fk_v(-W * (nd[3] * t1 + nd[5] * jd21 + nd[7] * jd26) + jacc[9]);
+      jacc[10] = fk_v(W * (Fk[0] * t1 - nd[11] * jd31 - nd[14] * jd36) + jacc[10]);
+      jacc[11] = fk_v(W * (Fk[1] * t1 - nd[12] * jd31 - nd[15] * jd36) + jacc[11]);
+      jacc[12] = fk_v(W * (Fk[2] * t1 - nd[13] * jd31 - nd[16] * jd36) + jacc[12]);
+      jacc[13] = fk_v(-W * t1 + jacc[13]);
+      jacc[15] = fk_v(W * (-A2 * nd[3] * c[0] + u2 * t1) + jacc[15]);
+      const auto t2 = jd2 * c[0];
+      jacc[16] = fk_v(-W * (nd[2] * t2 + nd[4] * jd22 + nd[6] * jd27) + jacc[16]);
+      jacc[17] = fk_v(-W * (nd[3] * t2 + nd[5] * jd22 + nd[7] * jd27) + jacc[17]);
+      const auto t3 = jd10 * c[0];
+      jacc[18] = fk_v(W * (A1 * H[0] * c[0] + Fk[0] * t2 - nd[8] * t3 - nd[11] * jd32 - nd[14] * jd37) + jacc[18]);
+      const auto t4 = A1 * H[1] * c[0];
+      jacc[19] = fk_v(W * (t4 + Fk[1] * t2 - nd[9] * t3 - nd[12] * jd32 - nd[15] * jd37) + jacc[19]);
+      const auto t5 = A1 * H[3] * c[0];
+      jacc[20] = fk_v(W * (t5 + Fk[2] * t2 - nd[10] * t3 - nd[13] * jd32 - nd[16] * jd37) + jacc[20]);
+      jacc[21] = fk_v(-W * t2 + jacc[21]);
+      jacc[22] = fk_v(-W * t3 + jacc[22]);
+      const auto t6 = -s * c[0] + F * c[0] - nd[0] * c[0];
+      jacc[23] = fk_v(W * (jd10 * t6 + A1 * nd[8] * c[0] + A2 * Fk[0] * c[0] + u2 * t2) + jacc[23]);
+      const auto t7 = jd3 * c[0];
+      jacc[24] = fk_v(-W * (nd[2] * t7 + nd[4] * jd23 + nd[6] * jd28) + jacc[24]);
+      jacc[25] = fk_v(-W * (nd[3] * t7 + nd[5] * jd23 + nd[7] * jd28) + jacc[25]);
+      const auto t8 = jd11 * c[0];
+      jacc[26] = fk_v(W * (t4 + Fk[0] * t7 - nd[8] * t8 - nd[11] * jd33 - nd[14] * jd38) + jacc[26]);
+      jacc[27] = fk_v(W * (A1 * H[2] * c[0] + Fk[1] * t7 - nd[9] * t8 - nd[12] * jd33 - nd[15] * jd38) + jacc[27]);
+      const auto t9 = A1 * H[4] * c[0];
+      jacc[28] = fk_v(W * (t9 + Fk[2] * t7 - nd[10] * t8 - nd[13] * jd33 - nd[16] * jd38) + jacc[28]);
+      jacc[29] = fk_v(-W * t7 + jacc[29]);
+      jacc[30] = fk_v(-W * t8 + jacc[30]);
+      jacc[31] = fk_v(W * (jd11 * t6 + A1 * nd[9] * c[0] + A2 * Fk[1] * c[0] + u2 * t7) + jacc[31]);
+      const auto t10 = jd4 * c[0];
+      jacc[32] = fk_v(-W * (nd[2] * t10 + nd[4] * jd24 + nd[6] * jd29) + jacc[32]);
+      jacc[33] = fk_v(-W * (nd[3] * t10 + nd[5] * jd24 + nd[7] * jd29) + jacc[33]);
+      const auto t11 = jd12 * c[0];
+      jacc[34] = fk_v(W * (t5 + Fk[0] * t10 - nd[8] * t11 - nd[11] * jd34 - nd[14] * jd39) + jacc[34]);
+      jacc[35] = fk_v(W * (t9 + Fk[1] * t10 - nd[9] * t11 - nd[12] * jd34 - nd[15] * jd39) + jacc[35]);
+      jacc[36] = fk_v(W * (A1 * H[5] * c[0] + Fk[2] * t10 - nd[10] * t11 - nd[13] * jd34 - nd[16] * jd39) + jacc[36]);
+      jacc[37] = fk_v(-W * t10 + jacc[37]);
+      jacc[38] = fk_v(-W * t11 + jacc[38]);
+      jacc[39] = fk_v(W * (jd12 * t6 + A1 * nd[10] * c[0] + A2 * Fk[2] * c[0] + u2 * t10) + jacc[39]);
+      const auto t12 = jd13 * c[0];
+      jacc[66] = fk_v(-W * nd[8] * t12 + jacc[66]);
+      jacc[67] = fk_v(-W * nd[9] * t12 + jacc[67]);
+      jacc[68] = fk_v(-W * nd[10] * t12 + jacc[68]);
+      jacc[70] = fk_v(-W * t12 + jacc[70]);
+      jacc[71] = fk_v(W * jd13 * t6 + jacc[71]);
+      const auto t13 = jd14 * c[0];
+      jacc[74] = fk_v(-W * nd[8] * t13 + jacc[74]);
+      jacc[75] = fk_v(-W * nd[9] * t13 + jacc[75]);
+      jacc[76] = fk_v(-W * nd[10] * t13 + jacc[76]);
+      jacc[78] = fk_v(-W * t13 + jacc[78]);
+      jacc[79] = fk_v(W * jd14 * t6 + jacc[79]);
+      const auto t14 = jd5 * c[0];
+      jacc[80] = fk_v(-W * nd[2] * t14 + jacc[80]);
+      jacc[81] = fk_v(-W * nd[3] * t14 + jacc[81]);
+      const auto t15 = jd15 * c[0];
+      jacc[82] = fk_v(W * (Fk[0] * t14 - nd[8] * t15) + jacc[82]);
+      jacc[83] = fk_v(W * (Fk[1] * t14 - nd[9] * t15) + jacc[83]);
+      jacc[84] = fk_v(W * (Fk[2] * t14 - nd[10] * t15) + jacc[84]);
+      jacc[85] = fk_v(-W * t14 + jacc[85]);
+      jacc[86] = fk_v(-W * t15 + jacc[86]);
+      jacc[87] = fk_v(W * (jd15 * t6 + u2 * t14) + jacc[87]);
+      const auto t16 = jd6 * c[0];
+      jacc[88] = fk_v(-W * nd[2] * t16 + jacc[88]);
+      jacc[89] = fk_v(-W * nd[3] * t16 + jacc[89]);
+      const auto t17 = jd16 * c[0];
+      jacc[90] = fk_v(W * (Fk[0] * t16 - nd[8] * t17) + jacc[90]);
+      jacc[91] = fk_v(W * (Fk[1] * t16 - nd[9] * t17) + jacc[91]);
+      jacc[92] = fk_v(W * (Fk[2] * t16 - nd[10] * t17) + jacc[92]);
+      jacc[93] = fk_v(-W * t16 + jacc[93]);
+      jacc[94] = fk_v(-W * t17 + jacc[94]);
+      jacc[95] = fk_v(W * (jd16 * t6 + u2 * t16) + jacc[95]);
+      const auto t18 = jd7 * c[0];
+      jacc[96] = fk_v(-W * nd[2] * t18 + jacc[96]);
+      jacc[97] = fk_v(-W * nd[3] * t18 + jacc[97]);
+      const auto t19 = jd17 * c[0];
+      jacc[98] = fk_v(W * (Fk[0] * t18 - nd[8] * t19) + jacc[98]);
+      jacc[99] = fk_v(W * (Fk[1] * t18 - nd[9] * t19) + jacc[99]);
+      jacc[100] = fk_v(W * (Fk[2] * t18 - nd[10] * t19) + jacc[100]);
+      jacc[101] = fk_v(-W * t18 + jacc[101]);
+      jacc[102] = fk_v(-W * t19 + jacc[102]);
+      jacc[103] = fk_v(W * (jd17 * t6 + u2 * t18) + jacc[103]);
+      const auto t20 = jd18 * c[0];
+      jacc[106] = fk_v(-W * nd[8] * t20 + jacc[106]);
+      jacc[107] = fk_v(-W * nd[9] * t20 + jacc[107]);
+      jacc[108] = fk_v(-W * nd[10] * t20 + jacc[108]);
+      jacc[110] = fk_v(-W * t20 + jacc[110]);
+      jacc[111] = fk_v(W * jd18 * t6 + jacc[111]);
+      const auto t21 = jd8 * c[0];
+      jacc[112] = fk_v(-W * nd[2] * t21 + jacc[112]);
+      jacc[113] = fk_v(-W * nd[3] * t21 + jacc[113]);
+      const auto t22 = W * t21;
+      jacc[114] = fk_v(Fk[0] * t22 + jacc[114]);
+      jacc[115] = fk_v(Fk[1] * t22 + jacc[115]);
+      jacc[116] = fk_v(Fk[2] * t22 + jacc[116]);
+      jacc[117] = fk_v(-t22 + jacc[117]);
+      jacc[119] = fk_v(u2 * t22 + jacc[119]);
+      const auto t23 = jd9 * c[0];
+      jacc[120] = fk_v(-W * nd[2] * t23 + jacc[120]);
+      jacc[121] = fk_v(-W * nd[3] * t23 + jacc[121]);
+      const auto t24 = jd19 * c[0];
+      jacc[122] = fk_v(W * (Fk[0] * t23 - nd[8] * t24) + jacc[122]);
+      jacc[123] = fk_v(W * (Fk[1] * t23 - nd[9] * t24) + jacc[123]);
+      jacc[124] = fk_v(W * (Fk[2] * t23 - nd[10] * t24) + jacc[124]);
+      jacc[125] = fk_v(-W * t23 + jacc[125]);
+      jacc[126] = fk_v(-W * t24 + jacc[126]);
+      jacc[127] = fk_v(W * (jd19 * t6 + u2 * t23) + jacc[127]);
+    }
+    } else {
+    V s = {};
+    V u2 = {};
+    {
+      s = fk_v(nd[2] * q[0] + nd[3] * q[1]);
+      u2 = fk_v(nd[8] * q[2] + nd[9] * q[3] + nd[10] * q[4]);
+    }
+    V B0 = {}, B1 = {};
+    {
+      B0 = fk_v(-u2 * a[7] - Fk[0] * a[2] - Fk[1] * a[3] - Fk[2] * a[4] + nd[2] * a[0] + nd[3] * a[1] + a[5]);
+      B1 = fk_v(a[7] * (s + F * (-1.0) + nd[0]) + nd[8] * a[2] + nd[9] * a[3] + nd[10] * a[4] + a[6]);
+    }
+    V jd40 = {}, jd41 = {}, jd42 = {}, jd43 = {}, jd44 = {}, jd45 = {}, jd46 = {}, jd47 = {};
+    {
+      jd40 = fk_v(-(nd[8] * a[7] + H[0] * a[2] + H[1] * a[3] + H[3] * a[4]));
+      jd41 = fk_v(-(nd[9] * a[7] + H[1] * a[2] + H[2] * a[3] + H[4] * a[4]));
+      jd42 = fk_v(-(nd[10] * a[7] + H[3] * a[2] + H[4] * a[3] + H[5] * a[4]));
+      jd43 = fk_v(nd[2] * a[7]);
+      jd44 = fk_v(nd[3] * a[7]);
+      jd45 = fk_v(-Fk[0] * a[7]);
+      jd46 = fk_v(-Fk[1] * a[7]);
+      jd47 = fk_v(-Fk[2] * a[7]);
+    }
+    {
+      const auto t0 = jd43 * c[0];
+      dacc[2] = fk_v(W * nd[8] * t0 + dacc[2]);
+      dacc[3] = fk_v(W * nd[9] * t0 + dacc[3]);
+      dacc[4] = fk_v(W * nd[10] * t0 + dacc[4]);
+      dacc[6] = fk_v(W * t0 + dacc[6]);
+      const auto t1 = s * c[0] - F * c[0] + nd[0] * c[0];
+      const auto t2 = B1 * c[0];
+      dacc[7] = fk_v(W * (jd43 * t1 + nd[2] * t2) + dacc[7]);
+      const auto t3 = jd44 * c[0];
+      dacc[10] = fk_v(W * nd[8] * t3 + dacc[10]);
+      dacc[11] = fk_v(W * nd[9] * t3 + dacc[11]);
+      dacc[12] = fk_v(W * nd[10] * t3 + dacc[12]);
+      dacc[14] = fk_v(W * t3 + dacc[14]);
+      dacc[15] = fk_v(W * (jd44 * t1 + nd[3] * t2) + dacc[15]);
+      const auto t4 = jd40 * c[0];
+      dacc[16] = fk_v(W * nd[2] * t4 + dacc[16]);
+      dacc[17] = fk_v(W * nd[3] * t4 + dacc[17]);
+      const auto t5 = jd45 * c[0];
+      const auto t6 = B0 * c[0];
+      dacc[18] = fk_v(W * (-Fk[0] * t4 + nd[8] * t5 - H[0] * t6) + dacc[18]);
+      const auto t7 = -H[1] * t6;
+      dacc[19] = fk_v(W * (-Fk[1] * t4 + nd[9] * t5 + t7) + dacc[19]);
+      const auto t8 = -H[3] * t6;
+      dacc[20] = fk_v(W * (-Fk[2] * t4 + nd[10] * t5 + t8) + dacc[20]);
+      dacc[21] = fk_v(W * t4 + dacc[21]);
+      dacc[22] = fk_v(W * t5 + dacc[22]);
+      dacc[23] = fk_v(W * (jd45 * t1 - u2 * t4 - Fk[0] * t2 - nd[8] * t6) + dacc[23]);
+      const auto t9 = jd41 * c[0];
+      dacc[24] = fk_v(W * nd[2] * t9 + dacc[24]);
+      dacc[25] = fk_v(W * nd[3] * t9 + dacc[25]);
+      const auto t10 = jd46 * c[0];
+      dacc[26] = fk_v(W * (-Fk[0] * t9 + nd[8] * t10 + t7) + dacc[26]);
+      dacc[27] = fk_v(W * (-Fk[1] * t9 + nd[9] * t10 - H[2] * t6) + dacc[27]);
+      const auto t11 = -H[4] * t6;
+      dacc[28] = fk_v(W * (-Fk[2] * t9 + nd[10] * t10 + t11) + dacc[28]);
+      dacc[29] = fk_v(W * t9 + dacc[29]);
+      dacc[30] = fk_v(W * t10 + dacc[30]);
+      dacc[31] = fk_v(W * (jd46 * t1 - u2 * t9 - Fk[1] * t2 - nd[9] * t6) + dacc[31]);
+      const auto t12 = jd42 * c[0];
+      dacc[32] = fk_v(W * nd[2] * t12 + dacc[32]);
+      dacc[33] = fk_v(W * nd[3] * t12 + dacc[33]);
+      const auto t13 = jd47 * c[0];
+      dacc[34] = fk_v(W * (-Fk[0] * t12 + nd[8] * t13 + t8) + dacc[34]);
+      dacc[35] = fk_v(W * (-Fk[1] * t12 + nd[9] * t13 + t11) + dacc[35]);
+      dacc[36] = fk_v(W * (-Fk[2] * t12 + nd[10] * t13 - H[5] * t6) + dacc[36]);
+      dacc[37] = fk_v(W * t12 + dacc[37]);
+      dacc[38] = fk_v(W * t13 + dacc[38]);
+      dacc[39] = fk_v(W * (jd47 * t1 - u2 * t12 - Fk[2] * t2 - nd[10] * t6) + dacc[39]);
+    }
+    }
+  }
+  for (int i = 0; i < kSums; ++i) sums[i] = fk_lane_sum(acc[i]);
+  return FK_OK;
+}
+
 
 // mass_forcing's node sums over the first kOuter - kOuter % kLanes outer nodes, kLanes a step;
 // F, Fk, G come back at the last of them (the nodes left are the scalar loop's).
@@ -637,7 +1170,7 @@ int mass_forcing_lanes(const double* q, const double* u, const double* c, double
     for (int j = 0; j < kOuterStride; ++j) nv[j] = fk_gather(row, kOuterStride, j);
     const V* nd = nv;
     V F = {}, G = {}, Fk[kBending] = {};
-    if (nested_lanes(inner, nd + kPairsAt, q, u, Fs, Fks, Gs, F, Fk, G) != FK_OK) return FK_OUT_OF_DOMAIN;
+    if (nested_lanes<true>(inner, nd + kPairsAt, q, u, Fs, Fks, Gs, F, Fk, G) != FK_OK) return FK_OUT_OF_DOMAIN;
     const V W = nd[1];
     V s = {};
     V s1 = {};
@@ -775,6 +1308,7 @@ int mass_forcing_lanes(const double* q, const double* u, const double* c, double
   for (int r = 0; r < kN; ++r) accs[r] = fk_lane_sum(acc[r]);
   return FK_OK;
 }
+
 #if FK_LANES_AVX
 #pragma GCC pop_options
 #endif
@@ -1198,8 +1732,13 @@ int forcing_jacobian_body(double t, const double* q, const double* u, const doub
   (void)loads;
   double F = 0, G = 0, Fk[kBending] = {}, Hl[kPairs] = {}, GQ[kBending] = {}, GU[kBending] = {};
   double jacc[2 * kN * kN] = {};
-  const double* inner = c + kInnerTable;
-  for (int g = 0; g < kOuter; ++g, inner += kInner * kPointStride) {
+  int paired = 0;  // the nodes jacobian_lanes summed
+  if (lanes_here()) {
+    if (jacobian_lanes<true>(q, u, c, nullptr, F, Fk, G, Hl, GQ, GU, jacc) != FK_OK) return FK_OUT_OF_DOMAIN;
+    paired = kOuter - kOuter % kLanes;
+  }
+  const double* inner = c + kInnerTable + paired * kInner * kPointStride;
+  for (int g = paired; g < kOuter; ++g, inner += kInner * kPointStride) {
     const double* nd = c + kOuterTable + g * kOuterStride;
     if (nested<true, true>(inner, kInner, nd + kPairsAt, q, u, F, Fk, G, Hl, GQ, GU) != FK_OK)
       return FK_OUT_OF_DOMAIN;
@@ -1725,8 +2264,14 @@ int forcing_jacobian_body(double t, const double* q, const double* u, const doub
 int mass_jacobian_body(const double* q, const double* c, const double* a, double* D) {
   double F = 0, G = 0, Fk[kBending] = {}, Hl[kPairs] = {};
   double dacc[kN * kN] = {};
-  const double* inner = c + kInnerTable;
-  for (int g = 0; g < kOuter; ++g, inner += kInner * kPointStride) {
+  int paired = 0;  // the nodes jacobian_lanes summed
+  if (lanes_here()) {
+    if (jacobian_lanes<false>(q, nullptr, c, a, F, Fk, G, Hl, nullptr, nullptr, dacc) != FK_OK)
+      return FK_OUT_OF_DOMAIN;
+    paired = kOuter - kOuter % kLanes;
+  }
+  const double* inner = c + kInnerTable + paired * kInner * kPointStride;
+  for (int g = paired; g < kOuter; ++g, inner += kInner * kPointStride) {
     const double* nd = c + kOuterTable + g * kOuterStride;
     if (nested<false, true>(inner, kInner, nd + kPairsAt, q, nullptr, F, Fk, G, Hl) != FK_OK) return FK_OUT_OF_DOMAIN;
     const double W = nd[1];

@@ -1092,7 +1092,6 @@ inline void add_pairs(const double* table, int count, double* pairs) {
 }
 
 
-
 // SIMD across the outer nodes: mass_forcing's nodes kLanes at a time, one in each lane of V (GCC's
 // and Clang's vector extension). With GCC on x86-64, 4 doubles compiled for AVX (this region only,
 // chosen at run time where the processor has it; elsewhere the scalar loop runs every node);
@@ -1135,20 +1134,34 @@ inline double fk_lane_sum(V x) {
 }
 
 // The nested integrals at the outer nodes g .. g + kLanes - 1 (the lanes), from their values at
-// node g - 1 (Fp, Fkp, Gp, scalar, which become the last lane's). Precomputed: from the tabulated
-// I_jk of the nodes (`pairs`). Otherwise the panels g .. g + kLanes - 1 of the cumulative pass,
-// one a lane, then their prefix sums.
+// node g - 1 (Fp, Fkp, Gp and, with kSecond, Hp, GQp, GUp: scalar, which become the last lane's).
+// Precomputed: from the tabulated I_jk of the nodes (`pairs`; H is those, as in nested). Otherwise
+// the panels g .. g + kLanes - 1 of the cumulative pass, one a lane, then their prefix sums.
+template <bool kRates, bool kSecond = false>
 inline int nested_lanes(const double* table, const V* pairs, const double* q, const double* u, double& Fp,
-                        double* Fkp, double& Gp, V& F, V* Fk, V& G) {
+                        double* Fkp, double& Gp, V& F, V* Fk, V& G, double* Hp = nullptr, double* GQp = nullptr,
+                        double* GUp = nullptr, V* H = nullptr, V* GQ = nullptr, V* GU = nullptr) {
   (void)table;
   (void)pairs;
+  (void)u;
   (void)Fp;
   (void)Fkp;
   (void)Gp;
+  (void)G;
+  (void)Hp;
+  (void)GQp;
+  (void)GUp;
+  (void)H;
+  (void)GQ;
+  (void)GU;
   if constexpr (kPrecomputed) {
+    if constexpr (kRates) {
+    } else {
+    }
   } else {
     const double* q2 = q + kStretch;
-    V dF = {}, dG = {}, dFk[kBending] = {};
+    V dF = {}, dG = {}, dFk[kBending] = {}, dH[kSecond ? kPairs : 1] = {}, dGQ[kBending] = {},
+      dGU[kBending] = {};
     for (int i = 0; i < kInner; ++i) {
       const double* point = table + i * kPointStride;  // lane l: panel g + l
       const V wi = fk_gather(point, kInner * kPointStride, 0);
@@ -1156,7 +1169,7 @@ inline int nested_lanes(const double* table, const V* pairs, const double* q, co
       for (int k = 0; k < kBending; ++k) {
         b1[k] = fk_gather(point, kInner * kPointStride, 1 + k);
         w += b1[k] * q2[k];
-        wd += b1[k] * u[kStretch + k];
+        if constexpr (kRates) wd += b1[k] * u[kStretch + k];
       }
       (void)wd;
       const auto cw = 1.0 - w * w;
@@ -1173,28 +1186,745 @@ inline int nested_lanes(const double* table, const V* pairs, const double* q, co
         f_rate_w = fk_v(w * wd * wd * isq * isq * isq * isq * isq * 3.0);
         f_rate_wd = fk_v(wd * isq * isq * isq * 2.0);
       }
+      (void)f_rate;
       (void)f_curv;
       (void)f_rate_w;
       (void)f_rate_wd;
       dF += wi * f_value;
       const V a = wi * f_slope;
       for (int k = 0; k < kBending; ++k) dFk[k] += a * b1[k];
-      dG += wi * f_rate;
+      if constexpr (kRates) dG += wi * f_rate;
+      if constexpr (kSecond) {
+        const V h = wi * f_curv;
+        for (int k = 0, idx = 0; k < kBending; ++k)
+          for (int j = 0; j <= k; ++j, ++idx) dH[idx] += h * b1[j] * b1[k];
+        if constexpr (kRates)
+          for (int k = 0; k < kBending; ++k) {
+            dGQ[k] += wi * f_rate_w * b1[k];
+            dGU[k] += wi * f_rate_wd * b1[k];
+          }
+      }
     }
     for (int l = 0; l < kLanes; ++l) {
       Fp += dF[l];
-      Gp += dG[l];
       F[l] = Fp;
-      G[l] = Gp;
+      if constexpr (kRates) {
+        Gp += dG[l];
+        G[l] = Gp;
+      }
     }
     for (int k = 0; k < kBending; ++k)
       for (int l = 0; l < kLanes; ++l) {
         Fkp[k] += dFk[k][l];
         Fk[k][l] = Fkp[k];
       }
+    if constexpr (kSecond) {
+      for (int j = 0; j < kPairs; ++j)
+        for (int l = 0; l < kLanes; ++l) {
+          Hp[j] += dH[j][l];
+          H[j][l] = Hp[j];
+        }
+      if constexpr (kRates)
+        for (int k = 0; k < kBending; ++k)
+          for (int l = 0; l < kLanes; ++l) {
+            GQp[k] += dGQ[k][l];
+            GQ[k][l] = GQp[k];
+            GUp[k] += dGU[k][l];
+            GU[k][l] = GUp[k];
+          }
+    }
   }
   return FK_OK;
 }
+
+// The Jacobians' node sums over the first kOuter - kOuter % kLanes outer nodes, kLanes a step (as
+// mass_forcing_lanes): forcing_jacobian's (kForcing, into jaccs) or mass_jacobian's (into daccs).
+// The nested integrals come back at the last of them (the nodes left are the scalar loop's).
+template <bool kForcing>
+int jacobian_lanes(const double* q, const double* u, const double* c, const double* a, double& Fs, double* Fks,
+                   double& Gs, double* Hs, double* GQs, double* GUs, double* sums) {
+  (void)u;
+  (void)a;
+  constexpr int kSums = kForcing ? 2 * kN * kN : kN * kN;
+  V acc[kSums] = {};
+  V* jacc = acc;
+  V* dacc = acc;
+  (void)jacc;
+  (void)dacc;
+  const double* inner = c + kInnerTable;
+  for (int g = 0; g + kLanes <= kOuter; g += kLanes, inner += kLanes * kInner * kPointStride) {
+    const double* row = c + kOuterTable + g * kOuterStride;
+    V nv[kOuterStride];
+    for (int j = 0; j < kOuterStride; ++j) nv[j] = fk_gather(row, kOuterStride, j);
+    const V* nd = nv;
+    V F = {}, G = {}, Fk[kBending] = {}, Hl[kPairs] = {}, GQ[kBending] = {}, GU[kBending] = {};
+    if (nested_lanes<kForcing, true>(inner, nd + kPairsAt, q, u, Fs, Fks, Gs, F, Fk, G, Hs, GQs, GUs, Hl, GQ,
+                                     GU) != FK_OK)
+      return FK_OUT_OF_DOMAIN;
+    const V W = nd[1];
+    const V* H = kPrecomputed ? nd + kPairsAt : Hl;
+    (void)H;
+    (void)G;
+    (void)GQ;
+    (void)GU;
+    (void)W;
+    if constexpr (kForcing) {
+    V s = {};
+    V s1 = {};
+    V s2 = {};
+    V u2 = {};
+    V w = {};
+    V w2 = {};
+    V sd = {};
+    V u2d = {};
+    V Fd = {};
+    {
+      s = fk_v(nd[2] * q[0] + nd[3] * q[1] + nd[4] * q[2]);
+      s1 = fk_v(nd[5] * q[0] + nd[6] * q[1] + nd[7] * q[2]);
+      s2 = fk_v(nd[8] * q[0] + nd[9] * q[1] + nd[10] * q[2]);
+      u2 = fk_v(nd[11] * q[3] + nd[12] * q[4] + nd[13] * q[5] + nd[14] * q[6] + nd[15] * q[7]);
+      w = fk_v(nd[16] * q[3] + nd[17] * q[4] + nd[18] * q[5] + nd[19] * q[6] + nd[20] * q[7]);
+      w2 = fk_v(nd[21] * q[3] + nd[22] * q[4] + nd[23] * q[5] + nd[24] * q[6] + nd[25] * q[7]);
+      sd = fk_v(nd[2] * u[0] + nd[3] * u[1] + nd[4] * u[2]);
+      u2d = fk_v(nd[11] * u[3] + nd[12] * u[4] + nd[13] * u[5] + nd[14] * u[6] + nd[15] * u[7]);
+      Fd = fk_v(Fk[0] * u[3] + Fk[1] * u[4] + Fk[2] * u[5] + Fk[3] * u[6] + Fk[4] * u[7]);
+    }
+    const auto cw = 1.0 - w * w;
+    if (fk_out(cw)) return FK_OUT_OF_DOMAIN;
+    const auto sq = fk_sqrt(cw), isq = 1.0 / sq;
+    (void)sq;
+    (void)isq;
+    V rr = {};
+    {
+      rr = fk_v(s1 * (s1 + sq * 2.0) + w * w + sq * sq);
+    }
+    const auto nrm = fk_sqrt(rr), inrm = 1.0 / nrm;
+    (void)nrm;
+    (void)inrm;
+    V A1 = {}, A2 = {}, E_s1 = {}, E_s2 = {}, E_w = {}, E_w2 = {};
+    {
+      A1 = fk_v(u[10] * (u[10] * (s * (-1.0) + F - nd[0]) - u[9] - u2d * 2.0) - G);
+      A2 = fk_v(u[10] * (u[8] - u[10] * u2 + sd * 2.0 - Fd * 2.0));
+      const auto t0 = s1 * c[2];
+      const auto t1 = isq * c[3];
+      const auto t2 = w * w * t1;
+      const auto t3 = sq * c[4];
+      const auto t4 = s1 * (t0 + t2 + t3);
+      const auto t5 = sq * c[2];
+      const auto t6 = t0 + t5;
+      const auto t7 = sq * t5;
+      const auto t8 = s1 * (t0 + t3) + t7;
+      const auto t9 = s1 * c[3];
+      const auto t10 = sq * c[5];
+      const auto t11 = s1 * (t9 + t10) + sq * t10;
+      const auto t12 = sq * c[3];
+      const auto t13 = s1 * c[6];
+      const auto t14 = isq * c[6];
+      const auto t15 = w * w * t14;
+      const auto t16 = sq * c[6];
+      const auto t17 = t13 + t15 + t16;
+      const auto t18 = w2 * t17;
+      const auto t19 = s2 * w * c[6];
+      const auto t20 = -t19;
+      const auto t21 = t9 + t12;
+      const auto t22 = nrm * c[7];
+      const auto t23 = t22 - c[7];
+      E_s1 = fk_v(inrm * (inrm * inrm * inrm * (w2 * (inrm * inrm * (w * (w * isq * (-w2 * (t4 + sq * (t2 + t5)) + s2 * w * t6) + s2 * t8) - w2 * (s1 * t11 + sq * sq * t12)) + t18 + t20) - s2 * s2 * w * w * inrm * inrm * t21) + s1 * t23 + sq * t23));
+      E_s2 = fk_v(w * inrm * inrm * inrm * inrm * (-t18 + t19));
+      const auto t24 = -c[3];
+      const auto t25 = s2 * w * c[2];
+      const auto t26 = -t22 + c[7];
+      const auto t27 = t13 + t16;
+      E_w = fk_v(inrm * (w * (inrm * inrm * inrm * (w2 * (isq * (w * (w * (isq * (w2 * (inrm * inrm * (t4 + w * w * (sq * t1 + t24) + t7) + isq * t17 + c[6]) - s2 * w * (inrm * inrm * t6 + t14)) + inrm * inrm * (-w2 * t6 + t25)) - s2 * (inrm * inrm * t8 + c[3])) + w2 * (s1 * (inrm * inrm * t11 + c[6]) + sq * (sq * sq * inrm * inrm * c[3] + c[6]))) + inrm * inrm * (s1 * (-w2 * (t9 + t5) + t25) + sq * (t25 - w2 * t12))) + s2 * s2 * (w * w * inrm * inrm * (isq * t21 + t24) + c[6])) + isq * (s1 * t26 + sq * t26) + t23) - s2 * w2 * inrm * inrm * inrm * t27));
+      E_w2 = fk_v(inrm * inrm * inrm * inrm * (w * (w * isq * (w2 * (t9 + t15 + t12) + t20) - s2 * t27) + w2 * (s1 * (t13 + t12) + sq * t16)));
+    }
+    (void)A1;
+    (void)A2;
+    (void)E_s1;
+    (void)E_s2;
+    (void)E_w;
+    (void)E_w2;
+    V HU0 = {}, HU1 = {}, HU2 = {}, HU3 = {}, HU4 = {}, jp0 = {}, jp1 = {}, jp2 = {}, jp3 = {}, jp4 = {}, jp5 = {}, jp6 = {}, jp7 = {}, jp8 = {}, jp9 = {}, jp10 = {}, jp11 = {}, jp12 = {}, jp13 = {}, jp14 = {}, jp15 = {}, jp16 = {}, jp17 = {}, jp18 = {}, jp19 = {}, jp20 = {}, jp21 = {}, jp22 = {}, jp23 = {}, jp24 = {}, jp25 = {}, jp26 = {};
+    {
+      HU0 = fk_v(H[0] * u[3] + H[1] * u[4] + H[3] * u[5] + H[6] * u[6] + H[10] * u[7]);
+      HU1 = fk_v(H[1] * u[3] + H[2] * u[4] + H[4] * u[5] + H[7] * u[6] + H[11] * u[7]);
+      HU2 = fk_v(H[3] * u[3] + H[4] * u[4] + H[5] * u[5] + H[8] * u[6] + H[12] * u[7]);
+      HU3 = fk_v(H[6] * u[3] + H[7] * u[4] + H[8] * u[5] + H[9] * u[6] + H[13] * u[7]);
+      HU4 = fk_v(H[10] * u[3] + H[11] * u[4] + H[12] * u[5] + H[13] * u[6] + H[14] * u[7]);
+      const auto t0 = u[10] * u[10];
+      const auto t1 = -t0;
+      jp0 = fk_v(t1);
+      jp1 = fk_v(t0);
+      jp2 = fk_v(-1.0);
+      const auto t2 = u[10] * 2.0;
+      const auto t3 = -t2;
+      jp3 = fk_v(t3);
+      jp4 = fk_v(-u[10]);
+      jp5 = fk_v(u[10] * (s * (-2.0) + F * 2.0 - nd[0] * 2.0) - u[9] - u2d * 2.0);
+      jp6 = fk_v(t1);
+      jp7 = fk_v(t3);
+      jp8 = fk_v(t2);
+      jp9 = fk_v(u[10]);
+      jp10 = fk_v(u[8] - u[10] * u2 * 2.0 + sd * 2.0 - Fd * 2.0);
+      const auto t4 = s1 * c[25];
+      const auto t5 = isq * c[26];
+      const auto t6 = w * w * t5;
+      const auto t7 = sq * c[27];
+      const auto t8 = s1 * (t4 + t6 + t7);
+      const auto t9 = isq * c[25];
+      const auto t10 = sq * c[25];
+      const auto t11 = s1 * c[26];
+      const auto t12 = isq * c[3];
+      const auto t13 = w * w * t12;
+      const auto t14 = sq * c[26];
+      const auto t15 = sq * c[28];
+      const auto t16 = t4 + t15;
+      const auto t17 = sq * t10;
+      const auto t18 = t4 + t7;
+      const auto t19 = s1 * t18;
+      const auto t20 = sq * t7;
+      const auto t21 = t19 + t20;
+      const auto t22 = inrm * inrm * c[25];
+      const auto t23 = sq * t22;
+      const auto t24 = t11 + t15;
+      const auto t25 = inrm * inrm * (s1 * t24 + t20);
+      const auto t26 = -c[29];
+      const auto t27 = sq * inrm * inrm * c[28];
+      const auto t28 = sq * t27;
+      const auto t29 = inrm * inrm * c[26];
+      const auto t30 = sq * t29;
+      const auto t31 = sq * t30;
+      const auto t32 = t11 + t10;
+      const auto t33 = sq * t14;
+      const auto t34 = -c[3];
+      const auto t35 = w2 * c[6];
+      const auto t36 = nrm * c[7];
+      const auto t37 = -t36 + c[7];
+      const auto t38 = s1 * t37;
+      const auto t39 = nrm * c[31];
+      const auto t40 = t38 + sq * (-t39 + c[31]);
+      const auto t41 = sq * t37;
+      const auto t42 = s1 * c[7] + sq * c[31];
+      const auto t43 = t36 - c[7];
+      jp11 = fk_v(inrm * (inrm * (inrm * (inrm * (inrm * inrm * (w2 * (w * (w * isq * (w2 * (inrm * inrm * (s1 * (t8 + sq * (w * w * t9 + t7)) + sq * sq * (t6 + t10)) - t11 - t13 - t14) + s2 * w * (-inrm * inrm * (s1 * t16 + t17) + c[2])) + s2 * (s1 * (-inrm * inrm * t21 + c[26]) + sq * (-sq * t23 + c[26]))) + w2 * (s1 * (s1 * (t25 + t26) + sq * (t28 - c[30])) + sq * sq * (t31 + t26))) + s2 * s2 * w * w * (inrm * inrm * (s1 * t32 + t33) + t34)) + w2 * t35) + s1 * t40 + sq * t41) + s1 * t42 + sq * sq * c[7]) + t43));
+      const auto t44 = s1 * c[2];
+      const auto t45 = isq * c[2];
+      const auto t46 = w * w * t45;
+      const auto t47 = sq * c[4];
+      const auto t48 = t46 + t47;
+      const auto t49 = t44 + t48;
+      const auto t50 = s1 * t49;
+      const auto t51 = sq * c[2];
+      const auto t52 = t44 + t51;
+      const auto t53 = s2 * w * t52;
+      const auto t54 = w * inrm * inrm * inrm * inrm * (inrm * inrm * (w2 * (t50 + sq * (t46 + t51)) - t53) - t35);
+      jp12 = fk_v(t54);
+      const auto t55 = sq * t9;
+      const auto t56 = -t20;
+      const auto t57 = sq * (t23 + t45);
+      const auto t58 = inrm * inrm * t16;
+      const auto t59 = -c[2];
+      const auto t60 = w * c[25];
+      const auto t61 = -s2 * t60;
+      const auto t62 = w2 * t10;
+      const auto t63 = sq * t17;
+      const auto t64 = sq * c[32];
+      const auto t65 = sq * (t61 + w2 * t14);
+      const auto t66 = w2 * t52;
+      const auto t67 = s2 * w * c[2];
+      const auto t68 = inrm * inrm * (s1 * (-isq * t32 + c[26]) + sq * (-sq * t5 + c[26]));
+      const auto t69 = isq * c[6];
+      const auto t70 = w * w * isq * t69;
+      const auto t71 = -c[31];
+      const auto t72 = t39 + t71;
+      const auto t73 = isq * t42;
+      const auto t74 = sq * isq * c[7];
+      const auto t75 = t44 + t47;
+      const auto t76 = sq * t51;
+      const auto t77 = s1 * t75 + t76;
+      const auto t78 = inrm * inrm * t77;
+      const auto t79 = isq * t37;
+      const auto t80 = inrm * (inrm * (w * (inrm * (inrm * (inrm * inrm * (w2 * (isq * (w * (w * (isq * (w2 * (s1 * (inrm * inrm * (-t8 + w * w * (-t55 + c[26]) + t56) - isq * t49 + c[2]) + sq * (w * w * (-isq * (t30 + t45) + t29) - t57 + c[2]) + t13) + s2 * w * (s1 * (t58 + t45) + t57 + t59)) + inrm * inrm * (s1 * (w2 * t16 + t61) + sq * (t61 + t62)) - w2 * c[2]) + s2 * inrm * inrm * (s1 * t21 + t63)) + w2 * (s1 * (s1 * (-t25 + c[3]) + sq * (-t28 + c[2])) + sq * sq * (-t31 + c[3]))) + inrm * inrm * (s1 * (s1 * (w2 * (t11 + t64) + t61) + sq * (-s2 * w * c[28] + w2 * t64)) + sq * t65) - t66 + t67) + s2 * s2 * (w * w * (t68 + t12) - t52)) + w2 * w2 * isq * (t70 + c[6])) + s1 * (isq * (s1 * t43 + sq * t72) + t37) + sq * (sq * isq * t43 + t37)) + s1 * (-t73 + c[7]) + sq * (-t74 + c[7])) + s2 * w2 * inrm * inrm * (t78 - c[6])) + w * t79);
+      jp13 = fk_v(t80);
+      const auto t81 = s1 * c[4];
+      const auto t82 = s1 * (t81 + t46 + sq * c[33]);
+      const auto t83 = s1 * (t44 + t14) + t33;
+      const auto t84 = s1 * c[3];
+      const auto t85 = sq * c[3];
+      const auto t86 = t13 + t85;
+      const auto t87 = t84 + t86;
+      const auto t88 = inrm * inrm * inrm * inrm * (inrm * inrm * (w * (w * isq * (-w2 * (t82 + sq * t48) + t53) + s2 * t77) - w2 * (s1 * t83 + sq * t76)) + w2 * t87 - s2 * w * c[6]);
+      jp14 = fk_v(t88);
+      jp15 = fk_v(t54);
+      jp16 = fk_v(w * w * inrm * inrm * inrm * inrm * c[6]);
+      const auto t89 = sq * t45;
+      const auto t90 = s1 * c[6];
+      const auto t91 = sq * c[6];
+      const auto t92 = t90 + t91;
+      const auto t93 = inrm * inrm * inrm * inrm * (w * (w * (inrm * inrm * (w2 * (isq * (-t50 + w * w * (-t89 + c[2]) - t76) + t52) + s2 * w * (isq * t52 + t59)) - w2 * isq * (t70 + c[3])) + s2 * c[3]) - w2 * t92);
+      jp17 = fk_v(t93);
+      const auto t94 = w * w * t69;
+      const auto t95 = -w * inrm * inrm * inrm * inrm * (t90 + t94 + t91);
+      jp18 = fk_v(t95);
+      jp19 = fk_v(t80);
+      jp20 = fk_v(t93);
+      const auto t96 = isq * c[29];
+      const auto t97 = w * w * t96;
+      const auto t98 = sq * (t23 + t5);
+      const auto t99 = s1 * c[28];
+      const auto t100 = t99 + sq * c[34];
+      const auto t101 = w * w * c[26];
+      const auto t102 = sq * t15;
+      const auto t103 = sq * inrm * inrm * c[27];
+      const auto t104 = isq * c[5];
+      const auto t105 = sq * (t30 + t12);
+      const auto t106 = w * t60;
+      const auto t107 = isq * c[35];
+      const auto t108 = t38 + t41;
+      jp21 = fk_v(inrm * (inrm * (inrm * (w * (w * (isq * (inrm * (inrm * inrm * (w2 * (isq * (w * (w * (isq * (w2 * (s1 * (inrm * inrm * (t8 + w * w * (t55 - c[25]) + t20) + isq * (t11 + t97 + t10) + t34) + sq * (w * w * (isq * (t30 + t96) - t22) + t98 + t34) - t97) + s2 * w * (-s1 * (t58 + t5) - t98 + c[26])) + inrm * inrm * (w2 * (-s1 * t100 + t101 - t102) + s2 * w * (t99 + t15)) - w2 * c[29]) - s2 * (s1 * (s1 * (inrm * inrm * t18 + t45) + sq * (t103 + isq * c[4]) + c[33]) + sq * (t57 + c[33]))) + w2 * (s1 * (s1 * (s1 * (inrm * inrm * t24 + t12) + sq * (t103 + t104) + c[29]) + sq * (sq * (t27 + t104) + c[30])) + sq * sq * (t105 + c[29]))) + inrm * inrm * (s1 * (w2 * (-t19 + t106 + t56) + s2 * w * t100) + w * (s2 * (-t106 + t102) + w * t62) - w2 * t63) - w2 * (t11 + t14) + s2 * w * c[30]) + s2 * s2 * (w * w * (isq * (s1 * (inrm * inrm * t32 + t12) + t105 + t34) - inrm * inrm * (t4 + t10)) + s1 * c[29] + sq * c[29])) + w2 * isq * (isq * (w * (w * isq * (w2 * (isq * (s1 * c[35] + t46 + sq * c[35]) + c[5]) - s2 * w * t107) - s2 * c[5]) + t66) + w2 * c[3])) + s1 * (isq * t40 + t72) + sq * (sq * t79 + t72)) + inrm * inrm * inrm * (inrm * inrm * (w2 * (s1 * (w2 * t32 + t61) + t65) + s2 * s2 * t101) - s2 * s2 * c[29]) + t37) + s2 * w2 * inrm * (t68 - t107)) + inrm * (w2 * w2 * (inrm * inrm * (s1 * (s1 * (isq * (t84 + sq * c[5]) + t34) + sq * (sq * t104 + t59)) + sq * sq * (sq * t12 + t34)) + isq * t92) + s2 * s2 * c[6])) + w * w * (isq * (s1 * (t73 + t71) + sq * (t74 + t71)) + c[7])) + isq * (w * w * isq * (isq * t108 + t43) + t108) + t43));
+      const auto t109 = inrm * inrm * inrm * inrm * (w * (isq * (w * (w * (isq * (w2 * (inrm * inrm * (t82 + w * w * (t89 + t59) + sq * t47) + isq * t87 + c[3]) - s2 * w * (inrm * inrm * t52 + t69)) + inrm * inrm * (-w2 * (t81 + t47) + t67)) - s2 * (t78 + c[3])) + w2 * (s1 * (inrm * inrm * t83 + c[3]) + sq * (sq * sq * inrm * inrm * c[2] + c[3]))) + inrm * inrm * (s1 * (-w2 * t75 + t67) + sq * (t67 - w2 * t51))) - s2 * t92);
+      jp22 = fk_v(t109);
+      jp23 = fk_v(t88);
+      jp24 = fk_v(t95);
+      jp25 = fk_v(t109);
+      jp26 = fk_v(inrm * inrm * inrm * inrm * (s1 * (t90 + t86) + w * w * isq * (t94 + t85) + sq * t91));
+    }
+    V jd0 = {}, jd1 = {}, jd2 = {}, jd3 = {}, jd4 = {}, jd5 = {}, jd6 = {}, jd7 = {}, jd8 = {}, jd9 = {}, jd10 = {}, jd11 = {}, jd12 = {}, jd13 = {}, jd14 = {}, jd15 = {}, jd16 = {}, jd17 = {}, jd18 = {}, jd19 = {}, jd20 = {}, jd21 = {}, jd22 = {}, jd23 = {}, jd24 = {}, jd25 = {}, jd26 = {}, jd27 = {}, jd28 = {}, jd29 = {}, jd30 = {}, jd31 = {}, jd32 = {}, jd33 = {}, jd34 = {}, jd35 = {}, jd36 = {}, jd37 = {}, jd38 = {}, jd39 = {}, jd40 = {}, jd41 = {}, jd42 = {}, jd43 = {}, jd44 = {}, jd45 = {}, jd46 = {}, jd47 = {}, jd48 = {}, jd49 = {}, jd50 = {}, jd51 = {}, jd52 = {}, jd53 = {}, jd54 = {}, jd55 = {}, jd56 = {}, jd57 = {}, jd58 = {}, jd59 = {}, jd60 = {}, jd61 = {};
+    {
+      jd0 = fk_v(nd[2] * jp0);
+      jd1 = fk_v(nd[3] * jp0);
+      jd2 = fk_v(nd[4] * jp0);
+      jd3 = fk_v(Fk[0] * jp1 + GQ[0] * jp2);
+      jd4 = fk_v(Fk[1] * jp1 + GQ[1] * jp2);
+      jd5 = fk_v(Fk[2] * jp1 + GQ[2] * jp2);
+      jd6 = fk_v(Fk[3] * jp1 + GQ[3] * jp2);
+      jd7 = fk_v(Fk[4] * jp1 + GQ[4] * jp2);
+      jd8 = fk_v(nd[11] * jp3 + GU[0] * jp2);
+      jd9 = fk_v(nd[12] * jp3 + GU[1] * jp2);
+      jd10 = fk_v(nd[13] * jp3 + GU[2] * jp2);
+      jd11 = fk_v(nd[14] * jp3 + GU[3] * jp2);
+      jd12 = fk_v(nd[15] * jp3 + GU[4] * jp2);
+      jd13 = fk_v(jp4);
+      jd14 = fk_v(jp5);
+      jd15 = fk_v(nd[11] * jp6 + HU0 * jp7);
+      jd16 = fk_v(nd[12] * jp6 + HU1 * jp7);
+      jd17 = fk_v(nd[13] * jp6 + HU2 * jp7);
+      jd18 = fk_v(nd[14] * jp6 + HU3 * jp7);
+      jd19 = fk_v(nd[15] * jp6 + HU4 * jp7);
+      jd20 = fk_v(nd[2] * jp8);
+      jd21 = fk_v(nd[3] * jp8);
+      jd22 = fk_v(nd[4] * jp8);
+      jd23 = fk_v(Fk[0] * jp7);
+      jd24 = fk_v(Fk[1] * jp7);
+      jd25 = fk_v(Fk[2] * jp7);
+      jd26 = fk_v(Fk[3] * jp7);
+      jd27 = fk_v(Fk[4] * jp7);
+      jd28 = fk_v(jp9);
+      jd29 = fk_v(jp10);
+      jd30 = fk_v(nd[5] * jp11 + nd[8] * jp12);
+      jd31 = fk_v(nd[6] * jp11 + nd[9] * jp12);
+      jd32 = fk_v(nd[7] * jp11 + nd[10] * jp12);
+      jd33 = fk_v(nd[16] * jp13 + nd[21] * jp14);
+      jd34 = fk_v(nd[17] * jp13 + nd[22] * jp14);
+      jd35 = fk_v(nd[18] * jp13 + nd[23] * jp14);
+      jd36 = fk_v(nd[19] * jp13 + nd[24] * jp14);
+      jd37 = fk_v(nd[20] * jp13 + nd[25] * jp14);
+      jd38 = fk_v(nd[5] * jp15 + nd[8] * jp16);
+      jd39 = fk_v(nd[6] * jp15 + nd[9] * jp16);
+      jd40 = fk_v(nd[7] * jp15 + nd[10] * jp16);
+      jd41 = fk_v(nd[16] * jp17 + nd[21] * jp18);
+      jd42 = fk_v(nd[17] * jp17 + nd[22] * jp18);
+      jd43 = fk_v(nd[18] * jp17 + nd[23] * jp18);
+      jd44 = fk_v(nd[19] * jp17 + nd[24] * jp18);
+      jd45 = fk_v(nd[20] * jp17 + nd[25] * jp18);
+      jd46 = fk_v(nd[5] * jp19 + nd[8] * jp20);
+      jd47 = fk_v(nd[6] * jp19 + nd[9] * jp20);
+      jd48 = fk_v(nd[7] * jp19 + nd[10] * jp20);
+      jd49 = fk_v(nd[16] * jp21 + nd[21] * jp22);
+      jd50 = fk_v(nd[17] * jp21 + nd[22] * jp22);
+      jd51 = fk_v(nd[18] * jp21 + nd[23] * jp22);
+      jd52 = fk_v(nd[19] * jp21 + nd[24] * jp22);
+      jd53 = fk_v(nd[20] * jp21 + nd[25] * jp22);
+      jd54 = fk_v(nd[5] * jp23 + nd[8] * jp24);
+      jd55 = fk_v(nd[6] * jp23 + nd[9] * jp24);
+      jd56 = fk_v(nd[7] * jp23 + nd[10] * jp24);
+      jd57 = fk_v(nd[16] * jp25 + nd[21] * jp26);
+      jd58 = fk_v(nd[17] * jp25 + nd[22] * jp26);
+      jd59 = fk_v(nd[18] * jp25 + nd[23] * jp26);
+      jd60 = fk_v(nd[19] * jp25 + nd[24] * jp26);
+      jd61 = fk_v(nd[20] * jp25 + nd[25] * jp26);
+    }
+    {
+      const auto t0 = jd0 * c[0];
+      jacc[0] = fk_v(-W * (nd[2] * t0 + nd[5] * jd30 + nd[8] * jd38) + jacc[0]);
+      jacc[1] = fk_v(-W * (nd[3] * t0 + nd[6] * jd30 + nd[9] * jd38) + jacc[1]);
+      jacc[2] = fk_v(-W * (nd[4] * t0 + nd[7] * jd30 + nd[10] * jd38) + jacc[2]);
+      jacc[3] = fk_v(W * (Fk[0] * t0 - nd[16] * jd46 - nd[21] * jd54) + jacc[3]);
+      jacc[4] = fk_v(W * (Fk[1] * t0 - nd[17] * jd46 - nd[22] * jd54) + jacc[4]);
+      jacc[5] = fk_v(W * (Fk[2] * t0 - nd[18] * jd46 - nd[23] * jd54) + jacc[5]);
+      jacc[6] = fk_v(W * (Fk[3] * t0 - nd[19] * jd46 - nd[24] * jd54) + jacc[6]);
+      jacc[7] = fk_v(W * (Fk[4] * t0 - nd[20] * jd46 - nd[25] * jd54) + jacc[7]);
+      jacc[8] = fk_v(-W * t0 + jacc[8]);
+      jacc[10] = fk_v(W * (-A2 * nd[2] * c[0] + u2 * t0) + jacc[10]);
+      const auto t1 = jd1 * c[0];
+      jacc[11] = fk_v(-W * (nd[2] * t1 + nd[5] * jd31 + nd[8] * jd39) + jacc[11]);
+      jacc[12] = fk_v(-W * (nd[3] * t1 + nd[6] * jd31 + nd[9] * jd39) + jacc[12]);
+      jacc[13] = fk_v(-W * (nd[4] * t1 + nd[7] * jd31 + nd[10] * jd39) + jacc[13]);
+      jacc[14] = fk_v(W * (Fk[0] * t1 - nd[16] * jd47 - nd[21] * jd55) + jacc[14]);
+      jacc[15] = fk_v(W * (Fk[1] * t1 - nd[17] * jd47 - nd[22] * jd55) + jacc[15]);
+      jacc[16] = fk_v(W * (Fk[2] * t1 - nd[18] * jd47 - nd[23] * jd55) + jacc[16]);
+      jacc[17] = fk_v(W * (Fk[3] * t1 - nd[19] * jd47 - nd[24] * jd55) + jacc[17]);
+      jacc[18] = fk_v(W * (Fk[4] * t1 - nd[20] * jd47 - nd[25] * jd55) + jacc[18]);
+      jacc[19] = fk_v(-W * t1 + jacc[19]);
+      jacc[21] = fk_v(W * (-A2 * nd[3] * c[0] + u2 * t1) + jacc[21]);
+      const auto t2 = jd2 * c[0];
+      jacc[22] = fk_v(-W * (nd[2] * t2 + nd[5] * jd32 + nd[8] * jd40) + jacc[22]);
+      jacc[23] = fk_v(-W * (nd[3] * t2 + nd[6] * jd32 + nd[9] * jd40) + jacc[23]);
+      jacc[24] = fk_v(-W * (nd[4] * t2 + nd[7] * jd32 + nd[10] * jd40) + jacc[24]);
+      jacc[25] = fk_v(W * (Fk[0] * t2 - nd[16] * jd48 - nd[21] * jd56) + jacc[25]);
+      jacc[26] = fk_v(W * (Fk[1] * t2 - nd[17] * jd48 - nd[22] * jd56) + jacc[26]);
+      jacc[27] = fk_v(W * (Fk[2] * t2 - nd[18] * jd48 - nd[23] * jd56) + jacc[27]);
+      jacc[28] = fk_v(W * (Fk[3] * t2 - nd[19] * jd48 - nd[24] * jd56) + jacc[28]);
+      jacc[29] = fk_v(W * (Fk[4] * t2 - nd[20] * jd48 - nd[25] * jd56) + jacc[29]);
+      jacc[30] = fk_v(-W * t2 + jacc[30]);
+      jacc[32] = fk_v(W * (-A2 * nd[4] * c[0] + u2 * t2) + jacc[32]);
+      const auto t3 = jd3 * c[0];
+      jacc[33] = fk_v(-W * (nd[2] * t3 + nd[5] * jd33 + nd[8] * jd41) + jacc[33]);
+      jacc[34] = fk_v(-W * (nd[3] * t3 + nd[6] * jd33 + nd[9] * jd41) + jacc[34]);
+      jacc[35] = fk_v(-W * (nd[4] * t3 + nd[7] * jd33 + nd[10] * jd41) + jacc[35]);
+      const auto t4 = jd15 * c[0];
+      jacc[36] = fk_v(W * (A1 * H[0] * c[0] + Fk[0] * t3 - nd[11] * t4 - nd[16] * jd49 - nd[21] * jd57) + jacc[36]);
+      const auto t5 = A1 * H[1] * c[0];
+      jacc[37] = fk_v(W * (t5 + Fk[1] * t3 - nd[12] * t4 - nd[17] * jd49 - nd[22] * jd57) + jacc[37]);
+      const auto t6 = A1 * H[3] * c[0];
+      jacc[38] = fk_v(W * (t6 + Fk[2] * t3 - nd[13] * t4 - nd[18] * jd49 - nd[23] * jd57) + jacc[38]);
+      const auto t7 = A1 * H[6] * c[0];
+      jacc[39] = fk_v(W * (t7 + Fk[3] * t3 - nd[14] * t4 - nd[19] * jd49 - nd[24] * jd57) + jacc[39]);
+      const auto t8 = A1 * H[10] * c[0];
+      jacc[40] = fk_v(W * (t8 + Fk[4] * t3 - nd[15] * t4 - nd[20] * jd49 - nd[25] * jd57) + jacc[40]);
+      jacc[41] = fk_v(-W * t3 + jacc[41]);
+      jacc[42] = fk_v(-W * t4 + jacc[42]);
+      const auto t9 = -s * c[0] + F * c[0] - nd[0] * c[0];
+      jacc[43] = fk_v(W * (jd15 * t9 + A1 * nd[11] * c[0] + A2 * Fk[0] * c[0] + u2 * t3) + jacc[43]);
+      const auto t10 = jd4 * c[0];
+      jacc[44] = fk_v(-W * (nd[2] * t10 + nd[5] * jd34 + nd[8] * jd42) + jacc[44]);
+      jacc[45] = fk_v(-W * (nd[3] * t10 + nd[6] * jd34 + nd[9] * jd42) + jacc[45]);
+      jacc[46] = fk_v(-W * (nd[4] * t10 + nd[7] * jd34 + nd[10] * jd42) + jacc[46]);
+      const auto t11 = jd16 * c[0];
+      jacc[47] = fk_v(W * (t5 + Fk[0] * t10 - nd[11] * t11 - nd[16] * jd50 - nd[21] * jd58) + jacc[47]);
+      jacc[48] = fk_v(W * (A1 * H[2] * c[0] + Fk[1] * t10 - nd[12] * t11 - nd[17] * jd50 - nd[22] * jd58) + jacc[48]);
+      const auto t12 = A1 * H[4] * c[0];
+      jacc[49] = fk_v(W * (t12 + Fk[2] * t10 - nd[13] * t11 - nd[18] * jd50 - nd[23] * jd58) + jacc[49]);
+      const auto t13 = A1 * H[7] * c[0];
+      jacc[50] = fk_v(W * (t13 + Fk[3] * t10 - nd[14] * t11 - nd[19] * jd50 - nd[24] * jd58) + jacc[50]);
+      const auto t14 = A1 * H[11] * c[0];
+      jacc[51] = fk_v(W * (t14 + Fk[4] * t10 - nd[15] * t11 - nd[20] * jd50 - nd[25] * jd58) + jacc[51]);
+      jacc[52] = fk_v(-W * t10 + jacc[52]);
+      jacc[53] = fk_v(-W * t11 + jacc[53]);
+      jacc[54] = fk_v(W * (jd16 * t9 + A1 * nd[12] * c[0] + A2 * Fk[1] * c[0] + u2 * t10) + jacc[54]);
+      const auto t15 = jd5 * c[0];
+      jacc[55] = fk_v(-W * (nd[2] * t15 + nd[5] * jd35 + nd[8] * jd43) + jacc[55]);
+      jacc[56] = fk_v(-W * (nd[3] * t15 + nd[6] * jd35 + nd[9] * jd43) + jacc[56]);
+      jacc[57] = fk_v(-W * (nd[4] * t15 + nd[7] * jd35 + nd[10] * jd43) + jacc[57]);
+      const auto t16 = jd17 * c[0];
+      jacc[58] = fk_v(W * (t6 + Fk[0] * t15 - nd[11] * t16 - nd[16] * jd51 - nd[21] * jd59) + jacc[58]);
+      jacc[59] = fk_v(W * (t12 + Fk[1] * t15 - nd[12] * t16 - nd[17] * jd51 - nd[22] * jd59) + jacc[59]);
+      jacc[60] = fk_v(W * (A1 * H[5] * c[0] + Fk[2] * t15 - nd[13] * t16 - nd[18] * jd51 - nd[23] * jd59) + jacc[60]);
+      const auto t17 = A1 * H[8] * c[0];
+      jacc[61] = fk_v(W * (t17 + Fk[3] * t15 - nd[14] * t16 - nd[19] * jd51 - nd[24] * jd59) + jacc[61]);
+      const auto t18 = A1 * H[12] * c[0];
+      jacc[62] = fk_v(W * (t18 + Fk[4] * t15 - nd[15] * t16 - nd[20] * jd51 - nd[25] * jd59) + jacc[62]);
+      jacc[63] = fk_v(-W * t15 + jacc[63]);
+      jacc[64] = fk_v(-W * t16 + jacc[64]);
+      jacc[65] = fk_v(W * (jd17 * t9 + A1 * nd[13] * c[0] + A2 * Fk[2] * c[0] + u2 * t15) + jacc[65]);
+      const auto t19 = jd6 * c[0];
+      jacc[66] = fk_v(-W * (nd[2] * t19 + nd[5] * jd36 + nd[8] * jd44) + jacc[66]);
+      jacc[67] = fk_v(-W * (nd[3] * t19 + nd[6] * jd36 + nd[9] * jd44) + jacc[67]);
+      jacc[68] = fk_v(-W * (nd[4] * t19 + nd[7] * jd36 + nd[10] * jd44) + jacc[68]);
+      const auto t20 = jd18 * c[0];
+      jacc[69] = fk_v(W * (t7 + Fk[0] * t19 - nd[11] * t20 - nd[16] * jd52 - nd[21] * jd60) + jacc[69]);
+      jacc[70] = fk_v(W * (t13 + Fk[1] * t19 - nd[12] * t20 - nd[17] * jd52 - nd[22] * jd60) + jacc[70]);
+      jacc[71] = fk_v(W * (t17 + Fk[2] * t19 - nd[13] * t20 - nd[18] * jd52 - nd[23] * jd60) + jacc[71]);
+      jacc[72] = fk_v(W * (A1 * H[9] * c[0] + Fk[3] * t19 - nd[14] * t20 - nd[19] * jd52 - nd[24] * jd60) + jacc[72]);
+      const auto t21 = A1 * H[13] * c[0];
+      jacc[73] = fk_v(W * (t21 + Fk[4] * t19 - nd[15] * t20 - nd[20] * jd52 - nd[25] * jd60) + jacc[73]);
+      jacc[74] = fk_v(-W * t19 + jacc[74]);
+      jacc[75] = fk_v(-W * t20 + jacc[75]);
+      jacc[76] = fk_v(W * (jd18 * t9 + A1 * nd[14] * c[0] + A2 * Fk[3] * c[0] + u2 * t19) + jacc[76]);
+      const auto t22 = jd7 * c[0];
+      jacc[77] = fk_v(-W * (nd[2] * t22 + nd[5] * jd37 + nd[8] * jd45) + jacc[77]);
+      jacc[78] = fk_v(-W * (nd[3] * t22 + nd[6] * jd37 + nd[9] * jd45) + jacc[78]);
+      jacc[79] = fk_v(-W * (nd[4] * t22 + nd[7] * jd37 + nd[10] * jd45) + jacc[79]);
+      const auto t23 = jd19 * c[0];
+      jacc[80] = fk_v(W * (t8 + Fk[0] * t22 - nd[11] * t23 - nd[16] * jd53 - nd[21] * jd61) + jacc[80]);
+      jacc[81] = fk_v(W * (t14 + Fk[1] * t22 - nd[12] * t23 - nd[17] * jd53 - nd[22] * jd61) + jacc[81]);
+      jacc[82] = fk_v(W * (t18 + Fk[2] * t22 - nd[13] * t23 - nd[18] * jd53 - nd[23] * jd61) + jacc[82]);
+      jacc[83] = fk_v(W * (t21 + Fk[3] * t22 - nd[14] * t23 - nd[19] * jd53 - nd[24] * jd61) + jacc[83]);
+      jacc[84] = fk_v(W * (A1 * H[14] * c[0] + Fk[4] * t22 - nd[15] * t23 - nd[20] * jd53 - nd[25] * jd61) + jacc[84]);
+      jacc[85] = fk_v(-W * t22 + jacc[85]);
+      jacc[86] = fk_v(-W * t23 + jacc[86]);
+      jacc[87] = fk_v(W * (jd19 * t9 + A1 * nd[15] * c[0] + A2 * Fk[4] * c[0] + u2 * t22) + jacc[87]);
+      const auto t24 = jd20 * c[0];
+      jacc[124] = fk_v(-W * nd[11] * t24 + jacc[124]);
+      jacc[125] = fk_v(-W * nd[12] * t24 + jacc[125]);
+      jacc[126] = fk_v(-W * nd[13] * t24 + jacc[126]);
+      jacc[127] = fk_v(-W * nd[14] * t24 + jacc[127]);
+      jacc[128] = fk_v(-W * nd[15] * t24 + jacc[128]);
+      jacc[130] = fk_v(-W * t24 + jacc[130]);
+      jacc[131] = fk_v(W * jd20 * t9 + jacc[131]);
+      const auto t25 = jd21 * c[0];
+      jacc[135] = fk_v(-W * nd[11] * t25 + jacc[135]);
+      jacc[136] = fk_v(-W * nd[12] * t25 + jacc[136]);
+      jacc[137] = fk_v(-W * nd[13] * t25 + jacc[137]);
+      jacc[138] = fk_v(-W * nd[14] * t25 + jacc[138]);
+      jacc[139] = fk_v(-W * nd[15] * t25 + jacc[139]);
+      jacc[141] = fk_v(-W * t25 + jacc[141]);
+      jacc[142] = fk_v(W * jd21 * t9 + jacc[142]);
+      const auto t26 = jd22 * c[0];
+      jacc[146] = fk_v(-W * nd[11] * t26 + jacc[146]);
+      jacc[147] = fk_v(-W * nd[12] * t26 + jacc[147]);
+      jacc[148] = fk_v(-W * nd[13] * t26 + jacc[148]);
+      jacc[149] = fk_v(-W * nd[14] * t26 + jacc[149]);
+      jacc[150] = fk_v(-W * nd[15] * t26 + jacc[150]);
+      jacc[152] = fk_v(-W * t26 + jacc[152]);
+      jacc[153] = fk_v(W * jd22 * t9 + jacc[153]);
+      const auto t27 = jd8 * c[0];
+      jacc[154] = fk_v(-W * nd[2] * t27 + jacc[154]);
+      jacc[155] = fk_v(-W * nd[3] * t27 + jacc[155]);
+      jacc[156] = fk_v(-W * nd[4] * t27 + jacc[156]);
+      const auto t28 = jd23 * c[0];
+      jacc[157] = fk_v(W * (Fk[0] * t27 - nd[11] * t28) + jacc[157]);
+      jacc[158] = fk_v(W * (Fk[1] * t27 - nd[12] * t28) + jacc[158]);
+      jacc[159] = fk_v(W * (Fk[2] * t27 - nd[13] * t28) + jacc[159]);
+      jacc[160] = fk_v(W * (Fk[3] * t27 - nd[14] * t28) + jacc[160]);
+      jacc[161] = fk_v(W * (Fk[4] * t27 - nd[15] * t28) + jacc[161]);
+      jacc[162] = fk_v(-W * t27 + jacc[162]);
+      jacc[163] = fk_v(-W * t28 + jacc[163]);
+      jacc[164] = fk_v(W * (jd23 * t9 + u2 * t27) + jacc[164]);
+      const auto t29 = jd9 * c[0];
+      jacc[165] = fk_v(-W * nd[2] * t29 + jacc[165]);
+      jacc[166] = fk_v(-W * nd[3] * t29 + jacc[166]);
+      jacc[167] = fk_v(-W * nd[4] * t29 + jacc[167]);
+      const auto t30 = jd24 * c[0];
+      jacc[168] = fk_v(W * (Fk[0] * t29 - nd[11] * t30) + jacc[168]);
+      jacc[169] = fk_v(W * (Fk[1] * t29 - nd[12] * t30) + jacc[169]);
+      jacc[170] = fk_v(W * (Fk[2] * t29 - nd[13] * t30) + jacc[170]);
+      jacc[171] = fk_v(W * (Fk[3] * t29 - nd[14] * t30) + jacc[171]);
+      jacc[172] = fk_v(W * (Fk[4] * t29 - nd[15] * t30) + jacc[172]);
+      jacc[173] = fk_v(-W * t29 + jacc[173]);
+      jacc[174] = fk_v(-W * t30 + jacc[174]);
+      jacc[175] = fk_v(W * (jd24 * t9 + u2 * t29) + jacc[175]);
+      const auto t31 = jd10 * c[0];
+      jacc[176] = fk_v(-W * nd[2] * t31 + jacc[176]);
+      jacc[177] = fk_v(-W * nd[3] * t31 + jacc[177]);
+      jacc[178] = fk_v(-W * nd[4] * t31 + jacc[178]);
+      const auto t32 = jd25 * c[0];
+      jacc[179] = fk_v(W * (Fk[0] * t31 - nd[11] * t32) + jacc[179]);
+      jacc[180] = fk_v(W * (Fk[1] * t31 - nd[12] * t32) + jacc[180]);
+      jacc[181] = fk_v(W * (Fk[2] * t31 - nd[13] * t32) + jacc[181]);
+      jacc[182] = fk_v(W * (Fk[3] * t31 - nd[14] * t32) + jacc[182]);
+      jacc[183] = fk_v(W * (Fk[4] * t31 - nd[15] * t32) + jacc[183]);
+      jacc[184] = fk_v(-W * t31 + jacc[184]);
+      jacc[185] = fk_v(-W * t32 + jacc[185]);
+      jacc[186] = fk_v(W * (jd25 * t9 + u2 * t31) + jacc[186]);
+      const auto t33 = jd11 * c[0];
+      jacc[187] = fk_v(-W * nd[2] * t33 + jacc[187]);
+      jacc[188] = fk_v(-W * nd[3] * t33 + jacc[188]);
+      jacc[189] = fk_v(-W * nd[4] * t33 + jacc[189]);
+      const auto t34 = jd26 * c[0];
+      jacc[190] = fk_v(W * (Fk[0] * t33 - nd[11] * t34) + jacc[190]);
+      jacc[191] = fk_v(W * (Fk[1] * t33 - nd[12] * t34) + jacc[191]);
+      jacc[192] = fk_v(W * (Fk[2] * t33 - nd[13] * t34) + jacc[192]);
+      jacc[193] = fk_v(W * (Fk[3] * t33 - nd[14] * t34) + jacc[193]);
+      jacc[194] = fk_v(W * (Fk[4] * t33 - nd[15] * t34) + jacc[194]);
+      jacc[195] = fk_v(-W * t33 + jacc[195]);
+      jacc[196] = fk_v(-W * t34 + jacc[196]);
+      jacc[197] = fk_v(W * (jd26 * t9 + u2 * t33) + jacc[197]);
+      const auto t35 = jd12 * c[0];
+      jacc[198] = fk_v(-W * nd[2] * t35 + jacc[198]);
+      jacc[199] = fk_v(-W * nd[3] * t35 + jacc[199]);
+      jacc[200] = fk_v(-W * nd[4] * t35 + jacc[200]);
+      const auto t36 = jd27 * c[0];
+      jacc[201] = fk_v(W * (Fk[0] * t35 - nd[11] * t36) + jacc[201]);
+      jacc[202] = fk_v(W * (Fk[1] * t35 - nd[12] * t36) + jacc[202]);
+      jacc[203] = fk_v(W * (Fk[2] * t35 - nd[13] * t36) + jacc[203]);
+      jacc[204] = fk_v(W * (Fk[3] * t35 - nd[14] * t36) + jacc[204]);
+      jacc[205] = fk_v(W * (Fk[4] * t35 - nd[15] * t36) + jacc[205]);
+      jacc[206] = fk_v(-W * t35 + jacc[206]);
+      jacc[207] = fk_v(-W * t36 + jacc[207]);
+      jacc[208] = fk_v(W * (jd27 * t9 + u2 * t35) + jacc[208]);
+      const auto t37 = jd28 * c[0];
+      jacc[212] = fk_v(-W * nd[11] * t37 + jacc[212]);
+      jacc[213] = fk_v(-W * nd[12] * t37 + jacc[213]);
+      jacc[214] = fk_v(-W * nd[13] * t37 + jacc[214]);
+      jacc[215] = fk_v(-W * nd[14] * t37 + jacc[215]);
+      jacc[216] = fk_v(-W * nd[15] * t37 + jacc[216]);
+      jacc[218] = fk_v(-W * t37 + jacc[218]);
+      jacc[219] = fk_v(W * jd28 * t9 + jacc[219]);
+      const auto t38 = jd13 * c[0];
+      jacc[220] = fk_v(-W * nd[2] * t38 + jacc[220]);
+      jacc[221] = fk_v(-W * nd[3] * t38 + jacc[221]);
+      jacc[222] = fk_v(-W * nd[4] * t38 + jacc[222]);
+      const auto t39 = W * t38;
+      jacc[223] = fk_v(Fk[0] * t39 + jacc[223]);
+      jacc[224] = fk_v(Fk[1] * t39 + jacc[224]);
+      jacc[225] = fk_v(Fk[2] * t39 + jacc[225]);
+      jacc[226] = fk_v(Fk[3] * t39 + jacc[226]);
+      jacc[227] = fk_v(Fk[4] * t39 + jacc[227]);
+      jacc[228] = fk_v(-t39 + jacc[228]);
+      jacc[230] = fk_v(u2 * t39 + jacc[230]);
+      const auto t40 = jd14 * c[0];
+      jacc[231] = fk_v(-W * nd[2] * t40 + jacc[231]);
+      jacc[232] = fk_v(-W * nd[3] * t40 + jacc[232]);
+      jacc[233] = fk_v(-W * nd[4] * t40 + jacc[233]);
+      const auto t41 = jd29 * c[0];
+      jacc[234] = fk_v(W * (Fk[0] * t40 - nd[11] * t41) + jacc[234]);
+      jacc[235] = fk_v(W * (Fk[1] * t40 - nd[12] * t41) + jacc[235]);
+      jacc[236] = fk_v(W * (Fk[2] * t40 - nd[13] * t41) + jacc[236]);
+      jacc[237] = fk_v(W * (Fk[3] * t40 - nd[14] * t41) + jacc[237]);
+      jacc[238] = fk_v(W * (Fk[4] * t40 - nd[15] * t41) + jacc[238]);
+      jacc[239] = fk_v(-W * t40 + jacc[239]);
+      jacc[240] = fk_v(-W * t41 + jacc[240]);
+      jacc[241] = fk_v(W * (jd29 * t9 + u2 * t40) + jacc[241]);
+    }
+    } else {
+    V s = {};
+    V u2 = {};
+    {
+      s = fk_v(nd[2] * q[0] + nd[3] * q[1] + nd[4] * q[2]);
+      u2 = fk_v(nd[11] * q[3] + nd[12] * q[4] + nd[13] * q[5] + nd[14] * q[6] + nd[15] * q[7]);
+    }
+    V B0 = {}, B1 = {};
+    {
+      B0 = fk_v(-u2 * a[10] - Fk[0] * a[3] - Fk[1] * a[4] - Fk[2] * a[5] - Fk[3] * a[6] - Fk[4] * a[7] + nd[2] * a[0] + nd[3] * a[1] + nd[4] * a[2] + a[8]);
+      B1 = fk_v(a[10] * (s + F * (-1.0) + nd[0]) + nd[11] * a[3] + nd[12] * a[4] + nd[13] * a[5] + nd[14] * a[6] + nd[15] * a[7] + a[9]);
+    }
+    V jd62 = {}, jd63 = {}, jd64 = {}, jd65 = {}, jd66 = {}, jd67 = {}, jd68 = {}, jd69 = {}, jd70 = {}, jd71 = {}, jd72 = {}, jd73 = {}, jd74 = {};
+    {
+      jd62 = fk_v(-(nd[11] * a[10] + H[0] * a[3] + H[1] * a[4] + H[3] * a[5] + H[6] * a[6] + H[10] * a[7]));
+      jd63 = fk_v(-(nd[12] * a[10] + H[1] * a[3] + H[2] * a[4] + H[4] * a[5] + H[7] * a[6] + H[11] * a[7]));
+      jd64 = fk_v(-(nd[13] * a[10] + H[3] * a[3] + H[4] * a[4] + H[5] * a[5] + H[8] * a[6] + H[12] * a[7]));
+      jd65 = fk_v(-(nd[14] * a[10] + H[6] * a[3] + H[7] * a[4] + H[8] * a[5] + H[9] * a[6] + H[13] * a[7]));
+      jd66 = fk_v(-(nd[15] * a[10] + H[10] * a[3] + H[11] * a[4] + H[12] * a[5] + H[13] * a[6] + H[14] * a[7]));
+      jd67 = fk_v(nd[2] * a[10]);
+      jd68 = fk_v(nd[3] * a[10]);
+      jd69 = fk_v(nd[4] * a[10]);
+      jd70 = fk_v(-Fk[0] * a[10]);
+      jd71 = fk_v(-Fk[1] * a[10]);
+      jd72 = fk_v(-Fk[2] * a[10]);
+      jd73 = fk_v(-Fk[3] * a[10]);
+      jd74 = fk_v(-Fk[4] * a[10]);
+    }
+    {
+      const auto t0 = jd67 * c[0];
+      dacc[3] = fk_v(W * nd[11] * t0 + dacc[3]);
+      dacc[4] = fk_v(W * nd[12] * t0 + dacc[4]);
+      dacc[5] = fk_v(W * nd[13] * t0 + dacc[5]);
+      dacc[6] = fk_v(W * nd[14] * t0 + dacc[6]);
+      dacc[7] = fk_v(W * nd[15] * t0 + dacc[7]);
+      dacc[9] = fk_v(W * t0 + dacc[9]);
+      const auto t1 = s * c[0] - F * c[0] + nd[0] * c[0];
+      const auto t2 = B1 * c[0];
+      dacc[10] = fk_v(W * (jd67 * t1 + nd[2] * t2) + dacc[10]);
+      const auto t3 = jd68 * c[0];
+      dacc[14] = fk_v(W * nd[11] * t3 + dacc[14]);
+      dacc[15] = fk_v(W * nd[12] * t3 + dacc[15]);
+      dacc[16] = fk_v(W * nd[13] * t3 + dacc[16]);
+      dacc[17] = fk_v(W * nd[14] * t3 + dacc[17]);
+      dacc[18] = fk_v(W * nd[15] * t3 + dacc[18]);
+      dacc[20] = fk_v(W * t3 + dacc[20]);
+      dacc[21] = fk_v(W * (jd68 * t1 + nd[3] * t2) + dacc[21]);
+      const auto t4 = jd69 * c[0];
+      dacc[25] = fk_v(W * nd[11] * t4 + dacc[25]);
+      dacc[26] = fk_v(W * nd[12] * t4 + dacc[26]);
+      dacc[27] = fk_v(W * nd[13] * t4 + dacc[27]);
+      dacc[28] = fk_v(W * nd[14] * t4 + dacc[28]);
+      dacc[29] = fk_v(W * nd[15] * t4 + dacc[29]);
+      dacc[31] = fk_v(W * t4 + dacc[31]);
+      dacc[32] = fk_v(W * (jd69 * t1 + nd[4] * t2) + dacc[32]);
+      const auto t5 = jd62 * c[0];
+      dacc[33] = fk_v(W * nd[2] * t5 + dacc[33]);
+      dacc[34] = fk_v(W * nd[3] * t5 + dacc[34]);
+      dacc[35] = fk_v(W * nd[4] * t5 + dacc[35]);
+      const auto t6 = jd70 * c[0];
+      const auto t7 = B0 * c[0];
+      dacc[36] = fk_v(W * (-Fk[0] * t5 + nd[11] * t6 - H[0] * t7) + dacc[36]);
+      const auto t8 = -H[1] * t7;
+      dacc[37] = fk_v(W * (-Fk[1] * t5 + nd[12] * t6 + t8) + dacc[37]);
+      const auto t9 = -H[3] * t7;
+      dacc[38] = fk_v(W * (-Fk[2] * t5 + nd[13] * t6 + t9) + dacc[38]);
+      const auto t10 = -H[6] * t7;
+      dacc[39] = fk_v(W * (-Fk[3] * t5 + nd[14] * t6 + t10) + dacc[39]);
+      const auto t11 = -H[10] * t7;
+      dacc[40] = fk_v(W * (-Fk[4] * t5 + nd[15] * t6 + t11) + dacc[40]);
+      dacc[41] = fk_v(W * t5 + dacc[41]);
+      dacc[42] = fk_v(W * t6 + dacc[42]);
+      dacc[43] = fk_v(W * (jd70 * t1 - u2 * t5 - Fk[0] * t2 - nd[11] * t7) + dacc[43]);
+      const auto t12 = jd63 * c[0];
+      dacc[44] = fk_v(W * nd[2] * t12 + dacc[44]);
+      dacc[45] = fk_v(W * nd[3] * t12 + dacc[45]);
+      dacc[46] = fk_v(W * nd[4] * t12 + dacc[46]);
+      const auto t13 = jd71 * c[0];
+      dacc[47] = fk_v(W * (-Fk[0] * t12 + nd[11] * t13 + t8) + dacc[47]);
+      dacc[48] = fk_v(W * (-Fk[1] * t12 + nd[12] * t13 - H[2] * t7) + dacc[48]);
+      const auto t14 = -H[4] * t7;
+      dacc[49] = fk_v(W * (-Fk[2] * t12 + nd[13] * t13 + t14) + dacc[49]);
+      const auto t15 = -H[7] * t7;
+      dacc[50] = fk_v(W * (-Fk[3] * t12 + nd[14] * t13 + t15) + dacc[50]);
+      const auto t16 = -H[11] * t7;
+      dacc[51] = fk_v(W * (-Fk[4] * t12 + nd[15] * t13 + t16) + dacc[51]);
+      dacc[52] = fk_v(W * t12 + dacc[52]);
+      dacc[53] = fk_v(W * t13 + dacc[53]);
+      dacc[54] = fk_v(W * (jd71 * t1 - u2 * t12 - Fk[1] * t2 - nd[12] * t7) + dacc[54]);
+      const auto t17 = jd64 * c[0];
+      dacc[55] = fk_v(W * nd[2] * t17 + dacc[55]);
+      dacc[56] = fk_v(W * nd[3] * t17 + dacc[56]);
+      dacc[57] = fk_v(W * nd[4] * t17 + dacc[57]);
+      const auto t18 = jd72 * c[0];
+      dacc[58] = fk_v(W * (-Fk[0] * t17 + nd[11] * t18 + t9) + dacc[58]);
+      dacc[59] = fk_v(W * (-Fk[1] * t17 + nd[12] * t18 + t14) + dacc[59]);
+      dacc[60] = fk_v(W * (-Fk[2] * t17 + nd[13] * t18 - H[5] * t7) + dacc[60]);
+      const auto t19 = -H[8] * t7;
+      dacc[61] = fk_v(W * (-Fk[3] * t17 + nd[14] * t18 + t19) + dacc[61]);
+      const auto t20 = -H[12] * t7;
+      dacc[62] = fk_v(W * (-Fk[4] * t17 + nd[15] * t18 + t20) + dacc[62]);
+      dacc[63] = fk_v(W * t17 + dacc[63]);
+      dacc[64] = fk_v(W * t18 + dacc[64]);
+      dacc[65] = fk_v(W * (jd72 * t1 - u2 * t17 - Fk[2] * t2 - nd[13] * t7) + dacc[65]);
+      const auto t21 = jd65 * c[0];
+      dacc[66] = fk_v(W * nd[2] * t21 + dacc[66]);
+      dacc[67] = fk_v(W * nd[3] * t21 + dacc[67]);
+      dacc[68] = fk_v(W * nd[4] * t21 + dacc[68]);
+      const auto t22 = jd73 * c[0];
+      dacc[69] = fk_v(W * (-Fk[0] * t21 + nd[11] * t22 + t10) + dacc[69]);
+      dacc[70] = fk_v(W * (-Fk[1] * t21 + nd[12] * t22 + t15) + dacc[70]);
+      dacc[71] = fk_v(W * (-Fk[2] * t21 + nd[13] * t22 + t19) + dacc[71]);
+      dacc[72] = fk_v(W * (-Fk[3] * t21 + nd[14] * t22 - H[9] * t7) + dacc[72]);
+      const auto t23 = -H[13] * t7;
+      dacc[73] = fk_v(W * (-Fk[4] * t21 + nd[15] * t22 + t23) + dacc[73]);
+      dacc[74] = fk_v(W * t21 + dacc[74]);
+      dacc[75] = fk_v(W * t22 + dacc[75]);
+      dacc[76] = fk_v(W * (jd73 * t1 - u2 * t21 - Fk[3] * t2 - nd[14] * t7) + dacc[76]);
+      const auto t24 = jd66 * c[0];
+      dacc[77] = fk_v(W * nd[2] * t24 + dacc[77]);
+      dacc[78] = fk_v(W * nd[3] * t24 + dacc[78]);
+      dacc[79] = fk_v(W * nd[4] * t24 + dacc[79]);
+      const auto t25 = jd74 * c[0];
+      dacc[80] = fk_v(W * (-Fk[0] * t24 + nd[11] * t25 + t11) + dacc[80]);
+      dacc[81] = fk_v(W * (-Fk[1] * t24 + nd[12] * t25 + t16) + dacc[81]);
+      dacc[82] = fk_v(W * (-Fk[2] * t24 + nd[13] * t25 + t20) + dacc[82]);
+      dacc[83] = fk_v(W * (-Fk[3] * t24 + nd[14] * t25 + t23) + dacc[83]);
+      dacc[84] = fk_v(W * (-Fk[4] * t24 + nd[15] * t25 - H[14] * t7) + dacc[84]);
+      dacc[85] = fk_v(W * t24 + dacc[85]);
+      dacc[86] = fk_v(W * t25 + dacc[86]);
+      dacc[87] = fk_v(W * (jd74 * t1 - u2 * t24 - Fk[4] * t2 - nd[15] * t7) + dacc[87]);
+    }
+    }
+  }
+  for (int i = 0; i < kSums; ++i) sums[i] = fk_lane_sum(acc[i]);
+  return FK_OK;
+}
+
 
 // mass_forcing's node sums over the first kOuter - kOuter % kLanes outer nodes, kLanes a step;
 // F, Fk, G come back at the last of them (the nodes left are the scalar loop's).
@@ -1208,7 +1938,7 @@ int mass_forcing_lanes(const double* q, const double* u, const double* c, double
     for (int j = 0; j < kOuterStride; ++j) nv[j] = fk_gather(row, kOuterStride, j);
     const V* nd = nv;
     V F = {}, G = {}, Fk[kBending] = {};
-    if (nested_lanes(inner, nd + kPairsAt, q, u, Fs, Fks, Gs, F, Fk, G) != FK_OK) return FK_OUT_OF_DOMAIN;
+    if (nested_lanes<true>(inner, nd + kPairsAt, q, u, Fs, Fks, Gs, F, Fk, G) != FK_OK) return FK_OUT_OF_DOMAIN;
     const V W = nd[1];
     V s = {};
     V s1 = {};
@@ -1384,6 +2114,7 @@ int mass_forcing_lanes(const double* q, const double* u, const double* c, double
   for (int r = 0; r < kN; ++r) accs[r] = fk_lane_sum(acc[r]);
   return FK_OK;
 }
+
 #if FK_LANES_AVX
 #pragma GCC pop_options
 #endif
@@ -1915,8 +2646,13 @@ int forcing_jacobian_body(double t, const double* q, const double* u, const doub
   (void)loads;
   double F = 0, G = 0, Fk[kBending] = {}, Hl[kPairs] = {}, GQ[kBending] = {}, GU[kBending] = {};
   double jacc[2 * kN * kN] = {};
-  const double* inner = c + kInnerTable;
-  for (int g = 0; g < kOuter; ++g, inner += kInner * kPointStride) {
+  int paired = 0;  // the nodes jacobian_lanes summed
+  if (lanes_here()) {
+    if (jacobian_lanes<true>(q, u, c, nullptr, F, Fk, G, Hl, GQ, GU, jacc) != FK_OK) return FK_OUT_OF_DOMAIN;
+    paired = kOuter - kOuter % kLanes;
+  }
+  const double* inner = c + kInnerTable + paired * kInner * kPointStride;
+  for (int g = paired; g < kOuter; ++g, inner += kInner * kPointStride) {
     const double* nd = c + kOuterTable + g * kOuterStride;
     if (nested<true, true>(inner, kInner, nd + kPairsAt, q, u, F, Fk, G, Hl, GQ, GU) != FK_OK)
       return FK_OUT_OF_DOMAIN;
@@ -2701,8 +3437,14 @@ int forcing_jacobian_body(double t, const double* q, const double* u, const doub
 int mass_jacobian_body(const double* q, const double* c, const double* a, double* D) {
   double F = 0, G = 0, Fk[kBending] = {}, Hl[kPairs] = {};
   double dacc[kN * kN] = {};
-  const double* inner = c + kInnerTable;
-  for (int g = 0; g < kOuter; ++g, inner += kInner * kPointStride) {
+  int paired = 0;  // the nodes jacobian_lanes summed
+  if (lanes_here()) {
+    if (jacobian_lanes<false>(q, nullptr, c, a, F, Fk, G, Hl, nullptr, nullptr, dacc) != FK_OK)
+      return FK_OUT_OF_DOMAIN;
+    paired = kOuter - kOuter % kLanes;
+  }
+  const double* inner = c + kInnerTable + paired * kInner * kPointStride;
+  for (int g = paired; g < kOuter; ++g, inner += kInner * kPointStride) {
     const double* nd = c + kOuterTable + g * kOuterStride;
     if (nested<false, true>(inner, kInner, nd + kPairsAt, q, nullptr, F, Fk, G, Hl) != FK_OK) return FK_OUT_OF_DOMAIN;
     const double W = nd[1];

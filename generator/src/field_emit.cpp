@@ -27,24 +27,30 @@ const std::string& field_kernel_template() {
 
 namespace {
 
-// Node code for kLanes nodes at once (the template's mass_forcing_lanes, SIMD across nodes): the
+// Node code for kLanes nodes at once (the template's *_lanes kernels, SIMD across nodes): the
 // scalar text with its locals as V (auto where the value may be scalar: a constant's product
 // broadcasts where it meets a V), the square roots and domain checks lane by lane.
 std::string lane_text(const std::string& scalar) {
-  static const std::regex zero_local(R"(double (\w+) = 0;)");
+  static const std::regex zero_locals(R"(^(\s*)double (\w+ = 0(, \w+ = 0)*);$)");
+  static const std::regex zero(R"( = 0\b)");
   static const std::regex const_local(R"(const double )");
   static const std::regex root(R"(std::sqrt\()");
   static const std::regex outside(R"(!\((\w+) > 0\))");
   // An assignment to a V local whose value is a number alone goes through fk_v (the broadcast).
   static const std::regex assignment(R"(^(\s*)([A-Za-z_]\w*(\[\d+\])?) = (.*);$)");
-  std::string t = std::regex_replace(scalar, zero_local, "V $1 = {};");
-  t = std::regex_replace(t, const_local, "const auto ");
-  t = std::regex_replace(t, root, "fk_sqrt(");
-  t = std::regex_replace(t, outside, "fk_out($1)");
   std::string r;
-  std::istringstream in(t);
-  for (std::string line; std::getline(in, line);)
+  std::istringstream in(scalar);
+  for (std::string line; std::getline(in, line);) {
+    std::smatch m;
+    if (std::regex_match(line, m, zero_locals)) {
+      r += m[1].str() + "V " + std::regex_replace(m[2].str(), zero, " = {}") + ";\n";
+      continue;
+    }
+    line = std::regex_replace(line, const_local, "const auto ");
+    line = std::regex_replace(line, root, "fk_sqrt(");
+    line = std::regex_replace(line, outside, "fk_out($1)");
     r += std::regex_replace(line, assignment, "$1$2 = fk_v($4);") + "\n";
+  }
   return r;
 }
 
@@ -570,6 +576,7 @@ void FieldSetEmitter::emit_mass_forcing() {
   value("inner_aux_lanes") = lane_text(value("inner_aux"));
   value("inner_densities_lanes") = lane_text(value("inner_densities"));
   value("nested_with_rates_lanes") = lane_text(value("nested_with_rates"));
+  value("nested_without_rates_lanes") = lane_text(value("nested_without_rates"));
 }
 
 std::string FieldSetEmitter::load_points(const std::vector<ex>& uses, bool second) {
@@ -704,6 +711,8 @@ void FieldSetEmitter::emit_jacobians() {
     }
   value("forcing_jacobian_node") = jacobian_node(j_entries, "forcing_jacobian");
   value("mass_jacobian_node") = jacobian_node(d_entries, "mass_jacobian");
+  value("forcing_jacobian_node_lanes") = lane_text(value("forcing_jacobian_node"));
+  value("mass_jacobian_node_lanes") = lane_text(value("mass_jacobian_node"));
   // The loads' part: J = jacc + d(active force)/dx at the points.
   std::vector<ex> load_uses;
   Entries fin;

@@ -147,7 +147,7 @@ TEST(KernelSharing, FieldMassForcingRunsOneLoopAndSharesTheNodesWork) {
     ASSERT_NE(lanes_at, std::string::npos) << spec.canonical();
     const std::string lanes = set.text.substr(lanes_at, set.text.find("\n}\n", lanes_at) - lanes_at);
     EXPECT_EQ(occurrences(lanes, "for (int g = 0; g + kLanes <= kOuter; g += kLanes"), 1) << spec.canonical();
-    EXPECT_EQ(occurrences(lanes, "nested_lanes("), 1) << spec.canonical();
+    EXPECT_EQ(occurrences(lanes, "nested_lanes<true>("), 1) << spec.canonical();
     std::printf("%-24s mass_forcing per node %5d operations, mass + forcing %5d (%.0f%% fewer)\n",
                 spec.symbol_prefix().c_str(), fused, mass + forcing,
                 100.0 * (mass + forcing - fused) / (mass + forcing));
