@@ -148,37 +148,39 @@ inline void small_block_product(const double* B, const double* g, const int* to,
 }
 #undef FLEXKANE_FIXED_SIZE_CASES
 
-// The Cholesky solve of a small symmetric positive definite M x = b (M column-major, its lower
-// triangle read), in a stack buffer, right-looking: each column's update of the columns after it
-// is independent work (no chain of dependent sums, which bounds the left-looking form and
-// Eigen's unblocked LLT at these sizes). For n up to kSmallCholesky; larger n use Eigen's LLT.
-// Returns false where a pivot is <= 0 (M not positive definite; a NaN goes on, as in Eigen's, to
-// the finiteness check).
+// The solve of a small symmetric positive definite M x = b (M column-major, its lower triangle
+// read) by M = L D L^T in a stack buffer, right-looking: each column's update of the columns after
+// it is independent work (no chain of dependent sums, which bounds the left-looking form and
+// Eigen's unblocked LLT at these sizes), and a column's only serial step is one division (no
+// square root). For n up to kSmallCholesky; larger n use Eigen's LLT. Returns false where a pivot
+// is <= 0 (M not positive definite; a NaN goes on, as in Eigen's, to the finiteness check).
 constexpr int kSmallCholesky = 24;
 bool small_cholesky_solve(const double* M, int n, const double* b, double* x) {
   double A[kSmallCholesky * kSmallCholesky];  // column-major, lower triangle: L(i, k) = A[i + n k]
+  double inv_d[kSmallCholesky];
   for (int k = 0; k < n; ++k)
     for (int i = k; i < n; ++i) A[i + n * k] = M[i + n * k];
   for (int i = 0; i < n; ++i) x[i] = b[i];
   for (int j = 0; j < n; ++j) {
     double* Aj = A + n * j;
     if (Aj[j] <= 0) return false;
-    const double d = std::sqrt(Aj[j]), inv = 1.0 / d;
-    Aj[j] = d;
-    for (int i = j + 1; i < n; ++i) Aj[i] *= inv;
-    x[j] *= inv;  // L y = b, column by column
+    const double inv = 1.0 / Aj[j];
+    inv_d[j] = inv;
     for (int k = j + 1; k < n; ++k) {
       double* Ak = A + n * k;
-      const double l = Aj[k];
+      const double l = Aj[k] * inv;
       for (int i = k; i < n; ++i) Ak[i] -= Aj[i] * l;
-      x[k] -= l * x[j];
+    }
+    for (int i = j + 1; i < n; ++i) {
+      Aj[i] *= inv;
+      x[i] -= Aj[i] * x[j];  // L y = b, column by column
     }
   }
-  for (int i = n - 1; i >= 0; --i) {  // L^T x = y
+  for (int i = n - 1; i >= 0; --i) {  // L^T x = D^-1 y
     const double* Ai = A + n * i;
-    double sum = x[i];
+    double sum = x[i] * inv_d[i];
     for (int k = i + 1; k < n; ++k) sum -= Ai[k] * x[k];
-    x[i] = sum / Ai[i];
+    x[i] = sum;
   }
   return true;
 }
