@@ -31,7 +31,7 @@ add_custom_command(
   VERBATIM)
 
 add_library(flexkane_generator
-  src/model.cpp
+  src/generate.cpp
   src/derivation.cpp
   src/field_model.cpp
   src/field_jacobian.cpp

@@ -14,7 +14,7 @@ add_library(flexkane_core
   src/process.cpp)
 add_library(flexkane::core ALIAS flexkane_core)
 target_include_directories(flexkane_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(flexkane_core PUBLIC nlohmann_json::nlohmann_json
+target_link_libraries(flexkane_core PUBLIC nlohmann_json::nlohmann_json flexkane_model_id
                       PRIVATE tomlplusplus::tomlplusplus flexkane_warnings flexkane_sanitize)
 target_compile_features(flexkane_core PUBLIC cxx_std_20)
 
@@ -44,6 +44,7 @@ add_library(flexkane_runtime
   src/pinned_system.cpp
   src/simulate.cpp
   src/run.cpp
+  src/run_choice.cpp
   src/mode_selection.cpp)
 add_library(flexkane::runtime ALIAS flexkane_runtime)
 target_include_directories(flexkane_runtime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

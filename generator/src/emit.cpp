@@ -560,20 +560,4 @@ std::string write_kernel_set(const EmittedKernelSet& set, const std::string& out
   return target.string();
 }
 
-std::string generate(const std::string& variant, int stretch, int bending, const std::string& loads,
-                     const std::string& out_dir, bool tip, bool hub) {
-  ModelSpec spec;
-  spec.variant = parse_variant(variant);
-  spec.n_stretch = stretch;
-  spec.n_bending = bending;
-  spec.loads = parse_loads(loads);
-  spec.tip = tip;
-  spec.hub = hub;
-  const EmittedKernelSet set = emit_kernel_set(spec);
-  std::ostringstream report;
-  report << write_kernel_set(set, out_dir) << ": derived in " << set.derive_seconds << " s, emitted in "
-         << set.emit_seconds << " s";
-  return report.str();
-}
-
 }  // namespace flexkane::gen

@@ -143,9 +143,10 @@ FieldDerivation::FieldDerivation(const FieldSpec& spec)
       force_point("R", spec.n_stretch, spec.n_bending),
       A1("A1"), A2("A2"), E_s1("E_s1"), E_s2("E_s2"), E_w("E_w"), E_w2("E_w2"),
       spec_(spec) {
-  if (spec.n_stretch < 0 || spec.n_stretch > 40 || spec.n_bending < 1 || spec.n_bending > 40)
+  if (spec.n_stretch < 0 || spec.n_stretch > kMaxModes || spec.n_bending < 1 || spec.n_bending > kMaxModes)
     throw SpecError("field model with " + std::to_string(spec.n_stretch) + " stretch and " +
-                    std::to_string(spec.n_bending) + " bending modes: expected 0..40 and 1..40");
+                    std::to_string(spec.n_bending) + " bending modes: expected 0.." + std::to_string(kMaxModes) +
+                    " and 1.." + std::to_string(kMaxModes));
   n_ = spec.n_stretch + spec.n_bending + 3;
   for (auto& v : q1) coordinates.push_back(v);
   for (auto& v : q2) coordinates.push_back(v);

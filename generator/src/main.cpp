@@ -1,118 +1,95 @@
 // flexkane-gen: the generator on its own (the build and the runtime's on-demand kernels
-// call it; `flexkane generate` runs the same code).
+// call it; `flexkane generate` runs the same code: generate.hpp), its errors through the command
+// line's one exit-status mapping (runtime/cli/exit_status.hpp).
 #include <CLI/CLI.hpp>
 #include <iostream>
 #include <optional>
 #include <string>
 #include <utility>
 
-#include "flexkane/generator/emit.hpp"
-#include "flexkane/generator/errors.hpp"
-#include "flexkane/generator/field_emit.hpp"
-#include "flexkane/generator/field_model.hpp"
+#include "exit_status.hpp"
+#include "flags.hpp"
+#include "flexkane/errors.hpp"
+#include "flexkane/generator/generate.hpp"
 #include "flexkane/generator/version.hpp"
+#include "flexkane/output_dir.hpp"
 
 namespace {
 
-// The whole of text as a decimal integer in [lo, hi], or nothing (CLI11's range check does not
-// name the flag; std::stol alone would take "8x" as 8).
-std::optional<int> integer_in(const std::string& text, long lo, long hi) {
-  std::size_t used = 0;
-  long v = 0;
+// flexkane-gen's flags as given (parsed and checked by run).
+struct Words {
+  std::string variant = "present", loads = "all", out, stretch = "2", bending = "3";
+  bool quiet = false, tip = false, hub = false;
+  std::vector<std::string> quadrature;
+  std::string law, integrals, loop_entries;
+};
+
+// flexkane-gen's words as a ModelId and GenerateOptions, each checked and named by its flag as
+// `flexkane generate` checks them (flags.hpp: exit 2), then the one generate front.
+int run(const CLI::App& app, const Words& w) {
+  using flexkane::cli::bad_flag;
+  if (w.out.empty()) bad_flag("--out", "required; expected the directory to write the kernel set into");
+  flexkane::ModelId id;
   try {
-    v = std::stol(text, &used);
-  } catch (const std::exception&) {
-    return std::nullopt;
+    id.variant = flexkane::parse_variant(w.variant);
+  } catch (const flexkane::ModelIdError& e) {
+    bad_flag("--variant", e.what());
   }
-  if (text.empty() || used != text.size() || v < lo || v > hi) return std::nullopt;
-  return static_cast<int>(v);
-}
-
-// The model a measurement variation starts from, parsed from flexkane-gen's flags (throws
-// SpecError naming a bad variant or load list).
-flexkane::gen::ModelSpec model_spec_of(const std::string& variant, int stretch, int bending, const std::string& loads,
-                                       bool tip = false, bool hub = false) {
-  namespace fg = flexkane::gen;
-  fg::ModelSpec id;
-  id.variant = fg::parse_variant(variant);
-  id.n_stretch = stretch;
-  id.n_bending = bending;
-  id.loads = fg::parse_loads(loads);
-  id.tip = tip;
-  id.hub = hub;
-  return id;
-}
-
-// A field model with other quadrature orders, the series law or the modal form: for the measurements of
-// docs/field_models.md only (the hash then names the variation; the runtime loads such a set
-// with --kernel DIR). Throws SpecError.
-std::string generate_field_variation(const std::string& variant, int stretch, int bending, const std::string& loads,
-                                     const std::string& out, const std::vector<int>& quadrature,
-                                     const std::string& law, const std::string& integrals) {
-  namespace fg = flexkane::gen;
-  const fg::ModelSpec id = model_spec_of(variant, stretch, bending, loads);
-  if (!fg::is_field_variant(id.variant))
-    throw fg::SpecError("--quadrature, --foreshortening and --integrals apply to the field variants (consistent, nonlinear)");
-  fg::FieldSpec spec = fg::field_spec(id);
-  if (!quadrature.empty()) {
-    spec.outer_order = spec.force_order = quadrature[0];
-    if (quadrature.size() > 1) spec.inner_order = quadrature[1];
+  try {
+    id.loads = flexkane::parse_loads(w.loads);
+  } catch (const flexkane::ModelIdError& e) {
+    bad_flag("--loads", e.what());
   }
-  if (law == "series") spec.foreshortening = fg::Foreshortening::series;
-  else if (law == "exact") spec.foreshortening = fg::Foreshortening::exact;
-  else if (!law.empty()) throw fg::SpecError("--foreshortening " + law + ": expected exact or series");
-  if (integrals == "modal") spec.integrals = fg::SpanIntegrals::modal;
-  else if (integrals == "modal-table") spec.integrals = fg::SpanIntegrals::modal_table;
-  else if (integrals == "modal-mass") spec.integrals = fg::SpanIntegrals::modal_mass;
-  else if (!integrals.empty() && integrals != "quadrature")
-    throw fg::SpecError("--integrals " + integrals + ": expected quadrature, modal, modal-table or modal-mass");
-  const fg::EmittedKernelSet set = fg::emit_field_kernel_set(id, spec);
-  std::string report = fg::write_kernel_set(set, out) + ": derived in " + std::to_string(set.derive_seconds) +
-                       " s, emitted in " + std::to_string(set.emit_seconds) + " s";
-  if (!set.modal_summary.empty()) report += "; " + set.modal_summary;
-  return report;
-}
-
-// A modal-integral set with another loop threshold (EmitOptions::min_loop_block_entries): for
-// the measurements of docs/kernel_bench.md only; the runtime loads such a set with --kernel DIR
-// (keyed by its source), never as the model's on-demand set. Throws SpecError.
-std::string generate_loop_variation(const std::string& variant, int stretch, int bending, const std::string& loads,
-                                    const std::string& out, int loop_entries) {
+  id.n_stretch = static_cast<int>(flexkane::cli::count_flag("--stretch", w.stretch, 0, flexkane::kMaxModes, "stretch modes mu1"));
+  id.n_bending = static_cast<int>(flexkane::cli::count_flag("--bending", w.bending, 1, flexkane::kMaxModes, "bending modes mu2"));
+  id.tip = w.tip;
+  id.hub = w.hub;
+  flexkane::gen::GenerateOptions o;
+  // FieldSpec reads an order of 0 as "the default", so 0 and negatives are refused here.
+  for (const std::string& t : w.quadrature)
+    o.quadrature.push_back(static_cast<int>(flexkane::cli::count_flag("--quadrature", t, 1, 400, "a Gauss order")));
+  if (app.count("--loop-entries"))
+    o.loop_entries = static_cast<int>(flexkane::cli::count_flag("--loop-entries", w.loop_entries, 0, 1 << 20, "a matrix size in entries"));
+  // An empty value would read as the option left out (the default form); refuse it instead.
+  for (const auto& [flag, value] : {std::pair<const char*, const std::string*>{"--foreshortening", &w.law}, {"--integrals", &w.integrals}})
+    if (app.count(flag) && value->empty()) bad_flag(flag, "expected a value, got an empty string");
   namespace fg = flexkane::gen;
-  const fg::ModelSpec id = model_spec_of(variant, stretch, bending, loads);
-  if (fg::is_field_variant(id.variant))
-    throw fg::SpecError("--loop-entries applies to the modal-integral variants (present, present-sym, classical)");
-  const fg::EmittedKernelSet set = fg::emit_kernel_set(id, fg::EmitOptions{.min_loop_block_entries = loop_entries});
-  return fg::write_kernel_set(set, out) + ": derived in " + std::to_string(set.derive_seconds) + " s, emitted in " +
-         std::to_string(set.emit_seconds) + " s";
+  if (w.law == "series") o.foreshortening = fg::Foreshortening::series;
+  else if (w.law == "exact") o.foreshortening = fg::Foreshortening::exact;
+  else if (!w.law.empty()) bad_flag("--foreshortening", w.law + ": expected exact or series");
+  if (w.integrals == "quadrature") o.integrals = fg::SpanIntegrals::quadrature;
+  else if (w.integrals == "modal") o.integrals = fg::SpanIntegrals::modal;
+  else if (w.integrals == "modal-table") o.integrals = fg::SpanIntegrals::modal_table;
+  else if (w.integrals == "modal-mass") o.integrals = fg::SpanIntegrals::modal_mass;
+  else if (!w.integrals.empty()) bad_flag("--integrals", w.integrals + ": expected quadrature, modal, modal-table or modal-mass");
+  flexkane::check_output_dir("--out", w.out);
+  const std::string report = fg::generate(id, w.out, o);
+  if (!w.quiet) std::cout << report << "\n";
+  return 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"flexkane-gen: derive the Seo-Yoo beam by Kane's method and emit C++ kernels"};
-  std::string variant = "present", loads = "all", out;
-  int stretch = 2, bending = 3;
-  bool quiet = false, version = false, tip = false, hub = false;
-  std::vector<std::string> quadrature_text;  // parsed below, so that a bad value names the flag
-  std::string law, integrals;
-  std::string loop_entries_text;  // parsed below, as --quadrature, so that a bad value names the flag
-  app.add_option("--variant", variant, "present | present-sym | classical");
-  app.add_option("--stretch", stretch, "stretch modes mu1 >= 0");
-  app.add_option("--bending", bending, "bending modes mu2 >= 1");
-  app.add_option("--loads", loads, "load terms: comma-separated T, Ra, Rn, G (gravity), or all, none");
-  app.add_flag("--tip", tip, "a rigid tip body at s = L (mass, inertia, offset as kernel properties)");
-  app.add_flag("--hub", hub, "a rigid hub at the left end (mass, inertia, radius as kernel properties)");
-  app.add_option("--out", out, "output directory (the kernel goes directly into it)");
+  Words w;
+  bool version = false;
+  app.add_option("--variant", w.variant, "present | present-sym | classical | consistent | nonlinear");
+  app.add_option("--stretch", w.stretch, "stretch modes mu1 >= 0");
+  app.add_option("--bending", w.bending, "bending modes mu2 >= 1");
+  app.add_option("--loads", w.loads, "load terms: comma-separated T, Ra, Rn, G (gravity), or all, none");
+  app.add_flag("--tip", w.tip, "a rigid tip body at s = L (mass, inertia, offset as kernel properties)");
+  app.add_flag("--hub", w.hub, "a rigid hub at the left end (mass, inertia, radius as kernel properties)");
+  app.add_option("--out", w.out, "output directory (the kernel goes directly into it)");
   app.add_flag("--version", version, "print the generator version");
   // Measurement options (docs/field_models.md), not shown in --help.
-  app.add_option("--quadrature", quadrature_text, "field models: OUTER [INNER] Gauss orders")->expected(1, 2)->group("");
-  app.add_option("--foreshortening", law, "field models: exact | series (u2'^2/2 + u2'^4/8)")->group("");
-  app.add_option("--integrals", integrals, "consistent: quadrature | modal | modal-table | modal-mass (M, f as polynomials in q)")->group("");
-  app.add_option("--loop-entries", loop_entries_text,
+  app.add_option("--quadrature", w.quadrature, "field models: OUTER [INNER] Gauss orders")->expected(1, 2)->group("");
+  app.add_option("--foreshortening", w.law, "field models: exact | series (u2'^2/2 + u2'^4/8)")->group("");
+  app.add_option("--integrals", w.integrals, "consistent: quadrature | modal | modal-table | modal-mass (M, f as polynomials in q)")->group("");
+  app.add_option("--loop-entries", w.loop_entries,
                  "modal-integral variants: matrices of at least N entries as loops, 0 none (docs/kernel_bench.md)")
       ->group("");
-  app.add_flag("--quiet", quiet, "print nothing on success");
+  app.add_flag("--quiet", w.quiet, "print nothing on success");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -122,52 +99,9 @@ int main(int argc, char** argv) {
     std::cout << flexkane::gen::version_line() << "\n";
     return 0;
   }
-  if (out.empty()) {
-    std::cerr << "flexkane-gen: --out DIR is required\n";
-    return 2;
-  }
-  // FieldSpec reads an order of 0 as "the default", so 0 and negatives are refused here.
-  std::vector<int> quadrature;
-  for (const std::string& t : quadrature_text) {
-    const std::optional<int> order = integer_in(t, 1, 400);
-    if (!order) {
-      std::cerr << "flexkane-gen: --quadrature " << t << ": expected a Gauss order of 1..400\n";
-      return 2;
-    }
-    quadrature.push_back(*order);
-  }
-  int loop_entries = -1;  // -1: the generator's policy
-  if (app.count("--loop-entries")) {
-    const std::optional<int> entries = integer_in(loop_entries_text, 0, 1 << 20);
-    if (!entries) {
-      std::cerr << "flexkane-gen: --loop-entries " << loop_entries_text << ": expected a matrix size of 0..1048576 entries\n";
-      return 2;
-    }
-    loop_entries = *entries;
-  }
-  // An empty value would read as the option left out (the default form); refuse it instead.
-  for (const auto& [flag, value] : {std::pair<const char*, const std::string*>{"--foreshortening", &law}, {"--integrals", &integrals}})
-    if (app.count(flag) && value->empty()) {
-      std::cerr << "flexkane-gen: " << flag << ": expected a value, got an empty string\n";
-      return 2;
-    }
   try {
-    const bool field_variation = !quadrature.empty() || !law.empty() || !integrals.empty();
-    if ((tip || hub) && (field_variation || loop_entries >= 0))
-      throw flexkane::gen::SpecError("--tip and --hub do not combine with the measurement variations");
-    if (field_variation && loop_entries >= 0)
-      throw flexkane::gen::SpecError("--loop-entries does not combine with the field models' options");
-    const std::string report =
-        field_variation     ? generate_field_variation(variant, stretch, bending, loads, out, quadrature, law, integrals)
-        : loop_entries >= 0 ? generate_loop_variation(variant, stretch, bending, loads, out, loop_entries)
-                            : flexkane::gen::generate(variant, stretch, bending, loads, out, tip, hub);
-    if (!quiet) std::cout << report << "\n";
-  } catch (const flexkane::gen::SpecError& e) {
-    std::cerr << "flexkane-gen: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "flexkane-gen: " << e.what() << "\n";
-    return 1;
+    return run(app, w);
+  } catch (...) {
+    return flexkane::cli::exit_status_of_current_exception("flexkane-gen: ", std::cerr);
   }
-  return 0;
 }

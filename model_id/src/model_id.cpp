@@ -93,11 +93,13 @@ std::string ModelId::source_file_name() const { return "fk_" + symbol_prefix() +
 std::string ModelId::load_list() const {
   std::string s;
   auto add = [&](const char* n) { s += (s.empty() ? "" : " ") + std::string(n); };
-  if (loads.torque) add("T");
-  if (loads.force_a) add("Ra1 Ra2");
-  if (loads.force_n) add("Rn1 Rn2");
-  if (loads.gravity) add("gx gy");
-  if (loads.hub) add("Th Rha1 Rha2 Rhn1 Rhn2");
+  if (loads.torque) add(slot::torque);
+  if (loads.force_a) for (const char* n : {slot::force_a1, slot::force_a2}) add(n);
+  if (loads.force_n) for (const char* n : {slot::force_n1, slot::force_n2}) add(n);
+  if (loads.gravity) for (const char* n : {slot::gravity_x, slot::gravity_y}) add(n);
+  if (loads.hub)
+    for (const char* n : {slot::hub_torque, slot::hub_force_a1, slot::hub_force_a2, slot::hub_force_n1, slot::hub_force_n2})
+      add(n);
   return s.empty() ? "none" : s;
 }
 

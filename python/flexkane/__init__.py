@@ -28,6 +28,7 @@ import math as _math
 import numbers as _numbers
 import os as _os
 import re as _re
+import sys as _sys
 
 from . import _flexkane
 
@@ -187,10 +188,33 @@ def scene_toml(scene):
     return "\n".join(lines) + "\n"
 
 
+def _origin():
+    """Where a dict scene comes from, as a scene file's directory is a file's: the directory of
+    the Python file that called flexkane (a script moves with its kernel sets), else (an
+    interactive session, python -c, a notebook) the working directory."""
+    frame = _sys._getframe(1)
+    while frame is not None and frame.f_globals.get("__name__", "").partition(".")[0] == __name__:
+        frame = frame.f_back
+    file = frame.f_globals.get("__file__") if frame is not None else None
+    return _os.path.dirname(_os.path.abspath(file)) if file else _os.getcwd()
+
+
+def _with_origin(scene):
+    """A dict scene whose relative model.kernel is resolved against its origin (_origin), as a
+    scene file's is against the file's directory."""
+    model = scene.get("model")
+    kernel = model.get("kernel") if isinstance(model, dict) else None
+    if isinstance(kernel, _os.PathLike):
+        kernel = _os.fspath(kernel)
+    if not isinstance(kernel, str) or not kernel or _os.path.isabs(kernel):
+        return scene
+    return dict(scene, model=dict(model, kernel=_os.path.join(_origin(), kernel)))
+
+
 def _scene_source(scene):
     """(text or path, is_path, name for messages)."""
     if isinstance(scene, dict):
-        return scene_toml(scene), False, "<dict>"
+        return scene_toml(_with_origin(scene)), False, "<dict>"
     if isinstance(scene, _os.PathLike):
         return _os.fspath(scene), True, _os.fspath(scene)
     if isinstance(scene, str):
@@ -209,15 +233,21 @@ def _paths(keywords, *names):
 def simulate(scene, out=None, **settings):
     """Integrates a scene, as `flexkane simulate` does.
 
-    scene: a path to a scene file, the TOML text of one, or a dict of its tables.
+    scene: a path to a scene file, the TOML text of one, or a dict of its tables. A relative
+      model.kernel is resolved against the scene file's directory, a dict's against the
+      directory of the Python file that calls simulate (else the working directory).
     settings, the command line's flags by their Python names:
-      method: "present", "present-sym", "classical", "consistent", "nonlinear" or "fe"
-      stretch, bending: mode counts; stretch_treatment: "dynamic" or "quasi-static"
+      method: "present", "present-sym", "classical", "consistent", "nonlinear", "fe", or
+        "auto" (the cheapest modal model within tol, as --method auto)
+      stretch, bending: mode counts; modes: "auto" (the smallest mode set within tol, then the
+        stretch treatment and the stepper unless given, as --modes auto); tol: their tolerance
+        (m, default 1e-3); stretch_treatment: "dynamic" or "quasi-static"
       rtol, atol; stepper: "auto", "rkf45", "rkck", "rk8pd", "rk4imp", "msbdf", "bsimp";
       mass_solve: "auto", "structured", "lu", "cholesky"
       elements, fe_step (s), fe_scheme ("generalized-alpha", "energy-momentum"): the FE's
       t_end (s)
-      kernel: a directory that generate() wrote (compiled into the cache; it must fit the scene)
+      kernel: a directory that generate() wrote (compiled into the cache); its set decides the
+        method and the mode counts (a method, stretch or bending that says otherwise is refused)
       dense_output: "auto", "cubic", "quintic", "extended" or "off"; measure_interpolation: bool
       shape: bool, the deformed beam at every sample (Result.shape)
       set: a dict of any scene keys and values, e.g. set={"loads.torque.max": 30.0}
@@ -279,8 +309,8 @@ def generate(variant="present", stretch=2, bending=3, loads="all", out=None):
     line (the written file first). variant: present, present-sym, classical, consistent or
     nonlinear; stretch 0..40 and bending 1..40 modes; loads: "all", "none" or comma-separated T,
     Ra, Rn. Raises ValueError for a bad model."""
-    stretch = _whole("stretch", stretch, 0, 40, "stretch modes mu1")
-    bending = _whole("bending", bending, 1, 40, "bending modes mu2")
+    stretch = _whole("stretch", stretch, 0, _flexkane.max_modes, "stretch modes mu1")
+    bending = _whole("bending", bending, 1, _flexkane.max_modes, "bending modes mu2")
     if not _flexkane.has_generator:
         raise RuntimeError("this flexkane was built without the generator (GiNaC)")
     if out is None:

@@ -14,6 +14,7 @@
 #include <memory>
 #include <optional>
 #include <set>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -30,8 +31,8 @@
 #include "flexkane/stability.hpp"
 #endif
 #ifdef FLEXKANE_PYTHON_HAVE_GENERATOR
-#include "flexkane/generator/emit.hpp"
 #include "flexkane/generator/errors.hpp"
+#include "flexkane/generator/generate.hpp"
 #endif
 
 namespace py = pybind11;
@@ -106,12 +107,17 @@ constexpr KeywordKey kSceneKeywords[] = {{"method", "model.method", KeywordKey::
                                          {"fe_scheme", "fe.scheme", KeywordKey::text},
                                          {"t_end", "output.t_end", KeywordKey::real}};
 // ... and the run's own settings (not scene keys).
-const std::set<std::string> kRunKeywords{"kernel", "dense_output", "measure_interpolation", "shape", "set"};
+const std::set<std::string> kRunKeywords{"kernel", "dense_output", "measure_interpolation", "shape", "set", "modes", "tol"};
 
 std::set<std::string> simulate_keywords() {
   std::set<std::string> known = kRunKeywords;
   for (const KeywordKey& k : kSceneKeywords) known.insert(k.name);
   return known;
+}
+
+// method="auto": the cheapest model within tol (as --method auto).
+bool method_auto(const py::dict& kw) {
+  return kw.contains("method") && py::isinstance<py::str>(kw["method"]) && kw["method"].cast<std::string>() == "auto";
 }
 
 // The keywords as scene overrides, then set={"loads.torque.max": 30.0} for any scene key.
@@ -121,6 +127,7 @@ std::vector<SceneOverride> scene_overrides(const py::dict& kw) {
   for (const KeywordKey& k : kSceneKeywords) {
     if (!kw.contains(k.name)) continue;
     const py::handle v = kw[k.name];
+    if (method_auto(kw) && std::string(k.name) == "method") continue;  // not a scene value: model_choice
     const std::string got = py::repr(v).cast<std::string>();
     const bool is_bool = py::isinstance<py::bool_>(v);
     if (k.type == KeywordKey::integer && (is_bool || !py::isinstance<py::int_>(v)))
@@ -244,7 +251,7 @@ RunSettings run_settings(const py::dict& kw, const Scene& scene) {
     if (!std::filesystem::is_directory(r.kernel, ec))
       throw py::value_error("kernel: expected a kernel set's directory (written by flexkane.generate(out=DIR)); got '" +
                             r.kernel + "'");
-    if (scene.method == Method::fe) throw py::value_error("kernel: a kernel set is one model; it cannot go with method fe");
+    if (scene.method == Method::fe && kw.contains("method")) throw py::value_error("kernel: a kernel set is one model; it cannot go with method fe");
   }
   if (kw.contains("dense_output")) {
     const std::string d = keyword<std::string>(kw, "dense_output", "auto, cubic, quintic, extended or off");
@@ -265,6 +272,46 @@ RunSettings run_settings(const py::dict& kw, const Scene& scene) {
   return r;
 }
 
+// modes="auto", method="auto" and tol=, checked as `flexkane simulate` checks --modes, --method
+// auto and --tol (model_choice runs before the run: run.hpp's choose_model).
+ModelChoice model_choice(const py::dict& kw, Scene& scene, const RunSettings& settings) {
+  ModelChoice c;
+  c.method = method_auto(kw);
+  if (kw.contains("modes")) {
+    if (!py::isinstance<py::str>(kw["modes"]) || kw["modes"].cast<std::string>() != "auto")
+      throw py::value_error("modes: expected \"auto\" (the smallest mode set within tol; give counts as stretch=, bending=); got " +
+                            py::repr(kw["modes"]).cast<std::string>());
+    c.modes = true;
+  }
+  if (c.method) {
+    for (const char* k : {"modes", "stretch", "bending", "kernel"})
+      if (kw.contains(k)) throw py::value_error(std::string("method: auto chooses the model and its mode set; it cannot go with ") + k);
+    if (!scene.kernel_directory.empty())
+      throw py::value_error("method: auto chooses the model; the scene's model.kernel names one set (" + scene.kernel_directory + ")");
+    scene.method = Method::nonlinear;  // until the choice replaces it
+  }
+  if (kw.contains("tol")) {
+    if (!c.modes && !c.method) throw py::value_error("tol: is the tolerance of modes=\"auto\" or method=\"auto\"; give it with one of them");
+    const py::handle v = kw["tol"];
+    const std::string got = py::repr(v).cast<std::string>();
+    if (py::isinstance<py::bool_>(v) || !(py::isinstance<py::int_>(v) || py::isinstance<py::float_>(v)))
+      throw py::value_error("tol: expected a number; got " + got);
+    c.tol = v.cast<double>();
+    std::ostringstream range;
+    range << "(0, " << scene.beam.L << "]";
+    if (!(std::isfinite(c.tol) && c.tol > 0 && c.tol <= scene.beam.L))
+      throw py::value_error("tol: expected a tolerance in m, at most the beam's length, a number in " + range.str() + "; got " + got);
+  }
+  if (c.modes && scene.method == Method::fe)
+    throw py::value_error("modes: auto chooses the mode set of a modal method; it cannot go with method fe");
+  if (c.modes && !settings.kernel.empty()) throw py::value_error("kernel: a kernel set is one model; it cannot go with modes=\"auto\"");
+  if (c.modes && settings.kernel.empty() && !scene.kernel_directory.empty())
+    throw py::value_error("modes: auto chooses the mode set; the scene's model.kernel names one set (" + scene.kernel_directory + ")");
+  c.choose_treatment = !kw.contains("stretch_treatment");
+  c.choose_stepper = !kw.contains("stepper");
+  return c;
+}
+
 constexpr int kShapePoints = 21;  // stations along the beam, as the command line's shape.csv
 
 // simulate(source, is_path, name, overrides, out): a scene from a file or from TOML text (name:
@@ -274,11 +321,13 @@ py::dict simulate(const std::string& source, bool is_path, const std::string& na
                   const std::string& out) {
   Scene scene;
   RunSettings settings;
+  ModelChoice choice;
   try {
     if (!out.empty()) check_output_dir("out", out);
     const std::vector<SceneOverride> given = scene_overrides(overrides);
     scene = is_path ? load_scene(source, given) : parse_scene(source, name, given);
     settings = run_settings(overrides, scene);
+    choice = model_choice(overrides, scene, settings);
   } catch (const InputError& e) {
     throw py::value_error(e.what());
   }
@@ -293,11 +342,17 @@ py::dict simulate(const std::string& source, bool is_path, const std::string& na
     opt.measure_interpolation = settings.measure_interpolation;
     opt.keep_states = settings.shape;
     opt.keep_interrupted = true;  // Ctrl-C: the partial result, reachable from the exception
+    take_model_from_kernel_set(scene, opt);  // kernel= (or model.kernel) decides method and modes
+    const ChosenModel chosen = choose_model(scene, choice, opt);
     result = run(scene, opt);
+    for (const auto& [key, record] : chosen.records.items()) result.extra[key] = record;
     if (settings.shape && !result.history.rows.empty()) shapes = deformed_shapes(scene, result, kShapePoints, opt.kernels);
   } catch (const Interrupted& e) {
     signals::raise_interrupted(e);
   } catch (const KernelError& e) {
+    signals::take_pending();
+    throw py::value_error(e.what());
+  } catch (const InputError& e) {  // a keyword or the scene contradicting kernel=
     signals::take_pending();
     throw py::value_error(e.what());
   } catch (const std::invalid_argument& e) {
@@ -350,16 +405,35 @@ py::list kernels() {
 }
 
 #ifdef FLEXKANE_PYTHON_HAVE_GENERATOR
+// generate(variant, stretch, bending, loads, out): the one generate front (generate.hpp) with
+// the model identity parsed here, each value named by its keyword.
 std::string generate(const std::string& variant, int stretch, int bending, const std::string& loads,
                      const std::string& out) {
-  // The command line's checks of --stretch and --bending, word for word (runtime/cli/flags.cpp).
-  if (stretch < 0 || stretch > 40)
-    throw py::value_error("--stretch: expected stretch modes mu1, 0..40; got " + std::to_string(stretch));
-  if (bending < 1 || bending > 40)
-    throw py::value_error("--bending: expected bending modes mu2, 1..40; got " + std::to_string(bending));
+  ModelId id;
   try {
+    id.variant = parse_variant(variant);
+  } catch (const ModelIdError& e) {
+    throw py::value_error(std::string("variant: ") + e.what());
+  }
+  try {
+    id.loads = parse_loads(loads);
+  } catch (const ModelIdError& e) {
+    throw py::value_error(std::string("loads: ") + e.what());
+  }
+  // The command line's checks of --stretch and --bending, word for word (runtime/cli/flags.cpp).
+  const std::string most = std::to_string(kMaxModes);
+  if (stretch < 0 || stretch > kMaxModes)
+    throw py::value_error("stretch: expected stretch modes mu1, 0.." + most + "; got " + std::to_string(stretch));
+  if (bending < 1 || bending > kMaxModes)
+    throw py::value_error("bending: expected bending modes mu2, 1.." + most + "; got " + std::to_string(bending));
+  id.n_stretch = stretch;
+  id.n_bending = bending;
+  try {
+    check_output_dir("out", out);
     py::gil_scoped_release release;
-    return gen::generate(variant, stretch, bending, loads, out);
+    return gen::generate(id, out);
+  } catch (const InputError& e) {
+    throw py::value_error(e.what());
   } catch (const gen::SpecError& e) {
     throw py::value_error(e.what());
   }
@@ -621,7 +695,7 @@ std::unique_ptr<PyModel> make_model(const std::string& source, bool is_path, con
   Scene scene;
   RunSettings settings;
   try {
-    for (const char* k : {"dense_output", "measure_interpolation", "shape"})
+    for (const char* k : {"dense_output", "measure_interpolation", "shape", "modes", "tol"})
       if (overrides.contains(k)) throw py::value_error(std::string("model: '") + k + "' is a setting of a run (simulate), not of the model");
     const std::vector<SceneOverride> given = scene_overrides(overrides);
     scene = is_path ? load_scene(source, given) : parse_scene(source, name, given);
@@ -639,6 +713,10 @@ std::unique_ptr<PyModel> make_model(const std::string& source, bool is_path, con
     const fk_model_info* info = nullptr;
     {
       py::gil_scoped_release release;  // an on-demand set is generated and compiled
+      SimulateOptions o;
+      o.kernels = kernel_options();
+      o.kernel_directory = settings.kernel;
+      take_model_from_kernel_set(scene, o);  // kernel= (or model.kernel) decides method and modes
       const KernelRequest request = kernel_request(scene, true);
       info = settings.kernel.empty() ? &find_kernel(request, kernel_options())
                                      : &load_kernel_directory(settings.kernel, request, kernel_options());
@@ -647,6 +725,8 @@ std::unique_ptr<PyModel> make_model(const std::string& source, bool is_path, con
   } catch (const Interrupted& e) {
     signals::raise_interrupted(e);
   } catch (const KernelError& e) {
+    throw py::value_error(e.what());
+  } catch (const InputError& e) {
     throw py::value_error(e.what());
   } catch (const std::invalid_argument& e) {
     throw py::value_error(name + ": " + e.what());
@@ -698,5 +778,6 @@ PYBIND11_MODULE(_flexkane, m) {
   m.def("stability", &stability_sweep, py::arg("load"), py::arg("options"));
 #endif
   m.attr("has_fe") = has_fe();
+  m.attr("max_modes") = kMaxModes;
   m.attr("version") = FLEXKANE_VERSION;
 }

@@ -242,13 +242,30 @@ def test_a_generated_kernel_directory_runs_and_must_fit_the_scene(tmp_path):
     (tmp_path / "own_bad.toml").write_text(text.replace('kernel = "kernels"', 'kernel = ""'))
     p = cli("simulate", str(tmp_path / "own_bad.toml"), "--out", str(tmp_path / "never"))
     assert p.returncode == 2 and "model.kernel" in p.stderr, p.stderr
-    # The scene asks for 2x3: refused with what the set holds, by both, nothing written.
+    # Issue 28 item 10: the set decides the method and the mode counts; the scene file's 2x3
+    # gives way to --kernel as to any flag. A flag or keyword that says otherwise is refused by
+    # both, naming it, nothing written.
+    p = cli("simulate", P1C2, "--kernel", str(kdir), "--t-end", "0.5", "--out", str(tmp_path / "taken"), "--quiet")
+    assert p.returncode == 0, p.stderr
+    taken = json.loads((tmp_path / "taken" / "summary.json").read_text())
+    assert (taken["model"], taken["stretch_modes"], taken["bending_modes"]) == ("present_1x2_T", 1, 2), taken
+    assert flexkane.simulate(P1C2, kernel=kdir, t_end=0.5).summary["model"] == "present_1x2_T"
     with pytest.raises(ValueError) as e:
-        flexkane.simulate(P1C2, kernel=kdir)
-    assert "holds present 1x2 (loads T)" in str(e.value)
-    p = cli("simulate", P1C2, "--kernel", str(kdir), "--out", str(tmp_path / "never"))
-    assert p.returncode == 2 and p.stderr.strip() == "flexkane: " + str(e.value)
+        flexkane.simulate(P1C2, kernel=kdir, bending=3)
+    assert str(e.value) == ("bending: the kernel set " + str(kdir) + " is present 1x2; this gives 3 bending modes "
+                            "(leave it out: the set decides the method and the mode counts)")
+    p = cli("simulate", P1C2, "--kernel", str(kdir), "--bending", "3", "--out", str(tmp_path / "never"))
+    assert p.returncode == 2 and p.stderr.strip() == "flexkane: " + str(e.value).replace("bending", "--bending", 1)
+    p = cli("simulate", P1C2, "--kernel", str(kdir), "--method", "classical", "--out", str(tmp_path / "never"))
+    assert p.returncode == 2 and p.stderr.startswith("flexkane: --method: the kernel set"), p.stderr
     assert not (tmp_path / "never").exists()
+    # In the scene file itself, model.kernel with other mode counts is refused at their line; with
+    # none, the set's are taken.
+    (tmp_path / "own_2x3.toml").write_text(text.replace("stretch = 1 ", "stretch = 2 "))
+    p = cli("simulate", str(tmp_path / "own_2x3.toml"), "--out", str(tmp_path / "never"))
+    assert p.returncode == 2 and "model.stretch" in p.stderr and "is present 1x2" in p.stderr, p.stderr
+    (tmp_path / "own_none.toml").write_text(text.replace("stretch = 1 ", "").replace("bending = 2\n", "\n"))
+    assert flexkane.simulate(str(tmp_path / "own_none.toml"), t_end=0.5).summary["model"] == "present_1x2_T"
     # Problem 2 has a force along n1: a torque-only set lacks its load term.
     with pytest.raises(ValueError, match="lacks the load terms Rn"):
         flexkane.simulate(P2, kernel=kdir, stretch=1, bending=2)

@@ -125,6 +125,60 @@ def test_every_setting_of_the_command_line_by_its_python_name(tmp_path):
         flexkane.simulate(P2, shape=1)
 
 
+def test_modes_and_method_auto_as_the_command_line(tmp_path):
+    # Issue 28 item 3: modes="auto", method="auto" and tol= are --modes auto, --method auto, --tol.
+    r = flexkane.simulate(P1C2, t_end=2.0, modes="auto", tol=1e-2)
+    assert r.ok, r.reason
+    p = cli("simulate", P1C2, "--t-end", "2", "--modes", "auto", "--tol", "1e-2", "--out", str(tmp_path / "cli"), "--quiet")
+    assert p.returncode == 0, p.stderr
+    import json
+    j = json.loads((tmp_path / "cli" / "summary.json").read_text())
+    chosen = lambda s: (s["model"], s["stretch_treatment"], s["stepper"], s["mode_selection"]["tol_m"])
+    assert chosen(r.summary) == chosen(j)
+    cli_tip = np.genfromtxt(tmp_path / "cli" / "history.csv", delimiter=",", names=True)["tip_lateral"]
+    np.testing.assert_allclose(r.history["tip_lateral"], cli_tip, rtol=1e-9, atol=1e-12)
+    # The same checks as the command line's, naming the keyword.
+    with pytest.raises(ValueError) as e:
+        flexkane.simulate(P1C2, modes="auto", tol=-1.0)
+    p = cli("simulate", P1C2, "--modes", "auto", "--tol", "-1", "--out", str(tmp_path / "never"))
+    same_message(e.value, p.stderr.replace("got -1", "got -1.0"), "--tol", "tol")
+    with pytest.raises(ValueError, match="^tol: is the tolerance of"):
+        flexkane.simulate(P1C2, tol=1e-3)
+    with pytest.raises(ValueError, match='^modes: expected "auto"'):
+        flexkane.simulate(P1C2, modes="all")
+    with pytest.raises(ValueError, match="^method: auto chooses the model and its mode set; it cannot go with stretch$"):
+        flexkane.simulate(P1C2, method="auto", stretch=2)
+    with pytest.raises(ValueError, match="^modes: auto chooses the mode set of a modal method; it cannot go with method fe$"):
+        flexkane.simulate(P1C2, method="fe", modes="auto")
+    assert not (tmp_path / "never").exists()
+
+
+def test_a_dict_scenes_kernel_is_relative_to_its_origin(tmp_path):
+    # Issue 28 item 10: a dict scene's model.kernel, like a scene file's, moves with where the
+    # scene is written: the directory of the Python file that calls simulate, not the working
+    # directory.
+    kdir = tmp_path / "project" / "kernels"
+    p = cli("generate", "--variant", "present", "--stretch", "1", "--bending", "2", "--loads", "T", "--out", str(kdir),
+            "--quiet")
+    assert p.returncode == 0, p.stderr
+    script = tmp_path / "project" / "sweep.py"
+    script.write_text(textwrap.dedent(f"""
+        import tomllib, flexkane
+        scene = tomllib.load(open({P1C2!r}, "rb"))
+        scene["model"] = {{"kernel": "kernels"}}
+        print(flexkane.simulate(scene, t_end=0.2).summary["model"])
+        """))
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    p = subprocess.run([sys.executable, str(script)], cwd=elsewhere, capture_output=True, text=True)
+    assert p.returncode == 0 and p.stdout.strip() == "present_1x2_T", p.stderr
+    # Interactively (no file), the working directory is the origin.
+    p = subprocess.run([sys.executable, "-c", script.read_text()], cwd=tmp_path / "project", capture_output=True, text=True)
+    assert p.returncode == 0 and p.stdout.strip() == "present_1x2_T", p.stderr
+    p = subprocess.run([sys.executable, "-c", script.read_text()], cwd=elsewhere, capture_output=True, text=True)
+    assert p.returncode != 0 and "model.kernel" in p.stderr, p.stderr
+
+
 def test_set_takes_any_scene_key(tmp_path):
     # A sweep over a load's amplitude without one TOML file per run.
     lower = tmp_path / "lower.toml"

@@ -114,7 +114,7 @@ int run_bench_accuracy(const AccuracyArgs& a) {
   WorkPrecisionPlan plan = default_work_precision_plan(a.quick);
   plan.reference_elements = static_cast<int>(count_flag("--ref-elements", a.ref_elements, 1, kMaxElements, "FE elements"));
   plan.reference_step = real_flag("--ref-step", a.ref_step, 0, base.output.t_end, "an FE time step in s, at most t_end");
-  plan.max_bending = static_cast<int>(count_flag("--max-bending", a.max_bending, 1, 40, "bending modes"));
+  plan.max_bending = static_cast<int>(count_flag("--max-bending", a.max_bending, 1, kMaxModes, "bending modes"));
   // The reference as a scene file's FE settings are checked (--ref-step 1e-300 would be 1e300
   // steps, more than the step budget), named by the flag that set them.
   try {

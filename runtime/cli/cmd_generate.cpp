@@ -6,8 +6,7 @@
 #include "flags.hpp"
 #include "flexkane/model_id.hpp"
 #ifdef FLEXKANE_HAVE_GENERATOR
-#include "flexkane/generator/emit.hpp"
-#include "flexkane/generator/errors.hpp"
+#include "flexkane/generator/generate.hpp"
 #include "flexkane/generator/version.hpp"
 #endif
 
@@ -37,28 +36,25 @@ Runner add_generate_command(CLI::App& app) {
       return kOk;
     }
     if (a->out.empty()) bad_flag("--out", "required; expected the directory to write the kernel set into");
-    // The variant and the load terms by the model identity's own names (model_id.hpp).
+    // The model identity from the flags, each checked and named by its flag (model_id.hpp).
+    ModelId id;
     try {
-      (void)parse_variant(a->variant);
+      id.variant = parse_variant(a->variant);
     } catch (const ModelIdError& e) {
       bad_flag("--variant", e.what());
     }
     try {
-      (void)parse_loads(a->loads);
+      id.loads = parse_loads(a->loads);
     } catch (const ModelIdError& e) {
       bad_flag("--loads", e.what());
     }
-    const int stretch = static_cast<int>(count_flag("--stretch", a->stretch, 0, 40, "stretch modes mu1"));
-    const int bending = static_cast<int>(count_flag("--bending", a->bending, 1, 40, "bending modes mu2"));
+    id.n_stretch = static_cast<int>(count_flag("--stretch", a->stretch, 0, kMaxModes, "stretch modes mu1"));
+    id.n_bending = static_cast<int>(count_flag("--bending", a->bending, 1, kMaxModes, "bending modes mu2"));
+    id.tip = a->tip;
+    id.hub = a->hub;
     check_output_dir("--out", a->out);
-    std::string report;
-    try {
-      report = gen::generate(a->variant, stretch, bending, a->loads, a->out, a->tip, a->hub);
-    } catch (const gen::SpecError& e) {  // a model the flags' checks let through: still bad input
-      throw ModelError(e.what());
-    } catch (const gen::EmitError& e) {  // the files could not be written
-      throw EnvironmentError(e.what());
-    }  // the generator's other errors (a structure it cannot reduce) are its bugs: internal error
+    // The one generate front; its errors go through the one exit-status mapping.
+    const std::string report = gen::generate(id, a->out);
     if (!a->quiet) std::cout << report << "\n";
     return kOk;
 #else

@@ -23,8 +23,11 @@ Runner add_paper_command(CLI::App& app) {
   cmd->add_option("--out", a->out_dir, "output directory (default out/paper)");
   switch_flag(cmd, "--quick", a->quick, "a reduced run (6 s, fewer mode sets) for tests");
   switch_flag(cmd, "--quiet", a->quiet, "no progress");
-  return [a]() -> int {
+  auto threads = std::make_shared<std::string>();
+  auto* threads_option = cmd->add_option("--threads", *threads, "sections written at once (default: one per core; the report is the same)");
+  return [a, threads, threads_option]() -> int {
     paper::PaperOptions options = *a;
+    if (threads_option->count() > 0) options.threads = static_cast<int>(count_flag("--threads", *threads, 1, 256, "a thread count"));
     // --scenes '' is not the default ./scenes: a variable that expanded to nothing, refused.
     if (options.scenes_dir.empty()) bad_flag("--scenes", "expected the directory with the paper's scenes, got an empty path");
     for (const char* f : {"problem1_case1.toml", "problem1_case2.toml", "problem1_case3.toml", "problem2.toml",

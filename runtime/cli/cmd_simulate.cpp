@@ -12,7 +12,6 @@
 #include "flexkane/output_dir.hpp"
 #include "flexkane/interrupt.hpp"
 #include "flexkane/result.hpp"
-#include "flexkane/mode_selection.hpp"
 #include "flexkane/plot.hpp"
 #include "flexkane/progress.hpp"
 #include "flexkane/scene_io.hpp"
@@ -110,19 +109,31 @@ int run_simulate(const SimulateArgs& a) {
     if (!fs::is_directory(a.kernel, ec))
       bad_flag("--kernel", "expected a kernel set's directory (written by flexkane generate --out DIR); got '" + a.kernel + "'");
   }
-  if (!a.kernel.empty() && (a.modes == "auto" || scene.method == Method::fe))
+  // (The scene file's method fe gives way to --kernel's set, as its other model values do.)
+  if (!a.kernel.empty() && (a.modes == "auto" || (scene.method == Method::fe && a.given("--method"))))
     bad_flag("--kernel", std::string("a kernel set is one model; it cannot go with ") +
                              (a.modes == "auto" ? "--modes auto" : "method fe"));
   if (a.kernel.empty() && !scene.kernel_directory.empty() && a.modes == "auto")
     bad_flag("--modes", "auto chooses the mode set; the scene's model.kernel names one set (" + scene.kernel_directory + ")");
+  if (a.given("--out")) {
+    check_output_dir("--out", a.out);
+    check_run_dir("--out", a.out);
+  }
+  KernelOptions kernels = kernel_options(a.quiet);
+  // --kernel DIR (or the scene's model.kernel) decides the method and the mode counts.
+  SimulateOptions set;
+  set.kernels = kernels;
+  set.kernel_directory = a.kernel;
+  take_model_from_kernel_set(scene, set);
   const std::string out =
       a.given("--out") ? a.out
                        : "out/" + fs::path(a.scene).stem().string() + "_" + (method_auto ? "auto" : to_string(scene.method));
-  check_output_dir("--out", out);
-  check_run_dir("--out", out);
+  if (!a.given("--out")) {
+    check_output_dir("--out", out);
+    check_run_dir("--out", out);
+  }
   RunResult result;
   const bool want_shape = a.shape || a.plot;
-  KernelOptions kernels = kernel_options(a.quiet);
   // On a terminal, for runs longer than a second: simulated time, steps, rate, time left.
   ProgressLine progress_line("flexkane simulate", a.quiet ? ProgressLine::Mode::off : ProgressLine::Mode::terminal);
   const auto progress = [&progress_line](const RunProgress& p) {
@@ -141,31 +152,20 @@ int run_simulate(const SimulateArgs& a) {
     opt.measure_interpolation = a.measure_interpolation;
     opt.kernel_directory = a.kernel;
     opt.keep_states = want_shape;
-    nlohmann::json selection;
-    nlohmann::json method_record;
-    if (method_auto) {
-      const MethodSelection ms = select_method(scene, tol, opt, !a.given("--stretch-treatment"), !a.given("--stepper"));
-      method_record = method_selection_record(ms);
-      if (!a.quiet)
-        std::cerr << "flexkane: --method auto chose " << ms.why << "; " << to_string(ms.stepper.stepper) << " ("
-                  << ms.stepper.why << ")\n";
-    }
-    if (a.modes == "auto") {
-      // --modes auto chooses the stepper too (unless --stepper gave one), for the search as well.
-      const ModeSelection sel = select_modes(scene, tol, opt, !a.given("--stretch-treatment"), !a.given("--stepper"));
-      selection = mode_selection_record(sel);
-      if (!a.quiet)
-        std::cerr << "flexkane: --modes auto chose " << sel.modes.stretch << " stretch + " << sel.modes.bending
-                  << " bending modes: " << sel.modes.why << "\n"
-                  << "flexkane: --modes auto chose the " << to_string(scene.stretch_treatment) << " stretch treatment ("
-                  << sel.treatment.why << ") and " << to_string(sel.stepper.stepper) << " (" << sel.stepper.why << ")\n";
-    }
+    const ChosenModel chosen = choose_model(scene,
+                                            {.method = method_auto,
+                                             .modes = a.modes == "auto",
+                                             .tol = tol,
+                                             .choose_treatment = !a.given("--stretch-treatment"),
+                                             .choose_stepper = !a.given("--stepper")},
+                                            opt);
+    if (!a.quiet)
+      for (const std::string& line : chosen.lines) std::cerr << "flexkane: " << line << "\n";
     opt.progress = progress;
     opt.keep_interrupted = true;  // SIGINT, SIGTERM: write what was computed
     result = run(scene, opt);  // every method, the FE too
     progress_line.finish();
-    if (!selection.is_null()) result.extra["mode_selection"] = selection;
-    if (!method_record.is_null()) result.extra["method_selection"] = method_record;
+    for (const auto& [key, record] : chosen.records.items()) result.extra[key] = record;
   } catch (const ModelError& e) {  // bad input found building the model: named by its scene
     throw ModelError(a.scene + ": " + e.what());
   }

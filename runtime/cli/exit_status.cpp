@@ -7,6 +7,9 @@
 
 #include "flexkane/errors.hpp"
 #include "flexkane/interrupt.hpp"
+#ifdef FLEXKANE_HAVE_GENERATOR
+#include "flexkane/generator/errors.hpp"
+#endif
 
 namespace flexkane::cli {
 
@@ -25,6 +28,14 @@ int exit_status_of_current_exception(const std::string& prefix, std::ostream& er
   } catch (const EnvironmentError& e) {  // a file that cannot be written, gnuplot, a part not built
     err << prefix << e.what() << "\n";
     return kBadInput;
+#ifdef FLEXKANE_HAVE_GENERATOR
+  } catch (const gen::SpecError& e) {  // a model the generator does not make (mode counts, a variation)
+    err << prefix << e.what() << "\n";
+    return kBadInput;
+  } catch (const gen::EmitError& e) {  // the kernel set's files could not be written
+    err << prefix << e.what() << "\n";
+    return kBadInput;
+#endif  // the generator's other errors (a structure it cannot reduce) are its bugs: internal error
   } catch (const std::filesystem::filesystem_error& e) {  // I/O by its nature: the paths are in it
     err << prefix << e.what() << "\n";
     return kBadInput;

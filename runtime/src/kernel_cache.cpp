@@ -591,11 +591,11 @@ void require_kernel_fits(const fk_model_info& info, const KernelRequest& expecte
   const bool same_model = expected.variant_name() == info.variant && expected.n_stretch == info.n_stretch &&
                           expected.n_bending == info.n_bending;
   std::string missing;
-  if (expected.loads.torque && !carries(info, "T")) missing += " T";
-  if (expected.loads.force_a && !carries(info, "Ra1")) missing += " Ra";
-  if (expected.loads.force_n && !carries(info, "Rn1")) missing += " Rn";
+  if (expected.loads.torque && !carries(info, slot::torque)) missing += " T";
+  if (expected.loads.force_a && !carries(info, slot::force_a1)) missing += " Ra";
+  if (expected.loads.force_n && !carries(info, slot::force_n1)) missing += " Rn";
   const bool has_tip = has_parameter(info, "m_tip");
-  if (expected.loads.gravity && !has_parameter(info, "gx")) missing += " G";
+  if (expected.loads.gravity && !has_parameter(info, slot::gravity_x)) missing += " G";
   if (expected.tip != has_tip) missing += expected.tip ? " (a tip body)" : "";
   if (!same_model || !missing.empty())
     throw KernelError(what + " holds " + holds(info) + "; the scene needs " + expected.describe() +

@@ -29,11 +29,12 @@ KernelLoads::KernelLoads(const fk_model_info& info, const Scene& scene) : n_slot
     const ResolvedHistory& resolved = all[k];
     const TimeHistory* h = resolved.history;
     const double factor = resolved.factor;
-    const char* slot_name = "T";
+    const char* slot_name = slot::torque;
     if (l.on_hub) {
       // On the hub: its torque, or a force at its centre (its own slots, any number of loads).
-      static const char* const hub_slot[] = {"Rhn1", "Rhn2", "Rha1", "Rha2"};
-      slot_name = l.kind == Load::Kind::torque ? "Th" : hub_slot[static_cast<int>(l.direction)];
+      static const char* const hub_slot[] = {slot::hub_force_n1, slot::hub_force_n2, slot::hub_force_a1, slot::hub_force_a2};
+      static_assert(static_cast<int>(Direction::n1) == 0 && static_cast<int>(Direction::a2) == 3);
+      slot_name = l.kind == Load::Kind::torque ? slot::hub_torque : hub_slot[static_cast<int>(l.direction)];
     } else if (l.kind == Load::Kind::torque) {
       if (have_torque && l.location != dT_)
         throw ModelError("torques at two points (" + std::to_string(dT_) + " m and " +
@@ -48,16 +49,16 @@ KernelLoads::KernelLoads(const fk_model_info& info, const Scene& scene) : n_slot
       dR_ = l.location;
       switch (l.direction) {
         case Direction::a1:
-          slot_name = "Ra1";
+          slot_name = slot::force_a1;
           break;
         case Direction::a2:
-          slot_name = "Ra2";
+          slot_name = slot::force_a2;
           break;
         case Direction::n1:
-          slot_name = "Rn1";
+          slot_name = slot::force_n1;
           break;
         case Direction::n2:
-          slot_name = "Rn2";
+          slot_name = slot::force_n2;
           break;
       }
     }
@@ -175,7 +176,7 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
   in.r_hub = scene.hub.radius;
   in.gx = scene.gravity.gx;
   in.gy = scene.gravity.gy;
-  if (scene.gravity.present && !has_parameter(info, "gx"))
+  if (scene.gravity.present && !has_parameter(info, slot::gravity_x))
     throw ModelError(std::string("the scene's gravity needs a model that carries it; model ") + info.model + " does not");
   if (scene.tip.present && !has_parameter(info, "m_tip"))
     throw ModelError(std::string("the scene's tip body needs a model with one; model ") + info.model + " has none");

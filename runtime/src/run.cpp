@@ -3,6 +3,7 @@
 #include "flexkane/errors.hpp"
 #include "flexkane/kernel_directory.hpp"
 #include "flexkane/modes.hpp"
+#include "flexkane/scene_io.hpp"
 // The one place that knows whether this build has the FE reference.
 #ifdef FLEXKANE_HAVE_FE
 #include "flexkane/fe.hpp"
@@ -23,6 +24,31 @@ namespace {
 [[noreturn]] void no_fe() { throw EnvironmentError("method fe: this build has no FE reference"); }
 }  // namespace
 #endif
+
+void take_model_from_kernel_set(Scene& scene, const SimulateOptions& options) {
+  if (options.model) return;
+  const bool from_outside = !options.kernel_directory.empty();
+  const std::string& dir = from_outside ? options.kernel_directory : scene.kernel_directory;
+  if (dir.empty()) return;
+  const fk_model_info& info = load_kernel_directory(dir, options.kernels);
+  const Method method = method_of(parse_variant(info.variant));
+  const std::string holds = std::string(info.variant) + " " + std::to_string(info.n_stretch) + "x" + std::to_string(info.n_bending);
+  const auto agree = [&](const std::string& key, bool same, const std::string& given) {
+    if (same) return;
+    const std::string what = "the kernel set " + dir + " is " + holds + "; this gives " + given +
+                             " (leave it out: the set decides the method and the mode counts)";
+    if (const auto it = scene.key_origins.find(key); it != scene.key_origins.end()) throw SceneError(it->second, 0, "", what);
+    if (const auto it = scene.key_lines.find(key); it != scene.key_lines.end() && !from_outside)
+      throw SceneError(scene.file, it->second, key, what);
+  };
+  agree("model.method", scene.method == method, "method " + to_string(scene.method));
+  agree("model.stretch", scene.stretch == info.n_stretch, std::to_string(scene.stretch) + " stretch modes");
+  agree("model.bending", scene.bending == info.n_bending, std::to_string(scene.bending) + " bending modes");
+  scene.method = method;
+  scene.stretch = info.n_stretch;
+  scene.bending = info.n_bending;
+  validate_scene(scene);  // the set's model with the scene's other settings (a treatment, ...)
+}
 
 RunResult run(const Scene& scene, const SimulateOptions& options) {
   if (scene.method != Method::fe) return simulate_modal(scene, options);

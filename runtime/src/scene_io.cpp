@@ -358,8 +358,8 @@ void read_model(const Reader& r, const toml::table& m, Scene& s) {
   r.only(m, p, {"method", "stretch", "bending", "stretch_treatment", "kernel"});
   remember(r, m, p, s);
   s.method = r.choice<Method>(m, "method", p).value_or(s.method);
-  s.stretch = static_cast<int>(r.integer(m, "stretch", p, 0, 40, "stretch modes").value_or(s.stretch));
-  s.bending = static_cast<int>(r.integer(m, "bending", p, 1, 40, "bending modes").value_or(s.bending));
+  s.stretch = static_cast<int>(r.integer(m, "stretch", p, 0, kMaxModes, "stretch modes").value_or(s.stretch));
+  s.bending = static_cast<int>(r.integer(m, "bending", p, 1, kMaxModes, "bending modes").value_or(s.bending));
   s.stretch_treatment = r.choice<StretchTreatment>(m, "stretch_treatment", p).value_or(s.stretch_treatment);
   if (const auto kernel = r.string(m, "kernel", p)) {
     if (kernel->empty()) r.fail(m.get("kernel"), p + "kernel", "expected a directory written by `flexkane generate --out DIR`");
@@ -777,8 +777,9 @@ void validate_scene(const Scene& s) {
   // The method, stretch treatment, stepper and mass solve are enums: read by name, in range.
   if (!s.kernel_directory.empty() && s.method == Method::fe)
     bad("model.kernel", "a kernel set is a modal model; it cannot go with method fe");
-  if (s.stretch < 0 || s.stretch > 40) bad("model.stretch", "expected 0..40 stretch modes; got " + std::to_string(s.stretch));
-  if (s.bending < 1 || s.bending > 40) bad("model.bending", "expected 1..40 bending modes; got " + std::to_string(s.bending));
+  const std::string most = std::to_string(kMaxModes);
+  if (s.stretch < 0 || s.stretch > kMaxModes) bad("model.stretch", "expected 0.." + most + " stretch modes; got " + std::to_string(s.stretch));
+  if (s.bending < 1 || s.bending > kMaxModes) bad("model.bending", "expected 1.." + most + " bending modes; got " + std::to_string(s.bending));
   if (s.stretch_treatment == StretchTreatment::quasi_static && s.stretch == 0)
     bad("model.stretch_treatment", "quasi-static needs at least one stretch mode (model.stretch = 0)");
   const Beam& b = s.beam;

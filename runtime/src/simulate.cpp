@@ -20,7 +20,7 @@ namespace flexkane {
 
 KernelRequest kernel_request(const Scene& scene, bool minimal_loads) {
   KernelRequest r;
-  r.variant = parse_variant(to_string(scene.method));  // the modal methods are the variants by name
+  r.variant = variant_of(scene.method);
   r.n_stretch = scene.stretch;
   r.n_bending = scene.bending;
   if (minimal_loads) {

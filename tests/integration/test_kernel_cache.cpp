@@ -296,6 +296,33 @@ TEST(KernelCacheKey, GeneratorVersionCarriesTheSourceHash) {
   EXPECT_NE(key.find("generator " + a.substr(0, a.size() - 1) + "\n"), std::string::npos) << key;
 }
 
+// One generate front (issue 29 item 4): flexkane-gen and flexkane generate call the same
+// generate(ModelId, ...) and map its errors through the one exit-status mapping, so the same bad
+// input exits the same way in both: an --out that cannot be a directory (a regular file's
+// child), a mode count out of range, an unknown variant: 2, nothing written.
+TEST(GenerateFront, TheSameBadInputExitsTheSameInBoth) {
+  const fs::path file = scratch("gen-front") / "a-file";
+  fs::create_directories(file.parent_path());
+  write_bytes(file, "not a directory\n");
+  const std::vector<std::vector<std::string>> cases = {
+      {"--variant", "present", "--stretch", "1", "--bending", "2", "--out", (file / "k").string()},
+      {"--variant", "present", "--stretch", "1", "--bending", "41", "--out", scratch("gen-front-41").string()},
+      {"--variant", "pressent", "--stretch", "1", "--bending", "2", "--out", scratch("gen-front-v").string()}};
+  for (const auto& c : cases) {
+    std::vector<std::string> via_cli{"generate"};
+    via_cli.insert(via_cli.end(), c.begin(), c.end());
+    const fs::path err_gen = scratch("gen-front-err-a"), err_cli = scratch("gen-front-err-b");
+    const int gen = wait_exit(start_process(FLEXKANE_GEN_EXE, c, err_gen));
+    const int cli = wait_exit(start_process(kExe, via_cli, err_cli));
+    EXPECT_EQ(gen, 2) << read_text(err_gen);
+    EXPECT_EQ(cli, 2) << read_text(err_cli);
+    // The same message, after each program's own prefix.
+    const std::string a = read_text(err_gen), b = read_text(err_cli);
+    EXPECT_EQ(a.substr(a.find(": ") + 2), b.substr(b.find(": ") + 2)) << a << b;
+  }
+  EXPECT_FALSE(fs::exists(scratch("gen-front-41")));
+}
+
 // A generator whose identity differs (another source hash) gets another key, so another entry.
 TEST(KernelCacheKey, ChangedGeneratorHashGivesANewKey) {
   flexkane::KernelRequest r;

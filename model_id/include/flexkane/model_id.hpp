@@ -66,6 +66,18 @@ struct LoadSet {
   // The paper's load terms (T, Ra, Rn), whatever the gravity.
   bool all() const { return torque && force_a && force_n; }
 };
+// The kernels' load slots (fk_model_info::load_names) and gravity's parameters: the one spelling
+// of them for the model identity, the kernel registry and cache, and the modal system.
+namespace slot {
+inline constexpr const char* torque = "T";  // along a3 at x = dT
+inline constexpr const char* force_a1 = "Ra1", *force_a2 = "Ra2";  // at x = dR along a1, a2
+inline constexpr const char* force_n1 = "Rn1", *force_n2 = "Rn2";  // ... along n1, n2
+inline constexpr const char* gravity_x = "gx", *gravity_y = "gy";
+inline constexpr const char* hub_torque = "Th";  // on the hub, and forces at its centre:
+inline constexpr const char* hub_force_a1 = "Rha1", *hub_force_a2 = "Rha2";
+inline constexpr const char* hub_force_n1 = "Rhn1", *hub_force_n2 = "Rhn2";
+}  // namespace slot
+
 // "T,Ra,Rn,G,H" style lists (any of T, Ra, Rn, G, H; or all, none; all = T,Ra,Rn); throws ModelIdError.
 LoadSet parse_loads(std::string_view list);
 

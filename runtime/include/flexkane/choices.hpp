@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "flexkane/errors.hpp"
+#include "flexkane/model_id.hpp"
 
 namespace flexkane {
 
@@ -100,6 +101,29 @@ E choice_named(std::string_view name) {
 }
 
 inline bool is_modal(Method m) { return m != Method::fe; }
+
+// The modal methods are the kernel variants (model_id.hpp), one for one; fe has no kernels.
+inline Variant variant_of(Method m) {
+  switch (m) {
+    case Method::present: return Variant::present;
+    case Method::present_sym: return Variant::present_sym;
+    case Method::classical: return Variant::classical;
+    case Method::consistent: return Variant::consistent;
+    case Method::nonlinear: return Variant::nonlinear;
+    case Method::fe: break;
+  }
+  throw PreconditionError("method fe has no kernel variant");
+}
+inline Method method_of(Variant v) {
+  switch (v) {
+    case Variant::present: return Method::present;
+    case Variant::present_sym: return Method::present_sym;
+    case Variant::classical: return Method::classical;
+    case Variant::consistent: return Method::consistent;
+    case Variant::nonlinear: return Method::nonlinear;
+  }
+  throw PreconditionError("an unknown kernel variant");
+}
 
 // In summary.json and the sweeps' specs the values are their names.
 NLOHMANN_JSON_SERIALIZE_ENUM(Method, {{Method::present, "present"},

@@ -10,8 +10,11 @@
 //   flexkane::write_run("out/p2", r);                      // history.csv, summary.json
 #pragma once
 
+#include <string>
 #include <utility>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "flexkane/result.hpp"
 #include "flexkane/scene.hpp"
@@ -26,6 +29,31 @@ namespace flexkane {
 // options.keep_interrupted. For the FE, options.kernels, kernel_directory, model, mass_health,
 // mass_singular_value, interpolation and mode_family do not apply (a kernel set is refused).
 RunResult run(const Scene& scene, const SimulateOptions& options = {});
+
+// A run whose model is a kernel set by directory (options.kernel_directory, as simulate --kernel
+// DIR; else the scene's model.kernel): loads the set (compiled into the cache on first use) and
+// gives the scene the set's method and mode counts, so that they need not be given again. One
+// that says otherwise is refused, naming where it came from: a flag or keyword
+// (scene.key_origins), or the scene file when the set is the file's own model.kernel (a set given
+// from outside overrides the file's values, as flags do). Does nothing without a directory, or
+// with options.model. Throws SceneError for a contradiction, KernelError for a bad set.
+void take_model_from_kernel_set(Scene& scene, const SimulateOptions& options);
+
+// `--modes auto` and `--method auto` with their tolerance `--tol` (Python: modes="auto",
+// method="auto", tol=): the model a run chooses before it starts (mode_selection.hpp).
+struct ModelChoice {
+  bool method = false;  // the method, its mode set, stretch treatment and stepper (select_method)
+  bool modes = false;   // the mode set, then the treatment and the stepper (select_modes)
+  double tol = 1e-3;    // m, on the tip deflection and the left-end trajectory
+  bool choose_treatment = true, choose_stepper = true;  // false: the scene's given ones stay
+};
+struct ChosenModel {
+  nlohmann::json records = nlohmann::json::object();  // "method_selection", "mode_selection"
+  std::vector<std::string> lines;                     // what was chosen and why, for the user
+};
+// Runs the choice's trials and writes the choice into the scene; the records go into the run's
+// RunResult::extra (summary.json). Nothing without a choice.
+ChosenModel choose_model(Scene& scene, const ModelChoice& choice, const SimulateOptions& options);
 
 // Whether this build has the FE reference (method fe).
 bool has_fe();

@@ -76,6 +76,8 @@ void Document::figure(std::string file, std::string caption) {
   blocks_.push_back({Block::Kind::figure, 0, std::move(caption), {}, std::move(file)});
 }
 
+void Document::append(const Document& part) { blocks_.insert(blocks_.end(), part.blocks_.begin(), part.blocks_.end()); }
+
 std::string Document::markdown() const {
   std::ostringstream o;
   for (const auto& b : blocks_) {

@@ -15,9 +15,18 @@
 // - A run: ctx.run(key, scene, what) runs once per key and writes runs/KEY/; the runs several
 //   sections share are problem1_run / problem2_run (paper_context.hpp).
 // Every number in the prose must come from a run, a scene or a setting (fmt(...)), never typed.
+// Sections run in parallel, each writing its own part of the document (PaperContext::document),
+// so a section must not rely on another's figures or runs but through ctx.run, which runs each
+// key once and lets a second caller wait for it. Sections numbered 990 and later run after all
+// the others (they report on every run).
 #include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <exception>
 #include <filesystem>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
 
 #include "flexkane/errors.hpp"
 #include "flexkane/paper/paper.hpp"
@@ -44,6 +53,60 @@ SectionRegistration::SectionRegistration(int order, const char* name, SectionWri
 
 const std::vector<Section>& registered_sections() { return section_table(); }
 
+namespace {
+
+constexpr int kLastSections = 990;  // from here on, sections run after all the others, in order
+
+// A section, and how long it took (progress: where the reproduction's time goes).
+void write_timed(PaperContext& ctx, const Section& s) {
+  const auto start = std::chrono::steady_clock::now();
+  s.write(ctx);
+  ctx.log(std::string("section ") + s.name + ": " +
+          fmt(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 3) + " s");
+}
+
+// Every section into its own part, on as many threads as the machine has cores (the runs are
+// single-threaded; a stability sweep's cells use the cores too), then the parts in order. The
+// first exception (an interruption, a failed chart) stops handing out sections and is rethrown
+// once every thread has returned.
+void write_sections(PaperContext& ctx) {
+  const std::vector<Section>& all = registered_sections();
+  const std::size_t parallel = static_cast<std::size_t>(
+      std::find_if(all.begin(), all.end(), [](const Section& s) { return s.order >= kLastSections; }) - all.begin());
+  std::vector<Document> parts(all.size(), Document(""));
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  const auto worker = [&] {
+    while (!failed) {
+      const std::size_t i = next++;
+      if (i >= parallel) break;
+      PaperContext::write_into(&parts[i]);
+      try {
+        write_timed(ctx, all[i]);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+        failed = true;
+      }
+    }
+    PaperContext::write_into(nullptr);
+  };
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  const unsigned wanted = ctx.options().threads > 0 ? static_cast<unsigned>(ctx.options().threads) : cores;
+  const unsigned threads = std::max(1u, std::min(wanted, static_cast<unsigned>(parallel)));
+  std::vector<std::thread> pool;
+  for (unsigned k = 1; k < threads; ++k) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+  for (std::size_t i = 0; i < parallel; ++i) ctx.document().append(parts[i]);
+  for (std::size_t i = parallel; i < all.size(); ++i) write_timed(ctx, all[i]);
+}
+
+}  // namespace
+
 void write_paper(const PaperOptions& options) {
   // Whole or not at all (issue 30 item 8: an interrupted paper left about 100 partial files):
   // written into a private sibling of out_dir and put in place at the end; an interruption or a
@@ -53,7 +116,7 @@ void write_paper(const PaperOptions& options) {
   inside.out_dir = staged.path();
   PaperContext ctx(inside);
   try {
-    for (const Section& s : registered_sections()) s.write(ctx);
+    write_sections(ctx);
     write_file_atomic(ctx.path("report.md"), ctx.document().markdown());
     write_file_atomic(ctx.path("report.html"), ctx.document().html(inside.out_dir));
   } catch (const EnvironmentError& e) {

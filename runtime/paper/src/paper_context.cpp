@@ -45,10 +45,31 @@ Scene PaperContext::scene(const std::string& file) const {
   return s;
 }
 
+namespace {
+thread_local Document* t_part = nullptr;
+}  // namespace
+
+Document& PaperContext::document() { return t_part ? *t_part : document_; }
+void PaperContext::write_into(Document* part) { t_part = part; }
+
 const RunResult& PaperContext::run(const std::string& key, const Scene& s, const std::string& what, bool keep_states) {
-  if (auto it = runs_.find(key); it != runs_.end()) return it->second;
-  ++runs_started_;
-  if (!options_.quiet) std::cerr << "flexkane paper: [" << runs_started_ << "] " << what << " ..." << std::flush;
+  {
+    std::unique_lock<std::mutex> lock(mutex_);
+    finished_.wait(lock, [&] { return running_.count(key) == 0; });
+    if (auto it = runs_.find(key); it != runs_.end()) return it->second;
+    running_.insert(key);
+  }
+  // Whatever happens, the key is free again for a section waiting on it.
+  struct Release {
+    PaperContext& ctx;
+    const std::string& key;
+    ~Release() {
+      std::lock_guard<std::mutex> lock(ctx.mutex_);
+      ctx.running_.erase(key);
+      ctx.finished_.notify_all();
+    }
+  } release{*this, key};
+  const int number = ++runs_started_;
   RunResult r;
   if (s.method == Method::fe && !has_fe()) {
     r.ok = false;
@@ -57,11 +78,17 @@ const RunResult& PaperContext::run(const std::string& key, const Scene& s, const
   } else {
     SimulateOptions o;
     o.kernels = options_.kernels;
-    o.keep_states = keep_states;
+    // Every modal run keeps its states (a few kB): sections sharing a key may ask in any order.
+    o.keep_states = keep_states || is_modal(s.method);
     r = flexkane::run(s, o);
   }
-  if (!options_.quiet) std::cerr << " " << (r.ok ? "ok" : "failed (" + r.reason + ")") << ", " << fmt(r.wall_s, 3) << " s\n";
+  // One line per run, written whole (sections run in parallel).
+  if (!options_.quiet)
+    std::cerr << "flexkane paper: [" + std::to_string(number) + "] " + what + " ... " +
+                     (r.ok ? "ok" : "failed (" + r.reason + ")") + ", " + fmt(r.wall_s, 3) + " s\n"
+              << std::flush;
   write_run(path("runs/" + key), r);  // history and summary only
+  std::lock_guard<std::mutex> lock(mutex_);
   return runs_.emplace(key, std::move(r)).first->second;
 }
 
@@ -95,17 +122,19 @@ void PaperContext::chart(Chart c, const std::string& base) {
   // gnuplot draws after a warning (an empty range, a bad aspect ratio): say so even when quiet.
   const std::string warnings = render_chart(c, path(base));
   if (!warnings.empty()) std::cerr << "flexkane paper: note: gnuplot warned while drawing " << base << ": " << warnings << "\n";
+  std::lock_guard<std::mutex> lock(mutex_);
   figures_.push_back(base);
 }
 
 bool PaperContext::has_figure(const std::string& base) const {
+  std::lock_guard<std::mutex> lock(mutex_);
   return std::find(figures_.begin(), figures_.end(), base) != figures_.end();
 }
 
 std::string PaperContext::path(const std::string& relative) const { return (fs::path(options_.out_dir) / relative).string(); }
 
 void PaperContext::log(const std::string& line) const {
-  if (!options_.quiet) std::cerr << "flexkane paper: " << line << "\n";
+  if (!options_.quiet) std::cerr << "flexkane paper: " + line + "\n" << std::flush;
 }
 
 double PaperContext::elapsed_s() const {

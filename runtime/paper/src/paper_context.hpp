@@ -1,10 +1,15 @@
 // What the sections of the paper report share: the options, the document being written, the
 // runs (each run once per key, written to runs/KEY/), and the figure writers. Internal to the
-// paper module.
+// paper module. Sections run on several threads at once (paper.cpp): everything here may be
+// called from any of them.
 #pragma once
 
+#include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <map>
+#include <mutex>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -35,12 +40,17 @@ class PaperContext {
 
   const PaperOptions& options() const { return options_; }
   bool quick() const { return options_.quick; }
-  Document& document() { return document_; }
+  // The part of the report that the calling thread's section writes (write_into), else the
+  // report's own document. write_paper puts the parts together in the sections' order.
+  Document& document();
+  // Makes `part` the calling thread's document (nullptr: the report's own again).
+  static void write_into(Document* part);
 
   // A scene file of the scenes directory (with --quick at most 6 s long).
   Scene scene(const std::string& file) const;
   // Runs `scene` once per key (later calls with the key return the first run, whatever scene
-  // they pass) and writes runs/KEY/{history.csv,summary.json}. `what` names it in progress.
+  // they pass; a call while another section runs the key waits for it) and writes
+  // runs/KEY/{history.csv,summary.json}. `what` names it in progress.
   const RunResult& run(const std::string& key, const Scene& scene, const std::string& what, bool keep_states = false);
   const std::map<std::string, RunResult>& runs() const { return runs_; }
 
@@ -57,8 +67,11 @@ class PaperContext {
  private:
   PaperOptions options_;
   Document document_;
+  mutable std::mutex mutex_;  // runs_, running_, figures_
+  std::condition_variable finished_;
   std::map<std::string, RunResult> runs_;
-  int runs_started_ = 0;
+  std::set<std::string> running_;  // keys some section is running now
+  std::atomic<int> runs_started_{0};
   std::vector<std::string> figures_;
   std::chrono::steady_clock::time_point start_;
 };

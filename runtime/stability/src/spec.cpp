@@ -119,8 +119,9 @@ StabilitySpec default_spec(LoadKind kind) {
 
 void validate(const StabilitySpec& s) {
   if (s.method != Method::fe) {
-    if (s.stretch < 0 || s.stretch > 40) bad("--stretch", "expected 0..40 stretch modes; got " + std::to_string(s.stretch));
-    if (s.bending < 1 || s.bending > 40) bad("--bending", "expected 1..40 bending modes; got " + std::to_string(s.bending));
+    const std::string most = std::to_string(kMaxModes);
+    if (s.stretch < 0 || s.stretch > kMaxModes) bad("--stretch", "expected 0.." + most + " stretch modes; got " + std::to_string(s.stretch));
+    if (s.bending < 1 || s.bending > kMaxModes) bad("--bending", "expected 1.." + most + " bending modes; got " + std::to_string(s.bending));
   }
   if (!(s.beam.rho > 0 && s.beam.EA > 0 && s.beam.EI > 0 && s.beam.L > 0))
     bad("beam", "expected positive rho, EA, EI and L");

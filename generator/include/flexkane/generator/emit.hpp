@@ -50,13 +50,6 @@ EmittedKernelSet emit_kernel_set(const ModelSpec& spec, const EmitOptions& optio
 // Returns the path of the written source. Throws EmitError naming the path.
 std::string write_kernel_set(const EmittedKernelSet& set, const std::string& out_dir);
 
-// What flexkane-gen and `flexkane generate` do: the spec from the command's words (variant,
-// mode counts, load terms "all" | "none" | "T,Ra,Rn,G", a tip body), emitted and written into out_dir.
-// Returns the report line ("<path>: derived in .. s, emitted in .. s"). Throws SpecError for a
-// bad spec, EmitError when the files cannot be written.
-std::string generate(const std::string& variant, int stretch, int bending, const std::string& loads,
-                     const std::string& out_dir, bool tip = false, bool hub = false);
-
 // What a template is filled with: {{name}} placeholders from `scalars`; sections
 // {{#list}}...{{/list}} repeated for each item of `lists[list]`, whose placeholders are looked
 // up in the item first.

@@ -11,9 +11,7 @@ using flexkane::LoadSet;
 using flexkane::Variant;
 using ModelSpec = flexkane::ModelId;
 
-// The model_id parsers, throwing the generator's SpecError (exit 2 at the command line)
-// instead of ModelIdError. (flexkane::validate(spec) checks the mode counts.)
-Variant parse_variant(const std::string& name);
-LoadSet parse_loads(const std::string& list);
+using flexkane::parse_loads;
+using flexkane::parse_variant;
 
 }  // namespace flexkane::gen

@@ -20,6 +20,8 @@ class Document {
   void table(std::vector<std::vector<std::string>> rows);
   // A figure: `file` is a PNG relative to the directory the document is written to.
   void figure(std::string file, std::string caption);
+  // Another document's blocks after this one's (its title is not used): a section's part.
+  void append(const Document& part);
 
   std::string markdown() const;
   // The HTML page; reads every figure from `directory` (a missing file gives an empty image).

@@ -15,6 +15,7 @@ struct PaperOptions {
   std::string out_dir = "out/paper";
   bool quick = false;  // 6 s of each scene, fewer mode sets, small stability grids (for tests)
   bool quiet = false;  // no progress on stderr
+  int threads = 0;     // sections written at once; 0: one per core (the report is the same)
   KernelOptions kernels;
 };
 

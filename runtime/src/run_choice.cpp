@@ -1,0 +1,27 @@
+// `--modes auto` / `--method auto` for every front (the command line, Python): the selection
+// of mode_selection.hpp, its summary records and the lines that say what it chose.
+#include "flexkane/mode_selection.hpp"
+#include "flexkane/run.hpp"
+
+namespace flexkane {
+
+ChosenModel choose_model(Scene& scene, const ModelChoice& c, const SimulateOptions& options) {
+  ChosenModel out;
+  if (c.method) {
+    const MethodSelection ms = select_method(scene, c.tol, options, c.choose_treatment, c.choose_stepper);
+    out.records["method_selection"] = method_selection_record(ms);
+    out.lines.push_back("--method auto chose " + ms.why + "; " + to_string(ms.stepper.stepper) + " (" + ms.stepper.why + ")");
+  }
+  if (c.modes) {
+    // The stepper is chosen too (unless given), for the search as well.
+    const ModeSelection sel = select_modes(scene, c.tol, options, c.choose_treatment, c.choose_stepper);
+    out.records["mode_selection"] = mode_selection_record(sel);
+    out.lines.push_back("--modes auto chose " + std::to_string(sel.modes.stretch) + " stretch + " +
+                        std::to_string(sel.modes.bending) + " bending modes: " + sel.modes.why);
+    out.lines.push_back("--modes auto chose the " + to_string(scene.stretch_treatment) + " stretch treatment (" +
+                        sel.treatment.why + ") and " + to_string(sel.stepper.stepper) + " (" + sel.stepper.why + ")");
+  }
+  return out;
+}
+
+}  // namespace flexkane
