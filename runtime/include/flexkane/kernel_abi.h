@@ -193,7 +193,7 @@ typedef struct fk_model_info {
   int abi_version;
   const char* generator_version;
   const char* model;   /* e.g. "present_2x3", the symbol prefix without fk_ */
-  const char* variant; /* "present", "present-sym", "classical" */
+  const char* variant; /* a variant's name as model_id.hpp spells it: "present", "present-sym", ... */
   const char* model_hash;
   int n_stretch;
   int n_bending;
