@@ -17,16 +17,17 @@ namespace flexkane {
 
 const char* kernel_load_slot(const Load& l) {
   // Indexed by Direction: n1, n2, a1, a2.
-  static const char* const force[] = {"Rn1", "Rn2", "Ra1", "Ra2"};
-  static const char* const hub[] = {"Rhn1", "Rhn2", "Rha1", "Rha2"};
-  static const char* const span[] = {"Dn1", "Dn2", "Da1", "Da2"};
+  static const char* const force[] = {slot::force_n1, slot::force_n2, slot::force_a1, slot::force_a2};
+  static const char* const hub[] = {slot::hub_force_n1, slot::hub_force_n2, slot::hub_force_a1, slot::hub_force_a2};
+  static const char* const span[] = {slot::span_n1, slot::span_n2, slot::span_a1, slot::span_a2};
+  static_assert(static_cast<int>(Direction::n1) == 0 && static_cast<int>(Direction::a2) == 3);
   const int d = static_cast<int>(l.direction);
   switch (l.kind) {
-    case Load::Kind::torque: return l.on_hub ? "Th" : "T";
+    case Load::Kind::torque: return l.on_hub ? slot::hub_torque : slot::torque;
     case Load::Kind::force: return l.on_hub ? hub[d] : force[d];
     case Load::Kind::distributed: return span[d];
   }
-  return "T";
+  return slot::torque;
 }
 
 KernelLoads::KernelLoads(const fk_model_info& info, const Scene& scene) : n_slots_(info.n_loads) {
@@ -222,7 +223,7 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
   in.gy = scene.gravity.gy;
   in.dD0 = loads_.span_from();
   in.dD1 = loads_.span_to();
-  if (scene.gravity.present && !has_parameter(info, "gx"))
+  if (scene.gravity.present && !has_parameter(info, slot::gravity_x))
     throw ModelError(std::string("the scene's gravity needs a model that carries it; model ") + info.model + " does not");
   if (scene.tip.present && !has_parameter(info, "m_tip"))
     throw ModelError(std::string("the scene's tip body needs a model with one; model ") + info.model + " has none");
