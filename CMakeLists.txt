@@ -64,6 +64,7 @@ set(FLEXKANE_SHIPPED_MODELS
     consistent:0:1 consistent:2:3 consistent:3:5 consistent:2:3:T consistent:2:3:TRn
     nonlinear:0:1 nonlinear:2:3 nonlinear:3:5 nonlinear:2:3:T nonlinear:2:3:TRn)
 
+add_subdirectory(abi)
 add_subdirectory(model_id)
 if(FLEXKANE_WITH_GENERATOR)
   add_subdirectory(generator)

@@ -53,7 +53,7 @@ endif()
 
 # Public headers: the kernel ABI (C), the model identity, the runtime API, the FE reference, the stability sweeps,
 # the generator (only when it is built).
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/runtime/include/ ${PROJECT_SOURCE_DIR}/model_id/include/
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/abi/include/ ${PROJECT_SOURCE_DIR}/runtime/include/ ${PROJECT_SOURCE_DIR}/model_id/include/
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 foreach(layer fe stability)
   if(TARGET flexkane_${layer})

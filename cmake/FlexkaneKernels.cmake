@@ -49,9 +49,6 @@ foreach(dir IN LISTS FLEXKANE_SHIPPED_DIRS)
 endforeach()
 configure_file(${CMAKE_CURRENT_LIST_DIR}/shipped_kernels.cpp.in ${CMAKE_BINARY_DIR}/shipped_kernels.cpp @ONLY)
 
-add_library(flexkane_abi INTERFACE)
-target_include_directories(flexkane_abi INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/runtime/include>)
-
 add_library(flexkane_kernels ${_fk_sources} ${CMAKE_BINARY_DIR}/shipped_kernels.cpp)
 add_library(flexkane::kernels ALIAS flexkane_kernels)
 target_link_libraries(flexkane_kernels PUBLIC flexkane_abi m PRIVATE flexkane_warnings flexkane_sanitize)

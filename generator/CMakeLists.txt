@@ -16,7 +16,7 @@ file(GLOB FLEXKANE_GENERATOR_HASHED CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/generator/src/* ${PROJECT_SOURCE_DIR}/generator/include/flexkane/generator/*
      ${PROJECT_SOURCE_DIR}/generator/*.in ${PROJECT_SOURCE_DIR}/templates/*
      ${PROJECT_SOURCE_DIR}/model_id/src/* ${PROJECT_SOURCE_DIR}/model_id/include/flexkane/*)
-list(APPEND FLEXKANE_GENERATOR_HASHED ${PROJECT_SOURCE_DIR}/runtime/include/flexkane/kernel_abi.h)
+list(APPEND FLEXKANE_GENERATOR_HASHED ${PROJECT_SOURCE_DIR}/abi/include/flexkane/kernel_abi.h)
 list(SORT FLEXKANE_GENERATOR_HASHED)
 string(REPLACE ";" "\n" _fk_hashed_lines "${FLEXKANE_GENERATOR_HASHED}")
 file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/hashed_sources.txt CONTENT "${_fk_hashed_lines}\n")

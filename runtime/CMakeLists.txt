@@ -26,9 +26,9 @@ endif()
 # Modal runtime: mode families, modal integrals, kernel registry and on-demand kernels, GSL
 # integration.
 # The ABI header travels inside the runtime: on-demand kernels are compiled against it.
-file(READ ${CMAKE_CURRENT_SOURCE_DIR}/include/flexkane/kernel_abi.h FLEXKANE_ABI_HEADER_TEXT)
+file(READ ${PROJECT_SOURCE_DIR}/abi/include/flexkane/kernel_abi.h FLEXKANE_ABI_HEADER_TEXT)
 configure_file(abi_header_embedded.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/abi_header_embedded.cpp @ONLY)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/include/flexkane/kernel_abi.h)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/abi/include/flexkane/kernel_abi.h)
 
 add_library(flexkane_runtime
   ${CMAKE_CURRENT_BINARY_DIR}/abi_header_embedded.cpp
