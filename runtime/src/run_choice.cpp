@@ -17,7 +17,8 @@ ChosenModel choose_model(Scene& scene, const ModelChoice& c, const SimulateOptio
       out.lines.push_back("--method auto: " + ms.why);
       return out;
     }
-    out.lines.push_back("--method auto chose " + ms.why + "; " + to_string(ms.stepper.stepper) + " (" + ms.stepper.why + ")");
+    out.lines.push_back("--method auto chose " + ms.why + "; " + to_string(ms.stepper.stepper) + " (" +
+                        ms.stepper.why + ")");
   }
   if (c.modes) {
     // The stepper is chosen too (unless given), for the search as well.
@@ -30,8 +31,9 @@ ChosenModel choose_model(Scene& scene, const ModelChoice& c, const SimulateOptio
     }
     out.lines.push_back("--modes auto chose " + std::to_string(sel.modes.stretch) + " stretch + " +
                         std::to_string(sel.modes.bending) + " bending modes: " + sel.modes.why);
-    out.lines.push_back("--modes auto chose the " + to_string(scene.stretch_treatment) + " stretch treatment (" +
-                        sel.treatment.why + ") and " + to_string(sel.stepper.stepper) + " (" + sel.stepper.why + ")");
+    out.lines.push_back("--modes auto chose the " + to_string(scene.stretch_treatment) +
+                        " stretch treatment (" + sel.treatment.why + ") and " +
+                        to_string(sel.stepper.stepper) + " (" + sel.stepper.why + ")");
   }
   return out;
 }

@@ -160,7 +160,13 @@ TEST(ModalFormSpec, BadMeasurementFlagsAreRefused) {
     args.insert(args.end(), flags.begin(), flags.end());
     std::string err;
     EXPECT_EQ(flexkane::test::run_process(FLEXKANE_GEN_EXE, args, &err, dir / "err.txt"), 2) << named << "\n" << err;
-    EXPECT_NE(err.find(named), std::string::npos) << "the message must name " << named << ":\n" << err;
+    // The one flag-check edge (flags.cpp): "FLAG: expected WHAT; got VALUE" (or "FLAG: VALUE: expected ...").
+    const std::string flag = named.substr(0, named.find(' '));
+    std::string value = named.size() > flag.size() ? named.substr(flag.size() + 1) : "";
+    if (const auto colon = value.find(": expected"); colon != std::string::npos) value.erase(colon);
+    EXPECT_NE(err.find(flag + ":"), std::string::npos) << "the message must name " << flag << ":\n" << err;
+    EXPECT_NE(err.find("expected"), std::string::npos) << named << ": the message must say what was expected:\n" << err;
+    EXPECT_NE(err.find(value), std::string::npos) << "the message must name the value of " << named << ":\n" << err;
     EXPECT_FALSE(fs::exists(out)) << named << ": wrote " << out;
   }
   fs::remove_all(dir);

@@ -140,6 +140,22 @@ TEST(LinearCli, CampbellWritesLongFormAndCrossings) {
   EXPECT_TRUE(fs::exists(out / "campbell.gp"));
 }
 
+// The report's Campbell diagram (runtime/paper/sections/linear_models.cpp): Problem 1 on 26
+// rates up to 2 omega_1. At some rates the stretched equilibrium's residual stops at its
+// rounding floor above 1e-11 of the scale (the axial stiffness's cancelling terms); Newton's
+// negligible correction ends it there instead of failing the whole diagram.
+TEST(LinearCli, CampbellOfTheReportsGrid) {
+  Work w;
+  std::string err;
+  const fs::path out = w.dir / "campbell_problem1";
+  EXPECT_EQ(w.run({"campbell", kScenes + "/problem1_case1.toml", "--omega", "0:7.595462:26", "--methods",
+                   "present,classical,nonlinear", "--out", out.string()},
+                  &err),
+            0)
+      << err;
+  EXPECT_TRUE(fs::exists(out / "campbell.csv"));
+}
+
 // Each bad input: exit 2, the flag (or key) in the message, the output directory not made.
 TEST(LinearCli, BadInputIsRefusedAndNothingWritten) {
   Work w;

@@ -26,14 +26,16 @@ constexpr int kMaxIterations = 50;
 // The FE run of the scene to t (s), its state [q, v] in N there.
 Vec fe_state_at(const Scene& scene, double t, const std::string& origin, const std::string& what) {
   Scene s = scene;
-  s.output.t_end = t;
-  if (t > 0) s.output.interval = std::min(scene.output.interval, t);
+  // A scene ends after its start (validate_scene): at t = 0 the state is the run's first sample.
+  s.output.t_end = t > 0 ? t : scene.output.interval;
+  s.output.interval = t > 0 ? std::min(scene.output.interval, t) : scene.output.interval;
   fe::Options o{scene.fe.scheme};
   o.keep_states = o.keep_velocities = true;
   const RunResult r = fe::simulate(s, o);
-  if (!r.ok || r.states.empty())
+  if (r.states.empty() || (t > 0 && !r.ok))
     bad(origin, what + "; the FE's run fails before t = " + num(t) + " s (" + r.reason + ")");
-  return Eigen::Map<const Vec>(r.states.back().data(), static_cast<Eigen::Index>(r.states.back().size()));
+  const std::vector<double>& y = t > 0 ? r.states.back() : r.states.front();
+  return Eigen::Map<const Vec>(y.data(), static_cast<Eigen::Index>(y.size()));
 }
 
 // The root cross section's angle and rate of a state [q, v] in N.

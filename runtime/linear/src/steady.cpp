@@ -17,6 +17,15 @@ std::string load_unit(const Load& l) {
 
 constexpr int kMaxIterations = 60;
 constexpr double kTolerance = 1e-11;  // |residual| / scale
+// Converged also when Newton's correction is below what the state resolves (GSL's
+// gsl_multiroot_test_delta): near the rounding floor of f, which the kernels' large cancelling
+// terms (the axial stiffness) put above kTolerance * scale at some rates, the residual cannot fall.
+constexpr double kStepAbsolute = 1e-12;  // of the beam's length
+constexpr double kStepRelative = 1e-10;
+
+bool negligible(const Eigen::VectorXd& step, const Eigen::Map<const Eigen::VectorXd>& q, double length) {
+  return step.norm() <= kStepAbsolute * length + kStepRelative * q.norm();
+}
 
 }  // namespace
 
@@ -25,8 +34,9 @@ SteadyRequest steady_request(const Scene& scene, const std::string& origin) {
   r.t = scene.output.t_end;
   r.prescribed = scene.motion.kind == Motion::Kind::prescribed;
   if (scene.root.kind == Root::Kind::pinned)
-    bad(origin, "expected a prescribed motion or a free beam; the steady state of a pinned root ([root] type = "
-                "\"pinned\") is not solved for: linearize it --at T");
+    bad(origin,
+        "expected a prescribed motion or a free beam; the steady state of a pinned root ([root] type = "
+        "\"pinned\") is not solved for: linearize it --at T");
   const auto fixed_in_n = [&](double omega) {
     // A load fixed in N, or gravity, turns in the spinning frame: the state cannot be steady.
     if (omega == 0) return;
@@ -37,8 +47,8 @@ SteadyRequest steady_request(const Scene& scene, const std::string& origin) {
       if (l.kind != Load::Kind::torque && (l.direction == Direction::n1 || l.direction == Direction::n2) &&
           load_value(scene, l, r.t) != 0)
         bad(origin, "no steady state exists: load '" + l.name +
-                        "' acts along a direction fixed in N, which turns in the frame spinning at " + num(omega) +
-                        " rad/s; expected loads along a1, a2 or torques");
+                        "' acts along a direction fixed in N, which turns in the frame spinning at " +
+                        num(omega) + " rad/s; expected loads along a1, a2 or torques");
   };
   if (r.prescribed) {
     const PrescribedMotion pm(scene);
@@ -72,8 +82,8 @@ SteadyRequest steady_request(const Scene& scene, const std::string& origin) {
 }
 
 bool prescribed_equilibrium(const fk_model_info& info, const std::vector<double>& c, double t,
-                            const double* loads, std::vector<double>& state, double scale, double* residual,
-                            int* iterations) {
+                            const double* loads, std::vector<double>& state, double scale, double length,
+                            double* residual, int* iterations) {
   const int n = info.n, m = n - 3;
   double* q = state.data();
   const double* u = q + n;
@@ -93,8 +103,10 @@ bool prescribed_equilibrium(const fk_model_info& info, const std::vector<double>
     if (!std::isfinite(*residual)) return false;
     if (*residual <= kTolerance * scale) return true;
     if (it == kMaxIterations) return false;
-    check_kernel_status(info, FK_KERNEL_jacobians, info.jacobians(t, q, u, loads, c.data(), a.data(), JDM.data()));
+    check_kernel_status(info, FK_KERNEL_jacobians,
+                        info.jacobians(t, q, u, loads, c.data(), a.data(), JDM.data()));
     const Eigen::VectorXd step = JDM.topLeftCorner(m, m).fullPivLu().solve(f.head(m));
+    if (negligible(step, Eigen::Map<const Eigen::VectorXd>(q, m), length)) return true;
     // Newton's step, halved while it does not reduce |f_e| (a large load: the full step from the
     // straight beam overshoots).
     const Eigen::VectorXd q0 = Eigen::Map<const Eigen::VectorXd>(q, m);
@@ -114,7 +126,8 @@ namespace {
 // A steady free spin at w3 = Omega: q_e, v1, v2 with f(q, u) = 0 (all n rows: udot = 0), by
 // Gauss-Newton (n equations, m + 2 unknowns; the rotation row is satisfied with the others).
 bool free_equilibrium(const fk_model_info& info, const std::vector<double>& c, double t, const double* loads,
-                      std::vector<double>& state, double scale, double* residual, int* iterations) {
+                      std::vector<double>& state, double scale, double length, double* residual,
+                      int* iterations) {
   const int n = info.n, m = n - 3;
   double* q = state.data();
   double* u = q + n;
@@ -133,6 +146,7 @@ bool free_equilibrium(const fk_model_info& info, const std::vector<double>& c, d
     J.leftCols(m) = JDM.leftCols(m);
     J.rightCols(2) = JDM.middleCols(n + n - 3, 2);
     const Eigen::VectorXd step = J.colPivHouseholderQr().solve(f);
+    if (negligible(step.head(m), Eigen::Map<const Eigen::VectorXd>(q, m), length)) return true;
     for (int i = 0; i < m; ++i) q[i] -= step[i];
     u[n - 3] -= step[m];
     u[n - 2] -= step[m + 1];
@@ -158,7 +172,7 @@ OperatingPoint find_steady(const fk_model_info& info, ModalSystem& model, const 
     p.state[n - 3] = rm.x, p.state[n - 2] = rm.y, p.state[n - 1] = rm.theta;
     p.state[2 * n - 3] = rm.v1, p.state[2 * n - 2] = rm.v2, p.state[2 * n - 1] = rm.omega;
     p.residual_scale = b.rho * b.L * (scene.motion.hub_radius + b.L) * omega * omega + b.EI / (b.L * b.L);
-    ok = prescribed_equilibrium(info, model.constants(), p.t, loads.data(), p.state, p.residual_scale,
+    ok = prescribed_equilibrium(info, model.constants(), p.t, loads.data(), p.state, p.residual_scale, b.L,
                                 &p.residual, &p.iterations);
     p.how = "the stretched equilibrium under the prescribed constant spin " + num(omega) +
             " rad/s (hub radius " + num(scene.motion.hub_radius) + " m) at t = " + num(p.t) +
@@ -183,8 +197,8 @@ OperatingPoint find_steady(const fk_model_info& info, ModalSystem& model, const 
     }
     p.state[2 * n - 1] = omega;
     p.residual_scale = b.rho * b.L * b.L * omega * omega + b.EI / (b.L * b.L);
-    ok = free_equilibrium(info, model.constants(), p.t, loads.data(), p.state, p.residual_scale, &p.residual,
-                          &p.iterations);
+    ok = free_equilibrium(info, model.constants(), p.t, loads.data(), p.state, p.residual_scale, b.L,
+                          &p.residual, &p.iterations);
     p.how = "a steady free spin at " + num(omega) + " rad/s (" +
             (req.needs_run ? "the spin of the scene's run at its end, t = " + num(p.t) + " s"
                            : "the scene's initial spin") +

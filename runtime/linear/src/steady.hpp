@@ -28,9 +28,10 @@ OperatingPoint find_steady(const fk_model_info& info, ModalSystem& model, const 
 // The stretched equilibrium of the elastic coordinates under the rigid speeds u_rigid = (v1, v2,
 // w3) at rest in A (q_e' = 0, q_e'' = 0, rigid accelerations zero): f_e(q, u) = 0. q holds the
 // start (elastic part) and the rigid coordinates; on return the solution. Returns false when
-// Newton's method does not converge; residual (N) and iterations say how it went.
+// Newton's method does not converge (residual within scale, or the correction negligible against
+// length, m); residual (N) and iterations say how it went.
 bool prescribed_equilibrium(const fk_model_info& info, const std::vector<double>& c, double t,
-                            const double* loads, std::vector<double>& state, double scale, double* residual,
-                            int* iterations);
+                            const double* loads, std::vector<double>& state, double scale, double length,
+                            double* residual, int* iterations);
 
 }  // namespace flexkane::linear
