@@ -158,6 +158,8 @@ class FieldSetEmitter {
         (spec.foreshortening != Foreshortening::quadratic || spec.strain != StrainMeasure::degree4))
       throw SpecError(
           "--integrals modal: the consistent model's polynomial densities only (not the exact law)");
+    if (spec.integrals != SpanIntegrals::quadrature && spec.loads.gravity)
+      throw SpecError("--integrals modal: gravity's densities hold cos(theta), sin(theta); expected quadrature");
     return spec;
   }
 
@@ -206,6 +208,7 @@ class FieldSetEmitter {
   // ---------------------------------------------------------------- steps
 
   void select_parameters();
+  void select_system_parameters();
   void register_variables();
   void emit_cumulative_pass();
   void emit_mass();
@@ -280,6 +283,7 @@ class FieldSetEmitter {
 void FieldSetEmitter::select_parameters() {
   for (const symbol& p : {d_.rho, d_.EA, d_.EI, d_.L, d_.dT, d_.dR})
     params_.push_back({p.get_name(), "FK_PARAM_PROPERTY", "FK_LOCATION_NONE", 0, 0, 0, 0, p});
+  select_system_parameters();
   auto point = [&](const symbol& sym, int field, int mode, int der, const char* loc, const char* where) {
     params_.push_back({factor_name(field, mode, der) + "(" + where + ")", "FK_PARAM_POINT_VALUE", loc, field,
                        mode, der, 0, sym});
@@ -328,6 +332,14 @@ void FieldSetEmitter::select_parameters() {
       for (int k = 0; k < nb_; ++k)
         node_value("force node " + std::to_string(i + 1), 2, k + 1, 1, "FK_LOCATION_FORCE", fr.node[i]);
   }
+}
+
+// Issue 27's properties, only when the model carries them (the shipped sets' bytes unchanged):
+// gravity's gx, gy (the names the runtime's parameter_value and the truncated sets use).
+void FieldSetEmitter::select_system_parameters() {
+  if (spec_.loads.gravity)
+    for (const symbol& p : {d_.gx, d_.gy})
+      params_.push_back({p.get_name(), "FK_PARAM_PROPERTY", "FK_LOCATION_NONE", 0, 0, 0, 0, p});
 }
 
 // Step 2. The code generator's variables, in registration order (CodeGen's Horner policy), spelled
@@ -776,8 +788,10 @@ void FieldSetEmitter::emit_modal_form() {
 
 // Step 10. The outputs: energies and momenta by the same rule, the right end's displacements.
 void FieldSetEmitter::emit_outputs() {
+  // The energy entry: strain energy, and gravity's potential when the model carries it.
   const std::vector<ex> dens = {d_.kinetic_energy_density, d_.momentum_density_a1, d_.momentum_density_a2,
-                                d_.angular_momentum_density, d_.strain_energy_density};
+                                d_.angular_momentum_density,
+                                (d_.strain_energy_density + d_.gravity_potential_density).expand()};
   Entries e;
   for (int j = 0; j < 5; ++j)
     e.emplace_back("acc[" + std::to_string(j) + "]", (acc_out_[j] + W_ * dens[j]).expand());

@@ -16,10 +16,11 @@ using namespace GiNaC;
 FieldSpec field_spec(const ModelSpec& id) {
   if (!is_field_variant(id.variant))
     throw SpecError("variant " + id.variant_name() + " is not a field model (consistent, nonlinear)");
-  // Gravity and a tip body are derived for the truncated variants only so far (docs/systems.md).
-  if (id.loads.gravity || id.tip || id.hub || id.loads.hub || id.loads.distributed)
+  // A tip body, a hub and distributed loads are derived for the truncated variants only so far
+  // (docs/systems.md); gravity for every variant.
+  if (id.tip || id.hub || id.loads.hub || id.loads.distributed)
     throw SpecError("variant " + id.variant_name() +
-                    " does not carry gravity, a tip body, a hub or a distributed load yet (issue 27): "
+                    " does not carry a tip body, a hub or a distributed load yet (issue 27): "
                     "use present, present-sym, classical or the FE");
   FieldSpec f;
   f.n_stretch = id.n_stretch;
@@ -138,7 +139,7 @@ FieldDerivation::FieldDerivation(const FieldSpec& spec)
       q1d(make("q1d_", spec.n_stretch)), q2d(make("q2d_", spec.n_bending)),
       q1dd(make("q1dd_", spec.n_stretch)), q2dd(make("q2dd_", spec.n_bending)),
       T("T"), Ra1("Ra1"), Ra2("Ra2"), Rn1("Rn1"), Rn2("Rn2"),
-      rho("rho"), EA("EA"), EI("EI"), L("L"), dT("dT"), dR("dR"),
+      rho("rho"), EA("EA"), EI("EI"), L("L"), dT("dT"), dR("dR"), gx("gx"), gy("gy"),
       node("", spec.n_stretch, spec.n_bending),
       torque_point("T", spec.n_stretch, spec.n_bending),
       force_point("R", spec.n_stretch, spec.n_bending),
@@ -165,6 +166,7 @@ FieldDerivation::FieldDerivation(const FieldSpec& spec)
   derive_point_kinematics();
   derive_energy();
   derive_loads();
+  derive_gravity();
 }
 
 ex FieldDerivation::f_of(const ex& w, const PointSymbols& p) const {
@@ -423,6 +425,25 @@ void FieldDerivation::derive_loads() {
       active_force[r] += R1 * partial_velocity(va1, p, r) + R2 * partial_velocity(va2, p, r);
   }
   for (auto& a : active_force) a = a.expand();
+}
+
+// Gravity (issue 27): a uniform field g = gx n1 + gy n2, resolved in A by theta. Its generalized
+// active forces int rho g . v_P,r dx join the inertia forces -int rho a_rem . v_P,r dx as one
+// density, -rho (a_rem - g) . v_P,r: the remainder's symbols A1, A2 stand for a_rem - g, so the
+// forcing, its lanes and its analytic Jacobians (field_jacobian.cpp differentiates A1, A2 by
+// theta like by any variable) carry gravity with no code of their own. The structure check in
+// derive_point_kinematics ran on the bare remainder before this. Its potential
+// V = -int rho g . (r_O + r_OP) dx, exact like the inertia, goes with the strain energy into the
+// outputs kernel's energy entry (as the truncated variants' does).
+void FieldDerivation::derive_gravity() {
+  gravity_a1 = gravity_a2 = gravity_potential_density = 0;
+  if (!spec_.loads.gravity) return;
+  gravity_a1 = gx * cos(theta) + gy * sin(theta);
+  gravity_a2 = -gx * sin(theta) + gy * cos(theta);
+  remainder_a1 = (remainder_a1 - gravity_a1).expand();
+  remainder_a2 = (remainder_a2 - gravity_a2).expand();
+  gravity_potential_density =
+      (-rho * (gx * xs + gy * ys + gravity_a1 * position_a1 + gravity_a2 * position_a2)).expand();
 }
 
 }  // namespace flexkane::gen

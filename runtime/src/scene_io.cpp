@@ -795,9 +795,9 @@ void validate_systems(const Scene& s, Bad&& bad) {
   }
   validate_distributed(s, bad, finite);
   const bool field = s.method == Method::consistent || s.method == Method::nonlinear;
-  if (field && (s.gravity.present || tip.present || hub.present))
-    bad(s.gravity.present ? "gravity.g" : tip.present ? "tip.mass" : "hub.mass",
-        "method " + to_string(s.method) + " does not carry gravity, a tip body or a hub yet; expected method present, "
+  if (field && (tip.present || hub.present))
+    bad(tip.present ? "tip.mass" : "hub.mass",
+        "method " + to_string(s.method) + " does not carry a tip body or a hub yet; expected method present, "
         "present-sym, classical or fe (docs/systems.md)");
 }
 

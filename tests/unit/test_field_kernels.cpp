@@ -41,8 +41,9 @@ struct Bound {
   const fk_model_info* info = nullptr;
   std::vector<double> c;
   int n = 0;
-  Bound(const std::string& model, const ParameterInputs& in) {
-    info = flexkane::find_shipped_kernel(model);
+  Bound(const std::string& model, const ParameterInputs& in) : Bound(flexkane::find_shipped_kernel(model), in) {}
+  Bound(const fk_model_info* set, const ParameterInputs& in) {
+    info = set;
     if (!info) return;
     n = info->n;
     const auto p = flexkane::parameter_values(*info, CantileverModes(), in);
@@ -348,9 +349,8 @@ TEST_P(FieldKernels, LinearizationEqualsThePresentMethods) {
 // and the combined kernel equal to its parts. The differences' own error (h = 1e-6 (1 + |x|):
 // truncation ~h^2, rounding ~1e-16 |f| / h) is below 1e-7 of the largest entry; a dropped term
 // of the derivative densities shows as 1e-3 or more.
-TEST_P(FieldKernels, AnalyticJacobiansEqualCentralDifferences) {
-  const Bound b(GetParam(), kBeam);
-  ASSERT_NE(b.info, nullptr);
+void expect_analytic_jacobians(const Bound& b) {
+  const std::string model = b.info->model;
   const int n = b.n;
   std::mt19937 rng(25u);
   std::uniform_real_distribution<double> U(-1, 1);
@@ -360,8 +360,8 @@ TEST_P(FieldKernels, AnalyticJacobiansEqualCentralDifferences) {
     for (double& l : loads) l = 20 * U(rng);
     for (double& x : a) x = U(rng);
     Eigen::MatrixXd J = Eigen::MatrixXd::Zero(n, 2 * n), D = Eigen::MatrixXd::Zero(n, n);
-    ASSERT_EQ(b.info->forcing_jacobian(0, s.q.data(), s.u.data(), loads.data(), b.c.data(), J.data()), FK_OK);
-    ASSERT_EQ(b.info->mass_jacobian(s.q.data(), b.c.data(), a.data(), D.data()), FK_OK);
+    EXPECT_EQ(b.info->forcing_jacobian(0, s.q.data(), s.u.data(), loads.data(), b.c.data(), J.data()), FK_OK);
+    EXPECT_EQ(b.info->mass_jacobian(s.q.data(), b.c.data(), a.data(), D.data()), FK_OK);
     Eigen::MatrixXd Jn(n, 2 * n), Dn(n, n);
     const Eigen::Map<const Eigen::VectorXd> av(a.data(), n);
     for (int k = 0; k < 2 * n; ++k) {
@@ -376,18 +376,24 @@ TEST_P(FieldKernels, AnalyticJacobiansEqualCentralDifferences) {
       if (k < n) Dn.col(k) = (Map - b.mass(q) * av) / (2 * h);
     }
     const double js = J.cwiseAbs().maxCoeff(), ds = D.cwiseAbs().maxCoeff();
-    EXPECT_LT((J - Jn).cwiseAbs().maxCoeff(), 1e-7 * js) << GetParam() << " trial " << trial << " seed 25";
-    EXPECT_LT((D - Dn).cwiseAbs().maxCoeff(), 1e-7 * ds) << GetParam() << " trial " << trial << " seed 25";
+    EXPECT_LT((J - Jn).cwiseAbs().maxCoeff(), 1e-7 * js) << model << " trial " << trial << " seed 25";
+    EXPECT_LT((D - Dn).cwiseAbs().maxCoeff(), 1e-7 * ds) << model << " trial " << trial << " seed 25";
     // Columns of small entries too (the rates' columns are much smaller than the stiffness').
     for (int k = 0; k < 2 * n; ++k)
       EXPECT_LT((J.col(k) - Jn.col(k)).cwiseAbs().maxCoeff(), 1e-6 * J.col(k).cwiseAbs().maxCoeff() + 1e-9 * js)
-          << GetParam() << " column " << k << " trial " << trial;
+          << model << " column " << k << " trial " << trial;
     Eigen::MatrixXd JDM = Eigen::MatrixXd::Zero(n, 4 * n);
-    ASSERT_EQ(b.info->jacobians(0, s.q.data(), s.u.data(), loads.data(), b.c.data(), a.data(), JDM.data()), FK_OK);
-    EXPECT_LT((JDM.leftCols(2 * n) - J).cwiseAbs().maxCoeff(), 1e-12 * js) << GetParam();
-    EXPECT_LT((JDM.middleCols(2 * n, n) - D).cwiseAbs().maxCoeff(), 1e-12 * ds) << GetParam();
+    EXPECT_EQ(b.info->jacobians(0, s.q.data(), s.u.data(), loads.data(), b.c.data(), a.data(), JDM.data()), FK_OK);
+    EXPECT_LT((JDM.leftCols(2 * n) - J).cwiseAbs().maxCoeff(), 1e-12 * js) << model;
+    EXPECT_LT((JDM.middleCols(2 * n, n) - D).cwiseAbs().maxCoeff(), 1e-12 * ds) << model;
     EXPECT_LT((JDM.rightCols(n) - b.mass(s.q)).cwiseAbs().maxCoeff(), 1e-12 * b.mass(s.q).cwiseAbs().maxCoeff());
   }
+}
+
+TEST_P(FieldKernels, AnalyticJacobiansEqualCentralDifferences) {
+  const Bound b(GetParam(), kBeam);
+  ASSERT_NE(b.info, nullptr);
+  expect_analytic_jacobians(b);
 }
 
 // ---------------------------------------------------------------- GiNaC's evaluation
@@ -410,7 +416,7 @@ Assembled ginac_assembly(const fg::FieldSpec& spec, const ParameterInputs& in, c
     return ex_to<numeric>(GiNaC::evalf(e.subs(map))).to_double();
   };
   GiNaC::exmap common{{d.rho, in.rho}, {d.EA, in.EA}, {d.EI, in.EI}, {d.L, L}, {d.dT, in.dT}, {d.dR, in.dR},
-                      {d.theta, q[n - 1]}, {d.xs, q[n - 3]}, {d.ys, q[n - 2]}};
+                      {d.theta, q[n - 1]}, {d.xs, q[n - 3]}, {d.ys, q[n - 2]}, {d.gx, in.gx}, {d.gy, in.gy}};
   for (int i = 0; i < n; ++i) {
     common[d.coordinates[i]] = q[i];
     common[d.speeds[i]] = u[i];
@@ -479,7 +485,7 @@ Assembled ginac_assembly(const fg::FieldSpec& spec, const ParameterInputs& in, c
       out.f[r] += W * eval(d.inertia_force_density[r] + d.elastic_force_density[r], map);
     }
     out.kinetic += W * eval(d.kinetic_energy_density, map);
-    out.strain += W * eval(d.strain_energy_density, map);
+    out.strain += W * eval(d.strain_energy_density + d.gravity_potential_density, map);
   }
   out.M.triangularView<Eigen::StrictlyLower>() = out.M.transpose().triangularView<Eigen::StrictlyLower>();
   // Loads: the torque's section at dT, the force's point at dR (nested integrals over [0, dR]).
@@ -580,6 +586,126 @@ TEST(NonlinearDomain, KernelsReturnOutOfDomainWhereTheSlopeReachesOne) {
 
 INSTANTIATE_TEST_SUITE_P(Shipped, FieldKernels, ::testing::ValuesIn(kSets),
                          [](const auto& info) { return info.param; });
+
+// ---------------------------------------------------------------- gravity (issue 27)
+
+// Gravity in the field models (docs/systems.md, "Gravity"): sets made on demand with every load
+// and gravity, g with both components so that both of its resolutes in A act.
+ParameterInputs with_gravity(ParameterInputs in, double gx, double gy) {
+  in.gx = gx;
+  in.gy = gy;
+  return in;
+}
+const ParameterInputs kBeamG = with_gravity(kBeam, 3.0, -9.81);
+
+class FieldGravity : public ::testing::TestWithParam<std::string> {
+ protected:
+  const fk_model_info& set() const { return flexkane::find_kernel(flexkane::parse_model_entry(GetParam())); }
+};
+
+// The emitted kernels equal GiNaC's evaluation of the derivation's densities, gravity and its
+// potential included (the outputs' energy entry is U + V).
+TEST_P(FieldGravity, KernelsEqualGinacsEvaluation) {
+  const Bound b(&set(), kBeamG);
+  ASSERT_NE(b.info, nullptr);
+  std::mt19937 rng(27u);
+  const State s = random_state(b, rng, 3.0);
+  const std::vector<double> loads = {7.0, 2.0, -3.0, 1.5, 4.0};
+  const Assembled a = ginac_assembly(fg::field_spec(flexkane::parse_model_entry(GetParam())), kBeamG, s.q, s.u, loads);
+  const Eigen::VectorXd f = b.forcing(s.q, s.u, loads);
+  const auto o = b.outputs(s.q, s.u);
+  EXPECT_LT((b.mass(s.q) - a.M).cwiseAbs().maxCoeff(), 1e-12 * a.M.cwiseAbs().maxCoeff());
+  EXPECT_LT((f - a.f).cwiseAbs().maxCoeff(), 1e-11 * a.f.cwiseAbs().maxCoeff());
+  EXPECT_NEAR(o[FK_OUTPUT_STRAIN_ENERGY], a.strain, 1e-11 * std::abs(a.strain));
+  // And the potential is there: the same kernel with g = 0 gives another energy.
+  const Bound b0(&set(), kBeam);
+  EXPECT_GT(std::abs(o[FK_OUTPUT_STRAIN_ENERGY] - b0.outputs(s.q, s.u)[FK_OUTPUT_STRAIN_ENERGY]), 1.0);
+}
+
+// Gravity's generalized forces are -grad V mapped by the kinematics, V the outputs' energy entry
+// with g minus the same without: for each speed r, F_r = -dV/dq . qdot(q, e_r) (fourth-order
+// central differences along qdot(q, e_r)), so they also deliver V's rate -dV/dt = u . F for every
+// u. F = f(g) - f(0) at the same state; the speeds' own terms cancel in the difference.
+TEST_P(FieldGravity, ForcesAreMinusTheGradientOfThePotential) {
+  const Bound bg(&set(), kBeamG), b0(&set(), kBeam);
+  ASSERT_NE(bg.info, nullptr);
+  const int n = bg.n;
+  std::mt19937 rng(28u);
+  const std::vector<double> none(std::max(1, bg.loads()), 0.0);
+  for (int trial = 0; trial < 3; ++trial) {
+    const State s = random_state(bg, rng, 3.0);
+    const Eigen::VectorXd F = bg.forcing(s.q, s.u, none) - b0.forcing(s.q, s.u, none);
+    auto V = [&](const std::vector<double>& q) {
+      return bg.outputs(q, s.u)[FK_OUTPUT_STRAIN_ENERGY] - b0.outputs(q, s.u)[FK_OUTPUT_STRAIN_ENERGY];
+    };
+    const double scale = F.cwiseAbs().maxCoeff();
+    double power = 0, rate = 0;
+    for (int r = 0; r < n; ++r) {
+      std::vector<double> e(n, 0.0);
+      e[r] = 1;
+      const std::vector<double> qd = bg.qdot(s.q, e);
+      const double h = 1e-4 * (r < bg.info->n_stretch ? 1e-2 : 1.0);
+      auto along = [&](double t) {
+        std::vector<double> q = s.q;
+        for (int i = 0; i < n; ++i) q[i] += t * qd[i];
+        return V(q);
+      };
+      const double dV = (-along(2 * h) + 8 * along(h) - 8 * along(-h) + along(-2 * h)) / (12 * h);
+      EXPECT_LT(std::abs(F[r] + dV), 1e-7 * scale) << GetParam() << " speed " << r << " trial " << trial;
+      power += s.u[r] * F[r];
+      rate += s.u[r] * dV;
+    }
+    EXPECT_LT(std::abs(power + rate), 1e-7 * (std::abs(power) + scale)) << GetParam() << " trial " << trial;
+  }
+}
+
+// Without loads E = T + U + V is constant at every state (dE/dt = 0 by central differences along
+// the motion, as FreeMotionConservesEnergyAndMomentaAtEveryState): gravity's forces and its
+// potential are of one kind. The momenta are not conserved under gravity: dP/dt = m g.
+TEST_P(FieldGravity, EnergyWithGravityIsConservedAtEveryState) {
+  const Bound b(&set(), kBeamG);
+  ASSERT_NE(b.info, nullptr);
+  std::mt19937 rng(29u);
+  const std::vector<double> none(std::max(1, b.loads()), 0.0);
+  for (int trial = 0; trial < 4; ++trial) {
+    const State s = random_state(b, rng, 3.0);
+    const Eigen::VectorXd ud = b.mass(s.q).llt().solve(b.forcing(s.q, s.u, none));
+    const std::vector<double> qd = b.qdot(s.q, s.u);
+    auto at = [&](double e, int which) {
+      std::vector<double> q = s.q, u = s.u;
+      for (int i = 0; i < b.n; ++i) {
+        q[i] += e * qd[i];
+        u[i] += e * ud[i];
+      }
+      const auto o = b.outputs(q, u);
+      return which < 0 ? o[FK_OUTPUT_KINETIC_ENERGY] + o[FK_OUTPUT_STRAIN_ENERGY] : o[which];
+    };
+    auto rate = [&](int which) {
+      const double h = 1e-4;
+      return (-at(2 * h, which) + 8 * at(h, which) - 8 * at(-h, which) + at(-2 * h, which)) / (12 * h);
+    };
+    const Eigen::Map<const Eigen::VectorXd> u(s.u.data(), b.n);
+    const double power = std::abs(u.dot(b.forcing(s.q, s.u, none))) + 1;
+    EXPECT_LT(std::abs(rate(-1)) / power, 1e-8) << GetParam() << " trial " << trial;
+    const double weight = kBeam.rho * kBeam.L;  // dP/dt = m g
+    EXPECT_NEAR(rate(FK_OUTPUT_MOMENTUM_N1), weight * kBeamG.gx, 1e-6 * weight * 10) << GetParam();
+    EXPECT_NEAR(rate(FK_OUTPUT_MOMENTUM_N2), weight * kBeamG.gy, 1e-6 * weight * 10) << GetParam();
+  }
+}
+
+// The analytic Jacobians carry gravity's terms (its d/dtheta): against central differences.
+TEST_P(FieldGravity, AnalyticJacobiansEqualCentralDifferences) {
+  const Bound b(&set(), kBeamG);
+  ASSERT_NE(b.info, nullptr);
+  expect_analytic_jacobians(b);
+}
+
+INSTANTIATE_TEST_SUITE_P(OnDemand, FieldGravity,
+                         ::testing::Values("consistent:2:3:TRaRnG", "nonlinear:2:3:TRaRnG"),
+                         [](const auto& info) {
+                           std::string name = info.param.substr(0, info.param.find(':'));
+                           return name + "_2x3_G";
+                         });
 
 }  // namespace
 

@@ -269,11 +269,12 @@ TEST_P(SystemsDerivation, DistributedLoadForcesAreTheLoadDottedWithThePartialVel
   EXPECT_EQ(geometric, GetParam() != fg::Variant::classical);
 }
 
-// The field models do not carry these terms yet: asked for them, they refuse by name.
-TEST(SystemsDerivation, FieldModelsRefuseGravityAndATipBody) {
+// The field models do not carry these terms yet: asked for them, they refuse by name. Gravity
+// they carry (tests/integration/test_field_systems.cpp).
+TEST(SystemsDerivation, FieldModelsRefuseATipBodyAHubAndDistributedLoads) {
   for (auto v : {fg::Variant::consistent, fg::Variant::nonlinear}) {
     EXPECT_THROW(fg::field_spec(spec(v, true, false)), fg::SpecError);
-    EXPECT_THROW(fg::field_spec(spec(v, false, true)), fg::SpecError);
+    EXPECT_NO_THROW(fg::field_spec(spec(v, false, true)));
     EXPECT_THROW(fg::field_spec(spec(v, false, false, true)), fg::SpecError);
     fg::ModelSpec distributed = spec(v, false, false);
     distributed.loads.distributed = true;

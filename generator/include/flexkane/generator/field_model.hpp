@@ -103,6 +103,7 @@ class FieldDerivation {
   std::vector<symbol> q1, q2, q1d, q2d, q1dd, q2dd;
   symbol T, Ra1, Ra2, Rn1, Rn2;
   symbol rho, EA, EI, L, dT, dR;
+  symbol gx, gy;  // gravity g = gx n1 + gy n2 (m/s^2), kernel properties when the model carries it
   std::vector<ex> coordinates, speeds, accelerations, loads;
 
   PointSymbols node, torque_point, force_point;  // generic quadrature node; x = dT; x = dR
@@ -121,13 +122,17 @@ class FieldDerivation {
   ex position_a1, position_a2;            // r_OP, m
   ex velocity_a1, velocity_a2;            // v_P, m/s
   std::vector<ex> partial_velocity_a1, partial_velocity_a2;  // v_P,r
-  ex remainder_a1, remainder_a2;          // a_P with all accelerations zero, m/s^2
+  // a_P with all accelerations zero, minus gravity's field g when the model carries it (m/s^2):
+  // the inertia and gravity densities are then one, -rho (a_rem - g) . v_P,r.
+  ex remainder_a1, remainder_a2;
+  ex gravity_a1, gravity_a2;              // g in A (0 without gravity)
   // ---- densities per unit length at the node
   std::vector<std::vector<ex>> mass_density;  // rho v_r . v_s (r, s), symmetric
   std::vector<std::vector<ex>> mass_density_at_rest;  // the same at q = 0
   std::vector<ex> inertia_force_density;      // -rho (A1, A2) . v_P,r, with A1, A2 the symbols
   std::vector<ex> elastic_force_density;      // -dU/dq_r density, with E_* the symbols
   ex strain_energy_density;                   // J/m
+  ex gravity_potential_density;               // -rho g . r_P (J/m; 0 without gravity)
   ex energy_gradient[4];                      // d(density)/d(s', s'', u2', u2'')
   ex kinetic_energy_density;                  // rho |v|^2 / 2
   ex momentum_density_a1, momentum_density_a2;  // rho v in A
@@ -152,6 +157,7 @@ class FieldDerivation {
   void derive_point_kinematics();
   void derive_energy();
   void derive_loads();
+  void derive_gravity();
 
   FieldSpec spec_;
   int n_ = 0;
