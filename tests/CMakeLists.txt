@@ -97,6 +97,8 @@ endif()
 flexkane_test(test_systems integration SOURCES integration/test_systems.cpp LIBS flexkane_runtime flexkane_fe)
 # Distributed loads against their power, the foreshortening's stiffness, statics and the FE (issue 27).
 flexkane_test(test_systems_loads integration SOURCES integration/test_systems_loads.cpp LIBS flexkane_runtime flexkane_fe)
+# The field models with gravity, a pinned root and a hub, against physics and the FE (issue 27).
+flexkane_test(test_field_systems integration SOURCES integration/test_field_systems.cpp LIBS flexkane_runtime flexkane_fe)
 flexkane_test(test_nonlinear_vs_fe integration SOURCES integration/test_nonlinear_vs_fe.cpp LIBS flexkane_runtime flexkane_fe)
 flexkane_test(test_spinup integration SOURCES integration/test_spinup.cpp LIBS flexkane_runtime flexkane_fe)
 target_compile_definitions(test_spinup PRIVATE FLEXKANE_EXE="$<TARGET_FILE:flexkane>")

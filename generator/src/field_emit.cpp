@@ -158,6 +158,8 @@ class FieldSetEmitter {
         (spec.foreshortening != Foreshortening::quadratic || spec.strain != StrainMeasure::degree4))
       throw SpecError(
           "--integrals modal: the consistent model's polynomial densities only (not the exact law)");
+    if (spec.integrals != SpanIntegrals::quadrature && spec.hub)
+      throw SpecError("--integrals modal: the hub's terms are printed with the quadrature kernels; expected quadrature");
     if (spec.integrals != SpanIntegrals::quadrature && spec.loads.gravity)
       throw SpecError("--integrals modal: gravity's densities hold cos(theta), sin(theta); expected quadrature");
     return spec;
@@ -209,6 +211,7 @@ class FieldSetEmitter {
 
   void select_parameters();
   void select_system_parameters();
+  std::string mass_store(const std::string& sums);
   void register_variables();
   void emit_cumulative_pass();
   void emit_mass();
@@ -336,10 +339,44 @@ void FieldSetEmitter::select_parameters() {
 
 // Issue 27's properties, only when the model carries them (the shipped sets' bytes unchanged):
 // gravity's gx, gy (the names the runtime's parameter_value and the truncated sets use).
+// The hub's m_hub, J_hub, r_hub likewise.
 void FieldSetEmitter::select_system_parameters() {
   if (spec_.loads.gravity)
     for (const symbol& p : {d_.gx, d_.gy})
       params_.push_back({p.get_name(), "FK_PARAM_PROPERTY", "FK_LOCATION_NONE", 0, 0, 0, 0, p});
+  if (spec_.hub)
+    for (const symbol& p : {d_.m_hub, d_.J_hub, d_.r_hub})
+      params_.push_back({p.get_name(), "FK_PARAM_PROPERTY", "FK_LOCATION_NONE", 0, 0, 0, 0, p});
+}
+
+// The stores of M: node sums mirrored; with a hub, its constant mass added to each entry it has
+// (hoisted into the constants by the code generator), through the printer. `sums` spells the
+// node sums (acc or macc).
+std::string FieldSetEmitter::mass_store(const std::string& sums) {
+  std::ostringstream o;
+  if (!spec_.hub) {
+    for (std::size_t j = 0; j < upper_.size(); ++j) {
+      o << "  M[" << upper_[j] << "] = " << sums << "[" << j << "];\n";
+      if (lower_[j] != upper_[j]) o << "  M[" << lower_[j] << "] = " << sums << "[" << j << "];\n";
+    }
+    return o.str();
+  }
+  Entries e;
+  std::set<int> stored;
+  for (std::size_t j = 0; j < upper_.size(); ++j) {
+    const int r = upper_[j] % n_, c = upper_[j] / n_;
+    const symbol sum(sums + "_store" + std::to_string(j));
+    local(sum, sums + "[" + std::to_string(j) + "]");
+    const ex value = (sum + d_.hub_mass[r][c]).expand();
+    e.emplace_back("M[" + std::to_string(upper_[j]) + "]", value);
+    if (lower_[j] != upper_[j]) e.emplace_back("M[" + std::to_string(lower_[j]) + "]", value);
+    stored.insert(upper_[j]);
+  }
+  for (int c = 0; c < n_; ++c)
+    for (int r = 0; r <= c; ++r)
+      if (!d_.hub_mass[r][c].is_zero() && !stored.count(r + n_ * c))
+        throw StructureError("field model hub", "the hub's mass falls on an entry the beam's M does not store");
+  return "  {\n" + block("mass store", e, "  ") + "  }\n";
 }
 
 // Step 2. The code generator's variables, in registration order (CodeGen's Horner policy), spelled
@@ -526,16 +563,11 @@ void FieldSetEmitter::emit_mass() {
   value("mass_nnz") = std::to_string(upper_.size());
   value("mass_fields") = fields_for(mass_uses_, false, "mass");
   value("mass_densities") = block("mass", entries, "    ");
-  std::ostringstream o;
   for (std::size_t j = 0; j < upper_.size(); ++j) {
-    o << "  M[" << upper_[j] << "] = acc[" << j << "];\n";
     mass_pattern_.push_back(upper_[j]);
-    if (lower_[j] != upper_[j]) {
-      o << "  M[" << lower_[j] << "] = acc[" << j << "];\n";
-      mass_pattern_.push_back(lower_[j]);
-    }
+    if (lower_[j] != upper_[j]) mass_pattern_.push_back(lower_[j]);
   }
-  value("mass_store") = o.str();
+  value("mass_store") = mass_store("acc");
   std::sort(mass_pattern_.begin(), mass_pattern_.end());
   value("pattern_decls") = "";
   pattern("mass", n_, n_, mass_pattern_);
@@ -576,12 +608,7 @@ void FieldSetEmitter::emit_mass_forcing() {
   uses.insert(uses.end(), term_uses_.begin(), term_uses_.end());
   value("mass_forcing_fields") = fields_for(uses, true, "mass and forcing");
   value("mass_forcing_densities") = block("mass and forcing", entries, "    ");
-  std::ostringstream o;
-  for (std::size_t j = 0; j < upper_.size(); ++j) {
-    o << "  M[" << upper_[j] << "] = macc[" << j << "];\n";
-    if (lower_[j] != upper_[j]) o << "  M[" << lower_[j] << "] = macc[" << j << "];\n";
-  }
-  value("mass_forcing_store") = o.str();
+  value("mass_forcing_store") = mass_store("macc");
   value("mass_forcing_fields_lanes") = lane_text(value("mass_forcing_fields"));
   value("forcing_terms_lanes") = lane_text(value("forcing_terms"));
   value("mass_forcing_densities_lanes") = lane_text(value("mass_forcing_densities"));
@@ -651,7 +678,8 @@ void FieldSetEmitter::emit_loads() {
   std::string text = load_points(d_.active_force, false);
   Entries fin;
   for (int r = 0; r < n_; ++r)
-    fin.emplace_back("f[" + std::to_string(r) + "]", (acc_[r] + d_.active_force[r].subs(load_x_)).expand());
+    fin.emplace_back("f[" + std::to_string(r) + "]",
+                     (acc_[r] + d_.active_force[r].subs(load_x_) + d_.hub_force[r]).expand());
   text += "  {\n" + block("forcing loads", fin, "  ") + "  }\n";
   value("forcing_loads") = text;
 }
@@ -730,7 +758,8 @@ void FieldSetEmitter::emit_jacobians() {
   Entries fin;
   for (int j = 0; j < 2 * n_; ++j)
     for (int r = 0; r < n_; ++r) {
-      const ex e = jac_.loads[r][j].subs(load_x_).expand();
+      const ex x = j < n_ ? d_.coordinates[j] : d_.speeds[j - n_];
+      const ex e = (jac_.loads[r][j].subs(load_x_) + d_.hub_force[r].diff(ex_to<symbol>(x))).expand();
       if (e.is_zero()) continue;
       load_uses.push_back(e);
       fin.emplace_back("J[" + std::to_string(r + n_ * j) + "]", (jacc[r + n_ * j] + e).expand());
@@ -802,15 +831,16 @@ void FieldSetEmitter::emit_outputs() {
   for (int i = 0; i < m_; ++i) sL += stretch_at_L_[i] * d_.q1[i];
   for (int k = 0; k < nb_; ++k) u2L += bending_at_L_[k] * d_.q2[k];
   const ex st = sin(d_.theta), ct = cos(d_.theta);
-  const ex P1 = acc_out_[1], P2 = acc_out_[2];
+  // The hub's parts (0 without one): its momentum, angular momentum about O, energies.
+  const ex P1 = acc_out_[1] + d_.hub_momentum_a1, P2 = acc_out_[2] + d_.hub_momentum_a2;
   const ex rO1 = d_.xs * ct + d_.ys * st, rO2 = -d_.xs * st + d_.ys * ct;
   const Entries fin = {{"out[0]", u2L},
                        {"out[1]", sL - P_.F},
                        {"out[2]", P1 * ct - P2 * st},
                        {"out[3]", P1 * st + P2 * ct},
-                       {"out[4]", (rO1 * P2 - rO2 * P1 + acc_out_[3]).expand()},
-                       {"out[5]", acc_out_[0]},
-                       {"out[6]", acc_out_[4]}};
+                       {"out[4]", (rO1 * P2 - rO2 * P1 + acc_out_[3] + d_.hub_angular_momentum).expand()},
+                       {"out[5]", (acc_out_[0] + d_.hub_kinetic_energy).expand()},
+                       {"out[6]", (acc_out_[4] + d_.hub_potential).expand()}};
   value("outputs_store") = "  {\n" + block("outputs store", fin, "  ") + "  }\n";
 }
 

@@ -18,14 +18,16 @@ FieldSpec field_spec(const ModelSpec& id) {
     throw SpecError("variant " + id.variant_name() + " is not a field model (consistent, nonlinear)");
   // A tip body, a hub and distributed loads are derived for the truncated variants only so far
   // (docs/systems.md); gravity for every variant.
-  if (id.tip || id.hub || id.loads.hub || id.loads.distributed)
+  if (id.tip || id.loads.distributed)
     throw SpecError("variant " + id.variant_name() +
-                    " does not carry a tip body, a hub or a distributed load yet (issue 27): "
+                    " does not carry a tip body or a distributed load yet (issue 27): "
                     "use present, present-sym, classical or the FE");
+  if (id.loads.hub && !id.hub) throw SpecError("loads on the hub (H) without a hub: expected --hub");
   FieldSpec f;
   f.n_stretch = id.n_stretch;
   f.n_bending = id.n_bending;
   f.loads = id.loads;
+  f.hub = id.hub;
   if (id.variant == Variant::nonlinear) {
     f.foreshortening = Foreshortening::exact;
     f.strain = StrainMeasure::exact;
@@ -140,7 +142,8 @@ FieldDerivation::FieldDerivation(const FieldSpec& spec)
       q1dd(make("q1dd_", spec.n_stretch)), q2dd(make("q2dd_", spec.n_bending)),
       T("T"), Ra1("Ra1"), Ra2("Ra2"), Rn1("Rn1"), Rn2("Rn2"),
       rho("rho"), EA("EA"), EI("EI"), L("L"), dT("dT"), dR("dR"), gx("gx"), gy("gy"),
-      node("", spec.n_stretch, spec.n_bending),
+      m_hub("m_hub"), J_hub("J_hub"), r_hub("r_hub"), Th("Th"), Rha1("Rha1"), Rha2("Rha2"), Rhn1("Rhn1"),
+      Rhn2("Rhn2"), node("", spec.n_stretch, spec.n_bending),
       torque_point("T", spec.n_stretch, spec.n_bending),
       force_point("R", spec.n_stretch, spec.n_bending),
       A1("A1"), A2("A2"), E_s1("E_s1"), E_s2("E_s2"), E_w("E_w"), E_w2("E_w2"),
@@ -162,11 +165,13 @@ FieldDerivation::FieldDerivation(const FieldSpec& spec)
   if (spec.loads.torque) loads.push_back(T);
   if (spec.loads.force_a) loads.insert(loads.end(), {Ra1, Ra2});
   if (spec.loads.force_n) loads.insert(loads.end(), {Rn1, Rn2});
+  if (spec.loads.hub) loads.insert(loads.end(), {Th, Rha1, Rha2, Rhn1, Rhn2});
 
   derive_point_kinematics();
   derive_energy();
   derive_loads();
   derive_gravity();
+  derive_hub();
 }
 
 ex FieldDerivation::f_of(const ex& w, const PointSymbols& p) const {
@@ -444,6 +449,50 @@ void FieldDerivation::derive_gravity() {
   remainder_a2 = (remainder_a2 - gravity_a2).expand();
   gravity_potential_density =
       (-rho * (gx * xs + gy * ys + gravity_a1 * position_a1 + gravity_a2 * position_a2)).expand();
+}
+
+// The hub (issue 27): a rigid body whose centre H = O - r_hub a1 turns with A, so by Eqs. 4-5
+// at H (nothing elastic, nothing truncated) v_H = v1 a1 + (v2 - r_hub w3) a2 and, with every
+// acceleration zero, a_rem,H = -w3 (v2 - r_hub w3) a1 + w3 v1 a2; its angular velocity is A's,
+// w3 a3. Kane's terms: -m_hub a_H . v_H,r - J_hub w3dot (w3's row) split into the constant mass
+// m_hub v_H,r . v_H,s + J_hub and the remainder's force; gravity m_hub g . v_H,r; the hub's loads
+// Th (w3's row) + R_h . v_H,r. Derived from the velocity below, as the beam's terms are.
+void FieldDerivation::derive_hub() {
+  const int n = n_;
+  hub_mass.assign(n, std::vector<ex>(n, 0));
+  hub_force.assign(n, 0);
+  hub_kinetic_energy = hub_momentum_a1 = hub_momentum_a2 = hub_angular_momentum = hub_potential = 0;
+  if (!spec_.hub) return;
+  const ex pos1 = -r_hub, pos2 = 0;  // r_OH in A
+  const ex vel1 = v1 - w3 * pos2, vel2 = v2 + w3 * pos1;
+  std::vector<ex> pv1, pv2, pw;
+  for (int r = 0; r < n; ++r) {
+    const symbol& u = ex_to<symbol>(speeds[r]);
+    pv1.push_back(vel1.diff(u));
+    pv2.push_back(vel2.diff(u));
+    pw.push_back(w3.diff(u));
+  }
+  // a_H = d_A v_H/dt + w x v_H, the speeds' rates zero: only the rotation's terms remain.
+  const ex rem1 = (-w3 * vel2).expand(), rem2 = (w3 * vel1).expand();
+  ex H1 = 0, H2 = 0, torque = 0;
+  if (spec_.loads.hub) {
+    H1 = Rha1 + Rhn1 * cos(theta) + Rhn2 * sin(theta);
+    H2 = Rha2 - Rhn1 * sin(theta) + Rhn2 * cos(theta);
+    torque = Th;
+  }
+  for (int r = 0; r < n; ++r) {
+    for (int s = 0; s < n; ++s)
+      hub_mass[r][s] = (m_hub * (pv1[r] * pv1[s] + pv2[r] * pv2[s]) + J_hub * pw[r] * pw[s]).expand();
+    ex f = -m_hub * (rem1 * pv1[r] + rem2 * pv2[r]) + m_hub * (gravity_a1 * pv1[r] + gravity_a2 * pv2[r]) +
+           H1 * pv1[r] + H2 * pv2[r] + torque * pw[r];
+    hub_force[r] = f.expand();
+  }
+  hub_kinetic_energy = (m_hub / 2 * (vel1 * vel1 + vel2 * vel2) + J_hub / 2 * w3 * w3).expand();
+  hub_momentum_a1 = (m_hub * vel1).expand();
+  hub_momentum_a2 = (m_hub * vel2).expand();
+  hub_angular_momentum = (m_hub * (pos1 * vel2 - pos2 * vel1) + J_hub * w3).expand();  // about O
+  hub_potential = (-m_hub * (gx * xs + gy * ys + gravity_a1 * pos1 + gravity_a2 * pos2)).expand();
+  if (!spec_.loads.gravity) hub_potential = 0;
 }
 
 }  // namespace flexkane::gen

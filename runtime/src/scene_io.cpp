@@ -795,10 +795,9 @@ void validate_systems(const Scene& s, Bad&& bad) {
   }
   validate_distributed(s, bad, finite);
   const bool field = s.method == Method::consistent || s.method == Method::nonlinear;
-  if (field && (tip.present || hub.present))
-    bad(tip.present ? "tip.mass" : "hub.mass",
-        "method " + to_string(s.method) + " does not carry a tip body or a hub yet; expected method present, "
-        "present-sym, classical or fe (docs/systems.md)");
+  if (field && tip.present)
+    bad("tip.mass", "method " + to_string(s.method) + " does not carry a tip body yet; expected method present, "
+                    "present-sym, classical or fe (docs/systems.md)");
 }
 
 bool has_load(const Scene& s, const std::string& name) {

@@ -137,9 +137,7 @@ TEST_P(FieldKernels, MassIsSymmetricPositiveDefiniteAtRandomStates) {
 
 // M_rs = d^2 T / du_r du_s, T the outputs kernel's kinetic energy (computed from the velocity
 // field, not from M): central second differences (T is quadratic in u: exact up to rounding).
-TEST_P(FieldKernels, MassIsTheHessianOfTheKineticEnergy) {
-  const Bound b(GetParam(), kBeam);
-  ASSERT_NE(b.info, nullptr);
+void expect_mass_is_the_hessian(const Bound& b) {
   std::mt19937 rng(12u);
   const State s = random_state(b, rng, 3.0);
   const Eigen::MatrixXd M = b.mass(s.q);
@@ -153,8 +151,13 @@ TEST_P(FieldKernels, MassIsTheHessianOfTheKineticEnergy) {
         return b.outputs(s.q, u)[FK_OUTPUT_KINETIC_ENERGY];
       };
       const double d2 = (T(h, h) - T(h, -h) - T(-h, h) + T(-h, -h)) / (4 * h * h);
-      EXPECT_LT(rel(d2, M(r, c), scale), 1e-11) << "M(" << r << "," << c << ") seed 12";
+      EXPECT_LT(rel(d2, M(r, c), scale), 1e-11) << b.info->model << " M(" << r << "," << c << ") seed 12";
     }
+}
+TEST_P(FieldKernels, MassIsTheHessianOfTheKineticEnergy) {
+  const Bound b(GetParam(), kBeam);
+  ASSERT_NE(b.info, nullptr);
+  expect_mass_is_the_hessian(b);
 }
 
 // At rest speeds and without loads the forcing is the elastic force: f_r = -dU/dq_r for the
@@ -495,6 +498,15 @@ Assembled ginac_assembly(const fg::FieldSpec& spec, const ParameterInputs& in, c
   if (in.dR > 0) nested(0, in.dR, fg::force_order(spec), FR, FkR, GR);
   for (const auto& [k, v] : point_map(d.force_point, in.dR, FR, FkR, GR)) lm[k] = v;
   for (int r = 0; r < n; ++r) out.f[r] += eval(d.active_force[r], lm);
+  // The hub's point terms (zero without a hub).
+  GiNaC::exmap hm = common;
+  hm.insert({{d.m_hub, in.m_hub}, {d.J_hub, in.J_hub}, {d.r_hub, in.r_hub}});
+  for (int r = 0; r < n; ++r) {
+    out.f[r] += eval(d.hub_force[r], hm);
+    for (int c = 0; c < n; ++c) out.M(r, c) += eval(d.hub_mass[r][c], hm);
+  }
+  out.kinetic += eval(d.hub_kinetic_energy, hm);
+  out.strain += eval(d.hub_potential, hm);
   return out;
 }
 
@@ -699,6 +711,115 @@ TEST_P(FieldGravity, AnalyticJacobiansEqualCentralDifferences) {
   ASSERT_NE(b.info, nullptr);
   expect_analytic_jacobians(b);
 }
+
+// ---------------------------------------------------------------- the hub (issue 27)
+
+// A rigid hub at the left end (docs/systems.md, "Hub"), with gravity and every load, the hub's
+// included: sets made on demand.
+ParameterInputs with_hub(ParameterInputs in) {
+  in.m_hub = 12.0;
+  in.J_hub = 3.0;
+  in.r_hub = 0.7;
+  return in;
+}
+const ParameterInputs kBeamGH = with_hub(kBeamG);
+
+class FieldHub : public FieldGravity {};
+
+// The kernels equal GiNaC's evaluation of the derivation's densities and the hub's point terms.
+TEST_P(FieldHub, KernelsEqualGinacsEvaluation) {
+  const Bound b(&set(), kBeamGH);
+  ASSERT_NE(b.info, nullptr);
+  std::mt19937 rng(31u);
+  const State s = random_state(b, rng, 3.0);
+  const std::vector<double> loads = {7.0, 2.0, -3.0, 1.5, 4.0, 5.0, -2.0, 1.0, 3.0, -4.0};
+  ASSERT_EQ(b.loads(), 10);
+  const Assembled a = ginac_assembly(fg::field_spec(flexkane::parse_model_entry(GetParam())), kBeamGH, s.q, s.u, loads);
+  const auto o = b.outputs(s.q, s.u);
+  EXPECT_LT((b.mass(s.q) - a.M).cwiseAbs().maxCoeff(), 1e-12 * a.M.cwiseAbs().maxCoeff());
+  EXPECT_LT((b.forcing(s.q, s.u, loads) - a.f).cwiseAbs().maxCoeff(), 1e-11 * a.f.cwiseAbs().maxCoeff());
+  EXPECT_NEAR(o[FK_OUTPUT_KINETIC_ENERGY], a.kinetic, 1e-12 * a.kinetic);
+  EXPECT_NEAR(o[FK_OUTPUT_STRAIN_ENERGY], a.strain, 1e-11 * std::abs(a.strain));
+  // The hub is there: its mass in the rigid block.
+  const Bound b0(&set(), kBeamG);
+  EXPECT_NEAR(b.mass(s.q)(b.n - 1, b.n - 1) - b0.mass(s.q)(b.n - 1, b.n - 1),
+              kBeamGH.J_hub + kBeamGH.m_hub * kBeamGH.r_hub * kBeamGH.r_hub, 1e-9);
+}
+
+// M is the Hessian of T, the hub's 1/2 m_hub |v_H|^2 + 1/2 J_hub w3^2 (from its velocity) included.
+TEST_P(FieldHub, MassIsTheHessianOfTheKineticEnergy) {
+  const Bound b(&set(), kBeamGH);
+  ASSERT_NE(b.info, nullptr);
+  expect_mass_is_the_hessian(b);
+}
+
+// Without loads E = T + U + V is constant at every state, the hub's energies included, and the
+// momenta change at the weight's rate, dP/dt = (m + m_hub) g.
+TEST_P(FieldHub, EnergyIsConservedAtEveryState) {
+  const Bound b(&set(), kBeamGH);
+  ASSERT_NE(b.info, nullptr);
+  std::mt19937 rng(32u);
+  const std::vector<double> none(std::max(1, b.loads()), 0.0);
+  for (int trial = 0; trial < 4; ++trial) {
+    const State s = random_state(b, rng, 3.0);
+    const Eigen::VectorXd ud = b.mass(s.q).llt().solve(b.forcing(s.q, s.u, none));
+    const std::vector<double> qd = b.qdot(s.q, s.u);
+    auto at = [&](double e, int which) {
+      std::vector<double> q = s.q, u = s.u;
+      for (int i = 0; i < b.n; ++i) {
+        q[i] += e * qd[i];
+        u[i] += e * ud[i];
+      }
+      const auto o = b.outputs(q, u);
+      return which < 0 ? o[FK_OUTPUT_KINETIC_ENERGY] + o[FK_OUTPUT_STRAIN_ENERGY] : o[which];
+    };
+    auto rate = [&](int which) {
+      const double h = 1e-4;
+      return (-at(2 * h, which) + 8 * at(h, which) - 8 * at(-h, which) + at(-2 * h, which)) / (12 * h);
+    };
+    const Eigen::Map<const Eigen::VectorXd> u(s.u.data(), b.n);
+    const double power = std::abs(u.dot(b.forcing(s.q, s.u, none))) + 1;
+    EXPECT_LT(std::abs(rate(-1)) / power, 1e-8) << GetParam() << " trial " << trial;
+    const double weight = kBeam.rho * kBeam.L + kBeamGH.m_hub;
+    EXPECT_NEAR(rate(FK_OUTPUT_MOMENTUM_N1), weight * kBeamG.gx, 1e-5 * weight) << GetParam();
+    EXPECT_NEAR(rate(FK_OUTPUT_MOMENTUM_N2), weight * kBeamG.gy, 1e-5 * weight) << GetParam();
+  }
+}
+
+// The hub's loads deliver their power: u . (f(hub loads) - f(0)) = Th w3 + R_h . v_H, with
+// v_H = v1 a1 + (v2 - r_hub w3) a2 and R_h's n1, n2 parts resolved by theta here.
+TEST_P(FieldHub, HubLoadsDeliverTheirPower) {
+  const Bound b(&set(), kBeamGH);
+  ASSERT_NE(b.info, nullptr);
+  std::mt19937 rng(33u);
+  const int n = b.n;
+  const std::vector<double> none(10, 0.0);
+  const std::vector<double> hub = {0, 0, 0, 0, 0, 5.0, -2.0, 1.0, 3.0, -4.0};  // Th, Rha1, Rha2, Rhn1, Rhn2
+  for (int trial = 0; trial < 3; ++trial) {
+    const State s = random_state(b, rng, 3.0);
+    const Eigen::Map<const Eigen::VectorXd> u(s.u.data(), n);
+    const double power = u.dot(b.forcing(s.q, s.u, hub) - b.forcing(s.q, s.u, none));
+    const double th = s.q[n - 1], v1 = s.u[n - 3], v2 = s.u[n - 2], w3 = s.u[n - 1];
+    const double R1 = hub[6] + hub[8] * std::cos(th) + hub[9] * std::sin(th);
+    const double R2 = hub[7] - hub[8] * std::sin(th) + hub[9] * std::cos(th);
+    const double expected = hub[5] * w3 + R1 * v1 + R2 * (v2 - kBeamGH.r_hub * w3);
+    EXPECT_NEAR(power, expected, 1e-12 * (std::abs(expected) + 10)) << GetParam() << " trial " << trial;
+  }
+}
+
+// The analytic Jacobians carry the hub's terms (its remainder's d/du, the loads' d/dtheta).
+TEST_P(FieldHub, AnalyticJacobiansEqualCentralDifferences) {
+  const Bound b(&set(), kBeamGH);
+  ASSERT_NE(b.info, nullptr);
+  expect_analytic_jacobians(b);
+}
+
+INSTANTIATE_TEST_SUITE_P(OnDemand, FieldHub,
+                         ::testing::Values("consistent:2:3:TRaRnGH:hub", "nonlinear:2:3:TRaRnGH:hub"),
+                         [](const auto& info) {
+                           std::string name = info.param.substr(0, info.param.find(':'));
+                           return name + "_2x3_GH_hub";
+                         });
 
 INSTANTIATE_TEST_SUITE_P(OnDemand, FieldGravity,
                          ::testing::Values("consistent:2:3:TRaRnG", "nonlinear:2:3:TRaRnG"),

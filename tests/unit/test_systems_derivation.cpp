@@ -270,12 +270,12 @@ TEST_P(SystemsDerivation, DistributedLoadForcesAreTheLoadDottedWithThePartialVel
 }
 
 // The field models do not carry these terms yet: asked for them, they refuse by name. Gravity
-// they carry (tests/integration/test_field_systems.cpp).
+// and the hub they carry (tests/unit/test_field_kernels.cpp, FieldGravity and FieldHub).
 TEST(SystemsDerivation, FieldModelsRefuseATipBodyAHubAndDistributedLoads) {
   for (auto v : {fg::Variant::consistent, fg::Variant::nonlinear}) {
     EXPECT_THROW(fg::field_spec(spec(v, true, false)), fg::SpecError);
     EXPECT_NO_THROW(fg::field_spec(spec(v, false, true)));
-    EXPECT_THROW(fg::field_spec(spec(v, false, false, true)), fg::SpecError);
+    EXPECT_NO_THROW(fg::field_spec(spec(v, false, false, true)));  // the hub (test_field_kernels FieldHub)
     fg::ModelSpec distributed = spec(v, false, false);
     distributed.loads.distributed = true;
     EXPECT_THROW(fg::field_spec(distributed), fg::SpecError);

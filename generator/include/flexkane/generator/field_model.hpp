@@ -54,6 +54,7 @@ struct FieldSpec {
   int n_stretch = 2;  // mu1 >= 0
   int n_bending = 3;  // mu2 >= 1
   LoadSet loads;
+  bool hub = false;  // a rigid hub at the left end (issue 27): its mass, inertia and radius as properties
   Foreshortening foreshortening = Foreshortening::quadratic;
   StrainMeasure strain = StrainMeasure::degree4;
   // Gauss-Legendre orders: the outer rule over [0, L]; the inner rule on each panel between
@@ -104,6 +105,9 @@ class FieldDerivation {
   symbol T, Ra1, Ra2, Rn1, Rn2;
   symbol rho, EA, EI, L, dT, dR;
   symbol gx, gy;  // gravity g = gx n1 + gy n2 (m/s^2), kernel properties when the model carries it
+  // The hub (issue 27): its mass, inertia about its centre H and radius (H = O - r_hub a1);
+  // loads on it, a torque Th and a force at H along a1, a2 (Rha*) and n1, n2 (Rhn*).
+  symbol m_hub, J_hub, r_hub, Th, Rha1, Rha2, Rhn1, Rhn2;
   std::vector<ex> coordinates, speeds, accelerations, loads;
 
   PointSymbols node, torque_point, force_point;  // generic quadrature node; x = dT; x = dR
@@ -140,6 +144,12 @@ class FieldDerivation {
   // ---- loads: generalized active forces, in the symbols of torque_point / force_point
   std::vector<ex> active_force;  // T . w_B,r + R . v_Q,r
   ex cross_section_angle_slope[2];  // d psi / d(s', u2') at dT (psi: the section's angle to a1)
+  // ---- the hub (rigid, no field values; 0 without a hub): point terms added after the span's
+  // quadrature. M_hub[r][s] = m_hub v_H,r . v_H,s + J_hub (w3, w3), constant; hub_force[r] =
+  // -m_hub a_rem,H . v_H,r + m_hub g . v_H,r + Th (w3) + R_h . v_H,r; its outputs' parts.
+  std::vector<std::vector<ex>> hub_mass;
+  std::vector<ex> hub_force;
+  ex hub_kinetic_energy, hub_momentum_a1, hub_momentum_a2, hub_angular_momentum, hub_potential;
   // ---- equations
   std::vector<ex> kinematics;    // qdot(q, u)
 
@@ -158,6 +168,7 @@ class FieldDerivation {
   void derive_energy();
   void derive_loads();
   void derive_gravity();
+  void derive_hub();
 
   FieldSpec spec_;
   int n_ = 0;
