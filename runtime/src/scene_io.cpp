@@ -783,8 +783,6 @@ void validate_systems(const Scene& s, Bad&& bad) {
           "a pinned root holds O at rest; expected vx = vy = 0 (omega may be given)");
     if (s.stretch_treatment == StretchTreatment::quasi_static)
       bad("model.stretch_treatment", "quasi-static stretch with a pinned root is not supported; expected dynamic");
-    if (s.method == Method::fe && hub.present && hub.radius != 0)
-      bad("root.type", "the FE does not yet pin a hub's centre (docs/systems.md); expected a free hub, or a modal method");
   } else if (root.stiffness != 0 || root.damping != 0) {
     bad(root.stiffness != 0 ? "root.stiffness" : "root.damping",
         "a torsional spring or damper needs a pinned root; expected [root] type = \"pinned\"");

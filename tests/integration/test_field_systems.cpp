@@ -187,3 +187,64 @@ INSTANTIATE_TEST_SUITE_P(Field, FieldHub, ::testing::Values("consistent", "nonli
                          [](const auto& info) { return info.param; });
 
 }  // namespace
+
+namespace {
+
+// The FE's pinned hub of radius > 0 (docs/systems.md, "Hub"): on the hub-on-a-pin scene above
+// (1e6 kg m^2, radius 0.5 m, 2 rad/s, under gravity) the FE follows its own driven root and the
+// nonlinear modal model.
+TEST(FeHub, APinnedHubOfInfiniteInertiaFollowsTheDrivenRootAndTheModalModel) {
+  Scene hub = flexkane::load_scene(kScenes + "flexible_pendulum_stiff.toml");
+  hub = with_method(hub, "fe");
+  hub.beam = {1.0, 1e7, 50.0, 1.0};
+  hub.beam.I_over_S = 50.0 / 1e7;
+  hub.hub = {true, 5.0, 1e6, 0.5};
+  hub.initial.theta = 0.3;
+  hub.initial.omega = 2.0;
+  hub.initial.x = 0.5 * std::cos(0.3);
+  hub.initial.y = 0.5 * std::sin(0.3);
+  hub.output = {1.0, 0.002};
+  hub.fe.time_step = 2e-4;
+  Scene driven = hub;
+  driven.hub = {};
+  driven.root = {};
+  driven.motion.kind = flexkane::Motion::Kind::prescribed;
+  driven.motion.given = flexkane::Motion::Given::angular_velocity;
+  driven.motion.hub_radius = 0.5;
+  driven.motion.history.kind = flexkane::TimeHistory::Kind::constant;
+  driven.motion.history.amplitude = 2.0;
+  driven.initial.omega = 0.0;
+  Scene modal = with_method(hub, "nonlinear");
+  modal.integrator.rtol = 1e-10;
+  modal.integrator.atol = 1e-12;
+  const RunResult a = run(hub), b = run(driven), c = run(modal);
+  ASSERT_TRUE(a.ok) << a.reason;
+  ASSERT_TRUE(b.ok) << b.reason;
+  ASSERT_TRUE(c.ok) << c.reason;
+  const auto ta = column(a, "tip_lateral"), tb = column(b, "tip_lateral"), tc = column(c, "tip_lateral");
+  const auto tha = column(a, "theta"), thb = column(b, "theta"), thc = column(c, "theta");
+  const auto xa = column(a, "x_left"), ya = column(a, "y_left");
+  ASSERT_EQ(ta.size(), tb.size());
+  ASSERT_EQ(ta.size(), tc.size());
+  const double peak = max_abs(tb);
+  ASSERT_GT(peak, 1e-3);
+  double e_driven = 0, e_modal = 0, eth_driven = 0, eth_modal = 0, rim = 0;
+  for (std::size_t i = 0; i < ta.size(); ++i) {
+    e_driven = std::max(e_driven, std::abs(ta[i] - tb[i]));
+    e_modal = std::max(e_modal, std::abs(ta[i] - tc[i]));
+    eth_driven = std::max(eth_driven, std::abs(tha[i] - thb[i]));
+    eth_modal = std::max(eth_modal, std::abs(tha[i] - thc[i]));
+    rim = std::max(rim, std::abs(std::hypot(xa[i], ya[i]) - 0.5));  // O stays on the hub's rim
+  }
+  std::printf("FE pinned hub: tip vs driven %.3g, vs nonlinear %.3g of peak %.3g m; theta %.3g, %.3g rad; rim %.3g m\n",
+              e_driven, e_modal, peak, eth_driven, eth_modal, rim);
+  // Measured: 7e-6 and 3e-4 of the peak, 2.6e-6 and 3e-8 rad; before the |r'(0)| = 1
+  // constraint the root angle was 0.89 rad off after 1 s.
+  EXPECT_LT(e_driven / peak, 1e-4);
+  EXPECT_LT(e_modal / peak, 2e-3);
+  EXPECT_LT(eth_driven, 2e-5);
+  EXPECT_LT(eth_modal, 2e-5);
+  EXPECT_LT(rim, 1e-9);
+}
+
+}  // namespace

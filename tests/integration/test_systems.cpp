@@ -283,7 +283,6 @@ class HubModal : public ::testing::TestWithParam<std::string> {};
 // fixed) of 1e6 kg m^2 turning at 2 rad/s gives the tip deflection of the beam whose root is
 // driven at a constant 2 rad/s about an axis 0.5 m away ([motion] prescribed, hub_radius 0.5).
 TEST_P(HubModal, AHubOfInfiniteInertiaReproducesTheDrivenRoot) {
-  if (GetParam() == "fe") GTEST_SKIP() << "the FE's pinned hub is refused (docs/systems.md: not built)";
   const Scene hub = on_hub(GetParam());
   Scene driven = hub;
   driven.hub = {};

@@ -136,24 +136,38 @@ struct State {
 // A pinned root (issue 27): node 0's position held at O's initial position, its slope free. The
 // two constraints replace node 0's position equations in every Newton iteration (scaled to
 // forces, as the driven root's); the pin's force is what those equations leave unbalanced.
+//
+// A pinned hub of radius r > 0 holds its centre H = r(0) - r r'(0), and the root's slope keeps
+// |r'(0)| = 1 (docs/systems.md, "Hub"): the hub's mass (Model::add_rigid_body) is the quadratic
+// form 1/2 m |r_dot - r r'_dot|^2 + 1/2 J |r'_dot|^2, the rigid body's energy only where
+// |r'(0)| = 1; without that constraint a hub's J makes r'(0) a free particle that stretches
+// instead of turning (measured: O moved on a straight line at its initial velocity, the root
+// angle 0.89 rad off the driven root's after 1 s). Three constraints then: c = r(0) - r r'(0) - H0
+// (multiplier l on the position rows, -r l on the slope rows) and 1/2 (|r'(0)|^2 - 1) (multiplier
+// along r'(0) on the slope rows); node 0's four rows become c (2), the equilibrium normal to
+// r'(0), n . (R_slope + r R_position) = 0 with n = (-y', x'), and |r'(0)|^2 - 1 = 0. What this
+// neglects is the root's own axial strain at s = 0 (EA-limited).
 class PinnedRoot {
  public:
-  // With a hub of radius r the pin holds its centre H = r(0) - r r'(0) (at |r'(0)| = 1, as the
-  // hub's mass is taken: Model::add_rigid_body): G q = H0 with G = [I, -r I] on node 0. The pin's
-  // multiplier acts on the slope rows through -r: they take r times the position rows before
-  // those are replaced by the constraint.
   PinnedRoot(const Scene& scene, const Model& model)
       : r_(scene.hub.present ? scene.hub.radius : 0.0),
         x0_(scene.initial.x - r_ * std::cos(scene.initial.theta)),
         y0_(scene.initial.y - r_ * std::sin(scene.initial.theta)),
-        k_(scene.beam.EA / (model.nodes()[1] - model.nodes()[0])) {}
+        k_(scene.beam.EA / (model.nodes()[1] - model.nodes()[0])),
+        k_slope_(scene.beam.EA) {}
   void constrain_residual(const VectorXd& q, VectorXd& r) const {
     r[2] += r_ * r[0];
     r[3] += r_ * r[1];
     r[0] = k_ * (q[0] - r_ * q[2] - x0_);
     r[1] = k_ * (q[1] - r_ * q[3] - y0_);
+    if (r_ == 0) return;
+    slope_residual_ = {r[2], r[3]};  // for the tangent's d n / dq term
+    r[2] = -q[3] * slope_residual_[0] + q[2] * slope_residual_[1];
+    r[3] = k_slope_ * 0.5 * (q[2] * q[2] + q[3] * q[3] - 1);
   }
-  void constrain_tangent(SpMat& K) const {
+  // The same rows of K at the q of the latest constrain_residual (Newton evaluates the residual,
+  // then the tangent, at one iterate).
+  void constrain_tangent(SpMat& K, const VectorXd& q) const {
     for (int col = 0; col < K.outerSize(); ++col) {
       double* p[4] = {nullptr, nullptr, nullptr, nullptr};
       for (SpMat::InnerIterator it(K, col); it; ++it)
@@ -162,34 +176,57 @@ class PinnedRoot {
       if (p[3] && p[1]) *p[3] += r_ * *p[1];
       for (int i = 0; i < 2; ++i)
         if (p[i]) *p[i] = col == i ? k_ : col == i + 2 ? -r_ * k_ : 0.0;
+      if (r_ == 0 || !p[2] || !p[3]) continue;
+      const double k2 = *p[2], k3 = *p[3];
+      *p[2] = -q[3] * k2 + q[2] * k3 + (col == 2 ? slope_residual_[1] : col == 3 ? -slope_residual_[0] : 0.0);
+      *p[3] = col == 2 ? k_slope_ * q[2] : col == 3 ? k_slope_ * q[3] : 0.0;
     }
   }
-  // M acc = rhs with the pinned point's acceleration zero.
-  std::optional<VectorXd> initial_acceleration(const SpMat& M, const VectorXd& rhs) const {
+  // M acc = rhs with the pinned point's acceleration zero (and, with a hub, r'(0) . r''(0) =
+  // -|r'_dot(0)|^2, the second derivative of |r'(0)|^2 = 1, and the equilibrium normal to r'(0)).
+  std::optional<VectorXd> initial_acceleration(const SpMat& M, const VectorXd& rhs, const VectorXd& q,
+                                               const VectorXd& v) const {
     std::vector<Eigen::Triplet<double>> trip;
+    const double nx = -q[3], ny = q[2];
     for (int k = 0; k < M.outerSize(); ++k)
       for (SpMat::InnerIterator it(M, k); it; ++it) {
         const int row = static_cast<int>(it.row());
-        if (row >= 2) trip.emplace_back(row, k, it.value());
-        if (row < 2) trip.emplace_back(row + 2, k, r_ * it.value());
+        const double value = it.value();
+        if (r_ == 0) {
+          if (row >= 2) trip.emplace_back(row, k, value);
+          if (row < 2) trip.emplace_back(row + 2, k, r_ * value);
+          continue;
+        }
+        if (row >= 4) trip.emplace_back(row, k, value);
+        // Row 2: n . (M_slope + r M_position) acc.
+        if (row == 0 || row == 1) trip.emplace_back(2, k, r_ * (row == 0 ? nx : ny) * value);
+        if (row == 2 || row == 3) trip.emplace_back(2, k, (row == 2 ? nx : ny) * value);
       }
     for (int i = 0; i < 2; ++i) {
       trip.emplace_back(i, i, 1.0);
       if (r_ != 0) trip.emplace_back(i, i + 2, -r_);
     }
+    VectorXd b = rhs;
+    b[0] = b[1] = 0;
+    if (r_ == 0) {
+      b[2] = rhs[2];
+      b[3] = rhs[3];
+    } else {
+      b[2] = nx * (rhs[2] + r_ * rhs[0]) + ny * (rhs[3] + r_ * rhs[1]);
+      trip.emplace_back(3, 2, q[2]);
+      trip.emplace_back(3, 3, q[3]);
+      b[3] = -(v[2] * v[2] + v[3] * v[3]);
+    }
     SpMat A(M.rows(), M.cols());
     A.setFromTriplets(trip.begin(), trip.end());
-    VectorXd b = rhs;
-    b[2] += r_ * rhs[0];
-    b[3] += r_ * rhs[1];
-    b[0] = b[1] = 0;
     Eigen::SparseLU<SpMat> lu(A);
     if (lu.info() != Eigen::Success) return std::nullopt;
     return VectorXd(lu.solve(b));
   }
 
  private:
-  double r_, x0_, y0_, k_;
+  double r_, x0_, y0_, k_, k_slope_;
+  mutable Eigen::Vector2d slope_residual_ = Eigen::Vector2d::Zero();
 };
 
 // One time step of the scheme: the Newton iterations on the consistent tangent, and the local error
@@ -234,7 +271,7 @@ class TimeStepper {
       }
       s.acc = *acc;
     } else if (pin_) {
-      const std::optional<VectorXd> acc = pin_->initial_acceleration(model_.mass(), f_ext - f_int);
+      const std::optional<VectorXd> acc = pin_->initial_acceleration(model_.mass(), f_ext - f_int, s.q, s.v);
       if (!acc) {
         why = "the pinned root's initial acceleration is singular";
         return false;
@@ -288,7 +325,7 @@ class TimeStepper {
           add_root_torque(scene_, out.q, out.v, scratch, &K, gp);
           K.coeffs() += bp * M_in_P_.coeffs();
           if (root_) root_->constrain_tangent(out.t, out.t, K);
-          if (pin_) pin_->constrain_tangent(K);
+          if (pin_) pin_->constrain_tangent(K, out.q);
         },
         [&](const VectorXd& dq) {
           out.q += dq;
@@ -337,7 +374,7 @@ class TimeStepper {
           model_.discrete_internal_force(s.q, out.q, f_int, &K);
           K.coeffs() += (2 / (h * h)) * M_in_P_.coeffs();
           if (root_) root_->constrain_tangent(out.t, tm, K);
-          if (pin_) pin_->constrain_tangent(K);
+          if (pin_) pin_->constrain_tangent(K, out.q);
         },
         [&](const VectorXd& dq) {
           out.q += dq;

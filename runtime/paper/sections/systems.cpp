@@ -96,6 +96,71 @@ void compare(PaperContext& ctx, const Scene& base, const std::string& key, const
   }
 }
 
+// The tip's position in N at each sample: O + (L + u1(L)) a1 + u2(L) a2 (a measure of the large
+// deflection that does not hang on the root section's angle, which the soft root region's few
+// modes or elements resolve least).
+std::vector<std::pair<double, double>> tip_path(const RunResult& r, double L) {
+  const TimeSeries x = column(r, "x_left"), y = column(r, "y_left"), th = column(r, "theta");
+  const TimeSeries a = column(r, "tip_axial"), b = column(r, "tip_lateral");
+  std::vector<std::pair<double, double>> p;
+  for (std::size_t i = 0; i < x.v.size(); ++i)
+    p.emplace_back(x.v[i] + (L + a.v[i]) * std::cos(th.v[i]) - b.v[i] * std::sin(th.v[i]),
+                   y.v[i] + (L + a.v[i]) * std::sin(th.v[i]) + b.v[i] * std::cos(th.v[i]));
+  return p;
+}
+
+double tip_path_difference(const RunResult& a, const RunResult& b, double L) {
+  const auto pa = tip_path(a, L), pb = tip_path(b, L);
+  double d = 0;
+  for (std::size_t i = 0; i < std::min(pa.size(), pb.size()); ++i)
+    d = std::max(d, std::hypot(pa[i].first - pb[i].first, pa[i].second - pb[i].second));
+  return d;
+}
+
+// The large-deflection pendulum (scenes/flexible_pendulum_stiff.toml) run by the paper's method,
+// the consistent and the nonlinear field models against the FE, and the nonlinear model as modes
+// are added (issue 27: the field models carry gravity and the pinned root).
+void compare_field_models(PaperContext& ctx) {
+  Document& doc = ctx.document();
+  Scene scene = ctx.scene("flexible_pendulum_stiff.toml");
+  if (ctx.quick()) scene.output.t_end = std::min(scene.output.t_end, 0.5);
+  const double L = scene.beam.L;
+  doc.paragraph(
+      "The Berzeri-Shabana pendulum with a stiffer material (EI = " + fmt(scene.beam.EI, 3) +
+      " N m^2), scenes/flexible_pendulum_stiff.toml: still a large deflection (the tip swings far off the "
+      "root section's axis as the beam whips through the bottom of the swing), but every section stays within "
+      "90 degrees of the root's, where the nonlinear modal model's exact foreshortening holds. The tip's path in "
+      "N against the FE's (" + std::to_string(scene.fe.elements) + " elements, " + fmt(1000 * scene.fe.time_step) +
+      " ms), and the energy (gravity's potential included) over the run:");
+  const RunResult& fe = ctx.run("pendulum_large_fe", with_method(scene, "fe"), "Stiff flexible pendulum, FE");
+  std::vector<std::vector<std::string>> rows{{"method", "modes", "run", "peak tip deflection (m)",
+                                              "max tip path difference (m)", "max root angle difference (rad)",
+                                              "energy drift / peak kinetic energy"}};
+  rows.push_back({"FE", std::to_string(scene.fe.elements) + " elements", state(fe),
+                  fmt(max_abs(column(fe, "tip_lateral")), 4), "-", "-", fmt(energy_drift(fe, 0), 2)});
+  auto add = [&](const std::string& method, int stretch, int bending) {
+    Scene s = with_method(scene, method);
+    s.stretch = stretch;
+    s.bending = bending;
+    const std::string modes = std::to_string(stretch) + "x" + std::to_string(bending);
+    const RunResult& r = ctx.run("pendulum_large_" + method + "_" + modes, s, "Stiff flexible pendulum, " + method);
+    rows.push_back({method, modes, state(r), fmt(max_abs(column(r, "tip_lateral")), 4),
+                    fmt(tip_path_difference(r, fe, L), 3), fmt(max_difference(r, fe, "theta"), 3),
+                    fmt(energy_drift(r, 0), 2)});
+  };
+  // --quick: present and nonlinear with the scene's modes.
+  std::vector<std::string> methods{"present", "nonlinear"};
+  if (!ctx.quick()) methods = {"present", "present-sym", "classical", "consistent", "nonlinear"};
+  for (const std::string& m : methods) add(m, scene.stretch, scene.bending);
+  doc.table(rows);
+  if (ctx.quick()) return;
+  doc.paragraph("The nonlinear model as modes are added (stretch x bending), against the same FE:");
+  rows.resize(2);
+  for (const auto& [stretch, bending] : std::vector<std::pair<int, int>>{{1, 1}, {1, 2}, {1, 3}, {1, 4}, {2, 5}})
+    add("nonlinear", stretch, bending);
+  doc.table(rows);
+}
+
 void write_systems(PaperContext& ctx) {
   Document& doc = ctx.document();
   doc.heading(2, "Beyond the paper: a pinned root, gravity, a tip mass and a hub");
@@ -124,6 +189,7 @@ void write_systems(PaperContext& ctx) {
   doc.paragraph("The same pendulum with a tip mass of " + fmt(tip.tip.mass) +
                 " kg, scenes/flexible_pendulum_tip.toml.");
   compare(ctx, tip, "pendulum_tip", "Flexible pendulum with a tip mass");
+  compare_field_models(ctx);
 
   // A stiffer link, where the modal kinematics hold: the one of tests/integration/test_systems.cpp.
   Scene stiff = tip;
