@@ -96,6 +96,13 @@ TEST(SceneIo, ShippedSystemsScenes) {
     EXPECT_EQ(s.initial.theta, 0.0);  // released from horizontal
     EXPECT_EQ(s.tip.present, std::string(file) == "flexible_pendulum_tip.toml");
   }
+  // The same beam, E = 0.7 GPa: the large deflection the nonlinear model follows (docs/systems.md).
+  const Scene stiff = flexkane::load_scene(kScenes + "flexible_pendulum_stiff.toml");
+  EXPECT_NEAR(stiff.beam.EI, 0.7e9 * 1.215e-8, 1e-12);
+  EXPECT_NEAR(stiff.beam.rho, 5540 * 0.0018, 1e-12);
+  EXPECT_EQ(stiff.root.kind, flexkane::Root::Kind::pinned);
+  EXPECT_TRUE(stiff.gravity.present);
+  EXPECT_EQ(stiff.method, flexkane::Method::nonlinear);
   const Scene wind = flexkane::load_scene(kScenes + "wind_gust.toml");  // a distributed load
   ASSERT_EQ(wind.loads.size(), 1u);
   EXPECT_EQ(wind.loads[0].kind, flexkane::Load::Kind::distributed);
