@@ -159,9 +159,11 @@ class FieldSetEmitter {
       throw SpecError(
           "--integrals modal: the consistent model's polynomial densities only (not the exact law)");
     if (spec.integrals != SpanIntegrals::quadrature && spec.hub)
-      throw SpecError("--integrals modal: the hub's terms are printed with the quadrature kernels; expected quadrature");
+      throw SpecError(
+          "--integrals modal: the hub's terms are printed with the quadrature kernels; expected quadrature");
     if (spec.integrals != SpanIntegrals::quadrature && spec.loads.gravity)
-      throw SpecError("--integrals modal: gravity's densities hold cos(theta), sin(theta); expected quadrature");
+      throw SpecError(
+          "--integrals modal: gravity's densities hold cos(theta), sin(theta); expected quadrature");
     return spec;
   }
 
@@ -375,7 +377,8 @@ std::string FieldSetEmitter::mass_store(const std::string& sums) {
   for (int c = 0; c < n_; ++c)
     for (int r = 0; r <= c; ++r)
       if (!d_.hub_mass[r][c].is_zero() && !stored.count(r + n_ * c))
-        throw StructureError("field model hub", "the hub's mass falls on an entry the beam's M does not store");
+        throw StructureError("field model hub",
+                             "the hub's mass falls on an entry the beam's M does not store");
   return "  {\n" + block("mass store", e, "  ") + "  }\n";
 }
 

@@ -109,8 +109,10 @@ TEST_P(FieldPendulum, AStiffBeamSwingsWithTheRigidPendulumsPeriod) {
   }
   ASSERT_GE(c.size(), 3u);
   const double period = (c.back() - c.front()) / static_cast<double>(c.size() - 1);
-  const double rigid = 2 * std::numbers::pi * std::sqrt((1.0 / 3) / (0.5 * 9.81)) * (1 + amplitude * amplitude / 16);
-  EXPECT_NEAR(period / rigid, 1.0, 2e-4) << GetParam() << ": period " << period << " s, rigid " << rigid << " s";
+  const double rigid =
+      2 * std::numbers::pi * std::sqrt((1.0 / 3) / (0.5 * 9.81)) * (1 + amplitude * amplitude / 16);
+  EXPECT_NEAR(period / rigid, 1.0, 2e-4)
+      << GetParam() << ": period " << period << " s, rigid " << rigid << " s";
 }
 
 INSTANTIATE_TEST_SUITE_P(Field, FieldPendulum, ::testing::Values("consistent", "nonlinear"),
@@ -236,8 +238,9 @@ TEST(FeHub, APinnedHubOfInfiniteInertiaFollowsTheDrivenRootAndTheModalModel) {
     eth_modal = std::max(eth_modal, std::abs(tha[i] - thc[i]));
     rim = std::max(rim, std::abs(std::hypot(xa[i], ya[i]) - 0.5));  // O stays on the hub's rim
   }
-  std::printf("FE pinned hub: tip vs driven %.3g, vs nonlinear %.3g of peak %.3g m; theta %.3g, %.3g rad; rim %.3g m\n",
-              e_driven, e_modal, peak, eth_driven, eth_modal, rim);
+  std::printf("FE pinned hub: tip vs driven %.3g, vs nonlinear %.3g of peak %.3g m;", e_driven, e_modal,
+              peak);
+  std::printf(" theta %.3g, %.3g rad; rim %.3g m\n", eth_driven, eth_modal, rim);
   // Measured: 7e-6 and 3e-4 of the peak, 2.6e-6 and 3e-8 rad; before the |r'(0)| = 1
   // constraint the root angle was 0.89 rad off after 1 s.
   EXPECT_LT(e_driven / peak, 1e-4);

@@ -41,7 +41,8 @@ struct Bound {
   const fk_model_info* info = nullptr;
   std::vector<double> c;
   int n = 0;
-  Bound(const std::string& model, const ParameterInputs& in) : Bound(flexkane::find_shipped_kernel(model), in) {}
+  Bound(const std::string& model, const ParameterInputs& in)
+      : Bound(flexkane::find_shipped_kernel(model), in) {}
   Bound(const fk_model_info* set, const ParameterInputs& in) {
     info = set;
     if (!info) return;
@@ -383,10 +384,12 @@ void expect_analytic_jacobians(const Bound& b) {
     EXPECT_LT((D - Dn).cwiseAbs().maxCoeff(), 1e-7 * ds) << model << " trial " << trial << " seed 25";
     // Columns of small entries too (the rates' columns are much smaller than the stiffness').
     for (int k = 0; k < 2 * n; ++k)
-      EXPECT_LT((J.col(k) - Jn.col(k)).cwiseAbs().maxCoeff(), 1e-6 * J.col(k).cwiseAbs().maxCoeff() + 1e-9 * js)
+      EXPECT_LT((J.col(k) - Jn.col(k)).cwiseAbs().maxCoeff(),
+                1e-6 * J.col(k).cwiseAbs().maxCoeff() + 1e-9 * js)
           << model << " column " << k << " trial " << trial;
     Eigen::MatrixXd JDM = Eigen::MatrixXd::Zero(n, 4 * n);
-    EXPECT_EQ(b.info->jacobians(0, s.q.data(), s.u.data(), loads.data(), b.c.data(), a.data(), JDM.data()), FK_OK);
+    EXPECT_EQ(b.info->jacobians(0, s.q.data(), s.u.data(), loads.data(), b.c.data(), a.data(), JDM.data()),
+              FK_OK);
     EXPECT_LT((JDM.leftCols(2 * n) - J).cwiseAbs().maxCoeff(), 1e-12 * js) << model;
     EXPECT_LT((JDM.middleCols(2 * n, n) - D).cwiseAbs().maxCoeff(), 1e-12 * ds) << model;
     EXPECT_LT((JDM.rightCols(n) - b.mass(s.q)).cwiseAbs().maxCoeff(), 1e-12 * b.mass(s.q).cwiseAbs().maxCoeff());
@@ -418,8 +421,9 @@ Assembled ginac_assembly(const fg::FieldSpec& spec, const ParameterInputs& in, c
   auto eval = [](const ex& e, const GiNaC::exmap& map) {
     return ex_to<numeric>(GiNaC::evalf(e.subs(map))).to_double();
   };
-  GiNaC::exmap common{{d.rho, in.rho}, {d.EA, in.EA}, {d.EI, in.EI}, {d.L, L}, {d.dT, in.dT}, {d.dR, in.dR},
-                      {d.theta, q[n - 1]}, {d.xs, q[n - 3]}, {d.ys, q[n - 2]}, {d.gx, in.gx}, {d.gy, in.gy}};
+  GiNaC::exmap common{{d.rho, in.rho},  {d.EA, in.EA}, {d.EI, in.EI},       {d.L, L},
+                      {d.dT, in.dT},    {d.dR, in.dR}, {d.theta, q[n - 1]}, {d.xs, q[n - 3]},
+                      {d.ys, q[n - 2]}, {d.gx, in.gx}, {d.gy, in.gy}};
   for (int i = 0; i < n; ++i) {
     common[d.coordinates[i]] = q[i];
     common[d.speeds[i]] = u[i];
@@ -623,7 +627,8 @@ TEST_P(FieldGravity, KernelsEqualGinacsEvaluation) {
   std::mt19937 rng(27u);
   const State s = random_state(b, rng, 3.0);
   const std::vector<double> loads = {7.0, 2.0, -3.0, 1.5, 4.0};
-  const Assembled a = ginac_assembly(fg::field_spec(flexkane::parse_model_entry(GetParam())), kBeamG, s.q, s.u, loads);
+  const Assembled a =
+      ginac_assembly(fg::field_spec(flexkane::parse_model_entry(GetParam())), kBeamG, s.q, s.u, loads);
   const Eigen::VectorXd f = b.forcing(s.q, s.u, loads);
   const auto o = b.outputs(s.q, s.u);
   EXPECT_LT((b.mass(s.q) - a.M).cwiseAbs().maxCoeff(), 1e-12 * a.M.cwiseAbs().maxCoeff());
@@ -734,7 +739,8 @@ TEST_P(FieldHub, KernelsEqualGinacsEvaluation) {
   const State s = random_state(b, rng, 3.0);
   const std::vector<double> loads = {7.0, 2.0, -3.0, 1.5, 4.0, 5.0, -2.0, 1.0, 3.0, -4.0};
   ASSERT_EQ(b.loads(), 10);
-  const Assembled a = ginac_assembly(fg::field_spec(flexkane::parse_model_entry(GetParam())), kBeamGH, s.q, s.u, loads);
+  const Assembled a =
+      ginac_assembly(fg::field_spec(flexkane::parse_model_entry(GetParam())), kBeamGH, s.q, s.u, loads);
   const auto o = b.outputs(s.q, s.u);
   EXPECT_LT((b.mass(s.q) - a.M).cwiseAbs().maxCoeff(), 1e-12 * a.M.cwiseAbs().maxCoeff());
   EXPECT_LT((b.forcing(s.q, s.u, loads) - a.f).cwiseAbs().maxCoeff(), 1e-11 * a.f.cwiseAbs().maxCoeff());

@@ -128,14 +128,15 @@ void compare_field_models(PaperContext& ctx) {
   doc.paragraph(
       "The Berzeri-Shabana pendulum with a stiffer material (EI = " + fmt(scene.beam.EI, 3) +
       " N m^2), scenes/flexible_pendulum_stiff.toml: still a large deflection (the tip swings far off the "
-      "root section's axis as the beam whips through the bottom of the swing), but every section stays within "
-      "90 degrees of the root's, where the nonlinear modal model's exact foreshortening holds. The tip's path in "
-      "N against the FE's (" + std::to_string(scene.fe.elements) + " elements, " + fmt(1000 * scene.fe.time_step) +
+      "root section's axis as the beam whips through the bottom of the swing), but every section stays "
+      "within 90 degrees of the root's, where the nonlinear modal model's exact foreshortening holds. The "
+      "tip's path in N against the FE's (" +
+      std::to_string(scene.fe.elements) + " elements, " + fmt(1000 * scene.fe.time_step) +
       " ms), and the energy (gravity's potential included) over the run:");
   const RunResult& fe = ctx.run("pendulum_large_fe", with_method(scene, "fe"), "Stiff flexible pendulum, FE");
-  std::vector<std::vector<std::string>> rows{{"method", "modes", "run", "peak tip deflection (m)",
-                                              "max tip path difference (m)", "max root angle difference (rad)",
-                                              "energy drift / peak kinetic energy"}};
+  std::vector<std::vector<std::string>> rows{
+      {"method", "modes", "run", "peak tip deflection (m)", "max tip path difference (m)",
+       "max root angle difference (rad)", "energy drift / peak kinetic energy"}};
   rows.push_back({"FE", std::to_string(scene.fe.elements) + " elements", state(fe),
                   fmt(max_abs(column(fe, "tip_lateral")), 4), "-", "-", fmt(energy_drift(fe, 0), 2)});
   auto add = [&](const std::string& method, int stretch, int bending) {
@@ -143,7 +144,8 @@ void compare_field_models(PaperContext& ctx) {
     s.stretch = stretch;
     s.bending = bending;
     const std::string modes = std::to_string(stretch) + "x" + std::to_string(bending);
-    const RunResult& r = ctx.run("pendulum_large_" + method + "_" + modes, s, "Stiff flexible pendulum, " + method);
+    const RunResult& r =
+        ctx.run("pendulum_large_" + method + "_" + modes, s, "Stiff flexible pendulum, " + method);
     rows.push_back({method, modes, state(r), fmt(max_abs(column(r, "tip_lateral")), 4),
                     fmt(tip_path_difference(r, fe, L), 3), fmt(max_difference(r, fe, "theta"), 3),
                     fmt(energy_drift(r, 0), 2)});
@@ -156,7 +158,8 @@ void compare_field_models(PaperContext& ctx) {
   if (ctx.quick()) return;
   doc.paragraph("The nonlinear model as modes are added (stretch x bending), against the same FE:");
   rows.resize(2);
-  for (const auto& [stretch, bending] : std::vector<std::pair<int, int>>{{1, 1}, {1, 2}, {1, 3}, {1, 4}, {2, 5}})
+  for (const auto& [stretch, bending] :
+       std::vector<std::pair<int, int>>{{1, 1}, {1, 2}, {1, 3}, {1, 4}, {2, 5}})
     add("nonlinear", stretch, bending);
   doc.table(rows);
 }

@@ -129,7 +129,7 @@ class FieldDerivation {
   // a_P with all accelerations zero, minus gravity's field g when the model carries it (m/s^2):
   // the inertia and gravity densities are then one, -rho (a_rem - g) . v_P,r.
   ex remainder_a1, remainder_a2;
-  ex gravity_a1, gravity_a2;              // g in A (0 without gravity)
+  ex gravity_a1, gravity_a2;  // g in A (0 without gravity)
   // ---- densities per unit length at the node
   std::vector<std::vector<ex>> mass_density;  // rho v_r . v_s (r, s), symmetric
   std::vector<std::vector<ex>> mass_density_at_rest;  // the same at q = 0
