@@ -54,6 +54,12 @@ if(FLEXKANE_WITH_GENERATOR)
   flexkane_test(test_derivation unit SOURCES unit/test_derivation.cpp LIBS flexkane_generator)
   # The tip body's and gravity's terms (issue 27, docs/systems.md).
   flexkane_test(test_systems_derivation unit SOURCES unit/test_systems_derivation.cpp LIBS flexkane_generator)
+  # Damping's dissipation function (issue 27, docs/damping.md); damped kernels made on demand.
+  flexkane_test(test_damping_derivation unit SOURCES unit/test_damping_derivation.cpp LIBS flexkane_generator flexkane_runtime)
+  if(TARGET flexkane-gen)
+    target_compile_definitions(test_damping_derivation PRIVATE FLEXKANE_GEN_EXE="$<TARGET_FILE:flexkane-gen>")
+    add_dependencies(test_damping_derivation flexkane-gen)
+  endif()
   flexkane_test(test_kernels_vs_ginac unit SOURCES unit/test_kernels_vs_ginac.cpp LIBS flexkane_generator flexkane_runtime)
   flexkane_test(test_field_derivation unit SOURCES unit/test_field_derivation.cpp LIBS flexkane_generator)
   flexkane_test(test_field_kernels unit SOURCES unit/test_field_kernels.cpp LIBS flexkane_generator flexkane_runtime)
@@ -96,6 +102,8 @@ endif()
 # Pinned root, gravity, tip body against physics and the FE (issue 27).
 flexkane_test(test_systems integration SOURCES integration/test_systems.cpp LIBS flexkane_runtime flexkane_fe)
 # Distributed loads against their power, the foreshortening's stiffness, statics and the FE (issue 27).
+# Damping (issue 27, docs/damping.md): dissipation rate, log decrement, the FE's Kelvin-Voigt.
+flexkane_test(test_damping integration SOURCES integration/test_damping.cpp LIBS flexkane_runtime flexkane_fe)
 flexkane_test(test_systems_loads integration SOURCES integration/test_systems_loads.cpp LIBS flexkane_runtime flexkane_fe)
 flexkane_test(test_nonlinear_vs_fe integration SOURCES integration/test_nonlinear_vs_fe.cpp LIBS flexkane_runtime flexkane_fe)
 flexkane_test(test_spinup integration SOURCES integration/test_spinup.cpp LIBS flexkane_runtime flexkane_fe)

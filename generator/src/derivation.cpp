@@ -84,8 +84,10 @@ Symbols::Symbols(const ModelSpec& spec)
       Th("Th"), Rha1("Rha1"), Rha2("Rha2"), Rhn1("Rhn1"), Rhn2("Rhn2"),
       Da1("Da1"), Da2("Da2"), Dn1("Dn1"), Dn2("Dn2"), dD0("dD0"), dD1("dD1"),
       rho("rho"), EA("EA"), EI("EI"), L("L"), dT("dT"), dR("dR"),
-      m_tip("m_tip"), J_tip("J_tip"), e_tip("e_tip"), m_hub("m_hub"), J_hub("J_hub"), r_hub("r_hub"), x("x") {
+      m_tip("m_tip"), J_tip("J_tip"), e_tip("e_tip"), m_hub("m_hub"), J_hub("J_hub"), r_hub("r_hub"),
+      eta_KV("eta_KV"), c2(make("c2_", spec.damping ? spec.n_bending : 0)), x("x") {
   tip = spec.tip;
+  damping = spec.damping;
   hub = spec.hub;
   gravity = spec.loads.gravity;
   distributed = spec.loads.distributed;
@@ -159,6 +161,10 @@ ParamRegistry::ParamRegistry(const Symbols& s) : s_(s) {
   if (s.hub) props.insert(props.end(), {s.m_hub, s.J_hub, s.r_hub});
   if (s.gravity) props.insert(props.end(), {s.gx, s.gy});
   if (s.distributed) props.insert(props.end(), {s.dD0, s.dD1});
+  if (s.damping) {
+    props.push_back(s.eta_KV);
+    props.insert(props.end(), s.c2.begin(), s.c2.end());
+  }
   for (const symbol& p : props) {
     ParamDesc d;
     d.kind = ParamDesc::Kind::property;
@@ -526,6 +532,18 @@ void Derivation::derive_generalized_forces() {
   const Series ddu2 = space_derivative(space_derivative(u2));
   strain_energy = (S.EA / 2 * integrate(product(ds, ds, 2).upto(2)) +
                    S.EI / 2 * integrate(product(ddu2, ddu2, 2).upto(2))).expand();
+  // Rayleigh's dissipation function (issue 27): Kelvin-Voigt, stress = E (eps + eta eps'), in
+  // the same strain measures as U (both variants' eps = s', kappa = u2''), and modal dashpots on
+  // the bending coordinates. Quadratic in the elastic speeds, so -dR/du_r is of degree 1.
+  if (spec_.damping) {
+    const Series dsdot = time_derivative(ds), ddu2dot = time_derivative(ddu2);
+    ex modal = 0;
+    for (int k = 0; k < S.n_bending; ++k) modal += S.c2[k] * S.q2d[k] * S.q2d[k];
+    dissipation = (S.eta_KV / 2 *
+                       (S.EA * integrate(product(dsdot, dsdot, 2).upto(2)) +
+                        S.EI * integrate(product(ddu2dot, ddu2dot, 2).upto(2))) +
+                   modal / 2).expand();
+  }
 
   // Force measure numbers in A: R = R1 a1 + R2 a2, with a force fixed in N resolved by theta.
   ex R1 = 0, R2 = 0;
@@ -563,6 +581,7 @@ void Derivation::derive_generalized_forces() {
     // int rho g . v_P,r dx + m_tip g . v_C,r.
     ex F = 0;
     if (r < S.n - 3) F -= strain_energy.diff(ex_to<symbol>(S.coordinates[r]));
+    if (spec_.damping) F -= dissipation.diff(ex_to<symbol>(S.speeds[r]));
     if (spec_.loads.torque) F += S.T * partial_angular_velocity[r].upto(first);
     F += R1 * partial_velocity_Q[r].a1.upto(first) + R2 * partial_velocity_Q[r].a2.upto(first);
     if (spec_.loads.gravity) {

@@ -16,6 +16,10 @@ using namespace GiNaC;
 FieldSpec field_spec(const ModelSpec& id) {
   if (!is_field_variant(id.variant))
     throw SpecError("variant " + id.variant_name() + " is not a field model (consistent, nonlinear)");
+  // Damping's dissipation function is derived for the truncated variants only (docs/damping.md).
+  if (id.damping)
+    throw SpecError("variant " + id.variant_name() +
+                    " does not carry damping yet (issue 27): use present, present-sym, classical or the FE");
   // Gravity and a tip body are derived for the truncated variants only so far (docs/systems.md).
   if (id.loads.gravity || id.tip || id.hub || id.loads.hub || id.loads.distributed)
     throw SpecError("variant " + id.variant_name() +

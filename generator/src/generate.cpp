@@ -48,6 +48,8 @@ std::string generate(const ModelId& id, const std::string& out_dir, const Genera
   const bool loops = options.loop_entries >= 0;
   if ((id.tip || id.hub) && (options.field_variation() || loops))
     throw SpecError("--tip and --hub do not combine with the measurement variations");
+  if (id.damping && (options.field_variation() || loops))
+    throw SpecError("--damping does not combine with the measurement variations");
   if (options.field_variation() && loops) throw SpecError("--loop-entries does not combine with the field models' options");
   if (options.field_variation()) return generate_field_variation(id, out_dir, options);
   if (loops) return generate_loop_variation(id, out_dir, options.loop_entries);

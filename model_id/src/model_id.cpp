@@ -67,7 +67,7 @@ LoadSet parse_loads(std::string_view list) {
 std::string ModelId::variant_name() const { return flexkane::variant_name(variant); }
 
 std::string ModelId::load_suffix() const {
-  const std::string body = std::string(hub ? "_hub" : "") + (tip ? "_tip" : "");
+  const std::string body = std::string(hub ? "_hub" : "") + (tip ? "_tip" : "") + (damping ? "_damp" : "");
   if (loads.all() && !loads.gravity && !loads.hub && !loads.distributed) return body;
   std::string s = "_";
   if (loads.torque) s += "T";
@@ -122,14 +122,16 @@ std::string ModelId::canonical() const {
   // A model without a tip body keeps the text (and so the hash) it had before bodies existed.
   return "variant=" + variant_name() + " stretch=" + std::to_string(n_stretch) +
          " bending=" + std::to_string(n_bending) + " loads=" + load_list() +
-         (hub && tip ? " bodies=hub,tip" : hub ? " bodies=hub" : tip ? " bodies=tip" : "");
+         (hub && tip ? " bodies=hub,tip" : hub ? " bodies=hub" : tip ? " bodies=tip" : "") +
+         (damping ? " damping=rayleigh" : "");
 }
 
 std::string ModelId::hash() const { return fnv1a_hex(std::string(kGeneratorVersion) + " " + canonical()); }
 
 std::string ModelId::describe() const {
   return variant_name() + " " + std::to_string(n_stretch) + "x" + std::to_string(n_bending) + " (loads " +
-         loads_argument() + (hub ? "; hub" : "") + (tip ? "; tip body" : "") + ")";
+         loads_argument() + (hub ? "; hub" : "") + (tip ? "; tip body" : "") +
+         (damping ? "; damping" : "") + ")";
 }
 
 std::vector<std::string> ModelId::generator_arguments() const {
@@ -138,6 +140,7 @@ std::vector<std::string> ModelId::generator_arguments() const {
   if (loads_argument() != "all") a.insert(a.end(), {"--loads", loads_argument()});
   if (hub) a.push_back("--hub");
   if (tip) a.push_back("--tip");
+  if (damping) a.push_back("--damping");
   return a;
 }
 
@@ -197,11 +200,18 @@ ModelId parse_model_entry(std::string_view entry) {
     }
   }
   if (f.size() == 5) {
-    if (f[4] != "tip" && f[4] != "hub" && f[4] != "hub+tip")
+    // "tip", "hub", "hub+tip", each optionally followed by "+damp" (or "damp" alone).
+    std::string_view b = f[4];
+    const std::string_view damp = "damp";
+    if (b == damp || (b.size() > damp.size() + 1 && b.substr(b.size() - damp.size() - 1) == "+damp")) {
+      id.damping = true;
+      b = b == damp ? std::string_view{} : b.substr(0, b.size() - damp.size() - 1);
+    }
+    if (!b.empty() && b != "tip" && b != "hub" && b != "hub+tip")
       throw ModelIdError("model entry '" + std::string(entry) + "': bodies '" + std::string(f[4]) +
-                         "': expected tip, hub or hub+tip");
-    id.hub = f[4] != "tip";
-    id.tip = f[4] != "hub";
+                         "': expected tip, hub or hub+tip, optionally +damp (or damp)");
+    id.hub = b == "hub" || b == "hub+tip";
+    id.tip = b == "tip" || b == "hub+tip";
   }
   validate(id);
   return id;

@@ -519,7 +519,7 @@ std::string kernel_cache_key(const KernelRequest& r, const KernelOptions& o) {
     << "generator " << version_of(gen) << "\n"
     << "variant " << r.variant_name() << "\nstretch " << r.n_stretch << "\nbending " << r.n_bending << "\n"
     << "loads " << r.loads_argument() << "\n"
-    << (r.tip ? "bodies tip\n" : "") << (r.hub ? "bodies hub\n" : "")
+    << (r.tip ? "bodies tip\n" : "") << (r.hub ? "bodies hub\n" : "") << (r.damping ? "damping\n" : "")
     << "compiler " << compiler << " | " << version_of({compiler}) << "\n"
     << "flags " << join(kernel_compile_flags()) << "\n";
   return k.str();
@@ -671,6 +671,7 @@ void require_kernel_fits(const fk_model_info& info, const KernelRequest& expecte
   if (expected.loads.gravity && !has_parameter(info, slot::gravity_x)) missing += " G";
   if (expected.loads.distributed && !carries(info, slot::span_a1)) missing += " D";
   if (expected.tip != has_tip) missing += expected.tip ? " (a tip body)" : "";
+  if (expected.damping && !has_parameter(info, "eta_KV")) missing += " (damping)";
   if (!same_model || !missing.empty())
     throw KernelError(what + " holds " + holds(info) + "; the scene needs " + expected.describe() +
                       (missing.empty() ? "" : ": it lacks the load terms" + missing) +

@@ -101,6 +101,12 @@ double parameter_value(const fk_param_info& param, const ModeFamily& modes, cons
       if (name == "gy") return in.gy;
       if (name == "dD0") return in.dD0;
       if (name == "dD1") return in.dD1;
+      if (name == "eta_KV") return in.eta_KV;
+      if (name.rfind("c2_", 0) == 0 && name.size() > 3 &&
+          name.find_first_not_of("0123456789", 3) == std::string::npos) {
+        const std::size_t k = std::stoul(name.substr(3));
+        return k >= 1 && k <= in.c2.size() ? in.c2[k - 1] : 0.0;
+      }
       throw KernelError("kernel parameter '" + name + "' is not a known property");
     case FK_PARAM_POINT_VALUE: {
       if (param.n_factors != 1) throw KernelError("point value '" + name + "' must have one factor");
@@ -147,6 +153,24 @@ std::vector<double> parameter_values(const fk_model_info& info, const ModeFamily
   std::vector<double> p(static_cast<std::size_t>(info.n_params));
   for (int i = 0; i < info.n_params; ++i) p[i] = parameter_value(info.params[i], modes, in, order);
   return p;
+}
+
+double bending_stiffness(const ModeFamily& modes, const ParameterInputs& in, int k) {
+  // The same rule as a modal integral of two factors of mode k.
+  fk_param_info p{};
+  p.n_factors = 2;
+  p.factors[0] = {2, k, 2};
+  p.factors[1] = {2, k, 2};
+  const int n = precomputed_order(default_order(p));
+  const gsl_integration_glfixed_table* t = table(n);
+  double sum = 0;
+  for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i) {
+    double xi, wi;
+    gsl_integration_glfixed_point(0.0, in.L, i, &xi, &wi, t);
+    const double d2 = modes.value(2, k, 2, xi, in.L);
+    sum += wi * d2 * d2;
+  }
+  return in.EI * sum;
 }
 
 }  // namespace flexkane

@@ -195,6 +195,28 @@ bool small_cholesky_solve(const double* M, int n, const double* b, double* x) {
 
 }  // namespace
 
+void ModalSystem::set_modal_dashpots(const std::vector<double>& ratios, const Eigen::MatrixXd& M0,
+                                     const ModeFamily& modes, ParameterInputs in) {
+  // Computed here, not emitted: the ratios are scene values, and M0_kk (with a tip body's or
+  // hub's share) and K_kk belong to the beam and mode family of the run, so one kernel set (c2_k
+  // as properties) serves every set of ratios. For the clamped beam's orthogonal modes the
+  // bending block is diagonal and mode k decays with exactly zeta_k (docs/damping.md).
+  // The scene's check covers its own bending count; a model chosen otherwise (--modes auto, a
+  // --kernel set) meets the same rule here.
+  if (static_cast<int>(ratios.size()) < info_.n_bending)
+    throw ModelError("damping.ratios: " + std::to_string(ratios.size()) + " ratios for the " +
+                     std::to_string(info_.n_bending) + " bending modes of model " + info_.model +
+                     "; expected one per bending mode");
+  c2_.assign(static_cast<std::size_t>(info_.n_bending), 0.0);
+  for (int k = 1; k <= info_.n_bending; ++k) {
+    const int r = info_.n_stretch + k - 1;
+    c2_[k - 1] = 2 * ratios[k - 1] * std::sqrt(bending_stiffness(modes, in, k) * M0(r, r));
+  }
+  in.c2 = c2_;
+  const std::vector<double> p = parameter_values(info_, modes, in);
+  check_kernel_status(info_, FK_KERNEL_constants, info_.constants(p.data(), c_.data()));
+}
+
 ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolve solve,
                          const ModeFamily& modes)
     : info_(info), n_(info.n), solve_(solve), loads_(info, scene) {
@@ -223,6 +245,10 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
   in.gy = scene.gravity.gy;
   in.dD0 = loads_.span_from();
   in.dD1 = loads_.span_to();
+  in.eta_KV = scene.damping.eta_EI;
+  if (scene.damping.any() && !has_parameter(info, "eta_KV"))
+    throw ModelError(std::string("the scene's damping needs a model that carries it; model ") + info.model +
+                     " does not");
   if (scene.gravity.present && !has_parameter(info, slot::gravity_x))
     throw ModelError(std::string("the scene's gravity needs a model that carries it; model ") + info.model + " does not");
   if (scene.tip.present && !has_parameter(info, "m_tip"))
@@ -270,6 +296,7 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
                      (std::isfinite(det0) && std::abs(det0) < 1 ? "underflows" : "overflows") +
                      "): the beam's rho and L are too large or too small in SI units");
   det0_sign_ = det0 > 0 ? 1 : -1;
+  if (!scene.damping.ratios.empty()) set_modal_dashpots(scene.damping.ratios, M0, modes, in);
   const Eigen::MatrixXd M0inv = lu0.inverse();
   det_M0inv_ = M0inv.determinant();  // det M/det M0 = det M * this (mass_health)
   if (solve_ == MassSolve::structured) {

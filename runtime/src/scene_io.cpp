@@ -307,7 +307,7 @@ void check_scaled_chains(const Reader& r, const toml::table& loads, const Scene&
 // [beam]: the density, length and stiffnesses (E, S, I; or EA, EI; or alpha with EI).
 void read_beam(const Reader& r, const toml::table& beam, Scene& s) {
   const std::string p = "beam.";
-  r.only(beam, p, {"rho", "E", "S", "I", "L", "EA", "EI", "alpha"});
+  r.only(beam, p, {"rho", "E", "S", "I", "L", "EA", "EI", "alpha", "eta_EI"});
   remember(r, beam, p, s);
   s.beam.rho = r.required_number(beam, "rho", p, "the mass per unit length rho (kg/m)");
   s.beam.L = r.required_number(beam, "L", p, "the length L (m)");
@@ -588,6 +588,23 @@ void read_root(const Reader& r, const toml::table& table, Scene& s) {
   non_negative(r, *t, "damping", p, s.root.damping, "torsional damping (N m s/rad)");
 }
 
+// Damping (issue 27, docs/damping.md): [beam] eta_EI, the Kelvin-Voigt time (s), and [damping]
+// ratios, one modal damping ratio per bending mode; validate_damping checks them against the model.
+void read_beam_damping(const Reader& r, const toml::table& beam, Scene& s) {
+  s.damping.eta_EI = r.number_or(beam, "eta_EI", "beam.", 0.0);
+  non_negative(r, beam, "eta_EI", "beam.", s.damping.eta_EI, "Kelvin-Voigt time eta_EI (s)");
+}
+
+void read_damping(const Reader& r, const toml::table& t, Scene& s) {
+  const std::string p = "damping.";
+  r.only(t, p, {"ratios"});
+  remember(r, t, p, s);
+  s.damping.ratios = r.numbers(t, "ratios", p);
+  if (s.damping.ratios.empty())
+    r.fail(t.get("ratios"), p + "ratios", "expected at least one damping ratio (one per bending mode, e.g. [0.01, 0.02])");
+  // Their range is checked with the model in validate_damping.
+}
+
 // [gravity]: g = [gx, gy] in N (issue 27).
 void read_gravity(const Reader& r, const toml::table& table, Scene& s) {
   const toml::table* t = &table;
@@ -607,11 +624,12 @@ Scene read(const toml::table& root, const std::string& file, const std::map<std:
   s.file = file;
   s.key_origins = origins;
   r.only(root, "", {"title", "beam", "model", "loads", "initial", "motion", "integrator", "output", "fe", "tip", "root",
-                    "gravity", "hub"});
+                    "gravity", "hub", "damping"});
   s.title = r.string(root, "title", "").value_or("");
   const toml::table* beam = r.table(root, "beam", "");
   if (!beam) r.fail(&root, "beam", "missing table; expected [beam] with rho, L and E, S, I (or EA, EI, or alpha)");
   read_beam(r, *beam, s);  // first: the loads' at_ratio needs L
+  read_beam_damping(r, *beam, s);
   if (const toml::table* t = r.table(root, "model", "")) read_model(r, *t, s);
   if (const toml::table* t = r.table(root, "loads", "")) read_loads(r, *t, s);
   if (const toml::table* t = r.table(root, "initial", "")) read_initial(r, *t, s);
@@ -623,6 +641,7 @@ Scene read(const toml::table& root, const std::string& file, const std::map<std:
   if (const toml::table* t = r.table(root, "hub", "")) read_hub(r, *t, s);
   if (const toml::table* t = r.table(root, "root", "")) read_root(r, *t, s);
   if (const toml::table* t = r.table(root, "gravity", "")) read_gravity(r, *t, s);
+  if (const toml::table* t = r.table(root, "damping", "")) read_damping(r, *t, s);
   return s;
 }
 
@@ -739,6 +758,40 @@ void validate_distributed(const Scene& s, Bad&& bad, Finite&& finite) {
   }
 }
 
+// Damping (issue 27, docs/damping.md): Kelvin-Voigt for present, present-sym, classical and the
+// FE; modal ratios for the modal-integral methods only, at least one per bending mode (more are
+// allowed: a scene keeps its ratios when --bending lowers the count).
+template <class Bad, class Finite>
+void validate_damping(const Scene& s, Bad&& bad, Finite&& finite) {
+  const Damping& d = s.damping;
+  finite("beam.eta_EI", d.eta_EI);
+  if (!(d.eta_EI >= 0)) bad("beam.eta_EI", "expected a non-negative Kelvin-Voigt time eta_EI (s); got " + num(d.eta_EI));
+  // Kelvin-Voigt damps mode k with zeta_k = eta omega_k / 2: refused when it overdamps even the
+  // first cantilever mode (zeta_1 >= 1), as ratios of 1 or more are -- most likely a unit slip.
+  const double omega1 = 1.8751040687 * 1.8751040687 / s.beam.reference_time();
+  if (d.eta_EI * omega1 / 2 >= 1)
+    bad("beam.eta_EI", "eta_EI = " + num(d.eta_EI) + " s overdamps even the first bending mode (zeta_1 = eta_EI omega_1 / 2 = " +
+                           num(d.eta_EI * omega1 / 2) + ", omega_1 = " + num(omega1) + " rad/s); expected eta_EI < " +
+                           num(2 / omega1) + " s");
+  for (std::size_t k = 0; k < d.ratios.size(); ++k)
+    if (!(std::isfinite(d.ratios[k]) && d.ratios[k] >= 0 && d.ratios[k] < 1))
+      bad("damping.ratios", "ratio " + std::to_string(k + 1) + " = " + num(d.ratios[k]) +
+                                ": expected a damping ratio zeta in [0, 1) (a fraction of critical: 0.02 is 2 %)");
+  const bool field = s.method == Method::consistent || s.method == Method::nonlinear;
+  if (field && d.any())
+    bad(d.eta_EI > 0 ? "beam.eta_EI" : "damping.ratios",
+        "method " + to_string(s.method) + " does not carry damping yet; expected method present, present-sym, "
+        "classical or fe (eta_EI only) (docs/damping.md)");
+  if (d.ratios.empty()) return;
+  if (s.method == Method::fe)
+    bad("damping.ratios", "modal damping ratios are not defined for the FE (its modes are not the model's "
+                          "coordinates); expected [beam] eta_EI (Kelvin-Voigt) with method fe, or a modal method "
+                          "(docs/damping.md)");
+  if (static_cast<int>(d.ratios.size()) < s.bending)
+    bad("damping.ratios", "expected a ratio for each of the model's " + std::to_string(s.bending) +
+                              " bending modes (model.bending or --bending); got " + std::to_string(d.ratios.size()));
+}
+
 // The keys of issue 27 (tip body, root, gravity), in their own and in each other's terms.
 template <class Bad>
 void validate_systems(const Scene& s, Bad&& bad) {
@@ -794,6 +847,7 @@ void validate_systems(const Scene& s, Bad&& bad) {
     finite("gravity.g", s.gravity.gy);
   }
   validate_distributed(s, bad, finite);
+  validate_damping(s, bad, finite);
   const bool field = s.method == Method::consistent || s.method == Method::nonlinear;
   if (field && (s.gravity.present || tip.present || hub.present))
     bad(s.gravity.present ? "gravity.g" : tip.present ? "tip.mass" : "hub.mass",

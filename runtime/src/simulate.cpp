@@ -39,6 +39,7 @@ KernelRequest kernel_request(const Scene& scene, bool minimal_loads) {
   r.loads.gravity = scene.gravity.present;
   r.tip = scene.tip.present;
   r.hub = scene.hub.present;
+  r.damping = scene.damping.any();  // structural damping (issue 27, docs/damping.md)
   for (const Load& l : scene.loads) {
     r.loads.hub = r.loads.hub || l.on_hub;
     r.loads.distributed = r.loads.distributed || l.kind == Load::Kind::distributed;
@@ -313,6 +314,7 @@ void summarize(RunResult& result, const Scene& scene, const fk_model_info& info,
   if (integrated.prescribed) x["hub_radius"] = scene.motion.hub_radius;
   x["root"] = integrated.pinned ? "pinned" : "free";
   if (scene.gravity.present) x["gravity"] = {scene.gravity.gx, scene.gravity.gy};
+  if (scene.damping.any()) x["damping"] = {{"eta_EI", scene.damping.eta_EI}, {"ratios", scene.damping.ratios}};
   if (scene.tip.present)
     x["tip"] = {{"mass", scene.tip.mass}, {"inertia", scene.tip.inertia}, {"offset", scene.tip.offset}};
   if (scene.hub.present)

@@ -289,7 +289,15 @@ std::map<std::string, SceneText> base_scenes() {
   replace_table(pendulum, "loads.wind",
                 {{"type", "\"distributed\""}, {"direction", "\"a2\""}, {"from", "2.0"}, {"to", "8.0"},
                  {"history", "\"constant\""}, {"value", "1.0"}});
+  // Kelvin-Voigt damping (issue 27, docs/damping.md) in the FE's base scene; the modal ratios in a
+  // small modal one (a kernel set made on demand only when the scene is good).
+  set(pendulum, "beam", "eta_EI", "0.001");
   b["pinned, gravity, tip (fe)"] = pendulum;
+  SceneText ratios = modal_scene();
+  set(ratios, "model", "stretch", "1");
+  set(ratios, "model", "bending", "1");
+  replace_table(ratios, "damping", {{"ratios", "[0.01, 0.02]"}});
+  b["damping ratios (modal)"] = ratios;
   return b;
 }
 
@@ -311,6 +319,8 @@ std::string legitimate(const std::string& key, const std::string& value) {
   if ((value == "0" || value == "negative" || value == "2^32+2") && key == "tip.offset")
     return "an offset may be 0, negative (inside the beam's end) or large";
   if (value == "0" && systems) return "no tip body, no spring, no damper: 0 is in range";
+  if (value == "0" && (key == "beam.eta_EI" || key == "damping.ratios"))
+    return "no damping (eta_EI = 0, a ratio of 0) is in range";
   if (key == "gravity.g" && (value == "0" || value == "negative" || value == "2^32+2"))
     return "a gravity component may be 0, negative or large";
   if (value == "2^32+2" && systems) return "a real number in the key's range (2^32 + 2 tests integers that wrap)";
@@ -327,7 +337,8 @@ std::string legitimate(const std::string& key, const std::string& value) {
 // An array key gets its values as the array's second element (the first is 0).
 std::string as_value(const std::string& key, const Value& v) {
   const std::string leaf = key.substr(key.rfind('.') + 1);
-  if ((leaf == "times" || leaf == "values" || key == "gravity.g") && std::string(v.name) != "wrong type" &&
+  if ((leaf == "times" || leaf == "values" || key == "gravity.g" || key == "damping.ratios") &&
+      std::string(v.name) != "wrong type" &&
       std::string(v.name) != "empty string")
     return std::string("[0.0, ") + v.toml + "]";
   return v.toml;
@@ -402,7 +413,7 @@ TEST(BadInput, EverySceneKeyWithEveryHostileValue) {
                         "output.max_samples", "fe.scheme", "fe.elements", "fe.rho_infinity", "fe.time_step",
                         "fe.adaptive", "fe.newton_tol", "fe.newton_max_iterations", "fe.shear_factor", "fe.poisson",
                         "root.type", "root.stiffness", "root.damping", "gravity.g", "tip.mass", "tip.inertia", "tip.offset",
-                        "hub.mass", "hub.inertia", "hub.radius", "loads.motor.on"})
+                        "hub.mass", "hub.inertia", "hub.radius", "loads.motor.on", "beam.eta_EI", "damping.ratios"})
     EXPECT_TRUE(keys_done.count(k)) << k << " is not tried";
 }
 
@@ -846,6 +857,53 @@ TEST(BadInput, SystemsKeysAreRefusedByName) {
   const Outcome o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--quiet"}, {{"scene.toml", text}});
   expect_refused("a pinned root with a prescribed motion", o,
                  {"scene.toml:" + std::to_string(lines["root.type"]) + ": root.type", "prescribed"});
+}
+
+// Damping's refusals (issue 27, docs/damping.md): each names its file:line and key, exits 2 and
+// writes nothing.
+TEST(BadInput, DampingKeysAreRefusedByName) {
+  struct Case {
+    std::string what;
+    std::vector<std::tuple<std::string, std::string, std::string>> set;  // table, key, value
+    std::string key, words;
+  };
+  const std::vector<Case> cases = {
+      {"a negative eta_EI", {{"beam", "eta_EI", "-0.01"}}, "beam.eta_EI", "non-negative"},
+      {"a NaN eta_EI", {{"beam", "eta_EI", "nan"}}, "beam.eta_EI", "got nan"},
+      {"an eta_EI that is text", {{"beam", "eta_EI", "\"small\""}}, "beam.eta_EI", "expected a number"},
+      {"an eta_EI that overdamps the first mode", {{"beam", "eta_EI", "10.0"}}, "beam.eta_EI", "overdamps"},
+      {"fewer ratios than bending modes", {{"damping", "ratios", "[0.01]"}}, "damping.ratios", "3 bending modes"},
+      {"a negative ratio", {{"damping", "ratios", "[0.01, -0.02, 0.0]"}}, "damping.ratios", "ratio 2 = -0.02"},
+      {"a ratio of 1", {{"damping", "ratios", "[0.01, 0.02, 1.0]"}}, "damping.ratios", "[0, 1)"},
+      {"a ratio in percent", {{"damping", "ratios", "[2.0, 2.0, 2.0]"}}, "damping.ratios", "0.02 is 2 %"},
+      {"a NaN ratio", {{"damping", "ratios", "[0.01, nan, 0.0]"}}, "damping.ratios", "got nan"},
+      {"no ratios", {{"damping", "ratios", "[]"}}, "damping.ratios", "at least one"},
+      {"ratios that are no array", {{"damping", "ratios", "0.02"}}, "damping.ratios", "array of numbers"},
+      {"an unknown damping key", {{"damping", "ratio", "[0.01, 0.02, 0.03]"}}, "damping.ratio", "unknown key"},
+      {"modal ratios with the FE", {{"model", "method", "\"fe\""}, {"damping", "ratios", "[0.01, 0.02, 0.03]"}},
+       "damping.ratios", "not defined for the FE"},
+      {"eta_EI in a field model", {{"model", "method", "\"nonlinear\""}, {"beam", "eta_EI", "0.001"}}, "beam.eta_EI",
+       "does not carry damping"},
+      {"ratios in a field model", {{"model", "method", "\"consistent\""}, {"damping", "ratios", "[0.01, 0.02, 0.03]"}},
+       "damping.ratios", "does not carry damping"},
+  };
+  for (const Case& c : cases) {
+    SceneText s = modal_scene();
+    for (const auto& [table, key, value] : c.set) set(s, table, key, value);
+    std::map<std::string, int> lines;
+    const std::string text = render(s, &lines);
+    const Outcome o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--quiet"}, {{"scene.toml", text}});
+    expect_refused(c.what, o, {"scene.toml:" + std::to_string(lines[c.key]) + ": " + c.key, c.words});
+  }
+  // A flag that raises the bending modes past the ratios given: blamed on the ratios, naming the flag.
+  SceneText s = modal_scene();
+  set(s, "damping", "ratios", "[0.01, 0.02, 0.03]");
+  std::map<std::string, int> lines;
+  const std::string text = render(s, &lines);
+  const Outcome o =
+      run_case({"simulate", "scene.toml", "--bending", "5", "--out", "{work}/out", "--quiet"}, {{"scene.toml", text}});
+  expect_refused("--bending above the ratios", o,
+                 {"scene.toml:" + std::to_string(lines["damping.ratios"]) + ": damping.ratios", "--bending"});
 }
 
 // An acyclic chain of 18 scaled loads is not a loop: it runs.

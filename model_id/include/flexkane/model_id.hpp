@@ -97,6 +97,11 @@ struct ModelId {
   // A rigid hub at the left end (issue 27): the beam clamped to it at r_hub from its centre along
   // a1; its mass m_hub and inertia J_hub about its centre (kernel properties).
   bool hub = false;
+  // Structural damping (issue 27): the Rayleigh dissipation function's generalized forces,
+  // Kelvin-Voigt (eta, kernel property: R = 1/2 eta int EA eps'^2 + EI kappa'^2 in the model's own
+  // strain measures) and a modal dashpot c2_k on each bending coordinate (kernel properties
+  // c2_1..c2_mu2: R += 1/2 c2_k q2dot_k^2); suffix "_damp", --damping (docs/damping.md).
+  bool damping = false;
   bool operator==(const ModelId&) const = default;
 
   std::string variant_name() const;  // "present-sym"

@@ -111,6 +111,15 @@ Density density(const Vec4& w, double EA, double EI, bool want_hessian) {
   return d;
 }
 
+// The strains' gradients with respect to w = (r'_x, r'_y, r''_x, r''_y), as in density(): the
+// rates eps_dot = deps . w_dot, kappa_dot = dkappa . w_dot of Kelvin-Voigt damping.
+void strain_gradients(const Vec4& w, Vec4& deps, Vec4& dkappa) {
+  const double gx = w[0], gy = w[1], hx = w[2], hy = w[3];
+  const double s = gx * gx + gy * gy, n = std::sqrt(s), c = gx * hy - gy * hx;
+  deps = Vec4(gx / n, gy / n, 0, 0);
+  dkappa = Vec4(hy, -hx, -gy, gx) / s - (c / (s * s)) * Vec4(2 * gx, 2 * gy, 0, 0);
+}
+
 // Discrete gradient of psi between w0 and w1 (energy-momentum scheme, Simo & Tarnow 1992;
 // Gonzalez 1996): psi = Psi(s, c) with the quadratic invariants s = g.g and c = g x h, so
 //   dpsi = Psi_s_bar grad s(w_m) + Psi_c_bar grad c(w_m),  w_m = (w0 + w1) / 2,
@@ -403,6 +412,30 @@ void Model::discrete_internal_force(const Eigen::VectorXd& q0, const Eigen::Vect
     f.segment<8>(4 * e) += fe;
     if (K) add_block(*K, 4 * e, Ke);
   }
+}
+
+double Model::damping_force(const Eigen::VectorXd& q, const Eigen::VectorXd& v, double eta, Eigen::VectorXd& f,
+                            Eigen::SparseMatrix<double>* K, double dv_dq) const {
+  double power = 0;
+  for (int e = 0; e < elements(); ++e) {
+    const Vec8 qe = q.segment<8>(4 * e), ve = v.segment<8>(4 * e);
+    Vec8 fe = Vec8::Zero();
+    Mat8 Ke = Mat8::Zero();
+    for (int k = 0; k < kStiffnessPoints; ++k) {
+      const int i = e * kStiffnessPoints + k;
+      const Mat48& B = strain_op_[i];
+      Vec4 deps, dkappa;
+      strain_gradients(B * qe, deps, dkappa);
+      const Eigen::Matrix<double, 1, 8> ge = deps.transpose() * B, gk = dkappa.transpose() * B;
+      const double eps_dot = ge * ve, kappa_dot = gk * ve, wk = strain_weight_[i];
+      fe.noalias() += (wk * eta) * (beam_.EA * eps_dot * ge.transpose() + beam_.EI * kappa_dot * gk.transpose());
+      power += wk * eta * (beam_.EA * eps_dot * eps_dot + beam_.EI * kappa_dot * kappa_dot);
+      if (K) Ke.noalias() += (wk * eta * dv_dq) * (beam_.EA * ge.transpose() * ge + beam_.EI * gk.transpose() * gk);
+    }
+    f.segment<8>(4 * e) += fe;
+    if (K) add_block(*K, 4 * e, Ke);
+  }
+  return power;
 }
 
 Interpolation Model::at(double X) const {

@@ -204,6 +204,7 @@ class TimeStepper {
         root_(root),
         pin_(pin),
         alpha_(scene.fe.rho_infinity),
+        eta_(scene.damping.eta_EI),
         loads_(resolve_loads(scene)),
         P_(load_pattern(scene, model)) {
     M_in_P_ = P_;
@@ -218,6 +219,7 @@ class TimeStepper {
   bool initialize(State& s, std::string& why) {
     VectorXd f_int, f_ext = VectorXd::Zero(model_.dofs());
     model_.internal_force(s.q, f_int, nullptr);
+    if (eta_ > 0) model_.damping_force(s.q, s.v, eta_, f_int, nullptr, 0.0);
     add_load_forces(scene_, loads_, model_, s.q, s.t, f_ext, nullptr);
     add_root_torque(scene_, s.q, s.v, f_ext, nullptr, 0.0);
     ++residuals_;
@@ -273,6 +275,7 @@ class TimeStepper {
         [&](VectorXd& r, double& scale) {
           VectorXd f_int, f_ext = VectorXd::Zero(model_.dofs());
           model_.internal_force(out.q, f_int, nullptr);
+          if (eta_ > 0) model_.damping_force(out.q, out.v, eta_, f_int, nullptr, 0.0);
           add_load_forces(scene_, loads_, model_, out.q, out.t, f_ext, nullptr);
           add_root_torque(scene_, out.q, out.v, f_ext, nullptr, 0.0);
           const VectorXd inertia = M * out.acc;
@@ -284,6 +287,7 @@ class TimeStepper {
         [&](SpMat& K) {
           VectorXd f_int, scratch = VectorXd::Zero(model_.dofs());
           model_.internal_force(out.q, f_int, &K);
+          if (eta_ > 0) model_.damping_force(out.q, out.v, eta_, scratch, &K, gp);
           add_load_forces(scene_, loads_, model_, out.q, out.t, scratch, &K);
           add_root_torque(scene_, out.q, out.v, scratch, &K, gp);
           K.coeffs() += bp * M_in_P_.coeffs();
@@ -319,6 +323,8 @@ class TimeStepper {
           VectorXd f_int, f_ext = VectorXd::Zero(model_.dofs());
           const VectorXd qm = 0.5 * (s.q + out.q);
           model_.discrete_internal_force(s.q, out.q, f_int, nullptr);
+          // Kelvin-Voigt at the midpoint with the mean rate: it takes out h v_bar . f_d >= 0 per step.
+          if (eta_ > 0) model_.damping_force(qm, (out.q - s.q) / h, eta_, f_int, nullptr, 0.0);
           add_load_forces(scene_, loads_, model_, qm, tm, f_ext, nullptr);
           // The spring and damper at the midpoint, with the step's mean rate (q_{n+1} - q_n) / h.
           add_root_torque(scene_, qm, (out.q - s.q) / h, f_ext, nullptr, 0.0);
@@ -333,6 +339,7 @@ class TimeStepper {
           const VectorXd qm = 0.5 * (s.q + out.q);
           add_load_forces(scene_, loads_, model_, qm, tm, scratch, &K);
           add_root_torque(scene_, qm, (out.q - s.q) / h, scratch, &K, 2.0 / h);
+          if (eta_ > 0) model_.damping_force(qm, (out.q - s.q) / h, eta_, scratch, &K, 2.0 / h);
           K.coeffs() *= 0.5;  // d q_{n+1/2} / d q_{n+1} = 1/2
           model_.discrete_internal_force(s.q, out.q, f_int, &K);
           K.coeffs() += (2 / (h * h)) * M_in_P_.coeffs();
@@ -456,6 +463,7 @@ class TimeStepper {
   DrivenRoot* root_;
   const PinnedRoot* pin_;  // null: the root is not pinned
   Alpha alpha_;
+  double eta_ = 0;  // Kelvin-Voigt time (s), [beam] eta_EI
   std::vector<ResolvedHistory> loads_;  // the scaled chains resolved once
   SpMat P_, M_in_P_, K_;
   NewtonSolver solver_{P_};

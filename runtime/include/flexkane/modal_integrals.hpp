@@ -15,7 +15,15 @@ struct ParameterInputs {
   double m_hub = 0, J_hub = 0, r_hub = 0;  // the hub (issue 27): kg, kg m^2, m
   double gx = 0, gy = 0;                  // gravity (issue 27): m/s^2 in N
   double dD0 = 0, dD1 = 0;                // a distributed load's span (issue 27), m from the left end
+  // Damping (issue 27, docs/damping.md): the Kelvin-Voigt time eta_KV, s, and the modal dashpots
+  // c2_k, N s/m per unit q2_k (missing entries are 0).
+  double eta_KV = 0;
+  std::vector<double> c2 = {};
 };
+
+// K_kk = int EI phi2_k''^2 dx of bending mode k (1-based): the structural stiffness of the
+// bending coordinate, which with M0_kk sets the modal dashpot c2_k = 2 zeta_k sqrt(K_kk M0_kk).
+double bending_stiffness(const ModeFamily& modes, const ParameterInputs& in, int k);
 
 // One parameter's value. Integrals use Gauss-Legendre quadrature of `order` points on
 // [0, upper] (order 0 picks one that resolves the modes involved, see default_order()).

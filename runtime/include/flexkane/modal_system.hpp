@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "flexkane/kernel_abi.h"
+#include "flexkane/modal_integrals.hpp"
 #include "flexkane/modes.hpp"
 #include "flexkane/motion.hpp"
 #include "flexkane/ode_system.hpp"
@@ -117,17 +118,25 @@ class ModalSystem final : public OdeSystem {
   void loads_at(double t, double* loads) const { loads_.evaluate(t, loads); }
 
   const std::vector<double>& constants() const { return c_; }
+  // Damping (issue 27, docs/damping.md): the modal dashpots c2_k = 2 zeta_k sqrt(K_kk M0_kk) from
+  // the scene's [damping] ratios (K_kk = int EI phi2_k''^2, M0_kk the model's mass at rest);
+  // empty without ratios.
+  const std::vector<double>& modal_dashpots() const { return c2_; }
 
  private:
   int fail(FailureKind kind, std::string reason, double t);
   // Records kernel_failure(id, status, t); returns -1.
   int kernel_failed(fk_kernel id, int status, double t);
+  // c2_ from the ratios and the model's M0 and K_kk, then the constants again with them.
+  void set_modal_dashpots(const std::vector<double>& ratios, const Eigen::MatrixXd& M0, const ModeFamily& modes,
+                          ParameterInputs in);
 
   const fk_model_info& info_;
   int n_;
   MassSolve solve_;
   KernelLoads loads_;
   std::vector<double> c_;  // the kernels' constants (from the parameters)
+  std::vector<double> c2_;  // modal dashpots (damping ratios), N s/m per unit q2_k
   double rcond_floor_ = 1e-13;
   Failure failure_;
   long rhs_evals_ = 0, jac_evals_ = 0;

@@ -126,6 +126,15 @@ struct Gravity {
   double gx = 0, gy = 0;
 };
 
+// Structural damping (issue 27): Kelvin-Voigt, [beam] eta_EI (stress = E (eps + eta_EI eps'), s),
+// and modal ratios, [damping] ratios (one per bending mode, the first ones; the modal methods
+// only). docs/damping.md.
+struct Damping {
+  double eta_EI = 0;           // s; 0 = none
+  std::vector<double> ratios;  // zeta_k of bending coordinate k = 1, 2, ...; empty = none
+  bool any() const { return eta_EI > 0 || !ratios.empty(); }
+};
+
 struct Integrator {
   // The modal methods' stepper (the FE has its own); automatic: the measured fastest for rtol
   // and the stretch treatment (default_stepper in driver.hpp).
@@ -184,6 +193,7 @@ struct Scene {
   Hub hub;
   Root root;
   Gravity gravity;
+  Damping damping;
   Integrator integrator;
   Output output;
   FeSettings fe;

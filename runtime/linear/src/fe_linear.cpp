@@ -79,6 +79,7 @@ Vec FeEquations::forces(const FeFrame& f, double t, const Vec& x) const {
   const Vec q = y.head(n), v = y.tail(n);
   Vec fint, fext = Vec::Zero(n);
   model.internal_force(q, fint, nullptr);
+  if (scene.damping.eta_EI > 0) model.damping_force(q, v, scene.damping.eta_EI, fint, nullptr, 0.0);
   fe::add_load_forces(scene, loads, model, q, t, fext, nullptr);
   fe::add_root_torque(scene, q, v, fext, nullptr, 0.0);
   const double w = rate_at(f, t);
@@ -96,7 +97,23 @@ void FeEquations::tangents(const FeFrame& f, double t, const Vec& x, Mat& Gq, Ma
   Eigen::SparseMatrix<double> K1 = K;
   fe::add_root_torque(scene, q, v, scratch, &K, 0.0);   // adds -df/dq
   fe::add_root_torque(scene, q, v, scratch, &K1, 1.0);  // adds -df/dq - df/dv
-  const Mat Kq(K), Cv = Mat(K1) - Kq;                   // Cv = -df/dv
+  Mat Kd = Mat::Zero(n, n);
+  if (const double eta = scene.damping.eta_EI; eta > 0) {
+    // Kelvin-Voigt (docs/damping.md): -df/dv = eta K_mat(q) from the model; -df/dq, which the
+    // FE's Newton matrix leaves out, by central differences here: about a spinning beam
+    // f_d(q, w J q) = 0 identically, and only both parts together keep that.
+    model.damping_force(q, v, eta, scratch, &K1, 1.0);
+    for (int j = 0; j < n; ++j) {
+      const double h = 1e-7 * std::max(1.0, std::abs(q[j]));
+      Vec qp = q, qm = q, fp = Vec::Zero(n), fm = Vec::Zero(n);
+      qp[j] += h;
+      qm[j] -= h;
+      model.damping_force(qp, v, eta, fp, nullptr, 0.0);
+      model.damping_force(qm, v, eta, fm, nullptr, 0.0);
+      Kd.col(j) = (fp - fm) / (2 * h);
+    }
+  }
+  const Mat Kq = Mat(K) + Kd, Cv = Mat(K1) - Mat(K);    // Cv = -df/dv
   const double th = angle_at(f, t), w = rate_at(f, t);
   const Mat R = rotation(n, th), J = rotation(n, 0.5 * M_PI);
   const Mat RtCvR = R.transpose() * Cv * R;

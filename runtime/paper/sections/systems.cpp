@@ -96,6 +96,43 @@ void compare(PaperContext& ctx, const Scene& base, const std::string& key, const
   }
 }
 
+// The tip deflection's largest amplitude over [t0, t0 + w] (m); NaN when the run has no samples there.
+double amplitude(const RunResult& r, double t0, double w) {
+  const TimeSeries x = column(r, "tip_lateral");
+  double a = NAN;
+  for (std::size_t i = 0; i < x.v.size(); ++i)
+    if (x.t[i] >= t0 && x.t[i] <= t0 + w) a = std::isnan(a) ? std::abs(x.v[i]) : std::max(a, std::abs(x.v[i]));
+  return a;
+}
+
+// Damping (issue 27, docs/damping.md): the slew's strip as a Kelvin-Voigt material, in the FE and
+// the modal methods alike. After the torque the beam rings down: the rate of the tip amplitude's
+// decay, ln(A(first second) / A(last second)) / (the seconds between), for each method.
+void write_damped_slew(PaperContext& ctx) {
+  Document& doc = ctx.document();
+  const Scene damped = ctx.scene("hub_slew_damped.toml");
+  doc.paragraph("Structural damping, scenes/hub_slew_damped.toml: the same slew with the strip a Kelvin-Voigt "
+                "material, stress = E (eps + eta_EI eps') with eta_EI = " +
+                fmt(1000 * damped.damping.eta_EI, 3) +
+                " ms, in the modal methods the generalized forces of Rayleigh's dissipation function "
+                "1/2 eta_EI int (EA s_dot'^2 + EI u2_dot''^2) dx, in the FE eta_EI K_mat(q) v with the material "
+                "tangent alone (docs/damping.md). Here the energy column falls by what the damping takes out "
+                "after the torque ends; the energy drift column of the table is that fall.");
+  compare(ctx, damped, "hub_slew_damped", "Damped hub-beam slew");
+  const double t0 = loads_end(damped), t1 = damped.output.t_end - 1.0;
+  if (ctx.quick() || !(t1 > t0 + 1.0)) return;  // --quick runs end before the ring-down
+  std::vector<std::vector<std::string>> rows{{"method", "tip amplitude, first second after the torque (m)",
+                                              "tip amplitude, last second (m)", "decay rate (1/s)"}};
+  for (const std::string m : {"fe", "present", "present-sym", "classical"}) {
+    const RunResult& r = ctx.run("hub_slew_damped_" + m, with_method(damped, m), "Damped hub-beam slew, " + m);
+    const double a0 = amplitude(r, t0, 1.0), a1 = amplitude(r, t1, 1.0);
+    rows.push_back({m, fmt(a0, 3), fmt(a1, 3), fmt(std::log(a0 / a1) / (t1 - t0), 3)});
+  }
+  doc.paragraph("The ring-down after the torque: each method's tip amplitude in the first and the last second "
+                "and the rate of its decay. Without damping (scenes/hub_slew.toml) the amplitude stays.");
+  doc.table(rows);
+}
+
 void write_systems(PaperContext& ctx) {
   Document& doc = ctx.document();
   doc.heading(2, "Beyond the paper: a pinned root, gravity, a tip mass and a hub");
@@ -162,6 +199,7 @@ void write_systems(PaperContext& ctx) {
                 fmt(q * (3 * std::pow(L, 4) - 4 * a * a * a * L + std::pow(a, 4)) / (24 * wind.beam.EI), 4) +
                 " m. The energy drift is measured after the gust ends at " + fmt(loads_end(wind)) + " s.");
   compare(ctx, wind, "wind_gust", "Wind gust (distributed load)");
+  write_damped_slew(ctx);
 }
 
 }  // namespace

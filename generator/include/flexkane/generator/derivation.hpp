@@ -98,6 +98,11 @@ struct Symbols {
   symbol rho, EA, EI, L, dT, dR;           // properties
   symbol m_tip, J_tip, e_tip;              // the tip body's properties (kg, kg m^2, m; issue 27)
   symbol m_hub, J_hub, r_hub;              // the hub's (kg, kg m^2 about its centre, m)
+  // Structural damping (issue 27, docs/damping.md): the Kelvin-Voigt time eta_KV (s) and a modal
+  // dashpot c2_k (N s/m per unit q2_k) on each bending coordinate; kernel properties.
+  symbol eta_KV;
+  std::vector<symbol> c2;
+  bool damping = false;                    // the model carries damping (properties eta_KV, c2_k)
   bool tip = false;                        // the model carries a tip body
   bool hub = false;                        // the model carries a hub
   bool gravity = false;                    // the model carries gravity (properties gx, gy)
@@ -184,6 +189,10 @@ class Derivation {
   std::vector<ex> generalized_inertia_force;  // F*_r = -int rho a_P . v_P,r dx
   std::vector<ex> generalized_active_force;   // F_r = -dU/dq_r + T . w_B,r + R . v_Q,r
   ex strain_energy;                           // U (exact: quadratic)
+  // Rayleigh's dissipation function (issue 27): R = 1/2 eta_KV int (EA eps'^2 + EI kappa'^2) dx
+  // + 1/2 sum c2_k q2dot_k^2 in the model's strain measures (eps = s', kappa = u2''); its
+  // generalized forces -dR/du_r are part of F_r. 0 without damping.
+  ex dissipation = 0;
   // Gravity's potential -g . (m_total r_O + int rho r_OP dx + m_tip r_OC), to degree 2; 0 without
   // gravity. The outputs' "strain energy" entry is strain_energy + gravity_potential.
   ex gravity_potential = 0;

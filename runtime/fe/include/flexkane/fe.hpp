@@ -124,6 +124,15 @@ class Model {
   // equivariant at (q0 + q1) / 2 (energy-momentum scheme); if K is given, adds d f / d q1 into K.
   void discrete_internal_force(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, Eigen::VectorXd& f,
                                Eigen::SparseMatrix<double>* K) const;
+  // Kelvin-Voigt damping (issue 27, [beam] eta_EI, docs/damping.md): the generalized forces of
+  // Rayleigh's R = 1/2 eta int (EA eps_dot^2 + EI kappa_dot^2) dX in the FE's own strain measures,
+  // f_d = eta K_mat(q) v with the material tangent K_mat = int B^T (EA deps deps^T + EI dkappa
+  // dkappa^T) B only: the geometric part (eps d2eps + kappa d2kappa) would damp the rigid rotation
+  // of a prestressed beam, for which eps_dot = kappa_dot = 0. Adds f_d into f (N); if K is given,
+  // adds dv_dq eta K_mat into K (the q-derivative of K_mat is left out of Newton's matrix: the
+  // iterations converge to the same solution). Returns 2R = v . f_d (W).
+  double damping_force(const Eigen::VectorXd& q, const Eigen::VectorXd& v, double eta, Eigen::VectorXd& f,
+                       Eigen::SparseMatrix<double>* K, double dv_dq) const;
   // Round-off level of the internal forces at q (N, 2-norm): the slope r' is a difference of nodal
   // positions of size max|x| divided by the element length h, so the strains carry an error of
   // ~eps max|x| / h, and the forces one of ~(EA + EI / h^2) eps max|x| / h. Newton cannot reduce a
