@@ -363,3 +363,33 @@ TEST(FeKelvinVoigt, DecaysLikeTheModalModelOnTheClampedBeam) {
 }
 
 }  // namespace
+
+// The shipped damped slew (scenes/hub_slew_damped.toml, docs/damping.md): its keys read, the
+// present method within 1 % of the FE's tip deflection (measured 0.34 % over 6 s), and both ring
+// down once the torque ends at 2 s (the amplitude decays at about 0.25 1/s: the energy by e^-0.5 a
+// second; without damping it stays).
+TEST(ShippedDampedSlew, PresentFollowsTheFeAndBothRingDown) {
+  Scene s = flexkane::load_scene(std::string(FLEXKANE_SOURCE_DIR) + "/scenes/hub_slew_damped.toml");
+  EXPECT_DOUBLE_EQ(s.damping.eta_EI, 1.2e-3);
+  EXPECT_TRUE(s.damping.ratios.empty());
+  s.output.t_end = 3.0;
+  Scene fe_scene = s;
+  fe_scene.method = flexkane::Method::fe;
+  const RunResult modal = run(s), fe = run(fe_scene);
+  ASSERT_TRUE(modal.ok) << modal.reason;
+  ASSERT_TRUE(fe.ok) << fe.reason;
+  const std::vector<double> a = column(modal, "tip_lateral"), b = column(fe, "tip_lateral");
+  double diff = 0, peak = 0;
+  for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i) {
+    diff = std::max(diff, std::abs(a[i] - b[i]));
+    peak = std::max(peak, std::abs(b[i]));
+  }
+  EXPECT_LT(diff, 0.01 * peak);
+  for (const RunResult* r : {&modal, &fe}) {
+    const std::vector<double> t = column(*r, "t"), E = column(*r, "energy");
+    double e2 = 0;
+    for (std::size_t i = 0; i < t.size(); ++i)
+      if (t[i] <= 2.0) e2 = E[i];
+    EXPECT_LT(E.back(), 0.75 * e2);
+  }
+}
