@@ -2,6 +2,7 @@
 // the shipped kernels carry the names and hash that definition gives them.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <set>
 
@@ -145,3 +146,22 @@ TEST(ModelId, ShippedKernelsCarryTheirIdentitysNamesAndHash) {
 }
 
 }  // namespace
+
+// Damping is a term of the identity (issue 27, docs/damping.md): its own suffix, canonical text,
+// generator flag and entry form, and a model without it keeps its names and hash.
+TEST(ModelId, DampingHasItsOwnNamesAndParsesBack) {
+  flexkane::ModelId bare = flexkane::parse_model_entry("present:2:3");
+  flexkane::ModelId d = flexkane::parse_model_entry("present:2:3:all:damp");
+  EXPECT_FALSE(bare.damping);
+  EXPECT_TRUE(d.damping);
+  EXPECT_EQ(d.directory_name(), "present_2x3_damp");
+  EXPECT_NE(d.hash(), bare.hash());
+  EXPECT_EQ(bare.canonical().find("damping"), std::string::npos);
+  const std::vector<std::string> args = d.generator_arguments();
+  EXPECT_NE(std::find(args.begin(), args.end(), "--damping"), args.end());
+  const flexkane::ModelId both = flexkane::parse_model_entry("present-sym:1:3:H:hub+tip+damp");
+  EXPECT_TRUE(both.hub && both.tip && both.damping);
+  EXPECT_EQ(both.load_suffix(), "_H_hub_tip_damp");
+  EXPECT_THROW(flexkane::parse_model_entry("present:2:3:all:wet"), flexkane::ModelIdError);
+  EXPECT_THROW(flexkane::parse_model_entry("present:2:3:all:tip+damp+damp"), flexkane::ModelIdError);
+}
