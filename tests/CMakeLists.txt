@@ -156,3 +156,11 @@ add_dependencies(test_linear_cli flexkane)
 flexkane_test(test_linear_bad_input integration SOURCES integration/test_linear_bad_input.cpp)
 target_compile_definitions(test_linear_bad_input PRIVATE FLEXKANE_EXE="$<TARGET_FILE:flexkane>")
 add_dependencies(test_linear_bad_input flexkane)
+
+# Tapered beams (issue 27, docs/tapered.md): the derivation with the properties inside the
+# integrals against GiNaC's exact integrals, the runtime's quadrature of the tables, the FE.
+if(FLEXKANE_WITH_GENERATOR)
+  flexkane_test(test_tapered_derivation unit SOURCES unit/test_tapered_derivation.cpp LIBS flexkane_generator flexkane_abi)
+  flexkane_test(test_tapered_integrals unit SOURCES unit/test_tapered_integrals.cpp LIBS flexkane_generator flexkane_runtime)
+endif()
+flexkane_test(test_tapered integration SOURCES integration/test_tapered.cpp LIBS flexkane_linear flexkane_runtime flexkane_fe)

@@ -5,6 +5,7 @@
 
 #include "flexkane/generator/errors.hpp"
 #include "flexkane/generator/field_model.hpp"
+#include "flexkane/kernel_abi.h"
 #include "terms.hpp"
 
 namespace flexkane::gen {
@@ -89,6 +90,7 @@ Symbols::Symbols(const ModelSpec& spec)
   hub = spec.hub;
   gravity = spec.loads.gravity;
   distributed = spec.loads.distributed;
+  taper = spec.taper;
   n_stretch = spec.n_stretch;
   n_bending = spec.n_bending;
   n = n_stretch + n_bending + 3;
@@ -119,6 +121,10 @@ Symbols::Symbols(const ModelSpec& spec)
 
 namespace {
 std::string factor_name(const SpatialFactor& f) {
+  // A tapered beam's property factors (issue 27) print as the property's name.
+  if (f.field == FK_FIELD_RHO) return "rho";
+  if (f.field == FK_FIELD_EA) return "EA";
+  if (f.field == FK_FIELD_EI) return "EI";
   return (f.field == 1 ? "s" : "b") + std::to_string(f.mode) + std::string(f.derivative, '\'');
 }
 const char* location_name(Location l) {
@@ -364,6 +370,36 @@ ex Derivation::integrate(const ex& e) {
   return ex(GiNaC::add(out)).expand();
 }
 
+ex Derivation::integrate_weighted(int property_field, const ex& e) {
+  if (!s_.taper) {
+    const ex p = property_field == FK_FIELD_RHO ? s_.rho : property_field == FK_FIELD_EA ? s_.EA : s_.EI;
+    return (p * integrate(e)).expand();
+  }
+  // int_0^L p(x) g(x) dx: p(x) is one more factor of the integral; with an inner integral,
+  // int_0^L p(x) g(x) int_0^x f dxi dx = int_0^L f(xi) int_xi^L p(x) g(x) dx dxi, so p(x) goes
+  // into the tail with g's modes (its x^n stays the tail's power).
+  const SpatialFactor density{property_field, 0, 0};
+  const ex ee = e.expand();
+  exvector out;
+  auto handle = [&](const ex& term) {
+    SpatialTerm t = split(term);
+    t.modes.push_back(density);
+    std::sort(t.modes.begin(), t.modes.end());
+    ex value;
+    if (t.inners.empty()) {
+      value = params_.integral(t.modes, {Weight::Kind::power_of_x, t.xpow, {}}, Location::L);
+    } else if (t.inners.size() == 1) {
+      const auto [j, k] = t.inners.front();
+      value = params_.integral({{2, j, 1}, {2, k, 1}}, {Weight::Kind::tail, t.xpow, t.modes}, Location::L);
+    } else {
+      throw UnsupportedIntegral(term_text(term), "a product of two or more inner integrals");
+    }
+    out.push_back(t.rest * value);
+  };
+  terms::for_each_term(ee, handle);
+  return ex(GiNaC::add(out)).expand();
+}
+
 ex Derivation::integrate_upto(const ex& e, Location upper) {
   const ex ee = e.expand();
   const ex b = params_.property(upper);
@@ -524,8 +560,12 @@ void Derivation::derive_generalized_forces() {
   for (int i = 0; i < S.n_stretch; ++i) stretch.c[1] += S.s[0][i] * S.q1[i];
   const Series ds = space_derivative(stretch);
   const Series ddu2 = space_derivative(space_derivative(u2));
-  strain_energy = (S.EA / 2 * integrate(product(ds, ds, 2).upto(2)) +
-                   S.EI / 2 * integrate(product(ddu2, ddu2, 2).upto(2))).expand();
+  if (S.taper)  // EA(x), EI(x) inside the integrals (issue 27)
+    strain_energy = (integrate_weighted(FK_FIELD_EA, product(ds, ds, 2).upto(2)) / 2 +
+                     integrate_weighted(FK_FIELD_EI, product(ddu2, ddu2, 2).upto(2)) / 2).expand();
+  else
+    strain_energy = (S.EA / 2 * integrate(product(ds, ds, 2).upto(2)) +
+                     S.EI / 2 * integrate(product(ddu2, ddu2, 2).upto(2))).expand();
 
   // Force measure numbers in A: R = R1 a1 + R2 a2, with a force fixed in N resolved by theta.
   ex R1 = 0, R2 = 0;
@@ -550,7 +590,7 @@ void Derivation::derive_generalized_forces() {
     // F*_r = -int rho a_P . v_P,r dx  (Eq. 19), first order; the tip body's
     // -m_tip a_C . v_C,r - J_tip alpha w_tip,r likewise.
     const ex integrand = dot(acceleration, partial_velocity[r], first).upto(first);
-    ex Fstar = -S.rho * integrate(integrand);
+    ex Fstar = S.taper ? ex(-integrate_weighted(FK_FIELD_RHO, integrand)) : ex(-S.rho * integrate(integrand));
     if (spec_.tip)
       Fstar -= S.m_tip * dot(tip_acceleration, partial_velocity_tip[r], first).upto(first) +
                S.J_tip * product(tip_angular_acceleration, partial_angular_velocity_tip[r], first).upto(first);
@@ -566,8 +606,9 @@ void Derivation::derive_generalized_forces() {
     if (spec_.loads.torque) F += S.T * partial_angular_velocity[r].upto(first);
     F += R1 * partial_velocity_Q[r].a1.upto(first) + R2 * partial_velocity_Q[r].a2.upto(first);
     if (spec_.loads.gravity) {
-      F += S.rho * integrate((gravity_a1 * partial_velocity[r].a1.upto(first) +
-                              gravity_a2 * partial_velocity[r].a2.upto(first)).expand());
+      const ex g_dot_v = (gravity_a1 * partial_velocity[r].a1.upto(first) +
+                          gravity_a2 * partial_velocity[r].a2.upto(first)).expand();
+      F += S.taper ? integrate_weighted(FK_FIELD_RHO, g_dot_v) : ex(S.rho * integrate(g_dot_v));
       if (spec_.tip)
         F += S.m_tip * (gravity_a1 * partial_velocity_tip[r].a1.upto(first) +
                         gravity_a2 * partial_velocity_tip[r].a2.upto(first));
@@ -601,7 +642,8 @@ ex Derivation::distributed_force(int r) {
 }
 
 ex Derivation::gram_entry(int r, int s, int order) {
-  ex e = s_.rho * integrate(dot(partial_velocity[r], partial_velocity[s], order).upto(order));
+  const ex vv = dot(partial_velocity[r], partial_velocity[s], order).upto(order);
+  ex e = s_.taper ? integrate_weighted(FK_FIELD_RHO, vv) : ex(s_.rho * integrate(vv));
   if (spec_.tip)
     e += s_.m_tip * dot(partial_velocity_tip[r], partial_velocity_tip[s], order).upto(order) +
          s_.J_tip * product(partial_angular_velocity_tip[r], partial_angular_velocity_tip[s], order).upto(order);
@@ -646,17 +688,20 @@ void Derivation::derive_outputs() {
   outputs[0] = at(u2, Location::L).upto(second);
   outputs[1] = at(u1, Location::L).upto(second);
   // Linear momentum int rho v dx (+ m_tip v_C), measure numbers in A, then resolved in N.
-  ex P1 = S.rho * integrate(velocity.a1.upto(second));
-  ex P2 = S.rho * integrate(velocity.a2.upto(second));
+  // int rho e dx: rho(x) inside the integrals for a tapered beam (issue 27).
+  auto rho_integral = [&](const ex& e) { return S.taper ? integrate_weighted(FK_FIELD_RHO, e) : ex(S.rho * integrate(e)); };
+  ex P1 = rho_integral(velocity.a1.upto(second));
+  ex P2 = rho_integral(velocity.a2.upto(second));
   // Angular momentum about O*: r_O x P + int rho r_OP x v dx (+ m_tip r_OC x v_C + J_tip w_tip).
-  ex own = S.rho * integrate((product(position.a1, velocity.a2, second) -
-                              product(position.a2, velocity.a1, second)).upto(second));
-  ex kinetic = S.rho / 2 * integrate(dot(velocity, velocity, second).upto(second));
+  ex own = rho_integral((product(position.a1, velocity.a2, second) -
+                         product(position.a2, velocity.a1, second)).upto(second));
+  ex kinetic = S.taper ? ex(integrate_weighted(FK_FIELD_RHO, dot(velocity, velocity, second).upto(second)) / 2)
+                       : ex(S.rho / 2 * integrate(dot(velocity, velocity, second).upto(second)));
   // First moment of mass about O in A: int rho r_OP dx (+ m_tip r_OC), for gravity's potential.
-  ex moment1 = 0, moment2 = 0, mass = S.rho * S.L;
+  ex moment1 = 0, moment2 = 0, mass = S.taper ? integrate_weighted(FK_FIELD_RHO, 1) : ex(S.rho * S.L);
   if (spec_.loads.gravity) {
-    moment1 = S.rho * integrate(position.a1.upto(second));
-    moment2 = S.rho * integrate(position.a2.upto(second));
+    moment1 = rho_integral(position.a1.upto(second));
+    moment2 = rho_integral(position.a2.upto(second));
   }
   if (spec_.tip) {
     P1 += S.m_tip * tip_velocity.a1.upto(second);

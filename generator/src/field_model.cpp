@@ -21,6 +21,10 @@ FieldSpec field_spec(const ModelSpec& id) {
     throw SpecError("variant " + id.variant_name() +
                     " does not carry gravity, a tip body, a hub or a distributed load yet (issue 27): "
                     "use present, present-sym, classical or the FE");
+  // A tapered beam's properties would enter at the quadrature nodes (issue 27); not built yet.
+  if (id.taper)
+    throw SpecError("variant " + id.variant_name() +
+                    " does not carry a tapered beam yet (issue 27): use present, present-sym, classical or the FE");
   FieldSpec f;
   f.n_stretch = id.n_stretch;
   f.n_bending = id.n_bending;

@@ -46,8 +46,8 @@ std::string generate(const ModelId& id, const std::string& out_dir, const Genera
     throw SpecError(e.what());
   }
   const bool loops = options.loop_entries >= 0;
-  if ((id.tip || id.hub) && (options.field_variation() || loops))
-    throw SpecError("--tip and --hub do not combine with the measurement variations");
+  if ((id.tip || id.hub || id.taper) && (options.field_variation() || loops))
+    throw SpecError("--tip, --hub and --taper do not combine with the measurement variations");
   if (options.field_variation() && loops) throw SpecError("--loop-entries does not combine with the field models' options");
   if (options.field_variation()) return generate_field_variation(id, out_dir, options);
   if (loops) return generate_loop_variation(id, out_dir, options.loop_entries);

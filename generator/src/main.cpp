@@ -19,7 +19,7 @@ namespace {
 // flexkane-gen's flags as given (parsed and checked by run).
 struct Words {
   std::string variant = "present", loads = "all", out, stretch = "2", bending = "3";
-  bool quiet = false, tip = false, hub = false;
+  bool quiet = false, tip = false, hub = false, taper = false;
   std::vector<std::string> quadrature;
   std::string law, integrals, loop_entries;
 };
@@ -44,6 +44,7 @@ int run(const CLI::App& app, const Words& w) {
   id.n_bending = static_cast<int>(flexkane::cli::count_flag("--bending", w.bending, 1, flexkane::kMaxModes, "bending modes mu2"));
   id.tip = w.tip;
   id.hub = w.hub;
+  id.taper = w.taper;
   flexkane::gen::GenerateOptions o;
   // FieldSpec reads an order of 0 as "the default", so 0 and negatives are refused here.
   for (const std::string& t : w.quadrature)
@@ -80,6 +81,7 @@ int main(int argc, char** argv) {
   app.add_option("--loads", w.loads, "load terms: comma-separated T, Ra, Rn, G (gravity), H (on the hub), D (distributed), or all, none");
   app.add_flag("--tip", w.tip, "a rigid tip body at s = L (mass, inertia, offset as kernel properties)");
   app.add_flag("--hub", w.hub, "a rigid hub at the left end (mass, inertia, radius as kernel properties)");
+  app.add_flag("--taper", w.taper, "a tapered beam: rho(x), EA(x), EI(x) inside the modal integrals (issue 27)");
   app.add_option("--out", w.out, "output directory (the kernel goes directly into it)");
   app.add_flag("--version", version, "print the generator version");
   // Measurement options (docs/field_models.md), not shown in --help.

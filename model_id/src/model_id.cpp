@@ -67,7 +67,7 @@ LoadSet parse_loads(std::string_view list) {
 std::string ModelId::variant_name() const { return flexkane::variant_name(variant); }
 
 std::string ModelId::load_suffix() const {
-  const std::string body = std::string(hub ? "_hub" : "") + (tip ? "_tip" : "");
+  const std::string body = std::string(hub ? "_hub" : "") + (tip ? "_tip" : "") + (taper ? "_taper" : "");
   if (loads.all() && !loads.gravity && !loads.hub && !loads.distributed) return body;
   std::string s = "_";
   if (loads.torque) s += "T";
@@ -122,14 +122,15 @@ std::string ModelId::canonical() const {
   // A model without a tip body keeps the text (and so the hash) it had before bodies existed.
   return "variant=" + variant_name() + " stretch=" + std::to_string(n_stretch) +
          " bending=" + std::to_string(n_bending) + " loads=" + load_list() +
-         (hub && tip ? " bodies=hub,tip" : hub ? " bodies=hub" : tip ? " bodies=tip" : "");
+         (hub && tip ? " bodies=hub,tip" : hub ? " bodies=hub" : tip ? " bodies=tip" : "") +
+         (taper ? " beam=tapered" : "");
 }
 
 std::string ModelId::hash() const { return fnv1a_hex(std::string(kGeneratorVersion) + " " + canonical()); }
 
 std::string ModelId::describe() const {
   return variant_name() + " " + std::to_string(n_stretch) + "x" + std::to_string(n_bending) + " (loads " +
-         loads_argument() + (hub ? "; hub" : "") + (tip ? "; tip body" : "") + ")";
+         loads_argument() + (hub ? "; hub" : "") + (tip ? "; tip body" : "") + (taper ? "; tapered beam" : "") + ")";
 }
 
 std::vector<std::string> ModelId::generator_arguments() const {
@@ -138,6 +139,7 @@ std::vector<std::string> ModelId::generator_arguments() const {
   if (loads_argument() != "all") a.insert(a.end(), {"--loads", loads_argument()});
   if (hub) a.push_back("--hub");
   if (tip) a.push_back("--tip");
+  if (taper) a.push_back("--taper");
   return a;
 }
 
@@ -197,11 +199,21 @@ ModelId parse_model_entry(std::string_view entry) {
     }
   }
   if (f.size() == 5) {
-    if (f[4] != "tip" && f[4] != "hub" && f[4] != "hub+tip")
+    // "taper" alone, or a body list followed by "+taper" (a tapered beam, issue 27).
+    std::string_view b = f[4];
+    constexpr std::string_view kTaper = "taper", kPlusTaper = "+taper";
+    if (b == kTaper) {
+      id.taper = true;
+      b = {};
+    } else if (b.size() > kPlusTaper.size() && b.substr(b.size() - kPlusTaper.size()) == kPlusTaper) {
+      id.taper = true;
+      b.remove_suffix(kPlusTaper.size());
+    }
+    if (!b.empty() && b != "tip" && b != "hub" && b != "hub+tip")
       throw ModelIdError("model entry '" + std::string(entry) + "': bodies '" + std::string(f[4]) +
-                         "': expected tip, hub or hub+tip");
-    id.hub = f[4] != "tip";
-    id.tip = f[4] != "hub";
+                         "': expected tip, hub or hub+tip (optionally +taper), or taper");
+    id.hub = !b.empty() && b != "tip";
+    id.tip = !b.empty() && b != "hub";
   }
   validate(id);
   return id;

@@ -1,4 +1,4 @@
-// flexkane generate --variant V --stretch N --bending N [--loads L] [--tip] --out DIR
+// flexkane generate --variant V --stretch N --bending N [--loads L] [--tip] [--hub] [--taper] --out DIR
 #include <iostream>
 #include <memory>
 
@@ -16,7 +16,7 @@ Runner add_generate_command(CLI::App& app) {
   struct Args {
     std::string variant = "present", loads = "all", out;
     std::string stretch = "2", bending = "3";
-    bool quiet = false, version = false, tip = false, hub = false;
+    bool quiet = false, version = false, tip = false, hub = false, taper = false;
   };
   auto a = std::make_shared<Args>();
   auto* gen = app.add_subcommand("generate", "derive a model by Kane's method and emit its kernels into DIR");
@@ -26,6 +26,7 @@ Runner add_generate_command(CLI::App& app) {
   gen->add_option("--loads", a->loads, "load terms: comma-separated T, Ra, Rn, G (gravity), or all, none");
   switch_flag(gen, "--tip", a->tip, "a rigid tip body at s = L (issue 27)");
   switch_flag(gen, "--hub", a->hub, "a rigid hub at the left end (issue 27)");
+  switch_flag(gen, "--taper", a->taper, "a tapered beam: rho(x), EA(x), EI(x) inside the modal integrals (issue 27)");
   gen->add_option("--out", a->out, "output directory");
   switch_flag(gen, "--quiet", a->quiet, "print nothing on success");
   switch_flag(gen, "--version", a->version, "print the generator version");
@@ -52,6 +53,7 @@ Runner add_generate_command(CLI::App& app) {
     id.n_bending = static_cast<int>(count_flag("--bending", a->bending, 1, kMaxModes, "bending modes mu2"));
     id.tip = a->tip;
     id.hub = a->hub;
+    id.taper = a->taper;
     check_output_dir("--out", a->out, false);  // written in place, file by file
     // The one generate front; its errors go through the one exit-status mapping.
     const std::string report = gen::generate(id, a->out);

@@ -34,6 +34,7 @@
 #include "flexkane/interrupt.hpp"
 #include "flexkane/kernel_directory.hpp"
 #include "flexkane/kernels.hpp"
+#include "flexkane/modal_integrals.hpp"
 #include "flexkane/result.hpp"
 #include "process.hpp"
 
@@ -519,7 +520,7 @@ std::string kernel_cache_key(const KernelRequest& r, const KernelOptions& o) {
     << "generator " << version_of(gen) << "\n"
     << "variant " << r.variant_name() << "\nstretch " << r.n_stretch << "\nbending " << r.n_bending << "\n"
     << "loads " << r.loads_argument() << "\n"
-    << (r.tip ? "bodies tip\n" : "") << (r.hub ? "bodies hub\n" : "")
+    << (r.tip ? "bodies tip\n" : "") << (r.hub ? "bodies hub\n" : "") << (r.taper ? "beam tapered\n" : "")
     << "compiler " << compiler << " | " << version_of({compiler}) << "\n"
     << "flags " << join(kernel_compile_flags()) << "\n";
   return k.str();
@@ -671,6 +672,7 @@ void require_kernel_fits(const fk_model_info& info, const KernelRequest& expecte
   if (expected.loads.gravity && !has_parameter(info, slot::gravity_x)) missing += " G";
   if (expected.loads.distributed && !carries(info, slot::span_a1)) missing += " D";
   if (expected.tip != has_tip) missing += expected.tip ? " (a tip body)" : "";
+  if (expected.taper && !carries_taper(info)) missing += " (a tapered beam)";
   if (!same_model || !missing.empty())
     throw KernelError(what + " holds " + holds(info) + "; the scene needs " + expected.describe() +
                       (missing.empty() ? "" : ": it lacks the load terms" + missing) +

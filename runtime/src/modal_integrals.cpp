@@ -9,6 +9,7 @@
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "flexkane/errors.hpp"
 
@@ -69,7 +70,81 @@ double tail_integral(const fk_param_info& param, const ModeFamily& modes, double
   return sum;
 }
 
+// One factor of an integrand at x (m): a mode function, or a tapered beam's property (issue 27).
+double factor_value(const fk_spatial_factor& f, const ModeFamily& modes, const ParameterInputs& in, double x) {
+  switch (f.field) {
+    case FK_FIELD_RHO: return in.beam ? in.beam->rho_at(x) : in.rho;
+    case FK_FIELD_EA: return in.beam ? in.beam->EA_at(x) : in.EA;
+    case FK_FIELD_EI: return in.beam ? in.beam->EI_at(x) : in.EI;
+    default: return modes.value(f.field, f.mode, f.derivative, x, in.L);
+  }
+}
+
+bool is_property(const fk_spatial_factor& f) { return f.field >= FK_FIELD_RHO && f.field <= FK_FIELD_EI; }
+
+bool has_property(const fk_param_info& p) {
+  for (int k = 0; k < p.n_factors; ++k)
+    if (is_property(p.factors[k])) return true;
+  for (int k = 0; k < p.n_tail_factors; ++k)
+    if (is_property(p.tail_factors[k])) return true;
+  return false;
+}
+
+// Gauss-Legendre of f on [a, b], split at the profile's points inside it: the properties are
+// piecewise linear (E times S or I piecewise quadratic), smooth only between the points. Each
+// piece gets the order its share of [0, L] needs of `order` (at least 20).
+template <class F>
+double piecewise(double a, double b, const ParameterInputs& in, int order, const F& f) {
+  std::vector<double> x{a};
+  if (in.beam)
+    for (double k : in.beam->profile_breaks())
+      if (k > a && k < b) x.push_back(k);
+  x.push_back(b);
+  double sum = 0;
+  for (std::size_t p = 0; p + 1 < x.size(); ++p) {
+    const double share = (x[p + 1] - x[p]) / in.L;
+    const gsl_integration_glfixed_table* t = table(std::max(20, static_cast<int>(std::ceil(order * share))));
+    for (std::size_t i = 0; i < t->n; ++i) {
+      double xi, wi;
+      gsl_integration_glfixed_point(x[p], x[p + 1], i, &xi, &wi, t);
+      sum += wi * f(xi);
+    }
+  }
+  return sum;
+}
+
+// A tapered set's integral (issue 27): int_0^upper w(x) prod factors(x) dx with the beam's
+// properties among the factors or inside the tail int_x^L xi^p prod tail_factors(xi) dxi.
+double property_integral(const fk_param_info& param, const ModeFamily& modes, const ParameterInputs& in,
+                         double upper, int order) {
+  auto product = [&](const fk_spatial_factor* fs, int n, double x) {
+    double prod = 1;
+    for (int k = 0; k < n; ++k) prod *= factor_value(fs[k], modes, in, x);
+    return prod;
+  };
+  auto weight = [&](double x) {
+    if (param.n_tail_factors > 0)
+      return piecewise(x, in.L, in, order, [&](double xi) {
+        return std::pow(xi, param.tail_power_of_x) * product(param.tail_factors, param.n_tail_factors, xi);
+      });
+    double w = param.n_weight_terms == 0 ? 1.0 : 0.0;
+    for (int k = 0; k < param.n_weight_terms; ++k) {
+      const auto& term = param.weight[k];
+      w += term.coefficient * std::pow(in.L, term.power_of_L) * std::pow(x, term.power_of_x);
+    }
+    return w;
+  };
+  return piecewise(0.0, upper, in, order,
+                   [&](double x) { return weight(x) * product(param.factors, param.n_factors, x); });
+}
+
 }  // namespace
+
+bool carries_taper(const fk_model_info& info) {
+  for (int i = 0; i < info.n_params; ++i)
+    if (info.params[i].kind == FK_PARAM_INTEGRAL && has_property(info.params[i])) return true;
+  return false;
+}
 
 int default_order(const fk_param_info& param) {
   int top = 1;
@@ -118,6 +193,7 @@ double parameter_value(const fk_param_info& param, const ModeFamily& modes, cons
       const double upper = location_value(param.location, in);
       if (upper == 0) return 0.0;
       const int n = precomputed_order(order > 0 ? order : default_order(param));
+      if (has_property(param)) return property_integral(param, modes, in, upper, n);
       const gsl_integration_glfixed_table* t = table(n);
       double sum = 0;
       for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i) {

@@ -223,12 +223,16 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
   in.gy = scene.gravity.gy;
   in.dD0 = loads_.span_from();
   in.dD1 = loads_.span_to();
+  in.beam = &scene.beam;  // a tapered set's rho(x), EA(x), EI(x) (issue 27)
   if (scene.gravity.present && !has_parameter(info, slot::gravity_x))
     throw ModelError(std::string("the scene's gravity needs a model that carries it; model ") + info.model + " does not");
   if (scene.tip.present && !has_parameter(info, "m_tip"))
     throw ModelError(std::string("the scene's tip body needs a model with one; model ") + info.model + " has none");
   if (scene.hub.present && !has_parameter(info, "m_hub"))
     throw ModelError(std::string("the scene's hub needs a model with one; model ") + info.model + " has none");
+  if (scene.beam.tapered() && !carries_taper(info))
+    throw ModelError(std::string("the scene's tapered beam needs a model that carries one (--taper); model ") +
+                     info.model + " does not");
   const std::vector<double> p = parameter_values(info, modes, in);
   c_.assign(static_cast<std::size_t>(std::max(1, info.n_constants)), 0.0);
   check_kernel_status(info, FK_KERNEL_constants, info.constants(p.data(), c_.data()));

@@ -304,16 +304,67 @@ void check_scaled_chains(const Reader& r, const toml::table& loads, const Scene&
   }
 }
 
-// [beam]: the density, length and stiffnesses (E, S, I; or EA, EI; or alpha with EI).
+// A beam property that may vary along the beam (issue 27, tapered beams): a number, or a table
+// { s = [...], value = [...] } (linear between the points; s strictly increasing in [0, L], at least
+// two points, as many values, every value positive and finite). Returns the value at s = 0 and
+// fills `profile`; a table of one value throughout is that number (the uniform case, to the bit).
+std::optional<double> beam_property(const Reader& r, const toml::table& beam, const std::string& name, double L,
+                                    const std::string& what, Profile& profile) {
+  const std::string key = "beam." + name;
+  const toml::node* n = beam.get(name);
+  if (!n) return std::nullopt;
+  if (!n->is_table()) {
+    if (!n->is_integer() && !n->is_floating_point())
+      r.fail(n, key, "expected a number or a table { s = [...], value = [...] } (the " + what + " along the beam)");
+    return r.checked_number(*n, key);
+  }
+  const toml::table& t = *n->as_table();
+  const std::string p = key + ".";
+  r.only(t, p, {"s", "value"});
+  Profile f;
+  f.s = r.numbers(t, "s", p);
+  f.value = r.numbers(t, "value", p);
+  const toml::node* at_s = t.get("s");
+  const toml::node* at_value = t.get("value");
+  if (f.s.size() < 2)
+    r.fail(at_s, p + "s", "expected at least two points along the beam; got " + std::to_string(f.s.size()));
+  if (static_cast<long>(f.s.size()) > kMaxTablePoints)
+    r.fail(at_s, p + "s", "expected at most " + std::to_string(kMaxTablePoints) + " points");
+  if (f.value.size() != f.s.size())
+    r.fail(at_value, p + "value", "expected as many values as points s (" + std::to_string(f.s.size()) + "); got " +
+                                      std::to_string(f.value.size()));
+  for (std::size_t i = 0; i < f.s.size(); ++i) {
+    const toml::node* e = at_s->as_array()->get(i);
+    if (!(f.s[i] >= 0 && f.s[i] <= L))
+      r.fail(e, p + "s", "expected points on the beam, in [0, L] = [0, " + num(L) + "] m; got " + num(f.s[i]));
+    if (i > 0 && !(f.s[i] > f.s[i - 1]))
+      r.fail(e, p + "s", "expected strictly increasing points; got " + num(f.s[i]) + " after " + num(f.s[i - 1]));
+  }
+  for (std::size_t i = 0; i < f.value.size(); ++i)
+    if (!(f.value[i] > 0))
+      r.fail(at_value->as_array()->get(i), p + "value",
+             "expected a positive " + what + " at every point; got " + num(f.value[i]) + " at s = " + num(f.s[i]) + " m");
+  const bool uniform = std::all_of(f.value.begin(), f.value.end(), [&](double v) { return v == f.value.front(); });
+  if (!uniform) profile = f;
+  return f.at(0.0, f.value.front());
+}
+
+// [beam]: the density, length and stiffnesses (E, S, I; or EA, EI; or alpha with EI); rho, E, S
+// and I may be tables along the beam (beam_property).
 void read_beam(const Reader& r, const toml::table& beam, Scene& s) {
   const std::string p = "beam.";
   r.only(beam, p, {"rho", "E", "S", "I", "L", "EA", "EI", "alpha"});
   remember(r, beam, p, s);
-  s.beam.rho = r.required_number(beam, "rho", p, "the mass per unit length rho (kg/m)");
+  for (const char* name : {"rho", "E", "S", "I"})  // a table's s and value (issue 27)
+    if (const toml::node* n = beam.get(name); n && n->is_table()) remember(r, *n->as_table(), p + name + ".", s);
+  if (!beam.get("rho")) r.fail(&beam, p + "rho", "missing; expected the mass per unit length rho (kg/m)");
   s.beam.L = r.required_number(beam, "L", p, "the length L (m)");
-  positive(r, beam, "rho", p, s.beam.rho, "mass per unit length (kg/m)");
   positive(r, beam, "L", p, s.beam.L, "length (m)");
-  const auto E = r.number(beam, "E", p), S = r.number(beam, "S", p), I = r.number(beam, "I", p);
+  s.beam.rho = *beam_property(r, beam, "rho", s.beam.L, "mass per unit length (kg/m)", s.beam.rho_s);
+  positive(r, beam, "rho", p, s.beam.rho, "mass per unit length (kg/m)");
+  const auto E = beam_property(r, beam, "E", s.beam.L, "Young's modulus (Pa)", s.beam.E_s);
+  const auto S = beam_property(r, beam, "S", s.beam.L, "cross-sectional area (m^2)", s.beam.S_s);
+  const auto I = beam_property(r, beam, "I", s.beam.L, "area moment of inertia (m^4)", s.beam.I_s);
   const auto EA = r.number(beam, "EA", p), EI = r.number(beam, "EI", p), alpha = r.number(beam, "alpha", p);
   if (E || S || I) {
     if (!E || !S || !I) r.fail(&beam, p + (!E ? "E" : !S ? "S" : "I"), "missing; E, S and I go together (Pa, m^2, m^4)");
@@ -324,6 +375,18 @@ void read_beam(const Reader& r, const toml::table& beam, Scene& s) {
     s.beam.EA = *E * *S;
     s.beam.EI = *E * *I;
     s.beam.I_over_S = *I / *S;
+    s.beam.E = *E, s.beam.S = *S, s.beam.I = *I;
+    // A tapered beam's products at every point of its tables (the ends of its linear pieces
+    // bound them) must be in range too.
+    for (double x : {0.0, s.beam.L}) {
+      if (!(std::isfinite(s.beam.EA_at(x)) && s.beam.EA_at(x) >= DBL_MIN)) s.beam.EA = s.beam.EA_at(x);
+      if (!(std::isfinite(s.beam.EI_at(x)) && s.beam.EI_at(x) >= DBL_MIN)) s.beam.EI = s.beam.EI_at(x);
+    }
+    for (const Profile* f : {&s.beam.E_s, &s.beam.S_s, &s.beam.I_s})
+      for (double x : f->s) {
+        if (!(std::isfinite(s.beam.EA_at(x)) && s.beam.EA_at(x) >= DBL_MIN)) s.beam.EA = s.beam.EA_at(x);
+        if (!(std::isfinite(s.beam.EI_at(x)) && s.beam.EI_at(x) >= DBL_MIN)) s.beam.EI = s.beam.EI_at(x);
+      }
     // The products must be numbers a run can use (E*I neither overflows nor underflows).
     if (!(std::isfinite(s.beam.EA) && s.beam.EA >= DBL_MIN))
       r.fail(beam.get("S"), p + "S", "E*S = " + num(s.beam.EA) + " N is out of range; expected E and S in SI units");
@@ -801,6 +864,37 @@ void validate_systems(const Scene& s, Bad&& bad) {
         "present-sym, classical or fe (docs/systems.md)");
 }
 
+// A tapered beam's tables (issue 27), as the reader checks them (a scene set in code too), and
+// the methods that carry them: the field models do not yet (their properties would enter at the
+// quadrature nodes).
+template <class Bad>
+void validate_profiles(const Scene& s, Bad&& bad) {
+  const Beam& b = s.beam;
+  const std::pair<const char*, const Profile*> tables[] = {
+      {"beam.rho", &b.rho_s}, {"beam.E", &b.E_s}, {"beam.S", &b.S_s}, {"beam.I", &b.I_s}};
+  for (const auto& [key, f] : tables) {
+    if (!f->tabulated()) continue;
+    const std::string k = key;
+    if (f->s.size() < 2) bad(k + ".s", "expected at least two points along the beam; got " + std::to_string(f->s.size()));
+    if (f->value.size() != f->s.size())
+      bad(k + ".value", "expected as many values as points s (" + std::to_string(f->s.size()) + "); got " +
+                            std::to_string(f->value.size()));
+    for (std::size_t i = 0; i < f->s.size(); ++i) {
+      if (!(f->s[i] >= 0 && f->s[i] <= b.L))
+        bad(k + ".s", "expected points on the beam, in [0, L] = [0, " + num(b.L) + "] m; got " + num(f->s[i]));
+      if (i > 0 && !(f->s[i] > f->s[i - 1]))
+        bad(k + ".s", "expected strictly increasing points; got " + num(f->s[i]) + " after " + num(f->s[i - 1]));
+      if (!(f->value[i] > 0 && std::isfinite(f->value[i])))
+        bad(k + ".value", "expected a positive finite value at every point; got " + num(f->value[i]));
+    }
+    if (k != "beam.rho" && !std::isfinite(b.E))
+      bad(k, "a table of E, S or I needs the beam given by E, S and I (not EA, EI or alpha)");
+    if (s.method == Method::consistent || s.method == Method::nonlinear)
+      bad(k, "method " + to_string(s.method) + " does not carry a tapered beam yet; expected method present, "
+             "present-sym, classical or fe (docs/tapered.md)");
+  }
+}
+
 bool has_load(const Scene& s, const std::string& name) {
   return std::any_of(s.loads.begin(), s.loads.end(), [&](const Load& l) { return l.name == name; });
 }
@@ -914,6 +1008,7 @@ void validate_scene(const Scene& s) {
   if (!(f.poisson > -1 && f.poisson <= 0.5)) bad("fe.poisson", "expected a Poisson ratio in (-1, 0.5]; got " + num(f.poisson));
   if (const MotionProblem p = check_motion(s); !p.key.empty()) bad(p.key, p.what);
   validate_systems(s, bad);
+  validate_profiles(s, bad);
 }
 
 namespace {

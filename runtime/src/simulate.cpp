@@ -39,6 +39,7 @@ KernelRequest kernel_request(const Scene& scene, bool minimal_loads) {
   r.loads.gravity = scene.gravity.present;
   r.tip = scene.tip.present;
   r.hub = scene.hub.present;
+  r.taper = scene.beam.tapered();  // issue 27: the properties inside the integrals
   for (const Load& l : scene.loads) {
     r.loads.hub = r.loads.hub || l.on_hub;
     r.loads.distributed = r.loads.distributed || l.kind == Load::Kind::distributed;

@@ -290,6 +290,16 @@ std::map<std::string, SceneText> base_scenes() {
                 {{"type", "\"distributed\""}, {"direction", "\"a2\""}, {"from", "2.0"}, {"to", "8.0"},
                  {"history", "\"constant\""}, {"value", "1.0"}});
   b["pinned, gravity, tip (fe)"] = pendulum;
+  // Issue 27's tapered beam: rho and I as tables along s (sub-tables [beam.rho], [beam.I], the
+  // same TOML as the inline { s = [...], value = [...] }), so that s and value meet every hostile
+  // value; run by the FE (no kernel set made on demand).
+  SceneText tapered = modal_scene();
+  set(tapered, "model", "method", "\"fe\"");
+  erase(tapered, "beam", "rho");
+  erase(tapered, "beam", "I");
+  replace_table(tapered, "beam.rho", {{"s", "[0.0, 10.0]"}, {"value", "[1.2, 0.6]"}});
+  replace_table(tapered, "beam.I", {{"s", "[0.0, 10.0]"}, {"value", "[2.0e-7, 1.0e-7]"}});
+  b["tapered (fe)"] = tapered;
   return b;
 }
 
@@ -324,9 +334,13 @@ std::string legitimate(const std::string& key, const std::string& value) {
   return "";
 }
 
-// An array key gets its values as the array's second element (the first is 0).
+// An array key gets its values as the array's second element (the first is 0; a tapered beam's
+// table values start at a good positive value, so that the second is the one tried).
 std::string as_value(const std::string& key, const Value& v) {
   const std::string leaf = key.substr(key.rfind('.') + 1);
+  const bool profile = key == "beam.rho.s" || key == "beam.I.s" || key == "beam.rho.value" || key == "beam.I.value";
+  if (profile && std::string(v.name) != "wrong type" && std::string(v.name) != "empty string")
+    return std::string(leaf == "s" ? "[0.0, " : key == "beam.rho.value" ? "[1.2, " : "[2.0e-7, ") + v.toml + "]";
   if ((leaf == "times" || leaf == "values" || key == "gravity.g") && std::string(v.name) != "wrong type" &&
       std::string(v.name) != "empty string")
     return std::string("[0.0, ") + v.toml + "]";
@@ -402,7 +416,8 @@ TEST(BadInput, EverySceneKeyWithEveryHostileValue) {
                         "output.max_samples", "fe.scheme", "fe.elements", "fe.rho_infinity", "fe.time_step",
                         "fe.adaptive", "fe.newton_tol", "fe.newton_max_iterations", "fe.shear_factor", "fe.poisson",
                         "root.type", "root.stiffness", "root.damping", "gravity.g", "tip.mass", "tip.inertia", "tip.offset",
-                        "hub.mass", "hub.inertia", "hub.radius", "loads.motor.on"})
+                        "hub.mass", "hub.inertia", "hub.radius", "loads.motor.on", "beam.rho.s", "beam.rho.value",
+                        "beam.I.s", "beam.I.value"})
     EXPECT_TRUE(keys_done.count(k)) << k << " is not tried";
 }
 
@@ -784,6 +799,51 @@ TEST(BadInput, DistributedLoadKeysAreRefusedByName) {
   const std::string text = render(s, &lines);
   const Outcome o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--quiet"}, {{"scene.toml", text}});
   expect_refused("two spans", o, {"scene.toml:" + std::to_string(lines["loads.wind.from"]) + ": loads.wind.from", "one span"});
+}
+
+// Issue 27's tapered beams: a table along s that is not one, each refused naming its file:line
+// and key (the value's own line), exit 2, nothing written.
+TEST(BadInput, TaperedBeamTablesAreRefusedByName) {
+  struct Case {
+    std::string what, method, key, value, words;
+  };
+  const std::vector<Case> cases = {
+      {"s beyond the beam", "present", "beam.I", "{ s = [0.0, 12.0], value = [2.0e-7, 1.0e-7] }", "beam.I.s"},
+      {"s before the beam", "fe", "beam.I", "{ s = [-1.0, 10.0], value = [2.0e-7, 1.0e-7] }", "beam.I.s"},
+      {"s out of order", "present", "beam.rho", "{ s = [0.0, 6.0, 4.0], value = [1.2, 1.0, 0.8] }", "beam.rho.s"},
+      {"s repeated", "fe", "beam.S", "{ s = [0.0, 5.0, 5.0], value = [4.0e-4, 3.0e-4, 2.0e-4] }", "beam.S.s"},
+      {"mismatched lengths", "present", "beam.E", "{ s = [0.0, 5.0, 10.0], value = [7.0e10, 6.0e10] }", "beam.E.value"},
+      {"one point", "present", "beam.I", "{ s = [0.0], value = [2.0e-7] }", "beam.I.s"},
+      {"no points", "present", "beam.I", "{ s = [], value = [] }", "beam.I.s"},
+      {"a zero value", "fe", "beam.I", "{ s = [0.0, 10.0], value = [2.0e-7, 0.0] }", "beam.I.value"},
+      {"a negative value", "present", "beam.rho", "{ s = [0.0, 10.0], value = [1.2, -0.6] }", "beam.rho.value"},
+      {"a NaN value", "present", "beam.S", "{ s = [0.0, 10.0], value = [4.0e-4, nan] }", "beam.S.value"},
+      {"a NaN point", "present", "beam.S", "{ s = [0.0, nan], value = [4.0e-4, 3.0e-4] }", "beam.S.s"},
+      {"s not an array", "present", "beam.I", "{ s = \"root\", value = [2.0e-7, 1.0e-7] }", "beam.I.s"},
+      {"a text value", "present", "beam.I", "{ s = [0.0, 10.0], value = [2.0e-7, \"thin\"] }", "beam.I.value"},
+      {"no value", "present", "beam.I", "{ s = [0.0, 10.0] }", "beam.I.value"},
+      {"an unknown key", "present", "beam.I", "{ s = [0.0, 10.0], values = [2.0e-7, 1.0e-7] }", "beam.I.values"},
+      {"a text property", "present", "beam.I", "\"tapered\"", "beam.I"},
+      {"a field model", "nonlinear", "beam.I", "{ s = [0.0, 10.0], value = [2.0e-7, 1.0e-7] }", "beam.I"},
+      {"a field model", "consistent", "beam.rho", "{ s = [0.0, 10.0], value = [1.2, 0.6] }", "beam.rho"},
+  };
+  const std::map<std::string, std::string> words = {
+      {"s beyond the beam", "in [0, L]"}, {"s before the beam", "in [0, L]"}, {"s out of order", "strictly increasing"},
+      {"s repeated", "strictly increasing"}, {"mismatched lengths", "as many values"}, {"one point", "at least two"},
+      {"no points", "at least two"}, {"a zero value", "positive"}, {"a negative value", "positive"},
+      {"a NaN value", "nan"}, {"a NaN point", "nan"}, {"s not an array", "array of numbers"},
+      {"a text value", "array of numbers"}, {"no value", "missing"}, {"an unknown key", "unknown key"},
+      {"a text property", "a number or a table"}, {"a field model", "does not carry a tapered beam"}};
+  for (const Case& c : cases) {
+    SceneText s = modal_scene();
+    set(s, "model", "method", "\"" + c.method + "\"");
+    set(s, "beam", c.key.substr(5), c.value);
+    std::map<std::string, int> lines;
+    const std::string text = render(s, &lines);
+    const Outcome o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--quiet"}, {{"scene.toml", text}});
+    expect_refused(c.what + " (" + c.method + ")", o,
+                   {"scene.toml:" + std::to_string(lines[c.key]) + ": " + c.words, words.at(c.what)});
+  }
 }
 
 // Issue 27's refusals by name: each names its file:line and key, exits 2 and writes nothing.

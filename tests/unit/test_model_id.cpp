@@ -117,6 +117,28 @@ TEST(ModelId, BadInputIsRefusedWithWhatWasExpected) {
 }
 
 // FNV-1a 64 of known texts (the published test vectors of the hash).
+// A tapered beam (issue 27, docs/tapered.md): one flag, its own names, parsed back; a model without
+// it keeps the names and hash it had (the shipped sets do not change).
+TEST(ModelId, ATaperedBeamHasItsOwnNames) {
+  ModelId uniform;
+  ModelId tapered = uniform;
+  tapered.taper = true;
+  EXPECT_EQ(tapered.directory_name(), "present_2x3_taper");
+  EXPECT_EQ(tapered.symbol_prefix(), "present_2x3_taper");
+  EXPECT_NE(tapered.hash(), uniform.hash());
+  EXPECT_EQ(uniform.canonical().find("taper"), std::string::npos);
+  EXPECT_NE(tapered.canonical().find("beam=tapered"), std::string::npos);
+  const auto args = tapered.generator_arguments();
+  EXPECT_EQ(args.back(), "--taper");
+  EXPECT_EQ(flexkane::parse_model_entry("present:2:3:all:taper"), tapered);
+  tapered.tip = true;
+  tapered.loads = flexkane::parse_loads("T,G");
+  EXPECT_EQ(tapered.directory_name(), "present_2x3_TG_tip_taper");
+  EXPECT_EQ(flexkane::parse_model_entry("present:2:3:TG:tip+taper"), tapered);
+  EXPECT_THROW(flexkane::parse_model_entry("present:2:3:all:tapered"), ModelIdError);
+  EXPECT_THROW(flexkane::parse_model_entry("present:2:3:all:+taper"), ModelIdError);
+}
+
 TEST(ModelId, Fnv1aMatchesItsReferenceVectors) {
   EXPECT_EQ(flexkane::fnv1a_hex(""), "cbf29ce484222325");
   EXPECT_EQ(flexkane::fnv1a_hex("a"), "af63dc4c8601ec8c");

@@ -48,7 +48,12 @@ long env_number(const char* name, long fallback) {
 // Tokens a hostile user types where a value goes.
 const char* const kTokens[] = {"nan", "inf", "-inf", "0", "-1", "1e300", "4294967298", "-9223372036854775808",
                                "\"\"", "\"x\"", "true", "[]", "{}", "1e-320", "0.0", "2.5", "[nan]", "\"scaled\"",
-                               "\"torque\"", "\"force\"", "\"prescribed\"", "\"table\"", "\"quasi-static\"", "\"fe\""};
+                               "\"torque\"", "\"force\"", "\"prescribed\"", "\"table\"", "\"quasi-static\"", "\"fe\"",
+                               // a tapered beam's tables (issue 27): out of order, out of the beam, short, uneven
+                               "{ s = [0.0, 1.0], value = [1.0, 2.0] }", "{ s = [1.0, 0.0], value = [1.0, 1.0] }",
+                               "{ s = [0.0, 1e300], value = [1.0, 1.0] }", "{ s = [0.0], value = [1.0] }",
+                               "{ s = [0.0, 1.0], value = [1.0] }", "{ s = [0.0, 1.0], value = [0.0, -1.0] }",
+                               "[0.0, 5.0, 5.0]", "[1.0, nan]"};
 const char* const kLines[] = {"[beam]",    "[model]", "[loads.x]", "[initial]", "[motion]", "[integrator]",
                               "[output]",  "[fe]",    "[[beam]]",  "of = \"x\"", "history = \"scaled\"",
                               "type = \"prescribed\"", "[motion.angle]", "x = 1", "\xff\xfe", "#", "="};

@@ -48,7 +48,13 @@ extern "C" {
 #define FK_OUT_OF_DOMAIN 1 /* no value at this state or these parameters (the model's domain) */
 
 /* A mode function factor: field 1 = stretch s (axial mode functions), 2 = bending u2;
- * mode is 1-based; derivative is the order of d/dx (x in m). */
+ * mode is 1-based; derivative is the order of d/dx (x in m). A tapered beam's kernels (issue 27)
+ * also carry the beam's properties along x as factors of their integrals: field FK_FIELD_RHO,
+ * FK_FIELD_EA or FK_FIELD_EI (mode 0, derivative 0) is rho(x) (kg/m), EA(x) (N) or EI(x) (N m^2)
+ * from the scene's tables. */
+#define FK_FIELD_RHO 3
+#define FK_FIELD_EA 4
+#define FK_FIELD_EI 5
 typedef struct fk_spatial_factor {
   int field;
   int mode;

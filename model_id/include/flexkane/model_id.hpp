@@ -97,6 +97,10 @@ struct ModelId {
   // A rigid hub at the left end (issue 27): the beam clamped to it at r_hub from its centre along
   // a1; its mass m_hub and inertia J_hub about its centre (kernel properties).
   bool hub = false;
+  // A tapered beam (issue 27, [beam] tables along s): rho(x), EA(x) and EI(x) stand inside the
+  // modal integrals (int rho phi_i phi_j, ...), which the runtime computes from the scene's tables,
+  // instead of multiplying them; one set serves every profile. Suffix "_taper", --taper.
+  bool taper = false;
   bool operator==(const ModelId&) const = default;
 
   std::string variant_name() const;  // "present-sym"
@@ -120,14 +124,15 @@ struct ModelId {
   // "present-sym 2x3 (loads T,Rn)", for messages.
   std::string describe() const;
   // The generator's arguments that make this set: --variant V --stretch N --bending N
-  // [--loads L] (no --loads for the full set) [--tip].
+  // [--loads L] (no --loads for the full set) [--hub] [--tip] [--taper].
   std::vector<std::string> generator_arguments() const;
 };
 
 // Throws ModelIdError when a mode count is outside its range.
 void validate(const ModelId& id);
 
-// The build's list form "variant:stretch:bending[:loads[:bodies]]" (bodies: tip, hub or hub+tip) (loads as in the suffix: T, TRa,
+// The build's list form "variant:stretch:bending[:loads[:bodies]]" (bodies: tip, hub or hub+tip,
+// each optionally followed by "+taper", or "taper" alone for a tapered beam) (loads as in the suffix: T, TRa,
 // TRn, Rn, TG, ..., free; absent or "all" = T, Ra, Rn), e.g. "present-sym:2:3:TRn",
 // "present:2:3:G:tip"; validated.
 ModelId parse_model_entry(std::string_view entry);

@@ -245,6 +245,7 @@ Model::Model(const Beam& beam, std::vector<double> nodes) : beam_(beam), nodes_(
   std::vector<Eigen::Triplet<double>> trip;
   mass_moment_ = Eigen::VectorXd::Zero(n);
   const Gauss g = gauss(kMassPoints);
+  double tapered_mass = 0;  // int rho dX
   for (int e = 0; e < elements(); ++e) {
     const double le = nodes_[e + 1] - nodes_[e];
     Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
@@ -252,8 +253,12 @@ Model::Model(const Beam& beam, std::vector<double> nodes) : beam_(beam), nodes_(
     for (std::size_t k = 0; k < g.x.size(); ++k) {
       Eigen::Vector4d H, dH, ddH;
       hermite(g.x[k], le, H, dH, ddH);
-      m += (beam_.rho * le * g.w[k]) * H * H.transpose();
-      mm += (beam_.rho * le * g.w[k]) * H;
+      // A tapered beam's rho at the point (issue 27); rho itself when uniform. Four points
+      // integrate a linear rho times the cubic Hermite products exactly.
+      const double rho = beam_.rho_at(nodes_[e] + g.x[k] * le);
+      m += (rho * le * g.w[k]) * H * H.transpose();
+      mm += (rho * le * g.w[k]) * H;
+      tapered_mass += rho * le * g.w[k];
     }
     for (int a = 0; a < 4; ++a) {
       for (int c = 0; c < 2; ++c) mass_moment_[4 * e + 2 * a + c] += mm[a];
@@ -269,12 +274,15 @@ Model::Model(const Beam& beam, std::vector<double> nodes) : beam_(beam), nodes_(
       hermite(gs.x[k], le, H, dH, ddH);
       strain_op_.push_back(strain_operator(dH, ddH));
       strain_weight_.push_back(le * gs.w[k]);
+      const double X = nodes_[e] + gs.x[k] * le;  // issue 27: a tapered beam's EA, EI at the point
+      strain_EA_.push_back(beam_.EA_at(X));
+      strain_EI_.push_back(beam_.EI_at(X));
     }
   }
   mass_.resize(n, n);
   mass_.setFromTriplets(trip.begin(), trip.end());
   mass_.makeCompressed();
-  total_mass_ = beam_.rho * beam_.L;
+  total_mass_ = beam_.tapered() ? tapered_mass : beam_.rho * beam_.L;
 }
 
 void Model::add_rigid_body(int node, double mass, double inertia, double offset) {
@@ -310,8 +318,11 @@ double Model::force_roundoff(const Eigen::VectorXd& q) const {
   double h = nodes_.back(), X = nodes_.back();
   for (std::size_t i = 1; i < nodes_.size(); ++i) h = std::min(h, nodes_[i] - nodes_[i - 1]);
   for (int k = 0; k < dofs(); k += 4) X = std::max({X, std::abs(q[k]), std::abs(q[k + 1])});
+  // The stiffest point of a tapered beam sets the level (the uniform beam's EA, EI otherwise).
+  const double EA = *std::max_element(strain_EA_.begin(), strain_EA_.end());
+  const double EI = *std::max_element(strain_EI_.begin(), strain_EI_.end());
   return 4 * std::numeric_limits<double>::epsilon() * std::sqrt(static_cast<double>(dofs())) * (1 + X / h) *
-         (beam_.EA + beam_.EI / (h * h));
+         (EA + EI / (h * h));
 }
 
 Eigen::SparseMatrix<double> Model::pattern() const {
@@ -353,7 +364,7 @@ double Model::strain_energy(const Eigen::VectorXd& q) const {
     const Vec8 qe = q.segment<8>(4 * e);
     for (int k = 0; k < kStiffnessPoints; ++k) {
       const int i = e * kStiffnessPoints + k;
-      U += strain_weight_[i] * density(strain_op_[i] * qe, beam_.EA, beam_.EI, false).psi;
+      U += strain_weight_[i] * density(strain_op_[i] * qe, strain_EA_[i], strain_EI_[i], false).psi;
     }
   }
   return U;
@@ -369,7 +380,7 @@ void Model::internal_force(const Eigen::VectorXd& q, Eigen::VectorXd& f,
     for (int k = 0; k < kStiffnessPoints; ++k) {
       const int i = e * kStiffnessPoints + k;
       const Mat48& B = strain_op_[i];
-      const Density d = density(B * qe, beam_.EA, beam_.EI, K != nullptr);
+      const Density d = density(B * qe, strain_EA_[i], strain_EI_[i], K != nullptr);
       const double wk = strain_weight_[i];
       fe.noalias() += wk * B.transpose() * d.grad;
       if (K) {
@@ -392,7 +403,7 @@ void Model::discrete_internal_force(const Eigen::VectorXd& q0, const Eigen::Vect
     for (int k = 0; k < kStiffnessPoints; ++k) {
       const int i = e * kStiffnessPoints + k;
       const Mat48& B = strain_op_[i];
-      const DiscreteDensity d = discrete_density(B * qe0, B * qe1, beam_.EA, beam_.EI, K != nullptr);
+      const DiscreteDensity d = discrete_density(B * qe0, B * qe1, strain_EA_[i], strain_EI_[i], K != nullptr);
       const double wk = strain_weight_[i];
       fe.noalias() += wk * B.transpose() * d.grad;
       if (K) {

@@ -5,6 +5,7 @@
 
 #include "flexkane/kernel_abi.h"
 #include "flexkane/modes.hpp"
+#include "flexkane/scene.hpp"
 
 namespace flexkane {
 
@@ -15,6 +16,9 @@ struct ParameterInputs {
   double m_hub = 0, J_hub = 0, r_hub = 0;  // the hub (issue 27): kg, kg m^2, m
   double gx = 0, gy = 0;                  // gravity (issue 27): m/s^2 in N
   double dD0 = 0, dD1 = 0;                // a distributed load's span (issue 27), m from the left end
+  // A tapered beam (issue 27): the factors FK_FIELD_RHO, FK_FIELD_EA, FK_FIELD_EI of a tapered
+  // set's integrals are beam->rho_at(x), EA_at(x), EI_at(x); null: the numbers rho, EA, EI above.
+  const Beam* beam = nullptr;
 };
 
 // One parameter's value. Integrals use Gauss-Legendre quadrature of `order` points on
@@ -25,6 +29,10 @@ double parameter_value(const fk_param_info& param, const ModeFamily& modes, cons
 // Every parameter of a kernel, in its metadata order.
 std::vector<double> parameter_values(const fk_model_info& info, const ModeFamily& modes,
                                      const ParameterInputs& in, int order = 0);
+
+// Whether a kernel set is a tapered beam's (issue 27): some integral carries rho(x), EA(x) or
+// EI(x) as a factor (fields FK_FIELD_RHO, FK_FIELD_EA, FK_FIELD_EI).
+bool carries_taper(const fk_model_info& info);
 
 // Enough points for products of the modes in `param` (the highest mode sets the wavenumber).
 int default_order(const fk_param_info& param);

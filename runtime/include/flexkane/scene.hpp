@@ -2,6 +2,7 @@
 // Plain data; parsing and validation live in scene_io.hpp. Units SI throughout.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -20,7 +21,26 @@ constexpr int kMaxElements = 10'000;            // fe.elements
 constexpr int kMaxNewtonIterations = 1'000;     // fe.newton_max_iterations
 constexpr std::size_t kMaxLoads = 1'000;        // [loads.NAME] tables
 
-// Homogeneous Euler-Bernoulli beam (docs/spec.md, Table 1).
+// A beam property along the undeformed axis (issue 27, tapered beams: [beam] rho, E, S or I given
+// as { s = [...], value = [...] }): linear between the points (s_k, value_k), s strictly
+// increasing in [0, L], and held at its end values beyond the first and the last point. Empty
+// when the scene gave a number.
+struct Profile {
+  std::vector<double> s, value;  // m from the left end O; the property's unit
+  bool tabulated() const { return !s.empty(); }
+  // The value at x (m); `number` when not tabulated.
+  double at(double x, double number) const {
+    if (s.empty()) return number;
+    if (!(x > s.front())) return value.front();
+    if (!(x < s.back())) return value.back();
+    std::size_t k = 1;
+    while (s[k] < x) ++k;  // s[k-1] < x <= s[k]
+    const double w = (x - s[k - 1]) / (s[k] - s[k - 1]);
+    return value[k - 1] + w * (value[k] - value[k - 1]);
+  }
+};
+
+// Euler-Bernoulli beam (docs/spec.md, Table 1); homogeneous unless a property is tabulated.
 struct Beam {
   double rho = 0;  // mass per unit length, kg/m
   double EA = 0;   // axial stiffness, N
@@ -29,6 +49,36 @@ struct Beam {
   // Radius of gyration squared I/S (m^2), for models that carry rotary inertia (FE).
   // NaN when the scene gave EA and EI directly without S and I.
   double I_over_S = std::numeric_limits<double>::quiet_NaN();
+  // A tapered beam (issue 27): the tables the scene gave for rho, E, S, I (empty: uniform). The
+  // numbers rho, EA, EI, I_over_S above are then the values at the root s = 0 (reference time,
+  // slenderness, scales); E, S and I hold the root's E, S, I when the scene gave them (else NaN).
+  Profile rho_s, E_s, S_s, I_s;
+  double E = std::numeric_limits<double>::quiet_NaN(), S = std::numeric_limits<double>::quiet_NaN(),
+         I = std::numeric_limits<double>::quiet_NaN();
+  bool tapered() const { return rho_s.tabulated() || E_s.tabulated() || S_s.tabulated() || I_s.tabulated(); }
+  // The properties at x (m from O along the undeformed axis): kg/m, N, N m^2, m^2. A tabulated E
+  // multiplies S and I pointwise, so EA(x) and EI(x) may be piecewise quadratic.
+  double rho_at(double x) const { return rho_s.at(x, rho); }
+  double EA_at(double x) const {
+    return E_s.tabulated() || S_s.tabulated() ? E_s.at(x, E) * S_s.at(x, S) : EA;
+  }
+  double EI_at(double x) const {
+    return E_s.tabulated() || I_s.tabulated() ? E_s.at(x, E) * I_s.at(x, I) : EI;
+  }
+  double I_over_S_at(double x) const {
+    return S_s.tabulated() || I_s.tabulated() ? I_s.at(x, I) / S_s.at(x, S) : I_over_S;
+  }
+  // Every point of the tables strictly inside (0, L), sorted, without repeats: where the
+  // properties may have kinks (quadrature splits its intervals there).
+  std::vector<double> profile_breaks() const {
+    std::vector<double> b;
+    for (const Profile* p : {&rho_s, &E_s, &S_s, &I_s})
+      for (double x : p->s)
+        if (x > 0 && x < L) b.push_back(x);
+    std::sort(b.begin(), b.end());
+    b.erase(std::unique(b.begin(), b.end()), b.end());
+    return b;
+  }
 
   // Reference time t* = sqrt(rho L^4 / EI), s (paper Eq. 46).
   double reference_time() const { return std::sqrt(rho * L * L * L * L / EI); }

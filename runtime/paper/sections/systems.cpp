@@ -96,6 +96,54 @@ void compare(PaperContext& ctx, const Scene& base, const std::string& key, const
   }
 }
 
+// A tapered blade spun up (issue 27, scenes/tapered_blade_spinup.toml, docs/tapered.md): the
+// modal methods, whose tapered kernels carry rho(x), EA(x), EI(x) inside their integrals, against
+// the FE, which takes the tables at its quadrature points. A prescribed motion: no energy balance
+// to show here (the drive works), so the table is the tip against the FE.
+void write_tapered(PaperContext& ctx) {
+  Document& doc = ctx.document();
+  Scene scene = ctx.scene("tapered_blade_spinup.toml");
+  if (ctx.quick()) scene.output.t_end = std::min(scene.output.t_end, 0.5);
+  const Beam& b = scene.beam;
+  doc.paragraph("A tapered blade spun up, scenes/tapered_blade_spinup.toml: L = " + fmt(b.L) + " m, rho from " +
+                fmt(b.rho_at(0)) + " to " + fmt(b.rho_at(b.L)) + " kg/m, EI from " + fmt(b.EI_at(0)) + " to " +
+                fmt(b.EI_at(b.L)) + " N m^2 (linear pieces between the tables' points), on a hub of radius " +
+                fmt(scene.motion.hub_radius) + " m driven to " + fmt(scene.motion.history.amplitude) + " rad/s in " +
+                fmt(scene.motion.history.t_rise) +
+                " s (the spin-up of Kane et al. 1987). The modal kernels carry the profiles inside their "
+                "integrals, with the uniform cantilever's modes as the basis (docs/tapered.md).");
+  const RunResult& fe = ctx.run("tapered_fe", with_method(scene, "fe"), "Tapered blade spin-up, FE");
+  std::vector<std::vector<std::string>> rows{
+      {"method", "run", "peak tip deflection (m)", "max tip difference (m)", "max tip difference / FE peak"}};
+  const double peak = max_abs(column(fe, "tip_lateral"));
+  rows.push_back({"FE (" + std::to_string(scene.fe.elements) + " elements, " + fmt(1000 * scene.fe.time_step) + " ms)",
+                  state(fe), fmt(peak, 4), "-", "-"});
+  std::vector<TimeSeries> tip{column(fe, "tip_lateral")};
+  std::vector<std::string> methods{"present"};
+  if (!ctx.quick()) methods = {"present", "present-sym", "classical"};
+  for (const std::string& method : methods) {
+    const RunResult& r = ctx.run("tapered_" + method, with_method(scene, method), "Tapered blade spin-up, " + method);
+    const double d = max_difference(r, fe, "tip_lateral");
+    rows.push_back({method, state(r), fmt(max_abs(column(r, "tip_lateral")), 4), fmt(d, 3), fmt(d / peak, 3)});
+    tip.push_back(column(r, "tip_lateral"));
+  }
+  doc.table(rows);
+  std::vector<std::string> names{"fe"};
+  for (const std::string& m : methods) names.push_back(m == "present-sym" ? "present_sym" : m);
+  ctx.write_csv("tapered_tip.csv", names, tip);
+  Chart c;
+  c.title = "Tapered blade spin-up: tip deflection";
+  c.xlabel = "t (s)";
+  c.ylabel = "u2(L) (m)";
+  c.key = "bottom left";
+  const std::vector<std::string> styles{kPresentStyle, "lines lw 1 lc rgb '#2ca02c'", kOtherStyle};
+  c.series = {{"Nonlinear F.E. (flexkane)", "tapered_tip.csv", "1:2", "lines lw 2 dt 3 lc rgb '#1f77b4'"}};
+  for (std::size_t i = 0; i < methods.size(); ++i)
+    c.series.push_back({methods[i], "tapered_tip.csv", "1:" + std::to_string(i + 3), styles[i % styles.size()]});
+  ctx.chart(c, "tapered_tip");
+  doc.figure("tapered_tip.png", "Tapered blade spin-up: tip deflection, FE and the modal methods");
+}
+
 void write_systems(PaperContext& ctx) {
   Document& doc = ctx.document();
   doc.heading(2, "Beyond the paper: a pinned root, gravity, a tip mass and a hub");
@@ -162,6 +210,7 @@ void write_systems(PaperContext& ctx) {
                 fmt(q * (3 * std::pow(L, 4) - 4 * a * a * a * L + std::pow(a, 4)) / (24 * wind.beam.EI), 4) +
                 " m. The energy drift is measured after the gust ends at " + fmt(loads_end(wind)) + " s.");
   compare(ctx, wind, "wind_gust", "Wind gust (distributed load)");
+  write_tapered(ctx);
 }
 
 }  // namespace

@@ -102,6 +102,9 @@ struct Symbols {
   bool hub = false;                        // the model carries a hub
   bool gravity = false;                    // the model carries gravity (properties gx, gy)
   bool distributed = false;                // the model carries a distributed load (properties dD0, dD1)
+  // A tapered beam (issue 27): rho(x), EA(x), EI(x) are factors inside the modal integrals
+  // (fields FK_FIELD_RHO, FK_FIELD_EA, FK_FIELD_EI of kernel_abi.h), not the properties rho, EA, EI.
+  bool taper = false;
   symbol x;                                // position along the undeformed axis
   std::vector<std::vector<symbol>> s, b;   // s[d][i] = d^d phi1_{i+1}/dx^d, b[d][i] likewise phi2
   std::vector<std::vector<symbol>> inner;  // inner[j][k], j <= k: int_0^x phi2_j' phi2_k' dxi
@@ -144,6 +147,10 @@ class Derivation {
   Series space_derivative(const Series& e) const;
   // int_0^L e dx, with every spatial monomial replaced by its named modal integral.
   ex integrate(const ex& e);
+  // int_0^L p(x) e dx for the beam property p (FK_FIELD_RHO, FK_FIELD_EA, FK_FIELD_EI): for a
+  // tapered model p(x) is a factor of every integral (inside the tail of a swapped double
+  // integral), otherwise the property symbol times integrate(e) (issue 27).
+  ex integrate_weighted(int property_field, const ex& e);
   // int_dD0^dD1 e dx over a distributed load's span: int_0^dD1 - int_0^dD0, each monomial a modal
   // integral with that upper limit (an inner integral swapped to plain ones; e's monomials may
   // carry x^n and mode factors, or x^n and one inner integral).

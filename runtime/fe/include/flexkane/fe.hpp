@@ -151,6 +151,8 @@ class Model {
   // Per element and quadrature point: the strain operator (r', r'') = B q_e and the weight le w_k.
   std::vector<Eigen::Matrix<double, 4, 8>> strain_op_;
   std::vector<double> strain_weight_;
+  // EA and EI at each of those points (issue 27: a tapered beam's tables at the point's X).
+  std::vector<double> strain_EA_, strain_EI_;
 };
 
 // Generalized forces of the scene's loads at time t on configuration q (N), added to f; if K is
