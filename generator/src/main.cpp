@@ -19,7 +19,7 @@ namespace {
 // flexkane-gen's flags as given (parsed and checked by run).
 struct Words {
   std::string variant = "present", loads = "all", out, stretch = "2", bending = "3";
-  bool quiet = false, tip = false, hub = false, damping = false;
+  bool quiet = false, tip = false, hub = false, damping = false, taper = false;
   std::vector<std::string> quadrature;
   std::string law, integrals, loop_entries;
 };
@@ -45,6 +45,7 @@ int run(const CLI::App& app, const Words& w) {
   id.tip = w.tip;
   id.hub = w.hub;
   id.damping = w.damping;
+  id.taper = w.taper;
   flexkane::gen::GenerateOptions o;
   // FieldSpec reads an order of 0 as "the default", so 0 and negatives are refused here.
   for (const std::string& t : w.quadrature)
@@ -82,6 +83,7 @@ int main(int argc, char** argv) {
   app.add_flag("--tip", w.tip, "a rigid tip body at s = L (mass, inertia, offset as kernel properties)");
   app.add_flag("--hub", w.hub, "a rigid hub at the left end (mass, inertia, radius as kernel properties)");
   app.add_flag("--damping", w.damping, "structural damping: Kelvin-Voigt eta and modal dashpots c2_k (kernel properties)");
+  app.add_flag("--taper", w.taper, "a tapered beam: rho(x), EA(x), EI(x) inside the modal integrals (issue 27)");
   app.add_option("--out", w.out, "output directory (the kernel goes directly into it)");
   app.add_flag("--version", version, "print the generator version");
   // Measurement options (docs/field_models.md), not shown in --help.

@@ -67,7 +67,8 @@ LoadSet parse_loads(std::string_view list) {
 std::string ModelId::variant_name() const { return flexkane::variant_name(variant); }
 
 std::string ModelId::load_suffix() const {
-  const std::string body = std::string(hub ? "_hub" : "") + (tip ? "_tip" : "") + (damping ? "_damp" : "");
+  const std::string body = std::string(hub ? "_hub" : "") + (tip ? "_tip" : "") + (damping ? "_damp" : "") +
+                           (taper ? "_taper" : "");
   if (loads.all() && !loads.gravity && !loads.hub && !loads.distributed) return body;
   std::string s = "_";
   if (loads.torque) s += "T";
@@ -123,15 +124,15 @@ std::string ModelId::canonical() const {
   return "variant=" + variant_name() + " stretch=" + std::to_string(n_stretch) +
          " bending=" + std::to_string(n_bending) + " loads=" + load_list() +
          (hub && tip ? " bodies=hub,tip" : hub ? " bodies=hub" : tip ? " bodies=tip" : "") +
-         (damping ? " damping=rayleigh" : "");
+         (damping ? " damping=rayleigh" : "") + (taper ? " beam=tapered" : "");
 }
 
 std::string ModelId::hash() const { return fnv1a_hex(std::string(kGeneratorVersion) + " " + canonical()); }
 
 std::string ModelId::describe() const {
   return variant_name() + " " + std::to_string(n_stretch) + "x" + std::to_string(n_bending) + " (loads " +
-         loads_argument() + (hub ? "; hub" : "") + (tip ? "; tip body" : "") +
-         (damping ? "; damping" : "") + ")";
+         loads_argument() + (hub ? "; hub" : "") + (tip ? "; tip body" : "") + (damping ? "; damping" : "") +
+         (taper ? "; tapered beam" : "") + ")";
 }
 
 std::vector<std::string> ModelId::generator_arguments() const {
@@ -141,6 +142,7 @@ std::vector<std::string> ModelId::generator_arguments() const {
   if (hub) a.push_back("--hub");
   if (tip) a.push_back("--tip");
   if (damping) a.push_back("--damping");
+  if (taper) a.push_back("--taper");
   return a;
 }
 
@@ -200,18 +202,21 @@ ModelId parse_model_entry(std::string_view entry) {
     }
   }
   if (f.size() == 5) {
-    // "tip", "hub", "hub+tip", each optionally followed by "+damp" (or "damp" alone).
-    std::string_view b = f[4];
-    const std::string_view damp = "damp";
-    if (b == damp || (b.size() > damp.size() + 1 && b.substr(b.size() - damp.size() - 1) == "+damp")) {
-      id.damping = true;
-      b = b == damp ? std::string_view{} : b.substr(0, b.size() - damp.size() - 1);
+    // A body list ("tip", "hub", "hub+tip") and the beam's flags ("damp", "taper"), joined by '+'
+    // in any order; each at most once.
+    const std::string_view b = f[4];
+    std::size_t at = 0;
+    while (!b.empty() && at <= b.size()) {
+      const std::size_t end = std::min(b.find('+', at), b.size());
+      const std::string_view part = b.substr(at, end - at);
+      bool* flag = part == "tip" ? &id.tip : part == "hub" ? &id.hub : part == "damp" ? &id.damping
+                 : part == "taper" ? &id.taper : nullptr;
+      if (!flag || *flag)
+        throw ModelIdError("model entry '" + std::string(entry) + "': bodies '" + std::string(f[4]) +
+                           "': expected tip, hub or hub+tip, optionally +damp and +taper (or damp, taper alone)");
+      *flag = true;
+      at = end + 1;
     }
-    if (!b.empty() && b != "tip" && b != "hub" && b != "hub+tip")
-      throw ModelIdError("model entry '" + std::string(entry) + "': bodies '" + std::string(f[4]) +
-                         "': expected tip, hub or hub+tip, optionally +damp (or damp)");
-    id.hub = b == "hub" || b == "hub+tip";
-    id.tip = b == "tip" || b == "hub+tip";
   }
   validate(id);
   return id;

@@ -40,6 +40,7 @@ KernelRequest kernel_request(const Scene& scene, bool minimal_loads) {
   r.tip = scene.tip.present;
   r.hub = scene.hub.present;
   r.damping = scene.damping.any();  // structural damping (issue 27, docs/damping.md)
+  r.taper = scene.beam.tapered();  // issue 27: the properties inside the integrals
   for (const Load& l : scene.loads) {
     r.loads.hub = r.loads.hub || l.on_hub;
     r.loads.distributed = r.loads.distributed || l.kind == Load::Kind::distributed;

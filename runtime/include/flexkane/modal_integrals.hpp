@@ -5,6 +5,7 @@
 
 #include "flexkane/kernel_abi.h"
 #include "flexkane/modes.hpp"
+#include "flexkane/scene.hpp"
 
 namespace flexkane {
 
@@ -19,6 +20,9 @@ struct ParameterInputs {
   // c2_k, N s/m per unit q2_k (missing entries are 0).
   double eta_KV = 0;
   std::vector<double> c2 = {};
+  // A tapered beam (issue 27): the factors FK_FIELD_RHO, FK_FIELD_EA, FK_FIELD_EI of a tapered
+  // set's integrals are beam->rho_at(x), EA_at(x), EI_at(x); null: the numbers rho, EA, EI above.
+  const Beam* beam = nullptr;
 };
 
 // K_kk = int EI phi2_k''^2 dx of bending mode k (1-based): the structural stiffness of the
@@ -33,6 +37,10 @@ double parameter_value(const fk_param_info& param, const ModeFamily& modes, cons
 // Every parameter of a kernel, in its metadata order.
 std::vector<double> parameter_values(const fk_model_info& info, const ModeFamily& modes,
                                      const ParameterInputs& in, int order = 0);
+
+// Whether a kernel set is a tapered beam's (issue 27): some integral carries rho(x), EA(x) or
+// EI(x) as a factor (fields FK_FIELD_RHO, FK_FIELD_EA, FK_FIELD_EI).
+bool carries_taper(const fk_model_info& info);
 
 // Enough points for products of the modes in `param` (the highest mode sets the wavenumber).
 int default_order(const fk_param_info& param);
