@@ -52,7 +52,7 @@ struct Beam {
   // A tapered beam (issue 27): the tables the scene gave for rho, E, S, I (empty: uniform). The
   // numbers rho, EA, EI, I_over_S above are then the values at the root s = 0 (reference time,
   // slenderness, scales); E, S and I hold the root's E, S, I when the scene gave them (else NaN).
-  Profile rho_s, E_s, S_s, I_s;
+  Profile rho_s{}, E_s{}, S_s{}, I_s{};
   double E = std::numeric_limits<double>::quiet_NaN(), S = std::numeric_limits<double>::quiet_NaN(),
          I = std::numeric_limits<double>::quiet_NaN();
   bool tapered() const { return rho_s.tabulated() || E_s.tabulated() || S_s.tabulated() || I_s.tabulated(); }
