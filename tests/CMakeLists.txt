@@ -37,6 +37,10 @@ flexkane_test(test_run_front unit SOURCES unit/test_run_front.cpp LIBS flexkane_
 target_include_directories(test_run_front PRIVATE ${PROJECT_SOURCE_DIR}/generated/present_2x3_TRn
                                                   ${PROJECT_SOURCE_DIR}/generated/nonlinear_2x3_TRn)
 flexkane_test(test_document unit SOURCES unit/test_document.cpp LIBS flexkane_paper)
+if(TARGET flexkane_work_precision)
+  # fastest.md's tables: cheapest modal against cheapest FE per accuracy level (issue 25 Targets).
+  flexkane_test(test_work_precision unit SOURCES unit/test_work_precision.cpp LIBS flexkane_work_precision)
+endif()
 flexkane_test(test_model_id unit SOURCES unit/test_model_id.cpp LIBS flexkane_runtime)
 flexkane_test(test_kernel_status unit SOURCES unit/test_kernel_status.cpp LIBS flexkane_runtime)
 flexkane_test(test_driver unit SOURCES unit/test_driver.cpp LIBS flexkane_runtime)

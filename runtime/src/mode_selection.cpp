@@ -289,6 +289,9 @@ MethodCandidate candidate_of(Method method, const Scene& s, const RunResult& r, 
   c.stretch = s.stretch;
   c.bending = s.bending;
   c.treatment = s.stretch_treatment;
+  c.stepper = s.integrator.stepper == Stepper::automatic
+                  ? default_stepper(s.integrator.rtol, s.stretch_treatment).stepper
+                  : s.integrator.stepper;
   c.ok = r.ok;
   c.modes_converged = converged;
   c.cpu_s = r.cpu_s;
@@ -366,10 +369,19 @@ MethodSelection select_method(Scene& scene, double tol, const SimulateOptions& o
     if (choose_treatment || given == StretchTreatment::dynamic || s.stretch == 0)
       sel.candidates.push_back(candidate_of(m, s, dynamic, mc.converged, reference));
     if (condense) {
-      s.stretch_treatment = StretchTreatment::quasi_static;
-      RunResult q = simulate_modal(s, o);
-      if (stopped(q)) return interrupted(s, q, "the condensed run of " + to_string(m) + " " + set_name(s.stretch, s.bending));
-      sel.candidates.push_back(candidate_of(m, s, q, mc.converged, reference));
+      Scene q_scene = s;
+      q_scene.stretch_treatment = StretchTreatment::quasi_static;
+      RunResult q = simulate_modal(q_scene, o);
+      if (stopped(q)) return interrupted(q_scene, q, "the condensed run of " + to_string(m) + " " + set_name(s.stretch, s.bending));
+      sel.candidates.push_back(candidate_of(m, q_scene, q, mc.converged, reference));
+    }
+    // The implicit stepper on the dynamic set, unless a stepper was given.
+    if (choose_stepper && (choose_treatment || given == StretchTreatment::dynamic)) {
+      Scene i_scene = s;
+      i_scene.integrator.stepper = Stepper::sdirk4;
+      RunResult r = simulate_modal(i_scene, o);
+      if (stopped(r)) return interrupted(i_scene, r, "the sdirk4 run of " + to_string(m) + " " + set_name(s.stretch, s.bending));
+      sel.candidates.push_back(candidate_of(m, i_scene, r, mc.converged, reference));
     }
   }
   bool within = false;
@@ -381,7 +393,8 @@ MethodSelection select_method(Scene& scene, double tol, const SimulateOptions& o
     const MethodCandidate& c = sel.candidates[static_cast<std::size_t>(sel.chosen)];
     why << (within ? "the cheapest candidate within " : "no candidate is within ") << tol << " m"
         << (within ? "" : "; the one with the smallest error") << ": " << to_string(c.method) << " "
-        << set_name(c.stretch, c.bending) << " " << to_string(c.treatment) << ", estimated error " << c.error
+        << set_name(c.stretch, c.bending) << " " << to_string(c.treatment) << " " << to_string(c.stepper)
+        << ", estimated error " << c.error
         << " m, CPU " << c.cpu_s << " s" << (sel.reference_checked ? "" : " (errors against an unchecked reference)");
     scene.method = c.method;
     scene.stretch = c.stretch;
@@ -389,9 +402,14 @@ MethodSelection select_method(Scene& scene, double tol, const SimulateOptions& o
     scene.stretch_treatment = c.treatment;
   }
   sel.why = why.str();
-  sel.stepper = scene.integrator.stepper == Stepper::automatic
-                    ? default_stepper(scene.integrator.rtol, scene.stretch_treatment)
-                    : StepperChoice{scene.integrator.stepper, "given by --stepper"};
+  if (sel.chosen >= 0 && sel.candidates[static_cast<std::size_t>(sel.chosen)].stepper == Stepper::sdirk4 && choose_stepper) {
+    scene.integrator.stepper = Stepper::sdirk4;
+    sel.stepper = {Stepper::sdirk4, "the implicit candidate (sdirk4, dynamic stretch) was the cheapest within the tolerance"};
+  } else {
+    sel.stepper = scene.integrator.stepper == Stepper::automatic
+                      ? default_stepper(scene.integrator.rtol, scene.stretch_treatment)
+                      : StepperChoice{scene.integrator.stepper, "given by --stepper"};
+  }
   sel.rtol = scene.integrator.rtol;
   return sel;
 }
@@ -409,6 +427,7 @@ nlohmann::json method_selection_record(const MethodSelection& sel) {
     nlohmann::json r = {{"method", to_string(c.method)},
                         {"set", set_name(c.stretch, c.bending)},
                         {"stretch_treatment", to_string(c.treatment)},
+                        {"stepper", to_string(c.stepper)},
                         {"ok", c.ok},
                         {"modes_converged", c.modes_converged},
                         {"cpu_s", c.cpu_s}};
@@ -425,6 +444,7 @@ nlohmann::json method_selection_record(const MethodSelection& sel) {
                    {"stretch", c.stretch},
                    {"bending", c.bending},
                    {"stretch_treatment", to_string(c.treatment)},
+                   {"stepper", to_string(c.stepper)},
                    {"error_estimate_m", c.error},
                    {"within_tol", c.error <= sel.tol}};
   }

@@ -1,6 +1,7 @@
 #include "flexkane/result.hpp"
 #include "flexkane/output_dir.hpp"
 
+#include <charconv>
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/stat.h>
@@ -182,11 +183,16 @@ std::string csv_text(const History& h) {
   std::string out;
   for (std::size_t i = 0; i < h.columns.size(); ++i) out += (i ? "," : "") + h.columns[i];
   out += '\n';
+  // std::to_chars in the general format with a precision is printf's %.10g, byte for byte, at a
+  // fifth of snprintf's instructions: formatting was 29 % of a 2x3 run's (docs/kernel_bench.md,
+  // "Whole-run overhead").
   char buf[40];
+  out.reserve(out.size() + h.rows.size() * h.columns.size() * 17);
   for (const auto& row : h.rows) {
     for (std::size_t i = 0; i < row.size(); ++i) {
-      std::snprintf(buf, sizeof buf, "%s%.10g", i ? "," : "", row[i]);
-      out += buf;
+      if (i) out += ',';
+      const auto r = std::to_chars(buf, buf + sizeof buf, row[i], std::chars_format::general, 10);
+      out.append(buf, r.ptr);
     }
     out += '\n';
   }

@@ -2,6 +2,7 @@
 // messages for bad input, on-demand kernels (also two first uses at once).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <set>
 #include <fcntl.h>
 #include <spawn.h>
@@ -126,13 +127,21 @@ TEST(Cli, MethodAutoChoosesTheCheapestModelWithinTheTolerance) {
     if (c.value("within_tol", false)) cheapest = std::min(cheapest, c["cpu_s"].get<double>());
   }
   EXPECT_EQ(methods, (std::set<std::string>{"present", "present-sym", "consistent", "nonlinear"}));
+  // The implicit stepper is a candidate of every method (issue 25 item 3(b): auto chooses from
+  // the measured fronts, sdirk4 included), and the run uses the chosen candidate's stepper.
+  std::set<std::string> implicit;
+  for (const auto& c : m["candidates"])
+    if (c["stepper"] == "sdirk4") implicit.insert(c["method"].get<std::string>());
+  EXPECT_EQ(implicit, methods);
+  EXPECT_EQ(j["stepper"], m["chosen"]["stepper"]);
+  EXPECT_EQ(m["stepper"]["chosen"], m["chosen"]["stepper"]);
   ASSERT_TRUE(m["chosen"]["within_tol"].get<bool>()) << m.dump();
   EXPECT_LE(m["chosen"]["error_estimate_m"].get<double>(), 0.01);
   bool found = false;
   for (const auto& c : m["candidates"])
     if (c["method"] == m["chosen"]["method"] && c["set"] == std::to_string(m["chosen"]["stretch"].get<int>()) + "x" +
                                                                 std::to_string(m["chosen"]["bending"].get<int>()) &&
-        c["stretch_treatment"] == m["chosen"]["stretch_treatment"])
+        c["stretch_treatment"] == m["chosen"]["stretch_treatment"] && c["stepper"] == m["chosen"]["stepper"])
       found = found || c["cpu_s"].get<double>() == cheapest;
   EXPECT_TRUE(found) << m.dump();
   // What --method auto chooses itself cannot also be given.
@@ -234,3 +243,30 @@ TEST(Cli, MissingCompilerIsAClearError) {
 }
 
 }  // namespace
+
+// `flexkane bench accuracy --quick` (issue 25 Targets; docs/fastest.md): fastest.md with the tip
+// and the left-end path tables at 10 % .. 0.1 % of the reference's peak tip deflection (modal
+// against FE, ratio, target), and the charts with the modal front beside the FE's.
+TEST(Cli, BenchAccuracyQuickWritesBothTablesAndTheFronts) {
+  const fs::path out = scratch("bench-accuracy");
+  ASSERT_EQ(run({"bench", "accuracy", "--scene", kScenes + "problem2.toml", "--quick", "--quiet", "--out", out.string()}), 0);
+  const std::string md = read(out / "fastest.md");
+  EXPECT_NE(md.find("Tip deflection"), std::string::npos) << md;
+  EXPECT_NE(md.find("Left-end path"), std::string::npos) << md;
+  const auto occurrences = [&md](const std::string& s) {
+    int n = 0;
+    for (std::size_t at = md.find(s); at != std::string::npos; at = md.find(s, at + 1)) ++n;
+    return n;
+  };
+  for (const char* level : {"| 10 % (", "| 3 % (", "| 1 % (", "| 0.3 % (", "| 0.1 % ("})
+    EXPECT_EQ(occurrences(level), 2) << level << "\n" << md;  // a row in each table
+  EXPECT_NE(md.find("modal <= FE/3"), std::string::npos) << md;
+  for (const char* f : {"work_precision.png", "work_precision_path.png", "front_modal.csv", "front_modal_path.csv",
+                        "front_fe.csv", "front_fe_path.csv", "work_precision.csv"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  // The modal front is the Pareto front of every modal run: its first point is the cheapest
+  // modal run that reached the end.
+  const std::string front = read(out / "front_modal.csv");
+  EXPECT_EQ(front.rfind("cpu_s,error_tip,setting\n", 0), 0u) << front;
+  EXPECT_GT(std::count(front.begin(), front.end(), '\n'), 1);
+}

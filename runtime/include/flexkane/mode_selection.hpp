@@ -94,12 +94,17 @@ nlohmann::json mode_selection_record(const ModeSelection& selection);
 // set, and the next richer nonlinear set that differs most from it is the reference. Every
 // other modal method's own mode search at X gives its set; a candidate's error is its run's
 // largest difference from the reference (tip deflection and left-end trajectory), condensed
-// candidates adding their difference from the dynamic run. The cheapest candidate (CPU of its
-// run) within X is chosen; when none is, the one with the smallest error, and why says so.
+// candidates adding their difference from the dynamic run. Each method's set runs as a
+// candidate dynamic with the measured default stepper, condensed (when chosen), and, unless
+// the stepper is given, dynamic with the implicit sdirk4 (the work-precision fronts of
+// docs/fastest.md: sdirk4 and condensation win where the stretch modes bound explicit steps).
+// The cheapest candidate (CPU of its run) within X is chosen, its stepper too; when none is
+// within X, the one with the smallest error, and why says so.
 struct MethodCandidate {
   Method method = Method::nonlinear;
   int stretch = 0, bending = 0;
   StretchTreatment treatment = StretchTreatment::dynamic;
+  Stepper stepper = Stepper::automatic;  // the stepper its run used (resolved)
   bool ok = false;               // the run reached the end
   bool modes_converged = false;  // its own mode search confirmed the set
   double error = NAN;            // m, estimated against the reference (NaN: not estimated)

@@ -1,5 +1,4 @@
 #include "flexkane/work_precision.hpp"
-#include "flexkane/output_dir.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,10 +7,11 @@
 #include <sstream>
 
 #include "flexkane/charts.hpp"
-#include "flexkane/run.hpp"
-#include "flexkane/result.hpp"
-#include "flexkane/simulate.hpp"
 #include "flexkane/format.hpp"
+#include "flexkane/output_dir.hpp"
+#include "flexkane/result.hpp"
+#include "flexkane/run.hpp"
+#include "flexkane/simulate.hpp"
 
 namespace flexkane {
 namespace {
@@ -21,7 +21,8 @@ namespace fs = std::filesystem;
 std::string num(double v) { return format_g(v, 4); }
 
 // One point per run: a run that stopped early has no error over the whole time (kept, failed).
-WorkPoint point(const std::string& method, const std::string& setting, const RunResult& r, const RunResult& reference) {
+WorkPoint point(const std::string& method, const std::string& setting, const RunResult& r,
+                const RunResult& reference) {
   const RunDifference d = compare_runs(r, reference);
   return {method, setting, r.cpu_s, r.rhs_evals, r.ok ? d.tip_max : NAN, r.ok ? d.trajectory_max : NAN, r.ok};
 }
@@ -30,90 +31,145 @@ void write_points_csv(const std::string& out, const std::vector<WorkPoint>& poin
   std::ostringstream csv;
   csv << "method,setting,cpu_s,rhs_evals,error_tip,error_trajectory\n";
   for (const auto& p : points)
-    csv << p.method << "," << p.setting << "," << p.cpu_s << "," << p.rhs_evals << "," << (p.ok ? num(p.error_tip) : "nan") << ","
-        << (p.ok ? num(p.error_trajectory) : "nan") << "\n";
+    csv << p.method << "," << p.setting << "," << p.cpu_s << "," << p.rhs_evals << ","
+        << (p.ok ? num(p.error_tip) : "nan") << "," << (p.ok ? num(p.error_trajectory) : "nan") << "\n";
   write_file_atomic((fs::path(out) / "work_precision.csv").string(), csv.str());
 }
 
-// Every method's runs and Pareto front (CSV each), drawn log-log.
+// The runs of one group (sorted by CPU time) and their Pareto front, as CSV text.
+std::pair<std::string, std::string> points_and_front(std::vector<WorkPoint> mine, bool path) {
+  const auto error = [path](const WorkPoint& p) { return path ? p.error_trajectory : p.error_tip; };
+  std::sort(mine.begin(), mine.end(),
+            [](const WorkPoint& x, const WorkPoint& y) { return x.cpu_s < y.cpu_s; });
+  std::ostringstream all, front;
+  const char* header = path ? "cpu_s,error_trajectory,setting\n" : "cpu_s,error_tip,setting\n";
+  all << header;
+  front << header;
+  double best = INFINITY;
+  for (const auto& p : mine) {
+    const std::string label = p.method + " " + p.setting;
+    all << p.cpu_s << "," << error(p) << "," << label << "\n";
+    if (error(p) < best) {
+      best = error(p);
+      front << p.cpu_s << "," << error(p) << "," << label << "\n";
+    }
+  }
+  return {all.str(), front.str()};
+}
+
+const std::vector<std::string>& chart_methods() {
+  static const std::vector<std::string> m{"present",   "present-sym", "consistent",
+                                          "nonlinear", "classical",   "fe"};
+  return m;
+}
+
+// Every method's runs and Pareto front (CSV each) and the front of all modal runs together
+// against the FE's (the Targets' "modal front left of the FE's"), drawn log-log; path: the
+// left-end path error (files *_path.csv, work_precision_path.*).
 void write_chart(const std::string& out, const std::string& name, const WorkPrecisionPlan& plan,
-                 const std::vector<WorkPoint>& points) {
+                 const std::vector<WorkPoint>& points, bool path) {
+  const std::string suffix = path ? "_path" : "";
   Chart c;
-  c.title = "Work against precision, " + name + " (error against the FE at " + std::to_string(plan.reference_elements) +
-            " elements, step " + num(plan.reference_step) + " s)";
+  c.title = "Work against precision, " + name + " (error against the FE at " +
+            std::to_string(plan.reference_elements) + " elements, step " + num(plan.reference_step) + " s)";
   c.xlabel = "CPU time (s)";
-  c.ylabel = "max over time |tip_lateral - reference| (m)";
+  c.ylabel =
+      path ? "max over time |left end - reference| (m)" : "max over time |tip_lateral - reference| (m)";
   c.logx = c.logy = true;
   c.key = "top right";
   c.width = 1000;
   c.height = 650;
   const char* colors[] = {"#000000", "#2ca02c", "#d62728", "#1f77b4", "#9467bd", "#ff7f0e"};
   int ci = 0;
-  std::vector<std::string> methods{"present", "present-sym"};
-  methods.insert(methods.end(), plan.field_methods.begin(), plan.field_methods.end());
-  methods.insert(methods.end(), {"classical", "fe"});
-  for (const std::string& method : methods) {
+  const auto usable = [path](const WorkPoint& p) {
+    return p.ok && (path ? p.error_trajectory : p.error_tip) > 0;
+  };
+  std::vector<WorkPoint> modal;
+  for (const std::string& method : chart_methods()) {
     std::vector<WorkPoint> mine;
     for (const auto& p : points)
-      if (p.method == method && p.ok && p.error_tip > 0) mine.push_back(p);
-    std::sort(mine.begin(), mine.end(), [](const WorkPoint& x, const WorkPoint& y) { return x.cpu_s < y.cpu_s; });
-    std::ostringstream all, front;
-    all << "cpu_s,error_tip,setting\n";
-    front << "cpu_s,error_tip,setting\n";
-    double best = INFINITY;
-    for (const auto& p : mine) {
-      all << p.cpu_s << "," << p.error_tip << "," << p.setting << "\n";
-      if (p.error_tip < best) {
-        best = p.error_tip;
-        front << p.cpu_s << "," << p.error_tip << "," << p.setting << "\n";
-      }
-    }
-    const std::string points_csv = (fs::path(out) / ("points_" + std::string(method) + ".csv")).string();
-    const std::string front_csv = (fs::path(out) / ("front_" + std::string(method) + ".csv")).string();
-    write_file_atomic(points_csv, all.str());
-    write_file_atomic(front_csv, front.str());
+      if (p.method == method && usable(p)) mine.push_back(p);
+    if (method != "fe") modal.insert(modal.end(), mine.begin(), mine.end());
+    const auto [all, front] = points_and_front(mine, path);
+    const std::string points_csv = (fs::path(out) / ("points_" + method + suffix + ".csv")).string();
+    const std::string front_csv = (fs::path(out) / ("front_" + method + suffix + ".csv")).string();
+    write_file_atomic(points_csv, all);
+    write_file_atomic(front_csv, front);
     if (mine.empty()) continue;
     const std::string col = colors[ci++ % 6];
-    c.series.push_back({std::string(method) + " runs", points_csv, "1:2", "points pt 7 ps 0.8 lc rgb '" + col + "'"});
-    c.series.push_back({std::string(method) + " Pareto front", front_csv, "1:2", "linespoints lw 2 pt 7 lc rgb '" + col + "'"});
+    c.series.push_back({method + " runs", points_csv, "1:2", "points pt 7 ps 0.8 lc rgb '" + col + "'"});
+    if (method == "fe")
+      c.series.push_back({"FE front", front_csv, "1:2", "linespoints lw 3 pt 5 lc rgb '" + col + "'"});
+    else
+      c.series.push_back(
+          {method + " Pareto front", front_csv, "1:2", "lines lw 1 dt 2 lc rgb '" + col + "'"});
   }
-  render_chart(c, (fs::path(out) / "work_precision").string());
+  const std::string modal_csv = (fs::path(out) / ("front_modal" + suffix + ".csv")).string();
+  write_file_atomic(modal_csv, points_and_front(modal, path).second);
+  if (!modal.empty())
+    c.series.push_back(
+        {"modal front (every modal run)", modal_csv, "1:2", "linespoints lw 3 pt 7 lc rgb '#e377c2'"});
+  render_chart(c, (fs::path(out) / ("work_precision" + suffix)).string());
 }
 
-// For each accuracy level: the cheapest run that reaches it, and the cheapest FE run.
-std::vector<std::vector<std::string>> fastest_table(const std::vector<WorkPoint>& points, bool path) {
-  const auto error = [path](const WorkPoint& p) { return path ? p.error_trajectory : p.error_tip; };
-  std::vector<std::vector<std::string>> rows{{path ? "left-end path accuracy (m)" : "tip accuracy (m)", "fastest run",
-                                              "CPU s", "fastest FE run", "FE CPU s", "FE / fastest"}};
-  double present_floor = INFINITY;
-  for (const auto& p : points)
-    if (p.ok && p.method == "present") present_floor = std::min(present_floor, error(p));
-  std::vector<double> levels{1e-1, 3e-2, 1e-2, 3e-3, 1e-3, 3e-4, 1e-4};
-  if (std::isfinite(present_floor)) levels.push_back(present_floor * 1.2);
-  std::sort(levels.begin(), levels.end(), std::greater<>());
-  for (double level : levels) {
-    const WorkPoint *fast = nullptr, *fast_fe = nullptr;
-    for (const auto& p : points) {
-      if (!p.ok || !(error(p) <= level)) continue;
-      if (!fast || p.cpu_s < fast->cpu_s) fast = &p;
-      if (p.method == "fe" && (!fast_fe || p.cpu_s < fast_fe->cpu_s)) fast_fe = &p;
-    }
-    rows.push_back({num(level) + (level == present_floor * 1.2 ? " (1.2 x the present method's best)" : ""),
-                    fast ? fast->method + " " + fast->setting : "none", fast ? num(fast->cpu_s) : "",
-                    fast_fe ? fast_fe->setting : "none within reach", fast_fe ? num(fast_fe->cpu_s) : "",
-                    fast && fast_fe ? num(fast_fe->cpu_s / fast->cpu_s) : ""});
-  }
-  return rows;
+// What the reference is and how far its refinements move it (fastest.md's first lines).
+std::string reference_note(const WorkPrecisionPlan& plan, const WorkPrecisionResult& r) {
+  std::string s = "Reference: the FE at " + std::to_string(plan.reference_elements) + " elements, step " +
+                  num(plan.reference_step) + " s.";
+  for (const auto& c : r.reference_checks)
+    s += " Refined to " + std::to_string(c.elements) + " elements, step " + num(c.step) + " s (CPU " +
+         num(c.cpu_s) + " s): " +
+         (c.ok ? "tip " + num(c.tip) + " m, left-end path " + num(c.path) + " m from it." : "failed.");
+  return s + "\n\n";
 }
 
 }  // namespace
+
+// For each accuracy level (a fraction of the peak tip deflection): the cheapest modal run and
+// the cheapest FE run within it, and whether the modal run costs at most a third of the FE's
+// (issue 25's target; the goal, a tenth).
+std::vector<std::vector<std::string>> fastest_table(const std::vector<WorkPoint>& points, double peak_tip,
+                                                    const std::vector<double>& levels, bool path,
+                                                    double reference_error) {
+  const auto error = [path](const WorkPoint& p) { return path ? p.error_trajectory : p.error_tip; };
+  std::vector<std::vector<std::string>> rows{
+      {std::string(path ? "left-end path" : "tip") + " accuracy: % of peak tip (m)", "fastest modal run",
+       "CPU s", "fastest FE run", "FE CPU s", "FE / modal", "modal <= FE/3", "goal FE/10"}};
+  for (double fraction : levels) {
+    const double level = fraction * peak_tip;
+    const WorkPoint *modal = nullptr, *fe = nullptr;
+    for (const auto& p : points) {
+      if (!p.ok || !(error(p) <= level)) continue;
+      const WorkPoint*& best = p.method == "fe" ? fe : modal;
+      if (!best || p.cpu_s < best->cpu_s) best = &p;
+    }
+    std::string ratio, met, goal;
+    if (modal && fe) {
+      const double r = fe->cpu_s / modal->cpu_s;
+      ratio = num(r);
+      met = r >= 3 ? "met" : "missed";
+      goal = r >= 10 ? "met" : "missed";
+    } else {
+      met = goal =
+          !modal ? "missed (no modal run within it)" : "modal only (no FE run of the sweep within it)";
+    }
+    const std::string below = level < reference_error ? " (below the reference's own error)" : "";
+    rows.push_back({num(100 * fraction) + " % (" + num(level) + ")" + below,
+                    modal ? modal->method + " " + modal->setting : "none", modal ? num(modal->cpu_s) : "",
+                    fe ? fe->setting : "none", fe ? num(fe->cpu_s) : "", ratio, met, goal});
+  }
+  return rows;
+}
 
 std::string fastest_markdown(const std::vector<std::vector<std::string>>& rows) {
   std::ostringstream md;
   for (std::size_t r = 0; r < rows.size(); ++r) {
     for (const auto& cell : rows[r]) md << "| " << cell << " ";
     md << "|\n";
-    if (r == 0) md << "|---|---|---|---|---|---|\n";
+    if (r == 0) {
+      for (std::size_t c = 0; c < rows[r].size(); ++c) md << "|---";
+      md << "|\n";
+    }
   }
   return md.str();
 }
@@ -130,11 +186,15 @@ WorkPrecisionPlan default_work_precision_plan(bool quick) {
     p.fe_steps = {1e-2, 2e-3};
   } else {
     p.mode_sets = {{0, 1}, {1, 1}, {1, 2}, {2, 2}, {2, 3}, {2, 4}, {3, 5}};
-    p.field_mode_sets = {{1, 2}, {2, 3}, {3, 5}};
-    p.field_large_mode_sets = {{4, 8}, {6, 10}};
+    p.field_mode_sets = {{1, 2}, {2, 3}, {3, 4}, {3, 5}};
+    p.field_large_mode_sets = {{4, 6}, {4, 8}, {6, 10}};
     p.tolerances = {1e-4, 1e-6, 1e-8};
-    p.fe_elements = {4, 8, 16, 32, 64};
-    p.fe_steps = {1e-2, 4e-3, 1e-3};
+    // The FE at its own best: from 2 elements, steps from 20 ms to 0.5 ms, both schemes at every
+    // step (the energy-momentum scheme is stable where generalized-alpha without dissipation is not).
+    p.fe_elements = {2, 4, 6, 8, 12, 16, 32, 64};
+    p.fe_steps = {2e-2, 1e-2, 4e-3, 2e-3, 1e-3, 5e-4};
+    p.energy_momentum_min_step = 0;
+    p.check_reference = true;
   }
   p.quasi_static_tolerances = {1e-4, 1e-7};
   return p;
@@ -144,14 +204,17 @@ std::size_t planned_runs(const WorkPrecisionPlan& plan) {
   std::size_t n = 0;
   for (auto [ns, nb] : plan.mode_sets) {
     if (nb > plan.max_bending) continue;
-    n += plan.tolerances.size() + (plan.more_steppers ? 2 : 0) + (ns > 0 ? plan.quasi_static_tolerances.size() : 0);
+    n += plan.tolerances.size() + (plan.more_steppers ? 2 : 0) +
+         (ns > 0 ? plan.quasi_static_tolerances.size() : 0);
   }
-  n *= 2;  // present and present-sym
+  n *= 2;                       // present and present-sym
   n += plan.tolerances.size();  // classical
   for (auto [ns, nb] : plan.field_mode_sets)
-    n += plan.field_methods.size() * (plan.tolerances.size() + (plan.more_steppers ? 1 : 0) +
-                                      plan.implicit_tolerances.size() + (ns > 0 ? plan.quasi_static_tolerances.size() : 0));
-  for (auto [ns, nb] : plan.field_large_mode_sets) n += plan.field_methods.size() * (ns > 0 ? 3 : 2);
+    n += plan.field_methods.size() *
+         (plan.tolerances.size() + (plan.more_steppers ? 1 : 0) + plan.implicit_tolerances.size() +
+          (ns > 0 ? plan.quasi_static_tolerances.size() : 0));
+  for (auto [ns, nb] : plan.field_large_mode_sets)
+    n += plan.field_methods.size() * (2 + plan.implicit_tolerances.size() + (ns > 0 ? 2 : 0));
   for (double h : plan.fe_steps) n += plan.fe_elements.size() * (h < plan.energy_momentum_min_step ? 1 : 2);
   return n;
 }
@@ -165,8 +228,9 @@ Scene reference_scene(const Scene& scene, const WorkPrecisionPlan& plan) {
   return s;
 }
 
-WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& name, const WorkPrecisionPlan& plan,
-                                       const std::string& out, const KernelOptions& kernels,
+WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& name,
+                                       const WorkPrecisionPlan& plan, const std::string& out,
+                                       const KernelOptions& kernels,
                                        const std::function<void(const std::string&)>& log_line) {
   auto log = [&](const std::string& m) {
     if (log_line) log_line(m);
@@ -177,21 +241,43 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
   if (plan.t_end_limit > 0) base.output.t_end = std::min(base.output.t_end, plan.t_end_limit);
 
   const Scene ref_scene = reference_scene(scene, plan);
-  log("reference: FE, " + std::to_string(plan.reference_elements) + " elements, step " + num(plan.reference_step) + " s ...");
+  log("reference: FE, " + std::to_string(plan.reference_elements) + " elements, step " +
+      num(plan.reference_step) + " s ...");
   const RunResult ref = run(ref_scene);
   if (!ref.ok) {
     result.reference_reason = ref.reason;
     return result;
   }
   result.reference_ok = true;
+  const std::size_t tip = ref.history.column("tip_lateral");
+  for (const auto& row : ref.history.rows) result.peak_tip = std::max(result.peak_tip, std::abs(row[tip]));
+  std::vector<std::pair<int, double>> checks;
+  if (plan.check_reference)
+    checks = {{plan.reference_elements, plan.reference_step / 2},
+              {2 * plan.reference_elements, plan.reference_step}};
+  for (auto [e, h] : checks) {
+    Scene s = ref_scene;
+    s.fe.elements = e;
+    s.fe.time_step = h;
+    log("reference check: FE, " + std::to_string(e) + " elements, step " + num(h) + " s ...");
+    const RunResult r = run(s);
+    WorkPrecisionResult::ReferenceCheck c{e, h, r.cpu_s, r.ok};
+    if (r.ok) {
+      const RunDifference d = compare_runs(r, ref);
+      c.tip = d.tip_max;
+      c.path = d.trajectory_max;
+    }
+    result.reference_checks.push_back(c);
+  }
 
   auto add = [&](const std::string& method, const std::string& setting, const RunResult& r) {
     const WorkPoint p = point(method, setting, r, ref);
-    log(method + " " + setting + ": " + (r.ok ? "ok" : "failed (" + r.failure + ")") + ", cpu " + num(r.cpu_s) +
-        " s, tip error " + num(p.error_tip) + " m");
+    log(method + " " + setting + ": " + (r.ok ? "ok" : "failed (" + r.failure + ")") + ", cpu " +
+        num(r.cpu_s) + " s, tip error " + num(p.error_tip) + " m");
     result.points.push_back(p);
   };
-  auto modal = [&](const std::string& method, int ns, int nb, const char* stepper, double rtol, const std::string& treatment) {
+  auto modal = [&](const std::string& method, int ns, int nb, const char* stepper, double rtol,
+                   const std::string& treatment) {
     Scene s = base;
     s.method = choice_named<Method>(method);
     s.stretch = ns;
@@ -204,7 +290,8 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
     o.kernels = kernels;
     o.mass_health = false;
     const RunResult r = run(s, o);
-    std::string setting = std::to_string(ns) + "x" + std::to_string(nb) + " " + stepper + " rtol=" + num(rtol);
+    std::string setting =
+        std::to_string(ns) + "x" + std::to_string(nb) + " " + stepper + " rtol=" + num(rtol);
     if (treatment != "dynamic") setting += " stretch=quasi-static";
     add(method, setting, r);
   };
@@ -228,11 +315,16 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
       if (ns > 0)
         for (double tol : plan.quasi_static_tolerances) modal(method, ns, nb, "rkf45", tol, "quasi-static");
     }
-    // The large sets once each way: explicit, implicit, condensed (their steps cost the most).
+    // The large sets once each way: explicit at the loosest and at the large tolerance,
+    // implicit, condensed (their steps cost the most).
     for (auto [ns, nb] : plan.field_large_mode_sets) {
+      modal(method, ns, nb, "rkf45", plan.tolerances.front(), "dynamic");
       modal(method, ns, nb, "rk8pd", plan.large_tolerance, "dynamic");
-      modal(method, ns, nb, "sdirk4", plan.large_tolerance, "dynamic");
-      if (ns > 0) modal(method, ns, nb, "rkck", plan.large_tolerance, "quasi-static");
+      for (double tol : plan.implicit_tolerances) modal(method, ns, nb, "sdirk4", tol, "dynamic");
+      if (ns > 0) {
+        modal(method, ns, nb, "rkf45", plan.quasi_static_tolerances.front(), "quasi-static");
+        modal(method, ns, nb, "rkck", plan.large_tolerance, "quasi-static");
+      }
     }
   }
   for (double tol : plan.tolerances) modal("classical", 2, 3, "rkf45", tol, "dynamic");
@@ -247,28 +339,42 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
         s.fe.elements = e;
         s.fe.time_step = h;
         s.fe.scheme = scheme;
-        add("fe", std::to_string(e) + "el dt=" + num(h) + (energy_momentum ? " energy-momentum" : ""), run(s));
+        add("fe", std::to_string(e) + "el dt=" + num(h) + (energy_momentum ? " energy-momentum" : ""),
+            run(s));
       }
 
-  result.fastest = fastest_table(result.points, false);
-  result.fastest_path = fastest_table(result.points, true);
+  double ref_tip = 0, ref_path = 0;
+  for (const auto& c : result.reference_checks) {
+    ref_tip = std::max(ref_tip, c.ok ? c.tip : 0.0);
+    ref_path = std::max(ref_path, c.ok ? c.path : 0.0);
+  }
+  result.fastest = fastest_table(result.points, result.peak_tip, plan.accuracy_levels, false, ref_tip);
+  result.fastest_path = fastest_table(result.points, result.peak_tip, plan.accuracy_levels, true, ref_path);
   // Whole or not at all (issue 30), at the end: a reference that fails, a stop request or a
   // full disk leaves no directory and no partial one.
   StagedDirectory staged(out);
   try {
     write_run((fs::path(staged.path()) / "reference").string(), ref);
     write_points_csv(staged.path(), result.points);
-    write_chart(staged.path(), name, plan, result.points);
+    write_chart(staged.path(), name, plan, result.points, false);
+    write_chart(staged.path(), name, plan, result.points, true);
     write_file_atomic((fs::path(staged.path()) / "fastest.md").string(),
-                      "Tip deflection\n\n" + fastest_markdown(result.fastest) + "\nLeft-end path\n\n" +
+                      reference_note(plan, result) +
+                          "Tip deflection (levels: fractions of the reference's peak |tip_lateral|, " +
+                          num(result.peak_tip) + " m)\n\n" + fastest_markdown(result.fastest) +
+                          "\nLeft-end path (the same levels in m)\n\n" +
                           fastest_markdown(result.fastest_path));
   } catch (const EnvironmentError& e) {
     throw EnvironmentError(staged.named_by_target(e.what()));
   }
   std::vector<std::string> remove{"fastest.md", "work_precision.csv", "reference"};
-  for (const char* ext : {".png", ".svg", ".gp"}) remove.push_back(std::string("work_precision") + ext);
-  for (const char* method : {"present", "present-sym", "consistent", "nonlinear", "classical", "fe"})
-    for (const char* kind : {"points_", "front_"}) remove.push_back(kind + std::string(method) + ".csv");
+  for (const char* suffix : {"", "_path"}) {
+    for (const char* ext : {".png", ".svg", ".gp"})
+      remove.push_back(std::string("work_precision") + suffix + ext);
+    remove.push_back(std::string("front_modal") + suffix + ".csv");
+    for (const std::string& method : chart_methods())
+      for (const char* kind : {"points_", "front_"}) remove.push_back(kind + method + suffix + ".csv");
+  }
   staged.commit([&](const std::string& d) { return holds_only(d, remove); }, remove);  // an earlier study's
   return result;
 }

@@ -8,6 +8,7 @@
 // run and its Pareto front), work_precision.{png,svg,gp} (log-log) and fastest.md.
 #pragma once
 
+#include <cmath>
 #include <functional>
 #include <string>
 #include <utility>
@@ -23,6 +24,10 @@ struct WorkPrecisionPlan {
   int reference_elements = 80;
   double reference_step = 2.5e-4;  // s
   double t_end_limit = 0;          // s; > 0 shortens the scene to at most this
+  // The reference's own error, estimated by two refined FE runs (half its step; twice its
+  // elements): their differences from the reference go into fastest.md, and a level below the
+  // larger is marked.
+  bool check_reference = false;
   // Modal runs: mode sets (stretch, bending) for present and present-sym, each with rkf45 at
   // every tolerance; with `more_steppers` also rk8pd at 1e-8 and msbdf at 1e-6; sets with
   // stretch modes also condensed (quasi-static stretch) at quasi_static_tolerances.
@@ -47,6 +52,9 @@ struct WorkPrecisionPlan {
   std::vector<int> fe_elements;
   std::vector<double> fe_steps;
   double energy_momentum_min_step = 4e-3;  // s
+  // The accuracy levels of fastest.md, as fractions of the reference's peak |tip_lateral|
+  // (issue 25's Targets: 10 % down to 0.1 %); the path table uses the same levels in m.
+  std::vector<double> accuracy_levels = {0.1, 0.03, 0.01, 0.003, 0.001};
 };
 
 // The plan `flexkane bench accuracy` runs; quick: fewer settings and at most 3 s (for tests).
@@ -63,9 +71,19 @@ struct WorkPoint {
 struct WorkPrecisionResult {
   WorkPrecisionPlan plan;
   bool reference_ok = false;
+  double peak_tip = 0;  // m, the reference's max over time |tip_lateral| (the levels' scale)
+  struct ReferenceCheck {
+    int elements = 0;
+    double step = 0, cpu_s = 0;
+    bool ok = false;
+    double tip = NAN, path = NAN;  // m, max over time difference from the reference
+  };
+  std::vector<ReferenceCheck> reference_checks;
   std::string reference_reason;  // why the reference failed (then nothing else was run)
   std::vector<WorkPoint> points;
-  // "Which run reaches an accuracy fastest": rows, header first (also written as fastest.md).
+  // "Which run reaches an accuracy fastest": per level, the cheapest modal run and the cheapest
+  // FE run within it, their ratio and the target (modal at most a third of the FE; goal a
+  // tenth); rows, header first (also written as fastest.md).
   std::vector<std::vector<std::string>> fastest;
   // The same for the left-end path error (max over time of the left end's distance).
   std::vector<std::vector<std::string>> fastest_path;
@@ -74,8 +92,9 @@ struct WorkPrecisionResult {
 // Runs the plan on `scene` (its method is ignored) and writes the files above into out_dir.
 // `name` labels the chart. `log` (may be empty) receives one line per run. Throws what the
 // runs throw for a scene that cannot be set up; a failed reference is reported, not thrown.
-WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& name, const WorkPrecisionPlan& plan,
-                                       const std::string& out_dir, const KernelOptions& kernels,
+WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& name,
+                                       const WorkPrecisionPlan& plan, const std::string& out_dir,
+                                       const KernelOptions& kernels,
                                        const std::function<void(const std::string&)>& log = {});
 
 // The reference run's scene: `scene` cut to the plan's t_end limit, the FE with the plan's
@@ -84,6 +103,12 @@ Scene reference_scene(const Scene& scene, const WorkPrecisionPlan& plan);
 
 // How many runs the plan makes besides the reference (for progress).
 std::size_t planned_runs(const WorkPrecisionPlan& plan);
+
+// The rows of `fastest` (path: of `fastest_path`) for these points, levels in m.
+// A level below `reference_error` (m) is marked as below the reference's own error estimate.
+std::vector<std::vector<std::string>> fastest_table(const std::vector<WorkPoint>& points, double peak_tip,
+                                                    const std::vector<double>& levels, bool path,
+                                                    double reference_error = 0);
 
 // The "fastest run per accuracy" rows as a Markdown table (what fastest.md holds).
 std::string fastest_markdown(const std::vector<std::vector<std::string>>& rows);
