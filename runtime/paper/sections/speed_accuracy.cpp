@@ -28,13 +28,21 @@ void write_speed_accuracy(PaperContext& ctx) {
   std::string sets;
   for (auto [ns, nb] : plan.mode_sets) sets += (sets.empty() ? "" : ", ") + std::to_string(ns) + "x" + std::to_string(nb);
   std::vector<double> steps = plan.fe_steps;
+  std::string field_sets;
+  for (auto [ns, nb] : plan.field_mode_sets)
+    field_sets += (field_sets.empty() ? "" : ", ") + std::to_string(ns) + "x" + std::to_string(nb);
+  for (auto [ns, nb] : plan.field_large_mode_sets) field_sets += ", " + std::to_string(ns) + "x" + std::to_string(nb);
   doc.paragraph("Each method's CPU time against its error relative to a converged FE solution (" +
                 std::to_string(plan.reference_elements) + " elements, step " + fmt(plan.reference_step) +
                 " s): the present methods over mode sets " + sets + ", rkf45 at rtol " + span(plan.tolerances) +
-                (plan.more_steppers ? ", rk8pd and msbdf" : "") + " and quasi-static stretch, the classical method, and "
-                "the FE reference from " + span(plan.fe_elements) + " elements and steps of " + span(steps) +
-                " s. The lines are each method's Pareto front; the tables name the cheapest run that reaches each "
-                "accuracy. Reproduce one with `flexkane bench accuracy --scene scenes/problem2.toml`.");
+                (plan.more_steppers ? ", rk8pd and msbdf" : "") +
+                " and quasi-static stretch, the classical method, the field models (consistent, nonlinear) over " +
+                field_sets + " with rkf45, the implicit sdirk4 and condensed stretch, and the FE reference from " +
+                span(plan.fe_elements) + " elements and steps of " + span(steps) +
+                " s. The lines are each method's Pareto front and the front of every modal run together; the tables "
+                "name, at each accuracy from 10 % to 0.1 % of the peak tip deflection, the cheapest modal run and the "
+                "cheapest FE run within it, their ratio and whether the modal run costs at most a third of the FE's "
+                "(docs/fastest.md). Reproduce one with `flexkane bench accuracy --scene scenes/problem2.toml`.");
   for (const auto& [file, label] : {std::pair{"problem1_case2.toml", "Problem 1 case 2"}, std::pair{"problem2.toml", "Problem 2"}}) {
     ctx.log(std::string("work against precision, ") + label + " (a few dozen runs) ...");
     const std::string dir = std::string("work_precision_") + std::filesystem::path(file).stem().string();
@@ -50,6 +58,7 @@ void write_speed_accuracy(PaperContext& ctx) {
     }
     doc.figure(dir + "/work_precision.png", std::string("Work against precision, ") + label);
     doc.table(r.fastest);
+    doc.table(r.fastest_path);
   }
 }
 
