@@ -101,7 +101,8 @@ struct AccuracyArgs {
   std::string ref_elements = "80";    // the defaults of WorkPrecisionPlan
   std::string ref_step = "2.5e-4";    // s
   std::string max_bending = "5";
-  bool quick = false, quiet = false;
+  std::string threads;  // runs at once, when given (else one per core)
+  bool threads_given = false, quick = false, quiet = false;
 };
 
 int run_bench_accuracy(const AccuracyArgs& a) {
@@ -114,6 +115,8 @@ int run_bench_accuracy(const AccuracyArgs& a) {
   plan.reference_elements = static_cast<int>(count_flag("--ref-elements", a.ref_elements, 1, kMaxElements, "FE elements"));
   plan.reference_step = real_flag("--ref-step", a.ref_step, 0, base.output.t_end, "an FE time step in s, at most t_end");
   plan.max_bending = static_cast<int>(count_flag("--max-bending", a.max_bending, 1, kMaxModes, "bending modes"));
+  if (a.threads_given)
+    plan.threads = static_cast<int>(count_flag("--threads", a.threads, 1, 256, "a thread count"));
   // The reference as a scene file's FE settings are checked (--ref-step 1e-300 would be 1e300
   // steps, more than the step budget), named by the flag that set them.
   try {
@@ -167,11 +170,16 @@ Runner add_bench_command(CLI::App& app) {
   accuracy->add_option("--ref-elements", acc->ref_elements, "FE elements of the reference (default 80)");
   accuracy->add_option("--ref-step", acc->ref_step, "FE time step of the reference, s (default 2.5e-4)");
   accuracy->add_option("--max-bending", acc->max_bending, "largest bending mode count tried (default 5)");
+  auto* threads = accuracy->add_option(
+      "--threads", acc->threads, "runs at once; each run's CPU time is its own (default: one per core)");
   switch_flag(accuracy, "--quick", acc->quick, "fewer settings and 3 s of the scene (for tests)");
   switch_flag(accuracy, "--quiet", acc->quiet, "no progress");
-  return [a, runs, acc, accuracy]() -> int {
+  return [a, runs, acc, accuracy, threads]() -> int {
     if (runs->parsed()) return run_bench_runs(*a);
-    if (accuracy->parsed()) return run_bench_accuracy(*acc);
+    if (accuracy->parsed()) {
+      acc->threads_given = threads->count() > 0;
+      return run_bench_accuracy(*acc);
+    }
     throw PreconditionError("bench: CLI11 requires one of runs or accuracy");
   };
 }

@@ -484,8 +484,30 @@ const fk_model_info& cached_kernels(const std::string& model, const std::string&
                     (damage.empty() ? ": the entry is gone" : ": " + damage));
 }
 
-std::mutex g_mutex;
-std::map<std::string, const fk_model_info*> g_loaded;  // by cache key hash
+// The sets this process has loaded, by cache key hash. One lock per key, so that two threads
+// that want the same kernels build them once while different kernels build side by side (the
+// paper's sections and a sweep's prefetch compile concurrently; the cache itself is safe for
+// concurrent builders, each in its own build directory).
+std::mutex g_loaded_mutex;
+std::map<std::string, const fk_model_info*> g_loaded;
+
+std::mutex& key_mutex(const std::string& hash) {
+  static std::mutex table_mutex;
+  static std::map<std::string, std::mutex> table;
+  std::lock_guard<std::mutex> lock(table_mutex);
+  return table[hash];
+}
+
+const fk_model_info* loaded(const std::string& hash) {
+  std::lock_guard<std::mutex> lock(g_loaded_mutex);
+  const auto it = g_loaded.find(hash);
+  return it == g_loaded.end() ? nullptr : it->second;
+}
+
+void remember(const std::string& hash, const fk_model_info& info) {
+  std::lock_guard<std::mutex> lock(g_loaded_mutex);
+  g_loaded.emplace(hash, &info);
+}
 
 std::string abi_header_digest() {
   static const std::string digest = sha256_hex(flexkane_abi_header_text);
@@ -541,10 +563,10 @@ const fk_model_info& find_kernel(const KernelRequest& r, const KernelOptions& o)
     throw KernelError("no kernels for " + r.describe() + ": " + e.what());
   }
 
-  std::lock_guard<std::mutex> lock(g_mutex);
   const std::string key = kernel_cache_key(r, o);
   const std::string hash = fnv1a_hex(key);
-  if (auto it = g_loaded.find(hash); it != g_loaded.end()) return *it->second;
+  std::lock_guard<std::mutex> lock(key_mutex(hash));
+  if (const fk_model_info* info = loaded(hash)) return *info;
   const fk_model_info& info = cached_kernels(
       model, key, "the kernels of " + r.describe(), o, "generating and compiling kernels for " + r.describe(),
       [&](BuildDirectory& build) {
@@ -563,7 +585,7 @@ const fk_model_info& find_kernel(const KernelRequest& r, const KernelOptions& o)
                             build.keep_failed(gen_log).string());
         return source;
       });
-  g_loaded.emplace(hash, &info);
+  remember(hash, info);
   return info;
 }
 
@@ -626,7 +648,6 @@ const fk_model_info& load_kernel_directory(const std::string& directory, const K
     throw KernelError("kernel set " + directory + ": cannot read " + source.string() + ": " + std::strerror(errno));
   const std::string compiler = o.compiler.empty() ? default_compiler() : o.compiler;
 
-  std::lock_guard<std::mutex> lock(g_mutex);
   std::ostringstream k;
   k << "flexkane kernel cache key (a generated kernel directory)\n"
     << "abi " << FK_ABI_VERSION << " " << abi_header_digest() << "\n"
@@ -636,7 +657,8 @@ const fk_model_info& load_kernel_directory(const std::string& directory, const K
     << "flags " << join(kernel_compile_flags()) << "\n";
   const std::string key = k.str();
   const std::string hash = fnv1a_hex(key);
-  if (auto it = g_loaded.find(hash); it != g_loaded.end()) return *it->second;
+  std::lock_guard<std::mutex> lock(key_mutex(hash));
+  if (const fk_model_info* info = loaded(hash)) return *info;
   const fk_model_info& info =
       cached_kernels(model, key, "the kernel set " + source.string(), o,
                      "compiling the kernel set " + source.string(), [&](BuildDirectory& build) {
@@ -649,7 +671,7 @@ const fk_model_info& load_kernel_directory(const std::string& directory, const K
                                            " changed while it was read; run again");
                        return copy;
                      });
-  g_loaded.emplace(hash, &info);
+  remember(hash, info);
   return info;
 }
 

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
+#include <thread>
 
 #include "cli_process.hpp"
 #include "flexkane/checksum.hpp"
@@ -477,3 +478,54 @@ TEST(KernelCacheKey, SourceHashStepFollowsTheContent) {
 }
 
 }  // namespace
+
+// Two different on-demand sets wanted at once build side by side (issue 28: the paper's sections
+// and a work-precision sweep compile concurrently; one process-wide lock made every compile wait
+// for the one before). The compiler here waits until both compiles have started, so it finishes
+// only if they overlap: serialized, the first gives up after a minute and fails the build. The
+// same set wanted twice at once is built once.
+TEST(KernelCache, DifferentSetsCompileConcurrentlyTheSameSetOnce) {
+  const fs::path cache = scratch("concurrent-cache");
+  const fs::path marks = scratch("concurrent-marks");
+  fs::create_directories(marks);
+  const fs::path compiler = scratch("rendezvous-c++");
+  const char* real = std::getenv("CXX");
+  write_bytes(compiler, "#!/bin/sh\n[ \"$1\" = --version ] && exec " + std::string(real && *real ? real : "c++") +
+                            " --version\nmark=$(mktemp " + marks.string() +
+                            "/started-XXXXXX)\nfor i in $(seq 600); do\n  [ $(ls " + marks.string() +
+                            " | wc -l) -ge 2 ] && exec " + std::string(real && *real ? real : "c++") +
+                            " \"$@\"\n  sleep 0.1\ndone\necho 'the other compile never started' >&2\nexit 1\n");
+  fs::permissions(compiler, fs::perms::owner_all);
+  flexkane::KernelOptions o;
+  o.cache_dir = cache.string();
+  o.generator = {FLEXKANE_GEN_EXE};
+  o.compiler = compiler.string();
+  auto request = [](int bending) {
+    flexkane::KernelRequest r;
+    r.n_stretch = 0;
+    r.n_bending = bending;
+    r.loads.force_a = r.loads.force_n = false;
+    return r;
+  };
+  std::string errors[3];
+  const fk_model_info* got[3] = {};
+  auto want = [&](int i, int bending) {
+    try {
+      got[i] = &flexkane::find_kernel(request(bending), o);
+    } catch (const std::exception& e) {
+      errors[i] = e.what();
+    }
+  };
+  std::thread a(want, 0, 2), b(want, 1, 3), c(want, 2, 2);
+  a.join();
+  b.join();
+  c.join();
+  for (const std::string& e : errors) EXPECT_EQ(e, "");
+  ASSERT_TRUE(got[0] && got[1] && got[2]);
+  EXPECT_EQ(got[0], got[2]);
+  EXPECT_EQ(got[0]->n_bending, 2);
+  EXPECT_EQ(got[1]->n_bending, 3);
+  int started = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(marks)) ++started;
+  EXPECT_EQ(started, 2);  // one compile per set
+}

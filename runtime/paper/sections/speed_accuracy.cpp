@@ -24,7 +24,8 @@ std::string span(const std::vector<T>& v) {
 void write_speed_accuracy(PaperContext& ctx) {
   Document& doc = ctx.document();
   doc.heading(2, "Speed against accuracy");
-  const WorkPrecisionPlan plan = default_work_precision_plan(ctx.quick());
+  WorkPrecisionPlan plan = default_work_precision_plan(ctx.quick());
+  plan.threads = ctx.options().threads;  // as many runs at once as the report writes sections
   std::string sets;
   for (auto [ns, nb] : plan.mode_sets) sets += (sets.empty() ? "" : ", ") + std::to_string(ns) + "x" + std::to_string(nb);
   std::vector<double> steps = plan.fe_steps;

@@ -1,17 +1,22 @@
 #include "flexkane/work_precision.hpp"
-#include "flexkane/output_dir.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
+#include <functional>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
 #include "flexkane/charts.hpp"
-#include "flexkane/run.hpp"
-#include "flexkane/result.hpp"
-#include "flexkane/simulate.hpp"
 #include "flexkane/format.hpp"
+#include "flexkane/output_dir.hpp"
+#include "flexkane/result.hpp"
+#include "flexkane/run.hpp"
+#include "flexkane/simulate.hpp"
 
 namespace flexkane {
 namespace {
@@ -24,6 +29,50 @@ std::string num(double v) { return format_g(v, 4); }
 WorkPoint point(const std::string& method, const std::string& setting, const RunResult& r, const RunResult& reference) {
   const RunDifference d = compare_runs(r, reference);
   return {method, setting, r.cpu_s, r.rhs_evals, r.ok ? d.tip_max : NAN, r.ok ? d.trajectory_max : NAN, r.ok};
+}
+
+// One run of the sweep, queued: what it is, and the run itself.
+struct SweepRun {
+  std::string method, setting;
+  std::function<RunResult()> job;
+};
+
+// Runs the queue on `threads` threads (0: one per core), each job once, and turns each result
+// into its point (`finish`, called under a lock, in the order the runs end). The points are in
+// the queue's order. The first exception (a stop request) stops handing out runs and is
+// rethrown once every thread has returned.
+template <class Finish>
+void run_queued(const std::vector<SweepRun>& queue, int threads, Finish finish,
+                std::vector<WorkPoint>* points) {
+  std::vector<WorkPoint> done(queue.size());
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;
+  std::mutex mutex;
+  auto worker = [&] {
+    while (!failed) {
+      const std::size_t i = next++;
+      if (i >= queue.size()) break;
+      try {
+        const RunResult r = queue[i].job();
+        std::lock_guard<std::mutex> lock(mutex);
+        done[i] = finish(queue[i], r);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!error) error = std::current_exception();
+        failed = true;
+      }
+    }
+  };
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  const std::size_t n =
+      std::min<std::size_t>(queue.size(), threads > 0 ? static_cast<unsigned>(threads) : cores);
+  std::vector<std::thread> pool;
+  for (std::size_t t = 1; t < n; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+  points->insert(points->end(), done.begin(), done.end());
 }
 
 void write_points_csv(const std::string& out, const std::vector<WorkPoint>& points) {
@@ -185,11 +234,11 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
   }
   result.reference_ok = true;
 
-  auto add = [&](const std::string& method, const std::string& setting, const RunResult& r) {
-    const WorkPoint p = point(method, setting, r, ref);
-    log(method + " " + setting + ": " + (r.ok ? "ok" : "failed (" + r.failure + ")") + ", cpu " + num(r.cpu_s) +
-        " s, tip error " + num(p.error_tip) + " m");
-    result.points.push_back(p);
+  // The runs are queued in the plan's order and run on plan.threads threads (each run's CPU
+  // time is its own thread's); the points keep the plan's order.
+  std::vector<SweepRun> queue;
+  auto add = [&](const std::string& method, const std::string& setting, std::function<RunResult()> job) {
+    queue.push_back({method, setting, std::move(job)});
   };
   auto modal = [&](const std::string& method, int ns, int nb, const char* stepper, double rtol, const std::string& treatment) {
     Scene s = base;
@@ -203,10 +252,9 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
     SimulateOptions o;
     o.kernels = kernels;
     o.mass_health = false;
-    const RunResult r = run(s, o);
     std::string setting = std::to_string(ns) + "x" + std::to_string(nb) + " " + stepper + " rtol=" + num(rtol);
     if (treatment != "dynamic") setting += " stretch=quasi-static";
-    add(method, setting, r);
+    add(method, setting, [s, o] { return run(s, o); });
   };
 
   for (const char* method : {"present", "present-sym"})
@@ -247,8 +295,18 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
         s.fe.elements = e;
         s.fe.time_step = h;
         s.fe.scheme = scheme;
-        add("fe", std::to_string(e) + "el dt=" + num(h) + (energy_momentum ? " energy-momentum" : ""), run(s));
+        add("fe", std::to_string(e) + "el dt=" + num(h) + (energy_momentum ? " energy-momentum" : ""),
+            [s] { return run(s); });
       }
+  run_queued(
+      queue, plan.threads,
+      [&](const SweepRun& q, const RunResult& r) {
+        const WorkPoint p = point(q.method, q.setting, r, ref);
+        log(q.method + " " + q.setting + ": " + (r.ok ? "ok" : "failed (" + r.failure + ")") + ", cpu " +
+            num(r.cpu_s) + " s, tip error " + num(p.error_tip) + " m");
+        return p;
+      },
+      &result.points);
 
   result.fastest = fastest_table(result.points, false);
   result.fastest_path = fastest_table(result.points, true);

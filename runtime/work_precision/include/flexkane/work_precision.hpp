@@ -47,6 +47,9 @@ struct WorkPrecisionPlan {
   std::vector<int> fe_elements;
   std::vector<double> fe_steps;
   double energy_momentum_min_step = 4e-3;  // s
+  // Runs at once (0: one per core). Each run's CPU time is its own thread's, so the chart is
+  // the same; only the wall time falls.
+  int threads = 0;
 };
 
 // The plan `flexkane bench accuracy` runs; quick: fewer settings and at most 3 s (for tests).
