@@ -55,6 +55,9 @@ struct WorkPrecisionPlan {
   // The accuracy levels of fastest.md, as fractions of the reference's peak |tip_lateral|
   // (issue 25's Targets: 10 % down to 0.1 %); the path table uses the same levels in m.
   std::vector<double> accuracy_levels = {0.1, 0.03, 0.01, 0.003, 0.001};
+  // Runs at once (0: one per core). Each run's CPU time is its own thread's, so the chart is
+  // the same; only the wall time falls.
+  int threads = 0;
 };
 
 // The plan `flexkane bench accuracy` runs; quick: fewer settings and at most 3 s (for tests).
