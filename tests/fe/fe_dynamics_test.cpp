@@ -11,6 +11,7 @@
 
 #include "fe_scenes.hpp"
 #include "flexkane/fe.hpp"
+#include "flexkane/scene_io.hpp"
 
 
 namespace {
@@ -434,3 +435,25 @@ TEST(FeDynamics, ALoadBetweenUniformNodesGetsANode) {
 }
 
 }  // namespace
+
+// fe::initial_state is the state a run starts from (linear's FE operating point at t = 0 is built
+// from it without a run): equal to the run's first sample, [q, v], for a free beam in flight and
+// for a driven root (docs/linear.md "The FE's linear model").
+TEST(FeDynamics, InitialStateIsTheRunsFirstSample) {
+  Scene free_flight = stiff_scene();
+  free_flight.initial = {1.0, -2.0, 0.7, 0.3, -0.4, 2.0};
+  Scene driven = load_scene(std::string(FLEXKANE_SOURCE_DIR) + "/scenes/spinup_kane1987.toml");
+  driven.method = Method::fe;
+  for (Scene s : {free_flight, driven}) {
+    s.output.t_end = 0.01;
+    s.output.interval = 0.01;
+    fe::Options o{s.fe.scheme};
+    o.keep_states = o.keep_velocities = true;
+    const RunResult r = fe::simulate(s, o);
+    ASSERT_FALSE(r.states.empty()) << r.reason;
+    const Eigen::VectorXd y = fe::initial_state(s, fe::scene_model(s));
+    const std::vector<double>& first = r.states.front();
+    ASSERT_EQ(static_cast<std::size_t>(y.size()), first.size());
+    for (std::size_t i = 0; i < first.size(); ++i) EXPECT_EQ(y[static_cast<Eigen::Index>(i)], first[i]) << "entry " << i;
+  }
+}

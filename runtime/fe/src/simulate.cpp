@@ -773,6 +773,15 @@ std::string scheme_name(Scheme s) { return to_string(s); }
 
 RunResult simulate(const Scene& scene) { return simulate(scene, Options{scene.fe.scheme}); }
 
+Eigen::VectorXd initial_state(const Scene& scene, const Model& model) {
+  std::optional<DrivenRoot> root;
+  if (scene.motion.kind == Motion::Kind::prescribed) root.emplace(scene, model);
+  const State s = initial_state(scene, model, root ? &*root : nullptr);
+  Eigen::VectorXd y(s.q.size() + s.v.size());
+  y << s.q, s.v;
+  return y;
+}
+
 Model scene_model(const Scene& scene) {
   std::vector<double> load_points;
   // A distributed load's span ends are nodes, so that no element carries the load's jump.

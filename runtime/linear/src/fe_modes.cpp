@@ -11,6 +11,7 @@
 #include "flexkane/linear.hpp"
 #include "flexkane/run.hpp"
 #include "mode_list.hpp"
+#include "newton_test.hpp"
 #ifdef FLEXKANE_HAVE_FE
 #include "flexkane/fe.hpp"
 #endif
@@ -64,6 +65,7 @@ FeSpin fe_spin_modes(const Beam& beam, double r, double omega, int elements, int
   const double w2 = omega * omega;
   const double scale = beam.rho * beam.L * (r + beam.L) * w2 + beam.EI / (beam.L * beam.L);
   Eigen::MatrixXd K;
+  const NewtonTest converged{scale, beam.L};
   for (int it = 0;; ++it) {
     Eigen::SparseMatrix<double> Ks = model.pattern();
     model.internal_force(q, f, &Ks);
@@ -73,7 +75,7 @@ FeSpin fe_spin_modes(const Beam& beam, double r, double omega, int elements, int
     K = Eigen::MatrixXd(Ks) - w2 * M;
     out.residual = Rf.norm();
     out.iterations = it;
-    if (out.residual <= 1e-10 * scale || (it > 0 && out.residual <= 10 * model.force_roundoff(q))) break;
+    if (converged.residual_converged(out.residual, it, model.force_roundoff(q))) break;
     if (it == 50 || !std::isfinite(out.residual)) {
       std::ostringstream o;
       o << "the FE's stretched equilibrium at Omega = " << omega << " rad/s was not found (residual "
@@ -81,6 +83,9 @@ FeSpin fe_spin_modes(const Beam& beam, double r, double omega, int elements, int
       throw ModelError(o.str());
     }
     const Eigen::VectorXd step = restrict(K, idx).partialPivLu().solve(Rf);
+    Eigen::VectorXd qf(F);
+    for (int a = 0; a < F; ++a) qf[a] = q[idx[a]];
+    if (converged.step_negligible(step, qf)) break;  // K stays the tangent at q
     for (int a = 0; a < F; ++a) q[idx[a]] -= step[a];
   }
   out.tip_axial = model.position(q, beam.L).x() - r - beam.L;

@@ -8,6 +8,7 @@
 #include "flexkane/linear.hpp"
 #include "flexkane/motion.hpp"
 #include "messages.hpp"
+#include "newton_test.hpp"
 #include "steady.hpp"
 #ifdef FLEXKANE_HAVE_FE
 #include "fe_equations.hpp"
@@ -23,18 +24,18 @@ using Mat = Eigen::MatrixXd;
 
 constexpr int kMaxIterations = 50;
 
-// The FE run of the scene to t (s), its state [q, v] in N there.
-Vec fe_state_at(const Scene& scene, double t, const std::string& origin, const std::string& what) {
-  Scene s = scene;
-  // A scene ends after its start (validate_scene): at t = 0 the state is the run's first sample.
-  s.output.t_end = t > 0 ? t : scene.output.interval;
-  s.output.interval = t > 0 ? std::min(scene.output.interval, t) : scene.output.interval;
-  fe::Options o{scene.fe.scheme};
+// The FE's state [q, v] in N at t (s): its initial state at t = 0, else its run's there.
+Vec fe_state_at(const FeEquations& eq, double t, const std::string& origin, const std::string& what) {
+  if (t == 0) return fe::initial_state(eq.scene, eq.model);
+  Scene s = eq.scene;
+  s.output.t_end = t;
+  s.output.interval = std::min(eq.scene.output.interval, t);
+  fe::Options o{eq.scene.fe.scheme};
   o.keep_states = o.keep_velocities = true;
   const RunResult r = fe::simulate(s, o);
-  if (r.states.empty() || (t > 0 && !r.ok))
+  if (r.states.empty() || !r.ok)
     bad(origin, what + "; the FE's run fails before t = " + num(t) + " s (" + r.reason + ")");
-  const std::vector<double>& y = t > 0 ? r.states.back() : r.states.front();
+  const std::vector<double>& y = r.states.back();
   return Eigen::Map<const Vec>(y.data(), static_cast<Eigen::Index>(y.size()));
 }
 
@@ -81,6 +82,7 @@ FeFrame body_frame(const Scene& scene, const FeEquations& eq, double t, const Ve
 bool solve_steady(const FeEquations& eq, const FeFrame& f, Vec& x, const std::vector<int>& unknown,
                   const Vec* gauge, OperatingPoint& p) {
   const int m = static_cast<int>(unknown.size());
+  const NewtonTest converged{p.residual_scale, eq.scene.beam.L};
   for (int it = 0;; ++it) {
     const Vec g = eq.forces(f, f.t0, x);
     Vec r(m + (gauge ? 1 : 0));
@@ -90,8 +92,7 @@ bool solve_steady(const FeEquations& eq, const FeFrame& f, Vec& x, const std::ve
     p.iterations = it;
     const Vec q = fe_to_newtonian(f, f.t0, x).head(eq.n);
     if (!std::isfinite(p.residual)) return false;
-    if (p.residual <= 1e-10 * p.residual_scale || (it > 0 && p.residual <= 10 * eq.model.force_roundoff(q)))
-      return true;
+    if (converged.residual_converged(p.residual, it, eq.model.force_roundoff(q))) return true;
     if (it == kMaxIterations) return false;
     Mat Gq, Gw;
     eq.tangents(f, f.t0, x, Gq, Gw);
@@ -100,6 +101,9 @@ bool solve_steady(const FeEquations& eq, const FeFrame& f, Vec& x, const std::ve
     if (gauge)
       for (int a = 0; a < m; ++a) J(m, a) = (*gauge)[unknown[a]];
     const Vec step = J.colPivHouseholderQr().solve(r);
+    Vec xu(m);
+    for (int a = 0; a < m; ++a) xu[a] = x[unknown[a]];
+    if (converged.step_negligible(step, xu)) return true;
     for (int a = 0; a < m; ++a) x[unknown[a]] -= step[a];
   }
 }
@@ -125,7 +129,7 @@ FePoint steady_point(const Scene& scene, const FeEquations& eq, const LinearizeO
     p.kind = PointKind::steady_free;
     double omega = req.omega, theta = scene.initial.theta;
     if (req.needs_run) {
-      const Vec y = fe_state_at(scene, req.t, options.steady_origin,
+      const Vec y = fe_state_at(eq, req.t, options.steady_origin,
                                 "no steady state: its spin is the run's at its end");
       omega = root_rate(y, eq.n);
       theta = root_angle(y);
@@ -167,7 +171,7 @@ FePoint fe_operating_point(const Scene& scene, const LinearizeOptions& options) 
   const FeEquations eq(scene);
   if (options.steady) return steady_point(scene, eq, options);
   const double T = options.at.value_or(0.0);
-  const Vec y = fe_state_at(scene, T, options.at_origin, "expected a time inside the scene's run");
+  const Vec y = fe_state_at(eq, T, options.at_origin, "expected a time inside the scene's run");
   FePoint fp;
   fp.frame =
       scene.motion.kind == Motion::Kind::prescribed ? drive_frame(scene, T) : body_frame(scene, eq, T, y);

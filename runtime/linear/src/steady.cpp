@@ -7,6 +7,7 @@
 #include "flexkane/run.hpp"
 #include "flexkane/simulate.hpp"
 #include "messages.hpp"
+#include "newton_test.hpp"
 
 namespace flexkane::linear {
 namespace {
@@ -16,16 +17,6 @@ std::string load_unit(const Load& l) {
 }
 
 constexpr int kMaxIterations = 60;
-constexpr double kTolerance = 1e-11;  // |residual| / scale
-// Converged also when Newton's correction is below what the state resolves (GSL's
-// gsl_multiroot_test_delta): near the rounding floor of f, which the kernels' large cancelling
-// terms (the axial stiffness) put above kTolerance * scale at some rates, the residual cannot fall.
-constexpr double kStepAbsolute = 1e-12;  // of the beam's length
-constexpr double kStepRelative = 1e-10;
-
-bool negligible(const Eigen::VectorXd& step, const Eigen::Map<const Eigen::VectorXd>& q, double length) {
-  return step.norm() <= kStepAbsolute * length + kStepRelative * q.norm();
-}
 
 }  // namespace
 
@@ -97,16 +88,17 @@ bool prescribed_equilibrium(const fk_model_info& info, const std::vector<double>
     const double r = f.head(m).norm();
     return std::isfinite(r) ? r : HUGE_VAL;
   };
+  const NewtonTest converged{scale, length};
   *residual = norm_at();
   for (int it = 0;; ++it) {
     *iterations = it;
     if (!std::isfinite(*residual)) return false;
-    if (*residual <= kTolerance * scale) return true;
+    if (converged.residual_converged(*residual, it)) return true;
     if (it == kMaxIterations) return false;
     check_kernel_status(info, FK_KERNEL_jacobians,
                         info.jacobians(t, q, u, loads, c.data(), a.data(), JDM.data()));
     const Eigen::VectorXd step = JDM.topLeftCorner(m, m).fullPivLu().solve(f.head(m));
-    if (negligible(step, Eigen::Map<const Eigen::VectorXd>(q, m), length)) return true;
+    if (converged.step_negligible(step, Eigen::Map<const Eigen::VectorXd>(q, m))) return true;
     // Newton's step, halved while it does not reduce |f_e| (a large load: the full step from the
     // straight beam overshoots).
     const Eigen::VectorXd q0 = Eigen::Map<const Eigen::VectorXd>(q, m);
@@ -135,18 +127,19 @@ bool free_equilibrium(const fk_model_info& info, const std::vector<double>& c, d
   Eigen::MatrixXd JDM = Eigen::MatrixXd::Zero(n, 4 * n), J(n, m + 2);
   const Eigen::VectorXd a = Eigen::VectorXd::Zero(n);
   for (int i = 0; i < m; ++i) u[i] = 0;
+  const NewtonTest converged{scale, length};
   for (int it = 0;; ++it) {
     if (info.forcing(t, q, u, loads, c.data(), f.data()) != FK_OK) return false;
     *residual = f.norm();
     *iterations = it;
     if (!std::isfinite(*residual)) return false;
-    if (*residual <= kTolerance * scale) return true;
+    if (converged.residual_converged(*residual, it)) return true;
     if (it == kMaxIterations) return false;
     if (info.jacobians(t, q, u, loads, c.data(), a.data(), JDM.data()) != FK_OK) return false;
     J.leftCols(m) = JDM.leftCols(m);
     J.rightCols(2) = JDM.middleCols(n + n - 3, 2);
     const Eigen::VectorXd step = J.colPivHouseholderQr().solve(f);
-    if (negligible(step.head(m), Eigen::Map<const Eigen::VectorXd>(q, m), length)) return true;
+    if (converged.step_negligible(step.head(m), Eigen::Map<const Eigen::VectorXd>(q, m))) return true;
     for (int i = 0; i < m; ++i) q[i] -= step[i];
     u[n - 3] -= step[m];
     u[n - 2] -= step[m + 1];

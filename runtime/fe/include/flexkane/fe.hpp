@@ -77,6 +77,10 @@ class Model;
 // The model fe::simulate builds for a scene: scene.fe.elements elements, a node at every load point.
 Model scene_model(const Scene& scene);
 
+// The state [q, v] (in N) a run of scene starts from (its first sample), on model (scene_model's):
+// the straight beam in the scene's initial pose and rigid motion, or the driven root's start.
+Eigen::VectorXd initial_state(const Scene& scene, const Model& model);
+
 // Interpolation data at a point X of the undeformed axis: the element's first coordinate index
 // (it owns q[first .. first+7]) and the Hermite functions H_a, dH_a/dX, d2H_a/dX2 (a = 0..3 for
 // r_i, r'_i, r_j, r'_j).
