@@ -1,5 +1,6 @@
 // A fuzz target for the scene reader (issue 13): a seeded random mutator over the corpus in
-// tests/fuzz/corpus/ (the shipped scenes and hostile ones). For every mutant the reader either
+// tests/fuzz/corpus/ (the shipped scenes and hostile ones), which also sets and adds the keys of
+// distributed loads (type = "distributed", direction, from, to; issue 30). For every mutant the reader either
 // returns a scene that passes validate_scene and evaluates to finite loads, or throws the typed
 // InputError; it never crashes, never throws anything else. Bounded: FLEXKANE_FUZZ_ITERATIONS
 // mutants (default 10000, a second; under ASan+UBSan in .ci/run too), seed
@@ -46,12 +47,48 @@ long env_number(const char* name, long fallback) {
 }
 
 // Tokens a hostile user types where a value goes.
-const char* const kTokens[] = {"nan", "inf", "-inf", "0", "-1", "1e300", "4294967298", "-9223372036854775808",
-                               "\"\"", "\"x\"", "true", "[]", "{}", "1e-320", "0.0", "2.5", "[nan]", "\"scaled\"",
-                               "\"torque\"", "\"force\"", "\"prescribed\"", "\"table\"", "\"quasi-static\"", "\"fe\""};
+const char* const kTokens[] = {"nan",
+                               "inf",
+                               "-inf",
+                               "0",
+                               "-1",
+                               "1e300",
+                               "4294967298",
+                               "-9223372036854775808",
+                               "\"\"",
+                               "\"x\"",
+                               "true",
+                               "[]",
+                               "{}",
+                               "1e-320",
+                               "0.0",
+                               "2.5",
+                               "[nan]",
+                               "\"scaled\"",
+                               "\"torque\"",
+                               "\"force\"",
+                               "\"prescribed\"",
+                               "\"table\"",
+                               "\"quasi-static\"",
+                               "\"fe\"",
+                               "\"distributed\"",
+                               "\"a1\"",
+                               "\"n2\"",
+                               "\"a3\"",
+                               "1.2",
+                               "0.4",
+                               "12",
+                               "-0.0"};
 const char* const kLines[] = {"[beam]",    "[model]", "[loads.x]", "[initial]", "[motion]", "[integrator]",
                               "[output]",  "[fe]",    "[[beam]]",  "of = \"x\"", "history = \"scaled\"",
                               "type = \"prescribed\"", "[motion.angle]", "x = 1", "\xff\xfe", "#", "="};
+// A distributed load's keys (issue 27: type = "distributed", direction, from, to), each value
+// drawn from kSpanValues or kDirections: spans inside, across, outside and reversed on the beam.
+const char* const kSpanKeys[] = {"from", "to", "direction", "type", "at", "on"};
+const char* const kSpanValues[] = {"0", "0.4",    "1.2", "10",  "11",    "-1", "0.0",
+                                   "5", "1e-300", "nan", "inf", "\"x\"", "[1]"};
+const char* const kDirections[] = {"\"a1\"", "\"a2\"",          "\"n1\"",  "\"n2\"",
+                                   "\"a3\"", "\"distributed\"", "\"hub\"", "1"};
 
 class Mutator {
  public:
@@ -60,7 +97,7 @@ class Mutator {
   std::string mutate(std::string s) {
     const int rounds = 1 + pick(4);
     for (int r = 0; r < rounds; ++r) {
-      switch (pick(8)) {
+      switch (pick(10)) {
         case 0:  // a value replaced by a hostile token
         case 1: {
           const std::size_t eq = find_near(s, '=');
@@ -96,12 +133,48 @@ class Mutator {
           if (at != std::string::npos) s[at] = static_cast<char>('0' + pick(10));
           break;
         }
+        case 8:  // a distributed load's key set (or added) in a load table
+          s = set_span_key(s);
+          break;
+        case 9: {  // a distributed load added, its span and direction drawn
+          s += "\n[loads.span" + std::to_string(pick(3)) +
+               "]\ntype = \"distributed\"\ndirection = " + kDirections[pick(std::size(kDirections))] +
+               "\nfrom = " + kSpanValues[pick(std::size(kSpanValues))] +
+               "\nto = " + kSpanValues[pick(std::size(kSpanValues))] +
+               "\nhistory = \"constant\"\nvalue = 1.5\n";
+          break;
+        }
       }
     }
     return s;
   }
 
  private:
+  // One of kSpanKeys set to a drawn value right after a [loads.*] header (a repeated key when the
+  // table has it already: refused as TOML).
+  std::string set_span_key(std::string s) {
+    std::vector<std::size_t> tables;
+    for (std::size_t at = s.find("[loads."); at != std::string::npos; at = s.find("[loads.", at + 1))
+      tables.push_back(at);
+    if (tables.empty()) return s;
+    const std::size_t header = tables[pick(tables.size())];
+    const std::size_t eol = s.find('\n', header);
+    if (eol == std::string::npos) return s;
+    const std::string key = kSpanKeys[pick(std::size(kSpanKeys))];
+    const bool word = key == "direction" || key == "type" || key == "on";
+    const std::string value =
+        word ? kDirections[pick(std::size(kDirections))] : kSpanValues[pick(std::size(kSpanValues))];
+    // The key's own line when the table has one (its value replaced), else a new line.
+    const std::size_t next = s.find("\n[", eol);
+    const std::size_t own = s.find("\n" + key + " =", eol);
+    if (own != std::string::npos && (next == std::string::npos || own < next)) {
+      const std::size_t end = std::min(s.find('\n', own + 1), s.size());
+      s.replace(own + 1, end - own - 1, key + " = " + value);
+    } else {
+      s.insert(eol + 1, key + " = " + value + "\n");
+    }
+    return s;
+  }
   std::size_t pick(std::size_t n) { return n == 0 ? 0 : std::uniform_int_distribution<std::size_t>(0, n - 1)(rng_); }
   std::size_t find_near(const std::string& s, char lo, char hi = 0) {
     if (s.empty()) return std::string::npos;
@@ -147,6 +220,25 @@ void expect_in_documented_ranges(const Scene& s) {
   ASSERT_TRUE(f.shear_factor > 0 && f.shear_factor <= 10 && f.poisson > -1 && f.poisson <= 0.5) << "fe";
   ASSERT_LE(s.loads.size(), flexkane::kMaxLoads);
   for (const auto& l : s.loads) ASSERT_TRUE(in(l.location, 0, b.L)) << "loads." << l.name << ".at";
+  // Distributed loads (docs/scenes.md, docs/systems.md): a span on the beam, 0 <= from < to <= L,
+  // along a1, a2, n1 or n2, never on the hub; not with the field models; one span for a modal method.
+  const flexkane::Load* first_span = nullptr;
+  for (const auto& l : s.loads) {
+    if (l.kind != flexkane::Load::Kind::distributed) continue;
+    ASSERT_TRUE(in(l.from, 0, b.L) && in(l.to, 0, b.L) && l.from < l.to)
+        << "loads." << l.name << ": span [" << l.from << ", " << l.to << "] on a beam of " << b.L << " m";
+    const int d = static_cast<int>(l.direction);
+    ASSERT_TRUE(d >= static_cast<int>(flexkane::Direction::n1) &&
+                d <= static_cast<int>(flexkane::Direction::a2))
+        << "loads." << l.name << ".direction";
+    ASSERT_FALSE(l.on_hub) << "loads." << l.name << ": a distributed load on the hub";
+    ASSERT_FALSE(s.method == flexkane::Method::consistent || s.method == flexkane::Method::nonlinear)
+        << "loads." << l.name << " with method " << flexkane::to_string(s.method);
+    if (!first_span) first_span = &l;
+    if (flexkane::is_modal(s.method)) {
+      ASSERT_TRUE(l.from == first_span->from && l.to == first_span->to) << "two spans with a modal method";
+    }
+  }
   for (double v : {s.initial.x, s.initial.y, s.initial.theta, s.initial.vx, s.initial.vy, s.initial.omega})
     ASSERT_TRUE(std::isfinite(v)) << "initial";
 }
@@ -171,7 +263,7 @@ TEST(SceneFuzz, ReaderReturnsAValidSceneOrThrowsInputError) {
   const unsigned seed = static_cast<unsigned>(env_number("FLEXKANE_FUZZ_SEED", 1));
   std::printf("scene fuzz: seed %u, %ld mutants of %zu corpus files\n", seed, iterations, texts.size());
   Mutator mutator(seed);
-  long accepted = 0, refused = 0;
+  long accepted = 0, refused = 0, accepted_spans = 0;
   // The unmutated corpus first: the shipped scenes are good.
   for (std::size_t i = 0; i < texts.size(); ++i) {
     try {
@@ -184,8 +276,12 @@ TEST(SceneFuzz, ReaderReturnsAValidSceneOrThrowsInputError) {
     const std::string text = mutator.mutate(base);
     std::string failure;
     try {
-      expect_usable(flexkane::parse_scene(text, "mutant.toml"));
+      const Scene scene = flexkane::parse_scene(text, "mutant.toml");
+      expect_usable(scene);
       ++accepted;
+      accepted_spans += std::any_of(scene.loads.begin(), scene.loads.end(), [](const flexkane::Load& l) {
+        return l.kind == flexkane::Load::Kind::distributed;
+      });
     } catch (const InputError& e) {
       ++refused;
       if (std::string(e.what()).empty()) failure = "an InputError without a message";
@@ -201,7 +297,9 @@ TEST(SceneFuzz, ReaderReturnsAValidSceneOrThrowsInputError) {
       FAIL() << "mutant " << n << " (seed " << seed << "): " << failure << "; written to " << name;
     }
   }
-  std::printf("scene fuzz: %ld accepted, %ld refused with InputError\n", accepted, refused);
+  std::printf("scene fuzz: %ld accepted (%ld with a distributed load), %ld refused with InputError\n",
+              accepted, accepted_spans, refused);
+  EXPECT_GT(accepted_spans, 0) << "the mutator should leave some distributed loads valid";
   EXPECT_GT(refused, 0);
   EXPECT_GT(accepted, 0) << "the mutator should leave some scenes valid";
 }
