@@ -345,8 +345,7 @@ py::dict simulate(const std::string& source, bool is_path, const std::string& na
     take_model_from_kernel_set(scene, opt);  // kernel= (or model.kernel) decides method and modes
     ChosenModel chosen = choose_model(scene, choice, opt);
     // Interrupted during the trials, the run it stopped is the result: its history so far.
-    result = chosen.interrupted_run ? std::move(*chosen.interrupted_run) : run(scene, opt);
-    for (const auto& [key, record] : chosen.records.items()) result.extra[key] = record;
+    result = run_chosen(scene, std::move(chosen), opt);
     if (settings.shape && !result.history.rows.empty()) shapes = deformed_shapes(scene, result, kShapePoints, opt.kernels);
   } catch (const Interrupted& e) {
     signals::raise_interrupted(e);

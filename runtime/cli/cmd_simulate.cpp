@@ -164,9 +164,8 @@ int run_simulate(const SimulateArgs& a) {
     opt.progress = progress;
     opt.keep_interrupted = true;  // SIGINT, SIGTERM: write what was computed
     // Interrupted during a selection, the run it stopped is the result: its history so far.
-    result = chosen.interrupted_run ? std::move(*chosen.interrupted_run) : run(scene, opt);  // every method, the FE too
+    result = run_chosen(scene, std::move(chosen), opt);  // every method, the FE too
     progress_line.finish();
-    for (const auto& [key, record] : chosen.records.items()) result.extra[key] = record;
   } catch (const ModelError& e) {  // bad input found building the model: named by its scene
     throw ModelError(a.scene + ": " + e.what());
   }

@@ -20,6 +20,7 @@
 #include <stdexcept>
 
 #include "flexkane/errors.hpp"
+#include "flexkane/interrupt.hpp"
 #include "flexkane/ode_system.hpp"
 
 namespace flexkane {
@@ -77,12 +78,14 @@ double Recorder::last_time() const {
 
 nlohmann::json RunResult::summary() const {
   nlohmann::json j = extra;
+  for (const auto& [key, record] : choice.items()) j[key] = record;
   // "interrupted": a stop request (SIGINT, SIGTERM) ended the run; reason and t_reached say when.
   j["status"] = ok ? "ok" : failure == to_string(FailureKind::interrupted) ? "interrupted" : "failed";
   if (!ok) {
     j["reason"] = reason;
     j["failure"] = failure;
   }
+  if (signal) j["signal"] = signal_name(signal);
   j["t_reached"] = t_reached;
   j["steps"] = steps;
   j["rhs_evals"] = rhs_evals;

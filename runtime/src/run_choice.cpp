@@ -38,4 +38,10 @@ ChosenModel choose_model(Scene& scene, const ModelChoice& c, const SimulateOptio
   return out;
 }
 
+RunResult run_chosen(const Scene& scene, ChosenModel&& chosen, const SimulateOptions& options) {
+  RunResult r = chosen.interrupted_run ? std::move(*chosen.interrupted_run) : run(scene, options);
+  r.choice = std::move(chosen.records);
+  return r;
+}
+
 }  // namespace flexkane

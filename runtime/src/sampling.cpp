@@ -20,7 +20,7 @@ SamplingEnd step_and_sample(SteppedMethod& method, const Scene& scene, const Sam
       std::ostringstream at;
       at << "at t = " << method.t() << " s";
       if (!options.keep_interrupted) throw Interrupted(signal, at.str());
-      return {{FailureKind::interrupted, "interrupted by " + signal_name(signal), method.t()}, false};
+      return {{FailureKind::interrupted, "interrupted by " + signal_name(signal), method.t(), signal}, false};
     }
     const double tol = method.time_tolerance();
     while (next_break < breaks.size() && breaks[next_break] <= method.t() + tol) ++next_break;

@@ -284,6 +284,7 @@ void summarize(RunResult& result, const Scene& scene, const fk_model_info& info,
     result.t_reached = scene.output.t_end;
   } else {
     result.failure = to_string(stop.failure.kind);
+    result.signal = stop.failure.signal;
     std::ostringstream o;
     o << stop.failure.reason << " at t = " << stop.failure.t << " s";
     result.reason = o.str();
@@ -323,7 +324,6 @@ void summarize(RunResult& result, const Scene& scene, const fk_model_info& info,
   }
   if (result.ok) return;
   x["t_failed"] = stop.failure.t;
-  if (stop.failure.kind == FailureKind::interrupted) x["signal"] = signal_name(interrupt_signal());
   std::vector<double> state(static_cast<std::size_t>(system.model_dimension()));
   if (system.model_state(stop.t, stop.y.data(), state.data()) != 0) {
     x["state_at_failure"] = {{"unknown", system.failure().reason}};

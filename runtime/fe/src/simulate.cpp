@@ -736,6 +736,7 @@ void summarize(RunResult& result, const Scene& scene, const Model& model, const 
   result.ok = !stop.failed();
   result.failure = to_string(stop.kind);
   result.reason = stop.reason;
+  result.signal = stop.signal;
   result.t_reached = t_reached;
   result.steps = stats.steps;
   result.rhs_evals = stepper.residuals();
@@ -759,7 +760,6 @@ void summarize(RunResult& result, const Scene& scene, const Model& model, const 
       {"rejected_steps", stats.rejected},
       {"min_step", stats.steps ? stats.min_step : 0.0},
       {"max_step", stats.max_step}};
-  if (stop.kind == FailureKind::interrupted) result.extra["signal"] = signal_name(interrupt_signal());
 }
 
 }  // namespace

@@ -57,6 +57,7 @@ struct Failure {
   FailureKind kind = FailureKind::none;
   std::string reason;
   double t = 0;  // s
+  int signal = 0;  // kind interrupted: the stop request's signal (SIGINT, SIGTERM)
   bool failed() const { return kind != FailureKind::none; }
 };
 

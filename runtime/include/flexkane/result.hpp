@@ -79,10 +79,15 @@ struct RunResult {
   double wall_s = 0;
   double cpu_s = 0;
   std::string method;
+  int signal = 0;        // the stop request's signal when failure is "interrupted" (summary's "signal")
   nlohmann::json extra = nlohmann::json::object();  // method specifics (modes, elements, ...)
+  // The model choice's records ("mode_selection", "method_selection"; run_chosen in run.hpp).
+  nlohmann::json choice = nlohmann::json::object();
   // Full states per history row, when asked for (modal: y = [q, u] in the ABI's order).
   std::vector<std::vector<double>> states;
 
+  // summary.json, assembled here for every method and front: the method's specifics (extra),
+  // the model choice's records, then the run's outcome, counts and times.
   nlohmann::json summary() const;
 };
 
