@@ -36,6 +36,7 @@ add_library(flexkane_runtime
   src/modal_integrals.cpp
   src/kernel_registry.cpp
   src/kernel_cache.cpp
+  src/kernel_directory.cpp
   src/install_layout.cpp
   src/modal_system.cpp
   src/driver.cpp

@@ -13,6 +13,7 @@
 #include "flexkane/generator/field_jacobian.hpp"
 #include "flexkane/generator/field_modal.hpp"
 #include "flexkane/kernel_abi.h"
+#include "flexkane/model_variation.hpp"
 
 extern const char* const flexkane_field_kernel_template_text;  // templates_embedded.cpp
 
@@ -232,12 +233,10 @@ class FieldSetEmitter {
   bool standard_law() const { return same_law() && !modal_; }
   bool standard() const { return default_orders() && standard_law(); }
   std::string law_text() const;
-  std::string hash() const;
-  // A variation carries a name of its own: loaded with --kernel DIR under a shipped set's name, its
-  // functions would bind to the shipped ones (libflexkane_kernels.so comes first in the lookup).
-  std::string model_name() const {
-    return standard() ? id_.symbol_prefix() : id_.symbol_prefix() + "_v" + hash().substr(0, 8);
-  }
+  std::string variation() const;
+  // A variation's hash and name are the identity's (model_id: variation_hash, variation_symbol_prefix).
+  std::string hash() const { return variation_hash(id_, variation()); }
+  std::string model_name() const { return variation_symbol_prefix(id_, variation()); }
   int n_tables() const {
     const int pairs = nb_ * (nb_ + 1) / 2;
     return N_outer_ * (2 + 3 * m_ + 3 * nb_ + (precomputed_ ? pairs : 0)) +
@@ -885,13 +884,12 @@ std::string FieldSetEmitter::law_text() const {
                                                           : " integrals=modal-mass");
 }
 
-// The identity's own hash for the standard orders and law; other orders and laws are part of what
-// the bytes depend on.
-std::string FieldSetEmitter::hash() const {
-  const std::string orders = " quadrature=" + std::to_string(N_outer_) + "x" + std::to_string(N_inner_) +
-                             "+" + std::to_string(N_force_);
-  return standard() ? id_.hash()
-                    : fnv1a_hex(std::string(kGeneratorVersion) + " " + id_.canonical() + orders + law_text());
+// What a variation varies, as text: nothing for the standard orders and law; else the orders and
+// the law, which the bytes depend on.
+std::string FieldSetEmitter::variation() const {
+  if (standard()) return "";
+  return " quadrature=" + std::to_string(N_outer_) + "x" + std::to_string(N_inner_) + "+" + std::to_string(N_force_) +
+         law_text();
 }
 
 // Step 14. The do-not-edit header, with the rules and what a variation varies.

@@ -4,6 +4,9 @@
 #include <cstdint>
 #include <cstdio>
 
+#include "flexkane/load_slots.hpp"
+#include "flexkane/model_variation.hpp"
+
 namespace flexkane {
 
 const std::vector<VariantInfo>& variants() {
@@ -64,6 +67,44 @@ LoadSet parse_loads(std::string_view list) {
   return l;
 }
 
+const std::vector<SlotTerm>& slot_terms() {
+  static const std::vector<SlotTerm> table = {
+      {slot::torque, &LoadSet::torque, false},
+      {slot::force_a1, &LoadSet::force_a, false},
+      {slot::force_a2, &LoadSet::force_a, false},
+      {slot::force_n1, &LoadSet::force_n, false},
+      {slot::force_n2, &LoadSet::force_n, false},
+      {slot::gravity_x, &LoadSet::gravity, true},
+      {slot::gravity_y, &LoadSet::gravity, true},
+      {slot::hub_torque, &LoadSet::hub, false},
+      {slot::hub_force_a1, &LoadSet::hub, false},
+      {slot::hub_force_a2, &LoadSet::hub, false},
+      {slot::hub_force_n1, &LoadSet::hub, false},
+      {slot::hub_force_n2, &LoadSet::hub, false},
+      {slot::span_a1, &LoadSet::distributed, false},
+      {slot::span_a2, &LoadSet::distributed, false},
+      {slot::span_n1, &LoadSet::distributed, false},
+      {slot::span_n2, &LoadSet::distributed, false},
+  };
+  return table;
+}
+
+std::vector<const char*> load_slot_names(const LoadSet& loads) {
+  std::vector<const char*> out;
+  for (const SlotTerm& row : slot_terms())
+    if (loads.*row.term) out.push_back(row.name);
+  return out;
+}
+
+void carry_slot(LoadSet& loads, std::string_view name) {
+  for (const SlotTerm& row : slot_terms())
+    if (!row.parameter && name == row.name) {
+      loads.*row.term = true;
+      return;
+    }
+  throw ModelIdError("load slot '" + std::string(name) + "': not a slot of the kernels");
+}
+
 std::string ModelId::variant_name() const { return flexkane::variant_name(variant); }
 
 std::string ModelId::load_suffix() const {
@@ -94,15 +135,7 @@ std::string ModelId::source_file_name() const { return "fk_" + symbol_prefix() +
 
 std::string ModelId::load_list() const {
   std::string s;
-  auto add = [&](const char* n) { s += (s.empty() ? "" : " ") + std::string(n); };
-  if (loads.torque) add(slot::torque);
-  if (loads.force_a) for (const char* n : {slot::force_a1, slot::force_a2}) add(n);
-  if (loads.force_n) for (const char* n : {slot::force_n1, slot::force_n2}) add(n);
-  if (loads.gravity) for (const char* n : {slot::gravity_x, slot::gravity_y}) add(n);
-  if (loads.hub)
-    for (const char* n : {slot::hub_torque, slot::hub_force_a1, slot::hub_force_a2, slot::hub_force_n1, slot::hub_force_n2})
-      add(n);
-  if (loads.distributed) for (const char* n : {slot::span_a1, slot::span_a2, slot::span_n1, slot::span_n2}) add(n);
+  for (const char* n : load_slot_names(loads)) s += (s.empty() ? "" : " ") + std::string(n);
   return s.empty() ? "none" : s;
 }
 
@@ -126,6 +159,14 @@ std::string ModelId::canonical() const {
 }
 
 std::string ModelId::hash() const { return fnv1a_hex(std::string(kGeneratorVersion) + " " + canonical()); }
+
+std::string variation_hash(const ModelId& id, const std::string& variation) {
+  return variation.empty() ? id.hash() : fnv1a_hex(std::string(kGeneratorVersion) + " " + id.canonical() + variation);
+}
+
+std::string variation_symbol_prefix(const ModelId& id, const std::string& variation) {
+  return variation.empty() ? id.symbol_prefix() : id.symbol_prefix() + "_v" + variation_hash(id, variation).substr(0, 8);
+}
 
 std::string ModelId::describe() const {
   return variant_name() + " " + std::to_string(n_stretch) + "x" + std::to_string(n_bending) + " (loads " +

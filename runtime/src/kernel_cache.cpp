@@ -35,6 +35,7 @@
 #include "flexkane/kernel_directory.hpp"
 #include "flexkane/kernels.hpp"
 #include "flexkane/result.hpp"
+#include "kernel_cache.hpp"
 #include "process.hpp"
 
 extern const char* const flexkane_abi_header_text;  // abi_header_embedded.cpp
@@ -266,26 +267,6 @@ std::string child_failed(const std::string& who, int rc, int err, const fs::path
   const bool empty_log = fs::file_size(log, ec) == 0 || ec;
   return who + " failed (" + status + ")" + (empty_log ? " and wrote nothing to its log " : "; see ") +
          build.keep_failed(log).string();
-}
-
-// The model whose fk_<model>_info a kernel source defines ("" when none), read in pieces.
-std::string defined_model(const fs::path& source) {
-  static const std::string mark = "const fk_model_info* fk_";
-  std::ifstream in(source, std::ios::binary);
-  std::string window;
-  std::vector<char> chunk(1 << 20);
-  while (in.read(chunk.data(), static_cast<std::streamsize>(chunk.size())) || in.gcount() > 0) {
-    window.append(chunk.data(), static_cast<std::size_t>(in.gcount()));
-    for (std::size_t at = window.find(mark); at != std::string::npos; at = window.find(mark, at + 1)) {
-      const std::size_t name = at + mark.size(), end = window.find("_info(void)", name);
-      if (end == std::string::npos) break;  // maybe in the next piece
-      const std::string model = window.substr(name, end - name);
-      if (!model.empty() && model.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_") == std::string::npos)
-        return model;
-    }
-    window.erase(0, window.size() > 256 ? window.size() - 256 : 0);  // a mark cut by the piece's end
-  }
-  return "";
 }
 
 // source copied to copy, synced; KernelError naming them (a full disk) when it cannot.
@@ -567,38 +548,10 @@ const fk_model_info& find_kernel(const KernelRequest& r, const KernelOptions& o)
   return info;
 }
 
-namespace {
+namespace detail {
 
-// "T", "Ra1", ... among a set's load names.
-bool carries(const fk_model_info& info, const char* name) {
-  for (int i = 0; i < info.n_loads; ++i)
-    if (std::strcmp(info.load_names[i], name) == 0) return true;
-  return false;
-}
-
-std::string holds(const fk_model_info& info) {
-  std::string loads;
-  for (int i = 0; i < info.n_loads; ++i) loads += std::string(loads.empty() ? "" : " ") + info.load_names[i];
-  return std::string(info.variant) + " " + std::to_string(info.n_stretch) + "x" + std::to_string(info.n_bending) +
-         " (loads " + (loads.empty() ? "none" : loads) + ")";
-}
-
-}  // namespace
-
-const fk_model_info& load_kernel_directory(const std::string& directory, const KernelOptions& o) {
-  std::error_code ec;
-  if (!fs::is_directory(directory, ec))
-    throw KernelError("kernel set " + directory + ": not a directory (expected what `flexkane generate --out DIR` wrote)");
-  std::vector<fs::path> sources;
-  for (const auto& e : fs::directory_iterator(directory, ec)) {
-    const std::string name = e.path().filename().string();
-    if (e.is_regular_file() && name.rfind("fk_", 0) == 0 && e.path().extension() == ".cpp") sources.push_back(e.path());
-  }
-  if (sources.size() != 1)
-    throw KernelError("kernel set " + directory + ": expected one fk_<model>.cpp (what `flexkane generate --out DIR` writes); found " +
-                      std::to_string(sources.size()));
-  const fs::path source = sources.front();
-  const std::string model = source.stem().string().substr(3);  // fk_<model>.cpp
+const fk_model_info& cached_source_kernels(const fs::path& source, const std::string& model, const std::string& what,
+                                           const KernelOptions& o) {
   // It is copied into the cache to be built there: a source larger than the room there is
   // refused before anything is read or written.
   const fs::path cache = cache_dir(o);
@@ -608,22 +561,14 @@ const fk_model_info& load_kernel_directory(const std::string& directory, const K
   while (!fs::exists(existing, size_ec) && existing.has_parent_path() && existing != existing.parent_path())
     existing = existing.parent_path();
   if (!size_ec && source_size > free_bytes(existing))
-    throw KernelError("kernel set " + directory + ": " + source.string() + " is " + std::to_string(source_size >> 10) +
+    throw KernelError(what + ": " + source.string() + " is " + std::to_string(source_size >> 10) +
                       " kB, more than the " + std::to_string(free_bytes(existing) >> 10) + " kB free for the kernel cache " +
                       cache.string() + " where it is built; free space there or set FLEXKANE_CACHE_DIR");
-  // The model is the one the source defines; a file under another model's name would be built
-  // into an entry that never loads, and rebuilt on every use.
-  const std::string defined = defined_model(source);
-  if (defined != model)
-    throw KernelError("kernel set " + directory + ": " + source.filename().string() +
-                      (defined.empty() ? " defines no fk_<model>_info (it is not a source `flexkane generate` wrote)"
-                                       : " holds the kernels of " + defined + " (its fk_" + defined +
-                                             "_info); name it fk_" + defined + ".cpp, as flexkane generate does"));
   // Hashed as a file, never held in memory whole (a huge source is the compiler's to refuse).
   std::string digest;
   unsigned long long size = 0;
   if (!file_sha256_hex(source.string(), &digest, &size))
-    throw KernelError("kernel set " + directory + ": cannot read " + source.string() + ": " + std::strerror(errno));
+    throw KernelError(what + ": cannot read " + source.string() + ": " + std::strerror(errno));
   const std::string compiler = o.compiler.empty() ? default_compiler() : o.compiler;
 
   std::lock_guard<std::mutex> lock(g_mutex);
@@ -645,7 +590,7 @@ const fk_model_info& load_kernel_directory(const std::string& directory, const K
                        std::string copied;  // the source compiled is the one hashed
                        unsigned long long copied_size = 0;
                        if (!file_sha256_hex(copy.string(), &copied, &copied_size) || copied != digest)
-                         throw KernelError("kernel set " + directory + ": " + source.string() +
+                         throw KernelError(what + ": " + source.string() +
                                            " changed while it was read; run again");
                        return copy;
                      });
@@ -653,28 +598,6 @@ const fk_model_info& load_kernel_directory(const std::string& directory, const K
   return info;
 }
 
-const fk_model_info& load_kernel_directory(const std::string& directory, const KernelRequest& expected,
-                                           const KernelOptions& o) {
-  const fk_model_info& info = load_kernel_directory(directory, o);
-  require_kernel_fits(info, expected, "kernel set " + directory);
-  return info;
-}
-
-void require_kernel_fits(const fk_model_info& info, const KernelRequest& expected, const std::string& what) {
-  const bool same_model = expected.variant_name() == info.variant && expected.n_stretch == info.n_stretch &&
-                          expected.n_bending == info.n_bending;
-  std::string missing;
-  if (expected.loads.torque && !carries(info, slot::torque)) missing += " T";
-  if (expected.loads.force_a && !carries(info, slot::force_a1)) missing += " Ra";
-  if (expected.loads.force_n && !carries(info, slot::force_n1)) missing += " Rn";
-  const bool has_tip = has_parameter(info, "m_tip");
-  if (expected.loads.gravity && !has_parameter(info, slot::gravity_x)) missing += " G";
-  if (expected.loads.distributed && !carries(info, slot::span_a1)) missing += " D";
-  if (expected.tip != has_tip) missing += expected.tip ? " (a tip body)" : "";
-  if (!same_model || !missing.empty())
-    throw KernelError(what + " holds " + holds(info) + "; the scene needs " + expected.describe() +
-                      (missing.empty() ? "" : ": it lacks the load terms" + missing) +
-                      (same_model ? "" : ": set the scene's method and modes to the set's (or --method, --stretch, --bending)"));
-}
+}  // namespace detail
 
 }  // namespace flexkane

@@ -11,6 +11,7 @@
 #include "flexkane/errors.hpp"
 #include "flexkane/interrupt.hpp"
 #include "flexkane/kernel_directory.hpp"
+#include "flexkane/load_slots.hpp"
 #include "flexkane/modal_system.hpp"
 #include "flexkane/pinned_system.hpp"
 #include "flexkane/prescribed_system.hpp"
@@ -23,26 +24,13 @@ KernelRequest kernel_request(const Scene& scene, bool minimal_loads) {
   r.variant = variant_of(scene.method);
   r.n_stretch = scene.stretch;
   r.n_bending = scene.bending;
-  if (minimal_loads) {
-    r.loads = {false, false, false};
-    for (const Load& l : scene.loads) {
-      if (l.on_hub || l.kind == Load::Kind::distributed) continue;
-      if (l.kind == Load::Kind::torque)
-        r.loads.torque = true;
-      else if (l.direction == Direction::a1 || l.direction == Direction::a2)
-        r.loads.force_a = true;
-      else
-        r.loads.force_n = true;
-    }
-  }
+  if (minimal_loads) r.loads = {false, false, false};
+  // Each load's slot (kernel_load_slot, modal_system.cpp) asks for the term that carries it.
+  for (const Load& l : scene.loads) carry_slot(r.loads, kernel_load_slot(l));
   // Gravity and a tip body are terms of the kernels too (issue 27): only when the scene has them.
   r.loads.gravity = scene.gravity.present;
   r.tip = scene.tip.present;
   r.hub = scene.hub.present;
-  for (const Load& l : scene.loads) {
-    r.loads.hub = r.loads.hub || l.on_hub;
-    r.loads.distributed = r.loads.distributed || l.kind == Load::Kind::distributed;
-  }
   return r;
 }
 

@@ -26,6 +26,20 @@ std::vector<std::size_t> mode_candidates(const Eigen::VectorXcd& ev, double zero
   return keep;
 }
 
+double sort_spectrum(const Eigen::VectorXcd& ev, LinearModel& lm) {
+  double biggest = 0;
+  for (Eigen::Index k = 0; k < ev.size(); ++k) biggest = std::max(biggest, std::abs(ev[k]));
+  std::vector<Eigen::Index> order(ev.size());
+  for (Eigen::Index k = 0; k < ev.size(); ++k) order[k] = k;
+  std::sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) {
+    return std::abs(ev[a]) != std::abs(ev[b]) ? std::abs(ev[a]) < std::abs(ev[b])
+                                              : ev[a].imag() > ev[b].imag();
+  });
+  lm.eigenvalues.resize(ev.size());
+  for (Eigen::Index k = 0; k < ev.size(); ++k) lm.eigenvalues[k] = ev[order[k]];
+  return 1e-7 * biggest + 1e-9;
+}
+
 void fill_mode(Mode& mode, std::complex<double> l, double zero) {
   mode.eigenvalue = std::complex<double>(l.real(), std::abs(l.imag()) <= zero ? 0.0 : l.imag());
   mode.oscillating = mode.eigenvalue.imag() > 0;
@@ -66,17 +80,7 @@ void analyze(LinearModel& lm, const fk_model_info& info, double L, int stations)
   const Eigen::EigenSolver<Eigen::MatrixXd> es(lm.A, true);
   const Eigen::VectorXcd ev = es.eigenvalues();
   const Eigen::MatrixXcd V = es.eigenvectors();
-  double biggest = 0;
-  for (Eigen::Index k = 0; k < ev.size(); ++k) biggest = std::max(biggest, std::abs(ev[k]));
-  const double zero = 1e-7 * biggest + 1e-9;
-  std::vector<Eigen::Index> order(ev.size());
-  for (Eigen::Index k = 0; k < ev.size(); ++k) order[k] = k;
-  std::sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) {
-    return std::abs(ev[a]) != std::abs(ev[b]) ? std::abs(ev[a]) < std::abs(ev[b])
-                                              : ev[a].imag() > ev[b].imag();
-  });
-  lm.eigenvalues.resize(ev.size());
-  for (Eigen::Index k = 0; k < ev.size(); ++k) lm.eigenvalues[k] = ev[order[k]];
+  const double zero = sort_spectrum(ev, lm);
 
   const int n = info.n, ms = info.n_stretch, mb = info.n_bending;
   const CantileverModes family;

@@ -156,19 +156,7 @@ void fe_analyze(LinearModel& lm, const FeEquations& eq, const Mat& Gq, const Mat
   Ab.bottomRightCorner(F, F) = -(Phi.transpose() * C * Phi);
   const Eigen::EigenSolver<Mat> es(Ab, true);
   const CVec ev = es.eigenvalues();
-  double biggest = 0;
-  for (Eigen::Index k = 0; k < ev.size(); ++k) biggest = std::max(biggest, std::abs(ev[k]));
-  // A defective zero eigenvalue (a free beam's rigid motions) splits by ~sqrt(eps) of the
-  // spectrum's scale: zero below 1e-7 of the largest (as the modal analysis, eigen.cpp).
-  const double zero = 1e-7 * biggest + 1e-9;
-  std::vector<Eigen::Index> order(ev.size());
-  for (Eigen::Index k = 0; k < ev.size(); ++k) order[k] = k;
-  std::sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) {
-    return std::abs(ev[a]) != std::abs(ev[b]) ? std::abs(ev[a]) < std::abs(ev[b])
-                                              : ev[a].imag() > ev[b].imag();
-  });
-  lm.eigenvalues.resize(ev.size());
-  for (Eigen::Index k = 0; k < ev.size(); ++k) lm.eigenvalues[k] = ev[order[k]];
+  const double zero = sort_spectrum(ev, lm);
   const double L = eq.scene.beam.L;
   lm.stations.clear();
   for (int s = 0; s < stations; ++s) lm.stations.push_back(L * s / (stations - 1));
