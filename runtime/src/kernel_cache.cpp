@@ -255,11 +255,26 @@ class BuildDirectory {
   fs::path path_;
 };
 
+// The line of a child's log that says it ran out of memory ("" when none): GCC's "out of memory
+// allocating N bytes" and "virtual memory exhausted", Clang's and the C++ library's words for it.
+std::string out_of_memory_line(const fs::path& log) {
+  std::ifstream in(log);
+  std::string line;
+  for (int n = 0; n < 10000 && std::getline(in, line); ++n)
+    for (const char* mark : {"out of memory", "memory exhausted", "Cannot allocate memory", "std::bad_alloc"})
+      if (line.find(mark) != std::string::npos) return line.size() > 200 ? line.substr(0, 200) + "..." : line;
+  return "";
+}
+
 // The message for a generator or compiler that failed: its exit status and log, or (a full
-// disk) the disk, without a log that it could not write.
+// disk) the disk, without a log that it could not write. Out of memory is said as such: killed
+// by SIGKILL (the kernel's OOM killer), or a log that says so (an allocation refused under a
+// memory limit).
 std::string child_failed(const std::string& who, int rc, int err, const fs::path& log, BuildDirectory& build) {
+  const std::string oom = rc > 0 && rc != 128 + SIGKILL ? out_of_memory_line(log) : "";
   const std::string status = rc < 0                ? std::string(std::strerror(err))
                              : rc == 128 + SIGKILL ? "killed by SIGKILL: out of memory, most likely"
+                             : !oom.empty()        ? "exit status " + std::to_string(rc) + ", out of memory: " + oom
                                                    : "exit status " + std::to_string(rc);
   if (std::string full = full_disk(log.parent_path().parent_path()); !full.empty())
     return who + " failed (" + status + "): " + full;  // the build directory goes (~BuildDirectory)

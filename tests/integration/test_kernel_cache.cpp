@@ -264,6 +264,45 @@ TEST(KernelCache, FailedCompileKeepsOneLogDirectoryAndNoBuildDirectory) {
   EXPECT_EQ(failed, 1);
 }
 
+// Issue 30: a compiler that runs out of memory says so, naming its log. Under a memory limit
+// (ulimit -v, as a batch system or a container sets one) GCC's allocation fails and it writes
+// "out of memory allocating N bytes" to its log; the kernel's OOM killer instead ends it with
+// SIGKILL. Either way: exit 2, "out of memory" in the message, nothing installed in the cache,
+// the log kept. The compiler is the real one under a limit, and a wrapper that dies by SIGKILL.
+TEST(KernelCache, CompilerOutOfMemoryIsNamed) {
+  struct Case {
+    const char* name;
+    const char* script;  // the compiler: `--version` as c++'s, then the compile
+    const char* says;    // in the message
+  };
+  const Case cases[] = {
+      {"limited", "ulimit -v 45000\nexec c++ \"$@\"\n", "out of memory: cc1plus: out of memory allocating"},
+      {"oom-killed", "kill -KILL $$\n", "killed by SIGKILL: out of memory, most likely"},
+  };
+  for (const Case& c : cases) {
+    const fs::path cache = scratch(std::string(c.name) + "-cache");
+    const fs::path compiler = scratch(std::string(c.name) + "-c++");
+    write_bytes(compiler, std::string("#!/bin/sh\n[ \"$1\" = --version ] && exec c++ --version\n") + c.script);
+    fs::permissions(compiler, fs::perms::owner_all);
+    const Outcome r = simulate(cache, scratch(std::string(c.name) + "-run"), {"CXX=" + compiler.string()});
+    EXPECT_EQ(r.rc, 2) << c.name << ": " << r.err;
+    EXPECT_NE(r.err.find(c.says), std::string::npos) << c.name << ": " << r.err;
+    EXPECT_NE(r.err.find("the compiler '" + compiler.string() + "'"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(scratch(std::string(c.name) + "-run")));
+    EXPECT_TRUE(entry_of(cache).empty()) << c.name << ": an entry was installed";
+    int failed = 0;
+    for (const auto& e : fs::directory_iterator(cache)) {
+      const std::string name = e.path().filename().string();
+      EXPECT_NE(name.rfind(".build-", 0), 0u) << name;
+      if (name.rfind(".failed-", 0) == 0 && fs::exists(e.path() / "compile.log")) ++failed;
+    }
+    if (std::string(c.name) == "limited") {
+      EXPECT_EQ(failed, 1) << "the compile log is kept";
+      EXPECT_NE(r.err.find("compile.log"), std::string::npos) << r.err;
+    }
+  }
+}
+
 // The message names the cache and the variable that moves it; exit 2; nothing written.
 TEST(KernelCache, UnwritableCacheIsAClearError) {
   const fs::path file = scratch("a-regular-file");
