@@ -781,6 +781,7 @@ void summarize(RunResult& result, const Scene& scene, const Model& model, const 
   result.ok = !stop.failed();
   result.failure = to_string(stop.kind);
   result.reason = stop.reason;
+  result.signal = stop.signal;
   result.t_reached = t_reached;
   result.steps = stats.steps;
   result.rhs_evals = stepper.residuals();
@@ -804,7 +805,6 @@ void summarize(RunResult& result, const Scene& scene, const Model& model, const 
       {"rejected_steps", stats.rejected},
       {"min_step", stats.steps ? stats.min_step : 0.0},
       {"max_step", stats.max_step}};
-  if (stop.kind == FailureKind::interrupted) result.extra["signal"] = signal_name(interrupt_signal());
 }
 
 }  // namespace
@@ -817,6 +817,15 @@ Scheme parse_scheme(const std::string& name) {
 std::string scheme_name(Scheme s) { return to_string(s); }
 
 RunResult simulate(const Scene& scene) { return simulate(scene, Options{scene.fe.scheme}); }
+
+Eigen::VectorXd initial_state(const Scene& scene, const Model& model) {
+  std::optional<DrivenRoot> root;
+  if (scene.motion.kind == Motion::Kind::prescribed) root.emplace(scene, model);
+  const State s = initial_state(scene, model, root ? &*root : nullptr);
+  Eigen::VectorXd y(s.q.size() + s.v.size());
+  y << s.q, s.v;
+  return y;
+}
 
 Model scene_model(const Scene& scene) {
   std::vector<double> load_points;
