@@ -76,7 +76,7 @@ void register_set(const fk_model_info* info) {
 void register_all() {
   for (const char* model : {"present_2x3", "present_3x5"}) register_set(flexkane::find_shipped_kernel(model));
 #ifdef FLEXKANE_GEN_EXE
-  const flexkane::KernelRequest r{
+  const flexkane::ModelId r{
       .variant = flexkane::Variant::present, .n_stretch = 6, .n_bending = 10, .loads = {}};
   flexkane::KernelOptions o;
   o.generator = {FLEXKANE_GEN_EXE};

@@ -66,7 +66,7 @@ void BM_Jacobian(benchmark::State& st, const fk_model_info* info, int kernel) {
 }
 
 const fk_model_info* set_for(flexkane::Variant variant, int n1, int n2) {
-  const flexkane::KernelRequest r{.variant = variant, .n_stretch = n1, .n_bending = n2, .loads = {}};  // every load term
+  const flexkane::ModelId r{.variant = variant, .n_stretch = n1, .n_bending = n2, .loads = {}};  // every load term
   flexkane::KernelOptions o;
   const char* env = std::getenv("FLEXKANE_BENCH_ON_DEMAND");
   o.allow_on_demand = !(env && std::string(env) == "0");

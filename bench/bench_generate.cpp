@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
   std::printf("| modes (stretch x bending) | n | derive s | emit s | total s | source KiB | flops f | flops M | compile s |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
   for (auto [s, b] : {std::pair{2, 3}, {4, 8}, {6, 10}, {10, 20}}) {
-    flexkane::gen::ModelSpec spec;
+    flexkane::ModelId spec;
     spec.n_stretch = s;
     spec.n_bending = b;
     // Best of three: the machine is shared.

@@ -225,7 +225,7 @@ std::vector<const fk_model_info*> sweep_sets() {
   if (env && std::string(env) == "0") return sets;
 #ifdef FLEXKANE_GEN_EXE
   for (auto [n1, n2] : {std::pair{4, 8}, std::pair{6, 10}, std::pair{10, 20}}) {
-    const flexkane::KernelRequest r{.variant = flexkane::Variant::present, .n_stretch = n1, .n_bending = n2, .loads = {}};
+    const flexkane::ModelId r{.variant = flexkane::Variant::present, .n_stretch = n1, .n_bending = n2, .loads = {}};
     flexkane::KernelOptions o;
     o.generator = {FLEXKANE_GEN_EXE};
     o.log = [](const std::string& m) { std::fprintf(stderr, "[on demand] %s\n", m.c_str()); };

@@ -43,7 +43,7 @@ struct Set {
 };
 
 // Emits, writes, compiles and loads one printing; info nullptr (and a message) when that fails.
-Set make(const fg::ModelSpec& id, const char* form, int min_entries, const fs::path& root) {
+Set make(const flexkane::ModelId& id, const char* form, int min_entries, const fs::path& root) {
   Set s;
   const std::string name = id.directory_name() + "/" + form;
   try {
@@ -124,8 +124,8 @@ void register_all() {
   sets().reserve(64);  // the benchmarks keep pointers into it
   std::istringstream in(list);
   for (std::string size; std::getline(in, size, ',');) {
-    fg::ModelSpec id;
-    id.variant = fg::Variant::present;
+    flexkane::ModelId id;
+    id.variant = flexkane::Variant::present;
     if (std::sscanf(size.c_str(), "%dx%d", &id.n_stretch, &id.n_bending) != 2) {
       std::fprintf(stderr, "[loop form] FLEXKANE_BENCH_LOOP_SIZES: %s is not MxN\n", size.c_str());
       continue;

@@ -73,7 +73,7 @@ const char* form_name(fg::SpanIntegrals form) {
 }
 
 // Emits, writes, compiles and loads one form; nullptr (and a message) when that fails.
-Set make(const fg::ModelSpec& id, fg::SpanIntegrals form, const fs::path& root) {
+Set make(const flexkane::ModelId& id, fg::SpanIntegrals form, const fs::path& root) {
   Set s;
   const std::string name = id.directory_name() + "/" + form_name(form);
   try {
@@ -153,8 +153,8 @@ void register_all() {
   sets().reserve(64);  // the benchmarks keep pointers into it
   std::istringstream in(list);
   for (std::string size; std::getline(in, size, ',');) {
-    fg::ModelSpec id;
-    id.variant = fg::Variant::consistent;
+    flexkane::ModelId id;
+    id.variant = flexkane::Variant::consistent;
     if (std::sscanf(size.c_str(), "%dx%d", &id.n_stretch, &id.n_bending) != 2) {
       std::fprintf(stderr, "[modal form] FLEXKANE_BENCH_MODAL_SIZES: %s is not MxN\n", size.c_str());
       continue;

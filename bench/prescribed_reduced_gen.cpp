@@ -17,9 +17,10 @@
 #include "flexkane/generator/codegen.hpp"
 #include "flexkane/generator/derivation.hpp"
 #include "flexkane/generator/emit.hpp"
-#include "flexkane/generator/model.hpp"
+#include "flexkane/model_id.hpp"
 
 using namespace GiNaC;
+using namespace flexkane;
 using namespace flexkane::gen;
 
 int main(int argc, char** argv) {
@@ -27,7 +28,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: %s VARIANT STRETCH BENDING LOADS OUT.cpp\n", argv[0]);
     return 2;
   }
-  ModelSpec spec;
+  ModelId spec;
   spec.variant = parse_variant(argv[1]);
   spec.n_stretch = std::stoi(argv[2]);
   spec.n_bending = std::stoi(argv[3]);

@@ -75,7 +75,7 @@ constexpr int kStretchDerivatives = 3;  // phi1, phi1', phi1''
 constexpr int kBendingDerivatives = 4;  // phi2 .. phi2'''
 }  // namespace
 
-Symbols::Symbols(const ModelSpec& spec)
+Symbols::Symbols(const ModelId& spec)
     : t("t"), theta("theta"), xs("xs"), ys("ys"),
       v1("v1"), v2("v2"), w3("w3"), v1d("v1d"), v2d("v2d"), w3d("w3d"),
       q1(make("q1_", spec.n_stretch)), q2(make("q2_", spec.n_bending)),
@@ -239,7 +239,7 @@ std::vector<ParamDesc> ParamRegistry::ordered() const {
 
 // ---------------------------------------------------------------- Derivation
 
-Derivation::Derivation(const ModelSpec& spec) : spec_(spec), s_(spec), params_(s_) {
+Derivation::Derivation(const ModelId& spec) : spec_(spec), s_(spec), params_(s_) {
   validate(spec);
   if (is_field_variant(spec.variant))
     throw SpecError("variant " + spec.variant_name() +

@@ -134,7 +134,7 @@ std::string weight_terms(const Weight& w, int& count) {
 // One kernel set, emitted in named steps (run() says the order).
 class KernelSetEmitter {
  public:
-  KernelSetEmitter(const ModelSpec& spec, const EmitOptions& options)
+  KernelSetEmitter(const ModelId& spec, const EmitOptions& options)
       : spec_(spec), d_(spec), S_(d_.symbols()), n_(S_.n), loops_{options.min_loop_block_entries} {}
 
   EmittedKernelSet run() {
@@ -372,7 +372,7 @@ class KernelSetEmitter {
   // Step 5. The do-not-edit header (do_not_edit_header).
   void emit_header() { values_.scalars["header"] = do_not_edit_header(spec_, ".\n", spec_.hash()); }
 
-  const ModelSpec& spec_;
+  const ModelId& spec_;
   Derivation d_;
   const Symbols& S_;
   const int n_;
@@ -438,7 +438,7 @@ std::vector<std::pair<int, int>> combined_kernel_parts(int kernel, int n) {
   return {};
 }
 
-std::string do_not_edit_header(const ModelSpec& spec, const std::string& after_loads, const std::string& hash) {
+std::string do_not_edit_header(const ModelId& spec, const std::string& after_loads, const std::string& hash) {
   std::string generate_command = "flexkane generate";
   for (const auto& a : spec.generator_arguments()) generate_command += " " + a;
   std::ostringstream header;
@@ -467,7 +467,7 @@ void set_model_names(TemplateValues& values, const std::vector<ex>& coordinates,
   v["load_names_ref"] = loads.empty() ? "nullptr" : "fk_load_names";
 }
 
-void set_model_sizes(TemplateValues& values, const ModelSpec& spec, const std::string& model, const std::string& hash,
+void set_model_sizes(TemplateValues& values, const ModelId& spec, const std::string& model, const std::string& hash,
                      int n_loads, int n_params, int n_constants) {
   auto& v = values.scalars;
   v["model"] = model;
@@ -482,7 +482,7 @@ void set_model_sizes(TemplateValues& values, const ModelSpec& spec, const std::s
   v["n_constants"] = std::to_string(n_constants);
 }
 
-EmittedKernelSet emit_kernel_set(const ModelSpec& spec, const EmitOptions& options) {
+EmittedKernelSet emit_kernel_set(const ModelId& spec, const EmitOptions& options) {
   try {
     validate(spec);
   } catch (const ModelIdError& e) {

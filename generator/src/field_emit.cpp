@@ -102,7 +102,7 @@ using Entries = std::vector<std::pair<std::string, ex>>;  // (C spelling of the 
 // emit.hpp's shared steps.
 class FieldSetEmitter {
  public:
-  FieldSetEmitter(const ModelSpec& id, const FieldSpec& spec)
+  FieldSetEmitter(const ModelId& id, const FieldSpec& spec)
       : id_(id),
         spec_(checked(spec)),
         t0_(clock::now()),
@@ -252,7 +252,7 @@ class FieldSetEmitter {
   }
   int n_constants() const { return cg_.n_constants() + n_tables() + modal_code_.n_constants; }
 
-  const ModelSpec& id_;
+  const ModelId& id_;
   const FieldSpec& spec_;
   const clock::time_point t0_;
   const FieldDerivation d_;
@@ -951,11 +951,11 @@ void FieldSetEmitter::emit_header() {
 
 }  // namespace
 
-EmittedKernelSet emit_field_kernel_set(const ModelSpec& id) {
+EmittedKernelSet emit_field_kernel_set(const ModelId& id) {
   return emit_field_kernel_set(id, field_spec(id));
 }
 
-EmittedKernelSet emit_field_kernel_set(const ModelSpec& id, const FieldSpec& spec) {
+EmittedKernelSet emit_field_kernel_set(const ModelId& id, const FieldSpec& spec) {
   return FieldSetEmitter(id, spec).run();
 }
 

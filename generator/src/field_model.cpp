@@ -13,7 +13,7 @@ using namespace GiNaC;
 // ---------------------------------------------------------------- specs and rules
 
 
-FieldSpec field_spec(const ModelSpec& id) {
+FieldSpec field_spec(const ModelId& id) {
   if (!is_field_variant(id.variant))
     throw SpecError("variant " + id.variant_name() + " is not a field model (consistent, nonlinear)");
   // Damping's dissipation function is derived for the truncated variants only (docs/damping.md).

@@ -722,7 +722,7 @@ std::unique_ptr<PyModel> make_model(const std::string& source, bool is_path, con
       o.kernels = kernel_options();
       o.kernel_directory = settings.kernel;
       take_model_from_kernel_set(scene, o);  // kernel= (or model.kernel) decides method and modes
-      const KernelRequest request = kernel_request(scene, true);
+      const ModelId request = kernel_request(scene, true);
       info = settings.kernel.empty() ? &find_kernel(request, kernel_options())
                                      : &load_kernel_directory(settings.kernel, request, kernel_options());
     }

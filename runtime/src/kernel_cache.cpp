@@ -521,7 +521,7 @@ std::vector<std::string> kernel_compile_flags() {
   return {"-std=c++17", "-O2", "-fPIC", "-shared", "-Wl,-Bsymbolic", "-Wall", "-Wextra"};
 }
 
-std::string kernel_cache_key(const KernelRequest& r, const KernelOptions& o) {
+std::string kernel_cache_key(const ModelId& r, const KernelOptions& o) {
   const std::string compiler = o.compiler.empty() ? default_compiler() : o.compiler;
   std::vector<std::string> gen = o.generator;
   if (gen.empty()) gen = default_generator();
@@ -545,12 +545,12 @@ std::string kernel_cache_key(const KernelRequest& r, const KernelOptions& o) {
   return k.str();
 }
 
-const fk_model_info& find_kernel(const KernelRequest& r, const KernelOptions& o) {
+const fk_model_info& find_kernel(const ModelId& r, const KernelOptions& o) {
   const std::string model = r.symbol_prefix();
   if (const fk_model_info* s = find_shipped_kernel(model)) return *s;
   // A shipped set that carries more load terms does the job without a compile.
   if (!r.loads.all()) {
-    KernelRequest full = r;
+    ModelId full = r;
     full.loads.torque = full.loads.force_a = full.loads.force_n = true;  // the other terms as asked
     if (const fk_model_info* s = find_shipped_kernel(full.symbol_prefix())) return *s;
   }

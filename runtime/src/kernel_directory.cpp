@@ -81,14 +81,14 @@ const fk_model_info& load_kernel_directory(const std::string& directory, const K
   return detail::cached_source_kernels(source, model, "kernel set " + directory, o);
 }
 
-const fk_model_info& load_kernel_directory(const std::string& directory, const KernelRequest& expected,
+const fk_model_info& load_kernel_directory(const std::string& directory, const ModelId& expected,
                                            const KernelOptions& o) {
   const fk_model_info& info = load_kernel_directory(directory, o);
   require_kernel_fits(info, expected, "kernel set " + directory);
   return info;
 }
 
-void require_kernel_fits(const fk_model_info& info, const KernelRequest& expected, const std::string& what) {
+void require_kernel_fits(const fk_model_info& info, const ModelId& expected, const std::string& what) {
   const bool same_model = expected.variant_name() == info.variant && expected.n_stretch == info.n_stretch &&
                           expected.n_bending == info.n_bending;
   std::string missing;

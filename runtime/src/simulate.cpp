@@ -19,8 +19,8 @@
 
 namespace flexkane {
 
-KernelRequest kernel_request(const Scene& scene, bool minimal_loads) {
-  KernelRequest r;
+ModelId kernel_request(const Scene& scene, bool minimal_loads) {
+  ModelId r;
   r.variant = variant_of(scene.method);
   r.n_stretch = scene.stretch;
   r.n_bending = scene.bending;
@@ -39,7 +39,7 @@ KernelRequest kernel_request(const Scene& scene, bool minimal_loads) {
 namespace {
 
 // A linked set, checked like any other and against the scene.
-const fk_model_info& linked_kernel(const fk_model_info& info, const KernelRequest& request) {
+const fk_model_info& linked_kernel(const fk_model_info& info, const ModelId& request) {
   check_kernel_set(info);
   require_kernel_fits(info, request, "the linked kernel set fk_" + std::string(info.model) + "_info");
   return info;
@@ -352,7 +352,7 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
   const std::string& kernel_directory = options.model                      ? std::string()
                                         : options.kernel_directory.empty() ? scene.kernel_directory
                                                                            : options.kernel_directory;
-  const KernelRequest request = kernel_request(scene, true);
+  const ModelId request = kernel_request(scene, true);
   const fk_model_info& info = options.model             ? linked_kernel(*options.model, request)
                               : kernel_directory.empty() ? find_kernel(request, options.kernels)
                                                          : load_kernel_directory(kernel_directory, request, options.kernels);

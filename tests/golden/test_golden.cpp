@@ -18,8 +18,8 @@ namespace {
 
 // The shipped sets as the build lists them ("present:2:3,present-sym:2:3:TRn,..."), read by
 // the same model_id parser the build's name tool uses.
-std::vector<fg::ModelSpec> shipped() {
-  std::vector<fg::ModelSpec> out;
+std::vector<flexkane::ModelId> shipped() {
+  std::vector<flexkane::ModelId> out;
   std::stringstream ss(FLEXKANE_SHIPPED_MODELS);
   for (std::string item; std::getline(ss, item, ',');) out.push_back(flexkane::parse_model_entry(item));
   return out;
@@ -54,7 +54,7 @@ TEST(Golden, RegeneratingTheShippedSetsGivesTheCommittedBytes) {
 }
 
 TEST(Golden, GenerationIsRepeatableInOneProcess) {
-  fg::ModelSpec spec;
+  flexkane::ModelId spec;
   const auto a = fg::emit_kernel_set(spec);
   const auto b = fg::emit_kernel_set(spec);
   EXPECT_EQ(a.text, b.text);
@@ -77,12 +77,12 @@ TEST(Golden, SameBytesInAProcessThatCreatedOtherSymbolsFirst) {
     for (int i = 0; i < 200; ++i) e += junk[rng() % junk.size()] * junk[rng() % junk.size()];
     e = e.expand();
     // A derivation of another model first, too.
-    fg::ModelSpec other;
-    other.variant = fg::Variant::classical;
+    flexkane::ModelId other;
+    other.variant = flexkane::Variant::classical;
     other.n_stretch = 1;
     other.n_bending = 4;
     fg::Derivation d(other);
-    fg::ModelSpec spec;
+    flexkane::ModelId spec;
     const auto set = fg::emit_kernel_set(spec);
     std::ofstream f(tmpl, std::ios::binary);
     f << set.text;
@@ -96,19 +96,19 @@ TEST(Golden, SameBytesInAProcessThatCreatedOtherSymbolsFirst) {
   std::ostringstream o;
   o << f.rdbuf();
   unlink(tmpl);
-  fg::ModelSpec spec;
+  flexkane::ModelId spec;
   const auto set = fg::emit_kernel_set(spec);
   EXPECT_TRUE(o.str() == committed(set, set.file_name)) << first_difference(o.str(), committed(set, set.file_name));
 }
 
 // The header names the generator version and the model, and carries no timestamp or path.
 TEST(Golden, HeaderNamesVersionAndModelWithoutTimestampOrPath) {
-  fg::ModelSpec spec;
-  spec.variant = fg::Variant::present_sym;
+  flexkane::ModelId spec;
+  spec.variant = flexkane::Variant::present_sym;
   const auto set = fg::emit_kernel_set(spec);
   const std::string head = set.text.substr(0, set.text.find("#include"));
   EXPECT_NE(head.find("GENERATED FILE - DO NOT EDIT"), std::string::npos);
-  EXPECT_NE(head.find(fg::kGeneratorVersion), std::string::npos);
+  EXPECT_NE(head.find(flexkane::kGeneratorVersion), std::string::npos);
   EXPECT_NE(head.find("variant present-sym, 2 stretch modes, 3 bending modes"), std::string::npos);
   EXPECT_EQ(set.text.find(FLEXKANE_SOURCE_DIR), std::string::npos);
   EXPECT_EQ(set.text.find("/tmp"), std::string::npos);
@@ -117,7 +117,7 @@ TEST(Golden, HeaderNamesVersionAndModelWithoutTimestampOrPath) {
 
 // Lossless constants: exact rationals, never a truncated decimal.
 TEST(Golden, ConstantsAreExactRationals) {
-  const auto set = fg::emit_kernel_set(fg::ModelSpec{});
+  const auto set = fg::emit_kernel_set(flexkane::ModelId{});
   EXPECT_EQ(set.text.find("0.333"), std::string::npos);
   EXPECT_EQ(set.text.find("pow("), std::string::npos);
 }

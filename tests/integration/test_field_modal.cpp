@@ -37,7 +37,7 @@ struct Loaded {
 };
 
 // Emits the set in `form` into DIR/<form>, compiles and loads it, and tabulates its constants.
-Loaded load(const fg::ModelSpec& id, fg::SpanIntegrals form, const fs::path& dir) {
+Loaded load(const flexkane::ModelId& id, fg::SpanIntegrals form, const fs::path& dir) {
   fg::FieldSpec spec = fg::field_spec(id);
   spec.integrals = form;
   const fs::path out = dir / (form == fg::SpanIntegrals::modal         ? "modal"
@@ -57,8 +57,8 @@ class ModalForm : public ::testing::TestWithParam<std::pair<int, int>> {};
 
 TEST_P(ModalForm, MassAndForcingEqualTheQuadratureKernels) {
   const auto [m, nb] = GetParam();
-  fg::ModelSpec id;
-  id.variant = fg::Variant::consistent;
+  flexkane::ModelId id;
+  id.variant = flexkane::Variant::consistent;
   id.n_stretch = m;
   id.n_bending = nb;  // every load term
   const fs::path dir = fs::path(FLEXKANE_BINARY_DIR) / "tests" / "field-modal" / id.directory_name();
@@ -121,8 +121,8 @@ INSTANTIATE_TEST_SUITE_P(
 
 // The option is refused where the densities are not polynomials (the exact law and measures).
 TEST(ModalFormSpec, NonlinearIsRefused) {
-  fg::ModelSpec id;
-  id.variant = fg::Variant::nonlinear;
+  flexkane::ModelId id;
+  id.variant = flexkane::Variant::nonlinear;
   fg::FieldSpec spec = fg::field_spec(id);
   spec.integrals = fg::SpanIntegrals::modal;
   EXPECT_THROW(fg::emit_field_kernel_set(id, spec), fg::SpecError);
@@ -173,8 +173,8 @@ TEST(ModalFormSpec, BadMeasurementFlagsAreRefused) {
 }
 
 TEST(ModalFormSpec, EmissionIsDeterministic) {
-  fg::ModelSpec id;
-  id.variant = fg::Variant::consistent;
+  flexkane::ModelId id;
+  id.variant = flexkane::Variant::consistent;
   fg::FieldSpec spec = fg::field_spec(id);
   spec.integrals = fg::SpanIntegrals::modal;
   EXPECT_EQ(fg::emit_field_kernel_set(id, spec).text, fg::emit_field_kernel_set(id, spec).text);

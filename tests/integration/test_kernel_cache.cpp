@@ -441,7 +441,7 @@ TEST(KernelCacheKey, GeneratorVersionCarriesTheSourceHash) {
   EXPECT_TRUE(std::regex_search(
       a, std::regex(R"(^flexkane generator \S+ \(sources [0-9a-f]{16}, GiNaC \S+ CLN \S+\)\n$)")))
       << a;
-  flexkane::KernelRequest r;
+  flexkane::ModelId r;
   r.n_stretch = 0;
   r.n_bending = 2;
   flexkane::KernelOptions o;
@@ -479,7 +479,7 @@ TEST(GenerateFront, TheSameBadInputExitsTheSameInBoth) {
 
 // A generator whose identity differs (another source hash) gets another key, so another entry.
 TEST(KernelCacheKey, ChangedGeneratorHashGivesANewKey) {
-  flexkane::KernelRequest r;
+  flexkane::ModelId r;
   r.n_stretch = 0;
   r.n_bending = 2;
   flexkane::KernelOptions one, two;
@@ -540,7 +540,7 @@ TEST(KernelCache, DifferentSetsCompileConcurrentlyTheSameSetOnce) {
   o.generator = {FLEXKANE_GEN_EXE};
   o.compiler = compiler.string();
   auto request = [](int bending) {
-    flexkane::KernelRequest r;
+    flexkane::ModelId r;
     r.n_stretch = 0;
     r.n_bending = bending;
     r.loads.force_a = r.loads.force_n = false;

@@ -292,7 +292,7 @@ void check(const fk_model_info& info, unsigned seed, const Worst& w) {
 // in $FLEXKANE_CACHE_DIR, else ~/.cache/flexkane), or nullptr with the reason.
 const fk_model_info* on_demand(int n1, int n2, std::string* why) {
 #ifdef FLEXKANE_GEN_EXE
-  const flexkane::KernelRequest r{.variant = flexkane::Variant::present, .n_stretch = n1, .n_bending = n2, .loads = {}};
+  const flexkane::ModelId r{.variant = flexkane::Variant::present, .n_stretch = n1, .n_bending = n2, .loads = {}};
   flexkane::KernelOptions o;
   o.generator = {FLEXKANE_GEN_EXE};
   o.log = [](const std::string& m) { std::printf("[on demand] %s\n", m.c_str()); };

@@ -24,8 +24,8 @@ using GiNaC::symbol;
 
 namespace {
 
-fg::ModelSpec spec(fg::Variant v, bool damping, int n_stretch = 2, int n_bending = 2) {
-  fg::ModelSpec m;
+flexkane::ModelId spec(flexkane::Variant v, bool damping, int n_stretch = 2, int n_bending = 2) {
+  flexkane::ModelId m;
   m.variant = v;
   m.n_stretch = n_stretch;
   m.n_bending = n_bending;
@@ -59,7 +59,7 @@ struct Fixture {
   GiNaC::exmap values;  // integrals (for the polynomial modes) and properties -> numbers
   ex R_direct;          // R from the fields, properties as numbers, speeds symbolic
 
-  explicit Fixture(const fg::ModelSpec& m) : d(m) {
+  explicit Fixture(const flexkane::ModelId& m) : d(m) {
     const auto& S = d.symbols();
     GiNaC::exmap props{{S.L, numeric(13, 10)},
                        {S.EA, numeric(7, 2)},
@@ -89,7 +89,7 @@ struct Fixture {
   }
 };
 
-class DampingDerivation : public ::testing::TestWithParam<fg::Variant> {};
+class DampingDerivation : public ::testing::TestWithParam<flexkane::Variant> {};
 
 // The derived forces are -dR/du_r, R taken from the strain fields: central differences of R in
 // each speed (exact for a quadratic, to round-off) against the derived F_d,r, at a seeded state.
@@ -178,17 +178,17 @@ TEST_P(DampingDerivation, ZeroDampingGivesTheBareModel) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Variants, DampingDerivation,
-                         ::testing::Values(fg::Variant::present, fg::Variant::present_sym,
-                                           fg::Variant::classical),
+                         ::testing::Values(flexkane::Variant::present, flexkane::Variant::present_sym,
+                                           flexkane::Variant::classical),
                          [](const auto& info) {
-                           return info.param == fg::Variant::present       ? std::string("present")
-                                  : info.param == fg::Variant::present_sym ? std::string("present_sym")
+                           return info.param == flexkane::Variant::present       ? std::string("present")
+                                  : info.param == flexkane::Variant::present_sym ? std::string("present_sym")
                                                                            : std::string("classical");
                          });
 
 // The field models do not carry damping yet: asked for it, they refuse by name.
 TEST(DampingDerivationFields, FieldModelsRefuseDamping) {
-  for (auto v : {fg::Variant::consistent, fg::Variant::nonlinear}) {
+  for (auto v : {flexkane::Variant::consistent, flexkane::Variant::nonlinear}) {
     EXPECT_THROW(fg::field_spec(spec(v, true)), fg::SpecError);
     EXPECT_NO_THROW(fg::field_spec(spec(v, false)));
   }
@@ -197,11 +197,11 @@ TEST(DampingDerivationFields, FieldModelsRefuseDamping) {
 // The emitted kernels of damped sets (made on demand) against GiNaC's evaluation of the derived
 // forcing and its Jacobian, at seeded states and parameter values, as KernelsVsGinac does for the
 // shipped sets.
-class DampedKernelsVsGinac : public ::testing::TestWithParam<fg::Variant> {};
+class DampedKernelsVsGinac : public ::testing::TestWithParam<flexkane::Variant> {};
 
 TEST_P(DampedKernelsVsGinac, ForcingAndItsJacobianAgreeWithTheDerivation) {
 #ifdef FLEXKANE_GEN_EXE
-  const fg::ModelSpec m = spec(GetParam(), true, 1, 2);
+  const flexkane::ModelId m = spec(GetParam(), true, 1, 2);
   flexkane::KernelOptions o;
   o.generator = {FLEXKANE_GEN_EXE};
   const fk_model_info& info = flexkane::find_kernel(m, o);
@@ -253,11 +253,11 @@ TEST_P(DampedKernelsVsGinac, ForcingAndItsJacobianAgreeWithTheDerivation) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Variants, DampedKernelsVsGinac,
-                         ::testing::Values(fg::Variant::present, fg::Variant::present_sym,
-                                           fg::Variant::classical),
+                         ::testing::Values(flexkane::Variant::present, flexkane::Variant::present_sym,
+                                           flexkane::Variant::classical),
                          [](const auto& info) {
-                           return info.param == fg::Variant::present       ? std::string("present")
-                                  : info.param == fg::Variant::present_sym ? std::string("present_sym")
+                           return info.param == flexkane::Variant::present       ? std::string("present")
+                                  : info.param == flexkane::Variant::present_sym ? std::string("present_sym")
                                                                            : std::string("classical");
                          });
 

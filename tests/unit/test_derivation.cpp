@@ -15,8 +15,8 @@ using GiNaC::symbol;
 
 namespace {
 
-fg::ModelSpec spec(fg::Variant v, int s, int b) {
-  fg::ModelSpec m;
+flexkane::ModelId spec(flexkane::Variant v, int s, int b) {
+  flexkane::ModelId m;
   m.variant = v;
   m.n_stretch = s;
   m.n_bending = b;
@@ -59,7 +59,7 @@ struct Point {
   }
 };
 
-class DerivationTest : public ::testing::TestWithParam<fg::Variant> {};
+class DerivationTest : public ::testing::TestWithParam<flexkane::Variant> {};
 
 // Eq. 12: v_P,r = dv_P/dp_r, checked by central differences of v_P in each generalized speed.
 TEST_P(DerivationTest, PartialVelocitiesMatchFiniteDifferencesOfTheVelocity) {
@@ -104,7 +104,7 @@ TEST_P(DerivationTest, MassMatrixIsTheHessianOfTheKineticEnergy) {
   const ex vv = (v1 * v1 + v2 * v2).subs(graded).expand();
   std::vector<ex> K(4);  // K[k]: the part of degree k
   for (int k = 0; k <= 3; ++k) K[k] = (S.rho / 2 * d.integrate(vv.coeff(eps, k))).expand();
-  const bool sym = GetParam() == fg::Variant::present_sym;
+  const bool sym = GetParam() == flexkane::Variant::present_sym;
   for (int r = 0; r < S.n; ++r)
     for (int s = 0; s < S.n; ++s) {
       const int er = r < S.n - 3 ? 1 : 0, es = s < S.n - 3 ? 1 : 0;
@@ -128,7 +128,7 @@ TEST_P(DerivationTest, MassMatrixIsTheTruncatedGramMatrix) {
   for (int r = 0; r < S.n; ++r)
     for (int s = 0; s < S.n; ++s) {
       const bool elastic_column = s < S.n - 3;
-      const int order = GetParam() == fg::Variant::present_sym ? 1 : (elastic_column ? 0 : 1);
+      const int order = GetParam() == flexkane::Variant::present_sym ? 1 : (elastic_column ? 0 : 1);
       const ex diff = (d.mass[r][s] - d.gram_entry(r, s, order)).expand();
       EXPECT_TRUE(diff.is_zero()) << "M(" << r << "," << s << ") - Gram = " << diff;
       const ex diff0 = (d.mass[r][s].subs(rest) - d.gram_entry(r, s, 0).subs(rest)).expand();
@@ -147,15 +147,15 @@ TEST_P(DerivationTest, ElasticColumnsOfMDependOnQOnlyForPresentSym) {
       if (!(d.mass[r][s] - d.mass[s][r]).expand().is_zero()) symmetric = false;
     }
   EXPECT_TRUE(rigid_columns_vary);  // M1(q) lives in the columns of v1dot, v2dot, w3dot
-  EXPECT_EQ(elastic_columns_vary, GetParam() == fg::Variant::present_sym);
-  EXPECT_EQ(symmetric, GetParam() == fg::Variant::present_sym);  // present, classical: not symmetric
+  EXPECT_EQ(elastic_columns_vary, GetParam() == flexkane::Variant::present_sym);
+  EXPECT_EQ(symmetric, GetParam() == flexkane::Variant::present_sym);  // present, classical: not symmetric
 }
 
 INSTANTIATE_TEST_SUITE_P(Variants, DerivationTest,
-                         ::testing::Values(fg::Variant::present, fg::Variant::present_sym, fg::Variant::classical),
+                         ::testing::Values(flexkane::Variant::present, flexkane::Variant::present_sym, flexkane::Variant::classical),
                          [](const auto& info) {
-                           return info.param == fg::Variant::present       ? std::string("present")
-                                  : info.param == fg::Variant::present_sym ? std::string("present_sym")
+                           return info.param == flexkane::Variant::present       ? std::string("present")
+                                  : info.param == flexkane::Variant::present_sym ? std::string("present_sym")
                                                                            : std::string("classical");
                          });
 
@@ -163,7 +163,7 @@ INSTANTIATE_TEST_SUITE_P(Variants, DerivationTest,
 // w3^2 kgB (Eq. 38, int rho (L^2 - x^2)/2 phi' phi') and (v1dot - w3 v2) kgA (Eq. 37); the
 // classical method (u1 = s) has neither.
 TEST(Derivation, StiffnessVariationTermsOnlyInThePresentMethod) {
-  for (auto v : {fg::Variant::present, fg::Variant::classical}) {
+  for (auto v : {flexkane::Variant::present, flexkane::Variant::classical}) {
     fg::Derivation d(spec(v, 1, 2));
     bool has_kgA = false, has_kgB = false;
     for (const auto& p : d.params().ordered()) {
@@ -172,14 +172,14 @@ TEST(Derivation, StiffnessVariationTermsOnlyInThePresentMethod) {
       if (p.name == "int((L^2-x^2)/2*b1'*b1')")
         for (int r = 0; r < d.symbols().n; ++r) has_kgB = has_kgB || d.forcing[r].has(p.sym);
     }
-    EXPECT_EQ(has_kgA, v == fg::Variant::present);
-    EXPECT_EQ(has_kgB, v == fg::Variant::present);
+    EXPECT_EQ(has_kgA, v == flexkane::Variant::present);
+    EXPECT_EQ(has_kgB, v == flexkane::Variant::present);
   }
 }
 
 // Eq. 10: tip_axial = s(L) - 1/2 int_0^L (u2')^2 for present, s(L) for classical.
 TEST(Derivation, TipAxialCarriesTheGeometricShortening) {
-  fg::Derivation p(spec(fg::Variant::present, 1, 1)), c(spec(fg::Variant::classical, 1, 1));
+  fg::Derivation p(spec(flexkane::Variant::present, 1, 1)), c(spec(flexkane::Variant::classical, 1, 1));
   const ex q2 = p.symbols().q2[0];
   EXPECT_EQ(p.outputs[1].degree(q2), 2);
   EXPECT_EQ(c.outputs[1].degree(c.symbols().q2[0]), 0);
@@ -188,7 +188,7 @@ TEST(Derivation, TipAxialCarriesTheGeometricShortening) {
 // Free flight without loads: every generalized active force but the elastic ones vanishes,
 // and the elastic ones are -K q (Eqs. 21-25: U is quadratic).
 TEST(Derivation, ActiveForcesWithoutLoadsAreTheStrainEnergyGradient) {
-  fg::Derivation d(spec(fg::Variant::present, 2, 3));
+  fg::Derivation d(spec(flexkane::Variant::present, 2, 3));
   const auto& S = d.symbols();
   GiNaC::exmap noload{{S.T, 0}, {S.Ra1, 0}, {S.Ra2, 0}, {S.Rn1, 0}, {S.Rn2, 0}};
   for (int r = 0; r < S.n; ++r) {

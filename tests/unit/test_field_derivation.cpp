@@ -225,8 +225,8 @@ TEST(FieldModels, MassDensityIsSymmetricAndItsRestValueIsFreeOfTheDeformation) {
 // what it is in the header and has a hash of its own, so no cache or registry takes it for the
 // model itself.
 TEST(FieldModels, MeasurementVariationsAreNamedAndHashedApart) {
-  fg::ModelSpec id;
-  id.variant = fg::Variant::nonlinear;
+  flexkane::ModelId id;
+  id.variant = flexkane::Variant::nonlinear;
   id.n_stretch = 1;
   id.n_bending = 2;
   const fg::EmittedKernelSet standard = fg::emit_field_kernel_set(id);

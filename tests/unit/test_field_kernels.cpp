@@ -11,7 +11,7 @@
 #include <random>
 
 #include "flexkane/generator/field_model.hpp"
-#include "flexkane/generator/model.hpp"
+#include "flexkane/model_id.hpp"
 #include "flexkane/kernels.hpp"
 #include "flexkane/modal_integrals.hpp"
 #include "flexkane/modes.hpp"
@@ -29,7 +29,7 @@ namespace {
 std::vector<std::string> shipped_field_sets() {
   std::vector<std::string> names;
   for (const fk_model_info* info : flexkane::shipped_kernels())
-    if (fg::is_field_variant(fg::parse_variant(info->variant))) names.emplace_back(info->model);
+    if (fg::is_field_variant(flexkane::parse_variant(info->variant))) names.emplace_back(info->model);
   return names;
 }
 const std::vector<std::string> kSets = shipped_field_sets();
@@ -515,7 +515,7 @@ Assembled ginac_assembly(const fg::FieldSpec& spec, const ParameterInputs& in, c
 }
 
 fg::FieldSpec spec_of(const fk_model_info& info) {
-  fg::ModelSpec id;
+  flexkane::ModelId id;
   id.variant = flexkane::parse_variant(info.variant);
   id.n_stretch = info.n_stretch;
   id.n_bending = info.n_bending;

@@ -36,7 +36,7 @@ struct Loaded {
   std::string text;
 };
 
-Loaded load(const fg::ModelSpec& spec, int min_entries, const fs::path& dir) {
+Loaded load(const flexkane::ModelId& spec, int min_entries, const fs::path& dir) {
   const fg::EmittedKernelSet set =
       fg::emit_kernel_set(spec, fg::EmitOptions{.min_loop_block_entries = min_entries});
   fg::write_kernel_set(set, dir.string());
@@ -90,8 +90,8 @@ class LoopForm : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(LoopForm, EveryKernelEqualsTheStraightLineForm) {
   const std::string variant = GetParam();
-  fg::ModelSpec spec;
-  spec.variant = fg::parse_variant(variant);
+  flexkane::ModelId spec;
+  spec.variant = flexkane::parse_variant(variant);
   spec.n_stretch = 2;
   spec.n_bending = 3;  // every load term
   const fs::path dir = fs::path(FLEXKANE_BINARY_DIR) / "tests" / "kernel-loops" / spec.directory_name();

@@ -24,11 +24,11 @@ namespace fg = flexkane::gen;
 
 namespace {
 
-std::vector<fg::ModelSpec> shipped(bool field) {
-  std::vector<fg::ModelSpec> out;
+std::vector<flexkane::ModelId> shipped(bool field) {
+  std::vector<flexkane::ModelId> out;
   std::stringstream ss(FLEXKANE_SHIPPED_MODELS);
   for (std::string item; std::getline(ss, item, ',');) {
-    fg::ModelSpec spec = flexkane::parse_model_entry(item);
+    flexkane::ModelId spec = flexkane::parse_model_entry(item);
     if (flexkane::is_field_variant(spec.variant) == field) out.push_back(spec);
   }
   return out;

@@ -24,13 +24,13 @@ namespace {
 std::vector<std::string> shipped_models() {
   std::vector<std::string> names;
   for (const fk_model_info* info : flexkane::shipped_kernels())
-    if (!fg::is_field_variant(fg::parse_variant(info->variant))) names.emplace_back(info->model);
+    if (!fg::is_field_variant(flexkane::parse_variant(info->variant))) names.emplace_back(info->model);
   return names;
 }
 
 // The model identity of a kernel set, from its metadata.
-fg::ModelSpec spec_of(const fk_model_info& info) {
-  fg::ModelSpec spec{.variant = fg::parse_variant(info.variant), .n_stretch = info.n_stretch,
+flexkane::ModelId spec_of(const fk_model_info& info) {
+  flexkane::ModelId spec{.variant = flexkane::parse_variant(info.variant), .n_stretch = info.n_stretch,
                      .n_bending = info.n_bending, .loads = {false, false, false}};
   for (int i = 0; i < info.n_loads; ++i) {
     const std::string l = info.load_names[i];
@@ -49,7 +49,7 @@ TEST_P(KernelsVsGinac, EveryKernelAgreesWithTheDerivation) {
   const std::string model = GetParam();
   const fk_model_info* info = flexkane::find_shipped_kernel(model);
   ASSERT_NE(info, nullptr) << model;
-  const fg::ModelSpec spec = spec_of(*info);
+  const flexkane::ModelId spec = spec_of(*info);
   ASSERT_EQ(spec.symbol_prefix(), model);
   fg::Derivation d(spec);
   const fg::Symbols& S = d.symbols();

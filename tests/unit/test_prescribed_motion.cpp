@@ -341,7 +341,7 @@ TEST(PrescribedMotion, FieldModelsChordwiseFrequenciesAgainstChungAndYooTable2) 
 
 TEST(PrescribedMotion, ChordwiseFrequenciesAtHighSpinOnDemand) {
 #ifdef FLEXKANE_GEN_EXE
-  const flexkane::KernelRequest r{.variant = flexkane::Variant::present, .n_stretch = 2, .n_bending = 16,
+  const flexkane::ModelId r{.variant = flexkane::Variant::present, .n_stretch = 2, .n_bending = 16,
                                   .loads = {false, false, false}};
   flexkane::KernelOptions o;
   o.generator = {FLEXKANE_GEN_EXE};

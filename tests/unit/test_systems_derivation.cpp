@@ -18,8 +18,8 @@ using GiNaC::symbol;
 
 namespace {
 
-fg::ModelSpec spec(fg::Variant v, bool tip, bool gravity, bool hub = false) {
-  fg::ModelSpec m;
+flexkane::ModelId spec(flexkane::Variant v, bool tip, bool gravity, bool hub = false) {
+  flexkane::ModelId m;
   m.variant = v;
   m.n_stretch = 2;
   m.n_bending = 2;
@@ -40,7 +40,7 @@ GiNaC::exmap grading(const fg::Symbols& S, const symbol& eps) {
   return graded;
 }
 
-class SystemsDerivation : public ::testing::TestWithParam<fg::Variant> {};
+class SystemsDerivation : public ::testing::TestWithParam<flexkane::Variant> {};
 
 // As DerivationTest.MassMatrixIsTheHessianOfTheKineticEnergy, with the tip body's kinetic energy
 // 1/2 m_tip v_C . v_C + 1/2 J_tip w_tip^2 from its velocity alone (Eq. 4 at C), and the hub's
@@ -61,7 +61,7 @@ TEST_P(SystemsDerivation, MassMatrixIsTheHessianOfTheKineticEnergyWithATipBodyAn
   std::vector<ex> K(4);
   for (int k = 0; k <= 3; ++k)
     K[k] = (S.rho / 2 * d.integrate(beam.coeff(eps, k)) + body.coeff(eps, k)).expand();
-  const bool sym = GetParam() == fg::Variant::present_sym;
+  const bool sym = GetParam() == flexkane::Variant::present_sym;
   for (int r = 0; r < S.n; ++r)
     for (int s = 0; s < S.n; ++s) {
       const int er = r < S.n - 3 ? 1 : 0, es = s < S.n - 3 ? 1 : 0;
@@ -126,7 +126,7 @@ TEST_P(SystemsDerivation, MassMatrixIsTheTruncatedGramMatrixWithATipBodyAndAHub)
   const auto& S = d.symbols();
   for (int r = 0; r < S.n; ++r)
     for (int s = 0; s < S.n; ++s) {
-      const int order = GetParam() == fg::Variant::present_sym ? 1 : (s < S.n - 3 ? 0 : 1);
+      const int order = GetParam() == flexkane::Variant::present_sym ? 1 : (s < S.n - 3 ? 0 : 1);
       EXPECT_TRUE((d.mass[r][s] - d.gram_entry(r, s, order)).expand().is_zero()) << r << "," << s;
     }
 }
@@ -162,11 +162,11 @@ TEST_P(SystemsDerivation, ZeroTipAndZeroGravityGiveTheBareModel) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Variants, SystemsDerivation,
-                         ::testing::Values(fg::Variant::present, fg::Variant::present_sym,
-                                           fg::Variant::classical),
+                         ::testing::Values(flexkane::Variant::present, flexkane::Variant::present_sym,
+                                           flexkane::Variant::classical),
                          [](const auto& info) {
-                           return info.param == fg::Variant::present       ? std::string("present")
-                                  : info.param == fg::Variant::present_sym ? std::string("present_sym")
+                           return info.param == flexkane::Variant::present       ? std::string("present")
+                                  : info.param == flexkane::Variant::present_sym ? std::string("present_sym")
                                                                            : std::string("classical");
                          });
 
@@ -231,7 +231,7 @@ GiNaC::exmap parameter_values(const fg::Derivation& d, const PolynomialModes& p)
 }
 
 TEST_P(SystemsDerivation, DistributedLoadForcesAreTheLoadDottedWithThePartialVelocities) {
-  fg::ModelSpec m = spec(GetParam(), false, false);
+  flexkane::ModelId m = spec(GetParam(), false, false);
   m.loads.distributed = true;
   fg::Derivation d(m);
   const auto& S = d.symbols();
@@ -266,17 +266,17 @@ TEST_P(SystemsDerivation, DistributedLoadForcesAreTheLoadDottedWithThePartialVel
   const ex v = (D1 * d.velocity.a1.upto(1) + D2 * d.velocity.a2.upto(1)).expand();
   EXPECT_TRUE((upto1(power) - upto1(over_span(v))).expand().is_zero());
   // Eq. 10's foreshortening: an axial load acts on the bending coordinates (not in classical).
-  EXPECT_EQ(geometric, GetParam() != fg::Variant::classical);
+  EXPECT_EQ(geometric, GetParam() != flexkane::Variant::classical);
 }
 
 // The field models do not carry these terms yet: asked for them, they refuse by name. Gravity
 // and the hub they carry (tests/unit/test_field_kernels.cpp, FieldGravity and FieldHub).
 TEST(SystemsDerivation, FieldModelsRefuseATipBodyAHubAndDistributedLoads) {
-  for (auto v : {fg::Variant::consistent, fg::Variant::nonlinear}) {
+  for (auto v : {flexkane::Variant::consistent, flexkane::Variant::nonlinear}) {
     EXPECT_THROW(fg::field_spec(spec(v, true, false)), fg::SpecError);
     EXPECT_NO_THROW(fg::field_spec(spec(v, false, true)));
     EXPECT_NO_THROW(fg::field_spec(spec(v, false, false, true)));  // the hub (test_field_kernels FieldHub)
-    fg::ModelSpec distributed = spec(v, false, false);
+    flexkane::ModelId distributed = spec(v, false, false);
     distributed.loads.distributed = true;
     EXPECT_THROW(fg::field_spec(distributed), fg::SpecError);
     EXPECT_NO_THROW(fg::field_spec(spec(v, false, false)));

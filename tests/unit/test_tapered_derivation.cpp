@@ -23,8 +23,8 @@ using GiNaC::symbol;
 
 namespace {
 
-fg::ModelSpec spec(fg::Variant v, bool taper) {
-  fg::ModelSpec m;
+flexkane::ModelId spec(flexkane::Variant v, bool taper) {
+  flexkane::ModelId m;
   m.variant = v;
   m.n_stretch = 2;
   m.n_bending = 2;
@@ -119,7 +119,7 @@ ex upto(const ex& e, const GiNaC::exmap& graded, const symbol& eps, int degree) 
   return r.expand();
 }
 
-class TaperedDerivation : public ::testing::TestWithParam<fg::Variant> {};
+class TaperedDerivation : public ::testing::TestWithParam<flexkane::Variant> {};
 
 // F*_r = -int rho(x) a_P . v_P,r dx, to degree 1 (Eq. 19 with the density inside), and the
 // gravity forces int rho(x) g . v_P,r dx: every named integral against GiNaC's exact integral of
@@ -170,7 +170,7 @@ TEST_P(TaperedDerivation, MassMatrixIsTheHessianOfTheKineticEnergyWithTheDensity
   std::vector<ex> K(4);
   for (int k = 0; k <= 3; ++k)
     K[k] = GiNaC::integral(S.x, 0, 1, (prof.rho(S.x) / 2 * vv.coeff(eps, k).subs(p.spatial)).expand()).eval_integ();
-  const bool sym = GetParam() == fg::Variant::present_sym;
+  const bool sym = GetParam() == flexkane::Variant::present_sym;
   for (int r = 0; r < S.n; ++r)
     for (int s = 0; s < S.n; ++s) {
       const int er = r < S.n - 3 ? 1 : 0, es = s < S.n - 3 ? 1 : 0;
@@ -237,7 +237,7 @@ TEST_P(TaperedDerivation, ConstantProfilesGiveTheUniformEquations) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Variants, TaperedDerivation,
-                         ::testing::Values(fg::Variant::present, fg::Variant::present_sym, fg::Variant::classical),
+                         ::testing::Values(flexkane::Variant::present, flexkane::Variant::present_sym, flexkane::Variant::classical),
                          [](const auto& info) {
                            std::string n = flexkane::variant_name(info.param);
                            for (char& c : n)
@@ -247,8 +247,8 @@ INSTANTIATE_TEST_SUITE_P(Variants, TaperedDerivation,
 
 // The field models do not carry a tapered beam yet: asked for one, they refuse by name.
 TEST(TaperedDerivation, FieldModelsRefuseATaperedBeam) {
-  for (auto v : {fg::Variant::consistent, fg::Variant::nonlinear}) {
-    fg::ModelSpec m = spec(v, true);
+  for (auto v : {flexkane::Variant::consistent, flexkane::Variant::nonlinear}) {
+    flexkane::ModelId m = spec(v, true);
     m.loads.gravity = false;
     EXPECT_THROW(fg::field_spec(m), fg::SpecError);
     m.taper = false;

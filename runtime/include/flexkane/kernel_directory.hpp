@@ -14,11 +14,11 @@ namespace flexkane {
 // least its load terms; else a KernelError says what the set holds and what was asked for.
 // Throws KernelError when the directory holds no kernel set or it does not compile.
 const fk_model_info& load_kernel_directory(const std::string& directory, const KernelOptions& options = {});
-const fk_model_info& load_kernel_directory(const std::string& directory, const KernelRequest& expected,
+const fk_model_info& load_kernel_directory(const std::string& directory, const ModelId& expected,
                                            const KernelOptions& options = {});
 
 // Throws KernelError unless the set is the model `expected` asks for (the same variant and mode
 // counts, and at least its load terms); the message names the set as `what`.
-void require_kernel_fits(const fk_model_info& info, const KernelRequest& expected, const std::string& what);
+void require_kernel_fits(const fk_model_info& info, const ModelId& expected, const std::string& what);
 
 }  // namespace flexkane

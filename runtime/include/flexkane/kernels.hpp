@@ -16,7 +16,6 @@ namespace flexkane {
 
 // What find_kernel is asked for: a model identity (variant, mode counts, load terms), whose
 // symbol_prefix() names the kernels (fk_model_info::model) and whose hash names the model.
-using KernelRequest = ModelId;
 
 struct KernelOptions {
   // Default: $FLEXKANE_CACHE_DIR, else $XDG_CACHE_HOME/flexkane, else $HOME/.cache/flexkane.
@@ -92,11 +91,11 @@ std::vector<const fk_model_info*> shipped_kernels();
 
 // The kernels for a request; throws KernelError with a message that says what failed and
 // points to the generator's or compiler's log.
-const fk_model_info& find_kernel(const KernelRequest& request, const KernelOptions& options = {});
+const fk_model_info& find_kernel(const ModelId& request, const KernelOptions& options = {});
 
 // The flags on-demand kernels are compiled with (part of the cache key).
 std::vector<std::string> kernel_compile_flags();
 // The cache key text for a request (the directory is named by its hash).
-std::string kernel_cache_key(const KernelRequest& request, const KernelOptions& options);
+std::string kernel_cache_key(const ModelId& request, const KernelOptions& options);
 
 }  // namespace flexkane

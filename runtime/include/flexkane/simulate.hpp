@@ -54,7 +54,7 @@ struct SimulateOptions {
 
 // The kernel request a scene implies (method, modes, and with minimal_loads only the load
 // terms its loads need; simulate_modal asks for that).
-KernelRequest kernel_request(const Scene& scene, bool minimal_loads = true);
+ModelId kernel_request(const Scene& scene, bool minimal_loads = true);
 
 // Integrates scene with a modal method (present, present-sym, classical, consistent,
 // nonlinear: is_modal(scene.method)); flexkane::run does this for every method. Never throws for a

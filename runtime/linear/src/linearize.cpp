@@ -39,7 +39,7 @@ namespace {
 }
 
 const fk_model_info& kernels_for(const Scene& scene, const KernelOptions& options) {
-  const KernelRequest request = kernel_request(scene, true);
+  const ModelId request = kernel_request(scene, true);
   return scene.kernel_directory.empty() ? find_kernel(request, options)
                                         : load_kernel_directory(scene.kernel_directory, request, options);
 }

@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "flexkane/generator/model.hpp"
+#include "flexkane/model_id.hpp"
 
 namespace flexkane::gen {
 
@@ -83,7 +83,7 @@ struct ParamDesc {
 
 // Every symbol of the derivation, created in one fixed order.
 struct Symbols {
-  explicit Symbols(const ModelSpec& spec);
+  explicit Symbols(const ModelId& spec);
 
   symbol t, theta, xs, ys;                 // time; attitude of A; position of O in N
   symbol v1, v2, w3, v1d, v2d, w3d;        // rigid speeds (frame A) and their derivatives
@@ -139,7 +139,7 @@ class ParamRegistry {
 
 class Derivation {
  public:
-  explicit Derivation(const ModelSpec& spec);
+  explicit Derivation(const ModelId& spec);
 
   const Symbols& symbols() const { return s_; }
   const ParamRegistry& params() const { return params_; }
@@ -229,7 +229,7 @@ class Derivation {
   struct SpatialTerm;
   SpatialTerm split(const ex& term) const;
 
-  ModelSpec spec_;
+  ModelId spec_;
   Symbols s_;
   ParamRegistry params_;
   std::map<ex, int, GiNaC::ex_is_less> spatial_index_;  // spatial symbol -> index into info_

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "flexkane/generator/model.hpp"
+#include "flexkane/model_id.hpp"
 
 namespace flexkane::gen {
 
@@ -44,7 +44,7 @@ struct EmitOptions {
 };
 
 // Derives the model and returns the emitted source (nothing written).
-EmittedKernelSet emit_kernel_set(const ModelSpec& spec, const EmitOptions& options = {});
+EmittedKernelSet emit_kernel_set(const ModelId& spec, const EmitOptions& options = {});
 
 // Writes the kernel set into out_dir (created if missing), atomically per file.
 // Returns the path of the written source. Throws EmitError naming the path.
@@ -86,10 +86,10 @@ std::map<std::string, std::string> kernel_row_values(const KernelRow& row, int n
 // its first column on (kernel_abi.h); empty for a single kernel.
 std::vector<std::pair<int, int>> combined_kernel_parts(int kernel, int n);
 
-std::string do_not_edit_header(const ModelSpec& spec, const std::string& after_loads, const std::string& hash);
+std::string do_not_edit_header(const ModelId& spec, const std::string& after_loads, const std::string& hash);
 void set_model_names(TemplateValues& values, const std::vector<GiNaC::ex>& coordinates,
                      const std::vector<GiNaC::ex>& speeds, const std::vector<GiNaC::ex>& loads);
-void set_model_sizes(TemplateValues& values, const ModelSpec& spec, const std::string& model, const std::string& hash,
+void set_model_sizes(TemplateValues& values, const ModelId& spec, const std::string& model, const std::string& hash,
                      int n_loads, int n_params, int n_constants);
 
 }  // namespace flexkane::gen

@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "flexkane/generator/model.hpp"
+#include "flexkane/model_id.hpp"
 
 namespace flexkane::gen {
 
@@ -66,7 +66,7 @@ struct FieldSpec {
 
 // consistent: Eq. 10 and the energy to degree 4; nonlinear: the exact law and measures.
 using flexkane::is_field_variant;
-FieldSpec field_spec(const ModelSpec& id);  // throws SpecError for the truncated variants
+FieldSpec field_spec(const ModelId& id);  // throws SpecError for the truncated variants
 // Orders the kernels use for a spec (its own, or the defaults).
 int outer_order(const FieldSpec& spec);
 int inner_order(const FieldSpec& spec);
