@@ -72,8 +72,9 @@ TEST_P(CondensedStretch, AgreesWithTheDynamicStretchOnEveryPaperScene) {
         << c.scene;
     // The field models' kept Newton matrix (whose Jacobians cost 2n forcings): refactorized far
     // less often than the equations are solved (present refactorizes at will: it is cheap).
-    if (field)
+    if (field) {
       EXPECT_LT(condensed.extra["condensed_factorizations"].get<long>() * 5, condensed.rhs_evals) << c.scene;
+    }
   }
 }
 

@@ -33,7 +33,9 @@ TEST(ModeSelection, NeighboursBeyondTheCapsAreUncheckedNotAgreeing) {
       EXPECT_TRUE(cmp.other_stretch > 0 || cmp.other_bending > 2) << cmp.other_stretch << "x" << cmp.other_bending;
     }
   EXPECT_EQ(unchecked, 2);
-  const flexkane::ModeSelection sel{1e-9, c};
+  flexkane::ModeSelection sel;
+  sel.tol = 1e-9;
+  sel.modes = c;
   const nlohmann::json record = flexkane::mode_selection_record(sel);
   EXPECT_FALSE(record["converged"].get<bool>());
   int reported = 0;

@@ -337,7 +337,9 @@ TEST_P(HubModal, AFreeHubSlewedByATorqueKeepsItsMomentaAndEnergy) {
   // truncation (measured 5e-4 and 9e-3 kg m/s here: Eq. 10's second-order terms in the momentum
   // that the first-order equations do not balance; docs/systems.md).
   const bool exact = GetParam() == "classical" || GetParam() == "fe";
-  if (exact) EXPECT_LT(max_abs(px) + max_abs(py), 1e-6);
+  if (exact) {
+    EXPECT_LT(max_abs(px) + max_abs(py), 1e-6);
+  }
   // The impulse 0.6 N m s: the modal runs stop at the torque's end; the FE's fixed step of 0.2 ms
   // takes it to within a step's impulse h T = 6e-4.
   EXPECT_NEAR(H.back(), 3.0 * 0.2, GetParam() == "fe" ? 6e-4 : 5e-4);
