@@ -122,6 +122,23 @@ RunDifference compare_runs(const RunResult& a, const RunResult& b) {
   return d;
 }
 
+double max_tip_distance(const RunResult& a, const RunResult& b, double L) {
+  auto tip = [L](const RunResult& r, std::size_t i) {
+    const auto& row = r.history.rows[i];
+    const double x = row[r.history.column("x_left")], y = row[r.history.column("y_left")];
+    const double th = row[r.history.column("theta")], u1 = row[r.history.column("tip_axial")],
+                 u2 = row[r.history.column("tip_lateral")];
+    return std::pair{x + (L + u1) * std::cos(th) - u2 * std::sin(th), y + (L + u1) * std::sin(th) + u2 * std::cos(th)};
+  };
+  double d = 0;
+  for (std::size_t i = 0; i < std::min(a.history.rows.size(), b.history.rows.size()); ++i) {
+    const auto [xa, ya] = tip(a, i);
+    const auto [xb, yb] = tip(b, i);
+    d = std::max(d, std::hypot(xa - xb, ya - yb));
+  }
+  return d;
+}
+
 namespace {
 // fsync of a directory: a rename in it is durable once it is.
 void sync_directory(const std::filesystem::path& dir) {

@@ -17,6 +17,7 @@ namespace {
 
 using flexkane::RunResult;
 using flexkane::Scene;
+using flexkane::max_tip_distance;
 
 const std::string kScenes = std::string(FLEXKANE_SOURCE_DIR) + "/scenes/";
 
@@ -46,25 +47,6 @@ RunResult run(const Scene& s) {
 Scene with_method(Scene s, const std::string& method) {
   s.method = flexkane::choice_named<flexkane::Method>(method);
   return s;
-}
-
-// The tip's position in N from the history's columns: O + (L + u1(L)) a1 + u2(L) a2.
-std::vector<std::pair<double, double>> tip_positions(const RunResult& r, double L) {
-  const auto x = column(r, "x_left"), y = column(r, "y_left"), th = column(r, "theta");
-  const auto a = column(r, "tip_axial"), b = column(r, "tip_lateral");
-  std::vector<std::pair<double, double>> p;
-  for (std::size_t i = 0; i < x.size(); ++i)
-    p.emplace_back(x[i] + (L + a[i]) * std::cos(th[i]) - b[i] * std::sin(th[i]),
-                   y[i] + (L + a[i]) * std::sin(th[i]) + b[i] * std::cos(th[i]));
-  return p;
-}
-
-double max_tip_distance(const RunResult& a, const RunResult& b, double L) {
-  const auto pa = tip_positions(a, L), pb = tip_positions(b, L);
-  double d = 0;
-  for (std::size_t i = 0; i < std::min(pa.size(), pb.size()); ++i)
-    d = std::max(d, std::hypot(pa[i].first - pb[i].first, pa[i].second - pb[i].second));
-  return d;
 }
 
 class FieldPendulum : public ::testing::TestWithParam<std::string> {};

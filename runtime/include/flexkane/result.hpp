@@ -99,6 +99,10 @@ struct RunDifference {
   std::size_t samples = 0;
 };
 RunDifference compare_runs(const RunResult& a, const RunResult& b);
+// The largest distance in N between the two runs' tips, sample by sample: the tip at
+// O + (L + u1(L)) a1 + u2(L) a2 from the history's columns, for a beam of length L (a measure of a
+// large deflection that does not hang on the root section's angle).
+double max_tip_distance(const RunResult& a, const RunResult& b, double L);
 
 // Writes DIR/history.csv and DIR/summary.json, each whole or not at all (write, then rename).
 // Throws EnvironmentError naming the path on an I/O failure.

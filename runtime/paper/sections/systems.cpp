@@ -96,27 +96,6 @@ void compare(PaperContext& ctx, const Scene& base, const std::string& key, const
   }
 }
 
-// The tip's position in N at each sample: O + (L + u1(L)) a1 + u2(L) a2 (a measure of the large
-// deflection that does not hang on the root section's angle, which the soft root region's few
-// modes or elements resolve least).
-std::vector<std::pair<double, double>> tip_path(const RunResult& r, double L) {
-  const TimeSeries x = column(r, "x_left"), y = column(r, "y_left"), th = column(r, "theta");
-  const TimeSeries a = column(r, "tip_axial"), b = column(r, "tip_lateral");
-  std::vector<std::pair<double, double>> p;
-  for (std::size_t i = 0; i < x.v.size(); ++i)
-    p.emplace_back(x.v[i] + (L + a.v[i]) * std::cos(th.v[i]) - b.v[i] * std::sin(th.v[i]),
-                   y.v[i] + (L + a.v[i]) * std::sin(th.v[i]) + b.v[i] * std::cos(th.v[i]));
-  return p;
-}
-
-double tip_path_difference(const RunResult& a, const RunResult& b, double L) {
-  const auto pa = tip_path(a, L), pb = tip_path(b, L);
-  double d = 0;
-  for (std::size_t i = 0; i < std::min(pa.size(), pb.size()); ++i)
-    d = std::max(d, std::hypot(pa[i].first - pb[i].first, pa[i].second - pb[i].second));
-  return d;
-}
-
 // The large-deflection pendulum (scenes/flexible_pendulum_stiff.toml) run by the paper's method,
 // the consistent and the nonlinear field models against the FE, and the nonlinear model as modes
 // are added (issue 27: the field models carry gravity and the pinned root).
@@ -147,7 +126,7 @@ void compare_field_models(PaperContext& ctx) {
     const RunResult& r =
         ctx.run("pendulum_large_" + method + "_" + modes, s, "Stiff flexible pendulum, " + method);
     rows.push_back({method, modes, state(r), fmt(max_abs(column(r, "tip_lateral")), 4),
-                    fmt(tip_path_difference(r, fe, L), 3), fmt(max_difference(r, fe, "theta"), 3),
+                    fmt(max_tip_distance(r, fe, L), 3), fmt(max_difference(r, fe, "theta"), 3),
                     fmt(energy_drift(r, 0), 2)});
   };
   // --quick: present and nonlinear with the scene's modes.
