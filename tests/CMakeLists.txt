@@ -108,6 +108,8 @@ flexkane_test(test_systems integration SOURCES integration/test_systems.cpp LIBS
 # Distributed loads against their power, the foreshortening's stiffness, statics and the FE (issue 27).
 # Damping (issue 27, docs/damping.md): dissipation rate, log decrement, the FE's Kelvin-Voigt.
 flexkane_test(test_damping integration SOURCES integration/test_damping.cpp LIBS flexkane_runtime flexkane_fe)
+# Damping and taper together (issue 27): modal ratios from the tapered K_kk, Kelvin-Voigt against the FE.
+flexkane_test(test_damping_taper integration SOURCES integration/test_damping_taper.cpp LIBS flexkane_runtime flexkane_fe)
 flexkane_test(test_systems_loads integration SOURCES integration/test_systems_loads.cpp LIBS flexkane_runtime flexkane_fe)
 # The field models with gravity, a pinned root and a hub, against physics and the FE (issue 27).
 flexkane_test(test_field_systems integration SOURCES integration/test_field_systems.cpp LIBS flexkane_runtime flexkane_fe)

@@ -238,6 +238,14 @@ double bending_stiffness(const ModeFamily& modes, const ParameterInputs& in, int
   p.factors[0] = {2, k, 2};
   p.factors[1] = {2, k, 2};
   const int n = precomputed_order(default_order(p));
+  // A tapered beam (issue 27): int EI(x) phi2_k''^2, EI(x) a factor split at the tables' points
+  // as in every tapered integral; a uniform beam keeps the product EI int phi2_k''^2 below, so
+  // that its dashpots stay what they were to the bit.
+  if (in.beam && in.beam->tapered()) {
+    p.n_factors = 3;
+    p.factors[2] = {FK_FIELD_EI, 0, 0};
+    return property_integral(p, modes, in, in.L, n);
+  }
   const gsl_integration_glfixed_table* t = table(n);
   double sum = 0;
   for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i) {

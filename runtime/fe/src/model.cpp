@@ -439,9 +439,11 @@ double Model::damping_force(const Eigen::VectorXd& q, const Eigen::VectorXd& v, 
       strain_gradients(B * qe, deps, dkappa);
       const Eigen::Matrix<double, 1, 8> ge = deps.transpose() * B, gk = dkappa.transpose() * B;
       const double eps_dot = ge * ve, kappa_dot = gk * ve, wk = strain_weight_[i];
-      fe.noalias() += (wk * eta) * (beam_.EA * eps_dot * ge.transpose() + beam_.EI * kappa_dot * gk.transpose());
-      power += wk * eta * (beam_.EA * eps_dot * eps_dot + beam_.EI * kappa_dot * kappa_dot);
-      if (K) Ke.noalias() += (wk * eta * dv_dq) * (beam_.EA * ge.transpose() * ge + beam_.EI * gk.transpose() * gk);
+      // EA and EI at the point, as the strain energy takes them: a tapered beam's (issue 27).
+      const double EA = strain_EA_[i], EI = strain_EI_[i];
+      fe.noalias() += (wk * eta) * (EA * eps_dot * ge.transpose() + EI * kappa_dot * gk.transpose());
+      power += wk * eta * (EA * eps_dot * eps_dot + EI * kappa_dot * kappa_dot);
+      if (K) Ke.noalias() += (wk * eta * dv_dq) * (EA * ge.transpose() * ge + EI * gk.transpose() * gk);
     }
     f.segment<8>(4 * e) += fe;
     if (K) add_block(*K, 4 * e, Ke);
