@@ -67,6 +67,8 @@ if(FLEXKANE_WITH_GENERATOR)
   flexkane_test(test_kernels_vs_ginac unit SOURCES unit/test_kernels_vs_ginac.cpp LIBS flexkane_generator flexkane_runtime)
   flexkane_test(test_field_derivation unit SOURCES unit/test_field_derivation.cpp LIBS flexkane_generator)
   flexkane_test(test_field_kernels unit SOURCES unit/test_field_kernels.cpp LIBS flexkane_generator flexkane_runtime)
+  # Damping in the field models (issue 27, docs/damping.md): against an independent dissipation function.
+  flexkane_test(test_field_damping unit SOURCES unit/test_field_damping.cpp LIBS flexkane_generator flexkane_runtime)
   # The loop form of the matrix-vector parts against the straight-line form (issue 12).
   flexkane_test(test_kernel_loops unit SOURCES unit/test_kernel_loops.cpp LIBS flexkane_generator flexkane_runtime)
   string(REPLACE ";" "," _fk_models_csv "${FLEXKANE_SHIPPED_MODELS}")
@@ -110,6 +112,8 @@ flexkane_test(test_systems integration SOURCES integration/test_systems.cpp LIBS
 flexkane_test(test_damping integration SOURCES integration/test_damping.cpp LIBS flexkane_runtime flexkane_fe)
 # Damping and taper together (issue 27): modal ratios from the tapered K_kk, Kelvin-Voigt against the FE.
 flexkane_test(test_damping_taper integration SOURCES integration/test_damping_taper.cpp LIBS flexkane_runtime flexkane_fe)
+# Damping in the field models (issue 27): against the FE's Kelvin-Voigt, and the modal ratios' decay.
+flexkane_test(test_field_damping_runs integration SOURCES integration/test_field_damping_runs.cpp LIBS flexkane_runtime flexkane_fe)
 flexkane_test(test_systems_loads integration SOURCES integration/test_systems_loads.cpp LIBS flexkane_runtime flexkane_fe)
 # The field models with gravity, a pinned root and a hub, against physics and the FE (issue 27).
 flexkane_test(test_field_systems integration SOURCES integration/test_field_systems.cpp LIBS flexkane_runtime flexkane_fe)

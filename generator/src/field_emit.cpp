@@ -162,6 +162,10 @@ class FieldSetEmitter {
     if (spec.integrals != SpanIntegrals::quadrature && spec.hub)
       throw SpecError(
           "--integrals modal: the hub's terms are printed with the quadrature kernels; expected quadrature");
+    if (spec.integrals != SpanIntegrals::quadrature && spec.damping)
+      throw SpecError(
+          "--integrals modal: damping's densities are printed with the quadrature kernels; expected "
+          "quadrature");
     if (spec.integrals != SpanIntegrals::quadrature && spec.loads.gravity)
       throw SpecError(
           "--integrals modal: gravity's densities hold cos(theta), sin(theta); expected quadrature");
@@ -214,6 +218,9 @@ class FieldSetEmitter {
 
   void select_parameters();
   void select_system_parameters();
+  void select_damping_parameters();
+  void register_damping_variables();
+  std::vector<std::pair<symbol, ex>> damping_fields() const;
   std::string mass_store(const std::string& sums);
   void register_variables();
   void emit_cumulative_pass();
@@ -348,6 +355,39 @@ void FieldSetEmitter::select_system_parameters() {
   if (spec_.hub)
     for (const symbol& p : {d_.m_hub, d_.J_hub, d_.r_hub})
       params_.push_back({p.get_name(), "FK_PARAM_PROPERTY", "FK_LOCATION_NONE", 0, 0, 0, 0, p});
+  select_damping_parameters();
+}
+
+// Damping (issue 27, docs/damping.md): eta_KV and c2_1..c2_mu2, the truncated sets' names (the
+// runtime's parameter_value and set_modal_dashpots serve both), only when the model carries it.
+void FieldSetEmitter::select_damping_parameters() {
+  if (!spec_.damping) return;
+  params_.push_back({d_.eta_KV.get_name(), "FK_PARAM_PROPERTY", "FK_LOCATION_NONE", 0, 0, 0, 0, d_.eta_KV});
+  for (const symbol& c : d_.c2)
+    params_.push_back({c.get_name(), "FK_PARAM_PROPERTY", "FK_LOCATION_NONE", 0, 0, 0, 0, c});
+}
+
+// The node's strain rates the dissipation density reads (locals of the node loops).
+void FieldSetEmitter::register_damping_variables() {
+  if (!spec_.damping) return;
+  local(d_.s1d, "s1d");
+  local(d_.s2d, "s2d");
+  local(d_.w2d, "w2d");
+}
+
+// Their values at a node from the table and u (fields_for declares those a block reads).
+std::vector<std::pair<symbol, ex>> FieldSetEmitter::damping_fields() const {
+  if (!spec_.damping) return {};
+  ex s1d = 0, s2d = 0, wd = 0, w2d = 0;
+  for (int i = 0; i < m_; ++i) {
+    s1d += P_.phi1[1][i] * d_.q1d[i];
+    s2d += P_.phi1[2][i] * d_.q1d[i];
+  }
+  for (int k = 0; k < nb_; ++k) {
+    wd += P_.phi2[1][k] * d_.q2d[k];
+    w2d += P_.phi2[2][k] * d_.q2d[k];
+  }
+  return {{d_.s1d, s1d}, {d_.s2d, s2d}, {P_.wd, wd}, {d_.w2d, w2d}};
 }
 
 // The stores of M: node sums mirrored; with a hub, its constant mass added to each entry it has
@@ -443,6 +483,7 @@ void FieldSetEmitter::register_variables() {
   for (std::size_t i = 0; i < params_.size(); ++i)
     if (!params_[i].sym.is_zero() && is_a<symbol>(params_[i].sym))
       cg_.add_variable(params_[i].sym, {"p[" + std::to_string(i) + "]", VarClass::parameter, ""});
+  register_damping_variables();
 }
 
 // Step 3. The nested integrals: the quadratic law's from the tabulated I_jk (straight-line), the
@@ -502,8 +543,9 @@ std::string FieldSetEmitter::fields_for(const std::vector<ex>& uses, bool rates_
     u2d += P_.phi2[0][k] * d_.q2d[k];
     Fd += P_.Fk[k] * d_.q2d[k];
   }
-  const std::vector<std::pair<symbol, ex>> all = {{P_.s, s}, {P_.s1, s1}, {P_.s2, s2}, {P_.u2, u2},
-                                                  {P_.w, w}, {P_.w2, w2}, {P_.sd, sd}, {P_.u2d, u2d}};
+  std::vector<std::pair<symbol, ex>> all = {{P_.s, s}, {P_.s1, s1}, {P_.s2, s2}, {P_.u2, u2},
+                                            {P_.w, w}, {P_.w2, w2}, {P_.sd, sd}, {P_.u2d, u2d}};
+  for (const auto& rate : damping_fields()) all.push_back(rate);
   std::string decl;
   // Aux quantities pull in the fields they are made of.
   const bool need_sq = used.count(P_.c) || used.count(P_.ic) || used.count(P_.nr) || used.count(P_.inr);

@@ -20,6 +20,19 @@ std::vector<symbol> named(const std::string& base, int count) {
   return v;
 }
 
+// Damping (issue 27): the strains' rates the dissipation density reads, by the speeds
+// (d sdot'/d q1dot_i = phi1_i', d sdot''/d q1dot_i = phi1_i'', d u2dot''/d q2dot_k = phi2_k'';
+// u2dot' is the node's wd, already in the list).
+void add_damping_rates(const FieldDerivation& d, int j, Rates& r) {
+  const PointSymbols& P = d.node;
+  const int n = d.n(), m = d.spec().n_stretch, nb = d.spec().n_bending;
+  if (j >= n && j - n < m) {
+    r.insert(r.end(), {{d.s1d, P.phi1[1][j - n]}, {d.s2d, P.phi1[2][j - n]}});
+  } else if (j >= n + m && j - n < m + nb) {
+    r.emplace_back(d.w2d, P.phi2[2][j - n - m]);
+  }
+}
+
 // d/dx_j of a node's field values, x = (q, u), j < 2n: the node table's mode factors, F_k,
 // H, HU and G's derivatives; and the variable itself (theta, v1, v2, w3 appear as themselves).
 Rates node_rates(const FieldDerivation& d, const FieldJacobian& J, const std::vector<symbol>& HU, int j) {
@@ -43,6 +56,7 @@ Rates node_rates(const FieldDerivation& d, const FieldJacobian& J, const std::ve
     r.insert(r.end(), {{P.u2d, P.phi2[0][k]}, {P.wd, P.phi2[1][k]}, {P.Fd, P.Fk[k]}});
     r.emplace_back(P.G, J.tabulated_pairs ? ex(2 * HU[k]) : ex(J.GU[k]));
   }
+  if (d.spec().damping) add_damping_rates(d, j, r);
   return r;
 }
 

@@ -16,10 +16,6 @@ using namespace GiNaC;
 FieldSpec field_spec(const ModelId& id) {
   if (!is_field_variant(id.variant))
     throw SpecError("variant " + id.variant_name() + " is not a field model (consistent, nonlinear)");
-  // Damping's dissipation function is derived for the truncated variants only (docs/damping.md).
-  if (id.damping)
-    throw SpecError("variant " + id.variant_name() +
-                    " does not carry damping yet (issue 27): use present, present-sym, classical or the FE");
   // A tip body, a hub and distributed loads are derived for the truncated variants only so far
   // (docs/systems.md); gravity for every variant.
   if (id.tip || id.loads.distributed)
@@ -36,6 +32,7 @@ FieldSpec field_spec(const ModelId& id) {
   f.n_bending = id.n_bending;
   f.loads = id.loads;
   f.hub = id.hub;
+  f.damping = id.damping;
   if (id.variant == Variant::nonlinear) {
     f.foreshortening = Foreshortening::exact;
     f.strain = StrainMeasure::exact;
@@ -154,7 +151,9 @@ FieldDerivation::FieldDerivation(const FieldSpec& spec)
       Rhn2("Rhn2"), node("", spec.n_stretch, spec.n_bending),
       torque_point("T", spec.n_stretch, spec.n_bending),
       force_point("R", spec.n_stretch, spec.n_bending),
-      A1("A1"), A2("A2"), E_s1("E_s1"), E_s2("E_s2"), E_w("E_w"), E_w2("E_w2"),
+      A1("A1"), A2("A2"), E_s1("E_s1"), E_s2("E_s2"), E_w("E_w"), E_w2("E_w2"), eta_KV("eta_KV"),
+      c2(spec.damping ? make("c2_", spec.n_bending) : std::vector<symbol>{}),
+      s1d("s1d"), s2d("s2d"), w2d("w2d"),
       spec_(spec) {
   if (spec.n_stretch < 0 || spec.n_stretch > kMaxModes || spec.n_bending < 1 || spec.n_bending > kMaxModes)
     throw SpecError("field model with " + std::to_string(spec.n_stretch) + " stretch and " +
@@ -180,6 +179,7 @@ FieldDerivation::FieldDerivation(const FieldSpec& spec)
   derive_loads();
   derive_gravity();
   derive_hub();
+  derive_damping();
 }
 
 ex FieldDerivation::f_of(const ex& w, const PointSymbols& p) const {
@@ -501,6 +501,65 @@ void FieldDerivation::derive_hub() {
   hub_angular_momentum = (m_hub * (pos1 * vel2 - pos2 * vel1) + J_hub * w3).expand();  // about O
   hub_potential = (-m_hub * (gx * xs + gy * ys + gravity_a1 * pos1 + gravity_a2 * pos2)).expand();
   if (!spec_.loads.gravity) hub_potential = 0;
+}
+
+// Structural damping (issue 27, docs/damping.md): Kelvin-Voigt, stress = E (eps + eta_KV eps'),
+// in the model's own strain measures, the ones of its strain energy (derive_energy): the FE's
+// eps = |r'| - 1 and kappa = (r' x r'') / |r'|^2 of this field, exact for nonlinear; for consistent
+// the dissipation density expanded to degree 4 in the elastic coordinates and their rates, as its
+// energy is (each term keeps two rate factors, so D stays a quadratic form in the speeds and the
+// damping forces' power is exactly -2D). The rates of eps and kappa by the chain rule through the
+// field values: epsdot = sum_f d eps/d f fdot over f = s', s'', u2', u2''. The density's gradient
+// by those rates joins the energy gradient (the generalized forces are then
+// -(E_s1 phi1_i' + E_s2 phi1_i'') with E = dU/df + dD/dfdot), and the modal dashpots
+// -c2_k q2dot_k, a point term, join active_force; the analytic Jacobians differentiate both
+// (field_jacobian.cpp: the rates' own derivatives by the speeds in node_rates).
+void FieldDerivation::derive_damping() {
+  dissipation_density = 0;
+  for (ex& g : dissipation_gradient) g = 0;
+  if (!spec_.damping) return;
+  const PointSymbols& p = node;
+  const ex r1 = axial_slope;
+  const ex du1 = p.s2 - foreshortening_slope * p.w2;
+  const symbol fields[4] = {p.s1, p.s2, p.w, p.w2};
+  const symbol rates[4] = {s1d, s2d, p.wd, w2d};
+  if (spec_.strain == StrainMeasure::exact) {
+    const ex eps = p.nr - 1;
+    const ex kappa = (r1 * p.w2 - p.w * du1) * p.inr * p.inr;
+    ex eps_dot = 0, kappa_dot = 0;
+    for (int j = 0; j < 4; ++j) {
+      eps_dot += field_derivative(eps, p, fields[j]) * rates[j];
+      kappa_dot += field_derivative(kappa, p, fields[j]) * rates[j];
+    }
+    dissipation_density = (eta_KV / 2 * (EA * pow(eps_dot, 2) + EI * pow(kappa_dot, 2))).expand();
+  } else {
+    // Written out (no auxiliary symbols), differentiated, then every field value and rate scaled
+    // by e and the density expanded in e to e^4 (as derive_energy does).
+    const GiNaC::exmap aux = auxiliary_values(p);
+    const ex r1x = r1.subs(aux), du1x = du1.subs(aux);
+    const ex rr = r1x * r1x + p.w * p.w;
+    const ex eps = sqrt(rr) - 1, kappa = (r1x * p.w2 - p.w * du1x) / rr;
+    ex eps_dot = 0, kappa_dot = 0;
+    for (int j = 0; j < 4; ++j) {
+      eps_dot += eps.diff(fields[j]) * rates[j];
+      kappa_dot += kappa.diff(fields[j]) * rates[j];
+    }
+    const symbol e("e_scale");
+    GiNaC::exmap scale;
+    for (int j = 0; j < 4; ++j) {
+      scale[fields[j]] = e * fields[j];
+      scale[rates[j]] = e * rates[j];
+    }
+    const ex density = (eta_KV / 2 * (EA * pow(eps_dot, 2) + EI * pow(kappa_dot, 2))).subs(scale);
+    dissipation_density = series_to_poly(density.series(e == 0, 5)).subs(e == 1).expand();
+  }
+  for (int j = 0; j < 4; ++j) {
+    dissipation_gradient[j] = dissipation_density.diff(rates[j]).expand();
+    energy_gradient[j] = (energy_gradient[j] + dissipation_gradient[j]).expand();
+  }
+  const int m = spec_.n_stretch;
+  for (int k = 0; k < spec_.n_bending; ++k)
+    active_force[m + k] = (active_force[m + k] - c2[k] * q2d[k]).expand();
 }
 
 }  // namespace flexkane::gen

@@ -821,8 +821,8 @@ void validate_distributed(const Scene& s, Bad&& bad, Finite&& finite) {
   }
 }
 
-// Damping (issue 27, docs/damping.md): Kelvin-Voigt for present, present-sym, classical and the
-// FE; modal ratios for the modal-integral methods only, at least one per bending mode (more are
+// Damping (issue 27, docs/damping.md): Kelvin-Voigt for every method; modal ratios for the modal
+// methods only (the field models' too), at least one per bending mode (more are
 // allowed: a scene keeps its ratios when --bending lowers the count).
 template <class Bad, class Finite>
 void validate_damping(const Scene& s, Bad&& bad, Finite&& finite) {
@@ -840,11 +840,6 @@ void validate_damping(const Scene& s, Bad&& bad, Finite&& finite) {
     if (!(std::isfinite(d.ratios[k]) && d.ratios[k] >= 0 && d.ratios[k] < 1))
       bad("damping.ratios", "ratio " + std::to_string(k + 1) + " = " + num(d.ratios[k]) +
                                 ": expected a damping ratio zeta in [0, 1) (a fraction of critical: 0.02 is 2 %)");
-  const bool field = s.method == Method::consistent || s.method == Method::nonlinear;
-  if (field && d.any())
-    bad(d.eta_EI > 0 ? "beam.eta_EI" : "damping.ratios",
-        "method " + to_string(s.method) + " does not carry damping yet; expected method present, present-sym, "
-        "classical or fe (eta_EI only) (docs/damping.md)");
   if (d.ratios.empty()) return;
   if (s.method == Method::fe)
     bad("damping.ratios", "modal damping ratios are not defined for the FE (its modes are not the model's "

@@ -945,10 +945,12 @@ TEST(BadInput, DampingKeysAreRefusedByName) {
       {"an unknown damping key", {{"damping", "ratio", "[0.01, 0.02, 0.03]"}}, "damping.ratio", "unknown key"},
       {"modal ratios with the FE", {{"model", "method", "\"fe\""}, {"damping", "ratios", "[0.01, 0.02, 0.03]"}},
        "damping.ratios", "not defined for the FE"},
-      {"eta_EI in a field model", {{"model", "method", "\"nonlinear\""}, {"beam", "eta_EI", "0.001"}}, "beam.eta_EI",
-       "does not carry damping"},
-      {"ratios in a field model", {{"model", "method", "\"consistent\""}, {"damping", "ratios", "[0.01, 0.02, 0.03]"}},
-       "damping.ratios", "does not carry damping"},
+      // The field models carry both keys (docs/damping.md) and get the same checks.
+      {"an overdamping eta_EI in a field model", {{"model", "method", "\"nonlinear\""}, {"beam", "eta_EI", "10.0"}},
+       "beam.eta_EI", "overdamps"},
+      {"fewer ratios than bending modes in a field model",
+       {{"model", "method", "\"consistent\""}, {"damping", "ratios", "[0.01, 0.02]"}}, "damping.ratios",
+       "3 bending modes"},
   };
   for (const Case& c : cases) {
     SceneText s = modal_scene();

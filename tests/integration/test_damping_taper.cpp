@@ -42,11 +42,15 @@ E = 70.0e9
 S = { s = [0.0, 10.0], value = [6.0e-4, 3.0e-4] }
 I = { s = [0.0, 5.0, 10.0], value = [4.0e-7, 2.0e-7, 5.0e-8] }
 L = 10.0
-)" + damping + R"(
+)" + damping +
+         R"(
 [model]
-method = ")" + method + R"("
-stretch = )" + std::to_string(stretch) + R"(
-bending = )" + std::to_string(bending) + R"(
+method = ")" +
+         method + R"("
+stretch = )" +
+         std::to_string(stretch) + R"(
+bending = )" +
+         std::to_string(bending) + R"(
 [motion]
 type = "prescribed"
 [motion.angular_velocity]
@@ -64,7 +68,8 @@ duration = 0.4
 rtol = 1.0e-10
 atol = 1.0e-12
 [output]
-t_end = )" + std::to_string(t_end) + R"(
+t_end = )" +
+         std::to_string(t_end) + R"(
 interval = 0.005
 [fe]
 elements = 16

@@ -186,11 +186,35 @@ INSTANTIATE_TEST_SUITE_P(Variants, DampingDerivation,
                                                                            : std::string("classical");
                          });
 
-// The field models do not carry damping yet: asked for it, they refuse by name.
-TEST(DampingDerivationFields, FieldModelsRefuseDamping) {
+// The field models carry damping when asked (their checks: tests/unit/test_field_damping.cpp):
+// its symbols in the forces only then, and a derivation without it is the bare one.
+TEST(DampingDerivationFields, FieldModelsCarryDampingOnlyWhenAsked) {
   for (auto v : {flexkane::Variant::consistent, flexkane::Variant::nonlinear}) {
-    EXPECT_THROW(fg::field_spec(spec(v, true)), fg::SpecError);
-    EXPECT_NO_THROW(fg::field_spec(spec(v, false)));
+    const fg::FieldSpec with = fg::field_spec(spec(v, true)), without = fg::field_spec(spec(v, false));
+    EXPECT_TRUE(with.damping);
+    EXPECT_FALSE(without.damping);
+    const fg::FieldDerivation d(with), b(without);
+    EXPECT_TRUE(d.energy_gradient[3].has(d.eta_KV));
+    EXPECT_TRUE(d.active_force[d.spec().n_stretch].has(d.c2[0]));
+    EXPECT_TRUE(b.dissipation_density.is_zero());
+    for (int j = 0; j < 4; ++j) EXPECT_FALSE(b.energy_gradient[j].has(b.eta_KV));
+    // eta_KV = c2 = 0 gives the strain energy's own gradient back.
+    GiNaC::exmap zero{{d.eta_KV, 0}};
+    for (const symbol& c : d.c2) zero[c] = 0;
+    const symbol fields[4] = {d.node.s1, d.node.s2, d.node.w, d.node.w2};
+    for (int j = 0; j < 4; ++j)
+      EXPECT_TRUE(
+          (d.energy_gradient[j].subs(zero) - d.field_derivative(d.strain_energy_density, d.node, fields[j]))
+              .expand()
+              .is_zero())
+          << j;
+    // The modal dashpots: -c2_k q2dot_k on row k of the bending coordinates, nothing else.
+    const int m = d.spec().n_stretch;
+    for (int r = 0; r < d.n(); ++r)
+      for (std::size_t k = 0; k < d.c2.size(); ++k)
+        EXPECT_TRUE(
+            (d.active_force[r].diff(d.c2[k]) - (r == m + int(k) ? ex(-d.q2d[k]) : ex(0))).expand().is_zero())
+            << "row " << r << " dashpot " << k;
   }
 }
 

@@ -55,6 +55,9 @@ struct FieldSpec {
   int n_bending = 3;  // mu2 >= 1
   LoadSet loads;
   bool hub = false;  // a rigid hub at the left end (issue 27): its mass, inertia and radius as properties
+  // Structural damping (issue 27, docs/damping.md): Kelvin-Voigt's eta_KV and the modal dashpots
+  // c2_k as properties.
+  bool damping = false;
   Foreshortening foreshortening = Foreshortening::quadratic;
   StrainMeasure strain = StrainMeasure::degree4;
   // Gauss-Legendre orders: the outer rule over [0, L]; the inner rule on each panel between
@@ -150,6 +153,18 @@ class FieldDerivation {
   std::vector<std::vector<ex>> hub_mass;
   std::vector<ex> hub_force;
   ex hub_kinetic_energy, hub_momentum_a1, hub_momentum_a2, hub_angular_momentum, hub_potential;
+  // ---- damping (issue 27; 0 without): Rayleigh's dissipation function D = int d dx +
+  // 1/2 sum c2_k q2dot_k^2, its density d = 1/2 eta_KV (EA epsdot^2 + EI kappadot^2) in the
+  // model's own measures (those of its strain energy: exact for nonlinear, expanded to degree 4
+  // for consistent) at the node, with the field rates s1d = sdot', s2d = sdot'', wd = u2dot',
+  // w2d = u2dot''. Its gradient by those rates is added to the energy gradient (so E_* are the
+  // stress resultants, elastic and viscous, and F_r -= dD/du_r follows as -dU/dq_r does); the
+  // dashpots' -c2_k q2dot_k join the point terms of active_force.
+  symbol eta_KV;
+  std::vector<symbol> c2;
+  symbol s1d, s2d, w2d;        // the node's sdot', sdot'' (1/s, 1/(m s)), u2dot'' (1/(m s))
+  ex dissipation_density;      // W/m
+  ex dissipation_gradient[4];  // d(density)/d(s1d, s2d, wd, w2d)
   // ---- equations
   std::vector<ex> kinematics;    // qdot(q, u)
 
@@ -169,6 +184,7 @@ class FieldDerivation {
   void derive_loads();
   void derive_gravity();
   void derive_hub();
+  void derive_damping();
 
   FieldSpec spec_;
   int n_ = 0;
