@@ -184,3 +184,5 @@ if(FLEXKANE_WITH_GENERATOR)
   flexkane_test(test_tapered_integrals unit SOURCES unit/test_tapered_integrals.cpp LIBS flexkane_generator flexkane_runtime)
 endif()
 flexkane_test(test_tapered integration SOURCES integration/test_tapered.cpp LIBS flexkane_linear flexkane_runtime flexkane_fe)
+# Tapered beams in the field models (issue 27): frequencies, M as the Hessian of T, the FE.
+flexkane_test(test_field_taper integration SOURCES integration/test_field_taper.cpp LIBS flexkane_linear flexkane_runtime flexkane_fe)

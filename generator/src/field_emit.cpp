@@ -162,6 +162,9 @@ class FieldSetEmitter {
     if (spec.integrals != SpanIntegrals::quadrature && spec.hub)
       throw SpecError(
           "--integrals modal: the hub's terms are printed with the quadrature kernels; expected quadrature");
+    if (spec.integrals != SpanIntegrals::quadrature && spec.taper)
+      throw SpecError(
+          "--integrals modal: a tapered beam's properties sit at the quadrature nodes; expected quadrature");
     if (spec.integrals != SpanIntegrals::quadrature && spec.damping)
       throw SpecError(
           "--integrals modal: damping's densities are printed with the quadrature kernels; expected "
@@ -219,6 +222,9 @@ class FieldSetEmitter {
   void select_parameters();
   void select_system_parameters();
   void select_damping_parameters();
+  void select_node_properties(const std::string& where, double at);
+  void register_node_properties();
+  bool is_node_property(const ex& sym) const;
   void register_damping_variables();
   std::vector<std::pair<symbol, ex>> damping_fields() const;
   std::string mass_store(const std::string& sums);
@@ -254,7 +260,7 @@ class FieldSetEmitter {
   std::string model_name() const { return variation_symbol_prefix(id_, variation()); }
   int n_tables() const {
     const int pairs = nb_ * (nb_ + 1) / 2;
-    return N_outer_ * (2 + 3 * m_ + 3 * nb_ + (precomputed_ ? pairs : 0)) +
+    return N_outer_ * (2 + 3 * m_ + 3 * nb_ + (spec_.taper ? 3 : 0) + (precomputed_ ? pairs : 0)) +
            (N_outer_ + 1) * N_inner_ * (1 + nb_) + N_force_ * (1 + nb_) + (precomputed_ ? 2 * pairs : 0) + 1;
   }
   int n_constants() const { return cg_.n_constants() + n_tables() + modal_code_.n_constants; }
@@ -327,6 +333,7 @@ void FieldSetEmitter::select_parameters() {
       for (int i = 0; i < m_; ++i) node_value(where, 1, i + 1, der, "FK_LOCATION_L", outer_.node[g]);
     for (int der = 0; der < 3; ++der)
       for (int k = 0; k < nb_; ++k) node_value(where, 2, k + 1, der, "FK_LOCATION_L", outer_.node[g]);
+    select_node_properties(where, outer_.node[g]);
   }
   for (int panel = 0; panel <= N_outer_; ++panel) {
     const double a = panel == 0 ? 0.0 : outer_.node[panel - 1];
@@ -365,6 +372,30 @@ void FieldSetEmitter::select_damping_parameters() {
   params_.push_back({d_.eta_KV.get_name(), "FK_PARAM_PROPERTY", "FK_LOCATION_NONE", 0, 0, 0, 0, d_.eta_KV});
   for (const symbol& c : d_.c2)
     params_.push_back({c.get_name(), "FK_PARAM_PROPERTY", "FK_LOCATION_NONE", 0, 0, 0, 0, c});
+}
+
+// A tapered beam (issue 27, docs/tapered.md): rho(x), EA(x), EI(x) at each outer node, node values
+// of the property fields (the runtime's factor_value evaluates the scene's tables there), after
+// the node's mode factors; the densities read them from the node table instead of the properties.
+void FieldSetEmitter::select_node_properties(const std::string& where, double at) {
+  if (!spec_.taper) return;
+  const std::pair<const char*, int> props[] = {
+      {"rho", FK_FIELD_RHO}, {"EA", FK_FIELD_EA}, {"EI", FK_FIELD_EI}};
+  for (const auto& [name, field] : props)
+    params_.push_back({std::string(name) + "(" + where + ")", "FK_PARAM_NODE_VALUE", "FK_LOCATION_L", field,
+                       0, 0, at, ex()});
+}
+
+bool FieldSetEmitter::is_node_property(const ex& sym) const {
+  return spec_.taper && (sym == d_.rho || sym == d_.EA || sym == d_.EI);
+}
+
+void FieldSetEmitter::register_node_properties() {
+  if (!spec_.taper) return;
+  const int at = 2 + 3 * m_ + 3 * nb_;
+  local(d_.rho, "nd[" + std::to_string(at) + "]");
+  local(d_.EA, "nd[" + std::to_string(at + 1) + "]");
+  local(d_.EI, "nd[" + std::to_string(at + 2) + "]");
 }
 
 // The node's strain rates the dissipation density reads (locals of the node loops).
@@ -478,10 +509,11 @@ void FieldSetEmitter::register_variables() {
       local(P_.phi2[der][k], "nd[" + std::to_string(2 + 3 * m_ + der * nb_ + k) + "]");
   for (int i = 0; i < n_ - 3; ++i)
     cg_.add_variable(d_.coordinates[i], {"q[" + std::to_string(i) + "]", VarClass::elastic, ""});
+  register_node_properties();
   for (int i = 0; i < n_ - 3; ++i)
     cg_.add_variable(d_.speeds[i], {"u[" + std::to_string(i) + "]", VarClass::elastic, ""});
   for (std::size_t i = 0; i < params_.size(); ++i)
-    if (!params_[i].sym.is_zero() && is_a<symbol>(params_[i].sym))
+    if (!params_[i].sym.is_zero() && is_a<symbol>(params_[i].sym) && !is_node_property(params_[i].sym))
       cg_.add_variable(params_[i].sym, {"p[" + std::to_string(i) + "]", VarClass::parameter, ""});
   register_damping_variables();
 }
@@ -958,6 +990,7 @@ void FieldSetEmitter::emit_metadata() {
   value("force_weights") = N_force_ ? number_list(frule.weight) : "0.0";
   value("n_hoisted") = std::to_string(cg_.n_constants());
   value("outer_values") = std::to_string(outer_values_);
+  value("node_properties") = spec_.taper ? " + 3" : "";  // rho, EA, EI in a tapered set's node rows
   set_model_sizes(values_, id_, model_name(), hash(), static_cast<int>(d_.loads.size()),
                   static_cast<int>(params_.size()), n_constants());
 }

@@ -23,16 +23,13 @@ FieldSpec field_spec(const ModelId& id) {
                     " does not carry a tip body or a distributed load yet (issue 27): "
                     "use present, present-sym, classical or the FE");
   if (id.loads.hub && !id.hub) throw SpecError("loads on the hub (H) without a hub: expected --hub");
-  // A tapered beam's properties would enter at the quadrature nodes (issue 27); not built yet.
-  if (id.taper)
-    throw SpecError("variant " + id.variant_name() +
-                    " does not carry a tapered beam yet (issue 27): use present, present-sym, classical or the FE");
   FieldSpec f;
   f.n_stretch = id.n_stretch;
   f.n_bending = id.n_bending;
   f.loads = id.loads;
   f.hub = id.hub;
   f.damping = id.damping;
+  f.taper = id.taper;
   if (id.variant == Variant::nonlinear) {
     f.foreshortening = Foreshortening::exact;
     f.strain = StrainMeasure::exact;

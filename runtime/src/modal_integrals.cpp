@@ -142,7 +142,9 @@ double property_integral(const fk_param_info& param, const ModeFamily& modes, co
 
 bool carries_taper(const fk_model_info& info) {
   for (int i = 0; i < info.n_params; ++i)
-    if (info.params[i].kind == FK_PARAM_INTEGRAL && has_property(info.params[i])) return true;
+    if ((info.params[i].kind == FK_PARAM_INTEGRAL || info.params[i].kind == FK_PARAM_NODE_VALUE) &&
+        has_property(info.params[i]))
+      return true;
   return false;
 }
 
@@ -192,8 +194,8 @@ double parameter_value(const fk_param_info& param, const ModeFamily& modes, cons
       if (param.n_factors != 1) throw KernelError("node value '" + name + "' must have one factor");
       if (!(param.node >= 0 && param.node <= 1))
         throw KernelError("node value '" + name + "' lies outside [0, 1] of its location");
-      const auto& f = param.factors[0];
-      return modes.value(f.field, f.mode, f.derivative, param.node * location_value(param.location, in), in.L);
+      // A field model's tapered node row (issue 27): rho, EA, EI at the node as factor_value gives them.
+      return factor_value(param.factors[0], modes, in, param.node * location_value(param.location, in));
     }
     case FK_PARAM_INTEGRAL: {
       const double upper = location_value(param.location, in);

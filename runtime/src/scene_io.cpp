@@ -910,9 +910,8 @@ void validate_systems(const Scene& s, Bad&& bad) {
                     "present-sym, classical or fe (docs/systems.md)");
 }
 
-// A tapered beam's tables (issue 27), as the reader checks them (a scene set in code too), and
-// the methods that carry them: the field models do not yet (their properties would enter at the
-// quadrature nodes).
+// A tapered beam's tables (issue 27), as the reader checks them (a scene set in code too); every
+// method carries them (the field models at their quadrature nodes).
 template <class Bad>
 void validate_profiles(const Scene& s, Bad&& bad) {
   const Beam& b = s.beam;
@@ -935,9 +934,6 @@ void validate_profiles(const Scene& s, Bad&& bad) {
     }
     if (k != "beam.rho" && !std::isfinite(b.E))
       bad(k, "a table of E, S or I needs the beam given by E, S and I (not EA, EI or alpha)");
-    if (s.method == Method::consistent || s.method == Method::nonlinear)
-      bad(k, "method " + to_string(s.method) + " does not carry a tapered beam yet; expected method present, "
-             "present-sym, classical or fe (docs/tapered.md)");
   }
 }
 

@@ -838,8 +838,10 @@ TEST(BadInput, TaperedBeamTablesAreRefusedByName) {
       {"no value", "present", "beam.I", "{ s = [0.0, 10.0] }", "beam.I.value"},
       {"an unknown key", "present", "beam.I", "{ s = [0.0, 10.0], values = [2.0e-7, 1.0e-7] }", "beam.I.values"},
       {"a text property", "present", "beam.I", "\"tapered\"", "beam.I"},
-      {"a field model", "nonlinear", "beam.I", "{ s = [0.0, 10.0], value = [2.0e-7, 1.0e-7] }", "beam.I"},
-      {"a field model", "consistent", "beam.rho", "{ s = [0.0, 10.0], value = [1.2, 0.6] }", "beam.rho"},
+      // The field models carry tables (at their quadrature nodes) and get the same checks.
+      {"s out of order", "nonlinear", "beam.I", "{ s = [0.0, 6.0, 4.0], value = [3.0e-7, 2.0e-7, 1.0e-7] }",
+       "beam.I.s"},
+      {"a negative value", "consistent", "beam.rho", "{ s = [0.0, 10.0], value = [1.2, -0.6] }", "beam.rho.value"},
   };
   const std::map<std::string, std::string> words = {
       {"s beyond the beam", "in [0, L]"}, {"s before the beam", "in [0, L]"}, {"s out of order", "strictly increasing"},
@@ -847,7 +849,7 @@ TEST(BadInput, TaperedBeamTablesAreRefusedByName) {
       {"no points", "at least two"}, {"a zero value", "positive"}, {"a negative value", "positive"},
       {"a NaN value", "nan"}, {"a NaN point", "nan"}, {"s not an array", "array of numbers"},
       {"a text value", "array of numbers"}, {"no value", "missing"}, {"an unknown key", "unknown key"},
-      {"a text property", "a number or a table"}, {"a field model", "does not carry a tapered beam"}};
+      {"a text property", "a number or a table"}};
   for (const Case& c : cases) {
     SceneText s = modal_scene();
     set(s, "model", "method", "\"" + c.method + "\"");

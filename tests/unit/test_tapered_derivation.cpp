@@ -245,14 +245,15 @@ INSTANTIATE_TEST_SUITE_P(Variants, TaperedDerivation,
                            return n;
                          });
 
-// The field models do not carry a tapered beam yet: asked for one, they refuse by name.
-TEST(TaperedDerivation, FieldModelsRefuseATaperedBeam) {
+// The field models carry a tapered beam at their quadrature nodes (tests/integration/
+// test_field_taper.cpp): asked for one, the spec says so; the modal forms (measurements) refuse it.
+TEST(TaperedDerivation, FieldModelsCarryATaperedBeamAtTheirNodes) {
   for (auto v : {flexkane::Variant::consistent, flexkane::Variant::nonlinear}) {
     flexkane::ModelId m = spec(v, true);
     m.loads.gravity = false;
-    EXPECT_THROW(fg::field_spec(m), fg::SpecError);
+    EXPECT_TRUE(fg::field_spec(m).taper);
     m.taper = false;
-    EXPECT_NO_THROW(fg::field_spec(m));
+    EXPECT_FALSE(fg::field_spec(m).taper);
   }
 }
 

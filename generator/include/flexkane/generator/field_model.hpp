@@ -58,6 +58,9 @@ struct FieldSpec {
   // Structural damping (issue 27, docs/damping.md): Kelvin-Voigt's eta_KV and the modal dashpots
   // c2_k as properties.
   bool damping = false;
+  // A tapered beam (issue 27, docs/tapered.md): rho, EA, EI at each outer node from the node table
+  // (the runtime evaluates the scene's tables there) instead of the properties.
+  bool taper = false;
   Foreshortening foreshortening = Foreshortening::quadratic;
   StrainMeasure strain = StrainMeasure::degree4;
   // Gauss-Legendre orders: the outer rule over [0, L]; the inner rule on each panel between
