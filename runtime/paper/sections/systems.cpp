@@ -195,7 +195,8 @@ void write_tapered(PaperContext& ctx) {
                 fmt(scene.motion.hub_radius) + " m driven to " + fmt(scene.motion.history.amplitude) + " rad/s in " +
                 fmt(scene.motion.history.t_rise) +
                 " s (the spin-up of Kane et al. 1987). The modal kernels carry the profiles inside their "
-                "integrals, with the uniform cantilever's modes as the basis (docs/tapered.md).");
+                "integrals (the nonlinear field model at its quadrature nodes), with the uniform cantilever's "
+                "modes as the basis (docs/tapered.md).");
   const RunResult& fe = ctx.run("tapered_fe", with_method(scene, "fe"), "Tapered blade spin-up, FE");
   std::vector<std::vector<std::string>> rows{
       {"method", "run", "peak tip deflection (m)", "max tip difference (m)", "max tip difference / FE peak"}};
@@ -204,7 +205,7 @@ void write_tapered(PaperContext& ctx) {
                   state(fe), fmt(peak, 4), "-", "-"});
   std::vector<TimeSeries> tip{column(fe, "tip_lateral")};
   std::vector<std::string> methods{"present"};
-  if (!ctx.quick()) methods = {"present", "present-sym", "classical"};
+  if (!ctx.quick()) methods = {"present", "present-sym", "classical", "nonlinear"};
   for (const std::string& method : methods) {
     const RunResult& r = ctx.run("tapered_" + method, with_method(scene, method), "Tapered blade spin-up, " + method);
     const double d = max_difference(r, fe, "tip_lateral");
@@ -220,7 +221,8 @@ void write_tapered(PaperContext& ctx) {
   c.xlabel = "t (s)";
   c.ylabel = "u2(L) (m)";
   c.key = "bottom left";
-  const std::vector<std::string> styles{kPresentStyle, "lines lw 1 lc rgb '#2ca02c'", kOtherStyle};
+  const std::vector<std::string> styles{kPresentStyle, "lines lw 1 lc rgb '#2ca02c'", kOtherStyle,
+                                        "lines lw 1 dt 2 lc rgb '#9467bd'"};
   c.series = {{"Nonlinear F.E. (flexkane)", "tapered_tip.csv", "1:2", "lines lw 2 dt 3 lc rgb '#1f77b4'"}};
   for (std::size_t i = 0; i < methods.size(); ++i)
     c.series.push_back({methods[i], "tapered_tip.csv", "1:" + std::to_string(i + 3), styles[i % styles.size()]});
