@@ -68,6 +68,8 @@ TEST(FieldTaper, FrequenciesAtRestAreTheTaperedRayleighRitzModels) {
   const Beam blade = shipped("tapered_blade_spinup.toml").beam;
   linear::LinearizeOptions o;
   o.steady = true;
+  const linear::FeSpin fe[2] = {linear::fe_spin_modes(smooth, 0, 0, 32),
+                                linear::fe_spin_modes(blade, 0, 0, 32)};
   for (const auto& [name, b, tol] : {std::tuple<const char*, Beam, double>{"smooth", smooth, 1e-8},
                                      std::tuple<const char*, Beam, double>{"blade", blade, 5e-4}}) {
     for (int bending : {3, 5}) {
@@ -81,6 +83,11 @@ TEST(FieldTaper, FrequenciesAtRestAreTheTaperedRayleighRitzModels) {
           if (b.I_s.s.size() == 3) std::printf(", shooting %+.2e", wf / kShooting[k - 1] - 1);
           std::printf("\n");
           EXPECT_NEAR(wf / wp, 1.0, tol) << name << " " << to_string(m) << " 1x" << bending << " mode " << k;
+          // And the FE's eigenvalues (32 elements; docs/tapered.md: within 2.5e-6 of the shooting
+          // solution): Rayleigh-Ritz from above, within the basis's error (5 % on the third of three).
+          EXPECT_GT(wf / chordwise(fe[name == std::string("smooth") ? 0 : 1].modes, k) - 1, -5e-4);
+          EXPECT_LT(wf / chordwise(fe[name == std::string("smooth") ? 0 : 1].modes, k) - 1,
+                    bending == 3 ? 6e-2 : 2e-3);
         }
       }
     }
@@ -168,6 +175,53 @@ TEST(FieldTaper, MassIsTheHessianOfTAndTheElasticForcesAreMinusTheGradientOfU) {
           (2 * h);
       EXPECT_NEAR(f[r], -dU, tol * f.cwiseAbs().maxCoeff()) << "coordinate " << r;
     }
+  }
+}
+
+// The tapered sets' analytic Jacobians (df/dq, df/du; every density reads the node's rho, EA, EI)
+// against central differences of the forcing, with Kelvin-Voigt on (damping and taper together).
+TEST(FieldTaper, AnalyticJacobiansEqualCentralDifferences) {
+  for (Method m : {Method::consistent, Method::nonlinear}) {
+    SCOPED_TRACE(to_string(m));
+    Scene s = free_blade(m);
+    s.damping.eta_EI = 2e-3;
+    const fk_model_info& info = find_kernel(kernel_request(s));
+    ParameterInputs in{s.beam.rho, s.beam.EA, s.beam.EI, s.beam.L, 0.0, 0.0};
+    in.beam = &s.beam;
+    in.eta_KV = s.damping.eta_EI;
+    const auto p = parameter_values(info, CantileverModes(), in);
+    std::vector<double> c(static_cast<std::size_t>(std::max(1, info.n_constants)));
+    ASSERT_EQ(info.constants(p.data(), c.data()), FK_OK);
+    const int n = info.n;
+    const std::vector<double> none(std::max(1, info.n_loads), 0.0);
+    auto forcing = [&](const std::vector<double>& q, const std::vector<double>& u) {
+      Eigen::VectorXd f = Eigen::VectorXd::Zero(n);
+      EXPECT_EQ(info.forcing(0.0, q.data(), u.data(), none.data(), c.data(), f.data()), FK_OK);
+      return f;
+    };
+    std::mt19937 rng(52u);
+    std::uniform_real_distribution<double> U(-1, 1);
+    std::vector<double> q(n), u(n);
+    q[0] = 1e-4 * U(rng);
+    for (int k = 1; k <= 3; ++k) q[k] = 0.6 * U(rng) / (k * k);
+    q[n - 3] = U(rng), q[n - 2] = U(rng), q[n - 1] = U(rng);
+    for (int i = 0; i < n; ++i) u[i] = U(rng) * (i == 0 ? 0.01 : 1.0);
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(n, 2 * n), Jn(n, 2 * n);
+    ASSERT_EQ(info.forcing_jacobian(0, q.data(), u.data(), none.data(), c.data(), J.data()), FK_OK);
+    for (int k = 0; k < 2 * n; ++k) {
+      std::vector<double> qq = q, uu = u;
+      double& x = k < n ? qq[k] : uu[k - n];
+      const double x0 = x, h = 1e-6 * (1 + std::abs(x0)) * (k == 0 || k == n ? 1e-2 : 1.0);
+      x = x0 + h;
+      const Eigen::VectorXd fp = forcing(qq, uu);
+      x = x0 - h;
+      Jn.col(k) = (fp - forcing(qq, uu)) / (2 * h);
+    }
+    const double js = J.cwiseAbs().maxCoeff();
+    for (int k = 0; k < 2 * n; ++k)
+      EXPECT_LT((J.col(k) - Jn.col(k)).cwiseAbs().maxCoeff(),
+                1e-6 * J.col(k).cwiseAbs().maxCoeff() + 1e-8 * js)
+          << "column " << k;
   }
 }
 
