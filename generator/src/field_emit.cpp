@@ -162,6 +162,13 @@ class FieldSetEmitter {
     if (spec.integrals != SpanIntegrals::quadrature && spec.hub)
       throw SpecError(
           "--integrals modal: the hub's terms are printed with the quadrature kernels; expected quadrature");
+    if (spec.integrals != SpanIntegrals::quadrature && spec.taper)
+      throw SpecError(
+          "--integrals modal: a tapered beam's properties sit at the quadrature nodes; expected quadrature");
+    if (spec.integrals != SpanIntegrals::quadrature && spec.damping)
+      throw SpecError(
+          "--integrals modal: damping's densities are printed with the quadrature kernels; expected "
+          "quadrature");
     if (spec.integrals != SpanIntegrals::quadrature && spec.loads.gravity)
       throw SpecError(
           "--integrals modal: gravity's densities hold cos(theta), sin(theta); expected quadrature");
@@ -214,6 +221,12 @@ class FieldSetEmitter {
 
   void select_parameters();
   void select_system_parameters();
+  void select_damping_parameters();
+  void select_node_properties(const std::string& where, double at);
+  void register_node_properties();
+  bool is_node_property(const ex& sym) const;
+  void register_damping_variables();
+  std::vector<std::pair<symbol, ex>> damping_fields() const;
   std::string mass_store(const std::string& sums);
   void register_variables();
   void emit_cumulative_pass();
@@ -247,7 +260,7 @@ class FieldSetEmitter {
   std::string model_name() const { return variation_symbol_prefix(id_, variation()); }
   int n_tables() const {
     const int pairs = nb_ * (nb_ + 1) / 2;
-    return N_outer_ * (2 + 3 * m_ + 3 * nb_ + (precomputed_ ? pairs : 0)) +
+    return N_outer_ * (2 + 3 * m_ + 3 * nb_ + (spec_.taper ? 3 : 0) + (precomputed_ ? pairs : 0)) +
            (N_outer_ + 1) * N_inner_ * (1 + nb_) + N_force_ * (1 + nb_) + (precomputed_ ? 2 * pairs : 0) + 1;
   }
   int n_constants() const { return cg_.n_constants() + n_tables() + modal_code_.n_constants; }
@@ -320,6 +333,7 @@ void FieldSetEmitter::select_parameters() {
       for (int i = 0; i < m_; ++i) node_value(where, 1, i + 1, der, "FK_LOCATION_L", outer_.node[g]);
     for (int der = 0; der < 3; ++der)
       for (int k = 0; k < nb_; ++k) node_value(where, 2, k + 1, der, "FK_LOCATION_L", outer_.node[g]);
+    select_node_properties(where, outer_.node[g]);
   }
   for (int panel = 0; panel <= N_outer_; ++panel) {
     const double a = panel == 0 ? 0.0 : outer_.node[panel - 1];
@@ -348,6 +362,63 @@ void FieldSetEmitter::select_system_parameters() {
   if (spec_.hub)
     for (const symbol& p : {d_.m_hub, d_.J_hub, d_.r_hub})
       params_.push_back({p.get_name(), "FK_PARAM_PROPERTY", "FK_LOCATION_NONE", 0, 0, 0, 0, p});
+  select_damping_parameters();
+}
+
+// Damping (issue 27, docs/damping.md): eta_KV and c2_1..c2_mu2, the truncated sets' names (the
+// runtime's parameter_value and set_modal_dashpots serve both), only when the model carries it.
+void FieldSetEmitter::select_damping_parameters() {
+  if (!spec_.damping) return;
+  params_.push_back({d_.eta_KV.get_name(), "FK_PARAM_PROPERTY", "FK_LOCATION_NONE", 0, 0, 0, 0, d_.eta_KV});
+  for (const symbol& c : d_.c2)
+    params_.push_back({c.get_name(), "FK_PARAM_PROPERTY", "FK_LOCATION_NONE", 0, 0, 0, 0, c});
+}
+
+// A tapered beam (issue 27, docs/tapered.md): rho(x), EA(x), EI(x) at each outer node, node values
+// of the property fields (the runtime's factor_value evaluates the scene's tables there), after
+// the node's mode factors; the densities read them from the node table instead of the properties.
+void FieldSetEmitter::select_node_properties(const std::string& where, double at) {
+  if (!spec_.taper) return;
+  const std::pair<const char*, int> props[] = {
+      {"rho", FK_FIELD_RHO}, {"EA", FK_FIELD_EA}, {"EI", FK_FIELD_EI}};
+  for (const auto& [name, field] : props)
+    params_.push_back({std::string(name) + "(" + where + ")", "FK_PARAM_NODE_VALUE", "FK_LOCATION_L", field,
+                       0, 0, at, ex()});
+}
+
+bool FieldSetEmitter::is_node_property(const ex& sym) const {
+  return spec_.taper && (sym == d_.rho || sym == d_.EA || sym == d_.EI);
+}
+
+void FieldSetEmitter::register_node_properties() {
+  if (!spec_.taper) return;
+  const int at = 2 + 3 * m_ + 3 * nb_;
+  local(d_.rho, "nd[" + std::to_string(at) + "]");
+  local(d_.EA, "nd[" + std::to_string(at + 1) + "]");
+  local(d_.EI, "nd[" + std::to_string(at + 2) + "]");
+}
+
+// The node's strain rates the dissipation density reads (locals of the node loops).
+void FieldSetEmitter::register_damping_variables() {
+  if (!spec_.damping) return;
+  local(d_.s1d, "s1d");
+  local(d_.s2d, "s2d");
+  local(d_.w2d, "w2d");
+}
+
+// Their values at a node from the table and u (fields_for declares those a block reads).
+std::vector<std::pair<symbol, ex>> FieldSetEmitter::damping_fields() const {
+  if (!spec_.damping) return {};
+  ex s1d = 0, s2d = 0, wd = 0, w2d = 0;
+  for (int i = 0; i < m_; ++i) {
+    s1d += P_.phi1[1][i] * d_.q1d[i];
+    s2d += P_.phi1[2][i] * d_.q1d[i];
+  }
+  for (int k = 0; k < nb_; ++k) {
+    wd += P_.phi2[1][k] * d_.q2d[k];
+    w2d += P_.phi2[2][k] * d_.q2d[k];
+  }
+  return {{d_.s1d, s1d}, {d_.s2d, s2d}, {P_.wd, wd}, {d_.w2d, w2d}};
 }
 
 // The stores of M: node sums mirrored; with a hub, its constant mass added to each entry it has
@@ -438,11 +509,13 @@ void FieldSetEmitter::register_variables() {
       local(P_.phi2[der][k], "nd[" + std::to_string(2 + 3 * m_ + der * nb_ + k) + "]");
   for (int i = 0; i < n_ - 3; ++i)
     cg_.add_variable(d_.coordinates[i], {"q[" + std::to_string(i) + "]", VarClass::elastic, ""});
+  register_node_properties();
   for (int i = 0; i < n_ - 3; ++i)
     cg_.add_variable(d_.speeds[i], {"u[" + std::to_string(i) + "]", VarClass::elastic, ""});
   for (std::size_t i = 0; i < params_.size(); ++i)
-    if (!params_[i].sym.is_zero() && is_a<symbol>(params_[i].sym))
+    if (!params_[i].sym.is_zero() && is_a<symbol>(params_[i].sym) && !is_node_property(params_[i].sym))
       cg_.add_variable(params_[i].sym, {"p[" + std::to_string(i) + "]", VarClass::parameter, ""});
+  register_damping_variables();
 }
 
 // Step 3. The nested integrals: the quadratic law's from the tabulated I_jk (straight-line), the
@@ -502,8 +575,9 @@ std::string FieldSetEmitter::fields_for(const std::vector<ex>& uses, bool rates_
     u2d += P_.phi2[0][k] * d_.q2d[k];
     Fd += P_.Fk[k] * d_.q2d[k];
   }
-  const std::vector<std::pair<symbol, ex>> all = {{P_.s, s}, {P_.s1, s1}, {P_.s2, s2}, {P_.u2, u2},
-                                                  {P_.w, w}, {P_.w2, w2}, {P_.sd, sd}, {P_.u2d, u2d}};
+  std::vector<std::pair<symbol, ex>> all = {{P_.s, s}, {P_.s1, s1}, {P_.s2, s2}, {P_.u2, u2},
+                                            {P_.w, w}, {P_.w2, w2}, {P_.sd, sd}, {P_.u2d, u2d}};
+  for (const auto& rate : damping_fields()) all.push_back(rate);
   std::string decl;
   // Aux quantities pull in the fields they are made of.
   const bool need_sq = used.count(P_.c) || used.count(P_.ic) || used.count(P_.nr) || used.count(P_.inr);
@@ -916,6 +990,7 @@ void FieldSetEmitter::emit_metadata() {
   value("force_weights") = N_force_ ? number_list(frule.weight) : "0.0";
   value("n_hoisted") = std::to_string(cg_.n_constants());
   value("outer_values") = std::to_string(outer_values_);
+  value("node_properties") = spec_.taper ? " + 3" : "";  // rho, EA, EI in a tapered set's node rows
   set_model_sizes(values_, id_, model_name(), hash(), static_cast<int>(d_.loads.size()),
                   static_cast<int>(params_.size()), n_constants());
 }

@@ -821,8 +821,8 @@ void validate_distributed(const Scene& s, Bad&& bad, Finite&& finite) {
   }
 }
 
-// Damping (issue 27, docs/damping.md): Kelvin-Voigt for present, present-sym, classical and the
-// FE; modal ratios for the modal-integral methods only, at least one per bending mode (more are
+// Damping (issue 27, docs/damping.md): Kelvin-Voigt for every method; modal ratios for the modal
+// methods only (the field models' too), at least one per bending mode (more are
 // allowed: a scene keeps its ratios when --bending lowers the count).
 template <class Bad, class Finite>
 void validate_damping(const Scene& s, Bad&& bad, Finite&& finite) {
@@ -840,11 +840,6 @@ void validate_damping(const Scene& s, Bad&& bad, Finite&& finite) {
     if (!(std::isfinite(d.ratios[k]) && d.ratios[k] >= 0 && d.ratios[k] < 1))
       bad("damping.ratios", "ratio " + std::to_string(k + 1) + " = " + num(d.ratios[k]) +
                                 ": expected a damping ratio zeta in [0, 1) (a fraction of critical: 0.02 is 2 %)");
-  const bool field = s.method == Method::consistent || s.method == Method::nonlinear;
-  if (field && d.any())
-    bad(d.eta_EI > 0 ? "beam.eta_EI" : "damping.ratios",
-        "method " + to_string(s.method) + " does not carry damping yet; expected method present, present-sym, "
-        "classical or fe (eta_EI only) (docs/damping.md)");
   if (d.ratios.empty()) return;
   if (s.method == Method::fe)
     bad("damping.ratios", "modal damping ratios are not defined for the FE (its modes are not the model's "
@@ -915,9 +910,8 @@ void validate_systems(const Scene& s, Bad&& bad) {
                     "present-sym, classical or fe (docs/systems.md)");
 }
 
-// A tapered beam's tables (issue 27), as the reader checks them (a scene set in code too), and
-// the methods that carry them: the field models do not yet (their properties would enter at the
-// quadrature nodes).
+// A tapered beam's tables (issue 27), as the reader checks them (a scene set in code too); every
+// method carries them (the field models at their quadrature nodes).
 template <class Bad>
 void validate_profiles(const Scene& s, Bad&& bad) {
   const Beam& b = s.beam;
@@ -940,9 +934,6 @@ void validate_profiles(const Scene& s, Bad&& bad) {
     }
     if (k != "beam.rho" && !std::isfinite(b.E))
       bad(k, "a table of E, S or I needs the beam given by E, S and I (not EA, EI or alpha)");
-    if (s.method == Method::consistent || s.method == Method::nonlinear)
-      bad(k, "method " + to_string(s.method) + " does not carry a tapered beam yet; expected method present, "
-             "present-sym, classical or fe (docs/tapered.md)");
   }
 }
 
