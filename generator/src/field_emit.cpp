@@ -159,6 +159,10 @@ class FieldSetEmitter {
         (spec.foreshortening != Foreshortening::quadratic || spec.strain != StrainMeasure::degree4))
       throw SpecError(
           "--integrals modal: the consistent model's polynomial densities only (not the exact law)");
+    if (spec.integrals != SpanIntegrals::quadrature && spec.tip)
+      throw SpecError(
+          "--integrals modal: the tip body's terms are printed with the quadrature kernels; expected "
+          "quadrature");
     if (spec.integrals != SpanIntegrals::quadrature && spec.hub)
       throw SpecError(
           "--integrals modal: the hub's terms are printed with the quadrature kernels; expected quadrature");
@@ -214,6 +218,13 @@ class FieldSetEmitter {
 
   void select_parameters();
   void select_system_parameters();
+  // The tip body (issue 27): its locals, its point's field values at L after a node loop (which
+  // kernel says how F, F_k, G and their derivatives get there), a stage of its Jacobian's locals.
+  enum class TipKernel { mass, forcing, forcing_jacobian, mass_jacobian, outputs };
+  void register_tip_variables();
+  std::string tip_point_text(TipKernel kernel);
+  std::string tip_stage(const std::vector<JacobianLocal>& locals, const std::string& where);
+  std::string tip_mass_jacobian(const std::vector<symbol>& dacc);
   std::string mass_store(const std::string& sums);
   void register_variables();
   void emit_cumulative_pass();
@@ -302,11 +313,13 @@ void FieldSetEmitter::select_parameters() {
   }
   // The right end (outputs): symbols of their own.
   for (int i = 0; i < m_; ++i) {
-    stretch_at_L_.emplace_back("s" + std::to_string(i + 1) + "(L)");
+    stretch_at_L_.push_back(spec_.tip ? d_.tip_point.phi1[0][i]
+                                      : symbol("s" + std::to_string(i + 1) + "(L)"));
     point(stretch_at_L_.back(), 1, i + 1, 0, "FK_LOCATION_L", "L");
   }
   for (int k = 0; k < nb_; ++k) {
-    bending_at_L_.emplace_back("b" + std::to_string(k + 1) + "(L)");
+    bending_at_L_.push_back(spec_.tip ? d_.tip_point.phi2[0][k]
+                                      : symbol("b" + std::to_string(k + 1) + "(L)"));
     point(bending_at_L_.back(), 2, k + 1, 0, "FK_LOCATION_L", "L");
   }
   outer_values_ = static_cast<int>(params_.size());
@@ -348,6 +361,17 @@ void FieldSetEmitter::select_system_parameters() {
   if (spec_.hub)
     for (const symbol& p : {d_.m_hub, d_.J_hub, d_.r_hub})
       params_.push_back({p.get_name(), "FK_PARAM_PROPERTY", "FK_LOCATION_NONE", 0, 0, 0, 0, p});
+  // The tip body's m_tip, J_tip, e_tip and the mode slopes at L (its section's direction).
+  if (spec_.tip) {
+    for (const symbol& p : {d_.m_tip, d_.J_tip, d_.e_tip})
+      params_.push_back({p.get_name(), "FK_PARAM_PROPERTY", "FK_LOCATION_NONE", 0, 0, 0, 0, p});
+    for (int i = 0; i < m_; ++i)
+      params_.push_back({factor_name(1, i + 1, 1) + "(L)", "FK_PARAM_POINT_VALUE", "FK_LOCATION_L", 1, i + 1,
+                         1, 0, d_.tip_point.phi1[1][i]});
+    for (int k = 0; k < nb_; ++k)
+      params_.push_back({factor_name(2, k + 1, 1) + "(L)", "FK_PARAM_POINT_VALUE", "FK_LOCATION_L", 2, k + 1,
+                         1, 0, d_.tip_point.phi2[1][k]});
+  }
 }
 
 // The stores of M: node sums mirrored; with a hub, its constant mass added to each entry it has
@@ -355,7 +379,7 @@ void FieldSetEmitter::select_system_parameters() {
 // node sums (acc or macc).
 std::string FieldSetEmitter::mass_store(const std::string& sums) {
   std::ostringstream o;
-  if (!spec_.hub) {
+  if (!spec_.hub && !spec_.tip) {
     for (std::size_t j = 0; j < upper_.size(); ++j) {
       o << "  M[" << upper_[j] << "] = " << sums << "[" << j << "];\n";
       if (lower_[j] != upper_[j]) o << "  M[" << lower_[j] << "] = " << sums << "[" << j << "];\n";
@@ -368,17 +392,18 @@ std::string FieldSetEmitter::mass_store(const std::string& sums) {
     const int r = upper_[j] % n_, c = upper_[j] / n_;
     const symbol sum(sums + "_store" + std::to_string(j));
     local(sum, sums + "[" + std::to_string(j) + "]");
-    const ex value = (sum + d_.hub_mass[r][c]).expand();
+    const ex value = (sum + d_.hub_mass[r][c] + d_.tip_mass[r][c]).expand();
     e.emplace_back("M[" + std::to_string(upper_[j]) + "]", value);
     if (lower_[j] != upper_[j]) e.emplace_back("M[" + std::to_string(lower_[j]) + "]", value);
     stored.insert(upper_[j]);
   }
   for (int c = 0; c < n_; ++c)
     for (int r = 0; r <= c; ++r)
-      if (!d_.hub_mass[r][c].is_zero() && !stored.count(r + n_ * c))
-        throw StructureError("field model hub",
-                             "the hub's mass falls on an entry the beam's M does not store");
-  return "  {\n" + block("mass store", e, "  ") + "  }\n";
+      if ((!d_.hub_mass[r][c].is_zero() || !d_.tip_mass[r][c].is_zero()) && !stored.count(r + n_ * c))
+        throw StructureError("field model hub or tip body",
+                             "the body's mass falls on an entry the beam's M does not store");
+  const std::string tip = spec_.tip ? tip_point_text(TipKernel::mass) : "";
+  return "  {\n" + tip + block("mass store", e, "  ") + "  }\n";
 }
 
 // Step 2. The code generator's variables, in registration order (CodeGen's Horner policy), spelled
@@ -429,6 +454,10 @@ void FieldSetEmitter::register_variables() {
     }
   point_locals(d_.torque_point, "T");
   point_locals(d_.force_point, "R");
+  if (spec_.tip) {
+    point_locals(d_.tip_point, "C");
+    register_tip_variables();
+  }
   // The node table: x, W, phi1 (d = 0..2), phi2 (d = 0..2).
   local(P_.x, "nd[0]");
   for (int der = 0; der < 3; ++der)
@@ -553,11 +582,14 @@ void FieldSetEmitter::emit_mass() {
   for (int s = 0; s < n_; ++s)
     for (int r = 0; r <= s; ++r) {
       const ex e = d_.mass_density[r][s];
-      if (e.is_zero()) continue;
+      // An entry the beam lacks but the tip body has (a stretch speed turns the end section) is
+      // stored too, its node sum zero.
+      if (e.is_zero() && (!spec_.tip || d_.tip_mass[r][s].is_zero())) continue;
       // acc[j] += W * density: the weight folded into the printed sum.
       const symbol sum("macc" + std::to_string(upper_.size()));
       local(sum, "acc[" + std::to_string(upper_.size()) + "]");
-      entries.emplace_back("acc[" + std::to_string(upper_.size()) + "]", (sum + W_ * e).expand());
+      if (!e.is_zero())
+        entries.emplace_back("acc[" + std::to_string(upper_.size()) + "]", (sum + W_ * e).expand());
       upper_.push_back(r + n_ * s);
       lower_.push_back(s + n_ * r);
       mass_uses_.push_back(e);
@@ -603,7 +635,7 @@ void FieldSetEmitter::emit_mass_forcing() {
     const std::string spelling = "macc[" + std::to_string(j) + "]";
     const symbol sum("fused_macc" + std::to_string(j));
     local(sum, spelling);
-    entries.emplace_back(spelling, (sum + W_ * mass_uses_[j]).expand());
+    if (!mass_uses_[j].is_zero()) entries.emplace_back(spelling, (sum + W_ * mass_uses_[j]).expand());
   }
   entries.insert(entries.end(), force_entries_.begin(), force_entries_.end());
   std::vector<ex> uses = mass_uses_;
@@ -677,11 +709,13 @@ std::string FieldSetEmitter::load_points(const std::vector<ex>& uses, bool secon
 void FieldSetEmitter::emit_loads() {
   // x at the force's point is dR, at the torque's dT: properties.
   load_x_ = {{d_.force_point.x, d_.dR}, {d_.torque_point.x, d_.dT}};
-  std::string text = load_points(d_.active_force, false);
+  std::string text =
+      load_points(d_.active_force, false) + (spec_.tip ? tip_point_text(TipKernel::forcing) : "");
   Entries fin;
   for (int r = 0; r < n_; ++r)
-    fin.emplace_back("f[" + std::to_string(r) + "]",
-                     (acc_[r] + d_.active_force[r].subs(load_x_) + d_.hub_force[r]).expand());
+    fin.emplace_back(
+        "f[" + std::to_string(r) + "]",
+        (acc_[r] + d_.active_force[r].subs(load_x_) + d_.hub_force[r] + d_.tip_force[r]).expand());
   text += "  {\n" + block("forcing loads", fin, "  ") + "  }\n";
   value("forcing_loads") = text;
 }
@@ -744,10 +778,12 @@ void FieldSetEmitter::emit_jacobians() {
       if (!jac_.forcing[r][j].is_zero())
         j_entries.emplace_back(spelling, (jacc.back() + W_ * jac_.forcing[r][j]).expand());
     }
+  std::vector<symbol> dacc;
   for (int k = 0; k < n_; ++k)
     for (int r = 0; r < n_; ++r) {
       const std::string spelling = "dacc[" + std::to_string(r + n_ * k) + "]";
-      const symbol sum("dacc" + std::to_string(r + n_ * k));
+      dacc.emplace_back("dacc" + std::to_string(r + n_ * k));
+      const symbol& sum = dacc.back();
       local(sum, spelling);
       if (!jac_.mass[r][k].is_zero()) d_entries.emplace_back(spelling, (sum + W_ * jac_.mass[r][k]).expand());
     }
@@ -761,14 +797,129 @@ void FieldSetEmitter::emit_jacobians() {
   for (int j = 0; j < 2 * n_; ++j)
     for (int r = 0; r < n_; ++r) {
       const ex x = j < n_ ? d_.coordinates[j] : d_.speeds[j - n_];
-      const ex e = (jac_.loads[r][j].subs(load_x_) + d_.hub_force[r].diff(ex_to<symbol>(x))).expand();
+      const ex e =
+          (jac_.loads[r][j].subs(load_x_) + d_.hub_force[r].diff(ex_to<symbol>(x)) + jac_.tip_forcing[r][j])
+              .expand();
       if (e.is_zero()) continue;
       load_uses.push_back(e);
       fin.emplace_back("J[" + std::to_string(r + n_ * j) + "]", (jacc[r + n_ * j] + e).expand());
     }
+  const std::string tip = spec_.tip ? tip_point_text(TipKernel::forcing_jacobian) +
+                                          tip_stage(jac_.tip_forcing_first, "forcing_jacobian tip")
+                                    : "";
   value("forcing_jacobian_loads") = fin.empty() ? ""
-                                                : load_points(load_uses, true) + "  {\n" +
+                                                : load_points(load_uses, true) + tip + "  {\n" +
                                                       block("forcing_jacobian loads", fin, "  ") + "  }\n";
+  value("mass_jacobian_points") = spec_.tip ? tip_mass_jacobian(dacc) : "";
+}
+
+// The tip body's locals: its point's (tip_point, spelled with C, as point_locals), s'dot at L,
+// the pass's H, dG/dq2, dG/dq2dot at L, and its Jacobians' stage locals.
+void FieldSetEmitter::register_tip_variables() {
+  local(d_.tip_s1d, "s1dC");
+  for (std::size_t i = 0; i < jac_.HC.size(); ++i) local(jac_.HC[i], "HC[" + std::to_string(i) + "]");
+  for (int k = 0; k < nb_; ++k) {
+    local(jac_.GQC[k], "GQC[" + std::to_string(k) + "]");
+    local(jac_.GUC[k], "GUC[" + std::to_string(k) + "]");
+  }
+  for (const auto* stage : {&jac_.tip_forcing_first, &jac_.tip_mass_first})
+    for (const JacobianLocal& l : *stage) local(l.sym, l.array + std::to_string(l.index));
+}
+
+// The tip point's field values after a kernel's node loop: F, F_k, G (and H, dG/dq2, dG/dq2dot
+// for the Jacobians) continued over the last panel [x_N, L] (the outputs' loop has done so), the
+// mode sums at L, and the auxiliary c = sqrt(1 - u2'^2) (the exact law) and |r'(L)|.
+std::string FieldSetEmitter::tip_point_text(TipKernel kernel) {
+  const PointSymbols& C = d_.tip_point;
+  const bool rates =
+      kernel == TipKernel::forcing || kernel == TipKernel::forcing_jacobian || kernel == TipKernel::outputs;
+  std::string t =
+      "  double FC = F, GC = G, FkC[kBending];\n  for (int k = 0; k < kBending; ++k) FkC[k] = Fk[k];\n";
+  switch (kernel) {
+    case TipKernel::mass:
+      t += "  if (nested<false>(inner, kInner, c + kEndPairs, q, nullptr, FC, FkC, GC) != FK_OK) return "
+           "FK_OUT_OF_DOMAIN;\n";
+      break;
+    case TipKernel::forcing:
+      t += "  if (nested<true>(inner, kInner, c + kEndPairs, q, u, FC, FkC, GC) != FK_OK) return "
+           "FK_OUT_OF_DOMAIN;\n";
+      break;
+    case TipKernel::forcing_jacobian:
+      t += "  double HCl[kPairs], GQC[kBending], GUC[kBending];\n"
+           "  for (int j = 0; j < kPairs; ++j) HCl[j] = Hl[j];\n"
+           "  for (int k = 0; k < kBending; ++k) {\n    GQC[k] = GQ[k];\n    GUC[k] = GU[k];\n  }\n"
+           "  if (nested<true, true>(inner, kInner, c + kEndPairs, q, u, FC, FkC, GC, HCl, GQC, GUC) != "
+           "FK_OK)\n"
+           "    return FK_OUT_OF_DOMAIN;\n"
+           "  const double* HC = kPrecomputed ? c + kEndPairs : HCl;\n  (void)HC;\n  (void)GQC;\n  "
+           "(void)GUC;\n";
+      break;
+    case TipKernel::mass_jacobian:
+      t += "  double HCl[kPairs];\n  for (int j = 0; j < kPairs; ++j) HCl[j] = Hl[j];\n"
+           "  if (nested<false, true>(inner, kInner, c + kEndPairs, q, nullptr, FC, FkC, GC, HCl) != FK_OK)\n"
+           "    return FK_OUT_OF_DOMAIN;\n"
+           "  const double* HC = kPrecomputed ? c + kEndPairs : HCl;\n  (void)HC;\n";
+      break;
+    case TipKernel::outputs:
+      break;  // F, F_k are at L already
+  }
+  t += "  (void)GC;\n";
+  ex s = 0, s1 = 0, u2 = 0, w = 0, sd = 0, s1d = 0, u2d = 0, wd = 0, Fd = 0;
+  for (int i = 0; i < m_; ++i) {
+    s += C.phi1[0][i] * d_.q1[i];
+    s1 += C.phi1[1][i] * d_.q1[i];
+    sd += C.phi1[0][i] * d_.q1d[i];
+    s1d += C.phi1[1][i] * d_.q1d[i];
+  }
+  for (int k = 0; k < nb_; ++k) {
+    u2 += C.phi2[0][k] * d_.q2[k];
+    w += C.phi2[1][k] * d_.q2[k];
+    u2d += C.phi2[0][k] * d_.q2d[k];
+    wd += C.phi2[1][k] * d_.q2d[k];
+    Fd += C.Fk[k] * d_.q2d[k];
+  }
+  Entries e = {{"sC", s}, {"s1C", s1}, {"u2C", u2}, {"wC", w}};
+  if (rates) e.insert(e.end(), {{"sdC", sd}, {"s1dC", s1d}, {"u2dC", u2d}, {"wdC", wd}, {"FdC", Fd}});
+  std::string decl, voids;
+  for (const auto& [name, value] : e) {
+    decl += (decl.empty() ? "" : ", ") + name + " = 0";
+    voids += "  (void)" + name + ";\n";
+  }
+  t += "  double " + decl + ";\n  {\n" + block("tip point", e, "  ") + "  }\n" + voids;
+  if (exact_law_)
+    t += "  const double cwC = 1.0 - wC * wC;\n"
+         "  if (!(cwC > 0)) return FK_OUT_OF_DOMAIN;\n"
+         "  const double sqC = std::sqrt(cwC), isqC = 1.0 / sqC;\n  (void)sqC;\n  (void)isqC;\n";
+  const ex r1 = (1 + C.s1 - (exact_law_ ? ex(1 - C.c) : ex(C.w * C.w / 2))).expand();
+  t += "  double rrC = 0;\n  {\n" + block("tip stretch", {{"rrC", (r1 * r1 + C.w * C.w).expand()}}, "  ") +
+       "  }\n  const double nrmC = std::sqrt(rrC), inrmC = 1.0 / nrmC;\n  (void)nrmC;\n  (void)inrmC;\n";
+  return t;
+}
+
+// A stage of the tip's Jacobian locals, declared and printed.
+std::string FieldSetEmitter::tip_stage(const std::vector<JacobianLocal>& locals, const std::string& where) {
+  if (locals.empty()) return "";
+  std::string decl;
+  Entries e;
+  for (const JacobianLocal& l : locals) {
+    const std::string name = l.array + std::to_string(l.index);
+    decl += (decl.empty() ? "" : ", ") + name + " = 0";
+    e.emplace_back(name, l.value);
+  }
+  return "  double " + decl + ";\n  {\n" + block(where, e, "  ") + "  }\n";
+}
+
+// mass_jacobian's tip part: D = dacc + d(M_tip a)/dq at L, after the node loop.
+std::string FieldSetEmitter::tip_mass_jacobian(const std::vector<symbol>& dacc) {
+  Entries fin;
+  for (int k = 0; k < n_; ++k)
+    for (int r = 0; r < n_; ++r)
+      if (!jac_.tip_mass[r][k].is_zero())
+        fin.emplace_back("D[" + std::to_string(r + n_ * k) + "]",
+                         (dacc[r + n_ * k] + jac_.tip_mass[r][k]).expand());
+  if (fin.empty()) return "";
+  return tip_point_text(TipKernel::mass_jacobian) + tip_stage(jac_.tip_mass_first, "mass_jacobian tip") +
+         "  {\n" + block("mass_jacobian tip", fin, "  ") + "  }\n";
 }
 
 // Step 9. The modal form (issue 11's measurement, field_modal.hpp): M and the span part of f as
@@ -834,16 +985,21 @@ void FieldSetEmitter::emit_outputs() {
   for (int k = 0; k < nb_; ++k) u2L += bending_at_L_[k] * d_.q2[k];
   const ex st = sin(d_.theta), ct = cos(d_.theta);
   // The hub's parts (0 without one): its momentum, angular momentum about O, energies.
-  const ex P1 = acc_out_[1] + d_.hub_momentum_a1, P2 = acc_out_[2] + d_.hub_momentum_a2;
+  // The tip body's likewise.
+  const ex P1 = acc_out_[1] + d_.hub_momentum_a1 + d_.tip_momentum_a1,
+           P2 = acc_out_[2] + d_.hub_momentum_a2 + d_.tip_momentum_a2;
   const ex rO1 = d_.xs * ct + d_.ys * st, rO2 = -d_.xs * st + d_.ys * ct;
-  const Entries fin = {{"out[0]", u2L},
-                       {"out[1]", sL - P_.F},
-                       {"out[2]", P1 * ct - P2 * st},
-                       {"out[3]", P1 * st + P2 * ct},
-                       {"out[4]", (rO1 * P2 - rO2 * P1 + acc_out_[3] + d_.hub_angular_momentum).expand()},
-                       {"out[5]", (acc_out_[0] + d_.hub_kinetic_energy).expand()},
-                       {"out[6]", (acc_out_[4] + d_.hub_potential).expand()}};
-  value("outputs_store") = "  {\n" + block("outputs store", fin, "  ") + "  }\n";
+  const Entries fin = {
+      {"out[0]", u2L},
+      {"out[1]", sL - P_.F},
+      {"out[2]", P1 * ct - P2 * st},
+      {"out[3]", P1 * st + P2 * ct},
+      {"out[4]",
+       (rO1 * P2 - rO2 * P1 + acc_out_[3] + d_.hub_angular_momentum + d_.tip_angular_momentum).expand()},
+      {"out[5]", (acc_out_[0] + d_.hub_kinetic_energy + d_.tip_kinetic_energy).expand()},
+      {"out[6]", (acc_out_[4] + d_.hub_potential + d_.tip_potential).expand()}};
+  value("outputs_store") = (spec_.tip ? tip_point_text(TipKernel::outputs) : "") + "  {\n" +
+                           block("outputs store", fin, "  ") + "  }\n";
 }
 
 // Step 11. The kinematics and its Jacobian (as for the truncated models).

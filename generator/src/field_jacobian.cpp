@@ -206,6 +206,112 @@ void stage_three(const FieldDerivation& d, FieldJacobian& J, Work& w) {
   }
 }
 
+// The tip point's field values differentiated by x_j (j < 2n): the mode factors at L, F_k, H at
+// L (HC), HU = H q2dot, G's derivatives (the quadratic law's: 0 and 2 HU), the variable itself.
+Rates tip_rates(const FieldDerivation& d, const FieldJacobian& J, const std::vector<ex>& HU, int j) {
+  const PointSymbols& C = d.tip_point;
+  const int n = d.n(), m = d.spec().n_stretch, nb = d.spec().n_bending;
+  Rates r;
+  r.emplace_back(ex_to<symbol>(j < n ? d.coordinates[j] : d.speeds[j - n]), 1);
+  if (j < m) {
+    r.insert(r.end(), {{C.s, C.phi1[0][j]}, {C.s1, C.phi1[1][j]}});
+  } else if (j < m + nb) {
+    const int k = j - m;
+    r.insert(r.end(), {{C.u2, C.phi2[0][k]}, {C.w, C.phi2[1][k]}, {C.F, C.Fk[k]}, {C.Fd, HU[k]}});
+    r.emplace_back(C.G, J.tabulated_pairs ? ex(0) : ex(J.GQC[k]));
+    for (int l = 0; l < nb; ++l) r.emplace_back(C.Fk[l], J.HC[packed(k, l)]);
+  } else if (j >= n && j - n < m) {
+    r.insert(r.end(), {{C.sd, C.phi1[0][j - n]}, {d.tip_s1d, C.phi1[1][j - n]}});
+  } else if (j >= n + m && j - n < m + nb) {
+    const int k = j - n - m;
+    r.insert(r.end(), {{C.u2d, C.phi2[0][k]}, {C.wd, C.phi2[1][k]}, {C.Fd, C.Fk[k]}});
+    r.emplace_back(C.G, J.tabulated_pairs ? ex(2 * HU[k]) : ex(J.GUC[k]));
+  }
+  return r;
+}
+
+// The tip body's part of the Jacobians (issue 27): the partials of each row of its force by the
+// field values at L, once, as stage locals; the rows by the chain rule through tip_rates. For
+// D = d(M_tip a)/dq, M_tip = m V_C^T V_C + J w_C^T w_C (derive_tip forms it so), B_C = (V_C a,
+// w_C a) and its partials are locals: d(M_tip a)_r = m (dV_r . B + V_r . dB) + J (dw_r B_w + w_r dB_w).
+void tip_part(const FieldDerivation& d, FieldJacobian& J) {
+  const int n = d.n(), nb = d.spec().n_bending;
+  J.tip_forcing.assign(n, std::vector<ex>(2 * n, 0));
+  J.tip_mass.assign(n, std::vector<ex>(n, 0));
+  if (!d.spec().tip) return;
+  const PointSymbols& C = d.tip_point;
+  std::vector<ex> HU(nb);
+  for (int k = 0; k < nb; ++k) {
+    ex v = 0;
+    for (int l = 0; l < nb; ++l) v += J.HC[packed(k, l)] * d.q2d[l];
+    HU[k] = v;
+  }
+  std::vector<Rates> rates;
+  for (int j = 0; j < 2 * n; ++j) rates.push_back(tip_rates(d, J, HU, j));
+  const std::vector<symbol> Z = bases(rates);
+  int count = 0;
+  for (int r = 0; r < n; ++r) {
+    std::vector<ex> partial(Z.size(), 0);
+    for (std::size_t z = 0; z < Z.size(); ++z) {
+      const ex v = d.field_derivative(d.tip_force[r], C, Z[z]);
+      if (v.is_zero()) continue;
+      const symbol s("tfC" + std::to_string(r) + "_" + Z[z].get_name());
+      J.tip_forcing_first.push_back({"jtC", count++, s, v});
+      partial[z] = s;
+    }
+    for (int j = 0; j < 2 * n; ++j) {
+      ex v = 0;
+      for (const auto& [zs, rate] : rates[j])
+        for (std::size_t z = 0; z < Z.size(); ++z)
+          if (Z[z] == zs) v += partial[z] * rate;
+      J.tip_forcing[r][j] = v.expand();
+    }
+  }
+  // M_tip's structure, checked, so that B_C may stand for V_C a.
+  for (int r = 0; r < n; ++r)
+    for (int s = 0; s < n; ++s) {
+      const ex v =
+          d.m_tip * (d.tip_partial_a1[r] * d.tip_partial_a1[s] + d.tip_partial_a2[r] * d.tip_partial_a2[s]) +
+          d.J_tip * d.tip_partial_w[r] * d.tip_partial_w[s];
+      if (!(d.tip_mass[r][s] - v).expand().is_zero())
+        throw StructureError("field model tip Jacobian", "M_tip is not m V_C^T V_C + J w_C^T w_C");
+    }
+  const std::vector<symbol> B = named("BC", 3);
+  ex Bv[3] = {0, 0, 0};
+  for (int s = 0; s < n; ++s) {
+    Bv[0] += d.tip_partial_a1[s] * J.a[s];
+    Bv[1] += d.tip_partial_a2[s] * J.a[s];
+    Bv[2] += d.tip_partial_w[s] * J.a[s];
+  }
+  count = 0;
+  for (int c = 0; c < 3; ++c) J.tip_mass_first.push_back({"jmC", count++, B[c], Bv[c].expand()});
+  std::vector<std::vector<ex>> dB(3, std::vector<ex>(Z.size(), 0));
+  for (int c = 0; c < 3; ++c)
+    for (std::size_t z = 0; z < Z.size(); ++z) {
+      const ex v = d.field_derivative(Bv[c].expand(), C, Z[z]);
+      if (v.is_zero()) continue;
+      const symbol s("dBC" + std::to_string(c) + "_" + Z[z].get_name());
+      J.tip_mass_first.push_back({"jmC", count++, s, v});
+      dB[c][z] = s;
+    }
+  for (int r = 0; r < n; ++r) {
+    const ex Ma = d.m_tip * (d.tip_partial_a1[r] * B[0] + d.tip_partial_a2[r] * B[1]) +
+                  d.J_tip * d.tip_partial_w[r] * B[2];
+    const ex V[3] = {d.m_tip * d.tip_partial_a1[r], d.m_tip * d.tip_partial_a2[r],
+                     d.J_tip * d.tip_partial_w[r]};
+    std::vector<ex> dMa(Z.size());
+    for (std::size_t z = 0; z < Z.size(); ++z)
+      dMa[z] = d.field_derivative(Ma, C, Z[z]) + V[0] * dB[0][z] + V[1] * dB[1][z] + V[2] * dB[2][z];
+    for (int k = 0; k < n; ++k) {
+      ex v = 0;
+      for (const auto& [zs, rate] : rates[k])
+        for (std::size_t z = 0; z < Z.size(); ++z)
+          if (Z[z] == zs) v += dMa[z] * rate;
+      J.tip_mass[r][k] = v.expand();
+    }
+  }
+}
+
 }  // namespace
 
 FieldJacobian::FieldJacobian(const FieldDerivation& d) {
@@ -226,6 +332,10 @@ FieldJacobian::FieldJacobian(const FieldDerivation& d) {
   stage_one(d, *this, w);
   stage_two(d, *this, w);
   stage_three(d, *this, w);
+  HC = named("HC", pairs);
+  GQC = named("GQC", nb);
+  GUC = named("GUC", nb);
+  tip_part(d, *this);
 }
 
 }  // namespace flexkane::gen

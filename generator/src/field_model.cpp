@@ -20,11 +20,11 @@ FieldSpec field_spec(const ModelId& id) {
   if (id.damping)
     throw SpecError("variant " + id.variant_name() +
                     " does not carry damping yet (issue 27): use present, present-sym, classical or the FE");
-  // A tip body, a hub and distributed loads are derived for the truncated variants only so far
-  // (docs/systems.md); gravity for every variant.
-  if (id.tip || id.loads.distributed)
+  // Distributed loads are derived for the truncated variants only so far (docs/systems.md);
+  // gravity, the hub and the tip body for every variant.
+  if (id.loads.distributed)
     throw SpecError("variant " + id.variant_name() +
-                    " does not carry a tip body or a distributed load yet (issue 27): "
+                    " does not carry a distributed load yet (issue 27): "
                     "use present, present-sym, classical or the FE");
   if (id.loads.hub && !id.hub) throw SpecError("loads on the hub (H) without a hub: expected --hub");
   // A tapered beam's properties would enter at the quadrature nodes (issue 27); not built yet.
@@ -36,6 +36,7 @@ FieldSpec field_spec(const ModelId& id) {
   f.n_bending = id.n_bending;
   f.loads = id.loads;
   f.hub = id.hub;
+  f.tip = id.tip;
   if (id.variant == Variant::nonlinear) {
     f.foreshortening = Foreshortening::exact;
     f.strain = StrainMeasure::exact;
@@ -155,6 +156,8 @@ FieldDerivation::FieldDerivation(const FieldSpec& spec)
       torque_point("T", spec.n_stretch, spec.n_bending),
       force_point("R", spec.n_stretch, spec.n_bending),
       A1("A1"), A2("A2"), E_s1("E_s1"), E_s2("E_s2"), E_w("E_w"), E_w2("E_w2"),
+      m_tip("m_tip"), J_tip("J_tip"), e_tip("e_tip"), tip_point("C", spec.n_stretch, spec.n_bending),
+      tip_s1d("s1dC"),
       spec_(spec) {
   if (spec.n_stretch < 0 || spec.n_stretch > kMaxModes || spec.n_bending < 1 || spec.n_bending > kMaxModes)
     throw SpecError("field model with " + std::to_string(spec.n_stretch) + " stretch and " +
@@ -180,6 +183,7 @@ FieldDerivation::FieldDerivation(const FieldSpec& spec)
   derive_loads();
   derive_gravity();
   derive_hub();
+  derive_tip();
 }
 
 ex FieldDerivation::f_of(const ex& w, const PointSymbols& p) const {
@@ -501,6 +505,117 @@ void FieldDerivation::derive_hub() {
   hub_angular_momentum = (m_hub * (pos1 * vel2 - pos2 * vel1) + J_hub * w3).expand();  // about O
   hub_potential = (-m_hub * (gx * xs + gy * ys + gravity_a1 * pos1 + gravity_a2 * pos2)).expand();
   if (!spec_.loads.gravity) hub_potential = 0;
+}
+
+// d/dt of an expression in the tip point's symbols: the field values' rates (s' by tip_s1d,
+// F by Fd), the rigid variables' (theta by w3, the speeds by their rates), through the auxiliary
+// symbols c, ic, nr, inr (field_derivative), and the rates' own rates as `second` says.
+ex FieldDerivation::tip_time_derivative(const ex& e, const std::vector<std::pair<ex, ex>>& second) const {
+  const PointSymbols& p = tip_point;
+  std::vector<std::pair<ex, ex>> rates = {{theta, w3},   {v1, v1d},   {v2, v2d},
+                                          {w3, w3d},     {p.s, p.sd}, {p.s1, tip_s1d},
+                                          {p.u2, p.u2d}, {p.w, p.wd}, {p.F, p.Fd}};
+  rates.insert(rates.end(), second.begin(), second.end());
+  ex r = 0;
+  for (const auto& [sym, rate] : rates)
+    if (!rate.is_zero()) r += field_derivative(e, p, ex_to<symbol>(sym)) * rate;
+  return r.expand();
+}
+
+// The tip body (issue 27): a rigid body of mass m_tip and inertia J_tip about its centre C, fixed
+// to the end section at s = L. Nothing truncated, for either law: C = P(L) + e_tip t with
+// t = r'(L)/|r'(L)| the end section's exact direction (r' = (1 + u1') a1 + u2' a2 in A), so
+// r_OC = (L + s - F + e_tip t1) a1 + (u2 + e_tip t2) a2 with F, F_k, G the cumulative pass's at
+// L; its angle is theta + psi(L), w_C = w3 + t x dt/dt. By Eqs. 4-5 at C: v_C = v_O + d_A r/dt +
+// w3 a3 x r, a_C = d_A v/dt + w3 a3 x v; the field accelerations stand for their mode sums (F's
+// for sum F_k q2ddot_k + G), so a_C = sum_s v_C,s udot_s + a_rem,C (checked, as for the node) and
+// Kane's terms are -m_tip a_C . v_C,r - J_tip alpha_C w_C,r: the mass m_tip v_C,r . v_C,s +
+// J_tip w_C,r w_C,s and the remainder's force; gravity m_tip g . v_C,r; momenta and energies for
+// the outputs.
+void FieldDerivation::derive_tip() {
+  const int n = n_, m = spec_.n_stretch, nb = spec_.n_bending;
+  tip_mass.assign(n, std::vector<ex>(n, 0));
+  tip_force.assign(n, 0);
+  tip_partial_a1.assign(n, 0);
+  tip_partial_a2.assign(n, 0);
+  tip_partial_w.assign(n, 0);
+  tip_position_a1 = tip_position_a2 = tip_velocity_a1 = tip_velocity_a2 = tip_angular_velocity = 0;
+  tip_kinetic_energy = tip_momentum_a1 = tip_momentum_a2 = tip_angular_momentum = tip_potential = 0;
+  if (!spec_.tip) return;
+  const PointSymbols& p = tip_point;
+  const ex t1 = ((1 + p.s1 - f_of(p.w, p)) * p.inr).expand(), t2 = (p.w * p.inr).expand();
+  tip_position_a1 = (L + p.s - p.F + e_tip * t1).expand();
+  tip_position_a2 = (p.u2 + e_tip * t2).expand();
+  tip_velocity_a1 = (v1 + tip_time_derivative(tip_position_a1, {}) - w3 * tip_position_a2).expand();
+  tip_velocity_a2 = (v2 + tip_time_derivative(tip_position_a2, {}) + w3 * tip_position_a1).expand();
+  tip_angular_velocity = (w3 + t1 * tip_time_derivative(t2, {}) - t2 * tip_time_derivative(t1, {})).expand();
+  // Partial velocities: the field rates hold the speeds through the mode factors at L
+  // (sdot = sum phi1_i q1dot_i, s'dot with phi1_i', u2dot, u2dot' likewise, Fd = sum F_k q2dot_k).
+  auto partial = [&](const ex& e, int r) {
+    ex d = e.diff(ex_to<symbol>(speeds[r]));
+    if (r < m) {
+      d += e.diff(p.sd) * p.phi1[0][r] + e.diff(tip_s1d) * p.phi1[1][r];
+    } else if (r < m + nb) {
+      const int k = r - m;
+      d += e.diff(p.u2d) * p.phi2[0][k] + e.diff(p.wd) * p.phi2[1][k] + e.diff(p.Fd) * p.Fk[k];
+    }
+    return d.expand();
+  };
+  for (int r = 0; r < n; ++r) {
+    tip_partial_a1[r] = partial(tip_velocity_a1, r);
+    tip_partial_a2[r] = partial(tip_velocity_a2, r);
+    tip_partial_w[r] = partial(tip_angular_velocity, r);
+  }
+  const symbol sdd("sddC"), s1dd("s1ddC"), u2dd("u2ddC"), wdd("wddC"), Fdd("FddC");
+  const std::vector<std::pair<ex, ex>> second = {
+      {p.sd, sdd}, {tip_s1d, s1dd}, {p.u2d, u2dd}, {p.wd, wdd}, {p.Fd, Fdd}};
+  const ex acc1 = (tip_time_derivative(tip_velocity_a1, second) - w3 * tip_velocity_a2).expand();
+  const ex acc2 = (tip_time_derivative(tip_velocity_a2, second) + w3 * tip_velocity_a1).expand();
+  const ex alpha = tip_time_derivative(tip_angular_velocity, second);
+  GiNaC::exmap rest{{v1d, 0}, {v2d, 0}, {w3d, 0}, {sdd, 0}, {s1dd, 0}, {u2dd, 0}, {wdd, 0}, {Fdd, p.G}};
+  const ex rem1 = acc1.subs(rest).expand(), rem2 = acc2.subs(rest).expand(), remw = alpha.subs(rest).expand();
+  // Kane's structure, checked: a_C = sum_s v_C,s udot_s + a_rem,C and alpha_C likewise.
+  ex sum_sdd = 0, sum_s1dd = 0, sum_u2dd = 0, sum_wdd = 0, sum_Fdd = p.G;
+  for (int i = 0; i < m; ++i) {
+    sum_sdd += p.phi1[0][i] * q1dd[i];
+    sum_s1dd += p.phi1[1][i] * q1dd[i];
+  }
+  for (int k = 0; k < nb; ++k) {
+    sum_u2dd += p.phi2[0][k] * q2dd[k];
+    sum_wdd += p.phi2[1][k] * q2dd[k];
+    sum_Fdd += p.Fk[k] * q2dd[k];
+  }
+  GiNaC::exmap full{{sdd, sum_sdd}, {s1dd, sum_s1dd}, {u2dd, sum_u2dd}, {wdd, sum_wdd}, {Fdd, sum_Fdd}};
+  ex check1 = acc1.subs(full) - rem1, check2 = acc2.subs(full) - rem2, checkw = alpha.subs(full) - remw;
+  for (int s = 0; s < n; ++s) {
+    check1 -= tip_partial_a1[s] * accelerations[s];
+    check2 -= tip_partial_a2[s] * accelerations[s];
+    checkw -= tip_partial_w[s] * accelerations[s];
+  }
+  if (!check1.expand().is_zero() || !check2.expand().is_zero() || !checkw.expand().is_zero())
+    throw StructureError("field model tip body", "a_C is not sum_s v_C,s udot_s + a_rem,C");
+  for (int r = 0; r < n; ++r) {
+    for (int s = 0; s < n; ++s)
+      tip_mass[r][s] =
+          (m_tip * (tip_partial_a1[r] * tip_partial_a1[s] + tip_partial_a2[r] * tip_partial_a2[s]) +
+           J_tip * tip_partial_w[r] * tip_partial_w[s])
+              .expand();
+    tip_force[r] =
+        (-m_tip * ((rem1 - gravity_a1) * tip_partial_a1[r] + (rem2 - gravity_a2) * tip_partial_a2[r]) -
+         J_tip * remw * tip_partial_w[r])
+            .expand();
+  }
+  const ex& c1 = tip_velocity_a1;
+  const ex& c2 = tip_velocity_a2;
+  tip_kinetic_energy = (m_tip / 2 * (c1 * c1 + c2 * c2) + J_tip / 2 * pow(tip_angular_velocity, 2)).expand();
+  tip_momentum_a1 = (m_tip * c1).expand();
+  tip_momentum_a2 = (m_tip * c2).expand();
+  tip_angular_momentum =
+      (m_tip * (tip_position_a1 * c2 - tip_position_a2 * c1) + J_tip * tip_angular_velocity)
+          .expand();  // about O
+  if (spec_.loads.gravity)
+    tip_potential =
+        (-m_tip * (gx * xs + gy * ys + gravity_a1 * tip_position_a1 + gravity_a2 * tip_position_a2)).expand();
 }
 
 }  // namespace flexkane::gen

@@ -909,10 +909,6 @@ void validate_systems(const Scene& s, Bad&& bad) {
   }
   validate_distributed(s, bad, finite);
   validate_damping(s, bad, finite);
-  const bool field = s.method == Method::consistent || s.method == Method::nonlinear;
-  if (field && tip.present)
-    bad("tip.mass", "method " + to_string(s.method) + " does not carry a tip body yet; expected method present, "
-                    "present-sym, classical or fe (docs/systems.md)");
 }
 
 // A tapered beam's tables (issue 27), as the reader checks them (a scene set in code too), and

@@ -876,8 +876,6 @@ TEST(BadInput, SystemsKeysAreRefusedByName) {
       {"gravity with one component", {{"gravity", "g", "[9.81]"}}, "gravity.g", "two components"},
       {"a root type that is not one", {{"root", "type", "\"clamped\""}}, "root.type", "expected \"free\" or \"pinned\""},
       {"a pinned root with a velocity", {{"root", "type", "\"pinned\""}, {"initial", "vx", "1.0"}}, "initial.vx", "pinned root"},
-      {"a tip body in a field model", {{"model", "method", "\"nonlinear\""}, {"tip", "mass", "0.5"}}, "tip.mass",
-       "does not carry a tip body"},
       {"a negative hub mass", {{"hub", "mass", "-1.0"}, {"hub", "inertia", "1.0"}}, "hub.mass", "non-negative mass"},
       {"a negative hub radius", {{"hub", "mass", "1.0"}, {"hub", "inertia", "1.0"}, {"hub", "radius", "-0.1"}},
        "hub.radius", "non-negative radius"},

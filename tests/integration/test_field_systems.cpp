@@ -97,6 +97,58 @@ TEST_P(FieldPendulum, AStiffBeamSwingsWithTheRigidPendulumsPeriod) {
       << GetParam() << ": period " << period << " s, rigid " << rigid << " s";
 }
 
+// ---------------------------------------------------------------- the tip body
+
+// The large-deflection pendulum with a tip body (2 kg, 0.01 kg m^2, its centre 0.1 m beyond the
+// end along the end section): scenes/flexible_pendulum_stiff.toml with a [tip].
+Scene stiff_with_tip(const std::string& method) {
+  Scene s = with_method(flexkane::load_scene(kScenes + "flexible_pendulum_stiff.toml"), method);
+  s.tip = {true, 2.0, 0.01, 0.1};
+  return s;
+}
+
+// A stiff beam (EI = 1e5 N m^2 on 1 m, 1 kg/m) with a tip body of 0.5 kg, 0.02 kg m^2 and its
+// centre 0.2 m beyond the end swings with the rigid compound pendulum's period
+// T = 2 pi sqrt(I_O / (M g d)) (1 + theta_a^2 / 16), I_O = rho L^3 / 3 + m (L + e)^2 + J,
+// M d = rho L^2 / 2 + m (L + e): the tip's mass, offset and inertia each enter.
+TEST_P(FieldPendulum, AStiffBeamWithATipBodySwingsWithTheRigidPendulumsPeriod) {
+  const double amplitude = 0.1, m = 0.5, J = 0.02, e = 0.2;
+  Scene s = with_method(flexkane::load_scene(kScenes + "flexible_pendulum_stiff.toml"), GetParam());
+  s.beam = {1.0, 1e7, 1e5, 1.0};
+  s.beam.I_over_S = 1e5 / 1e7;
+  s.tip = {true, m, J, e};
+  s.initial.theta = -std::numbers::pi / 2 + amplitude;
+  s.output = {7.0, 0.002};  // three periods of about 2 s
+  s.integrator.rtol = 1e-10;
+  s.integrator.atol = 1e-12;
+  const RunResult r = run(s);
+  ASSERT_TRUE(r.ok) << r.reason;
+  const std::vector<double> t = column(r, "t"), th = column(r, "theta");
+  std::vector<double> c;
+  for (std::size_t i = 1; i < th.size(); ++i) {
+    const double a = th[i - 1] + std::numbers::pi / 2, b = th[i] + std::numbers::pi / 2;
+    if (a < 0 && b >= 0) c.push_back(t[i - 1] + (t[i] - t[i - 1]) * (-a) / (b - a));
+  }
+  ASSERT_GE(c.size(), 3u);
+  const double period = (c.back() - c.front()) / static_cast<double>(c.size() - 1);
+  const double I_O = 1.0 / 3 + m * (1 + e) * (1 + e) + J, Md = 0.5 + m * (1 + e);
+  const double rigid = 2 * std::numbers::pi * std::sqrt(I_O / (Md * 9.81)) * (1 + amplitude * amplitude / 16);
+  EXPECT_NEAR(period / rigid, 1.0, 2e-4)
+      << GetParam() << ": period " << period << " s, rigid " << rigid << " s";
+}
+
+// Released from horizontal with the tip body, the large-deflection pendulum keeps E = T + U + V
+// (the tip's kinetic and potential energies included) to the integrator's tolerance.
+TEST_P(FieldPendulum, EnergyIsConservedWithATipBody) {
+  const RunResult r = run(stiff_with_tip(GetParam()));
+  ASSERT_TRUE(r.ok) << r.reason;
+  const std::vector<double> E = column(r, "energy"), K = column(r, "kinetic_energy");
+  const double scale = max_abs(K);
+  ASSERT_GT(scale, 50.0);
+  EXPECT_GT(max_abs(column(r, "tip_lateral")), 0.3);
+  EXPECT_LT(max_deviation(E) / scale, 1e-7) << GetParam();
+}
+
 INSTANTIATE_TEST_SUITE_P(Field, FieldPendulum, ::testing::Values("consistent", "nonlinear"),
                          [](const auto& info) { return info.param; });
 
@@ -116,6 +168,56 @@ TEST(FieldPendulumVsFe, TheNonlinearModelFollowsTheFeWherePresentDoesNot) {
   EXPECT_LT(e_nl, 5e-3) << "present " << e_pr;
   EXPECT_LT(e_nl, e_pr / 10) << "nonlinear " << e_nl << " present " << e_pr;
 }
+
+// The large-deflection pendulum with a tip body against the FE (32 elements, 25 us): measured
+// over 2 s (docs/systems.md), nonlinear 1 + 3 modes within 14 mm of the FE's tip path (the peak
+// lateral deflection 0.71 m), present 233 mm; held to 25 mm and to a tenth of present's error.
+TEST(FieldPendulumVsFe, WithATipBodyTheNonlinearModelFollowsTheFe) {
+  Scene fe_scene = stiff_with_tip("fe");
+  fe_scene.fe.elements = 32;
+  fe_scene.fe.time_step = 2.5e-5;
+  const RunResult fe = run(fe_scene);
+  ASSERT_TRUE(fe.ok) << fe.reason;
+  const RunResult nl = run(stiff_with_tip("nonlinear"));
+  ASSERT_TRUE(nl.ok) << nl.reason;
+  const RunResult pr = run(stiff_with_tip("present"));
+  ASSERT_TRUE(pr.ok) << pr.reason;
+  const double L = fe_scene.beam.L;
+  const double e_nl = max_tip_distance(nl, fe, L), e_pr = max_tip_distance(pr, fe, L);
+  std::printf("stiff pendulum with a tip body: tip path nonlinear %.3g m, present %.3g m\n", e_nl, e_pr);
+  EXPECT_LT(e_nl, 0.025) << "present " << e_pr;
+  EXPECT_LT(e_nl, e_pr / 10) << "nonlinear " << e_nl << " present " << e_pr;
+}
+
+// The hub slew (scenes/hub_slew.toml: a free hub, a 0.2 kg tip mass, a bang-bang torque) against
+// the FE (16 elements, 0.2 ms) for both field models: measured 0.84 mm of tip path (peak lateral
+// deflection 24.6 mm) and 5.5e-4 rad, as present's 0.83 mm and 5.4e-4 rad (1 + 3 modes each);
+// held to 2 mm and 1e-3 rad; the energy constant after the torque.
+class FieldSlew : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(FieldSlew, TheHubSlewWithATipMassFollowsTheFe) {
+  const Scene s = flexkane::load_scene(kScenes + "hub_slew.toml");
+  const RunResult fe = run(with_method(s, "fe"));
+  ASSERT_TRUE(fe.ok) << fe.reason;
+  const RunResult r = run(with_method(s, GetParam()));
+  ASSERT_TRUE(r.ok) << r.reason;
+  const std::vector<double> th = column(r, "theta"), th_fe = column(fe, "theta");
+  ASSERT_EQ(th.size(), th_fe.size());
+  double e_th = 0;
+  for (std::size_t i = 0; i < th.size(); ++i) e_th = std::max(e_th, std::abs(th[i] - th_fe[i]));
+  const double e_tip = max_tip_distance(r, fe, s.beam.L);
+  EXPECT_LT(e_tip, 2e-3) << GetParam();
+  EXPECT_LT(e_th, 1e-3) << GetParam();
+  const std::vector<double> t = column(r, "t"), E = column(r, "energy");
+  std::vector<double> after;
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (t[i] > 2.0 + 1e-9) after.push_back(E[i]);
+  ASSERT_GT(after.size(), 10u);
+  EXPECT_LT(max_deviation(after) / max_abs(after), 1e-7) << GetParam();
+}
+
+INSTANTIATE_TEST_SUITE_P(Field, FieldSlew, ::testing::Values("consistent", "nonlinear"),
+                         [](const auto& info) { return info.param; });
 
 // ---------------------------------------------------------------- the hub
 

@@ -211,13 +211,14 @@ double first_clamped_frequency(const Scene& s) {
 }
 
 // A tip mass lowers the first cantilever frequency as the frequency equation says (three bending
-// modes of the bare cantilever: Rayleigh-Ritz from above, within 0.1 %), for the modal kernels and
-// the FE's tangent (16 elements).
+// modes of the bare cantilever: Rayleigh-Ritz from above, within 0.1 %), for the modal kernels
+// (the field models' too: their tip body's mass and the analytic Jacobian's stiffness at rest)
+// and the FE's tangent (16 elements).
 TEST(TipMass, LowersTheFirstCantileverFrequencyAsTheFrequencyEquationSays) {
   for (double ratio : {0.0, 0.2, 1.0, 5.0}) {
     Scene s = pendulum("present", 2.0, 0.0, ratio);  // rho L = 1 kg: the ratio is the tip mass
     const double b = tip_mass_root(ratio), exact = b * b * std::sqrt(s.beam.EI);
-    for (const char* method : {"present", "present-sym", "classical"}) {
+    for (const char* method : {"present", "present-sym", "classical", "consistent", "nonlinear"}) {
       s.method = flexkane::choice_named<flexkane::Method>(method);
       const double w = first_clamped_frequency(s);
       EXPECT_GE(w / exact, 1 - 1e-9) << method << " ratio " << ratio;
@@ -227,6 +228,18 @@ TEST(TipMass, LowersTheFirstCantileverFrequencyAsTheFrequencyEquationSays) {
     const flexkane::fe::LinearFrequencies fe =
         flexkane::fe::linear_frequencies(s.beam, 16, flexkane::fe::Support::cantilever, ratio);
     EXPECT_NEAR(fe.bending.at(0) / exact, 1.0, 1e-4) << "fe ratio " << ratio;
+    // With the tip body's rotary inertia and offset (no closed form here), the field models'
+    // tip body, derived exactly, linearizes to present's, derived truncated in derivation.cpp:
+    // the same basis gives the same frequency.
+    s.tip = {true, ratio, 0.05 * ratio, 0.2};
+    s.method = flexkane::Method::present;
+    const double w_present = first_clamped_frequency(s);
+    EXPECT_LT(w_present, exact * (ratio > 0 ? 1 : 1 + 1e-3))
+        << "ratio " << ratio;  // offset and inertia lower it
+    for (const char* method : {"consistent", "nonlinear"}) {
+      s.method = flexkane::choice_named<flexkane::Method>(method);
+      EXPECT_NEAR(first_clamped_frequency(s) / w_present, 1.0, 1e-9) << method << " ratio " << ratio;
+    }
   }
 }
 

@@ -511,6 +511,21 @@ Assembled ginac_assembly(const fg::FieldSpec& spec, const ParameterInputs& in, c
   }
   out.kinetic += eval(d.hub_kinetic_energy, hm);
   out.strain += eval(d.hub_potential, hm);
+  // The tip body's point terms at L, with the nested integrals continued over [x_N, L].
+  if (spec.tip) {
+    nested(L * outer.node[No - 1], L, Ni, F, Fk, G);
+    GiNaC::exmap tm = point_map(d.tip_point, L, F, Fk, G);
+    tm.insert({{d.m_tip, in.m_tip}, {d.J_tip, in.J_tip}, {d.e_tip, in.e_tip}});
+    double s1d = 0;
+    for (int i = 0; i < m; ++i) s1d += modes.value(1, i + 1, 1, L, L) * u[i];
+    tm[d.tip_s1d] = s1d;
+    for (int r = 0; r < n; ++r) {
+      out.f[r] += eval(d.tip_force[r], tm);
+      for (int c = 0; c < n; ++c) out.M(r, c) += eval(d.tip_mass[r][c], tm);
+    }
+    out.kinetic += eval(d.tip_kinetic_energy, tm);
+    out.strain += eval(d.tip_potential, tm);
+  }
   return out;
 }
 
@@ -825,6 +840,107 @@ INSTANTIATE_TEST_SUITE_P(OnDemand, FieldHub,
                          [](const auto& info) {
                            std::string name = info.param.substr(0, info.param.find(':'));
                            return name + "_2x3_GH_hub";
+                         });
+
+// ---------------------------------------------------------------- the tip body (issue 27)
+
+// A rigid body at s = L (docs/systems.md, "Tip body"): its centre 0.4 m beyond the end along the
+// end section, so that the section's turning and stretching move it; with gravity and every load.
+ParameterInputs with_tip(ParameterInputs in) {
+  in.m_tip = 3.0;
+  in.J_tip = 0.8;
+  in.e_tip = 0.4;
+  return in;
+}
+const ParameterInputs kBeamGT = with_tip(kBeamG), kBeamT = with_tip(kBeam);
+
+class FieldTip : public FieldGravity {};
+
+// The kernels equal GiNaC's evaluation of the derivation's densities and the tip's point terms
+// (M, f, T, U + V), and the tip is there: v1's diagonal carries m_tip.
+TEST_P(FieldTip, KernelsEqualGinacsEvaluation) {
+  const Bound b(&set(), kBeamGT);
+  ASSERT_NE(b.info, nullptr);
+  std::mt19937 rng(41u);
+  for (int trial = 0; trial < 2; ++trial) {
+    const State s = random_state(b, rng, 3.0);
+    const std::vector<double> loads = {7.0, 2.0, -3.0, 1.5, 4.0};
+    ASSERT_EQ(b.loads(), 5);
+    const Assembled a =
+        ginac_assembly(fg::field_spec(flexkane::parse_model_entry(GetParam())), kBeamGT, s.q, s.u, loads);
+    const auto o = b.outputs(s.q, s.u);
+    EXPECT_LT((b.mass(s.q) - a.M).cwiseAbs().maxCoeff(), 1e-12 * a.M.cwiseAbs().maxCoeff()) << trial;
+    EXPECT_LT((b.forcing(s.q, s.u, loads) - a.f).cwiseAbs().maxCoeff(), 1e-11 * a.f.cwiseAbs().maxCoeff())
+        << trial;
+    EXPECT_NEAR(o[FK_OUTPUT_KINETIC_ENERGY], a.kinetic, 1e-12 * a.kinetic) << trial;
+    EXPECT_NEAR(o[FK_OUTPUT_STRAIN_ENERGY], a.strain, 1e-11 * std::abs(a.strain)) << trial;
+    const Bound b0(&set(), kBeamG);
+    EXPECT_NEAR(b.mass(s.q)(b.n - 3, b.n - 3) - b0.mass(s.q)(b.n - 3, b.n - 3), kBeamGT.m_tip, 1e-9);
+  }
+}
+
+// M is the Hessian of T, the tip's 1/2 m_tip |v_C|^2 + 1/2 J_tip w_C^2 (from its velocity) included.
+TEST_P(FieldTip, MassIsTheHessianOfTheKineticEnergy) {
+  const Bound b(&set(), kBeamGT);
+  ASSERT_NE(b.info, nullptr);
+  expect_mass_is_the_hessian(b);
+}
+
+// Without loads E = T + U + V is constant at every state, the tip's energies included, and
+// dP/dt = (m + m_tip) g; with g = 0 the momenta P and H (about O*) are constant too.
+TEST_P(FieldTip, EnergyAndMomentaAreConservedAtEveryState) {
+  for (const ParameterInputs& in : {kBeamGT, kBeamT}) {
+    const Bound b(&set(), in);
+    ASSERT_NE(b.info, nullptr);
+    std::mt19937 rng(42u);
+    const std::vector<double> none(std::max(1, b.loads()), 0.0);
+    for (int trial = 0; trial < 4; ++trial) {
+      const State s = random_state(b, rng, 3.0);
+      const Eigen::VectorXd ud = b.mass(s.q).llt().solve(b.forcing(s.q, s.u, none));
+      const std::vector<double> qd = b.qdot(s.q, s.u);
+      auto at = [&](double e, int which) {
+        std::vector<double> q = s.q, u = s.u;
+        for (int i = 0; i < b.n; ++i) {
+          q[i] += e * qd[i];
+          u[i] += e * ud[i];
+        }
+        const auto o = b.outputs(q, u);
+        return which < 0 ? o[FK_OUTPUT_KINETIC_ENERGY] + o[FK_OUTPUT_STRAIN_ENERGY] : o[which];
+      };
+      auto rate = [&](int which) {
+        const double h = 1e-4;
+        return (-at(2 * h, which) + 8 * at(h, which) - 8 * at(-h, which) + at(-2 * h, which)) / (12 * h);
+      };
+      const Eigen::Map<const Eigen::VectorXd> u(s.u.data(), b.n);
+      const double power = std::abs(u.dot(b.forcing(s.q, s.u, none))) + 1;
+      EXPECT_LT(std::abs(rate(-1)) / power, 1e-8) << GetParam() << " g " << in.gy << " trial " << trial;
+      const double weight = kBeam.rho * kBeam.L + in.m_tip;
+      const double force_scale = weight * ud.cwiseAbs().maxCoeff() + 1;
+      EXPECT_NEAR(rate(FK_OUTPUT_MOMENTUM_N1), weight * in.gx, 1e-8 * force_scale)
+          << GetParam() << " " << trial;
+      EXPECT_NEAR(rate(FK_OUTPUT_MOMENTUM_N2), weight * in.gy, 1e-8 * force_scale)
+          << GetParam() << " " << trial;
+      if (in.gy == 0) {
+        EXPECT_LT(std::abs(rate(FK_OUTPUT_ANGULAR_MOMENTUM)) / (force_scale * kBeam.L * 3), 1e-8)
+            << GetParam() << " dH/dt, trial " << trial;
+      }
+    }
+  }
+}
+
+// The analytic Jacobians carry the tip's terms (d/dq through F, F_k, G and H at L, the end
+// section's direction; d/du through its rates): against central differences.
+TEST_P(FieldTip, AnalyticJacobiansEqualCentralDifferences) {
+  const Bound b(&set(), kBeamGT);
+  ASSERT_NE(b.info, nullptr);
+  expect_analytic_jacobians(b);
+}
+
+INSTANTIATE_TEST_SUITE_P(OnDemand, FieldTip,
+                         ::testing::Values("consistent:2:3:TRaRnG:tip", "nonlinear:2:3:TRaRnG:tip"),
+                         [](const auto& info) {
+                           std::string name = info.param.substr(0, info.param.find(':'));
+                           return name + "_2x3_G_tip";
                          });
 
 INSTANTIATE_TEST_SUITE_P(OnDemand, FieldGravity,

@@ -269,11 +269,13 @@ TEST_P(SystemsDerivation, DistributedLoadForcesAreTheLoadDottedWithThePartialVel
   EXPECT_EQ(geometric, GetParam() != flexkane::Variant::classical);
 }
 
-// The field models do not carry these terms yet: asked for them, they refuse by name. Gravity
-// and the hub they carry (tests/unit/test_field_kernels.cpp, FieldGravity and FieldHub).
-TEST(SystemsDerivation, FieldModelsRefuseATipBodyAHubAndDistributedLoads) {
+// The field models do not carry distributed loads yet: asked for them, they refuse by name.
+// Gravity, the hub and the tip body they carry (tests/unit/test_field_kernels.cpp, FieldGravity,
+// FieldHub and FieldTip).
+TEST(SystemsDerivation, FieldModelsCarryATipBodyAndAHubAndRefuseDistributedLoads) {
   for (auto v : {flexkane::Variant::consistent, flexkane::Variant::nonlinear}) {
-    EXPECT_THROW(fg::field_spec(spec(v, true, false)), fg::SpecError);
+    EXPECT_NO_THROW(fg::field_spec(spec(v, true, false)));  // the tip body (test_field_kernels FieldTip)
+    EXPECT_TRUE(fg::field_spec(spec(v, true, false)).tip);
     EXPECT_NO_THROW(fg::field_spec(spec(v, false, true)));
     EXPECT_NO_THROW(fg::field_spec(spec(v, false, false, true)));  // the hub (test_field_kernels FieldHub)
     flexkane::ModelId distributed = spec(v, false, false);

@@ -47,8 +47,10 @@ std::string state(const RunResult& r) {
 }
 
 // One scene's comparison: a row per modal method against the FE, and a chart of the root angle
-// and the tip deflection.
-void compare(PaperContext& ctx, const Scene& base, const std::string& key, const std::string& label) {
+// and the tip deflection. `field_models`: the consistent and nonlinear models too (the scenes whose
+// terms they carry: gravity, the pinned root, the hub and the tip body).
+void compare(PaperContext& ctx, const Scene& base, const std::string& key, const std::string& label,
+             bool field_models = false) {
   Document& doc = ctx.document();
   Scene scene = base;
   if (ctx.quick()) scene.output.t_end = std::min(scene.output.t_end, 0.5);
@@ -64,6 +66,7 @@ void compare(PaperContext& ctx, const Scene& base, const std::string& key, const
   // --quick: the present method alone, over half a second (the kernels are made on demand).
   std::vector<std::string> methods{"present"};
   if (!ctx.quick()) methods = {"present", "present-sym", "classical"};
+  if (!ctx.quick() && field_models) methods.insert(methods.end(), {"consistent", "nonlinear"});
   for (const std::string& method : methods) {
     const RunResult& r = ctx.run(key + "_" + method, with_method(scene, method), label + ", " + method);
     rows.push_back({method, state(r), fmt(max_abs(column(r, "tip_lateral")), 4),
@@ -254,8 +257,10 @@ void write_systems(PaperContext& ctx) {
 
   const Scene tip = ctx.scene("flexible_pendulum_tip.toml");
   doc.paragraph("The same pendulum with a tip mass of " + fmt(tip.tip.mass) +
-                " kg, scenes/flexible_pendulum_tip.toml.");
-  compare(ctx, tip, "pendulum_tip", "Flexible pendulum with a tip mass");
+                " kg, scenes/flexible_pendulum_tip.toml; with the field models too (consistent, nonlinear), "
+                "whose tip body is derived without truncation (docs/systems.md) and whose kinematics hold "
+                "until a cross section turns past 90 degrees from the root's.");
+  compare(ctx, tip, "pendulum_tip", "Flexible pendulum with a tip mass", true);
   compare_field_models(ctx);
 
   // A stiffer link, where the modal kinematics hold: the one of tests/integration/test_systems.cpp.
@@ -271,7 +276,7 @@ void write_systems(PaperContext& ctx) {
                 fmt(1.8751 * 1.8751 * std::sqrt(5.0), 3) +
                 " rad/s), a 0.5 kg tip mass, released from horizontal: "
                 "the modal methods with 1 + 3 modes against the FE.");
-  compare(ctx, stiff, "pendulum_stiff", "Stiff link with a tip mass");
+  compare(ctx, stiff, "pendulum_stiff", "Stiff link with a tip mass", true);
 
   const Scene slew = ctx.scene("hub_slew.toml");
   doc.paragraph("The hub-beam slew, scenes/hub_slew.toml: a free-flying hub of " + fmt(slew.hub.inertia) +
@@ -280,7 +285,7 @@ void write_systems(PaperContext& ctx) {
                 " kg tip mass, slewed by a bang-bang torque on the hub "
                 "(after Junkins & Kim 1993). The energy drift is measured after the torque ends at " +
                 fmt(loads_end(slew)) + " s.");
-  compare(ctx, slew, "hub_slew", "Hub-beam slew");
+  compare(ctx, slew, "hub_slew", "Hub-beam slew", true);
 
   // A distributed load (its span and history from the scene): at rest under it the blade is a
   // cantilever in its root's frame, with the static tip deflection q (3 L^4 - 4 a^3 L + a^4) / (24 EI).

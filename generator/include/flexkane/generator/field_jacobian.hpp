@@ -56,6 +56,14 @@ struct FieldJacobian {
   // The loads' generalized active forces differentiated, in the torque's and force's point
   // symbols (with HR): [r][j], j < 2n.
   std::vector<std::vector<ex>> loads;
+  // The tip body's part (issue 27; empty without one), in the tip point's symbols with HC
+  // (d F_k / d q2_j at L, packed like H) and GQC, GUC (G's derivatives at L): stage locals (the
+  // partials of the tip's force by each field value at L: tip_forcing_first; B_C = (V_C a, w_C a)
+  // and its partials: tip_mass_first), then d f_tip,r / d x_j [r][j], j < 2n, and
+  // d (M_tip a)_r / d q_k [r][k].
+  std::vector<symbol> HC, GQC, GUC;
+  std::vector<JacobianLocal> tip_forcing_first, tip_mass_first;
+  std::vector<std::vector<ex>> tip_forcing, tip_mass;
 };
 
 }  // namespace flexkane::gen

@@ -55,6 +55,7 @@ struct FieldSpec {
   int n_bending = 3;  // mu2 >= 1
   LoadSet loads;
   bool hub = false;  // a rigid hub at the left end (issue 27): its mass, inertia and radius as properties
+  bool tip = false;  // a rigid body at s = L (issue 27): its mass, inertia and offset as properties
   Foreshortening foreshortening = Foreshortening::quadratic;
   StrainMeasure strain = StrainMeasure::degree4;
   // Gauss-Legendre orders: the outer rule over [0, L]; the inner rule on each panel between
@@ -152,6 +153,23 @@ class FieldDerivation {
   ex hub_kinetic_energy, hub_momentum_a1, hub_momentum_a2, hub_angular_momentum, hub_potential;
   // ---- equations
   std::vector<ex> kinematics;    // qdot(q, u)
+  // ---- the tip body (issue 27; empty without one): a rigid body whose centre C sits at e_tip
+  // beyond the right end along the end section's exact direction r'(L)/|r'(L)|, turning with it
+  // (angle theta + psi(L)). In the symbols of tip_point (the field values at x = L, with F, F_k, G
+  // of the cumulative pass at L) and tip_s1d (the rate of s' at L): point terms added after the
+  // quadrature, as the hub's. tip_mass[r][s] = m_tip v_C,r . v_C,s + J_tip w_C,r w_C,s;
+  // tip_force[r] = -m_tip (a_rem,C - g) . v_C,r - J_tip alpha_rem,C w_C,r.
+  symbol m_tip, J_tip, e_tip;
+  PointSymbols tip_point;
+  symbol tip_s1d;
+  ex tip_position_a1, tip_position_a2, tip_velocity_a1, tip_velocity_a2, tip_angular_velocity;
+  std::vector<ex> tip_partial_a1, tip_partial_a2, tip_partial_w;  // v_C,r and w_C,r
+  std::vector<std::vector<ex>> tip_mass;
+  std::vector<ex> tip_force;
+  ex tip_kinetic_energy, tip_momentum_a1, tip_momentum_a2, tip_angular_momentum, tip_potential;
+  // d/dt of an expression in tip_point's symbols (field values, their rates, aux symbols), with
+  // the rates' own rates `second` (the field accelerations, or zero and G).
+  ex tip_time_derivative(const ex& e, const std::vector<std::pair<ex, ex>>& second) const;
 
   // Total derivative of a pointwise expression with respect to a field value of `p`
   // (s1, s2, w or w2), through the auxiliary symbols c, ic, nr, inr.
@@ -169,6 +187,7 @@ class FieldDerivation {
   void derive_loads();
   void derive_gravity();
   void derive_hub();
+  void derive_tip();
 
   FieldSpec spec_;
   int n_ = 0;
