@@ -136,6 +136,7 @@ class FieldSetEmitter {
     emit_loads();
     emit_jacobians();
     emit_modal_form();
+    emit_distributed();
     emit_outputs();
     emit_kinematics();
     emit_patterns();
@@ -159,6 +160,9 @@ class FieldSetEmitter {
         (spec.foreshortening != Foreshortening::quadratic || spec.strain != StrainMeasure::degree4))
       throw SpecError(
           "--integrals modal: the consistent model's polynomial densities only (not the exact law)");
+    if (spec.integrals != SpanIntegrals::quadrature && spec.loads.distributed)
+      throw SpecError(
+          "--integrals modal: a distributed load is integrated by quadrature; expected quadrature");
     if (spec.integrals != SpanIntegrals::quadrature && spec.tip)
       throw SpecError(
           "--integrals modal: the tip body's terms are printed with the quadrature kernels; expected "
@@ -225,6 +229,17 @@ class FieldSetEmitter {
   std::string tip_point_text(TipKernel kernel);
   std::string tip_stage(const std::vector<JacobianLocal>& locals, const std::string& where);
   std::string tip_mass_jacobian(const std::vector<symbol>& dacc);
+  // A distributed load (issue 27): its rule's node values in p, its tables' layout and the
+  // constants kernel's code that fills them, its loops after the forcing's and the Jacobian's.
+  void select_distributed_parameters();
+  void emit_distributed();
+  std::string distributed_loop(bool jacobian);
+  int distributed_tables() const {
+    return spec_.loads.distributed
+               ? 2 * N_outer_ * (2 + 3 * m_ + 3 * nb_ + (precomputed_ ? nb_ * (nb_ + 1) / 2 : 0)) +
+                     2 * N_outer_ * N_inner_ * (1 + nb_)
+               : 0;
+  }
   std::string mass_store(const std::string& sums);
   void register_variables();
   void emit_cumulative_pass();
@@ -259,7 +274,8 @@ class FieldSetEmitter {
   int n_tables() const {
     const int pairs = nb_ * (nb_ + 1) / 2;
     return N_outer_ * (2 + 3 * m_ + 3 * nb_ + (precomputed_ ? pairs : 0)) +
-           (N_outer_ + 1) * N_inner_ * (1 + nb_) + N_force_ * (1 + nb_) + (precomputed_ ? 2 * pairs : 0) + 1;
+           (N_outer_ + 1) * N_inner_ * (1 + nb_) + N_force_ * (1 + nb_) + (precomputed_ ? 2 * pairs : 0) + 1 +
+           distributed_tables();
   }
   int n_constants() const { return cg_.n_constants() + n_tables() + modal_code_.n_constants; }
 
@@ -280,6 +296,7 @@ class FieldSetEmitter {
   CodeGen cg_;
   std::vector<ParamRow> params_;
   int outer_values_ = 0;                             // where the node values start in p
+  int dist_values_ = 0, dist_from_ = 0, dist_to_ = 0;  // the distributed rule's values, dD0, dD1 in p
   std::vector<symbol> stretch_at_L_, bending_at_L_;  // point values at the right end
   std::vector<symbol> acc_, acc_out_;                // the forcing's and the outputs' node sums
   std::vector<std::vector<symbol>> pair_sym_;        // the tabulated I_jk, j <= k
@@ -349,6 +366,38 @@ void FieldSetEmitter::select_parameters() {
       for (int k = 0; k < nb_; ++k)
         node_value("force node " + std::to_string(i + 1), 2, k + 1, 1, "FK_LOCATION_FORCE", fr.node[i]);
   }
+  select_distributed_parameters();
+}
+
+// The distributed load's rules: the outer rule's nodes over [0, dD1] and over [0, dD0] (the span's
+// integral is their difference), each with the inner points of its own cumulative pass (panels
+// [0, x_1], ..., [x_{N-1}, x_N]); node values as the outer nodes', then the inner points' slopes.
+void FieldSetEmitter::select_distributed_parameters() {
+  if (!spec_.loads.distributed) return;
+  dist_values_ = static_cast<int>(params_.size());
+  const char* locations[2] = {"FK_LOCATION_SPAN_TO", "FK_LOCATION_SPAN_FROM"};
+  auto node_value = [&](const std::string& where, int field, int mode, int der, const char* loc, double at) {
+    params_.push_back({factor_name(field, mode, der) + "(" + where + ")", "FK_PARAM_NODE_VALUE", loc, field,
+                       mode, der, at, ex()});
+  };
+  for (int rule = 0; rule < 2; ++rule)
+    for (int g = 0; g < N_outer_; ++g) {
+      const std::string where = std::string(rule ? "dD0" : "dD1") + " node " + std::to_string(g + 1);
+      for (int der = 0; der < 3; ++der)
+        for (int i = 0; i < m_; ++i) node_value(where, 1, i + 1, der, locations[rule], outer_.node[g]);
+      for (int der = 0; der < 3; ++der)
+        for (int k = 0; k < nb_; ++k) node_value(where, 2, k + 1, der, locations[rule], outer_.node[g]);
+    }
+  for (int rule = 0; rule < 2; ++rule)
+    for (int g = 0; g < N_outer_; ++g) {
+      const double a = g == 0 ? 0.0 : outer_.node[g - 1], b = outer_.node[g];
+      for (int i = 0; i < N_inner_; ++i) {
+        const std::string where = std::string(rule ? "dD0" : "dD1") + " panel " + std::to_string(g + 1) +
+                                  " point " + std::to_string(i + 1);
+        for (int k = 0; k < nb_; ++k)
+          node_value(where, 2, k + 1, 1, locations[rule], a + (b - a) * inner_.node[i]);
+      }
+    }
 }
 
 // Issue 27's properties, only when the model carries them (the shipped sets' bytes unchanged):
@@ -361,6 +410,13 @@ void FieldSetEmitter::select_system_parameters() {
   if (spec_.hub)
     for (const symbol& p : {d_.m_hub, d_.J_hub, d_.r_hub})
       params_.push_back({p.get_name(), "FK_PARAM_PROPERTY", "FK_LOCATION_NONE", 0, 0, 0, 0, p});
+  // A distributed load's span [dD0, dD1].
+  if (spec_.loads.distributed) {
+    dist_from_ = static_cast<int>(params_.size());
+    dist_to_ = dist_from_ + 1;
+    for (const symbol& p : {d_.dD0, d_.dD1})
+      params_.push_back({p.get_name(), "FK_PARAM_PROPERTY", "FK_LOCATION_NONE", 0, 0, 0, 0, p});
+  }
   // The tip body's m_tip, J_tip, e_tip and the mode slopes at L (its section's direction).
   if (spec_.tip) {
     for (const symbol& p : {d_.m_tip, d_.J_tip, d_.e_tip})
@@ -920,6 +976,106 @@ std::string FieldSetEmitter::tip_mass_jacobian(const std::vector<symbol>& dacc) 
   if (fin.empty()) return "";
   return tip_point_text(TipKernel::mass_jacobian) + tip_stage(jac_.tip_mass_first, "mass_jacobian tip") +
          "  {\n" + block("mass_jacobian tip", fin, "  ") + "  }\n";
+}
+
+// A distributed load's loop after the node loop of the forcing (f += its generalized forces) or
+// of forcing_jacobian (J += their derivatives): the rule over [0, dD1] with positive weights, then
+// over [0, dD0] with negative ones (a pass of its own from 0), the node's fields and the density
+// D . v_P,r (or its derivatives, with H at the rule's node) as in the span's loop.
+std::string FieldSetEmitter::distributed_loop(bool jacobian) {
+  Entries fin;
+  std::vector<ex> uses;
+  for (int r = 0; r < n_; ++r) {
+    if (!jacobian) {
+      const symbol sum("fdist" + std::to_string(r));
+      local(sum, "f[" + std::to_string(r) + "]");
+      if (d_.distributed_density[r].is_zero()) continue;
+      fin.emplace_back("f[" + std::to_string(r) + "]", (sum + W_ * d_.distributed_density[r]).expand());
+      uses.push_back(d_.distributed_density[r]);
+      continue;
+    }
+    for (int j = 0; j < 2 * n_; ++j) {
+      const symbol sum("Jdist" + std::to_string(r + n_ * j));
+      local(sum, "J[" + std::to_string(r + n_ * j) + "]");
+      if (jac_.distributed[r][j].is_zero()) continue;
+      fin.emplace_back("J[" + std::to_string(r + n_ * j) + "]", (sum + W_ * jac_.distributed[r][j]).expand());
+      uses.push_back(jac_.distributed[r][j]);
+    }
+  }
+  std::string t = "  {\n    // the distributed load over [0, dD1] minus [0, dD0]\n";
+  t += jacobian ? "    double F = 0, G = 0, Fk[kBending] = {}, Hl[kPairs] = {};\n"
+                : "    double F = 0, G = 0, Fk[kBending] = {};\n";
+  t += "    const double* inner = c + kDistInner;\n"
+       "    for (int g = 0; g < 2 * kDist; ++g, inner += kInner * kPointStride) {\n"
+       "      if (g == kDist) {  // [0, dD0]: a pass of its own\n"
+       "        F = G = 0;\n"
+       "        for (int k = 0; k < kBending; ++k) Fk[k] = 0;\n";
+  if (jacobian) t += "        for (int j = 0; j < kPairs; ++j) Hl[j] = 0;\n";
+  t += "      }\n      const double* nd = c + kDistTable + g * kOuterStride;\n";
+  t += jacobian ? "      if (nested<false, true>(inner, kInner, nd + kPairsAt, q, nullptr, F, Fk, G, Hl) != "
+                  "FK_OK)\n"
+                  "        return FK_OUT_OF_DOMAIN;\n"
+                  "      const double* H = kPrecomputed ? nd + kPairsAt : Hl;\n      (void)H;\n"
+                : "      if (nested<false>(inner, kInner, nd + kPairsAt, q, nullptr, F, Fk, G) != FK_OK)\n"
+                  "        return FK_OUT_OF_DOMAIN;\n";
+  t += "      const double W = nd[1];\n";
+  std::string fields = fields_for(uses, true, jacobian ? "distributed jacobian" : "distributed");
+  std::string body;
+  std::istringstream in(fields);
+  for (std::string line; std::getline(in, line);) body += "  " + line + "\n";
+  t += body + "      {\n" +
+       block(jacobian ? "forcing_jacobian distributed" : "forcing distributed", fin, "        ") +
+       "      }\n    }\n  }\n";
+  return t;
+}
+
+// Step 8b. The distributed load (issue 27): the layout of its tables after the force's, the
+// constants kernel's code that fills them (nodes and weights from dD0, dD1, the node values from p,
+// the quadratic law's inner integrals I_jk at its nodes), and its loops after the forcing's and the
+// forcing Jacobian's node loops (in forcing, mass_forcing and forcing_jacobian alike).
+void FieldSetEmitter::emit_distributed() {
+  if (!spec_.loads.distributed) return;
+  value("modal_layout") +=
+      "// The distributed load's rules over [0, dD1] and [0, dD0] (the outer rule's nodes): kDist rows\n"
+      "// each as the outer rows (signed weights), then their panels' inner points.\n"
+      "constexpr int kDist = kOuter;\n"
+      "constexpr int kDistTable = kForceLength + 1;\n"
+      "constexpr int kDistInner = kDistTable + 2 * kDist * kOuterStride;\n"
+      "constexpr int kDistValues = " +
+      std::to_string(dist_values_) +
+      ";\n"
+      "constexpr int kDistInnerValues = kDistValues + 2 * kDist * kNodeValues;\n";
+  value("modal_extent") += " + 2 * kDist * kOuterStride + 2 * kDist * kInner * kPointStride";
+  value("modal_constants") +=
+      "  {\n"
+      "    const double span[2] = {p[" +
+      std::to_string(dist_to_) + "], p[" + std::to_string(dist_from_) +
+      "]};\n"
+      "    for (int rule = 0; rule < 2; ++rule) {\n"
+      "      double pairs[kPairs] = {};\n"
+      "      (void)pairs;\n"
+      "      for (int g = 0; g < kDist; ++g) {\n"
+      "        const int index = rule * kDist + g;\n"
+      "        double* row = c + kDistTable + index * kOuterStride;\n"
+      "        row[0] = kOuterNode[g] * span[rule];\n"
+      "        row[1] = (rule == 0 ? 1.0 : -1.0) * kOuterWeight[g] * span[rule];\n"
+      "        for (int j = 0; j < kNodeValues; ++j) row[2 + j] = p[kDistValues + index * kNodeValues + j];\n"
+      "        const double a = g == 0 ? 0.0 : kOuterNode[g - 1], b = kOuterNode[g];\n"
+      "        for (int i = 0; i < kInner; ++i) {\n"
+      "          const int point = index * kInner + i;\n"
+      "          double* pt = c + kDistInner + point * kPointStride;\n"
+      "          pt[0] = kInnerWeight[i] * (b - a) * span[rule];\n"
+      "          for (int k = 0; k < kBending; ++k) pt[1 + k] = p[kDistInnerValues + point * kBending + k];\n"
+      "        }\n"
+      "        if constexpr (kPrecomputed) {\n"
+      "          add_pairs(c + kDistInner + index * kInner * kPointStride, kInner, pairs);\n"
+      "          for (int j = 0; j < kPairs; ++j) row[kPairsAt + j] = pairs[j];\n"
+      "        }\n"
+      "      }\n"
+      "    }\n"
+      "  }\n";
+  value("forcing_loads") += distributed_loop(false);
+  value("forcing_jacobian_loads") += distributed_loop(true);
 }
 
 // Step 9. The modal form (issue 11's measurement, field_modal.hpp): M and the span part of f as

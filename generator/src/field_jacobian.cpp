@@ -332,6 +332,12 @@ FieldJacobian::FieldJacobian(const FieldDerivation& d) {
   stage_one(d, *this, w);
   stage_two(d, *this, w);
   stage_three(d, *this, w);
+  // The distributed load's density D . v_P,r, a function of the node's field values and theta:
+  // its derivatives through the same rates (H at the load rule's nodes).
+  distributed.assign(n, std::vector<ex>(2 * n, 0));
+  if (d.spec().loads.distributed)
+    for (int r = 0; r < n; ++r)
+      for (int j = 0; j < 2 * n; ++j) distributed[r][j] = chain(d, d.distributed_density[r], P, w.rates[j]);
   HC = named("HC", pairs);
   GQC = named("GQC", nb);
   GUC = named("GUC", nb);

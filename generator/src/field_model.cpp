@@ -20,12 +20,6 @@ FieldSpec field_spec(const ModelId& id) {
   if (id.damping)
     throw SpecError("variant " + id.variant_name() +
                     " does not carry damping yet (issue 27): use present, present-sym, classical or the FE");
-  // Distributed loads are derived for the truncated variants only so far (docs/systems.md);
-  // gravity, the hub and the tip body for every variant.
-  if (id.loads.distributed)
-    throw SpecError("variant " + id.variant_name() +
-                    " does not carry a distributed load yet (issue 27): "
-                    "use present, present-sym, classical or the FE");
   if (id.loads.hub && !id.hub) throw SpecError("loads on the hub (H) without a hub: expected --hub");
   // A tapered beam's properties would enter at the quadrature nodes (issue 27); not built yet.
   if (id.taper)
@@ -152,7 +146,8 @@ FieldDerivation::FieldDerivation(const FieldSpec& spec)
       T("T"), Ra1("Ra1"), Ra2("Ra2"), Rn1("Rn1"), Rn2("Rn2"),
       rho("rho"), EA("EA"), EI("EI"), L("L"), dT("dT"), dR("dR"), gx("gx"), gy("gy"),
       m_hub("m_hub"), J_hub("J_hub"), r_hub("r_hub"), Th("Th"), Rha1("Rha1"), Rha2("Rha2"), Rhn1("Rhn1"),
-      Rhn2("Rhn2"), node("", spec.n_stretch, spec.n_bending),
+      Rhn2("Rhn2"), Da1("Da1"), Da2("Da2"), Dn1("Dn1"), Dn2("Dn2"), dD0("dD0"), dD1("dD1"),
+      node("", spec.n_stretch, spec.n_bending),
       torque_point("T", spec.n_stretch, spec.n_bending),
       force_point("R", spec.n_stretch, spec.n_bending),
       A1("A1"), A2("A2"), E_s1("E_s1"), E_s2("E_s2"), E_w("E_w"), E_w2("E_w2"),
@@ -177,6 +172,7 @@ FieldDerivation::FieldDerivation(const FieldSpec& spec)
   if (spec.loads.force_a) loads.insert(loads.end(), {Ra1, Ra2});
   if (spec.loads.force_n) loads.insert(loads.end(), {Rn1, Rn2});
   if (spec.loads.hub) loads.insert(loads.end(), {Th, Rha1, Rha2, Rhn1, Rhn2});
+  if (spec.loads.distributed) loads.insert(loads.end(), {Da1, Da2, Dn1, Dn2});
 
   derive_point_kinematics();
   derive_energy();
@@ -184,6 +180,7 @@ FieldDerivation::FieldDerivation(const FieldSpec& spec)
   derive_gravity();
   derive_hub();
   derive_tip();
+  derive_distributed();
 }
 
 ex FieldDerivation::f_of(const ex& w, const PointSymbols& p) const {
@@ -616,6 +613,19 @@ void FieldDerivation::derive_tip() {
   if (spec_.loads.gravity)
     tip_potential =
         (-m_tip * (gx * xs + gy * ys + gravity_a1 * tip_position_a1 + gravity_a2 * tip_position_a2)).expand();
+}
+
+// A distributed load (issue 27): its generalized active forces are the virtual power of the
+// load, F_r = int_dD0^dD1 D . v_P,r dx, with v_P,r the node's exact partial velocities (through
+// F_k for the bending speeds, x + s - F and u2 for w3): the density D . v_P,r at a point of the
+// span, nothing truncated. D's n1, n2 parts are resolved by theta; a1, a2 turn with A.
+void FieldDerivation::derive_distributed() {
+  distributed_density.assign(n_, 0);
+  if (!spec_.loads.distributed) return;
+  const ex D1 = Da1 + Dn1 * cos(theta) + Dn2 * sin(theta);
+  const ex D2 = Da2 - Dn1 * sin(theta) + Dn2 * cos(theta);
+  for (int r = 0; r < n_; ++r)
+    distributed_density[r] = (D1 * partial_velocity_a1[r] + D2 * partial_velocity_a2[r]).expand();
 }
 
 }  // namespace flexkane::gen

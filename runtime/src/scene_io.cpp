@@ -795,7 +795,7 @@ DepthScan deepest_key(const std::string& text) {
 }
 
 // Distributed loads (issue 27): a span [from, to] on the beam, from < to; the modal methods carry
-// one span (its ends are kernel properties), the field models none yet.
+// one span (its ends are kernel properties), the field models too.
 template <class Bad, class Finite>
 void validate_distributed(const Scene& s, Bad&& bad, Finite&& finite) {
   const Load* first = nullptr;
@@ -809,9 +809,6 @@ void validate_distributed(const Scene& s, Bad&& bad, Finite&& finite) {
     if (!(l.to >= 0 && l.to <= s.beam.L))
       bad(p + "to", "expected the span's end on the beam, in [0, L] = [0, " + num(s.beam.L) + "] m; got " + num(l.to));
     if (!(l.from < l.to)) bad(p + "to", "expected from < to; got from = " + num(l.from) + " m, to = " + num(l.to) + " m");
-    if (s.method == Method::consistent || s.method == Method::nonlinear)
-      bad(p + "type", "method " + to_string(s.method) + " does not carry distributed loads yet; expected method present, "
-                      "present-sym, classical or fe (docs/systems.md)");
     if (!first) first = &l;
     if (is_modal(s.method) && (l.from != first->from || l.to != first->to))
       bad(p + (l.from != first->from ? "from" : "to"),

@@ -785,7 +785,6 @@ TEST(BadInput, DistributedLoadKeysAreRefusedByName) {
       {"no direction", {}, "present", "loads.wind.direction", "missing"},
       {"a location", {{"direction", "\"n2\""}, {"at", "3.0"}}, "present", "loads.wind.at", "unknown key"},
       {"on the hub", {{"direction", "\"n2\""}, {"on", "\"hub\""}}, "present", "loads.wind.on", "unknown key"},
-      {"a field model", {{"direction", "\"n2\""}}, "nonlinear", "loads.wind.type", "does not carry distributed loads"},
       {"a span that is no number", {{"direction", "\"n2\""}, {"to", "\"end\""}}, "present", "loads.wind.to",
        "expected a number"},
   };
@@ -803,16 +802,20 @@ TEST(BadInput, DistributedLoadKeysAreRefusedByName) {
     const int line = lines.count(c.key) ? lines[c.key] : lines["loads.wind.type"] - 1;
     expect_refused(c.what, o, {"scene.toml:" + std::to_string(line) + ": " + c.key, c.words});
   }
-  // Two spans: one kernel set carries one (the modal methods), the FE takes any.
-  SceneText s = modal_scene();
-  replace_table(s, "loads.wind",
-                {{"type", "\"distributed\""}, {"direction", "\"n2\""}, {"from", "4.0"}, {"history", "\"constant\""}, {"value", "1.0"}});
-  replace_table(s, "loads.gust",  // read first: the scene's tables come in the order of their names
-                {{"type", "\"distributed\""}, {"direction", "\"n1\""}, {"from", "2.0"}, {"history", "\"constant\""}, {"value", "1.0"}});
-  std::map<std::string, int> lines;
-  const std::string text = render(s, &lines);
-  const Outcome o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--quiet"}, {{"scene.toml", text}});
-  expect_refused("two spans", o, {"scene.toml:" + std::to_string(lines["loads.wind.from"]) + ": loads.wind.from", "one span"});
+  // Two spans: one kernel set carries one (the modal methods, the field models too), the FE takes any.
+  for (const std::string method : {"present", "nonlinear"}) {
+    SceneText s = modal_scene();
+    set(s, "model", "method", "\"" + method + "\"");
+    replace_table(s, "loads.wind",
+                  {{"type", "\"distributed\""}, {"direction", "\"n2\""}, {"from", "4.0"}, {"history", "\"constant\""}, {"value", "1.0"}});
+    replace_table(s, "loads.gust",  // read first: the scene's tables come in the order of their names
+                  {{"type", "\"distributed\""}, {"direction", "\"n1\""}, {"from", "2.0"}, {"history", "\"constant\""}, {"value", "1.0"}});
+    std::map<std::string, int> lines;
+    const std::string text = render(s, &lines);
+    const Outcome o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--quiet"}, {{"scene.toml", text}});
+    expect_refused("two spans, " + method, o,
+                   {"scene.toml:" + std::to_string(lines["loads.wind.from"]) + ": loads.wind.from", "one span"});
+  }
 }
 
 // Issue 27's tapered beams: a table along s that is not one, each refused naming its file:line

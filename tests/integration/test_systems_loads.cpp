@@ -121,28 +121,34 @@ TEST_P(DistributedModal, GeneralizedForcesDeliverTheLoadsPower) {
 }
 
 // An axial load D1 on [a, b] does work on the foreshortening u1 = -1/2 int_0^x (u2')^2 (Eq. 10):
-// dF_j / dq2_k = -D1 int_a^b I_jk(x) dx, I_jk(x) = int_0^x phi2_j' phi2_k' (present, present-sym);
-// the classical method has no such term.
+// dF_j / dq2_k = -D1 int_a^b I_jk(x) dx, I_jk(x) = int_0^x phi2_j' phi2_k' (present, present-sym,
+// and at q = 0 consistent and nonlinear, whose f''(0) = 1); the classical method has no such term.
 TEST_P(DistributedModal, AnAxialLoadCarriesTheForeshorteningsGeometricStiffness) {
   const Scene s = four_loads(GetParam());
   const fk_model_info& info = flexkane::find_kernel(flexkane::kernel_request(s));
   const int n = info.n, m1 = s.stretch, m2 = s.bending;
   const flexkane::CantileverModes modes;
   const double D1 = 1.5 + 0.4;  // theta = 0: a1 = n1
-  const std::vector<double> rest(n, 0.0), u(n, 0.0);
-  const Eigen::VectorXd F0 = load_forces(GetParam(), rest, u);
+  const std::vector<double> u(n, 0.0);
   for (int k = 0; k < m2; ++k) {
-    std::vector<double> q(n, 0.0);
-    const double h = 1e-4;  // F is linear in q2 (first order): the difference quotient is exact
+    std::vector<double> q(n, 0.0), qm(n, 0.0);
+    // F is linear in q2 for the truncated methods and the quadratic law (the difference quotient
+    // is exact) and odd in q2 for the exact law (the central one leaves O(h^2)).
+    const double h = 1e-4;
     q[m1 + k] = h;
-    const Eigen::VectorXd dF = (load_forces(GetParam(), q, u) - F0) / h;
+    qm[m1 + k] = -h;
+    const Eigen::VectorXd dF = (load_forces(GetParam(), q, u) - load_forces(GetParam(), qm, u)) / (2 * h);
     for (int j = 0; j < m2; ++j) {
       const double expected = GetParam() == "classical" ? 0.0 : -D1 * quadrature(0.3, 0.8, [&](double x) {
         return quadrature(0.0, x, [&](double xi) {
           return modes.value(2, j + 1, 1, xi, 1.0) * modes.value(2, k + 1, 1, xi, 1.0);
         });
       });
-      EXPECT_NEAR(dF[m1 + j], expected, 1e-8 + 1e-8 * std::abs(expected))
+      // The exact law's kernels take I_jk from their cumulative pass, 3 Gauss points a panel
+      // (docs/field_models.md, "Quadrature orders"; measured 1.0e-6 of the entry at most here),
+      // the others from tables of 12 a panel or modal integrals.
+      const double rel = GetParam() == "nonlinear" ? 3e-6 : 1e-8;
+      EXPECT_NEAR(dF[m1 + j], expected, 1e-8 + rel * std::abs(expected))
           << GetParam() << " j " << j << " k " << k;
     }
   }
@@ -240,7 +246,8 @@ TEST_P(DistributedModal, AFollowerLoadOnAPinnedBeamFollowsTheFe) {
   EXPECT_LT(e_tip / peak_tip, 1.5e-2) << GetParam() << ": peak " << peak_tip << " m";
 }
 
-INSTANTIATE_TEST_SUITE_P(Methods, DistributedModal, ::testing::Values("present", "present-sym", "classical"),
+INSTANTIATE_TEST_SUITE_P(Methods, DistributedModal,
+                         ::testing::Values("present", "present-sym", "classical", "consistent", "nonlinear"),
                          [](const auto& info) {
                            std::string n = info.param;
                            for (char& ch : n)

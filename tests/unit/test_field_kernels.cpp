@@ -511,6 +511,21 @@ Assembled ginac_assembly(const fg::FieldSpec& spec, const ParameterInputs& in, c
   }
   out.kinetic += eval(d.hub_kinetic_energy, hm);
   out.strain += eval(d.hub_potential, hm);
+  // The distributed load by the kernels' rules: the outer rule over [0, dD1] minus over [0, dD0],
+  // each with its own nested pass from 0.
+  if (spec.loads.distributed) {
+    for (int rule = 0; rule < 2; ++rule) {
+      const double b = rule == 0 ? in.dD1 : in.dD0, sign = rule == 0 ? 1.0 : -1.0;
+      double FD = 0, GD = 0;
+      std::vector<double> FkD(nb, 0.0);
+      for (int g = 0; g < No; ++g) {
+        nested(b * (g == 0 ? 0.0 : outer.node[g - 1]), b * outer.node[g], Ni, FD, FkD, GD);
+        const GiNaC::exmap map = point_map(d.node, b * outer.node[g], FD, FkD, GD);
+        for (int r = 0; r < n; ++r)
+          out.f[r] += sign * b * outer.weight[g] * eval(d.distributed_density[r], map);
+      }
+    }
+  }
   // The tip body's point terms at L, with the nested integrals continued over [x_N, L].
   if (spec.tip) {
     nested(L * outer.node[No - 1], L, Ni, F, Fk, G);
@@ -935,6 +950,108 @@ TEST_P(FieldTip, AnalyticJacobiansEqualCentralDifferences) {
   ASSERT_NE(b.info, nullptr);
   expect_analytic_jacobians(b);
 }
+
+// ---------------------------------------------------------------- distributed loads (issue 27)
+
+// A load per unit length on [2, 7] m of the 10 m beam (docs/systems.md, "Distributed loads"), with
+// gravity and every other load: Da1, Da2 along the root's a1, a2, Dn1, Dn2 fixed in N.
+ParameterInputs with_span(ParameterInputs in) {
+  in.dD0 = 2.0;
+  in.dD1 = 7.0;
+  return in;
+}
+const ParameterInputs kBeamGD = with_span(kBeamG);
+const std::vector<double> kLoadsD = {7.0, 2.0, -3.0, 1.5, 4.0, 0.8, -1.2, 0.5, 1.1};  // T R R R R Da Da Dn Dn
+
+class FieldDistributed : public FieldGravity {};
+
+// The kernels equal GiNaC's evaluation of the derivation's densities by the same rules.
+TEST_P(FieldDistributed, KernelsEqualGinacsEvaluation) {
+  const Bound b(&set(), kBeamGD);
+  ASSERT_NE(b.info, nullptr);
+  ASSERT_EQ(b.loads(), 9);
+  std::mt19937 rng(51u);
+  const State s = random_state(b, rng, 3.0);
+  const Assembled a =
+      ginac_assembly(fg::field_spec(flexkane::parse_model_entry(GetParam())), kBeamGD, s.q, s.u, kLoadsD);
+  EXPECT_LT((b.forcing(s.q, s.u, kLoadsD) - a.f).cwiseAbs().maxCoeff(), 1e-11 * a.f.cwiseAbs().maxCoeff());
+  // mass_forcing's f (the SIMD lanes' loop, then the load's) equals forcing's.
+  Eigen::MatrixXd Mf = Eigen::MatrixXd::Zero(b.n, b.n + 1);
+  ASSERT_EQ(b.info->mass_forcing(0, s.q.data(), s.u.data(), kLoadsD.data(), b.c.data(), Mf.data()), FK_OK);
+  EXPECT_LT((Mf.col(b.n) - b.forcing(s.q, s.u, kLoadsD)).cwiseAbs().maxCoeff(),
+            1e-12 * a.f.cwiseAbs().maxCoeff());
+}
+
+// The load delivers its power: u . (f(D) - f(0)) = int_dD0^dD1 D . v_P dx, with v_P the velocity of
+// the span's points in N from the field here (mode functions, F by a 2000-point midpoint rule,
+// differentiated numerically along the motion; the span by a 40-point Gauss rule).
+TEST_P(FieldDistributed, TheLoadDeliversItsPower) {
+  const Bound b(&set(), kBeamGD);
+  ASSERT_NE(b.info, nullptr);
+  const bool exact = b.info->variant == std::string("nonlinear");
+  const CantileverModes modes;
+  const int n = b.n, m = b.info->n_stretch, nb = b.info->n_bending;
+  const double L = kBeam.L;
+  auto field = [&](const std::vector<double>& q, int fld, int der, double x) {
+    double v = 0;
+    const int first = fld == 1 ? 0 : m, count = fld == 1 ? m : nb;
+    for (int i = 0; i < count; ++i) v += modes.value(fld, i + 1, der, x, L) * q[first + i];
+    return v;
+  };
+  auto f_law = [&](double w) { return exact ? 1 - std::sqrt(1 - w * w) : w * w / 2; };
+  auto point = [&](const std::vector<double>& q, double x) {
+    double F = 0;
+    const int N = 2000;
+    for (int i = 0; i < N; ++i) F += f_law(field(q, 2, 1, (i + 0.5) * x / N)) * x / N;
+    const double a1 = x + field(q, 1, 0, x) - F, a2 = field(q, 2, 0, x), th = q[n - 1];
+    return std::pair{q[n - 3] + a1 * std::cos(th) - a2 * std::sin(th),
+                     q[n - 2] + a1 * std::sin(th) + a2 * std::cos(th)};
+  };
+  std::mt19937 rng(52u);
+  const fg::GaussRule& rule = fg::gauss_legendre(40);
+  for (int trial = 0; trial < 2; ++trial) {
+    const State s = random_state(b, rng, 2.0);
+    std::vector<double> none = kLoadsD;
+    for (int i = 5; i < 9; ++i) none[i] = 0;
+    const Eigen::VectorXd df = b.forcing(s.q, s.u, kLoadsD) - b.forcing(s.q, s.u, none);
+    const Eigen::Map<const Eigen::VectorXd> u(s.u.data(), n);
+    const std::vector<double> qd = b.qdot(s.q, s.u);
+    const double h = 1e-6, th = s.q[n - 1], c = std::cos(th), sn = std::sin(th);
+    const double Dx = kLoadsD[5] * c - kLoadsD[6] * sn + kLoadsD[7],
+                 Dy = kLoadsD[5] * sn + kLoadsD[6] * c + kLoadsD[8];
+    auto along = [&](double e) {
+      std::vector<double> q = s.q;
+      for (int i = 0; i < n; ++i) q[i] += e * qd[i];
+      return q;
+    };
+    const std::vector<double> qp = along(h), qm = along(-h);
+    double expected = 0;
+    const double a = kBeamGD.dD0, w = kBeamGD.dD1 - kBeamGD.dD0;
+    for (std::size_t i = 0; i < rule.node.size(); ++i) {
+      const double x = a + w * rule.node[i];
+      const auto [xp, yp] = point(qp, x);
+      const auto [xm, ym] = point(qm, x);
+      expected += w * rule.weight[i] * (Dx * (xp - xm) + Dy * (yp - ym)) / (2 * h);
+    }
+    EXPECT_NEAR(u.dot(df), expected, 1e-6 * (std::abs(expected) + 1)) << GetParam() << " trial " << trial;
+    EXPECT_GT(std::abs(expected), 1.0);
+  }
+}
+
+// The analytic Jacobians carry the load's terms (d/dtheta of its n1, n2 parts, d/dq through
+// F_k and H at the load rule's nodes): against central differences, every load acting.
+TEST_P(FieldDistributed, AnalyticJacobiansEqualCentralDifferences) {
+  const Bound b(&set(), kBeamGD);
+  ASSERT_NE(b.info, nullptr);
+  expect_analytic_jacobians(b);
+}
+
+INSTANTIATE_TEST_SUITE_P(OnDemand, FieldDistributed,
+                         ::testing::Values("consistent:2:3:TRaRnGD", "nonlinear:2:3:TRaRnGD"),
+                         [](const auto& info) {
+                           std::string name = info.param.substr(0, info.param.find(':'));
+                           return name + "_2x3_GD";
+                         });
 
 INSTANTIATE_TEST_SUITE_P(OnDemand, FieldTip,
                          ::testing::Values("consistent:2:3:TRaRnG:tip", "nonlinear:2:3:TRaRnG:tip"),

@@ -269,10 +269,9 @@ TEST_P(SystemsDerivation, DistributedLoadForcesAreTheLoadDottedWithThePartialVel
   EXPECT_EQ(geometric, GetParam() != flexkane::Variant::classical);
 }
 
-// The field models do not carry distributed loads yet: asked for them, they refuse by name.
-// Gravity, the hub and the tip body they carry (tests/unit/test_field_kernels.cpp, FieldGravity,
-// FieldHub and FieldTip).
-TEST(SystemsDerivation, FieldModelsCarryATipBodyAndAHubAndRefuseDistributedLoads) {
+// The field models carry gravity, the hub, the tip body and distributed loads
+// (tests/unit/test_field_kernels.cpp, FieldGravity, FieldHub, FieldTip and FieldDistributed).
+TEST(SystemsDerivation, FieldModelsCarryATipBodyAHubAndDistributedLoads) {
   for (auto v : {flexkane::Variant::consistent, flexkane::Variant::nonlinear}) {
     EXPECT_NO_THROW(fg::field_spec(spec(v, true, false)));  // the tip body (test_field_kernels FieldTip)
     EXPECT_TRUE(fg::field_spec(spec(v, true, false)).tip);
@@ -280,7 +279,7 @@ TEST(SystemsDerivation, FieldModelsCarryATipBodyAndAHubAndRefuseDistributedLoads
     EXPECT_NO_THROW(fg::field_spec(spec(v, false, false, true)));  // the hub (test_field_kernels FieldHub)
     flexkane::ModelId distributed = spec(v, false, false);
     distributed.loads.distributed = true;
-    EXPECT_THROW(fg::field_spec(distributed), fg::SpecError);
+    EXPECT_TRUE(fg::field_spec(distributed).loads.distributed);  // test_field_kernels FieldDistributed
     EXPECT_NO_THROW(fg::field_spec(spec(v, false, false)));
   }
 }

@@ -299,7 +299,7 @@ void write_systems(PaperContext& ctx) {
                 "it is " +
                 fmt(q * (3 * std::pow(L, 4) - 4 * a * a * a * L + std::pow(a, 4)) / (24 * wind.beam.EI), 4) +
                 " m. The energy drift is measured after the gust ends at " + fmt(loads_end(wind)) + " s.");
-  compare(ctx, wind, "wind_gust", "Wind gust (distributed load)");
+  compare(ctx, wind, "wind_gust", "Wind gust (distributed load)", true);
   write_damped_slew(ctx);
   write_tapered(ctx);
 }

@@ -61,6 +61,9 @@ struct FieldJacobian {
   // partials of the tip's force by each field value at L: tip_forcing_first; B_C = (V_C a, w_C a)
   // and its partials: tip_mass_first), then d f_tip,r / d x_j [r][j], j < 2n, and
   // d (M_tip a)_r / d q_k [r][k].
+  // The distributed load's density differentiated, [r][j], j < 2n: in the node's symbols (with H
+  // at the load rule's node), integrated by that rule (empty without the load).
+  std::vector<std::vector<ex>> distributed;
   std::vector<symbol> HC, GQC, GUC;
   std::vector<JacobianLocal> tip_forcing_first, tip_mass_first;
   std::vector<std::vector<ex>> tip_forcing, tip_mass;

@@ -109,6 +109,10 @@ class FieldDerivation {
   // The hub (issue 27): its mass, inertia about its centre H and radius (H = O - r_hub a1);
   // loads on it, a torque Th and a force at H along a1, a2 (Rha*) and n1, n2 (Rhn*).
   symbol m_hub, J_hub, r_hub, Th, Rha1, Rha2, Rhn1, Rhn2;
+  // A distributed load (issue 27, slot D): D = (Da1 + Dn1 cos + Dn2 sin) a1 + (Da2 - Dn1 sin +
+  // Dn2 cos) a2 per unit length (N/m; a1, a2 turn with the root section, as the forces' do) on the
+  // span [dD0, dD1] (kernel properties).
+  symbol Da1, Da2, Dn1, Dn2, dD0, dD1;
   std::vector<ex> coordinates, speeds, accelerations, loads;
 
   PointSymbols node, torque_point, force_point;  // generic quadrature node; x = dT; x = dR
@@ -153,6 +157,10 @@ class FieldDerivation {
   ex hub_kinetic_energy, hub_momentum_a1, hub_momentum_a2, hub_angular_momentum, hub_potential;
   // ---- equations
   std::vector<ex> kinematics;    // qdot(q, u)
+  // ---- the distributed load (0 without one): its generalized active force's density D . v_P,r
+  // at a point of its span, in the node's symbols (the kernels integrate it by a rule of their own
+  // over [0, dD1] minus one over [0, dD0], each with its own cumulative pass).
+  std::vector<ex> distributed_density;
   // ---- the tip body (issue 27; empty without one): a rigid body whose centre C sits at e_tip
   // beyond the right end along the end section's exact direction r'(L)/|r'(L)|, turning with it
   // (angle theta + psi(L)). In the symbols of tip_point (the field values at x = L, with F, F_k, G
@@ -188,6 +196,7 @@ class FieldDerivation {
   void derive_gravity();
   void derive_hub();
   void derive_tip();
+  void derive_distributed();
 
   FieldSpec spec_;
   int n_ = 0;
