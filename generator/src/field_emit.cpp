@@ -983,6 +983,11 @@ std::string FieldSetEmitter::tip_mass_jacobian(const std::vector<symbol>& dacc) 
 // over [0, dD0] with negative ones (a pass of its own from 0), the node's fields and the density
 // D . v_P,r (or its derivatives, with H at the rule's node) as in the span's loop.
 std::string FieldSetEmitter::distributed_loop(bool jacobian) {
+  // sin and cos of theta once, before the loop (the printer would declare st, ct in its body).
+  const symbol stD(jacobian ? "stDJ" : "stD"), ctD(jacobian ? "ctDJ" : "ctD");
+  local(stD, "stD");
+  local(ctD, "ctD");
+  const GiNaC::exmap trig{{sin(d_.theta), stD}, {cos(d_.theta), ctD}};
   Entries fin;
   std::vector<ex> uses;
   for (int r = 0; r < n_; ++r) {
@@ -990,19 +995,23 @@ std::string FieldSetEmitter::distributed_loop(bool jacobian) {
       const symbol sum("fdist" + std::to_string(r));
       local(sum, "f[" + std::to_string(r) + "]");
       if (d_.distributed_density[r].is_zero()) continue;
-      fin.emplace_back("f[" + std::to_string(r) + "]", (sum + W_ * d_.distributed_density[r]).expand());
-      uses.push_back(d_.distributed_density[r]);
+      const ex e = d_.distributed_density[r].subs(trig);
+      fin.emplace_back("f[" + std::to_string(r) + "]", (sum + W_ * e).expand());
+      uses.push_back(e);
       continue;
     }
     for (int j = 0; j < 2 * n_; ++j) {
       const symbol sum("Jdist" + std::to_string(r + n_ * j));
       local(sum, "J[" + std::to_string(r + n_ * j) + "]");
       if (jac_.distributed[r][j].is_zero()) continue;
-      fin.emplace_back("J[" + std::to_string(r + n_ * j) + "]", (sum + W_ * jac_.distributed[r][j]).expand());
-      uses.push_back(jac_.distributed[r][j]);
+      const ex e = jac_.distributed[r][j].subs(trig);
+      fin.emplace_back("J[" + std::to_string(r + n_ * j) + "]", (sum + W_ * e).expand());
+      uses.push_back(e);
     }
   }
-  std::string t = "  {\n    // the distributed load over [0, dD1] minus [0, dD0]\n";
+  std::string t = "  {\n    // the distributed load over [0, dD1] minus [0, dD0]\n"
+                  "    const double stD = std::sin(q[kN - 1]), ctD = std::cos(q[kN - 1]);\n"
+                  "    (void)stD;\n    (void)ctD;\n";
   t += jacobian ? "    double F = 0, G = 0, Fk[kBending] = {}, Hl[kPairs] = {};\n"
                 : "    double F = 0, G = 0, Fk[kBending] = {};\n";
   t += "    const double* inner = c + kDistInner;\n"
