@@ -61,6 +61,7 @@ struct FieldSpec {
   // A tapered beam (issue 27, docs/tapered.md): rho, EA, EI at each outer node from the node table
   // (the runtime evaluates the scene's tables there) instead of the properties.
   bool taper = false;
+  bool tip = false;  // a rigid body at s = L (issue 27): its mass, inertia and offset as properties
   Foreshortening foreshortening = Foreshortening::quadratic;
   StrainMeasure strain = StrainMeasure::degree4;
   // Gauss-Legendre orders: the outer rule over [0, L]; the inner rule on each panel between
@@ -114,6 +115,10 @@ class FieldDerivation {
   // The hub (issue 27): its mass, inertia about its centre H and radius (H = O - r_hub a1);
   // loads on it, a torque Th and a force at H along a1, a2 (Rha*) and n1, n2 (Rhn*).
   symbol m_hub, J_hub, r_hub, Th, Rha1, Rha2, Rhn1, Rhn2;
+  // A distributed load (issue 27, slot D): D = (Da1 + Dn1 cos + Dn2 sin) a1 + (Da2 - Dn1 sin +
+  // Dn2 cos) a2 per unit length (N/m; a1, a2 turn with the root section, as the forces' do) on the
+  // span [dD0, dD1] (kernel properties).
+  symbol Da1, Da2, Dn1, Dn2, dD0, dD1;
   std::vector<ex> coordinates, speeds, accelerations, loads;
 
   PointSymbols node, torque_point, force_point;  // generic quadrature node; x = dT; x = dR
@@ -170,6 +175,27 @@ class FieldDerivation {
   ex dissipation_gradient[4];  // d(density)/d(s1d, s2d, wd, w2d)
   // ---- equations
   std::vector<ex> kinematics;    // qdot(q, u)
+  // ---- the distributed load (0 without one): its generalized active force's density D . v_P,r
+  // at a point of its span, in the node's symbols (the kernels integrate it by a rule of their own
+  // over [0, dD1] minus one over [0, dD0], each with its own cumulative pass).
+  std::vector<ex> distributed_density;
+  // ---- the tip body (issue 27; empty without one): a rigid body whose centre C sits at e_tip
+  // beyond the right end along the end section's exact direction r'(L)/|r'(L)|, turning with it
+  // (angle theta + psi(L)). In the symbols of tip_point (the field values at x = L, with F, F_k, G
+  // of the cumulative pass at L) and tip_s1d (the rate of s' at L): point terms added after the
+  // quadrature, as the hub's. tip_mass[r][s] = m_tip v_C,r . v_C,s + J_tip w_C,r w_C,s;
+  // tip_force[r] = -m_tip (a_rem,C - g) . v_C,r - J_tip alpha_rem,C w_C,r.
+  symbol m_tip, J_tip, e_tip;
+  PointSymbols tip_point;
+  symbol tip_s1d;
+  ex tip_position_a1, tip_position_a2, tip_velocity_a1, tip_velocity_a2, tip_angular_velocity;
+  std::vector<ex> tip_partial_a1, tip_partial_a2, tip_partial_w;  // v_C,r and w_C,r
+  std::vector<std::vector<ex>> tip_mass;
+  std::vector<ex> tip_force;
+  ex tip_kinetic_energy, tip_momentum_a1, tip_momentum_a2, tip_angular_momentum, tip_potential;
+  // d/dt of an expression in tip_point's symbols (field values, their rates, aux symbols), with
+  // the rates' own rates `second` (the field accelerations, or zero and G).
+  ex tip_time_derivative(const ex& e, const std::vector<std::pair<ex, ex>>& second) const;
 
   // Total derivative of a pointwise expression with respect to a field value of `p`
   // (s1, s2, w or w2), through the auxiliary symbols c, ic, nr, inr.
@@ -188,6 +214,8 @@ class FieldDerivation {
   void derive_gravity();
   void derive_hub();
   void derive_damping();
+  void derive_tip();
+  void derive_distributed();
 
   FieldSpec spec_;
   int n_ = 0;
