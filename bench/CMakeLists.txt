@@ -45,7 +45,9 @@ if(FLEXKANE_WITH_GENERATOR)
   add_executable(bench_modal_form bench_modal_form.cpp)
   target_link_libraries(bench_modal_form PRIVATE flexkane_generator flexkane_runtime benchmark::benchmark flexkane_warnings)
   target_compile_definitions(bench_modal_form PRIVATE FLEXKANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                                                      FLEXKANE_BINARY_DIR="${PROJECT_BINARY_DIR}")
+                                                      FLEXKANE_BINARY_DIR="${PROJECT_BINARY_DIR}"
+                                                      FLEXKANE_GEN_EXE="$<TARGET_FILE:flexkane-gen>")
+  add_dependencies(bench_modal_form flexkane-gen)
   # The present kernels' straight-line printing against the loop form (issue 12, docs/kernel_bench.md).
   add_executable(bench_loop_form bench_loop_form.cpp)
   target_link_libraries(bench_loop_form PRIVATE flexkane_generator flexkane_runtime benchmark::benchmark flexkane_warnings)

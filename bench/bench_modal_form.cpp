@@ -13,7 +13,8 @@
 // <build>/bench/modal-form/cache (the load time printed is the compile time on the first run;
 // delete the cache to measure it again). FLEXKANE_BENCH_MODAL_SIZES=0x1,2x3,... picks the sizes
 // (default 0x1,1x2,2x3,3x5,4x8,6x10; 10x20 is opt-in: its straight-line source is 25 MB), and
-// FLEXKANE_BENCH_MODAL_FORMS=quadrature,modal-table the forms (default all four).
+// FLEXKANE_BENCH_MODAL_FORMS=quadrature,modal-table the forms (default all four; "present" adds
+// present's right-hand side at each size, for the ratio).
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -31,6 +32,7 @@
 #include "flexkane/generator/field_emit.hpp"
 #include "flexkane/generator/field_model.hpp"
 #include "flexkane/kernel_directory.hpp"
+#include "flexkane/kernels.hpp"
 #include "flexkane/modal_integrals.hpp"
 #include "flexkane/modal_system.hpp"
 #include "flexkane/modes.hpp"
@@ -137,6 +139,27 @@ void BM_Rhs(benchmark::State& st, const Set* s) {
   flexkane_bench::time_modal_rhs(st, *s->info, problem2(), flexkane::MassSolve::cholesky);
 }
 
+// present's right-hand side at the same size (its structured solve), so that consistent's forms
+// are compared with it in the same run (issue 25: consistent at most 4 times present's); shipped
+// or made on demand by the build's generator, skipped with a message when that fails.
+void BM_PresentRhs(benchmark::State& st, const fk_model_info* info) {
+  flexkane_bench::time_modal_rhs(st, *info, problem2(), flexkane::MassSolve::structured);
+}
+
+const fk_model_info* present_set(int n1, int n2) {
+  const flexkane::ModelId r{.variant = flexkane::Variant::present, .n_stretch = n1, .n_bending = n2, .loads = {}};
+  flexkane::KernelOptions o;
+#ifdef FLEXKANE_GEN_EXE
+  o.generator = {FLEXKANE_GEN_EXE};
+#endif
+  try {
+    return &flexkane::find_kernel(r, o);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "[modal form] skipping %s: %s\n", r.describe().c_str(), e.what());
+    return nullptr;
+  }
+}
+
 std::vector<Set>& sets() {
   static std::vector<Set> s;
   return s;
@@ -159,6 +182,9 @@ void register_all() {
       std::fprintf(stderr, "[modal form] FLEXKANE_BENCH_MODAL_SIZES: %s is not MxN\n", size.c_str());
       continue;
     }
+    if (forms.find(",present,") != std::string::npos)
+      if (const fk_model_info* info = present_set(id.n_stretch, id.n_bending))
+        benchmark::RegisterBenchmark(("modal_form/" + size + "/present/rhs").c_str(), BM_PresentRhs, info);
     for (fg::SpanIntegrals form : {fg::SpanIntegrals::quadrature, fg::SpanIntegrals::modal,
                                    fg::SpanIntegrals::modal_table, fg::SpanIntegrals::modal_mass}) {
       if (forms.find(std::string(",") + form_name(form) + ",") == std::string::npos) continue;

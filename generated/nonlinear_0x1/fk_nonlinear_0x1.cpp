@@ -380,38 +380,31 @@ inline int nested_lanes(const double* table, const V* pairs, const double* q, co
   return FK_OK;
 }
 
-// The Jacobians' node sums over the first kOuter - kOuter % kLanes outer nodes, kLanes a step (as
-// mass_forcing_lanes): forcing_jacobian's (kForcing, into jaccs) or mass_jacobian's (into daccs).
-// The nested integrals come back at the last of them (the nodes left are the scalar loop's).
-template <bool kForcing>
-int jacobian_lanes(const double* q, const double* u, const double* c, const double* a, double& Fs, double* Fks,
-                   double& Gs, double* Hs, double* GQs, double* GUs, double* sums) {
-  (void)u;
-  (void)a;
-  constexpr int kSums = kForcing ? 2 * kN * kN : kN * kN;
-  V acc[kSums] = {};
-  V* jacc = acc;
-  V* dacc = acc;
-  (void)jacc;
-  (void)dacc;
-  const double* inner = c + kInnerTable;
-  for (int g = 0; g + kLanes <= kOuter; g += kLanes, inner += kLanes * kInner * kPointStride) {
-    const double* row = c + kOuterTable + g * kOuterStride;
-    V nv[kOuterStride];
-    for (int j = 0; j < kOuterStride; ++j) nv[j] = fk_gather(row, kOuterStride, j);
-    const V* nd = nv;
-    V F = {}, G = {}, Fk[kBending] = {}, Hl[kPairs] = {}, GQ[kBending] = {}, GU[kBending] = {};
-    if (nested_lanes<kForcing, true>(inner, nd + kPairsAt, q, u, Fs, Fks, Gs, F, Fk, G, Hs, GQs, GUs, Hl, GQ,
-                                     GU) != FK_OK)
-      return FK_OUT_OF_DOMAIN;
-    const V W = nd[1];
-    const V* H = kPrecomputed ? nd + kPairsAt : Hl;
-    (void)H;
-    (void)G;
-    (void)GQ;
-    (void)GU;
-    (void)W;
-    if constexpr (kForcing) {
+// One lane group's node code, printed with vector locals: the forcing Jacobian's (into jacc), the
+// mass Jacobian's (into dacc) and, for the combined jacobians, the mass's (into acc). Each is a
+// function of its own, not inlined, so that it compiles alone whether one kernel's loop or the
+// combined jacobians' loop calls it (their node code in one loop body compiled to slower code at
+// nonlinear 3x5: docs/kernel_bench.md, "The Jacobians in right-hand sides").
+#define FK_NODE_PARAMS                                                                                       \
+  const double *q, const double *u, const double *c, const double *a, const V *nd, const V &F, const V &G, \
+      const V *Fk, const V *H, const V *GQ, const V *GU, V *sums
+#define FK_NODE_UNUSED \
+  (void)q;             \
+  (void)u;             \
+  (void)c;             \
+  (void)a;             \
+  (void)F;             \
+  (void)G;             \
+  (void)Fk;            \
+  (void)H;             \
+  (void)GQ;            \
+  (void)GU;            \
+  const V W = nd[1];   \
+  (void)W
+__attribute__((noinline)) int forcing_jacobian_node(FK_NODE_PARAMS) {
+  FK_NODE_UNUSED;
+  V* jacc = sums;
+  {
     V s = {};
     V s1 = {};
     V s2 = {};
@@ -587,7 +580,13 @@ int jacobian_lanes(const double* q, const double* u, const double* c, const doub
       jacc[30] = fk_v(-W * t8 + jacc[30]);
       jacc[31] = fk_v(W * (jd7 * t2 + u2 * t7) + jacc[31]);
     }
-    } else {
+  }
+  return FK_OK;
+}
+__attribute__((noinline)) int mass_jacobian_node(FK_NODE_PARAMS) {
+  FK_NODE_UNUSED;
+  V* dacc = sums;
+  {
     V s = {};
     V u2 = {};
     {
@@ -612,12 +611,96 @@ int jacobian_lanes(const double* q, const double* u, const double* c, const doub
       dacc[2] = fk_v(W * t1 + dacc[2]);
       dacc[3] = fk_v(W * (jd11 * (s * c[0] - F * c[0] + nd[0] * c[0]) - u2 * t0 - Fk[0] * B1 * c[0] - nd[2] * t2) + dacc[3]);
     }
-    }
+  }
+  return FK_OK;
+}
+
+// The Jacobians' node sums over the first kOuter - kOuter % kLanes outer nodes, kLanes a step (as
+// mass_forcing_lanes): forcing_jacobian's (kForcing, into jaccs) or mass_jacobian's (into daccs).
+// The nested integrals come back at the last of them (the nodes left are the scalar loop's).
+template <bool kForcing>
+int jacobian_lanes(const double* q, const double* u, const double* c, const double* a, double& Fs, double* Fks,
+                   double& Gs, double* Hs, double* GQs, double* GUs, double* sums) {
+  constexpr int kSums = kForcing ? 2 * kN * kN : kN * kN;
+  V acc[kSums] = {};
+  const double* inner = c + kInnerTable;
+  for (int g = 0; g + kLanes <= kOuter; g += kLanes, inner += kLanes * kInner * kPointStride) {
+    const double* row = c + kOuterTable + g * kOuterStride;
+    V nv[kOuterStride];
+    for (int j = 0; j < kOuterStride; ++j) nv[j] = fk_gather(row, kOuterStride, j);
+    const V* nd = nv;
+    V F = {}, G = {}, Fk[kBending] = {}, Hl[kPairs] = {}, GQ[kBending] = {}, GU[kBending] = {};
+    if (nested_lanes<kForcing, true>(inner, nd + kPairsAt, q, u, Fs, Fks, Gs, F, Fk, G, Hs, GQs, GUs, Hl, GQ,
+                                     GU) != FK_OK)
+      return FK_OUT_OF_DOMAIN;
+    const V* H = kPrecomputed ? nd + kPairsAt : Hl;
+    const int rc = kForcing ? forcing_jacobian_node(q, u, c, a, nd, F, G, Fk, H, GQ, GU, acc)
+                            : mass_jacobian_node(q, u, c, a, nd, F, G, Fk, H, GQ, GU, acc);
+    if (rc != FK_OK) return rc;
   }
   for (int i = 0; i < kSums; ++i) sums[i] = fk_lane_sum(acc[i]);
   return FK_OK;
 }
 
+
+__attribute__((noinline)) int mass_node(FK_NODE_PARAMS) {
+  FK_NODE_UNUSED;
+  V* acc = sums;
+    V s = {};
+    V u2 = {};
+    {
+      u2 = fk_v(nd[2] * q[0]);
+    }
+  {
+      const auto t0 = Fk[0] * c[0];
+      const auto t1 = nd[2] * c[0];
+      acc[0] = fk_v(W * (Fk[0] * t0 + nd[2] * t1) + acc[0]);
+      const auto t2 = W * c[0];
+      acc[1] = fk_v(-Fk[0] * t2 + acc[1]);
+      acc[2] = fk_v(t2 + acc[2]);
+      acc[3] = fk_v(W * t1 + acc[3]);
+      acc[4] = fk_v(t2 + acc[4]);
+      const auto t3 = s * c[0];
+      const auto t4 = F * c[0];
+      const auto t5 = nd[0] * c[0];
+      const auto t6 = t3 - t4 + t5;
+      acc[5] = fk_v(W * (nd[2] * t6 + u2 * t0) + acc[5]);
+      acc[6] = fk_v(-u2 * t2 + acc[6]);
+      acc[7] = fk_v(W * t6 + acc[7]);
+      const auto t7 = nd[0] * c[1];
+      acc[8] = fk_v(W * (s * (t3 - F * c[1] + t7) + F * (t4 - t7) + u2 * u2 * c[0] + nd[0] * t5) + acc[8]);
+  }
+  return FK_OK;
+}
+
+// The combined jacobians' node sums over every outer node (kOuter a multiple of kLanes), kLanes a
+// step, in one loop: the nested pass once a lane group (with rates and second derivatives; its F,
+// F_k, H are also mass_jacobian's and the mass's), then the three node codes on it.
+int jacobians_lanes(const double* q, const double* u, const double* c, const double* a, double* jsums,
+                    double* dsums, double* msums) {
+  V jacc[2 * kN * kN] = {}, dacc[kN * kN] = {}, macc[9] = {};
+  double Fs = 0, Gs = 0, Fks[kBending] = {}, Hs[kPairs] = {}, GQs[kBending] = {}, GUs[kBending] = {};
+  const double* inner = c + kInnerTable;
+  for (int g = 0; g + kLanes <= kOuter; g += kLanes, inner += kLanes * kInner * kPointStride) {
+    const double* row = c + kOuterTable + g * kOuterStride;
+    V nv[kOuterStride];
+    for (int j = 0; j < kOuterStride; ++j) nv[j] = fk_gather(row, kOuterStride, j);
+    const V* nd = nv;
+    V F = {}, G = {}, Fk[kBending] = {}, Hl[kPairs] = {}, GQ[kBending] = {}, GU[kBending] = {};
+    if (nested_lanes<true, true>(inner, nd + kPairsAt, q, u, Fs, Fks, Gs, F, Fk, G, Hs, GQs, GUs, Hl, GQ, GU) !=
+        FK_OK)
+      return FK_OUT_OF_DOMAIN;
+    const V* H = kPrecomputed ? nd + kPairsAt : Hl;
+    if (forcing_jacobian_node(q, u, c, a, nd, F, G, Fk, H, GQ, GU, jacc) != FK_OK ||
+        mass_jacobian_node(q, u, c, a, nd, F, G, Fk, H, GQ, GU, dacc) != FK_OK ||
+        mass_node(q, u, c, a, nd, F, G, Fk, H, GQ, GU, macc) != FK_OK)
+      return FK_OUT_OF_DOMAIN;
+  }
+  for (int i = 0; i < 2 * kN * kN; ++i) jsums[i] = fk_lane_sum(jacc[i]);
+  for (int i = 0; i < kN * kN; ++i) dsums[i] = fk_lane_sum(dacc[i]);
+  for (int j = 0; j < 9; ++j) msums[j] = fk_lane_sum(macc[j]);
+  return FK_OK;
+}
 
 // mass_forcing's node sums over the first kOuter - kOuter % kLanes outer nodes, kLanes a step;
 // F, Fk, G come back at the last of them (the nodes left are the scalar loop's).
@@ -1542,10 +1625,84 @@ int rigid_columns_forcing_body(double t, const double* q, const double* u, const
   return rc;
 }
 
-// [df/dq | df/du | D | M], n x 4n: forcing_jacobian, mass_jacobian and mass called in turn (their
-// node code in one loop, sharing the nested pass, compiled to slower code: docs/field_models.md).
+// [df/dq | df/du | D | M], n x 4n. With the lanes and kOuter a multiple of kLanes: one loop for
+// all three (jacobians_lanes), then the forcing Jacobian's loads part and M's store; otherwise
+// forcing_jacobian, mass_jacobian and mass called in turn (docs/kernel_bench.md, "The Jacobians
+// in right-hand sides").
 int jacobians_body(double t, const double* q, const double* u, const double* loads, const double* c,
                            const double* a, double* JDM) {
+  if (kOuter % kLanes == 0 && lanes_here()) {
+    (void)t;
+    (void)loads;
+    double jacc[2 * kN * kN] = {}, macc[9] = {};
+    if (jacobians_lanes(q, u, c, a, jacc, JDM + 2 * kN * kN, macc) != FK_OK) return FK_OUT_OF_DOMAIN;
+    {
+      double* M = JDM + 3 * kN * kN;
+  M[0] = macc[0];
+  M[4] = macc[1];
+  M[1] = macc[1];
+  M[5] = macc[2];
+  M[8] = macc[3];
+  M[2] = macc[3];
+  M[10] = macc[4];
+  M[12] = macc[5];
+  M[3] = macc[5];
+  M[13] = macc[6];
+  M[7] = macc[6];
+  M[14] = macc[7];
+  M[11] = macc[7];
+  M[15] = macc[8];
+    }
+    double* J = JDM;
+    for (int i = 0; i < 2 * kN * kN; ++i) J[i] = jacc[i];
+  double s1T = 0, wT = 0;
+  {
+    wT = q[0] * c[8];
+  }
+  const double cwT = 1.0 - wT * wT;
+  if (!(cwT > 0)) return FK_OUT_OF_DOMAIN;
+  const double sqT = std::sqrt(cwT), isqT = 1.0 / sqT;
+  (void)isqT;
+  double rrT = 0;
+  {
+    rrT = s1T * (s1T + sqT * 2.0) + wT * wT + sqT * sqT;
+  }
+  const double inrmT = 1.0 / std::sqrt(rrT);
+  (void)s1T;
+  double FR = 0, GR = 0, FkR[kBending] = {}, HRl[kPairs] = {};
+  if (c[kForceLength] != 0 && nested<false, true>(c + kForceTable, kForce, c + kEndPairs + kPairs, q,
+                                                  nullptr, FR, FkR, GR, HRl) != FK_OK)
+    return FK_OUT_OF_DOMAIN;
+  const double* HR = kPrecomputed ? c + kEndPairs + kPairs : HRl;
+  (void)HR;
+  double sR = 0, u2R = 0;
+  {
+    u2R = q[0] * c[9];
+  }
+  (void)sR;
+  (void)u2R;
+  {
+    const double st = std::sin(q[3]);
+    const double ct = std::cos(q[3]);
+    const double t0 = s1T * c[21];
+    const double t1 = isqT * c[21];
+    const double t2 = sqT * c[21];
+    const double t3 = st * loads[4];
+    const double t4 = ct * loads[3];
+    J[0] = loads[0] * wT * inrmT * inrmT * (isqT * (inrmT * inrmT * (s1T * (t0 + wT * wT * t1 + sqT * c[22]) + wT * wT * (sqT * t1 - c[21]) + sqT * t2) + wT * wT * isqT * isqT * c[23] + c[23]) - inrmT * inrmT * (t0 + t2)) - HR[0] * (t3 + t4 + loads[1]) + jacc[0];
+    const double t5 = st * loads[3];
+    const double t6 = ct * loads[4];
+    const double t7 = loads[4] * c[9];
+    const double t8 = loads[3] * c[9];
+    J[3] = FkR[0] * (t5 - t6 - loads[2]) - st * t7 - ct * t8 - loads[1] * c[9] + jacc[3];
+    J[12] = st * (loads[3] * FkR[0] - t7) - ct * (t8 + loads[4] * FkR[0]) + jacc[12];
+    J[13] = -t5 + t6 + jacc[13];
+    J[14] = -t3 - t4 + jacc[14];
+    const double t9 = sR * (-1.0) + FR - c[10];
+    J[15] = st * (loads[4] * t9 + loads[3] * u2R) + ct * (loads[3] * t9 - loads[4] * u2R) + jacc[15];
+  }
+    return FK_OK;
+  }
   if (const int rc = forcing_jacobian_body(t, q, u, loads, c, JDM); rc != FK_OK) return rc;
   if (const int rc = mass_jacobian_body(q, c, a, JDM + 2 * kN * kN); rc != FK_OK) return rc;
   return mass_body(q, c, JDM + 3 * kN * kN);

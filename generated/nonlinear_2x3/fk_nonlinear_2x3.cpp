@@ -666,38 +666,31 @@ inline int nested_lanes(const double* table, const V* pairs, const double* q, co
   return FK_OK;
 }
 
-// The Jacobians' node sums over the first kOuter - kOuter % kLanes outer nodes, kLanes a step (as
-// mass_forcing_lanes): forcing_jacobian's (kForcing, into jaccs) or mass_jacobian's (into daccs).
-// The nested integrals come back at the last of them (the nodes left are the scalar loop's).
-template <bool kForcing>
-int jacobian_lanes(const double* q, const double* u, const double* c, const double* a, double& Fs, double* Fks,
-                   double& Gs, double* Hs, double* GQs, double* GUs, double* sums) {
-  (void)u;
-  (void)a;
-  constexpr int kSums = kForcing ? 2 * kN * kN : kN * kN;
-  V acc[kSums] = {};
-  V* jacc = acc;
-  V* dacc = acc;
-  (void)jacc;
-  (void)dacc;
-  const double* inner = c + kInnerTable;
-  for (int g = 0; g + kLanes <= kOuter; g += kLanes, inner += kLanes * kInner * kPointStride) {
-    const double* row = c + kOuterTable + g * kOuterStride;
-    V nv[kOuterStride];
-    for (int j = 0; j < kOuterStride; ++j) nv[j] = fk_gather(row, kOuterStride, j);
-    const V* nd = nv;
-    V F = {}, G = {}, Fk[kBending] = {}, Hl[kPairs] = {}, GQ[kBending] = {}, GU[kBending] = {};
-    if (nested_lanes<kForcing, true>(inner, nd + kPairsAt, q, u, Fs, Fks, Gs, F, Fk, G, Hs, GQs, GUs, Hl, GQ,
-                                     GU) != FK_OK)
-      return FK_OUT_OF_DOMAIN;
-    const V W = nd[1];
-    const V* H = kPrecomputed ? nd + kPairsAt : Hl;
-    (void)H;
-    (void)G;
-    (void)GQ;
-    (void)GU;
-    (void)W;
-    if constexpr (kForcing) {
+// One lane group's node code, printed with vector locals: the forcing Jacobian's (into jacc), the
+// mass Jacobian's (into dacc) and, for the combined jacobians, the mass's (into acc). Each is a
+// function of its own, not inlined, so that it compiles alone whether one kernel's loop or the
+// combined jacobians' loop calls it (their node code in one loop body compiled to slower code at
+// nonlinear 3x5: docs/kernel_bench.md, "The Jacobians in right-hand sides").
+#define FK_NODE_PARAMS                                                                                       \
+  const double *q, const double *u, const double *c, const double *a, const V *nd, const V &F, const V &G, \
+      const V *Fk, const V *H, const V *GQ, const V *GU, V *sums
+#define FK_NODE_UNUSED \
+  (void)q;             \
+  (void)u;             \
+  (void)c;             \
+  (void)a;             \
+  (void)F;             \
+  (void)G;             \
+  (void)Fk;            \
+  (void)H;             \
+  (void)GQ;            \
+  (void)GU;            \
+  const V W = nd[1];   \
+  (void)W
+__attribute__((noinline)) int forcing_jacobian_node(FK_NODE_PARAMS) {
+  FK_NODE_UNUSED;
+  V* jacc = sums;
+  {
     V s = {};
     V s1 = {};
     V s2 = {};
@@ -1078,7 +1071,13 @@ int jacobian_lanes(const double* q, const double* u, const double* c, const doub
       jacc[126] = fk_v(-W * t24 + jacc[126]);
       jacc[127] = fk_v(W * (jd19 * t6 + u2 * t23) + jacc[127]);
     }
-    } else {
+  }
+  return FK_OK;
+}
+__attribute__((noinline)) int mass_jacobian_node(FK_NODE_PARAMS) {
+  FK_NODE_UNUSED;
+  V* dacc = sums;
+  {
     V s = {};
     V u2 = {};
     {
@@ -1151,12 +1150,129 @@ int jacobian_lanes(const double* q, const double* u, const double* c, const doub
       dacc[38] = fk_v(W * t13 + dacc[38]);
       dacc[39] = fk_v(W * (jd47 * t1 - u2 * t12 - Fk[2] * t2 - nd[10] * t6) + dacc[39]);
     }
-    }
+  }
+  return FK_OK;
+}
+
+// The Jacobians' node sums over the first kOuter - kOuter % kLanes outer nodes, kLanes a step (as
+// mass_forcing_lanes): forcing_jacobian's (kForcing, into jaccs) or mass_jacobian's (into daccs).
+// The nested integrals come back at the last of them (the nodes left are the scalar loop's).
+template <bool kForcing>
+int jacobian_lanes(const double* q, const double* u, const double* c, const double* a, double& Fs, double* Fks,
+                   double& Gs, double* Hs, double* GQs, double* GUs, double* sums) {
+  constexpr int kSums = kForcing ? 2 * kN * kN : kN * kN;
+  V acc[kSums] = {};
+  const double* inner = c + kInnerTable;
+  for (int g = 0; g + kLanes <= kOuter; g += kLanes, inner += kLanes * kInner * kPointStride) {
+    const double* row = c + kOuterTable + g * kOuterStride;
+    V nv[kOuterStride];
+    for (int j = 0; j < kOuterStride; ++j) nv[j] = fk_gather(row, kOuterStride, j);
+    const V* nd = nv;
+    V F = {}, G = {}, Fk[kBending] = {}, Hl[kPairs] = {}, GQ[kBending] = {}, GU[kBending] = {};
+    if (nested_lanes<kForcing, true>(inner, nd + kPairsAt, q, u, Fs, Fks, Gs, F, Fk, G, Hs, GQs, GUs, Hl, GQ,
+                                     GU) != FK_OK)
+      return FK_OUT_OF_DOMAIN;
+    const V* H = kPrecomputed ? nd + kPairsAt : Hl;
+    const int rc = kForcing ? forcing_jacobian_node(q, u, c, a, nd, F, G, Fk, H, GQ, GU, acc)
+                            : mass_jacobian_node(q, u, c, a, nd, F, G, Fk, H, GQ, GU, acc);
+    if (rc != FK_OK) return rc;
   }
   for (int i = 0; i < kSums; ++i) sums[i] = fk_lane_sum(acc[i]);
   return FK_OK;
 }
 
+
+__attribute__((noinline)) int mass_node(FK_NODE_PARAMS) {
+  FK_NODE_UNUSED;
+  V* acc = sums;
+    V s = {};
+    V u2 = {};
+    {
+      s = fk_v(nd[2] * q[0] + nd[3] * q[1]);
+      u2 = fk_v(nd[8] * q[2] + nd[9] * q[3] + nd[10] * q[4]);
+    }
+  {
+      const auto t0 = nd[2] * c[0];
+      acc[0] = fk_v(W * nd[2] * t0 + acc[0]);
+      const auto t1 = nd[3] * c[0];
+      acc[1] = fk_v(W * nd[2] * t1 + acc[1]);
+      acc[2] = fk_v(W * nd[3] * t1 + acc[2]);
+      const auto t2 = W * t0;
+      acc[3] = fk_v(-Fk[0] * t2 + acc[3]);
+      const auto t3 = W * t1;
+      acc[4] = fk_v(-Fk[0] * t3 + acc[4]);
+      const auto t4 = Fk[0] * c[0];
+      const auto t5 = nd[8] * c[0];
+      acc[5] = fk_v(W * (Fk[0] * t4 + nd[8] * t5) + acc[5]);
+      acc[6] = fk_v(-Fk[1] * t2 + acc[6]);
+      acc[7] = fk_v(-Fk[1] * t3 + acc[7]);
+      const auto t6 = Fk[1] * c[0];
+      const auto t7 = nd[9] * c[0];
+      acc[8] = fk_v(W * (Fk[0] * t6 + nd[8] * t7) + acc[8]);
+      acc[9] = fk_v(W * (Fk[1] * t6 + nd[9] * t7) + acc[9]);
+      acc[10] = fk_v(-Fk[2] * t2 + acc[10]);
+      acc[11] = fk_v(-Fk[2] * t3 + acc[11]);
+      const auto t8 = Fk[2] * c[0];
+      const auto t9 = nd[10] * c[0];
+      acc[12] = fk_v(W * (Fk[0] * t8 + nd[8] * t9) + acc[12]);
+      acc[13] = fk_v(W * (Fk[1] * t8 + nd[9] * t9) + acc[13]);
+      acc[14] = fk_v(W * (Fk[2] * t8 + nd[10] * t9) + acc[14]);
+      acc[15] = fk_v(t2 + acc[15]);
+      acc[16] = fk_v(t3 + acc[16]);
+      const auto t10 = W * c[0];
+      acc[17] = fk_v(-Fk[0] * t10 + acc[17]);
+      acc[18] = fk_v(-Fk[1] * t10 + acc[18]);
+      acc[19] = fk_v(-Fk[2] * t10 + acc[19]);
+      acc[20] = fk_v(t10 + acc[20]);
+      acc[21] = fk_v(W * t5 + acc[21]);
+      acc[22] = fk_v(W * t7 + acc[22]);
+      acc[23] = fk_v(W * t9 + acc[23]);
+      acc[24] = fk_v(t10 + acc[24]);
+      acc[25] = fk_v(-u2 * t2 + acc[25]);
+      acc[26] = fk_v(-u2 * t3 + acc[26]);
+      const auto t11 = s * c[0];
+      const auto t12 = F * c[0];
+      const auto t13 = nd[0] * c[0];
+      const auto t14 = t11 - t12 + t13;
+      acc[27] = fk_v(W * (nd[8] * t14 + u2 * t4) + acc[27]);
+      acc[28] = fk_v(W * (nd[9] * t14 + u2 * t6) + acc[28]);
+      acc[29] = fk_v(W * (nd[10] * t14 + u2 * t8) + acc[29]);
+      acc[30] = fk_v(-u2 * t10 + acc[30]);
+      acc[31] = fk_v(W * t14 + acc[31]);
+      const auto t15 = nd[0] * c[1];
+      acc[32] = fk_v(W * (s * (t11 - F * c[1] + t15) + F * (t12 - t15) + u2 * u2 * c[0] + nd[0] * t13) + acc[32]);
+  }
+  return FK_OK;
+}
+
+// The combined jacobians' node sums over every outer node (kOuter a multiple of kLanes), kLanes a
+// step, in one loop: the nested pass once a lane group (with rates and second derivatives; its F,
+// F_k, H are also mass_jacobian's and the mass's), then the three node codes on it.
+int jacobians_lanes(const double* q, const double* u, const double* c, const double* a, double* jsums,
+                    double* dsums, double* msums) {
+  V jacc[2 * kN * kN] = {}, dacc[kN * kN] = {}, macc[33] = {};
+  double Fs = 0, Gs = 0, Fks[kBending] = {}, Hs[kPairs] = {}, GQs[kBending] = {}, GUs[kBending] = {};
+  const double* inner = c + kInnerTable;
+  for (int g = 0; g + kLanes <= kOuter; g += kLanes, inner += kLanes * kInner * kPointStride) {
+    const double* row = c + kOuterTable + g * kOuterStride;
+    V nv[kOuterStride];
+    for (int j = 0; j < kOuterStride; ++j) nv[j] = fk_gather(row, kOuterStride, j);
+    const V* nd = nv;
+    V F = {}, G = {}, Fk[kBending] = {}, Hl[kPairs] = {}, GQ[kBending] = {}, GU[kBending] = {};
+    if (nested_lanes<true, true>(inner, nd + kPairsAt, q, u, Fs, Fks, Gs, F, Fk, G, Hs, GQs, GUs, Hl, GQ, GU) !=
+        FK_OK)
+      return FK_OUT_OF_DOMAIN;
+    const V* H = kPrecomputed ? nd + kPairsAt : Hl;
+    if (forcing_jacobian_node(q, u, c, a, nd, F, G, Fk, H, GQ, GU, jacc) != FK_OK ||
+        mass_jacobian_node(q, u, c, a, nd, F, G, Fk, H, GQ, GU, dacc) != FK_OK ||
+        mass_node(q, u, c, a, nd, F, G, Fk, H, GQ, GU, macc) != FK_OK)
+      return FK_OUT_OF_DOMAIN;
+  }
+  for (int i = 0; i < 2 * kN * kN; ++i) jsums[i] = fk_lane_sum(jacc[i]);
+  for (int i = 0; i < kN * kN; ++i) dsums[i] = fk_lane_sum(dacc[i]);
+  for (int j = 0; j < 33; ++j) msums[j] = fk_lane_sum(macc[j]);
+  return FK_OK;
+}
 
 // mass_forcing's node sums over the first kOuter - kOuter % kLanes outer nodes, kLanes a step;
 // F, Fk, G come back at the last of them (the nodes left are the scalar loop's).
@@ -2742,10 +2858,212 @@ int rigid_columns_forcing_body(double t, const double* q, const double* u, const
   return rc;
 }
 
-// [df/dq | df/du | D | M], n x 4n: forcing_jacobian, mass_jacobian and mass called in turn (their
-// node code in one loop, sharing the nested pass, compiled to slower code: docs/field_models.md).
+// [df/dq | df/du | D | M], n x 4n. With the lanes and kOuter a multiple of kLanes: one loop for
+// all three (jacobians_lanes), then the forcing Jacobian's loads part and M's store; otherwise
+// forcing_jacobian, mass_jacobian and mass called in turn (docs/kernel_bench.md, "The Jacobians
+// in right-hand sides").
 int jacobians_body(double t, const double* q, const double* u, const double* loads, const double* c,
                            const double* a, double* JDM) {
+  if (kOuter % kLanes == 0 && lanes_here()) {
+    (void)t;
+    (void)loads;
+    double jacc[2 * kN * kN] = {}, macc[33] = {};
+    if (jacobians_lanes(q, u, c, a, jacc, JDM + 2 * kN * kN, macc) != FK_OK) return FK_OUT_OF_DOMAIN;
+    {
+      double* M = JDM + 3 * kN * kN;
+  M[0] = macc[0];
+  M[8] = macc[1];
+  M[1] = macc[1];
+  M[9] = macc[2];
+  M[16] = macc[3];
+  M[2] = macc[3];
+  M[17] = macc[4];
+  M[10] = macc[4];
+  M[18] = macc[5];
+  M[24] = macc[6];
+  M[3] = macc[6];
+  M[25] = macc[7];
+  M[11] = macc[7];
+  M[26] = macc[8];
+  M[19] = macc[8];
+  M[27] = macc[9];
+  M[32] = macc[10];
+  M[4] = macc[10];
+  M[33] = macc[11];
+  M[12] = macc[11];
+  M[34] = macc[12];
+  M[20] = macc[12];
+  M[35] = macc[13];
+  M[28] = macc[13];
+  M[36] = macc[14];
+  M[40] = macc[15];
+  M[5] = macc[15];
+  M[41] = macc[16];
+  M[13] = macc[16];
+  M[42] = macc[17];
+  M[21] = macc[17];
+  M[43] = macc[18];
+  M[29] = macc[18];
+  M[44] = macc[19];
+  M[37] = macc[19];
+  M[45] = macc[20];
+  M[50] = macc[21];
+  M[22] = macc[21];
+  M[51] = macc[22];
+  M[30] = macc[22];
+  M[52] = macc[23];
+  M[38] = macc[23];
+  M[54] = macc[24];
+  M[56] = macc[25];
+  M[7] = macc[25];
+  M[57] = macc[26];
+  M[15] = macc[26];
+  M[58] = macc[27];
+  M[23] = macc[27];
+  M[59] = macc[28];
+  M[31] = macc[28];
+  M[60] = macc[29];
+  M[39] = macc[29];
+  M[61] = macc[30];
+  M[47] = macc[30];
+  M[62] = macc[31];
+  M[55] = macc[31];
+  M[63] = macc[32];
+    }
+    double* J = JDM;
+    for (int i = 0; i < 2 * kN * kN; ++i) J[i] = jacc[i];
+  double s1T = 0, wT = 0;
+  {
+    s1T = q[0] * c[8] + q[1] * c[9];
+    wT = q[2] * c[10] + q[3] * c[11] + q[4] * c[12];
+  }
+  const double cwT = 1.0 - wT * wT;
+  if (!(cwT > 0)) return FK_OUT_OF_DOMAIN;
+  const double sqT = std::sqrt(cwT), isqT = 1.0 / sqT;
+  (void)isqT;
+  double rrT = 0;
+  {
+    rrT = s1T * (s1T + sqT * 2.0) + wT * wT + sqT * sqT;
+  }
+  const double inrmT = 1.0 / std::sqrt(rrT);
+  (void)s1T;
+  double FR = 0, GR = 0, FkR[kBending] = {}, HRl[kPairs] = {};
+  if (c[kForceLength] != 0 && nested<false, true>(c + kForceTable, kForce, c + kEndPairs + kPairs, q,
+                                                  nullptr, FR, FkR, GR, HRl) != FK_OK)
+    return FK_OUT_OF_DOMAIN;
+  const double* HR = kPrecomputed ? c + kEndPairs + kPairs : HRl;
+  (void)HR;
+  double sR = 0, u2R = 0;
+  {
+    sR = q[0] * c[13] + q[1] * c[14];
+    u2R = q[2] * c[15] + q[3] * c[16] + q[4] * c[17];
+  }
+  (void)sR;
+  (void)u2R;
+  {
+    const double st = std::sin(q[7]);
+    const double ct = std::cos(q[7]);
+    J[0] = loads[0] * wT * inrmT * inrmT * inrmT * inrmT * (s1T * c[30] + sqT * c[30]) + jacc[0];
+    const double t0 = loads[0] * wT * inrmT * inrmT * inrmT * inrmT * (s1T * c[31] + sqT * c[31]);
+    J[1] = t0 + jacc[1];
+    const double t1 = s1T * c[32];
+    const double t2 = wT * wT * isqT * c[32];
+    const double t3 = sqT * c[32];
+    J[2] = loads[0] * inrmT * inrmT * (-inrmT * inrmT * (s1T * (t1 + t2 + sqT * c[33]) + sqT * (t2 + t3)) + c[34]) + jacc[2];
+    const double t4 = s1T * c[35];
+    const double t5 = wT * wT * isqT * c[35];
+    const double t6 = sqT * c[35];
+    J[3] = loads[0] * inrmT * inrmT * (-inrmT * inrmT * (s1T * (t4 + t5 + sqT * c[36]) + sqT * (t5 + t6)) + c[37]) + jacc[3];
+    const double t7 = s1T * c[38];
+    const double t8 = wT * wT * isqT * c[38];
+    const double t9 = sqT * c[38];
+    J[4] = loads[0] * inrmT * inrmT * (-inrmT * inrmT * (s1T * (t7 + t8 + sqT * c[39]) + sqT * (t8 + t9)) + c[40]) + jacc[4];
+    const double t10 = -st * loads[3] * c[13];
+    const double t11 = ct * loads[4] * c[13];
+    J[7] = t10 + t11 + loads[2] * c[13] + jacc[7];
+    J[8] = t0 + jacc[8];
+    J[9] = loads[0] * wT * inrmT * inrmT * inrmT * inrmT * (s1T * c[41] + sqT * c[41]) + jacc[9];
+    const double t12 = s1T * c[42];
+    const double t13 = wT * wT * isqT * c[42];
+    const double t14 = sqT * c[42];
+    J[10] = loads[0] * inrmT * inrmT * (-inrmT * inrmT * (s1T * (t12 + t13 + sqT * c[43]) + sqT * (t13 + t14)) + c[44]) + jacc[10];
+    const double t15 = s1T * c[45];
+    const double t16 = wT * wT * isqT * c[45];
+    const double t17 = sqT * c[45];
+    J[11] = loads[0] * inrmT * inrmT * (-inrmT * inrmT * (s1T * (t15 + t16 + sqT * c[46]) + sqT * (t16 + t17)) + c[47]) + jacc[11];
+    const double t18 = s1T * c[48];
+    const double t19 = wT * wT * isqT * c[48];
+    const double t20 = sqT * c[48];
+    J[12] = loads[0] * inrmT * inrmT * (-inrmT * inrmT * (s1T * (t18 + t19 + sqT * c[49]) + sqT * (t19 + t20)) + c[50]) + jacc[12];
+    const double t21 = -st * loads[3] * c[14];
+    const double t22 = ct * loads[4] * c[14];
+    J[15] = t21 + t22 + loads[2] * c[14] + jacc[15];
+    J[16] = loads[0] * inrmT * inrmT * (wT * wT * inrmT * inrmT * (-isqT * (t1 + t3) + c[32]) - c[34]) + jacc[16];
+    J[17] = loads[0] * inrmT * inrmT * (wT * wT * inrmT * inrmT * (-isqT * (t12 + t14) + c[42]) - c[44]) + jacc[17];
+    const double t23 = s1T * c[51];
+    const double t24 = isqT * c[51];
+    const double t25 = sqT * c[51];
+    const double t26 = st * loads[4];
+    const double t27 = ct * loads[3];
+    const double t28 = t26 + t27 + loads[1];
+    J[18] = loads[0] * wT * inrmT * inrmT * (isqT * (inrmT * inrmT * (s1T * (t23 + wT * wT * t24 + sqT * c[52]) + wT * wT * (sqT * t24 - c[51]) + sqT * t25) + wT * wT * isqT * isqT * c[53] + c[53]) - inrmT * inrmT * (t23 + t25)) - HR[0] * t28 + jacc[18];
+    const double t29 = s1T * c[54];
+    const double t30 = isqT * c[54];
+    const double t31 = sqT * c[54];
+    const double t32 = loads[0] * wT * inrmT * inrmT * (isqT * (inrmT * inrmT * (s1T * (t29 + wT * wT * t30 + sqT * c[55]) + wT * wT * (sqT * t30 - c[54]) + sqT * t31) + wT * wT * isqT * isqT * c[56] + c[56]) - inrmT * inrmT * (t29 + t31));
+    const double t33 = -HR[1] * t28;
+    J[19] = t32 + t33 + jacc[19];
+    const double t34 = s1T * c[57];
+    const double t35 = isqT * c[57];
+    const double t36 = sqT * c[57];
+    const double t37 = loads[0] * wT * inrmT * inrmT * (isqT * (inrmT * inrmT * (s1T * (t34 + wT * wT * t35 + sqT * c[58]) + wT * wT * (sqT * t35 - c[57]) + sqT * t36) + wT * wT * isqT * isqT * c[59] + c[59]) - inrmT * inrmT * (t34 + t36));
+    const double t38 = -HR[3] * t28;
+    J[20] = t37 + t38 + jacc[20];
+    const double t39 = st * loads[3];
+    const double t40 = ct * loads[4];
+    const double t41 = t39 - t40 - loads[2];
+    const double t42 = loads[4] * c[15];
+    const double t43 = loads[3] * c[15];
+    J[23] = FkR[0] * t41 - st * t42 - ct * t43 - loads[1] * c[15] + jacc[23];
+    J[24] = loads[0] * inrmT * inrmT * (wT * wT * inrmT * inrmT * (-isqT * (t4 + t6) + c[35]) - c[37]) + jacc[24];
+    J[25] = loads[0] * inrmT * inrmT * (wT * wT * inrmT * inrmT * (-isqT * (t15 + t17) + c[45]) - c[47]) + jacc[25];
+    J[26] = t32 + t33 + jacc[26];
+    const double t44 = s1T * c[60];
+    const double t45 = isqT * c[60];
+    const double t46 = sqT * c[60];
+    J[27] = loads[0] * wT * inrmT * inrmT * (isqT * (inrmT * inrmT * (s1T * (t44 + wT * wT * t45 + sqT * c[61]) + wT * wT * (sqT * t45 - c[60]) + sqT * t46) + wT * wT * isqT * isqT * c[62] + c[62]) - inrmT * inrmT * (t44 + t46)) - HR[2] * t28 + jacc[27];
+    const double t47 = s1T * c[63];
+    const double t48 = isqT * c[63];
+    const double t49 = sqT * c[63];
+    const double t50 = loads[0] * wT * inrmT * inrmT * (isqT * (inrmT * inrmT * (s1T * (t47 + wT * wT * t48 + sqT * c[64]) + wT * wT * (sqT * t48 - c[63]) + sqT * t49) + wT * wT * isqT * isqT * c[65] + c[65]) - inrmT * inrmT * (t47 + t49));
+    const double t51 = -HR[4] * t28;
+    J[28] = t50 + t51 + jacc[28];
+    const double t52 = loads[4] * c[16];
+    const double t53 = loads[3] * c[16];
+    J[31] = FkR[1] * t41 - st * t52 - ct * t53 - loads[1] * c[16] + jacc[31];
+    J[32] = loads[0] * inrmT * inrmT * (wT * wT * inrmT * inrmT * (-isqT * (t7 + t9) + c[38]) - c[40]) + jacc[32];
+    J[33] = loads[0] * inrmT * inrmT * (wT * wT * inrmT * inrmT * (-isqT * (t18 + t20) + c[48]) - c[50]) + jacc[33];
+    J[34] = t37 + t38 + jacc[34];
+    J[35] = t50 + t51 + jacc[35];
+    const double t54 = s1T * c[66];
+    const double t55 = isqT * c[66];
+    const double t56 = sqT * c[66];
+    J[36] = loads[0] * wT * inrmT * inrmT * (isqT * (inrmT * inrmT * (s1T * (t54 + wT * wT * t55 + sqT * c[67]) + wT * wT * (sqT * t55 - c[66]) + sqT * t56) + wT * wT * isqT * isqT * c[68] + c[68]) - inrmT * inrmT * (t54 + t56)) - HR[5] * t28 + jacc[36];
+    const double t57 = loads[4] * c[17];
+    const double t58 = loads[3] * c[17];
+    J[39] = FkR[2] * t41 - st * t57 - ct * t58 - loads[1] * c[17] + jacc[39];
+    J[56] = t10 + t11 + jacc[56];
+    J[57] = t21 + t22 + jacc[57];
+    J[58] = st * (loads[3] * FkR[0] - t42) - ct * (t43 + loads[4] * FkR[0]) + jacc[58];
+    J[59] = st * (loads[3] * FkR[1] - t52) - ct * (t53 + loads[4] * FkR[1]) + jacc[59];
+    J[60] = st * (loads[3] * FkR[2] - t57) - ct * (t58 + loads[4] * FkR[2]) + jacc[60];
+    J[61] = -t39 + t40 + jacc[61];
+    J[62] = -t26 - t27 + jacc[62];
+    const double t59 = sR * (-1.0) + FR - c[18];
+    J[63] = st * (loads[4] * t59 + loads[3] * u2R) + ct * (loads[3] * t59 - loads[4] * u2R) + jacc[63];
+  }
+    return FK_OK;
+  }
   if (const int rc = forcing_jacobian_body(t, q, u, loads, c, JDM); rc != FK_OK) return rc;
   if (const int rc = mass_jacobian_body(q, c, a, JDM + 2 * kN * kN); rc != FK_OK) return rc;
   return mass_body(q, c, JDM + 3 * kN * kN);

@@ -1237,38 +1237,31 @@ inline int nested_lanes(const double* table, const V* pairs, const double* q, co
   return FK_OK;
 }
 
-// The Jacobians' node sums over the first kOuter - kOuter % kLanes outer nodes, kLanes a step (as
-// mass_forcing_lanes): forcing_jacobian's (kForcing, into jaccs) or mass_jacobian's (into daccs).
-// The nested integrals come back at the last of them (the nodes left are the scalar loop's).
-template <bool kForcing>
-int jacobian_lanes(const double* q, const double* u, const double* c, const double* a, double& Fs, double* Fks,
-                   double& Gs, double* Hs, double* GQs, double* GUs, double* sums) {
-  (void)u;
-  (void)a;
-  constexpr int kSums = kForcing ? 2 * kN * kN : kN * kN;
-  V acc[kSums] = {};
-  V* jacc = acc;
-  V* dacc = acc;
-  (void)jacc;
-  (void)dacc;
-  const double* inner = c + kInnerTable;
-  for (int g = 0; g + kLanes <= kOuter; g += kLanes, inner += kLanes * kInner * kPointStride) {
-    const double* row = c + kOuterTable + g * kOuterStride;
-    V nv[kOuterStride];
-    for (int j = 0; j < kOuterStride; ++j) nv[j] = fk_gather(row, kOuterStride, j);
-    const V* nd = nv;
-    V F = {}, G = {}, Fk[kBending] = {}, Hl[kPairs] = {}, GQ[kBending] = {}, GU[kBending] = {};
-    if (nested_lanes<kForcing, true>(inner, nd + kPairsAt, q, u, Fs, Fks, Gs, F, Fk, G, Hs, GQs, GUs, Hl, GQ,
-                                     GU) != FK_OK)
-      return FK_OUT_OF_DOMAIN;
-    const V W = nd[1];
-    const V* H = kPrecomputed ? nd + kPairsAt : Hl;
-    (void)H;
-    (void)G;
-    (void)GQ;
-    (void)GU;
-    (void)W;
-    if constexpr (kForcing) {
+// One lane group's node code, printed with vector locals: the forcing Jacobian's (into jacc), the
+// mass Jacobian's (into dacc) and, for the combined jacobians, the mass's (into acc). Each is a
+// function of its own, not inlined, so that it compiles alone whether one kernel's loop or the
+// combined jacobians' loop calls it (their node code in one loop body compiled to slower code at
+// nonlinear 3x5: docs/kernel_bench.md, "The Jacobians in right-hand sides").
+#define FK_NODE_PARAMS                                                                                       \
+  const double *q, const double *u, const double *c, const double *a, const V *nd, const V &F, const V &G, \
+      const V *Fk, const V *H, const V *GQ, const V *GU, V *sums
+#define FK_NODE_UNUSED \
+  (void)q;             \
+  (void)u;             \
+  (void)c;             \
+  (void)a;             \
+  (void)F;             \
+  (void)G;             \
+  (void)Fk;            \
+  (void)H;             \
+  (void)GQ;            \
+  (void)GU;            \
+  const V W = nd[1];   \
+  (void)W
+__attribute__((noinline)) int forcing_jacobian_node(FK_NODE_PARAMS) {
+  FK_NODE_UNUSED;
+  V* jacc = sums;
+  {
     V s = {};
     V s1 = {};
     V s2 = {};
@@ -1787,7 +1780,13 @@ int jacobian_lanes(const double* q, const double* u, const double* c, const doub
       jacc[240] = fk_v(-W * t41 + jacc[240]);
       jacc[241] = fk_v(W * (jd29 * t9 + u2 * t40) + jacc[241]);
     }
-    } else {
+  }
+  return FK_OK;
+}
+__attribute__((noinline)) int mass_jacobian_node(FK_NODE_PARAMS) {
+  FK_NODE_UNUSED;
+  V* dacc = sums;
+  {
     V s = {};
     V u2 = {};
     {
@@ -1919,12 +1918,164 @@ int jacobian_lanes(const double* q, const double* u, const double* c, const doub
       dacc[86] = fk_v(W * t25 + dacc[86]);
       dacc[87] = fk_v(W * (jd74 * t1 - u2 * t24 - Fk[4] * t2 - nd[15] * t7) + dacc[87]);
     }
-    }
+  }
+  return FK_OK;
+}
+
+// The Jacobians' node sums over the first kOuter - kOuter % kLanes outer nodes, kLanes a step (as
+// mass_forcing_lanes): forcing_jacobian's (kForcing, into jaccs) or mass_jacobian's (into daccs).
+// The nested integrals come back at the last of them (the nodes left are the scalar loop's).
+template <bool kForcing>
+int jacobian_lanes(const double* q, const double* u, const double* c, const double* a, double& Fs, double* Fks,
+                   double& Gs, double* Hs, double* GQs, double* GUs, double* sums) {
+  constexpr int kSums = kForcing ? 2 * kN * kN : kN * kN;
+  V acc[kSums] = {};
+  const double* inner = c + kInnerTable;
+  for (int g = 0; g + kLanes <= kOuter; g += kLanes, inner += kLanes * kInner * kPointStride) {
+    const double* row = c + kOuterTable + g * kOuterStride;
+    V nv[kOuterStride];
+    for (int j = 0; j < kOuterStride; ++j) nv[j] = fk_gather(row, kOuterStride, j);
+    const V* nd = nv;
+    V F = {}, G = {}, Fk[kBending] = {}, Hl[kPairs] = {}, GQ[kBending] = {}, GU[kBending] = {};
+    if (nested_lanes<kForcing, true>(inner, nd + kPairsAt, q, u, Fs, Fks, Gs, F, Fk, G, Hs, GQs, GUs, Hl, GQ,
+                                     GU) != FK_OK)
+      return FK_OUT_OF_DOMAIN;
+    const V* H = kPrecomputed ? nd + kPairsAt : Hl;
+    const int rc = kForcing ? forcing_jacobian_node(q, u, c, a, nd, F, G, Fk, H, GQ, GU, acc)
+                            : mass_jacobian_node(q, u, c, a, nd, F, G, Fk, H, GQ, GU, acc);
+    if (rc != FK_OK) return rc;
   }
   for (int i = 0; i < kSums; ++i) sums[i] = fk_lane_sum(acc[i]);
   return FK_OK;
 }
 
+
+__attribute__((noinline)) int mass_node(FK_NODE_PARAMS) {
+  FK_NODE_UNUSED;
+  V* acc = sums;
+    V s = {};
+    V u2 = {};
+    {
+      s = fk_v(nd[2] * q[0] + nd[3] * q[1] + nd[4] * q[2]);
+      u2 = fk_v(nd[11] * q[3] + nd[12] * q[4] + nd[13] * q[5] + nd[14] * q[6] + nd[15] * q[7]);
+    }
+  {
+      const auto t0 = nd[2] * c[0];
+      acc[0] = fk_v(W * nd[2] * t0 + acc[0]);
+      const auto t1 = nd[3] * c[0];
+      acc[1] = fk_v(W * nd[2] * t1 + acc[1]);
+      acc[2] = fk_v(W * nd[3] * t1 + acc[2]);
+      const auto t2 = nd[4] * c[0];
+      acc[3] = fk_v(W * nd[2] * t2 + acc[3]);
+      acc[4] = fk_v(W * nd[3] * t2 + acc[4]);
+      acc[5] = fk_v(W * nd[4] * t2 + acc[5]);
+      const auto t3 = W * t0;
+      acc[6] = fk_v(-Fk[0] * t3 + acc[6]);
+      const auto t4 = W * t1;
+      acc[7] = fk_v(-Fk[0] * t4 + acc[7]);
+      const auto t5 = W * t2;
+      acc[8] = fk_v(-Fk[0] * t5 + acc[8]);
+      const auto t6 = Fk[0] * c[0];
+      const auto t7 = nd[11] * c[0];
+      acc[9] = fk_v(W * (Fk[0] * t6 + nd[11] * t7) + acc[9]);
+      acc[10] = fk_v(-Fk[1] * t3 + acc[10]);
+      acc[11] = fk_v(-Fk[1] * t4 + acc[11]);
+      acc[12] = fk_v(-Fk[1] * t5 + acc[12]);
+      const auto t8 = Fk[1] * c[0];
+      const auto t9 = nd[12] * c[0];
+      acc[13] = fk_v(W * (Fk[0] * t8 + nd[11] * t9) + acc[13]);
+      acc[14] = fk_v(W * (Fk[1] * t8 + nd[12] * t9) + acc[14]);
+      acc[15] = fk_v(-Fk[2] * t3 + acc[15]);
+      acc[16] = fk_v(-Fk[2] * t4 + acc[16]);
+      acc[17] = fk_v(-Fk[2] * t5 + acc[17]);
+      const auto t10 = Fk[2] * c[0];
+      const auto t11 = nd[13] * c[0];
+      acc[18] = fk_v(W * (Fk[0] * t10 + nd[11] * t11) + acc[18]);
+      acc[19] = fk_v(W * (Fk[1] * t10 + nd[12] * t11) + acc[19]);
+      acc[20] = fk_v(W * (Fk[2] * t10 + nd[13] * t11) + acc[20]);
+      acc[21] = fk_v(-Fk[3] * t3 + acc[21]);
+      acc[22] = fk_v(-Fk[3] * t4 + acc[22]);
+      acc[23] = fk_v(-Fk[3] * t5 + acc[23]);
+      const auto t12 = Fk[3] * c[0];
+      const auto t13 = nd[14] * c[0];
+      acc[24] = fk_v(W * (Fk[0] * t12 + nd[11] * t13) + acc[24]);
+      acc[25] = fk_v(W * (Fk[1] * t12 + nd[12] * t13) + acc[25]);
+      acc[26] = fk_v(W * (Fk[2] * t12 + nd[13] * t13) + acc[26]);
+      acc[27] = fk_v(W * (Fk[3] * t12 + nd[14] * t13) + acc[27]);
+      acc[28] = fk_v(-Fk[4] * t3 + acc[28]);
+      acc[29] = fk_v(-Fk[4] * t4 + acc[29]);
+      acc[30] = fk_v(-Fk[4] * t5 + acc[30]);
+      const auto t14 = Fk[4] * c[0];
+      const auto t15 = nd[15] * c[0];
+      acc[31] = fk_v(W * (Fk[0] * t14 + nd[11] * t15) + acc[31]);
+      acc[32] = fk_v(W * (Fk[1] * t14 + nd[12] * t15) + acc[32]);
+      acc[33] = fk_v(W * (Fk[2] * t14 + nd[13] * t15) + acc[33]);
+      acc[34] = fk_v(W * (Fk[3] * t14 + nd[14] * t15) + acc[34]);
+      acc[35] = fk_v(W * (Fk[4] * t14 + nd[15] * t15) + acc[35]);
+      acc[36] = fk_v(t3 + acc[36]);
+      acc[37] = fk_v(t4 + acc[37]);
+      acc[38] = fk_v(t5 + acc[38]);
+      const auto t16 = W * c[0];
+      acc[39] = fk_v(-Fk[0] * t16 + acc[39]);
+      acc[40] = fk_v(-Fk[1] * t16 + acc[40]);
+      acc[41] = fk_v(-Fk[2] * t16 + acc[41]);
+      acc[42] = fk_v(-Fk[3] * t16 + acc[42]);
+      acc[43] = fk_v(-Fk[4] * t16 + acc[43]);
+      acc[44] = fk_v(t16 + acc[44]);
+      acc[45] = fk_v(W * t7 + acc[45]);
+      acc[46] = fk_v(W * t9 + acc[46]);
+      acc[47] = fk_v(W * t11 + acc[47]);
+      acc[48] = fk_v(W * t13 + acc[48]);
+      acc[49] = fk_v(W * t15 + acc[49]);
+      acc[50] = fk_v(t16 + acc[50]);
+      acc[51] = fk_v(-u2 * t3 + acc[51]);
+      acc[52] = fk_v(-u2 * t4 + acc[52]);
+      acc[53] = fk_v(-u2 * t5 + acc[53]);
+      const auto t17 = s * c[0];
+      const auto t18 = F * c[0];
+      const auto t19 = nd[0] * c[0];
+      const auto t20 = t17 - t18 + t19;
+      acc[54] = fk_v(W * (nd[11] * t20 + u2 * t6) + acc[54]);
+      acc[55] = fk_v(W * (nd[12] * t20 + u2 * t8) + acc[55]);
+      acc[56] = fk_v(W * (nd[13] * t20 + u2 * t10) + acc[56]);
+      acc[57] = fk_v(W * (nd[14] * t20 + u2 * t12) + acc[57]);
+      acc[58] = fk_v(W * (nd[15] * t20 + u2 * t14) + acc[58]);
+      acc[59] = fk_v(-u2 * t16 + acc[59]);
+      acc[60] = fk_v(W * t20 + acc[60]);
+      const auto t21 = nd[0] * c[1];
+      acc[61] = fk_v(W * (s * (t17 - F * c[1] + t21) + F * (t18 - t21) + u2 * u2 * c[0] + nd[0] * t19) + acc[61]);
+  }
+  return FK_OK;
+}
+
+// The combined jacobians' node sums over every outer node (kOuter a multiple of kLanes), kLanes a
+// step, in one loop: the nested pass once a lane group (with rates and second derivatives; its F,
+// F_k, H are also mass_jacobian's and the mass's), then the three node codes on it.
+int jacobians_lanes(const double* q, const double* u, const double* c, const double* a, double* jsums,
+                    double* dsums, double* msums) {
+  V jacc[2 * kN * kN] = {}, dacc[kN * kN] = {}, macc[62] = {};
+  double Fs = 0, Gs = 0, Fks[kBending] = {}, Hs[kPairs] = {}, GQs[kBending] = {}, GUs[kBending] = {};
+  const double* inner = c + kInnerTable;
+  for (int g = 0; g + kLanes <= kOuter; g += kLanes, inner += kLanes * kInner * kPointStride) {
+    const double* row = c + kOuterTable + g * kOuterStride;
+    V nv[kOuterStride];
+    for (int j = 0; j < kOuterStride; ++j) nv[j] = fk_gather(row, kOuterStride, j);
+    const V* nd = nv;
+    V F = {}, G = {}, Fk[kBending] = {}, Hl[kPairs] = {}, GQ[kBending] = {}, GU[kBending] = {};
+    if (nested_lanes<true, true>(inner, nd + kPairsAt, q, u, Fs, Fks, Gs, F, Fk, G, Hs, GQs, GUs, Hl, GQ, GU) !=
+        FK_OK)
+      return FK_OUT_OF_DOMAIN;
+    const V* H = kPrecomputed ? nd + kPairsAt : Hl;
+    if (forcing_jacobian_node(q, u, c, a, nd, F, G, Fk, H, GQ, GU, jacc) != FK_OK ||
+        mass_jacobian_node(q, u, c, a, nd, F, G, Fk, H, GQ, GU, dacc) != FK_OK ||
+        mass_node(q, u, c, a, nd, F, G, Fk, H, GQ, GU, macc) != FK_OK)
+      return FK_OUT_OF_DOMAIN;
+  }
+  for (int i = 0; i < 2 * kN * kN; ++i) jsums[i] = fk_lane_sum(jacc[i]);
+  for (int i = 0; i < kN * kN; ++i) dsums[i] = fk_lane_sum(dacc[i]);
+  for (int j = 0; j < 62; ++j) msums[j] = fk_lane_sum(macc[j]);
+  return FK_OK;
+}
 
 // mass_forcing's node sums over the first kOuter - kOuter % kLanes outer nodes, kLanes a step;
 // F, Fk, G come back at the last of them (the nodes left are the scalar loop's).
@@ -4076,10 +4227,388 @@ int rigid_columns_forcing_body(double t, const double* q, const double* u, const
   return rc;
 }
 
-// [df/dq | df/du | D | M], n x 4n: forcing_jacobian, mass_jacobian and mass called in turn (their
-// node code in one loop, sharing the nested pass, compiled to slower code: docs/field_models.md).
+// [df/dq | df/du | D | M], n x 4n. With the lanes and kOuter a multiple of kLanes: one loop for
+// all three (jacobians_lanes), then the forcing Jacobian's loads part and M's store; otherwise
+// forcing_jacobian, mass_jacobian and mass called in turn (docs/kernel_bench.md, "The Jacobians
+// in right-hand sides").
 int jacobians_body(double t, const double* q, const double* u, const double* loads, const double* c,
                            const double* a, double* JDM) {
+  if (kOuter % kLanes == 0 && lanes_here()) {
+    (void)t;
+    (void)loads;
+    double jacc[2 * kN * kN] = {}, macc[62] = {};
+    if (jacobians_lanes(q, u, c, a, jacc, JDM + 2 * kN * kN, macc) != FK_OK) return FK_OUT_OF_DOMAIN;
+    {
+      double* M = JDM + 3 * kN * kN;
+  M[0] = macc[0];
+  M[11] = macc[1];
+  M[1] = macc[1];
+  M[12] = macc[2];
+  M[22] = macc[3];
+  M[2] = macc[3];
+  M[23] = macc[4];
+  M[13] = macc[4];
+  M[24] = macc[5];
+  M[33] = macc[6];
+  M[3] = macc[6];
+  M[34] = macc[7];
+  M[14] = macc[7];
+  M[35] = macc[8];
+  M[25] = macc[8];
+  M[36] = macc[9];
+  M[44] = macc[10];
+  M[4] = macc[10];
+  M[45] = macc[11];
+  M[15] = macc[11];
+  M[46] = macc[12];
+  M[26] = macc[12];
+  M[47] = macc[13];
+  M[37] = macc[13];
+  M[48] = macc[14];
+  M[55] = macc[15];
+  M[5] = macc[15];
+  M[56] = macc[16];
+  M[16] = macc[16];
+  M[57] = macc[17];
+  M[27] = macc[17];
+  M[58] = macc[18];
+  M[38] = macc[18];
+  M[59] = macc[19];
+  M[49] = macc[19];
+  M[60] = macc[20];
+  M[66] = macc[21];
+  M[6] = macc[21];
+  M[67] = macc[22];
+  M[17] = macc[22];
+  M[68] = macc[23];
+  M[28] = macc[23];
+  M[69] = macc[24];
+  M[39] = macc[24];
+  M[70] = macc[25];
+  M[50] = macc[25];
+  M[71] = macc[26];
+  M[61] = macc[26];
+  M[72] = macc[27];
+  M[77] = macc[28];
+  M[7] = macc[28];
+  M[78] = macc[29];
+  M[18] = macc[29];
+  M[79] = macc[30];
+  M[29] = macc[30];
+  M[80] = macc[31];
+  M[40] = macc[31];
+  M[81] = macc[32];
+  M[51] = macc[32];
+  M[82] = macc[33];
+  M[62] = macc[33];
+  M[83] = macc[34];
+  M[73] = macc[34];
+  M[84] = macc[35];
+  M[88] = macc[36];
+  M[8] = macc[36];
+  M[89] = macc[37];
+  M[19] = macc[37];
+  M[90] = macc[38];
+  M[30] = macc[38];
+  M[91] = macc[39];
+  M[41] = macc[39];
+  M[92] = macc[40];
+  M[52] = macc[40];
+  M[93] = macc[41];
+  M[63] = macc[41];
+  M[94] = macc[42];
+  M[74] = macc[42];
+  M[95] = macc[43];
+  M[85] = macc[43];
+  M[96] = macc[44];
+  M[102] = macc[45];
+  M[42] = macc[45];
+  M[103] = macc[46];
+  M[53] = macc[46];
+  M[104] = macc[47];
+  M[64] = macc[47];
+  M[105] = macc[48];
+  M[75] = macc[48];
+  M[106] = macc[49];
+  M[86] = macc[49];
+  M[108] = macc[50];
+  M[110] = macc[51];
+  M[10] = macc[51];
+  M[111] = macc[52];
+  M[21] = macc[52];
+  M[112] = macc[53];
+  M[32] = macc[53];
+  M[113] = macc[54];
+  M[43] = macc[54];
+  M[114] = macc[55];
+  M[54] = macc[55];
+  M[115] = macc[56];
+  M[65] = macc[56];
+  M[116] = macc[57];
+  M[76] = macc[57];
+  M[117] = macc[58];
+  M[87] = macc[58];
+  M[118] = macc[59];
+  M[98] = macc[59];
+  M[119] = macc[60];
+  M[109] = macc[60];
+  M[120] = macc[61];
+    }
+    double* J = JDM;
+    for (int i = 0; i < 2 * kN * kN; ++i) J[i] = jacc[i];
+  double s1T = 0, wT = 0;
+  {
+    s1T = q[0] * c[8] + q[1] * c[9] + q[2] * c[10];
+    wT = q[3] * c[11] + q[4] * c[12] + q[5] * c[13] + q[6] * c[14] + q[7] * c[15];
+  }
+  const double cwT = 1.0 - wT * wT;
+  if (!(cwT > 0)) return FK_OUT_OF_DOMAIN;
+  const double sqT = std::sqrt(cwT), isqT = 1.0 / sqT;
+  (void)isqT;
+  double rrT = 0;
+  {
+    rrT = s1T * (s1T + sqT * 2.0) + wT * wT + sqT * sqT;
+  }
+  const double inrmT = 1.0 / std::sqrt(rrT);
+  (void)s1T;
+  double FR = 0, GR = 0, FkR[kBending] = {}, HRl[kPairs] = {};
+  if (c[kForceLength] != 0 && nested<false, true>(c + kForceTable, kForce, c + kEndPairs + kPairs, q,
+                                                  nullptr, FR, FkR, GR, HRl) != FK_OK)
+    return FK_OUT_OF_DOMAIN;
+  const double* HR = kPrecomputed ? c + kEndPairs + kPairs : HRl;
+  (void)HR;
+  double sR = 0, u2R = 0;
+  {
+    sR = q[0] * c[16] + q[1] * c[17] + q[2] * c[18];
+    u2R = q[3] * c[19] + q[4] * c[20] + q[5] * c[21] + q[6] * c[22] + q[7] * c[23];
+  }
+  (void)sR;
+  (void)u2R;
+  {
+    const double st = std::sin(q[10]);
+    const double ct = std::cos(q[10]);
+    J[0] = loads[0] * wT * inrmT * inrmT * inrmT * inrmT * (s1T * c[36] + sqT * c[36]) + jacc[0];
+    const double t0 = loads[0] * wT * inrmT * inrmT * inrmT * inrmT * (s1T * c[37] + sqT * c[37]);
+    J[1] = t0 + jacc[1];
+    const double t1 = loads[0] * wT * inrmT * inrmT * inrmT * inrmT * (s1T * c[38] + sqT * c[38]);
+    J[2] = t1 + jacc[2];
+    const double t2 = s1T * c[39];
+    const double t3 = wT * wT * isqT * c[39];
+    const double t4 = sqT * c[39];
+    J[3] = loads[0] * inrmT * inrmT * (-inrmT * inrmT * (s1T * (t2 + t3 + sqT * c[40]) + sqT * (t3 + t4)) + c[41]) + jacc[3];
+    const double t5 = s1T * c[42];
+    const double t6 = wT * wT * isqT * c[42];
+    const double t7 = sqT * c[42];
+    J[4] = loads[0] * inrmT * inrmT * (-inrmT * inrmT * (s1T * (t5 + t6 + sqT * c[43]) + sqT * (t6 + t7)) + c[44]) + jacc[4];
+    const double t8 = s1T * c[45];
+    const double t9 = wT * wT * isqT * c[45];
+    const double t10 = sqT * c[45];
+    J[5] = loads[0] * inrmT * inrmT * (-inrmT * inrmT * (s1T * (t8 + t9 + sqT * c[46]) + sqT * (t9 + t10)) + c[47]) + jacc[5];
+    const double t11 = s1T * c[48];
+    const double t12 = wT * wT * isqT * c[48];
+    const double t13 = sqT * c[48];
+    J[6] = loads[0] * inrmT * inrmT * (-inrmT * inrmT * (s1T * (t11 + t12 + sqT * c[49]) + sqT * (t12 + t13)) + c[50]) + jacc[6];
+    const double t14 = s1T * c[51];
+    const double t15 = wT * wT * isqT * c[51];
+    const double t16 = sqT * c[51];
+    J[7] = loads[0] * inrmT * inrmT * (-inrmT * inrmT * (s1T * (t14 + t15 + sqT * c[52]) + sqT * (t15 + t16)) + c[53]) + jacc[7];
+    const double t17 = -st * loads[3] * c[16];
+    const double t18 = ct * loads[4] * c[16];
+    J[10] = t17 + t18 + loads[2] * c[16] + jacc[10];
+    J[11] = t0 + jacc[11];
+    J[12] = loads[0] * wT * inrmT * inrmT * inrmT * inrmT * (s1T * c[54] + sqT * c[54]) + jacc[12];
+    const double t19 = loads[0] * wT * inrmT * inrmT * inrmT * inrmT * (s1T * c[55] + sqT * c[55]);
+    J[13] = t19 + jacc[13];
+    const double t20 = s1T * c[56];
+    const double t21 = wT * wT * isqT * c[56];
+    const double t22 = sqT * c[56];
+    J[14] = loads[0] * inrmT * inrmT * (-inrmT * inrmT * (s1T * (t20 + t21 + sqT * c[57]) + sqT * (t21 + t22)) + c[58]) + jacc[14];
+    const double t23 = s1T * c[59];
+    const double t24 = wT * wT * isqT * c[59];
+    const double t25 = sqT * c[59];
+    J[15] = loads[0] * inrmT * inrmT * (-inrmT * inrmT * (s1T * (t23 + t24 + sqT * c[60]) + sqT * (t24 + t25)) + c[61]) + jacc[15];
+    const double t26 = s1T * c[62];
+    const double t27 = wT * wT * isqT * c[62];
+    const double t28 = sqT * c[62];
+    J[16] = loads[0] * inrmT * inrmT * (-inrmT * inrmT * (s1T * (t26 + t27 + sqT * c[63]) + sqT * (t27 + t28)) + c[64]) + jacc[16];
+    const double t29 = s1T * c[65];
+    const double t30 = wT * wT * isqT * c[65];
+    const double t31 = sqT * c[65];
+    J[17] = loads[0] * inrmT * inrmT * (-inrmT * inrmT * (s1T * (t29 + t30 + sqT * c[66]) + sqT * (t30 + t31)) + c[67]) + jacc[17];
+    const double t32 = s1T * c[68];
+    const double t33 = wT * wT * isqT * c[68];
+    const double t34 = sqT * c[68];
+    J[18] = loads[0] * inrmT * inrmT * (-inrmT * inrmT * (s1T * (t32 + t33 + sqT * c[69]) + sqT * (t33 + t34)) + c[70]) + jacc[18];
+    const double t35 = -st * loads[3] * c[17];
+    const double t36 = ct * loads[4] * c[17];
+    J[21] = t35 + t36 + loads[2] * c[17] + jacc[21];
+    J[22] = t1 + jacc[22];
+    J[23] = t19 + jacc[23];
+    J[24] = loads[0] * wT * inrmT * inrmT * inrmT * inrmT * (s1T * c[71] + sqT * c[71]) + jacc[24];
+    const double t37 = s1T * c[72];
+    const double t38 = wT * wT * isqT * c[72];
+    const double t39 = sqT * c[72];
+    J[25] = loads[0] * inrmT * inrmT * (-inrmT * inrmT * (s1T * (t37 + t38 + sqT * c[73]) + sqT * (t38 + t39)) + c[74]) + jacc[25];
+    const double t40 = s1T * c[75];
+    const double t41 = wT * wT * isqT * c[75];
+    const double t42 = sqT * c[75];
+    J[26] = loads[0] * inrmT * inrmT * (-inrmT * inrmT * (s1T * (t40 + t41 + sqT * c[76]) + sqT * (t41 + t42)) + c[77]) + jacc[26];
+    const double t43 = s1T * c[78];
+    const double t44 = wT * wT * isqT * c[78];
+    const double t45 = sqT * c[78];
+    J[27] = loads[0] * inrmT * inrmT * (-inrmT * inrmT * (s1T * (t43 + t44 + sqT * c[79]) + sqT * (t44 + t45)) + c[80]) + jacc[27];
+    const double t46 = s1T * c[81];
+    const double t47 = wT * wT * isqT * c[81];
+    const double t48 = sqT * c[81];
+    J[28] = loads[0] * inrmT * inrmT * (-inrmT * inrmT * (s1T * (t46 + t47 + sqT * c[82]) + sqT * (t47 + t48)) + c[83]) + jacc[28];
+    const double t49 = s1T * c[84];
+    const double t50 = wT * wT * isqT * c[84];
+    const double t51 = sqT * c[84];
+    J[29] = loads[0] * inrmT * inrmT * (-inrmT * inrmT * (s1T * (t49 + t50 + sqT * c[85]) + sqT * (t50 + t51)) + c[86]) + jacc[29];
+    const double t52 = -st * loads[3] * c[18];
+    const double t53 = ct * loads[4] * c[18];
+    J[32] = t52 + t53 + loads[2] * c[18] + jacc[32];
+    J[33] = loads[0] * inrmT * inrmT * (wT * wT * inrmT * inrmT * (-isqT * (t2 + t4) + c[39]) - c[41]) + jacc[33];
+    J[34] = loads[0] * inrmT * inrmT * (wT * wT * inrmT * inrmT * (-isqT * (t20 + t22) + c[56]) - c[58]) + jacc[34];
+    J[35] = loads[0] * inrmT * inrmT * (wT * wT * inrmT * inrmT * (-isqT * (t37 + t39) + c[72]) - c[74]) + jacc[35];
+    const double t54 = s1T * c[87];
+    const double t55 = isqT * c[87];
+    const double t56 = sqT * c[87];
+    const double t57 = st * loads[4];
+    const double t58 = ct * loads[3];
+    const double t59 = t57 + t58 + loads[1];
+    J[36] = loads[0] * wT * inrmT * inrmT * (isqT * (inrmT * inrmT * (s1T * (t54 + wT * wT * t55 + sqT * c[88]) + wT * wT * (sqT * t55 - c[87]) + sqT * t56) + wT * wT * isqT * isqT * c[89] + c[89]) - inrmT * inrmT * (t54 + t56)) - HR[0] * t59 + jacc[36];
+    const double t60 = s1T * c[90];
+    const double t61 = isqT * c[90];
+    const double t62 = sqT * c[90];
+    const double t63 = loads[0] * wT * inrmT * inrmT * (isqT * (inrmT * inrmT * (s1T * (t60 + wT * wT * t61 + sqT * c[91]) + wT * wT * (sqT * t61 - c[90]) + sqT * t62) + wT * wT * isqT * isqT * c[92] + c[92]) - inrmT * inrmT * (t60 + t62));
+    const double t64 = -HR[1] * t59;
+    J[37] = t63 + t64 + jacc[37];
+    const double t65 = s1T * c[93];
+    const double t66 = isqT * c[93];
+    const double t67 = sqT * c[93];
+    const double t68 = loads[0] * wT * inrmT * inrmT * (isqT * (inrmT * inrmT * (s1T * (t65 + wT * wT * t66 + sqT * c[94]) + wT * wT * (sqT * t66 - c[93]) + sqT * t67) + wT * wT * isqT * isqT * c[95] + c[95]) - inrmT * inrmT * (t65 + t67));
+    const double t69 = -HR[3] * t59;
+    J[38] = t68 + t69 + jacc[38];
+    const double t70 = s1T * c[96];
+    const double t71 = isqT * c[96];
+    const double t72 = sqT * c[96];
+    const double t73 = loads[0] * wT * inrmT * inrmT * (isqT * (inrmT * inrmT * (s1T * (t70 + wT * wT * t71 + sqT * c[97]) + wT * wT * (sqT * t71 - c[96]) + sqT * t72) + wT * wT * isqT * isqT * c[98] + c[98]) - inrmT * inrmT * (t70 + t72));
+    const double t74 = -HR[6] * t59;
+    J[39] = t73 + t74 + jacc[39];
+    const double t75 = s1T * c[99];
+    const double t76 = isqT * c[99];
+    const double t77 = sqT * c[99];
+    const double t78 = loads[0] * wT * inrmT * inrmT * (isqT * (inrmT * inrmT * (s1T * (t75 + wT * wT * t76 + sqT * c[100]) + wT * wT * (sqT * t76 - c[99]) + sqT * t77) + wT * wT * isqT * isqT * c[101] + c[101]) - inrmT * inrmT * (t75 + t77));
+    const double t79 = -HR[10] * t59;
+    J[40] = t78 + t79 + jacc[40];
+    const double t80 = st * loads[3];
+    const double t81 = ct * loads[4];
+    const double t82 = t80 - t81 - loads[2];
+    const double t83 = loads[4] * c[19];
+    const double t84 = loads[3] * c[19];
+    J[43] = FkR[0] * t82 - st * t83 - ct * t84 - loads[1] * c[19] + jacc[43];
+    J[44] = loads[0] * inrmT * inrmT * (wT * wT * inrmT * inrmT * (-isqT * (t5 + t7) + c[42]) - c[44]) + jacc[44];
+    J[45] = loads[0] * inrmT * inrmT * (wT * wT * inrmT * inrmT * (-isqT * (t23 + t25) + c[59]) - c[61]) + jacc[45];
+    J[46] = loads[0] * inrmT * inrmT * (wT * wT * inrmT * inrmT * (-isqT * (t40 + t42) + c[75]) - c[77]) + jacc[46];
+    J[47] = t63 + t64 + jacc[47];
+    const double t85 = s1T * c[102];
+    const double t86 = isqT * c[102];
+    const double t87 = sqT * c[102];
+    J[48] = loads[0] * wT * inrmT * inrmT * (isqT * (inrmT * inrmT * (s1T * (t85 + wT * wT * t86 + sqT * c[103]) + wT * wT * (sqT * t86 - c[102]) + sqT * t87) + wT * wT * isqT * isqT * c[104] + c[104]) - inrmT * inrmT * (t85 + t87)) - HR[2] * t59 + jacc[48];
+    const double t88 = s1T * c[105];
+    const double t89 = isqT * c[105];
+    const double t90 = sqT * c[105];
+    const double t91 = loads[0] * wT * inrmT * inrmT * (isqT * (inrmT * inrmT * (s1T * (t88 + wT * wT * t89 + sqT * c[106]) + wT * wT * (sqT * t89 - c[105]) + sqT * t90) + wT * wT * isqT * isqT * c[107] + c[107]) - inrmT * inrmT * (t88 + t90));
+    const double t92 = -HR[4] * t59;
+    J[49] = t91 + t92 + jacc[49];
+    const double t93 = s1T * c[108];
+    const double t94 = isqT * c[108];
+    const double t95 = sqT * c[108];
+    const double t96 = loads[0] * wT * inrmT * inrmT * (isqT * (inrmT * inrmT * (s1T * (t93 + wT * wT * t94 + sqT * c[109]) + wT * wT * (sqT * t94 - c[108]) + sqT * t95) + wT * wT * isqT * isqT * c[110] + c[110]) - inrmT * inrmT * (t93 + t95));
+    const double t97 = -HR[7] * t59;
+    J[50] = t96 + t97 + jacc[50];
+    const double t98 = s1T * c[111];
+    const double t99 = isqT * c[111];
+    const double t100 = sqT * c[111];
+    const double t101 = loads[0] * wT * inrmT * inrmT * (isqT * (inrmT * inrmT * (s1T * (t98 + wT * wT * t99 + sqT * c[112]) + wT * wT * (sqT * t99 - c[111]) + sqT * t100) + wT * wT * isqT * isqT * c[113] + c[113]) - inrmT * inrmT * (t98 + t100));
+    const double t102 = -HR[11] * t59;
+    J[51] = t101 + t102 + jacc[51];
+    const double t103 = loads[4] * c[20];
+    const double t104 = loads[3] * c[20];
+    J[54] = FkR[1] * t82 - st * t103 - ct * t104 - loads[1] * c[20] + jacc[54];
+    J[55] = loads[0] * inrmT * inrmT * (wT * wT * inrmT * inrmT * (-isqT * (t8 + t10) + c[45]) - c[47]) + jacc[55];
+    J[56] = loads[0] * inrmT * inrmT * (wT * wT * inrmT * inrmT * (-isqT * (t26 + t28) + c[62]) - c[64]) + jacc[56];
+    J[57] = loads[0] * inrmT * inrmT * (wT * wT * inrmT * inrmT * (-isqT * (t43 + t45) + c[78]) - c[80]) + jacc[57];
+    J[58] = t68 + t69 + jacc[58];
+    J[59] = t91 + t92 + jacc[59];
+    const double t105 = s1T * c[114];
+    const double t106 = isqT * c[114];
+    const double t107 = sqT * c[114];
+    J[60] = loads[0] * wT * inrmT * inrmT * (isqT * (inrmT * inrmT * (s1T * (t105 + wT * wT * t106 + sqT * c[115]) + wT * wT * (sqT * t106 - c[114]) + sqT * t107) + wT * wT * isqT * isqT * c[116] + c[116]) - inrmT * inrmT * (t105 + t107)) - HR[5] * t59 + jacc[60];
+    const double t108 = s1T * c[117];
+    const double t109 = isqT * c[117];
+    const double t110 = sqT * c[117];
+    const double t111 = loads[0] * wT * inrmT * inrmT * (isqT * (inrmT * inrmT * (s1T * (t108 + wT * wT * t109 + sqT * c[118]) + wT * wT * (sqT * t109 - c[117]) + sqT * t110) + wT * wT * isqT * isqT * c[119] + c[119]) - inrmT * inrmT * (t108 + t110));
+    const double t112 = -HR[8] * t59;
+    J[61] = t111 + t112 + jacc[61];
+    const double t113 = s1T * c[120];
+    const double t114 = isqT * c[120];
+    const double t115 = sqT * c[120];
+    const double t116 = loads[0] * wT * inrmT * inrmT * (isqT * (inrmT * inrmT * (s1T * (t113 + wT * wT * t114 + sqT * c[121]) + wT * wT * (sqT * t114 - c[120]) + sqT * t115) + wT * wT * isqT * isqT * c[122] + c[122]) - inrmT * inrmT * (t113 + t115));
+    const double t117 = -HR[12] * t59;
+    J[62] = t116 + t117 + jacc[62];
+    const double t118 = loads[4] * c[21];
+    const double t119 = loads[3] * c[21];
+    J[65] = FkR[2] * t82 - st * t118 - ct * t119 - loads[1] * c[21] + jacc[65];
+    J[66] = loads[0] * inrmT * inrmT * (wT * wT * inrmT * inrmT * (-isqT * (t11 + t13) + c[48]) - c[50]) + jacc[66];
+    J[67] = loads[0] * inrmT * inrmT * (wT * wT * inrmT * inrmT * (-isqT * (t29 + t31) + c[65]) - c[67]) + jacc[67];
+    J[68] = loads[0] * inrmT * inrmT * (wT * wT * inrmT * inrmT * (-isqT * (t46 + t48) + c[81]) - c[83]) + jacc[68];
+    J[69] = t73 + t74 + jacc[69];
+    J[70] = t96 + t97 + jacc[70];
+    J[71] = t111 + t112 + jacc[71];
+    const double t120 = s1T * c[123];
+    const double t121 = isqT * c[123];
+    const double t122 = sqT * c[123];
+    J[72] = loads[0] * wT * inrmT * inrmT * (isqT * (inrmT * inrmT * (s1T * (t120 + wT * wT * t121 + sqT * c[124]) + wT * wT * (sqT * t121 - c[123]) + sqT * t122) + wT * wT * isqT * isqT * c[125] + c[125]) - inrmT * inrmT * (t120 + t122)) - HR[9] * t59 + jacc[72];
+    const double t123 = s1T * c[126];
+    const double t124 = isqT * c[126];
+    const double t125 = sqT * c[126];
+    const double t126 = loads[0] * wT * inrmT * inrmT * (isqT * (inrmT * inrmT * (s1T * (t123 + wT * wT * t124 + sqT * c[127]) + wT * wT * (sqT * t124 - c[126]) + sqT * t125) + wT * wT * isqT * isqT * c[128] + c[128]) - inrmT * inrmT * (t123 + t125));
+    const double t127 = -HR[13] * t59;
+    J[73] = t126 + t127 + jacc[73];
+    const double t128 = loads[4] * c[22];
+    const double t129 = loads[3] * c[22];
+    J[76] = FkR[3] * t82 - st * t128 - ct * t129 - loads[1] * c[22] + jacc[76];
+    J[77] = loads[0] * inrmT * inrmT * (wT * wT * inrmT * inrmT * (-isqT * (t14 + t16) + c[51]) - c[53]) + jacc[77];
+    J[78] = loads[0] * inrmT * inrmT * (wT * wT * inrmT * inrmT * (-isqT * (t32 + t34) + c[68]) - c[70]) + jacc[78];
+    J[79] = loads[0] * inrmT * inrmT * (wT * wT * inrmT * inrmT * (-isqT * (t49 + t51) + c[84]) - c[86]) + jacc[79];
+    J[80] = t78 + t79 + jacc[80];
+    J[81] = t101 + t102 + jacc[81];
+    J[82] = t116 + t117 + jacc[82];
+    J[83] = t126 + t127 + jacc[83];
+    const double t130 = s1T * c[129];
+    const double t131 = isqT * c[129];
+    const double t132 = sqT * c[129];
+    J[84] = loads[0] * wT * inrmT * inrmT * (isqT * (inrmT * inrmT * (s1T * (t130 + wT * wT * t131 + sqT * c[130]) + wT * wT * (sqT * t131 - c[129]) + sqT * t132) + wT * wT * isqT * isqT * c[131] + c[131]) - inrmT * inrmT * (t130 + t132)) - HR[14] * t59 + jacc[84];
+    const double t133 = loads[4] * c[23];
+    const double t134 = loads[3] * c[23];
+    J[87] = FkR[4] * t82 - st * t133 - ct * t134 - loads[1] * c[23] + jacc[87];
+    J[110] = t17 + t18 + jacc[110];
+    J[111] = t35 + t36 + jacc[111];
+    J[112] = t52 + t53 + jacc[112];
+    J[113] = st * (loads[3] * FkR[0] - t83) - ct * (t84 + loads[4] * FkR[0]) + jacc[113];
+    J[114] = st * (loads[3] * FkR[1] - t103) - ct * (t104 + loads[4] * FkR[1]) + jacc[114];
+    J[115] = st * (loads[3] * FkR[2] - t118) - ct * (t119 + loads[4] * FkR[2]) + jacc[115];
+    J[116] = st * (loads[3] * FkR[3] - t128) - ct * (t129 + loads[4] * FkR[3]) + jacc[116];
+    J[117] = st * (loads[3] * FkR[4] - t133) - ct * (t134 + loads[4] * FkR[4]) + jacc[117];
+    J[118] = -t80 + t81 + jacc[118];
+    J[119] = -t57 - t58 + jacc[119];
+    const double t135 = sR * (-1.0) + FR - c[24];
+    J[120] = st * (loads[4] * t135 + loads[3] * u2R) + ct * (loads[3] * t135 - loads[4] * u2R) + jacc[120];
+  }
+    return FK_OK;
+  }
   if (const int rc = forcing_jacobian_body(t, q, u, loads, c, JDM); rc != FK_OK) return rc;
   if (const int rc = mass_jacobian_body(q, c, a, JDM + 2 * kN * kN); rc != FK_OK) return rc;
   return mass_body(q, c, JDM + 3 * kN * kN);

@@ -135,6 +135,7 @@ class FieldSetEmitter {
     emit_mass_forcing();
     emit_loads();
     emit_jacobians();
+    emit_jacobians_lanes();
     emit_modal_form();
     emit_outputs();
     emit_kinematics();
@@ -222,6 +223,7 @@ class FieldSetEmitter {
   void emit_mass_forcing();
   void emit_loads();
   void emit_jacobians();
+  void emit_jacobians_lanes();
   void emit_modal_form();
   void emit_outputs();
   void emit_kinematics();
@@ -769,6 +771,13 @@ void FieldSetEmitter::emit_jacobians() {
   value("forcing_jacobian_loads") = fin.empty() ? ""
                                                 : load_points(load_uses, true) + "  {\n" +
                                                       block("forcing_jacobian loads", fin, "  ") + "  }\n";
+}
+
+// Step 8b. The combined jacobians' one loop (the template's jacobians_lanes): the mass's node code
+// with vector locals beside the two Jacobians' (no new expressions: the mass's own text).
+void FieldSetEmitter::emit_jacobians_lanes() {
+  value("mass_fields_lanes") = lane_text(value("mass_fields"));
+  value("mass_densities_lanes") = lane_text(value("mass_densities"));
 }
 
 // Step 9. The modal form (issue 11's measurement, field_modal.hpp): M and the span part of f as
