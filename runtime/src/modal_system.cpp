@@ -558,8 +558,103 @@ int ModalSystem::mass_health(const double* y, double* det_ratio, double* rcond) 
   return FK_OK;
 }
 
-int ModalSystem::check_conditioning(double t, const double* y, double* det_ratio, double* rcond) {
-  if (const int s = mass_health(y, det_ratio, rcond); s != FK_OK) return kernel_failed(FK_KERNEL_mass, s, t);
+namespace {
+
+// A lower bound of rcond_1(M) = 1 / (||M||_1 ||M^-1||_1) for a column-major n x n M, n <= kBoundMax,
+// from its partial-pivot LU (in a local copy): P M = L U, so ||M^-1||_1 <= ||U^-1||_1 ||L^-1||_1
+// (P keeps the 1-norm), both by their columns. Eigen's estimate underestimates ||M^-1||_1, so it is
+// never below this bound. 0 where a pivot is zero or not a number; *det = det M.
+constexpr int kBoundMax = 40;
+double lu_rcond_bound(const double* M, int n, double* det) {
+  *det = 0;
+  if (n > kBoundMax) return 0;
+  double a[kBoundMax * kBoundMax];
+  std::copy(M, M + n * n, a);
+  double norm = 0;
+  for (int k = 0; k < n; ++k) {
+    double sum = 0;
+    for (int i = 0; i < n; ++i) sum += std::abs(a[i + n * k]);
+    norm = std::max(norm, sum);
+  }
+  double d = 1;
+  for (int k = 0; k < n; ++k) {
+    int p = k;
+    double best = std::abs(a[k + n * k]);
+    for (int i = k + 1; i < n; ++i)
+      if (std::abs(a[i + n * k]) > best) {
+        best = std::abs(a[i + n * k]);
+        p = i;
+      }
+    if (!(best > 0) || !std::isfinite(best)) return 0;
+    if (p != k) {
+      for (int j = 0; j < n; ++j) std::swap(a[k + n * j], a[p + n * j]);
+      d = -d;
+    }
+    const double pivot = a[k + n * k], inv = 1.0 / pivot;
+    d *= pivot;
+    for (int i = k + 1; i < n; ++i) a[i + n * k] *= inv;
+    for (int j = k + 1; j < n; ++j) {
+      const double akj = a[k + n * j];
+      for (int i = k + 1; i < n; ++i) a[i + n * j] -= a[i + n * k] * akj;
+    }
+  }
+  *det = d;
+  double x[kBoundMax];
+  double u_inv = 0, l_inv = 0;
+  for (int j = 0; j < n; ++j) {
+    // Column j of U^-1: U x = e_j, rows j .. 0.
+    x[j] = 1.0 / a[j + n * j];
+    double sum = std::abs(x[j]);
+    for (int i = j - 1; i >= 0; --i) {
+      double s = 0;
+      for (int k = i + 1; k <= j; ++k) s -= a[i + n * k] * x[k];
+      x[i] = s / a[i + n * i];
+      sum += std::abs(x[i]);
+    }
+    u_inv = std::max(u_inv, sum);
+    // Column j of L^-1 (unit lower): L x = e_j, rows j .. n - 1.
+    x[j] = 1;
+    sum = 1;
+    for (int i = j + 1; i < n; ++i) {
+      double s = 0;
+      for (int k = j; k < i; ++k) s -= a[i + n * k] * x[k];
+      x[i] = s;
+      sum += std::abs(s);
+    }
+    l_inv = std::max(l_inv, sum);
+  }
+  const double bound = 1.0 / (norm * u_inv * l_inv);
+  return std::isfinite(bound) ? bound : 0.0;
+}
+
+}  // namespace
+
+double ModalSystem::rcond_lower_bound() const {
+  double det = 0;
+  return lu_rcond_bound(M_.data(), n_, &det);
+}
+
+int ModalSystem::check_conditioning(double t, const double* y, double* det_ratio, double* rcond, bool values) {
+  if (!values) {
+    // The floor cleared by the bound (with a factor 2 for the rounding of both figures) is the
+    // floor cleared by the estimate, which is never below the bound: no estimate needed. Else the
+    // estimate decides, as with the column.
+    if (const int s = info_.mass(y, c_.data(), M_.data()); s != FK_OK) {
+      *det_ratio = *rcond = std::numeric_limits<double>::quiet_NaN();
+      return kernel_failed(FK_KERNEL_mass, s, t);
+    }
+    double det = 0;
+    if (lu_rcond_bound(M_.data(), n_, &det) >= 2 * rcond_floor_) {
+      *det_ratio = det * det_M0inv_;
+      *rcond = std::numeric_limits<double>::quiet_NaN();
+      return 0;
+    }
+    lu_.compute(M_);
+    *det_ratio = lu_.determinant() * det_M0inv_;
+    *rcond = lu_.rcond();
+  } else if (const int s = mass_health(y, det_ratio, rcond); s != FK_OK) {
+    return kernel_failed(FK_KERNEL_mass, s, t);
+  }
   if (*rcond < rcond_floor_) {
     std::ostringstream o;
     o << "the mass matrix is near singular (rcond " << *rcond << " below the floor " << rcond_floor_ << ")";

@@ -116,7 +116,8 @@ class ModalSampler {
       return kernel_failure(model_.info(), FK_KERNEL_outputs, status, t);
     Sample s;
     s.t = t;
-    const bool healthy = model_.check_conditioning(t, q, &s.mass_det_ratio, &s.mass_rcond) == 0;
+    const bool healthy =
+        model_.check_conditioning(t, q, &s.mass_det_ratio, &s.mass_rcond, options_.mass_health) == 0;
     s.x_left = q[n - 3];
     s.y_left = q[n - 2];
     s.theta = q[n - 1];

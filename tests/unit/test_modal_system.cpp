@@ -121,6 +121,52 @@ TEST(ModalSystem, SingularMassMatrixIsDetected) {
   }
 }
 
+// The per-sample rcond floor without the mass_rcond column (docs/kernel_bench.md, "Whole-run
+// overhead"): check_conditioning makes Eigen's estimate only where the LU bound does not clear the
+// floor, so its outcome must be the estimate's at every state and floor. The bound never exceeds
+// the estimate. States from q = 0 to past singular (q2_1 up to 1000 m, as above), floors on both
+// sides of the rcond found there (below the rcond at rest, which the set-up checks).
+TEST(ModalSystem, RcondFloorWithoutTheColumnFailsWhereTheEstimateFails) {
+  for (const char* model : {"present_2x3", "classical_2x3", "nonlinear_2x3", "consistent_3x5"}) {
+    const fk_model_info* info = flexkane::find_shipped_kernel(model);
+    auto scene = problem2();
+    const int N = 2 * info->n;
+    int failed = 0, passed = 0, estimated = 0;
+    double rc0 = 0, det0 = 0;  // at rest: every floor stays below it (the model's own check at set-up)
+    {
+      const std::vector<double> rest(N, 0.0);
+      ModalSystem(*info, scene).mass_health(rest.data(), &det0, &rc0);
+    }
+    for (double a = 1e-3; a < 1000; a *= 3) {
+      std::vector<double> y(N, 0.0);
+      y[info->n_stretch] = a;  // q2_1
+      if (a > 1e-3) y = random_state(*info, static_cast<unsigned>(a * 100)), y[info->n_stretch] = a;
+      ModalSystem probe(*info, scene);
+      double det = 0, rc = 0;
+      if (probe.mass_health(y.data(), &det, &rc) != FK_OK || !(rc > 0)) continue;  // past the domain (nonlinear)
+      EXPECT_LE(probe.rcond_lower_bound(), rc * (1 + 1e-9)) << model << " a = " << a;
+      for (double factor : {0.1, 0.6, 1.5, 10.0}) {
+        scene.integrator.rcond_floor = std::min(0.9 * rc0, rc * factor);
+        ModalSystem with(*info, scene), without(*info, scene);
+        double d1 = 0, r1 = 0, d2 = 0, r2 = 0;
+        const int s1 = with.check_conditioning(0.0, y.data(), &d1, &r1, true);
+        const int s2 = without.check_conditioning(0.0, y.data(), &d2, &r2, false);
+        EXPECT_EQ(s1, s2) << model << " a = " << a << " floor " << scene.integrator.rcond_floor << " rcond " << r1;
+        EXPECT_NEAR(d1, d2, 1e-9 * std::abs(d1)) << model;  // det M/det M0 from either LU
+        (s1 == 0 ? passed : failed) += 1;
+        if (!std::isnan(r2)) ++estimated;
+      }
+    }
+    // present's and classical's M(q) goes singular along the way; the field models' stays as
+    // well conditioned as at rest, so that only floors above the set-up's could fail them.
+    if (info->variant == std::string("present") || info->variant == std::string("classical")) {
+      EXPECT_GT(failed, 0) << model;
+    }
+    EXPECT_GT(passed, 0) << model;
+    EXPECT_GT(estimated, 0) << model;
+  }
+}
+
 // Loads: a force along n1 and a scaled copy resolve into the kernel's slots (Eq. 70-71).
 TEST(ModalSystem, LoadsResolveIntoKernelSlots) {
   const auto scene = problem2();
