@@ -564,8 +564,12 @@ namespace {
 // from its partial-pivot LU (in a local copy): P M = L U, so ||M^-1||_1 <= ||U^-1||_1 ||L^-1||_1
 // (P keeps the 1-norm), both by their columns. Eigen's estimate underestimates ||M^-1||_1, so it is
 // never below this bound. 0 where a pivot is zero or not a number; *det = det M.
+// Fixed > 0: n is that compile-time constant (the common sizes, below), so that the compiler
+// unrolls and pairs the loops; 0: any n up to kBoundMax.
 constexpr int kBoundMax = 40;
-double lu_rcond_bound(const double* M, int n, double* det) {
+template <int Fixed>
+double lu_rcond_bound_n(const double* M, int n_any, double* det) {
+  const int n = Fixed > 0 ? Fixed : n_any;
   *det = 0;
   if (n > kBoundMax) return 0;
   double a[kBoundMax * kBoundMax];
@@ -625,6 +629,20 @@ double lu_rcond_bound(const double* M, int n, double* det) {
   }
   const double bound = 1.0 / (norm * u_inv * l_inv);
   return std::isfinite(bound) ? bound : 0.0;
+}
+
+// The sets' sizes n = mu1 + mu2 + 3 of 0x1, 1x2, 2x3, 2x5, 3x5, 4x8 and 6x10 at compile time.
+double lu_rcond_bound(const double* M, int n, double* det) {
+  switch (n) {
+    case 4: return lu_rcond_bound_n<4>(M, n, det);
+    case 6: return lu_rcond_bound_n<6>(M, n, det);
+    case 8: return lu_rcond_bound_n<8>(M, n, det);
+    case 10: return lu_rcond_bound_n<10>(M, n, det);
+    case 11: return lu_rcond_bound_n<11>(M, n, det);
+    case 15: return lu_rcond_bound_n<15>(M, n, det);
+    case 19: return lu_rcond_bound_n<19>(M, n, det);
+    default: return lu_rcond_bound_n<0>(M, n, det);
+  }
 }
 
 }  // namespace
