@@ -7,8 +7,9 @@
 // so they are measured with Cholesky and with LU; present with its structured solve. Sets other
 // than the shipped ones (4x8, 6x10, 10x20) are made on demand with the build's generator
 // (FLEXKANE_GEN_EXE), skipped with a message when that fails; FLEXKANE_BENCH_ON_DEMAND=0 leaves
-// them out; FLEXKANE_BENCH_FIELD_SIZES=2x3,6x10 picks sizes (no set of another size is made). Beside each field set's right-hand side: its Jacobian kernels (FLEXKANE_BENCH_NO_JACOBIANS
-// leaves them out). FLEXKANE_BENCH_KERNEL_DIRS adds sets from directories (register_directories).
+// them out; FLEXKANE_BENCH_FIELD_SIZES=2x3,6x10 picks sizes (no set of another size is made). Beside each
+// field set's right-hand side: its Jacobian kernels (FLEXKANE_BENCH_NO_JACOBIANS leaves them out).
+// FLEXKANE_BENCH_KERNEL_DIRS adds sets from directories (register_directories).
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -53,7 +54,8 @@ void BM_Jacobian(benchmark::State& st, const fk_model_info* info, int kernel) {
     switch (kernel) {
       case FK_KERNEL_forcing_jacobian: return info->forcing_jacobian(t, q, u, loads.data(), c.data(), out.data());
       case FK_KERNEL_mass_jacobian: return info->mass_jacobian(q, c.data(), a.data(), out.data());
-      case FK_KERNEL_mass: return info->mass(q, c.data(), out.data());
+      case FK_KERNEL_mass:
+        return info->mass(q, c.data(), out.data());
       default: return info->jacobians(t, q, u, loads.data(), c.data(), a.data(), out.data());
     }
   };
@@ -114,7 +116,8 @@ void register_all() {
   const std::pair<int, int> sizes[] = {{0, 1}, {2, 3}, {3, 5}, {4, 8}, {6, 10}, {10, 20}};
   const char* only = std::getenv("FLEXKANE_BENCH_FIELD_SIZES");  // e.g. "2x3,6x10": those sizes alone
   for (auto [n1, n2] : sizes) {
-    if (only && std::string(",").append(only).append(",").find("," + std::to_string(n1) + "x" + std::to_string(n2) + ",") == std::string::npos)
+    if (only && std::string(",").append(only).append(",").find("," + std::to_string(n1) + "x" +
+                                                               std::to_string(n2) + ",") == std::string::npos)
       continue;
     for (flexkane::Variant v : {flexkane::Variant::present, flexkane::Variant::consistent, flexkane::Variant::nonlinear}) {
       if (v == flexkane::Variant::nonlinear && n2 > 10) continue;  // issue 17 measures up to 6x10
@@ -128,7 +131,8 @@ void register_all() {
         if (v == flexkane::Variant::consistent)  // Cholesky and LU measured alike (docs/field_models.md)
           benchmark::RegisterBenchmark((base + "lu").c_str(), BM_Rhs, info, flexkane::MassSolve::lu);
         if (!std::getenv("FLEXKANE_BENCH_NO_JACOBIANS"))
-          for (int k : {FK_KERNEL_mass, FK_KERNEL_forcing_jacobian, FK_KERNEL_mass_jacobian, FK_KERNEL_jacobians})
+          for (int k :
+               {FK_KERNEL_mass, FK_KERNEL_forcing_jacobian, FK_KERNEL_mass_jacobian, FK_KERNEL_jacobians})
             benchmark::RegisterBenchmark((base + flexkane::kernel_name(static_cast<fk_kernel>(k))).c_str(), BM_Jacobian, info, k);
       }
     }

@@ -147,7 +147,8 @@ void BM_PresentRhs(benchmark::State& st, const fk_model_info* info) {
 }
 
 const fk_model_info* present_set(int n1, int n2) {
-  const flexkane::ModelId r{.variant = flexkane::Variant::present, .n_stretch = n1, .n_bending = n2, .loads = {}};
+  const flexkane::ModelId r{
+      .variant = flexkane::Variant::present, .n_stretch = n1, .n_bending = n2, .loads = {}};
   flexkane::KernelOptions o;
 #ifdef FLEXKANE_GEN_EXE
   o.generator = {FLEXKANE_GEN_EXE};

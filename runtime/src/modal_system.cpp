@@ -634,14 +634,22 @@ double lu_rcond_bound_n(const double* M, int n_any, double* det) {
 // The sets' sizes n = mu1 + mu2 + 3 of 0x1, 1x2, 2x3, 2x5, 3x5, 4x8 and 6x10 at compile time.
 double lu_rcond_bound(const double* M, int n, double* det) {
   switch (n) {
-    case 4: return lu_rcond_bound_n<4>(M, n, det);
-    case 6: return lu_rcond_bound_n<6>(M, n, det);
-    case 8: return lu_rcond_bound_n<8>(M, n, det);
-    case 10: return lu_rcond_bound_n<10>(M, n, det);
-    case 11: return lu_rcond_bound_n<11>(M, n, det);
-    case 15: return lu_rcond_bound_n<15>(M, n, det);
-    case 19: return lu_rcond_bound_n<19>(M, n, det);
-    default: return lu_rcond_bound_n<0>(M, n, det);
+    case 4:
+      return lu_rcond_bound_n<4>(M, n, det);
+    case 6:
+      return lu_rcond_bound_n<6>(M, n, det);
+    case 8:
+      return lu_rcond_bound_n<8>(M, n, det);
+    case 10:
+      return lu_rcond_bound_n<10>(M, n, det);
+    case 11:
+      return lu_rcond_bound_n<11>(M, n, det);
+    case 15:
+      return lu_rcond_bound_n<15>(M, n, det);
+    case 19:
+      return lu_rcond_bound_n<19>(M, n, det);
+    default:
+      return lu_rcond_bound_n<0>(M, n, det);
   }
 }
 
@@ -652,7 +660,8 @@ double ModalSystem::rcond_lower_bound() const {
   return lu_rcond_bound(M_.data(), n_, &det);
 }
 
-int ModalSystem::check_conditioning(double t, const double* y, double* det_ratio, double* rcond, bool values) {
+int ModalSystem::check_conditioning(double t, const double* y, double* det_ratio, double* rcond,
+                                    bool values) {
   if (!values) {
     // The floor cleared by the bound (with a factor 2 for the rounding of both figures) is the
     // floor cleared by the estimate, which is never below the bound: no estimate needed. Else the

@@ -143,7 +143,8 @@ TEST(ModalSystem, RcondFloorWithoutTheColumnFailsWhereTheEstimateFails) {
       if (a > 1e-3) y = random_state(*info, static_cast<unsigned>(a * 100)), y[info->n_stretch] = a;
       ModalSystem probe(*info, scene);
       double det = 0, rc = 0;
-      if (probe.mass_health(y.data(), &det, &rc) != FK_OK || !(rc > 0)) continue;  // past the domain (nonlinear)
+      if (probe.mass_health(y.data(), &det, &rc) != FK_OK || !(rc > 0))
+        continue;  // past the domain (nonlinear)
       EXPECT_LE(probe.rcond_lower_bound(), rc * (1 + 1e-9)) << model << " a = " << a;
       for (double factor : {0.1, 0.6, 1.5, 10.0}) {
         scene.integrator.rcond_floor = std::min(0.9 * rc0, rc * factor);
@@ -151,7 +152,8 @@ TEST(ModalSystem, RcondFloorWithoutTheColumnFailsWhereTheEstimateFails) {
         double d1 = 0, r1 = 0, d2 = 0, r2 = 0;
         const int s1 = with.check_conditioning(0.0, y.data(), &d1, &r1, true);
         const int s2 = without.check_conditioning(0.0, y.data(), &d2, &r2, false);
-        EXPECT_EQ(s1, s2) << model << " a = " << a << " floor " << scene.integrator.rcond_floor << " rcond " << r1;
+        EXPECT_EQ(s1, s2) << model << " a = " << a << " floor " << scene.integrator.rcond_floor << " rcond "
+                          << r1;
         EXPECT_NEAR(d1, d2, 1e-9 * std::abs(d1)) << model;  // det M/det M0 from either LU
         (s1 == 0 ? passed : failed) += 1;
         if (!std::isnan(r2)) ++estimated;
