@@ -135,6 +135,7 @@ class FieldSetEmitter {
     emit_mass_forcing();
     emit_loads();
     emit_jacobians();
+    emit_jacobians_lanes();
     emit_modal_form();
     emit_distributed();
     emit_outputs();
@@ -261,6 +262,7 @@ class FieldSetEmitter {
   void emit_mass_forcing();
   void emit_loads();
   void emit_jacobians();
+  void emit_jacobians_lanes();
   void emit_modal_form();
   void emit_outputs();
   void emit_kinematics();
@@ -1159,6 +1161,13 @@ void FieldSetEmitter::emit_distributed() {
       "  }\n";
   value("forcing_loads") += distributed_loop(false);
   value("forcing_jacobian_loads") += distributed_loop(true);
+}
+
+// Step 8b. The combined jacobians' one loop (the template's jacobians_lanes): the mass's node code
+// with vector locals beside the two Jacobians' (no new expressions: the mass's own text).
+void FieldSetEmitter::emit_jacobians_lanes() {
+  value("mass_fields_lanes") = lane_text(value("mass_fields"));
+  value("mass_densities_lanes") = lane_text(value("mass_densities"));
 }
 
 // Step 9. The modal form (issue 11's measurement, field_modal.hpp): M and the span part of f as
