@@ -322,6 +322,67 @@ bool array_element(const std::string& spelling, std::string* base, int* index) {
   return true;
 }
 
+// The dot products of the outputs' terms: (output, s) -> linear variable x -> coefficient in the
+// parameters, where a term is s * coefficient * x with x its last elastic variable.
+using Dot = std::map<int, Poly>;
+using DotMap = std::map<std::pair<std::size_t, Monomial>, Dot>;
+DotMap collect_dots(const std::vector<KernelOutput>& outputs, const std::vector<Variable>& vars) {
+  DotMap dots;
+  for (std::size_t o = 0; o < outputs.size(); ++o)
+    for (const auto& [m, c] : outputs[o].poly) {
+      int x = -1;
+      for (const auto& ve : m)
+        if (vars[ve.first].cls == VarClass::elastic) x = ve.first;  // the last: ids ascend
+      if (x < 0) continue;
+      Monomial s, coefficient;
+      for (const auto& [v, e] : m) {
+        if (v == x) {
+          if (e > 1) s.emplace_back(v, e - 1);
+        } else {
+          (vars[v].cls == VarClass::parameter ? coefficient : s).emplace_back(v, e);
+        }
+      }
+      dots[{o, s}][x].emplace(coefficient, c);
+    }
+  return dots;
+}
+
+// A dot product of an output's terms, as one row (class cls) of a product matrix times factor.
+struct Use {
+  std::size_t output;
+  const Monomial* s;
+  const Dot* dot;
+  int cls;
+  numeric factor;
+};
+
+// Each use of a matrix row (y_var[cls] >= 0) leaves its terms and becomes s * factor * y_i.
+void replace_uses(std::vector<KernelOutput>& outputs, const std::vector<Use>& uses,
+                  const std::vector<int>& y_var) {
+  for (const Use& use : uses) {
+    const int yv = y_var[use.cls];
+    if (yv < 0) continue;
+    Poly& poly = outputs[use.output].poly;
+    for (const auto& [x, coefficient] : *use.dot)
+      for (const auto& [pm, c] : coefficient) {
+        Monomial m = *use.s;
+        m.insert(m.end(), pm.begin(), pm.end());
+        m.emplace_back(x, 1);
+        std::sort(m.begin(), m.end());
+        for (std::size_t i = 1; i < m.size(); ++i)  // x may already be in s
+          if (m[i].first == m[i - 1].first) {
+            m[i - 1].second += m[i].second;
+            m.erase(m.begin() + static_cast<std::ptrdiff_t>(i));
+            break;
+          }
+        poly.erase(m);
+      }
+    Monomial m = *use.s;
+    m.emplace_back(yv, 1);  // the y are the newest variables
+    poly.emplace(std::move(m), use.factor);
+  }
+}
+
 // Rows of one loop: 8 packed pairs keep the accumulators, the column and a loaded pair within
 // the 16 SSE registers.
 constexpr int kChunkRows = 16;
@@ -329,37 +390,12 @@ constexpr int kChunkRows = 16;
 
 std::string CodeGen::extract_products(std::vector<KernelOutput>& outputs, const LoopPolicy& loops,
                                       int& product) {
-  // The dot products: (output, s) -> linear variable x -> coefficient in the parameters.
-  using Dot = std::map<int, Poly>;
-  std::map<std::pair<std::size_t, Monomial>, Dot> dots;
-  for (std::size_t o = 0; o < outputs.size(); ++o)
-    for (const auto& [m, c] : outputs[o].poly) {
-      int x = -1;
-      for (const auto& ve : m)
-        if (vars_[ve.first].cls == VarClass::elastic) x = ve.first;  // the last: ids ascend
-      if (x < 0) continue;
-      Monomial s, coefficient;
-      for (const auto& [v, e] : m) {
-        if (v == x) {
-          if (e > 1) s.emplace_back(v, e - 1);
-        } else {
-          (vars_[v].cls == VarClass::parameter ? coefficient : s).emplace_back(v, e);
-        }
-      }
-      dots[{o, s}][x].emplace(coefficient, c);
-    }
+  const DotMap dots = collect_dots(outputs, vars_);
   // Distinct dot products up to a rational factor, keyed by their linear variables and their
   // coefficients normalized by the first one's leading number.
   using Key = std::pair<std::vector<int>, std::vector<Poly>>;
   std::map<Key, int> class_index;
   std::vector<const Key*> classes;
-  struct Use {
-    std::size_t output;
-    const Monomial* s;
-    const Dot* dot;
-    int cls;
-    numeric factor;
-  };
   std::vector<Use> uses;
   for (const auto& [where, dot] : dots) {
     Key key;
@@ -422,29 +458,7 @@ std::string CodeGen::extract_products(std::vector<KernelOutput>& outputs, const 
     }
   }
   if (product == first_product) return code;
-  // Each use of a matrix row leaves its terms and becomes s * factor * y_i.
-  for (const Use& use : uses) {
-    const int yv = y_var[use.cls];
-    if (yv < 0) continue;
-    Poly& poly = outputs[use.output].poly;
-    for (const auto& [x, coefficient] : *use.dot)
-      for (const auto& [pm, c] : coefficient) {
-        Monomial m = *use.s;
-        m.insert(m.end(), pm.begin(), pm.end());
-        m.emplace_back(x, 1);
-        std::sort(m.begin(), m.end());
-        for (std::size_t i = 1; i < m.size(); ++i)  // x may already be in s
-          if (m[i].first == m[i - 1].first) {
-            m[i - 1].second += m[i].second;
-            m.erase(m.begin() + static_cast<std::ptrdiff_t>(i));
-            break;
-          }
-        poly.erase(m);
-      }
-    Monomial m = *use.s;
-    m.emplace_back(yv, 1);  // the y are the newest variables
-    poly.emplace(std::move(m), use.factor);
-  }
+  replace_uses(outputs, uses, y_var);
   return code;
 }
 

@@ -274,7 +274,8 @@ std::string tabulated_text(const std::string& tag, const ModalForm::Terms& terms
   std::string s;
   s += "  const double* k = c + kCoefficientTable;\n";
   // On the stack even when large (10x20: 0.7 MB, within a thread's default 8 MB): a thread_local
-  // table costs a TLS lookup per access in a dlopen'ed set (measured 4x slower at 6x10, 5x at 10x20).
+  // table costs a TLS lookup per access in a dlopen'ed set (docs/field_models.md, "Quadrature
+  // or modal integrals", has the measurement).
   s += "  double mono[" + N + "];\n";
   s += "  double x[2 * kN];  // q, then u: the variables' ids\n";
   s += "  for (int i = 0; i < kN; ++i) {\n    x[i] = q[i];\n    x[kN + i] = " + speed + ";\n  }\n";
@@ -359,6 +360,40 @@ ModalForm modal_form(const FieldDerivation& d, const std::vector<ex>& mass_densi
   return form;
 }
 
+namespace {
+// The modal form's tables: the factor offsets of each integral J_b, and each coefficient C_a's
+// terms (integral, weight).
+std::string modal_tables(const ModalForm& form) {
+  std::vector<int> istart{0}, ifactor, cstart{0}, cintegral;
+  std::vector<double> cweight;
+  for (const auto& f : form.integrals) {
+    ifactor.insert(ifactor.end(), f.begin(), f.end());
+    istart.push_back(static_cast<int>(ifactor.size()));
+  }
+  for (const auto& c : form.coefficients) {
+    for (const auto& [b, w] : c) {
+      cintegral.push_back(b);
+      cweight.push_back(w);
+    }
+    cstart.push_back(static_cast<int>(cintegral.size()));
+  }
+  auto int_text = [](int v) { return std::to_string(v); };
+  return "// J_b's factors: offsets into an outer node's row, or -1 - i for the property p[i].\n" +
+         array_text("const int kIntegralStart[kModalIntegrals + 1]", istart, int_text) +
+         array_text(
+             "const int kIntegralFactor[" + std::to_string(std::max<std::size_t>(1, ifactor.size())) + "]",
+             ifactor, int_text) +
+         array_text("const int kCoefficientStart[kModalCoefficients + 1]", cstart, int_text) +
+         array_text("const int kCoefficientIntegral[" +
+                        std::to_string(std::max<std::size_t>(1, cintegral.size())) + "]",
+                    cintegral, int_text) +
+         array_text("const double kCoefficientWeight[" +
+                        std::to_string(std::max<std::size_t>(1, cweight.size())) + "]",
+                    cweight, exact_double);
+}
+
+}  // namespace
+
 ModalCode emit_modal_form(const ModalForm& form, int n, const std::vector<std::pair<int, int>>& mass_store,
                           bool tabulated) {
   ModalCode code;
@@ -374,33 +409,7 @@ ModalCode emit_modal_form(const ModalForm& form, int n, const std::vector<std::p
   code.layout = layout.str();
   code.extent = " + kModalIntegrals + kModalCoefficients";
 
-  // Tables: factor offsets of each J_b, and each C_a's terms.
-  std::vector<int> istart{0}, ifactor, cstart{0}, cintegral;
-  std::vector<double> cweight;
-  for (const auto& f : form.integrals) {
-    ifactor.insert(ifactor.end(), f.begin(), f.end());
-    istart.push_back(static_cast<int>(ifactor.size()));
-  }
-  for (const auto& c : form.coefficients) {
-    for (const auto& [b, w] : c) {
-      cintegral.push_back(b);
-      cweight.push_back(w);
-    }
-    cstart.push_back(static_cast<int>(cintegral.size()));
-  }
-  auto int_text = [](int v) { return std::to_string(v); };
-  code.tables = "// J_b's factors: offsets into an outer node's row, or -1 - i for the property p[i].\n" +
-                array_text("const int kIntegralStart[kModalIntegrals + 1]", istart, int_text) +
-                array_text("const int kIntegralFactor[" +
-                               std::to_string(std::max<std::size_t>(1, ifactor.size())) + "]",
-                           ifactor, int_text) +
-                array_text("const int kCoefficientStart[kModalCoefficients + 1]", cstart, int_text) +
-                array_text("const int kCoefficientIntegral[" +
-                               std::to_string(std::max<std::size_t>(1, cintegral.size())) + "]",
-                           cintegral, int_text) +
-                array_text("const double kCoefficientWeight[" +
-                               std::to_string(std::max<std::size_t>(1, cweight.size())) + "]",
-                           cweight, exact_double);
+  code.tables = modal_tables(form);
   code.constants =
       "  // The modal integrals by the outer rule, once per parameter set; the coefficients from them.\n"
       "  for (int b = 0; b < kModalIntegrals; ++b) {\n"
