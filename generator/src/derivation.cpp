@@ -6,6 +6,7 @@
 #include "flexkane/generator/errors.hpp"
 #include "flexkane/generator/field_model.hpp"
 #include "flexkane/kernel_abi.h"
+#include "state_order.hpp"
 #include "terms.hpp"
 
 namespace flexkane::gen {
@@ -103,15 +104,7 @@ Symbols::Symbols(const ModelId& spec)
     for (int k = 0; k < n_bending; ++k)
       inner[j].emplace_back("I_" + std::to_string(j + 1) + "_" + std::to_string(k + 1));
 
-  for (auto& v : q1) coordinates.push_back(v);
-  for (auto& v : q2) coordinates.push_back(v);
-  coordinates.insert(coordinates.end(), {xs, ys, theta});
-  for (auto& v : q1d) speeds.push_back(v);
-  for (auto& v : q2d) speeds.push_back(v);
-  speeds.insert(speeds.end(), {v1, v2, w3});
-  for (auto& v : q1dd) accelerations.push_back(v);
-  for (auto& v : q2dd) accelerations.push_back(v);
-  accelerations.insert(accelerations.end(), {v1d, v2d, w3d});
+  list_state(*this);
   if (spec.loads.torque) loads.push_back(T);
   if (spec.loads.force_a) loads.insert(loads.end(), {Ra1, Ra2});
   if (spec.loads.force_n) loads.insert(loads.end(), {Rn1, Rn2});

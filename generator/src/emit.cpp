@@ -14,6 +14,7 @@
 #include "flexkane/generator/errors.hpp"
 #include "flexkane/generator/field_emit.hpp"
 #include "flexkane/kernel_abi.h"
+#include "state_order.hpp"
 
 extern const char* const flexkane_kernel_template_text;  // templates_embedded.cpp
 
@@ -182,16 +183,7 @@ class KernelSetEmitter {
   // variables are factored out first, so that each leaf of the Horner form is a polynomial in
   // the parameters alone and becomes one constant c[k].
   void register_variables() {
-    const ex st = sin(S_.theta), ct = cos(S_.theta);
-    const std::string qtheta = "q[" + std::to_string(n_ - 1) + "]";
-    cg_.add_variable(st, {"st", VarClass::outer, "const double st = std::sin(" + qtheta + ");"});
-    cg_.add_variable(ct, {"ct", VarClass::outer, "const double ct = std::cos(" + qtheta + ");"});
-    for (std::size_t i = 0; i < S_.loads.size(); ++i)
-      cg_.add_variable(S_.loads[i], {"loads[" + std::to_string(i) + "]", VarClass::outer, ""});
-    for (int i = n_ - 3; i < n_; ++i)
-      cg_.add_variable(S_.speeds[i], {"u[" + std::to_string(i) + "]", VarClass::outer, ""});
-    for (int i = n_ - 3; i < n_ - 1; ++i)
-      cg_.add_variable(S_.coordinates[i], {"q[" + std::to_string(i) + "]", VarClass::outer, ""});
+    register_rigid_variables(cg_, S_, n_);
     for (int i = 0; i < n_; ++i) {
       contraction_.emplace_back("a" + std::to_string(i));
       cg_.add_variable(contraction_.back(), {"a[" + std::to_string(i) + "]", VarClass::outer, ""});

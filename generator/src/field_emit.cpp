@@ -14,6 +14,7 @@
 #include "flexkane/generator/field_modal.hpp"
 #include "flexkane/kernel_abi.h"
 #include "flexkane/model_variation.hpp"
+#include "state_order.hpp"
 
 extern const char* const flexkane_field_kernel_template_text;  // templates_embedded.cpp
 
@@ -384,16 +385,7 @@ std::string FieldSetEmitter::mass_store(const std::string& sums) {
 // Step 2. The code generator's variables, in registration order (CodeGen's Horner policy), spelled
 // as the template spells them.
 void FieldSetEmitter::register_variables() {
-  const ex st = sin(d_.theta), ct = cos(d_.theta);
-  const std::string qtheta = "q[" + std::to_string(n_ - 1) + "]";
-  cg_.add_variable(st, {"st", VarClass::outer, "const double st = std::sin(" + qtheta + ");"});
-  cg_.add_variable(ct, {"ct", VarClass::outer, "const double ct = std::cos(" + qtheta + ");"});
-  for (std::size_t i = 0; i < d_.loads.size(); ++i)
-    cg_.add_variable(d_.loads[i], {"loads[" + std::to_string(i) + "]", VarClass::outer, ""});
-  for (int i = n_ - 3; i < n_; ++i)
-    cg_.add_variable(d_.speeds[i], {"u[" + std::to_string(i) + "]", VarClass::outer, ""});
-  for (int i = n_ - 3; i < n_ - 1; ++i)
-    cg_.add_variable(d_.coordinates[i], {"q[" + std::to_string(i) + "]", VarClass::outer, ""});
+  register_rigid_variables(cg_, d_, n_);
   // acc: the forcing's node sums; acc_out: the outputs' (kinetic energy, momentum a1, a2,
   // angular momentum about O, strain energy).
   for (int r = 0; r < n_; ++r) acc_.emplace_back("acc" + std::to_string(r));

@@ -5,6 +5,7 @@
 #include <mutex>
 
 #include "flexkane/generator/errors.hpp"
+#include "state_order.hpp"
 
 namespace flexkane::gen {
 
@@ -161,15 +162,7 @@ FieldDerivation::FieldDerivation(const FieldSpec& spec)
                     std::to_string(spec.n_bending) + " bending modes: expected 0.." + std::to_string(kMaxModes) +
                     " and 1.." + std::to_string(kMaxModes));
   n_ = spec.n_stretch + spec.n_bending + 3;
-  for (auto& v : q1) coordinates.push_back(v);
-  for (auto& v : q2) coordinates.push_back(v);
-  coordinates.insert(coordinates.end(), {xs, ys, theta});
-  for (auto& v : q1d) speeds.push_back(v);
-  for (auto& v : q2d) speeds.push_back(v);
-  speeds.insert(speeds.end(), {v1, v2, w3});
-  for (auto& v : q1dd) accelerations.push_back(v);
-  for (auto& v : q2dd) accelerations.push_back(v);
-  accelerations.insert(accelerations.end(), {v1d, v2d, w3d});
+  list_state(*this);
   if (spec.loads.torque) loads.push_back(T);
   if (spec.loads.force_a) loads.insert(loads.end(), {Ra1, Ra2});
   if (spec.loads.force_n) loads.insert(loads.end(), {Rn1, Rn2});
