@@ -30,23 +30,15 @@ file(READ ${PROJECT_SOURCE_DIR}/abi/include/flexkane/kernel_abi.h FLEXKANE_ABI_H
 configure_file(abi_header_embedded.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/abi_header_embedded.cpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/abi/include/flexkane/kernel_abi.h)
 
+# By layer, as GSL's odeiv2 reads: modes and their integrals; kernels (registry, cache, kernel
+# sets on disk); systems (state layout, mass solve); steppers; the driver and the run front.
 add_library(flexkane_runtime
   ${CMAKE_CURRENT_BINARY_DIR}/abi_header_embedded.cpp
-  src/modes.cpp
-  src/modal_integrals.cpp
-  src/kernel_registry.cpp
-  src/kernel_cache.cpp
-  src/kernel_directory.cpp
-  src/install_layout.cpp
-  src/modal_system.cpp
-  src/driver.cpp
-  src/sdirk.cpp
-  src/prescribed_system.cpp
-  src/pinned_system.cpp
-  src/simulate.cpp
-  src/run.cpp
-  src/run_choice.cpp
-  src/mode_selection.cpp)
+  src/mode_family.cpp src/modal_integrals.cpp src/deformed_shape.cpp
+  src/kernel_registry.cpp src/kernel_cache.cpp src/kernel_directory.cpp src/install_layout.cpp
+  src/modal_system.cpp src/prescribed_system.cpp src/pinned_system.cpp
+  src/driver.cpp src/sdirk.cpp
+  src/simulate.cpp src/run.cpp src/run_choice.cpp src/mode_selection.cpp)
 add_library(flexkane::runtime ALIAS flexkane_runtime)
 target_include_directories(flexkane_runtime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(flexkane_runtime

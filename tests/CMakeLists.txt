@@ -25,6 +25,16 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/reference/CMakeLists.txt)
 endif()
 
 # ---- unit
+# Functions of about a screen (the developers' guide; issue 29 Checks): no hand-written function in
+# runtime/, generator/, python/, model_id/ or abi/ longer than 100 lines (scripts/long_functions.py;
+# its allow-list, for tables and data only, is in the script). The scanner's own examples first.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME test_long_functions_scanner COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/long_functions.py --self-test)
+  add_test(NAME test_long_functions
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/long_functions.py --max 100 ${PROJECT_SOURCE_DIR})
+  set_tests_properties(test_long_functions_scanner test_long_functions PROPERTIES LABELS unit)
+endif()
 flexkane_test(test_modes unit SOURCES unit/test_modes.cpp LIBS flexkane_runtime)
 flexkane_test(test_kernel_structure unit SOURCES unit/test_kernel_structure.cpp LIBS flexkane_runtime)
 flexkane_test(test_scene_io unit SOURCES unit/test_scene_io.cpp LIBS flexkane_core)
@@ -140,7 +150,7 @@ add_dependencies(test_paper flexkane)
 # no-malloc guard (assertions on).
 flexkane_test(test_no_alloc unit SOURCES unit/test_no_alloc.cpp
   ${PROJECT_SOURCE_DIR}/runtime/src/modal_system.cpp ${PROJECT_SOURCE_DIR}/runtime/src/modal_integrals.cpp
-  ${PROJECT_SOURCE_DIR}/runtime/src/modes.cpp ${PROJECT_SOURCE_DIR}/runtime/src/loads.cpp ${PROJECT_SOURCE_DIR}/runtime/src/motion.cpp
+  ${PROJECT_SOURCE_DIR}/runtime/src/mode_family.cpp ${PROJECT_SOURCE_DIR}/runtime/src/loads.cpp ${PROJECT_SOURCE_DIR}/runtime/src/motion.cpp
   ${PROJECT_SOURCE_DIR}/runtime/src/kernel_registry.cpp
   LIBS flexkane_kernels flexkane_model_id Eigen3::Eigen GSL::gsl)
 target_include_directories(test_no_alloc PRIVATE ${PROJECT_SOURCE_DIR}/runtime/include)

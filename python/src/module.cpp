@@ -447,11 +447,21 @@ const std::set<std::string> kStabilityOptions{"method", "stretch", "bending", "g
                                               "direction", "theta0", "rtol", "elements", "fe_step", "fe_scheme",
                                               "bisect", "threads", "mechanism", "out", "charts"};
 
-py::dict stability_sweep(const std::string& load, const py::dict& kw) {
+// The sweep that stability_sweep's keywords ask for, each checked as the command line checks its
+// flag (ValueError naming it).
+struct StabilityRequest {
+  stability::StabilitySpec spec;
+  stability::StabilityOptions opt;
+  std::string out;
+  bool charts = false;
+};
+
+StabilityRequest stability_request(const std::string& load, const py::dict& kw) {
   using namespace flexkane::stability;
   refuse_unknown(kw, kStabilityOptions, "stability");
-  StabilitySpec spec;
-  StabilityOptions opt;
+  StabilityRequest q;
+  StabilitySpec& spec = q.spec;
+  StabilityOptions& opt = q.opt;
   try {
     spec = default_spec(parse_load_kind(load));
   } catch (const InputError& e) {
@@ -502,32 +512,24 @@ py::dict stability_sweep(const std::string& load, const py::dict& kw) {
   }
   // The mechanism runs are the charts' business; off unless asked for.
   opt.mechanism = kw.contains("mechanism") ? keyword<bool>(kw, "mechanism", "True or False") : false;
-  const std::string out = kw.contains("out") ? keyword<std::string>(kw, "out", "a directory") : std::string();
-  const bool charts = kw.contains("charts") ? keyword<bool>(kw, "charts", "True or False") : false;
+  q.out = kw.contains("out") ? keyword<std::string>(kw, "out", "a directory") : std::string();
+  q.charts = kw.contains("charts") ? keyword<bool>(kw, "charts", "True or False") : false;
   opt.kernels = kernel_options();
+  return q;
+}
 
-  StabilityResult r;
-  try {
-    py::gil_scoped_release release;
-    r = run_stability(spec, opt);
-  } catch (const Interrupted& e) {
-    signals::raise_interrupted(e);
-  } catch (const InputError& e) {  // the spec's checks, as the command line's
-    throw py::value_error(e.what());
-  } catch (const ModelError& e) {
-    throw py::value_error(e.what());
-  } catch (const KernelError& e) {
-    throw py::value_error(e.what());
-  }
-  if (!out.empty()) {
-    py::gil_scoped_release release;
-    write_stability(out, r, charts);
-  }
+// A column of doubles for the result's arrays.
+py::array_t<double> double_column(std::size_t size) {
+  return py::array_t<double>(static_cast<py::ssize_t>(size));
+}
 
-  const std::size_t n = r.cells.size(), m = r.boundary.size();
-  auto column = [](std::size_t size) { return py::array_t<double>(static_cast<py::ssize_t>(size)); };
-  py::array_t<double> eta = column(n), load_value = column(n), t_end = column(n), t_fail = column(n),
-                      det = column(n), rcond = column(n), tip = column(n);
+// The sweep's cells as numpy columns, by the names of cells.csv.
+py::dict cells_dict(const stability::StabilityResult& r) {
+  using namespace flexkane::stability;
+  const std::size_t n = r.cells.size();
+  py::array_t<double> eta = double_column(n), load_value = double_column(n), t_end = double_column(n),
+                      t_fail = double_column(n), det = double_column(n), rcond = double_column(n),
+                      tip = double_column(n);
   py::array_t<int> row(static_cast<py::ssize_t>(n)), seq(static_cast<py::ssize_t>(n));
   py::array_t<bool> ok(static_cast<py::ssize_t>(n));
   std::vector<std::string> kind, failure;
@@ -559,8 +561,15 @@ py::dict stability_sweep(const std::string& load, const py::dict& kw) {
   cells["det_ratio_at_failure"] = det;
   cells["rcond_at_failure"] = rcond;
   cells["max_tip_lateral"] = tip;
+  return cells;
+}
 
-  py::array_t<double> b_eta = column(m), critical = column(m), lo = column(m), hi = column(m);
+// The stability boundary as numpy columns.
+py::dict boundary_dict(const stability::StabilityResult& r) {
+  using namespace flexkane::stability;
+  const std::size_t m = r.boundary.size();
+  py::array_t<double> b_eta = double_column(m), critical = double_column(m), lo = double_column(m),
+                      hi = double_column(m);
   py::array_t<bool> found(static_cast<py::ssize_t>(m));
   for (std::size_t i = 0; i < m; ++i) {
     const BoundaryPoint& b = r.boundary[i];
@@ -576,10 +585,35 @@ py::dict stability_sweep(const std::string& load, const py::dict& kw) {
   boundary["lo"] = lo;
   boundary["hi"] = hi;
   boundary["found"] = found;
+  return boundary;
+}
+
+py::dict stability_sweep(const std::string& load, const py::dict& kw) {
+  using namespace flexkane::stability;
+  const StabilityRequest q = stability_request(load, kw);
+  const StabilitySpec& spec = q.spec;
+  const StabilityOptions& opt = q.opt;
+  StabilityResult r;
+  try {
+    py::gil_scoped_release release;
+    r = run_stability(spec, opt);
+  } catch (const Interrupted& e) {
+    signals::raise_interrupted(e);
+  } catch (const InputError& e) {  // the spec's checks, as the command line's
+    throw py::value_error(e.what());
+  } catch (const ModelError& e) {
+    throw py::value_error(e.what());
+  } catch (const KernelError& e) {
+    throw py::value_error(e.what());
+  }
+  if (!q.out.empty()) {
+    py::gil_scoped_release release;
+    write_stability(q.out, r, q.charts);
+  }
 
   py::dict result;
-  result["cells"] = cells;
-  result["boundary"] = boundary;
+  result["cells"] = cells_dict(r);
+  result["boundary"] = boundary_dict(r);
   result["spec_json"] = to_json(r.spec).dump();
   result["wall_s"] = r.wall_s;
   result["threads"] = r.threads;

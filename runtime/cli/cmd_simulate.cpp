@@ -9,13 +9,14 @@
 
 #include "commands.hpp"
 #include "flags.hpp"
-#include "flexkane/output_dir.hpp"
+#include "flexkane/format.hpp"
 #include "flexkane/interrupt.hpp"
-#include "flexkane/result.hpp"
+#include "flexkane/output_dir.hpp"
 #include "flexkane/plot.hpp"
 #include "flexkane/progress.hpp"
-#include "flexkane/scene_io.hpp"
+#include "flexkane/result.hpp"
 #include "flexkane/run.hpp"
+#include "flexkane/scene_io.hpp"
 
 namespace flexkane::cli {
 namespace {
@@ -75,12 +76,19 @@ std::vector<SceneOverride> scene_overrides(const SimulateArgs& a) {
   return out;
 }
 
-int run_simulate(const SimulateArgs& a) {
+// The scene with the flags that override it and the flags that go with the run, each checked
+// (InputError naming the flag, exit 2), before a kernel is made, a run starts or a file is written.
+struct CheckedInput {
+  Scene scene;
+  bool method_auto = false;
+  double tol = 1e-3;  // m: --modes auto / --method auto
+};
+CheckedInput checked_input(const SimulateArgs& a) {
   namespace fs = std::filesystem;
-  // Every input is read and checked here, before a kernel is made, a run starts or a file is
-  // written: the scene with the flags that override it, the other flags, the output directory.
-  Scene scene = load_scene(a.scene, scene_overrides(a));
-  const bool method_auto = a.given("--method") && a.values.at("--method") == "auto";
+  CheckedInput in{load_scene(a.scene, scene_overrides(a))};
+  Scene& scene = in.scene;
+  in.method_auto = a.given("--method") && a.values.at("--method") == "auto";
+  const bool method_auto = in.method_auto;
   if (method_auto) {
     // --method auto chooses the model, its modes, treatment and stepper (mode_selection.hpp).
     // (--modes and --kernel are plain options: given when not empty.)
@@ -93,11 +101,10 @@ int run_simulate(const SimulateArgs& a) {
       bad_flag("--method", "auto chooses the model; the scene's model.kernel names one set (" + scene.kernel_directory + ")");
     scene.method = Method::nonlinear;  // until the choice replaces it
   }
-  double tol = 1e-3;
   if (a.given("--tol")) {
     if (a.modes != "auto" && !method_auto)
       bad_flag("--tol", "is the tolerance of --modes auto or --method auto; give it with one of them");
-    tol = real_flag("--tol", a.tol, 0, scene.beam.L, "a tolerance in m, at most the beam's length");
+    in.tol = real_flag("--tol", a.tol, 0, scene.beam.L, "a tolerance in m, at most the beam's length");
   }
   if (scene.method == Method::fe)  // the FE has its own scheme, step and solver
     for (const char* flag : {"--stretch-treatment", "--mass-solve", "--stepper", "--dense-output"})
@@ -119,6 +126,15 @@ int run_simulate(const SimulateArgs& a) {
     check_output_dir("--out", a.out);
     check_run_dir("--out", a.out);
   }
+  return in;
+}
+
+int run_simulate(const SimulateArgs& a) {
+  namespace fs = std::filesystem;
+  CheckedInput in = checked_input(a);
+  Scene& scene = in.scene;
+  const bool method_auto = in.method_auto;
+  const double tol = in.tol;
   KernelOptions kernels = kernel_options(a.quiet);
   // --kernel DIR (or the scene's model.kernel) decides the method and the mode counts.
   SimulateOptions set;
@@ -137,8 +153,7 @@ int run_simulate(const SimulateArgs& a) {
   // On a terminal, for runs longer than a second: simulated time, steps, rate, time left.
   ProgressLine progress_line("flexkane simulate", a.quiet ? ProgressLine::Mode::off : ProgressLine::Mode::terminal);
   const auto progress = [&progress_line](const RunProgress& p) {
-    char where[64];
-    std::snprintf(where, sizeof where, "t = %.2f / %.2f s", p.t, p.t_end);
+    const std::string where = "t = " + format_fixed(p.t, 2) + " / " + format_fixed(p.t_end, 2) + " s";
     progress_line.update(p.t_end > 0 ? p.t / p.t_end : 1.0, where, p.steps, "steps");
   };
   try {

@@ -36,13 +36,12 @@ const gsl_odeiv2_step_type* gsl_step_type(Stepper stepper) {
 }
 
 StepperChoice default_stepper(double rtol, StretchTreatment stretch_treatment) {
-  // Measured (docs/stepper_choice.md: the four paper scenes, 15 s, atol = rtol / 100, errors
-  // against rk8pd at rtol 1e-12): with dynamic stretch modes Problem 1's axial modes (2 280 rad/s)
-  // bound every explicit step by stability, and rk8pd's 13 stages buy the longest stable step:
-  // 0.45-0.62 of rkf45's CPU time over the four scenes at every rtol from 1e-4 to 1e-10, and the
-  // smallest error. With the stretch modes condensed the steps follow the motion: rkck is the
-  // cheapest from rtol 1e-6 to 1e-10, with rkf45's error; at 1e-4 rkf45 fails on Problem 2 (the
-  // condensed solve, 1.3 s) and rkck is 25 times less accurate than rk8pd on Problem 1 case 3.
+  // Chosen from the work-precision fronts of the four paper scenes (docs/stepper_choice.md has
+  // the measurements): with dynamic stretch modes Problem 1's axial modes bound every explicit
+  // step by stability, and rk8pd's 13 stages buy the longest stable step, at the least CPU time
+  // and the smallest error. With the stretch modes condensed the steps follow the motion: rkck
+  // is the cheapest at tight tolerances, with rkf45's error; at loose ones rkf45 fails on
+  // Problem 2 and rkck is far less accurate than rk8pd on Problem 1 case 3.
   if (stretch_treatment == StretchTreatment::quasi_static && rtol < 1e-5)
     return {Stepper::rkck,
             "condensed stretch at rtol below 1e-5: rkck was the fastest on the paper scenes' work-precision "
@@ -124,9 +123,9 @@ std::string to_string(Interpolation interpolation) {
 }
 
 Interpolation interpolation_for(const std::string& stepper) {
-  // Measured on the paper scenes (docs/dense_output.md): the two-step quintic is within a few
-  // tolerances for rkf45, rkck, msbdf and rk4imp; rk8pd's steps need the interior derivatives;
-  // bsimp's (0.03-0.3 s) are beyond any of them.
+  // From the paper scenes (docs/dense_output.md has the measurements): the two-step quintic is
+  // within a few tolerances for rkf45, rkck, msbdf and rk4imp; rk8pd's steps need the interior
+  // derivatives; bsimp's long steps are beyond any of them.
   if (stepper == "rk8pd") return Interpolation::extended;
   if (stepper == "bsimp") return Interpolation::none;
   return Interpolation::quintic;

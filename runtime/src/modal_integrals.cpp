@@ -28,8 +28,8 @@ double location_value(int location, const ParameterInputs& in) {
 }
 
 // GSL's Gauss-Legendre nodes are exact to rounding only for its precomputed orders; others
-// it computes on the fly, good to ~1e-11 only (measured: orders 56 and 192 integrate 1 to
-// 7e-12 and 8e-11). GSL 2.7 tabulates 2..20, 32, 64, 96, 100, 128, 256, 512, 1024.
+// it computes on the fly, good to about 1e-11 only (docs/testing.md has the measurement). GSL
+// 2.7 tabulates 2..20, 32, 64, 96, 100, 128, 256, 512, 1024.
 // So every requested order is rounded up to a precomputed one.
 int precomputed_order(int order) {
   for (int n : {20, 32, 64, 96, 100, 128, 256, 512, 1024})

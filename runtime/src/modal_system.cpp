@@ -217,24 +217,30 @@ void ModalSystem::set_modal_dashpots(const std::vector<double>& ratios, const Ei
   check_kernel_status(info_, FK_KERNEL_constants, info_.constants(p.data(), c_.data()));
 }
 
-ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolve solve,
-                         const ModeFamily& modes)
-    : info_(info), n_(info.n), solve_(solve), loads_(info, scene) {
-  if (solve_ == MassSolve::automatic)
-    solve_ = info.mass_symmetric
-                 ? MassSolve::cholesky
-                 : (info.mass_elastic_columns_constant ? MassSolve::structured : MassSolve::lu);
-  if (solve_ == MassSolve::structured && !info.mass_elastic_columns_constant)
+namespace {
+// The mass solve asked for (automatic: the model's best), checked against what the model allows.
+MassSolve checked_mass_solve(const fk_model_info& info, MassSolve solve) {
+  if (solve == MassSolve::automatic)
+    solve = info.mass_symmetric
+                ? MassSolve::cholesky
+                : (info.mass_elastic_columns_constant ? MassSolve::structured : MassSolve::lu);
+  if (solve == MassSolve::structured && !info.mass_elastic_columns_constant)
     throw ModelError(std::string("integrator.mass_solve (--mass-solve) = structured: the structured mass solve needs "
                                  "constant elastic columns; model ") +
                      info.model + " has not (expected auto, lu or cholesky)");
-  if (solve_ == MassSolve::cholesky && !info.mass_symmetric)
+  if (solve == MassSolve::cholesky && !info.mass_symmetric)
     throw ModelError(std::string("integrator.mass_solve (--mass-solve) = cholesky: a Cholesky mass solve needs a "
                                  "symmetric mass matrix; model ") +
                      info.model + " has not (expected auto, lu or structured)");
-  rcond_floor_ = scene.integrator.rcond_floor;
-  ParameterInputs in{scene.beam.rho,           scene.beam.EA,          scene.beam.EI, scene.beam.L,
-                     loads_.torque_location(), loads_.force_location()};
+  return solve;
+}
+
+// The scene's values of the model's parameters, each part of the scene checked against a model
+// that carries it (ModelError naming what is missing).
+ParameterInputs scene_parameter_inputs(const fk_model_info& info, const Scene& scene,
+                                       const KernelLoads& loads) {
+  ParameterInputs in{scene.beam.rho, scene.beam.EA,           scene.beam.EI,
+                     scene.beam.L,   loads.torque_location(), loads.force_location()};
   in.m_tip = scene.tip.mass;
   in.J_tip = scene.tip.inertia;
   in.e_tip = scene.tip.offset;
@@ -243,8 +249,8 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
   in.r_hub = scene.hub.radius;
   in.gx = scene.gravity.gx;
   in.gy = scene.gravity.gy;
-  in.dD0 = loads_.span_from();
-  in.dD1 = loads_.span_to();
+  in.dD0 = loads.span_from();
+  in.dD1 = loads.span_to();
   in.eta_KV = scene.damping.eta_EI;
   if (scene.damping.any() && !has_parameter(info, "eta_KV"))
     throw ModelError(std::string("the scene's damping needs a model that carries it; model ") + info.model +
@@ -259,6 +265,42 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
   if (scene.beam.tapered() && !carries_taper(info))
     throw ModelError(std::string("the scene's tapered beam needs a model that carries one (--taper); model ") +
                      info.model + " does not");
+  return in;
+}
+
+// The mass matrix at rest M0, with its LU lu0, checked: finite, not singular, its determinant in
+// double range. Returns det M0.
+double checked_mass_at_rest(const fk_model_info& info, const Eigen::MatrixXd& M0,
+                            const Eigen::PartialPivLU<Eigen::MatrixXd>& lu0, double rcond_floor) {
+  if (!M0.allFinite())
+    throw ModelError(std::string("the mass matrix of ") + info.model +
+                     " at rest has entries out of double range for this beam (rho, L)");
+  const double det0 = lu0.determinant(), rcond0 = lu0.rcond();
+  if (!(rcond0 >= rcond_floor) || rcond0 == 0) {
+    std::ostringstream o;
+    o << "the mass matrix of " << info.model << " is singular at rest for this beam (rcond " << rcond0;
+    if (rcond0 > 0) o << ", below integrator.rcond_floor = " << rcond_floor;
+    o << ")";
+    throw ModelError(o.str());
+  }
+  // A well-conditioned M0 whose determinant leaves double range (a heavy or long beam): not
+  // singular, but det M / det M0, the health figure, cannot be formed.
+  if (!std::isfinite(det0) || det0 == 0 || !std::isfinite(1 / det0))
+    throw ModelError(std::string("the mass matrix of ") + info.model +
+                     " at rest is well conditioned (rcond " + std::to_string(rcond0) +
+                     ") but its determinant is out of double range (" +
+                     (std::isfinite(det0) && std::abs(det0) < 1 ? "underflows" : "overflows") +
+                     "): the beam's rho and L are too large or too small in SI units");
+  return det0;
+}
+}  // namespace
+
+ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolve solve,
+                         const ModeFamily& modes)
+    : info_(info), n_(info.n), solve_(solve), loads_(info, scene) {
+  solve_ = checked_mass_solve(info, solve_);
+  rcond_floor_ = scene.integrator.rcond_floor;
+  const ParameterInputs in = scene_parameter_inputs(info, scene, loads_);
   const std::vector<double> p = parameter_values(info, modes, in);
   c_.assign(static_cast<std::size_t>(std::max(1, info.n_constants)), 0.0);
   check_kernel_status(info, FK_KERNEL_constants, info.constants(p.data(), c_.data()));
@@ -278,81 +320,66 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
   const std::vector<double> q0(static_cast<std::size_t>(n), 0.0);
   Eigen::MatrixXd M0 = Eigen::MatrixXd::Zero(n, n), C0 = Eigen::MatrixXd::Zero(n, 3);
   check_kernel_status(info, FK_KERNEL_mass, info.mass(q0.data(), c_.data(), M0.data()));
-  check_kernel_status(info, FK_KERNEL_mass_rigid_columns, info.mass_rigid_columns(q0.data(), c_.data(), C0.data()));
-  if (!M0.allFinite())
-    throw ModelError(std::string("the mass matrix of ") + info.model +
-                     " at rest has entries out of double range for this beam (rho, L)");
+  check_kernel_status(info, FK_KERNEL_mass_rigid_columns,
+                      info.mass_rigid_columns(q0.data(), c_.data(), C0.data()));
   Eigen::PartialPivLU<Eigen::MatrixXd> lu0(M0);
-  const double det0 = lu0.determinant(), rcond0 = lu0.rcond();
-  if (!(rcond0 >= rcond_floor_) || rcond0 == 0) {
-    std::ostringstream o;
-    o << "the mass matrix of " << info.model << " is singular at rest for this beam (rcond " << rcond0;
-    if (rcond0 > 0) o << ", below integrator.rcond_floor = " << rcond_floor_;
-    o << ")";
-    throw ModelError(o.str());
-  }
-  // A well-conditioned M0 whose determinant leaves double range (a heavy or long beam): not
-  // singular, but det M / det M0, the health figure, cannot be formed.
-  if (!std::isfinite(det0) || det0 == 0 || !std::isfinite(1 / det0))
-    throw ModelError(std::string("the mass matrix of ") + info.model +
-                     " at rest is well conditioned (rcond " + std::to_string(rcond0) +
-                     ") but its determinant is out of double range (" +
-                     (std::isfinite(det0) && std::abs(det0) < 1 ? "underflows" : "overflows") +
-                     "): the beam's rho and L are too large or too small in SI units");
+  const double det0 = checked_mass_at_rest(info, M0, lu0, rcond_floor_);
   det0_sign_ = det0 > 0 ? 1 : -1;
   if (!scene.damping.ratios.empty()) set_modal_dashpots(scene.damping.ratios, M0, modes, in);
   const Eigen::MatrixXd M0inv = lu0.inverse();
   det_M0inv_ = M0inv.determinant();  // det M/det M0 = det M * this (mass_health)
-  if (solve_ == MassSolve::structured) {
-    // The rigid columns at rest, and M0^-1 as dense blocks of the coupled coordinates: M0 is
-    // block diagonal up to a permutation (present, classical: {q1, v1} and {q2, v2, w3}), so
-    // is its inverse, and a product with it costs the blocks' sizes squared, not n^2.
-    C0_.assign(C0.data(), C0.data() + n * 3);
-    Cf_.assign(static_cast<std::size_t>(n * 4), 0.0);  // the kernel writes its pattern only
-    std::vector<int> component(static_cast<std::size_t>(n), -1);
-    int n_blocks = 0;
-    for (int start = 0; start < n; ++start) {
-      if (component[start] >= 0) continue;
-      std::vector<int> stack{start};
-      component[start] = n_blocks;
-      while (!stack.empty()) {
-        const int r = stack.back();
-        stack.pop_back();
-        for (int s2 = 0; s2 < n; ++s2)
-          if (component[s2] < 0 && (M0(r, s2) != 0 || M0(s2, r) != 0)) {
-            component[s2] = n_blocks;
-            stack.push_back(s2);
-          }
-      }
-      ++n_blocks;
-    }
-    block_order_.clear();
-    block_starts_.assign(1, 0);
-    for (int b = 0; b < n_blocks; ++b) {
-      for (int r = 0; r < n; ++r)
-        if (component[r] == b) block_order_.push_back(r);
-      block_starts_.push_back(static_cast<int>(block_order_.size()));
-    }
-    block_inverses_.clear();
-    for (int b = 0; b < n_blocks; ++b) {
-      const int first = block_starts_[b], size = block_starts_[b + 1] - first;
-      Eigen::MatrixXd block(size, size);
-      for (int i = 0; i < size; ++i)
-        for (int j = 0; j < size; ++j) block(i, j) = M0(block_order_[first + i], block_order_[first + j]);
-      const Eigen::MatrixXd inverse = block.partialPivLu().inverse();
-      for (int i = 0; i < size; ++i) {
-        const int coordinate = block_order_[first + i];
-        if (coordinate >= n - 3)
-          rigid_rows_[coordinate - (n - 3)] = {first, size, block_inverses_.size()};
-        for (int j = 0; j < size; ++j) block_inverses_.push_back(inverse(i, j));  // row-major
-      }
-    }
-    ordered_.assign(static_cast<std::size_t>(4 * n), 0.0);
-    block_product_.assign(static_cast<std::size_t>(n), 0.0);
-  }
+  if (solve_ == MassSolve::structured) factor_mass_blocks(M0, C0);
   // Factorize once here so the factorizations own their storage before the hot path.
   lu_.compute(M0);
   if (info.mass_symmetric) llt_.compute(M0);
+}
+
+void ModalSystem::factor_mass_blocks(const Eigen::MatrixXd& M0, const Eigen::MatrixXd& C0) {
+  const int n = n_;
+  // The rigid columns at rest, and M0^-1 as dense blocks of the coupled coordinates: M0 is
+  // block diagonal up to a permutation (present, classical: {q1, v1} and {q2, v2, w3}), so
+  // is its inverse, and a product with it costs the blocks' sizes squared, not n^2.
+  C0_.assign(C0.data(), C0.data() + n * 3);
+  Cf_.assign(static_cast<std::size_t>(n * 4), 0.0);  // the kernel writes its pattern only
+  std::vector<int> component(static_cast<std::size_t>(n), -1);
+  int n_blocks = 0;
+  for (int start = 0; start < n; ++start) {
+    if (component[start] >= 0) continue;
+    std::vector<int> stack{start};
+    component[start] = n_blocks;
+    while (!stack.empty()) {
+      const int r = stack.back();
+      stack.pop_back();
+      for (int s2 = 0; s2 < n; ++s2)
+        if (component[s2] < 0 && (M0(r, s2) != 0 || M0(s2, r) != 0)) {
+          component[s2] = n_blocks;
+          stack.push_back(s2);
+        }
+    }
+    ++n_blocks;
+  }
+  block_order_.clear();
+  block_starts_.assign(1, 0);
+  for (int b = 0; b < n_blocks; ++b) {
+    for (int r = 0; r < n; ++r)
+      if (component[r] == b) block_order_.push_back(r);
+    block_starts_.push_back(static_cast<int>(block_order_.size()));
+  }
+  block_inverses_.clear();
+  for (int b = 0; b < n_blocks; ++b) {
+    const int first = block_starts_[b], size = block_starts_[b + 1] - first;
+    Eigen::MatrixXd block(size, size);
+    for (int i = 0; i < size; ++i)
+      for (int j = 0; j < size; ++j) block(i, j) = M0(block_order_[first + i], block_order_[first + j]);
+    const Eigen::MatrixXd inverse = block.partialPivLu().inverse();
+    for (int i = 0; i < size; ++i) {
+      const int coordinate = block_order_[first + i];
+      if (coordinate >= n - 3) rigid_rows_[coordinate - (n - 3)] = {first, size, block_inverses_.size()};
+      for (int j = 0; j < size; ++j) block_inverses_.push_back(inverse(i, j));  // row-major
+    }
+  }
+  ordered_.assign(static_cast<std::size_t>(4 * n), 0.0);
+  block_product_.assign(static_cast<std::size_t>(n), 0.0);
 }
 
 Failure kernel_failure(const fk_model_info& info, fk_kernel id, int status, double t) {
@@ -385,6 +412,87 @@ int ModalSystem::kinematics(const double* q, const double* u, double* qdot) cons
   return info_.kinematics(q, u, qdot);
 }
 
+// rhs's structured solve: udot from M(q) = M0 + dC E^T by Woodbury on M0's blocks; 0, or -1
+// with the failure recorded. loads_buf_ holds the loads at t.
+int ModalSystem::structured_accelerations(double t, const double* q, const double* u, double* udot) {
+  const int n = n_;
+  // M = M0 + dC E^T with dC = C(q) - C0 and E^T picking the rigid accelerations a.
+  // Woodbury: a = K^-1 E^T M0^-1 f with K = I + E^T M0^-1 dC (3 x 3), then
+  // udot = M0^-1 (f - dC a); and det M / det M0 = det K (matrix determinant lemma): it must
+  // stay > 0. The generated rigid columns carry the structure of C(q) (each entry sums
+  // only the coordinates it contains), so nothing here is n x (n - 3) x 3.
+  if (const int s = info_.rigid_columns_forcing(t, q, u, loads_buf_.data(), c_.data(), Cf_.data());
+      s != FK_OK)
+    return kernel_failed(FK_KERNEL_rigid_columns_forcing, s, t);
+  // Everything below works in block order, where each row of M0^-1 (a rigid row of
+  // E^T M0^-1 too) is nonzero in its own block only.
+  const int* order = block_order_.data();
+  double* fo = ordered_.data();
+  double* d0 = fo + n;
+  double* d1 = d0 + n;
+  double* d2 = d1 + n;
+  {
+    const double* C = Cf_.data();
+    const double* fv = C + 3 * n;
+    const double* C0 = C0_.data();
+    for (int i = 0; i < n; ++i) {
+      const int r = order[i];
+      fo[i] = fv[r];
+      d0[i] = C[r] - C0[r];
+      d1[i] = C[n + r] - C0[n + r];
+      d2[i] = C[2 * n + r] - C0[2 * n + r];
+    }
+  }
+  double rigid_f[3], K[3][3];  // E^T M0^-1 f (not the state y)
+  for (int a = 0; a < 3; ++a) {
+    const RigidRow& row = rigid_rows_[a];
+    double dots[4] = {};  // four_dots sets all four (sizes 1 and up)
+    four_dots(block_inverses_.data() + row.inverse, fo + row.first, n, row.size, dots);
+    rigid_f[a] = dots[0];
+    for (int b = 0; b < 3; ++b) K[a][b] = dots[1 + b] + (a == b);
+  }
+  // det K and the adjugate.
+  const double k00 = K[0][0], k01 = K[0][1], k02 = K[0][2];
+  const double k10 = K[1][0], k11 = K[1][1], k12 = K[1][2];
+  const double k20 = K[2][0], k21 = K[2][1], k22 = K[2][2];
+  const double a00 = k11 * k22 - k12 * k21, a01 = k02 * k21 - k01 * k22, a02 = k01 * k12 - k02 * k11;
+  const double a10 = k12 * k20 - k10 * k22, a11 = k00 * k22 - k02 * k20, a12 = k02 * k10 - k00 * k12;
+  const double a20 = k10 * k21 - k11 * k20, a21 = k01 * k20 - k00 * k21, a22 = k00 * k11 - k01 * k10;
+  const double det = k00 * a00 + k01 * a10 + k02 * a20;
+  if (!(det > 0))
+    return fail(FailureKind::singular_mass,
+                "det M(q) changed sign from its value at q = 0 (det M/det M0 = " + std::to_string(det) + ")",
+                t);
+  const double w0 = (a00 * rigid_f[0] + a01 * rigid_f[1] + a02 * rigid_f[2]) / det;
+  const double w1 = (a10 * rigid_f[0] + a11 * rigid_f[1] + a12 * rigid_f[2]) / det;
+  const double w2 = (a20 * rigid_f[0] + a21 * rigid_f[1] + a22 * rigid_f[2]) / det;
+  // udot = M0^-1 (f - dC a), block by block; g = f - dC a in place of f.
+  double* g = fo;
+  if (n >= kPackedSize) {
+    using Vec = Eigen::Map<Eigen::VectorXd>;
+    Vec(g, n) -= w0 * Vec(d0, n) + w1 * Vec(d1, n) + w2 * Vec(d2, n);
+  } else {
+    for (int i = 0; i < n; ++i) g[i] -= d0[i] * w0 + d1[i] * w1 + d2[i] * w2;
+  }
+  const double* B = block_inverses_.data();
+  for (std::size_t b = 0; b + 1 < block_starts_.size(); ++b) {
+    const int first = block_starts_[b], size = block_starts_[b + 1] - first;
+    const double* gb = g + first;
+    const int* to = order + first;
+    if (size >= kPackedSize) {
+      using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+      Eigen::Map<Eigen::VectorXd> product(block_product_.data(), size);
+      product.noalias() =
+          Eigen::Map<const RowMajor>(B, size, size) * Eigen::Map<const Eigen::VectorXd>(gb, size);
+      for (int i = 0; i < size; ++i) udot[to[i]] = product[i];
+    } else {
+      small_block_product(B, gb, to, size, udot);
+    }
+    B += size * size;
+  }
+  return 0;
+}
+
 int ModalSystem::rhs(double t, const double* y, double* dydt) {
   ++rhs_evals_;
   const int n = n_;
@@ -397,79 +505,7 @@ int ModalSystem::rhs(double t, const double* y, double* dydt) {
 
   switch (solve_) {
     case MassSolve::structured: {
-      // M = M0 + dC E^T with dC = C(q) - C0 and E^T picking the rigid accelerations a.
-      // Woodbury: a = K^-1 E^T M0^-1 f with K = I + E^T M0^-1 dC (3 x 3), then
-      // udot = M0^-1 (f - dC a); and det M / det M0 = det K (matrix determinant lemma): it must
-      // stay > 0. The generated rigid columns carry the structure of C(q) (each entry sums
-      // only the coordinates it contains), so nothing here is n x (n - 3) x 3.
-      if (const int s = info_.rigid_columns_forcing(t, q, u, loads_buf_.data(), c_.data(), Cf_.data());
-          s != FK_OK)
-        return kernel_failed(FK_KERNEL_rigid_columns_forcing, s, t);
-      // Everything below works in block order, where each row of M0^-1 (a rigid row of
-      // E^T M0^-1 too) is nonzero in its own block only.
-      const int* order = block_order_.data();
-      double* fo = ordered_.data();
-      double* d0 = fo + n;
-      double* d1 = d0 + n;
-      double* d2 = d1 + n;
-      {
-        const double* C = Cf_.data();
-        const double* fv = C + 3 * n;
-        const double* C0 = C0_.data();
-        for (int i = 0; i < n; ++i) {
-          const int r = order[i];
-          fo[i] = fv[r];
-          d0[i] = C[r] - C0[r];
-          d1[i] = C[n + r] - C0[n + r];
-          d2[i] = C[2 * n + r] - C0[2 * n + r];
-        }
-      }
-      double rigid_f[3], K[3][3];  // E^T M0^-1 f (not the state y)
-      for (int a = 0; a < 3; ++a) {
-        const RigidRow& row = rigid_rows_[a];
-        double dots[4] = {};  // four_dots sets all four (sizes 1 and up)
-        four_dots(block_inverses_.data() + row.inverse, fo + row.first, n, row.size, dots);
-        rigid_f[a] = dots[0];
-        for (int b = 0; b < 3; ++b) K[a][b] = dots[1 + b] + (a == b);
-      }
-      // det K and the adjugate.
-      const double k00 = K[0][0], k01 = K[0][1], k02 = K[0][2];
-      const double k10 = K[1][0], k11 = K[1][1], k12 = K[1][2];
-      const double k20 = K[2][0], k21 = K[2][1], k22 = K[2][2];
-      const double a00 = k11 * k22 - k12 * k21, a01 = k02 * k21 - k01 * k22, a02 = k01 * k12 - k02 * k11;
-      const double a10 = k12 * k20 - k10 * k22, a11 = k00 * k22 - k02 * k20, a12 = k02 * k10 - k00 * k12;
-      const double a20 = k10 * k21 - k11 * k20, a21 = k01 * k20 - k00 * k21, a22 = k00 * k11 - k01 * k10;
-      const double det = k00 * a00 + k01 * a10 + k02 * a20;
-      if (!(det > 0))
-        return fail(
-            FailureKind::singular_mass,
-            "det M(q) changed sign from its value at q = 0 (det M/det M0 = " + std::to_string(det) + ")", t);
-      const double w0 = (a00 * rigid_f[0] + a01 * rigid_f[1] + a02 * rigid_f[2]) / det;
-      const double w1 = (a10 * rigid_f[0] + a11 * rigid_f[1] + a12 * rigid_f[2]) / det;
-      const double w2 = (a20 * rigid_f[0] + a21 * rigid_f[1] + a22 * rigid_f[2]) / det;
-      // udot = M0^-1 (f - dC a), block by block; g = f - dC a in place of f.
-      double* g = fo;
-      if (n >= kPackedSize) {
-        using Vec = Eigen::Map<Eigen::VectorXd>;
-        Vec(g, n) -= w0 * Vec(d0, n) + w1 * Vec(d1, n) + w2 * Vec(d2, n);
-      } else {
-        for (int i = 0; i < n; ++i) g[i] -= d0[i] * w0 + d1[i] * w1 + d2[i] * w2;
-      }
-      const double* B = block_inverses_.data();
-      for (std::size_t b = 0; b + 1 < block_starts_.size(); ++b) {
-        const int first = block_starts_[b], size = block_starts_[b + 1] - first;
-        const double* gb = g + first;
-        const int* to = order + first;
-        if (size >= kPackedSize) {
-          using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-          Eigen::Map<Eigen::VectorXd> product(block_product_.data(), size);
-          product.noalias() = Eigen::Map<const RowMajor>(B, size, size) * Eigen::Map<const Eigen::VectorXd>(gb, size);
-          for (int i = 0; i < size; ++i) udot[to[i]] = product[i];
-        } else {
-          small_block_product(B, gb, to, size, udot);
-        }
-        B += size * size;
-      }
+      if (structured_accelerations(t, q, u, udot) != 0) return -1;
       break;
     }
     case MassSolve::lu: {
@@ -640,9 +676,10 @@ std::vector<double> CondensedStretch::integrated_state(const std::vector<double>
   return yr;
 }
 
-int CondensedStretch::solve(double t, const double* yr, double* q1, double* accel, Chord& chord) {
+// q_ and u_ from the integrated state y_r with q1dot = 0, and the loads at t; under a prescribed
+// motion also its rigid coordinates, speeds and accelerations.
+void CondensedStretch::set_given_state(double t, const double* yr) {
   const int n = n_, m = m_, nr = nr_;
-  const double* c = sys_.constants().data();
   sys_.loads_at(t, loads_.data());
   for (int i = 0; i < nr; ++i) {
     q_[m + i] = yr[i];
@@ -659,6 +696,37 @@ int CondensedStretch::solve(double t, const double* yr, double* q1, double* acce
       a_[n - 3 + k] = a[k];
     }
   }
+}
+
+// The iteration matrix J = dG/dz at the current iterate (M in Mf_), factorized into chord; 0, or
+// -1 with the failure recorded.
+int CondensedStretch::refactorize(double t, const double* c, Chord& chord) {
+  const int n = n_, m = m_, nr = nr_, rows = rows_;
+  const double* M = Mf_.data();
+  // dG/dq1_k = D(a)[:, k] - df/dq1_k and dG/daccel_k = M[:, m + k], with df/dq and D from
+  // the kernel set's own Jacobians (analytic for the truncated variants). A unit difference
+  // of f in q1, which this once used, is exact only where f is affine in q1 (present,
+  // classical); the field models' forcing is not, and Newton with that matrix stalled
+  // (singular_mass, docs/field_models.md).
+  if (const int s = info_.jacobians(t, q_.data(), u_.data(), loads_.data(), c, a_.data(), JDM_.data());
+      s != FK_OK)
+    return kernel_failed(FK_KERNEL_jacobians, s, t);
+  const double* dfdq = JDM_.data();
+  const double* D = JDM_.data() + 2 * n * n;
+  for (int k = 0; k < m; ++k)
+    for (int r = 0; r < rows; ++r) J_(r, k) = D[r + n * k] - dfdq[r + n * k];
+  for (int k = 0; k < nr; ++k)
+    for (int r = 0; r < rows; ++r) J_(r, m + k) = M[r + n * (m + k)];
+  chord.lu.compute(J_);
+  chord.valid = true;
+  ++factorizations_;
+  return 0;
+}
+
+int CondensedStretch::solve(double t, const double* yr, double* q1, double* accel, Chord& chord) {
+  const int n = n_, m = m_, nr = nr_;
+  const double* c = sys_.constants().data();
+  set_given_state(t, yr);
   const int rows = rows_;
   bool refactor = !chord.valid;
   double last_step = 0;  // the previous iteration's step, in units of the tolerance
@@ -679,25 +747,7 @@ int CondensedStretch::solve(double t, const double* yr, double* q1, double* acce
       for (int k = m; k < n; ++k) s += M[r + n * k] * a_[k];
       G_[r] = s;
     }
-    if (refactor) {
-      // dG/dq1_k = D(a)[:, k] - df/dq1_k and dG/daccel_k = M[:, m + k], with df/dq and D from
-      // the kernel set's own Jacobians (analytic for the truncated variants). A unit difference
-      // of f in q1, which this once used, is exact only where f is affine in q1 (present,
-      // classical); the field models' forcing is not, and Newton with that matrix stalled
-      // (singular_mass, docs/field_models.md).
-      if (const int s = info_.jacobians(t, q_.data(), u_.data(), loads_.data(), c, a_.data(), JDM_.data());
-          s != FK_OK)
-        return kernel_failed(FK_KERNEL_jacobians, s, t);
-      const double* dfdq = JDM_.data();
-      const double* D = JDM_.data() + 2 * n * n;
-      for (int k = 0; k < m; ++k)
-        for (int r = 0; r < rows; ++r) J_(r, k) = D[r + n * k] - dfdq[r + n * k];
-      for (int k = 0; k < nr; ++k)
-        for (int r = 0; r < rows; ++r) J_(r, m + k) = M[r + n * (m + k)];
-      chord.lu.compute(J_);
-      chord.valid = true;
-      ++factorizations_;
-    }
+    if (refactor && refactorize(t, c, chord) != 0) return -1;
     dz_.noalias() = chord.lu.solve(G_);
     double step = 0, size = 0;
     for (int i = 0; i < m; ++i) {

@@ -23,6 +23,39 @@ using RunMap = std::map<std::pair<int, int>, RunResult>;
 bool stopped(const RunResult& r) { return r.failure == to_string(FailureKind::interrupted); }
 std::string stop_note(const std::string& what, const RunResult& r) { return what + " was " + r.reason; }  // "... at t = T s"
 
+// Whether the search ends at the current set, given what its larger neighbours said (all_ok:
+// every checked one integrates; all_close: every one that ran agrees within tol; unchecked: those
+// beyond the caps; no_larger: no larger set ran and differed, so there is none to move to).
+// Says why in `why`; sets choice.converged where the set is confirmed.
+bool search_ends(bool all_ok, bool all_close, const std::vector<std::string>& unchecked, bool no_larger,
+                 double tol, int max_stretch, int max_bending, std::ostringstream& why, ModeChoice& choice) {
+  if (all_ok && all_close && unchecked.empty()) {
+    choice.converged = true;
+    why << "its larger neighbours agree with it within " << tol << " m (tip and left-end trajectory)";
+    return true;
+  }
+  if (all_ok && all_close) {
+    // Only the checked neighbours agree: what lies beyond the caps was not compared.
+    why << "the mode-count caps (" << max_stretch << " stretch, " << max_bending << " bending) leave "
+        << join(unchecked) << " unchecked";
+    if (unchecked.size() < 2) why << "; the neighbour that ran agrees within " << tol << " m";
+    why << ": convergence within " << tol << " m is not checked";
+    return true;
+  }
+  if (!all_ok && all_close) {
+    why << "the neighbours that ran agree within " << tol << " m, but a larger set fails to integrate, so "
+        << "convergence beyond it cannot be confirmed";
+    return true;
+  }
+  if (no_larger) {
+    why << "the mode-count caps (" << max_stretch << " stretch, " << max_bending
+        << " bending) stop the search "
+        << "before the outputs settled within " << tol << " m";
+    return true;
+  }
+  return false;
+}
+
 // choose_modes, keeping every run it made in runs (by set).
 ModeChoice search_modes(const Scene& scene, double tol, const SimulateOptions& options, int max_stretch,
                         int max_bending, RunMap& runs) {
@@ -94,30 +127,9 @@ ModeChoice search_modes(const Scene& scene, double tol, const SimulateOptions& o
       choice.comparisons.push_back(c);
     }
     if (choice.interrupted) break;
-    if (all_ok && all_close && unchecked.empty()) {
-      choice.converged = true;
-      why << "its larger neighbours agree with it within " << tol << " m (tip and left-end trajectory)";
+    if (search_ends(all_ok, all_close, unchecked, next_s == s && next_b == b, tol, max_stretch, max_bending,
+                    why, choice))
       break;
-    }
-    if (all_ok && all_close) {
-      // Only the checked neighbours agree: what lies beyond the caps was not compared.
-      why << "the mode-count caps (" << max_stretch << " stretch, " << max_bending << " bending) leave "
-          << join(unchecked) << " unchecked";
-      if (unchecked.size() < 2)
-        why << "; the neighbour that ran agrees within " << tol << " m";
-      why << ": convergence within " << tol << " m is not checked";
-      break;
-    }
-    if (!all_ok && all_close) {
-      why << "the neighbours that ran agree within " << tol << " m, but a larger set fails to integrate, so "
-          << "convergence beyond it cannot be confirmed";
-      break;
-    }
-    if (next_s == s && next_b == b) {
-      why << "the mode-count caps (" << max_stretch << " stretch, " << max_bending << " bending) stop the search "
-          << "before the outputs settled within " << tol << " m";
-      break;
-    }
     s = next_s;
     b = next_b;
   }

@@ -9,12 +9,13 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <chrono>
 #include <thread>
 
 #include "flexkane/errors.hpp"
+#include "flexkane/format.hpp"
 #include "flexkane/interrupt.hpp"
 
 extern char** environ;
@@ -121,9 +122,7 @@ int wait_for(pid_t pid, const std::vector<std::string>& argv, int capture_fd, st
     }
     if (waited > limit_s) {
       terminate_group(pid);
-      char b[32];
-      std::snprintf(b, sizeof b, "%g", limit_s);
-      throw KernelError("'" + argv.front() + "' did not finish within " + b +
+      throw KernelError("'" + argv.front() + "' did not finish within " + format_g(limit_s) +
                         " s and was stopped (FLEXKANE_PROCESS_TIMEOUT sets the limit, in s)");
     }
   }

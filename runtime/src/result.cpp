@@ -203,9 +203,9 @@ std::string csv_text(const History& h) {
   std::string out;
   for (std::size_t i = 0; i < h.columns.size(); ++i) out += (i ? "," : "") + h.columns[i];
   out += '\n';
-  // std::to_chars in the general format with a precision is printf's %.10g, byte for byte, at a
-  // fifth of snprintf's instructions: formatting was 29 % of a 2x3 run's (docs/kernel_bench.md,
-  // "Whole-run overhead").
+  // std::to_chars in the general format with a precision is printf's %.10g, byte for byte, for
+  // far fewer instructions than snprintf; formatting was a large share of a short run's
+  // (docs/kernel_bench.md, "Whole-run overhead", has the counts).
   char buf[40];
   out.reserve(out.size() + h.rows.size() * h.columns.size() * 17);
   for (const auto& row : h.rows) {

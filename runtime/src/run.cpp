@@ -1,5 +1,6 @@
 #include "flexkane/run.hpp"
 
+#include "flexkane/deformed_shape.hpp"
 #include "flexkane/errors.hpp"
 #include "flexkane/kernel_directory.hpp"
 #include "flexkane/modes.hpp"

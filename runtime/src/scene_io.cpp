@@ -53,9 +53,7 @@ std::string num(double v) { return format_g(v); }
 // A count as its digits (100000001, not 1e+08) up to 2^53, beyond as num.
 std::string exact(double v) {
   if (!(std::abs(v) < 9007199254740992.0)) return num(v);
-  char b[32];
-  std::snprintf(b, sizeof b, "%.0f", v);
-  return b;
+  return format_fixed(v, 0);
 }
 
 class Reader {
@@ -946,6 +944,67 @@ void validate_profiles(const Scene& s, Bad&& bad) {
   }
 }
 
+// The integrator's, the output's and the FE's settings: error control on, sampling and FE steps
+// within the budgets.
+template <class Bad, class Line>
+void validate_integration(const Scene& s, Bad&& bad, Line&& line) {
+  const Integrator& i = s.integrator;
+  // Error control must stay on: rtol in [1e-15, 0.1] (below, the steps drown in round-off;
+  // above, nothing is controlled), atol finite.
+  if (!(i.rtol >= 1e-15 && i.rtol <= 0.1))
+    bad("integrator.rtol", "expected a relative tolerance in [1e-15, 0.1]; got " + num(i.rtol));
+  if (!(i.atol >= 0 && i.atol <= 1))
+    bad("integrator.atol", "expected an absolute tolerance in [0, 1]; got " + num(i.atol));
+  if (!(i.first_step > 0 && i.first_step <= kLargest))
+    bad("integrator.first_step", "expected a positive first step (s); got " + num(i.first_step));
+  if (!(i.step_floor > 0 && i.step_floor <= i.first_step))
+    bad("integrator.step_floor",
+        "expected a positive step floor (s), at most the first step; got " + num(i.step_floor));
+  if (i.step_budget < 1 || i.step_budget > kMaxStepBudget)
+    bad("integrator.step_budget",
+        "expected 1.." + std::to_string(kMaxStepBudget) + " steps; got " + std::to_string(i.step_budget));
+  if (!(i.rcond_floor >= 0 && i.rcond_floor < 1))
+    bad("integrator.rcond_floor", "expected a number in [0, 1); got " + num(i.rcond_floor));
+  const Output& o = s.output;
+  if (!(o.t_end > 0 && o.t_end <= kLargest))
+    bad("output.t_end", "expected a positive end time (s); got " + num(o.t_end));
+  if (!(o.interval > 0 && o.interval <= o.t_end))
+    bad("output.interval", "expected a positive sampling interval (s), at most t_end = " + num(o.t_end) +
+                               "; got " + num(o.interval));
+  if (o.max_samples < 1 || o.max_samples > kMaxSamplesLimit)
+    bad("output.max_samples",
+        "expected 1.." + std::to_string(kMaxSamplesLimit) + " samples; got " + std::to_string(o.max_samples));
+  if (const double samples = std::floor(o.t_end / o.interval) + 1;
+      !(samples <= static_cast<double>(o.max_samples)))
+    bad(s.key_origins.count("output.t_end") || line("output.t_end") ? "output.t_end" : "output.interval",
+        "t_end / interval gives " + exact(samples) + " samples, more than output.max_samples = " +
+            std::to_string(o.max_samples) + "; raise [output] max_samples (up to " +
+            std::to_string(kMaxSamplesLimit) + "), or sample less often");
+  const FeSettings& f = s.fe;
+  if (f.elements < 1 || f.elements > kMaxElements)
+    bad("fe.elements",
+        "expected 1.." + std::to_string(kMaxElements) + " elements; got " + std::to_string(f.elements));
+  if (!(f.time_step > 0 &&
+        (f.time_step <= o.t_end || s.method != Method::fe)))  // a modal run does not use it
+    bad("fe.time_step",
+        "expected a positive time step (s), at most t_end = " + num(o.t_end) + "; got " + num(f.time_step));
+  if (s.method == Method::fe && !f.adaptive && o.t_end / f.time_step > static_cast<double>(i.step_budget))
+    bad("fe.time_step", "t_end / time_step = " + num(o.t_end / f.time_step) +
+                            " steps, more than integrator.step_budget = " + std::to_string(i.step_budget) +
+                            "; expected a larger step or budget");
+  if (!(f.rho_infinity >= 0 && f.rho_infinity <= 1))
+    bad("fe.rho_infinity", "expected a spectral radius in [0, 1]; got " + num(f.rho_infinity));
+  if (!(f.newton_tol > 0 && f.newton_tol <= 0.1))
+    bad("fe.newton_tol", "expected a relative tolerance in (0, 0.1]; got " + num(f.newton_tol));
+  if (f.newton_max_iterations < 1 || f.newton_max_iterations > kMaxNewtonIterations)
+    bad("fe.newton_max_iterations", "expected 1.." + std::to_string(kMaxNewtonIterations) +
+                                        " iterations; got " + std::to_string(f.newton_max_iterations));
+  if (!(f.shear_factor > 0 && f.shear_factor <= 10))
+    bad("fe.shear_factor", "expected a shear factor in (0, 10]; got " + num(f.shear_factor));
+  if (!(f.poisson > -1 && f.poisson <= 0.5))
+    bad("fe.poisson", "expected a Poisson ratio in (-1, 0.5]; got " + num(f.poisson));
+}
+
 bool has_load(const Scene& s, const std::string& name) {
   return std::any_of(s.loads.begin(), s.loads.end(), [&](const Load& l) { return l.name == name; });
 }
@@ -1018,45 +1077,7 @@ void validate_scene(const Scene& s) {
                                {"initial.vx", in.vx}, {"initial.vy", in.vy}, {"initial.omega", in.omega}})
     finite(key, v);
   finite(line("initial.theta_deg") ? "initial.theta_deg" : "initial.theta", in.theta);
-  const Integrator& i = s.integrator;
-  // Error control must stay on: rtol in [1e-15, 0.1] (below, the steps drown in round-off;
-  // above, nothing is controlled), atol finite.
-  if (!(i.rtol >= 1e-15 && i.rtol <= 0.1))
-    bad("integrator.rtol", "expected a relative tolerance in [1e-15, 0.1]; got " + num(i.rtol));
-  if (!(i.atol >= 0 && i.atol <= 1)) bad("integrator.atol", "expected an absolute tolerance in [0, 1]; got " + num(i.atol));
-  if (!(i.first_step > 0 && i.first_step <= kLargest))
-    bad("integrator.first_step", "expected a positive first step (s); got " + num(i.first_step));
-  if (!(i.step_floor > 0 && i.step_floor <= i.first_step))
-    bad("integrator.step_floor", "expected a positive step floor (s), at most the first step; got " + num(i.step_floor));
-  if (i.step_budget < 1 || i.step_budget > kMaxStepBudget)
-    bad("integrator.step_budget", "expected 1.." + std::to_string(kMaxStepBudget) + " steps; got " + std::to_string(i.step_budget));
-  if (!(i.rcond_floor >= 0 && i.rcond_floor < 1)) bad("integrator.rcond_floor", "expected a number in [0, 1); got " + num(i.rcond_floor));
-  const Output& o = s.output;
-  if (!(o.t_end > 0 && o.t_end <= kLargest)) bad("output.t_end", "expected a positive end time (s); got " + num(o.t_end));
-  if (!(o.interval > 0 && o.interval <= o.t_end))
-    bad("output.interval", "expected a positive sampling interval (s), at most t_end = " + num(o.t_end) + "; got " + num(o.interval));
-  if (o.max_samples < 1 || o.max_samples > kMaxSamplesLimit)
-    bad("output.max_samples", "expected 1.." + std::to_string(kMaxSamplesLimit) + " samples; got " + std::to_string(o.max_samples));
-  if (const double samples = std::floor(o.t_end / o.interval) + 1; !(samples <= static_cast<double>(o.max_samples)))
-    bad(s.key_origins.count("output.t_end") || line("output.t_end") ? "output.t_end" : "output.interval",
-        "t_end / interval gives " + exact(samples) + " samples, more than output.max_samples = " +
-            std::to_string(o.max_samples) + "; raise [output] max_samples (up to " + std::to_string(kMaxSamplesLimit) +
-            "), or sample less often");
-  const FeSettings& f = s.fe;
-  if (f.elements < 1 || f.elements > kMaxElements)
-    bad("fe.elements", "expected 1.." + std::to_string(kMaxElements) + " elements; got " + std::to_string(f.elements));
-  if (!(f.time_step > 0 && (f.time_step <= o.t_end || s.method != Method::fe)))  // a modal run does not use it
-    bad("fe.time_step", "expected a positive time step (s), at most t_end = " + num(o.t_end) + "; got " + num(f.time_step));
-  if (s.method == Method::fe && !f.adaptive && o.t_end / f.time_step > static_cast<double>(i.step_budget))
-    bad("fe.time_step", "t_end / time_step = " + num(o.t_end / f.time_step) + " steps, more than integrator.step_budget = " +
-                            std::to_string(i.step_budget) + "; expected a larger step or budget");
-  if (!(f.rho_infinity >= 0 && f.rho_infinity <= 1)) bad("fe.rho_infinity", "expected a spectral radius in [0, 1]; got " + num(f.rho_infinity));
-  if (!(f.newton_tol > 0 && f.newton_tol <= 0.1)) bad("fe.newton_tol", "expected a relative tolerance in (0, 0.1]; got " + num(f.newton_tol));
-  if (f.newton_max_iterations < 1 || f.newton_max_iterations > kMaxNewtonIterations)
-    bad("fe.newton_max_iterations", "expected 1.." + std::to_string(kMaxNewtonIterations) + " iterations; got " +
-                                        std::to_string(f.newton_max_iterations));
-  if (!(f.shear_factor > 0 && f.shear_factor <= 10)) bad("fe.shear_factor", "expected a shear factor in (0, 10]; got " + num(f.shear_factor));
-  if (!(f.poisson > -1 && f.poisson <= 0.5)) bad("fe.poisson", "expected a Poisson ratio in (-1, 0.5]; got " + num(f.poisson));
+  validate_integration(s, bad, line);
   if (const MotionProblem p = check_motion(s); !p.key.empty()) bad(p.key, p.what);
   validate_systems(s, bad);
   validate_profiles(s, bad);
@@ -1065,7 +1086,7 @@ void validate_scene(const Scene& s) {
 namespace {
 void check_history_memory(const Scene& s) {
   // A run holds its samples until it writes them (rows of doubles, then their text): about
-  // kBytesPerSample each (1e6 rows of a modal run took 0.52 GB, issue 30). Refused up front when
+  // kBytesPerSample each (measured for issue 30; docs/cli.md, "Bad input"). Refused up front when
   // that is more than the process may have (the machine's memory, or its address-space limit),
   // rather than ending in "out of memory" after the work.
   constexpr double kBytesPerSample = 520;

@@ -130,6 +130,10 @@ class ModalSystem final : public OdeSystem {
   // c2_ from the ratios and the model's M0 and K_kk, then the constants again with them.
   void set_modal_dashpots(const std::vector<double>& ratios, const Eigen::MatrixXd& M0, const ModeFamily& modes,
                           ParameterInputs in);
+  // The structured solve's blocks of M0 with their inverses, and the rigid columns at rest C0.
+  void factor_mass_blocks(const Eigen::MatrixXd& M0, const Eigen::MatrixXd& C0);
+  // rhs's structured solve: udot; 0, or -1 with the failure recorded.
+  int structured_accelerations(double t, const double* q, const double* u, double* udot);
 
   const fk_model_info& info_;
   int n_;
@@ -221,6 +225,9 @@ class CondensedStretch final : public OdeSystem {
     bool valid = false;  // lu holds a factorized iteration matrix
   };
   int solve(double t, const double* yr, double* q1, double* accel, Chord& chord);
+  // solve's steps: the state's given parts (q_, u_, a_, the loads), and the iteration matrix.
+  void set_given_state(double t, const double* yr);
+  int refactorize(double t, const double* c, Chord& chord);
   int fail(FailureKind kind, std::string reason, double t);
   int kernel_failed(fk_kernel id, int status, double t);  // records kernel_failure; returns -1
   // dy_r from the accelerations of a solve (kinematics at the state it left in q_, u_).

@@ -38,12 +38,4 @@ class CantileverModes final : public ModeFamily {
 
 std::unique_ptr<ModeFamily> make_mode_family(const std::string& name);  // "cantilever"
 
-// The deformed beam in N at the model state y = [q, u] of kernel set `info` (ABI order), with
-// the mode functions of `family` (the run's: its summary's "mode_family"): points (x, y) in m
-// of the neutral axis at `points` equally spaced stations, r = r_O + (xi + u1) a1 + u2 a2, with
-// u1 = s - 1/2 int (u2')^2 for the present variants and u1 = s for classical (the model's own
-// kinematics, Eq. 10).
-std::vector<std::pair<double, double>> deformed_shape(const ModeFamily& family, const fk_model_info& info,
-                                                      const std::vector<double>& y, double L, int points);
-
 }  // namespace flexkane

@@ -6,6 +6,7 @@
 
 #include "flexkane/errors.hpp"
 #include "flexkane/linear.hpp"
+#include "flexkane/load_unit.hpp"
 #include "messages.hpp"
 #include "mode_list.hpp"
 #ifdef FLEXKANE_HAVE_FE
@@ -288,7 +289,7 @@ LinearModel fe_linearize(const Scene& scene, const LinearizeOptions& options) {
     for (int a = 0; a < F; ++a) gf[a] = g[idx[a]];
     lm.B.col(static_cast<int>(j)).tail(F) = Mf.solve(gf);
     lm.input_names.push_back(scene.loads[j].name);
-    lm.input_units.push_back(scene.loads[j].kind == Load::Kind::torque ? "N m" : "N");
+    lm.input_units.push_back(load_unit(scene.loads[j].kind));
   }
   name_states(lm, idx);
   const Vec y0 = outputs(eq.model, fe_to_newtonian(f, f.t0, fp.x)).head(lm.output_names.size());

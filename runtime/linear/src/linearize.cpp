@@ -6,13 +6,14 @@
 #include "flexkane/errors.hpp"
 #include "flexkane/kernel_directory.hpp"
 #include "flexkane/linear.hpp"
+#include "flexkane/load_unit.hpp"
 #include "flexkane/modal_system.hpp"
 #include "flexkane/motion.hpp"
 #include "flexkane/prescribed_system.hpp"
 #include "flexkane/run.hpp"
 #include "flexkane/simulate.hpp"
-#include "steady.hpp"
 #include "messages.hpp"
+#include "steady.hpp"
 
 namespace flexkane::linear {
 
@@ -281,7 +282,7 @@ LinearModel linearize(const Scene& scene, const LinearizeOptions& options) {
     free_matrices(lm, info, model, scene, slots);
   for (const Load& l : scene.loads) {
     lm.input_names.push_back(l.name);
-    lm.input_units.push_back(l.kind == Load::Kind::torque ? "N m" : l.kind == Load::Kind::distributed ? "N/m" : "N");
+    lm.input_units.push_back(load_unit(l.kind));
   }
   lm.D = Eigen::MatrixXd::Zero(lm.C.rows(), lm.B.cols());
   if (scene.stretch_treatment == StretchTreatment::quasi_static)

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "flexkane/errors.hpp"
+#include "flexkane/load_unit.hpp"
 #include "flexkane/run.hpp"
 #include "flexkane/simulate.hpp"
 #include "messages.hpp"
@@ -12,9 +13,7 @@
 namespace flexkane::linear {
 namespace {
 
-std::string load_unit(const Load& l) {
-  return l.kind == Load::Kind::torque ? " N m" : l.kind == Load::Kind::distributed ? " N/m" : " N";
-}
+std::string unit_suffix(const Load& l) { return std::string(" ") + load_unit(l.kind); }
 
 constexpr int kMaxIterations = 60;
 
@@ -62,7 +61,7 @@ SteadyRequest steady_request(const Scene& scene, const std::string& origin) {
     const double w = load_value(scene, l, r.t);
     if (w != 0)
       bad(origin, "no steady state exists: the free beam carries load '" + l.name + "' = " + num(w) +
-                      load_unit(l) + " at the scene's end (t = " + num(r.t) +
+                      unit_suffix(l) + " at the scene's end (t = " + num(r.t) +
                       " s), and a free beam under a load that does not vanish has no steady spin");
   }
   if (scene.gravity.present)

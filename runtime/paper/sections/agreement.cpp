@@ -2,6 +2,7 @@
 // deflections, the left-end paths, and why the paths part (the rotation angle's lead).
 #include <cmath>
 
+#include "flexkane/deformed_shape.hpp"
 #include "flexkane/kernels.hpp"
 #include "flexkane/simulate.hpp"
 #include "section.hpp"

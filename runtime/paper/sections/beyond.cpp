@@ -13,8 +13,8 @@ namespace flexkane::paper {
 namespace {
 
 // The FE reference for these comparisons: the work-precision sweep's converged one (80
-// elements, 0.25 ms); its default (40 elements, 1 ms) is itself 0.04 m off the converged path
-// in Problem 1 case 2, more than these models' errors. --quick: the default.
+// elements, 0.25 ms); its default (40 elements, 1 ms) is itself farther off the converged path
+// in Problem 1 case 2 than these models' errors. --quick: the default.
 Scene converged_fe(const PaperContext& ctx, Scene s) {
   s.method = Method::fe;
   if (!ctx.quick()) {

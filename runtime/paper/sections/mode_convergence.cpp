@@ -31,6 +31,74 @@ double last_det_ratio(const RunResult& r) {
   return r.history.rows.back()[r.history.column("mass_det_ratio")];
 }
 
+// The prose of the mode-convergence table: what it says, in numbers taken from its rows.
+std::string convergence_text(const std::vector<Row>& rows, int paper_stretch, int paper_bending,
+                             int largest_stretch, int largest_bending) {
+  auto find = [&](const std::string& scene, const std::string& variant, int ns, int nb) -> const Row* {
+    for (const Row& r : rows)
+      if (r.scene == scene && r.variant == variant && r.stretch == ns && r.bending == nb) return &r;
+    return nullptr;
+  };
+  double p1_vs_largest = 0, p1_vs_fe = 0;
+  for (const char* sc : {"P1 case 1", "P1 case 2", "P1 case 3"})
+    if (const Row* r = find(sc, "present", paper_stretch, paper_bending)) {
+      p1_vs_largest = std::max(p1_vs_largest, r->against_largest);
+      if (std::isfinite(r->against_fe)) p1_vs_fe = std::max(p1_vs_fe, r->against_fe);
+    }
+  std::string text = "For Problem 1 the paper's " + std::to_string(paper_stretch) + " + " +
+                     std::to_string(paper_bending) + " modes are within " + fmt(1000 * p1_vs_largest, 2) +
+                     " mm of " + std::to_string(largest_stretch) + " + " + std::to_string(largest_bending) +
+                     " (largest over the three cases) and within " + fmt(1000 * p1_vs_fe, 2) +
+                     " mm of the FE reference (cases 2 and 3).";
+  double third_stretch = 0;
+  bool have_third = false;
+  for (const char* sc : {"P1 case 1", "P1 case 2", "P1 case 3"})
+    if (const Row* r = find(sc, "present", largest_stretch - 1, largest_bending)) {
+      have_third = true;
+      third_stretch = std::max(third_stretch, r->against_largest);
+    }
+  if (have_third)
+    text += " A third stretch mode (" + set_name(largest_stretch - 1, largest_bending) + " against " +
+            set_name(largest_stretch, largest_bending) + ") moves the tip by at most " +
+            fmt(1000 * third_stretch, 2) + " mm.";
+  auto append = [](std::string& list, const std::string& item) { list += (list.empty() ? "" : ", ") + item; };
+  std::string p2_ok, p2_failed, conditions;
+  for (const Row& r : rows)
+    if (r.scene == "P2" && r.variant == "present") {
+      if (r.run->ok)
+        append(p2_ok, set_name(r.stretch, r.bending));
+      else
+        append(p2_failed, set_name(r.stretch, r.bending) + " at " + fmt(r.run->t_reached, 3) + " s (" +
+                              r.run->failure + ", det M / det M0 = " + fmt(last_det_ratio(*r.run), 2) +
+                              " at the last sample)");
+      append(conditions,
+             fmt(initial_mass_condition(*r.run), 2) + " (" + set_name(r.stretch, r.bending) + ")");
+    }
+  text += " For Problem 2 the present method reaches the end with " +
+          (p2_ok.empty() ? std::string("no set") : p2_ok) +
+          (p2_failed.empty() ? std::string(".") : " and fails with " + p2_failed + ".");
+  text +=
+      " The left-end frame's cantilever modes can imitate the rigid lateral motions in the mass sense: "
+      "cond(M0) (1/rcond, "
+      "L1 estimate) is " +
+      conditions +
+      ", and where a run fails the first-order M1(q) of the rigid columns tips M(q) "
+      "over.";
+  int sym_ok = 0, sym_all = 0;
+  for (const Row& r : rows)
+    if (r.variant == "present-sym") {
+      ++sym_all;
+      sym_ok += r.run->ok ? 1 : 0;
+    }
+  text += " present-sym (the whole first-order Gram matrix, symmetric) reaches the end in " +
+          std::to_string(sym_ok) + " of " + std::to_string(sym_all) +
+          " runs; but it keeps q*qddot products in M without the matching qdot*qdot terms in f, "
+          "so it breaks linear momentum balance at second order, which Problem 2's large deformation makes "
+          "visible (see "
+          "the trajectory column of runs/ and the README).";
+  return text;
+}
+
 void write_mode_convergence(PaperContext& ctx) {
   Document& doc = ctx.document();
   const Scene paper_scene = problem1_scene(ctx, 1);
@@ -89,58 +157,8 @@ void write_mode_convergence(PaperContext& ctx) {
   doc.table(table);
 
   // The prose: what the table says, in numbers taken from it.
-  auto find = [&](const std::string& scene, const std::string& variant, int ns, int nb) -> const Row* {
-    for (const Row& r : rows)
-      if (r.scene == scene && r.variant == variant && r.stretch == ns && r.bending == nb) return &r;
-    return nullptr;
-  };
-  const int paper_stretch = scenes[0].scene.stretch, paper_bending = scenes[0].scene.bending;
-  double p1_vs_largest = 0, p1_vs_fe = 0;
-  for (const char* sc : {"P1 case 1", "P1 case 2", "P1 case 3"})
-    if (const Row* r = find(sc, "present", paper_stretch, paper_bending)) {
-      p1_vs_largest = std::max(p1_vs_largest, r->against_largest);
-      if (std::isfinite(r->against_fe)) p1_vs_fe = std::max(p1_vs_fe, r->against_fe);
-    }
-  std::string text = "For Problem 1 the paper's " + std::to_string(paper_stretch) + " + " + std::to_string(paper_bending) +
-                     " modes are within " + fmt(1000 * p1_vs_largest, 2) + " mm of " + std::to_string(largest_stretch) + " + " +
-                     std::to_string(largest_bending) + " (largest over the three cases) and within " + fmt(1000 * p1_vs_fe, 2) +
-                     " mm of the FE reference (cases 2 and 3).";
-  double third_stretch = 0;
-  bool have_third = false;
-  for (const char* sc : {"P1 case 1", "P1 case 2", "P1 case 3"})
-    if (const Row* r = find(sc, "present", largest_stretch - 1, largest_bending)) {
-      have_third = true;
-      third_stretch = std::max(third_stretch, r->against_largest);
-    }
-  if (have_third)
-    text += " A third stretch mode (" + set_name(largest_stretch - 1, largest_bending) + " against " +
-            set_name(largest_stretch, largest_bending) + ") moves the tip by at most " + fmt(1000 * third_stretch, 2) + " mm.";
-  auto append = [](std::string& list, const std::string& item) { list += (list.empty() ? "" : ", ") + item; };
-  std::string p2_ok, p2_failed, conditions;
-  for (const Row& r : rows)
-    if (r.scene == "P2" && r.variant == "present") {
-      if (r.run->ok) append(p2_ok, set_name(r.stretch, r.bending));
-      else
-        append(p2_failed, set_name(r.stretch, r.bending) + " at " + fmt(r.run->t_reached, 3) + " s (" + r.run->failure +
-                              ", det M / det M0 = " + fmt(last_det_ratio(*r.run), 2) + " at the last sample)");
-      append(conditions, fmt(initial_mass_condition(*r.run), 2) + " (" + set_name(r.stretch, r.bending) + ")");
-    }
-  text += " For Problem 2 the present method reaches the end with " + (p2_ok.empty() ? std::string("no set") : p2_ok) +
-          (p2_failed.empty() ? std::string(".") : " and fails with " + p2_failed + ".");
-  text += " The left-end frame's cantilever modes can imitate the rigid lateral motions in the mass sense: cond(M0) (1/rcond, "
-          "L1 estimate) is " + conditions + ", and where a run fails the first-order M1(q) of the rigid columns tips M(q) "
-          "over.";
-  int sym_ok = 0, sym_all = 0;
-  for (const Row& r : rows)
-    if (r.variant == "present-sym") {
-      ++sym_all;
-      sym_ok += r.run->ok ? 1 : 0;
-    }
-  text += " present-sym (the whole first-order Gram matrix, symmetric) reaches the end in " + std::to_string(sym_ok) + " of " +
-          std::to_string(sym_all) + " runs; but it keeps q*qddot products in M without the matching qdot*qdot terms in f, "
-          "so it breaks linear momentum balance at second order, which Problem 2's large deformation makes visible (see "
-          "the trajectory column of runs/ and the README).";
-  doc.paragraph(text);
+  doc.paragraph(convergence_text(rows, scenes[0].scene.stretch, scenes[0].scene.bending, largest_stretch,
+                                 largest_bending));
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "common_figures.hpp"
+#include "flexkane/deformed_shape.hpp"
 #include "flexkane/kernels.hpp"
 #include "flexkane/simulate.hpp"
 #include "section.hpp"

@@ -47,7 +47,44 @@ std::string run_state(const RunResult& r) {
   return r.ok ? "reaches " + fmt(r.t_reached, 3) + " s" : "fails at " + fmt(r.t_reached, 3) + " s (" + r.failure + ")";
 }
 
-void write_spinup(PaperContext& ctx) {
+// The field models through the same partition: not truncated in the elastic coordinates, so
+// their rigid rows (the drive) balance the energy to the integration's accuracy.
+void write_field_spinups(PaperContext& ctx, const Scene& kane, const RunResult& present,
+                         const RunResult& fe) {
+  Document& doc = ctx.document();
+  std::vector<std::vector<std::string>> field_rows{
+      {"method", "peak tip (m)", "max tip difference to the FE (mm)", "max drive-torque difference (N m)",
+       "drive work (J)", "energy balance (J)", "CPU (s)"}};
+  auto field_row = [&](const std::string& label, const RunResult& r) {
+    field_rows.push_back({label, fmt(max_abs(column(r, "tip_lateral")), 4),
+                          fmt(1000 * max_difference(r, fe, "tip_lateral"), 3),
+                          fmt(max_difference(r, fe, "drive_torque"), 3),
+                          fmt(column(r, "drive_work").v.back(), 6),
+                          fmt(energy_residual(r, "kinetic_energy", "strain_energy"), 3), fmt(r.cpu_s, 3)});
+  };
+  field_row("present", present);
+  for (const char* method : {"consistent", "nonlinear"}) {
+    const RunResult& r = ctx.run(std::string("spinup_") + method, with_method(kane, method),
+                                 std::string("spin-up, ") + method);
+    if (r.ok)
+      field_row(method, r);
+    else
+      field_rows.push_back({method, run_state(r), "", "", "", "", ""});
+  }
+  doc.paragraph(
+      "The field models (docs/field_models.md) run the spin-up through the same partition, with the same "
+      "modes (" +
+      std::to_string(kane.stretch) + "x" + std::to_string(kane.bending) +
+      "). Their equations are "
+      "not series in the elastic coordinates, so neither are their rigid rows: the drive's work balances the "
+      "energy to the integration's accuracy (the history's precision), where the present method's "
+      "first-order "
+      "rigid rows leave a residual of second order in the deformation.");
+  doc.table(field_rows);
+}
+
+// Kane et al.'s spin-up: present, classical and the FE, the drive torque, then the field models.
+void write_kane_spinup(PaperContext& ctx) {
   Document& doc = ctx.document();
   doc.heading(2, "Beyond the paper: prescribed spin-up");
   const Scene kane = ctx.scene("spinup_kane1987.toml");
@@ -113,39 +150,12 @@ void write_spinup(PaperContext& ctx) {
                 fmt(energy_residual(fe, "kinetic_energy", "strain_energy"), 3) + " J for the FE's energy-momentum scheme (its discrete "
                 "energy balance).");
 
-  // The field models through the same partition: not truncated in the elastic coordinates, so
-  // their rigid rows (the drive) balance the energy to the integration's accuracy.
-  std::vector<std::vector<std::string>> field_rows{
-      {"method", "peak tip (m)", "max tip difference to the FE (mm)", "max drive-torque difference (N m)",
-       "drive work (J)", "energy balance (J)", "CPU (s)"}};
-  auto field_row = [&](const std::string& label, const RunResult& r) {
-    field_rows.push_back({label, fmt(max_abs(column(r, "tip_lateral")), 4),
-                          fmt(1000 * max_difference(r, fe, "tip_lateral"), 3),
-                          fmt(max_difference(r, fe, "drive_torque"), 3),
-                          fmt(column(r, "drive_work").v.back(), 6),
-                          fmt(energy_residual(r, "kinetic_energy", "strain_energy"), 3), fmt(r.cpu_s, 3)});
-  };
-  field_row("present", present);
-  for (const char* method : {"consistent", "nonlinear"}) {
-    const RunResult& r = ctx.run(std::string("spinup_") + method, with_method(kane, method),
-                                 std::string("spin-up, ") + method);
-    if (r.ok)
-      field_row(method, r);
-    else
-      field_rows.push_back({method, run_state(r), "", "", "", "", ""});
-  }
-  doc.paragraph(
-      "The field models (docs/field_models.md) run the spin-up through the same partition, with the same "
-      "modes (" +
-      std::to_string(kane.stretch) + "x" + std::to_string(kane.bending) +
-      "). Their equations are "
-      "not series in the elastic coordinates, so neither are their rigid rows: the drive's work balances the "
-      "energy to the integration's accuracy (the history's precision), where the present method's "
-      "first-order "
-      "rigid rows leave a residual of second order in the deformation.");
-  doc.table(field_rows);
+  write_field_spinups(ctx, kane, present, fe);
+}
 
-  // A faster spin-up and a steady spin on a hub.
+// A faster spin-up and a steady spin on a hub.
+void write_fast_and_hub(PaperContext& ctx) {
+  Document& doc = ctx.document();
   const Scene fast = ctx.scene("spinup_fast.toml"), hub = ctx.scene("spin_hub_steady.toml");
   const RunResult& fast_p = ctx.run("spinup_fast_present", fast, "fast spin-up, present");
   const RunResult& fast_c = ctx.run("spinup_fast_classical", with_method(fast, "classical"), "fast spin-up, classical");
@@ -175,8 +185,12 @@ void write_spinup(PaperContext& ctx) {
                 fmt(vibration_frequency(hub_f, t_nudge), 5) + " rad/s (FE). The linear frequencies of the present method "
                 "at a steady spin are checked against the published table of Chung & Yoo (J. Sound Vib. 249(1), 2002, "
                 "Table 2) in tests/unit/test_prescribed_motion.cpp.");
+}
 
 #ifdef FLEXKANE_HAVE_STABILITY
+// Where each method fails over the plane (Omega_s, T_s) of Kane's law.
+void write_spinup_plane(PaperContext& ctx) {
+  Document& doc = ctx.document();
   // The plane over (Omega_s, T_s).
   stability::SpinupPlaneSpec spec = stability::default_spinup_plane(ctx.scene("spinup_kane1987.toml"));
   if (ctx.quick()) {
@@ -232,6 +246,14 @@ void write_spinup(PaperContext& ctx) {
   doc.table(summary);
   for (const auto& [method, label] : methods)
     doc.figure("spinup_plane_" + method + ".png", "Spin-up plane, " + label);
+}
+#endif
+
+void write_spinup(PaperContext& ctx) {
+  write_kane_spinup(ctx);
+  write_fast_and_hub(ctx);
+#ifdef FLEXKANE_HAVE_STABILITY
+  write_spinup_plane(ctx);
 #endif
 }
 

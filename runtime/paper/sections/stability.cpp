@@ -12,6 +12,35 @@ namespace {
 
 namespace st = stability;
 
+// What a sweep's table row says: its failing grid cells and their causes, the lowest failing
+// load (any cell), and the boundary at the first and last eta rows that have one.
+struct SweepSummary {
+  int failing = 0, grid_cells = 0;
+  double lowest_failure = INFINITY;
+  std::string causes, first = "none", last = "none";
+};
+
+SweepSummary summarize(const st::StabilityResult& r) {
+  SweepSummary out;
+  std::map<std::string, int> causes;  // failure kind -> grid cells (sorted, so the text is deterministic)
+  for (const auto& c : r.cells) {
+    if (!c.ok) out.lowest_failure = std::min(out.lowest_failure, c.load);
+    if (c.kind == "grid") {
+      ++out.grid_cells;
+      out.failing += c.ok ? 0 : 1;
+      if (!c.ok) ++causes[std::string(c.failure)];
+    }
+  }
+  for (const auto& [kind, n] : causes)
+    out.causes += (out.causes.empty() ? "" : ", ") + kind + " " + std::to_string(n);
+  for (const auto& b : r.boundary)
+    if (b.found) {
+      if (out.first == "none") out.first = fmt(b.critical, 3) + " at eta " + fmt(b.eta, 3);
+      out.last = fmt(b.critical, 3) + " at eta " + fmt(b.eta, 3);
+    }
+  return out;
+}
+
 void write_stability_section(PaperContext& ctx) {
   Document& doc = ctx.document();
   doc.heading(2, "Stability diagrams (Figs. 11-13): where each method fails");
@@ -65,29 +94,15 @@ void write_stability_section(PaperContext& ctx) {
     opt.mechanism = std::string(sw.dir) == "fig11_torque";
     const st::StabilityResult r = st::run_stability(spec, opt);
     st::write_stability(ctx.path(sw.dir), r);
-    int failing = 0, grid_cells = 0;
-    double lowest_failure = INFINITY;
-    std::map<std::string, int> causes;  // failure kind -> grid cells (sorted, so the text is deterministic)
-    for (const auto& c : r.cells) {
-      if (!c.ok) lowest_failure = std::min(lowest_failure, c.load);
-      if (c.kind == "grid") {
-        ++grid_cells;
-        failing += c.ok ? 0 : 1;
-        if (!c.ok) ++causes[std::string(c.failure)];
-      }
-    }
-    std::string cause_text;
-    for (const auto& [kind, n] : causes) cause_text += (cause_text.empty() ? "" : ", ") + kind + " " + std::to_string(n);
+    const SweepSummary sum = summarize(r);
+    const int failing = sum.failing, grid_cells = sum.grid_cells;
+    const double lowest_failure = sum.lowest_failure;
+    const std::string& cause_text = sum.causes;
     if (sw.load == st::LoadKind::axial && std::string(sw.method) == "present") {
       axial_lowest_failure = lowest_failure;
       axial_axis = spec.load_max;
     }
-    std::string first = "none", last = "none";
-    for (const auto& b : r.boundary)
-      if (b.found) {
-        if (first == "none") first = fmt(b.critical, 3) + " at eta " + fmt(b.eta, 3);
-        last = fmt(b.critical, 3) + " at eta " + fmt(b.eta, 3);
-      }
+    const std::string &first = sum.first, &last = sum.last;
     rows.push_back({st::to_string(sw.load), sw.method, std::to_string(sw.stretch) + "x" + std::to_string(sw.bending),
                     std::to_string(sw.grid) + "x" + std::to_string(sw.grid), std::to_string(failing) + " of " + std::to_string(grid_cells),
                     std::isfinite(lowest_failure) ? fmt(lowest_failure, 3) : "none", first, last,

@@ -96,18 +96,12 @@ void PaperContext::write_csv(const std::string& file, const std::vector<std::str
   o << "t";
   for (const auto& n : names) o << "," << n;
   o << "\n";
-  char b[40];
   for (std::size_t i = 0; i < rows; ++i) {
     double t = NAN;
     for (const auto& c : cols)
       if (i < c.t.size()) t = c.t[i];
-    std::snprintf(b, sizeof b, "%.6g", t);
-    o << b;
-    for (const auto& c : cols) {
-      if (i < c.v.size()) std::snprintf(b, sizeof b, ",%.9g", c.v[i]);
-      else std::snprintf(b, sizeof b, ",NaN");
-      o << b;
-    }
+    o << format_g(t, 6);
+    for (const auto& c : cols) o << ',' << (i < c.v.size() ? format_g(c.v[i], 9) : std::string("NaN"));
     o << "\n";
   }
   write_file_atomic(path(file), o.str());

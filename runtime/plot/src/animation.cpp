@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "flexkane/charts.hpp"
+#include "flexkane/format.hpp"
 #include "plot_internal.hpp"
 
 namespace flexkane::plot {
@@ -15,11 +16,7 @@ namespace fs = std::filesystem;
 
 const char* kBeamColors[] = {"#000000", "#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#8c564b"};
 
-std::string num(double v, const char* format = "%.10g") {
-  char b[64];
-  std::snprintf(b, sizeof b, format, v);
-  return b;
-}
+std::string num(double v) { return format_g(v, 10); }
 
 // The sample of `times` nearest to t.
 std::size_t nearest(const std::vector<double>& times, double t) {
@@ -33,10 +30,13 @@ std::size_t nearest(const std::vector<double>& times, double t) {
 // The frame's title for sample i of run r: "t = 3.20 s    torque (N m) = 150    force (N) = 10"
 // on one line, or the time and the loads on two (narrow strip panels); a gnuplot expression.
 std::string frame_title(const RunData& r, std::size_t i, bool two_lines) {
-  const std::string time = "t = " + num(r.history.rows[i][r.history.column("t")], "%.2f") + " s";
+  const std::string time = "t = " + format_fixed(r.history.rows[i][r.history.column("t")], 2) + " s";
   std::string loads;
   for (std::size_t c = 1; c < r.loads.columns.size() && i < r.loads.rows.size(); ++c)
-    loads += (loads.empty() ? "" : two_lines ? ", " : "    ") + r.loads.columns[c] + " = " + num(r.loads.rows[i][c], "%.4g");
+    loads += (loads.empty() ? ""
+              : two_lines   ? ", "
+                            : "    ") +
+             r.loads.columns[c] + " = " + format_g(r.loads.rows[i][c], 4);
   if (loads.empty()) return gnuplot_quote(time);
   return two_lines ? gnuplot_quote(time) + ".\"\\n\"." + gnuplot_quote(loads) : gnuplot_quote(time + "    " + loads);
 }
@@ -65,27 +65,32 @@ std::vector<std::size_t> frame_samples(std::size_t samples, int max_frames) {
   return f;
 }
 
-void draw_animation(const std::vector<RunData>& runs, const PlotOptions& options, bool draw, PlotOutcome& outcome) {
-  const RunData& main = runs.at(0);
-  if (main.shape.empty()) {
-    outcome.notices.push_back("no shape.csv in " + main.dir + ": no animation (write one with `flexkane simulate --shape` or --plot)");
-    return;
-  }
-  const std::vector<std::size_t> frames = frame_samples(main.shape.times.size(), options.max_frames);
-  const fs::path out(options.out_dir);
-  const std::size_t P = main.shape.stations.size();
-
-  // animation.csv: frame, t, run, s, x, y; rows by frame, then run, then station, so that every
-  // (frame, run) is one contiguous range of rows. animation_trail.csv: the main run's left end.
-  std::vector<std::size_t> with_shape;
-  for (std::size_t r = 0; r < runs.size(); ++r)
-    if (!runs[r].shape.empty()) with_shape.push_back(r);
-  Bounds b;
-  std::string text = "frame,t,run,s,x,y\n";
+namespace {
+// animation.csv and animation_trail.csv, and what the frames' scripts need of them.
+struct AnimationData {
   struct Range {
     std::size_t first, last;  // data rows (0-based)
   };
-  std::vector<std::vector<Range>> ranges(frames.size());
+  std::vector<std::size_t> with_shape;     // the runs with a shape history
+  std::vector<std::vector<Range>> ranges;  // per frame, per run with a shape: its rows
+  Bounds bounds;                           // of every beam and the trail, padded
+  std::string data, trail;                 // the two files' paths
+};
+
+AnimationData write_animation_data(const std::vector<RunData>& runs, const std::vector<std::size_t>& frames,
+                                   const fs::path& out, PlotOutcome& outcome) {
+  using Range = AnimationData::Range;
+  const RunData& main = runs.at(0);
+  // animation.csv: frame, t, run, s, x, y; rows by frame, then run, then station, so that every
+  // (frame, run) is one contiguous range of rows. animation_trail.csv: the main run's left end.
+  AnimationData d;
+  std::vector<std::size_t>& with_shape = d.with_shape;
+  for (std::size_t r = 0; r < runs.size(); ++r)
+    if (!runs[r].shape.empty()) with_shape.push_back(r);
+  Bounds& b = d.bounds;
+  std::string text = "frame,t,run,s,x,y\n";
+  std::vector<std::vector<Range>>& ranges = d.ranges;
+  ranges.resize(frames.size());
   std::size_t row = 0;
   for (std::size_t k = 0; k < frames.size(); ++k) {
     const double t = main.shape.times[frames[k]];
@@ -101,7 +106,9 @@ void draw_animation(const std::vector<RunData>& runs, const PlotOptions& options
       }
     }
   }
-  const std::string data = (out / "animation.csv").string(), trail = (out / "animation_trail.csv").string();
+  d.data = (out / "animation.csv").string();
+  d.trail = (out / "animation_trail.csv").string();
+  const std::string &data = d.data, &trail = d.trail;
   write_file_atomic(data, text);
   std::string trail_text = "sample,t,x_left,y_left\n";
   const std::size_t tc = main.history.column("t"), xc = main.history.column("x_left"), yc = main.history.column("y_left");
@@ -114,6 +121,28 @@ void draw_animation(const std::vector<RunData>& runs, const PlotOptions& options
   outcome.files.push_back(data);
   outcome.files.push_back(trail);
   b.pad();
+  return d;
+}
+
+}  // namespace
+
+void draw_animation(const std::vector<RunData>& runs, const PlotOptions& options, bool draw,
+                    PlotOutcome& outcome) {
+  const RunData& main = runs.at(0);
+  if (main.shape.empty()) {
+    outcome.notices.push_back("no shape.csv in " + main.dir +
+                              ": no animation (write one with `flexkane simulate --shape` or --plot)");
+    return;
+  }
+  const std::vector<std::size_t> frames = frame_samples(main.shape.times.size(), options.max_frames);
+  const fs::path out(options.out_dir);
+  const std::size_t P = main.shape.stations.size();
+
+  const AnimationData d = write_animation_data(runs, frames, out, outcome);
+  const std::vector<std::size_t>& with_shape = d.with_shape;
+  const std::vector<std::vector<AnimationData::Range>>& ranges = d.ranges;
+  const Bounds& b = d.bounds;
+  const std::string &data = d.data, &trail = d.trail;
 
   // One frame: the trail up to its sample, each run's beam, the left end marked.
   auto frame = [&](std::size_t k, bool key) {
@@ -122,7 +151,7 @@ void draw_animation(const std::vector<RunData>& runs, const PlotOptions& options
     g += "plot " + gnuplot_quote(trail) + " every ::1::" + std::to_string(frames[k] + 1) +
          " using 3:4 with lines lw 1 lc rgb '#999999' title 'left end, so far'";
     for (std::size_t j = 0; j < with_shape.size(); ++j) {
-      const Range& rg = ranges[k][j];
+      const AnimationData::Range& rg = ranges[k][j];
       const std::string every = " every ::" + std::to_string(rg.first + 1) + "::" + std::to_string(rg.last + 1);
       g += ", \\\n     " + gnuplot_quote(data) + every + " using 5:6 with lines lw 3 lc rgb '" + kBeamColors[j % 6] + "' title " +
            gnuplot_quote(runs[with_shape[j]].label);
@@ -136,8 +165,8 @@ void draw_animation(const std::vector<RunData>& runs, const PlotOptions& options
                            "set xlabel 'x (m), in N'\nset ylabel 'y (m), in N'\n";
   const int delay = std::max(1, static_cast<int>(std::lround(100 / options.fps)));  // 1/100 s
   const GnuplotScript gif = [&](const std::vector<std::string>& o) {
-    std::string g = "# " + std::to_string(frames.size()) + " frames at " + num(options.fps, "%g") + " frames/s of " +
-                    std::to_string(P) + " points along the beam (" + main.label + ")\n";
+    std::string g = "# " + std::to_string(frames.size()) + " frames at " + format_g(options.fps) +
+                    " frames/s of " + std::to_string(P) + " points along the beam (" + main.label + ")\n";
     g += "set terminal gif animate delay " + std::to_string(delay) + " loop 0 size 800,620 font 'sans,10'\n";
     g += "set output " + gnuplot_quote(o.at(0)) + "\n" + axes;
     for (std::size_t k = 0; k < frames.size(); ++k) g += frame(k, true);

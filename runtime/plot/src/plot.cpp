@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "flexkane/charts.hpp"
+#include "flexkane/format.hpp"
 #include "plot_internal.hpp"
 
 namespace flexkane::plot {
@@ -23,9 +24,9 @@ PlotOutcome plot_runs(const std::vector<RunData>& runs, const PlotOptions& optio
     const std::string status = text("status");
     if (status == "interrupted" || status == "failed") {
       const std::string why = text("reason");
-      char t[48] = "";
+      std::string t;
       if (r.summary.contains("t_reached") && r.summary["t_reached"].is_number())
-        std::snprintf(t, sizeof t, " at t = %g s", r.summary["t_reached"].get<double>());
+        t = " at t = " + format_g(r.summary["t_reached"].get<double>()) + " s";
       outcome.notices.push_back(r.label + " (" + r.dir + ") was " + status + t + (why.empty() ? "" : ": " + why) +
                                 "; the charts end there");
     }

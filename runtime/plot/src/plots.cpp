@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "flexkane/charts.hpp"
+#include "flexkane/format.hpp"
 #include "flexkane/plot.hpp"
 #include "plot_internal.hpp"
 
@@ -107,14 +108,15 @@ std::vector<std::pair<std::size_t, int>> write_figure_csv(const std::string& pat
   std::size_t rows = 0;
   for (const auto& b : blocks) rows = std::max(rows, b[0].size());
   std::string text = header + "\n";
-  char buf[40];
   for (std::size_t i = 0; i < rows; ++i) {
     bool first = true;
     for (const auto& b : blocks)
       for (const auto& c : b) {
-        if (i < c.size()) std::snprintf(buf, sizeof buf, "%s%.10g", first ? "" : ",", c[i]);
-        else std::snprintf(buf, sizeof buf, "%sNaN", first ? "" : ",");
-        text += buf;
+        if (!first) text += ',';
+        if (i < c.size())
+          append_g(text, c[i], 10);
+        else
+          text += "NaN";
         first = false;
       }
     text += "\n";
@@ -160,9 +162,7 @@ void path_ranges(const std::vector<RunData>& runs, const std::vector<std::pair<s
   if (x1 - x0 >= y1 - y0) return;
   const double raw = (x1 - x0) / 2.5, decade = std::pow(10.0, std::floor(std::log10(raw))), m = raw / decade;
   const double step = (m < 1.5 ? 1 : m < 3.5 ? 2 : m < 7.5 ? 5 : 10) * decade;
-  char b[64];
-  std::snprintf(b, sizeof b, "set xtics %.6g", step);
-  c.extra.push_back(b);
+  c.extra.push_back("set xtics " + format_g(step));
 }
 
 void draw_figure(const std::vector<RunData>& runs, const Figure& f, const std::string& out, bool draw, PlotOutcome& outcome) {
@@ -236,10 +236,8 @@ void draw_differences(const std::vector<RunData>& runs, const std::string& out, 
     std::string text = "t";
     for (std::size_t r = 1; r < runs.size(); ++r) text += ",run_" + std::to_string(r + 1);
     text += "\n";
-    char buf[40];
     for (std::size_t i = 0; i < t0.size(); ++i) {
-      std::snprintf(buf, sizeof buf, "%.10g", t0[i]);
-      text += buf;
+      append_g(text, t0[i], 10);
       for (std::size_t r = 1; r < runs.size(); ++r) {
         const auto t = *quantity(runs[r], "t");
         double d;
@@ -249,8 +247,11 @@ void draw_differences(const std::vector<RunData>& runs, const std::string& out, 
           d = std::hypot(interpolate(t, *quantity(runs[r], "x_left"), t0[i]) - x0[i],
                          interpolate(t, *quantity(runs[r], "y_left"), t0[i]) - y0[i]);
         }
-        std::snprintf(buf, sizeof buf, std::isfinite(d) ? ",%.10g" : ",NaN", d);
-        text += buf;
+        text += ',';
+        if (std::isfinite(d))
+          append_g(text, d, 10);
+        else
+          text += "NaN";
       }
       text += "\n";
     }

@@ -3,6 +3,8 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "flexkane/format.hpp"
+#include "flexkane/load_unit.hpp"
 #include "flexkane/plot.hpp"
 #include "flexkane/run.hpp"
 
@@ -20,12 +22,14 @@ ShapeHistory run_shape(const Scene& scene, const RunResult& run, int points, con
 
 std::vector<RunFile> shape_files(const Scene& scene, const RunResult& run, const ShapeHistory& shape) {
   std::string text = "t,s,x,y\n";
-  char b[128];
   for (std::size_t i = 0; i < shape.times.size(); ++i)
     for (std::size_t k = 0; k < shape.stations.size(); ++k) {
-      std::snprintf(b, sizeof b, "%.10g,%.10g,%.10g,%.10g\n", shape.times[i], shape.stations[k], shape.points[i][k].first,
-                    shape.points[i][k].second);
-      text += b;
+      for (const double v : {shape.times[i], shape.stations[k], shape.points[i][k].first}) {
+        append_g(text, v, 10);
+        text += ',';
+      }
+      append_g(text, shape.points[i][k].second, 10);
+      text += '\n';
     }
 
   // Each load's magnitude at the history's times, named with its unit (frame labels).
@@ -33,18 +37,16 @@ std::vector<RunFile> shape_files(const Scene& scene, const RunResult& run, const
   for (const Load& l : scene.loads) {
     std::string name = l.name;  // a CSV header cell: no commas
     for (char& c : name) c = c == ',' ? ';' : c;
-    loads += "," + name +
-             (l.kind == Load::Kind::torque ? " (N m)" : l.kind == Load::Kind::distributed ? " (N/m)" : " (N)");
+    loads += "," + name + " (" + load_unit(l.kind) + ")";
   }
   loads += "\n";
   const std::size_t t_col = run.history.column("t");
   const std::vector<ResolvedHistory> resolved = resolve_loads(scene);  // once, not per row
   for (const auto& row : run.history.rows) {
-    std::snprintf(b, sizeof b, "%.10g", row[t_col]);
-    loads += b;
+    append_g(loads, row[t_col], 10);
     for (const ResolvedHistory& r : resolved) {
-      std::snprintf(b, sizeof b, ",%.10g", r.factor * history_value(*r.history, row[t_col]));
-      loads += b;
+      loads += ',';
+      append_g(loads, r.factor * history_value(*r.history, row[t_col]), 10);
     }
     loads += "\n";
   }

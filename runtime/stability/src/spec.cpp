@@ -85,7 +85,8 @@ StabilitySpec default_spec(LoadKind kind) {
   s.location = 0;
   s.direction = kind == LoadKind::lateral ? Direction::a2 : Direction::a1;
   // Axis ranges (docs/stability.md "Axes"): torque the paper's 0..0.8; axial 0..2, ten times the
-  // paper's 0..0.2, because the present method does not fail below R1bar = 0.77 anywhere (measured);
+  // paper's 0..0.2, because the present method fails nowhere on the paper's axis (the lowest
+  // failing load is in docs/stability.md "Axes");
   // lateral 0..6 (the OCR copy prints no axis). eta 0.01 (t_r = 0.045 s) .. 0.6.
   switch (kind) {
     case LoadKind::torque:

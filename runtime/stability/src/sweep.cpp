@@ -142,6 +142,36 @@ Cell run_cell(const StabilitySpec& spec, double eta, double load_bar, const Kern
   return c;
 }
 
+namespace {
+// Brackets from the grid, row by row: the first failing load and the load before it (lo, hi).
+std::vector<BoundaryPoint> grid_brackets(const StabilitySpec& spec, const std::vector<int>& rows,
+                                         const std::vector<double>& eta, const std::vector<Cell>& grid) {
+  std::vector<BoundaryPoint> bounds(rows.size());
+  for (std::size_t ri = 0; ri < rows.size(); ++ri) {
+    BoundaryPoint& b = bounds[ri];
+    b.row = rows[ri];
+    b.eta = eta[static_cast<std::size_t>(rows[ri])];
+    for (int k = 1; k <= spec.grid_load; ++k) {
+      const Cell& c = grid[ri * static_cast<std::size_t>(spec.grid_load) + static_cast<std::size_t>(k - 1)];
+      if (!c.ok && b.first_fail_k == 0)
+        b.first_fail_k = k;
+      else if (c.ok && b.first_fail_k != 0)
+        b.passes_above = true;
+    }
+    if (b.first_fail_k > 0) {
+      b.found = true;
+      b.lo = b.first_fail_k > 1 ? grid_load(spec, b.first_fail_k - 1)
+                                : 0.0;  // zero load: the beam stays at rest
+      b.hi = grid_load(spec, b.first_fail_k);
+    } else {
+      b.lo = spec.load_max;
+      b.hi = kNaN;
+    }
+  }
+  return bounds;
+}
+}  // namespace
+
 StabilityResult run_stability(const StabilitySpec& spec, const StabilityOptions& options) {
   validate(spec);
   if (options.shards < 1) throw InputError("--shard", 0, "", "expected K/N with N >= 1");
@@ -193,26 +223,10 @@ StabilityResult run_stability(const StabilitySpec& spec, const StabilityOptions&
       poll);
 
   // 2. Brackets from the grid: the first failing load of each row and the load before it.
-  std::vector<BoundaryPoint> bounds(rows.size());
-  for (std::size_t ri = 0; ri < rows.size(); ++ri) {
-    BoundaryPoint& b = bounds[ri];
-    b.row = rows[ri];
-    b.eta = eta[static_cast<std::size_t>(rows[ri])];
-    for (int k = 1; k <= spec.grid_load; ++k) {
-      const Cell& c = grid[ri * static_cast<std::size_t>(spec.grid_load) + static_cast<std::size_t>(k - 1)];
-      if (!c.ok && b.first_fail_k == 0) b.first_fail_k = k;
-      else if (c.ok && b.first_fail_k != 0) b.passes_above = true;
-    }
-    if (b.first_fail_k > 0) {
-      b.found = true;
-      b.lo = b.first_fail_k > 1 ? grid_load(spec, b.first_fail_k - 1) : 0.0;  // zero load: the beam stays at rest
-      b.hi = grid_load(spec, b.first_fail_k);
-      if (spec.bisect) total += bisection_steps(b.lo, b.hi, spec.tolerance);
-    } else {
-      b.lo = spec.load_max;
-      b.hi = kNaN;
-    }
-  }
+  std::vector<BoundaryPoint> bounds = grid_brackets(spec, rows, eta, grid);
+  if (spec.bisect)
+    for (const BoundaryPoint& b : bounds)
+      if (b.found) total += bisection_steps(b.lo, b.hi, spec.tolerance);
 
   // 3. Bisection, one row per task (a row's steps are sequential; rows run in parallel).
   std::vector<std::vector<Cell>> bis(rows.size());

@@ -277,29 +277,12 @@ Scene reference_scene(const Scene& scene, const WorkPrecisionPlan& plan) {
   return s;
 }
 
-WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& name,
-                                       const WorkPrecisionPlan& plan, const std::string& out,
-                                       const KernelOptions& kernels,
-                                       const std::function<void(const std::string&)>& log_line) {
-  auto log = [&](const std::string& m) {
-    if (log_line) log_line(m);
-  };
-  WorkPrecisionResult result;
-  result.plan = plan;
-  Scene base = scene;
-  if (plan.t_end_limit > 0) base.output.t_end = std::min(base.output.t_end, plan.t_end_limit);
-
-  const Scene ref_scene = reference_scene(scene, plan);
-  log("reference: FE, " + std::to_string(plan.reference_elements) + " elements, step " +
-      num(plan.reference_step) + " s ...");
-  const RunResult ref = run(ref_scene);
-  if (!ref.ok) {
-    result.reference_reason = ref.reason;
-    return result;
-  }
-  result.reference_ok = true;
-  const std::size_t tip = ref.history.column("tip_lateral");
-  for (const auto& row : ref.history.rows) result.peak_tip = std::max(result.peak_tip, std::abs(row[tip]));
+namespace {
+// The reference's own error: the FE at half its step and at twice its elements (plan.check_reference).
+std::vector<WorkPrecisionResult::ReferenceCheck> reference_checks(
+    const Scene& ref_scene, const WorkPrecisionPlan& plan, const RunResult& ref,
+    const std::function<void(const std::string&)>& log) {
+  std::vector<WorkPrecisionResult::ReferenceCheck> out;
   std::vector<std::pair<int, double>> checks;
   if (plan.check_reference)
     checks = {{plan.reference_elements, plan.reference_step / 2},
@@ -316,11 +299,16 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
       c.tip = d.tip_max;
       c.path = d.trajectory_max;
     }
-    result.reference_checks.push_back(c);
+    out.push_back(c);
   }
 
-  // The runs are queued in the plan's order and run on plan.threads threads (each run's CPU
-  // time is its own thread's); the points keep the plan's order.
+  return out;
+}
+
+// Every run of the study in the plan's order: the modal methods' mode sets, steppers and
+// tolerances, then the FE's meshes, steps and schemes.
+std::vector<SweepRun> sweep_queue(const Scene& base, const WorkPrecisionPlan& plan,
+                                  const KernelOptions& kernels) {
   std::vector<SweepRun> queue;
   auto add = [&](const std::string& method, const std::string& setting, std::function<RunResult()> job) {
     queue.push_back({method, setting, std::move(job)});
@@ -389,23 +377,12 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
         add("fe", std::to_string(e) + "el dt=" + num(h) + (energy_momentum ? " energy-momentum" : ""),
             [s] { return run(s); });
       }
-  run_queued(
-      queue, plan.threads,
-      [&](const SweepRun& q, const RunResult& r) {
-        const WorkPoint p = point(q.method, q.setting, r, ref);
-        log(q.method + " " + q.setting + ": " + (r.ok ? "ok" : "failed (" + r.failure + ")") + ", cpu " +
-            num(r.cpu_s) + " s, tip error " + num(p.error_tip) + " m");
-        return p;
-      },
-      &result.points);
+  return queue;
+}
 
-  double ref_tip = 0, ref_path = 0;
-  for (const auto& c : result.reference_checks) {
-    ref_tip = std::max(ref_tip, c.ok ? c.tip : 0.0);
-    ref_path = std::max(ref_path, c.ok ? c.path : 0.0);
-  }
-  result.fastest = fastest_table(result.points, result.peak_tip, plan.accuracy_levels, false, ref_tip);
-  result.fastest_path = fastest_table(result.points, result.peak_tip, plan.accuracy_levels, true, ref_path);
+// The study's files, whole or not at all.
+void write_study(const std::string& out, const std::string& name, const WorkPrecisionPlan& plan,
+                 const WorkPrecisionResult& result, const RunResult& ref) {
   // Whole or not at all (issue 30), at the end: a reference that fails, a stop request or a
   // full disk leaves no directory and no partial one.
   StagedDirectory staged(out);
@@ -432,6 +409,55 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
       for (const char* kind : {"points_", "front_"}) remove.push_back(kind + method + suffix + ".csv");
   }
   staged.commit([&](const std::string& d) { return holds_only(d, remove); }, remove);  // an earlier study's
+}
+
+}  // namespace
+
+WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& name,
+                                       const WorkPrecisionPlan& plan, const std::string& out,
+                                       const KernelOptions& kernels,
+                                       const std::function<void(const std::string&)>& log_line) {
+  auto log = [&](const std::string& m) {
+    if (log_line) log_line(m);
+  };
+  WorkPrecisionResult result;
+  result.plan = plan;
+  Scene base = scene;
+  if (plan.t_end_limit > 0) base.output.t_end = std::min(base.output.t_end, plan.t_end_limit);
+
+  const Scene ref_scene = reference_scene(scene, plan);
+  log("reference: FE, " + std::to_string(plan.reference_elements) + " elements, step " +
+      num(plan.reference_step) + " s ...");
+  const RunResult ref = run(ref_scene);
+  if (!ref.ok) {
+    result.reference_reason = ref.reason;
+    return result;
+  }
+  result.reference_ok = true;
+  const std::size_t tip = ref.history.column("tip_lateral");
+  for (const auto& row : ref.history.rows) result.peak_tip = std::max(result.peak_tip, std::abs(row[tip]));
+  result.reference_checks = reference_checks(ref_scene, plan, ref, log);
+  // The runs are queued in the plan's order and run on plan.threads threads (each run's CPU
+  // time is its own thread's); the points keep the plan's order.
+  const std::vector<SweepRun> queue = sweep_queue(base, plan, kernels);
+  run_queued(
+      queue, plan.threads,
+      [&](const SweepRun& q, const RunResult& r) {
+        const WorkPoint p = point(q.method, q.setting, r, ref);
+        log(q.method + " " + q.setting + ": " + (r.ok ? "ok" : "failed (" + r.failure + ")") + ", cpu " +
+            num(r.cpu_s) + " s, tip error " + num(p.error_tip) + " m");
+        return p;
+      },
+      &result.points);
+
+  double ref_tip = 0, ref_path = 0;
+  for (const auto& c : result.reference_checks) {
+    ref_tip = std::max(ref_tip, c.ok ? c.tip : 0.0);
+    ref_path = std::max(ref_path, c.ok ? c.path : 0.0);
+  }
+  result.fastest = fastest_table(result.points, result.peak_tip, plan.accuracy_levels, false, ref_tip);
+  result.fastest_path = fastest_table(result.points, result.peak_tip, plan.accuracy_levels, true, ref_path);
+  write_study(out, name, plan, result, ref);
   return result;
 }
 
