@@ -27,7 +27,7 @@ struct SpinupPlaneSpec {
 };
 
 // Kane's scene (the paper's Problem 1 beam), Omega_s 1 ... 12 rad/s, T_s 2 ... 30 s, FE 10 elements and a
-// 5 ms energy-momentum step (converged to 0.1 mm on Kane's case).
+// 5 ms energy-momentum step (converged on Kane's case: docs/prescribed_motion.md).
 SpinupPlaneSpec default_spinup_plane(const Scene& kane);
 
 struct SpinupCell {
