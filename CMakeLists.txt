@@ -65,6 +65,7 @@ set(FLEXKANE_SHIPPED_MODELS
     nonlinear:0:1 nonlinear:2:3 nonlinear:3:5 nonlinear:2:3:T nonlinear:2:3:TRn)
 
 add_subdirectory(abi)
+add_subdirectory(files)
 add_subdirectory(model_id)
 if(FLEXKANE_WITH_GENERATOR)
   add_subdirectory(generator)

@@ -15,7 +15,7 @@ add_library(flexkane_core
 add_library(flexkane::core ALIAS flexkane_core)
 target_include_directories(flexkane_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(flexkane_core PUBLIC nlohmann_json::nlohmann_json flexkane_model_id
-                      PRIVATE tomlplusplus::tomlplusplus flexkane_warnings flexkane_sanitize)
+                      PRIVATE tomlplusplus::tomlplusplus flexkane_files flexkane_warnings flexkane_sanitize)
 target_compile_features(flexkane_core PUBLIC cxx_std_20)
 
 # The nonlinear finite-element reference (its own directory and target).
@@ -51,7 +51,7 @@ add_library(flexkane::runtime ALIAS flexkane_runtime)
 target_include_directories(flexkane_runtime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(flexkane_runtime
   PUBLIC flexkane_core flexkane_kernels flexkane_model_id Eigen3::Eigen GSL::gsl
-  PRIVATE flexkane_warnings flexkane_sanitize ${CMAKE_DL_LIBS})
+  PRIVATE flexkane_files flexkane_warnings flexkane_sanitize ${CMAKE_DL_LIBS})
 # What the on-demand kernel builder needs to know about this build.
 target_compile_definitions(flexkane_runtime PRIVATE
   FLEXKANE_CXX_COMPILER="${CMAKE_CXX_COMPILER}"

@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "flexkane/atomic_file.hpp"
 #include "flexkane/generator/codegen.hpp"
 #include "flexkane/generator/derivation.hpp"
 #include "flexkane/generator/errors.hpp"
@@ -532,20 +533,13 @@ std::string kernel_set_header(const EmittedKernelSet& set) {
 
 namespace {
 
+// Whole or not at all (flexkane/atomic_file.hpp, shared with the runtime): a kernel cache or
+// generated/ never holds a part of a set.
 void write_atomically(const std::filesystem::path& target, const std::string& text) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  const fs::path tmp = target.parent_path() / ("." + target.filename().string() + ".tmp." + std::to_string(::getpid()));
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    f << text;
-    f.close();
-    if (!f) throw EmitError("cannot write " + tmp.string());
-  }
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw EmitError("cannot move the emitted kernel into " + target.string());
+  try {
+    files::write_file_atomic(target.string(), text);
+  } catch (const files::WriteError& e) {
+    throw EmitError(e.what());
   }
 }
 

@@ -30,6 +30,7 @@
 #include <mutex>
 #include <sstream>
 
+#include "flexkane/atomic_file.hpp"
 #include "flexkane/checksum.hpp"
 #include "flexkane/interrupt.hpp"
 #include "flexkane/kernel_directory.hpp"
@@ -67,15 +68,6 @@ std::string read_file(const fs::path& p) {
   std::ostringstream o;
   o << f.rdbuf();
   return o.str();
-}
-
-// fsync of a file or a directory (a rename is durable once its directory is).
-bool sync_path(const fs::path& p) {
-  const int fd = ::open(p.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return false;
-  const bool ok = ::fsync(fd) == 0;
-  ::close(fd);
-  return ok;
 }
 
 std::string default_cache_dir() {
@@ -289,7 +281,7 @@ std::string child_failed(const std::string& who, int rc, int err, const fs::path
 void copy_synced(const fs::path& source, const fs::path& copy) {
   std::error_code ec;
   fs::copy_file(source, copy, fs::copy_options::overwrite_existing, ec);
-  if (ec || !sync_path(copy)) {
+  if (ec || !files::sync_path(copy)) {
     const std::string full = full_disk(copy.parent_path().parent_path());
     throw KernelError("cannot copy " + source.string() + " into the kernel cache: " +
                       (full.empty() ? (ec ? ec.message() : std::string("fsync failed")) : full));
@@ -399,7 +391,7 @@ void install(BuildDirectory& build, const fs::path& entry, const std::string& ke
     fs::rename(build.path(), entry, ec);
     if (!ec) {
       build.installed();
-      sync_path(cache);
+      files::sync_path(cache);
       std::error_code e2;
       fs::remove_all(cache / (".failed-" + entry.filename().string()), e2);  // an earlier failure's logs
       return;
@@ -430,10 +422,10 @@ void compile_and_install(BuildDirectory& build, const fs::path& source, const fs
   if (rc != 0) throw KernelError(child_failed("the compiler '" + compiler + "' on " + what, rc, err, cc_log, build));
   std::string digest;
   unsigned long long size = 0;
-  if (!sync_path(dir / kSharedObject) || !file_sha256_hex((dir / kSharedObject).string(), &digest, &size))
+  if (!files::sync_path(dir / kSharedObject) || !file_sha256_hex((dir / kSharedObject).string(), &digest, &size))
     throw KernelError("the compiler '" + compiler + "' wrote no readable " + (dir / kSharedObject).string());
   write_file_synced((dir / kKeyFile).string(), key_file_text(key, digest, size));
-  sync_path(dir);
+  files::sync_path(dir);
   throw_if_interrupted("while installing " + what);
   install(build, entry, key);
 }

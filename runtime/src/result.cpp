@@ -20,6 +20,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "flexkane/atomic_file.hpp"
 #include "flexkane/errors.hpp"
 #include "flexkane/interrupt.hpp"
 #include "flexkane/ode_system.hpp"
@@ -139,63 +140,22 @@ double max_tip_distance(const RunResult& a, const RunResult& b, double L) {
   return d;
 }
 
-namespace {
-// fsync of a directory: a rename in it is durable once it is.
-void sync_directory(const std::filesystem::path& dir) {
-  const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd < 0) return;
-  ::fsync(fd);
-  ::close(fd);
-}
-
-}  // namespace
-
-namespace {
-// Writes text to fd and fsyncs it: 0, or the errno of the first failure.
-int write_whole(int fd, const std::string& text) {
-  std::size_t off = 0;
-  while (off < text.size()) {
-    const ssize_t w = ::write(fd, text.data() + off, text.size() - off);
-    if (w < 0 && errno == EINTR) continue;
-    if (w < 0) return errno;
-    off += static_cast<std::size_t>(w);
-  }
-  return ::fsync(fd) != 0 ? errno : 0;
-}
-}  // namespace
-
+// The one implementation is flexkane/atomic_file.hpp (shared with the generator); the runtime's
+// failures are EnvironmentError, mapped to its exit status.
 void write_file_synced(const std::string& path, const std::string& text) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw EnvironmentError("cannot write " + path + ": " + std::strerror(errno));
-  int e = write_whole(fd, text);
-  if (::close(fd) != 0 && e == 0) e = errno;
-  if (e != 0) throw EnvironmentError("cannot write " + path + ": " + std::strerror(e));
+  try {
+    files::write_file_synced(path, text);
+  } catch (const files::WriteError& e) {
+    throw EnvironmentError(e.what());
+  }
 }
 
 void write_file_atomic(const std::string& path, const std::string& text) {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  std::string tmpl = (dir / ("." + target.filename().string() + ".XXXXXX")).string();
-  std::vector<char> buf(tmpl.begin(), tmpl.end());
-  buf.push_back('\0');
-  const int fd = ::mkstemp(buf.data());
-  if (fd < 0)
-    throw EnvironmentError("cannot create a temporary file beside " + path + ": " + std::strerror(errno));
-  const std::string tmp(buf.data());
-  int e = write_whole(fd, text);
-  if (::close(fd) != 0 && e == 0) e = errno;
-  if (e != 0) {
-    ::unlink(tmp.c_str());
-    throw EnvironmentError("cannot write " + path + ": " + std::strerror(e));
+  try {
+    files::write_file_atomic(path, text);
+  } catch (const files::WriteError& e) {
+    throw EnvironmentError(e.what());
   }
-  ::chmod(tmp.c_str(), 0644);
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    e = errno;
-    ::unlink(tmp.c_str());
-    throw EnvironmentError("cannot move the finished file into " + path + ": " + std::strerror(e));
-  }
-  sync_directory(dir);
 }
 
 namespace {
@@ -391,10 +351,10 @@ void StagedDirectory::commit(const std::function<bool(const std::string&)>& repl
       write_file_atomic((target / rel).string(), text);
     }
   };
-  sync_directory(staging);
+  files::sync_directory(staging);
   std::error_code ec;
   if (::renameat2(AT_FDCWD, staging.c_str(), AT_FDCWD, target.c_str(), RENAME_NOREPLACE) == 0) {
-    sync_directory(parent);
+    files::sync_directory(parent);
     retarget();
     path_.clear();
     return;
@@ -403,7 +363,7 @@ void StagedDirectory::commit(const std::function<bool(const std::string&)>& repl
   if (!fs::is_symlink(target, ec) && replaceable(target.string()) &&
       ::renameat2(AT_FDCWD, staging.c_str(), AT_FDCWD, target.c_str(), RENAME_EXCHANGE) == 0) {
     fs::remove_all(staging, ec);  // the earlier output, now at the staging name
-    sync_directory(parent);
+    files::sync_directory(parent);
     retarget();
     path_.clear();
     return;
@@ -425,7 +385,7 @@ void StagedDirectory::commit(const std::function<bool(const std::string&)>& repl
     if (std::rename((staging / name).c_str(), (target / name).c_str()) != 0)
       throw EnvironmentError("cannot move " + name + " into " + dir_ + ": " + std::strerror(errno));
   }
-  sync_directory(target);
+  files::sync_directory(target);
   retarget();
 }
 
