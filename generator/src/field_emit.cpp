@@ -251,7 +251,7 @@ class FieldSetEmitter {
   std::string distributed_loop(bool jacobian);
   int distributed_tables() const {
     return spec_.loads.distributed
-               ? 2 * N_outer_ * (2 + 3 * m_ + 3 * nb_ + (precomputed_ ? nb_ * (nb_ + 1) / 2 : 0)) +
+               ? 2 * N_outer_ * (2 + 3 * m_ + 3 * nb_ + (spec_.taper ? 3 : 0) + (precomputed_ ? nb_ * (nb_ + 1) / 2 : 0)) +
                      2 * N_outer_ * N_inner_ * (1 + nb_)
                : 0;
   }
