@@ -136,6 +136,7 @@ class FieldSetEmitter {
     emit_loads();
     emit_jacobians();
     emit_modal_form();
+    emit_distributed();
     emit_outputs();
     emit_kinematics();
     emit_patterns();
@@ -159,6 +160,13 @@ class FieldSetEmitter {
         (spec.foreshortening != Foreshortening::quadratic || spec.strain != StrainMeasure::degree4))
       throw SpecError(
           "--integrals modal: the consistent model's polynomial densities only (not the exact law)");
+    if (spec.integrals != SpanIntegrals::quadrature && spec.loads.distributed)
+      throw SpecError(
+          "--integrals modal: a distributed load is integrated by quadrature; expected quadrature");
+    if (spec.integrals != SpanIntegrals::quadrature && spec.tip)
+      throw SpecError(
+          "--integrals modal: the tip body's terms are printed with the quadrature kernels; expected "
+          "quadrature");
     if (spec.integrals != SpanIntegrals::quadrature && spec.hub)
       throw SpecError(
           "--integrals modal: the hub's terms are printed with the quadrature kernels; expected quadrature");
@@ -222,11 +230,29 @@ class FieldSetEmitter {
   void select_parameters();
   void select_system_parameters();
   void select_damping_parameters();
-  void select_node_properties(const std::string& where, double at);
+  void select_node_properties(const std::string& where, double at, const char* location = "FK_LOCATION_L");
   void register_node_properties();
   bool is_node_property(const ex& sym) const;
   void register_damping_variables();
   std::vector<std::pair<symbol, ex>> damping_fields() const;
+  // The tip body (issue 27): its locals, its point's field values at L after a node loop (which
+  // kernel says how F, F_k, G and their derivatives get there), a stage of its Jacobian's locals.
+  enum class TipKernel { mass, forcing, forcing_jacobian, mass_jacobian, outputs };
+  void register_tip_variables();
+  std::string tip_point_text(TipKernel kernel);
+  std::string tip_stage(const std::vector<JacobianLocal>& locals, const std::string& where);
+  std::string tip_mass_jacobian(const std::vector<symbol>& dacc);
+  // A distributed load (issue 27): its rule's node values in p, its tables' layout and the
+  // constants kernel's code that fills them, its loops after the forcing's and the Jacobian's.
+  void select_distributed_parameters();
+  void emit_distributed();
+  std::string distributed_loop(bool jacobian);
+  int distributed_tables() const {
+    return spec_.loads.distributed
+               ? 2 * N_outer_ * (2 + 3 * m_ + 3 * nb_ + (spec_.taper ? 3 : 0) + (precomputed_ ? nb_ * (nb_ + 1) / 2 : 0)) +
+                     2 * N_outer_ * N_inner_ * (1 + nb_)
+               : 0;
+  }
   std::string mass_store(const std::string& sums);
   void register_variables();
   void emit_cumulative_pass();
@@ -261,7 +287,8 @@ class FieldSetEmitter {
   int n_tables() const {
     const int pairs = nb_ * (nb_ + 1) / 2;
     return N_outer_ * (2 + 3 * m_ + 3 * nb_ + (spec_.taper ? 3 : 0) + (precomputed_ ? pairs : 0)) +
-           (N_outer_ + 1) * N_inner_ * (1 + nb_) + N_force_ * (1 + nb_) + (precomputed_ ? 2 * pairs : 0) + 1;
+           (N_outer_ + 1) * N_inner_ * (1 + nb_) + N_force_ * (1 + nb_) + (precomputed_ ? 2 * pairs : 0) + 1 +
+           distributed_tables();
   }
   int n_constants() const { return cg_.n_constants() + n_tables() + modal_code_.n_constants; }
 
@@ -282,6 +309,7 @@ class FieldSetEmitter {
   CodeGen cg_;
   std::vector<ParamRow> params_;
   int outer_values_ = 0;                             // where the node values start in p
+  int dist_values_ = 0, dist_from_ = 0, dist_to_ = 0;  // the distributed rule's values, dD0, dD1 in p
   std::vector<symbol> stretch_at_L_, bending_at_L_;  // point values at the right end
   std::vector<symbol> acc_, acc_out_;                // the forcing's and the outputs' node sums
   std::vector<std::vector<symbol>> pair_sym_;        // the tabulated I_jk, j <= k
@@ -315,11 +343,13 @@ void FieldSetEmitter::select_parameters() {
   }
   // The right end (outputs): symbols of their own.
   for (int i = 0; i < m_; ++i) {
-    stretch_at_L_.emplace_back("s" + std::to_string(i + 1) + "(L)");
+    stretch_at_L_.push_back(spec_.tip ? d_.tip_point.phi1[0][i]
+                                      : symbol("s" + std::to_string(i + 1) + "(L)"));
     point(stretch_at_L_.back(), 1, i + 1, 0, "FK_LOCATION_L", "L");
   }
   for (int k = 0; k < nb_; ++k) {
-    bending_at_L_.emplace_back("b" + std::to_string(k + 1) + "(L)");
+    bending_at_L_.push_back(spec_.tip ? d_.tip_point.phi2[0][k]
+                                      : symbol("b" + std::to_string(k + 1) + "(L)"));
     point(bending_at_L_.back(), 2, k + 1, 0, "FK_LOCATION_L", "L");
   }
   outer_values_ = static_cast<int>(params_.size());
@@ -350,6 +380,40 @@ void FieldSetEmitter::select_parameters() {
       for (int k = 0; k < nb_; ++k)
         node_value("force node " + std::to_string(i + 1), 2, k + 1, 1, "FK_LOCATION_FORCE", fr.node[i]);
   }
+  select_distributed_parameters();
+}
+
+// The distributed load's rules: the outer rule's nodes over [0, dD1] and over [0, dD0] (the span's
+// integral is their difference), each with the inner points of its own cumulative pass (panels
+// [0, x_1], ..., [x_{N-1}, x_N]); node values as the outer nodes', then the inner points' slopes.
+void FieldSetEmitter::select_distributed_parameters() {
+  if (!spec_.loads.distributed) return;
+  dist_values_ = static_cast<int>(params_.size());
+  const char* locations[2] = {"FK_LOCATION_SPAN_TO", "FK_LOCATION_SPAN_FROM"};
+  auto node_value = [&](const std::string& where, int field, int mode, int der, const char* loc, double at) {
+    params_.push_back({factor_name(field, mode, der) + "(" + where + ")", "FK_PARAM_NODE_VALUE", loc, field,
+                       mode, der, at, ex()});
+  };
+  for (int rule = 0; rule < 2; ++rule)
+    for (int g = 0; g < N_outer_; ++g) {
+      const std::string where = std::string(rule ? "dD0" : "dD1") + " node " + std::to_string(g + 1);
+      for (int der = 0; der < 3; ++der)
+        for (int i = 0; i < m_; ++i) node_value(where, 1, i + 1, der, locations[rule], outer_.node[g]);
+      for (int der = 0; der < 3; ++der)
+        for (int k = 0; k < nb_; ++k) node_value(where, 2, k + 1, der, locations[rule], outer_.node[g]);
+      // A tapered set's rows are longer by rho, EA, EI (the distributed density reads none of them).
+      select_node_properties(where, outer_.node[g], locations[rule]);
+    }
+  for (int rule = 0; rule < 2; ++rule)
+    for (int g = 0; g < N_outer_; ++g) {
+      const double a = g == 0 ? 0.0 : outer_.node[g - 1], b = outer_.node[g];
+      for (int i = 0; i < N_inner_; ++i) {
+        const std::string where = std::string(rule ? "dD0" : "dD1") + " panel " + std::to_string(g + 1) +
+                                  " point " + std::to_string(i + 1);
+        for (int k = 0; k < nb_; ++k)
+          node_value(where, 2, k + 1, 1, locations[rule], a + (b - a) * inner_.node[i]);
+      }
+    }
 }
 
 // Issue 27's properties, only when the model carries them (the shipped sets' bytes unchanged):
@@ -362,6 +426,24 @@ void FieldSetEmitter::select_system_parameters() {
   if (spec_.hub)
     for (const symbol& p : {d_.m_hub, d_.J_hub, d_.r_hub})
       params_.push_back({p.get_name(), "FK_PARAM_PROPERTY", "FK_LOCATION_NONE", 0, 0, 0, 0, p});
+  // A distributed load's span [dD0, dD1].
+  if (spec_.loads.distributed) {
+    dist_from_ = static_cast<int>(params_.size());
+    dist_to_ = dist_from_ + 1;
+    for (const symbol& p : {d_.dD0, d_.dD1})
+      params_.push_back({p.get_name(), "FK_PARAM_PROPERTY", "FK_LOCATION_NONE", 0, 0, 0, 0, p});
+  }
+  // The tip body's m_tip, J_tip, e_tip and the mode slopes at L (its section's direction).
+  if (spec_.tip) {
+    for (const symbol& p : {d_.m_tip, d_.J_tip, d_.e_tip})
+      params_.push_back({p.get_name(), "FK_PARAM_PROPERTY", "FK_LOCATION_NONE", 0, 0, 0, 0, p});
+    for (int i = 0; i < m_; ++i)
+      params_.push_back({factor_name(1, i + 1, 1) + "(L)", "FK_PARAM_POINT_VALUE", "FK_LOCATION_L", 1, i + 1,
+                         1, 0, d_.tip_point.phi1[1][i]});
+    for (int k = 0; k < nb_; ++k)
+      params_.push_back({factor_name(2, k + 1, 1) + "(L)", "FK_PARAM_POINT_VALUE", "FK_LOCATION_L", 2, k + 1,
+                         1, 0, d_.tip_point.phi2[1][k]});
+  }
   select_damping_parameters();
 }
 
@@ -377,13 +459,13 @@ void FieldSetEmitter::select_damping_parameters() {
 // A tapered beam (issue 27, docs/tapered.md): rho(x), EA(x), EI(x) at each outer node, node values
 // of the property fields (the runtime's factor_value evaluates the scene's tables there), after
 // the node's mode factors; the densities read them from the node table instead of the properties.
-void FieldSetEmitter::select_node_properties(const std::string& where, double at) {
+void FieldSetEmitter::select_node_properties(const std::string& where, double at, const char* location) {
   if (!spec_.taper) return;
   const std::pair<const char*, int> props[] = {
       {"rho", FK_FIELD_RHO}, {"EA", FK_FIELD_EA}, {"EI", FK_FIELD_EI}};
   for (const auto& [name, field] : props)
-    params_.push_back({std::string(name) + "(" + where + ")", "FK_PARAM_NODE_VALUE", "FK_LOCATION_L", field,
-                       0, 0, at, ex()});
+    params_.push_back({std::string(name) + "(" + where + ")", "FK_PARAM_NODE_VALUE", location, field, 0, 0, at,
+                       ex()});
 }
 
 bool FieldSetEmitter::is_node_property(const ex& sym) const {
@@ -426,7 +508,7 @@ std::vector<std::pair<symbol, ex>> FieldSetEmitter::damping_fields() const {
 // node sums (acc or macc).
 std::string FieldSetEmitter::mass_store(const std::string& sums) {
   std::ostringstream o;
-  if (!spec_.hub) {
+  if (!spec_.hub && !spec_.tip) {
     for (std::size_t j = 0; j < upper_.size(); ++j) {
       o << "  M[" << upper_[j] << "] = " << sums << "[" << j << "];\n";
       if (lower_[j] != upper_[j]) o << "  M[" << lower_[j] << "] = " << sums << "[" << j << "];\n";
@@ -439,17 +521,18 @@ std::string FieldSetEmitter::mass_store(const std::string& sums) {
     const int r = upper_[j] % n_, c = upper_[j] / n_;
     const symbol sum(sums + "_store" + std::to_string(j));
     local(sum, sums + "[" + std::to_string(j) + "]");
-    const ex value = (sum + d_.hub_mass[r][c]).expand();
+    const ex value = (sum + d_.hub_mass[r][c] + d_.tip_mass[r][c]).expand();
     e.emplace_back("M[" + std::to_string(upper_[j]) + "]", value);
     if (lower_[j] != upper_[j]) e.emplace_back("M[" + std::to_string(lower_[j]) + "]", value);
     stored.insert(upper_[j]);
   }
   for (int c = 0; c < n_; ++c)
     for (int r = 0; r <= c; ++r)
-      if (!d_.hub_mass[r][c].is_zero() && !stored.count(r + n_ * c))
-        throw StructureError("field model hub",
-                             "the hub's mass falls on an entry the beam's M does not store");
-  return "  {\n" + block("mass store", e, "  ") + "  }\n";
+      if ((!d_.hub_mass[r][c].is_zero() || !d_.tip_mass[r][c].is_zero()) && !stored.count(r + n_ * c))
+        throw StructureError("field model hub or tip body",
+                             "the body's mass falls on an entry the beam's M does not store");
+  const std::string tip = spec_.tip ? tip_point_text(TipKernel::mass) : "";
+  return "  {\n" + tip + block("mass store", e, "  ") + "  }\n";
 }
 
 // Step 2. The code generator's variables, in registration order (CodeGen's Horner policy), spelled
@@ -500,6 +583,10 @@ void FieldSetEmitter::register_variables() {
     }
   point_locals(d_.torque_point, "T");
   point_locals(d_.force_point, "R");
+  if (spec_.tip) {
+    point_locals(d_.tip_point, "C");
+    register_tip_variables();
+  }
   // The node table: x, W, phi1 (d = 0..2), phi2 (d = 0..2).
   local(P_.x, "nd[0]");
   for (int der = 0; der < 3; ++der)
@@ -627,11 +714,14 @@ void FieldSetEmitter::emit_mass() {
   for (int s = 0; s < n_; ++s)
     for (int r = 0; r <= s; ++r) {
       const ex e = d_.mass_density[r][s];
-      if (e.is_zero()) continue;
+      // An entry the beam lacks but the tip body has (a stretch speed turns the end section) is
+      // stored too, its node sum zero.
+      if (e.is_zero() && (!spec_.tip || d_.tip_mass[r][s].is_zero())) continue;
       // acc[j] += W * density: the weight folded into the printed sum.
       const symbol sum("macc" + std::to_string(upper_.size()));
       local(sum, "acc[" + std::to_string(upper_.size()) + "]");
-      entries.emplace_back("acc[" + std::to_string(upper_.size()) + "]", (sum + W_ * e).expand());
+      if (!e.is_zero())
+        entries.emplace_back("acc[" + std::to_string(upper_.size()) + "]", (sum + W_ * e).expand());
       upper_.push_back(r + n_ * s);
       lower_.push_back(s + n_ * r);
       mass_uses_.push_back(e);
@@ -677,7 +767,7 @@ void FieldSetEmitter::emit_mass_forcing() {
     const std::string spelling = "macc[" + std::to_string(j) + "]";
     const symbol sum("fused_macc" + std::to_string(j));
     local(sum, spelling);
-    entries.emplace_back(spelling, (sum + W_ * mass_uses_[j]).expand());
+    if (!mass_uses_[j].is_zero()) entries.emplace_back(spelling, (sum + W_ * mass_uses_[j]).expand());
   }
   entries.insert(entries.end(), force_entries_.begin(), force_entries_.end());
   std::vector<ex> uses = mass_uses_;
@@ -751,11 +841,13 @@ std::string FieldSetEmitter::load_points(const std::vector<ex>& uses, bool secon
 void FieldSetEmitter::emit_loads() {
   // x at the force's point is dR, at the torque's dT: properties.
   load_x_ = {{d_.force_point.x, d_.dR}, {d_.torque_point.x, d_.dT}};
-  std::string text = load_points(d_.active_force, false);
+  std::string text =
+      load_points(d_.active_force, false) + (spec_.tip ? tip_point_text(TipKernel::forcing) : "");
   Entries fin;
   for (int r = 0; r < n_; ++r)
-    fin.emplace_back("f[" + std::to_string(r) + "]",
-                     (acc_[r] + d_.active_force[r].subs(load_x_) + d_.hub_force[r]).expand());
+    fin.emplace_back(
+        "f[" + std::to_string(r) + "]",
+        (acc_[r] + d_.active_force[r].subs(load_x_) + d_.hub_force[r] + d_.tip_force[r]).expand());
   text += "  {\n" + block("forcing loads", fin, "  ") + "  }\n";
   value("forcing_loads") = text;
 }
@@ -818,10 +910,12 @@ void FieldSetEmitter::emit_jacobians() {
       if (!jac_.forcing[r][j].is_zero())
         j_entries.emplace_back(spelling, (jacc.back() + W_ * jac_.forcing[r][j]).expand());
     }
+  std::vector<symbol> dacc;
   for (int k = 0; k < n_; ++k)
     for (int r = 0; r < n_; ++r) {
       const std::string spelling = "dacc[" + std::to_string(r + n_ * k) + "]";
-      const symbol sum("dacc" + std::to_string(r + n_ * k));
+      dacc.emplace_back("dacc" + std::to_string(r + n_ * k));
+      const symbol& sum = dacc.back();
       local(sum, spelling);
       if (!jac_.mass[r][k].is_zero()) d_entries.emplace_back(spelling, (sum + W_ * jac_.mass[r][k]).expand());
     }
@@ -835,14 +929,229 @@ void FieldSetEmitter::emit_jacobians() {
   for (int j = 0; j < 2 * n_; ++j)
     for (int r = 0; r < n_; ++r) {
       const ex x = j < n_ ? d_.coordinates[j] : d_.speeds[j - n_];
-      const ex e = (jac_.loads[r][j].subs(load_x_) + d_.hub_force[r].diff(ex_to<symbol>(x))).expand();
+      const ex e =
+          (jac_.loads[r][j].subs(load_x_) + d_.hub_force[r].diff(ex_to<symbol>(x)) + jac_.tip_forcing[r][j])
+              .expand();
       if (e.is_zero()) continue;
       load_uses.push_back(e);
       fin.emplace_back("J[" + std::to_string(r + n_ * j) + "]", (jacc[r + n_ * j] + e).expand());
     }
+  const std::string tip = spec_.tip ? tip_point_text(TipKernel::forcing_jacobian) +
+                                          tip_stage(jac_.tip_forcing_first, "forcing_jacobian tip")
+                                    : "";
   value("forcing_jacobian_loads") = fin.empty() ? ""
-                                                : load_points(load_uses, true) + "  {\n" +
+                                                : load_points(load_uses, true) + tip + "  {\n" +
                                                       block("forcing_jacobian loads", fin, "  ") + "  }\n";
+  value("mass_jacobian_points") = spec_.tip ? tip_mass_jacobian(dacc) : "";
+}
+
+// The tip body's locals: its point's (tip_point, spelled with C, as point_locals), s'dot at L,
+// the pass's H, dG/dq2, dG/dq2dot at L, and its Jacobians' stage locals.
+void FieldSetEmitter::register_tip_variables() {
+  local(d_.tip_s1d, "s1dC");
+  for (std::size_t i = 0; i < jac_.HC.size(); ++i) local(jac_.HC[i], "HC[" + std::to_string(i) + "]");
+  for (int k = 0; k < nb_; ++k) {
+    local(jac_.GQC[k], "GQC[" + std::to_string(k) + "]");
+    local(jac_.GUC[k], "GUC[" + std::to_string(k) + "]");
+  }
+  for (const auto* stage : {&jac_.tip_forcing_first, &jac_.tip_mass_first})
+    for (const JacobianLocal& l : *stage) local(l.sym, l.array + std::to_string(l.index));
+}
+
+// The tip point's field values after a kernel's node loop: F, F_k, G (and H, dG/dq2, dG/dq2dot
+// for the Jacobians) continued over the last panel [x_N, L] (the outputs' loop has done so), the
+// mode sums at L, and the auxiliary c = sqrt(1 - u2'^2) (the exact law) and |r'(L)|.
+std::string FieldSetEmitter::tip_point_text(TipKernel kernel) {
+  const PointSymbols& C = d_.tip_point;
+  const bool rates =
+      kernel == TipKernel::forcing || kernel == TipKernel::forcing_jacobian || kernel == TipKernel::outputs;
+  std::string t =
+      "  double FC = F, GC = G, FkC[kBending];\n  for (int k = 0; k < kBending; ++k) FkC[k] = Fk[k];\n";
+  switch (kernel) {
+    case TipKernel::mass:
+      t += "  if (nested<false>(inner, kInner, c + kEndPairs, q, nullptr, FC, FkC, GC) != FK_OK) return "
+           "FK_OUT_OF_DOMAIN;\n";
+      break;
+    case TipKernel::forcing:
+      t += "  if (nested<true>(inner, kInner, c + kEndPairs, q, u, FC, FkC, GC) != FK_OK) return "
+           "FK_OUT_OF_DOMAIN;\n";
+      break;
+    case TipKernel::forcing_jacobian:
+      t += "  double HCl[kPairs], GQC[kBending], GUC[kBending];\n"
+           "  for (int j = 0; j < kPairs; ++j) HCl[j] = Hl[j];\n"
+           "  for (int k = 0; k < kBending; ++k) {\n    GQC[k] = GQ[k];\n    GUC[k] = GU[k];\n  }\n"
+           "  if (nested<true, true>(inner, kInner, c + kEndPairs, q, u, FC, FkC, GC, HCl, GQC, GUC) != "
+           "FK_OK)\n"
+           "    return FK_OUT_OF_DOMAIN;\n"
+           "  const double* HC = kPrecomputed ? c + kEndPairs : HCl;\n  (void)HC;\n  (void)GQC;\n  "
+           "(void)GUC;\n";
+      break;
+    case TipKernel::mass_jacobian:
+      t += "  double HCl[kPairs];\n  for (int j = 0; j < kPairs; ++j) HCl[j] = Hl[j];\n"
+           "  if (nested<false, true>(inner, kInner, c + kEndPairs, q, nullptr, FC, FkC, GC, HCl) != FK_OK)\n"
+           "    return FK_OUT_OF_DOMAIN;\n"
+           "  const double* HC = kPrecomputed ? c + kEndPairs : HCl;\n  (void)HC;\n";
+      break;
+    case TipKernel::outputs:
+      break;  // F, F_k are at L already
+  }
+  t += "  (void)GC;\n";
+  ex s = 0, s1 = 0, u2 = 0, w = 0, sd = 0, s1d = 0, u2d = 0, wd = 0, Fd = 0;
+  for (int i = 0; i < m_; ++i) {
+    s += C.phi1[0][i] * d_.q1[i];
+    s1 += C.phi1[1][i] * d_.q1[i];
+    sd += C.phi1[0][i] * d_.q1d[i];
+    s1d += C.phi1[1][i] * d_.q1d[i];
+  }
+  for (int k = 0; k < nb_; ++k) {
+    u2 += C.phi2[0][k] * d_.q2[k];
+    w += C.phi2[1][k] * d_.q2[k];
+    u2d += C.phi2[0][k] * d_.q2d[k];
+    wd += C.phi2[1][k] * d_.q2d[k];
+    Fd += C.Fk[k] * d_.q2d[k];
+  }
+  Entries e = {{"sC", s}, {"s1C", s1}, {"u2C", u2}, {"wC", w}};
+  if (rates) e.insert(e.end(), {{"sdC", sd}, {"s1dC", s1d}, {"u2dC", u2d}, {"wdC", wd}, {"FdC", Fd}});
+  std::string decl, voids;
+  for (const auto& [name, value] : e) {
+    decl += (decl.empty() ? "" : ", ") + name + " = 0";
+    voids += "  (void)" + name + ";\n";
+  }
+  t += "  double " + decl + ";\n  {\n" + block("tip point", e, "  ") + "  }\n" + voids;
+  if (exact_law_)
+    t += "  const double cwC = 1.0 - wC * wC;\n"
+         "  if (!(cwC > 0)) return FK_OUT_OF_DOMAIN;\n"
+         "  const double sqC = std::sqrt(cwC), isqC = 1.0 / sqC;\n  (void)sqC;\n  (void)isqC;\n";
+  const ex r1 = (1 + C.s1 - (exact_law_ ? ex(1 - C.c) : ex(C.w * C.w / 2))).expand();
+  t += "  double rrC = 0;\n  {\n" + block("tip stretch", {{"rrC", (r1 * r1 + C.w * C.w).expand()}}, "  ") +
+       "  }\n  const double nrmC = std::sqrt(rrC), inrmC = 1.0 / nrmC;\n  (void)nrmC;\n  (void)inrmC;\n";
+  return t;
+}
+
+// A stage of the tip's Jacobian locals, declared and printed.
+std::string FieldSetEmitter::tip_stage(const std::vector<JacobianLocal>& locals, const std::string& where) {
+  if (locals.empty()) return "";
+  std::string decl;
+  Entries e;
+  for (const JacobianLocal& l : locals) {
+    const std::string name = l.array + std::to_string(l.index);
+    decl += (decl.empty() ? "" : ", ") + name + " = 0";
+    e.emplace_back(name, l.value);
+  }
+  return "  double " + decl + ";\n  {\n" + block(where, e, "  ") + "  }\n";
+}
+
+// mass_jacobian's tip part: D = dacc + d(M_tip a)/dq at L, after the node loop.
+std::string FieldSetEmitter::tip_mass_jacobian(const std::vector<symbol>& dacc) {
+  Entries fin;
+  for (int k = 0; k < n_; ++k)
+    for (int r = 0; r < n_; ++r)
+      if (!jac_.tip_mass[r][k].is_zero())
+        fin.emplace_back("D[" + std::to_string(r + n_ * k) + "]",
+                         (dacc[r + n_ * k] + jac_.tip_mass[r][k]).expand());
+  if (fin.empty()) return "";
+  return tip_point_text(TipKernel::mass_jacobian) + tip_stage(jac_.tip_mass_first, "mass_jacobian tip") +
+         "  {\n" + block("mass_jacobian tip", fin, "  ") + "  }\n";
+}
+
+// A distributed load's loop after the node loop of the forcing (f += its generalized forces) or
+// of forcing_jacobian (J += their derivatives): the rule over [0, dD1] with positive weights, then
+// over [0, dD0] with negative ones (a pass of its own from 0), the node's fields and the density
+// D . v_P,r (or its derivatives, with H at the rule's node) as in the span's loop.
+std::string FieldSetEmitter::distributed_loop(bool jacobian) {
+  Entries fin;
+  std::vector<ex> uses;
+  for (int r = 0; r < n_; ++r) {
+    if (!jacobian) {
+      const symbol sum("fdist" + std::to_string(r));
+      local(sum, "f[" + std::to_string(r) + "]");
+      if (d_.distributed_density[r].is_zero()) continue;
+      fin.emplace_back("f[" + std::to_string(r) + "]", (sum + W_ * d_.distributed_density[r]).expand());
+      uses.push_back(d_.distributed_density[r]);
+      continue;
+    }
+    for (int j = 0; j < 2 * n_; ++j) {
+      const symbol sum("Jdist" + std::to_string(r + n_ * j));
+      local(sum, "J[" + std::to_string(r + n_ * j) + "]");
+      if (jac_.distributed[r][j].is_zero()) continue;
+      fin.emplace_back("J[" + std::to_string(r + n_ * j) + "]", (sum + W_ * jac_.distributed[r][j]).expand());
+      uses.push_back(jac_.distributed[r][j]);
+    }
+  }
+  std::string t = "  {\n    // the distributed load over [0, dD1] minus [0, dD0]\n";
+  t += jacobian ? "    double F = 0, G = 0, Fk[kBending] = {}, Hl[kPairs] = {};\n"
+                : "    double F = 0, G = 0, Fk[kBending] = {};\n";
+  t += "    const double* inner = c + kDistInner;\n"
+       "    for (int g = 0; g < 2 * kDist; ++g, inner += kInner * kPointStride) {\n"
+       "      if (g == kDist) {  // [0, dD0]: a pass of its own\n"
+       "        F = G = 0;\n"
+       "        for (int k = 0; k < kBending; ++k) Fk[k] = 0;\n";
+  if (jacobian) t += "        for (int j = 0; j < kPairs; ++j) Hl[j] = 0;\n";
+  t += "      }\n      const double* nd = c + kDistTable + g * kOuterStride;\n";
+  t += jacobian ? "      if (nested<false, true>(inner, kInner, nd + kPairsAt, q, nullptr, F, Fk, G, Hl) != "
+                  "FK_OK)\n"
+                  "        return FK_OUT_OF_DOMAIN;\n"
+                  "      const double* H = kPrecomputed ? nd + kPairsAt : Hl;\n      (void)H;\n"
+                : "      if (nested<false>(inner, kInner, nd + kPairsAt, q, nullptr, F, Fk, G) != FK_OK)\n"
+                  "        return FK_OUT_OF_DOMAIN;\n";
+  t += "      const double W = nd[1];\n";
+  std::string fields = fields_for(uses, true, jacobian ? "distributed jacobian" : "distributed");
+  std::string body;
+  std::istringstream in(fields);
+  for (std::string line; std::getline(in, line);) body += "  " + line + "\n";
+  t += body + "      {\n" +
+       block(jacobian ? "forcing_jacobian distributed" : "forcing distributed", fin, "        ") +
+       "      }\n    }\n  }\n";
+  return t;
+}
+
+// Step 8b. The distributed load (issue 27): the layout of its tables after the force's, the
+// constants kernel's code that fills them (nodes and weights from dD0, dD1, the node values from p,
+// the quadratic law's inner integrals I_jk at its nodes), and its loops after the forcing's and the
+// forcing Jacobian's node loops (in forcing, mass_forcing and forcing_jacobian alike).
+void FieldSetEmitter::emit_distributed() {
+  if (!spec_.loads.distributed) return;
+  value("modal_layout") +=
+      "// The distributed load's rules over [0, dD1] and [0, dD0] (the outer rule's nodes): kDist rows\n"
+      "// each as the outer rows (signed weights), then their panels' inner points.\n"
+      "constexpr int kDist = kOuter;\n"
+      "constexpr int kDistTable = kForceLength + 1;\n"
+      "constexpr int kDistInner = kDistTable + 2 * kDist * kOuterStride;\n"
+      "constexpr int kDistValues = " +
+      std::to_string(dist_values_) +
+      ";\n"
+      "constexpr int kDistInnerValues = kDistValues + 2 * kDist * kNodeValues;\n";
+  value("modal_extent") += " + 2 * kDist * kOuterStride + 2 * kDist * kInner * kPointStride";
+  value("modal_constants") +=
+      "  {\n"
+      "    const double span[2] = {p[" +
+      std::to_string(dist_to_) + "], p[" + std::to_string(dist_from_) +
+      "]};\n"
+      "    for (int rule = 0; rule < 2; ++rule) {\n"
+      "      double pairs[kPairs] = {};\n"
+      "      (void)pairs;\n"
+      "      for (int g = 0; g < kDist; ++g) {\n"
+      "        const int index = rule * kDist + g;\n"
+      "        double* row = c + kDistTable + index * kOuterStride;\n"
+      "        row[0] = kOuterNode[g] * span[rule];\n"
+      "        row[1] = (rule == 0 ? 1.0 : -1.0) * kOuterWeight[g] * span[rule];\n"
+      "        for (int j = 0; j < kNodeValues; ++j) row[2 + j] = p[kDistValues + index * kNodeValues + j];\n"
+      "        const double a = g == 0 ? 0.0 : kOuterNode[g - 1], b = kOuterNode[g];\n"
+      "        for (int i = 0; i < kInner; ++i) {\n"
+      "          const int point = index * kInner + i;\n"
+      "          double* pt = c + kDistInner + point * kPointStride;\n"
+      "          pt[0] = kInnerWeight[i] * (b - a) * span[rule];\n"
+      "          for (int k = 0; k < kBending; ++k) pt[1 + k] = p[kDistInnerValues + point * kBending + k];\n"
+      "        }\n"
+      "        if constexpr (kPrecomputed) {\n"
+      "          add_pairs(c + kDistInner + index * kInner * kPointStride, kInner, pairs);\n"
+      "          for (int j = 0; j < kPairs; ++j) row[kPairsAt + j] = pairs[j];\n"
+      "        }\n"
+      "      }\n"
+      "    }\n"
+      "  }\n";
+  value("forcing_loads") += distributed_loop(false);
+  value("forcing_jacobian_loads") += distributed_loop(true);
 }
 
 // Step 9. The modal form (issue 11's measurement, field_modal.hpp): M and the span part of f as
@@ -908,16 +1217,21 @@ void FieldSetEmitter::emit_outputs() {
   for (int k = 0; k < nb_; ++k) u2L += bending_at_L_[k] * d_.q2[k];
   const ex st = sin(d_.theta), ct = cos(d_.theta);
   // The hub's parts (0 without one): its momentum, angular momentum about O, energies.
-  const ex P1 = acc_out_[1] + d_.hub_momentum_a1, P2 = acc_out_[2] + d_.hub_momentum_a2;
+  // The tip body's likewise.
+  const ex P1 = acc_out_[1] + d_.hub_momentum_a1 + d_.tip_momentum_a1,
+           P2 = acc_out_[2] + d_.hub_momentum_a2 + d_.tip_momentum_a2;
   const ex rO1 = d_.xs * ct + d_.ys * st, rO2 = -d_.xs * st + d_.ys * ct;
-  const Entries fin = {{"out[0]", u2L},
-                       {"out[1]", sL - P_.F},
-                       {"out[2]", P1 * ct - P2 * st},
-                       {"out[3]", P1 * st + P2 * ct},
-                       {"out[4]", (rO1 * P2 - rO2 * P1 + acc_out_[3] + d_.hub_angular_momentum).expand()},
-                       {"out[5]", (acc_out_[0] + d_.hub_kinetic_energy).expand()},
-                       {"out[6]", (acc_out_[4] + d_.hub_potential).expand()}};
-  value("outputs_store") = "  {\n" + block("outputs store", fin, "  ") + "  }\n";
+  const Entries fin = {
+      {"out[0]", u2L},
+      {"out[1]", sL - P_.F},
+      {"out[2]", P1 * ct - P2 * st},
+      {"out[3]", P1 * st + P2 * ct},
+      {"out[4]",
+       (rO1 * P2 - rO2 * P1 + acc_out_[3] + d_.hub_angular_momentum + d_.tip_angular_momentum).expand()},
+      {"out[5]", (acc_out_[0] + d_.hub_kinetic_energy + d_.tip_kinetic_energy).expand()},
+      {"out[6]", (acc_out_[4] + d_.hub_potential + d_.tip_potential).expand()}};
+  value("outputs_store") = (spec_.tip ? tip_point_text(TipKernel::outputs) : "") + "  {\n" +
+                           block("outputs store", fin, "  ") + "  }\n";
 }
 
 // Step 11. The kinematics and its Jacobian (as for the truncated models).

@@ -1,6 +1,6 @@
 // Damping in the field models, whole runs (issue 27, docs/damping.md "The field models"):
-// - the shipped damped slew (scenes/hub_slew_damped.toml, without its tip mass: the field models
-//   carry no tip body on this branch), consistent and nonlinear against the FE's Kelvin-Voigt;
+// - the shipped damped slew (scenes/hub_slew_damped.toml, its hub and tip mass), consistent and
+//   nonlinear against the FE's Kelvin-Voigt;
 // - the large-deflection pendulum (scenes/flexible_pendulum_stiff.toml) with eta_EI = 0.02 s:
 //   the nonlinear model's Kelvin-Voigt in the FE's own measures follows the FE and dissipates
 //   the same energy, where the damping moves the tip by centimetres;
@@ -69,7 +69,6 @@ double path_difference(const RunResult& a, const RunResult& b, double L) {
 
 TEST(FieldDampedSlew, ConsistentAndNonlinearFollowTheFeAndRingDown) {
   Scene s = shipped("hub_slew_damped.toml");
-  s.tip = {};
   s.output.t_end = 3.0;
   Scene fe_scene = s;
   fe_scene.method = flexkane::Method::fe;
