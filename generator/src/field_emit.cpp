@@ -232,7 +232,7 @@ class FieldSetEmitter {
   void select_parameters();
   void select_system_parameters();
   void select_damping_parameters();
-  void select_node_properties(const std::string& where, double at);
+  void select_node_properties(const std::string& where, double at, const char* location = "FK_LOCATION_L");
   void register_node_properties();
   bool is_node_property(const ex& sym) const;
   void register_damping_variables();
@@ -404,6 +404,8 @@ void FieldSetEmitter::select_distributed_parameters() {
         for (int i = 0; i < m_; ++i) node_value(where, 1, i + 1, der, locations[rule], outer_.node[g]);
       for (int der = 0; der < 3; ++der)
         for (int k = 0; k < nb_; ++k) node_value(where, 2, k + 1, der, locations[rule], outer_.node[g]);
+      // A tapered set's rows are longer by rho, EA, EI (the distributed density reads none of them).
+      select_node_properties(where, outer_.node[g], locations[rule]);
     }
   for (int rule = 0; rule < 2; ++rule)
     for (int g = 0; g < N_outer_; ++g) {
@@ -460,13 +462,13 @@ void FieldSetEmitter::select_damping_parameters() {
 // A tapered beam (issue 27, docs/tapered.md): rho(x), EA(x), EI(x) at each outer node, node values
 // of the property fields (the runtime's factor_value evaluates the scene's tables there), after
 // the node's mode factors; the densities read them from the node table instead of the properties.
-void FieldSetEmitter::select_node_properties(const std::string& where, double at) {
+void FieldSetEmitter::select_node_properties(const std::string& where, double at, const char* location) {
   if (!spec_.taper) return;
   const std::pair<const char*, int> props[] = {
       {"rho", FK_FIELD_RHO}, {"EA", FK_FIELD_EA}, {"EI", FK_FIELD_EI}};
   for (const auto& [name, field] : props)
-    params_.push_back({std::string(name) + "(" + where + ")", "FK_PARAM_NODE_VALUE", "FK_LOCATION_L", field,
-                       0, 0, at, ex()});
+    params_.push_back({std::string(name) + "(" + where + ")", "FK_PARAM_NODE_VALUE", location, field, 0, 0, at,
+                       ex()});
 }
 
 bool FieldSetEmitter::is_node_property(const ex& sym) const {

@@ -168,9 +168,9 @@ FieldDerivation::FieldDerivation(const FieldSpec& spec)
   derive_loads();
   derive_gravity();
   derive_hub();
-  derive_damping();
   derive_tip();
   derive_distributed();
+  derive_damping();
 }
 
 ex FieldDerivation::f_of(const ex& w, const PointSymbols& p) const {
