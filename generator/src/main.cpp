@@ -12,6 +12,7 @@
 #include "flexkane/errors.hpp"
 #include "flexkane/generator/generate.hpp"
 #include "flexkane/generator/version.hpp"
+#include "flexkane/load_slots.hpp"
 #include "flexkane/output_dir.hpp"
 
 namespace {
@@ -79,7 +80,7 @@ int main(int argc, char** argv) {
   app.add_option("--variant", w.variant, "present | present-sym | classical | consistent | nonlinear");
   app.add_option("--stretch", w.stretch, "stretch modes mu1 >= 0");
   app.add_option("--bending", w.bending, "bending modes mu2 >= 1");
-  app.add_option("--loads", w.loads, "load terms: comma-separated T, Ra, Rn, G (gravity), H (on the hub), D (distributed), or all, none");
+  app.add_option("--loads", w.loads, "load terms: comma-separated " + flexkane::load_letters_help() + ", or all, none");
   app.add_flag("--tip", w.tip, "a rigid tip body at s = L (mass, inertia, offset as kernel properties)");
   app.add_flag("--hub", w.hub, "a rigid hub at the left end (mass, inertia, radius as kernel properties)");
   app.add_flag("--damping", w.damping, "structural damping: Kelvin-Voigt eta and modal dashpots c2_k (kernel properties)");

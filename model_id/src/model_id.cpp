@@ -44,6 +44,31 @@ Variant parse_variant(std::string_view name) {
 
 bool is_field_variant(Variant v) { return v == Variant::consistent || v == Variant::nonlinear; }
 
+const std::vector<LoadLetter>& load_letters() {
+  static const std::vector<LoadLetter> table = {
+      {"T", &LoadSet::torque, ""},          {"Ra", &LoadSet::force_a, ""},
+      {"Rn", &LoadSet::force_n, ""},        {"G", &LoadSet::gravity, "gravity"},
+      {"H", &LoadSet::hub, "on the hub"},   {"D", &LoadSet::distributed, "distributed"},
+  };
+  return table;
+}
+
+std::string load_letters_help() {
+  std::string s;
+  for (const LoadLetter& l : load_letters())
+    s += (s.empty() ? "" : ", ") + std::string(l.letter) + (*l.help ? " (" + std::string(l.help) + ")" : "");
+  return s;
+}
+
+namespace {
+// "T, Ra, Rn, G, H, D"
+std::string letter_list() {
+  std::string s;
+  for (const LoadLetter& l : load_letters()) s += (s.empty() ? "" : ", ") + std::string(l.letter);
+  return s;
+}
+}  // namespace
+
 LoadSet parse_loads(std::string_view list) {
   if (list == "all") return LoadSet{};
   LoadSet l{false, false, false, false, false};
@@ -52,16 +77,15 @@ LoadSet parse_loads(std::string_view list) {
   while (start <= list.size()) {
     const std::size_t end = std::min(list.find(',', start), list.size());
     const std::string_view item = list.substr(start, end - start);
-    if (item == "T") l.torque = true;
-    else if (item == "Ra") l.force_a = true;
-    else if (item == "Rn") l.force_n = true;
-    else if (item == "G") l.gravity = true;
-    else if (item == "H") l.hub = true;
-    else if (item == "D") l.distributed = true;
-    else if (item == "all") l.torque = l.force_a = l.force_n = true;
+    const auto& letters = load_letters();
+    const auto hit = std::find_if(letters.begin(), letters.end(), [&](const LoadLetter& x) { return item == x.letter; });
+    if (hit != letters.end())
+      l.*hit->term = true;
+    else if (item == "all")
+      l.torque = l.force_a = l.force_n = true;
     else
-      throw ModelIdError("load term '" + std::string(item) +
-                         "': expected a comma-separated list of T, Ra, Rn, G, H, D (or all, none)");
+      throw ModelIdError("load term '" + std::string(item) + "': expected a comma-separated list of " +
+                         letter_list() + " (or all, none)");
     start = end + 1;
   }
   return l;
@@ -112,12 +136,8 @@ std::string ModelId::load_suffix() const {
                            (taper ? "_taper" : "");
   if (loads.all() && !loads.gravity && !loads.hub && !loads.distributed) return body;
   std::string s = "_";
-  if (loads.torque) s += "T";
-  if (loads.force_a) s += "Ra";
-  if (loads.force_n) s += "Rn";
-  if (loads.gravity) s += "G";
-  if (loads.hub) s += "H";
-  if (loads.distributed) s += "D";
+  for (const LoadLetter& l : load_letters())
+    if (loads.*l.term) s += l.letter;
   return (s == "_" ? "_free" : s) + body;
 }
 
@@ -143,12 +163,8 @@ std::string ModelId::load_list() const {
 std::string ModelId::loads_argument() const {
   if (loads.all() && !loads.gravity && !loads.hub && !loads.distributed) return "all";
   std::string s;
-  if (loads.torque) s += ",T";
-  if (loads.force_a) s += ",Ra";
-  if (loads.force_n) s += ",Rn";
-  if (loads.gravity) s += ",G";
-  if (loads.hub) s += ",H";
-  if (loads.distributed) s += ",D";
+  for (const LoadLetter& l : load_letters())
+    if (loads.*l.term) s += "," + std::string(l.letter);
   return s.empty() ? "none" : s.substr(1);
 }
 
@@ -231,15 +247,13 @@ ModelId parse_model_entry(std::string_view entry) {
     std::string_view s = f[3];
     id.loads = {false, false, false, false};
     if (s != "free") {
-      if (s.substr(0, 1) == "T") id.loads.torque = true, s.remove_prefix(1);
-      if (s.substr(0, 2) == "Ra") id.loads.force_a = true, s.remove_prefix(2);
-      if (s.substr(0, 2) == "Rn") id.loads.force_n = true, s.remove_prefix(2);
-      if (s.substr(0, 1) == "G") id.loads.gravity = true, s.remove_prefix(1);
-      if (s.substr(0, 1) == "H") id.loads.hub = true, s.remove_prefix(1);
-      if (s.substr(0, 1) == "D") id.loads.distributed = true, s.remove_prefix(1);
+      for (const LoadLetter& l : load_letters()) {
+        const std::string_view letter = l.letter;
+        if (s.substr(0, letter.size()) == letter) id.loads.*l.term = true, s.remove_prefix(letter.size());
+      }
       if (!s.empty() || f[3].empty())
         throw ModelIdError("model entry '" + std::string(entry) + "': loads '" + std::string(f[3]) +
-                           "': expected T, Ra, Rn, G, H, D in that order (e.g. TRnG), all or free");
+                           "': expected " + letter_list() + " in that order (e.g. TRnG), all or free");
     }
   }
   if (f.size() == 5) {

@@ -4,6 +4,7 @@
 
 #include "commands.hpp"
 #include "flags.hpp"
+#include "flexkane/load_slots.hpp"
 #include "flexkane/model_id.hpp"
 #ifdef FLEXKANE_HAVE_GENERATOR
 #include "flexkane/generator/generate.hpp"
@@ -23,7 +24,7 @@ Runner add_generate_command(CLI::App& app) {
   gen->add_option("--variant", a->variant, "present | present-sym | classical | consistent | nonlinear");
   gen->add_option("--stretch", a->stretch, "stretch modes mu1 >= 0");
   gen->add_option("--bending", a->bending, "bending modes mu2 >= 1");
-  gen->add_option("--loads", a->loads, "load terms: comma-separated T, Ra, Rn, G (gravity), or all, none");
+  gen->add_option("--loads", a->loads, "load terms: comma-separated " + load_letters_help() + ", or all, none");
   switch_flag(gen, "--tip", a->tip, "a rigid tip body at s = L (issue 27)");
   switch_flag(gen, "--hub", a->hub, "a rigid hub at the left end (issue 27)");
   switch_flag(gen, "--damping", a->damping, "structural damping: Kelvin-Voigt eta and modal dashpots (issue 27)");
