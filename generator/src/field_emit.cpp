@@ -237,6 +237,12 @@ class FieldSetEmitter {
   bool is_node_property(const ex& sym) const;
   void register_damping_variables();
   std::vector<std::pair<symbol, ex>> damping_fields() const;
+  // A point's field values and rates as mode sums of its factor symbols (s = sum_i phi1_i q1_i,
+  // ..., Fd = sum_k F_k q2dot_k): the one spelling for the node loops and the tip's point.
+  struct FieldSums {
+    ex s = 0, s1 = 0, s2 = 0, u2 = 0, w = 0, w2 = 0, sd = 0, s1d = 0, s2d = 0, u2d = 0, wd = 0, w2d = 0, Fd = 0;
+  };
+  FieldSums field_sums(const PointSymbols& p) const;
   // The tip body (issue 27): its locals, its point's field values at L after a node loop (which
   // kernel says how F, F_k, G and their derivatives get there), a stage of its Jacobian's locals.
   enum class TipKernel { mass, forcing, forcing_jacobian, mass_jacobian, outputs };
@@ -494,16 +500,30 @@ void FieldSetEmitter::register_damping_variables() {
 // Their values at a node from the table and u (fields_for declares those a block reads).
 std::vector<std::pair<symbol, ex>> FieldSetEmitter::damping_fields() const {
   if (!spec_.damping) return {};
-  ex s1d = 0, s2d = 0, wd = 0, w2d = 0;
+  const FieldSums f = field_sums(P_);
+  return {{d_.s1d, f.s1d}, {d_.s2d, f.s2d}, {P_.wd, f.wd}, {d_.w2d, f.w2d}};
+}
+
+FieldSetEmitter::FieldSums FieldSetEmitter::field_sums(const PointSymbols& p) const {
+  FieldSums f;
   for (int i = 0; i < m_; ++i) {
-    s1d += P_.phi1[1][i] * d_.q1d[i];
-    s2d += P_.phi1[2][i] * d_.q1d[i];
+    f.s += p.phi1[0][i] * d_.q1[i];
+    f.s1 += p.phi1[1][i] * d_.q1[i];
+    f.s2 += p.phi1[2][i] * d_.q1[i];
+    f.sd += p.phi1[0][i] * d_.q1d[i];
+    f.s1d += p.phi1[1][i] * d_.q1d[i];
+    f.s2d += p.phi1[2][i] * d_.q1d[i];
   }
   for (int k = 0; k < nb_; ++k) {
-    wd += P_.phi2[1][k] * d_.q2d[k];
-    w2d += P_.phi2[2][k] * d_.q2d[k];
+    f.u2 += p.phi2[0][k] * d_.q2[k];
+    f.w += p.phi2[1][k] * d_.q2[k];
+    f.w2 += p.phi2[2][k] * d_.q2[k];
+    f.u2d += p.phi2[0][k] * d_.q2d[k];
+    f.wd += p.phi2[1][k] * d_.q2d[k];
+    f.w2d += p.phi2[2][k] * d_.q2d[k];
+    f.Fd += p.Fk[k] * d_.q2d[k];
   }
-  return {{d_.s1d, s1d}, {d_.s2d, s2d}, {P_.wd, wd}, {d_.w2d, w2d}};
+  return f;
 }
 
 // The stores of M: node sums mirrored; with a hub, its constant mass added to each entry it has
@@ -642,22 +662,10 @@ std::string FieldSetEmitter::fields_for(const std::vector<ex>& uses, bool rates_
                                         const std::string& kernel) {
   const std::set<ex, ex_is_less> used = symbols_of(uses);
   Entries e;
-  ex s = 0, s1 = 0, s2 = 0, u2 = 0, w = 0, w2 = 0, sd = 0, u2d = 0, Fd = 0;
-  for (int i = 0; i < m_; ++i) {
-    s += P_.phi1[0][i] * d_.q1[i];
-    s1 += P_.phi1[1][i] * d_.q1[i];
-    s2 += P_.phi1[2][i] * d_.q1[i];
-    sd += P_.phi1[0][i] * d_.q1d[i];
-  }
-  for (int k = 0; k < nb_; ++k) {
-    u2 += P_.phi2[0][k] * d_.q2[k];
-    w += P_.phi2[1][k] * d_.q2[k];
-    w2 += P_.phi2[2][k] * d_.q2[k];
-    u2d += P_.phi2[0][k] * d_.q2d[k];
-    Fd += P_.Fk[k] * d_.q2d[k];
-  }
-  std::vector<std::pair<symbol, ex>> all = {{P_.s, s}, {P_.s1, s1}, {P_.s2, s2}, {P_.u2, u2},
-                                            {P_.w, w}, {P_.w2, w2}, {P_.sd, sd}, {P_.u2d, u2d}};
+  const FieldSums f = field_sums(P_);
+  const ex& Fd = f.Fd;
+  std::vector<std::pair<symbol, ex>> all = {{P_.s, f.s}, {P_.s1, f.s1}, {P_.s2, f.s2}, {P_.u2, f.u2},
+                                            {P_.w, f.w},  {P_.w2, f.w2}, {P_.sd, f.sd}, {P_.u2d, f.u2d}};
   for (const auto& rate : damping_fields()) all.push_back(rate);
   std::string decl;
   // Aux quantities pull in the fields they are made of.
@@ -990,22 +998,9 @@ std::string FieldSetEmitter::tip_point_text(TipKernel kernel) {
       break;  // F, F_k are at L already
   }
   t += "  (void)GC;\n";
-  ex s = 0, s1 = 0, u2 = 0, w = 0, sd = 0, s1d = 0, u2d = 0, wd = 0, Fd = 0;
-  for (int i = 0; i < m_; ++i) {
-    s += C.phi1[0][i] * d_.q1[i];
-    s1 += C.phi1[1][i] * d_.q1[i];
-    sd += C.phi1[0][i] * d_.q1d[i];
-    s1d += C.phi1[1][i] * d_.q1d[i];
-  }
-  for (int k = 0; k < nb_; ++k) {
-    u2 += C.phi2[0][k] * d_.q2[k];
-    w += C.phi2[1][k] * d_.q2[k];
-    u2d += C.phi2[0][k] * d_.q2d[k];
-    wd += C.phi2[1][k] * d_.q2d[k];
-    Fd += C.Fk[k] * d_.q2d[k];
-  }
-  Entries e = {{"sC", s}, {"s1C", s1}, {"u2C", u2}, {"wC", w}};
-  if (rates) e.insert(e.end(), {{"sdC", sd}, {"s1dC", s1d}, {"u2dC", u2d}, {"wdC", wd}, {"FdC", Fd}});
+  const FieldSums f = field_sums(C);
+  Entries e = {{"sC", f.s}, {"s1C", f.s1}, {"u2C", f.u2}, {"wC", f.w}};
+  if (rates) e.insert(e.end(), {{"sdC", f.sd}, {"s1dC", f.s1d}, {"u2dC", f.u2d}, {"wdC", f.wd}, {"FdC", f.Fd}});
   std::string decl, voids;
   for (const auto& [name, value] : e) {
     decl += (decl.empty() ? "" : ", ") + name + " = 0";
