@@ -1192,6 +1192,11 @@ void FieldSetEmitter::emit_modal_form() {
   lists["fused_mass_forcing"];
   lists["composed_mass_forcing"];
   lists[modal_ ? "composed_mass_forcing" : "fused_mass_forcing"].push_back({});
+  // The jacobians kernel's one lane loop covers the node densities and the point loads; a tip
+  // body's and a distributed load's parts live in forcing_jacobian and mass_jacobian, which it
+  // then calls in turn instead.
+  lists["jacobians_lanes"];
+  if (!modal_ && !spec_.tip && !spec_.loads.distributed) lists["jacobians_lanes"].push_back({});
   if (!modal_) lists["quadrature_mass"].push_back({});
   if (!modal_ || spec_.integrals == SpanIntegrals::modal_mass) {
     lists["quadrature_forcing"].push_back({});
