@@ -37,7 +37,7 @@ add_library(flexkane_runtime
   src/mode_family.cpp src/modal_integrals.cpp src/deformed_shape.cpp
   src/kernel_registry.cpp src/kernel_cache.cpp src/kernel_directory.cpp src/install_layout.cpp
   src/modal_system.cpp src/prescribed_system.cpp src/pinned_system.cpp
-  src/driver.cpp src/sdirk.cpp
+  src/driver.cpp src/sdirk.cpp src/generalized_alpha.cpp
   src/simulate.cpp src/run.cpp src/run_choice.cpp src/mode_selection.cpp)
 add_library(flexkane::runtime ALIAS flexkane_runtime)
 target_include_directories(flexkane_runtime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

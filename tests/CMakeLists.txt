@@ -55,6 +55,7 @@ flexkane_test(test_model_id unit SOURCES unit/test_model_id.cpp LIBS flexkane_ru
 flexkane_test(test_kernel_status unit SOURCES unit/test_kernel_status.cpp LIBS flexkane_runtime)
 flexkane_test(test_driver unit SOURCES unit/test_driver.cpp LIBS flexkane_runtime)
 flexkane_test(test_sdirk unit SOURCES unit/test_sdirk.cpp LIBS flexkane_runtime)
+flexkane_test(test_generalized_alpha unit SOURCES unit/test_generalized_alpha.cpp LIBS flexkane_runtime)
 # The command line's one mapping of exceptions to exit statuses (runtime/cli/exit_status.hpp).
 flexkane_test(test_exit_status unit SOURCES unit/test_exit_status.cpp ${PROJECT_SOURCE_DIR}/runtime/cli/exit_status.cpp
               LIBS flexkane_runtime)
@@ -109,6 +110,8 @@ flexkane_test(test_mode_selection integration SOURCES integration/test_mode_sele
 flexkane_test(test_condensed_stretch integration SOURCES integration/test_condensed_stretch.cpp LIBS flexkane_runtime)
 flexkane_test(test_modal_spectrum integration SOURCES integration/test_modal_spectrum.cpp LIBS flexkane_runtime)
 flexkane_test(test_field_physics integration SOURCES integration/test_field_physics.cpp LIBS flexkane_runtime)
+flexkane_test(test_generalized_alpha_runs integration SOURCES integration/test_generalized_alpha_runs.cpp
+              LIBS flexkane_runtime)
 flexkane_test(test_field_vs_fe integration SOURCES integration/test_field_vs_fe.cpp LIBS flexkane_runtime flexkane_fe)
 if(FLEXKANE_WITH_GENERATOR)  # the consistent model's modal form against its quadrature kernels (issue 11)
   flexkane_test(test_field_modal integration SOURCES integration/test_field_modal.cpp LIBS flexkane_generator flexkane_runtime)

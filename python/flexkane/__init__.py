@@ -242,7 +242,8 @@ def simulate(scene, out=None, **settings):
       stretch, bending: mode counts; modes: "auto" (the smallest mode set within tol, then the
         stretch treatment and the stepper unless given, as --modes auto); tol: their tolerance
         (m, default 1e-3); stretch_treatment: "dynamic" or "quasi-static"
-      rtol, atol; stepper: "auto", "rkf45", "rkck", "rk8pd", "rk4imp", "msbdf", "bsimp";
+      rtol, atol; stepper: "auto", "rkf45", "rkck", "rk8pd", "rk4imp", "msbdf", "bsimp", "sdirk4",
+        "generalized-alpha" (step: its fixed step in s, 0 adaptive; rho_infinity in [0, 1]);
       mass_solve: "auto", "structured", "lu", "cholesky"
       elements, fe_step (s), fe_scheme ("generalized-alpha", "energy-momentum"): the FE's
       t_end (s)

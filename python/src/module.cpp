@@ -101,6 +101,8 @@ constexpr KeywordKey kSceneKeywords[] = {{"method", "model.method", KeywordKey::
                                          {"rtol", "integrator.rtol", KeywordKey::real},
                                          {"atol", "integrator.atol", KeywordKey::real},
                                          {"stepper", "integrator.stepper", KeywordKey::text},
+                                         {"step", "integrator.step", KeywordKey::real},
+                                         {"rho_infinity", "integrator.rho_infinity", KeywordKey::real},
                                          {"mass_solve", "integrator.mass_solve", KeywordKey::text},
                                          {"elements", "fe.elements", KeywordKey::integer},
                                          {"fe_step", "fe.time_step", KeywordKey::real},

@@ -40,8 +40,12 @@ constexpr SceneFlag kSceneFlags[] = {
     {"--rtol", "integrator.rtol", SceneFlag::real, "relative tolerance (overrides the scene)"},
     {"--atol", "integrator.atol", SceneFlag::real, "absolute tolerance (overrides the scene)"},
     {"--stepper", "integrator.stepper", SceneFlag::text,
-     "auto | rkf45 | rkck | rk8pd | rk4imp | msbdf | bsimp | sdirk4 (overrides the scene; auto: the measured fastest for rtol "
-     "and the stretch treatment, docs/stepper_choice.md)"},
+     "auto | rkf45 | rkck | rk8pd | rk4imp | msbdf | bsimp | sdirk4 | generalized-alpha (overrides the scene; auto: the "
+     "measured fastest for rtol and the stretch treatment, docs/stepper_choice.md)"},
+    {"--step", "integrator.step", SceneFlag::real,
+     "generalized-alpha's fixed step in s (overrides the scene; 0: the step follows the error estimate)"},
+    {"--rho-infinity", "integrator.rho_infinity", SceneFlag::real,
+     "generalized-alpha's spectral radius at infinity in [0, 1] (overrides the scene)"},
     {"--mass-solve", "integrator.mass_solve", SceneFlag::text, "auto | structured | lu | cholesky"},
     {"--elements", "fe.elements", SceneFlag::integer, "FE elements (overrides the scene)"},
     {"--fe-step", "fe.time_step", SceneFlag::real, "FE time step in s (overrides the scene)"},

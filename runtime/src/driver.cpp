@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "flexkane/errors.hpp"
+#include "flexkane/generalized_alpha.hpp"
 #include "flexkane/sdirk.hpp"
 
 namespace flexkane {
@@ -30,6 +31,8 @@ const gsl_odeiv2_step_type* gsl_step_type(Stepper stepper) {
     case Stepper::msbdf: return gsl_odeiv2_step_msbdf;
     case Stepper::bsimp: return gsl_odeiv2_step_bsimp;
     case Stepper::sdirk4: return sdirk4_step_type();
+    case Stepper::generalized_alpha:
+      return generalized_alpha_step_type();
     case Stepper::automatic: break;
   }
   return nullptr;
@@ -128,6 +131,8 @@ Interpolation interpolation_for(const std::string& stepper) {
   // derivatives; bsimp's long steps are beyond any of them.
   if (stepper == "rk8pd") return Interpolation::extended;
   if (stepper == "bsimp") return Interpolation::none;
+  // A second-order method: cubic Hermite from the step's ends is within its own error.
+  if (stepper == "generalized-alpha") return Interpolation::cubic;
   return Interpolation::quintic;
 }
 
@@ -157,11 +162,42 @@ Driver::Driver(OdeSystem& system, const gsl_odeiv2_step_type* type, const StepLi
       gsl_odeiv2_driver_alloc_y_new(&gsl_->system, type, limits.first_step, limits.atol, limits.rtol);
   if (!gsl_->driver) throw EnvironmentError("GSL could not allocate the integrator");
   y0_ = f0_ = f1_ = yp_ = fp_ = y_;
+  if (type == generalized_alpha_step_type()) {
+    // The second-order form needs y = [q, u] with qdot = u (or the planar pose's kinematics).
+    const int pose = system.planar_pose_index();
+    if (pose < -1)
+      throw ModelError(
+          "the generalized-alpha stepper integrates states [q, u] of second order (free or pinned "
+          "roots); this system's state is not one (a prescribed motion): choose another stepper");
+    configure_generalized_alpha(gsl_->driver->s, {limits.rho_infinity, pose});
+  } else if (limits.fixed_step > 0) {
+    throw PreconditionError("a fixed step is for the generalized-alpha stepper only");
+  }
 }
 
 Driver::~Driver() = default;
 
 std::string Driver::stepper_name() const { return gsl_->driver->s->type->name; }
+
+const gsl_odeiv2_step* Driver::gsl_step() const { return gsl_->driver->s; }
+
+// The step's status: evolve's own (the step follows the control), or at a fixed step h (shortened
+// to t_stop) evolve's fixed step without control. Generalized-alpha restarts its
+// pseudo-acceleration after a stop (a load breakpoint, where F has a kink).
+int Driver::apply(double t_stop) {
+  gsl_odeiv2_driver* d = gsl_->driver;
+  const bool alpha = d->s->type == generalized_alpha_step_type();
+  if (alpha && steps_ > 0 && ended_at_stop_) gsl_odeiv2_step_reset(d->s);
+  if (!(limits_.fixed_step > 0))
+    return gsl_odeiv2_evolve_apply(d->e, d->c, d->s, &gsl_->system, &t_, t_stop, &step_size_, y_.data());
+  const double remaining = t_stop - t_;
+  const bool last = remaining <= limits_.fixed_step * (1 + 1e-6);  // no sliver of rounding after it
+  step_size_ = last ? remaining : limits_.fixed_step;
+  const int status =
+      gsl_odeiv2_evolve_apply_fixed_step(d->e, nullptr, d->s, &gsl_->system, &t_, step_size_, y_.data());
+  if (status == GSL_SUCCESS && last) t_ = t_stop;
+  return status;
+}
 
 Failure Driver::step(double t_stop) {
   gsl_odeiv2_driver* d = gsl_->driver;
@@ -175,14 +211,22 @@ Failure Driver::step(double t_stop) {
   } else if (!d->s->type->can_use_dydt_in) {
     std::copy(f1_.begin(), f1_.end(), d->e->dydt_in);
   }
-  const int status =
-      gsl_odeiv2_evolve_apply(d->e, d->c, d->s, &gsl_->system, &t_, t_stop, &step_size_, y_.data());
+  const int status = apply(t_stop);
   if (gsl_->context.error) std::rethrow_exception(std::exchange(gsl_->context.error, nullptr));
   const Failure& rejected = system_.failure();
+  if (status != GSL_SUCCESS && generalized_alpha_counters(d->s).last_failed) {
+    std::ostringstream o;
+    o << "the generalized-alpha Newton iteration did not converge with a fresh Jacobian at h = " << step_size_
+      << " s" << (limits_.fixed_step > 0 ? " (fixed step)" : " (every step down to rounding)");
+    return {FailureKind::newton, o.str(), t_};
+  }
   if (status != GSL_SUCCESS) {
     // GSL halved the step down to rounding and every attempt failed.
     if (rejected.failed())
-      return {rejected.kind, rejected.reason + " (every step down to rounding met it)", rejected.t};
+      return {rejected.kind,
+              rejected.reason +
+                  (limits_.fixed_step > 0 ? " (at the fixed step)" : " (every step down to rounding met it)"),
+              rejected.t};
     return {step_size_ < limits_.step_floor ? FailureKind::step_floor : FailureKind::gsl,
             std::string("GSL: ") + gsl_strerror(status), t_};
   }

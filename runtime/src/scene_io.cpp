@@ -549,7 +549,8 @@ void read_motion(const Reader& r, const toml::table& t, Scene& s) {
 // [integrator]: the stepper, its tolerances and budget, and the mass solve.
 void read_integrator(const Reader& r, const toml::table& t, Scene& s) {
   const std::string p = "integrator.";
-  r.only(t, p, {"stepper", "rtol", "atol", "first_step", "step_floor", "step_budget", "mass_solve", "rcond_floor"});
+  r.only(t, p, {"stepper", "rtol", "atol", "first_step", "step_floor", "step_budget", "mass_solve", "rcond_floor",
+                 "step", "rho_infinity"});
   remember(r, t, p, s);
   Integrator& i = s.integrator;
   i.stepper = r.choice<Stepper>(t, "stepper", p).value_or(i.stepper);
@@ -560,6 +561,8 @@ void read_integrator(const Reader& r, const toml::table& t, Scene& s) {
   i.step_budget = r.integer(t, "step_budget", p, 1, kMaxStepBudget, "steps").value_or(i.step_budget);
   i.mass_solve = r.choice<MassSolve>(t, "mass_solve", p).value_or(i.mass_solve);
   i.rcond_floor = r.number_or(t, "rcond_floor", p, i.rcond_floor);
+  i.step = r.number_or(t, "step", p, i.step);
+  i.rho_infinity = r.number_or(t, "rho_infinity", p, i.rho_infinity);
 }
 
 // [output]: the end time, the sampling interval and the sample bound.
@@ -928,6 +931,31 @@ void validate_profiles(const Scene& s, Bad&& bad) {
   }
 }
 
+// stepper = "generalized-alpha": its fixed step (0: adaptive) within the end time, the floor and the
+// budget; rho_infinity a spectral radius; not under a prescribed motion (its state is not second order).
+template <class Bad>
+void validate_generalized_alpha(const Scene& s, Bad&& bad) {
+  const Integrator& i = s.integrator;
+  const bool alpha = i.stepper == Stepper::generalized_alpha;
+  if (!(i.rho_infinity >= 0 && i.rho_infinity <= 1))
+    bad("integrator.rho_infinity", "expected a spectral radius in [0, 1]; got " + num(i.rho_infinity));
+  if (!(i.step >= 0 && i.step <= kLargest))
+    bad("integrator.step", "expected a fixed step (s), 0 for an adaptive one; got " + num(i.step));
+  else if (i.step > 0 && !alpha)
+    bad("integrator.step", "a fixed step is for stepper = \"generalized-alpha\"; got stepper = \"" +
+                               to_string(i.stepper) + "\"");
+  else if (i.step > 0 && i.step > s.output.t_end && s.output.t_end > 0)
+    bad("integrator.step", "expected a fixed step (s) at most t_end = " + num(s.output.t_end) + "; got " + num(i.step));
+  else if (i.step > 0 && i.step < i.step_floor)
+    bad("integrator.step", "expected a fixed step at least the step floor " + num(i.step_floor) + " s; got " + num(i.step));
+  else if (i.step > 0 && s.output.t_end / i.step > static_cast<double>(i.step_budget))
+    bad("integrator.step", "t_end / step = " + num(s.output.t_end / i.step) + " exceeds the step budget of " +
+                               std::to_string(i.step_budget) + " steps");
+  if (alpha && s.motion.kind == Motion::Kind::prescribed)
+    bad("integrator.stepper", "\"generalized-alpha\" integrates the second-order form of a free or pinned beam; "
+                              "under a prescribed motion choose another stepper");
+}
+
 // The integrator's, the output's and the FE's settings: error control on, sampling and FE steps
 // within the budgets.
 template <class Bad, class Line>
@@ -949,6 +977,7 @@ void validate_integration(const Scene& s, Bad&& bad, Line&& line) {
         "expected 1.." + std::to_string(kMaxStepBudget) + " steps; got " + std::to_string(i.step_budget));
   if (!(i.rcond_floor >= 0 && i.rcond_floor < 1))
     bad("integrator.rcond_floor", "expected a number in [0, 1); got " + num(i.rcond_floor));
+  validate_generalized_alpha(s, bad);
   const Output& o = s.output;
   if (!(o.t_end > 0 && o.t_end <= kLargest))
     bad("output.t_end", "expected a positive end time (s); got " + num(o.t_end));

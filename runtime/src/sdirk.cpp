@@ -8,9 +8,14 @@
 #include <new>
 #include <vector>
 
+#include "implicit_step.hpp"
+
 namespace flexkane {
 
 namespace {
+
+using implicit_step::set_weights;
+using implicit_step::update_jacobian;
 
 // Hairer & Wanner, Solving ODEs II, IV.6 (Table 6.5): SDIRK of order 4, five stages, gamma = 1/4,
 // stiffly accurate (b = the last row of A) and L-stable; the embedded b-hat is of order 3.
@@ -62,15 +67,6 @@ struct State {
   SdirkCounters counters;
 };
 
-// The error weight of each component (GSL's control: eps_abs + eps_rel (a_y |y| + a_dydt h |y'|)).
-void set_weights(State& s, double h, const double* y, const double* dydt) {
-  for (int i = 0; i < s.n; ++i) {
-    double level = 1;
-    if (s.driver && s.driver->c)
-      gsl_odeiv2_control_errlevel(s.driver->c, y[i], dydt ? dydt[i] : 0.0, h, static_cast<std::size_t>(i), &level);
-    s.weights[i] = level > 0 ? 1 / level : 1;
-  }
-}
 
 double weighted_norm(const State& s, const Eigen::VectorXd& v) {
   return (v.cwiseProduct(s.weights)).lpNorm<Eigen::Infinity>();
@@ -78,16 +74,6 @@ double weighted_norm(const State& s, const Eigen::VectorXd& v) {
 
 int evaluate(const gsl_odeiv2_system* sys, double t, const double* y, double* out) {
   return GSL_ODEIV_FN_EVAL(sys, t, y, out);
-}
-
-int update_jacobian(State& s, double t, const double* y, const gsl_odeiv2_system* sys) {
-  if (!sys->jacobian) return GSL_EFAULT;
-  const int status = GSL_ODEIV_JA_EVAL(sys, t, y, s.J.data(), s.dfdt.data());
-  if (status != GSL_SUCCESS) return status;
-  ++s.counters.jacobians;
-  s.have_jacobian = s.fresh_jacobian = true;
-  s.have_lu = false;
-  return GSL_SUCCESS;
 }
 
 void factorize(State& s, double hgamma) {
@@ -166,7 +152,7 @@ int sdirk_apply(void* vstate, std::size_t dim, double t, double h, double y[], d
   } else if (const int status = evaluate(sys, t, y, f0.data()); status != GSL_SUCCESS) {
     return status;
   }
-  set_weights(s, h, y, f0.data());
+  set_weights(s, s.n, h, y, f0.data());
   s.fresh_jacobian = false;
   if (!s.have_jacobian)
     if (const int status = update_jacobian(s, t, y, sys); status != GSL_SUCCESS) return status;

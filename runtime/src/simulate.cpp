@@ -58,7 +58,7 @@ const gsl_odeiv2_step_type* stepper_type(const Scene& scene) {
 }
 
 StepLimits step_limits(const Integrator& in) {
-  return {in.rtol, in.atol, in.first_step, in.step_floor, in.step_budget};
+  return {in.rtol, in.atol, in.first_step, in.step_floor, in.step_budget, in.step, in.rho_infinity};
 }
 
 // The kernels bound to the scene, and what the stepper integrates: the modal system itself, the

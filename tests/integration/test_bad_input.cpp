@@ -174,7 +174,9 @@ SceneText modal_scene() {
         {"step_floor", "1e-12"},
         {"step_budget", "100000"},
         {"mass_solve", "\"auto\""},
-        {"rcond_floor", "1e-13"}}},
+        {"rcond_floor", "1e-13"},
+        {"step", "0"},
+        {"rho_infinity", "0.8"}}},
       {"output", {{"t_end", "0.05"}, {"interval", "0.01"}, {"max_samples", "1000"}}},
       {"fe",
        {{"scheme", "\"generalized-alpha\""},
@@ -322,6 +324,7 @@ std::string legitimate(const std::string& key, const std::string& value) {
                        leaf == "rho_infinity" || leaf == "hub_radius" || leaf == "stretch"))
     return "0 is in the key's range (the left end, no absolute tolerance, no floor, full dissipation, no hub, no stretch modes)";
   if (value == "0" && key == "loads.wind.from") return "a distributed load may start at the left end";
+  if (value == "0" && key == "integrator.step") return "step = 0 is generalized-alpha's error-controlled step";
   if (value == "0" && (leaf == "poisson"))
     return "a Poisson ratio of 0 is physical";
   const bool systems = key == "tip.mass" || key == "tip.inertia" || key == "root.stiffness" || key == "root.damping" ||
@@ -423,7 +426,8 @@ TEST(BadInput, EverySceneKeyWithEveryHostileValue) {
                         "motion.hub_radius", "motion.angular_velocity.history", "motion.angular_velocity.final",
                         "motion.angle.max", "integrator.stepper", "integrator.rtol", "integrator.atol",
                         "integrator.first_step", "integrator.step_floor", "integrator.step_budget",
-                        "integrator.mass_solve", "integrator.rcond_floor", "output.t_end", "output.interval",
+                        "integrator.mass_solve", "integrator.rcond_floor", "integrator.step",
+                        "integrator.rho_infinity", "output.t_end", "output.interval",
                         "output.max_samples", "fe.scheme", "fe.elements", "fe.rho_infinity", "fe.time_step",
                         "fe.adaptive", "fe.newton_tol", "fe.newton_max_iterations", "fe.shear_factor", "fe.poisson",
                         "root.type", "root.stiffness", "root.damping", "gravity.g", "tip.mass", "tip.inertia", "tip.offset",
@@ -459,6 +463,8 @@ TEST(BadInput, EverySimulateFlagWithEveryHostileValue) {
       {"--rtol", {}, {}, ""},
       {"--atol", {}, {"0"}, "atol = 0 is relative error control only"},
       {"--stepper", {}, {}, ""},
+      {"--step", {"--stepper", "generalized-alpha"}, {"0"}, "--step 0 is generalized-alpha's error-controlled step"},
+      {"--rho-infinity", {"--stepper", "generalized-alpha"}, {"0"}, "rho_infinity = 0 is full dissipation"},
       {"--mass-solve", {}, {}, ""},
       {"--elements", {"--method", "fe"}, {}, ""},
       {"--fe-step", {"--method", "fe"}, {}, ""},
@@ -731,6 +737,28 @@ TEST(BadInput, MessagesSayWhatWasWrong) {
 
   o = run_case({"frobnicate"});
   expect_refused("unknown subcommand", o, {"unknown subcommand 'frobnicate'"});
+
+    // generalized-alpha's settings (docs/stepper_choice.md): a fixed step is for that stepper only,
+  // and it does not integrate a prescribed motion's state; both refused before any work.
+  s = modal_scene();
+  set(s, "integrator", "step", "1e-3");
+  std::map<std::string, int> alpha_lines;
+  o = run_case({"simulate", "scene.toml", "--out", "{work}/out"}, {{"scene.toml", render(s, &alpha_lines)}});
+  expect_refused("step with rkf45", o,
+                 {"scene.toml:" + std::to_string(alpha_lines["integrator.step"]) + ": integrator.step",
+                  "for stepper = \"generalized-alpha\""});
+  o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--stepper", "generalized-alpha", "--step", "1e-13"},
+               {{"scene.toml", render(modal_scene())}});
+  expect_refused("--step below the floor", o, {"--step", "at least the step floor"});
+  s = modal_scene();
+  set(s, "motion", "type", "\"prescribed\"");
+  replace_table(s, "motion.angular_velocity", {{"history", "\"spin-up\""}, {"final", "1.0"}, {"duration", "2.0"}});
+  s.erase(std::remove_if(s.begin(), s.end(),
+                         [](const auto& t) { return t.first.rfind("loads", 0) == 0 || t.first == "initial"; }),
+          s.end());
+  o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--stepper", "generalized-alpha"},
+               {{"scene.toml", render(s)}});
+  expect_refused("generalized-alpha under a prescribed motion", o, {"--stepper", "prescribed motion"});
 
   // A loop of scaled loads is found when the scene is read, at the load and line that start it.
   s = modal_scene();

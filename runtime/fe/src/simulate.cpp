@@ -20,6 +20,7 @@
 #include "flexkane/ode_system.hpp"
 #include "flexkane/sampling.hpp"
 #include "flexkane/format.hpp"
+#include "flexkane/generalized_alpha.hpp"
 #include "flexkane/scene_io.hpp"
 
 namespace flexkane::fe {
@@ -117,16 +118,9 @@ class NewtonSolver {
   Eigen::SparseLU<SpMat, Eigen::COLAMDOrdering<int>> lu_;
 };
 
-// Generalized-alpha coefficients (Chung & Hulbert 1993 in terms of rho_infinity).
-struct Alpha {
-  double am, af, gamma, beta;
-  explicit Alpha(double rho) {
-    am = (2 * rho - 1) / (rho + 1);
-    af = rho / (rho + 1);
-    gamma = 0.5 + af - am;
-    beta = 0.25 * (gamma + 0.5) * (gamma + 0.5);
-  }
-};
+// Generalized-alpha coefficients (Chung & Hulbert 1993 in terms of rho_infinity), the modal
+// stepper's too.
+using Alpha = AlphaCoefficients;
 
 struct State {
   double t = 0;

@@ -22,8 +22,9 @@ enum class Method { present, present_sym, classical, consistent, nonlinear, fe }
 // What integrates the stretch modes: dynamic, or condensed (q1dot = q1ddot = 0).
 enum class StretchTreatment { dynamic, quasi_static };
 // The modal methods' GSL stepper; automatic: the measured fastest (default_stepper).
-// sdirk4: flexkane's own L-stable SDIRK (sdirk.hpp), with the generated Jacobians.
-enum class Stepper { automatic, rkf45, rkck, rk8pd, rk4imp, msbdf, bsimp, sdirk4 };
+// sdirk4: flexkane's own L-stable SDIRK (sdirk.hpp), with the generated Jacobians;
+// generalized_alpha: the FE's scheme on the second-order modal form (generalized_alpha.hpp).
+enum class Stepper { automatic, rkf45, rkck, rk8pd, rk4imp, msbdf, bsimp, sdirk4, generalized_alpha };
 // How M udot = f is solved (modal_system.hpp).
 enum class MassSolve {
   automatic,   // structured for present/classical, cholesky for symmetric M
@@ -56,14 +57,16 @@ struct ChoiceNames<StretchTreatment> {
 };
 template <>
 struct ChoiceNames<Stepper> {
-  static constexpr std::array<std::pair<Stepper, std::string_view>, 8> table{{{Stepper::automatic, "auto"},
-                                                                              {Stepper::rkf45, "rkf45"},
-                                                                              {Stepper::rkck, "rkck"},
-                                                                              {Stepper::rk8pd, "rk8pd"},
-                                                                              {Stepper::rk4imp, "rk4imp"},
-                                                                              {Stepper::msbdf, "msbdf"},
-                                                                              {Stepper::bsimp, "bsimp"},
-                                                                              {Stepper::sdirk4, "sdirk4"}}};
+  static constexpr std::array<std::pair<Stepper, std::string_view>, 9> table{
+      {{Stepper::automatic, "auto"},
+       {Stepper::rkf45, "rkf45"},
+       {Stepper::rkck, "rkck"},
+       {Stepper::rk8pd, "rk8pd"},
+       {Stepper::rk4imp, "rk4imp"},
+       {Stepper::msbdf, "msbdf"},
+       {Stepper::bsimp, "bsimp"},
+       {Stepper::sdirk4, "sdirk4"},
+       {Stepper::generalized_alpha, "generalized-alpha"}}};
 };
 template <>
 struct ChoiceNames<MassSolve> {
@@ -151,7 +154,8 @@ NLOHMANN_JSON_SERIALIZE_ENUM(Stepper, {{Stepper::automatic, "auto"},
                                        {Stepper::rk4imp, "rk4imp"},
                                        {Stepper::msbdf, "msbdf"},
                                        {Stepper::bsimp, "bsimp"},
-                                       {Stepper::sdirk4, "sdirk4"}})
+                                       {Stepper::sdirk4, "sdirk4"},
+                                       {Stepper::generalized_alpha, "generalized-alpha"}})
 NLOHMANN_JSON_SERIALIZE_ENUM(MassSolve, {{MassSolve::automatic, "auto"},
                                          {MassSolve::structured, "structured"},
                                          {MassSolve::lu, "lu"},

@@ -37,6 +37,10 @@ struct StepLimits {
   double first_step = 1e-4;          // s
   double step_floor = 1e-12;         // s: a step forced below this is a failure
   long step_budget = 5'000'000;      // accepted steps
+  // generalized-alpha only (generalized_alpha.hpp): a fixed step (s; 0: the step follows the
+  // error estimate) and the spectral radius at infinity.
+  double fixed_step = 0;
+  double rho_infinity = 0.8;
 };
 
 // How a state inside an accepted step is found (dense output). GSL's steppers have no continuous
@@ -92,6 +96,7 @@ class Driver {
   long steps() const { return steps_; }
   Interpolation interpolation() const { return interpolation_; }
   std::string stepper_name() const;  // GSL's name of the step type
+  const gsl_odeiv2_step* gsl_step() const;  // the step (its type's counters: sdirk.hpp, generalized_alpha.hpp)
   // Evaluations of F made for the interpolation only (extended).
   long interpolation_evaluations() const { return interpolation_evals_; }
   OdeSystem& system() { return system_; }
@@ -106,6 +111,7 @@ class Driver {
   std::vector<double> y_, y_accepted_;
   double t_ = 0, t_accepted_ = 0, step_size_ = 0;
   long steps_ = 0, interpolation_evals_ = 0;
+  int apply(double t_stop);  // one step's GSL status (step's steps)
   // extended: fits the step's polynomial (coefficients_, in theta = (t - t0_) / h) once.
   void fit_extended();
   // The latest accepted step [t0_, t_] (states and derivatives at both ends) and the one before

@@ -66,6 +66,7 @@ class ModalSystem final : public OdeSystem {
   const fk_model_info& info() const { return info_; }
   int n() const { return n_; }
   int dimension() const override { return 2 * n_; }
+  int planar_pose_index() const override { return n_ - 3; }  // xs, ys, theta are the last coordinates
   MassSolve mass_solve() const { return solve_; }
 
   // y' = F(t, y). Returns 0, or -1 after recording a Failure (never throws): a kernel that
@@ -202,6 +203,8 @@ class CondensedStretch final : public OdeSystem {
   explicit CondensedStretch(ModalSystem& full, const Scene* prescribed = nullptr);
 
   int dimension() const override { return 2 * nr_ + (motion_ ? 1 : 0); }
+  // y_r = [q2, x*, y*, theta, q2dot, v1, v2, w3] in free flight; with the drive's work W not second order.
+  int planar_pose_index() const override { return motion_ ? -2 : nr_ - 3; }
   int rhs(double t, const double* yr, double* dyr) override;  // 0, or -1 with a Failure (never throws)
   // The same from copies of the warm start and the kept matrix (for output).
   int rhs_for_output(double t, const double* yr, double* dyr) override;

@@ -32,6 +32,7 @@ class PinnedSystem final : public OdeSystem {
 
   // State y = [q_e (m), theta (rad), qdot_e (m/s), w3 (rad/s)], q_e the elastic coordinates.
   int dimension() const override { return 2 * (m_ + 1); }
+  int planar_pose_index() const override { return -1; }  // thetadot = w3: every row qdot = u
   int rhs(double t, const double* y, double* dydt) override;                     // 0, or -1 with a Failure
   int jacobian(double t, const double* y, double* dfdy, double* dfdt) override;  // central differences
   int model_dimension() const override { return 2 * n_; }

@@ -198,6 +198,10 @@ struct Integrator {
   // the mass matrix counts as singular.
   MassSolve mass_solve = MassSolve::automatic;
   double rcond_floor = 1e-13;
+  // stepper generalized-alpha (docs/stepper_choice.md): a fixed step (s; 0: the step follows the
+  // local error estimate at rtol, atol) and the spectral radius at infinity (Chung & Hulbert).
+  double step = 0;
+  double rho_infinity = 0.8;
 };
 
 struct Output {

@@ -38,7 +38,10 @@ void write_speed_accuracy(PaperContext& ctx) {
                 " s): the present methods over mode sets " + sets + ", rkf45 at rtol " + span(plan.tolerances) +
                 (plan.more_steppers ? ", rk8pd and msbdf" : "") +
                 " and quasi-static stretch, the classical method, the field models (consistent, nonlinear) over " +
-                field_sets + " with rkf45, the implicit sdirk4 and condensed stretch, and the FE reference from " +
+                field_sets + " with rkf45, the implicit sdirk4 and condensed stretch" +
+                (plan.alpha_steps.empty() ? std::string()
+                                          : ", generalized-alpha at fixed steps of " + span(plan.alpha_steps) + " s") +
+                ", and the FE reference from " +
                 span(plan.fe_elements) + " elements and steps of " + span(steps) +
                 " s. The lines are each method's Pareto front and the front of every modal run together; the tables "
                 "name, at each accuracy from 10 % to 0.1 % of the peak tip deflection, the cheapest modal run and the "

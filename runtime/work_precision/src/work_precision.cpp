@@ -244,6 +244,10 @@ WorkPrecisionPlan default_work_precision_plan(bool quick) {
     p.fe_steps = {2e-2, 1e-2, 4e-3, 2e-3, 1e-3, 5e-4};
     p.energy_momentum_min_step = 0;
     p.check_reference = true;
+    // generalized-alpha at the FE's steps: present 0x1-3x5, the field models 1x2-4x8.
+    p.alpha_steps = p.fe_steps;
+    p.alpha_present_sets = p.mode_sets;
+    p.alpha_field_sets = {{1, 2}, {2, 3}, {3, 4}, {3, 5}, {4, 6}, {4, 8}};
   }
   p.quasi_static_tolerances = {1e-4, 1e-7};
   return p;
@@ -265,6 +269,8 @@ std::size_t planned_runs(const WorkPrecisionPlan& plan) {
   for (auto [ns, nb] : plan.field_large_mode_sets)
     n += plan.field_methods.size() * (2 + plan.implicit_tolerances.size() + (ns > 0 ? 2 : 0));
   for (double h : plan.fe_steps) n += plan.fe_elements.size() * (h < plan.energy_momentum_min_step ? 1 : 2);
+  n += plan.alpha_steps.size() *
+       (plan.alpha_present_sets.size() + plan.field_methods.size() * plan.alpha_field_sets.size());
   return n;
 }
 
@@ -363,6 +369,33 @@ std::vector<SweepRun> sweep_queue(const Scene& base, const WorkPrecisionPlan& pl
     }
   }
   for (double tol : plan.tolerances) modal("classical", 2, 3, "rkf45", tol, "dynamic");
+  auto alpha = [&](const std::string& method, int ns, int nb, double h) {
+    Scene s = base;
+    s.method = choice_named<Method>(method);
+    s.stretch = ns;
+    s.bending = nb;
+    s.stretch_treatment = StretchTreatment::dynamic;
+    s.integrator.stepper = Stepper::generalized_alpha;
+    s.integrator.step = h;
+    // Newton's tolerance (the step's error weights): tighter changes no error of the sweep's steps
+    // (docs/stepper_choice.md "generalized-alpha").
+    s.integrator.rtol = 1e-6;
+    s.integrator.atol = 1e-8;
+    SimulateOptions o;
+    o.kernels = kernels;
+    o.mass_health = false;
+    add(method,
+        std::to_string(ns) + "x" + std::to_string(nb) + " generalized-alpha h=" + num(h) + " rtol=1e-06",
+        [s, o] { return run(s, o); });
+  };
+  // (not under a prescribed motion, whose state is not second order: the command line clears
+  // alpha_steps for such a scene, so that planned_runs counts what runs)
+  const bool free = base.motion.kind != Motion::Kind::prescribed;
+  for (double h : free ? plan.alpha_steps : std::vector<double>{}) {
+    for (auto [ns, nb] : plan.alpha_present_sets) alpha("present", ns, nb, h);
+    for (const std::string& method : plan.field_methods)
+      for (auto [ns, nb] : plan.alpha_field_sets) alpha(method, ns, nb, h);
+  }
 
   for (int e : plan.fe_elements)
     for (double h : plan.fe_steps)

@@ -45,6 +45,11 @@ struct WorkPrecisionPlan {
   std::vector<double> implicit_tolerances = {1e-4, 1e-6};
   std::vector<std::pair<int, int>> field_large_mode_sets;
   double large_tolerance = 1e-6;
+  // The implicit generalized-alpha (docs/stepper_choice.md "generalized-alpha") at the FE's
+  // fixed steps: present at its mode sets alpha_present_sets, the field methods at
+  // alpha_field_sets (dynamic stretch; rho_infinity the scene's).
+  std::vector<double> alpha_steps;
+  std::vector<std::pair<int, int>> alpha_present_sets, alpha_field_sets;
   // The classical method: 2x3, rkf45 at every tolerance.
   // FE runs: every element count x step, generalized-alpha; energy-momentum too at steps of at
   // least energy_momentum_min_step (it stays stable where generalized-alpha without dissipation

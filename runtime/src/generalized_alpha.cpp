@@ -1,0 +1,289 @@
+#include "flexkane/generalized_alpha.hpp"
+
+#include <gsl/gsl_errno.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <new>
+
+#include "implicit_step.hpp"
+
+namespace flexkane {
+
+namespace {
+
+using implicit_step::set_weights;
+using implicit_step::update_jacobian;
+
+// Newton: at most this many iterations per step; converged when the estimated error left,
+// theta / (1 - theta) times the last correction of (q, u) (Hairer & Wanner II, IV.8), is below
+// kKappa in the step's error weights, or the first correction alone is below kKappa / 1000; an
+// iteration that contracts by less than kDiverging is abandoned.
+constexpr int kMaxIterations = 8;
+constexpr double kKappa = 0.05;
+constexpr double kDiverging = 0.9;
+// The kept iteration matrix serves steps whose h is within this ratio of the one it was
+// factorized with; beyond it, it is refactorized (with the same Jacobian).
+constexpr double kRefactorRatio = 0.2;
+
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// A step's start or end: time, state, pseudo-acceleration a and acceleration udot.
+struct Point {
+  double t = 0;
+  Eigen::VectorXd y, a, udot;
+  bool valid = false;
+};
+
+struct State {
+  explicit State(std::size_t dim)
+      : dim(static_cast<int>(dim)),
+        m(static_cast<int>(dim) / 2),
+        J(dim, dim),
+        lu(m),
+        x(m),
+        dx(m),
+        a(m),
+        F(dim),
+        trial(dim),
+        weights(dim),
+        dfdt(dim) {
+    for (Point* p : {&start, &end}) {
+      p->y.resize(this->dim);
+      p->a.resize(m);
+      p->udot.resize(m);
+    }
+  }
+  int dim, m;
+  GeneralizedAlphaOptions options;
+  AlphaCoefficients c{0.8};
+  const gsl_odeiv2_driver* driver = nullptr;
+  RowMatrix J;  // GSL's dfdy layout
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+  Eigen::VectorXd x, dx, a, F, trial, weights, dfdt;
+  Point start, end;
+  bool have_jacobian = false, fresh_jacobian = false, have_lu = false;
+  double lu_h = 0;
+  GeneralizedAlphaCounters counters;
+};
+
+
+// S = I - h gamma' dF_u/du - h^2 beta' dF_u/dq dqdot/du.
+void factorize(State& s, double h) {
+  const int m = s.m;
+  const double r = (1 - s.c.af) / (1 - s.c.am);
+  const Eigen::MatrixXd Juq = s.J.block(m, 0, m, m), Juu = s.J.block(m, m, m, m), Jqu = s.J.block(0, m, m, m);
+  s.lu.compute(Eigen::MatrixXd::Identity(m, m) - (h * s.c.gamma * r) * Juu -
+               (h * h * s.c.beta * r) * (Juq * Jqu));
+  s.lu_h = h;
+  s.have_lu = true;
+  ++s.counters.factorizations;
+}
+
+// q of the step: q_n o exp(xi), xi = h dq_n; the planar pose on SE(2) (closed form), the rest
+// q_n + xi.
+void advance_coordinates(const State& s, const double* q0, const double* xi, double* q) {
+  for (int i = 0; i < s.m; ++i) q[i] = q0[i] + xi[i];
+  const int p = s.options.pose;
+  if (p < 0) return;
+  const double a = xi[p], b = xi[p + 1], phi = xi[p + 2];
+  // V(phi) = [[sin(phi)/phi, -(1 - cos phi)/phi], [(1 - cos phi)/phi, sin(phi)/phi]]
+  double sc, cc;
+  if (std::abs(phi) < 1e-4) {
+    const double p2 = phi * phi;
+    sc = 1 - p2 / 6 * (1 - p2 / 20);
+    cc = phi / 2 * (1 - p2 / 12);
+  } else {
+    sc = std::sin(phi) / phi;
+    cc = (1 - std::cos(phi)) / phi;
+  }
+  const double bx = sc * a - cc * b, by = cc * a + sc * b;  // body frame at q_n
+  const double ct = std::cos(q0[p + 2]), st = std::sin(q0[p + 2]);
+  q[p] = q0[p] + ct * bx - st * by;
+  q[p + 1] = q0[p + 1] + st * bx + ct * by;
+}
+
+// The state (into s.trial) and s.a of the acceleration x at the step's end.
+void state_of(State& s, double h, const Eigen::VectorXd& x) {
+  const int m = s.m;
+  const Point& p = s.start;
+  s.a = ((1 - s.c.af) * x + s.c.af * p.udot - s.c.am * p.a) / (1 - s.c.am);
+  const Eigen::VectorXd u0 = p.y.tail(m);
+  const Eigen::VectorXd xi = h * (u0 + h * ((0.5 - s.c.beta) * p.a + s.c.beta * s.a));
+  advance_coordinates(s, p.y.data(), xi.data(), s.trial.data());
+  s.trial.tail(m) = u0 + h * ((1 - s.c.gamma) * p.a + s.c.gamma * s.a);
+}
+
+// The weighted size of an acceleration correction's effect on (q, u).
+double correction_size(const State& s, double h, const Eigen::VectorXd& dx) {
+  const double r = (1 - s.c.af) / (1 - s.c.am);
+  const double gq = h * h * s.c.beta * r, gu = h * s.c.gamma * r;
+  double size = 0;
+  for (int i = 0; i < s.m; ++i)
+    size = std::max({size, std::abs(gq * dx[i]) * s.weights[i], std::abs(gu * dx[i]) * s.weights[s.m + i]});
+  return size;
+}
+
+// Modified Newton for udot_{n+1} (s.x, from its predictor). GSL_SUCCESS with s.x, s.a, s.trial of
+// the solution; GSL_CONTINUE when it did not converge; an evaluation's status.
+int iterate(State& s, double t, double h, const gsl_odeiv2_system* sys) {
+  double previous = 0;
+  for (int it = 0; it < kMaxIterations; ++it) {
+    state_of(s, h, s.x);
+    ++s.counters.newton_iterations;
+    if (const int status = GSL_ODEIV_FN_EVAL(sys, t + h, s.trial.data(), s.F.data()); status != GSL_SUCCESS)
+      return status;
+    s.dx = s.lu.solve(s.F.tail(s.m) - s.x);
+    s.x += s.dx;
+    const double size = correction_size(s, h, s.dx);
+    if (!std::isfinite(size)) return GSL_CONTINUE;
+    // A correction at round-off of the accelerations counts as converged whatever the weights
+    // (atol = 0 on a component at rest asks for more than double precision holds).
+    const bool round_off = s.dx.lpNorm<Eigen::Infinity>() <= 1e-13 * s.x.lpNorm<Eigen::Infinity>();
+    bool converged = size == 0 || round_off || (it == 0 && size <= 1e-3 * kKappa);
+    if (it > 0 && !converged) {
+      const double theta = size / previous;
+      if (theta >= kDiverging) return GSL_CONTINUE;
+      converged = theta / (1 - theta) * size <= kKappa;
+    }
+    if (converged) {
+      state_of(s, h, s.x);
+      return GSL_SUCCESS;
+    }
+    previous = size;
+  }
+  return GSL_CONTINUE;
+}
+
+// y at the step's end, its derivative (qdot from the kinematics of the layout, udot the solution)
+// and the local error estimate.
+void finish_step(State& s, double h, double* y, double* yerr, double* dydt_out) {
+  const int m = s.m;
+  const Point& p = s.start;
+  Eigen::Map<Eigen::VectorXd>(y, s.dim) = s.trial;
+  if (dydt_out) {
+    Eigen::Map<Eigen::VectorXd> f(dydt_out, s.dim);
+    f.head(m) = s.trial.tail(m);
+    f.tail(m) = s.x;
+    if (const int q = s.options.pose; q >= 0) {
+      const double ct = std::cos(s.trial[q + 2]), st = std::sin(s.trial[q + 2]);
+      const double v1 = s.trial[m + q], v2 = s.trial[m + q + 1];
+      f[q] = ct * v1 - st * v2;
+      f[q + 1] = st * v1 + ct * v2;
+    }
+  }
+  // The step against the same end accelerations under third-order quadrature (Zienkiewicz & Xie
+  // 1991): h^2 ((1/2 - beta) a_n + beta a_{n+1} - (2 udot_n + udot_{n+1}) / 6) in q (in the
+  // increment's coordinates: body frame for the pose), h ((1 - gamma) a_n + gamma a_{n+1} -
+  // (udot_n + udot_{n+1}) / 2) in u.
+  Eigen::Map<Eigen::VectorXd> e(yerr, s.dim);
+  e.head(m) = h * h * ((0.5 - s.c.beta) * p.a + s.c.beta * s.a - (2 * p.udot + s.x) / 6);
+  e.tail(m) = h * ((1 - s.c.gamma) * p.a + s.c.gamma * s.a - 0.5 * (p.udot + s.x));
+}
+
+void* alpha_alloc(std::size_t dim) {
+  try {
+    return new State(dim);
+  } catch (const std::bad_alloc&) {
+    return nullptr;
+  }
+}
+
+// The step's start: the last step's end when this step continues it, the same start when it
+// retries it, else a fresh start with a = udot = F_u(t, y).
+int set_start(State& s, double t, const double* y, const gsl_odeiv2_system* sys) {
+  const Eigen::Map<const Eigen::VectorXd> yv(y, s.dim);
+  if (s.end.valid && t == s.end.t && yv == s.end.y) {
+    std::swap(s.start, s.end);
+  } else if (!(s.start.valid && t == s.start.t && yv == s.start.y)) {
+    ++s.counters.newton_iterations;  // one evaluation, counted with the iterations'
+    if (const int status = GSL_ODEIV_FN_EVAL(sys, t, y, s.F.data()); status != GSL_SUCCESS) return status;
+    s.start.t = t;
+    s.start.y = yv;
+    s.start.udot = s.F.tail(s.m);
+    s.start.a = s.start.udot;
+    s.start.valid = true;
+  }
+  s.end.valid = false;
+  return GSL_SUCCESS;
+}
+
+int alpha_apply(void* vstate, std::size_t, double t, double h, double y[], double yerr[], const double[],
+                double dydt_out[], const gsl_odeiv2_system* sys) {
+  State& s = *static_cast<State*>(vstate);
+  s.counters.last_failed = false;
+  if (const int status = set_start(s, t, y, sys); status != GSL_SUCCESS) return status;
+  set_weights(s, s.dim, h, y, nullptr);
+  s.fresh_jacobian = false;
+  if (!s.have_jacobian)
+    if (const int status = update_jacobian(s, t, y, sys); status != GSL_SUCCESS) return status;
+  // The kept matrix while it converges; a fresh Jacobian (at this step's start) when it does not;
+  // GSL_FAILURE when not even that converges (evolve retries with half the step; at a fixed step
+  // the driver reports it).
+  for (;;) {
+    if (!s.have_lu || std::abs(h / s.lu_h - 1) > kRefactorRatio) factorize(s, h);
+    s.x = s.start.udot;  // predictor: the acceleration at the start
+    const int status = iterate(s, t, h, sys);
+    if (status == GSL_SUCCESS) break;
+    if (status != GSL_CONTINUE) return status;  // an evaluation failed: GSL_FAILURE, or GSL_EBADFUNC
+    ++s.counters.newton_failures;
+    if (s.fresh_jacobian) {
+      s.counters.last_failed = true;
+      return GSL_FAILURE;
+    }
+    if (const int st = update_jacobian(s, t, y, sys); st != GSL_SUCCESS) return st;
+  }
+  finish_step(s, h, y, yerr, dydt_out);
+  s.end.t = t + h;
+  s.end.y = s.trial;
+  s.end.a = s.a;
+  s.end.udot = s.x;
+  s.end.valid = true;
+  ++s.counters.steps;
+  return GSL_SUCCESS;
+}
+
+int alpha_set_driver(void* vstate, const gsl_odeiv2_driver* d) {
+  static_cast<State*>(vstate)->driver = d;
+  return GSL_SUCCESS;
+}
+
+// A restart (the driver's, at a load breakpoint): the next step starts with a = udot there; the
+// kept Jacobian and matrix stay.
+int alpha_reset(void* vstate, std::size_t) {
+  State& s = *static_cast<State*>(vstate);
+  s.start.valid = s.end.valid = false;
+  return GSL_SUCCESS;
+}
+
+// The error estimate is O(h^3).
+unsigned int alpha_order(void*) { return 3; }
+
+void alpha_free(void* vstate) { delete static_cast<State*>(vstate); }
+
+// can_use_dydt_in 0: the stepper keeps udot_n itself (no evaluation at each step's start);
+// dydt_out is exact up to the Newton tolerance.
+const gsl_odeiv2_step_type kGeneralizedAlpha = {
+    "generalized-alpha", 0,          1, &alpha_alloc, &alpha_apply, &alpha_set_driver, &alpha_reset,
+    &alpha_order,        &alpha_free};
+
+}  // namespace
+
+const gsl_odeiv2_step_type* generalized_alpha_step_type() { return &kGeneralizedAlpha; }
+
+void configure_generalized_alpha(gsl_odeiv2_step* step, const GeneralizedAlphaOptions& options) {
+  if (!step || step->type != &kGeneralizedAlpha) return;
+  State& s = *static_cast<State*>(step->state);
+  s.options = options;
+  s.c = AlphaCoefficients(options.rho_infinity);
+  s.start.valid = s.end.valid = false;
+}
+
+GeneralizedAlphaCounters generalized_alpha_counters(const gsl_odeiv2_step* step) {
+  if (!step || step->type != &kGeneralizedAlpha) return {};
+  return static_cast<const State*>(step->state)->counters;
+}
+
+}  // namespace flexkane

@@ -1,0 +1,216 @@
+// The generalized-alpha stepper of the modal models (runtime/include/flexkane/generalized_alpha.hpp;
+// docs/stepper_choice.md "generalized-alpha"): its order of convergence measured at fixed steps
+// on problems with a known answer (Arnold & Bruls 2007: second order in q and u for every
+// rho_infinity; Bruls & Cardona 2010 for the SE(2) update), the decay of unresolved stiff
+// components (spectral radius rho_infinity at h omega -> infinity, Chung & Hulbert 1993), the
+// energy of a linear oscillator at rho_infinity = 1, its modified Newton keeping the factorized
+// matrix, its error-controlled step, and the systems it refuses.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <vector>
+
+#include "flexkane/driver.hpp"
+#include "flexkane/errors.hpp"
+#include "flexkane/generalized_alpha.hpp"
+
+namespace {
+
+using flexkane::Driver;
+using flexkane::Failure;
+using flexkane::StepLimits;
+
+// A second-order system y = [q, u] from its accelerations udot = A(q, u) (and qdot = u, or the
+// planar pose's kinematics when pose = 0), with a central-difference Jacobian.
+class SecondOrder : public flexkane::OdeSystem {
+ public:
+  using Accelerations = std::function<void(const double* q, const double* u, double* udot)>;
+  SecondOrder(int m, int pose, Accelerations a) : m_(m), pose_(pose), a_(std::move(a)) {}
+  int dimension() const override { return 2 * m_; }
+  int planar_pose_index() const override { return pose_; }
+  int rhs(double, const double* y, double* f) override {
+    ++evals_;
+    for (int i = 0; i < m_; ++i) f[i] = y[m_ + i];
+    if (pose_ == 0) {
+      const double c = std::cos(y[2]), s = std::sin(y[2]);
+      f[0] = c * y[m_] - s * y[m_ + 1];
+      f[1] = s * y[m_] + c * y[m_ + 1];
+    }
+    a_(y, y + m_, f + m_);
+    return 0;
+  }
+  int jacobian(double t, const double* y, double* J, double* dfdt) override {
+    ++jacobians_;
+    std::vector<double> work(4 * static_cast<std::size_t>(dimension()));
+    return flexkane::central_difference_jacobian(*this, t, y, J, dfdt, work.data());
+  }
+  int model_dimension() const override { return 2 * m_; }
+  int model_state(double, const double* y, double* state) override {
+    std::copy(y, y + 2 * m_, state);
+    return 0;
+  }
+  std::vector<double> integrated_state(const std::vector<double>& s) const override { return s; }
+  const Failure& failure() const override { return failure_; }
+  void clear_failure() override { failure_ = {}; }
+  long rhs_evaluations() const override { return evals_; }
+  long jacobians() const { return jacobians_; }
+
+ private:
+  int m_, pose_;
+  Accelerations a_;
+  Failure failure_;
+  long evals_ = 0, jacobians_ = 0;
+};
+
+// Fixed steps of h (t_end / h whole) from y0, or error-controlled ones when h = 0; Newton's
+// tolerance far below the steps' errors unless rtol is given.
+std::vector<double> integrate(SecondOrder& sys, std::vector<double> y0, double t_end, double h, double rho,
+                              double rtol = 1e-13, long* steps = nullptr,
+                              flexkane::GeneralizedAlphaCounters* counters = nullptr) {
+  StepLimits limits;
+  limits.rtol = rtol;
+  limits.atol = rtol;
+  limits.fixed_step = h;
+  limits.rho_infinity = rho;
+  limits.first_step = h > 0 ? h : 1e-3;
+  Driver d(sys, flexkane::generalized_alpha_step_type(), limits, std::move(y0));
+  while (d.t() < t_end) {
+    const Failure f = d.step(t_end);
+    EXPECT_FALSE(f.failed()) << f.reason;
+    if (f.failed()) break;
+  }
+  if (steps) *steps = d.steps();
+  if (counters) *counters = flexkane::generalized_alpha_counters(d.gsl_step());
+  return d.y();
+}
+
+std::vector<double> observed_orders(const std::vector<double>& errors) {
+  std::vector<double> p;
+  for (std::size_t i = 0; i + 1 < errors.size(); ++i) p.push_back(std::log2(errors[i] / errors[i + 1]));
+  return p;
+}
+
+void oscillator(const double* q, const double*, double* a) { a[0] = -q[0]; }
+
+// Second order in q and u on x'' = -x, (x, v) = (cos t, -sin t), at every rho_infinity
+// (Arnold & Bruls 2007, Theorem 1; the start a_0 = udot_0 perturbs only a, not the order of q, u).
+TEST(GeneralizedAlpha, SecondOrderOnTheHarmonicOscillator) {
+  const double t_end = 2 * M_PI;
+  for (double rho : {0.0, 0.5, 0.8, 1.0}) {
+    std::vector<double> errors;
+    for (int steps : {50, 100, 200, 400}) {
+      SecondOrder sys(1, -1, oscillator);
+      const auto y = integrate(sys, {1.0, 0.0}, t_end, t_end / steps, rho);
+      errors.push_back(std::hypot(y[0] - std::cos(t_end), y[1] + std::sin(t_end)));
+    }
+    for (double p : observed_orders(errors)) {
+      EXPECT_GT(p, 1.9) << "rho_infinity " << rho;
+      EXPECT_LT(p, 2.1) << "rho_infinity " << rho;
+    }
+  }
+}
+
+// A rigid body in free flight with constant spin (pose rows x, y, theta; body-frame speeds v1, v2,
+// w): the centre moves on the straight line X0 + R(theta0) v0 t and theta = theta0 + w t, while the
+// body-frame speeds turn, v' = w (v2, -v1). The SE(2) update is second order in the pose and the
+// speeds (Bruls & Cardona 2010).
+void free_flight(const double*, const double* u, double* a) {
+  a[0] = u[2] * u[1];
+  a[1] = -u[2] * u[0];
+  a[2] = 0;
+}
+TEST(GeneralizedAlpha, SecondOrderOnSE2InFreeFlightWithSpin) {
+  const double t_end = 2.0, w = 3.0, th0 = 0.3;
+  const std::vector<double> y0 = {1.0, -2.0, th0, 0.7, 0.4, w};
+  for (double rho : {0.5, 0.8}) {
+    std::vector<double> errors;
+    for (int steps : {40, 80, 160, 320}) {
+      SecondOrder sys(3, 0, free_flight);
+      const auto y = integrate(sys, y0, t_end, t_end / steps, rho);
+      const double c = std::cos(th0), s = std::sin(th0);
+      const double X = 1.0 + (c * 0.7 - s * 0.4) * t_end, Y = -2.0 + (s * 0.7 + c * 0.4) * t_end;
+      const double v1 = std::cos(w * t_end) * 0.7 + std::sin(w * t_end) * 0.4;
+      const double v2 = -std::sin(w * t_end) * 0.7 + std::cos(w * t_end) * 0.4;
+      errors.push_back(std::max({std::hypot(y[0] - X, y[1] - Y), std::abs(y[2] - th0 - w * t_end),
+                                 std::hypot(y[3] - v1, y[4] - v2)}));
+    }
+    for (double p : observed_orders(errors)) {
+      EXPECT_GT(p, 1.9) << "rho_infinity " << rho;
+      EXPECT_LT(p, 2.2) << "rho_infinity " << rho;
+    }
+  }
+}
+
+// An unresolved stiff component (x'' = -omega^2 x, h omega = 1e4) decays by rho_infinity a step
+// for rho_infinity < 1: at h omega -> infinity the step's principal eigenvalues are the double root
+// -rho_infinity (Chung & Hulbert 1993), so the amplitude goes like n rho^n and (A_2n / A_n)^(1/n)
+// / 2^(1/n) is rho_infinity. At rho_infinity = 1 it keeps its energy (the average-acceleration
+// rule conserves a linear oscillator's energy exactly; here to round-off at omega^2 = 1e12).
+TEST(GeneralizedAlpha, UnresolvedStiffComponentsDecayAtRhoBelowOne) {
+  const double omega = 1e6, h = 1e-2;
+  auto amplitude_after = [&](double rho, int steps) {
+    SecondOrder sys(1, -1, [&](const double* q, const double*, double* a) { a[0] = -omega * omega * q[0]; });
+    const auto y = integrate(sys, {1.0, 0.0}, steps * h, h, rho);
+    return std::sqrt(y[0] * y[0] + y[1] * y[1] / (omega * omega));
+  };
+  for (double rho : {0.5, 0.8}) {
+    const int n = 20;
+    const double factor = std::pow(amplitude_after(rho, 2 * n) / amplitude_after(rho, n) / 2, 1.0 / n);
+    EXPECT_NEAR(factor, rho, 0.02 * rho) << "rho_infinity " << rho;
+  }
+  EXPECT_LT(amplitude_after(0.0, 10), 1e-12);
+  EXPECT_NEAR(amplitude_after(1.0, 60), 1.0, 1e-8);
+}
+
+// Modified Newton keeps its factorized matrix: a nonlinear pendulum x'' = -sin x over 2 000 fixed
+// steps evaluates its Jacobian and factorizes a handful of times, and takes one to three F
+// evaluations a step.
+TEST(GeneralizedAlpha, ModifiedNewtonKeepsTheFactorizedMatrix) {
+  SecondOrder sys(1, -1, [](const double* q, const double*, double* a) { a[0] = -std::sin(q[0]); });
+  long steps = 0;
+  flexkane::GeneralizedAlphaCounters c;
+  integrate(sys, {1.0, 0.0}, 20.0, 0.01, 0.8, 1e-10, &steps, &c);
+  EXPECT_EQ(steps, 2000);
+  EXPECT_LE(c.jacobians, 3);
+  EXPECT_LE(c.factorizations, 3);
+  EXPECT_EQ(sys.jacobians(), c.jacobians);
+  EXPECT_LE(c.newton_iterations, 3 * steps);
+  EXPECT_EQ(c.newton_failures, 0);
+}
+
+// The error-controlled step (h = 0): the error against the fixed-step limit falls with the
+// tolerance and the steps grow roughly like rtol^(-1/3) (an O(h^3) local estimate).
+TEST(GeneralizedAlpha, TheAdaptiveStepFollowsTheTolerance) {
+  const double t_end = 2 * M_PI;
+  std::vector<double> errors;
+  std::vector<long> steps;
+  for (double rtol : {1e-4, 1e-6, 1e-8}) {
+    SecondOrder sys(1, -1, oscillator);
+    long k = 0;
+    const auto y = integrate(sys, {1.0, 0.0}, t_end, 0.0, 0.8, rtol, &k);
+    errors.push_back(std::hypot(y[0] - std::cos(t_end), y[1] + std::sin(t_end)));
+    steps.push_back(k);
+  }
+  for (std::size_t i = 0; i + 1 < errors.size(); ++i) {
+    EXPECT_LT(errors[i + 1], errors[i] / 10) << "rtol step " << i;
+    EXPECT_GT(steps[i + 1], 2 * steps[i]) << "rtol step " << i;
+    EXPECT_LT(steps[i + 1], 10 * steps[i]) << "rtol step " << i;
+  }
+}
+
+// A state that is not [q, u] of second order (a prescribed motion's, with the drive's work) is
+// refused before any step.
+class FirstOrder : public SecondOrder {
+ public:
+  FirstOrder() : SecondOrder(1, -1, oscillator) {}
+  int planar_pose_index() const override { return -2; }
+};
+TEST(GeneralizedAlpha, RefusesAStateThatIsNotSecondOrder) {
+  FirstOrder sys;
+  StepLimits limits;
+  EXPECT_THROW(Driver(sys, flexkane::generalized_alpha_step_type(), limits, {1.0, 0.0}),
+               flexkane::ModelError);
+}
+
+}  // namespace
