@@ -78,6 +78,8 @@ def test_out_is_checked_first_and_named():
     ("bending", "--bending", 41, "41"),
     ("stepper", "--stepper", "euler", "euler"),
     ("fe_scheme", "--fe-scheme", "leapfrog", "leapfrog"),
+    ("rho_infinity", "--rho-infinity", 1.5, "1.5"),
+    ("step", "--step", -1e-3, "-0.001"),
 ])
 def test_range_errors_are_the_command_lines_naming_the_keyword(tmp_path, keyword, flag, value, text):
     # Issue 28 item 4: range errors named command-line flags, type errors keywords.
@@ -100,6 +102,17 @@ def test_type_errors_name_the_keyword_and_show_the_value():
         flexkane.simulate(P2, stretch=2**70)
     with pytest.raises(ValueError, match="unknown keyword 'rtoll'"):
         flexkane.simulate(P2, rtoll=1e-6)
+
+
+def test_generalized_alpha_by_its_python_names():
+    # docs/stepper_choice.md "generalized-alpha": stepper, step and rho_infinity as keywords; a
+    # fixed step of 2 ms over 0.5 s is 250 steps.
+    r = flexkane.simulate(P2, t_end=0.5, stepper="generalized-alpha", step=2e-3, rho_infinity=0.6)
+    assert r.ok, r.reason
+    assert r.summary["stepper"] == "generalized-alpha"
+    assert r.summary["steps"] == 250
+    with pytest.raises(ValueError, match=r"^step: a fixed step is for stepper"):
+        flexkane.simulate(P2, t_end=0.5, stepper="rk8pd", step=2e-3)
 
 
 def test_every_setting_of_the_command_line_by_its_python_name(tmp_path):

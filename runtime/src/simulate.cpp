@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "flexkane/driver.hpp"
+#include "flexkane/generalized_alpha.hpp"
 #include "flexkane/errors.hpp"
 #include "flexkane/interrupt.hpp"
 #include "flexkane/kernel_directory.hpp"
@@ -300,6 +301,15 @@ void summarize(RunResult& result, const Scene& scene, const fk_model_info& info,
   x["interpolation_evals"] = driver.interpolation_evaluations();
   x["mass_solve"] = to_string(model.mass_solve());
   x["jacobian_evals"] = model.jacobian_evaluations();
+  if (driver.stepper_name() == "generalized-alpha") {
+    const GeneralizedAlphaCounters c = generalized_alpha_counters(driver.gsl_step());
+    x["generalized_alpha"] = {{"rho_infinity", scene.integrator.rho_infinity},
+                              {"step", scene.integrator.step > 0 ? nlohmann::json(scene.integrator.step)
+                                                                 : nlohmann::json("adaptive")},
+                              {"newton_iterations", c.newton_iterations},
+                              {"factorizations", c.factorizations},
+                              {"newton_failures", c.newton_failures}};
+  }
   x["stretch_treatment"] = to_string(scene.stretch_treatment);
   x["motion"] = integrated.prescribed ? "prescribed" : "free";
   if (integrated.prescribed) x["hub_radius"] = scene.motion.hub_radius;

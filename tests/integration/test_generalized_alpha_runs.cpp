@@ -29,7 +29,7 @@ RunResult alpha_run(Scene s, double h, double rho) {
 // Problem 1 case 2 (docs/spec.md), nonlinear 2x3 with dynamic stretch modes (760 and 2 280 rad/s,
 // stepped over): at fixed steps of 4 and 1 ms the tip deflection differs from rk8pd at rtol
 // 1e-10 by an amount that falls at least 6-fold (measured 9.7: 6.0e-5 and 6.2e-6 m, peak tip
-// 0.08 m), and the modified Newton evaluates the Jacobian in fewer than 1 % of the steps.
+// 0.69 m), and the modified Newton evaluates the Jacobian in fewer than 1 % of the steps.
 TEST(GeneralizedAlphaRuns, AgreesWithRk8pdOnProblem1Case2) {
   Scene s = scene("problem1_case2.toml");
   s.method = flexkane::Method::nonlinear;
