@@ -36,6 +36,7 @@ if(Python3_Interpreter_FOUND)
   set_tests_properties(test_long_functions_scanner test_long_functions PROPERTIES LABELS unit)
 endif()
 flexkane_test(test_modes unit SOURCES unit/test_modes.cpp LIBS flexkane_runtime)
+flexkane_test(test_static_correction unit SOURCES unit/test_static_correction.cpp LIBS flexkane_runtime)
 flexkane_test(test_kernel_structure unit SOURCES unit/test_kernel_structure.cpp LIBS flexkane_runtime)
 flexkane_test(test_scene_io unit SOURCES unit/test_scene_io.cpp LIBS flexkane_core)
 # The scene reader against mutants of tests/fuzz/corpus/ (issue 13).
@@ -128,6 +129,7 @@ flexkane_test(test_systems_loads integration SOURCES integration/test_systems_lo
 # The field models with gravity, a pinned root and a hub, against physics and the FE (issue 27).
 flexkane_test(test_field_systems integration SOURCES integration/test_field_systems.cpp LIBS flexkane_runtime flexkane_fe)
 flexkane_test(test_nonlinear_vs_fe integration SOURCES integration/test_nonlinear_vs_fe.cpp LIBS flexkane_runtime flexkane_fe)
+flexkane_test(test_static_correction_runs integration SOURCES integration/test_static_correction_runs.cpp LIBS flexkane_runtime flexkane_fe)
 flexkane_test(test_spinup integration SOURCES integration/test_spinup.cpp LIBS flexkane_runtime flexkane_fe)
 target_compile_definitions(test_spinup PRIVATE FLEXKANE_EXE="$<TARGET_FILE:flexkane>")
 add_dependencies(test_spinup flexkane)

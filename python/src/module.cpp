@@ -98,6 +98,7 @@ constexpr KeywordKey kSceneKeywords[] = {{"method", "model.method", KeywordKey::
                                          {"stretch", "model.stretch", KeywordKey::integer},
                                          {"bending", "model.bending", KeywordKey::integer},
                                          {"stretch_treatment", "model.stretch_treatment", KeywordKey::text},
+                                         {"mode_family", "model.mode_family", KeywordKey::text},
                                          {"rtol", "integrator.rtol", KeywordKey::real},
                                          {"atol", "integrator.atol", KeywordKey::real},
                                          {"stepper", "integrator.stepper", KeywordKey::text},
@@ -628,10 +629,7 @@ py::dict stability_sweep(const std::string& load, const py::dict& kw) {
 class PyModel {
  public:
   PyModel(Scene scene, const fk_model_info& info)
-      : scene_(std::move(scene)),
-        family_(make_mode_family("cantilever")),
-        system_(info, scene_, scene_.integrator.mass_solve, *family_),
-        n_(system_.n()) {}
+      : scene_(std::move(scene)), system_(info, scene_, scene_.integrator.mass_solve), n_(system_.n()) {}
 
   int n() const { return n_; }
   const fk_model_info& info() const { return system_.info(); }
@@ -724,7 +722,6 @@ class PyModel {
   }
 
   Scene scene_;
-  std::unique_ptr<ModeFamily> family_;
   ModalSystem system_;
   int n_;
 };

@@ -121,6 +121,22 @@ def test_unknown_override_and_wrong_type_raise_value_error():
         flexkane.simulate(42)
 
 
+def test_mode_family_keyword_is_the_scene_key():
+    # docs/scenes.md "mode_family" (issue 25): the end torque asks for its static shape; the keyword
+    # is checked as the flag is, and named in the message.
+    d = dict(P1_DICT, loads={"torque": dict(P1_DICT["loads"]["torque"], at=10.0)})
+    r = flexkane.simulate(d, mode_family="static-correction")
+    assert r.ok
+    assert r.summary["mode_family"] == "static-correction"
+    assert r.summary["mode_family_shapes"][0]["bending_mode"] == 3
+    assert flexkane.simulate(P1_DICT, mode_family="static-correction").summary["mode_family"] == "cantilever"
+    with pytest.raises(ValueError, match="^mode_family: .*cantilever or static-correction"):
+        flexkane.simulate(d, mode_family="free-free")
+    with pytest.raises(ValueError, match="^mode_family: .*inside the span"):
+        flexkane.simulate(dict(d, loads={"torque": dict(d["loads"]["torque"], at=5.0)}), method="nonlinear",
+                          mode_family="static-correction")
+
+
 def test_a_failed_integration_is_a_result_not_an_exception():
     # Paper Fig. 3: the classical linear method diverges on Problem 1 case 1 (it fails at 3.21 s
     # in the full run); a step budget of 200 makes any method fail fast, with the history kept.

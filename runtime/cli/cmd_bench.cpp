@@ -129,7 +129,8 @@ int run_bench_accuracy(const AccuracyArgs& a) {
   check_output_dir("--out", a.out);
   // Each run's line, and on a terminal the commands' progress line below them.
   ProgressLine line("flexkane bench accuracy", a.quiet ? ProgressLine::Mode::off : ProgressLine::Mode::terminal);
-  const long total = static_cast<long>(planned_runs(plan)) + 1 + (plan.check_reference ? 2 : 0);  // and the reference
+  const long total =
+      static_cast<long>(planned_runs(plan, &base)) + 1 + (plan.check_reference ? 2 : 0);  // and the reference
   long done = 0;
   std::function<void(const std::string&)> log;
   if (!a.quiet)

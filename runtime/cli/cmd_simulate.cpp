@@ -37,6 +37,9 @@ constexpr SceneFlag kSceneFlags[] = {
     {"--stretch", "model.stretch", SceneFlag::integer, "stretch modes (overrides the scene)"},
     {"--bending", "model.bending", SceneFlag::integer, "bending modes (overrides the scene)"},
     {"--stretch-treatment", "model.stretch_treatment", SceneFlag::text, "dynamic | quasi-static (condensed stretch modes)"},
+    {"--mode-family", "model.mode_family", SceneFlag::text,
+     "cantilever | static-correction (the last bending modes replaced by the static shapes of the loads away from the "
+     "root, docs/scenes.md)"},
     {"--rtol", "integrator.rtol", SceneFlag::real, "relative tolerance (overrides the scene)"},
     {"--atol", "integrator.atol", SceneFlag::real, "absolute tolerance (overrides the scene)"},
     {"--stepper", "integrator.stepper", SceneFlag::text,

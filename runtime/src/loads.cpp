@@ -154,4 +154,23 @@ std::vector<double> load_breakpoints(const Scene& scene, double t_end) {
   return out;
 }
 
+const char* to_string(StaticShape::Kind kind) {
+  return kind == StaticShape::Kind::moment ? "moment" : "force";
+}
+
+std::vector<StaticShape> static_shapes(const Scene& scene) {
+  std::vector<StaticShape> out;
+  for (const StaticShape::Kind kind : {StaticShape::Kind::moment, StaticShape::Kind::force})
+    for (const Load& l : scene.loads) {
+      const bool wanted = kind == StaticShape::Kind::moment
+                              ? l.kind == Load::Kind::torque
+                              : l.kind == Load::Kind::force && l.direction != Direction::a1;
+      if (!wanted || l.on_hub || !(l.location > 0)) continue;
+      // One point of each kind in a modal set (validate_scene): the first load names it.
+      out.push_back({kind, l.location, l.name});
+      break;
+    }
+  return out;
+}
+
 }  // namespace flexkane

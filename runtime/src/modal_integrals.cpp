@@ -91,14 +91,20 @@ bool has_property(const fk_param_info& p) {
 }
 
 // Gauss-Legendre of f on [a, b], split at the profile's points inside it: the properties are
-// piecewise linear (E times S or I piecewise quadratic), smooth only between the points. Each
-// piece gets the order its share of [0, L] needs of `order` (at least 20).
+// piecewise linear (E times S or I piecewise quadratic), smooth only between the points; and at
+// the mode family's breaks (a static shape's load point, issue 25), where the modes' derivatives
+// jump. Each piece gets the order its share of [0, L] needs of `order` (at least 20).
 template <class F>
-double piecewise(double a, double b, const ParameterInputs& in, int order, const F& f) {
+double piecewise(double a, double b, const ParameterInputs& in, const ModeFamily& modes, int order,
+                 const F& f) {
   std::vector<double> x{a};
+  std::vector<double> cuts = modes.breaks(in.L);
   if (in.beam)
-    for (double k : in.beam->profile_breaks())
-      if (k > a && k < b) x.push_back(k);
+    for (double k : in.beam->profile_breaks()) cuts.push_back(k);
+  std::sort(cuts.begin(), cuts.end());
+  cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
+  for (double k : cuts)
+    if (k > a && k < b) x.push_back(k);
   x.push_back(b);
   double sum = 0;
   for (std::size_t p = 0; p + 1 < x.size(); ++p) {
@@ -124,7 +130,7 @@ double property_integral(const fk_param_info& param, const ModeFamily& modes, co
   };
   auto weight = [&](double x) {
     if (param.n_tail_factors > 0)
-      return piecewise(x, in.L, in, order, [&](double xi) {
+      return piecewise(x, in.L, in, modes, order, [&](double xi) {
         return std::pow(xi, param.tail_power_of_x) * product(param.tail_factors, param.n_tail_factors, xi);
       });
     double w = param.n_weight_terms == 0 ? 1.0 : 0.0;
@@ -134,7 +140,7 @@ double property_integral(const fk_param_info& param, const ModeFamily& modes, co
     }
     return w;
   };
-  return piecewise(0.0, upper, in, order,
+  return piecewise(0.0, upper, in, modes, order,
                    [&](double x) { return weight(x) * product(param.factors, param.n_factors, x); });
 }
 
@@ -201,7 +207,9 @@ double parameter_value(const fk_param_info& param, const ModeFamily& modes, cons
       const double upper = location_value(param.location, in);
       if (upper == 0) return 0.0;
       const int n = precomputed_order(order > 0 ? order : default_order(param));
-      if (has_property(param)) return property_integral(param, modes, in, upper, n);
+      // A tapered set's integrals and a family with breaks: the split rule of property_integral.
+      if (has_property(param) || !modes.breaks(in.L).empty())
+        return property_integral(param, modes, in, upper, n);
       const gsl_integration_glfixed_table* t = table(n);
       double sum = 0;
       for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i) {
@@ -243,7 +251,7 @@ double bending_stiffness(const ModeFamily& modes, const ParameterInputs& in, int
   // A tapered beam (issue 27): int EI(x) phi2_k''^2, EI(x) a factor split at the tables' points
   // as in every tapered integral; a uniform beam keeps the product EI int phi2_k''^2 below, so
   // that its dashpots stay what they were to the bit.
-  if (in.beam && in.beam->tapered()) {
+  if ((in.beam && in.beam->tapered()) || !modes.breaks(in.L).empty()) {
     p.n_factors = 3;
     p.factors[2] = {FK_FIELD_EI, 0, 0};
     return property_integral(p, modes, in, in.L, n);

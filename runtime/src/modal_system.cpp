@@ -295,9 +295,23 @@ double checked_mass_at_rest(const fk_model_info& info, const Eigen::MatrixXd& M0
 }
 }  // namespace
 
-ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolve solve,
-                         const ModeFamily& modes)
-    : info_(info), n_(info.n), solve_(solve), loads_(info, scene) {
+ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolve solve)
+    : info_(info),
+      n_(info.n),
+      solve_(solve),
+      family_(make_mode_family(scene, info.n_bending)),
+      loads_(info, scene) {
+  const ModeFamily& modes = *family_;
+  // A field model reads the family at its kernel's fixed nodes: a family whose derivatives jump
+  // inside the span would be integrated across the jump (validate_scene refuses it for the scene's
+  // own method; this is for a model chosen otherwise: --method auto, a --kernel set).
+  const bool node_values = std::any_of(info.params, info.params + info.n_params,
+                                       [](const fk_param_info& p) { return p.kind == FK_PARAM_NODE_VALUE; });
+  if (node_values && !modes.breaks(scene.beam.L).empty())
+    throw ModelError("model.mode_family = static-correction: model " + std::string(info.model) +
+                     " evaluates the modes at fixed quadrature nodes, and a load inside the span kinks its static "
+                     "shape; expected the loads at the free end, method present, present-sym or classical, or "
+                     "mode_family = \"cantilever\"");
   solve_ = checked_mass_solve(info, solve_);
   rcond_floor_ = scene.integrator.rcond_floor;
   const ParameterInputs in = scene_parameter_inputs(info, scene, loads_);

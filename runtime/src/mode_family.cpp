@@ -1,3 +1,6 @@
+#include <gsl/gsl_integration.h>
+
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <mutex>
@@ -63,9 +66,158 @@ double CantileverModes::value(int field, int mode, int derivative, double x, dou
   return std::pow(b / L, derivative) * (hyper + trig);
 }
 
-std::unique_ptr<ModeFamily> make_mode_family(const std::string& name) {
-  if (name == "cantilever") return std::make_unique<CantileverModes>();
-  throw ModelError("mode family '" + name + "': expected cantilever");
+namespace {
+
+// The static shapes' polynomials in xi = x/L with delta = d/L, and their xi-derivatives: the left
+// piece up to delta, its tangent line beyond (value and slope continuous at delta).
+double shape_polynomial(StaticShape::Kind kind, double delta, int derivative, double xi) {
+  const bool left = xi <= delta;
+  if (kind == StaticShape::Kind::moment) {  // xi^2/2; delta xi - delta^2/2
+    switch (derivative) {
+      case 0:
+        return left ? xi * xi / 2 : delta * xi - delta * delta / 2;
+      case 1:
+        return left ? xi : delta;
+      case 2:
+        return left ? 1.0 : 0.0;
+      default:
+        return 0.0;
+    }
+  }
+  switch (derivative) {  // xi^2 (3 delta - xi); 3 delta^2 xi - delta^3
+    case 0:
+      return left ? xi * xi * (3 * delta - xi) : 3 * delta * delta * xi - delta * delta * delta;
+    case 1:
+      return left ? 6 * delta * xi - 3 * xi * xi : 3 * delta * delta;
+    case 2:
+      return left ? 6 * delta - 6 * xi : 0.0;
+    case 3:
+      return left ? -6.0 : 0.0;
+    default:
+      return 0.0;
+  }
+}
+
+// Gauss-Legendre nodes and weights over [0, L], split at `breaks` (each piece its own rule of
+// `order` points): every integrand of the Gram matrix is smooth on each piece.
+std::vector<std::pair<double, double>> split_rule(double L, std::vector<double> breaks, int order) {
+  std::unique_ptr<gsl_integration_glfixed_table, void (*)(gsl_integration_glfixed_table*)> t(
+      gsl_integration_glfixed_table_alloc(static_cast<std::size_t>(order)),
+      gsl_integration_glfixed_table_free);
+  if (!t) throw EnvironmentError("cannot allocate a Gauss-Legendre table of order " + std::to_string(order));
+  breaks.insert(breaks.begin(), 0.0);
+  breaks.push_back(L);
+  std::vector<std::pair<double, double>> rule;
+  for (std::size_t p = 0; p + 1 < breaks.size(); ++p)
+    for (std::size_t i = 0; i < t->n; ++i) {
+      double x, w;
+      gsl_integration_glfixed_point(breaks[p], breaks[p + 1], i, &x, &w, t.get());
+      rule.emplace_back(x, w);
+    }
+  return rule;
+}
+
+}  // namespace
+
+StaticCorrectionModes::StaticCorrectionModes(std::vector<StaticShape> shapes, int n_bending, const Beam& beam)
+    : shapes_(std::move(shapes)), L_(beam.L) {
+  const int k = static_cast<int>(shapes_.size()), n = n_bending;
+  if (n < k)
+    throw ModelError("model.mode_family = static-correction appends " + std::to_string(k) +
+                     " static shapes; the set has " + std::to_string(n) +
+                     " bending modes (expected at least " + std::to_string(k) + ")");
+  n_cantilever_ = n - k;
+  // The Gram matrix G_ij = int rho(x) f_i f_j dx of the basis, by a rule split at the load points
+  // and the beam's table points (where rho(x) has kinks).
+  std::vector<double> cuts = breaks(L_);
+  for (double b : beam.profile_breaks()) cuts.push_back(b);
+  std::sort(cuts.begin(), cuts.end());
+  cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
+  const auto rule = split_rule(L_, cuts, 256);
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(n, n);
+  double mass = 0;
+  for (const auto& [x, w] : rule) {
+    Eigen::VectorXd f(n);
+    for (int i = 0; i < n; ++i) f[i] = basis(i, 0, x, L_);
+    G.noalias() += w * beam.rho_at(x) * f * f.transpose();
+    mass += w * beam.rho_at(x);
+  }
+  // Gram-Schmidt in the mass inner product, on coefficient vectors (column j of B: mode j in the
+  // basis); the projection solves with the Gram matrix of the modes before it, since cantilever
+  // modes are mass-orthogonal only on a uniform beam. Twice, for rounding (a shape may lie close
+  // to the span of many cantilever modes).
+  Eigen::MatrixXd B = Eigen::MatrixXd::Identity(n, n_cantilever_);
+  for (int j = 0; j < k; ++j) {
+    Eigen::VectorXd v = Eigen::VectorXd::Unit(n, n_cantilever_ + j);
+    const double raw = v.dot(G * v);
+    for (int pass = 0; pass < 2 && B.cols() > 0; ++pass) {
+      const Eigen::MatrixXd H = B.transpose() * G * B;
+      v -= B * H.ldlt().solve(B.transpose() * (G * v));
+    }
+    const double left = v.dot(G * v);
+    if (!(left > 1e-20 * raw))
+      throw ModelError("model.mode_family = static-correction: the static shape of loads." + shapes_[j].load +
+                       " lies in the span of the modes before it; expected fewer modes");
+    v *= std::sqrt(mass / left);
+    B.conservativeResize(n, B.cols() + 1);
+    B.col(B.cols() - 1) = v;
+    coefficients_.emplace_back(v.data(), v.data() + n);
+  }
+}
+
+double StaticCorrectionModes::basis(int i, int derivative, double x, double L) const {
+  if (i < n_cantilever_) return cantilever_.value(2, i + 1, derivative, x, L);
+  const StaticShape& s = shapes_[static_cast<std::size_t>(i - n_cantilever_)];
+  return std::pow(1 / L, derivative) * shape_polynomial(s.kind, s.at / L_, derivative, x / L);
+}
+
+double StaticCorrectionModes::value(int field, int mode, int derivative, double x, double L) const {
+  if (field != 2 || mode <= n_cantilever_) return cantilever_.value(field, mode, derivative, x, L);
+  const int j = mode - n_cantilever_ - 1;
+  if (mode < 1 || derivative < 0 || j >= static_cast<int>(shapes_.size()))
+    throw PreconditionError("bending mode " + std::to_string(mode) + " of a static-correction family of " +
+                            std::to_string(n_cantilever_ + static_cast<int>(shapes_.size())) + " modes");
+  const std::vector<double>& c = coefficients_[static_cast<std::size_t>(j)];
+  double sum = 0;
+  for (std::size_t i = 0; i < c.size(); ++i) sum += c[i] * basis(static_cast<int>(i), derivative, x, L);
+  return sum;
+}
+
+std::vector<double> StaticCorrectionModes::breaks(double L) const {
+  std::vector<double> b;
+  for (const StaticShape& s : shapes_)
+    if (s.at < L_) b.push_back(s.at / L_ * L);
+  std::sort(b.begin(), b.end());
+  b.erase(std::unique(b.begin(), b.end()), b.end());
+  return b;
+}
+
+std::unique_ptr<ModeFamily> make_mode_family(const Scene& scene, int n_bending) {
+  if (scene.mode_family == ModeFamilyKind::static_correction) {
+    std::vector<StaticShape> shapes = static_shapes(scene);
+    if (!shapes.empty())
+      return std::make_unique<StaticCorrectionModes>(std::move(shapes), n_bending, scene.beam);
+  }
+  return std::make_unique<CantileverModes>();
+}
+
+void describe_mode_family(const Scene& scene, const ModeFamily& family, nlohmann::json& summary) {
+  summary["mode_family"] = family.name();
+  summary["mode_family_requested"] = to_string(scene.mode_family);
+  if (scene.mode_family != ModeFamilyKind::static_correction) return;
+  const auto* sc = dynamic_cast<const StaticCorrectionModes*>(&family);
+  if (!sc) {
+    summary["mode_family_note"] =
+        "no load away from the root: the static-correction family is the cantilever family";
+    return;
+  }
+  nlohmann::json shapes = nlohmann::json::array();
+  int mode = sc->cantilever_count();
+  for (const StaticShape& s : sc->shapes())
+    shapes.push_back(
+        {{"bending_mode", ++mode}, {"shape", to_string(s.kind)}, {"at", s.at}, {"load", s.load}});
+  summary["mode_family_cantilever_modes"] = sc->cantilever_count();
+  summary["mode_family_shapes"] = shapes;
 }
 
 }  // namespace flexkane

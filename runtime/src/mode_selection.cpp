@@ -1,5 +1,6 @@
 #include "flexkane/mode_selection.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -73,7 +74,10 @@ ModeChoice search_modes(const Scene& scene, double tol, const SimulateOptions& o
     choice.trials.push_back({s, b, r.ok, r.failure, r.t_reached, r.wall_s});
     return runs.emplace(key, std::move(r)).first->second;
   };
-  int s = 0, b = 1;
+  // A static-correction family needs a bending mode for each of its shapes (modes.hpp).
+  int s = 0, b = scene.mode_family == ModeFamilyKind::static_correction
+                     ? std::max(1, static_cast<int>(static_shapes(scene).size()))
+                     : 1;
   std::ostringstream why;
   const auto interrupted = [&](int ts, int tb, const RunResult& r) {
     choice.interrupted = true;

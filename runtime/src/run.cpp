@@ -98,7 +98,7 @@ std::vector<BeamPoints> deformed_shapes(const Scene& scene, const RunResult& run
   const std::string kernel_dir = run.extra.value("kernel_directory", std::string());
   const fk_model_info& info = kernel_dir.empty() ? find_kernel(kernel_request(scene), kernels)
                                                  : load_kernel_directory(kernel_dir, kernel_request(scene), kernels);
-  const auto family = make_mode_family(run.extra.value("mode_family", "cantilever"));  // the run's
+  const auto family = make_mode_family(scene, info.n_bending);  // the run's: its scene's, for its set
   for (const auto& y : run.states) shapes.push_back(deformed_shape(*family, info, y, L, points));
   return shapes;
 }

@@ -410,15 +410,16 @@ void read_beam(const Reader& r, const toml::table& beam, Scene& s) {
   }
 }
 
-// [model]: the method, the mode counts, the stretch treatment and a kernel set of its own.
+// [model]: the method, the mode counts, the stretch treatment, the mode family and a kernel set of its own.
 void read_model(const Reader& r, const toml::table& m, Scene& s) {
   const std::string p = "model.";
-  r.only(m, p, {"method", "stretch", "bending", "stretch_treatment", "kernel"});
+  r.only(m, p, {"method", "stretch", "bending", "stretch_treatment", "mode_family", "kernel"});
   remember(r, m, p, s);
   s.method = r.choice<Method>(m, "method", p).value_or(s.method);
   s.stretch = static_cast<int>(r.integer(m, "stretch", p, 0, kMaxModes, "stretch modes").value_or(s.stretch));
   s.bending = static_cast<int>(r.integer(m, "bending", p, 1, kMaxModes, "bending modes").value_or(s.bending));
   s.stretch_treatment = r.choice<StretchTreatment>(m, "stretch_treatment", p).value_or(s.stretch_treatment);
+  s.mode_family = r.choice<ModeFamilyKind>(m, "mode_family", p).value_or(s.mode_family);
   if (const auto kernel = r.string(m, "kernel", p)) {
     if (kernel->empty()) r.fail(m.get("kernel"), p + "kernel", "expected a directory written by `flexkane generate --out DIR`");
     // Relative to the scene file, so that a scene and its kernel set move together.
@@ -989,6 +990,32 @@ void validate_integration(const Scene& s, Bad&& bad, Line&& line) {
     bad("fe.poisson", "expected a Poisson ratio in (-1, 0.5]; got " + num(f.poisson));
 }
 
+// [model] mode_family = "static-correction" (issue 25, modes.hpp): enough bending modes for its
+// shapes, and for the field models only shapes at the free end: their outer rule is the kernel's,
+// fixed at generation, so a shape whose curvature jumps inside the span (a load at 0 < d < L)
+// would be integrated across its kink (the truncated variants' modal integrals split there).
+template <class Bad>
+void validate_mode_family(const Scene& s, Bad&& bad) {
+  if (s.mode_family != ModeFamilyKind::static_correction || !is_modal(s.method)) return;
+  const std::vector<StaticShape> shapes = static_shapes(s);
+  if (s.bending < static_cast<int>(shapes.size()))
+    bad("model.mode_family",
+        "static-correction appends " + std::to_string(shapes.size()) +
+            " static shapes (the loads away from the root) in place of the last bending modes; "
+            "expected at least " +
+            std::to_string(shapes.size()) + " bending modes (model.bending = " + std::to_string(s.bending) +
+            ")");
+  if (s.method != Method::consistent && s.method != Method::nonlinear) return;
+  for (const StaticShape& sh : shapes)
+    if (sh.at < s.beam.L)
+      bad("model.mode_family",
+          "static-correction with method " + to_string(s.method) + ": loads." + sh.load +
+              " acts inside the span (at " + num(sh.at) + " m of L = " + num(s.beam.L) +
+              " m), where its static shape's curvature jumps and the field kernels' fixed "
+              "quadrature cannot split; expected a load at the free end, method present, "
+              "present-sym or classical, or mode_family = \"cantilever\"");
+}
+
 bool has_load(const Scene& s, const std::string& name) {
   return std::any_of(s.loads.begin(), s.loads.end(), [&](const Load& l) { return l.name == name; });
 }
@@ -1056,6 +1083,7 @@ void validate_scene(const Scene& s) {
       }
     }
   }
+  validate_mode_family(s, bad);
   const Initial& in = s.initial;
   for (const auto& [key, v] : {std::pair<const char*, double>{"initial.x", in.x}, {"initial.y", in.y},
                                {"initial.vx", in.vx}, {"initial.vy", in.vy}, {"initial.omega", in.omega}})

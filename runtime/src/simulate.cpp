@@ -64,8 +64,8 @@ StepLimits step_limits(const Integrator& in) {
 // The kernels bound to the scene, and what the stepper integrates: the modal system itself, the
 // one with its stretch modes condensed, or its elastic rows under a prescribed motion.
 struct IntegratedModel {
-  IntegratedModel(const fk_model_info& info, const Scene& scene, const ModeFamily& family)
-      : model(info, scene, scene.integrator.mass_solve, family) {
+  IntegratedModel(const fk_model_info& info, const Scene& scene)
+      : model(info, scene, scene.integrator.mass_solve) {
     const bool driven = scene.motion.kind == Motion::Kind::prescribed;
     if (driven) prescribed = std::make_unique<PrescribedSystem>(model, scene);
     // Condensed under a prescribed motion too: then its elastic rows alone (modal_system.hpp).
@@ -264,8 +264,8 @@ class ModalStepping : public SteppedMethod {
 };
 
 // The summary's method specifics, and on failure why, when and the state there.
-void summarize(RunResult& result, const Scene& scene, const fk_model_info& info, const ModeFamily& family,
-               IntegratedModel& integrated, Driver& driver, ModalSampler& sampler, const Stop& stop) {
+void summarize(RunResult& result, const Scene& scene, const fk_model_info& info, IntegratedModel& integrated,
+               Driver& driver, ModalSampler& sampler, const Stop& stop) {
   ModalSystem& model = integrated.model;
   OdeSystem& system = integrated.system();
   result.steps = driver.steps();
@@ -288,7 +288,7 @@ void summarize(RunResult& result, const Scene& scene, const fk_model_info& info,
   x["bending_modes"] = scene.bending;
   x["model"] = info.model;
   x["kernel"] = find_shipped_kernel(info.model) ? "shipped" : "on-demand";
-  x["mode_family"] = family.name();
+  describe_mode_family(scene, integrated.model.family(), x);
   x["stepper"] = driver.stepper_name();
   if (scene.integrator.stepper == Stepper::automatic)
     x["stepper_choice"] = {{"requested", "auto"},
@@ -361,8 +361,7 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
   // integration; not the kernel's lookup, which may compile one on first use.
   const auto wall0 = std::chrono::steady_clock::now();
   const double cpu0 = thread_cpu_seconds();
-  const std::unique_ptr<ModeFamily> family = make_mode_family(options.mode_family);
-  IntegratedModel integrated(info, scene, *family);
+  IntegratedModel integrated(info, scene);
   OdeSystem& system = integrated.system();
   Driver driver(system, stepper, step_limits(scene.integrator),
                 system.integrated_state(integrated.model.initial_state(scene)), 0, options.interpolation);
@@ -380,7 +379,7 @@ RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
        .progress = options.progress}));
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   result.cpu_s = thread_cpu_seconds() - cpu0;
-  summarize(result, scene, info, *family, integrated, driver, sampler, stop);
+  summarize(result, scene, info, integrated, driver, sampler, stop);
   if (check) result.extra["interpolation_error"] = check->summary();
   if (options.model && options.model != find_shipped_kernel(info.model)) result.extra["kernel"] = "linked";
   if (!kernel_directory.empty()) {

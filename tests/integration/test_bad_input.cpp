@@ -154,9 +154,18 @@ using SceneText = std::vector<std::pair<std::string, Table>>;
 SceneText modal_scene() {
   return {
       {"beam", {{"rho", "1.2"}, {"E", "7.0e10"}, {"S", "4.0e-4"}, {"I", "2.0e-7"}, {"L", "10.0"}}},
-      {"model", {{"method", "\"present\""}, {"stretch", "2"}, {"bending", "3"}, {"stretch_treatment", "\"dynamic\""}}},
+      {"model",
+       {{"method", "\"present\""},
+        {"stretch", "2"},
+        {"bending", "3"},
+        {"stretch_treatment", "\"dynamic\""},
+        {"mode_family", "\"cantilever\""}}},
       {"loads.torque",
-       {{"type", "\"torque\""}, {"at", "0.0"}, {"history", "\"smooth-trapezoid\""}, {"max", "40.0"}, {"rise", "2.0"},
+       {{"type", "\"torque\""},
+        {"at", "0.0"},
+        {"history", "\"smooth-trapezoid\""},
+        {"max", "40.0"},
+        {"rise", "2.0"},
         {"duration", "5.0"}}},
       {"loads.force",
        {{"type", "\"force\""},
@@ -165,7 +174,8 @@ SceneText modal_scene() {
         {"history", "\"scaled\""},
         {"of", "\"torque\""},
         {"factor", "0.1"}}},
-      {"initial", {{"x", "0.0"}, {"y", "0.0"}, {"theta", "0.5"}, {"vx", "0.0"}, {"vy", "0.0"}, {"omega", "0.0"}}},
+      {"initial",
+       {{"x", "0.0"}, {"y", "0.0"}, {"theta", "0.5"}, {"vx", "0.0"}, {"vy", "0.0"}, {"omega", "0.0"}}},
       {"integrator",
        {{"stepper", "\"rkf45\""},
         {"rtol", "1e-6"},
@@ -413,22 +423,84 @@ TEST(BadInput, EverySceneKeyWithEveryHostileValue) {
       }
   }
   // Every key of the scene format is covered (docs/spec.md, README "Scenes").
-  for (const char* k : {"beam.rho", "beam.E", "beam.S", "beam.I", "beam.L", "beam.EA", "beam.EI", "beam.alpha",
-                        "model.method", "model.stretch", "model.bending", "model.stretch_treatment", "loads.torque.type",
-                        "loads.torque.at", "loads.torque.at_ratio", "loads.force.direction", "loads.torque.history",
-                        "loads.torque.max", "loads.torque.duration", "loads.torque.rise", "loads.torque.value",
-                        "loads.torque.start", "loads.torque.end", "loads.torque.times", "loads.torque.values",
-                        "loads.force.of", "loads.force.factor", "loads.torque.final", "initial.x", "initial.y",
-                        "initial.theta", "initial.theta_deg", "initial.vx", "initial.vy", "initial.omega", "motion.type",
-                        "motion.hub_radius", "motion.angular_velocity.history", "motion.angular_velocity.final",
-                        "motion.angle.max", "integrator.stepper", "integrator.rtol", "integrator.atol",
-                        "integrator.first_step", "integrator.step_floor", "integrator.step_budget",
-                        "integrator.mass_solve", "integrator.rcond_floor", "output.t_end", "output.interval",
-                        "output.max_samples", "fe.scheme", "fe.elements", "fe.rho_infinity", "fe.time_step",
-                        "fe.adaptive", "fe.newton_tol", "fe.newton_max_iterations", "fe.shear_factor", "fe.poisson",
-                        "root.type", "root.stiffness", "root.damping", "gravity.g", "tip.mass", "tip.inertia", "tip.offset",
-                        "hub.mass", "hub.inertia", "hub.radius", "loads.motor.on", "beam.eta_EI", "damping.ratios",
-                        "beam.rho.s", "beam.rho.value", "beam.I.s", "beam.I.value"})
+  for (const char* k : {"beam.rho",
+                        "beam.E",
+                        "beam.S",
+                        "beam.I",
+                        "beam.L",
+                        "beam.EA",
+                        "beam.EI",
+                        "beam.alpha",
+                        "model.method",
+                        "model.stretch",
+                        "model.bending",
+                        "model.stretch_treatment",
+                        "model.mode_family",
+                        "loads.torque.type",
+                        "loads.torque.at",
+                        "loads.torque.at_ratio",
+                        "loads.force.direction",
+                        "loads.torque.history",
+                        "loads.torque.max",
+                        "loads.torque.duration",
+                        "loads.torque.rise",
+                        "loads.torque.value",
+                        "loads.torque.start",
+                        "loads.torque.end",
+                        "loads.torque.times",
+                        "loads.torque.values",
+                        "loads.force.of",
+                        "loads.force.factor",
+                        "loads.torque.final",
+                        "initial.x",
+                        "initial.y",
+                        "initial.theta",
+                        "initial.theta_deg",
+                        "initial.vx",
+                        "initial.vy",
+                        "initial.omega",
+                        "motion.type",
+                        "motion.hub_radius",
+                        "motion.angular_velocity.history",
+                        "motion.angular_velocity.final",
+                        "motion.angle.max",
+                        "integrator.stepper",
+                        "integrator.rtol",
+                        "integrator.atol",
+                        "integrator.first_step",
+                        "integrator.step_floor",
+                        "integrator.step_budget",
+                        "integrator.mass_solve",
+                        "integrator.rcond_floor",
+                        "output.t_end",
+                        "output.interval",
+                        "output.max_samples",
+                        "fe.scheme",
+                        "fe.elements",
+                        "fe.rho_infinity",
+                        "fe.time_step",
+                        "fe.adaptive",
+                        "fe.newton_tol",
+                        "fe.newton_max_iterations",
+                        "fe.shear_factor",
+                        "fe.poisson",
+                        "root.type",
+                        "root.stiffness",
+                        "root.damping",
+                        "gravity.g",
+                        "tip.mass",
+                        "tip.inertia",
+                        "tip.offset",
+                        "hub.mass",
+                        "hub.inertia",
+                        "hub.radius",
+                        "loads.motor.on",
+                        "beam.eta_EI",
+                        "damping.ratios",
+                        "beam.rho.s",
+                        "beam.rho.value",
+                        "beam.I.s",
+                        "beam.I.value"})
     EXPECT_TRUE(keys_done.count(k)) << k << " is not tried";
 }
 
@@ -456,6 +528,7 @@ TEST(BadInput, EverySimulateFlagWithEveryHostileValue) {
       {"--stretch", {}, {"0"}, "0 stretch modes is a valid model"},
       {"--bending", {}, {}, ""},
       {"--stretch-treatment", {}, {}, ""},
+      {"--mode-family", {}, {}, ""},
       {"--rtol", {}, {}, ""},
       {"--atol", {}, {"0"}, "atol = 0 is relative error control only"},
       {"--stepper", {}, {}, ""},
@@ -972,6 +1045,51 @@ TEST(BadInput, DampingKeysAreRefusedByName) {
       run_case({"simulate", "scene.toml", "--bending", "5", "--out", "{work}/out", "--quiet"}, {{"scene.toml", text}});
   expect_refused("--bending above the ratios", o,
                  {"scene.toml:" + std::to_string(lines["damping.ratios"]) + ": damping.ratios", "--bending"});
+}
+
+// The static-correction family's refusals (issue 25, docs/scenes.md "mode_family"): each names
+// its file:line and key, exits 2 and writes nothing.
+TEST(BadInput, ModeFamilyIsRefusedByName) {
+  struct Case {
+    std::string what;
+    std::vector<std::tuple<std::string, std::string, std::string>> set;  // table, key, value
+    std::string words;
+  };
+  const std::vector<Case> cases = {
+      {"an unknown family",
+       {{"model", "mode_family", "\"free-free\""}},
+       "expected cantilever or static-correction"},
+      {"two shapes and one bending mode",
+       {{"model", "mode_family", "\"static-correction\""},
+        {"model", "bending", "1"},
+        {"loads.torque", "at", "10.0"},
+        {"loads.force", "at", "10.0"}},
+       "at least 2 bending modes"},
+      {"a field model with a torque inside the span",
+       {{"model", "mode_family", "\"static-correction\""},
+        {"model", "method", "\"nonlinear\""},
+        {"loads.torque", "at", "5.0"}},
+       "inside the span"},
+  };
+  for (const Case& c : cases) {
+    SceneText s = modal_scene();
+    for (const auto& [table, key, value] : c.set) set(s, table, key, value);
+    std::map<std::string, int> lines;
+    const std::string text = render(s, &lines);
+    const Outcome o =
+        run_case({"simulate", "scene.toml", "--out", "{work}/out", "--quiet"}, {{"scene.toml", text}});
+    expect_refused(
+        c.what, o,
+        {"scene.toml:" + std::to_string(lines["model.mode_family"]) + ": model.mode_family", c.words});
+  }
+  // The flag: named in the message.
+  SceneText s = modal_scene();
+  set(s, "loads.torque", "at", "5.0");
+  const Outcome o = run_case({"simulate", "scene.toml", "--method", "consistent", "--mode-family",
+                              "static-correction", "--out", "{work}/out", "--quiet"},
+                             {{"scene.toml", render(s)}});
+  expect_refused("--mode-family with a field model and a torque inside the span", o,
+                 {"--mode-family", "inside the span"});
 }
 
 // An acyclic chain of 18 scaled loads is not a loop: it runs.

@@ -35,6 +35,9 @@ enum class MassSolve {
 // The FE reference's time integration (fe.hpp): generalized-alpha, or the energy-momentum midpoint
 // rule with a discrete gradient.
 enum class FeScheme { generalized_alpha, energy_momentum };
+// The bending mode functions of a modal run (modes.hpp): the cantilever eigenfunctions, or those
+// with the static deflection shapes of the scene's loads away from the root appended (issue 25).
+enum class ModeFamilyKind { cantilever, static_correction };
 
 template <class E>
 struct ChoiceNames;  // names<E>: {value, name} in the order messages list them
@@ -77,6 +80,12 @@ template <>
 struct ChoiceNames<FeScheme> {
   static constexpr std::array<std::pair<FeScheme, std::string_view>, 2> table{
       {{FeScheme::generalized_alpha, "generalized-alpha"}, {FeScheme::energy_momentum, "energy-momentum"}}};
+};
+
+template <>
+struct ChoiceNames<ModeFamilyKind> {
+  static constexpr std::array<std::pair<ModeFamilyKind, std::string_view>, 2> table{
+      {{ModeFamilyKind::cantilever, "cantilever"}, {ModeFamilyKind::static_correction, "static-correction"}}};
 };
 
 // The name of a value ("present-sym", "quasi-static", "auto").

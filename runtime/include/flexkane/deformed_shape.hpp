@@ -10,7 +10,7 @@
 namespace flexkane {
 
 // The deformed beam in N at the model state y = [q, u] of kernel set `info` (ABI order), with
-// the mode functions of `family` (the run's: its summary's "mode_family"): points (x, y) in m
+// the mode functions of `family` (the run's: make_mode_family(scene, info.n_bending)): points (x, y) in m
 // of the neutral axis at `points` equally spaced stations, r = r_O + (xi + u1) a1 + u2 a2, with
 // u1 = s - 1/2 int (u2')^2 for the present variants and u1 = s for classical (the model's own
 // kinematics, Eq. 10).

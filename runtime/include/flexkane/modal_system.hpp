@@ -60,8 +60,11 @@ Failure kernel_failure(const fk_model_info& info, fk_kernel id, int status, doub
 
 class ModalSystem final : public OdeSystem {
  public:
-  ModalSystem(const fk_model_info& info, const Scene& scene, MassSolve solve = MassSolve::automatic,
-              const ModeFamily& modes = CantileverModes());
+  // The mode functions are the scene's family for this set (make_mode_family(scene,
+  // info.n_bending)): every consumer of the system (runs, linear models, Python's model()) uses the
+  // run's family through family().
+  ModalSystem(const fk_model_info& info, const Scene& scene, MassSolve solve = MassSolve::automatic);
+  const ModeFamily& family() const { return *family_; }
 
   const fk_model_info& info() const { return info_; }
   int n() const { return n_; }
@@ -145,6 +148,7 @@ class ModalSystem final : public OdeSystem {
   const fk_model_info& info_;
   int n_;
   MassSolve solve_;
+  std::shared_ptr<const ModeFamily> family_;
   KernelLoads loads_;
   std::vector<double> c_;  // the kernels' constants (from the parameters)
   std::vector<double> c2_;  // modal dashpots (damping ratios), N s/m per unit q2_k

@@ -28,7 +28,8 @@ namespace flexkane {
 // ModelError / KernelError for a scene or model that cannot be set up, EnvironmentError for
 // method fe in a build without the FE, and Interrupted on a stop request unless
 // options.keep_interrupted. For the FE, options.kernels, kernel_directory, model, mass_health,
-// mass_singular_value, interpolation and mode_family do not apply (a kernel set is refused).
+// mass_singular_value and interpolation do not apply (a kernel set is refused), nor the scene's
+// model.mode_family.
 RunResult run(const Scene& scene, const SimulateOptions& options = {});
 
 // A run whose model is a kernel set by directory (options.kernel_directory, as simulate --kernel

@@ -233,6 +233,9 @@ struct Scene {
   // dynamic, or quasi-static: the stretch modes condensed (q1dot = q1ddot = 0), so their high
   // frequencies do not limit the step.
   StretchTreatment stretch_treatment = StretchTreatment::dynamic;
+  // [model] mode_family: the bending mode functions of the modal methods (modes.hpp); the FE has
+  // none. static-correction appends the static shapes of the loads away from the root (issue 25).
+  ModeFamilyKind mode_family = ModeFamilyKind::cantilever;
   // [model] kernel = "DIR": a kernel set written by `flexkane generate --out DIR`, resolved
   // against the scene file's directory; empty means shipped or on-demand kernels.
   std::string kernel_directory;
@@ -248,6 +251,22 @@ struct Scene {
   Output output;
   FeSettings fe;
 };
+
+// The static deflection of the clamped beam under one of the scene's loads away from the root
+// (issue 25, docs/field_models.md "The static-correction mode family"): a moment at d,
+// x^2/2 up to d and linear beyond; a lateral force at d, x^2 (3d - x) up to d and linear beyond.
+struct StaticShape {
+  enum class Kind { moment, force } kind = Kind::moment;
+  double at = 0;     // d, m from the left end O
+  std::string load;  // the scene's load that asks for it (its table name)
+};
+const char* to_string(StaticShape::Kind kind);  // "moment", "force"
+
+// The shapes a static-correction family appends for this scene: one for the torque point and one
+// for the force point when they lie away from the root (d > 0) and act on the beam (not on a hub);
+// a force along a1 (axial in A) bends nothing and asks for none; distributed loads ask for none.
+// The moment's first, then the force's; at most two (a modal set carries one point of each).
+std::vector<StaticShape> static_shapes(const Scene& scene);
 
 // A direction's name ("n1", "n2", "a1", "a2") and back; nullopt for any other name.
 std::string direction_name(Direction d);

@@ -42,9 +42,6 @@ struct SimulateOptions {
   // a multiple of the step's tolerance atol + rtol |y| (max over the components). A diagnostic:
   // its evaluations leave the trajectory alone but count in rhs_evals and cpu_s.
   bool measure_interpolation = false;
-  // The mode functions the kernels' modal integrals are evaluated with (make_mode_family); the
-  // summary names it ("mode_family"), and deformed_shape needs the same one.
-  std::string mode_family = "cantilever";
   // On a stop request (SIGINT, SIGTERM: interrupt.hpp) the run ends at its next step. false:
   // it throws Interrupted (batches, whose partial results mean nothing); true: it returns what it
   // computed, failure "interrupted" (status "interrupted" in the summary), as `flexkane

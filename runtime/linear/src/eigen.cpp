@@ -76,14 +76,13 @@ void number_modes(std::vector<Mode>& modes) {
   }
 }
 
-void analyze(LinearModel& lm, const fk_model_info& info, double L, int stations) {
+void analyze(LinearModel& lm, const fk_model_info& info, const ModeFamily& family, double L, int stations) {
   const Eigen::EigenSolver<Eigen::MatrixXd> es(lm.A, true);
   const Eigen::VectorXcd ev = es.eigenvalues();
   const Eigen::MatrixXcd V = es.eigenvectors();
   const double zero = sort_spectrum(ev, lm);
 
   const int n = info.n, ms = info.n_stretch, mb = info.n_bending;
-  const CantileverModes family;
   lm.stations.clear();
   for (int i = 0; i < stations; ++i) lm.stations.push_back(L * i / (stations - 1));
   lm.modes.clear();

@@ -291,7 +291,7 @@ LinearModel linearize(const Scene& scene, const LinearizeOptions& options) {
   if (p.kind == PointKind::at_time && T > 0)
     lm.notes.push_back("A is the tangent of the run's equations frozen at t = " + num(T) +
                        " s; along a changing run it holds for deviations over a short time");
-  analyze(lm, info, scene.beam.L, options.stations);
+  analyze(lm, info, model.family(), scene.beam.L, options.stations);
   return lm;
 }
 

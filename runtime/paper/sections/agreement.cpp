@@ -40,7 +40,7 @@ DroppedInertia dropped_rotary_inertia(PaperContext& ctx, const Scene& s, const R
     if (std::abs(tip.v[i]) > std::abs(tip.v[at])) at = i;
   const fk_model_info& info = find_kernel(kernel_request(s), ctx.options().kernels);
   const int points = 101;
-  const auto family = make_mode_family(run.extra.value("mode_family", "cantilever"));  // the run's
+  const auto family = make_mode_family(s, info.n_bending);  // the run's: its scene's, for its set
   const auto shape = deformed_shape(*family, info, run.states.at(at), s.beam.L, points);
   const double c = std::cos(theta.v[at]), sn = std::sin(theta.v[at]), h = s.beam.L / (points - 1);
   double integral = 0;

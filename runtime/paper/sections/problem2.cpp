@@ -15,7 +15,7 @@ namespace {
 // last. Returns false when no instant was within the run.
 bool configurations_chart(PaperContext& ctx, const Scene& p2, const RunResult& run, const std::vector<double>& times) {
   const fk_model_info& info = find_kernel(kernel_request(p2), ctx.options().kernels);
-  const auto family = make_mode_family(run.extra.value("mode_family", "cantilever"));  // the run's
+  const auto family = make_mode_family(p2, info.n_bending);  // the run's: its scene's, for its set
   std::vector<std::string> names;
   std::vector<TimeSeries> cols;
   Chart c;

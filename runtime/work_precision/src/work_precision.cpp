@@ -244,12 +244,25 @@ WorkPrecisionPlan default_work_precision_plan(bool quick) {
     p.fe_steps = {2e-2, 1e-2, 4e-3, 2e-3, 1e-3, 5e-4};
     p.energy_momentum_min_step = 0;
     p.check_reference = true;
+    p.static_correction_mode_sets = {{0, 4}, {0, 5}, {2, 3}, {2, 4}, {2, 5}, {2, 6}};
   }
   p.quasi_static_tolerances = {1e-4, 1e-7};
   return p;
 }
 
-std::size_t planned_runs(const WorkPrecisionPlan& plan) {
+namespace {
+// Whether the static-correction family applies to a method and set on this scene (docs/scenes.md).
+bool static_correction_applies(const Scene& scene, const std::string& method, int nb) {
+  const std::vector<StaticShape> shapes = static_shapes(scene);
+  if (shapes.empty() || nb < static_cast<int>(shapes.size())) return false;
+  const bool field = method == "consistent" || method == "nonlinear";
+  return !field || std::all_of(shapes.begin(), shapes.end(),
+                               [&](const StaticShape& x) { return x.at >= scene.beam.L; });
+}
+constexpr double kStaticCorrectionTolerances[] = {1e-2, 1e-4, 1e-6};
+}  // namespace
+
+std::size_t planned_runs(const WorkPrecisionPlan& plan, const Scene* scene) {
   std::size_t n = 0;
   for (auto [ns, nb] : plan.mode_sets) {
     if (nb > plan.max_bending) continue;
@@ -265,6 +278,11 @@ std::size_t planned_runs(const WorkPrecisionPlan& plan) {
   for (auto [ns, nb] : plan.field_large_mode_sets)
     n += plan.field_methods.size() * (2 + plan.implicit_tolerances.size() + (ns > 0 ? 2 : 0));
   for (double h : plan.fe_steps) n += plan.fe_elements.size() * (h < plan.energy_momentum_min_step ? 1 : 2);
+  if (scene)
+    for (const std::string& method : plan.static_correction_methods)
+      for (const auto& set : plan.static_correction_mode_sets)
+        if (static_correction_applies(*scene, method, set.second))
+          n += std::size(kStaticCorrectionTolerances) + 1;
   return n;
 }
 
@@ -314,8 +332,9 @@ std::vector<SweepRun> sweep_queue(const Scene& base, const WorkPrecisionPlan& pl
     queue.push_back({method, setting, std::move(job)});
   };
   auto modal = [&](const std::string& method, int ns, int nb, const char* stepper, double rtol,
-                   const std::string& treatment) {
+                   const std::string& treatment, ModeFamilyKind family = ModeFamilyKind::cantilever) {
     Scene s = base;
+    s.mode_family = family;
     s.method = choice_named<Method>(method);
     s.stretch = ns;
     s.bending = nb;
@@ -328,6 +347,7 @@ std::vector<SweepRun> sweep_queue(const Scene& base, const WorkPrecisionPlan& pl
     o.mass_health = false;
     std::string setting = std::to_string(ns) + "x" + std::to_string(nb) + " " + stepper + " rtol=" + num(rtol);
     if (treatment != "dynamic") setting += " stretch=quasi-static";
+    if (family != ModeFamilyKind::cantilever) setting += " " + to_string(family);
     add(method, setting, [s, o] { return run(s, o); });
   };
 
@@ -363,6 +383,13 @@ std::vector<SweepRun> sweep_queue(const Scene& base, const WorkPrecisionPlan& pl
     }
   }
   for (double tol : plan.tolerances) modal("classical", 2, 3, "rkf45", tol, "dynamic");
+  for (const std::string& method : plan.static_correction_methods)
+    for (auto [ns, nb] : plan.static_correction_mode_sets) {
+      if (!static_correction_applies(base, method, nb)) continue;
+      for (double tol : kStaticCorrectionTolerances)
+        modal(method, ns, nb, "rkf45", tol, "dynamic", ModeFamilyKind::static_correction);
+      modal(method, ns, nb, "rk8pd", 1e-8, "dynamic", ModeFamilyKind::static_correction);
+    }
 
   for (int e : plan.fe_elements)
     for (double h : plan.fe_steps)

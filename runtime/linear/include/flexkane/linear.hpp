@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "flexkane/kernels.hpp"
+#include "flexkane/modes.hpp"
 #include "flexkane/scene.hpp"
 
 namespace flexkane::linear {
@@ -90,8 +91,10 @@ struct LinearizeOptions {
 // as the model's set-up does. Method fe: fe_linearize (below).
 LinearModel linearize(const Scene& scene, const LinearizeOptions& options);
 
-// The eigen-analysis of a model's A (fills eigenvalues, modes, stations): used by linearize.
-void analyze(LinearModel& model, const fk_model_info& info, double length, int stations);
+// The eigen-analysis of a model's A (fills eigenvalues, modes, stations), the shapes at the
+// stations from the run's mode family (ModalSystem::family): used by linearize.
+void analyze(LinearModel& model, const fk_model_info& info, const ModeFamily& family, double length,
+             int stations);
 
 // The Jacobian of the free system's y' = F(y) at state y (2n), time t, by central differences of
 // ModalSystem::rhs: the check of A (tests) and a fallback for nothing else.

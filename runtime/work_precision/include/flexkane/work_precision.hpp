@@ -45,6 +45,11 @@ struct WorkPrecisionPlan {
   std::vector<double> implicit_tolerances = {1e-4, 1e-6};
   std::vector<std::pair<int, int>> field_large_mode_sets;
   double large_tolerance = 1e-6;
+  // The static-correction mode family (issue 25, docs/field_models.md): these methods and sets
+  // again with it, rkf45 at 1e-2, 1e-4 and 1e-6 and rk8pd at 1e-8, on scenes with a load away from the
+  // root (consistent and nonlinear only with the loads at the free end: docs/scenes.md).
+  std::vector<std::string> static_correction_methods = {"present", "consistent", "nonlinear"};
+  std::vector<std::pair<int, int>> static_correction_mode_sets;
   // The classical method: 2x3, rkf45 at every tolerance.
   // FE runs: every element count x step, generalized-alpha; energy-momentum too at steps of at
   // least energy_momentum_min_step (it stays stable where generalized-alpha without dissipation
@@ -104,8 +109,9 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
 // reference elements and step. The command line checks it (validate_scene) before any work.
 Scene reference_scene(const Scene& scene, const WorkPrecisionPlan& plan);
 
-// How many runs the plan makes besides the reference (for progress).
-std::size_t planned_runs(const WorkPrecisionPlan& plan);
+// How many runs the plan makes besides the reference (for progress); the static-correction runs
+// only with the scene they apply to.
+std::size_t planned_runs(const WorkPrecisionPlan& plan, const Scene* scene = nullptr);
 
 // The rows of `fastest` (path: of `fastest_path`) for these points, levels in m.
 // A level below `reference_error` (m) is marked as below the reference's own error estimate.
