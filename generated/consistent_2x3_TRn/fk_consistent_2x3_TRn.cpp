@@ -916,6 +916,68 @@ inline double fk_lane_sum(V x) {
   for (int l = 0; l < kLanes; ++l) s += x[l];
   return s;
 }
+// out[i] = the sum of acc[i]'s lanes for i < count; with AVX four accumulators at a time, transposed
+// and added (two horizontal adds and one store for four sums).
+inline void fk_lane_sums(const V* acc, int count, double* out) {
+  int i = 0;
+#if FK_LANES_AVX
+  for (; i + 4 <= count; i += 4) {
+    const __m256d h0 = _mm256_hadd_pd(acc[i], acc[i + 1]), h1 = _mm256_hadd_pd(acc[i + 2], acc[i + 3]);
+    _mm256_storeu_pd(out + i,
+                     _mm256_add_pd(_mm256_permute2f128_pd(h0, h1, 0x20), _mm256_permute2f128_pd(h0, h1, 0x31)));
+  }
+#endif
+  for (; i < count; ++i) out[i] = fk_lane_sum(acc[i]);
+}
+
+// One point of a point table in each lane (the lanes' points `stride` apart): its contributions
+// to the nested integrals added to dF, dFk, dG and, with kSecond, dH, dGQ, dGU.
+template <bool kRates, bool kSecond>
+inline int add_point_lanes(const double* point, int stride, const double* q2, const double* u, V& dF, V* dFk,
+                           V& dG, V* dH, V* dGQ, V* dGU) {
+  (void)u;
+  (void)dG;
+  (void)dH;
+  (void)dGQ;
+  (void)dGU;
+  const V wi = fk_gather(point, stride, 0);
+  V b1[kBending], w = {}, wd = {};
+  for (int k = 0; k < kBending; ++k) {
+    b1[k] = fk_gather(point, stride, 1 + k);
+    w += b1[k] * q2[k];
+    if constexpr (kRates) wd += b1[k] * u[kStretch + k];
+  }
+  (void)wd;
+      V f_value = {}, f_slope = {}, f_rate = {}, f_curv = {}, f_rate_w = {}, f_rate_wd = {};
+  {
+        f_value = fk_v(w * w * (1.0/2.0));
+        f_slope = fk_v(w);
+        f_rate = fk_v(wd * wd);
+        f_curv = fk_v(1.0);
+        f_rate_wd = fk_v(wd * 2.0);
+      }
+  (void)f_rate;
+  (void)f_curv;
+  (void)f_rate_w;
+  (void)f_rate_wd;
+  dF += wi * f_value;
+  const V a = wi * f_slope;
+  for (int k = 0; k < kBending; ++k) dFk[k] += a * b1[k];
+  if constexpr (kRates) dG += wi * f_rate;
+  if constexpr (kSecond) {
+    const V h = wi * f_curv;
+    for (int k = 0, idx = 0; k < kBending; ++k) {
+      const V hk = h * b1[k];
+      for (int j = 0; j <= k; ++j, ++idx) dH[idx] += hk * b1[j];
+    }
+    if constexpr (kRates)
+      for (int k = 0; k < kBending; ++k) {
+        dGQ[k] += wi * f_rate_w * b1[k];
+        dGU[k] += wi * f_rate_wd * b1[k];
+      }
+  }
+  return FK_OK;
+}
 
 // The nested integrals at the outer nodes g .. g + kLanes - 1 (the lanes), from their values at
 // node g - 1 (Fp, Fkp, Gp and, with kSecond, Hp, GQp, GUp: scalar, which become the last lane's).
@@ -956,43 +1018,10 @@ inline int nested_lanes(const double* table, const V* pairs, const double* q, co
     const double* q2 = q + kStretch;
     V dF = {}, dG = {}, dFk[kBending] = {}, dH[kSecond ? kPairs : 1] = {}, dGQ[kBending] = {},
       dGU[kBending] = {};
-    for (int i = 0; i < kInner; ++i) {
-      const double* point = table + i * kPointStride;  // lane l: panel g + l
-      const V wi = fk_gather(point, kInner * kPointStride, 0);
-      V b1[kBending], w = {}, wd = {};
-      for (int k = 0; k < kBending; ++k) {
-        b1[k] = fk_gather(point, kInner * kPointStride, 1 + k);
-        w += b1[k] * q2[k];
-        if constexpr (kRates) wd += b1[k] * u[kStretch + k];
-      }
-      (void)wd;
-      V f_value = {}, f_slope = {}, f_rate = {}, f_curv = {}, f_rate_w = {}, f_rate_wd = {};
-      {
-        f_value = fk_v(w * w * (1.0/2.0));
-        f_slope = fk_v(w);
-        f_rate = fk_v(wd * wd);
-        f_curv = fk_v(1.0);
-        f_rate_wd = fk_v(wd * 2.0);
-      }
-      (void)f_rate;
-      (void)f_curv;
-      (void)f_rate_w;
-      (void)f_rate_wd;
-      dF += wi * f_value;
-      const V a = wi * f_slope;
-      for (int k = 0; k < kBending; ++k) dFk[k] += a * b1[k];
-      if constexpr (kRates) dG += wi * f_rate;
-      if constexpr (kSecond) {
-        const V h = wi * f_curv;
-        for (int k = 0, idx = 0; k < kBending; ++k)
-          for (int j = 0; j <= k; ++j, ++idx) dH[idx] += h * b1[j] * b1[k];
-        if constexpr (kRates)
-          for (int k = 0; k < kBending; ++k) {
-            dGQ[k] += wi * f_rate_w * b1[k];
-            dGU[k] += wi * f_rate_wd * b1[k];
-          }
-      }
-    }
+    for (int i = 0; i < kInner; ++i)  // lane l: panel g + l
+      if (add_point_lanes<kRates, kSecond>(table + i * kPointStride, kInner * kPointStride, q2, u, dF, dFk, dG, dH,
+                                           dGQ, dGU) != FK_OK)
+        return FK_OUT_OF_DOMAIN;
     for (int l = 0; l < kLanes; ++l) {
       Fp += dF[l];
       F[l] = Fp;
@@ -1023,6 +1052,25 @@ inline int nested_lanes(const double* table, const V* pairs, const double* q, co
     }
   }
   return FK_OK;
+}
+
+// The nested integrals at a point with a rule of its own (the force's over [0, dR]): its points'
+// contributions added to F, F_k and, with kSecond, H, kLanes points at a time (the points left over
+// by the scalar pass). Not precomputed only.
+template <bool kSecond>
+int nested_sum_lanes(const double* table, int count, const double* q, double& F, double* Fk, double* H) {
+  V dF = {}, dG = {}, dFk[kBending] = {}, dH[kSecond ? kPairs : 1] = {};
+  const int grouped = count - count % kLanes;
+  for (int i = 0; i < grouped; i += kLanes)
+    if (add_point_lanes<false, kSecond>(table + i * kPointStride, kPointStride, q + kStretch, nullptr, dF, dFk, dG,
+                                        dH, nullptr, nullptr) != FK_OK)
+      return FK_OUT_OF_DOMAIN;
+  F += fk_lane_sum(dF);
+  for (int k = 0; k < kBending; ++k) Fk[k] += fk_lane_sum(dFk[k]);
+  if constexpr (kSecond)
+    for (int j = 0; j < kPairs; ++j) H[j] += fk_lane_sum(dH[j]);
+  double G = 0;
+  return nested<false, kSecond>(table + grouped * kPointStride, count - grouped, nullptr, q, nullptr, F, Fk, G, H);
 }
 
 // One lane group's node code, printed with vector locals: the forcing Jacobian's (into jacc), the
@@ -1407,7 +1455,7 @@ int jacobian_lanes(const double* q, const double* u, const double* c, const doub
                             : mass_jacobian_node(q, u, c, a, nd, F, G, Fk, H, GQ, GU, acc);
     if (rc != FK_OK) return rc;
   }
-  for (int i = 0; i < kSums; ++i) sums[i] = fk_lane_sum(acc[i]);
+  fk_lane_sums(acc, kSums, sums);
   return FK_OK;
 }
 
@@ -1498,9 +1546,9 @@ int jacobians_lanes(const double* q, const double* u, const double* c, const dou
         mass_node(q, u, c, a, nd, F, G, Fk, H, GQ, GU, macc) != FK_OK)
       return FK_OUT_OF_DOMAIN;
   }
-  for (int i = 0; i < 2 * kN * kN; ++i) jsums[i] = fk_lane_sum(jacc[i]);
-  for (int i = 0; i < kN * kN; ++i) dsums[i] = fk_lane_sum(dacc[i]);
-  for (int j = 0; j < 33; ++j) msums[j] = fk_lane_sum(macc[j]);
+  fk_lane_sums(jacc, 2 * kN * kN, jsums);
+  fk_lane_sums(dacc, kN * kN, dsums);
+  fk_lane_sums(macc, 33, msums);
   return FK_OK;
 }
 
@@ -1615,8 +1663,8 @@ int mass_forcing_lanes(const double* q, const double* u, const double* c, double
       acc[7] = fk_v(W * (A2 * (-t11 + t12 - t13) + A1 * t16) + acc[7]);
     }
   }
-  for (int j = 0; j < 33; ++j) maccs[j] = fk_lane_sum(macc[j]);
-  for (int r = 0; r < kN; ++r) accs[r] = fk_lane_sum(acc[r]);
+  fk_lane_sums(macc, 33, maccs);
+  fk_lane_sums(acc, kN, accs);
   return FK_OK;
 }
 
@@ -1632,6 +1680,15 @@ inline bool lanes_here() {
 #else
   return true;
 #endif
+}
+
+// nested over a rule of its own (the force's), in lanes where they run (nested_sum_lanes).
+template <bool kSecond>
+inline int nested_sum(const double* table, int count, const double* pairs, const double* q, double& F, double* Fk,
+                      double& G, double* H = nullptr) {
+  if constexpr (!kPrecomputed)
+    if (lanes_here()) return nested_sum_lanes<kSecond>(table, count, q, F, Fk, H);
+  return nested<false, kSecond>(table, count, pairs, q, nullptr, F, Fk, G, H);
 }
 
 // The kernels' bodies; the exported functions (one per row of FK_KERNEL_TABLE) call them below.
@@ -1951,7 +2008,7 @@ int forcing_body(double t, const double* q, const double* u, const double* loads
   (void)s1T;
   double FR = 0, GR = 0, FkR[kBending] = {};
   if (c[kForceLength] != 0 &&
-      nested<false>(c + kForceTable, kForce, c + kEndPairs + kPairs, q, nullptr, FR, FkR, GR) != FK_OK)
+      nested_sum<false>(c + kForceTable, kForce, c + kEndPairs + kPairs, q, FR, FkR, GR) != FK_OK)
     return FK_OUT_OF_DOMAIN;
   double sR = 0, u2R = 0;
   {
@@ -2256,8 +2313,8 @@ int forcing_jacobian_body(double t, const double* q, const double* u, const doub
   }
   (void)s1T;
   double FR = 0, GR = 0, FkR[kBending] = {}, HRl[kPairs] = {};
-  if (c[kForceLength] != 0 && nested<false, true>(c + kForceTable, kForce, c + kEndPairs + kPairs, q,
-                                                  nullptr, FR, FkR, GR, HRl) != FK_OK)
+  if (c[kForceLength] != 0 &&
+      nested_sum<true>(c + kForceTable, kForce, c + kEndPairs + kPairs, q, FR, FkR, GR, HRl) != FK_OK)
     return FK_OUT_OF_DOMAIN;
   const double* HR = kPrecomputed ? c + kEndPairs + kPairs : HRl;
   (void)HR;
@@ -2728,7 +2785,7 @@ int mass_forcing_body(double t, const double* q, const double* u, const double* 
   (void)s1T;
   double FR = 0, GR = 0, FkR[kBending] = {};
   if (c[kForceLength] != 0 &&
-      nested<false>(c + kForceTable, kForce, c + kEndPairs + kPairs, q, nullptr, FR, FkR, GR) != FK_OK)
+      nested_sum<false>(c + kForceTable, kForce, c + kEndPairs + kPairs, q, FR, FkR, GR) != FK_OK)
     return FK_OUT_OF_DOMAIN;
   double sR = 0, u2R = 0;
   {
@@ -2843,8 +2900,8 @@ int jacobians_body(double t, const double* q, const double* u, const double* loa
   }
   (void)s1T;
   double FR = 0, GR = 0, FkR[kBending] = {}, HRl[kPairs] = {};
-  if (c[kForceLength] != 0 && nested<false, true>(c + kForceTable, kForce, c + kEndPairs + kPairs, q,
-                                                  nullptr, FR, FkR, GR, HRl) != FK_OK)
+  if (c[kForceLength] != 0 &&
+      nested_sum<true>(c + kForceTable, kForce, c + kEndPairs + kPairs, q, FR, FkR, GR, HRl) != FK_OK)
     return FK_OUT_OF_DOMAIN;
   const double* HR = kPrecomputed ? c + kEndPairs + kPairs : HRl;
   (void)HR;

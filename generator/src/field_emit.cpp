@@ -816,9 +816,9 @@ std::string FieldSetEmitter::load_points(const std::vector<ex>& uses, bool secon
     if (second)
       text +=
           "  double FR = 0, GR = 0, FkR[kBending] = {}, HRl[kPairs] = {};\n"
-          "  if (c[kForceLength] != 0 && nested<false, true>(c + kForceTable, kForce, c + kEndPairs + "
-          "kPairs, q,\n"
-          "                                                  nullptr, FR, FkR, GR, HRl) != FK_OK)\n"
+          "  if (c[kForceLength] != 0 &&\n"
+          "      nested_sum<true>(c + kForceTable, kForce, c + kEndPairs + kPairs, q, FR, FkR, GR, HRl) != "
+          "FK_OK)\n"
           "    return FK_OUT_OF_DOMAIN;\n"
           "  const double* HR = kPrecomputed ? c + kEndPairs + kPairs : HRl;\n"
           "  (void)HR;\n";
@@ -826,8 +826,7 @@ std::string FieldSetEmitter::load_points(const std::vector<ex>& uses, bool secon
       text +=
           "  double FR = 0, GR = 0, FkR[kBending] = {};\n"
           "  if (c[kForceLength] != 0 &&\n"
-          "      nested<false>(c + kForceTable, kForce, c + kEndPairs + kPairs, q, nullptr, FR, FkR, GR) != "
-          "FK_OK)\n"
+          "      nested_sum<false>(c + kForceTable, kForce, c + kEndPairs + kPairs, q, FR, FkR, GR) != FK_OK)\n"
           "    return FK_OUT_OF_DOMAIN;\n";
     ex s = 0, u2 = 0;
     for (int i = 0; i < m_; ++i) s += Rp.phi1[0][i] * d_.q1[i];
