@@ -916,6 +916,24 @@ inline double fk_lane_sum(V x) {
   for (int l = 0; l < kLanes; ++l) s += x[l];
   return s;
 }
+// The running sum `run` continued over d's lanes: out[l] = run + d[0] + ... + d[l], then run =
+// out[kLanes - 1]. With AVX a prefix sum in the register (two shifts and adds), otherwise in a
+// local: the chain of adds through `run` itself was a store and a load each.
+inline void fk_prefix(double& run, V d, V& out) {
+#if FK_LANES_AVX
+  const V s1 = d + _mm256_shuffle_pd(_mm256_permute2f128_pd(d, d, 0x08), d, 4);  // d0, d0+d1, d1+d2, d2+d3
+  const V s2 = s1 + _mm256_permute2f128_pd(s1, s1, 0x08);                       // the prefix sums
+  out = s2 + run;
+  run = out[3];
+#else
+  double r = run;
+  for (int l = 0; l < kLanes; ++l) {
+    r += d[l];
+    out[l] = r;
+  }
+  run = r;
+#endif
+}
 // out[i] = the sum of acc[i]'s lanes for i < count; with AVX four accumulators at a time, transposed
 // and added (two horizontal adds and one store for four sums).
 inline void fk_lane_sums(const V* acc, int count, double* out) {
@@ -1022,33 +1040,16 @@ inline int nested_lanes(const double* table, const V* pairs, const double* q, co
       if (add_point_lanes<kRates, kSecond>(table + i * kPointStride, kInner * kPointStride, q2, u, dF, dFk, dG, dH,
                                            dGQ, dGU) != FK_OK)
         return FK_OUT_OF_DOMAIN;
-    for (int l = 0; l < kLanes; ++l) {
-      Fp += dF[l];
-      F[l] = Fp;
-      if constexpr (kRates) {
-        Gp += dG[l];
-        G[l] = Gp;
-      }
-    }
-    for (int k = 0; k < kBending; ++k)
-      for (int l = 0; l < kLanes; ++l) {
-        Fkp[k] += dFk[k][l];
-        Fk[k][l] = Fkp[k];
-      }
+    fk_prefix(Fp, dF, F);
+    if constexpr (kRates) fk_prefix(Gp, dG, G);
+    for (int k = 0; k < kBending; ++k) fk_prefix(Fkp[k], dFk[k], Fk[k]);
     if constexpr (kSecond) {
-      for (int j = 0; j < kPairs; ++j)
-        for (int l = 0; l < kLanes; ++l) {
-          Hp[j] += dH[j][l];
-          H[j][l] = Hp[j];
-        }
+      for (int j = 0; j < kPairs; ++j) fk_prefix(Hp[j], dH[j], H[j]);
       if constexpr (kRates)
-        for (int k = 0; k < kBending; ++k)
-          for (int l = 0; l < kLanes; ++l) {
-            GQp[k] += dGQ[k][l];
-            GQ[k][l] = GQp[k];
-            GUp[k] += dGU[k][l];
-            GU[k][l] = GUp[k];
-          }
+        for (int k = 0; k < kBending; ++k) {
+          fk_prefix(GQp[k], dGQ[k], GQ[k]);
+          fk_prefix(GUp[k], dGU[k], GU[k]);
+        }
     }
   }
   return FK_OK;

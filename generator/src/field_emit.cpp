@@ -826,7 +826,8 @@ std::string FieldSetEmitter::load_points(const std::vector<ex>& uses, bool secon
       text +=
           "  double FR = 0, GR = 0, FkR[kBending] = {};\n"
           "  if (c[kForceLength] != 0 &&\n"
-          "      nested_sum<false>(c + kForceTable, kForce, c + kEndPairs + kPairs, q, FR, FkR, GR) != FK_OK)\n"
+          "      nested_sum<false>(c + kForceTable, kForce, c + kEndPairs + kPairs, q, FR, FkR, GR) != "
+          "FK_OK)\n"
           "    return FK_OUT_OF_DOMAIN;\n";
     ex s = 0, u2 = 0;
     for (int i = 0; i < m_; ++i) s += Rp.phi1[0][i] * d_.q1[i];
