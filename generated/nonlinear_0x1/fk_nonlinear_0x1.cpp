@@ -243,7 +243,8 @@ inline void add_pairs(const double* table, int count, double* pairs) {
 // and are added once at the end (docs/kernel_bench.md, "SIMD across nodes").
 #if FK_LANES_AVX
 #pragma GCC push_options
-#pragma GCC target("avx")
+#pragma GCC target("avx,fma")
+#pragma GCC optimize("fp-contract=fast")
 typedef double V __attribute__((vector_size(32)));
 inline V fk_sqrt(V x) { return _mm256_sqrt_pd(x); }
 #else
@@ -857,7 +858,7 @@ int mass_forcing_lanes(const double* q, const double* u, const double* c, double
 // Whether mass_forcing_lanes runs here (the AVX form: where the processor has AVX).
 inline bool lanes_here() {
 #if FK_LANES_AVX
-  static const bool avx = __builtin_cpu_supports("avx");
+  static const bool avx = __builtin_cpu_supports("avx") && __builtin_cpu_supports("fma");
   return avx;
 #else
   return true;
