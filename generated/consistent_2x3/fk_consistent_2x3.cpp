@@ -877,9 +877,10 @@ inline void add_pairs(const double* table, int count, double* pairs) {
 
 
 // SIMD across the outer nodes: mass_forcing's nodes kLanes at a time, one in each lane of V (GCC's
-// and Clang's vector extension). With GCC on x86-64, 4 doubles compiled for AVX (this region only,
-// chosen at run time where the processor has it; elsewhere the scalar loop runs every node);
-// otherwise 2 doubles, SSE2's or NEON's width, which need no flag. The node code is the scalar
+// and Clang's vector extension). With GCC on x86-64, 4 doubles compiled for AVX with FMA and its
+// contraction of products and sums (this region only, chosen at run time where the processor has
+// both; elsewhere the scalar loop runs every node; docs/kernel_bench.md, "The lanes' own work and
+// FMA"); otherwise 2 doubles, SSE2's or NEON's width, which need no flag. The node code is the scalar
 // loop's, printed with V for its locals (field_emit.cpp, lane_text); the node sums stay in lanes
 // and are added once at the end (docs/kernel_bench.md, "SIMD across nodes").
 #if FK_LANES_AVX
@@ -1674,11 +1675,11 @@ int mass_forcing_lanes(const double* q, const double* u, const double* c, double
 #pragma GCC pop_options
 #endif
 
-// Whether mass_forcing_lanes runs here (the AVX form: where the processor has AVX).
+// Whether the lanes run here (the AVX form: where the processor has AVX and FMA).
 inline bool lanes_here() {
 #if FK_LANES_AVX
-  static const bool avx = __builtin_cpu_supports("avx") && __builtin_cpu_supports("fma");
-  return avx;
+  static const bool avx_fma = __builtin_cpu_supports("avx") && __builtin_cpu_supports("fma");
+  return avx_fma;
 #else
   return true;
 #endif
