@@ -595,9 +595,19 @@ inline void fk_lane_sums(const V* acc, int count, double* out) {
   for (; i < count; ++i) out[i] = fk_lane_sum(acc[i]);
 }
 
+// to += x, or (kFirst) to = x: the first point of a pass starts its sums, so that they need no
+// zeroing (GCC zeroed them with `rep stos`, a start-up cost each lane group).
+template <bool kFirst>
+inline void fk_add(V& to, V x) {
+  if constexpr (kFirst)
+    to = x;
+  else
+    to += x;
+}
+
 // One point of a point table in each lane (the lanes' points `stride` apart): its contributions
-// to the nested integrals added to dF, dFk, dG and, with kSecond, dH, dGQ, dGU.
-template <bool kRates, bool kSecond>
+// to the nested integrals added to dF, dFk, dG and, with kSecond, dH, dGQ, dGU (kFirst: written).
+template <bool kRates, bool kSecond, bool kFirst = false>
 inline int add_point_lanes(const double* point, int stride, const double* q2, const double* u, V& dF, V* dFk,
                            V& dG, V* dH, V* dGQ, V* dGU) {
   (void)u;
@@ -631,20 +641,20 @@ inline int add_point_lanes(const double* point, int stride, const double* q2, co
   (void)f_curv;
   (void)f_rate_w;
   (void)f_rate_wd;
-  dF += wi * f_value;
+  fk_add<kFirst>(dF, wi * f_value);
   const V a = wi * f_slope;
-  for (int k = 0; k < kBending; ++k) dFk[k] += a * b1[k];
-  if constexpr (kRates) dG += wi * f_rate;
+  for (int k = 0; k < kBending; ++k) fk_add<kFirst>(dFk[k], a * b1[k]);
+  if constexpr (kRates) fk_add<kFirst>(dG, wi * f_rate);
   if constexpr (kSecond) {
     const V h = wi * f_curv;
     for (int k = 0, idx = 0; k < kBending; ++k) {
       const V hk = h * b1[k];
-      for (int j = 0; j <= k; ++j, ++idx) dH[idx] += hk * b1[j];
+      for (int j = 0; j <= k; ++j, ++idx) fk_add<kFirst>(dH[idx], hk * b1[j]);
     }
     if constexpr (kRates)
       for (int k = 0; k < kBending; ++k) {
-        dGQ[k] += wi * f_rate_w * b1[k];
-        dGU[k] += wi * f_rate_wd * b1[k];
+        fk_add<kFirst>(dGQ[k], wi * f_rate_w * b1[k]);
+        fk_add<kFirst>(dGU[k], wi * f_rate_wd * b1[k]);
       }
   }
   return FK_OK;
@@ -677,9 +687,11 @@ inline int nested_lanes(const double* table, const V* pairs, const double* q, co
     }
   } else {
     const double* q2 = q + kStretch;
-    V dF = {}, dG = {}, dFk[kBending] = {}, dH[kSecond ? kPairs : 1] = {}, dGQ[kBending] = {},
-      dGU[kBending] = {};
-    for (int i = 0; i < kInner; ++i)  // lane l: panel g + l
+    V dF, dG, dFk[kBending], dH[kSecond ? kPairs : 1], dGQ[kBending], dGU[kBending];  // the first point's
+    if (add_point_lanes<kRates, kSecond, true>(table, kInner * kPointStride, q2, u, dF, dFk, dG, dH, dGQ, dGU) !=
+        FK_OK)
+      return FK_OUT_OF_DOMAIN;
+    for (int i = 1; i < kInner; ++i)  // lane l: panel g + l
       if (add_point_lanes<kRates, kSecond>(table + i * kPointStride, kInner * kPointStride, q2, u, dF, dFk, dG, dH,
                                            dGQ, dGU) != FK_OK)
         return FK_OUT_OF_DOMAIN;
