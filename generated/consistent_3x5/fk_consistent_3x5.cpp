@@ -2048,14 +2048,16 @@ inline void add_pairs(const double* table, int count, double* pairs) {
 
 
 // SIMD across the outer nodes: mass_forcing's nodes kLanes at a time, one in each lane of V (GCC's
-// and Clang's vector extension). With GCC on x86-64, 4 doubles compiled for AVX (this region only,
-// chosen at run time where the processor has it; elsewhere the scalar loop runs every node);
-// otherwise 2 doubles, SSE2's or NEON's width, which need no flag. The node code is the scalar
+// and Clang's vector extension). With GCC on x86-64, 4 doubles compiled for AVX with FMA and its
+// contraction of products and sums (this region only, chosen at run time where the processor has
+// both; elsewhere the scalar loop runs every node; docs/kernel_bench.md, "The lanes' own work and
+// FMA"); otherwise 2 doubles, SSE2's or NEON's width, which need no flag. The node code is the scalar
 // loop's, printed with V for its locals (field_emit.cpp, lane_text); the node sums stay in lanes
 // and are added once at the end (docs/kernel_bench.md, "SIMD across nodes").
 #if FK_LANES_AVX
 #pragma GCC push_options
-#pragma GCC target("avx")
+#pragma GCC target("avx,fma")
+#pragma GCC optimize("fp-contract=fast")
 typedef double V __attribute__((vector_size(32)));
 inline V fk_sqrt(V x) { return _mm256_sqrt_pd(x); }
 #else
@@ -2086,6 +2088,96 @@ inline double fk_lane_sum(V x) {
   double s = 0;
   for (int l = 0; l < kLanes; ++l) s += x[l];
   return s;
+}
+// The running sum `run` continued over d's lanes: out[l] = run + d[0] + ... + d[l], then run =
+// out[kLanes - 1]. With AVX a prefix sum in the register (two shifts and adds), otherwise in a
+// local: the chain of adds through `run` itself was a store and a load each.
+inline void fk_prefix(double& run, V d, V& out) {
+#if FK_LANES_AVX
+  const V s1 = d + _mm256_shuffle_pd(_mm256_permute2f128_pd(d, d, 0x08), d, 4);  // d0, d0+d1, d1+d2, d2+d3
+  const V s2 = s1 + _mm256_permute2f128_pd(s1, s1, 0x08);                       // the prefix sums
+  out = s2 + run;
+  run = out[3];
+#else
+  double r = run;
+  for (int l = 0; l < kLanes; ++l) {
+    r += d[l];
+    out[l] = r;
+  }
+  run = r;
+#endif
+}
+// out[i] = the sum of acc[i]'s lanes for i < count; with AVX four accumulators at a time, transposed
+// and added (two horizontal adds and one store for four sums).
+inline void fk_lane_sums(const V* acc, int count, double* out) {
+  int i = 0;
+#if FK_LANES_AVX
+  for (; i + 4 <= count; i += 4) {
+    const __m256d h0 = _mm256_hadd_pd(acc[i], acc[i + 1]), h1 = _mm256_hadd_pd(acc[i + 2], acc[i + 3]);
+    _mm256_storeu_pd(out + i,
+                     _mm256_add_pd(_mm256_permute2f128_pd(h0, h1, 0x20), _mm256_permute2f128_pd(h0, h1, 0x31)));
+  }
+#endif
+  for (; i < count; ++i) out[i] = fk_lane_sum(acc[i]);
+}
+
+// to += x, or (kFirst) to = x: the first point of a pass starts its sums, so that they need no
+// zeroing (GCC zeroed them with `rep stos`, a start-up cost each lane group).
+template <bool kFirst>
+inline void fk_add(V& to, V x) {
+  if constexpr (kFirst)
+    to = x;
+  else
+    to += x;
+}
+
+// One point of a point table in each lane (the lanes' points `stride` apart): its contributions
+// to the nested integrals added to dF, dFk, dG and, with kSecond, dH, dGQ, dGU (kFirst: written).
+template <bool kRates, bool kSecond, bool kFirst = false>
+inline int add_point_lanes(const double* point, int stride, const double* q2, const double* u, V& dF, V* dFk,
+                           V& dG, V* dH, V* dGQ, V* dGU) {
+  (void)u;
+  (void)dG;
+  (void)dH;
+  (void)dGQ;
+  (void)dGU;
+  const V wi = fk_gather(point, stride, 0);
+  V b1[kBending], w = {}, wd = {};
+  for (int k = 0; k < kBending; ++k) {
+    b1[k] = fk_gather(point, stride, 1 + k);
+    w += b1[k] * q2[k];
+    if constexpr (kRates) wd += b1[k] * u[kStretch + k];
+  }
+  (void)wd;
+      V f_value = {}, f_slope = {}, f_rate = {}, f_curv = {}, f_rate_w = {}, f_rate_wd = {};
+  {
+        f_value = fk_v(w * w * (1.0/2.0));
+        f_slope = fk_v(w);
+        f_rate = fk_v(wd * wd);
+        f_curv = fk_v(1.0);
+        f_rate_wd = fk_v(wd * 2.0);
+      }
+  (void)f_rate;
+  (void)f_curv;
+  (void)f_rate_w;
+  (void)f_rate_wd;
+  fk_add<kFirst>(dF, wi * f_value);
+  const V a = wi * f_slope;
+  for (int k = 0; k < kBending; ++k) fk_add<kFirst>(dFk[k], a * b1[k]);
+  if constexpr (kRates) fk_add<kFirst>(dG, wi * f_rate);
+  if constexpr (kSecond) {
+    const V h = wi * f_curv;
+    for (int k = 0, idx = 0; k < kBending; ++k) {
+      const V hk = h * b1[k];
+      for (int j = 0; j <= k; ++j, ++idx) fk_add<kFirst>(dH[idx], hk * b1[j]);
+    }
+    if constexpr (kRates)
+      for (int k = 0; k < kBending; ++k) {
+        fk_add<kFirst>(dGQ[k], wi * f_rate_w * b1[k]);
+        fk_add<kFirst>(dGU[k], wi * f_rate_wd * b1[k]);
+      }
+  }
+  return FK_OK;
 }
 
 // The nested integrals at the outer nodes g .. g + kLanes - 1 (the lanes), from their values at
@@ -2131,75 +2223,46 @@ inline int nested_lanes(const double* table, const V* pairs, const double* q, co
     }
   } else {
     const double* q2 = q + kStretch;
-    V dF = {}, dG = {}, dFk[kBending] = {}, dH[kSecond ? kPairs : 1] = {}, dGQ[kBending] = {},
-      dGU[kBending] = {};
-    for (int i = 0; i < kInner; ++i) {
-      const double* point = table + i * kPointStride;  // lane l: panel g + l
-      const V wi = fk_gather(point, kInner * kPointStride, 0);
-      V b1[kBending], w = {}, wd = {};
-      for (int k = 0; k < kBending; ++k) {
-        b1[k] = fk_gather(point, kInner * kPointStride, 1 + k);
-        w += b1[k] * q2[k];
-        if constexpr (kRates) wd += b1[k] * u[kStretch + k];
-      }
-      (void)wd;
-      V f_value = {}, f_slope = {}, f_rate = {}, f_curv = {}, f_rate_w = {}, f_rate_wd = {};
-      {
-        f_value = fk_v(w * w * (1.0/2.0));
-        f_slope = fk_v(w);
-        f_rate = fk_v(wd * wd);
-        f_curv = fk_v(1.0);
-        f_rate_wd = fk_v(wd * 2.0);
-      }
-      (void)f_rate;
-      (void)f_curv;
-      (void)f_rate_w;
-      (void)f_rate_wd;
-      dF += wi * f_value;
-      const V a = wi * f_slope;
-      for (int k = 0; k < kBending; ++k) dFk[k] += a * b1[k];
-      if constexpr (kRates) dG += wi * f_rate;
-      if constexpr (kSecond) {
-        const V h = wi * f_curv;
-        for (int k = 0, idx = 0; k < kBending; ++k)
-          for (int j = 0; j <= k; ++j, ++idx) dH[idx] += h * b1[j] * b1[k];
-        if constexpr (kRates)
-          for (int k = 0; k < kBending; ++k) {
-            dGQ[k] += wi * f_rate_w * b1[k];
-            dGU[k] += wi * f_rate_wd * b1[k];
-          }
-      }
-    }
-    for (int l = 0; l < kLanes; ++l) {
-      Fp += dF[l];
-      F[l] = Fp;
-      if constexpr (kRates) {
-        Gp += dG[l];
-        G[l] = Gp;
-      }
-    }
-    for (int k = 0; k < kBending; ++k)
-      for (int l = 0; l < kLanes; ++l) {
-        Fkp[k] += dFk[k][l];
-        Fk[k][l] = Fkp[k];
-      }
+    V dF, dG, dFk[kBending], dH[kSecond ? kPairs : 1], dGQ[kBending], dGU[kBending];  // the first point's
+    if (add_point_lanes<kRates, kSecond, true>(table, kInner * kPointStride, q2, u, dF, dFk, dG, dH, dGQ, dGU) !=
+        FK_OK)
+      return FK_OUT_OF_DOMAIN;
+    for (int i = 1; i < kInner; ++i)  // lane l: panel g + l
+      if (add_point_lanes<kRates, kSecond>(table + i * kPointStride, kInner * kPointStride, q2, u, dF, dFk, dG, dH,
+                                           dGQ, dGU) != FK_OK)
+        return FK_OUT_OF_DOMAIN;
+    fk_prefix(Fp, dF, F);
+    if constexpr (kRates) fk_prefix(Gp, dG, G);
+    for (int k = 0; k < kBending; ++k) fk_prefix(Fkp[k], dFk[k], Fk[k]);
     if constexpr (kSecond) {
-      for (int j = 0; j < kPairs; ++j)
-        for (int l = 0; l < kLanes; ++l) {
-          Hp[j] += dH[j][l];
-          H[j][l] = Hp[j];
-        }
+      for (int j = 0; j < kPairs; ++j) fk_prefix(Hp[j], dH[j], H[j]);
       if constexpr (kRates)
-        for (int k = 0; k < kBending; ++k)
-          for (int l = 0; l < kLanes; ++l) {
-            GQp[k] += dGQ[k][l];
-            GQ[k][l] = GQp[k];
-            GUp[k] += dGU[k][l];
-            GU[k][l] = GUp[k];
-          }
+        for (int k = 0; k < kBending; ++k) {
+          fk_prefix(GQp[k], dGQ[k], GQ[k]);
+          fk_prefix(GUp[k], dGU[k], GU[k]);
+        }
     }
   }
   return FK_OK;
+}
+
+// The nested integrals at a point with a rule of its own (the force's over [0, dR]): its points'
+// contributions added to F, F_k and, with kSecond, H, kLanes points at a time (the points left over
+// by the scalar pass). Not precomputed only.
+template <bool kSecond>
+int nested_sum_lanes(const double* table, int count, const double* q, double& F, double* Fk, double* H) {
+  V dF = {}, dG = {}, dFk[kBending] = {}, dH[kSecond ? kPairs : 1] = {};
+  const int grouped = count - count % kLanes;
+  for (int i = 0; i < grouped; i += kLanes)
+    if (add_point_lanes<false, kSecond>(table + i * kPointStride, kPointStride, q + kStretch, nullptr, dF, dFk, dG,
+                                        dH, nullptr, nullptr) != FK_OK)
+      return FK_OUT_OF_DOMAIN;
+  F += fk_lane_sum(dF);
+  for (int k = 0; k < kBending; ++k) Fk[k] += fk_lane_sum(dFk[k]);
+  if constexpr (kSecond)
+    for (int j = 0; j < kPairs; ++j) H[j] += fk_lane_sum(dH[j]);
+  double G = 0;
+  return nested<false, kSecond>(table + grouped * kPointStride, count - grouped, nullptr, q, nullptr, F, Fk, G, H);
 }
 
 // One lane group's node code, printed with vector locals: the forcing Jacobian's (into jacc), the
@@ -2781,7 +2844,7 @@ int jacobian_lanes(const double* q, const double* u, const double* c, const doub
                             : mass_jacobian_node(q, u, c, a, nd, F, G, Fk, H, GQ, GU, acc);
     if (rc != FK_OK) return rc;
   }
-  for (int i = 0; i < kSums; ++i) sums[i] = fk_lane_sum(acc[i]);
+  fk_lane_sums(acc, kSums, sums);
   return FK_OK;
 }
 
@@ -2907,9 +2970,9 @@ int jacobians_lanes(const double* q, const double* u, const double* c, const dou
         mass_node(q, u, c, a, nd, F, G, Fk, H, GQ, GU, macc) != FK_OK)
       return FK_OUT_OF_DOMAIN;
   }
-  for (int i = 0; i < 2 * kN * kN; ++i) jsums[i] = fk_lane_sum(jacc[i]);
-  for (int i = 0; i < kN * kN; ++i) dsums[i] = fk_lane_sum(dacc[i]);
-  for (int j = 0; j < 62; ++j) msums[j] = fk_lane_sum(macc[j]);
+  fk_lane_sums(jacc, 2 * kN * kN, jsums);
+  fk_lane_sums(dacc, kN * kN, dsums);
+  fk_lane_sums(macc, 62, msums);
   return FK_OK;
 }
 
@@ -3062,8 +3125,8 @@ int mass_forcing_lanes(const double* q, const double* u, const double* c, double
       acc[10] = fk_v(W * (A2 * (-t17 + t18 - t19) + A1 * t22) + acc[10]);
     }
   }
-  for (int j = 0; j < 62; ++j) maccs[j] = fk_lane_sum(macc[j]);
-  for (int r = 0; r < kN; ++r) accs[r] = fk_lane_sum(acc[r]);
+  fk_lane_sums(macc, 62, maccs);
+  fk_lane_sums(acc, kN, accs);
   return FK_OK;
 }
 
@@ -3071,14 +3134,23 @@ int mass_forcing_lanes(const double* q, const double* u, const double* c, double
 #pragma GCC pop_options
 #endif
 
-// Whether mass_forcing_lanes runs here (the AVX form: where the processor has AVX).
+// Whether the lanes run here (the AVX form: where the processor has AVX and FMA).
 inline bool lanes_here() {
 #if FK_LANES_AVX
-  static const bool avx = __builtin_cpu_supports("avx");
-  return avx;
+  static const bool avx_fma = __builtin_cpu_supports("avx") && __builtin_cpu_supports("fma");
+  return avx_fma;
 #else
   return true;
 #endif
+}
+
+// nested over a rule of its own (the force's), in lanes where they run (nested_sum_lanes).
+template <bool kSecond>
+inline int nested_sum(const double* table, int count, const double* pairs, const double* q, double& F, double* Fk,
+                      double& G, double* H = nullptr) {
+  if constexpr (!kPrecomputed)
+    if (lanes_here()) return nested_sum_lanes<kSecond>(table, count, q, F, Fk, H);
+  return nested<false, kSecond>(table, count, pairs, q, nullptr, F, Fk, G, H);
 }
 
 // The kernels' bodies; the exported functions (one per row of FK_KERNEL_TABLE) call them below.
@@ -3549,7 +3621,7 @@ int forcing_body(double t, const double* q, const double* u, const double* loads
   (void)s1T;
   double FR = 0, GR = 0, FkR[kBending] = {};
   if (c[kForceLength] != 0 &&
-      nested<false>(c + kForceTable, kForce, c + kEndPairs + kPairs, q, nullptr, FR, FkR, GR) != FK_OK)
+      nested_sum<false>(c + kForceTable, kForce, c + kEndPairs + kPairs, q, FR, FkR, GR) != FK_OK)
     return FK_OUT_OF_DOMAIN;
   double sR = 0, u2R = 0;
   {
@@ -3999,8 +4071,8 @@ int forcing_jacobian_body(double t, const double* q, const double* u, const doub
   }
   (void)s1T;
   double FR = 0, GR = 0, FkR[kBending] = {}, HRl[kPairs] = {};
-  if (c[kForceLength] != 0 && nested<false, true>(c + kForceTable, kForce, c + kEndPairs + kPairs, q,
-                                                  nullptr, FR, FkR, GR, HRl) != FK_OK)
+  if (c[kForceLength] != 0 &&
+      nested_sum<true>(c + kForceTable, kForce, c + kEndPairs + kPairs, q, FR, FkR, GR, HRl) != FK_OK)
     return FK_OUT_OF_DOMAIN;
   const double* HR = kPrecomputed ? c + kEndPairs + kPairs : HRl;
   (void)HR;
@@ -4708,7 +4780,7 @@ int mass_forcing_body(double t, const double* q, const double* u, const double* 
   (void)s1T;
   double FR = 0, GR = 0, FkR[kBending] = {};
   if (c[kForceLength] != 0 &&
-      nested<false>(c + kForceTable, kForce, c + kEndPairs + kPairs, q, nullptr, FR, FkR, GR) != FK_OK)
+      nested_sum<false>(c + kForceTable, kForce, c + kEndPairs + kPairs, q, FR, FkR, GR) != FK_OK)
     return FK_OUT_OF_DOMAIN;
   double sR = 0, u2R = 0;
   {
@@ -4885,8 +4957,8 @@ int jacobians_body(double t, const double* q, const double* u, const double* loa
   }
   (void)s1T;
   double FR = 0, GR = 0, FkR[kBending] = {}, HRl[kPairs] = {};
-  if (c[kForceLength] != 0 && nested<false, true>(c + kForceTable, kForce, c + kEndPairs + kPairs, q,
-                                                  nullptr, FR, FkR, GR, HRl) != FK_OK)
+  if (c[kForceLength] != 0 &&
+      nested_sum<true>(c + kForceTable, kForce, c + kEndPairs + kPairs, q, FR, FkR, GR, HRl) != FK_OK)
     return FK_OUT_OF_DOMAIN;
   const double* HR = kPrecomputed ? c + kEndPairs + kPairs : HRl;
   (void)HR;
