@@ -52,7 +52,9 @@ configure_file(${CMAKE_CURRENT_LIST_DIR}/shipped_kernels.cpp.in ${CMAKE_BINARY_D
 add_library(flexkane_kernels ${_fk_sources} ${CMAKE_BINARY_DIR}/shipped_kernels.cpp)
 add_library(flexkane::kernels ALIAS flexkane_kernels)
 target_link_libraries(flexkane_kernels PUBLIC flexkane_abi m PRIVATE flexkane_warnings flexkane_sanitize)
-# Generated code is kept out of lint; it must still compile warning-clean.
+# Generated code is kept out of lint; it must still compile warning-clean. Each set is compiled
+# alone even in a unity build (the main job's), as the kernel cache compiles it.
+set_target_properties(flexkane_kernels PROPERTIES UNITY_BUILD OFF)
 set_source_files_properties(${_fk_sources} PROPERTIES SKIP_LINTING ON COMPILE_OPTIONS "-Werror")
 
 # `cmake --build build --target regenerate-kernels` rewrites generated/ from the generator;

@@ -67,11 +67,6 @@ Series dot(const Vec2& a, const Vec2& b, int order) {
 // ---------------------------------------------------------------- Symbols
 
 namespace {
-std::vector<symbol> make(const std::string& base, int n) {
-  std::vector<symbol> v;
-  for (int i = 1; i <= n; ++i) v.emplace_back(base + std::to_string(i));
-  return v;
-}
 constexpr int kStretchDerivatives = 3;  // phi1, phi1', phi1''
 constexpr int kBendingDerivatives = 4;  // phi2 .. phi2'''
 }  // namespace
@@ -79,15 +74,15 @@ constexpr int kBendingDerivatives = 4;  // phi2 .. phi2'''
 Symbols::Symbols(const ModelId& spec)
     : t("t"), theta("theta"), xs("xs"), ys("ys"),
       v1("v1"), v2("v2"), w3("w3"), v1d("v1d"), v2d("v2d"), w3d("w3d"),
-      q1(make("q1_", spec.n_stretch)), q2(make("q2_", spec.n_bending)),
-      q1d(make("q1d_", spec.n_stretch)), q2d(make("q2d_", spec.n_bending)),
-      q1dd(make("q1dd_", spec.n_stretch)), q2dd(make("q2dd_", spec.n_bending)),
+      q1(numbered_symbols("q1_", spec.n_stretch)), q2(numbered_symbols("q2_", spec.n_bending)),
+      q1d(numbered_symbols("q1d_", spec.n_stretch)), q2d(numbered_symbols("q2d_", spec.n_bending)),
+      q1dd(numbered_symbols("q1dd_", spec.n_stretch)), q2dd(numbered_symbols("q2dd_", spec.n_bending)),
       T("T"), Ra1("Ra1"), Ra2("Ra2"), Rn1("Rn1"), Rn2("Rn2"), gx("gx"), gy("gy"),
       Th("Th"), Rha1("Rha1"), Rha2("Rha2"), Rhn1("Rhn1"), Rhn2("Rhn2"),
       Da1("Da1"), Da2("Da2"), Dn1("Dn1"), Dn2("Dn2"), dD0("dD0"), dD1("dD1"),
       rho("rho"), EA("EA"), EI("EI"), L("L"), dT("dT"), dR("dR"),
       m_tip("m_tip"), J_tip("J_tip"), e_tip("e_tip"), m_hub("m_hub"), J_hub("J_hub"), r_hub("r_hub"),
-      eta_KV("eta_KV"), c2(make("c2_", spec.damping ? spec.n_bending : 0)), x("x") {
+      eta_KV("eta_KV"), c2(numbered_symbols("c2_", spec.damping ? spec.n_bending : 0)), x("x") {
   tip = spec.tip;
   damping = spec.damping;
   hub = spec.hub;
@@ -97,8 +92,8 @@ Symbols::Symbols(const ModelId& spec)
   n_stretch = spec.n_stretch;
   n_bending = spec.n_bending;
   n = n_stretch + n_bending + 3;
-  for (int d = 0; d < kStretchDerivatives; ++d) s.push_back(make("phi1" + std::string(d, 'p') + "_", n_stretch));
-  for (int d = 0; d < kBendingDerivatives; ++d) b.push_back(make("phi2" + std::string(d, 'p') + "_", n_bending));
+  for (int d = 0; d < kStretchDerivatives; ++d) s.push_back(numbered_symbols("phi1" + std::string(d, 'p') + "_", n_stretch));
+  for (int d = 0; d < kBendingDerivatives; ++d) b.push_back(numbered_symbols("phi2" + std::string(d, 'p') + "_", n_bending));
   inner.resize(n_bending);
   for (int j = 0; j < n_bending; ++j)
     for (int k = 0; k < n_bending; ++k)

@@ -111,23 +111,15 @@ const GaussRule& gauss_legendre(int order) {
 
 // ---------------------------------------------------------------- symbols
 
-namespace {
-std::vector<symbol> make(const std::string& base, int n) {
-  std::vector<symbol> v;
-  for (int i = 1; i <= n; ++i) v.emplace_back(base + std::to_string(i));
-  return v;
-}
-}  // namespace
-
 PointSymbols::PointSymbols(const std::string& tag, int n_stretch, int n_bending)
     : x("x" + tag),
       s("s" + tag), s1("s1" + tag), s2("s2" + tag), u2("u2" + tag), w("w" + tag), w2("w2" + tag),
       sd("sd" + tag), u2d("u2d" + tag), wd("wd" + tag),
-      F("F" + tag), Fd("Fd" + tag), G("G" + tag), Fk(make("F" + tag + "_", n_bending)),
+      F("F" + tag), Fd("Fd" + tag), G("G" + tag), Fk(numbered_symbols("F" + tag + "_", n_bending)),
       c("c" + tag), ic("ic" + tag), nr("nr" + tag), inr("inr" + tag) {
   for (int d = 0; d < 3; ++d) {
-    phi1.push_back(make("phi1" + std::string(d, 'p') + tag + "_", n_stretch));
-    phi2.push_back(make("phi2" + std::string(d, 'p') + tag + "_", n_bending));
+    phi1.push_back(numbered_symbols("phi1" + std::string(d, 'p') + tag + "_", n_stretch));
+    phi2.push_back(numbered_symbols("phi2" + std::string(d, 'p') + tag + "_", n_bending));
   }
 }
 
@@ -135,9 +127,9 @@ PointSymbols::PointSymbols(const std::string& tag, int n_stretch, int n_bending)
 
 FieldDerivation::FieldDerivation(const FieldSpec& spec)
     : theta("theta"), xs("xs"), ys("ys"), v1("v1"), v2("v2"), w3("w3"), v1d("v1d"), v2d("v2d"), w3d("w3d"),
-      q1(make("q1_", spec.n_stretch)), q2(make("q2_", spec.n_bending)),
-      q1d(make("q1d_", spec.n_stretch)), q2d(make("q2d_", spec.n_bending)),
-      q1dd(make("q1dd_", spec.n_stretch)), q2dd(make("q2dd_", spec.n_bending)),
+      q1(numbered_symbols("q1_", spec.n_stretch)), q2(numbered_symbols("q2_", spec.n_bending)),
+      q1d(numbered_symbols("q1d_", spec.n_stretch)), q2d(numbered_symbols("q2d_", spec.n_bending)),
+      q1dd(numbered_symbols("q1dd_", spec.n_stretch)), q2dd(numbered_symbols("q2dd_", spec.n_bending)),
       T("T"), Ra1("Ra1"), Ra2("Ra2"), Rn1("Rn1"), Rn2("Rn2"),
       rho("rho"), EA("EA"), EI("EI"), L("L"), dT("dT"), dR("dR"), gx("gx"), gy("gy"),
       m_hub("m_hub"), J_hub("J_hub"), r_hub("r_hub"), Th("Th"), Rha1("Rha1"), Rha2("Rha2"), Rhn1("Rhn1"),
@@ -146,7 +138,7 @@ FieldDerivation::FieldDerivation(const FieldSpec& spec)
       torque_point("T", spec.n_stretch, spec.n_bending),
       force_point("R", spec.n_stretch, spec.n_bending),
       A1("A1"), A2("A2"), E_s1("E_s1"), E_s2("E_s2"), E_w("E_w"), E_w2("E_w2"), eta_KV("eta_KV"),
-      c2(spec.damping ? make("c2_", spec.n_bending) : std::vector<symbol>{}),
+      c2(spec.damping ? numbered_symbols("c2_", spec.n_bending) : std::vector<symbol>{}),
       s1d("s1d"), s2d("s2d"), w2d("w2d"),
       m_tip("m_tip"), J_tip("J_tip"), e_tip("e_tip"), tip_point("C", spec.n_stretch, spec.n_bending),
       tip_s1d("s1dC"),

@@ -6,10 +6,18 @@
 #include <ginac/ginac.h>
 
 #include <string>
+#include <vector>
 
 #include "flexkane/generator/codegen.hpp"
 
 namespace flexkane::gen {
+
+// base1 .. baseN: a field's mode symbols (q1, q2, their rates and accelerations).
+inline std::vector<GiNaC::symbol> numbered_symbols(const std::string& base, int n) {
+  std::vector<GiNaC::symbol> v;
+  for (int i = 1; i <= n; ++i) v.emplace_back(base + std::to_string(i));
+  return v;
+}
 
 // coordinates [q1, q2, x, y, theta], speeds [q1d, q2d, v1, v2, w3] and accelerations [q1dd, q2dd,
 // v1d, v2d, w3d]: the order of the ABI's q, u and udot (kernel_abi.h).

@@ -14,8 +14,6 @@ namespace {
 
 using std::numbers::pi;
 
-std::string num(double v) { return format_g(v); }
-
 // The smooth rise of Eq. 69 and of the spin-up, A (t/tr - sin(w t)/(2 pi)), w = 2 pi/tr, on
 // [0, tr]: its integral from 0, value and two derivatives.
 HistoryJet rise(double A, double tr, double t) {
@@ -154,7 +152,7 @@ MotionProblem check_motion(const Scene& s) {
   if (m.kind != Motion::Kind::prescribed) return {};
   const std::string hkey = m.given == Motion::Given::angle ? "motion.angle" : "motion.angular_velocity";
   if (!(std::isfinite(m.hub_radius) && m.hub_radius >= 0))
-    return {"motion.hub_radius", "expected a hub radius >= 0 m; got " + num(m.hub_radius)};
+    return {"motion.hub_radius", "expected a hub radius >= 0 m; got " + format_g(m.hub_radius)};
   if (m.history.kind == TimeHistory::Kind::scaled)
     return {hkey + ".history", "'scaled' scales a load; a motion needs its own history (cosine-pulse, "
                                "smooth-trapezoid, spin-up, constant or table)"};
@@ -177,10 +175,10 @@ MotionProblem check_motion(const Scene& s) {
     const double scale = std::max({1.0, std::abs(lo.value), std::abs(hi.value)});
     const double scale_rate = std::max({1.0, std::abs(lo.rate), std::abs(hi.rate)});
     if (std::abs(hi.value - lo.value) > 1e-6 * scale)
-      return {hkey, std::string("the ") + (angle ? "angle" : "angular velocity") + " jumps at t = " + num(b) +
+      return {hkey, std::string("the ") + (angle ? "angle" : "angular velocity") + " jumps at t = " + format_g(b) +
                         " s (an impulsive drive); expected a continuous history"};
     if (angle && std::abs(hi.rate - lo.rate) > 1e-6 * scale_rate)
-      return {hkey, "the angle's rate jumps at t = " + num(b) +
+      return {hkey, "the angle's rate jumps at t = " + format_g(b) +
                         " s (an impulsive drive); expected an angle with a continuous first derivative"};
   }
   return {};

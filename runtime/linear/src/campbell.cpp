@@ -19,7 +19,7 @@
 namespace flexkane::linear {
 namespace {
 
-std::string num(double v) { return format_g(v, 8); }
+std::string short_num(double v) { return format_g(v, 8); }
 
 // The scene spun at Omega from the start on its hub radius, without its loads.
 Scene spun(const Scene& scene, Method method, double omega) {
@@ -87,17 +87,17 @@ void check_campbell(const CampbellSpec& s) {
   auto bad = [](const std::string& flag, const std::string& what) { throw InputError(flag, 0, "", what); };
   if (!(std::isfinite(s.omega_min) && std::isfinite(s.omega_max)))
     bad("--omega",
-        "expected A:B:N with finite rates A <= B in rad/s; got " + num(s.omega_min) + ":" + num(s.omega_max));
+        "expected A:B:N with finite rates A <= B in rad/s; got " + short_num(s.omega_min) + ":" + short_num(s.omega_max));
   if (s.omega_min < 0)
     bad("--omega", "expected rates >= 0 rad/s (the spin's sense does not change the frequencies); got A = " +
-                       num(s.omega_min));
+                       short_num(s.omega_min));
   if (s.count < 1)
     bad("--omega", "expected N >= 1 rates; got an empty range (N = " + std::to_string(s.count) + ")");
   if (s.omega_min > s.omega_max)
-    bad("--omega", "expected A <= B; got an empty range " + num(s.omega_min) + ":" + num(s.omega_max));
+    bad("--omega", "expected A <= B; got an empty range " + short_num(s.omega_min) + ":" + short_num(s.omega_max));
   if (s.count > 10000) bad("--omega", "expected at most 10000 rates; got N = " + std::to_string(s.count));
   if (s.count == 1 && s.omega_min != s.omega_max)
-    bad("--omega", "one rate (N = 1) needs A = B; got " + num(s.omega_min) + ":" + num(s.omega_max));
+    bad("--omega", "one rate (N = 1) needs A = B; got " + short_num(s.omega_min) + ":" + short_num(s.omega_max));
   if (s.methods.empty()) bad("--methods", "expected at least one method");
   for (Method m : s.methods)
     if (m == Method::fe && !have_fe()) throw EnvironmentError("method fe: this build has no FE reference");
@@ -122,7 +122,7 @@ CampbellResult campbell(const Scene& scene, const CampbellSpec& spec, const Kern
                              ? spec.omega_min
                              : spec.omega_min + (spec.omega_max - spec.omega_min) * i / (spec.count - 1);
     for (Method m : spec.methods) {
-      if (interrupt_signal()) throw Interrupted(interrupt_signal(), "at Omega = " + num(omega) + " rad/s");
+      if (interrupt_signal()) throw Interrupted(interrupt_signal(), "at Omega = " + short_num(omega) + " rad/s");
       const std::string name = to_string(m);
       std::vector<Mode> modes;
       if (m == Method::fe) {
@@ -204,7 +204,7 @@ Chart campbell_chart(const CampbellResult& r, const Wide& w, const std::string& 
   Chart c;
   c.title = std::string("Campbell diagram: ") +
             (all ? "chordwise (solid) and axial (dashed)" : "lowest chordwise") +
-            " frequencies; hub radius " + num(r.hub_radius) + " m";
+            " frequencies; hub radius " + short_num(r.hub_radius) + " m";
   c.xlabel = "spin Omega (rad/s)";
   c.ylabel = "frequency (rad/s)";
   c.key = "outside right";

@@ -22,7 +22,7 @@ namespace {
 using Vec = Eigen::VectorXd;
 using Mat = Eigen::MatrixXd;
 
-constexpr int kMaxIterations = 50;
+constexpr int kPointMaxIterations = 50;
 
 // The FE's state [q, v] in N at t (s): its initial state at t = 0, else its run's there.
 Vec fe_state_at(const FeEquations& eq, double t, const std::string& origin, const std::string& what) {
@@ -93,7 +93,7 @@ bool solve_steady(const FeEquations& eq, const FeFrame& f, Vec& x, const std::ve
     const Vec q = fe_to_newtonian(f, f.t0, x).head(eq.n);
     if (!std::isfinite(p.residual)) return false;
     if (converged.residual_converged(p.residual, it, eq.model.force_roundoff(q))) return true;
-    if (it == kMaxIterations) return false;
+    if (it == kPointMaxIterations) return false;
     Mat Gq, Gw;
     eq.tangents(f, f.t0, x, Gq, Gw);
     Mat J(m + (gauge ? 1 : 0), m);

@@ -8,6 +8,7 @@
 #include "flexkane/modes.hpp"
 #include "flexkane/motion.hpp"
 #include "flexkane/simulate.hpp"
+#include "common_figures.hpp"
 #include "section.hpp"
 #ifdef FLEXKANE_HAVE_STABILITY
 #include "flexkane/spinup_plane.hpp"
@@ -15,14 +16,6 @@
 
 namespace flexkane::paper {
 namespace {
-
-// The largest difference of a column over the samples both runs have.
-double max_difference(const RunResult& a, const RunResult& b, const std::string& name) {
-  const TimeSeries x = column(a, name), y = column(b, name);
-  double d = 0;
-  for (std::size_t i = 0; i < std::min(x.v.size(), y.v.size()); ++i) d = std::max(d, std::abs(x.v[i] - y.v[i]));
-  return d;
-}
 
 // The largest |W - (K + U - K0 - U0)| over the samples: the drive's work against the energy.
 double energy_residual(const RunResult& r, const std::string& kinetic, const std::string& strain) {

@@ -7,19 +7,11 @@
 #include <string>
 #include <vector>
 
+#include "common_figures.hpp"
 #include "section.hpp"
 
 namespace flexkane::paper {
 namespace {
-
-// The largest difference of a column over the samples both runs have.
-double max_difference(const RunResult& a, const RunResult& b, const std::string& name) {
-  const TimeSeries x = column(a, name), y = column(b, name);
-  double d = 0;
-  for (std::size_t i = 0; i < std::min(x.v.size(), y.v.size()); ++i)
-    d = std::max(d, std::abs(x.v[i] - y.v[i]));
-  return d;
-}
 
 // When the scene's loads have ended (s): the energy is conserved from there on.
 double loads_end(const Scene& s) {

@@ -1,5 +1,8 @@
 #include "common_figures.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 namespace flexkane::paper {
 
 void tip_chart(PaperContext& ctx, const std::string& base, const std::string& title, const RunResult& present,
@@ -31,6 +34,13 @@ void trajectory_chart(PaperContext& ctx, const std::string& base, const std::str
   c.extra = {"set label 'Initial point' at " + fmt(xp.v[0] + 0.3) + "," + fmt(yp.v[0] + 0.6),
              "set object circle at " + fmt(xp.v[0]) + "," + fmt(yp.v[0]) + " size 0.15 fc rgb 'black' fs solid"};
   ctx.chart(c, base);
+}
+
+double max_difference(const RunResult& a, const RunResult& b, const std::string& name) {
+  const TimeSeries x = column(a, name), y = column(b, name);
+  double d = 0;
+  for (std::size_t i = 0; i < std::min(x.v.size(), y.v.size()); ++i) d = std::max(d, std::abs(x.v[i] - y.v[i]));
+  return d;
 }
 
 }  // namespace flexkane::paper

@@ -19,6 +19,9 @@ void tip_chart(PaperContext& ctx, const std::string& base, const std::string& ti
 void trajectory_chart(PaperContext& ctx, const std::string& base, const std::string& title, const RunResult& present,
                       const RunResult& fe);
 
+// The largest difference of a column over the samples both runs have.
+double max_difference(const RunResult& a, const RunResult& b, const std::string& name);
+
 inline const std::string kFeTitle = "Nonlinear F.E. modeling (flexkane)";
 
 }  // namespace flexkane::paper

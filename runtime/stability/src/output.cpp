@@ -20,7 +20,6 @@ namespace flexkane::stability {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Shortest round-trip text; empty for NaN.
 std::string fmt(double v) { return std::isnan(v) ? "" : format_shortest(v); }

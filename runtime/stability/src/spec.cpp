@@ -13,7 +13,6 @@
 namespace flexkane::stability {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::string num(double v) { return format_g(v); }
 

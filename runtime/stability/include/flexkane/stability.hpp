@@ -24,6 +24,7 @@
 #pragma once
 
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -35,6 +36,9 @@
 #include "flexkane/scene.hpp"
 
 namespace flexkane::stability {
+
+// A figure that was not measured (written as null in JSON, empty in CSV).
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 enum class LoadKind { torque, axial, lateral };
 std::string to_string(LoadKind kind);
