@@ -12,6 +12,15 @@ option(FLEXKANE_BUILD_PYTHON "Build the Python module flexkane (pybind11)" ON)
 # relative to its own file (runtime/src/install_layout.cpp). The install needs them.
 option(BUILD_SHARED_LIBS "Build flexkane's libraries as shared libraries" ON)
 
+# A unity build (8 files a translation unit) halves a clean build's CPU time: most of a file's
+# time is parsing the same headers (Eigen, nlohmann-json, CLI11, GiNaC). docs/results.md has the
+# measurement. -DCMAKE_UNITY_BUILD=OFF builds file by file (CI's sanitizer build does, so that each
+# file stays self-contained).
+if(NOT DEFINED CMAKE_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON CACHE BOOL "Build 8 sources a translation unit")
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8 CACHE STRING "Sources per unity translation unit")
+endif()
+
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
