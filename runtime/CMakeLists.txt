@@ -40,6 +40,9 @@ add_library(flexkane_runtime
   src/driver.cpp src/sdirk.cpp src/generalized_alpha.cpp
   src/simulate.cpp src/run.cpp src/run_choice.cpp src/mode_selection.cpp)
 add_library(flexkane::runtime ALIAS flexkane_runtime)
+# The two GSL step types name their own stage state alike (State, kMaxIterations, factorize):
+# each is a translation unit of its own in a unity build.
+set_source_files_properties(src/sdirk.cpp src/generalized_alpha.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_include_directories(flexkane_runtime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(flexkane_runtime
   PUBLIC flexkane_core flexkane_kernels flexkane_model_id Eigen3::Eigen GSL::gsl

@@ -167,6 +167,9 @@ flexkane_test(test_no_alloc unit SOURCES unit/test_no_alloc.cpp
 target_include_directories(test_no_alloc PRIVATE ${PROJECT_SOURCE_DIR}/runtime/include)
 target_compile_definitions(test_no_alloc PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 target_compile_options(test_no_alloc PRIVATE -UNDEBUG)
+# Its counting operator new stays in a file of its own (in one unit with the runtime GCC would
+# warn that the malloc it returns is freed by the runtime's delete).
+set_target_properties(test_no_alloc PROPERTIES UNITY_BUILD OFF)
 
 # The kernel cache heals itself and its key follows the generator (issue 13).
 if(TARGET flexkane-gen)
