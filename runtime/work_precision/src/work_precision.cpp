@@ -329,6 +329,40 @@ std::vector<WorkPrecisionResult::ReferenceCheck> reference_checks(
   return out;
 }
 
+// generalized-alpha at the plan's fixed steps (docs/stepper_choice.md "generalized-alpha"): present
+// at alpha_present_sets, the field methods at alpha_field_sets, dynamic stretch.
+void queue_generalized_alpha(std::vector<SweepRun>& queue, const Scene& base, const WorkPrecisionPlan& plan,
+                             const KernelOptions& kernels) {
+  auto alpha = [&](const std::string& method, int ns, int nb, double h) {
+    Scene s = base;
+    s.method = choice_named<Method>(method);
+    s.stretch = ns;
+    s.bending = nb;
+    s.stretch_treatment = StretchTreatment::dynamic;
+    s.integrator.stepper = Stepper::generalized_alpha;
+    s.integrator.step = h;
+    // Newton's tolerance (the step's error weights): tighter changes no error of the sweep's steps
+    // (docs/stepper_choice.md "generalized-alpha").
+    s.integrator.rtol = 1e-6;
+    s.integrator.atol = 1e-8;
+    SimulateOptions o;
+    o.kernels = kernels;
+    o.mass_health = false;
+    queue.push_back(
+        {method,
+         std::to_string(ns) + "x" + std::to_string(nb) + " generalized-alpha h=" + num(h) + " rtol=1e-06",
+         [s, o] { return run(s, o); }});
+  };
+  // (not under a prescribed motion, whose state is not second order: the command line clears
+  // alpha_steps for such a scene, so that planned_runs counts what runs)
+  const bool free = base.motion.kind != Motion::Kind::prescribed;
+  for (double h : free ? plan.alpha_steps : std::vector<double>{}) {
+    for (auto [ns, nb] : plan.alpha_present_sets) alpha("present", ns, nb, h);
+    for (const std::string& method : plan.field_methods)
+      for (auto [ns, nb] : plan.alpha_field_sets) alpha(method, ns, nb, h);
+  }
+}
+
 // Every run of the study in the plan's order: the modal methods' mode sets, steppers and
 // tolerances, then the FE's meshes, steps and schemes.
 std::vector<SweepRun> sweep_queue(const Scene& base, const WorkPrecisionPlan& plan,
@@ -351,7 +385,8 @@ std::vector<SweepRun> sweep_queue(const Scene& base, const WorkPrecisionPlan& pl
     SimulateOptions o;
     o.kernels = kernels;
     o.mass_health = false;
-    std::string setting = std::to_string(ns) + "x" + std::to_string(nb) + " " + stepper + " rtol=" + num(rtol);
+    std::string setting =
+        std::to_string(ns) + "x" + std::to_string(nb) + " " + stepper + " rtol=" + num(rtol);
     if (treatment != "dynamic") setting += " stretch=quasi-static";
     if (family != ModeFamilyKind::cantilever) setting += " " + to_string(family);
     add(method, setting, [s, o] { return run(s, o); });
@@ -389,33 +424,7 @@ std::vector<SweepRun> sweep_queue(const Scene& base, const WorkPrecisionPlan& pl
     }
   }
   for (double tol : plan.tolerances) modal("classical", 2, 3, "rkf45", tol, "dynamic");
-  auto alpha = [&](const std::string& method, int ns, int nb, double h) {
-    Scene s = base;
-    s.method = choice_named<Method>(method);
-    s.stretch = ns;
-    s.bending = nb;
-    s.stretch_treatment = StretchTreatment::dynamic;
-    s.integrator.stepper = Stepper::generalized_alpha;
-    s.integrator.step = h;
-    // Newton's tolerance (the step's error weights): tighter changes no error of the sweep's steps
-    // (docs/stepper_choice.md "generalized-alpha").
-    s.integrator.rtol = 1e-6;
-    s.integrator.atol = 1e-8;
-    SimulateOptions o;
-    o.kernels = kernels;
-    o.mass_health = false;
-    add(method,
-        std::to_string(ns) + "x" + std::to_string(nb) + " generalized-alpha h=" + num(h) + " rtol=1e-06",
-        [s, o] { return run(s, o); });
-  };
-  // (not under a prescribed motion, whose state is not second order: the command line clears
-  // alpha_steps for such a scene, so that planned_runs counts what runs)
-  const bool free = base.motion.kind != Motion::Kind::prescribed;
-  for (double h : free ? plan.alpha_steps : std::vector<double>{}) {
-    for (auto [ns, nb] : plan.alpha_present_sets) alpha("present", ns, nb, h);
-    for (const std::string& method : plan.field_methods)
-      for (auto [ns, nb] : plan.alpha_field_sets) alpha(method, ns, nb, h);
-  }
+  queue_generalized_alpha(queue, base, plan, kernels);
   for (const std::string& method : plan.static_correction_methods)
     for (auto [ns, nb] : plan.static_correction_mode_sets) {
       if (!static_correction_applies(base, method, nb)) continue;
