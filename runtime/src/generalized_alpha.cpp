@@ -46,6 +46,8 @@ struct State {
         x(m),
         dx(m),
         a(m),
+        xi(m),
+        residual(m),
         F(dim),
         trial(dim),
         weights(dim),
@@ -62,13 +64,12 @@ struct State {
   const gsl_odeiv2_driver* driver = nullptr;
   RowMatrix J;  // GSL's dfdy layout
   Eigen::PartialPivLU<Eigen::MatrixXd> lu;
-  Eigen::VectorXd x, dx, a, F, trial, weights, dfdt;
+  Eigen::VectorXd x, dx, a, xi, residual, F, trial, weights, dfdt;  // preallocated: no allocation in a step
   Point start, end;
   bool have_jacobian = false, fresh_jacobian = false, have_lu = false;
   double lu_h = 0;
   GeneralizedAlphaCounters counters;
 };
-
 
 // S = I - h gamma' dF_u/du - h^2 beta' dF_u/dq dqdot/du.
 void factorize(State& s, double h) {
@@ -110,9 +111,9 @@ void state_of(State& s, double h, const Eigen::VectorXd& x) {
   const int m = s.m;
   const Point& p = s.start;
   s.a = ((1 - s.c.af) * x + s.c.af * p.udot - s.c.am * p.a) / (1 - s.c.am);
-  const Eigen::VectorXd u0 = p.y.tail(m);
-  const Eigen::VectorXd xi = h * (u0 + h * ((0.5 - s.c.beta) * p.a + s.c.beta * s.a));
-  advance_coordinates(s, p.y.data(), xi.data(), s.trial.data());
+  const auto u0 = p.y.tail(m);
+  s.xi = h * (u0 + h * ((0.5 - s.c.beta) * p.a + s.c.beta * s.a));
+  advance_coordinates(s, p.y.data(), s.xi.data(), s.trial.data());
   s.trial.tail(m) = u0 + h * ((1 - s.c.gamma) * p.a + s.c.gamma * s.a);
 }
 
@@ -135,7 +136,8 @@ int iterate(State& s, double t, double h, const gsl_odeiv2_system* sys) {
     ++s.counters.newton_iterations;
     if (const int status = GSL_ODEIV_FN_EVAL(sys, t + h, s.trial.data(), s.F.data()); status != GSL_SUCCESS)
       return status;
-    s.dx = s.lu.solve(s.F.tail(s.m) - s.x);
+    s.residual = s.F.tail(s.m) - s.x;
+    s.dx = s.lu.solve(s.residual);
     s.x += s.dx;
     const double size = correction_size(s, h, s.dx);
     if (!std::isfinite(size)) return GSL_CONTINUE;
