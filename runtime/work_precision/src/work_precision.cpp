@@ -329,15 +329,30 @@ std::vector<WorkPrecisionResult::ReferenceCheck> reference_checks(
   return out;
 }
 
+// The scene of a modal run of the sweep: the method and the mode set on the study's scene.
+Scene modal_scene(const Scene& base, const std::string& method, int ns, int nb) {
+  Scene s = base;
+  s.method = choice_named<Method>(method);
+  s.stretch = ns;
+  s.bending = nb;
+  return s;
+}
+
+// A modal run of the sweep, without the mass columns (the per-sample check takes its cheap bound).
+SweepRun modal_run(const std::string& method, std::string setting, const Scene& s,
+                   const KernelOptions& kernels) {
+  SimulateOptions o;
+  o.kernels = kernels;
+  o.mass_health = false;
+  return {method, std::move(setting), [s, o] { return run(s, o); }};
+}
+
 // generalized-alpha at the plan's fixed steps (docs/stepper_choice.md "generalized-alpha"): present
 // at alpha_present_sets, the field methods at alpha_field_sets, dynamic stretch.
 void queue_generalized_alpha(std::vector<SweepRun>& queue, const Scene& base, const WorkPrecisionPlan& plan,
                              const KernelOptions& kernels) {
   auto alpha = [&](const std::string& method, int ns, int nb, double h) {
-    Scene s = base;
-    s.method = choice_named<Method>(method);
-    s.stretch = ns;
-    s.bending = nb;
+    Scene s = modal_scene(base, method, ns, nb);
     s.stretch_treatment = StretchTreatment::dynamic;
     s.integrator.stepper = Stepper::generalized_alpha;
     s.integrator.step = h;
@@ -345,13 +360,10 @@ void queue_generalized_alpha(std::vector<SweepRun>& queue, const Scene& base, co
     // (docs/stepper_choice.md "generalized-alpha").
     s.integrator.rtol = 1e-6;
     s.integrator.atol = 1e-8;
-    SimulateOptions o;
-    o.kernels = kernels;
-    o.mass_health = false;
-    queue.push_back(
-        {method,
-         std::to_string(ns) + "x" + std::to_string(nb) + " generalized-alpha h=" + num(h) + " rtol=1e-06",
-         [s, o] { return run(s, o); }});
+    queue.push_back(modal_run(
+        method,
+        std::to_string(ns) + "x" + std::to_string(nb) + " generalized-alpha h=" + num(h) + " rtol=1e-06", s,
+        kernels));
   };
   // (not under a prescribed motion, whose state is not second order: the command line clears
   // alpha_steps for such a scene, so that planned_runs counts what runs)
@@ -373,23 +385,17 @@ std::vector<SweepRun> sweep_queue(const Scene& base, const WorkPrecisionPlan& pl
   };
   auto modal = [&](const std::string& method, int ns, int nb, const char* stepper, double rtol,
                    const std::string& treatment, ModeFamilyKind family = ModeFamilyKind::cantilever) {
-    Scene s = base;
+    Scene s = modal_scene(base, method, ns, nb);
     s.mode_family = family;
-    s.method = choice_named<Method>(method);
-    s.stretch = ns;
-    s.bending = nb;
     s.integrator.stepper = choice_named<Stepper>(stepper);
     s.integrator.rtol = rtol;
     s.integrator.atol = rtol * 1e-2;
     s.stretch_treatment = choice_named<StretchTreatment>(treatment);
-    SimulateOptions o;
-    o.kernels = kernels;
-    o.mass_health = false;
     std::string setting =
         std::to_string(ns) + "x" + std::to_string(nb) + " " + stepper + " rtol=" + num(rtol);
     if (treatment != "dynamic") setting += " stretch=quasi-static";
     if (family != ModeFamilyKind::cantilever) setting += " " + to_string(family);
-    add(method, setting, [s, o] { return run(s, o); });
+    queue.push_back(modal_run(method, setting, s, kernels));
   };
 
   for (const char* method : {"present", "present-sym"})
