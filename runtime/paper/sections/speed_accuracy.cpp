@@ -21,18 +21,26 @@ std::string span(const std::vector<T>& v) {
   return fmt(static_cast<double>(*lo)) + " to " + fmt(static_cast<double>(*hi));
 }
 
+std::string mode_set_list(const std::vector<std::pair<int, int>>& sets) {
+  std::string out;
+  for (auto [ns, nb] : sets) out += (out.empty() ? "" : ", ") + std::to_string(ns) + "x" + std::to_string(nb);
+  return out.empty() ? "none" : out;
+}
+
 void write_speed_accuracy(PaperContext& ctx) {
   Document& doc = ctx.document();
   doc.heading(2, "Speed against accuracy");
   WorkPrecisionPlan plan = default_work_precision_plan(ctx.quick());
   plan.threads = ctx.options().threads;  // as many runs at once as the report writes sections
-  std::string sets;
-  for (auto [ns, nb] : plan.mode_sets) sets += (sets.empty() ? "" : ", ") + std::to_string(ns) + "x" + std::to_string(nb);
+  // The large field sets' explicit, sdirk4 and condensed runs are most of the sweep's CPU and the
+  // cheapest modal run at no level of docs/fastest.md (docs/results.md, "How long the main job
+  // takes"): the report keeps those sets' generalized-alpha runs and the FE's whole sweep, and
+  // `flexkane bench accuracy` runs them all.
+  const std::vector<std::pair<int, int>> bench_only_sets = plan.field_large_mode_sets;
+  plan.field_large_mode_sets.clear();
+  const std::string sets = mode_set_list(plan.mode_sets);
   std::vector<double> steps = plan.fe_steps;
-  std::string field_sets;
-  for (auto [ns, nb] : plan.field_mode_sets)
-    field_sets += (field_sets.empty() ? "" : ", ") + std::to_string(ns) + "x" + std::to_string(nb);
-  for (auto [ns, nb] : plan.field_large_mode_sets) field_sets += ", " + std::to_string(ns) + "x" + std::to_string(nb);
+  const std::string field_sets = mode_set_list(plan.field_mode_sets);
   doc.paragraph("Each method's CPU time against its error relative to a converged FE solution (" +
                 std::to_string(plan.reference_elements) + " elements, step " + fmt(plan.reference_step) +
                 " s): the present methods over mode sets " + sets + ", rkf45 at rtol " + span(plan.tolerances) +
@@ -40,13 +48,17 @@ void write_speed_accuracy(PaperContext& ctx) {
                 " and quasi-static stretch, the classical method, the field models (consistent, nonlinear) over " +
                 field_sets + " with rkf45, the implicit sdirk4 and condensed stretch" +
                 (plan.alpha_steps.empty() ? std::string()
-                                          : ", generalized-alpha at fixed steps of " + span(plan.alpha_steps) + " s") +
+                                          : ", generalized-alpha at fixed steps of " + span(plan.alpha_steps) + " s" +
+                                                " (the field models over " + mode_set_list(plan.alpha_field_sets) + ")") +
                 ", and the FE reference from " +
                 span(plan.fe_elements) + " elements and steps of " + span(steps) +
                 " s. The lines are each method's Pareto front and the front of every modal run together; the tables "
                 "name, at each accuracy from 10 % to 0.1 % of the peak tip deflection, the cheapest modal run and the "
                 "cheapest FE run within it, their ratio and whether the modal run costs at most a third of the FE's "
-                "(docs/fastest.md). Reproduce one with `flexkane bench accuracy --scene scenes/problem2.toml`.");
+                "(docs/fastest.md). Reproduce one with `flexkane bench accuracy --scene scenes/problem2.toml`, "
+                "which also runs the large field sets " + mode_set_list(bench_only_sets) +
+                " with rkf45, rk8pd, sdirk4 and condensed stretch: in its sweep of docs/fastest.md none of those runs is the "
+                "cheapest modal run at any level of these two scenes.");
   for (const auto& [file, label] : {std::pair{"problem1_case2.toml", "Problem 1 case 2"}, std::pair{"problem2.toml", "Problem 2"}}) {
     ctx.log(std::string("work against precision, ") + label + " (a few dozen runs) ...");
     const std::string dir = std::string("work_precision_") + std::filesystem::path(file).stem().string();
