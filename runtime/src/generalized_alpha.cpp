@@ -15,15 +15,25 @@ namespace flexkane {
 namespace {
 
 using implicit_step::set_weights;
-using implicit_step::update_jacobian;
 
 // Newton: at most this many iterations per step; converged when the estimated error left,
 // theta / (1 - theta) times the last correction of (q, u) (Hairer & Wanner II, IV.8), is below
-// kKappa in the step's error weights, or the first correction alone is below kKappa / 1000; an
-// iteration that contracts by less than kDiverging is abandoned.
+// kKappa times the larger of 1 and the step's own error estimate, both in the step's error
+// weights (as RADAU5 and CVODE tie it to the local error test: at a fixed step the truncation
+// error is far above the tolerance, and iterating below a small fraction of it buys nothing), or
+// the first correction alone is below kKappa / 1000; an iteration that contracts by less than
+// kDiverging is abandoned.
 constexpr int kMaxIterations = 8;
 constexpr double kKappa = 0.05;
 constexpr double kDiverging = 0.9;
+// The first iteration may stop on the contraction rate of the latest iterations (RADAU5:
+// max(theta, kThetaFloor)^0.8); theta is forgotten when the matrix is refactorized.
+constexpr double kThetaFloor = 1e-3;
+// A converged step whose latest contraction rate is above kRefreshTheta, and above twice the
+// one its Jacobian gave when fresh (so that an age the refresh can cure is what it sees), has the
+// Jacobian evaluated again at the next step's start (CVODE and RADAU5 refresh on a slow
+// contraction too).
+constexpr double kRefreshTheta = 0.05;
 // The kept iteration matrix serves steps whose h is within this ratio of the one it was
 // factorized with; beyond it, it is refactorized (with the same Jacobian).
 constexpr double kRefactorRatio = 0.2;
@@ -51,7 +61,9 @@ struct State {
         F(dim),
         trial(dim),
         weights(dim),
-        dfdt(dim) {
+        dfdt(dim),
+        udot_previous(m),
+        err(dim) {
     for (Point* p : {&start, &end}) {
       p->y.resize(this->dim);
       p->a.resize(m);
@@ -65,9 +77,18 @@ struct State {
   RowMatrix J;  // GSL's dfdy layout
   Eigen::PartialPivLU<Eigen::MatrixXd> lu;
   Eigen::VectorXd x, dx, a, xi, residual, F, trial, weights, dfdt;  // preallocated: no allocation in a step
+  // The predictor's history: udot at the start of the step before (valid while steps continue
+  // each other) and that step's h.
+  Eigen::VectorXd udot_previous;
+  double h_previous = 0;
+  bool have_previous = false;
+  Eigen::VectorXd err;  // the step's local error estimate (q rows, then u rows)
   Point start, end;
   bool have_jacobian = false, fresh_jacobian = false, have_lu = false;
+  bool refresh = false;  // evaluate the Jacobian at the next step's start
   double lu_h = 0;
+  double theta = -1;           // the latest contraction rate with the kept matrix (-1: none yet)
+  double theta_jacobian = -1;  // the first one after the latest Jacobian
   GeneralizedAlphaCounters counters;
 };
 
@@ -80,6 +101,7 @@ void factorize(State& s, double h) {
                (h * h * s.c.beta * r) * (Juq * Jqu));
   s.lu_h = h;
   s.have_lu = true;
+  s.theta = -1;
   ++s.counters.factorizations;
 }
 
@@ -117,14 +139,44 @@ void state_of(State& s, double h, const Eigen::VectorXd& x) {
   s.trial.tail(m) = u0 + h * ((1 - s.c.gamma) * p.a + s.c.gamma * s.a);
 }
 
-// The weighted size of an acceleration correction's effect on (q, u).
-double correction_size(const State& s, double h, const Eigen::VectorXd& dx) {
+// The step's local error estimate (into s.err) for the end acceleration s.x with its s.a: the
+// step against the same end accelerations under third-order quadrature (Zienkiewicz & Xie 1991):
+// h^2 ((1/2 - beta) a_n + beta a_{n+1} - (2 udot_n + udot_{n+1}) / 6) in q (in the increment's
+// coordinates: body frame for the pose), h ((1 - gamma) a_n + gamma a_{n+1} - (udot_n +
+// udot_{n+1}) / 2) in u.
+void estimate_error(State& s, double h) {
+  const int m = s.m;
+  const Point& p = s.start;
+  s.err.head(m) = h * h * ((0.5 - s.c.beta) * p.a + s.c.beta * s.a - (2 * p.udot + s.x) / 6);
+  s.err.tail(m) = h * ((1 - s.c.gamma) * p.a + s.c.gamma * s.a - 0.5 * (p.udot + s.x));
+}
+
+// The weighted size of an acceleration correction's effect on (q, u), over the larger of 1 and
+// the weighted error estimate of the step at the corrected s.x.
+double correction_size(State& s, double h, const Eigen::VectorXd& dx) {
   const double r = (1 - s.c.af) / (1 - s.c.am);
   const double gq = h * h * s.c.beta * r, gu = h * s.c.gamma * r;
   double size = 0;
   for (int i = 0; i < s.m; ++i)
     size = std::max({size, std::abs(gq * dx[i]) * s.weights[i], std::abs(gu * dx[i]) * s.weights[s.m + i]});
-  return size;
+  s.a = ((1 - s.c.af) * s.x + s.c.af * s.start.udot - s.c.am * s.start.a) / (1 - s.c.am);
+  estimate_error(s, h);
+  double error = 1;
+  for (int i = 0; i < s.dim; ++i) error = std::max(error, std::abs(s.err[i]) * s.weights[i]);
+  return size / error;
+}
+
+// A fresh Jacobian at (t, y); its contraction rate is measured again.
+int update_jacobian(State& s, double t, const double* y, const gsl_odeiv2_system* sys) {
+  s.theta_jacobian = -1;
+  return implicit_step::update_jacobian(s, t, y, sys);
+}
+
+// The predictor of udot_{n+1}: linear extrapolation from udot_{n-1}, udot_n while the steps
+// continue each other (first order in h; zeroth, udot_n, after a start or restart).
+void predict(State& s, double h) {
+  s.x = s.start.udot;
+  if (s.have_previous) s.x += (h / s.h_previous) * (s.start.udot - s.udot_previous);
 }
 
 // Modified Newton for udot_{n+1} (s.x, from its predictor). GSL_SUCCESS with s.x, s.a, s.trial of
@@ -145,9 +197,15 @@ int iterate(State& s, double t, double h, const gsl_odeiv2_system* sys) {
     // (atol = 0 on a component at rest asks for more than double precision holds).
     const bool round_off = s.dx.lpNorm<Eigen::Infinity>() <= 1e-13 * s.x.lpNorm<Eigen::Infinity>();
     bool converged = size == 0 || round_off || (it == 0 && size <= 1e-3 * kKappa);
+    if (it == 0 && !converged && s.theta >= 0) {
+      const double eta = std::pow(std::max(s.theta, kThetaFloor), 0.8);
+      converged = eta / (1 - eta) * size <= kKappa;
+    }
     if (it > 0 && !converged) {
       const double theta = size / previous;
       if (theta >= kDiverging) return GSL_CONTINUE;
+      s.theta = theta;
+      if (s.theta_jacobian < 0) s.theta_jacobian = theta;
       converged = theta / (1 - theta) * size <= kKappa;
     }
     if (converged) {
@@ -163,7 +221,6 @@ int iterate(State& s, double t, double h, const gsl_odeiv2_system* sys) {
 // and the local error estimate.
 void finish_step(State& s, double h, double* y, double* yerr, double* dydt_out) {
   const int m = s.m;
-  const Point& p = s.start;
   Eigen::Map<Eigen::VectorXd>(y, s.dim) = s.trial;
   if (dydt_out) {
     Eigen::Map<Eigen::VectorXd> f(dydt_out, s.dim);
@@ -176,13 +233,8 @@ void finish_step(State& s, double h, double* y, double* yerr, double* dydt_out) 
       f[q + 1] = st * v1 + ct * v2;
     }
   }
-  // The step against the same end accelerations under third-order quadrature (Zienkiewicz & Xie
-  // 1991): h^2 ((1/2 - beta) a_n + beta a_{n+1} - (2 udot_n + udot_{n+1}) / 6) in q (in the
-  // increment's coordinates: body frame for the pose), h ((1 - gamma) a_n + gamma a_{n+1} -
-  // (udot_n + udot_{n+1}) / 2) in u.
-  Eigen::Map<Eigen::VectorXd> e(yerr, s.dim);
-  e.head(m) = h * h * ((0.5 - s.c.beta) * p.a + s.c.beta * s.a - (2 * p.udot + s.x) / 6);
-  e.tail(m) = h * ((1 - s.c.gamma) * p.a + s.c.gamma * s.a - 0.5 * (p.udot + s.x));
+  estimate_error(s, h);
+  Eigen::Map<Eigen::VectorXd>(yerr, s.dim) = s.err;
 }
 
 void* alpha_alloc(std::size_t dim) {
@@ -198,6 +250,9 @@ void* alpha_alloc(std::size_t dim) {
 int set_start(State& s, double t, const double* y, const gsl_odeiv2_system* sys) {
   const Eigen::Map<const Eigen::VectorXd> yv(y, s.dim);
   if (s.end.valid && t == s.end.t && yv == s.end.y) {
+    s.have_previous = s.start.valid;
+    s.udot_previous = s.start.udot;
+    s.h_previous = s.end.t - s.start.t;
     std::swap(s.start, s.end);
   } else if (!(s.start.valid && t == s.start.t && yv == s.start.y)) {
     ++s.counters.newton_iterations;  // one evaluation, counted with the iterations'
@@ -207,6 +262,7 @@ int set_start(State& s, double t, const double* y, const gsl_odeiv2_system* sys)
     s.start.udot = s.F.tail(s.m);
     s.start.a = s.start.udot;
     s.start.valid = true;
+    s.have_previous = false;
   }
   s.end.valid = false;
   return GSL_SUCCESS;
@@ -219,14 +275,16 @@ int alpha_apply(void* vstate, std::size_t, double t, double h, double y[], doubl
   if (const int status = set_start(s, t, y, sys); status != GSL_SUCCESS) return status;
   set_weights(s, s.dim, h, y, nullptr);
   s.fresh_jacobian = false;
-  if (!s.have_jacobian)
+  if (!s.have_jacobian || s.refresh) {
     if (const int status = update_jacobian(s, t, y, sys); status != GSL_SUCCESS) return status;
+    s.refresh = false;
+  }
   // The kept matrix while it converges; a fresh Jacobian (at this step's start) when it does not;
   // GSL_FAILURE when not even that converges (evolve retries with half the step; at a fixed step
   // the driver reports it).
   for (;;) {
     if (!s.have_lu || std::abs(h / s.lu_h - 1) > kRefactorRatio) factorize(s, h);
-    s.x = s.start.udot;  // predictor: the acceleration at the start
+    predict(s, h);
     const int status = iterate(s, t, h, sys);
     if (status == GSL_SUCCESS) break;
     if (status != GSL_CONTINUE) return status;  // an evaluation failed: GSL_FAILURE, or GSL_EBADFUNC
@@ -237,6 +295,7 @@ int alpha_apply(void* vstate, std::size_t, double t, double h, double y[], doubl
     }
     if (const int st = update_jacobian(s, t, y, sys); st != GSL_SUCCESS) return st;
   }
+  s.refresh = s.theta > std::max(kRefreshTheta, 2 * s.theta_jacobian);
   finish_step(s, h, y, yerr, dydt_out);
   s.end.t = t + h;
   s.end.y = s.trial;

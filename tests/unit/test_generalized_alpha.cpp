@@ -179,6 +179,84 @@ TEST(GeneralizedAlpha, ModifiedNewtonKeepsTheFactorizedMatrix) {
   EXPECT_EQ(c.newton_failures, 0);
 }
 
+// The scheme's own solution on x'' = g(x) (the step equations solved by full Newton to
+// round-off; a_0 = udot_0 as the stepper starts): (x, v) after the steps.
+std::vector<double> exactly_solved_scheme(const std::function<double(double)>& g,
+                                          const std::function<double(double)>& dg, double x, double v,
+                                          double h, int steps, double rho) {
+  const flexkane::AlphaCoefficients c(rho);
+  double udot = g(x), a = udot;
+  for (int n = 0; n < steps; ++n) {
+    double X = udot, a1 = 0, x1 = 0;
+    for (int k = 0; k < 50; ++k) {
+      a1 = ((1 - c.af) * X + c.af * udot - c.am * a) / (1 - c.am);
+      x1 = x + h * v + h * h * ((0.5 - c.beta) * a + c.beta * a1);
+      const double r = X - g(x1);
+      X -= r / (1 - dg(x1) * h * h * c.beta * (1 - c.af) / (1 - c.am));
+      if (std::abs(r) <= 1e-15 * (1 + std::abs(X))) break;
+    }
+    a1 = ((1 - c.af) * X + c.af * udot - c.am * a) / (1 - c.am);
+    x = x + h * v + h * h * ((0.5 - c.beta) * a + c.beta * a1);
+    v = v + h * ((1 - c.gamma) * a + c.gamma * a1);
+    a = a1;
+    udot = X;
+  }
+  return {x, v};
+}
+
+// Newton's tolerance at a fixed step is tied to the step's own error estimate (kKappa = 0.05 of
+// it; docs/stepper_choice.md "generalized-alpha"): on a pendulum x'' = -25 sin x swinging to
+// 2 rad at the sweep's rtol 1e-6 (far below these steps' truncation error), the stepper stays
+// within 2 kKappa of the truncation error of the exactly solved scheme, and converges with
+// order 2 (against the exactly solved scheme at 16 times the finest step).
+TEST(GeneralizedAlpha, NewtonToleranceTiedToTheStepErrorKeepsOrderTwo) {
+  auto g = [](double x) { return -25 * std::sin(x); };
+  auto dg = [](double x) { return -25 * std::cos(x); };
+  const double t_end = 4.0;
+  const auto reference = exactly_solved_scheme(g, dg, 2.0, 0.0, t_end / 6400, 6400, 0.8);
+  std::vector<double> errors;
+  for (int steps : {50, 100, 200, 400}) {
+    SecondOrder sys(1, -1, [&](const double* q, const double*, double* a) { a[0] = g(q[0]); });
+    const auto y = integrate(sys, {2.0, 0.0}, t_end, t_end / steps, 0.8, 1e-6);
+    const auto exact = exactly_solved_scheme(g, dg, 2.0, 0.0, t_end / steps, steps, 0.8);
+    const double truncation = std::hypot(exact[0] - reference[0], exact[1] - reference[1]);
+    EXPECT_LT(std::hypot(y[0] - exact[0], y[1] - exact[1]), 0.1 * truncation) << steps << " steps";
+    errors.push_back(std::hypot(y[0] - reference[0], y[1] - reference[1]));
+  }
+  for (double p : observed_orders(errors)) {
+    EXPECT_GT(p, 1.9);
+    EXPECT_LT(p, 2.2);
+  }
+}
+
+// The predictor (udot extrapolated from the last two steps), the tolerance tied to the step's
+// error and the contraction rate carried from step to step: on a smooth nonlinear motion
+// (pendulum x'' = -sin x, 1 rad) at 20 ms steps and rtol 1e-6, about one F evaluation a step
+// (measured 1 002 for 1 000 steps; 1 917 with the start's acceleration as the predictor).
+TEST(GeneralizedAlpha, TwoEvaluationsAStepOnASmoothMotion) {
+  SecondOrder sys(1, -1, [](const double* q, const double*, double* a) { a[0] = -std::sin(q[0]); });
+  long steps = 0;
+  flexkane::GeneralizedAlphaCounters c;
+  integrate(sys, {1.0, 0.0}, 20.0, 0.02, 0.8, 1e-6, &steps, &c);
+  EXPECT_EQ(steps, 1000);
+  EXPECT_LE(c.newton_iterations, 1.5 * steps);
+}
+
+// The Jacobian is evaluated again when the kept one's contraction slows (a stiff pendulum x'' =
+// -100 sin x that turns over at 50 ms steps, h omega = 0.5, so dF/dq = -100 cos x changes sign
+// within a few steps; the Jacobian of the start alone would serve, more slowly): again, but at
+// a small fraction of the steps.
+TEST(GeneralizedAlpha, SlowContractionRefreshesTheJacobian) {
+  SecondOrder sys(1, -1, [](const double* q, const double*, double* a) { a[0] = -100 * std::sin(q[0]); });
+  long steps = 0;
+  flexkane::GeneralizedAlphaCounters c;
+  integrate(sys, {0.0, 25.0}, 5.0, 0.05, 0.8, 1e-6, &steps, &c);
+  EXPECT_EQ(steps, 100);
+  EXPECT_GE(c.jacobians, 2);
+  EXPECT_LE(c.jacobians, steps / 10);
+  EXPECT_EQ(c.newton_failures, 0);
+}
+
 // The error-controlled step (h = 0): the error against the fixed-step limit falls with the
 // tolerance and the steps grow roughly like rtol^(-1/3) (an O(h^3) local estimate).
 TEST(GeneralizedAlpha, TheAdaptiveStepFollowsTheTolerance) {

@@ -14,9 +14,13 @@
 // (1 - alpha_m), beta' likewise; W = dqdot/du; the tangent of exp taken as the identity), built
 // from the system's Jacobian dF/dy (the generated kernels' for ModalSystem), factorized and kept
 // across iterations and steps while the iteration converges; refactorized (same Jacobian) when h
-// moves by more than 20 %, and the Jacobian evaluated again only when an iteration with the kept
-// one fails. Each iteration is one evaluation of F (M and f from mass_forcing, M's solve) and one
-// triangular solve. The local error estimate (for the adaptive mode) compares the step with the
+// moves by more than 20 %, and the Jacobian evaluated again when an iteration with the kept one
+// fails or contracts slowly (theta above 0.05 and twice its rate when fresh). Each iteration is
+// one evaluation of F (M and f from mass_forcing, M's solve) and one triangular solve. The
+// predictor extrapolates udot from the last two steps; the iteration stops when its estimated
+// error is 5 % of the step's error estimate, or of the tolerance where that is larger (RADAU5's
+// and CVODE's tie to the error test), and may stop after one iteration on the contraction rate
+// carried from the latest steps. The local error estimate (for the adaptive mode) compares the step with the
 // one that the same end accelerations give under third-order quadrature: for q, u_n h + h^2/6
 // (2 udot_n + udot_{n+1}) (Zienkiewicz & Xie 1991, "A simple error estimator and adaptive time
 // stepping procedure for dynamic analysis", Earthquake Eng. Struct. Dyn. 20, whose estimate
