@@ -117,9 +117,6 @@ int run_bench_accuracy(const AccuracyArgs& a) {
   plan.max_bending = static_cast<int>(count_flag("--max-bending", a.max_bending, 1, kMaxModes, "bending modes"));
   if (a.threads_given)
     plan.threads = static_cast<int>(count_flag("--threads", a.threads, 1, 256, "a thread count"));
-  // generalized-alpha integrates free and pinned beams only (a prescribed motion's state is not of
-  // second order).
-  if (base.motion.kind == Motion::Kind::prescribed) plan.alpha_steps.clear();
   // The reference as a scene file's FE settings are checked (--ref-step 1e-300 would be 1e300
   // steps, more than the step budget), named by the flag that set them.
   try {

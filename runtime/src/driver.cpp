@@ -163,13 +163,14 @@ Driver::Driver(OdeSystem& system, const gsl_odeiv2_step_type* type, const StepLi
   if (!gsl_->driver) throw EnvironmentError("GSL could not allocate the integrator");
   y0_ = f0_ = f1_ = yp_ = fp_ = y_;
   if (type == generalized_alpha_step_type()) {
-    // The second-order form needs y = [q, u] with qdot = u (or the planar pose's kinematics).
-    const int pose = system.planar_pose_index();
-    if (pose < -1)
+    // The second-order form needs y = [q, u, w] with qdot = u (or the planar pose's kinematics)
+    // and w quadratures.
+    const int pose = system.planar_pose_index(), quadratures = system.quadrature_rows();
+    if (pose < -1 || quadratures < 0 || (system.dimension() - quadratures) % 2 != 0)
       throw ModelError(
-          "the generalized-alpha stepper integrates states [q, u] of second order (free or pinned "
-          "roots); this system's state is not one (a prescribed motion): choose another stepper");
-    configure_generalized_alpha(gsl_->driver->s, {limits.rho_infinity, pose});
+          "the generalized-alpha stepper integrates states [q, u] of second order (with "
+          "quadratures); this system's state is not one: choose another stepper");
+    configure_generalized_alpha(gsl_->driver->s, {limits.rho_infinity, pose, quadratures});
   } else if (limits.fixed_step > 0) {
     throw PreconditionError("a fixed step is for the generalized-alpha stepper only");
   }

@@ -40,17 +40,20 @@ constexpr double kRefactorRatio = 0.2;
 
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-// A step's start or end: time, state, pseudo-acceleration a and acceleration udot.
+// A step's start or end: time, state, pseudo-acceleration a, acceleration udot and the
+// quadrature rows' derivatives w.
 struct Point {
   double t = 0;
-  Eigen::VectorXd y, a, udot;
+  Eigen::VectorXd y, a, udot, w;
   bool valid = false;
 };
 
 struct State {
-  explicit State(std::size_t dim)
+  // dim rows: [q (m), u (m), k quadrature rows].
+  State(std::size_t dim, int k)
       : dim(static_cast<int>(dim)),
-        m(static_cast<int>(dim) / 2),
+        m((static_cast<int>(dim) - k) / 2),
+        k(k),
         J(dim, dim),
         lu(m),
         x(m),
@@ -68,9 +71,10 @@ struct State {
       p->y.resize(this->dim);
       p->a.resize(m);
       p->udot.resize(m);
+      p->w.resize(k);
     }
   }
-  int dim, m;
+  int dim, m, k;
   GeneralizedAlphaOptions options;
   AlphaCoefficients c{0.8};
   const gsl_odeiv2_driver* driver = nullptr;
@@ -133,10 +137,12 @@ void state_of(State& s, double h, const Eigen::VectorXd& x) {
   const int m = s.m;
   const Point& p = s.start;
   s.a = ((1 - s.c.af) * x + s.c.af * p.udot - s.c.am * p.a) / (1 - s.c.am);
-  const auto u0 = p.y.tail(m);
+  const auto u0 = p.y.segment(m, m);
   s.xi = h * (u0 + h * ((0.5 - s.c.beta) * p.a + s.c.beta * s.a));
   advance_coordinates(s, p.y.data(), s.xi.data(), s.trial.data());
-  s.trial.tail(m) = u0 + h * ((1 - s.c.gamma) * p.a + s.c.gamma * s.a);
+  s.trial.segment(m, m) = u0 + h * ((1 - s.c.gamma) * p.a + s.c.gamma * s.a);
+  // The quadratures do not enter F; they are integrated once the step has converged.
+  s.trial.tail(s.k) = p.y.tail(s.k);
 }
 
 // The step's local error estimate (into s.err) for the end acceleration s.x with its s.a: the
@@ -148,7 +154,8 @@ void estimate_error(State& s, double h) {
   const int m = s.m;
   const Point& p = s.start;
   s.err.head(m) = h * h * ((0.5 - s.c.beta) * p.a + s.c.beta * s.a - (2 * p.udot + s.x) / 6);
-  s.err.tail(m) = h * ((1 - s.c.gamma) * p.a + s.c.gamma * s.a - 0.5 * (p.udot + s.x));
+  s.err.segment(m, m) = h * ((1 - s.c.gamma) * p.a + s.c.gamma * s.a - 0.5 * (p.udot + s.x));
+  s.err.tail(s.k).setZero();
 }
 
 // The weighted size of an acceleration correction's effect on (q, u), over the larger of 1 and
@@ -188,7 +195,7 @@ int iterate(State& s, double t, double h, const gsl_odeiv2_system* sys) {
     ++s.counters.newton_iterations;
     if (const int status = GSL_ODEIV_FN_EVAL(sys, t + h, s.trial.data(), s.F.data()); status != GSL_SUCCESS)
       return status;
-    s.residual = s.F.tail(s.m) - s.x;
+    s.residual = s.F.segment(s.m, s.m) - s.x;
     s.dx = s.lu.solve(s.residual);
     s.x += s.dx;
     const double size = correction_size(s, h, s.dx);
@@ -217,15 +224,22 @@ int iterate(State& s, double t, double h, const gsl_odeiv2_system* sys) {
   return GSL_CONTINUE;
 }
 
-// y at the step's end, its derivative (qdot from the kinematics of the layout, udot the solution)
-// and the local error estimate.
+// y at the step's end, its derivative (qdot from the kinematics of the layout, udot the solution,
+// the quadratures' from the last evaluation) and the local error estimate. The quadrature rows
+// (the drive's work under a prescribed motion) by the trapezoidal rule, second order as the
+// scheme, with their derivative at the end from the last iteration's evaluation (within Newton's
+// tolerance of the solution's); they do not enter F, so their error estimate is 0 (they do not
+// steer the step).
 void finish_step(State& s, double h, double* y, double* yerr, double* dydt_out) {
   const int m = s.m;
+  const auto w1 = s.F.tail(s.k);
+  s.trial.tail(s.k) = s.start.y.tail(s.k) + 0.5 * h * (s.start.w + w1);
   Eigen::Map<Eigen::VectorXd>(y, s.dim) = s.trial;
   if (dydt_out) {
     Eigen::Map<Eigen::VectorXd> f(dydt_out, s.dim);
-    f.head(m) = s.trial.tail(m);
-    f.tail(m) = s.x;
+    f.head(m) = s.trial.segment(m, m);
+    f.segment(m, m) = s.x;
+    f.tail(s.k) = w1;
     if (const int q = s.options.pose; q >= 0) {
       const double ct = std::cos(s.trial[q + 2]), st = std::sin(s.trial[q + 2]);
       const double v1 = s.trial[m + q], v2 = s.trial[m + q + 1];
@@ -239,7 +253,7 @@ void finish_step(State& s, double h, double* y, double* yerr, double* dydt_out) 
 
 void* alpha_alloc(std::size_t dim) {
   try {
-    return new State(dim);
+    return new State(dim, 0);  // the layout's quadratures from configure_generalized_alpha
   } catch (const std::bad_alloc&) {
     return nullptr;
   }
@@ -259,7 +273,8 @@ int set_start(State& s, double t, const double* y, const gsl_odeiv2_system* sys)
     if (const int status = GSL_ODEIV_FN_EVAL(sys, t, y, s.F.data()); status != GSL_SUCCESS) return status;
     s.start.t = t;
     s.start.y = yv;
-    s.start.udot = s.F.tail(s.m);
+    s.start.udot = s.F.segment(s.m, s.m);
+    s.start.w = s.F.tail(s.k);
     s.start.a = s.start.udot;
     s.start.valid = true;
     s.have_previous = false;
@@ -301,6 +316,7 @@ int alpha_apply(void* vstate, std::size_t, double t, double h, double y[], doubl
   s.end.y = s.trial;
   s.end.a = s.a;
   s.end.udot = s.x;
+  s.end.w = s.F.tail(s.k);
   s.end.valid = true;
   ++s.counters.steps;
   return GSL_SUCCESS;
@@ -337,6 +353,11 @@ const gsl_odeiv2_step_type* generalized_alpha_step_type() { return &kGeneralized
 void configure_generalized_alpha(gsl_odeiv2_step* step, const GeneralizedAlphaOptions& options) {
   if (!step || step->type != &kGeneralizedAlpha) return;
   State& s = *static_cast<State*>(step->state);
+  if (options.quadratures != s.k) {
+    const gsl_odeiv2_driver* driver = s.driver;
+    s = State(static_cast<std::size_t>(s.dim), options.quadratures);
+    s.driver = driver;
+  }
   s.options = options;
   s.c = AlphaCoefficients(options.rho_infinity);
   s.start.valid = s.end.valid = false;

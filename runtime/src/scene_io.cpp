@@ -933,7 +933,7 @@ void validate_profiles(const Scene& s, Bad&& bad) {
 }
 
 // stepper = "generalized-alpha": its fixed step (0: adaptive) within the end time, the floor and the
-// budget; rho_infinity a spectral radius; not under a prescribed motion (its state is not second order).
+// budget; rho_infinity a spectral radius.
 template <class Bad>
 void validate_generalized_alpha(const Scene& s, Bad&& bad) {
   const Integrator& i = s.integrator;
@@ -952,9 +952,6 @@ void validate_generalized_alpha(const Scene& s, Bad&& bad) {
   else if (i.step > 0 && s.output.t_end / i.step > static_cast<double>(i.step_budget))
     bad("integrator.step", "t_end / step = " + num(s.output.t_end / i.step) + " exceeds the step budget of " +
                                std::to_string(i.step_budget) + " steps");
-  if (alpha && s.motion.kind == Motion::Kind::prescribed)
-    bad("integrator.stepper", "\"generalized-alpha\" integrates the second-order form of a free or pinned beam; "
-                              "under a prescribed motion choose another stepper");
 }
 
 // The integrator's, the output's and the FE's settings: error control on, sampling and FE steps

@@ -307,6 +307,7 @@ void summarize(RunResult& result, const Scene& scene, const fk_model_info& info,
                               {"step", scene.integrator.step > 0 ? nlohmann::json(scene.integrator.step)
                                                                  : nlohmann::json("adaptive")},
                               {"newton_iterations", c.newton_iterations},
+                              {"jacobians", c.jacobians},
                               {"factorizations", c.factorizations},
                               {"newton_failures", c.newton_failures}};
   }

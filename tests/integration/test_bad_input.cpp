@@ -749,8 +749,8 @@ TEST(BadInput, MessagesSayWhatWasWrong) {
   o = run_case({"frobnicate"});
   expect_refused("unknown subcommand", o, {"unknown subcommand 'frobnicate'"});
 
-    // generalized-alpha's settings (docs/stepper_choice.md): a fixed step is for that stepper only,
-  // and it does not integrate a prescribed motion's state; both refused before any work.
+  // generalized-alpha's settings (docs/stepper_choice.md): a fixed step is for that stepper only,
+  // at least the floor, at most t_end; refused before any work.
   s = modal_scene();
   set(s, "integrator", "step", "1e-3");
   std::map<std::string, int> alpha_lines;
@@ -767,9 +767,15 @@ TEST(BadInput, MessagesSayWhatWasWrong) {
   s.erase(std::remove_if(s.begin(), s.end(),
                          [](const auto& t) { return t.first.rfind("loads", 0) == 0 || t.first == "initial"; }),
           s.end());
-  o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--stepper", "generalized-alpha"},
+  // Under a prescribed motion it integrates the elastic rows with the drive's work as a quadrature
+  // (docs/stepper_choice.md "generalized-alpha"): the combination runs, and its step is still
+  // checked.
+  o = run_case({"simulate", "scene.toml", "--out", "out", "--quiet", "--stepper", "generalized-alpha", "--step", "0.01"},
                {{"scene.toml", render(s)}});
-  expect_refused("generalized-alpha under a prescribed motion", o, {"--stepper", "prescribed motion"});
+  EXPECT_EQ(o.status, 0) << "generalized-alpha under a prescribed motion\n" << o.err;
+  o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--stepper", "generalized-alpha", "--step", "10"},
+               {{"scene.toml", render(s)}});
+  expect_refused("--step above t_end under a prescribed motion", o, {"--step", "at most t_end"});
 
   // A loop of scaled loads is found when the scene is read, at the load and line that start it.
   s = modal_scene();

@@ -1,7 +1,8 @@
 // Whole runs with the generalized-alpha stepper (docs/stepper_choice.md "generalized-alpha") on
 // the paper's scenes: agreement with rk8pd at a tight tolerance (Problem 1 case 2, nonlinear 2x3,
 // at small fixed steps, with the error falling like h^2 and the Jacobian evaluated far less often
-// than the steps), and energy and momenta in free flight after the loads end (Problem 2).
+// than the steps), energy and momenta in free flight after the loads end (Problem 2), and the
+// order under a prescribed motion (the spin-up of Kane et al. 1987).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -86,6 +87,52 @@ TEST(GeneralizedAlphaRuns, EnergyAndMomentaInFreeFlight) {
     } else {
       EXPECT_LT(change, 0.0) << "energy at rho_infinity = " << rho << " grew";
     }
+  }
+}
+
+// The largest difference of a history column between two runs sampled at the same times.
+double column_difference(const RunResult& a, const RunResult& b, const std::string& name) {
+  const std::size_t i = a.history.column(name), j = b.history.column(name);
+  EXPECT_EQ(a.history.rows.size(), b.history.rows.size()) << name;
+  double d = 0;
+  for (std::size_t k = 0; k < std::min(a.history.rows.size(), b.history.rows.size()); ++k)
+    d = std::max(d, std::abs(a.history.rows[k][i] - b.history.rows[k][j]));
+  return d;
+}
+
+// The spin-up of Kane et al. 1987 (scenes/spinup_kane1987.toml: prescribed hub angle, present
+// 2x3): under a prescribed motion the stepper integrates the elastic rows, the rigid motion
+// entering the forcing at t_{n+1}, and the drive's work as a trapezoidal quadrature. With the
+// stretch modes dynamic (PrescribedSystem) and condensed (CondensedStretch), the tip deflection
+// and the drive's work differ from rk8pd at rtol 1e-10 by amounts that fall like h^2 from 4 to
+// 2 ms (measured 4.0 times: tip 7.3e-6 and 1.8e-6 m of a 0.57 m peak, work 6.7e-3 and 1.7e-3 J of
+// 7 203 J).
+TEST(GeneralizedAlphaRuns, OrderTwoOnTheSpinUpUnderAPrescribedMotion) {
+  for (auto treatment : {flexkane::StretchTreatment::dynamic, flexkane::StretchTreatment::quasi_static}) {
+    Scene s = scene("spinup_kane1987.toml");
+    s.stretch_treatment = treatment;
+    Scene tight = s;
+    tight.integrator.stepper = flexkane::Stepper::rk8pd;
+    tight.integrator.rtol = 1e-10;
+    tight.integrator.atol = 1e-12;
+    const RunResult ref = flexkane::simulate_modal(tight);
+    ASSERT_TRUE(ref.ok) << ref.reason;
+    std::vector<double> tip, work;
+    for (double h : {4e-3, 2e-3}) {
+      Scene a = s;
+      a.integrator.rtol = 1e-6;  // the sweep's Newton tolerance
+      a.integrator.atol = 1e-8;
+      const RunResult r = alpha_run(a, h, 0.8);
+      ASSERT_TRUE(r.ok) << r.reason;
+      EXPECT_EQ(r.extra["stepper"], "generalized-alpha");
+      tip.push_back(flexkane::compare_runs(r, ref).tip_max);
+      work.push_back(column_difference(r, ref, "drive_work"));
+    }
+    const std::string what = "stretch " + flexkane::to_string(treatment);
+    EXPECT_LT(tip[1], 1e-5) << what;  // m
+    EXPECT_LT(tip[1], tip[0] / 3.5) << what << ": tip " << tip[0] << ", " << tip[1];
+    EXPECT_LT(work[1], 1e-2) << what;  // J
+    EXPECT_LT(work[1], work[0] / 3.5) << what << ": work " << work[0] << ", " << work[1];
   }
 }
 

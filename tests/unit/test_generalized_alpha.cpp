@@ -4,7 +4,9 @@
 // rho_infinity; Bruls & Cardona 2010 for the SE(2) update), the decay of unresolved stiff
 // components (spectral radius rho_infinity at h omega -> infinity, Chung & Hulbert 1993), the
 // energy of a linear oscillator at rho_infinity = 1, its modified Newton keeping the factorized
-// matrix, its error-controlled step, and the systems it refuses.
+// matrix (its predictor, its tolerance tied to the step's error, its Jacobian refresh), a state
+// with a quadrature row and a time-dependent forcing (a prescribed motion's), its
+// error-controlled step, and the systems it refuses.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -277,8 +279,54 @@ TEST(GeneralizedAlpha, TheAdaptiveStepFollowsTheTolerance) {
   }
 }
 
-// A state that is not [q, u] of second order (a prescribed motion's, with the drive's work) is
-// refused before any step.
+// A second-order state with a quadrature row and a time-dependent forcing, as a prescribed
+// motion's (prescribed_system.hpp: the elastic rows under a given rigid motion, the drive's work
+// W' = P(t, q, u)): x'' = -x + sin 2t, W' = x v, from x = 1, v = 0: x = cos t + (2/3) sin t -
+// (1/3) sin 2t and W = (x^2 - 1) / 2 (Arnold & Bruls 2007: second order with the forcing at
+// t_{n+1}; the trapezoidal rule for W, second order too).
+class ForcedWithWork : public SecondOrder {
+ public:
+  ForcedWithWork() : SecondOrder(1, -1, oscillator) {}
+  int dimension() const override { return 3; }
+  int planar_pose_index() const override { return -1; }
+  int quadrature_rows() const override { return 1; }
+  int rhs(double t, const double* y, double* f) override {
+    f[0] = y[1];
+    f[1] = -y[0] + std::sin(2 * t);
+    f[2] = y[0] * y[1];
+    return 0;
+  }
+  int model_dimension() const override { return 3; }
+  int model_state(double, const double* y, double* state) override {
+    std::copy(y, y + 3, state);
+    return 0;
+  }
+};
+TEST(GeneralizedAlpha, SecondOrderWithAQuadratureAndATimeDependentForcing) {
+  for (double rho : {0.5, 0.8}) {
+    std::vector<double> errors, work_errors;  // the largest at t = 1, 2, ..., 5
+    for (double h : {0.05, 0.025, 0.0125, 0.00625}) {
+      double e = 0, e_work = 0;
+      for (int t_end = 1; t_end <= 5; ++t_end) {
+        const double x = std::cos(t_end) + 2.0 / 3 * std::sin(t_end) - std::sin(2.0 * t_end) / 3;
+        const double v = -std::sin(t_end) + 2.0 / 3 * std::cos(t_end) - 2 * std::cos(2.0 * t_end) / 3;
+        ForcedWithWork sys;
+        const auto y = integrate(sys, {1.0, 0.0, 0.0}, t_end, h, rho);
+        e = std::max(e, std::hypot(y[0] - x, y[1] - v));
+        e_work = std::max(e_work, std::abs(y[2] - (x * x - 1) / 2));
+      }
+      errors.push_back(e);
+      work_errors.push_back(e_work);
+    }
+    for (const auto& e : {errors, work_errors})
+      for (double p : observed_orders(e)) {
+        EXPECT_GT(p, 1.9) << "rho_infinity " << rho;
+        EXPECT_LT(p, 2.2) << "rho_infinity " << rho;
+      }
+  }
+}
+
+// A state that is not [q, u] of second order (with quadratures) is refused before any step.
 class FirstOrder : public SecondOrder {
  public:
   FirstOrder() : SecondOrder(1, -1, oscillator) {}

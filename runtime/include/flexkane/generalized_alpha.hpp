@@ -51,13 +51,16 @@ struct AlphaCoefficients {
 
 const gsl_odeiv2_step_type* generalized_alpha_step_type();
 
-// The integrated state's layout: y = [q (m), u (m)], qdot = u on every row except, when pose >= 0,
-// rows pose, pose + 1, pose + 2 = (x, y, theta) of the planar rigid body in N with u's rows the
-// body-frame speeds (v1, v2, w3): xdot = cos(theta) v1 - sin(theta) v2, ydot = sin(theta) v1 +
-// cos(theta) v2, thetadot = w3 (kernel_abi.h's kinematics).
+// The integrated state's layout: y = [q (m), u (m), w (quadratures)], qdot = u on every row except,
+// when pose >= 0, rows pose, pose + 1, pose + 2 = (x, y, theta) of the planar rigid body in N with
+// u's rows the body-frame speeds (v1, v2, w3): xdot = cos(theta) v1 - sin(theta) v2, ydot =
+// sin(theta) v1 + cos(theta) v2, thetadot = w3 (kernel_abi.h's kinematics). The quadrature rows w
+// (a prescribed motion's drive work) have a derivative that depends on (t, q, u) only: they are
+// integrated by the trapezoidal rule from the converged step.
 struct GeneralizedAlphaOptions {
   double rho_infinity = 0.8;  // spectral radius at infinity, in [0, 1]
   int pose = -1;              // first row of (x, y, theta) in q, or -1 (every row qdot = u)
+  int quadratures = 0;        // rows after [q, u]; the state has 2 m + quadratures rows
 };
 // Sets the options of a generalized-alpha step (no effect on another step type).
 void configure_generalized_alpha(gsl_odeiv2_step* step, const GeneralizedAlphaOptions& options);

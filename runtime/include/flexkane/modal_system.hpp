@@ -207,8 +207,10 @@ class CondensedStretch final : public OdeSystem {
   explicit CondensedStretch(ModalSystem& full, const Scene* prescribed = nullptr);
 
   int dimension() const override { return 2 * nr_ + (motion_ ? 1 : 0); }
-  // y_r = [q2, x*, y*, theta, q2dot, v1, v2, w3] in free flight; with the drive's work W not second order.
-  int planar_pose_index() const override { return motion_ ? -2 : nr_ - 3; }
+  // y_r = [q2, x*, y*, theta, q2dot, v1, v2, w3] in free flight; [q2, q2dot, W] under a prescribed
+  // motion, qdot = u on every row and the drive's work W a quadrature.
+  int planar_pose_index() const override { return motion_ ? -1 : nr_ - 3; }
+  int quadrature_rows() const override { return motion_ ? 1 : 0; }
   int rhs(double t, const double* yr, double* dyr) override;  // 0, or -1 with a Failure (never throws)
   // The same from copies of the warm start and the kept matrix (for output).
   int rhs_for_output(double t, const double* yr, double* dyr) override;

@@ -78,10 +78,13 @@ class OdeSystem {
   // trajectory does not depend on where or how often it is sampled.
   virtual int rhs_for_output(double t, const double* y, double* dydt) { return rhs(t, y, dydt); }
 
-  // The layout for second-order steppers (generalized_alpha.hpp): -1 when y = [q, u] with qdot = u
-  // on every row; k >= 0 when rows k, k + 1, k + 2 of q are the planar pose (x, y, theta) with
+  // The layout for second-order steppers (generalized_alpha.hpp): -1 when y = [q, u, w] with qdot =
+  // u on every row; k >= 0 when rows k, k + 1, k + 2 of q are the planar pose (x, y, theta) with
   // body-frame speeds (v1, v2, w3) in u and qdot = u elsewhere; -2 when y is not of that form.
   virtual int planar_pose_index() const { return -2; }
+  // The rows w at the end of y whose derivative depends on t, q and u only (quadratures: a
+  // prescribed motion's drive work), not on w.
+  virtual int quadrature_rows() const { return 0; }
 
   // Length of the model state: [q, u] of the kernels, in the ABI's order.
   virtual int model_dimension() const = 0;

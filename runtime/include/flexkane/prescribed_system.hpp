@@ -40,6 +40,9 @@ class PrescribedSystem final : public OdeSystem {
 
   // State y = [q_e (m), qdot_e (m), drive work W (J)], q_e = the elastic coordinates.
   int dimension() const override { return 2 * m_ + 1; }
+  // Second order: qdot_e = u_e on every row, and the work a quadrature (generalized_alpha.hpp).
+  int planar_pose_index() const override { return -1; }
+  int quadrature_rows() const override { return 1; }
   int elastic() const { return m_; }
   // y' = F(t, y); 0, or -1 after recording a Failure (never throws).
   int rhs(double t, const double* y, double* dydt) override;

@@ -365,10 +365,8 @@ void queue_generalized_alpha(std::vector<SweepRun>& queue, const Scene& base, co
         std::to_string(ns) + "x" + std::to_string(nb) + " generalized-alpha h=" + num(h) + " rtol=1e-06", s,
         kernels));
   };
-  // (not under a prescribed motion, whose state is not second order: the command line clears
-  // alpha_steps for such a scene, so that planned_runs counts what runs)
-  const bool free = base.motion.kind != Motion::Kind::prescribed;
-  for (double h : free ? plan.alpha_steps : std::vector<double>{}) {
+  // (under a prescribed motion too: the elastic rows, with the drive's work as a quadrature)
+  for (double h : plan.alpha_steps) {
     for (auto [ns, nb] : plan.alpha_present_sets) alpha("present", ns, nb, h);
     for (const std::string& method : plan.field_methods)
       for (auto [ns, nb] : plan.alpha_field_sets) alpha(method, ns, nb, h);
