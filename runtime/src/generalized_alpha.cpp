@@ -15,32 +15,45 @@ namespace flexkane {
 namespace {
 
 using implicit_step::set_weights;
-using implicit_step::update_jacobian;
 
 // Newton: at most this many iterations per step; converged when the estimated error left,
 // theta / (1 - theta) times the last correction of (q, u) (Hairer & Wanner II, IV.8), is below
-// kKappa in the step's error weights, or the first correction alone is below kKappa / 1000; an
-// iteration that contracts by less than kDiverging is abandoned.
+// kKappa times the larger of 1 and the step's own error estimate, both in the step's error
+// weights (as RADAU5 and CVODE tie it to the local error test: at a fixed step the truncation
+// error is far above the tolerance, and iterating below a small fraction of it buys nothing), or
+// the first correction alone is below kKappa / 1000; an iteration that contracts by less than
+// kDiverging is abandoned.
 constexpr int kMaxIterations = 8;
 constexpr double kKappa = 0.05;
 constexpr double kDiverging = 0.9;
+// The first iteration may stop on the contraction rate of the latest iterations (RADAU5:
+// max(theta, kThetaFloor)^0.8); theta is forgotten when the matrix is refactorized.
+constexpr double kThetaFloor = 1e-3;
+// A converged step whose latest contraction rate is above kRefreshTheta, and above twice the
+// one its Jacobian gave when fresh (so that an age the refresh can cure is what it sees), has the
+// Jacobian evaluated again at the next step's start (CVODE and RADAU5 refresh on a slow
+// contraction too).
+constexpr double kRefreshTheta = 0.05;
 // The kept iteration matrix serves steps whose h is within this ratio of the one it was
 // factorized with; beyond it, it is refactorized (with the same Jacobian).
 constexpr double kRefactorRatio = 0.2;
 
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-// A step's start or end: time, state, pseudo-acceleration a and acceleration udot.
+// A step's start or end: time, state, pseudo-acceleration a, acceleration udot and the
+// quadrature rows' derivatives w.
 struct Point {
   double t = 0;
-  Eigen::VectorXd y, a, udot;
+  Eigen::VectorXd y, a, udot, w;
   bool valid = false;
 };
 
 struct State {
-  explicit State(std::size_t dim)
+  // dim rows: [q (m), u (m), k quadrature rows].
+  State(std::size_t dim, int k)
       : dim(static_cast<int>(dim)),
-        m(static_cast<int>(dim) / 2),
+        m((static_cast<int>(dim) - k) / 2),
+        k(k),
         J(dim, dim),
         lu(m),
         x(m),
@@ -51,23 +64,35 @@ struct State {
         F(dim),
         trial(dim),
         weights(dim),
-        dfdt(dim) {
+        dfdt(dim),
+        udot_previous(m),
+        err(dim) {
     for (Point* p : {&start, &end}) {
       p->y.resize(this->dim);
       p->a.resize(m);
       p->udot.resize(m);
+      p->w.resize(k);
     }
   }
-  int dim, m;
+  int dim, m, k;
   GeneralizedAlphaOptions options;
   AlphaCoefficients c{0.8};
   const gsl_odeiv2_driver* driver = nullptr;
   RowMatrix J;  // GSL's dfdy layout
   Eigen::PartialPivLU<Eigen::MatrixXd> lu;
   Eigen::VectorXd x, dx, a, xi, residual, F, trial, weights, dfdt;  // preallocated: no allocation in a step
+  // The predictor's history: udot at the start of the step before (valid while steps continue
+  // each other) and that step's h.
+  Eigen::VectorXd udot_previous;
+  double h_previous = 0;
+  bool have_previous = false;
+  Eigen::VectorXd err;  // the step's local error estimate (q rows, then u rows)
   Point start, end;
   bool have_jacobian = false, fresh_jacobian = false, have_lu = false;
+  bool refresh = false;  // evaluate the Jacobian at the next step's start
   double lu_h = 0;
+  double theta = -1;           // the latest contraction rate with the kept matrix (-1: none yet)
+  double theta_jacobian = -1;  // the first one after the latest Jacobian
   GeneralizedAlphaCounters counters;
 };
 
@@ -80,6 +105,7 @@ void factorize(State& s, double h) {
                (h * h * s.c.beta * r) * (Juq * Jqu));
   s.lu_h = h;
   s.have_lu = true;
+  s.theta = -1;
   ++s.counters.factorizations;
 }
 
@@ -111,20 +137,53 @@ void state_of(State& s, double h, const Eigen::VectorXd& x) {
   const int m = s.m;
   const Point& p = s.start;
   s.a = ((1 - s.c.af) * x + s.c.af * p.udot - s.c.am * p.a) / (1 - s.c.am);
-  const auto u0 = p.y.tail(m);
+  const auto u0 = p.y.segment(m, m);
   s.xi = h * (u0 + h * ((0.5 - s.c.beta) * p.a + s.c.beta * s.a));
   advance_coordinates(s, p.y.data(), s.xi.data(), s.trial.data());
-  s.trial.tail(m) = u0 + h * ((1 - s.c.gamma) * p.a + s.c.gamma * s.a);
+  s.trial.segment(m, m) = u0 + h * ((1 - s.c.gamma) * p.a + s.c.gamma * s.a);
+  // The quadratures do not enter F; they are integrated once the step has converged.
+  s.trial.tail(s.k) = p.y.tail(s.k);
 }
 
-// The weighted size of an acceleration correction's effect on (q, u).
-double correction_size(const State& s, double h, const Eigen::VectorXd& dx) {
+// The step's local error estimate (into s.err) for the end acceleration s.x with its s.a: the
+// step against the same end accelerations under third-order quadrature (Zienkiewicz & Xie 1991):
+// h^2 ((1/2 - beta) a_n + beta a_{n+1} - (2 udot_n + udot_{n+1}) / 6) in q (in the increment's
+// coordinates: body frame for the pose), h ((1 - gamma) a_n + gamma a_{n+1} - (udot_n +
+// udot_{n+1}) / 2) in u.
+void estimate_error(State& s, double h) {
+  const int m = s.m;
+  const Point& p = s.start;
+  s.err.head(m) = h * h * ((0.5 - s.c.beta) * p.a + s.c.beta * s.a - (2 * p.udot + s.x) / 6);
+  s.err.segment(m, m) = h * ((1 - s.c.gamma) * p.a + s.c.gamma * s.a - 0.5 * (p.udot + s.x));
+  s.err.tail(s.k).setZero();
+}
+
+// The weighted size of an acceleration correction's effect on (q, u), over the larger of 1 and
+// the weighted error estimate of the step at the corrected s.x.
+double correction_size(State& s, double h, const Eigen::VectorXd& dx) {
   const double r = (1 - s.c.af) / (1 - s.c.am);
   const double gq = h * h * s.c.beta * r, gu = h * s.c.gamma * r;
   double size = 0;
   for (int i = 0; i < s.m; ++i)
     size = std::max({size, std::abs(gq * dx[i]) * s.weights[i], std::abs(gu * dx[i]) * s.weights[s.m + i]});
-  return size;
+  s.a = ((1 - s.c.af) * s.x + s.c.af * s.start.udot - s.c.am * s.start.a) / (1 - s.c.am);
+  estimate_error(s, h);
+  double error = 1;
+  for (int i = 0; i < s.dim; ++i) error = std::max(error, std::abs(s.err[i]) * s.weights[i]);
+  return size / error;
+}
+
+// A fresh Jacobian at (t, y); its contraction rate is measured again.
+int update_jacobian(State& s, double t, const double* y, const gsl_odeiv2_system* sys) {
+  s.theta_jacobian = -1;
+  return implicit_step::update_jacobian(s, t, y, sys);
+}
+
+// The predictor of udot_{n+1}: linear extrapolation from udot_{n-1}, udot_n while the steps
+// continue each other (first order in h; zeroth, udot_n, after a start or restart).
+void predict(State& s, double h) {
+  s.x = s.start.udot;
+  if (s.have_previous) s.x += (h / s.h_previous) * (s.start.udot - s.udot_previous);
 }
 
 // Modified Newton for udot_{n+1} (s.x, from its predictor). GSL_SUCCESS with s.x, s.a, s.trial of
@@ -136,7 +195,7 @@ int iterate(State& s, double t, double h, const gsl_odeiv2_system* sys) {
     ++s.counters.newton_iterations;
     if (const int status = GSL_ODEIV_FN_EVAL(sys, t + h, s.trial.data(), s.F.data()); status != GSL_SUCCESS)
       return status;
-    s.residual = s.F.tail(s.m) - s.x;
+    s.residual = s.F.segment(s.m, s.m) - s.x;
     s.dx = s.lu.solve(s.residual);
     s.x += s.dx;
     const double size = correction_size(s, h, s.dx);
@@ -145,9 +204,15 @@ int iterate(State& s, double t, double h, const gsl_odeiv2_system* sys) {
     // (atol = 0 on a component at rest asks for more than double precision holds).
     const bool round_off = s.dx.lpNorm<Eigen::Infinity>() <= 1e-13 * s.x.lpNorm<Eigen::Infinity>();
     bool converged = size == 0 || round_off || (it == 0 && size <= 1e-3 * kKappa);
+    if (it == 0 && !converged && s.theta >= 0) {
+      const double eta = std::pow(std::max(s.theta, kThetaFloor), 0.8);
+      converged = eta / (1 - eta) * size <= kKappa;
+    }
     if (it > 0 && !converged) {
       const double theta = size / previous;
       if (theta >= kDiverging) return GSL_CONTINUE;
+      s.theta = theta;
+      if (s.theta_jacobian < 0) s.theta_jacobian = theta;
       converged = theta / (1 - theta) * size <= kKappa;
     }
     if (converged) {
@@ -159,16 +224,22 @@ int iterate(State& s, double t, double h, const gsl_odeiv2_system* sys) {
   return GSL_CONTINUE;
 }
 
-// y at the step's end, its derivative (qdot from the kinematics of the layout, udot the solution)
-// and the local error estimate.
+// y at the step's end, its derivative (qdot from the kinematics of the layout, udot the solution,
+// the quadratures' from the last evaluation) and the local error estimate. The quadrature rows
+// (the drive's work under a prescribed motion) by the trapezoidal rule, second order as the
+// scheme, with their derivative at the end from the last iteration's evaluation (within Newton's
+// tolerance of the solution's); they do not enter F, so their error estimate is 0 (they do not
+// steer the step).
 void finish_step(State& s, double h, double* y, double* yerr, double* dydt_out) {
   const int m = s.m;
-  const Point& p = s.start;
+  const auto w1 = s.F.tail(s.k);
+  s.trial.tail(s.k) = s.start.y.tail(s.k) + 0.5 * h * (s.start.w + w1);
   Eigen::Map<Eigen::VectorXd>(y, s.dim) = s.trial;
   if (dydt_out) {
     Eigen::Map<Eigen::VectorXd> f(dydt_out, s.dim);
-    f.head(m) = s.trial.tail(m);
-    f.tail(m) = s.x;
+    f.head(m) = s.trial.segment(m, m);
+    f.segment(m, m) = s.x;
+    f.tail(s.k) = w1;
     if (const int q = s.options.pose; q >= 0) {
       const double ct = std::cos(s.trial[q + 2]), st = std::sin(s.trial[q + 2]);
       const double v1 = s.trial[m + q], v2 = s.trial[m + q + 1];
@@ -176,18 +247,13 @@ void finish_step(State& s, double h, double* y, double* yerr, double* dydt_out) 
       f[q + 1] = st * v1 + ct * v2;
     }
   }
-  // The step against the same end accelerations under third-order quadrature (Zienkiewicz & Xie
-  // 1991): h^2 ((1/2 - beta) a_n + beta a_{n+1} - (2 udot_n + udot_{n+1}) / 6) in q (in the
-  // increment's coordinates: body frame for the pose), h ((1 - gamma) a_n + gamma a_{n+1} -
-  // (udot_n + udot_{n+1}) / 2) in u.
-  Eigen::Map<Eigen::VectorXd> e(yerr, s.dim);
-  e.head(m) = h * h * ((0.5 - s.c.beta) * p.a + s.c.beta * s.a - (2 * p.udot + s.x) / 6);
-  e.tail(m) = h * ((1 - s.c.gamma) * p.a + s.c.gamma * s.a - 0.5 * (p.udot + s.x));
+  estimate_error(s, h);
+  Eigen::Map<Eigen::VectorXd>(yerr, s.dim) = s.err;
 }
 
 void* alpha_alloc(std::size_t dim) {
   try {
-    return new State(dim);
+    return new State(dim, 0);  // the layout's quadratures from configure_generalized_alpha
   } catch (const std::bad_alloc&) {
     return nullptr;
   }
@@ -198,15 +264,20 @@ void* alpha_alloc(std::size_t dim) {
 int set_start(State& s, double t, const double* y, const gsl_odeiv2_system* sys) {
   const Eigen::Map<const Eigen::VectorXd> yv(y, s.dim);
   if (s.end.valid && t == s.end.t && yv == s.end.y) {
+    s.have_previous = s.start.valid;
+    s.udot_previous = s.start.udot;
+    s.h_previous = s.end.t - s.start.t;
     std::swap(s.start, s.end);
   } else if (!(s.start.valid && t == s.start.t && yv == s.start.y)) {
     ++s.counters.newton_iterations;  // one evaluation, counted with the iterations'
     if (const int status = GSL_ODEIV_FN_EVAL(sys, t, y, s.F.data()); status != GSL_SUCCESS) return status;
     s.start.t = t;
     s.start.y = yv;
-    s.start.udot = s.F.tail(s.m);
+    s.start.udot = s.F.segment(s.m, s.m);
+    s.start.w = s.F.tail(s.k);
     s.start.a = s.start.udot;
     s.start.valid = true;
+    s.have_previous = false;
   }
   s.end.valid = false;
   return GSL_SUCCESS;
@@ -219,14 +290,16 @@ int alpha_apply(void* vstate, std::size_t, double t, double h, double y[], doubl
   if (const int status = set_start(s, t, y, sys); status != GSL_SUCCESS) return status;
   set_weights(s, s.dim, h, y, nullptr);
   s.fresh_jacobian = false;
-  if (!s.have_jacobian)
+  if (!s.have_jacobian || s.refresh) {
     if (const int status = update_jacobian(s, t, y, sys); status != GSL_SUCCESS) return status;
+    s.refresh = false;
+  }
   // The kept matrix while it converges; a fresh Jacobian (at this step's start) when it does not;
   // GSL_FAILURE when not even that converges (evolve retries with half the step; at a fixed step
   // the driver reports it).
   for (;;) {
     if (!s.have_lu || std::abs(h / s.lu_h - 1) > kRefactorRatio) factorize(s, h);
-    s.x = s.start.udot;  // predictor: the acceleration at the start
+    predict(s, h);
     const int status = iterate(s, t, h, sys);
     if (status == GSL_SUCCESS) break;
     if (status != GSL_CONTINUE) return status;  // an evaluation failed: GSL_FAILURE, or GSL_EBADFUNC
@@ -237,11 +310,13 @@ int alpha_apply(void* vstate, std::size_t, double t, double h, double y[], doubl
     }
     if (const int st = update_jacobian(s, t, y, sys); st != GSL_SUCCESS) return st;
   }
+  s.refresh = s.theta > std::max(kRefreshTheta, 2 * s.theta_jacobian);
   finish_step(s, h, y, yerr, dydt_out);
   s.end.t = t + h;
   s.end.y = s.trial;
   s.end.a = s.a;
   s.end.udot = s.x;
+  s.end.w = s.F.tail(s.k);
   s.end.valid = true;
   ++s.counters.steps;
   return GSL_SUCCESS;
@@ -278,6 +353,11 @@ const gsl_odeiv2_step_type* generalized_alpha_step_type() { return &kGeneralized
 void configure_generalized_alpha(gsl_odeiv2_step* step, const GeneralizedAlphaOptions& options) {
   if (!step || step->type != &kGeneralizedAlpha) return;
   State& s = *static_cast<State*>(step->state);
+  if (options.quadratures != s.k) {
+    const gsl_odeiv2_driver* driver = s.driver;
+    s = State(static_cast<std::size_t>(s.dim), options.quadratures);
+    s.driver = driver;
+  }
   s.options = options;
   s.c = AlphaCoefficients(options.rho_infinity);
   s.start.valid = s.end.valid = false;
