@@ -132,6 +132,12 @@ def test_every_setting_of_the_command_line_by_its_python_name(tmp_path):
     assert p.returncode == 0, p.stderr
     cli_tip = np.genfromtxt(tmp_path / "cli" / "history.csv", delimiter=",", names=True)["tip_lateral"]
     np.testing.assert_allclose(r.history["tip_lateral"], cli_tip, rtol=1e-9, atol=1e-12)
+    # Issue 25 part 3: method="auto" is the command line's choice, generalized-alpha at a fixed
+    # step from tol among its candidates (docs/stepper_choice.md "generalized-alpha under auto").
+    a = flexkane.simulate(P1C2, t_end=2.0, method="auto", tol=1e-2)
+    m = a.summary["method_selection"]
+    assert any(c["stepper"] == "generalized-alpha" and "fixed_step" in c for c in m["candidates"]), m
+    assert a.summary["stepper"] == m["chosen"]["stepper"] and m["cpu_s"] > 0
     with pytest.raises(ValueError, match="^dense_output: expected auto, cubic"):
         flexkane.simulate(P2, dense_output="linear")
     with pytest.raises(ValueError, match="^shape: expected True or False; got 1$"):
@@ -150,6 +156,12 @@ def test_modes_and_method_auto_as_the_command_line(tmp_path):
     assert chosen(r.summary) == chosen(j)
     cli_tip = np.genfromtxt(tmp_path / "cli" / "history.csv", delimiter=",", names=True)["tip_lateral"]
     np.testing.assert_allclose(r.history["tip_lateral"], cli_tip, rtol=1e-9, atol=1e-12)
+    # Issue 25 part 3: method="auto" is the command line's choice, generalized-alpha at a fixed
+    # step from tol among its candidates (docs/stepper_choice.md "generalized-alpha under auto").
+    a = flexkane.simulate(P1C2, t_end=2.0, method="auto", tol=1e-2)
+    m = a.summary["method_selection"]
+    assert any(c["stepper"] == "generalized-alpha" and "fixed_step" in c for c in m["candidates"]), m
+    assert a.summary["stepper"] == m["chosen"]["stepper"] and m["cpu_s"] > 0
     # The same checks as the command line's, naming the keyword.
     with pytest.raises(ValueError) as e:
         flexkane.simulate(P1C2, modes="auto", tol=-1.0)

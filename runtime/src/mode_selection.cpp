@@ -201,8 +201,67 @@ TreatmentChoice choose_stretch_treatment(const Scene& scene, double tol, const S
   return compare_treatments(scene, tol, options, nullptr);
 }
 
+namespace {
+
+double difference(const RunResult& a, const RunResult& b) {
+  const RunDifference d = compare_runs(a, b);
+  return std::max(d.tip_max, d.trajectory_max);
+}
+
+// --modes auto's generalized-alpha candidate on the chosen set (dynamic), against the richer
+// neighbour that differs most from it (the set's error estimate, as the search made it), to beat
+// the CPU of the chosen treatment's run. Sets the scene's stepper and step when it wins.
+void try_fixed_step(Scene& scene, double tol, const SimulateOptions& options, const RunMap& runs, ModeSelection& sel) {
+  const ModeChoice& m = sel.modes;
+  const RunResult* reference = nullptr;
+  double model_error = -1;
+  for (const ModeComparison& c : m.comparisons) {
+    if (c.stretch != m.stretch || c.bending != m.bending || !c.checked || !c.other_ok) continue;
+    if (std::max(c.tip, c.trajectory) > model_error) {
+      model_error = std::max(c.tip, c.trajectory);
+      reference = &runs.at({c.other_stretch, c.other_bending});
+    }
+  }
+  if (reference == nullptr) return;  // no richer set ran: the set's own error is not estimated
+  const RunResult& chosen_run = runs.at({m.stretch, m.bending});
+  const bool condensed = scene.stretch_treatment == StretchTreatment::quasi_static;
+  const double cpu_to_beat = condensed ? sel.treatment.cpu_quasi_static
+                             : sel.treatment.compared ? sel.treatment.cpu_dynamic
+                                                      : chosen_run.cpu_s;
+  Scene dynamic = scene;
+  dynamic.stretch_treatment = StretchTreatment::dynamic;
+  sel.fixed_step_tried = true;
+  sel.fixed_step = choose_fixed_step(dynamic, tol, model_error, *reference, cpu_to_beat, options);
+  if (sel.fixed_step.interrupted_run) {
+    sel.interrupted_run = std::move(sel.fixed_step.interrupted_run);
+    sel.fixed_step.interrupted_run.reset();
+    return;
+  }
+  if (!sel.fixed_step.chosen || !(sel.fixed_step.cpu_s < cpu_to_beat)) return;
+  const Stepper beaten = default_stepper(scene.integrator.rtol, scene.stretch_treatment).stepper;
+  if (condensed) {
+    sel.treatment.treatment = StretchTreatment::dynamic;
+    sel.treatment.why += "; then dynamic: generalized-alpha at a fixed step, which steps over the stretch modes, is "
+                         "cheaper within the tolerance (stepper)";
+  }
+  scene.stretch_treatment = StretchTreatment::dynamic;
+  scene.integrator.stepper = Stepper::generalized_alpha;
+  scene.integrator.step = sel.fixed_step.step;
+  scene.integrator.rtol = sel.fixed_step.rtol;
+  scene.integrator.atol = sel.fixed_step.atol;
+  std::ostringstream why;
+  why << "generalized-alpha at a fixed step of " << sel.fixed_step.step << " s, estimated error "
+      << sel.fixed_step.error << " m, CPU " << sel.fixed_step.cpu_s << " s against " << cpu_to_beat << " s for the "
+      << to_string(condensed ? StretchTreatment::quasi_static : StretchTreatment::dynamic) << " run with "
+      << to_string(beaten);
+  sel.stepper = {Stepper::generalized_alpha, why.str()};
+}
+
+}  // namespace
+
 ModeSelection select_modes(Scene& scene, double tol, const SimulateOptions& options, bool choose_treatment,
                            bool choose_stepper) {
+  const double cpu0 = thread_cpu_seconds();
   ModeSelection sel;
   sel.tol = tol;
   // The stepper the search runs with is the one chosen for it: auto unless given.
@@ -226,7 +285,14 @@ ModeSelection select_modes(Scene& scene, double tol, const SimulateOptions& opti
   sel.stepper = scene.integrator.stepper == Stepper::automatic
                     ? default_stepper(scene.integrator.rtol, scene.stretch_treatment)
                     : StepperChoice{scene.integrator.stepper, "given by --stepper"};
+  const bool dynamic_allowed = choose_treatment || scene.stretch_treatment == StretchTreatment::dynamic;
+  if (choose_stepper && dynamic_allowed && !sel.interrupted_run) {
+    SimulateOptions o = options;
+    o.keep_interrupted = true;
+    try_fixed_step(scene, tol, o, runs, sel);
+  }
   sel.rtol = scene.integrator.rtol;
+  sel.cpu_s = thread_cpu_seconds() - cpu0;
   return sel;
 }
 
@@ -242,6 +308,10 @@ nlohmann::json mode_selection_record(const ModeSelection& sel) {
                                    {"cpu_s_dynamic", t.cpu_dynamic},
                                    {"cpu_s_quasi_static", t.cpu_quasi_static}});
   j["stepper"] = {{"chosen", to_string(sel.stepper.stepper)}, {"rtol", sel.rtol}, {"why", sel.stepper.why}};
+  if (sel.stepper.stepper == Stepper::generalized_alpha && sel.fixed_step.chosen)
+    j["stepper"]["step_s"] = sel.fixed_step.step;
+  if (sel.fixed_step_tried) j["fixed_step"] = fixed_step_record(sel.fixed_step);
+  j["cpu_s"] = sel.cpu_s;  // every run the selection made, on this thread; the chosen run's is the summary's
   j["comparisons"] = nlohmann::json::array();
   for (const ModeComparison& cmp : c.comparisons) {
     nlohmann::json r = {{"set", set_name(cmp.stretch, cmp.bending)},
@@ -339,8 +409,113 @@ int cheapest_within(const std::vector<MethodCandidate>& cs, double tol, bool& wi
 
 }  // namespace
 
+namespace {
+
+// What one method's candidates share: the settings of the selection and its reference.
+struct CandidateRuns {
+  double tol;
+  const SimulateOptions& options;
+  bool choose_treatment, choose_stepper;
+  StretchTreatment given;
+  const RunResult& reference;
+};
+
+double cheapest_cpu_within(const std::vector<MethodCandidate>& cs, double tol) {
+  double best = INFINITY;
+  for (const MethodCandidate& c : cs)
+    if (c.ok && c.error <= tol) best = std::min(best, c.cpu_s);
+  return best;
+}
+
+// generalized-alpha at a fixed step chosen from tol (choose_fixed_step) on the dynamic set s,
+// whose own error is its dynamic run's difference from the reference.
+MethodCandidate fixed_step_candidate(const Scene& s, const RunResult& dynamic, bool converged, const CandidateRuns& cr,
+                                     const std::vector<MethodCandidate>& so_far, std::optional<RunResult>* stop) {
+  MethodCandidate c;
+  c.method = s.method;
+  c.stretch = s.stretch;
+  c.bending = s.bending;
+  c.treatment = StretchTreatment::dynamic;
+  c.stepper = Stepper::generalized_alpha;
+  c.modes_converged = converged;
+  const double model_error = dynamic.ok && cr.reference.ok ? difference(dynamic, cr.reference) : NAN;
+  FixedStepChoice f = choose_fixed_step(s, cr.tol, model_error, cr.reference, cheapest_cpu_within(so_far, cr.tol),
+                                        cr.options);
+  if (f.interrupted_run) *stop = std::move(f.interrupted_run);
+  c.ok = f.chosen;
+  c.step = f.step;
+  c.error = f.error;
+  c.cpu_s = f.cpu_s;
+  if (!f.chosen) c.note = f.why;
+  c.fixed_step = fixed_step_record(f);
+  return c;
+}
+
+// One method's candidates at the set its own mode search chose (mc): dynamic, condensed,
+// sdirk4 and generalized-alpha at a fixed step, as the given treatment and stepper allow.
+// Returns the run a stop request ended, if one did (the candidates so far stay).
+std::optional<std::pair<Scene, RunResult>> method_candidates(const Scene& s, RunResult& dynamic, const ModeChoice& mc,
+                                                             const CandidateRuns& cr,
+                                                             std::vector<MethodCandidate>& out) {
+  const Method m = s.method;
+  const bool dynamic_allowed = cr.choose_treatment || cr.given == StretchTreatment::dynamic;
+  if (dynamic_allowed || s.stretch == 0) out.push_back(candidate_of(m, s, dynamic, mc.converged, cr.reference));
+  if (s.stretch > 0 && (cr.choose_treatment || cr.given == StretchTreatment::quasi_static)) {
+    Scene q_scene = s;
+    q_scene.stretch_treatment = StretchTreatment::quasi_static;
+    RunResult q = simulate_modal(q_scene, cr.options);
+    if (stopped(q)) return std::pair{q_scene, std::move(q)};
+    out.push_back(candidate_of(m, q_scene, q, mc.converged, cr.reference));
+  }
+  if (!cr.choose_stepper || !dynamic_allowed) return std::nullopt;
+  // The implicit steppers on the dynamic set, unless a stepper was given.
+  Scene i_scene = s;
+  i_scene.integrator.stepper = Stepper::sdirk4;
+  RunResult r = simulate_modal(i_scene, cr.options);
+  if (stopped(r)) return std::pair{i_scene, std::move(r)};
+  out.push_back(candidate_of(m, i_scene, r, mc.converged, cr.reference));
+  std::optional<RunResult> stop;
+  MethodCandidate ga = fixed_step_candidate(s, dynamic, mc.converged, cr, out, &stop);
+  if (stop) {
+    Scene g_scene = s;
+    g_scene.integrator.stepper = Stepper::generalized_alpha;
+    return std::pair{g_scene, std::move(*stop)};
+  }
+  out.push_back(std::move(ga));
+  return std::nullopt;
+}
+
+// The chosen candidate into the scene, and the stepper it runs with.
+void apply_choice(const MethodCandidate& c, bool choose_stepper, Scene& scene, MethodSelection& sel) {
+  scene.method = c.method;
+  scene.stretch = c.stretch;
+  scene.bending = c.bending;
+  scene.stretch_treatment = c.treatment;
+  std::ostringstream why;
+  if (choose_stepper && c.stepper == Stepper::sdirk4) {
+    scene.integrator.stepper = Stepper::sdirk4;
+    sel.stepper = {Stepper::sdirk4, "the implicit candidate (sdirk4, dynamic stretch) was the cheapest within the tolerance"};
+  } else if (choose_stepper && c.stepper == Stepper::generalized_alpha) {
+    scene.integrator.stepper = Stepper::generalized_alpha;
+    scene.integrator.step = c.step;
+    scene.integrator.rtol = c.fixed_step.value("newton_rtol", scene.integrator.rtol);
+    scene.integrator.atol = c.fixed_step.value("newton_atol", scene.integrator.atol);
+    sel.step = c.step;
+    why << "the generalized-alpha candidate at a fixed step of " << c.step
+        << " s (the longest whose estimated error is within the tolerance) was the cheapest within it";
+    sel.stepper = {Stepper::generalized_alpha, why.str()};
+  } else {
+    sel.stepper = scene.integrator.stepper == Stepper::automatic
+                      ? default_stepper(scene.integrator.rtol, scene.stretch_treatment)
+                      : StepperChoice{scene.integrator.stepper, "given by --stepper"};
+  }
+}
+
+}  // namespace
+
 MethodSelection select_method(Scene& scene, double tol, const SimulateOptions& options, bool choose_treatment,
                               bool choose_stepper) {
+  const double cpu0 = thread_cpu_seconds();
   MethodSelection sel;
   sel.tol = tol;
   if (choose_stepper) scene.integrator.stepper = Stepper::automatic;
@@ -361,6 +536,7 @@ MethodSelection select_method(Scene& scene, double tol, const SimulateOptions& o
     scene.bending = s.bending;
     scene.stretch_treatment = s.stretch_treatment;
     sel.interrupted_run = std::move(r);
+    sel.cpu_s = thread_cpu_seconds() - cpu0;
     return std::move(sel);
   };
   RunMap nl_runs;
@@ -371,6 +547,7 @@ MethodSelection select_method(Scene& scene, double tol, const SimulateOptions& o
     return interrupted(nl, nl_runs.at({nl.stretch, nl.bending}), "the nonlinear mode search's run of " + set_name(nl.stretch, nl.bending));
   }
   const RunResult& reference = pick_reference(nl_choice, nl_runs, sel);
+  const CandidateRuns cr{tol, o, choose_treatment, choose_stepper, given, reference};
   for (Method m : {Method::present, Method::present_sym, Method::consistent, Method::nonlinear}) {
     Scene s = base;
     s.method = m;
@@ -381,52 +558,32 @@ MethodSelection select_method(Scene& scene, double tol, const SimulateOptions& o
     s.bending = mc.bending;
     RunResult& dynamic = runs.at({mc.stretch, mc.bending});
     if (mc.interrupted) return interrupted(s, dynamic, "the " + to_string(m) + " mode search's run of " + set_name(s.stretch, s.bending));
-    const bool condense = s.stretch > 0 && (choose_treatment || given == StretchTreatment::quasi_static);
-    if (choose_treatment || given == StretchTreatment::dynamic || s.stretch == 0)
-      sel.candidates.push_back(candidate_of(m, s, dynamic, mc.converged, reference));
-    if (condense) {
-      Scene q_scene = s;
-      q_scene.stretch_treatment = StretchTreatment::quasi_static;
-      RunResult q = simulate_modal(q_scene, o);
-      if (stopped(q)) return interrupted(q_scene, q, "the condensed run of " + to_string(m) + " " + set_name(s.stretch, s.bending));
-      sel.candidates.push_back(candidate_of(m, q_scene, q, mc.converged, reference));
-    }
-    // The implicit stepper on the dynamic set, unless a stepper was given.
-    if (choose_stepper && (choose_treatment || given == StretchTreatment::dynamic)) {
-      Scene i_scene = s;
-      i_scene.integrator.stepper = Stepper::sdirk4;
-      RunResult r = simulate_modal(i_scene, o);
-      if (stopped(r)) return interrupted(i_scene, r, "the sdirk4 run of " + to_string(m) + " " + set_name(s.stretch, s.bending));
-      sel.candidates.push_back(candidate_of(m, i_scene, r, mc.converged, reference));
-    }
+    if (auto stop = method_candidates(s, dynamic, mc, cr, sel.candidates))
+      return interrupted(stop->first, stop->second,
+                         "the " + to_string(stop->first.integrator.stepper) + " " +
+                             to_string(stop->first.stretch_treatment) + " run of " + to_string(m) + " " +
+                             set_name(s.stretch, s.bending));
   }
   bool within = false;
   sel.chosen = cheapest_within(sel.candidates, tol, within);
   std::ostringstream why;
   if (sel.chosen < 0) {
     why << "no candidate ran to the end";
+    sel.stepper = {scene.integrator.stepper, "no candidate ran to the end"};
   } else {
     const MethodCandidate& c = sel.candidates[static_cast<std::size_t>(sel.chosen)];
     why << (within ? "the cheapest candidate within " : "no candidate is within ") << tol << " m"
         << (within ? "" : "; the one with the smallest error") << ": " << to_string(c.method) << " "
-        << set_name(c.stretch, c.bending) << " " << to_string(c.treatment) << " " << to_string(c.stepper)
-        << ", estimated error " << c.error
-        << " m, CPU " << c.cpu_s << " s" << (sel.reference_checked ? "" : " (errors against an unchecked reference)");
-    scene.method = c.method;
-    scene.stretch = c.stretch;
-    scene.bending = c.bending;
-    scene.stretch_treatment = c.treatment;
-  }
-  sel.why = why.str();
-  if (sel.chosen >= 0 && sel.candidates[static_cast<std::size_t>(sel.chosen)].stepper == Stepper::sdirk4 && choose_stepper) {
-    scene.integrator.stepper = Stepper::sdirk4;
-    sel.stepper = {Stepper::sdirk4, "the implicit candidate (sdirk4, dynamic stretch) was the cheapest within the tolerance"};
-  } else {
-    sel.stepper = scene.integrator.stepper == Stepper::automatic
-                      ? default_stepper(scene.integrator.rtol, scene.stretch_treatment)
-                      : StepperChoice{scene.integrator.stepper, "given by --stepper"};
+        << set_name(c.stretch, c.bending) << " " << to_string(c.treatment) << " " << to_string(c.stepper);
+    if (c.step > 0) why << " at a fixed step of " << c.step << " s";
+    why << ", estimated error " << c.error << " m, CPU " << c.cpu_s << " s"
+        << (sel.reference_checked ? "" : " (errors against an unchecked reference)");
+    apply_choice(c, choose_stepper, scene, sel);
   }
   sel.rtol = scene.integrator.rtol;
+  sel.cpu_s = thread_cpu_seconds() - cpu0;
+  why << "; the choice took " << sel.cpu_s << " s CPU";
+  sel.why = why.str();
   return sel;
 }
 
@@ -452,6 +609,10 @@ nlohmann::json method_selection_record(const MethodSelection& sel) {
       r["within_tol"] = c.error <= sel.tol;
     }
     if (!c.note.empty()) r["note"] = c.note;
+    if (c.stepper == Stepper::generalized_alpha && !c.fixed_step.is_null()) {
+      if (c.step > 0) r["step_s"] = c.step;
+      r["fixed_step"] = c.fixed_step;
+    }
     j["candidates"].push_back(r);
   }
   if (sel.chosen >= 0) {
@@ -463,8 +624,13 @@ nlohmann::json method_selection_record(const MethodSelection& sel) {
                    {"stepper", to_string(c.stepper)},
                    {"error_estimate_m", c.error},
                    {"within_tol", c.error <= sel.tol}};
+    if (c.step > 0) j["chosen"]["step_s"] = c.step;
   }
   j["stepper"] = {{"chosen", to_string(sel.stepper.stepper)}, {"rtol", sel.rtol}, {"why", sel.stepper.why}};
+  if (sel.step > 0) j["stepper"]["step_s"] = sel.step;
+  // Every run the selection made (mode searches, candidates, generalized-alpha's probes), on this
+  // thread; the chosen run's own cpu_s is the summary's.
+  j["cpu_s"] = sel.cpu_s;
   return j;
 }
 

@@ -88,12 +88,22 @@ TEST(Cli, ModesAutoChoosesTheStretchTreatmentAndTheStepper) {
   EXPECT_FALSE(m["stretch_treatment"]["why"].get<std::string>().empty());
   ASSERT_GT(j["stretch_modes"].get<int>(), 0);
   ASSERT_TRUE(m["stretch_treatment"].contains("max_difference_m")) << m.dump();
+  // generalized-alpha at a fixed step runs the dynamic set (docs/stepper_choice.md "generalized-alpha
+  // under auto"): chosen, it is cheaper than the condensed run.
+  const bool alpha = m["stepper"]["chosen"] == "generalized-alpha";
   EXPECT_EQ(m["stretch_treatment"]["chosen"],
-            m["stretch_treatment"]["max_difference_m"].get<double>() <= 1e-3 &&
+            !alpha && m["stretch_treatment"]["max_difference_m"].get<double>() <= 1e-3 &&
                     m["stretch_treatment"]["cpu_s_quasi_static"].get<double>() <
                         m["stretch_treatment"]["cpu_s_dynamic"].get<double>()
                 ? "quasi-static"
                 : "dynamic");
+  if (alpha) {
+    const auto& f = m["fixed_step"];
+    EXPECT_EQ(j["generalized_alpha"]["step"], f["step_s"]);
+    EXPECT_EQ(m["stepper"]["step_s"], f["step_s"]);
+    EXPECT_LE(f["error_estimate_m"].get<double>(), 1e-3);
+    EXPECT_LT(f["cpu_s"].get<double>(), m["stretch_treatment"]["cpu_s_dynamic"].get<double>());
+  }
   const fs::path given = scratch("auto-given");
   ASSERT_EQ(run({"simulate", kScenes + "problem1_case2.toml", "--t-end", "1", "--modes", "auto", "--tol", "1e-3",
                  "--stepper", "rkf45", "--stretch-treatment", "dynamic", "--out", given.string(), "--quiet"}),
@@ -133,6 +143,30 @@ TEST(Cli, MethodAutoChoosesTheCheapestModelWithinTheTolerance) {
   for (const auto& c : m["candidates"])
     if (c["stepper"] == "sdirk4") implicit.insert(c["method"].get<std::string>());
   EXPECT_EQ(implicit, methods);
+  // generalized-alpha at a fixed step chosen from the tolerance is a candidate of every method
+  // (docs/stepper_choice.md "generalized-alpha under auto"): its record says how the step was
+  // chosen, and a chosen step is within the tolerance by the estimate.
+  std::set<std::string> alpha;
+  double candidates_cpu = 0;
+  for (const auto& c : m["candidates"]) {
+    candidates_cpu += c["cpu_s"].get<double>();
+    if (c["stepper"] != "generalized-alpha") continue;
+    alpha.insert(c["method"].get<std::string>());
+    ASSERT_TRUE(c.contains("fixed_step")) << c.dump();
+    const auto& f = c["fixed_step"];
+    if (!f["chosen"].get<bool>()) continue;
+    EXPECT_EQ(c["step_s"], f["step_s"]);
+    EXPECT_LE(f["model_error_m"].get<double>() + f["step_error_m"].get<double>(), 0.01) << f.dump();
+    EXPECT_LE(f["reference_difference_m"].get<double>(), 0.01) << f.dump();
+    EXPECT_GE(f["probes"].size(), 3u);
+  }
+  EXPECT_EQ(alpha, methods);
+  // The choice's own cost is every run it made: at least its candidates' runs.
+  EXPECT_GE(m["cpu_s"].get<double>(), candidates_cpu);
+  if (m["chosen"]["stepper"] == "generalized-alpha") {
+    EXPECT_EQ(j["generalized_alpha"]["step"], m["chosen"]["step_s"]);
+    EXPECT_EQ(m["stepper"]["step_s"], m["chosen"]["step_s"]);
+  }
   EXPECT_EQ(j["stepper"], m["chosen"]["stepper"]);
   EXPECT_EQ(m["stepper"]["chosen"], m["chosen"]["stepper"]);
   ASSERT_TRUE(m["chosen"]["within_tol"].get<bool>()) << m.dump();

@@ -66,9 +66,51 @@ struct TreatmentChoice {
 };
 TreatmentChoice choose_stretch_treatment(const Scene& scene, double tol, const SimulateOptions& options);
 
+// generalized-alpha at a fixed step chosen from an error target (issue 25 part 3, "auto chooses
+// from the measured fronts"; docs/stepper_choice.md "generalized-alpha under auto"). The runs at
+// fixed steps h0, h0/2, h0/4, ... of the set (scene.method, stretch, bending; dynamic) estimate each
+// step's own error by Richardson: d_j = |run(h_j) - run(h_{j+1})| (max over the samples of the tip
+// deflection and left-end trajectory differences) and, from the observed ratio r = d_j / d_{j+1}
+// (at most 4: second order, never assumed faster), |run(h_j) - run(0)| <= d_j r / (r - 1). The
+// step's estimated error is model_error (the set's own, estimated by the caller against its
+// reference) plus that; the candidate's error is the larger of it and the run's difference from the
+// reference itself. The largest step whose error is within tol is chosen; a step whose ratio shows
+// no convergence (r < 1.5) is not. The ladder stops when a step is chosen, when a run would cost
+// more than cpu_to_beat (s, the cheapest candidate within tol so far), or at the finest step.
+struct StepProbe {
+  double step = 0;           // s
+  bool ok = false;
+  std::string failure;       // when !ok
+  double cpu_s = 0;
+  double difference_from_coarser = NAN;  // m, d to the previous (twice as long) step's run
+};
+struct FixedStepChoice {
+  bool applies = true;       // stepper_refusal found nothing against the stepper on this scene
+  bool chosen = false;       // a step within tol was found
+  double step = 0;           // s, when chosen
+  double step_error = NAN;   // m, the Richardson estimate at the chosen step
+  double observed_order = NAN;  // log2 r at the chosen step
+  double model_error = NAN;  // m, as given
+  double reference_difference = NAN;  // m, the chosen run against the reference
+  double error = NAN;        // m, max(model_error + step_error, reference_difference)
+  double cpu_s = 0;          // s, the chosen step's run
+  double rtol = 1e-6, atol = 1e-8;    // Newton's tolerance in the runs (docs/stepper_choice.md)
+  std::string why;           // one sentence
+  std::vector<StepProbe> probes;
+  std::optional<RunResult> interrupted_run;  // a stop request ended a probe: that run
+};
+FixedStepChoice choose_fixed_step(const Scene& scene, double tol, double model_error, const RunResult& reference,
+                                  double cpu_to_beat, const SimulateOptions& options);
+// Why the scene refuses stepper (its check's message), or empty when it takes it: the scene
+// reader's own validation of the scene with that stepper, so that auto offers a stepper exactly
+// where a user could ask for it (generalized-alpha under a prescribed motion, today).
+std::string stepper_refusal(const Scene& scene, Stepper stepper);
+nlohmann::json fixed_step_record(const FixedStepChoice& choice);
+
 // `--modes auto --tol X`: the mode set (choose_modes), then the stretch treatment unless the
 // caller gives it (choose_stretch_treatment), then the stepper unless given (default_stepper
-// for the treatment), each written into the scene.
+// for the treatment, or generalized-alpha at a fixed step where that is cheaper within tol), each
+// written into the scene.
 struct ModeSelection {
   double tol = 0;          // m
   ModeChoice modes;
@@ -76,6 +118,12 @@ struct ModeSelection {
   TreatmentChoice treatment;
   StepperChoice stepper{Stepper::automatic, ""};
   double rtol = 0;  // the stepper's
+  // Unless the stepper is given: generalized-alpha at a fixed step (choose_fixed_step) against the
+  // set's richer neighbour that differs most, chosen when within tol and cheaper than the run of
+  // the chosen treatment (its step is then the scene's integrator.step).
+  bool fixed_step_tried = false;
+  FixedStepChoice fixed_step;
+  double cpu_s = 0;  // s: the selection's own CPU time, every run it made
   // A stop request during the search or the treatment comparison: the run it ended, with its
   // history so far (failure "interrupted"), to be written instead of a final run; the scene is
   // set to that run's model.
@@ -110,6 +158,8 @@ struct MethodCandidate {
   double error = NAN;            // m, estimated against the reference (NaN: not estimated)
   double cpu_s = 0;
   std::string note;              // why not estimated, or a failure
+  double step = 0;               // s: generalized-alpha's fixed step (0: none)
+  nlohmann::json fixed_step;     // generalized-alpha's: fixed_step_record (how the step was chosen)
 };
 struct MethodSelection {
   double tol = 0;
@@ -121,6 +171,8 @@ struct MethodSelection {
   std::string why;
   StepperChoice stepper{Stepper::automatic, ""};
   double rtol = 0;
+  double step = 0;     // s: the chosen generalized-alpha candidate's fixed step (0: none)
+  double cpu_s = 0;    // s: the selection's own CPU time, every run it made (not the chosen run's)
   std::optional<RunResult> interrupted_run;  // as ModeSelection's: the search stopped there
 };
 // Sets the scene's method, modes, treatment (unless !choose_treatment) and stepper (unless
