@@ -74,8 +74,9 @@ TEST(FixedStepChoice, StepErrorEstimateBoundsTheTrueErrorOnProblem2) {
 // on Problem 1 case 2 at 1 cm, the nonlinear mode search's set, its error estimated against its
 // richer neighbour that differs most (as --method auto's reference), the step chosen for the rest;
 // the chosen run is within the tolerance of the converged FE (16 elements, 0.25 ms), tip and
-// left-end path. (At 3 mm and below the path is not: the nonlinear model's path stays 3-5 mm from
-// the FE's on Problem 1 whatever its set, which the richer set does not see; the docs' table.)
+// left-end path. (This FE's own path error on Problem 1 is about 3 mm at 0.25 ms, and below 1 cm
+// the set's error estimate, its richer neighbour's difference, does not bound the model's error
+// everywhere: the docs' table of --method auto against the FE.)
 TEST(FixedStepChoice, ChosenRunWithinTheToleranceOfTheFeOnProblem1Case2) {
   const double tol = 1e-2;
   Scene s = scene("problem1_case2.toml");
