@@ -26,7 +26,9 @@ ChosenModel choose_model(Scene& scene, const ModelChoice& c, const SimulateOptio
     out.records["mode_selection"] = mode_selection_record(sel);
     out.interrupted_run = std::move(sel.interrupted_run);
     if (out.interrupted_run) {
-      out.lines.push_back("--modes auto: " + (sel.modes.interrupted ? sel.modes.why : sel.treatment.why));
+      out.lines.push_back("--modes auto: " + (sel.modes.interrupted      ? sel.modes.why
+                                              : sel.fixed_step.interrupted ? sel.fixed_step.why
+                                                                           : sel.treatment.why));
       return out;
     }
     out.lines.push_back("--modes auto chose " + std::to_string(sel.modes.stretch) + " stretch + " +

@@ -117,6 +117,7 @@ FixedStepChoice choose_fixed_step(const Scene& scene, double tol, double model_e
     if (probe_stopped(r)) {
       why << "stopped: the generalized-alpha run at " << s.integrator.step << " s was " << r.reason;
       c.why = why.str();
+      c.interrupted = true;
       c.interrupted_run = std::move(r);
       return c;
     }

@@ -97,7 +97,8 @@ struct FixedStepChoice {
   double rtol = 1e-6, atol = 1e-8;    // Newton's tolerance in the runs (docs/stepper_choice.md)
   std::string why;           // one sentence
   std::vector<StepProbe> probes;
-  std::optional<RunResult> interrupted_run;  // a stop request ended a probe: that run
+  bool interrupted = false;  // a stop request ended a probe (why says which)
+  std::optional<RunResult> interrupted_run;  // that run
 };
 FixedStepChoice choose_fixed_step(const Scene& scene, double tol, double model_error, const RunResult& reference,
                                   double cpu_to_beat, const SimulateOptions& options);
