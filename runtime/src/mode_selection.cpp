@@ -451,6 +451,45 @@ MethodCandidate fixed_step_candidate(const Scene& s, const RunResult& dynamic, b
   return c;
 }
 
+// sdirk4 on the dynamic set i_scene, whose rk8pd run is dynamic. Not run when that run is not
+// within tol: sdirk4 at the same tolerance integrates the same set to the same answer, so its
+// error would be the set's (measured: within 1e-7 m of the rk8pd run's on the paper scenes).
+// Run with a step budget past which it cannot beat the cheapest candidate within tol so far: each
+// of its steps costs at least its five stages' evaluations, each as dear as one of rk8pd's, and
+// the budget allows twice that. Returns the run a stop request ended, if one did.
+std::optional<std::pair<Scene, RunResult>> sdirk4_candidate(Scene& i_scene, const RunResult& dynamic, bool converged,
+                                                            const CandidateRuns& cr,
+                                                            std::vector<MethodCandidate>& out) {
+  const double set_error = dynamic.ok && cr.reference.ok ? difference(dynamic, cr.reference) : NAN;
+  if (dynamic.ok && !(set_error <= cr.tol)) {
+    MethodCandidate c = candidate_of(i_scene.method, i_scene, RunResult{}, converged, cr.reference);
+    std::ostringstream note;
+    note << "not run: the set's own error " << set_error << " m (its rk8pd run) is above " << cr.tol << " m";
+    c.note = note.str();
+    out.push_back(std::move(c));
+    return std::nullopt;
+  }
+  const double to_beat = cheapest_cpu_within(out, cr.tol);
+  const long scene_budget = i_scene.integrator.step_budget;
+  long budget = scene_budget;
+  if (std::isfinite(to_beat) && dynamic.ok && dynamic.rhs_evals > 0) {
+    const double per_evaluation = dynamic.cpu_s / static_cast<double>(dynamic.rhs_evals);
+    budget = std::min(budget, static_cast<long>(std::ceil(2 * to_beat / (5 * per_evaluation))) + 1);
+  }
+  i_scene.integrator.step_budget = std::max(1L, budget);
+  RunResult r = simulate_modal(i_scene, cr.options);
+  if (stopped(r)) return std::pair{i_scene, std::move(r)};
+  MethodCandidate c = candidate_of(i_scene.method, i_scene, r, converged, cr.reference);
+  if (!r.ok && r.failure == to_string(FailureKind::step_budget) && budget < scene_budget) {
+    std::ostringstream note;
+    note << "stopped at " << budget << " steps (t = " << r.t_reached << " s): past them it costs more than "
+         << "the cheapest candidate within " << cr.tol << " m (" << to_beat << " s)";
+    c.note = note.str();
+  }
+  out.push_back(std::move(c));
+  return std::nullopt;
+}
+
 // One method's candidates at the set its own mode search chose (mc): dynamic, condensed,
 // sdirk4 and generalized-alpha at a fixed step, as the given treatment and stepper allow.
 // Returns the run a stop request ended, if one did (the candidates so far stay).
@@ -468,12 +507,8 @@ std::optional<std::pair<Scene, RunResult>> method_candidates(const Scene& s, Run
     out.push_back(candidate_of(m, q_scene, q, mc.converged, cr.reference));
   }
   if (!cr.choose_stepper || !dynamic_allowed) return std::nullopt;
-  // The implicit steppers on the dynamic set, unless a stepper was given.
-  Scene i_scene = s;
-  i_scene.integrator.stepper = Stepper::sdirk4;
-  RunResult r = simulate_modal(i_scene, cr.options);
-  if (stopped(r)) return std::pair{i_scene, std::move(r)};
-  out.push_back(candidate_of(m, i_scene, r, mc.converged, cr.reference));
+  // The implicit steppers on the dynamic set, unless a stepper was given: generalized-alpha first,
+  // so that sdirk4 knows the cost to beat.
   std::optional<RunResult> stop;
   MethodCandidate ga = fixed_step_candidate(s, dynamic, mc.converged, cr, out, &stop);
   if (stop) {
@@ -482,7 +517,9 @@ std::optional<std::pair<Scene, RunResult>> method_candidates(const Scene& s, Run
     return std::pair{g_scene, std::move(*stop)};
   }
   out.push_back(std::move(ga));
-  return std::nullopt;
+  Scene i_scene = s;
+  i_scene.integrator.stepper = Stepper::sdirk4;
+  return sdirk4_candidate(i_scene, dynamic, mc.converged, cr, out);
 }
 
 // The chosen candidate into the scene, and the stepper it runs with.

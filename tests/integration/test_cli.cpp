@@ -143,6 +143,17 @@ TEST(Cli, MethodAutoChoosesTheCheapestModelWithinTheTolerance) {
   for (const auto& c : m["candidates"])
     if (c["stepper"] == "sdirk4") implicit.insert(c["method"].get<std::string>());
   EXPECT_EQ(implicit, methods);
+  // sdirk4 is not run on a set whose own error is above the tolerance (its answer is the set's).
+  for (const auto& c : m["candidates"]) {
+    if (c["stepper"] != "sdirk4" || c.value("note", "").rfind("not run", 0) != 0) continue;
+    bool above = false;
+    for (const auto& d : m["candidates"])
+      if (d["method"] == c["method"] && d["set"] == c["set"] && d["stretch_treatment"] == "dynamic" &&
+          d["stepper"] == "rk8pd")
+        above = d["error_estimate_m"].get<double>() > 0.01;
+    EXPECT_TRUE(above) << c.dump();
+    EXPECT_FALSE(c["ok"].get<bool>());
+  }
   // generalized-alpha at a fixed step chosen from the tolerance is a candidate of every method
   // (docs/stepper_choice.md "generalized-alpha under auto"): its record says how the step was
   // chosen, and a chosen step is within the tolerance by the estimate.
