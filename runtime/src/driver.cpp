@@ -59,13 +59,17 @@ StepperChoice default_stepper(double rtol, StretchTreatment stretch_treatment) {
           "(docs/stepper_choice.md)"};
 }
 
-namespace {
-
-// What GSL's callbacks reach: the system, and the exception an evaluation threw, if any.
+// What GSL's callbacks reach: the system, and the exception an evaluation threw, if any. Not in
+// the anonymous namespace: Driver::Gsl holds one (-Wsubobject-linkage in a unity unit).
+namespace driver_detail {
 struct CallbackContext {
   OdeSystem* system;
   std::exception_ptr error;
 };
+}  // namespace driver_detail
+
+namespace {
+using driver_detail::CallbackContext;
 
 // C callbacks: no exception crosses them. OdeSystem::rhs records its failures and returns -1;
 // anything it throws all the same (std::bad_alloc) is kept here, GSL is told GSL_EBADFUNC (it
