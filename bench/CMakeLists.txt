@@ -121,3 +121,9 @@ if(TARGET flexkane_stability)
   target_link_libraries(spinup_plane_run PRIVATE flexkane_stability flexkane_warnings)
   target_compile_definitions(spinup_plane_run PRIVATE FLEXKANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+# Whole runs as the work-precision sweep times them: set-up and per-sample cost of cheap runs
+# (issue 25 item 4, docs/kernel_bench.md "Whole-run overhead").
+add_executable(bench_run_overhead bench_run_overhead.cpp)
+target_link_libraries(bench_run_overhead PRIVATE flexkane_runtime benchmark::benchmark flexkane_warnings)
+target_compile_definitions(bench_run_overhead PRIVATE FLEXKANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

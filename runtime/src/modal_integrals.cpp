@@ -163,8 +163,96 @@ int default_order(const fk_param_info& param) {
   return 32 + 12 * top * std::max(1, param.n_factors);
 }
 
+namespace {
+
+// What the integrals of one kernel set share: each Gauss-Legendre rule's nodes and weights on
+// [0, upper], and per rule the values there of every factor, weight polynomial and tail integral
+// some integral of the set asks for. Set-up was its integrals, each evaluating its mode functions
+// afresh at every node (docs/kernel_bench.md "Whole-run overhead"); here each is evaluated once per
+// node and rule. The same numbers, multiplied and summed in the same order: every integral is,
+// to the bit, what it was when computed alone.
+class SharedRules {
+ public:
+  SharedRules(const ModeFamily& modes, const ParameterInputs& in) : modes_(modes), in_(in) {}
+
+  // int_0^upper w(x) prod factors(x) dx with the rule of n points (n a precomputed order).
+  double integral(const fk_param_info& param, double upper, int n) {
+    Rule& r = rule(upper, n);
+    const std::vector<double>& w = param.n_tail_factors > 0 ? tail(r, param) : weight(r, param);
+    const std::vector<double>* f[FK_MAX_FACTORS];
+    for (int k = 0; k < param.n_factors; ++k) f[k] = &factor(r, param.factors[k]);
+    double sum = 0;
+    for (std::size_t i = 0; i < r.x.size(); ++i) {
+      double prod = w[i];
+      for (int k = 0; k < param.n_factors; ++k) prod *= (*f[k])[i];
+      sum += r.w[i] * prod;
+    }
+    return sum;
+  }
+
+ private:
+  struct Rule {
+    std::vector<double> x, w;  // m, the nodes on [0, upper], and their weights
+    std::map<std::vector<double>, std::vector<double>> values;  // by what is evaluated, at x
+  };
+
+  Rule& rule(double upper, int n) {
+    auto [it, fresh] = rules_.try_emplace({upper, n});
+    if (fresh) {
+      const gsl_integration_glfixed_table* t = table(n);
+      it->second.x.resize(static_cast<std::size_t>(n));
+      it->second.w.resize(static_cast<std::size_t>(n));
+      for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i)
+        gsl_integration_glfixed_point(0.0, upper, i, &it->second.x[i], &it->second.w[i], t);
+    }
+    return it->second;
+  }
+  // The values of f at r's nodes, made by `make(x)` on first use.
+  template <class Make>
+  const std::vector<double>& values(Rule& r, std::vector<double> key, const Make& make) {
+    auto [it, fresh] = r.values.try_emplace(std::move(key));
+    if (fresh) {
+      it->second.resize(r.x.size());
+      for (std::size_t i = 0; i < r.x.size(); ++i) it->second[i] = make(r.x[i]);
+    }
+    return it->second;
+  }
+  const std::vector<double>& factor(Rule& r, const fk_spatial_factor& f) {
+    return values(r, {0, double(f.field), double(f.mode), double(f.derivative)},
+                  [&](double x) { return modes_.value(f.field, f.mode, f.derivative, x, in_.L); });
+  }
+  // The weight polynomial sum_k c_k L^a_k x^b_k (1 without terms).
+  const std::vector<double>& weight(Rule& r, const fk_param_info& p) {
+    std::vector<double> key{1, double(p.n_weight_terms)};
+    for (int k = 0; k < p.n_weight_terms; ++k)
+      key.insert(key.end(),
+                 {p.weight[k].coefficient, double(p.weight[k].power_of_L), double(p.weight[k].power_of_x)});
+    return values(r, std::move(key), [&](double x) {
+      double w = p.n_weight_terms == 0 ? 1.0 : 0.0;
+      for (int k = 0; k < p.n_weight_terms; ++k) {
+        const auto& term = p.weight[k];
+        w += term.coefficient * std::pow(in_.L, term.power_of_L) * std::pow(x, term.power_of_x);
+      }
+      return w;
+    });
+  }
+  // The tail int_x^L xi^p prod tail_factors(xi) dxi, by the rule's own order on [x, L].
+  const std::vector<double>& tail(Rule& r, const fk_param_info& p) {
+    std::vector<double> key{2, double(p.tail_power_of_x), double(p.n_tail_factors)};
+    for (int k = 0; k < p.n_tail_factors; ++k)
+      key.insert(key.end(), {double(p.tail_factors[k].field), double(p.tail_factors[k].mode),
+                             double(p.tail_factors[k].derivative)});
+    const int n = static_cast<int>(r.x.size());
+    return values(r, std::move(key), [&](double x) { return tail_integral(p, modes_, in_.L, x, n); });
+  }
+
+  const ModeFamily& modes_;
+  const ParameterInputs& in_;
+  std::map<std::pair<double, int>, Rule> rules_;
+};
+
 double parameter_value(const fk_param_info& param, const ModeFamily& modes, const ParameterInputs& in,
-                       int order) {
+                       int order, SharedRules& shared) {
   const std::string name = param.name;
   switch (param.kind) {
     case FK_PARAM_PROPERTY:
@@ -210,34 +298,25 @@ double parameter_value(const fk_param_info& param, const ModeFamily& modes, cons
       // A tapered set's integrals and a family with breaks: the split rule of property_integral.
       if (has_property(param) || !modes.breaks(in.L).empty())
         return property_integral(param, modes, in, upper, n);
-      const gsl_integration_glfixed_table* t = table(n);
-      double sum = 0;
-      for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i) {
-        double xi, wi;
-        gsl_integration_glfixed_point(0.0, upper, i, &xi, &wi, t);
-        double w = param.n_weight_terms == 0 ? 1.0 : 0.0;
-        for (int k = 0; k < param.n_weight_terms; ++k) {
-          const auto& term = param.weight[k];
-          w += term.coefficient * std::pow(in.L, term.power_of_L) * std::pow(xi, term.power_of_x);
-        }
-        if (param.n_tail_factors > 0) w = tail_integral(param, modes, in.L, xi, n);
-        double prod = w;
-        for (int k = 0; k < param.n_factors; ++k) {
-          const auto& f = param.factors[k];
-          prod *= modes.value(f.field, f.mode, f.derivative, xi, in.L);
-        }
-        sum += wi * prod;
-      }
-      return sum;
+      return shared.integral(param, upper, n);
     }
   }
   throw KernelError("kernel parameter '" + name + "' has an unknown kind");
 }
 
+}  // namespace
+
+double parameter_value(const fk_param_info& param, const ModeFamily& modes, const ParameterInputs& in,
+                       int order) {
+  SharedRules shared(modes, in);
+  return parameter_value(param, modes, in, order, shared);
+}
+
 std::vector<double> parameter_values(const fk_model_info& info, const ModeFamily& modes,
                                      const ParameterInputs& in, int order) {
+  SharedRules shared(modes, in);
   std::vector<double> p(static_cast<std::size_t>(info.n_params));
-  for (int i = 0; i < info.n_params; ++i) p[i] = parameter_value(info.params[i], modes, in, order);
+  for (int i = 0; i < info.n_params; ++i) p[i] = parameter_value(info.params[i], modes, in, order, shared);
   return p;
 }
 

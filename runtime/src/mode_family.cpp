@@ -42,6 +42,35 @@ double CantileverModes::bending_sigma(int mode) {
   return (std::cosh(b) + std::cos(b)) / (std::sinh(b) + std::sin(b));
 }
 
+namespace {
+
+// What a bending mode's values share: b = beta L, sigma and the factors of (1 - sigma) e^z below,
+// computed once per mode (the same expressions, so the same numbers as computed at every call).
+struct BendingConstants {
+  double b, sigma, eb, numerator, denominator;
+};
+
+BendingConstants bending_constants_of(int mode) {
+  const double b = CantileverModes::bending_root(mode);
+  const double eb = std::exp(-b);
+  return {b, CantileverModes::bending_sigma(mode), eb, std::sin(b) - std::cos(b) - eb,
+          1.0 - eb * eb + 2.0 * std::sin(b) * eb};
+}
+
+// The first modes' constants, made once per process (set-up evaluates the modes at every node of
+// every integral); beyond them computed at each call.
+BendingConstants bending_constants(int mode) {
+  constexpr int kTabulated = 64;
+  static const std::vector<BendingConstants> table = [] {
+    std::vector<BendingConstants> t;
+    for (int i = 1; i <= kTabulated; ++i) t.push_back(bending_constants_of(i));
+    return t;
+  }();
+  return mode <= kTabulated ? table[static_cast<std::size_t>(mode - 1)] : bending_constants_of(mode);
+}
+
+}  // namespace
+
 double CantileverModes::value(int field, int mode, int derivative, double x, double L) const {
   if (mode < 1 || derivative < 0) throw PreconditionError("mode >= 1 and derivative >= 0 expected");
   const double xi = x / L;
@@ -51,15 +80,14 @@ double CantileverModes::value(int field, int mode, int derivative, double x, dou
     return std::sqrt(2.0) * std::pow(k / L, derivative) * std::sin(k * xi + derivative * pi / 2);
   }
   if (field != 2) throw PreconditionError("field must be 1 (stretch) or 2 (bending)");
-  const double b = bending_root(mode);
-  const double sigma = bending_sigma(mode);
+  const BendingConstants c = bending_constants(mode);
+  const double b = c.b;
+  const double sigma = c.sigma;
   const double z = b * xi;
   // cosh z - sigma sinh z = ((1 - sigma) e^z + (1 + sigma) e^-z) / 2 and its derivatives
   // ((1 - sigma) e^z + (-1)^d (1 + sigma) e^-z) / 2, with (1 - sigma) e^z computed as
   // (sin b - cos b - e^-b) e^(z - b) * 2 / (1 - e^-2b + 2 sin b e^-b): no cancellation.
-  const double eb = std::exp(-b);
-  const double one_minus_sigma_ez =
-      (std::sin(b) - std::cos(b) - eb) * std::exp(z - b) * 2.0 / (1.0 - eb * eb + 2.0 * std::sin(b) * eb);
+  const double one_minus_sigma_ez = c.numerator * std::exp(z - b) * 2.0 / c.denominator;
   const double hyper =
       0.5 * (one_minus_sigma_ez + ((derivative % 2) ? -1.0 : 1.0) * (1 + sigma) * std::exp(-z));
   const double trig = -std::cos(z + derivative * pi / 2) + sigma * std::sin(z + derivative * pi / 2);

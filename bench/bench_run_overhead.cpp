@@ -1,0 +1,97 @@
+// Whole-run overhead (issue 25 item 4, docs/kernel_bench.md "Whole-run overhead"): a whole run's
+// cpu_s as the work-precision sweep counts it (flexkane::run with the sweep's options: no mass
+// columns; the model's set-up and the integration, not the kernel's lookup nor writing), for cheap
+// runs of Problem 2 whose cost is set-up and samples rather than kernels. Each benchmark is one
+// run per iteration; its time is the run's own cpu_s (manual time), so that the figures are the
+// sweep's. The output interval is the argument (ms); a run of one step (t_end = one step) gives
+// the set-up.
+//   FLEXKANE_CACHE_DIR=build/kernel-cache build/bench/bench_run_overhead
+//       [--benchmark_repetitions=5 --benchmark_report_aggregates_only=true]
+// With FLEXKANE_OVERHEAD_COLUMNS=1 the runs write the mass columns as `flexkane simulate` does.
+#include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <string>
+
+#include "flexkane/run.hpp"
+#include "flexkane/scene_io.hpp"
+
+namespace {
+
+const flexkane::Scene& problem2() {
+  static const flexkane::Scene s =
+      flexkane::load_scene(std::string(FLEXKANE_SOURCE_DIR) + "/scenes/problem2.toml");
+  return s;
+}
+
+// The lead's cheap run: generalized-alpha at h = 20 ms, rtol 1e-6 (the sweep's settings).
+flexkane::Scene alpha_scene(flexkane::Method method, int ns, int nb) {
+  flexkane::Scene s = problem2();
+  s.method = method;
+  s.stretch = ns;
+  s.bending = nb;
+  s.stretch_treatment = flexkane::StretchTreatment::dynamic;
+  s.integrator.stepper = flexkane::Stepper::generalized_alpha;
+  s.integrator.step = 0.02;
+  s.integrator.rtol = 1e-6;
+  s.integrator.atol = 1e-8;
+  return s;
+}
+
+flexkane::Scene rkf45_scene() {
+  flexkane::Scene s = problem2();
+  s.integrator.stepper = flexkane::Stepper::rkf45;
+  s.integrator.rtol = 1e-4;
+  s.integrator.atol = 1e-6;
+  return s;
+}
+
+flexkane::Scene fe_scene() {
+  flexkane::Scene s = problem2();
+  s.method = flexkane::Method::fe;
+  s.fe.elements = 2;
+  s.fe.time_step = 0.02;
+  return s;
+}
+
+// One run per iteration at output interval range(0) ms; range(1) != 0: t_end is one step (20 ms).
+void run_scene(benchmark::State& state, flexkane::Scene scene) {
+  scene.output.interval = static_cast<double>(state.range(0)) * 1e-3;
+  if (state.range(1)) scene.output.t_end = 0.02;
+  flexkane::SimulateOptions o;
+  o.mass_health = std::getenv("FLEXKANE_OVERHEAD_COLUMNS") != nullptr;
+  flexkane::run(scene, o);  // a first run loads (or compiles) the kernel
+  long samples = 0, steps = 0, rhs = 0;
+  for (auto _ : state) {
+    const flexkane::RunResult r = flexkane::run(scene, o);
+    if (!r.ok) {
+      state.SkipWithError(("run failed: " + r.reason).c_str());
+      return;
+    }
+    state.SetIterationTime(r.cpu_s);
+    samples = static_cast<long>(r.history.rows.size());
+    steps = r.steps;
+    rhs = r.rhs_evals;
+  }
+  state.counters["samples"] = static_cast<double>(samples);
+  state.counters["steps"] = static_cast<double>(steps);
+  state.counters["rhs"] = static_cast<double>(rhs);
+}
+
+using flexkane::Method;
+
+void args(benchmark::internal::Benchmark* b) {
+  b->UseManualTime()->Unit(benchmark::kMicrosecond);
+  b->Args({10, 0})->Args({20, 0})->Args({100, 0})->Args({1000, 0})->Args({10, 1});
+}
+
+BENCHMARK_CAPTURE(run_scene, present_0x1_alpha20, alpha_scene(Method::present, 0, 1))->Apply(args);
+BENCHMARK_CAPTURE(run_scene, present_2x3_alpha20, alpha_scene(Method::present, 2, 3))->Apply(args);
+BENCHMARK_CAPTURE(run_scene, nonlinear_2x3_alpha20, alpha_scene(Method::nonlinear, 2, 3))->Apply(args);
+BENCHMARK_CAPTURE(run_scene, consistent_1x2_alpha20, alpha_scene(Method::consistent, 1, 2))->Apply(args);
+BENCHMARK_CAPTURE(run_scene, present_2x3_rkf45_1e4, rkf45_scene())->Apply(args);
+BENCHMARK_CAPTURE(run_scene, fe_2el_20ms, fe_scene())->Apply(args);
+
+}  // namespace
+
+BENCHMARK_MAIN();
