@@ -170,6 +170,9 @@ target_compile_options(test_no_alloc PRIVATE -UNDEBUG)
 # Its counting operator new stays in a file of its own (in one unit with the runtime GCC would
 # warn that the malloc it returns is freed by the runtime's delete).
 set_target_properties(test_no_alloc PROPERTIES UNITY_BUILD OFF)
+# A whole run allocates only its history rows per output sample (issue 25 item 4).
+flexkane_test(test_no_alloc_run unit SOURCES unit/test_no_alloc_run.cpp LIBS flexkane_runtime)
+set_target_properties(test_no_alloc_run PROPERTIES UNITY_BUILD OFF)
 
 # The kernel cache heals itself and its key follows the generator (issue 13).
 if(TARGET flexkane-gen)

@@ -321,6 +321,8 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
 
   const int n = n_;
   M_ = Eigen::MatrixXd::Zero(n, n);
+  for (Eigen::VectorXd* v : {&rcond_work_.v, &rcond_work_.sign, &rcond_work_.old_sign, &rcond_work_.t})
+    *v = Eigen::VectorXd::Zero(n);
   Mf_ = Eigen::MatrixXd::Zero(n, n + 1);
   loads_buf_ = Eigen::VectorXd::Zero(std::max(1, info.n_loads));
   J_ = Eigen::MatrixXd::Zero(n, 2 * n);
@@ -597,6 +599,74 @@ int ModalSystem::outputs(const double* y, double* out) const {
   return info_.outputs(y, y + n_, c_.data(), out);
 }
 
+namespace {
+
+// Eigen's rcond of a factorized M, PartialPivLU::rcond() (Higham's estimate of ||M^-1||_1,
+// Eigen::internal::rcond_invmatrix_L1_norm_estimate, and rcond_estimate_helper), statement for
+// statement with the same solves, in work vectors sized once: the same number, without the
+// temporaries it allocates at every sample (mass_rcond is written at every sample). l1_norm is
+// ||M||_1 as PartialPivLU::compute forms it.
+// x = M^-1 x and x = M^-T x in place, in the steps of PartialPivLU's _solve_impl and
+// _solve_impl_transposed (the same numbers as lu.solve(x), lu.adjoint().solve(x)), through the work
+// vector t: those allocate when x is their own right-hand side or the solve is transposed.
+using Lu = Eigen::PartialPivLU<Eigen::MatrixXd>;
+void solve_in_place(const Lu& lu, Eigen::VectorXd& x, Eigen::VectorXd& t) {
+  t.noalias() = lu.permutationP() * x;
+  lu.matrixLU().triangularView<Eigen::UnitLower>().solveInPlace(t);
+  lu.matrixLU().triangularView<Eigen::Upper>().solveInPlace(t);
+  x.swap(t);
+}
+void transposed_solve_in_place(const Lu& lu, Eigen::VectorXd& x, Eigen::VectorXd& t) {
+  lu.matrixLU().triangularView<Eigen::Upper>().transpose().solveInPlace(x);
+  lu.matrixLU().triangularView<Eigen::UnitLower>().transpose().solveInPlace(x);
+  t.noalias() = lu.permutationP().transpose() * x;
+  x.swap(t);
+}
+
+double rcond_estimate(const Lu& lu, double l1_norm, RcondWork& w) {
+  const Eigen::Index n = lu.rows();
+  if (n == 0) return std::numeric_limits<double>::infinity();
+  if (l1_norm == 0) return 0;
+  if (n == 1) return 1;
+  w.v.resize(n);
+  w.sign.resize(n);
+  w.old_sign.resize(n);
+  w.t.resize(n);
+  w.v = lu.solve(Eigen::VectorXd::Ones(n) / double(n));
+  double lower_bound = w.v.lpNorm<1>();
+  double old_lower_bound = lower_bound;
+  Eigen::Index v_max_abs_index = -1, old_v_max_abs_index = -1;
+  for (int k = 0; k < 4; ++k) {
+    w.sign = (w.v.array() < 0.0).select(-Eigen::VectorXd::Ones(n), Eigen::VectorXd::Ones(n));
+    if (k > 0 && w.sign == w.old_sign) break;
+    w.v = w.sign;
+    transposed_solve_in_place(lu, w.v, w.t);
+    w.v.real().cwiseAbs().maxCoeff(&v_max_abs_index);
+    if (v_max_abs_index == old_v_max_abs_index) break;
+    w.v = lu.solve(Eigen::VectorXd::Unit(n, v_max_abs_index));
+    lower_bound = w.v.lpNorm<1>();
+    if (lower_bound <= old_lower_bound) break;
+    w.old_sign = w.sign;
+    old_v_max_abs_index = v_max_abs_index;
+    old_lower_bound = lower_bound;
+  }
+  double alternating_sign = 1;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    w.v[i] = alternating_sign * (1.0 + (double(i) / double(n - 1)));
+    alternating_sign = -alternating_sign;
+  }
+  solve_in_place(lu, w.v, w.t);
+  const double alternate_lower_bound = (2 * w.v.lpNorm<1>()) / (3 * double(n));
+  const double inverse_norm = std::max(lower_bound, alternate_lower_bound);
+  return inverse_norm == 0 ? 0.0 : (1.0 / inverse_norm) / l1_norm;
+}
+
+}  // namespace
+
+double ModalSystem::factorized_rcond() const {
+  return rcond_estimate(lu_, M_.cwiseAbs().colwise().sum().maxCoeff(), rcond_work_);
+}
+
 int ModalSystem::mass_health(const double* y, double* det_ratio, double* rcond) const {
   if (const int s = info_.mass(y, c_.data(), M_.data()); s != FK_OK) {
     *det_ratio = *rcond = std::numeric_limits<double>::quiet_NaN();
@@ -604,7 +674,7 @@ int ModalSystem::mass_health(const double* y, double* det_ratio, double* rcond) 
   }
   lu_.compute(M_);
   *det_ratio = lu_.determinant() * det_M0inv_;
-  *rcond = lu_.rcond();
+  *rcond = factorized_rcond();
   return FK_OK;
 }
 
@@ -728,7 +798,7 @@ int ModalSystem::check_conditioning(double t, const double* y, double* det_ratio
     }
     lu_.compute(M_);
     *det_ratio = lu_.determinant() * det_M0inv_;
-    *rcond = lu_.rcond();
+    *rcond = factorized_rcond();
   } else if (const int s = mass_health(y, det_ratio, rcond); s != FK_OK) {
     return kernel_failed(FK_KERNEL_mass, s, t);
   }

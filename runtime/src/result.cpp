@@ -39,7 +39,8 @@ std::size_t History::column(const std::string& name) const {
   throw PreconditionError("history has no column '" + name + "'");
 }
 
-Recorder::Recorder(History& history, SampleColumns columns) : history_(history), columns_(columns) {
+Recorder::Recorder(History& history, SampleColumns columns, long expected_samples)
+    : history_(history), columns_(columns) {
   history_.columns = contract_columns();
   for (const char* c : {"omega", "momentum_n1", "momentum_n2", "angular_momentum", "kinetic_energy",
                         "strain_energy", "energy"})
@@ -50,22 +51,20 @@ Recorder::Recorder(History& history, SampleColumns columns) : history_(history),
   if (columns_.drive)
     history_.columns.insert(history_.columns.end(),
                             {"drive_torque", "drive_force_a1", "drive_force_a2", "drive_torque_root", "drive_work"});
+  // The rows' list at its known length (a failed run's state may add one), so that it does not
+  // grow by copies while the run records; bounded, as a scene's sample count is only by memory.
+  constexpr long kReserveMax = 1 << 20;
+  if (expected_samples > 0)
+    history_.rows.reserve(static_cast<std::size_t>(std::min(expected_samples + 1, kReserveMax)));
 }
 
 void Recorder::record(const Sample& s) {
-  std::vector<double> row{s.t,
-                          s.x_left,
-                          s.y_left,
-                          s.theta,
-                          s.tip_lateral,
-                          s.tip_axial,
-                          s.omega,
-                          s.momentum_n1,
-                          s.momentum_n2,
-                          s.angular_momentum,
-                          s.kinetic_energy,
-                          s.strain_energy,
-                          s.kinetic_energy + s.strain_energy};
+  // One allocation a sample: the row at its width.
+  std::vector<double> row;
+  row.reserve(history_.columns.size());
+  row.insert(row.end(), {s.t, s.x_left, s.y_left, s.theta, s.tip_lateral, s.tip_axial, s.omega, s.momentum_n1,
+                         s.momentum_n2, s.angular_momentum, s.kinetic_energy, s.strain_energy,
+                         s.kinetic_energy + s.strain_energy});
   if (columns_.centre_of_mass) row.insert(row.end(), {s.x_cm, s.y_cm});
   if (columns_.mass_health) row.insert(row.end(), {s.mass_det_ratio, s.mass_rcond});
   if (columns_.mass_singular_value) row.push_back(s.mass_min_singular_value);

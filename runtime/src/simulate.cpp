@@ -91,7 +91,8 @@ struct IntegratedModel {
 // and the mass matrix's health, whose rcond floor is a failure criterion checked at every sample.
 class ModalSampler {
  public:
-  ModalSampler(IntegratedModel& integrated, const Scene& scene, const SimulateOptions& options, RunResult& result)
+  ModalSampler(IntegratedModel& integrated, const Scene& scene, const SimulateOptions& options,
+               RunResult& result)
       : model_(integrated.model),
         system_(integrated.system()),
         prescribed_(integrated.prescribed.get()),
@@ -99,9 +100,11 @@ class ModalSampler {
         length_(scene.beam.L),
         options_(options),
         result_(result),
-        recorder_(result.history, {.mass_health = options.mass_health,
-                                   .mass_singular_value = options.mass_singular_value,
-                                   .drive = integrated.prescribed != nullptr}),
+        recorder_(result.history,
+                  {.mass_health = options.mass_health,
+                   .mass_singular_value = options.mass_singular_value,
+                   .drive = integrated.prescribed != nullptr},
+                  SampleTimes{scene.output.t_end, scene.output.interval}.count()),
         state_(static_cast<std::size_t>(system_.model_dimension())) {}
 
   // Records the sample at t of the integrated state y. Returns the failure that ends the run

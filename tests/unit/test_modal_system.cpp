@@ -169,6 +169,33 @@ TEST(ModalSystem, RcondFloorWithoutTheColumnFailsWhereTheEstimateFails) {
   }
 }
 
+// mass_health's rcond is Eigen's PartialPivLU::rcond() of M(q) to the bit (mass_rcond, the
+// stability maps' criterion, docs/stability.md), although it is formed in work vectors that do
+// not allocate at every sample (docs/kernel_bench.md "Whole-run overhead"): states from rest to
+// past singular, every kind of model.
+TEST(ModalSystem, MassRcondIsEigensEstimateToTheBit) {
+  for (const char* model : {"present_0x1", "present_2x3", "classical_2x3", "present_sym_3x5", "nonlinear_2x3",
+                            "consistent_3x5"}) {
+    const fk_model_info* info = flexkane::find_shipped_kernel(model);
+    ASSERT_NE(info, nullptr) << model;
+    const ModalSystem sys(*info, problem2());
+    const int n = info->n;
+    int compared = 0;
+    for (double a = 1e-3; a < 1000; a *= 3) {
+      std::vector<double> y = random_state(*info, static_cast<unsigned>(a * 100));
+      y[info->n_stretch] = a;  // q2_1
+      double det = 0, rc = 0;
+      if (sys.mass_health(y.data(), &det, &rc) != FK_OK) continue;  // past the domain (nonlinear)
+      Eigen::MatrixXd M(n, n);
+      ASSERT_EQ(sys.mass(y.data(), M.data()), FK_OK);
+      const Eigen::PartialPivLU<Eigen::MatrixXd> lu(M);
+      EXPECT_EQ(rc, lu.rcond()) << model << " a = " << a;
+      ++compared;
+    }
+    EXPECT_GT(compared, 3) << model;
+  }
+}
+
 // Loads: a force along n1 and a scaled copy resolve into the kernel's slots (Eq. 70-71).
 TEST(ModalSystem, LoadsResolveIntoKernelSlots) {
   const auto scene = problem2();

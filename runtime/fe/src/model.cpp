@@ -485,6 +485,10 @@ double Model::angle(const Eigen::VectorXd& q, double X) const {
 
 double Model::kinetic_energy(const Eigen::VectorXd& v) const { return 0.5 * v.dot(mass_ * v); }
 
+double Model::kinetic_energy_of(const Eigen::VectorXd& v, const Eigen::VectorXd& Mv) const {
+  return 0.5 * v.dot(Mv);
+}
+
 Eigen::Vector2d Model::linear_momentum(const Eigen::VectorXd& v) const {
   Eigen::Vector2d p = Eigen::Vector2d::Zero();
   for (int k = 0; k < dofs(); k += 2)
@@ -494,7 +498,10 @@ Eigen::Vector2d Model::linear_momentum(const Eigen::VectorXd& v) const {
 
 double Model::angular_momentum(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const {
   // H = int rho r x rdot dX = sum_ab m_ab (q_a x v_b), with M = m (x) I2 in the interleaved layout.
-  const Eigen::VectorXd Mv = mass_ * v;
+  return angular_momentum_of(q, mass_ * v);
+}
+
+double Model::angular_momentum_of(const Eigen::VectorXd& q, const Eigen::VectorXd& Mv) const {
   double h = 0;
   for (int k = 0; k < dofs(); k += 2) h += q[k] * Mv[k + 1] - q[k + 1] * Mv[k];
   return h;

@@ -530,9 +530,13 @@ class Sampler {
       : scene_(scene),
         model_(model),
         root_(root),
-        recorder_(history, {.centre_of_mass = true, .drive = root != nullptr}),
+        recorder_(history, {.centre_of_mass = true, .drive = root != nullptr},
+                  SampleTimes{scene.output.t_end, scene.output.interval}.count()),
         theta_(scene.initial.theta),
-        states_(states) {}
+        states_(states),
+        q_(model.dofs()),
+        v_(model.dofs()),
+        Mv_(model.dofs()) {}
 
   // The sample at ts of the accepted step s -> next: next's state (at_end), else interpolated.
   void sample(double ts, const State& s, const State& next, bool at_end) {
@@ -543,10 +547,10 @@ class Sampler {
     }
     const double h = next.t - s.t;
     const double x = (ts - s.t) / h, x2 = x * x;
-    const VectorXd q = interpolated_q(s, next, ts);
-    const VectorXd v =
-        ((6 * x2 - 6 * x) / h) * (s.q - next.q) + (3 * x2 - 4 * x + 1) * s.v + (3 * x2 - 2 * x) * next.v;
-    record(ts, q, v, theta);
+    // In the sampler's own vectors: a sample allocates nothing but its history row.
+    interpolate_q(s, next, ts, q_);
+    v_ = ((6 * x2 - 6 * x) / h) * (s.q - next.q) + (3 * x2 - 4 * x + 1) * s.v + (3 * x2 - 2 * x) * next.v;
+    record(ts, q_, v_, theta);
   }
   void keep_velocities() { velocities_ = true; }
   // After the samples of a step: its end state's angle is the reference for the next step's.
@@ -554,10 +558,15 @@ class Sampler {
 
   // Cubic Hermite in time from q, v at the step's ends.
   static VectorXd interpolated_q(const State& s, const State& next, double t) {
+    VectorXd q;
+    interpolate_q(s, next, t, q);
+    return q;
+  }
+  static void interpolate_q(const State& s, const State& next, double t, VectorXd& q) {
     const double h = next.t - s.t;
     const double x = (t - s.t) / h, x2 = x * x, x3 = x2 * x;
-    return (2 * x3 - 3 * x2 + 1) * s.q + (x3 - 2 * x2 + x) * h * s.v + (-2 * x3 + 3 * x2) * next.q +
-           (x3 - x2) * h * next.v;
+    q = (2 * x3 - 3 * x2 + 1) * s.q + (x3 - 2 * x2 + x) * h * s.v + (-2 * x3 + 3 * x2) * next.q +
+        (x3 - x2) * h * next.v;
   }
 
  private:
@@ -577,8 +586,9 @@ class Sampler {
     const Eigen::Vector2d p = model_.linear_momentum(v);
     s.momentum_n1 = p[0];
     s.momentum_n2 = p[1];
-    s.angular_momentum = model_.angular_momentum(q, v);
-    s.kinetic_energy = model_.kinetic_energy(v);
+    Mv_.noalias() = model_.mass() * v;
+    s.angular_momentum = model_.angular_momentum_of(q, Mv_);
+    s.kinetic_energy = model_.kinetic_energy_of(v, Mv_);
     // With gravity or a root spring the column holds the whole potential energy (docs/systems.md),
     // as the modal runs' does.
     s.strain_energy = model_.strain_energy(q) + root_spring_energy(scene_, q);
@@ -608,6 +618,7 @@ class Sampler {
   double theta_;  // the continuous angle at the latest accepted step
   std::vector<std::vector<double>>* states_;
   bool velocities_ = false;  // each kept state is [q, v] (Options::keep_velocities)
+  VectorXd q_, v_, Mv_;      // an interpolated sample's q and v, and M v of every sample
 };
 
 // Step sizes: fixed (t_n = n h exactly, no drift, the last step clipped to t_end), or adaptive

@@ -58,6 +58,11 @@ class KernelLoads {
 // FK_OUT_OF_DOMAIN, else kernel_failed; the reason names the kernel and the model.
 Failure kernel_failure(const fk_model_info& info, fk_kernel id, int status, double t);
 
+// Work vectors of the rcond estimate at every sample (ModalSystem::mass_health).
+struct RcondWork {
+  Eigen::VectorXd v, sign, old_sign, t;
+};
+
 class ModalSystem final : public OdeSystem {
  public:
   // The mode functions are the scene's family for this set (make_mode_family(scene,
@@ -143,6 +148,8 @@ class ModalSystem final : public OdeSystem {
                           ParameterInputs in);
   // The structured solve's blocks of M0 with their inverses, and the rigid columns at rest C0.
   void factor_mass_blocks(const Eigen::MatrixXd& M0, const Eigen::MatrixXd& C0);
+  // PartialPivLU::rcond() of lu_, which holds M_'s factors, without allocating (mass_health).
+  double factorized_rcond() const;
   // rhs's structured solve: udot; 0, or -1 with the failure recorded.
   int structured_accelerations(double t, const double* q, const double* u, double* udot);
 
@@ -165,6 +172,7 @@ class ModalSystem final : public OdeSystem {
   mutable Eigen::VectorXd loads_buf_;
   mutable Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
   mutable Eigen::LLT<Eigen::MatrixXd> llt_;
+  mutable RcondWork rcond_work_;
   double det0_sign_ = 1, det_M0inv_ = 1;
   // jacobian: [df/dq | df/du | D | M] from the jacobians kernel, n x 4n; J_ = [df/dq - D | df/du].
   Eigen::MatrixXd JDM_;

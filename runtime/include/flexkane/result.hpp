@@ -56,8 +56,9 @@ struct SampleColumns {
 // the optional groups in the order of SampleColumns.
 class Recorder {
  public:
-  // Sets history's columns; history must outlive the recorder.
-  Recorder(History& history, SampleColumns columns);
+  // Sets history's columns; history must outlive the recorder. expected_samples (the run's
+  // SampleTimes::count(), 0: unknown) reserves the rows.
+  Recorder(History& history, SampleColumns columns, long expected_samples = 0);
   void record(const Sample& sample);
   // The time of the latest sample (s); -infinity before the first.
   double last_time() const;

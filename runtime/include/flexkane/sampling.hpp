@@ -5,6 +5,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 
 #include "flexkane/ode_system.hpp"
@@ -34,6 +35,8 @@ class SteppedMethod {
 struct SampleTimes {
   double t_end = 0, interval = 0;  // s
   double operator()(long k) const { return std::min(t_end, static_cast<double>(k) * interval); }
+  // How many samples a whole run records (to reserve for them; the loop decides).
+  long count() const { return static_cast<long>(std::ceil(t_end / interval)) + 1; }
 };
 
 struct SamplingOptions {

@@ -154,6 +154,10 @@ class Model {
   Eigen::Vector2d linear_momentum(const Eigen::VectorXd& v) const;                    // N s, in N
   double angular_momentum(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const;  // about O*, n3
   Eigen::Vector2d centre_of_mass(const Eigen::VectorXd& q) const;                     // m, in N
+  // The kinetic energy and the angular momentum from Mv = mass() * v formed by the caller once,
+  // in storage of its own (a run's samples): the same numbers, without a temporary each.
+  double kinetic_energy_of(const Eigen::VectorXd& v, const Eigen::VectorXd& Mv) const;
+  double angular_momentum_of(const Eigen::VectorXd& q, const Eigen::VectorXd& Mv) const;
 
  private:
   Beam beam_;
