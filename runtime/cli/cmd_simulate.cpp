@@ -160,6 +160,7 @@ int run_simulate(const SimulateArgs& a) {
   // On a terminal, for runs longer than a second: simulated time, steps, rate, time left.
   ProgressLine progress_line("flexkane simulate", a.quiet ? ProgressLine::Mode::off : ProgressLine::Mode::terminal);
   const auto progress = [&progress_line](const RunProgress& p) {
+    if (!progress_line.due(p.t_end > 0 ? p.t / p.t_end : 1.0)) return;  // called at every sample
     const std::string where = "t = " + format_fixed(p.t, 2) + " / " + format_fixed(p.t_end, 2) + " s";
     progress_line.update(p.t_end > 0 ? p.t / p.t_end : 1.0, where, p.steps, "steps");
   };

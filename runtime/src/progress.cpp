@@ -58,15 +58,25 @@ void ProgressLine::draw(const std::string& line) {
   shown_ = true;
 }
 
+bool ProgressLine::due(double fraction) const {
+  if (mode_ == Mode::off) return false;
+  if (!terminal_)
+    return static_cast<int>(std::floor(10 * std::min(1.0, std::max(0.0, fraction)))) > last_tenth_;
+  const auto now = std::chrono::steady_clock::now();
+  if (std::chrono::duration<double>(now - start_).count() < delay_s_) return false;
+  return !shown_ || fraction >= 1 || std::chrono::duration<double>(now - last_draw_).count() >= 0.2;
+}
+
 void ProgressLine::update(double fraction, const std::string& detail, long count, const std::string& unit) {
   if (mode_ == Mode::off) return;
   const auto now = std::chrono::steady_clock::now();
   const double elapsed = std::chrono::duration<double>(now - start_).count();
   if (terminal_) {
-    last_line_ = text(fraction, detail, count, unit, elapsed);
+    // The line is made only when it is drawn (a run updates at every sample).
     if (elapsed < delay_s_) return;
     if (shown_ && fraction < 1 && std::chrono::duration<double>(now - last_draw_).count() < 0.2) return;
     last_draw_ = now;
+    last_line_ = text(fraction, detail, count, unit, elapsed);
     draw(last_line_);
   } else {
     const int tenth = static_cast<int>(std::floor(10 * std::min(1.0, std::max(0.0, fraction))));

@@ -32,6 +32,9 @@ class ProgressLine {
   // fraction of the work done (0..1); detail says where it is ("t = 3.20 / 15.00 s");
   // count and unit (when count >= 0) give the rate: "12 345 steps, 4 100 steps/s".
   void update(double fraction, const std::string& detail, long count = -1, const std::string& unit = "");
+  // Whether an update at this fraction would show anything now: a caller that updates often (at
+  // every sample of a run) makes its detail only then.
+  bool due(double fraction) const;
   // A line of its own (a log line), printed above the progress line.
   void message(const std::string& line);
   // Ends the progress line (a newline after the last state shown, if any was).
