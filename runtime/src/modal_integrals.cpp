@@ -218,8 +218,13 @@ class SharedRules {
     return it->second;
   }
   const std::vector<double>& factor(Rule& r, const fk_spatial_factor& f) {
-    return values(r, {0, double(f.field), double(f.mode), double(f.derivative)},
-                  [&](double x) { return modes_.value(f.field, f.mode, f.derivative, x, in_.L); });
+    auto [it, fresh] = r.values.try_emplace({0, double(f.field), double(f.mode), double(f.derivative)});
+    if (fresh) {
+      it->second.resize(r.x.size());
+      modes_.values(f.field, f.mode, f.derivative, r.x.data(), static_cast<int>(r.x.size()), in_.L,
+                    it->second.data());
+    }
+    return it->second;
   }
   // The weight polynomial sum_k c_k L^a_k x^b_k (1 without terms).
   const std::vector<double>& weight(Rule& r, const fk_param_info& p) {

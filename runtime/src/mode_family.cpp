@@ -94,6 +94,31 @@ double CantileverModes::value(int field, int mode, int derivative, double x, dou
   return std::pow(b / L, derivative) * (hyper + trig);
 }
 
+void CantileverModes::values(int field, int mode, int derivative, const double* x, int count, double L,
+                             double* out) const {
+  if (mode < 1 || derivative < 0) throw PreconditionError("mode >= 1 and derivative >= 0 expected");
+  // value's expressions with what the points share made once, in value's order of operations.
+  const double phase = derivative * pi / 2;
+  if (field == 1) {
+    const double k = (2 * mode - 1) * pi / 2;
+    const double scale = std::sqrt(2.0) * std::pow(k / L, derivative);
+    for (int i = 0; i < count; ++i) out[i] = scale * std::sin(k * (x[i] / L) + phase);
+    return;
+  }
+  if (field != 2) throw PreconditionError("field must be 1 (stretch) or 2 (bending)");
+  const BendingConstants c = bending_constants(mode);
+  const double b = c.b, sigma = c.sigma;
+  const double decaying = ((derivative % 2) ? -1.0 : 1.0) * (1 + sigma);
+  const double scale = std::pow(b / L, derivative);
+  for (int i = 0; i < count; ++i) {
+    const double z = b * (x[i] / L);
+    const double one_minus_sigma_ez = c.numerator * std::exp(z - b) * 2.0 / c.denominator;
+    const double hyper = 0.5 * (one_minus_sigma_ez + decaying * std::exp(-z));
+    const double trig = -std::cos(z + phase) + sigma * std::sin(z + phase);
+    out[i] = scale * (hyper + trig);
+  }
+}
+
 namespace {
 
 // The static shapes' polynomials in xi = x/L with delta = d/L, and their xi-derivatives: the left

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "flexkane/errors.hpp"
 #include "flexkane/modal_integrals.hpp"
@@ -143,6 +144,26 @@ TEST(ModalIntegrals, NodeValueIsTheFactorAtAFractionOfItsLocation) {
   EXPECT_DOUBLE_EQ(flexkane::parameter_value(p, m, in), m.value(2, 3, 1, 2.5, 10.0));
   p.node = 1.5;  // outside the location's span
   EXPECT_THROW(flexkane::parameter_value(p, m, in), flexkane::KernelError);
+}
+
+// The modal integrals evaluate a factor at all of a rule's nodes at once (ModeFamily::values,
+// docs/kernel_bench.md "Whole-run overhead"): the same numbers as value at each point, to the bit,
+// for both fields, every derivative the kernels read, low and high modes (tabulated constants and
+// beyond), points across the span.
+TEST(CantileverModes, ValuesAtManyPointsAreValueAtEach) {
+  const CantileverModes m;
+  const double L = 10;
+  std::vector<double> x;
+  for (int i = 0; i <= 40; ++i) x.push_back(L * (0.5 - 0.5 * std::cos(i * 3.14159 / 40)));
+  std::vector<double> out(x.size());
+  for (int field : {1, 2})
+    for (int mode : {1, 2, 3, 7, 20, 64, 65, 80})
+      for (int d = 0; d <= 4; ++d) {
+        m.values(field, mode, d, x.data(), static_cast<int>(x.size()), L, out.data());
+        for (std::size_t i = 0; i < x.size(); ++i)
+          ASSERT_EQ(out[i], m.value(field, mode, d, x[i], L))
+              << field << " " << mode << " " << d << " x " << x[i];
+      }
 }
 
 }  // namespace

@@ -22,6 +22,12 @@ class ModeFamily {
   // d^derivative/dx^derivative of mode `mode` (1-based) of `field` at x (m) on a beam of
   // length L (m). The functions are dimensionless; their x-derivatives carry 1/m^k.
   virtual double value(int field, int mode, int derivative, double x, double L) const = 0;
+  // value at each of the count points x[i], into out[i]: the same numbers (a family may make what
+  // the points share once: set-up evaluates every factor at every node of the integrals' rules).
+  virtual void values(int field, int mode, int derivative, const double* x, int count, double L,
+                      double* out) const {
+    for (int i = 0; i < count; ++i) out[i] = value(field, mode, derivative, x[i], L);
+  }
   // Points strictly inside (0, L) where a function's derivatives jump (a static shape's load
   // point): quadrature splits its intervals there (modal_integrals.cpp). None for smooth families.
   virtual std::vector<double> breaks(double /*L*/) const { return {}; }
@@ -35,6 +41,8 @@ class CantileverModes final : public ModeFamily {
  public:
   std::string name() const override { return "cantilever"; }
   double value(int field, int mode, int derivative, double x, double L) const override;
+  void values(int field, int mode, int derivative, const double* x, int count, double L,
+              double* out) const override;
 
   // beta_i L: the i-th root of 1 + cos b cosh b = 0.
   static double bending_root(int mode);
