@@ -232,12 +232,12 @@ class SharedRules {
     for (int k = 0; k < p.n_weight_terms; ++k)
       key.insert(key.end(),
                  {p.weight[k].coefficient, double(p.weight[k].power_of_L), double(p.weight[k].power_of_x)});
+    double c_L[FK_MAX_WEIGHT_TERMS];  // c_k L^a_k, the same at every node
+    for (int k = 0; k < p.n_weight_terms; ++k)
+      c_L[k] = p.weight[k].coefficient * std::pow(in_.L, p.weight[k].power_of_L);
     return values(r, std::move(key), [&](double x) {
       double w = p.n_weight_terms == 0 ? 1.0 : 0.0;
-      for (int k = 0; k < p.n_weight_terms; ++k) {
-        const auto& term = p.weight[k];
-        w += term.coefficient * std::pow(in_.L, term.power_of_L) * std::pow(x, term.power_of_x);
-      }
+      for (int k = 0; k < p.n_weight_terms; ++k) w += c_L[k] * std::pow(x, p.weight[k].power_of_x);
       return w;
     });
   }
