@@ -305,6 +305,10 @@ ModelChoice model_choice(const py::dict& kw, Scene& scene, const RunSettings& se
     if (!(std::isfinite(c.tol) && c.tol > 0 && c.tol <= scene.beam.L))
       throw py::value_error("tol: expected a tolerance in m, at most the beam's length, a number in " + range.str() + "; got " + got);
   }
+  if (scene.method == Method::fe)  // the FE has its own scheme, step and solver (as --method fe)
+    for (const char* k : {"stretch_treatment", "mode_family", "mass_solve", "stepper", "step", "rho_infinity", "dense_output"})
+      if (kw.contains(k))
+        throw py::value_error(std::string(k) + ": does nothing with method fe (its settings are fe_scheme, fe_step and elements)");
   if (c.modes && scene.method == Method::fe)
     throw py::value_error("modes: auto chooses the mode set of a modal method; it cannot go with method fe");
   if (c.modes && !settings.kernel.empty()) throw py::value_error("kernel: a kernel set is one model; it cannot go with modes=\"auto\"");
@@ -733,7 +737,9 @@ std::unique_ptr<PyModel> make_model(const std::string& source, bool is_path, con
   Scene scene;
   RunSettings settings;
   try {
-    for (const char* k : {"dense_output", "measure_interpolation", "shape", "modes", "tol"})
+    // The integrator's settings too: the model is integrated by the caller's own integrator.
+    for (const char* k : {"dense_output", "measure_interpolation", "shape", "modes", "tol", "stepper", "step",
+                          "rho_infinity", "rtol", "atol", "mass_solve"})
       if (overrides.contains(k)) throw py::value_error(std::string("model: '") + k + "' is a setting of a run (simulate), not of the model");
     const std::vector<SceneOverride> given = scene_overrides(overrides);
     scene = is_path ? load_scene(source, given) : parse_scene(source, name, given);

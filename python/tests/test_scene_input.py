@@ -1,9 +1,13 @@
 """Hostile scenes through the Python module (issue 30 item 1), beside the command line's
 tests/integration/test_bad_input.cpp: deep keys in a TOML text and deep dicts are refused with
 ValueError naming the depth, not a crash (SIGSEGV) or RecursionError."""
+import os
+
 import pytest
 
 import flexkane
+
+SCENES = os.environ.get("FLEXKANE_SCENES", os.path.join(os.path.dirname(__file__), "..", "..", "scenes"))
 
 
 def test_a_key_50000_levels_deep_is_refused():
@@ -19,3 +23,29 @@ def test_a_dict_2000_levels_deep_is_refused():
         d = d["x"]
     with pytest.raises(ValueError, match="tables nested 33 levels deep"):
         flexkane.simulate(scene)
+
+
+# Issue 25's options (docs/python.md, docs/stepper_choice.md "generalized-alpha"): a keyword that
+# would do nothing is refused, as the command line refuses its flag, and a value is echoed as given.
+P1C1 = os.path.join(SCENES, "problem1_case1.toml")
+
+
+@pytest.mark.parametrize("keywords, message", [
+    ({"method": "fe", "stepper": "generalized-alpha"}, "^stepper: does nothing with method fe"),
+    ({"method": "fe", "mode_family": "static-correction"}, "^mode_family: does nothing with method fe"),
+    ({"rho_infinity": 0.4}, "^rho_infinity: a spectral radius is for stepper = \"generalized-alpha\"; got stepper = \"rkf45\""),
+    ({"stepper": "generalized-alpha", "rho_infinity": 1.0000001}, r"^rho_infinity: .*\[0, 1\]; got 1\.0000001$"),
+    ({"stepper": "generalized-alpha", "step": "0.01"}, "^step: expected a number; got '0.01'"),
+    ({"stepper": "generalized-alpha", "rho_infinity": True}, "^rho_infinity: expected a number; got True"),
+    ({"stepper": "generalized-alpha", "step": 1.0, "t_end": 0.5}, "^step: expected a fixed step .* at most t_end = 0.5"),
+])
+def test_generalized_alpha_keywords_are_checked(keywords, message):
+    with pytest.raises(ValueError, match=message):
+        flexkane.simulate(P1C1, **keywords)
+
+
+@pytest.mark.parametrize("keyword, value", [("stepper", "generalized-alpha"), ("step", 0.01), ("rho_infinity", 0.5),
+                                            ("rtol", 1e-6)])
+def test_model_refuses_an_integrators_keywords(keyword, value):
+    with pytest.raises(ValueError, match=f"^model: '{keyword}' is a setting of a run"):
+        flexkane.model(P1C1, **{keyword: value})

@@ -114,7 +114,8 @@ CheckedInput checked_input(const SimulateArgs& a) {
     in.tol = real_flag("--tol", a.tol, 0, scene.beam.L, "a tolerance in m, at most the beam's length");
   }
   if (scene.method == Method::fe)  // the FE has its own scheme, step and solver
-    for (const char* flag : {"--stretch-treatment", "--mass-solve", "--stepper", "--dense-output"})
+    for (const char* flag : {"--stretch-treatment", "--mode-family", "--mass-solve", "--stepper", "--step",
+                             "--rho-infinity", "--dense-output"})
       if (a.given(flag)) bad_flag(flag, "does nothing with method fe (its settings are --fe-scheme, --fe-step and --elements)");
   if (scene.method == Method::fe && a.modes == "auto")
     bad_flag("--modes", "auto chooses the mode set of a modal method; it cannot go with method fe");

@@ -1,25 +1,26 @@
 #include "flexkane/scene_io.hpp"
 
-#include "flexkane/interrupt.hpp"
-#include "flexkane/motion.hpp"
-#include "flexkane/format.hpp"
-
 #include <fcntl.h>
 #include <poll.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
+#include <toml++/toml.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cfloat>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <set>
-#include <unordered_map>
 #include <sstream>
-#include <toml++/toml.h>
+#include <unordered_map>
+
+#include "flexkane/format.hpp"
+#include "flexkane/interrupt.hpp"
+#include "flexkane/motion.hpp"
 
 namespace flexkane {
 
@@ -49,7 +50,13 @@ namespace {
 // digit of its deformation, and a time or a count that large is a typo, not a run.
 constexpr double kLargest = 1e15;
 
-std::string num(double v) { return format_g(v); }
+// A value as it was given: six digits when they read back as it, else as many as do (so that
+// rho_infinity = 1.0000001 is not echoed as "got 1", the bound it broke).
+std::string num(double v) {
+  for (int digits = 6; digits < 17; ++digits)
+    if (std::string t = format_g(v, digits); std::strtod(t.c_str(), nullptr) == v) return t;
+  return format_g(v, 17);
+}
 // A count as its digits (100000001, not 1e+08) up to 2^53, beyond as num.
 std::string exact(double v) {
   if (!(std::abs(v) < 9007199254740992.0)) return num(v);
@@ -387,9 +394,11 @@ void read_beam(const Reader& r, const toml::table& beam, Scene& s) {
       }
     // The products must be numbers a run can use (E*I neither overflows nor underflows).
     if (!(std::isfinite(s.beam.EA) && s.beam.EA >= DBL_MIN))
-      r.fail(beam.get("S"), p + "S", "E*S = " + num(s.beam.EA) + " N is out of range; expected E and S in SI units");
+      r.fail(beam.get("S"), p + "S",
+             "E*S = " + format_g(s.beam.EA) + " N is out of range; expected E and S in SI units");
     if (!(std::isfinite(s.beam.EI) && s.beam.EI >= DBL_MIN))
-      r.fail(beam.get("I"), p + "I", "E*I = " + num(s.beam.EI) + " N m^2 is out of range; expected E and I in SI units");
+      r.fail(beam.get("I"), p + "I",
+             "E*I = " + format_g(s.beam.EI) + " N m^2 is out of range; expected E and I in SI units");
   } else {
     if (!EI) r.fail(&beam, p + "EI", "missing; expected E, S, I, or EI (N m^2) with EA (N) or alpha");
     positive(r, beam, "EI", p, *EI, "bending stiffness (N m^2)");
@@ -402,7 +411,8 @@ void read_beam(const Reader& r, const toml::table& beam, Scene& s) {
       positive(r, beam, "alpha", p, *alpha, "slenderness alpha = sqrt(S L^2 / I)");
       s.beam.EA = *alpha * *alpha * *EI / (s.beam.L * s.beam.L);  // Eq. 54
       if (!(std::isfinite(s.beam.EA) && s.beam.EA >= DBL_MIN))
-        r.fail(beam.get("alpha"), p + "alpha", "alpha^2 EI / L^2 = " + num(s.beam.EA) + " N is out of range");
+        r.fail(beam.get("alpha"), p + "alpha",
+               "alpha^2 EI / L^2 = " + format_g(s.beam.EA) + " N is out of range");
     } else {
       r.fail(&beam, p + "EA", "missing; expected EA (N) or alpha");
     }
@@ -832,9 +842,10 @@ void validate_damping(const Scene& s, Bad&& bad, Finite&& finite) {
   // first cantilever mode (zeta_1 >= 1), as ratios of 1 or more are -- most likely a unit slip.
   const double omega1 = 1.8751040687 * 1.8751040687 / s.beam.reference_time();
   if (d.eta_EI * omega1 / 2 >= 1)
-    bad("beam.eta_EI", "eta_EI = " + num(d.eta_EI) + " s overdamps even the first bending mode (zeta_1 = eta_EI omega_1 / 2 = " +
-                           num(d.eta_EI * omega1 / 2) + ", omega_1 = " + num(omega1) + " rad/s); expected eta_EI < " +
-                           num(2 / omega1) + " s");
+    bad("beam.eta_EI", "eta_EI = " + num(d.eta_EI) +
+                           " s overdamps even the first bending mode (zeta_1 = eta_EI omega_1 / 2 = " +
+                           format_g(d.eta_EI * omega1 / 2) + ", omega_1 = " + format_g(omega1) +
+                           " rad/s); expected eta_EI < " + format_g(2 / omega1) + " s");
   for (std::size_t k = 0; k < d.ratios.size(); ++k)
     if (!(std::isfinite(d.ratios[k]) && d.ratios[k] >= 0 && d.ratios[k] < 1))
       bad("damping.ratios", "ratio " + std::to_string(k + 1) + " = " + num(d.ratios[k]) +
@@ -932,6 +943,12 @@ void validate_profiles(const Scene& s, Bad&& bad) {
   }
 }
 
+// Where the stepper came from when not the scene file: " (from --stepper)".
+std::string stepper_origin(const Scene& s) {
+  const auto it = s.key_origins.find("integrator.stepper");
+  return it == s.key_origins.end() ? "" : " (from " + it->second + ")";
+}
+
 // stepper = "generalized-alpha": its fixed step (0: adaptive) within the end time, the floor and the
 // budget; rho_infinity a spectral radius.
 template <class Bad>
@@ -940,18 +957,26 @@ void validate_generalized_alpha(const Scene& s, Bad&& bad) {
   const bool alpha = i.stepper == Stepper::generalized_alpha;
   if (!(i.rho_infinity >= 0 && i.rho_infinity <= 1))
     bad("integrator.rho_infinity", "expected a spectral radius in [0, 1]; got " + num(i.rho_infinity));
+  // Given by a flag or a keyword to another stepper it would be ignored. (A scene file may keep it
+  // for the runs that choose generalized-alpha by --stepper, as it keeps [fe] for method fe.)
+  if (!alpha && s.key_origins.count("integrator.rho_infinity"))
+    bad("integrator.rho_infinity",
+        "a spectral radius is for stepper = \"generalized-alpha\"; got stepper = \"" + to_string(i.stepper) +
+            "\"" + stepper_origin(s) + (s.method == Method::fe ? "; the FE's own is fe.rho_infinity" : ""));
   if (!(i.step >= 0 && i.step <= kLargest))
     bad("integrator.step", "expected a fixed step (s), 0 for an adaptive one; got " + num(i.step));
   else if (i.step > 0 && !alpha)
     bad("integrator.step", "a fixed step is for stepper = \"generalized-alpha\"; got stepper = \"" +
-                               to_string(i.stepper) + "\"");
+                               to_string(i.stepper) + "\"" + stepper_origin(s) +
+                               (s.method == Method::fe ? "; the FE's own is fe.time_step (--fe-step)" : ""));
   else if (i.step > 0 && i.step > s.output.t_end && s.output.t_end > 0)
     bad("integrator.step", "expected a fixed step (s) at most t_end = " + num(s.output.t_end) + "; got " + num(i.step));
   else if (i.step > 0 && i.step < i.step_floor)
-    bad("integrator.step", "expected a fixed step at least the step floor " + num(i.step_floor) + " s; got " + num(i.step));
+    bad("integrator.step", "expected a fixed step at least the step floor (integrator.step_floor) " +
+                               num(i.step_floor) + " s; got " + num(i.step));
   else if (i.step > 0 && s.output.t_end / i.step > static_cast<double>(i.step_budget))
-    bad("integrator.step", "t_end / step = " + num(s.output.t_end / i.step) + " exceeds the step budget of " +
-                               std::to_string(i.step_budget) + " steps");
+    bad("integrator.step", "t_end / step = " + format_g(s.output.t_end / i.step) +
+                               " exceeds the step budget of " + std::to_string(i.step_budget) + " steps");
 }
 
 // The integrator's, the output's and the FE's settings: error control on, sampling and FE steps
@@ -1000,7 +1025,7 @@ void validate_integration(const Scene& s, Bad&& bad, Line&& line) {
     bad("fe.time_step",
         "expected a positive time step (s), at most t_end = " + num(o.t_end) + "; got " + num(f.time_step));
   if (s.method == Method::fe && !f.adaptive && o.t_end / f.time_step > static_cast<double>(i.step_budget))
-    bad("fe.time_step", "t_end / time_step = " + num(o.t_end / f.time_step) +
+    bad("fe.time_step", "t_end / time_step = " + format_g(o.t_end / f.time_step) +
                             " steps, more than integrator.step_budget = " + std::to_string(i.step_budget) +
                             "; expected a larger step or budget");
   if (!(f.rho_infinity >= 0 && f.rho_infinity <= 1))
@@ -1075,13 +1100,15 @@ void validate_scene(const Scene& s) {
                                {"beam.EI", b.EI}})
     if (!(std::isfinite(v) && v >= DBL_MIN)) bad(key, "expected a positive finite value; got " + num(v));
   if (!(std::isfinite(b.reference_time()) && b.reference_time() > 0))
-    bad("beam.rho", "the reference time sqrt(rho L^4 / EI) = " + num(b.reference_time()) + " s is out of range");
+    bad("beam.rho",
+        "the reference time sqrt(rho L^4 / EI) = " + format_g(b.reference_time()) + " s is out of range");
   for (const Load& l : s.loads) {
     const std::string p = "loads." + l.name + ".";
     const TimeHistory& h = l.history;
     const bool ratio = !line(p + "at") && line(p + "at_ratio");
     if (!l.on_hub && !(l.location >= 0 && l.location <= b.L)) {
-      if (ratio) bad(p + "at_ratio", "expected a location ratio d/L in [0, 1]; got " + num(l.location / b.L));
+      if (ratio)
+        bad(p + "at_ratio", "expected a location ratio d/L in [0, 1]; got " + format_g(l.location / b.L));
       bad(p + "at", "expected a location on the beam, in [0, L] = [0, " + num(b.L) + "] m; got " + num(l.location));
     }
     const char* amplitude_key = h.kind == TimeHistory::Kind::constant ? "value"

@@ -617,6 +617,9 @@ TEST(BadInput, EveryFlagOfEverySubcommandWithEveryHostileValue) {
 // file named, nothing written.
 TEST(BadInput, RequiredFlagsAndMergeParts) {
   const std::string scene = render(modal_scene());
+  SceneText alpha = modal_scene();
+  set(alpha, "integrator", "stepper", "\"generalized-alpha\"");
+  const std::string alpha_scene = render(alpha);
   struct Case {
     std::string what;
     std::vector<std::string> args;
@@ -662,6 +665,18 @@ TEST(BadInput, RequiredFlagsAndMergeParts) {
        {{"scene.toml", scene}}, {"--stretch-treatment: does nothing with method fe"}},
       {"--method fe --dense-output", {"simulate", "scene.toml", "--method", "fe", "--dense-output", "cubic", "--out", "{work}/out"},
        {{"scene.toml", scene}}, {"--dense-output: does nothing with method fe"}},
+      // Issue 25's generalized-alpha and mode-family flags, likewise (the FE's scheme is its own).
+      {"--method fe --mode-family", {"simulate", "scene.toml", "--method", "fe", "--mode-family", "cantilever", "--out", "{work}/out"},
+       {{"scene.toml", scene}}, {"--mode-family: does nothing with method fe"}},
+      {"--method fe --step (scene's stepper generalized-alpha)",
+       {"simulate", "scene.toml", "--method", "fe", "--step", "0.01", "--out", "{work}/out"},
+       {{"scene.toml", alpha_scene}}, {"--step: does nothing with method fe"}},
+      {"--method fe --rho-infinity (scene's stepper generalized-alpha)",
+       {"simulate", "scene.toml", "--method", "fe", "--rho-infinity", "0.5", "--out", "{work}/out"},
+       {{"scene.toml", alpha_scene}}, {"--rho-infinity: does nothing with method fe"}},
+      {"--method fe --rho-infinity (scene's stepper rkf45)",
+       {"simulate", "scene.toml", "--method", "fe", "--rho-infinity", "0.5", "--out", "{work}/out"},
+       {{"scene.toml", scene}}, {"--rho-infinity: a spectral radius is for stepper = \"generalized-alpha\"", "fe.rho_infinity"}},
       // A run directory whose summary.json is a directory: refused before any work (it replaced
       // history.csv, then failed on the summary).
       {"--out whose summary.json is a directory", {"simulate", "scene.toml", "--out", "{work}/run"},
@@ -761,6 +776,24 @@ TEST(BadInput, MessagesSayWhatWasWrong) {
   o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--stepper", "generalized-alpha", "--step", "1e-13"},
                {{"scene.toml", render(modal_scene())}});
   expect_refused("--step below the floor", o, {"--step", "at least the step floor"});
+  // The value that broke the bound, as given (not rounded to it), and a spectral radius given to
+  // a stepper that would ignore it.
+  o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--stepper", "generalized-alpha", "--rho-infinity", "1.0000001"},
+               {{"scene.toml", render(modal_scene())}});
+  expect_refused("--rho-infinity 1.0000001", o, {"--rho-infinity: expected a spectral radius in [0, 1]; got 1.0000001"});
+  o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--rho-infinity", "0.5"}, {{"scene.toml", render(modal_scene())}});
+  expect_refused("--rho-infinity with rkf45", o, {"--rho-infinity: a spectral radius is for stepper = \"generalized-alpha\""});
+  o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--stepper", "auto", "--rho-infinity", "0.5"},
+               {{"scene.toml", render(modal_scene())}});
+  expect_refused("--rho-infinity with --stepper auto", o, {"--rho-infinity", "got stepper = \"auto\" (from --stepper)"});
+  // The scene's fixed step, its stepper replaced by a flag: the message says where each came from.
+  s = modal_scene();
+  set(s, "integrator", "stepper", "\"generalized-alpha\"");
+  set(s, "integrator", "step", "1e-3");
+  o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--stepper", "rkf45"}, {{"scene.toml", render(s, &alpha_lines)}});
+  expect_refused("the scene's step with --stepper rkf45", o,
+                 {"scene.toml:" + std::to_string(alpha_lines["integrator.step"]) + ": integrator.step",
+                  "got stepper = \"rkf45\" (from --stepper)"});
   s = modal_scene();
   set(s, "motion", "type", "\"prescribed\"");
   replace_table(s, "motion.angular_velocity", {{"history", "\"spin-up\""}, {"final", "1.0"}, {"duration", "2.0"}});
