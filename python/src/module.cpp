@@ -293,6 +293,13 @@ ModelChoice model_choice(const py::dict& kw, Scene& scene, const RunSettings& se
       throw py::value_error("method: auto chooses the model; the scene's model.kernel names one set (" + scene.kernel_directory + ")");
     scene.method = Method::nonlinear;  // until the choice replaces it
   }
+  // The choice replaces the scene's stepper unless stepper= is given (as --modes auto's).
+  if ((c.modes || c.method) && !kw.contains("stepper") &&
+      (scene.integrator.step > 0 || kw.contains("rho_infinity")))
+    throw py::value_error(
+        std::string(c.modes ? "modes" : "method") +
+        ": auto chooses the stepper too; the fixed step (integrator.step) and rho_infinity are "
+        "generalized-alpha's: give stepper=\"generalized-alpha\" to keep them, or step=0");
   if (kw.contains("tol")) {
     if (!c.modes && !c.method) throw py::value_error("tol: is the tolerance of modes=\"auto\" or method=\"auto\"; give it with one of them");
     const py::handle v = kw["tol"];

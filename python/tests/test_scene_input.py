@@ -38,6 +38,11 @@ P1C1 = os.path.join(SCENES, "problem1_case1.toml")
     ({"stepper": "generalized-alpha", "step": "0.01"}, "^step: expected a number; got '0.01'"),
     ({"stepper": "generalized-alpha", "rho_infinity": True}, "^rho_infinity: expected a number; got True"),
     ({"stepper": "generalized-alpha", "step": 1.0, "t_end": 0.5}, "^step: expected a fixed step .* at most t_end = 0.5"),
+    # the choice replaces the stepper unless stepper= is given (this reached the driver: RuntimeError)
+    ({"set": {"integrator.stepper": "generalized-alpha", "integrator.step": 0.01}, "modes": "auto"},
+     "^modes: auto chooses the stepper too"),
+    ({"set": {"integrator.stepper": "generalized-alpha", "integrator.step": 0.01}, "method": "auto"},
+     "^method: auto chooses the stepper too"),
 ])
 def test_generalized_alpha_keywords_are_checked(keywords, message):
     with pytest.raises(ValueError, match=message):

@@ -66,6 +66,7 @@ int run_bench_runs(const BenchArgs& a) {
     for (const auto& st : settings) {
       Scene s = base;
       s.integrator.stepper = choice_named<Stepper>(st.stepper);
+      s.integrator.step = 0;  // the scene's fixed step is generalized-alpha's; these steppers adapt
       s.integrator.rtol = st.rtol;
       s.integrator.atol = st.rtol * 1e-2;
       SimulateOptions o;

@@ -108,6 +108,15 @@ CheckedInput checked_input(const SimulateArgs& a) {
       bad_flag("--method", "auto chooses the model; the scene's model.kernel names one set (" + scene.kernel_directory + ")");
     scene.method = Method::nonlinear;  // until the choice replaces it
   }
+  // The choice replaces the scene's stepper unless --stepper is given: generalized-alpha's fixed
+  // step or spectral radius would be left to another stepper (or ignored).
+  if ((a.modes == "auto" || method_auto) && !a.given("--stepper") &&
+      (scene.integrator.step > 0 || a.given("--rho-infinity")))
+    bad_flag(
+        a.modes == "auto" ? "--modes" : "--method",
+        "auto chooses the stepper too; the fixed step (integrator.step = " + format_g(scene.integrator.step) +
+            ") and --rho-infinity are generalized-alpha's: give --stepper generalized-alpha to keep them, or "
+            "--step 0");
   if (a.given("--tol")) {
     if (a.modes != "auto" && !method_auto)
       bad_flag("--tol", "is the tolerance of --modes auto or --method auto; give it with one of them");

@@ -794,6 +794,21 @@ TEST(BadInput, MessagesSayWhatWasWrong) {
   expect_refused("the scene's step with --stepper rkf45", o,
                  {"scene.toml:" + std::to_string(alpha_lines["integrator.step"]) + ": integrator.step",
                   "got stepper = \"rkf45\" (from --stepper)"});
+  // --modes auto and --method auto choose the stepper unless --stepper is given: the scene's fixed
+  // step is refused before any work (it reached the driver as an internal error, exit 1).
+  for (const char* flag : {"--modes", "--method"}) {
+    o = run_case({"simulate", "scene.toml", "--out", "{work}/out", flag, "auto"},
+                 {{"scene.toml", render(s)}});
+    expect_refused(std::string("the scene's step with ") + flag + " auto", o,
+                   {std::string(flag) + ": auto chooses the stepper too", "--stepper generalized-alpha"});
+  }
+  // bench accuracy sweeps its own steppers: the scene's fixed step is not kept (it was an
+  // internal error, exit 1, before any output).
+  o = run_case({"bench", "accuracy", "--scene", "scene.toml", "--quick", "--quiet", "--threads", "1", "--out",
+                "{work}/out"},
+               {{"scene.toml", render(s)}});
+  EXPECT_EQ(o.status, 0) << "bench accuracy of a scene with a fixed step\n" << o.err;
+  EXPECT_EQ(o.err.find("internal error"), std::string::npos) << o.err;
   s = modal_scene();
   set(s, "motion", "type", "\"prescribed\"");
   replace_table(s, "motion.angular_velocity", {{"history", "\"spin-up\""}, {"final", "1.0"}, {"duration", "2.0"}});

@@ -329,9 +329,11 @@ std::vector<WorkPrecisionResult::ReferenceCheck> reference_checks(
   return out;
 }
 
-// The scene of a modal run of the sweep: the method and the mode set on the study's scene.
+// The scene of a modal run of the sweep: the method and the mode set on the study's scene. The
+// sweep sets the stepper (and generalized-alpha's step): the scene's fixed step is not kept.
 Scene modal_scene(const Scene& base, const std::string& method, int ns, int nb) {
   Scene s = base;
+  s.integrator.step = 0;
   s.method = choice_named<Method>(method);
   s.stretch = ns;
   s.bending = nb;
