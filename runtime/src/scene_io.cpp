@@ -975,8 +975,10 @@ void validate_generalized_alpha(const Scene& s, Bad&& bad) {
     bad("integrator.step", "expected a fixed step at least the step floor (integrator.step_floor) " +
                                num(i.step_floor) + " s; got " + num(i.step));
   else if (i.step > 0 && s.output.t_end / i.step > static_cast<double>(i.step_budget))
-    bad("integrator.step", "t_end / step = " + format_g(s.output.t_end / i.step) +
-                               " exceeds the step budget of " + std::to_string(i.step_budget) + " steps");
+    bad("integrator.step",
+        "t_end / step = " + format_g(s.output.t_end / i.step) + " exceeds the step budget of " +
+            std::to_string(i.step_budget) +
+            " steps (integrator.step_budget); expected a larger step or budget, or a shorter t_end");
 }
 
 // The integrator's, the output's and the FE's settings: error control on, sampling and FE steps
@@ -1055,6 +1057,8 @@ void validate_mode_family(const Scene& s, Bad&& bad) {
             " static shapes (the loads away from the root) in place of the last bending modes; "
             "expected at least " +
             std::to_string(shapes.size()) + " bending modes (model.bending = " + std::to_string(s.bending) +
+            (s.key_origins.count("model.bending") ? ", from " + s.key_origins.at("model.bending")
+                                                  : std::string()) +
             ")");
   if (s.method != Method::consistent && s.method != Method::nonlinear) return;
   for (const StaticShape& sh : shapes)

@@ -776,6 +776,22 @@ TEST(BadInput, MessagesSayWhatWasWrong) {
   o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--stepper", "generalized-alpha", "--step", "1e-13"},
                {{"scene.toml", render(modal_scene())}});
   expect_refused("--step below the floor", o, {"--step", "at least the step floor"});
+  o = run_case(
+      {"simulate", "scene.toml", "--out", "{work}/out", "--stepper", "generalized-alpha", "--step", "1e-9"},
+      {{"scene.toml", render(modal_scene())}});
+  expect_refused("--step beyond the budget", o,
+                 {"--step", "exceeds the step budget", "expected a larger step or budget"});
+  // static-correction (docs/scenes.md "mode_family"): a static shape per load away from the root in
+  // place of the last bending modes, so at least as many bending modes as shapes.
+  s = modal_scene();
+  set(s, "loads.torque", "at", "10.0");
+  set(s, "loads.force", "at", "5.0");
+  o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--mode-family", "static-correction",
+                "--bending", "1"},
+               {{"scene.toml", render(s)}});
+  expect_refused("static-correction, two shapes, one bending mode", o,
+                 {"--mode-family: static-correction appends 2 static shapes",
+                  "expected at least 2 bending modes", "model.bending = 1, from --bending"});
   // The value that broke the bound, as given (not rounded to it), and a spectral radius given to
   // a stepper that would ignore it.
   o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--stepper", "generalized-alpha", "--rho-infinity", "1.0000001"},
