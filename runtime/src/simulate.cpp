@@ -279,6 +279,12 @@ void summarize(RunResult& result, const Scene& scene, const fk_model_info& info,
     result.signal = stop.failure.signal;
     std::ostringstream o;
     o << stop.failure.reason << " at t = " << stop.failure.t << " s";
+    // A fixed step has no error estimate to shrink it: the likely cause, and what to change.
+    if (scene.integrator.stepper == Stepper::generalized_alpha && scene.integrator.step > 0 &&
+        stop.failure.kind != FailureKind::interrupted && stop.failure.kind != FailureKind::step_budget)
+      o << " (generalized-alpha at a fixed step of " << scene.integrator.step
+        << " s, which no error estimate controls; expected a smaller integrator.step, or 0 for the "
+           "error-controlled step)";
     result.reason = o.str();
     result.t_reached = stop.t;
     // Keep what was computed: the last accepted state, if it is past the last sample.

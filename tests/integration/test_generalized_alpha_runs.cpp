@@ -136,4 +136,17 @@ TEST(GeneralizedAlphaRuns, OrderTwoOnTheSpinUpUnderAPrescribedMotion) {
   }
 }
 
+// A run that fails at a fixed step (docs/stepper_choice.md "generalized-alpha"; docs/cli.md "Bad
+// input": a failed run says why and when): the steady spin-up at 0.3 s steps with rho_infinity = 0
+// diverges (measured: the tip past the beam's length at t = 15.18 s), and the reason names the
+// fixed step as the likely cause and what to change; the samples before it are kept.
+TEST(GeneralizedAlphaRuns, AFailureAtAFixedStepSaysWhatToChange) {
+  const RunResult r = alpha_run(scene("spin_hub_steady.toml"), 0.3, 0.0);
+  ASSERT_FALSE(r.ok);
+  EXPECT_NE(r.reason.find(" at t = "), std::string::npos) << r.reason;
+  EXPECT_NE(r.reason.find("generalized-alpha at a fixed step of 0.3 s"), std::string::npos) << r.reason;
+  EXPECT_NE(r.reason.find("expected a smaller integrator.step, or 0"), std::string::npos) << r.reason;
+  EXPECT_GT(r.history.rows.size(), 1u);
+}
+
 }  // namespace
