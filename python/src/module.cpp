@@ -139,10 +139,16 @@ std::vector<SceneOverride> scene_overrides(const py::dict& kw) {
       throw py::value_error(std::string(k.name) + ": expected a number; got " + got);
     if (k.type == KeywordKey::text && !py::isinstance<py::str>(v))
       throw py::value_error(std::string(k.name) + ": expected a string; got " + got);
-    SceneOverride o = scene_value(k.key, k.name, v);
-    if (k.type == KeywordKey::real && std::holds_alternative<std::int64_t>(o.value))
-      o.value = static_cast<double>(std::get<std::int64_t>(o.value));
-    out.push_back(std::move(o));
+    if (k.type == KeywordKey::real && py::isinstance<py::int_>(v)) {  // a number, whatever its size
+      const double x = PyLong_AsDouble(v.ptr());
+      if (x == -1.0 && PyErr_Occurred()) {
+        PyErr_Clear();
+        throw py::value_error(std::string(k.name) + ": expected a finite number; got " + got);
+      }
+      out.push_back(SceneOverride{k.key, k.name, x});
+      continue;
+    }
+    out.push_back(scene_value(k.key, k.name, v));
   }
   if (kw.contains("set")) {
     if (!py::isinstance<py::dict>(kw["set"]))
@@ -155,6 +161,11 @@ std::vector<SceneOverride> scene_overrides(const py::dict& kw) {
       const std::string key = item.first.cast<std::string>();
       if (key.empty() || key.front() == '.' || key.back() == '.' || key.find("..") != std::string::npos)
         throw py::value_error("set: expected a dotted scene key (\"loads.torque.max\"); got '" + key + "'");
+      // One value a key: set= does not quietly replace a keyword's (step=0.01, set={"integrator.step": ...}).
+      for (const SceneOverride& given : out)
+        if (given.key == key)
+          throw py::value_error("set['" + key + "']: is also given as " + given.origin +
+                                "=; expected one of them");
       out.push_back(scene_value(key, "set['" + key + "']", item.second));
     }
   }

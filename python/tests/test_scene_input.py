@@ -43,6 +43,12 @@ P1C1 = os.path.join(SCENES, "problem1_case1.toml")
      "^modes: auto chooses the stepper too"),
     ({"set": {"integrator.stepper": "generalized-alpha", "integrator.step": 0.01}, "method": "auto"},
      "^method: auto chooses the stepper too"),
+    # one value a key: set= replaced the keyword's quietly (the run took step 0.02)
+    ({"stepper": "generalized-alpha", "step": 0.01, "set": {"integrator.step": 0.02}},
+     r"^set\['integrator.step'\]: is also given as step=; expected one of them"),
+    # a whole number is a number of a real keyword, however large ("a whole number of at most 64 bits")
+    ({"stepper": "generalized-alpha", "step": 2**63}, "^step: expected a number of magnitude at most 1e\\+15"),
+    ({"stepper": "generalized-alpha", "step": 10**400}, "^step: expected a finite number; got 1000"),
 ])
 def test_generalized_alpha_keywords_are_checked(keywords, message):
     with pytest.raises(ValueError, match=message):
