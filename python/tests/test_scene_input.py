@@ -1,6 +1,7 @@
 """Hostile scenes through the Python module (issue 30 item 1), beside the command line's
 tests/integration/test_bad_input.cpp: deep keys in a TOML text and deep dicts are refused with
 ValueError naming the depth, not a crash (SIGSEGV) or RecursionError."""
+import math
 import os
 
 import pytest
@@ -60,3 +61,10 @@ def test_generalized_alpha_keywords_are_checked(keywords, message):
 def test_model_refuses_an_integrators_keywords(keyword, value):
     with pytest.raises(ValueError, match=f"^model: '{keyword}' is a setting of a run"):
         flexkane.model(P1C1, **{keyword: value})
+
+
+def test_rho_infinity_minus_zero_is_zero():
+    # -0 is in [0, 1] and is 0: summary.json said "rho_infinity": -0.0
+    r = flexkane.simulate(P1C1, stepper="generalized-alpha", rho_infinity=-0.0, t_end=0.05)
+    assert r.ok
+    assert math.copysign(1.0, r.summary["generalized_alpha"]["rho_infinity"]) == 1.0

@@ -573,7 +573,7 @@ void read_integrator(const Reader& r, const toml::table& t, Scene& s) {
   i.mass_solve = r.choice<MassSolve>(t, "mass_solve", p).value_or(i.mass_solve);
   i.rcond_floor = r.number_or(t, "rcond_floor", p, i.rcond_floor);
   i.step = r.number_or(t, "step", p, i.step);
-  i.rho_infinity = r.number_or(t, "rho_infinity", p, i.rho_infinity);
+  i.rho_infinity = r.number_or(t, "rho_infinity", p, i.rho_infinity) + 0.0;  // -0 is 0 (summary.json)
 }
 
 // [output]: the end time, the sampling interval and the sample bound.
