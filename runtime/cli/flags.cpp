@@ -1,17 +1,18 @@
 #include "flags.hpp"
 
-#include "flexkane/output_dir.hpp"
-#include "flexkane/format.hpp"
-
 #include <fcntl.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cfloat>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <sstream>
+
+#include "flexkane/format.hpp"
+#include "flexkane/output_dir.hpp"
 
 namespace flexkane::cli {
 namespace {
@@ -37,7 +38,12 @@ double number_flag(const std::string& flag, const std::string& text) {
   const double v = std::strtod(text.c_str(), &end);
   if (text.empty() || end != text.c_str() + text.size() || std::isspace(static_cast<unsigned char>(text[0])))
     bad_flag(flag, "expected a number; got '" + text + "'");
+  // strtod's hexadecimal floats (0x1p-7) are not numbers of a scene file (TOML) or a whole-number flag.
+  if (text.find_first_of("xX") != std::string::npos)
+    bad_flag(flag, "expected a decimal number; got '" + text + "'");
   if (errno == ERANGE && std::isinf(v)) bad_flag(flag, "expected a finite number; got '" + text + "'");
+  if (errno == ERANGE && v == 0)  // 1e-400 would be read as 0, and refused or used as 0
+    bad_flag(flag, "expected a number of magnitude at least " + num(DBL_MIN) + " (or 0); got '" + text + "'");
   return v;
 }
 

@@ -781,6 +781,16 @@ TEST(BadInput, MessagesSayWhatWasWrong) {
       {{"scene.toml", render(modal_scene())}});
   expect_refused("--step beyond the budget", o,
                  {"--step", "exceeds the step budget", "expected a larger step or budget"});
+  // A number a flag cannot hold: --step 1e-400 was read as 0 and ran with the adaptive step; a
+  // hexadecimal float (strtod's 0x1p-1) is no number of a scene file or a whole-number flag.
+  o = run_case(
+      {"simulate", "scene.toml", "--out", "{work}/out", "--stepper", "generalized-alpha", "--step", "1e-400"},
+      {{"scene.toml", render(modal_scene())}});
+  expect_refused("--step 1e-400", o,
+                 {"--step: expected a number of magnitude at least", "(or 0); got '1e-400'"});
+  o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--t-end", "0x1p-1"},
+               {{"scene.toml", render(modal_scene())}});
+  expect_refused("--t-end 0x1p-1", o, {"--t-end: expected a decimal number; got '0x1p-1'"});
   // static-correction (docs/scenes.md "mode_family"): a static shape per load away from the root in
   // place of the last bending modes, so at least as many bending modes as shapes.
   s = modal_scene();
