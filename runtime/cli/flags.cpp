@@ -43,7 +43,8 @@ double number_flag(const std::string& flag, const std::string& text) {
     bad_flag(flag, "expected a decimal number; got '" + text + "'");
   if (errno == ERANGE && std::isinf(v)) bad_flag(flag, "expected a finite number; got '" + text + "'");
   if (errno == ERANGE && v == 0)  // 1e-400 would be read as 0, and refused or used as 0
-    bad_flag(flag, "expected a number of magnitude at least " + num(DBL_MIN) + " (or 0); got '" + text + "'");
+    bad_flag(flag,
+             "expected a number of magnitude at least " + format_g(DBL_MIN) + " (or 0); got '" + text + "'");
   return v;
 }
 

@@ -65,8 +65,9 @@ std::string exact(double v) {
 
 class Reader {
  public:
-  Reader(std::string file, const std::map<std::string, std::string>& origins)
-      : file_(std::move(file)), origins_(origins) {}
+  Reader(std::string file, const std::map<std::string, std::string>& origins,
+         const std::string* text = nullptr)
+      : file_(std::move(file)), origins_(origins), text_(text) {}
 
   // A key set by a flag is blamed on the flag, not on a line of the file.
   [[noreturn]] void fail(const toml::node* n, const std::string& key, const std::string& what) const {
@@ -87,6 +88,31 @@ class Reader {
     }
   }
 
+  // The number as written in the file (the text from the node's position), for a float read as 0.
+  std::string token(const toml::node& n) const {
+    if (!text_ || n.source().begin.line == 0 || n.source().begin.column == 0) return "";  // a flag's value
+    std::size_t at = 0;
+    for (auto line = n.source().begin.line; line > 1 && at != std::string::npos; --line) {
+      at = text_->find('\n', at);
+      if (at != std::string::npos) ++at;
+    }
+    if (at == std::string::npos) return "";
+    at += n.source().begin.column - 1;
+    std::size_t end = at;
+    while (end < text_->size() && std::strchr("0123456789eE+-._", (*text_)[end]) && (*text_)[end] != '\0')
+      ++end;
+    return at < text_->size() ? text_->substr(at, end - at) : "";
+  }
+  // A float whose digits are not all zero, read as 0: below double's range (1e-400).
+  bool underflowed(const toml::node& n) const {
+    const std::string t = token(n);
+    for (char c : t) {
+      if (c == 'e' || c == 'E') break;
+      if (c >= '1' && c <= '9') return true;
+    }
+    return false;
+  }
+
   const toml::table* table(const toml::table& t, const std::string& name, const std::string& prefix) const {
     const toml::node* n = t.get(name);
     if (!n) return nullptr;
@@ -102,6 +128,10 @@ class Reader {
     else if (n.is_floating_point()) v = n.as_floating_point()->get();
     else fail(&n, key, "expected a number");
     if (std::isnan(v)) fail(&n, key, "expected a number; got nan");
+    if (v == 0 && n.is_floating_point() && underflowed(n))
+      fail(&n, key,
+           "expected a number of magnitude at least " + format_g(DBL_MIN) + " (or 0); got " + token(n) +
+               ", read as 0");
     if (std::isinf(v) && !(allow_infinity && v > 0)) fail(&n, key, "expected a finite number; got " + num(v));
     if (std::isfinite(v) && std::abs(v) > kLargest)
       fail(&n, key, "expected a number of magnitude at most " + num(kLargest) + " (SI units); got " + num(v));
@@ -172,6 +202,7 @@ class Reader {
  private:
   std::string file_;
   const std::map<std::string, std::string>& origins_;
+  const std::string* text_;  // the file's text (null: a scene with no text of its own)
 };
 
 Direction parse_direction(const Reader& r, const toml::table& t, const std::string& key, const std::string& v) {
@@ -693,8 +724,9 @@ void read_gravity(const Reader& r, const toml::table& table, Scene& s) {
   s.gravity = {true, g[0], g[1]};
 }
 
-Scene read(const toml::table& root, const std::string& file, const std::map<std::string, std::string>& origins) {
-  Reader r(file, origins);
+Scene read(const toml::table& root, const std::string& file,
+           const std::map<std::string, std::string>& origins, const std::string* text = nullptr) {
+  Reader r(file, origins, text);
   Scene s;
   s.file = file;
   s.key_origins = origins;
@@ -1189,7 +1221,7 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
   }
   std::map<std::string, std::string> origins;
   insert_overrides(root, overrides, origins);
-  Scene s = read(root, name, origins);
+  Scene s = read(root, name, origins, &text);
   validate_scene(s);
   check_history_memory(s);
   return s;

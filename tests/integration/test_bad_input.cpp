@@ -788,6 +788,13 @@ TEST(BadInput, MessagesSayWhatWasWrong) {
       {{"scene.toml", render(modal_scene())}});
   expect_refused("--step 1e-400", o,
                  {"--step: expected a number of magnitude at least", "(or 0); got '1e-400'"});
+  s = modal_scene();
+  set(s, "integrator", "stepper", "\"generalized-alpha\"");
+  set(s, "integrator", "step", "1e-400");
+  o = run_case({"simulate", "scene.toml", "--out", "{work}/out"}, {{"scene.toml", render(s, &alpha_lines)}});
+  expect_refused("step = 1e-400 in the file", o,
+                 {"scene.toml:" + std::to_string(alpha_lines["integrator.step"]) + ": integrator.step",
+                  "magnitude at least", "got 1e-400, read as 0"});
   o = run_case({"simulate", "scene.toml", "--out", "{work}/out", "--t-end", "0x1p-1"},
                {{"scene.toml", render(modal_scene())}});
   expect_refused("--t-end 0x1p-1", o, {"--t-end: expected a decimal number; got '0x1p-1'"});
