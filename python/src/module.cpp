@@ -139,10 +139,16 @@ std::vector<SceneOverride> scene_overrides(const py::dict& kw) {
       throw py::value_error(std::string(k.name) + ": expected a number; got " + got);
     if (k.type == KeywordKey::text && !py::isinstance<py::str>(v))
       throw py::value_error(std::string(k.name) + ": expected a string; got " + got);
-    SceneOverride o = scene_value(k.key, k.name, v);
-    if (k.type == KeywordKey::real && std::holds_alternative<std::int64_t>(o.value))
-      o.value = static_cast<double>(std::get<std::int64_t>(o.value));
-    out.push_back(std::move(o));
+    if (k.type == KeywordKey::real && py::isinstance<py::int_>(v)) {  // a number, whatever its size
+      const double x = PyLong_AsDouble(v.ptr());
+      if (x == -1.0 && PyErr_Occurred()) {
+        PyErr_Clear();
+        throw py::value_error(std::string(k.name) + ": expected a finite number; got " + got);
+      }
+      out.push_back(SceneOverride{k.key, k.name, x});
+      continue;
+    }
+    out.push_back(scene_value(k.key, k.name, v));
   }
   if (kw.contains("set")) {
     if (!py::isinstance<py::dict>(kw["set"]))
@@ -155,6 +161,11 @@ std::vector<SceneOverride> scene_overrides(const py::dict& kw) {
       const std::string key = item.first.cast<std::string>();
       if (key.empty() || key.front() == '.' || key.back() == '.' || key.find("..") != std::string::npos)
         throw py::value_error("set: expected a dotted scene key (\"loads.torque.max\"); got '" + key + "'");
+      // One value a key: set= does not quietly replace a keyword's (step=0.01, set={"integrator.step": ...}).
+      for (const SceneOverride& given : out)
+        if (given.key == key)
+          throw py::value_error("set['" + key + "']: is also given as " + given.origin +
+                                "=; expected one of them");
       out.push_back(scene_value(key, "set['" + key + "']", item.second));
     }
   }
@@ -293,6 +304,13 @@ ModelChoice model_choice(const py::dict& kw, Scene& scene, const RunSettings& se
       throw py::value_error("method: auto chooses the model; the scene's model.kernel names one set (" + scene.kernel_directory + ")");
     scene.method = Method::nonlinear;  // until the choice replaces it
   }
+  // The choice replaces the scene's stepper unless stepper= is given (as --modes auto's).
+  if ((c.modes || c.method) && !kw.contains("stepper") &&
+      (scene.integrator.step > 0 || kw.contains("rho_infinity")))
+    throw py::value_error(
+        std::string(c.modes ? "modes" : "method") +
+        ": auto chooses the stepper too; the fixed step (integrator.step) and rho_infinity are "
+        "generalized-alpha's: give stepper=\"generalized-alpha\" to keep them, or step=0");
   if (kw.contains("tol")) {
     if (!c.modes && !c.method) throw py::value_error("tol: is the tolerance of modes=\"auto\" or method=\"auto\"; give it with one of them");
     const py::handle v = kw["tol"];
@@ -305,6 +323,10 @@ ModelChoice model_choice(const py::dict& kw, Scene& scene, const RunSettings& se
     if (!(std::isfinite(c.tol) && c.tol > 0 && c.tol <= scene.beam.L))
       throw py::value_error("tol: expected a tolerance in m, at most the beam's length, a number in " + range.str() + "; got " + got);
   }
+  if (scene.method == Method::fe)  // the FE has its own scheme, step and solver (as --method fe)
+    for (const char* k : {"stretch_treatment", "mode_family", "mass_solve", "stepper", "step", "rho_infinity", "dense_output"})
+      if (kw.contains(k))
+        throw py::value_error(std::string(k) + ": does nothing with method fe (its settings are fe_scheme, fe_step and elements)");
   if (c.modes && scene.method == Method::fe)
     throw py::value_error("modes: auto chooses the mode set of a modal method; it cannot go with method fe");
   if (c.modes && !settings.kernel.empty()) throw py::value_error("kernel: a kernel set is one model; it cannot go with modes=\"auto\"");
@@ -733,7 +755,9 @@ std::unique_ptr<PyModel> make_model(const std::string& source, bool is_path, con
   Scene scene;
   RunSettings settings;
   try {
-    for (const char* k : {"dense_output", "measure_interpolation", "shape", "modes", "tol"})
+    // The integrator's settings too: the model is integrated by the caller's own integrator.
+    for (const char* k : {"dense_output", "measure_interpolation", "shape", "modes", "tol", "stepper", "step",
+                          "rho_infinity", "rtol", "atol", "mass_solve"})
       if (overrides.contains(k)) throw py::value_error(std::string("model: '") + k + "' is a setting of a run (simulate), not of the model");
     const std::vector<SceneOverride> given = scene_overrides(overrides);
     scene = is_path ? load_scene(source, given) : parse_scene(source, name, given);

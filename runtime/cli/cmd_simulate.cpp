@@ -108,13 +108,23 @@ CheckedInput checked_input(const SimulateArgs& a) {
       bad_flag("--method", "auto chooses the model; the scene's model.kernel names one set (" + scene.kernel_directory + ")");
     scene.method = Method::nonlinear;  // until the choice replaces it
   }
+  // The choice replaces the scene's stepper unless --stepper is given: generalized-alpha's fixed
+  // step or spectral radius would be left to another stepper (or ignored).
+  if ((a.modes == "auto" || method_auto) && !a.given("--stepper") &&
+      (scene.integrator.step > 0 || a.given("--rho-infinity")))
+    bad_flag(
+        a.modes == "auto" ? "--modes" : "--method",
+        "auto chooses the stepper too; the fixed step (integrator.step = " + format_g(scene.integrator.step) +
+            ") and --rho-infinity are generalized-alpha's: give --stepper generalized-alpha to keep them, or "
+            "--step 0");
   if (a.given("--tol")) {
     if (a.modes != "auto" && !method_auto)
       bad_flag("--tol", "is the tolerance of --modes auto or --method auto; give it with one of them");
     in.tol = real_flag("--tol", a.tol, 0, scene.beam.L, "a tolerance in m, at most the beam's length");
   }
   if (scene.method == Method::fe)  // the FE has its own scheme, step and solver
-    for (const char* flag : {"--stretch-treatment", "--mass-solve", "--stepper", "--dense-output"})
+    for (const char* flag : {"--stretch-treatment", "--mode-family", "--mass-solve", "--stepper", "--step",
+                             "--rho-infinity", "--dense-output"})
       if (a.given(flag)) bad_flag(flag, "does nothing with method fe (its settings are --fe-scheme, --fe-step and --elements)");
   if (scene.method == Method::fe && a.modes == "auto")
     bad_flag("--modes", "auto chooses the mode set of a modal method; it cannot go with method fe");

@@ -1,25 +1,26 @@
 #include "flexkane/scene_io.hpp"
 
-#include "flexkane/interrupt.hpp"
-#include "flexkane/motion.hpp"
-#include "flexkane/format.hpp"
-
 #include <fcntl.h>
 #include <poll.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
+#include <toml++/toml.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cfloat>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <set>
-#include <unordered_map>
 #include <sstream>
-#include <toml++/toml.h>
+#include <unordered_map>
+
+#include "flexkane/format.hpp"
+#include "flexkane/interrupt.hpp"
+#include "flexkane/motion.hpp"
 
 namespace flexkane {
 
@@ -49,7 +50,13 @@ namespace {
 // digit of its deformation, and a time or a count that large is a typo, not a run.
 constexpr double kLargest = 1e15;
 
-std::string num(double v) { return format_g(v); }
+// A value as it was given: six digits when they read back as it, else as many as do (so that
+// rho_infinity = 1.0000001 is not echoed as "got 1", the bound it broke).
+std::string num(double v) {
+  for (int digits = 6; digits < 17; ++digits)
+    if (std::string t = format_g(v, digits); std::strtod(t.c_str(), nullptr) == v) return t;
+  return format_g(v, 17);
+}
 // A count as its digits (100000001, not 1e+08) up to 2^53, beyond as num.
 std::string exact(double v) {
   if (!(std::abs(v) < 9007199254740992.0)) return num(v);
@@ -58,8 +65,9 @@ std::string exact(double v) {
 
 class Reader {
  public:
-  Reader(std::string file, const std::map<std::string, std::string>& origins)
-      : file_(std::move(file)), origins_(origins) {}
+  Reader(std::string file, const std::map<std::string, std::string>& origins,
+         const std::string* text = nullptr)
+      : file_(std::move(file)), origins_(origins), text_(text) {}
 
   // A key set by a flag is blamed on the flag, not on a line of the file.
   [[noreturn]] void fail(const toml::node* n, const std::string& key, const std::string& what) const {
@@ -80,6 +88,31 @@ class Reader {
     }
   }
 
+  // The number as written in the file (the text from the node's position), for a float read as 0.
+  std::string token(const toml::node& n) const {
+    if (!text_ || n.source().begin.line == 0 || n.source().begin.column == 0) return "";  // a flag's value
+    std::size_t at = 0;
+    for (auto line = n.source().begin.line; line > 1 && at != std::string::npos; --line) {
+      at = text_->find('\n', at);
+      if (at != std::string::npos) ++at;
+    }
+    if (at == std::string::npos) return "";
+    at += n.source().begin.column - 1;
+    std::size_t end = at;
+    while (end < text_->size() && std::strchr("0123456789eE+-._", (*text_)[end]) && (*text_)[end] != '\0')
+      ++end;
+    return at < text_->size() ? text_->substr(at, end - at) : "";
+  }
+  // A float whose digits are not all zero, read as 0: below double's range (1e-400).
+  bool underflowed(const toml::node& n) const {
+    const std::string t = token(n);
+    for (char c : t) {
+      if (c == 'e' || c == 'E') break;
+      if (c >= '1' && c <= '9') return true;
+    }
+    return false;
+  }
+
   const toml::table* table(const toml::table& t, const std::string& name, const std::string& prefix) const {
     const toml::node* n = t.get(name);
     if (!n) return nullptr;
@@ -95,6 +128,10 @@ class Reader {
     else if (n.is_floating_point()) v = n.as_floating_point()->get();
     else fail(&n, key, "expected a number");
     if (std::isnan(v)) fail(&n, key, "expected a number; got nan");
+    if (v == 0 && n.is_floating_point() && underflowed(n))
+      fail(&n, key,
+           "expected a number of magnitude at least " + format_g(DBL_MIN) + " (or 0); got " + token(n) +
+               ", read as 0");
     if (std::isinf(v) && !(allow_infinity && v > 0)) fail(&n, key, "expected a finite number; got " + num(v));
     if (std::isfinite(v) && std::abs(v) > kLargest)
       fail(&n, key, "expected a number of magnitude at most " + num(kLargest) + " (SI units); got " + num(v));
@@ -165,6 +202,7 @@ class Reader {
  private:
   std::string file_;
   const std::map<std::string, std::string>& origins_;
+  const std::string* text_;  // the file's text (null: a scene with no text of its own)
 };
 
 Direction parse_direction(const Reader& r, const toml::table& t, const std::string& key, const std::string& v) {
@@ -387,9 +425,11 @@ void read_beam(const Reader& r, const toml::table& beam, Scene& s) {
       }
     // The products must be numbers a run can use (E*I neither overflows nor underflows).
     if (!(std::isfinite(s.beam.EA) && s.beam.EA >= DBL_MIN))
-      r.fail(beam.get("S"), p + "S", "E*S = " + num(s.beam.EA) + " N is out of range; expected E and S in SI units");
+      r.fail(beam.get("S"), p + "S",
+             "E*S = " + format_g(s.beam.EA) + " N is out of range; expected E and S in SI units");
     if (!(std::isfinite(s.beam.EI) && s.beam.EI >= DBL_MIN))
-      r.fail(beam.get("I"), p + "I", "E*I = " + num(s.beam.EI) + " N m^2 is out of range; expected E and I in SI units");
+      r.fail(beam.get("I"), p + "I",
+             "E*I = " + format_g(s.beam.EI) + " N m^2 is out of range; expected E and I in SI units");
   } else {
     if (!EI) r.fail(&beam, p + "EI", "missing; expected E, S, I, or EI (N m^2) with EA (N) or alpha");
     positive(r, beam, "EI", p, *EI, "bending stiffness (N m^2)");
@@ -402,7 +442,8 @@ void read_beam(const Reader& r, const toml::table& beam, Scene& s) {
       positive(r, beam, "alpha", p, *alpha, "slenderness alpha = sqrt(S L^2 / I)");
       s.beam.EA = *alpha * *alpha * *EI / (s.beam.L * s.beam.L);  // Eq. 54
       if (!(std::isfinite(s.beam.EA) && s.beam.EA >= DBL_MIN))
-        r.fail(beam.get("alpha"), p + "alpha", "alpha^2 EI / L^2 = " + num(s.beam.EA) + " N is out of range");
+        r.fail(beam.get("alpha"), p + "alpha",
+               "alpha^2 EI / L^2 = " + format_g(s.beam.EA) + " N is out of range");
     } else {
       r.fail(&beam, p + "EA", "missing; expected EA (N) or alpha");
     }
@@ -563,7 +604,7 @@ void read_integrator(const Reader& r, const toml::table& t, Scene& s) {
   i.mass_solve = r.choice<MassSolve>(t, "mass_solve", p).value_or(i.mass_solve);
   i.rcond_floor = r.number_or(t, "rcond_floor", p, i.rcond_floor);
   i.step = r.number_or(t, "step", p, i.step);
-  i.rho_infinity = r.number_or(t, "rho_infinity", p, i.rho_infinity);
+  i.rho_infinity = r.number_or(t, "rho_infinity", p, i.rho_infinity) + 0.0;  // -0 is 0 (summary.json)
 }
 
 // [output]: the end time, the sampling interval and the sample bound.
@@ -683,8 +724,9 @@ void read_gravity(const Reader& r, const toml::table& table, Scene& s) {
   s.gravity = {true, g[0], g[1]};
 }
 
-Scene read(const toml::table& root, const std::string& file, const std::map<std::string, std::string>& origins) {
-  Reader r(file, origins);
+Scene read(const toml::table& root, const std::string& file,
+           const std::map<std::string, std::string>& origins, const std::string* text = nullptr) {
+  Reader r(file, origins, text);
   Scene s;
   s.file = file;
   s.key_origins = origins;
@@ -832,9 +874,10 @@ void validate_damping(const Scene& s, Bad&& bad, Finite&& finite) {
   // first cantilever mode (zeta_1 >= 1), as ratios of 1 or more are -- most likely a unit slip.
   const double omega1 = 1.8751040687 * 1.8751040687 / s.beam.reference_time();
   if (d.eta_EI * omega1 / 2 >= 1)
-    bad("beam.eta_EI", "eta_EI = " + num(d.eta_EI) + " s overdamps even the first bending mode (zeta_1 = eta_EI omega_1 / 2 = " +
-                           num(d.eta_EI * omega1 / 2) + ", omega_1 = " + num(omega1) + " rad/s); expected eta_EI < " +
-                           num(2 / omega1) + " s");
+    bad("beam.eta_EI", "eta_EI = " + num(d.eta_EI) +
+                           " s overdamps even the first bending mode (zeta_1 = eta_EI omega_1 / 2 = " +
+                           format_g(d.eta_EI * omega1 / 2) + ", omega_1 = " + format_g(omega1) +
+                           " rad/s); expected eta_EI < " + format_g(2 / omega1) + " s");
   for (std::size_t k = 0; k < d.ratios.size(); ++k)
     if (!(std::isfinite(d.ratios[k]) && d.ratios[k] >= 0 && d.ratios[k] < 1))
       bad("damping.ratios", "ratio " + std::to_string(k + 1) + " = " + num(d.ratios[k]) +
@@ -932,6 +975,12 @@ void validate_profiles(const Scene& s, Bad&& bad) {
   }
 }
 
+// Where the stepper came from when not the scene file: " (from --stepper)".
+std::string stepper_origin(const Scene& s) {
+  const auto it = s.key_origins.find("integrator.stepper");
+  return it == s.key_origins.end() ? "" : " (from " + it->second + ")";
+}
+
 // stepper = "generalized-alpha": its fixed step (0: adaptive) within the end time, the floor and the
 // budget; rho_infinity a spectral radius.
 template <class Bad>
@@ -940,18 +989,28 @@ void validate_generalized_alpha(const Scene& s, Bad&& bad) {
   const bool alpha = i.stepper == Stepper::generalized_alpha;
   if (!(i.rho_infinity >= 0 && i.rho_infinity <= 1))
     bad("integrator.rho_infinity", "expected a spectral radius in [0, 1]; got " + num(i.rho_infinity));
+  // Given by a flag or a keyword to another stepper it would be ignored. (A scene file may keep it
+  // for the runs that choose generalized-alpha by --stepper, as it keeps [fe] for method fe.)
+  if (!alpha && s.key_origins.count("integrator.rho_infinity"))
+    bad("integrator.rho_infinity",
+        "a spectral radius is for stepper = \"generalized-alpha\"; got stepper = \"" + to_string(i.stepper) +
+            "\"" + stepper_origin(s) + (s.method == Method::fe ? "; the FE's own is fe.rho_infinity" : ""));
   if (!(i.step >= 0 && i.step <= kLargest))
     bad("integrator.step", "expected a fixed step (s), 0 for an adaptive one; got " + num(i.step));
   else if (i.step > 0 && !alpha)
     bad("integrator.step", "a fixed step is for stepper = \"generalized-alpha\"; got stepper = \"" +
-                               to_string(i.stepper) + "\"");
+                               to_string(i.stepper) + "\"" + stepper_origin(s) +
+                               (s.method == Method::fe ? "; the FE's own is fe.time_step (--fe-step)" : ""));
   else if (i.step > 0 && i.step > s.output.t_end && s.output.t_end > 0)
     bad("integrator.step", "expected a fixed step (s) at most t_end = " + num(s.output.t_end) + "; got " + num(i.step));
   else if (i.step > 0 && i.step < i.step_floor)
-    bad("integrator.step", "expected a fixed step at least the step floor " + num(i.step_floor) + " s; got " + num(i.step));
+    bad("integrator.step", "expected a fixed step at least the step floor (integrator.step_floor) " +
+                               num(i.step_floor) + " s; got " + num(i.step));
   else if (i.step > 0 && s.output.t_end / i.step > static_cast<double>(i.step_budget))
-    bad("integrator.step", "t_end / step = " + num(s.output.t_end / i.step) + " exceeds the step budget of " +
-                               std::to_string(i.step_budget) + " steps");
+    bad("integrator.step",
+        "t_end / step = " + format_g(s.output.t_end / i.step) + " exceeds the step budget of " +
+            std::to_string(i.step_budget) +
+            " steps (integrator.step_budget); expected a larger step or budget, or a shorter t_end");
 }
 
 // The integrator's, the output's and the FE's settings: error control on, sampling and FE steps
@@ -1000,7 +1059,7 @@ void validate_integration(const Scene& s, Bad&& bad, Line&& line) {
     bad("fe.time_step",
         "expected a positive time step (s), at most t_end = " + num(o.t_end) + "; got " + num(f.time_step));
   if (s.method == Method::fe && !f.adaptive && o.t_end / f.time_step > static_cast<double>(i.step_budget))
-    bad("fe.time_step", "t_end / time_step = " + num(o.t_end / f.time_step) +
+    bad("fe.time_step", "t_end / time_step = " + format_g(o.t_end / f.time_step) +
                             " steps, more than integrator.step_budget = " + std::to_string(i.step_budget) +
                             "; expected a larger step or budget");
   if (!(f.rho_infinity >= 0 && f.rho_infinity <= 1))
@@ -1030,6 +1089,8 @@ void validate_mode_family(const Scene& s, Bad&& bad) {
             " static shapes (the loads away from the root) in place of the last bending modes; "
             "expected at least " +
             std::to_string(shapes.size()) + " bending modes (model.bending = " + std::to_string(s.bending) +
+            (s.key_origins.count("model.bending") ? ", from " + s.key_origins.at("model.bending")
+                                                  : std::string()) +
             ")");
   if (s.method != Method::consistent && s.method != Method::nonlinear) return;
   for (const StaticShape& sh : shapes)
@@ -1075,13 +1136,15 @@ void validate_scene(const Scene& s) {
                                {"beam.EI", b.EI}})
     if (!(std::isfinite(v) && v >= DBL_MIN)) bad(key, "expected a positive finite value; got " + num(v));
   if (!(std::isfinite(b.reference_time()) && b.reference_time() > 0))
-    bad("beam.rho", "the reference time sqrt(rho L^4 / EI) = " + num(b.reference_time()) + " s is out of range");
+    bad("beam.rho",
+        "the reference time sqrt(rho L^4 / EI) = " + format_g(b.reference_time()) + " s is out of range");
   for (const Load& l : s.loads) {
     const std::string p = "loads." + l.name + ".";
     const TimeHistory& h = l.history;
     const bool ratio = !line(p + "at") && line(p + "at_ratio");
     if (!l.on_hub && !(l.location >= 0 && l.location <= b.L)) {
-      if (ratio) bad(p + "at_ratio", "expected a location ratio d/L in [0, 1]; got " + num(l.location / b.L));
+      if (ratio)
+        bad(p + "at_ratio", "expected a location ratio d/L in [0, 1]; got " + format_g(l.location / b.L));
       bad(p + "at", "expected a location on the beam, in [0, L] = [0, " + num(b.L) + "] m; got " + num(l.location));
     }
     const char* amplitude_key = h.kind == TimeHistory::Kind::constant ? "value"
@@ -1158,7 +1221,7 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
   }
   std::map<std::string, std::string> origins;
   insert_overrides(root, overrides, origins);
-  Scene s = read(root, name, origins);
+  Scene s = read(root, name, origins, &text);
   validate_scene(s);
   check_history_memory(s);
   return s;
