@@ -288,7 +288,7 @@ std::size_t planned_runs(const WorkPrecisionPlan& plan, const Scene* scene) {
     for (const std::string& method : plan.static_correction_methods)
       for (const auto& set : plan.static_correction_mode_sets)
         if (static_correction_applies(*scene, method, set.second))
-          n += std::size(kStaticCorrectionTolerances) + 1;
+          n += std::size(kStaticCorrectionTolerances) + 1 + plan.alpha_steps.size();
   return n;
 }
 
@@ -353,8 +353,10 @@ SweepRun modal_run(const std::string& method, std::string setting, const Scene& 
 // at alpha_present_sets, the field methods at alpha_field_sets, dynamic stretch.
 void queue_generalized_alpha(std::vector<SweepRun>& queue, const Scene& base, const WorkPrecisionPlan& plan,
                              const KernelOptions& kernels) {
-  auto alpha = [&](const std::string& method, int ns, int nb, double h) {
+  auto alpha = [&](const std::string& method, int ns, int nb, double h,
+                   ModeFamilyKind family = ModeFamilyKind::cantilever) {
     Scene s = modal_scene(base, method, ns, nb);
+    s.mode_family = family;
     s.stretch_treatment = StretchTreatment::dynamic;
     s.integrator.stepper = Stepper::generalized_alpha;
     s.integrator.step = h;
@@ -364,14 +366,20 @@ void queue_generalized_alpha(std::vector<SweepRun>& queue, const Scene& base, co
     s.integrator.atol = 1e-8;
     queue.push_back(modal_run(
         method,
-        std::to_string(ns) + "x" + std::to_string(nb) + " generalized-alpha h=" + num(h) + " rtol=1e-06", s,
-        kernels));
+        std::to_string(ns) + "x" + std::to_string(nb) + " generalized-alpha h=" + num(h) + " rtol=1e-06" +
+            (family == ModeFamilyKind::cantilever ? "" : " " + to_string(family)),
+        s, kernels));
   };
   // (under a prescribed motion too: the elastic rows, with the drive's work as a quadrature)
   for (double h : plan.alpha_steps) {
     for (auto [ns, nb] : plan.alpha_present_sets) alpha("present", ns, nb, h);
     for (const std::string& method : plan.field_methods)
       for (auto [ns, nb] : plan.alpha_field_sets) alpha(method, ns, nb, h);
+    // the static-correction family's sets too, where it applies (docs/field_models.md)
+    for (const std::string& method : plan.static_correction_methods)
+      for (auto [ns, nb] : plan.static_correction_mode_sets)
+        if (static_correction_applies(base, method, nb))
+          alpha(method, ns, nb, h, ModeFamilyKind::static_correction);
   }
 }
 
