@@ -133,10 +133,15 @@ void advance_coordinates(const State& s, const double* q0, const double* xi, dou
 }
 
 // The state (into s.trial) and s.a of the acceleration x at the step's end.
+// s.a, the pseudo-acceleration at the step's end for the end acceleration x (Arnold & Bruls).
+void set_pseudo_acceleration(State& s, const Eigen::VectorXd& x) {
+  s.a = ((1 - s.c.af) * x + s.c.af * s.start.udot - s.c.am * s.start.a) / (1 - s.c.am);
+}
+
 void state_of(State& s, double h, const Eigen::VectorXd& x) {
   const int m = s.m;
   const Point& p = s.start;
-  s.a = ((1 - s.c.af) * x + s.c.af * p.udot - s.c.am * p.a) / (1 - s.c.am);
+  set_pseudo_acceleration(s, x);
   const auto u0 = p.y.segment(m, m);
   s.xi = h * (u0 + h * ((0.5 - s.c.beta) * p.a + s.c.beta * s.a));
   advance_coordinates(s, p.y.data(), s.xi.data(), s.trial.data());
@@ -166,7 +171,7 @@ double correction_size(State& s, double h, const Eigen::VectorXd& dx) {
   double size = 0;
   for (int i = 0; i < s.m; ++i)
     size = std::max({size, std::abs(gq * dx[i]) * s.weights[i], std::abs(gu * dx[i]) * s.weights[s.m + i]});
-  s.a = ((1 - s.c.af) * s.x + s.c.af * s.start.udot - s.c.am * s.start.a) / (1 - s.c.am);
+  set_pseudo_acceleration(s, s.x);
   estimate_error(s, h);
   double error = 1;
   for (int i = 0; i < s.dim; ++i) error = std::max(error, std::abs(s.err[i]) * s.weights[i]);
