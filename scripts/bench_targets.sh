@@ -4,7 +4,10 @@
 #   scripts/bench_targets.sh [OUT_DIR]        (default out/bench-targets; FLEXKANE=path/to/flexkane)
 # The on-demand kernel sets of the sweep are made first (a 0.02 s run each), so that no run's
 # CPU time includes generating or compiling its kernel. Each scene writes OUT_DIR/<scene>/
-# (fastest.md, work_precision.csv, the charts); docs/fastest.md collects them.
+# (fastest.md, work_precision.csv, the charts); docs/fastest.md collects them. Problem 1's
+# reference takes a 4x finer step than bench accuracy's default: at 0.25 ms its own left-end path
+# error (about 3 mm, second order in the step; docs/fastest.md) hides the path levels at and below
+# 1 % of the tip.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 flexkane=${FLEXKANE:-$root/build/runtime/cli/flexkane}
@@ -27,7 +30,9 @@ done
 rm -rf "$out/warm"
 for s in $scenes; do
   echo "== $s $(date -u +%H:%M:%S)"
+  ref=()
+  case $s in problem1_*) ref=(--ref-step 6.25e-5) ;; esac
   /usr/bin/time -f "$s: %e s wall, %U s user" "$flexkane" bench accuracy --scene "$root/scenes/$s.toml" \
-    --out "$out/$s"
+    "${ref[@]}" --out "$out/$s"
 done
 echo "== done $(date -u +%H:%M:%S)"
