@@ -56,6 +56,7 @@ struct State {
         k(k),
         J(dim, dim),
         lu(m),
+        perm(m),
         x(m),
         dx(m),
         a(m),
@@ -80,6 +81,7 @@ struct State {
   const gsl_odeiv2_driver* driver = nullptr;
   RowMatrix J;  // GSL's dfdy layout
   Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+  Eigen::VectorXi perm;  // lu's row permutation P: (P b)[perm[i]] = b[i]
   Eigen::VectorXd x, dx, a, xi, residual, F, trial, weights, dfdt;  // preallocated: no allocation in a step
   // The predictor's history: udot at the start of the step before (valid while steps continue
   // each other) and that step's h.
@@ -91,6 +93,7 @@ struct State {
   bool have_jacobian = false, fresh_jacobian = false, have_lu = false;
   bool refresh = false;  // evaluate the Jacobian at the next step's start
   double lu_h = 0;
+  double cos_start = 1, sin_start = 0;  // of the start's attitude theta_n (the pose's rows)
   double theta = -1;           // the latest contraction rate with the kept matrix (-1: none yet)
   double theta_jacobian = -1;  // the first one after the latest Jacobian
   GeneralizedAlphaCounters counters;
@@ -103,10 +106,46 @@ void factorize(State& s, double h) {
   const Eigen::MatrixXd Juq = s.J.block(m, 0, m, m), Juu = s.J.block(m, m, m, m), Jqu = s.J.block(0, m, m, m);
   s.lu.compute(Eigen::MatrixXd::Identity(m, m) - (h * s.c.gamma * r) * Juu -
                (h * h * s.c.beta * r) * (Juq * Jqu));
+  s.perm = s.lu.permutationP().indices();
   s.lu_h = h;
   s.have_lu = true;
   s.theta = -1;
   ++s.counters.factorizations;
+}
+
+// x = S^-1 b from the kept factors P S = L U (column-major), by the column sweeps of Eigen's
+// PartialPivLU::solve: the same operations in the same order for m up to Eigen's triangular
+// panel of 16 (each x[r] takes its products in the order of the columns), so the same numbers,
+// without its dynamic-size dispatch, which cost more than the arithmetic at these sizes. Fixed >
+// 0: m is that compile-time constant (the common sizes, below), so that the sweeps unroll.
+template <int Fixed>
+void lu_solve_n(const double* __restrict A, const int* perm, int m_any, const double* b, double* __restrict x) {
+  const int m = Fixed > 0 ? Fixed : m_any;
+  for (int i = 0; i < m; ++i) x[perm[i]] = b[i];
+  for (int i = 0; i + 1 < m; ++i) {  // L, unit lower
+    const double* __restrict col = A + static_cast<std::ptrdiff_t>(i) * m;
+    const double xi = x[i];
+    for (int r = i + 1; r < m; ++r) x[r] -= xi * col[r];
+  }
+  for (int i = m - 1; i >= 0; --i) {  // U
+    const double* __restrict col = A + static_cast<std::ptrdiff_t>(i) * m;
+    const double xi = x[i] /= col[i];
+    for (int r = 0; r < i; ++r) x[r] -= xi * col[r];
+  }
+}
+
+// The unknowns of the modal sets 0x1, 1x2, 2x3, 2x5 and 3x5 at compile time.
+void lu_solve(const State& s, const double* b, double* x) {
+  const double* A = s.lu.matrixLU().data();
+  const int* perm = s.perm.data();
+  switch (s.m) {
+    case 4: return lu_solve_n<4>(A, perm, 4, b, x);
+    case 6: return lu_solve_n<6>(A, perm, 6, b, x);
+    case 8: return lu_solve_n<8>(A, perm, 8, b, x);
+    case 10: return lu_solve_n<10>(A, perm, 10, b, x);
+    case 11: return lu_solve_n<11>(A, perm, 11, b, x);
+    default: return lu_solve_n<0>(A, perm, s.m, b, x);
+  }
 }
 
 // q of the step: q_n o exp(xi), xi = h dq_n; the planar pose on SE(2) (closed form), the rest
@@ -127,68 +166,99 @@ void advance_coordinates(const State& s, const double* q0, const double* xi, dou
     cc = (1 - std::cos(phi)) / phi;
   }
   const double bx = sc * a - cc * b, by = cc * a + sc * b;  // body frame at q_n
-  const double ct = std::cos(q0[p + 2]), st = std::sin(q0[p + 2]);
+  const double ct = s.cos_start, st = s.sin_start;  // of q0[p + 2], once a step
   q[p] = q0[p] + ct * bx - st * by;
   q[p + 1] = q0[p + 1] + st * bx + ct * by;
 }
 
-// The state (into s.trial) and s.a of the acceleration x at the step's end.
 // s.a, the pseudo-acceleration at the step's end for the end acceleration x (Arnold & Bruls).
-void set_pseudo_acceleration(State& s, const Eigen::VectorXd& x) {
-  s.a = ((1 - s.c.af) * x + s.c.af * s.start.udot - s.c.am * s.start.a) / (1 - s.c.am);
+// The vector expressions of these functions are written as loops over the rows (the same
+// operations in the same order, so the same numbers): at m = 8 Eigen's dynamic-size expressions
+// cost several times their arithmetic.
+void set_pseudo_acceleration(State& s, const double* x) {
+  const double af = s.c.af, am = s.c.am, ra = 1 - af, rm = 1 - am;
+  const double* udot0 = s.start.udot.data();
+  const double* a0 = s.start.a.data();
+  double* __restrict a = s.a.data();
+  for (int i = 0; i < s.m; ++i) a[i] = (ra * x[i] + af * udot0[i] - am * a0[i]) / rm;
 }
 
-void state_of(State& s, double h, const Eigen::VectorXd& x) {
+// The state (into s.trial) and s.a of the acceleration x at the step's end.
+void state_of(State& s, double h, const double* x) {
   const int m = s.m;
   const Point& p = s.start;
   set_pseudo_acceleration(s, x);
-  const auto u0 = p.y.segment(m, m);
-  s.xi = h * (u0 + h * ((0.5 - s.c.beta) * p.a + s.c.beta * s.a));
-  advance_coordinates(s, p.y.data(), s.xi.data(), s.trial.data());
-  s.trial.segment(m, m) = u0 + h * ((1 - s.c.gamma) * p.a + s.c.gamma * s.a);
+  const double bq = 0.5 - s.c.beta, beta = s.c.beta, bu = 1 - s.c.gamma, gamma = s.c.gamma;
+  const double* u0 = p.y.data() + m;
+  const double* a0 = p.a.data();
+  const double* a = s.a.data();
+  double* __restrict xi = s.xi.data();
+  double* __restrict u = s.trial.data() + m;
+  for (int i = 0; i < m; ++i) {
+    xi[i] = h * (u0[i] + h * (bq * a0[i] + beta * a[i]));
+    u[i] = u0[i] + h * (bu * a0[i] + gamma * a[i]);
+  }
+  advance_coordinates(s, p.y.data(), xi, s.trial.data());
   // The quadratures do not enter F; they are integrated once the step has converged.
-  s.trial.tail(s.k) = p.y.tail(s.k);
+  for (int i = 2 * m; i < s.dim; ++i) s.trial[i] = p.y[i];
 }
 
-// The step's local error estimate (into s.err) for the end acceleration s.x with its s.a: the
+// The step's local error estimate (into s.err) for the end acceleration x with its s.a: the
 // step against the same end accelerations under third-order quadrature (Zienkiewicz & Xie 1991):
 // h^2 ((1/2 - beta) a_n + beta a_{n+1} - (2 udot_n + udot_{n+1}) / 6) in q (in the increment's
 // coordinates: body frame for the pose), h ((1 - gamma) a_n + gamma a_{n+1} - (udot_n +
-// udot_{n+1}) / 2) in u.
-void estimate_error(State& s, double h) {
+// udot_{n+1}) / 2) in u. Returns the larger of 1 and its weighted max norm.
+double estimate_error(State& s, double h, const double* x) {
   const int m = s.m;
   const Point& p = s.start;
-  s.err.head(m) = h * h * ((0.5 - s.c.beta) * p.a + s.c.beta * s.a - (2 * p.udot + s.x) / 6);
-  s.err.segment(m, m) = h * ((1 - s.c.gamma) * p.a + s.c.gamma * s.a - 0.5 * (p.udot + s.x));
-  s.err.tail(s.k).setZero();
+  const double hh = h * h, bq = 0.5 - s.c.beta, beta = s.c.beta, bu = 1 - s.c.gamma, gamma = s.c.gamma;
+  const double* a0 = p.a.data();
+  const double* udot0 = p.udot.data();
+  const double* a = s.a.data();
+  const double* w = s.weights.data();
+  double* __restrict err = s.err.data();
+  for (int i = 0; i < m; ++i) {
+    err[i] = hh * (bq * a0[i] + beta * a[i] - (2 * udot0[i] + x[i]) / 6);
+    err[m + i] = h * (bu * a0[i] + gamma * a[i] - 0.5 * (udot0[i] + x[i]));
+  }
+  for (int i = 2 * m; i < s.dim; ++i) err[i] = 0;
+  double error = 1;
+  for (int i = 0; i < 2 * m; ++i) error = std::max(error, std::abs(err[i]) * w[i]);
+  return error;
 }
 
 // The weighted size of an acceleration correction's effect on (q, u), over the larger of 1 and
-// the weighted error estimate of the step at the corrected s.x.
-double correction_size(State& s, double h, const Eigen::VectorXd& dx) {
+// the weighted error estimate of the step at the corrected s.x (left in s.err, with s.a).
+double correction_size(State& s, double h, const double* dx) {
   const double r = (1 - s.c.af) / (1 - s.c.am);
   const double gq = h * h * s.c.beta * r, gu = h * s.c.gamma * r;
+  const double* w = s.weights.data();
   double size = 0;
   for (int i = 0; i < s.m; ++i)
-    size = std::max({size, std::abs(gq * dx[i]) * s.weights[i], std::abs(gu * dx[i]) * s.weights[s.m + i]});
-  set_pseudo_acceleration(s, s.x);
-  estimate_error(s, h);
-  double error = 1;
-  for (int i = 0; i < s.dim; ++i) error = std::max(error, std::abs(s.err[i]) * s.weights[i]);
-  return size / error;
+    size = std::max({size, std::abs(gq * dx[i]) * w[i], std::abs(gu * dx[i]) * w[s.m + i]});
+  set_pseudo_acceleration(s, s.x.data());
+  return size / estimate_error(s, h, s.x.data());
 }
 
-// A fresh Jacobian at (t, y); its contraction rate is measured again.
+// A fresh Jacobian at (t, y); its contraction rate is measured again. dF/dt is not asked for: the
+// iteration matrix does not use it (ModalSystem's costs two evaluations of F).
 int update_jacobian(State& s, double t, const double* y, const gsl_odeiv2_system* sys) {
   s.theta_jacobian = -1;
-  return implicit_step::update_jacobian(s, t, y, sys);
+  return implicit_step::update_jacobian(s, t, y, sys, false);
 }
 
 // The predictor of udot_{n+1}: linear extrapolation from udot_{n-1}, udot_n while the steps
 // continue each other (first order in h; zeroth, udot_n, after a start or restart).
 void predict(State& s, double h) {
-  s.x = s.start.udot;
-  if (s.have_previous) s.x += (h / s.h_previous) * (s.start.udot - s.udot_previous);
+  const double* udot0 = s.start.udot.data();
+  double* x = s.x.data();
+  if (!s.have_previous) {
+    for (int i = 0; i < s.m; ++i) x[i] = udot0[i];
+    return;
+  }
+  const double ratio = h / s.h_previous;
+  const double* udot1 = s.udot_previous.data();
+  for (int i = 0; i < s.m; ++i) x[i] = udot0[i] + ratio * (udot0[i] - udot1[i]);
 }
 
 // Modified Newton for udot_{n+1} (s.x, from its predictor). GSL_SUCCESS with s.x, s.a, s.trial of
@@ -196,18 +266,26 @@ void predict(State& s, double h) {
 int iterate(State& s, double t, double h, const gsl_odeiv2_system* sys) {
   double previous = 0;
   for (int it = 0; it < kMaxIterations; ++it) {
-    state_of(s, h, s.x);
+    state_of(s, h, s.x.data());
     ++s.counters.newton_iterations;
     if (const int status = GSL_ODEIV_FN_EVAL(sys, t + h, s.trial.data(), s.F.data()); status != GSL_SUCCESS)
       return status;
-    s.residual = s.F.segment(s.m, s.m) - s.x;
-    s.dx = s.lu.solve(s.residual);
-    s.x += s.dx;
-    const double size = correction_size(s, h, s.dx);
+    const double* Fu = s.F.data() + s.m;
+    double* x = s.x.data();
+    double* dx = s.dx.data();
+    for (int i = 0; i < s.m; ++i) s.residual[i] = Fu[i] - x[i];
+    lu_solve(s, s.residual.data(), dx);
+    double dx_max = 0, x_max = 0;
+    for (int i = 0; i < s.m; ++i) {
+      x[i] += dx[i];
+      dx_max = std::max(dx_max, std::abs(dx[i]));
+      x_max = std::max(x_max, std::abs(x[i]));
+    }
+    const double size = correction_size(s, h, dx);
     if (!std::isfinite(size)) return GSL_CONTINUE;
     // A correction at round-off of the accelerations counts as converged whatever the weights
     // (atol = 0 on a component at rest asks for more than double precision holds).
-    const bool round_off = s.dx.lpNorm<Eigen::Infinity>() <= 1e-13 * s.x.lpNorm<Eigen::Infinity>();
+    const bool round_off = dx_max <= 1e-13 * x_max;
     bool converged = size == 0 || round_off || (it == 0 && size <= 1e-3 * kKappa);
     if (it == 0 && !converged && s.theta >= 0) {
       const double eta = std::pow(std::max(s.theta, kThetaFloor), 0.8);
@@ -221,7 +299,7 @@ int iterate(State& s, double t, double h, const gsl_odeiv2_system* sys) {
       converged = theta / (1 - theta) * size <= kKappa;
     }
     if (converged) {
-      state_of(s, h, s.x);
+      state_of(s, h, s.x.data());  // s.err is already the estimate at this s.x (correction_size)
       return GSL_SUCCESS;
     }
     previous = size;
@@ -230,7 +308,8 @@ int iterate(State& s, double t, double h, const gsl_odeiv2_system* sys) {
 }
 
 // y at the step's end, its derivative (qdot from the kinematics of the layout, udot the solution,
-// the quadratures' from the last evaluation) and the local error estimate. The quadrature rows
+// the quadratures' from the last evaluation) and the local error estimate (s.err, from the
+// converged iteration's test at the same s.x). The quadrature rows
 // (the drive's work under a prescribed motion) by the trapezoidal rule, second order as the
 // scheme, with their derivative at the end from the last iteration's evaluation (within Newton's
 // tolerance of the solution's); they do not enter F, so their error estimate is 0 (they do not
@@ -252,8 +331,7 @@ void finish_step(State& s, double h, double* y, double* yerr, double* dydt_out) 
       f[q + 1] = st * v1 + ct * v2;
     }
   }
-  estimate_error(s, h);
-  Eigen::Map<Eigen::VectorXd>(yerr, s.dim) = s.err;
+  Eigen::Map<Eigen::VectorXd>(yerr, s.dim) = s.err;  // the converged iteration's estimate
 }
 
 void* alpha_alloc(std::size_t dim) {
@@ -293,6 +371,10 @@ int alpha_apply(void* vstate, std::size_t, double t, double h, double y[], doubl
   State& s = *static_cast<State*>(vstate);
   s.counters.last_failed = false;
   if (const int status = set_start(s, t, y, sys); status != GSL_SUCCESS) return status;
+  if (const int p = s.options.pose; p >= 0) {
+    s.cos_start = std::cos(y[p + 2]);
+    s.sin_start = std::sin(y[p + 2]);
+  }
   set_weights(s, s.dim, h, y, nullptr);
   s.fresh_jacobian = false;
   if (!s.have_jacobian || s.refresh) {

@@ -20,10 +20,13 @@ void set_weights(State& s, int n, double h, const double* y, const double* dydt)
 }
 
 // dF/dy at (t, y) into s.J (GSL's row-major layout), counted; the kept factorization is dropped.
+// dF/dt into s.dfdt when time_derivative (else not asked for: flexkane's systems then skip its
+// evaluations, OdeSystem::jacobian).
 template <class State>
-int update_jacobian(State& s, double t, const double* y, const gsl_odeiv2_system* sys) {
+int update_jacobian(State& s, double t, const double* y, const gsl_odeiv2_system* sys,
+                    bool time_derivative = true) {
   if (!sys->jacobian) return GSL_EFAULT;
-  const int status = GSL_ODEIV_JA_EVAL(sys, t, y, s.J.data(), s.dfdt.data());
+  const int status = GSL_ODEIV_JA_EVAL(sys, t, y, s.J.data(), time_derivative ? s.dfdt.data() : nullptr);
   if (status != GSL_SUCCESS) return status;
   ++s.counters.jacobians;
   s.have_jacobian = s.fresh_jacobian = true;

@@ -580,7 +580,8 @@ int ModalSystem::jacobian(double t, const double* y, double* dfdy, double* dfdt)
   dfdu_ = lu_.solve(J_);
   for (int r = 0; r < N; ++r)
     for (int k = 0; k < N; ++k) dfdy[r * N + k] = r < n ? Jk_(r, k) : dfdu_(r - n, k);
-  // dF/dt: only the loads depend on t explicitly; a central difference of F in t.
+  // dF/dt (when asked for): only the loads depend on t explicitly; a central difference of F in t.
+  if (!dfdt) return 0;
   const double h = 1e-6 * std::max(1.0, std::abs(t));
   double* fp = work_fp_.data();
   double* fm = work_fm_.data();
@@ -1098,6 +1099,7 @@ int central_difference_jacobian(OdeSystem& system, double t, const double* y, do
     if (system.rhs(t, yp, fm) != 0) return -1;
     for (int r = 0; r < N; ++r) dfdy[r * N + k] = (fp[r] - fm[r]) / (2 * step);
   }
+  if (!dfdt) return 0;  // not asked for
   const double time_step = 1e-6 * std::max(1.0, std::abs(t));
   if (system.rhs(t + time_step, y, fp) != 0 || system.rhs(t - time_step, y, fm) != 0) return -1;
   for (int r = 0; r < N; ++r) dfdt[r] = (fp[r] - fm[r]) / (2 * time_step);

@@ -9,6 +9,7 @@
 // error-controlled step, and the systems it refuses.
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <functional>
 #include <vector>
@@ -332,6 +333,88 @@ class FirstOrder : public SecondOrder {
   FirstOrder() : SecondOrder(1, -1, oscillator) {}
   int planar_pose_index() const override { return -2; }
 };
+// udot = A q + B u with its exact Jacobian [0 I; A B] (so that one Newton correction with the
+// kept matrix solves a step to rounding).
+class Linear : public SecondOrder {
+ public:
+  Linear(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B)
+      : SecondOrder(static_cast<int>(A.rows()), -1,
+                    [A, B](const double* q, const double* u, double* a) {
+                      const auto m = A.rows();
+                      Eigen::Map<Eigen::VectorXd>(a, m) = A * Eigen::Map<const Eigen::VectorXd>(q, m) +
+                                                          B * Eigen::Map<const Eigen::VectorXd>(u, m);
+                    }),
+        A_(A),
+        B_(B) {}
+  int jacobian(double, const double*, double* J, double* dfdt) override {
+    const int m = static_cast<int>(A_.rows()), N = 2 * m;
+    for (int r = 0; r < N; ++r)
+      for (int k = 0; k < N; ++k)
+        J[r * N + k] = r < m ? (k == m + r ? 1.0 : 0.0) : (k < m ? A_(r - m, k) : B_(r - m, k - m));
+    if (dfdt) std::fill(dfdt, dfdt + N, 0.0);
+    return 0;
+  }
+
+ private:
+  Eigen::MatrixXd A_, B_;
+};
+
+// The stepper's own solve with the kept factors (a fixed-size sweep for m = 4, 6, 8, 10 and 11, the
+// modal sets 0x1 to 3x5, and a loop for any other m) against the scheme's recursion solved exactly:
+// on a linear system udot = A q + B u the end acceleration of each step solves (I - r (h^2 beta A +
+// h gamma B)) x = A q* + B u* with q*, u* the step's parts that do not depend on x
+// (generalized_alpha.hpp's equations). A = -K with K = 1000 R R^T, R's rows scaled from 1 to 100, so that
+// h^2 K dominates and the factorization pivots; B = -0.1 I + G with G skew (gyroscopic): stable.
+TEST(GeneralizedAlpha, EverySizeOfTheKeptSolveGivesTheExactLinearStep) {
+  const double h = 0.05, rho = 0.8;
+  const int steps = 100;
+  const flexkane::AlphaCoefficients c(rho);
+  const double r = (1 - c.af) / (1 - c.am);
+  for (int m : {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 17}) {
+    unsigned seed = 12345u + static_cast<unsigned>(m);
+    auto uniform = [&seed] {
+      seed = seed * 1664525u + 1013904223u;
+      return static_cast<double>(seed >> 8) / static_cast<double>(1u << 24) - 0.5;
+    };
+    Eigen::MatrixXd R(m, m), G(m, m);
+    for (int i = 0; i < m; ++i)
+      for (int j = 0; j < m; ++j) R(i, j) = std::pow(100.0, (i % 5) / 4.0) * uniform();
+    for (int i = 0; i < m; ++i)
+      for (int j = 0; j <= i; ++j) G(i, j) = -(G(j, i) = i == j ? 0.0 : uniform());
+    const Eigen::MatrixXd A = -1e3 * R * R.transpose() - Eigen::MatrixXd::Identity(m, m);
+    const Eigen::MatrixXd B = -0.1 * Eigen::MatrixXd::Identity(m, m) + G;
+    Linear sys(A, B);
+    std::vector<double> y0(2 * static_cast<std::size_t>(m));
+    for (double& v : y0) v = uniform();
+    const auto y = integrate(sys, y0, steps * h, h, rho);
+    Eigen::VectorXd q = Eigen::Map<const Eigen::VectorXd>(y0.data(), m);
+    Eigen::VectorXd u = Eigen::Map<const Eigen::VectorXd>(y0.data() + m, m);
+    Eigen::VectorXd udot = A * q + B * u, a = udot;
+    const Eigen::PartialPivLU<Eigen::MatrixXd> S(Eigen::MatrixXd::Identity(m, m) -
+                                                 r * (h * h * c.beta * A + h * c.gamma * B));
+    if (m > 3)
+      EXPECT_TRUE((S.permutationP().indices().array() != Eigen::ArrayXi::LinSpaced(m, 0, m - 1)).any())
+          << "m = " << m << ": the factorization should pivot";
+    for (int n = 0; n < steps; ++n) {
+      const Eigen::VectorXd c0 = (c.af * udot - c.am * a) / (1 - c.am);
+      const Eigen::VectorXd qs = q + h * u + h * h * ((0.5 - c.beta) * a + c.beta * c0);
+      const Eigen::VectorXd us = u + h * ((1 - c.gamma) * a + c.gamma * c0);
+      const Eigen::VectorXd x = S.solve(A * qs + B * us);
+      const Eigen::VectorXd a1 = r * x + c0;
+      q = q + h * u + h * h * ((0.5 - c.beta) * a + c.beta * a1);
+      u = u + h * ((1 - c.gamma) * a + c.gamma * a1);
+      a = a1;
+      udot = x;
+    }
+    double scale = 0, difference = 0;
+    for (int i = 0; i < m; ++i) {
+      scale = std::max({scale, std::abs(q[i]), std::abs(u[i])});
+      difference = std::max({difference, std::abs(y[i] - q[i]), std::abs(y[m + i] - u[i])});
+    }
+    EXPECT_LT(difference, 1e-6 * scale) << "m = " << m;
+  }
+}
+
 TEST(GeneralizedAlpha, RefusesAStateThatIsNotSecondOrder) {
   FirstOrder sys;
   StepLimits limits;

@@ -70,7 +70,8 @@ class OdeSystem {
   // y' = F(t, y). Returns 0, or -1 after recording a Failure (never throws: it is called from
   // GSL's C callbacks).
   virtual int rhs(double t, const double* y, double* dydt) = 0;
-  // dF/dy (row-major, as GSL wants) and dF/dt. Returns 0 or -1 like rhs.
+  // dF/dy (row-major, as GSL wants) and dF/dt; dfdt may be null (not asked for: its evaluations
+  // are skipped). Returns 0 or -1 like rhs.
   virtual int jacobian(double t, const double* y, double* dfdy, double* dfdt) = 0;
 
   // F(t, y) for output (dense output, checks): like rhs, but it leaves what the integration
