@@ -238,10 +238,12 @@ WorkPrecisionPlan default_work_precision_plan(bool quick) {
     p.field_mode_sets = {{1, 2}, {2, 3}, {3, 4}, {3, 5}};
     p.field_large_mode_sets = {{4, 6}, {4, 8}, {6, 10}};
     p.tolerances = {1e-4, 1e-6, 1e-8};
-    // The FE at its own best: from 2 elements, steps from 20 ms to 0.5 ms, both schemes at every
+    // The FE at its own best: from 2 elements, steps from 40 ms to 0.5 ms, both schemes at every
     // step (the energy-momentum scheme is stable where generalized-alpha without dissipation is not).
+    // 40 ms because generalized-alpha's modal runs reach levels there (docs/stepper_choice.md "The
+    // cost of a step"); the FE gets every step the modal runs get.
     p.fe_elements = {2, 4, 6, 8, 12, 16, 32, 64};
-    p.fe_steps = {2e-2, 1e-2, 4e-3, 2e-3, 1e-3, 5e-4};
+    p.fe_steps = {4e-2, 2e-2, 1e-2, 4e-3, 2e-3, 1e-3, 5e-4};
     p.energy_momentum_min_step = 0;
     p.check_reference = true;
     // generalized-alpha at the FE's steps: present 0x1-3x5, the field models 1x2-4x8.
