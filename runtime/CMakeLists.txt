@@ -38,7 +38,7 @@ add_library(flexkane_runtime
   src/kernel_registry.cpp src/kernel_cache.cpp src/kernel_directory.cpp src/install_layout.cpp
   src/modal_system.cpp src/prescribed_system.cpp src/pinned_system.cpp
   src/driver.cpp src/sdirk.cpp src/generalized_alpha.cpp
-  src/simulate.cpp src/run.cpp src/run_choice.cpp src/mode_selection.cpp src/step_choice.cpp)
+  src/simulate.cpp src/run.cpp src/run_choice.cpp src/mode_selection.cpp src/mode_selection_method.cpp src/step_choice.cpp)
 add_library(flexkane::runtime ALIAS flexkane_runtime)
 # The two GSL step types name their own stage state alike (State, kMaxIterations, factorize):
 # each is a translation unit of its own in a unity build.

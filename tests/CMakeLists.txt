@@ -110,6 +110,7 @@ flexkane_test(test_stepper_choice integration SOURCES integration/test_stepper_c
 flexkane_test(test_mode_selection integration SOURCES integration/test_mode_selection.cpp LIBS flexkane_runtime)
 flexkane_test(test_fixed_step_choice integration SOURCES integration/test_fixed_step_choice.cpp
               LIBS flexkane_runtime flexkane_fe)
+flexkane_test(test_method_auto integration SOURCES integration/test_method_auto.cpp LIBS flexkane_runtime flexkane_fe)
 flexkane_test(test_condensed_stretch integration SOURCES integration/test_condensed_stretch.cpp LIBS flexkane_runtime)
 flexkane_test(test_modal_spectrum integration SOURCES integration/test_modal_spectrum.cpp LIBS flexkane_runtime)
 flexkane_test(test_field_physics integration SOURCES integration/test_field_physics.cpp LIBS flexkane_runtime)

@@ -19,6 +19,7 @@ ChosenModel choose_model(Scene& scene, const ModelChoice& c, const SimulateOptio
     }
     out.lines.push_back("--method auto chose " + ms.why + "; " + to_string(ms.stepper.stepper) + " (" +
                         ms.stepper.why + ")");
+    out.chosen_run = std::move(ms.chosen_run);
   }
   if (c.modes) {
     // The stepper is chosen too (unless given), for the search as well.
@@ -26,7 +27,7 @@ ChosenModel choose_model(Scene& scene, const ModelChoice& c, const SimulateOptio
     out.records["mode_selection"] = mode_selection_record(sel);
     out.interrupted_run = std::move(sel.interrupted_run);
     if (out.interrupted_run) {
-      out.lines.push_back("--modes auto: " + (sel.modes.interrupted      ? sel.modes.why
+      out.lines.push_back("--modes auto: " + (sel.modes.interrupted        ? sel.modes.why
                                               : sel.fixed_step.interrupted ? sel.fixed_step.why
                                                                            : sel.treatment.why));
       return out;
@@ -41,7 +42,9 @@ ChosenModel choose_model(Scene& scene, const ModelChoice& c, const SimulateOptio
 }
 
 RunResult run_chosen(const Scene& scene, ChosenModel&& chosen, const SimulateOptions& options) {
-  RunResult r = chosen.interrupted_run ? std::move(*chosen.interrupted_run) : run(scene, options);
+  RunResult r = chosen.interrupted_run ? std::move(*chosen.interrupted_run)
+                : chosen.chosen_run    ? std::move(*chosen.chosen_run)
+                                       : run(scene, options);
   r.choice = std::move(chosen.records);
   return r;
 }

@@ -137,43 +137,27 @@ TEST(Cli, MethodAutoChoosesTheCheapestModelWithinTheTolerance) {
     if (c.value("within_tol", false)) cheapest = std::min(cheapest, c["cpu_s"].get<double>());
   }
   EXPECT_EQ(methods, (std::set<std::string>{"present", "present-sym", "consistent", "nonlinear"}));
-  // The implicit stepper is a candidate of every method (issue 25 item 3(b): auto chooses from
-  // the measured fronts, sdirk4 included), and the run uses the chosen candidate's stepper.
-  std::set<std::string> implicit;
-  for (const auto& c : m["candidates"])
-    if (c["stepper"] == "sdirk4") implicit.insert(c["method"].get<std::string>());
-  EXPECT_EQ(implicit, methods);
-  // sdirk4 is not run on a set whose own error is above the tolerance (its answer is the set's).
-  for (const auto& c : m["candidates"]) {
-    if (c["stepper"] != "sdirk4" || c.value("note", "").rfind("not run", 0) != 0) continue;
-    bool above = false;
-    for (const auto& d : m["candidates"])
-      if (d["method"] == c["method"] && d["set"] == c["set"] && d["stretch_treatment"] == "dynamic" &&
-          d["stepper"] == "rk8pd")
-        above = d["error_estimate_m"].get<double>() > 0.01;
-    EXPECT_TRUE(above) << c.dump();
-    EXPECT_FALSE(c["ok"].get<bool>());
-  }
-  // generalized-alpha at a fixed step chosen from the tolerance is a candidate of every method
-  // (docs/stepper_choice.md "generalized-alpha under auto"): its record says how the step was
-  // chosen, and a chosen step is within the tolerance by the estimate.
-  std::set<std::string> alpha;
+  // Every candidate ran at generalized-alpha's fixed step (the scene takes it, nothing is given), and
+  // its estimate is its difference from the reference plus the reference's own error
+  // (docs/stepper_choice.md "--method auto").
+  const double reference_error = m["reference"]["error_estimate_m"].get<double>();
+  EXPECT_TRUE(m["reference"]["checked"].get<bool>()) << m["reference"].dump();
+  EXPECT_GT(reference_error, 0);
   double candidates_cpu = 0;
   for (const auto& c : m["candidates"]) {
     candidates_cpu += c["cpu_s"].get<double>();
-    if (c["stepper"] != "generalized-alpha") continue;
-    alpha.insert(c["method"].get<std::string>());
-    ASSERT_TRUE(c.contains("fixed_step")) << c.dump();
-    const auto& f = c["fixed_step"];
-    if (!f["chosen"].get<bool>()) continue;
-    EXPECT_EQ(c["step_s"], f["step_s"]);
-    EXPECT_LE(f["model_error_m"].get<double>() + f["step_error_m"].get<double>(), 0.01) << f.dump();
-    EXPECT_LE(f["reference_difference_m"].get<double>(), 0.01) << f.dump();
-    EXPECT_GE(f["probes"].size(), 3u);
+    EXPECT_EQ(c["stepper"], "generalized-alpha") << c.dump();
+    EXPECT_GT(c["step_s"].get<double>(), 0) << c.dump();
+    if (c.contains("error_estimate_m"))
+      EXPECT_NEAR(c["error_estimate_m"].get<double>(), c["reference_difference_m"].get<double>() + reference_error,
+                  1e-12);
+    else
+      EXPECT_TRUE(c.contains("note")) << c.dump();
   }
-  EXPECT_EQ(alpha, methods);
-  // The choice's own cost is every run it made: at least its candidates' runs.
-  EXPECT_GE(m["cpu_s"].get<double>(), candidates_cpu);
+  // The choice's own cost is every run it made: at least its candidates' runs and the reference's;
+  // the command's run is the chosen candidate's, not made again.
+  EXPECT_GE(m["cpu_s"].get<double>(), candidates_cpu + m["reference"]["cpu_s"].get<double>() - 1e-3);
+  EXPECT_EQ(j["cpu_s"], m["chosen"]["cpu_s"]);
   if (m["chosen"]["stepper"] == "generalized-alpha") {
     EXPECT_EQ(j["generalized_alpha"]["step"], m["chosen"]["step_s"]);
     EXPECT_EQ(m["stepper"]["step_s"], m["chosen"]["step_s"]);

@@ -2,8 +2,8 @@
 // larger sets within a tolerance.
 #pragma once
 
-#include <nlohmann/json.hpp>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -15,25 +15,25 @@ namespace flexkane {
 struct ModeTrial {
   int stretch = 0, bending = 0;
   bool ok = false;
-  std::string failure;          // when !ok
+  std::string failure;  // when !ok
   double t_reached = 0;
   double wall_s = 0;
 };
 
 struct ModeComparison {
-  int stretch = 0, bending = 0;            // the set
+  int stretch = 0, bending = 0;              // the set
   int other_stretch = 0, other_bending = 0;  // the larger neighbour
-  double tip = 0;          // max over time |tip_lateral - other's|, m
-  double trajectory = 0;   // max over time |left end - other's|, m
+  double tip = 0;                            // max over time |tip_lateral - other's|, m
+  double trajectory = 0;                     // max over time |left end - other's|, m
   bool other_ok = false;
-  bool checked = true;     // false: the neighbour lies beyond the mode caps and was not run
+  bool checked = true;  // false: the neighbour lies beyond the mode caps and was not run
 };
 
 struct ModeChoice {
   int stretch = 0, bending = 0;
-  bool converged = false;  // both larger neighbours ran and agree within tol (none skipped)
+  bool converged = false;    // both larger neighbours ran and agree within tol (none skipped)
   bool interrupted = false;  // a stop request ended a trial: the search stopped there (why says where)
-  std::string why;         // one sentence
+  std::string why;           // one sentence
   std::vector<ModeTrial> trials;
   std::vector<ModeComparison> comparisons;
 };
@@ -57,9 +57,9 @@ ModeChoice choose_modes(const Scene& scene, double tol, const SimulateOptions& o
 // dynamic. Both runs use the scene's stepper ("auto" resolves per treatment).
 struct TreatmentChoice {
   StretchTreatment treatment = StretchTreatment::dynamic;
-  std::string why;             // one sentence, with the figures
-  bool compared = false;       // both treatments were run
-  double difference = 0;       // m, max of tip and trajectory differences (when compared)
+  std::string why;                               // one sentence, with the figures
+  bool compared = false;                         // both treatments were run
+  double difference = 0;                         // m, max of tip and trajectory differences (when compared)
   double cpu_dynamic = 0, cpu_quasi_static = 0;  // s (when compared)
   std::string quasi_static_failure;              // when the condensed run failed
   bool interrupted = false;                      // a stop request ended one of the two runs
@@ -78,30 +78,31 @@ TreatmentChoice choose_stretch_treatment(const Scene& scene, double tol, const S
 // no convergence (r < 1.5) is not. The ladder stops when a step is chosen, when a run would cost
 // more than cpu_to_beat (s, the cheapest candidate within tol so far), or at the finest step.
 struct StepProbe {
-  double step = 0;           // s
+  double step = 0;  // s
   bool ok = false;
-  std::string failure;       // when !ok
+  std::string failure;  // when !ok
   double cpu_s = 0;
   double difference_from_coarser = NAN;  // m, d to the previous (twice as long) step's run
 };
 struct FixedStepChoice {
-  bool applies = true;       // stepper_refusal found nothing against the stepper on this scene
-  bool chosen = false;       // a step within tol was found
-  double step = 0;           // s, when chosen
-  double step_error = NAN;   // m, the Richardson estimate at the chosen step
-  double observed_order = NAN;  // log2 r at the chosen step
-  double model_error = NAN;  // m, as given
+  bool applies = true;                // stepper_refusal found nothing against the stepper on this scene
+  bool chosen = false;                // a step within tol was found
+  double step = 0;                    // s, when chosen
+  double step_error = NAN;            // m, the Richardson estimate at the chosen step
+  double observed_order = NAN;        // log2 r at the chosen step
+  double model_error = NAN;           // m, as given
   double reference_difference = NAN;  // m, the chosen run against the reference
-  double error = NAN;        // m, max(model_error + step_error, reference_difference)
-  double cpu_s = 0;          // s, the chosen step's run
+  double error = NAN;                 // m, max(model_error + step_error, reference_difference)
+  double cpu_s = 0;                   // s, the chosen step's run
   double rtol = 1e-6, atol = 1e-8;    // Newton's tolerance in the runs (docs/stepper_choice.md)
-  std::string why;           // one sentence
+  std::string why;                    // one sentence
   std::vector<StepProbe> probes;
-  bool interrupted = false;  // a stop request ended a probe (why says which)
+  bool interrupted = false;                  // a stop request ended a probe (why says which)
   std::optional<RunResult> interrupted_run;  // that run
 };
-FixedStepChoice choose_fixed_step(const Scene& scene, double tol, double model_error, const RunResult& reference,
-                                  double cpu_to_beat, const SimulateOptions& options);
+FixedStepChoice choose_fixed_step(const Scene& scene, double tol, double model_error,
+                                  const RunResult& reference, double cpu_to_beat,
+                                  const SimulateOptions& options);
 // Why the scene refuses stepper (its check's message), or empty when it takes it: the scene
 // reader's own validation of the scene with that stepper, so that auto offers a stepper exactly
 // where a user could ask for it (generalized-alpha under a prescribed motion, today).
@@ -113,7 +114,7 @@ nlohmann::json fixed_step_record(const FixedStepChoice& choice);
 // for the treatment, or generalized-alpha at a fixed step where that is cheaper within tol), each
 // written into the scene.
 struct ModeSelection {
-  double tol = 0;          // m
+  double tol = 0;  // m
   ModeChoice modes;
   bool treatment_chosen = false;  // false: the scene's (given) treatment was kept
   TreatmentChoice treatment;
@@ -136,45 +137,65 @@ ModeSelection select_modes(Scene& scene, double tol, const SimulateOptions& opti
 // every trial run.
 nlohmann::json mode_selection_record(const ModeSelection& selection);
 
-
-// `--method auto --tol X` (issue 25 part 5): the cheapest modal model within X m of the answer,
-// with its method, mode set, stretch treatment and stepper. The answer is estimated as
-// --modes auto estimates a mode set's error: the nonlinear model's mode search at X gives its
-// set, and the next richer nonlinear set that differs most from it is the reference. Every
-// other modal method's own mode search at X gives its set; a candidate's error is its run's
-// largest difference from the reference (tip deflection and left-end trajectory), condensed
-// candidates adding their difference from the dynamic run. Each method's set runs as a
-// candidate dynamic with the measured default stepper, condensed (when chosen), and, unless
-// the stepper is given, dynamic with the implicit sdirk4 (the work-precision fronts of
-// docs/fastest.md: sdirk4 and condensation win where the stretch modes bound explicit steps).
-// The cheapest candidate (CPU of its run) within X is chosen, its stepper too; when none is
-// within X, the one with the smallest error, and why says so.
+// `--method auto --tol X` (issue 25 part 5; docs/stepper_choice.md "--method auto"): the cheapest
+// modal model within X m of the answer, with its method, mode set, stretch treatment and stepper.
+//
+// The answer is the nonlinear model (it converges to the FE as modes are added) at its richest
+// set, 6x10, run at a fine fixed step; its own error is estimated, not assumed 0: half its
+// difference from the half set 3x5 (the mode counts converge algebraically, so the next richer set
+// is about as far from the answer as the set itself: measured, its difference underestimated the
+// error vs the FE up to 5 times), plus its step's Richardson estimate (the same set at twice the
+// step). A candidate's error estimate is its run's largest difference from that reference (tip
+// deflection and left-end trajectory) plus the reference's own error: the triangle inequality, so
+// a run is claimed within X only as far as the reference is known. Where the reference's own
+// error alone exceeds X, nothing can be shown within X, and why says so.
+//
+// The candidates, cheapest first: for each method (present, present-sym, consistent, nonlinear,
+// by kernel cost), mode sets from the smallest, each moving to the neighbour (one more stretch or
+// bending mode) closer to the reference, run at a search step; the first set within X is then run
+// at longer steps (2, 4, ... times, up to 40 ms) while it stays within X. A method's search stops
+// when its error stops falling (its floor), at the mode caps, or when its run, even at the
+// longest step, could not cost less than the cheapest candidate within X so far. Every run is
+// kept once (by method, set and step): the nonlinear candidates reuse the reference's runs, and the
+// chosen candidate's run is the command's run (not run again). Without generalized-alpha (the
+// scene refuses it, or a stepper or the condensed treatment is given) every run is the scene's
+// stepper at its tolerance and there are no step ladders.
 struct MethodCandidate {
   Method method = Method::nonlinear;
   int stretch = 0, bending = 0;
   StretchTreatment treatment = StretchTreatment::dynamic;
   Stepper stepper = Stepper::automatic;  // the stepper its run used (resolved)
-  bool ok = false;               // the run reached the end
-  bool modes_converged = false;  // its own mode search confirmed the set
-  double error = NAN;            // m, estimated against the reference (NaN: not estimated)
+  bool ok = false;                       // the run reached the end
+  bool modes_converged = false;          // this set is where its method's search reached X
+  double error = NAN;                    // m, estimated against the reference (NaN: not estimated)
+  double reference_difference = NAN;     // m, the run's largest difference from the reference
   double cpu_s = 0;
-  std::string note;              // why not estimated, or a failure
-  double step = 0;               // s: generalized-alpha's fixed step (0: none)
-  nlohmann::json fixed_step;     // generalized-alpha's: fixed_step_record (how the step was chosen)
+  std::string note;           // why not estimated, or a failure, or the search's stop
+  double step = 0;            // s: generalized-alpha's fixed step (0: none)
+  nlohmann::json fixed_step;  // generalized-alpha's: how the step was reached
 };
 struct MethodSelection {
   double tol = 0;
   int reference_stretch = 0, reference_bending = 0;
-  bool reference_checked = false;  // a richer nonlinear set ran and serves as the reference
+  int lower_stretch = 0, lower_bending = 0;  // the half set the reference's error is taken from
+  bool reference_checked = false;            // the reference's own error is estimated
+  double reference_error = NAN;              // m: its estimate (modes plus step)
+  double reference_mode_error = NAN, reference_step_error = NAN;  // m: its two parts
+  double reference_step = 0;   // s: the reference runs' fixed step (0: the scene's stepper)
+  double reference_cpu_s = 0;  // s: the reference's runs
   std::string reference_why;
   std::vector<MethodCandidate> candidates;
-  int chosen = -1;  // index into candidates, -1: none ran
+  int chosen = -1;      // index into candidates, -1: none ran
+  bool within = false;  // the chosen candidate's estimate is within tol
   std::string why;
   StepperChoice stepper{Stepper::automatic, ""};
   double rtol = 0;
-  double step = 0;     // s: the chosen generalized-alpha candidate's fixed step (0: none)
-  double cpu_s = 0;    // s: the selection's own CPU time, every run it made (not the chosen run's)
+  double step = 0;   // s: the chosen generalized-alpha candidate's fixed step (0: none)
+  double cpu_s = 0;  // s: the selection's own CPU time, every run it made (not the chosen run's)
   std::optional<RunResult> interrupted_run;  // as ModeSelection's: the search stopped there
+  // The chosen candidate's run, made with the caller's options (progress aside): the command's
+  // run, so that it is not made twice.
+  std::optional<RunResult> chosen_run;
 };
 // Sets the scene's method, modes, treatment (unless !choose_treatment) and stepper (unless
 // !choose_stepper) to the choice; after a stop request, to the interrupted run's model.

@@ -55,12 +55,15 @@ struct ChosenModel {
   // A stop request (SIGINT, SIGTERM, Ctrl-C) during the trials: the run it ended, whose history
   // so far is the result; nothing more is chosen or run.
   std::optional<RunResult> interrupted_run;
+  // --method auto: the chosen candidate's run, made with the run's options (progress aside), so
+  // that run_chosen does not make it again.
+  std::optional<RunResult> chosen_run;
 };
 // Runs the choice's trials and writes the choice into the scene; the records go into the run's
 // RunResult::extra (summary.json). Nothing without a choice.
 ChosenModel choose_model(Scene& scene, const ModelChoice& choice, const SimulateOptions& options);
 // The run of the chosen model: the trial a stop request ended (chosen.interrupted_run), else
-// run(scene, options); with the choice's records in its summary (RunResult::choice).
+// the chosen candidate's run when the choice made it (chosen.chosen_run), else run(scene, options); with the choice's records in its summary (RunResult::choice).
 RunResult run_chosen(const Scene& scene, ChosenModel&& chosen, const SimulateOptions& options);
 
 // Whether this build has the FE reference (method fe).

@@ -1,0 +1,101 @@
+// `--method auto --tol X` tells the truth about its error (issue 25 item 5; docs/stepper_choice.md
+// "--method auto"): the chosen run is within its estimated error of the converged FE, within X when
+// it claims to be, and the choice record says what was run and why. Problem 1 case 1 (the torque at
+// the free end, where the cantilever modes converge slowly), to 4 s: there main's estimate (the next
+// richer nonlinear set as the reference) chose present-sym 0x4 at 3 mm with an estimate of 2.9 mm,
+// and that run is 7.5 mm from the FE.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "fe_reference.hpp"
+#include "flexkane/mode_selection.hpp"
+#include "flexkane/simulate.hpp"
+
+namespace {
+
+using flexkane::MethodSelection;
+using flexkane::RunResult;
+using flexkane::Scene;
+
+Scene short_case1() {
+  Scene s = flexkane::test::shipped_scene("problem1_case1");
+  s.output.t_end = 4.0;
+  return s;
+}
+
+const RunResult& fe() {
+  static const RunResult r = flexkane::test::converged_fe(short_case1());
+  return r;
+}
+
+double error_vs_fe(const RunResult& r) {
+  const flexkane::RunDifference d = flexkane::compare_runs(r, fe());
+  return std::max(d.tip_max, d.trajectory_max);
+}
+
+// The record: the reference with its own error, every candidate with an estimate or a note, the
+// chosen one among them, and the command's run that very candidate's run.
+void check_record(const MethodSelection& sel, const Scene& scene) {
+  ASSERT_TRUE(sel.reference_checked) << sel.reference_why;
+  EXPECT_GT(sel.reference_error, 0);
+  EXPECT_NEAR(sel.reference_error, sel.reference_mode_error + sel.reference_step_error, 1e-15);
+  ASSERT_GE(sel.chosen, 0) << sel.why;
+  double candidates_cpu = 0;
+  for (const auto& c : sel.candidates) {
+    candidates_cpu += c.cpu_s;
+    if (c.ok) {
+      EXPECT_NEAR(c.error, c.reference_difference + sel.reference_error, 1e-12);
+    } else {
+      EXPECT_FALSE(c.note.empty());
+    }
+  }
+  EXPECT_GE(sel.cpu_s, candidates_cpu + sel.reference_cpu_s - 1e-3);
+  const auto& c = sel.candidates[static_cast<std::size_t>(sel.chosen)];
+  EXPECT_EQ(scene.method, c.method);
+  EXPECT_EQ(scene.stretch, c.stretch);
+  EXPECT_EQ(scene.bending, c.bending);
+  EXPECT_EQ(scene.integrator.step, c.step);
+  ASSERT_TRUE(sel.chosen_run.has_value());
+  EXPECT_EQ(sel.chosen_run->cpu_s, c.cpu_s);  // the run the choice made, not a second one
+  const nlohmann::json j = flexkane::method_selection_record(sel);
+  for (const char* key : {"tol_m", "reference", "candidates", "chosen", "stepper", "why", "cpu_s"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  for (const char* key : {"error_estimate_m", "within_tol", "method", "stretch", "bending", "stepper"})
+    EXPECT_TRUE(j["chosen"].contains(key)) << key;
+  EXPECT_TRUE(j["reference"].contains("error_estimate_m"));
+}
+
+TEST(MethodAuto, ChosenRunWithinItsEstimateOfTheFeWhereMainsEstimateWasNot) {
+  const double tol = 3e-3;
+  Scene scene = short_case1();
+  const MethodSelection sel = flexkane::select_method(scene, tol, {}, true, true);
+  check_record(sel, scene);
+  ASSERT_TRUE(fe().ok) << fe().reason;
+  const auto& c = sel.candidates[static_cast<std::size_t>(sel.chosen)];
+  const double e = error_vs_fe(*sel.chosen_run);
+  EXPECT_TRUE(sel.within) << sel.why;
+  EXPECT_LE(e, c.error) << sel.why;
+  EXPECT_LE(e, tol) << sel.why;
+}
+
+// Below what the estimate can show, the choice says so (within false) and its estimate is still
+// not below the chosen run's error.
+TEST(MethodAuto, SaysSoWhereItCannotShowTheTolerance) {
+  const double tol = 1e-3;
+  Scene scene = short_case1();
+  const MethodSelection sel = flexkane::select_method(scene, tol, {}, true, true);
+  check_record(sel, scene);
+  const auto& c = sel.candidates[static_cast<std::size_t>(sel.chosen)];
+  const double e = error_vs_fe(*sel.chosen_run);
+  EXPECT_LE(e, c.error) << sel.why;
+  if (!sel.within) {
+    EXPECT_GT(c.error, tol);
+    EXPECT_NE(sel.why.find("no candidate is shown within"), std::string::npos) << sel.why;
+    EXPECT_FALSE(flexkane::method_selection_record(sel)["chosen"]["within_tol"].get<bool>());
+  } else {
+    EXPECT_LE(e, tol) << sel.why;
+  }
+}
+
+}  // namespace
