@@ -149,8 +149,8 @@ TEST(Cli, MethodAutoChoosesTheCheapestModelWithinTheTolerance) {
     EXPECT_EQ(c["stepper"], "generalized-alpha") << c.dump();
     EXPECT_GT(c["step_s"].get<double>(), 0) << c.dump();
     if (c.contains("error_estimate_m"))
-      EXPECT_NEAR(c["error_estimate_m"].get<double>(), c["reference_difference_m"].get<double>() + reference_error,
-                  1e-12);
+      EXPECT_NEAR(c["error_estimate_m"].get<double>(),
+                  c["reference_difference_m"].get<double>() + reference_error, 1e-12);
     else
       EXPECT_TRUE(c.contains("note")) << c.dump();
   }

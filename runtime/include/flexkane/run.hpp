@@ -63,7 +63,8 @@ struct ChosenModel {
 // RunResult::extra (summary.json). Nothing without a choice.
 ChosenModel choose_model(Scene& scene, const ModelChoice& choice, const SimulateOptions& options);
 // The run of the chosen model: the trial a stop request ended (chosen.interrupted_run), else
-// the chosen candidate's run when the choice made it (chosen.chosen_run), else run(scene, options); with the choice's records in its summary (RunResult::choice).
+// the chosen candidate's run when the choice made it (chosen.chosen_run), else run(scene, options);
+// with the choice's records in its summary (RunResult::choice).
 RunResult run_chosen(const Scene& scene, ChosenModel&& chosen, const SimulateOptions& options);
 
 // Whether this build has the FE reference (method fe).
