@@ -91,7 +91,8 @@ const fk_model_info* set_for(flexkane::Variant variant, int n1, int n2) {
 }
 
 // Sets written by `flexkane-gen ... --out DIR` (FLEXKANE_BENCH_KERNEL_DIRS, colon-separated), timed
-// beside the others under dir/<model>/...: e.g. other quadrature orders, to compare in one run.
+// beside the others under dir/<model>/... (the right-hand side, forcing_jacobian and jacobians): e.g.
+// other quadrature orders or another form of the node code, to compare in one run.
 void register_directories() {
   const char* env = std::getenv("FLEXKANE_BENCH_KERNEL_DIRS");
   if (!env) return;
@@ -105,6 +106,10 @@ void register_directories() {
       const fk_model_info* info = &flexkane::load_kernel_directory(dir);
       const std::string base = std::string("dir/") + info->model + "/n=" + std::to_string(info->n) + "/";
       benchmark::RegisterBenchmark((base + "cholesky").c_str(), BM_Rhs, info, flexkane::MassSolve::cholesky);
+      if (!std::getenv("FLEXKANE_BENCH_NO_JACOBIANS"))
+        for (int k : {FK_KERNEL_forcing_jacobian, FK_KERNEL_jacobians})
+          benchmark::RegisterBenchmark((base + flexkane::kernel_name(static_cast<fk_kernel>(k))).c_str(),
+                                       BM_Jacobian, info, k);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "[kernels] skipping %s: %s\n", dir.c_str(), e.what());
     }
