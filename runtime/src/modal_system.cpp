@@ -680,26 +680,90 @@ int ModalSystem::mass_health(const double* y, double* det_ratio, double* rcond) 
 
 namespace {
 
-// A lower bound of rcond_1(M) = 1 / (||M||_1 ||M^-1||_1) for a column-major n x n M, n <= kBoundMax,
-// from its partial-pivot LU (in a local copy): P M = L U, so ||M^-1||_1 <= ||U^-1||_1 ||L^-1||_1
-// (P keeps the 1-norm), both by their columns. Eigen's estimate underestimates ||M^-1||_1, so it is
-// never below this bound. 0 where a pivot is zero or not a number; *det = det M.
-// Fixed > 0: n is that compile-time constant (the common sizes, below), so that the compiler
-// unrolls and pairs the loops; 0: any n up to kBoundMax.
+// Lower bounds of rcond_1(M) = 1 / (||M||_1 ||M^-1||_1) for a column-major n x n M, n <= kBoundMax
+// (docs/kernel_bench.md, "Whole-run overhead"). Eigen's estimate underestimates ||M^-1||_1, so it is
+// never below them. Each is 0 where a pivot is zero or not a number.
+//
+// The cheap one is the comparison-matrix bound of a triangular factor (Higham, Accuracy and
+// Stability of Numerical Algorithms, 2nd ed., Thm. 8.12): for triangular T, |T^-1| <= C(T)^-1 with
+// C(T) = |diag T| - |offdiag T|, whose inverse is nonnegative, so ||A^-1 B^-1||_1 <= the largest
+// entry of e^T C(A)^-1 C(B)^-1: two triangular solves (O(n^2)) instead of the factors' inverses
+// (O(n^3)). It overstates ||M^-1||_1 where the factors' entries cancel; then the explicit inverses'
+// bound (the LU's) or the estimate decide.
 constexpr int kBoundMax = 40;
+
+double one_norm(const double* M, int n) {
+  double norm = 0;
+  for (int k = 0; k < n; ++k) {
+    double sum = 0;
+    for (int i = 0; i < n; ++i) sum += std::abs(M[i + n * k]);
+    norm = std::max(norm, sum);
+  }
+  return norm;
+}
+
+double finite_or_zero(double bound) { return std::isfinite(bound) ? bound : 0.0; }
+
+// From M = L D L^T (symmetric M, its lower triangle read; no pivoting): M^-1 = L^-T D^-1 L^-1, so
+// ||M^-1||_1 <= max_k z_k with C(L) w = e, v = |D|^-1 w, C(L)^T z = v. 0 (and *det = 0) where a
+// pivot d is not positive: M is then not positive definite, and the other bounds decide.
+// Fixed > 0: n is that compile-time constant (the common sizes), so that the loops unroll.
 template <int Fixed>
-double lu_rcond_bound_n(const double* M, int n_any, double* det) {
+double ldlt_rcond_bound_n(const double* M, int n_any, double* det) {
+  const int n = Fixed > 0 ? Fixed : n_any;
+  *det = 0;
+  if (n > kBoundMax) return 0;
+  // The whole M is copied (a fixed-size copy costs less than the triangle's loop); only the lower
+  // triangle is read. A pivot that is not a number fails its test; an infinite one leaves the
+  // bound 0 through ||M||_1.
+  double a[kBoundMax * kBoundMax];  // lower triangle: L(i, k) = a[i + n k], d_k = a[k + n k]
+  std::copy(M, M + n * n, a);
+  double d = 1;
+  for (int j = 0; j < n; ++j) {  // right-looking, as small_cholesky_solve
+    double* aj = a + n * j;
+    if (!(aj[j] > 0)) return 0;
+    d *= aj[j];
+    const double inv = 1.0 / aj[j];
+    for (int k = j + 1; k < n; ++k) {
+      double* ak = a + n * k;
+      const double l = aj[k] * inv;
+#pragma GCC unroll 8
+      for (int i = k; i < n; ++i) ak[i] -= aj[i] * l;
+    }
+    for (int i = j + 1; i < n; ++i) aj[i] *= inv;
+  }
+  *det = d;
+  double w[kBoundMax];
+  for (int i = 0; i < n; ++i) {  // C(L) w = e (unit lower), then v = |D|^-1 w in place
+    double s = 1;
+#pragma GCC unroll 8
+    for (int k = 0; k < i; ++k) s += std::abs(a[i + n * k]) * w[k];
+    w[i] = s;
+  }
+  for (int i = 0; i < n; ++i) w[i] /= a[i + n * i];
+  double inverse_norm = 0;
+  for (int i = n - 1; i >= 0; --i) {  // C(L)^T z = v
+    double s = w[i];
+#pragma GCC unroll 8
+    for (int k = i + 1; k < n; ++k) s += std::abs(a[k + n * i]) * w[k];
+    w[i] = s;
+    inverse_norm = std::max(inverse_norm, s);
+  }
+  return finite_or_zero(1.0 / (one_norm(M, n) * inverse_norm));
+}
+
+// From the partial-pivot LU (in a local copy): P M = L U, so ||M^-1||_1 = ||U^-1 L^-1||_1. First
+// the comparison bound (C(U)^T y = e, C(L)^T z = y, max z); where it does not reach `enough`, also
+// ||U^-1||_1 ||L^-1||_1 by the inverses' columns, and the larger bound. *det = det M. parts (if
+// not null): the comparison bound and the inverses' (0 where not formed).
+template <int Fixed>
+double lu_rcond_bound_n(const double* M, int n_any, double* det, double enough, double* parts) {
   const int n = Fixed > 0 ? Fixed : n_any;
   *det = 0;
   if (n > kBoundMax) return 0;
   double a[kBoundMax * kBoundMax];
   std::copy(M, M + n * n, a);
-  double norm = 0;
-  for (int k = 0; k < n; ++k) {
-    double sum = 0;
-    for (int i = 0; i < n; ++i) sum += std::abs(a[i + n * k]);
-    norm = std::max(norm, sum);
-  }
+  const double norm = one_norm(a, n);
   double d = 1;
   for (int k = 0; k < n; ++k) {
     int p = k;
@@ -719,11 +783,29 @@ double lu_rcond_bound_n(const double* M, int n_any, double* det) {
     for (int i = k + 1; i < n; ++i) a[i + n * k] *= inv;
     for (int j = k + 1; j < n; ++j) {
       const double akj = a[k + n * j];
+#pragma GCC unroll 8
       for (int i = k + 1; i < n; ++i) a[i + n * j] -= a[i + n * k] * akj;
     }
   }
   *det = d;
   double x[kBoundMax];
+  for (int i = 0; i < n; ++i) {  // C(U)^T y = e: lower, diagonal |u_ii|
+    double s = 1;
+#pragma GCC unroll 8
+    for (int k = 0; k < i; ++k) s += std::abs(a[k + n * i]) * x[k];
+    x[i] = s / std::abs(a[i + n * i]);
+  }
+  double comparison = 0;
+  for (int i = n - 1; i >= 0; --i) {  // C(L)^T z = y: upper, unit diagonal
+    double s = x[i];
+#pragma GCC unroll 8
+    for (int k = i + 1; k < n; ++k) s += std::abs(a[k + n * i]) * x[k];
+    x[i] = s;
+    comparison = std::max(comparison, s);
+  }
+  const double cheap = finite_or_zero(1.0 / (norm * comparison));
+  if (parts) parts[0] = cheap, parts[1] = 0;
+  if (cheap >= enough) return cheap;
   double u_inv = 0, l_inv = 0;
   for (int j = 0; j < n; ++j) {
     // Column j of U^-1: U x = e_j, rows j .. 0.
@@ -747,37 +829,61 @@ double lu_rcond_bound_n(const double* M, int n_any, double* det) {
     }
     l_inv = std::max(l_inv, sum);
   }
-  const double bound = 1.0 / (norm * u_inv * l_inv);
-  return std::isfinite(bound) ? bound : 0.0;
+  const double inverses = finite_or_zero(1.0 / (norm * u_inv * l_inv));
+  if (parts) parts[1] = inverses;
+  return std::max(cheap, inverses);
 }
 
 // The sets' sizes n = mu1 + mu2 + 3 of 0x1, 1x2, 2x3, 2x5, 3x5, 4x8 and 6x10 at compile time.
-double lu_rcond_bound(const double* M, int n, double* det) {
-  switch (n) {
-    case 4:
-      return lu_rcond_bound_n<4>(M, n, det);
-    case 6:
-      return lu_rcond_bound_n<6>(M, n, det);
-    case 8:
-      return lu_rcond_bound_n<8>(M, n, det);
-    case 10:
-      return lu_rcond_bound_n<10>(M, n, det);
-    case 11:
-      return lu_rcond_bound_n<11>(M, n, det);
-    case 15:
-      return lu_rcond_bound_n<15>(M, n, det);
-    case 19:
-      return lu_rcond_bound_n<19>(M, n, det);
-    default:
-      return lu_rcond_bound_n<0>(M, n, det);
+#define FLEXKANE_BOUND_SIZES(call) \
+  switch (n) {                     \
+    case 4:                        \
+      return call(4);              \
+    case 6:                        \
+      return call(6);              \
+    case 8:                        \
+      return call(8);              \
+    case 10:                       \
+      return call(10);             \
+    case 11:                       \
+      return call(11);             \
+    case 15:                       \
+      return call(15);             \
+    case 19:                       \
+      return call(19);             \
+    default:                       \
+      return call(0);              \
   }
+
+double lu_rcond_bound(const double* M, int n, double* det, double enough, double* parts = nullptr) {
+#define FLEXKANE_LU_BOUND(N) lu_rcond_bound_n<N>(M, n, det, enough, parts)
+  FLEXKANE_BOUND_SIZES(FLEXKANE_LU_BOUND)
+#undef FLEXKANE_LU_BOUND
 }
+
+double ldlt_rcond_bound(const double* M, int n, double* det) {
+#define FLEXKANE_LDLT_BOUND(N) ldlt_rcond_bound_n<N>(M, n, det)
+  FLEXKANE_BOUND_SIZES(FLEXKANE_LDLT_BOUND)
+#undef FLEXKANE_LDLT_BOUND
+}
+#undef FLEXKANE_BOUND_SIZES
 
 }  // namespace
 
-double ModalSystem::rcond_lower_bound() const {
+ModalSystem::RcondBounds ModalSystem::rcond_lower_bounds() const {
   double det = 0;
-  return lu_rcond_bound(M_.data(), n_, &det);
+  RcondBounds b;
+  if (info_.mass_symmetric) b.ldlt = ldlt_rcond_bound(M_.data(), n_, &det);
+  double parts[2] = {};
+  lu_rcond_bound(M_.data(), n_, &det, std::numeric_limits<double>::infinity(), parts);
+  b.lu_comparison = parts[0];
+  b.lu_inverses = parts[1];
+  return b;
+}
+
+double ModalSystem::rcond_lower_bound() const {
+  const RcondBounds b = rcond_lower_bounds();
+  return std::max({b.ldlt, b.lu_comparison, b.lu_inverses});
 }
 
 int ModalSystem::check_conditioning(double t, const double* y, double* det_ratio, double* rcond,
@@ -790,8 +896,11 @@ int ModalSystem::check_conditioning(double t, const double* y, double* det_ratio
       *det_ratio = *rcond = std::numeric_limits<double>::quiet_NaN();
       return kernel_failed(FK_KERNEL_mass, s, t);
     }
+    // A symmetric M (present-sym, the field models) first by its L D L^T, the cheapest bound.
     double det = 0;
-    if (lu_rcond_bound(M_.data(), n_, &det) >= 2 * rcond_floor_) {
+    const double enough = 2 * rcond_floor_;
+    if ((info_.mass_symmetric && ldlt_rcond_bound(M_.data(), n_, &det) >= enough) ||
+        lu_rcond_bound(M_.data(), n_, &det, enough) >= enough) {
       *det_ratio = det * det_M0inv_;
       *rcond = std::numeric_limits<double>::quiet_NaN();
       return 0;

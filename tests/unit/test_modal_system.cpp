@@ -122,17 +122,22 @@ TEST(ModalSystem, SingularMassMatrixIsDetected) {
 }
 
 // The per-sample rcond floor without the mass_rcond column (docs/kernel_bench.md, "Whole-run
-// overhead"): check_conditioning makes Eigen's estimate only where the LU bound does not clear the
-// floor, so its outcome must be the estimate's at every state and floor. The bound never exceeds
-// the estimate. States from q = 0 to past singular (q2_1 up to 1000 m, as above), floors on both
-// sides of the rcond found there (below the rcond at rest, which the set-up checks).
+// overhead" and "The per-sample cost of a modal run"): check_conditioning makes Eigen's estimate
+// only where none of the bounds (L D L^T's comparison bound for a symmetric M, the LU's comparison
+// bound, the LU's inverses) clears the floor, so its outcome must be the estimate's at every state
+// and floor. No bound exceeds the estimate. States from q = 0 to past singular (q2_1 up to 1000 m,
+// as above), floors on both sides of the rcond found there (below the rcond at rest, which the
+// set-up checks). At the default floor the cheapest bound of each model decides at small
+// deflections (where runs are), or the cut would not be one.
 TEST(ModalSystem, RcondFloorWithoutTheColumnFailsWhereTheEstimateFails) {
-  for (const char* model : {"present_2x3", "classical_2x3", "nonlinear_2x3", "consistent_3x5"}) {
+  for (const char* model : {"present_2x3", "classical_2x3", "present_sym_2x3", "nonlinear_2x3",
+                            "consistent_3x5", "present_3x5"}) {
     const fk_model_info* info = flexkane::find_shipped_kernel(model);
     auto scene = problem2();
     const int N = 2 * info->n;
     int failed = 0, passed = 0, estimated = 0;
     double rc0 = 0, det0 = 0;  // at rest: every floor stays below it (the model's own check at set-up)
+    const double default_floor = ModalSystem(*info, scene).rcond_floor();
     {
       const std::vector<double> rest(N, 0.0);
       ModalSystem(*info, scene).mass_health(rest.data(), &det0, &rc0);
@@ -145,7 +150,15 @@ TEST(ModalSystem, RcondFloorWithoutTheColumnFailsWhereTheEstimateFails) {
       double det = 0, rc = 0;
       if (probe.mass_health(y.data(), &det, &rc) != FK_OK || !(rc > 0))
         continue;  // past the domain (nonlinear)
-      EXPECT_LE(probe.rcond_lower_bound(), rc * (1 + 1e-9)) << model << " a = " << a;
+      const ModalSystem::RcondBounds b = probe.rcond_lower_bounds();
+      EXPECT_LE(b.ldlt, rc * (1 + 1e-9)) << model << " a = " << a;
+      EXPECT_LE(b.lu_comparison, rc * (1 + 1e-9)) << model << " a = " << a;
+      EXPECT_LE(b.lu_inverses, rc * (1 + 1e-9)) << model << " a = " << a;
+      EXPECT_EQ(probe.rcond_lower_bound(), std::max({b.ldlt, b.lu_comparison, b.lu_inverses}));
+      if (a < 0.1) {
+        EXPECT_GE(info->mass_symmetric ? b.ldlt : b.lu_comparison, 2 * default_floor)
+            << model << " a = " << a;
+      }
       for (double factor : {0.1, 0.6, 1.5, 10.0}) {
         scene.integrator.rcond_floor = std::min(0.9 * rc0, rc * factor);
         ModalSystem with(*info, scene), without(*info, scene);
@@ -161,7 +174,8 @@ TEST(ModalSystem, RcondFloorWithoutTheColumnFailsWhereTheEstimateFails) {
     }
     // present's and classical's M(q) goes singular along the way; the field models' stays as
     // well conditioned as at rest, so that only floors above the set-up's could fail them.
-    if (info->variant == std::string("present") || info->variant == std::string("classical")) {
+    if (info->variant == std::string("present") || info->variant == std::string("classical") ||
+        info->variant == std::string("present-sym")) {
       EXPECT_GT(failed, 0) << model;
     }
     EXPECT_GT(passed, 0) << model;

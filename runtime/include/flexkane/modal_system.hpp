@@ -85,13 +85,20 @@ class ModalSystem final : public OdeSystem {
   int rhs(double t, const double* y, double* dydt) override;
   // rcond(M(q)) (LU estimate, the same for every solve strategy) against the floor; returns 0
   // or -1 after recording a singular_mass Failure. Writes the det ratio and rcond it found. Without
-  // `values` (no mass_rcond column) the estimate is made only where rcond_lower_bound does not
-  // already clear the floor; *rcond is then NaN (the check's outcome is the same).
+  // `values` (no mass_rcond column) the estimate is made only where none of rcond_lower_bounds
+  // already clears the floor; *rcond is then NaN (the check's outcome is the same).
   int check_conditioning(double t, const double* y, double* det_ratio, double* rcond, bool values = true);
-  // A lower bound of rcond(M(q)) in the 1-norm for the M(q) of the last mass_health or
-  // check_conditioning, from its own partial-pivot LU (P M = L U: ||M^-1|| <= ||U^-1|| ||L^-1||),
-  // never above Eigen's estimate (which underestimates ||M^-1||); 0 where it cannot be formed
-  // (n > 40, a zero pivot).
+  // Lower bounds of rcond(M(q)) in the 1-norm for the M(q) of the last mass_health or
+  // check_conditioning, never above Eigen's estimate (which underestimates ||M^-1||); 0 where one
+  // cannot be formed (n > 40, a zero pivot; ldlt: M not symmetric or not positive definite).
+  // ldlt and lu_comparison: the comparison-matrix bounds of M = L D L^T and of P M = L U (two
+  // triangular solves); lu_inverses: ||U^-1|| ||L^-1|| by the inverses' columns.
+  // check_conditioning without values tries them in this order (docs/kernel_bench.md).
+  struct RcondBounds {
+    double ldlt = 0, lu_comparison = 0, lu_inverses = 0;
+  };
+  RcondBounds rcond_lower_bounds() const;
+  // The largest of them.
   double rcond_lower_bound() const;
   // dF/dy (row-major, 2n x 2n, as GSL wants) and dF/dt. Returns 0 or -1 like rhs.
   int jacobian(double t, const double* y, double* dfdy, double* dfdt) override;
