@@ -836,6 +836,66 @@ int mass_forcing_lanes(const double* q, const double* u, const double* c, double
   return FK_OK;
 }
 
+// outputs' node sums (kinetic energy, momentum a1, a2, angular momentum about O, strain energy)
+// over the first kOuter - kOuter % kLanes outer nodes, kLanes a step, as mass_forcing_lanes; F, Fk,
+// G come back at the last of them (the nodes left and the last panel are the scalar loop's).
+int outputs_lanes(const double* q, const double* u, const double* c, double& Fs, double* Fks, double& Gs,
+                  double* accs) {
+  V acc[5] = {};
+  const double* inner = c + kInnerTable;
+  for (int g = 0; g + kLanes <= kOuter; g += kLanes, inner += kLanes * kInner * kPointStride) {
+    const double* row = c + kOuterTable + g * kOuterStride;
+    V nv[kOuterStride];
+    for (int j = 0; j < kOuterStride; ++j) nv[j] = fk_gather(row, kOuterStride, j);
+    const V* nd = nv;
+    V F = {}, G = {}, Fk[kBending] = {};
+    if (nested_lanes<false>(inner, nd + kPairsAt, q, nullptr, Fs, Fks, Gs, F, Fk, G) != FK_OK)
+      return FK_OUT_OF_DOMAIN;
+    const V W = nd[1];
+    V s = {};
+    V s1 = {};
+    V s2 = {};
+    V u2 = {};
+    V w = {};
+    V w2 = {};
+    V sd = {};
+    V u2d = {};
+    V Fd = {};
+    {
+      u2 = fk_v(nd[2] * q[0]);
+      w = fk_v(nd[3] * q[0]);
+      w2 = fk_v(nd[4] * q[0]);
+      u2d = fk_v(nd[2] * u[0]);
+      Fd = fk_v(Fk[0] * u[0]);
+    }
+    {
+      const auto t0 = F * c[0];
+      const auto t1 = nd[0] * c[0];
+      const auto t2 = -t0 + t1;
+      const auto t3 = s * c[0];
+      const auto t4 = t3 + t2;
+      const auto t5 = u[1] * c[0];
+      const auto t6 = sd * c[0];
+      const auto t7 = Fd * c[0];
+      const auto t8 = u[2] * t4 + u2 * (-t5 - t6 + t7) + u2d * t4;
+      const auto t9 = -t7;
+      const auto t10 = t6 + t9;
+      const auto t11 = u2d * c[0];
+      acc[0] = fk_v(W * (u[3] * (u[3] * (s * (s * c[11] + t2) + F * (F * c[11] - t1) + u2 * u2 * c[11] + nd[0] * nd[0] * c[11]) + t8) + u[1] * (u[1] * c[11] + t10) + u[2] * (u[2] * c[11] + t11) + sd * (sd * c[11] + t9) + u2d * u2d * c[11] + Fd * Fd * c[11]) + acc[0]);
+      const auto t12 = u2 * c[0];
+      acc[1] = fk_v(W * (t5 - u[3] * t12 + t10) + acc[1]);
+      acc[2] = fk_v(W * (u[3] * t4 + u[2] * c[0] + t11) + acc[2]);
+      const auto t13 = nd[0] * c[1];
+      acc[3] = fk_v(W * (u[3] * (s * (t3 - F * c[1] + t13) + F * (t0 - t13) + u2 * t12 + nd[0] * t1) + t8) + acc[3]);
+      const auto t14 = -c[3];
+      const auto t15 = w * w * c[13];
+      acc[4] = fk_v(W * (w2 * (w2 * (s1 * (s1 * c[12] + t14) + t15 + c[13]) + s2 * w * (s1 * c[2] + t14)) + s1 * s1 * (-w * w * c[14] + c[14]) + s2 * s2 * t15) + acc[4]);
+    }
+  }
+  fk_lane_sums(acc, 5, accs);
+  return FK_OK;
+}
+
 #if FK_LANES_AVX
 #pragma GCC pop_options
 #endif
@@ -1288,11 +1348,17 @@ int kinematics_jacobian_body(const double* q, const double* u, double* J) {
 
 // FK_OUTPUT_*: tip_lateral, tip_axial, momentum n1, n2, angular momentum, kinetic, strain energy;
 // the integrals by the same rule as M and f (so that the conserved quantities are these).
+// The nodes in lanes where they run (outputs_lanes), as mass_forcing.
 int outputs_body(const double* q, const double* u, const double* c, double* out) {
   double F = 0, G = 0, Fk[kBending] = {};
   double acc[5] = {};  // kinetic energy, momentum a1, a2, angular momentum about O, strain energy
-  const double* inner = c + kInnerTable;
-  for (int g = 0; g < kOuter; ++g, inner += kInner * kPointStride) {
+  int paired = 0;      // the nodes outputs_lanes summed
+  if (lanes_here()) {
+    if (outputs_lanes(q, u, c, F, Fk, G, acc) != FK_OK) return FK_OUT_OF_DOMAIN;
+    paired = kOuter - kOuter % kLanes;
+  }
+  const double* inner = c + kInnerTable + paired * kInner * kPointStride;
+  for (int g = paired; g < kOuter; ++g, inner += kInner * kPointStride) {
     const double* nd = c + kOuterTable + g * kOuterStride;
     if (nested<false>(inner, kInner, nd + kPairsAt, q, nullptr, F, Fk, G) != FK_OK) return FK_OUT_OF_DOMAIN;
     const double W = nd[1];

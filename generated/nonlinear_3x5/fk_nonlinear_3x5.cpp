@@ -2329,6 +2329,82 @@ int mass_forcing_lanes(const double* q, const double* u, const double* c, double
   return FK_OK;
 }
 
+// outputs' node sums (kinetic energy, momentum a1, a2, angular momentum about O, strain energy)
+// over the first kOuter - kOuter % kLanes outer nodes, kLanes a step, as mass_forcing_lanes; F, Fk,
+// G come back at the last of them (the nodes left and the last panel are the scalar loop's).
+int outputs_lanes(const double* q, const double* u, const double* c, double& Fs, double* Fks, double& Gs,
+                  double* accs) {
+  V acc[5] = {};
+  const double* inner = c + kInnerTable;
+  for (int g = 0; g + kLanes <= kOuter; g += kLanes, inner += kLanes * kInner * kPointStride) {
+    const double* row = c + kOuterTable + g * kOuterStride;
+    V nv[kOuterStride];
+    for (int j = 0; j < kOuterStride; ++j) nv[j] = fk_gather(row, kOuterStride, j);
+    const V* nd = nv;
+    V F = {}, G = {}, Fk[kBending] = {};
+    if (nested_lanes<false>(inner, nd + kPairsAt, q, nullptr, Fs, Fks, Gs, F, Fk, G) != FK_OK)
+      return FK_OUT_OF_DOMAIN;
+    const V W = nd[1];
+    V s = {};
+    V s1 = {};
+    V s2 = {};
+    V u2 = {};
+    V w = {};
+    V w2 = {};
+    V sd = {};
+    V u2d = {};
+    V Fd = {};
+    {
+      s = fk_v(nd[2] * q[0] + nd[3] * q[1] + nd[4] * q[2]);
+      s1 = fk_v(nd[5] * q[0] + nd[6] * q[1] + nd[7] * q[2]);
+      s2 = fk_v(nd[8] * q[0] + nd[9] * q[1] + nd[10] * q[2]);
+      u2 = fk_v(nd[11] * q[3] + nd[12] * q[4] + nd[13] * q[5] + nd[14] * q[6] + nd[15] * q[7]);
+      w = fk_v(nd[16] * q[3] + nd[17] * q[4] + nd[18] * q[5] + nd[19] * q[6] + nd[20] * q[7]);
+      w2 = fk_v(nd[21] * q[3] + nd[22] * q[4] + nd[23] * q[5] + nd[24] * q[6] + nd[25] * q[7]);
+      sd = fk_v(nd[2] * u[0] + nd[3] * u[1] + nd[4] * u[2]);
+      u2d = fk_v(nd[11] * u[3] + nd[12] * u[4] + nd[13] * u[5] + nd[14] * u[6] + nd[15] * u[7]);
+      Fd = fk_v(Fk[0] * u[3] + Fk[1] * u[4] + Fk[2] * u[5] + Fk[3] * u[6] + Fk[4] * u[7]);
+    }
+    const auto cw = 1.0 - w * w;
+    if (fk_out(cw)) return FK_OUT_OF_DOMAIN;
+    const auto sq = fk_sqrt(cw), isq = 1.0 / sq;
+    (void)sq;
+    (void)isq;
+    V rr = {};
+    {
+      rr = fk_v(s1 * (s1 + sq * 2.0) + w * w + sq * sq);
+    }
+    const auto nrm = fk_sqrt(rr), inrm = 1.0 / nrm;
+    (void)nrm;
+    (void)inrm;
+    {
+      const auto t0 = F * c[0];
+      const auto t1 = nd[0] * c[0];
+      const auto t2 = -t0 + t1;
+      const auto t3 = s * c[0];
+      const auto t4 = t3 + t2;
+      const auto t5 = u[8] * c[0];
+      const auto t6 = sd * c[0];
+      const auto t7 = Fd * c[0];
+      const auto t8 = u[9] * t4 + u2 * (-t5 - t6 + t7) + u2d * t4;
+      const auto t9 = -t7;
+      const auto t10 = t6 + t9;
+      const auto t11 = u2d * c[0];
+      acc[0] = fk_v(W * (u[10] * (u[10] * (s * (s * c[132] + t2) + F * (F * c[132] - t1) + u2 * u2 * c[132] + nd[0] * nd[0] * c[132]) + t8) + u[8] * (u[8] * c[132] + t10) + u[9] * (u[9] * c[132] + t11) + sd * (sd * c[132] + t9) + u2d * u2d * c[132] + Fd * Fd * c[132]) + acc[0]);
+      const auto t12 = u2 * c[0];
+      acc[1] = fk_v(W * (t5 - u[10] * t12 + t10) + acc[1]);
+      acc[2] = fk_v(W * (u[10] * t4 + u[9] * c[0] + t11) + acc[2]);
+      const auto t13 = nd[0] * c[1];
+      acc[3] = fk_v(W * (u[10] * (s * (t3 - F * c[1] + t13) + F * (t0 - t13) + u2 * t12 + nd[0] * t1) + t8) + acc[3]);
+      const auto t14 = s1 * c[6];
+      const auto t15 = sq * c[6];
+      acc[4] = fk_v(W * (inrm * inrm * inrm * inrm * (w2 * (w * (w * isq * (w2 * (t14 + w * w * isq * c[133] + t15) - s2 * w * c[6]) - s2 * (t14 + t15)) + w2 * (s1 * (s1 * c[133] + t15) + sq * sq * c[133])) + s2 * s2 * w * w * c[133]) + nrm * (nrm * c[134] - c[7]) + c[134]) + acc[4]);
+    }
+  }
+  fk_lane_sums(acc, 5, accs);
+  return FK_OK;
+}
+
 #if FK_LANES_AVX
 #pragma GCC pop_options
 #endif
@@ -3855,11 +3931,17 @@ int kinematics_jacobian_body(const double* q, const double* u, double* J) {
 
 // FK_OUTPUT_*: tip_lateral, tip_axial, momentum n1, n2, angular momentum, kinetic, strain energy;
 // the integrals by the same rule as M and f (so that the conserved quantities are these).
+// The nodes in lanes where they run (outputs_lanes), as mass_forcing.
 int outputs_body(const double* q, const double* u, const double* c, double* out) {
   double F = 0, G = 0, Fk[kBending] = {};
   double acc[5] = {};  // kinetic energy, momentum a1, a2, angular momentum about O, strain energy
-  const double* inner = c + kInnerTable;
-  for (int g = 0; g < kOuter; ++g, inner += kInner * kPointStride) {
+  int paired = 0;      // the nodes outputs_lanes summed
+  if (lanes_here()) {
+    if (outputs_lanes(q, u, c, F, Fk, G, acc) != FK_OK) return FK_OUT_OF_DOMAIN;
+    paired = kOuter - kOuter % kLanes;
+  }
+  const double* inner = c + kInnerTable + paired * kInner * kPointStride;
+  for (int g = paired; g < kOuter; ++g, inner += kInner * kPointStride) {
     const double* nd = c + kOuterTable + g * kOuterStride;
     if (nested<false>(inner, kInner, nd + kPairsAt, q, nullptr, F, Fk, G) != FK_OK) return FK_OUT_OF_DOMAIN;
     const double W = nd[1];

@@ -1221,6 +1221,8 @@ void FieldSetEmitter::emit_outputs() {
     e.emplace_back("acc[" + std::to_string(j) + "]", (acc_out_[j] + W_ * dens[j]).expand());
   value("outputs_fields") = fields_for(dens, true, "outputs");
   value("outputs_densities") = block("outputs", e, "    ");
+  value("outputs_fields_lanes") = lane_text(value("outputs_fields"));
+  value("outputs_densities_lanes") = lane_text(value("outputs_densities"));
   // Right end: u2(L), u1(L) = s(L) - F(L); momenta in N; angular momentum about O*.
   ex u2L = 0, sL = 0;
   for (int i = 0; i < m_; ++i) sL += stretch_at_L_[i] * d_.q1[i];

@@ -630,6 +630,34 @@ TEST(NonlinearDomain, KernelsReturnOutOfDomainWhereTheSlopeReachesOne) {
   }
 }
 
+// The outputs' kinetic energy and momenta are M(q)'s (exact inertia: v_P is linear in the speeds,
+// so T = u^T M u / 2 and the generalized momenta M u are the rigid speeds' momenta: a1, a2 and the
+// angular momentum about O), although the outputs kernel sums its own densities (in lanes where
+// they run: docs/kernel_bench.md, "The per-sample cost of a modal run") and M another rule's
+// order. Momenta in N from a1, a2; the angular momentum about O* adds r_O x p.
+TEST_P(FieldKernels, OutputsAreTheMassMatrixsEnergyAndMomenta) {
+  const Bound b(GetParam(), kBeam);
+  ASSERT_NE(b.info, nullptr) << GetParam();
+  std::mt19937 rng(23u);
+  const int n = b.n;
+  for (int trial = 0; trial < 4; ++trial) {
+    const State s = random_state(b, rng, 0.5 + trial);
+    const Eigen::MatrixXd M = b.mass(s.q);
+    const Eigen::Map<const Eigen::VectorXd> u(s.u.data(), n);
+    const Eigen::VectorXd p = M * u;
+    const auto o = b.outputs(s.q, s.u);
+    const double T = 0.5 * u.dot(p), theta = s.q[n - 1];
+    const double ct = std::cos(theta), st = std::sin(theta);
+    const double p1 = ct * p[n - 3] - st * p[n - 2], p2 = st * p[n - 3] + ct * p[n - 2];
+    const double scale = p.cwiseAbs().maxCoeff() * (1 + std::abs(s.q[n - 3]) + std::abs(s.q[n - 2]));
+    EXPECT_NEAR(o[FK_OUTPUT_KINETIC_ENERGY], T, 1e-12 * T) << GetParam();
+    EXPECT_NEAR(o[FK_OUTPUT_MOMENTUM_N1], p1, 1e-12 * scale) << GetParam();
+    EXPECT_NEAR(o[FK_OUTPUT_MOMENTUM_N2], p2, 1e-12 * scale) << GetParam();
+    EXPECT_NEAR(o[FK_OUTPUT_ANGULAR_MOMENTUM], s.q[n - 3] * p2 - s.q[n - 2] * p1 + p[n - 1], 1e-12 * scale)
+        << GetParam();
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Shipped, FieldKernels, ::testing::ValuesIn(kSets),
                          [](const auto& info) { return info.param; });
 
