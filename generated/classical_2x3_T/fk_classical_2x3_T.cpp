@@ -78,6 +78,7 @@ const int fk_pattern_outputs[] = {0, 1, 2, 3, 4, 5, 6};
 const int fk_pattern_mass_forcing[] = {0, 1, 5, 8, 9, 13, 18, 19, 20, 22, 23, 26, 27, 28, 30, 31, 34, 35, 36, 38, 39, 40, 41, 45, 47, 50, 51, 52, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71};
 const int fk_pattern_rigid_columns_forcing[] = {0, 1, 5, 7, 10, 11, 12, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31};
 const int fk_pattern_jacobians[] = {0, 1, 5, 7, 8, 9, 13, 15, 18, 19, 20, 22, 23, 26, 27, 28, 30, 31, 34, 35, 36, 38, 39, 66, 67, 68, 70, 71, 74, 75, 76, 78, 79, 80, 81, 85, 88, 89, 93, 96, 97, 101, 106, 107, 108, 110, 111, 112, 113, 117, 119, 120, 121, 122, 123, 124, 125, 126, 127, 130, 131, 132, 134, 135, 138, 139, 140, 142, 143, 144, 145, 149, 151, 152, 153, 157, 159, 160, 161, 165, 167, 192, 193, 197, 200, 201, 205, 210, 211, 212, 214, 215, 218, 219, 220, 222, 223, 226, 227, 228, 230, 231, 232, 233, 237, 239, 242, 243, 244, 246, 247, 248, 249, 250, 251, 252, 253, 254, 255};
+const int fk_pattern_mass_sample[] = {0, 1, 5, 8, 9, 13, 18, 19, 20, 22, 23, 26, 27, 28, 30, 31, 34, 35, 36, 38, 39, 40, 41, 45, 47, 50, 51, 52, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63};
 
 }  // namespace
 
@@ -784,6 +785,54 @@ int fk_classical_2x3_T_jacobians(double t, const double* q, const double* u, con
   return FK_OK;
 }
 
+// M(q) for the per-sample check (optional: null means mass); 8 x 8. Returns FK_OK.
+int fk_classical_2x3_T_mass_sample(const double* q, const double* c, double* M) {
+  (void)q;
+  (void)c;
+  (void)M;
+  M[0] = c[0];
+  M[1] = c[1];
+  M[5] = c[2];
+  M[8] = c[1];
+  M[9] = c[3];
+  M[13] = c[4];
+  M[18] = c[5];
+  M[19] = c[6];
+  M[20] = c[7];
+  M[22] = c[8];
+  M[23] = c[9];
+  M[26] = c[6];
+  M[27] = c[10];
+  M[28] = c[11];
+  M[30] = c[12];
+  M[31] = c[13];
+  M[34] = c[7];
+  M[35] = c[11];
+  M[36] = c[14];
+  M[38] = c[15];
+  M[39] = c[16];
+  M[40] = c[2];
+  M[41] = c[4];
+  M[45] = c[17];
+  const double t0 = -(q[2] * c[8] + q[3] * c[12] + q[4] * c[15]);
+  M[47] = t0;
+  M[50] = c[8];
+  M[51] = c[12];
+  M[52] = c[15];
+  M[54] = c[17];
+  const double t1 = q[0] * c[2] + q[1] * c[4] + c[18];
+  M[55] = t1;
+  M[56] = -(q[2] * c[19] + q[3] * c[20] + q[4] * c[21]);
+  M[57] = -(q[2] * c[22] + q[3] * c[23] + q[4] * c[24]);
+  M[58] = q[0] * c[19] + q[1] * c[22] + c[9];
+  M[59] = q[0] * c[20] + q[1] * c[23] + c[13];
+  M[60] = q[0] * c[21] + q[1] * c[24] + c[16];
+  M[61] = t0;
+  M[62] = t1;
+  M[63] = q[0] * c[25] + q[1] * c[26] + c[27];
+  return FK_OK;
+}
+
 const fk_model_info* fk_classical_2x3_T_info(void) {
   static const fk_model_info info = {
       FK_ABI_VERSION,
@@ -815,6 +864,7 @@ const fk_model_info* fk_classical_2x3_T_info(void) {
       {8, 9, 46, fk_pattern_mass_forcing},
       {8, 4, 25, fk_pattern_rigid_columns_forcing},
       {8, 32, 119, fk_pattern_jacobians},
+      {8, 8, 38, fk_pattern_mass_sample},
       fk_classical_2x3_T_constants,
       fk_classical_2x3_T_mass,
       fk_classical_2x3_T_mass_rigid_columns,
@@ -827,6 +877,7 @@ const fk_model_info* fk_classical_2x3_T_info(void) {
       fk_classical_2x3_T_mass_forcing,
       fk_classical_2x3_T_rigid_columns_forcing,
       fk_classical_2x3_T_jacobians,
+      fk_classical_2x3_T_mass_sample,
   };
   return &info;
 }

@@ -181,6 +181,7 @@ const int fk_pattern_kinematics_jacobian[] = {13, 14, 16, 21, 22, 25, 26, 31};
 const int fk_pattern_mass_forcing[] = {0, 1, 2, 3, 4, 5, 7, 8, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19};
 const int fk_pattern_rigid_columns_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
 const int fk_pattern_jacobians[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 55, 56, 58, 59, 60, 61, 62, 63};
+const int fk_pattern_mass_sample[] = {0, 1, 2, 3, 4, 5, 7, 8, 10, 11, 12, 13, 14, 15};
 const int fk_pattern_mass_rigid_columns[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11};
 const int fk_pattern_forcing[] = {0, 1, 2, 3};
 const int fk_pattern_forcing_jacobian[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31};
@@ -896,6 +897,50 @@ int outputs_lanes(const double* q, const double* u, const double* c, double& Fs,
   return FK_OK;
 }
 
+// M(q)'s node sums for the per-sample check (mass_sample) over the first kOuter - kOuter % kLanes
+// outer nodes, kLanes a step, as outputs_lanes, by the mass's own node code (mass_node's); F, Fk,
+// G come back at the last of them (the nodes left are the scalar loop's).
+int mass_lanes(const double* q, const double* c, double& Fs, double* Fks, double& Gs, double* accs) {
+  V acc[9] = {};
+  const double* inner = c + kInnerTable;
+  for (int g = 0; g + kLanes <= kOuter; g += kLanes, inner += kLanes * kInner * kPointStride) {
+    const double* row = c + kOuterTable + g * kOuterStride;
+    V nv[kOuterStride];
+    for (int j = 0; j < kOuterStride; ++j) nv[j] = fk_gather(row, kOuterStride, j);
+    const V* nd = nv;
+    V F = {}, G = {}, Fk[kBending] = {};
+    if (nested_lanes<false>(inner, nd + kPairsAt, q, nullptr, Fs, Fks, Gs, F, Fk, G) != FK_OK)
+      return FK_OUT_OF_DOMAIN;
+    const V W = nd[1];
+    V s = {};
+    V u2 = {};
+    {
+      u2 = fk_v(nd[2] * q[0]);
+    }
+    {
+      const auto t0 = Fk[0] * c[0];
+      const auto t1 = nd[2] * c[0];
+      acc[0] = fk_v(W * (Fk[0] * t0 + nd[2] * t1) + acc[0]);
+      const auto t2 = W * c[0];
+      acc[1] = fk_v(-Fk[0] * t2 + acc[1]);
+      acc[2] = fk_v(t2 + acc[2]);
+      acc[3] = fk_v(W * t1 + acc[3]);
+      acc[4] = fk_v(t2 + acc[4]);
+      const auto t3 = s * c[0];
+      const auto t4 = F * c[0];
+      const auto t5 = nd[0] * c[0];
+      const auto t6 = t3 - t4 + t5;
+      acc[5] = fk_v(W * (nd[2] * t6 + u2 * t0) + acc[5]);
+      acc[6] = fk_v(-u2 * t2 + acc[6]);
+      acc[7] = fk_v(W * t6 + acc[7]);
+      const auto t7 = nd[0] * c[1];
+      acc[8] = fk_v(W * (s * (t3 - F * c[1] + t7) + F * (t4 - t7) + u2 * u2 * c[0] + nd[0] * t5) + acc[8]);
+    }
+  }
+  fk_lane_sums(acc, 9, accs);
+  return FK_OK;
+}
+
 #if FK_LANES_AVX
 #pragma GCC pop_options
 #endif
@@ -984,6 +1029,61 @@ int mass_body(const double* q, const double* c, double* M) {
   double acc[9] = {};
   const double* inner = c + kInnerTable;
   for (int g = 0; g < kOuter; ++g, inner += kInner * kPointStride) {
+    const double* nd = c + kOuterTable + g * kOuterStride;
+    if (nested<false>(inner, kInner, nd + kPairsAt, q, nullptr, F, Fk, G) != FK_OK) return FK_OUT_OF_DOMAIN;
+    const double W = nd[1];
+    double s = 0;
+    double u2 = 0;
+    {
+      u2 = nd[2] * q[0];
+    }
+    {
+      const double t0 = Fk[0] * c[0];
+      const double t1 = nd[2] * c[0];
+      acc[0] = W * (Fk[0] * t0 + nd[2] * t1) + acc[0];
+      const double t2 = W * c[0];
+      acc[1] = -Fk[0] * t2 + acc[1];
+      acc[2] = t2 + acc[2];
+      acc[3] = W * t1 + acc[3];
+      acc[4] = t2 + acc[4];
+      const double t3 = s * c[0];
+      const double t4 = F * c[0];
+      const double t5 = nd[0] * c[0];
+      const double t6 = t3 - t4 + t5;
+      acc[5] = W * (nd[2] * t6 + u2 * t0) + acc[5];
+      acc[6] = -u2 * t2 + acc[6];
+      acc[7] = W * t6 + acc[7];
+      const double t7 = nd[0] * c[1];
+      acc[8] = W * (s * (t3 - F * c[1] + t7) + F * (t4 - t7) + u2 * u2 * c[0] + nd[0] * t5) + acc[8];
+    }
+  }
+  M[0] = acc[0];
+  M[4] = acc[1];
+  M[1] = acc[1];
+  M[5] = acc[2];
+  M[8] = acc[3];
+  M[2] = acc[3];
+  M[10] = acc[4];
+  M[12] = acc[5];
+  M[3] = acc[5];
+  M[13] = acc[6];
+  M[7] = acc[6];
+  M[14] = acc[7];
+  M[11] = acc[7];
+  M[15] = acc[8];
+  return FK_OK;
+}
+
+// M(q) for the per-sample check (kernel_abi.h, mass_sample): mass's sums with the nodes in lanes
+// where they run (mass_lanes), so equal to mass to rounding; the modal forms' is mass.
+int mass_sample_body(const double* q, const double* c, double* M) {
+  if (!lanes_here()) return mass_body(q, c, M);
+  double F = 0, G = 0, Fk[kBending] = {};
+  double acc[9] = {};
+  if (mass_lanes(q, c, F, Fk, G, acc) != FK_OK) return FK_OUT_OF_DOMAIN;
+  const int paired = kOuter - kOuter % kLanes;  // the nodes mass_lanes summed
+  const double* inner = c + kInnerTable + paired * kInner * kPointStride;
+  for (int g = paired; g < kOuter; ++g, inner += kInner * kPointStride) {
     const double* nd = c + kOuterTable + g * kOuterStride;
     if (nested<false>(inner, kInner, nd + kPairsAt, q, nullptr, F, Fk, G) != FK_OK) return FK_OUT_OF_DOMAIN;
     const double W = nd[1];
@@ -1658,6 +1758,9 @@ int fk_consistent_0x1_rigid_columns_forcing(double t, const double* q, const dou
 // [df/dq | df/du | D | M]: forcing_jacobian, mass_jacobian and mass in one scope; 4 x 16.
 int fk_consistent_0x1_jacobians(double t, const double* q, const double* u, const double* loads, const double* c, const double* a, double* JDM) { return jacobians_body(t, q, u, loads, c, a, JDM); }
 
+// M(q) for the per-sample check (optional: null means mass); 4 x 4.
+int fk_consistent_0x1_mass_sample(const double* q, const double* c, double* M) { return mass_sample_body(q, c, M); }
+
 const fk_model_info* fk_consistent_0x1_info(void) {
   static const fk_model_info info = {
       FK_ABI_VERSION,
@@ -1689,6 +1792,7 @@ const fk_model_info* fk_consistent_0x1_info(void) {
       {4, 5, 18, fk_pattern_mass_forcing},
       {4, 4, 16, fk_pattern_rigid_columns_forcing},
       {4, 16, 62, fk_pattern_jacobians},
+      {4, 4, 14, fk_pattern_mass_sample},
       fk_consistent_0x1_constants,
       fk_consistent_0x1_mass,
       fk_consistent_0x1_mass_rigid_columns,
@@ -1701,6 +1805,7 @@ const fk_model_info* fk_consistent_0x1_info(void) {
       fk_consistent_0x1_mass_forcing,
       fk_consistent_0x1_rigid_columns_forcing,
       fk_consistent_0x1_jacobians,
+      fk_consistent_0x1_mass_sample,
   };
   return &info;
 }

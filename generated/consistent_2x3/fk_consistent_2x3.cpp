@@ -737,6 +737,7 @@ const int fk_pattern_kinematics_jacobian[] = {61, 62, 64, 73, 82, 91, 100, 109, 
 const int fk_pattern_mass_forcing[] = {0, 1, 2, 3, 4, 5, 7, 8, 9, 10, 11, 12, 13, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 47, 50, 51, 52, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71};
 const int fk_pattern_rigid_columns_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31};
 const int fk_pattern_jacobians[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141, 142, 143, 144, 145, 146, 147, 148, 149, 150, 151, 152, 153, 154, 155, 156, 157, 158, 159, 160, 161, 162, 163, 164, 165, 166, 167, 168, 169, 170, 171, 172, 173, 174, 175, 176, 177, 178, 179, 180, 181, 182, 183, 184, 185, 186, 187, 188, 189, 190, 191, 192, 193, 194, 195, 196, 197, 199, 200, 201, 202, 203, 204, 205, 207, 208, 209, 210, 211, 212, 213, 214, 215, 216, 217, 218, 219, 220, 221, 222, 223, 224, 225, 226, 227, 228, 229, 230, 231, 232, 233, 234, 235, 236, 237, 239, 242, 243, 244, 246, 247, 248, 249, 250, 251, 252, 253, 254, 255};
+const int fk_pattern_mass_sample[] = {0, 1, 2, 3, 4, 5, 7, 8, 9, 10, 11, 12, 13, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 47, 50, 51, 52, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63};
 const int fk_pattern_mass_rigid_columns[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23};
 const int fk_pattern_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7};
 const int fk_pattern_forcing_jacobian[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127};
@@ -1747,6 +1748,83 @@ int outputs_lanes(const double* q, const double* u, const double* c, double& Fs,
   return FK_OK;
 }
 
+// M(q)'s node sums for the per-sample check (mass_sample) over the first kOuter - kOuter % kLanes
+// outer nodes, kLanes a step, as outputs_lanes, by the mass's own node code (mass_node's); F, Fk,
+// G come back at the last of them (the nodes left are the scalar loop's).
+int mass_lanes(const double* q, const double* c, double& Fs, double* Fks, double& Gs, double* accs) {
+  V acc[33] = {};
+  const double* inner = c + kInnerTable;
+  for (int g = 0; g + kLanes <= kOuter; g += kLanes, inner += kLanes * kInner * kPointStride) {
+    const double* row = c + kOuterTable + g * kOuterStride;
+    V nv[kOuterStride];
+    for (int j = 0; j < kOuterStride; ++j) nv[j] = fk_gather(row, kOuterStride, j);
+    const V* nd = nv;
+    V F = {}, G = {}, Fk[kBending] = {};
+    if (nested_lanes<false>(inner, nd + kPairsAt, q, nullptr, Fs, Fks, Gs, F, Fk, G) != FK_OK)
+      return FK_OUT_OF_DOMAIN;
+    const V W = nd[1];
+    V s = {};
+    V u2 = {};
+    {
+      s = fk_v(nd[2] * q[0] + nd[3] * q[1]);
+      u2 = fk_v(nd[8] * q[2] + nd[9] * q[3] + nd[10] * q[4]);
+    }
+    {
+      const auto t0 = nd[2] * c[0];
+      acc[0] = fk_v(W * nd[2] * t0 + acc[0]);
+      const auto t1 = nd[3] * c[0];
+      acc[1] = fk_v(W * nd[2] * t1 + acc[1]);
+      acc[2] = fk_v(W * nd[3] * t1 + acc[2]);
+      const auto t2 = W * t0;
+      acc[3] = fk_v(-Fk[0] * t2 + acc[3]);
+      const auto t3 = W * t1;
+      acc[4] = fk_v(-Fk[0] * t3 + acc[4]);
+      const auto t4 = Fk[0] * c[0];
+      const auto t5 = nd[8] * c[0];
+      acc[5] = fk_v(W * (Fk[0] * t4 + nd[8] * t5) + acc[5]);
+      acc[6] = fk_v(-Fk[1] * t2 + acc[6]);
+      acc[7] = fk_v(-Fk[1] * t3 + acc[7]);
+      const auto t6 = Fk[1] * c[0];
+      const auto t7 = nd[9] * c[0];
+      acc[8] = fk_v(W * (Fk[0] * t6 + nd[8] * t7) + acc[8]);
+      acc[9] = fk_v(W * (Fk[1] * t6 + nd[9] * t7) + acc[9]);
+      acc[10] = fk_v(-Fk[2] * t2 + acc[10]);
+      acc[11] = fk_v(-Fk[2] * t3 + acc[11]);
+      const auto t8 = Fk[2] * c[0];
+      const auto t9 = nd[10] * c[0];
+      acc[12] = fk_v(W * (Fk[0] * t8 + nd[8] * t9) + acc[12]);
+      acc[13] = fk_v(W * (Fk[1] * t8 + nd[9] * t9) + acc[13]);
+      acc[14] = fk_v(W * (Fk[2] * t8 + nd[10] * t9) + acc[14]);
+      acc[15] = fk_v(t2 + acc[15]);
+      acc[16] = fk_v(t3 + acc[16]);
+      const auto t10 = W * c[0];
+      acc[17] = fk_v(-Fk[0] * t10 + acc[17]);
+      acc[18] = fk_v(-Fk[1] * t10 + acc[18]);
+      acc[19] = fk_v(-Fk[2] * t10 + acc[19]);
+      acc[20] = fk_v(t10 + acc[20]);
+      acc[21] = fk_v(W * t5 + acc[21]);
+      acc[22] = fk_v(W * t7 + acc[22]);
+      acc[23] = fk_v(W * t9 + acc[23]);
+      acc[24] = fk_v(t10 + acc[24]);
+      acc[25] = fk_v(-u2 * t2 + acc[25]);
+      acc[26] = fk_v(-u2 * t3 + acc[26]);
+      const auto t11 = s * c[0];
+      const auto t12 = F * c[0];
+      const auto t13 = nd[0] * c[0];
+      const auto t14 = t11 - t12 + t13;
+      acc[27] = fk_v(W * (nd[8] * t14 + u2 * t4) + acc[27]);
+      acc[28] = fk_v(W * (nd[9] * t14 + u2 * t6) + acc[28]);
+      acc[29] = fk_v(W * (nd[10] * t14 + u2 * t8) + acc[29]);
+      acc[30] = fk_v(-u2 * t10 + acc[30]);
+      acc[31] = fk_v(W * t14 + acc[31]);
+      const auto t15 = nd[0] * c[1];
+      acc[32] = fk_v(W * (s * (t11 - F * c[1] + t15) + F * (t12 - t15) + u2 * u2 * c[0] + nd[0] * t13) + acc[32]);
+    }
+  }
+  fk_lane_sums(acc, 33, accs);
+  return FK_OK;
+}
+
 #if FK_LANES_AVX
 #pragma GCC pop_options
 #endif
@@ -1888,6 +1966,138 @@ int mass_body(const double* q, const double* c, double* M) {
   double acc[33] = {};
   const double* inner = c + kInnerTable;
   for (int g = 0; g < kOuter; ++g, inner += kInner * kPointStride) {
+    const double* nd = c + kOuterTable + g * kOuterStride;
+    if (nested<false>(inner, kInner, nd + kPairsAt, q, nullptr, F, Fk, G) != FK_OK) return FK_OUT_OF_DOMAIN;
+    const double W = nd[1];
+    double s = 0;
+    double u2 = 0;
+    {
+      s = nd[2] * q[0] + nd[3] * q[1];
+      u2 = nd[8] * q[2] + nd[9] * q[3] + nd[10] * q[4];
+    }
+    {
+      const double t0 = nd[2] * c[0];
+      acc[0] = W * nd[2] * t0 + acc[0];
+      const double t1 = nd[3] * c[0];
+      acc[1] = W * nd[2] * t1 + acc[1];
+      acc[2] = W * nd[3] * t1 + acc[2];
+      const double t2 = W * t0;
+      acc[3] = -Fk[0] * t2 + acc[3];
+      const double t3 = W * t1;
+      acc[4] = -Fk[0] * t3 + acc[4];
+      const double t4 = Fk[0] * c[0];
+      const double t5 = nd[8] * c[0];
+      acc[5] = W * (Fk[0] * t4 + nd[8] * t5) + acc[5];
+      acc[6] = -Fk[1] * t2 + acc[6];
+      acc[7] = -Fk[1] * t3 + acc[7];
+      const double t6 = Fk[1] * c[0];
+      const double t7 = nd[9] * c[0];
+      acc[8] = W * (Fk[0] * t6 + nd[8] * t7) + acc[8];
+      acc[9] = W * (Fk[1] * t6 + nd[9] * t7) + acc[9];
+      acc[10] = -Fk[2] * t2 + acc[10];
+      acc[11] = -Fk[2] * t3 + acc[11];
+      const double t8 = Fk[2] * c[0];
+      const double t9 = nd[10] * c[0];
+      acc[12] = W * (Fk[0] * t8 + nd[8] * t9) + acc[12];
+      acc[13] = W * (Fk[1] * t8 + nd[9] * t9) + acc[13];
+      acc[14] = W * (Fk[2] * t8 + nd[10] * t9) + acc[14];
+      acc[15] = t2 + acc[15];
+      acc[16] = t3 + acc[16];
+      const double t10 = W * c[0];
+      acc[17] = -Fk[0] * t10 + acc[17];
+      acc[18] = -Fk[1] * t10 + acc[18];
+      acc[19] = -Fk[2] * t10 + acc[19];
+      acc[20] = t10 + acc[20];
+      acc[21] = W * t5 + acc[21];
+      acc[22] = W * t7 + acc[22];
+      acc[23] = W * t9 + acc[23];
+      acc[24] = t10 + acc[24];
+      acc[25] = -u2 * t2 + acc[25];
+      acc[26] = -u2 * t3 + acc[26];
+      const double t11 = s * c[0];
+      const double t12 = F * c[0];
+      const double t13 = nd[0] * c[0];
+      const double t14 = t11 - t12 + t13;
+      acc[27] = W * (nd[8] * t14 + u2 * t4) + acc[27];
+      acc[28] = W * (nd[9] * t14 + u2 * t6) + acc[28];
+      acc[29] = W * (nd[10] * t14 + u2 * t8) + acc[29];
+      acc[30] = -u2 * t10 + acc[30];
+      acc[31] = W * t14 + acc[31];
+      const double t15 = nd[0] * c[1];
+      acc[32] = W * (s * (t11 - F * c[1] + t15) + F * (t12 - t15) + u2 * u2 * c[0] + nd[0] * t13) + acc[32];
+    }
+  }
+  M[0] = acc[0];
+  M[8] = acc[1];
+  M[1] = acc[1];
+  M[9] = acc[2];
+  M[16] = acc[3];
+  M[2] = acc[3];
+  M[17] = acc[4];
+  M[10] = acc[4];
+  M[18] = acc[5];
+  M[24] = acc[6];
+  M[3] = acc[6];
+  M[25] = acc[7];
+  M[11] = acc[7];
+  M[26] = acc[8];
+  M[19] = acc[8];
+  M[27] = acc[9];
+  M[32] = acc[10];
+  M[4] = acc[10];
+  M[33] = acc[11];
+  M[12] = acc[11];
+  M[34] = acc[12];
+  M[20] = acc[12];
+  M[35] = acc[13];
+  M[28] = acc[13];
+  M[36] = acc[14];
+  M[40] = acc[15];
+  M[5] = acc[15];
+  M[41] = acc[16];
+  M[13] = acc[16];
+  M[42] = acc[17];
+  M[21] = acc[17];
+  M[43] = acc[18];
+  M[29] = acc[18];
+  M[44] = acc[19];
+  M[37] = acc[19];
+  M[45] = acc[20];
+  M[50] = acc[21];
+  M[22] = acc[21];
+  M[51] = acc[22];
+  M[30] = acc[22];
+  M[52] = acc[23];
+  M[38] = acc[23];
+  M[54] = acc[24];
+  M[56] = acc[25];
+  M[7] = acc[25];
+  M[57] = acc[26];
+  M[15] = acc[26];
+  M[58] = acc[27];
+  M[23] = acc[27];
+  M[59] = acc[28];
+  M[31] = acc[28];
+  M[60] = acc[29];
+  M[39] = acc[29];
+  M[61] = acc[30];
+  M[47] = acc[30];
+  M[62] = acc[31];
+  M[55] = acc[31];
+  M[63] = acc[32];
+  return FK_OK;
+}
+
+// M(q) for the per-sample check (kernel_abi.h, mass_sample): mass's sums with the nodes in lanes
+// where they run (mass_lanes), so equal to mass to rounding; the modal forms' is mass.
+int mass_sample_body(const double* q, const double* c, double* M) {
+  if (!lanes_here()) return mass_body(q, c, M);
+  double F = 0, G = 0, Fk[kBending] = {};
+  double acc[33] = {};
+  if (mass_lanes(q, c, F, Fk, G, acc) != FK_OK) return FK_OUT_OF_DOMAIN;
+  const int paired = kOuter - kOuter % kLanes;  // the nodes mass_lanes summed
+  const double* inner = c + kInnerTable + paired * kInner * kPointStride;
+  for (int g = paired; g < kOuter; ++g, inner += kInner * kPointStride) {
     const double* nd = c + kOuterTable + g * kOuterStride;
     if (nested<false>(inner, kInner, nd + kPairsAt, q, nullptr, F, Fk, G) != FK_OK) return FK_OUT_OF_DOMAIN;
     const double W = nd[1];
@@ -3127,6 +3337,9 @@ int fk_consistent_2x3_rigid_columns_forcing(double t, const double* q, const dou
 // [df/dq | df/du | D | M]: forcing_jacobian, mass_jacobian and mass in one scope; 8 x 32.
 int fk_consistent_2x3_jacobians(double t, const double* q, const double* u, const double* loads, const double* c, const double* a, double* JDM) { return jacobians_body(t, q, u, loads, c, a, JDM); }
 
+// M(q) for the per-sample check (optional: null means mass); 8 x 8.
+int fk_consistent_2x3_mass_sample(const double* q, const double* c, double* M) { return mass_sample_body(q, c, M); }
+
 const fk_model_info* fk_consistent_2x3_info(void) {
   static const fk_model_info info = {
       FK_ABI_VERSION,
@@ -3158,6 +3371,7 @@ const fk_model_info* fk_consistent_2x3_info(void) {
       {8, 9, 66, fk_pattern_mass_forcing},
       {8, 4, 32, fk_pattern_rigid_columns_forcing},
       {8, 32, 250, fk_pattern_jacobians},
+      {8, 8, 58, fk_pattern_mass_sample},
       fk_consistent_2x3_constants,
       fk_consistent_2x3_mass,
       fk_consistent_2x3_mass_rigid_columns,
@@ -3170,6 +3384,7 @@ const fk_model_info* fk_consistent_2x3_info(void) {
       fk_consistent_2x3_mass_forcing,
       fk_consistent_2x3_rigid_columns_forcing,
       fk_consistent_2x3_jacobians,
+      fk_consistent_2x3_mass_sample,
   };
   return &info;
 }

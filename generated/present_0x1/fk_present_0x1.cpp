@@ -47,6 +47,7 @@ const int fk_pattern_outputs[] = {0, 1, 2, 3, 4, 5, 6};
 const int fk_pattern_mass_forcing[] = {0, 2, 3, 4, 5, 7, 8, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19};
 const int fk_pattern_rigid_columns_forcing[] = {0, 1, 3, 4, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
 const int fk_pattern_jacobians[] = {0, 2, 3, 12, 13, 14, 15, 17, 20, 22, 23, 24, 25, 27, 28, 29, 30, 31, 32, 33, 35, 48, 50, 51, 52, 53, 55, 56, 58, 59, 60, 61, 62, 63};
+const int fk_pattern_mass_sample[] = {0, 2, 3, 4, 5, 7, 8, 10, 11, 12, 13, 14, 15};
 
 }  // namespace
 
@@ -379,6 +380,28 @@ int fk_present_0x1_jacobians(double t, const double* q, const double* u, const d
   return FK_OK;
 }
 
+// M(q) for the per-sample check (optional: null means mass); 4 x 4. Returns FK_OK.
+int fk_present_0x1_mass_sample(const double* q, const double* c, double* M) {
+  (void)q;
+  (void)c;
+  (void)M;
+  M[0] = c[0];
+  M[2] = c[1];
+  M[3] = c[2];
+  M[4] = -q[0] * c[3];
+  M[5] = c[4];
+  const double t0 = -q[0] * c[1];
+  M[7] = t0;
+  M[8] = c[1];
+  M[10] = c[4];
+  M[11] = c[5];
+  M[12] = c[2];
+  M[13] = t0;
+  M[14] = c[5];
+  M[15] = c[6];
+  return FK_OK;
+}
+
 const fk_model_info* fk_present_0x1_info(void) {
   static const fk_model_info info = {
       FK_ABI_VERSION,
@@ -410,6 +433,7 @@ const fk_model_info* fk_present_0x1_info(void) {
       {4, 5, 17, fk_pattern_mass_forcing},
       {4, 4, 14, fk_pattern_rigid_columns_forcing},
       {4, 16, 34, fk_pattern_jacobians},
+      {4, 4, 13, fk_pattern_mass_sample},
       fk_present_0x1_constants,
       fk_present_0x1_mass,
       fk_present_0x1_mass_rigid_columns,
@@ -422,6 +446,7 @@ const fk_model_info* fk_present_0x1_info(void) {
       fk_present_0x1_mass_forcing,
       fk_present_0x1_rigid_columns_forcing,
       fk_present_0x1_jacobians,
+      fk_present_0x1_mass_sample,
   };
   return &info;
 }

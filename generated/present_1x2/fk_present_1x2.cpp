@@ -72,6 +72,7 @@ const int fk_pattern_outputs[] = {0, 1, 2, 3, 4, 5, 6};
 const int fk_pattern_mass_forcing[] = {0, 3, 7, 8, 10, 11, 13, 14, 16, 17, 18, 19, 20, 21, 23, 25, 26, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41};
 const int fk_pattern_rigid_columns_forcing[] = {0, 1, 2, 3, 5, 7, 8, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23};
 const int fk_pattern_jacobians[] = {0, 3, 5, 7, 8, 10, 11, 13, 14, 16, 17, 30, 31, 32, 33, 34, 35, 37, 38, 40, 41, 42, 45, 48, 51, 55, 56, 58, 59, 60, 61, 62, 63, 65, 66, 67, 68, 69, 70, 71, 73, 74, 76, 77, 78, 79, 80, 81, 83, 84, 85, 86, 87, 89, 108, 111, 115, 116, 118, 119, 121, 122, 124, 125, 126, 127, 128, 129, 131, 133, 134, 136, 137, 138, 139, 140, 141, 142, 143};
+const int fk_pattern_mass_sample[] = {0, 3, 7, 8, 10, 11, 13, 14, 16, 17, 18, 19, 20, 21, 23, 25, 26, 28, 29, 30, 31, 32, 33, 34, 35};
 
 }  // namespace
 
@@ -725,6 +726,41 @@ int fk_present_1x2_jacobians(double t, const double* q, const double* u, const d
   return FK_OK;
 }
 
+// M(q) for the per-sample check (optional: null means mass); 6 x 6. Returns FK_OK.
+int fk_present_1x2_mass_sample(const double* q, const double* c, double* M) {
+  (void)q;
+  (void)c;
+  (void)M;
+  M[0] = c[0];
+  M[3] = c[1];
+  M[7] = c[2];
+  M[8] = c[3];
+  M[10] = c[4];
+  M[11] = c[5];
+  M[13] = c[3];
+  M[14] = c[6];
+  M[16] = c[7];
+  M[17] = c[8];
+  M[18] = c[1];
+  M[19] = -(q[1] * c[9] + q[2] * c[10]);
+  M[20] = -(q[1] * c[10] + q[2] * c[11]);
+  M[21] = c[12];
+  const double t0 = -(q[1] * c[4] + q[2] * c[7]);
+  M[23] = t0;
+  M[25] = c[4];
+  M[26] = c[7];
+  M[28] = c[12];
+  const double t1 = q[0] * c[1] + c[13];
+  M[29] = t1;
+  M[30] = -(q[1] * c[14] + q[2] * c[15]);
+  M[31] = q[0] * c[14] + c[5];
+  M[32] = q[0] * c[15] + c[8];
+  M[33] = t0;
+  M[34] = t1;
+  M[35] = q[0] * c[16] + c[17];
+  return FK_OK;
+}
+
 const fk_model_info* fk_present_1x2_info(void) {
   static const fk_model_info info = {
       FK_ABI_VERSION,
@@ -756,6 +792,7 @@ const fk_model_info* fk_present_1x2_info(void) {
       {6, 7, 31, fk_pattern_mass_forcing},
       {6, 4, 21, fk_pattern_rigid_columns_forcing},
       {6, 24, 79, fk_pattern_jacobians},
+      {6, 6, 25, fk_pattern_mass_sample},
       fk_present_1x2_constants,
       fk_present_1x2_mass,
       fk_present_1x2_mass_rigid_columns,
@@ -768,6 +805,7 @@ const fk_model_info* fk_present_1x2_info(void) {
       fk_present_1x2_mass_forcing,
       fk_present_1x2_rigid_columns_forcing,
       fk_present_1x2_jacobians,
+      fk_present_1x2_mass_sample,
   };
   return &info;
 }

@@ -424,6 +424,7 @@ std::map<std::string, std::string> kernel_row_values(const KernelRow& row, int n
 std::vector<std::pair<int, int>> combined_kernel_parts(int kernel, int n) {
   switch (kernel) {
     case FK_KERNEL_mass_forcing: return {{FK_KERNEL_mass, 0}, {FK_KERNEL_forcing, n}};
+    case FK_KERNEL_mass_sample: return {{FK_KERNEL_mass, 0}};
     case FK_KERNEL_rigid_columns_forcing: return {{FK_KERNEL_mass_rigid_columns, 0}, {FK_KERNEL_forcing, 3}};
     case FK_KERNEL_jacobians:
       return {{FK_KERNEL_forcing_jacobian, 0}, {FK_KERNEL_mass_jacobian, 2 * n}, {FK_KERNEL_mass, 3 * n}};

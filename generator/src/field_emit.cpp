@@ -1223,6 +1223,9 @@ void FieldSetEmitter::emit_outputs() {
   value("outputs_densities") = block("outputs", e, "    ");
   value("outputs_fields_lanes") = lane_text(value("outputs_fields"));
   value("outputs_densities_lanes") = lane_text(value("outputs_densities"));
+  // mass_sample (the template): the mass's sums in lanes, or the modal forms' mass.
+  values_.lists["modal_mass_sample"];
+  if (modal_) values_.lists["modal_mass_sample"].push_back({});
   // Right end: u2(L), u1(L) = s(L) - F(L); momenta in N; angular momentum about O*.
   ex u2L = 0, sL = 0;
   for (int i = 0; i < m_; ++i) sL += stretch_at_L_[i] * d_.q1[i];

@@ -26,6 +26,8 @@ std::vector<KernelDescription> kernel_table(const fk_model_info& info) {
 void call_kernel(const fk_model_info& info, fk_kernel id, const KernelArguments& in, double* out) {
   const double t = in.t;
   const double *q = in.q, *u = in.u, *loads = in.loads, *p = in.p, *c = in.c, *a = in.a;
+  // The optional row (kernel_abi.h): a set without it gives M by mass.
+  if (id == FK_KERNEL_mass_sample && !info.mass_sample) id = FK_KERNEL_mass;
   switch (id) {
 #define FK_CALL(name, type, params, args, rows, cols, description) \
   case FK_KERNEL_##name:                                             \
@@ -75,7 +77,9 @@ void check_kernel_set(const fk_model_info& info) {
     throw KernelError("kernel set " + model + " has ABI version " + std::to_string(info.abi_version) +
                       ", expected " + std::to_string(FK_ABI_VERSION));
   bool functions = true;
-#define FK_HAS(name, type, params, args, rows, cols, description) functions = functions && info.name != nullptr;
+  // Every row but the optional mass_sample (kernel_abi.h), which the runtime replaces by mass.
+#define FK_HAS(name, type, params, args, rows, cols, description) \
+  functions = functions && (info.name != nullptr || FK_KERNEL_##name == FK_KERNEL_mass_sample);
   FK_KERNEL_TABLE(FK_HAS)
 #undef FK_HAS
   if (!functions) throw KernelError("kernel set " + model + " lacks a kernel of the ABI's table");

@@ -891,10 +891,13 @@ int ModalSystem::check_conditioning(double t, const double* y, double* det_ratio
   if (!values) {
     // The floor cleared by the bound (with a factor 2 for the rounding of both figures) is the
     // floor cleared by the estimate, which is never below the bound: no estimate needed. Else the
-    // estimate decides, as with the column.
-    if (const int s = info_.mass(y, c_.data(), M_.data()); s != FK_OK) {
+    // estimate decides, as with the column. M by the set's per-sample kernel (in lanes), else by
+    // mass (kernel_abi.h: the optional row); either is M(q) to rounding.
+    const fk_kernel sample_mass = info_.mass_sample ? FK_KERNEL_mass_sample : FK_KERNEL_mass;
+    const fk_mass_fn mass = info_.mass_sample ? info_.mass_sample : info_.mass;
+    if (const int s = mass(y, c_.data(), M_.data()); s != FK_OK) {
       *det_ratio = *rcond = std::numeric_limits<double>::quiet_NaN();
-      return kernel_failed(FK_KERNEL_mass, s, t);
+      return kernel_failed(sample_mass, s, t);
     }
     // A symmetric M (present-sym, the field models) first by its L D L^T, the cheapest bound.
     double det = 0;

@@ -658,6 +658,41 @@ TEST_P(FieldKernels, OutputsAreTheMassMatrixsEnergyAndMomenta) {
   }
 }
 
+// mass_sample (kernel_abi.h, the per-sample check's M: mass's sums with the nodes in lanes) is
+// M(q) to rounding, entry by entry and on the same pattern; and a set without the optional row is
+// a valid set whose mass_sample is mass (docs/kernel_bench.md, "The per-sample cost of a modal run").
+TEST_P(FieldKernels, MassSampleIsTheMassToRounding) {
+  const Bound b(GetParam(), kBeam);
+  ASSERT_NE(b.info, nullptr) << GetParam();
+  ASSERT_NE(b.info->mass_sample, nullptr) << GetParam();
+  const fk_pattern &ps = b.info->mass_sample_pattern, &pm = b.info->mass_pattern;
+  ASSERT_EQ(ps.nnz, pm.nnz) << GetParam();
+  for (int i = 0; i < ps.nnz; ++i) EXPECT_EQ(ps.index[i], pm.index[i]) << GetParam();
+  std::mt19937 rng(41u);
+  const int n = b.n;
+  for (int trial = 0; trial < 4; ++trial) {
+    const State s = random_state(b, rng, 0.5 + trial);
+    const Eigen::MatrixXd M = b.mass(s.q);
+    Eigen::MatrixXd Ms = Eigen::MatrixXd::Zero(n, n);  // a kernel writes its pattern's entries
+    ASSERT_EQ(b.info->mass_sample(s.q.data(), b.c.data(), Ms.data()), FK_OK) << GetParam();
+    const double scale = M.cwiseAbs().maxCoeff();
+    for (int k = 0; k < n * n; ++k)
+      EXPECT_NEAR(Ms.data()[k], M.data()[k], 1e-13 * scale) << GetParam() << " entry " << k;
+  }
+  fk_model_info without = *b.info;
+  without.mass_sample = nullptr;
+  EXPECT_NO_THROW(flexkane::check_kernel_set(without)) << GetParam();
+  const State s = random_state(b, rng, 1.0);
+  flexkane::KernelArguments in;
+  in.q = s.q.data();
+  in.c = b.c.data();
+  Eigen::MatrixXd Mn = Eigen::MatrixXd::Zero(n, n);
+  flexkane::call_kernel(without, FK_KERNEL_mass_sample, in, Mn.data());
+  EXPECT_EQ((Mn - b.mass(s.q)).cwiseAbs().maxCoeff(), 0.0) << GetParam();
+  without.mass = nullptr;
+  EXPECT_THROW(flexkane::check_kernel_set(without), flexkane::KernelError) << GetParam();
+}
+
 INSTANTIATE_TEST_SUITE_P(Shipped, FieldKernels, ::testing::ValuesIn(kSets),
                          [](const auto& info) { return info.param; });
 

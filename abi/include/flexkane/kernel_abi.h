@@ -33,6 +33,11 @@
  * single kernels' outputs side by side ([M | f] is n x (n + 1), column n holding f) and equals
  * them to rounding. The single kernels stay for callers that need one output.
  * (ABI 3 added them; ABI 2 had the single kernels only.)
+ *
+ * mass_sample is M(q) for the runtime's per-sample conditioning check only: equal to mass to
+ * rounding (another summation order, e.g. SIMD lanes). It is the one optional row: a set may
+ * leave its function null, and the runtime then calls mass. Set-up, linearization and the
+ * integration always call mass, so a set's dynamics do not depend on this row. (ABI 4 added it.)
  */
 #ifndef FLEXKANE_KERNEL_ABI_H
 #define FLEXKANE_KERNEL_ABI_H
@@ -41,7 +46,7 @@
 extern "C" {
 #endif
 
-#define FK_ABI_VERSION 3
+#define FK_ABI_VERSION 4
 
 /* A kernel's return value. */
 #define FK_OK 0            /* the output is valid */
@@ -175,7 +180,9 @@ typedef int (*fk_jacobians_fn)(double t, const double* q, const double* u, const
     (double t, const double* q, const double* u, const double* loads, const double* c, const double* a, \
      double* JDM),                                                                                   \
     (t, q, u, loads, c, a, out), n, 4 * n,                                                           \
-    "[df/dq | df/du | D | M]: forcing_jacobian, mass_jacobian and mass in one scope")
+    "[df/dq | df/du | D | M]: forcing_jacobian, mass_jacobian and mass in one scope")             \
+  X(mass_sample, fk_mass_fn, (const double* q, const double* c, double* M), (q, c, out), n, n,       \
+    "M(q) for the per-sample check (optional: null means mass)")
 
 /* FK_KERNEL_constants, FK_KERNEL_mass, ...: a kernel's row number. */
 #define FK_KERNEL_ENUMERATOR(name, type, params, args, rows, cols, description) FK_KERNEL_##name,
