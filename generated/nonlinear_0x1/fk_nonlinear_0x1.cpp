@@ -100,6 +100,7 @@ const int fk_pattern_kinematics_jacobian[] = {13, 14, 16, 21, 22, 25, 26, 31};
 const int fk_pattern_mass_forcing[] = {0, 1, 2, 3, 4, 5, 7, 8, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19};
 const int fk_pattern_rigid_columns_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
 const int fk_pattern_jacobians[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 55, 56, 58, 59, 60, 61, 62, 63};
+const int fk_pattern_mass_sample[] = {0, 1, 2, 3, 4, 5, 7, 8, 10, 11, 12, 13, 14, 15};
 const int fk_pattern_mass_rigid_columns[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11};
 const int fk_pattern_forcing[] = {0, 1, 2, 3};
 const int fk_pattern_forcing_jacobian[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31};
@@ -864,6 +865,122 @@ int mass_forcing_lanes(const double* q, const double* u, const double* c, double
   return FK_OK;
 }
 
+// outputs' node sums (kinetic energy, momentum a1, a2, angular momentum about O, strain energy)
+// over the first kOuter - kOuter % kLanes outer nodes, kLanes a step, as mass_forcing_lanes; F, Fk,
+// G come back at the last of them (the nodes left and the last panel are the scalar loop's).
+int outputs_lanes(const double* q, const double* u, const double* c, double& Fs, double* Fks, double& Gs,
+                  double* accs) {
+  V acc[5] = {};
+  const double* inner = c + kInnerTable;
+  for (int g = 0; g + kLanes <= kOuter; g += kLanes, inner += kLanes * kInner * kPointStride) {
+    const double* row = c + kOuterTable + g * kOuterStride;
+    V nv[kOuterStride];
+    for (int j = 0; j < kOuterStride; ++j) nv[j] = fk_gather(row, kOuterStride, j);
+    const V* nd = nv;
+    V F = {}, G = {}, Fk[kBending] = {};
+    if (nested_lanes<false>(inner, nd + kPairsAt, q, nullptr, Fs, Fks, Gs, F, Fk, G) != FK_OK)
+      return FK_OUT_OF_DOMAIN;
+    const V W = nd[1];
+    V s = {};
+    V s1 = {};
+    V s2 = {};
+    V u2 = {};
+    V w = {};
+    V w2 = {};
+    V sd = {};
+    V u2d = {};
+    V Fd = {};
+    {
+      u2 = fk_v(nd[2] * q[0]);
+      w = fk_v(nd[3] * q[0]);
+      w2 = fk_v(nd[4] * q[0]);
+      u2d = fk_v(nd[2] * u[0]);
+      Fd = fk_v(Fk[0] * u[0]);
+    }
+    const auto cw = 1.0 - w * w;
+    if (fk_out(cw)) return FK_OUT_OF_DOMAIN;
+    const auto sq = fk_sqrt(cw), isq = 1.0 / sq;
+    (void)sq;
+    (void)isq;
+    V rr = {};
+    {
+      rr = fk_v(s1 * (s1 + sq * 2.0) + w * w + sq * sq);
+    }
+    const auto nrm = fk_sqrt(rr), inrm = 1.0 / nrm;
+    (void)nrm;
+    (void)inrm;
+    {
+      const auto t0 = F * c[0];
+      const auto t1 = nd[0] * c[0];
+      const auto t2 = -t0 + t1;
+      const auto t3 = s * c[0];
+      const auto t4 = t3 + t2;
+      const auto t5 = u[1] * c[0];
+      const auto t6 = sd * c[0];
+      const auto t7 = Fd * c[0];
+      const auto t8 = u[2] * t4 + u2 * (-t5 - t6 + t7) + u2d * t4;
+      const auto t9 = -t7;
+      const auto t10 = t6 + t9;
+      const auto t11 = u2d * c[0];
+      acc[0] = fk_v(W * (u[3] * (u[3] * (s * (s * c[24] + t2) + F * (F * c[24] - t1) + u2 * u2 * c[24] + nd[0] * nd[0] * c[24]) + t8) + u[1] * (u[1] * c[24] + t10) + u[2] * (u[2] * c[24] + t11) + sd * (sd * c[24] + t9) + u2d * u2d * c[24] + Fd * Fd * c[24]) + acc[0]);
+      const auto t12 = u2 * c[0];
+      acc[1] = fk_v(W * (t5 - u[3] * t12 + t10) + acc[1]);
+      acc[2] = fk_v(W * (u[3] * t4 + u[2] * c[0] + t11) + acc[2]);
+      const auto t13 = nd[0] * c[1];
+      acc[3] = fk_v(W * (u[3] * (s * (t3 - F * c[1] + t13) + F * (t0 - t13) + u2 * t12 + nd[0] * t1) + t8) + acc[3]);
+      const auto t14 = s1 * c[5];
+      const auto t15 = sq * c[5];
+      acc[4] = fk_v(W * (inrm * inrm * inrm * inrm * (w2 * (w * (w * isq * (w2 * (t14 + w * w * isq * c[25] + t15) - s2 * w * c[5]) - s2 * (t14 + t15)) + w2 * (s1 * (s1 * c[25] + t15) + sq * sq * c[25])) + s2 * s2 * w * w * c[25]) + nrm * (nrm * c[26] - c[7]) + c[26]) + acc[4]);
+    }
+  }
+  fk_lane_sums(acc, 5, accs);
+  return FK_OK;
+}
+
+// M(q)'s node sums for the per-sample check (mass_sample) over the first kOuter - kOuter % kLanes
+// outer nodes, kLanes a step, as outputs_lanes, by the mass's own node code (mass_node's); F, Fk,
+// G come back at the last of them (the nodes left are the scalar loop's).
+int mass_lanes(const double* q, const double* c, double& Fs, double* Fks, double& Gs, double* accs) {
+  V acc[9] = {};
+  const double* inner = c + kInnerTable;
+  for (int g = 0; g + kLanes <= kOuter; g += kLanes, inner += kLanes * kInner * kPointStride) {
+    const double* row = c + kOuterTable + g * kOuterStride;
+    V nv[kOuterStride];
+    for (int j = 0; j < kOuterStride; ++j) nv[j] = fk_gather(row, kOuterStride, j);
+    const V* nd = nv;
+    V F = {}, G = {}, Fk[kBending] = {};
+    if (nested_lanes<false>(inner, nd + kPairsAt, q, nullptr, Fs, Fks, Gs, F, Fk, G) != FK_OK)
+      return FK_OUT_OF_DOMAIN;
+    const V W = nd[1];
+    V s = {};
+    V u2 = {};
+    {
+      u2 = fk_v(nd[2] * q[0]);
+    }
+    {
+      const auto t0 = Fk[0] * c[0];
+      const auto t1 = nd[2] * c[0];
+      acc[0] = fk_v(W * (Fk[0] * t0 + nd[2] * t1) + acc[0]);
+      const auto t2 = W * c[0];
+      acc[1] = fk_v(-Fk[0] * t2 + acc[1]);
+      acc[2] = fk_v(t2 + acc[2]);
+      acc[3] = fk_v(W * t1 + acc[3]);
+      acc[4] = fk_v(t2 + acc[4]);
+      const auto t3 = s * c[0];
+      const auto t4 = F * c[0];
+      const auto t5 = nd[0] * c[0];
+      const auto t6 = t3 - t4 + t5;
+      acc[5] = fk_v(W * (nd[2] * t6 + u2 * t0) + acc[5]);
+      acc[6] = fk_v(-u2 * t2 + acc[6]);
+      acc[7] = fk_v(W * t6 + acc[7]);
+      const auto t7 = nd[0] * c[1];
+      acc[8] = fk_v(W * (s * (t3 - F * c[1] + t7) + F * (t4 - t7) + u2 * u2 * c[0] + nd[0] * t5) + acc[8]);
+    }
+  }
+  fk_lane_sums(acc, 9, accs);
+  return FK_OK;
+}
+
 #if FK_LANES_AVX
 #pragma GCC pop_options
 #endif
@@ -964,6 +1081,61 @@ int mass_body(const double* q, const double* c, double* M) {
   double acc[9] = {};
   const double* inner = c + kInnerTable;
   for (int g = 0; g < kOuter; ++g, inner += kInner * kPointStride) {
+    const double* nd = c + kOuterTable + g * kOuterStride;
+    if (nested<false>(inner, kInner, nd + kPairsAt, q, nullptr, F, Fk, G) != FK_OK) return FK_OUT_OF_DOMAIN;
+    const double W = nd[1];
+    double s = 0;
+    double u2 = 0;
+    {
+      u2 = nd[2] * q[0];
+    }
+    {
+      const double t0 = Fk[0] * c[0];
+      const double t1 = nd[2] * c[0];
+      acc[0] = W * (Fk[0] * t0 + nd[2] * t1) + acc[0];
+      const double t2 = W * c[0];
+      acc[1] = -Fk[0] * t2 + acc[1];
+      acc[2] = t2 + acc[2];
+      acc[3] = W * t1 + acc[3];
+      acc[4] = t2 + acc[4];
+      const double t3 = s * c[0];
+      const double t4 = F * c[0];
+      const double t5 = nd[0] * c[0];
+      const double t6 = t3 - t4 + t5;
+      acc[5] = W * (nd[2] * t6 + u2 * t0) + acc[5];
+      acc[6] = -u2 * t2 + acc[6];
+      acc[7] = W * t6 + acc[7];
+      const double t7 = nd[0] * c[1];
+      acc[8] = W * (s * (t3 - F * c[1] + t7) + F * (t4 - t7) + u2 * u2 * c[0] + nd[0] * t5) + acc[8];
+    }
+  }
+  M[0] = acc[0];
+  M[4] = acc[1];
+  M[1] = acc[1];
+  M[5] = acc[2];
+  M[8] = acc[3];
+  M[2] = acc[3];
+  M[10] = acc[4];
+  M[12] = acc[5];
+  M[3] = acc[5];
+  M[13] = acc[6];
+  M[7] = acc[6];
+  M[14] = acc[7];
+  M[11] = acc[7];
+  M[15] = acc[8];
+  return FK_OK;
+}
+
+// M(q) for the per-sample check (kernel_abi.h, mass_sample): mass's sums with the nodes in lanes
+// where they run (mass_lanes), so equal to mass to rounding; the modal forms' is mass.
+int mass_sample_body(const double* q, const double* c, double* M) {
+  if (!lanes_here()) return mass_body(q, c, M);
+  double F = 0, G = 0, Fk[kBending] = {};
+  double acc[9] = {};
+  if (mass_lanes(q, c, F, Fk, G, acc) != FK_OK) return FK_OUT_OF_DOMAIN;
+  const int paired = kOuter - kOuter % kLanes;  // the nodes mass_lanes summed
+  const double* inner = c + kInnerTable + paired * kInner * kPointStride;
+  for (int g = paired; g < kOuter; ++g, inner += kInner * kPointStride) {
     const double* nd = c + kOuterTable + g * kOuterStride;
     if (nested<false>(inner, kInner, nd + kPairsAt, q, nullptr, F, Fk, G) != FK_OK) return FK_OUT_OF_DOMAIN;
     const double W = nd[1];
@@ -1456,11 +1628,17 @@ int kinematics_jacobian_body(const double* q, const double* u, double* J) {
 
 // FK_OUTPUT_*: tip_lateral, tip_axial, momentum n1, n2, angular momentum, kinetic, strain energy;
 // the integrals by the same rule as M and f (so that the conserved quantities are these).
+// The nodes in lanes where they run (outputs_lanes), as mass_forcing.
 int outputs_body(const double* q, const double* u, const double* c, double* out) {
   double F = 0, G = 0, Fk[kBending] = {};
   double acc[5] = {};  // kinetic energy, momentum a1, a2, angular momentum about O, strain energy
-  const double* inner = c + kInnerTable;
-  for (int g = 0; g < kOuter; ++g, inner += kInner * kPointStride) {
+  int paired = 0;      // the nodes outputs_lanes summed
+  if (lanes_here()) {
+    if (outputs_lanes(q, u, c, F, Fk, G, acc) != FK_OK) return FK_OUT_OF_DOMAIN;
+    paired = kOuter - kOuter % kLanes;
+  }
+  const double* inner = c + kInnerTable + paired * kInner * kPointStride;
+  for (int g = paired; g < kOuter; ++g, inner += kInner * kPointStride) {
     const double* nd = c + kOuterTable + g * kOuterStride;
     if (nested<false>(inner, kInner, nd + kPairsAt, q, nullptr, F, Fk, G) != FK_OK) return FK_OUT_OF_DOMAIN;
     const double W = nd[1];
@@ -1820,6 +1998,9 @@ int fk_nonlinear_0x1_rigid_columns_forcing(double t, const double* q, const doub
 // [df/dq | df/du | D | M]: forcing_jacobian, mass_jacobian and mass in one scope; 4 x 16.
 int fk_nonlinear_0x1_jacobians(double t, const double* q, const double* u, const double* loads, const double* c, const double* a, double* JDM) { return jacobians_body(t, q, u, loads, c, a, JDM); }
 
+// M(q) for the per-sample check (optional: null means mass); 4 x 4.
+int fk_nonlinear_0x1_mass_sample(const double* q, const double* c, double* M) { return mass_sample_body(q, c, M); }
+
 const fk_model_info* fk_nonlinear_0x1_info(void) {
   static const fk_model_info info = {
       FK_ABI_VERSION,
@@ -1851,6 +2032,7 @@ const fk_model_info* fk_nonlinear_0x1_info(void) {
       {4, 5, 18, fk_pattern_mass_forcing},
       {4, 4, 16, fk_pattern_rigid_columns_forcing},
       {4, 16, 62, fk_pattern_jacobians},
+      {4, 4, 14, fk_pattern_mass_sample},
       fk_nonlinear_0x1_constants,
       fk_nonlinear_0x1_mass,
       fk_nonlinear_0x1_mass_rigid_columns,
@@ -1863,6 +2045,7 @@ const fk_model_info* fk_nonlinear_0x1_info(void) {
       fk_nonlinear_0x1_mass_forcing,
       fk_nonlinear_0x1_rigid_columns_forcing,
       fk_nonlinear_0x1_jacobians,
+      fk_nonlinear_0x1_mass_sample,
   };
   return &info;
 }
