@@ -21,7 +21,6 @@ using RunMap = std::map<std::pair<int, int>, RunResult>;
 
 // The searches run their trials keeping what a stop request (SIGINT, SIGTERM) leaves: a trial it
 // ended stops the search there, and that trial's history so far is what the command writes.
-bool stopped(const RunResult& r) { return r.failure == to_string(FailureKind::interrupted); }
 std::string stop_note(const std::string& what, const RunResult& r) { return what + " was " + r.reason; }  // "... at t = T s"
 
 // Whether the search ends at the current set, given what its larger neighbours said (all_ok:
@@ -88,7 +87,7 @@ ModeChoice search_modes(const Scene& scene, double tol, const SimulateOptions& o
   };
   while (!choice.interrupted) {
     const RunResult& here = run(s, b);
-    if (stopped(here)) {
+    if (was_interrupted(here)) {
       interrupted(s, b, here);
       break;
     }
@@ -108,7 +107,7 @@ ModeChoice search_modes(const Scene& scene, double tol, const SimulateOptions& o
         continue;
       }
       const RunResult& other = run(ns, nb);
-      if (stopped(other)) {
+      if (was_interrupted(other)) {
         interrupted(ns, nb, other);
         break;
       }
@@ -167,14 +166,16 @@ TreatmentChoice compare_treatments(const Scene& scene, double tol, const Simulat
   dynamic.stretch_treatment = StretchTreatment::dynamic;
   condensed.stretch_treatment = StretchTreatment::quasi_static;
   RunResult d = simulate_modal(dynamic, o);
-  RunResult q = stopped(d) ? RunResult{} : simulate_modal(condensed, o);
+  RunResult q = was_interrupted(d) ? RunResult{} : simulate_modal(condensed, o);
   c.cpu_dynamic = d.cpu_s;
   c.cpu_quasi_static = q.cpu_s;
-  if (stopped(d) || stopped(q)) {
+  if (was_interrupted(d) || was_interrupted(q)) {
     c.interrupted = true;
-    c.treatment = stopped(d) ? StretchTreatment::dynamic : StretchTreatment::quasi_static;
-    c.why = "not chosen: " + stop_note(stopped(d) ? "the dynamic run" : "the condensed run", stopped(d) ? d : q);
-    if (stop) *stop = std::move(stopped(d) ? d : q);
+    const bool dynamic_stopped = was_interrupted(d);
+    c.treatment = dynamic_stopped ? StretchTreatment::dynamic : StretchTreatment::quasi_static;
+    c.why = "not chosen: " +
+            stop_note(dynamic_stopped ? "the dynamic run" : "the condensed run", dynamic_stopped ? d : q);
+    if (stop) *stop = std::move(dynamic_stopped ? d : q);
     return c;
   }
   if (!q.ok) {

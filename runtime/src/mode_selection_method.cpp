@@ -40,11 +40,6 @@ constexpr double kNewtonRtol = 1e-6, kNewtonAtol = 1e-8;
 std::string set_name(int stretch, int bending) {
   return std::to_string(stretch) + "x" + std::to_string(bending);
 }
-bool stopped(const RunResult& r) { return r.failure == to_string(FailureKind::interrupted); }
-double difference(const RunResult& a, const RunResult& b) {
-  const RunDifference d = compare_runs(a, b);
-  return std::max(d.tip_max, d.trajectory_max);
-}
 
 // A stop request inside a run: the search ends there, keeping the run.
 struct Stop {
@@ -88,7 +83,7 @@ class Runs {
     if (auto it = runs_.find(key); it != runs_.end()) return it->second;
     Scene sc = scene_for(m, s, b, h);
     RunResult r = simulate_modal(sc, options_);
-    if (stopped(r)) throw Stop{sc, std::move(r)};
+    if (was_interrupted(r)) throw Stop{sc, std::move(r)};
     return runs_.emplace(key, std::move(r)).first->second;
   }
   Stepper stepper_of(const Scene& sc) const {
@@ -128,10 +123,10 @@ const RunResult& reference_tier(Runs& runs, const ReferenceTier& t, MethodSelect
   if (h > 0) {
     const RunResult& coarse = runs.run(Method::nonlinear, t.stretch, t.bending, 2 * h);
     // Second order: the error at h is a third of its difference from the run at 2h.
-    sel.reference_step_error = coarse.ok ? difference(coarse, hi) / 3 : NAN;
+    sel.reference_step_error = coarse.ok ? largest_difference(coarse, hi) / 3 : NAN;
   }
   if (lo.ok && std::isfinite(sel.reference_step_error)) {
-    sel.reference_mode_error = kReferenceShare * difference(lo, hi);
+    sel.reference_mode_error = kReferenceShare * largest_difference(lo, hi);
     sel.reference_error = sel.reference_mode_error + sel.reference_step_error;
     sel.reference_checked = true;
     why << " is the reference; its own error is estimated at " << sel.reference_error
@@ -202,7 +197,7 @@ std::size_t candidate(Search& se, Method m, int s, int b, double h) {
   } else if (!se.reference.ok) {
     c.note = "the reference failed";
   } else {
-    c.reference_difference = difference(r, se.reference);
+    c.reference_difference = largest_difference(r, se.reference);
     c.error = c.reference_difference + se.reference_error;
     if (c.error <= se.tol) se.cheapest = std::min(se.cheapest, c.cpu_s);
   }

@@ -122,6 +122,13 @@ RunDifference compare_runs(const RunResult& a, const RunResult& b) {
   return d;
 }
 
+double largest_difference(const RunResult& a, const RunResult& b) {
+  const RunDifference d = compare_runs(a, b);
+  return std::max(d.tip_max, d.trajectory_max);
+}
+
+bool was_interrupted(const RunResult& r) { return r.failure == to_string(FailureKind::interrupted); }
+
 double max_tip_distance(const RunResult& a, const RunResult& b, double L) {
   auto tip = [L](const RunResult& r, std::size_t i) {
     const auto& row = r.history.rows[i];

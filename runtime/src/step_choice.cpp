@@ -23,13 +23,6 @@ constexpr int kHalvings = 7;
 constexpr double kOrderRatio = 4.0;
 constexpr double kLeastRatio = 1.5;
 
-bool probe_stopped(const RunResult& r) { return r.failure == to_string(FailureKind::interrupted); }
-
-double largest_difference(const RunResult& a, const RunResult& b) {
-  const RunDifference d = compare_runs(a, b);
-  return std::max(d.tip_max, d.trajectory_max);
-}
-
 }  // namespace
 
 std::string stepper_refusal(const Scene& scene, Stepper stepper) {
@@ -114,7 +107,7 @@ FixedStepChoice choose_fixed_step(const Scene& scene, double tol, double model_e
     s.integrator.rtol = c.rtol;
     s.integrator.atol = c.atol;
     RunResult r = simulate_modal(s, o);
-    if (probe_stopped(r)) {
+    if (was_interrupted(r)) {
       why << "stopped: the generalized-alpha run at " << s.integrator.step << " s was " << r.reason;
       c.why = why.str();
       c.interrupted = true;

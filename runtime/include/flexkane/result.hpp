@@ -100,6 +100,10 @@ struct RunDifference {
   std::size_t samples = 0;
 };
 RunDifference compare_runs(const RunResult& a, const RunResult& b);
+// The larger of compare_runs' largest tip and left-end path differences (m).
+double largest_difference(const RunResult& a, const RunResult& b);
+// Whether the run ended on a stop request (its failure is FailureKind::interrupted).
+bool was_interrupted(const RunResult& r);
 // The largest distance in N between the two runs' tips, sample by sample: the tip at
 // O + (L + u1(L)) a1 + u2(L) a2 from the history's columns, for a beam of length L (a measure of a
 // large deflection that does not hang on the root section's angle).
