@@ -115,6 +115,7 @@ int run_bench_accuracy(const AccuracyArgs& a) {
   WorkPrecisionPlan plan = default_work_precision_plan(a.quick);
   plan.reference_elements = static_cast<int>(count_flag("--ref-elements", a.ref_elements, 1, kMaxElements, "FE elements"));
   plan.reference_step = real_flag("--ref-step", a.ref_step, 0, base.output.t_end, "an FE time step in s, at most t_end");
+  widen_fe_steps_to_reference(plan);
   plan.max_bending = static_cast<int>(count_flag("--max-bending", a.max_bending, 1, kMaxModes, "bending modes"));
   if (a.threads_given)
     plan.threads = static_cast<int>(count_flag("--threads", a.threads, 1, 256, "a thread count"));

@@ -241,7 +241,8 @@ WorkPrecisionPlan default_work_precision_plan(bool quick) {
     // The FE at its own best: from 2 elements, steps from 40 ms to 0.5 ms, both schemes at every
     // step (the energy-momentum scheme is stable where generalized-alpha without dissipation is not).
     // 40 ms because generalized-alpha's modal runs reach levels there (docs/stepper_choice.md "The
-    // cost of a step"); the FE gets every step the modal runs get.
+    // cost of a step"); the FE gets every step the modal runs get, and with a finer reference
+    // finer steps still (widen_fe_steps_to_reference).
     p.fe_elements = {2, 4, 6, 8, 12, 16, 32, 64};
     p.fe_steps = {4e-2, 2e-2, 1e-2, 4e-3, 2e-3, 1e-3, 5e-4};
     p.energy_momentum_min_step = 0;
@@ -254,6 +255,16 @@ WorkPrecisionPlan default_work_precision_plan(bool quick) {
   }
   p.quasi_static_tolerances = {1e-4, 1e-7};
   return p;
+}
+
+// Each halving doubles the cost of the finest FE runs; two reach Problem 1's reference (62.5 us).
+constexpr int kMaxFeStepHalvings = 2;
+
+void widen_fe_steps_to_reference(WorkPrecisionPlan& plan) {
+  if (plan.fe_steps.empty() || !(plan.reference_step > 0)) return;
+  double h = *std::min_element(plan.fe_steps.begin(), plan.fe_steps.end()) / 2;
+  for (int k = 0; k < kMaxFeStepHalvings && h >= 2 * plan.reference_step * (1 - 1e-12); ++k, h /= 2)
+    plan.fe_steps.push_back(h);
 }
 
 namespace {

@@ -73,6 +73,11 @@ struct WorkPrecisionPlan {
 // The plan `flexkane bench accuracy` runs; quick: fewer settings and at most 3 s (for tests).
 WorkPrecisionPlan default_work_precision_plan(bool quick);
 
+// Halves the FE's finest step of the sweep (at most twice) while it stays at least twice the
+// reference's step, so that a finer reference (`--ref-step`) also gets FE runs that resolve the
+// levels it can now decide; with the default reference (0.25 ms) the steps are unchanged.
+void widen_fe_steps_to_reference(WorkPrecisionPlan& plan);
+
 struct WorkPoint {
   std::string method, setting;
   double cpu_s = 0;
