@@ -7,7 +7,8 @@
 # (fastest.md, work_precision.csv, the charts); docs/fastest.md collects them. Problem 1's
 # reference takes a 4x finer step than bench accuracy's default: at 0.25 ms its own left-end path
 # error (about 3 mm, second order in the step; docs/fastest.md) hides the path levels at and below
-# 1 % of the tip.
+# 1 % of the tip; with it, the FE's sweep also runs at 0.25 and 0.125 ms (twice the reference's step:
+# widen_fe_steps_to_reference), so that the FE can reach those path levels too.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 flexkane=${FLEXKANE:-$root/build/runtime/cli/flexkane}
