@@ -24,15 +24,15 @@ const flexkane::Scene& problem2() {
   return s;
 }
 
-// The lead's cheap run: generalized-alpha at h = 20 ms, rtol 1e-6 (the sweep's settings).
-flexkane::Scene alpha_scene(flexkane::Method method, int ns, int nb) {
+// The lead's cheap run: generalized-alpha at h (20 ms unless given), rtol 1e-6 (the sweep's settings).
+flexkane::Scene alpha_scene(flexkane::Method method, int ns, int nb, double h = 0.02) {
   flexkane::Scene s = problem2();
   s.method = method;
   s.stretch = ns;
   s.bending = nb;
   s.stretch_treatment = flexkane::StretchTreatment::dynamic;
   s.integrator.stepper = flexkane::Stepper::generalized_alpha;
-  s.integrator.step = 0.02;
+  s.integrator.step = h;
   s.integrator.rtol = 1e-6;
   s.integrator.atol = 1e-8;
   return s;
@@ -54,10 +54,13 @@ flexkane::Scene fe_scene() {
   return s;
 }
 
-// One run per iteration at output interval range(0) ms; range(1) != 0: t_end is one step (20 ms).
+// One run per iteration at output interval range(0) ms; range(1) != 0: t_end is one step.
 void run_scene(benchmark::State& state, flexkane::Scene scene) {
   scene.output.interval = static_cast<double>(state.range(0)) * 1e-3;
-  if (state.range(1)) scene.output.t_end = 0.02;
+  if (state.range(1)) {
+    const double h = scene.method == flexkane::Method::fe ? scene.fe.time_step : scene.integrator.step;
+    scene.output.t_end = h > 0 ? h : 0.02;
+  }
   flexkane::SimulateOptions o;
   o.mass_health = std::getenv("FLEXKANE_OVERHEAD_COLUMNS") != nullptr;
   flexkane::run(scene, o);  // a first run loads (or compiles) the kernel
@@ -89,6 +92,12 @@ BENCHMARK_CAPTURE(run_scene, present_0x1_alpha20, alpha_scene(Method::present, 0
 BENCHMARK_CAPTURE(run_scene, present_2x3_alpha20, alpha_scene(Method::present, 2, 3))->Apply(args);
 BENCHMARK_CAPTURE(run_scene, nonlinear_2x3_alpha20, alpha_scene(Method::nonlinear, 2, 3))->Apply(args);
 BENCHMARK_CAPTURE(run_scene, consistent_1x2_alpha20, alpha_scene(Method::consistent, 1, 2))->Apply(args);
+// The runs that decide Problem 2's levels in docs/fastest.md (issue 25 part 4, docs/kernel_bench.md
+// "Whole-run overhead of the sweep's cheapest runs"): 40 ms steps, 1 501 samples.
+BENCHMARK_CAPTURE(run_scene, present_1x2_alpha40, alpha_scene(Method::present, 1, 2, 0.04))->Apply(args);
+BENCHMARK_CAPTURE(run_scene, nonlinear_1x2_alpha40, alpha_scene(Method::nonlinear, 1, 2, 0.04))->Apply(args);
+BENCHMARK_CAPTURE(run_scene, consistent_1x2_alpha40, alpha_scene(Method::consistent, 1, 2, 0.04))->Apply(args);
+BENCHMARK_CAPTURE(run_scene, consistent_2x3_alpha40, alpha_scene(Method::consistent, 2, 3, 0.04))->Apply(args);
 BENCHMARK_CAPTURE(run_scene, present_2x3_rkf45_1e4, rkf45_scene())->Apply(args);
 BENCHMARK_CAPTURE(run_scene, fe_2el_20ms, fe_scene())->Apply(args);
 

@@ -344,7 +344,14 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
   if (!scene.damping.ratios.empty()) set_modal_dashpots(scene.damping.ratios, M0, modes, in);
   const Eigen::MatrixXd M0inv = lu0.inverse();
   det_M0inv_ = M0inv.determinant();  // det M/det M0 = det M * this (mass_health)
-  if (solve_ == MassSolve::structured) factor_mass_blocks(M0, C0);
+  if (solve_ == MassSolve::structured) {
+    factor_mass_blocks(M0, C0);
+    // The structured rcond bound's constants (check_conditioning, RcondBounds::structured).
+    m0inv_norm_ = M0inv.cwiseAbs().colwise().sum().maxCoeff();
+    rigid_rows_norm_ = M0inv.bottomRows(3).cwiseAbs().colwise().sum().maxCoeff();
+    elastic_columns_norm_ = n > 3 ? M0.leftCols(n - 3).cwiseAbs().colwise().sum().maxCoeff() : 0.0;
+    bound_work_.assign(static_cast<std::size_t>(3 * n), 0.0);
+  }
   // Factorize once here so the factorizations own their storage before the hot path.
   lu_.compute(M0);
   if (info.mass_symmetric) llt_.compute(M0);
@@ -720,32 +727,38 @@ double ldlt_rcond_bound_n(const double* M, int n_any, double* det) {
   double a[kBoundMax * kBoundMax];  // lower triangle: L(i, k) = a[i + n k], d_k = a[k + n k]
   std::copy(M, M + n * n, a);
   double d = 1;
+#pragma GCC unroll 40
   for (int j = 0; j < n; ++j) {  // right-looking, as small_cholesky_solve
     double* aj = a + n * j;
     if (!(aj[j] > 0)) return 0;
     d *= aj[j];
     const double inv = 1.0 / aj[j];
+#pragma GCC unroll 40
     for (int k = j + 1; k < n; ++k) {
       double* ak = a + n * k;
       const double l = aj[k] * inv;
-#pragma GCC unroll 8
+#pragma GCC unroll 40
       for (int i = k; i < n; ++i) ak[i] -= aj[i] * l;
     }
+#pragma GCC unroll 40
     for (int i = j + 1; i < n; ++i) aj[i] *= inv;
   }
   *det = d;
   double w[kBoundMax];
+#pragma GCC unroll 40
   for (int i = 0; i < n; ++i) {  // C(L) w = e (unit lower), then v = |D|^-1 w in place
     double s = 1;
-#pragma GCC unroll 8
+#pragma GCC unroll 40
     for (int k = 0; k < i; ++k) s += std::abs(a[i + n * k]) * w[k];
     w[i] = s;
   }
+#pragma GCC unroll 40
   for (int i = 0; i < n; ++i) w[i] /= a[i + n * i];
   double inverse_norm = 0;
+#pragma GCC unroll 40
   for (int i = n - 1; i >= 0; --i) {  // C(L)^T z = v
     double s = w[i];
-#pragma GCC unroll 8
+#pragma GCC unroll 40
     for (int k = i + 1; k < n; ++k) s += std::abs(a[k + n * i]) * w[k];
     w[i] = s;
     inverse_norm = std::max(inverse_norm, s);
@@ -871,9 +884,60 @@ double ldlt_rcond_bound(const double* M, int n, double* det) {
 
 }  // namespace
 
+double ModalSystem::structured_rcond_bound(const double* M, double* det) const {
+  *det = 0;
+  if (solve_ != MassSolve::structured) return 0;
+  const int n = n_;
+  const double* C = M + static_cast<std::size_t>(n) * (n - 3);  // M's rigid columns, C(q)
+  const double* C0 = C0_.data();
+  // dC = C(q) - C0 (n x 3), ||M||_1 (the elastic columns are M0's) and ||dC||_1.
+  double* dC = bound_work_.data();
+  double norm = elastic_columns_norm_, dc_norm = 0;
+  for (int c = 0; c < 3; ++c) {
+    double sum = 0, dsum = 0;
+    for (int i = 0; i < n; ++i) {
+      const double v = C[i + n * c], dv = v - C0[i + n * c];
+      sum += std::abs(v);
+      dsum += std::abs(dv);
+      dC[i + n * c] = dv;
+    }
+    norm = std::max(norm, sum);
+    dc_norm = std::max(dc_norm, dsum);
+  }
+  // K = I + E^T M0^-1 dC by the rigid rows of M0^-1 (each nonzero in its block only), as in rhs.
+  double K[3][3];
+  for (int a = 0; a < 3; ++a) {
+    const RigidRow& row = rigid_rows_[a];
+    const double* inv = block_inverses_.data() + row.inverse;
+    const int* to = block_order_.data() + row.first;
+    for (int c = 0; c < 3; ++c) {
+      double sum = a == c ? 1.0 : 0.0;
+      for (int j = 0; j < row.size; ++j) sum += inv[j] * dC[to[j] + n * c];
+      K[a][c] = sum;
+    }
+  }
+  const double adj[3][3] = {{K[1][1] * K[2][2] - K[1][2] * K[2][1], K[0][2] * K[2][1] - K[0][1] * K[2][2],
+                             K[0][1] * K[1][2] - K[0][2] * K[1][1]},
+                            {K[1][2] * K[2][0] - K[1][0] * K[2][2], K[0][0] * K[2][2] - K[0][2] * K[2][0],
+                             K[0][2] * K[1][0] - K[0][0] * K[1][2]},
+                            {K[1][0] * K[2][1] - K[1][1] * K[2][0], K[0][1] * K[2][0] - K[0][0] * K[2][1],
+                             K[0][0] * K[1][1] - K[0][1] * K[1][0]}};
+  const double d = K[0][0] * adj[0][0] + K[0][1] * adj[1][0] + K[0][2] * adj[2][0];
+  if (!(d > 0)) return 0;
+  *det = d;
+  double k_inv_norm = 0;  // ||K^-1||_1 = ||adj K||_1 / det K
+  for (int c = 0; c < 3; ++c)
+    k_inv_norm = std::max(k_inv_norm, std::abs(adj[0][c]) + std::abs(adj[1][c]) + std::abs(adj[2][c]));
+  k_inv_norm /= d;
+  // ||M^-1||_1 <= ||M0^-1|| + ||M0^-1|| ||dC|| ||K^-1|| ||E^T M0^-1|| (Woodbury, 1-norms).
+  const double inverse_norm = m0inv_norm_ * (1 + dc_norm * k_inv_norm * rigid_rows_norm_);
+  return finite_or_zero(1.0 / (norm * inverse_norm));
+}
+
 ModalSystem::RcondBounds ModalSystem::rcond_lower_bounds() const {
   double det = 0;
   RcondBounds b;
+  b.structured = structured_rcond_bound(M_.data(), &det);
   if (info_.mass_symmetric) b.ldlt = ldlt_rcond_bound(M_.data(), n_, &det);
   double parts[2] = {};
   lu_rcond_bound(M_.data(), n_, &det, std::numeric_limits<double>::infinity(), parts);
@@ -884,7 +948,7 @@ ModalSystem::RcondBounds ModalSystem::rcond_lower_bounds() const {
 
 double ModalSystem::rcond_lower_bound() const {
   const RcondBounds b = rcond_lower_bounds();
-  return std::max({b.ldlt, b.lu_comparison, b.lu_inverses});
+  return std::max({b.structured, b.ldlt, b.lu_comparison, b.lu_inverses});
 }
 
 int ModalSystem::check_conditioning(double t, const double* y, double* det_ratio, double* rcond,
@@ -900,9 +964,15 @@ int ModalSystem::check_conditioning(double t, const double* y, double* det_ratio
       *det_ratio = *rcond = std::numeric_limits<double>::quiet_NaN();
       return kernel_failed(sample_mass, s, t);
     }
-    // A symmetric M (present-sym, the field models) first by its L D L^T, the cheapest bound.
+    // Present and classical first by the structured solve's Woodbury form, a symmetric M
+    // (present-sym, the field models) by its L D L^T: the cheapest bound of each.
     double det = 0;
     const double enough = 2 * rcond_floor_;
+    if (structured_rcond_bound(M_.data(), &det) >= enough) {
+      *det_ratio = det;
+      *rcond = std::numeric_limits<double>::quiet_NaN();
+      return 0;
+    }
     if ((info_.mass_symmetric && ldlt_rcond_bound(M_.data(), n_, &det) >= enough) ||
         lu_rcond_bound(M_.data(), n_, &det, enough) >= enough) {
       *det_ratio = det * det_M0inv_;

@@ -123,16 +123,18 @@ TEST(ModalSystem, SingularMassMatrixIsDetected) {
 
 // The per-sample rcond floor without the mass_rcond column (docs/kernel_bench.md, "Whole-run
 // overhead" and "The per-sample cost of a modal run"): check_conditioning makes Eigen's estimate
-// only where none of the bounds (L D L^T's comparison bound for a symmetric M, the LU's comparison
-// bound, the LU's inverses) clears the floor, so its outcome must be the estimate's at every state
+// only where none of the bounds (the structured solve's Woodbury bound for present and classical,
+// L D L^T's comparison bound for a symmetric M, the LU's comparison bound, the LU's inverses)
+// clears the floor, so its outcome must be the estimate's at every state
 // and floor. No bound exceeds the estimate. States from q = 0 to past singular (q2_1 up to 1000 m,
 // as above), floors on both sides of the rcond found there (below the rcond at rest, which the
 // set-up checks). At the default floor the cheapest bound of each model decides at small
 // deflections (where runs are), or the cut would not be one.
 TEST(ModalSystem, RcondFloorWithoutTheColumnFailsWhereTheEstimateFails) {
   for (const char* model : {"present_2x3", "classical_2x3", "present_sym_2x3", "nonlinear_2x3",
-                            "consistent_3x5", "present_3x5"}) {
+                            "consistent_3x5", "present_3x5", "present_0x1", "present_1x2"}) {
     const fk_model_info* info = flexkane::find_shipped_kernel(model);
+    ASSERT_NE(info, nullptr) << model;
     auto scene = problem2();
     const int N = 2 * info->n;
     int failed = 0, passed = 0, estimated = 0;
@@ -151,13 +153,16 @@ TEST(ModalSystem, RcondFloorWithoutTheColumnFailsWhereTheEstimateFails) {
       if (probe.mass_health(y.data(), &det, &rc) != FK_OK || !(rc > 0))
         continue;  // past the domain (nonlinear)
       const ModalSystem::RcondBounds b = probe.rcond_lower_bounds();
+      EXPECT_LE(b.structured, rc * (1 + 1e-9)) << model << " a = " << a;
       EXPECT_LE(b.ldlt, rc * (1 + 1e-9)) << model << " a = " << a;
       EXPECT_LE(b.lu_comparison, rc * (1 + 1e-9)) << model << " a = " << a;
       EXPECT_LE(b.lu_inverses, rc * (1 + 1e-9)) << model << " a = " << a;
-      EXPECT_EQ(probe.rcond_lower_bound(), std::max({b.ldlt, b.lu_comparison, b.lu_inverses}));
+      EXPECT_EQ(probe.rcond_lower_bound(), std::max({b.structured, b.ldlt, b.lu_comparison, b.lu_inverses}));
       if (a < 0.1) {
-        EXPECT_GE(info->mass_symmetric ? b.ldlt : b.lu_comparison, 2 * default_floor)
-            << model << " a = " << a;
+        const double cheapest = probe.mass_solve() == flexkane::MassSolve::structured ? b.structured
+                                : info->mass_symmetric                                 ? b.ldlt
+                                                                                       : b.lu_comparison;
+        EXPECT_GE(cheapest, 2 * default_floor) << model << " a = " << a;
       }
       for (double factor : {0.1, 0.6, 1.5, 10.0}) {
         scene.integrator.rcond_floor = std::min(0.9 * rc0, rc * factor);

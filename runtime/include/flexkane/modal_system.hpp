@@ -91,11 +91,15 @@ class ModalSystem final : public OdeSystem {
   // Lower bounds of rcond(M(q)) in the 1-norm for the M(q) of the last mass_health or
   // check_conditioning, never above Eigen's estimate (which underestimates ||M^-1||); 0 where one
   // cannot be formed (n > 40, a zero pivot; ldlt: M not symmetric or not positive definite).
+  // structured (present, classical with the structured solve: M(q) = M0 + dC E^T): Woodbury's
+  // M^-1 = M0^-1 - M0^-1 dC K^-1 E^T M0^-1 with K = I + E^T M0^-1 dC (3 x 3), so ||M^-1||_1 <=
+  // ||M0^-1||_1 (1 + ||dC||_1 ||K^-1||_1 ||E^T M0^-1||_1), and ||M||_1 exactly from M0's elastic
+  // columns and M's rigid ones: K from M0^-1's three rigid rows, no factorization of M.
   // ldlt and lu_comparison: the comparison-matrix bounds of M = L D L^T and of P M = L U (two
   // triangular solves); lu_inverses: ||U^-1|| ||L^-1|| by the inverses' columns.
   // check_conditioning without values tries them in this order (docs/kernel_bench.md).
   struct RcondBounds {
-    double ldlt = 0, lu_comparison = 0, lu_inverses = 0;
+    double structured = 0, ldlt = 0, lu_comparison = 0, lu_inverses = 0;
   };
   RcondBounds rcond_lower_bounds() const;
   // The largest of them.
@@ -194,6 +198,13 @@ class ModalSystem final : public OdeSystem {
     std::size_t inverse = 0;          // its row of the block's inverse: block_inverses_[inverse ...]
   };
   RigidRow rigid_rows_[3];
+  // For the structured rcond bound: ||M0^-1||_1, ||E^T M0^-1||_1 and the largest 1-norm of M0's
+  // elastic columns (M(q)'s too); the bound's work, dC (n x 3).
+  double m0inv_norm_ = 0, rigid_rows_norm_ = 0, elastic_columns_norm_ = 0;
+  mutable std::vector<double> bound_work_;
+  // The structured bound of M (column-major, M(q)), *det = det K = det M / det M0; 0 where K's
+  // determinant is not positive (rhs fails there) or the set has no structured solve.
+  double structured_rcond_bound(const double* M, double* det) const;
   std::vector<int> block_order_;        // the coordinates block by block
   std::vector<int> block_starts_;       // block b is block_order_[starts[b], starts[b + 1])
   std::vector<double> block_inverses_;  // each block's inverse, row-major, one after another
