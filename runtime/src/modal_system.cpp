@@ -350,7 +350,9 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
     m0inv_norm_ = M0inv.cwiseAbs().colwise().sum().maxCoeff();
     rigid_rows_norm_ = M0inv.bottomRows(3).cwiseAbs().colwise().sum().maxCoeff();
     elastic_columns_norm_ = n > 3 ? M0.leftCols(n - 3).cwiseAbs().colwise().sum().maxCoeff() : 0.0;
-    bound_work_.assign(static_cast<std::size_t>(3 * n), 0.0);
+    rigid_rows_dense_.resize(static_cast<std::size_t>(3 * n));
+    for (int a = 0; a < 3; ++a)
+      for (int i = 0; i < n; ++i) rigid_rows_dense_[a * n + i] = M0inv(n - 3 + a, i);
   }
   // Factorize once here so the factorizations own their storage before the hot path.
   lu_.compute(M0);
@@ -890,31 +892,25 @@ double ModalSystem::structured_rcond_bound(const double* M, double* det) const {
   const int n = n_;
   const double* C = M + static_cast<std::size_t>(n) * (n - 3);  // M's rigid columns, C(q)
   const double* C0 = C0_.data();
-  // dC = C(q) - C0 (n x 3), ||M||_1 (the elastic columns are M0's) and ||dC||_1.
-  double* dC = bound_work_.data();
-  double norm = elastic_columns_norm_, dc_norm = 0;
+  const double* R = rigid_rows_dense_.data();  // E^T M0^-1, 3 x n row-major
+  // In one pass over each rigid column: ||M||_1 (the elastic columns are M0's), ||dC||_1 with
+  // dC = C(q) - C0, and K = I + E^T M0^-1 dC (as in rhs).
+  double norm = elastic_columns_norm_, dc_norm = 0, K[3][3];
   for (int c = 0; c < 3; ++c) {
-    double sum = 0, dsum = 0;
+    double sum = 0, dsum = 0, k0 = 0, k1 = 0, k2 = 0;
     for (int i = 0; i < n; ++i) {
       const double v = C[i + n * c], dv = v - C0[i + n * c];
       sum += std::abs(v);
       dsum += std::abs(dv);
-      dC[i + n * c] = dv;
+      k0 += R[i] * dv;
+      k1 += R[n + i] * dv;
+      k2 += R[2 * n + i] * dv;
     }
     norm = std::max(norm, sum);
     dc_norm = std::max(dc_norm, dsum);
-  }
-  // K = I + E^T M0^-1 dC by the rigid rows of M0^-1 (each nonzero in its block only), as in rhs.
-  double K[3][3];
-  for (int a = 0; a < 3; ++a) {
-    const RigidRow& row = rigid_rows_[a];
-    const double* inv = block_inverses_.data() + row.inverse;
-    const int* to = block_order_.data() + row.first;
-    for (int c = 0; c < 3; ++c) {
-      double sum = a == c ? 1.0 : 0.0;
-      for (int j = 0; j < row.size; ++j) sum += inv[j] * dC[to[j] + n * c];
-      K[a][c] = sum;
-    }
+    K[0][c] = k0 + (c == 0);
+    K[1][c] = k1 + (c == 1);
+    K[2][c] = k2 + (c == 2);
   }
   const double adj[3][3] = {{K[1][1] * K[2][2] - K[1][2] * K[2][1], K[0][2] * K[2][1] - K[0][1] * K[2][2],
                              K[0][1] * K[1][2] - K[0][2] * K[1][1]},

@@ -199,9 +199,9 @@ class ModalSystem final : public OdeSystem {
   };
   RigidRow rigid_rows_[3];
   // For the structured rcond bound: ||M0^-1||_1, ||E^T M0^-1||_1 and the largest 1-norm of M0's
-  // elastic columns (M(q)'s too); the bound's work, dC (n x 3).
+  // elastic columns (M(q)'s too); E^T M0^-1 dense (3 x n, row-major).
   double m0inv_norm_ = 0, rigid_rows_norm_ = 0, elastic_columns_norm_ = 0;
-  mutable std::vector<double> bound_work_;
+  std::vector<double> rigid_rows_dense_;
   // The structured bound of M (column-major, M(q)), *det = det K = det M / det M0; 0 where K's
   // determinant is not positive (rhs fails there) or the set has no structured solve.
   double structured_rcond_bound(const double* M, double* det) const;
