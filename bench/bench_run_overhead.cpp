@@ -96,8 +96,10 @@ BENCHMARK_CAPTURE(run_scene, consistent_1x2_alpha20, alpha_scene(Method::consist
 // "Whole-run overhead of the sweep's cheapest runs"): 40 ms steps, 1 501 samples.
 BENCHMARK_CAPTURE(run_scene, present_1x2_alpha40, alpha_scene(Method::present, 1, 2, 0.04))->Apply(args);
 BENCHMARK_CAPTURE(run_scene, nonlinear_1x2_alpha40, alpha_scene(Method::nonlinear, 1, 2, 0.04))->Apply(args);
-BENCHMARK_CAPTURE(run_scene, consistent_1x2_alpha40, alpha_scene(Method::consistent, 1, 2, 0.04))->Apply(args);
-BENCHMARK_CAPTURE(run_scene, consistent_2x3_alpha40, alpha_scene(Method::consistent, 2, 3, 0.04))->Apply(args);
+BENCHMARK_CAPTURE(run_scene, consistent_1x2_alpha40, alpha_scene(Method::consistent, 1, 2, 0.04))
+    ->Apply(args);
+BENCHMARK_CAPTURE(run_scene, consistent_2x3_alpha40, alpha_scene(Method::consistent, 2, 3, 0.04))
+    ->Apply(args);
 BENCHMARK_CAPTURE(run_scene, present_2x3_rkf45_1e4, rkf45_scene())->Apply(args);
 BENCHMARK_CAPTURE(run_scene, fe_2el_20ms, fe_scene())->Apply(args);
 

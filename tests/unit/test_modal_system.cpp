@@ -160,8 +160,8 @@ TEST(ModalSystem, RcondFloorWithoutTheColumnFailsWhereTheEstimateFails) {
       EXPECT_EQ(probe.rcond_lower_bound(), std::max({b.structured, b.ldlt, b.lu_comparison, b.lu_inverses}));
       if (a < 0.1) {
         const double cheapest = probe.mass_solve() == flexkane::MassSolve::structured ? b.structured
-                                : info->mass_symmetric                                 ? b.ldlt
-                                                                                       : b.lu_comparison;
+                                : info->mass_symmetric                                ? b.ldlt
+                                                                                      : b.lu_comparison;
         EXPECT_GE(cheapest, 2 * default_floor) << model << " a = " << a;
       }
       for (double factor : {0.1, 0.6, 1.5, 10.0}) {
