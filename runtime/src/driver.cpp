@@ -174,7 +174,9 @@ Driver::Driver(OdeSystem& system, const gsl_odeiv2_step_type* type, const StepLi
       throw ModelError(
           "the generalized-alpha stepper integrates states [q, u] of second order (with "
           "quadratures); this system's state is not one: choose another stepper");
-    configure_generalized_alpha(gsl_->driver->s, {limits.rho_infinity, pose, quadratures});
+    // Newton on the mass form where the system has one (no solve with M(q) per iteration).
+    OdeSystem* mass_form = quadratures == 0 && system.has_mass_form() ? &system : nullptr;
+    configure_generalized_alpha(gsl_->driver->s, {limits.rho_infinity, pose, quadratures, mass_form});
   } else if (limits.fixed_step > 0) {
     throw PreconditionError("a fixed step is for the generalized-alpha stepper only");
   }

@@ -261,6 +261,27 @@ void predict(State& s, double h) {
   for (int i = 0; i < s.m; ++i) x[i] = udot0[i] + ratio * (udot0[i] - udot1[i]);
 }
 
+// Newton's residual at the iterate s.x (its state in s.trial) into s.residual: F_u - udot; in the
+// mass form M_c^-1 (f - M(q) udot), M_c factorized at the step's first iterate (first) and kept
+// for its other iterations. Both vanish at the same udot; they differ by (M_c^-1 M(q) - I) times
+// the residual, the change of M within the step (Newton's own modification, like the kept
+// iteration matrix's).
+int residual(State& s, double t, bool first, const gsl_odeiv2_system* sys) {
+  double* x = s.x.data();
+  if (OdeSystem* form = s.options.mass_form) {
+    try {
+      return form->mass_residual(t, s.trial.data(), x, first, s.residual.data()) == 0 ? GSL_SUCCESS : GSL_FAILURE;
+    } catch (...) {  // not expected (mass_residual does not throw); GSL's C frames must not see it
+      return GSL_EBADFUNC;
+    }
+  }
+  if (const int status = GSL_ODEIV_FN_EVAL(sys, t, s.trial.data(), s.F.data()); status != GSL_SUCCESS)
+    return status;
+  const double* Fu = s.F.data() + s.m;
+  for (int i = 0; i < s.m; ++i) s.residual[i] = Fu[i] - x[i];
+  return GSL_SUCCESS;
+}
+
 // Modified Newton for udot_{n+1} (s.x, from its predictor). GSL_SUCCESS with s.x, s.a, s.trial of
 // the solution; GSL_CONTINUE when it did not converge; an evaluation's status.
 int iterate(State& s, double t, double h, const gsl_odeiv2_system* sys) {
@@ -268,12 +289,9 @@ int iterate(State& s, double t, double h, const gsl_odeiv2_system* sys) {
   for (int it = 0; it < kMaxIterations; ++it) {
     state_of(s, h, s.x.data());
     ++s.counters.newton_iterations;
-    if (const int status = GSL_ODEIV_FN_EVAL(sys, t + h, s.trial.data(), s.F.data()); status != GSL_SUCCESS)
-      return status;
-    const double* Fu = s.F.data() + s.m;
+    if (const int status = residual(s, t + h, it == 0, sys); status != GSL_SUCCESS) return status;
     double* x = s.x.data();
     double* dx = s.dx.data();
-    for (int i = 0; i < s.m; ++i) s.residual[i] = Fu[i] - x[i];
     lu_solve(s, s.residual.data(), dx);
     double dx_max = 0, x_max = 0;
     for (int i = 0; i < s.m; ++i) {
@@ -446,6 +464,7 @@ void configure_generalized_alpha(gsl_odeiv2_step* step, const GeneralizedAlphaOp
     s.driver = driver;
   }
   s.options = options;
+  if (s.k != 0) s.options.mass_form = nullptr;  // the quadratures' derivatives come from F
   s.c = AlphaCoefficients(options.rho_infinity);
   s.start.valid = s.end.valid = false;
 }

@@ -163,12 +163,49 @@ inline void small_block_product(const double* B, const double* g, const int* to,
 // square root). For n up to kSmallCholesky; larger n use Eigen's LLT. Returns false where a pivot
 // is <= 0 (M not positive definite; a NaN goes on, as in Eigen's, to the finiteness check).
 constexpr int kSmallCholesky = 24;
+// The factorization alone, into A (n x n, column-major, L below the diagonal) and inv_d; false
+// where a pivot is <= 0.
+bool small_ldlt_factor(const double* M, int n, double* A, double* inv_d) {
+  for (int k = 0; k < n; ++k)
+    for (int i = k; i < n; ++i) A[i + n * k] = M[i + n * k];
+  for (int j = 0; j < n; ++j) {
+    double* Aj = A + n * j;
+    if (Aj[j] <= 0) return false;
+    const double inv = 1.0 / Aj[j];
+    inv_d[j] = inv;
+    for (int k = j + 1; k < n; ++k) {
+      double* Ak = A + n * k;
+      const double l = Aj[k] * inv;
+      for (int i = k; i < n; ++i) Ak[i] -= Aj[i] * l;
+    }
+    for (int i = j + 1; i < n; ++i) Aj[i] *= inv;
+  }
+  return true;
+}
+
+// x = M^-1 b (x may be b) from small_ldlt_factor's A and inv_d: the sweeps in the order of
+// small_cholesky_solve's, so the same numbers.
+void small_ldlt_solve(const double* A, const double* inv_d, int n, const double* b, double* x) {
+  if (x != b)
+    for (int i = 0; i < n; ++i) x[i] = b[i];
+  for (int j = 0; j < n; ++j) {  // L y = b, column by column
+    const double* Aj = A + n * j;
+    for (int i = j + 1; i < n; ++i) x[i] -= Aj[i] * x[j];
+  }
+  for (int i = n - 1; i >= 0; --i) {  // L^T x = D^-1 y
+    const double* Ai = A + n * i;
+    double sum = x[i] * inv_d[i];
+    for (int k = i + 1; k < n; ++k) sum -= Ai[k] * x[k];
+    x[i] = sum;
+  }
+}
+
 bool small_cholesky_solve(const double* M, int n, const double* b, double* x) {
   double A[kSmallCholesky * kSmallCholesky];  // column-major, lower triangle: L(i, k) = A[i + n k]
   double inv_d[kSmallCholesky];
+  for (int i = 0; i < n; ++i) x[i] = b[i];
   for (int k = 0; k < n; ++k)
     for (int i = k; i < n; ++i) A[i + n * k] = M[i + n * k];
-  for (int i = 0; i < n; ++i) x[i] = b[i];
   for (int j = 0; j < n; ++j) {
     double* Aj = A + n * j;
     if (Aj[j] <= 0) return false;
@@ -587,6 +624,43 @@ int ModalSystem::jacobian(double t, const double* y, double* dfdy, double* dfdt)
   double* fm = work_fm_.data();
   if (rhs(t + h, y, fp) != 0 || rhs(t - h, y, fm) != 0) return -1;
   for (int i = 0; i < N; ++i) dfdt[i] = (fp[i] - fm[i]) / (2 * h);
+  return 0;
+}
+
+bool ModalSystem::has_mass_form() const { return solve_ == MassSolve::cholesky && n_ <= kSmallCholesky; }
+
+int ModalSystem::mass_residual(double t, const double* y, const double* udot, bool refactor, double* r) {
+  ++rhs_evals_;
+  const int n = n_;
+  const double* q = y;
+  const double* u = y + n;
+  loads_.evaluate(t, loads_buf_.data());
+  if (const int s = info_.mass_forcing(t, q, u, loads_buf_.data(), c_.data(), Mf_.data()); s != FK_OK)
+    return kernel_failed(FK_KERNEL_mass_forcing, s, t);
+  if (kept_ldlt_.empty()) {  // once, at the first call (a constructor's allocation would do too)
+    kept_ldlt_.assign(static_cast<std::size_t>(n) * n, 0.0);
+    kept_inv_d_.assign(static_cast<std::size_t>(n), 0.0);
+    residual_.assign(static_cast<std::size_t>(n), 0.0);
+  }
+  const double* M = Mf_.data();
+  if (refactor || !have_kept_ldlt_) {
+    have_kept_ldlt_ = small_ldlt_factor(M, n, kept_ldlt_.data(), kept_inv_d_.data());
+    if (!have_kept_ldlt_)
+      return fail(FailureKind::singular_mass,
+                  "the Cholesky factorization of the symmetric mass matrix failed (M(q) not positive definite)", t);
+  }
+  // f - M udot (M column-major, whole: the symmetric kernels write both triangles), then the solve.
+  double* g = residual_.data();
+  const double* f = M + static_cast<std::ptrdiff_t>(n) * n;
+  for (int i = 0; i < n; ++i) g[i] = f[i];
+  for (int k = 0; k < n; ++k) {
+    const double* col = M + static_cast<std::ptrdiff_t>(k) * n;
+    const double a = udot[k];
+    for (int i = 0; i < n; ++i) g[i] -= col[i] * a;
+  }
+  small_ldlt_solve(kept_ldlt_.data(), kept_inv_d_.data(), n, g, r);
+  for (int i = 0; i < n; ++i)
+    if (!std::isfinite(r[i])) return fail(FailureKind::not_finite, "a derivative is not finite", t);
   return 0;
 }
 

@@ -17,6 +17,9 @@
 #include "flexkane/driver.hpp"
 #include "flexkane/errors.hpp"
 #include "flexkane/generalized_alpha.hpp"
+#include "flexkane/kernels.hpp"
+#include "flexkane/modal_system.hpp"
+#include "unit_scenes.hpp"
 
 namespace {
 
@@ -413,6 +416,95 @@ TEST(GeneralizedAlpha, EverySizeOfTheKeptSolveGivesTheExactLinearStep) {
     }
     EXPECT_LT(difference, 1e-6 * scale) << "m = " << m;
   }
+}
+
+// A modal system seen without its mass form: the stepper then iterates on udot - F_u (M solved at
+// every evaluation), the form before the mass form.
+class WithoutMassForm : public flexkane::OdeSystem {
+ public:
+  explicit WithoutMassForm(flexkane::ModalSystem& s) : s_(s) {}
+  int dimension() const override { return s_.dimension(); }
+  int rhs(double t, const double* y, double* f) override { return s_.rhs(t, y, f); }
+  int jacobian(double t, const double* y, double* J, double* dfdt) override { return s_.jacobian(t, y, J, dfdt); }
+  int planar_pose_index() const override { return s_.planar_pose_index(); }
+  int model_dimension() const override { return s_.model_dimension(); }
+  int model_state(double t, const double* y, double* x) override { return s_.model_state(t, y, x); }
+  std::vector<double> integrated_state(const std::vector<double>& x) const override { return x; }
+  const Failure& failure() const override { return s_.failure(); }
+  void clear_failure() override { s_.clear_failure(); }
+  long rhs_evaluations() const override { return s_.rhs_evaluations(); }
+
+ private:
+  flexkane::ModalSystem& s_;
+};
+
+// Newton's residual in the mass form (docs/stepper_choice.md "Newton's residual in mass form"):
+// M_c^-1 (f - M udot) with M_c refactorized on request and kept otherwise: F_u - udot where M_c is
+// this state's M, and M_c^-1 M (F_u - udot) at another state; and a run of Problem 2's field set
+// nonlinear 2x3 at the sweep's 20 ms step with the mass form reaches the same states as the form
+// udot - F_u, within the effect of Newton's tolerance (rtol 1e-6: both iterations stop at 5 % of
+// the step's error estimate), with the same iterations and Jacobians.
+TEST(GeneralizedAlpha, TheMassFormResidualConvergesToTheSameSteps) {
+  flexkane::Scene scene = flexkane::test::problem2();
+  const fk_model_info* info = flexkane::find_shipped_kernel("nonlinear_2x3");
+  ASSERT_NE(info, nullptr);
+  flexkane::ModalSystem sys(*info, scene), other(*info, scene);
+  ASSERT_TRUE(sys.has_mass_form());
+  const int n = sys.n(), N = 2 * n;
+  std::vector<double> y = sys.initial_state(scene), y2;
+  y[n] = 0.3;  // a deflected, moving state, and a second one further on
+  y[0] = 1e-3;
+  y[N - 1] = 0.7;
+  y2 = y;
+  y2[1] = 0.05;
+  y2[N - 1] = 0.9;
+  std::vector<double> F(N), F2(N), r(n), x(n), M(n * n), M2(n * n);
+  ASSERT_EQ(sys.rhs(1.0, y.data(), F.data()), 0);
+  ASSERT_EQ(sys.rhs(1.0, y2.data(), F2.data()), 0);
+  ASSERT_EQ(sys.mass(y.data(), M.data()), 0);
+  ASSERT_EQ(sys.mass(y2.data(), M2.data()), 0);
+  for (int i = 0; i < n; ++i) x[i] = F[n + i] + 0.1 * (i + 1);
+  ASSERT_EQ(sys.mass_residual(1.0, y.data(), x.data(), true, r.data()), 0);
+  for (int i = 0; i < n; ++i) EXPECT_NEAR(r[i], -0.1 * (i + 1), 1e-9) << "row " << i;
+  // Kept M_c = M(y), evaluated at y2: r = M(y)^-1 M(y2) (F_u(y2) - x).
+  ASSERT_EQ(sys.mass_residual(1.0, y2.data(), x.data(), false, r.data()), 0);
+  Eigen::Map<const Eigen::MatrixXd> Mm(M.data(), n, n), M2m(M2.data(), n, n);
+  Eigen::VectorXd g(n);
+  for (int i = 0; i < n; ++i) g[i] = F2[n + i] - x[i];
+  const Eigen::VectorXd expected = Mm.ldlt().solve(M2m * g);
+  const double scale = expected.cwiseAbs().maxCoeff();
+  EXPECT_GT((expected - g).cwiseAbs().maxCoeff(), 1e-6 * scale);  // the kept M is not y2's
+  for (int i = 0; i < n; ++i) EXPECT_NEAR(r[i], expected[i], 1e-9 * scale) << "row " << i;
+
+  StepLimits limits;
+  limits.rtol = 1e-6;
+  limits.atol = 1e-8;
+  limits.fixed_step = 0.02;
+  limits.first_step = 0.02;
+  WithoutMassForm plain(other);
+  const std::vector<double> y0 = sys.initial_state(scene);
+  Driver a(sys, flexkane::generalized_alpha_step_type(), limits, y0);
+  Driver b(plain, flexkane::generalized_alpha_step_type(), limits, y0);
+  const double t_end = 3.0;  // through the torque's rise and most of its plateau
+  double difference = 0, size = 0;
+  while (a.t() < t_end - 1e-9) {
+    const double t_stop = a.t() + 0.5;
+    for (Driver* d : {&a, &b})
+      while (d->t() < t_stop - 1e-9) {
+        const Failure f = d->step(t_stop);
+        ASSERT_FALSE(f.failed()) << (d == &a ? "mass form: " : "F_u form: ") << f.reason;
+      }
+    for (int i = 0; i < N; ++i) {
+      difference = std::max(difference, std::abs(a.y()[i] - b.y()[i]) / (1e-8 / 1e-6 + std::abs(b.y()[i])));
+      size = std::max(size, std::abs(b.y()[i]));
+    }
+  }
+  const auto ca = flexkane::generalized_alpha_counters(a.gsl_step());
+  const auto cb = flexkane::generalized_alpha_counters(b.gsl_step());
+  EXPECT_EQ(ca.steps, cb.steps);
+  EXPECT_LT(difference, 1e-4) << "largest relative difference of the states";
+  std::printf("mass form: %ld iterations, %ld Jacobians; F_u form: %ld, %ld; largest relative difference %.3g\n",
+              ca.newton_iterations, ca.jacobians, cb.newton_iterations, cb.jacobians, difference);
 }
 
 TEST(GeneralizedAlpha, RefusesAStateThatIsNotSecondOrder) {

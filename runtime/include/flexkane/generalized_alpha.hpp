@@ -36,6 +36,8 @@
 
 #include <gsl/gsl_odeiv2.h>
 
+#include "flexkane/ode_system.hpp"
+
 namespace flexkane {
 
 // Generalized-alpha's coefficients in terms of rho_infinity (Chung & Hulbert 1993): second order,
@@ -61,6 +63,10 @@ struct GeneralizedAlphaOptions {
   double rho_infinity = 0.8;  // spectral radius at infinity, in [0, 1]
   int pose = -1;              // first row of (x, y, theta) in q, or -1 (every row qdot = u)
   int quadratures = 0;        // rows after [q, u]; the state has 2 m + quadratures rows
+  // The system's mass form (OdeSystem::has_mass_form), or null: Newton's residual is then
+  // M_c^-1 (f - M(q) udot) with M_c = M at the step's first iterate, factorized once a step, not
+  // udot - F_u with M factorized at every evaluation. Only without quadratures.
+  OdeSystem* mass_form = nullptr;
 };
 // Sets the options of a generalized-alpha step (no effect on another step type).
 void configure_generalized_alpha(gsl_odeiv2_step* step, const GeneralizedAlphaOptions& options);

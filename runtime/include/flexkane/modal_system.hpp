@@ -102,6 +102,10 @@ class ModalSystem final : public OdeSystem {
   double rcond_lower_bound() const;
   // dF/dy (row-major, 2n x 2n, as GSL wants) and dF/dt. Returns 0 or -1 like rhs.
   int jacobian(double t, const double* y, double* dfdy, double* dfdt) override;
+  // The mass form (ode_system.hpp) where M is solved by the small Cholesky (L D L^T) solve: the
+  // symmetric field and present-sym sets up to 24 coordinates; not the LU and structured solves.
+  bool has_mass_form() const override;
+  int mass_residual(double t, const double* y, const double* udot, bool refactor, double* r) override;
 
   // The integrated state is the model state.
   int model_dimension() const override { return 2 * n_; }
@@ -170,6 +174,9 @@ class ModalSystem final : public OdeSystem {
   double rcond_floor_ = 1e-13;
   Failure failure_;
   long rhs_evals_ = 0, jac_evals_ = 0;
+  // mass_residual's kept L D L^T of M_c (the small Cholesky's layout) and its inverse pivots.
+  std::vector<double> kept_ldlt_, kept_inv_d_, residual_;
+  bool have_kept_ldlt_ = false;
 
   // Preallocated work (mutable: const queries reuse it).
   mutable Eigen::MatrixXd M_;  // the const queries' M(q)

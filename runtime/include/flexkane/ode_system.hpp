@@ -87,6 +87,20 @@ class OdeSystem {
   // prescribed motion's drive work), not on w.
   virtual int quadrature_rows() const { return 0; }
 
+  // The mass form of the speed rows, for generalized-alpha's Newton (generalized_alpha.hpp): true
+  // when y = [q, u] (no quadratures) and F's u rows are udot = M(q)^-1 f(t, q, u) with M and f
+  // evaluated apart and M factorized apart, so that the iterations of a step can keep one
+  // factorization of M instead of one at every evaluation.
+  virtual bool has_mass_form() const { return false; }
+  // r = M_c^-1 (f(t, q, u) - M(q) udot) at y = [q, u] (dimension() / 2 values of udot and r):
+  // M_c = M(q) of this call when refactor (it is then checked as rhs checks it), else the M of
+  // the latest call with refactor. Counted as an evaluation of F. Returns 0, or -1 after recording
+  // a Failure (never throws), like rhs.
+  virtual int mass_residual(double /*t*/, const double* /*y*/, const double* /*udot*/, bool /*refactor*/,
+                            double* /*r*/) {
+    return -1;
+  }
+
   // Length of the model state: [q, u] of the kernels, in the ABI's order.
   virtual int model_dimension() const = 0;
   // The model state behind the integrated state y at t (model_dimension() values). Returns 0,
