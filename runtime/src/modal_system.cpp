@@ -163,9 +163,13 @@ inline void small_block_product(const double* B, const double* g, const int* to,
 // square root). For n up to kSmallCholesky; larger n use Eigen's LLT. Returns false where a pivot
 // is <= 0 (M not positive definite; a NaN goes on, as in Eigen's, to the finiteness check).
 constexpr int kSmallCholesky = 24;
-// The factorization alone, into A (n x n, column-major, L below the diagonal) and inv_d; false
-// where a pivot is <= 0.
-bool small_ldlt_factor(const double* M, int n, double* A, double* inv_d) {
+// Fixed > 0: n is that compile-time constant (the shipped sets' sizes, small_ldlt's dispatch), so
+// that the loops unroll; the same operations in the same order as the dynamic size, so the same
+// numbers. The factorization alone, into A (n x n, column-major, L below the diagonal) and inv_d;
+// false where a pivot is <= 0.
+template <int Fixed>
+bool small_ldlt_factor_n(const double* __restrict M, int n_any, double* __restrict A, double* __restrict inv_d) {
+  const int n = Fixed > 0 ? Fixed : n_any;
   for (int k = 0; k < n; ++k)
     for (int i = k; i < n; ++i) A[i + n * k] = M[i + n * k];
   for (int j = 0; j < n; ++j) {
@@ -183,14 +187,15 @@ bool small_ldlt_factor(const double* M, int n, double* A, double* inv_d) {
   return true;
 }
 
-// x = M^-1 b (x may be b) from small_ldlt_factor's A and inv_d: the sweeps in the order of
-// small_cholesky_solve's, so the same numbers.
-void small_ldlt_solve(const double* A, const double* inv_d, int n, const double* b, double* x) {
-  if (x != b)
-    for (int i = 0; i < n; ++i) x[i] = b[i];
+// x = M^-1 x in place from small_ldlt_factor_n's A and inv_d: the sweeps of small_cholesky_solve,
+// in its order.
+template <int Fixed>
+void small_ldlt_solve_n(const double* __restrict A, const double* __restrict inv_d, int n_any, double* __restrict x) {
+  const int n = Fixed > 0 ? Fixed : n_any;
   for (int j = 0; j < n; ++j) {  // L y = b, column by column
     const double* Aj = A + n * j;
-    for (int i = j + 1; i < n; ++i) x[i] -= Aj[i] * x[j];
+    const double xj = x[j];
+    for (int i = j + 1; i < n; ++i) x[i] -= Aj[i] * xj;
   }
   for (int i = n - 1; i >= 0; --i) {  // L^T x = D^-1 y
     const double* Ai = A + n * i;
@@ -200,7 +205,46 @@ void small_ldlt_solve(const double* A, const double* inv_d, int n, const double*
   }
 }
 
-bool small_cholesky_solve(const double* M, int n, const double* b, double* x) {
+// g = f - M udot (M column-major, [M | f] as mass_forcing writes it), column by column.
+template <int Fixed>
+void mass_residual_n(const double* __restrict Mf, int n_any, const double* __restrict udot, double* __restrict g) {
+  const int n = Fixed > 0 ? Fixed : n_any;
+  const double* f = Mf + n * n;
+  for (int i = 0; i < n; ++i) g[i] = f[i];
+  for (int k = 0; k < n; ++k) {
+    const double* col = Mf + n * k;
+    const double a = udot[k];
+    for (int i = 0; i < n; ++i) g[i] -= col[i] * a;
+  }
+}
+
+// The three above in one, for n <= kSmallCholesky: g = f - M udot, then (with A, inv_d of M when
+// factor; false where it fails) g = M_c^-1 g.
+template <int Fixed>
+bool small_mass_residual_n(const double* Mf, int n, const double* udot, bool factor, double* A, double* inv_d,
+                           double* g) {
+  if (factor && !small_ldlt_factor_n<Fixed>(Mf, n, A, inv_d)) return false;
+  mass_residual_n<Fixed>(Mf, n, udot, g);
+  small_ldlt_solve_n<Fixed>(A, inv_d, n, g);
+  return true;
+}
+
+// The field sets 0x1, 1x2, 2x3, 2x5 and 3x5 (n = 4, 6, 8, 10, 11) at compile time.
+bool small_mass_residual(const double* Mf, int n, const double* udot, bool factor, double* A, double* inv_d,
+                         double* g) {
+  switch (n) {
+    case 4: return small_mass_residual_n<4>(Mf, n, udot, factor, A, inv_d, g);
+    case 6: return small_mass_residual_n<6>(Mf, n, udot, factor, A, inv_d, g);
+    case 8: return small_mass_residual_n<8>(Mf, n, udot, factor, A, inv_d, g);
+    case 10: return small_mass_residual_n<10>(Mf, n, udot, factor, A, inv_d, g);
+    case 11: return small_mass_residual_n<11>(Mf, n, udot, factor, A, inv_d, g);
+    default: return small_mass_residual_n<0>(Mf, n, udot, factor, A, inv_d, g);
+  }
+}
+
+template <int Fixed>
+bool small_cholesky_solve_n(const double* __restrict M, int n_any, const double* __restrict b, double* __restrict x) {
+  const int n = Fixed > 0 ? Fixed : n_any;
   double A[kSmallCholesky * kSmallCholesky];  // column-major, lower triangle: L(i, k) = A[i + n k]
   double inv_d[kSmallCholesky];
   for (int i = 0; i < n; ++i) x[i] = b[i];
@@ -228,6 +272,18 @@ bool small_cholesky_solve(const double* M, int n, const double* b, double* x) {
     x[i] = sum;
   }
   return true;
+}
+
+// The field sets' sizes at compile time, as small_mass_residual.
+bool small_cholesky_solve(const double* M, int n, const double* b, double* x) {
+  switch (n) {
+    case 4: return small_cholesky_solve_n<4>(M, n, b, x);
+    case 6: return small_cholesky_solve_n<6>(M, n, b, x);
+    case 8: return small_cholesky_solve_n<8>(M, n, b, x);
+    case 10: return small_cholesky_solve_n<10>(M, n, b, x);
+    case 11: return small_cholesky_solve_n<11>(M, n, b, x);
+    default: return small_cholesky_solve_n<0>(M, n, b, x);
+  }
 }
 
 }  // namespace
@@ -640,25 +696,13 @@ int ModalSystem::mass_residual(double t, const double* y, const double* udot, bo
   if (kept_ldlt_.empty()) {  // once, at the first call (a constructor's allocation would do too)
     kept_ldlt_.assign(static_cast<std::size_t>(n) * n, 0.0);
     kept_inv_d_.assign(static_cast<std::size_t>(n), 0.0);
-    residual_.assign(static_cast<std::size_t>(n), 0.0);
   }
-  const double* M = Mf_.data();
-  if (refactor || !have_kept_ldlt_) {
-    have_kept_ldlt_ = small_ldlt_factor(M, n, kept_ldlt_.data(), kept_inv_d_.data());
-    if (!have_kept_ldlt_)
-      return fail(FailureKind::singular_mass,
-                  "the Cholesky factorization of the symmetric mass matrix failed (M(q) not positive definite)", t);
-  }
-  // f - M udot (M column-major, whole: the symmetric kernels write both triangles), then the solve.
-  double* g = residual_.data();
-  const double* f = M + static_cast<std::ptrdiff_t>(n) * n;
-  for (int i = 0; i < n; ++i) g[i] = f[i];
-  for (int k = 0; k < n; ++k) {
-    const double* col = M + static_cast<std::ptrdiff_t>(k) * n;
-    const double a = udot[k];
-    for (int i = 0; i < n; ++i) g[i] -= col[i] * a;
-  }
-  small_ldlt_solve(kept_ldlt_.data(), kept_inv_d_.data(), n, g, r);
+  const bool factor = refactor || !have_kept_ldlt_;
+  if (factor) have_kept_ldlt_ = false;
+  if (!small_mass_residual(Mf_.data(), n, udot, factor, kept_ldlt_.data(), kept_inv_d_.data(), r))
+    return fail(FailureKind::singular_mass,
+                "the Cholesky factorization of the symmetric mass matrix failed (M(q) not positive definite)", t);
+  have_kept_ldlt_ = true;
   for (int i = 0; i < n; ++i)
     if (!std::isfinite(r[i])) return fail(FailureKind::not_finite, "a derivative is not finite", t);
   return 0;

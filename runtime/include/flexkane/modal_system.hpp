@@ -175,7 +175,7 @@ class ModalSystem final : public OdeSystem {
   Failure failure_;
   long rhs_evals_ = 0, jac_evals_ = 0;
   // mass_residual's kept L D L^T of M_c (the small Cholesky's layout) and its inverse pivots.
-  std::vector<double> kept_ldlt_, kept_inv_d_, residual_;
+  std::vector<double> kept_ldlt_, kept_inv_d_;
   bool have_kept_ldlt_ = false;
 
   // Preallocated work (mutable: const queries reuse it).
