@@ -16,7 +16,10 @@
 // across iterations and steps while the iteration converges; refactorized (same Jacobian) when h
 // moves by more than 20 %, and the Jacobian evaluated again when an iteration with the kept one
 // fails or contracts slowly (theta above 0.05 and twice its rate when fresh). Each iteration is
-// one evaluation of F (M and f from mass_forcing, M's solve) and one triangular solve. The
+// one evaluation of F (M and f from mass_forcing, M's solve) and one triangular solve; on a
+// system with a mass form (OdeSystem::has_mass_form: ModalSystem's symmetric sets) the residual is
+// M_c^-1 (f - M(q) udot) instead, with M_c factorized at the step's first iterate and kept for its
+// other iterations (docs/stepper_choice.md "Newton's residual in mass form"). The
 // predictor extrapolates udot from the last two steps; the iteration stops when its estimated
 // error is 5 % of the step's error estimate, or of the tolerance where that is larger (RADAU5's
 // and CVODE's tie to the error test), and may stop after one iteration on the contraction rate
