@@ -174,7 +174,8 @@ Driver::Driver(OdeSystem& system, const gsl_odeiv2_step_type* type, const StepLi
       throw ModelError(
           "the generalized-alpha stepper integrates states [q, u] of second order (with "
           "quadratures); this system's state is not one: choose another stepper");
-    // Newton on the mass form where the system has one (no solve with M(q) per iteration).
+    // Newton on the mass form where the system has one (M factorized once a step, not at every
+    // evaluation).
     OdeSystem* mass_form = quadratures == 0 && system.has_mass_form() ? &system : nullptr;
     configure_generalized_alpha(gsl_->driver->s, {limits.rho_infinity, pose, quadratures, mass_form});
   } else if (limits.fixed_step > 0) {
