@@ -16,7 +16,10 @@
 // across iterations and steps while the iteration converges; refactorized (same Jacobian) when h
 // moves by more than 20 %, and the Jacobian evaluated again when an iteration with the kept one
 // fails or contracts slowly (theta above 0.05 and twice its rate when fresh). Each iteration is
-// one evaluation of F (M and f from mass_forcing, M's solve) and one triangular solve. The
+// one evaluation of F (M and f from mass_forcing, M's solve) and one triangular solve; on a
+// system with a mass form (OdeSystem::has_mass_form: ModalSystem's symmetric sets) the residual is
+// M_c^-1 (f - M(q) udot) instead, with M_c factorized at the step's first iterate and kept for its
+// other iterations (docs/stepper_choice.md "Newton's residual in mass form"). The
 // predictor extrapolates udot from the last two steps; the iteration stops when its estimated
 // error is 5 % of the step's error estimate, or of the tolerance where that is larger (RADAU5's
 // and CVODE's tie to the error test), and may stop after one iteration on the contraction rate
@@ -35,6 +38,8 @@
 #pragma once
 
 #include <gsl/gsl_odeiv2.h>
+
+#include "flexkane/ode_system.hpp"
 
 namespace flexkane {
 
@@ -61,6 +66,10 @@ struct GeneralizedAlphaOptions {
   double rho_infinity = 0.8;  // spectral radius at infinity, in [0, 1]
   int pose = -1;              // first row of (x, y, theta) in q, or -1 (every row qdot = u)
   int quadratures = 0;        // rows after [q, u]; the state has 2 m + quadratures rows
+  // The system's mass form (OdeSystem::has_mass_form), or null: Newton's residual is then
+  // M_c^-1 (f - M(q) udot) with M_c = M at the step's first iterate, factorized once a step, not
+  // udot - F_u with M factorized at every evaluation. Only without quadratures.
+  OdeSystem* mass_form = nullptr;
 };
 // Sets the options of a generalized-alpha step (no effect on another step type).
 void configure_generalized_alpha(gsl_odeiv2_step* step, const GeneralizedAlphaOptions& options);
