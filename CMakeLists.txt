@@ -21,6 +21,11 @@ if(NOT DEFINED CMAKE_UNITY_BUILD)
   set(CMAKE_UNITY_BUILD_BATCH_SIZE 8 CACHE STRING "Sources per unity translation unit")
 endif()
 
+# The static and object libraries (linear models, plots, work-precision, the paper's sections)
+# compile beside the shared libraries they use instead of after them: on two cores the linear
+# models' largest unit no longer runs alone (docs/results.md, "How long the main job takes").
+set(CMAKE_OPTIMIZE_DEPENDENCIES ON)
+
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -81,6 +86,14 @@ if(FLEXKANE_WITH_GENERATOR)
 endif()
 include(cmake/FlexkaneKernels.cmake)
 add_subdirectory(runtime)
+
+# What scripts/paper.sh builds, as one target: the Makefiles build targets named on one command
+# line one after the other, so `--target flexkane flexkane-gen` left flexkane-gen's last unit alone.
+add_custom_target(main-job)
+add_dependencies(main-job flexkane)
+if(TARGET flexkane-gen)
+  add_dependencies(main-job flexkane-gen)
+endif()
 
 if(FLEXKANE_BUILD_PYTHON)
   add_subdirectory(python)

@@ -122,6 +122,6 @@ void write_beyond(PaperContext& ctx) {
 
 }  // namespace
 
-FLEXKANE_PAPER_SECTION(65, "beyond the paper", write_beyond);
+FLEXKANE_PAPER_SECTION_EARLY(65, "beyond the paper", write_beyond, 3);
 
 }  // namespace flexkane::paper

@@ -79,6 +79,6 @@ void write_speed_accuracy(PaperContext& ctx) {
 }
 
 }  // namespace
-FLEXKANE_PAPER_SECTION(90, "speed against accuracy", write_speed_accuracy);
+FLEXKANE_PAPER_SECTION_EARLY(90, "speed against accuracy", write_speed_accuracy, 1);
 }  // namespace flexkane::paper
 #endif

@@ -300,6 +300,6 @@ void write_systems(PaperContext& ctx) {
 
 }  // namespace
 
-FLEXKANE_PAPER_SECTION(105, "Beyond the paper: a pinned root, gravity, a tip mass and a hub", write_systems);
+FLEXKANE_PAPER_SECTION_EARLY(105, "Beyond the paper: a pinned root, gravity, a tip mass and a hub", write_systems, 2);
 
 }  // namespace flexkane::paper

@@ -9,7 +9,9 @@
 //     30 Problem 1 (Figs. 3-6)  40 Problem 2 (Figs. 7-9)   50 Fig. 10 (flexibility)
 //     60 mode convergence      70 differences from the paper
 //     80 stability (Figs. 11-13)  90 speed against accuracy  990 run times (keep it last)
-//   Free numbers (between, or 100..980) are for sections beyond the paper.
+//   Free numbers (between, or 100..980) are for sections beyond the paper. A section that takes
+//   far longer than the others registers with FLEXKANE_PAPER_SECTION_EARLY(ORDER, "Title",
+//   write_NAME, RANK): it starts before the others (rank 1 first) and is still written in its place.
 // - A figure: inside its section, compute the TimeSeries, ctx.write_csv("figNN_x.csv", ...),
 //   ctx.chart(chart, "figNN_x") and ctx.document().figure("figNN_x.png", caption).
 // - A run: ctx.run(key, scene, what) runs once per key and writes runs/KEY/; the runs several
@@ -22,6 +24,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <climits>
 #include <exception>
 #include <filesystem>
 #include <mutex>
@@ -43,9 +46,9 @@ std::vector<Section>& section_table() {
 
 }  // namespace
 
-SectionRegistration::SectionRegistration(int order, const char* name, SectionWriter write) {
+SectionRegistration::SectionRegistration(int order, const char* name, SectionWriter write, int early) {
   auto& t = section_table();
-  t.push_back({order, name, write});
+  t.push_back({order, name, write, early});
   std::sort(t.begin(), t.end(), [](const Section& a, const Section& b) {
     return a.order != b.order ? a.order < b.order : std::string(a.name) < b.name;
   });
@@ -66,22 +69,29 @@ void write_timed(PaperContext& ctx, const Section& s) {
 }
 
 // Every section into its own part, on as many threads as the machine has cores (the runs are
-// single-threaded; a stability sweep's cells use the cores too), then the parts in order. The
-// first exception (an interruption, a failed chart) stops handing out sections and is rethrown
+// single-threaded; a stability sweep's cells and the work-precision sweep's runs use the cores
+// too), the early (longest) sections started first, then the parts in order. The first exception (an interruption, a failed chart) stops handing out sections and is rethrown
 // once every thread has returned.
 void write_sections(PaperContext& ctx) {
   const std::vector<Section>& all = registered_sections();
   const std::size_t parallel = static_cast<std::size_t>(
       std::find_if(all.begin(), all.end(), [](const Section& s) { return s.order >= kLastSections; }) - all.begin());
   std::vector<Document> parts(all.size(), Document(""));
+  std::vector<std::size_t> start_order(parallel);
+  for (std::size_t i = 0; i < parallel; ++i) start_order[i] = i;
+  std::stable_sort(start_order.begin(), start_order.end(), [&](std::size_t a, std::size_t b) {
+    const int ra = all[a].early > 0 ? all[a].early : INT_MAX, rb = all[b].early > 0 ? all[b].early : INT_MAX;
+    return ra < rb;
+  });
   std::atomic<std::size_t> next{0};
   std::atomic<bool> failed{false};
   std::exception_ptr error;
   std::mutex error_mutex;
   const auto worker = [&] {
     while (!failed) {
-      const std::size_t i = next++;
-      if (i >= parallel) break;
+      const std::size_t k = next++;
+      if (k >= parallel) break;
+      const std::size_t i = start_order[k];
       PaperContext::write_into(&parts[i]);
       try {
         write_timed(ctx, all[i]);

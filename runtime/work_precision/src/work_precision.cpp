@@ -38,42 +38,42 @@ struct SweepRun {
   std::function<RunResult()> job;
 };
 
-// Runs the queue on `threads` threads (0: one per core), each job once, and turns each result
-// into its point (`finish`, called under a lock, in the order the runs end). The points are in
-// the queue's order. The first exception (a stop request) stops handing out runs and is
-// rethrown once every thread has returned.
+// Runs the queue's jobs on `threads` threads (0: one per core), each once, handing them out in
+// `order` (the longest first, so that no long run is left alone at the end); `finish(i, result)`
+// is called under a lock, in the order the runs end, and returns false to stop handing out runs.
+// The first exception (a stop request) stops handing out runs and is rethrown once every thread
+// has returned.
 template <class Finish>
-void run_queued(const std::vector<SweepRun>& queue, int threads, Finish finish,
-                std::vector<WorkPoint>* points) {
-  std::vector<WorkPoint> done(queue.size());
+void run_queued(const std::vector<SweepRun>& queue, const std::vector<std::size_t>& order, int threads,
+                Finish finish) {
   std::atomic<std::size_t> next{0};
-  std::atomic<bool> failed{false};
+  std::atomic<bool> stop{false};
   std::exception_ptr error;
   std::mutex mutex;
   auto worker = [&] {
-    while (!failed) {
-      const std::size_t i = next++;
-      if (i >= queue.size()) break;
+    while (!stop) {
+      const std::size_t k = next++;
+      if (k >= order.size()) break;
+      const std::size_t i = order[k];
       try {
-        const RunResult r = queue[i].job();
+        RunResult r = queue[i].job();
         std::lock_guard<std::mutex> lock(mutex);
-        done[i] = finish(queue[i], r);
+        if (!finish(i, std::move(r))) stop = true;
       } catch (...) {
         std::lock_guard<std::mutex> lock(mutex);
         if (!error) error = std::current_exception();
-        failed = true;
+        stop = true;
       }
     }
   };
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   const std::size_t n =
-      std::min<std::size_t>(queue.size(), threads > 0 ? static_cast<unsigned>(threads) : cores);
+      std::min<std::size_t>(order.size(), threads > 0 ? static_cast<unsigned>(threads) : cores);
   std::vector<std::thread> pool;
   for (std::size_t t = 1; t < n; ++t) pool.emplace_back(worker);
   worker();
   for (auto& t : pool) t.join();
   if (error) std::rethrow_exception(error);
-  points->insert(points->end(), done.begin(), done.end());
 }
 
 void write_points_csv(const std::string& out, const std::vector<WorkPoint>& points) {
@@ -305,30 +305,20 @@ Scene reference_scene(const Scene& scene, const WorkPrecisionPlan& plan) {
 
 namespace {
 // The reference's own error: the FE at half its step and at twice its elements (plan.check_reference).
-std::vector<WorkPrecisionResult::ReferenceCheck> reference_checks(
-    const Scene& ref_scene, const WorkPrecisionPlan& plan, const RunResult& ref,
-    const std::function<void(const std::string&)>& log) {
-  std::vector<WorkPrecisionResult::ReferenceCheck> out;
-  std::vector<std::pair<int, double>> checks;
-  if (plan.check_reference)
-    checks = {{plan.reference_elements, plan.reference_step / 2},
-              {2 * plan.reference_elements, plan.reference_step}};
-  for (auto [e, h] : checks) {
-    Scene s = ref_scene;
-    s.fe.elements = e;
-    s.fe.time_step = h;
-    log("reference check: FE, " + std::to_string(e) + " elements, step " + num(h) + " s ...");
-    const RunResult r = run(s);
-    WorkPrecisionResult::ReferenceCheck c{e, h, r.cpu_s, r.ok};
-    if (r.ok) {
-      const RunDifference d = compare_runs(r, ref);
-      c.tip = d.tip_max;
-      c.path = d.trajectory_max;
-    }
-    out.push_back(c);
-  }
+std::vector<std::pair<int, double>> reference_check_settings(const WorkPrecisionPlan& plan) {
+  if (!plan.check_reference) return {};
+  return {{plan.reference_elements, plan.reference_step / 2}, {2 * plan.reference_elements, plan.reference_step}};
+}
 
-  return out;
+WorkPrecisionResult::ReferenceCheck reference_check(int elements, double step, const RunResult& r,
+                                                    const RunResult& ref) {
+  WorkPrecisionResult::ReferenceCheck c{elements, step, r.cpu_s, r.ok};
+  if (r.ok) {
+    const RunDifference d = compare_runs(r, ref);
+    c.tip = d.tip_max;
+    c.path = d.trajectory_max;
+  }
+  return c;
 }
 
 // The scene of a modal run of the sweep: the method and the mode set on the study's scene. The
@@ -510,30 +500,74 @@ WorkPrecisionResult run_work_precision(const Scene& scene, const std::string& na
   Scene base = scene;
   if (plan.t_end_limit > 0) base.output.t_end = std::min(base.output.t_end, plan.t_end_limit);
 
+  // One queue: the reference, its checks, then the sweep in the plan's order (the points keep it).
+  // They run on plan.threads threads (each run's CPU time is its own thread's), the FE runs
+  // first: the reference and its checks are the longest runs, and the sweep's FE runs are longer
+  // than its modal runs. A run that ends before the reference waits for it in `pending`.
   const Scene ref_scene = reference_scene(scene, plan);
+  const auto checks = reference_check_settings(plan);
+  std::vector<SweepRun> queue{{"fe", "reference", [ref_scene] { return run(ref_scene); }}};
   log("reference: FE, " + std::to_string(plan.reference_elements) + " elements, step " +
       num(plan.reference_step) + " s ...");
-  const RunResult ref = run(ref_scene);
-  if (!ref.ok) {
-    result.reference_reason = ref.reason;
+  for (auto [e, h] : checks) {
+    Scene s = ref_scene;
+    s.fe.elements = e;
+    s.fe.time_step = h;
+    log("reference check: FE, " + std::to_string(e) + " elements, step " + num(h) + " s ...");
+    queue.push_back({"fe", "reference check", [s] { return run(s); }});
+  }
+  const std::size_t first_sweep = queue.size();
+  for (SweepRun& q : sweep_queue(base, plan, kernels)) queue.push_back(std::move(q));
+  std::vector<std::size_t> order;
+  for (const bool fe : {true, false})
+    for (std::size_t i = 0; i < queue.size(); ++i)
+      if ((queue[i].method == "fe") == fe) order.push_back(i);
+
+  RunResult ref;
+  bool have_ref = false;
+  std::vector<WorkPoint> points(queue.size() - first_sweep);
+  result.reference_checks.resize(checks.size());
+  std::vector<std::pair<std::size_t, RunResult>> pending;
+  const auto score = [&](std::size_t i, const RunResult& r) {
+    if (i < first_sweep) {
+      result.reference_checks[i - 1] = reference_check(checks[i - 1].first, checks[i - 1].second, r, ref);
+      log("reference check " + std::to_string(i) + ": " + (r.ok ? "ok" : "failed (" + r.failure + ")") +
+          ", cpu " + num(r.cpu_s) + " s");
+      return;
+    }
+    const SweepRun& q = queue[i];
+    const WorkPoint p = point(q.method, q.setting, r, ref);
+    log(q.method + " " + q.setting + ": " + (r.ok ? "ok" : "failed (" + r.failure + ")") + ", cpu " +
+        num(r.cpu_s) + " s, tip error " + num(p.error_tip) + " m");
+    points[i - first_sweep] = p;
+  };
+  run_queued(queue, order, plan.threads, [&](std::size_t i, RunResult r) {
+    if (i > 0) {
+      if (have_ref)
+        score(i, r);
+      else
+        pending.emplace_back(i, std::move(r));
+      return true;
+    }
+    if (!r.ok) {  // nothing else can be scored: stop handing out runs
+      result.reference_reason = r.reason;
+      return false;
+    }
+    ref = std::move(r);
+    have_ref = true;
+    log("reference: ok, cpu " + num(ref.cpu_s) + " s");
+    for (const auto& [j, rj] : pending) score(j, rj);
+    pending.clear();
+    return true;
+  });
+  if (!have_ref) {
+    result.reference_checks.clear();
     return result;
   }
   result.reference_ok = true;
   const std::size_t tip = ref.history.column("tip_lateral");
   for (const auto& row : ref.history.rows) result.peak_tip = std::max(result.peak_tip, std::abs(row[tip]));
-  result.reference_checks = reference_checks(ref_scene, plan, ref, log);
-  // The runs are queued in the plan's order and run on plan.threads threads (each run's CPU
-  // time is its own thread's); the points keep the plan's order.
-  const std::vector<SweepRun> queue = sweep_queue(base, plan, kernels);
-  run_queued(
-      queue, plan.threads,
-      [&](const SweepRun& q, const RunResult& r) {
-        const WorkPoint p = point(q.method, q.setting, r, ref);
-        log(q.method + " " + q.setting + ": " + (r.ok ? "ok" : "failed (" + r.failure + ")") + ", cpu " +
-            num(r.cpu_s) + " s, tip error " + num(p.error_tip) + " m");
-        return p;
-      },
-      &result.points);
+  result.points = std::move(points);
 
   double ref_tip = 0, ref_path = 0;
   for (const auto& c : result.reference_checks) {
