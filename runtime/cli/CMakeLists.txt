@@ -3,7 +3,7 @@
 # the generator's errors when the generator is built).
 add_library(flexkane_cli_edge STATIC exit_status.cpp flags.cpp)
 target_include_directories(flexkane_cli_edge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(flexkane_cli_edge PUBLIC flexkane_core CLI11::CLI11 PRIVATE flexkane_warnings flexkane_sanitize)
+target_link_libraries(flexkane_cli_edge PUBLIC flexkane_core CLI11::CLI11 PRIVATE flexkane_warnings flexkane_front flexkane_sanitize)
 if(FLEXKANE_WITH_GENERATOR)
   target_include_directories(flexkane_cli_edge PRIVATE ${PROJECT_SOURCE_DIR}/generator/include)
   target_compile_definitions(flexkane_cli_edge PRIVATE FLEXKANE_HAVE_GENERATOR=1)
@@ -12,7 +12,7 @@ endif()
 
 # Command line: the top layer; it may link the generator (flexkane generate) and the FE.
 add_executable(flexkane main.cpp cmd_simulate.cpp cmd_generate.cpp cmd_paper.cpp cmd_stability.cpp cmd_bench.cpp cmd_plot.cpp cmd_linearize.cpp cmd_campbell.cpp)
-target_link_libraries(flexkane PRIVATE flexkane_cli_edge flexkane_runtime flexkane_linear flexkane_paper flexkane_plot CLI11::CLI11 flexkane_warnings flexkane_sanitize)
+target_link_libraries(flexkane PRIVATE flexkane_cli_edge flexkane_runtime flexkane_linear flexkane_paper flexkane_plot CLI11::CLI11 flexkane_warnings flexkane_front flexkane_sanitize)
 if(FLEXKANE_WITH_GENERATOR)
   target_link_libraries(flexkane PRIVATE flexkane_generator)
   target_compile_definitions(flexkane PRIVATE FLEXKANE_HAVE_GENERATOR=1)

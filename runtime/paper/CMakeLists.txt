@@ -11,7 +11,7 @@ add_library(flexkane_paper OBJECT
   ${FLEXKANE_PAPER_SECTIONS})
 target_include_directories(flexkane_paper PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(flexkane_paper PUBLIC flexkane_runtime flexkane_linear PRIVATE flexkane_warnings flexkane_sanitize)
+target_link_libraries(flexkane_paper PUBLIC flexkane_runtime flexkane_linear PRIVATE flexkane_warnings flexkane_front flexkane_sanitize)
 if(TARGET flexkane_work_precision)
   target_link_libraries(flexkane_paper PUBLIC flexkane_work_precision)
   target_compile_definitions(flexkane_paper PRIVATE FLEXKANE_HAVE_WORK_PRECISION=1)
