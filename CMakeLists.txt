@@ -21,6 +21,11 @@ if(NOT DEFINED CMAKE_UNITY_BUILD)
   set(CMAKE_UNITY_BUILD_BATCH_SIZE 8 CACHE STRING "Sources per unity translation unit")
 endif()
 
+# The static and object libraries (linear models, plots, work-precision, the paper's sections)
+# compile beside the shared libraries they use instead of after them: on two cores the linear
+# models' largest unit no longer runs alone (docs/results.md, "How long the main job takes").
+set(CMAKE_OPTIMIZE_DEPENDENCIES ON)
+
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -41,6 +46,12 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_G
    AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   target_compile_options(flexkane_warnings INTERFACE -Wno-restrict)
 endif()
+# The fronts no run spends its time in (the command line, the paper's sections: their loops go
+# through a run's history once): -O1 in a Release build, which compiles their largest units about
+# a third faster than -O3 (docs/results.md, "How long the main job takes"). The runtime, the FE,
+# the kernels and the study layers keep -O3.
+add_library(flexkane_front INTERFACE)
+target_compile_options(flexkane_front INTERFACE $<$<CONFIG:Release>:-O1>)
 add_library(flexkane_sanitize INTERFACE)
 if(FLEXKANE_SANITIZE)
   target_compile_options(flexkane_sanitize INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
@@ -81,6 +92,14 @@ if(FLEXKANE_WITH_GENERATOR)
 endif()
 include(cmake/FlexkaneKernels.cmake)
 add_subdirectory(runtime)
+
+# What scripts/paper.sh builds, as one target: the Makefiles build targets named on one command
+# line one after the other, so `--target flexkane flexkane-gen` left flexkane-gen's last unit alone.
+add_custom_target(main-job)
+add_dependencies(main-job flexkane)
+if(TARGET flexkane-gen)
+  add_dependencies(main-job flexkane-gen)
+endif()
 
 if(FLEXKANE_BUILD_PYTHON)
   add_subdirectory(python)
