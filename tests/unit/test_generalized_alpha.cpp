@@ -395,9 +395,10 @@ TEST(GeneralizedAlpha, EverySizeOfTheKeptSolveGivesTheExactLinearStep) {
     Eigen::VectorXd udot = A * q + B * u, a = udot;
     const Eigen::PartialPivLU<Eigen::MatrixXd> S(Eigen::MatrixXd::Identity(m, m) -
                                                  r * (h * h * c.beta * A + h * c.gamma * B));
-    if (m > 3)
+    if (m > 3) {
       EXPECT_TRUE((S.permutationP().indices().array() != Eigen::ArrayXi::LinSpaced(m, 0, m - 1)).any())
           << "m = " << m << ": the factorization should pivot";
+    }
     for (int n = 0; n < steps; ++n) {
       const Eigen::VectorXd c0 = (c.af * udot - c.am * a) / (1 - c.am);
       const Eigen::VectorXd qs = q + h * u + h * h * ((0.5 - c.beta) * a + c.beta * c0);
