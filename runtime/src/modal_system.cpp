@@ -242,35 +242,16 @@ bool small_mass_residual(const double* Mf, int n, const double* udot, bool facto
   }
 }
 
+// x = M^-1 b: small_ldlt_factor_n, then small_ldlt_solve_n (the same operations, in the same order, as
+// one pass with the forward sweep inside the factorization: the same numbers).
 template <int Fixed>
 bool small_cholesky_solve_n(const double* __restrict M, int n_any, const double* __restrict b, double* __restrict x) {
   const int n = Fixed > 0 ? Fixed : n_any;
   double A[kSmallCholesky * kSmallCholesky];  // column-major, lower triangle: L(i, k) = A[i + n k]
   double inv_d[kSmallCholesky];
+  if (!small_ldlt_factor_n<Fixed>(M, n, A, inv_d)) return false;
   for (int i = 0; i < n; ++i) x[i] = b[i];
-  for (int k = 0; k < n; ++k)
-    for (int i = k; i < n; ++i) A[i + n * k] = M[i + n * k];
-  for (int j = 0; j < n; ++j) {
-    double* Aj = A + n * j;
-    if (Aj[j] <= 0) return false;
-    const double inv = 1.0 / Aj[j];
-    inv_d[j] = inv;
-    for (int k = j + 1; k < n; ++k) {
-      double* Ak = A + n * k;
-      const double l = Aj[k] * inv;
-      for (int i = k; i < n; ++i) Ak[i] -= Aj[i] * l;
-    }
-    for (int i = j + 1; i < n; ++i) {
-      Aj[i] *= inv;
-      x[i] -= Aj[i] * x[j];  // L y = b, column by column
-    }
-  }
-  for (int i = n - 1; i >= 0; --i) {  // L^T x = D^-1 y
-    const double* Ai = A + n * i;
-    double sum = x[i] * inv_d[i];
-    for (int k = i + 1; k < n; ++k) sum -= Ai[k] * x[k];
-    x[i] = sum;
-  }
+  small_ldlt_solve_n<Fixed>(A, inv_d, n, x);
   return true;
 }
 
