@@ -3,7 +3,7 @@
 #   deps.sh          everything: the build, the tests, the benchmarks, the Python package
 #   deps.sh paper    only what scripts/paper.sh builds and runs (the command line and gnuplot)
 set -euo pipefail
-paper=(g++ cmake make pkg-config
+paper=(g++ cmake make ninja-build pkg-config
        libginac-dev libcln-dev libeigen3-dev libgsl-dev
        libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
        gnuplot-nox)

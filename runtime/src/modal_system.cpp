@@ -813,58 +813,24 @@ double one_norm(const double* M, int n) {
 
 double finite_or_zero(double bound) { return std::isfinite(bound) ? bound : 0.0; }
 
-// From M = L D L^T (symmetric M, its lower triangle read; no pivoting): M^-1 = L^-T D^-1 L^-1, so
-// ||M^-1||_1 <= max_k z_k with C(L) w = e, v = |D|^-1 w, C(L)^T z = v. 0 (and *det = 0) where a
-// pivot d is not positive: M is then not positive definite, and the other bounds decide.
-// Fixed > 0: n is that compile-time constant (the common sizes), so that the loops unroll.
+// ldlt_rcond_bound_n: unrolled at the compile-time sizes, not at the dynamic one.
+namespace unrolled {
+#define FLEXKANE_UNROLL _Pragma("GCC unroll 40")
+#include "ldlt_rcond_bound.inc"
+#undef FLEXKANE_UNROLL
+}  // namespace unrolled
+namespace rolled {
+#define FLEXKANE_UNROLL
+#include "ldlt_rcond_bound.inc"
+#undef FLEXKANE_UNROLL
+}  // namespace rolled
+
 template <int Fixed>
-double ldlt_rcond_bound_n(const double* M, int n_any, double* det) {
-  const int n = Fixed > 0 ? Fixed : n_any;
-  *det = 0;
-  if (n > kBoundMax) return 0;
-  // The whole M is copied (a fixed-size copy costs less than the triangle's loop); only the lower
-  // triangle is read. A pivot that is not a number fails its test; an infinite one leaves the
-  // bound 0 through ||M||_1.
-  double a[kBoundMax * kBoundMax];  // lower triangle: L(i, k) = a[i + n k], d_k = a[k + n k]
-  std::copy(M, M + n * n, a);
-  double d = 1;
-#pragma GCC unroll 40
-  for (int j = 0; j < n; ++j) {  // right-looking, as small_cholesky_solve
-    double* aj = a + n * j;
-    if (!(aj[j] > 0)) return 0;
-    d *= aj[j];
-    const double inv = 1.0 / aj[j];
-#pragma GCC unroll 40
-    for (int k = j + 1; k < n; ++k) {
-      double* ak = a + n * k;
-      const double l = aj[k] * inv;
-#pragma GCC unroll 40
-      for (int i = k; i < n; ++i) ak[i] -= aj[i] * l;
-    }
-#pragma GCC unroll 40
-    for (int i = j + 1; i < n; ++i) aj[i] *= inv;
-  }
-  *det = d;
-  double w[kBoundMax];
-#pragma GCC unroll 40
-  for (int i = 0; i < n; ++i) {  // C(L) w = e (unit lower), then v = |D|^-1 w in place
-    double s = 1;
-#pragma GCC unroll 40
-    for (int k = 0; k < i; ++k) s += std::abs(a[i + n * k]) * w[k];
-    w[i] = s;
-  }
-#pragma GCC unroll 40
-  for (int i = 0; i < n; ++i) w[i] /= a[i + n * i];
-  double inverse_norm = 0;
-#pragma GCC unroll 40
-  for (int i = n - 1; i >= 0; --i) {  // C(L)^T z = v
-    double s = w[i];
-#pragma GCC unroll 40
-    for (int k = i + 1; k < n; ++k) s += std::abs(a[k + n * i]) * w[k];
-    w[i] = s;
-    inverse_norm = std::max(inverse_norm, s);
-  }
-  return finite_or_zero(1.0 / (one_norm(M, n) * inverse_norm));
+double ldlt_rcond_bound_sized(const double* M, int n, double* det) {
+  if constexpr (Fixed > 0)
+    return unrolled::ldlt_rcond_bound_n<Fixed>(M, n, det);
+  else
+    return rolled::ldlt_rcond_bound_n<0>(M, n, det);
 }
 
 // From the partial-pivot LU (in a local copy): P M = L U, so ||M^-1||_1 = ||U^-1 L^-1||_1. First
@@ -977,7 +943,7 @@ double lu_rcond_bound(const double* M, int n, double* det, double enough, double
 }
 
 double ldlt_rcond_bound(const double* M, int n, double* det) {
-#define FLEXKANE_LDLT_BOUND(N) ldlt_rcond_bound_n<N>(M, n, det)
+#define FLEXKANE_LDLT_BOUND(N) ldlt_rcond_bound_sized<N>(M, n, det)
   FLEXKANE_BOUND_SIZES(FLEXKANE_LDLT_BOUND)
 #undef FLEXKANE_LDLT_BOUND
 }
