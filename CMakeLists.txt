@@ -46,10 +46,11 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_G
    AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   target_compile_options(flexkane_warnings INTERFACE -Wno-restrict)
 endif()
-# The fronts no run spends its time in (the command line, the paper's sections: their loops go
-# through a run's history once): -O1 in a Release build, which compiles their largest units about
-# a third faster than -O3 (docs/results.md, "How long the main job takes"). The runtime, the FE,
-# the kernels and the study layers keep -O3.
+# The layers no run spends its time in (the command line, the paper's sections, the plots, the
+# sweeps' and maps' bookkeeping, the model identity, and the generator, whose derivations take
+# well under a second a set beside the seconds of their compile): -O1 in a Release build, which
+# compiles their largest units about a third faster than -O3 (docs/results.md, "How long the main
+# job takes"). The runtime, the FE, the linear models and the kernels keep -O3.
 add_library(flexkane_front INTERFACE)
 target_compile_options(flexkane_front INTERFACE $<$<CONFIG:Release>:-O1>)
 add_library(flexkane_sanitize INTERFACE)

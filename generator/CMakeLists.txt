@@ -45,10 +45,11 @@ add_library(flexkane_generator
   src/version.cpp)
 add_library(flexkane::generator ALIAS flexkane_generator)
 target_include_directories(flexkane_generator PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(flexkane_generator PUBLIC flexkane_model_id PkgConfig::GINAC PkgConfig::CLN PRIVATE flexkane_abi flexkane_files flexkane_warnings)
+target_link_libraries(flexkane_generator PUBLIC flexkane_model_id PkgConfig::GINAC PkgConfig::CLN PRIVATE flexkane_abi flexkane_files flexkane_warnings
+                      flexkane_front)
 target_compile_features(flexkane_generator PUBLIC cxx_std_20)
 set_property(SOURCE src/version.cpp APPEND PROPERTY COMPILE_DEFINITIONS
              "FLEXKANE_GENERATOR_TOOLS=\"GiNaC ${GINAC_VERSION} CLN ${CLN_VERSION}\"")
 
 add_executable(flexkane-gen src/main.cpp)
-target_link_libraries(flexkane-gen PRIVATE flexkane_generator CLI11::CLI11 flexkane_warnings flexkane_sanitize)
+target_link_libraries(flexkane-gen PRIVATE flexkane_generator CLI11::CLI11 flexkane_warnings flexkane_front flexkane_sanitize)

@@ -9,5 +9,5 @@ add_library(flexkane_stability
 add_library(flexkane::stability ALIAS flexkane_stability)
 target_include_directories(flexkane_stability PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(flexkane_stability PUBLIC flexkane_runtime Threads::Threads
-                      PRIVATE flexkane_warnings flexkane_sanitize)
+                      PRIVATE flexkane_warnings flexkane_front flexkane_sanitize)
 target_compile_features(flexkane_stability PUBLIC cxx_std_20)
