@@ -94,6 +94,13 @@ struct State {
   bool refresh = false;  // evaluate the Jacobian at the next step's start
   double lu_h = 0;
   double cos_start = 1, sin_start = 0;  // of the start's attitude theta_n (the pose's rows)
+  // cos and sin of the latest step's end attitude (finish_step's derivative), for the next step's
+  // start: the same function of the same number (have_end_trig false: none yet).
+  double theta_end = 0, cos_end = 1, sin_end = 0;
+  bool have_end_trig = false;
+  // eta = max(theta, kThetaFloor)^0.8 of the first iteration's test, made when theta is set
+  // (-1: theta < 0, none).
+  double eta = -1;
   double theta = -1;           // the latest contraction rate with the kept matrix (-1: none yet)
   double theta_jacobian = -1;  // the first one after the latest Jacobian
   GeneralizedAlphaCounters counters;
@@ -110,6 +117,7 @@ void factorize(State& s, double h) {
   s.lu_h = h;
   s.have_lu = true;
   s.theta = -1;
+  s.eta = -1;
   ++s.counters.factorizations;
 }
 
@@ -306,13 +314,14 @@ int iterate(State& s, double t, double h, const gsl_odeiv2_system* sys) {
     const bool round_off = dx_max <= 1e-13 * x_max;
     bool converged = size == 0 || round_off || (it == 0 && size <= 1e-3 * kKappa);
     if (it == 0 && !converged && s.theta >= 0) {
-      const double eta = std::pow(std::max(s.theta, kThetaFloor), 0.8);
-      converged = eta / (1 - eta) * size <= kKappa;
+      if (s.eta < 0) s.eta = std::pow(std::max(s.theta, kThetaFloor), 0.8);  // once per theta
+      converged = s.eta / (1 - s.eta) * size <= kKappa;
     }
     if (it > 0 && !converged) {
       const double theta = size / previous;
       if (theta >= kDiverging) return GSL_CONTINUE;
       s.theta = theta;
+      s.eta = -1;
       if (s.theta_jacobian < 0) s.theta_jacobian = theta;
       converged = theta / (1 - theta) * size <= kKappa;
     }
@@ -334,22 +343,27 @@ int iterate(State& s, double t, double h, const gsl_odeiv2_system* sys) {
 // steer the step).
 void finish_step(State& s, double h, double* y, double* yerr, double* dydt_out) {
   const int m = s.m;
-  const auto w1 = s.F.tail(s.k);
-  s.trial.tail(s.k) = s.start.y.tail(s.k) + 0.5 * h * (s.start.w + w1);
-  Eigen::Map<Eigen::VectorXd>(y, s.dim) = s.trial;
+  const double* w1 = s.F.data() + 2 * m;  // the quadratures' derivatives, k rows
+  for (int i = 0; i < s.k; ++i) s.trial[2 * m + i] = s.start.y[2 * m + i] + 0.5 * h * (s.start.w[i] + w1[i]);
+  // Copies as loops (the same values): Eigen's dynamic-size assignments cost more than them here.
+  std::copy(s.trial.data(), s.trial.data() + s.dim, y);
   if (dydt_out) {
-    Eigen::Map<Eigen::VectorXd> f(dydt_out, s.dim);
-    f.head(m) = s.trial.segment(m, m);
-    f.segment(m, m) = s.x;
-    f.tail(s.k) = w1;
+    double* f = dydt_out;
+    std::copy(s.trial.data() + m, s.trial.data() + 2 * m, f);
+    std::copy(s.x.data(), s.x.data() + m, f + m);
+    std::copy(w1, w1 + s.k, f + 2 * m);
     if (const int q = s.options.pose; q >= 0) {
       const double ct = std::cos(s.trial[q + 2]), st = std::sin(s.trial[q + 2]);
+      s.theta_end = s.trial[q + 2];
+      s.cos_end = ct;
+      s.sin_end = st;
+      s.have_end_trig = true;
       const double v1 = s.trial[m + q], v2 = s.trial[m + q + 1];
       f[q] = ct * v1 - st * v2;
       f[q + 1] = st * v1 + ct * v2;
     }
   }
-  Eigen::Map<Eigen::VectorXd>(yerr, s.dim) = s.err;  // the converged iteration's estimate
+  std::copy(s.err.data(), s.err.data() + s.dim, yerr);  // the converged iteration's estimate
 }
 
 void* alpha_alloc(std::size_t dim) {
@@ -390,8 +404,10 @@ int alpha_apply(void* vstate, std::size_t, double t, double h, double y[], doubl
   s.counters.last_failed = false;
   if (const int status = set_start(s, t, y, sys); status != GSL_SUCCESS) return status;
   if (const int p = s.options.pose; p >= 0) {
-    s.cos_start = std::cos(y[p + 2]);
-    s.sin_start = std::sin(y[p + 2]);
+    // A step that continues the last one starts at its end attitude: its cos and sin are known.
+    const bool known = s.have_end_trig && std::memcmp(&y[p + 2], &s.theta_end, sizeof(double)) == 0;
+    s.cos_start = known ? s.cos_end : std::cos(y[p + 2]);
+    s.sin_start = known ? s.sin_end : std::sin(y[p + 2]);
   }
   set_weights(s, s.dim, h, y, nullptr);
   s.fresh_jacobian = false;
@@ -418,10 +434,10 @@ int alpha_apply(void* vstate, std::size_t, double t, double h, double y[], doubl
   s.refresh = s.theta > std::max(kRefreshTheta, 2 * s.theta_jacobian);
   finish_step(s, h, y, yerr, dydt_out);
   s.end.t = t + h;
-  s.end.y = s.trial;
-  s.end.a = s.a;
-  s.end.udot = s.x;
-  s.end.w = s.F.tail(s.k);
+  std::copy(s.trial.data(), s.trial.data() + s.dim, s.end.y.data());  // sized by State
+  std::copy(s.a.data(), s.a.data() + s.m, s.end.a.data());
+  std::copy(s.x.data(), s.x.data() + s.m, s.end.udot.data());
+  std::copy(s.F.data() + 2 * s.m, s.F.data() + s.dim, s.end.w.data());
   s.end.valid = true;
   ++s.counters.steps;
   return GSL_SUCCESS;

@@ -6,7 +6,9 @@
 // energy of a linear oscillator at rho_infinity = 1, its modified Newton keeping the factorized
 // matrix (its predictor, its tolerance tied to the step's error, its Jacobian refresh), a state
 // with a quadrature row and a time-dependent forcing (a prescribed motion's), its
-// error-controlled step, and the systems it refuses.
+// error-controlled step, the systems it refuses, and the start attitude's trig taken from the step
+// before only when the step starts there.
+#include <gsl/gsl_errno.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -516,3 +518,50 @@ TEST(GeneralizedAlpha, RefusesAStateThatIsNotSecondOrder) {
 }
 
 }  // namespace
+
+namespace {
+
+int second_order_rhs(double t, const double* y, double* f, void* p) {
+  return static_cast<SecondOrder*>(p)->rhs(t, y, f) == 0 ? GSL_SUCCESS : GSL_EBADFUNC;
+}
+int second_order_jacobian(double t, const double* y, double* J, double* dfdt, void* p) {
+  return static_cast<SecondOrder*>(p)->jacobian(t, y, J, dfdt) == 0 ? GSL_SUCCESS : GSL_EBADFUNC;
+}
+
+// One step of h from (t, y) by GSL's step interface on the stepper given; y is the step's end.
+void alpha_step(gsl_odeiv2_step* step, gsl_odeiv2_system& sys, double t, double h, std::vector<double>& y) {
+  std::vector<double> err(y.size()), out(y.size());
+  ASSERT_EQ(gsl_odeiv2_step_apply(step, t, h, y.data(), err.data(), nullptr, out.data(), &sys), GSL_SUCCESS);
+}
+
+}  // namespace
+
+// A step reuses the cos and sin of the previous step's end attitude only when it starts there
+// (docs/kernel_bench.md "The sweep's cheapest Problem 2 runs, again"): after a step, a step of the
+// same stepper from another attitude (a retry or a restart elsewhere) gives what a fresh stepper
+// gives there, to Newton's tolerance. The free flight's accelerations do not depend on the pose, so both
+// steppers solve the same Newton problem; trig of the old attitude would move the pose by about h |v|
+// |dtheta|.
+TEST(GeneralizedAlpha, TheStartAttitudesTrigIsThatOfTheStepsOwnStart) {
+  const int m = 3;
+  const double h = 0.1;
+  SecondOrder sys(m, 0, free_flight);
+  gsl_odeiv2_system g{second_order_rhs, second_order_jacobian, 2 * m, &sys};
+  auto make = [&] {
+    gsl_odeiv2_step* s = gsl_odeiv2_step_alloc(flexkane::generalized_alpha_step_type(), 2 * m);
+    flexkane::configure_generalized_alpha(s, {0.8, 0, 0, nullptr});
+    return s;
+  };
+  gsl_odeiv2_step* used = make();
+  std::vector<double> y = {1.0, -2.0, 0.3, 0.7, 0.4, 3.0};
+  alpha_step(used, g, 0, h, y);  // ends at theta = 0.6
+  alpha_step(used, g, h, h, y);  // continues from there: its start's trig is the end's
+  const std::vector<double> other = {1.0, -2.0, 2.1, 0.7, 0.4, 3.0};
+  std::vector<double> from_used = other, from_fresh = other;
+  alpha_step(used, g, 2 * h, h, from_used);
+  gsl_odeiv2_step* fresh = make();
+  alpha_step(fresh, g, 2 * h, h, from_fresh);
+  for (int i = 0; i < 2 * m; ++i) EXPECT_NEAR(from_used[i], from_fresh[i], 1e-9) << "row " << i;
+  gsl_odeiv2_step_free(used);
+  gsl_odeiv2_step_free(fresh);
+}
