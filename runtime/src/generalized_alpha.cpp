@@ -191,11 +191,12 @@ void set_pseudo_acceleration(State& s, const double* x) {
   for (int i = 0; i < s.m; ++i) a[i] = (ra * x[i] + af * udot0[i] - am * a0[i]) / rm;
 }
 
-// The state (into s.trial) and s.a of the acceleration x at the step's end.
-void state_of(State& s, double h, const double* x) {
+// The state (into s.trial) and s.a of the acceleration x at the step's end; with a_current, s.a
+// is already x's (correction_size made it from the same x: the same numbers).
+void state_of(State& s, double h, const double* x, bool a_current = false) {
   const int m = s.m;
   const Point& p = s.start;
-  set_pseudo_acceleration(s, x);
+  if (!a_current) set_pseudo_acceleration(s, x);
   const double bq = 0.5 - s.c.beta, beta = s.c.beta, bu = 1 - s.c.gamma, gamma = s.c.gamma;
   const double* u0 = p.y.data() + m;
   const double* a0 = p.a.data();
@@ -295,7 +296,7 @@ int residual(State& s, double t, bool first, const gsl_odeiv2_system* sys) {
 int iterate(State& s, double t, double h, const gsl_odeiv2_system* sys) {
   double previous = 0;
   for (int it = 0; it < kMaxIterations; ++it) {
-    state_of(s, h, s.x.data());
+    state_of(s, h, s.x.data(), it > 0);  // after the first, correction_size made s.a of this s.x
     ++s.counters.newton_iterations;
     if (const int status = residual(s, t + h, it == 0, sys); status != GSL_SUCCESS) return status;
     double* x = s.x.data();
@@ -326,7 +327,7 @@ int iterate(State& s, double t, double h, const gsl_odeiv2_system* sys) {
       converged = theta / (1 - theta) * size <= kKappa;
     }
     if (converged) {
-      state_of(s, h, s.x.data());  // s.err is already the estimate at this s.x (correction_size)
+      state_of(s, h, s.x.data(), true);  // s.a and s.err are already this s.x's (correction_size)
       return GSL_SUCCESS;
     }
     previous = size;
