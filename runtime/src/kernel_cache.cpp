@@ -537,21 +537,43 @@ std::string kernel_cache_key(const ModelId& r, const KernelOptions& o) {
   return k.str();
 }
 
-const fk_model_info& find_kernel(const ModelId& r, const KernelOptions& o) {
-  const std::string model = r.symbol_prefix();
-  if (const fk_model_info* s = find_shipped_kernel(model)) return *s;
+namespace {
+
+// r with every end-load term (T, Ra, Rn); its other terms and bodies as asked.
+ModelId with_all_end_loads(const ModelId& r) {
+  ModelId full = r;
+  full.loads.torque = full.loads.force_a = full.loads.force_n = true;
+  return full;
+}
+
+// What an on-demand build makes for r: a plain beam with end loads only gets all three end-load
+// terms, as the shipped sets without a load suffix, so that one compile serves every combination
+// (Problem 1's torque and Problem 2's torque and force; the paper's speed sweep compiled each of
+// its sets twice). The terms a scene lacks have zero slots; they cost a run 0 to 4 % more
+// instructions (docs/results.md, "The main job's build"). Sets with gravity, hub loads,
+// distributed loads, bodies, damping or a taper are built as asked: they have no such siblings.
+ModelId on_demand_model(const ModelId& r) {
+  const LoadSet& l = r.loads;
+  const bool plain = !l.gravity && !l.hub && !l.distributed && !r.tip && !r.hub && !r.damping && !r.taper;
+  return plain ? with_all_end_loads(r) : r;
+}
+
+}  // namespace
+
+const fk_model_info& find_kernel(const ModelId& asked, const KernelOptions& o) {
+  if (const fk_model_info* s = find_shipped_kernel(asked.symbol_prefix())) return *s;
   // A shipped set that carries more load terms does the job without a compile.
-  if (!r.loads.all()) {
-    ModelId full = r;
-    full.loads.torque = full.loads.force_a = full.loads.force_n = true;  // the other terms as asked
-    if (const fk_model_info* s = find_shipped_kernel(full.symbol_prefix())) return *s;
-  }
-  if (!o.allow_on_demand) throw KernelError("no kernel is shipped for " + r.describe() + " (on-demand kernels are off)");
+  if (!asked.loads.all())
+    if (const fk_model_info* s = find_shipped_kernel(with_all_end_loads(asked).symbol_prefix())) return *s;
+  if (!o.allow_on_demand)
+    throw KernelError("no kernel is shipped for " + asked.describe() + " (on-demand kernels are off)");
   try {
-    validate(r);
+    validate(asked);
   } catch (const ModelIdError& e) {
-    throw KernelError("no kernels for " + r.describe() + ": " + e.what());
+    throw KernelError("no kernels for " + asked.describe() + ": " + e.what());
   }
+  const ModelId r = on_demand_model(asked);
+  const std::string model = r.symbol_prefix();
 
   const std::string key = kernel_cache_key(r, o);
   const std::string hash = fnv1a_hex(key);

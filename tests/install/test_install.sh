@@ -83,7 +83,7 @@ import sys
 import flexkane
 r = flexkane.simulate(sys.argv[1], stretch=1, bending=4, t_end=0.2)
 assert r.ok, r.reason
-assert r.summary["kernel"] == "on-demand" and r.summary["model"] == "present_1x4_T", r.summary
+assert r.summary["kernel"] == "on-demand" and r.summary["model"] == "present_1x4", r.summary
 print("moved prefix: on-demand", r.summary["model"], "ok,", len(r.history["t"]), "samples")
 PY
 if grep -rlF -e "$build" -e "$src" "$moved"; then

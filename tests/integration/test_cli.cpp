@@ -241,12 +241,14 @@ TEST(Cli, OnDemandKernelTwoConcurrentFirstUses) {
   EXPECT_EQ(read(a / "history.csv"), read(b / "history.csv"));
   const auto ja = nlohmann::json::parse(read(a / "summary.json"));
   EXPECT_EQ(ja["kernel"], "on-demand");
-  EXPECT_EQ(ja["model"], "present_1x3_TRn");  // only the load terms the scene has
+  // An on-demand set with end loads only carries all three end-load terms (kernel_cache.cpp's
+  // on_demand_model), so that one compile serves every combination of them.
+  EXPECT_EQ(ja["model"], "present_1x3");
   // One complete cache entry, no build directories left behind.
   int entries = 0;
   for (const auto& e : fs::directory_iterator(cache)) {
     const std::string name = e.path().filename().string();
-    if (name.rfind("present_1x3_TRn-", 0) == 0) {
+    if (name.rfind("present_1x3-", 0) == 0) {
       ++entries;
       EXPECT_TRUE(fs::exists(e.path() / "kernel.so"));
       EXPECT_TRUE(fs::exists(e.path() / "key.txt"));
@@ -258,6 +260,20 @@ TEST(Cli, OnDemandKernelTwoConcurrentFirstUses) {
   const fs::path c = scratch("ondemand-c");
   EXPECT_EQ(run(args(c), nullptr, env), 0);
   EXPECT_EQ(read(a / "history.csv"), read(c / "history.csv"));
+  // Problem 1 (the torque alone) runs on the same set: no second entry, no second compile.
+  const fs::path d = scratch("ondemand-d");
+  std::string err_d;
+  EXPECT_EQ(run({"simulate", kScenes + "problem1_case2.toml", "--stretch", "1", "--bending", "3", "--t-end", "0.5",
+                 "--out", d.string()},
+                &err_d, env),
+            0)
+      << err_d;
+  EXPECT_EQ(err_d.find("generating and compiling"), std::string::npos) << err_d;
+  EXPECT_EQ(nlohmann::json::parse(read(d / "summary.json"))["model"], "present_1x3");
+  int entries_after = 0;
+  for (const auto& e : fs::directory_iterator(cache))
+    entries_after += e.path().filename().string().rfind("present_1x3", 0) == 0;
+  EXPECT_EQ(entries_after, 1);
 }
 
 // A missing compiler gives a clear error that names it (and no output).

@@ -26,10 +26,10 @@ namespace {
 
 const std::string kExe = FLEXKANE_EXE;
 const std::string kScene = std::string(FLEXKANE_SOURCE_DIR) + "/scenes/problem1_case2.toml";
-// A set no build ships (stretch 0, bending 2, the torque term only): made on demand.
+// A set no build ships (stretch 0, bending 2; the scene's torque, built with every end-load term): made on demand.
 const std::vector<std::string> kRun{"simulate", kScene,    "--stretch", "0",    "--bending",
                                     "2",        "--t-end", "0.5",       "--out"};
-constexpr const char* kModel = "present_0x2_T";
+constexpr const char* kModel = "present_0x2";
 
 fs::path scratch(const std::string& name) {
   fs::path p = fs::temp_directory_path() / ("flexkane-test-cache-" + std::to_string(::getpid())) / name;
@@ -162,7 +162,7 @@ TEST(KernelCacheDamage, ForeignLibraryWithItsOwnChecksumIsRebuilt) {
         fs::copy_file(libm, e / "kernel.so", fs::copy_options::overwrite_existing);
         forge_checksum(e, e / "kernel.so");
       },
-      "has no symbol fk_present_0x2_T_info");
+      "has no symbol fk_present_0x2_info");
 }
 
 TEST(KernelCacheDamage, WrongChecksumIsRebuilt) {
