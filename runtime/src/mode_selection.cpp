@@ -204,53 +204,68 @@ TreatmentChoice choose_stretch_treatment(const Scene& scene, double tol, const S
 
 namespace {
 
-// --modes auto's generalized-alpha candidate on the chosen set (dynamic), against the richer
-// neighbour that differs most from it (the set's error estimate, as the search made it), to beat
-// the CPU of the chosen treatment's run. Sets the scene's stepper and step when it wins.
-void try_fixed_step(Scene& scene, double tol, const SimulateOptions& options, const RunMap& runs, ModeSelection& sel) {
-  const ModeChoice& m = sel.modes;
-  const RunResult* reference = nullptr;
-  double model_error = -1;
-  for (const ModeComparison& c : m.comparisons) {
-    if (c.stretch != m.stretch || c.bending != m.bending || !c.checked || !c.other_ok) continue;
-    if (std::max(c.tip, c.trajectory) > model_error) {
-      model_error = std::max(c.tip, c.trajectory);
-      reference = &runs.at({c.other_stretch, c.other_bending});
-    }
+// The selection's runs as the search's trials and comparisons (each against the reference).
+void record_runs(const MethodSelection& ms, ModeChoice& m) {
+  for (const MethodCandidate& c : ms.candidates) {
+    const std::string failure = c.ok ? "" : c.note;
+    m.trials.push_back({c.stretch, c.bending, c.ok, failure, c.t_reached, c.wall_s});
+    if (c.ok)
+      m.comparisons.push_back({c.stretch, c.bending, ms.reference_stretch, ms.reference_bending, c.reference_tip,
+                               c.reference_trajectory, std::isfinite(c.reference_difference),
+                               std::isfinite(c.reference_difference)});
   }
-  if (reference == nullptr) return;  // no richer set ran: the set's own error is not estimated
-  const RunResult& chosen_run = runs.at({m.stretch, m.bending});
-  const bool condensed = scene.stretch_treatment == StretchTreatment::quasi_static;
-  const double cpu_to_beat = condensed ? sel.treatment.cpu_quasi_static
-                             : sel.treatment.compared ? sel.treatment.cpu_dynamic
-                                                      : chosen_run.cpu_s;
-  Scene dynamic = scene;
-  dynamic.stretch_treatment = StretchTreatment::dynamic;
-  sel.fixed_step_tried = true;
-  sel.fixed_step = choose_fixed_step(dynamic, tol, model_error, *reference, cpu_to_beat, options);
-  if (sel.fixed_step.interrupted_run) {
-    sel.interrupted_run = std::move(sel.fixed_step.interrupted_run);
-    sel.fixed_step.interrupted_run.reset();
+}
+
+// Without generalized-alpha (a stepper given, or the scene refuses it), the chosen set's condensed
+// run: it replaces the dynamic one when it is cheaper and the set's estimate plus the two runs'
+// difference (the triangle inequality) is still within tol.
+void choose_condensed(Scene& scene, double tol, const SimulateOptions& options, const MethodCandidate& chosen,
+                      ModeSelection& sel) {
+  TreatmentChoice& t = sel.treatment;
+  std::ostringstream why;
+  const double budget = tol - chosen.error;
+  if (scene.stretch == 0 || !sel.chosen_run) {
+    t.why = scene.stretch == 0 ? "the set has no stretch modes" : "the set's run did not reach the end";
     return;
   }
-  if (!sel.fixed_step.chosen || !(sel.fixed_step.cpu_s < cpu_to_beat)) return;
-  const Stepper beaten = default_stepper(scene.integrator.rtol, scene.stretch_treatment).stepper;
-  if (condensed) {
-    sel.treatment.treatment = StretchTreatment::dynamic;
-    sel.treatment.why += "; then dynamic: generalized-alpha at a fixed step, which steps over the stretch modes, is "
-                         "cheaper within the tolerance (stepper)";
+  if (!(budget > 0)) {
+    t.why = "not compared: the dynamic set's estimate leaves none of the tolerance to condensing";
+    return;
   }
-  scene.stretch_treatment = StretchTreatment::dynamic;
-  scene.integrator.stepper = Stepper::generalized_alpha;
-  scene.integrator.step = sel.fixed_step.step;
-  scene.integrator.rtol = sel.fixed_step.rtol;
-  scene.integrator.atol = sel.fixed_step.atol;
-  std::ostringstream why;
-  why << "generalized-alpha at a fixed step of " << sel.fixed_step.step << " s, estimated error "
-      << sel.fixed_step.error << " m, CPU " << sel.fixed_step.cpu_s << " s against " << cpu_to_beat << " s for the "
-      << to_string(condensed ? StretchTreatment::quasi_static : StretchTreatment::dynamic) << " run with "
-      << to_string(beaten);
-  sel.stepper = {Stepper::generalized_alpha, why.str()};
+  Scene condensed = scene;
+  condensed.stretch_treatment = StretchTreatment::quasi_static;
+  SimulateOptions o = options;
+  o.progress = {};
+  o.keep_interrupted = true;
+  RunResult q = simulate_modal(condensed, o);
+  t.cpu_dynamic = sel.chosen_run->cpu_s;
+  t.cpu_quasi_static = q.cpu_s;
+  if (was_interrupted(q)) {
+    t.interrupted = true;
+    t.treatment = StretchTreatment::quasi_static;
+    t.why = "not chosen: " + stop_note("the condensed run", q);
+    scene = condensed;
+    sel.interrupted_run = std::move(q);
+    return;
+  }
+  if (!q.ok) {
+    t.quasi_static_failure = q.failure;
+    why << "the condensed run fails (" << q.failure << " at " << q.t_reached << " s)";
+  } else {
+    t.compared = true;
+    t.difference = largest_difference(*sel.chosen_run, q);
+    const bool close = t.difference <= budget;
+    why << "condensing the stretch modes changes the outputs by " << t.difference << " m ("
+        << (close ? "within" : "more than") << " the " << budget << " m the dynamic set's estimate of "
+        << chosen.error << " m leaves of " << tol << " m); CPU " << q.cpu_s << " s condensed against "
+        << t.cpu_dynamic << " s dynamic";
+    if (close && q.cpu_s < t.cpu_dynamic) {
+      t.treatment = StretchTreatment::quasi_static;
+      scene.stretch_treatment = StretchTreatment::quasi_static;
+      sel.chosen_run = std::move(q);
+    }
+  }
+  t.why = why.str();
 }
 
 }  // namespace
@@ -260,32 +275,50 @@ ModeSelection select_modes(Scene& scene, double tol, const SimulateOptions& opti
   const double cpu0 = thread_cpu_seconds();
   ModeSelection sel;
   sel.tol = tol;
-  // The stepper the search runs with is the one chosen for it: auto unless given.
-  if (choose_stepper) scene.integrator.stepper = Stepper::automatic;
-  RunMap runs;
-  sel.modes = search_modes(scene, tol, options, 6, 10, runs);
-  scene.stretch = sel.modes.stretch;
-  scene.bending = sel.modes.bending;
-  sel.treatment_chosen = choose_treatment && !sel.modes.interrupted;
-  if (sel.modes.interrupted) {
-    sel.interrupted_run = std::move(runs.at({scene.stretch, scene.bending}));
-    sel.treatment.treatment = scene.stretch_treatment;
+  const Method method = scene.method;
+  sel.estimate = select_method_among(scene, tol, options, choose_treatment, choose_stepper, {method});
+  MethodSelection& ms = *sel.estimate;
+  record_runs(ms, sel.modes);
+  sel.modes.stretch = scene.stretch;
+  sel.modes.bending = scene.bending;
+  sel.treatment.treatment = scene.stretch_treatment;
+  sel.stepper = ms.stepper;
+  if (ms.interrupted_run) {
+    sel.modes.interrupted = true;
+    sel.modes.why = ms.why;
+    sel.modes.trials.push_back({scene.stretch, scene.bending, false, ms.interrupted_run->failure,
+                                ms.interrupted_run->t_reached, ms.interrupted_run->wall_s});
+    sel.interrupted_run = std::move(ms.interrupted_run);
+    ms.interrupted_run.reset();
     sel.treatment.why = "not chosen: the mode search was interrupted";
-  } else if (choose_treatment) {
-    sel.treatment = compare_treatments(scene, tol, options, &sel.interrupted_run);
-    scene.stretch_treatment = sel.treatment.treatment;
-  } else {
-    sel.treatment.treatment = scene.stretch_treatment;
-    sel.treatment.why = "given by --stretch-treatment";
+    sel.cpu_s = thread_cpu_seconds() - cpu0;
+    return sel;
   }
-  sel.stepper = scene.integrator.stepper == Stepper::automatic
-                    ? default_stepper(scene.integrator.rtol, scene.stretch_treatment)
-                    : StepperChoice{scene.integrator.stepper, "given by --stepper"};
-  const bool dynamic_allowed = choose_treatment || scene.stretch_treatment == StretchTreatment::dynamic;
-  if (choose_stepper && dynamic_allowed && !sel.interrupted_run) {
-    SimulateOptions o = options;
-    o.keep_interrupted = true;
-    try_fixed_step(scene, tol, o, runs, sel);
+  sel.modes.converged = ms.within;
+  sel.modes.why = ms.why;
+  if (!ms.within && ms.chosen >= 0 && !(ms.reference_checked && !(ms.reference_error < tol))) {
+    // Before "; the choice took ...": the method's floor, not the reference's, is what stops it.
+    const std::size_t at = std::min(sel.modes.why.find("; the choice took"), sel.modes.why.size());
+    sel.modes.why.insert(at, "; " + to_string(method) +
+                                 "'s own floor is above the tolerance here: its sets' estimated errors stop "
+                                 "falling above it");
+  }
+  sel.chosen_run = std::move(ms.chosen_run);
+  ms.chosen_run.reset();
+  sel.treatment_chosen = choose_treatment && ms.chosen >= 0;
+  if (ms.chosen < 0) {
+    sel.treatment.why = "no set ran to the end";
+  } else if (!choose_treatment) {
+    sel.treatment.why = "given by --stretch-treatment";
+  } else {
+    const MethodCandidate& c = ms.candidates[static_cast<std::size_t>(ms.chosen)];
+    if (c.step > 0)
+      sel.treatment.why = "dynamic: generalized-alpha at a fixed step steps over the stretch modes";
+    else
+      choose_condensed(scene, tol, options, c, sel);
+    if (!sel.interrupted_run && scene.stretch_treatment == StretchTreatment::quasi_static &&
+        scene.integrator.stepper == Stepper::automatic)
+      sel.stepper = default_stepper(scene.integrator.rtol, scene.stretch_treatment);
   }
   sel.rtol = scene.integrator.rtol;
   sel.cpu_s = thread_cpu_seconds() - cpu0;
@@ -307,12 +340,32 @@ nlohmann::json mode_selection_record(const ModeSelection& sel) {
   if (sel.stepper.stepper == Stepper::generalized_alpha && sel.fixed_step.chosen)
     j["stepper"]["step_s"] = sel.fixed_step.step;
   if (sel.fixed_step_tried) j["fixed_step"] = fixed_step_record(sel.fixed_step);
+  const MethodSelection* ms = sel.estimate ? &*sel.estimate : nullptr;
+  if (ms) {
+    // The estimate (docs/stepper_choice.md "--modes auto against the estimated-error reference").
+    const nlohmann::json m = method_selection_record(*ms);
+    j["within_tol"] = ms->within;
+    j["reference"] = m["reference"];
+    j["candidates"] = m["candidates"];
+    if (m.contains("chosen")) j["chosen"] = m["chosen"];
+    if (ms->chosen >= 0 && ms->step > 0) {
+      const MethodCandidate& c = ms->candidates[static_cast<std::size_t>(ms->chosen)];
+      j["fixed_step"] = c.fixed_step;
+      j["fixed_step"].update({{"chosen", true},
+                              {"error_estimate_m", c.error},
+                              {"reference_difference_m", c.reference_difference},
+                              {"cpu_s", c.cpu_s},
+                              {"why", sel.stepper.why}});
+      j["stepper"]["step_s"] = c.step;
+    }
+  }
   j["cpu_s"] = sel.cpu_s;  // every run the selection made, on this thread; the chosen run's is the summary's
   j["comparisons"] = nlohmann::json::array();
   for (const ModeComparison& cmp : c.comparisons) {
     nlohmann::json r = {{"set", set_name(cmp.stretch, cmp.bending)},
                         {"against", set_name(cmp.other_stretch, cmp.other_bending)},
                         {"checked", cmp.checked}};
+    if (ms) r["against_reference"] = true;  // the reference's set, nonlinear
     if (cmp.checked)
       r.update({{"against_ok", cmp.other_ok},
                 {"max_tip_difference_m", cmp.tip},

@@ -190,6 +190,8 @@ std::size_t candidate(Search& se, Method m, int s, int b, double h) {
   c.step = h;
   c.ok = r.ok;
   c.cpu_s = r.cpu_s;
+  c.t_reached = r.t_reached;
+  c.wall_s = r.wall_s;
   if (!r.ok) {
     std::ostringstream o;
     o << r.failure << " at " << r.t_reached << " s";
@@ -197,7 +199,10 @@ std::size_t candidate(Search& se, Method m, int s, int b, double h) {
   } else if (!se.reference.ok) {
     c.note = "the reference failed";
   } else {
-    c.reference_difference = largest_difference(r, se.reference);
+    const RunDifference d = compare_runs(r, se.reference);
+    c.reference_tip = d.tip_max;
+    c.reference_trajectory = d.trajectory_max;
+    c.reference_difference = std::max(d.tip_max, d.trajectory_max);
     c.error = c.reference_difference + se.reference_error;
     if (c.error <= se.tol) se.cheapest = std::min(se.cheapest, c.cpu_s);
   }
@@ -337,7 +342,8 @@ void apply_choice(const MethodCandidate& c, Runs& runs, Scene& scene, MethodSele
     sel.step = c.step;
     std::ostringstream why;
     why << "the generalized-alpha candidate at a fixed step of " << c.step
-        << " s (the longest its set stayed within the tolerance at) was the cheapest";
+        << (sel.within ? " s (the longest its set stayed within the tolerance at) was the cheapest"
+                       : " s had the smallest estimated error");
     sel.stepper = {Stepper::generalized_alpha, why.str()};
   } else {
     sel.stepper = scene.integrator.stepper == Stepper::automatic
@@ -365,6 +371,12 @@ void explain(MethodSelection& sel, std::ostringstream& why) {
 
 MethodSelection select_method(Scene& scene, double tol, const SimulateOptions& options, bool choose_treatment,
                               bool choose_stepper) {
+  return select_method_among(scene, tol, options, choose_treatment, choose_stepper,
+                             {Method::present, Method::present_sym, Method::consistent, Method::nonlinear});
+}
+
+MethodSelection select_method_among(Scene& scene, double tol, const SimulateOptions& options,
+                                    bool choose_treatment, bool choose_stepper, const std::vector<Method>& methods) {
   using namespace method_auto;
   const double cpu0 = thread_cpu_seconds();
   MethodSelection sel;
@@ -381,8 +393,7 @@ MethodSelection select_method(Scene& scene, double tol, const SimulateOptions& o
     const RunResult& reference = make_reference(runs, sel, tol, scene.output.t_end);
     Search se{runs, reference,          sel.reference_checked ? sel.reference_error : 0.0,
               tol,  scene.output.t_end, sel.candidates};
-    for (Method m : {Method::present, Method::present_sym, Method::consistent, Method::nonlinear})
-      search_method(se, m, b0);
+    for (Method m : methods) search_method(se, m, b0);
   } catch (Stop& stop) {
     sel.why = "the selection stopped: the " + to_string(runs.stepper_of(stop.scene)) + " run of " +
               to_string(stop.scene.method) + " " + set_name(stop.scene.stretch, stop.scene.bending) +
@@ -440,6 +451,8 @@ nlohmann::json method_selection_record(const MethodSelection& sel) {
     if (std::isfinite(c.error)) {
       r["error_estimate_m"] = c.error;
       r["reference_difference_m"] = c.reference_difference;
+      r["reference_tip_difference_m"] = c.reference_tip;
+      r["reference_trajectory_difference_m"] = c.reference_trajectory;
       r["within_tol"] = c.error <= sel.tol;
     }
     if (!c.note.empty()) r["note"] = c.note;

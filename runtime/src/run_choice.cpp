@@ -37,6 +37,7 @@ ChosenModel choose_model(Scene& scene, const ModelChoice& c, const SimulateOptio
     out.lines.push_back("--modes auto chose the " + to_string(scene.stretch_treatment) +
                         " stretch treatment (" + sel.treatment.why + ") and " +
                         to_string(sel.stepper.stepper) + " (" + sel.stepper.why + ")");
+    out.chosen_run = std::move(sel.chosen_run);
   }
   return out;
 }

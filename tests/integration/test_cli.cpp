@@ -71,38 +71,81 @@ TEST(Cli, SimulateWritesHistoryAndSummary) {
 }
 
 // --modes auto --tol X also chooses the stretch treatment and the stepper and says why
-// (issue 12; docs/stepper_choice.md); --stepper and --stretch-treatment override the choice.
+// (issue 12; docs/stepper_choice.md); --stepper and --stretch-treatment override the choice. Its
+// estimate is --method auto's (docs/stepper_choice.md "--modes auto against the estimated-error
+// reference"): every set of the scene's method measured against the nonlinear reference, whose own
+// estimated error is added.
 TEST(Cli, ModesAutoChoosesTheStretchTreatmentAndTheStepper) {
   const fs::path out = scratch("auto");
-  // Problem 2 over 3 s: the chosen set (2x3, measured) has stretch modes, so both treatments run
-  // (condensing moves the outputs by 2 cm there: dynamic is kept).
-  ASSERT_EQ(run({"simulate", kScenes + "problem2.toml", "--t-end", "3", "--modes", "auto", "--tol", "1e-3", "--out",
+  ASSERT_EQ(run({"simulate", kScenes + "problem2.toml", "--t-end", "3", "--modes", "auto", "--tol", "1e-2", "--out",
                  out.string(), "--quiet"}),
             0);
   const auto j = nlohmann::json::parse(read(out / "summary.json"));
   const auto& m = j["mode_selection"];
-  ASSERT_TRUE(m.contains("stretch_treatment") && m.contains("stepper")) << m.dump();
+  for (const char* key : {"stretch_treatment", "stepper", "reference", "candidates", "chosen", "within_tol",
+                          "comparisons", "trials", "why", "cpu_s", "converged"})
+    ASSERT_TRUE(m.contains(key)) << key << ": " << m.dump();
   EXPECT_EQ(j["stretch_treatment"], m["stretch_treatment"]["chosen"]);
   EXPECT_EQ(j["stepper"], m["stepper"]["chosen"]);
+  EXPECT_EQ(j["method"], "present");
+  EXPECT_EQ(j["stretch_modes"], m["chosen"]["stretch"]);
+  EXPECT_EQ(j["bending_modes"], m["chosen"]["bending"]);
+  EXPECT_EQ(m["stretch"], m["chosen"]["stretch"]);
   EXPECT_FALSE(m["stepper"]["why"].get<std::string>().empty());
   EXPECT_FALSE(m["stretch_treatment"]["why"].get<std::string>().empty());
-  ASSERT_GT(j["stretch_modes"].get<int>(), 0);
-  ASSERT_TRUE(m["stretch_treatment"].contains("max_difference_m")) << m.dump();
+  // The reference is estimated, and every candidate is the scene's method with the reference's
+  // error added to its difference from it.
+  const double reference_error = m["reference"]["error_estimate_m"].get<double>();
+  EXPECT_TRUE(m["reference"]["checked"].get<bool>()) << m["reference"].dump();
+  EXPECT_EQ(m["reference"]["method"], "nonlinear");
+  EXPECT_GT(reference_error, 0);
+  double cheapest = INFINITY;
+  for (const auto& c : m["candidates"]) {
+    EXPECT_EQ(c["method"], "present") << c.dump();
+    if (!c.contains("error_estimate_m")) continue;
+    EXPECT_NEAR(c["error_estimate_m"].get<double>(), c["reference_difference_m"].get<double>() + reference_error,
+                1e-12);
+    if (c["within_tol"].get<bool>()) cheapest = std::min(cheapest, c["cpu_s"].get<double>());
+  }
+  ASSERT_EQ(m["within_tol"], m["chosen"]["within_tol"]);
+  ASSERT_TRUE(m["within_tol"].get<bool>()) << m.dump();
+  EXPECT_EQ(m["converged"], m["within_tol"]);
+  EXPECT_LE(m["chosen"]["error_estimate_m"].get<double>(), 1e-2);
+  // The cheapest within the tolerance, and the command's run is its run (not made twice).
+  EXPECT_EQ(m["chosen"]["cpu_s"].get<double>(), cheapest);
+  EXPECT_EQ(j["cpu_s"], m["chosen"]["cpu_s"]);
+  EXPECT_GE(m["cpu_s"].get<double>(), m["reference"]["cpu_s"].get<double>());
   // generalized-alpha at a fixed step runs the dynamic set (docs/stepper_choice.md "generalized-alpha
-  // under auto"): chosen, it is cheaper than the condensed run.
-  const bool alpha = m["stepper"]["chosen"] == "generalized-alpha";
-  EXPECT_EQ(m["stretch_treatment"]["chosen"],
-            !alpha && m["stretch_treatment"]["max_difference_m"].get<double>() <= 1e-3 &&
-                    m["stretch_treatment"]["cpu_s_quasi_static"].get<double>() <
-                        m["stretch_treatment"]["cpu_s_dynamic"].get<double>()
-                ? "quasi-static"
-                : "dynamic");
-  if (alpha) {
+  // under auto").
+  if (m["stepper"]["chosen"] == "generalized-alpha") {
+    EXPECT_EQ(m["stretch_treatment"]["chosen"], "dynamic");
     const auto& f = m["fixed_step"];
     EXPECT_EQ(j["generalized_alpha"]["step"], f["step_s"]);
     EXPECT_EQ(m["stepper"]["step_s"], f["step_s"]);
-    EXPECT_LE(f["error_estimate_m"].get<double>(), 1e-3);
-    EXPECT_LT(f["cpu_s"].get<double>(), m["stretch_treatment"]["cpu_s_dynamic"].get<double>());
+    EXPECT_EQ(m["chosen"]["step_s"], f["step_s"]);
+    EXPECT_EQ(f["error_estimate_m"], m["chosen"]["error_estimate_m"]);
+  }
+  // A given stepper: no generalized-alpha, and the condensed run of the chosen set is compared with
+  // its dynamic one, within what the set's estimate leaves of the tolerance.
+  const fs::path condensed = scratch("auto-condensed");
+  ASSERT_EQ(run({"simulate", kScenes + "problem2.toml", "--t-end", "1", "--modes", "auto", "--tol", "3e-2",
+                 "--stepper", "rkck", "--out", condensed.string(), "--quiet"}),
+            0);
+  const auto q = nlohmann::json::parse(read(condensed / "summary.json"));
+  const auto& qm = q["mode_selection"];
+  EXPECT_EQ(q["stepper"], "rkck");
+  EXPECT_EQ(qm["stepper"]["why"], "given by --stepper");
+  for (const auto& c : qm["candidates"]) EXPECT_EQ(c["stepper"], "rkck") << c.dump();
+  if (q["stretch_modes"].get<int>() > 0 && qm["within_tol"].get<bool>() &&
+      qm["stretch_treatment"].contains("max_difference_m")) {
+    const double budget = 3e-2 - qm["chosen"]["error_estimate_m"].get<double>();
+    EXPECT_EQ(qm["stretch_treatment"]["chosen"],
+              qm["stretch_treatment"]["max_difference_m"].get<double>() <= budget &&
+                      qm["stretch_treatment"]["cpu_s_quasi_static"].get<double>() <
+                          qm["stretch_treatment"]["cpu_s_dynamic"].get<double>()
+                  ? "quasi-static"
+                  : "dynamic");
+    EXPECT_EQ(q["stretch_treatment"], qm["stretch_treatment"]["chosen"]);
   }
   const fs::path given = scratch("auto-given");
   ASSERT_EQ(run({"simulate", kScenes + "problem1_case2.toml", "--t-end", "1", "--modes", "auto", "--tol", "1e-3",

@@ -96,9 +96,9 @@ TEST(Interrupts, ModalRunStopsOnSigintAndKeepsItsHistory) {
   expect_interrupted_run({"simulate", problem2_for_a_day().string()}, SIGINT, "modal-int", 1.0);
 }
 
-// Issue 30: `--modes auto` interrupted in its search wrote nothing. The trial the signal stopped
-// (the first, 0x1, here: a day) is kept with its history so far, and the selection record says
-// that the search stopped, where and when.
+// Issue 30: `--modes auto` interrupted in its search wrote nothing. The run the signal stopped
+// (the first, the reference's nonlinear 3x5 at generalized-alpha's fixed step, here: a day) is kept
+// with its history so far, and the selection record says that the search stopped, where and when.
 TEST(Interrupts, ModesAutoStoppedInItsSearchKeepsTheStoppedTrial) {
   const nlohmann::json j = expect_interrupted_run(
       {"simulate", problem2_for_a_day().string(), "--modes", "auto", "--tol", "1e-9"}, SIGINT, "auto-int", 1.0);
@@ -107,11 +107,14 @@ TEST(Interrupts, ModesAutoStoppedInItsSearchKeepsTheStoppedTrial) {
   EXPECT_EQ(sel.value("interrupted", false), true) << sel.dump(1);
   EXPECT_EQ(sel["converged"], false);
   const std::string why = sel["why"];
-  EXPECT_NE(why.find("the search stopped: the run of 0x1 was interrupted by SIGINT at t = "), std::string::npos) << why;
+  EXPECT_NE(why.find("the selection stopped: the generalized-alpha run of nonlinear 3x5 was interrupted by SIGINT "
+                     "at t = "),
+            std::string::npos)
+      << why;
   ASSERT_EQ(sel["trials"].size(), 1u) << sel.dump(1);
   EXPECT_EQ(sel["trials"][0]["failure"], "interrupted");
-  EXPECT_EQ(sel["stretch"], 0);
-  EXPECT_EQ(sel["bending"], 1);
+  EXPECT_EQ(sel["stretch"], 3);
+  EXPECT_EQ(sel["bending"], 5);
 }
 
 // A signal while the kernels of a set no build ships are made on first use: the child (the

@@ -3,7 +3,9 @@
 // it claims to be, and the choice record says what was run and why. Problem 1 case 1 (the torque at
 // the free end, where the cantilever modes converge slowly), to 4 s: there main's estimate (the next
 // richer nonlinear set as the reference) chose present-sym 0x4 at 3 mm with an estimate of 2.9 mm,
-// and that run is 7.5 mm from the FE.
+// and that run is 7.5 mm from the FE. `--modes auto --tol X` (select_modes) takes the same reference and
+// estimate for the scene's one method: there main's neighbour estimate chose consistent 0x4 at 10 ms
+// with an estimate of 2.8 mm, and that run is 7.3 mm from the FE.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -96,6 +98,40 @@ TEST(MethodAuto, SaysSoWhereItCannotShowTheTolerance) {
   } else {
     EXPECT_LE(e, tol) << sel.why;
   }
+}
+
+// --modes auto for consistent at 3 mm: the chosen set is within its estimate of the FE and within X,
+// where the richer-neighbour estimate claimed 0x4 (2.8 mm estimated, 7.3 mm from the FE).
+TEST(ModesAuto, ChosenSetWithinTheToleranceOfTheFeWhereTheNeighbourEstimateWasNot) {
+  const double tol = 3e-3;
+  Scene scene = short_case1();
+  scene.method = flexkane::Method::consistent;
+  const flexkane::ModeSelection sel = flexkane::select_modes(scene, tol, {}, true, true);
+  ASSERT_TRUE(sel.estimate.has_value());
+  const MethodSelection& ms = *sel.estimate;
+  ASSERT_TRUE(ms.reference_checked) << ms.reference_why;
+  ASSERT_GE(ms.chosen, 0) << ms.why;
+  for (const auto& c : ms.candidates) {
+    EXPECT_EQ(c.method, flexkane::Method::consistent);
+    if (c.ok) EXPECT_NEAR(c.error, c.reference_difference + ms.reference_error, 1e-12);
+  }
+  const auto& c = ms.candidates[static_cast<std::size_t>(ms.chosen)];
+  EXPECT_EQ(scene.method, flexkane::Method::consistent);
+  EXPECT_EQ(scene.stretch, c.stretch);
+  EXPECT_EQ(scene.bending, c.bending);
+  EXPECT_EQ(sel.modes.stretch, c.stretch);
+  EXPECT_EQ(sel.modes.bending, c.bending);
+  ASSERT_TRUE(sel.chosen_run.has_value());
+  EXPECT_EQ(sel.chosen_run->cpu_s, c.cpu_s);  // the command's run, not made again
+  EXPECT_TRUE(sel.modes.converged) << sel.modes.why;
+  const double e = error_vs_fe(*sel.chosen_run);
+  EXPECT_LE(e, c.error) << sel.modes.why;
+  EXPECT_LE(e, tol) << sel.modes.why;
+  const nlohmann::json j = flexkane::mode_selection_record(sel);
+  for (const char* key : {"reference", "candidates", "chosen", "within_tol", "comparisons", "trials", "stepper",
+                          "stretch_treatment", "cpu_s"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_TRUE(j["within_tol"].get<bool>());
 }
 
 }  // namespace

@@ -109,34 +109,6 @@ FixedStepChoice choose_fixed_step(const Scene& scene, double tol, double model_e
 std::string stepper_refusal(const Scene& scene, Stepper stepper);
 nlohmann::json fixed_step_record(const FixedStepChoice& choice);
 
-// `--modes auto --tol X`: the mode set (choose_modes), then the stretch treatment unless the
-// caller gives it (choose_stretch_treatment), then the stepper unless given (default_stepper
-// for the treatment, or generalized-alpha at a fixed step where that is cheaper within tol), each
-// written into the scene.
-struct ModeSelection {
-  double tol = 0;  // m
-  ModeChoice modes;
-  bool treatment_chosen = false;  // false: the scene's (given) treatment was kept
-  TreatmentChoice treatment;
-  StepperChoice stepper{Stepper::automatic, ""};
-  double rtol = 0;  // the stepper's
-  // Unless the stepper is given: generalized-alpha at a fixed step (choose_fixed_step) against the
-  // set's richer neighbour that differs most, chosen when within tol and cheaper than the run of
-  // the chosen treatment (its step is then the scene's integrator.step).
-  bool fixed_step_tried = false;
-  FixedStepChoice fixed_step;
-  double cpu_s = 0;  // s: the selection's own CPU time, every run it made
-  // A stop request during the search or the treatment comparison: the run it ended, with its
-  // history so far (failure "interrupted"), to be written instead of a final run; the scene is
-  // set to that run's model.
-  std::optional<RunResult> interrupted_run;
-};
-ModeSelection select_modes(Scene& scene, double tol, const SimulateOptions& options, bool choose_treatment,
-                           bool choose_stepper);
-// summary.json's "mode_selection": what was chosen, why, every comparison (checked or not) and
-// every trial run.
-nlohmann::json mode_selection_record(const ModeSelection& selection);
-
 // `--method auto --tol X` (issue 25 part 5; docs/stepper_choice.md "--method auto"): the cheapest
 // modal model within X m of the answer, with its method, mode set, stretch treatment and stepper.
 //
@@ -169,7 +141,9 @@ struct MethodCandidate {
   bool modes_converged = false;          // this set is where its method's search reached X
   double error = NAN;                    // m, estimated against the reference (NaN: not estimated)
   double reference_difference = NAN;     // m, the run's largest difference from the reference
+  double reference_tip = NAN, reference_trajectory = NAN;  // m, its two parts
   double cpu_s = 0;
+  double t_reached = 0, wall_s = 0;  // its run's
   std::string note;           // why not estimated, or a failure, or the search's stop
   double step = 0;            // s: generalized-alpha's fixed step (0: none)
   nlohmann::json fixed_step;  // generalized-alpha's: how the step was reached
@@ -201,6 +175,49 @@ struct MethodSelection {
 // !choose_stepper) to the choice; after a stop request, to the interrupted run's model.
 MethodSelection select_method(Scene& scene, double tol, const SimulateOptions& options, bool choose_treatment,
                               bool choose_stepper);
+// select_method among the given methods only, each searched in the order given: --modes auto's, with
+// the scene's one method. The reference and its estimated error are the same.
+MethodSelection select_method_among(Scene& scene, double tol, const SimulateOptions& options,
+                                    bool choose_treatment, bool choose_stepper, const std::vector<Method>& methods);
 nlohmann::json method_selection_record(const MethodSelection& selection);
+
+// `--modes auto --tol X` (Python modes="auto"): the cheapest mode set of the scene's method, with
+// its stretch treatment and stepper, whose estimated error is within X (docs/stepper_choice.md
+// "--modes auto against the estimated-error reference"). The estimate is --method auto's: the run's
+// largest difference from the nonlinear reference plus that reference's own estimated error
+// (select_method_among with the one method: the same reference, walk, steps and choice). When no set
+// is shown within X (the method's floor or the reference's is above it) the set with the smallest
+// estimate is chosen and why says so. The stretch treatment: generalized-alpha's runs are dynamic
+// (it steps over the stretch modes); without it (a stepper given, or the scene refuses it), the
+// condensed run of the chosen set replaces the dynamic one when it is cheaper and the chosen set's
+// estimate plus the treatments' difference is still within X.
+struct ModeSelection {
+  double tol = 0;  // m
+  // The chosen set; converged: its estimate is within tol; trials and comparisons: every run.
+  ModeChoice modes;
+  bool treatment_chosen = false;  // false: the scene's (given) treatment was kept
+  TreatmentChoice treatment;
+  StepperChoice stepper{Stepper::automatic, ""};
+  double rtol = 0;  // the stepper's
+  // Kept for choose_fixed_step's record: not made by the search since it runs fixed steps itself.
+  bool fixed_step_tried = false;
+  FixedStepChoice fixed_step;
+  // The estimate: the reference, every candidate, the choice (select_method_among's).
+  std::optional<MethodSelection> estimate;
+  double cpu_s = 0;  // s: the selection's own CPU time, every run it made
+  // A stop request during the search or the treatment comparison: the run it ended, with its
+  // history so far (failure "interrupted"), to be written instead of a final run; the scene is
+  // set to that run's model.
+  std::optional<RunResult> interrupted_run;
+  // The chosen run, made with the caller's options (progress aside): the command's run.
+  std::optional<RunResult> chosen_run;
+};
+ModeSelection select_modes(Scene& scene, double tol, const SimulateOptions& options, bool choose_treatment,
+                           bool choose_stepper);
+// summary.json's "mode_selection": what was chosen, why, every comparison and every run, the
+// reference and its estimated error, every candidate's estimate, and whether the choice is shown
+// within tol.
+nlohmann::json mode_selection_record(const ModeSelection& selection);
+
 
 }  // namespace flexkane
