@@ -210,8 +210,8 @@ void record_runs(const MethodSelection& ms, ModeChoice& m) {
     const std::string failure = c.ok ? "" : c.note;
     m.trials.push_back({c.stretch, c.bending, c.ok, failure, c.t_reached, c.wall_s});
     if (c.ok)
-      m.comparisons.push_back({c.stretch, c.bending, ms.reference_stretch, ms.reference_bending, c.reference_tip,
-                               c.reference_trajectory, std::isfinite(c.reference_difference),
+      m.comparisons.push_back({c.stretch, c.bending, ms.reference_stretch, ms.reference_bending,
+                               c.reference_tip, c.reference_trajectory, std::isfinite(c.reference_difference),
                                std::isfinite(c.reference_difference)});
   }
 }

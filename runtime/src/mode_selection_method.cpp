@@ -376,7 +376,8 @@ MethodSelection select_method(Scene& scene, double tol, const SimulateOptions& o
 }
 
 MethodSelection select_method_among(Scene& scene, double tol, const SimulateOptions& options,
-                                    bool choose_treatment, bool choose_stepper, const std::vector<Method>& methods) {
+                                    bool choose_treatment, bool choose_stepper,
+                                    const std::vector<Method>& methods) {
   using namespace method_auto;
   const double cpu0 = thread_cpu_seconds();
   MethodSelection sel;

@@ -77,8 +77,8 @@ TEST(Cli, SimulateWritesHistoryAndSummary) {
 // estimated error is added.
 TEST(Cli, ModesAutoChoosesTheStretchTreatmentAndTheStepper) {
   const fs::path out = scratch("auto");
-  ASSERT_EQ(run({"simulate", kScenes + "problem2.toml", "--t-end", "3", "--modes", "auto", "--tol", "1e-2", "--out",
-                 out.string(), "--quiet"}),
+  ASSERT_EQ(run({"simulate", kScenes + "problem2.toml", "--t-end", "3", "--modes", "auto", "--tol", "1e-2",
+                 "--out", out.string(), "--quiet"}),
             0);
   const auto j = nlohmann::json::parse(read(out / "summary.json"));
   const auto& m = j["mode_selection"];
@@ -103,8 +103,8 @@ TEST(Cli, ModesAutoChoosesTheStretchTreatmentAndTheStepper) {
   for (const auto& c : m["candidates"]) {
     EXPECT_EQ(c["method"], "present") << c.dump();
     if (!c.contains("error_estimate_m")) continue;
-    EXPECT_NEAR(c["error_estimate_m"].get<double>(), c["reference_difference_m"].get<double>() + reference_error,
-                1e-12);
+    EXPECT_NEAR(c["error_estimate_m"].get<double>(),
+                c["reference_difference_m"].get<double>() + reference_error, 1e-12);
     if (c["within_tol"].get<bool>()) cheapest = std::min(cheapest, c["cpu_s"].get<double>());
   }
   ASSERT_EQ(m["within_tol"], m["chosen"]["within_tol"]);

@@ -107,9 +107,10 @@ TEST(Interrupts, ModesAutoStoppedInItsSearchKeepsTheStoppedTrial) {
   EXPECT_EQ(sel.value("interrupted", false), true) << sel.dump(1);
   EXPECT_EQ(sel["converged"], false);
   const std::string why = sel["why"];
-  EXPECT_NE(why.find("the selection stopped: the generalized-alpha run of nonlinear 3x5 was interrupted by SIGINT "
-                     "at t = "),
-            std::string::npos)
+  EXPECT_NE(
+      why.find("the selection stopped: the generalized-alpha run of nonlinear 3x5 was interrupted by SIGINT "
+               "at t = "),
+      std::string::npos)
       << why;
   ASSERT_EQ(sel["trials"].size(), 1u) << sel.dump(1);
   EXPECT_EQ(sel["trials"][0]["failure"], "interrupted");

@@ -128,8 +128,8 @@ TEST(ModesAuto, ChosenSetWithinTheToleranceOfTheFeWhereTheNeighbourEstimateWasNo
   EXPECT_LE(e, c.error) << sel.modes.why;
   EXPECT_LE(e, tol) << sel.modes.why;
   const nlohmann::json j = flexkane::mode_selection_record(sel);
-  for (const char* key : {"reference", "candidates", "chosen", "within_tol", "comparisons", "trials", "stepper",
-                          "stretch_treatment", "cpu_s"})
+  for (const char* key : {"reference", "candidates", "chosen", "within_tol", "comparisons", "trials",
+                          "stepper", "stretch_treatment", "cpu_s"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_TRUE(j["within_tol"].get<bool>());
 }

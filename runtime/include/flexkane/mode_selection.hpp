@@ -178,7 +178,8 @@ MethodSelection select_method(Scene& scene, double tol, const SimulateOptions& o
 // select_method among the given methods only, each searched in the order given: --modes auto's, with
 // the scene's one method. The reference and its estimated error are the same.
 MethodSelection select_method_among(Scene& scene, double tol, const SimulateOptions& options,
-                                    bool choose_treatment, bool choose_stepper, const std::vector<Method>& methods);
+                                    bool choose_treatment, bool choose_stepper,
+                                    const std::vector<Method>& methods);
 nlohmann::json method_selection_record(const MethodSelection& selection);
 
 // `--modes auto --tol X` (Python modes="auto"): the cheapest mode set of the scene's method, with
@@ -218,6 +219,5 @@ ModeSelection select_modes(Scene& scene, double tol, const SimulateOptions& opti
 // reference and its estimated error, every candidate's estimate, and whether the choice is shown
 // within tol.
 nlohmann::json mode_selection_record(const ModeSelection& selection);
-
 
 }  // namespace flexkane
