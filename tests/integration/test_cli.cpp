@@ -64,7 +64,7 @@ TEST(Cli, SimulateWritesHistoryAndSummary) {
   EXPECT_EQ(j["status"], "ok");
   EXPECT_DOUBLE_EQ(j["t_reached"].get<double>(), 1.0);
   for (const char* k : {"steps", "rhs_evals", "wall_s", "method", "stretch_modes", "bending_modes"}) EXPECT_TRUE(j.contains(k)) << k;
-  EXPECT_EQ(j["method"], "present");
+  EXPECT_EQ(j["method"], "nonlinear");
   EXPECT_EQ(j["kernel"], "shipped");
   // 1 s sampled every 0.01 s: 101 rows and the header.
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 102);
@@ -77,8 +77,9 @@ TEST(Cli, SimulateWritesHistoryAndSummary) {
 // estimated error is added.
 TEST(Cli, ModesAutoChoosesTheStretchTreatmentAndTheStepper) {
   const fs::path out = scratch("auto");
-  ASSERT_EQ(run({"simulate", kScenes + "problem2.toml", "--t-end", "3", "--modes", "auto", "--tol", "1e-2",
-                 "--out", out.string(), "--quiet"}),
+  // nonlinear: present's own floor on Problem 2 is above a metre (docs/stepper_choice.md).
+  ASSERT_EQ(run({"simulate", kScenes + "problem2.toml", "--t-end", "3", "--method", "nonlinear", "--modes", "auto",
+                 "--tol", "1e-2", "--out", out.string(), "--quiet"}),
             0);
   const auto j = nlohmann::json::parse(read(out / "summary.json"));
   const auto& m = j["mode_selection"];
@@ -101,7 +102,7 @@ TEST(Cli, ModesAutoChoosesTheStretchTreatmentAndTheStepper) {
   EXPECT_GT(reference_error, 0);
   double cheapest = INFINITY;
   for (const auto& c : m["candidates"]) {
-    EXPECT_EQ(c["method"], "present") << c.dump();
+    EXPECT_EQ(c["method"], "nonlinear") << c.dump();
     if (!c.contains("error_estimate_m")) continue;
     EXPECT_NEAR(c["error_estimate_m"].get<double>(),
                 c["reference_difference_m"].get<double>() + reference_error, 1e-12);
@@ -128,17 +129,20 @@ TEST(Cli, ModesAutoChoosesTheStretchTreatmentAndTheStepper) {
   // A given stepper: no generalized-alpha, and the condensed run of the chosen set is compared with
   // its dynamic one, within what the set's estimate leaves of the tolerance.
   const fs::path condensed = scratch("auto-condensed");
-  ASSERT_EQ(run({"simulate", kScenes + "problem2.toml", "--t-end", "1", "--modes", "auto", "--tol", "3e-2",
-                 "--stepper", "rkck", "--out", condensed.string(), "--quiet"}),
+  ASSERT_EQ(run({"simulate", kScenes + "problem1_case2.toml", "--t-end", "3", "--method", "nonlinear", "--modes",
+                 "auto", "--tol", "3e-3", "--stepper", "rkck", "--out", condensed.string(), "--quiet"}),
             0);
   const auto q = nlohmann::json::parse(read(condensed / "summary.json"));
   const auto& qm = q["mode_selection"];
   EXPECT_EQ(q["stepper"], "rkck");
   EXPECT_EQ(qm["stepper"]["why"], "given by --stepper");
   for (const auto& c : qm["candidates"]) EXPECT_EQ(c["stepper"], "rkck") << c.dump();
-  if (q["stretch_modes"].get<int>() > 0 && qm["within_tol"].get<bool>() &&
-      qm["stretch_treatment"].contains("max_difference_m")) {
-    const double budget = 3e-2 - qm["chosen"]["error_estimate_m"].get<double>();
+  ASSERT_TRUE(qm["within_tol"].get<bool>()) << qm.dump();
+  if (q["stretch_modes"].get<int>() == 0) {
+    EXPECT_EQ(qm["stretch_treatment"]["why"], "the set has no stretch modes");  // measured: 0x2
+  } else {
+    ASSERT_TRUE(qm["stretch_treatment"].contains("max_difference_m")) << qm.dump();
+    const double budget = 3e-3 - qm["chosen"]["error_estimate_m"].get<double>();
     EXPECT_EQ(qm["stretch_treatment"]["chosen"],
               qm["stretch_treatment"]["max_difference_m"].get<double>() <= budget &&
                       qm["stretch_treatment"]["cpu_s_quasi_static"].get<double>() <
