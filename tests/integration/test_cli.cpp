@@ -64,7 +64,7 @@ TEST(Cli, SimulateWritesHistoryAndSummary) {
   EXPECT_EQ(j["status"], "ok");
   EXPECT_DOUBLE_EQ(j["t_reached"].get<double>(), 1.0);
   for (const char* k : {"steps", "rhs_evals", "wall_s", "method", "stretch_modes", "bending_modes"}) EXPECT_TRUE(j.contains(k)) << k;
-  EXPECT_EQ(j["method"], "nonlinear");
+  EXPECT_EQ(j["method"], "present");
   EXPECT_EQ(j["kernel"], "shipped");
   // 1 s sampled every 0.01 s: 101 rows and the header.
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 102);
@@ -88,7 +88,7 @@ TEST(Cli, ModesAutoChoosesTheStretchTreatmentAndTheStepper) {
     ASSERT_TRUE(m.contains(key)) << key << ": " << m.dump();
   EXPECT_EQ(j["stretch_treatment"], m["stretch_treatment"]["chosen"]);
   EXPECT_EQ(j["stepper"], m["stepper"]["chosen"]);
-  EXPECT_EQ(j["method"], "present");
+  EXPECT_EQ(j["method"], "nonlinear");
   EXPECT_EQ(j["stretch_modes"], m["chosen"]["stretch"]);
   EXPECT_EQ(j["bending_modes"], m["chosen"]["bending"]);
   EXPECT_EQ(m["stretch"], m["chosen"]["stretch"]);
