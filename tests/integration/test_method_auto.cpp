@@ -113,7 +113,9 @@ TEST(ModesAuto, ChosenSetWithinTheToleranceOfTheFeWhereTheNeighbourEstimateWasNo
   ASSERT_GE(ms.chosen, 0) << ms.why;
   for (const auto& c : ms.candidates) {
     EXPECT_EQ(c.method, flexkane::Method::consistent);
-    if (c.ok) EXPECT_NEAR(c.error, c.reference_difference + ms.reference_error, 1e-12);
+    if (c.ok) {
+      EXPECT_NEAR(c.error, c.reference_difference + ms.reference_error, 1e-12);
+    }
   }
   const auto& c = ms.candidates[static_cast<std::size_t>(ms.chosen)];
   EXPECT_EQ(scene.method, flexkane::Method::consistent);
