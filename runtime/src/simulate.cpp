@@ -367,7 +367,8 @@ void summarize(RunResult& result, const Scene& scene, const fk_model_info& info,
 RunResult simulate_modal(const Scene& scene, const SimulateOptions& options) {
   require_modal_method(scene);
   const gsl_odeiv2_step_type* stepper = stepper_type(scene);
-  // Kernels carry only the load terms the scene has (fewer operations per evaluation).
+  // Kernels carry the load terms the scene has (fewer operations per evaluation), or all three
+  // end loads where made on demand (find_kernel).
   // --kernel (the options) overrides the scene's [model] kernel.
   // A linked set (the options) comes first.
   const std::string& kernel_directory = options.model                      ? std::string()

@@ -51,7 +51,8 @@ Variant parse_variant(std::string_view name);  // throws ModelIdError
 // span by quadrature, with a full symmetric M, instead of the truncated variants' modal integrals.
 bool is_field_variant(Variant v);
 
-// Which external load terms the kernels carry (a scene's kernels carry only what it has).
+// Which external load terms the kernels carry (a scene's shipped kernels carry only what it has;
+// on demand, a plain beam's end loads come whole: kernel_cache.cpp's on_demand_model).
 struct LoadSet {
   bool torque = true;   // T along a3 at x = dT
   bool force_a = true;  // Ra1, Ra2 along a1, a2 at x = dR
