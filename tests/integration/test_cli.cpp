@@ -78,8 +78,8 @@ TEST(Cli, SimulateWritesHistoryAndSummary) {
 TEST(Cli, ModesAutoChoosesTheStretchTreatmentAndTheStepper) {
   const fs::path out = scratch("auto");
   // nonlinear: present's own floor on Problem 2 is above a metre (docs/stepper_choice.md).
-  ASSERT_EQ(run({"simulate", kScenes + "problem2.toml", "--t-end", "3", "--method", "nonlinear", "--modes", "auto",
-                 "--tol", "1e-2", "--out", out.string(), "--quiet"}),
+  ASSERT_EQ(run({"simulate", kScenes + "problem2.toml", "--t-end", "3", "--method", "nonlinear", "--modes",
+                 "auto", "--tol", "1e-2", "--out", out.string(), "--quiet"}),
             0);
   const auto j = nlohmann::json::parse(read(out / "summary.json"));
   const auto& m = j["mode_selection"];
@@ -129,9 +129,10 @@ TEST(Cli, ModesAutoChoosesTheStretchTreatmentAndTheStepper) {
   // A given stepper: no generalized-alpha, and the condensed run of the chosen set is compared with
   // its dynamic one, within what the set's estimate leaves of the tolerance.
   const fs::path condensed = scratch("auto-condensed");
-  ASSERT_EQ(run({"simulate", kScenes + "problem1_case2.toml", "--t-end", "3", "--method", "nonlinear", "--modes",
-                 "auto", "--tol", "3e-3", "--stepper", "rkck", "--out", condensed.string(), "--quiet"}),
-            0);
+  ASSERT_EQ(
+      run({"simulate", kScenes + "problem1_case2.toml", "--t-end", "3", "--method", "nonlinear", "--modes",
+           "auto", "--tol", "3e-3", "--stepper", "rkck", "--out", condensed.string(), "--quiet"}),
+      0);
   const auto q = nlohmann::json::parse(read(condensed / "summary.json"));
   const auto& qm = q["mode_selection"];
   EXPECT_EQ(q["stepper"], "rkck");
@@ -310,8 +311,8 @@ TEST(Cli, OnDemandKernelTwoConcurrentFirstUses) {
   // Problem 1 (the torque alone) runs on the same set: no second entry, no second compile.
   const fs::path d = scratch("ondemand-d");
   std::string err_d;
-  EXPECT_EQ(run({"simulate", kScenes + "problem1_case2.toml", "--stretch", "1", "--bending", "3", "--t-end", "0.5",
-                 "--out", d.string()},
+  EXPECT_EQ(run({"simulate", kScenes + "problem1_case2.toml", "--stretch", "1", "--bending", "3", "--t-end",
+                 "0.5", "--out", d.string()},
                 &err_d, env),
             0)
       << err_d;

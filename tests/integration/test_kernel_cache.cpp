@@ -26,7 +26,8 @@ namespace {
 
 const std::string kExe = FLEXKANE_EXE;
 const std::string kScene = std::string(FLEXKANE_SOURCE_DIR) + "/scenes/problem1_case2.toml";
-// A set no build ships (stretch 0, bending 2; the scene's torque, built with every end-load term): made on demand.
+// A set no build ships (stretch 0, bending 2; the scene's torque, built with every end-load term): made on
+// demand.
 const std::vector<std::string> kRun{"simulate", kScene,    "--stretch", "0",    "--bending",
                                     "2",        "--t-end", "0.5",       "--out"};
 constexpr const char* kModel = "present_0x2";
