@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <functional>
 #include <iostream>
+#include <utility>
+#include <vector>
 
 #include "flexkane/scene_io.hpp"
 #include "flexkane/work_precision.hpp"
@@ -38,6 +40,9 @@ void write_speed_accuracy(PaperContext& ctx) {
   // `flexkane bench accuracy` runs them all.
   const std::vector<std::pair<int, int>> bench_only_sets = plan.field_large_mode_sets;
   plan.field_large_mode_sets.clear();
+  // Generalized-alpha at 6x10 only in the bench, as the large sets' other runs: its two on-demand
+  // sets would add their compile to the main job.
+  std::erase(plan.alpha_field_sets, std::pair<int, int>{6, 10});
   const std::string sets = mode_set_list(plan.mode_sets);
   std::vector<double> steps = plan.fe_steps;
   const std::string field_sets = mode_set_list(plan.field_mode_sets);

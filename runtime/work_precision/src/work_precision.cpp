@@ -247,10 +247,11 @@ WorkPrecisionPlan default_work_precision_plan(bool quick) {
     p.fe_steps = {4e-2, 2e-2, 1e-2, 4e-3, 2e-3, 1e-3, 5e-4};
     p.energy_momentum_min_step = 0;
     p.check_reference = true;
-    // generalized-alpha at the FE's steps: present 0x1-3x5, the field models 1x2-4x8.
+    // generalized-alpha at the FE's steps: present 0x1-3x5, the field models 1x2-6x10 (6x10 is
+    // the only converged modal run near case 3's tip at 0.3 %, docs/fastest.md).
     p.alpha_steps = p.fe_steps;
     p.alpha_present_sets = p.mode_sets;
-    p.alpha_field_sets = {{1, 2}, {2, 3}, {3, 4}, {3, 5}, {4, 6}, {4, 8}};
+    p.alpha_field_sets = {{1, 2}, {2, 3}, {3, 4}, {3, 5}, {4, 6}, {4, 8}, {6, 10}};
     p.static_correction_mode_sets = {{0, 4}, {0, 5}, {2, 3}, {2, 4}, {2, 5}, {2, 6}};
   }
   p.quasi_static_tolerances = {1e-4, 1e-7};
