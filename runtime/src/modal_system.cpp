@@ -777,7 +777,9 @@ double ModalSystem::factorized_rcond() const {
 }
 
 int ModalSystem::mass_health(const double* y, double* det_ratio, double* rcond) const {
-  if (const int s = info_.mass(y, c_.data(), M_.data()); s != FK_OK) {
+  // M by the set's per-sample kernel (in lanes) where it has one, as check_conditioning's bound.
+  const fk_mass_fn mass = info_.mass_sample ? info_.mass_sample : info_.mass;
+  if (const int s = mass(y, c_.data(), M_.data()); s != FK_OK) {
     *det_ratio = *rcond = std::numeric_limits<double>::quiet_NaN();
     return s;
   }
@@ -1044,7 +1046,7 @@ int ModalSystem::check_conditioning(double t, const double* y, double* det_ratio
     *det_ratio = lu_.determinant() * det_M0inv_;
     *rcond = factorized_rcond();
   } else if (const int s = mass_health(y, det_ratio, rcond); s != FK_OK) {
-    return kernel_failed(FK_KERNEL_mass, s, t);
+    return kernel_failed(info_.mass_sample ? FK_KERNEL_mass_sample : FK_KERNEL_mass, s, t);
   }
   if (*rcond < rcond_floor_) {
     std::ostringstream o;

@@ -205,8 +205,10 @@ TEST(ModalSystem, MassRcondIsEigensEstimateToTheBit) {
       y[info->n_stretch] = a;  // q2_1
       double det = 0, rc = 0;
       if (sys.mass_health(y.data(), &det, &rc) != FK_OK) continue;  // past the domain (nonlinear)
-      Eigen::MatrixXd M(n, n);
-      ASSERT_EQ(sys.mass(y.data(), M.data()), FK_OK);
+      // M as the check forms it: by the set's per-sample kernel where it has one (in lanes).
+      Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n, n);  // the kernels write the nonzero entries
+      const fk_mass_fn sample_mass = info->mass_sample ? info->mass_sample : info->mass;
+      ASSERT_EQ(sample_mass(y.data(), sys.constants().data(), M.data()), FK_OK);
       const Eigen::PartialPivLU<Eigen::MatrixXd> lu(M);
       EXPECT_EQ(rc, lu.rcond()) << model << " a = " << a;
       ++compared;
