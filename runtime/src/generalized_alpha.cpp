@@ -67,6 +67,7 @@ struct State {
         weights(dim),
         dfdt(dim),
         udot_previous(m),
+        udot_previous2(m),
         err(dim) {
     for (Point* p : {&start, &end}) {
       p->y.resize(this->dim);
@@ -83,11 +84,11 @@ struct State {
   Eigen::PartialPivLU<Eigen::MatrixXd> lu;
   Eigen::VectorXi perm;  // lu's row permutation P: (P b)[perm[i]] = b[i]
   Eigen::VectorXd x, dx, a, xi, residual, F, trial, weights, dfdt;  // preallocated: no allocation in a step
-  // The predictor's history: udot at the start of the step before (valid while steps continue
-  // each other) and that step's h.
-  Eigen::VectorXd udot_previous;
-  double h_previous = 0;
-  bool have_previous = false;
+  // The predictor's history: udot at the start of the step before and of the one before it
+  // (valid while steps continue each other) and those steps' h.
+  Eigen::VectorXd udot_previous, udot_previous2;
+  double h_previous = 0, h_previous2 = 0;
+  bool have_previous = false, have_previous2 = false;
   Eigen::VectorXd err;  // the step's local error estimate (q rows, then u rows)
   Point start, end;
   bool have_jacobian = false, fresh_jacobian = false, have_lu = false;
@@ -256,8 +257,14 @@ int update_jacobian(State& s, double t, const double* y, const gsl_odeiv2_system
   return implicit_step::update_jacobian(s, t, y, sys, false);
 }
 
-// The predictor of udot_{n+1}: linear extrapolation from udot_{n-1}, udot_n while the steps
-// continue each other (first order in h; zeroth, udot_n, after a start or restart).
+// The predictor of udot_{n+1}: the parabola through udot_{n-2}, udot_{n-1}, udot_n extrapolated
+// to t_n + h while the steps continue each other with spacings within a factor kQuadraticSpread
+// of each other (second order in h, as CVODE's and DASSL's predictors extrapolate their history
+// polynomial); the line through udot_{n-1}, udot_n after one step (or with spacings farther
+// apart: the parabola's weights grow with the ratios); udot_n after a start or restart.
+constexpr double kQuadraticSpread = 2;
+bool within_spread(double a, double b) { return a <= kQuadraticSpread * b && b <= kQuadraticSpread * a; }
+
 void predict(State& s, double h) {
   const double* udot0 = s.start.udot.data();
   double* x = s.x.data();
@@ -265,8 +272,18 @@ void predict(State& s, double h) {
     for (int i = 0; i < s.m; ++i) x[i] = udot0[i];
     return;
   }
-  const double ratio = h / s.h_previous;
   const double* udot1 = s.udot_previous.data();
+  if (s.have_previous2 && within_spread(h, s.h_previous) && within_spread(s.h_previous, s.h_previous2)) {
+    // Lagrange weights at tau = h of the nodes 0, t1 = -h_{n-1}, t2 = -h_{n-1} - h_{n-2}.
+    const double t1 = -s.h_previous, t2 = t1 - s.h_previous2;
+    const double w0 = (h - t1) * (h - t2) / (t1 * t2);
+    const double w1 = h * (h - t2) / (t1 * (t1 - t2));
+    const double w2 = h * (h - t1) / (t2 * (t2 - t1));
+    const double* udot2 = s.udot_previous2.data();
+    for (int i = 0; i < s.m; ++i) x[i] = w0 * udot0[i] + w1 * udot1[i] + w2 * udot2[i];
+    return;
+  }
+  const double ratio = h / s.h_previous;
   for (int i = 0; i < s.m; ++i) x[i] = udot0[i] + ratio * (udot0[i] - udot1[i]);
 }
 
@@ -380,6 +397,11 @@ void* alpha_alloc(std::size_t dim) {
 int set_start(State& s, double t, const double* y, const gsl_odeiv2_system* sys) {
   const Eigen::Map<const Eigen::VectorXd> yv(y, s.dim);
   if (s.end.valid && t == s.end.t && yv == s.end.y) {
+    s.have_previous2 = s.have_previous && s.start.valid;
+    if (s.have_previous2) {
+      s.udot_previous2.swap(s.udot_previous);  // the history moves back a step
+      s.h_previous2 = s.h_previous;
+    }
     s.have_previous = s.start.valid;
     s.udot_previous = s.start.udot;
     s.h_previous = s.end.t - s.start.t;
@@ -394,6 +416,7 @@ int set_start(State& s, double t, const double* y, const gsl_odeiv2_system* sys)
     s.start.a = s.start.udot;
     s.start.valid = true;
     s.have_previous = false;
+    s.have_previous2 = false;
   }
   s.end.valid = false;
   return GSL_SUCCESS;

@@ -237,7 +237,7 @@ TEST(GeneralizedAlpha, NewtonToleranceTiedToTheStepErrorKeepsOrderTwo) {
   }
 }
 
-// The predictor (udot extrapolated from the last two steps), the tolerance tied to the step's
+// The predictor (udot extrapolated from the last three steps), the tolerance tied to the step's
 // error and the contraction rate carried from step to step: on a smooth nonlinear motion
 // (pendulum x'' = -sin x, 1 rad) at 20 ms steps and rtol 1e-6, about one F evaluation a step
 // (measured 1 002 for 1 000 steps; 1 917 with the start's acceleration as the predictor).
@@ -248,6 +248,27 @@ TEST(GeneralizedAlpha, TwoEvaluationsAStepOnASmoothMotion) {
   integrate(sys, {1.0, 0.0}, 20.0, 0.02, 0.8, 1e-6, &steps, &c);
   EXPECT_EQ(steps, 1000);
   EXPECT_LE(c.newton_iterations, 1.5 * steps);
+}
+
+// The predictor is the parabola through the last three steps' udot: where udot is a quadratic in
+// t (x'' = 1 + 2 c + 3 c^2 with a clock c'' = 0, c = t, which generalized-alpha integrates
+// exactly), it is udot_{n+1} itself, and from the third step on every step converges at its
+// first residual (the residual at round-off). The line through the last two (the predictor
+// before) left a correction every step: 401 evaluations for 200 steps.
+TEST(GeneralizedAlpha, ThePredictorIsExactForAQuadraticAccelerationHistory) {
+  for (double h : {0.01, 0.05}) {
+    SecondOrder sys(2, -1, [](const double* q, const double*, double* a) {
+      a[0] = 1 + 2 * q[1] + 3 * q[1] * q[1];
+      a[1] = 0;
+    });
+    long steps = 0;
+    flexkane::GeneralizedAlphaCounters c;
+    const auto y = integrate(sys, {0.0, 0.0, 0.0, 1.0}, 2.0, h, 0.8, 1e-10, &steps, &c);
+    EXPECT_NEAR(y[1], 2.0, 1e-12);  // the clock
+    // The start's evaluation, two iterations at each of the first two steps, one at each other.
+    EXPECT_LE(c.newton_iterations, steps + 3) << "h = " << h;
+    EXPECT_EQ(c.newton_failures, 0);
+  }
 }
 
 // The Jacobian is evaluated again when the kept one's contraction slows (a stiff pendulum x'' =
@@ -565,3 +586,4 @@ TEST(GeneralizedAlpha, TheStartAttitudesTrigIsThatOfTheStepsOwnStart) {
   gsl_odeiv2_step_free(used);
   gsl_odeiv2_step_free(fresh);
 }
+
