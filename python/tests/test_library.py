@@ -54,6 +54,40 @@ def test_ctrl_c_raises_keyboard_interrupt_with_the_partial_result(tmp_path, meth
     assert summary["status"] == "interrupted" and summary["signal"] == "SIGINT"
 
 
+def test_ctrl_c_in_modes_auto_keeps_a_run_of_the_method_asked(tmp_path):
+    # Issue 25: modes="auto" goes through the command line's choose_model. Ctrl-C during its
+    # reference (nonlinear 3x5 at 5 ms over 10 000 s: seconds) keeps present's first trial (0x1 at
+    # 40 ms, about 0.1 s), whole; the summary names present and says which run was stopped.
+    script = textwrap.dedent(f"""
+        import os, signal, sys, threading, json
+        import flexkane
+        threading.Timer(1.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+        try:
+            flexkane.simulate({P2!r}, method="present", modes="auto", tol=1e-9, t_end=10000.0,
+                              set={{"output.interval": 1.0}}, out={str(tmp_path / "run")!r})
+        except KeyboardInterrupt as e:
+            r = e.result
+            print(json.dumps({{"summary": r.summary, "samples": len(r.history["t"])}}))
+            sys.exit(0)
+        sys.exit("no KeyboardInterrupt")
+    """)
+    p = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    import json
+    r = json.loads(p.stdout)
+    s = r["summary"]
+    sel = s["mode_selection"]
+    assert s["status"] == "interrupted" and s["signal"] == "SIGINT", s
+    assert s["method"] == "present" and sel["interrupted"], sel
+    assert sel["kept_run"]["method"] == "present" and sel["kept_run"]["set"] == "0x1", sel
+    assert r["samples"] > 1
+    if not sel["kept_run"]["stopped"]:  # the signal came in the reference (a machine not too slow)
+        assert sel["stopped_run"]["role"] == "reference" and sel["stopped_run"]["method"] == "nonlinear", sel
+        assert s["t_reached"] == 10000.0 and r["samples"] == 10001
+    written = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert written["method"] == "present" and written["mode_selection"]["kept_run"] == sel["kept_run"]
+
+
 def test_a_run_after_an_interrupt_starts_clean():
     r = flexkane.simulate(P2, t_end=0.1)
     assert r.ok and r.summary["status"] == "ok"

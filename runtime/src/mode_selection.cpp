@@ -244,6 +244,16 @@ void choose_condensed(Scene& scene, double tol, const SimulateOptions& options, 
     t.interrupted = true;
     t.treatment = StretchTreatment::quasi_static;
     t.why = "not chosen: " + stop_note("the condensed run", q);
+    sel.stopped_run = {{"method", to_string(condensed.method)},
+                       {"set", set_name(condensed.stretch, condensed.bending)},
+                       {"stretch", condensed.stretch},
+                       {"bending", condensed.bending},
+                       {"role", "condensed"},
+                       {"stepper", to_string(sel.stepper.stepper)},
+                       {"t_reached", q.t_reached},
+                       {"ran_to_end", false}};
+    sel.kept_run = sel.stopped_run;
+    sel.kept_run["stopped"] = true;
     scene = condensed;
     sel.interrupted_run = std::move(q);
     return;
@@ -286,7 +296,10 @@ ModeSelection select_modes(Scene& scene, double tol, const SimulateOptions& opti
   if (ms.interrupted_run) {
     sel.modes.interrupted = true;
     sel.modes.why = ms.why;
-    sel.modes.trials.push_back({scene.stretch, scene.bending, false, ms.interrupted_run->failure,
+    // The kept run's trial as it ran (a trial that had run to its end before the reference was
+    // stopped is ok; the summary's status is the command's: interrupted).
+    const bool ran = ms.kept_run.value("ran_to_end", false) && !ms.kept_run.value("stopped", true);
+    sel.modes.trials.push_back({scene.stretch, scene.bending, ran, ran ? "" : ms.interrupted_run->failure,
                                 ms.interrupted_run->t_reached, ms.interrupted_run->wall_s});
     sel.interrupted_run = std::move(ms.interrupted_run);
     ms.interrupted_run.reset();
@@ -330,7 +343,12 @@ nlohmann::json mode_selection_record(const ModeSelection& sel) {
   nlohmann::json j = {{"stretch", c.stretch}, {"bending", c.bending}, {"tol_m", sel.tol},
                       {"converged", c.converged}, {"why", c.why}};
   const TreatmentChoice& t = sel.treatment;
-  if (sel.interrupted_run) j["interrupted"] = true;  // the history kept is the stopped run's
+  if (sel.interrupted_run) {
+    j["interrupted"] = true;                      // the history kept is kept_run's
+    const bool own = !sel.stopped_run.is_null();  // the condensed comparison's, else the search's
+    j["stopped_run"] = own ? sel.stopped_run : sel.estimate ? sel.estimate->stopped_run : nlohmann::json();
+    j["kept_run"] = own ? sel.kept_run : sel.estimate ? sel.estimate->kept_run : nlohmann::json();
+  }
   j["stretch_treatment"] = {{"chosen", to_string(t.treatment)}, {"why", t.why}};
   if (sel.treatment_chosen && t.compared)
     j["stretch_treatment"].update({{"max_difference_m", t.difference},

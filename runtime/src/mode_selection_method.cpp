@@ -37,6 +37,11 @@ constexpr double kProgress = 0.95;
 // generalized-alpha's Newton tolerance at a fixed step (docs/stepper_choice.md).
 constexpr double kNewtonRtol = 1e-6, kNewtonAtol = 1e-8;
 
+// The searches' longest step: 40 ms, or a tenth of the run (0: the scene's stepper).
+double longest_step(bool fixed_steps, double t_end) {
+  return fixed_steps ? std::min(kLongestStep, t_end / 10) : 0;
+}
+
 std::string set_name(int stretch, int bending) {
   return std::to_string(stretch) + "x" + std::to_string(bending);
 }
@@ -84,7 +89,17 @@ class Runs {
     Scene sc = scene_for(m, s, b, h);
     RunResult r = simulate_modal(sc, options_);
     if (was_interrupted(r)) throw Stop{sc, std::move(r)};
+    order_.push_back({sc, key});
     return runs_.emplace(key, std::move(r)).first->second;
+  }
+  // The last run made of method m (nullptr: none), with its scene.
+  const RunResult* last_of(Method m, Scene* scene) const {
+    for (auto it = order_.rbegin(); it != order_.rend(); ++it)
+      if (it->first.method == m) {
+        if (scene) *scene = it->first;
+        return &runs_.at(it->second);
+      }
+    return nullptr;
   }
   Stepper stepper_of(const Scene& sc) const {
     return sc.integrator.stepper == Stepper::automatic
@@ -97,6 +112,7 @@ class Runs {
   SimulateOptions options_;
   bool fixed_;
   std::map<std::tuple<Method, int, int, long long>, RunResult> runs_;
+  std::vector<std::pair<Scene, std::tuple<Method, int, int, long long>>> order_;  // in the order made
 };
 
 // One tier's reference and its own error estimate into sel; the reference run.
@@ -288,7 +304,7 @@ void search_method(Search& se, Method m, int b0) {
     walk(se, m, s, b, 0, 0);
     return;
   }
-  const double longest = std::min(kLongestStep, se.t_end / 10);
+  const double longest = longest_step(true, se.t_end);
   int s = 0, b = b0;
   double ended = NAN;  // the error of the set the last walk ended at
   for (double h = longest; h >= kFinestSearchStep * (1 - 1e-9); h /= 4) {
@@ -315,6 +331,73 @@ void search_method(Search& se, Method m, int b0) {
     if (least_cost(last, h, longest) > se.cheapest) return;  // finer steps cost more still
     ended = last.error;
   }
+}
+
+// "the generalized-alpha run of nonlinear 3x5 at a fixed step of 0.005 s"
+std::string run_name(const Scene& sc, const Runs& runs) {
+  std::ostringstream o;
+  o << "the " << to_string(runs.stepper_of(sc)) << " run of " << to_string(sc.method) << " "
+    << set_name(sc.stretch, sc.bending);
+  if (sc.integrator.stepper == Stepper::generalized_alpha && sc.integrator.step > 0)
+    o << " at a fixed step of " << sc.integrator.step << " s";
+  return o.str();
+}
+nlohmann::json run_record(const Scene& sc, const RunResult& r, const std::string& role, const Runs& runs) {
+  nlohmann::json j = {{"method", to_string(sc.method)},
+                      {"set", set_name(sc.stretch, sc.bending)},
+                      {"stretch", sc.stretch},
+                      {"bending", sc.bending},
+                      {"role", role},
+                      {"stepper", to_string(runs.stepper_of(sc))},
+                      {"t_reached", r.t_reached},
+                      {"ran_to_end", r.ok}};
+  if (sc.integrator.stepper == Stepper::generalized_alpha && sc.integrator.step > 0)
+    j["step_s"] = sc.integrator.step;
+  return j;
+}
+
+// After a stop request: the run kept as the result, its record and why. The stopped run, with its
+// history so far, unless it is a run of another method than --modes auto's one (the reference's
+// nonlinear runs for present, present-sym or consistent): then that method's last trial (its first
+// set is run before the reference for this), so that the result is a run of the method asked for
+// and the summary names it; its reason says where the signal came. --method auto keeps the
+// stopped run, whatever its method.
+void keep_after_stop(MethodSelection& sel, Runs& runs, Stop& stop, bool in_reference,
+                     const std::vector<Method>& methods, Scene& scene) {
+  const std::string role = in_reference ? "reference" : "candidate";
+  const std::string stopped = run_name(stop.scene, runs) + (in_reference ? " (the reference's)" : "");
+  sel.stopped_run = run_record(stop.scene, stop.run, role, runs);
+  Scene own;
+  const RunResult* mine =
+      methods.size() == 1 && stop.scene.method != methods[0] ? runs.last_of(methods[0], &own) : nullptr;
+  std::ostringstream why;
+  why << "the selection stopped: " << stopped << " was " << stop.run.reason;
+  if (!mine) {
+    why << "; no " << (methods.size() == 1 ? "set" : "method")
+        << " is chosen, and that run's history so far is the one kept";
+    sel.kept_run = sel.stopped_run;
+    sel.kept_run["stopped"] = true;
+    scene = stop.scene;
+    sel.interrupted_run = std::move(stop.run);
+    sel.why = why.str();
+    return;
+  }
+  const std::string own_name = run_name(own, runs);
+  const std::string outcome =
+      mine->ok ? "which had run to its end" : "which had failed (" + mine->reason + ")";
+  why << "; no set is chosen, and the history kept is " << to_string(methods[0]) << "'s last trial, "
+      << own_name << ", " << outcome << " (a trial of the search, not a chosen set)";
+  sel.kept_run = run_record(own, *mine, "candidate", runs);
+  sel.kept_run["stopped"] = false;
+  RunResult kept = *mine;
+  kept.ok = false;
+  kept.failure = stop.run.failure;
+  kept.signal = stop.run.signal;
+  kept.reason = stop.run.reason + " in " + stopped + ", before any set of " + to_string(methods[0]) +
+                " was chosen: the history is " + own_name + ", " + outcome;
+  scene = own;
+  sel.interrupted_run = std::move(kept);
+  sel.why = why.str();
 }
 
 // The index of the cheapest candidate within tol, else of the smallest error (-1: none ran).
@@ -390,18 +473,19 @@ MethodSelection select_method_among(Scene& scene, double tol, const SimulateOpti
                      stepper_refusal(scene, Stepper::generalized_alpha).empty();
   Runs runs(scene, options, fixed);
   const int b0 = runs.least_bending();
+  bool in_reference = false;
   try {
+    // --modes auto: its method's first set (the walk's first run) before the reference, so that a
+    // stop request during the reference still leaves a run of that method (keep_after_stop).
+    if (methods.size() == 1) runs.run(methods[0], 0, b0, longest_step(fixed, scene.output.t_end));
+    in_reference = true;
     const RunResult& reference = make_reference(runs, sel, tol, scene.output.t_end);
+    in_reference = false;
     Search se{runs, reference,          sel.reference_checked ? sel.reference_error : 0.0,
               tol,  scene.output.t_end, sel.candidates};
     for (Method m : methods) search_method(se, m, b0);
   } catch (Stop& stop) {
-    sel.why = "the selection stopped: the " + to_string(runs.stepper_of(stop.scene)) + " run of " +
-              to_string(stop.scene.method) + " " + set_name(stop.scene.stretch, stop.scene.bending) +
-              " was " + stop.run.reason +
-              "; no method is chosen, and that run's history so far is the one kept";
-    scene = stop.scene;
-    sel.interrupted_run = std::move(stop.run);
+    keep_after_stop(sel, runs, stop, in_reference, methods, scene);
     sel.cpu_s = thread_cpu_seconds() - cpu0;
     return sel;
   }
@@ -439,7 +523,11 @@ nlohmann::json method_selection_record(const MethodSelection& sel) {
                         {"cpu_s", sel.reference_cpu_s},
                         {"why", sel.reference_why}}},
                       {"why", sel.why}};
-  if (sel.interrupted_run) j["interrupted"] = true;  // the history kept is the stopped run's
+  if (sel.interrupted_run) {
+    j["interrupted"] = true;  // the history kept is kept_run's
+    j["stopped_run"] = sel.stopped_run;
+    j["kept_run"] = sel.kept_run;
+  }
   j["candidates"] = nlohmann::json::array();
   for (const MethodCandidate& c : sel.candidates) {
     nlohmann::json r = {{"method", to_string(c.method)},

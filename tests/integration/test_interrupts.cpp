@@ -96,26 +96,96 @@ TEST(Interrupts, ModalRunStopsOnSigintAndKeepsItsHistory) {
   expect_interrupted_run({"simulate", problem2_for_a_day().string()}, SIGINT, "modal-int", 1.0);
 }
 
-// Issue 30: `--modes auto` interrupted in its search wrote nothing. The run the signal stopped
-// (the first, the reference's nonlinear 3x5 at generalized-alpha's fixed step, here: a day) is kept
-// with its history so far, and the selection record says that the search stopped, where and when.
-TEST(Interrupts, ModesAutoStoppedInItsSearchKeepsTheStoppedTrial) {
-  const nlohmann::json j = expect_interrupted_run(
-      {"simulate", problem2_for_a_day().string(), "--modes", "auto", "--tol", "1e-9"}, SIGINT, "auto-int", 1.0);
+// Problem 2 for `seconds` s, sampled every second (problem2_for_a_day's, shorter).
+fs::path problem2_for(const std::string& seconds) {
+  std::string scene = read_text(problem2_for_a_day());
+  const std::string from = "t_end = 86400.0";
+  scene.replace(scene.find(from), from.size(), "t_end = " + seconds);
+  const fs::path file = scratch("problem2_" + seconds + ".toml");
+  std::ofstream(file) << scene;
+  return file;
+}
+
+// Issue 30: `--modes auto` interrupted in its search wrote nothing; then (issue 25) it kept the
+// reference's run, so that `--method present --modes auto` wrote a summary whose method was
+// nonlinear. The result is now a run of the method asked for: the search runs that method's first
+// set (0x1 at 40 ms, about 0.1 s over 10 000 s of Problem 2) before the reference (nonlinear 3x5 at
+// 5 ms, several seconds), and a signal in the reference keeps that trial, whole; the summary names
+// present, and mode_selection says which run was stopped (the reference's) and which is kept.
+TEST(Interrupts, ModesAutoStoppedInItsSearchKeepsATrialOfTheMethodAsked) {
+  const nlohmann::json j = expect_interrupted_run({"simulate", problem2_for("10000.0").string(), "--method",
+                                                   "present", "--modes", "auto", "--tol", "1e-9"},
+                                                  SIGINT, "auto-int", 1.0);
   ASSERT_TRUE(j.contains("mode_selection")) << j.dump(1);
   const nlohmann::json& sel = j["mode_selection"];
+  EXPECT_EQ(j["method"], "present");
+  EXPECT_EQ(j["stretch_modes"], 0);
+  EXPECT_EQ(j["bending_modes"], 1);
   EXPECT_EQ(sel.value("interrupted", false), true) << sel.dump(1);
   EXPECT_EQ(sel["converged"], false);
-  const std::string why = sel["why"];
+  ASSERT_TRUE(sel.contains("stopped_run") && sel.contains("kept_run")) << sel.dump(1);
+  const nlohmann::json &stopped = sel["stopped_run"], &kept = sel["kept_run"];
+  EXPECT_EQ(kept["method"], "present");
+  EXPECT_EQ(kept["set"], "0x1");
+  EXPECT_EQ(kept["role"], "candidate");
+  EXPECT_EQ(sel["stretch"], 0);
+  EXPECT_EQ(sel["bending"], 1);
+  ASSERT_EQ(sel["trials"].size(), 1u) << sel.dump(1);
+  EXPECT_EQ(sel["trials"][0]["set"], "0x1");
+  const std::string why = sel["why"], reason = j["reason"];
+  if (kept["stopped"].get<bool>()) {
+    // A machine too slow for the first trial to end within 1.5 s: that trial is the stopped run.
+    nlohmann::json k = stopped;
+    k["stopped"] = true;
+    EXPECT_EQ(kept, k);
+    EXPECT_EQ(sel["trials"][0]["failure"], "interrupted");
+    return;
+  }
+  // The signal came in the reference: its run is named, the kept trial had run to its end.
+  EXPECT_EQ(stopped["method"], "nonlinear");
+  EXPECT_EQ(stopped["set"], "3x5");
+  EXPECT_EQ(stopped["role"], "reference");
+  EXPECT_EQ(stopped["ran_to_end"], false);
+  EXPECT_EQ(kept["ran_to_end"], true);
+  EXPECT_EQ(kept["step_s"], 0.04);
+  EXPECT_EQ(sel["trials"][0]["ok"], true);
+  EXPECT_EQ(j["t_reached"], 10000.0);
   EXPECT_NE(
-      why.find("the selection stopped: the generalized-alpha run of nonlinear 3x5 was interrupted by SIGINT "
-               "at t = "),
+      why.find("the selection stopped: the generalized-alpha run of nonlinear 3x5 at a fixed step of 0.005 s "
+               "(the reference's) was interrupted by SIGINT at t = "),
       std::string::npos)
       << why;
+  EXPECT_NE(
+      why.find("the history kept is present's last trial, the generalized-alpha run of present 0x1 at a "
+               "fixed step of 0.04 s, which had run to its end"),
+      std::string::npos)
+      << why;
+  EXPECT_NE(reason.find("in the generalized-alpha run of nonlinear 3x5"), std::string::npos) << reason;
+  EXPECT_NE(reason.find("the history is the generalized-alpha run of present 0x1"), std::string::npos)
+      << reason;
+}
+
+// The scene's method nonlinear: the reference is a run of that method, and the stopped run is kept
+// with its history so far, named as the reference's.
+TEST(Interrupts, ModesAutoOfTheReferencesMethodKeepsTheStoppedRun) {
+  const nlohmann::json j = expect_interrupted_run({"simulate", problem2_for("10000.0").string(), "--method",
+                                                   "nonlinear", "--modes", "auto", "--tol", "1e-9"},
+                                                  SIGINT, "auto-nonlinear-int", 1.0);
+  ASSERT_TRUE(j.contains("mode_selection")) << j.dump(1);
+  const nlohmann::json& sel = j["mode_selection"];
+  EXPECT_EQ(j["method"], "nonlinear");
+  ASSERT_TRUE(sel.contains("kept_run")) << sel.dump(1);
+  EXPECT_EQ(sel["kept_run"]["stopped"], true);
+  EXPECT_EQ(sel["kept_run"], [&] {
+    nlohmann::json k = sel["stopped_run"];
+    k["stopped"] = true;
+    return k;
+  }());
+  EXPECT_EQ(j["stretch_modes"], sel["kept_run"]["stretch"]);
+  EXPECT_EQ(j["bending_modes"], sel["kept_run"]["bending"]);
+  EXPECT_LT(j["t_reached"].get<double>(), 10000.0);
   ASSERT_EQ(sel["trials"].size(), 1u) << sel.dump(1);
   EXPECT_EQ(sel["trials"][0]["failure"], "interrupted");
-  EXPECT_EQ(sel["stretch"], 3);
-  EXPECT_EQ(sel["bending"], 5);
 }
 
 // A signal while the kernels of a set no build ships are made on first use: the child (the

@@ -166,7 +166,12 @@ struct MethodSelection {
   double rtol = 0;
   double step = 0;   // s: the chosen generalized-alpha candidate's fixed step (0: none)
   double cpu_s = 0;  // s: the selection's own CPU time, every run it made (not the chosen run's)
-  std::optional<RunResult> interrupted_run;  // as ModeSelection's: the search stopped there
+  // After a stop request: the result (as ModeSelection's), the run the request stopped and the run
+  // kept (method, set, role "reference" or "candidate", stepper, step_s, t_reached, ran_to_end; the
+  // kept one's "stopped": whether it is the stopped run). --modes auto keeps a run of its one method:
+  // the stopped run, or when that was the reference's of another method, its method's last trial.
+  std::optional<RunResult> interrupted_run;
+  nlohmann::json stopped_run, kept_run;
   // The chosen candidate's run, made with the caller's options (progress aside): the command's
   // run, so that it is not made twice.
   std::optional<RunResult> chosen_run;
@@ -208,8 +213,10 @@ struct ModeSelection {
   double cpu_s = 0;  // s: the selection's own CPU time, every run it made
   // A stop request during the search or the treatment comparison: the run it ended, with its
   // history so far (failure "interrupted"), to be written instead of a final run; the scene is
-  // set to that run's model.
+  // set to that run's model. stopped_run, kept_run: as MethodSelection's, for the condensed run
+  // (role "condensed"; null when the search's were stopped: the estimate's say).
   std::optional<RunResult> interrupted_run;
+  nlohmann::json stopped_run, kept_run;
   // The chosen run, made with the caller's options (progress aside): the command's run.
   std::optional<RunResult> chosen_run;
 };
