@@ -295,9 +295,10 @@ bool walk(Search& se, Method m, int& s, int& b, double h, double longest) {
   }
 }
 
-// One method's search, cheapest first: the walk at the longest step, then, from the set it ended
-// at, at a quarter of the step, down to the finest search step; the first set within tol is then
-// tried at twice its step (cheaper) while it stays within tol.
+// One method's search, cheapest first: the walk at the longest step, then at a quarter of the step,
+// down to the finest search step, each walk from the smallest set (then from where the coarser walk
+// ended, if it stopped short elsewhere); the first set within tol is then tried at twice its step
+// (cheaper) while it stays within tol.
 void search_method(Search& se, Method m, int b0) {
   if (!se.runs.fixed_steps()) {
     int s = 0, b = b0;
@@ -319,7 +320,21 @@ void search_method(Search& se, Method m, int b0) {
         return;
       }
     }
-    if (walk(se, m, s, b, h, longest)) {
+    // From the smallest set at every step: the coarser walk chose its moves among errors its step's
+    // own error may have dominated (it ends where that error stops falling), so a cheaper set off its
+    // path may be within tol at the finer step (Problem 2 at 1 %: 2x3, where the walk from 40 ms's
+    // 5x2 reached 5x3 at twice the CPU). Then onward from where the coarser walk ended, as before,
+    // when the walk from the smallest set stopped short of tol elsewhere.
+    int ws = 0, wb = b0;
+    bool reached = walk(se, m, ws, wb, h, longest);
+    if (!reached && h < longest && (ws != s || wb != b)) {
+      ws = s;
+      wb = b;
+      reached = walk(se, m, ws, wb, h, longest);
+    }
+    s = ws;
+    b = wb;
+    if (reached) {
       if (h < longest) ladder(se, m, s, b, h, h * 2);
       return;
     }

@@ -8,7 +8,9 @@
 // with an estimate of 2.8 mm, and that run is 7.3 mm from the FE.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <set>
 
 #include "fe_reference.hpp"
 #include "flexkane/mode_selection.hpp"
@@ -134,6 +136,44 @@ TEST(ModesAuto, ChosenSetWithinTheToleranceOfTheFeWhereTheNeighbourEstimateWasNo
                           "stepper", "stretch_treatment", "cpu_s"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_TRUE(j["within_tol"].get<bool>());
+}
+
+// The walk at each finer step starts again from the smallest set (docs/stepper_choice.md "`--modes
+// auto` against the estimated-error reference"): at 40 ms every set's error is about the step's own
+// (0.08 m on Problem 2), so the 40 ms walk's moves say little about the modes, and resuming at 10 ms
+// from where it ended (5x2) reached 5x3 (chosen at 20 ms, 6.7 ms of CPU) where 2x3 at 20 ms
+// (3.9 ms) is within 1 % of the peak tip by its estimate too. Shared with --method auto.
+TEST(ModesAuto, FinerStepsWalkFromTheSmallestSetAndFindTheCheaperSet) {
+  const double tol = 0.0326;  // 1 % of Problem 2's peak tip deflection
+  Scene scene = flexkane::test::shipped_scene("problem2");
+  scene.method = flexkane::Method::nonlinear;
+  const flexkane::ModeSelection sel = flexkane::select_modes(scene, tol, {}, true, true);
+  ASSERT_TRUE(sel.estimate.has_value());
+  const MethodSelection& ms = *sel.estimate;
+  ASSERT_GE(ms.chosen, 0) << ms.why;
+  ASSERT_TRUE(ms.within) << ms.why;
+  const auto& chosen = ms.candidates[static_cast<std::size_t>(ms.chosen)];
+  // Every search step finer than the longest (40 ms, then quarters) that the search reached has its
+  // walk from the smallest set.
+  std::set<double> search_steps;
+  for (const auto& c : ms.candidates)
+    for (double h = 0.01; h >= 0.0025 * (1 - 1e-9); h /= 4)
+      if (std::abs(c.step - h) < 1e-12) search_steps.insert(h);
+  ASSERT_FALSE(search_steps.empty()) << ms.why;
+  for (double h : search_steps) {
+    const bool smallest = std::any_of(ms.candidates.begin(), ms.candidates.end(), [&](const auto& c) {
+      return c.stretch == 0 && c.bending == 1 && std::abs(c.step - h) < 1e-12;
+    });
+    EXPECT_TRUE(smallest) << "no walk from 0x1 at " << h << " s; chosen " << chosen.stretch << "x"
+                          << chosen.bending;
+  }
+  // The cheapest within the tolerance, and a set smaller than the 5x3 the resumed walk took.
+  for (const auto& c : ms.candidates)
+    if (c.ok && c.error <= tol) {
+      EXPECT_GE(c.cpu_s, chosen.cpu_s);
+    }
+  EXPECT_LT(chosen.stretch + chosen.bending, 5 + 3) << ms.why;
+  EXPECT_LE(chosen.error, tol);
 }
 
 }  // namespace
