@@ -216,11 +216,10 @@ void record_runs(const MethodSelection& ms, ModeChoice& m) {
   }
 }
 
-// Without generalized-alpha (a stepper given, or the scene refuses it), the chosen set's condensed
-// run: it replaces the dynamic one when it is cheaper and the set's estimate plus the two runs'
-// difference (the triangle inequality) is still within tol.
-void choose_condensed(Scene& scene, double tol, const SimulateOptions& options, const MethodCandidate& chosen,
-                      ModeSelection& sel) {
+}  // namespace
+
+void choose_condensed_treatment(Scene& scene, double tol, const SimulateOptions& options,
+                                const MethodCandidate& chosen, ModeSelection& sel) {
   TreatmentChoice& t = sel.treatment;
   std::ostringstream why;
   const double budget = tol - chosen.error;
@@ -278,8 +277,6 @@ void choose_condensed(Scene& scene, double tol, const SimulateOptions& options, 
   t.why = why.str();
 }
 
-}  // namespace
-
 ModeSelection select_modes(Scene& scene, double tol, const SimulateOptions& options, bool choose_treatment,
                            bool choose_stepper) {
   const double cpu0 = thread_cpu_seconds();
@@ -328,7 +325,7 @@ ModeSelection select_modes(Scene& scene, double tol, const SimulateOptions& opti
     if (c.step > 0)
       sel.treatment.why = "dynamic: generalized-alpha at a fixed step steps over the stretch modes";
     else
-      choose_condensed(scene, tol, options, c, sel);
+      choose_condensed_treatment(scene, tol, options, c, sel);
     if (!sel.interrupted_run && scene.stretch_treatment == StretchTreatment::quasi_static &&
         scene.integrator.stepper == Stepper::automatic)
       sel.stepper = default_stepper(scene.integrator.rtol, scene.stretch_treatment);

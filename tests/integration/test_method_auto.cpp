@@ -176,4 +176,116 @@ TEST(ModesAuto, FinerStepsWalkFromTheSmallestSetAndFindTheCheaperSet) {
   EXPECT_LE(chosen.error, tol);
 }
 
+// --modes auto's condensed comparison (a stepper given: no generalized-alpha, whose runs are
+// dynamic), on the chosen candidate injected: Problem 1 case 2 to 3 s, nonlinear 2x2 with rkck, where
+// condensing the stretch modes (760 and 2 280 rad/s) changes the outputs by 16 um and saves
+// most of the explicit stepper's steps (measured 3.8 times less CPU). The condensed run replaces the
+// dynamic one only within what the candidate's estimate leaves of the tolerance.
+struct Injected {
+  Scene scene;
+  flexkane::MethodCandidate chosen;
+  flexkane::ModeSelection sel;
+};
+Injected injected(double error) {
+  Injected in{flexkane::test::shipped_scene("problem1_case2"), {}, {}};
+  in.scene.output.t_end = 3.0;
+  in.scene.method = flexkane::Method::nonlinear;
+  in.scene.stretch = 2;
+  in.scene.bending = 2;
+  in.scene.integrator.stepper = flexkane::Stepper::rkck;
+  in.scene.stretch_treatment = flexkane::StretchTreatment::dynamic;
+  in.chosen.method = in.scene.method;
+  in.chosen.stretch = 2;
+  in.chosen.bending = 2;
+  in.chosen.ok = true;
+  in.chosen.error = error;
+  in.sel.chosen_run = flexkane::simulate_modal(in.scene, {});
+  in.chosen.cpu_s = in.sel.chosen_run->cpu_s;
+  return in;
+}
+
+TEST(ModesAuto, CondensedRunReplacesTheDynamicOneOnlyWithinWhatTheEstimateLeaves) {
+  const double tol = 1e-3;
+  using flexkane::StretchTreatment;
+  // Half the tolerance left: condensed, cheaper, and its run is the command's run.
+  Injected a = injected(0.5 * tol);
+  ASSERT_TRUE(a.sel.chosen_run->ok) << a.sel.chosen_run->reason;
+  const RunResult dynamic = *a.sel.chosen_run;
+  flexkane::choose_condensed_treatment(a.scene, tol, {}, a.chosen, a.sel);
+  const flexkane::TreatmentChoice& t = a.sel.treatment;
+  ASSERT_TRUE(t.compared) << t.why;
+  EXPECT_EQ(t.cpu_dynamic, dynamic.cpu_s);
+  ASSERT_LT(t.difference, 0.5 * tol) << t.why;            // measured 16 um
+  ASSERT_LT(t.cpu_quasi_static, t.cpu_dynamic) << t.why;  // measured 3.8 times less
+  EXPECT_EQ(t.treatment, StretchTreatment::quasi_static) << t.why;
+  EXPECT_EQ(a.scene.stretch_treatment, StretchTreatment::quasi_static);
+  ASSERT_TRUE(a.sel.chosen_run.has_value());
+  EXPECT_EQ(a.sel.chosen_run->extra["stretch_treatment"], "quasi-static");
+  EXPECT_EQ(a.sel.chosen_run->cpu_s, t.cpu_quasi_static);
+  EXPECT_EQ(t.difference, flexkane::largest_difference(dynamic, *a.sel.chosen_run));
+  EXPECT_NE(t.why.find("within the 0.0005 m the dynamic set's estimate of 0.0005 m leaves of 0.001 m"),
+            std::string::npos)
+      << t.why;
+  // Less left than the two runs differ: dynamic stays, and so does its run.
+  Injected b = injected(tol - 0.5 * t.difference);
+  flexkane::choose_condensed_treatment(b.scene, tol, {}, b.chosen, b.sel);
+  ASSERT_TRUE(b.sel.treatment.compared) << b.sel.treatment.why;
+  ASSERT_GT(b.sel.treatment.difference, tol - b.chosen.error) << b.sel.treatment.why;
+  EXPECT_EQ(b.sel.treatment.treatment, StretchTreatment::dynamic) << b.sel.treatment.why;
+  EXPECT_EQ(b.scene.stretch_treatment, StretchTreatment::dynamic);
+  EXPECT_EQ(b.sel.chosen_run->cpu_s, b.chosen.cpu_s);
+  EXPECT_NE(b.sel.treatment.why.find("(more than the "), std::string::npos) << b.sel.treatment.why;
+  // None left: not compared, no condensed run.
+  Injected c = injected(tol);
+  flexkane::choose_condensed_treatment(c.scene, tol, {}, c.chosen, c.sel);
+  EXPECT_FALSE(c.sel.treatment.compared);
+  EXPECT_EQ(c.sel.treatment.cpu_quasi_static, 0);
+  EXPECT_EQ(c.scene.stretch_treatment, StretchTreatment::dynamic);
+  EXPECT_EQ(c.sel.chosen_run->cpu_s, c.chosen.cpu_s);
+  EXPECT_EQ(c.sel.treatment.why,
+            "not compared: the dynamic set's estimate leaves none of the tolerance to condensing");
+}
+
+// The same comparison reached through select_modes: Problem 2 to 3 s at 1 cm with rkck given, where
+// the walk chooses nonlinear 1x3 (estimate 8.6 mm). Condensing changes its outputs by 14 mm, more
+// than the 1.4 mm the estimate leaves: dynamic, and the difference is that of the chosen run and the
+// set's condensed run.
+TEST(ModesAuto, GivenAStepperTheChosenSetWithStretchModesIsComparedCondensed) {
+  const double tol = 0.01;
+  Scene scene = flexkane::test::shipped_scene("problem2");
+  scene.output.t_end = 3.0;
+  scene.method = flexkane::Method::nonlinear;
+  scene.integrator.stepper = flexkane::Stepper::rkck;
+  const flexkane::ModeSelection sel = flexkane::select_modes(scene, tol, {}, true, false);
+  ASSERT_TRUE(sel.estimate.has_value());
+  const MethodSelection& ms = *sel.estimate;
+  ASSERT_GE(ms.chosen, 0) << ms.why;
+  ASSERT_TRUE(ms.within) << ms.why;
+  const auto& c = ms.candidates[static_cast<std::size_t>(ms.chosen)];
+  EXPECT_EQ(c.stepper, flexkane::Stepper::rkck);
+  EXPECT_EQ(c.step, 0);
+  ASSERT_GT(c.stretch, 0) << "the walk chose " << c.stretch << "x" << c.bending
+                          << ": the branch is not reached";
+  ASSERT_TRUE(sel.treatment_chosen);
+  const flexkane::TreatmentChoice& t = sel.treatment;
+  ASSERT_TRUE(t.compared) << t.why;
+  EXPECT_EQ(t.cpu_dynamic, c.cpu_s);
+  Scene condensed = scene;
+  condensed.stretch_treatment = flexkane::StretchTreatment::quasi_static;
+  ASSERT_TRUE(sel.chosen_run.has_value());
+  const bool replaced = scene.stretch_treatment == flexkane::StretchTreatment::quasi_static;
+  const RunResult q = flexkane::simulate_modal(condensed, {});
+  Scene dynamic_scene = scene;
+  dynamic_scene.stretch_treatment = flexkane::StretchTreatment::dynamic;
+  const RunResult d = replaced ? flexkane::simulate_modal(dynamic_scene, {}) : *sel.chosen_run;
+  EXPECT_NEAR(t.difference, flexkane::largest_difference(d, q), 1e-12);
+  const bool rule = t.difference <= tol - c.error && t.cpu_quasi_static < t.cpu_dynamic;
+  EXPECT_EQ(replaced, rule) << t.why;
+  EXPECT_EQ(t.treatment, scene.stretch_treatment);
+  EXPECT_EQ(sel.chosen_run->extra["stretch_treatment"], flexkane::to_string(scene.stretch_treatment));
+  const nlohmann::json j = flexkane::mode_selection_record(sel);
+  EXPECT_EQ(j["stretch_treatment"]["max_difference_m"], t.difference);
+  EXPECT_EQ(j["stretch_treatment"]["chosen"], flexkane::to_string(scene.stretch_treatment));
+}
+
 }  // namespace

@@ -222,6 +222,14 @@ struct ModeSelection {
 };
 ModeSelection select_modes(Scene& scene, double tol, const SimulateOptions& options, bool choose_treatment,
                            bool choose_stepper);
+// select_modes' stretch treatment without generalized-alpha (a stepper given, or the scene refuses
+// it), for the chosen candidate whose run is sel.chosen_run (scene: its model): the set's condensed
+// run replaces the dynamic one (sel.chosen_run, scene.stretch_treatment) when it took less CPU and
+// chosen.error plus the two runs' largest difference (the triangle inequality) is within tol. Not
+// compared without stretch modes, without the run, or when chosen.error leaves none of tol;
+// sel.treatment says what was compared, the figures and why.
+void choose_condensed_treatment(Scene& scene, double tol, const SimulateOptions& options,
+                                const MethodCandidate& chosen, ModeSelection& sel);
 // summary.json's "mode_selection": what was chosen, why, every comparison and every run, the
 // reference and its estimated error, every candidate's estimate, and whether the choice is shown
 // within tol.
