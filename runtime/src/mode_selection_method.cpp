@@ -295,6 +295,37 @@ bool walk(Search& se, Method m, int& s, int& b, double h, double longest) {
   }
 }
 
+// Where the walk at the finer step h starts again (false: it does not, see search_method): at the first
+// finer step, the smallest set; after it, the cheapest set (by its run at 4h) that ran at both coarser
+// steps and whose error could still fall within tol at h: its error at 4h less its fall from 16h to
+// 4h at most tol (a step's own error falls no less from 16h to 4h than from 4h to h, at any order of
+// convergence; a set whose error did not fall is limited by its modes).
+bool finer_start(const Search& se, Method m, double h, double longest, int b0, int& s, int& b) {
+  if (h >= longest / 4 * (1 - 1e-9)) {
+    s = 0;
+    b = b0;
+    return true;
+  }
+  const auto at = [&](const MethodCandidate& c, double step) -> const MethodCandidate* {
+    for (const MethodCandidate& o : se.out)
+      if (o.method == m && o.stretch == c.stretch && o.bending == c.bending &&
+          std::abs(o.step - step) < 1e-12 * step && o.ok && std::isfinite(o.error))
+        return &o;
+    return nullptr;
+  };
+  const MethodCandidate* best = nullptr;
+  for (const MethodCandidate& c : se.out) {
+    if (c.method != m || std::abs(c.step - 4 * h) > 1e-12 * h || !c.ok || !std::isfinite(c.error)) continue;
+    const MethodCandidate* coarser = at(c, 16 * h);
+    if (!coarser || c.error - std::max(0.0, coarser->error - c.error) > se.tol) continue;
+    if (!best || c.cpu_s < best->cpu_s) best = &c;
+  }
+  if (!best) return false;
+  s = best->stretch;
+  b = best->bending;
+  return true;
+}
+
 // One method's search, cheapest first: the walk at the longest step, then at a quarter of the step,
 // down to the finest search step, each walk from the smallest set (then from where the coarser walk
 // ended, if it stopped short elsewhere); the first set within tol is then tried at twice its step
@@ -320,14 +351,22 @@ void search_method(Search& se, Method m, int b0) {
         return;
       }
     }
-    // From the smallest set at every step: the coarser walk chose its moves among errors its step's
-    // own error may have dominated (it ends where that error stops falling), so a cheaper set off its
-    // path may be within tol at the finer step (Problem 2 at 1 %: 2x3, where the walk from 40 ms's
-    // 5x2 reached 5x3 at twice the CPU). Then onward from where the coarser walk ended, as before,
-    // when the walk from the smallest set stopped short of tol elsewhere.
+    // Again from a cheaper set at every finer step: the coarser walk chose its moves among errors its
+    // step's own error may have dominated (it ends where that error stops falling), so a cheaper set
+    // off its path may be within tol at the finer step (Problem 2 at 1 %: 2x3, where the walk from
+    // 40 ms's 5x2 reached 5x3 at twice the CPU). From the smallest set at the first finer step, then
+    // from the cheapest that can still fall within tol (finer_start); then onward from where the
+    // coarser walk ended, as before, when that walk stopped short of tol elsewhere. Not where the
+    // reference's own error alone is above tol: no set can be shown within it.
     int ws = 0, wb = b0;
+    const bool again =
+        h == longest || (se.reference_error < se.tol && finer_start(se, m, h, longest, b0, ws, wb));
+    if (!again) {
+      ws = s;
+      wb = b;
+    }
     bool reached = walk(se, m, ws, wb, h, longest);
-    if (!reached && h < longest && (ws != s || wb != b)) {
+    if (!reached && again && h < longest && (ws != s || wb != b)) {
       ws = s;
       wb = b;
       reached = walk(se, m, ws, wb, h, longest);

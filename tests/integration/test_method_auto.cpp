@@ -10,7 +10,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <set>
 
 #include "fe_reference.hpp"
 #include "flexkane/mode_selection.hpp"
@@ -138,11 +137,11 @@ TEST(ModesAuto, ChosenSetWithinTheToleranceOfTheFeWhereTheNeighbourEstimateWasNo
   EXPECT_TRUE(j["within_tol"].get<bool>());
 }
 
-// The walk at each finer step starts again from the smallest set (docs/stepper_choice.md "`--modes
-// auto` against the estimated-error reference"): at 40 ms every set's error is about the step's own
-// (0.08 m on Problem 2), so the 40 ms walk's moves say little about the modes, and resuming at 10 ms
-// from where it ended (5x2) reached 5x3 (chosen at 20 ms, 6.7 ms of CPU) where 2x3 at 20 ms
-// (3.9 ms) is within 1 % of the peak tip by its estimate too. Shared with --method auto.
+// The walk at the first finer step starts again from the smallest set (docs/stepper_choice.md "`--modes
+// auto` against the estimated-error reference", "Follow-ups"): at 40 ms every set's error is about the step's
+// own (0.08 m on Problem 2), so the 40 ms walk's moves say little about the modes, and resuming at 10 ms from
+// where it ended (5x2) reached 5x3 (chosen at 20 ms, 6.7 ms of CPU) where 2x3 at 20 ms (3.9 ms) is within 1 %
+// of the peak tip by its estimate too. Shared with --method auto.
 TEST(ModesAuto, FinerStepsWalkFromTheSmallestSetAndFindTheCheaperSet) {
   const double tol = 0.0326;  // 1 % of Problem 2's peak tip deflection
   Scene scene = flexkane::test::shipped_scene("problem2");
@@ -153,20 +152,15 @@ TEST(ModesAuto, FinerStepsWalkFromTheSmallestSetAndFindTheCheaperSet) {
   ASSERT_GE(ms.chosen, 0) << ms.why;
   ASSERT_TRUE(ms.within) << ms.why;
   const auto& chosen = ms.candidates[static_cast<std::size_t>(ms.chosen)];
-  // Every search step finer than the longest (40 ms, then quarters) that the search reached has its
-  // walk from the smallest set.
-  std::set<double> search_steps;
-  for (const auto& c : ms.candidates)
-    for (double h = 0.01; h >= 0.0025 * (1 - 1e-9); h /= 4)
-      if (std::abs(c.step - h) < 1e-12) search_steps.insert(h);
-  ASSERT_FALSE(search_steps.empty()) << ms.why;
-  for (double h : search_steps) {
-    const bool smallest = std::any_of(ms.candidates.begin(), ms.candidates.end(), [&](const auto& c) {
-      return c.stretch == 0 && c.bending == 1 && std::abs(c.step - h) < 1e-12;
+  // The first finer step (10 ms; the search reached it) has its walk from the smallest set.
+  const auto ran = [&](int st, int bn, double h) {
+    return std::any_of(ms.candidates.begin(), ms.candidates.end(), [&](const auto& c) {
+      return c.stretch == st && c.bending == bn && std::abs(c.step - h) < 1e-12;
     });
-    EXPECT_TRUE(smallest) << "no walk from 0x1 at " << h << " s; chosen " << chosen.stretch << "x"
-                          << chosen.bending;
-  }
+  };
+  ASSERT_TRUE(ran(chosen.stretch, chosen.bending, 0.01)) << ms.why;
+  EXPECT_TRUE(ran(0, 1, 0.01)) << "no walk from 0x1 at 0.01 s; chosen " << chosen.stretch << "x"
+                               << chosen.bending;
   // The cheapest within the tolerance, and a set smaller than the 5x3 the resumed walk took.
   for (const auto& c : ms.candidates)
     if (c.ok && c.error <= tol) {
@@ -286,6 +280,41 @@ TEST(ModesAuto, GivenAStepperTheChosenSetWithStretchModesIsComparedCondensed) {
   const nlohmann::json j = flexkane::mode_selection_record(sel);
   EXPECT_EQ(j["stretch_treatment"]["max_difference_m"], t.difference);
   EXPECT_EQ(j["stretch_treatment"]["chosen"], flexkane::to_string(scene.stretch_treatment));
+}
+
+// What bounds those walks' cost (the same file's finer_start): below the first finer step the walk
+// starts again only from a set whose error can still fall within the tolerance by its two coarser
+// runs (Problem 2 at 5 mm: from 2x3 at 2.5 ms, not 0x1, and it reaches 5x6, cheaper than the 6x6 the
+// resumed walk took); where the reference's own error is above the tolerance (Problem 2 at 3.26 mm:
+// 3.37 mm) no set can be shown within it, and no walk starts again.
+TEST(ModesAuto, FinerStepsWalkAgainOnlyWhereACheaperSetCanBeWithin) {
+  Scene scene = flexkane::test::shipped_scene("problem2");
+  scene.method = flexkane::Method::nonlinear;
+  const auto ran = [](const MethodSelection& ms, int st, int bn, double h) {
+    return std::any_of(ms.candidates.begin(), ms.candidates.end(), [&](const auto& c) {
+      return c.stretch == st && c.bending == bn && std::abs(c.step - h) < 1e-12;
+    });
+  };
+  Scene tight = scene;
+  const flexkane::ModeSelection a = flexkane::select_modes(tight, 0.005, {}, true, true);
+  ASSERT_TRUE(a.estimate.has_value());
+  const MethodSelection& ma = *a.estimate;
+  ASSERT_TRUE(ma.within) << ma.why;
+  EXPECT_TRUE(ran(ma, 0, 1, 0.01));
+  EXPECT_TRUE(ran(ma, 2, 3, 0.0025)) << ma.why;
+  EXPECT_FALSE(ran(ma, 0, 1, 0.0025)) << ma.why;
+  const auto& ca = ma.candidates[static_cast<std::size_t>(ma.chosen)];
+  EXPECT_LT(ca.stretch + ca.bending, 6 + 6) << ma.why;
+  Scene floor = scene;
+  const flexkane::ModeSelection b = flexkane::select_modes(floor, 0.00326, {}, true, true);
+  ASSERT_TRUE(b.estimate.has_value());
+  const MethodSelection& mb = *b.estimate;
+  ASSERT_TRUE(mb.reference_checked) << mb.reference_why;
+  ASSERT_GT(mb.reference_error, 0.00326) << mb.reference_why;
+  EXPECT_FALSE(mb.within);
+  for (double h : {0.01, 0.0025}) {
+    EXPECT_FALSE(ran(mb, 0, 1, h)) << h << ": " << mb.why;
+  }
 }
 
 }  // namespace
