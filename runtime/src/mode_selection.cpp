@@ -363,6 +363,19 @@ nlohmann::json mode_selection_record(const ModeSelection& sel) {
     j["reference"] = m["reference"];
     j["candidates"] = m["candidates"];
     if (m.contains("chosen")) j["chosen"] = m["chosen"];
+    if (m.contains("chosen") && sel.treatment_chosen && t.compared &&
+        t.treatment == StretchTreatment::quasi_static) {
+      // The condensed run replaced the chosen candidate's: the command's run is that one, its
+      // estimate the candidate's plus the two runs' difference (within tol by the rule).
+      nlohmann::json& ch = j["chosen"];
+      ch["condensed_from"] = {{"stretch_treatment", ch["stretch_treatment"]},
+                              {"cpu_s", ch["cpu_s"]},
+                              {"error_estimate_m", ch["error_estimate_m"]}};
+      ch["stretch_treatment"] = to_string(StretchTreatment::quasi_static);
+      ch["cpu_s"] = t.cpu_quasi_static;
+      ch["error_estimate_m"] = ch["condensed_from"]["error_estimate_m"].get<double>() + t.difference;
+      ch["within_tol"] = ch["error_estimate_m"].get<double>() <= sel.tol;
+    }
     if (ms->chosen >= 0 && ms->step > 0) {
       const MethodCandidate& c = ms->candidates[static_cast<std::size_t>(ms->chosen)];
       j["fixed_step"] = c.fixed_step;

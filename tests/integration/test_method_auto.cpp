@@ -220,6 +220,22 @@ TEST(ModesAuto, CondensedRunReplacesTheDynamicOneOnlyWithinWhatTheEstimateLeaves
   EXPECT_NE(t.why.find("within the 0.0005 m the dynamic set's estimate of 0.0005 m leaves of 0.001 m"),
             std::string::npos)
       << t.why;
+  // The record's chosen run is the condensed one, its estimate the candidate's plus the difference.
+  a.sel.tol = tol;
+  a.sel.treatment_chosen = true;
+  MethodSelection ms;
+  ms.tol = tol;
+  ms.candidates = {a.chosen};
+  ms.chosen = 0;
+  ms.within = true;
+  a.sel.estimate = ms;
+  const nlohmann::json r = flexkane::mode_selection_record(a.sel);
+  EXPECT_EQ(r["chosen"]["stretch_treatment"], "quasi-static") << r["chosen"].dump();
+  EXPECT_EQ(r["chosen"]["cpu_s"], a.sel.chosen_run->cpu_s);
+  EXPECT_DOUBLE_EQ(r["chosen"]["error_estimate_m"].get<double>(), 0.5 * tol + t.difference);
+  EXPECT_EQ(r["chosen"]["condensed_from"]["stretch_treatment"], "dynamic");
+  EXPECT_EQ(r["chosen"]["condensed_from"]["cpu_s"], dynamic.cpu_s);
+  EXPECT_EQ(r["stretch_treatment"]["chosen"], "quasi-static");
   // Less left than the two runs differ: dynamic stays, and so does its run.
   Injected b = injected(tol - 0.5 * t.difference);
   flexkane::choose_condensed_treatment(b.scene, tol, {}, b.chosen, b.sel);
