@@ -143,7 +143,10 @@ TEST(Cli, ModesAutoChoosesTheStretchTreatmentAndTheStepper) {
     EXPECT_EQ(qm["stretch_treatment"]["why"], "the set has no stretch modes");  // measured: 0x2
   } else {
     ASSERT_TRUE(qm["stretch_treatment"].contains("max_difference_m")) << qm.dump();
-    const double budget = 3e-3 - qm["chosen"]["error_estimate_m"].get<double>();
+    // The candidate's estimate (condensed_from's where the condensed run replaced it).
+    const auto& candidate =
+        qm["chosen"].contains("condensed_from") ? qm["chosen"]["condensed_from"] : qm["chosen"];
+    const double budget = 3e-3 - candidate["error_estimate_m"].get<double>();
     EXPECT_EQ(qm["stretch_treatment"]["chosen"],
               qm["stretch_treatment"]["max_difference_m"].get<double>() <= budget &&
                       qm["stretch_treatment"]["cpu_s_quasi_static"].get<double>() <
