@@ -216,11 +216,10 @@ void record_runs(const MethodSelection& ms, ModeChoice& m) {
   }
 }
 
-// Without generalized-alpha (a stepper given, or the scene refuses it), the chosen set's condensed
-// run: it replaces the dynamic one when it is cheaper and the set's estimate plus the two runs'
-// difference (the triangle inequality) is still within tol.
-void choose_condensed(Scene& scene, double tol, const SimulateOptions& options, const MethodCandidate& chosen,
-                      ModeSelection& sel) {
+}  // namespace
+
+void choose_condensed_treatment(Scene& scene, double tol, const SimulateOptions& options,
+                                const MethodCandidate& chosen, ModeSelection& sel) {
   TreatmentChoice& t = sel.treatment;
   std::ostringstream why;
   const double budget = tol - chosen.error;
@@ -244,6 +243,16 @@ void choose_condensed(Scene& scene, double tol, const SimulateOptions& options, 
     t.interrupted = true;
     t.treatment = StretchTreatment::quasi_static;
     t.why = "not chosen: " + stop_note("the condensed run", q);
+    sel.stopped_run = {{"method", to_string(condensed.method)},
+                       {"set", set_name(condensed.stretch, condensed.bending)},
+                       {"stretch", condensed.stretch},
+                       {"bending", condensed.bending},
+                       {"role", "condensed"},
+                       {"stepper", to_string(sel.stepper.stepper)},
+                       {"t_reached", q.t_reached},
+                       {"ran_to_end", false}};
+    sel.kept_run = sel.stopped_run;
+    sel.kept_run["stopped"] = true;
     scene = condensed;
     sel.interrupted_run = std::move(q);
     return;
@@ -268,8 +277,6 @@ void choose_condensed(Scene& scene, double tol, const SimulateOptions& options, 
   t.why = why.str();
 }
 
-}  // namespace
-
 ModeSelection select_modes(Scene& scene, double tol, const SimulateOptions& options, bool choose_treatment,
                            bool choose_stepper) {
   const double cpu0 = thread_cpu_seconds();
@@ -286,7 +293,10 @@ ModeSelection select_modes(Scene& scene, double tol, const SimulateOptions& opti
   if (ms.interrupted_run) {
     sel.modes.interrupted = true;
     sel.modes.why = ms.why;
-    sel.modes.trials.push_back({scene.stretch, scene.bending, false, ms.interrupted_run->failure,
+    // The kept run's trial as it ran (a trial that had run to its end before the reference was
+    // stopped is ok; the summary's status is the command's: interrupted).
+    const bool ran = ms.kept_run.value("ran_to_end", false) && !ms.kept_run.value("stopped", true);
+    sel.modes.trials.push_back({scene.stretch, scene.bending, ran, ran ? "" : ms.interrupted_run->failure,
                                 ms.interrupted_run->t_reached, ms.interrupted_run->wall_s});
     sel.interrupted_run = std::move(ms.interrupted_run);
     ms.interrupted_run.reset();
@@ -315,7 +325,7 @@ ModeSelection select_modes(Scene& scene, double tol, const SimulateOptions& opti
     if (c.step > 0)
       sel.treatment.why = "dynamic: generalized-alpha at a fixed step steps over the stretch modes";
     else
-      choose_condensed(scene, tol, options, c, sel);
+      choose_condensed_treatment(scene, tol, options, c, sel);
     if (!sel.interrupted_run && scene.stretch_treatment == StretchTreatment::quasi_static &&
         scene.integrator.stepper == Stepper::automatic)
       sel.stepper = default_stepper(scene.integrator.rtol, scene.stretch_treatment);
@@ -330,7 +340,12 @@ nlohmann::json mode_selection_record(const ModeSelection& sel) {
   nlohmann::json j = {{"stretch", c.stretch}, {"bending", c.bending}, {"tol_m", sel.tol},
                       {"converged", c.converged}, {"why", c.why}};
   const TreatmentChoice& t = sel.treatment;
-  if (sel.interrupted_run) j["interrupted"] = true;  // the history kept is the stopped run's
+  if (sel.interrupted_run) {
+    j["interrupted"] = true;                      // the history kept is kept_run's
+    const bool own = !sel.stopped_run.is_null();  // the condensed comparison's, else the search's
+    j["stopped_run"] = own ? sel.stopped_run : sel.estimate ? sel.estimate->stopped_run : nlohmann::json();
+    j["kept_run"] = own ? sel.kept_run : sel.estimate ? sel.estimate->kept_run : nlohmann::json();
+  }
   j["stretch_treatment"] = {{"chosen", to_string(t.treatment)}, {"why", t.why}};
   if (sel.treatment_chosen && t.compared)
     j["stretch_treatment"].update({{"max_difference_m", t.difference},
@@ -348,6 +363,19 @@ nlohmann::json mode_selection_record(const ModeSelection& sel) {
     j["reference"] = m["reference"];
     j["candidates"] = m["candidates"];
     if (m.contains("chosen")) j["chosen"] = m["chosen"];
+    if (m.contains("chosen") && sel.treatment_chosen && t.compared &&
+        t.treatment == StretchTreatment::quasi_static) {
+      // The condensed run replaced the chosen candidate's: the command's run is that one, its
+      // estimate the candidate's plus the two runs' difference (within tol by the rule).
+      nlohmann::json& ch = j["chosen"];
+      ch["condensed_from"] = {{"stretch_treatment", ch["stretch_treatment"]},
+                              {"cpu_s", ch["cpu_s"]},
+                              {"error_estimate_m", ch["error_estimate_m"]}};
+      ch["stretch_treatment"] = to_string(StretchTreatment::quasi_static);
+      ch["cpu_s"] = t.cpu_quasi_static;
+      ch["error_estimate_m"] = ch["condensed_from"]["error_estimate_m"].get<double>() + t.difference;
+      ch["within_tol"] = ch["error_estimate_m"].get<double>() <= sel.tol;
+    }
     if (ms->chosen >= 0 && ms->step > 0) {
       const MethodCandidate& c = ms->candidates[static_cast<std::size_t>(ms->chosen)];
       j["fixed_step"] = c.fixed_step;

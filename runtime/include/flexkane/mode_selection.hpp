@@ -166,7 +166,12 @@ struct MethodSelection {
   double rtol = 0;
   double step = 0;   // s: the chosen generalized-alpha candidate's fixed step (0: none)
   double cpu_s = 0;  // s: the selection's own CPU time, every run it made (not the chosen run's)
-  std::optional<RunResult> interrupted_run;  // as ModeSelection's: the search stopped there
+  // After a stop request: the result (as ModeSelection's), the run the request stopped and the run
+  // kept (method, set, role "reference" or "candidate", stepper, step_s, t_reached, ran_to_end; the
+  // kept one's "stopped": whether it is the stopped run). --modes auto keeps a run of its one method:
+  // the stopped run, or when that was the reference's of another method, its method's last trial.
+  std::optional<RunResult> interrupted_run;
+  nlohmann::json stopped_run, kept_run;
   // The chosen candidate's run, made with the caller's options (progress aside): the command's
   // run, so that it is not made twice.
   std::optional<RunResult> chosen_run;
@@ -208,13 +213,23 @@ struct ModeSelection {
   double cpu_s = 0;  // s: the selection's own CPU time, every run it made
   // A stop request during the search or the treatment comparison: the run it ended, with its
   // history so far (failure "interrupted"), to be written instead of a final run; the scene is
-  // set to that run's model.
+  // set to that run's model. stopped_run, kept_run: as MethodSelection's, for the condensed run
+  // (role "condensed"; null when the search's were stopped: the estimate's say).
   std::optional<RunResult> interrupted_run;
+  nlohmann::json stopped_run, kept_run;
   // The chosen run, made with the caller's options (progress aside): the command's run.
   std::optional<RunResult> chosen_run;
 };
 ModeSelection select_modes(Scene& scene, double tol, const SimulateOptions& options, bool choose_treatment,
                            bool choose_stepper);
+// select_modes' stretch treatment without generalized-alpha (a stepper given, or the scene refuses
+// it), for the chosen candidate whose run is sel.chosen_run (scene: its model): the set's condensed
+// run replaces the dynamic one (sel.chosen_run, scene.stretch_treatment) when it took less CPU and
+// chosen.error plus the two runs' largest difference (the triangle inequality) is within tol. Not
+// compared without stretch modes, without the run, or when chosen.error leaves none of tol;
+// sel.treatment says what was compared, the figures and why.
+void choose_condensed_treatment(Scene& scene, double tol, const SimulateOptions& options,
+                                const MethodCandidate& chosen, ModeSelection& sel);
 // summary.json's "mode_selection": what was chosen, why, every comparison and every run, the
 // reference and its estimated error, every candidate's estimate, and whether the choice is shown
 // within tol.
