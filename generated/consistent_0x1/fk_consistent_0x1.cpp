@@ -182,6 +182,7 @@ const int fk_pattern_mass_forcing[] = {0, 1, 2, 3, 4, 5, 7, 8, 10, 11, 12, 13, 1
 const int fk_pattern_rigid_columns_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
 const int fk_pattern_jacobians[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 55, 56, 58, 59, 60, 61, 62, 63};
 const int fk_pattern_mass_sample[] = {0, 1, 2, 3, 4, 5, 7, 8, 10, 11, 12, 13, 14, 15};
+const int fk_pattern_mass_outputs[] = {0, 1, 2, 3, 4, 5, 7, 8, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22};
 const int fk_pattern_mass_rigid_columns[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11};
 const int fk_pattern_forcing[] = {0, 1, 2, 3};
 const int fk_pattern_forcing_jacobian[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31};
@@ -941,6 +942,64 @@ int mass_lanes(const double* q, const double* c, double& Fs, double* Fks, double
   return FK_OK;
 }
 
+// mass_outputs' node sums (kernel_abi.h): mass_lanes' M sums by the same node code (so that M is
+// mass_sample's) and the outputs' strain energy (with gravity, its potential too) at the same
+// nodes, the nested pass once a lane group for both; F, Fk, G come back at the last of them.
+int mass_outputs_lanes(const double* q, const double* u, const double* c, double& Fs, double* Fks, double& Gs,
+                       double* accs, double* saccs) {
+  (void)u;
+  V acc[9] = {}, sacc[1] = {};
+  const double* inner = c + kInnerTable;
+  for (int g = 0; g + kLanes <= kOuter; g += kLanes, inner += kLanes * kInner * kPointStride) {
+    const double* row = c + kOuterTable + g * kOuterStride;
+    V nv[kOuterStride];
+    for (int j = 0; j < kOuterStride; ++j) nv[j] = fk_gather(row, kOuterStride, j);
+    const V* nd = nv;
+    V F = {}, G = {}, Fk[kBending] = {};
+    if (nested_lanes<false>(inner, nd + kPairsAt, q, nullptr, Fs, Fks, Gs, F, Fk, G) != FK_OK)
+      return FK_OUT_OF_DOMAIN;
+    const V W = nd[1];
+    V s = {};
+    V s1 = {};
+    V s2 = {};
+    V u2 = {};
+    V w = {};
+    V w2 = {};
+    {
+      u2 = fk_v(nd[2] * q[0]);
+      w = fk_v(nd[3] * q[0]);
+      w2 = fk_v(nd[4] * q[0]);
+    }
+    {
+      const auto t0 = Fk[0] * c[0];
+      const auto t1 = nd[2] * c[0];
+      acc[0] = fk_v(W * (Fk[0] * t0 + nd[2] * t1) + acc[0]);
+      const auto t2 = W * c[0];
+      acc[1] = fk_v(-Fk[0] * t2 + acc[1]);
+      acc[2] = fk_v(t2 + acc[2]);
+      acc[3] = fk_v(W * t1 + acc[3]);
+      acc[4] = fk_v(t2 + acc[4]);
+      const auto t3 = s * c[0];
+      const auto t4 = F * c[0];
+      const auto t5 = nd[0] * c[0];
+      const auto t6 = t3 - t4 + t5;
+      acc[5] = fk_v(W * (nd[2] * t6 + u2 * t0) + acc[5]);
+      acc[6] = fk_v(-u2 * t2 + acc[6]);
+      acc[7] = fk_v(W * t6 + acc[7]);
+      const auto t7 = nd[0] * c[1];
+      acc[8] = fk_v(W * (s * (t3 - F * c[1] + t7) + F * (t4 - t7) + u2 * u2 * c[0] + nd[0] * t5) + acc[8]);
+    }
+    {
+      const auto t0 = -c[3];
+      const auto t1 = w * w * c[13];
+      sacc[0] = fk_v(W * (w2 * (w2 * (s1 * (s1 * c[12] + t0) + t1 + c[13]) + s2 * w * (s1 * c[2] + t0)) + s1 * s1 * (-w * w * c[14] + c[14]) + s2 * s2 * t1) + sacc[0]);
+    }
+  }
+  fk_lane_sums(acc, 9, accs);
+  fk_lane_sums(sacc, 1, saccs);
+  return FK_OK;
+}
+
 #if FK_LANES_AVX
 #pragma GCC pop_options
 #endif
@@ -1518,6 +1577,100 @@ int outputs_body(const double* q, const double* u, const double* c, double* out)
   return FK_OK;
 }
 
+// [M | outputs] (kernel_abi.h, mass_outputs): mass_sample's M and the outputs in one pass over the
+// nodes, the nested integrals once a node. M by mass_sample's sums (in lanes where they run, as
+// mass_outputs_lanes), the strain energy by the outputs' density, the tip from the last panel;
+// the kinetic energy u^T M u / 2 and the momenta (M u's rigid rows: along a1, a2 and about O) from
+// that M (v_P is linear in the speeds). The modal forms call mass and outputs.
+int mass_outputs_body(const double* q, const double* u, const double* c, double* MO) {
+  double* M = MO;
+  double* out = MO + kN * kN;
+  double F = 0, G = 0, Fk[kBending] = {};
+  double acc[9] = {}, sacc[1] = {};
+  int paired = 0;  // the nodes mass_outputs_lanes summed
+  if (lanes_here()) {
+    if (mass_outputs_lanes(q, u, c, F, Fk, G, acc, sacc) != FK_OK) return FK_OUT_OF_DOMAIN;
+    paired = kOuter - kOuter % kLanes;
+  }
+  const double* inner = c + kInnerTable + paired * kInner * kPointStride;
+  for (int g = paired; g < kOuter; ++g, inner += kInner * kPointStride) {
+    const double* nd = c + kOuterTable + g * kOuterStride;
+    if (nested<false>(inner, kInner, nd + kPairsAt, q, nullptr, F, Fk, G) != FK_OK) return FK_OUT_OF_DOMAIN;
+    const double W = nd[1];
+    double s = 0;
+    double s1 = 0;
+    double s2 = 0;
+    double u2 = 0;
+    double w = 0;
+    double w2 = 0;
+    {
+      u2 = nd[2] * q[0];
+      w = nd[3] * q[0];
+      w2 = nd[4] * q[0];
+    }
+    {
+      const double t0 = Fk[0] * c[0];
+      const double t1 = nd[2] * c[0];
+      acc[0] = W * (Fk[0] * t0 + nd[2] * t1) + acc[0];
+      const double t2 = W * c[0];
+      acc[1] = -Fk[0] * t2 + acc[1];
+      acc[2] = t2 + acc[2];
+      acc[3] = W * t1 + acc[3];
+      acc[4] = t2 + acc[4];
+      const double t3 = s * c[0];
+      const double t4 = F * c[0];
+      const double t5 = nd[0] * c[0];
+      const double t6 = t3 - t4 + t5;
+      acc[5] = W * (nd[2] * t6 + u2 * t0) + acc[5];
+      acc[6] = -u2 * t2 + acc[6];
+      acc[7] = W * t6 + acc[7];
+      const double t7 = nd[0] * c[1];
+      acc[8] = W * (s * (t3 - F * c[1] + t7) + F * (t4 - t7) + u2 * u2 * c[0] + nd[0] * t5) + acc[8];
+    }
+    {
+      const double t0 = -c[3];
+      const double t1 = w * w * c[13];
+      sacc[0] = W * (w2 * (w2 * (s1 * (s1 * c[12] + t0) + t1 + c[13]) + s2 * w * (s1 * c[2] + t0)) + s1 * s1 * (-w * w * c[14] + c[14]) + s2 * s2 * t1) + sacc[0];
+    }
+  }
+  M[0] = acc[0];
+  M[4] = acc[1];
+  M[1] = acc[1];
+  M[5] = acc[2];
+  M[8] = acc[3];
+  M[2] = acc[3];
+  M[10] = acc[4];
+  M[12] = acc[5];
+  M[3] = acc[5];
+  M[13] = acc[6];
+  M[7] = acc[6];
+  M[14] = acc[7];
+  M[11] = acc[7];
+  M[15] = acc[8];
+  // The last panel, [x_N, L]: F at the right end.
+  if (nested<false>(inner, kInner, c + kEndPairs, q, nullptr, F, Fk, G) != FK_OK) return FK_OUT_OF_DOMAIN;
+  {
+    out[0] = q[0] * c[15];
+    out[1] = -F;
+    out[6] = sacc[0];
+  }
+  {
+    double p[kN];
+    p[0] = M[0] * u[0] + M[4] * u[1] + M[8] * u[2] + M[12] * u[3];
+    p[1] = M[1] * u[0] + M[5] * u[1] + M[13] * u[3];
+    p[2] = M[2] * u[0] + M[10] * u[2] + M[14] * u[3];
+    p[3] = M[3] * u[0] + M[7] * u[1] + M[11] * u[2] + M[15] * u[3];
+    const double cth = std::cos(q[kN - 1]), sth = std::sin(q[kN - 1]);
+    const double P1 = p[kN - 3], P2 = p[kN - 2];  // momentum along a1, a2
+    out[2] = P1 * cth - P2 * sth;
+    out[3] = P1 * sth + P2 * cth;
+    // about O*: r_O x p (r_O in A) and the angular momentum about O, M u's last row
+    out[4] = (q[kN - 3] * cth + q[kN - 2] * sth) * P2 - (q[kN - 2] * cth - q[kN - 3] * sth) * P1 + p[kN - 1];
+    out[5] = 0.5 * (u[0] * p[0] + u[1] * p[1] + u[2] * p[2] + u[3] * p[3]);
+  }
+  return FK_OK;
+}
+
 // The combined kernels (kernel_abi.h): the single kernels' outputs side by side.
 // [M | f], n x (n + 1). By quadrature: one loop over the outer nodes for both, the nested
 // integrals (with rates), the node's fields and the forcing's terms once a node, the mass and
@@ -1761,6 +1914,9 @@ int fk_consistent_0x1_jacobians(double t, const double* q, const double* u, cons
 // M(q) for the per-sample check (optional: null means mass); 4 x 4.
 int fk_consistent_0x1_mass_sample(const double* q, const double* c, double* M) { return mass_sample_body(q, c, M); }
 
+// [M | outputs]: mass_sample, then outputs (optional: null means the two kernels); 23 x 1.
+int fk_consistent_0x1_mass_outputs(const double* q, const double* u, const double* c, double* MO) { return mass_outputs_body(q, u, c, MO); }
+
 const fk_model_info* fk_consistent_0x1_info(void) {
   static const fk_model_info info = {
       FK_ABI_VERSION,
@@ -1793,6 +1949,7 @@ const fk_model_info* fk_consistent_0x1_info(void) {
       {4, 4, 16, fk_pattern_rigid_columns_forcing},
       {4, 16, 62, fk_pattern_jacobians},
       {4, 4, 14, fk_pattern_mass_sample},
+      {23, 1, 21, fk_pattern_mass_outputs},
       fk_consistent_0x1_constants,
       fk_consistent_0x1_mass,
       fk_consistent_0x1_mass_rigid_columns,
@@ -1806,6 +1963,7 @@ const fk_model_info* fk_consistent_0x1_info(void) {
       fk_consistent_0x1_rigid_columns_forcing,
       fk_consistent_0x1_jacobians,
       fk_consistent_0x1_mass_sample,
+      fk_consistent_0x1_mass_outputs,
   };
   return &info;
 }

@@ -387,6 +387,7 @@ const int fk_pattern_mass_forcing[] = {0, 1, 2, 3, 4, 5, 7, 8, 9, 10, 11, 12, 13
 const int fk_pattern_rigid_columns_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31};
 const int fk_pattern_jacobians[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141, 142, 143, 144, 145, 146, 147, 148, 149, 150, 151, 152, 153, 154, 155, 156, 157, 158, 159, 160, 161, 162, 163, 164, 165, 166, 167, 168, 169, 170, 171, 172, 173, 174, 175, 176, 177, 178, 179, 180, 181, 182, 183, 184, 185, 186, 187, 188, 189, 190, 191, 192, 193, 194, 195, 196, 197, 199, 200, 201, 202, 203, 204, 205, 207, 208, 209, 210, 211, 212, 213, 214, 215, 216, 217, 218, 219, 220, 221, 222, 223, 224, 225, 226, 227, 228, 229, 230, 231, 232, 233, 234, 235, 236, 237, 239, 242, 243, 244, 246, 247, 248, 249, 250, 251, 252, 253, 254, 255};
 const int fk_pattern_mass_sample[] = {0, 1, 2, 3, 4, 5, 7, 8, 9, 10, 11, 12, 13, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 47, 50, 51, 52, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63};
+const int fk_pattern_mass_outputs[] = {0, 1, 2, 3, 4, 5, 7, 8, 9, 10, 11, 12, 13, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 47, 50, 51, 52, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70};
 const int fk_pattern_mass_rigid_columns[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23};
 const int fk_pattern_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7};
 const int fk_pattern_forcing_jacobian[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127};
@@ -1639,6 +1640,111 @@ int mass_lanes(const double* q, const double* c, double& Fs, double* Fks, double
     }
   }
   fk_lane_sums(acc, 33, accs);
+  return FK_OK;
+}
+
+// mass_outputs' node sums (kernel_abi.h): mass_lanes' M sums by the same node code (so that M is
+// mass_sample's) and the outputs' strain energy (with gravity, its potential too) at the same
+// nodes, the nested pass once a lane group for both; F, Fk, G come back at the last of them.
+int mass_outputs_lanes(const double* q, const double* u, const double* c, double& Fs, double* Fks, double& Gs,
+                       double* accs, double* saccs) {
+  (void)u;
+  V acc[33] = {}, sacc[1] = {};
+  const double* inner = c + kInnerTable;
+  for (int g = 0; g + kLanes <= kOuter; g += kLanes, inner += kLanes * kInner * kPointStride) {
+    const double* row = c + kOuterTable + g * kOuterStride;
+    V nv[kOuterStride];
+    for (int j = 0; j < kOuterStride; ++j) nv[j] = fk_gather(row, kOuterStride, j);
+    const V* nd = nv;
+    V F = {}, G = {}, Fk[kBending] = {};
+    if (nested_lanes<false>(inner, nd + kPairsAt, q, nullptr, Fs, Fks, Gs, F, Fk, G) != FK_OK)
+      return FK_OUT_OF_DOMAIN;
+    const V W = nd[1];
+    V s = {};
+    V s1 = {};
+    V s2 = {};
+    V u2 = {};
+    V w = {};
+    V w2 = {};
+    {
+      s = fk_v(nd[2] * q[0] + nd[3] * q[1]);
+      s1 = fk_v(nd[4] * q[0] + nd[5] * q[1]);
+      s2 = fk_v(nd[6] * q[0] + nd[7] * q[1]);
+      u2 = fk_v(nd[8] * q[2] + nd[9] * q[3] + nd[10] * q[4]);
+      w = fk_v(nd[11] * q[2] + nd[12] * q[3] + nd[13] * q[4]);
+      w2 = fk_v(nd[14] * q[2] + nd[15] * q[3] + nd[16] * q[4]);
+    }
+    const auto cw = 1.0 - w * w;
+    if (fk_out(cw)) return FK_OUT_OF_DOMAIN;
+    const auto sq = fk_sqrt(cw), isq = 1.0 / sq;
+    (void)sq;
+    (void)isq;
+    V rr = {};
+    {
+      rr = fk_v(s1 * (s1 + sq * 2.0) + w * w + sq * sq);
+    }
+    const auto nrm = fk_sqrt(rr), inrm = 1.0 / nrm;
+    (void)nrm;
+    (void)inrm;
+    {
+      const auto t0 = nd[2] * c[0];
+      acc[0] = fk_v(W * nd[2] * t0 + acc[0]);
+      const auto t1 = nd[3] * c[0];
+      acc[1] = fk_v(W * nd[2] * t1 + acc[1]);
+      acc[2] = fk_v(W * nd[3] * t1 + acc[2]);
+      const auto t2 = W * t0;
+      acc[3] = fk_v(-Fk[0] * t2 + acc[3]);
+      const auto t3 = W * t1;
+      acc[4] = fk_v(-Fk[0] * t3 + acc[4]);
+      const auto t4 = Fk[0] * c[0];
+      const auto t5 = nd[8] * c[0];
+      acc[5] = fk_v(W * (Fk[0] * t4 + nd[8] * t5) + acc[5]);
+      acc[6] = fk_v(-Fk[1] * t2 + acc[6]);
+      acc[7] = fk_v(-Fk[1] * t3 + acc[7]);
+      const auto t6 = Fk[1] * c[0];
+      const auto t7 = nd[9] * c[0];
+      acc[8] = fk_v(W * (Fk[0] * t6 + nd[8] * t7) + acc[8]);
+      acc[9] = fk_v(W * (Fk[1] * t6 + nd[9] * t7) + acc[9]);
+      acc[10] = fk_v(-Fk[2] * t2 + acc[10]);
+      acc[11] = fk_v(-Fk[2] * t3 + acc[11]);
+      const auto t8 = Fk[2] * c[0];
+      const auto t9 = nd[10] * c[0];
+      acc[12] = fk_v(W * (Fk[0] * t8 + nd[8] * t9) + acc[12]);
+      acc[13] = fk_v(W * (Fk[1] * t8 + nd[9] * t9) + acc[13]);
+      acc[14] = fk_v(W * (Fk[2] * t8 + nd[10] * t9) + acc[14]);
+      acc[15] = fk_v(t2 + acc[15]);
+      acc[16] = fk_v(t3 + acc[16]);
+      const auto t10 = W * c[0];
+      acc[17] = fk_v(-Fk[0] * t10 + acc[17]);
+      acc[18] = fk_v(-Fk[1] * t10 + acc[18]);
+      acc[19] = fk_v(-Fk[2] * t10 + acc[19]);
+      acc[20] = fk_v(t10 + acc[20]);
+      acc[21] = fk_v(W * t5 + acc[21]);
+      acc[22] = fk_v(W * t7 + acc[22]);
+      acc[23] = fk_v(W * t9 + acc[23]);
+      acc[24] = fk_v(t10 + acc[24]);
+      acc[25] = fk_v(-u2 * t2 + acc[25]);
+      acc[26] = fk_v(-u2 * t3 + acc[26]);
+      const auto t11 = s * c[0];
+      const auto t12 = F * c[0];
+      const auto t13 = nd[0] * c[0];
+      const auto t14 = t11 - t12 + t13;
+      acc[27] = fk_v(W * (nd[8] * t14 + u2 * t4) + acc[27]);
+      acc[28] = fk_v(W * (nd[9] * t14 + u2 * t6) + acc[28]);
+      acc[29] = fk_v(W * (nd[10] * t14 + u2 * t8) + acc[29]);
+      acc[30] = fk_v(-u2 * t10 + acc[30]);
+      acc[31] = fk_v(W * t14 + acc[31]);
+      const auto t15 = nd[0] * c[1];
+      acc[32] = fk_v(W * (s * (t11 - F * c[1] + t15) + F * (t12 - t15) + u2 * u2 * c[0] + nd[0] * t13) + acc[32]);
+    }
+    {
+      const auto t0 = s1 * c[6];
+      const auto t1 = sq * c[6];
+      sacc[0] = fk_v(W * (inrm * inrm * inrm * inrm * (w2 * (w * (w * isq * (w2 * (t0 + w * w * isq * c[70] + t1) - s2 * w * c[6]) - s2 * (t0 + t1)) + w2 * (s1 * (s1 * c[70] + t1) + sq * sq * c[70])) + s2 * s2 * w * w * c[70]) + nrm * (nrm * c[71] - c[7]) + c[71]) + sacc[0]);
+    }
+  }
+  fk_lane_sums(acc, 33, accs);
+  fk_lane_sums(sacc, 1, saccs);
   return FK_OK;
 }
 
@@ -2947,6 +3053,195 @@ int outputs_body(const double* q, const double* u, const double* c, double* out)
   return FK_OK;
 }
 
+// [M | outputs] (kernel_abi.h, mass_outputs): mass_sample's M and the outputs in one pass over the
+// nodes, the nested integrals once a node. M by mass_sample's sums (in lanes where they run, as
+// mass_outputs_lanes), the strain energy by the outputs' density, the tip from the last panel;
+// the kinetic energy u^T M u / 2 and the momenta (M u's rigid rows: along a1, a2 and about O) from
+// that M (v_P is linear in the speeds). The modal forms call mass and outputs.
+int mass_outputs_body(const double* q, const double* u, const double* c, double* MO) {
+  double* M = MO;
+  double* out = MO + kN * kN;
+  double F = 0, G = 0, Fk[kBending] = {};
+  double acc[33] = {}, sacc[1] = {};
+  int paired = 0;  // the nodes mass_outputs_lanes summed
+  if (lanes_here()) {
+    if (mass_outputs_lanes(q, u, c, F, Fk, G, acc, sacc) != FK_OK) return FK_OUT_OF_DOMAIN;
+    paired = kOuter - kOuter % kLanes;
+  }
+  const double* inner = c + kInnerTable + paired * kInner * kPointStride;
+  for (int g = paired; g < kOuter; ++g, inner += kInner * kPointStride) {
+    const double* nd = c + kOuterTable + g * kOuterStride;
+    if (nested<false>(inner, kInner, nd + kPairsAt, q, nullptr, F, Fk, G) != FK_OK) return FK_OUT_OF_DOMAIN;
+    const double W = nd[1];
+    double s = 0;
+    double s1 = 0;
+    double s2 = 0;
+    double u2 = 0;
+    double w = 0;
+    double w2 = 0;
+    {
+      s = nd[2] * q[0] + nd[3] * q[1];
+      s1 = nd[4] * q[0] + nd[5] * q[1];
+      s2 = nd[6] * q[0] + nd[7] * q[1];
+      u2 = nd[8] * q[2] + nd[9] * q[3] + nd[10] * q[4];
+      w = nd[11] * q[2] + nd[12] * q[3] + nd[13] * q[4];
+      w2 = nd[14] * q[2] + nd[15] * q[3] + nd[16] * q[4];
+    }
+    const double cw = 1.0 - w * w;
+    if (!(cw > 0)) return FK_OUT_OF_DOMAIN;
+    const double sq = std::sqrt(cw), isq = 1.0 / sq;
+    (void)sq;
+    (void)isq;
+    double rr = 0;
+    {
+      rr = s1 * (s1 + sq * 2.0) + w * w + sq * sq;
+    }
+    const double nrm = std::sqrt(rr), inrm = 1.0 / nrm;
+    (void)nrm;
+    (void)inrm;
+    {
+      const double t0 = nd[2] * c[0];
+      acc[0] = W * nd[2] * t0 + acc[0];
+      const double t1 = nd[3] * c[0];
+      acc[1] = W * nd[2] * t1 + acc[1];
+      acc[2] = W * nd[3] * t1 + acc[2];
+      const double t2 = W * t0;
+      acc[3] = -Fk[0] * t2 + acc[3];
+      const double t3 = W * t1;
+      acc[4] = -Fk[0] * t3 + acc[4];
+      const double t4 = Fk[0] * c[0];
+      const double t5 = nd[8] * c[0];
+      acc[5] = W * (Fk[0] * t4 + nd[8] * t5) + acc[5];
+      acc[6] = -Fk[1] * t2 + acc[6];
+      acc[7] = -Fk[1] * t3 + acc[7];
+      const double t6 = Fk[1] * c[0];
+      const double t7 = nd[9] * c[0];
+      acc[8] = W * (Fk[0] * t6 + nd[8] * t7) + acc[8];
+      acc[9] = W * (Fk[1] * t6 + nd[9] * t7) + acc[9];
+      acc[10] = -Fk[2] * t2 + acc[10];
+      acc[11] = -Fk[2] * t3 + acc[11];
+      const double t8 = Fk[2] * c[0];
+      const double t9 = nd[10] * c[0];
+      acc[12] = W * (Fk[0] * t8 + nd[8] * t9) + acc[12];
+      acc[13] = W * (Fk[1] * t8 + nd[9] * t9) + acc[13];
+      acc[14] = W * (Fk[2] * t8 + nd[10] * t9) + acc[14];
+      acc[15] = t2 + acc[15];
+      acc[16] = t3 + acc[16];
+      const double t10 = W * c[0];
+      acc[17] = -Fk[0] * t10 + acc[17];
+      acc[18] = -Fk[1] * t10 + acc[18];
+      acc[19] = -Fk[2] * t10 + acc[19];
+      acc[20] = t10 + acc[20];
+      acc[21] = W * t5 + acc[21];
+      acc[22] = W * t7 + acc[22];
+      acc[23] = W * t9 + acc[23];
+      acc[24] = t10 + acc[24];
+      acc[25] = -u2 * t2 + acc[25];
+      acc[26] = -u2 * t3 + acc[26];
+      const double t11 = s * c[0];
+      const double t12 = F * c[0];
+      const double t13 = nd[0] * c[0];
+      const double t14 = t11 - t12 + t13;
+      acc[27] = W * (nd[8] * t14 + u2 * t4) + acc[27];
+      acc[28] = W * (nd[9] * t14 + u2 * t6) + acc[28];
+      acc[29] = W * (nd[10] * t14 + u2 * t8) + acc[29];
+      acc[30] = -u2 * t10 + acc[30];
+      acc[31] = W * t14 + acc[31];
+      const double t15 = nd[0] * c[1];
+      acc[32] = W * (s * (t11 - F * c[1] + t15) + F * (t12 - t15) + u2 * u2 * c[0] + nd[0] * t13) + acc[32];
+    }
+    {
+      const double t0 = s1 * c[6];
+      const double t1 = sq * c[6];
+      sacc[0] = W * (inrm * inrm * inrm * inrm * (w2 * (w * (w * isq * (w2 * (t0 + w * w * isq * c[70] + t1) - s2 * w * c[6]) - s2 * (t0 + t1)) + w2 * (s1 * (s1 * c[70] + t1) + sq * sq * c[70])) + s2 * s2 * w * w * c[70]) + nrm * (nrm * c[71] - c[7]) + c[71]) + sacc[0];
+    }
+  }
+  M[0] = acc[0];
+  M[8] = acc[1];
+  M[1] = acc[1];
+  M[9] = acc[2];
+  M[16] = acc[3];
+  M[2] = acc[3];
+  M[17] = acc[4];
+  M[10] = acc[4];
+  M[18] = acc[5];
+  M[24] = acc[6];
+  M[3] = acc[6];
+  M[25] = acc[7];
+  M[11] = acc[7];
+  M[26] = acc[8];
+  M[19] = acc[8];
+  M[27] = acc[9];
+  M[32] = acc[10];
+  M[4] = acc[10];
+  M[33] = acc[11];
+  M[12] = acc[11];
+  M[34] = acc[12];
+  M[20] = acc[12];
+  M[35] = acc[13];
+  M[28] = acc[13];
+  M[36] = acc[14];
+  M[40] = acc[15];
+  M[5] = acc[15];
+  M[41] = acc[16];
+  M[13] = acc[16];
+  M[42] = acc[17];
+  M[21] = acc[17];
+  M[43] = acc[18];
+  M[29] = acc[18];
+  M[44] = acc[19];
+  M[37] = acc[19];
+  M[45] = acc[20];
+  M[50] = acc[21];
+  M[22] = acc[21];
+  M[51] = acc[22];
+  M[30] = acc[22];
+  M[52] = acc[23];
+  M[38] = acc[23];
+  M[54] = acc[24];
+  M[56] = acc[25];
+  M[7] = acc[25];
+  M[57] = acc[26];
+  M[15] = acc[26];
+  M[58] = acc[27];
+  M[23] = acc[27];
+  M[59] = acc[28];
+  M[31] = acc[28];
+  M[60] = acc[29];
+  M[39] = acc[29];
+  M[61] = acc[30];
+  M[47] = acc[30];
+  M[62] = acc[31];
+  M[55] = acc[31];
+  M[63] = acc[32];
+  // The last panel, [x_N, L]: F at the right end.
+  if (nested<false>(inner, kInner, c + kEndPairs, q, nullptr, F, Fk, G) != FK_OK) return FK_OUT_OF_DOMAIN;
+  {
+    out[0] = q[2] * c[72] + q[3] * c[73] + q[4] * c[74];
+    out[1] = F * (-1.0) + q[0] * c[75] + q[1] * c[76];
+    out[6] = sacc[0];
+  }
+  {
+    double p[kN];
+    p[0] = M[0] * u[0] + M[8] * u[1] + M[16] * u[2] + M[24] * u[3] + M[32] * u[4] + M[40] * u[5] + M[56] * u[7];
+    p[1] = M[1] * u[0] + M[9] * u[1] + M[17] * u[2] + M[25] * u[3] + M[33] * u[4] + M[41] * u[5] + M[57] * u[7];
+    p[2] = M[2] * u[0] + M[10] * u[1] + M[18] * u[2] + M[26] * u[3] + M[34] * u[4] + M[42] * u[5] + M[50] * u[6] + M[58] * u[7];
+    p[3] = M[3] * u[0] + M[11] * u[1] + M[19] * u[2] + M[27] * u[3] + M[35] * u[4] + M[43] * u[5] + M[51] * u[6] + M[59] * u[7];
+    p[4] = M[4] * u[0] + M[12] * u[1] + M[20] * u[2] + M[28] * u[3] + M[36] * u[4] + M[44] * u[5] + M[52] * u[6] + M[60] * u[7];
+    p[5] = M[5] * u[0] + M[13] * u[1] + M[21] * u[2] + M[29] * u[3] + M[37] * u[4] + M[45] * u[5] + M[61] * u[7];
+    p[6] = M[22] * u[2] + M[30] * u[3] + M[38] * u[4] + M[54] * u[6] + M[62] * u[7];
+    p[7] = M[7] * u[0] + M[15] * u[1] + M[23] * u[2] + M[31] * u[3] + M[39] * u[4] + M[47] * u[5] + M[55] * u[6] + M[63] * u[7];
+    const double cth = std::cos(q[kN - 1]), sth = std::sin(q[kN - 1]);
+    const double P1 = p[kN - 3], P2 = p[kN - 2];  // momentum along a1, a2
+    out[2] = P1 * cth - P2 * sth;
+    out[3] = P1 * sth + P2 * cth;
+    // about O*: r_O x p (r_O in A) and the angular momentum about O, M u's last row
+    out[4] = (q[kN - 3] * cth + q[kN - 2] * sth) * P2 - (q[kN - 2] * cth - q[kN - 3] * sth) * P1 + p[kN - 1];
+    out[5] = 0.5 * (u[0] * p[0] + u[1] * p[1] + u[2] * p[2] + u[3] * p[3] + u[4] * p[4] + u[5] * p[5] + u[6] * p[6] + u[7] * p[7]);
+  }
+  return FK_OK;
+}
+
 // The combined kernels (kernel_abi.h): the single kernels' outputs side by side.
 // [M | f], n x (n + 1). By quadrature: one loop over the outer nodes for both, the nested
 // integrals (with rates), the node's fields and the forcing's terms once a node, the mass and
@@ -3462,6 +3757,9 @@ int fk_nonlinear_2x3_TRn_jacobians(double t, const double* q, const double* u, c
 // M(q) for the per-sample check (optional: null means mass); 8 x 8.
 int fk_nonlinear_2x3_TRn_mass_sample(const double* q, const double* c, double* M) { return mass_sample_body(q, c, M); }
 
+// [M | outputs]: mass_sample, then outputs (optional: null means the two kernels); 71 x 1.
+int fk_nonlinear_2x3_TRn_mass_outputs(const double* q, const double* u, const double* c, double* MO) { return mass_outputs_body(q, u, c, MO); }
+
 const fk_model_info* fk_nonlinear_2x3_TRn_info(void) {
   static const fk_model_info info = {
       FK_ABI_VERSION,
@@ -3494,6 +3792,7 @@ const fk_model_info* fk_nonlinear_2x3_TRn_info(void) {
       {8, 4, 32, fk_pattern_rigid_columns_forcing},
       {8, 32, 250, fk_pattern_jacobians},
       {8, 8, 58, fk_pattern_mass_sample},
+      {71, 1, 65, fk_pattern_mass_outputs},
       fk_nonlinear_2x3_TRn_constants,
       fk_nonlinear_2x3_TRn_mass,
       fk_nonlinear_2x3_TRn_mass_rigid_columns,
@@ -3507,6 +3806,7 @@ const fk_model_info* fk_nonlinear_2x3_TRn_info(void) {
       fk_nonlinear_2x3_TRn_rigid_columns_forcing,
       fk_nonlinear_2x3_TRn_jacobians,
       fk_nonlinear_2x3_TRn_mass_sample,
+      fk_nonlinear_2x3_TRn_mass_outputs,
   };
   return &info;
 }

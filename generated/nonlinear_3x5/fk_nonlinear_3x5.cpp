@@ -958,6 +958,7 @@ const int fk_pattern_mass_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 10, 11, 12, 13
 const int fk_pattern_rigid_columns_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43};
 const int fk_pattern_jacobians[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141, 142, 143, 144, 145, 146, 147, 148, 149, 150, 151, 152, 153, 154, 155, 156, 157, 158, 159, 160, 161, 162, 163, 164, 165, 166, 167, 168, 169, 170, 171, 172, 173, 174, 175, 176, 177, 178, 179, 180, 181, 182, 183, 184, 185, 186, 187, 188, 189, 190, 191, 192, 193, 194, 195, 196, 197, 198, 199, 200, 201, 202, 203, 204, 205, 206, 207, 208, 209, 210, 211, 212, 213, 214, 215, 216, 217, 218, 219, 220, 221, 222, 223, 224, 225, 226, 227, 228, 229, 230, 231, 232, 233, 234, 235, 236, 237, 238, 239, 240, 241, 242, 243, 244, 245, 246, 247, 248, 249, 250, 251, 252, 253, 254, 255, 256, 257, 258, 259, 260, 261, 262, 263, 264, 265, 266, 267, 268, 269, 270, 271, 272, 273, 274, 275, 276, 277, 278, 279, 280, 281, 282, 283, 284, 285, 286, 287, 288, 289, 290, 291, 292, 293, 294, 295, 296, 297, 298, 299, 300, 301, 302, 303, 304, 305, 306, 307, 308, 309, 310, 311, 312, 313, 314, 315, 316, 317, 318, 319, 320, 321, 322, 323, 324, 325, 326, 327, 328, 329, 330, 331, 332, 333, 334, 335, 336, 337, 338, 339, 340, 341, 342, 343, 344, 345, 346, 347, 348, 349, 350, 351, 352, 353, 354, 355, 356, 357, 358, 359, 360, 361, 362, 363, 364, 365, 366, 367, 368, 369, 370, 371, 373, 374, 375, 376, 377, 378, 379, 380, 381, 382, 384, 385, 386, 387, 388, 389, 390, 391, 392, 393, 395, 396, 397, 398, 399, 400, 401, 402, 403, 404, 405, 406, 407, 408, 409, 410, 411, 412, 413, 414, 415, 416, 417, 418, 419, 420, 421, 422, 423, 424, 425, 426, 427, 428, 429, 430, 431, 432, 433, 434, 435, 436, 437, 438, 439, 440, 441, 442, 443, 444, 445, 446, 447, 448, 449, 450, 451, 452, 453, 454, 455, 456, 457, 458, 459, 461, 465, 466, 467, 468, 469, 471, 472, 473, 474, 475, 476, 477, 478, 479, 480, 481, 482, 483};
 const int fk_pattern_mass_sample[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 98, 102, 103, 104, 105, 106, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120};
+const int fk_pattern_mass_outputs[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 98, 102, 103, 104, 105, 106, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127};
 const int fk_pattern_mass_rigid_columns[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32};
 const int fk_pattern_forcing[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
 const int fk_pattern_forcing_jacobian[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70, 71, 72, 73, 74, 75, 76, 77, 78, 79, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 93, 94, 95, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113, 114, 115, 116, 117, 118, 119, 120, 121, 122, 123, 124, 125, 126, 127, 128, 129, 130, 131, 132, 133, 134, 135, 136, 137, 138, 139, 140, 141, 142, 143, 144, 145, 146, 147, 148, 149, 150, 151, 152, 153, 154, 155, 156, 157, 158, 159, 160, 161, 162, 163, 164, 165, 166, 167, 168, 169, 170, 171, 172, 173, 174, 175, 176, 177, 178, 179, 180, 181, 182, 183, 184, 185, 186, 187, 188, 189, 190, 191, 192, 193, 194, 195, 196, 197, 198, 199, 200, 201, 202, 203, 204, 205, 206, 207, 208, 209, 210, 211, 212, 213, 214, 215, 216, 217, 218, 219, 220, 221, 222, 223, 224, 225, 226, 227, 228, 229, 230, 231, 232, 233, 234, 235, 236, 237, 238, 239, 240, 241};
@@ -2515,6 +2516,146 @@ int mass_lanes(const double* q, const double* c, double& Fs, double* Fks, double
     }
   }
   fk_lane_sums(acc, 62, accs);
+  return FK_OK;
+}
+
+// mass_outputs' node sums (kernel_abi.h): mass_lanes' M sums by the same node code (so that M is
+// mass_sample's) and the outputs' strain energy (with gravity, its potential too) at the same
+// nodes, the nested pass once a lane group for both; F, Fk, G come back at the last of them.
+int mass_outputs_lanes(const double* q, const double* u, const double* c, double& Fs, double* Fks, double& Gs,
+                       double* accs, double* saccs) {
+  (void)u;
+  V acc[62] = {}, sacc[1] = {};
+  const double* inner = c + kInnerTable;
+  for (int g = 0; g + kLanes <= kOuter; g += kLanes, inner += kLanes * kInner * kPointStride) {
+    const double* row = c + kOuterTable + g * kOuterStride;
+    V nv[kOuterStride];
+    for (int j = 0; j < kOuterStride; ++j) nv[j] = fk_gather(row, kOuterStride, j);
+    const V* nd = nv;
+    V F = {}, G = {}, Fk[kBending] = {};
+    if (nested_lanes<false>(inner, nd + kPairsAt, q, nullptr, Fs, Fks, Gs, F, Fk, G) != FK_OK)
+      return FK_OUT_OF_DOMAIN;
+    const V W = nd[1];
+    V s = {};
+    V s1 = {};
+    V s2 = {};
+    V u2 = {};
+    V w = {};
+    V w2 = {};
+    {
+      s = fk_v(nd[2] * q[0] + nd[3] * q[1] + nd[4] * q[2]);
+      s1 = fk_v(nd[5] * q[0] + nd[6] * q[1] + nd[7] * q[2]);
+      s2 = fk_v(nd[8] * q[0] + nd[9] * q[1] + nd[10] * q[2]);
+      u2 = fk_v(nd[11] * q[3] + nd[12] * q[4] + nd[13] * q[5] + nd[14] * q[6] + nd[15] * q[7]);
+      w = fk_v(nd[16] * q[3] + nd[17] * q[4] + nd[18] * q[5] + nd[19] * q[6] + nd[20] * q[7]);
+      w2 = fk_v(nd[21] * q[3] + nd[22] * q[4] + nd[23] * q[5] + nd[24] * q[6] + nd[25] * q[7]);
+    }
+    const auto cw = 1.0 - w * w;
+    if (fk_out(cw)) return FK_OUT_OF_DOMAIN;
+    const auto sq = fk_sqrt(cw), isq = 1.0 / sq;
+    (void)sq;
+    (void)isq;
+    V rr = {};
+    {
+      rr = fk_v(s1 * (s1 + sq * 2.0) + w * w + sq * sq);
+    }
+    const auto nrm = fk_sqrt(rr), inrm = 1.0 / nrm;
+    (void)nrm;
+    (void)inrm;
+    {
+      const auto t0 = nd[2] * c[0];
+      acc[0] = fk_v(W * nd[2] * t0 + acc[0]);
+      const auto t1 = nd[3] * c[0];
+      acc[1] = fk_v(W * nd[2] * t1 + acc[1]);
+      acc[2] = fk_v(W * nd[3] * t1 + acc[2]);
+      const auto t2 = nd[4] * c[0];
+      acc[3] = fk_v(W * nd[2] * t2 + acc[3]);
+      acc[4] = fk_v(W * nd[3] * t2 + acc[4]);
+      acc[5] = fk_v(W * nd[4] * t2 + acc[5]);
+      const auto t3 = W * t0;
+      acc[6] = fk_v(-Fk[0] * t3 + acc[6]);
+      const auto t4 = W * t1;
+      acc[7] = fk_v(-Fk[0] * t4 + acc[7]);
+      const auto t5 = W * t2;
+      acc[8] = fk_v(-Fk[0] * t5 + acc[8]);
+      const auto t6 = Fk[0] * c[0];
+      const auto t7 = nd[11] * c[0];
+      acc[9] = fk_v(W * (Fk[0] * t6 + nd[11] * t7) + acc[9]);
+      acc[10] = fk_v(-Fk[1] * t3 + acc[10]);
+      acc[11] = fk_v(-Fk[1] * t4 + acc[11]);
+      acc[12] = fk_v(-Fk[1] * t5 + acc[12]);
+      const auto t8 = Fk[1] * c[0];
+      const auto t9 = nd[12] * c[0];
+      acc[13] = fk_v(W * (Fk[0] * t8 + nd[11] * t9) + acc[13]);
+      acc[14] = fk_v(W * (Fk[1] * t8 + nd[12] * t9) + acc[14]);
+      acc[15] = fk_v(-Fk[2] * t3 + acc[15]);
+      acc[16] = fk_v(-Fk[2] * t4 + acc[16]);
+      acc[17] = fk_v(-Fk[2] * t5 + acc[17]);
+      const auto t10 = Fk[2] * c[0];
+      const auto t11 = nd[13] * c[0];
+      acc[18] = fk_v(W * (Fk[0] * t10 + nd[11] * t11) + acc[18]);
+      acc[19] = fk_v(W * (Fk[1] * t10 + nd[12] * t11) + acc[19]);
+      acc[20] = fk_v(W * (Fk[2] * t10 + nd[13] * t11) + acc[20]);
+      acc[21] = fk_v(-Fk[3] * t3 + acc[21]);
+      acc[22] = fk_v(-Fk[3] * t4 + acc[22]);
+      acc[23] = fk_v(-Fk[3] * t5 + acc[23]);
+      const auto t12 = Fk[3] * c[0];
+      const auto t13 = nd[14] * c[0];
+      acc[24] = fk_v(W * (Fk[0] * t12 + nd[11] * t13) + acc[24]);
+      acc[25] = fk_v(W * (Fk[1] * t12 + nd[12] * t13) + acc[25]);
+      acc[26] = fk_v(W * (Fk[2] * t12 + nd[13] * t13) + acc[26]);
+      acc[27] = fk_v(W * (Fk[3] * t12 + nd[14] * t13) + acc[27]);
+      acc[28] = fk_v(-Fk[4] * t3 + acc[28]);
+      acc[29] = fk_v(-Fk[4] * t4 + acc[29]);
+      acc[30] = fk_v(-Fk[4] * t5 + acc[30]);
+      const auto t14 = Fk[4] * c[0];
+      const auto t15 = nd[15] * c[0];
+      acc[31] = fk_v(W * (Fk[0] * t14 + nd[11] * t15) + acc[31]);
+      acc[32] = fk_v(W * (Fk[1] * t14 + nd[12] * t15) + acc[32]);
+      acc[33] = fk_v(W * (Fk[2] * t14 + nd[13] * t15) + acc[33]);
+      acc[34] = fk_v(W * (Fk[3] * t14 + nd[14] * t15) + acc[34]);
+      acc[35] = fk_v(W * (Fk[4] * t14 + nd[15] * t15) + acc[35]);
+      acc[36] = fk_v(t3 + acc[36]);
+      acc[37] = fk_v(t4 + acc[37]);
+      acc[38] = fk_v(t5 + acc[38]);
+      const auto t16 = W * c[0];
+      acc[39] = fk_v(-Fk[0] * t16 + acc[39]);
+      acc[40] = fk_v(-Fk[1] * t16 + acc[40]);
+      acc[41] = fk_v(-Fk[2] * t16 + acc[41]);
+      acc[42] = fk_v(-Fk[3] * t16 + acc[42]);
+      acc[43] = fk_v(-Fk[4] * t16 + acc[43]);
+      acc[44] = fk_v(t16 + acc[44]);
+      acc[45] = fk_v(W * t7 + acc[45]);
+      acc[46] = fk_v(W * t9 + acc[46]);
+      acc[47] = fk_v(W * t11 + acc[47]);
+      acc[48] = fk_v(W * t13 + acc[48]);
+      acc[49] = fk_v(W * t15 + acc[49]);
+      acc[50] = fk_v(t16 + acc[50]);
+      acc[51] = fk_v(-u2 * t3 + acc[51]);
+      acc[52] = fk_v(-u2 * t4 + acc[52]);
+      acc[53] = fk_v(-u2 * t5 + acc[53]);
+      const auto t17 = s * c[0];
+      const auto t18 = F * c[0];
+      const auto t19 = nd[0] * c[0];
+      const auto t20 = t17 - t18 + t19;
+      acc[54] = fk_v(W * (nd[11] * t20 + u2 * t6) + acc[54]);
+      acc[55] = fk_v(W * (nd[12] * t20 + u2 * t8) + acc[55]);
+      acc[56] = fk_v(W * (nd[13] * t20 + u2 * t10) + acc[56]);
+      acc[57] = fk_v(W * (nd[14] * t20 + u2 * t12) + acc[57]);
+      acc[58] = fk_v(W * (nd[15] * t20 + u2 * t14) + acc[58]);
+      acc[59] = fk_v(-u2 * t16 + acc[59]);
+      acc[60] = fk_v(W * t20 + acc[60]);
+      const auto t21 = nd[0] * c[1];
+      acc[61] = fk_v(W * (s * (t17 - F * c[1] + t21) + F * (t18 - t21) + u2 * u2 * c[0] + nd[0] * t19) + acc[61]);
+    }
+    {
+      const auto t0 = s1 * c[6];
+      const auto t1 = sq * c[6];
+      sacc[0] = fk_v(W * (inrm * inrm * inrm * inrm * (w2 * (w * (w * isq * (w2 * (t0 + w * w * isq * c[133] + t1) - s2 * w * c[6]) - s2 * (t0 + t1)) + w2 * (s1 * (s1 * c[133] + t1) + sq * sq * c[133])) + s2 * s2 * w * w * c[133]) + nrm * (nrm * c[134] - c[7]) + c[134]) + sacc[0]);
+    }
+  }
+  fk_lane_sums(acc, 62, accs);
+  fk_lane_sums(sacc, 1, saccs);
   return FK_OK;
 }
 
@@ -4352,6 +4493,288 @@ int outputs_body(const double* q, const double* u, const double* c, double* out)
   return FK_OK;
 }
 
+// [M | outputs] (kernel_abi.h, mass_outputs): mass_sample's M and the outputs in one pass over the
+// nodes, the nested integrals once a node. M by mass_sample's sums (in lanes where they run, as
+// mass_outputs_lanes), the strain energy by the outputs' density, the tip from the last panel;
+// the kinetic energy u^T M u / 2 and the momenta (M u's rigid rows: along a1, a2 and about O) from
+// that M (v_P is linear in the speeds). The modal forms call mass and outputs.
+int mass_outputs_body(const double* q, const double* u, const double* c, double* MO) {
+  double* M = MO;
+  double* out = MO + kN * kN;
+  double F = 0, G = 0, Fk[kBending] = {};
+  double acc[62] = {}, sacc[1] = {};
+  int paired = 0;  // the nodes mass_outputs_lanes summed
+  if (lanes_here()) {
+    if (mass_outputs_lanes(q, u, c, F, Fk, G, acc, sacc) != FK_OK) return FK_OUT_OF_DOMAIN;
+    paired = kOuter - kOuter % kLanes;
+  }
+  const double* inner = c + kInnerTable + paired * kInner * kPointStride;
+  for (int g = paired; g < kOuter; ++g, inner += kInner * kPointStride) {
+    const double* nd = c + kOuterTable + g * kOuterStride;
+    if (nested<false>(inner, kInner, nd + kPairsAt, q, nullptr, F, Fk, G) != FK_OK) return FK_OUT_OF_DOMAIN;
+    const double W = nd[1];
+    double s = 0;
+    double s1 = 0;
+    double s2 = 0;
+    double u2 = 0;
+    double w = 0;
+    double w2 = 0;
+    {
+      s = nd[2] * q[0] + nd[3] * q[1] + nd[4] * q[2];
+      s1 = nd[5] * q[0] + nd[6] * q[1] + nd[7] * q[2];
+      s2 = nd[8] * q[0] + nd[9] * q[1] + nd[10] * q[2];
+      u2 = nd[11] * q[3] + nd[12] * q[4] + nd[13] * q[5] + nd[14] * q[6] + nd[15] * q[7];
+      w = nd[16] * q[3] + nd[17] * q[4] + nd[18] * q[5] + nd[19] * q[6] + nd[20] * q[7];
+      w2 = nd[21] * q[3] + nd[22] * q[4] + nd[23] * q[5] + nd[24] * q[6] + nd[25] * q[7];
+    }
+    const double cw = 1.0 - w * w;
+    if (!(cw > 0)) return FK_OUT_OF_DOMAIN;
+    const double sq = std::sqrt(cw), isq = 1.0 / sq;
+    (void)sq;
+    (void)isq;
+    double rr = 0;
+    {
+      rr = s1 * (s1 + sq * 2.0) + w * w + sq * sq;
+    }
+    const double nrm = std::sqrt(rr), inrm = 1.0 / nrm;
+    (void)nrm;
+    (void)inrm;
+    {
+      const double t0 = nd[2] * c[0];
+      acc[0] = W * nd[2] * t0 + acc[0];
+      const double t1 = nd[3] * c[0];
+      acc[1] = W * nd[2] * t1 + acc[1];
+      acc[2] = W * nd[3] * t1 + acc[2];
+      const double t2 = nd[4] * c[0];
+      acc[3] = W * nd[2] * t2 + acc[3];
+      acc[4] = W * nd[3] * t2 + acc[4];
+      acc[5] = W * nd[4] * t2 + acc[5];
+      const double t3 = W * t0;
+      acc[6] = -Fk[0] * t3 + acc[6];
+      const double t4 = W * t1;
+      acc[7] = -Fk[0] * t4 + acc[7];
+      const double t5 = W * t2;
+      acc[8] = -Fk[0] * t5 + acc[8];
+      const double t6 = Fk[0] * c[0];
+      const double t7 = nd[11] * c[0];
+      acc[9] = W * (Fk[0] * t6 + nd[11] * t7) + acc[9];
+      acc[10] = -Fk[1] * t3 + acc[10];
+      acc[11] = -Fk[1] * t4 + acc[11];
+      acc[12] = -Fk[1] * t5 + acc[12];
+      const double t8 = Fk[1] * c[0];
+      const double t9 = nd[12] * c[0];
+      acc[13] = W * (Fk[0] * t8 + nd[11] * t9) + acc[13];
+      acc[14] = W * (Fk[1] * t8 + nd[12] * t9) + acc[14];
+      acc[15] = -Fk[2] * t3 + acc[15];
+      acc[16] = -Fk[2] * t4 + acc[16];
+      acc[17] = -Fk[2] * t5 + acc[17];
+      const double t10 = Fk[2] * c[0];
+      const double t11 = nd[13] * c[0];
+      acc[18] = W * (Fk[0] * t10 + nd[11] * t11) + acc[18];
+      acc[19] = W * (Fk[1] * t10 + nd[12] * t11) + acc[19];
+      acc[20] = W * (Fk[2] * t10 + nd[13] * t11) + acc[20];
+      acc[21] = -Fk[3] * t3 + acc[21];
+      acc[22] = -Fk[3] * t4 + acc[22];
+      acc[23] = -Fk[3] * t5 + acc[23];
+      const double t12 = Fk[3] * c[0];
+      const double t13 = nd[14] * c[0];
+      acc[24] = W * (Fk[0] * t12 + nd[11] * t13) + acc[24];
+      acc[25] = W * (Fk[1] * t12 + nd[12] * t13) + acc[25];
+      acc[26] = W * (Fk[2] * t12 + nd[13] * t13) + acc[26];
+      acc[27] = W * (Fk[3] * t12 + nd[14] * t13) + acc[27];
+      acc[28] = -Fk[4] * t3 + acc[28];
+      acc[29] = -Fk[4] * t4 + acc[29];
+      acc[30] = -Fk[4] * t5 + acc[30];
+      const double t14 = Fk[4] * c[0];
+      const double t15 = nd[15] * c[0];
+      acc[31] = W * (Fk[0] * t14 + nd[11] * t15) + acc[31];
+      acc[32] = W * (Fk[1] * t14 + nd[12] * t15) + acc[32];
+      acc[33] = W * (Fk[2] * t14 + nd[13] * t15) + acc[33];
+      acc[34] = W * (Fk[3] * t14 + nd[14] * t15) + acc[34];
+      acc[35] = W * (Fk[4] * t14 + nd[15] * t15) + acc[35];
+      acc[36] = t3 + acc[36];
+      acc[37] = t4 + acc[37];
+      acc[38] = t5 + acc[38];
+      const double t16 = W * c[0];
+      acc[39] = -Fk[0] * t16 + acc[39];
+      acc[40] = -Fk[1] * t16 + acc[40];
+      acc[41] = -Fk[2] * t16 + acc[41];
+      acc[42] = -Fk[3] * t16 + acc[42];
+      acc[43] = -Fk[4] * t16 + acc[43];
+      acc[44] = t16 + acc[44];
+      acc[45] = W * t7 + acc[45];
+      acc[46] = W * t9 + acc[46];
+      acc[47] = W * t11 + acc[47];
+      acc[48] = W * t13 + acc[48];
+      acc[49] = W * t15 + acc[49];
+      acc[50] = t16 + acc[50];
+      acc[51] = -u2 * t3 + acc[51];
+      acc[52] = -u2 * t4 + acc[52];
+      acc[53] = -u2 * t5 + acc[53];
+      const double t17 = s * c[0];
+      const double t18 = F * c[0];
+      const double t19 = nd[0] * c[0];
+      const double t20 = t17 - t18 + t19;
+      acc[54] = W * (nd[11] * t20 + u2 * t6) + acc[54];
+      acc[55] = W * (nd[12] * t20 + u2 * t8) + acc[55];
+      acc[56] = W * (nd[13] * t20 + u2 * t10) + acc[56];
+      acc[57] = W * (nd[14] * t20 + u2 * t12) + acc[57];
+      acc[58] = W * (nd[15] * t20 + u2 * t14) + acc[58];
+      acc[59] = -u2 * t16 + acc[59];
+      acc[60] = W * t20 + acc[60];
+      const double t21 = nd[0] * c[1];
+      acc[61] = W * (s * (t17 - F * c[1] + t21) + F * (t18 - t21) + u2 * u2 * c[0] + nd[0] * t19) + acc[61];
+    }
+    {
+      const double t0 = s1 * c[6];
+      const double t1 = sq * c[6];
+      sacc[0] = W * (inrm * inrm * inrm * inrm * (w2 * (w * (w * isq * (w2 * (t0 + w * w * isq * c[133] + t1) - s2 * w * c[6]) - s2 * (t0 + t1)) + w2 * (s1 * (s1 * c[133] + t1) + sq * sq * c[133])) + s2 * s2 * w * w * c[133]) + nrm * (nrm * c[134] - c[7]) + c[134]) + sacc[0];
+    }
+  }
+  M[0] = acc[0];
+  M[11] = acc[1];
+  M[1] = acc[1];
+  M[12] = acc[2];
+  M[22] = acc[3];
+  M[2] = acc[3];
+  M[23] = acc[4];
+  M[13] = acc[4];
+  M[24] = acc[5];
+  M[33] = acc[6];
+  M[3] = acc[6];
+  M[34] = acc[7];
+  M[14] = acc[7];
+  M[35] = acc[8];
+  M[25] = acc[8];
+  M[36] = acc[9];
+  M[44] = acc[10];
+  M[4] = acc[10];
+  M[45] = acc[11];
+  M[15] = acc[11];
+  M[46] = acc[12];
+  M[26] = acc[12];
+  M[47] = acc[13];
+  M[37] = acc[13];
+  M[48] = acc[14];
+  M[55] = acc[15];
+  M[5] = acc[15];
+  M[56] = acc[16];
+  M[16] = acc[16];
+  M[57] = acc[17];
+  M[27] = acc[17];
+  M[58] = acc[18];
+  M[38] = acc[18];
+  M[59] = acc[19];
+  M[49] = acc[19];
+  M[60] = acc[20];
+  M[66] = acc[21];
+  M[6] = acc[21];
+  M[67] = acc[22];
+  M[17] = acc[22];
+  M[68] = acc[23];
+  M[28] = acc[23];
+  M[69] = acc[24];
+  M[39] = acc[24];
+  M[70] = acc[25];
+  M[50] = acc[25];
+  M[71] = acc[26];
+  M[61] = acc[26];
+  M[72] = acc[27];
+  M[77] = acc[28];
+  M[7] = acc[28];
+  M[78] = acc[29];
+  M[18] = acc[29];
+  M[79] = acc[30];
+  M[29] = acc[30];
+  M[80] = acc[31];
+  M[40] = acc[31];
+  M[81] = acc[32];
+  M[51] = acc[32];
+  M[82] = acc[33];
+  M[62] = acc[33];
+  M[83] = acc[34];
+  M[73] = acc[34];
+  M[84] = acc[35];
+  M[88] = acc[36];
+  M[8] = acc[36];
+  M[89] = acc[37];
+  M[19] = acc[37];
+  M[90] = acc[38];
+  M[30] = acc[38];
+  M[91] = acc[39];
+  M[41] = acc[39];
+  M[92] = acc[40];
+  M[52] = acc[40];
+  M[93] = acc[41];
+  M[63] = acc[41];
+  M[94] = acc[42];
+  M[74] = acc[42];
+  M[95] = acc[43];
+  M[85] = acc[43];
+  M[96] = acc[44];
+  M[102] = acc[45];
+  M[42] = acc[45];
+  M[103] = acc[46];
+  M[53] = acc[46];
+  M[104] = acc[47];
+  M[64] = acc[47];
+  M[105] = acc[48];
+  M[75] = acc[48];
+  M[106] = acc[49];
+  M[86] = acc[49];
+  M[108] = acc[50];
+  M[110] = acc[51];
+  M[10] = acc[51];
+  M[111] = acc[52];
+  M[21] = acc[52];
+  M[112] = acc[53];
+  M[32] = acc[53];
+  M[113] = acc[54];
+  M[43] = acc[54];
+  M[114] = acc[55];
+  M[54] = acc[55];
+  M[115] = acc[56];
+  M[65] = acc[56];
+  M[116] = acc[57];
+  M[76] = acc[57];
+  M[117] = acc[58];
+  M[87] = acc[58];
+  M[118] = acc[59];
+  M[98] = acc[59];
+  M[119] = acc[60];
+  M[109] = acc[60];
+  M[120] = acc[61];
+  // The last panel, [x_N, L]: F at the right end.
+  if (nested<false>(inner, kInner, c + kEndPairs, q, nullptr, F, Fk, G) != FK_OK) return FK_OUT_OF_DOMAIN;
+  {
+    out[0] = q[3] * c[135] + q[4] * c[136] + q[5] * c[137] + q[6] * c[138] + q[7] * c[139];
+    out[1] = F * (-1.0) + q[0] * c[140] + q[1] * c[141] + q[2] * c[142];
+    out[6] = sacc[0];
+  }
+  {
+    double p[kN];
+    p[0] = M[0] * u[0] + M[11] * u[1] + M[22] * u[2] + M[33] * u[3] + M[44] * u[4] + M[55] * u[5] + M[66] * u[6] + M[77] * u[7] + M[88] * u[8] + M[110] * u[10];
+    p[1] = M[1] * u[0] + M[12] * u[1] + M[23] * u[2] + M[34] * u[3] + M[45] * u[4] + M[56] * u[5] + M[67] * u[6] + M[78] * u[7] + M[89] * u[8] + M[111] * u[10];
+    p[2] = M[2] * u[0] + M[13] * u[1] + M[24] * u[2] + M[35] * u[3] + M[46] * u[4] + M[57] * u[5] + M[68] * u[6] + M[79] * u[7] + M[90] * u[8] + M[112] * u[10];
+    p[3] = M[3] * u[0] + M[14] * u[1] + M[25] * u[2] + M[36] * u[3] + M[47] * u[4] + M[58] * u[5] + M[69] * u[6] + M[80] * u[7] + M[91] * u[8] + M[102] * u[9] + M[113] * u[10];
+    p[4] = M[4] * u[0] + M[15] * u[1] + M[26] * u[2] + M[37] * u[3] + M[48] * u[4] + M[59] * u[5] + M[70] * u[6] + M[81] * u[7] + M[92] * u[8] + M[103] * u[9] + M[114] * u[10];
+    p[5] = M[5] * u[0] + M[16] * u[1] + M[27] * u[2] + M[38] * u[3] + M[49] * u[4] + M[60] * u[5] + M[71] * u[6] + M[82] * u[7] + M[93] * u[8] + M[104] * u[9] + M[115] * u[10];
+    p[6] = M[6] * u[0] + M[17] * u[1] + M[28] * u[2] + M[39] * u[3] + M[50] * u[4] + M[61] * u[5] + M[72] * u[6] + M[83] * u[7] + M[94] * u[8] + M[105] * u[9] + M[116] * u[10];
+    p[7] = M[7] * u[0] + M[18] * u[1] + M[29] * u[2] + M[40] * u[3] + M[51] * u[4] + M[62] * u[5] + M[73] * u[6] + M[84] * u[7] + M[95] * u[8] + M[106] * u[9] + M[117] * u[10];
+    p[8] = M[8] * u[0] + M[19] * u[1] + M[30] * u[2] + M[41] * u[3] + M[52] * u[4] + M[63] * u[5] + M[74] * u[6] + M[85] * u[7] + M[96] * u[8] + M[118] * u[10];
+    p[9] = M[42] * u[3] + M[53] * u[4] + M[64] * u[5] + M[75] * u[6] + M[86] * u[7] + M[108] * u[9] + M[119] * u[10];
+    p[10] = M[10] * u[0] + M[21] * u[1] + M[32] * u[2] + M[43] * u[3] + M[54] * u[4] + M[65] * u[5] + M[76] * u[6] + M[87] * u[7] + M[98] * u[8] + M[109] * u[9] + M[120] * u[10];
+    const double cth = std::cos(q[kN - 1]), sth = std::sin(q[kN - 1]);
+    const double P1 = p[kN - 3], P2 = p[kN - 2];  // momentum along a1, a2
+    out[2] = P1 * cth - P2 * sth;
+    out[3] = P1 * sth + P2 * cth;
+    // about O*: r_O x p (r_O in A) and the angular momentum about O, M u's last row
+    out[4] = (q[kN - 3] * cth + q[kN - 2] * sth) * P2 - (q[kN - 2] * cth - q[kN - 3] * sth) * P1 + p[kN - 1];
+    out[5] = 0.5 * (u[0] * p[0] + u[1] * p[1] + u[2] * p[2] + u[3] * p[3] + u[4] * p[4] + u[5] * p[5] + u[6] * p[6] + u[7] * p[7] + u[8] * p[8] + u[9] * p[9] + u[10] * p[10]);
+  }
+  return FK_OK;
+}
+
 // The combined kernels (kernel_abi.h): the single kernels' outputs side by side.
 // [M | f], n x (n + 1). By quadrature: one loop over the outer nodes for both, the nested
 // integrals (with rates), the node's fields and the forcing's terms once a node, the mass and
@@ -5146,6 +5569,9 @@ int fk_nonlinear_3x5_jacobians(double t, const double* q, const double* u, const
 // M(q) for the per-sample check (optional: null means mass); 11 x 11.
 int fk_nonlinear_3x5_mass_sample(const double* q, const double* c, double* M) { return mass_sample_body(q, c, M); }
 
+// [M | outputs]: mass_sample, then outputs (optional: null means the two kernels); 128 x 1.
+int fk_nonlinear_3x5_mass_outputs(const double* q, const double* u, const double* c, double* MO) { return mass_outputs_body(q, u, c, MO); }
+
 const fk_model_info* fk_nonlinear_3x5_info(void) {
   static const fk_model_info info = {
       FK_ABI_VERSION,
@@ -5178,6 +5604,7 @@ const fk_model_info* fk_nonlinear_3x5_info(void) {
       {11, 4, 44, fk_pattern_rigid_columns_forcing},
       {11, 44, 476, fk_pattern_jacobians},
       {11, 11, 113, fk_pattern_mass_sample},
+      {128, 1, 120, fk_pattern_mass_outputs},
       fk_nonlinear_3x5_constants,
       fk_nonlinear_3x5_mass,
       fk_nonlinear_3x5_mass_rigid_columns,
@@ -5191,6 +5618,7 @@ const fk_model_info* fk_nonlinear_3x5_info(void) {
       fk_nonlinear_3x5_rigid_columns_forcing,
       fk_nonlinear_3x5_jacobians,
       fk_nonlinear_3x5_mass_sample,
+      fk_nonlinear_3x5_mass_outputs,
   };
   return &info;
 }

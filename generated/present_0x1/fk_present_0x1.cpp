@@ -48,6 +48,7 @@ const int fk_pattern_mass_forcing[] = {0, 2, 3, 4, 5, 7, 8, 10, 11, 12, 13, 14, 
 const int fk_pattern_rigid_columns_forcing[] = {0, 1, 3, 4, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
 const int fk_pattern_jacobians[] = {0, 2, 3, 12, 13, 14, 15, 17, 20, 22, 23, 24, 25, 27, 28, 29, 30, 31, 32, 33, 35, 48, 50, 51, 52, 53, 55, 56, 58, 59, 60, 61, 62, 63};
 const int fk_pattern_mass_sample[] = {0, 2, 3, 4, 5, 7, 8, 10, 11, 12, 13, 14, 15};
+const int fk_pattern_mass_outputs[] = {0, 2, 3, 4, 5, 7, 8, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22};
 
 }  // namespace
 
@@ -434,6 +435,7 @@ const fk_model_info* fk_present_0x1_info(void) {
       {4, 4, 14, fk_pattern_rigid_columns_forcing},
       {4, 16, 34, fk_pattern_jacobians},
       {4, 4, 13, fk_pattern_mass_sample},
+      {23, 1, 20, fk_pattern_mass_outputs},
       fk_present_0x1_constants,
       fk_present_0x1_mass,
       fk_present_0x1_mass_rigid_columns,
@@ -447,6 +449,7 @@ const fk_model_info* fk_present_0x1_info(void) {
       fk_present_0x1_rigid_columns_forcing,
       fk_present_0x1_jacobians,
       fk_present_0x1_mass_sample,
+      nullptr,
   };
   return &info;
 }

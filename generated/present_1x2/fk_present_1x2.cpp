@@ -73,6 +73,7 @@ const int fk_pattern_mass_forcing[] = {0, 3, 7, 8, 10, 11, 13, 14, 16, 17, 18, 1
 const int fk_pattern_rigid_columns_forcing[] = {0, 1, 2, 3, 5, 7, 8, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23};
 const int fk_pattern_jacobians[] = {0, 3, 5, 7, 8, 10, 11, 13, 14, 16, 17, 30, 31, 32, 33, 34, 35, 37, 38, 40, 41, 42, 45, 48, 51, 55, 56, 58, 59, 60, 61, 62, 63, 65, 66, 67, 68, 69, 70, 71, 73, 74, 76, 77, 78, 79, 80, 81, 83, 84, 85, 86, 87, 89, 108, 111, 115, 116, 118, 119, 121, 122, 124, 125, 126, 127, 128, 129, 131, 133, 134, 136, 137, 138, 139, 140, 141, 142, 143};
 const int fk_pattern_mass_sample[] = {0, 3, 7, 8, 10, 11, 13, 14, 16, 17, 18, 19, 20, 21, 23, 25, 26, 28, 29, 30, 31, 32, 33, 34, 35};
+const int fk_pattern_mass_outputs[] = {0, 3, 7, 8, 10, 11, 13, 14, 16, 17, 18, 19, 20, 21, 23, 25, 26, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42};
 
 }  // namespace
 
@@ -793,6 +794,7 @@ const fk_model_info* fk_present_1x2_info(void) {
       {6, 4, 21, fk_pattern_rigid_columns_forcing},
       {6, 24, 79, fk_pattern_jacobians},
       {6, 6, 25, fk_pattern_mass_sample},
+      {43, 1, 32, fk_pattern_mass_outputs},
       fk_present_1x2_constants,
       fk_present_1x2_mass,
       fk_present_1x2_mass_rigid_columns,
@@ -806,6 +808,7 @@ const fk_model_info* fk_present_1x2_info(void) {
       fk_present_1x2_rigid_columns_forcing,
       fk_present_1x2_jacobians,
       fk_present_1x2_mass_sample,
+      nullptr,
   };
   return &info;
 }

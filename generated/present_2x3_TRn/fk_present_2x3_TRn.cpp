@@ -108,6 +108,7 @@ const int fk_pattern_mass_forcing[] = {0, 1, 5, 8, 9, 13, 18, 19, 20, 22, 23, 26
 const int fk_pattern_rigid_columns_forcing[] = {0, 1, 2, 3, 4, 5, 7, 10, 11, 12, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31};
 const int fk_pattern_jacobians[] = {0, 1, 5, 7, 8, 9, 13, 15, 18, 19, 20, 22, 23, 26, 27, 28, 30, 31, 34, 35, 36, 38, 39, 56, 57, 58, 59, 60, 61, 62, 63, 66, 67, 68, 70, 71, 74, 75, 76, 78, 79, 80, 81, 85, 88, 89, 93, 96, 97, 101, 106, 107, 108, 110, 111, 112, 113, 114, 115, 116, 117, 119, 120, 121, 122, 123, 124, 125, 126, 127, 130, 131, 132, 134, 135, 138, 139, 140, 142, 143, 144, 145, 146, 147, 148, 149, 151, 152, 153, 154, 155, 156, 157, 159, 160, 161, 162, 163, 164, 165, 167, 192, 193, 197, 200, 201, 205, 210, 211, 212, 214, 215, 218, 219, 220, 222, 223, 226, 227, 228, 230, 231, 232, 233, 234, 235, 236, 237, 239, 242, 243, 244, 246, 247, 248, 249, 250, 251, 252, 253, 254, 255};
 const int fk_pattern_mass_sample[] = {0, 1, 5, 8, 9, 13, 18, 19, 20, 22, 23, 26, 27, 28, 30, 31, 34, 35, 36, 38, 39, 40, 41, 42, 43, 44, 45, 47, 50, 51, 52, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63};
+const int fk_pattern_mass_outputs[] = {0, 1, 5, 8, 9, 13, 18, 19, 20, 22, 23, 26, 27, 28, 30, 31, 34, 35, 36, 38, 39, 40, 41, 42, 43, 44, 45, 47, 50, 51, 52, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 66, 67, 68, 69, 70};
 
 }  // namespace
 
@@ -1319,6 +1320,7 @@ const fk_model_info* fk_present_2x3_TRn_info(void) {
       {8, 4, 28, fk_pattern_rigid_columns_forcing},
       {8, 32, 142, fk_pattern_jacobians},
       {8, 8, 41, fk_pattern_mass_sample},
+      {71, 1, 48, fk_pattern_mass_outputs},
       fk_present_2x3_TRn_constants,
       fk_present_2x3_TRn_mass,
       fk_present_2x3_TRn_mass_rigid_columns,
@@ -1332,6 +1334,7 @@ const fk_model_info* fk_present_2x3_TRn_info(void) {
       fk_present_2x3_TRn_rigid_columns_forcing,
       fk_present_2x3_TRn_jacobians,
       fk_present_2x3_TRn_mass_sample,
+      nullptr,
   };
   return &info;
 }

@@ -280,12 +280,19 @@ class KernelSetEmitter {
   // becomes one temporary; each part keeps its single kernel's loops (KernelOutput::part), so
   // the values are the single kernels' bit for bit and the runtime's results do not move. The
   // constants kernel comes last, when every other kernel has hoisted its constants.
+  // mass_outputs (kernel_abi.h's optional row) is absent here: M(q) = M0 + the rigid columns
+  // costs no pass over the span, so one scope for M and the outputs saves about as much as the
+  // call costs (docs/kernel_bench.md, "One pass for a sample's M and outputs"). Its pattern is the
+  // fallback's (mass_sample's M, then the outputs), what call_kernel writes for it.
+  static bool absent(int kernel) { return kernel == FK_KERNEL_mass_outputs; }
+
   void emit_kernels() {
     for (const KernelRow& row : kernel_rows()) {
       if (row.id == FK_KERNEL_constants) continue;
       const std::vector<KernelOutput> outs = outputs_of(row.id, parameter_names(row.parameters).back());
       std::vector<int>& pattern = patterns_[row.id];
       for (const KernelOutput& o : outs) pattern.push_back(o.index);
+      if (absent(row.id)) continue;
       bodies_[row.id] = cg_.emit(outs, loops_);
       out_.flops[row.name] = cg_.last_flops();
     }
@@ -315,7 +322,9 @@ class KernelSetEmitter {
       std::map<std::string, std::string> item = kernel_row_values(row, n_, cg_.n_constants(), pattern_value);
       item["unused"] = unused;
       item["body"] = bodies_[row.id];
-      rows.push_back(std::move(item));
+      item["function"] = absent(row.id) ? "nullptr" : "fk_" + spec_.symbol_prefix() + "_" + row.name;
+      values_.lists["kernel_rows"].push_back(item);
+      if (!absent(row.id)) rows.push_back(std::move(item));
     }
     values_.scalars["pattern_decls"] = decls.str();
   }
@@ -425,6 +434,8 @@ std::vector<std::pair<int, int>> combined_kernel_parts(int kernel, int n) {
   switch (kernel) {
     case FK_KERNEL_mass_forcing: return {{FK_KERNEL_mass, 0}, {FK_KERNEL_forcing, n}};
     case FK_KERNEL_mass_sample: return {{FK_KERNEL_mass, 0}};
+    case FK_KERNEL_mass_outputs:
+      return {{FK_KERNEL_mass, 0}, {FK_KERNEL_outputs, n}};  // outputs at n * n
     case FK_KERNEL_rigid_columns_forcing: return {{FK_KERNEL_mass_rigid_columns, 0}, {FK_KERNEL_forcing, 3}};
     case FK_KERNEL_jacobians:
       return {{FK_KERNEL_forcing_jacobian, 0}, {FK_KERNEL_mass_jacobian, 2 * n}, {FK_KERNEL_mass, 3 * n}};
@@ -516,8 +527,10 @@ std::string kernel_set_header(const EmittedKernelSet& set) {
     << "#ifndef " << guard << "\n#define " << guard << "\n\n#include \"flexkane/kernel_abi.h\"\n\n"
     << "#ifdef __cplusplus\nextern \"C\" {\n#endif\n\n"
     << "const fk_model_info* " << prefix << "_info(void);\n";
-#define FK_DECLARE(name, type, params, args, rows, cols, description) \
-  h << "int " << prefix << "_" #name #params ";\n";
+  // Every row the source defines (an optional row may be absent: its fk_model_info entry is null).
+#define FK_DECLARE(name, type, params, args, rows, cols, description)      \
+  if (set.text.find("int " + prefix + "_" #name "(") != std::string::npos) \
+    h << "int " << prefix << "_" #name #params ";\n";
   FK_KERNEL_TABLE(FK_DECLARE)
 #undef FK_DECLARE
   h << "\n#ifdef __cplusplus\n}  // extern \"C\"\n#endif\n\n#endif  // " << guard << "\n";

@@ -272,6 +272,7 @@ class FieldSetEmitter {
   void emit_jacobians_lanes();
   void emit_modal_form();
   void emit_outputs();
+  void emit_mass_outputs(const ex& energy_density, const ex& u2L, const ex& sL);
   void emit_kinematics();
   void emit_patterns();
   void emit_metadata();
@@ -1247,6 +1248,56 @@ void FieldSetEmitter::emit_outputs() {
       {"out[6]", (acc_out_[4] + d_.hub_potential + d_.tip_potential).expand()}};
   value("outputs_store") = (spec_.tip ? tip_point_text(TipKernel::outputs) : "") + "  {\n" +
                            block("outputs store", fin, "  ") + "  }\n";
+  emit_mass_outputs(dens.back(), u2L, sL);
+}
+
+// Step 10b. mass_outputs (kernel_abi.h): in the node loop the mass's own code (its sums are then
+// mass_sample's) beside the outputs' strain (and gravity) energy density, sacc; after it the tip
+// as in outputs, the energy entry from sacc and the hub's and tip body's potentials, and the
+// kinetic energy and momenta from M u (T = u^T M u / 2, M u's rigid rows the momenta along a1, a2
+// and about O: FieldKernels.OutputsAreTheMassMatrixsEnergyAndMomenta), where the outputs kernel
+// sums densities of their own. The modal forms' (the template) call mass and outputs.
+void FieldSetEmitter::emit_mass_outputs(const ex& energy_density, const ex& u2L, const ex& sL) {
+  for (const char* key : {"mass_outputs_fields", "mass_outputs_fields_lanes", "mass_outputs_strain",
+                          "mass_outputs_strain_lanes", "mass_outputs_store"})
+    value(key) = "";
+  if (modal_) return;
+  const symbol strain_sum("mass_outputs_sacc");
+  local(strain_sum, "sacc[0]");
+  std::vector<ex> uses = mass_uses_;
+  uses.push_back(energy_density);
+  value("mass_outputs_fields") = fields_for(uses, false, "mass_outputs");
+  value("mass_outputs_strain") =
+      block("mass_outputs strain", {{"sacc[0]", (strain_sum + W_ * energy_density).expand()}}, "    ");
+  value("mass_outputs_fields_lanes") = lane_text(value("mass_outputs_fields"));
+  value("mass_outputs_strain_lanes") = lane_text(value("mass_outputs_strain"));
+  const Entries fin = {{"out[0]", u2L},
+                       {"out[1]", sL - P_.F},
+                       {"out[6]", (strain_sum + d_.hub_potential + d_.tip_potential).expand()}};
+  // p = M u over M's pattern (the entries the mass kernel writes; the rest are zero).
+  std::vector<std::string> row(n_);
+  for (int idx : mass_pattern_) {
+    const int r = idx % n_, col = idx / n_;
+    row[r] += (row[r].empty() ? "" : " + ") + std::string("M[") + std::to_string(idx) + "] * u[" +
+              std::to_string(col) + "]";
+  }
+  std::string t = "    double p[kN];\n";
+  for (int r = 0; r < n_; ++r)
+    t += "    p[" + std::to_string(r) + "] = " + (row[r].empty() ? "0" : row[r]) + ";\n";
+  std::string kinetic;
+  for (int r = 0; r < n_; ++r)
+    kinetic += (r ? " + " : "") + std::string("u[") + std::to_string(r) + "] * p[" + std::to_string(r) + "]";
+  t += "    const double cth = std::cos(q[kN - 1]), sth = std::sin(q[kN - 1]);\n"
+       "    const double P1 = p[kN - 3], P2 = p[kN - 2];  // momentum along a1, a2\n"
+       "    out[2] = P1 * cth - P2 * sth;\n"
+       "    out[3] = P1 * sth + P2 * cth;\n"
+       "    // about O*: r_O x p (r_O in A) and the angular momentum about O, M u's last row\n"
+       "    out[4] = (q[kN - 3] * cth + q[kN - 2] * sth) * P2 - (q[kN - 2] * cth - q[kN - 3] * sth) * P1 + "
+       "p[kN - 1];\n"
+       "    out[5] = 0.5 * (" +
+       kinetic + ");\n";
+  value("mass_outputs_store") = (spec_.tip ? tip_point_text(TipKernel::outputs) : "") + "  {\n" +
+                                block("mass_outputs store", fin, "  ") + "  }\n  {\n" + t + "  }\n";
 }
 
 // Step 11. The kinematics and its Jacobian (as for the truncated models).
@@ -1278,7 +1329,8 @@ void FieldSetEmitter::emit_patterns() {
                                             {FK_KERNEL_mass_rigid_columns, all_of(3 * n_)},
                                             {FK_KERNEL_forcing, all_of(n_)},
                                             {FK_KERNEL_forcing_jacobian, all_of(2 * n_ * n_)},
-                                            {FK_KERNEL_mass_jacobian, all_of(n_ * n_)}};
+                                            {FK_KERNEL_mass_jacobian, all_of(n_ * n_)},
+                                            {FK_KERNEL_outputs, all_of(FK_N_OUTPUTS)}};
   for (const KernelRow& row : kernel_rows()) {
     const auto parts = combined_kernel_parts(row.id, n_);
     if (parts.empty()) continue;

@@ -26,8 +26,14 @@ std::vector<KernelDescription> kernel_table(const fk_model_info& info) {
 void call_kernel(const fk_model_info& info, fk_kernel id, const KernelArguments& in, double* out) {
   const double t = in.t;
   const double *q = in.q, *u = in.u, *loads = in.loads, *p = in.p, *c = in.c, *a = in.a;
-  // The optional row (kernel_abi.h): a set without it gives M by mass.
+  // The optional rows (kernel_abi.h): a set without mass_sample gives M by mass; one without
+  // mass_outputs gives mass_sample's M, then the outputs.
   if (id == FK_KERNEL_mass_sample && !info.mass_sample) id = FK_KERNEL_mass;
+  if (id == FK_KERNEL_mass_outputs && !info.mass_outputs) {
+    call_kernel(info, FK_KERNEL_mass_sample, in, out);
+    call_kernel(info, FK_KERNEL_outputs, in, out + static_cast<std::size_t>(info.n) * info.n);
+    return;
+  }
   switch (id) {
 #define FK_CALL(name, type, params, args, rows, cols, description) \
   case FK_KERNEL_##name:                                             \
@@ -77,9 +83,11 @@ void check_kernel_set(const fk_model_info& info) {
     throw KernelError("kernel set " + model + " has ABI version " + std::to_string(info.abi_version) +
                       ", expected " + std::to_string(FK_ABI_VERSION));
   bool functions = true;
-  // Every row but the optional mass_sample (kernel_abi.h), which the runtime replaces by mass.
-#define FK_HAS(name, type, params, args, rows, cols, description) \
-  functions = functions && (info.name != nullptr || FK_KERNEL_##name == FK_KERNEL_mass_sample);
+  // Every row but the optional mass_sample and mass_outputs (kernel_abi.h), which the runtime
+  // replaces by mass, and by mass_sample and outputs.
+#define FK_HAS(name, type, params, args, rows, cols, description)                                \
+  functions = functions && (info.name != nullptr || FK_KERNEL_##name == FK_KERNEL_mass_sample || \
+                            FK_KERNEL_##name == FK_KERNEL_mass_outputs);
   FK_KERNEL_TABLE(FK_HAS)
 #undef FK_HAS
   if (!functions) throw KernelError("kernel set " + model + " lacks a kernel of the ABI's table");

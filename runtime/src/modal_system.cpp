@@ -395,6 +395,7 @@ ModalSystem::ModalSystem(const fk_model_info& info, const Scene& scene, MassSolv
 
   const int n = n_;
   M_ = Eigen::MatrixXd::Zero(n, n);
+  if (info.mass_outputs) mass_outputs_.assign(static_cast<std::size_t>(n * n + FK_N_OUTPUTS), 0.0);
   for (Eigen::VectorXd* v : {&rcond_work_.v, &rcond_work_.sign, &rcond_work_.old_sign, &rcond_work_.t})
     *v = Eigen::VectorXd::Zero(n);
   Mf_ = Eigen::MatrixXd::Zero(n, n + 1);
@@ -1012,34 +1013,39 @@ double ModalSystem::rcond_lower_bound() const {
   return std::max({b.structured, b.ldlt, b.lu_comparison, b.lu_inverses});
 }
 
-int ModalSystem::check_conditioning(double t, const double* y, double* det_ratio, double* rcond,
-                                    bool values) {
+int ModalSystem::check_conditioning(double t, const double* y, double* det_ratio, double* rcond, bool values,
+                                    const double* M) {
   if (!values) {
     // The floor cleared by the bound (with a factor 2 for the rounding of both figures) is the
     // floor cleared by the estimate, which is never below the bound: no estimate needed. Else the
     // estimate decides, as with the column. M by the set's per-sample kernel (in lanes), else by
     // mass (kernel_abi.h: the optional row); either is M(q) to rounding.
-    const fk_kernel sample_mass = info_.mass_sample ? FK_KERNEL_mass_sample : FK_KERNEL_mass;
-    const fk_mass_fn mass = info_.mass_sample ? info_.mass_sample : info_.mass;
-    if (const int s = mass(y, c_.data(), M_.data()); s != FK_OK) {
-      *det_ratio = *rcond = std::numeric_limits<double>::quiet_NaN();
-      return kernel_failed(sample_mass, s, t);
+    // (M given: mass_sample's, from mass_outputs.)
+    if (!M) {
+      const fk_kernel sample_mass = info_.mass_sample ? FK_KERNEL_mass_sample : FK_KERNEL_mass;
+      const fk_mass_fn mass = info_.mass_sample ? info_.mass_sample : info_.mass;
+      if (const int s = mass(y, c_.data(), M_.data()); s != FK_OK) {
+        *det_ratio = *rcond = std::numeric_limits<double>::quiet_NaN();
+        return kernel_failed(sample_mass, s, t);
+      }
+      M = M_.data();
     }
     // Present and classical first by the structured solve's Woodbury form, a symmetric M
     // (present-sym, the field models) by its L D L^T: the cheapest bound of each.
     double det = 0;
     const double enough = 2 * rcond_floor_;
-    if (structured_rcond_bound(M_.data(), &det) >= enough) {
+    if (structured_rcond_bound(M, &det) >= enough) {
       *det_ratio = det;
       *rcond = std::numeric_limits<double>::quiet_NaN();
       return 0;
     }
-    if ((info_.mass_symmetric && ldlt_rcond_bound(M_.data(), n_, &det) >= enough) ||
-        lu_rcond_bound(M_.data(), n_, &det, enough) >= enough) {
+    if ((info_.mass_symmetric && ldlt_rcond_bound(M, n_, &det) >= enough) ||
+        lu_rcond_bound(M, n_, &det, enough) >= enough) {
       *det_ratio = det * det_M0inv_;
       *rcond = std::numeric_limits<double>::quiet_NaN();
       return 0;
     }
+    if (M != M_.data()) std::copy(M, M + static_cast<std::size_t>(n_) * n_, M_.data());
     lu_.compute(M_);
     *det_ratio = lu_.determinant() * det_M0inv_;
     *rcond = factorized_rcond();
@@ -1052,6 +1058,25 @@ int ModalSystem::check_conditioning(double t, const double* y, double* det_ratio
     return fail(FailureKind::singular_mass, o.str(), t);
   }
   return 0;
+}
+
+int ModalSystem::sample(double t, const double* y, double* out, double* det_ratio, double* rcond, bool values,
+                        bool* healthy) {
+  if (info_.mass_outputs) {
+    const int n = n_;
+    double* MO = mass_outputs_.data();
+    if (info_.mass_outputs(y, y + n, c_.data(), MO) == FK_OK) {
+      for (int i = 0; i < FK_N_OUTPUTS; ++i) out[i] = MO[n * n + i];
+      // Without values, the check of mass_sample's M in MO (with values, mass_health's M).
+      *healthy = check_conditioning(t, y, det_ratio, rcond, values, values ? nullptr : MO) == 0;
+      return FK_OK;
+    }
+    // A state where a kernel has no value: the two kernels in turn say which one and why, as
+    // without the row.
+  }
+  if (const int s = outputs(y, out); s != FK_OK) return s;
+  *healthy = check_conditioning(t, y, det_ratio, rcond, values) == 0;
+  return FK_OK;
 }
 
 double ModalSystem::mass_smallest_singular_value(const double* y) const {

@@ -116,12 +116,20 @@ class ModalSampler {
     const int n = model_.n();
     const double* q = state_.data();
     double out[FK_N_OUTPUTS];
-    if (const int status = model_.outputs(q, out); status != FK_OK)
-      return kernel_failure(model_.info(), FK_KERNEL_outputs, status, t);
     Sample s;
     s.t = t;
-    const bool healthy =
-        model_.check_conditioning(t, q, &s.mass_det_ratio, &s.mass_rcond, options_.mass_health) == 0;
+    bool healthy = false;
+    if (model_.info().mass_outputs) {
+      // The outputs and the check's M in one kernel call (kernel_abi.h, mass_outputs).
+      if (const int status =
+              model_.sample(t, q, out, &s.mass_det_ratio, &s.mass_rcond, options_.mass_health, &healthy);
+          status != FK_OK)
+        return kernel_failure(model_.info(), FK_KERNEL_outputs, status, t);
+    } else {
+      if (const int status = model_.outputs(q, out); status != FK_OK)
+        return kernel_failure(model_.info(), FK_KERNEL_outputs, status, t);
+      healthy = model_.check_conditioning(t, q, &s.mass_det_ratio, &s.mass_rcond, options_.mass_health) == 0;
+    }
     s.x_left = q[n - 3];
     s.y_left = q[n - 2];
     s.theta = q[n - 1];

@@ -693,6 +693,59 @@ TEST_P(FieldKernels, MassSampleIsTheMassToRounding) {
   EXPECT_THROW(flexkane::check_kernel_set(without), flexkane::KernelError) << GetParam();
 }
 
+// mass_outputs (kernel_abi.h, the per-sample pair in one pass) is mass_sample's M and the outputs
+// kernel's entries to rounding: M entry by entry (1e-13 of max |M|), the tip and the strain energy
+// (1e-13 relative), the kinetic energy and momenta, which it takes from M u (1e-13 of the scales of
+// OutputsAreTheMassMatrixsEnergyAndMomenta); its pattern is mass's and the outputs' at n * n. A
+// set without the optional row is valid, and call_kernel gives mass_sample and outputs there
+// (docs/kernel_bench.md, "One pass for a sample's M and outputs").
+TEST_P(FieldKernels, MassOutputsIsMassSampleAndOutputs) {
+  const Bound b(GetParam(), kBeam);
+  ASSERT_NE(b.info, nullptr) << GetParam();
+  ASSERT_NE(b.info->mass_outputs, nullptr) << GetParam();
+  const int n = b.n, nn = n * n;
+  const fk_pattern &po = b.info->mass_outputs_pattern, &pm = b.info->mass_pattern;
+  ASSERT_EQ(po.nnz, pm.nnz + FK_N_OUTPUTS) << GetParam();
+  for (int i = 0; i < pm.nnz; ++i) EXPECT_EQ(po.index[i], pm.index[i]) << GetParam();
+  for (int i = 0; i < FK_N_OUTPUTS; ++i) EXPECT_EQ(po.index[pm.nnz + i], nn + i) << GetParam();
+  std::mt19937 rng(59u);
+  for (int trial = 0; trial < 6; ++trial) {
+    const State s = random_state(b, rng, 0.25 + trial);
+    Eigen::MatrixXd Ms = Eigen::MatrixXd::Zero(n, n);
+    ASSERT_EQ(b.info->mass_sample(s.q.data(), b.c.data(), Ms.data()), FK_OK) << GetParam();
+    const auto o = b.outputs(s.q, s.u);
+    std::vector<double> MO(nn + FK_N_OUTPUTS, 0.0);
+    ASSERT_EQ(b.info->mass_outputs(s.q.data(), s.u.data(), b.c.data(), MO.data()), FK_OK) << GetParam();
+    const double mscale = Ms.cwiseAbs().maxCoeff();
+    for (int k = 0; k < nn; ++k)
+      EXPECT_NEAR(MO[k], Ms.data()[k], 1e-13 * mscale) << GetParam() << " entry " << k;
+    const double* out = MO.data() + nn;
+    const Eigen::Map<const Eigen::VectorXd> u(s.u.data(), n);
+    const Eigen::VectorXd p = Ms * u;
+    const double pscale = p.cwiseAbs().maxCoeff() * (1 + std::abs(s.q[n - 3]) + std::abs(s.q[n - 2]));
+    for (int i :
+         {FK_OUTPUT_TIP_LATERAL, FK_OUTPUT_TIP_AXIAL, FK_OUTPUT_KINETIC_ENERGY, FK_OUTPUT_STRAIN_ENERGY})
+      EXPECT_NEAR(out[i], o[i], 1e-13 * std::abs(o[i])) << GetParam() << " output " << i;
+    for (int i : {FK_OUTPUT_MOMENTUM_N1, FK_OUTPUT_MOMENTUM_N2, FK_OUTPUT_ANGULAR_MOMENTUM})
+      EXPECT_NEAR(out[i], o[i], 1e-13 * pscale) << GetParam() << " output " << i;
+  }
+  fk_model_info without = *b.info;
+  without.mass_outputs = nullptr;
+  EXPECT_NO_THROW(flexkane::check_kernel_set(without)) << GetParam();
+  const State s = random_state(b, rng, 1.0);
+  flexkane::KernelArguments in;
+  in.q = s.q.data();
+  in.u = s.u.data();
+  in.c = b.c.data();
+  std::vector<double> MO(nn + FK_N_OUTPUTS, 0.0);
+  flexkane::call_kernel(without, FK_KERNEL_mass_outputs, in, MO.data());
+  Eigen::MatrixXd Ms = Eigen::MatrixXd::Zero(n, n);
+  ASSERT_EQ(b.info->mass_sample(s.q.data(), b.c.data(), Ms.data()), FK_OK) << GetParam();
+  for (int k = 0; k < nn; ++k) EXPECT_EQ(MO[k], Ms.data()[k]) << GetParam() << " entry " << k;
+  const auto o = b.outputs(s.q, s.u);
+  for (int i = 0; i < FK_N_OUTPUTS; ++i) EXPECT_EQ(MO[nn + i], o[i]) << GetParam() << " output " << i;
+}
+
 INSTANTIATE_TEST_SUITE_P(Shipped, FieldKernels, ::testing::ValuesIn(kSets),
                          [](const auto& info) { return info.param; });
 

@@ -113,7 +113,8 @@ TEST_P(KernelStructure, KinematicsJacobianMatchesFiniteDifferences) {
 // The combined kernels (kernel_abi.h) are their parts side by side: at random states, each
 // part equals its single kernel to 1e-13 relative to the part's largest entry (they evaluate the
 // same expressions; only the temporaries differ), and the pattern is the parts' patterns shifted
-// to the part's columns.
+// to the part's columns (mass_outputs: [M | outputs], the outputs from entry n * n on, a column of
+// n * n + FK_N_OUTPUTS entries).
 TEST_P(KernelStructure, CombinedKernelsEqualTheSingleKernels) {
   const fk_model_info& info = *GetParam();
   const int n = info.n;
@@ -128,17 +129,18 @@ TEST_P(KernelStructure, CombinedKernelsEqualTheSingleKernels) {
       {FK_KERNEL_mass_forcing, {{FK_KERNEL_mass, 0}, {FK_KERNEL_forcing, n}}},
       {FK_KERNEL_rigid_columns_forcing, {{FK_KERNEL_mass_rigid_columns, 0}, {FK_KERNEL_forcing, 3}}},
       {FK_KERNEL_jacobians,
-       {{FK_KERNEL_forcing_jacobian, 0}, {FK_KERNEL_mass_jacobian, 2 * n}, {FK_KERNEL_mass, 3 * n}}}};
+       {{FK_KERNEL_forcing_jacobian, 0}, {FK_KERNEL_mass_jacobian, 2 * n}, {FK_KERNEL_mass, 3 * n}}},
+      {FK_KERNEL_mass_outputs, {{FK_KERNEL_mass, 0}, {FK_KERNEL_outputs, n}}}};
   for (const auto& [id, parts] : combined) {
     const auto& k = table[id];
     std::vector<int> pattern;
-    int cols = 0;
+    int size = 0;
     for (const Part& part : parts) {
       const fk_pattern& pp = *table[part.single].pattern;
       for (int i = 0; i < pp.nnz; ++i) pattern.push_back(pp.index[i] + n * part.first_column);
-      cols = part.first_column + table[part.single].cols;
+      size = n * part.first_column + table[part.single].rows * table[part.single].cols;
     }
-    EXPECT_EQ(cols, k.cols) << k.name;
+    EXPECT_EQ(size, k.rows * k.cols) << k.name;
     EXPECT_EQ(std::vector<int>(k.pattern->index, k.pattern->index + k.pattern->nnz), pattern)
         << info.model << " " << k.name;
   }

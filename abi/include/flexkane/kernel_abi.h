@@ -38,6 +38,12 @@
  * rounding (another summation order, e.g. SIMD lanes). It is the one optional row: a set may
  * leave its function null, and the runtime then calls mass. Set-up, linearization and the
  * integration always call mass, so a set's dynamics do not depend on this row. (ABI 4 added it.)
+ *
+ * mass_outputs is the per-sample pair in one call: mass_sample's M(q) (n x n, column-major) in
+ * out[0 .. n*n), then the outputs kernel's FK_OUTPUT_* entries in out[n*n .. n*n + FK_N_OUTPUTS).
+ * Both equal mass_sample's and outputs' to rounding: a field set integrates M and the outputs in
+ * one pass over the nodes and may take the kinetic energy u^T M u / 2 and the momenta (M u's
+ * rigid rows) from that M. It is optional too: null means mass_sample, then outputs. (ABI 5.)
  */
 #ifndef FLEXKANE_KERNEL_ABI_H
 #define FLEXKANE_KERNEL_ABI_H
@@ -46,7 +52,7 @@
 extern "C" {
 #endif
 
-#define FK_ABI_VERSION 4
+#define FK_ABI_VERSION 5
 
 /* A kernel's return value. */
 #define FK_OK 0            /* the output is valid */
@@ -182,7 +188,10 @@ typedef int (*fk_jacobians_fn)(double t, const double* q, const double* u, const
     (t, q, u, loads, c, a, out), n, 4 * n,                                                           \
     "[df/dq | df/du | D | M]: forcing_jacobian, mass_jacobian and mass in one scope")             \
   X(mass_sample, fk_mass_fn, (const double* q, const double* c, double* M), (q, c, out), n, n,       \
-    "M(q) for the per-sample check (optional: null means mass)")
+    "M(q) for the per-sample check (optional: null means mass)")                                 \
+  X(mass_outputs, fk_outputs_fn, (const double* q, const double* u, const double* c, double* MO),    \
+    (q, u, c, out), n * n + FK_N_OUTPUTS, 1,                                                         \
+    "[M | outputs]: mass_sample, then outputs (optional: null means the two kernels)")
 
 /* FK_KERNEL_constants, FK_KERNEL_mass, ...: a kernel's row number. */
 #define FK_KERNEL_ENUMERATOR(name, type, params, args, rows, cols, description) FK_KERNEL_##name,

@@ -87,9 +87,19 @@ class ModalSystem final : public OdeSystem {
   // or -1 after recording a singular_mass Failure. Writes the det ratio and rcond it found. Without
   // `values` (no mass_rcond column) the estimate is made only where none of rcond_lower_bounds
   // already clears the floor; *rcond is then NaN (the check's outcome is the same).
-  int check_conditioning(double t, const double* y, double* det_ratio, double* rcond, bool values = true);
+  // M: M(q) at y, n x n, already evaluated by mass_sample (mass_outputs' first part; without
+  // values only), else null.
+  int check_conditioning(double t, const double* y, double* det_ratio, double* rcond, bool values = true,
+                         const double* M = nullptr);
+  // A sample's outputs (as outputs) and its check (as check_conditioning, *healthy whether it
+  // passed). Where the set has mass_outputs (kernel_abi.h), one kernel call gives the outputs and
+  // the check's M (mass_sample's: the same M, bounds and floor). Returns the outputs' status; where
+  // it is not FK_OK, no check ran (the outputs kernel's status, as without the row).
+  int sample(double t, const double* y, double* out, double* det_ratio, double* rcond, bool values,
+             bool* healthy);
   // Lower bounds of rcond(M(q)) in the 1-norm for the M(q) of the last mass_health or
-  // check_conditioning, never above Eigen's estimate (which underestimates ||M^-1||); 0 where one
+  // check_conditioning that evaluated M itself (not sample's M, which stays in its own buffer),
+  // never above Eigen's estimate (which underestimates ||M^-1||); 0 where one
   // cannot be formed (n > 40, a zero pivot; ldlt: M not symmetric or not positive definite).
   // structured (present, classical with the structured solve: M(q) = M0 + dC E^T): Woodbury's
   // M^-1 = M0^-1 - M0^-1 dC K^-1 E^T M0^-1 with K = I + E^T M0^-1 dC (3 x 3), so ||M^-1||_1 <=
@@ -184,6 +194,7 @@ class ModalSystem final : public OdeSystem {
 
   // Preallocated work (mutable: const queries reuse it).
   mutable Eigen::MatrixXd M_;  // the const queries' M(q)
+  std::vector<double> mass_outputs_;  // [M | outputs] from mass_outputs (sample), n * n + FK_N_OUTPUTS
   // rhs: [M | f] from mass_forcing (LU and Cholesky solves), n x (n + 1); f alone is its last
   // column. The combined kernels compute what is used together in one scope (kernel_abi.h).
   Eigen::MatrixXd Mf_;
