@@ -29,6 +29,7 @@ int fk_classical_3x5_mass_forcing(double t, const double* q, const double* u, co
 int fk_classical_3x5_rigid_columns_forcing(double t, const double* q, const double* u, const double* loads, const double* c, double* Cf);
 int fk_classical_3x5_jacobians(double t, const double* q, const double* u, const double* loads, const double* c, const double* a, double* JDM);
 int fk_classical_3x5_mass_sample(const double* q, const double* c, double* M);
+int fk_classical_3x5_mass_outputs(const double* q, const double* u, const double* c, double* MO);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -29,6 +29,7 @@ int fk_present_2x3_mass_forcing(double t, const double* q, const double* u, cons
 int fk_present_2x3_rigid_columns_forcing(double t, const double* q, const double* u, const double* loads, const double* c, double* Cf);
 int fk_present_2x3_jacobians(double t, const double* q, const double* u, const double* loads, const double* c, const double* a, double* JDM);
 int fk_present_2x3_mass_sample(const double* q, const double* c, double* M);
+int fk_present_2x3_mass_outputs(const double* q, const double* u, const double* c, double* MO);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -527,10 +527,10 @@ std::string kernel_set_header(const EmittedKernelSet& set) {
     << "#ifndef " << guard << "\n#define " << guard << "\n\n#include \"flexkane/kernel_abi.h\"\n\n"
     << "#ifdef __cplusplus\nextern \"C\" {\n#endif\n\n"
     << "const fk_model_info* " << prefix << "_info(void);\n";
-  // Every row the source defines (an optional row may be absent: its fk_model_info entry is null).
-#define FK_DECLARE(name, type, params, args, rows, cols, description)      \
-  if (set.text.find("int " + prefix + "_" #name "(") != std::string::npos) \
-    h << "int " << prefix << "_" #name #params ";\n";
+  // Every row of the table (an optional row the set leaves out, its fk_model_info entry null, is
+  // declared too but not defined: call it through the info).
+#define FK_DECLARE(name, type, params, args, rows, cols, description) \
+  h << "int " << prefix << "_" #name #params ";\n";
   FK_KERNEL_TABLE(FK_DECLARE)
 #undef FK_DECLARE
   h << "\n#ifdef __cplusplus\n}  // extern \"C\"\n#endif\n\n#endif  // " << guard << "\n";

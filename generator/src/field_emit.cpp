@@ -1296,7 +1296,9 @@ void FieldSetEmitter::emit_mass_outputs(const ex& energy_density, const ex& u2L,
        "p[kN - 1];\n"
        "    out[5] = 0.5 * (" +
        kinetic + ");\n";
-  value("mass_outputs_store") = (spec_.tip ? tip_point_text(TipKernel::outputs) : "") + "  {\n" +
+  // (The tip's F at L enters its point only through its potential: FC may go unread.)
+  const std::string tip = spec_.tip ? tip_point_text(TipKernel::outputs) + "  (void)FC;\n  (void)FkC;\n" : "";
+  value("mass_outputs_store") = tip + "  {\n" +
                                 block("mass_outputs store", fin, "  ") + "  }\n  {\n" + t + "  }\n";
 }
 
