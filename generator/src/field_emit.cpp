@@ -1298,8 +1298,8 @@ void FieldSetEmitter::emit_mass_outputs(const ex& energy_density, const ex& u2L,
        kinetic + ");\n";
   // (The tip's F at L enters its point only through its potential: FC may go unread.)
   const std::string tip = spec_.tip ? tip_point_text(TipKernel::outputs) + "  (void)FC;\n  (void)FkC;\n" : "";
-  value("mass_outputs_store") = tip + "  {\n" +
-                                block("mass_outputs store", fin, "  ") + "  }\n  {\n" + t + "  }\n";
+  value("mass_outputs_store") =
+      tip + "  {\n" + block("mass_outputs store", fin, "  ") + "  }\n  {\n" + t + "  }\n";
 }
 
 // Step 11. The kinematics and its Jacobian (as for the truncated models).

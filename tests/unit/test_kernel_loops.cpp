@@ -126,6 +126,10 @@ TEST_P(LoopForm, EveryKernelEqualsTheStraightLineForm) {
     for (int i = 0; i < std::max(1, s.n_loads); ++i) in.loads.push_back(100 * unit(rng));
     for (int id = 0; id < FK_N_KERNELS; ++id) {
       if (id == FK_KERNEL_constants) continue;  // the loop form has more constants (its matrices)
+      if (id == FK_KERNEL_mass_outputs && !s.mass_outputs) {  // the optional row these sets leave out
+        EXPECT_EQ(l.mass_outputs, nullptr);
+        continue;
+      }
       int rows = 0, cols = 0;
       fk_kernel_shape(id, n, s.n_constants, &rows, &cols);
       std::vector<double> a(static_cast<std::size_t>(rows * cols), 0.0), b = a;
