@@ -777,12 +777,17 @@ double ModalSystem::factorized_rcond() const {
   return rcond_estimate(lu_, M_.cwiseAbs().colwise().sum().maxCoeff(), rcond_work_);
 }
 
-int ModalSystem::mass_health(const double* y, double* det_ratio, double* rcond) const {
-  // M by the set's per-sample kernel (in lanes) where it has one, as check_conditioning's bound.
-  const fk_mass_fn mass = info_.mass_sample ? info_.mass_sample : info_.mass;
-  if (const int s = mass(y, c_.data(), M_.data()); s != FK_OK) {
-    *det_ratio = *rcond = std::numeric_limits<double>::quiet_NaN();
-    return s;
+int ModalSystem::mass_health(const double* y, double* det_ratio, double* rcond, const double* M) const {
+  // M by the set's per-sample kernel (in lanes) where it has one, as check_conditioning's bound;
+  // or the one given (mass_outputs' first part: the same kernel code, the same numbers).
+  if (M) {
+    std::copy(M, M + static_cast<std::size_t>(n_) * n_, M_.data());
+  } else {
+    const fk_mass_fn mass = info_.mass_sample ? info_.mass_sample : info_.mass;
+    if (const int s = mass(y, c_.data(), M_.data()); s != FK_OK) {
+      *det_ratio = *rcond = std::numeric_limits<double>::quiet_NaN();
+      return s;
+    }
   }
   lu_.compute(M_);
   *det_ratio = lu_.determinant() * det_M0inv_;
@@ -1051,7 +1056,7 @@ int ModalSystem::check_conditioning(double t, const double* y, double* det_ratio
     lu_.compute(M_);
     *det_ratio = lu_.determinant() * det_M0inv_;
     *rcond = factorized_rcond();
-  } else if (const int s = mass_health(y, det_ratio, rcond); s != FK_OK) {
+  } else if (const int s = mass_health(y, det_ratio, rcond, M); s != FK_OK) {
     return kernel_failed(info_.mass_sample ? FK_KERNEL_mass_sample : FK_KERNEL_mass, s, t);
   }
   if (*rcond < rcond_floor_) {
@@ -1069,8 +1074,8 @@ int ModalSystem::sample(double t, const double* y, double* out, double* det_rati
     double* MO = mass_outputs_.data();
     if (info_.mass_outputs(y, y + n, c_.data(), MO) == FK_OK) {
       for (int i = 0; i < FK_N_OUTPUTS; ++i) out[i] = MO[n * n + i];
-      // Without values, the check of mass_sample's M in MO (with values, mass_health's M).
-      *healthy = check_conditioning(t, y, det_ratio, rcond, values, values ? nullptr : MO) == 0;
+      // The check of mass_sample's M in MO, with the columns (mass_health) or without.
+      *healthy = check_conditioning(t, y, det_ratio, rcond, values, MO) == 0;
       return FK_OK;
     }
     // A state where a kernel has no value: the two kernels in turn say which one and why, as

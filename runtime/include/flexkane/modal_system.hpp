@@ -87,8 +87,7 @@ class ModalSystem final : public OdeSystem {
   // or -1 after recording a singular_mass Failure. Writes the det ratio and rcond it found. Without
   // `values` (no mass_rcond column) the estimate is made only where none of rcond_lower_bounds
   // already clears the floor; *rcond is then NaN (the check's outcome is the same).
-  // M: M(q) at y, n x n, already evaluated by mass_sample (mass_outputs' first part; without
-  // values only), else null.
+  // M: M(q) at y, n x n, already evaluated by mass_sample (mass_outputs' first part), else null.
   int check_conditioning(double t, const double* y, double* det_ratio, double* rcond, bool values = true,
                          const double* M = nullptr);
   // A sample's outputs (as outputs) and its check (as check_conditioning, *healthy whether it
@@ -131,7 +130,8 @@ class ModalSystem final : public OdeSystem {
   int outputs(const double* y, double* out) const;
   // det M(q) / det M(0) and the reciprocal condition number of M(q) (L1 estimate). Returns the
   // mass kernel's status; when it is not FK_OK, both are NaN.
-  int mass_health(const double* y, double* det_ratio, double* rcond) const;
+  // M: M(q) at y already evaluated by mass_sample (as check_conditioning's), else null.
+  int mass_health(const double* y, double* det_ratio, double* rcond, const double* M = nullptr) const;
   // Smallest singular value of M(q) (an SVD: for charts, not for the hot path). Throws
   // KernelError when the mass kernel does not return FK_OK.
   double mass_smallest_singular_value(const double* y) const;
