@@ -586,4 +586,3 @@ TEST(GeneralizedAlpha, TheStartAttitudesTrigIsThatOfTheStepsOwnStart) {
   gsl_odeiv2_step_free(used);
   gsl_odeiv2_step_free(fresh);
 }
-
