@@ -119,17 +119,11 @@ class ModalSampler {
     Sample s;
     s.t = t;
     bool healthy = false;
-    if (model_.info().mass_outputs) {
-      // The outputs and the check's M in one kernel call (kernel_abi.h, mass_outputs).
-      if (const int status =
-              model_.sample(t, q, out, &s.mass_det_ratio, &s.mass_rcond, options_.mass_health, &healthy);
-          status != FK_OK)
-        return kernel_failure(model_.info(), FK_KERNEL_outputs, status, t);
-    } else {
-      if (const int status = model_.outputs(q, out); status != FK_OK)
-        return kernel_failure(model_.info(), FK_KERNEL_outputs, status, t);
-      healthy = model_.check_conditioning(t, q, &s.mass_det_ratio, &s.mass_rcond, options_.mass_health) == 0;
-    }
+    // The outputs and the check (one kernel call where the set has mass_outputs, kernel_abi.h).
+    if (const int status =
+            model_.sample(t, q, out, &s.mass_det_ratio, &s.mass_rcond, options_.mass_health, &healthy);
+        status != FK_OK)
+      return kernel_failure(model_.info(), FK_KERNEL_outputs, status, t);
     s.x_left = q[n - 3];
     s.y_left = q[n - 2];
     s.theta = q[n - 1];
