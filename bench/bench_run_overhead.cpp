@@ -100,6 +100,12 @@ BENCHMARK_CAPTURE(run_scene, consistent_1x2_alpha40, alpha_scene(Method::consist
     ->Apply(args);
 BENCHMARK_CAPTURE(run_scene, consistent_2x3_alpha40, alpha_scene(Method::consistent, 2, 3, 0.04))
     ->Apply(args);
+// The tip's 0.1 % (nonlinear 4x6 at 10 ms: one sample a step), the path's 0.3 % (3x4 at 10 ms) and
+// the sweep's largest set (6x10 at 4 ms; 13 and 19 coordinates: the small factorizations' dynamic
+// size).
+BENCHMARK_CAPTURE(run_scene, nonlinear_4x6_alpha10, alpha_scene(Method::nonlinear, 4, 6, 0.01))->Apply(args);
+BENCHMARK_CAPTURE(run_scene, nonlinear_3x4_alpha10, alpha_scene(Method::nonlinear, 3, 4, 0.01))->Apply(args);
+BENCHMARK_CAPTURE(run_scene, nonlinear_6x10_alpha4, alpha_scene(Method::nonlinear, 6, 10, 0.004))->Apply(args);
 BENCHMARK_CAPTURE(run_scene, present_2x3_rkf45_1e4, rkf45_scene())->Apply(args);
 BENCHMARK_CAPTURE(run_scene, fe_2el_20ms, fe_scene())->Apply(args);
 

@@ -2,12 +2,13 @@
 // as `#pragma GCC unroll 40`, for the compile-time sizes (Fixed > 0: their loops unroll completely),
 // and once with it empty, for the dynamic size. GCC 12's pragma takes no template-dependent count,
 // and loops of unknown length unrolled 40 times took two thirds of modal_system.cpp's compile
-// time (docs/results.md, "The main job's build").
+// time (docs/results.md, "The main job's build"). FLEXKANE_BOUND_ATTRIBUTES: the rolled one's
+// FLEXKANE_NO_VECTORIZE.
 // From M = L D L^T (symmetric M, its lower triangle read; no pivoting): M^-1 = L^-T D^-1 L^-1, so
 // ||M^-1||_1 <= max_k z_k with C(L) w = e, v = |D|^-1 w, C(L)^T z = v. 0 (and *det = 0) where a
 // pivot d is not positive: M is then not positive definite, and the other bounds decide.
 template <int Fixed>
-double ldlt_rcond_bound_n(const double* M, int n_any, double* det) {
+FLEXKANE_BOUND_ATTRIBUTES double ldlt_rcond_bound_n(const double* M, int n_any, double* det) {
   const int n = Fixed > 0 ? Fixed : n_any;
   *det = 0;
   if (n > kBoundMax) return 0;

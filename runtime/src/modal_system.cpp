@@ -167,24 +167,32 @@ constexpr int kSmallCholesky = 24;
 // that the loops unroll; the same operations in the same order as the dynamic size, so the same
 // numbers. The factorization alone, into A (n x n, column-major, L below the diagonal) and inv_d;
 // false where a pivot is <= 0.
+// The dynamic size (13, 15 and 19 coordinates among the sweep's sets) without the vectorizer: at
+// these loop lengths (1 to n - 1) the vector loops' set-up and remainders cost more than they save
+// (docs/kernel_bench.md "The small factorizations' loops"). The elementwise updates are the same
+// operations either way: the same numbers.
+#if defined(__GNUC__) && !defined(__clang__)
+#define FLEXKANE_NO_VECTORIZE __attribute__((optimize("no-tree-vectorize")))
+#else
+#define FLEXKANE_NO_VECTORIZE
+#endif
+namespace fixed_size {
+#define FLEXKANE_FACTOR_ATTRIBUTES
+#include "small_ldlt_factor.inc"
+#undef FLEXKANE_FACTOR_ATTRIBUTES
+}  // namespace fixed_size
+namespace dynamic_size {
+#define FLEXKANE_FACTOR_ATTRIBUTES FLEXKANE_NO_VECTORIZE
+#include "small_ldlt_factor.inc"
+#undef FLEXKANE_FACTOR_ATTRIBUTES
+}  // namespace dynamic_size
+
 template <int Fixed>
 bool small_ldlt_factor_n(const double* __restrict M, int n_any, double* __restrict A, double* __restrict inv_d) {
-  const int n = Fixed > 0 ? Fixed : n_any;
-  for (int k = 0; k < n; ++k)
-    for (int i = k; i < n; ++i) A[i + n * k] = M[i + n * k];
-  for (int j = 0; j < n; ++j) {
-    double* Aj = A + n * j;
-    if (Aj[j] <= 0) return false;
-    const double inv = 1.0 / Aj[j];
-    inv_d[j] = inv;
-    for (int k = j + 1; k < n; ++k) {
-      double* Ak = A + n * k;
-      const double l = Aj[k] * inv;
-      for (int i = k; i < n; ++i) Ak[i] -= Aj[i] * l;
-    }
-    for (int i = j + 1; i < n; ++i) Aj[i] *= inv;
-  }
-  return true;
+  if constexpr (Fixed > 0)
+    return fixed_size::small_ldlt_factor_n<Fixed>(M, n_any, A, inv_d);
+  else
+    return dynamic_size::small_ldlt_factor_n<0>(M, n_any, A, inv_d);
 }
 
 // x = M^-1 x in place from small_ldlt_factor_n's A and inv_d: the sweeps of small_cholesky_solve,
@@ -824,18 +832,24 @@ double finite_or_zero(double bound) { return std::isfinite(bound) ? bound : 0.0;
 // ldlt_rcond_bound_n: unrolled at the compile-time sizes, not at the dynamic one.
 namespace unrolled {
 #define FLEXKANE_UNROLL _Pragma("GCC unroll 40")
+#define FLEXKANE_BOUND_ATTRIBUTES
 #include "ldlt_rcond_bound.inc"
+#undef FLEXKANE_BOUND_ATTRIBUTES
 #undef FLEXKANE_UNROLL
 }  // namespace unrolled
 namespace rolled {
 #define FLEXKANE_UNROLL
+#define FLEXKANE_BOUND_ATTRIBUTES FLEXKANE_NO_VECTORIZE
 #include "ldlt_rcond_bound.inc"
+#undef FLEXKANE_BOUND_ATTRIBUTES
 #undef FLEXKANE_UNROLL
 }  // namespace rolled
 
+// Unrolled up to 11 coordinates; from 13 up the rolled loop is the faster (docs/kernel_bench.md
+// "The small factorizations' loops").
 template <int Fixed>
 double ldlt_rcond_bound_sized(const double* M, int n, double* det) {
-  if constexpr (Fixed > 0)
+  if constexpr (Fixed > 0 && Fixed <= 11)
     return unrolled::ldlt_rcond_bound_n<Fixed>(M, n, det);
   else
     return rolled::ldlt_rcond_bound_n<0>(M, n, det);
