@@ -5,10 +5,11 @@
 # The on-demand kernel sets of the sweep are made first (a 0.02 s run each), so that no run's
 # CPU time includes generating or compiling its kernel. Each scene writes OUT_DIR/<scene>/
 # (fastest.md, work_precision.csv, the charts); docs/fastest.md collects them. Problem 1's
-# reference takes a 4x finer step than bench accuracy's default: at 0.25 ms its own left-end path
-# error (about 3 mm, second order in the step; docs/fastest.md) hides the path levels at and below
-# 1 % of the tip; with it, the FE's sweep also runs at 0.25 and 0.125 ms (twice the reference's step:
-# widen_fe_steps_to_reference), so that the FE can reach those path levels too.
+# reference takes an 8x finer step than bench accuracy's default: its own left-end path error is
+# second order in the step (about 3 mm at 0.25 ms, 0.19 mm at 62.5 µs, 0.046 mm at 31.25 µs;
+# docs/field_models.md "The 4 mm path floor"), and at 62.5 µs it still hid the path levels at and
+# below 0.3 % of the tip (docs/fastest.md). The FE's sweep also runs down to twice the reference's
+# step (widen_fe_steps_to_reference), so that the FE can reach those path levels too.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 flexkane=${FLEXKANE:-$root/build/runtime/cli/flexkane}
@@ -32,7 +33,7 @@ rm -rf "$out/warm"
 for s in $scenes; do
   echo "== $s $(date -u +%H:%M:%S)"
   ref=()
-  case $s in problem1_*) ref=(--ref-step 6.25e-5) ;; esac
+  case $s in problem1_*) ref=(--ref-step 3.125e-5) ;; esac
   /usr/bin/time -f "$s: %e s wall, %U s user" "$flexkane" bench accuracy --scene "$root/scenes/$s.toml" \
     "${ref[@]}" --out "$out/$s"
 done
