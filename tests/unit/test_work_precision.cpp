@@ -78,20 +78,25 @@ TEST(FastestTable, ModalOnlyWhenNoFeRunReachesTheLevel) {
 }  // namespace
 
 // A finer reference gets FE runs down to twice its step (docs/fastest.md "modal only"): Problem
-// 1's 62.5 us reference adds 0.25 and 0.125 ms; the default 0.25 ms reference adds nothing; a
-// reference finer still adds no more than two halvings.
+// 1's 31.25 us reference adds 0.25, 0.125 and 0.0625 ms, a 62.5 us one the first two; the default
+// 0.25 ms reference adds nothing; a reference finer still adds no more than three halvings.
 TEST(WorkPrecisionPlan, FeStepsReachTwiceAFinerReferencesStep) {
   flexkane::WorkPrecisionPlan plan = flexkane::default_work_precision_plan(false);
   const std::vector<double> steps = plan.fe_steps;
   flexkane::widen_fe_steps_to_reference(plan);
   EXPECT_EQ(plan.fe_steps, steps);
-  plan.reference_step = 6.25e-5;
+  plan.reference_step = 3.125e-5;
   flexkane::widen_fe_steps_to_reference(plan);
-  ASSERT_EQ(plan.fe_steps.size(), steps.size() + 2);
+  ASSERT_EQ(plan.fe_steps.size(), steps.size() + 3);
   EXPECT_DOUBLE_EQ(plan.fe_steps[steps.size()], 2.5e-4);
   EXPECT_DOUBLE_EQ(plan.fe_steps[steps.size() + 1], 1.25e-4);
+  EXPECT_DOUBLE_EQ(plan.fe_steps[steps.size() + 2], 6.25e-5);
+  plan.fe_steps = steps;
+  plan.reference_step = 6.25e-5;
+  flexkane::widen_fe_steps_to_reference(plan);
+  EXPECT_EQ(plan.fe_steps.size(), steps.size() + 2);
   plan.fe_steps = steps;
   plan.reference_step = 1e-6;
   flexkane::widen_fe_steps_to_reference(plan);
-  EXPECT_EQ(plan.fe_steps.size(), steps.size() + 2);
+  EXPECT_EQ(plan.fe_steps.size(), steps.size() + 3);
 }

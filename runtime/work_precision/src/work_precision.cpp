@@ -258,8 +258,9 @@ WorkPrecisionPlan default_work_precision_plan(bool quick) {
   return p;
 }
 
-// Each halving doubles the cost of the finest FE runs; two reach Problem 1's reference (62.5 us).
-constexpr int kMaxFeStepHalvings = 2;
+// Each halving doubles the cost of the finest FE runs; three reach twice Problem 1's reference
+// step (31.25 us, scripts/bench_targets.sh).
+constexpr int kMaxFeStepHalvings = 3;
 
 void widen_fe_steps_to_reference(WorkPrecisionPlan& plan) {
   if (plan.fe_steps.empty() || !(plan.reference_step > 0)) return;
