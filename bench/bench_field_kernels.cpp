@@ -8,7 +8,9 @@
 // than the shipped ones (4x8, 6x10, 10x20) are made on demand with the build's generator
 // (FLEXKANE_GEN_EXE), skipped with a message when that fails; FLEXKANE_BENCH_ON_DEMAND=0 leaves
 // them out; FLEXKANE_BENCH_FIELD_SIZES=2x3,6x10 picks sizes (no set of another size is made). Beside each
-// field set's right-hand side: its Jacobian kernels (FLEXKANE_BENCH_NO_JACOBIANS leaves them out).
+// field set's right-hand side: its Jacobian kernels and the kernels of a step and a sample
+// (mass_forcing; mass_sample, outputs, mass_outputs) at the same state (FLEXKANE_BENCH_NO_JACOBIANS
+// leaves them out).
 // FLEXKANE_BENCH_KERNEL_DIRS adds sets from directories (register_directories).
 #include <benchmark/benchmark.h>
 
@@ -37,9 +39,10 @@ void BM_Rhs(benchmark::State& st, const fk_model_info* info, flexkane::MassSolve
   flexkane_bench::time_modal_rhs(st, *info, problem2(), solve);
 }
 
-// One Jacobian kernel at the same state (the field models' analytic Jacobians, issue 25, against
-// their right-hand side in the same run): forcing_jacobian, mass_jacobian or jacobians (and mass,
-// jacobians' third part when it calls its parts), on Problem
+// One kernel at the same state (the field models' analytic Jacobians, issue 25, against their
+// right-hand side in the same run): forcing_jacobian, mass_jacobian or jacobians (and mass,
+// jacobians' third part when it calls its parts); mass_forcing, a step's evaluation; mass_sample,
+// outputs and mass_outputs, a sample's (docs/kernel_bench.md "What a sample's kernels cost"), on Problem
 // 2's beam with the torque at 3 m and the force at 6 m, every load 1.
 void BM_Jacobian(benchmark::State& st, const fk_model_info* info, int kernel) {
   const int n = info->n;
@@ -56,6 +59,14 @@ void BM_Jacobian(benchmark::State& st, const fk_model_info* info, int kernel) {
       case FK_KERNEL_mass_jacobian: return info->mass_jacobian(q, c.data(), a.data(), out.data());
       case FK_KERNEL_mass:
         return info->mass(q, c.data(), out.data());
+      case FK_KERNEL_mass_sample:  // optional rows: null means mass (kernel_abi.h)
+        return (info->mass_sample ? info->mass_sample : info->mass)(q, c.data(), out.data());
+      case FK_KERNEL_outputs:
+        return info->outputs(q, u, c.data(), out.data());
+      case FK_KERNEL_mass_outputs:
+        return info->mass_outputs ? info->mass_outputs(q, u, c.data(), out.data()) : -1;
+      case FK_KERNEL_mass_forcing:
+        return info->mass_forcing(t, q, u, loads.data(), c.data(), out.data());
       default: return info->jacobians(t, q, u, loads.data(), c.data(), a.data(), out.data());
     }
   };
@@ -137,7 +148,8 @@ void register_all() {
           benchmark::RegisterBenchmark((base + "lu").c_str(), BM_Rhs, info, flexkane::MassSolve::lu);
         if (!std::getenv("FLEXKANE_BENCH_NO_JACOBIANS"))
           for (int k :
-               {FK_KERNEL_mass, FK_KERNEL_forcing_jacobian, FK_KERNEL_mass_jacobian, FK_KERNEL_jacobians})
+               {FK_KERNEL_mass, FK_KERNEL_forcing_jacobian, FK_KERNEL_mass_jacobian, FK_KERNEL_jacobians,
+                FK_KERNEL_mass_forcing, FK_KERNEL_mass_sample, FK_KERNEL_outputs, FK_KERNEL_mass_outputs})
             benchmark::RegisterBenchmark((base + flexkane::kernel_name(static_cast<fk_kernel>(k))).c_str(), BM_Jacobian, info, k);
       }
     }

@@ -57,6 +57,7 @@ struct State {
         J(dim, dim),
         lu(m),
         perm(m),
+        inverse_diagonal(m),
         x(m),
         dx(m),
         a(m),
@@ -83,6 +84,8 @@ struct State {
   RowMatrix J;  // GSL's dfdy layout
   Eigen::PartialPivLU<Eigen::MatrixXd> lu;
   Eigen::VectorXi perm;  // lu's row permutation P: (P b)[perm[i]] = b[i]
+  // 1 / U(i, i) of lu's factors (lu_solve_n's back substitution).
+  Eigen::VectorXd inverse_diagonal;
   Eigen::VectorXd x, dx, a, xi, residual, F, trial, weights, dfdt;  // preallocated: no allocation in a step
   // The predictor's history: udot at the start of the step before and of the one before it
   // (valid while steps continue each other) and those steps' h.
@@ -115,6 +118,7 @@ void factorize(State& s, double h) {
   s.lu.compute(Eigen::MatrixXd::Identity(m, m) - (h * s.c.gamma * r) * Juu -
                (h * h * s.c.beta * r) * (Juq * Jqu));
   s.perm = s.lu.permutationP().indices();
+  for (int i = 0; i < m; ++i) s.inverse_diagonal[i] = 1 / s.lu.matrixLU()(i, i);
   s.lu_h = h;
   s.have_lu = true;
   s.theta = -1;
@@ -123,12 +127,14 @@ void factorize(State& s, double h) {
 }
 
 // x = S^-1 b from the kept factors P S = L U (column-major), by the column sweeps of Eigen's
-// PartialPivLU::solve: the same operations in the same order for m up to Eigen's triangular
-// panel of 16 (each x[r] takes its products in the order of the columns), so the same numbers,
-// without its dynamic-size dispatch, which cost more than the arithmetic at these sizes. Fixed >
-// 0: m is that compile-time constant (the common sizes, below), so that the sweeps unroll.
+// PartialPivLU::solve (each x[r] takes its products in the order of the columns), without its
+// dynamic-size dispatch, which cost more than the arithmetic at these sizes; U's diagonal by its
+// inverses (factorize's), so that the back substitution's dependent chain holds no division
+// (docs/stepper_choice.md, "The back substitution without divisions"). Fixed > 0: m is that
+// compile-time constant (the common sizes, below), so that the sweeps unroll.
 template <int Fixed>
-void lu_solve_n(const double* __restrict A, const int* perm, int m_any, const double* b, double* __restrict x) {
+void lu_solve_n(const double* __restrict A, const double* __restrict inverse_diagonal, const int* perm,
+                int m_any, const double* b, double* __restrict x) {
   const int m = Fixed > 0 ? Fixed : m_any;
   for (int i = 0; i < m; ++i) x[perm[i]] = b[i];
   for (int i = 0; i + 1 < m; ++i) {  // L, unit lower
@@ -138,7 +144,7 @@ void lu_solve_n(const double* __restrict A, const int* perm, int m_any, const do
   }
   for (int i = m - 1; i >= 0; --i) {  // U
     const double* __restrict col = A + static_cast<std::ptrdiff_t>(i) * m;
-    const double xi = x[i] /= col[i];
+    const double xi = x[i] *= inverse_diagonal[i];
     for (int r = 0; r < i; ++r) x[r] -= xi * col[r];
   }
 }
@@ -146,14 +152,21 @@ void lu_solve_n(const double* __restrict A, const int* perm, int m_any, const do
 // The unknowns of the modal sets 0x1, 1x2, 2x3, 2x5 and 3x5 at compile time.
 void lu_solve(const State& s, const double* b, double* x) {
   const double* A = s.lu.matrixLU().data();
+  const double* d = s.inverse_diagonal.data();
   const int* perm = s.perm.data();
   switch (s.m) {
-    case 4: return lu_solve_n<4>(A, perm, 4, b, x);
-    case 6: return lu_solve_n<6>(A, perm, 6, b, x);
-    case 8: return lu_solve_n<8>(A, perm, 8, b, x);
-    case 10: return lu_solve_n<10>(A, perm, 10, b, x);
-    case 11: return lu_solve_n<11>(A, perm, 11, b, x);
-    default: return lu_solve_n<0>(A, perm, s.m, b, x);
+    case 4:
+      return lu_solve_n<4>(A, d, perm, 4, b, x);
+    case 6:
+      return lu_solve_n<6>(A, d, perm, 6, b, x);
+    case 8:
+      return lu_solve_n<8>(A, d, perm, 8, b, x);
+    case 10:
+      return lu_solve_n<10>(A, d, perm, 10, b, x);
+    case 11:
+      return lu_solve_n<11>(A, d, perm, 11, b, x);
+    default:
+      return lu_solve_n<0>(A, d, perm, s.m, b, x);
   }
 }
 
