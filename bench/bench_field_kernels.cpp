@@ -45,6 +45,8 @@ void BM_Rhs(benchmark::State& st, const fk_model_info* info, flexkane::MassSolve
 // outputs and mass_outputs, a sample's (docs/kernel_bench.md "What a sample's kernels cost"), on Problem
 // 2's beam with the torque at 3 m and the force at 6 m, every load 1.
 void BM_Jacobian(benchmark::State& st, const fk_model_info* info, int kernel) {
+  if (kernel == FK_KERNEL_mass_outputs && !info->mass_outputs)  // an optional row (kernel_abi.h)
+    return st.SkipWithError("the set has no mass_outputs (its samples call outputs and mass_sample)");
   const int n = info->n;
   const auto p = flexkane::parameter_values(*info, flexkane::CantileverModes(),
                                             flexkane::ParameterInputs{1.0, 1e4, 500.0, 10.0, 3.0, 6.0});
@@ -64,7 +66,7 @@ void BM_Jacobian(benchmark::State& st, const fk_model_info* info, int kernel) {
       case FK_KERNEL_outputs:
         return info->outputs(q, u, c.data(), out.data());
       case FK_KERNEL_mass_outputs:
-        return info->mass_outputs ? info->mass_outputs(q, u, c.data(), out.data()) : -1;
+        return info->mass_outputs(q, u, c.data(), out.data());
       case FK_KERNEL_mass_forcing:
         return info->mass_forcing(t, q, u, loads.data(), c.data(), out.data());
       default: return info->jacobians(t, q, u, loads.data(), c.data(), a.data(), out.data());

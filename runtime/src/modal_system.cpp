@@ -163,11 +163,8 @@ inline void small_block_product(const double* B, const double* g, const int* to,
 // square root). For n up to kSmallCholesky; larger n use Eigen's LLT. Returns false where a pivot
 // is <= 0 (M not positive definite; a NaN goes on, as in Eigen's, to the finiteness check).
 constexpr int kSmallCholesky = 24;
-// Fixed > 0: n is that compile-time constant (the shipped sets' sizes, small_ldlt's dispatch), so
-// that the loops unroll; the same operations in the same order as the dynamic size, so the same
-// numbers. The factorization alone, into A (n x n, column-major, L below the diagonal) and inv_d;
-// false where a pivot is <= 0.
-// The dynamic size (13, 15 and 19 coordinates among the sweep's sets) without the vectorizer: at
+// The factorization's body (small_ldlt_factor.inc) twice: for the compile-time sizes, and for the
+// dynamic size (13, 15 and 19 coordinates among the sweep's sets) without the vectorizer: at
 // these loop lengths (1 to n - 1) the vector loops' set-up and remainders cost more than they save
 // (docs/kernel_bench.md "The small factorizations' loops"). The elementwise updates are the same
 // operations either way: the same numbers.
@@ -187,6 +184,10 @@ namespace dynamic_size {
 #undef FLEXKANE_FACTOR_ATTRIBUTES
 }  // namespace dynamic_size
 
+// Fixed > 0: n is that compile-time constant (the shipped sets' sizes, small_ldlt's dispatch), so
+// that the loops unroll; the same operations in the same order as the dynamic size, so the same
+// numbers. The factorization alone, into A (n x n, column-major, L below the diagonal) and inv_d;
+// false where a pivot is <= 0.
 template <int Fixed>
 bool small_ldlt_factor_n(const double* __restrict M, int n_any, double* __restrict A, double* __restrict inv_d) {
   if constexpr (Fixed > 0)
